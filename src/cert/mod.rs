@@ -1,0 +1,8 @@
+//! The certificate: its wire model, its renderings (JSON, report.md,
+//! report.html, JUnit, SARIF) and writing them to an output folder.
+//! Re-checking lives apart, in `recheck`, and trusts none of this module's
+//! producers.
+
+pub mod model;
+pub mod output;
+pub mod report;

@@ -1,0 +1,52 @@
+//! Writes a verification to an output root: `reports/<plan>/` (certificate
+//! and report), `proofs/<plan>/` and `counterexamples/<plan>/`. The plan's
+//! three folders are emptied first so no stale file survives a run. The only
+//! module besides the binary that touches the file system for writing.
+
+use std::fs;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use super::model::Certificate;
+use super::report;
+use crate::plan::Plan;
+use crate::verify::Verification;
+
+/// The certificate as written: pretty JSON, keys in schema order, a final newline.
+pub fn certificate_json(c: &Certificate) -> String {
+    let mut s = serde_json::to_string_pretty(c).expect("a certificate always serializes");
+    s.push('\n');
+    s
+}
+
+/// Every file of a verification with its path relative to the output root.
+pub fn rendered_files(v: &Verification, plan: &Plan) -> Vec<(String, String)> {
+    let name = &plan.name;
+    let mut files = vec![
+        (format!("reports/{name}/certificate.json"), certificate_json(&v.certificate)),
+        (format!("reports/{name}/report.md"), report::markdown(&v.certificate, plan)),
+        (format!("reports/{name}/report.html"), report::html(&v.certificate, plan)),
+    ];
+    files.extend(v.files.iter().map(|f| (f.path.clone(), f.contents.clone())));
+    files.sort();
+    files
+}
+
+pub fn write(root: &Path, v: &Verification, plan: &Plan) -> io::Result<Vec<PathBuf>> {
+    for dir in ["reports", "proofs", "counterexamples"] {
+        let d = root.join(dir).join(&plan.name);
+        if d.exists() {
+            fs::remove_dir_all(&d)?;
+        }
+    }
+    let mut written = Vec::new();
+    for (rel, contents) in rendered_files(v, plan) {
+        let p = root.join(&rel);
+        if let Some(parent) = p.parent() {
+            fs::create_dir_all(parent)?;
+        }
+        fs::write(&p, contents)?;
+        written.push(p);
+    }
+    Ok(written)
+}

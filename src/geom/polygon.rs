@@ -1,0 +1,464 @@
+//! Simple polygons: orientation, area, containment, simplicity, triangulation
+//! (ear clipping), interior overlap (separating axes on the triangles) and
+//! the pole of inaccessibility (the point farthest from the boundary).
+//!
+//! Predicates are closed (the boundary counts as inside) with tolerance
+//! [`EPS`]; "interiors overlap" means an overlap of positive area.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use super::segment::{orient, Segment};
+use super::{Vec2, EPS};
+
+/// A polygon given by its vertices in order (either orientation), without
+/// repeating the first vertex at the end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polygon {
+    pub points: Vec<Vec2>,
+}
+
+/// Why a vertex list is not a simple polygon.
+#[derive(Clone, Debug, PartialEq)]
+pub enum NotSimple {
+    TooFewVertices(usize),
+    ZeroArea,
+    RepeatedVertex(usize, usize),
+    /// Edges `i` and `j` (edge `i` joins vertex `i` to `i + 1`) intersect.
+    EdgesIntersect(usize, usize, Vec2),
+}
+
+impl Polygon {
+    pub fn new(points: Vec<Vec2>) -> Self {
+        Polygon { points }
+    }
+
+    /// The edges, the last one closing the polygon.
+    pub fn edges(&self) -> impl Iterator<Item = Segment> + '_ {
+        let n = self.points.len();
+        (0..n).map(move |i| Segment::new(self.points[i], self.points[(i + 1) % n]))
+    }
+
+    pub fn signed_area(&self) -> f64 {
+        let n = self.points.len();
+        (0..n)
+            .map(|i| {
+                let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+                a.x * b.y - b.x * a.y
+            })
+            .sum::<f64>()
+            / 2.0
+    }
+
+    pub fn area(&self) -> f64 {
+        self.signed_area().abs()
+    }
+
+    pub fn perimeter(&self) -> f64 {
+        self.edges().map(|e| e.length()).sum()
+    }
+
+    /// Axis-aligned bounding box: (min, max).
+    pub fn bbox(&self) -> (Vec2, Vec2) {
+        let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in &self.points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        (lo, hi)
+    }
+
+    /// Checks that the vertex list is a simple polygon of positive area.
+    pub fn check_simple(&self) -> Result<(), NotSimple> {
+        let n = self.points.len();
+        if n < 3 {
+            return Err(NotSimple::TooFewVertices(n));
+        }
+        for i in 0..n {
+            for j in i + 1..n {
+                if (self.points[i] - self.points[j]).norm() <= EPS {
+                    return Err(NotSimple::RepeatedVertex(i, j));
+                }
+            }
+        }
+        let edges: Vec<Segment> = self.edges().collect();
+        for i in 0..n {
+            for j in i + 1..n {
+                let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+                if adjacent {
+                    // Neighbouring edges share one vertex; they must not fold back onto each other.
+                    let (e, f) = if j == i + 1 { (edges[i], edges[j]) } else { (edges[j], edges[i]) };
+                    // e.b == f.a: folded when f.b lies on e or e.a lies on f.
+                    if e.distance_to_point(f.b) <= EPS || f.distance_to_point(e.a) <= EPS {
+                        return Err(NotSimple::EdgesIntersect(i, j, e.b));
+                    }
+                } else if edges[i].intersects(&edges[j]) {
+                    let p = closest_between(&edges[i], &edges[j]);
+                    return Err(NotSimple::EdgesIntersect(i, j, p));
+                }
+            }
+        }
+        if self.area() <= EPS * EPS {
+            return Err(NotSimple::ZeroArea);
+        }
+        Ok(())
+    }
+
+    /// Whether `p` is on the boundary (within EPS).
+    pub fn on_boundary(&self, p: Vec2) -> bool {
+        self.edges().any(|e| e.distance_to_point(p) <= EPS)
+    }
+
+    /// Whether `p` is strictly inside (crossing number), ignoring the boundary.
+    fn strictly_inside_raw(&self, p: Vec2) -> bool {
+        let n = self.points.len();
+        let mut inside = false;
+        for i in 0..n {
+            let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+            if (a.y > p.y) != (b.y > p.y) {
+                let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
+                if p.x < x {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    /// Closed containment: inside or on the boundary.
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.on_boundary(p) || self.strictly_inside_raw(p)
+    }
+
+    /// Open containment: inside and not on the boundary.
+    pub fn contains_strictly(&self, p: Vec2) -> bool {
+        !self.on_boundary(p) && self.strictly_inside_raw(p)
+    }
+
+    /// Distance from `p` to the boundary.
+    pub fn boundary_distance(&self, p: Vec2) -> f64 {
+        self.edges().map(|e| e.distance_to_point(p)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether the closed segment lies in the closed polygon: the segment is
+    /// cut at every point where it meets the boundary and each piece's
+    /// midpoint is tested.
+    pub fn contains_segment(&self, s: &Segment) -> bool {
+        let d = s.b - s.a;
+        let len2 = d.norm_squared();
+        let mut ts = vec![0.0, 1.0];
+        if len2 > 0.0 {
+            for e in self.edges() {
+                for q in [e.a, e.b] {
+                    if s.distance_to_point(q) <= EPS {
+                        ts.push(((q - s.a).dot(&d) / len2).clamp(0.0, 1.0));
+                    }
+                }
+                if s.crosses_properly(&e) {
+                    let p = closest_between(s, &e);
+                    ts.push(((p - s.a).dot(&d) / len2).clamp(0.0, 1.0));
+                }
+            }
+        }
+        ts.sort_by(|a, b| a.total_cmp(b));
+        if !self.contains(s.a) || !self.contains(s.b) {
+            return false;
+        }
+        ts.windows(2).all(|w| w[1] - w[0] <= 1e-12 || self.contains(s.a + d * ((w[0] + w[1]) / 2.0)))
+    }
+
+    /// Whether this polygon lies inside `outer` (both simple).
+    pub fn inside(&self, outer: &Polygon) -> bool {
+        self.edges().all(|e| outer.contains_segment(&e))
+    }
+
+    /// Ear-clipping triangulation of a simple polygon (Meisters 1975): n - 2
+    /// triangles, O(n^3) worst case, fine for workspace polygons.
+    pub fn triangulate(&self) -> Vec<[Vec2; 3]> {
+        let mut pts: Vec<Vec2> = self.points.clone();
+        if self.signed_area() < 0.0 {
+            pts.reverse();
+        }
+        let mut idx: Vec<usize> = (0..pts.len()).collect();
+        let mut out = Vec::new();
+        let mut guard = 0;
+        while idx.len() > 3 && guard < 10_000 {
+            guard += 1;
+            let m = idx.len();
+            let mut clipped = false;
+            for k in 0..m {
+                let (ia, ib, ic) = (idx[(k + m - 1) % m], idx[k], idx[(k + 1) % m]);
+                let (a, b, c) = (pts[ia], pts[ib], pts[ic]);
+                if orient(a, b, c) <= 0.0 {
+                    continue;
+                }
+                let blocked = idx.iter().any(|&j| {
+                    j != ia && j != ib && j != ic && point_in_triangle(pts[j], a, b, c)
+                });
+                if !blocked {
+                    out.push([a, b, c]);
+                    idx.remove(k);
+                    clipped = true;
+                    break;
+                }
+            }
+            if !clipped {
+                // Degenerate input (collinear runs): drop the flattest vertex.
+                let k = (0..m)
+                    .min_by(|&x, &y| {
+                        let f = |k: usize| orient(pts[idx[(k + m - 1) % m]], pts[idx[k]], pts[idx[(k + 1) % m]]).abs();
+                        f(x).total_cmp(&f(y))
+                    })
+                    .unwrap_or(0);
+                idx.remove(k);
+            }
+        }
+        if idx.len() == 3 {
+            out.push([pts[idx[0]], pts[idx[1]], pts[idx[2]]]);
+        }
+        out.retain(|t| orient(t[0], t[1], t[2]).abs() > EPS * EPS);
+        out
+    }
+
+    /// Whether the interiors of two simple polygons overlap in positive area.
+    pub fn interiors_overlap(&self, other: &Polygon) -> bool {
+        let ta = self.triangulate();
+        let tb = other.triangulate();
+        ta.iter().any(|x| tb.iter().any(|y| triangles_overlap(x, y)))
+    }
+
+    /// The point of the polygon farthest from its boundary, within `precision`
+    /// (the pole of inaccessibility; a best-first search over square cells with
+    /// an upper bound per cell, after Garcia-Castellanos & Lombardo 2007).
+    pub fn pole_of_inaccessibility(&self, precision: f64) -> Vec2 {
+        let (lo, hi) = self.bbox();
+        let size = (hi - lo).max();
+        let signed = |p: Vec2| {
+            let d = self.boundary_distance(p);
+            if self.strictly_inside_raw(p) {
+                d
+            } else {
+                -d
+            }
+        };
+        let mut heap = BinaryHeap::new();
+        let h = size / 2.0;
+        let mut x = lo.x;
+        while x < hi.x {
+            let mut y = lo.y;
+            while y < hi.y {
+                let c = Vec2::new(x + h, y + h);
+                heap.push(Cell::new(c, h, signed(c)));
+                y += 2.0 * h;
+            }
+            x += 2.0 * h;
+        }
+        let centroid = self.centroid();
+        let mut best = Cell::new(centroid, 0.0, signed(centroid));
+        while let Some(cell) = heap.pop() {
+            if cell.d > best.d {
+                best = cell.clone();
+            }
+            if cell.max - best.d <= precision {
+                continue;
+            }
+            let h = cell.h / 2.0;
+            for (dx, dy) in [(-1.0, -1.0), (1.0, -1.0), (-1.0, 1.0), (1.0, 1.0)] {
+                let c = Vec2::new(cell.c.x + dx * h, cell.c.y + dy * h);
+                heap.push(Cell::new(c, h, signed(c)));
+            }
+        }
+        best.c
+    }
+
+    /// Area centroid.
+    pub fn centroid(&self) -> Vec2 {
+        let n = self.points.len();
+        let (mut cx, mut cy, mut a) = (0.0, 0.0, 0.0);
+        for i in 0..n {
+            let (p, q) = (self.points[i], self.points[(i + 1) % n]);
+            let w = p.x * q.y - q.x * p.y;
+            a += w;
+            cx += (p.x + q.x) * w;
+            cy += (p.y + q.y) * w;
+        }
+        if a.abs() < 1e-300 {
+            return self.points.first().copied().unwrap_or_else(Vec2::zeros);
+        }
+        Vec2::new(cx / (3.0 * a), cy / (3.0 * a))
+    }
+}
+
+#[derive(Clone)]
+struct Cell {
+    c: Vec2,
+    h: f64,
+    d: f64,
+    max: f64,
+}
+
+impl Cell {
+    fn new(c: Vec2, h: f64, d: f64) -> Self {
+        Cell { c, h, d, max: d + h * std::f64::consts::SQRT_2 }
+    }
+}
+
+impl PartialEq for Cell {
+    fn eq(&self, o: &Self) -> bool {
+        self.max == o.max
+    }
+}
+impl Eq for Cell {}
+impl PartialOrd for Cell {
+    fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Cell {
+    fn cmp(&self, o: &Self) -> Ordering {
+        self.max.total_cmp(&o.max).then_with(|| o.c.x.total_cmp(&self.c.x)).then_with(|| o.c.y.total_cmp(&self.c.y))
+    }
+}
+
+/// A point where two intersecting segments meet (or their closest pair's midpoint).
+fn closest_between(s: &Segment, t: &Segment) -> Vec2 {
+    let cands = [
+        (s.a, t.closest_point(s.a)),
+        (s.b, t.closest_point(s.b)),
+        (s.closest_point(t.a), t.a),
+        (s.closest_point(t.b), t.b),
+    ];
+    if s.crosses_properly(t) {
+        let d1 = orient(t.a, t.b, s.a);
+        let d2 = orient(t.a, t.b, s.b);
+        let u = d1 / (d1 - d2);
+        return s.a + (s.b - s.a) * u;
+    }
+    let (p, q) = cands.iter().min_by(|x, y| (x.0 - x.1).norm().total_cmp(&(y.0 - y.1).norm())).copied().unwrap_or((s.a, t.a));
+    (p + q) / 2.0
+}
+
+fn point_in_triangle(p: Vec2, a: Vec2, b: Vec2, c: Vec2) -> bool {
+    orient(a, b, p) >= -EPS && orient(b, c, p) >= -EPS && orient(c, a, p) >= -EPS
+}
+
+/// Separating axis test on two triangles: true when their interiors overlap
+/// by more than EPS along every edge normal.
+fn triangles_overlap(x: &[Vec2; 3], y: &[Vec2; 3]) -> bool {
+    for tri in [x, y] {
+        for k in 0..3 {
+            let e = tri[(k + 1) % 3] - tri[k];
+            let n = Vec2::new(-e.y, e.x);
+            let len = n.norm();
+            if len <= 0.0 {
+                continue;
+            }
+            let n = n / len;
+            let proj = |t: &[Vec2; 3]| {
+                let v = t.map(|p| p.dot(&n));
+                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+            };
+            let (a0, a1) = proj(x);
+            let (b0, b1) = proj(y);
+            if a1.min(b1) - a0.max(b0) <= EPS {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn poly(p: &[(f64, f64)]) -> Polygon {
+        Polygon::new(p.iter().map(|&(x, y)| Vec2::new(x, y)).collect())
+    }
+
+    fn square(x: f64, y: f64, s: f64) -> Polygon {
+        poly(&[(x, y), (x + s, y), (x + s, y + s), (x, y + s)])
+    }
+
+    #[test]
+    fn bowtie_is_not_simple() {
+        let p = poly(&[(0.0, 0.0), (1.0, 1.0), (1.0, 0.0), (0.0, 1.0)]);
+        assert!(matches!(p.check_simple(), Err(NotSimple::EdgesIntersect(0, 2, _))));
+        assert!(square(0.0, 0.0, 1.0).check_simple().is_ok());
+        assert!(matches!(poly(&[(0.0, 0.0), (1.0, 0.0)]).check_simple(), Err(NotSimple::TooFewVertices(2))));
+        assert!(poly(&[(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)]).check_simple().is_err());
+    }
+
+    #[test]
+    fn touching_squares_do_not_overlap_but_shifted_ones_do() {
+        let a = square(0.0, 0.0, 1.0);
+        assert!(!a.interiors_overlap(&square(1.0, 0.0, 1.0)));
+        assert!(!a.interiors_overlap(&square(1.0, 1.0, 1.0)));
+        assert!(a.interiors_overlap(&square(0.5, 0.5, 1.0)));
+        assert!(a.interiors_overlap(&a.clone()));
+        assert!(a.interiors_overlap(&square(0.25, 0.25, 0.5)));
+    }
+
+    #[test]
+    fn nonconvex_containment_cuts_segments_at_the_boundary() {
+        // A U shape: the segment across the notch leaves the polygon.
+        let u = poly(&[(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (2.0, 3.0), (2.0, 1.0), (1.0, 1.0), (1.0, 3.0), (0.0, 3.0)]);
+        assert!(u.check_simple().is_ok());
+        assert!(!u.contains_segment(&Segment::new(Vec2::new(0.5, 2.0), Vec2::new(2.5, 2.0))));
+        assert!(u.contains_segment(&Segment::new(Vec2::new(0.5, 0.5), Vec2::new(2.5, 0.5))));
+        assert!(!square(0.5, 1.5, 2.0).inside(&u));
+        assert!(square(0.0, 0.0, 1.0).inside(&u));
+    }
+
+    #[test]
+    fn pole_of_a_rectangle_is_its_centre() {
+        let r = poly(&[(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (0.0, 1.0)]);
+        let p = r.pole_of_inaccessibility(1e-4);
+        assert!((r.boundary_distance(p) - 0.5).abs() < 1e-3);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(128))]
+
+        /// A star-shaped polygon from sorted angles is simple; its triangles cover its area.
+        #[test]
+        fn star_polygons_are_simple_and_triangulate_exactly(
+            radii in proptest::collection::vec(0.5f64..2.0, 3..12)
+        ) {
+            let n = radii.len();
+            let p = Polygon::new((0..n).map(|k| {
+                let t = k as f64 / n as f64 * std::f64::consts::TAU;
+                Vec2::new(radii[k] * t.cos(), radii[k] * t.sin())
+            }).collect());
+            prop_assert!(p.check_simple().is_ok());
+            let tri_area: f64 = p.triangulate().iter().map(|t| orient(t[0], t[1], t[2]).abs() / 2.0).sum();
+            prop_assert!((tri_area - p.area()).abs() < 1e-9);
+            prop_assert!(p.contains(Vec2::zeros()));
+            prop_assert!(p.interiors_overlap(&p));
+        }
+
+        /// Reversing the orientation changes no predicate.
+        #[test]
+        fn predicates_ignore_orientation(x in -2.0f64..2.0, y in -2.0f64..2.0) {
+            let a = square(0.0, 0.0, 1.0);
+            let mut b = a.clone();
+            b.points.reverse();
+            let q = Vec2::new(x, y);
+            prop_assert_eq!(a.contains(q), b.contains(q));
+            prop_assert_eq!(a.interiors_overlap(&square(x, y, 1.0)), b.interiors_overlap(&square(x, y, 1.0)));
+        }
+
+        /// Two axis-aligned squares overlap exactly when their intervals overlap on both axes.
+        #[test]
+        fn square_overlap_matches_interval_arithmetic(x in -2.0f64..2.0, y in -2.0f64..2.0, s in 0.1f64..2.0) {
+            let a = square(0.0, 0.0, 1.0);
+            let b = square(x, y, s);
+            let ox = (1.0f64).min(x + s) - (0.0f64).max(x);
+            let oy = (1.0f64).min(y + s) - (0.0f64).max(y);
+            prop_assume!(ox.abs() > 1e-6 && oy.abs() > 1e-6);
+            prop_assert_eq!(a.interiors_overlap(&b), ox > 0.0 && oy > 0.0);
+        }
+    }
+}

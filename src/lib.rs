@@ -1,0 +1,12 @@
+//! swarmcheck: certifies robot-swarm plans before they are deployed.
+//!
+//! The library entry point is [`verify::verify`]: a validated [`plan::Plan`]
+//! and options in, a certificate model and its files out. I/O (reading the
+//! plan, writing the outputs) happens in the binary and in [`cert::output`].
+
+pub mod cert;
+pub mod geom;
+pub mod ltl;
+pub mod plan;
+pub mod verify;
+pub mod workspace;

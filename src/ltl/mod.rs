@@ -1,0 +1,118 @@
+//! Linear temporal logic: the formula tree ([`ast`]), its concrete syntax
+//! ([`parse`], [`print`]), rewriting ([`nnf`], [`simplify`]) and its direct
+//! semantics on lasso words ([`eval`]). This module knows nothing of plans or
+//! automata; the translator in `crate::automata` consumes its output.
+
+pub mod ast;
+pub mod eval;
+pub mod nnf;
+pub mod parse;
+pub mod print;
+pub mod simplify;
+#[cfg(test)]
+pub(crate) mod testgen;
+
+pub use ast::Formula;
+pub use eval::holds_on_lasso;
+pub use nnf::{is_nnf, nnf};
+pub use parse::{parse, parse_with_atoms, render_caret, AtomSpan, ParseError};
+pub use print::{quote_atom, to_spin};
+pub use simplify::simplify;
+
+use std::collections::BTreeSet;
+
+/// The top-level conjuncts of `f` as written: nested `&` flattened left to
+/// right, nothing else rewritten. A formula without a top-level `&` is its
+/// own single conjunct.
+pub fn conjuncts(f: &Formula) -> Vec<Formula> {
+    let mut out = Vec::new();
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        match g {
+            Formula::And(a, b) => {
+                stack.push(b);
+                stack.push(a);
+            }
+            other => out.push(other.clone()),
+        }
+    }
+    out
+}
+
+/// The direct subformulas of `f`.
+fn children(f: &Formula) -> Vec<&Formula> {
+    use Formula::*;
+    match f {
+        True | False | Atom(_) => vec![],
+        Not(a) | Next(a) | Finally(a) | Globally(a) => vec![a],
+        And(a, b)
+        | Or(a, b)
+        | Implies(a, b)
+        | Equiv(a, b)
+        | Until(a, b)
+        | Release(a, b)
+        | WeakUntil(a, b)
+        | StrongRelease(a, b) => vec![a, b],
+    }
+}
+
+/// Whether `f` contains the next-time operator `X` anywhere.
+pub fn uses_next(f: &Formula) -> bool {
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        if matches!(g, Formula::Next(_)) {
+            return true;
+        }
+        stack.extend(children(g));
+    }
+    false
+}
+
+/// The names of all atoms occurring in `f`.
+pub fn atoms(f: &Formula) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    let mut stack = vec![f];
+    while let Some(g) = stack.pop() {
+        if let Formula::Atom(name) = g {
+            out.insert(name.clone());
+        }
+        stack.extend(children(g));
+    }
+    out
+}
+
+/// `!f`, as a plain wrapper (no rewriting).
+pub fn negate(f: &Formula) -> Formula {
+    Formula::Not(Box::new(f.clone()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn conjuncts_flatten_only_top_level_and() {
+        let f = parse("(a & b) & (c | d) & G (e & f)").unwrap();
+        let got: Vec<Formula> = conjuncts(&f);
+        let want: Vec<Formula> = ["a", "b", "c | d", "G (e & f)"]
+            .iter()
+            .map(|s| parse(s).unwrap())
+            .collect();
+        assert_eq!(got, want);
+        assert_eq!(conjuncts(&parse("a | b").unwrap()).len(), 1);
+        assert_eq!(conjuncts(&parse("a & (b & c)").unwrap()).len(), 3);
+    }
+
+    #[test]
+    fn atoms_and_next() {
+        let f = parse("G (a -> X b) & 'F' U c").unwrap();
+        assert!(uses_next(&f));
+        assert!(!uses_next(&parse("G F a").unwrap()));
+        let names: Vec<String> = atoms(&f).into_iter().collect();
+        assert_eq!(names, vec!["F", "a", "b", "c"]);
+        assert_eq!(
+            negate(&Formula::True),
+            Formula::Not(Box::new(Formula::True))
+        );
+    }
+}

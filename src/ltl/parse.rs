@@ -1,0 +1,922 @@
+//! The LTL parser: text in the Spot/SPIN syntax of plan-format.md ("LTL
+//! syntax") to a [`Formula`], with character offsets for every atom and for
+//! every error so the caller can underline the offending part of the text.
+//!
+//! Edge: this file knows the concrete syntax only. It does not know which
+//! region names exist (the caller checks atoms against the plan using the
+//! [`AtomSpan`]s) and does no I/O.
+//!
+//! Shape: a hand-written lexer into spanned tokens, then a precedence-climbing
+//! recursive-descent parser. Precedence, loosest first: `<->` (right
+//! associative), `->` (right associative), `|`, `&`, the binary temporal
+//! operators `U R W M` (right associative, as in Spot), then the unary
+//! operators `! X F G`. A word made only of the letters `X F G` (such as `GF`)
+//! is read as that sequence of unary operators, as Spot does for `GF a`.
+//! Nesting depth is bounded so that no input can exhaust the stack.
+
+use std::fmt;
+
+use crate::ltl::Formula;
+
+/// One occurrence of an atom in the parsed text; `start..end` are char offsets
+/// (quotes included for a quoted atom).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AtomSpan {
+    pub name: String,
+    pub start: usize,
+    pub end: usize,
+}
+
+/// Why a text is not a formula; `start..end` are char offsets into the text
+/// (`start == end == len` for "unexpected end of formula").
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ParseError {
+    pub start: usize,
+    pub end: usize,
+    pub message: String,
+    pub hint: Option<String>,
+}
+
+impl fmt::Display for ParseError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} (at character {})", self.message, self.start)?;
+        if let Some(hint) = &self.hint {
+            write!(f, "; hint: {hint}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ParseError {}
+
+/// Deepest formula tree accepted; deeper inputs are rejected with an error
+/// instead of risking a stack overflow in the recursive passes downstream.
+pub const MAX_DEPTH: usize = 500;
+
+/// Bound on the recursion of the descent itself (a parenthesis costs four
+/// levels, a unary operator one).
+const MAX_NESTING: usize = 1000;
+
+/// Parses an LTL formula.
+pub fn parse(text: &str) -> Result<Formula, ParseError> {
+    parse_with_atoms(text).map(|(f, _)| f)
+}
+
+/// Parses an LTL formula and also returns every atom occurrence, in text
+/// order, with its char offsets.
+pub fn parse_with_atoms(text: &str) -> Result<(Formula, Vec<AtomSpan>), ParseError> {
+    let chars: Vec<char> = text.chars().collect();
+    let tokens = lex(&chars)?;
+    let mut parser = Parser {
+        tokens,
+        pos: 0,
+        len: chars.len(),
+        atoms: Vec::new(),
+        nesting: 0,
+    };
+    let (formula, _) = parser.equiv()?;
+    if let Some(tok) = parser.peek() {
+        let tok = tok.clone();
+        return Err(match tok.kind {
+            Tok::RParen => ParseError {
+                start: tok.start,
+                end: tok.end,
+                message: "unmatched `)`".to_string(),
+                hint: None,
+            },
+            _ => {
+                let hint = letter_hint(&tok);
+                ParseError {
+                    start: tok.start,
+                    end: tok.end,
+                    message: format!(
+                        "expected a binary operator or the end of the formula, found {}",
+                        describe(&tok)
+                    ),
+                    hint,
+                }
+            }
+        });
+    }
+    Ok((formula, parser.atoms))
+}
+
+/// Two lines: `text`, then spaces and carets under chars `err_start..err_end`
+/// (at least one caret, placed after the text for an error at its end).
+/// Tabs and line breaks in the text are shown as spaces so the caret lines up.
+pub fn render_caret(text: &str, err_start: usize, err_end: usize) -> String {
+    let shown: String = text
+        .chars()
+        .map(|c| if c.is_whitespace() { ' ' } else { c })
+        .collect();
+    let width = err_end.saturating_sub(err_start).max(1);
+    format!("{shown}\n{}{}", " ".repeat(err_start), "^".repeat(width))
+}
+
+// ---------------------------------------------------------------- lexer
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum Tok {
+    True,
+    False,
+    Atom(String),
+    Not,
+    And,
+    Or,
+    Implies,
+    Equiv,
+    Next,
+    Finally,
+    Globally,
+    Until,
+    Release,
+    WeakUntil,
+    StrongRelease,
+    LParen,
+    RParen,
+}
+
+#[derive(Clone, Debug)]
+struct Token {
+    kind: Tok,
+    start: usize,
+    end: usize,
+    /// The source text of the token.
+    text: String,
+    /// For an operator written as a bare letter: the whole word it came from
+    /// (`GF` for both tokens of `GF`), so a hint can suggest quoting it.
+    word: Option<String>,
+}
+
+fn op_letter(c: char) -> Option<Tok> {
+    Some(match c {
+        'X' => Tok::Next,
+        'F' => Tok::Finally,
+        'G' => Tok::Globally,
+        'U' => Tok::Until,
+        'R' | 'V' => Tok::Release,
+        'W' => Tok::WeakUntil,
+        'M' => Tok::StrongRelease,
+        _ => return None,
+    })
+}
+
+fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
+    let mut tokens = Vec::new();
+    let mut i = 0;
+    let symbols: [(&str, Tok); 16] = [
+        ("<->", Tok::Equiv),
+        ("<=>", Tok::Equiv),
+        ("->", Tok::Implies),
+        ("=>", Tok::Implies),
+        ("<>", Tok::Finally),
+        ("[]", Tok::Globally),
+        ("&&", Tok::And),
+        ("/\\", Tok::And),
+        ("||", Tok::Or),
+        ("\\/", Tok::Or),
+        ("&", Tok::And),
+        ("|", Tok::Or),
+        ("!", Tok::Not),
+        ("~", Tok::Not),
+        ("(", Tok::LParen),
+        (")", Tok::RParen),
+    ];
+    'outer: while i < chars.len() {
+        let c = chars[i];
+        if c.is_whitespace() {
+            i += 1;
+            continue;
+        }
+        for (sym, kind) in &symbols {
+            let n = sym.chars().count();
+            if i + n <= chars.len() && chars[i..i + n].iter().copied().eq(sym.chars()) {
+                tokens.push(Token {
+                    kind: kind.clone(),
+                    start: i,
+                    end: i + n,
+                    text: sym.to_string(),
+                    word: None,
+                });
+                i += n;
+                continue 'outer;
+            }
+        }
+        if c == '"' || c == '\'' {
+            let start = i;
+            let mut j = i + 1;
+            while j < chars.len() && chars[j] != c {
+                j += 1;
+            }
+            if j >= chars.len() {
+                return Err(ParseError {
+                    start,
+                    end: chars.len(),
+                    message: "unterminated quoted atom".to_string(),
+                    hint: Some(format!("close it with {c}")),
+                });
+            }
+            let name: String = chars[start + 1..j].iter().collect();
+            if name.is_empty() {
+                return Err(ParseError {
+                    start,
+                    end: j + 1,
+                    message: "empty quoted atom".to_string(),
+                    hint: None,
+                });
+            }
+            tokens.push(Token {
+                kind: Tok::Atom(name),
+                start,
+                end: j + 1,
+                text: chars[start..=j].iter().collect(),
+                word: None,
+            });
+            i = j + 1;
+            continue;
+        }
+        if c.is_ascii_alphabetic() || c == '_' {
+            let start = i;
+            let mut j = i;
+            while j < chars.len() && (chars[j].is_ascii_alphanumeric() || chars[j] == '_') {
+                j += 1;
+            }
+            let word: String = chars[start..j].iter().collect();
+            i = j;
+            let unary_run = word.chars().all(|ch| matches!(ch, 'X' | 'F' | 'G'));
+            if word == "true" || word == "false" {
+                let kind = if word == "true" {
+                    Tok::True
+                } else {
+                    Tok::False
+                };
+                tokens.push(Token {
+                    kind,
+                    start,
+                    end: j,
+                    text: word,
+                    word: None,
+                });
+            } else if word.chars().count() == 1 && op_letter(c).is_some() || unary_run {
+                for (k, ch) in word.chars().enumerate() {
+                    if let Some(kind) = op_letter(ch) {
+                        tokens.push(Token {
+                            kind,
+                            start: start + k,
+                            end: start + k + 1,
+                            text: ch.to_string(),
+                            word: Some(word.clone()),
+                        });
+                    }
+                }
+            } else {
+                tokens.push(Token {
+                    kind: Tok::Atom(word.clone()),
+                    start,
+                    end: j,
+                    text: word,
+                    word: None,
+                });
+            }
+            continue;
+        }
+        if c.is_ascii_digit() {
+            let start = i;
+            let mut j = i;
+            while j < chars.len() && chars[j].is_ascii_alphanumeric() {
+                j += 1;
+            }
+            let text: String = chars[start..j].iter().collect();
+            let kind = match text.as_str() {
+                "1" => Tok::True,
+                "0" => Tok::False,
+                _ => {
+                    return Err(ParseError {
+                        start,
+                        end: j,
+                        message: format!("`{text}` is not an atom or a constant"),
+                        hint: Some(format!(
+                            "atoms start with a letter or `_`; write '{text}' (quoted) for a region with that name"
+                        )),
+                    })
+                }
+            };
+            tokens.push(Token {
+                kind,
+                start,
+                end: j,
+                text,
+                word: None,
+            });
+            i = j;
+            continue;
+        }
+        return Err(ParseError {
+            start: i,
+            end: i + 1,
+            message: format!("unknown character `{c}`"),
+            hint: None,
+        });
+    }
+    Ok(tokens)
+}
+
+fn describe(tok: &Token) -> String {
+    format!("`{}`", tok.text)
+}
+
+fn is_letter_op(tok: &Token) -> bool {
+    tok.word.is_some()
+}
+
+/// The hint for a bare operator letter the user may have meant as a region.
+fn letter_hint(tok: &Token) -> Option<String> {
+    let word = tok.word.as_ref()?;
+    if word.chars().count() == 1 {
+        Some(format!(
+            "`{word}` is an operator; write '{word}' (quoted) for the region named {word}"
+        ))
+    } else {
+        Some(format!(
+            "`{word}` is read as the operators {}; write '{word}' (quoted) for the region named {word}",
+            word.chars()
+                .map(|c| c.to_string())
+                .collect::<Vec<_>>()
+                .join(" ")
+        ))
+    }
+}
+
+// ---------------------------------------------------------------- parser
+
+struct Parser {
+    tokens: Vec<Token>,
+    pos: usize,
+    len: usize,
+    atoms: Vec<AtomSpan>,
+    /// Current recursion depth of the descent.
+    nesting: usize,
+}
+
+/// A parsed subformula with the depth of its tree.
+type Parsed = (Formula, usize);
+
+impl Parser {
+    fn peek(&self) -> Option<&Token> {
+        self.tokens.get(self.pos)
+    }
+
+    fn peek_kind(&self) -> Option<&Tok> {
+        self.peek().map(|t| &t.kind)
+    }
+
+    fn too_deep(&self, at: usize) -> ParseError {
+        ParseError {
+            start: at.min(self.len),
+            end: (at + 1).min(self.len),
+            message: format!("formula nested too deeply (more than {MAX_DEPTH} levels)"),
+            hint: None,
+        }
+    }
+
+    fn here(&self) -> usize {
+        self.peek().map(|t| t.start).unwrap_or(self.len)
+    }
+
+    fn enter(&mut self) -> Result<(), ParseError> {
+        self.nesting += 1;
+        if self.nesting > MAX_NESTING {
+            return Err(self.too_deep(self.here()));
+        }
+        Ok(())
+    }
+
+    fn leave(&mut self) {
+        self.nesting -= 1;
+    }
+
+    fn node(&self, at: usize, depth: usize, f: Formula) -> Result<Parsed, ParseError> {
+        if depth > MAX_DEPTH {
+            return Err(self.too_deep(at));
+        }
+        Ok((f, depth))
+    }
+
+    /// `implies (<-> equiv)?`
+    fn equiv(&mut self) -> Result<Parsed, ParseError> {
+        self.enter()?;
+        let result = self.equiv_inner();
+        self.leave();
+        result
+    }
+
+    fn equiv_inner(&mut self) -> Result<Parsed, ParseError> {
+        let (lhs, dl) = self.implies()?;
+        if self.peek_kind() == Some(&Tok::Equiv) {
+            let at = self.here();
+            self.pos += 1;
+            let (rhs, dr) = self.equiv()?;
+            return self.node(
+                at,
+                1 + dl.max(dr),
+                Formula::Equiv(Box::new(lhs), Box::new(rhs)),
+            );
+        }
+        Ok((lhs, dl))
+    }
+
+    /// `or (-> implies)?`
+    fn implies(&mut self) -> Result<Parsed, ParseError> {
+        self.enter()?;
+        let result = self.implies_inner();
+        self.leave();
+        result
+    }
+
+    fn implies_inner(&mut self) -> Result<Parsed, ParseError> {
+        let (lhs, dl) = self.or()?;
+        if self.peek_kind() == Some(&Tok::Implies) {
+            let at = self.here();
+            self.pos += 1;
+            let (rhs, dr) = self.implies()?;
+            return self.node(
+                at,
+                1 + dl.max(dr),
+                Formula::Implies(Box::new(lhs), Box::new(rhs)),
+            );
+        }
+        Ok((lhs, dl))
+    }
+
+    /// `and (| and)*`, left-nested.
+    fn or(&mut self) -> Result<Parsed, ParseError> {
+        let (mut acc, mut d) = self.and()?;
+        while self.peek_kind() == Some(&Tok::Or) {
+            let at = self.here();
+            self.pos += 1;
+            let (rhs, dr) = self.and()?;
+            let parsed = self.node(at, 1 + d.max(dr), Formula::Or(Box::new(acc), Box::new(rhs)))?;
+            acc = parsed.0;
+            d = parsed.1;
+        }
+        Ok((acc, d))
+    }
+
+    /// `temporal (& temporal)*`, left-nested.
+    fn and(&mut self) -> Result<Parsed, ParseError> {
+        let (mut acc, mut d) = self.temporal()?;
+        while self.peek_kind() == Some(&Tok::And) {
+            let at = self.here();
+            self.pos += 1;
+            let (rhs, dr) = self.temporal()?;
+            let parsed = self.node(
+                at,
+                1 + d.max(dr),
+                Formula::And(Box::new(acc), Box::new(rhs)),
+            )?;
+            acc = parsed.0;
+            d = parsed.1;
+        }
+        Ok((acc, d))
+    }
+
+    /// `unary ((U|R|W|M) temporal)?`, right associative.
+    fn temporal(&mut self) -> Result<Parsed, ParseError> {
+        self.enter()?;
+        let result = self.temporal_inner();
+        self.leave();
+        result
+    }
+
+    fn temporal_inner(&mut self) -> Result<Parsed, ParseError> {
+        let (lhs, dl) = self.unary()?;
+        let make: fn(Box<Formula>, Box<Formula>) -> Formula = match self.peek_kind() {
+            Some(Tok::Until) => Formula::Until,
+            Some(Tok::Release) => Formula::Release,
+            Some(Tok::WeakUntil) => Formula::WeakUntil,
+            Some(Tok::StrongRelease) => Formula::StrongRelease,
+            _ => return Ok((lhs, dl)),
+        };
+        let at = self.here();
+        self.pos += 1;
+        let (rhs, dr) = self.temporal()?;
+        self.node(at, 1 + dl.max(dr), make(Box::new(lhs), Box::new(rhs)))
+    }
+
+    /// `(! | X | F | G) unary | primary`
+    fn unary(&mut self) -> Result<Parsed, ParseError> {
+        self.enter()?;
+        let result = self.unary_inner();
+        self.leave();
+        result
+    }
+
+    fn unary_inner(&mut self) -> Result<Parsed, ParseError> {
+        let make: fn(Box<Formula>) -> Formula = match self.peek_kind() {
+            Some(Tok::Not) => Formula::Not,
+            Some(Tok::Next) => Formula::Next,
+            Some(Tok::Finally) => Formula::Finally,
+            Some(Tok::Globally) => Formula::Globally,
+            _ => return self.primary(),
+        };
+        let at = self.here();
+        self.pos += 1;
+        let (sub, d) = self.unary()?;
+        self.node(at, 1 + d, make(Box::new(sub)))
+    }
+
+    /// An atom, a constant or a parenthesised formula.
+    fn primary(&mut self) -> Result<Parsed, ParseError> {
+        let Some(tok) = self.peek().cloned() else {
+            return Err(self.expected_operand(None));
+        };
+        match &tok.kind {
+            Tok::True => {
+                self.pos += 1;
+                Ok((Formula::True, 1))
+            }
+            Tok::False => {
+                self.pos += 1;
+                Ok((Formula::False, 1))
+            }
+            Tok::Atom(name) => {
+                self.pos += 1;
+                self.atoms.push(AtomSpan {
+                    name: name.clone(),
+                    start: tok.start,
+                    end: tok.end,
+                });
+                Ok((Formula::Atom(name.clone()), 1))
+            }
+            Tok::LParen => {
+                self.pos += 1;
+                let inner = self.equiv()?;
+                match self.peek() {
+                    Some(t) if t.kind == Tok::RParen => {
+                        self.pos += 1;
+                        Ok(inner)
+                    }
+                    None => Err(ParseError {
+                        start: tok.start,
+                        end: tok.end,
+                        message: "unclosed parenthesis".to_string(),
+                        hint: Some("add a matching `)`".to_string()),
+                    }),
+                    Some(t) => {
+                        let t = t.clone();
+                        Err(ParseError {
+                            start: t.start,
+                            end: t.end,
+                            message: format!(
+                                "expected `)` or a binary operator, found {}",
+                                describe(&t)
+                            ),
+                            hint: letter_hint(&t).or_else(|| {
+                                Some(format!("the `(` at character {} is not closed", tok.start))
+                            }),
+                        })
+                    }
+                }
+            }
+            _ => Err(self.expected_operand(Some(&tok))),
+        }
+    }
+
+    /// "expected an atom ..." at the current token (or the end), with a hint
+    /// when a bare operator letter was probably meant as a region name.
+    fn expected_operand(&self, found: Option<&Token>) -> ParseError {
+        let prev = self.pos.checked_sub(1).and_then(|p| self.tokens.get(p));
+        let hint = prev
+            .filter(|p| is_letter_op(p))
+            .and_then(letter_hint)
+            .or_else(|| found.filter(|t| is_letter_op(t)).and_then(letter_hint));
+        let (start, end, what) = match found {
+            Some(t) => (t.start, t.end, describe(t)),
+            None => (self.len, self.len, "the end of the formula".to_string()),
+        };
+        ParseError {
+            start,
+            end,
+            message: format!("expected an atom, `(`, `!` or a unary operator, found {what}"),
+            hint,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn atom(s: &str) -> Box<Formula> {
+        Box::new(Formula::Atom(s.to_string()))
+    }
+
+    fn err(text: &str) -> ParseError {
+        match parse(text) {
+            Ok(f) => panic!("{text:?} parsed as {f:?}"),
+            Err(e) => e,
+        }
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        use Formula::*;
+        let a = || atom("a");
+        let b = || atom("b");
+        let c = || atom("c");
+        assert_eq!(
+            parse("a | b & c").unwrap(),
+            Or(a(), Box::new(And(b(), c())))
+        );
+        assert_eq!(
+            parse("a -> b -> c").unwrap(),
+            Implies(a(), Box::new(Implies(b(), c())))
+        );
+        assert_eq!(
+            parse("a <-> b <-> c").unwrap(),
+            Equiv(a(), Box::new(Equiv(b(), c())))
+        );
+        assert_eq!(
+            parse("a U b R c").unwrap(),
+            Until(a(), Box::new(Release(b(), c())))
+        );
+        assert_eq!(
+            parse("a & b U c").unwrap(),
+            And(a(), Box::new(Until(b(), c())))
+        );
+        assert_eq!(parse("!a U b").unwrap(), Until(Box::new(Not(a())), b()));
+        assert_eq!(
+            parse("a & b & c").unwrap(),
+            And(Box::new(And(a(), b())), c())
+        );
+        assert_eq!(
+            parse("a | b -> c <-> a").unwrap(),
+            Equiv(Box::new(Implies(Box::new(Or(a(), b())), c())), a())
+        );
+        assert_eq!(
+            parse("a W b M c").unwrap(),
+            WeakUntil(a(), Box::new(StrongRelease(b(), c())))
+        );
+    }
+
+    #[test]
+    fn alternative_spellings() {
+        assert_eq!(
+            parse("[]<> a && ~b || c => d <=> e").unwrap(),
+            parse("G F a & !b | c -> d <-> e").unwrap()
+        );
+        assert_eq!(parse("a /\\ b \\/ c").unwrap(), parse("a & b | c").unwrap());
+        assert_eq!(parse("a V b").unwrap(), parse("a R b").unwrap());
+        assert_eq!(parse("1 & 0").unwrap(), parse("true & false").unwrap());
+        assert_eq!(parse("1").unwrap(), Formula::True);
+    }
+
+    #[test]
+    fn unary_juxtaposition() {
+        let gfa = Formula::Globally(Box::new(Formula::Finally(atom("a"))));
+        assert_eq!(parse("G F a").unwrap(), gfa);
+        assert_eq!(parse("GF a").unwrap(), gfa);
+        assert_eq!(parse("G(F(a))").unwrap(), gfa);
+        assert_eq!(parse("GF(a)").unwrap(), gfa);
+        assert_eq!(
+            parse("XX a").unwrap(),
+            Formula::Next(Box::new(Formula::Next(atom("a"))))
+        );
+        // Words that are not made only of X, F, G are atoms.
+        assert_eq!(parse("GFa").unwrap(), Formula::Atom("GFa".into()));
+        assert_eq!(parse("Fx").unwrap(), Formula::Atom("Fx".into()));
+        assert_eq!(parse("UR").unwrap(), Formula::Atom("UR".into()));
+    }
+
+    #[test]
+    fn quoted_atoms() {
+        assert_eq!(parse("'F'").unwrap(), Formula::Atom("F".into()));
+        assert_eq!(parse("\"G\"").unwrap(), Formula::Atom("G".into()));
+        assert_eq!(parse("'true'").unwrap(), Formula::Atom("true".into()));
+        assert_eq!(parse("\"a b\"").unwrap(), Formula::Atom("a b".into()));
+        let (f, atoms) = parse_with_atoms("G F ('D' & E & 'F')").unwrap();
+        assert_eq!(
+            f,
+            Formula::Globally(Box::new(Formula::Finally(Box::new(Formula::And(
+                Box::new(Formula::And(atom("D"), atom("E"))),
+                atom("F")
+            )))))
+        );
+        assert_eq!(
+            atoms,
+            vec![
+                AtomSpan {
+                    name: "D".into(),
+                    start: 5,
+                    end: 8
+                },
+                AtomSpan {
+                    name: "E".into(),
+                    start: 11,
+                    end: 12
+                },
+                AtomSpan {
+                    name: "F".into(),
+                    start: 15,
+                    end: 18
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn atom_spans_are_char_offsets() {
+        let (_, atoms) = parse_with_atoms("\"é\" & b").unwrap();
+        assert_eq!(
+            atoms,
+            vec![
+                AtomSpan {
+                    name: "é".into(),
+                    start: 0,
+                    end: 3
+                },
+                AtomSpan {
+                    name: "b".into(),
+                    start: 6,
+                    end: 7
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn unexpected_token() {
+        let e = err("a & )");
+        assert_eq!((e.start, e.end), (4, 5));
+        assert_eq!(
+            e.message,
+            "expected an atom, `(`, `!` or a unary operator, found `)`"
+        );
+        assert_eq!(e.hint, None);
+        let e = err("a &");
+        assert_eq!((e.start, e.end), (3, 3));
+        assert!(e.message.ends_with("found the end of the formula"));
+        let e = err("");
+        assert_eq!((e.start, e.end), (0, 0));
+        let e = err("a b");
+        assert_eq!((e.start, e.end), (2, 3));
+        assert!(e.message.starts_with("expected a binary operator"));
+        let e = err("a)");
+        assert_eq!(
+            (e.start, e.end, e.message.as_str()),
+            (1, 2, "unmatched `)`")
+        );
+    }
+
+    #[test]
+    fn operator_letter_hints() {
+        let f_hint =
+            Some("`F` is an operator; write 'F' (quoted) for the region named F".to_string());
+        let e = err("G F & D");
+        assert_eq!((e.start, e.end), (4, 5));
+        assert_eq!(e.hint, f_hint);
+        let e = err("F U G");
+        assert_eq!((e.start, e.end), (2, 3));
+        assert_eq!(e.hint, f_hint);
+        let e = err("G F");
+        assert_eq!((e.start, e.end), (3, 3));
+        assert_eq!(e.hint, f_hint);
+        let e = err("D & F");
+        assert_eq!((e.start, e.end), (5, 5));
+        assert_eq!(e.hint, f_hint);
+        let e = err("a & U");
+        assert_eq!((e.start, e.end), (4, 5));
+        assert_eq!(
+            e.hint,
+            Some("`U` is an operator; write 'U' (quoted) for the region named U".to_string())
+        );
+        let e = err("D & GF");
+        assert_eq!(
+            e.hint,
+            Some(
+                "`GF` is read as the operators G F; write 'GF' (quoted) for the region named GF"
+                    .to_string()
+            )
+        );
+        // After quoting, the next letter gets the hint.
+        let e = err("'F' U G");
+        assert_eq!((e.start, e.end), (7, 7));
+        assert_eq!(
+            e.hint,
+            Some("`G` is an operator; write 'G' (quoted) for the region named G".to_string())
+        );
+        assert!(parse("'F' U 'G'").is_ok());
+    }
+
+    #[test]
+    fn unclosed_parenthesis_points_at_the_open_one() {
+        let e = err("G ((a | b) & c");
+        assert_eq!((e.start, e.end), (2, 3));
+        assert_eq!(e.message, "unclosed parenthesis");
+        let e = err("(a b)");
+        assert_eq!((e.start, e.end), (3, 4));
+        assert!(e.message.starts_with("expected `)`"));
+    }
+
+    #[test]
+    fn lexical_errors() {
+        let e = err("a & 'F");
+        assert_eq!((e.start, e.end), (4, 6));
+        assert_eq!(e.message, "unterminated quoted atom");
+        let e = err("a & \"F");
+        assert_eq!((e.start, e.end), (4, 6));
+        let e = err("a # b");
+        assert_eq!((e.start, e.end), (2, 3));
+        assert_eq!(e.message, "unknown character `#`");
+        let e = err("a & 12");
+        assert_eq!((e.start, e.end), (4, 6));
+        let e = err("a & ''");
+        assert_eq!(e.message, "empty quoted atom");
+        let e = err("a [ b");
+        assert_eq!((e.start, e.end), (2, 3));
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_crash() {
+        let deep = format!("{}a{}", "(".repeat(100_000), ")".repeat(100_000));
+        assert!(err(&deep).message.contains("nested too deeply"));
+        let chain = vec!["a"; 100_000].join(" & ");
+        assert!(err(&chain).message.contains("nested too deeply"));
+        let nots = format!("{}a", "!".repeat(100_000));
+        assert!(err(&nots).message.contains("nested too deeply"));
+        let ok = format!("{}a{}", "(".repeat(50), ")".repeat(50));
+        assert_eq!(parse(&ok).unwrap(), Formula::Atom("a".into()));
+    }
+
+    #[test]
+    fn caret_rendering() {
+        assert_eq!(render_caret("a & )", 4, 5), "a & )\n    ^");
+        assert_eq!(render_caret("G 'Q' & b", 2, 5), "G 'Q' & b\n  ^^^");
+        assert_eq!(render_caret("a &", 3, 3), "a &\n   ^");
+    }
+
+    #[test]
+    fn every_spot_pattern_parses() {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../shared/bench/ltl-patterns-spot.tsv"
+        );
+        let text = std::fs::read_to_string(path)
+            .or_else(|_| std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv"))
+            .expect("benchmark file");
+        let mut count = 0;
+        for line in text.lines().skip(1) {
+            let formula = line.split('\t').next().unwrap_or("");
+            if formula.is_empty() {
+                continue;
+            }
+            if let Err(e) = parse(formula) {
+                panic!("{formula}: {e}\n{}", render_caret(formula, e.start, e.end));
+            }
+            count += 1;
+        }
+        assert!(count > 100, "only {count} formulas read");
+    }
+
+    #[test]
+    fn spot_style_parenthesised_output() {
+        use Formula::*;
+        assert_eq!(
+            parse("G(!(p0))").unwrap(),
+            Globally(Box::new(Not(atom("p0"))))
+        );
+        assert_eq!(
+            parse("(F(p0)) -> ((!(p1)) U (p0))").unwrap(),
+            Implies(
+                Box::new(Finally(atom("p0"))),
+                Box::new(Until(Box::new(Not(atom("p1"))), atom("p0")))
+            )
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
+        #[test]
+        fn never_panics_on_random_text(s in "\\PC{0,40}") {
+            let _ = parse_with_atoms(&s);
+        }
+
+        #[test]
+        fn never_panics_on_random_token_soup(
+            parts in proptest::collection::vec(
+                proptest::sample::select(vec![
+                    "a", "F", "G", "X", "U", "R", "W", "M", "(", ")", "!", "&", "|", "->",
+                    "<->", "<>", "[]", "'F'", "\"", "'", "true", "0", "1", " ", "GF", "~", "/\\",
+                ]),
+                0..20,
+            )
+        ) {
+            let s: String = parts.concat();
+            if let Err(e) = parse_with_atoms(&s) {
+                let len = s.chars().count();
+                proptest::prop_assert!(e.start <= e.end && e.end <= len, "{s:?}: {e:?}");
+                let _ = render_caret(&s, e.start, e.end);
+            }
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! The typed, validated plan that every stage after loading works on.
+//!
+//! Built only by [`crate::plan::load`] from the wire types; every index in
+//! here is valid (regions, states, sync labels), every polygon is simple and
+//! every formula parsed. No serde: serialization stays at the edge.
+
+use crate::geom::{Polygon, Vec2};
+use crate::ltl::Formula;
+
+#[derive(Clone, Debug)]
+pub struct Plan {
+    pub name: String,
+    pub workspace: Workspace,
+    pub robots: Robots,
+    pub controller: Controller,
+    pub dynamic_obstacles: Vec<DynamicObstacle>,
+    pub roadmap: Option<Roadmap>,
+    pub teams: Vec<Team>,
+    /// The top-level formula over every team's region propositions, if any.
+    pub spec: Option<Spec>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    pub boundary: Polygon,
+    /// Sorted by name; a region index is the position here.
+    pub regions: Vec<Region>,
+    pub walls: Vec<Wall>,
+    pub discs: Vec<Disc>,
+    /// Declared adjacency as region index pairs (i < j), sorted, if given.
+    pub adjacency: Option<Vec<(usize, usize)>>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Region {
+    pub name: String,
+    pub polygon: Polygon,
+    /// The goal as written in the plan, if any.
+    pub declared_goal: Option<Vec2>,
+}
+
+/// A polyline wall; a closed polygon repeats its first point.
+#[derive(Clone, Debug)]
+pub struct Wall {
+    pub points: Vec<Vec2>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Disc {
+    pub center: Vec2,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Robots {
+    pub safety_distance: f64,
+    pub max_speed: f64,
+    pub gamma: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControllerMode {
+    Decentralized,
+    Centralized,
+}
+
+#[derive(Clone, Debug)]
+pub struct Controller {
+    pub mode: ControllerMode,
+    pub dt: f64,
+    /// `None`: unlimited.
+    pub sensing_radius: Option<f64>,
+    pub nominal_gain: f64,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpeedNorm {
+    L2,
+    Linf,
+}
+
+#[derive(Clone, Debug)]
+pub struct DynamicObstacle {
+    pub name: String,
+    pub max_speed: f64,
+    pub speed_norm: SpeedNorm,
+}
+
+#[derive(Clone, Debug)]
+pub struct Roadmap {
+    /// Sorted by name.
+    pub nodes: Vec<(String, Vec2)>,
+    /// Node index pairs.
+    pub edges: Vec<(usize, usize)>,
+}
+
+/// A formula together with the text it was parsed from.
+#[derive(Clone, Debug)]
+pub struct Spec {
+    pub text: String,
+    pub formula: Formula,
+    /// JSON path of the string in the plan file (for diagnostics and SARIF).
+    pub json_path: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Team {
+    pub name: String,
+    /// The team's `max_speed` if it overrides the robots' one.
+    pub max_speed: f64,
+    pub swarm: Spec,
+    pub robot: Vec<Spec>,
+    pub groups: Vec<Group>,
+    /// Sync labels used by this team's groups, sorted; a label index is the position here.
+    pub sync_labels: Vec<String>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Group {
+    pub name: String,
+    /// Robot names (generated `<group>.<k>` when the plan gives a count).
+    pub robots: Vec<String>,
+    pub lts: Lts,
+    /// JSON path of the group's `run` or `lts` (for diagnostics and SARIF).
+    pub json_path: String,
+}
+
+/// A group's symbolic controller: a labelled transition system.
+#[derive(Clone, Debug)]
+pub struct Lts {
+    pub states: Vec<LtsState>,
+    pub initial: usize,
+    /// `succ[q]`: successor state indices of `q`, sorted, without duplicates.
+    pub succ: Vec<Vec<usize>>,
+}
+
+#[derive(Clone, Debug)]
+pub struct LtsState {
+    /// The state's name (`lts` form) or a generated one (`run` form: `p0`, `l3`, ...).
+    pub name: String,
+    /// Index into `Workspace::regions`.
+    pub region: usize,
+    /// Index into the team's `sync_labels`.
+    pub sync: Option<usize>,
+}
+
+impl Plan {
+    pub fn region_names(&self) -> Vec<&str> {
+        self.workspace.regions.iter().map(|r| r.name.as_str()).collect()
+    }
+}

@@ -1,0 +1,153 @@
+//! Wire types: the plan file exactly as plan-format.md (version 1) writes it.
+//!
+//! Only serde shapes live here; every meaning (defaults that depend on other
+//! fields, cross references, geometry) is decided in `validate`. Unknown
+//! fields are rejected everywhere so that a typo cannot weaken a check.
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+/// A point `[x, y]`; any other length is rejected with a message that says so.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point(pub [f64; 2]);
+
+impl<'de> Deserialize<'de> for Point {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let v: Vec<f64> = Vec::deserialize(d)?;
+        match v.as_slice() {
+            [x, y] => Ok(Point([*x, *y])),
+            _ => Err(serde::de::Error::custom(format!("a point is [x, y] (two numbers), found {} numbers", v.len()))),
+        }
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WirePlan {
+    pub swarmcheck: u64,
+    pub name: String,
+    pub workspace: WireWorkspace,
+    pub robots: WireRobots,
+    pub controller: WireController,
+    #[serde(default)]
+    pub dynamic_obstacles: Vec<WireObstacle>,
+    pub roadmap: Option<WireRoadmap>,
+    pub teams: Vec<WireTeam>,
+    pub spec: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireWorkspace {
+    pub boundary: Vec<Point>,
+    pub regions: BTreeMap<String, WireRegion>,
+    #[serde(default)]
+    pub walls: Vec<Vec<Point>>,
+    #[serde(default)]
+    pub discs: Vec<WireDisc>,
+    pub adjacency: Option<Vec<[String; 2]>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireRegion {
+    pub polygon: Vec<Point>,
+    pub goal: Option<Point>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireDisc {
+    pub center: Point,
+    pub radius: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireRobots {
+    pub safety_distance: f64,
+    pub max_speed: f64,
+    pub gamma: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum WireMode {
+    Decentralized,
+    Centralized,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireController {
+    pub mode: WireMode,
+    pub dt: f64,
+    pub sensing_radius: Option<f64>,
+    pub nominal_gain: f64,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum WireNorm {
+    L2,
+    Linf,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireObstacle {
+    pub name: String,
+    pub max_speed: f64,
+    pub speed_norm: Option<WireNorm>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireRoadmap {
+    pub nodes: BTreeMap<String, Point>,
+    #[serde(default)]
+    pub edges: Vec<[String; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireTeam {
+    pub name: String,
+    pub max_speed: Option<f64>,
+    pub spec: WireTeamSpec,
+    pub groups: Vec<WireGroup>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireTeamSpec {
+    pub swarm: String,
+    #[serde(default)]
+    pub robot: Vec<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireGroup {
+    pub name: String,
+    pub robots: serde_json::Value,
+    pub run: Option<String>,
+    pub lts: Option<WireLts>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireLts {
+    pub initial: String,
+    pub states: BTreeMap<String, WireLtsState>,
+    #[serde(default)]
+    pub transitions: Vec<[String; 2]>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireLtsState {
+    pub region: String,
+    pub sync: Option<String>,
+}

@@ -1,0 +1,91 @@
+//! `verify(plan, options)`: runs the requested families in the fixed order
+//! and assembles the certificate model and the files that go beside it.
+//!
+//! This is the library's entry point; it does no I/O. Each family module
+//! turns one stage's plain results into certificate obligations.
+
+pub mod geometry;
+
+use std::time::{Duration, Instant};
+
+use crate::cert::model::{Certificate, Obligation, Overall, PlanRef, Settings, Tool, CERTIFICATE_VERSION};
+use crate::plan::Plan;
+
+/// The verification families, in certificate order.
+pub const FAMILIES: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
+
+/// Families this build implements; the others are reported as not run.
+pub const IMPLEMENTED: [&str; 1] = ["geometry"];
+
+#[derive(Clone, Debug)]
+pub struct Options {
+    pub families: Vec<String>,
+    pub seed: u64,
+    pub samples: u64,
+    pub confidence: f64,
+    pub max_states: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { families: FAMILIES.iter().map(|s| s.to_string()).collect(), seed: 1, samples: 100_000, confidence: 0.99, max_states: 5_000_000 }
+    }
+}
+
+/// A file that goes beside the certificate: a path relative to the output root
+/// (`proofs/<plan>/...`, `counterexamples/<plan>/...`) and its bytes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputFile {
+    pub path: String,
+    pub contents: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Verification {
+    pub certificate: Certificate,
+    pub files: Vec<OutputFile>,
+    /// Wall-clock time per family run (summary and report only; never in the certificate).
+    pub timings: Vec<(String, Duration)>,
+    /// Requested families this build cannot run yet.
+    pub not_run: Vec<String>,
+}
+
+/// Runs the requested families on a validated plan. `plan_sha256` is the
+/// hash of the plan file's bytes (the caller read them).
+pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
+    let mut obligations: Vec<Obligation> = Vec::new();
+    let files = Vec::new();
+    let mut timings = Vec::new();
+    let mut ran = Vec::new();
+    let mut not_run = Vec::new();
+    let mut warnings = Vec::new();
+    for fam in FAMILIES {
+        if !opts.families.iter().any(|f| f == fam) {
+            continue;
+        }
+        if !IMPLEMENTED.contains(&fam) {
+            not_run.push(fam.to_string());
+            continue;
+        }
+        let t0 = Instant::now();
+        match fam {
+            "geometry" => obligations.extend(geometry::obligations(plan)),
+            _ => unreachable!("IMPLEMENTED lists only families handled here"),
+        }
+        timings.push((fam.to_string(), t0.elapsed()));
+        ran.push(fam.to_string());
+    }
+    if !not_run.is_empty() {
+        warnings.push(format!("families requested but not built in this version, so nothing about them is established: {}", not_run.join(", ")));
+    }
+    let certificate = Certificate {
+        swarmcheck_certificate: CERTIFICATE_VERSION,
+        tool: Tool { name: "swarmcheck".into(), version: env!("CARGO_PKG_VERSION").into() },
+        plan: PlanRef { name: plan.name.clone(), sha256: plan_sha256.to_string() },
+        settings: Settings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence, max_states: opts.max_states, families: ran },
+        verdict: if not_run.is_empty() { Certificate::overall(&obligations) } else { Overall::Inconclusive },
+        obligations,
+        warnings,
+    };
+    Verification { certificate, files, timings, not_run }
+}

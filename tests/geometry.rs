@@ -1,0 +1,100 @@
+//! Geometry obligations on hand-made workspaces whose answers are known.
+
+use serde_json::{json, Value};
+use swarmcheck::cert::model::{Obligation, Verdict};
+
+/// Two 2 m x 2 m rooms A | B sharing the edge x = 2, a wall on that edge
+/// leaving an opening [y0, y1], with `ds` the safety distance.
+fn two_rooms(opening: (f64, f64), ds: f64, robots: u64, goal_a: Option<[f64; 2]>) -> Value {
+    let mut a = json!({ "polygon": [[0, 0], [2, 0], [2, 2], [0, 2]] });
+    if let Some(g) = goal_a {
+        a["goal"] = json!(g);
+    }
+    json!({
+        "swarmcheck": 1, "name": "rooms",
+        "workspace": {
+            "boundary": [[0, 0], [4, 0], [4, 2], [0, 2]],
+            "regions": { "A": a, "B": { "polygon": [[2, 0], [4, 0], [4, 2], [2, 2]] } },
+            "walls": [ [[2, 0], [2, opening.0]], [[2, opening.1], [2, 2]] ]
+        },
+        "robots": { "safety_distance": ds, "max_speed": 0.2, "gamma": 50.0 },
+        "controller": { "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 },
+        "teams": [{ "name": "t", "spec": { "swarm": "G F A" },
+                    "groups": [{ "name": "g", "robots": robots, "run": "A* B" }] }]
+    })
+}
+
+fn geometry(plan: &Value) -> Vec<Obligation> {
+    let p = swarmcheck::plan::load("test.json", &plan.to_string()).expect("valid plan");
+    swarmcheck::verify::geometry::obligations(&p)
+}
+
+fn verdict(obs: &[Obligation], id: &str) -> Verdict {
+    obs.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}")).verdict
+}
+
+#[test]
+fn a_gap_narrower_than_twice_the_safety_distance_is_not_a_passage() {
+    // Opening of 0.28 m with D_s = 0.15: the best point is 0.14 m from both wall ends.
+    let obs = geometry(&two_rooms((0.86, 1.14), 0.15, 1, None));
+    assert_eq!(verdict(&obs, "geometry/adjacency/t/g"), Verdict::Refuted);
+    let o = obs.iter().find(|o| o.id == "geometry/adjacency/t/g").unwrap();
+    let link = &o.evidence["non_adjacent_steps"][0]["link"];
+    assert_eq!(link["adjacent"], false);
+    assert!((link["best_clearance"].as_f64().unwrap() - 0.14).abs() < 1e-6);
+}
+
+#[test]
+fn a_gap_of_exactly_twice_the_safety_distance_passes() {
+    let obs = geometry(&two_rooms((0.85, 1.15), 0.15, 1, None));
+    assert_eq!(verdict(&obs, "geometry/adjacency/t/g"), Verdict::Holds);
+}
+
+#[test]
+fn a_fully_walled_shared_edge_is_not_a_passage() {
+    let obs = geometry(&two_rooms((1.0, 1.0), 0.15, 1, None));
+    assert_eq!(verdict(&obs, "geometry/adjacency/t/g"), Verdict::Refuted);
+}
+
+#[test]
+fn a_goal_too_close_to_a_wall_is_refuted_and_the_default_goal_is_clear() {
+    let obs = geometry(&two_rooms((0.5, 1.5), 0.15, 1, Some([0.1, 1.0])));
+    assert_eq!(verdict(&obs, "geometry/goal-clearance/A"), Verdict::Refuted);
+    let o = obs.iter().find(|o| o.id == "geometry/goal-clearance/A").unwrap();
+    assert!((o.evidence["wall_distance"].as_f64().unwrap() - 0.1).abs() < 1e-9);
+    // B's goal is the point farthest from its boundary: its centre, 1 m from every side.
+    assert_eq!(verdict(&obs, "geometry/goal-clearance/B"), Verdict::Holds);
+    let b = obs.iter().find(|o| o.id == "geometry/goal-clearance/B").unwrap();
+    assert!((b.evidence["edge_distance"].as_f64().unwrap() - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn a_region_too_small_for_its_group_is_refuted_by_the_packing_bound() {
+    // 2 m x 2 m with D_s = 0.5: the packing bound allows (4 + 8*0.25 + pi/16)/(pi/16) ~ 31.
+    let obs = geometry(&two_rooms((0.5, 1.5), 0.5, 40, None));
+    assert_eq!(verdict(&obs, "geometry/capacity/t/A"), Verdict::Refuted);
+}
+
+#[test]
+fn a_region_that_fits_its_group_gets_a_checked_placement() {
+    let obs = geometry(&two_rooms((0.5, 1.5), 0.3, 9, None));
+    assert_eq!(verdict(&obs, "geometry/capacity/t/A"), Verdict::Holds);
+    let o = obs.iter().find(|o| o.id == "geometry/capacity/t/A").unwrap();
+    let pts: Vec<(f64, f64)> = o.evidence["placement"].as_array().unwrap().iter().map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap())).collect();
+    assert_eq!(pts.len(), 9);
+    for (i, a) in pts.iter().enumerate() {
+        // inside A, 0.3 m from the boundary walls
+        assert!(a.0 >= 0.3 - 1e-6 && a.1 >= 0.3 - 1e-6 && a.1 <= 1.7 + 1e-6 && a.0 < 2.0);
+        for b in &pts[i + 1..] {
+            assert!(((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt() >= 0.3 - 1e-6);
+        }
+    }
+}
+
+#[test]
+fn a_declared_edge_without_a_passage_is_a_finding() {
+    let mut p = two_rooms((1.0, 1.0), 0.15, 1, None);
+    p["workspace"]["adjacency"] = json!([["A", "B"]]);
+    let obs = geometry(&p);
+    assert_eq!(verdict(&obs, "geometry/declared-adjacency"), Verdict::Refuted);
+}
