@@ -15,7 +15,11 @@ use swarmcheck::plan;
 use swarmcheck::verify::{self, Options, FAMILIES};
 
 #[derive(Parser)]
-#[command(name = "swarmcheck", version, about = "Certifies robot-swarm plans (temporal logic, synchronization, geometry, barrier constraints) before deployment")]
+#[command(
+    name = "swarmcheck",
+    version,
+    about = "Certifies robot-swarm plans (temporal logic, synchronization, geometry, barrier constraints) before deployment"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -80,7 +80,8 @@ fn a_region_that_fits_its_group_gets_a_checked_placement() {
     let obs = geometry(&two_rooms((0.5, 1.5), 0.3, 9, None));
     assert_eq!(verdict(&obs, "geometry/capacity/t/A"), Verdict::Holds);
     let o = obs.iter().find(|o| o.id == "geometry/capacity/t/A").unwrap();
-    let pts: Vec<(f64, f64)> = o.evidence["placement"].as_array().unwrap().iter().map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap())).collect();
+    let pts: Vec<(f64, f64)> =
+        o.evidence["placement"].as_array().unwrap().iter().map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap())).collect();
     assert_eq!(pts.len(), 9);
     for (i, a) in pts.iter().enumerate() {
         // inside A, 0.3 m from the boundary walls

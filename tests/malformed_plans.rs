@@ -46,11 +46,7 @@ const CASES: &[(&str, usize, usize, &str, &str)] = &[
 ];
 
 fn run(file: &str, out: &std::path::Path) -> (i32, String) {
-    let o = Command::new(env!("CARGO_BIN_EXE_swarmcheck"))
-        .args(["verify", file, "--out"])
-        .arg(out)
-        .output()
-        .expect("the binary runs");
+    let o = Command::new(env!("CARGO_BIN_EXE_swarmcheck")).args(["verify", file, "--out"]).arg(out).output().expect("the binary runs");
     (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
 }
 

@@ -20,8 +20,15 @@ fn mark(v: Verdict) -> &'static str {
 pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# swarmcheck report: {}\n", plan.name);
-    let _ = writeln!(s, "Verdict: **{:?}**. Plan SHA-256 `{}`; swarmcheck {}; seed {}; families run: {}.\n",
-        c.verdict, c.plan.sha256, c.tool.version, c.settings.seed, c.settings.families.join(", "));
+    let _ = writeln!(
+        s,
+        "Verdict: **{:?}**. Plan SHA-256 `{}`; swarmcheck {}; seed {}; families run: {}.\n",
+        c.verdict,
+        c.plan.sha256,
+        c.tool.version,
+        c.settings.seed,
+        c.settings.families.join(", ")
+    );
     for w in &c.warnings {
         let _ = writeln!(s, "> warning: {w}\n");
     }
@@ -45,5 +52,8 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
 pub fn html(c: &Certificate, plan: &Plan) -> String {
     let md = markdown(c, plan);
     let esc = md.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;");
-    format!("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>swarmcheck: {}</title></head><body><pre>{}</pre></body></html>\n", plan.name, esc)
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>swarmcheck: {}</title></head><body><pre>{}</pre></body></html>\n",
+        plan.name, esc
+    )
 }

@@ -193,9 +193,7 @@ impl Polygon {
                 if orient(a, b, c) <= 0.0 {
                     continue;
                 }
-                let blocked = idx.iter().any(|&j| {
-                    j != ia && j != ib && j != ic && point_in_triangle(pts[j], a, b, c)
-                });
+                let blocked = idx.iter().any(|&j| j != ia && j != ib && j != ic && point_in_triangle(pts[j], a, b, c));
                 if !blocked {
                     out.push([a, b, c]);
                     idx.remove(k);
@@ -323,12 +321,7 @@ impl Ord for Cell {
 
 /// A point where two intersecting segments meet (or their closest pair's midpoint).
 fn closest_between(s: &Segment, t: &Segment) -> Vec2 {
-    let cands = [
-        (s.a, t.closest_point(s.a)),
-        (s.b, t.closest_point(s.b)),
-        (s.closest_point(t.a), t.a),
-        (s.closest_point(t.b), t.b),
-    ];
+    let cands = [(s.a, t.closest_point(s.a)), (s.b, t.closest_point(s.b)), (s.closest_point(t.a), t.a), (s.closest_point(t.b), t.b)];
     if s.crosses_properly(t) {
         let d1 = orient(t.a, t.b, s.a);
         let d2 = orient(t.a, t.b, s.b);

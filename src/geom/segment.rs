@@ -49,17 +49,13 @@ impl Segment {
         let d3 = orient(o.a, o.b, self.a);
         let d4 = orient(o.a, o.b, self.b);
         let tol = EPS * (self.length() + o.length()).max(1.0);
-        ((d1 > tol && d2 < -tol) || (d1 < -tol && d2 > tol))
-            && ((d3 > tol && d4 < -tol) || (d3 < -tol && d4 > tol))
+        ((d1 > tol && d2 < -tol) || (d1 < -tol && d2 > tol)) && ((d3 > tol && d4 < -tol) || (d3 < -tol && d4 > tol))
     }
 
     pub fn distance_to_segment(&self, o: &Segment) -> f64 {
         if self.crosses_properly(o) {
             return 0.0;
         }
-        self.distance_to_point(o.a)
-            .min(self.distance_to_point(o.b))
-            .min(o.distance_to_point(self.a))
-            .min(o.distance_to_point(self.b))
+        self.distance_to_point(o.a).min(self.distance_to_point(o.b)).min(o.distance_to_point(self.a)).min(o.distance_to_point(self.b))
     }
 }

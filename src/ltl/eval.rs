@@ -22,19 +22,12 @@ use crate::ltl::Formula;
 /// Whether `prefix·cycle^ω` satisfies `f` at its first position; an atom
 /// holds at a position iff its name is in that position's set. An empty
 /// `cycle` is not a word: every formula is reported false on it.
-pub fn holds_on_lasso(
-    f: &Formula,
-    prefix: &[BTreeSet<String>],
-    cycle: &[BTreeSet<String>],
-) -> bool {
+pub fn holds_on_lasso(f: &Formula, prefix: &[BTreeSet<String>], cycle: &[BTreeSet<String>]) -> bool {
     if cycle.is_empty() {
         return false;
     }
     let letters: Vec<&BTreeSet<String>> = prefix.iter().chain(cycle.iter()).collect();
-    let word = Word {
-        letters,
-        loop_start: prefix.len(),
-    };
+    let word = Word { letters, loop_start: prefix.len() };
     word.values(f)[0]
 }
 
@@ -62,10 +55,7 @@ impl Word<'_> {
         let n = self.len();
         let map2 = |a: &Formula, b: &Formula, op: fn(bool, bool) -> bool| {
             let (va, vb) = (self.values(a), self.values(b));
-            va.iter()
-                .zip(&vb)
-                .map(|(&x, &y)| op(x, y))
-                .collect::<Vec<bool>>()
+            va.iter().zip(&vb).map(|(&x, &y)| op(x, y)).collect::<Vec<bool>>()
         };
         match f {
             True => vec![true; n],
@@ -142,18 +132,12 @@ mod tests {
 
     /// A word from strings like `"a b"` (the atoms true at that position).
     fn letters(spec: &[&str]) -> Vec<BTreeSet<String>> {
-        spec.iter()
-            .map(|s| s.split_whitespace().map(str::to_string).collect())
-            .collect()
+        spec.iter().map(|s| s.split_whitespace().map(str::to_string).collect()).collect()
     }
 
     fn check(formula: &str, prefix: &[&str], cycle: &[&str], want: bool) {
         let f = parse(formula).unwrap();
-        assert_eq!(
-            holds_on_lasso(&f, &letters(prefix), &letters(cycle)),
-            want,
-            "{formula} on {prefix:?} ({cycle:?})^w"
-        );
+        assert_eq!(holds_on_lasso(&f, &letters(prefix), &letters(cycle)), want, "{formula} on {prefix:?} ({cycle:?})^w");
     }
 
     #[test]

@@ -45,14 +45,9 @@ fn children(f: &Formula) -> Vec<&Formula> {
     match f {
         True | False | Atom(_) => vec![],
         Not(a) | Next(a) | Finally(a) | Globally(a) => vec![a],
-        And(a, b)
-        | Or(a, b)
-        | Implies(a, b)
-        | Equiv(a, b)
-        | Until(a, b)
-        | Release(a, b)
-        | WeakUntil(a, b)
-        | StrongRelease(a, b) => vec![a, b],
+        And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Until(a, b) | Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => {
+            vec![a, b]
+        }
     }
 }
 
@@ -94,10 +89,7 @@ mod tests {
     fn conjuncts_flatten_only_top_level_and() {
         let f = parse("(a & b) & (c | d) & G (e & f)").unwrap();
         let got: Vec<Formula> = conjuncts(&f);
-        let want: Vec<Formula> = ["a", "b", "c | d", "G (e & f)"]
-            .iter()
-            .map(|s| parse(s).unwrap())
-            .collect();
+        let want: Vec<Formula> = ["a", "b", "c | d", "G (e & f)"].iter().map(|s| parse(s).unwrap()).collect();
         assert_eq!(got, want);
         assert_eq!(conjuncts(&parse("a | b").unwrap()).len(), 1);
         assert_eq!(conjuncts(&parse("a & (b & c)").unwrap()).len(), 3);
@@ -110,9 +102,6 @@ mod tests {
         assert!(!uses_next(&parse("G F a").unwrap()));
         let names: Vec<String> = atoms(&f).into_iter().collect();
         assert_eq!(names, vec!["F", "a", "b", "c"]);
-        assert_eq!(
-            negate(&Formula::True),
-            Formula::Not(Box::new(Formula::True))
-        );
+        assert_eq!(negate(&Formula::True), Formula::Not(Box::new(Formula::True)));
     }
 }

@@ -37,14 +37,8 @@ fn pushed(f: &Formula, negated: bool) -> Formula {
         (Or(a, b), true) => And(bx(neg(a)), bx(neg(b))),
         (Implies(a, b), false) => Or(bx(neg(a)), bx(pos(b))),
         (Implies(a, b), true) => And(bx(pos(a)), bx(neg(b))),
-        (Equiv(a, b), false) => Or(
-            bx(And(bx(pos(a)), bx(pos(b)))),
-            bx(And(bx(neg(a)), bx(neg(b)))),
-        ),
-        (Equiv(a, b), true) => Or(
-            bx(And(bx(pos(a)), bx(neg(b)))),
-            bx(And(bx(neg(a)), bx(pos(b)))),
-        ),
+        (Equiv(a, b), false) => Or(bx(And(bx(pos(a)), bx(pos(b)))), bx(And(bx(neg(a)), bx(neg(b))))),
+        (Equiv(a, b), true) => Or(bx(And(bx(pos(a)), bx(neg(b)))), bx(And(bx(neg(a)), bx(pos(b))))),
         (Next(a), _) => Next(bx(pushed(a, negated))),
         (Finally(a), false) => Finally(bx(pos(a))),
         (Finally(a), true) => Globally(bx(neg(a))),
@@ -83,11 +77,7 @@ mod tests {
     use crate::ltl::testgen::{formula_strategy, lassos_strategy};
 
     fn check(text: &str, want: &str) {
-        assert_eq!(
-            nnf(&parse(text).unwrap()),
-            parse(want).unwrap(),
-            "nnf of {text}"
-        );
+        assert_eq!(nnf(&parse(text).unwrap()), parse(want).unwrap(), "nnf of {text}");
     }
 
     #[test]

@@ -67,32 +67,18 @@ pub fn parse(text: &str) -> Result<Formula, ParseError> {
 pub fn parse_with_atoms(text: &str) -> Result<(Formula, Vec<AtomSpan>), ParseError> {
     let chars: Vec<char> = text.chars().collect();
     let tokens = lex(&chars)?;
-    let mut parser = Parser {
-        tokens,
-        pos: 0,
-        len: chars.len(),
-        atoms: Vec::new(),
-        nesting: 0,
-    };
+    let mut parser = Parser { tokens, pos: 0, len: chars.len(), atoms: Vec::new(), nesting: 0 };
     let (formula, _) = parser.equiv()?;
     if let Some(tok) = parser.peek() {
         let tok = tok.clone();
         return Err(match tok.kind {
-            Tok::RParen => ParseError {
-                start: tok.start,
-                end: tok.end,
-                message: "unmatched `)`".to_string(),
-                hint: None,
-            },
+            Tok::RParen => ParseError { start: tok.start, end: tok.end, message: "unmatched `)`".to_string(), hint: None },
             _ => {
                 let hint = letter_hint(&tok);
                 ParseError {
                     start: tok.start,
                     end: tok.end,
-                    message: format!(
-                        "expected a binary operator or the end of the formula, found {}",
-                        describe(&tok)
-                    ),
+                    message: format!("expected a binary operator or the end of the formula, found {}", describe(&tok)),
                     hint,
                 }
             }
@@ -105,10 +91,7 @@ pub fn parse_with_atoms(text: &str) -> Result<(Formula, Vec<AtomSpan>), ParseErr
 /// (at least one caret, placed after the text for an error at its end).
 /// Tabs and line breaks in the text are shown as spaces so the caret lines up.
 pub fn render_caret(text: &str, err_start: usize, err_end: usize) -> String {
-    let shown: String = text
-        .chars()
-        .map(|c| if c.is_whitespace() { ' ' } else { c })
-        .collect();
+    let shown: String = text.chars().map(|c| if c.is_whitespace() { ' ' } else { c }).collect();
     let width = err_end.saturating_sub(err_start).max(1);
     format!("{shown}\n{}{}", " ".repeat(err_start), "^".repeat(width))
 }
@@ -191,13 +174,7 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
         for (sym, kind) in &symbols {
             let n = sym.chars().count();
             if i + n <= chars.len() && chars[i..i + n].iter().copied().eq(sym.chars()) {
-                tokens.push(Token {
-                    kind: kind.clone(),
-                    start: i,
-                    end: i + n,
-                    text: sym.to_string(),
-                    word: None,
-                });
+                tokens.push(Token { kind: kind.clone(), start: i, end: i + n, text: sym.to_string(), word: None });
                 i += n;
                 continue 'outer;
             }
@@ -218,20 +195,9 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
             }
             let name: String = chars[start + 1..j].iter().collect();
             if name.is_empty() {
-                return Err(ParseError {
-                    start,
-                    end: j + 1,
-                    message: "empty quoted atom".to_string(),
-                    hint: None,
-                });
+                return Err(ParseError { start, end: j + 1, message: "empty quoted atom".to_string(), hint: None });
             }
-            tokens.push(Token {
-                kind: Tok::Atom(name),
-                start,
-                end: j + 1,
-                text: chars[start..=j].iter().collect(),
-                word: None,
-            });
+            tokens.push(Token { kind: Tok::Atom(name), start, end: j + 1, text: chars[start..=j].iter().collect(), word: None });
             i = j + 1;
             continue;
         }
@@ -245,38 +211,16 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
             i = j;
             let unary_run = word.chars().all(|ch| matches!(ch, 'X' | 'F' | 'G'));
             if word == "true" || word == "false" {
-                let kind = if word == "true" {
-                    Tok::True
-                } else {
-                    Tok::False
-                };
-                tokens.push(Token {
-                    kind,
-                    start,
-                    end: j,
-                    text: word,
-                    word: None,
-                });
+                let kind = if word == "true" { Tok::True } else { Tok::False };
+                tokens.push(Token { kind, start, end: j, text: word, word: None });
             } else if word.chars().count() == 1 && op_letter(c).is_some() || unary_run {
                 for (k, ch) in word.chars().enumerate() {
                     if let Some(kind) = op_letter(ch) {
-                        tokens.push(Token {
-                            kind,
-                            start: start + k,
-                            end: start + k + 1,
-                            text: ch.to_string(),
-                            word: Some(word.clone()),
-                        });
+                        tokens.push(Token { kind, start: start + k, end: start + k + 1, text: ch.to_string(), word: Some(word.clone()) });
                     }
                 }
             } else {
-                tokens.push(Token {
-                    kind: Tok::Atom(word.clone()),
-                    start,
-                    end: j,
-                    text: word,
-                    word: None,
-                });
+                tokens.push(Token { kind: Tok::Atom(word.clone()), start, end: j, text: word, word: None });
             }
             continue;
         }
@@ -295,28 +239,15 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
                         start,
                         end: j,
                         message: format!("`{text}` is not an atom or a constant"),
-                        hint: Some(format!(
-                            "atoms start with a letter or `_`; write '{text}' (quoted) for a region with that name"
-                        )),
+                        hint: Some(format!("atoms start with a letter or `_`; write '{text}' (quoted) for a region with that name")),
                     })
                 }
             };
-            tokens.push(Token {
-                kind,
-                start,
-                end: j,
-                text,
-                word: None,
-            });
+            tokens.push(Token { kind, start, end: j, text, word: None });
             i = j;
             continue;
         }
-        return Err(ParseError {
-            start: i,
-            end: i + 1,
-            message: format!("unknown character `{c}`"),
-            hint: None,
-        });
+        return Err(ParseError { start: i, end: i + 1, message: format!("unknown character `{c}`"), hint: None });
     }
     Ok(tokens)
 }
@@ -333,16 +264,11 @@ fn is_letter_op(tok: &Token) -> bool {
 fn letter_hint(tok: &Token) -> Option<String> {
     let word = tok.word.as_ref()?;
     if word.chars().count() == 1 {
-        Some(format!(
-            "`{word}` is an operator; write '{word}' (quoted) for the region named {word}"
-        ))
+        Some(format!("`{word}` is an operator; write '{word}' (quoted) for the region named {word}"))
     } else {
         Some(format!(
             "`{word}` is read as the operators {}; write '{word}' (quoted) for the region named {word}",
-            word.chars()
-                .map(|c| c.to_string())
-                .collect::<Vec<_>>()
-                .join(" ")
+            word.chars().map(|c| c.to_string()).collect::<Vec<_>>().join(" ")
         ))
     }
 }
@@ -416,11 +342,7 @@ impl Parser {
             let at = self.here();
             self.pos += 1;
             let (rhs, dr) = self.equiv()?;
-            return self.node(
-                at,
-                1 + dl.max(dr),
-                Formula::Equiv(Box::new(lhs), Box::new(rhs)),
-            );
+            return self.node(at, 1 + dl.max(dr), Formula::Equiv(Box::new(lhs), Box::new(rhs)));
         }
         Ok((lhs, dl))
     }
@@ -439,11 +361,7 @@ impl Parser {
             let at = self.here();
             self.pos += 1;
             let (rhs, dr) = self.implies()?;
-            return self.node(
-                at,
-                1 + dl.max(dr),
-                Formula::Implies(Box::new(lhs), Box::new(rhs)),
-            );
+            return self.node(at, 1 + dl.max(dr), Formula::Implies(Box::new(lhs), Box::new(rhs)));
         }
         Ok((lhs, dl))
     }
@@ -469,11 +387,7 @@ impl Parser {
             let at = self.here();
             self.pos += 1;
             let (rhs, dr) = self.temporal()?;
-            let parsed = self.node(
-                at,
-                1 + d.max(dr),
-                Formula::And(Box::new(acc), Box::new(rhs)),
-            )?;
+            let parsed = self.node(at, 1 + d.max(dr), Formula::And(Box::new(acc), Box::new(rhs)))?;
             acc = parsed.0;
             d = parsed.1;
         }
@@ -541,11 +455,7 @@ impl Parser {
             }
             Tok::Atom(name) => {
                 self.pos += 1;
-                self.atoms.push(AtomSpan {
-                    name: name.clone(),
-                    start: tok.start,
-                    end: tok.end,
-                });
+                self.atoms.push(AtomSpan { name: name.clone(), start: tok.start, end: tok.end });
                 Ok((Formula::Atom(name.clone()), 1))
             }
             Tok::LParen => {
@@ -567,13 +477,8 @@ impl Parser {
                         Err(ParseError {
                             start: t.start,
                             end: t.end,
-                            message: format!(
-                                "expected `)` or a binary operator, found {}",
-                                describe(&t)
-                            ),
-                            hint: letter_hint(&t).or_else(|| {
-                                Some(format!("the `(` at character {} is not closed", tok.start))
-                            }),
+                            message: format!("expected `)` or a binary operator, found {}", describe(&t)),
+                            hint: letter_hint(&t).or_else(|| Some(format!("the `(` at character {} is not closed", tok.start))),
                         })
                     }
                 }
@@ -586,20 +491,13 @@ impl Parser {
     /// when a bare operator letter was probably meant as a region name.
     fn expected_operand(&self, found: Option<&Token>) -> ParseError {
         let prev = self.pos.checked_sub(1).and_then(|p| self.tokens.get(p));
-        let hint = prev
-            .filter(|p| is_letter_op(p))
-            .and_then(letter_hint)
-            .or_else(|| found.filter(|t| is_letter_op(t)).and_then(letter_hint));
+        let hint =
+            prev.filter(|p| is_letter_op(p)).and_then(letter_hint).or_else(|| found.filter(|t| is_letter_op(t)).and_then(letter_hint));
         let (start, end, what) = match found {
             Some(t) => (t.start, t.end, describe(t)),
             None => (self.len, self.len, "the end of the formula".to_string()),
         };
-        ParseError {
-            start,
-            end,
-            message: format!("expected an atom, `(`, `!` or a unary operator, found {what}"),
-            hint,
-        }
+        ParseError { start, end, message: format!("expected an atom, `(`, `!` or a unary operator, found {what}"), hint }
     }
 }
 
@@ -624,47 +522,20 @@ mod tests {
         let a = || atom("a");
         let b = || atom("b");
         let c = || atom("c");
-        assert_eq!(
-            parse("a | b & c").unwrap(),
-            Or(a(), Box::new(And(b(), c())))
-        );
-        assert_eq!(
-            parse("a -> b -> c").unwrap(),
-            Implies(a(), Box::new(Implies(b(), c())))
-        );
-        assert_eq!(
-            parse("a <-> b <-> c").unwrap(),
-            Equiv(a(), Box::new(Equiv(b(), c())))
-        );
-        assert_eq!(
-            parse("a U b R c").unwrap(),
-            Until(a(), Box::new(Release(b(), c())))
-        );
-        assert_eq!(
-            parse("a & b U c").unwrap(),
-            And(a(), Box::new(Until(b(), c())))
-        );
+        assert_eq!(parse("a | b & c").unwrap(), Or(a(), Box::new(And(b(), c()))));
+        assert_eq!(parse("a -> b -> c").unwrap(), Implies(a(), Box::new(Implies(b(), c()))));
+        assert_eq!(parse("a <-> b <-> c").unwrap(), Equiv(a(), Box::new(Equiv(b(), c()))));
+        assert_eq!(parse("a U b R c").unwrap(), Until(a(), Box::new(Release(b(), c()))));
+        assert_eq!(parse("a & b U c").unwrap(), And(a(), Box::new(Until(b(), c()))));
         assert_eq!(parse("!a U b").unwrap(), Until(Box::new(Not(a())), b()));
-        assert_eq!(
-            parse("a & b & c").unwrap(),
-            And(Box::new(And(a(), b())), c())
-        );
-        assert_eq!(
-            parse("a | b -> c <-> a").unwrap(),
-            Equiv(Box::new(Implies(Box::new(Or(a(), b())), c())), a())
-        );
-        assert_eq!(
-            parse("a W b M c").unwrap(),
-            WeakUntil(a(), Box::new(StrongRelease(b(), c())))
-        );
+        assert_eq!(parse("a & b & c").unwrap(), And(Box::new(And(a(), b())), c()));
+        assert_eq!(parse("a | b -> c <-> a").unwrap(), Equiv(Box::new(Implies(Box::new(Or(a(), b())), c())), a()));
+        assert_eq!(parse("a W b M c").unwrap(), WeakUntil(a(), Box::new(StrongRelease(b(), c()))));
     }
 
     #[test]
     fn alternative_spellings() {
-        assert_eq!(
-            parse("[]<> a && ~b || c => d <=> e").unwrap(),
-            parse("G F a & !b | c -> d <-> e").unwrap()
-        );
+        assert_eq!(parse("[]<> a && ~b || c => d <=> e").unwrap(), parse("G F a & !b | c -> d <-> e").unwrap());
         assert_eq!(parse("a /\\ b \\/ c").unwrap(), parse("a & b | c").unwrap());
         assert_eq!(parse("a V b").unwrap(), parse("a R b").unwrap());
         assert_eq!(parse("1 & 0").unwrap(), parse("true & false").unwrap());
@@ -678,10 +549,7 @@ mod tests {
         assert_eq!(parse("GF a").unwrap(), gfa);
         assert_eq!(parse("G(F(a))").unwrap(), gfa);
         assert_eq!(parse("GF(a)").unwrap(), gfa);
-        assert_eq!(
-            parse("XX a").unwrap(),
-            Formula::Next(Box::new(Formula::Next(atom("a"))))
-        );
+        assert_eq!(parse("XX a").unwrap(), Formula::Next(Box::new(Formula::Next(atom("a")))));
         // Words that are not made only of X, F, G are atoms.
         assert_eq!(parse("GFa").unwrap(), Formula::Atom("GFa".into()));
         assert_eq!(parse("Fx").unwrap(), Formula::Atom("Fx".into()));
@@ -697,29 +565,14 @@ mod tests {
         let (f, atoms) = parse_with_atoms("G F ('D' & E & 'F')").unwrap();
         assert_eq!(
             f,
-            Formula::Globally(Box::new(Formula::Finally(Box::new(Formula::And(
-                Box::new(Formula::And(atom("D"), atom("E"))),
-                atom("F")
-            )))))
+            Formula::Globally(Box::new(Formula::Finally(Box::new(Formula::And(Box::new(Formula::And(atom("D"), atom("E"))), atom("F"))))))
         );
         assert_eq!(
             atoms,
             vec![
-                AtomSpan {
-                    name: "D".into(),
-                    start: 5,
-                    end: 8
-                },
-                AtomSpan {
-                    name: "E".into(),
-                    start: 11,
-                    end: 12
-                },
-                AtomSpan {
-                    name: "F".into(),
-                    start: 15,
-                    end: 18
-                },
+                AtomSpan { name: "D".into(), start: 5, end: 8 },
+                AtomSpan { name: "E".into(), start: 11, end: 12 },
+                AtomSpan { name: "F".into(), start: 15, end: 18 },
             ]
         );
     }
@@ -727,31 +580,14 @@ mod tests {
     #[test]
     fn atom_spans_are_char_offsets() {
         let (_, atoms) = parse_with_atoms("\"é\" & b").unwrap();
-        assert_eq!(
-            atoms,
-            vec![
-                AtomSpan {
-                    name: "é".into(),
-                    start: 0,
-                    end: 3
-                },
-                AtomSpan {
-                    name: "b".into(),
-                    start: 6,
-                    end: 7
-                },
-            ]
-        );
+        assert_eq!(atoms, vec![AtomSpan { name: "é".into(), start: 0, end: 3 }, AtomSpan { name: "b".into(), start: 6, end: 7 },]);
     }
 
     #[test]
     fn unexpected_token() {
         let e = err("a & )");
         assert_eq!((e.start, e.end), (4, 5));
-        assert_eq!(
-            e.message,
-            "expected an atom, `(`, `!` or a unary operator, found `)`"
-        );
+        assert_eq!(e.message, "expected an atom, `(`, `!` or a unary operator, found `)`");
         assert_eq!(e.hint, None);
         let e = err("a &");
         assert_eq!((e.start, e.end), (3, 3));
@@ -762,16 +598,12 @@ mod tests {
         assert_eq!((e.start, e.end), (2, 3));
         assert!(e.message.starts_with("expected a binary operator"));
         let e = err("a)");
-        assert_eq!(
-            (e.start, e.end, e.message.as_str()),
-            (1, 2, "unmatched `)`")
-        );
+        assert_eq!((e.start, e.end, e.message.as_str()), (1, 2, "unmatched `)`"));
     }
 
     #[test]
     fn operator_letter_hints() {
-        let f_hint =
-            Some("`F` is an operator; write 'F' (quoted) for the region named F".to_string());
+        let f_hint = Some("`F` is an operator; write 'F' (quoted) for the region named F".to_string());
         let e = err("G F & D");
         assert_eq!((e.start, e.end), (4, 5));
         assert_eq!(e.hint, f_hint);
@@ -786,25 +618,13 @@ mod tests {
         assert_eq!(e.hint, f_hint);
         let e = err("a & U");
         assert_eq!((e.start, e.end), (4, 5));
-        assert_eq!(
-            e.hint,
-            Some("`U` is an operator; write 'U' (quoted) for the region named U".to_string())
-        );
+        assert_eq!(e.hint, Some("`U` is an operator; write 'U' (quoted) for the region named U".to_string()));
         let e = err("D & GF");
-        assert_eq!(
-            e.hint,
-            Some(
-                "`GF` is read as the operators G F; write 'GF' (quoted) for the region named GF"
-                    .to_string()
-            )
-        );
+        assert_eq!(e.hint, Some("`GF` is read as the operators G F; write 'GF' (quoted) for the region named GF".to_string()));
         // After quoting, the next letter gets the hint.
         let e = err("'F' U G");
         assert_eq!((e.start, e.end), (7, 7));
-        assert_eq!(
-            e.hint,
-            Some("`G` is an operator; write 'G' (quoted) for the region named G".to_string())
-        );
+        assert_eq!(e.hint, Some("`G` is an operator; write 'G' (quoted) for the region named G".to_string()));
         assert!(parse("'F' U 'G'").is_ok());
     }
 
@@ -857,10 +677,7 @@ mod tests {
 
     #[test]
     fn every_spot_pattern_parses() {
-        let path = concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../../shared/bench/ltl-patterns-spot.tsv"
-        );
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/bench/ltl-patterns-spot.tsv");
         let text = std::fs::read_to_string(path)
             .or_else(|_| std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv"))
             .expect("benchmark file");
@@ -881,16 +698,10 @@ mod tests {
     #[test]
     fn spot_style_parenthesised_output() {
         use Formula::*;
-        assert_eq!(
-            parse("G(!(p0))").unwrap(),
-            Globally(Box::new(Not(atom("p0"))))
-        );
+        assert_eq!(parse("G(!(p0))").unwrap(), Globally(Box::new(Not(atom("p0")))));
         assert_eq!(
             parse("(F(p0)) -> ((!(p1)) U (p0))").unwrap(),
-            Implies(
-                Box::new(Finally(atom("p0"))),
-                Box::new(Until(Box::new(Not(atom("p1"))), atom("p0")))
-            )
+            Implies(Box::new(Finally(atom("p0"))), Box::new(Until(Box::new(Not(atom("p1"))), atom("p0"))))
         );
     }
 

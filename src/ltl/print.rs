@@ -90,14 +90,7 @@ impl fmt::Display for Formula {
                 write!(f, "{op}")?;
                 write_operand(f, a, precedence(a) < p)
             }
-            And(a, b)
-            | Or(a, b)
-            | Implies(a, b)
-            | Equiv(a, b)
-            | Until(a, b)
-            | Release(a, b)
-            | WeakUntil(a, b)
-            | StrongRelease(a, b) => {
+            And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Until(a, b) | Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => {
                 let (op, left_assoc) = match self {
                     And(..) => ("&", true),
                     Or(..) => ("|", true),
@@ -109,11 +102,7 @@ impl fmt::Display for Formula {
                     _ => ("M", false),
                 };
                 let (pl, pr) = (precedence(a), precedence(b));
-                let (paren_l, paren_r) = if left_assoc {
-                    (pl < p, pr <= p)
-                } else {
-                    (pl <= p, pr < p)
-                };
+                let (paren_l, paren_r) = if left_assoc { (pl < p, pr <= p) } else { (pl <= p, pr < p) };
                 write_operand(f, a, paren_l)?;
                 write!(f, " {op} ")?;
                 write_operand(f, b, paren_r)
@@ -169,10 +158,7 @@ mod tests {
     #[test]
     fn minimal_parentheses() {
         shows("G F ('D' & 'E' & 'F')", "G F (D & E & 'F')");
-        shows(
-            "G !((A | B) & (D | E | 'F'))",
-            "G !((A | B) & (D | E | 'F'))",
-        );
+        shows("G !((A | B) & (D | E | 'F'))", "G !((A | B) & (D | E | 'F'))");
         shows("(a & b) & c", "a & b & c");
         shows("a & (b & c)", "a & (b & c)");
         shows("(a -> b) -> c", "(a -> b) -> c");
@@ -208,14 +194,8 @@ mod tests {
     fn spin_syntax() {
         let up = |s: &str| s.to_lowercase();
         let f = parse("G F ('D' & E) -> !a U (b W c) | (a M b)").unwrap();
-        assert_eq!(
-            to_spin(&f, &up).unwrap(),
-            "(([] (<> (d && e))) -> (((! a) U (c V (b || c))) || (b U (a && b))))"
-        );
-        assert_eq!(
-            to_spin(&parse("a R b <-> true").unwrap(), &up).unwrap(),
-            "((a V b) <-> true)"
-        );
+        assert_eq!(to_spin(&f, &up).unwrap(), "(([] (<> (d && e))) -> (((! a) U (c V (b || c))) || (b U (a && b))))");
+        assert_eq!(to_spin(&parse("a R b <-> true").unwrap(), &up).unwrap(), "((a V b) <-> true)");
         assert_eq!(to_spin(&parse("G (a -> X b)").unwrap(), &up), None);
     }
 

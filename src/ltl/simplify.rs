@@ -125,11 +125,7 @@ fn flatten_or(f: &Formula, out: &mut Vec<Formula>) {
 }
 
 /// Left-nested chain of `ops` with `make`; `ops` must be non-empty.
-fn chain(
-    ops: Vec<Formula>,
-    unit: Formula,
-    make: fn(Box<Formula>, Box<Formula>) -> Formula,
-) -> Formula {
+fn chain(ops: Vec<Formula>, unit: Formula, make: fn(Box<Formula>, Box<Formula>) -> Formula) -> Formula {
     let mut it = ops.into_iter();
     let Some(first) = it.next() else {
         return unit;
@@ -181,8 +177,7 @@ fn mk_finally(s: Formula) -> Formula {
         And(..) => {
             let mut ops = Vec::new();
             flatten_and(&s, &mut ops);
-            let (alt, rest): (Vec<Formula>, Vec<Formula>) =
-                ops.into_iter().partition(is_alternating);
+            let (alt, rest): (Vec<Formula>, Vec<Formula>) = ops.into_iter().partition(is_alternating);
             if alt.is_empty() {
                 return Finally(bx(s));
             }
@@ -230,8 +225,7 @@ fn mk_globally(s: Formula) -> Formula {
         Or(..) => {
             let mut ops = Vec::new();
             flatten_or(&s, &mut ops);
-            let (alt, rest): (Vec<Formula>, Vec<Formula>) =
-                ops.into_iter().partition(is_alternating);
+            let (alt, rest): (Vec<Formula>, Vec<Formula>) = ops.into_iter().partition(is_alternating);
             if alt.is_empty() {
                 return Globally(bx(s));
             }
@@ -363,8 +357,7 @@ fn mk_list(conn: Conn, ops: Vec<Formula>) -> Formula {
             continue;
         }
         // absorption, one element at a time
-        let drop = (0..ops.len())
-            .find(|&i| (0..ops.len()).any(|j| j != i && absorbed(conn, &ops[i], &ops[j])));
+        let drop = (0..ops.len()).find(|&i| (0..ops.len()).any(|j| j != i && absorbed(conn, &ops[i], &ops[j])));
         if let Some(i) = drop {
             ops.remove(i);
             pending = ops;
@@ -411,16 +404,12 @@ fn merge_once(conn: Conn, ops: &mut Vec<Formula>) -> Option<Formula> {
         _ => None,
     };
     let groups: &[(Body, Rebuild)] = match conn {
-        Conn::And => &[
-            (globally, |bs| mk_globally(mk_and(bs))),
-            (next, |bs| mk_next(mk_and(bs))),
-            (fg, |bs| mk_finally(mk_globally(mk_and(bs)))),
-        ],
-        Conn::Or => &[
-            (finally, |bs| mk_finally(mk_or(bs))),
-            (next, |bs| mk_next(mk_or(bs))),
-            (gf, |bs| mk_globally(mk_finally(mk_or(bs)))),
-        ],
+        Conn::And => {
+            &[(globally, |bs| mk_globally(mk_and(bs))), (next, |bs| mk_next(mk_and(bs))), (fg, |bs| mk_finally(mk_globally(mk_and(bs))))]
+        }
+        Conn::Or => {
+            &[(finally, |bs| mk_finally(mk_or(bs))), (next, |bs| mk_next(mk_or(bs))), (gf, |bs| mk_globally(mk_finally(mk_or(bs))))]
+        }
     };
     for (body, rebuild) in groups {
         let count = ops.iter().filter(|f| body(f).is_some()).count();
@@ -513,14 +502,9 @@ mod tests {
         match f {
             True | False | Atom(_) => 1,
             Not(a) | Next(a) | Finally(a) | Globally(a) => 1 + size(a),
-            And(a, b)
-            | Or(a, b)
-            | Implies(a, b)
-            | Equiv(a, b)
-            | Until(a, b)
-            | Release(a, b)
-            | WeakUntil(a, b)
-            | StrongRelease(a, b) => 1 + size(a) + size(b),
+            And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Until(a, b) | Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => {
+                1 + size(a) + size(b)
+            }
         }
     }
 
@@ -528,8 +512,7 @@ mod tests {
     /// total shrinks (the figure is printed with `--nocapture`).
     #[test]
     fn shrinks_the_spot_patterns() {
-        let text = std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv")
-            .expect("benchmark file");
+        let text = std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv").expect("benchmark file");
         let (mut before, mut after) = (0, 0);
         for line in text.lines().skip(1) {
             let Some(formula) = line.split('\t').next() else {

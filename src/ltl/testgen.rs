@@ -37,10 +37,7 @@ pub fn formula_strategy() -> impl Strategy<Value = Formula> {
 }
 
 fn letter() -> impl Strategy<Value = BTreeSet<String>> {
-    prop::collection::btree_set(
-        prop::sample::select(vec!["a", "b", "c"]).prop_map(str::to_string),
-        0..=3,
-    )
+    prop::collection::btree_set(prop::sample::select(vec!["a", "b", "c"]).prop_map(str::to_string), 0..=3)
 }
 
 /// One lasso: prefix of 0..3 letters, cycle of 1..4 letters.
@@ -48,13 +45,7 @@ pub type Lasso = (Vec<BTreeSet<String>>, Vec<BTreeSet<String>>);
 
 /// Eight random lassos, to test one formula on several words.
 pub fn lassos_strategy() -> impl Strategy<Value = Vec<Lasso>> {
-    prop::collection::vec(
-        (
-            prop::collection::vec(letter(), 0..=3),
-            prop::collection::vec(letter(), 1..=4),
-        ),
-        8,
-    )
+    prop::collection::vec((prop::collection::vec(letter(), 0..=3), prop::collection::vec(letter(), 1..=4)), 8)
 }
 
 /// Conjunctions and disjunctions of 2..5 variants of two small formulas
@@ -63,10 +54,8 @@ pub fn lassos_strategy() -> impl Strategy<Value = Vec<Lasso>> {
 pub fn list_strategy() -> impl Strategy<Value = Formula> {
     let small = prop_oneof![
         prop::sample::select(vec!["a", "b", "c"]).prop_map(|s| Formula::Atom(s.to_string())),
-        prop::sample::select(vec!["a", "b"])
-            .prop_map(|s| Formula::Not(bx(Formula::Atom(s.to_string())))),
-        prop::sample::select(vec!["a", "b"])
-            .prop_map(|s| Formula::Finally(bx(Formula::Atom(s.to_string())))),
+        prop::sample::select(vec!["a", "b"]).prop_map(|s| Formula::Not(bx(Formula::Atom(s.to_string())))),
+        prop::sample::select(vec!["a", "b"]).prop_map(|s| Formula::Finally(bx(Formula::Atom(s.to_string())))),
     ];
     let variant = (small.clone(), small, 0..12usize).prop_map(|(y, z, k)| match k {
         0 => y,
@@ -82,25 +71,14 @@ pub fn list_strategy() -> impl Strategy<Value = Formula> {
         10 => Formula::And(bx(y), bx(z)),
         _ => Formula::Next(bx(Formula::Finally(bx(y)))),
     });
-    (
-        prop::collection::vec(variant, 2..=5),
-        any::<bool>(),
-        0..4usize,
-    )
-        .prop_map(|(ops, conj, wrap)| {
-            let mut it = ops.into_iter();
-            let first = it.next().unwrap_or(Formula::True);
-            let f = it.fold(first, |acc, g| {
-                if conj {
-                    Formula::And(bx(acc), bx(g))
-                } else {
-                    Formula::Or(bx(acc), bx(g))
-                }
-            });
-            match wrap {
-                0 => Formula::Finally(bx(f)),
-                1 => Formula::Globally(bx(f)),
-                _ => f,
-            }
-        })
+    (prop::collection::vec(variant, 2..=5), any::<bool>(), 0..4usize).prop_map(|(ops, conj, wrap)| {
+        let mut it = ops.into_iter();
+        let first = it.next().unwrap_or(Formula::True);
+        let f = it.fold(first, |acc, g| if conj { Formula::And(bx(acc), bx(g)) } else { Formula::Or(bx(acc), bx(g)) });
+        match wrap {
+            0 => Formula::Finally(bx(f)),
+            1 => Formula::Globally(bx(f)),
+            _ => f,
+        }
+    })
 }

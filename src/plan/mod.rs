@@ -25,9 +25,8 @@ pub fn load(file: &str, text: &str) -> Result<Plan, PlanError> {
     let one = |path: &str, position: Position, message: String, hint: Option<String>| {
         fail(vec![Diagnostic { path: path.to_string(), position, message, hint, snippet: None }])
     };
-    let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-        one("", Position { line: e.line(), column: e.column() }, format!("not valid JSON: {e}"), None)
-    })?;
+    let value: serde_json::Value = serde_json::from_str(text)
+        .map_err(|e| one("", Position { line: e.line(), column: e.column() }, format!("not valid JSON: {e}"), None))?;
     let index = PositionIndex::new(text);
     let Some(obj) = value.as_object() else {
         return Err(one("", Position { line: 1, column: 1 }, "a plan is a JSON object".into(), None));

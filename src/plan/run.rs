@@ -30,7 +30,8 @@ pub struct RunError {
     pub hint: Option<String>,
 }
 
-const RUN_HINT: &str = "a run is `[PREFIX ;] LOOP`, states separated by blanks or `->`, each `R`, `R*` (synchronizing) or `R*label`, e.g. `A ; G E* G B*`";
+const RUN_HINT: &str =
+    "a run is `[PREFIX ;] LOOP`, states separated by blanks or `->`, each `R`, `R*` (synchronizing) or `R*label`, e.g. `A ; G E* G B*`";
 
 pub fn parse_run(text: &str) -> Result<ParsedRun, RunError> {
     let chars: Vec<char> = text.chars().collect();
@@ -67,7 +68,11 @@ pub fn parse_run(text: &str) -> Result<ParsedRun, RunError> {
                 sync = Some(chars[ls..i].iter().collect::<String>());
             }
             if i < chars.len() && !(chars[i].is_whitespace() || chars[i] == ';' || chars[i] == '-') {
-                return Err(err(i, i + 1, format!("unexpected `{}` after the state `{}`", chars[i], &chars[start..i].iter().collect::<String>())));
+                return Err(err(
+                    i,
+                    i + 1,
+                    format!("unexpected `{}` after the state `{}`", chars[i], &chars[start..i].iter().collect::<String>()),
+                ));
             }
             parts.last_mut().expect("parts is never empty").push(RunState { region, sync, start, end: i });
         } else {

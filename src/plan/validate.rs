@@ -25,7 +25,13 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     fn err(&mut self, path: &str, message: impl Into<String>, hint: Option<String>) {
-        self.diags.push(Diagnostic { path: path.to_string(), position: self.index.find(path), message: message.into(), hint, snippet: None });
+        self.diags.push(Diagnostic {
+            path: path.to_string(),
+            position: self.index.find(path),
+            message: message.into(),
+            hint,
+            snippet: None,
+        });
     }
 
     /// An error at characters `start..end` of the string at `path`.
@@ -104,7 +110,10 @@ fn polygon(cx: &mut Ctx, path: &str, pts: &[Point]) -> Option<Polygon> {
                 NotSimple::ZeroArea => ("the polygon has zero area".to_string(), path.to_string()),
                 NotSimple::RepeatedVertex(i, j) => (format!("vertices {i} and {j} are the same point"), join_index(path, j)),
                 NotSimple::EdgesIntersect(i, j, q) => (
-                    format!("the polygon is not simple: edge {i} (from vertex {i}) and edge {j} (from vertex {j}) meet at ({:.4}, {:.4})", q.x, q.y),
+                    format!(
+                        "the polygon is not simple: edge {i} (from vertex {i}) and edge {j} (from vertex {j}) meet at ({:.4}, {:.4})",
+                        q.x, q.y
+                    ),
                     join_index(path, j),
                 ),
             };
@@ -150,7 +159,11 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
             }
             if regions[i].polygon.interiors_overlap(&regions[j].polygon) {
                 let path = join_key(&join_key("workspace.regions", &regions[j].name), "polygon");
-                cx.err(&path, format!("regions {} and {} overlap (regions must be interior-disjoint)", regions[i].name, regions[j].name), None);
+                cx.err(
+                    &path,
+                    format!("regions {} and {} overlap (regions must be interior-disjoint)", regions[i].name, regions[j].name),
+                    None,
+                );
             }
         }
     }
@@ -302,7 +315,14 @@ fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<S
     }
 }
 
-fn team(cx: &mut Ctx, t: &WireTeam, path: &str, regions: &[String], default_speed: f64, robot_names: &mut BTreeMap<String, String>) -> Option<Team> {
+fn team(
+    cx: &mut Ctx,
+    t: &WireTeam,
+    path: &str,
+    regions: &[String],
+    default_speed: f64,
+    robot_names: &mut BTreeMap<String, String>,
+) -> Option<Team> {
     let max_speed = match t.max_speed {
         Some(v) => positive(cx, &join_key(path, "max_speed"), "max_speed", v),
         None => default_speed,
@@ -338,7 +358,11 @@ fn team(cx: &mut Ctx, t: &WireTeam, path: &str, regions: &[String], default_spee
                 None
             }
             (None, None) => {
-                cx.err(&gp, format!("group {} has neither `run` nor `lts`", g.name), Some("add `\"run\": \"A ; B* C\"` or an `lts` object".into()));
+                cx.err(
+                    &gp,
+                    format!("group {} has neither `run` nor `lts`", g.name),
+                    Some("add `\"run\": \"A ; B* C\"` or an `lts` object".into()),
+                );
                 None
             }
         };
@@ -449,7 +473,11 @@ fn explicit_lts(cx: &mut Ctx, path: &str, l: &WireLts, regions: &[String]) -> Op
             Some(ri) => states.push(LtsState { name: name.clone(), region: ri, sync: None }),
             None => {
                 ok = false;
-                cx.err(&join_key(&sp, "region"), format!("unknown region {:?}", s.region), Some(format!("the plan's regions are {}", regions.join(", "))));
+                cx.err(
+                    &join_key(&sp, "region"),
+                    format!("unknown region {:?}", s.region),
+                    Some(format!("the plan's regions are {}", regions.join(", "))),
+                );
             }
         }
         if let Some(label) = &s.sync {
@@ -465,7 +493,11 @@ fn explicit_lts(cx: &mut Ctx, path: &str, l: &WireLts, regions: &[String]) -> Op
     let initial = match find(&l.initial) {
         Some(i) => i,
         None => {
-            cx.err(&join_key(path, "initial"), format!("unknown initial state {:?}", l.initial), Some(format!("the lts's states are {}", state_list())));
+            cx.err(
+                &join_key(path, "initial"),
+                format!("unknown initial state {:?}", l.initial),
+                Some(format!("the lts's states are {}", state_list())),
+            );
             ok = false;
             0
         }

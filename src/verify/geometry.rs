@@ -124,8 +124,14 @@ pub fn obligations(plan: &Plan) -> Vec<Obligation> {
         for c in capacities(plan, team, &obstacles) {
             let name = &regions[c.region].name;
             let (verdict, evidence, reason) = match &c.fit {
-                Fit::Fits { placement } => (Verdict::Holds, json!({ "demand": c.demand, "groups": c.groups, "placement": placement.iter().map(|p| point(*p)).collect::<Vec<_>>() }), None),
-                Fit::TooSmall { bound } => (Verdict::Refuted, json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound }), None),
+                Fit::Fits { placement } => (
+                    Verdict::Holds,
+                    json!({ "demand": c.demand, "groups": c.groups, "placement": placement.iter().map(|p| point(*p)).collect::<Vec<_>>() }),
+                    None,
+                ),
+                Fit::TooSmall { bound } => {
+                    (Verdict::Refuted, json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound }), None)
+                }
                 Fit::Unknown { placed, bound } => (
                     Verdict::Inconclusive,
                     json!({ "demand": c.demand, "groups": c.groups, "placed": placed, "packing_bound": bound }),
@@ -149,7 +155,9 @@ pub fn obligations(plan: &Plan) -> Vec<Obligation> {
             .iter()
             .map(|f| match f {
                 RoadmapFault::NodeTooClose { node, clearance } => json!({ "node_too_close": node, "clearance": round(*clearance) }),
-                RoadmapFault::EdgeTooClose { from, to, clearance } => json!({ "edge_too_close": [from, to], "clearance": round(*clearance) }),
+                RoadmapFault::EdgeTooClose { from, to, clearance } => {
+                    json!({ "edge_too_close": [from, to], "clearance": round(*clearance) })
+                }
                 RoadmapFault::Disconnected { component } => json!({ "disconnected_nodes": component }),
                 RoadmapFault::GoalSeesNoNode { region } => json!({ "goal_sees_no_node": region }),
             })

@@ -28,7 +28,13 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { families: FAMILIES.iter().map(|s| s.to_string()).collect(), seed: 1, samples: 100_000, confidence: 0.99, max_states: 5_000_000 }
+        Options {
+            families: FAMILIES.iter().map(|s| s.to_string()).collect(),
+            seed: 1,
+            samples: 100_000,
+            confidence: 0.99,
+            max_states: 5_000_000,
+        }
     }
 }
 
@@ -76,13 +82,22 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
         ran.push(fam.to_string());
     }
     if !not_run.is_empty() {
-        warnings.push(format!("families requested but not built in this version, so nothing about them is established: {}", not_run.join(", ")));
+        warnings.push(format!(
+            "families requested but not built in this version, so nothing about them is established: {}",
+            not_run.join(", ")
+        ));
     }
     let certificate = Certificate {
         swarmcheck_certificate: CERTIFICATE_VERSION,
         tool: Tool { name: "swarmcheck".into(), version: env!("CARGO_PKG_VERSION").into() },
         plan: PlanRef { name: plan.name.clone(), sha256: plan_sha256.to_string() },
-        settings: Settings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence, max_states: opts.max_states, families: ran },
+        settings: Settings {
+            seed: opts.seed,
+            samples: opts.samples,
+            confidence: opts.confidence,
+            max_states: opts.max_states,
+            families: ran,
+        },
         verdict: if not_run.is_empty() { Certificate::overall(&obligations) } else { Overall::Inconclusive },
         obligations,
         warnings,

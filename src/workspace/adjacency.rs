@@ -107,10 +107,7 @@ fn cut_walls(s: &Segment, walls: &[Segment]) -> Vec<Segment> {
     if t < 1.0 {
         out.push((t, 1.0));
     }
-    out.into_iter()
-        .filter(|(u, v)| (v - u) * len2.sqrt() > EPS)
-        .map(|(u, v)| Segment::new(s.a + d * u, s.a + d * v))
-        .collect()
+    out.into_iter().filter(|(u, v)| (v - u) * len2.sqrt() > EPS).map(|(u, v)| Segment::new(s.a + d * u, s.a + d * v)).collect()
 }
 
 /// The point of an opening farthest from every static obstacle, and that distance.

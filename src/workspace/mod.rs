@@ -52,9 +52,5 @@ impl Obstacles {
 
 /// The goal of every region: the declared one, or the pole of inaccessibility within 1 mm.
 pub fn goals(plan: &Plan) -> Vec<Vec2> {
-    plan.workspace
-        .regions
-        .iter()
-        .map(|r| r.declared_goal.unwrap_or_else(|| r.polygon.pole_of_inaccessibility(1e-3)))
-        .collect()
+    plan.workspace.regions.iter().map(|r| r.declared_goal.unwrap_or_else(|| r.polygon.pole_of_inaccessibility(1e-3))).collect()
 }
