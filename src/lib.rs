@@ -4,9 +4,13 @@
 //! and options in, a certificate model and its files out. I/O (reading the
 //! plan, writing the outputs) happens in the binary and in [`cert::output`].
 
+pub mod automata;
 pub mod cert;
+pub mod check;
 pub mod geom;
 pub mod ltl;
 pub mod plan;
+pub mod skeleton;
+pub mod smt;
 pub mod verify;
 pub mod workspace;

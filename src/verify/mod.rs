@@ -5,6 +5,8 @@
 //! turns one stage's plain results into certificate obligations.
 
 pub mod geometry;
+pub mod symbolic;
+pub mod temporal;
 
 use std::time::{Duration, Instant};
 
@@ -15,7 +17,7 @@ use crate::plan::Plan;
 pub const FAMILIES: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
 
 /// Families this build implements; the others are reported as not run.
-pub const IMPLEMENTED: [&str; 1] = ["geometry"];
+pub const IMPLEMENTED: [&str; 4] = ["geometry", "temporal", "sync", "barrier"];
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -60,7 +62,7 @@ pub struct Verification {
 /// hash of the plan file's bytes (the caller read them).
 pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
     let mut obligations: Vec<Obligation> = Vec::new();
-    let files = Vec::new();
+    let mut files = Vec::new();
     let mut timings = Vec::new();
     let mut ran = Vec::new();
     let mut not_run = Vec::new();
@@ -76,6 +78,19 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
         let t0 = Instant::now();
         match fam {
             "geometry" => obligations.extend(geometry::obligations(plan)),
+            "temporal" | "sync" => {
+                let (o, f, w) = temporal::obligations(plan, fam == "temporal", fam == "sync", opts.max_states);
+                obligations.extend(o);
+                files.extend(f);
+                warnings.extend(w);
+            }
+            "barrier" => {
+                for team in &plan.teams {
+                    let (o, f) = symbolic::obligations(plan, team);
+                    obligations.extend(o);
+                    files.extend(f);
+                }
+            }
             _ => unreachable!("IMPLEMENTED lists only families handled here"),
         }
         timings.push((fam.to_string(), t0.elapsed()));

@@ -1,0 +1,331 @@
+//! Language-preserving reductions of a TGBA, each a free function
+//! `Tgba -> Tgba`:
+//!
+//! - [`remove_unreachable`]: keep the states reachable from the initial one,
+//!   renumbered in breadth-first order;
+//! - [`prune_sccs`]: SCC-based pruning as in Somenzi and Bloem, "Efficient
+//!   Buchi Automata from LTL Formulae", CAV 2000: drop the states that cannot
+//!   reach an accepting SCC (one whose internal edges meet every acceptance
+//!   set), strip acceptance marks from edges that are not inside an accepting
+//!   SCC, and drop acceptance sets implied by another one;
+//! - [`merge_edges`]: merge edges with the same target and marks whose cubes
+//!   differ in one literal (`a&b | a&!b = a`), and drop an edge implied by a
+//!   sibling with the same target, a weaker-or-equal cube and superset marks;
+//! - [`simulation`]: direct simulation (Etessami and Holzmann, "Optimizing
+//!   Buchi Automata", CONCUR 2000; generalized to transition acceptance),
+//!   computed by iterative refinement; simulation-equivalent states are
+//!   merged and edges to a "little brother" (a target simulated by the target
+//!   of a sibling edge with a weaker-or-equal cube and superset marks) are
+//!   removed;
+//! - [`reduce`]: all of the above to a fixpoint.
+//!
+//! The module only sees automata; it does not know formulas.
+
+use crate::automata::scc::tarjan;
+use crate::automata::tgba::{Cube, Edge, Tgba};
+use std::collections::VecDeque;
+
+/// The automaton with the empty language over the same propositions.
+fn empty(a: &Tgba) -> Tgba {
+    Tgba { aps: a.aps.clone(), initial: 0, num_acc: 0, edges: vec![Vec::new()] }
+}
+
+/// Keeps only `keep` states (plus the initial one), renumbered in BFS order
+/// from the initial state; edges to dropped states are removed.
+fn restrict(a: &Tgba, keep: &[bool]) -> Tgba {
+    let n = a.num_states();
+    let mut map = vec![usize::MAX; n];
+    let mut order = Vec::new();
+    let mut queue = VecDeque::new();
+    map[a.initial] = 0;
+    order.push(a.initial);
+    queue.push_back(a.initial);
+    while let Some(s) = queue.pop_front() {
+        for e in &a.edges[s] {
+            if keep[e.dst] && map[e.dst] == usize::MAX {
+                map[e.dst] = order.len();
+                order.push(e.dst);
+                queue.push_back(e.dst);
+            }
+        }
+    }
+    let edges = order
+        .iter()
+        .map(|&s| {
+            let mut es: Vec<Edge> =
+                a.edges[s].iter().filter(|e| keep[e.dst]).map(|e| Edge { dst: map[e.dst], label: e.label, acc: e.acc }).collect();
+            es.sort();
+            es.dedup();
+            es
+        })
+        .collect();
+    Tgba { aps: a.aps.clone(), initial: 0, num_acc: a.num_acc, edges }
+}
+
+/// Keeps the states reachable from the initial state.
+pub fn remove_unreachable(a: &Tgba) -> Tgba {
+    restrict(a, &vec![true; a.num_states()])
+}
+
+fn successors(a: &Tgba) -> Vec<Vec<usize>> {
+    a.edges.iter().map(|es| es.iter().map(|e| e.dst).collect()).collect()
+}
+
+/// SCC-based pruning: useless states, marks outside accepting SCCs,
+/// redundant acceptance sets.
+pub fn prune_sccs(a: &Tgba) -> Tgba {
+    let a = remove_unreachable(a);
+    let n = a.num_states();
+    let comp = tarjan(&successors(&a));
+    let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
+    let mut marks = vec![0u64; ncomp];
+    let mut cyclic = vec![false; ncomp];
+    for (s, es) in a.edges.iter().enumerate() {
+        for e in es {
+            if comp[e.dst] == comp[s] {
+                marks[comp[s]] |= e.acc;
+                cyclic[comp[s]] = true;
+            }
+        }
+    }
+    let all = a.all_acc();
+    let accepting: Vec<bool> = (0..ncomp).map(|c| cyclic[c] && marks[c] & all == all).collect();
+    // Useful: can reach an accepting SCC. Components come in reverse
+    // topological order, so process them by increasing index.
+    let mut members: Vec<Vec<usize>> = vec![Vec::new(); ncomp];
+    for s in 0..n {
+        members[comp[s]].push(s);
+    }
+    let mut useful_comp = accepting.clone();
+    for c in 0..ncomp {
+        if useful_comp[c] {
+            continue;
+        }
+        useful_comp[c] = members[c].iter().any(|&s| a.edges[s].iter().any(|e| comp[e.dst] != c && useful_comp[comp[e.dst]]));
+    }
+    if !useful_comp[comp[a.initial]] {
+        return empty(&a);
+    }
+    // Strip marks not inside an accepting SCC.
+    let mut b = a.clone();
+    for (s, es) in b.edges.iter_mut().enumerate() {
+        for e in es.iter_mut() {
+            if !(comp[e.dst] == comp[s] && accepting[comp[s]]) {
+                e.acc = 0;
+            }
+        }
+    }
+    // Redundant sets: j is implied by k when every marked edge with k has j.
+    let mut alive: Vec<usize> = (0..b.num_acc).collect();
+    let edges_acc: Vec<u64> = b.edges.iter().flatten().map(|e| e.acc).collect();
+    let mut j_idx = 0;
+    while j_idx < alive.len() {
+        let j = alive[j_idx];
+        let implied = alive.iter().any(|&k| k != j && edges_acc.iter().all(|&m| m & (1 << k) == 0 || m & (1 << j) != 0));
+        if implied {
+            alive.remove(j_idx);
+        } else {
+            j_idx += 1;
+        }
+    }
+    // A single remaining set present on every edge of every accepting SCC
+    // can be dropped when no non-accepting cycle exists.
+    if alive.len() == 1 {
+        let k = alive[0];
+        let on_all = b
+            .edges
+            .iter()
+            .enumerate()
+            .all(|(s, es)| es.iter().all(|e| !(comp[e.dst] == comp[s] && accepting[comp[s]]) || e.acc & (1 << k) != 0));
+        let bad_cycle = (0..ncomp).any(|c| cyclic[c] && !accepting[c] && useful_comp[c]);
+        if on_all && !bad_cycle {
+            alive.clear();
+        }
+    }
+    for es in b.edges.iter_mut() {
+        for e in es.iter_mut() {
+            let mut m = 0u64;
+            for (new, &old) in alive.iter().enumerate() {
+                if e.acc & (1 << old) != 0 {
+                    m |= 1 << new;
+                }
+            }
+            e.acc = m;
+        }
+    }
+    b.num_acc = alive.len();
+    let keep: Vec<bool> = (0..n).map(|s| useful_comp[comp[s]]).collect();
+    restrict(&b, &keep)
+}
+
+/// The cube covering exactly `c1 | c2` when they differ in one literal.
+fn merge_cubes(c1: &Cube, c2: &Cube) -> Option<Cube> {
+    let dp = c1.pos ^ c2.pos;
+    let dn = c1.neg ^ c2.neg;
+    if dp != dn || dp.count_ones() != 1 {
+        return None;
+    }
+    // The variable must be positive in one cube and negative in the other.
+    if (c1.pos & dp != 0) == (c2.pos & dp != 0) {
+        return None;
+    }
+    Some(Cube { pos: c1.pos & !dp, neg: c1.neg & !dn })
+}
+
+/// Drops, among `edges` (of one state), those implied by another edge with
+/// the same target, a weaker-or-equal cube and superset marks.
+fn drop_implied(edges: Vec<Edge>) -> Vec<Edge> {
+    let mut es = edges;
+    es.sort();
+    es.dedup();
+    let n = es.len();
+    let mut keep = vec![true; n];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j && keep[j] && es[i].dst == es[j].dst && es[i].label.implies(&es[j].label) && es[i].acc & !es[j].acc == 0 {
+                keep[i] = false;
+                break;
+            }
+        }
+    }
+    es.into_iter().zip(keep).filter_map(|(e, k)| k.then_some(e)).collect()
+}
+
+/// Merges and drops redundant edges of every state.
+pub fn merge_edges(a: &Tgba) -> Tgba {
+    let mut b = a.clone();
+    for es in b.edges.iter_mut() {
+        let mut cur = drop_implied(std::mem::take(es));
+        loop {
+            let mut merged = None;
+            'outer: for i in 0..cur.len() {
+                for j in i + 1..cur.len() {
+                    if cur[i].dst == cur[j].dst && cur[i].acc == cur[j].acc {
+                        if let Some(c) = merge_cubes(&cur[i].label, &cur[j].label) {
+                            merged = Some((i, j, c));
+                            break 'outer;
+                        }
+                    }
+                }
+            }
+            match merged {
+                Some((i, j, c)) => {
+                    let e = Edge { dst: cur[i].dst, label: c, acc: cur[i].acc };
+                    cur.remove(j);
+                    cur.remove(i);
+                    cur.push(e);
+                    cur = drop_implied(cur);
+                }
+                None => break,
+            }
+        }
+        *es = cur;
+    }
+    b
+}
+
+/// Whether the union of `cubes` contains every valuation of `c`.
+fn covers(c: Cube, cubes: &[Cube]) -> bool {
+    let rel: Vec<Cube> = cubes.iter().filter(|d| c.and(d).is_some()).copied().collect();
+    if rel.iter().any(|d| c.implies(d)) {
+        return true;
+    }
+    if rel.is_empty() {
+        return false;
+    }
+    let fixed = c.pos | c.neg;
+    let free = rel.iter().fold(0u64, |m, d| m | ((d.pos | d.neg) & !fixed));
+    if free == 0 {
+        return false;
+    }
+    let bit = 1u64 << free.trailing_zeros();
+    covers(Cube { pos: c.pos | bit, neg: c.neg }, &rel) && covers(Cube { pos: c.pos, neg: c.neg | bit }, &rel)
+}
+
+/// The direct simulation preorder: `sim[q][r]` when `r` simulates `q`.
+pub fn direct_simulation(a: &Tgba) -> Vec<Vec<bool>> {
+    let n = a.num_states();
+    let mut sim = vec![vec![true; n]; n];
+    loop {
+        let mut changed = false;
+        for q in 0..n {
+            for r in 0..n {
+                if q == r || !sim[q][r] {
+                    continue;
+                }
+                let ok = a.edges[q].iter().all(|e| {
+                    let good: Vec<Cube> = a.edges[r].iter().filter(|f| e.acc & !f.acc == 0 && sim[e.dst][f.dst]).map(|f| f.label).collect();
+                    covers(e.label, &good)
+                });
+                if !ok {
+                    sim[q][r] = false;
+                    changed = true;
+                }
+            }
+        }
+        if !changed {
+            return sim;
+        }
+    }
+}
+
+/// Direct-simulation quotient and little-brother edge removal.
+pub fn simulation(a: &Tgba) -> Tgba {
+    let n = a.num_states();
+    if n == 0 {
+        return a.clone();
+    }
+    let sim = direct_simulation(a);
+    // Little brothers: drop edge i of s when a sibling j (not itself
+    // dropped for i, ties broken by index) covers it.
+    let mut b = a.clone();
+    for es in b.edges.iter_mut() {
+        let m = es.len();
+        let better = |i: usize, j: usize, es: &Vec<Edge>| {
+            es[i].label.implies(&es[j].label) && es[i].acc & !es[j].acc == 0 && sim[es[i].dst][es[j].dst]
+        };
+        let mut keep = vec![true; m];
+        for (i, k) in keep.iter_mut().enumerate() {
+            *k = !(0..m).any(|j| i != j && better(i, j, es) && (!better(j, i, es) || j < i));
+        }
+        let kept: Vec<Edge> = es.iter().zip(&keep).filter(|(_, &k)| k).map(|(e, _)| e.clone()).collect();
+        *es = kept;
+    }
+    // Quotient by simulation equivalence: every class is represented by its
+    // smallest state, which keeps its own edges.
+    let rep: Vec<usize> = (0..n).map(|q| (0..n).find(|&r| sim[q][r] && sim[r][q]).unwrap_or(q)).collect();
+    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); n];
+    for q in 0..n {
+        if rep[q] == q {
+            let mut es: Vec<Edge> = b.edges[q].iter().map(|e| Edge { dst: rep[e.dst], label: e.label, acc: e.acc }).collect();
+            es.sort();
+            es.dedup();
+            edges[q] = es;
+        }
+    }
+    let c = Tgba { aps: a.aps.clone(), initial: rep[a.initial], num_acc: a.num_acc, edges };
+    remove_unreachable(&c)
+}
+
+/// A canonical fingerprint used to detect the fixpoint.
+fn fingerprint(a: &Tgba) -> (usize, usize, usize) {
+    (a.num_states(), a.num_edges(), a.num_acc)
+}
+
+/// All reductions, repeated until nothing changes (at most a few rounds).
+pub fn reduce(a: &Tgba) -> Tgba {
+    let mut cur = prune_sccs(a);
+    cur = merge_edges(&cur);
+    for _ in 0..8 {
+        let before = fingerprint(&cur);
+        let mut next = simulation(&cur);
+        next = prune_sccs(&next);
+        next = merge_edges(&next);
+        let after = fingerprint(&next);
+        cur = next;
+        if after == before {
+            break;
+        }
+    }
+    cur
+}

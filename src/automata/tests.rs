@@ -1,0 +1,239 @@
+//! Tests of the whole automata stage: differential property tests of the
+//! translation and reductions against the direct LTL semantics
+//! (`crate::ltl::eval`), hand cases for sizes, and the size comparison with
+//! Spot on the shared pattern benchmark.
+
+use crate::automata::reduce;
+use crate::automata::*;
+use crate::ltl::Formula;
+use proptest::prelude::*;
+use std::collections::BTreeSet;
+
+fn bx(f: Formula) -> Box<Formula> {
+    Box::new(f)
+}
+
+/// Random formulas over `a b c` with every operator, depth at most 4.
+fn formula() -> impl Strategy<Value = Formula> {
+    let leaf = prop_oneof![
+        1 => Just(Formula::True),
+        1 => Just(Formula::False),
+        6 => prop::sample::select(vec!["a", "b", "c"]).prop_map(|s| Formula::Atom(s.to_string())),
+    ];
+    leaf.prop_recursive(4, 24, 2, |inner| {
+        prop_oneof![
+            inner.clone().prop_map(|a| Formula::Not(bx(a))),
+            inner.clone().prop_map(|a| Formula::Next(bx(a))),
+            inner.clone().prop_map(|a| Formula::Finally(bx(a))),
+            inner.clone().prop_map(|a| Formula::Globally(bx(a))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::And(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Or(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Implies(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Equiv(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Until(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Release(bx(a), bx(b))),
+            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::WeakUntil(bx(a), bx(b))),
+            (inner.clone(), inner).prop_map(|(a, b)| Formula::StrongRelease(bx(a), bx(b))),
+        ]
+    })
+}
+
+type Word = Vec<BTreeSet<String>>;
+
+fn letter() -> impl Strategy<Value = BTreeSet<String>> {
+    prop::collection::btree_set(prop::sample::select(vec!["a", "b", "c"]).prop_map(str::to_string), 0..=3)
+}
+
+fn lassos() -> impl Strategy<Value = Vec<(Word, Word)>> {
+    prop::collection::vec((prop::collection::vec(letter(), 0..=3), prop::collection::vec(letter(), 1..=4)), 12)
+}
+
+fn vals(a: &Tgba, w: &[BTreeSet<String>]) -> Vec<Valuation> {
+    w.iter().map(|s| valuation_of(&a.aps, s)).collect()
+}
+
+fn accepts(a: &Tgba, prefix: &Word, cycle: &Word) -> bool {
+    accepts_lasso(a, &vals(a, prefix), &vals(a, cycle))
+}
+
+fn parse(s: &str) -> Formula {
+    match crate::ltl::parse(s) {
+        Ok(f) => f,
+        Err(e) => panic!("test formula {s:?} does not parse: {e:?}"),
+    }
+}
+
+fn reduced(s: &str) -> Tgba {
+    match ltl_to_tgba(&parse(s)) {
+        Ok(a) => a,
+        Err(e) => panic!("{s}: {e}"),
+    }
+}
+
+/// All words over the automaton's propositions up to the given lasso sizes
+/// would be too many; this checks the hand cases on a few fixed lassos.
+fn agree_on(f: &Formula, a: &Tgba, words: &[(Word, Word)]) {
+    for (p, c) in words {
+        assert_eq!(accepts(a, p, c), crate::ltl::eval::holds_on_lasso(f, p, c), "formula {f:?} word {p:?} ({c:?})^w automaton {a:?}");
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, .. ProptestConfig::default() })]
+
+    #[test]
+    fn reduced_translation_agrees_with_semantics(f in formula(), words in lassos()) {
+        let a = ltl_to_tgba(&f).expect("small formula translates");
+        for (p, c) in &words {
+            prop_assert_eq!(
+                accepts(&a, p, c),
+                crate::ltl::eval::holds_on_lasso(&f, p, c),
+                "word {:?} ({:?})^w\n{}", p, c, to_hoa(&a, "a")
+            );
+        }
+    }
+
+    #[test]
+    fn raw_translation_agrees_with_semantics(f in formula(), words in lassos()) {
+        let a = translate(&f).expect("small formula translates");
+        for (p, c) in &words {
+            prop_assert_eq!(
+                accepts(&a, p, c),
+                crate::ltl::eval::holds_on_lasso(&f, p, c),
+                "word {:?} ({:?})^w\n{}", p, c, to_hoa(&a, "a")
+            );
+        }
+    }
+
+    #[test]
+    fn merged_translation_agrees_with_semantics(f in formula(), words in lassos()) {
+        let a = translate_with_options(&f, &atoms(&f), true).expect("small formula translates");
+        for (p, c) in &words {
+            prop_assert_eq!(
+                accepts(&a, p, c),
+                crate::ltl::eval::holds_on_lasso(&f, p, c),
+                "word {:?} ({:?})^w\n{}", p, c, to_hoa(&a, "a")
+            );
+        }
+    }
+
+    #[test]
+    fn each_reduction_preserves_language(f in formula(), words in lassos()) {
+        let raw = translate(&f).expect("small formula translates");
+        let steps = [
+            reduce::remove_unreachable(&raw),
+            reduce::prune_sccs(&raw),
+            reduce::merge_edges(&raw),
+            reduce::simulation(&raw),
+        ];
+        for (p, c) in &words {
+            let want = accepts(&raw, p, c);
+            for (i, b) in steps.iter().enumerate() {
+                prop_assert_eq!(accepts(b, p, c), want, "reduction {} on {:?} ({:?})^w", i, p, c);
+            }
+        }
+    }
+}
+
+fn set(xs: &[&str]) -> BTreeSet<String> {
+    xs.iter().map(|s| s.to_string()).collect()
+}
+
+fn some_words() -> Vec<(Word, Word)> {
+    let e = set(&[]);
+    let a = set(&["a"]);
+    let b = set(&["b"]);
+    let ab = set(&["a", "b"]);
+    vec![
+        (vec![], vec![a.clone()]),
+        (vec![], vec![e.clone()]),
+        (vec![a.clone()], vec![e.clone()]),
+        (vec![e.clone()], vec![a.clone()]),
+        (vec![a.clone(), a.clone()], vec![b.clone()]),
+        (vec![], vec![a.clone(), e.clone()]),
+        (vec![ab.clone()], vec![b.clone(), a.clone()]),
+        (vec![a.clone(), e.clone()], vec![ab]),
+    ]
+}
+
+#[test]
+fn hand_sizes() {
+    let cases = [("G a", 1, 0), ("F a", 2, 1), ("G F a", 1, 1), ("a U b", 2, 1), ("F G a", 2, 1), ("G F a & G F b", 1, 2), ("true", 1, 0)];
+    for (s, states, acc) in cases {
+        let a = reduced(s);
+        assert_eq!(a.num_states(), states, "{s}:\n{}", to_hoa(&a, s));
+        assert_eq!(a.num_acc, acc, "{s}:\n{}", to_hoa(&a, s));
+        agree_on(&parse(s), &a, &some_words());
+    }
+    let f = reduced("false");
+    assert_eq!(f.num_states(), 1);
+    assert_eq!(f.num_edges(), 0);
+}
+
+#[test]
+fn aps_are_the_sorted_atoms() {
+    let a = reduced("G (zeta -> F alpha) & (a | !a)");
+    assert_eq!(a.aps, vec!["a".to_string(), "alpha".to_string(), "zeta".to_string()]);
+}
+
+#[test]
+fn too_many_propositions_is_an_error() {
+    let mut f = Formula::True;
+    for i in 0..65 {
+        f = Formula::And(bx(f), bx(Formula::Atom(format!("p{i}"))));
+    }
+    assert_eq!(translate(&f), Err(TranslateError::TooManyPropositions(65)));
+}
+
+#[test]
+fn hoa_output_is_deterministic() {
+    let f = parse("G (a -> F b) & (c U a)");
+    let h1 = to_hoa(&ltl_to_tgba(&f).expect("translates"), "f");
+    let h2 = to_hoa(&ltl_to_tgba(&f).expect("translates"), "f");
+    assert_eq!(h1, h2);
+    assert!(h1.starts_with("HOA: v1\n"));
+    assert!(h1.ends_with("--END--\n"));
+}
+
+/// States of our automata vs Spot's `ltl2tgba` on the shared benchmark.
+#[test]
+fn spot_benchmark_state_counts() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/bench/ltl-patterns-spot.tsv");
+    let text = match std::fs::read_to_string(path).or_else(|_| std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv")) {
+        Ok(t) => t,
+        Err(_) => {
+            eprintln!("benchmark file not found, skipping");
+            return;
+        }
+    };
+    let mut ours_total = 0usize;
+    let mut spot_total = 0usize;
+    let mut rows = Vec::new();
+    for line in text.lines().skip(1) {
+        let cols: Vec<&str> = line.split('\t').collect();
+        if cols.len() < 2 {
+            continue;
+        }
+        let f = parse(cols[0]);
+        let spot: usize = cols[1].trim().parse().expect("spot column is a number");
+        let a = ltl_to_tgba(&f).expect("benchmark formula translates");
+        let plain = reduce::reduce(&translate(&f).expect("benchmark formula translates"));
+        ours_total += a.num_states();
+        spot_total += spot;
+        rows.push((a.num_states() as i64 - spot as i64, a.num_states(), plain.num_states(), spot, a.num_acc, cols[0].to_string()));
+    }
+    rows.sort_by(|x, y| y.0.cmp(&x.0).then(x.5.cmp(&y.5)));
+    eprintln!("{:>5} {:>5} {:>5} {:>4}  formula", "ours", "plain", "spot", "acc");
+    for r in &rows {
+        eprintln!("{:>5} {:>5} {:>5} {:>4}  {}", r.1, r.2, r.3, r.4, r.5);
+    }
+    eprintln!(
+        "TOTAL ours {} spot {} ratio {:.3} over {} formulas",
+        ours_total,
+        spot_total,
+        ours_total as f64 / spot_total as f64,
+        rows.len()
+    );
+    assert!(rows.len() > 100, "benchmark unexpectedly small");
+    assert!(ours_total * 4 <= spot_total * 5, "ours {ours_total} > 1.25 x spot {spot_total}");
+}

@@ -1,0 +1,141 @@
+//! Fair emptiness of the product by Couvreur's SCC-based algorithm for
+//! generalized Buchi acceptance (J.-M. Couvreur, "On-the-fly verification of
+//! linear temporal logic", FM 1999; in the shape of Spot's `couvreur99`).
+//!
+//! One depth-first search, made iterative with an explicit stack so that
+//! deep state spaces cannot overflow the call stack. A stack of SCC roots
+//! carries the union of the marks seen inside each tentative SCC (and the
+//! marks of the edge that entered it); a back edge to a live state merges the
+//! roots above it. The search stops at the first SCC whose marks include every
+//! acceptance set: that SCC holds an accepting, fair cycle. Every state and
+//! edge is handled once: time and space linear in the explored product.
+//!
+//! The edge of its frontier is the product (`check::product`); the lasso is
+//! extracted from the SCC by `check::lasso`.
+
+use crate::check::product::{Marks, Product, ProductEdge};
+
+/// The answer of the emptiness check.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Emptiness {
+    /// No reachable accepting cycle: every fair run satisfies the formula.
+    Empty,
+    /// A reachable SCC with every mark: `scc` are its state ids found so far
+    /// (strongly connected through generated edges), `root` its first-visited state.
+    Accepting { root: u32, scc: Vec<u32> },
+    /// More than `max_states` product states were generated.
+    LimitReached,
+}
+
+/// The answer with the size of the explored product.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Search {
+    pub result: Emptiness,
+    /// Product states generated.
+    pub states: usize,
+    /// Product edges generated.
+    pub transitions: usize,
+}
+
+const UNVISITED: u32 = 0;
+const DEAD: u32 = u32::MAX;
+
+struct Frame {
+    id: u32,
+    edges: Vec<ProductEdge>,
+    next: usize,
+}
+
+/// Searches the product for a reachable SCC carrying every mark, generating
+/// at most `max_states` states (one more means [`Emptiness::LimitReached`]).
+pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
+    let all: Marks = product.all_marks();
+    // Depth-first number per state id; UNVISITED, or DEAD once its SCC is done.
+    let mut dfsnum: Vec<u32> = Vec::new();
+    let mut count: u32 = 0;
+    // (dfs number of the root, marks inside its tentative SCC)
+    let mut roots: Vec<(u32, Marks)> = Vec::new();
+    // marks of the edge that entered each root
+    let mut arcs: Vec<Marks> = Vec::new();
+    // visited states whose SCC is not finished, in dfs order
+    let mut live: Vec<u32> = Vec::new();
+    let mut todo: Vec<Frame> = Vec::new();
+    let mut transitions = 0usize;
+
+    let init = product.initial();
+    let mut pending: Option<(u32, Marks)> = Some((init, 0));
+    loop {
+        if let Some((id, marks_in)) = pending.take() {
+            if count == DEAD - 1 {
+                return Search { result: Emptiness::LimitReached, states: product.num_states(), transitions };
+            }
+            count += 1;
+            grow(&mut dfsnum, id as usize + 1);
+            dfsnum[id as usize] = count;
+            roots.push((count, 0));
+            arcs.push(marks_in);
+            live.push(id);
+            let edges = product.successors(id);
+            transitions += edges.len();
+            if product.num_states() > max_states {
+                return Search { result: Emptiness::LimitReached, states: product.num_states(), transitions };
+            }
+            todo.push(Frame { id, edges, next: 0 });
+        }
+        let Some(top) = todo.last_mut() else {
+            break;
+        };
+        if top.next < top.edges.len() {
+            let e = &top.edges[top.next];
+            top.next += 1;
+            let (dst, marks) = (e.dst, e.marks);
+            grow(&mut dfsnum, dst as usize + 1);
+            match dfsnum[dst as usize] {
+                UNVISITED => pending = Some((dst, marks)),
+                DEAD => {}
+                d => {
+                    // A cycle back into a live SCC: merge every root above it.
+                    let mut acc = marks;
+                    while roots.last().is_some_and(|&(r, _)| d < r) {
+                        let (_, m) = roots.pop().unwrap_or((0, 0));
+                        acc |= m | arcs.pop().unwrap_or(0);
+                    }
+                    if let Some(last) = roots.last_mut() {
+                        last.1 |= acc;
+                        if last.1 & all == all {
+                            let root_num = last.0;
+                            let start = live.partition_point(|&s| dfsnum[s as usize] < root_num);
+                            let scc = live[start..].to_vec();
+                            return Search {
+                                result: Emptiness::Accepting { root: live[start], scc },
+                                states: product.num_states(),
+                                transitions,
+                            };
+                        }
+                    }
+                }
+            }
+        } else {
+            let id = top.id;
+            todo.pop();
+            if roots.last().map(|&(r, _)| r) == Some(dfsnum[id as usize]) {
+                // `id` is the root of a finished, non-accepting SCC.
+                roots.pop();
+                arcs.pop();
+                while let Some(s) = live.pop() {
+                    dfsnum[s as usize] = DEAD;
+                    if s == id {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+    Search { result: Emptiness::Empty, states: product.num_states(), transitions }
+}
+
+fn grow(v: &mut Vec<u32>, len: usize) {
+    if v.len() < len {
+        v.resize(len, UNVISITED);
+    }
+}

@@ -1,0 +1,18 @@
+//! Temporal checking of the synchronization skeleton: the product with a
+//! TGBA, fair emptiness, lasso extraction and independent replay, and the
+//! deadlock search.
+
+pub mod couvreur;
+pub mod deadlock;
+pub mod lasso;
+pub mod product;
+pub mod promela;
+pub mod replay;
+pub mod verify;
+
+pub use crate::skeleton::Scope;
+pub use lasso::{Lasso, LassoState};
+pub use verify::{check_formula, check_formula_with_tgba, check_robot_formula, check_robot_formula_with_tgba, Outcome};
+
+#[cfg(test)]
+mod tests;

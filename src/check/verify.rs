@@ -1,0 +1,160 @@
+//! Model checking of one LTL formula over the composition of some teams'
+//! groups, under weak fairness: negate, translate to a TGBA, search the
+//! product for a fair accepting cycle (`check::couvreur`), extract the lasso
+//! (`check::lasso`) and re-check it independently (`check::replay`).
+//!
+//! A lasso that fails its replay is an internal error and yields
+//! `Inconclusive`, never a verdict; a search that hits the state limit is
+//! `Inconclusive`, never `Holds`.
+
+use crate::automata::Tgba;
+use crate::check::couvreur::{couvreur, Emptiness};
+use crate::check::lasso::{extract, Lasso};
+use crate::check::product::Product;
+use crate::check::replay::replay;
+use crate::ltl::Formula;
+use crate::plan::Team;
+use crate::skeleton::{Composition, Scope};
+
+/// The verdict on a formula, with the size of the explored product.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Every weakly fair run satisfies the formula (exhaustive exploration).
+    Holds { states: usize, transitions: usize },
+    /// A weakly fair run violates it; the lasso has passed its replay.
+    /// `scope` says whose propositions were read (for a robot formula: the
+    /// group that violates it).
+    Violated { lasso: Lasso, scope: Scope, states: usize, transitions: usize },
+    /// No verdict, and why (state limit, translation or internal failure).
+    Inconclusive { reason: String, states: usize, transitions: usize },
+}
+
+impl Outcome {
+    pub fn states(&self) -> usize {
+        match self {
+            Outcome::Holds { states, .. } | Outcome::Violated { states, .. } | Outcome::Inconclusive { states, .. } => *states,
+        }
+    }
+
+    pub fn transitions(&self) -> usize {
+        match self {
+            Outcome::Holds { transitions, .. } | Outcome::Violated { transitions, .. } | Outcome::Inconclusive { transitions, .. } => {
+                *transitions
+            }
+        }
+    }
+}
+
+fn inconclusive(reason: String) -> Outcome {
+    Outcome::Inconclusive { reason, states: 0, transitions: 0 }
+}
+
+/// Checks `formula` over the composition of `teams` under `scope`
+/// (`Scope::Team` for team and top-level formulas, `Scope::Group(g)` to read
+/// the regions of group `g` only), generating at most `max_states` product
+/// states.
+pub fn check_formula<S: AsRef<str>>(
+    teams: &[&Team],
+    num_regions: usize,
+    region_names: &[S],
+    formula: &Formula,
+    scope: Scope,
+    max_states: usize,
+) -> Outcome {
+    let negated = crate::ltl::negate(formula);
+    match crate::automata::ltl_to_tgba(&negated) {
+        Ok(tgba) => check_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, scope, max_states),
+        Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
+    }
+}
+
+/// As [`check_formula`], with `negated` the automaton of `!formula` already
+/// built (`formula` itself is what the lasso is replayed against).
+pub fn check_formula_with_tgba<S: AsRef<str>>(
+    teams: &[&Team],
+    num_regions: usize,
+    region_names: &[S],
+    formula: &Formula,
+    negated: &Tgba,
+    scope: Scope,
+    max_states: usize,
+) -> Outcome {
+    let comp = match Composition::from_teams(teams, num_regions) {
+        Ok(c) => c,
+        Err(e) => return inconclusive(format!("malformed team: {e}")),
+    };
+    let mut product = match Product::new(&comp, negated, region_names, scope) {
+        Ok(p) => p,
+        Err(e) => return inconclusive(format!("cannot build the product: {e}")),
+    };
+    let search = couvreur(&mut product, max_states);
+    let (states, transitions) = (search.states, search.transitions);
+    match search.result {
+        Emptiness::Empty => Outcome::Holds { states, transitions },
+        Emptiness::LimitReached => {
+            Outcome::Inconclusive { reason: format!("state limit reached: more than {max_states} product states"), states, transitions }
+        }
+        Emptiness::Accepting { scc, .. } => {
+            let Some(lasso) = extract(&product, &scc) else {
+                return Outcome::Inconclusive { reason: "internal error: no lasso through the accepting SCC".into(), states, transitions };
+            };
+            match replay(teams, region_names, &lasso, formula, scope) {
+                Ok(()) => Outcome::Violated { lasso, scope, states, transitions },
+                Err(e) => Outcome::Inconclusive {
+                    reason: format!("internal error: the counterexample failed its replay: {e}"),
+                    states,
+                    transitions,
+                },
+            }
+        }
+    }
+}
+
+/// A robot formula: "for every robot a of the teams, `formula` with every
+/// region r read as a is in r". Robots of a group move together, so this is
+/// checked group by group under `Scope::Group(g)`. The first violating group
+/// (in group order) is reported; sizes are summed over the groups checked.
+pub fn check_robot_formula<S: AsRef<str>>(
+    teams: &[&Team],
+    num_regions: usize,
+    region_names: &[S],
+    formula: &Formula,
+    max_states: usize,
+) -> Outcome {
+    let negated = crate::ltl::negate(formula);
+    match crate::automata::ltl_to_tgba(&negated) {
+        Ok(tgba) => check_robot_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, max_states),
+        Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
+    }
+}
+
+/// As [`check_robot_formula`], with the automaton of `!formula` given.
+pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
+    teams: &[&Team],
+    num_regions: usize,
+    region_names: &[S],
+    formula: &Formula,
+    negated: &Tgba,
+    max_states: usize,
+) -> Outcome {
+    let num_groups: usize = teams.iter().map(|t| t.groups.len()).sum();
+    let (mut states, mut transitions) = (0, 0);
+    let mut doubt: Option<String> = None;
+    let groups = teams.iter().flat_map(|t| t.groups.iter());
+    for (g, group) in (0..num_groups).zip(groups) {
+        let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), max_states);
+        states += out.states();
+        transitions += out.transitions();
+        match out {
+            Outcome::Holds { .. } => {}
+            Outcome::Violated { lasso, scope, .. } => return Outcome::Violated { lasso, scope, states, transitions },
+            Outcome::Inconclusive { reason, .. } => {
+                doubt.get_or_insert(format!("group {}: {reason}", group.name));
+            }
+        }
+    }
+    match doubt {
+        Some(reason) => Outcome::Inconclusive { reason, states, transitions },
+        None => Outcome::Holds { states, transitions },
+    }
+}

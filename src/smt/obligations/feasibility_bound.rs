@@ -1,0 +1,70 @@
+//! `feasibility-bound`: the claim after (9) of the reference: for every
+//! obstacle j (dynamic with bound beta_j, or static with beta = 0) and every
+//! configuration in the safe set (h >= 0),
+//! (a) `b - ||dp|| beta_j >= -||dp|| alpha`, and
+//! (b) some u in the speed box `|u_x|, |u_y| <= alpha` satisfies (9),
+//! `-dp^T u <= b - ||dp|| beta_j`.
+//! The reference derives (a) from its assumption `beta_j <= alpha`; here the
+//! betas are the plan's numbers, so a plan with `beta_j > alpha` refutes the
+//! claim (at h = 0: `b = 0` and `-D_s beta_j < -D_s alpha`).
+//!
+//! Reduction so that z3 terminates: robot i at the origin; the speed box and
+//! both inequalities are invariant under the eight symmetries of the square
+//! (acting on dp and u together), so dp is restricted to the sector
+//! `0 <= dy <= dx`. "No u in the box satisfies (9)" is a universal over u; a
+//! linear function attains its maximum over the box at a vertex, so its
+//! negation is exactly "each of the four vertices violates (9)" (quantifier
+//! free). What is left is a small QF_NRA problem in dx, dy, n (degree 4 via
+//! `h^3 n`). One Bool `violates_<k>_<name>` per obstacle names the one a model
+//! breaks.
+
+use crate::plan::{DynamicObstacle, Robots};
+use crate::smt::smtlib::{real, script, symbol};
+use crate::smt::{ProofObligation, Semantics, EXPECTED};
+
+pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> ProofObligation {
+    let d = real(robots.safety_distance);
+    let g = real(robots.gamma);
+    let a = real(alpha);
+    let mut list: Vec<(String, String, f64)> = vec![(symbol("violates", 0, "static"), "static".into(), 0.0)];
+    for (k, o) in obstacles.iter().enumerate() {
+        list.push((symbol("violates", k + 1, &o.name), o.name.clone(), o.max_speed));
+    }
+    let mut body = String::new();
+    body.push_str("(declare-fun dx () Real)\n(declare-fun dy () Real)\n(declare-fun n () Real)\n");
+    body.push_str("(assert (<= 0.0 dy))\n(assert (<= dy dx))\n");
+    body.push_str("(assert (>= n 0.0))\n(assert (= (* n n) (+ (* dx dx) (* dy dy))))\n");
+    body.push_str(&format!("(define-fun h () Real (- n {d}))\n"));
+    body.push_str(&format!("(define-fun b () Real (* {g} h h h n))\n"));
+    body.push_str("(assert (>= h 0.0))\n");
+    for (var, _, beta) in &list {
+        let rhs = format!("(- b (* n {}))", real(*beta));
+        let mut vertices = Vec::new();
+        for sx in [1.0, -1.0] {
+            for sy in [1.0, -1.0] {
+                vertices.push(format!("(> (- (+ (* dx {}) (* dy {}))) {rhs})", real(sx * alpha), real(sy * alpha)));
+            }
+        }
+        body.push_str(&format!("(declare-fun {var} () Bool)\n"));
+        body.push_str(&format!("(assert (= {var} (or (< {rhs} (- (* n {a}))) (and {}))))\n", vertices.join(" ")));
+    }
+    let vars: Vec<&str> = list.iter().map(|(v, _, _)| v.as_str()).collect();
+    body.push_str(&format!("(assert (or {}))\n", vars.join(" ")));
+    let betas: Vec<String> = list.iter().skip(1).map(|(_, name, beta)| format!("{name}: beta = {beta}")).collect();
+    let claim = format!(
+        "For every obstacle j (static: beta = 0; dynamic: {}) and every configuration with \
+         h = ||dp|| - D_s >= 0 (D_s = {}, gamma = {}, alpha = {alpha}): \
+         b - ||dp|| beta_j >= -||dp|| alpha, and some u with ||u||_inf <= alpha satisfies (9) \
+         -dp^T u <= b - ||dp|| beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j).",
+        if betas.is_empty() { "none".to_string() } else { betas.join(", ") },
+        robots.safety_distance,
+        robots.gamma
+    );
+    ProofObligation {
+        id_suffix: "feasibility-bound".into(),
+        smtlib: script("feasibility-bound", &claim, "QF_NRA", &body),
+        claim,
+        expected: EXPECTED,
+        semantics: Semantics::FeasibilityBound { safety_distance: robots.safety_distance, gamma: robots.gamma, alpha, obstacles: list },
+    }
+}

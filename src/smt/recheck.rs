@@ -1,0 +1,310 @@
+//! Independent numeric re-check of a z3 model against the claim it is meant
+//! to refute (style rule: every piece of evidence is re-checked).
+//!
+//! It shares nothing with the script builders but the variable names: it
+//! recomputes `||dp||` from the components (it never trusts the script's `n`),
+//! uses `crate::geom::Segment` for closest points and distances, takes the
+//! wall derivative by a finite difference of the true distance, and decides
+//! the joint feasibility of a robot's rows with its own 2D linear-programme
+//! test (vertex enumeration) instead of the Farkas certificate z3 found.
+//! Values are read in f64 (rationals `p/q`, decimals, 40-digit decimals of
+//! algebraic numbers). A hypothesis must hold within a small tolerance and
+//! the conclusion must fail by more than it; otherwise the model is not
+//! confirmed, and the outcome becomes inconclusive ("numerical doubt").
+
+use std::collections::BTreeMap;
+
+use super::obligations::wall_closest_point::prefix;
+use super::{ClosestPointRule, ObstacleRow, RowKind, Semantics, WallCase};
+use crate::geom::{Segment, Vec2};
+use crate::plan::SpeedNorm;
+
+/// The re-checker's verdict on a model.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Recheck {
+    /// The claim fails at the model values; what fails, in words.
+    Confirmed(String),
+    /// The model does not refute the claim numerically (why).
+    NotConfirmed(String),
+}
+
+const REL: f64 = 1e-9;
+
+/// A model value as f64: `p/q`, `-p/q`, an integer or a decimal.
+pub fn parse_value(text: &str) -> Option<f64> {
+    let t = text.trim().trim_end_matches('?');
+    if let Some((p, q)) = t.split_once('/') {
+        let p: f64 = p.trim().parse().ok()?;
+        let q: f64 = q.trim().parse().ok()?;
+        if q == 0.0 {
+            return None;
+        }
+        return Some(p / q);
+    }
+    t.parse().ok()
+}
+
+fn get(model: &BTreeMap<String, String>, key: &str) -> Result<f64, String> {
+    let text = model.get(key).ok_or_else(|| format!("the model has no value for {key}"))?;
+    let v = parse_value(text).ok_or_else(|| format!("cannot read {key} = {text}"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{key} = {text} is not finite in f64"))
+    }
+}
+
+/// Re-evaluates `semantics` at `model`.
+pub fn recheck(semantics: &Semantics, model: &BTreeMap<String, String>) -> Recheck {
+    let result = match semantics {
+        Semantics::FeasibilityBound { safety_distance, gamma, alpha, obstacles } => {
+            feasibility_bound(*safety_distance, *gamma, *alpha, obstacles, model)
+        }
+        Semantics::DecentralizedSplit { gamma, safety_distance, alpha_i, alpha_j } => {
+            decentralized_split(*gamma, *safety_distance, *alpha_i, *alpha_j, model)
+        }
+        Semantics::WallClosestPoint { safety_distance, rule, cases } => wall(*safety_distance, *rule, cases, model),
+        Semantics::ObstacleSoundness { safety_distance, gamma, beta, norm, row } => {
+            soundness(*safety_distance, *gamma, *beta, *norm, *row, model)
+        }
+        Semantics::JointFeasibilityStatic => {
+            Ok(Recheck::NotConfirmed("u = 0 satisfies every row with h >= 0: no model can refute this claim".into()))
+        }
+        Semantics::JointFeasibility { safety_distance, gamma, alpha, slots } => joint(*safety_distance, *gamma, *alpha, slots, model),
+    };
+    result.unwrap_or_else(Recheck::NotConfirmed)
+}
+
+fn barrier(gamma: f64, d: f64, n: f64) -> (f64, f64) {
+    let h = n - d;
+    (h, gamma * h * h * h * n)
+}
+
+fn feasibility_bound(
+    d: f64,
+    gamma: f64,
+    alpha: f64,
+    obstacles: &[(String, String, f64)],
+    model: &BTreeMap<String, String>,
+) -> Result<Recheck, String> {
+    let (dx, dy) = (get(model, "dx")?, get(model, "dy")?);
+    let n = dx.hypot(dy);
+    let (h, b) = barrier(gamma, d, n);
+    if h < -REL * (1.0 + d) {
+        return Ok(Recheck::NotConfirmed(format!("h = {h} < 0: outside the safe set")));
+    }
+    let tol = REL * (1.0 + n) * (1.0 + alpha + b.abs());
+    for (_, name, beta) in obstacles {
+        let rhs = b - n * beta;
+        if rhs < -n * alpha - tol {
+            return Ok(Recheck::Confirmed(format!(
+                "obstacle '{name}' (beta = {beta}, alpha = {alpha}): at dp = ({dx}, {dy}), \
+                 h = {h}: b - ||dp|| beta = {rhs} < -||dp|| alpha = {}",
+                -n * alpha
+            )));
+        }
+        let best = -alpha * (dx.abs() + dy.abs());
+        if best > rhs + tol {
+            return Ok(Recheck::Confirmed(format!(
+                "obstacle '{name}' (beta = {beta}): at dp = ({dx}, {dy}) no u in the box satisfies (9): \
+                 min -dp^T u = {best} > {rhs}"
+            )));
+        }
+    }
+    Ok(Recheck::NotConfirmed(format!("every obstacle's bound holds at dp = ({dx}, {dy})")))
+}
+
+fn decentralized_split(gamma: f64, d: f64, ai: f64, aj: f64, model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+    let (n, uix, ujx) = (get(model, "n")?, get(model, "uix")?, get(model, "ujx")?);
+    if n <= 0.0 {
+        return Ok(Recheck::NotConfirmed("||dp|| <= 0".into()));
+    }
+    let (h, b) = barrier(gamma, d, n);
+    let tol = REL * (1.0 + n) * (1.0 + uix.abs() + ujx.abs() + b.abs());
+    let r7 = -n * uix <= ai / (ai + aj) * b + tol;
+    let r8 = n * ujx <= aj / (ai + aj) * b + tol;
+    let big_b = (n * (uix - ujx)) / n + gamma * h * h * h;
+    if r7 && r8 && big_b < -tol {
+        Ok(Recheck::Confirmed(format!("dp = ({n}, 0), u_i.x = {uix}, u_j.x = {ujx} satisfy (7), (8) but B = {big_b}")))
+    } else {
+        Ok(Recheck::NotConfirmed(format!("(7) holds: {r7}, (8) holds: {r8}, B = {big_b}")))
+    }
+}
+
+fn closest(rule: ClosestPointRule, seg: &Segment, p: Vec2) -> Vec2 {
+    match rule {
+        ClosestPointRule::Segment => seg.closest_point(p),
+        ClosestPointRule::SupportingLine => Vec2::new(p.x, 0.0),
+    }
+}
+
+fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+    let mut notes = Vec::new();
+    for &case in cases {
+        let pre = prefix(case);
+        let v = |name: &str| get(model, &format!("{pre}_{name}"));
+        let l = v("L")?;
+        let p = Vec2::new(v("px")?, v("py")?);
+        if l <= 0.0 {
+            notes.push(format!("{pre}: L <= 0"));
+            continue;
+        }
+        let seg = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(l, 0.0));
+        let c = closest(rule, &seg, p);
+        let scale = 1.0 + l + p.norm() + d;
+        let tol = REL * scale;
+        match case {
+            WallCase::Static => {
+                let t = v("t")?;
+                if (p - c).norm() < d - tol || !(-REL..=1.0 + REL).contains(&t) {
+                    notes.push(format!("{pre}: hypotheses fail"));
+                    continue;
+                }
+                let x = Vec2::new(t.clamp(0.0, 1.0) * l, 0.0);
+                let dist = (p - x).norm();
+                if dist < d - tol {
+                    return Ok(Recheck::Confirmed(format!(
+                        "wall of length {l}, robot at ({}, {}): ||p - C|| = {} >= D_s but the \
+                         point X = ({}, 0) of the wall is at {dist} < D_s = {d}",
+                        p.x,
+                        p.y,
+                        (p - c).norm(),
+                        x.x
+                    )));
+                }
+                notes.push(format!("{pre}: ||p - X|| = {dist} >= D_s"));
+            }
+            WallCase::RateInterior | WallCase::RateEndpoint => {
+                let u = Vec2::new(v("ux")?, v("uy")?);
+                let row = (p - c).dot(&u);
+                if ((p - c).norm() - d).abs() > tol || row < -tol * (1.0 + u.norm()) {
+                    notes.push(format!("{pre}: hypotheses fail (||p - C|| = {}, row = {row})", (p - c).norm()));
+                    continue;
+                }
+                let un = u.norm();
+                if un == 0.0 {
+                    notes.push(format!("{pre}: u = 0"));
+                    continue;
+                }
+                let s = 1e-6 * scale / un;
+                let rate = (seg.distance_to_point(p + u * s) - seg.distance_to_point(p)) / s;
+                if rate < -1e-4 * un {
+                    return Ok(Recheck::Confirmed(format!(
+                        "wall of length {l}, robot at ({}, {}) with u = ({}, {}) satisfying the row \
+                         of C = ({}, {}): the distance to the wall changes at rate {rate} < 0",
+                        p.x, p.y, u.x, u.y, c.x, c.y
+                    )));
+                }
+                notes.push(format!("{pre}: rate {rate} >= 0"));
+            }
+        }
+    }
+    Ok(Recheck::NotConfirmed(notes.join("; ")))
+}
+
+fn soundness(
+    d: f64,
+    gamma: f64,
+    beta: f64,
+    norm: SpeedNorm,
+    row: ObstacleRow,
+    model: &BTreeMap<String, String>,
+) -> Result<Recheck, String> {
+    let dp = Vec2::new(get(model, "dx")?, get(model, "dy")?);
+    let u = Vec2::new(get(model, "ux")?, get(model, "uy")?);
+    let vel = Vec2::new(get(model, "vx")?, get(model, "vy")?);
+    let n = dp.norm();
+    if n <= 0.0 {
+        return Ok(Recheck::NotConfirmed("||dp|| = 0".into()));
+    }
+    let (h, b) = barrier(gamma, d, n);
+    let mag = 1.0 + u.amax() + vel.amax() + beta;
+    let tol = REL * (1.0 + n) * (mag + b.abs());
+    let scale = match row {
+        ObstacleRow::Paper => n,
+        ObstacleRow::L1Corrected => dp.x.abs() + dp.y.abs(),
+    };
+    let row_ok = -dp.dot(&u) <= b - scale * beta + tol;
+    let vel_ok = match norm {
+        SpeedNorm::L2 => vel.norm() <= beta + REL * mag,
+        SpeedNorm::Linf => vel.amax() <= beta + REL * mag,
+    };
+    let big_b = dp.dot(&(u - vel)) / n + gamma * h * h * h;
+    if h >= -REL * (1.0 + d) && row_ok && vel_ok && big_b < -tol / n.max(REL) {
+        Ok(Recheck::Confirmed(format!(
+            "dp = ({}, {}), u = ({}, {}) satisfies the row, obstacle velocity v = ({}, {}) is \
+             allowed, but B = {big_b} < 0",
+            dp.x, dp.y, u.x, u.y, vel.x, vel.y
+        )))
+    } else {
+        Ok(Recheck::NotConfirmed(format!("h = {h}, row holds: {row_ok}, velocity allowed: {vel_ok}, B = {big_b}")))
+    }
+}
+
+fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+    // Rows a^T u <= c, built from the objects' positions (robot i at the origin).
+    let mut rows: Vec<(Vec2, f64)> = Vec::new();
+    let mut robot_positions: Vec<Vec2> = Vec::new();
+    let mut layout = Vec::new();
+    for s in slots {
+        let e = Vec2::new(get(model, &format!("{}_ex", s.var))?, get(model, &format!("{}_ey", s.var))?);
+        let en = e.norm();
+        if (en - 1.0).abs() > 1e-6 {
+            return Ok(Recheck::NotConfirmed(format!("{}: direction of length {en}", s.var)));
+        }
+        let object = -(e / en) * d;
+        let dp = -object;
+        let n = dp.norm();
+        let (_, b) = barrier(gamma, d, n);
+        let c = match &s.kind {
+            RowKind::Obstacle { beta, .. } => b - n * beta,
+            RowKind::Robot => alpha / (alpha + alpha) * b,
+            RowKind::Static => b,
+        };
+        rows.push((-dp, c));
+        let what = match &s.kind {
+            RowKind::Obstacle { name, beta } => format!("obstacle '{name}' (beta {beta})"),
+            RowKind::Robot => {
+                robot_positions.push(object);
+                "robot".to_string()
+            }
+            RowKind::Static => "wall/disc point".to_string(),
+        };
+        layout.push(format!("{what} at ({:.6}, {:.6})", object.x, object.y));
+    }
+    for (i, p) in robot_positions.iter().enumerate() {
+        for q in robot_positions.iter().skip(i + 1) {
+            if (p - q).norm() < d * (1.0 - 1e-9) {
+                return Ok(Recheck::NotConfirmed("two robot neighbours closer than D_s".into()));
+            }
+        }
+    }
+    for (a, c) in [(Vec2::new(1.0, 0.0), alpha), (Vec2::new(-1.0, 0.0), alpha), (Vec2::new(0.0, 1.0), alpha), (Vec2::new(0.0, -1.0), alpha)]
+    {
+        rows.push((a, c));
+    }
+    let worst = |u: Vec2| rows.iter().map(|(a, c)| (a.dot(&u) - c) / a.norm().max(f64::MIN_POSITIVE)).fold(f64::NEG_INFINITY, f64::max);
+    let mut best = f64::INFINITY;
+    for i in 0..rows.len() {
+        for j in i + 1..rows.len() {
+            let (a1, c1) = rows[i];
+            let (a2, c2) = rows[j];
+            let det = a1.x * a2.y - a1.y * a2.x;
+            if det.abs() <= 1e-12 * a1.norm() * a2.norm() {
+                continue;
+            }
+            let u = Vec2::new((c1 * a2.y - c2 * a1.y) / det, (a1.x * c2 - a2.x * c1) / det);
+            best = best.min(worst(u));
+        }
+    }
+    let tol = REL * (1.0 + alpha + d);
+    if best > tol {
+        Ok(Recheck::Confirmed(format!(
+            "robot at (0, 0) with {}: every u with ||u||_inf <= {alpha} violates some row by at \
+             least {best}",
+            layout.join(", ")
+        )))
+    } else {
+        Ok(Recheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
+    }
+}

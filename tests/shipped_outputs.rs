@@ -1,0 +1,63 @@
+//! The shipped outputs are what the current code writes: for every plan in
+//! specs/, verifying it with the default settings gives exactly the files
+//! committed under reports/<plan>/, proofs/<plan>/ and counterexamples/<plan>/
+//! (no file missing, none stale, byte for byte), and insta snapshots pin the
+//! certificate and report.md. Regenerate with:
+//!     for f in specs/*.json; do cargo run -q -- verify "$f" --out .; done
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use sha2::{Digest, Sha256};
+use swarmcheck::cert::output::rendered_files;
+use swarmcheck::verify::{verify, Options};
+
+fn committed_files(plan: &str) -> BTreeMap<String, String> {
+    let mut out = BTreeMap::new();
+    for dir in ["reports", "proofs", "counterexamples"] {
+        let d = Path::new(dir).join(plan);
+        let Ok(entries) = std::fs::read_dir(&d) else { continue };
+        for e in entries {
+            let p = e.unwrap().path();
+            let rel = format!("{dir}/{plan}/{}", p.file_name().unwrap().to_string_lossy());
+            out.insert(rel, std::fs::read_to_string(&p).unwrap());
+        }
+    }
+    out
+}
+
+fn spec_plans() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir("specs")
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn shipped_outputs_are_what_the_current_code_writes() {
+    let plans = spec_plans();
+    assert!(plans.len() >= 4);
+    for path in plans {
+        let bytes = std::fs::read(&path).unwrap();
+        let text = String::from_utf8(bytes.clone()).unwrap();
+        let plan = swarmcheck::plan::load(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+        let sha = format!("{:x}", Sha256::digest(&bytes));
+        let v = verify(&plan, &sha, &Options::default());
+        let fresh: BTreeMap<String, String> = rendered_files(&v, &plan).into_iter().collect();
+        let committed = committed_files(&plan.name);
+        let fresh_names: Vec<&String> = fresh.keys().collect();
+        let committed_names: Vec<&String> = committed.keys().collect();
+        assert_eq!(fresh_names, committed_names, "{path}: the set of output files differs; regenerate (see this file's comment)");
+        for (name, contents) in &fresh {
+            assert!(committed[name] == *contents, "{name} is not what the current code writes; regenerate (see this file's comment)");
+        }
+        let report = fresh.iter().find(|(k, _)| k.ends_with("report.md")).map(|(_, v)| v.clone()).unwrap();
+        let cert = fresh.iter().find(|(k, _)| k.ends_with("certificate.json")).map(|(_, v)| v.clone()).unwrap();
+        insta::assert_snapshot!(format!("{}-certificate", plan.name), cert);
+        insta::assert_snapshot!(format!("{}-report", plan.name), report);
+    }
+}
