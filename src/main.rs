@@ -63,7 +63,68 @@ enum Command {
         /// Do not write any file (print only).
         #[arg(long)]
         no_write: bool,
+        /// Also write a JUnit XML file (one test case per obligation) for CI dashboards.
+        #[arg(long, value_name = "FILE")]
+        junit: Option<PathBuf>,
+        /// Also write a SARIF 2.1.0 file locating refuted obligations in the plan file.
+        #[arg(long, value_name = "FILE")]
+        sarif: Option<PathBuf>,
     },
+    /// Translate an LTL formula to a generalized Buchi automaton and print its size or HOA text.
+    Ltl {
+        /// The formula, in Spot/SPIN syntax.
+        formula: String,
+        /// Print the automaton in HOA v1 format (readable by Spot's autfilt and others).
+        #[arg(long)]
+        hoa: bool,
+        /// Translate the negation of the formula (what the model checker uses).
+        #[arg(long)]
+        negate: bool,
+    },
+    /// Print the JSON Schema of the plan format or of the certificate.
+    Schema {
+        #[arg(value_enum)]
+        which: SchemaKind,
+    },
+    /// Export a plan for other tools.
+    Export {
+        #[command(subcommand)]
+        what: ExportKind,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum SchemaKind {
+    Plan,
+    Certificate,
+}
+
+#[derive(Subcommand)]
+enum ExportKind {
+    /// The asynchronous composition of one team (or all teams) and its formulas as Promela for SPIN.
+    Promela {
+        /// The plan file.
+        plan: PathBuf,
+        /// The team to export (default: the first); `--all` exports every team's groups together.
+        #[arg(long)]
+        team: Option<String>,
+        /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct), `robot/K`, `spec/K`.
+        #[arg(long, default_value = "swarm/1")]
+        formula: String,
+    },
+}
+
+/// Reads and validates a plan file; the error is already printed when `Err`.
+fn read_plan(path: &PathBuf) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
+    let bytes = std::fs::read(path).map_err(|e| usage_error(&format!("cannot read {}: {e}", path.display())))?;
+    let text = String::from_utf8(bytes.clone()).map_err(|_| usage_error(&format!("{} is not UTF-8 text", path.display())))?;
+    match plan::load(&path.display().to_string(), &text) {
+        Ok(p) => Ok((p, bytes, text)),
+        Err(e) => {
+            eprint!("{e}");
+            Err(ExitCode::from(2))
+        }
+    }
 }
 
 fn usage_error(msg: &str) -> ExitCode {
@@ -81,7 +142,7 @@ fn main() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Verify { plan: path, out, format, only, seed, samples, confidence, max_states, no_write } => {
+        Command::Verify { plan: path, out, format, only, seed, samples, confidence, max_states, no_write, junit, sarif } => {
             let families = if only.is_empty() { FAMILIES.iter().map(|s| s.to_string()).collect() } else { only };
             for f in &families {
                 if !FAMILIES.contains(&f.as_str()) {
@@ -91,20 +152,10 @@ fn main() -> ExitCode {
             if !(confidence > 0.0 && confidence < 1.0) {
                 return usage_error(&format!("--confidence must be strictly between 0 and 1, found {confidence}"));
             }
-            let bytes = match std::fs::read(&path) {
-                Ok(b) => b,
-                Err(e) => return usage_error(&format!("cannot read {}: {e}", path.display())),
-            };
-            let Ok(text) = String::from_utf8(bytes.clone()) else {
-                return usage_error(&format!("{} is not UTF-8 text", path.display()));
-            };
             let shown = path.display().to_string();
-            let plan = match plan::load(&shown, &text) {
-                Ok(p) => p,
-                Err(e) => {
-                    eprint!("{e}");
-                    return ExitCode::from(2);
-                }
+            let (plan, bytes, text) = match read_plan(&path) {
+                Ok(x) => x,
+                Err(code) => return code,
             };
             let sha = format!("{:x}", Sha256::digest(&bytes));
             let opts = Options { families, seed, samples, confidence, max_states };
@@ -115,6 +166,16 @@ fn main() -> ExitCode {
                 if let Err(e) = output::write(&out, &v, &plan) {
                     eprintln!("error: cannot write outputs under {}: {e}", out.display());
                     return ExitCode::from(2);
+                }
+            }
+            if let Some(j) = &junit {
+                if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate)) {
+                    return usage_error(&format!("cannot write {}: {e}", j.display()));
+                }
+            }
+            if let Some(sf) = &sarif {
+                if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text)) {
+                    return usage_error(&format!("cannot write {}: {e}", sf.display()));
                 }
             }
             match format {
@@ -153,6 +214,57 @@ fn main() -> ExitCode {
                 Overall::Refuted => 1,
                 Overall::Inconclusive => 3,
             })
+        }
+        Command::Ltl { formula, hoa, negate } => {
+            let f = match swarmcheck::ltl::parse(&formula) {
+                Ok(f) => f,
+                Err(e) => {
+                    eprintln!("error: bad formula: {}", e.message);
+                    for line in swarmcheck::ltl::render_caret(&formula, e.start, e.end).lines() {
+                        eprintln!("    {line}");
+                    }
+                    if let Some(h) = e.hint {
+                        eprintln!("  hint: {h}");
+                    }
+                    return ExitCode::from(2);
+                }
+            };
+            let f = if negate { swarmcheck::ltl::negate(&f) } else { f };
+            match swarmcheck::automata::ltl_to_tgba(&f) {
+                Ok(a) => {
+                    if hoa {
+                        print!("{}", swarmcheck::automata::to_hoa(&a, &f.to_string()));
+                    } else {
+                        println!("{f}");
+                        println!("states: {}, edges: {}, acceptance sets: {}", a.num_states(), a.num_edges(), a.num_acc);
+                    }
+                    ExitCode::SUCCESS
+                }
+                Err(e) => usage_error(&format!("cannot translate: {e}")),
+            }
+        }
+        Command::Schema { which } => {
+            print!(
+                "{}",
+                match which {
+                    SchemaKind::Plan => swarmcheck::cert::schema::PLAN,
+                    SchemaKind::Certificate => swarmcheck::cert::schema::CERTIFICATE,
+                }
+            );
+            ExitCode::SUCCESS
+        }
+        Command::Export { what: ExportKind::Promela { plan: path, team, formula } } => {
+            let (plan, _, _) = match read_plan(&path) {
+                Ok(x) => x,
+                Err(code) => return code,
+            };
+            match swarmcheck::check::promela::export_plan(&plan, team.as_deref(), &formula) {
+                Ok(text) => {
+                    print!("{text}");
+                    ExitCode::SUCCESS
+                }
+                Err(msg) => usage_error(&msg),
+            }
         }
     }
 }

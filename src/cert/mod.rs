@@ -3,6 +3,9 @@
 //! Re-checking lives apart, in `recheck`, and trusts none of this module's
 //! producers.
 
+pub mod junit;
 pub mod model;
 pub mod output;
 pub mod report;
+pub mod sarif;
+pub mod schema;

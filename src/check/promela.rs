@@ -140,6 +140,36 @@ fn barrier_labels(comp: &Composition<'_>) -> Vec<(usize, Vec<usize>)> {
     keys
 }
 
+/// The Promela export of a plan for `swarmcheck export promela`: the groups
+/// of `team` (default the first; `*` for all teams together) and the formula
+/// named by `selector` (`swarm/K`, `robot/K` for the first group's robots, or
+/// `spec/K`). An error message names what was not found.
+pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str) -> Result<String, String> {
+    let regions: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
+    let teams: Vec<&crate::plan::Team> = match team {
+        Some("*") => plan.teams.iter().collect(),
+        Some(name) => match plan.teams.iter().find(|t| t.name == name) {
+            Some(t) => vec![t],
+            None => {
+                let names: Vec<&str> = plan.teams.iter().map(|t| t.name.as_str()).collect();
+                return Err(format!("no team {name:?}; the plan's teams are {}", names.join(", ")));
+            }
+        },
+        None => plan.teams.iter().take(1).collect(),
+    };
+    let (kind, k) = selector.split_once('/').ok_or_else(|| format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K"))?;
+    let k: usize = k.parse().ok().filter(|&k| k >= 1).ok_or_else(|| format!("bad formula index in {selector:?}: a number from 1"))?;
+    let (formula, scope) = match kind {
+        "swarm" => (crate::ltl::conjuncts(&teams[0].swarm.formula).get(k - 1).cloned(), Scope::Team),
+        "robot" => (teams[0].robot.get(k - 1).map(|s| s.formula.clone()), Scope::Group(0)),
+        "spec" => (plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k - 1).cloned()), Scope::Team),
+        _ => return Err(format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K")),
+    };
+    let formula = formula.ok_or_else(|| format!("the plan has no formula {selector}"))?;
+    let comp = Composition::from_teams(&teams, regions.len()).map_err(|e| e.to_string())?;
+    Ok(to_promela(&comp, &regions, Some(&formula), scope))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
