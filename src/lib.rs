@@ -10,6 +10,7 @@ pub mod check;
 pub mod geom;
 pub mod ltl;
 pub mod plan;
+pub mod recheck;
 pub mod skeleton;
 pub mod smt;
 pub mod verify;

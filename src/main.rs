@@ -12,6 +12,7 @@ use sha2::{Digest, Sha256};
 use swarmcheck::cert::model::{Overall, Verdict};
 use swarmcheck::cert::output;
 use swarmcheck::plan;
+use swarmcheck::recheck::Check;
 use swarmcheck::verify::{self, Options, FAMILIES};
 
 #[derive(Parser)]
@@ -70,6 +71,16 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         sarif: Option<PathBuf>,
     },
+    /// Re-establish a certificate's evidence independently; exit 0 when it stands, 1 when it does not.
+    Recheck {
+        /// The certificate (reports/<plan>/certificate.json).
+        certificate: PathBuf,
+        /// The plan it certifies.
+        plan: PathBuf,
+        /// The output root the certificate's files are relative to (default: three levels above the certificate).
+        #[arg(long)]
+        root: Option<PathBuf>,
+    },
     /// Translate an LTL formula to a generalized Buchi automaton and print its size or HOA text.
     Ltl {
         /// The formula, in Spot/SPIN syntax.
@@ -112,6 +123,27 @@ enum ExportKind {
         #[arg(long, default_value = "swarm/1")]
         formula: String,
     },
+}
+
+/// Files and z3 for the re-checker: files below the output root, z3 as a process.
+struct FsEnvironment {
+    root: PathBuf,
+}
+
+impl swarmcheck::recheck::Environment for FsEnvironment {
+    fn read(&self, rel: &str) -> Option<String> {
+        std::fs::read_to_string(self.root.join(rel)).ok()
+    }
+
+    fn z3(&self, script: &str) -> Result<String, String> {
+        let dir = std::env::temp_dir().join(format!("swarmcheck-recheck-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let file = dir.join("obligation.smt2");
+        std::fs::write(&file, script).map_err(|e| e.to_string())?;
+        let out = std::process::Command::new("z3").arg("-smt2").arg(&file).output().map_err(|e| format!("cannot run z3: {e}"))?;
+        let _ = std::fs::remove_dir_all(&dir);
+        Ok(String::from_utf8_lossy(&out.stdout).lines().next().unwrap_or_default().to_string())
+    }
 }
 
 /// Reads and validates a plan file; the error is already printed when `Err`.
@@ -214,6 +246,44 @@ fn main() -> ExitCode {
                 Overall::Refuted => 1,
                 Overall::Inconclusive => 3,
             })
+        }
+        Command::Recheck { certificate, plan: plan_path, root } => {
+            let (plan, bytes, _) = match read_plan(&plan_path) {
+                Ok(x) => x,
+                Err(code) => return code,
+            };
+            let text = match std::fs::read_to_string(&certificate) {
+                Ok(t) => t,
+                Err(e) => return usage_error(&format!("cannot read {}: {e}", certificate.display())),
+            };
+            let cert: swarmcheck::cert::model::Certificate = match serde_json::from_str(&text) {
+                Ok(c) => c,
+                Err(e) => return usage_error(&format!("{} is not a swarmcheck certificate: {e}", certificate.display())),
+            };
+            let root = root.unwrap_or_else(|| {
+                certificate.parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(PathBuf::from).unwrap_or_else(|| PathBuf::from("."))
+            });
+            let env = FsEnvironment { root };
+            let report = swarmcheck::recheck::recheck(&cert, &plan, &bytes, &env);
+            let mut failed = 0;
+            for (what, c) in &report.items {
+                let (tag, msg) = match c {
+                    Check::Confirmed(m) => ("confirmed", m),
+                    Check::NotRechecked(m) => ("not re-checked", m),
+                    Check::Failed(m) => {
+                        failed += 1;
+                        ("FAILED", m)
+                    }
+                };
+                println!("  {tag:<15} {what}: {msg}");
+            }
+            if report.stands() {
+                println!("the certificate stands");
+                ExitCode::SUCCESS
+            } else {
+                println!("the certificate does not stand: {failed} check(s) failed");
+                ExitCode::from(1)
+            }
         }
         Command::Ltl { formula, hoa, negate } => {
             let f = match swarmcheck::ltl::parse(&formula) {

@@ -1,53 +1,210 @@
-//! JUnit XML: one test suite per family, one test case per obligation, so CI
-//! dashboards show the audit. Refuted obligations are failures, inconclusive
-//! ones are skipped with their reason.
+//! JUnit XML for CI dashboards: one `<testsuite>` per family (in the
+//! certificate's order), one `<testcase classname="swarmcheck.<family>"
+//! name="<id>">` per obligation. Refuted obligations carry a `<failure>`
+//! with the claim and a short account of the evidence; inconclusive ones a
+//! `<skipped>` with the reason. Follows the de-facto schema read by Jenkins,
+//! GitLab and the common JUnit reporters (`testsuites`/`testsuite`/`testcase`).
+//!
+//! Edge: renders a certificate only; no I/O, no time stamps or durations.
 
 use std::fmt::Write;
 
 use super::model::{Certificate, Verdict};
-use crate::verify::FAMILIES;
 
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+/// Escapes text for XML 1.0 attributes and character data; characters XML
+/// 1.0 cannot carry at all (most C0 controls) become U+FFFD.
+pub(crate) fn xml_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            '\n' => out.push_str("&#10;"),
+            '\r' => out.push_str("&#13;"),
+            '\t' => out.push_str("&#9;"),
+            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
+            c => out.push(c),
+        }
+    }
+    out
 }
 
 pub fn junit(c: &Certificate) -> String {
-    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-    let failures = c.obligations.iter().filter(|o| o.verdict == Verdict::Refuted).count();
-    let _ = writeln!(s, "<testsuites name=\"swarmcheck {}\" tests=\"{}\" failures=\"{failures}\">", esc(&c.plan.name), c.obligations.len());
-    for fam in FAMILIES {
-        let obs: Vec<_> = c.obligations.iter().filter(|o| o.family == fam).collect();
-        if obs.is_empty() {
-            continue;
+    let mut families: Vec<&str> = Vec::new();
+    for o in &c.obligations {
+        if !families.contains(&o.family.as_str()) {
+            families.push(&o.family);
         }
-        let f = obs.iter().filter(|o| o.verdict == Verdict::Refuted).count();
-        let sk = obs.iter().filter(|o| o.verdict == Verdict::Inconclusive).count();
-        let _ = writeln!(s, "  <testsuite name=\"{fam}\" tests=\"{}\" failures=\"{f}\" skipped=\"{sk}\">", obs.len());
-        for o in obs {
-            let _ = write!(s, "    <testcase classname=\"swarmcheck.{fam}\" name=\"{}\"", esc(&o.id));
+    }
+    let count = |f: &dyn Fn(Verdict) -> bool, fam: Option<&str>| {
+        c.obligations.iter().filter(|o| fam.is_none_or(|x| o.family == x) && f(o.verdict)).count()
+    };
+    let failed = |v: Verdict| v == Verdict::Refuted;
+    let skipped = |v: Verdict| v == Verdict::Inconclusive;
+    let any = |_: Verdict| true;
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(
+        s,
+        "<testsuites name=\"swarmcheck {}\" tests=\"{}\" failures=\"{}\" errors=\"0\" skipped=\"{}\">",
+        xml_escape(&c.plan.name),
+        count(&any, None),
+        count(&failed, None),
+        count(&skipped, None)
+    );
+    for fam in families {
+        let _ = writeln!(
+            s,
+            "  <testsuite name=\"swarmcheck.{}\" tests=\"{}\" failures=\"{}\" errors=\"0\" skipped=\"{}\">",
+            xml_escape(fam),
+            count(&any, Some(fam)),
+            count(&failed, Some(fam)),
+            count(&skipped, Some(fam))
+        );
+        for o in c.obligations.iter().filter(|o| o.family == fam) {
+            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", xml_escape(&o.family), xml_escape(&o.id));
             match o.verdict {
                 Verdict::Refuted => {
                     let _ = writeln!(
                         s,
-                        ">\n      <failure message=\"refuted: {}\">{}</failure>\n    </testcase>",
-                        esc(&o.claim),
-                        esc(&o.method.algorithm)
+                        "{open}>\n      <failure message=\"{}\" type=\"refuted\">{}</failure>\n    </testcase>",
+                        xml_escape(&format!("refuted: {}", o.claim)),
+                        xml_escape(&format!("claim: {}\n{}", o.claim, super::report::evidence_summary(o)))
                     );
                 }
                 Verdict::Inconclusive => {
+                    let reason = o.reason.clone().unwrap_or_else(|| "inconclusive".into());
+                    let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));
+                }
+                v => {
                     let _ = writeln!(
                         s,
-                        ">\n      <skipped message=\"inconclusive: {}\"/>\n    </testcase>",
-                        esc(o.reason.as_deref().unwrap_or(""))
+                        "{open}>\n      <system-out>{}</system-out>\n    </testcase>",
+                        xml_escape(&format!("{}: {}", v.as_str(), o.claim))
                     );
-                }
-                _ => {
-                    let _ = writeln!(s, "/>");
                 }
             }
         }
-        let _ = writeln!(s, "  </testsuite>");
+        s.push_str("  </testsuite>\n");
     }
     s.push_str("</testsuites>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cert::report::tests::{cert, full_cert, spec, SPECS};
+
+    /// A small well-formedness check: tags nest and close, attribute values
+    /// are quoted, every `&` starts a known entity, and no `<` or `>` appears
+    /// unescaped in text or attribute values. Returns the element names in
+    /// document order.
+    fn well_formed(xml: &str) -> Result<Vec<String>, String> {
+        let body = xml.strip_prefix("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n").ok_or("no XML declaration")?;
+        let mut stack: Vec<String> = Vec::new();
+        let mut seen = Vec::new();
+        let mut rest = body;
+        let check_text = |t: &str| -> Result<(), String> {
+            if t.contains('>') {
+                return Err(format!("raw > in {t:?}"));
+            }
+            let mut r = t;
+            while let Some(i) = r.find('&') {
+                r = &r[i + 1..];
+                let end = r.find(';').ok_or("unterminated entity")?;
+                let ent = &r[..end];
+                let ok = matches!(ent, "amp" | "lt" | "gt" | "quot" | "apos")
+                    || ent.strip_prefix('#').is_some_and(|d| !d.is_empty() && d.chars().all(|c| c.is_ascii_digit()));
+                if !ok {
+                    return Err(format!("bad entity &{ent};"));
+                }
+            }
+            Ok(())
+        };
+        while let Some(lt) = rest.find('<') {
+            check_text(&rest[..lt])?;
+            let gt = rest[lt..].find('>').ok_or("unclosed tag")? + lt;
+            let tag = &rest[lt + 1..gt];
+            rest = &rest[gt + 1..];
+            if let Some(name) = tag.strip_prefix('/') {
+                match stack.pop() {
+                    Some(open) if open == name => {}
+                    other => return Err(format!("</{name}> closes {other:?}")),
+                }
+                continue;
+            }
+            let self_closing = tag.ends_with('/');
+            let tag = tag.trim_end_matches('/');
+            let name = tag.split_whitespace().next().ok_or("empty tag")?.to_string();
+            // Attributes: name="value" pairs.
+            let mut attrs = tag[name.len()..].trim();
+            while !attrs.is_empty() {
+                let eq = attrs.find("=\"").ok_or(format!("attribute without quoted value in <{name}>"))?;
+                let close = attrs[eq + 2..].find('"').ok_or("unterminated attribute")? + eq + 2;
+                let value = &attrs[eq + 2..close];
+                if value.contains('<') {
+                    return Err("raw < in attribute".into());
+                }
+                check_text(value)?;
+                attrs = attrs[close + 1..].trim_start();
+            }
+            seen.push(name.clone());
+            if !self_closing {
+                stack.push(name);
+            }
+        }
+        check_text(rest.trim())?;
+        if stack.is_empty() {
+            Ok(seen)
+        } else {
+            Err(format!("unclosed {stack:?}"))
+        }
+    }
+
+    #[test]
+    fn checker_rejects_broken_xml() {
+        let d = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
+        assert!(well_formed(&format!("{d}<a><b></a></b>")).is_err());
+        assert!(well_formed(&format!("{d}<a x=\"1 & 2\"/>")).is_err());
+        assert!(well_formed(&format!("{d}<a>")).is_err());
+        assert!(well_formed(&format!("{d}<a x=\"&lt;\">&amp;</a>")).is_ok());
+    }
+
+    #[test]
+    fn one_testcase_per_obligation_with_failures_and_skips() {
+        for name in SPECS {
+            let (_, plan) = spec(name);
+            let c = full_cert(&plan);
+            let x = junit(&c);
+            let tags = well_formed(&x).unwrap_or_else(|e| panic!("{name}: {e}\n{x}"));
+            let n = |t: &str| tags.iter().filter(|s| *s == t).count();
+            assert_eq!(n("testcase"), c.obligations.len());
+            assert_eq!(n("failure"), c.obligations.iter().filter(|o| o.verdict == Verdict::Refuted).count());
+            assert_eq!(n("skipped"), 2);
+            assert_eq!(n("testsuite"), 5, "temporal, barrier, geometry, sync, simulation: {tags:?}");
+            assert_eq!(n("testsuites"), 1);
+            assert!(x.contains("<testcase classname=\"swarmcheck.sync\" name=\"sync/swarm/deadlock\">"));
+            assert!(x.contains("<skipped message=\"state limit 5000000 reached\"/>"));
+            assert!(x.contains("tests=\"5\" failures=\"1\" errors=\"0\" skipped=\"2\""));
+        }
+    }
+
+    #[test]
+    fn families_group_in_order_and_text_is_escaped() {
+        let mut c = cert("sample-temporal.json", "a&b");
+        c.obligations[0].claim = "G !(A & <B>) \"q\" 'r'\u{1}".into();
+        let x = junit(&c);
+        let tags = well_formed(&x).unwrap_or_else(|e| panic!("{e}\n{x}"));
+        assert_eq!(tags.iter().filter(|t| *t == "testsuite").count(), 2);
+        assert!(x.contains("name=\"swarmcheck a&amp;b\""));
+        assert!(x.contains("message=\"refuted: G !(A &amp; &lt;B&gt;) &quot;q&quot; &apos;r&apos;\u{FFFD}\""));
+        assert!(x.find("swarmcheck.temporal").unwrap_or(usize::MAX) < x.find("swarmcheck.barrier").unwrap_or(0));
+        // The failure body names the step that breaks the claim and the repair.
+        let real = junit(&cert("sample-temporal.json", "paper-example-1"));
+        assert!(real.contains("At step 1"));
+        assert!(real.contains("Suggested repair: add a synchronization point: T11 waits at l4 (in G)."));
+    }
 }

@@ -1,45 +1,161 @@
-//! SARIF 2.1.0 for refuted (error) and inconclusive (warning) obligations,
-//! each located at the line of the plan where the formula, run or section it
-//! is about is written.
+//! SARIF 2.1.0 (OASIS Static Analysis Results Interchange Format) for code
+//! scanning: one result per refuted obligation (level `error`) and per
+//! inconclusive one (level `warning`), located in the plan file at the
+//! obligation's `plan_path` (line 1 when it has none).
+//!
+//! Edge: renders a certificate only; positions come from
+//! [`crate::plan::jsonpos::PositionIndex`] over the plan's text. No I/O.
 
-use serde_json::json;
+use serde_json::{json, Value};
 
-use super::model::{Certificate, Verdict};
+use super::model::{Certificate, Obligation, Verdict};
 use crate::plan::jsonpos::PositionIndex;
+
+/// The rule an obligation instantiates: its family and check, without the
+/// team, region or index parts (`temporal/swarm/swarm/3` -> `temporal/swarm`,
+/// `barrier/t/joint-feasibility` -> `barrier/joint-feasibility`).
+pub fn rule_id(id: &str) -> String {
+    let parts: Vec<&str> = id.split('/').collect();
+    let check = match parts.as_slice() {
+        ["geometry", check, ..] => Some(*check),
+        ["temporal", "spec", ..] => Some("spec"),
+        ["temporal", _team, kind, ..] => Some(*kind),
+        [fam, _team, check, ..] if matches!(*fam, "sync" | "barrier" | "simulation") => Some(*check),
+        [_, second, ..] => Some(*second),
+        _ => None,
+    };
+    match (parts.first(), check) {
+        (Some(f), Some(c)) => format!("{f}/{c}"),
+        _ => id.to_string(),
+    }
+}
+
+fn message(o: &Obligation) -> String {
+    let why = super::report::evidence_summary(o);
+    format!("{} `{}` {}: {} — {}", o.family, o.id, o.verdict.as_str(), o.claim, why)
+}
 
 pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str) -> String {
     let index = PositionIndex::new(plan_text);
-    let results: Vec<serde_json::Value> = c
-        .obligations
-        .iter()
-        .filter(|o| matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive))
-        .map(|o| {
-            let pos = o.plan_path.as_deref().map(|p| index.find(p));
-            let (line, column) = pos.map(|p| (p.line, p.column)).unwrap_or((1, 1));
-            let why = match o.verdict {
-                Verdict::Refuted => "refuted".to_string(),
-                _ => format!("inconclusive: {}", o.reason.as_deref().unwrap_or("")),
-            };
-            json!({
-                "ruleId": o.id.split('/').take(2).collect::<Vec<_>>().join("/"),
-                "level": if o.verdict == Verdict::Refuted { "error" } else { "warning" },
-                "message": { "text": format!("{}: {} ({why})", o.id, o.claim) },
-                "locations": [{ "physicalLocation": {
+    let mut rules: Vec<String> = Vec::new();
+    let mut results: Vec<Value> = Vec::new();
+    for o in &c.obligations {
+        let level = match o.verdict {
+            Verdict::Refuted => "error",
+            Verdict::Inconclusive => "warning",
+            _ => continue,
+        };
+        let rule = rule_id(&o.id);
+        if !rules.contains(&rule) {
+            rules.push(rule.clone());
+        }
+        let (line, column) = match &o.plan_path {
+            Some(p) => {
+                let pos = index.find(p);
+                (pos.line, pos.column)
+            }
+            None => (1, 1),
+        };
+        results.push(json!({
+            "ruleId": rule,
+            "level": level,
+            "message": { "text": message(o) },
+            "locations": [{
+                "physicalLocation": {
                     "artifactLocation": { "uri": plan_file },
                     "region": { "startLine": line, "startColumn": column }
-                }}]
-            })
-        })
-        .collect();
+                }
+            }],
+            "properties": { "obligation": o.id, "verdict": o.verdict.as_str() }
+        }));
+    }
+    rules.sort();
+    let rules: Vec<Value> =
+        rules.iter().map(|r| json!({ "id": r, "shortDescription": { "text": format!("swarmcheck obligation {r}") } })).collect();
     let doc = json!({
         "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
         "version": "2.1.0",
         "runs": [{
-            "tool": { "driver": { "name": "swarmcheck", "version": c.tool.version, "informationUri": "https://swarmcheck.invalid" } },
+            "tool": { "driver": { "name": c.tool.name, "version": c.tool.version, "rules": rules } },
+            "artifacts": [{ "location": { "uri": plan_file } }],
             "results": results
         }]
     });
-    let mut s = serde_json::to_string_pretty(&doc).expect("json");
+    let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cert::report::tests::{cert, full_cert, spec, SPECS};
+
+    /// The 1-based line on which `needle` first occurs in `text`.
+    fn line_of(text: &str, needle: &str) -> usize {
+        text.lines().position(|l| l.contains(needle)).map(|i| i + 1).unwrap_or_else(|| panic!("{needle} not in plan"))
+    }
+
+    #[test]
+    fn rule_ids_drop_team_and_subject() {
+        assert_eq!(rule_id("temporal/swarm/swarm/3"), "temporal/swarm");
+        assert_eq!(rule_id("temporal/t1/robot/1"), "temporal/robot");
+        assert_eq!(rule_id("temporal/spec/2"), "temporal/spec");
+        assert_eq!(rule_id("geometry/adjacency/swarm/T11"), "geometry/adjacency");
+        assert_eq!(rule_id("geometry/roadmap"), "geometry/roadmap");
+        assert_eq!(rule_id("barrier/swarm/joint-feasibility"), "barrier/joint-feasibility");
+        assert_eq!(rule_id("barrier/swarm/obstacle-soundness/person"), "barrier/obstacle-soundness");
+        assert_eq!(rule_id("sync/team2/deadlock"), "sync/deadlock");
+        assert_eq!(rule_id("odd"), "odd");
+    }
+
+    #[test]
+    fn results_point_at_the_plan_path() {
+        let (text, plan) = spec("paper-example-1");
+        let mut c = full_cert(&plan);
+        c.obligations[0].plan_path = Some("teams[0].spec.swarm".into());
+        c.obligations[3].plan_path = Some("teams[0].groups[1].run".into());
+        let out = sarif(&c, "specs/paper-example-1.json", &text);
+        let v: Value = serde_json::from_str(&out).expect("valid JSON");
+        assert_eq!(v["version"], "2.1.0");
+        let results = v["runs"][0]["results"].as_array().expect("results");
+        assert_eq!(results.len(), 3, "one refuted and two inconclusive");
+        let r0 = &results[0];
+        assert_eq!(r0["ruleId"], "temporal/swarm");
+        assert_eq!(r0["level"], "error");
+        let region = &r0["locations"][0]["physicalLocation"]["region"];
+        let line = line_of(&text, "\"swarm\": \"G F");
+        assert_eq!(region["startLine"], line);
+        let col = region["startColumn"].as_u64().expect("column") as usize;
+        let l = text.lines().nth(line - 1).unwrap_or_default();
+        assert_eq!(l.chars().nth(col - 1), Some('"'), "column {col} of {l:?}");
+        assert!(l.chars().skip(col - 1).collect::<String>().starts_with("\"G F"));
+        assert_eq!(r0["locations"][0]["physicalLocation"]["artifactLocation"]["uri"], "specs/paper-example-1.json");
+        assert!(r0["message"]["text"].as_str().unwrap_or_default().contains("G !"));
+        // groups[1].run is T12's run; the obligation without plan_path sits on line 1.
+        assert_eq!(results[1]["level"], "warning");
+        assert_eq!(results[1]["locations"][0]["physicalLocation"]["region"]["startLine"], line_of(&text, "\"T12\""));
+        assert_eq!(results[2]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
+        let rules: Vec<&str> =
+            v["runs"][0]["tool"]["driver"]["rules"].as_array().into_iter().flatten().filter_map(|r| r["id"].as_str()).collect();
+        assert_eq!(rules, ["simulation/reach", "sync/deadlock", "temporal/swarm"]);
+    }
+
+    #[test]
+    fn every_spec_gives_valid_sarif_and_passing_ones_are_absent() {
+        for name in SPECS {
+            let (text, plan) = spec(name);
+            let c = full_cert(&plan);
+            let v: Value = serde_json::from_str(&sarif(&c, name, &text)).expect("valid JSON");
+            let ids: Vec<&str> =
+                v["runs"][0]["results"].as_array().into_iter().flatten().filter_map(|r| r["properties"]["obligation"].as_str()).collect();
+            assert!(!ids.contains(&"geometry/roadmap") && !ids.contains(&"barrier/swarm/sampled/feasible"));
+            assert_eq!(ids.len(), 3);
+        }
+        let c = cert("paper-example-1-barrier.json", "paper-example-1");
+        let (text, _) = spec("paper-example-1");
+        let v: Value = serde_json::from_str(&sarif(&c, "p.json", &text)).expect("valid JSON");
+        assert_eq!(v["runs"][0]["results"][0]["ruleId"], "barrier/joint-feasibility");
+        assert_eq!(v["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
+    }
 }

@@ -7,6 +7,7 @@ pub mod deadlock;
 pub mod lasso;
 pub mod product;
 pub mod promela;
+pub mod repair;
 pub mod replay;
 pub mod verify;
 

@@ -113,7 +113,10 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
             max_states: opts.max_states,
             families: ran,
         },
-        verdict: if not_run.is_empty() { Certificate::overall(&obligations) } else { Overall::Inconclusive },
+        verdict: match Certificate::overall(&obligations) {
+            Overall::Certified if !not_run.is_empty() => Overall::Inconclusive,
+            v => v,
+        },
         obligations,
         warnings,
     };

@@ -12,6 +12,7 @@ use serde_json::{json, Map, Value};
 use super::OutputFile;
 use crate::cert::model::{Method, Obligation, Verdict};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
+use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::verify::{check_formula, check_robot_formula, Outcome};
 use crate::check::Lasso;
 use crate::ltl::{self, Formula};
@@ -66,17 +67,39 @@ pub fn describe_step(comp: &Composition<'_>, step: &Step) -> String {
     }
 }
 
-fn state_json(comp: &Composition<'_>, s: &GlobalState, step: &Step, regions: &[String], scope: Scope) -> Value {
+fn state_json(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, regions: &[String], scope: Scope) -> Value {
     let view = comp.describe(s, regions, scope);
     let groups: Map<String, Value> = view.groups.iter().map(group_view_json).collect();
-    json!({ "groups": groups, "true": view.true_props, "then": describe_step(comp, step) })
+    json!({ "moved": moved.map(|m| describe_step(comp, m)), "groups": groups, "true": view.true_props })
+}
+
+/// A run as certificate states: each state with the step that led to it
+/// (`moved`, null for the first state of the run).
+fn path_json(comp: &Composition<'_>, states: &[(&GlobalState, &Step)], before_first: Option<&Step>, regions: &[String], scope: Scope) -> Vec<Value> {
+    let mut prev = before_first;
+    let mut out = Vec::new();
+    for (s, step) in states {
+        out.push(state_json(comp, s, prev, regions, scope));
+        prev = Some(step);
+    }
+    out
 }
 
 fn lasso_json(comp: &Composition<'_>, lasso: &Lasso, regions: &[String], scope: Scope) -> Value {
-    let conv = |v: &[(crate::check::LassoState, Step)]| -> Vec<Value> {
-        v.iter().map(|(s, step)| state_json(comp, &s.comp, step, regions, scope)).collect()
-    };
-    json!({ "prefix": conv(&lasso.prefix), "cycle": conv(&lasso.cycle) })
+    let pre: Vec<(&GlobalState, &Step)> = lasso.prefix.iter().map(|(s, st)| (&s.comp, st)).collect();
+    let cyc: Vec<(&GlobalState, &Step)> = lasso.cycle.iter().map(|(s, st)| (&s.comp, st)).collect();
+    // The step into the cycle's first state: the prefix's last step, or (no prefix) the cycle's last.
+    let into_cycle = pre.last().or(cyc.last()).map(|(_, st)| *st);
+    let first_is_initial = pre.is_empty();
+    let prefix = path_json(comp, &pre, None, regions, scope);
+    let mut cycle = path_json(comp, &cyc, into_cycle, regions, scope);
+    if first_is_initial {
+        // The run starts at the cycle's first state: nothing moved before it.
+        if let Some(first) = cycle.first_mut() {
+            first["moved"] = Value::Null;
+        }
+    }
+    json!({ "prefix": prefix, "cycle": cycle, "cycle_closes_with": cyc.last().map(|(_, st)| describe_step(comp, st)) })
 }
 
 struct Ctx<'a> {
@@ -162,11 +185,18 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: u64) -> 
     };
     if temporal {
         for team in &plan.teams {
+            let first = cx.obligations.len();
             for (k, c) in ltl::conjuncts(&team.swarm.formula).iter().enumerate() {
                 cx.formula(format!("temporal/{}/swarm/{}", team.name, k + 1), &[team], &team.swarm, c, false, team.swarm.json_path.clone());
             }
             for (k, r) in team.robot.iter().enumerate() {
                 cx.formula(format!("temporal/{}/robot/{}", team.name, k + 1), &[team], r, &r.formula, true, r.json_path.clone());
+            }
+            if cx.obligations[first..].iter().any(|o| o.verdict == Verdict::Refuted) {
+                let hint = repair_hint(&cx, team);
+                for o in cx.obligations[first..].iter_mut().filter(|o| o.verdict == Verdict::Refuted) {
+                    o.evidence["repair"] = hint.clone();
+                }
             }
         }
         if let Some(spec) = &plan.spec {
@@ -183,6 +213,40 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: u64) -> 
     }
     (cx.obligations, cx.files, cx.warnings)
 }
+
+/// The smallest set of extra barriers that makes the team's whole spec hold
+/// (every swarm conjunct, every robot formula, no deadlock), verified by the
+/// repair search before it is returned; or why none is suggested.
+fn repair_hint(cx: &Ctx, team: &Team) -> Value {
+    let mut formulas: Vec<(Formula, SpecKind)> = ltl::conjuncts(&team.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
+    formulas.extend(team.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
+    match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.max_states, MAX_ADDED_BARRIERS) {
+        RepairOutcome::Found { added, team: fixed, runs, tried, .. } => {
+            let points: Vec<Value> = added
+                .iter()
+                .map(|a| {
+                    let g = &fixed.groups[a.group];
+                    let st = &g.lts.states[a.state];
+                    json!({ "group": g.name, "state": st.name, "region": cx.regions[st.region], "label": a.label })
+                })
+                .collect();
+            let runs: Map<String, Value> = fixed.groups.iter().zip(runs).map(|(g, r)| (g.name.clone(), json!(r))).collect();
+            json!({
+                "verified": true,
+                "checked": "every swarm conjunct and robot formula holds and no deadlock is reachable on the repaired team (exhaustive, weak fairness)",
+                "added_sync_points": points,
+                "runs": runs,
+                "candidates_tried": tried
+            })
+        }
+        RepairOutcome::NotFound { tried, reason } => json!({ "verified": false, "suggestion": null, "reason": reason, "candidates_tried": tried }),
+        RepairOutcome::Inconclusive { reason } => json!({ "verified": false, "suggestion": null, "reason": reason }),
+        RepairOutcome::NotNeeded { .. } => json!({ "verified": false, "suggestion": null, "reason": "the repair search found the spec holding (internal disagreement)" }),
+    }
+}
+
+/// How many extra barriers a suggested repair may add.
+const MAX_ADDED_BARRIERS: usize = 2;
 
 fn deadlock(cx: &mut Ctx, team: &Team) {
     let id = format!("sync/{}/deadlock", team.name);
@@ -205,10 +269,10 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
     };
     let outcome = find_deadlock(&comp, cx.max_states);
     let mut method = Method::new("breadth-first reachability of the asynchronous composition; bottom SCCs (Tarjan) for starved groups");
-    let path_json = |path: &[(GlobalState, Step)], last: &GlobalState| -> Value {
-        let mut v: Vec<Value> = path.iter().map(|(s, st)| state_json(&comp, s, st, &cx.regions, Scope::Team)).collect();
-        v.push(state_json(&comp, last, &Step::Stutter, &cx.regions, Scope::Team));
-        Value::Array(v)
+    let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Value {
+        let mut states: Vec<(&GlobalState, &Step)> = path.iter().map(|(s, st)| (s, st)).collect();
+        states.push((last, &Step::Stutter));
+        Value::Array(path_json(&comp, &states, None, &cx.regions, Scope::Team))
     };
     let (verdict, reason, evidence, files) = match &outcome {
         DeadlockOutcome::Holds { states, transitions, starved } => {
@@ -223,7 +287,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         DeadlockOutcome::Violated { path, deadlock, states, transitions } => {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
-            let p = path_json(path, deadlock);
+            let p = deadlock_path(path, deadlock);
             let file = format!("counterexamples/{}/sync-{}-deadlock.json", cx.plan.name, team.name);
             let mut text = serde_json::to_string_pretty(&json!({ "obligation": id, "path": p })).expect("json");
             text.push('\n');

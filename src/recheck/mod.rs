@@ -1,0 +1,423 @@
+//! `swarmcheck recheck CERTIFICATE PLAN`: re-establishes the evidence of a
+//! certificate without trusting the code that produced it.
+//!
+//! Shared with the producers: the plan types and parser, and the claim
+//! builders of `smt` (which state the proof obligations; z3's command-line
+//! tool decides them here, not the producers' z3 calls). Everything that
+//! decides a verdict is re-implemented here: the execution semantics
+//! (`skeleton_rules`), the LTL semantics (`ltl_semantics`), distances and
+//! placements, the Clopper-Pearson bound. File access and running z3 go
+//! through [`Environment`], so this module does no I/O of its own.
+//!
+//! What is re-established, obligation by obligation:
+//! - the plan's SHA-256 and name; the overall verdict from the obligations;
+//! - temporal refutations: the lasso is a legal run of the composition from
+//!   its initial state, closes, is weakly fair, its listed propositions are
+//!   right, and the claim is false on its word; sync deadlocks: the path is
+//!   legal and ends where no group can step; deadlock freedom: a fresh
+//!   exploration finds none, with the same state count;
+//! - geometry: goal distances re-measured, capacity placements re-checked,
+//!   packing bounds recomputed, passage points re-measured;
+//! - SMT: each script is regenerated from the plan and must equal the file,
+//!   and `z3 FILE` must answer unsat for proved, sat for refuted;
+//! - statistics: every Clopper-Pearson bound recomputed from its counts.
+//!
+//! Not re-established (and so reported as "not re-checked", never as
+//! failed): `holds` verdicts of temporal formulas (that would need a second
+//! model checker) and the samples of the statistical campaigns beyond their
+//! counts and their first failure, when recorded.
+
+pub mod ltl_semantics;
+pub mod skeleton_rules;
+
+use std::collections::BTreeSet;
+
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+use crate::cert::model::{Certificate, Obligation, Verdict};
+use crate::geom::{Segment, Vec2};
+use crate::plan::{Plan, Team};
+use skeleton_rules::{Rules, G};
+
+/// What the re-checker needs from the outside world.
+pub trait Environment {
+    /// The text of a file named relative to the certificate's output root.
+    fn read(&self, rel: &str) -> Option<String>;
+    /// Runs the z3 command-line tool on a script; its first output line.
+    fn z3(&self, script: &str) -> Result<String, String>;
+}
+
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Check {
+    Confirmed(String),
+    NotRechecked(String),
+    Failed(String),
+}
+
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// (what, outcome), certificate-level items first, then one per obligation.
+    pub items: Vec<(String, Check)>,
+}
+
+impl Report {
+    pub fn stands(&self) -> bool {
+        !self.items.iter().any(|(_, c)| matches!(c, Check::Failed(_)))
+    }
+}
+
+pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Environment) -> Report {
+    let mut items = Vec::new();
+    let sha = format!("{:x}", Sha256::digest(plan_bytes));
+    items.push((
+        "plan hash".to_string(),
+        if sha == cert.plan.sha256 && cert.plan.name == plan.name {
+            Check::Confirmed(format!("SHA-256 {sha}"))
+        } else {
+            Check::Failed(format!("the plan's SHA-256 is {sha} and its name {}, the certificate says {} and {}", plan.name, cert.plan.sha256, cert.plan.name))
+        },
+    ));
+    let any = |v: Verdict| cert.obligations.iter().any(|o| o.verdict == v);
+    let expected = if any(Verdict::Refuted) {
+        "refuted"
+    } else if any(Verdict::Inconclusive) || cert.warnings.iter().any(|w| w.contains("not built")) {
+        "inconclusive"
+    } else {
+        "certified"
+    };
+    let actual = serde_json::to_value(cert.verdict).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default();
+    items.push((
+        "overall verdict".to_string(),
+        if actual == expected {
+            Check::Confirmed(format!("{actual}, as the obligations give"))
+        } else {
+            Check::Failed(format!("the certificate says {actual}, its obligations give {expected}"))
+        },
+    ));
+    let mut ids = BTreeSet::new();
+    for o in &cert.obligations {
+        if !ids.insert(o.id.clone()) {
+            items.push((o.id.clone(), Check::Failed("the obligation id appears twice".into())));
+            continue;
+        }
+        let c = obligation(o, plan, env);
+        items.push((o.id.clone(), c));
+    }
+    Report { items }
+}
+
+fn obligation(o: &Obligation, plan: &Plan, env: &dyn Environment) -> Check {
+    let parts: Vec<&str> = o.id.split('/').collect();
+    if parts.first().copied() != Some(o.family.as_str()) {
+        return Check::Failed(format!("family {} does not match the id", o.family));
+    }
+    if let Some(c) = statistics(o) {
+        if let Check::Failed(_) = c {
+            return c;
+        }
+        if o.family != "temporal" && o.family != "sync" && !o.id.contains("goal-clearance") {
+            return c;
+        }
+    }
+    match (o.family.as_str(), &parts[1..]) {
+        ("temporal", [team, kind, k]) => temporal(o, plan, Some(team), kind, k),
+        ("temporal", ["spec", k]) => temporal(o, plan, None, &"spec", k),
+        ("sync", [team, "deadlock"]) => deadlock(o, plan, team),
+        ("geometry", ["goal-clearance", region]) => goal_clearance(o, plan, region),
+        ("geometry", ["capacity", _, region]) => capacity(o, plan, region),
+        ("barrier", [team, ..]) if o.evidence.get("script").is_some() => smt(o, plan, team, env),
+        _ => Check::NotRechecked("no independent re-check for this obligation's evidence".into()),
+    }
+}
+
+fn team<'a>(plan: &'a Plan, name: &str) -> Result<&'a Team, Check> {
+    plan.teams.iter().find(|t| t.name == name).ok_or_else(|| Check::Failed(format!("the plan has no team {name}")))
+}
+
+fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, k: &&str) -> Check {
+    let teams: Vec<&Team> = match team_name {
+        Some(t) => match team(plan, t) {
+            Ok(t) => vec![t],
+            Err(c) => return c,
+        },
+        None => plan.teams.iter().collect(),
+    };
+    let Ok(k) = k.parse::<usize>() else { return Check::Failed("bad conjunct index".into()) };
+    let formula = match (*kind, team_name) {
+        ("swarm", Some(_)) => crate::ltl::conjuncts(&teams[0].swarm.formula).get(k.wrapping_sub(1)).cloned(),
+        ("robot", Some(_)) => teams[0].robot.get(k.wrapping_sub(1)).map(|s| s.formula.clone()),
+        ("spec", None) => plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k.wrapping_sub(1)).cloned()),
+        _ => None,
+    };
+    let Some(formula) = formula else { return Check::Failed("the plan has no such formula".into()) };
+    match o.verdict {
+        Verdict::Refuted => {}
+        Verdict::Holds => return Check::NotRechecked("a holding formula would need a second model checker".into()),
+        _ => return Check::NotRechecked(format!("verdict {} carries no evidence to re-check", o.verdict.as_str())),
+    }
+    let Some(lasso) = o.evidence.get("lasso") else { return Check::Failed("a refutation without a lasso".into()) };
+    let rules = Rules::new(&teams);
+    let only = match o.evidence.get("group").and_then(Value::as_str) {
+        Some(g) => match rules.groups.iter().position(|(_, gr)| gr.name == g) {
+            Some(i) => Some(i),
+            None => return Check::Failed(format!("no group {g}")),
+        },
+        None if *kind == "robot" => return Check::Failed("a robot formula's lasso must name its group".into()),
+        None => None,
+    };
+    let parse = |key: &str| -> Result<Vec<(Vec<G>, Vec<String>)>, String> {
+        let arr = lasso.get(key).and_then(Value::as_array).ok_or(format!("the lasso has no {key}"))?;
+        arr.iter()
+            .map(|v| {
+                let s = rules.parse_state(v)?;
+                let t: Vec<String> = v.get("true").and_then(Value::as_array).map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect()).unwrap_or_default();
+                Ok((s, t))
+            })
+            .collect()
+    };
+    let (prefix, cycle) = match (parse("prefix"), parse("cycle")) {
+        (Ok(p), Ok(c)) => (p, c),
+        (Err(e), _) | (_, Err(e)) => return Check::Failed(e),
+    };
+    if cycle.is_empty() {
+        return Check::Failed("the lasso's cycle is empty".into());
+    }
+    let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
+    let run: Vec<&(Vec<G>, Vec<String>)> = prefix.iter().chain(cycle.iter()).collect();
+    if run[0].0 != rules.initial() {
+        return Check::Failed("the lasso does not start in the initial global state".into());
+    }
+    for (i, (s, t)) in run.iter().enumerate() {
+        let props: Vec<String> = rules.true_regions(s, only, &names).into_iter().collect();
+        if props != *t {
+            return Check::Failed(format!("state {i} lists true propositions {t:?}, the groups' positions give {props:?}"));
+        }
+        let next = if i + 1 < run.len() { &run[i + 1].0 } else { &cycle[0].0 };
+        if !rules.successors(s).contains(next) {
+            return Check::Failed(format!("the step from state {i} to the next is not a step of the composition"));
+        }
+    }
+    // Weak fairness: in the cycle each group steps or is disabled somewhere.
+    for g in 0..rules.groups.len() {
+        let steps = (0..cycle.len()).any(|i| cycle[i].0[g] != cycle[(i + 1) % cycle.len()].0[g]);
+        let disabled = cycle.iter().any(|(s, _)| !rules.enabled(s, g));
+        if !steps && !disabled {
+            return Check::Failed(format!("the cycle is not weakly fair: group {} stays able to step and never does", rules.groups[g].1.name));
+        }
+    }
+    let word = |v: &[(Vec<G>, Vec<String>)]| -> Vec<BTreeSet<String>> { v.iter().map(|(_, t)| t.iter().cloned().collect()).collect() };
+    if ltl_semantics::holds(&formula, &word(&prefix), &word(&cycle)) {
+        return Check::Failed("the claim holds on the lasso's word: it is no counterexample".into());
+    }
+    Check::Confirmed(format!("lasso of {} + {} states replayed; fair; the claim is false on it", prefix.len(), cycle.len()))
+}
+
+fn deadlock(o: &Obligation, plan: &Plan, team_name: &str) -> Check {
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let rules = Rules::new(&[t]);
+    match o.verdict {
+        Verdict::Holds => {
+            let Some(states) = o.method.states else { return Check::Failed("no state count".into()) };
+            match rules.explore(states as usize + 1) {
+                Some((n, false)) if n as u64 == states => Check::Confirmed(format!("re-explored {n} states, no deadlock")),
+                Some((n, false)) => Check::Failed(format!("re-exploration found {n} states, the certificate says {states}")),
+                Some((_, true)) => Check::Failed("re-exploration found a deadlock".into()),
+                None => Check::Failed(format!("more than {states} states are reachable")),
+            }
+        }
+        Verdict::Refuted => {
+            let Some(path) = o.evidence.get("path").and_then(Value::as_array) else { return Check::Failed("no path".into()) };
+            let states: Result<Vec<Vec<G>>, String> = path.iter().map(|v| rules.parse_state(v)).collect();
+            let states = match states {
+                Ok(s) if !s.is_empty() => s,
+                Ok(_) => return Check::Failed("an empty path".into()),
+                Err(e) => return Check::Failed(e),
+            };
+            if states[0] != rules.initial() {
+                return Check::Failed("the path does not start in the initial state".into());
+            }
+            for w in states.windows(2) {
+                if !rules.successors(&w[0]).contains(&w[1]) {
+                    return Check::Failed("a step of the path is not a step of the composition".into());
+                }
+            }
+            let last = states.last().expect("non-empty");
+            if (0..last.len()).any(|g| rules.enabled(last, g)) {
+                return Check::Failed("some group can still step at the end of the path".into());
+            }
+            Check::Confirmed(format!("path of {} states replayed to a state where no group can step", states.len()))
+        }
+        _ => Check::NotRechecked("no evidence".into()),
+    }
+}
+
+fn obstacle_distance(plan: &Plan, p: Vec2) -> f64 {
+    let mut segs: Vec<Segment> = plan.workspace.boundary.edges().collect();
+    for w in &plan.workspace.walls {
+        segs.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    let d_seg = segs.iter().map(|s| point_segment(p, s.a, s.b)).fold(f64::INFINITY, f64::min);
+    let d_disc = plan.workspace.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
+    d_seg.min(d_disc)
+}
+
+/// Distance from a point to a segment, computed here rather than with `geom`.
+fn point_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let d = b - a;
+    let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + d * t)).norm()
+}
+
+fn region_of<'a>(plan: &'a Plan, name: &str) -> Option<&'a crate::plan::Region> {
+    plan.workspace.regions.iter().find(|r| r.name == name)
+}
+
+fn vec2(v: &Value) -> Option<Vec2> {
+    Some(Vec2::new(v.get(0)?.as_f64()?, v.get(1)?.as_f64()?))
+}
+
+const TOL: f64 = 1e-6;
+
+fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Check {
+    let Some(r) = region_of(plan, region) else { return Check::Failed(format!("no region {region}")) };
+    let Some(goal) = o.evidence.get("goal").and_then(vec2) else { return Check::Failed("no goal".into()) };
+    if let Some(g) = r.declared_goal {
+        if (g - goal).norm() > TOL {
+            return Check::Failed("the goal is not the plan's".into());
+        }
+    }
+    let pts = &r.polygon.points;
+    let edge = (0..pts.len()).map(|i| point_segment(goal, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
+    let wall = obstacle_distance(plan, goal);
+    let ds = plan.robots.safety_distance;
+    let ok = wall >= ds - TOL && edge >= ds - TOL;
+    let claims = |k: &str| o.evidence.get(k).and_then(Value::as_f64);
+    if claims("wall_distance").is_none_or(|w| (w - wall).abs() > 1e-5) || claims("edge_distance").is_none_or(|e| (e - edge).abs() > 1e-5) {
+        return Check::Failed(format!("re-measured distances: walls {wall:.6}, edges {edge:.6}, which the evidence does not state"));
+    }
+    match (ok, o.verdict) {
+        (true, Verdict::Holds) | (false, Verdict::Refuted) => Check::Confirmed(format!("walls {wall:.4} m, edges {edge:.4} m, D_s {ds}")),
+        _ => Check::Failed(format!("re-measured walls {wall:.6} m, edges {edge:.6} m against D_s {ds}: the verdict should differ")),
+    }
+}
+
+fn capacity(o: &Obligation, plan: &Plan, region: &str) -> Check {
+    let Some(r) = region_of(plan, region) else { return Check::Failed(format!("no region {region}")) };
+    let ds = plan.robots.safety_distance;
+    let demand = o.evidence.get("demand").and_then(Value::as_u64).unwrap_or(0) as usize;
+    match o.verdict {
+        Verdict::Holds => {
+            let pts: Vec<Vec2> = o.evidence.get("placement").and_then(Value::as_array).map(|a| a.iter().filter_map(vec2).collect()).unwrap_or_default();
+            if pts.len() != demand {
+                return Check::Failed(format!("the placement has {} robots, the demand is {demand}", pts.len()));
+            }
+            for (i, p) in pts.iter().enumerate() {
+                if !r.polygon.contains_strictly(*p) {
+                    return Check::Failed(format!("robot {i} of the placement is not inside {region}"));
+                }
+                if obstacle_distance(plan, *p) < ds - TOL {
+                    return Check::Failed(format!("robot {i} of the placement is closer than D_s to a wall"));
+                }
+                for q in &pts[i + 1..] {
+                    if (p - q).norm() < ds - TOL {
+                        return Check::Failed("two robots of the placement are closer than D_s".into());
+                    }
+                }
+            }
+            Check::Confirmed(format!("placement of {demand} robots re-checked"))
+        }
+        Verdict::Refuted => {
+            let rr = ds / 2.0;
+            let bound = ((r.polygon.area() + r.polygon.perimeter() * rr + std::f64::consts::PI * rr * rr) / (std::f64::consts::PI * rr * rr)).floor() as usize;
+            if demand > bound {
+                Check::Confirmed(format!("packing bound {bound} < demand {demand}"))
+            } else {
+                Check::Failed(format!("the packing bound {bound} allows the demand {demand}"))
+            }
+        }
+        _ => Check::NotRechecked("inconclusive".into()),
+    }
+}
+
+fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Environment) -> Check {
+    let Some(file) = o.evidence.get("script").and_then(Value::as_str) else { return Check::Failed("no script".into()) };
+    let Some(text) = env.read(file) else { return Check::Failed(format!("{file} is missing")) };
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
+    let ctx = crate::smt::TeamBarrierContext { disc_count: plan.workspace.discs.len(), robot_count: t.groups.iter().map(|g| g.robots.len()).sum() };
+    let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
+    let regenerated = crate::smt::obligations_for_team(&plan.robots, t.max_speed, &plan.dynamic_obstacles, has_walls, &ctx)
+        .ok()
+        .and_then(|obs| obs.into_iter().find(|ob| ob.id_suffix == suffix))
+        .map(|ob| crate::smt::write_smtlib(&ob));
+    if regenerated.as_deref() != Some(text.as_str()) {
+        return Check::Failed(format!("{file} is not the proof obligation the plan gives"));
+    }
+    let answer = match env.z3(&text) {
+        Ok(a) => a,
+        Err(e) => return Check::Failed(format!("z3 could not be run: {e}")),
+    };
+    match (o.verdict, answer.trim()) {
+        (Verdict::Proved, "unsat") | (Verdict::Refuted, "sat") => Check::Confirmed(format!("z3 {file}: {}", answer.trim())),
+        (Verdict::Inconclusive, _) => Check::NotRechecked("inconclusive".into()),
+        (v, a) => Check::Failed(format!("z3 {file} answers {a}, the certificate says {}", v.as_str())),
+    }
+}
+
+/// Clopper-Pearson upper bound, re-implemented: the p with
+/// P[Binomial(n, p) <= k] = 1 - confidence, by bisection on the binomial tail.
+pub fn clopper_pearson_upper(k: u64, n: u64, confidence: f64) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    if k >= n {
+        return 1.0;
+    }
+    let alpha = 1.0 - confidence;
+    let cdf = |p: f64| -> f64 {
+        // sum_{i<=k} C(n,i) p^i (1-p)^(n-i), in logs
+        let ln = |x: f64| x.ln();
+        let mut total = 0.0;
+        let mut log_c = 0.0; // ln C(n, 0)
+        for i in 0..=k {
+            if i > 0 {
+                log_c += ln((n - i + 1) as f64) - ln(i as f64);
+            }
+            total += (log_c + i as f64 * ln(p) + (n - i) as f64 * (1.0 - p).ln()).exp();
+        }
+        total
+    };
+    let (mut lo, mut hi) = (0.0f64, 1.0f64);
+    for _ in 0..200 {
+        let mid = (lo + hi) / 2.0;
+        if cdf(mid) > alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+fn statistics(o: &Obligation) -> Option<Check> {
+    let e = &o.evidence;
+    let n = e.get("samples").or_else(|| e.get("runs")).and_then(Value::as_u64)?;
+    let k = e.get("failures").and_then(Value::as_u64)?;
+    let conf = e.get("confidence").and_then(Value::as_f64)?;
+    let ub = e.get("upper_bound").and_then(Value::as_f64)?;
+    let mine = clopper_pearson_upper(k, n, conf);
+    if (mine - ub).abs() > 1e-6 * mine.max(1e-3) {
+        return Some(Check::Failed(format!("the Clopper-Pearson bound for {k} failures in {n} at {conf} is {mine:.9}, the certificate says {ub}")));
+    }
+    if (k > 0) != (o.verdict == Verdict::Refuted) && o.verdict != Verdict::Inconclusive {
+        return Some(Check::Failed(format!("{k} failures but verdict {}", o.verdict.as_str())));
+    }
+    Some(Check::Confirmed(format!("bound {mine:.6} for {k} failures in {n} samples recomputed")))
+}

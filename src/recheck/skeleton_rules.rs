@@ -1,0 +1,173 @@
+//! The execution semantics of plan-format.md, restated for the re-checker:
+//! group states by name, one step at a time, barrier release by arrival
+//! counting. Written apart from `skeleton::compose` so that a lasso or a
+//! deadlock path is re-checked against the rules, not against the code that
+//! produced it.
+
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+
+use serde_json::Value;
+
+use crate::plan::{Group, Team};
+
+/// What one group is doing, by controller state index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum G {
+    At(usize, bool),
+    Moving(usize, usize),
+}
+
+/// The groups taking part: the teams' groups in order, with each group's team index.
+pub struct Rules<'a> {
+    pub groups: Vec<(usize, &'a Group)>,
+    pub teams: Vec<&'a Team>,
+}
+
+impl<'a> Rules<'a> {
+    pub fn new(teams: &[&'a Team]) -> Self {
+        let groups = teams.iter().enumerate().flat_map(|(t, team)| team.groups.iter().map(move |g| (t, g))).collect();
+        Rules { groups, teams: teams.to_vec() }
+    }
+
+    fn label(&self, g: usize, q: usize) -> Option<(usize, usize)> {
+        let (t, gr) = self.groups[g];
+        gr.lts.states[q].sync.map(|l| (t, l))
+    }
+
+    /// Releases every barrier whose participants all wait at it.
+    fn release(&self, s: &mut [G]) {
+        let mut labels = BTreeSet::new();
+        for (g, x) in s.iter().enumerate() {
+            if let G::At(q, true) = x {
+                if let Some(l) = self.label(g, *q) {
+                    labels.insert(l);
+                }
+            }
+        }
+        for l in labels {
+            let participants: Vec<usize> =
+                (0..self.groups.len()).filter(|&g| (0..self.groups[g].1.lts.states.len()).any(|q| self.label(g, q) == Some(l))).collect();
+            let full = participants.iter().all(|&g| matches!(s[g], G::At(q, true) if self.label(g, q) == Some(l)));
+            if full {
+                for g in participants {
+                    if let G::At(q, _) = s[g] {
+                        s[g] = G::At(q, false);
+                    }
+                }
+            }
+        }
+    }
+
+    pub fn initial(&self) -> Vec<G> {
+        let mut s: Vec<G> = self.groups.iter().map(|(_, g)| G::At(g.lts.initial, g.lts.states[g.lts.initial].sync.is_some())).collect();
+        self.release(&mut s);
+        s
+    }
+
+    pub fn enabled(&self, s: &[G], g: usize) -> bool {
+        match s[g] {
+            G::At(q, false) => !self.groups[g].1.lts.succ[q].is_empty(),
+            G::At(_, true) => false,
+            G::Moving(..) => true,
+        }
+    }
+
+    /// Every state one step of some group leads to (a deadlock leads to itself).
+    pub fn successors(&self, s: &[G]) -> Vec<Vec<G>> {
+        let mut out = Vec::new();
+        for g in 0..s.len() {
+            match s[g] {
+                G::At(q, false) => {
+                    for &q2 in &self.groups[g].1.lts.succ[q] {
+                        let mut t = s.to_vec();
+                        t[g] = G::Moving(q, q2);
+                        out.push(t);
+                    }
+                }
+                G::Moving(_, q2) => {
+                    let mut t = s.to_vec();
+                    t[g] = G::At(q2, self.groups[g].1.lts.states[q2].sync.is_some());
+                    self.release(&mut t);
+                    out.push(t);
+                }
+                G::At(_, true) => {}
+            }
+        }
+        if out.is_empty() {
+            out.push(s.to_vec());
+        }
+        out
+    }
+
+    /// The regions true in `s`: of every group, or of group `only`.
+    pub fn true_regions(&self, s: &[G], only: Option<usize>, names: &[String]) -> BTreeSet<String> {
+        let mut out = BTreeSet::new();
+        for (g, x) in s.iter().enumerate() {
+            if only.is_some_and(|o| o != g) {
+                continue;
+            }
+            let st = &self.groups[g].1.lts.states;
+            match x {
+                G::At(q, _) => {
+                    out.insert(names[st[*q].region].clone());
+                }
+                G::Moving(a, b) => {
+                    out.insert(names[st[*a].region].clone());
+                    out.insert(names[st[*b].region].clone());
+                }
+            }
+        }
+        out
+    }
+
+    /// Reads a certificate state (`{"groups": {name: {"at": q} | {"moving": [q, q']}}}`).
+    pub fn parse_state(&self, v: &Value) -> Result<Vec<G>, String> {
+        let groups = v.get("groups").and_then(Value::as_object).ok_or("a state without `groups`")?;
+        if groups.len() != self.groups.len() {
+            return Err(format!("a state lists {} groups, the plan has {}", groups.len(), self.groups.len()));
+        }
+        let mut s = Vec::new();
+        for (_, g) in &self.groups {
+            let x = groups.get(&g.name).ok_or_else(|| format!("a state does not list group {}", g.name))?;
+            let find = |n: &Value| -> Result<usize, String> {
+                let n = n.as_str().ok_or("a state name that is not a string")?;
+                g.lts.states.iter().position(|st| st.name == n).ok_or_else(|| format!("group {} has no state {n:?}", g.name))
+            };
+            if let Some(q) = x.get("at") {
+                s.push(G::At(find(q)?, x.get("waiting").and_then(Value::as_bool).unwrap_or(false)));
+            } else if let Some(m) = x.get("moving").and_then(Value::as_array) {
+                if m.len() != 2 {
+                    return Err("`moving` needs two states".into());
+                }
+                s.push(G::Moving(find(&m[0])?, find(&m[1])?));
+            } else {
+                return Err(format!("group {} is neither at a state nor moving", g.name));
+            }
+        }
+        Ok(s)
+    }
+
+    /// Breadth-first reachability: the number of states and whether a deadlock exists, or None past `limit`.
+    pub fn explore(&self, limit: usize) -> Option<(usize, bool)> {
+        let init = self.initial();
+        let mut seen: BTreeMap<Vec<G>, ()> = BTreeMap::new();
+        seen.insert(init.clone(), ());
+        let mut queue = VecDeque::from([init]);
+        let mut deadlock = false;
+        while let Some(s) = queue.pop_front() {
+            if (0..s.len()).all(|g| !self.enabled(&s, g)) {
+                deadlock = true;
+            }
+            for t in self.successors(&s) {
+                if !seen.contains_key(&t) {
+                    if seen.len() >= limit {
+                        return None;
+                    }
+                    seen.insert(t.clone(), ());
+                    queue.push_back(t);
+                }
+            }
+        }
+        Some((seen.len(), deadlock))
+    }
+}
