@@ -5,6 +5,7 @@
 //! plan, writing the outputs) happens in the binary and in [`cert::output`].
 
 pub mod automata;
+pub mod barrier;
 pub mod cert;
 pub mod check;
 pub mod geom;

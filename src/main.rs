@@ -261,7 +261,12 @@ fn main() -> ExitCode {
                 Err(e) => return usage_error(&format!("{} is not a swarmcheck certificate: {e}", certificate.display())),
             };
             let root = root.unwrap_or_else(|| {
-                certificate.parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(PathBuf::from).unwrap_or_else(|| PathBuf::from("."))
+                certificate
+                    .parent()
+                    .and_then(|p| p.parent())
+                    .and_then(|p| p.parent())
+                    .map(PathBuf::from)
+                    .unwrap_or_else(|| PathBuf::from("."))
             });
             let env = FsEnvironment { root };
             let report = swarmcheck::recheck::recheck(&cert, &plan, &bytes, &env);

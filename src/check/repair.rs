@@ -103,15 +103,7 @@ pub fn suggest_repair<S: AsRef<str>>(
     max_states: usize,
     max_added: usize,
 ) -> RepairOutcome {
-    suggest_repair_bounded(
-        team,
-        num_regions,
-        region_names,
-        formulas,
-        max_states,
-        max_added,
-        DEFAULT_MAX_CANDIDATES,
-    )
+    suggest_repair_bounded(team, num_regions, region_names, formulas, max_states, max_added, DEFAULT_MAX_CANDIDATES)
 }
 
 /// As [`suggest_repair`], with the cap on verified candidates given.
@@ -125,27 +117,16 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
     max_candidates: usize,
 ) -> RepairOutcome {
     if let Err(e) = Composition::new(team, num_regions) {
-        return RepairOutcome::Inconclusive {
-            reason: format!("malformed team: {e}"),
-        };
+        return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") };
     }
     let mut spec = Vec::with_capacity(formulas.len());
     for (k, (f, kind)) in formulas.iter().enumerate() {
         match crate::automata::ltl_to_tgba(&crate::ltl::negate(f)) {
             Ok(tgba) => spec.push((f, *kind, tgba)),
-            Err(e) => {
-                return RepairOutcome::Inconclusive {
-                    reason: format!("formula {k}: the negation could not be translated: {e}"),
-                }
-            }
+            Err(e) => return RepairOutcome::Inconclusive { reason: format!("formula {k}: the negation could not be translated: {e}") },
         }
     }
-    let checker = Checker {
-        num_regions,
-        region_names,
-        spec,
-        max_states,
-    };
+    let checker = Checker { num_regions, region_names, spec, max_states };
 
     // The original team: which formulas fail (all must be known).
     let all: Vec<usize> = (0..formulas.len()).collect();
@@ -156,43 +137,26 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
             out @ Outcome::Holds { .. } => outcomes.push(out),
             Outcome::Violated { .. } => refuted.push(k),
             Outcome::Inconclusive { reason, .. } => {
-                return RepairOutcome::Inconclusive {
-                    reason: format!("formula {k} on the original team: {reason}"),
-                }
+                return RepairOutcome::Inconclusive { reason: format!("formula {k} on the original team: {reason}") }
             }
         }
     }
     let deadlock = match Composition::new(team, num_regions) {
         Ok(comp) => find_deadlock(&comp, max_states),
-        Err(e) => {
-            return RepairOutcome::Inconclusive {
-                reason: format!("malformed team: {e}"),
-            }
-        }
+        Err(e) => return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") },
     };
     match &deadlock {
         DeadlockOutcome::Inconclusive { reason, .. } => {
-            return RepairOutcome::Inconclusive {
-                reason: format!("deadlock search on the original team: {reason}"),
-            }
+            return RepairOutcome::Inconclusive { reason: format!("deadlock search on the original team: {reason}") }
         }
         DeadlockOutcome::Holds { .. } if refuted.is_empty() => {
-            return RepairOutcome::NotNeeded {
-                checked: Verification {
-                    formulas: outcomes,
-                    deadlock,
-                },
-            }
+            return RepairOutcome::NotNeeded { checked: Verification { formulas: outcomes, deadlock } }
         }
         _ => {}
     }
 
     // Refuted formulas first: a bad candidate usually fails them at once.
-    let order: Vec<usize> = refuted
-        .iter()
-        .copied()
-        .chain(all.iter().copied().filter(|k| !refuted.contains(k)))
-        .collect();
+    let order: Vec<usize> = refuted.iter().copied().chain(all.iter().copied().filter(|k| !refuted.contains(k))).collect();
     let (singles, singles_complete) = single_barriers(team, max_candidates);
     let names = fresh_labels(team, max_added);
     let mut tried = 0usize;
@@ -218,22 +182,9 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
                 match checker.all(&repaired, &order) {
                     Check::Holds(checked) => {
                         let added = added_syncs(&repaired, &chosen);
-                        let (team, added, checked) =
-                            canonical(&checker, &repaired, added, checked, &names, &order);
-                        let runs = team
-                            .groups
-                            .iter()
-                            .map(|g| describe_group(&g.lts, &team.sync_labels, region_names))
-                            .collect();
-                        return RepairOutcome::Found {
-                            added,
-                            team,
-                            runs,
-                            refuted,
-                            tried,
-                            inconclusive,
-                            checked,
-                        };
+                        let (team, added, checked) = canonical(&checker, &repaired, added, checked, &names, &order);
+                        let runs = team.groups.iter().map(|g| describe_group(&g.lts, &team.sync_labels, region_names)).collect();
+                        return RepairOutcome::Found { added, team, runs, refuted, tried, inconclusive, checked };
                     }
                     Check::Fails => {}
                     Check::Unknown => inconclusive += 1,
@@ -250,9 +201,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
         } else {
             "the candidate list was cut at the cap".to_string()
         };
-        return RepairOutcome::Inconclusive {
-            reason: format!("no verified repair among {tried} candidates, but {why}"),
-        };
+        return RepairOutcome::Inconclusive { reason: format!("no verified repair among {tried} candidates, but {why}") };
     }
     RepairOutcome::NotFound {
         tried,
@@ -280,23 +229,8 @@ impl<S: AsRef<str>> Checker<'_, '_, S> {
     fn formula(&self, team: &Team, k: usize) -> Outcome {
         let (f, kind, tgba) = &self.spec[k];
         match kind {
-            SpecKind::Swarm => check_formula_with_tgba(
-                &[team],
-                self.num_regions,
-                self.region_names,
-                f,
-                tgba,
-                Scope::Team,
-                self.max_states,
-            ),
-            SpecKind::Robot => check_robot_formula_with_tgba(
-                &[team],
-                self.num_regions,
-                self.region_names,
-                f,
-                tgba,
-                self.max_states,
-            ),
+            SpecKind::Swarm => check_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, Scope::Team, self.max_states),
+            SpecKind::Robot => check_robot_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, self.max_states),
         }
     }
 
@@ -330,15 +264,8 @@ impl<S: AsRef<str>> Checker<'_, '_, S> {
 /// Every single barrier, in search order, at most `cap` of them; the flag
 /// says whether the list is complete.
 fn single_barriers(team: &Team, cap: usize) -> (Vec<Barrier>, bool) {
-    let free: Vec<Vec<usize>> = team
-        .groups
-        .iter()
-        .map(|g| {
-            (0..g.lts.states.len())
-                .filter(|&q| g.lts.states[q].sync.is_none())
-                .collect()
-        })
-        .collect();
+    let free: Vec<Vec<usize>> =
+        team.groups.iter().map(|g| (0..g.lts.states.len()).filter(|&q| g.lts.states[q].sync.is_none()).collect()).collect();
     let n = free.len();
     let mut out = Vec::new();
     // Subsets are visited even when they yield nothing (a group without a
@@ -355,11 +282,7 @@ fn single_barriers(team: &Team, cap: usize) -> (Vec<Barrier>, bool) {
             if subset.iter().all(|&g| !free[g].is_empty()) {
                 let lists: Vec<&Vec<usize>> = subset.iter().map(|&g| &free[g]).collect();
                 // Aligned first: the same state index in every chosen group.
-                let common: Vec<usize> = lists[0]
-                    .iter()
-                    .copied()
-                    .filter(|q| lists.iter().all(|l| l.contains(q)))
-                    .collect();
+                let common: Vec<usize> = lists[0].iter().copied().filter(|q| lists.iter().all(|l| l.contains(q))).collect();
                 for &q in &common {
                     if out.len() >= cap {
                         return (out, false);
@@ -421,20 +344,13 @@ fn next_combination(c: &mut [usize], n: usize) -> bool {
 /// Whether no controller state is used by two of the barriers.
 fn disjoint(chosen: &[&Barrier]) -> bool {
     let mut seen = BTreeSet::new();
-    chosen
-        .iter()
-        .flat_map(|b| b.iter())
-        .all(|p| seen.insert(*p))
+    chosen.iter().flat_map(|b| b.iter()).all(|p| seen.insert(*p))
 }
 
 /// `count` label names `r1`, `r2`, ... that the team does not use yet.
 fn fresh_labels(team: &Team, count: usize) -> Vec<String> {
     let used: BTreeSet<&str> = team.sync_labels.iter().map(String::as_str).collect();
-    (1..)
-        .map(|k| format!("r{k}"))
-        .filter(|n| !used.contains(n.as_str()))
-        .take(count)
-        .collect()
+    (1..).map(|k| format!("r{k}")).filter(|n| !used.contains(n.as_str())).take(count).collect()
 }
 
 /// A copy of `team` with barrier `k` of `chosen` labelled `names[k]`; the
@@ -467,27 +383,17 @@ fn with_barriers(team: &Team, chosen: &[&Barrier], names: &[String]) -> Team {
 fn relabel(t: &mut Team, labels: &[Option<String>], offset: &[usize]) {
     let mut all: BTreeSet<String> = labels.iter().flatten().cloned().collect();
     // Keep labels no state uses (they are part of the team as written).
-    let used_before: BTreeSet<usize> = t
-        .groups
-        .iter()
-        .flat_map(|g| g.lts.states.iter().filter_map(|s| s.sync))
-        .collect();
+    let used_before: BTreeSet<usize> = t.groups.iter().flat_map(|g| g.lts.states.iter().filter_map(|s| s.sync)).collect();
     for (i, l) in t.sync_labels.iter().enumerate() {
         if !used_before.contains(&i) {
             all.insert(l.clone());
         }
     }
     let sorted: Vec<String> = all.into_iter().collect();
-    let index: BTreeMap<&str, usize> = sorted
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.as_str(), i))
-        .collect();
+    let index: BTreeMap<&str, usize> = sorted.iter().enumerate().map(|(i, n)| (n.as_str(), i)).collect();
     for (g, group) in t.groups.iter_mut().enumerate() {
         for (q, st) in group.lts.states.iter_mut().enumerate() {
-            st.sync = labels[offset[g] + q]
-                .as_deref()
-                .and_then(|n| index.get(n).copied());
+            st.sync = labels[offset[g] + q].as_deref().and_then(|n| index.get(n).copied());
         }
     }
     t.sync_labels = sorted.clone();
@@ -500,10 +406,7 @@ fn added_syncs(team: &Team, chosen: &[&Barrier]) -> Vec<AddedSync> {
         .map(|&(g, q)| AddedSync {
             group: g,
             state: q,
-            label: team.groups[g].lts.states[q]
-                .sync
-                .and_then(|l| team.sync_labels.get(l).cloned())
-                .unwrap_or_default(),
+            label: team.groups[g].lts.states[q].sync.and_then(|l| team.sync_labels.get(l).cloned()).unwrap_or_default(),
         })
         .collect();
     out.sort_by_key(|a| (a.group, a.state));
@@ -608,13 +511,7 @@ fn canonical<S: AsRef<str>>(
     // verify it as such.
     match checker.all(&t, order) {
         Check::Holds(checked) => {
-            let added = added
-                .into_iter()
-                .map(|a| AddedSync {
-                    label: rename(&a.label),
-                    ..a
-                })
-                .collect();
+            let added = added.into_iter().map(|a| AddedSync { label: rename(&a.label), ..a }).collect();
             (t, added, checked)
         }
         _ => keep,
@@ -627,23 +524,9 @@ fn canonical<S: AsRef<str>>(
 /// that the plan's run rule reads back exactly these labels. Any other
 /// controller is written `lts: q0:A -> q1; q1:G*r1 -> q0 q2; ...` (state,
 /// region, label, successors). A region without a name is `#<index>`.
-pub fn describe_group<S: AsRef<str>>(
-    lts: &Lts,
-    sync_labels: &[String],
-    region_names: &[S],
-) -> String {
-    let region = |r: usize| {
-        region_names
-            .get(r)
-            .map(|n| n.as_ref().to_string())
-            .unwrap_or_else(|| format!("#{r}"))
-    };
-    let label = |l: usize| {
-        sync_labels
-            .get(l)
-            .cloned()
-            .unwrap_or_else(|| format!("#{l}"))
-    };
+pub fn describe_group<S: AsRef<str>>(lts: &Lts, sync_labels: &[String], region_names: &[S]) -> String {
+    let region = |r: usize| region_names.get(r).map(|n| n.as_ref().to_string()).unwrap_or_else(|| format!("#{r}"));
+    let label = |l: usize| sync_labels.get(l).cloned().unwrap_or_else(|| format!("#{l}"));
     match run_shape(lts) {
         Some(np) => {
             let (mut kp, mut kl) = (0, 0);
@@ -682,10 +565,7 @@ pub fn describe_group<S: AsRef<str>>(
                         s.push('*');
                         s.push_str(&label(l));
                     }
-                    let succ: Vec<&str> = lts.succ[q]
-                        .iter()
-                        .filter_map(|&t| lts.states.get(t).map(|x| x.name.as_str()))
-                        .collect();
+                    let succ: Vec<&str> = lts.succ[q].iter().filter_map(|&t| lts.states.get(t).map(|x| x.name.as_str())).collect();
                     if q == lts.initial {
                         s.insert_str(0, "initial ");
                     }
@@ -721,11 +601,7 @@ mod tests {
                 let (region, sync) = match tok.split_once('*') {
                     Some((r, l)) => {
                         k += 1;
-                        let l = if l.is_empty() {
-                            format!("{tag}{k}")
-                        } else {
-                            l.to_string()
-                        };
+                        let l = if l.is_empty() { format!("{tag}{k}") } else { l.to_string() };
                         (r.to_string(), Some(l))
                     }
                     None => (tok.to_string(), None),
@@ -740,10 +616,7 @@ mod tests {
     /// A team built from runs as the plan loader builds it.
     fn run_team(name: &str, runs: &[(&str, &str)], regions: &[&str]) -> Team {
         let read: Vec<_> = runs.iter().map(|(_, r)| read_run(r)).collect();
-        let labels: BTreeSet<String> = read
-            .iter()
-            .flat_map(|(s, _)| s.iter().filter_map(|(_, l)| l.clone()))
-            .collect();
+        let labels: BTreeSet<String> = read.iter().flat_map(|(s, _)| s.iter().filter_map(|(_, l)| l.clone())).collect();
         let labels: Vec<String> = labels.into_iter().collect();
         let groups = runs
             .iter()
@@ -758,19 +631,13 @@ mod tests {
                             .iter()
                             .enumerate()
                             .map(|(q, (r, l))| LtsState {
-                                name: if q < *np {
-                                    format!("p{q}")
-                                } else {
-                                    format!("l{}", q - np)
-                                },
+                                name: if q < *np { format!("p{q}") } else { format!("l{}", q - np) },
                                 region: regions.iter().position(|x| x == r).unwrap(),
                                 sync: l.as_ref().map(|l| labels.binary_search(l).unwrap()),
                             })
                             .collect(),
                         initial: 0,
-                        succ: (0..n)
-                            .map(|q| vec![if q + 1 < n { q + 1 } else { *np }])
-                            .collect(),
+                        succ: (0..n).map(|q| vec![if q + 1 < n { q + 1 } else { *np }]).collect(),
                     },
                     json_path: String::new(),
                 }
@@ -779,11 +646,7 @@ mod tests {
         Team {
             name: name.into(),
             max_speed: 1.0,
-            swarm: Spec {
-                text: "true".into(),
-                formula: Formula::True,
-                json_path: String::new(),
-            },
+            swarm: Spec { text: "true".into(), formula: Formula::True, json_path: String::new() },
             robot: Vec::new(),
             groups,
             sync_labels: labels,
@@ -791,27 +654,11 @@ mod tests {
     }
 
     fn example1() -> Team {
-        run_team(
-            "ex1",
-            &[
-                ("T11", "G* C G D* G A*"),
-                ("T12", "G* C G E* G A*"),
-                ("T13", "G* C G F* G B*"),
-            ],
-            &EX1,
-        )
+        run_team("ex1", &[("T11", "G* C G D* G A*"), ("T12", "G* C G E* G A*"), ("T13", "G* C G F* G B*")], &EX1)
     }
 
     fn example2() -> Team {
-        run_team(
-            "ex2",
-            &[
-                ("T21", "A* C E F I* F* E C"),
-                ("T22", "B* C E F G* F* E C"),
-                ("T23", "B* C E F H* F* E C"),
-            ],
-            &EX2,
-        )
+        run_team("ex2", &[("T21", "A* C E F I* F* E C"), ("T22", "B* C E F G* F* E C"), ("T23", "B* C E F H* F* E C")], &EX2)
     }
 
     fn swarm(text: &str) -> (Formula, SpecKind) {
@@ -825,39 +672,19 @@ mod tests {
     /// Independent re-check of a Found outcome: every formula and the
     /// deadlock search on the returned team; the added states were free
     /// and now carry their label; the runs read back as the team.
-    fn assert_sound(
-        original: &Team,
-        out: &RepairOutcome,
-        names: &[&str],
-        formulas: &[(Formula, SpecKind)],
-    ) {
-        let RepairOutcome::Found {
-            added, team, runs, ..
-        } = out
-        else {
+    fn assert_sound(original: &Team, out: &RepairOutcome, names: &[&str], formulas: &[(Formula, SpecKind)]) {
+        let RepairOutcome::Found { added, team, runs, .. } = out else {
             panic!("expected a repair, got {out:?}");
         };
         for (f, kind) in formulas {
             let o = match kind {
-                SpecKind::Swarm => crate::check::check_formula(
-                    &[team],
-                    names.len(),
-                    names,
-                    f,
-                    Scope::Team,
-                    1_000_000,
-                ),
-                SpecKind::Robot => {
-                    crate::check::check_robot_formula(&[team], names.len(), names, f, 1_000_000)
-                }
+                SpecKind::Swarm => crate::check::check_formula(&[team], names.len(), names, f, Scope::Team, 1_000_000),
+                SpecKind::Robot => crate::check::check_robot_formula(&[team], names.len(), names, f, 1_000_000),
             };
             assert!(matches!(o, Outcome::Holds { .. }), "{o:?}");
         }
         let comp = Composition::new(team, names.len()).unwrap();
-        assert!(matches!(
-            find_deadlock(&comp, 1_000_000),
-            DeadlockOutcome::Holds { .. }
-        ));
+        assert!(matches!(find_deadlock(&comp, 1_000_000), DeadlockOutcome::Holds { .. }));
         for a in added {
             assert!(original.groups[a.group].lts.states[a.state].sync.is_none());
             let l = team.groups[a.group].lts.states[a.state].sync.unwrap();
@@ -865,20 +692,13 @@ mod tests {
         }
         // Nothing but the added states changed their barrier: the same
         // partition of states into labels, plus the new ones.
-        let key = |t: &Team, g: usize, q: usize| {
-            t.groups[g].lts.states[q]
-                .sync
-                .map(|l| t.sync_labels[l].clone())
-        };
+        let key = |t: &Team, g: usize, q: usize| t.groups[g].lts.states[q].sync.map(|l| t.sync_labels[l].clone());
         for (g, gr) in original.groups.iter().enumerate() {
             for q in 0..gr.lts.states.len() {
                 for (h, hr) in original.groups.iter().enumerate() {
                     for p in 0..hr.lts.states.len() {
                         if key(original, g, q).is_some() && key(original, h, p).is_some() {
-                            assert_eq!(
-                                key(original, g, q) == key(original, h, p),
-                                key(team, g, q) == key(team, h, p)
-                            );
+                            assert_eq!(key(original, g, q) == key(original, h, p), key(team, g, q) == key(team, h, p));
                         }
                     }
                 }
@@ -893,16 +713,8 @@ mod tests {
             };
             let (states, rnp) = read_run(run);
             assert_eq!(rnp, np, "{run}");
-            let want: Vec<(String, Option<String>)> = lts
-                .states
-                .iter()
-                .map(|s| {
-                    (
-                        names[s.region].to_string(),
-                        s.sync.map(|l| team.sync_labels[l].clone()),
-                    )
-                })
-                .collect();
+            let want: Vec<(String, Option<String>)> =
+                lts.states.iter().map(|s| (names[s.region].to_string(), s.sync.map(|l| team.sync_labels[l].clone()))).collect();
             assert_eq!(states, want, "{run}");
         }
     }
@@ -910,42 +722,18 @@ mod tests {
     #[test]
     fn example1_repair_adds_a_barrier_at_the_g_before_a_and_b() {
         let team = example1();
-        let spec = vec![
-            swarm("G !((A | B) & ('D' | 'E' | 'F'))"),
-            swarm("G F (D & E & 'F' & !A & !B & !C & !'G')"),
-            robot("G F C"),
-        ];
+        let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))"), swarm("G F (D & E & 'F' & !A & !B & !C & !'G')"), robot("G F C")];
         let out = suggest_repair(&team, 7, &EX1, &spec, 1_000_000, 2);
         assert_sound(&team, &out, &EX1, &spec);
-        let RepairOutcome::Found {
-            added,
-            runs,
-            refuted,
-            inconclusive,
-            checked,
-            ..
-        } = &out
-        else {
-            unreachable!()
-        };
+        let RepairOutcome::Found { added, runs, refuted, inconclusive, checked, .. } = &out else { unreachable!() };
         assert_eq!(refuted, &vec![0]);
         assert_eq!(*inconclusive, 0);
         let at: Vec<(usize, usize)> = added.iter().map(|a| (a.group, a.state)).collect();
         assert_eq!(at, vec![(0, 4), (1, 4), (2, 4)]);
         assert!(added.iter().all(|a| a.label == "3"));
-        assert_eq!(
-            runs,
-            &vec![
-                "G* C G D* G* A*".to_string(),
-                "G* C G E* G* A*".to_string(),
-                "G* C G F* G* B*".to_string(),
-            ]
-        );
+        assert_eq!(runs, &vec!["G* C G D* G* A*".to_string(), "G* C G E* G* A*".to_string(), "G* C G F* G* B*".to_string(),]);
         assert_eq!(checked.formulas.len(), 3);
-        assert!(checked
-            .formulas
-            .iter()
-            .all(|o| matches!(o, Outcome::Holds { .. })));
+        assert!(checked.formulas.iter().all(|o| matches!(o, Outcome::Holds { .. })));
     }
 
     #[test]
@@ -954,9 +742,7 @@ mod tests {
         let spec = vec![swarm("G !(('G' | H | I) & (A | B))")];
         let out = suggest_repair(&team, 9, &EX2, &spec, 1_000_000, 2);
         assert_sound(&team, &out, &EX2, &spec);
-        let RepairOutcome::Found { added, runs, .. } = &out else {
-            unreachable!()
-        };
+        let RepairOutcome::Found { added, runs, .. } = &out else { unreachable!() };
         let at: Vec<(usize, usize)> = added.iter().map(|a| (a.group, a.state)).collect();
         assert_eq!(at, vec![(0, 1), (1, 1), (2, 1)]);
         assert_eq!(runs[0], "A* C* E F I* F* E C");
@@ -1000,9 +786,7 @@ mod tests {
         let spec = vec![swarm("G F (A & C)")];
         let out = suggest_repair(&team, 7, &EX1, &spec, 100_000, 2);
         assert_sound(&team, &out, &EX1, &spec);
-        let RepairOutcome::Found { runs, .. } = &out else {
-            unreachable!()
-        };
+        let RepairOutcome::Found { runs, .. } = &out else { unreachable!() };
         assert_eq!(runs, &vec!["A* B".to_string(), "C* D".to_string()]);
     }
 
@@ -1015,40 +799,24 @@ mod tests {
             RepairOutcome::Inconclusive { reason } => assert!(reason.contains("cap"), "{reason}"),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(
-            suggest_repair_bounded(&team, 7, &EX1, &spec, 1_000_000, 1, 3),
-            RepairOutcome::Found { tried: 3, .. }
-        ));
+        assert!(matches!(suggest_repair_bounded(&team, 7, &EX1, &spec, 1_000_000, 1, 3), RepairOutcome::Found { tried: 3, .. }));
     }
 
     #[test]
     fn state_limit_on_the_original_is_inconclusive() {
         let team = example1();
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))")];
-        assert!(matches!(
-            suggest_repair(&team, 7, &EX1, &spec, 10, 1),
-            RepairOutcome::Inconclusive { .. }
-        ));
+        assert!(matches!(suggest_repair(&team, 7, &EX1, &spec, 10, 1), RepairOutcome::Inconclusive { .. }));
     }
 
     #[test]
     fn explicit_labels_are_kept_and_printed_when_numbering_cannot_match() {
         // Example 1 with its middle barrier named `meet`: the name stays.
-        let team = run_team(
-            "named",
-            &[
-                ("T11", "G* C G D*meet G A*"),
-                ("T12", "G* C G E*meet G A*"),
-                ("T13", "G* C G F*meet G B*"),
-            ],
-            &EX1,
-        );
+        let team = run_team("named", &[("T11", "G* C G D*meet G A*"), ("T12", "G* C G E*meet G A*"), ("T13", "G* C G F*meet G B*")], &EX1);
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))")];
         let out = suggest_repair(&team, 7, &EX1, &spec, 1_000_000, 1);
         assert_sound(&team, &out, &EX1, &spec);
-        let RepairOutcome::Found { runs, .. } = &out else {
-            unreachable!()
-        };
+        let RepairOutcome::Found { runs, .. } = &out else { unreachable!() };
         assert_eq!(runs[0], "G* C G D*meet G* A*");
         // A label that is not its position's number is written out.
         let lts = &run_team("t", &[("g", "A ; B*x C*")], &EX1).groups[0].lts;
@@ -1088,21 +856,12 @@ mod tests {
                     toks.join(" ")
                 })
                 .collect();
-            let pairs: Vec<(String, &str)> = runs
-                .iter()
-                .enumerate()
-                .map(|(g, r)| (format!("g{g}"), r.as_str()))
-                .collect();
+            let pairs: Vec<(String, &str)> = runs.iter().enumerate().map(|(g, r)| (format!("g{g}"), r.as_str())).collect();
             let pairs: Vec<(&str, &str)> = pairs.iter().map(|(n, r)| (n.as_str(), *r)).collect();
             let mut team = run_team("rand", &pairs, &EX1);
             if rng.below(3) == 0 {
                 // One lts-form group that shares no label.
-                team.groups.push(lts_group(
-                    "x",
-                    &[(0, None), (3, None)],
-                    0,
-                    &[(0, 1), (1, 0), (0, 0)],
-                ));
+                team.groups.push(lts_group("x", &[(0, None), (3, None)], 0, &[(0, 1), (1, 0), (0, 0)]));
             }
             let spec = vec![swarm(formulas[rng.below(formulas.len())])];
             let out = suggest_repair(&team, 7, &EX1, &spec, 200_000, 1);
@@ -1115,9 +874,6 @@ mod tests {
                 RepairOutcome::Inconclusive { reason } => panic!("{reason}"),
             }
         }
-        assert!(
-            found > 0,
-            "no repair in the sample: the test checks nothing"
-        );
+        assert!(found > 0, "no repair in the sample: the test checks nothing");
     }
 }

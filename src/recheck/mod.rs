@@ -75,7 +75,10 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Env
         if sha == cert.plan.sha256 && cert.plan.name == plan.name {
             Check::Confirmed(format!("SHA-256 {sha}"))
         } else {
-            Check::Failed(format!("the plan's SHA-256 is {sha} and its name {}, the certificate says {} and {}", plan.name, cert.plan.sha256, cert.plan.name))
+            Check::Failed(format!(
+                "the plan's SHA-256 is {sha} and its name {}, the certificate says {} and {}",
+                plan.name, cert.plan.sha256, cert.plan.name
+            ))
         },
     ));
     let any = |v: Verdict| cert.obligations.iter().any(|o| o.verdict == v);
@@ -112,14 +115,20 @@ fn obligation(o: &Obligation, plan: &Plan, env: &dyn Environment) -> Check {
     if parts.first().copied() != Some(o.family.as_str()) {
         return Check::Failed(format!("family {} does not match the id", o.family));
     }
-    if let Some(c) = statistics(o) {
-        if let Check::Failed(_) = c {
-            return c;
-        }
-        if o.family != "temporal" && o.family != "sync" && !o.id.contains("goal-clearance") {
-            return c;
-        }
+    let stats = statistics(o);
+    if let Some(c @ Check::Failed(_)) = stats {
+        return c;
     }
+    let specific = family_check(o, &parts, plan, env);
+    match (stats, specific) {
+        (_, c @ Check::Failed(_)) => c,
+        (Some(Check::Confirmed(a)), Check::Confirmed(b)) => Check::Confirmed(format!("{a}; {b}")),
+        (Some(c), Check::NotRechecked(_)) => c,
+        (_, c) => c,
+    }
+}
+
+fn family_check(o: &Obligation, parts: &[&str], plan: &Plan, env: &dyn Environment) -> Check {
     match (o.family.as_str(), &parts[1..]) {
         ("temporal", [team, kind, k]) => temporal(o, plan, Some(team), kind, k),
         ("temporal", ["spec", k]) => temporal(o, plan, None, &"spec", k),
@@ -127,6 +136,7 @@ fn obligation(o: &Obligation, plan: &Plan, env: &dyn Environment) -> Check {
         ("geometry", ["goal-clearance", region]) => goal_clearance(o, plan, region),
         ("geometry", ["capacity", _, region]) => capacity(o, plan, region),
         ("barrier", [team, ..]) if o.evidence.get("script").is_some() => smt(o, plan, team, env),
+        ("barrier", [team, "sampled" | "worst-case", "feasible"]) if o.verdict == Verdict::Refuted => infeasible_qp(o, plan, team, env),
         _ => Check::NotRechecked("no independent re-check for this obligation's evidence".into()),
     }
 }
@@ -171,7 +181,11 @@ fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, 
         arr.iter()
             .map(|v| {
                 let s = rules.parse_state(v)?;
-                let t: Vec<String> = v.get("true").and_then(Value::as_array).map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect()).unwrap_or_default();
+                let t: Vec<String> = v
+                    .get("true")
+                    .and_then(Value::as_array)
+                    .map(|a| a.iter().filter_map(|x| x.as_str().map(String::from)).collect())
+                    .unwrap_or_default();
                 Ok((s, t))
             })
             .collect()
@@ -203,7 +217,10 @@ fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, 
         let steps = (0..cycle.len()).any(|i| cycle[i].0[g] != cycle[(i + 1) % cycle.len()].0[g]);
         let disabled = cycle.iter().any(|(s, _)| !rules.enabled(s, g));
         if !steps && !disabled {
-            return Check::Failed(format!("the cycle is not weakly fair: group {} stays able to step and never does", rules.groups[g].1.name));
+            return Check::Failed(format!(
+                "the cycle is not weakly fair: group {} stays able to step and never does",
+                rules.groups[g].1.name
+            ));
         }
     }
     let word = |v: &[(Vec<G>, Vec<String>)]| -> Vec<BTreeSet<String>> { v.iter().map(|(_, t)| t.iter().cloned().collect()).collect() };
@@ -311,7 +328,8 @@ fn capacity(o: &Obligation, plan: &Plan, region: &str) -> Check {
     let demand = o.evidence.get("demand").and_then(Value::as_u64).unwrap_or(0) as usize;
     match o.verdict {
         Verdict::Holds => {
-            let pts: Vec<Vec2> = o.evidence.get("placement").and_then(Value::as_array).map(|a| a.iter().filter_map(vec2).collect()).unwrap_or_default();
+            let pts: Vec<Vec2> =
+                o.evidence.get("placement").and_then(Value::as_array).map(|a| a.iter().filter_map(vec2).collect()).unwrap_or_default();
             if pts.len() != demand {
                 return Check::Failed(format!("the placement has {} robots, the demand is {demand}", pts.len()));
             }
@@ -332,7 +350,9 @@ fn capacity(o: &Obligation, plan: &Plan, region: &str) -> Check {
         }
         Verdict::Refuted => {
             let rr = ds / 2.0;
-            let bound = ((r.polygon.area() + r.polygon.perimeter() * rr + std::f64::consts::PI * rr * rr) / (std::f64::consts::PI * rr * rr)).floor() as usize;
+            let bound = ((r.polygon.area() + r.polygon.perimeter() * rr + std::f64::consts::PI * rr * rr)
+                / (std::f64::consts::PI * rr * rr))
+                .floor() as usize;
             if demand > bound {
                 Check::Confirmed(format!("packing bound {bound} < demand {demand}"))
             } else {
@@ -351,7 +371,10 @@ fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Environment) -> C
         Err(c) => return c,
     };
     let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
-    let ctx = crate::smt::TeamBarrierContext { disc_count: plan.workspace.discs.len(), robot_count: t.groups.iter().map(|g| g.robots.len()).sum() };
+    let ctx = crate::smt::TeamBarrierContext {
+        disc_count: plan.workspace.discs.len(),
+        robot_count: t.groups.iter().map(|g| g.robots.len()).sum(),
+    };
     let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
     let regenerated = crate::smt::obligations_for_team(&plan.robots, t.max_speed, &plan.dynamic_obstacles, has_walls, &ctx)
         .ok()
@@ -369,6 +392,144 @@ fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Environment) -> C
         (Verdict::Inconclusive, _) => Check::NotRechecked("inconclusive".into()),
         (v, a) => Check::Failed(format!("z3 {file} answers {a}, the certificate says {}", v.as_str())),
     }
+}
+
+/// A refuted QP feasibility: for the first recorded configurations, each
+/// Farkas term's row is recomputed from the positions with the reference's
+/// formulas ((7) for robot neighbours, (9) for dynamic obstacles, the speed
+/// box), and the combination must prove that no input in the speed box
+/// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
+fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Environment) -> Check {
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let file = o
+        .files
+        .first()
+        .cloned()
+        .or_else(|| o.evidence.get("first_failures").and_then(Value::as_str).map(|f| format!("counterexamples/{}/{f}", plan.name)));
+    let Some(file) = file else { return Check::Failed("a refutation without its configurations".into()) };
+    let Some(text) = env.read(&file) else { return Check::Failed(format!("{file} is missing")) };
+    let Ok(doc) = serde_json::from_str::<Value>(&text) else { return Check::Failed(format!("{file} is not JSON")) };
+    let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
+    for w in &plan.workspace.walls {
+        segments.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    for r in &plan.workspace.regions {
+        segments.extend(r.polygon.edges());
+    }
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
+    let (mut confirmed, mut skipped) = (0, Vec::new());
+    for c in doc.get("configurations").and_then(Value::as_array).into_iter().flatten() {
+        for f in c.get("farkas").and_then(Value::as_array).into_iter().flatten() {
+            match geo.certificate(&c["configuration"], f) {
+                Err(e) => return Check::Failed(format!("{file}: {e}")),
+                Ok(None) => skipped.push(()),
+                Ok(Some(())) => confirmed += 1,
+            }
+        }
+    }
+    match confirmed {
+        0 if skipped.is_empty() => Check::Failed(format!("{file}: no infeasibility certificate to re-check")),
+        0 => Check::NotRechecked(format!("{file}: the certificates use rows this re-checker does not re-derive")),
+        n => Check::Confirmed(format!("{n} infeasibility certificate(s) re-derived from the positions and verified")),
+    }
+}
+
+struct QpGeometry<'a> {
+    ds: f64,
+    gamma: f64,
+    alpha: f64,
+    /// Every wall, boundary edge and region edge: candidates for closest-point rows.
+    segments: Vec<Segment>,
+    plan: &'a Plan,
+}
+
+impl QpGeometry<'_> {
+    /// The row of a static or moving point q for the robot at p: -dp^T u <= share b - ||dp|| beta.
+    fn pair(&self, p: Vec2, q: Vec2, safe: f64, share: f64, beta: f64) -> (Vec2, f64) {
+        let dp = p - q;
+        let n = dp.norm();
+        let h = n - safe;
+        (-dp, share * self.gamma * h.powi(3) * n - n * beta)
+    }
+
+    /// Ok(Some) when the certificate is re-derived and proves infeasibility,
+    /// Ok(None) when it uses a row kind not re-derived here, Err when it is wrong.
+    fn certificate(&self, conf: &Value, f: &Value) -> Result<Option<()>, String> {
+        let robots: Vec<(String, Vec2)> = conf["robots"]
+            .as_array()
+            .into_iter()
+            .flatten()
+            .filter_map(|r| Some((r.get("name")?.as_str()?.to_string(), vec2(r.get("position")?)?)))
+            .collect();
+        let obstacles: Vec<Vec2> = conf["obstacles"].as_array().into_iter().flatten().filter_map(|r| vec2(r.get("position")?)).collect();
+        let me = f
+            .get("robot")
+            .and_then(Value::as_str)
+            .and_then(|n| robots.iter().position(|(m, _)| m == n))
+            .ok_or("a certificate for an unknown robot")?;
+        let p = robots[me].1;
+        let (mut sa, mut sb) = (Vec2::zeros(), 0.0);
+        for term in f.get("terms").and_then(Value::as_array).into_iter().flatten() {
+            let kind = term.get("row").and_then(Value::as_str).unwrap_or_default();
+            let y = term.get("y").and_then(Value::as_f64).ok_or("a term without a multiplier")?;
+            if y < 0.0 {
+                return Err("a negative Farkas multiplier".into());
+            }
+            let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
+            let recorded = (term.get("a").and_then(vec2), term.get("b").and_then(Value::as_f64));
+            let (a, b) = if kind.starts_with("Robot") {
+                let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
+                self.pair(p, *q, self.ds, 0.5, 0.0)
+            } else if kind.starts_with("Obstacle") {
+                let j = index().ok_or(format!("bad row {kind}"))?;
+                let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
+                    return Err(format!("row {kind} names no obstacle"));
+                };
+                if ob.speed_norm != crate::plan::SpeedNorm::L2 {
+                    return Ok(None);
+                }
+                self.pair(p, *q, self.ds, 1.0, ob.max_speed)
+            } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
+                // The row of the closest point of some real segment, matching the recorded one.
+                let (Some(ra), Some(rb)) = recorded else { return Err(format!("row {kind} without its coefficients")) };
+                let found = self
+                    .segments
+                    .iter()
+                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0))
+                    .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
+                found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
+            } else if kind.starts_with("Disc") {
+                let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
+                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0)
+            } else if kind.contains("XMax") {
+                (Vec2::new(1.0, 0.0), self.alpha)
+            } else if kind.contains("XMin") {
+                (Vec2::new(-1.0, 0.0), self.alpha)
+            } else if kind.contains("YMax") {
+                (Vec2::new(0.0, 1.0), self.alpha)
+            } else if kind.contains("YMin") {
+                (Vec2::new(0.0, -1.0), self.alpha)
+            } else {
+                return Ok(None);
+            };
+            sa += a * y;
+            sb += b * y;
+        }
+        let margin = -sb - self.alpha * (sa.x.abs() + sa.y.abs());
+        if margin <= 1e-9 {
+            return Err(format!("the Farkas combination for {} does not prove infeasibility (margin {margin:e})", robots[me].0));
+        }
+        Ok(Some(()))
+    }
+}
+
+fn closest(p: Vec2, s: &Segment) -> Vec2 {
+    let d = s.b - s.a;
+    let t = if d.norm_squared() > 0.0 { ((p - s.a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    s.a + d * t
 }
 
 /// Clopper-Pearson upper bound, re-implemented: the p with
@@ -408,13 +569,16 @@ pub fn clopper_pearson_upper(k: u64, n: u64, confidence: f64) -> f64 {
 
 fn statistics(o: &Obligation) -> Option<Check> {
     let e = &o.evidence;
-    let n = e.get("samples").or_else(|| e.get("runs")).and_then(Value::as_u64)?;
+    // The bound is over the samples actually checked when the evidence says how many were.
+    let n = e.get("checked").or_else(|| e.get("samples")).or_else(|| e.get("runs")).and_then(Value::as_u64)?;
     let k = e.get("failures").and_then(Value::as_u64)?;
     let conf = e.get("confidence").and_then(Value::as_f64)?;
     let ub = e.get("upper_bound").and_then(Value::as_f64)?;
     let mine = clopper_pearson_upper(k, n, conf);
     if (mine - ub).abs() > 1e-6 * mine.max(1e-3) {
-        return Some(Check::Failed(format!("the Clopper-Pearson bound for {k} failures in {n} at {conf} is {mine:.9}, the certificate says {ub}")));
+        return Some(Check::Failed(format!(
+            "the Clopper-Pearson bound for {k} failures in {n} at {conf} is {mine:.9}, the certificate says {ub}"
+        )));
     }
     if (k > 0) != (o.verdict == Verdict::Refuted) && o.verdict != Verdict::Inconclusive {
         return Some(Check::Failed(format!("{k} failures but verdict {}", o.verdict.as_str())));

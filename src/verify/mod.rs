@@ -4,6 +4,9 @@
 //! This is the library's entry point; it does no I/O. Each family module
 //! turns one stage's plain results into certificate obligations.
 
+pub mod barrier;
+#[cfg(test)]
+mod barrier_tests;
 pub mod geometry;
 pub mod symbolic;
 pub mod temporal;
@@ -85,10 +88,24 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
                 warnings.extend(w);
             }
             "barrier" => {
-                for team in &plan.teams {
+                let settings = barrier::BarrierSettings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence };
+                for (ti, team) in plan.teams.iter().enumerate() {
                     let (o, f) = symbolic::obligations(plan, team);
                     obligations.extend(o);
                     files.extend(f);
+                    let reachable = temporal::reachable_occupancies(plan, team, opts.max_states.min(usize::MAX as u64) as usize)
+                        .map(|occupancies| barrier::Reachable { occupancies });
+                    let (mut o, f) = barrier::barrier_obligations(plan, ti, reachable.as_ref(), &settings);
+                    for ob in &mut o {
+                        for name in &mut ob.files {
+                            *name = format!("counterexamples/{}/{name}", plan.name);
+                        }
+                    }
+                    obligations.extend(o);
+                    files.extend(
+                        f.into_iter()
+                            .map(|(name, contents)| OutputFile { path: format!("counterexamples/{}/{name}", plan.name), contents }),
+                    );
                 }
             }
             _ => unreachable!("IMPLEMENTED lists only families handled here"),

@@ -75,7 +75,13 @@ fn state_json(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, reg
 
 /// A run as certificate states: each state with the step that led to it
 /// (`moved`, null for the first state of the run).
-fn path_json(comp: &Composition<'_>, states: &[(&GlobalState, &Step)], before_first: Option<&Step>, regions: &[String], scope: Scope) -> Vec<Value> {
+fn path_json(
+    comp: &Composition<'_>,
+    states: &[(&GlobalState, &Step)],
+    before_first: Option<&Step>,
+    regions: &[String],
+    scope: Scope,
+) -> Vec<Value> {
     let mut prev = before_first;
     let mut out = Vec::new();
     for (s, step) in states {
@@ -239,9 +245,13 @@ fn repair_hint(cx: &Ctx, team: &Team) -> Value {
                 "candidates_tried": tried
             })
         }
-        RepairOutcome::NotFound { tried, reason } => json!({ "verified": false, "suggestion": null, "reason": reason, "candidates_tried": tried }),
+        RepairOutcome::NotFound { tried, reason } => {
+            json!({ "verified": false, "suggestion": null, "reason": reason, "candidates_tried": tried })
+        }
         RepairOutcome::Inconclusive { reason } => json!({ "verified": false, "suggestion": null, "reason": reason }),
-        RepairOutcome::NotNeeded { .. } => json!({ "verified": false, "suggestion": null, "reason": "the repair search found the spec holding (internal disagreement)" }),
+        RepairOutcome::NotNeeded { .. } => {
+            json!({ "verified": false, "suggestion": null, "reason": "the repair search found the spec holding (internal disagreement)" })
+        }
     }
 }
 

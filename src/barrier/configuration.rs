@@ -1,0 +1,646 @@
+//! One team's barrier controller checked on one configuration: the model of
+//! what the plan lets a team's robots be doing (which group moves along which
+//! transition, where the other groups are), the placement rules of a
+//! configuration, and [`evaluate`], which solves the controller's QP on it and
+//! checks the five properties of section 3.3 of
+//! reference/verifiable-swarm-control.txt for one control period `dt`.
+//!
+//! Frames. A group is AT a region `r` or MOVING between `r1` and `r2`; its
+//! frame is the pair `(from, to)` (equal when AT). A robot of that group is
+//! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
+//! region-invariance virtual walls on the edges of every other region
+//! (section 3.3.5), which it must keep `D_s` from and never enter.
+//!
+//! Properties (one configuration, all robots of the team):
+//! - `feasible`: every QP has a solution (decentralized: the exact 2-variable
+//!   solver, infeasibility proved by its Farkas certificate; centralized: the
+//!   2N QP, by independent blocks (`decomposed_qp`; the re-check solves it
+//!   undivided with clarabel), accepted only after our residual re-check; a solver
+//!   infeasibility claim is a failure only when some robot's own rows already
+//!   have a verifying Farkas certificate, else the sample is undecided);
+//! - `rows-hold`: the input satisfies every unpruned row and box, recomputed;
+//! - `step-safe`: after an Euler step of `dt`, each obstacle moving at full
+//!   speed straight at each robot, every `h` (robots, obstacles, discs, walls) is `>= 0`;
+//! - `region-invariant`: after the step every robot is `>= D_s` from its
+//!   virtual walls and strictly inside none of its forbidden regions;
+//! - `nominal-kept`: robots whose nominal input satisfies every row get it
+//!   back unchanged (exactly for the exact solver, within 1e-6 for clarabel).
+//!
+//! Margins (smaller is worse, negative is a violation): feasible: the
+//! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
+//! rows-hold: minus the largest relative violation; step-safe: the smallest
+//! post-step `h` (m); region-invariant: the smallest post-step signed distance
+//! to the virtual walls minus `D_s` (m); nominal-kept: minus the largest
+//! deviation from a safe nominal input (m/s).
+//!
+//! Edge: pure computation on plain data; sampling, search and certificate
+//! rendering live in `campaign`, `worst_case` and `crate::verify::barrier`.
+
+// `!(x <= y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::collections::BTreeMap;
+
+use super::clarabel_qp::{solve_centralized, solve_clarabel};
+use super::constraints::{
+    centralized_problem, decentralized_rows_unpruned, environment_rows, max_relative_violation, nominal_input, prune, speed_box_rows,
+    BarrierParams, Environment, ObstacleState, RowKind, REL_TOL,
+};
+use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
+use super::depth::chebyshev_depth;
+use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
+use super::sampling::worst_obstacle_distance;
+use crate::geom::{Polygon, Segment, Vec2};
+use crate::plan::{ControllerMode, Disc, Plan, SpeedNorm};
+use crate::workspace::{goals, Obstacles};
+
+/// The five sampled properties, in certificate order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Property {
+    Feasible,
+    RowsHold,
+    StepSafe,
+    RegionInvariant,
+    NominalKept,
+}
+
+pub const PROPERTIES: [Property; 5] =
+    [Property::Feasible, Property::RowsHold, Property::StepSafe, Property::RegionInvariant, Property::NominalKept];
+
+impl Property {
+    pub fn name(self) -> &'static str {
+        match self {
+            Property::Feasible => "feasible",
+            Property::RowsHold => "rows-hold",
+            Property::StepSafe => "step-safe",
+            Property::RegionInvariant => "region-invariant",
+            Property::NominalKept => "nominal-kept",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    pub fn from_name(s: &str) -> Option<Property> {
+        PROPERTIES.iter().copied().find(|p| p.name() == s)
+    }
+}
+
+/// A group's placement frame: region pair, goal, virtual walls, forbidden regions.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub from: usize,
+    pub to: usize,
+    pub area: Vec<Polygon>,
+    pub goal: Vec2,
+    pub virtual_walls: Vec<Segment>,
+    pub forbidden: Vec<Polygon>,
+}
+
+/// A transition of one group that the campaign samples, with the occupancies
+/// of the whole team (one `(from, to)` region pair per group) it can happen in.
+#[derive(Clone, Debug)]
+pub struct Move {
+    pub group: usize,
+    pub from_state: usize,
+    pub to_state: usize,
+    /// `None`: every other group independently AT any of its states' regions.
+    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
+}
+
+/// Which solver computes the inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Solver {
+    /// The plan's controller as the campaign runs it: exact 2-variable QPs
+    /// (decentralized) or clarabel's 2N QP (centralized).
+    Primary,
+    /// The independent re-check: clarabel on every decentralized 2-variable QP;
+    /// for the centralized mode clarabel again, with the residuals and the
+    /// certificates recomputed from the rounded configuration.
+    Recheck,
+}
+
+/// Everything about one team that a configuration is checked against.
+#[derive(Clone, Debug)]
+pub struct TeamModel {
+    pub plan_name: String,
+    pub team: String,
+    pub mode: ControllerMode,
+    pub params: BarrierParams,
+    pub alpha: f64,
+    pub dt: f64,
+    pub boundary: Polygon,
+    pub region_names: Vec<String>,
+    pub regions: Vec<Polygon>,
+    pub goals: Vec<Vec2>,
+    /// Static wall segments: the boundary's edges and the walls.
+    pub walls: Vec<Segment>,
+    pub discs: Vec<Disc>,
+    pub obstacle_names: Vec<String>,
+    pub obstacle_speeds: Vec<(f64, SpeedNorm)>,
+    pub group_names: Vec<String>,
+    pub robot_names: Vec<String>,
+    /// `group_of[robot]`.
+    pub group_of: Vec<usize>,
+    /// Per group: its states' region indices, and the states' names.
+    pub state_regions: Vec<Vec<usize>>,
+    pub state_names: Vec<Vec<String>>,
+    /// Distinct regions of each group's states, sorted.
+    pub group_regions: Vec<Vec<usize>>,
+    pub moves: Vec<Move>,
+    /// Transitions with no reachable occupancy (never sampled).
+    pub unreachable_moves: usize,
+    /// Whether the occupancies came from the temporal check.
+    pub reachable_given: bool,
+    frames: BTreeMap<(usize, usize), Frame>,
+}
+
+/// A configuration: the move being made, the team's occupancy, positions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config {
+    pub move_index: usize,
+    pub occupancy: Vec<(usize, usize)>,
+    pub robots: Vec<Vec2>,
+    pub obstacles: Vec<Vec2>,
+}
+
+/// Outcome of one property on one configuration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    Holds,
+    Fails,
+    /// A solver gave no usable answer and nothing proves a failure.
+    Undecided,
+    NotChecked,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Check {
+    pub status: Status,
+    pub margin: f64,
+    /// The robot with the worst margin, if any.
+    pub robot: Option<usize>,
+}
+
+impl Check {
+    fn new() -> Self {
+        Check { status: Status::Holds, margin: f64::INFINITY, robot: None }
+    }
+    fn not_checked() -> Self {
+        Check { status: Status::NotChecked, margin: f64::INFINITY, robot: None }
+    }
+    fn observe(&mut self, margin: f64, robot: usize) {
+        if margin < self.margin || self.robot.is_none() && !(margin >= self.margin) {
+            self.margin = margin;
+            self.robot = Some(robot);
+        }
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    pub checks: [Check; 5],
+    pub inputs: Vec<Vec2>,
+    pub nominal: Vec<Vec2>,
+    /// Robots whose QP is proved infeasible, with the verifying certificate.
+    pub certificates: Vec<(usize, FarkasCertificate)>,
+    /// Deadlock precondition: input almost zero, nominal not, away from the goal.
+    pub stopped: Vec<usize>,
+    /// A static wall or disc cuts the straight segment from the robot to its goal,
+    /// and the robot's QP with its static rows alone (walls, discs, region
+    /// boundaries) also returns an almost zero input: the one-robot-one-wall deadlock.
+    pub wall_blocked: Vec<usize>,
+}
+
+fn signed_margin_min(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+impl TeamModel {
+    /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
+    pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
+        let team = plan.teams.get(team_index)?;
+        let obstacles = Obstacles::of(plan);
+        let regions: Vec<Polygon> = plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect();
+        let mut robot_names = Vec::new();
+        let mut group_of = Vec::new();
+        for (g, grp) in team.groups.iter().enumerate() {
+            for r in &grp.robots {
+                robot_names.push(r.clone());
+                group_of.push(g);
+            }
+        }
+        let state_regions: Vec<Vec<usize>> = team.groups.iter().map(|g| g.lts.states.iter().map(|s| s.region).collect()).collect();
+        let group_regions: Vec<Vec<usize>> = state_regions
+            .iter()
+            .map(|v| {
+                let mut v = v.clone();
+                v.sort_unstable();
+                v.dedup();
+                v
+            })
+            .collect();
+        let mut moves = Vec::new();
+        let mut unreachable_moves = 0;
+        for (g, grp) in team.groups.iter().enumerate() {
+            for (q, succ) in grp.lts.succ.iter().enumerate() {
+                for &q2 in succ {
+                    let pair = (grp.lts.states[q].region, grp.lts.states[q2].region);
+                    let occupancies = reachable.map(|occ| {
+                        let mut v: Vec<Vec<(usize, usize)>> =
+                            occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
+                        v.sort();
+                        v.dedup();
+                        v
+                    });
+                    if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
+                        unreachable_moves += 1;
+                        continue;
+                    }
+                    moves.push(Move { group: g, from_state: q, to_state: q2, occupancies });
+                }
+            }
+        }
+        let mut model = TeamModel {
+            plan_name: plan.name.clone(),
+            team: team.name.clone(),
+            mode: plan.controller.mode,
+            params: BarrierParams::from_plan(&plan.robots, &plan.controller),
+            alpha: team.max_speed,
+            dt: plan.controller.dt,
+            boundary: plan.workspace.boundary.clone(),
+            region_names: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
+            regions,
+            goals: goals(plan),
+            walls: obstacles.segments,
+            discs: plan.workspace.discs.clone(),
+            obstacle_names: plan.dynamic_obstacles.iter().map(|o| o.name.clone()).collect(),
+            obstacle_speeds: plan.dynamic_obstacles.iter().map(|o| (o.max_speed, o.speed_norm)).collect(),
+            group_names: team.groups.iter().map(|g| g.name.clone()).collect(),
+            robot_names,
+            group_of,
+            state_names: team.groups.iter().map(|g| g.lts.states.iter().map(|s| s.name.clone()).collect()).collect(),
+            state_regions,
+            group_regions,
+            moves,
+            unreachable_moves,
+            reachable_given: reachable.is_some(),
+            frames: BTreeMap::new(),
+        };
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for m in &model.moves {
+            let s = &model.state_regions[m.group];
+            pairs.push((s[m.from_state], s[m.to_state]));
+            if let Some(occ) = &m.occupancies {
+                pairs.extend(occ.iter().flatten().copied());
+            }
+        }
+        for rs in &model.group_regions {
+            pairs.extend(rs.iter().map(|&r| (r, r)));
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        for p in pairs {
+            let f = model.make_frame(p.0, p.1);
+            model.frames.insert(p, f);
+        }
+        Some(model)
+    }
+
+    fn make_frame(&self, from: usize, to: usize) -> Frame {
+        let mut area = vec![self.regions[from].clone()];
+        if to != from {
+            area.push(self.regions[to].clone());
+        }
+        let others: Vec<usize> = (0..self.regions.len()).filter(|&r| r != from && r != to).collect();
+        Frame {
+            from,
+            to,
+            area,
+            goal: self.goals[to],
+            virtual_walls: others.iter().flat_map(|&r| self.regions[r].edges()).collect(),
+            forbidden: others.iter().map(|&r| self.regions[r].clone()).collect(),
+        }
+    }
+
+    /// The frame of a region pair (built on demand when not cached).
+    pub fn frame(&self, pair: (usize, usize)) -> std::borrow::Cow<'_, Frame> {
+        match self.frames.get(&pair) {
+            Some(f) => std::borrow::Cow::Borrowed(f),
+            None => std::borrow::Cow::Owned(self.make_frame(pair.0, pair.1)),
+        }
+    }
+
+    /// The region pair of the moving group of `move_index`.
+    pub fn move_pair(&self, move_index: usize) -> (usize, usize) {
+        let m = &self.moves[move_index];
+        let s = &self.state_regions[m.group];
+        (s[m.from_state], s[m.to_state])
+    }
+
+    pub fn robots(&self) -> usize {
+        self.robot_names.len()
+    }
+
+    /// `min h` of a robot at `p` against walls, discs and the frame's virtual walls.
+    pub fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
+        let ds = self.params.safety_distance;
+        let w = self.walls.iter().chain(&frame.virtual_walls).map(|s| s.distance_to_point(p) - ds);
+        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius - ds);
+        w.chain(d).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether a robot of a group in `frame` may stand at `p` (pairwise distances aside).
+    pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
+        frame.area.iter().any(|a| a.contains(p)) && self.static_clearance(p, frame) >= 0.0
+    }
+
+    /// Whether the configuration obeys every placement rule (see the module comment).
+    pub fn valid(&self, c: &Config) -> bool {
+        let ds = self.params.safety_distance;
+        if c.robots.len() != self.robots()
+            || c.obstacles.len() != self.obstacle_speeds.len()
+            || c.occupancy.len() != self.group_names.len()
+            || c.move_index >= self.moves.len()
+        {
+            return false;
+        }
+        let all_finite = c.robots.iter().chain(&c.obstacles).all(|p| p.x.is_finite() && p.y.is_finite());
+        if !all_finite || !c.obstacles.iter().all(|o| self.boundary.contains(*o)) {
+            return false;
+        }
+        for (i, &p) in c.robots.iter().enumerate() {
+            let frame = self.frame(c.occupancy[self.group_of[i]]);
+            if !self.admissible(p, &frame) {
+                return false;
+            }
+            if c.robots[i + 1..].iter().chain(&c.obstacles).any(|q| (p - q).norm() < ds) {
+                return false;
+            }
+        }
+        true
+    }
+
+    fn obstacle_states(&self, c: &Config) -> Vec<ObstacleState> {
+        self.obstacle_speeds
+            .iter()
+            .zip(&c.obstacles)
+            .map(|(&(max_speed, speed_norm), &position)| ObstacleState { position, max_speed, speed_norm })
+            .collect()
+    }
+}
+
+/// A robot with an input this small (relative to `alpha`) is "stopped".
+pub const STOPPED_FRACTION: f64 = 1e-3;
+
+/// Solves the team's controller on `c` and checks every property.
+/// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
+pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
+    let p = &model.params;
+    let ds = p.safety_distance;
+    let alpha = model.alpha;
+    let n = c.robots.len();
+    let states = model.obstacle_states(c);
+    let env = Environment { obstacles: &states, walls: &model.walls, discs: &model.discs };
+    let alphas = vec![alpha; n];
+    let frames: Vec<std::borrow::Cow<'_, Frame>> = (0..n).map(|i| model.frame(c.occupancy[model.group_of[i]])).collect();
+    let nominal: Vec<Vec2> = (0..n).map(|i| nominal_input(c.robots[i], frames[i].goal, p.nominal_gain, alpha)).collect();
+    let mut checks = [Check::new(); 5];
+    let mut certificates = Vec::new();
+    let mut inputs = vec![Vec2::zeros(); n];
+    let mut nominal_checked = false;
+    // Every robot's unpruned rows with the box, and the pruned rows.
+    let all_rows: Vec<Vec<super::constraints::Row>> = (0..n)
+        .map(|i| {
+            match model.mode {
+                ControllerMode::Decentralized => decentralized_rows_unpruned(i, &c.robots, &alphas, &env, &frames[i].virtual_walls, p),
+                // The centralized controller sees everything; pair rows are joint (6).
+                ControllerMode::Centralized => environment_rows(c.robots[i], &env, &frames[i].virtual_walls, p, false),
+            }
+        })
+        .collect();
+    let pruned: Vec<Vec<super::constraints::Row>> = all_rows.iter().map(|r| prune(r.clone(), alpha)).collect();
+    for (i, rows) in pruned.iter().enumerate() {
+        checks[0].observe(chebyshev_depth(rows, alpha), i);
+    }
+    let mut feasible = true;
+    match model.mode {
+        ControllerMode::Decentralized => {
+            for i in 0..n {
+                let mut all = all_rows[i].clone();
+                all.extend_from_slice(&speed_box_rows(alpha));
+                let u = match solver {
+                    Solver::Primary => match solve_exact(&pruned[i], alpha, nominal[i]) {
+                        Ok(ExactOutcome::Optimal { u, .. }) => Some(u),
+                        Ok(ExactOutcome::Infeasible { certificate }) => {
+                            checks[0].status = Status::Fails;
+                            certificates.push((i, certificate));
+                            None
+                        }
+                        _ => {
+                            if checks[0].status == Status::Holds {
+                                checks[0].status = Status::Undecided;
+                            }
+                            None
+                        }
+                    },
+                    Solver::Recheck => match solve_clarabel(&pruned[i], alpha, nominal[i]) {
+                        Ok(o) if o.accepted() => Some(o.u),
+                        _ => {
+                            // Infeasibility is only ever proved by a certificate.
+                            match solve_exact(&pruned[i], alpha, nominal[i]) {
+                                Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => {
+                                    checks[0].status = Status::Fails;
+                                    certificates.push((i, certificate));
+                                }
+                                _ => {
+                                    if checks[0].status == Status::Holds {
+                                        checks[0].status = Status::Undecided;
+                                    }
+                                }
+                            }
+                            None
+                        }
+                    },
+                };
+                match u {
+                    Some(u) => {
+                        let v = max_relative_violation(&all, u);
+                        checks[1].observe(-v, i);
+                        let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
+                        if !(v <= tol) {
+                            checks[1].status = Status::Fails;
+                        }
+                        if max_relative_violation(&all, nominal[i]) == 0.0 {
+                            nominal_checked = true;
+                            let dev = (u - nominal[i]).norm();
+                            checks[4].observe(-dev, i);
+                            let ok = if solver == Solver::Primary { dev == 0.0 } else { dev <= 1e-6 };
+                            if !ok {
+                                checks[4].status = Status::Fails;
+                            }
+                        }
+                        inputs[i] = u;
+                    }
+                    None => feasible = false,
+                }
+            }
+        }
+        ControllerMode::Centralized => {
+            let segs: Vec<&[Segment]> = frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
+            let problem = centralized_problem(&c.robots, &alphas, &nominal, &env, &segs, p);
+            let outcome = match solver {
+                Solver::Primary => match solve_by_blocks(&problem) {
+                    BlockOutcome::Solved { u } => Some(u),
+                    _ => None,
+                },
+                Solver::Recheck => match solve_centralized(&problem) {
+                    Ok(o) if o.accepted() => Some(o.u),
+                    _ => None,
+                },
+            };
+            match outcome {
+                Some(u) => {
+                    inputs = u;
+                    // Re-check against every unpruned row: pairs (6) for all pairs, own rows, boxes.
+                    let full = full_centralized_rows(c, &all_rows, p);
+                    for i in 0..n {
+                        let mut v: f64 = max_relative_violation(&speed_box_rows(alpha), inputs[i]);
+                        for r in full.iter().filter(|r| r.0 == i) {
+                            let val = r.1.dot(&inputs[i]) + r.2.map_or(0.0, |(j, a)| a.dot(&inputs[j]));
+                            let scale =
+                                1.0 + r.3.abs() + r.1.norm() * inputs[i].norm() + r.2.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
+                            v = v.max((val - r.3).max(0.0) / scale);
+                        }
+                        checks[1].observe(-v, i);
+                        if !(v <= super::clarabel_qp::CLARABEL_ACCEPT_TOL) {
+                            checks[1].status = Status::Fails;
+                        }
+                    }
+                    let nominal_safe = full.iter().all(|r| r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3);
+                    if nominal_safe {
+                        nominal_checked = true;
+                        for i in 0..n {
+                            let dev = (inputs[i] - nominal[i]).norm();
+                            checks[4].observe(-dev, i);
+                            if !(dev <= 1e-6) {
+                                checks[4].status = Status::Fails;
+                            }
+                        }
+                    }
+                }
+                None => {
+                    feasible = false;
+                    // Proof of infeasibility: some robot's own rows (a subset of the joint rows).
+                    for (i, rows) in pruned.iter().enumerate() {
+                        if let Ok(ExactOutcome::Infeasible { certificate }) = solve_exact(rows, alpha, nominal[i]) {
+                            certificates.push((i, certificate));
+                        }
+                    }
+                    checks[0].status = if certificates.is_empty() { Status::Undecided } else { Status::Fails };
+                }
+            }
+        }
+    }
+    if !feasible {
+        for ch in &mut checks[1..] {
+            *ch = Check::not_checked();
+        }
+        if checks[0].status == Status::Holds {
+            checks[0].status = Status::Undecided;
+        }
+        return Evaluation { checks, inputs, nominal, certificates, stopped: Vec::new(), wall_blocked: Vec::new() };
+    }
+    if !nominal_checked {
+        checks[4] = Check::not_checked();
+    }
+    // One step.
+    let next: Vec<Vec2> = c.robots.iter().zip(&inputs).map(|(p, u)| p + u * model.dt).collect();
+    for (i, &q) in next.iter().enumerate() {
+        for (j, &r) in next.iter().enumerate() {
+            if j != i {
+                checks[2].observe((q - r).norm() - ds, i);
+            }
+        }
+        for (o, st) in c.obstacles.iter().zip(&states) {
+            checks[2].observe(worst_obstacle_distance(q, *o, st.max_speed, st.speed_norm, model.dt) - ds, i);
+        }
+        for w in &model.walls {
+            checks[2].observe(w.distance_to_point(q) - ds, i);
+        }
+        for d in &model.discs {
+            checks[2].observe((q - d.center).norm() - d.radius - ds, i);
+        }
+        let f = &frames[i];
+        let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
+        for poly in &f.forbidden {
+            if poly.contains_strictly(q) {
+                m = signed_margin_min(m, -poly.boundary_distance(q));
+            }
+        }
+        checks[3].observe(m, i);
+    }
+    for ch in &mut checks[2..4] {
+        if !(ch.margin >= 0.0) {
+            ch.status = Status::Fails;
+        }
+    }
+    // Deadlock preconditions.
+    let mut stopped = Vec::new();
+    let mut wall_blocked = Vec::new();
+    for i in 0..n {
+        let goal = frames[i].goal;
+        let seg = Segment::new(c.robots[i], goal);
+        let crosses =
+            model.walls.iter().any(|w| w.intersects(&seg)) || model.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
+        // One robot, static obstacles only (section 3.4): the QP with the
+        // wall, disc and region-boundary rows alone stops the robot too.
+        let tiny = STOPPED_FRACTION * alpha;
+        let held = crosses && {
+            let statics: Vec<_> = all_rows[i]
+                .iter()
+                .filter(|r| matches!(r.kind, RowKind::Wall { .. } | RowKind::Disc { .. } | RowKind::RegionBoundary { .. }))
+                .copied()
+                .collect();
+            matches!(solve_exact(&prune(statics, alpha), alpha, nominal[i]),
+                Ok(ExactOutcome::Optimal { u, .. }) if u.amax() <= tiny)
+        };
+        if held {
+            wall_blocked.push(i);
+        }
+        let stuck = inputs[i].amax() <= tiny && nominal[i].amax() > 10.0 * tiny && (c.robots[i] - goal).norm() > ds;
+        if stuck {
+            stopped.push(i);
+        }
+    }
+    Evaluation { checks, inputs, nominal, certificates, stopped, wall_blocked }
+}
+
+/// All rows of the centralized QP before pruning: `(robot, a_i, other, b)`;
+/// pair rows (6) appear under both robots.
+type FullRow = (usize, Vec2, Option<(usize, Vec2)>, f64);
+
+fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &BarrierParams) -> Vec<FullRow> {
+    let mut out = Vec::new();
+    let n = c.robots.len();
+    for i in 0..n {
+        for j in i + 1..n {
+            let r = super::constraints::centralized_pair_row(c.robots[i], c.robots[j], i, j, p);
+            out.push((i, r.a_i, r.other, r.b));
+            if let Some((j2, a_j)) = r.other {
+                out.push((j2, a_j, Some((i, r.a_i)), r.b));
+            }
+        }
+    }
+    for (i, rows) in own.iter().enumerate() {
+        for r in rows {
+            out.push((i, r.a, None, r.b));
+        }
+    }
+    out
+}

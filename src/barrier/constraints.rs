@@ -1,0 +1,554 @@
+//! The safety barrier constraints of the reference, written once: every linear
+//! row `a . u_i <= b` on a robot's velocity input that the decentralized and the
+//! centralized QPs use, the speed box, the nominal controller, residuals, and
+//! the pruning of rows that cannot be active.
+//!
+//! Source: reference/verifiable-swarm-control.txt, section 3.3. With
+//! `dp = p_i - p_j`, `h = ||dp|| - D_s` (3) and `b_ij = gamma h^3 ||dp||`:
+//! - robot pair, decentralized (7): `-dp^T u_i <= alpha_i / (alpha_i + alpha_j) b_ij`;
+//! - robot pair, centralized (6): `-dp^T u_i + dp^T u_j <= b_ij`, i.e. the
+//!   barrier `B_ij = dp^T / ||dp|| (u_i - u_j) + gamma h^3 >= 0` (5) times `||dp||`;
+//! - dynamic obstacle (9): `-dp^T u_i <= b_ij - ||dp|| beta_j`. The term
+//!   `||dp|| beta_j` is the largest value of `dp^T v_j` over the obstacle's
+//!   velocities `||v_j|| <= beta_j`; for an obstacle whose bound is in the
+//!   infinity norm (`speed_norm: linf`) that maximum is `||dp||_1 beta_j`, so the
+//!   row uses the dual norm of the obstacle's norm (for `l2` it is (9) exactly);
+//! - static disc (section 3.3.4, `beta = 0`) with safe distance `r + D_s`;
+//! - wall segment (Theorem 3.1): the segment's closest point to the robot is a
+//!   static virtual robot (`beta = 0`);
+//! - region invariance (end of 3.3.5): virtual walls on the edges of every
+//!   region other than the transition's two; the caller passes those segments;
+//! - speed box `|u_x|, |u_y| <= alpha` (the reference's infinity-norm bound).
+//!
+//! Pruning. Over the speed box the largest value of `a . u` is
+//! `alpha (|a_x| + |a_y|)`. A row with `alpha (|a_x| + |a_y|) <= b` holds at
+//! every input the box allows, so it can never be active and removing it
+//! changes neither the QP's solution nor its feasibility; it is dropped before
+//! solving. Because `b_ij` grows like `h^3 ||dp||` while `|a|_1 <= sqrt(2) ||dp||`,
+//! every pair farther apart than [`pair_cutoff_distance`] is pruned; that is
+//! what lets the centralized problem scale (a grid finds the near pairs).
+//! Residual re-checks (`residuals`) are meant to run against the unpruned rows.
+//!
+//! Edge: this file knows geometry and the formulas; solving is in `exact_qp`
+//! and `clarabel_qp`. Sensing radius filters robots and dynamic obstacles only;
+//! walls, discs and region boundaries are map knowledge and always present.
+
+// `!(x <= y)` is deliberate: a NaN comparison keeps the row (never prunes on NaN).
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use crate::geom::{Segment, Vec2};
+use crate::plan::{Controller, Disc, Robots, SpeedNorm};
+
+/// Which side of the speed box a box row bounds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum BoxSide {
+    /// `u_x <= alpha`
+    XMax,
+    /// `-u_x <= alpha`
+    XMin,
+    /// `u_y <= alpha`
+    YMax,
+    /// `-u_y <= alpha`
+    YMin,
+}
+
+/// Where a row comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum RowKind {
+    /// Robot pair (7) with robot `j`.
+    Robot { j: usize },
+    /// Dynamic obstacle (9) number `j`.
+    Obstacle { j: usize },
+    /// Wall segment number `segment` of the list the caller passed.
+    Wall { segment: usize },
+    /// Static disc number `k`.
+    Disc { k: usize },
+    /// Region-invariance virtual wall, segment number `segment` of the list the caller passed.
+    RegionBoundary { segment: usize },
+    /// A side of the speed box.
+    SpeedBox { side: BoxSide },
+}
+
+/// One linear constraint `a . u_i <= b` on a robot's input `u_i`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// Coefficient on `u_i`.
+    pub a: Vec2,
+    pub b: f64,
+    pub kind: RowKind,
+}
+
+/// The scalar parameters of the barrier constraints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BarrierParams {
+    /// `D_s`.
+    pub safety_distance: f64,
+    /// `gamma` of `B = dh/dt + gamma h^3`.
+    pub gamma: f64,
+    /// Decentralized robots see robots and dynamic obstacles within this distance (`None`: all).
+    pub sensing_radius: Option<f64>,
+    /// `k` of the nominal controller `k (goal - p)`.
+    pub nominal_gain: f64,
+}
+
+impl BarrierParams {
+    pub fn from_plan(robots: &Robots, controller: &Controller) -> Self {
+        BarrierParams {
+            safety_distance: robots.safety_distance,
+            gamma: robots.gamma,
+            sensing_radius: controller.sensing_radius,
+            nominal_gain: controller.nominal_gain,
+        }
+    }
+
+    fn senses(&self, distance: f64) -> bool {
+        match self.sensing_radius {
+            Some(r) => distance <= r,
+            None => true,
+        }
+    }
+}
+
+/// A dynamic obstacle's state at one instant: position and velocity bound.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ObstacleState {
+    pub position: Vec2,
+    /// `beta_j`.
+    pub max_speed: f64,
+    pub speed_norm: SpeedNorm,
+}
+
+/// Everything but the robots that a robot's rows are built from.
+#[derive(Clone, Copy, Debug)]
+pub struct Environment<'a> {
+    pub obstacles: &'a [ObstacleState],
+    /// Static wall segments (walls and the workspace boundary).
+    pub walls: &'a [Segment],
+    pub discs: &'a [Disc],
+}
+
+/// `h = ||dp|| - safe_distance` (3).
+pub fn barrier_h(dp_norm: f64, safe_distance: f64) -> f64 {
+    dp_norm - safe_distance
+}
+
+/// `b = gamma h^3 ||dp||`, the right-hand side of (6).
+pub fn barrier_b(dp_norm: f64, safe_distance: f64, gamma: f64) -> f64 {
+    let h = barrier_h(dp_norm, safe_distance);
+    gamma * h * h * h * dp_norm
+}
+
+/// The largest `dp . v` over velocities `v` with `||v|| <= beta` in `norm`.
+pub fn worst_closing(dp: Vec2, beta: f64, norm: SpeedNorm) -> f64 {
+    match norm {
+        SpeedNorm::L2 => dp.norm() * beta,
+        SpeedNorm::Linf => (dp.x.abs() + dp.y.abs()) * beta,
+    }
+}
+
+/// Row (7) for robot `i` at `p_i` against robot `j` at `p_j`.
+pub fn robot_pair_row(p_i: Vec2, p_j: Vec2, alpha_i: f64, alpha_j: f64, j: usize, params: &BarrierParams) -> Row {
+    let dp = p_i - p_j;
+    let b = barrier_b(dp.norm(), params.safety_distance, params.gamma);
+    let denom = alpha_i + alpha_j;
+    // Two robots that cannot move share nothing; half each keeps the row finite.
+    let share = if denom > 0.0 { alpha_i / denom } else { 0.5 };
+    Row { a: -dp, b: share * b, kind: RowKind::Robot { j } }
+}
+
+/// A virtual robot at `p_c` that moves at most `closing` towards robot `i`,
+/// i.e. row (9) with `closing = max dp . v_j`: `-dp^T u_i <= b - closing`.
+fn virtual_robot_row(p_i: Vec2, p_c: Vec2, safe: f64, gamma: f64, closing: f64, kind: RowKind) -> Row {
+    let dp = p_i - p_c;
+    Row { a: -dp, b: barrier_b(dp.norm(), safe, gamma) - closing, kind }
+}
+
+/// Row (9) for robot `i` against dynamic obstacle `j`.
+pub fn obstacle_row(p_i: Vec2, obstacle: &ObstacleState, j: usize, params: &BarrierParams) -> Row {
+    let dp = p_i - obstacle.position;
+    let closing = worst_closing(dp, obstacle.max_speed, obstacle.speed_norm);
+    virtual_robot_row(p_i, obstacle.position, params.safety_distance, params.gamma, closing, RowKind::Obstacle { j })
+}
+
+/// Static disc `k`: a virtual robot without input at the centre, safe distance `r + D_s`.
+pub fn disc_row(p_i: Vec2, disc: &Disc, k: usize, params: &BarrierParams) -> Row {
+    virtual_robot_row(p_i, disc.center, disc.radius + params.safety_distance, params.gamma, 0.0, RowKind::Disc { k })
+}
+
+/// A segment's closest point to the robot as a static virtual robot (Theorem 3.1).
+pub fn segment_row(p_i: Vec2, segment: &Segment, kind: RowKind, params: &BarrierParams) -> Row {
+    let c = segment.closest_point(p_i);
+    virtual_robot_row(p_i, c, params.safety_distance, params.gamma, 0.0, kind)
+}
+
+/// The four rows of the speed box `|u_x|, |u_y| <= alpha`, in [`BoxSide`] order.
+pub fn speed_box_rows(alpha: f64) -> [Row; 4] {
+    let side = |a: Vec2, side| Row { a, b: alpha, kind: RowKind::SpeedBox { side } };
+    [
+        side(Vec2::new(1.0, 0.0), BoxSide::XMax),
+        side(Vec2::new(-1.0, 0.0), BoxSide::XMin),
+        side(Vec2::new(0.0, 1.0), BoxSide::YMax),
+        side(Vec2::new(0.0, -1.0), BoxSide::YMin),
+    ]
+}
+
+/// The nominal controller `k (goal - p)`, clipped componentwise to the speed box.
+pub fn nominal_input(p: Vec2, goal: Vec2, gain: f64, alpha: f64) -> Vec2 {
+    let u = (goal - p) * gain;
+    Vec2::new(u.x.clamp(-alpha, alpha), u.y.clamp(-alpha, alpha))
+}
+
+/// `max over the speed box of a . u`, i.e. `alpha (|a_x| + |a_y|)`.
+pub fn box_max(a: Vec2, alpha: f64) -> f64 {
+    alpha * (a.x.abs() + a.y.abs())
+}
+
+/// Whether some input in the speed box violates or meets the row with equality
+/// while the row is not implied by the box. Box rows are always kept.
+pub fn can_be_active(row: &Row, alpha: f64) -> bool {
+    matches!(row.kind, RowKind::SpeedBox { .. }) || !(box_max(row.a, alpha) <= row.b)
+}
+
+/// Drops the rows the speed box already implies (see the module comment).
+pub fn prune(rows: Vec<Row>, alpha: f64) -> Vec<Row> {
+    rows.into_iter().filter(|r| can_be_active(r, alpha)).collect()
+}
+
+/// Beyond this distance a pair row, (7) or (6), is implied by the speed boxes:
+/// `|dp|_1 <= sqrt(2) ||dp||`, so `(alpha_i + alpha_j) |dp|_1 <= gamma h^3 ||dp||`
+/// as soon as `h^3 >= sqrt(2) (alpha_i + alpha_j) / gamma`. Infinite when `gamma <= 0`.
+/// A sensing radius at least this large does not change any decentralized QP.
+pub fn pair_cutoff_distance(alpha_i: f64, alpha_j: f64, params: &BarrierParams) -> f64 {
+    if params.gamma > 0.0 {
+        params.safety_distance + (std::f64::consts::SQRT_2 * (alpha_i + alpha_j) / params.gamma).cbrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Robot `i`'s rows against everything but the other robots, before pruning:
+/// (9) for each dynamic obstacle (only those within the sensing radius when
+/// `sensing` is set), a disc row for each disc, a wall row for each wall
+/// segment and a region-boundary row for each region-invariance segment.
+pub fn environment_rows(
+    p_i: Vec2,
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+    sensing: bool,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (j, o) in env.obstacles.iter().enumerate() {
+        if !sensing || params.senses((p_i - o.position).norm()) {
+            rows.push(obstacle_row(p_i, o, j, params));
+        }
+    }
+    for (k, d) in env.discs.iter().enumerate() {
+        rows.push(disc_row(p_i, d, k, params));
+    }
+    for (s, seg) in env.walls.iter().enumerate() {
+        rows.push(segment_row(p_i, seg, RowKind::Wall { segment: s }, params));
+    }
+    for (s, seg) in region_boundaries.iter().enumerate() {
+        rows.push(segment_row(p_i, seg, RowKind::RegionBoundary { segment: s }, params));
+    }
+    rows
+}
+
+/// All rows of robot `i`'s decentralized QP, before pruning, without the box:
+/// (7) for each sensed robot, then [`environment_rows`] with sensing.
+pub fn decentralized_rows_unpruned(
+    i: usize,
+    positions: &[Vec2],
+    alphas: &[f64],
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+) -> Vec<Row> {
+    let mut rows = Vec::new();
+    let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
+        return rows;
+    };
+    for (j, (&p_j, &alpha_j)) in positions.iter().zip(alphas).enumerate() {
+        if j != i && params.senses((p_i - p_j).norm()) {
+            rows.push(robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params));
+        }
+    }
+    rows.extend(environment_rows(p_i, env, region_boundaries, params, true));
+    rows
+}
+
+/// Robot `i`'s decentralized rows that can be active inside its speed box
+/// (`alphas[i]`), without the box rows themselves. Empty if `i` is out of range.
+pub fn decentralized_rows(
+    i: usize,
+    positions: &[Vec2],
+    alphas: &[f64],
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+) -> Vec<Row> {
+    let alpha = alphas.get(i).copied().unwrap_or(0.0);
+    prune(decentralized_rows_unpruned(i, positions, alphas, env, region_boundaries, params), alpha)
+}
+
+/// `a . u - b` for every row: positive is a violation.
+pub fn residuals(rows: &[Row], u: Vec2) -> Vec<f64> {
+    rows.iter().map(|r| r.a.dot(&u) - r.b).collect()
+}
+
+/// The scale a row's residual is measured against: `1 + |b| + ||a|| ||u||`.
+pub fn row_scale(a_norm: f64, b: f64, u_norm: f64) -> f64 {
+    1.0 + b.abs() + a_norm * u_norm
+}
+
+/// The largest relative violation `max(0, a . u - b) / row_scale` over the rows
+/// (0 when all hold). A solution is accepted when this is at most [`REL_TOL`].
+pub fn max_relative_violation(rows: &[Row], u: Vec2) -> f64 {
+    let un = u.norm();
+    rows.iter().map(|r| (r.a.dot(&u) - r.b).max(0.0) / row_scale(r.a.norm(), r.b, un)).fold(0.0, f64::max)
+}
+
+/// Relative tolerance on row residuals of a returned input.
+pub const REL_TOL: f64 = 1e-9;
+
+/// What a row of the centralized QP (6) constrains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum JointKind {
+    /// `A_ij u <= b_ij` for robots `i < j`: `-dp^T u_i + dp^T u_j <= gamma h^3 ||dp||`.
+    Pair { i: usize, j: usize },
+    /// A row of robot `i` alone (obstacle, disc, wall, region boundary), as in the decentralized QP.
+    Own { i: usize, kind: RowKind },
+}
+
+/// A row `sum_t a_t . u_{robot_t} <= b` of the centralized QP, with one or two terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointRow {
+    pub i: usize,
+    pub a_i: Vec2,
+    /// The second robot and its coefficient (pair rows only).
+    pub other: Option<(usize, Vec2)>,
+    pub b: f64,
+    pub kind: JointKind,
+}
+
+impl JointRow {
+    /// `alpha_i |a_i|_1 + alpha_j |a_j|_1`, the row's largest value over the speed boxes.
+    pub fn box_max(&self, alphas: &[f64]) -> f64 {
+        let alpha = |k: usize| alphas.get(k).copied().unwrap_or(0.0);
+        box_max(self.a_i, alpha(self.i)) + self.other.map_or(0.0, |(j, a)| box_max(a, alpha(j)))
+    }
+
+    pub fn value(&self, u: &[Vec2]) -> f64 {
+        let at = |k: usize| u.get(k).copied().unwrap_or_else(Vec2::zeros);
+        self.a_i.dot(&at(self.i)) + self.other.map_or(0.0, |(j, a)| a.dot(&at(j)))
+    }
+}
+
+/// The centralized QP (6) with the environment rows of every robot:
+/// `min sum ||u_i - u_hat_i||^2` s.t. `rows`, `|u_i|_inf <= alphas[i]` (the box is implicit).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CentralizedProblem {
+    pub u_hat: Vec<Vec2>,
+    pub alphas: Vec<f64>,
+    /// Only rows that can be active (see the module comment), pairs first, sorted.
+    pub rows: Vec<JointRow>,
+}
+
+/// The centralized pair row (6) for robots `i < j`.
+pub fn centralized_pair_row(p_i: Vec2, p_j: Vec2, i: usize, j: usize, params: &BarrierParams) -> JointRow {
+    let dp = p_i - p_j;
+    JointRow {
+        i,
+        a_i: -dp,
+        other: Some((j, dp)),
+        b: barrier_b(dp.norm(), params.safety_distance, params.gamma),
+        kind: JointKind::Pair { i, j },
+    }
+}
+
+/// Pairs `i < j` closer than `radius`, sorted; a uniform grid of cell `radius`
+/// keeps this near-linear for spread-out robots (all pairs when `radius` is not finite).
+fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
+    let n = positions.len();
+    let mut pairs = Vec::new();
+    if !(radius.is_finite() && radius > 0.0) || n < 64 {
+        for i in 0..n {
+            for j in i + 1..n {
+                if !((positions[i] - positions[j]).norm() >= radius) {
+                    pairs.push((i, j));
+                }
+            }
+        }
+        return pairs;
+    }
+    let cell = |p: Vec2| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
+    let mut grid: std::collections::BTreeMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, &p) in positions.iter().enumerate() {
+        grid.entry(cell(p)).or_default().push(i);
+    }
+    for (i, &p) in positions.iter().enumerate() {
+        let (cx, cy) = cell(p);
+        for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                let key = (cx.saturating_add(dx), cy.saturating_add(dy));
+                if let Some(members) = grid.get(&key) {
+                    for &j in members {
+                        if j > i && !((p - positions[j]).norm() >= radius) {
+                            pairs.push((i, j));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
+/// Builds the centralized QP: pair rows (6) for every pair that can be active
+/// (candidates within [`pair_cutoff_distance`] found by a grid, then the exact
+/// box test), and each robot's [`environment_rows`] (no sensing limit: the
+/// centralized controller has full information), pruned against its box.
+/// `region_boundaries[i]` are robot `i`'s region-invariance segments (may be
+/// shorter than the robot list: missing entries mean none).
+pub fn centralized_problem(
+    positions: &[Vec2],
+    alphas: &[f64],
+    u_hat: &[Vec2],
+    env: &Environment<'_>,
+    region_boundaries: &[&[Segment]],
+    params: &BarrierParams,
+) -> CentralizedProblem {
+    let n = positions.len().min(alphas.len()).min(u_hat.len());
+    let positions = &positions[..n];
+    let alphas = &alphas[..n];
+    let alpha_max = alphas.iter().copied().fold(0.0, f64::max);
+    let radius = pair_cutoff_distance(alpha_max, alpha_max, params);
+    let mut rows: Vec<JointRow> = near_pairs(positions, radius)
+        .into_iter()
+        .map(|(i, j)| centralized_pair_row(positions[i], positions[j], i, j, params))
+        .filter(|r| !(r.box_max(alphas) <= r.b))
+        .collect();
+    for (i, &p) in positions.iter().enumerate() {
+        let segs = region_boundaries.get(i).copied().unwrap_or(&[]);
+        for r in prune(environment_rows(p, env, segs, params, false), alphas[i]) {
+            rows.push(JointRow { i, a_i: r.a, other: None, b: r.b, kind: JointKind::Own { i, kind: r.kind } });
+        }
+    }
+    CentralizedProblem { u_hat: u_hat[..n].to_vec(), alphas: alphas.to_vec(), rows }
+}
+
+/// Largest relative violation of the centralized rows and boxes at `u`
+/// (each row's scale uses the norms of the inputs it involves).
+pub fn joint_max_relative_violation(problem: &CentralizedProblem, u: &[Vec2]) -> f64 {
+    let at = |k: usize| u.get(k).copied().unwrap_or_else(Vec2::zeros);
+    let mut worst: f64 = 0.0;
+    for r in &problem.rows {
+        let mut an_un = r.a_i.norm() * at(r.i).norm();
+        if let Some((j, a)) = r.other {
+            an_un += a.norm() * at(j).norm();
+        }
+        let v = (r.value(u) - r.b).max(0.0) / (1.0 + r.b.abs() + an_un);
+        worst = worst.max(v);
+    }
+    for (i, &alpha) in problem.alphas.iter().enumerate() {
+        worst = worst.max(max_relative_violation(&speed_box_rows(alpha), at(i)));
+    }
+    if u.len() != problem.alphas.len() {
+        return f64::INFINITY;
+    }
+    worst
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> BarrierParams {
+        BarrierParams { safety_distance: 0.15, gamma: 100.0, sensing_radius: None, nominal_gain: 1.0 }
+    }
+
+    #[test]
+    fn pair_row_matches_formula_7() {
+        let p = params();
+        let r = robot_pair_row(Vec2::new(0.0, 0.0), Vec2::new(0.3, 0.4), 0.2, 0.1, 1, &p);
+        // dp = (-0.3, -0.4), ||dp|| = 0.5, h = 0.35
+        assert_eq!(r.a, Vec2::new(0.3, 0.4));
+        let b = 100.0 * 0.35f64.powi(3) * 0.5;
+        assert!((r.b - b * 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(r.kind, RowKind::Robot { j: 1 });
+    }
+
+    #[test]
+    fn obstacle_row_uses_dual_norm() {
+        let p = params();
+        let mut o = ObstacleState { position: Vec2::new(0.3, 0.4), max_speed: 0.1, speed_norm: SpeedNorm::L2 };
+        let b0 = barrier_b(0.5, 0.15, 100.0);
+        let r = obstacle_row(Vec2::zeros(), &o, 0, &p);
+        assert!((r.b - (b0 - 0.5 * 0.1)).abs() < 1e-12);
+        o.speed_norm = SpeedNorm::Linf;
+        let r = obstacle_row(Vec2::zeros(), &o, 0, &p);
+        assert!((r.b - (b0 - 0.7 * 0.1)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn wall_row_uses_closest_point() {
+        let p = params();
+        let seg = Segment::new(Vec2::new(-1.0, 1.0), Vec2::new(1.0, 1.0));
+        let r = segment_row(Vec2::new(0.5, 0.5), &seg, RowKind::Wall { segment: 0 }, &p);
+        assert_eq!(r.a, Vec2::new(0.0, 0.5));
+        assert!((r.b - barrier_b(0.5, 0.15, 100.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pruning_drops_exactly_the_rows_the_box_implies() {
+        let p = params();
+        let alpha = 0.2;
+        let cut = pair_cutoff_distance(alpha, alpha, &p);
+        for k in 0..200 {
+            let d = 0.15 + 0.005 * k as f64;
+            for angle in [0.0, 0.3, std::f64::consts::FRAC_PI_4] {
+                let pj = Vec2::new(d * f64::cos(angle), d * f64::sin(angle));
+                let r = robot_pair_row(Vec2::zeros(), pj, alpha, alpha, 1, &p);
+                // Brute force over the box corners (a linear function peaks at a corner).
+                let worst = [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+                    .iter()
+                    .map(|&(x, y)| r.a.dot(&Vec2::new(x * alpha, y * alpha)))
+                    .fold(f64::MIN, f64::max);
+                assert_eq!(can_be_active(&r, alpha), worst > r.b);
+                if d > cut {
+                    assert!(!can_be_active(&r, alpha), "d = {d} beyond cutoff {cut}");
+                }
+            }
+        }
+        for r in speed_box_rows(alpha) {
+            assert!(can_be_active(&r, alpha));
+        }
+    }
+
+    #[test]
+    fn sensing_radius_filters_robots_and_obstacles_only() {
+        let mut p = params();
+        p.sensing_radius = Some(0.5);
+        let positions = [Vec2::zeros(), Vec2::new(0.4, 0.0), Vec2::new(0.6, 0.0)];
+        let alphas = [0.2; 3];
+        let obstacles = [
+            ObstacleState { position: Vec2::new(0.0, 0.45), max_speed: 0.1, speed_norm: SpeedNorm::L2 },
+            ObstacleState { position: Vec2::new(0.0, 0.55), max_speed: 0.1, speed_norm: SpeedNorm::L2 },
+        ];
+        let discs = [Disc { center: Vec2::new(5.0, 5.0), radius: 0.1 }];
+        let walls = [Segment::new(Vec2::new(9.0, 0.0), Vec2::new(9.0, 1.0))];
+        let env = Environment { obstacles: &obstacles, walls: &walls, discs: &discs };
+        let rows = decentralized_rows_unpruned(0, &positions, &alphas, &env, &[], &p);
+        let kinds: Vec<RowKind> = rows.iter().map(|r| r.kind).collect();
+        assert_eq!(kinds, vec![RowKind::Robot { j: 1 }, RowKind::Obstacle { j: 0 }, RowKind::Disc { k: 0 }, RowKind::Wall { segment: 0 }]);
+    }
+
+    #[test]
+    fn nominal_is_clipped_to_box() {
+        let u = nominal_input(Vec2::zeros(), Vec2::new(1.0, -0.05), 1.0, 0.2);
+        assert_eq!(u, Vec2::new(0.2, -0.05));
+    }
+}

@@ -1,0 +1,185 @@
+//! Deadlock mitigation by the roadmap (section 3.4 of
+//! reference/verifiable-swarm-control.txt): the one-robot-one-wall deadlock
+//! happens when a wall lies between a robot and its goal; the plan's roadmap
+//! mitigates it only if, for the move the robot is making, some node visible
+//! from the robot leads through roadmap edges to a node visible from the goal,
+//! all without leaving the move's two regions (region invariance) and with
+//! `safety_distance` clearance from every static obstacle.
+//!
+//! Visibility: a segment is usable when it lies in the closed union of the
+//! move's two regions (cut at every crossing with either polygon's boundary,
+//! each piece's midpoint tested, as `Polygon::contains_segment` does for one
+//! polygon) and keeps `D_s` from every wall segment and disc.
+//!
+//! Per region pair the usable edges' components are computed once; a start is
+//! covered when it sees a node whose component holds a node the goal sees.
+
+use std::collections::BTreeMap;
+
+use super::configuration::TeamModel;
+use crate::geom::{Polygon, Segment, Vec2};
+use crate::plan::Roadmap;
+
+#[derive(Clone, Debug)]
+pub struct PairGraph {
+    /// Nodes from which the goal of the pair's `to` region can be reached.
+    pub good: Vec<bool>,
+    /// Nodes the goal sees.
+    pub goal_sees: Vec<usize>,
+    /// Usable edges.
+    pub usable_edges: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct RoadmapModel {
+    pub nodes: Vec<(String, Vec2)>,
+    pub edges: Vec<(usize, usize)>,
+    pairs: BTreeMap<(usize, usize), PairGraph>,
+}
+
+/// A static-clearance fault of a node or edge.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ClearanceFault {
+    pub what: String,
+    pub clearance: f64,
+}
+
+fn in_union(polys: &[&Polygon], p: Vec2) -> bool {
+    polys.iter().any(|q| q.contains(p))
+}
+
+/// Whether the closed segment lies in the closed union of `polys`.
+pub fn segment_in_union(polys: &[&Polygon], s: &Segment) -> bool {
+    let d = s.b - s.a;
+    let len2 = d.norm_squared();
+    if !in_union(polys, s.a) || !in_union(polys, s.b) {
+        return false;
+    }
+    if len2 == 0.0 {
+        return true;
+    }
+    let mut ts = vec![0.0, 1.0];
+    for poly in polys {
+        for e in poly.edges() {
+            for q in [e.a, e.b] {
+                if s.distance_to_point(q) <= crate::geom::EPS {
+                    ts.push(((q - s.a).dot(&d) / len2).clamp(0.0, 1.0));
+                }
+            }
+            let ed = e.b - e.a;
+            let den = d.x * ed.y - d.y * ed.x;
+            if den != 0.0 {
+                let w = e.a - s.a;
+                let t = (w.x * ed.y - w.y * ed.x) / den;
+                let u = (w.x * d.y - w.y * d.x) / den;
+                if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
+                    ts.push(t);
+                }
+            }
+        }
+    }
+    ts.sort_by(|a, b| a.total_cmp(b));
+    ts.windows(2).all(|w| w[1] - w[0] <= 1e-12 || in_union(polys, s.a + d * ((w[0] + w[1]) / 2.0)))
+}
+
+/// Distance from a segment to the nearest wall segment or disc surface.
+pub fn static_segment_clearance(model: &TeamModel, s: &Segment) -> f64 {
+    let w = model.walls.iter().map(|w| w.distance_to_segment(s));
+    let d = model.discs.iter().map(|d| s.distance_to_point(d.center) - d.radius);
+    w.chain(d).fold(f64::INFINITY, f64::min)
+}
+
+impl RoadmapModel {
+    /// The roadmap's graphs for every region pair the team's moves and occupancies use.
+    pub fn new(model: &TeamModel, roadmap: &Roadmap) -> Self {
+        let mut r = RoadmapModel { nodes: roadmap.nodes.clone(), edges: roadmap.edges.clone(), pairs: BTreeMap::new() };
+        let mut pairs: Vec<(usize, usize)> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
+        for m in &model.moves {
+            if let Some(occ) = &m.occupancies {
+                pairs.extend(occ.iter().flatten().copied());
+            }
+        }
+        for rs in &model.group_regions {
+            pairs.extend(rs.iter().map(|&x| (x, x)));
+        }
+        pairs.sort_unstable();
+        pairs.dedup();
+        for p in pairs {
+            let g = r.pair_graph(model, p);
+            r.pairs.insert(p, g);
+        }
+        r
+    }
+
+    fn usable(&self, model: &TeamModel, pair: (usize, usize), s: &Segment) -> bool {
+        let polys = [&model.regions[pair.0], &model.regions[pair.1]];
+        segment_in_union(&polys, s) && static_segment_clearance(model, s) >= model.params.safety_distance
+    }
+
+    fn pair_graph(&self, model: &TeamModel, pair: (usize, usize)) -> PairGraph {
+        let n = self.nodes.len();
+        let mut parent: Vec<usize> = (0..n).collect();
+        fn find(p: &mut [usize], x: usize) -> usize {
+            let mut r = x;
+            while p[r] != r {
+                r = p[r];
+            }
+            let mut y = x;
+            while p[y] != r {
+                let next = p[y];
+                p[y] = r;
+                y = next;
+            }
+            r
+        }
+        let mut usable_edges = 0;
+        for &(a, b) in &self.edges {
+            if self.usable(model, pair, &Segment::new(self.nodes[a].1, self.nodes[b].1)) {
+                usable_edges += 1;
+                let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+                parent[ra] = rb;
+            }
+        }
+        let goal = model.goals[pair.1];
+        let goal_sees: Vec<usize> = (0..n).filter(|&k| self.usable(model, pair, &Segment::new(goal, self.nodes[k].1))).collect();
+        let good_roots: Vec<usize> = goal_sees.iter().map(|&k| find(&mut parent, k)).collect();
+        let good = (0..n).map(|k| good_roots.contains(&find(&mut parent, k))).collect();
+        PairGraph { good, goal_sees, usable_edges }
+    }
+
+    pub fn pair(&self, pair: (usize, usize)) -> Option<&PairGraph> {
+        self.pairs.get(&pair)
+    }
+
+    /// Whether a robot at `p` in the frame `pair` can reach its goal over the roadmap.
+    pub fn covers(&self, model: &TeamModel, p: Vec2, pair: (usize, usize)) -> bool {
+        let owned;
+        let g = match self.pairs.get(&pair) {
+            Some(g) => g,
+            None => {
+                owned = self.pair_graph(model, pair);
+                &owned
+            }
+        };
+        (0..self.nodes.len()).any(|k| g.good[k] && self.usable(model, pair, &Segment::new(p, self.nodes[k].1)))
+    }
+
+    /// Nodes and edges closer than `D_s` to a static obstacle.
+    pub fn clearance_faults(&self, model: &TeamModel) -> Vec<ClearanceFault> {
+        let ds = model.params.safety_distance;
+        let mut out = Vec::new();
+        for (name, p) in &self.nodes {
+            let c = static_segment_clearance(model, &Segment::new(*p, *p));
+            if c < ds {
+                out.push(ClearanceFault { what: format!("node {name}"), clearance: c });
+            }
+        }
+        for &(a, b) in &self.edges {
+            let c = static_segment_clearance(model, &Segment::new(self.nodes[a].1, self.nodes[b].1));
+            if c < ds {
+                out.push(ClearanceFault { what: format!("edge {}-{}", self.nodes[a].0, self.nodes[b].0), clearance: c });
+            }
+        }
+        out
+    }
+}

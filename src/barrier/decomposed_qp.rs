@@ -1,0 +1,134 @@
+//! The centralized QP (6) solved by independent blocks: the objective
+//! `sum ||u_i - u_hat_i||^2` is separable and a row couples at most the two
+//! robots of a pair row, so the QP splits exactly into the connected
+//! components of the graph whose edges are the pair rows that can be active
+//! (after pruning, see `constraints`). A robot alone in its component is the
+//! 2-variable QP of `exact_qp` (exact, with a Farkas certificate when
+//! infeasible); a larger component is a smaller centralized QP for clarabel.
+//! The assembled input is accepted only after the residual re-check of the
+//! whole problem (`joint_max_relative_violation`).
+//!
+//! This is how the campaign runs the centralized controller fast; the
+//! independent re-check solves the undivided 2N QP with clarabel.
+
+use super::clarabel_qp::{solve_centralized, CLARABEL_ACCEPT_TOL};
+use super::constraints::{joint_max_relative_violation, CentralizedProblem, JointKind, JointRow, Row, RowKind};
+use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
+use crate::geom::Vec2;
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum BlockOutcome {
+    /// The assembled input, re-checked on the whole problem.
+    Solved { u: Vec<Vec2> },
+    /// A single robot's block is infeasible, with its verifying certificate.
+    Infeasible { robot: usize, certificate: FarkasCertificate },
+    /// Some block failed without a proof, or the re-check rejected the input.
+    Failed,
+}
+
+fn find(p: &mut [usize], x: usize) -> usize {
+    let mut r = x;
+    while p[r] != r {
+        r = p[r];
+    }
+    r
+}
+
+/// Solves `problem` block by block; see the module comment.
+pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
+    let n = problem.alphas.len();
+    if problem.u_hat.len() != n {
+        return BlockOutcome::Failed;
+    }
+    let mut parent: Vec<usize> = (0..n).collect();
+    for r in &problem.rows {
+        if let Some((j, _)) = r.other {
+            if r.i < n && j < n {
+                let (a, b) = (find(&mut parent, r.i), find(&mut parent, j));
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
+    let mut u = vec![Vec2::zeros(); n];
+    for root in 0..n {
+        let members: Vec<usize> = (0..n).filter(|&i| roots[i] == root).collect();
+        if members.is_empty() {
+            continue;
+        }
+        let rows: Vec<&JointRow> = problem.rows.iter().filter(|r| roots.get(r.i) == Some(&root)).collect();
+        if let [i] = members[..] {
+            let own: Vec<Row> = rows
+                .iter()
+                .map(|r| Row {
+                    a: r.a_i,
+                    b: r.b,
+                    kind: match r.kind {
+                        JointKind::Own { kind, .. } => kind,
+                        JointKind::Pair { j, .. } => RowKind::Robot { j },
+                    },
+                })
+                .collect();
+            match solve_exact(&own, problem.alphas[i], problem.u_hat[i]) {
+                Ok(ExactOutcome::Optimal { u: ui, .. }) => u[i] = ui,
+                Ok(ExactOutcome::Infeasible { certificate }) => return BlockOutcome::Infeasible { robot: i, certificate },
+                _ => return BlockOutcome::Failed,
+            }
+        } else {
+            let index = |k: usize| members.iter().position(|&m| m == k).unwrap_or(0);
+            let sub = CentralizedProblem {
+                u_hat: members.iter().map(|&m| problem.u_hat[m]).collect(),
+                alphas: members.iter().map(|&m| problem.alphas[m]).collect(),
+                rows: rows.iter().map(|r| JointRow { i: index(r.i), other: r.other.map(|(j, a)| (index(j), a)), ..**r }).collect(),
+            };
+            match solve_centralized(&sub) {
+                Ok(o) if o.accepted() => {
+                    for (k, &m) in members.iter().enumerate() {
+                        u[m] = o.u[k];
+                    }
+                }
+                _ => return BlockOutcome::Failed,
+            }
+        }
+    }
+    if joint_max_relative_violation(problem, &u) <= CLARABEL_ACCEPT_TOL {
+        BlockOutcome::Solved { u }
+    } else {
+        BlockOutcome::Failed
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::barrier::constraints::{centralized_problem, BarrierParams, Environment};
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn blocks_agree_with_the_undivided_qp() {
+        let params = BarrierParams { safety_distance: 0.15, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 };
+        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut coupled = 0;
+        for _ in 0..40 {
+            let n = 6;
+            let mut pos: Vec<Vec2> = Vec::new();
+            while pos.len() < n {
+                let p = Vec2::new(rng.gen_range(0.0..1.5), rng.gen_range(0.0..1.5));
+                if pos.iter().all(|q| (p - q).norm() >= 0.15) {
+                    pos.push(p);
+                }
+            }
+            let u_hat: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.gen_range(-0.2..0.2), rng.gen_range(-0.2..0.2))).collect();
+            let prob = centralized_problem(&pos, &vec![0.2; n], &u_hat, &env, &[], &params);
+            coupled += prob.rows.iter().filter(|r| r.other.is_some()).count();
+            let whole = solve_centralized(&prob).unwrap();
+            assert!(whole.accepted());
+            let BlockOutcome::Solved { u } = solve_by_blocks(&prob) else { panic!("blocks failed") };
+            for (a, b) in u.iter().zip(&whole.u) {
+                assert!((a - b).norm() < 1e-5, "{a} vs {b}");
+            }
+        }
+        assert!(coupled > 0, "the test never coupled two robots");
+    }
+}

@@ -1,0 +1,95 @@
+//! The Chebyshev depth of a robot's feasible input polygon: the largest `t`
+//! such that a disc of radius `t` (in input space, m/s) around some `u` lies in
+//! every half-plane `a_k . u <= b_k` and the speed box. It is the feasibility
+//! margin of the worst-case search: positive when the QP is strictly feasible,
+//! negative when it is infeasible (then `-t` is how far every row would have to
+//! move, in the rows' own unit-normal scale, to admit an input).
+//!
+//! Method: the LP `max t  s.t.  a_k . u + ||a_k|| t <= b_k` in `(u, t)`
+//! (Boyd and Vandenberghe, Convex Optimization, section 8.5.1). With the box
+//! rows the constraint matrix has rank 3 and `t` is bounded above, so the
+//! optimum is a vertex: every triple of rows is solved by Cramer's rule and the
+//! largest `t` that satisfies all rows is kept (O(m^4), m is small after pruning).
+//! A row with `a = 0` and `b < 0` makes the depth `b` (negative) directly.
+
+// `!(x > y)` is deliberate: NaN candidates are skipped.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::constraints::Row;
+use super::exact_qp::with_speed_box;
+
+fn det3(m: [[f64; 3]; 3]) -> f64 {
+    m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+        + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+}
+
+/// The depth of `{u : rows, |u|_inf <= alpha}`; see the module comment.
+pub fn chebyshev_depth(rows: &[Row], alpha: f64) -> f64 {
+    let all = with_speed_box(rows, alpha);
+    let mut zero_row_bound = f64::INFINITY;
+    let mut lines: Vec<[f64; 4]> = Vec::with_capacity(all.len());
+    for r in &all {
+        let n = r.a.norm();
+        if n > 0.0 {
+            lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
+        } else {
+            zero_row_bound = zero_row_bound.min(r.b);
+        }
+    }
+    let m = lines.len();
+    let mut best = f64::NEG_INFINITY;
+    for i in 0..m {
+        for j in i + 1..m {
+            for k in j + 1..m {
+                let (p, q, r) = (lines[i], lines[j], lines[k]);
+                let a = [[p[0], p[1], p[2]], [q[0], q[1], q[2]], [r[0], r[1], r[2]]];
+                let d = det3(a);
+                if d.abs() < 1e-12 {
+                    continue;
+                }
+                let col = |c: usize| {
+                    let mut m = a;
+                    m[0][c] = p[3];
+                    m[1][c] = q[3];
+                    m[2][c] = r[3];
+                    det3(m) / d
+                };
+                let (ux, uy, t) = (col(0), col(1), col(2));
+                if !(t > best) {
+                    continue;
+                }
+                let ok = lines.iter().all(|l| l[0] * ux + l[1] * uy + t <= l[3] + 1e-12 * (1.0 + l[3].abs()));
+                if ok {
+                    best = t;
+                }
+            }
+        }
+    }
+    best.min(zero_row_bound)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::barrier::constraints::RowKind;
+    use crate::geom::Vec2;
+
+    fn row(ax: f64, ay: f64, b: f64) -> Row {
+        Row { a: Vec2::new(ax, ay), b, kind: RowKind::Wall { segment: 0 } }
+    }
+
+    #[test]
+    fn box_alone_has_depth_alpha() {
+        assert!((chebyshev_depth(&[], 0.2) - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn half_box_and_empty_sets() {
+        // u_x <= 0 cuts the box [-1,1]^2 into a 1 x 2 rectangle: depth 0.5.
+        assert!((chebyshev_depth(&[row(2.0, 0.0, 0.0)], 1.0) - 0.5).abs() < 1e-12);
+        // u_x >= 0.5 and u_x <= -0.5: empty, depth -0.5.
+        let d = chebyshev_depth(&[row(-1.0, 0.0, -0.5), row(1.0, 0.0, -0.5)], 1.0);
+        assert!((d + 0.5).abs() < 1e-12, "{d}");
+        assert_eq!(chebyshev_depth(&[row(0.0, 0.0, -3.0)], 1.0), -3.0);
+    }
+}

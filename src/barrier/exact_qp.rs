@@ -1,0 +1,414 @@
+//! Exact solver of a robot's 2-variable barrier QP
+//! `min ||u - u_hat||^2  s.t.  a_k . u <= b_k,  |u_x|, |u_y| <= alpha`:
+//! the Euclidean projection of `u_hat` onto a convex polygon given by
+//! half-planes, by active-set enumeration, with a Farkas certificate when the
+//! polygon is empty. No iterative solver, no clarabel: this is the independent
+//! check of `clarabel_qp` on the decentralized QPs of section 3.3.3 of
+//! reference/verifiable-swarm-control.txt.
+//!
+//! Method. If `u_hat` satisfies every row it is the answer. Otherwise the
+//! optimum lies on the boundary and, by the KKT conditions and conic
+//! Caratheodory in the plane, `u_hat - u` is a nonnegative combination of at
+//! most two linearly independent active normals; so `u` is the projection of
+//! `u_hat` onto one row's line or a vertex of two rows. All `m + m(m-1)/2`
+//! such candidates are formed and the nearest feasible one is the optimum
+//! (O(m^3) for `m` rows with the box; the rows are few after pruning).
+//!
+//! Infeasibility. If no candidate is feasible the half-planes have an empty
+//! intersection and, by Helly's theorem in the plane (equivalently: a basic
+//! optimal solution of the Farkas dual LP has at most 3 nonzeros), at most 3
+//! rows already do: nonnegative `y` with `sum y_k a_k = 0`, `sum y_k b_k < 0`.
+//! Supports of size 1 (a zero row with `b < 0`), 2 (antiparallel rows) and 3
+//! (normals positively spanning the plane) are enumerated and the most
+//! violated combination is kept. The certificate is re-verified from its own
+//! numbers: with `r = sum y a` (zero up to rounding) and `s = sum y b`, every
+//! feasible `u` lies in the box, so `r . u >= -alpha |r|_1`, and
+//! `s + alpha |r|_1 < 0` contradicts `r . u <= s`: that inequality, with a
+//! rounding margin, is what [`FarkasCertificate::verifies`] checks.
+//!
+//! Every returned input is re-checked against all rows (box included) with
+//! [`max_relative_violation`]; a check that fails, or an empty-looking polygon
+//! without a verifying certificate (a numerically borderline system), is
+//! reported as [`ExactOutcome::Inconclusive`], never as a verdict.
+
+use super::constraints::{box_max, max_relative_violation, row_scale, speed_box_rows, Row, REL_TOL};
+use crate::geom::Vec2;
+
+/// Bad input: not an outcome of the QP.
+#[derive(Clone, Debug, PartialEq)]
+pub enum QpInputError {
+    /// Row `index` has a NaN or infinite coefficient.
+    NonFiniteRow { index: usize },
+    /// The nominal input is NaN or infinite.
+    NonFiniteNominal,
+    /// The speed bound is negative, NaN or infinite.
+    BadSpeedBound { alpha: f64 },
+    /// The centralized problem's vectors disagree in length.
+    DimensionMismatch,
+    /// The solver refused the problem at setup (clarabel's message).
+    SolverRejected { message: String },
+}
+
+/// One term `y_k (a_k . u <= b_k)` of a Farkas combination.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FarkasTerm {
+    /// Index into [`with_speed_box`]`(rows, alpha)`: the caller's rows, then the 4 box rows.
+    pub index: usize,
+    pub row: Row,
+    /// Nonnegative multiplier.
+    pub y: f64,
+}
+
+/// A proof that the rows and the box have no common solution.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FarkasCertificate {
+    pub terms: Vec<FarkasTerm>,
+    /// The speed bound of the box the system includes.
+    pub alpha: f64,
+}
+
+impl FarkasCertificate {
+    /// `(sum y_k a_k, sum y_k b_k)`.
+    pub fn combination(&self) -> (Vec2, f64) {
+        self.terms.iter().fold((Vec2::zeros(), 0.0), |(r, s), t| (r + t.row.a * t.y, s + t.row.b * t.y))
+    }
+
+    /// `-(sum y b) - alpha |sum y a|_1`: positive means no input in the box
+    /// satisfies all the terms' rows (see the module comment).
+    pub fn margin(&self) -> f64 {
+        let (r, s) = self.combination();
+        -s - box_max(r, self.alpha)
+    }
+
+    /// Recomputes the combination and checks it proves infeasibility: at most 3
+    /// terms, finite nonnegative multipliers, and a margin beyond rounding error.
+    pub fn verifies(&self) -> bool {
+        if self.terms.is_empty() || self.terms.len() > 3 {
+            return false;
+        }
+        if self.terms.iter().any(|t| !(t.y.is_finite() && t.y >= 0.0)) {
+            return false;
+        }
+        // Rounding in forming r and s is at most a few ulps of these magnitudes.
+        let mag: f64 = self.terms.iter().map(|t| t.y * (t.row.b.abs() + box_max(t.row.a, self.alpha))).sum();
+        self.margin() > 16.0 * f64::EPSILON * mag
+    }
+}
+
+/// Why the exact solver gives no verdict.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum InconclusiveReason {
+    /// No candidate is feasible within tolerance, yet no certificate verifies:
+    /// the polygon is empty or a point only up to rounding.
+    Borderline { best_certificate_margin: f64 },
+    /// The chosen input failed the independent residual re-check.
+    RecheckFailed { max_relative_violation: f64 },
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExactOutcome {
+    Optimal {
+        u: Vec2,
+        /// Indices into [`with_speed_box`]`(rows, alpha)` of the rows tight at `u`.
+        active: Vec<usize>,
+        /// Whether `u` is the nominal input itself (it was feasible).
+        nominal_kept: bool,
+    },
+    Infeasible {
+        certificate: FarkasCertificate,
+    },
+    Inconclusive {
+        reason: InconclusiveReason,
+    },
+}
+
+/// The caller's rows followed by the 4 speed-box rows: the system the QP solves.
+pub fn with_speed_box(rows: &[Row], alpha: f64) -> Vec<Row> {
+    let mut all = rows.to_vec();
+    all.extend_from_slice(&speed_box_rows(alpha));
+    all
+}
+
+/// Candidates are accepted at a tenth of the re-check tolerance.
+const ACCEPT_TOL: f64 = 0.1 * REL_TOL;
+
+fn feasible(all: &[Row], u: Vec2) -> bool {
+    max_relative_violation(all, u) <= ACCEPT_TOL
+}
+
+fn det(a: Vec2, b: Vec2) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// Solves the QP exactly; see the module comment.
+pub fn solve_exact(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ExactOutcome, QpInputError> {
+    if !(alpha.is_finite() && alpha >= 0.0) {
+        return Err(QpInputError::BadSpeedBound { alpha });
+    }
+    if !(u_hat.x.is_finite() && u_hat.y.is_finite()) {
+        return Err(QpInputError::NonFiniteNominal);
+    }
+    if let Some(index) = rows.iter().position(|r| !(r.a.x.is_finite() && r.a.y.is_finite() && r.b.is_finite())) {
+        return Err(QpInputError::NonFiniteRow { index });
+    }
+    let all = with_speed_box(rows, alpha);
+
+    let (u, nominal_kept) = if feasible(&all, u_hat) { (Some(u_hat), true) } else { (nearest_feasible_candidate(&all, u_hat), false) };
+    match u {
+        Some(u) => {
+            let v = max_relative_violation(&all, u);
+            if v > REL_TOL {
+                return Ok(ExactOutcome::Inconclusive { reason: InconclusiveReason::RecheckFailed { max_relative_violation: v } });
+            }
+            let un = u.norm();
+            let active = all
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| (r.a.dot(&u) - r.b).abs() <= REL_TOL * row_scale(r.a.norm(), r.b, un))
+                .map(|(k, _)| k)
+                .collect();
+            Ok(ExactOutcome::Optimal { u, active, nominal_kept })
+        }
+        None => Ok(match farkas_certificate(&all, alpha) {
+            (Some(certificate), _) => ExactOutcome::Infeasible { certificate },
+            (None, best) => ExactOutcome::Inconclusive { reason: InconclusiveReason::Borderline { best_certificate_margin: best } },
+        }),
+    }
+}
+
+/// The nearest feasible point among the projections of `u_hat` onto every
+/// row's line and every vertex of two rows.
+fn nearest_feasible_candidate(all: &[Row], u_hat: Vec2) -> Option<Vec2> {
+    let mut best: Option<(f64, Vec2)> = None;
+    let consider = |u: Vec2, best: &mut Option<(f64, Vec2)>| {
+        let d = (u - u_hat).norm_squared();
+        if best.is_none_or(|(bd, _)| d < bd) && feasible(all, u) {
+            *best = Some((d, u));
+        }
+    };
+    for r in all {
+        let n2 = r.a.norm_squared();
+        if n2 > 0.0 {
+            let u = u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2);
+            consider(u, &mut best);
+        }
+    }
+    for (k, rk) in all.iter().enumerate() {
+        for rl in &all[k + 1..] {
+            let d = det(rk.a, rl.a);
+            if d.abs() <= 1e-14 * rk.a.norm() * rl.a.norm() || d == 0.0 {
+                continue;
+            }
+            // Cramer's rule for a_k . u = b_k, a_l . u = b_l.
+            let u = Vec2::new((rk.b * rl.a.y - rl.b * rk.a.y) / d, (rk.a.x * rl.b - rl.a.x * rk.b) / d);
+            if u.x.is_finite() && u.y.is_finite() {
+                consider(u, &mut best);
+            }
+        }
+    }
+    best.map(|(_, u)| u)
+}
+
+/// The Farkas combination of at most 3 rows with the largest margin, if one
+/// verifies; otherwise `None` and the best margin seen.
+fn farkas_certificate(all: &[Row], alpha: f64) -> (Option<FarkasCertificate>, f64) {
+    let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
+    let unit: Vec<Vec2> = all.iter().zip(&norms).map(|(r, &n)| if n > 0.0 { r.a / n } else { Vec2::zeros() }).collect();
+    let mut best: Option<FarkasCertificate> = None;
+    let mut best_margin = f64::NEG_INFINITY;
+    // Multipliers are given on the unit-normal rows, then rescaled by 1/||a||.
+    let mut offer = |support: &[(usize, f64)], best: &mut Option<FarkasCertificate>| {
+        let terms =
+            support.iter().map(|&(k, w)| FarkasTerm { index: k, row: all[k], y: if norms[k] > 0.0 { w / norms[k] } else { w } }).collect();
+        let c = FarkasCertificate { terms, alpha };
+        let m = c.margin();
+        if m > best_margin {
+            best_margin = m;
+            *best = Some(c);
+        }
+    };
+    for (k, r) in all.iter().enumerate() {
+        if norms[k] == 0.0 && r.b < 0.0 {
+            offer(&[(k, 1.0)], &mut best);
+        }
+    }
+    let m = all.len();
+    for k in 0..m {
+        if norms[k] == 0.0 {
+            continue;
+        }
+        for l in k + 1..m {
+            if norms[l] == 0.0 {
+                continue;
+            }
+            if unit[k].dot(&unit[l]) < 0.0 && det(unit[k], unit[l]).abs() <= 1e-12 {
+                offer(&[(k, 0.5), (l, 0.5)], &mut best);
+            }
+            for n in l + 1..m {
+                if norms[n] == 0.0 {
+                    continue;
+                }
+                let (d1, d2, d3) = (det(unit[l], unit[n]), det(unit[n], unit[k]), det(unit[k], unit[l]));
+                let sign = if d1 > 0.0 && d2 > 0.0 && d3 > 0.0 {
+                    1.0
+                } else if d1 < 0.0 && d2 < 0.0 && d3 < 0.0 {
+                    -1.0
+                } else {
+                    continue;
+                };
+                let total = (d1 + d2 + d3) * sign;
+                offer(&[(k, d1 * sign / total), (l, d2 * sign / total), (n, d3 * sign / total)], &mut best);
+            }
+        }
+    }
+    match best {
+        Some(c) if c.verifies() => (Some(c), best_margin),
+        _ => (None, best_margin),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::barrier::constraints::{nominal_input, obstacle_row, segment_row, BarrierParams, BoxSide, ObstacleState, RowKind};
+    use crate::geom::Segment;
+    use crate::plan::SpeedNorm;
+
+    fn params() -> BarrierParams {
+        BarrierParams { safety_distance: 0.15, gamma: 100.0, sensing_radius: None, nominal_gain: 1.0 }
+    }
+
+    fn row(ax: f64, ay: f64, b: f64) -> Row {
+        Row { a: Vec2::new(ax, ay), b, kind: RowKind::Wall { segment: 0 } }
+    }
+
+    #[test]
+    fn robot_between_two_closing_obstacles_at_contact_is_infeasible_with_two_rows() {
+        let p = params();
+        let me = Vec2::new(1.0, 1.0);
+        let obstacle = |x: f64| ObstacleState { position: Vec2::new(x, 1.0), max_speed: 0.1, speed_norm: SpeedNorm::L2 };
+        let rows = vec![obstacle_row(me, &obstacle(1.15), 0, &p), obstacle_row(me, &obstacle(0.85), 1, &p)];
+        let out = solve_exact(&rows, 0.2, Vec2::new(0.1, 0.0)).unwrap();
+        let ExactOutcome::Infeasible { certificate } = out else {
+            panic!("expected infeasible, got {out:?}");
+        };
+        assert!(certificate.verifies());
+        let mut idx: Vec<usize> = certificate.terms.iter().map(|t| t.index).collect();
+        idx.sort();
+        assert_eq!(idx, vec![0, 1]);
+    }
+
+    #[test]
+    fn single_obstacle_with_beta_at_most_alpha_is_feasible() {
+        let p = params();
+        let me = Vec2::new(0.0, 0.0);
+        for beta in [0.0, 0.1, 0.2] {
+            for angle in 0..16 {
+                let t = angle as f64 * std::f64::consts::PI / 8.0;
+                let o = ObstacleState { position: Vec2::new(0.15 * t.cos(), 0.15 * t.sin()), max_speed: beta, speed_norm: SpeedNorm::L2 };
+                let rows = vec![obstacle_row(me, &o, 0, &p)];
+                let out = solve_exact(&rows, 0.2, -o.position).unwrap();
+                assert!(matches!(out, ExactOutcome::Optimal { .. }), "beta {beta} angle {angle}: {out:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn corner_between_two_walls_with_goal_beyond_stops_at_the_corner() {
+        let p = params();
+        // Walls x = 1 and y = 1; robot exactly D_s from both; goal beyond the corner.
+        let me = Vec2::new(0.85, 0.85);
+        let walls = [Segment::new(Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0)), Segment::new(Vec2::new(-1.0, 1.0), Vec2::new(1.0, 1.0))];
+        let rows: Vec<Row> = walls.iter().enumerate().map(|(s, w)| segment_row(me, w, RowKind::Wall { segment: s }, &p)).collect();
+        let u_hat = nominal_input(me, Vec2::new(2.0, 2.0), 1.0, 0.2);
+        assert_eq!(u_hat, Vec2::new(0.2, 0.2));
+        let out = solve_exact(&rows, 0.2, u_hat).unwrap();
+        let ExactOutcome::Optimal { u, active, nominal_kept } = out else {
+            panic!("{out:?}");
+        };
+        assert!(!nominal_kept);
+        assert!(u.norm() <= 1e-12, "u = {u}");
+        assert_eq!(active, vec![0, 1]);
+        // Goal along the wall: slide along it.
+        let u_hat = nominal_input(me, Vec2::new(0.85, -2.0), 1.0, 0.2);
+        let out = solve_exact(&rows, 0.2, u_hat).unwrap();
+        assert_eq!(out, ExactOutcome::Optimal { u: Vec2::new(0.0, -0.2), active: vec![0, 5], nominal_kept: true });
+    }
+
+    #[test]
+    fn nominal_is_kept_when_safe() {
+        let p = params();
+        let me = Vec2::new(0.0, 0.0);
+        let wall = Segment::new(Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0));
+        let rows = vec![segment_row(me, &wall, RowKind::Wall { segment: 0 }, &p)];
+        let u_hat = Vec2::new(0.2, 0.13);
+        let out = solve_exact(&rows, 0.2, u_hat).unwrap();
+        let ExactOutcome::Optimal { u, nominal_kept, .. } = out else { panic!("{out:?}") };
+        assert!(nominal_kept);
+        assert_eq!(u, u_hat);
+    }
+
+    #[test]
+    fn projection_onto_a_line_and_onto_the_box() {
+        // x + y <= 0 from (1, 1): projection (0, 0).
+        let out = solve_exact(&[row(1.0, 1.0, 0.0)], 5.0, Vec2::new(1.0, 1.0)).unwrap();
+        let ExactOutcome::Optimal { u, active, .. } = out else { panic!() };
+        assert!(u.norm() < 1e-12);
+        assert_eq!(active, vec![0]);
+        // Nominal outside the box only: clipped.
+        let out = solve_exact(&[], 1.0, Vec2::new(3.0, -0.5)).unwrap();
+        let ExactOutcome::Optimal { u, active, .. } = out else { panic!() };
+        assert_eq!(u, Vec2::new(1.0, -0.5));
+        assert_eq!(active, vec![0]);
+    }
+
+    #[test]
+    fn a_row_infeasible_with_the_box_gets_a_certificate_that_uses_the_box() {
+        // u_x >= 2 with |u_x| <= 1.
+        let out = solve_exact(&[row(-1.0, 0.0, -2.0)], 1.0, Vec2::zeros()).unwrap();
+        let ExactOutcome::Infeasible { certificate } = out else { panic!("{out:?}") };
+        assert!(certificate.verifies());
+        assert!(certificate.terms.iter().any(|t| t.row.kind == RowKind::SpeedBox { side: BoxSide::XMax }));
+    }
+
+    #[test]
+    fn three_rows_witness_a_triangle_that_is_empty() {
+        // u_x >= 0.1, u_y >= 0.1, u_x + u_y <= 0.1.
+        let rows = [row(-1.0, 0.0, -0.1), row(0.0, -1.0, -0.1), row(1.0, 1.0, 0.1)];
+        let out = solve_exact(&rows, 1.0, Vec2::zeros()).unwrap();
+        let ExactOutcome::Infeasible { certificate } = out else { panic!("{out:?}") };
+        assert!(certificate.verifies());
+        assert_eq!(certificate.terms.len(), 3);
+        let (r, s) = certificate.combination();
+        assert!(r.norm() < 1e-12 && s < 0.0);
+    }
+
+    #[test]
+    fn zero_row_with_negative_bound_is_infeasible_alone() {
+        let out = solve_exact(&[row(0.0, 0.0, -1.0)], 1.0, Vec2::zeros()).unwrap();
+        let ExactOutcome::Infeasible { certificate } = out else { panic!("{out:?}") };
+        assert_eq!(certificate.terms.len(), 1);
+        assert!(certificate.verifies());
+    }
+
+    #[test]
+    fn forged_certificates_do_not_verify() {
+        let c = FarkasCertificate { terms: vec![FarkasTerm { index: 0, row: row(1.0, 0.0, 0.0), y: 1.0 }], alpha: 1.0 };
+        assert!(!c.verifies());
+        let c = FarkasCertificate {
+            terms: vec![
+                FarkasTerm { index: 0, row: row(1.0, 0.0, -1.0), y: -1.0 },
+                FarkasTerm { index: 1, row: row(-1.0, 0.0, 3.0), y: -1.0 },
+            ],
+            alpha: 1.0,
+        };
+        assert!(!c.verifies());
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        assert_eq!(solve_exact(&[row(f64::NAN, 0.0, 0.0)], 1.0, Vec2::zeros()), Err(QpInputError::NonFiniteRow { index: 0 }));
+        assert!(solve_exact(&[], -1.0, Vec2::zeros()).is_err());
+        assert!(solve_exact(&[], 1.0, Vec2::new(f64::INFINITY, 0.0)).is_err());
+    }
+}

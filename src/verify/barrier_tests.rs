@@ -1,0 +1,333 @@
+//! Tests of the barrier obligations on the reference's example plans and on
+//! small plans with known answers.
+
+use super::barrier::*;
+use crate::barrier::configuration::{evaluate, Config, Property, Solver, Status, TeamModel};
+use crate::barrier::worst_case::structured_cases;
+use crate::cert::model::{Obligation, Verdict};
+use crate::geom::Vec2;
+use crate::plan::Plan;
+
+fn load(name: &str) -> Plan {
+    let path = format!("{}/specs/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("spec file");
+    crate::plan::load(&path, &text).expect("valid plan")
+}
+
+fn settings(samples: u64) -> BarrierSettings {
+    BarrierSettings { seed: 7, samples, confidence: 0.99 }
+}
+
+type Out = (Vec<Obligation>, Vec<(String, String)>);
+
+fn render(r: &Out) -> String {
+    let mut s = serde_json::to_string_pretty(&r.0).unwrap();
+    for (n, t) in &r.1 {
+        s.push_str(n);
+        s.push_str(t);
+    }
+    s
+}
+
+fn find<'a>(r: &'a Out, id: &str) -> &'a Obligation {
+    r.0.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}: {:?}", r.0.iter().map(|o| &o.id).collect::<Vec<_>>()))
+}
+
+fn file<'a>(r: &'a Out, name: &str) -> &'a str {
+    &r.1.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no file {name}")).1
+}
+
+const PROPS: [&str; 5] = ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept"];
+
+#[test]
+fn every_example_plan_gets_all_obligations_deterministically() {
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    for name in ["paper-example-1", "paper-example-2-1", "paper-example-2", "paper-example-3"] {
+        let plan = load(name);
+        for (t, team) in plan.teams.iter().enumerate() {
+            let s = settings(300);
+            let a = barrier_obligations(&plan, t, None, &s);
+            let b = barrier_obligations(&plan, t, None, &s);
+            let c = one.install(|| barrier_obligations(&plan, t, None, &s));
+            assert_eq!(render(&a), render(&b), "{name}: not repeatable");
+            assert_eq!(render(&a), render(&c), "{name}: depends on the thread count");
+            for p in PROPS {
+                let o = find(&a, &format!("barrier/{}/sampled/{p}", team.name));
+                assert_eq!(o.family, "barrier");
+                assert_eq!(o.evidence["samples"], 300);
+                assert!(o.evidence["upper_bound"].as_f64().unwrap() > 0.0);
+                assert!(o.evidence["worst_case"]["structured_cases"].as_u64().unwrap() > 0, "{name} {p}");
+                // Failures and verdict agree; files named by the obligation exist.
+                let failures = o.evidence["failures"].as_u64().unwrap();
+                assert_eq!(failures == 0, o.verdict == Verdict::Statistical, "{name} {p}: {:?}", o.evidence);
+                for f in &o.files {
+                    file(&a, f);
+                }
+            }
+            find(&a, &format!("barrier/{}/deadlock-precondition", team.name));
+            let has_roadmap = a.0.iter().any(|o| o.id.ends_with("/roadmap-coverage"));
+            assert_eq!(has_roadmap, plan.roadmap.is_some());
+            // A different seed changes the samples.
+            let d = barrier_obligations(&plan, t, None, &BarrierSettings { seed: 8, ..s });
+            assert_ne!(render(&a), render(&d));
+        }
+    }
+}
+
+#[test]
+fn example_1_person_pins_robots_against_walls() {
+    // Section 3.3.4 shows (9) feasible for one obstacle alone; with a wall on the
+    // other side (h = 0 for both) the QP is infeasible: refuted, re-checked, certified.
+    let plan = load("paper-example-1");
+    let r = barrier_obligations(&plan, 0, None, &settings(1000));
+    let o = find(&r, "barrier/swarm/sampled/feasible");
+    assert_eq!(o.verdict, Verdict::Refuted);
+    let text = file(&r, "barrier-swarm-sampled-feasible.json");
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let first = &v["configurations"][0];
+    assert_eq!(first["recheck"]["confirmed"], true);
+    assert!(!first["farkas"].as_array().unwrap().is_empty());
+    let re = recheck_counterexample(&plan, 0, text).unwrap();
+    assert!(re.iter().all(|x| matches!(x, Recheck::Confirmed { .. })), "{re:?}");
+    let w = find(&r, "barrier/swarm/worst-case/feasible");
+    assert_eq!(w.verdict, Verdict::Refuted);
+    // The roadmap of example 1 covers the sampled starts and keeps its clearance.
+    let rm = find(&r, "barrier/swarm/roadmap-coverage");
+    assert_eq!(rm.verdict, Verdict::Statistical, "{:?}", rm.evidence);
+}
+
+#[test]
+fn a_huge_dt_makes_step_safe_refuted() {
+    let mut plan = load("paper-example-2-1");
+    let small = barrier_obligations(&plan, 0, None, &settings(300));
+    assert_eq!(find(&small, "barrier/swarm/sampled/step-safe").verdict, Verdict::Statistical);
+    plan.controller.dt = 5.0;
+    let r = barrier_obligations(&plan, 0, None, &settings(300));
+    let o = find(&r, "barrier/swarm/sampled/step-safe");
+    assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.evidence);
+    assert!(o.evidence["worst_margins"][0]["margin"].as_f64().unwrap() < 0.0);
+    let text = file(&r, "barrier-swarm-sampled-step-safe.json");
+    let re = recheck_counterexample(&plan, 0, text).unwrap();
+    assert!(!re.is_empty() && re.iter().all(|x| matches!(x, Recheck::Confirmed { .. })), "{re:?}");
+}
+
+const TWO_OBSTACLES: &str = r#"{
+  "swarmcheck": 1,
+  "name": "two-obstacles",
+  "workspace": {
+    "boundary": [[0, 0], [4, 0], [4, 2], [0, 2]],
+    "regions": {
+      "A": { "polygon": [[0, 0], [2, 0], [2, 2], [0, 2]] },
+      "B": { "polygon": [[2, 0], [4, 0], [4, 2], [2, 2]] }
+    }
+  },
+  "robots": { "safety_distance": 0.15, "max_speed": 0.2, "gamma": 50.0 },
+  "controller": { "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 },
+  "dynamic_obstacles": [
+    { "name": "p1", "max_speed": 0.1 },
+    { "name": "p2", "max_speed": 0.1, "speed_norm": "linf" }
+  ],
+  "teams": [{
+    "name": "solo",
+    "spec": { "swarm": "G F A & G F B" },
+    "groups": [ { "name": "g", "robots": 1, "run": "A B" } ]
+  }]
+}"#;
+
+#[test]
+fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_certificate() {
+    let plan = crate::plan::load("two-obstacles.json", TWO_OBSTACLES).unwrap();
+    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let w = find(&r, "barrier/solo/worst-case/feasible");
+    assert_eq!(w.verdict, Verdict::Refuted, "{:?}", w.evidence);
+    let text = file(&r, "barrier-solo-worst-case-feasible.json");
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let c = &v["configurations"][0];
+    assert_eq!(c["recheck"]["confirmed"], true);
+    let farkas = c["farkas"].as_array().unwrap();
+    assert!(!farkas.is_empty());
+    assert!(farkas[0]["margin"].as_f64().unwrap() > 0.0);
+    assert!(farkas[0]["terms"].as_array().unwrap().iter().any(|t| t["row"].as_str().unwrap().starts_with("Obstacle")));
+    assert_eq!(recheck_counterexample(&plan, 0, text).unwrap(), vec![Recheck::Confirmed { margin: recheck_margin(&plan, text) }]);
+
+    // Tampered: the second obstacle moved away; the configuration stays valid
+    // but the independent re-check no longer reproduces the failure.
+    let mut t: serde_json::Value = serde_json::from_str(text).unwrap();
+    let obstacles = t["configurations"][0]["configuration"]["obstacles"].as_array_mut().unwrap();
+    let robot = &v["configurations"][0]["configuration"]["robots"][0]["position"];
+    let (rx, ry) = (robot[0].as_f64().unwrap(), robot[1].as_f64().unwrap());
+    for o in obstacles.iter_mut() {
+        // Far from the robot, inside the boundary.
+        o["position"] = serde_json::json!([if rx < 2.0 { 3.8 } else { 0.2 }, if ry < 1.0 { 1.8 } else { 0.2 }]);
+    }
+    let tampered = serde_json::to_string(&t).unwrap();
+    let re = recheck_counterexample(&plan, 0, &tampered).unwrap();
+    assert!(matches!(&re[0], Recheck::NotReproduced { .. }), "{re:?}");
+}
+
+fn recheck_margin(plan: &Plan, text: &str) -> f64 {
+    match &recheck_counterexample(plan, 0, text).unwrap()[0] {
+        Recheck::Confirmed { margin } => *margin,
+        r => panic!("{r:?}"),
+    }
+}
+
+#[test]
+fn a_moved_robot_in_a_step_counterexample_fails_the_recheck() {
+    let mut plan = load("paper-example-2-1");
+    plan.controller.dt = 5.0;
+    let r = barrier_obligations(&plan, 0, None, &settings(100));
+    let text = file(&r, "barrier-swarm-sampled-step-safe.json");
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    // Put a robot on top of another: a placement rule breaks, nothing is confirmed.
+    let robots = v["configurations"][0]["configuration"]["robots"].as_array_mut().unwrap();
+    let p0 = robots[0]["position"].clone();
+    robots[1]["position"] = p0;
+    let re = recheck_counterexample(&plan, 0, &serde_json::to_string(&v).unwrap()).unwrap();
+    assert!(matches!(&re[0], Recheck::NotReproduced { .. }), "{re:?}");
+}
+
+#[test]
+fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
+    // Example 2.1: the corner of region A at the boundary (0, 3): D_s from both walls.
+    let plan = load("paper-example-2-1");
+    let model = TeamModel::new(&plan, 0, None).unwrap();
+    let base = (0..50u64)
+        .find_map(|k| {
+            let s = crate::barrier::campaign::CampaignSettings {
+                seed: 3,
+                team_index: 0,
+                samples: 1,
+                keep_worst: 1,
+                keep_failures: 1,
+                max_attempts: 200,
+            };
+            crate::barrier::campaign::generate(&model, &s, k)
+        })
+        .unwrap();
+    let cases = structured_cases(&model, &base);
+    let corners: Vec<&Config> = cases.iter().filter(|(n, _)| n == "corner").map(|(_, c)| c).collect();
+    assert!(!corners.is_empty());
+    let ds = plan.robots.safety_distance;
+    let g = model.moves[base.move_index].group;
+    let focus = model.group_of.iter().position(|&x| x == g).unwrap();
+    for c in corners {
+        let p = c.robots[focus];
+        let mut d: Vec<f64> = model.walls.iter().map(|w| w.distance_to_point(p)).collect();
+        d.sort_by(f64::total_cmp);
+        let e = evaluate(&model, c, Solver::Primary);
+        assert_eq!(e.checks[Property::Feasible.index()].status, Status::Holds);
+        assert_eq!(e.checks[Property::StepSafe.index()].status, Status::Holds);
+        if (d[0] - ds).abs() < 1e-6 && (d[1] - ds).abs() < 1e-6 {
+            // Pinned by two walls: the input never points into either.
+            let u = e.inputs[focus];
+            for w in &model.walls {
+                let q = w.closest_point(p);
+                if (p - q).norm() < ds + 1e-6 {
+                    assert!((q - p).dot(&u) <= 1e-9, "input {u} into wall at {q}");
+                }
+            }
+        }
+    }
+    // The boundary corner itself, built by hand.
+    let mut c = base.clone();
+    let corner = Vec2::new(ds, 3.0 - ds);
+    c.robots[focus] = corner;
+    if model.valid(&c) {
+        let e = evaluate(&model, &c, Solver::Primary);
+        assert_eq!(e.checks[Property::StepSafe.index()].status, Status::Holds);
+    }
+}
+
+#[test]
+fn reachable_occupancies_restrict_the_moves() {
+    let plan = load("paper-example-2-1");
+    // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
+    let reach = Reachable { occupancies: vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]] };
+    let r = barrier_obligations(&plan, 0, Some(&reach), &settings(200));
+    let o = find(&r, "barrier/swarm/sampled/feasible");
+    // D -> A twice in g1's controller: from the prefix state and from the loop.
+    assert_eq!(o.evidence["moves"], 2);
+    assert!(o.evidence["unreachable_moves"].as_u64().unwrap() >= 3);
+    assert!(o.method.assumptions[0].contains("temporal check"));
+}
+
+#[test]
+#[ignore]
+fn measure_samples_per_second() {
+    let plan = load("paper-example-1");
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let sps = pool.install(|| measure_throughput(&plan, 0));
+    println!("paper-example-1 team 0: {sps:.0} samples per second (2 threads)");
+    let t0 = std::time::Instant::now();
+    let r = pool.install(|| barrier_obligations(&plan, 0, None, &settings(100_000)));
+    println!("whole barrier family at 100000 samples: {:?} ({} obligations)", t0.elapsed(), r.0.len());
+    for name in ["paper-example-2-1", "paper-example-2", "paper-example-3"] {
+        let plan = load(name);
+        let t0 = std::time::Instant::now();
+        for t in 0..plan.teams.len() {
+            pool.install(|| barrier_obligations(&plan, t, None, &settings(100_000)));
+        }
+        println!("{name}: whole barrier family at 100000 samples per team: {:?}", t0.elapsed());
+    }
+}
+
+fn wall_plan(roadmap: &str) -> Plan {
+    let text = format!(
+        r#"{{
+  "swarmcheck": 1,
+  "name": "wall-before-goal",
+  "workspace": {{
+    "boundary": [[0, 0], [4, 0], [4, 2], [0, 2]],
+    "regions": {{
+      "A": {{ "polygon": [[0, 0], [2, 0], [2, 2], [0, 2]], "goal": [0.5, 1.0] }},
+      "B": {{ "polygon": [[2, 0], [4, 0], [4, 2], [2, 2]], "goal": [3.0, 1.0] }}
+    }},
+    "walls": [ [[1.0, 0.5], [1.0, 1.5]] ]
+  }},
+  "robots": {{ "safety_distance": 0.15, "max_speed": 0.2, "gamma": 50.0 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 }}
+  {roadmap},
+  "teams": [{{
+    "name": "solo",
+    "spec": {{ "swarm": "G F A & G F B" }},
+    "groups": [ {{ "name": "g", "robots": 1, "run": "B A" }} ]
+  }}]
+}}"#
+    );
+    crate::plan::load("wall.json", &text).unwrap()
+}
+
+#[test]
+fn a_wall_between_robot_and_goal_is_a_deadlock_unless_the_roadmap_routes_around() {
+    // Point Q of Fig. 4(a): D_s behind the wall on the perpendicular from the goal.
+    let plan = wall_plan("");
+    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let d = find(&r, "barrier/solo/deadlock-precondition");
+    assert_eq!(d.verdict, Verdict::Refuted, "{:?}", d.evidence);
+    assert!(d.evidence["structured_unmitigated"].as_u64().unwrap() > 0);
+    let text = file(&r, "barrier-solo-deadlock-precondition.json");
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let q = v["configurations"].as_array().unwrap().iter().find(|c| c["origin"] == "wall-before-goal").unwrap();
+    let p = &q["configuration"]["robots"][0]["position"];
+    assert!((p[0].as_f64().unwrap() - 1.15).abs() < 1e-5 && (p[1].as_f64().unwrap() - 1.0).abs() < 1e-5, "{p}");
+    assert_eq!(q["recheck"]["confirmed"], true);
+
+    let plan = wall_plan(
+        r#", "roadmap": { "nodes": { "n1": [1.5, 1.8], "n2": [0.5, 1.8], "n3": [3.0, 1.8] },
+                         "edges": [["n1", "n2"], ["n1", "n3"]] }"#,
+    );
+    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let d = find(&r, "barrier/solo/deadlock-precondition");
+    assert_eq!(d.verdict, Verdict::Statistical, "{:?}", d.evidence);
+    assert!(d.evidence["structured_wall_before_goal_stopped"].as_u64().unwrap() > 0);
+    let c = find(&r, "barrier/solo/roadmap-coverage");
+    assert_eq!(c.verdict, Verdict::Statistical, "{:?}", c.evidence);
+
+    // A node too close to the wall is a roadmap fault.
+    let plan = wall_plan(r#", "roadmap": { "nodes": { "n1": [1.05, 1.8], "n2": [1.05, 1.0] }, "edges": [["n1", "n2"]] }"#);
+    let r = barrier_obligations(&plan, 0, None, &settings(100));
+    let c = find(&r, "barrier/solo/roadmap-coverage");
+    assert_eq!(c.verdict, Verdict::Refuted);
+    assert!(!c.evidence["clearance_faults"].as_array().unwrap().is_empty());
+}

@@ -1,0 +1,143 @@
+//! `recheck` confirms what the tool wrote and rejects a certificate with one
+//! piece of evidence changed, for each family.
+
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+use swarmcheck::cert::model::Certificate;
+use swarmcheck::recheck::{recheck, Check, Environment};
+use swarmcheck::verify::{verify, Options};
+
+struct Env(PathBuf);
+
+impl Environment for Env {
+    fn read(&self, rel: &str) -> Option<String> {
+        std::fs::read_to_string(self.0.join(rel)).ok()
+    }
+    fn z3(&self, script: &str) -> Result<String, String> {
+        let f = self.0.join("recheck-query.smt2");
+        std::fs::write(&f, script).map_err(|e| e.to_string())?;
+        let out = std::process::Command::new("z3").arg("-smt2").arg(&f).output().map_err(|e| e.to_string())?;
+        Ok(String::from_utf8_lossy(&out.stdout).lines().next().unwrap_or_default().to_string())
+    }
+}
+
+struct Fixture {
+    dir: tempfile::TempDir,
+    plan: swarmcheck::plan::Plan,
+    bytes: Vec<u8>,
+    cert: Value,
+}
+
+fn fixture(path: &str) -> Fixture {
+    let bytes = std::fs::read(path).unwrap();
+    let plan = swarmcheck::plan::load(path, std::str::from_utf8(&bytes).unwrap()).unwrap();
+    let opts = Options { samples: 2000, ..Options::default() };
+    let v = verify(&plan, &format!("{:x}", Sha256::digest(&bytes)), &opts);
+    let dir = tempfile::tempdir().unwrap();
+    swarmcheck::cert::output::write(dir.path(), &v, &plan).unwrap();
+    let cert = serde_json::to_value(&v.certificate).unwrap();
+    Fixture { dir, plan, bytes, cert }
+}
+
+fn failures(f: &Fixture, cert: &Value) -> Vec<(String, String)> {
+    let c: Certificate = serde_json::from_value(cert.clone()).unwrap();
+    let r = recheck(&c, &f.plan, &f.bytes, &Env(f.dir.path().to_path_buf()));
+    r.items.into_iter().filter_map(|(w, c)| if let Check::Failed(m) = c { Some((w, m)) } else { None }).collect()
+}
+
+fn obligation<'a>(cert: &'a mut Value, id: &str) -> &'a mut Value {
+    cert["obligations"].as_array_mut().unwrap().iter_mut().find(|o| o["id"] == id).unwrap_or_else(|| panic!("no {id}"))
+}
+
+fn assert_rejected(f: &Fixture, cert: &Value, id: &str) {
+    let fails = failures(f, cert);
+    assert!(fails.iter().any(|(w, _)| w == id), "expected {id} to fail the re-check, failures: {fails:?}");
+}
+
+#[test]
+fn untouched_certificates_stand() {
+    for p in ["specs/paper-example-1.json", "specs/paper-example-2-1.json"] {
+        let f = fixture(p);
+        assert!(failures(&f, &f.cert).is_empty(), "{p}: {:?}", failures(&f, &f.cert));
+    }
+}
+
+#[test]
+fn a_changed_lasso_state_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "temporal/swarm/swarm/3");
+    let st = &mut o["evidence"]["lasso"]["cycle"][2]["groups"]["T13"];
+    *st = serde_json::json!({ "at": "l0", "region": "G" });
+    assert_rejected(&f, &c, "temporal/swarm/swarm/3");
+    // A changed proposition list is caught too.
+    let mut c = f.cert.clone();
+    obligation(&mut c, "temporal/swarm/swarm/3")["evidence"]["lasso"]["prefix"][0]["true"] = serde_json::json!(["A"]);
+    assert_rejected(&f, &c, "temporal/swarm/swarm/3");
+}
+
+#[test]
+fn a_changed_state_count_of_the_deadlock_search_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "sync/swarm/deadlock");
+    let n = o["method"]["states"].as_u64().unwrap();
+    o["method"]["states"] = serde_json::json!(n + 1);
+    assert_rejected(&f, &c, "sync/swarm/deadlock");
+}
+
+#[test]
+fn a_moved_robot_of_a_capacity_placement_and_a_changed_distance_are_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "geometry/capacity/swarm/A")["evidence"]["placement"][1] =
+        obligation(&mut f.cert.clone(), "geometry/capacity/swarm/A")["evidence"]["placement"][0].clone();
+    assert_rejected(&f, &c, "geometry/capacity/swarm/A");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "geometry/goal-clearance/B")["evidence"]["wall_distance"] = serde_json::json!(0.5);
+    assert_rejected(&f, &c, "geometry/goal-clearance/B");
+}
+
+#[test]
+fn a_flipped_smt_verdict_and_an_edited_proof_script_are_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "barrier/swarm/joint-feasibility")["verdict"] = serde_json::json!("proved");
+    assert_rejected(&f, &c, "barrier/swarm/joint-feasibility");
+    let script = Path::new(f.dir.path()).join("proofs/paper-example-1/swarm-decentralized-split.smt2");
+    let text = std::fs::read_to_string(&script).unwrap();
+    std::fs::write(&script, text.replacen("(assert", "(assert false)\n(assert", 1)).unwrap();
+    assert_rejected(&f, &f.cert, "barrier/swarm/decentralized-split");
+}
+
+#[test]
+fn a_changed_plan_is_rejected() {
+    let mut f = fixture("specs/paper-example-2-1.json");
+    f.bytes.push(b'\n');
+    let fails = failures(&f, &f.cert);
+    assert!(fails.iter().any(|(w, _)| w == "plan hash"), "{fails:?}");
+}
+
+#[test]
+fn a_moved_obstacle_in_an_infeasibility_counterexample_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let file = f.dir.path().join("counterexamples/paper-example-1/barrier-swarm-worst-case-feasible.json");
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    for c in doc["configurations"].as_array_mut().unwrap() {
+        c["configuration"]["obstacles"][0]["position"] = serde_json::json!([0.2, 2.2]);
+    }
+    std::fs::write(&file, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    assert_rejected(&f, &f.cert, "barrier/swarm/worst-case/feasible");
+}
+
+#[test]
+fn a_changed_sample_count_is_rejected() {
+    let f = fixture("specs/paper-example-2-1.json");
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "barrier/swarm/sampled/step-safe");
+    let n = o["evidence"]["checked"].as_u64().unwrap();
+    o["evidence"]["checked"] = serde_json::json!(n * 10);
+    assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
+}

@@ -1,0 +1,142 @@
+//! Differential test against SPIN: random small plans (2 to 4 groups, random
+//! runs with dots and prefixes) and random X-free formulas (from the grammar
+//! and from templates: mutual exclusion, gathering, response, persistence)
+//! are verified by swarmcheck and by SPIN on the exported Promela under weak
+//! fairness (`pan -a -f`). Any disagreement fails with the plan printed.
+//! Needs `spin` and `cc` (.ci/run installs spin).
+
+use std::process::Command;
+
+use swarmcheck::check::promela::to_promela;
+use swarmcheck::check::verify::{check_formula, Outcome};
+use swarmcheck::check::Scope;
+use swarmcheck::skeleton::Composition;
+
+const REGIONS: [&str; 4] = ["A", "B", "C", "D"];
+
+/// A small deterministic generator (SplitMix64), so a failing case is reproducible from its index.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+fn random_run(rng: &mut Rng) -> String {
+    let mut token = |rng: &mut Rng| {
+        let r = REGIONS[rng.below(4)];
+        if rng.below(3) == 0 {
+            format!("{r}*")
+        } else {
+            r.to_string()
+        }
+    };
+    let prefix: Vec<String> = (0..rng.below(3).saturating_sub(1)).map(|_| token(rng)).collect();
+    let cycle: Vec<String> = (0..1 + rng.below(4)).map(|_| token(rng)).collect();
+    if prefix.is_empty() {
+        cycle.join(" ")
+    } else {
+        format!("{} ; {}", prefix.join(" "), cycle.join(" "))
+    }
+}
+
+fn random_formula(rng: &mut Rng, depth: usize) -> String {
+    let atom = |rng: &mut Rng| REGIONS[rng.below(4)].to_string();
+    if depth == 0 {
+        return atom(rng);
+    }
+    let a = random_formula(rng, depth - 1);
+    match rng.below(9) {
+        0 => format!("!({a})"),
+        1 => format!("({a}) & ({})", random_formula(rng, depth - 1)),
+        2 => format!("({a}) | ({})", random_formula(rng, depth - 1)),
+        3 => format!("F ({a})"),
+        4 => format!("G ({a})"),
+        5 => format!("({a}) U ({})", random_formula(rng, depth - 1)),
+        6 => format!("({a}) R ({})", random_formula(rng, depth - 1)),
+        7 => format!("({a}) -> ({})", random_formula(rng, depth - 1)),
+        _ => atom(rng),
+    }
+}
+
+fn template(rng: &mut Rng) -> String {
+    let mut r = || REGIONS[rng.below(4)];
+    let (a, b, c) = (r(), r(), r());
+    match rng.below(5) {
+        0 => format!("G !({a} & {b})"),
+        1 => format!("G F ({a} & {b} & !{c})"),
+        2 => format!("G ({a} -> F {b})"),
+        3 => format!("F G ({a} | {b})"),
+        _ => format!("G F {a} & G F {b}"),
+    }
+}
+
+fn plan_json(rng: &mut Rng) -> String {
+    let groups: Vec<String> =
+        (0..2 + rng.below(3)).map(|g| format!(r#"{{ "name": "g{g}", "robots": 1, "run": "{}" }}"#, random_run(rng))).collect();
+    format!(
+        r#"{{ "swarmcheck": 1, "name": "random",
+  "workspace": {{ "boundary": [[0,0],[2,0],[2,2],[0,2]],
+    "regions": {{ "A": {{ "polygon": [[0,0],[1,0],[1,1],[0,1]] }}, "B": {{ "polygon": [[1,0],[2,0],[2,1],[1,1]] }},
+                 "C": {{ "polygon": [[1,1],[2,1],[2,2],[1,2]] }}, "D": {{ "polygon": [[0,1],[1,1],[1,2],[0,2]] }} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "true" }}, "groups": [{}] }}] }}"#,
+        groups.join(", ")
+    )
+}
+
+/// SPIN's verdict: Some(true) when it finds a fair acceptance cycle, None when its search was cut short.
+fn spin_violates(model: &str, dir: &std::path::Path) -> Option<bool> {
+    std::fs::write(dir.join("m.pml"), model).unwrap();
+    let run = |cmd: &str, args: &[&str]| {
+        Command::new(cmd).args(args).current_dir(dir).output().unwrap_or_else(|e| panic!("cannot run {cmd}: {e}"))
+    };
+    let o = run("spin", &["-a", "m.pml"]);
+    assert!(o.status.success(), "spin -a failed: {}\n{model}", String::from_utf8_lossy(&o.stdout));
+    let o = run("cc", &["-O1", "-DNOREDUCE", "-DNFAIR=3", "-o", "pan", "pan.c"]);
+    assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
+    let out = String::from_utf8_lossy(&run("./pan", &["-a", "-f", "-m2000000"]).stdout).to_string();
+    assert!(out.contains("errors:"), "unexpected pan output:\n{out}");
+    if !out.contains("errors: 0") {
+        // A fair acceptance cycle was found and written as a trail: a violation.
+        return Some(true);
+    }
+    // No error, but a search cut short by the depth bound is no verdict.
+    (!out.contains("max search depth too small")).then_some(false)
+}
+
+#[test]
+fn swarmcheck_and_spin_agree_on_random_plans() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x5eed_2026);
+    let cases = 40;
+    let mut violated = 0;
+    for k in 0..cases {
+        let text = plan_json(&mut rng);
+        let plan = swarmcheck::plan::load("random.json", &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let formula_text = if k % 2 == 0 { template(&mut rng) } else { random_formula(&mut rng, 3) };
+        let f = swarmcheck::ltl::parse(&formula_text).unwrap();
+        let team = &plan.teams[0];
+        let ours = check_formula(&[team], 4, &REGIONS, &f, Scope::Team, 1_000_000);
+        let ours = match ours {
+            Outcome::Holds { .. } => false,
+            Outcome::Violated { .. } => true,
+            Outcome::Inconclusive { reason, .. } => panic!("case {k}: inconclusive ({reason}) on {formula_text}\n{text}"),
+        };
+        let comp = Composition::new(team, 4).unwrap();
+        let model = to_promela(&comp, &REGIONS, Some(&f), Scope::Team);
+        let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search\n{text}"));
+        assert_eq!(ours, spin, "case {k}: swarmcheck says violated={ours}, SPIN says violated={spin} for {formula_text}\nplan:\n{text}");
+        violated += usize::from(ours);
+    }
+    // Both verdicts occur, so the comparison is not vacuous.
+    assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
+}
