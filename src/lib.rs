@@ -12,6 +12,7 @@ pub mod geom;
 pub mod ltl;
 pub mod plan;
 pub mod recheck;
+pub mod simulation;
 pub mod skeleton;
 pub mod smt;
 pub mod verify;

@@ -61,6 +61,9 @@ enum Command {
         /// Global states explored per temporal check before the verdict becomes inconclusive.
         #[arg(long, default_value_t = 5_000_000)]
         max_states: u64,
+        /// Randomized closed-loop runs of the simulation family.
+        #[arg(long, default_value_t = swarmcheck::simulation::DEFAULT_RUNS)]
+        runs: usize,
         /// Do not write any file (print only).
         #[arg(long)]
         no_write: bool,
@@ -174,7 +177,7 @@ fn main() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Verify { plan: path, out, format, only, seed, samples, confidence, max_states, no_write, junit, sarif } => {
+        Command::Verify { plan: path, out, format, only, seed, samples, confidence, max_states, runs, no_write, junit, sarif } => {
             let families = if only.is_empty() { FAMILIES.iter().map(|s| s.to_string()).collect() } else { only };
             for f in &families {
                 if !FAMILIES.contains(&f.as_str()) {
@@ -190,7 +193,7 @@ fn main() -> ExitCode {
                 Err(code) => return code,
             };
             let sha = format!("{:x}", Sha256::digest(&bytes));
-            let opts = Options { families, seed, samples, confidence, max_states };
+            let opts = Options { families, seed, samples, confidence, max_states, simulation_runs: runs };
             let t0 = Instant::now();
             let v = verify::verify(&plan, &sha, &opts);
             let total = t0.elapsed();

@@ -33,7 +33,7 @@ struct Fixture {
 fn fixture(path: &str) -> Fixture {
     let bytes = std::fs::read(path).unwrap();
     let plan = swarmcheck::plan::load(path, std::str::from_utf8(&bytes).unwrap()).unwrap();
-    let opts = Options { samples: 2000, ..Options::default() };
+    let opts = Options { samples: 2000, simulation_runs: 2, ..Options::default() };
     let v = verify(&plan, &format!("{:x}", Sha256::digest(&bytes)), &opts);
     let dir = tempfile::tempdir().unwrap();
     swarmcheck::cert::output::write(dir.path(), &v, &plan).unwrap();

@@ -134,7 +134,7 @@ mod tests {
         assert!(r0["message"]["text"].as_str().unwrap_or_default().contains("G !"));
         // groups[1].run is T12's run; the obligation without plan_path sits on line 1.
         assert_eq!(results[1]["level"], "warning");
-        assert_eq!(results[1]["locations"][0]["physicalLocation"]["region"]["startLine"], line_of(&text, "\"T12\""));
+        assert_eq!(results[1]["locations"][0]["physicalLocation"]["region"]["startLine"], line_of(&text, "\"run\": \"G* C G E* G A*\""));
         assert_eq!(results[2]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
         let rules: Vec<&str> =
             v["runs"][0]["tool"]["driver"]["rules"].as_array().into_iter().flatten().filter_map(|r| r["id"].as_str()).collect();

@@ -13,7 +13,7 @@
 //! The edge of its frontier is the product (`check::product`); the lasso is
 //! extracted from the SCC by `check::lasso`.
 
-use crate::check::product::{Marks, Product, ProductEdge};
+use crate::check::product::{Marks, Product};
 
 /// The answer of the emptiness check.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -40,9 +40,12 @@ pub struct Search {
 const UNVISITED: u32 = 0;
 const DEAD: u32 = u32::MAX;
 
+/// A state on the depth-first stack. Its edges are `edges[start..]` of the
+/// shared edge stack once the frames above it are gone (theirs come after);
+/// `next` is the first one not yet followed.
 struct Frame {
     id: u32,
-    edges: Vec<ProductEdge>,
+    start: usize,
     next: usize,
 }
 
@@ -60,6 +63,8 @@ pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
     // visited states whose SCC is not finished, in dfs order
     let mut live: Vec<u32> = Vec::new();
     let mut todo: Vec<Frame> = Vec::new();
+    // the pending edges of every frame, as (target, marks)
+    let mut edges: Vec<(u32, Marks)> = Vec::new();
     let mut transitions = 0usize;
 
     let init = product.initial();
@@ -75,20 +80,19 @@ pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
             roots.push((count, 0));
             arcs.push(marks_in);
             live.push(id);
-            let edges = product.successors(id);
-            transitions += edges.len();
+            let start = edges.len();
+            transitions += product.push_successors(id, &mut edges);
             if product.num_states() > max_states {
                 return Search { result: Emptiness::LimitReached, states: product.num_states(), transitions };
             }
-            todo.push(Frame { id, edges, next: 0 });
+            todo.push(Frame { id, start, next: start });
         }
         let Some(top) = todo.last_mut() else {
             break;
         };
-        if top.next < top.edges.len() {
-            let e = &top.edges[top.next];
+        if top.next < edges.len() {
+            let (dst, marks) = edges[top.next];
             top.next += 1;
-            let (dst, marks) = (e.dst, e.marks);
             grow(&mut dfsnum, dst as usize + 1);
             match dfsnum[dst as usize] {
                 UNVISITED => pending = Some((dst, marks)),
@@ -117,6 +121,7 @@ pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
             }
         } else {
             let id = top.id;
+            edges.truncate(top.start);
             todo.pop();
             if roots.last().map(|&(r, _)| r) == Some(dfsnum[id as usize]) {
                 // `id` is the root of a finished, non-accepting SCC.

@@ -8,8 +8,8 @@
 //! SCC is never released once the run enters that SCC, although other groups
 //! keep moving. Time and space linear in the reachable composition.
 
-use crate::skeleton::{Composition, GlobalState, Step};
-use std::collections::{HashMap, VecDeque};
+use crate::skeleton::compose::{PackedStep, StateStore};
+use crate::skeleton::{Composition, GlobalState, GroupState, Step};
 
 /// A group that can wait forever at a barrier while the others go on.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -35,69 +35,81 @@ pub enum DeadlockOutcome {
 
 /// Breadth-first search of the reachable composition for a deadlock.
 pub fn find_deadlock(comp: &Composition<'_>, max_states: usize) -> DeadlockOutcome {
-    let mut states: Vec<GlobalState> = vec![comp.initial()];
-    let mut index: HashMap<GlobalState, u32> = HashMap::from([(states[0].clone(), 0)]);
-    let mut parent: Vec<Option<(u32, Step)>> = vec![None];
+    let k = comp.num_groups();
+    // Breadth-first numbering: the store's ids are the queue order.
+    let mut store = StateStore::new(k);
+    let _ = store.intern(&comp.packed_initial());
+    let mut parent: Vec<Option<(u32, PackedStep)>> = vec![None];
     let mut succ: Vec<Vec<u32>> = Vec::new();
-    let mut queue = VecDeque::from([0u32]);
     let mut transitions = 0usize;
-    while let Some(u) = queue.pop_front() {
-        let s = states[u as usize].clone();
-        if comp.is_deadlock(&s) {
-            return DeadlockOutcome::Violated { path: path_to(&states, &parent, u), deadlock: s, states: states.len(), transitions };
+    let (mut cur, mut buf) = (Vec::new(), Vec::new());
+    let mut u = 0u32;
+    while (u as usize) < store.len() {
+        cur.clear();
+        cur.extend_from_slice(store.get(u));
+        if (0..k).all(|g| !comp.code_enabled(g, cur[g])) {
+            let states = store.len();
+            return DeadlockOutcome::Violated { path: path_to(comp, &store, &parent, u), deadlock: comp.decode(&cur), states, transitions };
         }
         let mut out = Vec::new();
-        for (step, t) in comp.successors(&s) {
+        let mut full = false;
+        comp.packed_successors(&cur, &mut buf, |step, t| {
+            if full {
+                return;
+            }
             transitions += 1;
-            let v = match index.get(&t) {
-                Some(&v) => v,
-                None => {
-                    if states.len() >= max_states {
-                        return DeadlockOutcome::Inconclusive {
-                            reason: format!("more than {max_states} reachable global states"),
-                            states: states.len(),
-                            transitions,
-                        };
-                    }
-                    let v = states.len() as u32;
-                    states.push(t.clone());
-                    index.insert(t, v);
-                    parent.push(Some((u, step)));
-                    queue.push_back(v);
-                    v
+            let v = match store.find(t) {
+                Some(v) => v,
+                None if store.len() >= max_states => {
+                    full = true;
+                    return;
                 }
+                None => match store.intern(t) {
+                    Some((v, _)) => {
+                        parent.push(Some((u, step)));
+                        v
+                    }
+                    None => {
+                        full = true;
+                        return;
+                    }
+                },
             };
             out.push(v);
+        });
+        if full {
+            return DeadlockOutcome::Inconclusive {
+                reason: format!("more than {max_states} reachable global states"),
+                states: store.len(),
+                transitions,
+            };
         }
-        if succ.len() <= u as usize {
-            succ.resize(u as usize + 1, Vec::new());
-        }
-        succ[u as usize] = out;
+        succ.push(out);
+        u += 1;
     }
-    succ.resize(states.len(), Vec::new());
     let mut starved: Vec<Starved> = Vec::new();
     for scc in bottom_sccs(&succ) {
-        for g in 0..comp.num_groups() {
+        for g in 0..k {
             if starved.iter().any(|s| s.group == g) {
                 continue;
             }
-            let waits = scc.iter().all(|&v| matches!(states[v as usize][g], crate::skeleton::GroupState::At { waiting: true, .. }));
+            let waits = scc.iter().all(|&v| matches!(comp.code_state(g, store.get(v)[g]), GroupState::At { waiting: true, .. }));
             if waits {
                 // BFS numbering: the smallest id is the nearest to the start.
                 let v = scc.iter().copied().min().unwrap_or(0);
-                starved.push(Starved { group: g, path: path_to(&states, &parent, v), state: states[v as usize].clone() });
+                starved.push(Starved { group: g, path: path_to(comp, &store, &parent, v), state: comp.decode(store.get(v)) });
             }
         }
     }
     starved.sort_by_key(|s| s.group);
-    DeadlockOutcome::Holds { states: states.len(), transitions, starved }
+    DeadlockOutcome::Holds { states: store.len(), transitions, starved }
 }
 
-fn path_to(states: &[GlobalState], parent: &[Option<(u32, Step)>], mut v: u32) -> Vec<(GlobalState, Step)> {
+fn path_to(comp: &Composition<'_>, store: &StateStore, parent: &[Option<(u32, PackedStep)>], mut v: u32) -> Vec<(GlobalState, Step)> {
     let mut path = Vec::new();
-    while let Some((p, step)) = &parent[v as usize] {
-        path.push((states[*p as usize].clone(), step.clone()));
-        v = *p;
+    while let Some((p, step)) = parent[v as usize] {
+        path.push((comp.decode(store.get(p)), comp.unpack_step(step)));
+        v = p;
     }
     path.reverse();
     path

@@ -63,7 +63,7 @@ pub fn extract(product: &Product<'_, '_>, scc: &[u32]) -> Option<Lasso> {
         cycle_edges.extend(path);
     }
     let view = |edges: Vec<(u32, ProductEdge)>| -> Vec<(LassoState, Step)> {
-        edges.into_iter().map(|(s, e)| (LassoState { comp: product.comp_state(s).clone(), aut: product.aut_state(s) }, e.step)).collect()
+        edges.into_iter().map(|(s, e)| (LassoState { comp: product.comp_state(s), aut: product.aut_state(s) }, e.step)).collect()
     };
     Some(Lasso { prefix: view(prefix_edges), cycle: view(cycle_edges) })
 }

@@ -27,6 +27,9 @@ impl<'de> Deserialize<'de> for Point {
 pub struct WirePlan {
     pub swarmcheck: u64,
     pub name: String,
+    /// Optional free text (provenance of the numbers, design notes); an addition to plan-format.md.
+    #[serde(default)]
+    pub notes: Vec<String>,
     pub workspace: WireWorkspace,
     pub robots: WireRobots,
     pub controller: WireController,

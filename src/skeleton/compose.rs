@@ -11,6 +11,12 @@
 //! This module knows nothing of formulas or automata: it answers
 //! "what are the successors", "who is enabled" and "which regions are true".
 //! The lasso re-checker (`check::replay`) deliberately does not use it.
+//!
+//! For the explicit-state searches there is also a packed form, crate
+//! internal: one `u32` code per group, successors generated into a reused
+//! buffer by table lookups (`packed_successors`, in the same order as
+//! [`Composition::successors`]), and a `StateStore` interning packed states
+//! to dense ids.
 
 use crate::plan::{Group, Team};
 use std::fmt;
@@ -89,6 +95,8 @@ pub struct Composition<'a> {
     /// Per global label: the groups whose controller contains it (sorted).
     participants: Vec<Vec<usize>>,
     num_regions: usize,
+    /// Per group: the packed coding of its [`GroupState`]s.
+    codecs: Vec<Codec>,
 }
 
 impl<'a> Composition<'a> {
@@ -118,7 +126,8 @@ impl<'a> Composition<'a> {
                 }
             }
         }
-        Ok(Composition { groups, label_base, participants, num_regions })
+        let codecs = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base)).collect();
+        Ok(Composition { groups, label_base, participants, num_regions, codecs })
     }
 
     pub fn num_groups(&self) -> usize {
@@ -292,6 +301,321 @@ impl<'a> Composition<'a> {
     }
 }
 
+/// The packed coding of one group's [`GroupState`]s as `u32` codes: `2 q + w`
+/// for AT state `q` (`w` = waiting), `2 n + m` for MOVING along the `m`-th
+/// distinct transition (`n` controller states). Lookup tables per code and
+/// per transition make a step a few array reads.
+#[derive(Clone, Debug)]
+struct Codec {
+    /// Number of controller states.
+    n: u32,
+    /// Per controller state: the index of its first successor-list entry.
+    edge_base: Vec<u32>,
+    /// Per successor-list entry: the code of MOVING along it (entries with
+    /// the same source and target share their code).
+    depart_code: Vec<u32>,
+    /// Per successor-list entry: its target.
+    edge_to: Vec<u32>,
+    /// Per code: the group state it stands for.
+    decode: Vec<GroupState>,
+    /// Per code: the regions occupied (see [`Composition::group_regions`]).
+    regions: Vec<[usize; 2]>,
+    /// Per code: whether the group can step (see [`Composition::enabled`]).
+    enabled: Vec<bool>,
+    /// Per controller state: its global sync label, [`NO_LABEL`] if none.
+    label: Vec<u32>,
+}
+
+const NO_LABEL: u32 = u32::MAX;
+
+impl Codec {
+    fn new(group: &Group, label_base: usize) -> Codec {
+        let lts = &group.lts;
+        let n = lts.states.len();
+        let mut edge_base = Vec::with_capacity(n + 1);
+        let mut depart_code = Vec::new();
+        let mut edge_to = Vec::new();
+        let mut moving: Vec<(u32, u32)> = Vec::new();
+        for (q, succ) in lts.succ.iter().enumerate() {
+            edge_base.push(edge_to.len() as u32);
+            let first = moving.len();
+            for &to in succ {
+                let pair = (q as u32, to as u32);
+                let m = match moving[first..].iter().position(|&p| p == pair) {
+                    Some(i) => first + i,
+                    None => {
+                        moving.push(pair);
+                        moving.len() - 1
+                    }
+                };
+                depart_code.push((2 * n + m) as u32);
+                edge_to.push(to as u32);
+            }
+        }
+        edge_base.push(edge_to.len() as u32);
+        let mut decode: Vec<GroupState> = (0..2 * n).map(|c| GroupState::At { state: (c / 2) as u32, waiting: c % 2 == 1 }).collect();
+        decode.extend(moving.iter().map(|&(from, to)| GroupState::Moving { from, to }));
+        let st = &lts.states;
+        let regions = decode
+            .iter()
+            .map(|d| match *d {
+                GroupState::At { state, .. } => [st[state as usize].region; 2],
+                GroupState::Moving { from, to } => [st[from as usize].region, st[to as usize].region],
+            })
+            .collect();
+        let enabled = decode
+            .iter()
+            .map(|d| match *d {
+                GroupState::At { state, waiting } => !waiting && !lts.succ[state as usize].is_empty(),
+                GroupState::Moving { .. } => true,
+            })
+            .collect();
+        let label = st.iter().map(|s| s.sync.map_or(NO_LABEL, |l| (label_base + l) as u32)).collect();
+        Codec { n: n as u32, edge_base, depart_code, edge_to, decode, regions, enabled, label }
+    }
+
+    fn encode(&self, s: GroupState) -> Option<u32> {
+        match s {
+            GroupState::At { state, waiting } => (state < self.n).then_some(2 * state + waiting as u32),
+            GroupState::Moving { from, to } => {
+                let (lo, hi) = (*self.edge_base.get(from as usize)?, *self.edge_base.get(from as usize + 1)?);
+                let i = (lo..hi).find(|&e| self.edge_to[e as usize] == to)?;
+                Some(self.depart_code[i as usize])
+            }
+        }
+    }
+}
+
+/// A step of the packed composition ([`Composition::packed_successors`]):
+/// a [`Step`] without its list of released groups, which is the label's
+/// participants when `released` holds a label.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum PackedStep {
+    Depart { group: u32, from: u32, to: u32 },
+    Arrive { group: u32, from: u32, to: u32, released: u32 },
+    Stutter,
+}
+
+impl PackedStep {
+    /// The group that steps, `None` for the deadlock self-loop.
+    pub(crate) fn group(self) -> Option<usize> {
+        match self {
+            PackedStep::Depart { group, .. } | PackedStep::Arrive { group, .. } => Some(group as usize),
+            PackedStep::Stutter => None,
+        }
+    }
+}
+
+impl Composition<'_> {
+    /// The packed form of a global state (one code per group), `None` if it
+    /// has the wrong length or names a state or transition the controllers
+    /// lack.
+    pub(crate) fn encode(&self, s: &[GroupState]) -> Option<Vec<u32>> {
+        if s.len() != self.codecs.len() {
+            return None;
+        }
+        s.iter().zip(&self.codecs).map(|(&g, c)| c.encode(g)).collect()
+    }
+
+    /// The global state a packed state stands for.
+    pub(crate) fn decode(&self, s: &[u32]) -> GlobalState {
+        s.iter().zip(&self.codecs).map(|(&c, codec)| codec.decode[c as usize]).collect()
+    }
+
+    /// The packed initial state.
+    pub(crate) fn packed_initial(&self) -> Vec<u32> {
+        self.encode(&self.initial()).unwrap_or_default()
+    }
+
+    /// [`Self::group_regions`] of the code `code` of group `g`.
+    pub(crate) fn code_regions(&self, g: usize, code: u32) -> [usize; 2] {
+        self.codecs[g].regions[code as usize]
+    }
+
+    /// Whether group `g` can step with code `code` (see [`Self::enabled`]).
+    pub(crate) fn code_enabled(&self, g: usize, code: u32) -> bool {
+        self.codecs[g].enabled[code as usize]
+    }
+
+    /// The state of group `g` that code `code` stands for.
+    pub(crate) fn code_state(&self, g: usize, code: u32) -> GroupState {
+        self.codecs[g].decode[code as usize]
+    }
+
+    /// The number of codes of group `g`.
+    pub(crate) fn num_codes(&self, g: usize) -> usize {
+        self.codecs[g].decode.len()
+    }
+
+    /// The full [`Step`] of a packed step.
+    pub(crate) fn unpack_step(&self, p: PackedStep) -> Step {
+        match p {
+            PackedStep::Depart { group, from, to } => Step::Depart { group: group as usize, from: from as usize, to: to as usize },
+            PackedStep::Arrive { group, from, to, released } => Step::Arrive {
+                group: group as usize,
+                from: from as usize,
+                to: to as usize,
+                released: if released == NO_LABEL { Vec::new() } else { self.participants[released as usize].clone() },
+            },
+            PackedStep::Stutter => Step::Stutter,
+        }
+    }
+
+    /// [`Self::successors`] on packed states, in the same order: calls `f`
+    /// with each step and target; `buf` is scratch space.
+    pub(crate) fn packed_successors(&self, s: &[u32], buf: &mut Vec<u32>, mut f: impl FnMut(PackedStep, &[u32])) {
+        buf.clear();
+        buf.extend_from_slice(s);
+        let mut any = false;
+        for (g, codec) in self.codecs.iter().enumerate() {
+            let code = s[g];
+            let two_n = 2 * codec.n;
+            if code < two_n {
+                if code & 1 == 1 {
+                    continue;
+                }
+                let q = code >> 1;
+                let (lo, hi) = (codec.edge_base[q as usize], codec.edge_base[q as usize + 1]);
+                for e in lo..hi {
+                    any = true;
+                    buf[g] = codec.depart_code[e as usize];
+                    f(PackedStep::Depart { group: g as u32, from: q, to: codec.edge_to[e as usize] }, buf);
+                }
+                buf[g] = code;
+            } else {
+                any = true;
+                let GroupState::Moving { from, to } = codec.decode[code as usize] else {
+                    continue;
+                };
+                let label = codec.label[to as usize];
+                buf[g] = 2 * to + (label != NO_LABEL) as u32;
+                let mut released = NO_LABEL;
+                if label != NO_LABEL {
+                    let parts = &self.participants[label as usize];
+                    let complete = parts.iter().all(|&p| {
+                        let c = buf[p];
+                        c < 2 * self.codecs[p].n && c & 1 == 1 && self.codecs[p].label[(c >> 1) as usize] == label
+                    });
+                    if complete && !parts.is_empty() {
+                        released = label;
+                        for &p in parts {
+                            buf[p] &= !1;
+                        }
+                    }
+                }
+                f(PackedStep::Arrive { group: g as u32, from, to, released }, buf);
+                if released != NO_LABEL {
+                    buf.copy_from_slice(s);
+                } else {
+                    buf[g] = code;
+                }
+            }
+        }
+        if !any {
+            f(PackedStep::Stutter, s);
+        }
+    }
+}
+
+/// An interning table of packed states of one fixed width: states are
+/// numbered `0, 1, ..` in the order they are first added, stored back to
+/// back in one arena, and found through an open-addressing hash table
+/// (linear probing, at most half full) of `(hash, id)` slots, hashed with a
+/// multiply-rotate hash in the style of FxHash.
+#[derive(Clone, Debug)]
+pub(crate) struct StateStore {
+    width: usize,
+    arena: Vec<u32>,
+    len: u32,
+    /// `EMPTY`, or the high 32 bits of the hash above the id.
+    slots: Vec<u64>,
+}
+
+const EMPTY: u64 = u64::MAX;
+
+impl StateStore {
+    pub(crate) fn new(width: usize) -> StateStore {
+        StateStore { width, arena: Vec::new(), len: 0, slots: vec![EMPTY; 1024] }
+    }
+
+    pub(crate) fn len(&self) -> usize {
+        self.len as usize
+    }
+
+    /// The state numbered `id`.
+    pub(crate) fn get(&self, id: u32) -> &[u32] {
+        let at = id as usize * self.width;
+        &self.arena[at..at + self.width]
+    }
+
+    fn hash(s: &[u32]) -> u32 {
+        let mut h: u64 = 0;
+        for &w in s {
+            h = (h.rotate_left(5) ^ w as u64).wrapping_mul(0x517c_c1b7_2722_0a95);
+        }
+        (h >> 32) as u32
+    }
+
+    fn probe(&self, s: &[u32], h: u32) -> Result<u32, usize> {
+        let mask = self.slots.len() - 1;
+        let mut i = h as usize & mask;
+        loop {
+            let slot = self.slots[i];
+            if slot == EMPTY {
+                return Err(i);
+            }
+            if (slot >> 32) as u32 == h && self.get(slot as u32) == s {
+                return Ok(slot as u32);
+            }
+            i = (i + 1) & mask;
+        }
+    }
+
+    /// The id of `s` if it was added.
+    pub(crate) fn find(&self, s: &[u32]) -> Option<u32> {
+        if s.len() != self.width {
+            return None;
+        }
+        self.probe(s, Self::hash(s)).ok()
+    }
+
+    /// The id of `s` (of the store's width), adding it if new; `true` when new.
+    /// `None` when the store already holds `u32::MAX - 1` states.
+    pub(crate) fn intern(&mut self, s: &[u32]) -> Option<(u32, bool)> {
+        let h = Self::hash(s);
+        match self.probe(s, h) {
+            Ok(id) => Some((id, false)),
+            Err(mut i) => {
+                if self.len >= u32::MAX - 1 {
+                    return None;
+                }
+                if 2 * (self.len as usize + 1) > self.slots.len() {
+                    self.grow();
+                    i = self.probe(s, h).err()?;
+                }
+                let id = self.len;
+                self.len += 1;
+                self.arena.extend_from_slice(s);
+                self.slots[i] = (h as u64) << 32 | id as u64;
+                Some((id, true))
+            }
+        }
+    }
+
+    fn grow(&mut self) {
+        let new_len = self.slots.len() * 2;
+        let old = std::mem::replace(&mut self.slots, vec![EMPTY; new_len]);
+        let mask = new_len - 1;
+        for slot in old.into_iter().filter(|&s| s != EMPTY) {
+            let mut i = (slot >> 32) as usize & mask;
+            while self.slots[i] != EMPTY {
+                i = (i + 1) & mask;
+            }
+            self.slots[i] = slot;
+        }
+    }
+}
+
 /// A global state as the certificate shows it.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct GlobalStateView {
@@ -347,7 +671,8 @@ fn validate_group(group: &Group, num_labels: usize, num_regions: usize) -> Resul
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::skeleton::testkit::{cycle_group, lts_group, team};
+    use crate::skeleton::testkit::{cycle_group, lts_group, random_team, team, Rng};
+    use std::collections::{BTreeMap, VecDeque};
 
     const A: usize = 0;
     const B: usize = 1;
@@ -452,5 +777,96 @@ mod tests {
         assert!(Composition::new(&t, 3).is_err());
         let t = team("t", vec![lts_group("g", &[(A, Some(2))], 0, &[])], 1);
         assert!(Composition::new(&t, 3).is_err());
+    }
+
+    #[test]
+    fn packed_successors_agree_with_successors_on_random_teams() {
+        let mut rng = Rng(0x9ac4_ed5e_ed00_0003);
+        let (mut releases, mut stutters) = (0, 0);
+        for _ in 0..300 {
+            let t = random_team(&mut rng, 4, 4);
+            let comp = Composition::new(&t, 4).unwrap();
+            let s0 = comp.initial();
+            assert_eq!(comp.decode(&comp.packed_initial()), s0);
+            let mut seen = std::collections::BTreeSet::from([s0.clone()]);
+            let mut queue = VecDeque::from([s0]);
+            let mut buf = Vec::new();
+            while let Some(s) = queue.pop_front() {
+                let p = comp.encode(&s).expect("reachable states encode");
+                assert_eq!(comp.decode(&p), s);
+                for (g, &code) in p.iter().enumerate() {
+                    assert_eq!(comp.code_enabled(g, code), comp.enabled(&s, g));
+                    assert_eq!(comp.code_regions(g, code), comp.group_regions(&s, g));
+                }
+                let mut packed = Vec::new();
+                comp.packed_successors(&p, &mut buf, |step, t| packed.push((comp.unpack_step(step), comp.decode(t), t.to_vec())));
+                let plain = comp.successors(&s);
+                assert_eq!(plain.len(), packed.len(), "{s:?}");
+                for ((step, t), (pstep, pt, raw)) in plain.into_iter().zip(packed) {
+                    assert_eq!(step, pstep);
+                    assert_eq!(t, pt);
+                    // One code per state: equal states pack equally.
+                    assert_eq!(comp.encode(&t), Some(raw));
+                    match &step {
+                        Step::Arrive { released, .. } if !released.is_empty() => releases += 1,
+                        Step::Stutter => stutters += 1,
+                        _ => {}
+                    }
+                    if seen.insert(t.clone()) {
+                        queue.push_back(t);
+                    }
+                }
+            }
+        }
+        assert!(releases > 50 && stutters > 10, "releases {releases}, stutters {stutters}");
+    }
+
+    #[test]
+    fn encode_rejects_states_the_controllers_lack() {
+        let mut g = lts_group("g", &[(A, None), (B, None)], 0, &[(0, 1)]);
+        g.lts.succ[0] = vec![1, 1];
+        let t = team("t", vec![g], 0);
+        let comp = Composition::new(&t, 3).unwrap();
+        assert_eq!(comp.encode(&[GroupState::Moving { from: 1, to: 0 }]), None);
+        assert_eq!(comp.encode(&[GroupState::At { state: 2, waiting: false }]), None);
+        assert_eq!(comp.encode(&[]), None);
+        // The duplicated transition is one MOVING state.
+        let mut buf = Vec::new();
+        let mut targets = Vec::new();
+        comp.packed_successors(&comp.packed_initial(), &mut buf, |_, t| targets.push(t.to_vec()));
+        assert_eq!(targets.len(), 2);
+        assert_eq!(targets[0], targets[1]);
+        let plain = comp.successors(&comp.initial());
+        assert_eq!(plain[0], plain[1]);
+        assert_eq!(comp.encode(&plain[0].1), Some(targets[0].clone()));
+    }
+
+    #[test]
+    fn state_store_numbers_states_in_insertion_order() {
+        let mut rng = Rng(0x5707_e000_0000_0004);
+        for width in [0usize, 1, 3] {
+            let mut store = StateStore::new(width);
+            let mut reference: BTreeMap<Vec<u32>, u32> = BTreeMap::new();
+            for _ in 0..5000 {
+                let s: Vec<u32> = (0..width).map(|_| rng.below(20) as u32).collect();
+                let expected = reference.get(&s).copied();
+                let (id, new) = store.intern(&s).unwrap();
+                assert_eq!(new, expected.is_none());
+                match expected {
+                    Some(e) => assert_eq!(id, e),
+                    None => {
+                        assert_eq!(id as usize, reference.len());
+                        reference.insert(s.clone(), id);
+                    }
+                }
+                assert_eq!(store.get(id), &s[..]);
+            }
+            assert_eq!(store.len(), reference.len());
+            for (s, &id) in &reference {
+                assert_eq!(store.find(s), Some(id));
+            }
+            assert_eq!(store.find(&vec![99; width]), if width == 0 { Some(0) } else { None });
+            assert_eq!(store.find(&vec![0; width + 1]), None);
+        }
     }
 }

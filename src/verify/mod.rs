@@ -20,7 +20,7 @@ use crate::plan::Plan;
 pub const FAMILIES: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
 
 /// Families this build implements; the others are reported as not run.
-pub const IMPLEMENTED: [&str; 4] = ["geometry", "temporal", "sync", "barrier"];
+pub const IMPLEMENTED: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -29,6 +29,8 @@ pub struct Options {
     pub samples: u64,
     pub confidence: f64,
     pub max_states: u64,
+    /// Randomized closed-loop runs of the simulation family (per plan; every run simulates all teams).
+    pub simulation_runs: usize,
 }
 
 impl Default for Options {
@@ -39,6 +41,7 @@ impl Default for Options {
             samples: 100_000,
             confidence: 0.99,
             max_states: 5_000_000,
+            simulation_runs: crate::simulation::DEFAULT_RUNS,
         }
     }
 }
@@ -96,6 +99,22 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
                     let reachable = temporal::reachable_occupancies(plan, team, opts.max_states.min(usize::MAX as u64) as usize)
                         .map(|occupancies| barrier::Reachable { occupancies });
                     let (mut o, f) = barrier::barrier_obligations(plan, ti, reachable.as_ref(), &settings);
+                    for ob in &mut o {
+                        for name in &mut ob.files {
+                            *name = format!("counterexamples/{}/{name}", plan.name);
+                        }
+                    }
+                    obligations.extend(o);
+                    files.extend(
+                        f.into_iter()
+                            .map(|(name, contents)| OutputFile { path: format!("counterexamples/{}/{name}", plan.name), contents }),
+                    );
+                }
+            }
+            "simulation" => {
+                let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
+                for ti in 0..plan.teams.len() {
+                    let (mut o, f) = crate::simulation::team_obligations(plan, &report, ti, opts.confidence);
                     for ob in &mut o {
                         for name in &mut ob.files {
                             *name = format!("counterexamples/{}/{name}", plan.name);

@@ -1,0 +1,47 @@
+//! Automaton sizes against Spot: for every pattern formula (Dwyer et al.,
+//! Etessami-Holzmann, Somenzi-Bloem; benches/data is a copy of
+//! shared/bench/ltl-patterns-spot.tsv) and the reference's formulas and their
+//! negations, the states of our TGBA beside Spot's `ltl2tgba`; and the
+//! translation time.
+
+use std::time::Instant;
+
+fn main() {
+    let tsv = std::fs::read_to_string("benches/data/ltl-patterns-spot.tsv").expect("benches/data/ltl-patterns-spot.tsv");
+    let (mut ours, mut spot, mut worse, mut better, mut n) = (0usize, 0usize, 0, 0, 0);
+    let t0 = Instant::now();
+    for line in tsv.lines().skip(1) {
+        let cols: Vec<&str> = line.split('\t').collect();
+        let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
+        let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
+        let a = swarmcheck::automata::ltl_to_tgba(&formula).expect("translates");
+        ours += a.num_states();
+        spot += s;
+        n += 1;
+        match a.num_states().cmp(&s) {
+            std::cmp::Ordering::Greater => worse += 1,
+            std::cmp::Ordering::Less => better += 1,
+            _ => {}
+        }
+    }
+    let secs = t0.elapsed().as_secs_f64();
+    println!("== automata: {n} pattern formulas");
+    println!("total states: ours {ours}, Spot ltl2tgba {spot}, ratio {:.3} (target <= 1.25)", ours as f64 / spot as f64);
+    println!("ours larger on {worse}, smaller on {better}; translation of all {n}: {:.1} ms", secs * 1e3);
+    println!("== the reference's formulas (and negations)");
+    for f in [
+        "G F (A & B & !C & !D) & G !(C & (A | B))",
+        "G F ('D' & 'E' & 'F' & !A & !B & !C & !'G')",
+        "G F (A & B & !C & !'D' & !'E' & !'F' & !'G')",
+        "G !((A | B) & ('D' | 'E' | 'F'))",
+        "G F C",
+        "G !(E & D)",
+        "G !(('G' | H | I) & (A | B))",
+        "G F (C & 'D')",
+    ] {
+        let p = swarmcheck::ltl::parse(f).expect("parses");
+        let a = swarmcheck::automata::ltl_to_tgba(&p).expect("translates");
+        let na = swarmcheck::automata::ltl_to_tgba(&swarmcheck::ltl::negate(&p)).expect("translates");
+        println!("{f:<50} states {:>2}, negation {:>2}", a.num_states(), na.num_states());
+    }
+}

@@ -1,0 +1,106 @@
+//! Barrier-constraint figures: decentralized 2-variable QP solves per second
+//! (exact active-set solver and clarabel), centralized QP time for N = 10,
+//! 100, 1000 robots, sampled configurations per second for
+//! specs/paper-example-1.json (all cores), and total z3 time per specs plan.
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use swarmcheck::barrier::clarabel_qp::{solve_centralized, solve_clarabel};
+use swarmcheck::barrier::constraints::{centralized_problem, nominal_input, robot_pair_row, BarrierParams, Environment, Row};
+use swarmcheck::barrier::exact_qp::solve_exact;
+use swarmcheck::geom::Vec2;
+
+fn params() -> BarrierParams {
+    BarrierParams { safety_distance: 0.12, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 }
+}
+
+/// Random decentralized problems: a robot at the origin and 1-4 neighbours just outside D_s.
+fn problems(n: usize) -> Vec<(Vec<Row>, Vec2)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    (0..n)
+        .map(|_| {
+            let k = rng.gen_range(1..=4);
+            let rows = (0..k)
+                .map(|j| {
+                    let th: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+                    let d: f64 = rng.gen_range(0.121..0.3);
+                    robot_pair_row(Vec2::zeros(), Vec2::new(d * th.cos(), d * th.sin()), 0.2, 0.2, j, &params())
+                })
+                .collect();
+            let g: f64 = rng.gen_range(0.0..std::f64::consts::TAU);
+            (rows, nominal_input(Vec2::zeros(), Vec2::new(g.cos(), g.sin()), 1.0, 0.2))
+        })
+        .collect()
+}
+
+fn main() {
+    let ps = problems(2000);
+    let mut k = 0;
+    let (n_exact, t_exact) = common::time_per_call(Duration::from_secs(1), || {
+        let (rows, u) = &ps[k % ps.len()];
+        std::hint::black_box(solve_exact(rows, 0.2, *u).ok());
+        k += 1;
+    });
+    let mut k = 0;
+    let (n_cl, t_cl) = common::time_per_call(Duration::from_secs(1), || {
+        let (rows, u) = &ps[k % ps.len()];
+        std::hint::black_box(solve_clarabel(rows, 0.2, *u).ok());
+        k += 1;
+    });
+    println!("== decentralized 2-variable QP");
+    println!("exact:    {:>10.0} solves/s ({:.2} us/solve, {n_exact} solves)", 1.0 / t_exact, t_exact * 1e6);
+    println!("clarabel: {:>10.0} solves/s ({:.2} us/solve, {n_cl} solves)", 1.0 / t_cl, t_cl * 1e6);
+    println!("exact is {:.1}x faster", t_cl / t_exact);
+
+    println!("== centralized QP (robots on a jittered grid at 1.5 D_s, nominal inputs toward the centre)");
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for n in [10usize, 100, 1000] {
+        let side = (n as f64).sqrt().ceil() as usize;
+        let pos: Vec<Vec2> = (0..n)
+            .map(|i| Vec2::new((i % side) as f64 * 0.18 + rng.gen_range(0.0..0.01), (i / side) as f64 * 0.18 + rng.gen_range(0.0..0.01)))
+            .collect();
+        let centre = pos.iter().fold(Vec2::zeros(), |a, p| a + p) / n as f64;
+        let u_hat: Vec<Vec2> = pos.iter().map(|p| nominal_input(*p, centre, 1.0, 0.2)).collect();
+        let alphas = vec![0.2; n];
+        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
+        let t0 = Instant::now();
+        let reps = if n >= 1000 { 3 } else { 20 };
+        let mut status = String::new();
+        for _ in 0..reps {
+            let prob = centralized_problem(&pos, &alphas, &u_hat, &env, &[], &params());
+            let out = solve_centralized(&prob).expect("well-formed");
+            status = format!("{:?}, {} rows", out.status, out.solver_rows);
+        }
+        println!("N = {n:>5}: {:>9.2} ms per build+solve ({status})", t0.elapsed().as_secs_f64() * 1e3 / reps as f64);
+    }
+
+    println!("== sampled configurations per second (barrier campaign, all cores)");
+    let text = std::fs::read_to_string("specs/paper-example-1.json").expect("specs");
+    let plan = swarmcheck::plan::load("x", &text).expect("valid");
+    println!(
+        "paper-example-1: {:.0} samples/s on {} threads",
+        swarmcheck::verify::barrier::measure_throughput(&plan, 0),
+        rayon::current_num_threads()
+    );
+
+    println!("== total z3 time per plan (symbolic barrier obligations)");
+    let mut specs: Vec<_> = std::fs::read_dir("specs")
+        .expect("specs/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    specs.sort();
+    for p in specs {
+        let text = std::fs::read_to_string(&p).expect("read");
+        let plan = swarmcheck::plan::load("x", &text).expect("valid");
+        let t0 = Instant::now();
+        for team in &plan.teams {
+            std::hint::black_box(swarmcheck::verify::symbolic::obligations(&plan, team));
+        }
+        println!("{:<40} {:>8.1} ms", p.display(), t0.elapsed().as_secs_f64() * 1e3);
+    }
+}

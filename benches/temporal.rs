@@ -1,0 +1,100 @@
+//! Temporal checking throughput: states explored per second on a generated
+//! plan (6 groups, 6-state loops, no sync, the holding liveness formula
+//! `G F R0`, so the whole product is explored), side by side with SPIN on the
+//! exported model (`pan -a -f`, when `spin` and `cc` are installed); and the
+//! time to verify each specs/ plan's temporal and sync families.
+
+mod common;
+
+use std::process::Command;
+use std::time::Instant;
+
+use swarmcheck::check::promela::to_promela;
+use swarmcheck::check::verify::check_formula;
+use swarmcheck::check::Scope;
+use swarmcheck::skeleton::Composition;
+
+fn generated(groups: usize, len: usize) -> swarmcheck::plan::Plan {
+    let w = 1.0;
+    let regions: Vec<String> = (0..len)
+        .map(|r| format!(r#""R{r}": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = r as f64 * w, b = (r + 1) as f64 * w))
+        .collect();
+    let gs: Vec<String> = (0..groups)
+        .map(|g| {
+            let run: Vec<String> = (0..len).map(|i| format!("R{}", (g + i) % len)).collect();
+            format!(r#"{{ "name": "G{g}", "robots": 1, "run": "{}" }}"#, run.join(" "))
+        })
+        .collect();
+    let text = format!(
+        r#"{{ "swarmcheck": 1, "name": "generated",
+  "workspace": {{ "boundary": [[0,0],[{x},0],[{x},1],[0,1]], "regions": {{ {} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F R0" }}, "groups": [{}] }}] }}"#,
+        regions.join(", "),
+        gs.join(", "),
+        x = len as f64 * w
+    );
+    swarmcheck::plan::load("generated.json", &text).expect("generated plan is valid")
+}
+
+fn spin(plan: &swarmcheck::plan::Plan, states: usize) -> Option<(u64, f64)> {
+    let dir = tempfile_dir();
+    let names: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
+    let comp = Composition::new(&plan.teams[0], names.len()).ok()?;
+    let model = to_promela(&comp, &names, Some(&plan.teams[0].swarm.formula), Scope::Team);
+    std::fs::write(dir.join("m.pml"), model).ok()?;
+    let ok = |c: &mut Command| c.current_dir(&dir).output().ok().filter(|o| o.status.success());
+    ok(Command::new("spin").args(["-a", "m.pml"]))?;
+    ok(Command::new("cc").args(["-O2", "-DNFAIR=3", "-DNOREDUCE", "-DMEMLIM=16000", "-o", "pan", "pan.c"]))?;
+    let depth = format!("-m{}", 2 * states + 1000);
+    let t0 = Instant::now();
+    let out = Command::new("./pan").args(["-a", "-f", &depth, "-w26"]).current_dir(&dir).output().ok()?;
+    let secs = t0.elapsed().as_secs_f64();
+    let text = String::from_utf8_lossy(&out.stdout);
+    let stored = text.lines().find(|l| l.contains("states, stored"))?.split_whitespace().next()?.parse().ok()?;
+    let _ = std::fs::remove_dir_all(&dir);
+    Some((stored, secs))
+}
+
+fn tempfile_dir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("swarmcheck-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&d).expect("temp dir");
+    d
+}
+
+fn main() {
+    println!("== temporal: generated plans (no sync, G F R0 holds, full exploration)");
+    println!(
+        "{:>6} {:>12} {:>9} {:>12} | {:>12} {:>9} {:>12}",
+        "groups", "states", "seconds", "states/s", "spin stored", "seconds", "states/s"
+    );
+    for groups in [4, 5, 6] {
+        let plan = generated(groups, 6);
+        let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
+        let t0 = Instant::now();
+        let out = check_formula(&[&plan.teams[0]], names.len(), &names, &plan.teams[0].swarm.formula, Scope::Team, 50_000_000);
+        let secs = t0.elapsed().as_secs_f64();
+        let states = out.states();
+        let spin_fig = spin(&plan, states)
+            .map(|(s, t)| format!("{s:>12} {t:>9.2} {:>12.0}", s as f64 / t))
+            .unwrap_or_else(|| "(spin not available)".into());
+        println!("{groups:>6} {states:>12} {secs:>9.2} {:>12.0} | {spin_fig}", states as f64 / secs);
+    }
+    println!("== time to verify each specs/ plan (temporal + sync families)");
+    let mut specs: Vec<_> = std::fs::read_dir("specs")
+        .expect("specs/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    specs.sort();
+    for p in specs {
+        let text = std::fs::read_to_string(&p).expect("read");
+        let plan = swarmcheck::plan::load("x", &text).expect("valid");
+        let opts = swarmcheck::verify::Options { families: vec!["temporal".into(), "sync".into()], ..Default::default() };
+        let (n, t) = common::time_per_call(std::time::Duration::from_millis(500), || {
+            std::hint::black_box(swarmcheck::verify::verify(&plan, "0", &opts));
+        });
+        println!("{:<40} {:>9.2} ms ({n} runs)", p.display(), t * 1e3);
+    }
+}

@@ -1,0 +1,20 @@
+; swarmcheck proof obligation: feasibility-bound
+; claim: For every obstacle j (static: beta = 0; dynamic: none) and every configuration with h = ||dp|| - D_s >= 0 (D_s = 0.08, gamma = 50, alpha = 0.2): b - ||dp|| beta_j >= -||dp|| alpha, and some u with ||u||_inf <= alpha satisfies (9) -dp^T u <= b - ||dp|| beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j).
+; this script asserts the NEGATION of the claim: unsat means proved
+(set-option :pp.decimal true)
+(set-logic QF_NRA)
+(declare-fun dx () Real)
+(declare-fun dy () Real)
+(declare-fun n () Real)
+(assert (<= 0.0 dy))
+(assert (<= dy dx))
+(assert (>= n 0.0))
+(assert (= (* n n) (+ (* dx dx) (* dy dy))))
+(define-fun h () Real (- n 0.08))
+(define-fun b () Real (* 50.0 h h h n))
+(assert (>= h 0.0))
+(declare-fun violates_0_static () Bool)
+(assert (= violates_0_static (or (< (- b (* n 0.0)) (- (* n 0.2))) (and (> (- (+ (* dx 0.2) (* dy 0.2))) (- b (* n 0.0))) (> (- (+ (* dx 0.2) (* dy (- 0.2)))) (- b (* n 0.0))) (> (- (+ (* dx (- 0.2)) (* dy 0.2))) (- b (* n 0.0))) (> (- (+ (* dx (- 0.2)) (* dy (- 0.2)))) (- b (* n 0.0)))))))
+(assert (or violates_0_static))
+(check-sat)
+(get-model)

@@ -1,0 +1,737 @@
+//! One randomized closed-loop execution of a plan: every group of every team
+//! follows its symbolic controller (LTS) while its robots drive with the
+//! nominal controller of section 3.2 of reference/verifiable-swarm-control.txt,
+//! filtered by the plan's safety-barrier QP (section 3.3: decentralized (7)-(9)
+//! per robot with the exact 2-variable solver, or the centralized QP (6) solved
+//! by independent blocks and re-checked), integrated by explicit Euler
+//! `p += u dt` with the plan's `dt`. Execution semantics are those of
+//! plan-format.md (asynchronous groups, sync barriers on arrival).
+//!
+//! What a run randomizes (all from one `ChaCha8Rng` per run): the initial
+//! positions (uniform, rejection-sampled, pairwise `>= D_s`, `>= D_s` from walls,
+//! discs and the virtual walls of the initial state), every nondeterministic
+//! successor choice (uniform), a speed factor per group and transition
+//! (uniform in `[0.5, 1]`, scaling the nominal input), a dwell of 0 to 1 s
+//! before each departure, and the dynamic obstacles: each a random walk at its
+//! full speed `beta` (placed uniformly in the boundary at least `2 D_s` from
+//! every robot, heading turned by a random angle every step, turned anew at the
+//! boundary and whenever the step would bring it within `D_s` of a robot: the
+//! obstacles are cautious, so they stand still when they cannot turn away).
+//!
+//! Deadlock mitigation: the consistent perturbation of [27] (section 3.4): a
+//! robot whose last input was nearly zero (`|u|_inf <= 2 % alpha`) while its
+//! nominal input is not, away from its goal, adds half its nominal input
+//! turned clockwise. The roadmap of section 3.4 (walls between robot and goal)
+//! is not simulated.
+//!
+//! Arrival. The successor a group takes from `q'` is drawn when it departs
+//! towards `q'`. A group MOVING `q -> q'` arrives when every robot is inside
+//! `region(q')`, at least `D_s` from the virtual walls of that next transition
+//! (so its barrier rows start satisfied; while AT `q'` its robots drive to the
+//! goal of `q'` under those same virtual walls), and either within
+//! [`arrival_radius`] of the goal or nearly stopped (`|u|_inf <= 2 % alpha`).
+//!
+//! Checks, per step and per robot of the team (after the Euler step):
+//! collision (robot pairs of all teams and dynamic obstacles `>= D_s - TOL`),
+//! wall clearance (wall segments, boundary and discs), region invariance (AT
+//! `q`: in `region(q)`; MOVING `q -> q'`: in their union; closed containment),
+//! QP feasibility (a failed QP is recorded and the robot brakes to `u = 0`),
+//! progress (the team's groups all complete their horizon of transitions
+//! before `T_max`; the team is deadlocked when every group is waiting at a
+//! barrier or moving with all robots stopped for 1 s).
+//!
+//! Edge: pure computation on the typed plan; rendering is in `obligations`.
+
+// `!(x <= y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::collections::BTreeMap;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::barrier::constraints::{centralized_problem, decentralized_rows, nominal_input, BarrierParams, Environment, ObstacleState};
+use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
+use crate::barrier::exact_qp::{solve_exact, ExactOutcome};
+use crate::geom::{Polygon, Segment, Vec2};
+use crate::plan::{ControllerMode, Disc, Lts, Plan, SpeedNorm};
+use crate::workspace::{goals, Obstacles};
+
+/// Distance tolerance of the geometric checks (m).
+pub const TOL: f64 = 1e-6;
+/// A robot is stopped when `|u|_inf <= STOP_FRACTION alpha`.
+pub const STOP_FRACTION: f64 = 1e-3;
+/// A robot is stalled (and perturbs its nominal input) when `|u|_inf <= STALL_FRACTION alpha`.
+pub const STALL_FRACTION: f64 = 0.02;
+/// Weight of the tangential (clockwise) perturbation added to a stalled robot's nominal input.
+pub const PERTURBATION: f64 = 0.5;
+/// Time with every robot of a team stopped away from its goals that counts as a deadlock (s).
+pub const DEADLOCK_SECONDS: f64 = 1.0;
+/// Initial placement attempts per robot before the run is declared unplaceable.
+const PLACEMENT_ATTEMPTS: usize = 20_000;
+/// Upper bound on the horizon in steps, whatever the plan's `dt`.
+const MAX_STEPS_CAP: usize = 200_000;
+
+/// The five checks, in certificate order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Check {
+    CollisionFree,
+    WallClearance,
+    RegionInvariance,
+    QpFeasible,
+    Progress,
+}
+
+pub const CHECKS: [Check; 5] = [Check::CollisionFree, Check::WallClearance, Check::RegionInvariance, Check::QpFeasible, Check::Progress];
+
+impl Check {
+    pub fn name(self) -> &'static str {
+        match self {
+            Check::CollisionFree => "collision-free",
+            Check::WallClearance => "wall-clearance",
+            Check::RegionInvariance => "region-invariance",
+            Check::QpFeasible => "qp-feasible",
+            Check::Progress => "progress",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Check> {
+        CHECKS.iter().copied().find(|c| c.name() == s)
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// What a group is doing, in LTS state indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    At { state: usize },
+    Moving { from: usize, to: usize },
+}
+
+/// The first failure of one check in one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Failure {
+    /// Steps completed when the failure was seen (0: the initial configuration).
+    pub step: usize,
+    /// Every robot's position at that moment (after the step; for `qp-feasible`, before it).
+    pub robots: Vec<Vec2>,
+    pub obstacles: Vec<Vec2>,
+    /// Every group's phase (all teams).
+    pub phases: Vec<Phase>,
+    /// The robots involved (indices into the world's robot list).
+    pub culprits: Vec<usize>,
+    pub detail: String,
+}
+
+/// One team's results of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TeamRun {
+    pub failures: [Option<Failure>; 5],
+    pub min_distance: f64,
+    pub min_wall_distance: f64,
+    pub transitions: usize,
+    pub done: bool,
+}
+
+/// One run's results.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunResult {
+    pub run: usize,
+    /// False when the initial positions could not be drawn (no checks then).
+    pub placed: bool,
+    pub steps: usize,
+    pub qp_solves: usize,
+    pub teams: Vec<TeamRun>,
+}
+
+#[derive(Clone, Debug)]
+pub struct RobotInfo {
+    pub name: String,
+    pub team: usize,
+    pub group: usize,
+}
+
+#[derive(Clone, Debug)]
+pub struct GroupInfo {
+    pub name: String,
+    pub team: usize,
+    pub lts: Lts,
+    /// First robot index and count.
+    pub first: usize,
+    pub count: usize,
+    pub alpha: f64,
+    /// Transitions to complete.
+    pub horizon: usize,
+}
+
+/// Everything a run needs, built once from the plan.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub mode: ControllerMode,
+    pub params: BarrierParams,
+    pub dt: f64,
+    pub boundary: Polygon,
+    pub regions: Vec<Polygon>,
+    pub goals: Vec<Vec2>,
+    pub walls: Vec<Segment>,
+    pub discs: Vec<Disc>,
+    pub obstacle_speeds: Vec<(f64, SpeedNorm)>,
+    pub team_names: Vec<String>,
+    pub robots: Vec<RobotInfo>,
+    pub groups: Vec<GroupInfo>,
+    /// Per team, per sync label index: the groups whose controller has the label.
+    pub participants: Vec<Vec<Vec<usize>>>,
+    pub max_steps: usize,
+    /// Virtual walls of a region pair: the edges of every other region.
+    frames: BTreeMap<(usize, usize), Vec<Segment>>,
+}
+
+/// Radius around the goal within which a group of `n` robots counts as arrived.
+pub fn arrival_radius(ds: f64, n: usize) -> f64 {
+    ds * (1.0 + 1.5 * (n as f64).sqrt())
+}
+
+impl World {
+    pub fn new(plan: &Plan) -> World {
+        let regions: Vec<Polygon> = plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect();
+        let goals = goals(plan);
+        let mut robots = Vec::new();
+        let mut groups = Vec::new();
+        let mut participants = Vec::new();
+        for (t, team) in plan.teams.iter().enumerate() {
+            let mut labels = vec![Vec::new(); team.sync_labels.len()];
+            for g in &team.groups {
+                let gi = groups.len();
+                let mut ls: Vec<usize> = g.lts.states.iter().filter_map(|s| s.sync).collect();
+                ls.sort_unstable();
+                ls.dedup();
+                for l in ls {
+                    if let Some(v) = labels.get_mut(l) {
+                        v.push(gi);
+                    }
+                }
+                let first = robots.len();
+                for r in &g.robots {
+                    robots.push(RobotInfo { name: r.clone(), team: t, group: gi });
+                }
+                groups.push(GroupInfo {
+                    name: g.name.clone(),
+                    team: t,
+                    lts: g.lts.clone(),
+                    first,
+                    count: g.robots.len(),
+                    alpha: team.max_speed,
+                    horizon: g.lts.states.len().max(1),
+                });
+            }
+            participants.push(labels);
+        }
+        let dt = plan.controller.dt;
+        // Horizon in time: per group, each transition at half speed over the
+        // longest goal-to-goal distance of its controller plus 5 s to settle; 3x slack.
+        let mut longest = 0.0f64;
+        for g in &groups {
+            let mut d = 0.0f64;
+            for (q, succ) in g.lts.succ.iter().enumerate() {
+                for &q2 in succ {
+                    let a = goals[g.lts.states[q].region];
+                    let b = goals[g.lts.states[q2].region];
+                    d = d.max((a - b).amax());
+                }
+            }
+            let speed = (0.5 * g.alpha).max(1e-9);
+            longest = longest.max(g.horizon as f64 * (d / speed + 5.0));
+        }
+        let t_max = 3.0 * longest + 20.0;
+        let max_steps = if dt > 0.0 && dt.is_finite() { ((t_max / dt).ceil() as usize).clamp(1, MAX_STEPS_CAP) } else { 1 };
+        let mut frames = BTreeMap::new();
+        let mut pair = |a: usize, b: usize| {
+            frames.entry((a, b)).or_insert_with(|| {
+                (0..regions.len()).filter(|&r| r != a && r != b).flat_map(|r| regions[r].edges()).collect::<Vec<Segment>>()
+            });
+        };
+        for g in &groups {
+            for (q, succ) in g.lts.succ.iter().enumerate() {
+                let r = g.lts.states[q].region;
+                pair(r, r);
+                for &q2 in succ {
+                    pair(r, g.lts.states[q2].region);
+                    pair(g.lts.states[q2].region, r);
+                }
+            }
+        }
+        World {
+            mode: plan.controller.mode,
+            params: BarrierParams::from_plan(&plan.robots, &plan.controller),
+            dt,
+            boundary: plan.workspace.boundary.clone(),
+            regions,
+            goals,
+            walls: Obstacles::of(plan).segments,
+            discs: plan.workspace.discs.clone(),
+            obstacle_speeds: plan.dynamic_obstacles.iter().map(|o| (o.max_speed, o.speed_norm)).collect(),
+            team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
+            robots,
+            groups,
+            participants,
+            max_steps,
+            frames,
+        }
+    }
+
+    fn frame(&self, from: usize, to: usize) -> std::borrow::Cow<'_, [Segment]> {
+        match self.frames.get(&(from, to)) {
+            Some(v) => std::borrow::Cow::Borrowed(v.as_slice()),
+            None => std::borrow::Cow::Owned(
+                (0..self.regions.len()).filter(|&r| r != from && r != to).flat_map(|r| self.regions[r].edges()).collect(),
+            ),
+        }
+    }
+
+    /// The region pair `(from, to)` of a group's phase.
+    pub fn phase_regions(&self, group: usize, phase: Phase) -> (usize, usize) {
+        let s = &self.groups[group].lts.states;
+        match phase {
+            Phase::At { state } => (s[state].region, s[state].region),
+            Phase::Moving { from, to } => (s[from].region, s[to].region),
+        }
+    }
+
+    /// Distance from `p` to the nearest wall segment or disc surface.
+    pub fn wall_distance(&self, p: Vec2) -> f64 {
+        let w = self.walls.iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min);
+        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
+        w.min(d)
+    }
+
+    /// Whether a robot of a group in `phase` at `p` is where region invariance allows.
+    pub fn region_ok(&self, group: usize, phase: Phase, p: Vec2) -> bool {
+        let (a, b) = self.phase_regions(group, phase);
+        self.regions[a].contains(p) || self.regions[b].contains(p)
+    }
+
+    /// Inside `region` and `>= D_s` from the virtual walls of a group AT it
+    /// (the boundaries of every other region), so its barrier rows start satisfied.
+    fn settled(&self, region: usize, p: Vec2) -> bool {
+        let ds = self.params.safety_distance;
+        self.regions[region].contains(p) && self.frame(region, region).iter().all(|s| s.distance_to_point(p) >= ds)
+    }
+}
+
+struct GroupState {
+    phase: Phase,
+    /// Sync label the group waits on (it arrived at a state carrying it).
+    waiting: Option<usize>,
+    dwell: usize,
+    /// The successor the group will take from the state it is at or moving to
+    /// (drawn when it departs towards that state, so arrival can check the next frame).
+    next: Option<usize>,
+    factor: f64,
+    transitions: usize,
+}
+
+struct Obstacle {
+    p: Vec2,
+    heading: f64,
+}
+
+/// The run's RNG: `seed` on stream `run`.
+pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(run as u64);
+    rng
+}
+
+fn sample_in(poly: &Polygon, rng: &mut ChaCha8Rng) -> Vec2 {
+    let (lo, hi) = poly.bbox();
+    for _ in 0..1000 {
+        let p = Vec2::new(rng.gen_range(lo.x..=hi.x), rng.gen_range(lo.y..=hi.y));
+        if poly.contains(p) {
+            return p;
+        }
+    }
+    lo
+}
+
+fn pick(lts: &Lts, state: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
+    let succ = lts.succ.get(state).filter(|s| !s.is_empty())?;
+    Some(succ[rng.gen_range(0..succ.len())])
+}
+
+fn release(world: &World, states: &mut [GroupState], team: usize, label: usize) {
+    let Some(parts) = world.participants.get(team).and_then(|l| l.get(label)) else { return };
+    if parts.iter().all(|&g| states[g].waiting == Some(label)) {
+        for &g in parts {
+            states[g].waiting = None;
+        }
+    }
+}
+
+fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng: &mut ChaCha8Rng) {
+    let dwell_max = (1.0 / world.dt).ceil().clamp(0.0, 1e6) as usize;
+    states[g].phase = Phase::At { state };
+    states[g].dwell = rng.gen_range(0..=dwell_max);
+    if let Some(label) = world.groups[g].lts.states[state].sync {
+        states[g].waiting = Some(label);
+        release(world, states, world.groups[g].team, label);
+    }
+}
+
+/// Simulates run `run` of the plan with `seed`; deterministic in `(seed, run)`.
+pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
+    let mut rng = run_rng(seed, run);
+    let n = world.robots.len();
+    let ds = world.params.safety_distance;
+    let teams = world.team_names.len();
+    let mut out = RunResult {
+        run,
+        placed: false,
+        steps: 0,
+        qp_solves: 0,
+        teams: (0..teams)
+            .map(|_| TeamRun {
+                failures: Default::default(),
+                min_distance: f64::INFINITY,
+                min_wall_distance: f64::INFINITY,
+                transitions: 0,
+                done: false,
+            })
+            .collect(),
+    };
+    // Initial placement, group by group.
+    let mut pos: Vec<Vec2> = Vec::with_capacity(n);
+    for g in &world.groups {
+        let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
+        let walls = world.frame(r, r);
+        for _ in 0..g.count {
+            let mut placed = None;
+            for _ in 0..PLACEMENT_ATTEMPTS {
+                let p = sample_in(&world.regions[r], &mut rng);
+                let ok = world.regions[r].contains(p)
+                    && world.wall_distance(p) >= ds
+                    && walls.iter().all(|s| s.distance_to_point(p) >= ds)
+                    && pos.iter().all(|q| (p - q).norm() >= ds);
+                if ok {
+                    placed = Some(p);
+                    break;
+                }
+            }
+            match placed {
+                Some(p) => pos.push(p),
+                None => return out,
+            }
+        }
+    }
+    let mut obstacles: Vec<Obstacle> = Vec::new();
+    for _ in &world.obstacle_speeds {
+        let mut p = sample_in(&world.boundary, &mut rng);
+        for _ in 0..PLACEMENT_ATTEMPTS {
+            if pos.iter().all(|q| (p - q).norm() >= 2.0 * ds) {
+                break;
+            }
+            p = sample_in(&world.boundary, &mut rng);
+        }
+        obstacles.push(Obstacle { p, heading: rng.gen_range(0.0..std::f64::consts::TAU) });
+    }
+    out.placed = true;
+    let mut states: Vec<GroupState> = world
+        .groups
+        .iter()
+        .map(|g| GroupState { phase: Phase::At { state: g.lts.initial }, waiting: None, dwell: 0, next: None, factor: 1.0, transitions: 0 })
+        .collect();
+    for g in 0..states.len() {
+        let init = world.groups[g].lts.initial;
+        states[g].next = pick(&world.groups[g].lts, init, &mut rng);
+        arrive(world, &mut states, g, init, &mut rng);
+    }
+    let alphas: Vec<f64> = world.robots.iter().map(|r| world.groups[r.group].alpha).collect();
+    let deadlock_steps = ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10);
+    let mut stopped_for = vec![0usize; teams];
+    let mut progress_failed = vec![false; teams];
+    let mut u = vec![Vec2::zeros(); n];
+    let mut nominal = vec![Vec2::zeros(); n];
+    let phases_of = |states: &[GroupState]| states.iter().map(|s| s.phase).collect::<Vec<Phase>>();
+    let record = |out: &mut RunResult, team: usize, check: Check, f: Failure| {
+        let slot = &mut out.teams[team].failures[check.index()];
+        if slot.is_none() {
+            *slot = Some(f);
+        }
+    };
+    for step in 1..=world.max_steps {
+        // Departures.
+        for (g, info) in world.groups.iter().enumerate() {
+            let st = &mut states[g];
+            if let Phase::At { state } = st.phase {
+                if st.waiting.is_none() {
+                    if st.dwell > 0 {
+                        st.dwell -= 1;
+                    } else if let Some(to) = st.next {
+                        st.phase = Phase::Moving { from: state, to };
+                        st.next = pick(&info.lts, to, &mut rng);
+                        st.factor = rng.gen_range(0.5..=1.0);
+                    }
+                }
+            }
+        }
+        // Nominal inputs and virtual walls.
+        // Frames `(virtual walls from, to, goal region)`: a group AT q may only be in
+        // region(q) (plan-format.md, rule 1), so every other region is walled off;
+        // a group MOVING q -> q' may be in either region.
+        let frames: Vec<(usize, usize, usize)> = world
+            .robots
+            .iter()
+            .map(|r| {
+                let lts = &world.groups[r.group].lts;
+                match states[r.group].phase {
+                    Phase::At { state } => {
+                        let a = lts.states[state].region;
+                        (a, a, a)
+                    }
+                    Phase::Moving { from, to } => (lts.states[from].region, lts.states[to].region, lts.states[to].region),
+                }
+            })
+            .collect();
+        for (i, r) in world.robots.iter().enumerate() {
+            let goal = world.goals[frames[i].2];
+            let f = states[r.group].factor;
+            let mut v = nominal_input(pos[i], goal, world.params.nominal_gain, alphas[i]) * f;
+            // Consistent perturbation (section 3.4, after [27]): a robot held still by
+            // its barrier rows away from its goal turns its nominal input to the right.
+            let far = (pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
+            if step > 1 && far && u[i].amax() <= STALL_FRACTION * alphas[i] && v.amax() >= 0.1 * alphas[i] * f {
+                let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
+                let a = alphas[i] * f;
+                v = Vec2::new(t.x.clamp(-a, a), t.y.clamp(-a, a));
+            }
+            nominal[i] = v;
+        }
+        let obstacle_states: Vec<ObstacleState> = obstacles
+            .iter()
+            .zip(&world.obstacle_speeds)
+            .map(|(o, &(max_speed, speed_norm))| ObstacleState { position: o.p, max_speed, speed_norm })
+            .collect();
+        let env = Environment { obstacles: &obstacle_states, walls: &world.walls, discs: &world.discs };
+        let before = pos.clone();
+        let mut qp_failed: Vec<(usize, String)> = Vec::new();
+        match world.mode {
+            ControllerMode::Decentralized => {
+                for i in 0..n {
+                    let vw = world.frame(frames[i].0, frames[i].1);
+                    let rows = decentralized_rows(i, &pos, &alphas, &env, &vw, &world.params);
+                    out.qp_solves += 1;
+                    u[i] = match solve_exact(&rows, alphas[i], nominal[i]) {
+                        Ok(ExactOutcome::Optimal { u, .. }) => u,
+                        Ok(ExactOutcome::Infeasible { .. }) => {
+                            qp_failed.push((i, "infeasible (Farkas certificate)".into()));
+                            Vec2::zeros()
+                        }
+                        Ok(ExactOutcome::Inconclusive { .. }) => {
+                            qp_failed.push((i, "inconclusive solve".into()));
+                            Vec2::zeros()
+                        }
+                        Err(e) => {
+                            qp_failed.push((i, format!("bad QP input: {e:?}")));
+                            Vec2::zeros()
+                        }
+                    };
+                }
+            }
+            ControllerMode::Centralized => {
+                let vws: Vec<std::borrow::Cow<'_, [Segment]>> = frames.iter().map(|&(a, b, _)| world.frame(a, b)).collect();
+                let segs: Vec<&[Segment]> = vws.iter().map(|c| c.as_ref()).collect();
+                let problem = centralized_problem(&pos, &alphas, &nominal, &env, &segs, &world.params);
+                out.qp_solves += 1;
+                match solve_by_blocks(&problem) {
+                    BlockOutcome::Solved { u: v } if v.len() == n => u = v,
+                    other => {
+                        let why = match other {
+                            BlockOutcome::Infeasible { robot, .. } => {
+                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into()));
+                                None
+                            }
+                            _ => Some("solver failed or its input failed the residual re-check"),
+                        };
+                        if let Some(why) = why {
+                            for i in 0..n {
+                                qp_failed.push((i, why.into()));
+                            }
+                        }
+                        u.iter_mut().for_each(|x| *x = Vec2::zeros());
+                    }
+                }
+            }
+        }
+        for (i, why) in &qp_failed {
+            let team = world.robots[*i].team;
+            let f = Failure {
+                step: step - 1,
+                robots: before.clone(),
+                obstacles: obstacles.iter().map(|o| o.p).collect(),
+                phases: phases_of(&states),
+                culprits: vec![*i],
+                detail: format!("QP of robot {} at step {}: {why}", world.robots[*i].name, step - 1),
+            };
+            record(&mut out, team, Check::QpFeasible, f);
+        }
+        // Euler step for robots and obstacles.
+        for i in 0..n {
+            pos[i] += u[i] * world.dt;
+        }
+        for (o, &(beta, norm)) in obstacles.iter_mut().zip(&world.obstacle_speeds) {
+            o.heading += rng.gen_range(-0.3..=0.3);
+            for _ in 0..16 {
+                let dir = match norm {
+                    SpeedNorm::L2 => Vec2::new(o.heading.cos(), o.heading.sin()),
+                    SpeedNorm::Linf => {
+                        let d = Vec2::new(o.heading.cos(), o.heading.sin());
+                        d / d.amax().max(1e-12)
+                    }
+                };
+                let next = o.p + dir * (beta * world.dt);
+                if world.boundary.contains(next) && pos.iter().all(|q| (next - q).norm() >= ds) {
+                    o.p = next;
+                    break;
+                }
+                o.heading = rng.gen_range(0.0..std::f64::consts::TAU);
+            }
+        }
+        out.steps = step;
+        // Checks after the step.
+        let snapshot = |culprits: Vec<usize>, detail: String, states: &[GroupState]| Failure {
+            step,
+            robots: pos.clone(),
+            obstacles: obstacles.iter().map(|o| o.p).collect(),
+            phases: phases_of(states),
+            culprits,
+            detail,
+        };
+        for i in 0..n {
+            let team = world.robots[i].team;
+            let mut worst: Option<(f64, String, Vec<usize>)> = None;
+            for j in 0..n {
+                if j != i {
+                    let d = (pos[i] - pos[j]).norm();
+                    let tr = &mut out.teams[team];
+                    tr.min_distance = tr.min_distance.min(d);
+                    if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                        worst = Some((
+                            d,
+                            format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                            vec![i, j],
+                        ));
+                    }
+                }
+            }
+            for (k, o) in obstacles.iter().enumerate() {
+                let d = (pos[i] - o.p).norm();
+                let tr = &mut out.teams[team];
+                tr.min_distance = tr.min_distance.min(d);
+                if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                    worst = Some((d, format!("robot {} and dynamic obstacle {k} at distance {d:.6} < D_s", world.robots[i].name), vec![i]));
+                }
+            }
+            if let Some((_, detail, culprits)) = worst {
+                let f = snapshot(culprits, detail, &states);
+                record(&mut out, team, Check::CollisionFree, f);
+            }
+            let w = world.wall_distance(pos[i]);
+            out.teams[team].min_wall_distance = out.teams[team].min_wall_distance.min(w);
+            if !(w >= ds - TOL) {
+                let f = snapshot(vec![i], format!("robot {} at distance {w:.6} < D_s from a wall or disc", world.robots[i].name), &states);
+                record(&mut out, team, Check::WallClearance, f);
+            }
+            let g = world.robots[i].group;
+            if !world.region_ok(g, states[g].phase, pos[i]) {
+                let (a, b) = world.phase_regions(g, states[g].phase);
+                let f = snapshot(
+                    vec![i],
+                    format!("robot {} of group {} left its regions (indices {a}, {b})", world.robots[i].name, world.groups[g].name),
+                    &states,
+                );
+                record(&mut out, team, Check::RegionInvariance, f);
+            }
+        }
+        // Arrivals.
+        for g in 0..world.groups.len() {
+            if let Phase::Moving { to, .. } = states[g].phase {
+                let info = &world.groups[g];
+                let region = info.lts.states[to].region;
+                let goal = world.goals[region];
+                let radius = arrival_radius(ds, info.count);
+                let all = (info.first..info.first + info.count).all(|i| {
+                    world.settled(region, pos[i]) && ((pos[i] - goal).norm() <= radius || u[i].amax() <= STALL_FRACTION * info.alpha)
+                });
+                if all {
+                    states[g].transitions += 1;
+                    arrive(world, &mut states, g, to, &mut rng);
+                }
+            }
+        }
+        // Progress and deadlock, per team.
+        for t in 0..teams {
+            let team_groups: Vec<usize> = (0..world.groups.len()).filter(|&g| world.groups[g].team == t).collect();
+            let tr = &mut out.teams[t];
+            tr.transitions = team_groups.iter().map(|&g| states[g].transitions).sum();
+            let finished = |g: usize| {
+                let s = &states[g];
+                let terminal = match s.phase {
+                    Phase::At { state } => s.waiting.is_none() && world.groups[g].lts.succ.get(state).is_none_or(|v| v.is_empty()),
+                    Phase::Moving { .. } => false,
+                };
+                s.transitions >= world.groups[g].horizon || terminal
+            };
+            if !tr.done && team_groups.iter().all(|&g| finished(g)) {
+                tr.done = true;
+            }
+            if tr.done || progress_failed[t] {
+                continue;
+            }
+            let all_waiting = team_groups.iter().all(|&g| states[g].waiting.is_some());
+            let stuck = team_groups.iter().all(|&g| {
+                let s = &states[g];
+                let info = &world.groups[g];
+                s.waiting.is_some()
+                    || matches!(s.phase, Phase::Moving { .. })
+                        && (info.first..info.first + info.count).all(|i| u[i].amax() <= STOP_FRACTION * info.alpha)
+            });
+            stopped_for[t] = if stuck { stopped_for[t] + 1 } else { 0 };
+            let reason = if all_waiting && !team_groups.is_empty() {
+                Some("every group waits at a sync barrier that cannot fill".to_string())
+            } else if stopped_for[t] >= deadlock_steps {
+                Some(format!("every robot of the team's moving groups stopped for {DEADLOCK_SECONDS} s away from its goal"))
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                progress_failed[t] = true;
+                let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
+                let f = snapshot(culprits, format!("deadlock at step {step}: {reason}"), &states);
+                record(&mut out, t, Check::Progress, f);
+            }
+        }
+        if (0..teams).all(|t| out.teams[t].done || progress_failed[t]) {
+            break;
+        }
+    }
+    for t in 0..teams {
+        if !out.teams[t].done && !progress_failed[t] {
+            let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
+            let f = Failure {
+                step: out.steps,
+                robots: pos.clone(),
+                obstacles: obstacles.iter().map(|o| o.p).collect(),
+                phases: phases_of(&states),
+                culprits,
+                detail: format!(
+                    "horizon not completed within {} steps ({} of the team's transitions done)",
+                    world.max_steps, out.teams[t].transitions
+                ),
+            };
+            record(&mut out, t, Check::Progress, f);
+        }
+    }
+    out
+}

@@ -1,0 +1,157 @@
+use super::*;
+use crate::cert::model::Verdict;
+
+fn spec(name: &str) -> crate::plan::Plan {
+    let path = format!("{}/specs/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).expect("spec file");
+    crate::plan::load(&path, &text).expect("valid plan")
+}
+
+#[test]
+#[ignore]
+fn figures_for_specs() {
+    for name in ["paper-example-1", "paper-example-2-1", "paper-example-2", "paper-example-3"] {
+        let plan = spec(name);
+        let t0 = std::time::Instant::now();
+        let report = simulate(&plan, 1, DEFAULT_RUNS);
+        let el = t0.elapsed();
+        for t in 0..plan.teams.len() {
+            let (obs, files) = team_obligations(&plan, &report, t, 0.99);
+            for o in &obs {
+                println!("{name} {} {:?} {}", o.id, o.verdict, o.evidence);
+            }
+            for (f, text) in &files {
+                println!("FILE {f}: {}", &text[..text.len().min(600)]);
+            }
+        }
+        println!("{name}: {:?} max_steps {}", el, report.world.max_steps);
+    }
+}
+
+/// Two unit squares side by side, open between them; one team of `groups`
+/// groups with `robots` robots each shuttling A <-> B (synchronizing in B).
+fn corridor_plan(robots: usize, groups: usize, dt: f64) -> crate::plan::Plan {
+    corridor_plan_with_walls(robots, groups, dt, "[]")
+}
+
+fn corridor_plan_with_walls(robots: usize, groups: usize, dt: f64, walls: &str) -> crate::plan::Plan {
+    let gs: Vec<String> = (0..groups).map(|g| format!(r#"{{ "name": "g{g}", "robots": {robots}, "run": "A B*" }}"#)).collect();
+    let text = format!(
+        r#"{{
+  "swarmcheck": 1,
+  "name": "corridor",
+  "workspace": {{
+    "boundary": [[0,0],[2,0],[2,1],[0,1]],
+    "regions": {{
+      "A": {{ "polygon": [[0,0],[1,0],[1,1],[0,1]] }},
+      "B": {{ "polygon": [[1,0],[2,0],[2,1],[1,1]] }}
+    }},
+    "walls": {walls}
+  }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
+  "controller": {{ "mode": "decentralized", "dt": {dt}, "nominal_gain": 1.0 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}]
+}}"#,
+        gs.join(",")
+    );
+    crate::plan::load("corridor.json", &text).expect("valid corridor plan")
+}
+
+fn ids(obs: &[crate::cert::model::Obligation]) -> Vec<String> {
+    obs.iter().map(|o| o.id.clone()).collect()
+}
+
+#[test]
+fn specs_give_five_obligations_per_team_deterministically() {
+    for name in ["paper-example-3", "paper-example-2-1"] {
+        let plan = spec(name);
+        for t in 0..plan.teams.len() {
+            let (a, fa) = simulation_obligations(&plan, t, 7, 2, 0.95);
+            let (b, fb) = simulation_obligations(&plan, t, 7, 2, 0.95);
+            let team = &plan.teams[t].name;
+            let expected: Vec<String> = CHECKS.iter().map(|c| format!("simulation/{team}/{}", c.name())).collect();
+            assert_eq!(ids(&a), expected);
+            assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap(), "{name}: not deterministic");
+            assert_eq!(fa, fb);
+            for o in &a {
+                assert_eq!(o.family, "simulation");
+                assert_eq!(o.evidence["runs"], 2);
+                assert!(o.method.assumptions.iter().any(|s| s.contains("that distribution only")));
+                assert!(matches!(o.verdict, Verdict::Statistical | Verdict::Refuted | Verdict::Inconclusive), "{}: {:?}", o.id, o.reason);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_working_plan_is_statistical_with_no_failures() {
+    let plan = corridor_plan(2, 2, 0.02);
+    let runs = 6;
+    let (obs, files) = simulation_obligations(&plan, 0, 3, runs, 0.99);
+    assert!(files.is_empty(), "{files:?}");
+    assert_eq!(obs.len(), 5);
+    let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
+    for o in &obs {
+        assert_eq!(o.verdict, Verdict::Statistical, "{} {}", o.id, o.evidence);
+        assert_eq!(o.evidence["failures"], 0);
+        let ub = o.evidence["upper_bound"].as_f64().unwrap();
+        assert!((ub - bound).abs() < 1e-8, "{ub} vs {bound}");
+        assert!(o.evidence["min_distance"].as_f64().unwrap() >= 0.1 - 1e-6);
+        assert!(o.evidence["transitions_completed"].as_u64().unwrap() >= 2 * 2 * runs as u64);
+    }
+}
+
+#[test]
+fn a_huge_dt_is_refuted_with_a_replayed_counterexample() {
+    let plan = corridor_plan(3, 1, 4.0);
+    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99);
+    let refuted: Vec<&str> = obs.iter().filter(|o| o.verdict == Verdict::Refuted).map(|o| o.id.as_str()).collect();
+    assert!(refuted.contains(&"simulation/t/wall-clearance") || refuted.contains(&"simulation/t/region-invariance"), "{refuted:?}");
+    for o in obs.iter().filter(|o| o.verdict == Verdict::Refuted) {
+        assert_eq!(o.evidence["replayed"], true);
+        let name = &o.files[0];
+        let (_, text) = files.iter().find(|(f, _)| f == name).expect("file for refuted obligation");
+        assert_eq!(recheck_counterexample(&plan, text), Ok(Recheck::Confirmed));
+    }
+}
+
+#[test]
+fn a_tampered_counterexample_fails_the_recheck() {
+    let plan = corridor_plan(3, 1, 4.0);
+    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99);
+    let o = obs.iter().find(|o| o.verdict == Verdict::Refuted).expect("something refuted");
+    let (_, text) = files.iter().find(|(f, _)| *f == o.files[0]).expect("file");
+    let mut doc: serde_json::Value = serde_json::from_str(text).unwrap();
+    let x = doc["robots"][0]["position"][0].as_f64().unwrap();
+    doc["robots"][0]["position"][0] = serde_json::json!(x + 0.01);
+    let tampered = serde_json::to_string(&doc).unwrap();
+    assert!(matches!(recheck_counterexample(&plan, &tampered), Ok(Recheck::NotReproduced { .. })));
+    let mut doc2: serde_json::Value = serde_json::from_str(text).unwrap();
+    doc2["step"] = serde_json::json!(doc2["step"].as_u64().unwrap() + 1);
+    assert!(matches!(recheck_counterexample(&plan, &serde_json::to_string(&doc2).unwrap()), Ok(Recheck::NotReproduced { .. })));
+    assert!(recheck_counterexample(&plan, "{}").is_err());
+}
+
+#[test]
+fn runs_are_independent_of_the_batch() {
+    // Run k of a batch equals run k simulated alone: results do not depend on rayon or batch size.
+    let plan = corridor_plan(2, 2, 0.02);
+    let report = simulate(&plan, 11, 3);
+    let alone = simulate_run(&report.world, 11, 2);
+    assert_eq!(report.runs[2], alone);
+    assert_ne!(report.runs[0].teams[0].min_distance, report.runs[1].teams[0].min_distance);
+}
+
+#[test]
+fn a_wall_between_robot_and_goal_is_a_progress_failure() {
+    // The gap above the wall (0.15 m) is narrower than 2 D_s: the robot stops at the wall.
+    let plan = corridor_plan_with_walls(1, 1, 0.02, "[[[1,0],[1,0.85]]]");
+    let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99);
+    let verdict = |c: &str| obs.iter().find(|o| o.id == format!("simulation/t/{c}")).map(|o| o.verdict);
+    assert_eq!(verdict("progress"), Some(Verdict::Inconclusive));
+    assert_eq!(verdict("collision-free"), Some(Verdict::Statistical));
+    assert_eq!(verdict("wall-clearance"), Some(Verdict::Statistical));
+    let (_, text) = files.iter().find(|(f, _)| f == "simulation-t-progress.json").expect("progress file");
+    assert!(text.contains("deadlock") || text.contains("horizon not completed"), "{text}");
+    assert_eq!(recheck_counterexample(&plan, text), Ok(Recheck::Confirmed));
+}
