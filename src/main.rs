@@ -195,7 +195,20 @@ fn main() -> ExitCode {
             let sha = format!("{:x}", Sha256::digest(&bytes));
             let opts = Options { families, seed, samples, confidence, max_states, simulation_runs: runs };
             let t0 = Instant::now();
-            let v = verify::verify(&plan, &sha, &opts);
+            // A spinner on standard error, only on a terminal (never in CI logs or pipes).
+            let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+                let b = indicatif::ProgressBar::new_spinner();
+                b.enable_steady_tick(std::time::Duration::from_millis(120));
+                b
+            });
+            let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |fam| {
+                if let Some(b) = &bar {
+                    b.set_message(format!("verifying {}: {fam}", plan.name));
+                }
+            });
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
             let total = t0.elapsed();
             if !no_write {
                 if let Err(e) = output::write(&out, &v, &plan) {

@@ -67,6 +67,12 @@ pub struct Verification {
 /// Runs the requested families on a validated plan. `plan_sha256` is the
 /// hash of the plan file's bytes (the caller read them).
 pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
+    verify_with_progress(plan, plan_sha256, opts, &mut |_| {})
+}
+
+/// As [`verify`], calling `progress` with each family's name as it starts
+/// (the binary shows it on a terminal).
+pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(&str)) -> Verification {
     let mut obligations: Vec<Obligation> = Vec::new();
     let mut files = Vec::new();
     let mut timings = Vec::new();
@@ -81,6 +87,7 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
             not_run.push(fam.to_string());
             continue;
         }
+        progress(fam);
         let t0 = Instant::now();
         match fam {
             "geometry" => obligations.extend(geometry::obligations(plan)),

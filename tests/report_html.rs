@@ -1,0 +1,49 @@
+//! report.html opens without network access in headless Chromium and shows
+//! what an auditor needs: the shipped report of paper-example-1 renders, its
+//! DOM names the refuted obligation, the reason and the suggested repair, and
+//! a screenshot is produced. Needs `chromium` (.ci/run installs it).
+
+use std::path::Path;
+use std::process::Command;
+
+fn chromium(args: &[&str], profile: &Path) -> std::process::Output {
+    Command::new("chromium")
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+        ])
+        .arg(format!("--user-data-dir={}", profile.display()))
+        .args(args)
+        .output()
+        .expect("chromium is installed (.ci/run installs it)")
+}
+
+#[test]
+fn the_example_report_renders_offline_and_shows_the_failure_and_its_fix() {
+    let report = std::fs::canonicalize("reports/paper-example-1/report.html").unwrap();
+    let html = std::fs::read_to_string(&report).unwrap();
+    for (i, _) in html.match_indices("http") {
+        let rest = &html[i..];
+        assert!(rest.starts_with("http://www.w3.org/2000/svg"), "no external reference: {}", &rest[..rest.len().min(60)]);
+    }
+    let url = format!("file://{}", report.display());
+    let profile = tempfile::tempdir().unwrap();
+    let dom = chromium(&["--dump-dom", &url], profile.path());
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    assert!(dom.contains("temporal/swarm/swarm/3"), "the refuted obligation is named");
+    assert!(dom.contains("Why it fails"), "the reason is shown");
+    assert!(dom.contains("What would fix it") && dom.contains("G* C G D* G* A*"), "the verified repair is shown");
+    assert!(dom.matches("<svg").count() > 5, "the workspace and the counterexample are drawn");
+    let shot = profile.path().join("report.png");
+    let out = chromium(&["--window-size=1200,3000", &format!("--screenshot={}", shot.display()), &url], profile.path());
+    assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&out.stderr));
+    let bytes = std::fs::read(&shot).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    assert!(bytes.len() > 50_000, "the screenshot is not blank ({} bytes)", bytes.len());
+}
