@@ -141,3 +141,12 @@ fn a_changed_sample_count_is_rejected() {
     o["evidence"]["checked"] = serde_json::json!(n * 10);
     assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
 }
+
+#[test]
+fn a_changed_simulation_count_is_rejected() {
+    let f = fixture("specs/paper-example-2-1.json");
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "simulation/swarm/collision-free");
+    o["evidence"]["runs"] = serde_json::json!(200);
+    assert_rejected(&f, &c, "simulation/swarm/collision-free");
+}
