@@ -15,13 +15,21 @@ use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
 
 fn generated(groups: usize, len: usize) -> swarmcheck::plan::Plan {
+    generated_with(groups, len, false, "G F R0")
+}
+
+/// `symmetric`: every group runs the same loop from the same start (interchangeable groups);
+/// one extra region `Rx` that no group visits, for an invariant that holds (`G !Rx`).
+fn generated_with(groups: usize, len: usize, symmetric: bool, formula: &str) -> swarmcheck::plan::Plan {
     let w = 1.0;
-    let regions: Vec<String> = (0..len)
+    let mut regions: Vec<String> = (0..len)
         .map(|r| format!(r#""R{r}": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = r as f64 * w, b = (r + 1) as f64 * w))
         .collect();
+    regions.push(format!(r#""Rx": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = len as f64 * w, b = (len + 1) as f64 * w));
     let gs: Vec<String> = (0..groups)
         .map(|g| {
-            let run: Vec<String> = (0..len).map(|i| format!("R{}", (g + i) % len)).collect();
+            let offset = if symmetric { 0 } else { g };
+            let run: Vec<String> = (0..len).map(|i| format!("R{}", (offset + i) % len)).collect();
             format!(r#"{{ "name": "G{g}", "robots": 1, "run": "{}" }}"#, run.join(" "))
         })
         .collect();
@@ -30,10 +38,10 @@ fn generated(groups: usize, len: usize) -> swarmcheck::plan::Plan {
   "workspace": {{ "boundary": [[0,0],[{x},0],[{x},1],[0,1]], "regions": {{ {} }} }},
   "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
   "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
-  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F R0" }}, "groups": [{}] }}] }}"#,
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "{formula}" }}, "groups": [{}] }}] }}"#,
         regions.join(", "),
         gs.join(", "),
-        x = len as f64 * w
+        x = (len + 1) as f64 * w
     );
     swarmcheck::plan::load("generated.json", &text).expect("generated plan is valid")
 }
@@ -80,6 +88,20 @@ fn main() {
             .map(|(s, t)| format!("{s:>12} {t:>9.2} {:>12.0}", s as f64 / t))
             .unwrap_or_else(|| "(spin not available)".into());
         println!("{groups:>6} {states:>12} {secs:>9.2} {:>12.0} | {spin_fig}", states as f64 / secs);
+    }
+    println!("== symmetric plans: identical groups, the invariant G !Rx (holds), symmetry-reduced reachability");
+    println!("{:>6} {:>14} {:>9} | {:>12} {:>9}", "groups", "orbits", "seconds", "spin stored", "seconds");
+    for groups in [4, 5, 6] {
+        let plan = generated_with(groups, 6, true, "G !Rx");
+        let opts = swarmcheck::verify::Options { families: vec!["temporal".into()], ..Default::default() };
+        let t0 = Instant::now();
+        let v = swarmcheck::verify::verify(&plan, "0", &opts);
+        let secs = t0.elapsed().as_secs_f64();
+        let o = &v.certificate.obligations[0];
+        assert!(o.method.algorithm.contains("symmetry"), "{}", o.method.algorithm);
+        let states = o.method.states.unwrap_or(0) as usize;
+        let spin_fig = spin(&plan, 20_000_000).map(|(s, t)| format!("{s:>12} {t:>9.2}")).unwrap_or_else(|| "(spin not available)".into());
+        println!("{groups:>6} {states:>14} {secs:>9.3} | {spin_fig}");
     }
     println!("== time to verify each specs/ plan (temporal + sync families)");
     let mut specs: Vec<_> = std::fs::read_dir("specs")

@@ -9,6 +9,7 @@ pub mod product;
 pub mod promela;
 pub mod repair;
 pub mod replay;
+pub mod symmetry;
 pub mod verify;
 
 pub use crate::skeleton::Scope;

@@ -237,6 +237,14 @@ fn deadlock(o: &Obligation, plan: &Plan, team_name: &str) -> Check {
     };
     let rules = Rules::new(&[t]);
     match o.verdict {
+        Verdict::Holds if o.method.algorithm.contains("symmetry") => {
+            // The count is of orbit representatives; re-explore the unreduced space instead.
+            match rules.explore(5_000_000) {
+                Some((n, false)) => Check::Confirmed(format!("re-explored the unreduced {n} states, no deadlock")),
+                Some((_, true)) => Check::Failed("re-exploration found a deadlock".into()),
+                None => Check::NotRechecked("the unreduced space has more than 5000000 states".into()),
+            }
+        }
         Verdict::Holds => {
             let Some(states) = o.method.states else { return Check::Failed("no state count".into()) };
             match rules.explore(states as usize + 1) {

@@ -14,7 +14,7 @@ use crate::cert::model::{Method, Obligation, Verdict};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::verify::{check_formula, check_robot_formula, Outcome};
-use crate::check::Lasso;
+use crate::check::{symmetry, Lasso};
 use crate::ltl::{self, Formula};
 use crate::plan::{Plan, Spec, Team};
 use crate::skeleton::{Composition, GlobalState, GroupView, Scope, Step};
@@ -125,14 +125,32 @@ impl Ctx<'_> {
                 "{id}: the formula uses X (next), which has no physical meaning under asynchronous execution; it is checked as written"
             ));
         }
-        let outcome = if robot {
+        // Invariants over interchangeable groups: symmetry-reduced reachability
+        // answers "holds"; anything else goes to the full product check.
+        let reduced = if robot {
+            None
+        } else {
+            Composition::from_teams(teams, self.regions.len()).ok().and_then(|comp| {
+                symmetry::invariant_holds(&comp, &self.regions, f, self.max_states).map(|r| (r, symmetry::classes(&comp), comp))
+            })
+        };
+        let outcome = if let Some(((states, transitions), _, _)) = &reduced {
+            Outcome::Holds { states: *states, transitions: *transitions }
+        } else if robot {
             check_robot_formula(teams, self.regions.len(), &self.regions, f, self.max_states)
         } else {
             check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.max_states)
         };
-        let mut method = Method::new(
-            "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check",
-        );
+        let mut method = match &reduced {
+            Some((_, classes, comp)) => {
+                let mut m = Method::new("symmetry-reduced breadth-first reachability of the invariant's propositional part (Ip-Dill orbit representatives)");
+                m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
+                m
+            }
+            None => Method::new(
+                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check",
+            ),
+        };
         method.states = Some(outcome.states() as u64);
         method.transitions = Some(outcome.transitions() as u64);
         method.assumptions.push(FAIRNESS.into());
@@ -277,6 +295,26 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             return;
         }
     };
+    if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.max_states) {
+        let classes = symmetry::classes(&comp);
+        let mut method =
+            Method::new("symmetry-reduced breadth-first reachability of the asynchronous composition (Ip-Dill orbit representatives)");
+        method.states = Some(states as u64);
+        method.transitions = Some(transitions as u64);
+        method.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(&comp, &classes)));
+        cx.obligations.push(Obligation {
+            id,
+            family: "sync".into(),
+            claim: "no reachable global state in which no group can ever step again (a barrier that can never fill)".into(),
+            verdict: Verdict::Holds,
+            reason: None,
+            method,
+            evidence: json!({ "starved_groups": "not analysed under the symmetry reduction" }),
+            files: Vec::new(),
+            plan_path: None,
+        });
+        return;
+    }
     let outcome = find_deadlock(&comp, cx.max_states);
     let mut method = Method::new("breadth-first reachability of the asynchronous composition; bottom SCCs (Tarjan) for starved groups");
     let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Value {
@@ -321,6 +359,12 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         files,
         plan_path: None,
     });
+}
+
+fn class_names(comp: &Composition<'_>, classes: &[Vec<usize>]) -> String {
+    let names: Vec<String> =
+        classes.iter().map(|c| c.iter().map(|&g| comp.group(g).name.clone()).collect::<Vec<_>>().join(" ~ ")).collect();
+    names.join("; ")
 }
 
 /// The reachable global occupancies of a team, for the barrier sampling:
