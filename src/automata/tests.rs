@@ -9,40 +9,14 @@ use crate::ltl::Formula;
 use proptest::prelude::*;
 use std::collections::BTreeSet;
 
-fn bx(f: Formula) -> Box<Formula> {
-    Box::new(f)
-}
-
 /// Random formulas over `a b c` with every operator, depth at most 4.
 fn formula() -> impl Strategy<Value = Formula> {
-    let leaf = prop_oneof![
-        1 => Just(Formula::True),
-        1 => Just(Formula::False),
-        6 => prop::sample::select(vec!["a", "b", "c"]).prop_map(|s| Formula::Atom(s.to_string())),
-    ];
-    leaf.prop_recursive(4, 24, 2, |inner| {
-        prop_oneof![
-            inner.clone().prop_map(|a| Formula::Not(bx(a))),
-            inner.clone().prop_map(|a| Formula::Next(bx(a))),
-            inner.clone().prop_map(|a| Formula::Finally(bx(a))),
-            inner.clone().prop_map(|a| Formula::Globally(bx(a))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::And(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Or(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Implies(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Equiv(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Until(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::Release(bx(a), bx(b))),
-            (inner.clone(), inner.clone()).prop_map(|(a, b)| Formula::WeakUntil(bx(a), bx(b))),
-            (inner.clone(), inner).prop_map(|(a, b)| Formula::StrongRelease(bx(a), bx(b))),
-        ]
-    })
+    crate::ltl::testgen::formula_strategy_sized(4, 24, 6)
 }
 
 type Word = Vec<BTreeSet<String>>;
 
-fn letter() -> impl Strategy<Value = BTreeSet<String>> {
-    prop::collection::btree_set(prop::sample::select(vec!["a", "b", "c"]).prop_map(str::to_string), 0..=3)
-}
+use crate::ltl::testgen::letter;
 
 fn lassos() -> impl Strategy<Value = Vec<(Word, Word)>> {
     prop::collection::vec((prop::collection::vec(letter(), 0..=3), prop::collection::vec(letter(), 1..=4)), 12)
@@ -180,7 +154,7 @@ fn aps_are_the_sorted_atoms() {
 fn too_many_propositions_is_an_error() {
     let mut f = Formula::True;
     for i in 0..65 {
-        f = Formula::And(bx(f), bx(Formula::Atom(format!("p{i}"))));
+        f = Formula::And(Box::new(f), Box::new(Formula::Atom(format!("p{i}"))));
     }
     assert_eq!(translate(&f), Err(TranslateError::TooManyPropositions(65)));
 }

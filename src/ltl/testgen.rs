@@ -13,12 +13,18 @@ fn bx(f: Formula) -> Box<Formula> {
 
 /// Random formulas over atoms `a`, `b`, `c` using every operator.
 pub fn formula_strategy() -> impl Strategy<Value = Formula> {
+    formula_strategy_sized(5, 40, 1)
+}
+
+/// As [`formula_strategy`], with the recursion depth, the node budget and the
+/// weight of atoms against the constants `true` and `false` (1 each).
+pub fn formula_strategy_sized(depth: u32, size: u32, atom_weight: u32) -> impl Strategy<Value = Formula> {
     let leaf = prop_oneof![
-        Just(Formula::True),
-        Just(Formula::False),
-        prop::sample::select(vec!["a", "b", "c"]).prop_map(|s| Formula::Atom(s.to_string())),
+        1 => Just(Formula::True),
+        1 => Just(Formula::False),
+        atom_weight => prop::sample::select(vec!["a", "b", "c"]).prop_map(|s| Formula::Atom(s.to_string())),
     ];
-    leaf.prop_recursive(5, 40, 2, |inner| {
+    leaf.prop_recursive(depth, size, 2, |inner| {
         prop_oneof![
             inner.clone().prop_map(|a| Formula::Not(bx(a))),
             inner.clone().prop_map(|a| Formula::Next(bx(a))),
@@ -36,7 +42,8 @@ pub fn formula_strategy() -> impl Strategy<Value = Formula> {
     })
 }
 
-fn letter() -> impl Strategy<Value = BTreeSet<String>> {
+/// A random letter: a subset of the atoms a, b, c.
+pub fn letter() -> impl Strategy<Value = BTreeSet<String>> {
     prop::collection::btree_set(prop::sample::select(vec!["a", "b", "c"]).prop_map(str::to_string), 0..=3)
 }
 
