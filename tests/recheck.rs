@@ -150,3 +150,50 @@ fn a_changed_simulation_count_is_rejected() {
     o["evidence"]["runs"] = serde_json::json!(200);
     assert_rejected(&f, &c, "simulation/swarm/collision-free");
 }
+
+#[test]
+fn dropping_the_failures_and_claiming_certified_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    c["obligations"].as_array_mut().unwrap().retain(|o| o["verdict"] != "refuted" && o["verdict"] != "inconclusive");
+    c["verdict"] = serde_json::json!("certified");
+    let fails = failures(&f, &c);
+    assert!(fails.iter().any(|(w, _)| w == "obligation list"), "{fails:?}");
+}
+
+#[test]
+fn a_swarm_formula_lasso_read_over_one_group_is_rejected() {
+    // Forge a refutation of a holding swarm conjunct by reading one group's regions only.
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    let lasso = obligation(&mut c, "temporal/swarm/swarm/3")["evidence"]["lasso"].clone();
+    let o = obligation(&mut c, "temporal/swarm/swarm/1");
+    o["verdict"] = serde_json::json!("refuted");
+    o["evidence"]["lasso"] = lasso;
+    o["evidence"]["group"] = serde_json::json!("T11");
+    assert_rejected(&f, &c, "temporal/swarm/swarm/1");
+}
+
+#[test]
+fn verdicts_that_contradict_their_own_evidence_are_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "barrier/swarm/sampled/step-safe")["verdict"] = serde_json::json!("holds");
+    assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "geometry/adjacency/swarm/T11")["verdict"] = serde_json::json!("refuted");
+    assert_rejected(&f, &c, "geometry/adjacency/swarm/T11");
+    let mut c = f.cert.clone();
+    obligation(&mut c, "geometry/capacity/swarm/G")["evidence"]["demand"] = serde_json::json!(3);
+    assert_rejected(&f, &c, "geometry/capacity/swarm/G");
+}
+
+#[test]
+fn a_run_restricted_with_only_is_never_certified() {
+    let text = std::fs::read_to_string("specs/paper-example-2-1.json").unwrap();
+    let plan = swarmcheck::plan::load("x", &text).unwrap();
+    let opts = Options { families: vec!["geometry".into()], ..Options::default() };
+    let v = verify(&plan, &"0".repeat(64), &opts);
+    assert_eq!(serde_json::to_value(v.certificate.verdict).unwrap(), "inconclusive");
+    assert!(v.certificate.warnings.iter().any(|w| w.contains("only some families")));
+}

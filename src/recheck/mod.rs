@@ -10,17 +10,25 @@
 //! through [`Environment`], so this module does no I/O of its own.
 //!
 //! What is re-established, obligation by obligation:
-//! - the plan's SHA-256 and name; the overall verdict from the obligations;
+//! - the plan's SHA-256 and name; the overall verdict from the obligations
+//!   and the families run; that the certificate lists exactly the
+//!   obligations the plan calls for, in the fixed order (so none can be
+//!   dropped);
 //! - temporal refutations: the lasso is a legal run of the composition from
 //!   its initial state, closes, is weakly fair, its listed propositions are
 //!   right, and the claim is false on its word; sync deadlocks: the path is
 //!   legal and ends where no group can step; deadlock freedom: a fresh
 //!   exploration finds none, with the same state count;
-//! - geometry: goal distances re-measured, capacity placements re-checked,
-//!   packing bounds recomputed, passage points re-measured;
+//! - geometry: goal distances re-measured and default goals checked against
+//!   a grid, capacity demands recomputed from the plan, placements re-checked,
+//!   packing bounds recomputed; adjacency and roadmap verdicts must agree with
+//!   the faults their evidence lists (the passages are not re-measured);
 //! - SMT: each script is regenerated from the plan and must equal the file,
 //!   and `z3 FILE` must answer unsat for proved, sat for refuted;
-//! - statistics: every Clopper-Pearson bound recomputed from its counts.
+//! - statistics: every Clopper-Pearson bound recomputed from its counts, and
+//!   a sampled check can only be statistical, refuted or inconclusive;
+//! - QP infeasibility counterexamples: the rows of each Farkas certificate
+//!   re-derived from the recorded positions and the combination verified.
 //!
 //! Not re-established (and so reported as "not re-checked", never as
 //! failed): `holds` verdicts of temporal formulas (that would need a second
@@ -82,9 +90,10 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Env
         },
     ));
     let any = |v: Verdict| cert.obligations.iter().any(|o| o.verdict == v);
+    let all_families = crate::verify::FAMILIES.iter().all(|f| cert.settings.families.iter().any(|g| g == f));
     let expected = if any(Verdict::Refuted) {
         "refuted"
-    } else if any(Verdict::Inconclusive) || cert.warnings.iter().any(|w| w.contains("not built")) {
+    } else if any(Verdict::Inconclusive) || !all_families {
         "inconclusive"
     } else {
         "certified"
@@ -93,9 +102,24 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Env
     items.push((
         "overall verdict".to_string(),
         if actual == expected {
-            Check::Confirmed(format!("{actual}, as the obligations give"))
+            Check::Confirmed(format!("{actual}, as the obligations and the families run give"))
         } else {
-            Check::Failed(format!("the certificate says {actual}, its obligations give {expected}"))
+            Check::Failed(format!("the certificate says {actual}, its obligations and families give {expected}"))
+        },
+    ));
+    // Every obligation the plan calls for, for the families run, in the fixed order.
+    let listed: Vec<&str> = cert.obligations.iter().map(|o| o.id.as_str()).filter(|id| !id.contains("/worst-case/")).collect();
+    let wanted = expected_ids(plan, &cert.settings.families);
+    items.push((
+        "obligation list".to_string(),
+        if listed == wanted.iter().map(String::as_str).collect::<Vec<_>>() {
+            Check::Confirmed(format!("all {} obligations the plan calls for, in the fixed order", wanted.len()))
+        } else {
+            let missing: Vec<&String> = wanted.iter().filter(|w| !listed.contains(&w.as_str())).collect();
+            let extra: Vec<&&str> = listed.iter().filter(|l| !wanted.iter().any(|w| w == *l)).collect();
+            Check::Failed(format!(
+                "the obligations differ from what the plan calls for (missing {missing:?}, unexpected {extra:?}, or out of order)"
+            ))
         },
     ));
     let mut ids = BTreeSet::new();
@@ -108,6 +132,68 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Env
         items.push((o.id.clone(), c));
     }
     Report { items }
+}
+
+/// The obligation ids the plan calls for, in certificate order (the optional
+/// `barrier/<team>/worst-case/<property>` ones, emitted only when they refute,
+/// left out).
+pub fn expected_ids(plan: &Plan, families: &[String]) -> Vec<String> {
+    let run = |f: &str| families.iter().any(|g| g == f);
+    let mut ids = Vec::new();
+    if run("geometry") {
+        for t in &plan.teams {
+            ids.extend(t.groups.iter().map(|g| format!("geometry/adjacency/{}/{}", t.name, g.name)));
+        }
+        if plan.workspace.adjacency.is_some() {
+            ids.push("geometry/declared-adjacency".into());
+        }
+        ids.extend(plan.workspace.regions.iter().map(|r| format!("geometry/goal-clearance/{}", r.name)));
+        for t in &plan.teams {
+            for (ri, r) in plan.workspace.regions.iter().enumerate() {
+                if t.groups.iter().any(|g| g.lts.states.iter().any(|s| s.region == ri)) {
+                    ids.push(format!("geometry/capacity/{}/{}", t.name, r.name));
+                }
+            }
+        }
+        if plan.roadmap.is_some() {
+            ids.push("geometry/roadmap".into());
+        }
+    }
+    if run("temporal") {
+        for t in &plan.teams {
+            let k = crate::ltl::conjuncts(&t.swarm.formula).len();
+            ids.extend((1..=k).map(|i| format!("temporal/{}/swarm/{i}", t.name)));
+            ids.extend((1..=t.robot.len()).map(|i| format!("temporal/{}/robot/{i}", t.name)));
+        }
+        if let Some(s) = &plan.spec {
+            ids.extend((1..=crate::ltl::conjuncts(&s.formula).len()).map(|i| format!("temporal/spec/{i}")));
+        }
+    }
+    if run("sync") {
+        ids.extend(plan.teams.iter().map(|t| format!("sync/{}/deadlock", t.name)));
+    }
+    if run("barrier") {
+        for t in &plan.teams {
+            if let Ok(obs) = crate::verify::symbolic::proof_obligations(plan, t) {
+                ids.extend(obs.iter().map(|o| format!("barrier/{}/{}", t.name, o.id_suffix)));
+            }
+            for p in ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept"] {
+                ids.push(format!("barrier/{}/sampled/{p}", t.name));
+            }
+            ids.push(format!("barrier/{}/deadlock-precondition", t.name));
+            if plan.roadmap.is_some() {
+                ids.push(format!("barrier/{}/roadmap-coverage", t.name));
+            }
+        }
+    }
+    if run("simulation") {
+        for t in &plan.teams {
+            for c in ["collision-free", "wall-clearance", "region-invariance", "qp-feasible", "progress"] {
+                ids.push(format!("simulation/{}/{c}", t.name));
+            }
+        }
+    }
+    ids
 }
 
 fn obligation(o: &Obligation, plan: &Plan, env: &dyn Environment) -> Check {
@@ -134,7 +220,10 @@ fn family_check(o: &Obligation, parts: &[&str], plan: &Plan, env: &dyn Environme
         ("temporal", ["spec", k]) => temporal(o, plan, None, &"spec", k),
         ("sync", [team, "deadlock"]) => deadlock(o, plan, team),
         ("geometry", ["goal-clearance", region]) => goal_clearance(o, plan, region),
-        ("geometry", ["capacity", _, region]) => capacity(o, plan, region),
+        ("geometry", ["capacity", t, region]) => capacity(o, plan, t, region),
+        ("geometry", ["adjacency", ..]) => listed_faults(o, "non_adjacent_steps"),
+        ("geometry", ["declared-adjacency"]) => listed_faults(o, "unsupported"),
+        ("geometry", ["roadmap"]) => listed_faults(o, "faults"),
         ("barrier", [team, ..]) if o.evidence.get("script").is_some() => smt(o, plan, team, env),
         ("barrier", [team, "sampled" | "worst-case", "feasible"]) if o.verdict == Verdict::Refuted => infeasible_qp(o, plan, team, env),
         _ => Check::NotRechecked("no independent re-check for this obligation's evidence".into()),
@@ -169,6 +258,9 @@ fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, 
     let Some(lasso) = o.evidence.get("lasso") else { return Check::Failed("a refutation without a lasso".into()) };
     let rules = Rules::new(&teams);
     let only = match o.evidence.get("group").and_then(Value::as_str) {
+        Some(_) if *kind != "robot" => {
+            return Check::Failed("a swarm or spec formula's lasso names a group: its propositions are the whole team's".into())
+        }
         Some(g) => match rules.groups.iter().position(|(_, gr)| gr.name == g) {
             Some(i) => Some(i),
             None => return Check::Failed(format!("no group {g}")),
@@ -310,9 +402,39 @@ const TOL: f64 = 1e-6;
 fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Check {
     let Some(r) = region_of(plan, region) else { return Check::Failed(format!("no region {region}")) };
     let Some(goal) = o.evidence.get("goal").and_then(vec2) else { return Check::Failed("no goal".into()) };
-    if let Some(g) = r.declared_goal {
-        if (g - goal).norm() > TOL {
-            return Check::Failed("the goal is not the plan's".into());
+    match r.declared_goal {
+        Some(g) if (g - goal).norm() > TOL => return Check::Failed("the goal is not the plan's".into()),
+        Some(_) => {}
+        None => {
+            // The default goal is the point farthest from the region's boundary (within 1 mm):
+            // no point of a fine grid may be farther from the boundary by more than the grid's reach.
+            let pts = &r.polygon.points;
+            let bd = |p: Vec2| (0..pts.len()).map(|i| point_segment(p, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
+            let (mut lo, mut hi) = (pts[0], pts[0]);
+            for p in pts {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+            let n = 60;
+            let step = (hi - lo) / n as f64;
+            let slack = step.norm() / 2.0 + 1e-3 + TOL;
+            let mine = bd(goal);
+            for i in 0..=n {
+                for j in 0..=n {
+                    let p = Vec2::new(lo.x + step.x * i as f64, lo.y + step.y * j as f64);
+                    if r.polygon.contains(p) && bd(p) > mine + slack {
+                        return Check::Failed(format!(
+                            "the default goal is {mine:.4} m from the boundary, but ({:.3}, {:.3}) is {:.4} m from it",
+                            p.x,
+                            p.y,
+                            bd(p)
+                        ));
+                    }
+                }
+            }
+            if !r.polygon.contains(goal) {
+                return Check::Failed("the default goal is outside its region".into());
+            }
         }
     }
     let pts = &r.polygon.points;
@@ -330,10 +452,33 @@ fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Check {
     }
 }
 
-fn capacity(o: &Obligation, plan: &Plan, region: &str) -> Check {
+/// A geometry verdict must agree with the faults its evidence lists (the
+/// passages themselves are not re-measured here).
+fn listed_faults(o: &Obligation, key: &str) -> Check {
+    let n = o.evidence.get(key).and_then(Value::as_array).map(Vec::len);
+    match (n, o.verdict) {
+        (Some(0), Verdict::Holds) => Check::NotRechecked("no fault listed; the geometry itself is not re-measured".into()),
+        (Some(k), Verdict::Refuted) if k > 0 => Check::NotRechecked(format!("{k} fault(s) listed; not re-measured")),
+        (Some(k), v) => Check::Failed(format!("{k} fault(s) listed but the verdict is {}", v.as_str())),
+        (None, _) => Check::Failed(format!("the evidence has no `{key}`")),
+    }
+}
+
+fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &str) -> Check {
     let Some(r) = region_of(plan, region) else { return Check::Failed(format!("no region {region}")) };
+    let Some(ri) = plan.workspace.regions.iter().position(|x| x.name == region) else {
+        return Check::Failed(format!("no region {region}"));
+    };
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
     let ds = plan.robots.safety_distance;
-    let demand = o.evidence.get("demand").and_then(Value::as_u64).unwrap_or(0) as usize;
+    // The demand: every robot of every group of the team that has a state in the region.
+    let demand: usize = t.groups.iter().filter(|g| g.lts.states.iter().any(|s| s.region == ri)).map(|g| g.robots.len()).sum();
+    if o.evidence.get("demand").and_then(Value::as_u64) != Some(demand as u64) {
+        return Check::Failed(format!("the demand in {region} is {demand} robots, the evidence says otherwise"));
+    }
     match o.verdict {
         Verdict::Holds => {
             let pts: Vec<Vec2> =
@@ -378,13 +523,8 @@ fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Environment) -> C
         Ok(t) => t,
         Err(c) => return c,
     };
-    let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
-    let ctx = crate::smt::TeamBarrierContext {
-        disc_count: plan.workspace.discs.len(),
-        robot_count: t.groups.iter().map(|g| g.robots.len()).sum(),
-    };
     let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
-    let regenerated = crate::smt::obligations_for_team(&plan.robots, t.max_speed, &plan.dynamic_obstacles, has_walls, &ctx)
+    let regenerated = crate::verify::symbolic::proof_obligations(plan, t)
         .ok()
         .and_then(|obs| obs.into_iter().find(|ob| ob.id_suffix == suffix))
         .map(|ob| crate::smt::write_smtlib(&ob));
@@ -586,6 +726,12 @@ fn statistics(o: &Obligation) -> Option<Check> {
     if (mine - ub).abs() > 1e-6 * mine.max(1e-3) {
         return Some(Check::Failed(format!(
             "the Clopper-Pearson bound for {k} failures in {n} at {conf} is {mine:.9}, the certificate says {ub}"
+        )));
+    }
+    if !matches!(o.verdict, Verdict::Statistical | Verdict::Refuted | Verdict::Inconclusive) {
+        return Some(Check::Failed(format!(
+            "a sampled check cannot be {}: samples bound a probability, they prove nothing",
+            o.verdict.as_str()
         )));
     }
     if (k > 0) != (o.verdict == Verdict::Refuted) && o.verdict != Verdict::Inconclusive {

@@ -26,9 +26,12 @@ pub fn check(ob: &ProofObligation, timeout_ms: u64) -> SmtOutcome {
     if text.contains('\0') {
         return SmtOutcome::Inconclusive { reason: "script contains a NUL byte".into() };
     }
+    // A script z3 could not fully parse would check fewer assertions than it states.
+    let stated = text.matches("(assert").count();
     solver.from_string(text);
-    if solver.get_assertions().is_empty() {
-        return SmtOutcome::Inconclusive { reason: "z3 loaded no assertion from the script".into() };
+    let loaded = solver.get_assertions().len();
+    if loaded == 0 || loaded < stated {
+        return SmtOutcome::Inconclusive { reason: format!("z3 loaded {loaded} of the script's {stated} assertions") };
     }
     match solver.check() {
         SatResult::Unsat => SmtOutcome::Proved,

@@ -13,7 +13,7 @@ pub mod temporal;
 
 use std::time::{Duration, Instant};
 
-use crate::cert::model::{Certificate, Obligation, Overall, PlanRef, Settings, Tool, CERTIFICATE_VERSION};
+use crate::cert::model::{Certificate, Obligation, Overall, PlanRef, Settings, Tool, Verdict, CERTIFICATE_VERSION};
 use crate::plan::Plan;
 
 /// The verification families, in certificate order.
@@ -64,6 +64,21 @@ pub struct Verification {
     pub not_run: Vec<String>,
 }
 
+/// A statistical verdict needs samples: one whose bound rests on no checked
+/// sample (every sample unplaceable, or a property conditional on a failed one)
+/// says nothing and becomes inconclusive.
+fn guard_statistics(o: &mut Obligation) {
+    if o.verdict != Verdict::Statistical {
+        return;
+    }
+    let e = &o.evidence;
+    let n = e.get("checked").or_else(|| e.get("samples")).or_else(|| e.get("runs")).and_then(|v| v.as_u64());
+    if n.unwrap_or(0) == 0 {
+        o.verdict = Verdict::Inconclusive;
+        o.reason = Some("no sample was checked, so the bound says nothing".into());
+    }
+}
+
 /// Runs the requested families on a validated plan. `plan_sha256` is the
 /// hash of the plan file's bytes (the caller read them).
 pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
@@ -106,6 +121,17 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
                     let reachable = temporal::reachable_occupancies(plan, team, opts.max_states.min(usize::MAX as u64) as usize)
                         .map(|occupancies| barrier::Reachable { occupancies });
                     let (mut o, f) = barrier::barrier_obligations(plan, ti, reachable.as_ref(), &settings);
+                    if reachable.is_none() {
+                        // Configurations were placed without knowing they are reachable: a
+                        // failure there is no counterexample to the plan.
+                        for ob in o.iter_mut().filter(|ob| ob.verdict == Verdict::Refuted && ob.evidence.get("script").is_none()) {
+                            ob.verdict = Verdict::Inconclusive;
+                            ob.reason = Some(format!(
+                                "a failure was found, but the reachable occupancies were not computed (more than {} global states), so the configuration is not shown reachable",
+                                opts.max_states
+                            ));
+                        }
+                    }
                     for ob in &mut o {
                         for name in &mut ob.files {
                             *name = format!("counterexamples/{}/{name}", plan.name);
@@ -139,6 +165,13 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         timings.push((fam.to_string(), t0.elapsed()));
         ran.push(fam.to_string());
     }
+    for o in &mut obligations {
+        guard_statistics(o);
+    }
+    let skipped: Vec<&str> = FAMILIES.iter().copied().filter(|f| !opts.families.iter().any(|g| g == f)).collect();
+    if !skipped.is_empty() {
+        warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
+    }
     if !not_run.is_empty() {
         warnings.push(format!(
             "families requested but not built in this version, so nothing about them is established: {}",
@@ -157,7 +190,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             families: ran,
         },
         verdict: match Certificate::overall(&obligations) {
-            Overall::Certified if !not_run.is_empty() => Overall::Inconclusive,
+            Overall::Certified if !not_run.is_empty() || !skipped.is_empty() => Overall::Inconclusive,
             v => v,
         },
         obligations,
