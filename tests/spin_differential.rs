@@ -30,7 +30,7 @@ impl Rng {
 }
 
 fn random_run(rng: &mut Rng) -> String {
-    let mut token = |rng: &mut Rng| {
+    let token = |rng: &mut Rng| {
         let r = REGIONS[rng.below(4)];
         if rng.below(3) == 0 {
             format!("{r}*")

@@ -60,7 +60,7 @@ fn crossed_barriers_of_symmetric_groups_are_a_deadlock_with_a_path() {
     let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Refuted);
     assert!(!dl.method.algorithm.contains("symmetry"), "the counterexample comes from the unreduced search");
-    assert!(dl.evidence["path"].as_array().unwrap().len() >= 1);
+    assert!(!dl.evidence["path"].as_array().unwrap().is_empty());
     // Without the crossing, the same groups synchronize and the reduced search says so.
     let p = plan(&["A*a B*b", "A*a B*b", "C*a D*b"], "G !D");
     let dl = temporal(&p).into_iter().find(|o| o.id == "sync/t/deadlock").unwrap();

@@ -298,7 +298,7 @@ fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<S
         Ok((f, atoms)) => {
             let mut ok = true;
             for a in &atoms {
-                if !regions.iter().any(|r| *r == a.name) {
+                if !regions.contains(&a.name) {
                     ok = false;
                     cx.err_in_string(
                         path,

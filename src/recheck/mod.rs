@@ -48,6 +48,9 @@ use crate::geom::{Segment, Vec2};
 use crate::plan::{Plan, Team};
 use skeleton_rules::{Rules, G};
 
+/// A lasso state as the re-checker reads it: the groups' states and the listed propositions.
+type LassoStep = (Vec<G>, Vec<String>);
+
 /// What the re-checker needs from the outside world.
 pub trait Environment {
     /// The text of a file named relative to the certificate's output root.
@@ -268,7 +271,7 @@ fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, 
         None if *kind == "robot" => return Check::Failed("a robot formula's lasso must name its group".into()),
         None => None,
     };
-    let parse = |key: &str| -> Result<Vec<(Vec<G>, Vec<String>)>, String> {
+    let parse = |key: &str| -> Result<Vec<LassoStep>, String> {
         let arr = lasso.get(key).and_then(Value::as_array).ok_or(format!("the lasso has no {key}"))?;
         arr.iter()
             .map(|v| {
