@@ -60,6 +60,8 @@ struct Repair {
     /// (group, state, region)
     added: Vec<(String, String, String)>,
     runs: Vec<(String, String)>,
+    /// The runs as the plan writes them, by group (absent in older certificates).
+    original: Vec<(String, String)>,
 }
 
 #[derive(Clone, Debug)]
@@ -159,7 +161,11 @@ fn read_repair(v: &Value) -> Option<Repair> {
         Some(Value::Object(m)) => m.iter().map(|(k, r)| (k.clone(), text_of(r))).collect(),
         _ => Vec::new(),
     };
-    Some(Repair { verified: o.get("verified").and_then(Value::as_bool), added, runs })
+    let original = match o.get("original_runs") {
+        Some(Value::Object(m)) => m.iter().map(|(k, r)| (k.clone(), text_of(r))).collect(),
+        _ => Vec::new(),
+    };
+    Some(Repair { verified: o.get("verified").and_then(Value::as_bool), added, runs, original })
 }
 
 fn read_histogram(v: &Value) -> Option<Histogram> {
@@ -673,9 +679,10 @@ fn md_hist(s: &mut String, h: &Histogram) {
 fn md_repair(s: &mut String, r: &Repair) {
     let _ = writeln!(s, "**{}**\n", repair_sentence(r));
     if !r.runs.is_empty() {
-        let _ = writeln!(s, "Corrected runs:\n\n| group | corrected run |\n|---|---|");
+        let _ = writeln!(s, "Corrected runs:\n\n| group | run in the plan | corrected run |\n|---|---|---|");
         for (g, run) in &r.runs {
-            let _ = writeln!(s, "| {} | `{}` |", md_cell(g), run);
+            let was = r.original.iter().find(|(h, _)| h == g).map(|(_, w)| format!("`{w}`")).unwrap_or_default();
+            let _ = writeln!(s, "| {} | {} | `{}` |", md_cell(g), was, run);
         }
         let _ = writeln!(s);
     }
@@ -1163,9 +1170,10 @@ fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: 
 fn html_repair(s: &mut String, r: &Repair) {
     let _ = write!(s, "<div class=\"fix\"><p><b>What would fix it:</b> {}</p>", esc(&repair_sentence(r)));
     if !r.runs.is_empty() {
-        s.push_str("<table><tr><th>group</th><th>corrected run</th></tr>");
+        s.push_str("<table><tr><th>group</th><th>run in the plan</th><th>corrected run</th></tr>");
         for (g, run) in &r.runs {
-            let _ = write!(s, "<tr><td>{}</td><td><code>{}</code></td></tr>", esc(g), esc(run));
+            let was = r.original.iter().find(|(h, _)| h == g).map(|(_, w)| w.as_str()).unwrap_or("");
+            let _ = write!(s, "<tr><td>{}</td><td><code>{}</code></td><td><code>{}</code></td></tr>", esc(g), esc(was), esc(run));
         }
         s.push_str("</table>");
     }
@@ -1470,7 +1478,7 @@ pub(crate) mod tests {
         );
         assert!(md.contains("| 0 | (start) | AT l0 in G (waiting) | AT l0 in G (waiting) | AT l0 in G (waiting) | G |"));
         assert!(md.contains("add a synchronization point: T11 waits at l4 (in G)"));
-        assert!(md.contains("| T11 | `G* C G D* G* A*` |"));
+        assert!(md.contains("| T11 | `G* C G D* G A*` | `G* C G D* G* A*` |"), "{md}");
         let h = html(&c, &plan);
         assert!(h.contains("What would fix it:"));
         assert!(h.contains("<code>G* C G F* G* B*</code>"));

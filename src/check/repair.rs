@@ -640,6 +640,7 @@ mod tests {
                         succ: (0..n).map(|q| vec![if q + 1 < n { q + 1 } else { *np }]).collect(),
                     },
                     json_path: String::new(),
+                    run: None,
                 }
             })
             .collect();

@@ -123,6 +123,8 @@ pub struct Group {
     pub lts: Lts,
     /// JSON path of the group's `run` or `lts` (for diagnostics and SARIF).
     pub json_path: String,
+    /// The `run` string as written, for run-form groups.
+    pub run: Option<String>,
 }
 
 /// A group's symbolic controller: a labelled transition system.

@@ -369,17 +369,17 @@ fn team(
         if let Some((lts, names)) = lts {
             labels.extend(names.iter().flatten().cloned());
             let json_path = if g.run.is_some() { join_key(&gp, "run") } else { join_key(&gp, "lts") };
-            raw_groups.push((g.name.clone(), robots, lts, names, json_path));
+            raw_groups.push((g.name.clone(), robots, lts, names, json_path, g.run.clone()));
         }
     }
     let sync_labels: Vec<String> = labels.into_iter().collect();
     let groups = raw_groups
         .into_iter()
-        .map(|(name, robots, mut lts, names, json_path)| {
+        .map(|(name, robots, mut lts, names, json_path, run)| {
             for (s, label) in lts.states.iter_mut().zip(names) {
                 s.sync = label.and_then(|l| sync_labels.iter().position(|x| *x == l));
             }
-            Group { name, robots, lts, json_path }
+            Group { name, robots, lts, json_path, run }
         })
         .collect();
     Some(Team { name: t.name.clone(), max_speed, swarm: swarm?, robot, groups, sync_labels })

@@ -30,6 +30,7 @@ pub fn lts_group(name: &str, states: &[(usize, Option<usize>)], initial: usize, 
             succ,
         },
         json_path: format!("/teams/0/groups/{name}"),
+        run: None,
     }
 }
 

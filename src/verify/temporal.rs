@@ -255,11 +255,14 @@ fn repair_hint(cx: &Ctx, team: &Team) -> Value {
                 })
                 .collect();
             let runs: Map<String, Value> = fixed.groups.iter().zip(runs).map(|(g, r)| (g.name.clone(), json!(r))).collect();
+            let original: Map<String, Value> =
+                team.groups.iter().map(|g| (g.name.clone(), json!(g.run.clone().unwrap_or_else(|| "(lts)".into())))).collect();
             json!({
                 "verified": true,
                 "checked": "every swarm conjunct and robot formula holds and no deadlock is reachable on the repaired team (exhaustive, weak fairness)",
                 "added_sync_points": points,
                 "runs": runs,
+                "original_runs": original,
                 "candidates_tried": tried
             })
         }
