@@ -26,7 +26,7 @@ fn two_rooms(opening: (f64, f64), ds: f64, robots: u64, goal_a: Option<[f64; 2]>
 
 fn geometry(plan: &Value) -> Vec<Obligation> {
     let p = swarmcheck::plan::load("test.json", &plan.to_string()).expect("valid plan");
-    swarmcheck::verify::geometry::obligations(&p)
+    swarmcheck::verify::geometry::obligations(&p, 1_000_000)
 }
 
 fn verdict(obs: &[Obligation], id: &str) -> Verdict {
@@ -98,4 +98,20 @@ fn a_declared_edge_without_a_passage_is_a_finding() {
     p["workspace"]["adjacency"] = json!([["A", "B"]]);
     let obs = geometry(&p);
     assert_eq!(verdict(&obs, "geometry/declared-adjacency"), Verdict::Refuted);
+}
+
+#[test]
+fn groups_that_never_meet_in_a_region_do_not_add_up_in_its_demand() {
+    // g2's state in A is unreachable: only g1's 40 robots can be in A at once, not 80
+    // (80 would exceed the packing bound of about 74 at D_s = 0.3 and be refuted).
+    let mut p = two_rooms((0.5, 1.5), 0.3, 40, None);
+    p["teams"][0]["groups"].as_array_mut().unwrap().push(json!({
+        "name": "g2", "robots": 40,
+        "lts": { "initial": "q0", "states": { "q0": { "region": "B" }, "q1": { "region": "A" } }, "transitions": [["q0", "q0"], ["q1", "q0"]] }
+    }));
+    let obs = geometry(&p);
+    let o = obs.iter().find(|o| o.id == "geometry/capacity/t/A").unwrap();
+    assert_eq!(o.evidence["demand"], 40);
+    assert_eq!(o.evidence["groups"], json!(["g"]));
+    assert_ne!(o.verdict, Verdict::Refuted);
 }

@@ -477,8 +477,17 @@ fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &str) -> Check
         Err(c) => return c,
     };
     let ds = plan.robots.safety_distance;
-    // The demand: every robot of every group of the team that has a state in the region.
-    let demand: usize = t.groups.iter().filter(|g| g.lts.states.iter().any(|s| s.region == ri)).map(|g| g.robots.len()).sum();
+    // The demand: the most robots of the team in the region at once over the
+    // reachable states (re-explored here), or the static bound when the
+    // certificate says the reachable states were not known.
+    let demand: usize = if o.evidence.get("reachable").and_then(Value::as_bool) == Some(false) {
+        t.groups.iter().filter(|g| g.lts.states.iter().any(|s| s.region == ri)).map(|g| g.robots.len()).sum()
+    } else {
+        match Rules::new(&[t]).max_in_region(ri, 5_000_000) {
+            Some(d) => d,
+            None => return Check::NotRechecked("more than 5000000 reachable states: the demand is not recomputed".into()),
+        }
+    };
     if o.evidence.get("demand").and_then(Value::as_u64) != Some(demand as u64) {
         return Check::Failed(format!("the demand in {region} is {demand} robots, the evidence says otherwise"));
     }

@@ -147,6 +147,42 @@ impl<'a> Rules<'a> {
         Ok(s)
     }
 
+    /// The most robots in `region` at once over the reachable states (a group
+    /// AT a state there or MOVING from or to it counts), or None past `limit`.
+    pub fn max_in_region(&self, region: usize, limit: usize) -> Option<usize> {
+        let count = |s: &[G]| -> usize {
+            s.iter()
+                .enumerate()
+                .filter(|(g, x)| {
+                    let st = &self.groups[*g].1.lts.states;
+                    match x {
+                        G::At(q, _) => st[*q].region == region,
+                        G::Moving(a, b) => st[*a].region == region || st[*b].region == region,
+                    }
+                })
+                .map(|(g, _)| self.groups[g].1.robots.len())
+                .sum()
+        };
+        let init = self.initial();
+        let mut seen: BTreeMap<Vec<G>, ()> = BTreeMap::new();
+        seen.insert(init.clone(), ());
+        let mut queue = VecDeque::from([init]);
+        let mut best = 0;
+        while let Some(s) = queue.pop_front() {
+            best = best.max(count(&s));
+            for t in self.successors(&s) {
+                if !seen.contains_key(&t) {
+                    if seen.len() >= limit {
+                        return None;
+                    }
+                    seen.insert(t.clone(), ());
+                    queue.push_back(t);
+                }
+            }
+        }
+        Some(best)
+    }
+
     /// Breadth-first reachability: the number of states and whether a deadlock exists, or None past `limit`.
     pub fn explore(&self, limit: usize) -> Option<(usize, bool)> {
         let init = self.initial();

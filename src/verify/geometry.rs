@@ -31,7 +31,8 @@ fn link_json(plan: &Plan, (i, j): (usize, usize), link: &Link) -> serde_json::Va
     }
 }
 
-pub fn obligations(plan: &Plan) -> Vec<Obligation> {
+/// `max_states` bounds the reachability search that gives the capacity demands.
+pub fn obligations(plan: &Plan, max_states: u64) -> Vec<Obligation> {
     let obstacles = Obstacles::of(plan);
     let links = derive(plan, &obstacles);
     let adjacent = |a: usize, b: usize| -> Option<&Link> {
@@ -121,7 +122,8 @@ pub fn obligations(plan: &Plan) -> Vec<Obligation> {
         ));
     }
     for team in &plan.teams {
-        for c in capacities(plan, team, &obstacles) {
+        let occupancies = super::temporal::reachable_occupancies(plan, team, max_states.min(usize::MAX as u64) as usize);
+        for c in capacities(plan, team, &obstacles, occupancies.as_deref()) {
             let name = &regions[c.region].name;
             let (verdict, evidence, reason) = match &c.fit {
                 Fit::Fits { placement } => (
@@ -129,9 +131,14 @@ pub fn obligations(plan: &Plan) -> Vec<Obligation> {
                     json!({ "demand": c.demand, "groups": c.groups, "placement": placement.iter().map(|p| point(*p)).collect::<Vec<_>>() }),
                     None,
                 ),
-                Fit::TooSmall { bound } => {
-                    (Verdict::Refuted, json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound }), None)
+                Fit::TooSmall { bound } if c.reachable => {
+                    (Verdict::Refuted, json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound, "reachable": true }), None)
                 }
+                Fit::TooSmall { bound } => (
+                    Verdict::Inconclusive,
+                    json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound, "reachable": false }),
+                    Some(format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were too many to show that many robots meet there", c.demand)),
+                ),
                 Fit::Unknown { placed, bound } => (
                     Verdict::Inconclusive,
                     json!({ "demand": c.demand, "groups": c.groups, "placed": placed, "packing_bound": bound }),

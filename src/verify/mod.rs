@@ -105,7 +105,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         progress(fam);
         let t0 = Instant::now();
         match fam {
-            "geometry" => obligations.extend(geometry::obligations(plan)),
+            "geometry" => obligations.extend(geometry::obligations(plan, opts.max_states)),
             "temporal" | "sync" => {
                 let (o, f, w) = temporal::obligations(plan, fam == "temporal", fam == "sync", opts.max_states);
                 obligations.extend(o);

@@ -2,9 +2,12 @@
 //! with pairwise `safety_distance` between centres and `safety_distance`
 //! from every static obstacle?
 //!
-//! Demand: the robots of every group of the team whose controller has a state
-//! in the region (an upper bound on simultaneous occupancy; at a barrier all
-//! of them do wait there together).
+//! Demand: the most robots of the team that can be in the region at once:
+//! the maximum, over the global states the composition reaches, of the robots
+//! of the groups AT a state in the region or MOVING from or to it. When the
+//! reachable states are not known (too many), the robots of every group with
+//! a state in the region, an upper bound; a refutation against that bound is
+//! then not shown reachable and the caller reports it as inconclusive.
 //!
 //! Two answers, each sound on its own side:
 //! - Refutation (necessary condition, disk packing): discs of radius
@@ -37,13 +40,17 @@ pub enum Fit {
 pub struct Capacity {
     pub region: usize,
     pub demand: usize,
-    /// Groups of the team that can be in the region.
+    /// Groups of the team that are in the region in a state of maximal demand.
     pub groups: Vec<String>,
     pub fit: Fit,
+    /// Whether the demand is that of a reachable global state (else the static bound).
+    pub reachable: bool,
 }
 
 /// The regions with any demand from this team, in region order.
-pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles) -> Vec<Capacity> {
+/// `occupancies`: per reachable global state, per group, its (from, to)
+/// regions (equal when AT), as `verify::temporal::reachable_occupancies` gives.
+pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: Option<&[Vec<(usize, usize)>]>) -> Vec<Capacity> {
     let ds = plan.robots.safety_distance;
     let mut out = Vec::new();
     for (ri, region) in plan.workspace.regions.iter().enumerate() {
@@ -51,7 +58,18 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles) -> Vec<Capaci
         if groups.is_empty() {
             continue;
         }
-        let demand: usize = groups.iter().map(|g| g.robots.len()).sum();
+        let (demand, groups): (usize, Vec<&crate::plan::Group>) = match occupancies {
+            Some(occ) => {
+                let inside = |o: &Vec<(usize, usize)>| -> Vec<&crate::plan::Group> {
+                    team.groups.iter().zip(o).filter(|(_, &(a, b))| a == ri || b == ri).map(|(g, _)| g).collect()
+                };
+                let count = |gs: &[&crate::plan::Group]| gs.iter().map(|g| g.robots.len()).sum::<usize>();
+                // The first state of maximal demand (the occupancies are sorted, so this is deterministic).
+                let best = occ.iter().map(inside).fold(Vec::new(), |best, gs| if count(&gs) > count(&best) { gs } else { best });
+                (count(&best), best)
+            }
+            None => (groups.iter().map(|g| g.robots.len()).sum(), groups),
+        };
         let r = ds / 2.0;
         let poly = &region.polygon;
         let grown = poly.area() + poly.perimeter() * r + std::f64::consts::PI * r * r;
@@ -66,7 +84,13 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles) -> Vec<Capaci
                 Fit::Unknown { placed: placement.len(), bound }
             }
         };
-        out.push(Capacity { region: ri, demand, groups: groups.iter().map(|g| g.name.clone()).collect(), fit });
+        out.push(Capacity {
+            region: ri,
+            demand,
+            groups: groups.iter().map(|g| g.name.clone()).collect(),
+            fit,
+            reachable: occupancies.is_some(),
+        });
     }
     out
 }
