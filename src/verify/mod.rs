@@ -64,6 +64,18 @@ pub struct Verification {
     pub not_run: Vec<String>,
 }
 
+/// Puts a family's counterexample files, named bare by the family, under
+/// `counterexamples/<plan>/`, in the obligations' `files` too.
+fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec<(String, String)>, files: &mut Vec<OutputFile>) {
+    let path = |name: &str| format!("counterexamples/{}/{name}", plan.name);
+    for ob in obligations.iter_mut() {
+        for name in &mut ob.files {
+            *name = path(name);
+        }
+    }
+    files.extend(named.into_iter().map(|(name, contents)| OutputFile { path: path(&name), contents }));
+}
+
 /// A statistical verdict needs samples: one whose bound rests on no checked
 /// sample (every sample unplaceable, or a property conditional on a failed one)
 /// says nothing and becomes inconclusive.
@@ -132,32 +144,16 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
                             ));
                         }
                     }
-                    for ob in &mut o {
-                        for name in &mut ob.files {
-                            *name = format!("counterexamples/{}/{name}", plan.name);
-                        }
-                    }
+                    place_counterexamples(plan, &mut o, f, &mut files);
                     obligations.extend(o);
-                    files.extend(
-                        f.into_iter()
-                            .map(|(name, contents)| OutputFile { path: format!("counterexamples/{}/{name}", plan.name), contents }),
-                    );
                 }
             }
             "simulation" => {
                 let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
                 for ti in 0..plan.teams.len() {
                     let (mut o, f) = crate::simulation::team_obligations(plan, &report, ti, opts.confidence);
-                    for ob in &mut o {
-                        for name in &mut ob.files {
-                            *name = format!("counterexamples/{}/{name}", plan.name);
-                        }
-                    }
+                    place_counterexamples(plan, &mut o, f, &mut files);
                     obligations.extend(o);
-                    files.extend(
-                        f.into_iter()
-                            .map(|(name, contents)| OutputFile { path: format!("counterexamples/{}/{name}", plan.name), contents }),
-                    );
                 }
             }
             _ => unreachable!("IMPLEMENTED lists only families handled here"),
