@@ -115,3 +115,15 @@ fn groups_that_never_meet_in_a_region_do_not_add_up_in_its_demand() {
     assert_eq!(o.evidence["groups"], json!(["g"]));
     assert_ne!(o.verdict, Verdict::Refuted);
 }
+
+#[test]
+fn a_roadmap_with_an_isolated_node_is_refuted_and_a_connected_one_holds() {
+    let mut p = two_rooms((0.5, 1.5), 0.15, 1, None);
+    p["roadmap"] = json!({ "nodes": { "a": [1.0, 1.0], "b": [3.0, 1.0], "c": [1.0, 1.6] }, "edges": [["a", "b"]] });
+    let obs = geometry(&p);
+    let o = obs.iter().find(|o| o.id == "geometry/roadmap").unwrap();
+    assert_eq!(o.verdict, Verdict::Refuted);
+    assert_eq!(o.evidence["faults"][0]["disconnected_nodes"], json!(["c"]));
+    p["roadmap"]["edges"] = json!([["a", "b"], ["a", "c"]]);
+    assert_eq!(verdict(&geometry(&p), "geometry/roadmap"), Verdict::Holds);
+}

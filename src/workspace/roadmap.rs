@@ -30,24 +30,14 @@ pub fn check_roadmap(plan: &Plan, roadmap: &Roadmap, obstacles: &Obstacles, goal
             faults.push(RoadmapFault::EdgeTooClose { from: roadmap.nodes[a].0.clone(), to: roadmap.nodes[b].0.clone(), clearance: c });
         }
     }
-    // Connectivity by union-find.
+    // Connectivity: the components of the roadmap graph (petgraph's union-find).
     let n = roadmap.nodes.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn find(p: &mut [usize], x: usize) -> usize {
-        let mut r = x;
-        while p[r] != r {
-            r = p[r];
-        }
-        p[x] = r;
-        r
-    }
+    let mut components = petgraph::unionfind::UnionFind::<usize>::new(n);
     for &(a, b) in &roadmap.edges {
-        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
-        parent[ra] = rb;
+        components.union(a, b);
     }
     if n > 0 {
-        let root0 = find(&mut parent, 0);
-        let comp: Vec<String> = (0..n).filter(|&k| find(&mut parent, k) != root0).map(|k| roadmap.nodes[k].0.clone()).collect();
+        let comp: Vec<String> = (0..n).filter(|&k| !components.equiv(0, k)).map(|k| roadmap.nodes[k].0.clone()).collect();
         if !comp.is_empty() {
             faults.push(RoadmapFault::Disconnected { component: comp });
         }
