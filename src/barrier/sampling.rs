@@ -152,34 +152,11 @@ struct SampleResult {
 
 /// Whether `p` is inside the polygon (ray casting; boundary points either way).
 pub fn point_in_polygon(poly: &Polygon, p: Vec2) -> bool {
-    let n = poly.points.len();
-    let mut inside = false;
-    for k in 0..n {
-        let (a, b) = (poly.points[k], poly.points[(k + 1) % n]);
-        if (a.y > p.y) != (b.y > p.y) {
-            let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
-            if p.x < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
-
-fn area(poly: &Polygon) -> f64 {
-    let n = poly.points.len();
-    (0..n)
-        .map(|k| {
-            let (a, b) = (poly.points[k], poly.points[(k + 1) % n]);
-            a.x * b.y - a.y * b.x
-        })
-        .sum::<f64>()
-        .abs()
-        / 2.0
+    poly.strictly_inside_raw(p)
 }
 
 pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2> {
-    let areas: Vec<f64> = polys.iter().map(area).collect();
+    let areas: Vec<f64> = polys.iter().map(Polygon::area).collect();
     let total: f64 = areas.iter().sum();
     if !(total > 0.0) {
         return None;

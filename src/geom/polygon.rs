@@ -110,8 +110,9 @@ impl Polygon {
         self.edges().any(|e| e.distance_to_point(p) <= EPS)
     }
 
-    /// Whether `p` is strictly inside (crossing number), ignoring the boundary.
-    fn strictly_inside_raw(&self, p: Vec2) -> bool {
+    /// The crossing-number test alone (ray casting): true inside, either
+    /// answer on the boundary. Cheaper than [`Self::contains`]; for sampling.
+    pub fn strictly_inside_raw(&self, p: Vec2) -> bool {
         let n = self.points.len();
         let mut inside = false;
         for i in 0..n {
