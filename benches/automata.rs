@@ -1,13 +1,13 @@
 //! Automaton sizes against Spot: for every pattern formula (Dwyer et al.,
-//! Etessami-Holzmann, Somenzi-Bloem; benches/data is a copy of
-//! shared/bench/ltl-patterns-spot.tsv) and the reference's formulas and their
+//! Etessami-Holzmann, Somenzi-Bloem; the list shipped in
+//! tests/data/ltl-patterns-spot.tsv) and the reference's formulas and their
 //! negations, the states of our TGBA beside Spot's `ltl2tgba`; and the
 //! translation time.
 
 use std::time::Instant;
 
 fn main() {
-    let tsv = std::fs::read_to_string("benches/data/ltl-patterns-spot.tsv").expect("benches/data/ltl-patterns-spot.tsv");
+    let tsv = std::fs::read_to_string("tests/data/ltl-patterns-spot.tsv").expect("tests/data/ltl-patterns-spot.tsv");
     let (mut ours, mut spot, mut worse, mut better, mut n) = (0usize, 0usize, 0, 0, 0);
     let t0 = Instant::now();
     for line in tsv.lines().skip(1) {

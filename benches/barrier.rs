@@ -37,6 +37,22 @@ fn problems(n: usize) -> Vec<(Vec<Row>, Vec2)> {
         .collect()
 }
 
+/// Samples per second of the sampling campaign alone on `plan.teams[team]`
+/// (20,000 samples, the verify step's other settings).
+fn campaign_throughput(plan: &swarmcheck::plan::Plan, team: usize) -> f64 {
+    use swarmcheck::barrier::{campaign, configuration::TeamModel, deadlock::RoadmapModel};
+    use swarmcheck::verify::barrier::{campaign_settings, BarrierSettings};
+    let Some(model) = TeamModel::new(plan, team, None) else { return 0.0 };
+    let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
+    let s = BarrierSettings { seed: 1, samples: 20_000, confidence: 0.99, max_states: 5_000_000 };
+    let cs = campaign::CampaignSettings { samples: 20_000, ..campaign_settings(team, model.mode, &s) };
+    let t0 = Instant::now();
+    let r = campaign::run(&model, roadmap.as_ref(), &cs);
+    let secs = t0.elapsed().as_secs_f64();
+    std::hint::black_box(r);
+    s.samples as f64 / secs.max(1e-9)
+}
+
 fn main() {
     let ps = problems(2000);
     let mut k = 0;
@@ -81,11 +97,7 @@ fn main() {
     println!("== sampled configurations per second (barrier campaign, all cores)");
     let text = std::fs::read_to_string("specs/paper-example-1.json").expect("specs");
     let plan = swarmcheck::plan::load("x", &text).expect("valid");
-    println!(
-        "paper-example-1: {:.0} samples/s on {} threads",
-        swarmcheck::verify::barrier::measure_throughput(&plan, 0),
-        rayon::current_num_threads()
-    );
+    println!("paper-example-1: {:.0} samples/s on {} threads", campaign_throughput(&plan, 0), rayon::current_num_threads());
 
     println!("== total z3 time per plan (symbolic barrier obligations)");
     let mut specs: Vec<_> = std::fs::read_dir("specs")

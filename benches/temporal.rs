@@ -9,8 +9,8 @@ mod common;
 use std::process::Command;
 use std::time::Instant;
 
+use swarmcheck::check::formula::check_formula;
 use swarmcheck::check::promela::to_promela;
-use swarmcheck::check::verify::check_formula;
 use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
 
@@ -93,7 +93,7 @@ fn main() {
     println!("{:>6} {:>14} {:>9} | {:>12} {:>9}", "groups", "orbits", "seconds", "spin stored", "seconds");
     for groups in [4, 5, 6] {
         let plan = generated_with(groups, 6, true, "G !Rx");
-        let opts = swarmcheck::verify::Options { families: vec!["temporal".into()], ..Default::default() };
+        let opts = swarmcheck::verify::Options { families: vec![swarmcheck::cert::model::Family::Temporal], ..Default::default() };
         let t0 = Instant::now();
         let v = swarmcheck::verify::verify(&plan, "0", &opts);
         let secs = t0.elapsed().as_secs_f64();
@@ -113,7 +113,10 @@ fn main() {
     for p in specs {
         let text = std::fs::read_to_string(&p).expect("read");
         let plan = swarmcheck::plan::load("x", &text).expect("valid");
-        let opts = swarmcheck::verify::Options { families: vec!["temporal".into(), "sync".into()], ..Default::default() };
+        let opts = swarmcheck::verify::Options {
+            families: vec![swarmcheck::cert::model::Family::Temporal, swarmcheck::cert::model::Family::Sync],
+            ..Default::default()
+        };
         let (n, t) = common::time_per_call(std::time::Duration::from_millis(500), || {
             std::hint::black_box(swarmcheck::verify::verify(&plan, "0", &opts));
         });

@@ -1,19 +1,27 @@
 //! The swarmcheck command line: flags, running, exit codes. The only place
 //! that prints or exits. Exit status: 0 certified, 1 refuted, 2 bad input or
-//! usage, 3 inconclusive (certificate-format.md).
+//! usage, 3 inconclusive (docs/certificate-format.md). One function per
+//! subcommand; every default comes from the library's `Options::default()`.
+//! Standard output is written with `writeln!` and errors ignored, so a closed
+//! pipe (`swarmcheck ... | head`) ends the output quietly.
 
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::LazyLock;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
 use sha2::{Digest, Sha256};
 
-use swarmcheck::cert::model::{Overall, Verdict};
+use swarmcheck::cert::model::{Certificate, Family, Overall, Verdict};
 use swarmcheck::cert::output;
 use swarmcheck::plan;
-use swarmcheck::recheck::Check;
-use swarmcheck::verify::{self, Options, FAMILIES};
+use swarmcheck::recheck::RecheckOutcome;
+use swarmcheck::verify::{self, Options};
+
+/// The library's defaults, shown by `--help` and used when a flag is absent.
+static DEFAULTS: LazyLock<Options> = LazyLock::new(Options::default);
 
 #[derive(Parser)]
 #[command(
@@ -34,46 +42,70 @@ enum Format {
     Json,
 }
 
+/// The flags of `verify`.
+#[derive(clap::Args)]
+struct VerifyArgs {
+    /// The plan file (JSON, plan-format version 1).
+    plan: PathBuf,
+    /// Output root: writes reports/<plan>/, proofs/<plan>/ and counterexamples/<plan>/ below it.
+    #[arg(long, default_value = ".")]
+    out: PathBuf,
+    /// What to print on standard output.
+    #[arg(long, value_enum, default_value_t = Format::Summary)]
+    format: Format,
+    /// Run only these families (comma separated).
+    #[arg(long, value_enum, value_delimiter = ',')]
+    only: Vec<Family>,
+    /// Seed for all randomness; the same plan and seed give the same bytes.
+    #[arg(long, default_value_t = DEFAULTS.seed)]
+    seed: u64,
+    /// Configurations sampled per team by the statistical barrier checks.
+    #[arg(long, default_value_t = DEFAULTS.samples)]
+    samples: u64,
+    /// Confidence of the statistical bounds, in (0, 1).
+    #[arg(long, default_value_t = DEFAULTS.confidence)]
+    confidence: f64,
+    /// Global states explored per temporal check before the verdict becomes inconclusive (at least 1).
+    #[arg(long, default_value_t = DEFAULTS.max_states)]
+    max_states: u64,
+    /// Randomized closed-loop runs of the simulation family.
+    #[arg(long, default_value_t = DEFAULTS.simulation_runs)]
+    runs: usize,
+    /// Do not write any file (print only).
+    #[arg(long)]
+    no_write: bool,
+    /// Also write a JUnit XML file (one test case per obligation) for CI dashboards.
+    #[arg(long, value_name = "FILE")]
+    junit: Option<PathBuf>,
+    /// Also write a SARIF 2.1.0 file locating refuted obligations in the plan file.
+    #[arg(long, value_name = "FILE")]
+    sarif: Option<PathBuf>,
+}
+
+impl VerifyArgs {
+    /// The library options these flags ask for, or a usage error.
+    fn options(&self) -> Result<Options, String> {
+        if !(self.confidence > 0.0 && self.confidence < 1.0) {
+            return Err(format!("--confidence must be strictly between 0 and 1, found {}", self.confidence));
+        }
+        if self.max_states == 0 {
+            return Err("--max-states must be at least 1".into());
+        }
+        Ok(Options {
+            families: if self.only.is_empty() { Family::ALL.to_vec() } else { self.only.clone() },
+            seed: self.seed,
+            samples: self.samples,
+            confidence: self.confidence,
+            max_states: self.max_states,
+            simulation_runs: self.runs,
+        })
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Verify a plan and write its certificate, report, proofs and counterexamples.
-    Verify {
-        /// The plan file (JSON, plan-format version 1).
-        plan: PathBuf,
-        /// Output root: writes reports/<plan>/, proofs/<plan>/ and counterexamples/<plan>/ below it.
-        #[arg(long, default_value = ".")]
-        out: PathBuf,
-        /// What to print on standard output.
-        #[arg(long, value_enum, default_value_t = Format::Summary)]
-        format: Format,
-        /// Run only these families (comma separated): geometry, temporal, sync, barrier, simulation.
-        #[arg(long, value_delimiter = ',')]
-        only: Vec<String>,
-        /// Seed for all randomness; the same plan and seed give the same bytes.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Configurations sampled per team by the statistical barrier checks.
-        #[arg(long, default_value_t = 100_000)]
-        samples: u64,
-        /// Confidence of the statistical bounds, in (0, 1).
-        #[arg(long, default_value_t = 0.99)]
-        confidence: f64,
-        /// Global states explored per temporal check before the verdict becomes inconclusive.
-        #[arg(long, default_value_t = 5_000_000)]
-        max_states: u64,
-        /// Randomized closed-loop runs of the simulation family.
-        #[arg(long, default_value_t = swarmcheck::simulation::DEFAULT_RUNS)]
-        runs: usize,
-        /// Do not write any file (print only).
-        #[arg(long)]
-        no_write: bool,
-        /// Also write a JUnit XML file (one test case per obligation) for CI dashboards.
-        #[arg(long, value_name = "FILE")]
-        junit: Option<PathBuf>,
-        /// Also write a SARIF 2.1.0 file locating refuted obligations in the plan file.
-        #[arg(long, value_name = "FILE")]
-        sarif: Option<PathBuf>,
-    },
+    Verify(VerifyArgs),
     /// Re-establish a certificate's evidence independently; exit 0 when it stands, 1 when it does not.
     Recheck {
         /// The certificate (reports/<plan>/certificate.json).
@@ -119,7 +151,7 @@ enum ExportKind {
     Promela {
         /// The plan file.
         plan: PathBuf,
-        /// The team to export (default: the first); `--all` exports every team's groups together.
+        /// The team to export (default: the first); `*` exports every team's groups together.
         #[arg(long)]
         team: Option<String>,
         /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct), `robot/K`, `spec/K`.
@@ -133,7 +165,7 @@ struct FsEnvironment {
     root: PathBuf,
 }
 
-impl swarmcheck::recheck::Environment for FsEnvironment {
+impl swarmcheck::recheck::RecheckIo for FsEnvironment {
     fn read(&self, rel: &str) -> Option<String> {
         std::fs::read_to_string(self.root.join(rel)).ok()
     }
@@ -150,7 +182,7 @@ impl swarmcheck::recheck::Environment for FsEnvironment {
 }
 
 /// Reads and validates a plan file; the error is already printed when `Err`.
-fn read_plan(path: &PathBuf) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
+fn read_plan(path: &Path) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
     let bytes = std::fs::read(path).map_err(|e| usage_error(&format!("cannot read {}: {e}", path.display())))?;
     let text = String::from_utf8(bytes.clone()).map_err(|_| usage_error(&format!("{} is not UTF-8 text", path.display())))?;
     match plan::load(&path.display().to_string(), &text) {
@@ -167,6 +199,14 @@ fn usage_error(msg: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
+fn exit_for(verdict: Overall) -> ExitCode {
+    ExitCode::from(match verdict {
+        Overall::Certified => 0,
+        Overall::Refuted => 1,
+        Overall::Inconclusive => 3,
+    })
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -177,185 +217,193 @@ fn main() -> ExitCode {
         }
     };
     match cli.command {
-        Command::Verify { plan: path, out, format, only, seed, samples, confidence, max_states, runs, no_write, junit, sarif } => {
-            let families = if only.is_empty() { FAMILIES.iter().map(|s| s.to_string()).collect() } else { only };
-            for f in &families {
-                if !FAMILIES.contains(&f.as_str()) {
-                    return usage_error(&format!("unknown family {f:?} in --only; the families are {}", FAMILIES.join(", ")));
-                }
-            }
-            if !(confidence > 0.0 && confidence < 1.0) {
-                return usage_error(&format!("--confidence must be strictly between 0 and 1, found {confidence}"));
-            }
-            let shown = path.display().to_string();
-            let (plan, bytes, text) = match read_plan(&path) {
-                Ok(x) => x,
-                Err(code) => return code,
-            };
-            let sha = format!("{:x}", Sha256::digest(&bytes));
-            let opts = Options { families, seed, samples, confidence, max_states, simulation_runs: runs };
-            let t0 = Instant::now();
-            // A spinner on standard error, only on a terminal (never in CI logs or pipes).
-            let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
-                let b = indicatif::ProgressBar::new_spinner();
-                b.enable_steady_tick(std::time::Duration::from_millis(120));
-                b
-            });
-            let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |fam| {
-                if let Some(b) = &bar {
-                    b.set_message(format!("verifying {}: {fam}", plan.name));
-                }
-            });
-            if let Some(b) = bar {
-                b.finish_and_clear();
-            }
-            let total = t0.elapsed();
-            if !no_write {
-                if let Err(e) = output::write(&out, &v, &plan) {
-                    eprintln!("error: cannot write outputs under {}: {e}", out.display());
-                    return ExitCode::from(2);
-                }
-            }
-            if let Some(j) = &junit {
-                if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate)) {
-                    return usage_error(&format!("cannot write {}: {e}", j.display()));
-                }
-            }
-            if let Some(sf) = &sarif {
-                if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text)) {
-                    return usage_error(&format!("cannot write {}: {e}", sf.display()));
-                }
-            }
-            match format {
-                Format::Json => print!("{}", output::certificate_json(&v.certificate)),
-                Format::Summary => {
-                    println!("swarmcheck {}: plan {} ({})", env!("CARGO_PKG_VERSION"), plan.name, shown);
-                    for o in &v.certificate.obligations {
-                        let extra = o.reason.as_deref().map(|r| format!(" ({r})")).unwrap_or_default();
-                        println!("  {:<12} {}{}", o.verdict.as_str(), o.id, extra);
-                    }
-                    if !v.not_run.is_empty() {
-                        println!("  not run (not built yet in this version): {}", v.not_run.join(", "));
-                    }
-                    println!("timing:");
-                    for (f, d) in &v.timings {
-                        println!("  {:<12} {:>9.3} s", f, d.as_secs_f64());
-                    }
-                    println!("  {:<12} {:>9.3} s", "total", total.as_secs_f64());
-                    let counts = |w: Verdict| v.certificate.obligations.iter().filter(|o| o.verdict == w).count();
-                    println!(
-                        "verdict: {:?} ({} holds, {} proved, {} statistical, {} refuted, {} inconclusive)",
-                        v.certificate.verdict,
-                        counts(Verdict::Holds),
-                        counts(Verdict::Proved),
-                        counts(Verdict::Statistical),
-                        counts(Verdict::Refuted),
-                        counts(Verdict::Inconclusive)
-                    );
-                    if !no_write {
-                        println!("wrote {}/reports/{}/", out.display(), plan.name);
-                    }
-                }
-            }
-            ExitCode::from(match v.certificate.verdict {
-                Overall::Certified => 0,
-                Overall::Refuted => 1,
-                Overall::Inconclusive => 3,
-            })
+        Command::Verify(args) => verify_command(&args),
+        Command::Recheck { certificate, plan, root } => recheck_command(&certificate, &plan, root),
+        Command::Ltl { formula, hoa, negate } => ltl_command(&formula, hoa, negate),
+        Command::Schema { which } => schema_command(which),
+        Command::Export { what: ExportKind::Promela { plan, team, formula } } => promela_command(&plan, team.as_deref(), &formula),
+    }
+}
+
+fn verify_command(args: &VerifyArgs) -> ExitCode {
+    let opts = match args.options() {
+        Ok(o) => o,
+        Err(e) => return usage_error(&e),
+    };
+    let shown = args.plan.display().to_string();
+    let (plan, bytes, text) = match read_plan(&args.plan) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let sha = format!("{:x}", Sha256::digest(&bytes));
+    let t0 = Instant::now();
+    // A spinner on standard error, only on a terminal (never in CI logs or pipes).
+    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.enable_steady_tick(std::time::Duration::from_millis(120));
+        b
+    });
+    let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |fam| {
+        if let Some(b) = &bar {
+            b.set_message(format!("verifying {}: {fam}", plan.name));
         }
-        Command::Recheck { certificate, plan: plan_path, root } => {
-            let (plan, bytes, _) = match read_plan(&plan_path) {
-                Ok(x) => x,
-                Err(code) => return code,
-            };
-            let text = match std::fs::read_to_string(&certificate) {
-                Ok(t) => t,
-                Err(e) => return usage_error(&format!("cannot read {}: {e}", certificate.display())),
-            };
-            let cert: swarmcheck::cert::model::Certificate = match serde_json::from_str(&text) {
-                Ok(c) => c,
-                Err(e) => return usage_error(&format!("{} is not a swarmcheck certificate: {e}", certificate.display())),
-            };
-            let root = root.unwrap_or_else(|| {
-                certificate
-                    .parent()
-                    .and_then(|p| p.parent())
-                    .and_then(|p| p.parent())
-                    .map(PathBuf::from)
-                    .unwrap_or_else(|| PathBuf::from("."))
-            });
-            let env = FsEnvironment { root };
-            let report = swarmcheck::recheck::recheck(&cert, &plan, &bytes, &env);
-            let mut failed = 0;
-            for (what, c) in &report.items {
-                let (tag, msg) = match c {
-                    Check::Confirmed(m) => ("confirmed", m),
-                    Check::NotRechecked(m) => ("not re-checked", m),
-                    Check::Failed(m) => {
-                        failed += 1;
-                        ("FAILED", m)
-                    }
-                };
-                println!("  {tag:<15} {what}: {msg}");
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let total = t0.elapsed();
+    if !args.no_write {
+        if let Err(e) = output::write(&args.out, &v.certificate, &v.files, &plan) {
+            eprintln!("error: cannot write outputs under {}: {e}", args.out.display());
+            return ExitCode::from(2);
+        }
+    }
+    if let Some(j) = &args.junit {
+        if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate)) {
+            return usage_error(&format!("cannot write {}: {e}", j.display()));
+        }
+    }
+    if let Some(sf) = &args.sarif {
+        if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text)) {
+            return usage_error(&format!("cannot write {}: {e}", sf.display()));
+        }
+    }
+    let mut out = std::io::stdout().lock();
+    match args.format {
+        Format::Json => {
+            let _ = write!(out, "{}", output::certificate_json(&v.certificate));
+        }
+        Format::Summary => {
+            let _ = writeln!(out, "swarmcheck {}: plan {} ({})", env!("CARGO_PKG_VERSION"), plan.name, shown);
+            print_summary(&mut out, &v.certificate);
+            let _ = writeln!(out, "timing:");
+            for (f, d) in &v.timings {
+                let _ = writeln!(out, "  {:<12} {:>9.3} s", f.as_str(), d.as_secs_f64());
             }
-            if report.stands() {
-                println!("the certificate stands");
-                ExitCode::SUCCESS
+            let _ = writeln!(out, "  {:<12} {:>9.3} s", "total", total.as_secs_f64());
+            if !args.no_write {
+                let _ = writeln!(out, "wrote {}/reports/{}/", args.out.display(), plan.name);
+            }
+        }
+    }
+    exit_for(v.certificate.verdict)
+}
+
+/// Every obligation with its verdict (and reason), then the counts.
+fn print_summary(out: &mut impl Write, c: &Certificate) {
+    for o in &c.obligations {
+        let extra = o.reason.as_ref().map(|r| format!(" ({})", r.message)).unwrap_or_default();
+        let _ = writeln!(out, "  {:<12} {}{}", o.verdict.as_str(), o.id, extra);
+    }
+    let counts = |w: Verdict| c.obligations.iter().filter(|o| o.verdict == w).count();
+    let word = match c.verdict {
+        Overall::Certified => "certified",
+        Overall::Refuted => "refuted",
+        Overall::Inconclusive => "inconclusive",
+    };
+    let _ = writeln!(
+        out,
+        "verdict: {word} ({} holds, {} proved, {} statistical, {} refuted, {} inconclusive)",
+        counts(Verdict::Holds),
+        counts(Verdict::Proved),
+        counts(Verdict::Statistical),
+        counts(Verdict::Refuted),
+        counts(Verdict::Inconclusive)
+    );
+    for w in &c.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+}
+
+fn recheck_command(certificate: &Path, plan_path: &Path, root: Option<PathBuf>) -> ExitCode {
+    let (plan, bytes, _) = match read_plan(plan_path) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let text = match std::fs::read_to_string(certificate) {
+        Ok(t) => t,
+        Err(e) => return usage_error(&format!("cannot read {}: {e}", certificate.display())),
+    };
+    let cert: Certificate = match serde_json::from_str(&text) {
+        Ok(c) => c,
+        Err(e) => return usage_error(&format!("{} is not a swarmcheck certificate: {e}", certificate.display())),
+    };
+    let root = root.unwrap_or_else(|| {
+        certificate.parent().and_then(|p| p.parent()).and_then(|p| p.parent()).map(PathBuf::from).unwrap_or_else(|| PathBuf::from("."))
+    });
+    let env = FsEnvironment { root };
+    let report = swarmcheck::recheck::recheck(&cert, &plan, &bytes, &env);
+    let mut out = std::io::stdout().lock();
+    let mut failed = 0;
+    for (what, c) in &report.items {
+        let (tag, msg) = match c {
+            RecheckOutcome::Confirmed(m) => ("confirmed", m),
+            RecheckOutcome::NotRechecked(m) => ("not re-checked", m),
+            RecheckOutcome::Failed(m) => {
+                failed += 1;
+                ("FAILED", m)
+            }
+        };
+        let _ = writeln!(out, "  {tag:<15} {what}: {msg}");
+    }
+    if report.stands() {
+        let _ = writeln!(out, "the certificate stands");
+        ExitCode::SUCCESS
+    } else {
+        let _ = writeln!(out, "the certificate does not stand: {failed} check(s) failed");
+        ExitCode::from(1)
+    }
+}
+
+fn ltl_command(formula: &str, hoa: bool, negate: bool) -> ExitCode {
+    let f = match swarmcheck::ltl::parse(formula) {
+        Ok(f) => f,
+        Err(e) => {
+            eprintln!("error: bad formula: {}", e.message);
+            for line in swarmcheck::ltl::render_caret(formula, e.start, e.end).lines() {
+                eprintln!("    {line}");
+            }
+            if let Some(h) = e.hint {
+                eprintln!("  hint: {h}");
+            }
+            return ExitCode::from(2);
+        }
+    };
+    let f = if negate { swarmcheck::ltl::negate(&f) } else { f };
+    match swarmcheck::automata::ltl_to_tgba(&f) {
+        Ok(a) => {
+            let mut out = std::io::stdout().lock();
+            if hoa {
+                let _ = write!(out, "{}", swarmcheck::automata::to_hoa(&a, &f.to_string()));
             } else {
-                println!("the certificate does not stand: {failed} check(s) failed");
-                ExitCode::from(1)
+                let _ = writeln!(out, "{f}");
+                let _ = writeln!(out, "states: {}, edges: {}, acceptance sets: {}", a.num_states(), a.num_edges(), a.num_acc);
             }
-        }
-        Command::Ltl { formula, hoa, negate } => {
-            let f = match swarmcheck::ltl::parse(&formula) {
-                Ok(f) => f,
-                Err(e) => {
-                    eprintln!("error: bad formula: {}", e.message);
-                    for line in swarmcheck::ltl::render_caret(&formula, e.start, e.end).lines() {
-                        eprintln!("    {line}");
-                    }
-                    if let Some(h) = e.hint {
-                        eprintln!("  hint: {h}");
-                    }
-                    return ExitCode::from(2);
-                }
-            };
-            let f = if negate { swarmcheck::ltl::negate(&f) } else { f };
-            match swarmcheck::automata::ltl_to_tgba(&f) {
-                Ok(a) => {
-                    if hoa {
-                        print!("{}", swarmcheck::automata::to_hoa(&a, &f.to_string()));
-                    } else {
-                        println!("{f}");
-                        println!("states: {}, edges: {}, acceptance sets: {}", a.num_states(), a.num_edges(), a.num_acc);
-                    }
-                    ExitCode::SUCCESS
-                }
-                Err(e) => usage_error(&format!("cannot translate: {e}")),
-            }
-        }
-        Command::Schema { which } => {
-            print!(
-                "{}",
-                match which {
-                    SchemaKind::Plan => swarmcheck::cert::schema::PLAN,
-                    SchemaKind::Certificate => swarmcheck::cert::schema::CERTIFICATE,
-                }
-            );
             ExitCode::SUCCESS
         }
-        Command::Export { what: ExportKind::Promela { plan: path, team, formula } } => {
-            let (plan, _, _) = match read_plan(&path) {
-                Ok(x) => x,
-                Err(code) => return code,
-            };
-            match swarmcheck::check::promela::export_plan(&plan, team.as_deref(), &formula) {
-                Ok(text) => {
-                    print!("{text}");
-                    ExitCode::SUCCESS
-                }
-                Err(msg) => usage_error(&msg),
-            }
+        Err(e) => usage_error(&format!("cannot translate: {e}")),
+    }
+}
+
+fn schema_command(which: SchemaKind) -> ExitCode {
+    let text = match which {
+        SchemaKind::Plan => swarmcheck::cert::schema::PLAN.to_string(),
+        SchemaKind::Certificate => swarmcheck::cert::schema::certificate_schema(),
+    };
+    let _ = write!(std::io::stdout().lock(), "{text}");
+    ExitCode::SUCCESS
+}
+
+fn promela_command(path: &Path, team: Option<&str>, formula: &str) -> ExitCode {
+    let (plan, _, _) = match read_plan(path) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    match swarmcheck::check::promela::export_plan(&plan, team, formula) {
+        Ok(text) => {
+            let _ = write!(std::io::stdout().lock(), "{text}");
+            ExitCode::SUCCESS
         }
+        Err(msg) => usage_error(&msg),
     }
 }

@@ -1,6 +1,10 @@
 //! Geometry obligations on hand-made workspaces whose answers are known.
 
+mod common;
+
+use common::{obligation, plan_from, verdict};
 use serde_json::{json, Value};
+use swarmcheck::cert::evidence::{CapacityFit, RegionLink, RoadmapFaultRecord};
 use swarmcheck::cert::model::{Obligation, Verdict};
 
 /// Two 2 m x 2 m rooms A | B sharing the edge x = 2, a wall on that edge
@@ -25,12 +29,7 @@ fn two_rooms(opening: (f64, f64), ds: f64, robots: u64, goal_a: Option<[f64; 2]>
 }
 
 fn geometry(plan: &Value) -> Vec<Obligation> {
-    let p = swarmcheck::plan::load("test.json", &plan.to_string()).expect("valid plan");
-    swarmcheck::verify::geometry::obligations(&p, 1_000_000)
-}
-
-fn verdict(obs: &[Obligation], id: &str) -> Verdict {
-    obs.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}")).verdict
+    swarmcheck::verify::geometry::obligations(&plan_from(&plan.to_string()), 1_000_000)
 }
 
 #[test]
@@ -38,10 +37,11 @@ fn a_gap_narrower_than_twice_the_safety_distance_is_not_a_passage() {
     // Opening of 0.28 m with D_s = 0.15: the best point is 0.14 m from both wall ends.
     let obs = geometry(&two_rooms((0.86, 1.14), 0.15, 1, None));
     assert_eq!(verdict(&obs, "geometry/adjacency/t/g"), Verdict::Refuted);
-    let o = obs.iter().find(|o| o.id == "geometry/adjacency/t/g").unwrap();
-    let link = &o.evidence["non_adjacent_steps"][0]["link"];
-    assert_eq!(link["adjacent"], false);
-    assert!((link["best_clearance"].as_f64().unwrap() - 0.14).abs() < 1e-6);
+    let o = obligation(&obs, "geometry/adjacency/t/g");
+    match &evidence!(o, Adjacency).non_adjacent_steps[0].link {
+        RegionLink::Blocked { best_clearance: Some(c), .. } => assert!((c - 0.14).abs() < 1e-6, "{c}"),
+        other => panic!("{other:?}"),
+    }
 }
 
 #[test]
@@ -60,12 +60,12 @@ fn a_fully_walled_shared_edge_is_not_a_passage() {
 fn a_goal_too_close_to_a_wall_is_refuted_and_the_default_goal_is_clear() {
     let obs = geometry(&two_rooms((0.5, 1.5), 0.15, 1, Some([0.1, 1.0])));
     assert_eq!(verdict(&obs, "geometry/goal-clearance/A"), Verdict::Refuted);
-    let o = obs.iter().find(|o| o.id == "geometry/goal-clearance/A").unwrap();
-    assert!((o.evidence["wall_distance"].as_f64().unwrap() - 0.1).abs() < 1e-9);
+    let o = obligation(&obs, "geometry/goal-clearance/A");
+    assert!((evidence!(o, GoalClearance).wall_distance - 0.1).abs() < 1e-9);
     // B's goal is the point farthest from its boundary: its centre, 1 m from every side.
     assert_eq!(verdict(&obs, "geometry/goal-clearance/B"), Verdict::Holds);
-    let b = obs.iter().find(|o| o.id == "geometry/goal-clearance/B").unwrap();
-    assert!((b.evidence["edge_distance"].as_f64().unwrap() - 1.0).abs() < 1e-3);
+    let b = obligation(&obs, "geometry/goal-clearance/B");
+    assert!((evidence!(b, GoalClearance).edge_distance - 1.0).abs() < 1e-3);
 }
 
 #[test]
@@ -79,9 +79,9 @@ fn a_region_too_small_for_its_group_is_refuted_by_the_packing_bound() {
 fn a_region_that_fits_its_group_gets_a_checked_placement() {
     let obs = geometry(&two_rooms((0.5, 1.5), 0.3, 9, None));
     assert_eq!(verdict(&obs, "geometry/capacity/t/A"), Verdict::Holds);
-    let o = obs.iter().find(|o| o.id == "geometry/capacity/t/A").unwrap();
-    let pts: Vec<(f64, f64)> =
-        o.evidence["placement"].as_array().unwrap().iter().map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap())).collect();
+    let o = obligation(&obs, "geometry/capacity/t/A");
+    let CapacityFit::Placement { placement } = &evidence!(o, Capacity).fit else { panic!("no placement") };
+    let pts: Vec<(f64, f64)> = placement.iter().map(|p| (p[0], p[1])).collect();
     assert_eq!(pts.len(), 9);
     for (i, a) in pts.iter().enumerate() {
         // inside A, 0.3 m from the boundary walls
@@ -110,9 +110,9 @@ fn groups_that_never_meet_in_a_region_do_not_add_up_in_its_demand() {
         "lts": { "initial": "q0", "states": { "q0": { "region": "B" }, "q1": { "region": "A" } }, "transitions": [["q0", "q0"], ["q1", "q0"]] }
     }));
     let obs = geometry(&p);
-    let o = obs.iter().find(|o| o.id == "geometry/capacity/t/A").unwrap();
-    assert_eq!(o.evidence["demand"], 40);
-    assert_eq!(o.evidence["groups"], json!(["g"]));
+    let o = obligation(&obs, "geometry/capacity/t/A");
+    assert_eq!(evidence!(o, Capacity).demand, 40);
+    assert_eq!(evidence!(o, Capacity).groups, ["g"]);
     assert_ne!(o.verdict, Verdict::Refuted);
 }
 
@@ -121,9 +121,9 @@ fn a_roadmap_with_an_isolated_node_is_refuted_and_a_connected_one_holds() {
     let mut p = two_rooms((0.5, 1.5), 0.15, 1, None);
     p["roadmap"] = json!({ "nodes": { "a": [1.0, 1.0], "b": [3.0, 1.0], "c": [1.0, 1.6] }, "edges": [["a", "b"]] });
     let obs = geometry(&p);
-    let o = obs.iter().find(|o| o.id == "geometry/roadmap").unwrap();
+    let o = obligation(&obs, "geometry/roadmap");
     assert_eq!(o.verdict, Verdict::Refuted);
-    assert_eq!(o.evidence["faults"][0]["disconnected_nodes"], json!(["c"]));
+    assert_eq!(evidence!(o, Roadmap).faults[0], RoadmapFaultRecord::Disconnected { nodes: vec!["c".into()] });
     p["roadmap"]["edges"] = json!([["a", "b"], ["a", "c"]]);
     assert_eq!(verdict(&geometry(&p), "geometry/roadmap"), Verdict::Holds);
 }

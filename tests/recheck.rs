@@ -1,17 +1,18 @@
 //! `recheck` confirms what the tool wrote and rejects a certificate with one
 //! piece of evidence changed, for each family.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 use swarmcheck::cert::model::Certificate;
-use swarmcheck::recheck::{recheck, Check, Environment};
-use swarmcheck::verify::{verify, Options};
+use swarmcheck::recheck::{recheck, RecheckIo, RecheckOutcome};
+use swarmcheck::verify::Options;
 
 struct Env(PathBuf);
 
-impl Environment for Env {
+impl RecheckIo for Env {
     fn read(&self, rel: &str) -> Option<String> {
         std::fs::read_to_string(self.0.join(rel)).ok()
     }
@@ -31,12 +32,8 @@ struct Fixture {
 }
 
 fn fixture(path: &str) -> Fixture {
-    let bytes = std::fs::read(path).unwrap();
-    let plan = swarmcheck::plan::load(path, std::str::from_utf8(&bytes).unwrap()).unwrap();
     let opts = Options { samples: 2000, simulation_runs: 2, ..Options::default() };
-    let v = verify(&plan, &format!("{:x}", Sha256::digest(&bytes)), &opts);
-    let dir = tempfile::tempdir().unwrap();
-    swarmcheck::cert::output::write(dir.path(), &v, &plan).unwrap();
+    let (dir, plan, bytes, v) = common::verify_into_temp(Path::new(path), &opts);
     let cert = serde_json::to_value(&v.certificate).unwrap();
     Fixture { dir, plan, bytes, cert }
 }
@@ -44,7 +41,7 @@ fn fixture(path: &str) -> Fixture {
 fn failures(f: &Fixture, cert: &Value) -> Vec<(String, String)> {
     let c: Certificate = serde_json::from_value(cert.clone()).unwrap();
     let r = recheck(&c, &f.plan, &f.bytes, &Env(f.dir.path().to_path_buf()));
-    r.items.into_iter().filter_map(|(w, c)| if let Check::Failed(m) = c { Some((w, m)) } else { None }).collect()
+    r.items.into_iter().filter_map(|(w, c)| if let RecheckOutcome::Failed(m) = c { Some((w, m)) } else { None }).collect()
 }
 
 fn obligation<'a>(cert: &'a mut Value, id: &str) -> &'a mut Value {
@@ -92,8 +89,8 @@ fn a_changed_state_count_of_the_deadlock_search_is_rejected() {
 fn a_moved_robot_of_a_capacity_placement_and_a_changed_distance_are_rejected() {
     let f = fixture("specs/paper-example-1.json");
     let mut c = f.cert.clone();
-    obligation(&mut c, "geometry/capacity/swarm/A")["evidence"]["placement"][1] =
-        obligation(&mut f.cert.clone(), "geometry/capacity/swarm/A")["evidence"]["placement"][0].clone();
+    obligation(&mut c, "geometry/capacity/swarm/A")["evidence"]["fit"]["placement"][1] =
+        obligation(&mut f.cert.clone(), "geometry/capacity/swarm/A")["evidence"]["fit"]["placement"][0].clone();
     assert_rejected(&f, &c, "geometry/capacity/swarm/A");
     let mut c = f.cert.clone();
     obligation(&mut c, "geometry/goal-clearance/B")["evidence"]["wall_distance"] = serde_json::json!(0.5);
@@ -137,8 +134,8 @@ fn a_changed_sample_count_is_rejected() {
     let f = fixture("specs/paper-example-2-1.json");
     let mut c = f.cert.clone();
     let o = obligation(&mut c, "barrier/swarm/sampled/step-safe");
-    let n = o["evidence"]["checked"].as_u64().unwrap();
-    o["evidence"]["checked"] = serde_json::json!(n * 10);
+    let n = o["evidence"]["bound"]["trials"].as_u64().unwrap();
+    o["evidence"]["bound"]["trials"] = serde_json::json!(n * 10);
     assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
 }
 
@@ -148,6 +145,10 @@ fn a_changed_simulation_count_is_rejected() {
     let mut c = f.cert.clone();
     let o = obligation(&mut c, "simulation/swarm/collision-free");
     o["evidence"]["runs"] = serde_json::json!(200);
+    assert_rejected(&f, &c, "simulation/swarm/collision-free");
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "simulation/swarm/collision-free");
+    o["evidence"]["bound"]["trials"] = serde_json::json!(200);
     assert_rejected(&f, &c, "simulation/swarm/collision-free");
 }
 
@@ -190,10 +191,8 @@ fn verdicts_that_contradict_their_own_evidence_are_rejected() {
 
 #[test]
 fn a_run_restricted_with_only_is_never_certified() {
-    let text = std::fs::read_to_string("specs/paper-example-2-1.json").unwrap();
-    let plan = swarmcheck::plan::load("x", &text).unwrap();
-    let opts = Options { families: vec!["geometry".into()], ..Options::default() };
-    let v = verify(&plan, &"0".repeat(64), &opts);
+    let (_, plan) = common::load_file(&common::spec_path("paper-example-2-1"));
+    let v = common::verify_plan(&plan, &common::only(&[swarmcheck::cert::model::Family::Geometry]));
     assert_eq!(serde_json::to_value(v.certificate.verdict).unwrap(), "inconclusive");
     assert!(v.certificate.warnings.iter().any(|w| w.contains("only some families")));
 }

@@ -41,21 +41,104 @@ fn every_example_plan_validates_against_the_plan_schema() {
 }
 
 #[test]
+fn the_committed_certificate_schema_is_the_generated_one() {
+    let committed = std::fs::read_to_string("schemas/certificate.schema.json").unwrap();
+    assert!(
+        committed == swarmcheck::cert::schema::certificate_schema(),
+        "schemas/certificate.schema.json is stale: regenerate it with `swarmcheck schema certificate > schemas/certificate.schema.json`"
+    );
+}
+
+/// Every `kind` the schema allows for evidence, read from the schema itself.
+fn evidence_kinds(schema: &Value) -> Vec<String> {
+    let one_of = schema["definitions"]["Evidence"]["oneOf"].as_array().expect("Evidence is a oneOf");
+    one_of.iter().filter_map(|v| v["properties"]["kind"]["enum"][0].as_str().map(String::from)).collect()
+}
+
+#[test]
 fn every_written_certificate_validates_against_the_certificate_schema() {
-    let v = validator(swarmcheck::cert::schema::CERTIFICATE);
+    let text = swarmcheck::cert::schema::certificate_schema();
+    let v = validator(&text);
+    let schema: Value = serde_json::from_str(&text).unwrap();
+    let kinds = evidence_kinds(&schema);
+    // Every evidence kind is described (the schema is generated from the types).
+    for k in [
+        "none",
+        "adjacency",
+        "declared-adjacency",
+        "goal-clearance",
+        "capacity",
+        "roadmap",
+        "formula",
+        "lasso",
+        "deadlock-free",
+        "deadlock-path",
+        "smt",
+        "sampled",
+        "worst-case",
+        "deadlock-precondition",
+        "roadmap-coverage",
+        "simulation",
+    ] {
+        assert!(kinds.iter().any(|x| x == k), "evidence kind {k} not in the schema: {kinds:?}");
+    }
     let shipped = json_files("reports", Some("certificate.json"));
     assert!(shipped.len() >= 4);
+    let mut seen = std::collections::BTreeSet::new();
     for p in shipped {
         let doc: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
         assert_eq!(errors(&v, &doc), Vec::<String>::new(), "{}", p.display());
+        for o in doc["obligations"].as_array().unwrap() {
+            seen.insert(o["evidence"]["kind"].as_str().unwrap().to_string());
+        }
     }
+    // The shipped certificates exercise most kinds (the rest are pinned by unit tests).
+    assert!(seen.len() >= 10, "{seen:?}");
     // A fresh certificate from a plan with a lasso and a repair.
     let text = std::fs::read_to_string("specs/paper-example-2.json").unwrap();
     let plan = swarmcheck::plan::load("x", &text).unwrap();
-    let opts = swarmcheck::verify::Options { families: vec!["temporal".into(), "sync".into()], ..Default::default() };
+    use swarmcheck::cert::model::Family;
+    let opts = swarmcheck::verify::Options { families: vec![Family::Temporal, Family::Sync], ..Default::default() };
     let cert = serde_json::to_value(swarmcheck::verify::verify(&plan, &"0".repeat(64), &opts).certificate).unwrap();
     assert_eq!(errors(&v, &cert), Vec::<String>::new());
     let mut bad = cert.clone();
     bad["obligations"][0]["verdict"] = Value::from("passed");
     assert!(!errors(&v, &bad).is_empty(), "the schema rejects an unknown verdict");
+    let mut bad = cert.clone();
+    bad["obligations"][0]["evidence"]["kind"] = Value::from("hearsay");
+    assert!(!errors(&v, &bad).is_empty(), "the schema rejects an unknown evidence kind");
+}
+
+#[test]
+fn every_shipped_counterexample_file_validates_against_its_definition() {
+    let text = swarmcheck::cert::schema::certificate_schema();
+    let schema: Value = serde_json::from_str(&text).unwrap();
+    let for_def = |name: &str| {
+        let mut s = schema.clone();
+        s["$ref"] = Value::from(format!("#/definitions/{name}"));
+        s.as_object_mut().unwrap().remove("properties");
+        s.as_object_mut().unwrap().remove("required");
+        s.as_object_mut().unwrap().remove("type");
+        s.as_object_mut().unwrap().remove("additionalProperties");
+        jsonschema::JSONSchema::compile(&s).expect("compiles")
+    };
+    let mut checked = 0;
+    for dir in json_files("counterexamples", Some("")) {
+        for f in json_files(dir.to_str().unwrap(), None) {
+            let name = f.file_name().unwrap().to_str().unwrap().to_string();
+            let def = if name.starts_with("barrier-") {
+                "BarrierCounterexample"
+            } else if name.starts_with("simulation-") {
+                "SimulationCounterexample"
+            } else if name.starts_with("sync-") {
+                "DeadlockCounterexample"
+            } else {
+                "LassoCounterexample"
+            };
+            let doc: Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+            assert_eq!(errors(&for_def(def), &doc), Vec::<String>::new(), "{}", f.display());
+            checked += 1;
+        }
+    }
+    assert!(checked > 0);
 }

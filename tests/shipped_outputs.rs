@@ -47,7 +47,7 @@ fn shipped_outputs_are_what_the_current_code_writes() {
         let plan = swarmcheck::plan::load(&path, &text).unwrap_or_else(|e| panic!("{e}"));
         let sha = format!("{:x}", Sha256::digest(&bytes));
         let v = verify(&plan, &sha, &Options::default());
-        let fresh: BTreeMap<String, String> = rendered_files(&v, &plan).into_iter().collect();
+        let fresh: BTreeMap<String, String> = rendered_files(&v.certificate, &v.files, &plan).into_iter().collect();
         let committed = committed_files(&plan.name);
         let fresh_names: Vec<&String> = fresh.keys().collect();
         let committed_names: Vec<&String> = committed.keys().collect();

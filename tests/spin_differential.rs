@@ -7,8 +7,8 @@
 
 use std::process::Command;
 
+use swarmcheck::check::formula::{check_formula, Outcome};
 use swarmcheck::check::promela::to_promela;
-use swarmcheck::check::verify::{check_formula, Outcome};
 use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
 

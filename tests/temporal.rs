@@ -2,8 +2,9 @@
 //! answers are known: interchangeable groups are explored once per orbit for
 //! invariants and deadlock freedom, and the answer is the unreduced one.
 
-use swarmcheck::cert::model::Verdict;
-use swarmcheck::verify::{verify, Options};
+mod common;
+
+use swarmcheck::cert::model::{Family, Verdict};
 
 fn plan(runs: &[&str], swarm: &str) -> swarmcheck::plan::Plan {
     let groups: Vec<String> = runs.iter().enumerate().map(|(g, r)| format!(r#"{{ "name": "g{g}", "robots": 1, "run": "{r}" }}"#)).collect();
@@ -17,12 +18,11 @@ fn plan(runs: &[&str], swarm: &str) -> swarmcheck::plan::Plan {
   "teams": [{{ "name": "t", "spec": {{ "swarm": "{swarm}" }}, "groups": [{}] }}] }}"#,
         groups.join(", ")
     );
-    swarmcheck::plan::load("sym.json", &text).unwrap()
+    common::plan_from(&text)
 }
 
 fn temporal(p: &swarmcheck::plan::Plan) -> Vec<swarmcheck::cert::model::Obligation> {
-    let opts = Options { families: vec!["temporal".into(), "sync".into()], ..Options::default() };
-    verify(p, &"0".repeat(64), &opts).certificate.obligations
+    common::verify_plan(p, &common::only(&[Family::Temporal, Family::Sync])).certificate.obligations
 }
 
 #[test]
@@ -48,8 +48,8 @@ fn a_violated_invariant_of_symmetric_groups_still_gets_a_replayed_lasso() {
     let obs = temporal(&p);
     let o = obs.iter().find(|o| o.id == "temporal/t/swarm/1").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted);
-    assert_eq!(o.evidence["replayed"], true);
-    assert!(!o.evidence["lasso"]["cycle"].as_array().unwrap().is_empty());
+    assert!(evidence!(o, Lasso).replayed);
+    assert!(!evidence!(o, Lasso).lasso.cycle.is_empty());
 }
 
 #[test]
@@ -60,7 +60,7 @@ fn crossed_barriers_of_symmetric_groups_are_a_deadlock_with_a_path() {
     let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Refuted);
     assert!(!dl.method.algorithm.contains("symmetry"), "the counterexample comes from the unreduced search");
-    assert!(!dl.evidence["path"].as_array().unwrap().is_empty());
+    assert!(!evidence!(dl, DeadlockPath).path.is_empty());
     // Without the crossing, the same groups synchronize and the reduced search says so.
     let p = plan(&["A*a B*b", "A*a B*b", "C*a D*b"], "G !D");
     let dl = temporal(&p).into_iter().find(|o| o.id == "sync/t/deadlock").unwrap();

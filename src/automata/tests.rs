@@ -172,14 +172,7 @@ fn hoa_output_is_deterministic() {
 /// States of our automata vs Spot's `ltl2tgba` on the shared benchmark.
 #[test]
 fn spot_benchmark_state_counts() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/bench/ltl-patterns-spot.tsv");
-    let text = match std::fs::read_to_string(path).or_else(|_| std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv")) {
-        Ok(t) => t,
-        Err(_) => {
-            eprintln!("benchmark file not found, skipping");
-            return;
-        }
-    };
+    let text = crate::ltl::test_data::spot_patterns();
     let mut ours_total = 0usize;
     let mut spot_total = 0usize;
     let mut rows = Vec::new();

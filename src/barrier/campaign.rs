@@ -1,7 +1,7 @@
 //! The statistical campaign over one team's reachable configurations
 //! (issue items 4 and 6): seeded sampling of [`Config`]s, evaluation of each
 //! by [`evaluate`], and tallies per property with the Clopper-Pearson bound
-//! of `sampling::clopper_pearson_upper`.
+//! of `clopper_pearson::clopper_pearson_upper`.
 //!
 //! Sampling distribution: sample `k` picks a move (one transition of one
 //! group) uniformly, then an occupancy of the team uniformly among those the
@@ -17,7 +17,7 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, Solver, Status, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, Solver, TeamModel, PROPERTIES};
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
 use rand::{Rng, SeedableRng};
@@ -93,7 +93,7 @@ pub fn generate(model: &TeamModel, s: &CampaignSettings, k: u64) -> Option<Confi
 #[derive(Clone, Copy, Debug)]
 struct SampleSummary {
     placed: bool,
-    status: [Status; 5],
+    status: [PropertyStatus; 5],
     margins: [f64; 5],
     stopped: bool,
     /// Stopped, the straight way to the goal crosses a wall, and the roadmap does not help.
@@ -136,7 +136,7 @@ pub struct CampaignResult {
 
 fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> SampleSummary {
     let e = evaluate(model, c, Solver::Primary);
-    let mut status = [Status::NotChecked; 5];
+    let mut status = [PropertyStatus::NotChecked; 5];
     let mut margins = [f64::INFINITY; 5];
     for (k, ch) in e.checks.iter().enumerate() {
         status[k] = ch.status;
@@ -181,7 +181,7 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
             Some(c) => summarize(model, roadmap, &c),
             None => SampleSummary {
                 placed: false,
-                status: [Status::NotChecked; 5],
+                status: [PropertyStatus::NotChecked; 5],
                 margins: [f64::INFINITY; 5],
                 stopped: false,
                 deadlock_fault: false,
@@ -202,15 +202,15 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
         }
         for (p, t) in properties.iter_mut().enumerate() {
             match r.status[p] {
-                Status::NotChecked => continue,
-                Status::Holds => {}
-                Status::Fails => {
+                PropertyStatus::NotChecked => continue,
+                PropertyStatus::Holds => {}
+                PropertyStatus::Fails => {
                     t.failures += 1;
                     if t.first_failures.len() < s.keep_failures {
                         t.first_failures.push(k);
                     }
                 }
-                Status::Undecided => t.undecided += 1,
+                PropertyStatus::Undecided => t.undecided += 1,
             }
             t.checked += 1;
             push_worst(&mut t.worst, r.margins[p], k, s.keep_worst);

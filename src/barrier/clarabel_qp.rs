@@ -2,7 +2,7 @@
 //! (Goulart and Chen, "Clarabel: An interior-point solver for conic programs
 //! with quadratic objectives", 2024): the decentralized 2-variable QP of
 //! section 3.3.3 and the centralized 2N-variable QP (6) of section 3.3.2 of
-//! reference/verifiable-swarm-control.txt.
+//! docs/reference.md.
 //!
 //! Form: `min 1/2 x^T P x + q^T x` with `P = 2I`, `q = -2 u_hat` (the QP's
 //! `||u - u_hat||^2` up to a constant), rows `A x + s = b`, `s` in the

@@ -3,7 +3,7 @@
 //! transition, where the other groups are), the placement rules of a
 //! configuration, and [`evaluate`], which solves the controller's QP on it and
 //! checks the five properties of section 3.3 of
-//! reference/verifiable-swarm-control.txt for one control period `dt`.
+//! docs/reference.md for one control period `dt`.
 //!
 //! Frames. A group is AT a region `r` or MOVING between `r1` and `r2`; its
 //! frame is the pair `(from, to)` (equal when AT). A robot of that group is
@@ -167,7 +167,7 @@ pub struct Config {
 
 /// Outcome of one property on one configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
+pub enum PropertyStatus {
     Holds,
     Fails,
     /// A solver gave no usable answer and nothing proves a failure.
@@ -176,19 +176,19 @@ pub enum Status {
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Check {
-    pub status: Status,
+pub struct PropertyCheck {
+    pub status: PropertyStatus,
     pub margin: f64,
     /// The robot with the worst margin, if any.
     pub robot: Option<usize>,
 }
 
-impl Check {
+impl PropertyCheck {
     fn new() -> Self {
-        Check { status: Status::Holds, margin: f64::INFINITY, robot: None }
+        PropertyCheck { status: PropertyStatus::Holds, margin: f64::INFINITY, robot: None }
     }
     fn not_checked() -> Self {
-        Check { status: Status::NotChecked, margin: f64::INFINITY, robot: None }
+        PropertyCheck { status: PropertyStatus::NotChecked, margin: f64::INFINITY, robot: None }
     }
     fn observe(&mut self, margin: f64, robot: usize) {
         if margin < self.margin || self.robot.is_none() && !(margin >= self.margin) {
@@ -200,7 +200,7 @@ impl Check {
 
 #[derive(Clone, Debug)]
 pub struct Evaluation {
-    pub checks: [Check; 5],
+    pub checks: [PropertyCheck; 5],
     pub inputs: Vec<Vec2>,
     pub nominal: Vec<Vec2>,
     /// Robots whose QP is proved infeasible, with the verifying certificate.
@@ -401,224 +401,280 @@ pub const STOPPED_FRACTION: f64 = 1e-3;
 /// Solves the team's controller on `c` and checks every property.
 /// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
-    let p = &model.params;
-    let ds = p.safety_distance;
-    let alpha = model.alpha;
-    let n = c.robots.len();
-    let states = model.obstacle_states(c);
-    let env = Environment { obstacles: &states, walls: &model.walls, discs: &model.discs };
-    let alphas = vec![alpha; n];
-    let frames: Vec<std::borrow::Cow<'_, Frame>> = (0..n).map(|i| model.frame(c.occupancy[model.group_of[i]])).collect();
-    let nominal: Vec<Vec2> = (0..n).map(|i| nominal_input(c.robots[i], frames[i].goal, p.nominal_gain, alpha)).collect();
-    let mut checks = [Check::new(); 5];
-    let mut certificates = Vec::new();
-    let mut inputs = vec![Vec2::zeros(); n];
-    let mut nominal_checked = false;
-    // Every robot's unpruned rows with the box, and the pruned rows.
-    let all_rows: Vec<Vec<super::constraints::Row>> = (0..n)
-        .map(|i| {
-            match model.mode {
+    let scene = Scene::new(model, c);
+    let mut checks = [PropertyCheck::new(); 5];
+    for (i, rows) in scene.pruned.iter().enumerate() {
+        checks[0].observe(chebyshev_depth(rows, scene.alpha), i);
+    }
+    let solved = match model.mode {
+        ControllerMode::Decentralized => scene.solve_decentralized(solver, &mut checks),
+        ControllerMode::Centralized => scene.solve_centralized(solver, &mut checks),
+    };
+    let Solved { inputs, feasible, nominal_checked, certificates } = solved;
+    if !feasible {
+        for ch in &mut checks[1..] {
+            *ch = PropertyCheck::not_checked();
+        }
+        mark_undecided(&mut checks);
+        return Evaluation { checks, inputs, nominal: scene.nominal, certificates, stopped: Vec::new(), wall_blocked: Vec::new() };
+    }
+    if !nominal_checked {
+        checks[4] = PropertyCheck::not_checked();
+    }
+    scene.one_step(&inputs, &mut checks);
+    let (stopped, wall_blocked) = scene.deadlock_preconditions(&inputs);
+    Evaluation { checks, inputs, nominal: scene.nominal, certificates, stopped, wall_blocked }
+}
+
+/// `feasible` is undecided unless something already decided it.
+fn mark_undecided(checks: &mut [PropertyCheck; 5]) {
+    if checks[0].status == PropertyStatus::Holds {
+        checks[0].status = PropertyStatus::Undecided;
+    }
+}
+
+/// A configuration made ready for the controller: the obstacles' states, each
+/// robot's frame (virtual walls, goal), nominal input and rows.
+struct Scene<'a> {
+    model: &'a TeamModel,
+    c: &'a Config,
+    n: usize,
+    alpha: f64,
+    alphas: Vec<f64>,
+    states: Vec<ObstacleState>,
+    frames: Vec<std::borrow::Cow<'a, Frame>>,
+    nominal: Vec<Vec2>,
+    /// Every robot's unpruned rows (decentralized: with its neighbours; centralized: its own).
+    all_rows: Vec<Vec<super::constraints::Row>>,
+    pruned: Vec<Vec<super::constraints::Row>>,
+}
+
+/// The controller's answer: the inputs (zero for a robot whose QP has no
+/// solution), whether every QP had one, whether the nominal input was safe
+/// somewhere (so `nominal-kept` was checked), and the infeasibility
+/// certificates found on the way.
+struct Solved {
+    inputs: Vec<Vec2>,
+    feasible: bool,
+    nominal_checked: bool,
+    certificates: Vec<(usize, FarkasCertificate)>,
+}
+
+impl<'a> Scene<'a> {
+    fn new(model: &'a TeamModel, c: &'a Config) -> Scene<'a> {
+        let p = &model.params;
+        let alpha = model.alpha;
+        let n = c.robots.len();
+        let states = model.obstacle_states(c);
+        let alphas = vec![alpha; n];
+        let frames: Vec<std::borrow::Cow<'_, Frame>> = (0..n).map(|i| model.frame(c.occupancy[model.group_of[i]])).collect();
+        let nominal: Vec<Vec2> = (0..n).map(|i| nominal_input(c.robots[i], frames[i].goal, p.nominal_gain, alpha)).collect();
+        let env = Environment { obstacles: &states, walls: &model.walls, discs: &model.discs };
+        let all_rows: Vec<Vec<super::constraints::Row>> = (0..n)
+            .map(|i| match model.mode {
                 ControllerMode::Decentralized => decentralized_rows_unpruned(i, &c.robots, &alphas, &env, &frames[i].virtual_walls, p),
                 // The centralized controller sees everything; pair rows are joint (6).
                 ControllerMode::Centralized => environment_rows(c.robots[i], &env, &frames[i].virtual_walls, p, false),
-            }
-        })
-        .collect();
-    let pruned: Vec<Vec<super::constraints::Row>> = all_rows.iter().map(|r| prune(r.clone(), alpha)).collect();
-    for (i, rows) in pruned.iter().enumerate() {
-        checks[0].observe(chebyshev_depth(rows, alpha), i);
+            })
+            .collect();
+        let pruned = all_rows.iter().map(|r| prune(r.clone(), alpha)).collect();
+        Scene { model, c, n, alpha, alphas, states, frames, nominal, all_rows, pruned }
     }
-    let mut feasible = true;
-    match model.mode {
-        ControllerMode::Decentralized => {
-            for i in 0..n {
-                let mut all = all_rows[i].clone();
-                all.extend_from_slice(&speed_box_rows(alpha));
-                let u = match solver {
-                    Solver::Primary => match solve_exact(&pruned[i], alpha, nominal[i]) {
-                        Ok(ExactOutcome::Optimal { u, .. }) => Some(u),
-                        Ok(ExactOutcome::Infeasible { certificate }) => {
-                            checks[0].status = Status::Fails;
-                            certificates.push((i, certificate));
-                            None
-                        }
-                        _ => {
-                            if checks[0].status == Status::Holds {
-                                checks[0].status = Status::Undecided;
-                            }
-                            None
-                        }
-                    },
-                    Solver::Recheck => match solve_clarabel(&pruned[i], alpha, nominal[i]) {
-                        Ok(o) if o.accepted() => Some(o.u),
-                        _ => {
-                            // Infeasibility is only ever proved by a certificate.
-                            match solve_exact(&pruned[i], alpha, nominal[i]) {
-                                Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => {
-                                    checks[0].status = Status::Fails;
-                                    certificates.push((i, certificate));
-                                }
-                                _ => {
-                                    if checks[0].status == Status::Holds {
-                                        checks[0].status = Status::Undecided;
-                                    }
-                                }
-                            }
-                            None
-                        }
-                    },
-                };
-                match u {
-                    Some(u) => {
-                        let v = max_relative_violation(&all, u);
-                        checks[1].observe(-v, i);
-                        let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
-                        if !(v <= tol) {
-                            checks[1].status = Status::Fails;
-                        }
-                        if max_relative_violation(&all, nominal[i]) == 0.0 {
-                            nominal_checked = true;
-                            let dev = (u - nominal[i]).norm();
-                            checks[4].observe(-dev, i);
-                            let ok = if solver == Solver::Primary { dev == 0.0 } else { dev <= 1e-6 };
-                            if !ok {
-                                checks[4].status = Status::Fails;
-                            }
-                        }
-                        inputs[i] = u;
+
+    /// Each robot's 2-variable QP: the primary solver is the exact one; the
+    /// re-check solver is clarabel, with infeasibility only ever proved by an
+    /// exact certificate. Observes `feasible`, `rows-hold`, `nominal-kept`.
+    fn solve_decentralized(&self, solver: Solver, checks: &mut [PropertyCheck; 5]) -> Solved {
+        let (alpha, n) = (self.alpha, self.n);
+        let mut certificates = Vec::new();
+        let mut inputs = vec![Vec2::zeros(); n];
+        let mut nominal_checked = false;
+        let mut feasible = true;
+        for i in 0..n {
+            let mut all = self.all_rows[i].clone();
+            all.extend_from_slice(&speed_box_rows(alpha));
+            let (rows, nominal) = (&self.pruned[i], self.nominal[i]);
+            let u = match solver {
+                Solver::Primary => match solve_exact(rows, alpha, nominal) {
+                    Ok(ExactOutcome::Optimal { u, .. }) => Some(u),
+                    Ok(ExactOutcome::Infeasible { certificate }) => {
+                        checks[0].status = PropertyStatus::Fails;
+                        certificates.push((i, certificate));
+                        None
                     }
-                    None => feasible = false,
-                }
-            }
-        }
-        ControllerMode::Centralized => {
-            let segs: Vec<&[Segment]> = frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
-            let problem = centralized_problem(&c.robots, &alphas, &nominal, &env, &segs, p);
-            let outcome = match solver {
-                Solver::Primary => match solve_by_blocks(&problem) {
-                    BlockOutcome::Solved { u } => Some(u),
-                    _ => None,
+                    _ => {
+                        mark_undecided(checks);
+                        None
+                    }
                 },
-                Solver::Recheck => match solve_centralized(&problem) {
+                Solver::Recheck => match solve_clarabel(rows, alpha, nominal) {
                     Ok(o) if o.accepted() => Some(o.u),
-                    _ => None,
+                    _ => {
+                        match solve_exact(rows, alpha, nominal) {
+                            Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => {
+                                checks[0].status = PropertyStatus::Fails;
+                                certificates.push((i, certificate));
+                            }
+                            _ => mark_undecided(checks),
+                        }
+                        None
+                    }
                 },
             };
-            match outcome {
-                Some(u) => {
-                    inputs = u;
-                    // Re-check against every unpruned row: pairs (6) for all pairs, own rows, boxes.
-                    let full = full_centralized_rows(c, &all_rows, p);
-                    for i in 0..n {
-                        let mut v: f64 = max_relative_violation(&speed_box_rows(alpha), inputs[i]);
-                        for r in full.iter().filter(|r| r.0 == i) {
-                            let val = r.1.dot(&inputs[i]) + r.2.map_or(0.0, |(j, a)| a.dot(&inputs[j]));
-                            let scale =
-                                1.0 + r.3.abs() + r.1.norm() * inputs[i].norm() + r.2.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
-                            v = v.max((val - r.3).max(0.0) / scale);
-                        }
-                        checks[1].observe(-v, i);
-                        if !(v <= super::clarabel_qp::CLARABEL_ACCEPT_TOL) {
-                            checks[1].status = Status::Fails;
-                        }
-                    }
-                    let nominal_safe = full.iter().all(|r| r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3);
-                    if nominal_safe {
-                        nominal_checked = true;
-                        for i in 0..n {
-                            let dev = (inputs[i] - nominal[i]).norm();
-                            checks[4].observe(-dev, i);
-                            if !(dev <= 1e-6) {
-                                checks[4].status = Status::Fails;
-                            }
-                        }
-                    }
-                }
-                None => {
-                    feasible = false;
-                    // Proof of infeasibility: some robot's own rows (a subset of the joint rows).
-                    for (i, rows) in pruned.iter().enumerate() {
-                        if let Ok(ExactOutcome::Infeasible { certificate }) = solve_exact(rows, alpha, nominal[i]) {
-                            certificates.push((i, certificate));
-                        }
-                    }
-                    checks[0].status = if certificates.is_empty() { Status::Undecided } else { Status::Fails };
+            let Some(u) = u else {
+                feasible = false;
+                continue;
+            };
+            let v = max_relative_violation(&all, u);
+            checks[1].observe(-v, i);
+            let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
+            if !(v <= tol) {
+                checks[1].status = PropertyStatus::Fails;
+            }
+            if max_relative_violation(&all, nominal) == 0.0 {
+                nominal_checked = true;
+                let dev = (u - nominal).norm();
+                checks[4].observe(-dev, i);
+                let ok = if solver == Solver::Primary { dev == 0.0 } else { dev <= 1e-6 };
+                if !ok {
+                    checks[4].status = PropertyStatus::Fails;
                 }
             }
+            inputs[i] = u;
         }
+        Solved { inputs, feasible, nominal_checked, certificates }
     }
-    if !feasible {
-        for ch in &mut checks[1..] {
-            *ch = Check::not_checked();
-        }
-        if checks[0].status == Status::Holds {
-            checks[0].status = Status::Undecided;
-        }
-        return Evaluation { checks, inputs, nominal, certificates, stopped: Vec::new(), wall_blocked: Vec::new() };
-    }
-    if !nominal_checked {
-        checks[4] = Check::not_checked();
-    }
-    // One step.
-    let next: Vec<Vec2> = c.robots.iter().zip(&inputs).map(|(p, u)| p + u * model.dt).collect();
-    for (i, &q) in next.iter().enumerate() {
-        for (j, &r) in next.iter().enumerate() {
-            if j != i {
-                checks[2].observe((q - r).norm() - ds, i);
-            }
-        }
-        for (o, st) in c.obstacles.iter().zip(&states) {
-            checks[2].observe(worst_obstacle_distance(q, *o, st.max_speed, st.speed_norm, model.dt) - ds, i);
-        }
-        for w in &model.walls {
-            checks[2].observe(w.distance_to_point(q) - ds, i);
-        }
-        for d in &model.discs {
-            checks[2].observe((q - d.center).norm() - d.radius - ds, i);
-        }
-        let f = &frames[i];
-        let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
-        for poly in &f.forbidden {
-            if poly.contains_strictly(q) {
-                m = signed_margin_min(m, -poly.boundary_distance(q));
-            }
-        }
-        checks[3].observe(m, i);
-    }
-    for ch in &mut checks[2..4] {
-        if !(ch.margin >= 0.0) {
-            ch.status = Status::Fails;
-        }
-    }
-    // Deadlock preconditions.
-    let mut stopped = Vec::new();
-    let mut wall_blocked = Vec::new();
-    for i in 0..n {
-        let goal = frames[i].goal;
-        let seg = Segment::new(c.robots[i], goal);
-        let crosses =
-            model.walls.iter().any(|w| w.intersects(&seg)) || model.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
-        // One robot, static obstacles only (section 3.4): the QP with the
-        // wall, disc and region-boundary rows alone stops the robot too.
-        let tiny = STOPPED_FRACTION * alpha;
-        let held = crosses && {
-            let statics: Vec<_> = all_rows[i]
-                .iter()
-                .filter(|r| matches!(r.kind, RowKind::Wall { .. } | RowKind::Disc { .. } | RowKind::RegionBoundary { .. }))
-                .copied()
-                .collect();
-            matches!(solve_exact(&prune(statics, alpha), alpha, nominal[i]),
-                Ok(ExactOutcome::Optimal { u, .. }) if u.amax() <= tiny)
+
+    /// The joint 2N-variable QP (6): block-wise (primary) or clarabel on the
+    /// whole (re-check), every input re-checked against every unpruned row.
+    /// Infeasibility is shown only when some robot's own rows are infeasible.
+    fn solve_centralized(&self, solver: Solver, checks: &mut [PropertyCheck; 5]) -> Solved {
+        let (c, p, alpha, n) = (self.c, &self.model.params, self.alpha, self.n);
+        let env = Environment { obstacles: &self.states, walls: &self.model.walls, discs: &self.model.discs };
+        let segs: Vec<&[Segment]> = self.frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
+        let problem = centralized_problem(&c.robots, &self.alphas, &self.nominal, &env, &segs, p);
+        let outcome = match solver {
+            Solver::Primary => match solve_by_blocks(&problem) {
+                BlockOutcome::Solved { u } => Some(u),
+                _ => None,
+            },
+            Solver::Recheck => match solve_centralized(&problem) {
+                Ok(o) if o.accepted() => Some(o.u),
+                _ => None,
+            },
         };
-        if held {
-            wall_blocked.push(i);
+        let Some(inputs) = outcome else {
+            // Proof of infeasibility: some robot's own rows (a subset of the joint rows).
+            let mut certificates = Vec::new();
+            for (i, rows) in self.pruned.iter().enumerate() {
+                if let Ok(ExactOutcome::Infeasible { certificate }) = solve_exact(rows, alpha, self.nominal[i]) {
+                    certificates.push((i, certificate));
+                }
+            }
+            checks[0].status = if certificates.is_empty() { PropertyStatus::Undecided } else { PropertyStatus::Fails };
+            return Solved { inputs: vec![Vec2::zeros(); n], feasible: false, nominal_checked: false, certificates };
+        };
+        // Re-check against every unpruned row: pairs (6) for all pairs, own rows, boxes.
+        let full = full_centralized_rows(c, &self.all_rows, p);
+        for i in 0..n {
+            let mut v: f64 = max_relative_violation(&speed_box_rows(alpha), inputs[i]);
+            for r in full.iter().filter(|r| r.0 == i) {
+                let val = r.1.dot(&inputs[i]) + r.2.map_or(0.0, |(j, a)| a.dot(&inputs[j]));
+                let scale = 1.0 + r.3.abs() + r.1.norm() * inputs[i].norm() + r.2.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
+                v = v.max((val - r.3).max(0.0) / scale);
+            }
+            checks[1].observe(-v, i);
+            if !(v <= super::clarabel_qp::CLARABEL_ACCEPT_TOL) {
+                checks[1].status = PropertyStatus::Fails;
+            }
         }
-        let stuck = inputs[i].amax() <= tiny && nominal[i].amax() > 10.0 * tiny && (c.robots[i] - goal).norm() > ds;
-        if stuck {
-            stopped.push(i);
+        let nominal = &self.nominal;
+        let nominal_safe = full.iter().all(|r| r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3);
+        if nominal_safe {
+            for i in 0..n {
+                let dev = (inputs[i] - nominal[i]).norm();
+                checks[4].observe(-dev, i);
+                if !(dev <= 1e-6) {
+                    checks[4].status = PropertyStatus::Fails;
+                }
+            }
+        }
+        Solved { inputs, feasible: true, nominal_checked: nominal_safe, certificates: Vec::new() }
+    }
+
+    /// One control period with `inputs`: `step-safe` (robots, the worst
+    /// obstacle motion, walls, discs) and `region-invariant` (virtual walls,
+    /// forbidden regions).
+    fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; 5]) {
+        let (model, c) = (self.model, self.c);
+        let ds = model.params.safety_distance;
+        let next: Vec<Vec2> = c.robots.iter().zip(inputs).map(|(p, u)| p + u * model.dt).collect();
+        for (i, &q) in next.iter().enumerate() {
+            for (j, &r) in next.iter().enumerate() {
+                if j != i {
+                    checks[2].observe((q - r).norm() - ds, i);
+                }
+            }
+            for (o, st) in c.obstacles.iter().zip(&self.states) {
+                checks[2].observe(worst_obstacle_distance(q, *o, st.max_speed, st.speed_norm, model.dt) - ds, i);
+            }
+            for w in &model.walls {
+                checks[2].observe(w.distance_to_point(q) - ds, i);
+            }
+            for d in &model.discs {
+                checks[2].observe((q - d.center).norm() - d.radius - ds, i);
+            }
+            let f = &self.frames[i];
+            let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
+            for poly in &f.forbidden {
+                if poly.contains_strictly(q) {
+                    m = signed_margin_min(m, -poly.boundary_distance(q));
+                }
+            }
+            checks[3].observe(m, i);
+        }
+        for ch in &mut checks[2..4] {
+            if !(ch.margin >= 0.0) {
+                ch.status = PropertyStatus::Fails;
+            }
         }
     }
-    Evaluation { checks, inputs, nominal, certificates, stopped, wall_blocked }
+
+    /// The robots the barrier stops away from their goal (`stopped`), and those
+    /// whose static rows alone stop them with a wall or disc on the straight
+    /// way to the goal (`wall_blocked`, the one-robot deadlock of section 3.4).
+    fn deadlock_preconditions(&self, inputs: &[Vec2]) -> (Vec<usize>, Vec<usize>) {
+        let (model, c, alpha) = (self.model, self.c, self.alpha);
+        let ds = model.params.safety_distance;
+        let mut stopped = Vec::new();
+        let mut wall_blocked = Vec::new();
+        for i in 0..self.n {
+            let goal = self.frames[i].goal;
+            let seg = Segment::new(c.robots[i], goal);
+            let crosses =
+                model.walls.iter().any(|w| w.intersects(&seg)) || model.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
+            // One robot, static obstacles only (section 3.4): the QP with the
+            // wall, disc and region-boundary rows alone stops the robot too.
+            let tiny = STOPPED_FRACTION * alpha;
+            let held = crosses && {
+                let statics: Vec<_> = self.all_rows[i]
+                    .iter()
+                    .filter(|r| matches!(r.kind, RowKind::Wall { .. } | RowKind::Disc { .. } | RowKind::RegionBoundary { .. }))
+                    .copied()
+                    .collect();
+                matches!(solve_exact(&prune(statics, alpha), alpha, self.nominal[i]),
+                    Ok(ExactOutcome::Optimal { u, .. }) if u.amax() <= tiny)
+            };
+            if held {
+                wall_blocked.push(i);
+            }
+            let stuck = inputs[i].amax() <= tiny && self.nominal[i].amax() > 10.0 * tiny && (c.robots[i] - goal).norm() > ds;
+            if stuck {
+                stopped.push(i);
+            }
+        }
+        (stopped, wall_blocked)
+    }
 }
 
 /// All rows of the centralized QP before pruning: `(robot, a_i, other, b)`;

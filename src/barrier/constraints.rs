@@ -3,7 +3,7 @@
 //! centralized QPs use, the speed box, the nominal controller, residuals, and
 //! the pruning of rows that cannot be active.
 //!
-//! Source: reference/verifiable-swarm-control.txt, section 3.3. With
+//! Source: docs/reference.md, section 3.3. With
 //! `dp = p_i - p_j`, `h = ||dp|| - D_s` (3) and `b_ij = gamma h^3 ||dp||`:
 //! - robot pair, decentralized (7): `-dp^T u_i <= alpha_i / (alpha_i + alpha_j) b_ij`;
 //! - robot pair, centralized (6): `-dp^T u_i + dp^T u_j <= b_ij`, i.e. the

@@ -1,5 +1,5 @@
 //! Deadlock mitigation by the roadmap (section 3.4 of
-//! reference/verifiable-swarm-control.txt): the one-robot-one-wall deadlock
+//! docs/reference.md): the one-robot-one-wall deadlock
 //! happens when a wall lies between a robot and its goal; the plan's roadmap
 //! mitigates it only if, for the move the robot is making, some node visible
 //! from the robot leads through roadmap edges to a node visible from the goal,

@@ -4,7 +4,7 @@
 //! half-planes, by active-set enumeration, with a Farkas certificate when the
 //! polygon is empty. No iterative solver, no clarabel: this is the independent
 //! check of `clarabel_qp` on the decentralized QPs of section 3.3.3 of
-//! reference/verifiable-swarm-control.txt.
+//! docs/reference.md.
 //!
 //! Method. If `u_hat` satisfies every row it is the answer. Otherwise the
 //! optimum lies on the boundary and, by the KKT conditions and conic

@@ -1,7 +1,7 @@
 //! Safety barrier certificates (section 3.3 of the reference): the constraint
 //! rows, an exact 2-variable QP solver with Farkas certificates, clarabel
-//! wrappers for the 2-variable and the centralized QP, and a statistical
-//! sampling campaign over robot configurations; for a plan's team: the
+//! wrappers for the 2-variable and the centralized QP, the Clopper-Pearson
+//! bound (`clopper_pearson`) and sampling helpers (`sampling`); for a plan's team: the
 //! configuration model and its evaluation (`configuration`), the seeded
 //! campaign (`campaign`), the worst-case search (`worst_case`), the roadmap's
 //! deadlock mitigation (`deadlock`) and the feasibility margin (`depth`).
@@ -11,6 +11,7 @@
 
 pub mod campaign;
 pub mod clarabel_qp;
+pub mod clopper_pearson;
 pub mod configuration;
 pub mod constraints;
 pub mod deadlock;
@@ -21,9 +22,9 @@ pub mod sampling;
 pub mod worst_case;
 
 pub use clarabel_qp::*;
+pub use clopper_pearson::clopper_pearson_upper;
 pub use constraints::*;
 pub use exact_qp::*;
-pub use sampling::{clopper_pearson_upper, run_campaign, CampaignConfig, CampaignReport, Scenario};
 
 #[cfg(test)]
 mod differential_tests;

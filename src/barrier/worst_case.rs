@@ -33,7 +33,7 @@
 //! the top bit set, and rayon results are collected in input order.
 
 use super::campaign::{place, rng_for};
-use super::configuration::{evaluate, Config, Solver, Status, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, Solver, TeamModel, PROPERTIES};
 use crate::geom::{Segment, Vec2};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -53,7 +53,7 @@ pub struct SearchSettings {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Finding {
     pub margin: f64,
-    pub status: Status,
+    pub status: PropertyStatus,
     pub origin: String,
     pub config: Config,
 }
@@ -197,20 +197,20 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
 
 /// Whether a result `(margin, status)` is worse than the current finding:
 /// a failure beats any non-failure, then the smaller margin wins.
-fn worse_than(current: &Option<Finding>, margin: f64, status: Status) -> bool {
-    if status == Status::NotChecked {
+fn worse_than(current: &Option<Finding>, margin: f64, status: PropertyStatus) -> bool {
+    if status == PropertyStatus::NotChecked {
         return false;
     }
     match current {
         None => true,
         Some(f) => {
-            let (new_fails, old_fails) = (status == Status::Fails, f.status == Status::Fails);
+            let (new_fails, old_fails) = (status == PropertyStatus::Fails, f.status == PropertyStatus::Fails);
             (new_fails && !old_fails) || (new_fails == old_fails && margin < f.margin)
         }
     }
 }
 
-fn descend(model: &TeamModel, start: &Config, prop: usize, rng: &mut ChaCha8Rng, iterations: usize) -> (Config, f64, Status, u64) {
+fn descend(model: &TeamModel, start: &Config, prop: usize, rng: &mut ChaCha8Rng, iterations: usize) -> (Config, f64, PropertyStatus, u64) {
     let mut cur = start.clone();
     let e = evaluate(model, &cur, Solver::Primary);
     let mut best = e.checks[prop].margin;
@@ -218,7 +218,7 @@ fn descend(model: &TeamModel, start: &Config, prop: usize, rng: &mut ChaCha8Rng,
     let mut focus = e.checks[prop].robot;
     let mut evals = 1;
     for it in 0..iterations {
-        if status == Status::Fails {
+        if status == PropertyStatus::Fails {
             break;
         }
         let sigma = 0.05 * 0.95f64.powi(it as i32);
@@ -253,7 +253,7 @@ fn descend(model: &TeamModel, start: &Config, prop: usize, rng: &mut ChaCha8Rng,
         let e = evaluate(model, &next, Solver::Primary);
         evals += 1;
         let ch = e.checks[prop];
-        if ch.status != Status::NotChecked && (ch.margin < best || ch.status == Status::Fails) {
+        if ch.status != PropertyStatus::NotChecked && (ch.margin < best || ch.status == PropertyStatus::Fails) {
             best = ch.margin;
             status = ch.status;
             focus = ch.robot;
@@ -296,7 +296,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
         }
     }
     let cases: Vec<(String, Config)> = bases.iter().flat_map(|b| structured_cases(model, b)).collect();
-    let evals: Vec<[(f64, Status); 5]> = cases
+    let evals: Vec<[(f64, PropertyStatus); 5]> = cases
         .par_iter()
         .map(|(_, c)| {
             let e = evaluate(model, c, Solver::Primary);
@@ -324,7 +324,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
     let mut jobs: Vec<(usize, usize, Config)> = Vec::new();
     #[allow(clippy::needless_range_loop)]
     for k in 0..PROPERTIES.len() {
-        let mut order: Vec<usize> = (0..cases.len()).filter(|&i| evals[i][k].1 != Status::NotChecked).collect();
+        let mut order: Vec<usize> = (0..cases.len()).filter(|&i| evals[i][k].1 != PropertyStatus::NotChecked).collect();
         order.sort_by(|&a, &b| evals[a][k].0.total_cmp(&evals[b][k].0).then(a.cmp(&b)));
         let mut starts: Vec<Config> = order.iter().take(s.starts_per_property).map(|&i| cases[i].1.clone()).collect();
         if let Some(extra) = sampled_worst.get(k) {
@@ -334,7 +334,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
             jobs.push((k, j, c));
         }
     }
-    let results: Vec<(usize, Config, f64, Status, u64)> = jobs
+    let results: Vec<(usize, Config, f64, PropertyStatus, u64)> = jobs
         .par_iter()
         .map(|(k, j, c)| {
             let mut rng = rng_for(s.seed, s.team_index, SEARCH_STREAM | 1 << 62 | (*k as u64) << 32 | *j as u64);

@@ -9,7 +9,7 @@
 
 use std::fmt::Write;
 
-use super::model::{Certificate, Verdict};
+use super::model::{Certificate, Family, Verdict};
 
 /// Escapes text for XML 1.0 attributes and character data; characters XML
 /// 1.0 cannot carry at all (most C0 controls) become U+FFFD.
@@ -33,13 +33,13 @@ pub(crate) fn xml_escape(s: &str) -> String {
 }
 
 pub fn junit(c: &Certificate) -> String {
-    let mut families: Vec<&str> = Vec::new();
+    let mut families: Vec<Family> = Vec::new();
     for o in &c.obligations {
-        if !families.contains(&o.family.as_str()) {
-            families.push(&o.family);
+        if !families.contains(&o.family) {
+            families.push(o.family);
         }
     }
-    let count = |f: &dyn Fn(Verdict) -> bool, fam: Option<&str>| {
+    let count = |f: &dyn Fn(Verdict) -> bool, fam: Option<Family>| {
         c.obligations.iter().filter(|o| fam.is_none_or(|x| o.family == x) && f(o.verdict)).count()
     };
     let failed = |v: Verdict| v == Verdict::Refuted;
@@ -58,13 +58,13 @@ pub fn junit(c: &Certificate) -> String {
         let _ = writeln!(
             s,
             "  <testsuite name=\"swarmcheck.{}\" tests=\"{}\" failures=\"{}\" errors=\"0\" skipped=\"{}\">",
-            xml_escape(fam),
+            fam,
             count(&any, Some(fam)),
             count(&failed, Some(fam)),
             count(&skipped, Some(fam))
         );
         for o in c.obligations.iter().filter(|o| o.family == fam) {
-            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", xml_escape(&o.family), xml_escape(&o.id));
+            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id));
             match o.verdict {
                 Verdict::Refuted => {
                     let _ = writeln!(
@@ -75,7 +75,7 @@ pub fn junit(c: &Certificate) -> String {
                     );
                 }
                 Verdict::Inconclusive => {
-                    let reason = o.reason.clone().unwrap_or_else(|| "inconclusive".into());
+                    let reason = o.reason.as_ref().map_or_else(|| "inconclusive".to_string(), |r| r.message.clone());
                     let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));
                 }
                 v => {

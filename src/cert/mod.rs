@@ -3,6 +3,7 @@
 //! Re-checking lives apart, in `recheck`, and trusts none of this module's
 //! producers.
 
+pub mod evidence;
 pub mod junit;
 pub mod model;
 pub mod output;

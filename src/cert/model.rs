@@ -1,16 +1,22 @@
-//! The certificate, as the wire format of certificate-format.md (version 1).
+//! The certificate, as the wire format of docs/certificate-format.md (version 1).
 //!
 //! These are the serialized types: obligations in a fixed order, each with
-//! family, claim, verdict, method and evidence. Evidence is a JSON value
-//! whose shape depends on the family (documented in the schema); floats in
-//! it are rounded by [`round`] so that snapshots do not depend on the last
-//! bits of a solver's arithmetic. No wall-clock value lives here.
+//! family, claim, verdict, method and typed evidence ([`super::evidence`]).
+//! A verdict is computed once, when the obligation is built from a typed
+//! [`Status`] ([`Obligation::new`]); nothing edits it afterwards. Floats are
+//! rounded by [`round`] so that snapshots do not depend on the last bits of
+//! a solver's arithmetic. No wall-clock value lives here.
 
+use std::fmt;
+
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
+
+pub use super::evidence::Evidence;
 
 pub const CERTIFICATE_VERSION: u64 = 1;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
     Holds,
@@ -32,7 +38,7 @@ impl Verdict {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum Overall {
     Certified,
@@ -40,21 +46,21 @@ pub enum Overall {
     Inconclusive,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Tool {
     pub name: String,
     pub version: String,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanRef {
     pub name: String,
     pub sha256: String,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Settings {
     pub seed: u64,
@@ -62,10 +68,10 @@ pub struct Settings {
     pub confidence: f64,
     pub max_states: u64,
     /// The families that were run, in the fixed family order.
-    pub families: Vec<String>,
+    pub families: Vec<Family>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Method {
     pub algorithm: String,
@@ -88,18 +94,18 @@ impl Method {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Obligation {
     pub id: String,
-    pub family: String,
+    pub family: Family,
     pub claim: String,
     pub verdict: Verdict,
     /// For inconclusive verdicts: why the search stopped.
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub reason: Option<String>,
+    pub reason: Option<StopReason>,
     pub method: Method,
-    pub evidence: serde_json::Value,
+    pub evidence: Evidence,
     /// Files written beside the certificate for this obligation (relative to the output folder).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub files: Vec<String>,
@@ -108,7 +114,7 @@ pub struct Obligation {
     pub plan_path: Option<String>,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Certificate {
     pub swarmcheck_certificate: u64,
@@ -122,12 +128,146 @@ pub struct Certificate {
     pub warnings: Vec<String>,
 }
 
+/// How an obligation came out, before it becomes a verdict word.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Status {
+    /// Exhaustive exploration found no violation.
+    Holds,
+    /// An SMT solver showed the negation unsatisfiable.
+    Proved,
+    /// A bound on a failure probability; the evidence must carry the [`super::evidence::Bound`].
+    Statistical,
+    /// A re-checked counterexample is in the evidence.
+    Refuted,
+    /// Not established, and why.
+    Inconclusive(StopReason),
+}
+
+impl Obligation {
+    /// Builds an obligation; the verdict is computed here, once: a
+    /// statistical status whose evidence has no bound, or a bound over no
+    /// trial, is inconclusive (a bound over nothing says nothing).
+    pub fn new(id: String, family: Family, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
+        let status = match status {
+            Status::Statistical => match evidence.bound() {
+                Some(b) if b.trials > 0 => Status::Statistical,
+                Some(_) => Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no sample was checked, so the bound says nothing")),
+                None => Status::Inconclusive(StopReason::new(StopKind::NoSamples, "a statistical verdict without a bound")),
+            },
+            s => s,
+        };
+        let (verdict, reason) = match status {
+            Status::Holds => (Verdict::Holds, None),
+            Status::Proved => (Verdict::Proved, None),
+            Status::Statistical => (Verdict::Statistical, None),
+            Status::Refuted => (Verdict::Refuted, None),
+            Status::Inconclusive(r) => (Verdict::Inconclusive, Some(r)),
+        };
+        Obligation { id, family, claim, verdict, reason, method, evidence, files: Vec::new(), plan_path: None }
+    }
+
+    pub fn with_plan_path(mut self, path: impl Into<String>) -> Obligation {
+        self.plan_path = Some(path.into());
+        self
+    }
+
+    pub fn with_files(mut self, files: Vec<String>) -> Obligation {
+        self.files = files;
+        self
+    }
+
+    /// The reason's message, or "" when there is none.
+    pub fn reason_text(&self) -> &str {
+        self.reason.as_ref().map_or("", |r| r.message.as_str())
+    }
+}
+
+/// The verification families, in certificate order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Family {
+    Geometry,
+    Temporal,
+    Sync,
+    Barrier,
+    Simulation,
+}
+
+impl Family {
+    pub const ALL: [Family; 5] = [Family::Geometry, Family::Temporal, Family::Sync, Family::Barrier, Family::Simulation];
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Family::Geometry => "geometry",
+            Family::Temporal => "temporal",
+            Family::Sync => "sync",
+            Family::Barrier => "barrier",
+            Family::Simulation => "simulation",
+        }
+    }
+
+    pub fn from_name(s: &str) -> Option<Family> {
+        Family::ALL.into_iter().find(|f| f.as_str() == s)
+    }
+}
+
+impl fmt::Display for Family {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Why an obligation is inconclusive.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StopReason {
+    pub kind: StopKind,
+    /// The reason in words, with the numbers.
+    pub message: String,
+}
+
+impl StopReason {
+    pub fn new(kind: StopKind, message: impl Into<String>) -> StopReason {
+        StopReason { kind, message: message.into() }
+    }
+}
+
+impl fmt::Display for StopReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+/// The kinds of [`StopReason`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopKind {
+    /// A search limit (states, acceptance marks, atoms) was reached.
+    Limit,
+    /// The SMT solver answered unknown or hit its time limit.
+    SolverUnknown,
+    /// A numerical result could not be confirmed (residuals, re-solve disagreement).
+    NumericalDoubt,
+    /// A failure was seen but the independent re-check did not reproduce it.
+    NotReproduced,
+    /// A failure was found at a configuration not shown reachable.
+    NotShownReachable,
+    /// A statistical check with no checked sample.
+    NoSamples,
+    /// The obligation could not be stated for this plan.
+    NotStated,
+    /// A finite run's finding that is not a proof (a simulation stall).
+    Finding,
+}
+
 impl Certificate {
-    /// The overall verdict from the obligations: refuted wins, then inconclusive.
-    pub fn overall(obligations: &[Obligation]) -> Overall {
+    /// The overall verdict from the obligations and the families run:
+    /// refuted wins, then inconclusive; a run of only some families is never
+    /// certified.
+    pub fn overall(obligations: &[Obligation], families_run: &[Family]) -> Overall {
         if obligations.iter().any(|o| o.verdict == Verdict::Refuted) {
             Overall::Refuted
-        } else if obligations.iter().any(|o| o.verdict == Verdict::Inconclusive) {
+        } else if obligations.iter().any(|o| o.verdict == Verdict::Inconclusive) || Family::ALL.iter().any(|f| !families_run.contains(f)) {
             Overall::Inconclusive
         } else {
             Overall::Certified
@@ -151,7 +291,24 @@ pub fn round(x: f64) -> f64 {
     }
 }
 
-/// A point as a rounded JSON pair.
-pub fn point(p: crate::geom::Vec2) -> serde_json::Value {
-    serde_json::json!([round(p.x), round(p.y)])
+/// A point as a rounded pair.
+pub fn point(p: crate::geom::Vec2) -> super::evidence::Xy {
+    [round(p.x), round(p.y)]
+}
+
+/// A file that goes beside the certificate: a path relative to the output root
+/// (`proofs/<plan>/...`, `counterexamples/<plan>/...`) and its bytes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct OutputFile {
+    pub path: String,
+    pub contents: String,
+}
+
+impl OutputFile {
+    /// A JSON document as written: pretty, with a final newline.
+    pub fn json<T: Serialize>(path: String, doc: &T) -> OutputFile {
+        let mut contents = serde_json::to_string_pretty(doc).expect("wire types always serialize");
+        contents.push('\n');
+        OutputFile { path, contents }
+    }
 }

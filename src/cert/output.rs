@@ -7,10 +7,9 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use super::model::Certificate;
+use super::model::{Certificate, OutputFile};
 use super::report;
 use crate::plan::Plan;
-use crate::verify::Verification;
 
 /// The certificate as written: pretty JSON, keys in schema order, a final newline.
 pub fn certificate_json(c: &Certificate) -> String {
@@ -19,20 +18,21 @@ pub fn certificate_json(c: &Certificate) -> String {
     s
 }
 
-/// Every file of a verification with its path relative to the output root.
-pub fn rendered_files(v: &Verification, plan: &Plan) -> Vec<(String, String)> {
+/// Every file of a verification (the certificate, its reports, and the
+/// `files` beside it) with its path relative to the output root.
+pub fn rendered_files(certificate: &Certificate, files: &[OutputFile], plan: &Plan) -> Vec<(String, String)> {
     let name = &plan.name;
-    let mut files = vec![
-        (format!("reports/{name}/certificate.json"), certificate_json(&v.certificate)),
-        (format!("reports/{name}/report.md"), report::markdown(&v.certificate, plan)),
-        (format!("reports/{name}/report.html"), report::html(&v.certificate, plan)),
+    let mut out = vec![
+        (format!("reports/{name}/certificate.json"), certificate_json(certificate)),
+        (format!("reports/{name}/report.md"), report::markdown(certificate, plan)),
+        (format!("reports/{name}/report.html"), report::html(certificate, plan)),
     ];
-    files.extend(v.files.iter().map(|f| (f.path.clone(), f.contents.clone())));
-    files.sort();
-    files
+    out.extend(files.iter().map(|f| (f.path.clone(), f.contents.clone())));
+    out.sort();
+    out
 }
 
-pub fn write(root: &Path, v: &Verification, plan: &Plan) -> io::Result<Vec<PathBuf>> {
+pub fn write(root: &Path, certificate: &Certificate, files: &[OutputFile], plan: &Plan) -> io::Result<Vec<PathBuf>> {
     for dir in ["reports", "proofs", "counterexamples"] {
         let d = root.join(dir).join(&plan.name);
         if d.exists() {
@@ -40,7 +40,7 @@ pub fn write(root: &Path, v: &Verification, plan: &Plan) -> io::Result<Vec<PathB
         }
     }
     let mut written = Vec::new();
-    for (rel, contents) in rendered_files(v, plan) {
+    for (rel, contents) in rendered_files(certificate, files, plan) {
         let p = root.join(&rel);
         if let Some(parent) = p.parent() {
             fs::create_dir_all(parent)?;

@@ -1,5 +1,5 @@
 //! Deadlock search over the composition: full breadth-first reachability
-//! for a global state in which no group can step (plan-format.md, rule 5:
+//! for a global state in which no group can step (docs/plan-format.md, rule 5:
 //! a barrier that can never fill), with a shortest path to it.
 //!
 //! When the whole reachable space is deadlock-free, the bottom SCCs of the

@@ -4,17 +4,17 @@
 
 pub mod couvreur;
 pub mod deadlock;
+pub mod formula;
 pub mod lasso;
 pub mod product;
 pub mod promela;
 pub mod repair;
 pub mod replay;
 pub mod symmetry;
-pub mod verify;
 
 pub use crate::skeleton::Scope;
+pub use formula::{check_formula, check_formula_with_tgba, check_robot_formula, check_robot_formula_with_tgba, Outcome};
 pub use lasso::{Lasso, LassoState};
-pub use verify::{check_formula, check_formula_with_tgba, check_robot_formula, check_robot_formula_with_tgba, Outcome};
 
 #[cfg(test)]
 mod tests;

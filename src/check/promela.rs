@@ -6,7 +6,7 @@
 //! one atomic statement guarded by "not waiting"; an arrival is another,
 //! which also does the barrier bookkeeping: per sync label a counter of
 //! waiting participants, and the arrival that fills it releases every
-//! participant at once (plan-format.md rule 2; counting arrivals, rule 5).
+//! participant at once (docs/plan-format.md rule 2; counting arrivals, rule 5).
 //! Per group and region an occupancy counter is updated atomically with the
 //! move, and each region proposition is a `#define` over those counters, so
 //! the valuation is the one of `skeleton::compose` in every state. SPIN's
@@ -173,7 +173,7 @@ pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check::verify::Outcome;
+    use crate::check::formula::Outcome;
     use crate::ltl::parse;
     use crate::plan::Team;
     use crate::skeleton::testkit::{cycle_group, team};

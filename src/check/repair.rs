@@ -11,7 +11,7 @@
 //! fewer groups, and "aligned" barriers (the same state index in every
 //! chosen group, i.e. the same run position for runs of equal shape) before
 //! the others. Every candidate is re-verified from scratch with the
-//! checker's own entry points (`check::verify`, `check::deadlock`): every
+//! checker's own entry points (`check::formula`, `check::deadlock`): every
 //! formula must hold and no deadlock be reachable. No unverified repair is
 //! ever suggested; a search that hits its candidate cap, or in which some
 //! candidate's check stopped at the state limit, says so.
@@ -20,11 +20,11 @@
 //! formula (robot formulas: one per group) and one deadlock search.
 //!
 //! This module owns the search and the printing of runs in the plan's run
-//! notation (plan-format.md, "`run`"); it knows nothing of plan loading.
+//! notation (docs/plan-format.md, "`run`"); it knows nothing of plan loading.
 
 use crate::automata::Tgba;
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-use crate::check::verify::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
+use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
 use crate::ltl::Formula;
 use crate::plan::{Lts, Team};
 use crate::skeleton::{Composition, Scope};
@@ -54,7 +54,7 @@ pub struct AddedSync {
 /// The checks a repaired team passed: one `Outcome::Holds` per formula (in
 /// the order given) and a deadlock search that found none.
 #[derive(Clone, Debug)]
-pub struct Verification {
+pub struct RepairVerification {
     pub formulas: Vec<Outcome>,
     pub deadlock: DeadlockOutcome,
 }
@@ -64,7 +64,7 @@ pub struct Verification {
 #[derive(Clone, Debug)]
 pub enum RepairOutcome {
     /// The spec already holds and no deadlock is reachable: nothing to repair.
-    NotNeeded { checked: Verification },
+    NotNeeded { checked: RepairVerification },
     /// A smallest verified repair.
     Found {
         added: Vec<AddedSync>,
@@ -80,7 +80,7 @@ pub enum RepairOutcome {
         /// Candidates skipped because their check was inconclusive (if not 0,
         /// a smaller repair may exist among them).
         inconclusive: usize,
-        checked: Verification,
+        checked: RepairVerification,
     },
     /// Every candidate up to `max_added` barriers was verified and refuted.
     NotFound { tried: usize, reason: String },
@@ -150,7 +150,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
             return RepairOutcome::Inconclusive { reason: format!("deadlock search on the original team: {reason}") }
         }
         DeadlockOutcome::Holds { .. } if refuted.is_empty() => {
-            return RepairOutcome::NotNeeded { checked: Verification { formulas: outcomes, deadlock } }
+            return RepairOutcome::NotNeeded { checked: RepairVerification { formulas: outcomes, deadlock } }
         }
         _ => {}
     }
@@ -180,14 +180,14 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
                 tried += 1;
                 let repaired = with_barriers(team, &chosen, &names);
                 match checker.all(&repaired, &order) {
-                    Check::Holds(checked) => {
+                    CandidateVerdict::Holds(checked) => {
                         let added = added_syncs(&repaired, &chosen);
                         let (team, added, checked) = canonical(&checker, &repaired, added, checked, &names, &order);
                         let runs = team.groups.iter().map(|g| describe_group(&g.lts, &team.sync_labels, region_names)).collect();
                         return RepairOutcome::Found { added, team, runs, refuted, tried, inconclusive, checked };
                     }
-                    Check::Fails => {}
-                    Check::Unknown => inconclusive += 1,
+                    CandidateVerdict::Fails => {}
+                    CandidateVerdict::Unknown => inconclusive += 1,
                 }
             }
             if !next_combination(&mut combo, singles.len()) {
@@ -219,8 +219,8 @@ struct Checker<'f, 'n, S> {
     max_states: usize,
 }
 
-enum Check {
-    Holds(Verification),
+enum CandidateVerdict {
+    Holds(RepairVerification),
     Fails,
     Unknown,
 }
@@ -236,27 +236,27 @@ impl<S: AsRef<str>> Checker<'_, '_, S> {
 
     /// Deadlock first (cheapest, and misplaced barriers often deadlock),
     /// then the formulas in `order`; stops at the first failure.
-    fn all(&self, team: &Team, order: &[usize]) -> Check {
+    fn all(&self, team: &Team, order: &[usize]) -> CandidateVerdict {
         let deadlock = match Composition::new(team, self.num_regions) {
             Ok(comp) => find_deadlock(&comp, self.max_states),
-            Err(_) => return Check::Unknown,
+            Err(_) => return CandidateVerdict::Unknown,
         };
         match deadlock {
             DeadlockOutcome::Holds { .. } => {}
-            DeadlockOutcome::Violated { .. } => return Check::Fails,
-            DeadlockOutcome::Inconclusive { .. } => return Check::Unknown,
+            DeadlockOutcome::Violated { .. } => return CandidateVerdict::Fails,
+            DeadlockOutcome::Inconclusive { .. } => return CandidateVerdict::Unknown,
         }
         let mut formulas: Vec<Option<Outcome>> = vec![None; self.spec.len()];
         for &k in order {
             match self.formula(team, k) {
                 out @ Outcome::Holds { .. } => formulas[k] = Some(out),
-                Outcome::Violated { .. } => return Check::Fails,
-                Outcome::Inconclusive { .. } => return Check::Unknown,
+                Outcome::Violated { .. } => return CandidateVerdict::Fails,
+                Outcome::Inconclusive { .. } => return CandidateVerdict::Unknown,
             }
         }
         match formulas.into_iter().collect::<Option<Vec<_>>>() {
-            Some(formulas) => Check::Holds(Verification { formulas, deadlock }),
-            None => Check::Unknown,
+            Some(formulas) => CandidateVerdict::Holds(RepairVerification { formulas, deadlock }),
+            None => CandidateVerdict::Unknown,
         }
     }
 }
@@ -456,10 +456,10 @@ fn canonical<S: AsRef<str>>(
     checker: &Checker<'_, '_, S>,
     repaired: &Team,
     added: Vec<AddedSync>,
-    checked: Verification,
+    checked: RepairVerification,
     new_names: &[String],
     order: &[usize],
-) -> (Team, Vec<AddedSync>, Verification) {
+) -> (Team, Vec<AddedSync>, RepairVerification) {
     let keep = (repaired.clone(), added.clone(), checked.clone());
     let renamable = |n: &str| is_auto_style(n) || new_names.iter().any(|m| m == n);
     let name_of = |l: usize| repaired.sync_labels.get(l).cloned();
@@ -510,7 +510,7 @@ fn canonical<S: AsRef<str>>(
     // The relabelled team is isomorphic, but it is what gets reported:
     // verify it as such.
     match checker.all(&t, order) {
-        Check::Holds(checked) => {
+        CandidateVerdict::Holds(checked) => {
             let added = added.into_iter().map(|a| AddedSync { label: rename(&a.label), ..a }).collect();
             (t, added, checked)
         }

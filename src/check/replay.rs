@@ -1,6 +1,6 @@
 //! Independent re-check of a counterexample lasso before it is written out.
 //!
-//! (a) The plan semantics (plan-format.md, "Execution semantics"), re-derived
+//! (a) The plan semantics (docs/plan-format.md, "Execution semantics"), re-derived
 //! here from the teams' controllers with this file's own small step rule,
 //! without `skeleton::compose`: the first state is the initial one (with the
 //! barriers complete at the start released), every step is a legal departure

@@ -170,7 +170,7 @@ pub fn deadlock_free(comp: &Composition<'_>, max_states: usize) -> Option<(usize
 mod tests {
     use super::*;
     use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-    use crate::check::verify::{check_formula, Outcome};
+    use crate::check::formula::{check_formula, Outcome};
     use crate::skeleton::testkit::{cycle_group, random_team, team, Rng};
 
     const NAMES: [&str; 4] = ["A", "B", "C", "D"];

@@ -4,10 +4,10 @@
 use crate::automata::{Cube, Edge, Tgba};
 use crate::check::couvreur::{couvreur, Emptiness};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
+use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
 use crate::check::lasso::Lasso;
 use crate::check::product::Product;
 use crate::check::replay::{replay, ReplayError};
-use crate::check::verify::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
 use crate::ltl::{parse, Formula};
 use crate::plan::Team;
 use crate::skeleton::testkit::{cycle_group, lts_group, random_team, team, Rng};

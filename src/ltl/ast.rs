@@ -4,7 +4,7 @@
 
 /// An LTL formula over named atomic propositions (region names).
 ///
-/// The constructors are exactly the operators of plan-format.md; derived
+/// The constructors are exactly the operators of docs/plan-format.md; derived
 /// operators (`->`, `<->`, `W`, `M`, `F`, `G`) are kept as written so the
 /// printer can show the user's formula back, and are eliminated by
 /// [`crate::ltl::nnf`] when a stage needs the core operators.

@@ -12,6 +12,16 @@ pub mod simplify;
 #[cfg(test)]
 pub(crate) mod testgen;
 
+/// The LTL pattern list shipped with the repository (`tests/data`): Dwyer et
+/// al., Etessami-Holzmann and Somenzi-Bloem formulas with the state counts of
+/// Spot's `ltl2tgba`.
+#[cfg(test)]
+pub(crate) mod test_data {
+    pub fn spot_patterns() -> &'static str {
+        include_str!("../../tests/data/ltl-patterns-spot.tsv")
+    }
+}
+
 pub use ast::Formula;
 pub use eval::holds_on_lasso;
 pub use nnf::{is_nnf, nnf};

@@ -1,4 +1,4 @@
-//! The LTL parser: text in the Spot/SPIN syntax of plan-format.md ("LTL
+//! The LTL parser: text in the Spot/SPIN syntax of docs/plan-format.md ("LTL
 //! syntax") to a [`Formula`], with character offsets for every atom and for
 //! every error so the caller can underline the offending part of the text.
 //!
@@ -677,10 +677,7 @@ mod tests {
 
     #[test]
     fn every_spot_pattern_parses() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/bench/ltl-patterns-spot.tsv");
-        let text = std::fs::read_to_string(path)
-            .or_else(|_| std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv"))
-            .expect("benchmark file");
+        let text = crate::ltl::test_data::spot_patterns();
         let mut count = 0;
         for line in text.lines().skip(1) {
             let formula = line.split('\t').next().unwrap_or("");

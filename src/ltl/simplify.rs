@@ -512,7 +512,7 @@ mod tests {
     /// total shrinks (the figure is printed with `--nocapture`).
     #[test]
     fn shrinks_the_spot_patterns() {
-        let text = std::fs::read_to_string("/work/shared/bench/ltl-patterns-spot.tsv").expect("benchmark file");
+        let text = crate::ltl::test_data::spot_patterns();
         let (mut before, mut after) = (0, 0);
         for line in text.lines().skip(1) {
             let Some(formula) = line.split('\t').next() else {

@@ -48,10 +48,10 @@ pub fn letter() -> impl Strategy<Value = BTreeSet<String>> {
 }
 
 /// One lasso: prefix of 0..3 letters, cycle of 1..4 letters.
-pub type Lasso = (Vec<BTreeSet<String>>, Vec<BTreeSet<String>>);
+pub type LassoWord = (Vec<BTreeSet<String>>, Vec<BTreeSet<String>>);
 
 /// Eight random lassos, to test one formula on several words.
-pub fn lassos_strategy() -> impl Strategy<Value = Vec<Lasso>> {
+pub fn lassos_strategy() -> impl Strategy<Value = Vec<LassoWord>> {
     prop::collection::vec((prop::collection::vec(letter(), 0..=3), prop::collection::vec(letter(), 1..=4)), 8)
 }
 

@@ -1,4 +1,4 @@
-//! The plan: wire types for plan-format.md, validation into the typed
+//! The plan: wire types for docs/plan-format.md, validation into the typed
 //! [`Plan`], and diagnostics that say where and why a plan is rejected.
 //!
 //! `load` takes the file's text (the binary reads the file): parsing user

@@ -1,4 +1,4 @@
-//! Wire types: the plan file exactly as plan-format.md (version 1) writes it.
+//! Wire types: the plan file exactly as docs/plan-format.md (version 1) writes it.
 //!
 //! Only serde shapes live here; every meaning (defaults that depend on other
 //! fields, cross references, geometry) is decided in `validate`. Unknown
@@ -27,7 +27,7 @@ impl<'de> Deserialize<'de> for Point {
 pub struct WirePlan {
     pub swarmcheck: u64,
     pub name: String,
-    /// Optional free text (provenance of the numbers, design notes); an addition to plan-format.md.
+    /// Optional free text (provenance of the numbers, design notes); an addition to docs/plan-format.md.
     #[serde(default)]
     pub notes: Vec<String>,
     pub workspace: WireWorkspace,

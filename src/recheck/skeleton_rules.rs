@@ -1,4 +1,4 @@
-//! The execution semantics of plan-format.md, restated for the re-checker:
+//! The execution semantics of docs/plan-format.md, restated for the re-checker:
 //! group states by name, one step at a time, barrier release by arrival
 //! counting. Written apart from `skeleton::compose` so that a lasso or a
 //! deadlock path is re-checked against the rules, not against the code that
@@ -6,8 +6,7 @@
 
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 
-use serde_json::Value;
-
+use crate::cert::evidence::{GroupPlace, StateRecord};
 use crate::plan::{Group, Team};
 
 /// What one group is doing, by controller state index.
@@ -120,28 +119,21 @@ impl<'a> Rules<'a> {
         out
     }
 
-    /// Reads a certificate state (`{"groups": {name: {"at": q} | {"moving": [q, q']}}}`).
-    pub fn parse_state(&self, v: &Value) -> Result<Vec<G>, String> {
-        let groups = v.get("groups").and_then(Value::as_object).ok_or("a state without `groups`")?;
+    /// Reads a certificate state: every group of the plan, AT a state or MOVING between two.
+    pub fn parse_state(&self, v: &StateRecord) -> Result<Vec<G>, String> {
+        let groups = &v.groups;
         if groups.len() != self.groups.len() {
             return Err(format!("a state lists {} groups, the plan has {}", groups.len(), self.groups.len()));
         }
         let mut s = Vec::new();
         for (_, g) in &self.groups {
             let x = groups.get(&g.name).ok_or_else(|| format!("a state does not list group {}", g.name))?;
-            let find = |n: &Value| -> Result<usize, String> {
-                let n = n.as_str().ok_or("a state name that is not a string")?;
+            let find = |n: &str| -> Result<usize, String> {
                 g.lts.states.iter().position(|st| st.name == n).ok_or_else(|| format!("group {} has no state {n:?}", g.name))
             };
-            if let Some(q) = x.get("at") {
-                s.push(G::At(find(q)?, x.get("waiting").and_then(Value::as_bool).unwrap_or(false)));
-            } else if let Some(m) = x.get("moving").and_then(Value::as_array) {
-                if m.len() != 2 {
-                    return Err("`moving` needs two states".into());
-                }
-                s.push(G::Moving(find(&m[0])?, find(&m[1])?));
-            } else {
-                return Err(format!("group {} is neither at a state nor moving", g.name));
+            match x {
+                GroupPlace::At { at, waiting, .. } => s.push(G::At(find(at)?, *waiting)),
+                GroupPlace::Moving { moving: [a, b], .. } => s.push(G::Moving(find(a)?, find(b)?)),
             }
         }
         Ok(s)

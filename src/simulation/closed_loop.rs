@@ -1,11 +1,11 @@
 //! One randomized closed-loop execution of a plan: every group of every team
 //! follows its symbolic controller (LTS) while its robots drive with the
-//! nominal controller of section 3.2 of reference/verifiable-swarm-control.txt,
+//! nominal controller of section 3.2 of docs/reference.md,
 //! filtered by the plan's safety-barrier QP (section 3.3: decentralized (7)-(9)
 //! per robot with the exact 2-variable solver, or the centralized QP (6) solved
 //! by independent blocks and re-checked), integrated by explicit Euler
 //! `p += u dt` with the plan's `dt`. Execution semantics are those of
-//! plan-format.md (asynchronous groups, sync barriers on arrival).
+//! docs/plan-format.md (asynchronous groups, sync barriers on arrival).
 //!
 //! What a run randomizes (all from one `ChaCha8Rng` per run): the initial
 //! positions (uniform, rejection-sampled, pairwise `>= D_s`, `>= D_s` from walls,
@@ -74,7 +74,7 @@ const MAX_STEPS_CAP: usize = 200_000;
 
 /// The five checks, in certificate order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Check {
+pub enum SimulationCheck {
     CollisionFree,
     WallClearance,
     RegionInvariance,
@@ -82,20 +82,26 @@ pub enum Check {
     Progress,
 }
 
-pub const CHECKS: [Check; 5] = [Check::CollisionFree, Check::WallClearance, Check::RegionInvariance, Check::QpFeasible, Check::Progress];
+pub const CHECKS: [SimulationCheck; 5] = [
+    SimulationCheck::CollisionFree,
+    SimulationCheck::WallClearance,
+    SimulationCheck::RegionInvariance,
+    SimulationCheck::QpFeasible,
+    SimulationCheck::Progress,
+];
 
-impl Check {
+impl SimulationCheck {
     pub fn name(self) -> &'static str {
         match self {
-            Check::CollisionFree => "collision-free",
-            Check::WallClearance => "wall-clearance",
-            Check::RegionInvariance => "region-invariance",
-            Check::QpFeasible => "qp-feasible",
-            Check::Progress => "progress",
+            SimulationCheck::CollisionFree => "collision-free",
+            SimulationCheck::WallClearance => "wall-clearance",
+            SimulationCheck::RegionInvariance => "region-invariance",
+            SimulationCheck::QpFeasible => "qp-feasible",
+            SimulationCheck::Progress => "progress",
         }
     }
 
-    pub fn from_name(s: &str) -> Option<Check> {
+    pub fn from_name(s: &str) -> Option<SimulationCheck> {
         CHECKS.iter().copied().find(|c| c.name() == s)
     }
 
@@ -381,17 +387,16 @@ fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng:
 }
 
 /// Simulates run `run` of the plan with `seed`; deterministic in `(seed, run)`.
+/// The phases of one control period are the methods of [`Run`], called in a
+/// fixed order (the order the random numbers are drawn in).
 pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
     let mut rng = run_rng(seed, run);
-    let n = world.robots.len();
-    let ds = world.params.safety_distance;
-    let teams = world.team_names.len();
     let mut out = RunResult {
         run,
         placed: false,
         steps: 0,
         qp_solves: 0,
-        teams: (0..teams)
+        teams: (0..world.team_names.len())
             .map(|_| TeamRun {
                 failures: Default::default(),
                 min_distance: f64::INFINITY,
@@ -401,91 +406,161 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
             })
             .collect(),
     };
-    // Initial placement, group by group.
-    let mut pos: Vec<Vec2> = Vec::with_capacity(n);
+    let Some(pos) = place_robots(world, &mut rng) else { return out };
+    out.placed = true;
+    let mut r = Run::start(world, rng, pos, out);
+    for step in 1..=world.max_steps {
+        r.depart();
+        let frames = r.frames();
+        r.nominal_inputs(step, &frames);
+        r.control(step, &frames);
+        r.euler_step();
+        r.out.steps = step;
+        r.check_state(step);
+        r.arrivals();
+        if r.progress(step) {
+            break;
+        }
+    }
+    r.finish()
+}
+
+/// Initial positions, group by group: uniform in the initial state's region,
+/// pairwise and from walls, discs and virtual walls at least D_s; `None`
+/// when some robot cannot be placed.
+fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
+    let ds = world.params.safety_distance;
+    let mut pos: Vec<Vec2> = Vec::with_capacity(world.robots.len());
     for g in &world.groups {
         let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
         let walls = world.frame(r, r);
         for _ in 0..g.count {
-            let mut placed = None;
-            for _ in 0..PLACEMENT_ATTEMPTS {
-                let p = sample_in(&world.regions[r], &mut rng);
-                let ok = world.regions[r].contains(p)
+            let placed = (0..PLACEMENT_ATTEMPTS).map(|_| sample_in(&world.regions[r], rng)).find(|&p| {
+                world.regions[r].contains(p)
                     && world.wall_distance(p) >= ds
                     && walls.iter().all(|s| s.distance_to_point(p) >= ds)
-                    && pos.iter().all(|q| (p - q).norm() >= ds);
-                if ok {
-                    placed = Some(p);
+                    && pos.iter().all(|q| (p - q).norm() >= ds)
+            });
+            pos.push(placed?);
+        }
+    }
+    Some(pos)
+}
+
+/// One run in progress.
+struct Run<'w> {
+    world: &'w World,
+    rng: ChaCha8Rng,
+    pos: Vec<Vec2>,
+    obstacles: Vec<Obstacle>,
+    states: Vec<GroupState>,
+    alphas: Vec<f64>,
+    u: Vec<Vec2>,
+    nominal: Vec<Vec2>,
+    deadlock_steps: usize,
+    stopped_for: Vec<usize>,
+    progress_failed: Vec<bool>,
+    out: RunResult,
+}
+
+impl<'w> Run<'w> {
+    /// Places the obstacles (away from the robots), starts every group at its
+    /// initial state (an initial dotted state counts as an arrival).
+    fn start(world: &'w World, mut rng: ChaCha8Rng, pos: Vec<Vec2>, out: RunResult) -> Run<'w> {
+        let ds = world.params.safety_distance;
+        let mut obstacles: Vec<Obstacle> = Vec::new();
+        for _ in &world.obstacle_speeds {
+            let mut p = sample_in(&world.boundary, &mut rng);
+            for _ in 0..PLACEMENT_ATTEMPTS {
+                if pos.iter().all(|q| (p - q).norm() >= 2.0 * ds) {
                     break;
                 }
+                p = sample_in(&world.boundary, &mut rng);
             }
-            match placed {
-                Some(p) => pos.push(p),
-                None => return out,
-            }
+            obstacles.push(Obstacle { p, heading: rng.gen_range(0.0..std::f64::consts::TAU) });
+        }
+        let mut states: Vec<GroupState> = world
+            .groups
+            .iter()
+            .map(|g| GroupState {
+                phase: Phase::At { state: g.lts.initial },
+                waiting: None,
+                dwell: 0,
+                next: None,
+                factor: 1.0,
+                transitions: 0,
+            })
+            .collect();
+        for g in 0..states.len() {
+            let init = world.groups[g].lts.initial;
+            states[g].next = pick(&world.groups[g].lts, init, &mut rng);
+            arrive(world, &mut states, g, init, &mut rng);
+        }
+        let n = world.robots.len();
+        let teams = world.team_names.len();
+        Run {
+            world,
+            rng,
+            pos,
+            obstacles,
+            states,
+            alphas: world.robots.iter().map(|r| world.groups[r.group].alpha).collect(),
+            u: vec![Vec2::zeros(); n],
+            nominal: vec![Vec2::zeros(); n],
+            deadlock_steps: ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10),
+            stopped_for: vec![0; teams],
+            progress_failed: vec![false; teams],
+            out,
         }
     }
-    let mut obstacles: Vec<Obstacle> = Vec::new();
-    for _ in &world.obstacle_speeds {
-        let mut p = sample_in(&world.boundary, &mut rng);
-        for _ in 0..PLACEMENT_ATTEMPTS {
-            if pos.iter().all(|q| (p - q).norm() >= 2.0 * ds) {
-                break;
-            }
-            p = sample_in(&world.boundary, &mut rng);
-        }
-        obstacles.push(Obstacle { p, heading: rng.gen_range(0.0..std::f64::consts::TAU) });
-    }
-    out.placed = true;
-    let mut states: Vec<GroupState> = world
-        .groups
-        .iter()
-        .map(|g| GroupState { phase: Phase::At { state: g.lts.initial }, waiting: None, dwell: 0, next: None, factor: 1.0, transitions: 0 })
-        .collect();
-    for g in 0..states.len() {
-        let init = world.groups[g].lts.initial;
-        states[g].next = pick(&world.groups[g].lts, init, &mut rng);
-        arrive(world, &mut states, g, init, &mut rng);
-    }
-    let alphas: Vec<f64> = world.robots.iter().map(|r| world.groups[r.group].alpha).collect();
-    let deadlock_steps = ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10);
-    let mut stopped_for = vec![0usize; teams];
-    let mut progress_failed = vec![false; teams];
-    let mut u = vec![Vec2::zeros(); n];
-    let mut nominal = vec![Vec2::zeros(); n];
-    let phases_of = |states: &[GroupState]| states.iter().map(|s| s.phase).collect::<Vec<Phase>>();
-    let record = |out: &mut RunResult, team: usize, check: Check, f: Failure| {
-        let slot = &mut out.teams[team].failures[check.index()];
+
+    fn record(&mut self, team: usize, check: SimulationCheck, f: Failure) {
+        let slot = &mut self.out.teams[team].failures[check.index()];
         if slot.is_none() {
             *slot = Some(f);
         }
-    };
-    for step in 1..=world.max_steps {
-        // Departures.
-        for (g, info) in world.groups.iter().enumerate() {
-            let st = &mut states[g];
+    }
+
+    /// The run's state now, as a failure record.
+    fn snapshot(&self, step: usize, culprits: Vec<usize>, detail: String) -> Failure {
+        Failure {
+            step,
+            robots: self.pos.clone(),
+            obstacles: self.obstacles.iter().map(|o| o.p).collect(),
+            phases: self.states.iter().map(|s| s.phase).collect(),
+            culprits,
+            detail,
+        }
+    }
+
+    /// Groups AT a state, released and done dwelling, depart towards their chosen successor.
+    fn depart(&mut self) {
+        for (g, info) in self.world.groups.iter().enumerate() {
+            let st = &mut self.states[g];
             if let Phase::At { state } = st.phase {
                 if st.waiting.is_none() {
                     if st.dwell > 0 {
                         st.dwell -= 1;
                     } else if let Some(to) = st.next {
                         st.phase = Phase::Moving { from: state, to };
-                        st.next = pick(&info.lts, to, &mut rng);
-                        st.factor = rng.gen_range(0.5..=1.0);
+                        st.next = pick(&info.lts, to, &mut self.rng);
+                        st.factor = self.rng.gen_range(0.5..=1.0);
                     }
                 }
             }
         }
-        // Nominal inputs and virtual walls.
-        // Frames `(virtual walls from, to, goal region)`: a group AT q may only be in
-        // region(q) (plan-format.md, rule 1), so every other region is walled off;
-        // a group MOVING q -> q' may be in either region.
-        let frames: Vec<(usize, usize, usize)> = world
+    }
+
+    /// Per robot `(virtual walls from, to, goal region)`: a group AT q may only
+    /// be in region(q) (docs/plan-format.md, rule 1), so every other region is
+    /// walled off; a group MOVING q -> q' may be in either region.
+    fn frames(&self) -> Vec<(usize, usize, usize)> {
+        self.world
             .robots
             .iter()
             .map(|r| {
-                let lts = &world.groups[r.group].lts;
-                match states[r.group].phase {
+                let lts = &self.world.groups[r.group].lts;
+                match self.states[r.group].phase {
                     Phase::At { state } => {
                         let a = lts.states[state].region;
                         (a, a, a)
@@ -493,36 +568,50 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
                     Phase::Moving { from, to } => (lts.states[from].region, lts.states[to].region, lts.states[to].region),
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The nominal inputs towards the goals, with the consistent perturbation
+    /// (section 3.4, after [27]): a robot held still by its barrier rows away
+    /// from its goal turns its nominal input to the right.
+    fn nominal_inputs(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
+        let world = self.world;
+        let ds = world.params.safety_distance;
         for (i, r) in world.robots.iter().enumerate() {
             let goal = world.goals[frames[i].2];
-            let f = states[r.group].factor;
-            let mut v = nominal_input(pos[i], goal, world.params.nominal_gain, alphas[i]) * f;
-            // Consistent perturbation (section 3.4, after [27]): a robot held still by
-            // its barrier rows away from its goal turns its nominal input to the right.
-            let far = (pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
-            if step > 1 && far && u[i].amax() <= STALL_FRACTION * alphas[i] && v.amax() >= 0.1 * alphas[i] * f {
+            let f = self.states[r.group].factor;
+            let alpha = self.alphas[i];
+            let mut v = nominal_input(self.pos[i], goal, world.params.nominal_gain, alpha) * f;
+            let far = (self.pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
+            if step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
-                let a = alphas[i] * f;
+                let a = alpha * f;
                 v = Vec2::new(t.x.clamp(-a, a), t.y.clamp(-a, a));
             }
-            nominal[i] = v;
+            self.nominal[i] = v;
         }
-        let obstacle_states: Vec<ObstacleState> = obstacles
+    }
+
+    /// The barrier QPs of the plan's mode give the inputs; a QP without a
+    /// solution gives zero input and a `qp-feasible` failure.
+    fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
+        let world = self.world;
+        let n = world.robots.len();
+        let obstacle_states: Vec<ObstacleState> = self
+            .obstacles
             .iter()
             .zip(&world.obstacle_speeds)
             .map(|(o, &(max_speed, speed_norm))| ObstacleState { position: o.p, max_speed, speed_norm })
             .collect();
         let env = Environment { obstacles: &obstacle_states, walls: &world.walls, discs: &world.discs };
-        let before = pos.clone();
         let mut qp_failed: Vec<(usize, String)> = Vec::new();
         match world.mode {
             ControllerMode::Decentralized => {
                 for i in 0..n {
                     let vw = world.frame(frames[i].0, frames[i].1);
-                    let rows = decentralized_rows(i, &pos, &alphas, &env, &vw, &world.params);
-                    out.qp_solves += 1;
-                    u[i] = match solve_exact(&rows, alphas[i], nominal[i]) {
+                    let rows = decentralized_rows(i, &self.pos, &self.alphas, &env, &vw, &world.params);
+                    self.out.qp_solves += 1;
+                    self.u[i] = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
                         Ok(ExactOutcome::Optimal { u, .. }) => u,
                         Ok(ExactOutcome::Infeasible { .. }) => {
                             qp_failed.push((i, "infeasible (Farkas certificate)".into()));
@@ -542,46 +631,38 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
             ControllerMode::Centralized => {
                 let vws: Vec<std::borrow::Cow<'_, [Segment]>> = frames.iter().map(|&(a, b, _)| world.frame(a, b)).collect();
                 let segs: Vec<&[Segment]> = vws.iter().map(|c| c.as_ref()).collect();
-                let problem = centralized_problem(&pos, &alphas, &nominal, &env, &segs, &world.params);
-                out.qp_solves += 1;
+                let problem = centralized_problem(&self.pos, &self.alphas, &self.nominal, &env, &segs, &world.params);
+                self.out.qp_solves += 1;
                 match solve_by_blocks(&problem) {
-                    BlockOutcome::Solved { u: v } if v.len() == n => u = v,
+                    BlockOutcome::Solved { u: v } if v.len() == n => self.u = v,
                     other => {
-                        let why = match other {
+                        match other {
                             BlockOutcome::Infeasible { robot, .. } => {
-                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into()));
-                                None
+                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into()))
                             }
-                            _ => Some("solver failed or its input failed the residual re-check"),
-                        };
-                        if let Some(why) = why {
-                            for i in 0..n {
-                                qp_failed.push((i, why.into()));
-                            }
+                            _ => qp_failed.extend((0..n).map(|i| (i, "solver failed or its input failed the residual re-check".into()))),
                         }
-                        u.iter_mut().for_each(|x| *x = Vec2::zeros());
+                        self.u.iter_mut().for_each(|x| *x = Vec2::zeros());
                     }
                 }
             }
         }
-        for (i, why) in &qp_failed {
-            let team = world.robots[*i].team;
-            let f = Failure {
-                step: step - 1,
-                robots: before.clone(),
-                obstacles: obstacles.iter().map(|o| o.p).collect(),
-                phases: phases_of(&states),
-                culprits: vec![*i],
-                detail: format!("QP of robot {} at step {}: {why}", world.robots[*i].name, step - 1),
-            };
-            record(&mut out, team, Check::QpFeasible, f);
+        for (i, why) in qp_failed {
+            let team = world.robots[i].team;
+            let f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.robots[i].name, step - 1));
+            self.record(team, SimulationCheck::QpFeasible, f);
         }
-        // Euler step for robots and obstacles.
-        for i in 0..n {
-            pos[i] += u[i] * world.dt;
+    }
+
+    /// Explicit Euler for the robots; the obstacles take a cautious random-walk step.
+    fn euler_step(&mut self) {
+        let world = self.world;
+        let ds = world.params.safety_distance;
+        for (p, u) in self.pos.iter_mut().zip(&self.u) {
+            *p += u * world.dt;
         }
-        for (o, &(beta, norm)) in obstacles.iter_mut().zip(&world.obstacle_speeds) {
-            o.heading += rng.gen_range(-0.3..=0.3);
+        for (o, &(beta, norm)) in self.obstacles.iter_mut().zip(&world.obstacle_speeds) {
+            o.heading += self.rng.gen_range(-0.3..=0.3);
             for _ in 0..16 {
                 let dir = match norm {
                     SpeedNorm::L2 => Vec2::new(o.heading.cos(), o.heading.sin()),
@@ -591,89 +672,98 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
                     }
                 };
                 let next = o.p + dir * (beta * world.dt);
-                if world.boundary.contains(next) && pos.iter().all(|q| (next - q).norm() >= ds) {
+                if world.boundary.contains(next) && self.pos.iter().all(|q| (next - q).norm() >= ds) {
                     o.p = next;
                     break;
                 }
-                o.heading = rng.gen_range(0.0..std::f64::consts::TAU);
+                o.heading = self.rng.gen_range(0.0..std::f64::consts::TAU);
             }
         }
-        out.steps = step;
-        // Checks after the step.
-        let snapshot = |culprits: Vec<usize>, detail: String, states: &[GroupState]| Failure {
-            step,
-            robots: pos.clone(),
-            obstacles: obstacles.iter().map(|o| o.p).collect(),
-            phases: phases_of(states),
-            culprits,
-            detail,
-        };
+    }
+
+    /// After the step: distances between robots and to obstacles, walls and
+    /// discs, region invariance.
+    fn check_state(&mut self, step: usize) {
+        let world = self.world;
+        let ds = world.params.safety_distance;
+        let n = world.robots.len();
         for i in 0..n {
             let team = world.robots[i].team;
             let mut worst: Option<(f64, String, Vec<usize>)> = None;
-            for j in 0..n {
-                if j != i {
-                    let d = (pos[i] - pos[j]).norm();
-                    let tr = &mut out.teams[team];
-                    tr.min_distance = tr.min_distance.min(d);
-                    if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
-                        worst = Some((
-                            d,
-                            format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
-                            vec![i, j],
-                        ));
-                    }
+            for j in (0..n).filter(|&j| j != i) {
+                let d = (self.pos[i] - self.pos[j]).norm();
+                let tr = &mut self.out.teams[team];
+                tr.min_distance = tr.min_distance.min(d);
+                if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                    worst = Some((
+                        d,
+                        format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                        vec![i, j],
+                    ));
                 }
             }
-            for (k, o) in obstacles.iter().enumerate() {
-                let d = (pos[i] - o.p).norm();
-                let tr = &mut out.teams[team];
+            for (k, o) in self.obstacles.iter().enumerate() {
+                let d = (self.pos[i] - o.p).norm();
+                let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
                 if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
                     worst = Some((d, format!("robot {} and dynamic obstacle {k} at distance {d:.6} < D_s", world.robots[i].name), vec![i]));
                 }
             }
             if let Some((_, detail, culprits)) = worst {
-                let f = snapshot(culprits, detail, &states);
-                record(&mut out, team, Check::CollisionFree, f);
+                let f = self.snapshot(step, culprits, detail);
+                self.record(team, SimulationCheck::CollisionFree, f);
             }
-            let w = world.wall_distance(pos[i]);
-            out.teams[team].min_wall_distance = out.teams[team].min_wall_distance.min(w);
+            let w = world.wall_distance(self.pos[i]);
+            self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
             if !(w >= ds - TOL) {
-                let f = snapshot(vec![i], format!("robot {} at distance {w:.6} < D_s from a wall or disc", world.robots[i].name), &states);
-                record(&mut out, team, Check::WallClearance, f);
+                let f =
+                    self.snapshot(step, vec![i], format!("robot {} at distance {w:.6} < D_s from a wall or disc", world.robots[i].name));
+                self.record(team, SimulationCheck::WallClearance, f);
             }
             let g = world.robots[i].group;
-            if !world.region_ok(g, states[g].phase, pos[i]) {
-                let (a, b) = world.phase_regions(g, states[g].phase);
-                let f = snapshot(
-                    vec![i],
-                    format!("robot {} of group {} left its regions (indices {a}, {b})", world.robots[i].name, world.groups[g].name),
-                    &states,
-                );
-                record(&mut out, team, Check::RegionInvariance, f);
+            if !world.region_ok(g, self.states[g].phase, self.pos[i]) {
+                let (a, b) = world.phase_regions(g, self.states[g].phase);
+                let detail =
+                    format!("robot {} of group {} left its regions (indices {a}, {b})", world.robots[i].name, world.groups[g].name);
+                let f = self.snapshot(step, vec![i], detail);
+                self.record(team, SimulationCheck::RegionInvariance, f);
             }
         }
-        // Arrivals.
+    }
+
+    /// A moving group arrives when every robot of it is settled in the target
+    /// region and near the goal or nearly stopped.
+    fn arrivals(&mut self) {
+        let world = self.world;
+        let ds = world.params.safety_distance;
         for g in 0..world.groups.len() {
-            if let Phase::Moving { to, .. } = states[g].phase {
+            if let Phase::Moving { to, .. } = self.states[g].phase {
                 let info = &world.groups[g];
                 let region = info.lts.states[to].region;
                 let goal = world.goals[region];
                 let radius = arrival_radius(ds, info.count);
                 let all = (info.first..info.first + info.count).all(|i| {
-                    world.settled(region, pos[i]) && ((pos[i] - goal).norm() <= radius || u[i].amax() <= STALL_FRACTION * info.alpha)
+                    world.settled(region, self.pos[i])
+                        && ((self.pos[i] - goal).norm() <= radius || self.u[i].amax() <= STALL_FRACTION * info.alpha)
                 });
                 if all {
-                    states[g].transitions += 1;
-                    arrive(world, &mut states, g, to, &mut rng);
+                    self.states[g].transitions += 1;
+                    arrive(world, &mut self.states, g, to, &mut self.rng);
                 }
             }
         }
-        // Progress and deadlock, per team.
+    }
+
+    /// Progress and deadlock, per team; true when every team is done or failed.
+    fn progress(&mut self, step: usize) -> bool {
+        let world = self.world;
+        let n = world.robots.len();
+        let teams = world.team_names.len();
         for t in 0..teams {
             let team_groups: Vec<usize> = (0..world.groups.len()).filter(|&g| world.groups[g].team == t).collect();
-            let tr = &mut out.teams[t];
+            let states = &self.states;
+            let tr = &mut self.out.teams[t];
             tr.transitions = team_groups.iter().map(|&g| states[g].transitions).sum();
             let finished = |g: usize| {
                 let s = &states[g];
@@ -686,7 +776,7 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
             if !tr.done && team_groups.iter().all(|&g| finished(g)) {
                 tr.done = true;
             }
-            if tr.done || progress_failed[t] {
+            if tr.done || self.progress_failed[t] {
                 continue;
             }
             let all_waiting = team_groups.iter().all(|&g| states[g].waiting.is_some());
@@ -695,43 +785,40 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
                 let info = &world.groups[g];
                 s.waiting.is_some()
                     || matches!(s.phase, Phase::Moving { .. })
-                        && (info.first..info.first + info.count).all(|i| u[i].amax() <= STOP_FRACTION * info.alpha)
+                        && (info.first..info.first + info.count).all(|i| self.u[i].amax() <= STOP_FRACTION * info.alpha)
             });
-            stopped_for[t] = if stuck { stopped_for[t] + 1 } else { 0 };
+            self.stopped_for[t] = if stuck { self.stopped_for[t] + 1 } else { 0 };
             let reason = if all_waiting && !team_groups.is_empty() {
                 Some("every group waits at a sync barrier that cannot fill".to_string())
-            } else if stopped_for[t] >= deadlock_steps {
+            } else if self.stopped_for[t] >= self.deadlock_steps {
                 Some(format!("every robot of the team's moving groups stopped for {DEADLOCK_SECONDS} s away from its goal"))
             } else {
                 None
             };
             if let Some(reason) = reason {
-                progress_failed[t] = true;
+                self.progress_failed[t] = true;
                 let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
-                let f = snapshot(culprits, format!("deadlock at step {step}: {reason}"), &states);
-                record(&mut out, t, Check::Progress, f);
+                let f = self.snapshot(step, culprits, format!("deadlock at step {step}: {reason}"));
+                self.record(t, SimulationCheck::Progress, f);
             }
         }
-        if (0..teams).all(|t| out.teams[t].done || progress_failed[t]) {
-            break;
-        }
+        (0..teams).all(|t| self.out.teams[t].done || self.progress_failed[t])
     }
-    for t in 0..teams {
-        if !out.teams[t].done && !progress_failed[t] {
-            let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
-            let f = Failure {
-                step: out.steps,
-                robots: pos.clone(),
-                obstacles: obstacles.iter().map(|o| o.p).collect(),
-                phases: phases_of(&states),
-                culprits,
-                detail: format!(
+
+    /// A team that neither finished nor failed within the horizon fails `progress`.
+    fn finish(mut self) -> RunResult {
+        let world = self.world;
+        for t in 0..world.team_names.len() {
+            if !self.out.teams[t].done && !self.progress_failed[t] {
+                let culprits: Vec<usize> = (0..world.robots.len()).filter(|&i| world.robots[i].team == t).collect();
+                let detail = format!(
                     "horizon not completed within {} steps ({} of the team's transitions done)",
-                    world.max_steps, out.teams[t].transitions
-                ),
-            };
-            record(&mut out, t, Check::Progress, f);
+                    world.max_steps, self.out.teams[t].transitions
+                );
+                let f = self.snapshot(self.out.steps, culprits, detail);
+                self.record(t, SimulationCheck::Progress, f);
+            }
         }
+        self.out
     }
-    out
 }

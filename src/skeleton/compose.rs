@@ -1,5 +1,5 @@
 //! The asynchronous composition of group controllers with sync barriers, built
-//! on the fly (plan-format.md, "Execution semantics", rules 1 to 5).
+//! on the fly (docs/plan-format.md, "Execution semantics", rules 1 to 5).
 //!
 //! A global state holds, per group, either AT a controller state (waiting at
 //! its barrier, or free) or MOVING along one transition. A step is one group's
@@ -269,7 +269,7 @@ impl<'a> Composition<'a> {
         bits(&self.true_regions(s, Scope::Group(g)))
     }
 
-    /// The certificate's lasso-state form of `s` (certificate-format.md):
+    /// The certificate's lasso-state form of `s` (docs/certificate-format.md):
     /// every group AT or MOVING with its region(s), and the sorted true
     /// propositions under `scope`. A region index without a name is shown
     /// as `#<index>`.

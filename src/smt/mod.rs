@@ -1,10 +1,10 @@
 //! Proof obligations about the barrier certificates of the reference
-//! (verifiable-swarm-control, section 3.3, equations (5)-(9) and Theorem 3.1),
+//! (docs/reference.md, section 3.3, equations (5)-(9) and Theorem 3.1),
 //! written as stand-alone SMT-LIB2 scripts, decided by z3, and re-checked.
 //!
 //! Owns: the [`ProofObligation`] data (claim text, script, the numbers needed
 //! to re-check a counterexample), the builders in [`obligations`], the z3 call
-//! in [`solve`] and the independent numeric re-checker in [`recheck`].
+//! in [`solve`] and the independent numeric re-checker in [`model_check`].
 //! Edge: it knows the plan's numbers only (`crate::plan::Robots`,
 //! `DynamicObstacle`); it does no file I/O and knows nothing of certificates:
 //! the caller turns an [`SmtOutcome`] into an obligation verdict with the id
@@ -12,14 +12,14 @@
 //!
 //! Every script asserts the NEGATION of its claim, so `unsat` means proved and
 //! `sat` means refuted. A `sat` answer is only reported as
-//! [`SmtOutcome::Refuted`] after [`recheck::recheck`] has re-evaluated the
+//! [`SmtOutcome::Refuted`] after [`model_check::check_model`] has re-evaluated the
 //! claim at the model values in f64 from the physical formulas (norms,
 //! closest points, a 2D linear-programme feasibility test), independently of
-//! how the script encodes them; otherwise it is [`SmtOutcome::Inconclusive`].
+//! how the script encodes them; otherwise it is [`SmtOutcome::ModelNotConfirmed`].
 //! This is the only module that touches the z3 crate.
 
+pub mod model_check;
 pub mod obligations;
-pub mod recheck;
 pub mod smtlib;
 pub mod solve;
 
@@ -28,8 +28,8 @@ mod tests;
 
 use std::collections::BTreeMap;
 
-pub use obligations::{obligations_for_team, TeamBarrierContext};
-pub use solve::check;
+pub use obligations::{obligations_for_plan_team, obligations_for_team, TeamBarrierContext};
+pub use solve::{check, z3_version};
 
 use crate::plan::SpeedNorm;
 
@@ -66,8 +66,10 @@ pub enum SmtOutcome {
         /// What the re-checker found violated, in words.
         explanation: String,
     },
-    /// z3 said unknown, timed out, or its model did not survive the re-check.
+    /// z3 said unknown, timed out, or could not load the script.
     Inconclusive { reason: String },
+    /// z3 gave a model that did not survive the numeric re-check.
+    ModelNotConfirmed { reason: String },
 }
 
 /// The claim of an obligation as data (numbers from the plan).
@@ -145,11 +147,11 @@ pub enum ObstacleRow {
 pub struct RowSlot {
     /// Prefix of the slot's variables in the script (`<var>_ex`, `<var>_ey`, `<var>_y`).
     pub var: String,
-    pub kind: RowKind,
+    pub kind: ClaimRowKind,
 }
 
 #[derive(Clone, Debug, PartialEq)]
-pub enum RowKind {
+pub enum ClaimRowKind {
     /// A dynamic obstacle, row (9).
     Obstacle { name: String, beta: f64 },
     /// A robot of the same team, row (7) (must stay D_s from the other robot slots).

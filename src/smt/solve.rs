@@ -1,7 +1,7 @@
 //! Deciding one obligation with z3 through the z3 crate (linked to the
 //! system's libz3): the script's assertions are loaded with
 //! `Solver::from_string`, checked under a timeout, and a model is read back
-//! as text and handed to [`crate::smt::recheck`] before it counts.
+//! as text and handed to [`crate::smt::model_check`] before it counts.
 //!
 //! unsat is `Proved`; unknown (including a timeout) is `Inconclusive` with
 //! z3's reason; sat is `Refuted` only if the re-check confirms the model.
@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 
 use z3::{Params, SatResult, Solver};
 
-use super::recheck::{recheck, Recheck};
+use super::model_check::{check_model, ModelCheck};
 use super::smtlib::{assertions_only, logic_of};
 use super::{ProofObligation, SmtOutcome};
 
@@ -43,9 +43,11 @@ pub fn check(ob: &ProofObligation, timeout_ms: u64) -> SmtOutcome {
                 return SmtOutcome::Inconclusive { reason: "z3 answered sat but gave no model".into() };
             };
             let values = model_values(&model);
-            match recheck(&ob.semantics, &values) {
-                Recheck::Confirmed(explanation) => SmtOutcome::Refuted { model: values, explanation },
-                Recheck::NotConfirmed(why) => SmtOutcome::Inconclusive { reason: format!("z3 model failed the numeric re-check: {why}") },
+            match check_model(&ob.semantics, &values) {
+                ModelCheck::Confirmed(explanation) => SmtOutcome::Refuted { model: values, explanation },
+                ModelCheck::NotConfirmed(why) => {
+                    SmtOutcome::ModelNotConfirmed { reason: format!("z3 model failed the numeric re-check: {why}") }
+                }
             }
         }
     }
@@ -77,4 +79,10 @@ fn model_values(model: &z3::Model) -> BTreeMap<String, String> {
         out.insert(decl.name(), text);
     }
     out
+}
+
+/// The linked z3's version number (e.g. `4.8.12`), for the certificate's method.
+pub fn z3_version() -> String {
+    let v = z3::full_version();
+    v.split_whitespace().find(|w| w.chars().next().is_some_and(|c| c.is_ascii_digit())).unwrap_or(v).to_string()
 }

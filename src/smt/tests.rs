@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 use std::process::Command;
 use std::time::Instant;
 
+use super::model_check::{check_model, ModelCheck};
 use super::obligations::{joint_feasibility, obstacle_soundness, wall_closest_point, TeamBarrierContext};
-use super::recheck::{recheck, Recheck};
 use super::*;
 use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 
@@ -130,8 +130,8 @@ fn decentralized_split_with_a_flipped_sign_in_8_is_satisfiable_but_not_confirmed
     ob.smtlib = ob.smtlib.replace("(assert (<= (* n ujx)", "(assert (<= (- (* n ujx))");
     assert_eq!(z3_cli("split-mutant", &ob.smtlib), "sat");
     match check(&ob, TIMEOUT_MS) {
-        SmtOutcome::Inconclusive { reason } => assert!(reason.contains("re-check"), "{reason}"),
-        other => panic!("expected inconclusive, got {other:?}"),
+        SmtOutcome::ModelNotConfirmed { reason } => assert!(reason.contains("re-check"), "{reason}"),
+        other => panic!("expected a model that is not confirmed, got {other:?}"),
     }
 }
 
@@ -162,7 +162,7 @@ fn obstacle_soundness_l2_proved_linf_refuted_on_a_diagonal() {
     assert!(linf.claim.contains("||dp||_1 beta"));
     let outcome = check(&linf, TIMEOUT_MS);
     let (model, _) = refuted(&outcome);
-    let dy = recheck::parse_value(&model["dy"]).expect("dy");
+    let dy = model_check::parse_value(&model["dy"]).expect("dy");
     assert!(dy > 0.0, "the counterexample needs dp off the axes: {model:?}");
 }
 
@@ -185,7 +185,7 @@ fn joint_feasibility_refuted_by_two_obstacles_closing_from_opposite_sides() {
     let (model, explanation) = refuted(&outcome);
     assert!(explanation.contains("violates some row"), "{explanation}");
     // The two obstacles must be on (nearly) opposite sides.
-    let e = |k: &str| recheck::parse_value(&model[k]).expect("value");
+    let e = |k: &str| model_check::parse_value(&model[k]).expect("value");
     let dot = e("obs_0_east_ex") * e("obs_1_west_ex") + e("obs_0_east_ey") * e("obs_1_west_ey");
     assert!(dot < 0.0, "{model:?}");
 }
@@ -217,11 +217,11 @@ fn recheck_catches_tampered_models() {
     let linf = obstacle_soundness::build(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf));
     let outcome = check(&linf, TIMEOUT_MS);
     let (model, _) = refuted(&outcome);
-    assert!(matches!(recheck(&linf.semantics, model), Recheck::Confirmed(_)));
+    assert!(matches!(check_model(&linf.semantics, model), ModelCheck::Confirmed(_)));
     let mut tampered = model.clone();
     tampered.insert("vx".into(), "0".into());
     tampered.insert("vy".into(), "0".into());
-    assert!(matches!(recheck(&linf.semantics, &tampered), Recheck::NotConfirmed(_)));
+    assert!(matches!(check_model(&linf.semantics, &tampered), ModelCheck::NotConfirmed(_)));
 
     // Joint feasibility: both obstacles on the same side leave room to escape.
     let ob = joint_feasibility::build(
@@ -238,7 +238,7 @@ fn recheck_catches_tampered_models() {
         let v = model[&format!("obs_0_east_{axis}")].clone();
         tampered.insert(format!("obs_1_west_{axis}"), v);
     }
-    assert!(matches!(recheck(&ob.semantics, &tampered), Recheck::NotConfirmed(_)));
+    assert!(matches!(check_model(&ob.semantics, &tampered), ModelCheck::NotConfirmed(_)));
 
     // Feasibility bound: far from the obstacle (large h) the bound holds.
     let fb = obligations::feasibility_bound::build(&robots(), 1.0, &[obstacle("fast", 1.25, SpeedNorm::L2)]);
@@ -246,10 +246,10 @@ fn recheck_catches_tampered_models() {
     let (model, _) = refuted(&outcome);
     let mut tampered = model.clone();
     tampered.insert("dx".into(), "10".into());
-    assert!(matches!(recheck(&fb.semantics, &tampered), Recheck::NotConfirmed(_)));
+    assert!(matches!(check_model(&fb.semantics, &tampered), ModelCheck::NotConfirmed(_)));
     // An unreadable value is not a refutation either.
     tampered.insert("dx".into(), "(root-obj (+ x 1) 1)".into());
-    assert!(matches!(recheck(&fb.semantics, &tampered), Recheck::NotConfirmed(_)));
+    assert!(matches!(check_model(&fb.semantics, &tampered), ModelCheck::NotConfirmed(_)));
 }
 
 #[test]
@@ -276,7 +276,9 @@ fn z3_cli_agrees_with_the_crate_on_every_script_and_typical_team_timing() {
             let expected_cli = match &outcome {
                 SmtOutcome::Proved => "unsat",
                 SmtOutcome::Refuted { .. } => "sat",
-                SmtOutcome::Inconclusive { reason } => panic!("{team} {}: {reason}", ob.id_suffix),
+                SmtOutcome::Inconclusive { reason } | SmtOutcome::ModelNotConfirmed { reason } => {
+                    panic!("{team} {}: {reason}", ob.id_suffix)
+                }
             };
             eprintln!("{team:8} {:32} crate {took:?}", ob.id_suffix);
             if let SmtOutcome::Refuted { model, explanation } = &outcome {
@@ -301,7 +303,7 @@ fn joint_feasibility_with_many_obstacles_uses_the_three_fastest() {
     let names: Vec<String> = slots
         .iter()
         .filter_map(|s| match &s.kind {
-            RowKind::Obstacle { name, .. } => Some(name.clone()),
+            ClaimRowKind::Obstacle { name, .. } => Some(name.clone()),
             _ => None,
         })
         .collect();

@@ -43,29 +43,27 @@
 //! Every float is rounded by `cert::model::round`; margins of magnitude below
 //! 1e-12 are reported as 0 (solver rounding noise, not a finding).
 
-use serde_json::{json, Value};
-
 use crate::barrier::campaign::{self, CampaignResult, CampaignSettings};
-use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, Solver, Status, TeamModel, PROPERTIES};
+use crate::barrier::clopper_pearson_upper;
+use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, Solver, TeamModel, PROPERTIES};
 use crate::barrier::deadlock::RoadmapModel;
 use crate::barrier::exact_qp::FarkasCertificate;
-use crate::barrier::sampling::clopper_pearson_upper;
 use crate::barrier::worst_case::{self, SearchResult, SearchSettings};
-use crate::cert::model::{point, round, Method, Obligation, Verdict};
+use crate::cert::evidence::{
+    BarrierCounterexample, Bound, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence, EntryRecheck,
+    Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, MoveRef, PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence,
+    SampledEvidence, WorstCaseEvidence, WorstCaseSearch, WorstMargin,
+};
+use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::geom::Vec2;
 use crate::plan::{ControllerMode, Plan};
-
-/// For one team: the reachable global occupancies found by the temporal check:
-/// each entry has, per group of the team (in team order), (from_region, to_region) indices —
-/// equal when the group is AT a state, different when MOVING between them.
-pub struct Reachable {
-    pub occupancies: Vec<Vec<(usize, usize)>>,
-}
 
 pub struct BarrierSettings {
     pub seed: u64,
     pub samples: u64,
     pub confidence: f64,
+    /// Bounds the exploration of the reachable occupancies (`skeleton::reachable_occupancies`).
+    pub max_states: usize,
 }
 
 const KEEP_WORST: usize = 3;
@@ -85,7 +83,8 @@ fn effective_samples(mode: ControllerMode, requested: u64) -> u64 {
     }
 }
 
-fn campaign_settings(team_index: usize, mode: ControllerMode, s: &BarrierSettings) -> CampaignSettings {
+/// The campaign's settings for a team (the bench uses them too).
+pub fn campaign_settings(team_index: usize, mode: ControllerMode, s: &BarrierSettings) -> CampaignSettings {
     CampaignSettings {
         seed: s.seed,
         team_index,
@@ -119,67 +118,73 @@ fn rounded(c: &Config) -> Config {
     }
 }
 
-fn certificate_json(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> Value {
-    json!({
-        "robot": model.robot_names[robot],
-        "margin": round(c.margin()),
-        "terms": c.terms.iter().map(|t| json!({
-            "row": format!("{:?}", t.row.kind),
-            "a": point(t.row.a),
-            "b": round(t.row.b),
-            "y": round(t.y),
-        })).collect::<Vec<_>>(),
-    })
+fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> FarkasEvidence {
+    FarkasEvidence {
+        robot: model.robot_names[robot].clone(),
+        margin: round(c.margin()),
+        terms: c
+            .terms
+            .iter()
+            .map(|t| FarkasTermRecord { row: format!("{:?}", t.row.kind), a: point(t.row.a), b: round(t.row.b), y: round(t.y) })
+            .collect(),
+    }
 }
 
-/// A configuration as JSON (region and state names, rounded positions).
-pub fn config_json(model: &TeamModel, c: &Config) -> Value {
-    let mv = &model.moves[c.move_index];
+fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
+    let mv = &model.moves[move_index];
+    MoveRef {
+        group: model.group_names[mv.group].clone(),
+        from: model.state_names[mv.group][mv.from_state].clone(),
+        to: model.state_names[mv.group][mv.to_state].clone(),
+    }
+}
+
+/// A configuration as the certificate shows it (region and state names, rounded positions).
+pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
     let region = |r: usize| model.region_names[r].clone();
-    json!({
-        "move": {
-            "group": model.group_names[mv.group],
-            "from": model.state_names[mv.group][mv.from_state],
-            "to": model.state_names[mv.group][mv.to_state],
-        },
-        "occupancy": c.occupancy.iter().enumerate().map(|(g, &(a, b))| json!({
-            "group": model.group_names[g], "from": region(a), "to": region(b)
-        })).collect::<Vec<_>>(),
-        "robots": c.robots.iter().enumerate().map(|(i, p)| json!({
-            "name": model.robot_names[i], "group": model.group_names[model.group_of[i]], "position": point(*p)
-        })).collect::<Vec<_>>(),
-        "obstacles": c.obstacles.iter().enumerate().map(|(j, p)| json!({
-            "name": model.obstacle_names[j], "position": point(*p)
-        })).collect::<Vec<_>>(),
-    })
+    Configuration {
+        mv: move_ref(model, c.move_index),
+        occupancy: c
+            .occupancy
+            .iter()
+            .enumerate()
+            .map(|(g, &(a, b))| GroupOccupancy { group: model.group_names[g].clone(), from: region(a), to: region(b) })
+            .collect(),
+        robots: c
+            .robots
+            .iter()
+            .enumerate()
+            .map(|(i, p)| PlacedRobot {
+                name: model.robot_names[i].clone(),
+                group: model.group_names[model.group_of[i]].clone(),
+                position: point(*p),
+            })
+            .collect(),
+        obstacles: c
+            .obstacles
+            .iter()
+            .enumerate()
+            .map(|(j, p)| PlacedObstacle { name: model.obstacle_names[j].clone(), position: point(*p) })
+            .collect(),
+    }
 }
 
-fn parse_config(model: &TeamModel, v: &Value) -> Option<Config> {
-    let mv = v.get("move")?;
-    let gname = mv.get("group")?.as_str()?;
-    let g = model.group_names.iter().position(|n| n == gname)?;
-    let state = |k: &str| model.state_names[g].iter().position(|n| Some(n.as_str()) == mv.get(k).and_then(|x| x.as_str()));
-    let (from, to) = (state("from")?, state("to")?);
+fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
+    let g = model.group_names.iter().position(|n| *n == v.mv.group)?;
+    let state = |name: &str| model.state_names[g].iter().position(|n| n == name);
+    let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
     let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
-    let region = |x: &Value| model.region_names.iter().position(|n| Some(n.as_str()) == x.as_str());
-    let occupancy = v
-        .get("occupancy")?
-        .as_array()?
-        .iter()
-        .map(|o| Some((region(o.get("from")?)?, region(o.get("to")?)?)))
-        .collect::<Option<Vec<_>>>()?;
-    let pos = |x: &Value| -> Option<Vec2> {
-        let a = x.get("position")?.as_array()?;
-        Some(Vec2::new(a.first()?.as_f64()?, a.get(1)?.as_f64()?))
-    };
-    let robots = v.get("robots")?.as_array()?.iter().map(pos).collect::<Option<Vec<_>>>()?;
-    let obstacles = v.get("obstacles")?.as_array()?.iter().map(pos).collect::<Option<Vec<_>>>()?;
+    let region = |x: &str| model.region_names.iter().position(|n| n == x);
+    let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
+    let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
+    let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
+    let obstacles = v.obstacles.iter().map(|o| pos(&o.position)).collect();
     Some(Config { move_index, occupancy, robots, obstacles })
 }
 
 /// What the independent re-check says about one configuration and property.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Recheck {
+pub enum ConfigurationRecheck {
     /// The violation is reproduced (feasible: with a verifying Farkas certificate).
     Confirmed { margin: f64 },
     /// The re-solve shows no violation (or the configuration breaks a placement rule).
@@ -188,18 +193,18 @@ pub enum Recheck {
 
 /// Re-checks one configuration: placement rules, then the re-check solver
 /// ([`Solver::Recheck`]) on the configuration as given (already rounded).
-pub fn recheck(model: &TeamModel, c: &Config, property: Property) -> Recheck {
+pub fn recheck(model: &TeamModel, c: &Config, property: Property) -> ConfigurationRecheck {
     if !model.valid(c) {
-        return Recheck::NotReproduced { reason: "the configuration breaks a placement rule".into() };
+        return ConfigurationRecheck::NotReproduced { reason: "the configuration breaks a placement rule".into() };
     }
     let e = evaluate(model, c, Solver::Recheck);
     let ch = e.checks[property.index()];
-    let ok = ch.status == Status::Fails
+    let ok = ch.status == PropertyStatus::Fails
         && (property != Property::Feasible || (!e.certificates.is_empty() && e.certificates.iter().all(|(_, c)| c.verifies())));
     if ok {
-        Recheck::Confirmed { margin: ch.margin }
+        ConfigurationRecheck::Confirmed { margin: ch.margin }
     } else {
-        Recheck::NotReproduced { reason: format!("re-solve gives {:?} with margin {}", ch.status, round(ch.margin)) }
+        ConfigurationRecheck::NotReproduced { reason: format!("re-solve gives {:?} with margin {}", ch.status, round(ch.margin)) }
     }
 }
 
@@ -219,16 +224,15 @@ fn deadlocked(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config, e: 
 }
 
 /// Replays a counterexample file written by [`barrier_obligations`]: one
-/// [`Recheck`] per configuration (`None` if the file or the team does not parse).
-pub fn recheck_counterexample(plan: &Plan, team_index: usize, text: &str) -> Option<Vec<Recheck>> {
+/// [`ConfigurationRecheck`] per configuration (`None` if the file or the team does not parse).
+pub fn recheck_counterexample(plan: &Plan, team_index: usize, text: &str) -> Option<Vec<ConfigurationRecheck>> {
     let model = TeamModel::new(plan, team_index, None)?;
-    let v: Value = serde_json::from_str(text).ok()?;
-    let property = Property::from_name(v.get("property")?.as_str()?)?;
-    let configs = v.get("configurations")?.as_array()?;
+    let doc: BarrierCounterexample = serde_json::from_str(text).ok()?;
+    let property = Property::from_name(&doc.property)?;
     let mut out = Vec::new();
-    for entry in configs {
+    for entry in &doc.configurations {
         // Moves unreachable under `None` do not exist: the static model has every transition.
-        let c = parse_config(&model, entry.get("configuration")?)?;
+        let c = parse_config(&model, &entry.configuration)?;
         out.push(recheck(&model, &c, property));
     }
     Some(out)
@@ -238,8 +242,37 @@ fn file_name(team: &str, what: &str) -> String {
     format!("barrier-{team}-{what}.json")
 }
 
-fn ob(id: String, claim: String, verdict: Verdict, method: Method, evidence: Value) -> Obligation {
-    Obligation { id, family: "barrier".into(), claim, verdict, reason: None, method, evidence, files: Vec::new(), plan_path: None }
+/// The status of a campaign obligation from its counts: no failure is
+/// statistical; a failure the re-check confirmed refutes, but only at a
+/// configuration shown reachable; otherwise inconclusive with the reason.
+fn campaign_status(ctx: &Ctx<'_>, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
+    if failures == 0 {
+        Status::Statistical
+    } else if confirmed == 0 {
+        Status::Inconclusive(StopReason::new(StopKind::NotReproduced, not_reproduced))
+    } else {
+        refuted_if_reachable(ctx)
+    }
+}
+
+/// Refuted when the sampled configurations are reachable ones; inconclusive when
+/// the reachable occupancies were not computed.
+fn refuted_if_reachable(ctx: &Ctx<'_>) -> Status {
+    if ctx.model.reachable_given {
+        Status::Refuted
+    } else {
+        Status::Inconclusive(StopReason::new(
+            StopKind::NotShownReachable,
+            format!(
+                "a failure was found, but the reachable occupancies were not computed (more than {} global states), so the configuration is not shown reachable",
+                ctx.max_states
+            ),
+        ))
+    }
+}
+
+fn bound(trials: u64, failures: u64, confidence: f64) -> Bound {
+    Bound { trials, failures, confidence: round(confidence), upper_bound: round(clopper_pearson_upper(failures, trials, confidence)) }
 }
 
 fn claim(p: Property) -> &'static str {
@@ -284,62 +317,82 @@ struct Ctx<'a> {
     cs: CampaignSettings,
     requested: u64,
     conf: f64,
+    max_states: usize,
 }
 
-fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<Value>) -> String {
-    serde_json::to_string_pretty(&json!({
-        "plan": ctx.model.plan_name,
-        "team": ctx.model.team,
-        "property": property,
-        "configurations": entries,
-    }))
-    .unwrap_or_default()
+fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<ConfigurationEntry>) -> String {
+    let doc = BarrierCounterexample {
+        plan: ctx.model.plan_name.clone(),
+        team: ctx.model.team.clone(),
+        property: property.into(),
+        configurations: entries,
+    };
+    serde_json::to_string_pretty(&doc).expect("wire types always serialize")
+}
+
+/// A configuration entry with only the configuration and its re-check filled in.
+fn bare_entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, r: &Config, recheck: EntryRecheck) -> ConfigurationEntry {
+    ConfigurationEntry {
+        sample,
+        origin: origin.into(),
+        configuration: config_view(ctx.model, r),
+        margin: None,
+        robot: None,
+        inputs: Vec::new(),
+        farkas: Vec::new(),
+        stopped: Vec::new(),
+        start: None,
+        recheck,
+    }
 }
 
 /// Entry for a counterexample file; re-checks from the rounded configuration.
-fn entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, c: &Config, property: Property) -> (Value, bool) {
+fn entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, c: &Config, property: Property) -> (ConfigurationEntry, bool) {
     let r = rounded(c);
     let primary = evaluate(ctx.model, &r, Solver::Primary);
     let rc = recheck(ctx.model, &r, property);
-    let confirmed = matches!(rc, Recheck::Confirmed { .. });
+    let confirmed = matches!(rc, ConfigurationRecheck::Confirmed { .. });
     let ch = primary.checks[property.index()];
-    let v = json!({
-        "sample": sample,
-        "origin": origin,
-        "configuration": config_json(ctx.model, &r),
-        "margin": round(ch.margin),
-        "robot": ch.robot.map(|i| ctx.model.robot_names[i].clone()),
-        "inputs": primary.inputs.iter().map(|u| point(*u)).collect::<Vec<_>>(),
-        "farkas": primary.certificates.iter().map(|(i, c)| certificate_json(ctx.model, *i, c)).collect::<Vec<_>>(),
-        "recheck": match &rc { Recheck::Confirmed { margin } => json!({"confirmed": true, "margin": round(*margin)}),
-                               Recheck::NotReproduced { reason } => json!({"confirmed": false, "reason": reason}) },
-    });
-    (v, confirmed)
+    let recheck = match rc {
+        ConfigurationRecheck::Confirmed { margin } => EntryRecheck { confirmed: true, margin: Some(round(margin)), reason: None },
+        ConfigurationRecheck::NotReproduced { reason } => EntryRecheck { confirmed: false, margin: None, reason: Some(reason) },
+    };
+    let mut e = bare_entry(ctx, sample, origin, &r, recheck);
+    e.margin = Some(round(ch.margin));
+    e.robot = ch.robot.map(|i| ctx.model.robot_names[i].clone());
+    e.inputs = primary.inputs.iter().map(|u| point(*u)).collect();
+    e.farkas = primary.certificates.iter().map(|(i, c)| farkas_view(ctx.model, *i, c)).collect();
+    (e, confirmed)
 }
 
-fn worst_case_json(search: &SearchResult, k: usize) -> Value {
-    match &search.worst[k] {
-        Some(f) => json!({
-            "structured_cases": search.structured_cases,
-            "evaluations": search.evaluations,
-            "worst_margin": margin(f.margin),
-            "worst_origin": f.origin,
-            "violation_found": f.status == Status::Fails,
-        }),
-        None => {
-            json!({ "structured_cases": search.structured_cases, "evaluations": search.evaluations, "worst_margin": null })
-        }
+fn worst_case_view(search: &SearchResult, k: usize) -> WorstCaseSearch {
+    let found = search.worst[k].as_ref();
+    WorstCaseSearch {
+        structured_cases: search.structured_cases as u64,
+        evaluations: search.evaluations as u64,
+        worst_margin: found.map(|f| margin(f.margin)),
+        worst_origin: found.map(|f| f.origin.clone()),
+        violation_found: found.is_some_and(|f| f.status == PropertyStatus::Fails),
     }
 }
 
 /// The barrier obligations of `plan.teams[team_index]` and their files; see the module comment.
-pub fn barrier_obligations(
+pub fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> (Vec<Obligation>, Vec<(String, String)>) {
+    let Some(team) = plan.teams.get(team_index) else { return (Vec::new(), Vec::new()) };
+    let reachable = crate::skeleton::reachable_occupancies(team, plan.workspace.regions.len(), s.max_states);
+    barrier_obligations_given(plan, team_index, reachable.as_deref(), s)
+}
+
+/// As [`barrier_obligations`], with the reachable occupancies given (`None`:
+/// not known, so the other groups may be anywhere their controllers allow and
+/// a failure is not shown reachable).
+pub fn barrier_obligations_given(
     plan: &Plan,
     team_index: usize,
-    reachable: Option<&Reachable>,
+    reachable: Option<&[Vec<(usize, usize)>]>,
     s: &BarrierSettings,
 ) -> (Vec<Obligation>, Vec<(String, String)>) {
-    let Some(model) = TeamModel::new(plan, team_index, reachable.map(|r| r.occupancies.as_slice())) else {
+    let Some(model) = TeamModel::new(plan, team_index, reachable) else {
         return (Vec::new(), Vec::new());
     };
     let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
@@ -349,6 +402,7 @@ pub fn barrier_obligations(
         cs: campaign_settings(team_index, model.mode, s),
         requested: s.samples,
         conf: s.confidence,
+        max_states: s.max_states,
     };
     let team = model.team.clone();
     let result = campaign::run(&model, roadmap.as_ref(), &ctx.cs);
@@ -364,7 +418,7 @@ pub fn barrier_obligations(
     }
     for (k, &p) in PROPERTIES.iter().enumerate() {
         if let Some(f) = &search.worst[k] {
-            if f.status != Status::Fails {
+            if f.status != PropertyStatus::Fails {
                 continue;
             }
             let (v, confirmed) = entry(&ctx, None, &f.origin, &f.config, p);
@@ -375,21 +429,22 @@ pub fn barrier_obligations(
             files.push((name.clone(), failure_file(&ctx, p.name(), vec![v])));
             let mut m = base_method(&model, None);
             m.algorithm = "structured worst cases and seeded local search minimizing the margin".into();
-            let mut o = ob(
+            let evidence = Evidence::WorstCase(WorstCaseEvidence {
+                margin: round(f.margin),
+                origin: f.origin.clone(),
+                structured_cases: search.structured_cases as u64,
+                evaluations: search.evaluations as u64,
+                counterexample: name.clone(),
+            });
+            let o = Obligation::new(
                 format!("barrier/{team}/worst-case/{}", p.name()),
+                Family::Barrier,
                 claim(p).into(),
-                Verdict::Refuted,
+                refuted_if_reachable(&ctx),
                 m,
-                json!({
-                    "margin": round(f.margin),
-                    "origin": f.origin,
-                    "structured_cases": search.structured_cases,
-                    "evaluations": search.evaluations,
-                    "counterexample": name,
-                }),
+                evidence,
             );
-            o.files.push(name);
-            obligations.push(o);
+            obligations.push(o.with_files(vec![name]));
         }
     }
     let (o, f) = deadlock_obligation(&ctx, &result, &search);
@@ -412,7 +467,6 @@ fn sampled_obligation(
 ) -> (Obligation, Option<(String, String)>) {
     let team = &ctx.model.team;
     let t = &result.properties[k];
-    let bound = clopper_pearson_upper(t.failures + t.undecided, t.checked, ctx.conf);
     let mut entries = Vec::new();
     let mut confirmed = 0;
     for &sample in &t.first_failures {
@@ -423,53 +477,34 @@ fn sampled_obligation(
         }
     }
     let name = file_name(team, &format!("sampled-{}", p.name()));
-    let mut evidence = json!({
-        "samples": result.samples,
-        "samples_requested": ctx.requested,
-        "placement_failures": result.placement_failures,
-        "moves": ctx.model.moves.len(),
-        "unreachable_moves": ctx.model.unreachable_moves,
-        "checked": t.checked,
-        "failures": t.failures,
-        "undecided": t.undecided,
-        "confidence": round(ctx.conf),
-        "upper_bound": round(bound),
-        "worst_margins": t.worst.iter().map(|&(m, s)| json!({"margin": margin(m), "sample": s})).collect::<Vec<_>>(),
-        "worst_case": worst_case_json(search, k),
+    let first_failures = (!entries.is_empty()).then(|| FailureFile { file: name.clone(), listed: entries.len() as u64, confirmed });
+    let evidence = Evidence::Sampled(SampledEvidence {
+        samples: result.samples,
+        samples_requested: ctx.requested,
+        placement_failures: result.placement_failures,
+        moves: ctx.model.moves.len() as u64,
+        unreachable_moves: ctx.model.unreachable_moves as u64,
+        failures: t.failures,
+        undecided: t.undecided,
+        bound: bound(t.checked, t.failures + t.undecided, ctx.conf),
+        worst_margins: t.worst.iter().map(|&(m, s)| WorstMargin { margin: margin(m), sample: s }).collect(),
+        worst_case: worst_case_view(search, k),
+        first_failures,
     });
-    let verdict = if t.failures == 0 {
-        Verdict::Statistical
-    } else if confirmed > 0 {
-        Verdict::Refuted
-    } else {
-        Verdict::Inconclusive
-    };
-    let mut o = ob(
-        format!("barrier/{team}/sampled/{}", p.name()),
-        claim(p).into(),
-        verdict,
-        base_method(ctx.model, Some(result.samples)),
-        Value::Null,
-    );
+    let mut method = base_method(ctx.model, Some(result.samples));
     if result.samples < ctx.requested {
-        o.method.assumptions.push(format!(
+        method.assumptions.push(format!(
             "centralized mode: {} of the {} requested samples (cap {CENTRALIZED_SAMPLE_CAP} per team, for time)",
             result.samples, ctx.requested
         ));
     }
-    if verdict == Verdict::Inconclusive {
-        o.reason = Some("sampled failures were not reproduced by the independent re-check".into());
-    }
-    let file = if entries.is_empty() {
-        None
+    let status = campaign_status(ctx, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
+    let o = Obligation::new(format!("barrier/{team}/sampled/{}", p.name()), Family::Barrier, claim(p).into(), status, method, evidence);
+    if entries.is_empty() {
+        (o, None)
     } else {
-        evidence["first_failures"] = json!(name);
-        evidence["confirmed_failures"] = json!(confirmed);
-        o.files.push(name.clone());
-        Some((name, failure_file(ctx, p.name(), entries)))
-    };
-    o.evidence = evidence;
-    (o, file)
+        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, p.name(), entries))))
+    }
 }
 
 fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult) -> (Obligation, Option<(String, String)>) {
@@ -477,18 +512,14 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
     let d = &result.deadlock_faults;
     let mut entries = Vec::new();
     let mut confirmed = 0u64;
-    let mut push = |c: &Config, sample: Option<u64>, origin: &str, entries: &mut Vec<Value>| {
+    let mut push = |c: &Config, sample: Option<u64>, origin: &str, entries: &mut Vec<ConfigurationEntry>| {
         let r = rounded(c);
         let ok = recheck_deadlock(ctx.model, ctx.roadmap, &r);
         confirmed += ok as u64;
         let e = evaluate(ctx.model, &r, Solver::Primary);
-        entries.push(json!({
-            "sample": sample,
-            "origin": origin,
-            "configuration": config_json(ctx.model, &r),
-            "stopped": e.stopped.iter().filter(|i| e.wall_blocked.contains(i)).map(|&i| ctx.model.robot_names[i].clone()).collect::<Vec<_>>(),
-            "recheck": {"confirmed": ok},
-        }));
+        let mut entry = bare_entry(ctx, sample, origin, &r, EntryRecheck { confirmed: ok, margin: None, reason: None });
+        entry.stopped = e.stopped.iter().filter(|i| e.wall_blocked.contains(i)).map(|&i| ctx.model.robot_names[i].clone()).collect();
+        entries.push(entry);
     };
     for &k in &d.first_failures {
         if let Some(c) = campaign::generate(ctx.model, &ctx.cs, k) {
@@ -507,47 +538,34 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
         push(c, None, "wall-before-goal", &mut entries);
     }
     let failures = d.failures + uncovered.len() as u64;
-    let bound = clopper_pearson_upper(d.failures, d.checked, ctx.conf);
     let name = file_name(team, "deadlock-precondition");
-    let mut evidence = json!({
-        "samples": result.samples,
-        "checked": d.checked,
-        "stopped": result.stopped.failures,
-        "stopped_behind_wall_unmitigated": d.failures,
-        "structured_wall_before_goal_stopped": search.stopped_behind_wall.len(),
-        "structured_unmitigated": uncovered.len(),
-        "roadmap": ctx.roadmap.is_some(),
-        "confidence": round(ctx.conf),
-        "upper_bound": round(bound),
+    let first_failures = (!entries.is_empty()).then(|| FailureFile { file: name.clone(), listed: entries.len() as u64, confirmed });
+    let evidence = Evidence::DeadlockPrecondition(DeadlockPreconditionEvidence {
+        samples: result.samples,
+        stopped: result.stopped.failures,
+        stopped_behind_wall_unmitigated: d.failures,
+        structured_wall_before_goal_stopped: search.stopped_behind_wall.len() as u64,
+        structured_unmitigated: uncovered.len() as u64,
+        roadmap: ctx.roadmap.is_some(),
+        bound: bound(d.checked, d.failures, ctx.conf),
+        first_failures,
     });
-    let verdict = if failures == 0 {
-        Verdict::Statistical
-    } else if confirmed > 0 {
-        Verdict::Refuted
-    } else {
-        Verdict::Inconclusive
-    };
+    let status = campaign_status(ctx, failures, confirmed, "deadlock configurations were not reproduced by the independent re-check");
     let mut m = base_method(ctx.model, Some(result.samples));
     m.algorithm = "sampled and structured (wall-before-goal) configurations: barrier input ~0 while the nominal is not, away from the goal, wall on the straight way to the goal, no roadmap route".into();
-    let mut o = ob(
+    let o = Obligation::new(
         format!("barrier/{team}/deadlock-precondition"),
+        Family::Barrier,
         "no reachable configuration leaves a robot stopped by a wall between it and its goal without a roadmap route (section 3.4)".into(),
-        verdict,
+        status,
         m,
-        Value::Null,
+        evidence,
     );
-    if verdict == Verdict::Inconclusive {
-        o.reason = Some("deadlock configurations were not reproduced by the independent re-check".into());
-    }
-    let file = if entries.is_empty() {
-        None
+    if entries.is_empty() {
+        (o, None)
     } else {
-        evidence["first_failures"] = json!(name);
-        o.files.push(name.clone());
-        Some((name, failure_file(ctx, "deadlock-precondition", entries)))
-    };
-    o.evidence = evidence;
-    (o, file)
+        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, "deadlock-precondition", entries))))
+    }
 }
 
 fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult) -> (Obligation, Option<(String, String)>) {
@@ -558,12 +576,7 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
     for mi in 0..model.moves.len() {
         let pair = model.move_pair(mi);
         if rm.pair(pair).is_none_or(|g| g.goal_sees.is_empty()) {
-            let mv = &model.moves[mi];
-            blind_moves.push(json!({
-                "group": model.group_names[mv.group],
-                "from": model.state_names[mv.group][mv.from_state],
-                "to": model.state_names[mv.group][mv.to_state],
-            }));
+            blind_moves.push(move_ref(model, mi));
         }
     }
     let cov = result.coverage.clone().unwrap_or_default();
@@ -574,70 +587,43 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
             let g = model.moves[r.move_index].group;
             let i = model.group_of.iter().position(|&x| x == g).unwrap_or(0);
             let covered = rm.covers(model, r.robots[i], r.occupancy[g]);
-            entries.push(json!({
-                "sample": k,
-                "configuration": config_json(model, &r),
-                "start": model.robot_names[i],
-                "recheck": {"confirmed": !covered},
-            }));
+            let mut entry = bare_entry(ctx, Some(k), "sampled", &r, EntryRecheck { confirmed: !covered, margin: None, reason: None });
+            entry.start = Some(model.robot_names[i].clone());
+            entries.push(entry);
         }
     }
-    let confirmed = entries.iter().filter(|e| e["recheck"]["confirmed"] == json!(true)).count();
-    let bound = clopper_pearson_upper(cov.failures, cov.checked, ctx.conf);
-    let verdict = if !faults.is_empty() || !blind_moves.is_empty() || confirmed > 0 {
-        Verdict::Refuted
-    } else if cov.failures > 0 {
-        Verdict::Inconclusive
+    let confirmed = entries.iter().filter(|e| e.recheck.confirmed).count() as u64;
+    // Static faults refute on their own: they need no reachable configuration.
+    let status = if !faults.is_empty() || !blind_moves.is_empty() {
+        Status::Refuted
     } else {
-        Verdict::Statistical
+        campaign_status(ctx, cov.failures, confirmed, "uncovered starts were not reproduced by the re-check")
     };
     let name = file_name(team, "roadmap-coverage");
-    let mut evidence = json!({
-        "nodes": rm.nodes.len(),
-        "edges": rm.edges.len(),
-        "clearance_faults": faults.iter().map(|f| json!({"what": f.what, "clearance": round(f.clearance)})).collect::<Vec<_>>(),
-        "moves_whose_goal_sees_no_node": blind_moves,
-        "sampled_starts": cov.checked,
-        "uncovered_starts": cov.failures,
-        "confidence": round(ctx.conf),
-        "upper_bound": round(bound),
+    let first_failures = (!entries.is_empty()).then(|| FailureFile { file: name.clone(), listed: entries.len() as u64, confirmed });
+    let evidence = Evidence::RoadmapCoverage(RoadmapCoverageEvidence {
+        nodes: rm.nodes.len() as u64,
+        edges: rm.edges.len() as u64,
+        clearance_faults: faults.iter().map(|f| ClearanceFaultRecord { what: f.what.clone(), clearance: round(f.clearance) }).collect(),
+        moves_whose_goal_sees_no_node: blind_moves,
+        bound: bound(cov.checked, cov.failures, ctx.conf),
+        first_failures,
     });
     let mut m = Method::new("roadmap nodes and edges against static clearance; per move, components of the edges inside the move's two regions; sampled starts of the moving group must see a node of a component the goal sees");
     m.samples = Some(result.samples);
     m.assumptions = base_method(model, None).assumptions;
-    let mut o = ob(
+    let o = Obligation::new(
         format!("barrier/{team}/roadmap-coverage"),
+        Family::Barrier,
         "the roadmap keeps safety_distance from walls, stays inside each move's two regions and connects every sampled start to the goal"
             .into(),
-        verdict,
+        status,
         m,
-        Value::Null,
+        evidence,
     );
-    if verdict == Verdict::Inconclusive {
-        o.reason = Some("uncovered starts were not reproduced by the re-check".into());
-    }
-    let file = if entries.is_empty() {
-        None
+    if entries.is_empty() {
+        (o, None)
     } else {
-        evidence["first_failures"] = json!(name);
-        o.files.push(name.clone());
-        Some((name, failure_file(ctx, "roadmap-coverage", entries)))
-    };
-    o.evidence = evidence;
-    (o, file)
-}
-
-/// Samples per second of the campaign alone on `plan.teams[team]` (a measurement, not a test).
-pub fn measure_throughput(plan: &Plan, team: usize) -> f64 {
-    let Some(model) = TeamModel::new(plan, team, None) else {
-        return 0.0;
-    };
-    let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
-    let s = BarrierSettings { seed: 1, samples: 20_000, confidence: 0.99 };
-    let cs = CampaignSettings { samples: 20_000, ..campaign_settings(team, model.mode, &s) };
-    let t0 = std::time::Instant::now();
-    let r = campaign::run(&model, roadmap.as_ref(), &cs);
-    let secs = t0.elapsed().as_secs_f64();
-    std::hint::black_box(r);
-    s.samples as f64 / secs.max(1e-9)
+        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, "roadmap-coverage", entries))))
+    }
 }

@@ -2,9 +2,10 @@
 //! small plans with known answers.
 
 use super::barrier::*;
-use crate::barrier::configuration::{evaluate, Config, Property, Solver, Status, TeamModel};
+use crate::barrier::configuration::{evaluate, Config, Property, PropertyStatus, Solver, TeamModel};
 use crate::barrier::worst_case::structured_cases;
-use crate::cert::model::{Obligation, Verdict};
+use crate::cert::evidence::{BarrierCounterexample, DeadlockPreconditionEvidence, Evidence, RoadmapCoverageEvidence, SampledEvidence};
+use crate::cert::model::{Family, Obligation, Verdict};
 use crate::geom::Vec2;
 use crate::plan::Plan;
 
@@ -15,7 +16,28 @@ fn load(name: &str) -> Plan {
 }
 
 fn settings(samples: u64) -> BarrierSettings {
-    BarrierSettings { seed: 7, samples, confidence: 0.99 }
+    BarrierSettings { seed: 7, samples, confidence: 0.99, max_states: 5_000_000 }
+}
+
+fn sampled(o: &Obligation) -> &SampledEvidence {
+    match &o.evidence {
+        Evidence::Sampled(e) => e,
+        other => panic!("{}: not sampled evidence: {other:?}", o.id),
+    }
+}
+
+fn precondition(o: &Obligation) -> &DeadlockPreconditionEvidence {
+    match &o.evidence {
+        Evidence::DeadlockPrecondition(e) => e,
+        other => panic!("{}: not deadlock-precondition evidence: {other:?}", o.id),
+    }
+}
+
+fn coverage(o: &Obligation) -> &RoadmapCoverageEvidence {
+    match &o.evidence {
+        Evidence::RoadmapCoverage(e) => e,
+        other => panic!("{}: not roadmap-coverage evidence: {other:?}", o.id),
+    }
 }
 
 type Out = (Vec<Obligation>, Vec<(String, String)>);
@@ -46,19 +68,20 @@ fn every_example_plan_gets_all_obligations_deterministically() {
         let plan = load(name);
         for (t, team) in plan.teams.iter().enumerate() {
             let s = settings(300);
-            let a = barrier_obligations(&plan, t, None, &s);
-            let b = barrier_obligations(&plan, t, None, &s);
-            let c = one.install(|| barrier_obligations(&plan, t, None, &s));
+            let a = barrier_obligations(&plan, t, &s);
+            let b = barrier_obligations(&plan, t, &s);
+            let c = one.install(|| barrier_obligations(&plan, t, &s));
             assert_eq!(render(&a), render(&b), "{name}: not repeatable");
             assert_eq!(render(&a), render(&c), "{name}: depends on the thread count");
             for p in PROPS {
                 let o = find(&a, &format!("barrier/{}/sampled/{p}", team.name));
-                assert_eq!(o.family, "barrier");
-                assert_eq!(o.evidence["samples"], 300);
-                assert!(o.evidence["upper_bound"].as_f64().unwrap() > 0.0);
-                assert!(o.evidence["worst_case"]["structured_cases"].as_u64().unwrap() > 0, "{name} {p}");
+                assert_eq!(o.family, Family::Barrier);
+                let e = sampled(o);
+                assert_eq!(e.samples, 300);
+                assert!(e.bound.upper_bound > 0.0);
+                assert!(e.worst_case.structured_cases > 0, "{name} {p}");
                 // Failures and verdict agree; files named by the obligation exist.
-                let failures = o.evidence["failures"].as_u64().unwrap();
+                let failures = e.failures;
                 assert_eq!(failures == 0, o.verdict == Verdict::Statistical, "{name} {p}: {:?}", o.evidence);
                 for f in &o.files {
                     file(&a, f);
@@ -68,7 +91,7 @@ fn every_example_plan_gets_all_obligations_deterministically() {
             let has_roadmap = a.0.iter().any(|o| o.id.ends_with("/roadmap-coverage"));
             assert_eq!(has_roadmap, plan.roadmap.is_some());
             // A different seed changes the samples.
-            let d = barrier_obligations(&plan, t, None, &BarrierSettings { seed: 8, ..s });
+            let d = barrier_obligations(&plan, t, &BarrierSettings { seed: 8, ..s });
             assert_ne!(render(&a), render(&d));
         }
     }
@@ -79,16 +102,16 @@ fn example_1_person_pins_robots_against_walls() {
     // Section 3.3.4 shows (9) feasible for one obstacle alone; with a wall on the
     // other side (h = 0 for both) the QP is infeasible: refuted, re-checked, certified.
     let plan = load("paper-example-1");
-    let r = barrier_obligations(&plan, 0, None, &settings(1000));
+    let r = barrier_obligations(&plan, 0, &settings(1000));
     let o = find(&r, "barrier/swarm/sampled/feasible");
     assert_eq!(o.verdict, Verdict::Refuted);
     let text = file(&r, "barrier-swarm-sampled-feasible.json");
-    let v: serde_json::Value = serde_json::from_str(text).unwrap();
-    let first = &v["configurations"][0];
-    assert_eq!(first["recheck"]["confirmed"], true);
-    assert!(!first["farkas"].as_array().unwrap().is_empty());
+    let v: BarrierCounterexample = serde_json::from_str(text).unwrap();
+    let first = &v.configurations[0];
+    assert!(first.recheck.confirmed);
+    assert!(!first.farkas.is_empty());
     let re = recheck_counterexample(&plan, 0, text).unwrap();
-    assert!(re.iter().all(|x| matches!(x, Recheck::Confirmed { .. })), "{re:?}");
+    assert!(re.iter().all(|x| matches!(x, ConfigurationRecheck::Confirmed { .. })), "{re:?}");
     let w = find(&r, "barrier/swarm/worst-case/feasible");
     assert_eq!(w.verdict, Verdict::Refuted);
     // The roadmap of example 1 covers the sampled starts and keeps its clearance.
@@ -99,16 +122,16 @@ fn example_1_person_pins_robots_against_walls() {
 #[test]
 fn a_huge_dt_makes_step_safe_refuted() {
     let mut plan = load("paper-example-2-1");
-    let small = barrier_obligations(&plan, 0, None, &settings(300));
+    let small = barrier_obligations(&plan, 0, &settings(300));
     assert_eq!(find(&small, "barrier/swarm/sampled/step-safe").verdict, Verdict::Statistical);
     plan.controller.dt = 5.0;
-    let r = barrier_obligations(&plan, 0, None, &settings(300));
+    let r = barrier_obligations(&plan, 0, &settings(300));
     let o = find(&r, "barrier/swarm/sampled/step-safe");
     assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.evidence);
-    assert!(o.evidence["worst_margins"][0]["margin"].as_f64().unwrap() < 0.0);
+    assert!(sampled(o).worst_margins[0].margin < 0.0);
     let text = file(&r, "barrier-swarm-sampled-step-safe.json");
     let re = recheck_counterexample(&plan, 0, text).unwrap();
-    assert!(!re.is_empty() && re.iter().all(|x| matches!(x, Recheck::Confirmed { .. })), "{re:?}");
+    assert!(!re.is_empty() && re.iter().all(|x| matches!(x, ConfigurationRecheck::Confirmed { .. })), "{re:?}");
 }
 
 const TWO_OBSTACLES: &str = r#"{
@@ -137,7 +160,7 @@ const TWO_OBSTACLES: &str = r#"{
 #[test]
 fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_certificate() {
     let plan = crate::plan::load("two-obstacles.json", TWO_OBSTACLES).unwrap();
-    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let r = barrier_obligations(&plan, 0, &settings(200));
     let w = find(&r, "barrier/solo/worst-case/feasible");
     assert_eq!(w.verdict, Verdict::Refuted, "{:?}", w.evidence);
     let text = file(&r, "barrier-solo-worst-case-feasible.json");
@@ -148,7 +171,10 @@ fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_ce
     assert!(!farkas.is_empty());
     assert!(farkas[0]["margin"].as_f64().unwrap() > 0.0);
     assert!(farkas[0]["terms"].as_array().unwrap().iter().any(|t| t["row"].as_str().unwrap().starts_with("Obstacle")));
-    assert_eq!(recheck_counterexample(&plan, 0, text).unwrap(), vec![Recheck::Confirmed { margin: recheck_margin(&plan, text) }]);
+    assert_eq!(
+        recheck_counterexample(&plan, 0, text).unwrap(),
+        vec![ConfigurationRecheck::Confirmed { margin: recheck_margin(&plan, text) }]
+    );
 
     // Tampered: the second obstacle moved away; the configuration stays valid
     // but the independent re-check no longer reproduces the failure.
@@ -162,12 +188,12 @@ fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_ce
     }
     let tampered = serde_json::to_string(&t).unwrap();
     let re = recheck_counterexample(&plan, 0, &tampered).unwrap();
-    assert!(matches!(&re[0], Recheck::NotReproduced { .. }), "{re:?}");
+    assert!(matches!(&re[0], ConfigurationRecheck::NotReproduced { .. }), "{re:?}");
 }
 
 fn recheck_margin(plan: &Plan, text: &str) -> f64 {
     match &recheck_counterexample(plan, 0, text).unwrap()[0] {
-        Recheck::Confirmed { margin } => *margin,
+        ConfigurationRecheck::Confirmed { margin } => *margin,
         r => panic!("{r:?}"),
     }
 }
@@ -176,7 +202,7 @@ fn recheck_margin(plan: &Plan, text: &str) -> f64 {
 fn a_moved_robot_in_a_step_counterexample_fails_the_recheck() {
     let mut plan = load("paper-example-2-1");
     plan.controller.dt = 5.0;
-    let r = barrier_obligations(&plan, 0, None, &settings(100));
+    let r = barrier_obligations(&plan, 0, &settings(100));
     let text = file(&r, "barrier-swarm-sampled-step-safe.json");
     let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
     // Put a robot on top of another: a placement rule breaks, nothing is confirmed.
@@ -184,7 +210,7 @@ fn a_moved_robot_in_a_step_counterexample_fails_the_recheck() {
     let p0 = robots[0]["position"].clone();
     robots[1]["position"] = p0;
     let re = recheck_counterexample(&plan, 0, &serde_json::to_string(&v).unwrap()).unwrap();
-    assert!(matches!(&re[0], Recheck::NotReproduced { .. }), "{re:?}");
+    assert!(matches!(&re[0], ConfigurationRecheck::NotReproduced { .. }), "{re:?}");
 }
 
 #[test]
@@ -216,8 +242,8 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
         let mut d: Vec<f64> = model.walls.iter().map(|w| w.distance_to_point(p)).collect();
         d.sort_by(f64::total_cmp);
         let e = evaluate(&model, c, Solver::Primary);
-        assert_eq!(e.checks[Property::Feasible.index()].status, Status::Holds);
-        assert_eq!(e.checks[Property::StepSafe.index()].status, Status::Holds);
+        assert_eq!(e.checks[Property::Feasible.index()].status, PropertyStatus::Holds);
+        assert_eq!(e.checks[Property::StepSafe.index()].status, PropertyStatus::Holds);
         if (d[0] - ds).abs() < 1e-6 && (d[1] - ds).abs() < 1e-6 {
             // Pinned by two walls: the input never points into either.
             let u = e.inputs[focus];
@@ -235,7 +261,7 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
     c.robots[focus] = corner;
     if model.valid(&c) {
         let e = evaluate(&model, &c, Solver::Primary);
-        assert_eq!(e.checks[Property::StepSafe.index()].status, Status::Holds);
+        assert_eq!(e.checks[Property::StepSafe.index()].status, PropertyStatus::Holds);
     }
 }
 
@@ -243,12 +269,12 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
 fn reachable_occupancies_restrict_the_moves() {
     let plan = load("paper-example-2-1");
     // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
-    let reach = Reachable { occupancies: vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]] };
-    let r = barrier_obligations(&plan, 0, Some(&reach), &settings(200));
+    let reach = vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]];
+    let r = barrier_obligations_given(&plan, 0, Some(&reach), &settings(200));
     let o = find(&r, "barrier/swarm/sampled/feasible");
     // D -> A twice in g1's controller: from the prefix state and from the loop.
-    assert_eq!(o.evidence["moves"], 2);
-    assert!(o.evidence["unreachable_moves"].as_u64().unwrap() >= 3);
+    assert_eq!(sampled(o).moves, 2);
+    assert!(sampled(o).unreachable_moves >= 3);
     assert!(o.method.assumptions[0].contains("temporal check"));
 }
 
@@ -257,16 +283,14 @@ fn reachable_occupancies_restrict_the_moves() {
 fn measure_samples_per_second() {
     let plan = load("paper-example-1");
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    let sps = pool.install(|| measure_throughput(&plan, 0));
-    println!("paper-example-1 team 0: {sps:.0} samples per second (2 threads)");
     let t0 = std::time::Instant::now();
-    let r = pool.install(|| barrier_obligations(&plan, 0, None, &settings(100_000)));
+    let r = pool.install(|| barrier_obligations(&plan, 0, &settings(100_000)));
     println!("whole barrier family at 100000 samples: {:?} ({} obligations)", t0.elapsed(), r.0.len());
     for name in ["paper-example-2-1", "paper-example-2", "paper-example-3"] {
         let plan = load(name);
         let t0 = std::time::Instant::now();
         for t in 0..plan.teams.len() {
-            pool.install(|| barrier_obligations(&plan, t, None, &settings(100_000)));
+            pool.install(|| barrier_obligations(&plan, t, &settings(100_000)));
         }
         println!("{name}: whole barrier family at 100000 samples per team: {:?}", t0.elapsed());
     }
@@ -302,10 +326,10 @@ fn wall_plan(roadmap: &str) -> Plan {
 fn a_wall_between_robot_and_goal_is_a_deadlock_unless_the_roadmap_routes_around() {
     // Point Q of Fig. 4(a): D_s behind the wall on the perpendicular from the goal.
     let plan = wall_plan("");
-    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let r = barrier_obligations(&plan, 0, &settings(200));
     let d = find(&r, "barrier/solo/deadlock-precondition");
     assert_eq!(d.verdict, Verdict::Refuted, "{:?}", d.evidence);
-    assert!(d.evidence["structured_unmitigated"].as_u64().unwrap() > 0);
+    assert!(precondition(d).structured_unmitigated > 0);
     let text = file(&r, "barrier-solo-deadlock-precondition.json");
     let v: serde_json::Value = serde_json::from_str(text).unwrap();
     let q = v["configurations"].as_array().unwrap().iter().find(|c| c["origin"] == "wall-before-goal").unwrap();
@@ -314,20 +338,21 @@ fn a_wall_between_robot_and_goal_is_a_deadlock_unless_the_roadmap_routes_around(
     assert_eq!(q["recheck"]["confirmed"], true);
 
     let plan = wall_plan(
-        r#", "roadmap": { "nodes": { "n1": [1.5, 1.8], "n2": [0.5, 1.8], "n3": [3.0, 1.8] },
-                         "edges": [["n1", "n2"], ["n1", "n3"]] }"#,
+        r#", "roadmap": { "nodes": { "n1": [1.5, 1.8], "n2": [0.5, 1.8], "n3": [3.0, 1.8],
+                                    "n4": [1.5, 0.2], "n5": [0.5, 0.2], "n6": [3.0, 0.2] },
+                         "edges": [["n1", "n2"], ["n1", "n3"], ["n4", "n5"], ["n4", "n6"], ["n1", "n4"]] }"#,
     );
-    let r = barrier_obligations(&plan, 0, None, &settings(200));
+    let r = barrier_obligations(&plan, 0, &settings(200));
     let d = find(&r, "barrier/solo/deadlock-precondition");
     assert_eq!(d.verdict, Verdict::Statistical, "{:?}", d.evidence);
-    assert!(d.evidence["structured_wall_before_goal_stopped"].as_u64().unwrap() > 0);
+    assert!(precondition(d).structured_wall_before_goal_stopped > 0);
     let c = find(&r, "barrier/solo/roadmap-coverage");
     assert_eq!(c.verdict, Verdict::Statistical, "{:?}", c.evidence);
 
     // A node too close to the wall is a roadmap fault.
     let plan = wall_plan(r#", "roadmap": { "nodes": { "n1": [1.05, 1.8], "n2": [1.05, 1.0] }, "edges": [["n1", "n2"]] }"#);
-    let r = barrier_obligations(&plan, 0, None, &settings(100));
+    let r = barrier_obligations(&plan, 0, &settings(100));
     let c = find(&r, "barrier/solo/roadmap-coverage");
     assert_eq!(c.verdict, Verdict::Refuted);
-    assert!(!c.evidence["clearance_faults"].as_array().unwrap().is_empty());
+    assert!(!coverage(c).clearance_faults.is_empty());
 }

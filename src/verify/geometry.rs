@@ -1,9 +1,11 @@
 //! The `geometry/...` obligations, in certificate order: adjacency of every
 //! group's steps, declared adjacency, goal clearance, capacity, roadmap.
 
-use serde_json::json;
-
-use crate::cert::model::{point, round, Method, Obligation, Verdict};
+use crate::cert::evidence::{
+    AdjacencyEvidence, CapacityEvidence, CapacityFit, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence, NonAdjacentStep,
+    RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView,
+};
+use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::plan::Plan;
 use crate::workspace::adjacency::{derive, Link};
 use crate::workspace::capacity::{capacities, Fit};
@@ -11,42 +13,68 @@ use crate::workspace::clearance::goal_clearances;
 use crate::workspace::roadmap::{check_roadmap, RoadmapFault};
 use crate::workspace::{goals, Obstacles};
 
-fn ob(id: String, claim: String, verdict: Verdict, method: Method, evidence: serde_json::Value) -> Obligation {
-    Obligation { id, family: "geometry".into(), claim, verdict, reason: None, method, evidence, files: Vec::new(), plan_path: None }
+fn ob(id: String, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
+    Obligation::new(id, Family::Geometry, claim, status, method, evidence)
 }
 
-fn link_json(plan: &Plan, (i, j): (usize, usize), link: &Link) -> serde_json::Value {
-    let names = (&plan.workspace.regions[i].name, &plan.workspace.regions[j].name);
-    match link {
-        Link::Passable { opening, point: p, clearance } => json!({
-            "regions": [names.0, names.1], "adjacent": true,
-            "opening": [point(opening.a), point(opening.b)], "passage_point": point(*p), "clearance": round(*clearance)
-        }),
-        Link::Blocked { best_clearance, shared_length } => json!({
-            "regions": [names.0, names.1], "adjacent": false,
-            "reason": match best_clearance { Some(_) => "shared boundary too narrow for safety_distance clearance", None => "shared boundary covered by walls" },
-            "best_clearance": best_clearance.map(round), "shared_length": round(*shared_length)
-        }),
-        Link::Disjoint => json!({ "regions": [names.0, names.1], "adjacent": false, "reason": "no shared boundary" }),
+fn holds_if(ok: bool) -> Status {
+    if ok {
+        Status::Holds
+    } else {
+        Status::Refuted
     }
 }
 
-/// `max_states` bounds the reachability search that gives the capacity demands.
-pub fn obligations(plan: &Plan, max_states: u64) -> Vec<Obligation> {
-    let obstacles = Obstacles::of(plan);
-    let links = derive(plan, &obstacles);
-    let adjacent = |a: usize, b: usize| -> Option<&Link> {
+fn link_view(plan: &Plan, (i, j): (usize, usize), link: &Link) -> RegionLink {
+    let regions = [plan.workspace.regions[i].name.clone(), plan.workspace.regions[j].name.clone()];
+    match link {
+        Link::Passable { opening, point: p, clearance } => RegionLink::Passable {
+            regions,
+            opening: [point(opening.a), point(opening.b)],
+            passage_point: point(*p),
+            clearance: round(*clearance),
+        },
+        Link::Blocked { best_clearance, shared_length } => {
+            RegionLink::Blocked { regions, best_clearance: best_clearance.map(round), shared_length: round(*shared_length) }
+        }
+        Link::Disjoint => RegionLink::Disjoint { regions },
+    }
+}
+
+/// The links between every pair of regions, looked up by either order.
+struct Links(Vec<((usize, usize), Link)>);
+
+impl Links {
+    fn between(&self, a: usize, b: usize) -> Option<&Link> {
         let key = (a.min(b), a.max(b));
-        links.iter().find(|(k, _)| *k == key).map(|(_, l)| l)
-    };
+        self.0.iter().find(|(k, _)| *k == key).map(|(_, l)| l)
+    }
+}
+
+fn adjacency_method(plan: &Plan) -> Method {
     let ds = plan.robots.safety_distance;
+    let mut m = Method::new("shared-boundary stretches minus walls, clearance scan of each opening");
+    m.assumptions.push(format!("a passage needs a point at least safety_distance = {ds} m from every static obstacle"));
+    m
+}
+
+/// `max_states` bounds the reachability search that gives the capacity demands.
+pub fn obligations(plan: &Plan, max_states: usize) -> Vec<Obligation> {
+    let obstacles = Obstacles::of(plan);
+    let links = Links(derive(plan, &obstacles));
+    let mut out = adjacency(plan, &links);
+    out.extend(declared_adjacency(plan, &links));
+    let goals = goals(plan);
+    out.extend(goal_clearance(plan, &obstacles, &goals));
+    out.extend(capacity(plan, &obstacles, max_states));
+    out.extend(roadmap(plan, &obstacles, &goals));
+    out
+}
+
+/// `geometry/adjacency/<team>/<group>`: every step between two regions has a passage.
+fn adjacency(plan: &Plan, links: &Links) -> Vec<Obligation> {
     let regions = &plan.workspace.regions;
     let mut out = Vec::new();
-    let adj_method = || {
-        let mut m = Method::new("shared-boundary stretches minus walls, clearance scan of each opening");
-        m.assumptions.push(format!("a passage needs a point at least safety_distance = {ds} m from every static obstacle"));
-        m
-    };
     for team in &plan.teams {
         for g in &team.groups {
             let mut bad = Vec::new();
@@ -58,56 +86,70 @@ pub fn obligations(plan: &Plan, max_states: u64) -> Vec<Obligation> {
                     if r1 == r2 {
                         continue;
                     }
-                    match adjacent(r1, r2) {
+                    match links.between(r1, r2) {
                         Some(l @ Link::Passable { .. }) => {
                             let _ = l;
                         }
-                        Some(l) => bad.push(json!({
-                            "from": g.lts.states[q].name, "to": g.lts.states[q2].name,
-                            "link": link_json(plan, (r1.min(r2), r1.max(r2)), l)
-                        })),
+                        Some(l) => bad.push(NonAdjacentStep {
+                            from: regions[r1].name.clone(),
+                            to: regions[r2].name.clone(),
+                            states: [g.lts.states[q].name.clone(), g.lts.states[q2].name.clone()],
+                            link: link_view(plan, (r1.min(r2), r1.max(r2)), l),
+                        }),
                         None => {}
                     }
                 }
             }
-            let verdict = if bad.is_empty() { Verdict::Holds } else { Verdict::Refuted };
-            let mut o = ob(
-                format!("geometry/adjacency/{}/{}", team.name, g.name),
-                format!("every step of group {}'s controller joins adjacent regions", g.name),
-                verdict,
-                adj_method(),
-                json!({ "steps": steps, "non_adjacent_steps": bad }),
+            out.push(
+                ob(
+                    format!("geometry/adjacency/{}/{}", team.name, g.name),
+                    format!("every step of group {}'s controller joins adjacent regions", g.name),
+                    holds_if(bad.is_empty()),
+                    adjacency_method(plan),
+                    Evidence::Adjacency(AdjacencyEvidence { steps, non_adjacent_steps: bad }),
+                )
+                .with_plan_path(g.json_path.clone()),
             );
-            o.plan_path = Some(g.json_path.clone());
-            out.push(o);
         }
     }
-    if let Some(decl) = &plan.workspace.adjacency {
-        let mut unsupported = Vec::new();
-        for &(a, b) in decl {
-            if let Some(l) = adjacent(a, b) {
-                if !matches!(l, Link::Passable { .. }) {
-                    unsupported.push(link_json(plan, (a, b), l));
-                }
+    out
+}
+
+/// `geometry/declared-adjacency`, when the plan declares its adjacency.
+fn declared_adjacency(plan: &Plan, links: &Links) -> Option<Obligation> {
+    let regions = &plan.workspace.regions;
+    let decl = plan.workspace.adjacency.as_ref()?;
+    let mut unsupported = Vec::new();
+    for &(a, b) in decl {
+        if let Some(l) = links.between(a, b) {
+            if !matches!(l, Link::Passable { .. }) {
+                unsupported.push(link_view(plan, (a, b), l));
             }
         }
-        let derived: Vec<serde_json::Value> = links
-            .iter()
-            .filter(|(_, l)| matches!(l, Link::Passable { .. }))
-            .map(|((i, j), _)| json!([regions[*i].name, regions[*j].name]))
-            .collect();
-        let mut o = ob(
+    }
+    let derived: Vec<[String; 2]> = links
+        .0
+        .iter()
+        .filter(|(_, l)| matches!(l, Link::Passable { .. }))
+        .map(|((i, j), _)| [regions[*i].name.clone(), regions[*j].name.clone()])
+        .collect();
+    Some(
+        ob(
             "geometry/declared-adjacency".into(),
             "every declared adjacency edge is supported by the geometry".into(),
-            if unsupported.is_empty() { Verdict::Holds } else { Verdict::Refuted },
-            adj_method(),
-            json!({ "declared": decl.len(), "unsupported": unsupported, "derived": derived }),
-        );
-        o.plan_path = Some("workspace.adjacency".into());
-        out.push(o);
-    }
-    let goals = goals(plan);
-    for gc in goal_clearances(plan, &obstacles, &goals) {
+            holds_if(unsupported.is_empty()),
+            adjacency_method(plan),
+            Evidence::DeclaredAdjacency(DeclaredAdjacencyEvidence { declared: decl.len() as u64, unsupported, derived }),
+        )
+        .with_plan_path("workspace.adjacency"),
+    )
+}
+
+/// `geometry/goal-clearance/<region>`: each goal is clear of walls and of its region's edges.
+fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2]) -> Vec<Obligation> {
+    let regions = &plan.workspace.regions;
+    let mut out = Vec::new();
+    for gc in goal_clearances(plan, obstacles, goals) {
         let name = &regions[gc.region].name;
         let mut m = Method::new("distance from the goal to static obstacles and to the region's edges");
         if !gc.declared {
@@ -116,68 +158,81 @@ pub fn obligations(plan: &Plan, max_states: u64) -> Vec<Obligation> {
         out.push(ob(
             format!("geometry/goal-clearance/{name}"),
             format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required),
-            if gc.holds() { Verdict::Holds } else { Verdict::Refuted },
+            holds_if(gc.holds()),
             m,
-            json!({ "goal": point(gc.goal), "declared": gc.declared, "wall_distance": round(gc.wall_distance), "edge_distance": round(gc.edge_distance), "required": gc.required }),
+            Evidence::GoalClearance(GoalClearanceEvidence {
+                goal: point(gc.goal),
+                declared: gc.declared,
+                wall_distance: round(gc.wall_distance),
+                edge_distance: round(gc.edge_distance),
+                required: gc.required,
+            }),
         ));
     }
+    out
+}
+
+/// `geometry/capacity/<team>/<region>`: the robots that may be in a region at once fit in it.
+fn capacity(plan: &Plan, obstacles: &Obstacles, max_states: usize) -> Vec<Obligation> {
+    let regions = &plan.workspace.regions;
+    let mut out = Vec::new();
     for team in &plan.teams {
-        let occupancies = super::temporal::reachable_occupancies(plan, team, max_states.min(usize::MAX as u64) as usize);
-        for c in capacities(plan, team, &obstacles, occupancies.as_deref()) {
+        let occupancies = crate::skeleton::reachable_occupancies(team, regions.len(), max_states);
+        for c in capacities(plan, team, obstacles, occupancies.as_deref()) {
             let name = &regions[c.region].name;
-            let (verdict, evidence, reason) = match &c.fit {
-                Fit::Fits { placement } => (
-                    Verdict::Holds,
-                    json!({ "demand": c.demand, "groups": c.groups, "placement": placement.iter().map(|p| point(*p)).collect::<Vec<_>>() }),
-                    None,
-                ),
-                Fit::TooSmall { bound } if c.reachable => {
-                    (Verdict::Refuted, json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound, "reachable": true }), None)
-                }
+            let (status, fit) = match &c.fit {
+                Fit::Fits { placement } => (Status::Holds, CapacityFit::Placement { placement: placement.iter().map(|p| point(*p)).collect() }),
+                Fit::TooSmall { bound } if c.reachable => (Status::Refuted, CapacityFit::TooSmall { packing_bound: *bound as u64 }),
                 Fit::TooSmall { bound } => (
-                    Verdict::Inconclusive,
-                    json!({ "demand": c.demand, "groups": c.groups, "packing_bound": bound, "reachable": false }),
-                    Some(format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were too many to show that many robots meet there", c.demand)),
+                    Status::Inconclusive(StopReason::new(
+                        StopKind::Limit,
+                        format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were too many to show that many robots meet there", c.demand),
+                    )),
+                    CapacityFit::TooSmall { packing_bound: *bound as u64 },
                 ),
                 Fit::Unknown { placed, bound } => (
-                    Verdict::Inconclusive,
-                    json!({ "demand": c.demand, "groups": c.groups, "placed": placed, "packing_bound": bound }),
-                    Some(format!("the lattice placed {placed} of {} robots and the packing bound allows {bound}", c.demand)),
+                    Status::Inconclusive(StopReason::new(
+                        StopKind::Limit,
+                        format!("the lattice placed {placed} of {} robots and the packing bound allows {bound}", c.demand),
+                    )),
+                    CapacityFit::Unknown { placed: *placed as u64, packing_bound: *bound as u64 },
                 ),
             };
-            let mut o = ob(
+            out.push(ob(
                 format!("geometry/capacity/{}/{name}", team.name),
                 format!("the {} robots that may be in {name} at once fit with pairwise safety_distance and clear of walls", c.demand),
-                verdict,
+                status,
                 Method::new("disk-packing area bound (refutation), hexagonal lattice placement (proof)"),
-                evidence,
-            );
-            o.reason = reason;
-            out.push(o);
+                Evidence::Capacity(CapacityEvidence { demand: c.demand as u64, groups: c.groups.clone(), reachable: c.reachable, fit }),
+            ));
         }
     }
-    if let Some(rm) = &plan.roadmap {
-        let faults = check_roadmap(plan, rm, &obstacles, &goals);
-        let ev: Vec<serde_json::Value> = faults
-            .iter()
-            .map(|f| match f {
-                RoadmapFault::NodeTooClose { node, clearance } => json!({ "node_too_close": node, "clearance": round(*clearance) }),
-                RoadmapFault::EdgeTooClose { from, to, clearance } => {
-                    json!({ "edge_too_close": [from, to], "clearance": round(*clearance) })
-                }
-                RoadmapFault::Disconnected { component } => json!({ "disconnected_nodes": component }),
-                RoadmapFault::GoalSeesNoNode { region } => json!({ "goal_sees_no_node": region }),
-            })
-            .collect();
-        let mut o = ob(
+    out
+}
+
+/// `geometry/roadmap`, when the plan has one.
+fn roadmap(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2]) -> Option<Obligation> {
+    let rm = plan.roadmap.as_ref()?;
+    let faults = check_roadmap(plan, rm, obstacles, goals);
+    let views: Vec<FaultView> = faults
+        .iter()
+        .map(|f| match f {
+            RoadmapFault::NodeTooClose { node, clearance } => FaultView::NodeTooClose { node: node.clone(), clearance: round(*clearance) },
+            RoadmapFault::EdgeTooClose { from, to, clearance } => {
+                FaultView::EdgeTooClose { from: from.clone(), to: to.clone(), clearance: round(*clearance) }
+            }
+            RoadmapFault::Disconnected { component } => FaultView::Disconnected { nodes: component.clone() },
+            RoadmapFault::GoalSeesNoNode { region } => FaultView::GoalSeesNoNode { region: region.clone() },
+        })
+        .collect();
+    Some(
+        ob(
             "geometry/roadmap".into(),
             "the roadmap keeps safety_distance from walls, is connected, and every region's goal sees a node inside its region".into(),
-            if faults.is_empty() { Verdict::Holds } else { Verdict::Refuted },
+            holds_if(faults.is_empty()),
             Method::new("segment clearance, union-find connectivity, visibility inside the region"),
-            json!({ "nodes": rm.nodes.len(), "edges": rm.edges.len(), "faults": ev }),
-        );
-        o.plan_path = Some("roadmap".into());
-        out.push(o);
-    }
-    out
+            Evidence::Roadmap(RoadmapEvidence { nodes: rm.nodes.len() as u64, edges: rm.edges.len() as u64, faults: views }),
+        )
+        .with_plan_path("roadmap"),
+    )
 }

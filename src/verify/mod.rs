@@ -8,23 +8,21 @@ pub mod barrier;
 #[cfg(test)]
 mod barrier_tests;
 pub mod geometry;
+pub mod simulation;
+#[cfg(test)]
+mod simulation_tests;
 pub mod symbolic;
 pub mod temporal;
 
 use std::time::{Duration, Instant};
 
-use crate::cert::model::{Certificate, Obligation, Overall, PlanRef, Settings, Tool, Verdict, CERTIFICATE_VERSION};
+pub use crate::cert::model::OutputFile;
+use crate::cert::model::{Certificate, Family, Obligation, PlanRef, Settings, Tool, CERTIFICATE_VERSION};
 use crate::plan::Plan;
-
-/// The verification families, in certificate order.
-pub const FAMILIES: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
-
-/// Families this build implements; the others are reported as not run.
-pub const IMPLEMENTED: [&str; 5] = ["geometry", "temporal", "sync", "barrier", "simulation"];
 
 #[derive(Clone, Debug)]
 pub struct Options {
-    pub families: Vec<String>,
+    pub families: Vec<Family>,
     pub seed: u64,
     pub samples: u64,
     pub confidence: f64,
@@ -36,7 +34,7 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Self {
         Options {
-            families: FAMILIES.iter().map(|s| s.to_string()).collect(),
+            families: Family::ALL.to_vec(),
             seed: 1,
             samples: 100_000,
             confidence: 0.99,
@@ -46,22 +44,14 @@ impl Default for Options {
     }
 }
 
-/// A file that goes beside the certificate: a path relative to the output root
-/// (`proofs/<plan>/...`, `counterexamples/<plan>/...`) and its bytes.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct OutputFile {
-    pub path: String,
-    pub contents: String,
-}
-
+/// What one `verify` produced: the certificate, the files beside it, and the
+/// timings (for the summary only).
 #[derive(Clone, Debug)]
 pub struct Verification {
     pub certificate: Certificate,
     pub files: Vec<OutputFile>,
     /// Wall-clock time per family run (summary and report only; never in the certificate).
-    pub timings: Vec<(String, Duration)>,
-    /// Requested families this build cannot run yet.
-    pub not_run: Vec<String>,
+    pub timings: Vec<(Family, Duration)>,
 }
 
 /// Puts a family's counterexample files, named bare by the family, under
@@ -76,19 +66,12 @@ fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec
     files.extend(named.into_iter().map(|(name, contents)| OutputFile { path: path(&name), contents }));
 }
 
-/// A statistical verdict needs samples: one whose bound rests on no checked
-/// sample (every sample unplaceable, or a property conditional on a failed one)
-/// says nothing and becomes inconclusive.
-fn guard_statistics(o: &mut Obligation) {
-    if o.verdict != Verdict::Statistical {
-        return;
-    }
-    let e = &o.evidence;
-    let n = e.get("checked").or_else(|| e.get("samples")).or_else(|| e.get("runs")).and_then(|v| v.as_u64());
-    if n.unwrap_or(0) == 0 {
-        o.verdict = Verdict::Inconclusive;
-        o.reason = Some("no sample was checked, so the bound says nothing".into());
-    }
+/// The family outputs, accumulated.
+#[derive(Default)]
+struct Collected {
+    obligations: Vec<Obligation>,
+    files: Vec<OutputFile>,
+    warnings: Vec<String>,
 }
 
 /// Runs the requested families on a validated plan. `plan_sha256` is the
@@ -97,82 +80,57 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
     verify_with_progress(plan, plan_sha256, opts, &mut |_| {})
 }
 
-/// As [`verify`], calling `progress` with each family's name as it starts
+fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
+    let max_states = opts.max_states.min(usize::MAX as u64) as usize;
+    match fam {
+        Family::Geometry => out.obligations.extend(geometry::obligations(plan, max_states)),
+        Family::Temporal | Family::Sync => {
+            let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, max_states);
+            out.obligations.extend(o);
+            out.files.extend(f);
+            out.warnings.extend(w);
+        }
+        Family::Barrier => {
+            let settings = barrier::BarrierSettings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence, max_states };
+            for (ti, team) in plan.teams.iter().enumerate() {
+                let (o, f) = symbolic::obligations(plan, team);
+                out.obligations.extend(o);
+                out.files.extend(f);
+                let (mut o, f) = barrier::barrier_obligations(plan, ti, &settings);
+                place_counterexamples(plan, &mut o, f, &mut out.files);
+                out.obligations.extend(o);
+            }
+        }
+        Family::Simulation => {
+            let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
+            for ti in 0..plan.teams.len() {
+                let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence);
+                place_counterexamples(plan, &mut o, f, &mut out.files);
+                out.obligations.extend(o);
+            }
+        }
+    }
+}
+
+/// As [`verify`], calling `progress` with each family as it starts
 /// (the binary shows it on a terminal).
-pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(&str)) -> Verification {
-    let mut obligations: Vec<Obligation> = Vec::new();
-    let mut files = Vec::new();
+pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Family)) -> Verification {
+    let mut out = Collected::default();
     let mut timings = Vec::new();
     let mut ran = Vec::new();
-    let mut not_run = Vec::new();
-    let mut warnings = Vec::new();
-    for fam in FAMILIES {
-        if !opts.families.iter().any(|f| f == fam) {
-            continue;
-        }
-        if !IMPLEMENTED.contains(&fam) {
-            not_run.push(fam.to_string());
+    for fam in Family::ALL {
+        if !opts.families.contains(&fam) {
             continue;
         }
         progress(fam);
         let t0 = Instant::now();
-        match fam {
-            "geometry" => obligations.extend(geometry::obligations(plan, opts.max_states)),
-            "temporal" | "sync" => {
-                let (o, f, w) = temporal::obligations(plan, fam == "temporal", fam == "sync", opts.max_states);
-                obligations.extend(o);
-                files.extend(f);
-                warnings.extend(w);
-            }
-            "barrier" => {
-                let settings = barrier::BarrierSettings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence };
-                for (ti, team) in plan.teams.iter().enumerate() {
-                    let (o, f) = symbolic::obligations(plan, team);
-                    obligations.extend(o);
-                    files.extend(f);
-                    let reachable = temporal::reachable_occupancies(plan, team, opts.max_states.min(usize::MAX as u64) as usize)
-                        .map(|occupancies| barrier::Reachable { occupancies });
-                    let (mut o, f) = barrier::barrier_obligations(plan, ti, reachable.as_ref(), &settings);
-                    if reachable.is_none() {
-                        // Configurations were placed without knowing they are reachable: a
-                        // failure there is no counterexample to the plan.
-                        for ob in o.iter_mut().filter(|ob| ob.verdict == Verdict::Refuted && ob.evidence.get("script").is_none()) {
-                            ob.verdict = Verdict::Inconclusive;
-                            ob.reason = Some(format!(
-                                "a failure was found, but the reachable occupancies were not computed (more than {} global states), so the configuration is not shown reachable",
-                                opts.max_states
-                            ));
-                        }
-                    }
-                    place_counterexamples(plan, &mut o, f, &mut files);
-                    obligations.extend(o);
-                }
-            }
-            "simulation" => {
-                let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
-                for ti in 0..plan.teams.len() {
-                    let (mut o, f) = crate::simulation::team_obligations(plan, &report, ti, opts.confidence);
-                    place_counterexamples(plan, &mut o, f, &mut files);
-                    obligations.extend(o);
-                }
-            }
-            _ => unreachable!("IMPLEMENTED lists only families handled here"),
-        }
-        timings.push((fam.to_string(), t0.elapsed()));
-        ran.push(fam.to_string());
+        run_family(plan, opts, fam, &mut out);
+        timings.push((fam, t0.elapsed()));
+        ran.push(fam);
     }
-    for o in &mut obligations {
-        guard_statistics(o);
-    }
-    let skipped: Vec<&str> = FAMILIES.iter().copied().filter(|f| !opts.families.iter().any(|g| g == f)).collect();
+    let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.as_str()).collect();
     if !skipped.is_empty() {
-        warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
-    }
-    if !not_run.is_empty() {
-        warnings.push(format!(
-            "families requested but not built in this version, so nothing about them is established: {}",
-            not_run.join(", ")
-        ));
+        out.warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
     }
     let certificate = Certificate {
         swarmcheck_certificate: CERTIFICATE_VERSION,
@@ -183,14 +141,11 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             samples: opts.samples,
             confidence: opts.confidence,
             max_states: opts.max_states,
-            families: ran,
+            families: ran.clone(),
         },
-        verdict: match Certificate::overall(&obligations) {
-            Overall::Certified if !not_run.is_empty() || !skipped.is_empty() => Overall::Inconclusive,
-            v => v,
-        },
-        obligations,
-        warnings,
+        verdict: Certificate::overall(&out.obligations, &ran),
+        obligations: out.obligations,
+        warnings: out.warnings,
     };
-    Verification { certificate, files, timings, not_run }
+    Verification { certificate, files: out.files, timings }
 }

@@ -1,19 +1,22 @@
 //! The `temporal/...` and `sync/...` obligations: every top-level conjunct of
 //! each team's swarm formula, every robot formula, every conjunct of the
 //! top-level spec, and each team's barrier deadlock check, over every weakly
-//! fair asynchronous execution (plan-format.md, "Execution semantics").
+//! fair asynchronous execution (docs/plan-format.md, "Execution semantics").
 //!
 //! Counterexamples have been replayed by `check::replay` (composition rules
 //! and the formula's direct semantics) before they reach this module; they
 //! are written to `counterexamples/<plan>/`.
 
-use serde_json::{json, Map, Value};
+use std::collections::BTreeMap;
 
-use super::OutputFile;
-use crate::cert::model::{Method, Obligation, Verdict};
+use crate::cert::evidence::{
+    AddedSyncPoint, DeadlockCounterexample, DeadlockFreeEvidence, DeadlockPathEvidence, Evidence, FormulaEvidence, GroupPlace,
+    LassoCounterexample, LassoEvidence, LassoRecord, Repair, StarvedGroup, StateRecord,
+};
+use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
+use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
-use crate::check::verify::{check_formula, check_robot_formula, Outcome};
 use crate::check::{symmetry, Lasso};
 use crate::ltl::{self, Formula};
 use crate::plan::{Plan, Spec, Team};
@@ -21,18 +24,14 @@ use crate::skeleton::{Composition, GlobalState, GroupView, Scope, Step};
 
 const FAIRNESS: &str = "weak fairness per group: a group that stays able to step eventually steps";
 
-fn group_view_json(v: &GroupView) -> (String, Value) {
+fn group_place(v: &GroupView) -> (String, GroupPlace) {
     match v {
         GroupView::At { group, state, region, waiting } => {
-            let mut m = Map::new();
-            m.insert("at".into(), json!(state));
-            m.insert("region".into(), json!(region));
-            if *waiting {
-                m.insert("waiting".into(), json!(true));
-            }
-            (group.clone(), Value::Object(m))
+            (group.clone(), GroupPlace::At { at: state.clone(), region: region.clone(), waiting: *waiting })
         }
-        GroupView::Moving { group, from, to, regions } => (group.clone(), json!({ "moving": [from, to], "regions": regions })),
+        GroupView::Moving { group, from, to, regions } => {
+            (group.clone(), GroupPlace::Moving { moving: [from.clone(), to.clone()], regions: regions.clone() })
+        }
     }
 }
 
@@ -67,45 +66,45 @@ pub fn describe_step(comp: &Composition<'_>, step: &Step) -> String {
     }
 }
 
-fn state_json(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, regions: &[String], scope: Scope) -> Value {
+fn state_view(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, regions: &[String], scope: Scope) -> StateRecord {
     let view = comp.describe(s, regions, scope);
-    let groups: Map<String, Value> = view.groups.iter().map(group_view_json).collect();
-    json!({ "moved": moved.map(|m| describe_step(comp, m)), "groups": groups, "true": view.true_props })
+    let groups: BTreeMap<String, GroupPlace> = view.groups.iter().map(group_place).collect();
+    StateRecord { moved: moved.map(|m| describe_step(comp, m)), groups, true_props: view.true_props }
 }
 
 /// A run as certificate states: each state with the step that led to it
 /// (`moved`, null for the first state of the run).
-fn path_json(
+fn path_views(
     comp: &Composition<'_>,
     states: &[(&GlobalState, &Step)],
     before_first: Option<&Step>,
     regions: &[String],
     scope: Scope,
-) -> Vec<Value> {
+) -> Vec<StateRecord> {
     let mut prev = before_first;
     let mut out = Vec::new();
     for (s, step) in states {
-        out.push(state_json(comp, s, prev, regions, scope));
+        out.push(state_view(comp, s, prev, regions, scope));
         prev = Some(step);
     }
     out
 }
 
-fn lasso_json(comp: &Composition<'_>, lasso: &Lasso, regions: &[String], scope: Scope) -> Value {
+fn lasso_view(comp: &Composition<'_>, lasso: &Lasso, regions: &[String], scope: Scope) -> LassoRecord {
     let pre: Vec<(&GlobalState, &Step)> = lasso.prefix.iter().map(|(s, st)| (&s.comp, st)).collect();
     let cyc: Vec<(&GlobalState, &Step)> = lasso.cycle.iter().map(|(s, st)| (&s.comp, st)).collect();
     // The step into the cycle's first state: the prefix's last step, or (no prefix) the cycle's last.
     let into_cycle = pre.last().or(cyc.last()).map(|(_, st)| *st);
     let first_is_initial = pre.is_empty();
-    let prefix = path_json(comp, &pre, None, regions, scope);
-    let mut cycle = path_json(comp, &cyc, into_cycle, regions, scope);
+    let prefix = path_views(comp, &pre, None, regions, scope);
+    let mut cycle = path_views(comp, &cyc, into_cycle, regions, scope);
     if first_is_initial {
         // The run starts at the cycle's first state: nothing moved before it.
         if let Some(first) = cycle.first_mut() {
-            first["moved"] = Value::Null;
+            first.moved = None;
         }
     }
-    json!({ "prefix": prefix, "cycle": cycle, "cycle_closes_with": cyc.last().map(|(_, st)| describe_step(comp, st)) })
+    LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st)) }
 }
 
 struct Ctx<'a> {
@@ -158,51 +157,48 @@ impl Ctx<'_> {
             method.assumptions.push("robots of a group move together: checked once per group, with that group's propositions".into());
         }
         let claim = if robot { format!("for every robot of the team: {f}") } else { f.to_string() };
-        let (verdict, reason, evidence, files) = match &outcome {
-            Outcome::Holds { .. } => (Verdict::Holds, None, json!({ "formula": spec.text }), Vec::new()),
-            Outcome::Inconclusive { reason, .. } => {
-                (Verdict::Inconclusive, Some(reason.clone()), json!({ "formula": spec.text }), Vec::new())
+        let formula = || Evidence::Formula(FormulaEvidence { formula: spec.text.clone() });
+        let (status, evidence, files) = match &outcome {
+            Outcome::Holds { .. } => (Status::Holds, formula(), Vec::new()),
+            Outcome::Inconclusive { reason, cause, .. } => {
+                let kind = match cause {
+                    Doubt::Limit => StopKind::Limit,
+                    Doubt::Internal => StopKind::NotReproduced,
+                };
+                (Status::Inconclusive(StopReason::new(kind, reason.clone())), formula(), Vec::new())
             }
             Outcome::Violated { lasso, scope, .. } => {
                 let comp = Composition::from_teams(teams, self.regions.len()).expect("checked teams compose");
-                let l = lasso_json(&comp, lasso, &self.regions, *scope);
+                let l = lasso_view(&comp, lasso, &self.regions, *scope);
                 let group = match scope {
                     Scope::Group(g) => Some(comp.group(*g).name.clone()),
                     Scope::Team => None,
                 };
                 let file = format!("counterexamples/{}/{}.json", self.plan.name, id.replace('/', "-"));
-                let body = json!({ "obligation": id, "claim": claim, "formula": spec.text, "group": group, "lasso": l });
-                let mut text = serde_json::to_string_pretty(&body).expect("json");
-                text.push('\n');
-                self.files.push(OutputFile { path: file.clone(), contents: text });
-                let mut ev = json!({ "formula": spec.text, "lasso": l, "replayed": true });
-                if let Some(g) = group {
-                    ev["group"] = json!(g);
-                }
-                (Verdict::Refuted, None, ev, vec![file])
+                let body = LassoCounterexample {
+                    obligation: id.clone(),
+                    claim: claim.clone(),
+                    formula: spec.text.clone(),
+                    group: group.clone(),
+                    lasso: l.clone(),
+                };
+                self.files.push(OutputFile::json(file.clone(), &body));
+                let ev = LassoEvidence { formula: spec.text.clone(), group, lasso: l, replayed: true, repair: None };
+                (Status::Refuted, Evidence::Lasso(ev), vec![file])
             }
         };
-        self.obligations.push(Obligation {
-            id,
-            family: "temporal".into(),
-            claim,
-            verdict,
-            reason,
-            method,
-            evidence,
-            files,
-            plan_path: Some(plan_path),
-        });
+        self.obligations
+            .push(Obligation::new(id, Family::Temporal, claim, status, method, evidence).with_files(files).with_plan_path(plan_path));
     }
 }
 
 /// The temporal obligations (`temporal` family) and, when `sync` is asked
 /// for, the deadlock obligations, plus counterexample files and warnings.
-pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: u64) -> (Vec<Obligation>, Vec<OutputFile>, Vec<String>) {
+pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: usize) -> (Vec<Obligation>, Vec<OutputFile>, Vec<String>) {
     let mut cx = Ctx {
         plan,
         regions: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
-        max_states: max_states.min(usize::MAX as u64) as usize,
+        max_states,
         obligations: Vec::new(),
         files: Vec::new(),
         warnings: Vec::new(),
@@ -218,8 +214,10 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: u64) -> 
             }
             if cx.obligations[first..].iter().any(|o| o.verdict == Verdict::Refuted) {
                 let hint = repair_hint(&cx, team);
-                for o in cx.obligations[first..].iter_mut().filter(|o| o.verdict == Verdict::Refuted) {
-                    o.evidence["repair"] = hint.clone();
+                for o in cx.obligations[first..].iter_mut() {
+                    if let Evidence::Lasso(l) = &mut o.evidence {
+                        l.repair = Some(hint.clone());
+                    }
                 }
             }
         }
@@ -241,37 +239,39 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: u64) -> 
 /// The smallest set of extra barriers that makes the team's whole spec hold
 /// (every swarm conjunct, every robot formula, no deadlock), verified by the
 /// repair search before it is returned; or why none is suggested.
-fn repair_hint(cx: &Ctx, team: &Team) -> Value {
+fn repair_hint(cx: &Ctx, team: &Team) -> Repair {
     let mut formulas: Vec<(Formula, SpecKind)> = ltl::conjuncts(&team.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
     formulas.extend(team.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
     match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.max_states, MAX_ADDED_BARRIERS) {
         RepairOutcome::Found { added, team: fixed, runs, tried, .. } => {
-            let points: Vec<Value> = added
+            let points: Vec<AddedSyncPoint> = added
                 .iter()
                 .map(|a| {
                     let g = &fixed.groups[a.group];
                     let st = &g.lts.states[a.state];
-                    json!({ "group": g.name, "state": st.name, "region": cx.regions[st.region], "label": a.label })
+                    AddedSyncPoint {
+                        group: g.name.clone(),
+                        state: st.name.clone(),
+                        region: cx.regions[st.region].clone(),
+                        label: a.label.clone(),
+                    }
                 })
                 .collect();
-            let runs: Map<String, Value> = fixed.groups.iter().zip(runs).map(|(g, r)| (g.name.clone(), json!(r))).collect();
-            let original: Map<String, Value> =
-                team.groups.iter().map(|g| (g.name.clone(), json!(g.run.clone().unwrap_or_else(|| "(lts)".into())))).collect();
-            json!({
-                "verified": true,
-                "checked": "every swarm conjunct and robot formula holds and no deadlock is reachable on the repaired team (exhaustive, weak fairness)",
-                "added_sync_points": points,
-                "runs": runs,
-                "original_runs": original,
-                "candidates_tried": tried
-            })
+            let runs: BTreeMap<String, String> = fixed.groups.iter().zip(runs).map(|(g, r)| (g.name.clone(), r)).collect();
+            let original: BTreeMap<String, String> =
+                team.groups.iter().map(|g| (g.name.clone(), g.run.clone().unwrap_or_else(|| "(lts)".into()))).collect();
+            Repair::Found {
+                checked: "every swarm conjunct and robot formula holds and no deadlock is reachable on the repaired team (exhaustive, weak fairness)".into(),
+                added_sync_points: points,
+                runs,
+                original_runs: original,
+                candidates_tried: tried as u64,
+            }
         }
-        RepairOutcome::NotFound { tried, reason } => {
-            json!({ "verified": false, "suggestion": null, "reason": reason, "candidates_tried": tried })
-        }
-        RepairOutcome::Inconclusive { reason } => json!({ "verified": false, "suggestion": null, "reason": reason }),
+        RepairOutcome::NotFound { tried, reason } => Repair::NotFound { reason, candidates_tried: Some(tried as u64) },
+        RepairOutcome::Inconclusive { reason } => Repair::NotFound { reason, candidates_tried: None },
         RepairOutcome::NotNeeded { .. } => {
-            json!({ "verified": false, "suggestion": null, "reason": "the repair search found the spec holding (internal disagreement)" })
+            Repair::NotFound { reason: "the repair search found the spec holding (internal disagreement)".into(), candidates_tried: None }
         }
     }
 }
@@ -284,17 +284,14 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
     let comp = match Composition::new(team, cx.regions.len()) {
         Ok(c) => c,
         Err(e) => {
-            cx.obligations.push(Obligation {
+            cx.obligations.push(Obligation::new(
                 id,
-                family: "sync".into(),
-                claim: "no reachable global state in which no group can ever step again".into(),
-                verdict: Verdict::Inconclusive,
-                reason: Some(format!("the composition could not be built: {e}")),
-                method: Method::new("breadth-first reachability"),
-                evidence: json!({}),
-                files: Vec::new(),
-                plan_path: None,
-            });
+                Family::Sync,
+                DEADLOCK_CLAIM.into(),
+                Status::Inconclusive(StopReason::new(StopKind::Limit, format!("the composition could not be built: {e}"))),
+                Method::new("breadth-first reachability"),
+                Evidence::None,
+            ));
             return;
         }
     };
@@ -305,99 +302,57 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         method.states = Some(states as u64);
         method.transitions = Some(transitions as u64);
         method.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(&comp, &classes)));
-        cx.obligations.push(Obligation {
+        cx.obligations.push(Obligation::new(
             id,
-            family: "sync".into(),
-            claim: "no reachable global state in which no group can ever step again (a barrier that can never fill)".into(),
-            verdict: Verdict::Holds,
-            reason: None,
+            Family::Sync,
+            DEADLOCK_CLAIM.into(),
+            Status::Holds,
             method,
-            evidence: json!({ "starved_groups": "not analysed under the symmetry reduction" }),
-            files: Vec::new(),
-            plan_path: None,
-        });
+            Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: None }),
+        ));
         return;
     }
     let outcome = find_deadlock(&comp, cx.max_states);
     let mut method = Method::new("breadth-first reachability of the asynchronous composition; bottom SCCs (Tarjan) for starved groups");
-    let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Value {
+    let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Vec<StateRecord> {
         let mut states: Vec<(&GlobalState, &Step)> = path.iter().map(|(s, st)| (s, st)).collect();
         states.push((last, &Step::Stutter));
-        Value::Array(path_json(&comp, &states, None, &cx.regions, Scope::Team))
+        path_views(&comp, &states, None, &cx.regions, Scope::Team)
     };
-    let (verdict, reason, evidence, files) = match &outcome {
+    let (status, evidence, files) = match &outcome {
         DeadlockOutcome::Holds { states, transitions, starved } => {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
-            let st: Vec<Value> = starved
+            let st: Vec<StarvedGroup> = starved
                 .iter()
-                .map(|s| json!({ "group": comp.group(s.group).name, "waits_forever_in": comp.describe(&s.state, &cx.regions, Scope::Team).groups.iter().map(group_view_json).collect::<Map<String, Value>>() }))
+                .map(|s| StarvedGroup {
+                    group: comp.group(s.group).name.clone(),
+                    waits_forever_in: comp.describe(&s.state, &cx.regions, Scope::Team).groups.iter().map(group_place).collect(),
+                })
                 .collect();
-            (Verdict::Holds, None, json!({ "starved_groups": st }), Vec::new())
+            (Status::Holds, Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: Some(st) }), Vec::new())
         }
         DeadlockOutcome::Violated { path, deadlock, states, transitions } => {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
             let p = deadlock_path(path, deadlock);
             let file = format!("counterexamples/{}/sync-{}-deadlock.json", cx.plan.name, team.name);
-            let mut text = serde_json::to_string_pretty(&json!({ "obligation": id, "path": p })).expect("json");
-            text.push('\n');
-            cx.files.push(OutputFile { path: file.clone(), contents: text });
-            (Verdict::Refuted, None, json!({ "path": p }), vec![file])
+            cx.files.push(OutputFile::json(file.clone(), &DeadlockCounterexample { obligation: id.clone(), path: p.clone() }));
+            (Status::Refuted, Evidence::DeadlockPath(DeadlockPathEvidence { path: p }), vec![file])
         }
         DeadlockOutcome::Inconclusive { reason, states, transitions } => {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
-            (Verdict::Inconclusive, Some(reason.clone()), json!({}), Vec::new())
+            (Status::Inconclusive(StopReason::new(StopKind::Limit, reason.clone())), Evidence::None, Vec::new())
         }
     };
-    cx.obligations.push(Obligation {
-        id,
-        family: "sync".into(),
-        claim: "no reachable global state in which no group can ever step again (a barrier that can never fill)".into(),
-        verdict,
-        reason,
-        method,
-        evidence,
-        files,
-        plan_path: None,
-    });
+    cx.obligations.push(Obligation::new(id, Family::Sync, DEADLOCK_CLAIM.into(), status, method, evidence).with_files(files));
 }
+
+const DEADLOCK_CLAIM: &str = "no reachable global state in which no group can ever step again (a barrier that can never fill)";
 
 fn class_names(comp: &Composition<'_>, classes: &[Vec<usize>]) -> String {
     let names: Vec<String> =
         classes.iter().map(|c| c.iter().map(|&g| comp.group(g).name.clone()).collect::<Vec<_>>().join(" ~ ")).collect();
     names.join("; ")
-}
-
-/// The reachable global occupancies of a team, for the barrier sampling:
-/// per reachable state, per group, (from_region, to_region) (equal when AT).
-/// `None` when more than `max_states` states are reachable.
-pub fn reachable_occupancies(plan: &Plan, team: &Team, max_states: usize) -> Option<Vec<Vec<(usize, usize)>>> {
-    let comp = Composition::new(team, plan.workspace.regions.len()).ok()?;
-    let mut seen = std::collections::HashSet::new();
-    let mut queue = std::collections::VecDeque::new();
-    let init = comp.initial();
-    seen.insert(init.clone());
-    queue.push_back(init);
-    let mut occ = std::collections::BTreeSet::new();
-    while let Some(s) = queue.pop_front() {
-        occ.insert(
-            (0..comp.num_groups())
-                .map(|g| {
-                    let [a, b] = comp.group_regions(&s, g);
-                    (a, b)
-                })
-                .collect::<Vec<_>>(),
-        );
-        for (_, t) in comp.successors(&s) {
-            if seen.insert(t.clone()) {
-                if seen.len() > max_states {
-                    return None;
-                }
-                queue.push_back(t);
-            }
-        }
-    }
-    Some(occ.into_iter().collect())
 }

@@ -49,7 +49,7 @@ pub struct Capacity {
 
 /// The regions with any demand from this team, in region order.
 /// `occupancies`: per reachable global state, per group, its (from, to)
-/// regions (equal when AT), as `verify::temporal::reachable_occupancies` gives.
+/// regions (equal when AT), as `skeleton::reachable_occupancies` gives.
 pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: Option<&[Vec<(usize, usize)>]>) -> Vec<Capacity> {
     let ds = plan.robots.safety_distance;
     let mut out = Vec::new();

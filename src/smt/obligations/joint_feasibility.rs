@@ -44,7 +44,7 @@
 use super::TeamBarrierContext;
 use crate::plan::{DynamicObstacle, Robots};
 use crate::smt::smtlib::{comment_text, real, script, symbol};
-use crate::smt::{ProofObligation, RowKind, RowSlot, Semantics, EXPECTED};
+use crate::smt::{ClaimRowKind, ProofObligation, RowSlot, Semantics, EXPECTED};
 
 pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_walls: bool, context: &TeamBarrierContext) -> ProofObligation {
     let static_count = (if has_walls { 3 } else { 0 } + context.disc_count).min(3);
@@ -61,13 +61,13 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
     fastest.sort_by_key(|(i, _)| *i);
     let mut slots = Vec::new();
     for (k, o) in fastest {
-        slots.push(RowSlot { var: symbol("obs", k, &o.name), kind: RowKind::Obstacle { name: o.name.clone(), beta: o.max_speed } });
+        slots.push(RowSlot { var: symbol("obs", k, &o.name), kind: ClaimRowKind::Obstacle { name: o.name.clone(), beta: o.max_speed } });
     }
     for k in 0..robot_slots {
-        slots.push(RowSlot { var: format!("robot_{k}"), kind: RowKind::Robot });
+        slots.push(RowSlot { var: format!("robot_{k}"), kind: ClaimRowKind::Robot });
     }
     for k in 0..static_count {
-        slots.push(RowSlot { var: format!("static_{k}"), kind: RowKind::Static });
+        slots.push(RowSlot { var: format!("static_{k}"), kind: ClaimRowKind::Static });
     }
     let a = real(alpha);
     let mut body = String::new();
@@ -86,11 +86,11 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
         }
         sum_x.push(format!("(- (* {y} {ex}))"));
         sum_y.push(format!("(- (* {y} {ey}))"));
-        if let RowKind::Obstacle { beta, .. } = &s.kind {
+        if let ClaimRowKind::Obstacle { beta, .. } = &s.kind {
             sum_c.push(format!("(- (* {y} {}))", real(*beta)));
         }
     }
-    let robots_v: Vec<&RowSlot> = slots.iter().filter(|s| s.kind == RowKind::Robot).collect();
+    let robots_v: Vec<&RowSlot> = slots.iter().filter(|s| s.kind == ClaimRowKind::Robot).collect();
     for (i, p) in robots_v.iter().enumerate() {
         for q in robots_v.iter().skip(i + 1) {
             let (px, py, qx, qy) = (format!("{}_ex", p.var), format!("{}_ey", p.var), format!("{}_ex", q.var), format!("{}_ey", q.var));

@@ -19,7 +19,33 @@ pub mod wall_closest_point;
 
 use super::smtlib::finite;
 use super::{ProofObligation, SmtInputError};
-use crate::plan::{DynamicObstacle, Robots};
+use crate::plan::{DynamicObstacle, Plan, Robots, Team};
+
+/// The proof obligations of one team of a plan, in certificate order: those
+/// of [`obligations_for_team`], plus, right after `decentralized-split`, one
+/// `decentralized-split/<other team>` per other team of a different speed
+/// sharing the workspace (its robots are neighbours that apply their own
+/// share of (7)/(8)). The producer decides them with z3; `recheck`
+/// regenerates the scripts from here and runs the z3 command-line tool.
+pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofObligation>, SmtInputError> {
+    let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
+    let context =
+        TeamBarrierContext { disc_count: plan.workspace.discs.len(), robot_count: team.groups.iter().map(|g| g.robots.len()).sum() };
+    let mut obs = obligations_for_team(&plan.robots, team.max_speed, &plan.dynamic_obstacles, has_walls, &context)?;
+    let at = obs.iter().position(|o| o.id_suffix == "decentralized-split").map_or(obs.len(), |k| k + 1);
+    let cross: Vec<ProofObligation> = plan
+        .teams
+        .iter()
+        .filter(|o| o.name != team.name && o.max_speed != team.max_speed)
+        .map(|o| {
+            let mut ob = decentralized_split::build(&plan.robots, team.max_speed, o.max_speed);
+            ob.id_suffix = format!("decentralized-split/{}", o.name);
+            ob
+        })
+        .collect();
+    obs.splice(at..at, cross);
+    Ok(obs)
+}
 
 /// What else of the plan the team-level claims depend on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

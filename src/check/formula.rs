@@ -26,7 +26,16 @@ pub enum Outcome {
     /// group that violates it).
     Violated { lasso: Lasso, scope: Scope, states: usize, transitions: usize },
     /// No verdict, and why (state limit, translation or internal failure).
-    Inconclusive { reason: String, states: usize, transitions: usize },
+    Inconclusive { reason: String, cause: Doubt, states: usize, transitions: usize },
+}
+
+/// Why a formula check gave no verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Doubt {
+    /// A size limit: product states, acceptance marks, atoms.
+    Limit,
+    /// A counterexample that did not survive its replay, or no lasso where one must exist.
+    Internal,
 }
 
 impl Outcome {
@@ -46,7 +55,7 @@ impl Outcome {
 }
 
 fn inconclusive(reason: String) -> Outcome {
-    Outcome::Inconclusive { reason, states: 0, transitions: 0 }
+    Outcome::Inconclusive { reason, cause: Doubt::Limit, states: 0, transitions: 0 }
 }
 
 /// Checks `formula` over the composition of `teams` under `scope`
@@ -91,17 +100,26 @@ pub fn check_formula_with_tgba<S: AsRef<str>>(
     let (states, transitions) = (search.states, search.transitions);
     match search.result {
         Emptiness::Empty => Outcome::Holds { states, transitions },
-        Emptiness::LimitReached => {
-            Outcome::Inconclusive { reason: format!("state limit reached: more than {max_states} product states"), states, transitions }
-        }
+        Emptiness::LimitReached => Outcome::Inconclusive {
+            reason: format!("state limit reached: more than {max_states} product states"),
+            cause: Doubt::Limit,
+            states,
+            transitions,
+        },
         Emptiness::Accepting { scc, .. } => {
             let Some(lasso) = extract(&product, &scc) else {
-                return Outcome::Inconclusive { reason: "internal error: no lasso through the accepting SCC".into(), states, transitions };
+                return Outcome::Inconclusive {
+                    reason: "internal error: no lasso through the accepting SCC".into(),
+                    cause: Doubt::Internal,
+                    states,
+                    transitions,
+                };
             };
             match replay(teams, region_names, &lasso, formula, scope) {
                 Ok(()) => Outcome::Violated { lasso, scope, states, transitions },
                 Err(e) => Outcome::Inconclusive {
                     reason: format!("internal error: the counterexample failed its replay: {e}"),
+                    cause: Doubt::Internal,
                     states,
                     transitions,
                 },
@@ -139,7 +157,7 @@ pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
 ) -> Outcome {
     let num_groups: usize = teams.iter().map(|t| t.groups.len()).sum();
     let (mut states, mut transitions) = (0, 0);
-    let mut doubt: Option<String> = None;
+    let mut doubt: Option<(String, Doubt)> = None;
     let groups = teams.iter().flat_map(|t| t.groups.iter());
     for (g, group) in (0..num_groups).zip(groups) {
         let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), max_states);
@@ -148,13 +166,13 @@ pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
         match out {
             Outcome::Holds { .. } => {}
             Outcome::Violated { lasso, scope, .. } => return Outcome::Violated { lasso, scope, states, transitions },
-            Outcome::Inconclusive { reason, .. } => {
-                doubt.get_or_insert(format!("group {}: {reason}", group.name));
+            Outcome::Inconclusive { reason, cause, .. } => {
+                doubt.get_or_insert((format!("group {}: {reason}", group.name), cause));
             }
         }
     }
     match doubt {
-        Some(reason) => Outcome::Inconclusive { reason, states, transitions },
+        Some((reason, cause)) => Outcome::Inconclusive { reason, cause, states, transitions },
         None => Outcome::Holds { states, transitions },
     }
 }

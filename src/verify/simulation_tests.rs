@@ -1,5 +1,14 @@
-use super::*;
-use crate::cert::model::Verdict;
+use super::simulation::*;
+use crate::cert::evidence::{Evidence, SimulationEvidence};
+use crate::cert::model::{Family, Verdict};
+use crate::simulation::*;
+
+fn sim(o: &crate::cert::model::Obligation) -> &SimulationEvidence {
+    match &o.evidence {
+        Evidence::Simulation(e) => e,
+        other => panic!("{}: not simulation evidence: {other:?}", o.id),
+    }
+}
 
 fn spec(name: &str) -> crate::plan::Plan {
     let path = format!("{}/specs/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -18,7 +27,7 @@ fn figures_for_specs() {
         for t in 0..plan.teams.len() {
             let (obs, files) = team_obligations(&plan, &report, t, 0.99);
             for o in &obs {
-                println!("{name} {} {:?} {}", o.id, o.verdict, o.evidence);
+                println!("{name} {} {:?} {:?}", o.id, o.verdict, o.evidence);
             }
             for (f, text) in &files {
                 println!("FILE {f}: {}", &text[..text.len().min(600)]);
@@ -74,8 +83,8 @@ fn specs_give_five_obligations_per_team_deterministically() {
             assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap(), "{name}: not deterministic");
             assert_eq!(fa, fb);
             for o in &a {
-                assert_eq!(o.family, "simulation");
-                assert_eq!(o.evidence["runs"], 2);
+                assert_eq!(o.family, Family::Simulation);
+                assert_eq!(sim(o).runs, 2);
                 assert!(o.method.assumptions.iter().any(|s| s.contains("that distribution only")));
                 assert!(matches!(o.verdict, Verdict::Statistical | Verdict::Refuted | Verdict::Inconclusive), "{}: {:?}", o.id, o.reason);
             }
@@ -92,12 +101,13 @@ fn a_working_plan_is_statistical_with_no_failures() {
     assert_eq!(obs.len(), 5);
     let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
     for o in &obs {
-        assert_eq!(o.verdict, Verdict::Statistical, "{} {}", o.id, o.evidence);
-        assert_eq!(o.evidence["failures"], 0);
-        let ub = o.evidence["upper_bound"].as_f64().unwrap();
+        assert_eq!(o.verdict, Verdict::Statistical, "{} {:?}", o.id, o.evidence);
+        let e = sim(o);
+        assert_eq!(e.bound.failures, 0);
+        let ub = e.bound.upper_bound;
         assert!((ub - bound).abs() < 1e-8, "{ub} vs {bound}");
-        assert!(o.evidence["min_distance"].as_f64().unwrap() >= 0.1 - 1e-6);
-        assert!(o.evidence["transitions_completed"].as_u64().unwrap() >= 2 * 2 * runs as u64);
+        assert!(e.min_distance.unwrap() >= 0.1 - 1e-6);
+        assert!(e.transitions_completed >= 2 * 2 * runs as u64);
     }
 }
 
@@ -108,10 +118,10 @@ fn a_huge_dt_is_refuted_with_a_replayed_counterexample() {
     let refuted: Vec<&str> = obs.iter().filter(|o| o.verdict == Verdict::Refuted).map(|o| o.id.as_str()).collect();
     assert!(refuted.contains(&"simulation/t/wall-clearance") || refuted.contains(&"simulation/t/region-invariance"), "{refuted:?}");
     for o in obs.iter().filter(|o| o.verdict == Verdict::Refuted) {
-        assert_eq!(o.evidence["replayed"], true);
+        assert!(sim(o).counterexample.as_ref().is_some_and(|c| c.replayed));
         let name = &o.files[0];
         let (_, text) = files.iter().find(|(f, _)| f == name).expect("file for refuted obligation");
-        assert_eq!(recheck_counterexample(&plan, text), Ok(Recheck::Confirmed));
+        assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
     }
 }
 
@@ -125,11 +135,11 @@ fn a_tampered_counterexample_fails_the_recheck() {
     let x = doc["robots"][0]["position"][0].as_f64().unwrap();
     doc["robots"][0]["position"][0] = serde_json::json!(x + 0.01);
     let tampered = serde_json::to_string(&doc).unwrap();
-    assert!(matches!(recheck_counterexample(&plan, &tampered), Ok(Recheck::NotReproduced { .. })));
+    assert!(matches!(replay_counterexample(&plan, &tampered), Ok(ReplayOutcome::NotReproduced { .. })));
     let mut doc2: serde_json::Value = serde_json::from_str(text).unwrap();
     doc2["step"] = serde_json::json!(doc2["step"].as_u64().unwrap() + 1);
-    assert!(matches!(recheck_counterexample(&plan, &serde_json::to_string(&doc2).unwrap()), Ok(Recheck::NotReproduced { .. })));
-    assert!(recheck_counterexample(&plan, "{}").is_err());
+    assert!(matches!(replay_counterexample(&plan, &serde_json::to_string(&doc2).unwrap()), Ok(ReplayOutcome::NotReproduced { .. })));
+    assert!(replay_counterexample(&plan, "{}").is_err());
 }
 
 #[test]
@@ -153,5 +163,5 @@ fn a_wall_between_robot_and_goal_is_a_progress_failure() {
     assert_eq!(verdict("wall-clearance"), Some(Verdict::Statistical));
     let (_, text) = files.iter().find(|(f, _)| f == "simulation-t-progress.json").expect("progress file");
     assert!(text.contains("deadlock") || text.contains("horizon not completed"), "{text}");
-    assert_eq!(recheck_counterexample(&plan, text), Ok(Recheck::Confirmed));
+    assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
 }

@@ -15,13 +15,13 @@
 use std::collections::BTreeMap;
 
 use super::obligations::wall_closest_point::prefix;
-use super::{ClosestPointRule, ObstacleRow, RowKind, Semantics, WallCase};
+use super::{ClaimRowKind, ClosestPointRule, ObstacleRow, Semantics, WallCase};
 use crate::geom::{Segment, Vec2};
 use crate::plan::SpeedNorm;
 
 /// The re-checker's verdict on a model.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Recheck {
+pub enum ModelCheck {
     /// The claim fails at the model values; what fails, in words.
     Confirmed(String),
     /// The model does not refute the claim numerically (why).
@@ -55,7 +55,7 @@ fn get(model: &BTreeMap<String, String>, key: &str) -> Result<f64, String> {
 }
 
 /// Re-evaluates `semantics` at `model`.
-pub fn recheck(semantics: &Semantics, model: &BTreeMap<String, String>) -> Recheck {
+pub fn check_model(semantics: &Semantics, model: &BTreeMap<String, String>) -> ModelCheck {
     let result = match semantics {
         Semantics::FeasibilityBound { safety_distance, gamma, alpha, obstacles } => {
             feasibility_bound(*safety_distance, *gamma, *alpha, obstacles, model)
@@ -68,11 +68,11 @@ pub fn recheck(semantics: &Semantics, model: &BTreeMap<String, String>) -> Reche
             soundness(*safety_distance, *gamma, *beta, *norm, *row, model)
         }
         Semantics::JointFeasibilityStatic => {
-            Ok(Recheck::NotConfirmed("u = 0 satisfies every row with h >= 0: no model can refute this claim".into()))
+            Ok(ModelCheck::NotConfirmed("u = 0 satisfies every row with h >= 0: no model can refute this claim".into()))
         }
         Semantics::JointFeasibility { safety_distance, gamma, alpha, slots } => joint(*safety_distance, *gamma, *alpha, slots, model),
     };
-    result.unwrap_or_else(Recheck::NotConfirmed)
+    result.unwrap_or_else(ModelCheck::NotConfirmed)
 }
 
 fn barrier(gamma: f64, d: f64, n: f64) -> (f64, f64) {
@@ -86,18 +86,18 @@ fn feasibility_bound(
     alpha: f64,
     obstacles: &[(String, String, f64)],
     model: &BTreeMap<String, String>,
-) -> Result<Recheck, String> {
+) -> Result<ModelCheck, String> {
     let (dx, dy) = (get(model, "dx")?, get(model, "dy")?);
     let n = dx.hypot(dy);
     let (h, b) = barrier(gamma, d, n);
     if h < -REL * (1.0 + d) {
-        return Ok(Recheck::NotConfirmed(format!("h = {h} < 0: outside the safe set")));
+        return Ok(ModelCheck::NotConfirmed(format!("h = {h} < 0: outside the safe set")));
     }
     let tol = REL * (1.0 + n) * (1.0 + alpha + b.abs());
     for (_, name, beta) in obstacles {
         let rhs = b - n * beta;
         if rhs < -n * alpha - tol {
-            return Ok(Recheck::Confirmed(format!(
+            return Ok(ModelCheck::Confirmed(format!(
                 "obstacle '{name}' (beta = {beta}, alpha = {alpha}): at dp = ({dx}, {dy}), \
                  h = {h}: b - ||dp|| beta = {rhs} < -||dp|| alpha = {}",
                 -n * alpha
@@ -105,19 +105,19 @@ fn feasibility_bound(
         }
         let best = -alpha * (dx.abs() + dy.abs());
         if best > rhs + tol {
-            return Ok(Recheck::Confirmed(format!(
+            return Ok(ModelCheck::Confirmed(format!(
                 "obstacle '{name}' (beta = {beta}): at dp = ({dx}, {dy}) no u in the box satisfies (9): \
                  min -dp^T u = {best} > {rhs}"
             )));
         }
     }
-    Ok(Recheck::NotConfirmed(format!("every obstacle's bound holds at dp = ({dx}, {dy})")))
+    Ok(ModelCheck::NotConfirmed(format!("every obstacle's bound holds at dp = ({dx}, {dy})")))
 }
 
-fn decentralized_split(gamma: f64, d: f64, ai: f64, aj: f64, model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+fn decentralized_split(gamma: f64, d: f64, ai: f64, aj: f64, model: &BTreeMap<String, String>) -> Result<ModelCheck, String> {
     let (n, uix, ujx) = (get(model, "n")?, get(model, "uix")?, get(model, "ujx")?);
     if n <= 0.0 {
-        return Ok(Recheck::NotConfirmed("||dp|| <= 0".into()));
+        return Ok(ModelCheck::NotConfirmed("||dp|| <= 0".into()));
     }
     let (h, b) = barrier(gamma, d, n);
     let tol = REL * (1.0 + n) * (1.0 + uix.abs() + ujx.abs() + b.abs());
@@ -125,9 +125,9 @@ fn decentralized_split(gamma: f64, d: f64, ai: f64, aj: f64, model: &BTreeMap<St
     let r8 = n * ujx <= aj / (ai + aj) * b + tol;
     let big_b = (n * (uix - ujx)) / n + gamma * h * h * h;
     if r7 && r8 && big_b < -tol {
-        Ok(Recheck::Confirmed(format!("dp = ({n}, 0), u_i.x = {uix}, u_j.x = {ujx} satisfy (7), (8) but B = {big_b}")))
+        Ok(ModelCheck::Confirmed(format!("dp = ({n}, 0), u_i.x = {uix}, u_j.x = {ujx} satisfy (7), (8) but B = {big_b}")))
     } else {
-        Ok(Recheck::NotConfirmed(format!("(7) holds: {r7}, (8) holds: {r8}, B = {big_b}")))
+        Ok(ModelCheck::NotConfirmed(format!("(7) holds: {r7}, (8) holds: {r8}, B = {big_b}")))
     }
 }
 
@@ -138,7 +138,7 @@ fn closest(rule: ClosestPointRule, seg: &Segment, p: Vec2) -> Vec2 {
     }
 }
 
-fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<String, String>) -> Result<ModelCheck, String> {
     let mut notes = Vec::new();
     for &case in cases {
         let pre = prefix(case);
@@ -163,7 +163,7 @@ fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<Str
                 let x = Vec2::new(t.clamp(0.0, 1.0) * l, 0.0);
                 let dist = (p - x).norm();
                 if dist < d - tol {
-                    return Ok(Recheck::Confirmed(format!(
+                    return Ok(ModelCheck::Confirmed(format!(
                         "wall of length {l}, robot at ({}, {}): ||p - C|| = {} >= D_s but the \
                          point X = ({}, 0) of the wall is at {dist} < D_s = {d}",
                         p.x,
@@ -189,7 +189,7 @@ fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<Str
                 let s = 1e-6 * scale / un;
                 let rate = (seg.distance_to_point(p + u * s) - seg.distance_to_point(p)) / s;
                 if rate < -1e-4 * un {
-                    return Ok(Recheck::Confirmed(format!(
+                    return Ok(ModelCheck::Confirmed(format!(
                         "wall of length {l}, robot at ({}, {}) with u = ({}, {}) satisfying the row \
                          of C = ({}, {}): the distance to the wall changes at rate {rate} < 0",
                         p.x, p.y, u.x, u.y, c.x, c.y
@@ -199,7 +199,7 @@ fn wall(d: f64, rule: ClosestPointRule, cases: &[WallCase], model: &BTreeMap<Str
             }
         }
     }
-    Ok(Recheck::NotConfirmed(notes.join("; ")))
+    Ok(ModelCheck::NotConfirmed(notes.join("; ")))
 }
 
 fn soundness(
@@ -209,13 +209,13 @@ fn soundness(
     norm: SpeedNorm,
     row: ObstacleRow,
     model: &BTreeMap<String, String>,
-) -> Result<Recheck, String> {
+) -> Result<ModelCheck, String> {
     let dp = Vec2::new(get(model, "dx")?, get(model, "dy")?);
     let u = Vec2::new(get(model, "ux")?, get(model, "uy")?);
     let vel = Vec2::new(get(model, "vx")?, get(model, "vy")?);
     let n = dp.norm();
     if n <= 0.0 {
-        return Ok(Recheck::NotConfirmed("||dp|| = 0".into()));
+        return Ok(ModelCheck::NotConfirmed("||dp|| = 0".into()));
     }
     let (h, b) = barrier(gamma, d, n);
     let mag = 1.0 + u.amax() + vel.amax() + beta;
@@ -231,17 +231,17 @@ fn soundness(
     };
     let big_b = dp.dot(&(u - vel)) / n + gamma * h * h * h;
     if h >= -REL * (1.0 + d) && row_ok && vel_ok && big_b < -tol / n.max(REL) {
-        Ok(Recheck::Confirmed(format!(
+        Ok(ModelCheck::Confirmed(format!(
             "dp = ({}, {}), u = ({}, {}) satisfies the row, obstacle velocity v = ({}, {}) is \
              allowed, but B = {big_b} < 0",
             dp.x, dp.y, u.x, u.y, vel.x, vel.y
         )))
     } else {
-        Ok(Recheck::NotConfirmed(format!("h = {h}, row holds: {row_ok}, velocity allowed: {vel_ok}, B = {big_b}")))
+        Ok(ModelCheck::NotConfirmed(format!("h = {h}, row holds: {row_ok}, velocity allowed: {vel_ok}, B = {big_b}")))
     }
 }
 
-fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTreeMap<String, String>) -> Result<Recheck, String> {
+fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTreeMap<String, String>) -> Result<ModelCheck, String> {
     // Rows a^T u <= c, built from the objects' positions (robot i at the origin).
     let mut rows: Vec<(Vec2, f64)> = Vec::new();
     let mut robot_positions: Vec<Vec2> = Vec::new();
@@ -250,32 +250,32 @@ fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTree
         let e = Vec2::new(get(model, &format!("{}_ex", s.var))?, get(model, &format!("{}_ey", s.var))?);
         let en = e.norm();
         if (en - 1.0).abs() > 1e-6 {
-            return Ok(Recheck::NotConfirmed(format!("{}: direction of length {en}", s.var)));
+            return Ok(ModelCheck::NotConfirmed(format!("{}: direction of length {en}", s.var)));
         }
         let object = -(e / en) * d;
         let dp = -object;
         let n = dp.norm();
         let (_, b) = barrier(gamma, d, n);
         let c = match &s.kind {
-            RowKind::Obstacle { beta, .. } => b - n * beta,
-            RowKind::Robot => alpha / (alpha + alpha) * b,
-            RowKind::Static => b,
+            ClaimRowKind::Obstacle { beta, .. } => b - n * beta,
+            ClaimRowKind::Robot => alpha / (alpha + alpha) * b,
+            ClaimRowKind::Static => b,
         };
         rows.push((-dp, c));
         let what = match &s.kind {
-            RowKind::Obstacle { name, beta } => format!("obstacle '{name}' (beta {beta})"),
-            RowKind::Robot => {
+            ClaimRowKind::Obstacle { name, beta } => format!("obstacle '{name}' (beta {beta})"),
+            ClaimRowKind::Robot => {
                 robot_positions.push(object);
                 "robot".to_string()
             }
-            RowKind::Static => "wall/disc point".to_string(),
+            ClaimRowKind::Static => "wall/disc point".to_string(),
         };
         layout.push(format!("{what} at ({:.6}, {:.6})", object.x, object.y));
     }
     for (i, p) in robot_positions.iter().enumerate() {
         for q in robot_positions.iter().skip(i + 1) {
             if (p - q).norm() < d * (1.0 - 1e-9) {
-                return Ok(Recheck::NotConfirmed("two robot neighbours closer than D_s".into()));
+                return Ok(ModelCheck::NotConfirmed("two robot neighbours closer than D_s".into()));
             }
         }
     }
@@ -299,12 +299,12 @@ fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTree
     }
     let tol = REL * (1.0 + alpha + d);
     if best > tol {
-        Ok(Recheck::Confirmed(format!(
+        Ok(ModelCheck::Confirmed(format!(
             "robot at (0, 0) with {}: every u with ||u||_inf <= {alpha} violates some row by at \
              least {best}",
             layout.join(", ")
         )))
     } else {
-        Ok(Recheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
+        Ok(ModelCheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
     }
 }

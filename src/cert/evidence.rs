@@ -1,0 +1,604 @@
+//! The evidence of an obligation, typed: one [`Evidence`] variant per kind of
+//! finding (lasso, deadlock path, SMT answer, statistical counts, QP
+//! infeasibility certificate, geometry measurement, capacity placement,
+//! simulation runs, ...), and the counterexample files written beside the
+//! certificate.
+//!
+//! These are wire types (serde, and `schemars` for the JSON Schema that
+//! `swarmcheck schema certificate` prints): producers in `verify` build them,
+//! renderers (`cert::report`, `cert::junit`, `cert::sarif`) and `recheck` read
+//! them by type. No other module reads evidence, and no one reads it by
+//! string key. Evidence is internally tagged by `kind`; a lasso sits under
+//! the key `lasso` with `prefix` and `cycle` (the certificate format's stable
+//! core). Floats are rounded by [`super::model::round`] when the producer
+//! builds them, so that snapshots do not depend on a solver's last bits.
+
+use std::collections::BTreeMap;
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+/// A point in the plan's coordinates (metres), rounded.
+pub type Xy = [f64; 2];
+
+/// The evidence of one obligation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Evidence {
+    /// Nothing beyond the method (an obligation that could not be decided or stated).
+    None,
+    /// `geometry/adjacency/<team>/<group>`: the steps between regions that have no passage.
+    Adjacency(AdjacencyEvidence),
+    /// `geometry/declared-adjacency`: declared edges the geometry does not support.
+    DeclaredAdjacency(DeclaredAdjacencyEvidence),
+    /// `geometry/goal-clearance/<region>`: the measured distances.
+    GoalClearance(GoalClearanceEvidence),
+    /// `geometry/capacity/<team>/<region>`: the demand and the placement or packing bound.
+    Capacity(CapacityEvidence),
+    /// `geometry/roadmap`: the roadmap's faults.
+    Roadmap(RoadmapEvidence),
+    /// A temporal formula that holds (or could not be decided).
+    Formula(FormulaEvidence),
+    /// A temporal formula refuted by a replayed lasso.
+    Lasso(LassoEvidence),
+    /// `sync/<team>/deadlock` holds: the groups that may starve.
+    DeadlockFree(DeadlockFreeEvidence),
+    /// `sync/<team>/deadlock` refuted: a path to a state where no group can step.
+    DeadlockPath(DeadlockPathEvidence),
+    /// A symbolic barrier obligation decided by z3.
+    Smt(SmtEvidence),
+    /// `barrier/<team>/sampled/<property>`: sampled configurations.
+    Sampled(SampledEvidence),
+    /// `barrier/<team>/worst-case/<property>`: a violation the search found.
+    WorstCase(WorstCaseEvidence),
+    /// `barrier/<team>/deadlock-precondition`.
+    DeadlockPrecondition(DeadlockPreconditionEvidence),
+    /// `barrier/<team>/roadmap-coverage`.
+    RoadmapCoverage(RoadmapCoverageEvidence),
+    /// `simulation/<team>/<check>`: closed-loop runs.
+    Simulation(SimulationEvidence),
+}
+
+impl Evidence {
+    /// The Clopper-Pearson bound this evidence rests on, for statistical kinds.
+    pub fn bound(&self) -> Option<&Bound> {
+        match self {
+            Evidence::Sampled(e) => Some(&e.bound),
+            Evidence::DeadlockPrecondition(e) => Some(&e.bound),
+            Evidence::RoadmapCoverage(e) => Some(&e.bound),
+            Evidence::Simulation(e) => Some(&e.bound),
+            _ => None,
+        }
+    }
+
+    /// The lasso of a refuted temporal obligation.
+    pub fn lasso(&self) -> Option<&LassoEvidence> {
+        match self {
+            Evidence::Lasso(l) => Some(l),
+            _ => None,
+        }
+    }
+}
+
+/// An exact Clopper-Pearson upper bound on a failure probability: `failures`
+/// failures (undecided trials included) in `trials` checked trials.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Bound {
+    pub trials: u64,
+    pub failures: u64,
+    pub confidence: f64,
+    pub upper_bound: f64,
+}
+
+// ---------------------------------------------------------------------------
+// Geometry
+
+/// Why two regions are or are not joined by a passage.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "link", rename_all = "kebab-case")]
+pub enum RegionLink {
+    /// A passable opening: its best point and that point's clearance.
+    Passable { regions: [String; 2], opening: [Xy; 2], passage_point: Xy, clearance: f64 },
+    /// The shared boundary is too narrow for the safety distance (best clearance given) or walled (none).
+    Blocked { regions: [String; 2], best_clearance: Option<f64>, shared_length: f64 },
+    /// No shared boundary stretch of positive length.
+    Disjoint { regions: [String; 2] },
+}
+
+impl RegionLink {
+    pub fn regions(&self) -> &[String; 2] {
+        match self {
+            RegionLink::Passable { regions, .. } | RegionLink::Blocked { regions, .. } | RegionLink::Disjoint { regions } => regions,
+        }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct NonAdjacentStep {
+    /// Region names of the step.
+    pub from: String,
+    pub to: String,
+    /// The group's state names of the step (as lassos show them).
+    pub states: [String; 2],
+    pub link: RegionLink,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AdjacencyEvidence {
+    pub steps: u64,
+    pub non_adjacent_steps: Vec<NonAdjacentStep>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeclaredAdjacencyEvidence {
+    pub declared: u64,
+    pub unsupported: Vec<RegionLink>,
+    /// The pairs of regions the geometry joins.
+    pub derived: Vec<[String; 2]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GoalClearanceEvidence {
+    pub goal: Xy,
+    /// Whether the plan gives the goal (else the point farthest from the region's boundary).
+    pub declared: bool,
+    pub wall_distance: f64,
+    pub edge_distance: f64,
+    pub required: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CapacityEvidence {
+    pub demand: u64,
+    /// Groups of the team in the region in a state of greatest demand.
+    pub groups: Vec<String>,
+    /// Whether the demand is that of a reachable global state (else the static bound).
+    pub reachable: bool,
+    pub fit: CapacityFit,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "outcome", rename_all = "kebab-case")]
+pub enum CapacityFit {
+    /// A placement of `demand` robot centres, pairwise and from obstacles at least the safety distance apart.
+    Placement { placement: Vec<Xy> },
+    /// The disk-packing bound: at most `packing_bound` robots fit.
+    TooSmall { packing_bound: u64 },
+    /// Neither: the lattice placed `placed`, the bound allows `packing_bound`.
+    Unknown { placed: u64, packing_bound: u64 },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "fault", rename_all = "kebab-case")]
+pub enum RoadmapFaultRecord {
+    NodeTooClose { node: String, clearance: f64 },
+    EdgeTooClose { from: String, to: String, clearance: f64 },
+    Disconnected { nodes: Vec<String> },
+    GoalSeesNoNode { region: String },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RoadmapEvidence {
+    pub nodes: u64,
+    pub edges: u64,
+    pub faults: Vec<RoadmapFaultRecord>,
+}
+
+// ---------------------------------------------------------------------------
+// Temporal and sync
+
+/// Where one group is in a global state (the certificate format's lasso state).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(untagged)]
+pub enum GroupPlace {
+    At {
+        at: String,
+        region: String,
+        /// Waiting at a barrier that has not released yet.
+        #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+        waiting: bool,
+    },
+    Moving {
+        moving: [String; 2],
+        regions: [String; 2],
+    },
+}
+
+/// One global state of a run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StateRecord {
+    /// The step that led here, in words (null for a run's first state).
+    pub moved: Option<String>,
+    /// Every group of the scope, by name.
+    pub groups: BTreeMap<String, GroupPlace>,
+    /// The sorted propositions that hold.
+    #[serde(rename = "true")]
+    pub true_props: Vec<String>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct LassoRecord {
+    pub prefix: Vec<StateRecord>,
+    pub cycle: Vec<StateRecord>,
+    /// The step from the cycle's last state back to its first.
+    pub cycle_closes_with: Option<String>,
+}
+
+impl LassoRecord {
+    pub fn states(&self) -> impl Iterator<Item = &StateRecord> {
+        self.prefix.iter().chain(self.cycle.iter())
+    }
+    pub fn len(&self) -> usize {
+        self.prefix.len() + self.cycle.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FormulaEvidence {
+    /// The formula as the plan writes it.
+    pub formula: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct LassoEvidence {
+    pub formula: String,
+    /// For robot formulas: the group whose propositions violate it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub group: Option<String>,
+    pub lasso: LassoRecord,
+    /// Replayed against the composition rules and the formula's direct semantics before it was written.
+    pub replayed: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repair: Option<Repair>,
+}
+
+/// A barrier added by a suggested repair.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct AddedSyncPoint {
+    pub group: String,
+    pub state: String,
+    pub region: String,
+    pub label: String,
+}
+
+/// A repair hint for a team whose spec is refuted.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "outcome", rename_all = "kebab-case")]
+pub enum Repair {
+    /// Extra barriers with which the whole spec holds, verified by the full checker.
+    Found {
+        checked: String,
+        added_sync_points: Vec<AddedSyncPoint>,
+        /// The corrected runs, by group.
+        runs: BTreeMap<String, String>,
+        /// The runs as the plan writes them, by group.
+        original_runs: BTreeMap<String, String>,
+        candidates_tried: u64,
+    },
+    /// No repair within the search's bounds.
+    NotFound { reason: String, candidates_tried: Option<u64> },
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StarvedGroup {
+    pub group: String,
+    /// A state of the bottom SCC in which the group waits forever.
+    pub waits_forever_in: BTreeMap<String, GroupPlace>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeadlockFreeEvidence {
+    /// Groups that can wait forever in a bottom SCC; `null` when not analysed (symmetry reduction).
+    pub starved_groups: Option<Vec<StarvedGroup>>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeadlockPathEvidence {
+    /// From the initial state to the deadlocked one (its `moved` says it repeats).
+    pub path: Vec<StateRecord>,
+}
+
+// ---------------------------------------------------------------------------
+// Symbolic barrier obligations
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SmtEvidence {
+    /// The SMT-LIB2 script, relative to the output root.
+    pub script: String,
+    pub answer: SmtAnswer,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "z3", rename_all = "lowercase")]
+pub enum SmtAnswer {
+    /// The negated claim is unsatisfiable: proved.
+    Unsat,
+    /// A model of the negated claim, re-checked numerically.
+    Sat { model: BTreeMap<String, String>, explanation: String },
+    /// No answer (unknown or limit).
+    Unknown,
+}
+
+// ---------------------------------------------------------------------------
+// Barrier campaigns
+
+/// The move a configuration was sampled for.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+pub struct MoveRef {
+    pub group: String,
+    pub from: String,
+    pub to: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct GroupOccupancy {
+    pub group: String,
+    pub from: String,
+    pub to: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PlacedRobot {
+    pub name: String,
+    pub group: String,
+    pub position: Xy,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PlacedObstacle {
+    pub name: String,
+    pub position: Xy,
+}
+
+/// A sampled configuration: the move, where the other groups are, positions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename = "BarrierConfiguration")]
+pub struct Configuration {
+    #[serde(rename = "move")]
+    pub mv: MoveRef,
+    pub occupancy: Vec<GroupOccupancy>,
+    pub robots: Vec<PlacedRobot>,
+    pub obstacles: Vec<PlacedObstacle>,
+}
+
+/// One row of a Farkas combination: `a . u <= b` with multiplier `y >= 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FarkasTermRecord {
+    /// The row's kind as the controller names it (e.g. `Robot(1)`, `Wall(0)`, `Obstacle(0)`).
+    pub row: String,
+    pub a: Xy,
+    pub b: f64,
+    pub y: f64,
+}
+
+/// A certificate that one robot's QP is infeasible: no input in the speed
+/// box satisfies the rows (`-sum y b - alpha ||sum y a||_1 > 0`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FarkasEvidence {
+    pub robot: String,
+    pub margin: f64,
+    pub terms: Vec<FarkasTermRecord>,
+}
+
+/// What the independent re-check said of a recorded configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct EntryRecheck {
+    pub confirmed: bool,
+    /// The re-solved margin, when the violation was reproduced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// Why the violation was not reproduced.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+/// One configuration in a barrier counterexample file.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConfigurationEntry {
+    /// The sample index (null for the worst-case search's structured cases).
+    pub sample: Option<u64>,
+    pub origin: String,
+    pub configuration: Configuration,
+    /// The property's margin (negative: violated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// The robot the margin is about.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robot: Option<String>,
+    /// The controller's inputs, per robot.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub inputs: Vec<Xy>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub farkas: Vec<FarkasEvidence>,
+    /// Robots stopped by a wall before their goal (deadlock precondition).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stopped: Vec<String>,
+    /// The robot whose start the roadmap does not cover (roadmap coverage).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub start: Option<String>,
+    pub recheck: EntryRecheck,
+}
+
+/// A barrier counterexample file (`counterexamples/<plan>/barrier-<team>-<what>.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BarrierCounterexample {
+    pub plan: String,
+    pub team: String,
+    pub property: String,
+    pub configurations: Vec<ConfigurationEntry>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct WorstMargin {
+    pub margin: f64,
+    pub sample: u64,
+}
+
+/// What the worst-case search found for one property.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct WorstCaseSearch {
+    pub structured_cases: u64,
+    pub evaluations: u64,
+    pub worst_margin: Option<f64>,
+    pub worst_origin: Option<String>,
+    pub violation_found: bool,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SampledEvidence {
+    /// Configurations generated (after placement).
+    pub samples: u64,
+    pub samples_requested: u64,
+    pub placement_failures: u64,
+    pub moves: u64,
+    pub unreachable_moves: u64,
+    /// Samples the property was checked on (failures and undecided included).
+    pub failures: u64,
+    pub undecided: u64,
+    pub bound: Bound,
+    pub worst_margins: Vec<WorstMargin>,
+    pub worst_case: WorstCaseSearch,
+    /// The counterexample file of the first failures, and how many of them the re-check confirmed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_failures: Option<FailureFile>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FailureFile {
+    /// Relative to the output root.
+    pub file: String,
+    pub listed: u64,
+    pub confirmed: u64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct WorstCaseEvidence {
+    pub margin: f64,
+    pub origin: String,
+    pub structured_cases: u64,
+    pub evaluations: u64,
+    /// Relative to the output root.
+    pub counterexample: String,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeadlockPreconditionEvidence {
+    pub samples: u64,
+    /// Sampled configurations with a robot stopped by the barrier.
+    pub stopped: u64,
+    pub stopped_behind_wall_unmitigated: u64,
+    pub structured_wall_before_goal_stopped: u64,
+    pub structured_unmitigated: u64,
+    pub roadmap: bool,
+    pub bound: Bound,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_failures: Option<FailureFile>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ClearanceFaultRecord {
+    pub what: String,
+    pub clearance: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RoadmapCoverageEvidence {
+    pub nodes: u64,
+    pub edges: u64,
+    pub clearance_faults: Vec<ClearanceFaultRecord>,
+    pub moves_whose_goal_sees_no_node: Vec<MoveRef>,
+    /// Over the sampled starts of the moving group.
+    pub bound: Bound,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_failures: Option<FailureFile>,
+}
+
+// ---------------------------------------------------------------------------
+// Simulation
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimulationEvidence {
+    pub runs: u64,
+    pub unplaced_runs: u64,
+    /// Over the placed runs.
+    pub bound: Bound,
+    pub steps_simulated: u64,
+    pub qp_solves: u64,
+    pub transitions_completed: u64,
+    /// Transitions each group must complete, by group.
+    pub horizon_transitions: BTreeMap<String, u64>,
+    pub max_steps: u64,
+    pub dt: f64,
+    pub min_distance: Option<f64>,
+    pub min_wall_distance: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub counterexample: Option<SimulationFailure>,
+}
+
+/// The first failing run of a simulation check.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimulationFailure {
+    pub run: u64,
+    pub step: u64,
+    pub detail: String,
+    /// Relative to the output root.
+    pub file: String,
+    /// Whether the replay from the run's seed reproduced it.
+    pub replayed: bool,
+}
+
+/// Where a group is at a simulation failure.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimulatedGroup {
+    pub team: String,
+    pub group: String,
+    #[serde(flatten)]
+    pub place: GroupPlace,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimulatedRobot {
+    pub name: String,
+    pub team: String,
+    pub group: String,
+    pub position: Xy,
+}
+
+/// A simulation counterexample file (`counterexamples/<plan>/simulation-<team>-<check>.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct SimulationCounterexample {
+    pub obligation: String,
+    pub plan: String,
+    pub team: String,
+    pub check: String,
+    pub seed: u64,
+    pub run: u64,
+    pub rng: String,
+    pub step: u64,
+    pub time: f64,
+    pub detail: String,
+    pub culprits: Vec<String>,
+    pub robots: Vec<SimulatedRobot>,
+    pub obstacles: Vec<Xy>,
+    pub groups: Vec<SimulatedGroup>,
+}
+
+/// A temporal counterexample file (`counterexamples/<plan>/temporal-....json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct LassoCounterexample {
+    pub obligation: String,
+    pub claim: String,
+    pub formula: String,
+    pub group: Option<String>,
+    pub lasso: LassoRecord,
+}
+
+/// A deadlock counterexample file (`counterexamples/<plan>/sync-<team>-deadlock.json`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeadlockCounterexample {
+    pub obligation: String,
+    pub path: Vec<StateRecord>,
+}

@@ -1,0 +1,284 @@
+//! report.html: the same sections as report.md with the workspace drawn
+//! (see `svg`), self-contained (inline CSS and SVG, no links).
+
+use std::fmt::Write;
+
+use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
+use super::view::EvidenceView;
+use super::{
+    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, read_lasso_against,
+    repair_sentence, why,
+};
+use crate::cert::evidence::{LassoRecord, Repair};
+use crate::cert::model::{Certificate, Obligation, Verdict};
+use crate::geom::Vec2;
+use crate::plan::Plan;
+
+pub(super) fn esc(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Escapes `s` and turns `code` spans (as written in the shared sentences) into `<code>`.
+fn code_spans(s: &str) -> String {
+    let parts: Vec<&str> = s.split('`').collect();
+    if parts.len().is_multiple_of(2) {
+        return esc(s);
+    }
+    parts.iter().enumerate().map(|(i, p)| if i % 2 == 1 { format!("<code>{}</code>", esc(p)) } else { esc(p) }).collect()
+}
+
+fn badge(v: Verdict) -> String {
+    format!("<span class=\"badge v-{}\">{}</span>", v.as_str(), v.as_str())
+}
+
+/// Plan coordinates to SVG pixels (y up in the plan, down in SVG).
+const CSS: &str = "body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;margin:24px;color:#222;max-width:1150px}\
+h1{margin-bottom:4px}h2{border-bottom:1px solid #ddd;padding-bottom:4px;margin-top:32px}\
+table{border-collapse:collapse;margin:8px 0}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left;vertical-align:top;font-size:14px}\
+th{background:#f3f3f3}code{background:#f4f4f4;padding:1px 4px;border-radius:3px}pre{background:#f6f6f6;padding:8px;overflow:auto}\
+.badge{display:inline-block;padding:1px 8px;border-radius:10px;color:#fff;font-weight:bold;font-size:13px}\
+.v-holds,.v-proved,.v-certified{background:#2e7d32}.v-statistical{background:#1565c0}.v-refuted{background:#c62828}.v-inconclusive{background:#ef8f00}\
+.big{font-size:18px;padding:3px 14px}.why{background:#fff4f4;border-left:4px solid #c62828;padding:6px 10px}\
+.fix{background:#f1f8f1;border-left:4px solid #2e7d32;padding:6px 10px}.open{background:#fff8e6;border-left:4px solid #ef8f00;padding:6px 10px}\
+.strip{display:flex;flex-wrap:wrap;gap:8px;align-items:flex-start}figure{margin:0;border:1px solid #ddd;padding:4px;background:#fff}\
+figure.cyc{border-color:#1565c0}figure.bad{border:2px solid #c62828}figcaption{font-size:12px;max-width:190px}\
+.loop{align-self:center;font-size:13px;color:#1565c0;max-width:120px}.legend span{display:inline-block;margin-right:14px}\
+.sw{display:inline-block;width:12px;height:12px;margin-right:4px;vertical-align:middle;border-radius:2px}\
+tr.bad td{background:#fdecea}td.id{white-space:nowrap}tr.cycstart td{border-top:3px solid #1565c0}.muted{color:#666;font-size:13px}";
+
+pub fn html(c: &Certificate, plan: &Plan) -> String {
+    let goals = crate::workspace::goals(plan);
+    let st = &c.settings;
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>swarmcheck: {}</title><style>{CSS}</style></head><body>\n",
+        esc(&plan.name)
+    );
+    let ov = overall_word(c.verdict);
+    let _ = writeln!(s, "<h1>swarmcheck report: {}</h1>", esc(&plan.name));
+    let _ = writeln!(s, "<p>Verdict: <span class=\"badge big v-{ov}\">{}</span></p>", ov.to_uppercase());
+    let _ = writeln!(
+        s,
+        "<p class=\"muted\">plan <code>{}</code> (certificate names <code>{}</code>), SHA-256 <code>{}</code><br>{} {}; seed {}, samples {}, confidence {}, max states {}, families {}</p>",
+        esc(&plan.name),
+        esc(&c.plan.name),
+        esc(&c.plan.sha256),
+        esc(&c.tool.name),
+        esc(&c.tool.version),
+        st.seed,
+        st.samples,
+        num(st.confidence),
+        st.max_states,
+        esc(&st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", "))
+    );
+    for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
+        let ids: Vec<String> = c
+            .obligations
+            .iter()
+            .filter(|o| o.verdict == v)
+            .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id)))
+            .collect();
+        if !ids.is_empty() {
+            let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
+        }
+    }
+    for w in &c.warnings {
+        let _ = writeln!(s, "<p class=\"open\">warning: {}</p>", esc(w));
+    }
+    let _ = writeln!(s, "<h2>Summary</h2>\n<table><tr><th>verdict</th><th>obligation</th><th>claim</th></tr>");
+    for o in &c.obligations {
+        let idc = if detailed(o) {
+            format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id))
+        } else {
+            format!("<code>{}</code>", esc(&o.id))
+        };
+        let _ = writeln!(s, "<tr><td>{}</td><td class=\"id\">{idc}</td><td>{}</td></tr>", badge(o.verdict), esc(&o.claim));
+    }
+    s.push_str("</table>\n");
+    let _ = writeln!(
+        s,
+        "<h2>Workspace</h2>\n<p class=\"muted\">Regions (labelled at their goal, goals as red crosses), walls as thick dark lines, discs in grey{}.</p>",
+        if plan.roadmap.is_some() { ", the roadmap dashed in blue" } else { "" }
+    );
+    s.push_str(&svg_workspace(plan, &goals));
+    s.push('\n');
+    for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
+        html_section(&mut s, o, plan, &goals, k);
+    }
+    let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
+    s.push_str("<h2>What passed</h2>\n");
+    if passed.is_empty() {
+        s.push_str("<p>Nothing was established exhaustively or proved.</p>\n");
+    } else {
+        s.push_str("<ul>\n");
+        for o in passed {
+            let _ = writeln!(s, "<li>{} <code>{}</code>: {}</li>", badge(o.verdict), esc(&o.id), esc(&method_line(o)));
+        }
+        s.push_str("</ul>\n");
+    }
+    s.push_str("</body></html>\n");
+    s
+}
+
+fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: usize) {
+    let e = EvidenceView::of(&o.evidence);
+    let _ = writeln!(s, "<h2 id=\"{}\">{} <code>{}</code></h2>", anchor(&o.id), badge(o.verdict), esc(&o.id));
+    let _ = writeln!(s, "<p><b>Claim:</b> <code>{}</code></p>", esc(&o.claim));
+    match o.verdict {
+        Verdict::Refuted => {
+            let _ = writeln!(s, "<p class=\"why\"><b>Why it fails:</b> {}</p>", code_spans(&why(o, &e)));
+        }
+        Verdict::Inconclusive => {
+            let _ = writeln!(s, "<p class=\"open\"><b>Why it is open:</b> {}</p>", code_spans(&why(o, &e)));
+        }
+        _ => {}
+    }
+    let _ = writeln!(s, "<p><b>Method:</b> {}</p>", esc(&method_line(o)));
+    if let Some(r) = e.repair {
+        html_repair(s, r);
+    } else if o.verdict == Verdict::Refuted {
+        s.push_str("<p class=\"muted\">No repair was suggested.</p>\n");
+    }
+    if let Some(l) = &e.lasso {
+        html_lasso(s, o, plan, goals, l, e.replayed, k);
+    }
+    if let Some(smt) = e.smt {
+        let _ = writeln!(s, "<p><b>Solver answer:</b> <code>{}</code> (script <code>{}</code>)</p>", esc(e.smt_word()), esc(&smt.script));
+        if let Some(model) = e.smt_model() {
+            s.push_str("<table><tr><th>variable</th><th>value</th></tr>");
+            for (k, v) in model {
+                let _ = write!(s, "<tr><td><code>{}</code></td><td><code>{}</code></td></tr>", esc(k), esc(v));
+            }
+            s.push_str("</table>\n");
+        }
+    }
+    if let Some(st) = &e.stat {
+        let _ = writeln!(
+            s,
+            "<table><tr><th>{}</th><th>failures</th><th>failure probability bound</th><th>confidence</th></tr><tr><td>{}</td><td>{}</td><td>&le; {}</td><td>{}</td></tr></table>",
+            st.unit,
+            st.trials,
+            st.failures,
+            num(st.upper_bound),
+            num(st.confidence)
+        );
+        if !st.worst.is_empty() {
+            let w: Vec<String> = st.worst.iter().map(|x| num(*x)).collect();
+            let _ = writeln!(s, "<p>Smallest margins: {}</p>", esc(&w.join(", ")));
+        }
+    }
+    if !e.details.is_empty() {
+        s.push_str("<table class=\"details\">");
+        for (k, v) in &e.details {
+            let _ = write!(s, "<tr><th>{}</th><td>{}</td></tr>", esc(k), esc(v));
+        }
+        s.push_str("</table>\n");
+    }
+    if !o.files.is_empty() {
+        let f: Vec<String> = o.files.iter().map(|f| format!("<code>{}</code>", esc(f))).collect();
+        let _ = writeln!(s, "<p class=\"muted\">Files: {}</p>", f.join(", "));
+    }
+}
+
+fn html_repair(s: &mut String, r: &Repair) {
+    let _ = write!(s, "<div class=\"fix\"><p><b>What would fix it:</b> {}</p>", esc(&repair_sentence(r)));
+    if let Repair::Found { runs, original_runs, .. } = r {
+        s.push_str("<table><tr><th>group</th><th>run in the plan</th><th>corrected run</th></tr>");
+        for (g, run) in runs {
+            let was = original_runs.get(g).map(String::as_str).unwrap_or("");
+            let _ = write!(s, "<tr><td>{}</td><td><code>{}</code></td><td><code>{}</code></td></tr>", esc(g), esc(was), esc(run));
+        }
+        s.push_str("</table>");
+    }
+    s.push_str("</div>\n");
+}
+
+fn html_lasso(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], l: &LassoRecord, replayed: Option<bool>, k: usize) {
+    let cols = group_columns(plan, &o.id, l);
+    let reading = read_lasso_against(&o.claim, l);
+    let _ = writeln!(
+        s,
+        "<p><b>Counterexample run:</b> {}{}.</p>",
+        esc(&lasso_shape(l)),
+        match replayed {
+            Some(true) => "; replayed against the plan semantics",
+            Some(false) => "; <b>not</b> confirmed by replay",
+            None => "",
+        }
+    );
+    s.push_str("<p class=\"legend\">");
+    for (gi, g) in cols.iter().enumerate() {
+        let _ =
+            write!(s, "<span><span class=\"sw\" style=\"background:{}\"></span>{}</span>", GROUP_COLORS[gi % GROUP_COLORS.len()], esc(g));
+    }
+    s.push_str("<span class=\"muted\">filled: at; hatched with arrow: moving; hollow dot: waiting</span></p>\n");
+    s.push_str("<div class=\"strip\">");
+    for (i, st) in l.states().enumerate() {
+        let bad = reading.bad_steps.contains(&i);
+        let cyc = i >= l.prefix.len();
+        let class = match (bad, cyc) {
+            (true, _) => " class=\"bad\"",
+            (false, true) => " class=\"cyc\"",
+            _ => "",
+        };
+        let _ = write!(s, "<figure{class}>");
+        s.push_str(&svg_step(plan, goals, &cols, st, &format!("o{k}s{i}"), bad));
+        let _ = write!(
+            s,
+            "<figcaption><b>step {i}</b>{}{}<br>{}</figcaption></figure>",
+            if i == l.prefix.len() { " (cycle starts)" } else { "" },
+            if bad { " <b style=\"color:#c62828\">violates</b>" } else { "" },
+            esc(st.moved.as_deref().unwrap_or("start"))
+        );
+    }
+    if !l.cycle.is_empty() {
+        let _ = write!(s, "<div class=\"loop\">&#8634; back to step {}, forever</div>", l.prefix.len());
+    }
+    s.push_str("</div>\n<table><tr><th>step</th><th>what moved</th>");
+    for g in &cols {
+        let _ = write!(s, "<th>{}</th>", esc(g));
+    }
+    s.push_str("<th>true propositions</th></tr>\n");
+    for (i, st) in l.states().enumerate() {
+        let mut class = Vec::new();
+        if reading.bad_steps.contains(&i) {
+            class.push("bad");
+        }
+        if i == l.prefix.len() && i > 0 {
+            class.push("cycstart");
+        }
+        let cls = if class.is_empty() { String::new() } else { format!(" class=\"{}\"", class.join(" ")) };
+        let _ = write!(
+            s,
+            "<tr{cls}><td>{i}{}</td><td>{}</td>",
+            if i == l.prefix.len() { " (cycle starts)" } else { "" },
+            esc(st.moved.as_deref().unwrap_or("(start)"))
+        );
+        for g in &cols {
+            let cell = place_of(st, g).map(place_text).unwrap_or_else(|| "-".into());
+            let _ = write!(s, "<td>{}</td>", esc(&cell));
+        }
+        let _ = writeln!(s, "<td>{}</td></tr>", esc(&st.true_props.join(", ")));
+    }
+    if !l.cycle.is_empty() {
+        let _ = writeln!(
+            s,
+            "<tr><td>&#8634;</td><td colspan=\"{}\">back to step {} and repeat forever</td></tr>",
+            cols.len() + 2,
+            l.prefix.len()
+        );
+    }
+    s.push_str("</table>\n");
+}

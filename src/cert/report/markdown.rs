@@ -1,0 +1,173 @@
+//! report.md: the summary table, a section per obligation that is not
+//! simply established, and what passed.
+
+use std::fmt::Write;
+
+use super::view::{EvidenceView, StatView};
+use super::{
+    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, read_lasso_against, repair_sentence,
+    why,
+};
+use crate::cert::evidence::{LassoRecord, Repair};
+use crate::cert::model::{Certificate, Obligation, Verdict};
+use crate::plan::Plan;
+
+fn md_cell(s: &str) -> String {
+    s.replace('|', "\\|").replace('\n', " ")
+}
+
+pub fn markdown(c: &Certificate, plan: &Plan) -> String {
+    let mut s = String::new();
+    let st = &c.settings;
+    let _ = writeln!(s, "# swarmcheck report: {}\n", plan.name);
+    let _ = writeln!(s, "**Verdict: {}**\n", overall_word(c.verdict).to_uppercase());
+    let _ = writeln!(s, "- plan: `{}` (certificate names `{}`), SHA-256 `{}`", plan.name, c.plan.name, c.plan.sha256);
+    let _ = writeln!(s, "- tool: {} {}", c.tool.name, c.tool.version);
+    let _ = writeln!(
+        s,
+        "- settings: seed {}, samples {}, confidence {}, max states {}, families {}\n",
+        st.seed,
+        st.samples,
+        num(st.confidence),
+        st.max_states,
+        st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")
+    );
+    for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
+        let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();
+        if !ids.is_empty() {
+            let _ = writeln!(s, "**{word}:** {}\n", ids.join(", "));
+        }
+    }
+    for w in &c.warnings {
+        let _ = writeln!(s, "> warning: {}\n", w);
+    }
+    let _ = writeln!(s, "## Summary\n");
+    let _ = writeln!(s, "| | obligation | verdict | claim |\n|---|---|---|---|");
+    for o in &c.obligations {
+        let _ = writeln!(s, "| {} | `{}` | {} | {} |", mark(o.verdict), o.id, o.verdict.as_str(), md_cell(&o.claim));
+    }
+    let _ = writeln!(s);
+    for o in c.obligations.iter().filter(|o| detailed(o)) {
+        md_section(&mut s, o, plan);
+    }
+    let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
+    let _ = writeln!(s, "## What passed\n");
+    if passed.is_empty() {
+        let _ = writeln!(s, "Nothing was established exhaustively or proved.\n");
+    }
+    for o in passed {
+        let _ = writeln!(s, "- `{}` {}: {}", o.id, o.verdict.as_str(), method_line(o));
+    }
+    s
+}
+
+fn md_section(s: &mut String, o: &Obligation, plan: &Plan) {
+    let e = EvidenceView::of(&o.evidence);
+    let _ = writeln!(s, "## {} `{}`\n", o.verdict.as_str().to_uppercase(), o.id);
+    let _ = writeln!(s, "**Claim:** `{}`\n", o.claim.replace('`', "'"));
+    if o.verdict != Verdict::Statistical {
+        let _ = writeln!(s, "**Why:** {}\n", why(o, &e));
+    }
+    let _ = writeln!(s, "**Method:** {}\n", method_line(o));
+    if let Some(l) = &e.lasso {
+        md_lasso(s, o, plan, l, e.replayed);
+    }
+    if let Some(smt) = e.smt {
+        let _ = writeln!(s, "**Solver answer:** {} (script `{}`)\n", e.smt_word(), smt.script);
+        if let Some(model) = e.smt_model() {
+            let _ = writeln!(s, "| variable | value |\n|---|---|");
+            for (k, v) in model {
+                let _ = writeln!(s, "| `{}` | {} |", md_cell(k), md_cell(v));
+            }
+            let _ = writeln!(s);
+        }
+    }
+    if let Some(st) = &e.stat {
+        md_stat(s, st);
+    }
+    match e.repair {
+        Some(r) => md_repair(s, r),
+        None if o.verdict == Verdict::Refuted => {
+            let _ = writeln!(s, "No repair was suggested.\n");
+        }
+        None => {}
+    }
+    if !e.details.is_empty() {
+        let _ = writeln!(s, "Evidence:\n");
+        for (k, v) in &e.details {
+            let _ = writeln!(s, "- {k}: {}", md_cell(v));
+        }
+        let _ = writeln!(s);
+    }
+    if !o.files.is_empty() {
+        let _ = writeln!(s, "Files: {}\n", o.files.iter().map(|f| format!("`{f}`")).collect::<Vec<_>>().join(", "));
+    }
+}
+
+fn md_lasso(s: &mut String, o: &Obligation, plan: &Plan, l: &LassoRecord, replayed: Option<bool>) {
+    let cols = group_columns(plan, &o.id, l);
+    let reading = read_lasso_against(&o.claim, l);
+    let _ = writeln!(
+        s,
+        "**Counterexample:** {}{}:\n",
+        lasso_shape(l),
+        match replayed {
+            Some(true) => "; replayed against the plan semantics",
+            Some(false) => "; NOT confirmed by replay",
+            None => "",
+        }
+    );
+    let _ = write!(s, "| step | what moved |");
+    for g in &cols {
+        let _ = write!(s, " {} |", md_cell(g));
+    }
+    let _ = writeln!(s, " true propositions |");
+    let _ = writeln!(s, "|---|---|{}---|", "---|".repeat(cols.len()));
+    for (i, st) in l.states().enumerate() {
+        let mut label = i.to_string();
+        if i == l.prefix.len() {
+            label.push_str(" (cycle starts)");
+        }
+        if reading.bad_steps.contains(&i) {
+            label.push_str(" **violates**");
+        }
+        let _ = write!(s, "| {} | {} |", label, md_cell(st.moved.as_deref().unwrap_or("(start)")));
+        for g in &cols {
+            let cell = place_of(st, g).map(place_text).unwrap_or_else(|| "-".into());
+            let _ = write!(s, " {} |", md_cell(&cell));
+        }
+        let _ = writeln!(s, " {} |", md_cell(&st.true_props.join(", ")));
+    }
+    if !l.cycle.is_empty() {
+        let _ = writeln!(s, "| ... | back to step {} and repeat forever |{} |", l.prefix.len(), " |".repeat(cols.len()));
+    }
+    let _ = writeln!(s);
+}
+
+fn md_stat(s: &mut String, st: &StatView) {
+    let _ = writeln!(
+        s,
+        "**Statistics:** {} failures in {} {}; failure probability <= {} at confidence {}.\n",
+        st.failures,
+        st.trials,
+        st.unit,
+        num(st.upper_bound),
+        num(st.confidence)
+    );
+    if !st.worst.is_empty() {
+        let w: Vec<String> = st.worst.iter().map(|x| num(*x)).collect();
+        let _ = writeln!(s, "Smallest margins: {}\n", w.join(", "));
+    }
+}
+
+fn md_repair(s: &mut String, r: &Repair) {
+    let _ = writeln!(s, "**{}**\n", repair_sentence(r));
+    if let Repair::Found { runs, original_runs, .. } = r {
+        let _ = writeln!(s, "Corrected runs:\n\n| group | run in the plan | corrected run |\n|---|---|---|");
+        for (g, run) in runs {
+            let was = original_runs.get(g).map(|w| format!("`{w}`")).unwrap_or_default();
+            let _ = writeln!(s, "| {} | {} | `{}` |", md_cell(g), was, run);
+        }
+        let _ = writeln!(s);
+    }
+}

@@ -1,0 +1,250 @@
+//! The SVG drawings of the HTML report: the workspace (regions, walls,
+//! discs, goals, roadmap) and one small workspace per state of a lasso, with
+//! the regions each group occupies.
+
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+use super::html::esc;
+use super::{place_of, place_text};
+use crate::cert::evidence::{GroupPlace, StateRecord};
+use crate::geom::Vec2;
+use crate::plan::Plan;
+
+pub(super) const GROUP_COLORS: [&str; 8] = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf"];
+const REGION_COLORS: [&str; 10] =
+    ["#fde2e4", "#e2ece9", "#dfe7fd", "#fff1e6", "#ece4f7", "#f0efeb", "#d8f3dc", "#fbe7c6", "#e0f7fa", "#fdf6d8"];
+
+struct View {
+    min: Vec2,
+    max_y: f64,
+    scale: f64,
+    pad: f64,
+    width: f64,
+    height: f64,
+}
+
+impl View {
+    fn new(plan: &Plan, width: f64, pad: f64) -> View {
+        let mut pts: Vec<Vec2> = plan.workspace.boundary.points.clone();
+        for r in &plan.workspace.regions {
+            pts.extend(r.polygon.points.iter().copied());
+        }
+        for d in &plan.workspace.discs {
+            pts.push(d.center + Vec2::new(d.radius, d.radius));
+            pts.push(d.center - Vec2::new(d.radius, d.radius));
+        }
+        let (mut lo, mut hi) = (Vec2::new(f64::INFINITY, f64::INFINITY), Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY));
+        for p in pts.iter().filter(|p| p.x.is_finite() && p.y.is_finite()) {
+            lo = Vec2::new(lo.x.min(p.x), lo.y.min(p.y));
+            hi = Vec2::new(hi.x.max(p.x), hi.y.max(p.y));
+        }
+        if !(lo.x.is_finite() && hi.x.is_finite()) {
+            lo = Vec2::new(0.0, 0.0);
+            hi = Vec2::new(1.0, 1.0);
+        }
+        let (w, h) = ((hi.x - lo.x).max(1e-9), (hi.y - lo.y).max(1e-9));
+        let scale = (width - 2.0 * pad) / w;
+        View { min: lo, max_y: hi.y, scale, pad, width, height: h * scale + 2.0 * pad }
+    }
+    fn xy(&self, p: Vec2) -> (f64, f64) {
+        (self.pad + (p.x - self.min.x) * self.scale, self.pad + (self.max_y - p.y) * self.scale)
+    }
+    fn pts(&self, ps: &[Vec2]) -> String {
+        ps.iter()
+            .map(|p| {
+                let (x, y) = self.xy(*p);
+                format!("{x:.1},{y:.1}")
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    }
+}
+
+fn region_index(plan: &Plan, name: &str) -> Option<usize> {
+    plan.workspace.regions.iter().position(|r| r.name == name)
+}
+
+/// The static layers: boundary, regions (filled when `fill`), walls, discs.
+fn svg_base(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goals: &[Vec2]) {
+    let ws = &plan.workspace;
+    let _ = write!(s, "<polygon points=\"{}\" fill=\"#ffffff\" stroke=\"#555\" stroke-width=\"1.5\"/>", v.pts(&ws.boundary.points));
+    for (i, r) in ws.regions.iter().enumerate() {
+        let color = if fill { REGION_COLORS[i % REGION_COLORS.len()] } else { "#f6f6f6" };
+        let _ = write!(
+            s,
+            "<polygon points=\"{}\" fill=\"{color}\" stroke=\"#999\" stroke-width=\"0.8\"><title>region {}</title></polygon>",
+            v.pts(&r.polygon.points),
+            esc(&r.name)
+        );
+    }
+    let wall_w = if labels { 4.0 } else { 2.5 };
+    for w in &ws.walls {
+        let _ = write!(
+            s,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"#222\" stroke-width=\"{wall_w}\" stroke-linecap=\"round\"/>",
+            v.pts(&w.points)
+        );
+    }
+    for d in &ws.discs {
+        let (x, y) = v.xy(d.center);
+        let _ = write!(s, "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"#666\" stroke=\"#222\"/>", d.radius * v.scale);
+    }
+    if labels {
+        let fs = 16.0;
+        for (r, g) in ws.regions.iter().zip(goals) {
+            let (x, y) = v.xy(*g);
+            let _ = write!(
+                s,
+                "<text x=\"{x:.1}\" y=\"{:.1}\" font-size=\"{fs}\" font-weight=\"bold\" text-anchor=\"middle\" fill=\"#333\">{}</text>",
+                y - 8.0,
+                esc(&r.name)
+            );
+        }
+    } else {
+        for (r, g) in ws.regions.iter().zip(goals) {
+            let (x, y) = v.xy(*g);
+            let _ = write!(
+                s,
+                "<text x=\"{x:.1}\" y=\"{:.1}\" font-size=\"9\" text-anchor=\"middle\" fill=\"#888\">{}</text>",
+                y - 3.0,
+                esc(&r.name)
+            );
+        }
+    }
+}
+
+pub(super) fn svg_workspace(plan: &Plan, goals: &[Vec2]) -> String {
+    let v = View::new(plan, 600.0, 20.0);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg class=\"ws\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>workspace of {}</title>",
+        v.width,
+        v.height,
+        v.width,
+        v.height,
+        esc(&plan.name)
+    );
+    svg_base(&mut s, plan, &v, true, true, goals);
+    if let Some(rm) = &plan.roadmap {
+        for (a, b) in &rm.edges {
+            if let (Some(pa), Some(pb)) = (rm.nodes.get(*a), rm.nodes.get(*b)) {
+                let ((x1, y1), (x2, y2)) = (v.xy(pa.1), v.xy(pb.1));
+                let _ = write!(s, "<line x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#2a6f97\" stroke-width=\"1.5\" stroke-dasharray=\"6 4\"/>");
+            }
+        }
+        for (name, p) in &rm.nodes {
+            let (x, y) = v.xy(*p);
+            let _ = write!(
+                s,
+                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"#ffffff\" stroke=\"#2a6f97\" stroke-width=\"1.5\" stroke-dasharray=\"2 2\"/><text x=\"{:.1}\" y=\"{:.1}\" font-size=\"10\" fill=\"#2a6f97\">{}</text>",
+                x + 6.0,
+                y + 12.0,
+                esc(name)
+            );
+        }
+    }
+    for g in goals {
+        let (x, y) = v.xy(*g);
+        let _ = write!(
+            s,
+            "<path d=\"M{:.1},{:.1} L{:.1},{:.1} M{:.1},{:.1} L{:.1},{:.1}\" stroke=\"#b00020\" stroke-width=\"2\"/>",
+            x - 5.0,
+            y - 5.0,
+            x + 5.0,
+            y + 5.0,
+            x - 5.0,
+            y + 5.0,
+            x + 5.0,
+            y - 5.0
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+pub(super) fn svg_step(plan: &Plan, goals: &[Vec2], cols: &[String], step: &StateRecord, uid: &str, bad: bool) -> String {
+    let v = View::new(plan, 190.0, 6.0);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\"{}><defs>",
+        v.width,
+        v.height,
+        v.width,
+        v.height,
+        if bad { " class=\"bad\"" } else { "" }
+    );
+    for (gi, _) in cols.iter().enumerate() {
+        let c = GROUP_COLORS[gi % GROUP_COLORS.len()];
+        let _ = write!(
+            s,
+            "<pattern id=\"{uid}-h{gi}\" patternUnits=\"userSpaceOnUse\" width=\"6\" height=\"6\" patternTransform=\"rotate(45)\"><rect width=\"6\" height=\"6\" fill=\"{c}\" fill-opacity=\"0.12\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"{c}\" stroke-width=\"2.5\"/></pattern>"
+        );
+    }
+    s.push_str("</defs>");
+    svg_base(&mut s, plan, &v, false, false, goals);
+    let poly = |r: usize| v.pts(&plan.workspace.regions[r].polygon.points);
+    let n = cols.len() as f64;
+    let offset = |gi: usize| (gi as f64 - (n - 1.0) / 2.0) * 11.0;
+    let mut marks = String::new();
+    let mut at_count: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for p in step.groups.values() {
+        if let GroupPlace::At { region, .. } = p {
+            *at_count.entry(region.as_str()).or_default() += 1;
+        }
+    }
+    let shared: BTreeSet<&str> = at_count.iter().filter(|(_, n)| **n > 1).map(|(r, _)| *r).collect();
+    for (gi, g) in cols.iter().enumerate() {
+        let c = GROUP_COLORS[gi % GROUP_COLORS.len()];
+        match place_of(step, g) {
+            Some(p @ GroupPlace::At { region, waiting, .. }) => {
+                if let Some(r) = region_index(plan, region) {
+                    // A region several groups stand in is shaded grey; the dots say who.
+                    let (fill, op) = if shared.contains(region.as_str()) { ("#888888", 0.3) } else { (c, 0.35) };
+                    let _ = write!(s, "<polygon points=\"{}\" fill=\"{fill}\" fill-opacity=\"{op}\" stroke=\"none\"/>", poly(r));
+                    let (x, y) = v.xy(goals[r]);
+                    let x = x + offset(gi);
+                    let _ = write!(
+                        marks,
+                        "<circle cx=\"{x:.1}\" cy=\"{:.1}\" r=\"5\" fill=\"{}\" stroke=\"{c}\" stroke-width=\"2\"><title>{}</title></circle>",
+                        y + 8.0,
+                        if *waiting { "#ffffff" } else { c },
+                        esc(&format!("{g}: {}", place_text(p)))
+                    );
+                }
+            }
+            Some(GroupPlace::Moving { regions, .. }) => {
+                let (ra, rb) = (region_index(plan, &regions[0]), region_index(plan, &regions[1]));
+                for r in [ra, rb].into_iter().flatten() {
+                    let _ = write!(s, "<polygon points=\"{}\" fill=\"url(#{uid}-h{gi})\" stroke=\"none\"/>", poly(r));
+                }
+                if let (Some(a), Some(b)) = (ra, rb) {
+                    let ((x1, y1), (x2, y2)) = (v.xy(goals[a]), v.xy(goals[b]));
+                    let (dx, dy) = (offset(gi), 8.0);
+                    let _ = write!(
+                        marks,
+                        "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{c}\" stroke-width=\"2.5\" marker-end=\"url(#{uid}-a{gi})\"/>",
+                        x1 + dx,
+                        y1 + dy,
+                        x2 + dx,
+                        y2 + dy
+                    );
+                    let _ = write!(
+                        marks,
+                        "<defs><marker id=\"{uid}-a{gi}\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"{c}\"/></marker></defs>"
+                    );
+                }
+            }
+            None => {}
+        }
+    }
+    // Walls again on top of the fills, then the group marks.
+    for w in &plan.workspace.walls {
+        let _ = write!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"#222\" stroke-width=\"2.5\"/>", v.pts(&w.points));
+    }
+    s.push_str(&marks);
+    s.push_str("</svg>");
+    s
+}

@@ -1,0 +1,303 @@
+//! What the renderings show of one obligation's evidence, read by type:
+//! the lasso (a deadlock path is a lasso without a cycle), the repair, the
+//! solver's answer, the statistics, and the remaining measurements as
+//! labelled lines in the plan's words (region, group and robot names).
+
+use std::collections::BTreeMap;
+
+use super::num;
+use crate::cert::evidence::{
+    Bound, CapacityFit, Evidence, GroupPlace, LassoRecord, MoveRef, RegionLink, Repair, RoadmapFaultRecord, SmtAnswer, SmtEvidence,
+};
+
+/// Counts and bound of a statistical obligation.
+pub(super) struct StatView {
+    pub trials: u64,
+    pub failures: u64,
+    pub confidence: f64,
+    pub upper_bound: f64,
+    /// What was counted: "samples", "runs", "sampled starts".
+    pub unit: &'static str,
+    pub worst: Vec<f64>,
+}
+
+impl StatView {
+    fn new(b: &Bound, unit: &'static str, worst: Vec<f64>) -> StatView {
+        StatView { trials: b.trials, failures: b.failures, confidence: b.confidence, upper_bound: b.upper_bound, unit, worst }
+    }
+}
+
+pub(super) struct EvidenceView<'a> {
+    pub lasso: Option<LassoRecord>,
+    pub replayed: Option<bool>,
+    pub repair: Option<&'a Repair>,
+    pub smt: Option<&'a SmtEvidence>,
+    pub stat: Option<StatView>,
+    /// (label, value), in the order shown.
+    pub details: Vec<(String, String)>,
+}
+
+fn link_text(l: &RegionLink) -> String {
+    let [a, b] = l.regions();
+    match l {
+        RegionLink::Passable { clearance, .. } => format!("{a} and {b} are joined by a passage with clearance {} m", num(*clearance)),
+        RegionLink::Blocked { best_clearance: Some(c), shared_length, .. } => format!(
+            "{a} and {b} share {} m of boundary, but its best point is only {} m from an obstacle (narrower than the safety distance needs)",
+            num(*shared_length),
+            num(*c)
+        ),
+        RegionLink::Blocked { best_clearance: None, shared_length, .. } => {
+            format!("{a} and {b} share {} m of boundary, all of it covered by walls", num(*shared_length))
+        }
+        RegionLink::Disjoint { .. } => format!("{a} and {b} share no boundary"),
+    }
+}
+
+fn move_text(m: &MoveRef) -> String {
+    format!("{} from {} to {}", m.group, m.from, m.to)
+}
+
+fn place_region(p: &GroupPlace) -> String {
+    match p {
+        GroupPlace::At { region, .. } => format!("in {region}"),
+        GroupPlace::Moving { regions, .. } => format!("moving from {} to {}", regions[0], regions[1]),
+    }
+}
+
+impl<'a> EvidenceView<'a> {
+    pub fn of(e: &'a Evidence) -> EvidenceView<'a> {
+        let mut v = EvidenceView { lasso: None, replayed: None, repair: None, smt: None, stat: None, details: Vec::new() };
+        match e {
+            Evidence::None | Evidence::Formula(_) => {}
+            Evidence::Adjacency(_)
+            | Evidence::DeclaredAdjacency(_)
+            | Evidence::GoalClearance(_)
+            | Evidence::Capacity(_)
+            | Evidence::Roadmap(_) => geometry(&mut v, e),
+            Evidence::Lasso(l) => {
+                v.lasso = Some(l.lasso.clone());
+                v.replayed = Some(l.replayed);
+                v.repair = l.repair.as_ref();
+                if let Some(g) = &l.group {
+                    v.details.push(("violated by group".into(), g.clone()));
+                }
+            }
+            Evidence::DeadlockFree(_) | Evidence::DeadlockPath(_) => sync(&mut v, e),
+            Evidence::Smt(s) => v.smt = Some(s),
+            Evidence::Sampled(_) | Evidence::WorstCase(_) | Evidence::DeadlockPrecondition(_) | Evidence::RoadmapCoverage(_) => {
+                barrier(&mut v, e)
+            }
+            Evidence::Simulation(_) => simulation(&mut v, e),
+        }
+        v
+    }
+
+    /// The solver's answer in one word.
+    pub fn smt_word(&self) -> &'static str {
+        match self.smt.map(|s| &s.answer) {
+            Some(SmtAnswer::Unsat) => "unsat",
+            Some(SmtAnswer::Sat { .. }) => "sat",
+            Some(SmtAnswer::Unknown) | None => "unknown",
+        }
+    }
+
+    /// The solver's model, for a `sat` answer.
+    pub fn smt_model(&self) -> Option<&'a BTreeMap<String, String>> {
+        match self.smt.map(|s| &s.answer) {
+            Some(SmtAnswer::Sat { model, .. }) if !model.is_empty() => Some(model),
+            _ => None,
+        }
+    }
+}
+
+/// The measurements of the geometry kinds.
+fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
+    let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
+    match e {
+        Evidence::Adjacency(a) => {
+            d("steps of the controller", a.steps.to_string());
+            for s in &a.non_adjacent_steps {
+                d(&format!("step {} -> {} ({} to {})", s.states[0], s.states[1], s.from, s.to), link_text(&s.link));
+            }
+        }
+        Evidence::DeclaredAdjacency(a) => {
+            d("declared edges", a.declared.to_string());
+            for l in &a.unsupported {
+                d("unsupported", link_text(l));
+            }
+            let derived: Vec<String> = a.derived.iter().map(|[x, y]| format!("{x}-{y}")).collect();
+            d("adjacent in the geometry", derived.join(", "));
+        }
+        Evidence::GoalClearance(g) => {
+            d("goal", format!("({}, {}){}", num(g.goal[0]), num(g.goal[1]), if g.declared { "" } else { " (default)" }));
+            d("distance to walls, boundary and discs", format!("{} m", num(g.wall_distance)));
+            d("distance to the region's edges", format!("{} m", num(g.edge_distance)));
+            d("required", format!("{} m", num(g.required)));
+        }
+        Evidence::Capacity(c) => {
+            d(
+                "robots at once",
+                format!("{} ({}{})", c.demand, c.groups.join(", "), if c.reachable { ", in a reachable state" } else { ", static bound" }),
+            );
+            match &c.fit {
+                CapacityFit::Placement { placement } => d("placement found", format!("{} positions", placement.len())),
+                CapacityFit::TooSmall { packing_bound } => d("disk-packing bound", format!("at most {packing_bound} robots fit")),
+                CapacityFit::Unknown { placed, packing_bound } => {
+                    d("undecided", format!("the lattice placed {placed}, the packing bound allows {packing_bound}"))
+                }
+            }
+        }
+        Evidence::Roadmap(r) => {
+            d("roadmap", format!("{} nodes, {} edges", r.nodes, r.edges));
+            for f in &r.faults {
+                let text = match f {
+                    RoadmapFaultRecord::NodeTooClose { node, clearance } => {
+                        format!("node {node} is {} m from an obstacle", num(*clearance))
+                    }
+                    RoadmapFaultRecord::EdgeTooClose { from, to, clearance } => {
+                        format!("edge {from}-{to} passes {} m from an obstacle", num(*clearance))
+                    }
+                    RoadmapFaultRecord::Disconnected { nodes } => format!("nodes {} are not connected to the rest", nodes.join(", ")),
+                    RoadmapFaultRecord::GoalSeesNoNode { region } => format!("the goal of {region} sees no node inside {region}"),
+                };
+                d("fault", text);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Starved groups, or the deadlock path as a lasso without a cycle.
+fn sync<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
+    let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
+    match e {
+        Evidence::DeadlockFree(f) => match &f.starved_groups {
+            None => d("starved groups", "not analysed under the symmetry reduction".into()),
+            Some(s) if s.is_empty() => d("starved groups", "none".into()),
+            Some(s) => {
+                for g in s {
+                    let at: Vec<String> = g.waits_forever_in.iter().map(|(n, p)| format!("{n} {}", place_region(p))).collect();
+                    d(&format!("{} can wait forever", g.group), at.join("; "));
+                }
+            }
+        },
+        Evidence::DeadlockPath(p) => {
+            v.lasso = Some(LassoRecord { prefix: p.path.clone(), cycle: Vec::new(), cycle_closes_with: None });
+            v.replayed = None;
+        }
+        _ => {}
+    }
+}
+
+/// Counts, bounds and the worst-case search of the barrier campaigns.
+fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
+    let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
+    match e {
+        Evidence::Sampled(s) => {
+            v.stat = Some(StatView::new(&s.bound, "samples", s.worst_margins.iter().map(|w| w.margin).collect()));
+            d(
+                "configurations sampled",
+                format!("{} of {} requested ({} could not be placed)", s.samples, s.samples_requested, s.placement_failures),
+            );
+            d("moves", format!("{} ({} unreachable)", s.moves, s.unreachable_moves));
+            if s.undecided > 0 {
+                d("undecided samples (counted as failures)", s.undecided.to_string());
+            }
+            let w = &s.worst_case;
+            d(
+                "worst-case search",
+                match w.worst_margin {
+                    Some(m) => format!(
+                        "{} structured cases, {} evaluations, smallest margin {} ({}){}",
+                        w.structured_cases,
+                        w.evaluations,
+                        num(m),
+                        w.worst_origin.as_deref().unwrap_or("-"),
+                        if w.violation_found { ": a violation" } else { "" }
+                    ),
+                    None => format!("{} structured cases, {} evaluations, nothing found", w.structured_cases, w.evaluations),
+                },
+            );
+            if let Some(f) = &s.first_failures {
+                d("first failures", format!("{} listed, {} confirmed by the re-check, in {}", f.listed, f.confirmed, f.file));
+            }
+        }
+        Evidence::WorstCase(w) => {
+            d("margin", num(w.margin));
+            d("found by", format!("{} ({} structured cases, {} evaluations)", w.origin, w.structured_cases, w.evaluations));
+            d("counterexample", w.counterexample.clone());
+        }
+        Evidence::DeadlockPrecondition(p) => {
+            v.stat = Some(StatView::new(&p.bound, "samples", Vec::new()));
+            d("samples with a robot stopped by the barrier", p.stopped.to_string());
+            d("of them behind a wall with no roadmap route", p.stopped_behind_wall_unmitigated.to_string());
+            d(
+                "structured wall-before-goal cases",
+                format!("{} stopped, {} with no roadmap route", p.structured_wall_before_goal_stopped, p.structured_unmitigated),
+            );
+            d("roadmap", if p.roadmap { "given".into() } else { "none".into() });
+            if let Some(f) = &p.first_failures {
+                d("first failures", format!("{} listed, {} confirmed by the re-check, in {}", f.listed, f.confirmed, f.file));
+            }
+        }
+        Evidence::RoadmapCoverage(r) => {
+            v.stat = Some(StatView::new(&r.bound, "sampled starts", Vec::new()));
+            d("roadmap", format!("{} nodes, {} edges", r.nodes, r.edges));
+            for f in &r.clearance_faults {
+                d("too close to an obstacle", format!("{} ({} m)", f.what, num(f.clearance)));
+            }
+            for m in &r.moves_whose_goal_sees_no_node {
+                d("goal sees no usable node", move_text(m));
+            }
+            if let Some(f) = &r.first_failures {
+                d("first uncovered starts", format!("{} listed, {} confirmed by the re-check, in {}", f.listed, f.confirmed, f.file));
+            }
+        }
+        _ => {}
+    }
+}
+
+/// The closed-loop runs.
+fn simulation<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
+    let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
+    match e {
+        Evidence::Simulation(s) => {
+            v.stat = Some(StatView::new(&s.bound, "runs", Vec::new()));
+            if s.unplaced_runs > 0 {
+                d("runs that could not place their robots", s.unplaced_runs.to_string());
+            }
+            d(
+                "simulated",
+                format!(
+                    "{} steps of {} s, {} QP solves, {} transitions completed",
+                    s.steps_simulated,
+                    num(s.dt),
+                    s.qp_solves,
+                    s.transitions_completed
+                ),
+            );
+            let h: Vec<String> = s.horizon_transitions.iter().map(|(g, n)| format!("{g} {n}")).collect();
+            d("transitions per run (horizon)", h.join(", "));
+            if let Some(m) = s.min_distance {
+                d("closest approach between robots or obstacles", format!("{} m", num(m)));
+            }
+            if let Some(m) = s.min_wall_distance {
+                d("closest approach to walls", format!("{} m", num(m)));
+            }
+            if let Some(c) = &s.counterexample {
+                d(
+                    "first failing run",
+                    format!(
+                        "run {}, step {}: {} ({}; {})",
+                        c.run,
+                        c.step,
+                        c.detail,
+                        c.file,
+                        if c.replayed { "replayed from its seed" } else { "NOT reproduced by its replay" }
+                    ),
+                );
+            }
+        }
+        _ => {}
+    }
+}

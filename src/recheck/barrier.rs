@@ -1,0 +1,169 @@
+//! Re-checks barrier obligations: each SMT script is regenerated from the
+//! plan with the claim builders of `smt` and must equal the file, and the z3
+//! command-line tool (through [`RecheckIo`]) must answer unsat for proved,
+//! sat for refuted; a refuted QP feasibility has the rows of each Farkas
+//! certificate re-derived from the recorded positions with the reference's
+//! formulas and the combination verified.
+
+use super::{team, RecheckIo, RecheckOutcome};
+use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence};
+use crate::cert::model::{Obligation, Verdict};
+use crate::geom::{Segment, Vec2};
+use crate::plan::Plan;
+
+fn vec2(p: &[f64; 2]) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+    let Evidence::Smt(ev) = &o.evidence else { return RecheckOutcome::Failed("no SMT evidence".into()) };
+    let file = ev.script.as_str();
+    let Some(text) = env.read(file) else { return RecheckOutcome::Failed(format!("{file} is missing")) };
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
+    let regenerated = crate::smt::obligations_for_plan_team(plan, t)
+        .ok()
+        .and_then(|obs| obs.into_iter().find(|ob| ob.id_suffix == suffix))
+        .map(|ob| crate::smt::write_smtlib(&ob));
+    if regenerated.as_deref() != Some(text.as_str()) {
+        return RecheckOutcome::Failed(format!("{file} is not the proof obligation the plan gives"));
+    }
+    let answer = match env.z3(&text) {
+        Ok(a) => a,
+        Err(e) => return RecheckOutcome::Failed(format!("z3 could not be run: {e}")),
+    };
+    match (o.verdict, answer.trim()) {
+        (Verdict::Proved, "unsat") | (Verdict::Refuted, "sat") => RecheckOutcome::Confirmed(format!("z3 {file}: {}", answer.trim())),
+        (Verdict::Inconclusive, _) => RecheckOutcome::NotRechecked("inconclusive".into()),
+        (v, a) => RecheckOutcome::Failed(format!("z3 {file} answers {a}, the certificate says {}", v.as_str())),
+    }
+}
+
+/// A refuted QP feasibility: for the first recorded configurations, each
+/// Farkas term's row is recomputed from the positions with the reference's
+/// formulas ((7) for robot neighbours, (9) for dynamic obstacles, the speed
+/// box), and the combination must prove that no input in the speed box
+/// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
+pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let Some(file) = o.files.first().cloned() else { return RecheckOutcome::Failed("a refutation without its configurations".into()) };
+    let Some(text) = env.read(&file) else { return RecheckOutcome::Failed(format!("{file} is missing")) };
+    let doc: BarrierCounterexample = match serde_json::from_str(&text) {
+        Ok(d) => d,
+        Err(e) => return RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")),
+    };
+    let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
+    for w in &plan.workspace.walls {
+        segments.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    for r in &plan.workspace.regions {
+        segments.extend(r.polygon.edges());
+    }
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
+    let (mut confirmed, mut skipped) = (0, Vec::new());
+    for c in &doc.configurations {
+        for f in &c.farkas {
+            match geo.certificate(&c.configuration, f) {
+                Err(e) => return RecheckOutcome::Failed(format!("{file}: {e}")),
+                Ok(None) => skipped.push(()),
+                Ok(Some(())) => confirmed += 1,
+            }
+        }
+    }
+    match confirmed {
+        0 if skipped.is_empty() => RecheckOutcome::Failed(format!("{file}: no infeasibility certificate to re-check")),
+        0 => RecheckOutcome::NotRechecked(format!("{file}: the certificates use rows this re-checker does not re-derive")),
+        n => RecheckOutcome::Confirmed(format!("{n} infeasibility certificate(s) re-derived from the positions and verified")),
+    }
+}
+
+struct QpGeometry<'a> {
+    ds: f64,
+    gamma: f64,
+    alpha: f64,
+    /// Every wall, boundary edge and region edge: candidates for closest-point rows.
+    segments: Vec<Segment>,
+    plan: &'a Plan,
+}
+
+impl QpGeometry<'_> {
+    /// The row of a static or moving point q for the robot at p: -dp^T u <= share b - ||dp|| beta.
+    fn pair(&self, p: Vec2, q: Vec2, safe: f64, share: f64, beta: f64) -> (Vec2, f64) {
+        let dp = p - q;
+        let n = dp.norm();
+        let h = n - safe;
+        (-dp, share * self.gamma * h.powi(3) * n - n * beta)
+    }
+
+    /// Ok(Some) when the certificate is re-derived and proves infeasibility,
+    /// Ok(None) when it uses a row kind not re-derived here, Err when it is wrong.
+    fn certificate(&self, conf: &Configuration, f: &FarkasEvidence) -> Result<Option<()>, String> {
+        let robots: Vec<(String, Vec2)> = conf.robots.iter().map(|r| (r.name.clone(), vec2(&r.position))).collect();
+        let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
+        let me = robots.iter().position(|(m, _)| *m == f.robot).ok_or("a certificate for an unknown robot")?;
+        let p = robots[me].1;
+        let (mut sa, mut sb) = (Vec2::zeros(), 0.0);
+        for term in &f.terms {
+            let kind = term.row.as_str();
+            let y = term.y;
+            if y < 0.0 {
+                return Err("a negative Farkas multiplier".into());
+            }
+            let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
+            let (ra, rb) = (vec2(&term.a), term.b);
+            let (a, b) = if kind.starts_with("Robot") {
+                let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
+                self.pair(p, *q, self.ds, 0.5, 0.0)
+            } else if kind.starts_with("Obstacle") {
+                let j = index().ok_or(format!("bad row {kind}"))?;
+                let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
+                    return Err(format!("row {kind} names no obstacle"));
+                };
+                if ob.speed_norm != crate::plan::SpeedNorm::L2 {
+                    return Ok(None);
+                }
+                self.pair(p, *q, self.ds, 1.0, ob.max_speed)
+            } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
+                // The row of the closest point of some real segment, matching the recorded one.
+                let found = self
+                    .segments
+                    .iter()
+                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0))
+                    .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
+                found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
+            } else if kind.starts_with("Disc") {
+                let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
+                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0)
+            } else if kind.contains("XMax") {
+                (Vec2::new(1.0, 0.0), self.alpha)
+            } else if kind.contains("XMin") {
+                (Vec2::new(-1.0, 0.0), self.alpha)
+            } else if kind.contains("YMax") {
+                (Vec2::new(0.0, 1.0), self.alpha)
+            } else if kind.contains("YMin") {
+                (Vec2::new(0.0, -1.0), self.alpha)
+            } else {
+                return Ok(None);
+            };
+            sa += a * y;
+            sb += b * y;
+        }
+        let margin = -sb - self.alpha * (sa.x.abs() + sa.y.abs());
+        if margin <= 1e-9 {
+            return Err(format!("the Farkas combination for {} does not prove infeasibility (margin {margin:e})", robots[me].0));
+        }
+        Ok(Some(()))
+    }
+}
+
+fn closest(p: Vec2, s: &Segment) -> Vec2 {
+    let d = s.b - s.a;
+    let t = if d.norm_squared() > 0.0 { ((p - s.a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    s.a + d * t
+}

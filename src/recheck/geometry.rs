@@ -1,0 +1,179 @@
+//! Re-checks geometry obligations: goal distances re-measured (default goals
+//! against a grid), capacity demands recomputed from the plan by a fresh
+//! exploration, placements re-checked pairwise and against walls, packing
+//! bounds recomputed; adjacency and roadmap verdicts must agree with the
+//! faults their evidence lists (the passages are not re-measured). Distances
+//! are computed here, not with `geom`'s closest-point code.
+
+use super::skeleton_rules::Rules;
+use super::{team, RecheckOutcome};
+use crate::cert::evidence::{CapacityFit, Evidence};
+use crate::cert::model::{Obligation, Verdict};
+use crate::geom::{Segment, Vec2};
+use crate::plan::Plan;
+
+pub(super) fn obstacle_distance(plan: &Plan, p: Vec2) -> f64 {
+    let mut segs: Vec<Segment> = plan.workspace.boundary.edges().collect();
+    for w in &plan.workspace.walls {
+        segs.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    let d_seg = segs.iter().map(|s| point_segment(p, s.a, s.b)).fold(f64::INFINITY, f64::min);
+    let d_disc = plan.workspace.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
+    d_seg.min(d_disc)
+}
+
+/// Distance from a point to a segment, computed here rather than with `geom`.
+fn point_segment(p: Vec2, a: Vec2, b: Vec2) -> f64 {
+    let d = b - a;
+    let t = if d.norm_squared() > 0.0 { ((p - a).dot(&d) / d.norm_squared()).clamp(0.0, 1.0) } else { 0.0 };
+    (p - (a + d * t)).norm()
+}
+
+fn region_of<'a>(plan: &'a Plan, name: &str) -> Option<&'a crate::plan::Region> {
+    plan.workspace.regions.iter().find(|r| r.name == name)
+}
+
+fn vec2(p: &[f64; 2]) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+const TOL: f64 = 1e-6;
+
+pub(super) fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> RecheckOutcome {
+    let Some(r) = region_of(plan, region) else { return RecheckOutcome::Failed(format!("no region {region}")) };
+    let Evidence::GoalClearance(ev) = &o.evidence else { return RecheckOutcome::Failed("no goal clearance evidence".into()) };
+    let goal = vec2(&ev.goal);
+    match r.declared_goal {
+        Some(g) if (g - goal).norm() > TOL => return RecheckOutcome::Failed("the goal is not the plan's".into()),
+        Some(_) => {}
+        None => {
+            // The default goal is the point farthest from the region's boundary (within 1 mm):
+            // no point of a fine grid may be farther from the boundary by more than the grid's reach.
+            let pts = &r.polygon.points;
+            let bd = |p: Vec2| (0..pts.len()).map(|i| point_segment(p, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
+            let (mut lo, mut hi) = (pts[0], pts[0]);
+            for p in pts {
+                lo = lo.inf(p);
+                hi = hi.sup(p);
+            }
+            let n = 60;
+            let step = (hi - lo) / n as f64;
+            let slack = step.norm() / 2.0 + 1e-3 + TOL;
+            let mine = bd(goal);
+            for i in 0..=n {
+                for j in 0..=n {
+                    let p = Vec2::new(lo.x + step.x * i as f64, lo.y + step.y * j as f64);
+                    if r.polygon.contains(p) && bd(p) > mine + slack {
+                        return RecheckOutcome::Failed(format!(
+                            "the default goal is {mine:.4} m from the boundary, but ({:.3}, {:.3}) is {:.4} m from it",
+                            p.x,
+                            p.y,
+                            bd(p)
+                        ));
+                    }
+                }
+            }
+            if !r.polygon.contains(goal) {
+                return RecheckOutcome::Failed("the default goal is outside its region".into());
+            }
+        }
+    }
+    let pts = &r.polygon.points;
+    let edge = (0..pts.len()).map(|i| point_segment(goal, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
+    let wall = obstacle_distance(plan, goal);
+    let ds = plan.robots.safety_distance;
+    let ok = wall >= ds - TOL && edge >= ds - TOL;
+    if (ev.wall_distance - wall).abs() > 1e-5 || (ev.edge_distance - edge).abs() > 1e-5 {
+        return RecheckOutcome::Failed(format!(
+            "re-measured distances: walls {wall:.6}, edges {edge:.6}, which the evidence does not state"
+        ));
+    }
+    match (ok, o.verdict) {
+        (true, Verdict::Holds) | (false, Verdict::Refuted) => {
+            RecheckOutcome::Confirmed(format!("walls {wall:.4} m, edges {edge:.4} m, D_s {ds}"))
+        }
+        _ => {
+            RecheckOutcome::Failed(format!("re-measured walls {wall:.6} m, edges {edge:.6} m against D_s {ds}: the verdict should differ"))
+        }
+    }
+}
+
+/// A geometry verdict must agree with the faults its evidence lists (the
+/// passages themselves are not re-measured here).
+pub(super) fn listed_faults(o: &Obligation) -> RecheckOutcome {
+    let n = match &o.evidence {
+        Evidence::Adjacency(a) => a.non_adjacent_steps.len(),
+        Evidence::DeclaredAdjacency(a) => a.unsupported.len(),
+        Evidence::Roadmap(r) => r.faults.len(),
+        _ => return RecheckOutcome::Failed("the evidence is not a list of geometry faults".into()),
+    };
+    match (n, o.verdict) {
+        (0, Verdict::Holds) => RecheckOutcome::NotRechecked("no fault listed; the geometry itself is not re-measured".into()),
+        (k, Verdict::Refuted) if k > 0 => RecheckOutcome::NotRechecked(format!("{k} fault(s) listed; not re-measured")),
+        (k, v) => RecheckOutcome::Failed(format!("{k} fault(s) listed but the verdict is {}", v.as_str())),
+    }
+}
+
+pub(super) fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &str) -> RecheckOutcome {
+    let Some(r) = region_of(plan, region) else { return RecheckOutcome::Failed(format!("no region {region}")) };
+    let Some(ri) = plan.workspace.regions.iter().position(|x| x.name == region) else {
+        return RecheckOutcome::Failed(format!("no region {region}"));
+    };
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    let ds = plan.robots.safety_distance;
+    // The demand: the most robots of the team in the region at once over the
+    // reachable states (re-explored here), or the static bound when the
+    // certificate says the reachable states were not known.
+    let Evidence::Capacity(ev) = &o.evidence else { return RecheckOutcome::Failed("no capacity evidence".into()) };
+    let demand: usize = if !ev.reachable {
+        t.groups.iter().filter(|g| g.lts.states.iter().any(|s| s.region == ri)).map(|g| g.robots.len()).sum()
+    } else {
+        match Rules::new(&[t]).max_in_region(ri, 5_000_000) {
+            Some(d) => d,
+            None => return RecheckOutcome::NotRechecked("more than 5000000 reachable states: the demand is not recomputed".into()),
+        }
+    };
+    if ev.demand != demand as u64 {
+        return RecheckOutcome::Failed(format!("the demand in {region} is {demand} robots, the evidence says otherwise"));
+    }
+    match o.verdict {
+        Verdict::Holds => {
+            let pts: Vec<Vec2> = match &ev.fit {
+                CapacityFit::Placement { placement } => placement.iter().map(vec2).collect(),
+                _ => return RecheckOutcome::Failed("a holding capacity without a placement".into()),
+            };
+            if pts.len() != demand {
+                return RecheckOutcome::Failed(format!("the placement has {} robots, the demand is {demand}", pts.len()));
+            }
+            for (i, p) in pts.iter().enumerate() {
+                if !r.polygon.contains_strictly(*p) {
+                    return RecheckOutcome::Failed(format!("robot {i} of the placement is not inside {region}"));
+                }
+                if obstacle_distance(plan, *p) < ds - TOL {
+                    return RecheckOutcome::Failed(format!("robot {i} of the placement is closer than D_s to a wall"));
+                }
+                for q in &pts[i + 1..] {
+                    if (p - q).norm() < ds - TOL {
+                        return RecheckOutcome::Failed("two robots of the placement are closer than D_s".into());
+                    }
+                }
+            }
+            RecheckOutcome::Confirmed(format!("placement of {demand} robots re-checked"))
+        }
+        Verdict::Refuted => {
+            let rr = ds / 2.0;
+            let bound = ((r.polygon.area() + r.polygon.perimeter() * rr + std::f64::consts::PI * rr * rr)
+                / (std::f64::consts::PI * rr * rr))
+                .floor() as usize;
+            if demand > bound {
+                RecheckOutcome::Confirmed(format!("packing bound {bound} < demand {demand}"))
+            } else {
+                RecheckOutcome::Failed(format!("the packing bound {bound} allows the demand {demand}"))
+            }
+        }
+        _ => RecheckOutcome::NotRechecked("inconclusive".into()),
+    }
+}

@@ -1,0 +1,155 @@
+//! Batches of closed-loop runs and their replay: [`simulate`] runs a seeded
+//! batch (rayon, results in run order, run `k` on stream `k` of the seed),
+//! [`counterexample`] turns a failure into the file `recheck` and the
+//! producer both replay, and [`replay_counterexample`] re-runs the file's run
+//! from its seed and compares.
+//!
+//! Edge: plain results and the counterexample wire type; no obligations
+//! (`verify::simulation` builds those), no I/O.
+
+// `!(x <= y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use rayon::prelude::*;
+
+use super::closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, World, TOL};
+use crate::cert::evidence::{GroupPlace, SimulatedGroup, SimulatedRobot, SimulationCounterexample};
+use crate::cert::model::{point, round};
+use crate::geom::Vec2;
+use crate::plan::Plan;
+
+/// Runs per plan when the caller has no preference.
+pub const DEFAULT_RUNS: usize = 20;
+
+/// Positions in a counterexample file must match the replay this closely (m).
+pub const REPLAY_TOL: f64 = 1e-6;
+
+/// The runs of one plan (all teams simulated together), in run order.
+#[derive(Clone, Debug)]
+pub struct SimulationReport {
+    pub seed: u64,
+    pub world: World,
+    pub runs: Vec<RunResult>,
+}
+
+/// Simulates `runs` runs of the whole plan; run `k` uses `ChaCha8Rng(seed)` on stream `k`.
+pub fn simulate(plan: &Plan, seed: u64, runs: usize) -> SimulationReport {
+    let world = World::new(plan);
+    let results: Vec<RunResult> = (0..runs).into_par_iter().map(|k| simulate_run(&world, seed, k)).collect();
+    SimulationReport { seed, world, runs: results }
+}
+
+/// Outcome of re-checking a counterexample file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ReplayOutcome {
+    /// The replay fails the same check at the same step with the recorded
+    /// configuration, and (for the geometric checks) the recorded positions
+    /// themselves exhibit the failure.
+    Confirmed,
+    /// The file does not match the replay, or its positions show no failure.
+    NotReproduced { reason: String },
+}
+
+fn group_view(world: &World, plan: &Plan, g: usize, phase: Phase) -> SimulatedGroup {
+    let info = &world.groups[g];
+    let rname = |s: usize| plan.workspace.regions[info.lts.states[s].region].name.clone();
+    let sname = |s: usize| info.lts.states[s].name.clone();
+    let place = match phase {
+        Phase::At { state } => GroupPlace::At { at: sname(state), region: rname(state), waiting: false },
+        Phase::Moving { from, to } => GroupPlace::Moving { moving: [sname(from), sname(to)], regions: [rname(from), rname(to)] },
+    };
+    SimulatedGroup { team: world.team_names[info.team].clone(), group: info.name.clone(), place }
+}
+
+/// The counterexample document of a failure (positions rounded by `cert::round`).
+pub fn counterexample(
+    plan: &Plan,
+    report_seed: u64,
+    world: &World,
+    team: usize,
+    check: SimulationCheck,
+    run: usize,
+    f: &Failure,
+) -> SimulationCounterexample {
+    let tname = &world.team_names[team];
+    let robots = world
+        .robots
+        .iter()
+        .zip(&f.robots)
+        .map(|(r, &p)| SimulatedRobot {
+            name: r.name.clone(),
+            team: world.team_names[r.team].clone(),
+            group: world.groups[r.group].name.clone(),
+            position: point(p),
+        })
+        .collect();
+    SimulationCounterexample {
+        obligation: format!("simulation/{tname}/{}", check.name()),
+        plan: plan.name.clone(),
+        team: tname.clone(),
+        check: check.name().into(),
+        seed: report_seed,
+        run: run as u64,
+        rng: "ChaCha8Rng::seed_from_u64(seed), stream = run".into(),
+        step: f.step as u64,
+        time: round(f.step as f64 * world.dt),
+        detail: f.detail.clone(),
+        culprits: f.culprits.iter().map(|&i| world.robots[i].name.clone()).collect(),
+        robots,
+        obstacles: f.obstacles.iter().map(|&p| point(p)).collect(),
+        groups: f.phases.iter().enumerate().map(|(g, &ph)| group_view(world, plan, g, ph)).collect(),
+    }
+}
+
+/// Re-checks a counterexample file against the plan: replays its run from
+/// its seed and compares (see [`ReplayOutcome::Confirmed`]). `Err` for a file that
+/// is not a simulation counterexample of this plan.
+pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, String> {
+    let doc: SimulationCounterexample = serde_json::from_str(text).map_err(|e| format!("not a simulation counterexample: {e}"))?;
+    let team_name = &doc.team;
+    let team = plan.teams.iter().position(|t| t.name == *team_name).ok_or_else(|| format!("no team `{team_name}` in the plan"))?;
+    let check = SimulationCheck::from_name(&doc.check).ok_or("unknown `check`")?;
+    let (seed, run, step) = (doc.seed, doc.run as usize, doc.step as usize);
+    let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
+    let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+    let world = World::new(plan);
+    if robots.len() != world.robots.len() || obstacles.len() != world.obstacle_speeds.len() {
+        return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
+    }
+    let replay = simulate_run(&world, seed, run);
+    let Some(f) = replay.teams.get(team).and_then(|t| t.failures[check.index()].as_ref()) else {
+        return Ok(ReplayOutcome::NotReproduced { reason: "the replayed run does not fail this check".into() });
+    };
+    if f.step != step {
+        return Ok(ReplayOutcome::NotReproduced { reason: format!("the replay fails at step {} not {step}", f.step) });
+    }
+    for (k, (a, b)) in f.robots.iter().zip(&robots).chain(f.obstacles.iter().zip(&obstacles)).enumerate() {
+        if !((a - b).norm() <= REPLAY_TOL) {
+            return Ok(ReplayOutcome::NotReproduced {
+                reason: format!("position {k} differs from the replay by {:.3e} m", (a - b).norm()),
+            });
+        }
+    }
+    let expected = counterexample(plan, seed, &world, team, check, run, f);
+    if expected.groups != doc.groups {
+        return Ok(ReplayOutcome::NotReproduced { reason: "group phases differ from the replay".into() });
+    }
+    // The recorded configuration itself must exhibit a geometric failure.
+    let ds = world.params.safety_distance;
+    let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.robots[i].team == team).collect();
+    let shows = match check {
+        SimulationCheck::CollisionFree => team_robots.iter().any(|&i| {
+            (0..robots.len()).any(|j| j != i && (robots[i] - robots[j]).norm() < ds - TOL)
+                || obstacles.iter().any(|o| (robots[i] - o).norm() < ds - TOL)
+        }),
+        SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.wall_distance(robots[i]) < ds - TOL),
+        SimulationCheck::RegionInvariance => team_robots
+            .iter()
+            .any(|&i| f.phases.get(world.robots[i].group).is_some_and(|&ph| !world.region_ok(world.robots[i].group, ph, robots[i]))),
+        SimulationCheck::QpFeasible | SimulationCheck::Progress => true,
+    };
+    if !shows {
+        return Ok(ReplayOutcome::NotReproduced { reason: "the recorded positions do not exhibit the failure".into() });
+    }
+    Ok(ReplayOutcome::Confirmed)
+}

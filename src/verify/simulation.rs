@@ -1,0 +1,166 @@
+//! The `simulation/<team>/<check>` obligations from a batch of closed-loop
+//! runs (`simulation::simulate`): per check, `refuted` with the first failing
+//! run as a counterexample file (confirmed by replaying that run from its
+//! seed), else `statistical` with the exact Clopper-Pearson upper bound
+//! (Clopper and Pearson, Biometrika 26, 1934; `barrier::clopper_pearson_upper`)
+//! on the per-run failure probability. A stall (`progress`) is a finding of a
+//! finite run, never a refutation: inconclusive.
+
+use std::collections::BTreeMap;
+
+use crate::barrier::clopper_pearson_upper;
+use crate::cert::evidence::{Bound, Evidence, SimulationEvidence, SimulationFailure};
+use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::plan::{ControllerMode, Plan};
+use crate::simulation::{counterexample, replay_counterexample, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS};
+
+fn file_name(team: &str, check: SimulationCheck) -> String {
+    format!("simulation-{team}-{}.json", check.name())
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then(|| round(x))
+}
+
+fn claim(check: SimulationCheck, team: &str) -> String {
+    match check {
+        SimulationCheck::CollisionFree => format!("in closed-loop runs, no robot of team {team} comes closer than D_s to another robot or a dynamic obstacle"),
+        SimulationCheck::WallClearance => format!("in closed-loop runs, every robot of team {team} stays at least D_s from every wall, boundary edge and disc"),
+        SimulationCheck::RegionInvariance => format!(
+            "in closed-loop runs, every robot of team {team} stays in region(q) while its group is AT q and in region(q) or region(q') while MOVING q -> q'"
+        ),
+        SimulationCheck::QpFeasible => format!("in closed-loop runs, every barrier QP of team {team}'s robots has a solution at every control period"),
+        SimulationCheck::Progress => format!("in closed-loop runs, every group of team {team} completes its horizon of transitions (no continuous deadlock)"),
+    }
+}
+
+/// The obligations of `plan.teams[team_index]` from a report, with counterexample files.
+pub fn team_obligations(
+    plan: &Plan,
+    report: &SimulationReport,
+    team_index: usize,
+    confidence: f64,
+) -> (Vec<Obligation>, Vec<(String, String)>) {
+    let mut obligations = Vec::new();
+    let mut files = Vec::new();
+    let world = &report.world;
+    let Some(tname) = world.team_names.get(team_index) else { return (obligations, files) };
+    let placed: Vec<&RunResult> = report.runs.iter().filter(|r| r.placed).collect();
+    let n = placed.len();
+    let steps: usize = placed.iter().map(|r| r.steps).sum();
+    let qp_solves: usize = placed.iter().map(|r| r.qp_solves).sum();
+    let transitions: usize = placed.iter().map(|r| r.teams[team_index].transitions).sum();
+    let min_distance = placed.iter().map(|r| r.teams[team_index].min_distance).fold(f64::INFINITY, f64::min);
+    let min_wall = placed.iter().map(|r| r.teams[team_index].min_wall_distance).fold(f64::INFINITY, f64::min);
+    let horizons: BTreeMap<String, u64> =
+        world.groups.iter().filter(|g| g.team == team_index).map(|g| (g.name.clone(), g.horizon as u64)).collect();
+    let (algorithm, solver) = match world.mode {
+        ControllerMode::Decentralized => (
+            "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the decentralized barrier QP (7)-(9) of every robot, explicit Euler with the plan's dt",
+            "exact 2-variable QP (active-set enumeration, Farkas certificates)",
+        ),
+        ControllerMode::Centralized => (
+            "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the centralized barrier QP (6), explicit Euler with the plan's dt",
+            "centralized QP split into independent blocks (exact 2-variable solver for single robots, clarabel for coupled blocks), accepted after a residual re-check",
+        ),
+    };
+    for check in CHECKS {
+        let id = format!("simulation/{tname}/{}", check.name());
+        let mut method = Method::new(algorithm);
+        method.solver = Some(solver.into());
+        method.samples = Some(n as u64);
+        method.assumptions = vec![
+            "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and dynamic obstacles as cautious random walks at their full speed (they turn rather than come within D_s of a robot)".into(),
+            "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
+            "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
+            format!("a run lasts until every group completed its horizon of transitions (its state count) or {} steps", world.max_steps),
+            "stalled robots perturb their nominal input tangentially (consistent perturbation); the roadmap is not used".into(),
+            "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
+        ];
+        let failing: Vec<&RunResult> = placed.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
+        let failures = failing.len();
+        let mut evidence = SimulationEvidence {
+            runs: n as u64,
+            unplaced_runs: (report.runs.len() - n) as u64,
+            bound: Bound {
+                trials: n as u64,
+                failures: failures as u64,
+                confidence: round(confidence),
+                upper_bound: round(clopper_pearson_upper(failures as u64, n as u64, confidence)),
+            },
+            steps_simulated: steps as u64,
+            qp_solves: qp_solves as u64,
+            transitions_completed: transitions as u64,
+            horizon_transitions: horizons.clone(),
+            max_steps: world.max_steps as u64,
+            dt: world.dt,
+            min_distance: finite(min_distance),
+            min_wall_distance: finite(min_wall),
+            counterexample: None,
+        };
+        let mut status = Status::Statistical;
+        let mut obligation_files = Vec::new();
+        if let Some(first) = failing.first() {
+            let f = first.teams[team_index].failures[check.index()].as_ref().expect("filtered on failure");
+            let doc = counterexample(plan, report.seed, world, team_index, check, first.run, f);
+            let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
+            text.push('\n');
+            let name = file_name(tname, check);
+            let replayed = replay_counterexample(plan, &text);
+            let confirmed = matches!(replayed, Ok(ReplayOutcome::Confirmed));
+            status = match replayed {
+                Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Progress => {
+                    // A stall in a finite simulation is not a proof that the robots never
+                    // move again (other groups, obstacles or the perturbation may free
+                    // them), nor is a missed horizon: a finding, not a refutation.
+                    Status::Inconclusive(StopReason::new(
+                        StopKind::Finding,
+                        format!(
+                            "{failures} of {n} runs did not complete their transitions (first: run {}, {}); a possible continuous-level deadlock (section 3.4), see the counterexample",
+                            first.run, f.detail
+                        ),
+                    ))
+                }
+                Ok(ReplayOutcome::Confirmed) => Status::Refuted,
+                Ok(ReplayOutcome::NotReproduced { reason: why }) | Err(why) => Status::Inconclusive(StopReason::new(
+                    StopKind::NotReproduced,
+                    format!("a run failed but its replay did not confirm it: {why}"),
+                )),
+            };
+            evidence.counterexample = Some(SimulationFailure {
+                run: first.run as u64,
+                step: f.step as u64,
+                detail: f.detail.clone(),
+                file: name.clone(),
+                replayed: confirmed,
+            });
+            obligation_files.push(name.clone());
+            files.push((name, text));
+        } else if n == 0 {
+            status = Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no run could place its robots"));
+        }
+        obligations.push(
+            Obligation::new(id, Family::Simulation, claim(check, tname), status, method, Evidence::Simulation(evidence))
+                .with_files(obligation_files)
+                .with_plan_path(format!("teams[{team_index}]")),
+        );
+    }
+    (obligations, files)
+}
+
+/// The `simulation/<team>/<check>` obligations of `plan.teams[team_index]`
+/// from `runs` randomized runs with `seed`, and the counterexample files as
+/// `(file name, JSON)`.
+pub fn simulation_obligations(
+    plan: &Plan,
+    team_index: usize,
+    seed: u64,
+    runs: usize,
+    confidence: f64,
+) -> (Vec<Obligation>, Vec<(String, String)>) {
+    if team_index >= plan.teams.len() {
+        return (Vec::new(), Vec::new());
+    }
+    let report = crate::simulation::simulate(plan, seed, runs);
+    team_obligations(plan, &report, team_index, confidence)
+}

@@ -1,0 +1,93 @@
+//! The integration tests' helper layer: load a spec or a plan built in the
+//! test, run `verify` on it (into a temporary folder when files are needed),
+//! find an obligation, and read its evidence by kind. Paths are relative to
+//! the crate root (cargo runs integration tests there); nothing is written
+//! into the work tree.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+
+use sha2::{Digest, Sha256};
+use swarmcheck::cert::evidence::Evidence;
+use swarmcheck::cert::model::{Family, Obligation, Verdict};
+use swarmcheck::plan::Plan;
+use swarmcheck::verify::{verify, Options, Verification};
+
+/// The path of a shipped spec, `specs/<name>.json`.
+pub fn spec_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("specs").join(format!("{name}.json"))
+}
+
+/// Every spec plan's path, sorted.
+pub fn spec_paths() -> Vec<PathBuf> {
+    let mut v: Vec<PathBuf> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .collect();
+    v.sort();
+    v
+}
+
+/// A plan file's bytes and its validated plan.
+pub fn load_file(path: &Path) -> (Vec<u8>, Plan) {
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let text = std::str::from_utf8(&bytes).expect("UTF-8");
+    let plan = swarmcheck::plan::load(&path.display().to_string(), text).unwrap_or_else(|e| panic!("{e}"));
+    (bytes, plan)
+}
+
+/// A plan written in the test (JSON text), validated.
+pub fn plan_from(text: &str) -> Plan {
+    swarmcheck::plan::load("test.json", text).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The SHA-256 of a plan file's bytes, as the certificate states it.
+pub fn sha256(bytes: &[u8]) -> String {
+    format!("{:x}", Sha256::digest(bytes))
+}
+
+/// Options running only `families`, otherwise the defaults.
+pub fn only(families: &[Family]) -> Options {
+    Options { families: families.to_vec(), ..Options::default() }
+}
+
+/// Verifies a plan with no file behind it (the hash is zeros).
+pub fn verify_plan(plan: &Plan, opts: &Options) -> Verification {
+    verify(plan, &"0".repeat(64), opts)
+}
+
+/// Verifies a plan file and writes every output into a fresh temporary folder.
+pub fn verify_into_temp(path: &Path, opts: &Options) -> (tempfile::TempDir, Plan, Vec<u8>, Verification) {
+    let (bytes, plan) = load_file(path);
+    let v = verify(&plan, &sha256(&bytes), opts);
+    let dir = tempfile::tempdir().unwrap();
+    swarmcheck::cert::output::write(dir.path(), &v.certificate, &v.files, &plan).unwrap();
+    (dir, plan, bytes, v)
+}
+
+/// The obligation with this id (panics with the ids there are).
+pub fn obligation<'a>(obs: &'a [Obligation], id: &str) -> &'a Obligation {
+    obs.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}: {:?}", obs.iter().map(|o| &o.id).collect::<Vec<_>>()))
+}
+
+pub fn verdict(obs: &[Obligation], id: &str) -> Verdict {
+    obligation(obs, id).verdict
+}
+
+/// Reads an obligation's evidence as one kind: `evidence!(o, Lasso)`.
+#[macro_export]
+macro_rules! evidence {
+    ($o:expr, $kind:ident) => {
+        match &$o.evidence {
+            swarmcheck::cert::evidence::Evidence::$kind(e) => e,
+            other => panic!("{}: expected {} evidence, found {:?}", $o.id, stringify!($kind), other),
+        }
+    };
+}
+
+/// The evidence's kind word, as serialized.
+pub fn kind(e: &Evidence) -> String {
+    serde_json::to_value(e).unwrap()["kind"].as_str().unwrap().to_string()
+}
