@@ -9,28 +9,8 @@
 
 use std::fmt::Write;
 
+use super::markup::xml_escape;
 use super::model::{Certificate, Family, Verdict};
-
-/// Escapes text for XML 1.0 attributes and character data; characters XML
-/// 1.0 cannot carry at all (most C0 controls) become U+FFFD.
-pub(crate) fn xml_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for ch in s.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            '\n' => out.push_str("&#10;"),
-            '\r' => out.push_str("&#13;"),
-            '\t' => out.push_str("&#9;"),
-            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
-            c => out.push(c),
-        }
-    }
-    out
-}
 
 pub fn junit(c: &Certificate) -> String {
     let mut families: Vec<Family> = Vec::new();

@@ -5,6 +5,7 @@
 
 pub mod evidence;
 pub mod junit;
+pub mod markup;
 pub mod model;
 pub mod output;
 pub mod report;

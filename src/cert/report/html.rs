@@ -9,25 +9,12 @@ use super::{
     anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, read_lasso_against,
     repair_sentence, why,
 };
+use crate::cert::markup::html_escape as esc;
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};
 use crate::geom::Vec2;
 use crate::plan::Plan;
 
-pub(super) fn esc(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for ch in s.chars() {
-        match ch {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
 
 /// Escapes `s` and turns `code` spans (as written in the shared sentences) into `<code>`.
 fn code_spans(s: &str) -> String {

@@ -189,7 +189,8 @@ fn read_lasso_against(claim: &str, lasso: &LassoRecord) -> LassoReading {
 fn why(o: &Obligation, e: &EvidenceView) -> String {
     let mut parts: Vec<String> = Vec::new();
     if let Some(r) = &o.reason {
-        parts.push(r.message.clone());
+        let m = r.message.trim_end();
+        parts.push(if m.ends_with('.') { m.to_string() } else { format!("{m}.") });
     }
     if let Some(l) = &e.lasso {
         parts.push(read_lasso_against(&o.claim, l).sentence);
@@ -202,7 +203,7 @@ fn why(o: &Obligation, e: &EvidenceView) -> String {
         }
     }
     if let Some(st) = &e.stat {
-        if st.failures > 0 || o.verdict != Verdict::Statistical {
+        if o.reason.is_none() && (st.failures > 0 || o.verdict != Verdict::Statistical) {
             parts.push(format!("{} of {} {} fail.", st.failures, st.trials, st.unit));
         }
     }

@@ -5,8 +5,8 @@
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-use super::html::esc;
 use super::{place_of, place_text};
+use crate::cert::markup::html_escape as esc;
 use crate::cert::evidence::{GroupPlace, StateRecord};
 use crate::geom::Vec2;
 use crate::plan::Plan;

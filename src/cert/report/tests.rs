@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use super::html::esc;
+use crate::cert::markup::html_escape as esc;
 use super::*;
 use crate::cert::evidence::{DeadlockPathEvidence, FormulaEvidence, LassoEvidence, RoadmapEvidence};
 use crate::cert::model::{Certificate, Family, Method, Obligation, Status, StopKind, StopReason};
