@@ -14,7 +14,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand, ValueEnum};
 use sha2::{Digest, Sha256};
 
-use swarmcheck::cert::model::{Certificate, Family, Overall, Verdict};
+use swarmcheck::cert::model::{Certificate, Family, Overall, Policy, Verdict};
 use swarmcheck::cert::output;
 use swarmcheck::plan;
 use swarmcheck::recheck::RecheckOutcome;
@@ -71,9 +71,21 @@ struct VerifyArgs {
     /// Randomized closed-loop runs of the simulation family.
     #[arg(long, default_value_t = DEFAULTS.simulation_runs)]
     runs: usize,
+    /// Certification policy: the largest failure-probability bound a sampled barrier check may have and still count (else inconclusive).
+    #[arg(long, value_name = "BOUND", default_value_t = DEFAULTS.policy.max_sampled_bound)]
+    max_sampled_bound: f64,
+    /// Certification policy: the same for `barrier/<team>/sampled/nominal-kept` (minimal interference, not safety).
+    #[arg(long, value_name = "BOUND", default_value_t = DEFAULTS.policy.max_nominal_bound)]
+    max_nominal_bound: f64,
+    /// Certification policy: the largest failure-probability bound a simulation check may have and still count.
+    #[arg(long, value_name = "BOUND", default_value_t = DEFAULTS.policy.max_simulation_bound)]
+    max_simulation_bound: f64,
     /// Do not write any file (print only).
     #[arg(long)]
     no_write: bool,
+    /// List every obligation in the summary (by default the refuted and inconclusive ones, and a count of the rest).
+    #[arg(long)]
+    verbose: bool,
     /// Also write a JUnit XML file (one test case per obligation) for CI dashboards.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
@@ -91,6 +103,15 @@ impl VerifyArgs {
         if self.max_states == 0 {
             return Err("--max-states must be at least 1".into());
         }
+        for (flag, b) in [
+            ("--max-sampled-bound", self.max_sampled_bound),
+            ("--max-nominal-bound", self.max_nominal_bound),
+            ("--max-simulation-bound", self.max_simulation_bound),
+        ] {
+            if !(b > 0.0 && b <= 1.0) {
+                return Err(format!("{flag} must be in (0, 1], found {b}"));
+            }
+        }
         Ok(Options {
             families: if self.only.is_empty() { Family::ALL.to_vec() } else { self.only.clone() },
             seed: self.seed,
@@ -98,6 +119,11 @@ impl VerifyArgs {
             confidence: self.confidence,
             max_states: self.max_states,
             simulation_runs: self.runs,
+            policy: Policy {
+                max_sampled_bound: self.max_sampled_bound,
+                max_nominal_bound: self.max_nominal_bound,
+                max_simulation_bound: self.max_simulation_bound,
+            },
         })
     }
 }
@@ -194,6 +220,42 @@ fn read_plan(path: &Path) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
     }
 }
 
+/// As [`read_plan`], also writing the `--junit`/`--sarif` files a CI job
+/// asked for, with the error, when the plan cannot be read or is not valid.
+fn read_plan_reporting(path: &Path, args: &VerifyArgs) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
+    let shown = path.display().to_string();
+    let report = |message: &str, err: Option<&plan::PlanError>| {
+        if let Some(j) = &args.junit {
+            let _ = std::fs::write(j, swarmcheck::cert::junit::bad_input(&shown, message));
+        }
+        if let (Some(sf), Some(e)) = (&args.sarif, err) {
+            let _ = std::fs::write(sf, swarmcheck::cert::sarif::bad_input(&shown, e));
+        }
+    };
+    let bytes = match std::fs::read(path) {
+        Ok(b) => b,
+        Err(e) => {
+            let msg = format!("cannot read {shown}: {e}");
+            report(&msg, None);
+            return Err(usage_error(&msg));
+        }
+    };
+    let Ok(text) = String::from_utf8(bytes.clone()) else {
+        let msg = format!("{shown} is not UTF-8 text");
+        report(&msg, None);
+        return Err(usage_error(&msg));
+    };
+    match plan::load(&shown, &text) {
+        Ok(p) => Ok((p, bytes, text)),
+        Err(e) => {
+            let msg = e.to_string();
+            eprint!("{msg}");
+            report(&msg, Some(&e));
+            Err(ExitCode::from(2))
+        }
+    }
+}
+
 fn usage_error(msg: &str) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(2)
@@ -231,7 +293,16 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
         Err(e) => return usage_error(&e),
     };
     let shown = args.plan.display().to_string();
-    let (plan, bytes, text) = match read_plan(&args.plan) {
+    // The output folder must be usable before any work is done.
+    if !args.no_write {
+        if let Err(e) = std::fs::create_dir_all(&args.out) {
+            return usage_error(&format!("cannot create the output folder {}: {e}", args.out.display()));
+        }
+        if std::fs::metadata(&args.out).is_ok_and(|m| m.permissions().readonly()) {
+            return usage_error(&format!("the output folder {} is read-only", args.out.display()));
+        }
+    }
+    let (plan, bytes, text) = match read_plan_reporting(&args.plan, args) {
         Ok(x) => x,
         Err(code) => return code,
     };
@@ -275,7 +346,7 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
         }
         Format::Summary => {
             let _ = writeln!(out, "swarmcheck {}: plan {} ({})", env!("CARGO_PKG_VERSION"), plan.name, shown);
-            print_summary(&mut out, &v.certificate);
+            print_summary(&mut out, &v.certificate, args.verbose);
             let _ = writeln!(out, "timing:");
             for (f, d) in &v.timings {
                 let _ = writeln!(out, "  {:<12} {:>9.3} s", f.as_str(), d.as_secs_f64());
@@ -289,11 +360,20 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
     exit_for(v.certificate.verdict)
 }
 
-/// Every obligation with its verdict (and reason), then the counts.
-fn print_summary(out: &mut impl Write, c: &Certificate) {
+/// The refuted and inconclusive obligations with their reason (every one
+/// with `verbose`), then the counts.
+fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool) {
+    let mut quiet = 0;
     for o in &c.obligations {
+        if !verbose && !matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive) {
+            quiet += 1;
+            continue;
+        }
         let extra = o.reason.as_ref().map(|r| format!(" ({})", r.message)).unwrap_or_default();
         let _ = writeln!(out, "  {:<12} {}{}", o.verdict.as_str(), o.id, extra);
+    }
+    if quiet > 0 {
+        let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");
     }
     let counts = |w: Verdict| c.obligations.iter().filter(|o| o.verdict == w).count();
     let word = match c.verdict {

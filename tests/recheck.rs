@@ -196,3 +196,17 @@ fn a_run_restricted_with_only_is_never_certified() {
     assert_eq!(serde_json::to_value(v.certificate.verdict).unwrap(), "inconclusive");
     assert!(v.certificate.warnings.iter().any(|w| w.contains("only some families")));
 }
+
+#[test]
+fn a_statistical_verdict_above_the_certificates_threshold_is_rejected() {
+    let f = fixture("specs/paper-example-2-1.json");
+    // The fixture samples 2000 configurations: bound 2.3e-3, above the default 1e-3,
+    // so the sampled checks are inconclusive; claiming statistical is refused.
+    let mut c = f.cert.clone();
+    let o = obligation(&mut c, "barrier/swarm/sampled/step-safe");
+    assert_eq!(o["verdict"], "inconclusive");
+    assert_eq!(o["reason"]["kind"], "evidence-too-weak");
+    o["verdict"] = serde_json::json!("statistical");
+    o.as_object_mut().unwrap().remove("reason");
+    assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
+}

@@ -73,6 +73,22 @@ pub fn junit(c: &Certificate) -> String {
     s
 }
 
+/// JUnit for a plan that could not be read or is not valid: one failing
+/// test case naming the error, so a CI dashboard shows it.
+pub fn bad_input(plan_file: &str, message: &str) -> String {
+    let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+    let _ = writeln!(s, "<testsuites name=\"swarmcheck {}\" tests=\"1\" failures=\"1\" errors=\"0\" skipped=\"0\">", xml_escape(plan_file));
+    let _ = writeln!(s, "  <testsuite name=\"swarmcheck.input\" tests=\"1\" failures=\"1\" errors=\"0\" skipped=\"0\">");
+    let _ = writeln!(
+        s,
+        "    <testcase classname=\"swarmcheck.input\" name=\"plan\">\n      <failure message=\"{}\" type=\"bad-input\">{}</failure>\n    </testcase>",
+        xml_escape(message.lines().next().unwrap_or("bad input")),
+        xml_escape(message)
+    );
+    s.push_str("  </testsuite>\n</testsuites>\n");
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -186,5 +202,13 @@ mod tests {
         let real = junit(&cert("sample-temporal.json", "paper-example-1"));
         assert!(real.contains("At step 1"));
         assert!(real.contains("Suggested repair: add a synchronization point: T11 waits at l4 (in G)."));
+    }
+
+    #[test]
+    fn bad_input_is_one_well_formed_failing_case() {
+        let x = bad_input("p<1>.json", "error: p.json:3:5: bad & worse\n  hint: fix it");
+        let names = well_formed(&x).expect("well formed");
+        assert_eq!(names.iter().filter(|n| *n == "testcase").count(), 1);
+        assert!(x.contains("failures=\"1\"") && x.contains("bad &amp; worse") && x.contains("p&lt;1&gt;.json"));
     }
 }

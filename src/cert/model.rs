@@ -69,6 +69,65 @@ pub struct Settings {
     pub max_states: u64,
     /// The families that were run, in the fixed family order.
     pub families: Vec<Family>,
+    /// The certification policy: the largest failure-probability bound a
+    /// statistical verdict may rest on.
+    pub policy: Policy,
+}
+
+/// The certification policy (docs/certificate-format.md, "Certification
+/// policy"): a statistical obligation whose Clopper-Pearson bound exceeds its
+/// threshold is inconclusive ("evidence too weak"), so `certified` never
+/// rests on a handful of samples.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Policy {
+    /// For the sampled barrier safety checks (`barrier/<team>/sampled/...`
+    /// but `nominal-kept`, `deadlock-precondition`, `roadmap-coverage`).
+    pub max_sampled_bound: f64,
+    /// For `barrier/<team>/sampled/nominal-kept`, a minimal-interference
+    /// property (its failure costs efficiency, not safety), checked only on
+    /// the samples whose nominal input is safe.
+    pub max_nominal_bound: f64,
+    /// For the closed-loop simulation checks (`simulation/<team>/...`).
+    pub max_simulation_bound: f64,
+}
+
+impl Policy {
+    /// The threshold for a statistical obligation, by its id.
+    pub fn threshold_for(&self, id: &str) -> f64 {
+        if id.starts_with("simulation/") {
+            self.max_simulation_bound
+        } else if id.ends_with("/sampled/nominal-kept") {
+            self.max_nominal_bound
+        } else {
+            self.max_sampled_bound
+        }
+    }
+}
+
+impl Default for Policy {
+    fn default() -> Self {
+        Policy { max_sampled_bound: 1e-3, max_nominal_bound: 1e-2, max_simulation_bound: 0.25 }
+    }
+}
+
+/// The fewest failure-free trials whose Clopper-Pearson bound at `confidence`
+/// is at most `max_bound`: 1 - (1 - confidence)^(1/n) <= max_bound.
+pub fn trials_needed(max_bound: f64, confidence: f64) -> u64 {
+    if !(max_bound > 0.0 && max_bound < 1.0) {
+        return if max_bound >= 1.0 { 1 } else { u64::MAX };
+    }
+    let n = ((1.0 - confidence).ln() / (1.0 - max_bound).ln()).ceil();
+    if n.is_finite() && n >= 1.0 {
+        // Guard the last bit: the closed form decides, as the bound is computed.
+        let mut k = n as u64;
+        while 1.0 - (1.0 - confidence).powf(1.0 / k as f64) > max_bound {
+            k += 1;
+        }
+        k
+    } else {
+        1
+    }
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -135,8 +194,10 @@ pub enum Status {
     Holds,
     /// An SMT solver showed the negation unsatisfiable.
     Proved,
-    /// A bound on a failure probability; the evidence must carry the [`super::evidence::Bound`].
-    Statistical,
+    /// A bound on a failure probability, to be at most `max_bound` (the
+    /// policy's threshold for this kind); the evidence must carry the
+    /// [`super::evidence::Bound`].
+    Statistical { max_bound: f64 },
     /// A re-checked counterexample is in the evidence.
     Refuted,
     /// Not established, and why.
@@ -146,12 +207,25 @@ pub enum Status {
 impl Obligation {
     /// Builds an obligation; the verdict is computed here, once: a
     /// statistical status whose evidence has no bound, or a bound over no
-    /// trial, is inconclusive (a bound over nothing says nothing).
+    /// trial, is inconclusive (a bound over nothing says nothing), and so is
+    /// one whose bound exceeds the policy's threshold (evidence too weak).
     pub fn new(id: String, family: Family, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
         let status = match status {
-            Status::Statistical => match evidence.bound() {
-                Some(b) if b.trials > 0 => Status::Statistical,
-                Some(_) => Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no sample was checked, so the bound says nothing")),
+            Status::Statistical { max_bound } => match evidence.bound() {
+                Some(b) if b.trials == 0 => {
+                    Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no sample was checked, so the bound says nothing"))
+                }
+                Some(b) if !(b.upper_bound <= max_bound) => Status::Inconclusive(StopReason::new(
+                    StopKind::EvidenceTooWeak,
+                    format!(
+                        "evidence too weak: bound {} > threshold {} with {} trials; {} failure-free trials would do",
+                        round(b.upper_bound),
+                        max_bound,
+                        b.trials,
+                        trials_needed(max_bound, b.confidence)
+                    ),
+                )),
+                Some(_) => Status::Statistical { max_bound },
                 None => Status::Inconclusive(StopReason::new(StopKind::NoSamples, "a statistical verdict without a bound")),
             },
             s => s,
@@ -159,7 +233,7 @@ impl Obligation {
         let (verdict, reason) = match status {
             Status::Holds => (Verdict::Holds, None),
             Status::Proved => (Verdict::Proved, None),
-            Status::Statistical => (Verdict::Statistical, None),
+            Status::Statistical { .. } => (Verdict::Statistical, None),
             Status::Refuted => (Verdict::Refuted, None),
             Status::Inconclusive(r) => (Verdict::Inconclusive, Some(r)),
         };
@@ -254,6 +328,8 @@ pub enum StopKind {
     NotShownReachable,
     /// A statistical check with no checked sample.
     NoSamples,
+    /// A statistical bound above the certification policy's threshold.
+    EvidenceTooWeak,
     /// The obligation could not be stated for this plan.
     NotStated,
     /// A finite run's finding that is not a proof (a simulation stall).

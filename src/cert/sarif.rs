@@ -86,6 +86,46 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str) -> String {
     s
 }
 
+/// SARIF for a plan that could not be read: one error result per
+/// diagnostic, at its line and column, so CI shows the bad input too.
+pub fn bad_input(plan_file: &str, err: &crate::plan::PlanError) -> String {
+    let results: Vec<Value> = err
+        .diagnostics
+        .iter()
+        .map(|d| {
+            let mut text = d.message.clone();
+            if let Some(h) = &d.hint {
+                text.push_str(&format!(" (hint: {h})"));
+            }
+            json!({
+                "ruleId": "input/plan",
+                "level": "error",
+                "message": { "text": text },
+                "locations": [{
+                    "physicalLocation": {
+                        "artifactLocation": { "uri": plan_file },
+                        "region": { "startLine": d.position.line.max(1), "startColumn": d.position.column.max(1) }
+                    }
+                }],
+                "properties": { "path": d.path }
+            })
+        })
+        .collect();
+    let doc = json!({
+        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
+        "version": "2.1.0",
+        "runs": [{
+            "tool": { "driver": { "name": "swarmcheck", "version": env!("CARGO_PKG_VERSION"),
+                                  "rules": [{ "id": "input/plan", "shortDescription": { "text": "the plan is not valid input (exit 2)" } }] } },
+            "artifacts": [{ "location": { "uri": plan_file } }],
+            "results": results
+        }]
+    });
+    let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    s.push('\n');
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -157,5 +197,16 @@ mod tests {
         let v: Value = serde_json::from_str(&sarif(&c, "p.json", &text)).expect("valid JSON");
         assert_eq!(v["runs"][0]["results"][0]["ruleId"], "barrier/joint-feasibility");
         assert_eq!(v["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
+    }
+
+    #[test]
+    fn bad_input_locates_every_diagnostic() {
+        let text = "{\n  \"swarmcheck\": 1,\n  \"name\": \"bad name\"\n}\n";
+        let err = crate::plan::load("p.json", text).expect_err("an invalid plan");
+        let v: Value = serde_json::from_str(&bad_input("p.json", &err)).expect("valid JSON");
+        let results = v["runs"][0]["results"].as_array().expect("results");
+        assert_eq!(results.len(), err.diagnostics.len());
+        assert_eq!(results[0]["level"], "error");
+        assert_eq!(results[0]["locations"][0]["physicalLocation"]["region"]["startLine"], err.diagnostics[0].position.line.max(1));
     }
 }

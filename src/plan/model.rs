@@ -18,6 +18,10 @@ pub struct Plan {
     pub teams: Vec<Team>,
     /// The top-level formula over every team's region propositions, if any.
     pub spec: Option<Spec>,
+    /// Plausibility warnings found by validation (likely unit mistakes, a
+    /// control period too coarse for the barrier condition): the plan is
+    /// valid, but probably not meant as written. In the order found.
+    pub warnings: Vec<String>,
 }
 
 #[derive(Clone, Debug)]

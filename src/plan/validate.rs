@@ -9,14 +9,25 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use super::diag::{caret, Diagnostic};
+use super::diag::{caret, unknown_name_hint, Diagnostic};
 use super::jsonpos::{join_index, join_key, PositionIndex};
 use super::model::*;
 use super::run::parse_run;
+use super::show_number;
 use super::wire::*;
 use crate::geom::polygon::NotSimple;
 use crate::geom::{Polygon, Vec2};
 use crate::ltl;
+
+/// The largest absolute value of a coordinate or length, in metres.
+pub const MAX_COORDINATE: f64 = 1e6;
+/// The largest speed, in m/s, and the longest control period, in s.
+pub const MAX_SPEED: f64 = 1e6;
+pub const MAX_DT: f64 = 1e6;
+/// The largest gain (`gamma`, `nominal_gain`).
+pub const MAX_GAIN: f64 = 1e9;
+/// The most robots one group may have.
+pub const MAX_ROBOTS_PER_GROUP: u64 = 10_000;
 
 struct Ctx<'a> {
     index: &'a PositionIndex,
@@ -86,15 +97,100 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
     }
     let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names));
     if cx.diags.is_empty() {
-        Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec })
+        let warnings = plausibility(&workspace, &robots, &controller, &teams);
+        Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec, warnings })
     } else {
         Err(cx.diags)
     }
 }
 
+/// Checks every coordinate of `pts` (the list at `path`); false when any is
+/// out of range, each bad one reported at its own path.
+fn coordinates_ok(cx: &mut Ctx, path: &str, pts: &[Point]) -> bool {
+    let mut ok = true;
+    for (k, p) in pts.iter().enumerate() {
+        ok &= coordinate_ok(cx, &join_index(path, k), p);
+    }
+    ok
+}
+
+/// Checks one point at `path`: both coordinates finite, at most 1e6 m from 0.
+fn coordinate_ok(cx: &mut Ctx, path: &str, p: &Point) -> bool {
+    let mut ok = true;
+    for (k, v) in p.0.iter().enumerate() {
+        if !v.is_finite() || v.abs() > MAX_COORDINATE {
+            ok = false;
+            cx.err(
+                &join_index(path, k),
+                format!("coordinate {} is out of range: coordinates must be finite numbers from -1e6 to 1e6 (metres)", show_number(*v)),
+                Some("a plan's coordinates are in metres (docs/plan-format.md); numbers this large are a unit mistake or a typo".into()),
+            );
+        }
+    }
+    ok
+}
+
+/// Plausibility warnings about a plan that is valid but probably not meant
+/// as written (unit mistakes, a control period too coarse): sentences for
+/// the certificate's `warnings`, never errors.
+fn plausibility(workspace: &Workspace, robots: &Robots, controller: &Controller, teams: &[Team]) -> Vec<String> {
+    let mut out = Vec::new();
+    let pts = &workspace.boundary.points;
+    if pts.is_empty() {
+        return out;
+    }
+    let extent = |f: fn(&Vec2) -> f64| {
+        let (lo, hi) = pts.iter().map(f).fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)));
+        hi - lo
+    };
+    let (width, height) = (extent(|p| p.x), extent(|p| p.y));
+    let (larger, larger_word) = if width >= height { (width, "wide") } else { (height, "tall") };
+    let (narrower, narrower_word) = if width <= height { (width, "wide") } else { (height, "tall") };
+    let d = robots.safety_distance;
+    if larger > 1000.0 * d {
+        out.push(format!(
+            "the boundary is {} units {larger_word} while safety_distance is {}: are the units metres? (a workspace more than 1000 safety distances across is unusual)",
+            show_number(larger),
+            show_number(d)
+        ));
+    }
+    let dt = controller.dt;
+    // One warning per distinct speed (teams without an override share the robots' one).
+    let mut speeds: Vec<(f64, Vec<&str>)> = Vec::new();
+    for t in teams {
+        match speeds.iter_mut().find(|(v, _)| *v == t.max_speed) {
+            Some((_, names)) => names.push(&t.name),
+            None => speeds.push((t.max_speed, vec![&t.name])),
+        }
+    }
+    for (speed, names) in &speeds {
+        let whose = if teams.len() == 1 { String::new() } else { format!(" (team {})", names.join(", ")) };
+        let step = speed * dt;
+        if step > narrower {
+            out.push(format!(
+                "max_speed * dt = {} * {} = {} units per control period{whose}, more than the boundary, which is {} units {narrower_word}: are the speed in m/s and dt in seconds?",
+                show_number(*speed),
+                show_number(dt),
+                show_number(step),
+                show_number(narrower)
+            ));
+        }
+        let overshoot = robots.gamma * dt.powi(3) * (2.0 * speed).powi(2);
+        if overshoot > 1.0 {
+            out.push(format!(
+                "gamma * dt^3 * (2 max_speed)^2 = {} * {}^3 * (2 * {})^2 = {} > 1{whose}: the discrete-time step may overshoot the barrier condition the continuous-time argument assumes; reduce dt or gamma",
+                show_number(robots.gamma),
+                show_number(dt),
+                show_number(*speed),
+                show_number(overshoot)
+            ));
+        }
+    }
+    out
+}
+
 fn polygon(cx: &mut Ctx, path: &str, pts: &[Point]) -> Option<Polygon> {
-    if pts.iter().flat_map(|p| p.0).any(|v| !v.is_finite()) {
-        cx.err(path, "coordinates must be finite numbers", None);
+    if !coordinates_ok(cx, path, pts) {
         return None;
     }
     let mut p: Vec<Vec2> = pts.iter().map(vec2).collect();
@@ -144,7 +240,7 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
                 cx.err(&join_key(&path, "polygon"), format!("region {name} is not inside the workspace boundary"), None);
             }
         }
-        let goal = r.goal.as_ref().map(vec2);
+        let goal = r.goal.as_ref().filter(|g| coordinate_ok(cx, &join_key(&path, "goal"), g)).map(vec2);
         if let Some(g) = goal {
             if !poly.contains_strictly(g) {
                 cx.err(&join_key(&path, "goal"), format!("the goal ({}, {}) of region {name} is not inside its polygon", g.x, g.y), None);
@@ -172,18 +268,16 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
         let path = join_index("workspace.walls", k);
         if wl.len() < 2 {
             cx.err(&path, format!("a wall is a polyline of at least 2 points, found {}", wl.len()), None);
-        } else if wl.iter().flat_map(|p| p.0).any(|v| !v.is_finite()) {
-            cx.err(&path, "coordinates must be finite numbers", None);
-        } else {
+        } else if coordinates_ok(cx, &path, wl) {
             walls.push(Wall { points: wl.iter().map(vec2).collect() });
         }
     }
     let mut discs = Vec::new();
     for (k, d) in w.discs.iter().enumerate() {
         let path = join_index("workspace.discs", k);
-        if !(d.radius.is_finite() && d.radius > 0.0) {
-            cx.err(&join_key(&path, "radius"), format!("a disc radius must be positive, found {}", d.radius), None);
-        } else {
+        let center_ok = coordinate_ok(cx, &join_key(&path, "center"), &d.center);
+        let radius_ok = quantity_ok(cx, &join_key(&path, "radius"), "a disc radius", d.radius, Quantity::Length);
+        if center_ok && radius_ok {
             discs.push(Disc { center: vec2(&d.center), radius: d.radius });
         }
     }
@@ -211,36 +305,86 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
 fn region_index(cx: &mut Ctx, path: &str, name: &str, names: &[&str]) -> Option<usize> {
     let i = names.iter().position(|n| *n == name);
     if i.is_none() {
-        cx.err(path, format!("unknown region {name:?}"), Some(format!("the plan's regions are {}", names.join(", "))));
+        cx.err(path, format!("unknown region {name:?}"), Some(unknown_name_hint(name, names, "the plan's regions")));
     }
     i
 }
 
-fn positive(cx: &mut Ctx, path: &str, what: &str, v: f64) -> f64 {
-    if !(v.is_finite() && v > 0.0) {
-        cx.err(path, format!("{what} must be a positive number, found {v}"), None);
+fn regions_hint(name: &str, regions: &[String]) -> Option<String> {
+    let names: Vec<&str> = regions.iter().map(String::as_str).collect();
+    Some(unknown_name_hint(name, &names, "the plan's regions"))
+}
+
+/// What a positive number in the plan measures, which sets its unit and range.
+#[derive(Clone, Copy)]
+enum Quantity {
+    Length,
+    Speed,
+    Time,
+    Gain(&'static str),
+}
+
+impl Quantity {
+    fn unit_and_max(self) -> (&'static str, f64, &'static str) {
+        match self {
+            Quantity::Length => ("m", MAX_COORDINATE, "1e6"),
+            Quantity::Speed => ("m/s", MAX_SPEED, "1e6"),
+            Quantity::Time => ("s", MAX_DT, "1e6"),
+            Quantity::Gain(unit) => (unit, MAX_GAIN, "1e9"),
+        }
     }
+}
+
+/// Checks a number that must be positive: finite, not zero or negative
+/// zero, not subnormal, not above the quantity's maximum. Reports the
+/// accepted range when it is not.
+fn quantity_ok(cx: &mut Ctx, path: &str, what: &str, v: f64, q: Quantity) -> bool {
+    let (unit, max, max_text) = q.unit_and_max();
+    let problem = if v.is_nan() || v.is_infinite() {
+        Some(format!("{what} must be a positive number, found {v}, which is not finite"))
+    } else if v == 0.0 && v.is_sign_negative() {
+        Some(format!("{what} must be a positive number, found -0 (negative zero)"))
+    } else if v <= 0.0 {
+        Some(format!("{what} must be a positive number, found {}", show_number(v)))
+    } else if v.is_subnormal() {
+        Some(format!("{what} must be a positive number of normal size, found {} (a subnormal float, below 2.2e-308)", show_number(v)))
+    } else if v > max {
+        Some(format!("{what} is {} {unit}, above the largest accepted value {max_text} {unit}", show_number(v)))
+    } else {
+        None
+    };
+    match problem {
+        Some(message) => {
+            cx.err(path, message, Some(format!("accepted range: from 2.2e-308 (the smallest normal float) to {max_text} {unit}")));
+            false
+        }
+        None => true,
+    }
+}
+
+fn positive(cx: &mut Ctx, path: &str, what: &str, v: f64, q: Quantity) -> f64 {
+    quantity_ok(cx, path, what, v, q);
     v
 }
 
 fn robots(cx: &mut Ctx, r: &WireRobots) -> Robots {
     Robots {
-        safety_distance: positive(cx, "robots.safety_distance", "safety_distance", r.safety_distance),
-        max_speed: positive(cx, "robots.max_speed", "max_speed", r.max_speed),
-        gamma: positive(cx, "robots.gamma", "gamma", r.gamma),
+        safety_distance: positive(cx, "robots.safety_distance", "safety_distance", r.safety_distance, Quantity::Length),
+        max_speed: positive(cx, "robots.max_speed", "max_speed", r.max_speed, Quantity::Speed),
+        gamma: positive(cx, "robots.gamma", "gamma", r.gamma, Quantity::Gain("1/(m^2 s)")),
     }
 }
 
 fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
-    let sensing_radius = c.sensing_radius.map(|s| positive(cx, "controller.sensing_radius", "sensing_radius", s));
+    let sensing_radius = c.sensing_radius.map(|s| positive(cx, "controller.sensing_radius", "sensing_radius", s, Quantity::Length));
     Controller {
         mode: match c.mode {
             WireMode::Decentralized => ControllerMode::Decentralized,
             WireMode::Centralized => ControllerMode::Centralized,
         },
-        dt: positive(cx, "controller.dt", "dt", c.dt),
+        dt: positive(cx, "controller.dt", "dt", c.dt, Quantity::Time),
         sensing_radius,
-        nominal_gain: positive(cx, "controller.nominal_gain", "nominal_gain", c.nominal_gain),
+        nominal_gain: positive(cx, "controller.nominal_gain", "nominal_gain", c.nominal_gain, Quantity::Gain("1/s")),
     }
 }
 
@@ -255,19 +399,30 @@ fn obstacles(cx: &mut Ctx, obs: &[WireObstacle]) -> Vec<DynamicObstacle> {
         if !seen.insert(o.name.clone()) {
             cx.err(&join_key(&path, "name"), format!("obstacle name {:?} is used twice", o.name), None);
         }
-        if !(o.max_speed.is_finite() && o.max_speed >= 0.0) {
-            cx.err(&join_key(&path, "max_speed"), format!("max_speed must be a non-negative number, found {}", o.max_speed), None);
+        // 0 is a standing obstacle; -0 is the same number, read as 0.
+        let max_speed = if o.max_speed == 0.0 { 0.0 } else { o.max_speed };
+        if max_speed != 0.0 && !(max_speed > 0.0 && max_speed.is_finite() && !max_speed.is_subnormal() && max_speed <= MAX_SPEED) {
+            let found =
+                if max_speed.is_subnormal() { format!("{} (a subnormal float)", show_number(max_speed)) } else { show_number(max_speed) };
+            cx.err(
+                &join_key(&path, "max_speed"),
+                format!("max_speed must be a non-negative number, found {found}"),
+                Some("accepted range: 0, or from 2.2e-308 (the smallest normal float) to 1e6 m/s".into()),
+            );
         }
         let speed_norm = match o.speed_norm {
             None | Some(WireNorm::L2) => SpeedNorm::L2,
             Some(WireNorm::Linf) => SpeedNorm::Linf,
         };
-        out.push(DynamicObstacle { name: o.name.clone(), max_speed: o.max_speed, speed_norm });
+        out.push(DynamicObstacle { name: o.name.clone(), max_speed, speed_norm });
     }
     out
 }
 
 fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
+    for (n, p) in &r.nodes {
+        coordinate_ok(cx, &join_key("roadmap.nodes", n), p);
+    }
     let nodes: Vec<(String, Vec2)> = r.nodes.iter().map(|(n, p)| (n.clone(), vec2(p))).collect();
     let mut edges = Vec::new();
     for (k, [a, b]) in r.edges.iter().enumerate() {
@@ -279,7 +434,8 @@ fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
             _ => {
                 let names: Vec<&str> = nodes.iter().map(|(n, _)| n.as_str()).collect();
                 let bad = if find(a).is_none() { a } else { b };
-                cx.err(&path, format!("unknown roadmap node {bad:?}"), Some(format!("the roadmap's nodes are {}", names.join(", "))));
+                let at = join_index(&path, usize::from(find(a).is_some()));
+                cx.err(&at, format!("unknown roadmap node {bad:?}"), Some(unknown_name_hint(bad, &names, "the roadmap's nodes")));
             }
         }
     }
@@ -306,7 +462,7 @@ fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<S
                         a.start,
                         a.end,
                         format!("unknown region {:?} in the formula", a.name),
-                        Some(format!("the plan's regions are {}", regions.join(", "))),
+                        regions_hint(&a.name, regions),
                     );
                 }
             }
@@ -324,7 +480,7 @@ fn team(
     robot_names: &mut BTreeMap<String, String>,
 ) -> Option<Team> {
     let max_speed = match t.max_speed {
-        Some(v) => positive(cx, &join_key(path, "max_speed"), "max_speed", v),
+        Some(v) => positive(cx, &join_key(path, "max_speed"), "max_speed", v, Quantity::Speed),
         None => default_speed,
     };
     let spec_path = join_key(path, "spec");
@@ -389,12 +545,24 @@ fn group_robots(cx: &mut Ctx, gp: &str, g: &WireGroup, seen: &mut BTreeMap<Strin
     let path = join_key(gp, "robots");
     let names: Vec<String> = match &g.robots {
         serde_json::Value::Number(n) => match n.as_u64() {
-            Some(k) if (1..=100_000).contains(&k) => (1..=k).map(|i| format!("{}.{}", g.name, i)).collect(),
+            Some(k) if (1..=MAX_ROBOTS_PER_GROUP).contains(&k) => (1..=k).map(|i| format!("{}.{}", g.name, i)).collect(),
             _ => {
-                cx.err(&path, format!("`robots` must be a count from 1 to 100000 or a list of names, found {n}"), None);
+                cx.err(
+                    &path,
+                    format!("`robots` must be a count from 1 to {MAX_ROBOTS_PER_GROUP} or a list of names, found {n}"),
+                    Some(format!("a group has 1 to {MAX_ROBOTS_PER_GROUP} robots; split a larger swarm into several groups")),
+                );
                 return Vec::new();
             }
         },
+        serde_json::Value::Array(items) if items.len() as u64 > MAX_ROBOTS_PER_GROUP => {
+            cx.err(
+                &path,
+                format!("a group has at most {MAX_ROBOTS_PER_GROUP} robots, found a list of {} names", items.len()),
+                Some("split a larger swarm into several groups".into()),
+            );
+            return Vec::new();
+        }
         serde_json::Value::Array(items) if !items.is_empty() => {
             let mut out = Vec::new();
             for (k, it) in items.iter().enumerate() {
@@ -443,7 +611,7 @@ fn run_lts(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<L
             Some(ri) => states.push(LtsState { name: name.clone(), region: ri, sync: None }),
             None => {
                 ok = false;
-                let hint = Some(format!("the plan's regions are {}", regions.join(", ")));
+                let hint = regions_hint(&s.region, regions);
                 cx.err_in_string(path, text, s.start, s.end, format!("unknown region {:?} in the run", s.region), hint);
             }
         }
@@ -473,11 +641,7 @@ fn explicit_lts(cx: &mut Ctx, path: &str, l: &WireLts, regions: &[String]) -> Op
             Some(ri) => states.push(LtsState { name: name.clone(), region: ri, sync: None }),
             None => {
                 ok = false;
-                cx.err(
-                    &join_key(&sp, "region"),
-                    format!("unknown region {:?}", s.region),
-                    Some(format!("the plan's regions are {}", regions.join(", "))),
-                );
+                cx.err(&join_key(&sp, "region"), format!("unknown region {:?}", s.region), regions_hint(&s.region, regions));
             }
         }
         if let Some(label) = &s.sync {
@@ -489,15 +653,12 @@ fn explicit_lts(cx: &mut Ctx, path: &str, l: &WireLts, regions: &[String]) -> Op
         labels.push(s.sync.clone());
     }
     let find = |n: &str| names.iter().position(|m| *m == n);
-    let state_list = || names.iter().map(|s| s.as_str()).collect::<Vec<_>>().join(", ");
+    let state_names: Vec<&str> = names.iter().map(|s| s.as_str()).collect();
+    let states_hint = |bad: &str| Some(unknown_name_hint(bad, &state_names, "the lts's states"));
     let initial = match find(&l.initial) {
         Some(i) => i,
         None => {
-            cx.err(
-                &join_key(path, "initial"),
-                format!("unknown initial state {:?}", l.initial),
-                Some(format!("the lts's states are {}", state_list())),
-            );
+            cx.err(&join_key(path, "initial"), format!("unknown initial state {:?}", l.initial), states_hint(&l.initial));
             ok = false;
             0
         }
@@ -512,9 +673,196 @@ fn explicit_lts(cx: &mut Ctx, path: &str, l: &WireLts, regions: &[String]) -> Op
             _ => {
                 ok = false;
                 let bad = if find(a).is_none() { a } else { b };
-                cx.err(&tp, format!("unknown state {bad:?} in a transition"), Some(format!("the lts's states are {}", state_list())));
+                cx.err(&tp, format!("unknown state {bad:?} in a transition"), states_hint(bad));
             }
         }
     }
     ok.then(|| (Lts { states, initial, succ: succ.into_iter().map(|s| s.into_iter().collect()).collect() }, labels))
+}
+
+#[cfg(test)]
+mod tests {
+    use serde_json::{json, Value};
+
+    const BASE: &str = include_str!("../../tests/valid-base.json");
+
+    fn load_with(edit: impl FnOnce(&mut Value)) -> Result<crate::plan::Plan, crate::plan::PlanError> {
+        let mut v: Value = serde_json::from_str(BASE).unwrap();
+        edit(&mut v);
+        crate::plan::load("test.json", &serde_json::to_string_pretty(&v).unwrap())
+    }
+
+    fn warnings_with(edit: impl FnOnce(&mut Value)) -> Vec<String> {
+        load_with(edit).unwrap_or_else(|e| panic!("{e}")).warnings
+    }
+
+    fn scale_geometry(v: &mut Value, k: f64) {
+        fn scale(v: &mut Value, k: f64) {
+            match v {
+                Value::Number(n) => *v = json!(n.as_f64().unwrap() * k),
+                Value::Array(a) => a.iter_mut().for_each(|x| scale(x, k)),
+                Value::Object(o) => o.values_mut().for_each(|x| scale(x, k)),
+                _ => {}
+            }
+        }
+        scale(&mut v["workspace"], k);
+    }
+
+    #[test]
+    fn the_shipped_plans_and_the_test_base_have_no_warnings() {
+        let dir = format!("{}/specs", env!("CARGO_MANIFEST_DIR"));
+        let mut n = 0;
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let path = e.unwrap().path();
+            if path.extension().is_some_and(|x| x == "json") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                let plan = crate::plan::load(&path.display().to_string(), &text).unwrap_or_else(|e| panic!("{e}"));
+                assert!(plan.warnings.is_empty(), "{}: {:?}", path.display(), plan.warnings);
+                n += 1;
+            }
+        }
+        assert!(n >= 4, "read {n} plans");
+        assert!(warnings_with(|_| {}).is_empty());
+    }
+
+    #[test]
+    fn a_workspace_in_millimetres_is_suspected() {
+        let w = warnings_with(|v| scale_geometry(v, 1000.0));
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("the boundary is 4000 units wide while safety_distance is 0.15: are the units metres?"), "{w:?}");
+        // 1000 safety distances exactly is still plausible: 150 m at D_s 0.15.
+        assert!(warnings_with(|v| scale_geometry(v, 37.5)).is_empty());
+    }
+
+    #[test]
+    fn a_tall_boundary_is_measured_by_its_height() {
+        let w = warnings_with(|v| {
+            v["workspace"]["boundary"] = json!([[0, 0], [4, 0], [4, 3000], [0, 3000]]);
+        });
+        assert!(w.iter().any(|m| m.starts_with("the boundary is 3000 units tall while safety_distance is 0.15")), "{w:?}");
+    }
+
+    #[test]
+    fn a_step_longer_than_the_workspace_is_suspected() {
+        // dt written in milliseconds: 0.2 m/s * 20 s = 4 m per period, the boundary is 3 m tall.
+        let w = warnings_with(|v| {
+            v["controller"]["dt"] = json!(20);
+            v["robots"]["gamma"] = json!(1e-6);
+        });
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(
+            w[0].starts_with("max_speed * dt = 0.2 * 20 = 4 units per control period, more than the boundary, which is 3 units tall"),
+            "{w:?}"
+        );
+    }
+
+    #[test]
+    fn a_coarse_step_for_the_barrier_gain_is_suspected() {
+        // 1e5 * 0.05^3 * (2 * 0.2)^2 = 2
+        let w = warnings_with(|v| {
+            v["robots"]["gamma"] = json!(1e5);
+            v["controller"]["dt"] = json!(0.05);
+        });
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("gamma * dt^3 * (2 max_speed)^2 = 100000 * 0.05^3 * (2 * 0.2)^2 = 2"), "{w:?}");
+        assert!(w[0].contains("may overshoot"), "{w:?}");
+        // Just below 1: no warning.
+        assert!(warnings_with(|v| {
+            v["robots"]["gamma"] = json!(4.9e4);
+            v["controller"]["dt"] = json!(0.05);
+        })
+        .is_empty());
+    }
+
+    #[test]
+    fn warnings_name_the_team_when_there_are_several() {
+        let w = warnings_with(|v| {
+            let mut fast = v["teams"][0].clone();
+            fast["name"] = json!("fast");
+            fast["max_speed"] = json!(200);
+            for (k, g) in fast["groups"].as_array_mut().unwrap().iter_mut().enumerate() {
+                g["name"] = json!(format!("f{k}"));
+            }
+            v["teams"].as_array_mut().unwrap().push(fast);
+        });
+        assert_eq!(w.len(), 2, "{w:?}");
+        assert!(w.iter().all(|m| m.contains("(team fast)")), "{w:?}");
+    }
+
+    #[test]
+    fn extreme_numbers_are_located_errors_with_the_accepted_range() {
+        let first = |edit: fn(&mut Value)| {
+            let e = load_with(edit).expect_err("rejected");
+            let d = e.diagnostics[0].clone();
+            (d.path, d.message, d.hint.unwrap_or_default())
+        };
+        let (path, msg, hint) = first(|v| v["workspace"]["regions"]["A"]["polygon"][1][0] = json!(1e300));
+        assert_eq!(path, "workspace.regions.A.polygon[1][0]");
+        assert!(msg.contains("coordinate 1e300 is out of range") && msg.contains("-1e6 to 1e6"), "{msg}");
+        assert!(hint.contains("metres"), "{hint}");
+        let (path, msg, hint) = first(|v| v["robots"]["safety_distance"] = json!(4e-320));
+        assert_eq!(path, "robots.safety_distance");
+        assert!(msg.contains("subnormal"), "{msg}");
+        assert!(hint.contains("accepted range: from 2.2e-308"), "{hint}");
+        let (_, msg, _) = first(|v| v["controller"]["dt"] = json!(-0.0));
+        assert!(msg.contains("found -0 (negative zero)"), "{msg}");
+        let (_, msg, hint) = first(|v| v["robots"]["max_speed"] = json!(3e8));
+        assert!(msg.contains("max_speed is 3e8 m/s, above the largest accepted value 1e6 m/s"), "{msg}");
+        assert!(hint.contains("to 1e6 m/s"), "{hint}");
+        let (path, msg, _) = first(|v| v["teams"][0]["groups"][0]["robots"] = json!(10001));
+        assert_eq!(path, "teams[0].groups[0].robots");
+        assert!(msg.contains("a count from 1 to 10000"), "{msg}");
+        let (path, msg, _) = first(|v| {
+            v["teams"][0]["groups"][0]["robots"] = json!((0..10001).map(|k| format!("r{k}")).collect::<Vec<_>>());
+        });
+        assert_eq!(path, "teams[0].groups[0].robots");
+        assert!(msg.contains("at most 10000 robots, found a list of 10001"), "{msg}");
+        let (path, msg, _) = first(|v| v["workspace"]["discs"] = json!([{"center": [1, -2e6], "radius": 0.1}]));
+        assert_eq!(path, "workspace.discs[0].center[1]");
+        assert!(msg.contains("out of range"), "{msg}");
+        let (path, _, _) = first(|v| v["workspace"]["walls"] = json!([[[1, 1], [1, 1e7]]]));
+        assert_eq!(path, "workspace.walls[0][1][1]");
+        let (path, _, _) = first(|v| v["workspace"]["regions"]["A"]["goal"] = json!([1e9, 1]));
+        assert_eq!(path, "workspace.regions.A.goal[0]");
+        let (path, _, _) = first(|v| v["roadmap"] = json!({"nodes": {"n": [1, 1e12]}}));
+        assert_eq!(path, "roadmap.nodes.n[1]");
+        let (path, msg, _) = first(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 1e-310}]));
+        assert_eq!(path, "dynamic_obstacles[0].max_speed");
+        assert!(msg.contains("subnormal"), "{msg}");
+        // A standing obstacle, written -0 or 0, and 1e6 itself are fine.
+        assert!(load_with(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": -0.0}])).is_ok());
+        assert!(load_with(|v| v["workspace"]["walls"] = json!([[[1, 1], [1, 1e6]]])).is_ok());
+    }
+
+    #[test]
+    fn unknown_names_suggest_a_close_one() {
+        let hint = |edit: fn(&mut Value)| load_with(edit).expect_err("rejected").diagnostics[0].hint.clone().unwrap_or_default();
+        let rename = |v: &mut Value| {
+            let regions = v["workspace"]["regions"].as_object_mut().unwrap();
+            let a = regions.remove("A").unwrap();
+            regions.insert("Garage".into(), a);
+            v["teams"][0]["spec"] = json!({"swarm": "G F Garage & G F B"});
+            v["teams"][0]["groups"][0]["run"] = json!("Garage* B");
+            v["teams"][0]["groups"][1]["run"] = json!("B* Garage");
+        };
+        assert!(load_with(rename).is_ok());
+        let h = hint(|v| {
+            let regions = v["workspace"]["regions"].as_object_mut().unwrap();
+            let a = regions.remove("A").unwrap();
+            regions.insert("Garage".into(), a);
+            v["teams"][0]["spec"] = json!({"swarm": "G F Garag & G F B"});
+            v["teams"][0]["groups"][0]["run"] = json!("Garage* B");
+            v["teams"][0]["groups"][1]["run"] = json!("B* Garage");
+        });
+        assert_eq!(h, "did you mean \"Garage\"? the plan's regions are B, Garage");
+        let h = hint(|v| {
+            v["teams"][0]["groups"][0]["run"] = Value::Null;
+            v["teams"][0]["groups"][0]["lts"] = json!({"initial": "home", "states": {"home": {"region": "A"}, "work": {"region": "B"}}, "transitions": [["home", "wrok"], ["work", "home"]]});
+        });
+        assert_eq!(h, "did you mean \"work\"? the lts's states are home, work");
+        let h = hint(|v| v["roadmap"] = json!({"nodes": {"hub": [1, 1], "door": [3, 1]}, "edges": [["hub", "dor"]]}));
+        assert_eq!(h, "did you mean \"door\"? the roadmap's nodes are door, hub");
+        let h = hint(|v| v["workspace"]["adjacency"] = json!([["A", "b"]]));
+        assert_eq!(h, "did you mean \"B\"? the plan's regions are A, B");
+    }
 }

@@ -51,7 +51,7 @@ use std::collections::BTreeSet;
 use sha2::{Digest, Sha256};
 
 use crate::cert::evidence::Evidence;
-use crate::cert::model::{Certificate, Family, Obligation, Overall, Verdict};
+use crate::cert::model::{Certificate, Family, Obligation, Overall, Policy, Verdict};
 use crate::plan::{Plan, Team};
 
 pub use statistics::clopper_pearson_upper;
@@ -141,7 +141,7 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
             items.push((o.id.clone(), RecheckOutcome::Failed("the obligation id appears twice".into())));
             continue;
         }
-        let c = obligation(o, plan, env);
+        let c = obligation(o, plan, &cert.settings.policy, env);
         items.push((o.id.clone(), c));
     }
     RecheckReport { items }
@@ -209,12 +209,12 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
     ids
 }
 
-fn obligation(o: &Obligation, plan: &Plan, env: &dyn RecheckIo) -> RecheckOutcome {
+fn obligation(o: &Obligation, plan: &Plan, policy: &Policy, env: &dyn RecheckIo) -> RecheckOutcome {
     let parts: Vec<&str> = o.id.split('/').collect();
     if parts.first().copied() != Some(o.family.as_str()) {
         return RecheckOutcome::Failed(format!("family {} does not match the id", o.family));
     }
-    let stats = statistics::statistics(o);
+    let stats = statistics::statistics(o, policy);
     if let Some(c @ RecheckOutcome::Failed(_)) = stats {
         return c;
     }

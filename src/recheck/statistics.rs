@@ -5,7 +5,7 @@
 
 use super::RecheckOutcome;
 use crate::cert::evidence::Evidence;
-use crate::cert::model::{Obligation, Verdict};
+use crate::cert::model::{Obligation, Policy, Verdict};
 
 /// Clopper-Pearson upper bound, re-implemented: the p with
 /// P[Binomial(n, p) <= k] = 1 - confidence, by bisection on the binomial tail.
@@ -45,7 +45,7 @@ pub fn clopper_pearson_upper(k: u64, n: u64, confidence: f64) -> f64 {
 /// Recomputes the bound of a statistical obligation from its counts, and
 /// checks that its verdict is one samples can give. `None` for evidence
 /// without a bound.
-pub(super) fn statistics(o: &Obligation) -> Option<RecheckOutcome> {
+pub(super) fn statistics(o: &Obligation, policy: &Policy) -> Option<RecheckOutcome> {
     let b = o.evidence.bound()?;
     let (n, k, conf, ub) = (b.trials, b.failures, b.confidence, b.upper_bound);
     // The trials must be the ones the evidence counts elsewhere.
@@ -70,6 +70,12 @@ pub(super) fn statistics(o: &Obligation) -> Option<RecheckOutcome> {
         return Some(RecheckOutcome::Failed(format!(
             "a sampled check cannot be {}: samples bound a probability, they prove nothing",
             o.verdict.as_str()
+        )));
+    }
+    let threshold = policy.threshold_for(&o.id);
+    if o.verdict == Verdict::Statistical && !(mine <= threshold * (1.0 + 1e-9)) {
+        return Some(RecheckOutcome::Failed(format!(
+            "statistical with a bound of {mine:.6}, above the certificate's own threshold {threshold}: the evidence is too weak to count"
         )));
     }
     if o.verdict == Verdict::Statistical && (k > 0 || n == 0) {

@@ -64,6 +64,9 @@ pub struct BarrierSettings {
     pub confidence: f64,
     /// Bounds the exploration of the reachable occupancies (`skeleton::reachable_occupancies`).
     pub max_states: usize,
+    /// The policy's thresholds for a statistical verdict (`nominal-kept` has its own).
+    pub max_bound: f64,
+    pub max_nominal_bound: f64,
 }
 
 const KEEP_WORST: usize = 3;
@@ -246,8 +249,12 @@ fn file_name(team: &str, what: &str) -> String {
 /// statistical; a failure the re-check confirmed refutes, but only at a
 /// configuration shown reachable; otherwise inconclusive with the reason.
 fn campaign_status(ctx: &Ctx<'_>, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
+    campaign_status_gated(ctx, ctx.max_bound, failures, confirmed, not_reproduced)
+}
+
+fn campaign_status_gated(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
     if failures == 0 {
-        Status::Statistical
+        Status::Statistical { max_bound }
     } else if confirmed == 0 {
         Status::Inconclusive(StopReason::new(StopKind::NotReproduced, not_reproduced))
     } else {
@@ -318,6 +325,8 @@ struct Ctx<'a> {
     requested: u64,
     conf: f64,
     max_states: usize,
+    max_bound: f64,
+    max_nominal_bound: f64,
 }
 
 fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<ConfigurationEntry>) -> String {
@@ -403,6 +412,8 @@ pub fn barrier_obligations_given(
         requested: s.samples,
         conf: s.confidence,
         max_states: s.max_states,
+        max_bound: s.max_bound,
+        max_nominal_bound: s.max_nominal_bound,
     };
     let team = model.team.clone();
     let result = campaign::run(&model, roadmap.as_ref(), &ctx.cs);
@@ -444,7 +455,7 @@ pub fn barrier_obligations_given(
                 m,
                 evidence,
             );
-            obligations.push(o.with_files(vec![name]));
+            obligations.push(o.with_files(vec![name]).with_plan_path("controller"));
         }
     }
     let (o, f) = deadlock_obligation(&ctx, &result, &search);
@@ -498,8 +509,11 @@ fn sampled_obligation(
             result.samples, ctx.requested
         ));
     }
-    let status = campaign_status(ctx, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
-    let o = Obligation::new(format!("barrier/{team}/sampled/{}", p.name()), Family::Barrier, claim(p).into(), status, method, evidence);
+    let gate = if p == Property::NominalKept { ctx.max_nominal_bound } else { ctx.max_bound };
+    let status =
+        campaign_status_gated(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
+    let o = Obligation::new(format!("barrier/{team}/sampled/{}", p.name()), Family::Barrier, claim(p).into(), status, method, evidence)
+        .with_plan_path("controller");
     if entries.is_empty() {
         (o, None)
     } else {
@@ -560,7 +574,8 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
         status,
         m,
         evidence,
-    );
+    )
+    .with_plan_path("controller");
     if entries.is_empty() {
         (o, None)
     } else {
@@ -620,7 +635,8 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
         status,
         m,
         evidence,
-    );
+    )
+    .with_plan_path("roadmap");
     if entries.is_empty() {
         (o, None)
     } else {

@@ -51,6 +51,11 @@ impl Links {
     }
 }
 
+/// The JSON path of a region in the plan file (for SARIF).
+fn region_path(name: &str) -> String {
+    crate::plan::jsonpos::join_key("workspace.regions", name)
+}
+
 fn adjacency_method(plan: &Plan) -> Method {
     let ds = plan.robots.safety_distance;
     let mut m = Method::new("shared-boundary stretches minus walls, clearance scan of each opening");
@@ -155,19 +160,22 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
         if !gc.declared {
             m.assumptions.push("goal not given: the point farthest from the region's boundary (within 1 mm)".into());
         }
-        out.push(ob(
-            format!("geometry/goal-clearance/{name}"),
-            format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required),
-            holds_if(gc.holds()),
-            m,
-            Evidence::GoalClearance(GoalClearanceEvidence {
-                goal: point(gc.goal),
-                declared: gc.declared,
-                wall_distance: round(gc.wall_distance),
-                edge_distance: round(gc.edge_distance),
-                required: gc.required,
-            }),
-        ));
+        out.push(
+            ob(
+                format!("geometry/goal-clearance/{name}"),
+                format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required),
+                holds_if(gc.holds()),
+                m,
+                Evidence::GoalClearance(GoalClearanceEvidence {
+                    goal: point(gc.goal),
+                    declared: gc.declared,
+                    wall_distance: round(gc.wall_distance),
+                    edge_distance: round(gc.edge_distance),
+                    required: gc.required,
+                }),
+            )
+            .with_plan_path(region_path(name)),
+        );
     }
     out
 }
@@ -198,13 +206,16 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, max_states: usize) -> Vec<Obliga
                     CapacityFit::Unknown { placed: *placed as u64, packing_bound: *bound as u64 },
                 ),
             };
-            out.push(ob(
-                format!("geometry/capacity/{}/{name}", team.name),
-                format!("the {} robots that may be in {name} at once fit with pairwise safety_distance and clear of walls", c.demand),
-                status,
-                Method::new("disk-packing area bound (refutation), hexagonal lattice placement (proof)"),
-                Evidence::Capacity(CapacityEvidence { demand: c.demand as u64, groups: c.groups.clone(), reachable: c.reachable, fit }),
-            ));
+            out.push(
+                ob(
+                    format!("geometry/capacity/{}/{name}", team.name),
+                    format!("the {} robots that may be in {name} at once fit with pairwise safety_distance and clear of walls", c.demand),
+                    status,
+                    Method::new("disk-packing area bound (refutation), hexagonal lattice placement (proof)"),
+                    Evidence::Capacity(CapacityEvidence { demand: c.demand as u64, groups: c.groups.clone(), reachable: c.reachable, fit }),
+                )
+                .with_plan_path(region_path(name)),
+            );
         }
     }
     out

@@ -17,7 +17,7 @@ pub mod temporal;
 use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
-use crate::cert::model::{Certificate, Family, Obligation, PlanRef, Settings, Tool, CERTIFICATE_VERSION};
+use crate::cert::model::{Certificate, Family, Obligation, PlanRef, Policy, Settings, Tool, CERTIFICATE_VERSION};
 use crate::plan::Plan;
 
 #[derive(Clone, Debug)]
@@ -29,6 +29,8 @@ pub struct Options {
     pub max_states: u64,
     /// Randomized closed-loop runs of the simulation family (per plan; every run simulates all teams).
     pub simulation_runs: usize,
+    /// The thresholds statistical verdicts must meet.
+    pub policy: Policy,
 }
 
 impl Default for Options {
@@ -40,6 +42,7 @@ impl Default for Options {
             confidence: 0.99,
             max_states: 5_000_000,
             simulation_runs: crate::simulation::DEFAULT_RUNS,
+            policy: Policy::default(),
         }
     }
 }
@@ -91,7 +94,14 @@ fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
             out.warnings.extend(w);
         }
         Family::Barrier => {
-            let settings = barrier::BarrierSettings { seed: opts.seed, samples: opts.samples, confidence: opts.confidence, max_states };
+            let settings = barrier::BarrierSettings {
+                seed: opts.seed,
+                samples: opts.samples,
+                confidence: opts.confidence,
+                max_states,
+                max_bound: opts.policy.max_sampled_bound,
+                max_nominal_bound: opts.policy.max_nominal_bound,
+            };
             for (ti, team) in plan.teams.iter().enumerate() {
                 let (o, f) = symbolic::obligations(plan, team);
                 out.obligations.extend(o);
@@ -104,7 +114,7 @@ fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
         Family::Simulation => {
             let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
             for ti in 0..plan.teams.len() {
-                let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence);
+                let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
                 out.obligations.extend(o);
             }
@@ -115,7 +125,8 @@ fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
 /// As [`verify`], calling `progress` with each family as it starts
 /// (the binary shows it on a terminal).
 pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Family)) -> Verification {
-    let mut out = Collected::default();
+    // The plan's plausibility warnings (likely unit mistakes) come first.
+    let mut out = Collected { warnings: plan.warnings.clone(), ..Collected::default() };
     let mut timings = Vec::new();
     let mut ran = Vec::new();
     for fam in Family::ALL {
@@ -142,6 +153,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             confidence: opts.confidence,
             max_states: opts.max_states,
             families: ran.clone(),
+            policy: opts.policy,
         },
         verdict: Certificate::overall(&out.obligations, &ran),
         obligations: out.obligations,

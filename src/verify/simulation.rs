@@ -40,6 +40,7 @@ pub fn team_obligations(
     report: &SimulationReport,
     team_index: usize,
     confidence: f64,
+    max_bound: f64,
 ) -> (Vec<Obligation>, Vec<(String, String)>) {
     let mut obligations = Vec::new();
     let mut files = Vec::new();
@@ -98,7 +99,7 @@ pub fn team_obligations(
             min_wall_distance: finite(min_wall),
             counterexample: None,
         };
-        let mut status = Status::Statistical;
+        let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
         if let Some(first) = failing.first() {
             let f = first.teams[team_index].failures[check.index()].as_ref().expect("filtered on failure");
@@ -157,10 +158,11 @@ pub fn simulation_obligations(
     seed: u64,
     runs: usize,
     confidence: f64,
+    max_bound: f64,
 ) -> (Vec<Obligation>, Vec<(String, String)>) {
     if team_index >= plan.teams.len() {
         return (Vec::new(), Vec::new());
     }
     let report = crate::simulation::simulate(plan, seed, runs);
-    team_obligations(plan, &report, team_index, confidence)
+    team_obligations(plan, &report, team_index, confidence, max_bound)
 }

@@ -25,7 +25,7 @@ fn figures_for_specs() {
         let report = simulate(&plan, 1, DEFAULT_RUNS);
         let el = t0.elapsed();
         for t in 0..plan.teams.len() {
-            let (obs, files) = team_obligations(&plan, &report, t, 0.99);
+            let (obs, files) = team_obligations(&plan, &report, t, 0.99, 1.0);
             for o in &obs {
                 println!("{name} {} {:?} {:?}", o.id, o.verdict, o.evidence);
             }
@@ -75,8 +75,8 @@ fn specs_give_five_obligations_per_team_deterministically() {
     for name in ["paper-example-3", "paper-example-2-1"] {
         let plan = spec(name);
         for t in 0..plan.teams.len() {
-            let (a, fa) = simulation_obligations(&plan, t, 7, 2, 0.95);
-            let (b, fb) = simulation_obligations(&plan, t, 7, 2, 0.95);
+            let (a, fa) = simulation_obligations(&plan, t, 7, 2, 0.95, 1.0);
+            let (b, fb) = simulation_obligations(&plan, t, 7, 2, 0.95, 1.0);
             let team = &plan.teams[t].name;
             let expected: Vec<String> = CHECKS.iter().map(|c| format!("simulation/{team}/{}", c.name())).collect();
             assert_eq!(ids(&a), expected);
@@ -96,7 +96,7 @@ fn specs_give_five_obligations_per_team_deterministically() {
 fn a_working_plan_is_statistical_with_no_failures() {
     let plan = corridor_plan(2, 2, 0.02);
     let runs = 6;
-    let (obs, files) = simulation_obligations(&plan, 0, 3, runs, 0.99);
+    let (obs, files) = simulation_obligations(&plan, 0, 3, runs, 0.99, 1.0);
     assert!(files.is_empty(), "{files:?}");
     assert_eq!(obs.len(), 5);
     let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
@@ -114,7 +114,7 @@ fn a_working_plan_is_statistical_with_no_failures() {
 #[test]
 fn a_huge_dt_is_refuted_with_a_replayed_counterexample() {
     let plan = corridor_plan(3, 1, 4.0);
-    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99);
+    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99, 1.0);
     let refuted: Vec<&str> = obs.iter().filter(|o| o.verdict == Verdict::Refuted).map(|o| o.id.as_str()).collect();
     assert!(refuted.contains(&"simulation/t/wall-clearance") || refuted.contains(&"simulation/t/region-invariance"), "{refuted:?}");
     for o in obs.iter().filter(|o| o.verdict == Verdict::Refuted) {
@@ -128,7 +128,7 @@ fn a_huge_dt_is_refuted_with_a_replayed_counterexample() {
 #[test]
 fn a_tampered_counterexample_fails_the_recheck() {
     let plan = corridor_plan(3, 1, 4.0);
-    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99);
+    let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99, 1.0);
     let o = obs.iter().find(|o| o.verdict == Verdict::Refuted).expect("something refuted");
     let (_, text) = files.iter().find(|(f, _)| *f == o.files[0]).expect("file");
     let mut doc: serde_json::Value = serde_json::from_str(text).unwrap();
@@ -156,7 +156,7 @@ fn runs_are_independent_of_the_batch() {
 fn a_wall_between_robot_and_goal_is_a_progress_failure() {
     // The gap above the wall (0.15 m) is narrower than 2 D_s: the robot stops at the wall.
     let plan = corridor_plan_with_walls(1, 1, 0.02, "[[[1,0],[1,0.85]]]");
-    let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99);
+    let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99, 1.0);
     let verdict = |c: &str| obs.iter().find(|o| o.id == format!("simulation/t/{c}")).map(|o| o.verdict);
     assert_eq!(verdict("progress"), Some(Verdict::Inconclusive));
     assert_eq!(verdict("collision-free"), Some(Verdict::Statistical));

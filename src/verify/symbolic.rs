@@ -45,9 +45,16 @@ pub fn obligations(plan: &Plan, team: &Team) -> (Vec<Obligation>, Vec<OutputFile
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
         let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer });
+        // Located at the obstacle a claim is about, else at the robots' parameters.
+        let plan_path = ob
+            .id_suffix
+            .strip_prefix("obstacle-soundness/")
+            .and_then(|o| plan.dynamic_obstacles.iter().position(|d| d.name == o))
+            .map_or_else(|| "robots".to_string(), |k| format!("dynamic_obstacles[{k}]"));
         out.push(
             Obligation::new(format!("barrier/{}/{}", team.name, ob.id_suffix), Family::Barrier, ob.claim.clone(), status, method, evidence)
-                .with_files(vec![file.clone()]),
+                .with_files(vec![file.clone()])
+                .with_plan_path(plan_path),
         );
         files.push(OutputFile { path: file, contents: smt::write_smtlib(&ob) });
     }

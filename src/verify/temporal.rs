@@ -346,7 +346,10 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             (Status::Inconclusive(StopReason::new(StopKind::Limit, reason.clone())), Evidence::None, Vec::new())
         }
     };
-    cx.obligations.push(Obligation::new(id, Family::Sync, DEADLOCK_CLAIM.into(), status, method, evidence).with_files(files));
+    let plan_path = team.groups.first().map(|g| g.json_path.clone()).unwrap_or_default();
+    cx.obligations.push(
+        Obligation::new(id, Family::Sync, DEADLOCK_CLAIM.into(), status, method, evidence).with_files(files).with_plan_path(plan_path),
+    );
 }
 
 const DEADLOCK_CLAIM: &str = "no reachable global state in which no group can ever step again (a barrier that can never fill)";

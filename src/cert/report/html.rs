@@ -6,15 +6,14 @@ use std::fmt::Write;
 use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
-    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, read_lasso_against,
+    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, policy_line, read_lasso_against,
     repair_sentence, why,
 };
-use crate::cert::markup::html_escape as esc;
 use crate::cert::evidence::{LassoRecord, Repair};
+use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Obligation, Verdict};
 use crate::geom::Vec2;
 use crate::plan::Plan;
-
 
 /// Escapes `s` and turns `code` spans (as written in the shared sentences) into `<code>`.
 fn code_spans(s: &str) -> String {
@@ -70,6 +69,7 @@ pub fn html(c: &Certificate, plan: &Plan) -> String {
         st.max_states,
         esc(&st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", "))
     );
+    let _ = writeln!(s, "<p class=\"muted\">Certification policy: {}</p>", esc(&policy_line(&st.policy)));
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c
             .obligations

@@ -5,8 +5,8 @@ use std::fmt::Write;
 
 use super::view::{EvidenceView, StatView};
 use super::{
-    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, read_lasso_against, repair_sentence,
-    why,
+    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, policy_line, read_lasso_against,
+    repair_sentence, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};
@@ -25,13 +25,14 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     let _ = writeln!(s, "- tool: {} {}", c.tool.name, c.tool.version);
     let _ = writeln!(
         s,
-        "- settings: seed {}, samples {}, confidence {}, max states {}, families {}\n",
+        "- settings: seed {}, samples {}, confidence {}, max states {}, families {}",
         st.seed,
         st.samples,
         num(st.confidence),
         st.max_states,
         st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")
     );
+    let _ = writeln!(s, "- certification policy: {}\n", policy_line(&st.policy));
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();
         if !ids.is_empty() {

@@ -28,7 +28,7 @@ pub use markdown::markdown;
 use view::EvidenceView;
 
 use super::evidence::{Evidence, GroupPlace, LassoRecord, Repair, SmtAnswer, StateRecord};
-use super::model::{Obligation, Overall, Verdict};
+use super::model::{Obligation, Overall, Policy, Verdict};
 use crate::plan::Plan;
 
 /// Fixed-precision number: integers as integers, small values in scientific
@@ -45,6 +45,16 @@ fn num(x: f64) -> String {
     }
     let s = format!("{x:.6}");
     s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+/// The certification policy in one line, as the report's header states it.
+fn policy_line(p: &Policy) -> String {
+    format!(
+        "a statistical verdict counts only with a failure-probability bound of at most {} (sampled barrier checks), {} (nominal-kept) or {} (simulation runs); above that it is inconclusive",
+        num(p.max_sampled_bound),
+        num(p.max_nominal_bound),
+        num(p.max_simulation_bound)
+    )
 }
 
 fn mark(v: Verdict) -> &'static str {

@@ -6,8 +6,8 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use super::{place_of, place_text};
-use crate::cert::markup::html_escape as esc;
 use crate::cert::evidence::{GroupPlace, StateRecord};
+use crate::cert::markup::html_escape as esc;
 use crate::geom::Vec2;
 use crate::plan::Plan;
 

@@ -3,9 +3,9 @@
 
 use std::collections::BTreeMap;
 
-use crate::cert::markup::html_escape as esc;
 use super::*;
 use crate::cert::evidence::{DeadlockPathEvidence, FormulaEvidence, LassoEvidence, RoadmapEvidence};
+use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Family, Method, Obligation, Status, StopKind, StopReason};
 
 pub(crate) const SPECS: [&str; 4] = ["paper-example-1", "paper-example-2", "paper-example-2-1", "paper-example-3"];
