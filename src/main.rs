@@ -180,7 +180,7 @@ enum ExportKind {
         /// The team to export (default: the first); `*` exports every team's groups together.
         #[arg(long)]
         team: Option<String>,
-        /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct), `robot/K`, `spec/K`.
+        /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct) or `spec/K` (every team); robot formulas and formulas with X are refused.
         #[arg(long, default_value = "swarm/1")]
         formula: String,
     },

@@ -141,9 +141,14 @@ fn barrier_labels(comp: &Composition<'_>) -> Vec<(usize, Vec<usize>)> {
 }
 
 /// The Promela export of a plan for `swarmcheck export promela`: the groups
-/// of `team` (default the first; `*` for all teams together) and the formula
-/// named by `selector` (`swarm/K`, `robot/K` for the first group's robots, or
-/// `spec/K`). An error message names what was not found.
+/// of `team` (default the first; `*` for all teams together; every team for
+/// `spec/K`, whose propositions are all teams') and the formula named by
+/// `selector` (`swarm/K` or `spec/K`). Refused, with the reason: a formula
+/// with X (SPIN's LTL has no next under this encoding, and a missing `ltl`
+/// block would let SPIN check something else), and `robot/K` (a robot formula
+/// holds for every group with that group's own propositions; one Promela
+/// claim over the team's propositions would check another formula). An
+/// error message names what was not found.
 pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str) -> Result<String, String> {
     let regions: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
     let teams: Vec<&crate::plan::Team> = match team {
@@ -157,15 +162,23 @@ pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str)
         },
         None => plan.teams.iter().take(1).collect(),
     };
-    let (kind, k) = selector.split_once('/').ok_or_else(|| format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K"))?;
+    let (kind, k) = selector.split_once('/').ok_or_else(|| format!("bad formula selector {selector:?}: use swarm/K or spec/K"))?;
+    if kind == "robot" {
+        return Err(format!(
+            "{selector}: a robot formula is checked group by group with each group's own propositions, which one SPIN claim cannot state; `swarmcheck verify` checks it"
+        ));
+    }
+    let teams = if kind == "spec" { plan.teams.iter().collect() } else { teams };
     let k: usize = k.parse().ok().filter(|&k| k >= 1).ok_or_else(|| format!("bad formula index in {selector:?}: a number from 1"))?;
     let (formula, scope) = match kind {
         "swarm" => (crate::ltl::conjuncts(&teams[0].swarm.formula).get(k - 1).cloned(), Scope::Team),
-        "robot" => (teams[0].robot.get(k - 1).map(|s| s.formula.clone()), Scope::Group(0)),
         "spec" => (plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k - 1).cloned()), Scope::Team),
-        _ => return Err(format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K")),
+        _ => return Err(format!("bad formula selector {selector:?}: use swarm/K or spec/K")),
     };
     let formula = formula.ok_or_else(|| format!("the plan has no formula {selector}"))?;
+    if crate::ltl::uses_next(&formula) {
+        return Err(format!("{selector} uses X (next), which this export cannot give SPIN; `swarmcheck verify` checks it as written"));
+    }
     let comp = Composition::from_teams(&teams, regions.len()).map_err(|e| e.to_string())?;
     Ok(to_promela(&comp, &regions, Some(&formula), scope))
 }
@@ -270,5 +283,23 @@ mod tests {
             assert!(!matches!(ours, Outcome::Inconclusive { .. }));
             assert_eq!(spin_violates(&t, formula, &format!("r{k}")), matches!(ours, Outcome::Violated { .. }), "{formula} on {t:?}");
         }
+    }
+
+    #[test]
+    fn export_refuses_what_it_cannot_state_and_spec_takes_every_team() {
+        let text = r#"{ "swarmcheck": 1, "name": "two",
+  "workspace": { "boundary": [[0,0],[2,0],[2,1],[0,1]],
+    "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] } } },
+  "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 },
+  "controller": { "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 },
+  "teams": [ { "name": "t1", "spec": { "swarm": "G F A & X B", "robot": ["G F B"] }, "groups": [ { "name": "g", "robots": 1, "run": "A B" } ] },
+             { "name": "t2", "spec": { "swarm": "G F B" }, "groups": [ { "name": "h", "robots": 1, "run": "B A" } ] } ],
+  "spec": "G F A" }"#;
+        let plan = crate::plan::load("two.json", text).expect("a valid plan");
+        assert!(export_plan(&plan, None, "swarm/2").unwrap_err().contains("uses X"));
+        assert!(export_plan(&plan, None, "robot/1").unwrap_err().contains("group by group"));
+        let both = export_plan(&plan, None, "spec/1").expect("spec export");
+        assert_eq!(both.matches("active proctype").count(), 2, "{both}");
+        assert!(export_plan(&plan, None, "swarm/1").expect("swarm export").contains("ltl spec"));
     }
 }

@@ -97,7 +97,8 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
     }
     let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names));
     if cx.diags.is_empty() {
-        let warnings = plausibility(&workspace, &robots, &controller, &teams);
+        let mut warnings = plausibility(&workspace, &robots, &controller, &teams);
+        warnings.extend(teams.iter().flat_map(barrier_participation));
         Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec, warnings })
     } else {
         Err(cx.diags)
@@ -128,6 +129,59 @@ fn coordinate_ok(cx: &mut Ctx, path: &str, p: &Point) -> bool {
         }
     }
     ok
+}
+
+/// Warnings about a team's barriers that are valid but probably not meant:
+/// a barrier only some groups take part in (in run notation, groups with
+/// different numbers of dots: the k-th dot of each loop meets the k-th dot
+/// of the others), and a participant that can never reach its barrier state
+/// from its initial state (the others would wait for it forever).
+fn barrier_participation(team: &Team) -> Vec<String> {
+    let mut out = Vec::new();
+    if team.groups.len() < 2 {
+        return out;
+    }
+    for (label, name) in team.sync_labels.iter().enumerate() {
+        let has = |g: &Group| g.lts.states.iter().any(|s| s.sync == Some(label));
+        let (takes_part, left_out): (Vec<&Group>, Vec<&Group>) = team.groups.iter().partition(|g| has(g));
+        let names = |gs: &[&Group]| gs.iter().map(|g| g.name.as_str()).collect::<Vec<_>>().join(", ");
+        if !left_out.is_empty() {
+            out.push(format!(
+                "team {}: barrier `{name}` synchronizes {} only; {} never wait{} at it{}",
+                team.name,
+                names(&takes_part),
+                names(&left_out),
+                if left_out.len() == 1 { "s" } else { "" },
+                if team.groups.iter().all(|g| g.run.is_some()) {
+                    " (the groups' runs have different numbers of dots: the k-th dot of each loop meets the k-th dot of the others)"
+                } else {
+                    ""
+                }
+            ));
+        }
+        for g in takes_part {
+            let reach = reachable_states(&g.lts);
+            if !g.lts.states.iter().enumerate().any(|(q, s)| s.sync == Some(label) && reach[q]) {
+                out.push(format!(
+                    "team {}: group {} has a state with barrier `{name}` but never reaches it from its initial state, so the other participants would wait for it forever",
+                    team.name, g.name
+                ));
+            }
+        }
+    }
+    out
+}
+
+fn reachable_states(lts: &Lts) -> Vec<bool> {
+    let mut seen = vec![false; lts.states.len()];
+    let mut stack = vec![lts.initial];
+    while let Some(q) = stack.pop() {
+        if q < seen.len() && !seen[q] {
+            seen[q] = true;
+            stack.extend(lts.succ[q].iter().copied());
+        }
+    }
+    seen
 }
 
 /// Plausibility warnings about a plan that is valid but probably not meant
@@ -723,6 +777,25 @@ mod tests {
         }
         assert!(n >= 4, "read {n} plans");
         assert!(warnings_with(|_| {}).is_empty());
+    }
+
+    #[test]
+    fn a_barrier_only_some_groups_take_part_in_is_named() {
+        // g1 has two dots, g2 one: the second barrier holds g1 alone.
+        let w = warnings_with(|v| v["teams"][0]["groups"][0]["run"] = json!("A* B*"));
+        assert_eq!(w.len(), 1, "{w:?}");
+        assert!(w[0].starts_with("team t: barrier `") && w[0].contains("synchronizes g1 only; g2 never waits at it"), "{w:?}");
+        assert!(w[0].contains("different numbers of dots"), "{w:?}");
+        // A participant whose barrier state is unreachable is named too.
+        let w = warnings_with(|v| {
+            v["teams"][0]["groups"][1] = json!({ "name": "g2", "robots": 2,
+                "lts": { "initial": "q0", "states": { "q0": { "region": "B" }, "q1": { "region": "A", "sync": "k1" } },
+                         "transitions": [["q0", "q0"], ["q1", "q0"]] } });
+            v["teams"][0]["groups"][0] = json!({ "name": "g1", "robots": 2,
+                "lts": { "initial": "p0", "states": { "p0": { "region": "A", "sync": "k1" }, "p1": { "region": "B" } },
+                         "transitions": [["p0", "p1"], ["p1", "p0"]] } });
+        });
+        assert!(w.iter().any(|m| m.contains("group g2 has a state with barrier `k1` but never reaches it")), "{w:?}");
     }
 
     #[test]
