@@ -72,11 +72,16 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str) -> String {
     rules.sort();
     let rules: Vec<Value> =
         rules.iter().map(|r| json!({ "id": r, "shortDescription": { "text": format!("swarmcheck obligation {r}") } })).collect();
+    document(&c.tool.name, &c.tool.version, rules, plan_file, results)
+}
+
+/// A SARIF 2.1.0 document with one run of the tool over the plan file, as written.
+fn document(name: &str, version: &str, rules: Vec<Value>, plan_file: &str, results: Vec<Value>) -> String {
     let doc = json!({
         "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
         "version": "2.1.0",
         "runs": [{
-            "tool": { "driver": { "name": c.tool.name, "version": c.tool.version, "rules": rules } },
+            "tool": { "driver": { "name": name, "version": version, "rules": rules } },
             "artifacts": [{ "location": { "uri": plan_file } }],
             "results": results
         }]
@@ -111,19 +116,8 @@ pub fn bad_input(plan_file: &str, err: &crate::plan::PlanError) -> String {
             })
         })
         .collect();
-    let doc = json!({
-        "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
-        "version": "2.1.0",
-        "runs": [{
-            "tool": { "driver": { "name": "swarmcheck", "version": env!("CARGO_PKG_VERSION"),
-                                  "rules": [{ "id": "input/plan", "shortDescription": { "text": "the plan is not valid input (exit 2)" } }] } },
-            "artifacts": [{ "location": { "uri": plan_file } }],
-            "results": results
-        }]
-    });
-    let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
-    s.push('\n');
-    s
+    let rules = vec![json!({ "id": "input/plan", "shortDescription": { "text": "the plan is not valid input (exit 2)" } })];
+    document("swarmcheck", env!("CARGO_PKG_VERSION"), rules, plan_file, results)
 }
 
 #[cfg(test)]

@@ -248,11 +248,7 @@ fn file_name(team: &str, what: &str) -> String {
 /// The status of a campaign obligation from its counts: no failure is
 /// statistical; a failure the re-check confirmed refutes, but only at a
 /// configuration shown reachable; otherwise inconclusive with the reason.
-fn campaign_status(ctx: &Ctx<'_>, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
-    campaign_status_gated(ctx, ctx.max_bound, failures, confirmed, not_reproduced)
-}
-
-fn campaign_status_gated(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
+fn campaign_status(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
     if failures == 0 {
         Status::Statistical { max_bound }
     } else if confirmed == 0 {
@@ -510,8 +506,7 @@ fn sampled_obligation(
         ));
     }
     let gate = if p == Property::NominalKept { ctx.max_nominal_bound } else { ctx.max_bound };
-    let status =
-        campaign_status_gated(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
+    let status = campaign_status(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
     let o = Obligation::new(format!("barrier/{team}/sampled/{}", p.name()), Family::Barrier, claim(p).into(), status, method, evidence)
         .with_plan_path("controller");
     if entries.is_empty() {
@@ -564,7 +559,8 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
         bound: bound(d.checked, d.failures, ctx.conf),
         first_failures,
     });
-    let status = campaign_status(ctx, failures, confirmed, "deadlock configurations were not reproduced by the independent re-check");
+    let status =
+        campaign_status(ctx, ctx.max_bound, failures, confirmed, "deadlock configurations were not reproduced by the independent re-check");
     let mut m = base_method(ctx.model, Some(result.samples));
     m.algorithm = "sampled and structured (wall-before-goal) configurations: barrier input ~0 while the nominal is not, away from the goal, wall on the straight way to the goal, no roadmap route".into();
     let o = Obligation::new(
@@ -612,7 +608,7 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
     let status = if !faults.is_empty() || !blind_moves.is_empty() {
         Status::Refuted
     } else {
-        campaign_status(ctx, cov.failures, confirmed, "uncovered starts were not reproduced by the re-check")
+        campaign_status(ctx, ctx.max_bound, cov.failures, confirmed, "uncovered starts were not reproduced by the re-check")
     };
     let name = file_name(team, "roadmap-coverage");
     let first_failures = (!entries.is_empty()).then(|| FailureFile { file: name.clone(), listed: entries.len() as u64, confirmed });
