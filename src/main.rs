@@ -68,6 +68,15 @@ struct VerifyArgs {
     /// Global states explored per temporal check before the verdict becomes inconclusive (at least 1).
     #[arg(long, default_value_t = DEFAULTS.max_states)]
     max_states: u64,
+    /// Memory limit of each exploration's tables, in MiB (at least 1); when hit, that check is inconclusive.
+    #[arg(long, value_name = "MIB", default_value_t = DEFAULTS.max_memory_mb)]
+    max_memory: u64,
+    /// Wall-clock limit of the whole run, in seconds: checks still running or not yet started when it passes are inconclusive (exit 3), the rest is reported and the files are written.
+    #[arg(long, value_name = "SECONDS")]
+    timeout: Option<f64>,
+    /// Time limit of one z3 query, in seconds (cut to what is left of --timeout).
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULTS.solver_timeout_ms as f64 / 1000.0)]
+    solver_timeout: f64,
     /// Randomized closed-loop runs of the simulation family.
     #[arg(long, default_value_t = DEFAULTS.simulation_runs)]
     runs: usize,
@@ -103,6 +112,18 @@ impl VerifyArgs {
         if self.max_states == 0 {
             return Err("--max-states must be at least 1".into());
         }
+        if self.max_memory == 0 {
+            return Err("--max-memory must be at least 1 (MiB)".into());
+        }
+        let seconds = |flag: &str, v: f64| -> Result<std::time::Duration, String> {
+            if v.is_finite() && v > 0.0 && v <= 1e7 {
+                Ok(std::time::Duration::from_secs_f64(v))
+            } else {
+                Err(format!("{flag} must be a number of seconds in (0, 10000000], found {v}"))
+            }
+        };
+        let timeout = self.timeout.map(|t| seconds("--timeout", t)).transpose()?;
+        let solver = seconds("--solver-timeout", self.solver_timeout)?;
         for (flag, b) in [
             ("--max-sampled-bound", self.max_sampled_bound),
             ("--max-nominal-bound", self.max_nominal_bound),
@@ -118,6 +139,9 @@ impl VerifyArgs {
             samples: self.samples,
             confidence: self.confidence,
             max_states: self.max_states,
+            max_memory_mb: self.max_memory,
+            solver_timeout_ms: (solver.as_millis().min(u64::MAX as u128) as u64).max(1),
+            timeout,
             simulation_runs: self.runs,
             policy: Policy {
                 max_sampled_bound: self.max_sampled_bound,
@@ -157,6 +181,12 @@ enum Command {
     Schema {
         #[arg(value_enum)]
         which: SchemaKind,
+    },
+    /// Write a commented starter plan (a small warehouse that verifies) to start your own from.
+    Init {
+        /// The file to write; it must not exist yet. The plan is named after it.
+        #[arg(default_value = "plan.json")]
+        file: PathBuf,
     },
     /// Export a plan for other tools.
     Export {
@@ -283,6 +313,7 @@ fn main() -> ExitCode {
         Command::Recheck { certificate, plan, root } => recheck_command(&certificate, &plan, root),
         Command::Ltl { formula, hoa, negate } => ltl_command(&formula, hoa, negate),
         Command::Schema { which } => schema_command(which),
+        Command::Init { file } => init_command(&file),
         Command::Export { what: ExportKind::Promela { plan, team, formula } } => promela_command(&plan, team.as_deref(), &formula),
     }
 }
@@ -346,7 +377,9 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
         }
         Format::Summary => {
             let _ = writeln!(out, "swarmcheck {}: plan {} ({})", env!("CARGO_PKG_VERSION"), plan.name, shown);
-            print_summary(&mut out, &v.certificate, args.verbose);
+            // Colour only on a terminal, and never with NO_COLOR set (no-color.org).
+            let colour = std::io::IsTerminal::is_terminal(&std::io::stdout()) && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
+            print_summary(&mut out, &v.certificate, args.verbose, colour);
             let _ = writeln!(out, "timing:");
             for (f, d) in &v.timings {
                 let _ = writeln!(out, "  {:<12} {:>9.3} s", f.as_str(), d.as_secs_f64());
@@ -360,17 +393,38 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
     exit_for(v.certificate.verdict)
 }
 
+/// A verdict word, in colour when asked (green, red, yellow; plain otherwise).
+fn painted(word: &str, colour: bool) -> String {
+    let code = match word {
+        "certified" | "holds" | "proved" | "statistical" => "32",
+        "refuted" => "31",
+        "inconclusive" => "33",
+        _ => return word.to_string(),
+    };
+    if colour {
+        format!("\x1b[{code}m{word}\x1b[0m")
+    } else {
+        word.to_string()
+    }
+}
+
 /// The refuted and inconclusive obligations with their reason (every one
 /// with `verbose`), then the counts.
-fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool) {
+fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool) {
     let mut quiet = 0;
     for o in &c.obligations {
         if !verbose && !matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive) {
             quiet += 1;
             continue;
         }
-        let extra = o.reason.as_ref().map(|r| format!(" ({})", r.message)).unwrap_or_default();
-        let _ = writeln!(out, "  {:<12} {}{}", o.verdict.as_str(), o.id, extra);
+        let extra = match (&o.reason, o.files.first()) {
+            (Some(r), _) => format!(" ({})", r.message),
+            (None, Some(f)) if o.verdict == Verdict::Refuted => format!(" (see {f})"),
+            _ => String::new(),
+        };
+        let word = o.verdict.as_str();
+        let pad = " ".repeat(12usize.saturating_sub(word.len()));
+        let _ = writeln!(out, "  {}{pad} {}{}", painted(word, colour), o.id, extra);
     }
     if quiet > 0 {
         let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");
@@ -383,7 +437,8 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool) {
     };
     let _ = writeln!(
         out,
-        "verdict: {word} ({} holds, {} proved, {} statistical, {} refuted, {} inconclusive)",
+        "verdict: {} ({} holds, {} proved, {} statistical, {} refuted, {} inconclusive)",
+        painted(word, colour),
         counts(Verdict::Holds),
         counts(Verdict::Proved),
         counts(Verdict::Statistical),
@@ -471,6 +526,24 @@ fn schema_command(which: SchemaKind) -> ExitCode {
         SchemaKind::Certificate => swarmcheck::cert::schema::certificate_schema(),
     };
     let _ = write!(std::io::stdout().lock(), "{text}");
+    ExitCode::SUCCESS
+}
+
+fn init_command(file: &Path) -> ExitCode {
+    if file.exists() {
+        return usage_error(&format!("{} already exists; give another file name or remove it", file.display()));
+    }
+    let name = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+    let text = swarmcheck::plan::starter::starter_plan(&name);
+    if let Err(e) = std::fs::write(file, &text) {
+        return usage_error(&format!("cannot write {}: {e}", file.display()));
+    }
+    let _ = writeln!(
+        std::io::stdout().lock(),
+        "wrote {}: a starter plan (its `notes` explain each field); check it with `swarmcheck verify {}`",
+        file.display(),
+        file.display()
+    );
     ExitCode::SUCCESS
 }
 

@@ -29,7 +29,7 @@ fn two_rooms(opening: (f64, f64), ds: f64, robots: u64, goal_a: Option<[f64; 2]>
 }
 
 fn geometry(plan: &Value) -> Vec<Obligation> {
-    swarmcheck::verify::geometry::obligations(&plan_from(&plan.to_string()), 1_000_000)
+    swarmcheck::verify::geometry::obligations(&plan_from(&plan.to_string()), &swarmcheck::limits::Budget::states(1_000_000))
 }
 
 #[test]

@@ -87,17 +87,18 @@ fn sources() -> Vec<Source> {
 /// not listed here (a new one) must be added on purpose.
 const ALLOWED: &[(&str, &[&str])] = &[
     ("geom", &[]),
+    ("limits", &[]),
     ("ltl", &[]),
     ("automata", &["ltl"]),
     ("plan", &["geom", "ltl"]),
     ("workspace", &["geom", "plan"]),
-    ("skeleton", &["plan"]),
-    ("check", &["automata", "ltl", "plan", "skeleton"]),
+    ("skeleton", &["limits", "plan"]),
+    ("check", &["automata", "limits", "ltl", "plan", "skeleton"]),
     ("smt", &["geom", "plan"]),
-    ("barrier", &["geom", "plan", "workspace"]),
+    ("barrier", &["geom", "limits", "plan", "workspace"]),
     ("cert", &["geom", "ltl", "plan", "workspace"]),
-    ("simulation", &["barrier", "cert", "geom", "plan", "workspace"]),
-    ("verify", &["automata", "barrier", "cert", "check", "geom", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"]),
+    ("simulation", &["barrier", "cert", "geom", "limits", "plan", "workspace"]),
+    ("verify", &["automata", "barrier", "cert", "check", "geom", "limits", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"]),
     ("recheck", &["cert", "geom", "ltl", "plan", "smt"]),
 ];
 

@@ -3,12 +3,15 @@
 //! and from templates: mutual exclusion, gathering, response, persistence)
 //! are verified by swarmcheck and by SPIN on the exported Promela under weak
 //! fairness (`pan -a -f`). Any disagreement fails with the plan printed.
-//! Needs `spin` and `cc` (.ci/run installs spin).
+//! A second test runs plans with two teams (whose groups share names)
+//! through the export as a user runs it (`export_plan` with `robot/K` and
+//! `spec/K`) against `verify`'s own obligations, and re-checks each
+//! certificate untouched. Needs `spin` and `cc` (.ci/run installs spin).
 
 use std::process::Command;
 
 use swarmcheck::check::formula::{check_formula, Outcome};
-use swarmcheck::check::promela::to_promela;
+use swarmcheck::check::promela::{export_plan, to_promela, Reading};
 use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
 
@@ -78,16 +81,20 @@ fn template(rng: &mut Rng) -> String {
     }
 }
 
+/// The 2 m x 2 m workspace of four cells A B C D and the robots and
+/// controller every random plan shares (JSON members, with a comma after).
+const SETTING: &str = r#"
+  "workspace": { "boundary": [[0,0],[2,0],[2,2],[0,2]],
+    "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] },
+                 "C": { "polygon": [[1,1],[2,1],[2,2],[1,2]] }, "D": { "polygon": [[0,1],[1,1],[1,2],[0,2]] } } },
+  "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 },
+  "controller": { "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 },"#;
+
 fn plan_json(rng: &mut Rng) -> String {
     let groups: Vec<String> =
         (0..2 + rng.below(3)).map(|g| format!(r#"{{ "name": "g{g}", "robots": 1, "run": "{}" }}"#, random_run(rng))).collect();
     format!(
-        r#"{{ "swarmcheck": 1, "name": "random",
-  "workspace": {{ "boundary": [[0,0],[2,0],[2,2],[0,2]],
-    "regions": {{ "A": {{ "polygon": [[0,0],[1,0],[1,1],[0,1]] }}, "B": {{ "polygon": [[1,0],[2,0],[2,1],[1,1]] }},
-                 "C": {{ "polygon": [[1,1],[2,1],[2,2],[1,2]] }}, "D": {{ "polygon": [[0,1],[1,1],[1,2],[0,2]] }} }} }},
-  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
-  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
+        r#"{{ "swarmcheck": 1, "name": "random", {SETTING}
   "teams": [{{ "name": "t", "spec": {{ "swarm": "true" }}, "groups": [{}] }}] }}"#,
         groups.join(", ")
     )
@@ -125,18 +132,87 @@ fn swarmcheck_and_spin_agree_on_random_plans() {
         let formula_text = if k % 2 == 0 { template(&mut rng) } else { random_formula(&mut rng, 3) };
         let f = swarmcheck::ltl::parse(&formula_text).unwrap();
         let team = &plan.teams[0];
-        let ours = check_formula(&[team], 4, &REGIONS, &f, Scope::Team, 1_000_000);
+        let ours = check_formula(&[team], 4, &REGIONS, &f, Scope::Team, &swarmcheck::limits::Budget::states(1_000_000));
         let ours = match ours {
             Outcome::Holds { .. } => false,
             Outcome::Violated { .. } => true,
             Outcome::Inconclusive { reason, .. } => panic!("case {k}: inconclusive ({reason}) on {formula_text}\n{text}"),
         };
         let comp = Composition::new(team, 4).unwrap();
-        let model = to_promela(&comp, &REGIONS, Some(&f), Scope::Team);
+        let model = to_promela(&comp, &REGIONS, Some(&f), Reading::Scope(Scope::Team));
         let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search\n{text}"));
         assert_eq!(ours, spin, "case {k}: swarmcheck says violated={ours}, SPIN says violated={spin} for {formula_text}\nplan:\n{text}");
         violated += usize::from(ours);
     }
     // Both verdicts occur, so the comparison is not vacuous.
     assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
+}
+
+/// Two teams of 1 or 2 groups each, named `g0`, `g1` in both teams, with a
+/// robot formula per team and a top-level formula.
+fn two_team_plan(rng: &mut Rng) -> String {
+    let team = |rng: &mut Rng, name: &str| {
+        let groups: Vec<String> =
+            (0..1 + rng.below(2)).map(|g| format!(r#"{{ "name": "g{g}", "robots": ["{name}_{g}"], "run": "{}" }}"#, random_run(rng))).collect();
+        let robot = if rng.below(2) == 0 { template(rng) } else { random_formula(rng, 2) };
+        format!(r#"{{ "name": "{name}", "spec": {{ "swarm": "true", "robot": ["{robot}"] }}, "groups": [{}] }}"#, groups.join(", "))
+    };
+    let (t1, t2) = (team(rng, "t1"), team(rng, "t2"));
+    let spec = if rng.below(2) == 0 { template(rng) } else { random_formula(rng, 3) };
+    format!(
+        r#"{{ "swarmcheck": 1, "name": "random2", {SETTING}
+  "teams": [{t1}, {t2}], "spec": "{spec}" }}"#
+    )
+}
+
+struct Files(std::path::PathBuf);
+
+impl swarmcheck::recheck::RecheckIo for Files {
+    fn read(&self, rel: &str) -> Option<String> {
+        std::fs::read_to_string(self.0.join(rel)).ok()
+    }
+    fn z3(&self, _: &str) -> Result<String, String> {
+        Err("no z3 in this test".into())
+    }
+}
+
+#[test]
+fn robot_and_top_level_formulas_of_two_teams_agree_with_spin_through_the_export() {
+    use swarmcheck::cert::model::{Family, Verdict};
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x2_7ea3);
+    let cases = 10;
+    let mut violated = 0;
+    let mut compared = 0;
+    for k in 0..cases {
+        let text = two_team_plan(&mut rng);
+        let plan = swarmcheck::plan::load("random2.json", &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
+        let opts = swarmcheck::verify::Options { families: vec![Family::Temporal], ..Default::default() };
+        let sha = { use sha2::Digest; format!("{:x}", sha2::Sha256::digest(text.as_bytes())) };
+        let v = swarmcheck::verify::verify(&plan, &sha, &opts);
+        for (selector, team, id) in [("robot/1", Some("t1"), "temporal/t1/robot/1"), ("robot/1", Some("t2"), "temporal/t2/robot/1"), ("spec/1", None, "temporal/spec/1")] {
+            let Some(o) = v.certificate.obligations.iter().find(|o| o.id == id) else {
+                // A conjunct list may be empty (`true` simplified away): nothing to compare.
+                continue;
+            };
+            let ours = match o.verdict {
+                Verdict::Holds => false,
+                Verdict::Refuted => true,
+                other => panic!("case {k}: {id} is {other:?}\n{text}"),
+            };
+            let model = export_plan(&plan, team, selector).unwrap_or_else(|e| panic!("case {k}: {selector}: {e}\n{text}"));
+            let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search\n{text}"));
+            assert_eq!(ours, spin, "case {k}: {id}: swarmcheck says violated={ours}, SPIN says violated={spin}\nplan:\n{text}\nmodel:\n{model}");
+            violated += usize::from(ours);
+            compared += 1;
+        }
+        // The untouched certificate stands, lassos over both teams included.
+        let out = dir.path().join(format!("case{k}"));
+        swarmcheck::cert::output::write(&out, &v.certificate, &v.files, &plan).unwrap();
+        let report = swarmcheck::recheck::recheck(&v.certificate, &plan, text.as_bytes(), &Files(out));
+        let failed: Vec<_> = report.items.iter().filter(|(_, c)| matches!(c, swarmcheck::recheck::RecheckOutcome::Failed(_))).collect();
+        assert!(failed.is_empty(), "case {k}: {failed:?}\n{text}");
+    }
+    assert!(compared >= 2 * cases, "only {compared} comparisons");
+    assert!(violated > 0 && violated < compared, "{violated} of {compared} violated");
 }

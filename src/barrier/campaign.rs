@@ -20,6 +20,7 @@
 use super::configuration::{evaluate, Config, PropertyStatus, Solver, TeamModel, PROPERTIES};
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
+use crate::limits::{Budget, Limit};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -132,6 +133,8 @@ pub struct CampaignResult {
     pub deadlock_faults: Tally,
     /// Sampled starts checked against the roadmap (present when the plan has one).
     pub coverage: Option<Tally>,
+    /// The limit that ended the campaign before `samples` reached the number asked for.
+    pub cut: Option<Limit>,
 }
 
 fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> SampleSummary {
@@ -173,11 +176,25 @@ fn tally(t: &mut Tally, failed: bool, k: u64, keep: usize) {
     }
 }
 
-/// Runs the campaign; see the module comment.
-pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettings) -> CampaignResult {
-    let summaries: Vec<SampleSummary> = (0..s.samples)
-        .into_par_iter()
-        .map(|k| match generate(model, s, k) {
+/// Samples drawn between two looks at the run's deadline.
+const CHUNK: u64 = 4096;
+
+/// Runs the campaign; see the module comment. The samples are drawn in
+/// chunks of [`CHUNK`], and the deadline of `budget` is looked at between
+/// chunks: when it has passed, the campaign ends with the samples drawn so
+/// far (a prefix `0..n` of the sample numbers, so the counts stay those of
+/// a run asked for `n` samples) and says so in `cut`.
+pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettings, budget: &Budget) -> CampaignResult {
+    let mut summaries: Vec<SampleSummary> = Vec::new();
+    let mut cut = None;
+    let mut start = 0;
+    while start < s.samples {
+        if let Err(limit) = budget.check_time() {
+            cut = Some(limit);
+            break;
+        }
+        let end = (start + CHUNK).min(s.samples);
+        summaries.par_extend((start..end).into_par_iter().map(|k| match generate(model, s, k) {
             Some(c) => summarize(model, roadmap, &c),
             None => SampleSummary {
                 placed: false,
@@ -187,8 +204,9 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
                 deadlock_fault: false,
                 start_covered: None,
             },
-        })
-        .collect();
+        }));
+        start = end;
+    }
     let mut properties = vec![PropertyTally::default(); PROPERTIES.len()];
     let mut stopped = Tally::default();
     let mut deadlock_faults = Tally::default();
@@ -221,5 +239,5 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
             tally(t, !cov, k, s.keep_failures);
         }
     }
-    CampaignResult { samples: s.samples, placement_failures, properties, stopped, deadlock_faults, coverage }
+    CampaignResult { samples: summaries.len() as u64, placement_failures, properties, stopped, deadlock_faults, coverage, cut }
 }

@@ -67,6 +67,15 @@ pub struct Settings {
     pub samples: u64,
     pub confidence: f64,
     pub max_states: u64,
+    /// The bytes an exploration's tables may take, in MiB.
+    pub max_memory_mb: u64,
+    /// The time limit of one solver call (z3), in seconds.
+    pub solver_timeout_seconds: f64,
+    /// The wall-clock limit of the whole run, in seconds, when one was given.
+    /// A certificate written under a timeout may differ from run to run
+    /// wherever the limit was hit (those obligations say so).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timeout_seconds: Option<f64>,
     /// The families that were run, in the fixed family order.
     pub families: Vec<Family>,
     /// The certification policy: the largest failure-probability bound a

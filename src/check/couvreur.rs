@@ -14,6 +14,7 @@
 //! extracted from the SCC by `check::lasso`.
 
 use crate::check::product::{Marks, Product};
+use crate::limits::{vec_bytes, Budget, Limit};
 
 /// The answer of the emptiness check.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -23,8 +24,8 @@ pub enum Emptiness {
     /// A reachable SCC with every mark: `scc` are its state ids found so far
     /// (strongly connected through generated edges), `root` its first-visited state.
     Accepting { root: u32, scc: Vec<u32> },
-    /// More than `max_states` product states were generated.
-    LimitReached,
+    /// A limit of the budget was hit (states, bytes or time).
+    LimitReached(Limit),
 }
 
 /// The answer with the size of the explored product.
@@ -49,9 +50,9 @@ struct Frame {
     next: usize,
 }
 
-/// Searches the product for a reachable SCC carrying every mark, generating
-/// at most `max_states` states (one more means [`Emptiness::LimitReached`]).
-pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
+/// Searches the product for a reachable SCC carrying every mark, within the
+/// budget (a state, byte or time limit hit is [`Emptiness::LimitReached`]).
+pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
     let all: Marks = product.all_marks();
     // Depth-first number per state id; UNVISITED, or DEAD once its SCC is done.
     let mut dfsnum: Vec<u32> = Vec::new();
@@ -72,7 +73,8 @@ pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
     loop {
         if let Some((id, marks_in)) = pending.take() {
             if count == DEAD - 1 {
-                return Search { result: Emptiness::LimitReached, states: product.num_states(), transitions };
+                let limit = Limit::States { limit: budget.max_states.min(DEAD as usize - 2) };
+                return Search { result: Emptiness::LimitReached(limit), states: product.num_states(), transitions };
             }
             count += 1;
             grow(&mut dfsnum, id as usize + 1);
@@ -82,8 +84,15 @@ pub fn couvreur(product: &mut Product<'_, '_>, max_states: usize) -> Search {
             live.push(id);
             let start = edges.len();
             transitions += product.push_successors(id, &mut edges);
-            if product.num_states() > max_states {
-                return Search { result: Emptiness::LimitReached, states: product.num_states(), transitions };
+            let bytes = product.bytes()
+                + vec_bytes(&dfsnum)
+                + vec_bytes(&roots)
+                + vec_bytes(&arcs)
+                + vec_bytes(&live)
+                + vec_bytes(&todo)
+                + vec_bytes(&edges);
+            if let Err(limit) = budget.check(product.num_states(), bytes) {
+                return Search { result: Emptiness::LimitReached(limit), states: product.num_states(), transitions };
             }
             todo.push(Frame { id, start, next: start });
         }

@@ -2,12 +2,20 @@
 //! for a global state in which no group can step (docs/plan-format.md, rule 5:
 //! a barrier that can never fill), with a shortest path to it.
 //!
-//! When the whole reachable space is deadlock-free, the bottom SCCs of the
-//! explored graph (Tarjan 1972, iterative) also give the starved groups:
-//! a group that waits at its barrier in every state of a reachable bottom
-//! SCC is never released once the run enters that SCC, although other groups
-//! keep moving. Time and space linear in the reachable composition.
+//! When the whole reachable space is deadlock-free, the explored graph also
+//! gives the starved groups: a group can wait at its barrier forever while
+//! the others go on exactly when some reachable cycle keeps it waiting and is
+//! weakly fair to the others. Per group g, take the states where g waits and
+//! their SCCs (Tarjan 1972, iterative); an SCC with an edge inside it is
+//! such a cycle when every group enabled in all of its states has a move
+//! inside it (then the run that goes round all its edges forever is fair:
+//! the emptiness condition for weak fairness of Emerson and Lei, 1987).
+//! Maximal SCCs suffice: a sub-SCC that is fair makes its maximal SCC fair.
+//! This finds starvation in bottom SCCs and also in cycles the run may
+//! leave (a barrier that is filled on some runs but not on fair others).
+//! Time linear in the reachable composition per group.
 
+use crate::limits::{vec_bytes, Budget, Limit};
 use crate::skeleton::compose::{PackedStep, StateStore};
 use crate::skeleton::{Composition, GlobalState, GroupState, Step};
 
@@ -15,7 +23,7 @@ use crate::skeleton::{Composition, GlobalState, GroupState, Step};
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Starved {
     pub group: usize,
-    /// A shortest path from the initial state into the bottom SCC where the
+    /// A shortest path from the initial state into a fair cycle where the
     /// group waits forever; `state` is the state it reaches.
     pub path: Vec<(GlobalState, Step)>,
     pub state: GlobalState,
@@ -29,19 +37,22 @@ pub enum DeadlockOutcome {
     /// A shortest path from the initial state to `deadlock`, where no group
     /// can step.
     Violated { path: Vec<(GlobalState, Step)>, deadlock: GlobalState, states: usize, transitions: usize },
-    /// More than `max_states` states are reachable.
+    /// A limit of the budget was hit (states, bytes, time).
     Inconclusive { reason: String, states: usize, transitions: usize },
 }
 
 /// Breadth-first search of the reachable composition for a deadlock.
-pub fn find_deadlock(comp: &Composition<'_>, max_states: usize) -> DeadlockOutcome {
+pub fn find_deadlock(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
     let k = comp.num_groups();
     // Breadth-first numbering: the store's ids are the queue order.
     let mut store = StateStore::new(k);
     let _ = store.intern(&comp.packed_initial());
     let mut parent: Vec<Option<(u32, PackedStep)>> = vec![None];
-    let mut succ: Vec<Vec<u32>> = Vec::new();
+    // Per state: its successors and the group whose step leads there.
+    let mut succ: Vec<Vec<(u32, u32)>> = Vec::new();
     let mut transitions = 0usize;
+    // Bytes of the successor lists, kept as they are added.
+    let mut succ_bytes = 0usize;
     let (mut cur, mut buf) = (Vec::new(), Vec::new());
     let mut u = 0u32;
     while (u as usize) < store.len() {
@@ -52,16 +63,16 @@ pub fn find_deadlock(comp: &Composition<'_>, max_states: usize) -> DeadlockOutco
             return DeadlockOutcome::Violated { path: path_to(comp, &store, &parent, u), deadlock: comp.decode(&cur), states, transitions };
         }
         let mut out = Vec::new();
-        let mut full = false;
+        let mut full: Option<Limit> = None;
         comp.packed_successors(&cur, &mut buf, |step, t| {
-            if full {
+            if full.is_some() {
                 return;
             }
             transitions += 1;
             let v = match store.find(t) {
                 Some(v) => v,
-                None if store.len() >= max_states => {
-                    full = true;
+                None if store.len() >= budget.max_states => {
+                    full = Some(Limit::States { limit: budget.max_states });
                     return;
                 }
                 None => match store.intern(t) {
@@ -70,35 +81,54 @@ pub fn find_deadlock(comp: &Composition<'_>, max_states: usize) -> DeadlockOutco
                         v
                     }
                     None => {
-                        full = true;
+                        full = Some(Limit::States { limit: store.len() });
                         return;
                     }
                 },
             };
-            out.push(v);
+            out.push((v, step.group().map_or(u32::MAX, |g| g as u32)));
         });
-        if full {
+        let bytes = store.bytes() + vec_bytes(&parent) + vec_bytes(&succ) + succ_bytes;
+        if let Some(limit) = full.or_else(|| budget.check(store.len(), bytes).err()) {
             return DeadlockOutcome::Inconclusive {
-                reason: format!("more than {max_states} reachable global states"),
+                reason: format!("{limit}, exploring the composition"),
                 states: store.len(),
                 transitions,
             };
         }
+        succ_bytes += vec_bytes(&out);
         succ.push(out);
         u += 1;
     }
     let mut starved: Vec<Starved> = Vec::new();
-    for scc in bottom_sccs(&succ) {
-        for g in 0..k {
-            if starved.iter().any(|s| s.group == g) {
-                continue;
+    for g in 0..k {
+        let waits = |v: u32| matches!(comp.code_state(g, store.get(v)[g]), GroupState::At { waiting: true, .. });
+        let fair = |scc: &[u32], inside: &dyn Fn(u32) -> bool| {
+            // Which groups move inside the SCC; none: a single state, no cycle.
+            let mut moves = vec![false; k];
+            for &v in scc {
+                for &(w, h) in &succ[v as usize] {
+                    if inside(w) {
+                        if let Some(m) = moves.get_mut(h as usize) {
+                            *m = true;
+                        }
+                    }
+                }
             }
-            let waits = scc.iter().all(|&v| matches!(comp.code_state(g, store.get(v)[g]), GroupState::At { waiting: true, .. }));
-            if waits {
-                // BFS numbering: the smallest id is the nearest to the start.
-                let v = scc.iter().copied().min().unwrap_or(0);
-                starved.push(Starved { group: g, path: path_to(comp, &store, &parent, v), state: comp.decode(store.get(v)) });
-            }
+            moves.iter().any(|&m| m)
+                && (0..k).filter(|&h| h != g).all(|h| moves[h] || scc.iter().any(|&v| !comp.code_enabled(h, store.get(v)[h])))
+        };
+        // The fair cycle nearest the start (BFS numbering), for the evidence.
+        let best = sccs_within(&succ, &waits)
+            .into_iter()
+            .filter(|scc| {
+                let set: std::collections::HashSet<u32> = scc.iter().copied().collect();
+                fair(scc, &|w| set.contains(&w))
+            })
+            .filter_map(|scc| scc.into_iter().min())
+            .min();
+        if let Some(v) = best {
+            starved.push(Starved { group: g, path: path_to(comp, &store, &parent, v), state: comp.decode(store.get(v)) });
         }
     }
     starved.sort_by_key(|s| s.group);
@@ -115,20 +145,19 @@ fn path_to(comp: &Composition<'_>, store: &StateStore, parent: &[Option<(u32, Pa
     path
 }
 
-/// The bottom SCCs (no edge leaving them) of the graph `succ`, by an
-/// iterative Tarjan search from vertex 0.
-fn bottom_sccs(succ: &[Vec<u32>]) -> Vec<Vec<u32>> {
+/// The SCCs of the subgraph of `succ` induced by the vertices `keep`
+/// accepts, by an iterative Tarjan search.
+fn sccs_within(succ: &[Vec<(u32, u32)>], keep: &dyn Fn(u32) -> bool) -> Vec<Vec<u32>> {
     const NONE: u32 = u32::MAX;
     let n = succ.len();
     let mut num = vec![NONE; n];
     let mut low = vec![0u32; n];
     let mut on_stack = vec![false; n];
-    let mut comp_of = vec![NONE; n];
     let mut stack: Vec<u32> = Vec::new();
     let mut sccs: Vec<Vec<u32>> = Vec::new();
     let mut count = 0u32;
     for start in 0..n as u32 {
-        if num[start as usize] != NONE {
+        if num[start as usize] != NONE || !keep(start) {
             continue;
         }
         let mut dfs: Vec<(u32, usize)> = vec![(start, 0)];
@@ -139,8 +168,11 @@ fn bottom_sccs(succ: &[Vec<u32>]) -> Vec<Vec<u32>> {
         on_stack[start as usize] = true;
         while let Some(top) = dfs.last_mut() {
             let (v, i) = *top;
-            if let Some(&w) = succ[v as usize].get(i) {
+            if let Some(&(w, _)) = succ[v as usize].get(i) {
                 top.1 += 1;
+                if !keep(w) {
+                    continue;
+                }
                 if num[w as usize] == NONE {
                     num[w as usize] = count;
                     low[w as usize] = count;
@@ -157,11 +189,9 @@ fn bottom_sccs(succ: &[Vec<u32>]) -> Vec<Vec<u32>> {
                     low[p as usize] = low[p as usize].min(low[v as usize]);
                 }
                 if low[v as usize] == num[v as usize] {
-                    let id = sccs.len() as u32;
                     let mut scc = Vec::new();
                     while let Some(w) = stack.pop() {
                         on_stack[w as usize] = false;
-                        comp_of[w as usize] = id;
                         scc.push(w);
                         if w == v {
                             break;
@@ -172,12 +202,5 @@ fn bottom_sccs(succ: &[Vec<u32>]) -> Vec<Vec<u32>> {
             }
         }
     }
-    sccs.into_iter()
-        .enumerate()
-        .filter(|(id, scc)| scc.iter().all(|&v| succ[v as usize].iter().all(|&w| comp_of[w as usize] == *id as u32)))
-        .map(|(_, mut scc)| {
-            scc.sort_unstable();
-            scc
-        })
-        .collect()
+    sccs
 }

@@ -12,6 +12,7 @@ use crate::check::couvreur::{couvreur, Emptiness};
 use crate::check::lasso::{extract, Lasso};
 use crate::check::product::Product;
 use crate::check::replay::replay;
+use crate::limits::Budget;
 use crate::ltl::Formula;
 use crate::plan::Team;
 use crate::skeleton::{Composition, Scope};
@@ -60,19 +61,19 @@ fn inconclusive(reason: String) -> Outcome {
 
 /// Checks `formula` over the composition of `teams` under `scope`
 /// (`Scope::Team` for team and top-level formulas, `Scope::Group(g)` to read
-/// the regions of group `g` only), generating at most `max_states` product
-/// states.
+/// the regions of group `g` only), within `budget` (product states,
+/// the tables' bytes, the run's deadline).
 pub fn check_formula<S: AsRef<str>>(
     teams: &[&Team],
     num_regions: usize,
     region_names: &[S],
     formula: &Formula,
     scope: Scope,
-    max_states: usize,
+    budget: &Budget,
 ) -> Outcome {
     let negated = crate::ltl::negate(formula);
     match crate::automata::ltl_to_tgba(&negated) {
-        Ok(tgba) => check_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, scope, max_states),
+        Ok(tgba) => check_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, scope, budget),
         Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
     }
 }
@@ -86,7 +87,7 @@ pub fn check_formula_with_tgba<S: AsRef<str>>(
     formula: &Formula,
     negated: &Tgba,
     scope: Scope,
-    max_states: usize,
+    budget: &Budget,
 ) -> Outcome {
     let comp = match Composition::from_teams(teams, num_regions) {
         Ok(c) => c,
@@ -96,12 +97,12 @@ pub fn check_formula_with_tgba<S: AsRef<str>>(
         Ok(p) => p,
         Err(e) => return inconclusive(format!("cannot build the product: {e}")),
     };
-    let search = couvreur(&mut product, max_states);
+    let search = couvreur(&mut product, budget);
     let (states, transitions) = (search.states, search.transitions);
     match search.result {
         Emptiness::Empty => Outcome::Holds { states, transitions },
-        Emptiness::LimitReached => Outcome::Inconclusive {
-            reason: format!("state limit reached: more than {max_states} product states"),
+        Emptiness::LimitReached(limit) => Outcome::Inconclusive {
+            reason: format!("{limit}, exploring the product"),
             cause: Doubt::Limit,
             states,
             transitions,
@@ -137,11 +138,11 @@ pub fn check_robot_formula<S: AsRef<str>>(
     num_regions: usize,
     region_names: &[S],
     formula: &Formula,
-    max_states: usize,
+    budget: &Budget,
 ) -> Outcome {
     let negated = crate::ltl::negate(formula);
     match crate::automata::ltl_to_tgba(&negated) {
-        Ok(tgba) => check_robot_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, max_states),
+        Ok(tgba) => check_robot_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, budget),
         Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
     }
 }
@@ -153,14 +154,14 @@ pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
     region_names: &[S],
     formula: &Formula,
     negated: &Tgba,
-    max_states: usize,
+    budget: &Budget,
 ) -> Outcome {
     let num_groups: usize = teams.iter().map(|t| t.groups.len()).sum();
     let (mut states, mut transitions) = (0, 0);
     let mut doubt: Option<(String, Doubt)> = None;
     let groups = teams.iter().flat_map(|t| t.groups.iter());
     for (g, group) in (0..num_groups).zip(groups) {
-        let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), max_states);
+        let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), budget);
         states += out.states();
         transitions += out.transitions();
         match out {

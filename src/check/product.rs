@@ -22,6 +22,7 @@
 //! buffers; the search's fast path (`Product::push_successors`) builds no
 //! [`Step`].
 
+use crate::limits::vec_bytes;
 use crate::automata::tgba::Cube;
 use crate::automata::Tgba;
 use crate::skeleton::compose::{PackedStep, StateStore};
@@ -275,6 +276,12 @@ impl<'c, 'a> Product<'c, 'a> {
     /// Number of product states generated so far.
     pub fn num_states(&self) -> usize {
         self.table.states.len()
+    }
+
+    /// Bytes held by the table of generated states.
+    pub fn bytes(&self) -> usize {
+        let t = &self.table;
+        t.comps.bytes() + vec_bytes(&t.states) + vec_bytes(&t.direct) + t.pairs.as_ref().map_or(0, |p| p.bytes())
     }
 
     /// The initial product state's id (generated on first call).

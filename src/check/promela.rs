@@ -19,10 +19,20 @@ use crate::ltl::Formula;
 use crate::skeleton::{Composition, GroupState, Scope};
 use std::fmt::Write;
 
+/// Whose propositions the exported formula reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reading {
+    /// The composition's groups together (team and top-level formulas).
+    Scope(Scope),
+    /// Every group with its own propositions, the claims conjoined: a robot
+    /// formula ("for every robot", and a group's robots move together).
+    EachGroup,
+}
+
 /// The Promela text of `comp`, with `formula` (if given) as an `ltl`
-/// block whose propositions are read under `scope`. A formula using `X`
+/// block whose propositions are read as `reading` says. A formula using `X`
 /// is left out with a comment (SPIN rejects it under partial order reduction).
-pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], formula: Option<&Formula>, scope: Scope) -> String {
+pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], formula: Option<&Formula>, reading: Reading) -> String {
     let mut out = String::new();
     let n = comp.num_groups();
     let init = comp.initial();
@@ -50,16 +60,25 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
             .count();
         let _ = writeln!(out, "byte a{l} = {waiting}; /* participants: {parts:?} */");
     }
-    // Region propositions.
+    // Region propositions: over the scope's groups, or one set per group.
     for r in 0..comp.num_regions() {
         let name = region_names.get(r).map(|s| s.as_ref()).unwrap_or("?");
-        let groups: Vec<usize> = match scope {
-            Scope::Team => (0..n).collect(),
-            Scope::Group(g) => vec![g],
-        };
-        let sum: Vec<String> = groups.iter().map(|g| format!("o{g}_{r}")).collect();
-        let sum = if sum.is_empty() { "0".to_string() } else { sum.join(" + ") };
-        let _ = writeln!(out, "#define p{r} ({sum} > 0) /* region {name} */");
+        match reading {
+            Reading::Scope(scope) => {
+                let groups: Vec<usize> = match scope {
+                    Scope::Team => (0..n).collect(),
+                    Scope::Group(g) => vec![g],
+                };
+                let sum: Vec<String> = groups.iter().map(|g| format!("o{g}_{r}")).collect();
+                let sum = if sum.is_empty() { "0".to_string() } else { sum.join(" + ") };
+                let _ = writeln!(out, "#define p{r} ({sum} > 0) /* region {name} */");
+            }
+            Reading::EachGroup => {
+                for g in 0..n {
+                    let _ = writeln!(out, "#define q{g}_{r} (o{g}_{r} > 0) /* group {}, region {name} */", comp.group_key(g));
+                }
+            }
+        }
     }
     // One proctype per group.
     for (g, gs) in init.iter().enumerate() {
@@ -103,10 +122,15 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
         let _ = writeln!(out, "}}");
     }
     if let Some(f) = formula {
-        match crate::ltl::to_spin(f, &|name: &str| match region_names.iter().position(|s| s.as_ref() == name) {
-            Some(r) => format!("p{r}"),
-            None => "false".to_string(),
-        }) {
+        let region = |name: &str| region_names.iter().position(|s| s.as_ref() == name);
+        let text = match reading {
+            Reading::Scope(_) => crate::ltl::to_spin(f, &|name: &str| region(name).map_or("false".into(), |r| format!("p{r}"))),
+            Reading::EachGroup => (0..n)
+                .map(|g| crate::ltl::to_spin(f, &|name: &str| region(name).map_or("false".into(), |r| format!("q{g}_{r}"))))
+                .collect::<Option<Vec<String>>>()
+                .map(|parts| parts.iter().map(|p| format!("({p})")).collect::<Vec<_>>().join(" && ")),
+        };
+        match text {
             Some(text) => {
                 let _ = writeln!(out, "\nltl spec {{ {text} }}");
             }
@@ -143,12 +167,12 @@ fn barrier_labels(comp: &Composition<'_>) -> Vec<(usize, Vec<usize>)> {
 /// The Promela export of a plan for `swarmcheck export promela`: the groups
 /// of `team` (default the first; `*` for all teams together; every team for
 /// `spec/K`, whose propositions are all teams') and the formula named by
-/// `selector` (`swarm/K` or `spec/K`). Refused, with the reason: a formula
-/// with X (SPIN's LTL has no next under this encoding, and a missing `ltl`
-/// block would let SPIN check something else), and `robot/K` (a robot formula
-/// holds for every group with that group's own propositions; one Promela
-/// claim over the team's propositions would check another formula). An
-/// error message names what was not found.
+/// `selector` (`swarm/K`, `robot/K` or `spec/K`). A robot formula holds for
+/// every group with that group's own propositions, so it is exported as the
+/// conjunction over the groups of the formula read with each group's
+/// propositions. Refused, with the reason: a formula with X (SPIN's LTL has
+/// no next under this encoding, and a missing `ltl` block would let SPIN
+/// check something else). An error message names what was not found.
 pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str) -> Result<String, String> {
     let regions: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
     let teams: Vec<&crate::plan::Team> = match team {
@@ -163,24 +187,23 @@ pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str)
         None => plan.teams.iter().take(1).collect(),
     };
     let (kind, k) = selector.split_once('/').ok_or_else(|| format!("bad formula selector {selector:?}: use swarm/K or spec/K"))?;
-    if kind == "robot" {
-        return Err(format!(
-            "{selector}: a robot formula is checked group by group with each group's own propositions, which one SPIN claim cannot state; `swarmcheck verify` checks it"
-        ));
+    if kind == "robot" && teams.len() > 1 {
+        return Err(format!("{selector}: a robot formula belongs to one team; name it with --team"));
     }
     let teams = if kind == "spec" { plan.teams.iter().collect() } else { teams };
     let k: usize = k.parse().ok().filter(|&k| k >= 1).ok_or_else(|| format!("bad formula index in {selector:?}: a number from 1"))?;
-    let (formula, scope) = match kind {
-        "swarm" => (crate::ltl::conjuncts(&teams[0].swarm.formula).get(k - 1).cloned(), Scope::Team),
-        "spec" => (plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k - 1).cloned()), Scope::Team),
-        _ => return Err(format!("bad formula selector {selector:?}: use swarm/K or spec/K")),
+    let (formula, reading) = match kind {
+        "swarm" => (crate::ltl::conjuncts(&teams[0].swarm.formula).get(k - 1).cloned(), Reading::Scope(Scope::Team)),
+        "robot" => (teams[0].robot.get(k - 1).map(|r| r.formula.clone()), Reading::EachGroup),
+        "spec" => (plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k - 1).cloned()), Reading::Scope(Scope::Team)),
+        _ => return Err(format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K")),
     };
     let formula = formula.ok_or_else(|| format!("the plan has no formula {selector}"))?;
     if crate::ltl::uses_next(&formula) {
         return Err(format!("{selector} uses X (next), which this export cannot give SPIN; `swarmcheck verify` checks it as written"));
     }
     let comp = Composition::from_teams(&teams, regions.len()).map_err(|e| e.to_string())?;
-    Ok(to_promela(&comp, &regions, Some(&formula), scope))
+    Ok(to_promela(&comp, &regions, Some(&formula), reading))
 }
 
 #[cfg(test)]
@@ -208,7 +231,7 @@ mod tests {
         let t = phased(true);
         let comp = Composition::new(&t, 4).unwrap();
         let f = parse("G !(A & C)").unwrap();
-        let text = to_promela(&comp, &NAMES, Some(&f), Scope::Team);
+        let text = to_promela(&comp, &NAMES, Some(&f), Reading::Scope(Scope::Team));
         assert!(text.contains("active proctype g0()"));
         assert!(text.contains("active proctype g1()"));
         // Both start at their s0 state: released at once, nobody waits.
@@ -217,10 +240,10 @@ mod tests {
         assert!(text.contains("if :: a1 == 2 -> w0 = 0; w1 = 0; a1 = 0 :: else -> skip fi"));
         assert!(text.contains("#define p0 (o0_0 + o1_0 > 0) /* region A */"));
         assert!(text.contains("ltl spec {"));
-        let text = to_promela(&comp, &NAMES, Some(&f), Scope::Group(1));
+        let text = to_promela(&comp, &NAMES, Some(&f), Reading::Scope(Scope::Group(1)));
         assert!(text.contains("#define p2 (o1_2 > 0) /* region C */"));
         let x = parse("G (A -> X B)").unwrap();
-        assert!(to_promela(&comp, &NAMES, Some(&x), Scope::Team).contains("uses X"));
+        assert!(to_promela(&comp, &NAMES, Some(&x), Reading::Scope(Scope::Team)).contains("uses X"));
     }
 
     /// Runs SPIN on the export and says whether it found a violation.
@@ -229,7 +252,7 @@ mod tests {
         let f = parse(formula).unwrap();
         let dir = std::env::temp_dir().join(format!("swarmcheck-spin-{tag}-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        std::fs::write(dir.join("m.pml"), to_promela(&comp, &NAMES, Some(&f), Scope::Team)).unwrap();
+        std::fs::write(dir.join("m.pml"), to_promela(&comp, &NAMES, Some(&f), Reading::Scope(Scope::Team))).unwrap();
         let run = |cmd: &str, args: &[&str]| {
             let o = Command::new(cmd).args(args).current_dir(&dir).output().unwrap();
             assert!(o.status.success() || cmd == "./pan", "{cmd}: {o:?}");
@@ -263,7 +286,7 @@ mod tests {
             ("c2", crossed, "G F A"),
         ];
         for (tag, t, formula) in cases {
-            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, 100_000);
+            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, &crate::limits::Budget::states(100_000));
             assert!(!matches!(ours, Outcome::Inconclusive { .. }));
             assert_eq!(spin_violates(&t, formula, tag), matches!(ours, Outcome::Violated { .. }), "{tag}: {formula}");
         }
@@ -279,14 +302,14 @@ mod tests {
         for k in 0..20 {
             let t = random_team(&mut rng, 3, 4);
             let formula = formulas[rng.below(formulas.len())];
-            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, 100_000);
+            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, &crate::limits::Budget::states(100_000));
             assert!(!matches!(ours, Outcome::Inconclusive { .. }));
             assert_eq!(spin_violates(&t, formula, &format!("r{k}")), matches!(ours, Outcome::Violated { .. }), "{formula} on {t:?}");
         }
     }
 
     #[test]
-    fn export_refuses_what_it_cannot_state_and_spec_takes_every_team() {
+    fn export_refuses_what_it_cannot_state_robot_formulas_conjoin_groups_and_spec_takes_every_team() {
         let text = r#"{ "swarmcheck": 1, "name": "two",
   "workspace": { "boundary": [[0,0],[2,0],[2,1],[0,1]],
     "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] } } },
@@ -297,7 +320,10 @@ mod tests {
   "spec": "G F A" }"#;
         let plan = crate::plan::load("two.json", text).expect("a valid plan");
         assert!(export_plan(&plan, None, "swarm/2").unwrap_err().contains("uses X"));
-        assert!(export_plan(&plan, None, "robot/1").unwrap_err().contains("group by group"));
+        // A robot formula: every group of the team with its own propositions.
+        let robot = export_plan(&plan, None, "robot/1").expect("robot export");
+        assert!(robot.contains("#define q0_1 (o0_1 > 0)"), "{robot}");
+        assert!(export_plan(&plan, Some("*"), "robot/1").unwrap_err().contains("one team"));
         let both = export_plan(&plan, None, "spec/1").expect("spec export");
         assert_eq!(both.matches("active proctype").count(), 2, "{both}");
         assert!(export_plan(&plan, None, "swarm/1").expect("swarm export").contains("ltl spec"));

@@ -25,6 +25,7 @@
 use crate::automata::Tgba;
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
+use crate::limits::Budget;
 use crate::ltl::Formula;
 use crate::plan::{Lts, Team};
 use crate::skeleton::{Composition, Scope};
@@ -93,17 +94,17 @@ type Barrier = Vec<(usize, usize)>;
 
 /// Searches for at most `max_added` extra barriers that make every formula of
 /// `formulas` hold on `team` with no reachable deadlock, verifying at most
-/// [`DEFAULT_MAX_CANDIDATES`] candidates of at most `max_states` product
-/// states each.
+/// [`DEFAULT_MAX_CANDIDATES`] candidates, each search within `budget`
+/// (which also bounds the search as a whole by its deadline).
 pub fn suggest_repair<S: AsRef<str>>(
     team: &Team,
     num_regions: usize,
     region_names: &[S],
     formulas: &[(Formula, SpecKind)],
-    max_states: usize,
+    budget: &Budget,
     max_added: usize,
 ) -> RepairOutcome {
-    suggest_repair_bounded(team, num_regions, region_names, formulas, max_states, max_added, DEFAULT_MAX_CANDIDATES)
+    suggest_repair_bounded(team, num_regions, region_names, formulas, budget, max_added, DEFAULT_MAX_CANDIDATES)
 }
 
 /// As [`suggest_repair`], with the cap on verified candidates given.
@@ -112,7 +113,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
     num_regions: usize,
     region_names: &[S],
     formulas: &[(Formula, SpecKind)],
-    max_states: usize,
+    budget: &Budget,
     max_added: usize,
     max_candidates: usize,
 ) -> RepairOutcome {
@@ -126,7 +127,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
             Err(e) => return RepairOutcome::Inconclusive { reason: format!("formula {k}: the negation could not be translated: {e}") },
         }
     }
-    let checker = Checker { num_regions, region_names, spec, max_states };
+    let checker = Checker { num_regions, region_names, spec, budget };
 
     // The original team: which formulas fail (all must be known).
     let all: Vec<usize> = (0..formulas.len()).collect();
@@ -142,7 +143,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
         }
     }
     let deadlock = match Composition::new(team, num_regions) {
-        Ok(comp) => find_deadlock(&comp, max_states),
+        Ok(comp) => find_deadlock(&comp, budget),
         Err(e) => return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") },
     };
     match &deadlock {
@@ -169,6 +170,9 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
         loop {
             let chosen: Vec<&Barrier> = combo.iter().map(|&i| &singles[i]).collect();
             if disjoint(&chosen) {
+                if let Err(limit) = budget.check_time() {
+                    return RepairOutcome::Inconclusive { reason: format!("{limit} after {tried} candidates verified, none a repair") };
+                }
                 if tried >= max_candidates {
                     return RepairOutcome::Inconclusive {
                         reason: format!(
@@ -212,11 +216,11 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
     }
 }
 
-struct Checker<'f, 'n, S> {
+struct Checker<'f, 'n, 'b, S> {
     num_regions: usize,
     region_names: &'n [S],
     spec: Vec<(&'f Formula, SpecKind, Tgba)>,
-    max_states: usize,
+    budget: &'b Budget,
 }
 
 enum CandidateVerdict {
@@ -225,12 +229,12 @@ enum CandidateVerdict {
     Unknown,
 }
 
-impl<S: AsRef<str>> Checker<'_, '_, S> {
+impl<S: AsRef<str>> Checker<'_, '_, '_, S> {
     fn formula(&self, team: &Team, k: usize) -> Outcome {
         let (f, kind, tgba) = &self.spec[k];
         match kind {
-            SpecKind::Swarm => check_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, Scope::Team, self.max_states),
-            SpecKind::Robot => check_robot_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, self.max_states),
+            SpecKind::Swarm => check_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, Scope::Team, self.budget),
+            SpecKind::Robot => check_robot_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, self.budget),
         }
     }
 
@@ -238,7 +242,7 @@ impl<S: AsRef<str>> Checker<'_, '_, S> {
     /// then the formulas in `order`; stops at the first failure.
     fn all(&self, team: &Team, order: &[usize]) -> CandidateVerdict {
         let deadlock = match Composition::new(team, self.num_regions) {
-            Ok(comp) => find_deadlock(&comp, self.max_states),
+            Ok(comp) => find_deadlock(&comp, self.budget),
             Err(_) => return CandidateVerdict::Unknown,
         };
         match deadlock {
@@ -453,7 +457,7 @@ fn is_auto_style(name: &str) -> bool {
 /// position (`G* C G D* G* A*` rather than `G* C G D* G*r1 A*3`), the
 /// relabelled team, re-verified; otherwise `repaired` as it is.
 fn canonical<S: AsRef<str>>(
-    checker: &Checker<'_, '_, S>,
+    checker: &Checker<'_, '_, '_, S>,
     repaired: &Team,
     added: Vec<AddedSync>,
     checked: RepairVerification,
@@ -679,13 +683,13 @@ mod tests {
         };
         for (f, kind) in formulas {
             let o = match kind {
-                SpecKind::Swarm => crate::check::check_formula(&[team], names.len(), names, f, Scope::Team, 1_000_000),
-                SpecKind::Robot => crate::check::check_robot_formula(&[team], names.len(), names, f, 1_000_000),
+                SpecKind::Swarm => crate::check::check_formula(&[team], names.len(), names, f, Scope::Team, &crate::limits::Budget::states(1_000_000)),
+                SpecKind::Robot => crate::check::check_robot_formula(&[team], names.len(), names, f, &crate::limits::Budget::states(1_000_000)),
             };
             assert!(matches!(o, Outcome::Holds { .. }), "{o:?}");
         }
         let comp = Composition::new(team, names.len()).unwrap();
-        assert!(matches!(find_deadlock(&comp, 1_000_000), DeadlockOutcome::Holds { .. }));
+        assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { .. }));
         for a in added {
             assert!(original.groups[a.group].lts.states[a.state].sync.is_none());
             let l = team.groups[a.group].lts.states[a.state].sync.unwrap();
@@ -724,7 +728,7 @@ mod tests {
     fn example1_repair_adds_a_barrier_at_the_g_before_a_and_b() {
         let team = example1();
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))"), swarm("G F (D & E & 'F' & !A & !B & !C & !'G')"), robot("G F C")];
-        let out = suggest_repair(&team, 7, &EX1, &spec, 1_000_000, 2);
+        let out = suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 2);
         assert_sound(&team, &out, &EX1, &spec);
         let RepairOutcome::Found { added, runs, refuted, inconclusive, checked, .. } = &out else { unreachable!() };
         assert_eq!(refuted, &vec![0]);
@@ -741,7 +745,7 @@ mod tests {
     fn example2_repair_adds_a_barrier_at_c_after_leaving_a_and_b() {
         let team = example2();
         let spec = vec![swarm("G !(('G' | H | I) & (A | B))")];
-        let out = suggest_repair(&team, 9, &EX2, &spec, 1_000_000, 2);
+        let out = suggest_repair(&team, 9, &EX2, &spec, &crate::limits::Budget::states(1_000_000), 2);
         assert_sound(&team, &out, &EX2, &spec);
         let RepairOutcome::Found { added, runs, .. } = &out else { unreachable!() };
         let at: Vec<(usize, usize)> = added.iter().map(|a| (a.group, a.state)).collect();
@@ -755,7 +759,7 @@ mod tests {
     fn spec_that_holds_needs_no_repair() {
         let team = example1();
         let spec = vec![swarm("G F (D & E & 'F')"), robot("G F C")];
-        match suggest_repair(&team, 7, &EX1, &spec, 1_000_000, 2) {
+        match suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 2) {
             RepairOutcome::NotNeeded { checked } => {
                 assert_eq!(checked.formulas.len(), 2);
                 assert!(matches!(checked.deadlock, DeadlockOutcome::Holds { .. }));
@@ -770,7 +774,7 @@ mod tests {
         let team = example1();
         let spec = vec![swarm("G F A"), swarm("F H")];
         let names: Vec<&str> = EX1.iter().copied().chain(["H"]).collect();
-        match suggest_repair(&team, 8, &names, &spec, 1_000_000, 1) {
+        match suggest_repair(&team, 8, &names, &spec, &crate::limits::Budget::states(1_000_000), 1) {
             RepairOutcome::NotFound { tried, .. } => {
                 // 3 groups x 3 free states: 27 team-wide, 3 x 9 pairwise.
                 assert_eq!(tried, 27 + 27);
@@ -785,7 +789,7 @@ mod tests {
         // forever; a barrier at A and C makes them meet.
         let team = run_team("meet", &[("g1", "A B"), ("g2", "C D")], &EX1);
         let spec = vec![swarm("G F (A & C)")];
-        let out = suggest_repair(&team, 7, &EX1, &spec, 100_000, 2);
+        let out = suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(100_000), 2);
         assert_sound(&team, &out, &EX1, &spec);
         let RepairOutcome::Found { runs, .. } = &out else { unreachable!() };
         assert_eq!(runs, &vec!["A* B".to_string(), "C* D".to_string()]);
@@ -796,18 +800,18 @@ mod tests {
         let team = example1();
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))")];
         // The aligned candidates come first: C (1) and G (2) fail, G (4) works.
-        match suggest_repair_bounded(&team, 7, &EX1, &spec, 1_000_000, 1, 2) {
+        match suggest_repair_bounded(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 1, 2) {
             RepairOutcome::Inconclusive { reason } => assert!(reason.contains("cap"), "{reason}"),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(suggest_repair_bounded(&team, 7, &EX1, &spec, 1_000_000, 1, 3), RepairOutcome::Found { tried: 3, .. }));
+        assert!(matches!(suggest_repair_bounded(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 1, 3), RepairOutcome::Found { tried: 3, .. }));
     }
 
     #[test]
     fn state_limit_on_the_original_is_inconclusive() {
         let team = example1();
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))")];
-        assert!(matches!(suggest_repair(&team, 7, &EX1, &spec, 10, 1), RepairOutcome::Inconclusive { .. }));
+        assert!(matches!(suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(10), 1), RepairOutcome::Inconclusive { .. }));
     }
 
     #[test]
@@ -815,7 +819,7 @@ mod tests {
         // Example 1 with its middle barrier named `meet`: the name stays.
         let team = run_team("named", &[("T11", "G* C G D*meet G A*"), ("T12", "G* C G E*meet G A*"), ("T13", "G* C G F*meet G B*")], &EX1);
         let spec = vec![swarm("G !((A | B) & ('D' | 'E' | 'F'))")];
-        let out = suggest_repair(&team, 7, &EX1, &spec, 1_000_000, 1);
+        let out = suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 1);
         assert_sound(&team, &out, &EX1, &spec);
         let RepairOutcome::Found { runs, .. } = &out else { unreachable!() };
         assert_eq!(runs[0], "G* C G D*meet G* A*");
@@ -865,7 +869,7 @@ mod tests {
                 team.groups.push(lts_group("x", &[(0, None), (3, None)], 0, &[(0, 1), (1, 0), (0, 0)]));
             }
             let spec = vec![swarm(formulas[rng.below(formulas.len())])];
-            let out = suggest_repair(&team, 7, &EX1, &spec, 200_000, 1);
+            let out = suggest_repair(&team, 7, &EX1, &spec, &crate::limits::Budget::states(200_000), 1);
             match &out {
                 RepairOutcome::Found { .. } => {
                     found += 1;

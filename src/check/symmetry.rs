@@ -22,8 +22,9 @@
 
 use std::collections::{BTreeSet, HashSet, VecDeque};
 
+use crate::limits::Budget;
 use crate::ltl::Formula;
-use crate::skeleton::{Composition, GlobalState, Scope};
+use crate::skeleton::{Composition, GlobalState, GroupState, Scope};
 
 /// Classes of interchangeable groups (indices in composition order), each of size >= 2.
 pub fn classes(comp: &Composition<'_>) -> Vec<Vec<usize>> {
@@ -68,12 +69,15 @@ pub enum Reach {
     NoneBad { states: usize, transitions: usize },
     /// Some reachable state is bad (the caller finds the counterexample).
     Bad,
-    /// More than `max_states` representatives.
+    /// A limit of the budget was hit after `states` representatives.
     Limit { states: usize },
 }
 
 /// Breadth-first search over orbit representatives for a state with `bad(state)`.
-pub fn reach(comp: &Composition<'_>, classes: &[Vec<usize>], bad: &dyn Fn(&GlobalState) -> bool, max_states: usize) -> Reach {
+pub fn reach(comp: &Composition<'_>, classes: &[Vec<usize>], bad: &dyn Fn(&GlobalState) -> bool, budget: &Budget) -> Reach {
+    // Each representative is a vector in the set and, until expanded, in the
+    // queue: its groups' states, the vector's header and the set's slot.
+    let per_state = 2 * (comp.num_groups() * std::mem::size_of::<GroupState>() + 32);
     let mut init = comp.initial();
     canonical(&mut init, classes);
     let mut seen: HashSet<GlobalState> = HashSet::from([init.clone()]);
@@ -87,7 +91,7 @@ pub fn reach(comp: &Composition<'_>, classes: &[Vec<usize>], bad: &dyn Fn(&Globa
             transitions += 1;
             canonical(&mut t, classes);
             if !seen.contains(&t) {
-                if seen.len() >= max_states {
+                if budget.check(seen.len() + 1, (seen.len() + 1) * per_state).is_err() {
                     return Reach::Limit { states: seen.len() };
                 }
                 seen.insert(t.clone());
@@ -137,7 +141,7 @@ pub fn invariant_holds<S: AsRef<str>>(
     comp: &Composition<'_>,
     region_names: &[S],
     f: &Formula,
-    max_states: usize,
+    budget: &Budget,
 ) -> Option<(usize, usize)> {
     let p = invariant_of(f)?;
     let cls = classes(comp);
@@ -148,19 +152,19 @@ pub fn invariant_holds<S: AsRef<str>>(
         let names: BTreeSet<&str> = comp.true_regions(s, Scope::Team).into_iter().map(|r| region_names[r].as_ref()).collect();
         !prop_holds(p, &names)
     };
-    match reach(comp, &cls, &bad, max_states) {
+    match reach(comp, &cls, &bad, budget) {
         Reach::NoneBad { states, transitions } => Some((states, transitions)),
         _ => None,
     }
 }
 
 /// Deadlock freedom by symmetry-reduced reachability; `None` when it does not apply or finds one.
-pub fn deadlock_free(comp: &Composition<'_>, max_states: usize) -> Option<(usize, usize)> {
+pub fn deadlock_free(comp: &Composition<'_>, budget: &Budget) -> Option<(usize, usize)> {
     let cls = classes(comp);
     if cls.is_empty() {
         return None;
     }
-    match reach(comp, &cls, &|s: &GlobalState| comp.is_deadlock(s), max_states) {
+    match reach(comp, &cls, &|s: &GlobalState| comp.is_deadlock(s), budget) {
         Reach::NoneBad { states, transitions } => Some((states, transitions)),
         _ => None,
     }
@@ -181,10 +185,10 @@ mod tests {
         let comp = Composition::new(&t, 4).unwrap();
         assert_eq!(classes(&comp), vec![vec![0, 1, 2, 3]]);
         let f = crate::ltl::parse("G !D").unwrap();
-        let (states, _) = invariant_holds(&comp, &NAMES, &f, 1_000_000).expect("holds");
+        let (states, _) = invariant_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds");
         // 6 local states (3 AT, 3 MOVING) for 4 groups: 6^4 = 1296 states, C(9, 4) = 126 orbits.
         assert_eq!(states, 126);
-        assert!(matches!(find_deadlock(&comp, 1_000_000), DeadlockOutcome::Holds { states: 1296, .. }));
+        assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { states: 1296, .. }));
     }
 
     /// The reduced answer agrees with the unreduced checks on random teams
@@ -205,15 +209,15 @@ mod tests {
             let comp = Composition::new(&t, 4).unwrap();
             for f in formulas {
                 let f = crate::ltl::parse(f).unwrap();
-                let full = check_formula(&[&t], 4, &NAMES, &f, Scope::Team, 1_000_000);
-                match invariant_holds(&comp, &NAMES, &f, 1_000_000) {
+                let full = check_formula(&[&t], 4, &NAMES, &f, Scope::Team, &crate::limits::Budget::states(1_000_000));
+                match invariant_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)) {
                     Some(_) => assert!(matches!(full, Outcome::Holds { .. }), "reduced says holds, full says {full:?}"),
                     None => assert!(matches!(full, Outcome::Violated { .. }), "reduced found a bad state, full says {full:?}"),
                 }
                 agreed += 1;
             }
-            let dl = matches!(find_deadlock(&comp, 1_000_000), DeadlockOutcome::Holds { .. });
-            assert_eq!(deadlock_free(&comp, 1_000_000).is_some(), dl);
+            let dl = matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { .. });
+            assert_eq!(deadlock_free(&comp, &crate::limits::Budget::states(1_000_000)).is_some(), dl);
         }
         assert_eq!(agreed, 240);
     }

@@ -72,7 +72,7 @@ fn not_both_infinitely_often() -> Case {
 }
 
 fn check(t: &Team, case: &Case, scope: Scope, max_states: usize) -> Outcome {
-    check_formula_with_tgba(&[t], 4, &NAMES, &case.formula, &case.negated, scope, max_states)
+    check_formula_with_tgba(&[t], 4, &NAMES, &case.formula, &case.negated, scope, &crate::limits::Budget::states(max_states))
 }
 
 fn violated(out: Outcome) -> Lasso {
@@ -168,7 +168,7 @@ fn crossed_team() -> Team {
 fn barrier_that_can_never_fill_is_a_deadlock_with_a_shortest_path() {
     let t = crossed_team();
     let comp = Composition::new(&t, 4).unwrap();
-    match find_deadlock(&comp, 1000) {
+    match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
         DeadlockOutcome::Violated { path, deadlock, .. } => {
             assert_eq!(path.len(), 2, "g2 departs and arrives at its s1 state");
             assert_eq!(deadlock, vec![GroupState::At { state: 0, waiting: true }, GroupState::At { state: 1, waiting: true }]);
@@ -179,7 +179,7 @@ fn barrier_that_can_never_fill_is_a_deadlock_with_a_shortest_path() {
     // The phased team is deadlock-free and starves nobody.
     let t = phased_team(true);
     let comp = Composition::new(&t, 4).unwrap();
-    match find_deadlock(&comp, 1000) {
+    match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
         DeadlockOutcome::Holds { starved, states, .. } => {
             assert!(starved.is_empty());
             assert!(states > 1);
@@ -211,7 +211,7 @@ fn group_waiting_forever_while_others_move_is_reported_starved() {
     // loops: no deadlock, but g1 is starved.
     let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), lts_group("g2", &[(C, None), (B, Some(0))], 0, &[(0, 0)])], 1);
     let comp = Composition::new(&t, 4).unwrap();
-    match find_deadlock(&comp, 1000) {
+    match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
         DeadlockOutcome::Holds { starved, .. } => {
             assert_eq!(starved.len(), 1);
             assert_eq!(starved[0].group, 0);
@@ -228,12 +228,34 @@ fn group_waiting_forever_while_others_move_is_reported_starved() {
 }
 
 #[test]
+fn a_group_starved_on_a_fair_cycle_the_run_may_leave_is_reported() {
+    // g1 waits at A for g2, which may go to B (the barrier: both released)
+    // or loop C <-> D forever. The reachable space is one bottom SCC in
+    // which g1 also moves, yet the fair run where g2 loops starves g1.
+    let g2 = lts_group("g2", &[(C, None), (D_REGION, None), (B, Some(0))], 0, &[(0, 1), (1, 0), (0, 2), (2, 0)]);
+    let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), g2], 1);
+    let comp = Composition::new(&t, 4).unwrap();
+    match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
+        DeadlockOutcome::Holds { starved, .. } => {
+            assert_eq!(starved.iter().map(|s| s.group).collect::<Vec<_>>(), vec![0], "{starved:?}");
+            assert!(starved[0].path.is_empty(), "g1 waits from the start");
+        }
+        other => panic!("expected no deadlock, got {other:?}"),
+    }
+    // Without the C <-> D loop, g2 must come to the barrier: nobody starves.
+    let g2 = lts_group("g2", &[(C, None), (B, Some(0))], 0, &[(0, 1), (1, 0)]);
+    let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), g2], 1);
+    let comp = Composition::new(&t, 4).unwrap();
+    assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1000)), DeadlockOutcome::Holds { starved, .. } if starved.is_empty()));
+}
+
+#[test]
 fn state_limit_gives_inconclusive_never_holds() {
     let t = phased_team(true);
     let out = check(&t, &mutex_a_c(), Scope::Team, 3);
     assert!(matches!(&out, Outcome::Inconclusive { reason, states, .. } if reason.contains("limit") && *states > 3), "{out:?}");
     let comp = Composition::new(&t, 4).unwrap();
-    assert!(matches!(find_deadlock(&comp, 3), DeadlockOutcome::Inconclusive { .. }));
+    assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(3)), DeadlockOutcome::Inconclusive { .. }));
 }
 
 #[test]
@@ -303,7 +325,7 @@ fn robot_formula_names_the_violating_group() {
     let case = never_c();
     let g0 = check(&t, &case, Scope::Group(0), 10_000);
     assert!(matches!(g0, Outcome::Holds { .. }), "{g0:?}");
-    let out = check_robot_formula_with_tgba(&[&t], 4, &NAMES, &case.formula, &case.negated, 10_000);
+    let out = check_robot_formula_with_tgba(&[&t], 4, &NAMES, &case.formula, &case.negated, &crate::limits::Budget::states(10_000));
     match out {
         Outcome::Violated { scope, lasso, .. } => {
             assert_eq!(scope, Scope::Group(1));
@@ -413,7 +435,7 @@ fn couvreur_agrees_with_naive_scc_check_and_every_lasso_replays() {
         let mut p1 = Product::new(&comp, &case.negated, &NAMES, scope).unwrap();
         let naive = naive_nonempty(&mut p1);
         let mut p2 = Product::new(&comp, &case.negated, &NAMES, scope).unwrap();
-        let search = couvreur(&mut p2, 1_000_000);
+        let search = couvreur(&mut p2, &crate::limits::Budget::states(1_000_000));
         assert_eq!(matches!(search.result, Emptiness::Accepting { .. }), naive, "team {t:?} formula {:?}", case.formula);
         let out = check(&t, case, scope, 1_000_000);
         match out {
@@ -435,7 +457,7 @@ fn couvreur_agrees_with_naive_scc_check_and_every_lasso_replays() {
 // End to end with the real translator (`crate::automata::ltl_to_tgba`).
 
 fn check_text(t: &Team, text: &str, scope: Scope) -> Outcome {
-    crate::check::check_formula(&[t], 4, &NAMES, &parse(text).unwrap(), scope, 1_000_000)
+    crate::check::check_formula(&[t], 4, &NAMES, &parse(text).unwrap(), scope, &crate::limits::Budget::states(1_000_000))
 }
 
 #[test]
@@ -450,7 +472,7 @@ fn translated_formulas_give_the_hand_built_verdicts() {
     // The phases also order the visits: between two A visits comes a C visit.
     assert!(holds(&check_text(&phased_team(true), "G (A -> (A U (!A U C)))", Scope::Team)));
     violated(check_text(&phased_team(false), "G (A -> (A U (!A U C)))", Scope::Team));
-    let out = crate::check::check_robot_formula(&[&lazy_team()], 4, &NAMES, &parse("G F A").unwrap(), 10_000);
+    let out = crate::check::check_robot_formula(&[&lazy_team()], 4, &NAMES, &parse("G F A").unwrap(), &crate::limits::Budget::states(10_000));
     // g2 never visits A.
     assert!(matches!(out, Outcome::Violated { scope: Scope::Group(1), .. }), "{out:?}");
 }
@@ -465,7 +487,7 @@ fn translator_and_hand_built_automata_agree_on_random_teams() {
         let scope = if rng.below(3) == 0 { Scope::Group(0) } else { Scope::Team };
         let case = &cases[rng.below(cases.len())];
         let hand = check(&t, case, scope, 1_000_000);
-        let auto = crate::check::check_formula(&[&t], 4, &NAMES, &case.formula, scope, 1_000_000);
+        let auto = crate::check::check_formula(&[&t], 4, &NAMES, &case.formula, scope, &crate::limits::Budget::states(1_000_000));
         assert_eq!(
             matches!(hand, Outcome::Holds { .. }),
             matches!(auto, Outcome::Holds { .. }),

@@ -25,7 +25,7 @@ pub(crate) mod test_data {
 pub use ast::Formula;
 pub use eval::holds_on_lasso;
 pub use nnf::{is_nnf, nnf};
-pub use parse::{parse, parse_with_atoms, render_caret, AtomSpan, ParseError};
+pub use parse::{parse, parse_in_plan, parse_with_atoms, render_caret, spot_reading, Ambiguous, AtomSpan, ParseError};
 pub use print::{quote_atom, to_spin};
 pub use simplify::simplify;
 

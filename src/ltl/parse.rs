@@ -10,9 +10,19 @@
 //! recursive-descent parser. Precedence, loosest first: `<->` (right
 //! associative), `->` (right associative), `|`, `&`, the binary temporal
 //! operators `U R W M` (right associative, as in Spot), then the unary
-//! operators `! X F G`. A word made only of the letters `X F G` (such as `GF`)
-//! is read as that sequence of unary operators, as Spot does for `GF a`.
-//! Nesting depth is bounded so that no input can exhaust the stack.
+//! operators `! X F G`. Nesting depth is bounded so that no input can exhaust
+//! the stack.
+//!
+//! Words glued to operators, as Spot reads them: a bare word that starts with
+//! `X`, `F` or `G` followed by a letter or `_` is that unary operator applied
+//! to the rest of the word, again by this rule (`Fp1` is `F p1`, `GFa` is
+//! `G F a`, `XFoo` is `X F oo`, `GF` is `G F`; `F1` is an atom). Spot prints
+//! formulas that way (`G(p0 -> Fp1)`), so its output reads here as it does in
+//! Spot. Inside a plan ([`parse_in_plan`]) a word of two or more letters that
+//! is one of the plan's region names is that region instead (`Garage` needs
+//! no quotes), and the word is reported as [`Ambiguous`] so the plan can warn
+//! that Spot reads it otherwise. A single operator letter is always the
+//! operator.
 
 use std::fmt;
 
@@ -25,6 +35,20 @@ pub struct AtomSpan {
     pub name: String,
     pub start: usize,
     pub end: usize,
+    /// When the atom is the rest of a word split after operators (`p1` of
+    /// `Fp1`): the whole word and its start.
+    pub split_from: Option<(String, usize)>,
+}
+
+/// A word of a plan's formula that is a region name and that Spot would read
+/// as operators applied to the rest (`Garage`: G arage); char offsets.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Ambiguous {
+    pub word: String,
+    pub start: usize,
+    pub end: usize,
+    /// How Spot reads it (`G arage`).
+    pub spot_reading: String,
 }
 
 /// Why a text is not a formula; `start..end` are char offsets into the text
@@ -65,8 +89,16 @@ pub fn parse(text: &str) -> Result<Formula, ParseError> {
 /// Parses an LTL formula and also returns every atom occurrence, in text
 /// order, with its char offsets.
 pub fn parse_with_atoms(text: &str) -> Result<(Formula, Vec<AtomSpan>), ParseError> {
+    parse_in_plan(text, &|_| false).map(|(f, atoms, _)| (f, atoms))
+}
+
+/// As [`parse_with_atoms`], reading a bare word that `is_region` accepts (and
+/// that is longer than one letter) as that region even where Spot would split
+/// it; such words are also returned, for a warning.
+pub fn parse_in_plan(text: &str, is_region: &dyn Fn(&str) -> bool) -> Result<(Formula, Vec<AtomSpan>, Vec<Ambiguous>), ParseError> {
     let chars: Vec<char> = text.chars().collect();
-    let tokens = lex(&chars)?;
+    let mut ambiguous = Vec::new();
+    let tokens = lex(&chars, is_region, &mut ambiguous)?;
     let mut parser = Parser { tokens, pos: 0, len: chars.len(), atoms: Vec::new(), nesting: 0 };
     let (formula, _) = parser.equiv()?;
     if let Some(tok) = parser.peek() {
@@ -84,7 +116,7 @@ pub fn parse_with_atoms(text: &str) -> Result<(Formula, Vec<AtomSpan>), ParseErr
             }
         });
     }
-    Ok((formula, parser.atoms))
+    Ok((formula, parser.atoms, ambiguous))
 }
 
 /// Two lines: `text`, then spaces and carets under chars `err_start..err_end`
@@ -129,6 +161,67 @@ struct Token {
     /// For an operator written as a bare letter: the whole word it came from
     /// (`GF` for both tokens of `GF`), so a hint can suggest quoting it.
     word: Option<String>,
+    /// For an atom that is the rest of a split word: the word and its start.
+    from: Option<(String, usize)>,
+}
+
+/// Whether Spot splits the word after its first letter: `X`, `F` or `G`
+/// followed by a letter or `_`.
+pub(crate) fn spot_splits(word: &str) -> bool {
+    let mut cs = word.chars();
+    matches!(cs.next(), Some('X' | 'F' | 'G')) && cs.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+}
+
+/// How Spot reads a bare word: `Garage` is `G arage`, `GF` is `G F`.
+pub fn spot_reading(word: &str) -> String {
+    let mut parts = Vec::new();
+    let mut r = word;
+    while spot_splits(r) {
+        parts.push(r[..1].to_string());
+        r = &r[1..];
+    }
+    parts.push(r.to_string());
+    parts.join(" ")
+}
+
+/// The tokens of a bare word starting at char `start` (see the module
+/// comment): operators split off its front while Spot would split it, then
+/// an atom, a constant or an operator letter.
+fn split_word(word: &str, start: usize, is_region: &dyn Fn(&str) -> bool, tokens: &mut Vec<Token>, ambiguous: &mut Vec<Ambiguous>) {
+    let chars: Vec<char> = word.chars().collect();
+    let whole = Some(word.to_string());
+    let mut k = 0;
+    loop {
+        let rest: String = chars[k..].iter().collect();
+        let at = start + k;
+        let end = start + chars.len();
+        if rest == "true" || rest == "false" {
+            let kind = if rest == "true" { Tok::True } else { Tok::False };
+            tokens.push(Token { kind, start: at, end, text: rest, word: None, from: None });
+            return;
+        }
+        if chars.len() - k > 1 && is_region(&rest) {
+            if spot_splits(&rest) {
+                ambiguous.push(Ambiguous { word: rest.clone(), start: at, end, spot_reading: spot_reading(&rest) });
+            }
+            tokens.push(Token { kind: Tok::Atom(rest.clone()), start: at, end, text: rest, word: None, from: None });
+            return;
+        }
+        if chars.len() - k == 1 {
+            if let Some(kind) = op_letter(chars[k]) {
+                tokens.push(Token { kind, start: at, end, text: rest, word: whole, from: None });
+                return;
+            }
+        } else if spot_splits(&rest) {
+            let kind = op_letter(chars[k]).unwrap_or(Tok::Next);
+            tokens.push(Token { kind, start: at, end: at + 1, text: chars[k].to_string(), word: whole.clone(), from: None });
+            k += 1;
+            continue;
+        }
+        let from = (k > 0).then(|| (word.to_string(), start));
+        tokens.push(Token { kind: Tok::Atom(rest.clone()), start: at, end, text: rest, word: None, from });
+        return;
+    }
 }
 
 fn op_letter(c: char) -> Option<Tok> {
@@ -144,7 +237,7 @@ fn op_letter(c: char) -> Option<Tok> {
     })
 }
 
-fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
+fn lex(chars: &[char], is_region: &dyn Fn(&str) -> bool, ambiguous: &mut Vec<Ambiguous>) -> Result<Vec<Token>, ParseError> {
     let mut tokens = Vec::new();
     let mut i = 0;
     let symbols: [(&str, Tok); 16] = [
@@ -174,7 +267,7 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
         for (sym, kind) in &symbols {
             let n = sym.chars().count();
             if i + n <= chars.len() && chars[i..i + n].iter().copied().eq(sym.chars()) {
-                tokens.push(Token { kind: kind.clone(), start: i, end: i + n, text: sym.to_string(), word: None });
+                tokens.push(Token { kind: kind.clone(), start: i, end: i + n, text: sym.to_string(), word: None, from: None });
                 i += n;
                 continue 'outer;
             }
@@ -197,7 +290,7 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
             if name.is_empty() {
                 return Err(ParseError { start, end: j + 1, message: "empty quoted atom".to_string(), hint: None });
             }
-            tokens.push(Token { kind: Tok::Atom(name), start, end: j + 1, text: chars[start..=j].iter().collect(), word: None });
+            tokens.push(Token { kind: Tok::Atom(name), start, end: j + 1, text: chars[start..=j].iter().collect(), word: None, from: None });
             i = j + 1;
             continue;
         }
@@ -209,19 +302,7 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
             }
             let word: String = chars[start..j].iter().collect();
             i = j;
-            let unary_run = word.chars().all(|ch| matches!(ch, 'X' | 'F' | 'G'));
-            if word == "true" || word == "false" {
-                let kind = if word == "true" { Tok::True } else { Tok::False };
-                tokens.push(Token { kind, start, end: j, text: word, word: None });
-            } else if word.chars().count() == 1 && op_letter(c).is_some() || unary_run {
-                for (k, ch) in word.chars().enumerate() {
-                    if let Some(kind) = op_letter(ch) {
-                        tokens.push(Token { kind, start: start + k, end: start + k + 1, text: ch.to_string(), word: Some(word.clone()) });
-                    }
-                }
-            } else {
-                tokens.push(Token { kind: Tok::Atom(word.clone()), start, end: j, text: word, word: None });
-            }
+            split_word(&word, start, is_region, &mut tokens, ambiguous);
             continue;
         }
         if c.is_ascii_digit() {
@@ -243,7 +324,7 @@ fn lex(chars: &[char]) -> Result<Vec<Token>, ParseError> {
                     })
                 }
             };
-            tokens.push(Token { kind, start, end: j, text, word: None });
+            tokens.push(Token { kind, start, end: j, text, word: None, from: None });
             i = j;
             continue;
         }
@@ -266,10 +347,7 @@ fn letter_hint(tok: &Token) -> Option<String> {
     if word.chars().count() == 1 {
         Some(format!("`{word}` is an operator; write '{word}' (quoted) for the region named {word}"))
     } else {
-        Some(format!(
-            "`{word}` is read as the operators {}; write '{word}' (quoted) for the region named {word}",
-            word.chars().map(|c| c.to_string()).collect::<Vec<_>>().join(" ")
-        ))
+        Some(format!("`{word}` is read as {}, as Spot does; write '{word}' (quoted) for the region named {word}", spot_reading(word)))
     }
 }
 
@@ -455,7 +533,7 @@ impl Parser {
             }
             Tok::Atom(name) => {
                 self.pos += 1;
-                self.atoms.push(AtomSpan { name: name.clone(), start: tok.start, end: tok.end });
+                self.atoms.push(AtomSpan { name: name.clone(), start: tok.start, end: tok.end, split_from: tok.from.clone() });
                 Ok((Formula::Atom(name.clone()), 1))
             }
             Tok::LParen => {
@@ -550,10 +628,19 @@ mod tests {
         assert_eq!(parse("G(F(a))").unwrap(), gfa);
         assert_eq!(parse("GF(a)").unwrap(), gfa);
         assert_eq!(parse("XX a").unwrap(), Formula::Next(Box::new(Formula::Next(atom("a")))));
-        // Words that are not made only of X, F, G are atoms.
-        assert_eq!(parse("GFa").unwrap(), Formula::Atom("GFa".into()));
-        assert_eq!(parse("Fx").unwrap(), Formula::Atom("Fx".into()));
+        // Spot's rule: X, F or G before a letter or `_` is split off the word.
+        assert_eq!(parse("GFa").unwrap(), gfa);
+        assert_eq!(parse("Fx").unwrap(), Formula::Finally(atom("x")));
+        assert_eq!(parse("F1").unwrap(), Formula::Atom("F1".into()));
         assert_eq!(parse("UR").unwrap(), Formula::Atom("UR".into()));
+        // Inside a plan, a region's name is that region, and the word is reported.
+        let (f, atoms, amb) = parse_in_plan("G Garage", &|w| w == "Garage").unwrap();
+        assert_eq!(f, Formula::Globally(atom("Garage")));
+        assert_eq!(atoms[0].split_from, None);
+        assert_eq!(amb, vec![Ambiguous { word: "Garage".into(), start: 2, end: 8, spot_reading: "G arage".into() }]);
+        let (_, atoms, _) = parse_in_plan("GFoo", &|_| false).unwrap();
+        assert_eq!(atoms[0].split_from, Some(("GFoo".into(), 0)));
+        assert_eq!((atoms[0].start, atoms[0].end), (2, 4));
     }
 
     #[test]
@@ -570,9 +657,9 @@ mod tests {
         assert_eq!(
             atoms,
             vec![
-                AtomSpan { name: "D".into(), start: 5, end: 8 },
-                AtomSpan { name: "E".into(), start: 11, end: 12 },
-                AtomSpan { name: "F".into(), start: 15, end: 18 },
+                AtomSpan { name: "D".into(), start: 5, end: 8, split_from: None },
+                AtomSpan { name: "E".into(), start: 11, end: 12, split_from: None },
+                AtomSpan { name: "F".into(), start: 15, end: 18, split_from: None },
             ]
         );
     }
@@ -580,7 +667,7 @@ mod tests {
     #[test]
     fn atom_spans_are_char_offsets() {
         let (_, atoms) = parse_with_atoms("\"é\" & b").unwrap();
-        assert_eq!(atoms, vec![AtomSpan { name: "é".into(), start: 0, end: 3 }, AtomSpan { name: "b".into(), start: 6, end: 7 },]);
+        assert_eq!(atoms, vec![AtomSpan { name: "é".into(), start: 0, end: 3, split_from: None }, AtomSpan { name: "b".into(), start: 6, end: 7, split_from: None },]);
     }
 
     #[test]
@@ -620,7 +707,7 @@ mod tests {
         assert_eq!((e.start, e.end), (4, 5));
         assert_eq!(e.hint, Some("`U` is an operator; write 'U' (quoted) for the region named U".to_string()));
         let e = err("D & GF");
-        assert_eq!(e.hint, Some("`GF` is read as the operators G F; write 'GF' (quoted) for the region named GF".to_string()));
+        assert_eq!(e.hint, Some("`GF` is read as G F, as Spot does; write 'GF' (quoted) for the region named GF".to_string()));
         // After quoting, the next letter gets the hint.
         let e = err("'F' U G");
         assert_eq!((e.start, e.end), (7, 7));

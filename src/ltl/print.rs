@@ -10,7 +10,8 @@
 //! `&`/`|` and the right-nesting of the others without parentheses. Unary
 //! temporal operators are followed by a space (`G F a`), `!` is not (`!a`).
 //! An atom is quoted with single quotes when it is an operator letter,
-//! `true`/`false`, a word of the letters `X F G` only (which the parser splits),
+//! `true`/`false`, a word the parser (as Spot) splits into operators (`GF`,
+//! `Garage`: `X`, `F` or `G` followed by a letter or `_`),
 //! or not an identifier; with double quotes if it contains a single quote. A
 //! name containing both quote characters cannot be written in the syntax.
 
@@ -50,7 +51,7 @@ fn is_bare_atom(name: &str) -> bool {
     if name.chars().count() == 1 && matches!(first, 'U' | 'R' | 'V' | 'W' | 'M') {
         return false;
     }
-    !name.chars().all(|c| matches!(c, 'X' | 'F' | 'G'))
+    !(name.chars().all(|c| matches!(c, 'X' | 'F' | 'G')) || crate::ltl::parse::spot_splits(name))
 }
 
 /// The atom as it must be written in the Spot-style syntax.
@@ -186,7 +187,9 @@ mod tests {
         assert_eq!(show("a b"), "'a b'");
         assert_eq!(show("it's"), "\"it's\"");
         assert_eq!(show("9lives"), "'9lives'");
-        assert_eq!(show("Fa"), "Fa");
+        assert_eq!(show("Fa"), "'Fa'");
+        assert_eq!(show("Garage"), "'Garage'");
+        assert_eq!(show("F1"), "F1");
         assert_eq!(show("room_1"), "room_1");
     }
 

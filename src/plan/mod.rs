@@ -8,6 +8,7 @@ pub mod diag;
 pub mod jsonpos;
 pub mod model;
 pub mod run;
+pub mod starter;
 pub mod validate;
 pub mod wire;
 

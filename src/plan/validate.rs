@@ -32,6 +32,8 @@ pub const MAX_ROBOTS_PER_GROUP: u64 = 10_000;
 struct Ctx<'a> {
     index: &'a PositionIndex,
     diags: Vec<Diagnostic>,
+    /// Warnings found while reading (words read two ways); the plan's own.
+    warnings: Vec<String>,
 }
 
 impl Ctx<'_> {
@@ -67,7 +69,7 @@ fn vec2(p: &Point) -> Vec2 {
 }
 
 pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnostic>> {
-    let mut cx = Ctx { index, diags: Vec::new() };
+    let mut cx = Ctx { index, diags: Vec::new(), warnings: Vec::new() };
     if w.name.is_empty() || !w.name.chars().all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_') {
         cx.err("name", format!("plan name {:?} may only use letters, digits, `-` and `_` (it names the output folders)", w.name), None);
     }
@@ -97,7 +99,8 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
     }
     let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names));
     if cx.diags.is_empty() {
-        let mut warnings = plausibility(&workspace, &robots, &controller, &teams);
+        let mut warnings = std::mem::take(&mut cx.warnings);
+        warnings.extend(plausibility(&workspace, &robots, &controller, &teams));
         warnings.extend(teams.iter().flat_map(barrier_participation));
         Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec, warnings })
     } else {
@@ -498,27 +501,41 @@ fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
     Roadmap { nodes, edges }
 }
 
-/// Parses a formula and resolves its atoms against the plan's regions.
+/// Parses a formula and resolves its atoms against the plan's regions. A
+/// region name that Spot would read as operators (`Garage`: G arage) is
+/// that region here, with a warning.
 fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<Spec> {
-    match ltl::parse_with_atoms(text) {
+    let is_region = |w: &str| regions.iter().any(|r| r == w);
+    match ltl::parse_in_plan(text, &is_region) {
         Err(e) => {
             cx.err_in_string(path, text, e.start, e.end, format!("bad formula: {}", e.message), e.hint.clone());
             None
         }
-        Ok((f, atoms)) => {
+        Ok((f, atoms, ambiguous)) => {
             let mut ok = true;
             for a in &atoms {
                 if !regions.contains(&a.name) {
                     ok = false;
-                    cx.err_in_string(
-                        path,
-                        text,
-                        a.start,
-                        a.end,
-                        format!("unknown region {:?} in the formula", a.name),
-                        regions_hint(&a.name, regions),
-                    );
+                    let (message, hint) = match &a.split_from {
+                        Some((word, _)) => (
+                            format!(
+                                "unknown region {:?} in the formula: the word `{word}` is read as {}, as Spot reads it",
+                                a.name,
+                                ltl::spot_reading(word)
+                            ),
+                            regions_hint(word, regions).or_else(|| regions_hint(&a.name, regions)),
+                        ),
+                        None => (format!("unknown region {:?} in the formula", a.name), regions_hint(&a.name, regions)),
+                    };
+                    let start = a.split_from.as_ref().map_or(a.start, |(_, s)| *s);
+                    cx.err_in_string(path, text, start, a.end, message, hint);
                 }
+            }
+            for w in &ambiguous {
+                cx.warnings.push(format!(
+                    "{path}: `{}` is the region {} here, but Spot reads the word as {}; quote it ('{}') so that both tools read the formula alike",
+                    w.word, w.word, w.spot_reading, w.word
+                ));
             }
             ok.then(|| Spec { text: text.to_string(), formula: f, json_path: path.to_string() })
         }
@@ -748,6 +765,37 @@ mod tests {
 
     fn warnings_with(edit: impl FnOnce(&mut Value)) -> Vec<String> {
         load_with(edit).unwrap_or_else(|e| panic!("{e}")).warnings
+    }
+
+    /// Renames region `from` to `to` everywhere the base plan names it.
+    fn rename_region(v: &mut Value, from: &str, to: &str) {
+        let regions = v["workspace"]["regions"].as_object_mut().unwrap();
+        let r = regions.remove(from).unwrap();
+        regions.insert(to.to_string(), r);
+    }
+
+    #[test]
+    fn a_region_name_spot_would_split_is_the_region_with_a_warning() {
+        let plan = load_with(|v| {
+            rename_region(v, "A", "Garage");
+            v["teams"][0]["spec"] = json!({ "swarm": "G F Garage & G F B" });
+            v["teams"][0]["groups"][0]["run"] = json!("Garage* B");
+            v["teams"][0]["groups"][1]["run"] = json!("B* Garage");
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(plan.teams[0].swarm.formula.to_string(), "G F 'Garage' & G F B");
+        assert_eq!(plan.warnings.len(), 1, "{:?}", plan.warnings);
+        assert!(plan.warnings[0].contains("Spot reads the word as G arage"), "{}", plan.warnings[0]);
+    }
+
+    #[test]
+    fn spot_glued_operators_read_as_in_spot_in_a_plan() {
+        let plan = load_with(|v| v["teams"][0]["spec"] = json!({ "swarm": "GFA & G(B -> FA)" })).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(plan.teams[0].swarm.formula.to_string(), "G F A & G (B -> F A)");
+        assert!(plan.warnings.is_empty());
+        // A glued word whose rest is no region names the word and how it was read.
+        let e = load_with(|v| v["teams"][0]["spec"] = json!({ "swarm": "G F Aa & GFoo" })).unwrap_err().to_string();
+        assert!(e.contains("the word `GFoo` is read as G F oo, as Spot reads it"), "{e}");
     }
 
     fn scale_geometry(v: &mut Value, k: f64) {

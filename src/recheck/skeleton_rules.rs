@@ -126,8 +126,10 @@ impl<'a> Rules<'a> {
             return Err(format!("a state lists {} groups, the plan has {}", groups.len(), self.groups.len()));
         }
         let mut s = Vec::new();
-        for (_, g) in &self.groups {
-            let x = groups.get(&g.name).ok_or_else(|| format!("a state does not list group {}", g.name))?;
+        for (t, g) in &self.groups {
+            // Listed by name, or by team/name when the state spans several teams.
+            let key = if self.teams.len() > 1 { format!("{}/{}", self.teams[*t].name, g.name) } else { g.name.clone() };
+            let x = groups.get(&key).ok_or_else(|| format!("a state does not list group {key}"))?;
             let find = |n: &str| -> Result<usize, String> {
                 g.lts.states.iter().position(|st| st.name == n).ok_or_else(|| format!("group {} has no state {n:?}", g.name))
             };

@@ -54,6 +54,7 @@ use crate::barrier::constraints::{centralized_problem, decentralized_rows, nomin
 use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use crate::barrier::exact_qp::{solve_exact, ExactOutcome};
 use crate::geom::{Polygon, Segment, Vec2};
+use crate::limits::{Budget, Limit};
 use crate::plan::{ControllerMode, Disc, Lts, Plan, SpeedNorm};
 use crate::workspace::{goals, Obstacles};
 
@@ -146,6 +147,9 @@ pub struct TeamRun {
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunResult {
     pub run: usize,
+    /// The limit that stopped the run before its end (its counts are partial;
+    /// a failure it found before the cut is still a failure).
+    pub cut: Option<Limit>,
     /// False when the initial positions could not be drawn (no checks then).
     pub placed: bool,
     pub steps: usize,
@@ -389,10 +393,14 @@ fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng:
 /// Simulates run `run` of the plan with `seed`; deterministic in `(seed, run)`.
 /// The phases of one control period are the methods of [`Run`], called in a
 /// fixed order (the order the random numbers are drawn in).
-pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
+/// The run's deadline is looked at every this many steps.
+const CLOCK_STEPS: usize = 64;
+
+pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> RunResult {
     let mut rng = run_rng(seed, run);
     let mut out = RunResult {
         run,
+        cut: None,
         placed: false,
         steps: 0,
         qp_solves: 0,
@@ -410,6 +418,12 @@ pub fn simulate_run(world: &World, seed: u64, run: usize) -> RunResult {
     out.placed = true;
     let mut r = Run::start(world, rng, pos, out);
     for step in 1..=world.max_steps {
+        if step % CLOCK_STEPS == 1 {
+            if let Err(limit) = budget.check_time() {
+                r.out.cut = Some(limit);
+                break;
+            }
+        }
         r.depart();
         let frames = r.frames();
         r.nominal_inputs(step, &frames);
@@ -809,7 +823,8 @@ impl<'w> Run<'w> {
     fn finish(mut self) -> RunResult {
         let world = self.world;
         for t in 0..world.team_names.len() {
-            if !self.out.teams[t].done && !self.progress_failed[t] {
+            // A run a limit stopped has not had its steps: no horizon is judged.
+            if self.out.cut.is_none() && !self.out.teams[t].done && !self.progress_failed[t] {
                 let culprits: Vec<usize> = (0..world.robots.len()).filter(|&i| world.robots[i].team == t).collect();
                 let detail = format!(
                     "horizon not completed within {} steps ({} of the team's transitions done)",

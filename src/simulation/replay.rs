@@ -16,6 +16,7 @@ use super::closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationChec
 use crate::cert::evidence::{GroupPlace, SimulatedGroup, SimulatedRobot, SimulationCounterexample};
 use crate::cert::model::{point, round};
 use crate::geom::Vec2;
+use crate::limits::Budget;
 use crate::plan::Plan;
 
 /// Runs per plan when the caller has no preference.
@@ -33,9 +34,10 @@ pub struct SimulationReport {
 }
 
 /// Simulates `runs` runs of the whole plan; run `k` uses `ChaCha8Rng(seed)` on stream `k`.
-pub fn simulate(plan: &Plan, seed: u64, runs: usize) -> SimulationReport {
+/// A run that the deadline of `budget` stops is marked `cut`.
+pub fn simulate(plan: &Plan, seed: u64, runs: usize, budget: &Budget) -> SimulationReport {
     let world = World::new(plan);
-    let results: Vec<RunResult> = (0..runs).into_par_iter().map(|k| simulate_run(&world, seed, k)).collect();
+    let results: Vec<RunResult> = (0..runs).into_par_iter().map(|k| simulate_run(&world, seed, k, budget)).collect();
     SimulationReport { seed, world, runs: results }
 }
 
@@ -116,7 +118,7 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
     if robots.len() != world.robots.len() || obstacles.len() != world.obstacle_speeds.len() {
         return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
     }
-    let replay = simulate_run(&world, seed, run);
+    let replay = simulate_run(&world, seed, run, &Budget::unlimited());
     let Some(f) = replay.teams.get(team).and_then(|t| t.failures[check.index()].as_ref()) else {
         return Ok(ReplayOutcome::NotReproduced { reason: "the replayed run does not fail this check".into() });
     };

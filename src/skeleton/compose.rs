@@ -90,6 +90,10 @@ impl std::error::Error for CompositionError {}
 #[derive(Clone, Debug)]
 pub struct Composition<'a> {
     groups: Vec<&'a Group>,
+    /// Per group: the name its states are listed under: the group's name,
+    /// or `team/group` when the composition has several teams (group names
+    /// are unique only within a team).
+    keys: Vec<String>,
     /// Per group: the offset of its team's labels in the global label space.
     label_base: Vec<usize>,
     /// Per global label: the groups whose controller contains it (sorted).
@@ -108,6 +112,7 @@ impl<'a> Composition<'a> {
     /// The composition of the groups of several teams (the top-level spec).
     pub fn from_teams(teams: &[&'a Team], num_regions: usize) -> Result<Self, CompositionError> {
         let mut groups = Vec::new();
+        let mut keys = Vec::new();
         let mut label_base = Vec::new();
         let mut participants: Vec<Vec<usize>> = Vec::new();
         for team in teams {
@@ -117,6 +122,7 @@ impl<'a> Composition<'a> {
                 validate_group(group, team.sync_labels.len(), num_regions)?;
                 let g = groups.len();
                 groups.push(group);
+                keys.push(if teams.len() > 1 { format!("{}/{}", team.name, group.name) } else { group.name.clone() });
                 label_base.push(base);
                 let mut labels: Vec<usize> = group.lts.states.iter().filter_map(|s| s.sync).collect();
                 labels.sort_unstable();
@@ -127,11 +133,16 @@ impl<'a> Composition<'a> {
             }
         }
         let codecs = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base)).collect();
-        Ok(Composition { groups, label_base, participants, num_regions, codecs })
+        Ok(Composition { groups, keys, label_base, participants, num_regions, codecs })
     }
 
     pub fn num_groups(&self) -> usize {
         self.groups.len()
+    }
+
+    /// The name group `g`'s state is listed under in a global state (see `keys`).
+    pub fn group_key(&self, g: usize) -> &str {
+        &self.keys[g]
     }
 
     pub fn num_regions(&self) -> usize {
@@ -281,13 +292,13 @@ impl<'a> Composition<'a> {
                 let st = &gr.lts.states;
                 match s[g] {
                     GroupState::At { state, waiting } => GroupView::At {
-                        group: gr.name.clone(),
+                        group: self.keys[g].clone(),
                         state: st[state as usize].name.clone(),
                         region: name(st[state as usize].region),
                         waiting,
                     },
                     GroupState::Moving { from, to } => GroupView::Moving {
-                        group: gr.name.clone(),
+                        group: self.keys[g].clone(),
                         from: st[from as usize].name.clone(),
                         to: st[to as usize].name.clone(),
                         regions: [name(st[from as usize].region), name(st[to as usize].region)],
@@ -540,6 +551,11 @@ impl StateStore {
 
     pub(crate) fn len(&self) -> usize {
         self.len as usize
+    }
+
+    /// Bytes held by the arena and the hash slots.
+    pub(crate) fn bytes(&self) -> usize {
+        crate::limits::vec_bytes(&self.arena) + crate::limits::vec_bytes(&self.slots)
     }
 
     /// The state numbered `id`.

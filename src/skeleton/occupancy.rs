@@ -5,39 +5,53 @@
 //! barrier sampling (where the other groups are) and the temporal family
 //! read it.
 
-use std::collections::{BTreeSet, HashSet, VecDeque};
+use std::collections::BTreeSet;
 
+use super::compose::StateStore;
 use super::Composition;
+use crate::limits::{vec_bytes, Budget};
 use crate::plan::Team;
 
 /// Per reachable global state, per group in team order, its (from, to)
-/// regions, sorted and without repeats. `None` when the team does not compose
-/// or more than `max_states` global states are reachable.
-pub fn reachable_occupancies(team: &Team, num_regions: usize, max_states: usize) -> Option<Vec<Vec<(usize, usize)>>> {
-    let comp = Composition::new(team, num_regions).ok()?;
-    let mut seen = HashSet::new();
-    let mut queue = VecDeque::new();
-    let init = comp.initial();
-    seen.insert(init.clone());
-    queue.push_back(init);
-    let mut occ = BTreeSet::new();
-    while let Some(s) = queue.pop_front() {
+/// regions, sorted and without repeats. `Err` with the reason when the team
+/// does not compose or a limit of `budget` is hit (states, the bytes of the
+/// packed state table and the occupancy set, the deadline).
+pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -> Result<Vec<Vec<(usize, usize)>>, String> {
+    let comp = Composition::new(team, num_regions).map_err(|e| format!("the team does not compose: {e}"))?;
+    let k = comp.num_groups();
+    // Breadth-first: the store's ids are the queue order.
+    let mut store = StateStore::new(k);
+    let _ = store.intern(&comp.packed_initial());
+    let mut occ: BTreeSet<Vec<(usize, usize)>> = BTreeSet::new();
+    // Each occupancy: k pairs, the vector's header, the tree's share of a node.
+    let per_occ = k * std::mem::size_of::<(usize, usize)>() + 48;
+    let (mut cur, mut buf) = (Vec::new(), Vec::new());
+    let mut u = 0u32;
+    while (u as usize) < store.len() {
+        cur.clear();
+        cur.extend_from_slice(store.get(u));
         occ.insert(
-            (0..comp.num_groups())
+            (0..k)
                 .map(|g| {
-                    let [a, b] = comp.group_regions(&s, g);
+                    let [a, b] = comp.code_regions(g, cur[g]);
                     (a, b)
                 })
-                .collect::<Vec<_>>(),
+                .collect(),
         );
-        for (_, t) in comp.successors(&s) {
-            if seen.insert(t.clone()) {
-                if seen.len() > max_states {
-                    return None;
-                }
-                queue.push_back(t);
+        let mut full = false;
+        comp.packed_successors(&cur, &mut buf, |_, t| {
+            if !full && store.intern(t).is_none() {
+                full = true;
             }
+        });
+        let bytes = store.bytes() + occ.len() * per_occ + vec_bytes(&buf);
+        if let Err(limit) = budget.check(store.len(), bytes) {
+            return Err(format!("{limit}, exploring the composition"));
         }
+        if full {
+            return Err(format!("more than {} reachable global states", store.len()));
+        }
+        u += 1;
     }
-    Some(occ.into_iter().collect())
+    Ok(occ.into_iter().collect())
 }

@@ -56,14 +56,16 @@ use crate::cert::evidence::{
 };
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::geom::Vec2;
+use crate::limits::{Budget, Limit};
 use crate::plan::{ControllerMode, Plan};
 
 pub struct BarrierSettings {
     pub seed: u64,
     pub samples: u64,
     pub confidence: f64,
-    /// Bounds the exploration of the reachable occupancies (`skeleton::reachable_occupancies`).
-    pub max_states: usize,
+    /// Bounds the exploration of the reachable occupancies
+    /// (`skeleton::reachable_occupancies`) and, by its deadline, the sampling.
+    pub budget: Budget,
     /// The policy's thresholds for a statistical verdict (`nominal-kept` has its own).
     pub max_bound: f64,
     pub max_nominal_bound: f64,
@@ -250,7 +252,13 @@ fn file_name(team: &str, what: &str) -> String {
 /// configuration shown reachable; otherwise inconclusive with the reason.
 fn campaign_status(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64, not_reproduced: &str) -> Status {
     if failures == 0 {
-        Status::Statistical { max_bound }
+        match ctx.cut {
+            Some(limit) => Status::Inconclusive(StopReason::new(
+                StopKind::Limit,
+                format!("{limit} after {} of the {} samples asked for", ctx.drawn, ctx.cs.samples),
+            )),
+            None => Status::Statistical { max_bound },
+        }
     } else if confirmed == 0 {
         Status::Inconclusive(StopReason::new(StopKind::NotReproduced, not_reproduced))
     } else {
@@ -267,8 +275,8 @@ fn refuted_if_reachable(ctx: &Ctx<'_>) -> Status {
         Status::Inconclusive(StopReason::new(
             StopKind::NotShownReachable,
             format!(
-                "a failure was found, but the reachable occupancies were not computed (more than {} global states), so the configuration is not shown reachable",
-                ctx.max_states
+                "a failure was found, but the reachable occupancies were not computed ({}), so the configuration is not shown reachable",
+                ctx.why_unreachable
             ),
         ))
     }
@@ -320,7 +328,11 @@ struct Ctx<'a> {
     cs: CampaignSettings,
     requested: u64,
     conf: f64,
-    max_states: usize,
+    /// Why the reachable occupancies are not known (when they are not).
+    why_unreachable: String,
+    /// The limit that cut the sampling short, and the samples drawn.
+    cut: Option<Limit>,
+    drawn: u64,
     max_bound: f64,
     max_nominal_bound: f64,
 }
@@ -384,8 +396,9 @@ fn worst_case_view(search: &SearchResult, k: usize) -> WorstCaseSearch {
 /// The barrier obligations of `plan.teams[team_index]` and their files; see the module comment.
 pub fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> (Vec<Obligation>, Vec<(String, String)>) {
     let Some(team) = plan.teams.get(team_index) else { return (Vec::new(), Vec::new()) };
-    let reachable = crate::skeleton::reachable_occupancies(team, plan.workspace.regions.len(), s.max_states);
-    barrier_obligations_given(plan, team_index, reachable.as_deref(), s)
+    let reachable = crate::skeleton::reachable_occupancies(team, plan.workspace.regions.len(), &s.budget);
+    let why = reachable.as_ref().err().cloned().unwrap_or_default();
+    barrier_obligations_given(plan, team_index, reachable.as_ref().ok().map(|v| v.as_slice()), &why, s)
 }
 
 /// As [`barrier_obligations`], with the reachable occupancies given (`None`:
@@ -395,24 +408,29 @@ pub fn barrier_obligations_given(
     plan: &Plan,
     team_index: usize,
     reachable: Option<&[Vec<(usize, usize)>]>,
+    why_unreachable: &str,
     s: &BarrierSettings,
 ) -> (Vec<Obligation>, Vec<(String, String)>) {
     let Some(model) = TeamModel::new(plan, team_index, reachable) else {
         return (Vec::new(), Vec::new());
     };
     let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
-    let ctx = Ctx {
+    let mut ctx = Ctx {
         model: &model,
         roadmap: roadmap.as_ref(),
         cs: campaign_settings(team_index, model.mode, s),
         requested: s.samples,
         conf: s.confidence,
-        max_states: s.max_states,
+        why_unreachable: why_unreachable.to_string(),
+        cut: None,
+        drawn: 0,
         max_bound: s.max_bound,
         max_nominal_bound: s.max_nominal_bound,
     };
     let team = model.team.clone();
-    let result = campaign::run(&model, roadmap.as_ref(), &ctx.cs);
+    let result = campaign::run(&model, roadmap.as_ref(), &ctx.cs, &s.budget);
+    ctx.cut = result.cut;
+    ctx.drawn = result.samples;
     let sampled_worst: Vec<Vec<Config>> =
         result.properties.iter().map(|t| t.worst.iter().filter_map(|&(_, k)| campaign::generate(&model, &ctx.cs, k)).collect()).collect();
     let search = worst_case::search(&model, &search_settings(team_index, s), &sampled_worst);
@@ -499,7 +517,7 @@ fn sampled_obligation(
         first_failures,
     });
     let mut method = base_method(ctx.model, Some(result.samples));
-    if result.samples < ctx.requested {
+    if result.samples < ctx.requested && result.cut.is_none() {
         method.assumptions.push(format!(
             "centralized mode: {} of the {} requested samples (cap {CENTRALIZED_SAMPLE_CAP} per team, for time)",
             result.samples, ctx.requested

@@ -17,7 +17,7 @@ fn load(name: &str) -> Plan {
 
 fn settings(samples: u64) -> BarrierSettings {
     // No certification gate here: these tests pin the campaign's counts and verdicts.
-    BarrierSettings { seed: 7, samples, confidence: 0.99, max_states: 5_000_000, max_bound: 1.0, max_nominal_bound: 1.0 }
+    BarrierSettings { seed: 7, samples, confidence: 0.99, budget: crate::limits::Budget::states(5_000_000), max_bound: 1.0, max_nominal_bound: 1.0 }
 }
 
 fn sampled(o: &Obligation) -> &SampledEvidence {
@@ -271,7 +271,7 @@ fn reachable_occupancies_restrict_the_moves() {
     let plan = load("paper-example-2-1");
     // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
     let reach = vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]];
-    let r = barrier_obligations_given(&plan, 0, Some(&reach), &settings(200));
+    let r = barrier_obligations_given(&plan, 0, Some(&reach), "", &settings(200));
     let o = find(&r, "barrier/swarm/sampled/feasible");
     // D -> A twice in g1's controller: from the prefix state and from the loop.
     assert_eq!(sampled(o).moves, 2);

@@ -6,6 +6,7 @@ use crate::cert::evidence::{
     RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView,
 };
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::limits::Budget;
 use crate::plan::Plan;
 use crate::workspace::adjacency::{derive, Link};
 use crate::workspace::capacity::{capacities, Fit};
@@ -63,15 +64,15 @@ fn adjacency_method(plan: &Plan) -> Method {
     m
 }
 
-/// `max_states` bounds the reachability search that gives the capacity demands.
-pub fn obligations(plan: &Plan, max_states: usize) -> Vec<Obligation> {
+/// `budget` bounds the reachability search that gives the capacity demands.
+pub fn obligations(plan: &Plan, budget: &Budget) -> Vec<Obligation> {
     let obstacles = Obstacles::of(plan);
     let links = Links(derive(plan, &obstacles));
     let mut out = adjacency(plan, &links);
     out.extend(declared_adjacency(plan, &links));
     let goals = goals(plan);
     out.extend(goal_clearance(plan, &obstacles, &goals));
-    out.extend(capacity(plan, &obstacles, max_states));
+    out.extend(capacity(plan, &obstacles, budget));
     out.extend(roadmap(plan, &obstacles, &goals));
     out
 }
@@ -181,12 +182,13 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
 }
 
 /// `geometry/capacity/<team>/<region>`: the robots that may be in a region at once fit in it.
-fn capacity(plan: &Plan, obstacles: &Obstacles, max_states: usize) -> Vec<Obligation> {
+fn capacity(plan: &Plan, obstacles: &Obstacles, budget: &Budget) -> Vec<Obligation> {
     let regions = &plan.workspace.regions;
     let mut out = Vec::new();
     for team in &plan.teams {
-        let occupancies = crate::skeleton::reachable_occupancies(team, regions.len(), max_states);
-        for c in capacities(plan, team, obstacles, occupancies.as_deref()) {
+        let occupancies = crate::skeleton::reachable_occupancies(team, regions.len(), budget);
+        let why_not = occupancies.as_ref().err().cloned().unwrap_or_default();
+        for c in capacities(plan, team, obstacles, occupancies.as_ref().ok().map(|v| v.as_slice())) {
             let name = &regions[c.region].name;
             let (status, fit) = match &c.fit {
                 Fit::Fits { placement } => (Status::Holds, CapacityFit::Placement { placement: placement.iter().map(|p| point(*p)).collect() }),
@@ -194,7 +196,7 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, max_states: usize) -> Vec<Obliga
                 Fit::TooSmall { bound } => (
                     Status::Inconclusive(StopReason::new(
                         StopKind::Limit,
-                        format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were too many to show that many robots meet there", c.demand),
+                        format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were not enumerated ({why_not}), so that many robots are not shown to meet there", c.demand),
                     )),
                     CapacityFit::TooSmall { packing_bound: *bound as u64 },
                 ),

@@ -18,6 +18,7 @@ use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
 use crate::cert::model::{Certificate, Family, Obligation, PlanRef, Policy, Settings, Tool, CERTIFICATE_VERSION};
+use crate::limits::Budget;
 use crate::plan::Plan;
 
 #[derive(Clone, Debug)]
@@ -27,6 +28,12 @@ pub struct Options {
     pub samples: u64,
     pub confidence: f64,
     pub max_states: u64,
+    /// The bytes an exploration's tables may take, in MiB (`limits::Budget`).
+    pub max_memory_mb: u64,
+    /// The time limit of one z3 call, in milliseconds (0: none).
+    pub solver_timeout_ms: u64,
+    /// The wall-clock limit of the whole run (`None`: none).
+    pub timeout: Option<Duration>,
     /// Randomized closed-loop runs of the simulation family (per plan; every run simulates all teams).
     pub simulation_runs: usize,
     /// The thresholds statistical verdicts must meet.
@@ -41,6 +48,9 @@ impl Default for Options {
             samples: 100_000,
             confidence: 0.99,
             max_states: 5_000_000,
+            max_memory_mb: 2048,
+            solver_timeout_ms: 60_000,
+            timeout: None,
             simulation_runs: crate::simulation::DEFAULT_RUNS,
             policy: Policy::default(),
         }
@@ -83,12 +93,20 @@ pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
     verify_with_progress(plan, plan_sha256, opts, &mut |_| {})
 }
 
-fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
-    let max_states = opts.max_states.min(usize::MAX as u64) as usize;
+impl Options {
+    /// The run's limits, with the deadline starting now.
+    pub fn budget(&self) -> Budget {
+        let max_states = self.max_states.min(usize::MAX as u64) as usize;
+        let max_bytes = self.max_memory_mb.saturating_mul(1 << 20).min(usize::MAX as u64) as usize;
+        Budget::new(max_states, max_bytes, self.timeout)
+    }
+}
+
+fn run_family(plan: &Plan, opts: &Options, budget: &Budget, fam: Family, out: &mut Collected) {
     match fam {
-        Family::Geometry => out.obligations.extend(geometry::obligations(plan, max_states)),
+        Family::Geometry => out.obligations.extend(geometry::obligations(plan, budget)),
         Family::Temporal | Family::Sync => {
-            let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, max_states);
+            let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, budget);
             out.obligations.extend(o);
             out.files.extend(f);
             out.warnings.extend(w);
@@ -98,12 +116,12 @@ fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
                 seed: opts.seed,
                 samples: opts.samples,
                 confidence: opts.confidence,
-                max_states,
+                budget: *budget,
                 max_bound: opts.policy.max_sampled_bound,
                 max_nominal_bound: opts.policy.max_nominal_bound,
             };
             for (ti, team) in plan.teams.iter().enumerate() {
-                let (o, f) = symbolic::obligations(plan, team);
+                let (o, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.obligations.extend(o);
                 out.files.extend(f);
                 let (mut o, f) = barrier::barrier_obligations(plan, ti, &settings);
@@ -112,7 +130,7 @@ fn run_family(plan: &Plan, opts: &Options, fam: Family, out: &mut Collected) {
             }
         }
         Family::Simulation => {
-            let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs);
+            let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, budget);
             for ti in 0..plan.teams.len() {
                 let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
@@ -129,13 +147,14 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     let mut out = Collected { warnings: plan.warnings.clone(), ..Collected::default() };
     let mut timings = Vec::new();
     let mut ran = Vec::new();
+    let budget = opts.budget();
     for fam in Family::ALL {
         if !opts.families.contains(&fam) {
             continue;
         }
         progress(fam);
         let t0 = Instant::now();
-        run_family(plan, opts, fam, &mut out);
+        run_family(plan, opts, &budget, fam, &mut out);
         timings.push((fam, t0.elapsed()));
         ran.push(fam);
     }
@@ -152,6 +171,9 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             samples: opts.samples,
             confidence: opts.confidence,
             max_states: opts.max_states,
+            max_memory_mb: opts.max_memory_mb,
+            solver_timeout_seconds: opts.solver_timeout_ms as f64 / 1000.0,
+            timeout_seconds: opts.timeout.map(|t| t.as_secs_f64()),
             families: ran.clone(),
             policy: opts.policy,
         },

@@ -46,7 +46,10 @@ pub fn team_obligations(
     let mut files = Vec::new();
     let world = &report.world;
     let Some(tname) = world.team_names.get(team_index) else { return (obligations, files) };
-    let placed: Vec<&RunResult> = report.runs.iter().filter(|r| r.placed).collect();
+    // Runs a limit cut short count as trials only for their failures.
+    let placed_any: Vec<&RunResult> = report.runs.iter().filter(|r| r.placed).collect();
+    let placed: Vec<&RunResult> = placed_any.iter().copied().filter(|r| r.cut.is_none()).collect();
+    let cut = report.runs.iter().find_map(|r| r.cut);
     let n = placed.len();
     let steps: usize = placed.iter().map(|r| r.steps).sum();
     let qp_solves: usize = placed.iter().map(|r| r.qp_solves).sum();
@@ -78,11 +81,11 @@ pub fn team_obligations(
             "stalled robots perturb their nominal input tangentially (consistent perturbation); the roadmap is not used".into(),
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
         ];
-        let failing: Vec<&RunResult> = placed.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
-        let failures = failing.len();
+        let failing: Vec<&RunResult> = placed_any.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
+        let failures = failing.iter().filter(|r| r.cut.is_none()).count();
         let mut evidence = SimulationEvidence {
             runs: n as u64,
-            unplaced_runs: (report.runs.len() - n) as u64,
+            unplaced_runs: (report.runs.len() - placed_any.len()) as u64,
             bound: Bound {
                 trials: n as u64,
                 failures: failures as u64,
@@ -137,6 +140,12 @@ pub fn team_obligations(
             });
             obligation_files.push(name.clone());
             files.push((name, text));
+        } else if let Some(limit) = cut {
+            let stopped = report.runs.len() - n - (report.runs.len() - placed_any.len());
+            status = Status::Inconclusive(StopReason::new(
+                StopKind::Limit,
+                format!("{limit}: {stopped} of the {} runs were stopped before their end", report.runs.len()),
+            ));
         } else if n == 0 {
             status = Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no run could place its robots"));
         }
@@ -163,6 +172,6 @@ pub fn simulation_obligations(
     if team_index >= plan.teams.len() {
         return (Vec::new(), Vec::new());
     }
-    let report = crate::simulation::simulate(plan, seed, runs);
+    let report = crate::simulation::simulate(plan, seed, runs, &crate::limits::Budget::unlimited());
     team_obligations(plan, &report, team_index, confidence, max_bound)
 }

@@ -22,7 +22,7 @@ fn figures_for_specs() {
     for name in ["paper-example-1", "paper-example-2-1", "paper-example-2", "paper-example-3"] {
         let plan = spec(name);
         let t0 = std::time::Instant::now();
-        let report = simulate(&plan, 1, DEFAULT_RUNS);
+        let report = simulate(&plan, 1, DEFAULT_RUNS, &crate::limits::Budget::unlimited());
         let el = t0.elapsed();
         for t in 0..plan.teams.len() {
             let (obs, files) = team_obligations(&plan, &report, t, 0.99, 1.0);
@@ -146,8 +146,8 @@ fn a_tampered_counterexample_fails_the_recheck() {
 fn runs_are_independent_of_the_batch() {
     // Run k of a batch equals run k simulated alone: results do not depend on rayon or batch size.
     let plan = corridor_plan(2, 2, 0.02);
-    let report = simulate(&plan, 11, 3);
-    let alone = simulate_run(&report.world, 11, 2);
+    let report = simulate(&plan, 11, 3, &crate::limits::Budget::unlimited());
+    let alone = simulate_run(&report.world, 11, 2, &crate::limits::Budget::unlimited());
     assert_eq!(report.runs[2], alone);
     assert_ne!(report.runs[0].teams[0].min_distance, report.runs[1].teams[0].min_distance);
 }

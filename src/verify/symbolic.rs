@@ -5,14 +5,16 @@
 
 use crate::cert::evidence::{Evidence, SmtAnswer, SmtEvidence};
 use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason};
+use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 use crate::smt::{self, SmtOutcome};
 
-/// z3's time limit per query. Generous, so the verdict does not depend on the
-/// machine's speed; a query that hits it is inconclusive, never proved.
-pub const Z3_TIMEOUT_MS: u64 = 60_000;
-
-pub fn obligations(plan: &Plan, team: &Team) -> (Vec<Obligation>, Vec<OutputFile>) {
+/// The symbolic obligations of `team`. z3's time limit per query is
+/// `solver_ms` (default 60 s: generous, so the verdict does not depend on the
+/// machine's speed), cut to what is left of the run's deadline; a query that
+/// hits it is inconclusive, never proved, and once the deadline has passed
+/// the queries are not started.
+pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
     let mut out = Vec::new();
     let mut files = Vec::new();
     let obs = match smt::obligations_for_plan_team(plan, team) {
@@ -32,13 +34,21 @@ pub fn obligations(plan: &Plan, team: &Team) -> (Vec<Obligation>, Vec<OutputFile
     let solver = format!("z3 {}", smt::z3_version());
     for ob in obs {
         let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id_suffix.replace('/', "-"));
-        let (status, answer) = match smt::check(&ob, Z3_TIMEOUT_MS) {
-            SmtOutcome::Proved => (Status::Proved, SmtAnswer::Unsat),
-            SmtOutcome::Refuted { model, explanation } => (Status::Refuted, SmtAnswer::Sat { model, explanation }),
-            SmtOutcome::Inconclusive { reason } => {
+        let outcome = match budget.check_time() {
+            Err(limit) => Err(limit),
+            Ok(()) => Ok(smt::check(&ob, budget.solver_ms(solver_ms))),
+        };
+        let (status, answer) = match outcome {
+            Err(limit) => (Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{limit}: z3 was not started"))), SmtAnswer::Unknown),
+            Ok(SmtOutcome::Inconclusive { reason }) if budget.check_time().is_err() => {
+                (Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{reason} (the run's --timeout cut z3's time)"))), SmtAnswer::Unknown)
+            }
+            Ok(SmtOutcome::Proved) => (Status::Proved, SmtAnswer::Unsat),
+            Ok(SmtOutcome::Refuted { model, explanation }) => (Status::Refuted, SmtAnswer::Sat { model, explanation }),
+            Ok(SmtOutcome::Inconclusive { reason }) => {
                 (Status::Inconclusive(StopReason::new(StopKind::SolverUnknown, reason)), SmtAnswer::Unknown)
             }
-            SmtOutcome::ModelNotConfirmed { reason } => {
+            Ok(SmtOutcome::ModelNotConfirmed { reason }) => {
                 (Status::Inconclusive(StopReason::new(StopKind::NumericalDoubt, reason)), SmtAnswer::Unknown)
             }
         };

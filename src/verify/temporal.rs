@@ -19,6 +19,7 @@ use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::{symmetry, Lasso};
 use crate::ltl::{self, Formula};
+use crate::limits::Budget;
 use crate::plan::{Plan, Spec, Team};
 use crate::skeleton::{Composition, GlobalState, GroupView, Scope, Step};
 
@@ -35,31 +36,28 @@ fn group_place(v: &GroupView) -> (String, GroupPlace) {
     }
 }
 
-/// A readable description of a step.
-pub fn describe_step(comp: &Composition<'_>, step: &Step) -> String {
-    let name = |g: usize, q: usize| {
-        let gr = comp.group(g);
-        let st = &gr.lts.states[q];
-        (gr.name.clone(), st.name.clone())
+/// A readable description of a step, in the plan's words: the group (as
+/// the state lists it) and the regions, never the controller's state names.
+pub fn describe_step(comp: &Composition<'_>, step: &Step, regions: &[String]) -> String {
+    let region = |g: usize, q: usize| {
+        let r = comp.group(g).lts.states[q].region;
+        regions.get(r).cloned().unwrap_or_else(|| format!("#{r}"))
     };
     match step {
         Step::Depart { group, from, to } => {
-            let (g, a) = name(*group, *from);
-            let (_, b) = name(*group, *to);
-            format!("{g} departs {a} towards {b}")
+            format!("{} leaves {} for {}", comp.group_key(*group), region(*group, *from), region(*group, *to))
         }
         Step::Arrive { group, to, released, .. } => {
-            let (g, b) = name(*group, *to);
+            let (g, b) = (comp.group_key(*group), region(*group, *to));
             if released.is_empty() {
-                let waits = comp.group(*group).lts.states[*to].sync.is_some();
-                if waits {
-                    format!("{g} arrives at {b} and waits")
+                if comp.group(*group).lts.states[*to].sync.is_some() {
+                    format!("{g} arrives in {b} and waits at its barrier")
                 } else {
-                    format!("{g} arrives at {b}")
+                    format!("{g} arrives in {b}")
                 }
             } else {
-                let names: Vec<String> = released.iter().map(|&r| comp.group(r).name.clone()).collect();
-                format!("{g} arrives at {b}; barrier released: {}", names.join(", "))
+                let names: Vec<&str> = released.iter().map(|&r| comp.group_key(r)).collect();
+                format!("{g} arrives in {b}; the barrier releases {}", names.join(", "))
             }
         }
         Step::Stutter => "no group can step (deadlock: the state repeats forever)".into(),
@@ -69,7 +67,7 @@ pub fn describe_step(comp: &Composition<'_>, step: &Step) -> String {
 fn state_view(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, regions: &[String], scope: Scope) -> StateRecord {
     let view = comp.describe(s, regions, scope);
     let groups: BTreeMap<String, GroupPlace> = view.groups.iter().map(group_place).collect();
-    StateRecord { moved: moved.map(|m| describe_step(comp, m)), groups, true_props: view.true_props }
+    StateRecord { moved: moved.map(|m| describe_step(comp, m, regions)), groups, true_props: view.true_props }
 }
 
 /// A run as certificate states: each state with the step that led to it
@@ -104,13 +102,13 @@ fn lasso_view(comp: &Composition<'_>, lasso: &Lasso, regions: &[String], scope: 
             first.moved = None;
         }
     }
-    LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st)) }
+    LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st, regions)) }
 }
 
 struct Ctx<'a> {
     plan: &'a Plan,
     regions: Vec<String>,
-    max_states: usize,
+    budget: &'a Budget,
     obligations: Vec<Obligation>,
     files: Vec<OutputFile>,
     warnings: Vec<String>,
@@ -130,15 +128,15 @@ impl Ctx<'_> {
             None
         } else {
             Composition::from_teams(teams, self.regions.len()).ok().and_then(|comp| {
-                symmetry::invariant_holds(&comp, &self.regions, f, self.max_states).map(|r| (r, symmetry::classes(&comp), comp))
+                symmetry::invariant_holds(&comp, &self.regions, f, self.budget).map(|r| (r, symmetry::classes(&comp), comp))
             })
         };
         let outcome = if let Some(((states, transitions), _, _)) = &reduced {
             Outcome::Holds { states: *states, transitions: *transitions }
         } else if robot {
-            check_robot_formula(teams, self.regions.len(), &self.regions, f, self.max_states)
+            check_robot_formula(teams, self.regions.len(), &self.regions, f, self.budget)
         } else {
-            check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.max_states)
+            check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.budget)
         };
         let mut method = match &reduced {
             Some((_, classes, comp)) => {
@@ -194,11 +192,11 @@ impl Ctx<'_> {
 
 /// The temporal obligations (`temporal` family) and, when `sync` is asked
 /// for, the deadlock obligations, plus counterexample files and warnings.
-pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: usize) -> (Vec<Obligation>, Vec<OutputFile>, Vec<String>) {
+pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> (Vec<Obligation>, Vec<OutputFile>, Vec<String>) {
     let mut cx = Ctx {
         plan,
         regions: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
-        max_states,
+        budget,
         obligations: Vec::new(),
         files: Vec::new(),
         warnings: Vec::new(),
@@ -242,7 +240,7 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, max_states: usize) -
 fn repair_hint(cx: &Ctx, team: &Team) -> Repair {
     let mut formulas: Vec<(Formula, SpecKind)> = ltl::conjuncts(&team.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
     formulas.extend(team.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
-    match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.max_states, MAX_ADDED_BARRIERS) {
+    match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.budget, MAX_ADDED_BARRIERS) {
         RepairOutcome::Found { added, team: fixed, runs, tried, .. } => {
             let points: Vec<AddedSyncPoint> = added
                 .iter()
@@ -295,7 +293,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             return;
         }
     };
-    if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.max_states) {
+    if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.budget) {
         let classes = symmetry::classes(&comp);
         let mut method =
             Method::new("symmetry-reduced breadth-first reachability of the asynchronous composition (Ip-Dill orbit representatives)");
@@ -312,7 +310,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         ));
         return;
     }
-    let outcome = find_deadlock(&comp, cx.max_states);
+    let outcome = find_deadlock(&comp, cx.budget);
     let mut method = Method::new("breadth-first reachability of the asynchronous composition; bottom SCCs (Tarjan) for starved groups");
     let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Vec<StateRecord> {
         let mut states: Vec<(&GlobalState, &Step)> = path.iter().map(|(s, st)| (s, st)).collect();

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
-    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, policy_line, read_lasso_against,
+    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, policy_line, limits_line, read_lasso_against,
     repair_sentence, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
@@ -69,6 +69,7 @@ pub fn html(c: &Certificate, plan: &Plan) -> String {
         st.max_states,
         esc(&st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", "))
     );
+    let _ = writeln!(s, "<p class=\"muted\">Limits: {}</p>", esc(&limits_line(st)));
     let _ = writeln!(s, "<p class=\"muted\">Certification policy: {}</p>", esc(&policy_line(&st.policy)));
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c

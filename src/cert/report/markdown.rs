@@ -5,7 +5,7 @@ use std::fmt::Write;
 
 use super::view::{EvidenceView, StatView};
 use super::{
-    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, policy_line, read_lasso_against,
+    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, policy_line, limits_line, read_lasso_against,
     repair_sentence, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
@@ -32,6 +32,7 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
         st.max_states,
         st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")
     );
+    let _ = writeln!(s, "- limits: {}", limits_line(st));
     let _ = writeln!(s, "- certification policy: {}\n", policy_line(&st.policy));
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();

@@ -28,7 +28,7 @@ pub use markdown::markdown;
 use view::EvidenceView;
 
 use super::evidence::{Evidence, GroupPlace, LassoRecord, Repair, SmtAnswer, StateRecord};
-use super::model::{Obligation, Overall, Policy, Verdict};
+use super::model::{Obligation, Overall, Policy, Settings, Verdict};
 use crate::plan::Plan;
 
 /// Fixed-precision number: integers as integers, small values in scientific
@@ -57,6 +57,17 @@ fn policy_line(p: &Policy) -> String {
     )
 }
 
+/// The run's limits; a check that hit one is inconclusive and names it.
+fn limits_line(st: &Settings) -> String {
+    let timeout = st.timeout_seconds.map(|t| format!(", the whole run at most {} s", num(t))).unwrap_or_default();
+    format!(
+        "at most {} states and {} MiB per exploration, {} s per z3 query{timeout}",
+        st.max_states,
+        st.max_memory_mb,
+        num(st.solver_timeout_seconds)
+    )
+}
+
 fn mark(v: Verdict) -> &'static str {
     match v {
         Verdict::Holds | Verdict::Proved => "PASS",
@@ -76,12 +87,10 @@ fn overall_word(o: Overall) -> &'static str {
 
 fn place_text(p: &GroupPlace) -> String {
     match p {
-        GroupPlace::At { at, region, waiting } => {
-            format!("AT {at} in {region}{}", if *waiting { " (waiting)" } else { "" })
+        GroupPlace::At { region, waiting, .. } => {
+            format!("in {region}{}", if *waiting { ", waiting" } else { "" })
         }
-        GroupPlace::Moving { moving: [from, to], regions } => {
-            format!("MOVING {from}->{to} ({}->{})", regions[0], regions[1])
-        }
+        GroupPlace::Moving { regions, .. } => format!("{} -> {}", regions[0], regions[1]),
     }
 }
 
@@ -95,10 +104,13 @@ fn group_columns(plan: &Plan, id: &str, lasso: &LassoRecord) -> Vec<String> {
         None => plan.teams.iter().collect(),
     };
     let named: BTreeSet<&str> = lasso.states().flat_map(|s| s.groups.keys().map(String::as_str)).collect();
+    // States spanning several teams list their groups as team/group.
+    let several = lasso.states().any(|s| s.groups.keys().any(|k| k.contains('/')));
     for t in teams {
         for g in &t.groups {
-            if named.contains(g.name.as_str()) && !cols.contains(&g.name) {
-                cols.push(g.name.clone());
+            let key = if several { format!("{}/{}", t.name, g.name) } else { g.name.clone() };
+            if named.contains(key.as_str()) && !cols.contains(&key) {
+                cols.push(key);
             }
         }
     }

@@ -149,7 +149,10 @@ fn markdown_of_every_spec_has_summary_lasso_table_and_sections() {
         assert!(md.contains("| 1 (cycle starts) **violates** |"), "{name}\n{md}");
         assert!(md.contains("| 2 **violates** |"), "{name}");
         assert!(md.contains("back to step 1 and repeat forever"));
-        assert!(md.contains(&format!("MOVING {}->", t.groups[0].lts.states[t.groups[0].lts.initial].name)));
+        // Cells in the plan's words: a moving group is "FROM -> TO" in regions.
+        let start = &plan.workspace.regions[t.groups[0].lts.states[t.groups[0].lts.initial].region].name;
+        assert!(md.contains(&format!("| {start} -> ")), "{name}");
+        assert!(!md.contains("MOVING l"), "{name}: internal state names in a cell");
         // Statistics and the generic fallback.
         assert!(md.contains("0 failures in 1000 samples; failure probability <= 0.00459 at confidence 0.99"));
         assert!(md.contains("## What passed\n\n- `geometry/roadmap` holds"));
@@ -202,11 +205,11 @@ fn sample_temporal_names_the_violating_step_and_the_repair() {
     assert!(md.contains("re-checked against the formula's direct semantics"));
     assert!(
         md.contains(
-            "| 1 (cycle starts) **violates** | T11 departs l4 -> l5 | MOVING l4->l5 (G->A) | AT l3 in E | AT l3 in F | A, E, F, G |"
+            "| 1 (cycle starts) **violates** | T11 departs l4 -> l5 | G -> A | in E | in F | A, E, F, G |"
         ),
         "{md}"
     );
-    assert!(md.contains("| 0 | (start) | AT l0 in G (waiting) | AT l0 in G (waiting) | AT l0 in G (waiting) | G |"));
+    assert!(md.contains("| 0 | (start) | in G, waiting | in G, waiting | in G, waiting | G |"));
     assert!(md.contains("add a synchronization point: T11 waits at l4 (in G)"));
     assert!(md.contains("| T11 | `G* C G D* G A*` | `G* C G D* G* A*` |"), "{md}");
     let h = html(&c, &plan);
