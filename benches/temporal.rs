@@ -50,7 +50,7 @@ fn spin(plan: &swarmcheck::plan::Plan, states: usize) -> Option<(u64, f64)> {
     let dir = tempfile_dir();
     let names: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
     let comp = Composition::new(&plan.teams[0], names.len()).ok()?;
-    let model = to_promela(&comp, &names, Some(&plan.teams[0].swarm.formula), Scope::Team);
+    let model = to_promela(&comp, &names, Some(&plan.teams[0].swarm.formula), swarmcheck::check::promela::Reading::Scope(Scope::Team));
     std::fs::write(dir.join("m.pml"), model).ok()?;
     let ok = |c: &mut Command| c.current_dir(&dir).output().ok().filter(|o| o.status.success());
     ok(Command::new("spin").args(["-a", "m.pml"]))?;

@@ -201,7 +201,7 @@ mod tests {
         // The failure body names the step that breaks the claim and the repair.
         let real = junit(&cert("sample-temporal.json", "paper-example-1"));
         assert!(real.contains("At step 1"));
-        assert!(real.contains("Suggested repair: add a synchronization point: T11 waits at l4 (in G)."));
+        assert!(real.contains("Suggested repair: add a synchronization point: T11 waits in G (the 5th state of its loop)."));
     }
 
     #[test]

@@ -131,6 +131,10 @@ pub struct Failure {
     /// The robots involved (indices into the world's robot list).
     pub culprits: Vec<usize>,
     pub detail: String,
+    /// Set when the failure rests on a numerical doubt, not on a certificate
+    /// (a QP solve that failed, or whose result failed its residual check,
+    /// without a Farkas certificate of infeasibility): never a refutation.
+    pub doubt: Option<String>,
 }
 
 /// One team's results of one run.
@@ -529,8 +533,9 @@ impl<'w> Run<'w> {
     }
 
     fn record(&mut self, team: usize, check: SimulationCheck, f: Failure) {
+        // The first failure is kept, but a certain one replaces a doubtful one.
         let slot = &mut self.out.teams[team].failures[check.index()];
-        if slot.is_none() {
+        if slot.as_ref().is_none_or(|old| old.doubt.is_some() && f.doubt.is_none()) {
             *slot = Some(f);
         }
     }
@@ -544,6 +549,7 @@ impl<'w> Run<'w> {
             phases: self.states.iter().map(|s| s.phase).collect(),
             culprits,
             detail,
+            doubt: None,
         }
     }
 
@@ -618,7 +624,8 @@ impl<'w> Run<'w> {
             .map(|(o, &(max_speed, speed_norm))| ObstacleState { position: o.p, max_speed, speed_norm })
             .collect();
         let env = Environment { obstacles: &obstacle_states, walls: &world.walls, discs: &world.discs };
-        let mut qp_failed: Vec<(usize, String)> = Vec::new();
+        // (robot, what happened, whether it is only a numerical doubt)
+        let mut qp_failed: Vec<(usize, String, bool)> = Vec::new();
         match world.mode {
             ControllerMode::Decentralized => {
                 for i in 0..n {
@@ -628,15 +635,15 @@ impl<'w> Run<'w> {
                     self.u[i] = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
                         Ok(ExactOutcome::Optimal { u, .. }) => u,
                         Ok(ExactOutcome::Infeasible { .. }) => {
-                            qp_failed.push((i, "infeasible (Farkas certificate)".into()));
+                            qp_failed.push((i, "infeasible (Farkas certificate)".into(), false));
                             Vec2::zeros()
                         }
                         Ok(ExactOutcome::Inconclusive { .. }) => {
-                            qp_failed.push((i, "inconclusive solve".into()));
+                            qp_failed.push((i, "the exact solve was inconclusive (no infeasibility certificate)".into(), true));
                             Vec2::zeros()
                         }
                         Err(e) => {
-                            qp_failed.push((i, format!("bad QP input: {e:?}")));
+                            qp_failed.push((i, format!("bad QP input: {e:?}"), true));
                             Vec2::zeros()
                         }
                     };
@@ -652,18 +659,21 @@ impl<'w> Run<'w> {
                     other => {
                         match other {
                             BlockOutcome::Infeasible { robot, .. } => {
-                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into()))
+                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into(), false))
                             }
-                            _ => qp_failed.extend((0..n).map(|i| (i, "solver failed or its input failed the residual re-check".into()))),
+                            _ => qp_failed.extend(
+                                (0..n).map(|i| (i, "the solver failed or its result failed the residual re-check (no infeasibility certificate)".into(), true)),
+                            ),
                         }
                         self.u.iter_mut().for_each(|x| *x = Vec2::zeros());
                     }
                 }
             }
         }
-        for (i, why) in qp_failed {
+        for (i, why, doubt) in qp_failed {
             let team = world.robots[i].team;
-            let f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.robots[i].name, step - 1));
+            let mut f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.robots[i].name, step - 1));
+            f.doubt = doubt.then(|| why.clone());
             self.record(team, SimulationCheck::QpFeasible, f);
         }
     }

@@ -104,7 +104,9 @@ pub fn team_obligations(
         };
         let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
-        if let Some(first) = failing.first() {
+        // A certain failure is shown before a merely doubtful one.
+        let certain = |r: &&&RunResult| r.teams[team_index].failures[check.index()].as_ref().is_some_and(|f| f.doubt.is_none());
+        if let Some(first) = failing.iter().find(certain).or(failing.first()) {
             let f = first.teams[team_index].failures[check.index()].as_ref().expect("filtered on failure");
             let doc = counterexample(plan, report.seed, world, team_index, check, first.run, f);
             let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
@@ -113,6 +115,16 @@ pub fn team_obligations(
             let replayed = replay_counterexample(plan, &text);
             let confirmed = matches!(replayed, Ok(ReplayOutcome::Confirmed));
             status = match replayed {
+                // Numerical doubt is never a refutation: no certificate says the QP has no solution.
+                _ if f.doubt.is_some() => Status::Inconclusive(StopReason::new(
+                    StopKind::NumericalDoubt,
+                    format!(
+                        "run {} step {}: {} (the robot applied zero input); without an infeasibility certificate this is not a refutation",
+                        first.run,
+                        f.step,
+                        f.doubt.as_deref().unwrap_or_default()
+                    ),
+                )),
                 Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Progress => {
                     // A stall in a finite simulation is not a proof that the robots never
                     // move again (other groups, obstacles or the perturbation may free

@@ -165,3 +165,30 @@ fn a_wall_between_robot_and_goal_is_a_progress_failure() {
     assert!(text.contains("deadlock") || text.contains("horizon not completed"), "{text}");
     assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
 }
+
+/// A QP failure without an infeasibility certificate (a solver failure, a
+/// result that failed its residual check) is a numerical doubt: the
+/// obligation is inconclusive with that reason, never refuted, and a certain
+/// failure in another run is shown before it.
+#[test]
+fn a_qp_failure_without_a_certificate_is_a_doubt_never_a_refutation() {
+    let plan = corridor_plan(2, 1, 0.05);
+    let mut report = simulate(&plan, 3, 2, &crate::limits::Budget::unlimited());
+    let qp = SimulationCheck::QpFeasible.index();
+    let doubtful = |step: usize| Failure {
+        step,
+        robots: Vec::new(),
+        obstacles: Vec::new(),
+        phases: Vec::new(),
+        culprits: vec![0],
+        detail: "QP of robot g1.1: the solver failed".into(),
+        doubt: Some("the solver failed".into()),
+    };
+    report.runs[0].teams[0].failures[qp] = Some(doubtful(5));
+    let (obs, _) = team_obligations(&plan, &report, 0, 0.99, 1.0);
+    let o = obs.iter().find(|o| o.id.ends_with("/qp-feasible")).unwrap();
+    assert_eq!(o.verdict, Verdict::Inconclusive, "{o:?}");
+    let r = o.reason.as_ref().unwrap();
+    assert_eq!(r.kind, crate::cert::model::StopKind::NumericalDoubt);
+    assert!(r.message.contains("not a refutation"), "{}", r.message);
+}

@@ -270,6 +270,23 @@ pub(crate) fn evidence_summary(o: &Obligation) -> String {
     s
 }
 
+/// A controller state in words: a run's generated names `l3`, `p0` as the
+/// place in the loop or prefix, an `lts` state by its own name.
+fn state_words(state: &str) -> String {
+    let ordinal = |k: usize| match (k % 10, k % 100) {
+        (1, x) if x != 11 => format!("{k}st"),
+        (2, x) if x != 12 => format!("{k}nd"),
+        (3, x) if x != 13 => format!("{k}rd"),
+        _ => format!("{k}th"),
+    };
+    let numbered = |prefix: char| state.strip_prefix(prefix).and_then(|n| n.parse::<usize>().ok());
+    match (numbered('l'), numbered('p')) {
+        (Some(k), _) => format!("the {} state of its loop", ordinal(k + 1)),
+        (_, Some(k)) => format!("the {} state of its prefix", ordinal(k + 1)),
+        _ => format!("its state {state}"),
+    }
+}
+
 fn repair_sentence(r: &Repair) -> String {
     match r {
         Repair::Found { added_sync_points, .. } => {
@@ -278,7 +295,7 @@ fn repair_sentence(r: &Repair) -> String {
                 s.push_str(" change the runs as below.");
             } else {
                 let pts: Vec<String> =
-                    added_sync_points.iter().map(|p| format!("{} waits at {} (in {})", p.group, p.state, p.region)).collect();
+                    added_sync_points.iter().map(|p| format!("{} waits in {} ({})", p.group, p.region, state_words(&p.state))).collect();
                 let _ = write!(s, " add a synchronization point: {}.", pts.join("; "));
             }
             s.push_str(" The repaired plan was verified again and passes this obligation.");

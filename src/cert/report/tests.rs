@@ -210,7 +210,7 @@ fn sample_temporal_names_the_violating_step_and_the_repair() {
         "{md}"
     );
     assert!(md.contains("| 0 | (start) | in G, waiting | in G, waiting | in G, waiting | G |"));
-    assert!(md.contains("add a synchronization point: T11 waits at l4 (in G)"));
+    assert!(md.contains("add a synchronization point: T11 waits in G (the 5th state of its loop)"), "{md}");
     assert!(md.contains("| T11 | `G* C G D* G A*` | `G* C G D* G* A*` |"), "{md}");
     let h = html(&c, &plan);
     assert!(h.contains("What would fix it:"));
