@@ -44,7 +44,14 @@ fn campaign_throughput(plan: &swarmcheck::plan::Plan, team: usize) -> f64 {
     use swarmcheck::verify::barrier::{campaign_settings, BarrierSettings};
     let Some(model) = TeamModel::new(plan, team, None) else { return 0.0 };
     let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
-    let s = BarrierSettings { seed: 1, samples: 20_000, confidence: 0.99, budget: swarmcheck::limits::Budget::states(5_000_000), max_bound: 1.0, max_nominal_bound: 1.0 };
+    let s = BarrierSettings {
+        seed: 1,
+        samples: 20_000,
+        confidence: 0.99,
+        budget: swarmcheck::limits::Budget::states(5_000_000),
+        max_bound: 1.0,
+        max_nominal_bound: 1.0,
+    };
     let cs = campaign::CampaignSettings { samples: 20_000, ..campaign_settings(team, model.mode, &s) };
     let t0 = Instant::now();
     let r = campaign::run(&model, roadmap.as_ref(), &cs, &swarmcheck::limits::Budget::states(1));

@@ -81,7 +81,14 @@ fn main() {
         let plan = generated(groups, 6);
         let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
         let t0 = Instant::now();
-        let out = check_formula(&[&plan.teams[0]], names.len(), &names, &plan.teams[0].swarm.formula, Scope::Team, &swarmcheck::limits::Budget::states(50_000_000));
+        let out = check_formula(
+            &[&plan.teams[0]],
+            names.len(),
+            &names,
+            &plan.teams[0].swarm.formula,
+            Scope::Team,
+            &swarmcheck::limits::Budget::states(50_000_000),
+        );
         let secs = t0.elapsed().as_secs_f64();
         let states = out.states();
         let spin_fig = spin(&plan, states)

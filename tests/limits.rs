@@ -81,7 +81,11 @@ fn a_twelve_group_plan_ends_at_its_timeout_with_the_limits_named() {
         assert_eq!(o.verdict, Verdict::Inconclusive, "{id}");
         let r = o.reason.as_ref().unwrap();
         assert_eq!(r.kind, StopKind::Limit, "{id}: {}", r.message);
-        assert!(r.message.contains("--timeout") || r.message.contains("--max-memory") || r.message.contains("--max-states"), "{id}: {}", r.message);
+        assert!(
+            r.message.contains("--timeout") || r.message.contains("--max-memory") || r.message.contains("--max-states"),
+            "{id}: {}",
+            r.message
+        );
     }
     // What does not need the composition is still established.
     assert!(cert.obligations.iter().any(|o| o.id.starts_with("geometry/adjacency/") && o.verdict == Verdict::Holds));
@@ -100,7 +104,8 @@ fn memory_and_time_limits_are_named_in_the_reason() {
         assert!(o.reason.as_ref().unwrap().message.contains("memory limit"), "{}: {:?}", o.id, o.reason);
     }
     assert_eq!(cert.settings.max_memory_mb, 1);
-    let (code, cert, _) = verify(&grid_plan(6), dir.path(), &["--only", "temporal,sync,barrier", "--timeout", "0.001", "--samples", "1000"]);
+    let (code, cert, _) =
+        verify(&grid_plan(6), dir.path(), &["--only", "temporal,sync,barrier", "--timeout", "0.001", "--samples", "1000"]);
     assert_eq!(code, 3);
     for o in cert.obligations.iter().filter(|o| o.id.starts_with("temporal/") || o.id.starts_with("sync/") || o.id.contains("/sampled/")) {
         assert_eq!(o.verdict, Verdict::Inconclusive, "{}", o.id);

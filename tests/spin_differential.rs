@@ -152,8 +152,9 @@ fn swarmcheck_and_spin_agree_on_random_plans() {
 /// robot formula per team and a top-level formula.
 fn two_team_plan(rng: &mut Rng) -> String {
     let team = |rng: &mut Rng, name: &str| {
-        let groups: Vec<String> =
-            (0..1 + rng.below(2)).map(|g| format!(r#"{{ "name": "g{g}", "robots": ["{name}_{g}"], "run": "{}" }}"#, random_run(rng))).collect();
+        let groups: Vec<String> = (0..1 + rng.below(2))
+            .map(|g| format!(r#"{{ "name": "g{g}", "robots": ["{name}_{g}"], "run": "{}" }}"#, random_run(rng)))
+            .collect();
         let robot = if rng.below(2) == 0 { template(rng) } else { random_formula(rng, 2) };
         format!(r#"{{ "name": "{name}", "spec": {{ "swarm": "true", "robot": ["{robot}"] }}, "groups": [{}] }}"#, groups.join(", "))
     };
@@ -188,9 +189,16 @@ fn robot_and_top_level_formulas_of_two_teams_agree_with_spin_through_the_export(
         let text = two_team_plan(&mut rng);
         let plan = swarmcheck::plan::load("random2.json", &text).unwrap_or_else(|e| panic!("{e}\n{text}"));
         let opts = swarmcheck::verify::Options { families: vec![Family::Temporal], ..Default::default() };
-        let sha = { use sha2::Digest; format!("{:x}", sha2::Sha256::digest(text.as_bytes())) };
+        let sha = {
+            use sha2::Digest;
+            format!("{:x}", sha2::Sha256::digest(text.as_bytes()))
+        };
         let v = swarmcheck::verify::verify(&plan, &sha, &opts);
-        for (selector, team, id) in [("robot/1", Some("t1"), "temporal/t1/robot/1"), ("robot/1", Some("t2"), "temporal/t2/robot/1"), ("spec/1", None, "temporal/spec/1")] {
+        for (selector, team, id) in [
+            ("robot/1", Some("t1"), "temporal/t1/robot/1"),
+            ("robot/1", Some("t2"), "temporal/t2/robot/1"),
+            ("spec/1", None, "temporal/spec/1"),
+        ] {
             let Some(o) = v.certificate.obligations.iter().find(|o| o.id == id) else {
                 // A conjunct list may be empty (`true` simplified away): nothing to compare.
                 continue;
@@ -202,7 +210,10 @@ fn robot_and_top_level_formulas_of_two_teams_agree_with_spin_through_the_export(
             };
             let model = export_plan(&plan, team, selector).unwrap_or_else(|e| panic!("case {k}: {selector}: {e}\n{text}"));
             let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search\n{text}"));
-            assert_eq!(ours, spin, "case {k}: {id}: swarmcheck says violated={ours}, SPIN says violated={spin}\nplan:\n{text}\nmodel:\n{model}");
+            assert_eq!(
+                ours, spin,
+                "case {k}: {id}: swarmcheck says violated={ours}, SPIN says violated={spin}\nplan:\n{text}\nmodel:\n{model}"
+            );
             violated += usize::from(ours);
             compared += 1;
         }

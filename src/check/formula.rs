@@ -101,12 +101,9 @@ pub fn check_formula_with_tgba<S: AsRef<str>>(
     let (states, transitions) = (search.states, search.transitions);
     match search.result {
         Emptiness::Empty => Outcome::Holds { states, transitions },
-        Emptiness::LimitReached(limit) => Outcome::Inconclusive {
-            reason: format!("{limit}, exploring the product"),
-            cause: Doubt::Limit,
-            states,
-            transitions,
-        },
+        Emptiness::LimitReached(limit) => {
+            Outcome::Inconclusive { reason: format!("{limit}, exploring the product"), cause: Doubt::Limit, states, transitions }
+        }
         Emptiness::Accepting { scc, .. } => {
             let Some(lasso) = extract(&product, &scc) else {
                 return Outcome::Inconclusive {

@@ -22,9 +22,9 @@
 //! buffers; the search's fast path (`Product::push_successors`) builds no
 //! [`Step`].
 
-use crate::limits::vec_bytes;
 use crate::automata::tgba::Cube;
 use crate::automata::Tgba;
+use crate::limits::vec_bytes;
 use crate::skeleton::compose::{PackedStep, StateStore};
 use crate::skeleton::{Composition, GlobalState, GroupState, Scope, Step};
 use std::fmt;

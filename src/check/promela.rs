@@ -286,7 +286,14 @@ mod tests {
             ("c2", crossed, "G F A"),
         ];
         for (tag, t, formula) in cases {
-            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, &crate::limits::Budget::states(100_000));
+            let ours = crate::check::check_formula(
+                &[&t],
+                4,
+                &NAMES,
+                &parse(formula).unwrap(),
+                Scope::Team,
+                &crate::limits::Budget::states(100_000),
+            );
             assert!(!matches!(ours, Outcome::Inconclusive { .. }));
             assert_eq!(spin_violates(&t, formula, tag), matches!(ours, Outcome::Violated { .. }), "{tag}: {formula}");
         }
@@ -302,7 +309,14 @@ mod tests {
         for k in 0..20 {
             let t = random_team(&mut rng, 3, 4);
             let formula = formulas[rng.below(formulas.len())];
-            let ours = crate::check::check_formula(&[&t], 4, &NAMES, &parse(formula).unwrap(), Scope::Team, &crate::limits::Budget::states(100_000));
+            let ours = crate::check::check_formula(
+                &[&t],
+                4,
+                &NAMES,
+                &parse(formula).unwrap(),
+                Scope::Team,
+                &crate::limits::Budget::states(100_000),
+            );
             assert!(!matches!(ours, Outcome::Inconclusive { .. }));
             assert_eq!(spin_violates(&t, formula, &format!("r{k}")), matches!(ours, Outcome::Violated { .. }), "{formula} on {t:?}");
         }

@@ -683,8 +683,12 @@ mod tests {
         };
         for (f, kind) in formulas {
             let o = match kind {
-                SpecKind::Swarm => crate::check::check_formula(&[team], names.len(), names, f, Scope::Team, &crate::limits::Budget::states(1_000_000)),
-                SpecKind::Robot => crate::check::check_robot_formula(&[team], names.len(), names, f, &crate::limits::Budget::states(1_000_000)),
+                SpecKind::Swarm => {
+                    crate::check::check_formula(&[team], names.len(), names, f, Scope::Team, &crate::limits::Budget::states(1_000_000))
+                }
+                SpecKind::Robot => {
+                    crate::check::check_robot_formula(&[team], names.len(), names, f, &crate::limits::Budget::states(1_000_000))
+                }
             };
             assert!(matches!(o, Outcome::Holds { .. }), "{o:?}");
         }
@@ -804,7 +808,10 @@ mod tests {
             RepairOutcome::Inconclusive { reason } => assert!(reason.contains("cap"), "{reason}"),
             other => panic!("{other:?}"),
         }
-        assert!(matches!(suggest_repair_bounded(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 1, 3), RepairOutcome::Found { tried: 3, .. }));
+        assert!(matches!(
+            suggest_repair_bounded(&team, 7, &EX1, &spec, &crate::limits::Budget::states(1_000_000), 1, 3),
+            RepairOutcome::Found { tried: 3, .. }
+        ));
     }
 
     #[test]

@@ -137,12 +137,7 @@ pub fn prop_holds(f: &Formula, true_regions: &BTreeSet<&str>) -> bool {
 /// Whether `G p` holds over the team-level propositions, by symmetry-reduced
 /// reachability; `None` when the reduction does not apply (no class, not an
 /// invariant) or gives no "holds" answer.
-pub fn invariant_holds<S: AsRef<str>>(
-    comp: &Composition<'_>,
-    region_names: &[S],
-    f: &Formula,
-    budget: &Budget,
-) -> Option<(usize, usize)> {
+pub fn invariant_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, budget: &Budget) -> Option<(usize, usize)> {
     let p = invariant_of(f)?;
     let cls = classes(comp);
     if cls.is_empty() {

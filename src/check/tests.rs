@@ -246,7 +246,9 @@ fn a_group_starved_on_a_fair_cycle_the_run_may_leave_is_reported() {
     let g2 = lts_group("g2", &[(C, None), (B, Some(0))], 0, &[(0, 1), (1, 0)]);
     let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), g2], 1);
     let comp = Composition::new(&t, 4).unwrap();
-    assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1000)), DeadlockOutcome::Holds { starved, .. } if starved.is_empty()));
+    assert!(
+        matches!(find_deadlock(&comp, &crate::limits::Budget::states(1000)), DeadlockOutcome::Holds { starved, .. } if starved.is_empty())
+    );
 }
 
 #[test]
@@ -472,7 +474,8 @@ fn translated_formulas_give_the_hand_built_verdicts() {
     // The phases also order the visits: between two A visits comes a C visit.
     assert!(holds(&check_text(&phased_team(true), "G (A -> (A U (!A U C)))", Scope::Team)));
     violated(check_text(&phased_team(false), "G (A -> (A U (!A U C)))", Scope::Team));
-    let out = crate::check::check_robot_formula(&[&lazy_team()], 4, &NAMES, &parse("G F A").unwrap(), &crate::limits::Budget::states(10_000));
+    let out =
+        crate::check::check_robot_formula(&[&lazy_team()], 4, &NAMES, &parse("G F A").unwrap(), &crate::limits::Budget::states(10_000));
     // g2 never visits A.
     assert!(matches!(out, Outcome::Violated { scope: Scope::Group(1), .. }), "{out:?}");
 }

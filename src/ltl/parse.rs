@@ -290,7 +290,14 @@ fn lex(chars: &[char], is_region: &dyn Fn(&str) -> bool, ambiguous: &mut Vec<Amb
             if name.is_empty() {
                 return Err(ParseError { start, end: j + 1, message: "empty quoted atom".to_string(), hint: None });
             }
-            tokens.push(Token { kind: Tok::Atom(name), start, end: j + 1, text: chars[start..=j].iter().collect(), word: None, from: None });
+            tokens.push(Token {
+                kind: Tok::Atom(name),
+                start,
+                end: j + 1,
+                text: chars[start..=j].iter().collect(),
+                word: None,
+                from: None,
+            });
             i = j + 1;
             continue;
         }
@@ -667,7 +674,13 @@ mod tests {
     #[test]
     fn atom_spans_are_char_offsets() {
         let (_, atoms) = parse_with_atoms("\"é\" & b").unwrap();
-        assert_eq!(atoms, vec![AtomSpan { name: "é".into(), start: 0, end: 3, split_from: None }, AtomSpan { name: "b".into(), start: 6, end: 7, split_from: None },]);
+        assert_eq!(
+            atoms,
+            vec![
+                AtomSpan { name: "é".into(), start: 0, end: 3, split_from: None },
+                AtomSpan { name: "b".into(), start: 6, end: 7, split_from: None },
+            ]
+        );
     }
 
     #[test]

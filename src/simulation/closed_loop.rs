@@ -661,9 +661,13 @@ impl<'w> Run<'w> {
                             BlockOutcome::Infeasible { robot, .. } => {
                                 qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into(), false))
                             }
-                            _ => qp_failed.extend(
-                                (0..n).map(|i| (i, "the solver failed or its result failed the residual re-check (no infeasibility certificate)".into(), true)),
-                            ),
+                            _ => qp_failed.extend((0..n).map(|i| {
+                                (
+                                    i,
+                                    "the solver failed or its result failed the residual re-check (no infeasibility certificate)".into(),
+                                    true,
+                                )
+                            })),
                         }
                         self.u.iter_mut().for_each(|x| *x = Vec2::zeros());
                     }

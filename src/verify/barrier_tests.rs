@@ -17,7 +17,14 @@ fn load(name: &str) -> Plan {
 
 fn settings(samples: u64) -> BarrierSettings {
     // No certification gate here: these tests pin the campaign's counts and verdicts.
-    BarrierSettings { seed: 7, samples, confidence: 0.99, budget: crate::limits::Budget::states(5_000_000), max_bound: 1.0, max_nominal_bound: 1.0 }
+    BarrierSettings {
+        seed: 7,
+        samples,
+        confidence: 0.99,
+        budget: crate::limits::Budget::states(5_000_000),
+        max_bound: 1.0,
+        max_nominal_bound: 1.0,
+    }
 }
 
 fn sampled(o: &Obligation) -> &SampledEvidence {

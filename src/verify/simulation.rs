@@ -81,7 +81,8 @@ pub fn team_obligations(
             "stalled robots perturb their nominal input tangentially (consistent perturbation); the roadmap is not used".into(),
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
         ];
-        let failing: Vec<&RunResult> = placed_any.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
+        let failing: Vec<&RunResult> =
+            placed_any.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
         let failures = failing.iter().filter(|r| r.cut.is_none()).count();
         let mut evidence = SimulationEvidence {
             runs: n as u64,

@@ -39,10 +39,13 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
             Ok(()) => Ok(smt::check(&ob, budget.solver_ms(solver_ms))),
         };
         let (status, answer) = match outcome {
-            Err(limit) => (Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{limit}: z3 was not started"))), SmtAnswer::Unknown),
-            Ok(SmtOutcome::Inconclusive { reason }) if budget.check_time().is_err() => {
-                (Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{reason} (the run's --timeout cut z3's time)"))), SmtAnswer::Unknown)
+            Err(limit) => {
+                (Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{limit}: z3 was not started"))), SmtAnswer::Unknown)
             }
+            Ok(SmtOutcome::Inconclusive { reason }) if budget.check_time().is_err() => (
+                Status::Inconclusive(StopReason::new(StopKind::Limit, format!("{reason} (the run's --timeout cut z3's time)"))),
+                SmtAnswer::Unknown,
+            ),
             Ok(SmtOutcome::Proved) => (Status::Proved, SmtAnswer::Unsat),
             Ok(SmtOutcome::Refuted { model, explanation }) => (Status::Refuted, SmtAnswer::Sat { model, explanation }),
             Ok(SmtOutcome::Inconclusive { reason }) => {

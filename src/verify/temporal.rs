@@ -18,8 +18,8 @@ use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::{symmetry, Lasso};
-use crate::ltl::{self, Formula};
 use crate::limits::Budget;
+use crate::ltl::{self, Formula};
 use crate::plan::{Plan, Spec, Team};
 use crate::skeleton::{Composition, GlobalState, GroupView, Scope, Step};
 

@@ -6,8 +6,8 @@ use std::fmt::Write;
 use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
-    anchor, detailed, group_columns, lasso_shape, method_line, num, overall_word, place_of, place_text, policy_line, limits_line, read_lasso_against,
-    repair_sentence, why,
+    anchor, detailed, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text, policy_line,
+    read_lasso_against, repair_sentence, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;

@@ -5,8 +5,8 @@ use std::fmt::Write;
 
 use super::view::{EvidenceView, StatView};
 use super::{
-    detailed, group_columns, lasso_shape, mark, method_line, num, overall_word, place_of, place_text, policy_line, limits_line, read_lasso_against,
-    repair_sentence, why,
+    detailed, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text, policy_line,
+    read_lasso_against, repair_sentence, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};

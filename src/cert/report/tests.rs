@@ -203,12 +203,7 @@ fn sample_temporal_names_the_violating_step_and_the_repair() {
     let md = markdown(&c, &plan);
     assert!(md.contains("At step 1 (in the cycle, so again and again) the propositions {A, E, F, G} hold"), "{md}");
     assert!(md.contains("re-checked against the formula's direct semantics"));
-    assert!(
-        md.contains(
-            "| 1 (cycle starts) **violates** | T11 departs l4 -> l5 | G -> A | in E | in F | A, E, F, G |"
-        ),
-        "{md}"
-    );
+    assert!(md.contains("| 1 (cycle starts) **violates** | T11 departs l4 -> l5 | G -> A | in E | in F | A, E, F, G |"), "{md}");
     assert!(md.contains("| 0 | (start) | in G, waiting | in G, waiting | in G, waiting | G |"));
     assert!(md.contains("add a synchronization point: T11 waits in G (the 5th state of its loop)"), "{md}");
     assert!(md.contains("| T11 | `G* C G D* G A*` | `G* C G D* G* A*` |"), "{md}");
