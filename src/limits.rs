@@ -63,16 +63,6 @@ impl Budget {
         Budget::new(usize::MAX, usize::MAX, None)
     }
 
-    /// The same deadline and memory limit with another state limit.
-    pub fn with_states(self, max_states: usize) -> Budget {
-        Budget { max_states, ..self }
-    }
-
-    /// The timeout the run was given.
-    pub fn timeout(&self) -> Option<Duration> {
-        self.timeout
-    }
-
     /// `Err` when `states` exceeds the state limit, `bytes` the memory limit,
     /// or the deadline has passed (reading the clock costs some 25 ns, small
     /// beside generating a state).

@@ -959,18 +959,14 @@ mod tests {
     fn unknown_names_suggest_a_close_one() {
         let hint = |edit: fn(&mut Value)| load_with(edit).expect_err("rejected").diagnostics[0].hint.clone().unwrap_or_default();
         let rename = |v: &mut Value| {
-            let regions = v["workspace"]["regions"].as_object_mut().unwrap();
-            let a = regions.remove("A").unwrap();
-            regions.insert("Garage".into(), a);
+            rename_region(v, "A", "Garage");
             v["teams"][0]["spec"] = json!({"swarm": "G F Garage & G F B"});
             v["teams"][0]["groups"][0]["run"] = json!("Garage* B");
             v["teams"][0]["groups"][1]["run"] = json!("B* Garage");
         };
         assert!(load_with(rename).is_ok());
         let h = hint(|v| {
-            let regions = v["workspace"]["regions"].as_object_mut().unwrap();
-            let a = regions.remove("A").unwrap();
-            regions.insert("Garage".into(), a);
+            rename_region(v, "A", "Garage");
             v["teams"][0]["spec"] = json!({"swarm": "G F Garag & G F B"});
             v["teams"][0]["groups"][0]["run"] = json!("Garage* B");
             v["teams"][0]["groups"][1]["run"] = json!("B* Garage");

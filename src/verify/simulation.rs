@@ -154,7 +154,7 @@ pub fn team_obligations(
             obligation_files.push(name.clone());
             files.push((name, text));
         } else if let Some(limit) = cut {
-            let stopped = report.runs.len() - n - (report.runs.len() - placed_any.len());
+            let stopped = placed_any.len() - n;
             status = Status::Inconclusive(StopReason::new(
                 StopKind::Limit,
                 format!("{limit}: {stopped} of the {} runs were stopped before their end", report.runs.len()),
