@@ -445,6 +445,10 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
         counts(Verdict::Refuted),
         counts(Verdict::Inconclusive)
     );
+    for f in &c.findings {
+        let word = f.verdict.as_str();
+        let _ = writeln!(out, "finding on the reference (not part of the verdict): {word} {}", f.id);
+    }
     for w in &c.warnings {
         let _ = writeln!(out, "warning: {w}");
     }

@@ -103,7 +103,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
 ];
 
 /// What of `smt` the re-checker may name: the claim builders and the script writer.
-const RECHECK_SMT: &[&str] = &["obligations_for_plan_team", "write_smtlib"];
+const RECHECK_SMT: &[&str] = &["obligations_for_plan_team", "reference_findings_for_team", "write_smtlib"];
 
 /// Every `crate::<module>` a file names, with what follows it.
 fn crate_paths(code: &str) -> Vec<(String, String)> {

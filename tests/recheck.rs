@@ -210,3 +210,58 @@ fn a_statistical_verdict_above_the_certificates_threshold_is_rejected() {
     o.as_object_mut().unwrap().remove("reason");
     assert_rejected(&f, &c, "barrier/swarm/sampled/step-safe");
 }
+
+/// A shipped plan changed by `edit`, written to a temporary file and verified (barrier family only).
+fn edited_fixture(spec: &str, edit: impl Fn(&mut Value)) -> (tempfile::TempDir, Fixture) {
+    let mut plan: Value = serde_json::from_str(&std::fs::read_to_string(spec).unwrap()).unwrap();
+    edit(&mut plan);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("edited.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&plan).unwrap()).unwrap();
+    let opts = Options { samples: 2000, families: vec![swarmcheck::cert::model::Family::Barrier], ..Options::default() };
+    let (out, plan, bytes, v) = common::verify_into_temp(&path, &opts);
+    let cert = serde_json::to_value(&v.certificate).unwrap();
+    (dir, Fixture { dir: out, plan, bytes, cert })
+}
+
+#[test]
+fn half_second_periods_with_gamma_1000_refute_step_safety_and_a_tampered_script_is_rejected() {
+    let (_plan_dir, f) = edited_fixture("specs/paper-example-2-1.json", |p| {
+        p["robots"]["gamma"] = serde_json::json!(1000.0);
+        p["controller"]["dt"] = serde_json::json!(0.5);
+    });
+    let step = f.cert["obligations"].as_array().unwrap().iter().find(|o| o["id"] == "barrier/swarm/step-safe").unwrap().clone();
+    assert_eq!(step["verdict"], "refuted", "{step}");
+    let explanation = step["evidence"]["answer"]["explanation"].as_str().unwrap();
+    assert!(explanation.contains("replayed: robot at (0, 0)") && explanation.contains("< D_s = 0.15"), "{explanation}");
+    assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
+    let script = f.dir.path().join("proofs/paper-example-2-1/swarm-step-safe.smt2");
+    let text = std::fs::read_to_string(&script).unwrap();
+    std::fs::write(&script, text.replace("(* 0.5 ", "(* 0.05 ")).unwrap();
+    assert_rejected(&f, &f.cert, "barrier/swarm/step-safe");
+}
+
+#[test]
+fn a_linf_obstacle_proves_its_deployed_row_and_keeps_the_printed_row_as_a_finding() {
+    let (_plan_dir, f) = edited_fixture("specs/paper-example-1.json", |p| {
+        p["dynamic_obstacles"][0]["speed_norm"] = serde_json::json!("linf");
+    });
+    let obligations = f.cert["obligations"].as_array().unwrap();
+    let soundness = obligations.iter().find(|o| o["id"] == "barrier/swarm/obstacle-soundness/person").unwrap();
+    assert_eq!(soundness["verdict"], "proved", "{soundness}");
+    assert!(soundness["claim"].as_str().unwrap().contains("||dp||_1 beta"));
+    assert!(obligations.iter().all(|o| !o["id"].as_str().unwrap().contains("reference-row")));
+    let findings = f.cert["findings"].as_array().expect("findings");
+    assert_eq!(findings.len(), 1);
+    assert_eq!(findings[0]["id"], "barrier/swarm/reference-row/person");
+    assert_eq!(findings[0]["verdict"], "refuted");
+    assert!(findings[0]["evidence"]["answer"]["model"].is_object());
+    assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
+    // A finding flipped to proved, or dropped, does not stand.
+    let mut flipped = f.cert.clone();
+    flipped["findings"][0]["verdict"] = serde_json::json!("proved");
+    assert_rejected(&f, &flipped, "barrier/swarm/reference-row/person");
+    let mut dropped = f.cert.clone();
+    dropped.as_object_mut().unwrap().remove("findings");
+    assert_rejected(&f, &dropped, "findings list");
+}

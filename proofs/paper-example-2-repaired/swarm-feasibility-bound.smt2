@@ -1,5 +1,5 @@
 ; swarmcheck proof obligation: feasibility-bound
-; claim: For every obstacle j (static: beta = 0; dynamic: none) and every configuration with h = ||dp|| - D_s >= 0 (D_s = 0.08, gamma = 50, alpha = 0.2): b - ||dp|| beta_j >= -||dp|| alpha, and some u with ||u||_inf <= alpha satisfies (9) -dp^T u <= b - ||dp|| beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j).
+; claim: For every obstacle j (static: beta = 0; dynamic: none) and every configuration with h = ||dp|| - D_s >= 0 (D_s = 0.08, gamma = 50, alpha = 0.2): b - ||dp||_* beta_j >= -||dp||_* alpha, and some u with ||u||_inf <= alpha satisfies the deployed row -dp^T u <= b - ||dp||_* beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j, ||.||_* the dual norm of the obstacle's speed bound: ||dp||_2 for l2, which is (9), ||dp||_1 for linf).
 ; this script asserts the NEGATION of the claim: unsat means proved
 (set-option :pp.decimal true)
 (set-logic QF_NRA)

@@ -191,6 +191,12 @@ pub struct Certificate {
     pub settings: Settings,
     pub verdict: Overall,
     pub obligations: Vec<Obligation>,
+    /// Findings on the reference's method, checked with the plan's numbers
+    /// but about something the controller does not deploy (the printed row
+    /// (9) for an infinity-norm obstacle, `barrier/<team>/reference-row/<obstacle>`).
+    /// Same shape as an obligation; they never change the verdict or the exit status.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub findings: Vec<Obligation>,
     /// Warnings that do not change a verdict (e.g. `X` under asynchronous execution).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub warnings: Vec<String>,

@@ -235,7 +235,7 @@ fn plausibility(workspace: &Workspace, robots: &Robots, controller: &Controller,
         let overshoot = robots.gamma * dt.powi(3) * (2.0 * speed).powi(2);
         if overshoot > 1.0 {
             out.push(format!(
-                "gamma * dt^3 * (2 max_speed)^2 = {} * {}^3 * (2 * {})^2 = {} > 1{whose}: the discrete-time step may overshoot the barrier condition the continuous-time argument assumes; reduce dt or gamma",
+                "gamma * dt^3 * (2 max_speed)^2 = {} * {}^3 * (2 * {})^2 = {} > 1{whose}: the discrete-time step may overshoot the barrier condition the continuous-time argument assumes (barrier/<team>/step-safe decides it); reduce dt or gamma",
                 show_number(robots.gamma),
                 show_number(dt),
                 show_number(*speed),

@@ -9,7 +9,7 @@ use super::{team, RecheckIo, RecheckOutcome};
 use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence};
 use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
-use crate::plan::Plan;
+use crate::plan::{Plan, SpeedNorm};
 
 fn vec2(p: &[f64; 2]) -> Vec2 {
     Vec2::new(p[0], p[1])
@@ -24,10 +24,9 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
         Err(c) => return c,
     };
     let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
-    let regenerated = crate::smt::obligations_for_plan_team(plan, t)
-        .ok()
-        .and_then(|obs| obs.into_iter().find(|ob| ob.id_suffix == suffix))
-        .map(|ob| crate::smt::write_smtlib(&ob));
+    let mut stated = crate::smt::obligations_for_plan_team(plan, t).unwrap_or_default();
+    stated.extend(crate::smt::reference_findings_for_team(plan, t));
+    let regenerated = stated.into_iter().find(|ob| ob.id_suffix == suffix).map(|ob| crate::smt::write_smtlib(&ob));
     if regenerated.as_deref() != Some(text.as_str()) {
         return RecheckOutcome::Failed(format!("{file} is not the proof obligation the plan gives"));
     }
@@ -44,7 +43,8 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
 
 /// A refuted QP feasibility: for the first recorded configurations, each
 /// Farkas term's row is recomputed from the positions with the reference's
-/// formulas ((7) for robot neighbours, (9) for dynamic obstacles, the speed
+/// formulas ((7) for robot neighbours, the deployed row of each dynamic
+/// obstacle ((9), with `||dp||_1 beta` for a linf bound), the speed
 /// box), and the combination must prove that no input in the speed box
 /// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
 pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
@@ -93,12 +93,18 @@ struct QpGeometry<'a> {
 }
 
 impl QpGeometry<'_> {
-    /// The row of a static or moving point q for the robot at p: -dp^T u <= share b - ||dp|| beta.
-    fn pair(&self, p: Vec2, q: Vec2, safe: f64, share: f64, beta: f64) -> (Vec2, f64) {
+    /// The row of a static or moving point q for the robot at p:
+    /// -dp^T u <= share b - ||dp||_* beta, with the dual norm of the
+    /// obstacle's speed bound (`||dp||_2` for l2, `||dp||_1` for linf).
+    fn pair(&self, p: Vec2, q: Vec2, safe: f64, share: f64, beta: f64, norm: SpeedNorm) -> (Vec2, f64) {
         let dp = p - q;
         let n = dp.norm();
         let h = n - safe;
-        (-dp, share * self.gamma * h.powi(3) * n - n * beta)
+        let dual = match norm {
+            SpeedNorm::L2 => n,
+            SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
+        };
+        (-dp, share * self.gamma * h.powi(3) * n - dual * beta)
     }
 
     /// Ok(Some) when the certificate is re-derived and proves infeasibility,
@@ -119,27 +125,24 @@ impl QpGeometry<'_> {
             let (ra, rb) = (vec2(&term.a), term.b);
             let (a, b) = if kind.starts_with("Robot") {
                 let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
-                self.pair(p, *q, self.ds, 0.5, 0.0)
+                self.pair(p, *q, self.ds, 0.5, 0.0, SpeedNorm::L2)
             } else if kind.starts_with("Obstacle") {
                 let j = index().ok_or(format!("bad row {kind}"))?;
                 let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
                     return Err(format!("row {kind} names no obstacle"));
                 };
-                if ob.speed_norm != crate::plan::SpeedNorm::L2 {
-                    return Ok(None);
-                }
-                self.pair(p, *q, self.ds, 1.0, ob.max_speed)
+                self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
             } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
                 // The row of the closest point of some real segment, matching the recorded one.
                 let found = self
                     .segments
                     .iter()
-                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0))
+                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
                     .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
                 found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
             } else if kind.starts_with("Disc") {
                 let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
-                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0)
+                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
             } else if kind.contains("XMax") {
                 (Vec2::new(1.0, 0.0), self.alpha)
             } else if kind.contains("XMin") {

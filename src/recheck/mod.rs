@@ -144,6 +144,33 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
         let c = obligation(o, plan, &cert.settings.policy, env);
         items.push((o.id.clone(), c));
     }
+    // The findings on the reference: the ones the plan gives, each re-checked like an obligation.
+    let wanted: Vec<String> = if cert.settings.families.contains(&Family::Barrier) {
+        plan.teams
+            .iter()
+            .flat_map(|t| {
+                crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| format!("barrier/{}/{}", t.name, f.id_suffix))
+            })
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let listed: Vec<String> = cert.findings.iter().map(|o| o.id.clone()).collect();
+    items.push((
+        "findings list".to_string(),
+        if listed == wanted {
+            RecheckOutcome::Confirmed(format!("all {} findings on the reference the plan gives", wanted.len()))
+        } else {
+            RecheckOutcome::Failed(format!("the findings are {listed:?}, the plan gives {wanted:?}"))
+        },
+    ));
+    for o in &cert.findings {
+        if !ids.insert(o.id.clone()) {
+            items.push((o.id.clone(), RecheckOutcome::Failed("the id appears twice".into())));
+            continue;
+        }
+        items.push((o.id.clone(), obligation(o, plan, &cert.settings.policy, env)));
+    }
     RecheckReport { items }
 }
 

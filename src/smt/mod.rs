@@ -24,11 +24,13 @@ pub mod smtlib;
 pub mod solve;
 
 #[cfg(test)]
+mod step_safe_tests;
+#[cfg(test)]
 mod tests;
 
 use std::collections::BTreeMap;
 
-pub use obligations::{obligations_for_plan_team, obligations_for_team, TeamBarrierContext};
+pub use obligations::{obligations_for_plan_team, obligations_for_team, reference_findings_for_team, TeamBarrierContext};
 pub use solve::{check, z3_version};
 
 use crate::plan::SpeedNorm;
@@ -79,9 +81,10 @@ pub enum Semantics {
         safety_distance: f64,
         gamma: f64,
         alpha: f64,
-        /// (Bool variable flagging a violation, obstacle name, beta); the
-        /// static obstacles (discs, wall closest points) are `("static", 0)`.
-        obstacles: Vec<(String, String, f64)>,
+        /// (Bool variable flagging a violation, obstacle name, beta, the
+        /// norm of its speed bound); the static obstacles (discs, wall
+        /// closest points) are `("static", 0, l2)`.
+        obstacles: Vec<(String, String, f64, SpeedNorm)>,
     },
     DecentralizedSplit {
         gamma: f64,
@@ -108,6 +111,14 @@ pub enum Semantics {
         gamma: f64,
         alpha: f64,
         slots: Vec<RowSlot>,
+    },
+    /// One control period keeps every h >= 0 (`obligations::step_safe`).
+    StepSafe {
+        safety_distance: f64,
+        gamma: f64,
+        dt: f64,
+        alpha: f64,
+        cases: Vec<obligations::step_safe::StepCase>,
     },
 }
 
@@ -152,8 +163,8 @@ pub struct RowSlot {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ClaimRowKind {
-    /// A dynamic obstacle, row (9).
-    Obstacle { name: String, beta: f64 },
+    /// A dynamic obstacle with its deployed row (the dual norm of its bound).
+    Obstacle { name: String, beta: f64, norm: SpeedNorm },
     /// A robot of the same team, row (7) (must stay D_s from the other robot slots).
     Robot,
     /// A wall closest point or a disc: a static virtual agent (beta = 0).

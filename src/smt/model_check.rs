@@ -14,6 +14,7 @@
 
 use std::collections::BTreeMap;
 
+use super::obligations::step_safe::{self, StepCase, StepRowKind};
 use super::obligations::wall_closest_point::prefix;
 use super::{ClaimRowKind, ClosestPointRule, ObstacleRow, Semantics, WallCase};
 use crate::geom::{Segment, Vec2};
@@ -71,6 +72,7 @@ pub fn check_model(semantics: &Semantics, model: &BTreeMap<String, String>) -> M
             Ok(ModelCheck::NotConfirmed("u = 0 satisfies every row with h >= 0: no model can refute this claim".into()))
         }
         Semantics::JointFeasibility { safety_distance, gamma, alpha, slots } => joint(*safety_distance, *gamma, *alpha, slots, model),
+        Semantics::StepSafe { safety_distance, gamma, dt, alpha, cases } => step_safe(*safety_distance, *gamma, *dt, *alpha, cases, model),
     };
     result.unwrap_or_else(ModelCheck::NotConfirmed)
 }
@@ -84,7 +86,7 @@ fn feasibility_bound(
     d: f64,
     gamma: f64,
     alpha: f64,
-    obstacles: &[(String, String, f64)],
+    obstacles: &[(String, String, f64, SpeedNorm)],
     model: &BTreeMap<String, String>,
 ) -> Result<ModelCheck, String> {
     let (dx, dy) = (get(model, "dx")?, get(model, "dy")?);
@@ -94,19 +96,23 @@ fn feasibility_bound(
         return Ok(ModelCheck::NotConfirmed(format!("h = {h} < 0: outside the safe set")));
     }
     let tol = REL * (1.0 + n) * (1.0 + alpha + b.abs());
-    for (_, name, beta) in obstacles {
-        let rhs = b - n * beta;
-        if rhs < -n * alpha - tol {
+    for (_, name, beta, norm) in obstacles {
+        let dual = match norm {
+            SpeedNorm::L2 => n,
+            SpeedNorm::Linf => dx.abs() + dy.abs(),
+        };
+        let rhs = b - dual * beta;
+        if rhs < -dual * alpha - tol {
             return Ok(ModelCheck::Confirmed(format!(
                 "obstacle '{name}' (beta = {beta}, alpha = {alpha}): at dp = ({dx}, {dy}), \
-                 h = {h}: b - ||dp|| beta = {rhs} < -||dp|| alpha = {}",
-                -n * alpha
+                 h = {h}: b - ||dp||_* beta = {rhs} < -||dp||_* alpha = {}",
+                -dual * alpha
             )));
         }
         let best = -alpha * (dx.abs() + dy.abs());
         if best > rhs + tol {
             return Ok(ModelCheck::Confirmed(format!(
-                "obstacle '{name}' (beta = {beta}): at dp = ({dx}, {dy}) no u in the box satisfies (9): \
+                "obstacle '{name}' (beta = {beta}): at dp = ({dx}, {dy}) no u in the box satisfies its row: \
                  min -dp^T u = {best} > {rhs}"
             )));
         }
@@ -257,13 +263,19 @@ fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTree
         let n = dp.norm();
         let (_, b) = barrier(gamma, d, n);
         let c = match &s.kind {
-            ClaimRowKind::Obstacle { beta, .. } => b - n * beta,
+            ClaimRowKind::Obstacle { beta, norm, .. } => {
+                let dual = match norm {
+                    SpeedNorm::L2 => n,
+                    SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
+                };
+                b - dual * beta
+            }
             ClaimRowKind::Robot => alpha / (alpha + alpha) * b,
             ClaimRowKind::Static => b,
         };
         rows.push((-dp, c));
         let what = match &s.kind {
-            ClaimRowKind::Obstacle { name, beta } => format!("obstacle '{name}' (beta {beta})"),
+            ClaimRowKind::Obstacle { name, beta, .. } => format!("obstacle '{name}' (beta {beta})"),
             ClaimRowKind::Robot => {
                 robot_positions.push(object);
                 "robot".to_string()
@@ -307,4 +319,100 @@ fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTree
     } else {
         Ok(ModelCheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
     }
+}
+
+/// `step-safe`: the case z3's model flags must violate the linear bound at
+/// the model values, and the worst period of that case, rebuilt from the
+/// plan's numbers (the derivation in `obligations::step_safe`), must bring
+/// the true distance below the safe distance while every row and box holds.
+fn step_safe(d: f64, gamma: f64, dt: f64, alpha: f64, cases: &[StepCase], model: &BTreeMap<String, String>) -> Result<ModelCheck, String> {
+    let Some(case) = cases.iter().find(|c| model.get(&format!("{}_violates", c.var)).map(String::as_str) == Some("true")) else {
+        return Ok(ModelCheck::NotConfirmed("no case is flagged in the model".into()));
+    };
+    let val = |s: &str| get(model, &format!("{}_{s}", case.var));
+    let e = Vec2::new(val("ex")?, val("ey")?);
+    let (h, u, w) = (val("h")?, Vec2::new(val("ux")?, val("uy")?), Vec2::new(val("wx")?, val("wy")?));
+    let linear = h + dt * e.dot(&(u - w));
+    let tol = REL * (1.0 + d + h.abs() + dt * (u.norm() + w.norm()));
+    if (e.norm() - 1.0).abs() > 1e-6 || h < -tol || u.amax() > alpha * (1.0 + REL) + REL || linear >= -tol {
+        return Ok(ModelCheck::NotConfirmed(format!(
+            "case {}: the model (h = {h}, e = ({}, {}), u = ({}, {})) does not violate the bound: h + dt e^T (u - w) = {linear}",
+            case.var, e.x, e.y, u.x, u.y
+        )));
+    }
+    match worst_period(d, gamma, dt, alpha, &case.kind) {
+        Ok(text) => Ok(ModelCheck::Confirmed(format!(
+            "{}: z3's model gives h + dt e^T (u - w) = {linear:.6e} < 0 at h = {h:.6e}; {text}",
+            step_safe::describe(&case.kind)
+        ))),
+        Err(why) => Ok(ModelCheck::NotConfirmed(format!("the worst period of case {} does not replay: {why}", case.var))),
+    }
+}
+
+/// The worst period of one case (derivation steps 3 and 4): the robot at the
+/// origin, the object on the diagonal, both moving straight at each other at
+/// the largest speed the boxes and rows allow. Returns the replay in words,
+/// or why it does not leave the safe set.
+fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind) -> Result<String, String> {
+    let e = Vec2::new(1.0, 1.0) / std::f64::consts::SQRT_2;
+    let u = Vec2::new(-alpha, -alpha);
+    let obstacle_velocity = |speed: f64, norm: SpeedNorm| match norm {
+        SpeedNorm::L2 => e * speed,
+        SpeedNorm::Linf => Vec2::new(speed, speed),
+    };
+    let w = match kind {
+        StepRowKind::Static => Vec2::zeros(),
+        StepRowKind::Pair { alpha_j, .. } => Vec2::new(*alpha_j, *alpha_j),
+        StepRowKind::Obstacle { beta, norm, .. } => obstacle_velocity(*beta, *norm),
+        StepRowKind::Unsensed { speed, norm, .. } => obstacle_velocity(*speed, *norm),
+    };
+    let s = e.dot(&(w - u));
+    let n = match kind {
+        StepRowKind::Unsensed { sensing_radius, .. } => {
+            if *sensing_radius >= d + dt * s {
+                return Err(format!("R = {sensing_radius} >= D_s + dt s = {}", d + dt * s));
+            }
+            (sensing_radius + d + dt * s) / 2.0
+        }
+        _ => {
+            let h_star = (s / gamma).cbrt();
+            if h_star >= dt * s {
+                return Err(format!("h* = {h_star} >= dt s = {}: gamma dt^3 s^2 <= 1", dt * s));
+            }
+            d + (h_star + dt * s) / 2.0
+        }
+    };
+    let dp = e * n;
+    let (h, b) = barrier(gamma, d, n);
+    let slack = |lhs: f64, rhs: f64| rhs - lhs >= -REL * (1.0 + rhs.abs() + lhs.abs());
+    let rows_hold = match kind {
+        StepRowKind::Static => slack(-dp.dot(&u), b),
+        StepRowKind::Pair { alpha_j, centralized: true } => slack(-dp.dot(&u) + dp.dot(&Vec2::new(*alpha_j, *alpha_j)), b),
+        StepRowKind::Pair { alpha_j, centralized: false } => {
+            slack(-dp.dot(&u), alpha / (alpha + alpha_j) * b) && slack(dp.dot(&w), alpha_j / (alpha + alpha_j) * b)
+        }
+        StepRowKind::Obstacle { beta, norm, .. } => {
+            let dual = match norm {
+                SpeedNorm::L2 => n,
+                SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
+            };
+            slack(-dp.dot(&u), b - dual * beta)
+        }
+        StepRowKind::Unsensed { sensing_radius, .. } => n > *sensing_radius,
+    };
+    if !rows_hold {
+        return Err(format!("a row fails at h = {h}"));
+    }
+    let rel = u - w;
+    let tau = (-dp.dot(&rel) / rel.norm_squared().max(f64::MIN_POSITIVE)).clamp(0.0, dt);
+    let closest = (dp + rel * tau).norm();
+    if closest >= d * (1.0 - 1e-9) {
+        return Err(format!("the distance stays {closest} >= D_s"));
+    }
+    Ok(format!(
+        "replayed: robot at (0, 0) with input ({:.6}, {:.6}), the object at ({:.9}, {:.9}) (h = {h:.6e}) \
+         with velocity ({:.6}, {:.6}); the rows and boxes hold, and after {tau:.6} s of the {dt} s period the \
+         distance is {closest:.9} < D_s = {d}",
+        u.x, u.y, -dp.x, -dp.y, w.x, w.y
+    ))
 }

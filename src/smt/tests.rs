@@ -154,12 +154,14 @@ fn wall_rate_with_the_supporting_line_foot_is_refuted_beyond_an_end() {
 }
 
 #[test]
-fn obstacle_soundness_l2_proved_linf_refuted_on_a_diagonal() {
+fn the_reference_row_is_refuted_for_linf_on_a_diagonal_and_absent_for_l2() {
     let r = robots();
     let l2 = obstacle_soundness::build(&r, &obstacle("round", 0.5, SpeedNorm::L2));
     assert_eq!(check(&l2, TIMEOUT_MS), SmtOutcome::Proved);
-    let linf = obstacle_soundness::build(&r, &obstacle("square", 0.5, SpeedNorm::Linf));
-    assert!(linf.claim.contains("||dp||_1 beta"));
+    assert!(obstacle_soundness::reference_row(&r, &obstacle("round", 0.5, SpeedNorm::L2)).is_none());
+    let linf = obstacle_soundness::reference_row(&r, &obstacle("square", 0.5, SpeedNorm::Linf)).expect("linf differs");
+    assert_eq!(linf.id_suffix, "reference-row/square");
+    assert!(linf.claim.contains("||dp||_1 beta") && linf.claim.contains("does not deploy"));
     let outcome = check(&linf, TIMEOUT_MS);
     let (model, _) = refuted(&outcome);
     let dy = model_check::parse_value(&model["dy"]).expect("dy");
@@ -167,8 +169,13 @@ fn obstacle_soundness_l2_proved_linf_refuted_on_a_diagonal() {
 }
 
 #[test]
-fn obstacle_soundness_linf_with_the_l1_row_proved() {
-    let ob = obstacle_soundness::build_with_row(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf), ObstacleRow::L1Corrected);
+fn obstacle_soundness_proves_the_deployed_linf_row() {
+    let ob = obstacle_soundness::build(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf));
+    assert_eq!(ob.id_suffix, "obstacle-soundness/square");
+    assert_eq!(
+        ob.semantics,
+        Semantics::ObstacleSoundness { safety_distance: 0.2, gamma: 1.5, beta: 0.5, norm: SpeedNorm::Linf, row: ObstacleRow::L1Corrected }
+    );
     assert_eq!(check(&ob, TIMEOUT_MS), SmtOutcome::Proved);
 }
 
@@ -214,7 +221,7 @@ fn joint_feasibility_proved_without_dynamic_obstacles() {
 #[test]
 fn recheck_catches_tampered_models() {
     // Soundness: an obstacle velocity of 0 cannot make B negative.
-    let linf = obstacle_soundness::build(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf));
+    let linf = obstacle_soundness::reference_row(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf)).expect("linf");
     let outcome = check(&linf, TIMEOUT_MS);
     let (model, _) = refuted(&outcome);
     assert!(matches!(check_model(&linf.semantics, model), ModelCheck::Confirmed(_)));
@@ -340,7 +347,7 @@ mod differential {
         }
 
         #[test]
-        fn soundness_of_row_9_depends_only_on_the_speed_norm(
+        fn the_deployed_row_is_sound_and_the_printed_one_only_for_l2(
             d in 0.05f64..1.0,
             gamma in 0.1f64..5.0,
             beta in 0.01f64..2.0,
@@ -349,7 +356,9 @@ mod differential {
             let r = Robots { safety_distance: d, max_speed: 1.0, gamma };
             let norm = if linf { SpeedNorm::Linf } else { SpeedNorm::L2 };
             let ob = obstacle_soundness::build(&r, &obstacle("o", beta, norm));
-            let outcome = check(&ob, TIMEOUT_MS);
+            prop_assert_eq!(check(&ob, TIMEOUT_MS), SmtOutcome::Proved);
+            let printed = obstacle_soundness::build_with_row(&r, &obstacle("o", beta, norm), ObstacleRow::Paper);
+            let outcome = check(&printed, TIMEOUT_MS);
             if linf {
                 prop_assert!(matches!(outcome, SmtOutcome::Refuted { .. }), "{:?}", outcome);
             } else {

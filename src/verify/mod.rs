@@ -83,6 +83,7 @@ fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec
 #[derive(Default)]
 struct Collected {
     obligations: Vec<Obligation>,
+    findings: Vec<Obligation>,
     files: Vec<OutputFile>,
     warnings: Vec<String>,
 }
@@ -123,6 +124,9 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, fam: Family, out: &m
             for (ti, team) in plan.teams.iter().enumerate() {
                 let (o, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.obligations.extend(o);
+                out.files.extend(f);
+                let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
+                out.findings.extend(o);
                 out.files.extend(f);
                 let (mut o, f) = barrier::barrier_obligations(plan, ti, &settings);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
@@ -179,6 +183,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         },
         verdict: Certificate::overall(&out.obligations, &ran),
         obligations: out.obligations,
+        findings: out.findings,
         warnings: out.warnings,
     };
     Verification { certificate, files: out.files, timings }

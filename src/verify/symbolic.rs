@@ -15,22 +15,38 @@ use crate::smt::{self, SmtOutcome};
 /// hits it is inconclusive, never proved, and once the deadline has passed
 /// the queries are not started.
 pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
-    let mut out = Vec::new();
-    let mut files = Vec::new();
     let obs = match smt::obligations_for_plan_team(plan, team) {
         Ok(o) => o,
         Err(e) => {
-            out.push(Obligation::new(
+            let not_stated = Obligation::new(
                 format!("barrier/{}/feasibility-bound", team.name),
                 Family::Barrier,
                 "the barrier proof obligations can be stated".into(),
                 Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("{e:?}"))),
                 Method::new("SMT (z3)"),
                 Evidence::None,
-            ));
-            return (out, files);
+            );
+            return (vec![not_stated], Vec::new());
         }
     };
+    decide_all(plan, team, obs, budget, solver_ms)
+}
+
+/// The findings on the reference for `team` (`smt::reference_findings_for_team`),
+/// decided like the obligations; the caller keeps them out of the verdict.
+pub fn reference_findings(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
+    decide_all(plan, team, smt::reference_findings_for_team(plan, team), budget, solver_ms)
+}
+
+fn decide_all(
+    plan: &Plan,
+    team: &Team,
+    obs: Vec<smt::ProofObligation>,
+    budget: &Budget,
+    solver_ms: u64,
+) -> (Vec<Obligation>, Vec<OutputFile>) {
+    let mut out = Vec::new();
+    let mut files = Vec::new();
     let solver = format!("z3 {}", smt::z3_version());
     for ob in obs {
         let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id_suffix.replace('/', "-"));
@@ -62,6 +78,7 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
         let plan_path = ob
             .id_suffix
             .strip_prefix("obstacle-soundness/")
+            .or_else(|| ob.id_suffix.strip_prefix("reference-row/"))
             .and_then(|o| plan.dynamic_obstacles.iter().position(|d| d.name == o))
             .map_or_else(|| "robots".to_string(), |k| format!("dynamic_obstacles[{k}]"));
         out.push(

@@ -7,7 +7,7 @@ use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
     anchor, detailed, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, why,
+    read_lasso_against, repair_sentence, why, FINDINGS_NOTE,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
@@ -104,6 +104,12 @@ pub fn html(c: &Certificate, plan: &Plan) -> String {
     s.push('\n');
     for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
         html_section(&mut s, o, plan, &goals, k);
+    }
+    if !c.findings.is_empty() {
+        let _ = writeln!(s, "<h2>Findings on the reference</h2>\n<p class=\"muted\">{}</p>", esc(FINDINGS_NOTE));
+        for (k, o) in c.findings.iter().enumerate() {
+            html_section(&mut s, o, plan, &goals, c.obligations.len() + k);
+        }
     }
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
     s.push_str("<h2>What passed</h2>\n");

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use super::view::{EvidenceView, StatView};
 use super::{
     detailed, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, why,
+    read_lasso_against, repair_sentence, why, FINDINGS_NOTE,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};
@@ -51,6 +51,18 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     let _ = writeln!(s);
     for o in c.obligations.iter().filter(|o| detailed(o)) {
         md_section(&mut s, o, plan);
+    }
+    if !c.findings.is_empty() {
+        let _ = writeln!(
+            s,
+            "## Findings on the reference
+
+{FINDINGS_NOTE}
+"
+        );
+        for o in &c.findings {
+            md_section(&mut s, o, plan);
+        }
     }
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
     let _ = writeln!(s, "## What passed\n");

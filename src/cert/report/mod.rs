@@ -345,6 +345,11 @@ fn method_line(o: &Obligation) -> String {
     s
 }
 
+/// What the findings section is, in both renderings.
+const FINDINGS_NOTE: &str = "Statements of the reference checked with this plan's numbers about rows the \
+     controller does not deploy (the printed row (9) for an obstacle whose speed is bounded in the \
+     infinity norm; the controller uses the ||dp||_1 row, proved above). They do not change the verdict.";
+
 fn detailed(o: &Obligation) -> bool {
     matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive | Verdict::Statistical)
 }

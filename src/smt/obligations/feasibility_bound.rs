@@ -1,9 +1,11 @@
-//! `feasibility-bound`: the claim after (9) of the reference: for every
-//! obstacle j (dynamic with bound beta_j, or static with beta = 0) and every
-//! configuration in the safe set (h >= 0),
-//! (a) `b - ||dp|| beta_j >= -||dp|| alpha`, and
-//! (b) some u in the speed box `|u_x|, |u_y| <= alpha` satisfies (9),
-//! `-dp^T u <= b - ||dp|| beta_j`.
+//! `feasibility-bound`: the claim after (9) of the reference, for the rows
+//! the controller deploys: for every obstacle j (dynamic with bound beta_j,
+//! or static with beta = 0) and every configuration in the safe set (h >= 0),
+//! (a) `b - ||dp||_* beta_j >= -||dp||_* alpha`, and
+//! (b) some u in the speed box `|u_x|, |u_y| <= alpha` satisfies the
+//! deployed row `-dp^T u <= b - ||dp||_* beta_j`,
+//! where `||.||_*` is the dual norm of the obstacle's speed bound (`||dp||_2`
+//! for `l2`, which is (9) as printed; `||dp||_1` for `linf`).
 //! The reference derives (a) from its assumption `beta_j <= alpha`; here the
 //! betas are the plan's numbers, so a plan with `beta_j > alpha` refutes the
 //! claim (at h = 0: `b = 0` and `-D_s beta_j < -D_s alpha`).
@@ -18,7 +20,7 @@
 //! `h^3 n`). One Bool `violates_<k>_<name>` per obstacle names the one a model
 //! breaks.
 
-use crate::plan::{DynamicObstacle, Robots};
+use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{real, script, symbol};
 use crate::smt::{ProofObligation, Semantics, EXPECTED};
 
@@ -26,9 +28,9 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
     let d = real(robots.safety_distance);
     let g = real(robots.gamma);
     let a = real(alpha);
-    let mut list: Vec<(String, String, f64)> = vec![(symbol("violates", 0, "static"), "static".into(), 0.0)];
+    let mut list: Vec<(String, String, f64, SpeedNorm)> = vec![(symbol("violates", 0, "static"), "static".into(), 0.0, SpeedNorm::L2)];
     for (k, o) in obstacles.iter().enumerate() {
-        list.push((symbol("violates", k + 1, &o.name), o.name.clone(), o.max_speed));
+        list.push((symbol("violates", k + 1, &o.name), o.name.clone(), o.max_speed, o.speed_norm));
     }
     let mut body = String::new();
     body.push_str("(declare-fun dx () Real)\n(declare-fun dy () Real)\n(declare-fun n () Real)\n");
@@ -37,8 +39,13 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
     body.push_str(&format!("(define-fun h () Real (- n {d}))\n"));
     body.push_str(&format!("(define-fun b () Real (* {g} h h h n))\n"));
     body.push_str("(assert (>= h 0.0))\n");
-    for (var, _, beta) in &list {
-        let rhs = format!("(- b (* n {}))", real(*beta));
+    for (var, _, beta, norm) in &list {
+        // The dual norm of dp in the sector 0 <= dy <= dx.
+        let dual = match norm {
+            SpeedNorm::L2 => "n",
+            SpeedNorm::Linf => "(+ dx dy)",
+        };
+        let rhs = format!("(- b (* {dual} {}))", real(*beta));
         let mut vertices = Vec::new();
         for sx in [1.0, -1.0] {
             for sy in [1.0, -1.0] {
@@ -46,16 +53,28 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
             }
         }
         body.push_str(&format!("(declare-fun {var} () Bool)\n"));
-        body.push_str(&format!("(assert (= {var} (or (< {rhs} (- (* n {a}))) (and {}))))\n", vertices.join(" ")));
+        body.push_str(&format!("(assert (= {var} (or (< {rhs} (- (* {dual} {a}))) (and {}))))\n", vertices.join(" ")));
     }
-    let vars: Vec<&str> = list.iter().map(|(v, _, _)| v.as_str()).collect();
+    let vars: Vec<&str> = list.iter().map(|(v, _, _, _)| v.as_str()).collect();
     body.push_str(&format!("(assert (or {}))\n", vars.join(" ")));
-    let betas: Vec<String> = list.iter().skip(1).map(|(_, name, beta)| format!("{name}: beta = {beta}")).collect();
+    let betas: Vec<String> = list
+        .iter()
+        .skip(1)
+        .map(|(_, name, beta, norm)| {
+            let word = match norm {
+                SpeedNorm::L2 => "l2",
+                SpeedNorm::Linf => "linf",
+            };
+            format!("{name}: beta = {beta}, {word}")
+        })
+        .collect();
     let claim = format!(
         "For every obstacle j (static: beta = 0; dynamic: {}) and every configuration with \
          h = ||dp|| - D_s >= 0 (D_s = {}, gamma = {}, alpha = {alpha}): \
-         b - ||dp|| beta_j >= -||dp|| alpha, and some u with ||u||_inf <= alpha satisfies (9) \
-         -dp^T u <= b - ||dp|| beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j).",
+         b - ||dp||_* beta_j >= -||dp||_* alpha, and some u with ||u||_inf <= alpha satisfies the \
+         deployed row -dp^T u <= b - ||dp||_* beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j, \
+         ||.||_* the dual norm of the obstacle's speed bound: ||dp||_2 for l2, which is (9), \
+         ||dp||_1 for linf).",
         if betas.is_empty() { "none".to_string() } else { betas.join(", ") },
         robots.safety_distance,
         robots.gamma

@@ -10,16 +10,20 @@
 //! generically in `n = ||dp|| >= D_s`; the step "each row holds at u = 0, so
 //! all hold" is this comment's, not z3's.
 //!
+//! Obstacle rows are the deployed ones: `-dp^T u <= b - ||dp||_* beta` with
+//! the dual norm of the obstacle's bound (`||dp||_2` for l2, `||dp||_1` for
+//! linf).
+//!
 //! Some beta > 0: the claim is a universal over configurations of an
 //! existential over u. Its negation is made quantifier free with Farkas'
 //! lemma: the system `a_k^T u <= c_k` is infeasible iff some `y >= 0` has
 //! `sum y_k a_k = 0` and `sum y_k c_k < 0` (scaled to `<= -1`); the box gives
 //! four more rows with multipliers `z`. Further reductions:
 //! - h = 0 for every row without loss: dividing a row by `||dp|| > 0` gives
-//!   `-e^T u <= gamma h^3 - beta` (or `c gamma h^3`) with e the unit
+//!   `-e^T u <= gamma h^3 - beta ||e||_*` (or `c gamma h^3`) with e the unit
 //!   direction; moving the object along e to h = 0 only shrinks the half-plane,
 //!   so an infeasible configuration stays infeasible. Each row is then
-//!   `-e_k^T u <= -beta_k` with `e_k` a unit vector (a variable).
+//!   `-e_k^T u <= -beta_k ||e_k||_*` with `e_k` a unit vector (a variable).
 //! - Helly in the plane: an infeasible system has an infeasible subsystem of
 //!   at most 3 rows, so at most 3 slots per static kind are needed. At h = 0
 //!   a robot row (7) and a wall/disc row are the same homogeneous half-plane
@@ -28,9 +32,9 @@
 //!   3 (at most robot_count - 1) robot slots, each kept `D_s` from the others
 //!   (`||e_k - e_l|| >= 1`), so a model is a realizable configuration. At
 //!   most 3 obstacle rows take part too, and replacing an obstacle by a
-//!   faster one only shrinks its half-plane, so one slot for each of the 3
-//!   fastest obstacles stands for every choice: the script has at most 6
-//!   slots whatever the number of obstacles.
+//!   faster one with the same norm only shrinks its half-plane, so one slot
+//!   for each of the 3 fastest obstacles of each norm stands for every
+//!   choice: the script has at most 9 slots whatever the number of obstacles.
 //! - The square's symmetries fix the first slot in `0 <= e_y <= e_x`.
 //!
 //! A model is a configuration (object k at `-D_s e_k` from the robot) with a
@@ -42,7 +46,7 @@
 //! plan's map: a refutation says the rows can conflict next to some wall.
 
 use super::TeamBarrierContext;
-use crate::plan::{DynamicObstacle, Robots};
+use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{comment_text, real, script, symbol};
 use crate::smt::{ClaimRowKind, ProofObligation, RowSlot, Semantics, EXPECTED};
 
@@ -53,15 +57,23 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
     if obstacles.iter().all(|o| o.max_speed <= 0.0) {
         return build_static(robots, alpha);
     }
-    // Helly: at most 3 obstacle rows take part; faster obstacles only shrink
-    // their half-planes, so the 3 fastest (ties: plan order) stand for all.
-    let mut fastest: Vec<(usize, &DynamicObstacle)> = obstacles.iter().enumerate().collect();
-    fastest.sort_by(|(i, a), (j, b)| b.max_speed.total_cmp(&a.max_speed).then(i.cmp(j)));
-    fastest.truncate(3);
+    // Helly: at most 3 obstacle rows take part; of two obstacles with the
+    // same norm the faster one's half-plane is smaller, so the 3 fastest of
+    // each norm (ties: plan order) stand for all.
+    let mut fastest: Vec<(usize, &DynamicObstacle)> = Vec::new();
+    for norm in [SpeedNorm::L2, SpeedNorm::Linf] {
+        let mut same: Vec<(usize, &DynamicObstacle)> = obstacles.iter().enumerate().filter(|(_, o)| o.speed_norm == norm).collect();
+        same.sort_by(|(i, a), (j, b)| b.max_speed.total_cmp(&a.max_speed).then(i.cmp(j)));
+        same.truncate(3);
+        fastest.extend(same);
+    }
     fastest.sort_by_key(|(i, _)| *i);
     let mut slots = Vec::new();
     for (k, o) in fastest {
-        slots.push(RowSlot { var: symbol("obs", k, &o.name), kind: ClaimRowKind::Obstacle { name: o.name.clone(), beta: o.max_speed } });
+        slots.push(RowSlot {
+            var: symbol("obs", k, &o.name),
+            kind: ClaimRowKind::Obstacle { name: o.name.clone(), beta: o.max_speed, norm: o.speed_norm },
+        });
     }
     for k in 0..robot_slots {
         slots.push(RowSlot { var: format!("robot_{k}"), kind: ClaimRowKind::Robot });
@@ -86,8 +98,13 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
         }
         sum_x.push(format!("(- (* {y} {ex}))"));
         sum_y.push(format!("(- (* {y} {ey}))"));
-        if let ClaimRowKind::Obstacle { beta, .. } = &s.kind {
-            sum_c.push(format!("(- (* {y} {}))", real(*beta)));
+        match &s.kind {
+            ClaimRowKind::Obstacle { beta, norm: SpeedNorm::L2, .. } => sum_c.push(format!("(- (* {y} {}))", real(*beta))),
+            // The deployed row of a linf obstacle: -e^T u <= -beta ||e||_1 at h = 0.
+            ClaimRowKind::Obstacle { beta, norm: SpeedNorm::Linf, .. } => {
+                sum_c.push(format!("(- (* {y} {} (+ (ite (>= {ex} 0.0) {ex} (- {ex})) (ite (>= {ey} 0.0) {ey} (- {ey})))))", real(*beta)))
+            }
+            _ => {}
         }
     }
     let robots_v: Vec<&RowSlot> = slots.iter().filter(|s| s.kind == ClaimRowKind::Robot).collect();

@@ -1,7 +1,9 @@
 //! Builders of the barrier proof obligations of one team, one file per claim,
 //! and [`obligations_for_team`], which lists them in the certificate's fixed
 //! order (`feasibility-bound`, `decentralized-split`, `wall-closest-point`,
-//! `obstacle-soundness/<obstacle>` in plan order, `joint-feasibility`).
+//! `obstacle-soundness/<obstacle>` in plan order, `joint-feasibility`), and
+//! [`obligations_for_plan_team`], which adds the cross-team splits and
+//! `step-safe` (it needs the plan's controller and its other teams).
 //!
 //! Conventions shared by every script: robot i sits at the origin (the claims
 //! are invariant under translation), `dp = p_i - p_j` (the sign under which
@@ -15,6 +17,7 @@ pub mod decentralized_split;
 pub mod feasibility_bound;
 pub mod joint_feasibility;
 pub mod obstacle_soundness;
+pub mod step_safe;
 pub mod wall_closest_point;
 
 use super::smtlib::finite;
@@ -44,7 +47,32 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
         })
         .collect();
     obs.splice(at..at, cross);
+    finite(plan.controller.dt, "controller.dt")?;
+    let mut neighbour_speeds: Vec<f64> = Vec::new();
+    let others = plan.teams.iter().filter(|o| o.name != team.name).map(|o| o.max_speed);
+    for a in (context.robot_count >= 2).then_some(team.max_speed).into_iter().chain(others) {
+        if !neighbour_speeds.iter().any(|b| b.to_bits() == a.to_bits()) {
+            neighbour_speeds.push(a);
+        }
+    }
+    let step = step_safe::StepContext {
+        dt: plan.controller.dt,
+        mode: plan.controller.mode,
+        sensing_radius: plan.controller.sensing_radius,
+        alpha: team.max_speed,
+        neighbour_speeds,
+    };
+    obs.push(step_safe::build(&plan.robots, &step, &plan.dynamic_obstacles));
     Ok(obs)
+}
+
+/// Findings on the reference's method for one team, checked with the plan's
+/// numbers but about rows the controller does not deploy: for each
+/// obstacle whose deployed row differs from the printed (9) (the `linf`
+/// ones), `reference-row/<obstacle>`. They go into the certificate's
+/// `findings`, never into its verdict.
+pub fn reference_findings_for_team(plan: &Plan, _team: &Team) -> Vec<ProofObligation> {
+    plan.dynamic_obstacles.iter().filter_map(|o| obstacle_soundness::reference_row(&plan.robots, o)).collect()
 }
 
 /// What else of the plan the team-level claims depend on.

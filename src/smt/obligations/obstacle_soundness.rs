@@ -1,13 +1,15 @@
-//! `obstacle-soundness/<obstacle>`: row (9) of the reference,
-//! `-dp^T u_i <= b - ||dp||_2 beta`, guarantees `B_ij >= 0` (5) with
-//! `u_j = v_j` for EVERY obstacle velocity the plan allows: `||v_j||_2 <= beta`
-//! (`speed_norm: l2`) or `|v_x|, |v_y| <= beta` (`speed_norm: linf`).
+//! `obstacle-soundness/<obstacle>`: the obstacle row the controller deploys,
+//! `-dp^T u_i <= b - ||dp||_* beta` with the dual norm of the obstacle's
+//! speed bound, guarantees `B_ij >= 0` (5) with `u_j = v_j` for EVERY
+//! obstacle velocity the plan allows: `||v_j||_2 <= beta` (`speed_norm: l2`,
+//! dual `||dp||_2`: row (9) as printed) or `|v_x|, |v_y| <= beta`
+//! (`speed_norm: linf`, dual `||dp||_1`, [`ObstacleRow::L1Corrected`]).
 //!
-//! For l2 this holds: `dp^T v_j <= ||dp|| beta` (Cauchy-Schwarz). For linf
-//! it does not: `max dp^T v_j = ||dp||_1 beta`, up to `sqrt 2 ||dp|| beta` on a
-//! diagonal, so the obstacle can close in faster than (9) allows for. The
-//! sound row for linf is `-dp^T u_i <= b - ||dp||_1 beta`
-//! ([`ObstacleRow::L1Corrected`]), which the tests prove.
+//! `reference-row/<obstacle>` (a finding on the reference, for linf
+//! obstacles only, where the two rows differ): the row as printed,
+//! `-dp^T u_i <= b - ||dp||_2 beta`, with a linf bound. It does not hold:
+//! `max dp^T v_j = ||dp||_1 beta`, up to `sqrt 2 ||dp|| beta` on a diagonal,
+//! so the obstacle can close in faster than the printed row allows for.
 //!
 //! Reduction so that z3 terminates: robot i at the origin, configurations in
 //! the safe set (h >= 0), inputs unrestricted (no speed box needed). For l2
@@ -20,12 +22,34 @@ use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{comment_text, real, script};
 use crate::smt::{ObstacleRow, ProofObligation, Semantics, EXPECTED};
 
-/// The obligation for row (9) as the reference prints it.
-pub fn build(robots: &Robots, obstacle: &DynamicObstacle) -> ProofObligation {
-    build_with_row(robots, obstacle, ObstacleRow::Paper)
+/// The row the controller deploys for an obstacle with this norm (see
+/// `crate::barrier::constraints::obstacle_row`).
+pub fn deployed_row(norm: SpeedNorm) -> ObstacleRow {
+    match norm {
+        SpeedNorm::L2 => ObstacleRow::Paper,
+        SpeedNorm::Linf => ObstacleRow::L1Corrected,
+    }
 }
 
+/// `obstacle-soundness/<obstacle>`: the deployed row.
+pub fn build(robots: &Robots, obstacle: &DynamicObstacle) -> ProofObligation {
+    build_with_row(robots, obstacle, deployed_row(obstacle.speed_norm))
+}
+
+/// `reference-row/<obstacle>`: the row as the reference prints it, for an
+/// obstacle whose deployed row differs from it (`None` for l2).
+pub fn reference_row(robots: &Robots, obstacle: &DynamicObstacle) -> Option<ProofObligation> {
+    if deployed_row(obstacle.speed_norm) == ObstacleRow::Paper {
+        return None;
+    }
+    Some(build_with_row(robots, obstacle, ObstacleRow::Paper))
+}
+
+/// The claim for `row`: `obstacle-soundness/<obstacle>` when it is the
+/// deployed row, `reference-row/<obstacle>` otherwise.
 pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: ObstacleRow) -> ProofObligation {
+    let kind = if row == deployed_row(obstacle.speed_norm) { "obstacle-soundness" } else { "reference-row" };
+    let id = format!("{kind}/{}", obstacle.name);
     let d = real(robots.safety_distance);
     let g = real(robots.gamma);
     let beta = real(obstacle.max_speed);
@@ -64,9 +88,11 @@ pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: Obstacle
     };
     let advice = match (obstacle.speed_norm, row) {
         (SpeedNorm::Linf, ObstacleRow::Paper) => {
-            " (For an infinity-norm speed bound the sound row is -dp^T u <= b - ||dp||_1 beta, \
-             since max over the box of dp^T v is ||dp||_1 beta.)"
+            " This is the reference's printed row, which the controller does not deploy for an \
+             infinity-norm bound: it uses -dp^T u <= b - ||dp||_1 beta, since max over the box of \
+             dp^T v is ||dp||_1 beta."
         }
+        (SpeedNorm::Linf, ObstacleRow::L1Corrected) => " This is the row the controller deploys for an infinity-norm bound.",
         _ => "",
     };
     let claim = format!(
@@ -79,8 +105,8 @@ pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: Obstacle
         robots.gamma
     );
     ProofObligation {
-        id_suffix: format!("obstacle-soundness/{}", obstacle.name),
-        smtlib: script(&format!("obstacle-soundness/{}", obstacle.name), &claim, "QF_NRA", &body),
+        smtlib: script(&id, &claim, "QF_NRA", &body),
+        id_suffix: id,
         claim,
         expected: EXPECTED,
         semantics: Semantics::ObstacleSoundness {

@@ -1,0 +1,28 @@
+; swarmcheck proof obligation: step-safe
+; claim: One control period of dt = 0.02 s with the input held constant keeps every barrier h >= 0 at every instant, for any input in the speed box (alpha = 0.2) that satisfies the deployed rows (gamma = 50, D_s = 0.15), whatever the neighbours and obstacles do within their own bounds; row kinds: walls, region edges and discs (beta = 0); robot neighbours with alpha_j = 0.2, rows (7)/(8) with the alpha_i/(alpha_i+alpha_j) split.
+; this script asserts the NEGATION of the claim: unsat means proved
+(set-option :pp.decimal true)
+(set-logic QF_NRA)
+(declare-fun static_ex () Real)
+(declare-fun static_ey () Real)
+(declare-fun static_h () Real)
+(declare-fun static_ux () Real)
+(declare-fun static_uy () Real)
+(declare-fun static_wx () Real)
+(declare-fun static_wy () Real)
+(declare-fun static_violates () Bool)
+; case walls, region edges and discs (beta = 0)
+(assert (= static_violates (and (= (+ (* static_ex static_ex) (* static_ey static_ey)) 1.0) (<= 0.0 static_ey) (<= static_ey static_ex) (>= static_h 0.0) (<= (- 0.2) static_ux 0.2) (<= (- 0.2) static_uy 0.2) (= static_wx 0.0) (= static_wy 0.0) (<= (- (+ (* static_ex static_ux) (* static_ey static_uy))) (* 50.0 static_h static_h static_h)) (< (+ static_h (* 0.02 (- (+ (* static_ex static_ux) (* static_ey static_uy)) (+ (* static_ex static_wx) (* static_ey static_wy))))) 0.0))))
+(declare-fun pair_0_ex () Real)
+(declare-fun pair_0_ey () Real)
+(declare-fun pair_0_h () Real)
+(declare-fun pair_0_ux () Real)
+(declare-fun pair_0_uy () Real)
+(declare-fun pair_0_wx () Real)
+(declare-fun pair_0_wy () Real)
+(declare-fun pair_0_violates () Bool)
+; case robot neighbours with alpha_j = 0.2, rows (7)/(8) with the alpha_i/(alpha_i+alpha_j) split
+(assert (= pair_0_violates (and (= (+ (* pair_0_ex pair_0_ex) (* pair_0_ey pair_0_ey)) 1.0) (<= 0.0 pair_0_ey) (<= pair_0_ey pair_0_ex) (>= pair_0_h 0.0) (<= (- 0.2) pair_0_ux 0.2) (<= (- 0.2) pair_0_uy 0.2) (<= (- 0.2) pair_0_wx 0.2) (<= (- 0.2) pair_0_wy 0.2) (<= (- (+ (* pair_0_ex pair_0_ux) (* pair_0_ey pair_0_uy))) (* (/ 0.2 (+ 0.2 0.2)) (* 50.0 pair_0_h pair_0_h pair_0_h))) (<= (+ (* pair_0_ex pair_0_wx) (* pair_0_ey pair_0_wy)) (* (/ 0.2 (+ 0.2 0.2)) (* 50.0 pair_0_h pair_0_h pair_0_h))) (< (+ pair_0_h (* 0.02 (- (+ (* pair_0_ex pair_0_ux) (* pair_0_ey pair_0_uy)) (+ (* pair_0_ex pair_0_wx) (* pair_0_ey pair_0_wy))))) 0.0))))
+(assert (or static_violates pair_0_violates))
+(check-sat)
+(get-model)
