@@ -265,3 +265,32 @@ fn a_linf_obstacle_proves_its_deployed_row_and_keeps_the_printed_row_as_a_findin
     dropped.as_object_mut().unwrap().remove("findings");
     assert_rejected(&f, &dropped, "findings list");
 }
+
+#[test]
+fn a_joint_infeasibility_of_a_centralized_team_is_certified_and_a_forged_certificate_is_rejected() {
+    // Example 2 (centralized) with a person: some samples are infeasible only jointly.
+    let (_plan_dir, f) = edited_fixture("specs/paper-example-2.json", |p| {
+        p["dynamic_obstacles"] = serde_json::json!([{ "name": "person", "max_speed": 0.15 }]);
+    });
+    let feasible = f.cert["obligations"].as_array().unwrap().iter().find(|o| o["id"] == "barrier/swarm/sampled/feasible").unwrap().clone();
+    assert_eq!(feasible["verdict"], "refuted");
+    assert_eq!(feasible["evidence"]["undecided"], 0, "every sample decided: {feasible}");
+    let path = f.dir.path().join("counterexamples/paper-example-2/barrier-swarm-sampled-feasible.json");
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let k = doc["configurations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .position(|c| c.get("joint_farkas").is_some())
+        .expect("a joint certificate is listed");
+    assert!(doc["configurations"][k]["joint_farkas"]["terms"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|t| t["row"].as_str().unwrap().starts_with("Pair")));
+    assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
+    // Without its pair rows the combination proves nothing.
+    doc["configurations"][k]["joint_farkas"]["terms"].as_array_mut().unwrap().retain(|t| !t["row"].as_str().unwrap().starts_with("Pair"));
+    std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    assert_rejected(&f, &f.cert, "barrier/swarm/sampled/feasible");
+}

@@ -99,6 +99,10 @@ pub struct CentralizedOutcome {
     pub iterations: u32,
     /// Number of constraint rows passed to the solver (boxes included).
     pub solver_rows: usize,
+    /// Clarabel's dual multipliers of `problem.rows` (boxes left out): the
+    /// candidate Farkas certificate when it claims infeasibility, which
+    /// [`crate::barrier::joint_farkas::JointFarkas`] verifies itself.
+    pub dual: Vec<f64>,
 }
 
 impl CentralizedOutcome {
@@ -130,14 +134,18 @@ fn csc(m: usize, n: usize, entries: Vec<(usize, usize, f64)>) -> CscMatrix<f64> 
     CscMatrix::new_from_triplets(m, n, i, j, v)
 }
 
-fn run(n: usize, q: Vec<f64>, a: CscMatrix<f64>, b: Vec<f64>) -> Result<(ClarabelStatus, Vec<f64>, u32), QpInputError> {
+/// Status, primal `x`, dual `z` (one multiplier per constraint row; on a
+/// primal-infeasibility claim, clarabel's certificate), iterations.
+type RunResult = (ClarabelStatus, Vec<f64>, Vec<f64>, u32);
+
+fn run(n: usize, q: Vec<f64>, a: CscMatrix<f64>, b: Vec<f64>) -> Result<RunResult, QpInputError> {
     let p = CscMatrix::new(n, n, (0..=n).collect(), (0..n).collect(), vec![2.0; n]);
     let cones = [SupportedConeT::NonnegativeConeT(b.len())];
     let mut solver =
         DefaultSolver::new(&p, &q, &a, &b, &cones, settings()).map_err(|e| QpInputError::SolverRejected { message: e.to_string() })?;
     solver.solve();
     let s = &solver.solution;
-    Ok((ClarabelStatus::from_solver(s.status), s.x.clone(), s.iterations))
+    Ok((ClarabelStatus::from_solver(s.status), s.x.clone(), s.z.clone(), s.iterations))
 }
 
 /// The 2-variable QP `min ||u - u_hat||^2` s.t. `rows`, `|u|_inf <= alpha`.
@@ -159,7 +167,7 @@ pub fn solve_clarabel(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ClarabelO
     }
     let a = csc(all.len(), 2, entries);
     let b = all.iter().map(|r| r.b).collect();
-    let (status, x, iterations) = run(2, vec![-2.0 * u_hat.x, -2.0 * u_hat.y], a, b)?;
+    let (status, x, _, iterations) = run(2, vec![-2.0 * u_hat.x, -2.0 * u_hat.y], a, b)?;
     let u = match x.as_slice() {
         [ux, uy] => Vec2::new(*ux, *uy),
         _ => Vec2::new(f64::NAN, f64::NAN),
@@ -207,8 +215,9 @@ pub fn solve_centralized(problem: &CentralizedProblem) -> Result<CentralizedOutc
     let m = b.len();
     let a = csc(m, 2 * n, entries);
     let q = problem.u_hat.iter().flat_map(|u| [-2.0 * u.x, -2.0 * u.y]).collect();
-    let (status, x, iterations) = run(2 * n, q, a, b)?;
+    let (status, x, z, iterations) = run(2 * n, q, a, b)?;
     let u: Vec<Vec2> = x.chunks_exact(2).map(|c| Vec2::new(c[0], c[1])).collect();
     let v = if u.len() == n && u.iter().all(|v| finite(*v)) { joint_max_relative_violation(problem, &u) } else { f64::INFINITY };
-    Ok(CentralizedOutcome { status, u, max_relative_violation: v, iterations, solver_rows: m })
+    let dual = z.get(..problem.rows.len()).map(<[f64]>::to_vec).unwrap_or_default();
+    Ok(CentralizedOutcome { status, u, max_relative_violation: v, iterations, solver_rows: m, dual })
 }

@@ -24,7 +24,10 @@
 //! - `region-invariant`: after the step every robot is `>= D_s` from its
 //!   virtual walls and strictly inside none of its forbidden regions;
 //! - `nominal-kept`: robots whose nominal input satisfies every row get it
-//!   back unchanged (exactly for the exact solver, within 1e-6 for clarabel).
+//!   back unchanged (exactly for the exact solver, within 1e-6 for clarabel);
+//!   in a centralized team, every robot of a group of coupled robots whose
+//!   rows all hold at the nominal inputs (see `kept_groups`), so the check
+//!   applies even when some other robot of the team must deviate.
 //!
 //! Margins (smaller is worse, negative is a violation): feasible: the
 //! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
@@ -49,6 +52,7 @@ use super::constraints::{
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::depth::chebyshev_depth;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
+use super::joint_farkas::JointFarkas;
 use super::sampling::worst_obstacle_distance;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::plan::{ControllerMode, Disc, Plan, SpeedNorm};
@@ -205,6 +209,9 @@ pub struct Evaluation {
     pub nominal: Vec<Vec2>,
     /// Robots whose QP is proved infeasible, with the verifying certificate.
     pub certificates: Vec<(usize, FarkasCertificate)>,
+    /// A centralized team whose joint QP is proved infeasible while no
+    /// robot's own rows are: the verifying certificate over all rows.
+    pub joint_certificate: Option<JointFarkas>,
     /// Deadlock precondition: input almost zero, nominal not, away from the goal.
     pub stopped: Vec<usize>,
     /// A static wall or disc cuts the straight segment from the robot to its goal,
@@ -410,20 +417,28 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
         ControllerMode::Decentralized => scene.solve_decentralized(solver, &mut checks),
         ControllerMode::Centralized => scene.solve_centralized(solver, &mut checks),
     };
-    let Solved { inputs, feasible, nominal_checked, certificates } = solved;
+    let Solved { inputs, feasible, nominal_checked, certificates, joint_certificate } = solved;
     if !feasible {
         for ch in &mut checks[1..] {
             *ch = PropertyCheck::not_checked();
         }
         mark_undecided(&mut checks);
-        return Evaluation { checks, inputs, nominal: scene.nominal, certificates, stopped: Vec::new(), wall_blocked: Vec::new() };
+        return Evaluation {
+            checks,
+            inputs,
+            nominal: scene.nominal,
+            certificates,
+            joint_certificate,
+            stopped: Vec::new(),
+            wall_blocked: Vec::new(),
+        };
     }
     if !nominal_checked {
         checks[4] = PropertyCheck::not_checked();
     }
     scene.one_step(&inputs, &mut checks);
     let (stopped, wall_blocked) = scene.deadlock_preconditions(&inputs);
-    Evaluation { checks, inputs, nominal: scene.nominal, certificates, stopped, wall_blocked }
+    Evaluation { checks, inputs, nominal: scene.nominal, certificates, joint_certificate, stopped, wall_blocked }
 }
 
 /// `feasible` is undecided unless something already decided it.
@@ -458,6 +473,7 @@ struct Solved {
     feasible: bool,
     nominal_checked: bool,
     certificates: Vec<(usize, FarkasCertificate)>,
+    joint_certificate: Option<JointFarkas>,
 }
 
 impl<'a> Scene<'a> {
@@ -542,37 +558,53 @@ impl<'a> Scene<'a> {
             }
             inputs[i] = u;
         }
-        Solved { inputs, feasible, nominal_checked, certificates }
+        Solved { inputs, feasible, nominal_checked, certificates, joint_certificate: None }
     }
 
     /// The joint 2N-variable QP (6): block-wise (primary) or clarabel on the
-    /// whole (re-check), every input re-checked against every unpruned row.
-    /// Infeasibility is shown only when some robot's own rows are infeasible.
+    /// whole (re-check, and when the blocks fail), every input re-checked
+    /// against every unpruned row. Infeasibility is shown by some robot's own
+    /// rows (exact 2-variable certificate) or by a verified certificate over
+    /// all rows and boxes (`joint_farkas`).
     fn solve_centralized(&self, solver: Solver, checks: &mut [PropertyCheck; 5]) -> Solved {
         let (c, p, alpha, n) = (self.c, &self.model.params, self.alpha, self.n);
         let env = Environment { obstacles: &self.states, walls: &self.model.walls, discs: &self.model.discs };
         let segs: Vec<&[Segment]> = self.frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
         let problem = centralized_problem(&c.robots, &self.alphas, &self.nominal, &env, &segs, p);
-        let outcome = match solver {
+        // Block-wise first (primary); the undivided problem with clarabel when
+        // that fails and always for the re-check. Its multipliers are the
+        // candidate joint certificate when it claims infeasibility.
+        let blocks = match solver {
             Solver::Primary => match solve_by_blocks(&problem) {
                 BlockOutcome::Solved { u } => Some(u),
                 _ => None,
             },
-            Solver::Recheck => match solve_centralized(&problem) {
-                Ok(o) if o.accepted() => Some(o.u),
-                _ => None,
+            Solver::Recheck => None,
+        };
+        let (outcome, whole) = match blocks {
+            Some(u) => (Some(u), None),
+            None => match solve_centralized(&problem) {
+                Ok(o) if o.accepted() => (Some(o.u), None),
+                Ok(o) => (None, Some(o)),
+                Err(_) => (None, None),
             },
         };
         let Some(inputs) = outcome else {
-            // Proof of infeasibility: some robot's own rows (a subset of the joint rows).
+            // Proof of infeasibility: some robot's own rows (a subset of the
+            // joint rows), else a certificate over all rows.
             let mut certificates = Vec::new();
             for (i, rows) in self.pruned.iter().enumerate() {
                 if let Ok(ExactOutcome::Infeasible { certificate }) = solve_exact(rows, alpha, self.nominal[i]) {
                     certificates.push((i, certificate));
                 }
             }
-            checks[0].status = if certificates.is_empty() { PropertyStatus::Undecided } else { PropertyStatus::Fails };
-            return Solved { inputs: vec![Vec2::zeros(); n], feasible: false, nominal_checked: false, certificates };
+            let joint_certificate = match (&whole, certificates.is_empty()) {
+                (Some(o), true) if o.status.claims_infeasible() => JointFarkas::from_dual(&problem, &o.dual).filter(JointFarkas::verifies),
+                _ => None,
+            };
+            let proved = !certificates.is_empty() || joint_certificate.is_some();
+            checks[0].status = if proved { PropertyStatus::Fails } else { PropertyStatus::Undecided };
+            return Solved { inputs: vec![Vec2::zeros(); n], feasible: false, nominal_checked: false, certificates, joint_certificate };
         };
         // Re-check against every unpruned row: pairs (6) for all pairs, own rows, boxes.
         let full = full_centralized_rows(c, &self.all_rows, p);
@@ -588,18 +620,16 @@ impl<'a> Scene<'a> {
                 checks[1].status = PropertyStatus::Fails;
             }
         }
-        let nominal = &self.nominal;
-        let nominal_safe = full.iter().all(|r| r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3);
-        if nominal_safe {
-            for i in 0..n {
-                let dev = (inputs[i] - nominal[i]).norm();
-                checks[4].observe(-dev, i);
-                if !(dev <= 1e-6) {
-                    checks[4].status = PropertyStatus::Fails;
-                }
+        // nominal-kept, per group of coupled robots (see `kept_groups`).
+        let kept = kept_groups(&problem, &full, &self.nominal);
+        for i in (0..n).filter(|&i| kept[i]) {
+            let dev = (inputs[i] - self.nominal[i]).norm();
+            checks[4].observe(-dev, i);
+            if !(dev <= 1e-6) {
+                checks[4].status = PropertyStatus::Fails;
             }
         }
-        Solved { inputs, feasible: true, nominal_checked: nominal_safe, certificates: Vec::new() }
+        Solved { inputs, feasible: true, nominal_checked: kept.contains(&true), certificates: Vec::new(), joint_certificate: None }
     }
 
     /// One control period with `inputs`: `step-safe` (robots, the worst
@@ -681,6 +711,43 @@ impl<'a> Scene<'a> {
 /// pair rows (6) appear under both robots.
 type FullRow = (usize, Vec2, Option<(usize, Vec2)>, f64);
 
+/// The robots of a centralized team whose nominal input the QP must keep.
+/// The objective is separable and, after pruning, a row couples at most the
+/// two robots of a pair row that can be active, so the QP splits exactly into
+/// the connected components of those pairs (`decomposed_qp`); a component
+/// whose every row (own rows, its pairs, boxes: the nominal is clipped to the
+/// box, and pruned pairs hold for every input in the box) holds at the
+/// nominal inputs has the nominal inputs as its unique optimum. Every robot
+/// of such a component is marked.
+fn kept_groups(problem: &super::constraints::CentralizedProblem, full: &[FullRow], nominal: &[Vec2]) -> Vec<bool> {
+    let n = nominal.len();
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(p: &mut [usize], mut x: usize) -> usize {
+        while p[x] != x {
+            p[x] = p[p[x]];
+            x = p[x];
+        }
+        x
+    }
+    for r in &problem.rows {
+        if let Some((j, _)) = r.other {
+            if r.i < n && j < n {
+                let (a, b) = (root(&mut parent, r.i), root(&mut parent, j));
+                parent[a.max(b)] = a.min(b);
+            }
+        }
+    }
+    let mut safe = vec![true; n];
+    for r in full {
+        let holds = r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3;
+        if !holds {
+            let c = root(&mut parent, r.0);
+            safe[c] = false;
+        }
+    }
+    (0..n).map(|i| safe[root(&mut parent, i)]).collect()
+}
+
 fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &BarrierParams) -> Vec<FullRow> {
     let mut out = Vec::new();
     let n = c.robots.len();
@@ -699,4 +766,29 @@ fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &B
         }
     }
     out
+}
+
+#[cfg(test)]
+mod kept_group_tests {
+    use super::*;
+    use crate::barrier::constraints::{centralized_pair_row, centralized_problem, Environment};
+
+    #[test]
+    fn a_robot_far_from_a_conflict_keeps_its_nominal_and_the_coupled_pair_does_not() {
+        let p = BarrierParams { safety_distance: 0.1, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 };
+        // Robots 0 and 1 head at each other 0.15 m apart; robot 2 is 3 m away.
+        let positions = [Vec2::new(0.0, 0.0), Vec2::new(0.15, 0.0), Vec2::new(3.0, 0.0)];
+        let nominal = [Vec2::new(0.2, 0.0), Vec2::new(-0.2, 0.0), Vec2::new(0.0, 0.2)];
+        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
+        let problem = centralized_problem(&positions, &[0.2; 3], &nominal, &env, &[], &p);
+        let mut full: Vec<FullRow> = Vec::new();
+        for (i, j) in [(0, 1), (0, 2), (1, 2)] {
+            let r = centralized_pair_row(positions[i], positions[j], i, j, &p);
+            full.push((i, r.a_i, r.other, r.b));
+        }
+        assert_eq!(kept_groups(&problem, &full, &nominal), vec![false, false, true]);
+        // Turned away from each other, the pair keeps its nominal too.
+        let apart = [Vec2::new(-0.2, 0.0), Vec2::new(0.2, 0.0), Vec2::new(0.0, 0.2)];
+        assert_eq!(kept_groups(&problem, &full, &apart), vec![true, true, true]);
+    }
 }

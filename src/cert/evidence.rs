@@ -383,6 +383,33 @@ pub struct FarkasEvidence {
     pub terms: Vec<FarkasTermRecord>,
 }
 
+/// One row of a centralized team's joint Farkas combination: `a . u_robot
+/// (+ a_other . u_other) <= b` with multiplier `y > 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct JointFarkasTermRecord {
+    /// The row's kind as the controller names it (`Pair { i: 0, j: 3 }`,
+    /// `Own { i: 2, kind: Obstacle { j: 0 } }`).
+    pub row: String,
+    pub robot: String,
+    pub a: Xy,
+    /// The second robot of a pair row (6) and its coefficient.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub a_other: Option<Xy>,
+    pub b: f64,
+    pub y: f64,
+}
+
+/// A certificate that a centralized team's joint QP (6) is infeasible
+/// although no robot's own rows are: with `g_i = sum y a` per robot and
+/// `s = sum y b`, `-s - sum_i alpha_i ||g_i||_1 > 0`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct JointFarkasEvidence {
+    pub margin: f64,
+    pub terms: Vec<JointFarkasTermRecord>,
+}
+
 /// What the independent re-check said of a recorded configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct EntryRecheck {
@@ -413,6 +440,9 @@ pub struct ConfigurationEntry {
     pub inputs: Vec<Xy>,
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub farkas: Vec<FarkasEvidence>,
+    /// A centralized team's certificate over all rows (when no robot's own rows are infeasible).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub joint_farkas: Option<JointFarkasEvidence>,
     /// Robots stopped by a wall before their goal (deadlock precondition).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stopped: Vec<String>,

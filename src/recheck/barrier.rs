@@ -6,7 +6,7 @@
 //! formulas and the combination verified.
 
 use super::{team, RecheckIo, RecheckOutcome};
-use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence};
+use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence, JointFarkasEvidence};
 use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
 use crate::plan::{Plan, SpeedNorm};
@@ -68,8 +68,10 @@ pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &
     let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
     let (mut confirmed, mut skipped) = (0, Vec::new());
     for c in &doc.configurations {
-        for f in &c.farkas {
-            match geo.certificate(&c.configuration, f) {
+        let own = c.farkas.iter().map(|f| geo.certificate(&c.configuration, f));
+        let joint = c.joint_farkas.iter().map(|f| geo.joint_certificate(&c.configuration, f));
+        for outcome in own.chain(joint) {
+            match outcome {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}: {e}")),
                 Ok(None) => skipped.push(()),
                 Ok(Some(())) => confirmed += 1,
@@ -107,6 +109,107 @@ impl QpGeometry<'_> {
         (-dp, share * self.gamma * h.powi(3) * n - dual * beta)
     }
 
+    /// The row of one recorded term, recomputed from the positions (the
+    /// robot at `p`): a robot neighbour (7) with half of b, a dynamic
+    /// obstacle, a wall or region edge (matched against the recorded row
+    /// `ra . u <= rb`), a disc or a box side. `Ok(None)` for a kind not
+    /// re-derived here.
+    fn own_or_robot_row(
+        &self,
+        kind: &str,
+        p: Vec2,
+        robots: &[(String, Vec2)],
+        obstacles: &[Vec2],
+        ra: Vec2,
+        rb: f64,
+    ) -> Result<Option<(Vec2, f64)>, String> {
+        let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
+        let row = if kind.starts_with("Robot") {
+            let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
+            self.pair(p, *q, self.ds, 0.5, 0.0, SpeedNorm::L2)
+        } else if kind.starts_with("Obstacle") {
+            let j = index().ok_or(format!("bad row {kind}"))?;
+            let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
+                return Err(format!("row {kind} names no obstacle"));
+            };
+            self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
+        } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
+            // The row of the closest point of some real segment, matching the recorded one.
+            let found = self
+                .segments
+                .iter()
+                .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
+                .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
+            found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
+        } else if kind.starts_with("Disc") {
+            let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
+            self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
+        } else if kind.contains("XMax") {
+            (Vec2::new(1.0, 0.0), self.alpha)
+        } else if kind.contains("XMin") {
+            (Vec2::new(-1.0, 0.0), self.alpha)
+        } else if kind.contains("YMax") {
+            (Vec2::new(0.0, 1.0), self.alpha)
+        } else if kind.contains("YMin") {
+            (Vec2::new(0.0, -1.0), self.alpha)
+        } else {
+            return Ok(None);
+        };
+        Ok(Some(row))
+    }
+
+    /// A centralized team's certificate over all rows: each pair row (6)
+    /// and each robot's own row recomputed from the positions, then
+    /// `-s - sum_i alpha ||g_i||_1 > 0` with `g_i` the combination's
+    /// coefficient on robot i and `s` its right-hand side.
+    fn joint_certificate(&self, conf: &Configuration, f: &JointFarkasEvidence) -> Result<Option<()>, String> {
+        let robots: Vec<(String, Vec2)> = conf.robots.iter().map(|r| (r.name.clone(), vec2(&r.position))).collect();
+        let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
+        let at =
+            |name: &str| robots.iter().position(|(m, _)| m == name).ok_or(format!("a joint certificate names the unknown robot {name}"));
+        let mut g = vec![Vec2::zeros(); robots.len()];
+        let mut s = 0.0;
+        if f.terms.is_empty() {
+            return Err("an empty joint certificate".into());
+        }
+        for term in &f.terms {
+            let y = term.y;
+            if !(y.is_finite() && y >= 0.0) {
+                return Err("a negative or non-finite Farkas multiplier".into());
+            }
+            let i = at(&term.robot)?;
+            let p = robots[i].1;
+            match (&term.other, term.row.starts_with("Pair")) {
+                (Some(other), true) => {
+                    let j = at(other)?;
+                    let dp = p - robots[j].1;
+                    let n = dp.norm();
+                    let h = n - self.ds;
+                    g[i] -= dp * y;
+                    g[j] += dp * y;
+                    s += self.gamma * h.powi(3) * n * y;
+                }
+                (None, false) => {
+                    let inner = term.row.split_once("kind: ").map_or(term.row.as_str(), |(_, k)| k);
+                    if inner.starts_with("Robot") {
+                        return Err(format!("row {} of a centralized team is not an own row", term.row));
+                    }
+                    let Some((a, b)) = self.own_or_robot_row(inner, p, &robots, &obstacles, vec2(&term.a), term.b)? else {
+                        return Ok(None);
+                    };
+                    g[i] += a * y;
+                    s += b * y;
+                }
+                _ => return Err(format!("row {} does not match its robots", term.row)),
+            }
+        }
+        let margin = -s - g.iter().map(|gi| self.alpha * (gi.x.abs() + gi.y.abs())).sum::<f64>();
+        if margin <= 1e-9 {
+            return Err(format!("the joint Farkas combination does not prove infeasibility (margin {margin:e})"));
+        }
+        Ok(Some(()))
+    }
+
     /// Ok(Some) when the certificate is re-derived and proves infeasibility,
     /// Ok(None) when it uses a row kind not re-derived here, Err when it is wrong.
     fn certificate(&self, conf: &Configuration, f: &FarkasEvidence) -> Result<Option<()>, String> {
@@ -121,39 +224,7 @@ impl QpGeometry<'_> {
             if y < 0.0 {
                 return Err("a negative Farkas multiplier".into());
             }
-            let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
-            let (ra, rb) = (vec2(&term.a), term.b);
-            let (a, b) = if kind.starts_with("Robot") {
-                let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
-                self.pair(p, *q, self.ds, 0.5, 0.0, SpeedNorm::L2)
-            } else if kind.starts_with("Obstacle") {
-                let j = index().ok_or(format!("bad row {kind}"))?;
-                let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
-                    return Err(format!("row {kind} names no obstacle"));
-                };
-                self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
-            } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
-                // The row of the closest point of some real segment, matching the recorded one.
-                let found = self
-                    .segments
-                    .iter()
-                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
-                    .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
-                found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
-            } else if kind.starts_with("Disc") {
-                let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
-                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
-            } else if kind.contains("XMax") {
-                (Vec2::new(1.0, 0.0), self.alpha)
-            } else if kind.contains("XMin") {
-                (Vec2::new(-1.0, 0.0), self.alpha)
-            } else if kind.contains("YMax") {
-                (Vec2::new(0.0, 1.0), self.alpha)
-            } else if kind.contains("YMin") {
-                (Vec2::new(0.0, -1.0), self.alpha)
-            } else {
-                return Ok(None);
-            };
+            let Some((a, b)) = self.own_or_robot_row(kind, p, &robots, &obstacles, vec2(&term.a), term.b)? else { return Ok(None) };
             sa += a * y;
             sb += b * y;
         }

@@ -48,11 +48,12 @@ use crate::barrier::clopper_pearson_upper;
 use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, Solver, TeamModel, PROPERTIES};
 use crate::barrier::deadlock::RoadmapModel;
 use crate::barrier::exact_qp::FarkasCertificate;
+use crate::barrier::joint_farkas::JointFarkas;
 use crate::barrier::worst_case::{self, SearchResult, SearchSettings};
 use crate::cert::evidence::{
     BarrierCounterexample, Bound, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence, EntryRecheck,
-    Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, MoveRef, PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence,
-    SampledEvidence, WorstCaseEvidence, WorstCaseSearch, WorstMargin,
+    Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, JointFarkasEvidence, JointFarkasTermRecord, MoveRef,
+    PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, SampledEvidence, WorstCaseEvidence, WorstCaseSearch, WorstMargin,
 };
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::geom::Vec2;
@@ -135,6 +136,26 @@ fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> Farkas
     }
 }
 
+fn joint_farkas_view(model: &TeamModel, c: &JointFarkas) -> JointFarkasEvidence {
+    let name = |i: usize| model.robot_names.get(i).cloned().unwrap_or_else(|| format!("robot {i}"));
+    JointFarkasEvidence {
+        margin: round(c.margin()),
+        terms: c
+            .terms
+            .iter()
+            .map(|(r, y)| JointFarkasTermRecord {
+                row: format!("{:?}", r.kind),
+                robot: name(r.i),
+                a: point(r.a_i),
+                other: r.other.map(|(j, _)| name(j)),
+                a_other: r.other.map(|(_, a)| point(a)),
+                b: round(r.b),
+                y: round(*y),
+            })
+            .collect(),
+    }
+}
+
 fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
     let mv = &model.moves[move_index];
     MoveRef {
@@ -205,7 +226,9 @@ pub fn recheck(model: &TeamModel, c: &Config, property: Property) -> Configurati
     let e = evaluate(model, c, Solver::Recheck);
     let ch = e.checks[property.index()];
     let ok = ch.status == PropertyStatus::Fails
-        && (property != Property::Feasible || (!e.certificates.is_empty() && e.certificates.iter().all(|(_, c)| c.verifies())));
+        && (property != Property::Feasible
+            || (!e.certificates.is_empty() && e.certificates.iter().all(|(_, c)| c.verifies()))
+            || e.joint_certificate.as_ref().is_some_and(JointFarkas::verifies));
     if ok {
         ConfigurationRecheck::Confirmed { margin: ch.margin }
     } else {
@@ -357,6 +380,7 @@ fn bare_entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, r: &Config, rech
         robot: None,
         inputs: Vec::new(),
         farkas: Vec::new(),
+        joint_farkas: None,
         stopped: Vec::new(),
         start: None,
         recheck,
@@ -379,6 +403,7 @@ fn entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, c: &Config, property:
     e.robot = ch.robot.map(|i| ctx.model.robot_names[i].clone());
     e.inputs = primary.inputs.iter().map(|u| point(*u)).collect();
     e.farkas = primary.certificates.iter().map(|(i, c)| farkas_view(ctx.model, *i, c)).collect();
+    e.joint_farkas = primary.joint_certificate.as_ref().map(|c| joint_farkas_view(ctx.model, c));
     (e, confirmed)
 }
 
