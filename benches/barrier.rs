@@ -1,6 +1,7 @@
 //! Barrier-constraint figures: decentralized 2-variable QP solves per second
 //! (exact active-set solver and clarabel), centralized QP time for N = 10,
-//! 100, 1000 robots, sampled configurations per second for
+//! 100, 1000 robots, joint LP Farkas certificates per second for N = 16 and
+//! 100, sampled configurations per second for
 //! specs/paper-example-1.json (all cores), and total z3 time per specs plan.
 
 mod common;
@@ -99,6 +100,33 @@ fn main() {
             status = format!("{:?}, {} rows", out.status, out.solver_rows);
         }
         println!("N = {n:>5}: {:>9.2} ms per build+solve ({status})", t0.elapsed().as_secs_f64() * 1e3 / reps as f64);
+    }
+
+    println!("== centralized joint infeasibility: LP Farkas certificates per second");
+    println!("   (N robots in a line pressed against a wall by an obstacle: each robot's own rows are feasible, together they are not)");
+    for n in [16usize, 100] {
+        use swarmcheck::barrier::constraints::ObstacleState;
+        use swarmcheck::barrier::joint_farkas::JointFarkas;
+        let h = 1e-4;
+        let step = params().safety_distance + h;
+        let pos: Vec<Vec2> = (0..n).map(|k| Vec2::new((k + 1) as f64 * step, 1.0)).collect();
+        let obstacles = [ObstacleState {
+            position: Vec2::new((n + 1) as f64 * step, 1.0),
+            max_speed: 0.15,
+            speed_norm: swarmcheck::plan::SpeedNorm::L2,
+        }];
+        let walls = [swarmcheck::geom::Segment::new(Vec2::new(0.0, 0.0), Vec2::new(0.0, 2.0))];
+        let env = Environment { obstacles: &obstacles, walls: &walls, discs: &[] };
+        let u_hat = vec![Vec2::zeros(); n];
+        let mut verified = 0usize;
+        let (calls, t) = common::time_per_call(Duration::from_secs(2), || {
+            let prob = centralized_problem(&pos, &vec![0.2; n], &u_hat, &env, &[], &params());
+            let out = solve_centralized(&prob).expect("well-formed");
+            if JointFarkas::from_dual(&prob, &out.dual).is_some_and(|c| c.verifies()) {
+                verified += 1;
+            }
+        });
+        println!("N = {n:>4}: {:>8.0} certificates/s ({:.2} ms per build+solve+verify, {verified} of {calls} verified)", 1.0 / t, t * 1e3);
     }
 
     println!("== sampled configurations per second (barrier campaign, all cores)");

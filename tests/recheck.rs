@@ -294,3 +294,21 @@ fn a_joint_infeasibility_of_a_centralized_team_is_certified_and_a_forged_certifi
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     assert_rejected(&f, &f.cert, "barrier/swarm/sampled/feasible");
 }
+
+#[test]
+fn the_report_draws_each_infeasibility_counterexample_on_the_workspace() {
+    for (spec, edit) in [
+        ("specs/paper-example-1.json", serde_json::json!({ "name": "person", "max_speed": 0.1, "speed_norm": "linf" })),
+        ("specs/paper-example-2.json", serde_json::json!({ "name": "person", "max_speed": 0.15 })),
+    ] {
+        let (_plan_dir, f) = edited_fixture(spec, |p| p["dynamic_obstacles"] = serde_json::json!([edit.clone()]));
+        let name = f.plan.name.clone();
+        let html = std::fs::read_to_string(f.dir.path().join(format!("reports/{name}/report.html"))).unwrap();
+        let drawings: Vec<&str> = html.split("<svg class=\"cex\"").skip(1).map(|d| d.split("</svg>").next().unwrap()).collect();
+        // sampled/feasible and worst-case/feasible are refuted with certificates: one drawing each.
+        assert_eq!(drawings.len(), 2, "{spec}");
+        for d in drawings {
+            assert!(d.contains("class=\"obstacle\"") && d.contains("class=\"robot\"") && d.contains("class=\"row\""), "{spec}: {d}");
+        }
+    }
+}

@@ -7,6 +7,7 @@ use std::fs;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use super::evidence::BarrierCounterexample;
 use super::model::{Certificate, OutputFile};
 use super::report;
 use crate::plan::Plan;
@@ -25,11 +26,20 @@ pub fn rendered_files(certificate: &Certificate, files: &[OutputFile], plan: &Pl
     let mut out = vec![
         (format!("reports/{name}/certificate.json"), certificate_json(certificate)),
         (format!("reports/{name}/report.md"), report::markdown(certificate, plan)),
-        (format!("reports/{name}/report.html"), report::html(certificate, plan)),
+        (format!("reports/{name}/report.html"), report::html_with(certificate, plan, &barrier_counterexamples(files))),
     ];
     out.extend(files.iter().map(|f| (f.path.clone(), f.contents.clone())));
     out.sort();
     out
+}
+
+/// The barrier counterexample files among `files`, parsed (for the report's drawings).
+fn barrier_counterexamples(files: &[OutputFile]) -> Vec<(String, BarrierCounterexample)> {
+    files
+        .iter()
+        .filter(|f| f.path.starts_with("counterexamples/") && f.path.contains("/barrier-"))
+        .filter_map(|f| serde_json::from_str(&f.contents).ok().map(|d| (f.path.clone(), d)))
+        .collect()
 }
 
 pub fn write(root: &Path, certificate: &Certificate, files: &[OutputFile], plan: &Plan) -> io::Result<Vec<PathBuf>> {

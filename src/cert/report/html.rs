@@ -3,13 +3,13 @@
 
 use std::fmt::Write;
 
-use super::svg::{svg_step, svg_workspace, GROUP_COLORS};
+use super::svg::{svg_configuration, svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
     anchor, detailed, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text, policy_line,
     read_lasso_against, repair_sentence, why, FINDINGS_NOTE,
 };
-use crate::cert::evidence::{LassoRecord, Repair};
+use crate::cert::evidence::{BarrierCounterexample, LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Obligation, Verdict};
 use crate::geom::Vec2;
@@ -38,13 +38,25 @@ th{background:#f3f3f3}code{background:#f4f4f4;padding:1px 4px;border-radius:3px}
 .big{font-size:18px;padding:3px 14px}.why{background:#fff4f4;border-left:4px solid #c62828;padding:6px 10px}\
 .fix{background:#f1f8f1;border-left:4px solid #2e7d32;padding:6px 10px}.open{background:#fff8e6;border-left:4px solid #ef8f00;padding:6px 10px}\
 .strip{display:flex;flex-wrap:wrap;gap:8px;align-items:flex-start}figure{margin:0;border:1px solid #ddd;padding:4px;background:#fff}\
-figure.cyc{border-color:#1565c0}figure.bad{border:2px solid #c62828}figcaption{font-size:12px;max-width:190px}\
+figure.cyc{border-color:#1565c0}figure.cexfig figcaption{max-width:600px}figure.bad{border:2px solid #c62828}figcaption{font-size:12px;max-width:190px}\
 .loop{align-self:center;font-size:13px;color:#1565c0;max-width:120px}.legend span{display:inline-block;margin-right:14px}\
 .sw{display:inline-block;width:12px;height:12px;margin-right:4px;vertical-align:middle;border-radius:2px}\
 tr.bad td{background:#fdecea}td.id{white-space:nowrap}tr.cycstart td{border-top:3px solid #1565c0}.muted{color:#666;font-size:13px}";
 
 pub fn html(c: &Certificate, plan: &Plan) -> String {
+    html_with(c, plan, &[])
+}
+
+/// As [`html`], drawing the first configuration of every barrier
+/// infeasibility counterexample among `counterexamples` (path relative to
+/// the output root, document) on the workspace.
+pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, BarrierCounterexample)]) -> String {
     let goals = crate::workspace::goals(plan);
+    let drawing = |o: &Obligation| -> Option<String> {
+        let (_, doc) = counterexamples.iter().find(|(path, _)| o.files.contains(path))?;
+        let entry = doc.configurations.iter().find(|e| !e.farkas.is_empty() || e.joint_farkas.is_some())?;
+        Some(svg_configuration(plan, &goals, entry, plan.robots.safety_distance))
+    };
     let st = &c.settings;
     let mut s = String::new();
     let _ = write!(
@@ -104,6 +116,12 @@ pub fn html(c: &Certificate, plan: &Plan) -> String {
     s.push('\n');
     for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
         html_section(&mut s, o, plan, &goals, k);
+        if let Some(svg) = drawing(o) {
+            let _ = writeln!(
+                s,
+                "<figure class=\"cexfig\">{svg}<figcaption>The first listed configuration with an infeasibility certificate, in the plan's coordinates: robots in their group's colour with their inputs (arrows: one second of motion), obstacles as black squares with their D_s disc, the certified robots ringed at D_s, and a dashed red line from each of them to every object whose row the certificate combines (a wall's or region edge's closest point, a disc, an obstacle, a neighbour).</figcaption></figure>"
+            );
+        }
     }
     if !c.findings.is_empty() {
         let _ = writeln!(s, "<h2>Findings on the reference</h2>\n<p class=\"muted\">{}</p>", esc(FINDINGS_NOTE));

@@ -23,7 +23,7 @@ mod view;
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-pub use html::html;
+pub use html::{html, html_with};
 pub use markdown::markdown;
 use view::EvidenceView;
 

@@ -1,12 +1,13 @@
 //! The SVG drawings of the HTML report: the workspace (regions, walls,
 //! discs, goals, roadmap) and one small workspace per state of a lasso, with
-//! the regions each group occupies.
+//! the regions each group occupies; a barrier counterexample configuration
+//! with the rows of its infeasibility certificate.
 
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use super::{place_of, place_text};
-use crate::cert::evidence::{GroupPlace, StateRecord};
+use crate::cert::evidence::{ConfigurationEntry, GroupPlace, StateRecord};
 use crate::cert::markup::html_escape as esc;
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -245,6 +246,109 @@ pub(super) fn svg_step(plan: &Plan, goals: &[Vec2], cols: &[String], step: &Stat
         let _ = write!(s, "<polyline points=\"{}\" fill=\"none\" stroke=\"#222\" stroke-width=\"2.5\"/>", v.pts(&w.points));
     }
     s.push_str(&marks);
+    s.push_str("</svg>");
+    s
+}
+
+/// A barrier counterexample configuration on the plan's workspace: every
+/// robot (group colours) with its input as an arrow, each obstacle as a
+/// black square with its `D_s` disc, and for the robots a Farkas certificate is about,
+/// the `D_s` disc and a line to each object whose row takes part (the
+/// closest point of a wall or region edge, the disc, the obstacle, the
+/// neighbour), in the plan's coordinates. `safety` is `D_s`.
+pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &ConfigurationEntry, safety: f64) -> String {
+    let v = View::new(plan, 600.0, 20.0);
+    let mut s = String::new();
+    let _ = write!(
+        s,
+        "<svg class=\"cex\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>counterexample configuration of {}</title>",
+        v.width,
+        v.height,
+        v.width,
+        v.height,
+        esc(&plan.name)
+    );
+    s.push_str("<defs><marker id=\"cex-arrow\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#222\"/></marker></defs>");
+    svg_base(&mut s, plan, &v, true, true, goals);
+    let xy = |p: &crate::cert::evidence::Xy| Vec2::new(p[0], p[1]);
+    let position = |name: &str| entry.configuration.robots.iter().find(|r| r.name == name).map(|r| xy(&r.position));
+    let groups: Vec<&str> = {
+        let mut g: Vec<&str> = Vec::new();
+        for r in &entry.configuration.robots {
+            if !g.contains(&r.group.as_str()) {
+                g.push(&r.group);
+            }
+        }
+        g
+    };
+    // The objects each certified robot's rows refer to: q = p + a for a row
+    // -dp^T u <= b with dp = p - q.
+    let mut links: Vec<(Vec2, Vec2, &str)> = Vec::new();
+    let mut certified: BTreeSet<&str> = BTreeSet::new();
+    for f in &entry.farkas {
+        if let Some(p) = position(&f.robot) {
+            certified.insert(&f.robot);
+            for t in f.terms.iter().filter(|t| !t.row.starts_with("SpeedBox")) {
+                links.push((p, p + xy(&t.a), t.row.as_str()));
+            }
+        }
+    }
+    if let Some(j) = &entry.joint_farkas {
+        for t in &j.terms {
+            let Some(p) = position(&t.robot) else { continue };
+            certified.insert(&t.robot);
+            match t.other.as_deref().and_then(position) {
+                Some(q) => links.push((p, q, t.row.as_str())),
+                None => links.push((p, p + xy(&t.a), t.row.as_str())),
+            }
+        }
+    }
+    for (p, q, row) in &links {
+        let ((x1, y1), (x2, y2)) = (v.xy(*p), v.xy(*q));
+        let _ = write!(
+            s,
+            "<line class=\"row\" x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#c62828\" stroke-width=\"1.5\" stroke-dasharray=\"4 3\"><title>row {}</title></line><circle cx=\"{x2:.1}\" cy=\"{y2:.1}\" r=\"2.5\" fill=\"#c62828\"/>",
+            esc(row)
+        );
+    }
+    let r_ds = safety * v.scale;
+    for o in &entry.configuration.obstacles {
+        let (x, y) = v.xy(xy(&o.position));
+        let _ = write!(
+            s,
+            "<circle class=\"obstacle\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"#000\" fill-opacity=\"0.12\" stroke=\"#000\"/><rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\" fill=\"#000\"><title>obstacle {}</title></rect>",
+            r_ds.max(4.0),
+            x - 4.0,
+            y - 4.0,
+            esc(&o.name)
+        );
+    }
+    for (k, r) in entry.configuration.robots.iter().enumerate() {
+        let gi = groups.iter().position(|g| *g == r.group).unwrap_or(0);
+        let c = GROUP_COLORS[gi % GROUP_COLORS.len()];
+        let p = xy(&r.position);
+        let (x, y) = v.xy(p);
+        if certified.contains(r.name.as_str()) {
+            let _ = write!(
+                s,
+                "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"none\" stroke=\"#c62828\" stroke-width=\"2\"/>",
+                r_ds.max(5.0)
+            );
+        }
+        if let Some(u) = entry.inputs.get(k).map(xy).filter(|u| u.norm() > 0.0) {
+            // Drawn as the displacement of one second.
+            let (x2, y2) = v.xy(p + u);
+            let _ = write!(s, "<line x1=\"{x:.1}\" y1=\"{y:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#222\" stroke-width=\"1.5\" marker-end=\"url(#cex-arrow)\"/>");
+        }
+        let _ = write!(
+            s,
+            "<circle class=\"robot\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"{c}\" stroke=\"#222\" stroke-width=\"0.8\"><title>{} ({}) at ({}, {})</title></circle>",
+            esc(&r.name),
+            esc(&r.group),
+            r.position[0],
+            r.position[1]
+        );
+    }
     s.push_str("</svg>");
     s
 }
