@@ -2,7 +2,8 @@
 //! plan (6 groups, 6-state loops, no sync, the holding liveness formula
 //! `G F R0`, so the whole product is explored), side by side with SPIN on the
 //! exported model (`pan -a -f`, when `spin` and `cc` are installed); and the
-//! time to verify each specs/ plan's temporal and sync families.
+//! time to verify each specs/ plan's temporal and sync families; first, the
+//! seconds per family of a full verify of benches/data/warehouse8.json.
 
 mod common;
 
@@ -71,7 +72,22 @@ fn tempfile_dir() -> std::path::PathBuf {
     d
 }
 
+/// Seconds per family of a full `verify` of benches/data/warehouse8.json (8
+/// single-robot groups on loops of 6-8 regions of a 4x4 grid, two barriers
+/// shared by 4 groups, a liveness and two safety conjuncts), and its verdict.
+fn warehouse() {
+    let text = std::fs::read_to_string("benches/data/warehouse8.json").expect("benches/data/warehouse8.json");
+    let plan = swarmcheck::plan::load("warehouse8.json", &text).expect("valid plan");
+    let t0 = Instant::now();
+    let v = swarmcheck::verify::verify(&plan, &"0".repeat(64), &swarmcheck::verify::Options::default());
+    println!("== warehouse8: full verify, default settings: {:.1} s, verdict {:?}", t0.elapsed().as_secs_f64(), v.certificate.verdict);
+    for (family, d) in &v.timings {
+        println!("   {:<12} {:>7.2} s", family.as_str(), d.as_secs_f64());
+    }
+}
+
 fn main() {
+    warehouse();
     println!("== temporal: generated plans (no sync, G F R0 holds, full exploration)");
     println!(
         "{:>6} {:>12} {:>9} {:>12} | {:>12} {:>9} {:>12}",

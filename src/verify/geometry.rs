@@ -66,13 +66,19 @@ fn adjacency_method(plan: &Plan) -> Method {
 
 /// `budget` bounds the reachability search that gives the capacity demands.
 pub fn obligations(plan: &Plan, budget: &Budget) -> Vec<Obligation> {
+    obligations_shared(plan, &super::Explorations::new(plan), budget)
+}
+
+/// As [`obligations`], with the teams' reachable occupancies from `shared`
+/// (computed there once per team for every family that reads them).
+pub fn obligations_shared(plan: &Plan, shared: &super::Explorations, budget: &Budget) -> Vec<Obligation> {
     let obstacles = Obstacles::of(plan);
     let links = Links(derive(plan, &obstacles));
     let mut out = adjacency(plan, &links);
     out.extend(declared_adjacency(plan, &links));
     let goals = goals(plan);
     out.extend(goal_clearance(plan, &obstacles, &goals));
-    out.extend(capacity(plan, &obstacles, budget));
+    out.extend(capacity(plan, &obstacles, shared, budget));
     out.extend(roadmap(plan, &obstacles, &goals));
     out
 }
@@ -182,11 +188,11 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
 }
 
 /// `geometry/capacity/<team>/<region>`: the robots that may be in a region at once fit in it.
-fn capacity(plan: &Plan, obstacles: &Obstacles, budget: &Budget) -> Vec<Obligation> {
+fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, budget: &Budget) -> Vec<Obligation> {
     let regions = &plan.workspace.regions;
     let mut out = Vec::new();
-    for team in &plan.teams {
-        let occupancies = crate::skeleton::reachable_occupancies(team, regions.len(), budget);
+    for (ti, team) in plan.teams.iter().enumerate() {
+        let occupancies = shared.occupancies(plan, ti, budget);
         let why_not = occupancies.as_ref().err().cloned().unwrap_or_default();
         for c in capacities(plan, team, obstacles, occupancies.as_ref().ok().map(|v| v.as_slice())) {
             let name = &regions[c.region].name;

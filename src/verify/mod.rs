@@ -79,6 +79,30 @@ fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec
     files.extend(named.into_iter().map(|(name, contents)| OutputFile { path: path(&name), contents }));
 }
 
+/// Explorations of a team's composition that several families read,
+/// computed once per team on first use and shared read-only: today the
+/// reachable occupancies (capacity demands in geometry, where the other
+/// groups are in the barrier sampling). The temporal products and the
+/// deadlock search explore their own state spaces (a product with each
+/// conjunct's automaton; the deadlock search's fair-cycle and starvation
+/// bookkeeping), so they do not read it.
+pub struct Explorations {
+    occupancies: Vec<std::sync::OnceLock<Result<Vec<Vec<(usize, usize)>>, String>>>,
+}
+
+impl Explorations {
+    pub fn new(plan: &Plan) -> Explorations {
+        Explorations { occupancies: plan.teams.iter().map(|_| std::sync::OnceLock::new()).collect() }
+    }
+
+    /// `skeleton::reachable_occupancies` of `plan.teams[team]`, computed with
+    /// `budget` the first time it is asked for.
+    pub fn occupancies(&self, plan: &Plan, team: usize, budget: &Budget) -> &Result<Vec<Vec<(usize, usize)>>, String> {
+        self.occupancies[team]
+            .get_or_init(|| crate::skeleton::reachable_occupancies(&plan.teams[team], plan.workspace.regions.len(), budget))
+    }
+}
+
 /// The family outputs, accumulated.
 #[derive(Default)]
 struct Collected {
@@ -103,9 +127,9 @@ impl Options {
     }
 }
 
-fn run_family(plan: &Plan, opts: &Options, budget: &Budget, fam: Family, out: &mut Collected) {
+fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Explorations, fam: Family, out: &mut Collected) {
     match fam {
-        Family::Geometry => out.obligations.extend(geometry::obligations(plan, budget)),
+        Family::Geometry => out.obligations.extend(geometry::obligations_shared(plan, shared, budget)),
         Family::Temporal | Family::Sync => {
             let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, budget);
             out.obligations.extend(o);
@@ -128,7 +152,10 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, fam: Family, out: &m
                 let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
                 out.findings.extend(o);
                 out.files.extend(f);
-                let (mut o, f) = barrier::barrier_obligations(plan, ti, &settings);
+                let reachable = shared.occupancies(plan, ti, budget);
+                let why = reachable.as_ref().err().cloned().unwrap_or_default();
+                let (mut o, f) =
+                    barrier::barrier_obligations_given(plan, ti, reachable.as_ref().ok().map(|v| v.as_slice()), &why, &settings);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
                 out.obligations.extend(o);
             }
@@ -152,13 +179,14 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     let mut timings = Vec::new();
     let mut ran = Vec::new();
     let budget = opts.budget();
+    let shared = Explorations::new(plan);
     for fam in Family::ALL {
         if !opts.families.contains(&fam) {
             continue;
         }
         progress(fam);
         let t0 = Instant::now();
-        run_family(plan, opts, &budget, fam, &mut out);
+        run_family(plan, opts, &budget, &shared, fam, &mut out);
         timings.push((fam, t0.elapsed()));
         ran.push(fam);
     }
