@@ -49,7 +49,7 @@ use super::constraints::{
     centralized_problem, decentralized_rows_unpruned, environment_rows, max_relative_violation, nominal_input, prune, speed_box_rows,
     BarrierParams, Environment, ObstacleState, RowKind, REL_TOL,
 };
-use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
+use super::decomposed_qp::{block_roots, solve_by_blocks, BlockOutcome};
 use super::depth::chebyshev_depth;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
@@ -720,32 +720,15 @@ type FullRow = (usize, Vec2, Option<(usize, Vec2)>, f64);
 /// nominal inputs has the nominal inputs as its unique optimum. Every robot
 /// of such a component is marked.
 fn kept_groups(problem: &super::constraints::CentralizedProblem, full: &[FullRow], nominal: &[Vec2]) -> Vec<bool> {
-    let n = nominal.len();
-    let mut parent: Vec<usize> = (0..n).collect();
-    fn root(p: &mut [usize], mut x: usize) -> usize {
-        while p[x] != x {
-            p[x] = p[p[x]];
-            x = p[x];
-        }
-        x
-    }
-    for r in &problem.rows {
-        if let Some((j, _)) = r.other {
-            if r.i < n && j < n {
-                let (a, b) = (root(&mut parent, r.i), root(&mut parent, j));
-                parent[a.max(b)] = a.min(b);
-            }
-        }
-    }
-    let mut safe = vec![true; n];
+    let roots = block_roots(problem);
+    let mut safe = vec![true; roots.len()];
     for r in full {
         let holds = r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3;
         if !holds {
-            let c = root(&mut parent, r.0);
-            safe[c] = false;
+            safe[roots[r.0]] = false;
         }
     }
-    (0..n).map(|i| safe[root(&mut parent, i)]).collect()
+    roots.iter().map(|&c| safe[c]).collect()
 }
 
 fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &BarrierParams) -> Vec<FullRow> {

@@ -140,10 +140,7 @@ pub fn barrier_b(dp_norm: f64, safe_distance: f64, gamma: f64) -> f64 {
 
 /// The largest `dp . v` over velocities `v` with `||v|| <= beta` in `norm`.
 pub fn worst_closing(dp: Vec2, beta: f64, norm: SpeedNorm) -> f64 {
-    match norm {
-        SpeedNorm::L2 => dp.norm() * beta,
-        SpeedNorm::Linf => (dp.x.abs() + dp.y.abs()) * beta,
-    }
+    norm.dual_norm(dp) * beta
 }
 
 /// Row (7) for robot `i` at `p_i` against robot `j` at `p_j`.

@@ -34,12 +34,10 @@ fn find(p: &mut [usize], x: usize) -> usize {
     r
 }
 
-/// Solves `problem` block by block; see the module comment.
-pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
+/// The block of every robot: the smallest robot index of its connected
+/// component in the graph of the pair rows of `problem` (see the module comment).
+pub fn block_roots(problem: &CentralizedProblem) -> Vec<usize> {
     let n = problem.alphas.len();
-    if problem.u_hat.len() != n {
-        return BlockOutcome::Failed;
-    }
     let mut parent: Vec<usize> = (0..n).collect();
     for r in &problem.rows {
         if let Some((j, _)) = r.other {
@@ -49,7 +47,16 @@ pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
             }
         }
     }
-    let roots: Vec<usize> = (0..n).map(|i| find(&mut parent, i)).collect();
+    (0..n).map(|i| find(&mut parent, i)).collect()
+}
+
+/// Solves `problem` block by block; see the module comment.
+pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
+    let n = problem.alphas.len();
+    if problem.u_hat.len() != n {
+        return BlockOutcome::Failed;
+    }
+    let roots = block_roots(problem);
     let mut u = vec![Vec2::zeros(); n];
     for root in 0..n {
         let members: Vec<usize> = (0..n).filter(|&i| roots[i] == root).collect();

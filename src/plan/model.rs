@@ -83,6 +83,17 @@ pub enum SpeedNorm {
     Linf,
 }
 
+impl SpeedNorm {
+    /// The dual norm of `v`: the largest `v . w` over `||w|| <= 1` in this
+    /// norm (`||v||_2` for l2, `||v||_1` for linf).
+    pub fn dual_norm(self, v: Vec2) -> f64 {
+        match self {
+            SpeedNorm::L2 => v.norm(),
+            SpeedNorm::Linf => v.x.abs() + v.y.abs(),
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct DynamicObstacle {
     pub name: String,

@@ -102,11 +102,7 @@ impl QpGeometry<'_> {
         let dp = p - q;
         let n = dp.norm();
         let h = n - safe;
-        let dual = match norm {
-            SpeedNorm::L2 => n,
-            SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
-        };
-        (-dp, share * self.gamma * h.powi(3) * n - dual * beta)
+        (-dp, share * self.gamma * h.powi(3) * n - norm.dual_norm(dp) * beta)
     }
 
     /// The row of one recorded term, recomputed from the positions (the

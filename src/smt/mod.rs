@@ -51,6 +51,9 @@ pub struct ProofObligation {
     pub smtlib: String,
     /// Always [`EXPECTED`].
     pub expected: &'static str,
+    /// What the claim takes as given beyond the plan's numbers (printed in
+    /// the obligation's method).
+    pub assumptions: Vec<String>,
     /// The claim as data, for the numeric re-check of a counterexample.
     pub semantics: Semantics,
 }

@@ -97,10 +97,7 @@ fn feasibility_bound(
     }
     let tol = REL * (1.0 + n) * (1.0 + alpha + b.abs());
     for (_, name, beta, norm) in obstacles {
-        let dual = match norm {
-            SpeedNorm::L2 => n,
-            SpeedNorm::Linf => dx.abs() + dy.abs(),
-        };
+        let dual = norm.dual_norm(Vec2::new(dx, dy));
         let rhs = b - dual * beta;
         if rhs < -dual * alpha - tol {
             return Ok(ModelCheck::Confirmed(format!(
@@ -263,13 +260,7 @@ fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTree
         let n = dp.norm();
         let (_, b) = barrier(gamma, d, n);
         let c = match &s.kind {
-            ClaimRowKind::Obstacle { beta, norm, .. } => {
-                let dual = match norm {
-                    SpeedNorm::L2 => n,
-                    SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
-                };
-                b - dual * beta
-            }
+            ClaimRowKind::Obstacle { beta, norm, .. } => b - norm.dual_norm(dp) * beta,
             ClaimRowKind::Robot => alpha / (alpha + alpha) * b,
             ClaimRowKind::Static => b,
         };
@@ -387,17 +378,11 @@ fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind) -> 
     let slack = |lhs: f64, rhs: f64| rhs - lhs >= -REL * (1.0 + rhs.abs() + lhs.abs());
     let rows_hold = match kind {
         StepRowKind::Static => slack(-dp.dot(&u), b),
-        StepRowKind::Pair { alpha_j, centralized: true } => slack(-dp.dot(&u) + dp.dot(&Vec2::new(*alpha_j, *alpha_j)), b),
+        StepRowKind::Pair { centralized: true, .. } => slack(-dp.dot(&u) + dp.dot(&w), b),
         StepRowKind::Pair { alpha_j, centralized: false } => {
             slack(-dp.dot(&u), alpha / (alpha + alpha_j) * b) && slack(dp.dot(&w), alpha_j / (alpha + alpha_j) * b)
         }
-        StepRowKind::Obstacle { beta, norm, .. } => {
-            let dual = match norm {
-                SpeedNorm::L2 => n,
-                SpeedNorm::Linf => dp.x.abs() + dp.y.abs(),
-            };
-            slack(-dp.dot(&u), b - dual * beta)
-        }
+        StepRowKind::Obstacle { beta, norm, .. } => slack(-dp.dot(&u), b - norm.dual_norm(dp) * beta),
         StepRowKind::Unsensed { sensing_radius, .. } => n > *sensing_radius,
     };
     if !rows_hold {

@@ -73,13 +73,7 @@ fn decide_all(
         };
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
-        if ob.id_suffix == "step-safe" {
-            method.assumptions = vec![
-                format!("each robot holds its input for the control period dt = {} s", plan.controller.dt),
-                "neighbours and obstacles move within their speed bounds, in any direction".into(),
-                "the QP is feasible (an infeasible one is the sampled feasible check's business, not this claim's)".into(),
-            ];
-        }
+        method.assumptions = ob.assumptions.clone();
         let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer });
         // Located at the obstacle a claim is about, else at the robots' parameters.
         let plan_path = ob

@@ -66,6 +66,18 @@ fn region_index(plan: &Plan, name: &str) -> Option<usize> {
     plan.workspace.regions.iter().position(|r| r.name == name)
 }
 
+/// The opening tag of a full-width drawing with its class and title.
+fn open_figure(v: &View, class: &str, title: &str) -> String {
+    format!(
+        "<svg class=\"{class}\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>{}</title>",
+        v.width,
+        v.height,
+        v.width,
+        v.height,
+        esc(title)
+    )
+}
+
 /// The static layers: boundary, regions (filled when `fill`), walls, discs.
 fn svg_base(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goals: &[Vec2]) {
     let ws = &plan.workspace;
@@ -117,16 +129,7 @@ fn svg_base(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goa
 
 pub(super) fn svg_workspace(plan: &Plan, goals: &[Vec2]) -> String {
     let v = View::new(plan, 600.0, 20.0);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        "<svg class=\"ws\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>workspace of {}</title>",
-        v.width,
-        v.height,
-        v.width,
-        v.height,
-        esc(&plan.name)
-    );
+    let mut s = open_figure(&v, "ws", &format!("workspace of {}", plan.name));
     svg_base(&mut s, plan, &v, true, true, goals);
     if let Some(rm) = &plan.roadmap {
         for (a, b) in &rm.edges {
@@ -258,16 +261,7 @@ pub(super) fn svg_step(plan: &Plan, goals: &[Vec2], cols: &[String], step: &Stat
 /// neighbour), in the plan's coordinates. `safety` is `D_s`.
 pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &ConfigurationEntry, safety: f64) -> String {
     let v = View::new(plan, 600.0, 20.0);
-    let mut s = String::new();
-    let _ = write!(
-        s,
-        "<svg class=\"cex\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>counterexample configuration of {}</title>",
-        v.width,
-        v.height,
-        v.width,
-        v.height,
-        esc(&plan.name)
-    );
+    let mut s = open_figure(&v, "cex", &format!("counterexample configuration of {}", plan.name));
     s.push_str("<defs><marker id=\"cex-arrow\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#222\"/></marker></defs>");
     svg_base(&mut s, plan, &v, true, true, goals);
     let xy = |p: &crate::cert::evidence::Xy| Vec2::new(p[0], p[1]);

@@ -50,6 +50,7 @@ pub fn build(robots: &Robots, alpha_i: f64, alpha_j: f64) -> ProofObligation {
         smtlib: script("decentralized-split", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::DecentralizedSplit { gamma: robots.gamma, safety_distance: robots.safety_distance, alpha_i, alpha_j },
     }
 }

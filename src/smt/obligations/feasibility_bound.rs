@@ -84,6 +84,7 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
         smtlib: script("feasibility-bound", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::FeasibilityBound { safety_distance: robots.safety_distance, gamma: robots.gamma, alpha, obstacles: list },
     }
 }

@@ -134,6 +134,7 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::JointFeasibility { safety_distance: robots.safety_distance, gamma: robots.gamma, alpha, slots },
     }
 }
@@ -162,6 +163,7 @@ fn build_static(robots: &Robots, alpha: f64) -> ProofObligation {
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::JointFeasibilityStatic,
     }
 }

@@ -109,6 +109,7 @@ pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: Obstacle
         id_suffix: id,
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::ObstacleSoundness {
             safety_distance: robots.safety_distance,
             gamma: robots.gamma,

@@ -119,8 +119,7 @@ pub fn cases(context: &StepContext, obstacles: &[DynamicObstacle]) -> Vec<StepCa
         });
     }
     if let (Some(r), false) = (context.sensing_radius, centralized) {
-        let fastest = context.neighbour_speeds.iter().copied().fold(None, |m: Option<f64>, a| Some(m.map_or(a, |m| m.max(a))));
-        if let Some(a) = fastest {
+        if let Some(a) = context.neighbour_speeds.iter().copied().reduce(f64::max) {
             out.push(StepCase {
                 var: "unsensed_robot".into(),
                 kind: StepRowKind::Unsensed { what: "a robot".into(), speed: a, norm: SpeedNorm::Linf, sensing_radius: r },
@@ -167,15 +166,14 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
             format!("(<= (- {a}) {ux} {a})"),
             format!("(<= (- {a}) {uy} {a})"),
         ];
-        let mut ew = format!("(+ (* {ex} {wx}) (* {ey} {wy}))");
+        let (ew, bound) = match partner(&case.kind) {
+            None => (format!("(+ (* {ex} {wx}) (* {ey} {wy}))"), vec![format!("(= {wx} 0.0)"), format!("(= {wy} 0.0)")]),
+            Some((speed, norm)) => partner_bound(&case.var, speed, norm, &mut body),
+        };
+        hyp.extend(bound);
         match &case.kind {
-            StepRowKind::Static => {
-                hyp.push(format!("(= {wx} 0.0)"));
-                hyp.push(format!("(= {wy} 0.0)"));
-                hyp.push(format!("(<= (- {eu}) {h3})"));
-            }
+            StepRowKind::Static => hyp.push(format!("(<= (- {eu}) {h3})")),
             StepRowKind::Pair { alpha_j, centralized } => {
-                hyp.extend(partner_bound(&case.var, *alpha_j, SpeedNorm::Linf, &mut body, &mut ew));
                 let aj = real(*alpha_j);
                 if *centralized {
                     hyp.push(format!("(<= (- {ew} {eu}) {h3})"));
@@ -185,15 +183,13 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
                 }
             }
             StepRowKind::Obstacle { beta, norm, .. } => {
-                hyp.extend(partner_bound(&case.var, *beta, *norm, &mut body, &mut ew));
                 let dual = match norm {
                     SpeedNorm::L2 => "1.0".to_string(),
                     SpeedNorm::Linf => format!("(+ {ex} {ey})"),
                 };
                 hyp.push(format!("(<= (- {eu}) (- {h3} (* {} {dual})))", real(*beta)));
             }
-            StepRowKind::Unsensed { speed, norm, sensing_radius, .. } => {
-                hyp.extend(partner_bound(&case.var, *speed, *norm, &mut body, &mut ew));
+            StepRowKind::Unsensed { sensing_radius, .. } => {
                 hyp.push(format!("(> (+ {h} {}) {})", real(robots.safety_distance), real(*sensing_radius)));
             }
         }
@@ -219,6 +215,11 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
         smtlib: script("step-safe", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: vec![
+            format!("each robot holds its input for the control period dt = {} s", context.dt),
+            "neighbours and obstacles move within their speed bounds, in any direction".into(),
+            "the QP is feasible (an infeasible one is the sampled feasible check's business, not this claim's)".into(),
+        ],
         semantics: Semantics::StepSafe {
             safety_distance: robots.safety_distance,
             gamma: robots.gamma,
@@ -229,19 +230,31 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
     }
 }
 
-/// The partner's velocity bound: a box (robots, linf obstacles) or, for an
-/// l2 bound, `w = w_r e` with `|w_r| <= speed`, which replaces `e^T w` by
-/// `w_r` in `ew` (see the module comment).
-fn partner_bound(var: &str, speed: f64, norm: SpeedNorm, body: &mut String, ew: &mut String) -> Vec<String> {
+/// The speed bound of the case's moving partner (`None`: a static object).
+fn partner(kind: &StepRowKind) -> Option<(f64, SpeedNorm)> {
+    match kind {
+        StepRowKind::Static => None,
+        StepRowKind::Pair { alpha_j, .. } => Some((*alpha_j, SpeedNorm::Linf)),
+        StepRowKind::Obstacle { beta, norm, .. } => Some((*beta, *norm)),
+        StepRowKind::Unsensed { speed, norm, .. } => Some((*speed, *norm)),
+    }
+}
+
+/// `e^T w` and the partner's velocity bound: a box (robots, linf
+/// obstacles), or for an l2 bound `w = w_r e` with `|w_r| <= speed`, so that
+/// `e^T w` is `w_r` (see the module comment).
+fn partner_bound(var: &str, speed: f64, norm: SpeedNorm, body: &mut String) -> (String, Vec<String>) {
     let s = real(speed);
     let (ex, ey, wx, wy, wr) = (format!("{var}_ex"), format!("{var}_ey"), format!("{var}_wx"), format!("{var}_wy"), format!("{var}_wr"));
     match norm {
         SpeedNorm::L2 => {
             body.push_str(&format!("(declare-fun {wr} () Real)\n"));
-            *ew = wr.clone();
-            vec![format!("(<= (- {s}) {wr} {s})"), format!("(= {wx} (* {wr} {ex}))"), format!("(= {wy} (* {wr} {ey}))")]
+            let bound = vec![format!("(<= (- {s}) {wr} {s})"), format!("(= {wx} (* {wr} {ex}))"), format!("(= {wy} (* {wr} {ey}))")];
+            (wr, bound)
         }
-        SpeedNorm::Linf => vec![format!("(<= (- {s}) {wx} {s})"), format!("(<= (- {s}) {wy} {s})")],
+        SpeedNorm::Linf => {
+            (format!("(+ (* {ex} {wx}) (* {ey} {wy}))"), vec![format!("(<= (- {s}) {wx} {s})"), format!("(<= (- {s}) {wy} {s})")])
+        }
     }
 }
 

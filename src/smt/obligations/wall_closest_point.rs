@@ -120,6 +120,7 @@ pub fn build_cases(robots: &Robots, rule: ClosestPointRule, cases: &[WallCase]) 
         smtlib: script("wall-closest-point", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
+        assumptions: Vec::new(),
         semantics: Semantics::WallClosestPoint { safety_distance: robots.safety_distance, rule, cases: cases.to_vec() },
     }
 }
