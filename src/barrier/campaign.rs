@@ -66,8 +66,8 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     };
     let ds = model.params.safety_distance;
     let mut obstacles = Vec::with_capacity(model.obstacle_speeds.len());
-    for _ in &model.obstacle_speeds {
-        obstacles.push(sample_in(std::slice::from_ref(&model.boundary), rng)?);
+    for area in &model.obstacle_areas {
+        obstacles.push(sample_in(area, rng)?);
     }
     let mut robots: Vec<crate::geom::Vec2> = Vec::with_capacity(model.robots());
     for i in 0..model.robots() {

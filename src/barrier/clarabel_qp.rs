@@ -221,3 +221,58 @@ pub fn solve_centralized(problem: &CentralizedProblem) -> Result<CentralizedOutc
     let dual = z.get(..problem.rows.len()).map(<[f64]>::to_vec).unwrap_or_default();
     Ok(CentralizedOutcome { status, u, max_relative_violation: v, iterations, solver_rows: m, dual })
 }
+
+/// The least-violation input of a problem whose rows cannot all hold: the
+/// inputs in the speed boxes minimizing `t >= 0` with `row(u) - b <= t` for
+/// every row (an LP in `2N + 1` variables; the nominal inputs play no part).
+/// `None` when clarabel does not report a solution.
+pub fn solve_least_violation(problem: &CentralizedProblem) -> Option<Vec<Vec2>> {
+    let n = problem.alphas.len();
+    let t = 2 * n;
+    let mut entries = Vec::with_capacity(5 * problem.rows.len() + 8 * n + 1);
+    let mut b = Vec::with_capacity(problem.rows.len() + 4 * n + 1);
+    for r in &problem.rows {
+        let ok = finite(r.a_i) && r.b.is_finite() && r.other.is_none_or(|(j, a)| finite(a) && j < n) && r.i < n;
+        if !ok {
+            return None;
+        }
+        let k = b.len();
+        entries.extend([(k, 2 * r.i, r.a_i.x), (k, 2 * r.i + 1, r.a_i.y), (k, t, -1.0)]);
+        if let Some((j, a)) = r.other {
+            entries.extend([(k, 2 * j, a.x), (k, 2 * j + 1, a.y)]);
+        }
+        b.push(r.b);
+    }
+    for (i, &alpha) in problem.alphas.iter().enumerate() {
+        if !(alpha.is_finite() && alpha >= 0.0) {
+            return None;
+        }
+        for r in speed_box_rows(alpha) {
+            let k = b.len();
+            entries.extend([(k, 2 * i, r.a.x), (k, 2 * i + 1, r.a.y)]);
+            b.push(r.b);
+        }
+    }
+    let k = b.len();
+    entries.push((k, t, -1.0));
+    b.push(0.0);
+    let a = csc(b.len(), t + 1, entries);
+    let p = CscMatrix::zeros((t + 1, t + 1));
+    let mut q = vec![0.0; t + 1];
+    q[t] = 1.0;
+    let cones = [SupportedConeT::NonnegativeConeT(b.len())];
+    let mut solver = DefaultSolver::new(&p, &q, &a, &b, &cones, settings()).ok()?;
+    solver.solve();
+    let s = &solver.solution;
+    if !ClarabelStatus::from_solver(s.status).claims_solution() {
+        return None;
+    }
+    // Clipped into the boxes: the solver's last digits may leave them.
+    let u: Vec<Vec2> = (0..n)
+        .map(|i| {
+            let a = problem.alphas[i];
+            Vec2::new(s.x[2 * i].clamp(-a, a), s.x[2 * i + 1].clamp(-a, a))
+        })
+        .collect();
+    u.iter().all(|v| finite(*v)).then_some(u)
+}

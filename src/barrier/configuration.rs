@@ -9,7 +9,10 @@
 //! frame is the pair `(from, to)` (equal when AT). A robot of that group is
 //! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
 //! region-invariance virtual walls on the edges of every other region
-//! (section 3.3.5), which it must keep `D_s` from and never enter.
+//! (section 3.3.5), which it must keep `D_s` from and never enter. A
+//! dynamic obstacle is placed anywhere in its area: the union of the regions
+//! the plan says it may be in (`dynamic_obstacles[].regions`, an assumption
+//! the certificate prints), or the boundary.
 //!
 //! Properties (one configuration, all robots of the team):
 //! - `feasible`: every QP has a solution (decentralized: the exact 2-variable
@@ -55,7 +58,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::worst_obstacle_distance;
 use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{ControllerMode, Disc, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Disc, DynamicObstacle, Plan, SpeedNorm};
 use crate::workspace::{goals, Obstacles};
 
 /// The five sampled properties, in certificate order.
@@ -143,6 +146,11 @@ pub struct TeamModel {
     pub discs: Vec<Disc>,
     pub obstacle_names: Vec<String>,
     pub obstacle_speeds: Vec<(f64, SpeedNorm)>,
+    /// Per obstacle, where it may be: its stated regions' polygons, or the
+    /// boundary when the plan states none.
+    pub obstacle_areas: Vec<Vec<Polygon>>,
+    /// Per obstacle, its area as a method's assumption reads it.
+    pub obstacle_area_texts: Vec<String>,
     pub group_names: Vec<String>,
     pub robot_names: Vec<String>,
     /// `group_of[robot]`.
@@ -288,6 +296,8 @@ impl TeamModel {
             discs: plan.workspace.discs.clone(),
             obstacle_names: plan.dynamic_obstacles.iter().map(|o| o.name.clone()).collect(),
             obstacle_speeds: plan.dynamic_obstacles.iter().map(|o| (o.max_speed, o.speed_norm)).collect(),
+            obstacle_areas: plan.dynamic_obstacles.iter().map(|o| obstacle_area(plan, o)).collect(),
+            obstacle_area_texts: plan.dynamic_obstacles.iter().map(|o| plan.obstacle_area_text(o)).collect(),
             group_names: team.groups.iter().map(|g| g.name.clone()).collect(),
             robot_names,
             group_of,
@@ -378,7 +388,8 @@ impl TeamModel {
             return false;
         }
         let all_finite = c.robots.iter().chain(&c.obstacles).all(|p| p.x.is_finite() && p.y.is_finite());
-        if !all_finite || !c.obstacles.iter().all(|o| self.boundary.contains(*o)) {
+        let obstacle_inside = c.obstacles.iter().zip(&self.obstacle_areas).all(|(o, area)| area.iter().any(|a| a.contains(*o)));
+        if !all_finite || !obstacle_inside {
             return false;
         }
         for (i, &p) in c.robots.iter().enumerate() {
@@ -399,6 +410,14 @@ impl TeamModel {
             .zip(&c.obstacles)
             .map(|(&(max_speed, speed_norm), &position)| ObstacleState { position, max_speed, speed_norm })
             .collect()
+    }
+}
+
+/// Where an obstacle may be: the polygons of its stated regions, or the boundary.
+pub fn obstacle_area(plan: &Plan, o: &DynamicObstacle) -> Vec<Polygon> {
+    match &o.regions {
+        Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].polygon.clone()).collect(),
+        None => vec![plan.workspace.boundary.clone()],
     }
 }
 

@@ -18,6 +18,7 @@ pub mod deadlock;
 pub mod decomposed_qp;
 pub mod depth;
 pub mod exact_qp;
+pub mod fallback;
 pub mod joint_farkas;
 pub mod sampling;
 pub mod worst_case;

@@ -28,6 +28,34 @@ pub enum NotSimple {
     EdgesIntersect(usize, usize, Vec2),
 }
 
+/// Whether the closed segment lies in the union of the closed polygons: the
+/// segment is cut at every point where it meets any polygon's boundary, and
+/// each piece (its ends and its midpoint) must lie in one of them.
+pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
+    let d = s.b - s.a;
+    let len2 = d.norm_squared();
+    let mut ts = vec![0.0, 1.0];
+    if len2 > 0.0 {
+        for e in polys.iter().flat_map(|p| p.edges()) {
+            for q in [e.a, e.b] {
+                if s.distance_to_point(q) <= EPS {
+                    ts.push(((q - s.a).dot(&d) / len2).clamp(0.0, 1.0));
+                }
+            }
+            if s.crosses_properly(&e) {
+                let p = closest_between(s, &e);
+                ts.push(((p - s.a).dot(&d) / len2).clamp(0.0, 1.0));
+            }
+        }
+    }
+    ts.sort_by(|a, b| a.total_cmp(b));
+    let inside = |p: Vec2| polys.iter().any(|poly| poly.contains(p));
+    if !inside(s.a) || !inside(s.b) {
+        return false;
+    }
+    ts.windows(2).all(|w| w[1] - w[0] <= 1e-12 || inside(s.a + d * ((w[0] + w[1]) / 2.0)))
+}
+
 impl Polygon {
     pub fn new(points: Vec<Vec2>) -> Self {
         Polygon { points }
@@ -146,27 +174,7 @@ impl Polygon {
     /// cut at every point where it meets the boundary and each piece's
     /// midpoint is tested.
     pub fn contains_segment(&self, s: &Segment) -> bool {
-        let d = s.b - s.a;
-        let len2 = d.norm_squared();
-        let mut ts = vec![0.0, 1.0];
-        if len2 > 0.0 {
-            for e in self.edges() {
-                for q in [e.a, e.b] {
-                    if s.distance_to_point(q) <= EPS {
-                        ts.push(((q - s.a).dot(&d) / len2).clamp(0.0, 1.0));
-                    }
-                }
-                if s.crosses_properly(&e) {
-                    let p = closest_between(s, &e);
-                    ts.push(((p - s.a).dot(&d) / len2).clamp(0.0, 1.0));
-                }
-            }
-        }
-        ts.sort_by(|a, b| a.total_cmp(b));
-        if !self.contains(s.a) || !self.contains(s.b) {
-            return false;
-        }
-        ts.windows(2).all(|w| w[1] - w[0] <= 1e-12 || self.contains(s.a + d * ((w[0] + w[1]) / 2.0)))
+        union_contains_segment(&[self], s)
     }
 
     /// Whether this polygon lies inside `outer` (both simple).

@@ -75,6 +75,25 @@ pub struct Controller {
     /// `None`: unlimited.
     pub sensing_radius: Option<f64>,
     pub nominal_gain: f64,
+    pub fallback: Fallback,
+}
+
+/// What a robot does when its barrier QP has no solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    /// Zero input (the default).
+    Stop,
+    /// The input in the speed box that minimizes the largest row violation.
+    LeastViolation,
+}
+
+impl Fallback {
+    pub fn name(self) -> &'static str {
+        match self {
+            Fallback::Stop => "stop",
+            Fallback::LeastViolation => "least_violation",
+        }
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -99,6 +118,33 @@ pub struct DynamicObstacle {
     pub name: String,
     pub max_speed: f64,
     pub speed_norm: SpeedNorm,
+    /// The regions the obstacle may be in (indices, sorted), an assumption
+    /// the checks rely on; `None`: anywhere inside the boundary.
+    pub regions: Option<Vec<usize>>,
+    pub motion: ObstacleMotion,
+}
+
+/// How the simulation moves an obstacle (the barrier checks assume any
+/// motion within the speed bound).
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObstacleMotion {
+    /// Heads for the nearest robot at full speed in its norm, never yielding (the default).
+    Pursue,
+    /// A random walk at full speed.
+    Random,
+    /// The waypoints at full speed, looped.
+    Path(Vec<Vec2>),
+}
+
+impl ObstacleMotion {
+    /// How the motion reads in an obligation's method.
+    pub fn describe(&self) -> String {
+        match self {
+            ObstacleMotion::Pursue => "pursues the nearest robot at full speed, never yielding".into(),
+            ObstacleMotion::Random => "random walk at full speed, never yielding".into(),
+            ObstacleMotion::Path(w) => format!("follows its path of {} waypoints at full speed, looped, never yielding", w.len()),
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -164,5 +210,16 @@ pub struct LtsState {
 impl Plan {
     pub fn region_names(&self) -> Vec<&str> {
         self.workspace.regions.iter().map(|r| r.name.as_str()).collect()
+    }
+
+    /// Where an obstacle may be, as a method's assumption reads it.
+    pub fn obstacle_area_text(&self, o: &DynamicObstacle) -> String {
+        match &o.regions {
+            None => "anywhere inside the boundary".into(),
+            Some(rs) => {
+                let names: Vec<&str> = rs.iter().map(|&r| self.workspace.regions[r].name.as_str()).collect();
+                format!("inside regions {} (stated by the plan)", names.join(", "))
+            }
+        }
     }
 }

@@ -16,7 +16,7 @@ use super::run::parse_run;
 use super::show_number;
 use super::wire::*;
 use crate::geom::polygon::NotSimple;
-use crate::geom::{Polygon, Vec2};
+use crate::geom::{Polygon, Segment, Vec2};
 use crate::ltl;
 
 /// The largest absolute value of a coordinate or length, in metres.
@@ -77,7 +77,7 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
     let region_names: Vec<String> = workspace.regions.iter().map(|r| r.name.clone()).collect();
     let robots = robots(&mut cx, &w.robots);
     let controller = controller(&mut cx, &w.controller);
-    let dynamic_obstacles = obstacles(&mut cx, &w.dynamic_obstacles);
+    let dynamic_obstacles = obstacles(&mut cx, &w.dynamic_obstacles, &workspace);
     let roadmap = w.roadmap.as_ref().map(|r| roadmap(&mut cx, r));
     if w.teams.is_empty() {
         cx.err("teams", "a plan needs at least one team", None);
@@ -442,10 +442,14 @@ fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
         dt: positive(cx, "controller.dt", "dt", c.dt, Quantity::Time),
         sensing_radius,
         nominal_gain: positive(cx, "controller.nominal_gain", "nominal_gain", c.nominal_gain, Quantity::Gain("1/s")),
+        fallback: match c.fallback {
+            None | Some(WireFallback::Stop) => Fallback::Stop,
+            Some(WireFallback::LeastViolation) => Fallback::LeastViolation,
+        },
     }
 }
 
-fn obstacles(cx: &mut Ctx, obs: &[WireObstacle]) -> Vec<DynamicObstacle> {
+fn obstacles(cx: &mut Ctx, obs: &[WireObstacle], ws: &Workspace) -> Vec<DynamicObstacle> {
     let mut seen = BTreeSet::new();
     let mut out = Vec::new();
     for (k, o) in obs.iter().enumerate() {
@@ -471,9 +475,96 @@ fn obstacles(cx: &mut Ctx, obs: &[WireObstacle]) -> Vec<DynamicObstacle> {
             None | Some(WireNorm::L2) => SpeedNorm::L2,
             Some(WireNorm::Linf) => SpeedNorm::Linf,
         };
-        out.push(DynamicObstacle { name: o.name.clone(), max_speed, speed_norm });
+        let regions = o.regions.as_ref().map(|names| obstacle_regions(cx, &join_key(&path, "regions"), names, ws));
+        let motion = match &o.motion {
+            None => ObstacleMotion::Pursue,
+            Some(v) => obstacle_motion(cx, &join_key(&path, "motion"), v, ws, regions.as_deref()),
+        };
+        out.push(DynamicObstacle { name: o.name.clone(), max_speed, speed_norm, regions, motion });
     }
     out
+}
+
+/// The region indices of an obstacle's `regions`, sorted: at least one, each
+/// named once.
+fn obstacle_regions(cx: &mut Ctx, path: &str, names: &[String], ws: &Workspace) -> Vec<usize> {
+    let known: Vec<&str> = ws.regions.iter().map(|r| r.name.as_str()).collect();
+    if names.is_empty() {
+        cx.err(
+            path,
+            "an obstacle's regions list is empty",
+            Some("name at least one region, or leave `regions` out: the obstacle may then be anywhere inside the boundary".into()),
+        );
+    }
+    let mut out = BTreeSet::new();
+    for (k, name) in names.iter().enumerate() {
+        let at = join_index(path, k);
+        if let Some(i) = region_index(cx, &at, name, &known) {
+            if !out.insert(i) {
+                cx.err(&at, format!("region {name:?} is named twice"), None);
+            }
+        }
+    }
+    out.into_iter().collect()
+}
+
+/// Reads `motion`: `"pursue"`, `"random"` or `{"path": [[x, y], ...]}`. A
+/// path's waypoints and legs (the closing one included: the path loops) lie
+/// inside the boundary and, when the obstacle states its regions, inside
+/// their union.
+fn obstacle_motion(cx: &mut Ctx, path: &str, v: &serde_json::Value, ws: &Workspace, regions: Option<&[usize]>) -> ObstacleMotion {
+    const VALID: &str = r#"valid: "pursue" (the default), "random", or {"path": [[x, y], ...]}"#;
+    match v {
+        serde_json::Value::String(s) if s == "pursue" => ObstacleMotion::Pursue,
+        serde_json::Value::String(s) if s == "random" => ObstacleMotion::Random,
+        serde_json::Value::String(s) => {
+            cx.err(path, format!("unknown obstacle motion {s:?}"), Some(VALID.into()));
+            ObstacleMotion::Pursue
+        }
+        serde_json::Value::Object(m) if m.len() == 1 && m.contains_key("path") => {
+            let at = join_key(path, "path");
+            let Some(items) = m["path"].as_array().filter(|a| !a.is_empty()) else {
+                cx.err(&at, "a path is a non-empty list of waypoints [x, y]", Some(VALID.into()));
+                return ObstacleMotion::Pursue;
+            };
+            let mut points = Vec::new();
+            for (k, item) in items.iter().enumerate() {
+                let xy: Option<Vec<f64>> = item.as_array().and_then(|a| a.iter().map(|x| x.as_f64()).collect());
+                match xy.as_deref() {
+                    Some(&[x, y]) if x.is_finite() && y.is_finite() => points.push(Vec2::new(x, y)),
+                    _ => cx.err(&join_index(&at, k), "a waypoint is [x, y] (two numbers)", None),
+                }
+            }
+            if points.len() != items.len() {
+                return ObstacleMotion::Pursue;
+            }
+            let allowed: Vec<&Polygon> = match regions {
+                Some(rs) => rs.iter().map(|&r| &ws.regions[r].polygon).collect(),
+                None => vec![&ws.boundary],
+            };
+            let within = if regions.is_some() { "inside the union of the obstacle's regions" } else { "inside the boundary" };
+            let inside = |p: Vec2| allowed.iter().any(|poly| poly.contains(p));
+            for (k, &p) in points.iter().enumerate() {
+                if !inside(p) {
+                    cx.err(&join_index(&at, k), format!("waypoint ({}, {}) is not {within}", show_number(p.x), show_number(p.y)), None);
+                } else {
+                    let q = points[(k + 1) % points.len()];
+                    if inside(q) && !crate::geom::polygon::union_contains_segment(&allowed, &Segment::new(p, q)) {
+                        cx.err(
+                            &join_index(&at, k),
+                            format!("the leg from waypoint {k} to waypoint {} leaves the area {within}", (k + 1) % points.len()),
+                            Some("the path loops: its last waypoint leads back to the first".into()),
+                        );
+                    }
+                }
+            }
+            ObstacleMotion::Path(points)
+        }
+        _ => {
+            cx.err(path, "an obstacle's motion is a string or an object with one key `path`", Some(VALID.into()));
+            ObstacleMotion::Pursue
+        }
+    }
 }
 
 fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
@@ -981,5 +1072,66 @@ mod tests {
         assert_eq!(h, "did you mean \"door\"? the roadmap's nodes are door, hub");
         let h = hint(|v| v["workspace"]["adjacency"] = json!([["A", "b"]]));
         assert_eq!(h, "did you mean \"B\"? the plan's regions are A, B");
+    }
+
+    fn diagnostics_of(edit: impl FnOnce(&mut Value)) -> Vec<(String, String, String)> {
+        let e = load_with(edit).expect_err("rejected");
+        e.diagnostics.iter().map(|d| (d.path.clone(), d.message.clone(), d.hint.clone().unwrap_or_default())).collect()
+    }
+
+    #[test]
+    fn obstacle_regions_motion_and_the_fallback_are_read_and_checked() {
+        use crate::geom::Vec2;
+        use crate::plan::{Fallback, ObstacleMotion};
+        let plan = load_with(|v| {
+            v["controller"]["fallback"] = json!("least_violation");
+            v["dynamic_obstacles"] = json!([
+                {"name": "p", "max_speed": 0.1, "regions": ["B"], "motion": {"path": [[2.5, 1], [3.5, 1], [3, 2]]}},
+                {"name": "q", "max_speed": 0.1, "motion": "random"},
+                {"name": "r", "max_speed": 0.1}
+            ]);
+        })
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(plan.controller.fallback, Fallback::LeastViolation);
+        let [p, q, r] = &plan.dynamic_obstacles[..] else { panic!("three obstacles") };
+        assert_eq!(p.regions, Some(vec![1]));
+        assert_eq!(p.motion, ObstacleMotion::Path(vec![Vec2::new(2.5, 1.0), Vec2::new(3.5, 1.0), Vec2::new(3.0, 2.0)]));
+        assert_eq!((q.regions.clone(), q.motion.clone()), (None, ObstacleMotion::Random));
+        assert_eq!(r.motion, ObstacleMotion::Pursue, "pursue is the default");
+        assert_eq!(load_with(|_| ()).unwrap().controller.fallback, Fallback::Stop, "stop is the default");
+
+        let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "regions": ["b", "A", "A"]}]));
+        assert_eq!(d[0].0, "dynamic_obstacles[0].regions[0]");
+        assert!(d[0].1.contains("unknown region \"b\"") && d[0].2.contains("did you mean \"B\""), "{d:?}");
+        assert_eq!((d[1].0.as_str(), d[1].1.as_str()), ("dynamic_obstacles[0].regions[2]", "region \"A\" is named twice"));
+        let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "regions": []}]));
+        assert!(d[0].1.contains("empty") && d[0].2.contains("anywhere inside the boundary"), "{d:?}");
+        let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "motion": "chase"}]));
+        assert_eq!(d[0].0, "dynamic_obstacles[0].motion");
+        assert!(d[0].1.contains("\"chase\"") && d[0].2.contains("\"pursue\"") && d[0].2.contains("path"), "{d:?}");
+        let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "motion": {"path": [[1, 1, 1]]}}]));
+        assert_eq!(d[0].0, "dynamic_obstacles[0].motion.path[0]");
+        let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "motion": {"path": []}}]));
+        assert_eq!(d[0].0, "dynamic_obstacles[0].motion.path");
+        // A waypoint outside the stated region, and a closing leg that leaves it.
+        let d = diagnostics_of(|v| {
+            v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "regions": ["B"], "motion": {"path": [[2.5, 1], [1, 1]]}}])
+        });
+        assert_eq!(d[0].0, "dynamic_obstacles[0].motion.path[1]");
+        assert!(d[0].1.contains("not inside the union of the obstacle's regions"), "{d:?}");
+        let d = diagnostics_of(|v| {
+            v["workspace"]["regions"]["B"]["polygon"] = json!([[2, 0], [4, 0], [4, 3], [3, 1]]);
+            v["dynamic_obstacles"] =
+                json!([{"name": "p", "max_speed": 0.1, "regions": ["B"], "motion": {"path": [[3.9, 2.5], [2.5, 0.2]]}}])
+        });
+        assert!(d.iter().any(|x| x.1.contains("the leg from waypoint 0 to waypoint 1 leaves")), "{d:?}");
+        // Both regions together hold the leg that crosses from one to the other.
+        assert!(load_with(|v| {
+            v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "regions": ["A", "B"], "motion": {"path": [[1, 1], [3, 2]]}}])
+        })
+        .is_ok());
+        let e = load_with(|v| v["controller"]["fallback"] = json!("brake")).expect_err("rejected");
+        let text = e.to_string();
+        assert!(text.contains("brake") && text.contains("least_violation"), "{text}");
     }
 }

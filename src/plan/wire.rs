@@ -88,6 +88,14 @@ pub struct WireController {
     pub dt: f64,
     pub sensing_radius: Option<f64>,
     pub nominal_gain: f64,
+    pub fallback: Option<WireFallback>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WireFallback {
+    Stop,
+    LeastViolation,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
@@ -103,6 +111,10 @@ pub struct WireObstacle {
     pub name: String,
     pub max_speed: f64,
     pub speed_norm: Option<WireNorm>,
+    pub regions: Option<Vec<String>>,
+    /// `"pursue"`, `"random"` or `{"path": [[x, y], ...]}`; read by
+    /// `validate` so that a wrong shape gets a message naming all three.
+    pub motion: Option<serde_json::Value>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -12,11 +12,21 @@
 //! discs and the virtual walls of the initial state), every nondeterministic
 //! successor choice (uniform), a speed factor per group and transition
 //! (uniform in `[0.5, 1]`, scaling the nominal input), a dwell of 0 to 1 s
-//! before each departure, and the dynamic obstacles: each a random walk at its
-//! full speed `beta` (placed uniformly in the boundary at least `2 D_s` from
-//! every robot, heading turned by a random angle every step, turned anew at the
-//! boundary and whenever the step would bring it within `D_s` of a robot: the
-//! obstacles are cautious, so they stand still when they cannot turn away).
+//! before each departure, and where the dynamic obstacles start.
+//!
+//! Dynamic obstacles move by the plan's `motion`: `pursue` (the default)
+//! heads for the nearest robot at full speed in its norm (l2: straight at it;
+//! linf: each component at full speed, the fastest approach the norm allows),
+//! `path` follows its waypoints at full speed, looped, and `random` is a walk
+//! at full speed whose heading turns by up to 0.3 rad each step. None yields
+//! to a robot, and none leaves its area (its stated `regions`, else the
+//! boundary): a move that would is turned by the smallest multiple of 15
+//! degrees, up to 90, that stays inside, else the obstacle stands for that
+//! step. Walls do not stop an obstacle: the barrier rows assume nothing about
+//! where it can go inside its area. A pursuing or random obstacle starts
+//! uniformly in its area at least `2 D_s` from every robot; a path obstacle
+//! starts at its first waypoint, and the robots are placed at least `2 D_s`
+//! from it.
 //!
 //! Deadlock mitigation: the consistent perturbation of [27] (section 3.4): a
 //! robot whose last input was nearly zero (`|u|_inf <= 2 % alpha`) while its
@@ -35,7 +45,9 @@
 //! collision (robot pairs of all teams and dynamic obstacles `>= D_s - TOL`),
 //! wall clearance (wall segments, boundary and discs), region invariance (AT
 //! `q`: in `region(q)`; MOVING `q -> q'`: in their union; closed containment),
-//! QP feasibility (a failed QP is recorded and the robot brakes to `u = 0`),
+//! QP feasibility (a failed QP is recorded and the robot applies the plan's
+//! `controller.fallback`, see `barrier::fallback`: `stop`, zero input, or
+//! `least_violation`; a centralized team falls back all together),
 //! progress (the team's groups all complete their horizon of transitions
 //! before `T_max`; the team is deadlocked when every group is waiting at a
 //! barrier or moving with all robots stopped for 1 s).
@@ -50,12 +62,14 @@ use std::collections::BTreeMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use crate::barrier::configuration::obstacle_area;
 use crate::barrier::constraints::{centralized_problem, decentralized_rows, nominal_input, BarrierParams, Environment, ObstacleState};
 use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use crate::barrier::exact_qp::{solve_exact, ExactOutcome};
+use crate::barrier::fallback;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Disc, Lts, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Disc, Fallback, Lts, ObstacleMotion, Plan, SpeedNorm};
 use crate::workspace::{goals, Obstacles};
 
 /// Distance tolerance of the geometric checks (m).
@@ -192,7 +206,8 @@ pub struct World {
     pub goals: Vec<Vec2>,
     pub walls: Vec<Segment>,
     pub discs: Vec<Disc>,
-    pub obstacle_speeds: Vec<(f64, SpeedNorm)>,
+    pub obstacles: Vec<ObstacleInfo>,
+    pub fallback: Fallback,
     pub team_names: Vec<String>,
     pub robots: Vec<RobotInfo>,
     pub groups: Vec<GroupInfo>,
@@ -201,6 +216,25 @@ pub struct World {
     pub max_steps: usize,
     /// Virtual walls of a region pair: the edges of every other region.
     frames: BTreeMap<(usize, usize), Vec<Segment>>,
+}
+
+/// A dynamic obstacle as the simulation moves it.
+#[derive(Clone, Debug)]
+pub struct ObstacleInfo {
+    pub name: String,
+    /// How its area reads in an obligation's method ("inside the boundary").
+    pub area_text: String,
+    pub max_speed: f64,
+    pub norm: SpeedNorm,
+    /// Where it may be: its stated regions' polygons, or the boundary.
+    pub area: Vec<Polygon>,
+    pub motion: ObstacleMotion,
+}
+
+impl ObstacleInfo {
+    fn inside(&self, p: Vec2) -> bool {
+        self.area.iter().any(|a| a.contains(p))
+    }
 }
 
 /// Radius around the goal within which a group of `n` robots counts as arrived.
@@ -286,7 +320,19 @@ impl World {
             goals,
             walls: Obstacles::of(plan).segments,
             discs: plan.workspace.discs.clone(),
-            obstacle_speeds: plan.dynamic_obstacles.iter().map(|o| (o.max_speed, o.speed_norm)).collect(),
+            obstacles: plan
+                .dynamic_obstacles
+                .iter()
+                .map(|o| ObstacleInfo {
+                    name: o.name.clone(),
+                    area_text: plan.obstacle_area_text(o),
+                    max_speed: o.max_speed,
+                    norm: o.speed_norm,
+                    area: obstacle_area(plan, o),
+                    motion: o.motion.clone(),
+                })
+                .collect(),
+            fallback: plan.controller.fallback,
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
             robots,
             groups,
@@ -350,6 +396,49 @@ struct GroupState {
 struct Obstacle {
     p: Vec2,
     heading: f64,
+    /// The waypoint a `path` obstacle heads for.
+    waypoint: usize,
+}
+
+/// One step of at most `beta dt` in the norm towards `target` (it lands on
+/// the target when that is closer).
+fn step_towards(p: Vec2, target: Vec2, beta: f64, dt: f64, norm: SpeedNorm) -> Vec2 {
+    let d = target - p;
+    let reach = beta * dt;
+    match norm {
+        SpeedNorm::L2 => {
+            let len = d.norm();
+            if len <= reach {
+                d
+            } else {
+                d * (reach / len)
+            }
+        }
+        // Each component at full speed: the fastest approach the norm allows.
+        SpeedNorm::Linf => Vec2::new(d.x.clamp(-reach, reach), d.y.clamp(-reach, reach)),
+    }
+}
+
+fn rotate(v: Vec2, degrees: f64) -> Vec2 {
+    let (s, c) = degrees.to_radians().sin_cos();
+    Vec2::new(c * v.x - s * v.y, s * v.x + c * v.y)
+}
+
+/// The obstacle's move `step` from `p`, turned by the smallest multiple of
+/// 15 degrees (up to 90) that keeps it in its area; it stands when none does.
+fn towards_inside(info: &ObstacleInfo, p: Vec2, step: Vec2) -> Vec2 {
+    for k in 0..=6 {
+        for sign in [1.0, -1.0] {
+            let next = p + rotate(step, sign * 15.0 * k as f64);
+            if info.inside(next) {
+                return next;
+            }
+            if k == 0 {
+                break;
+            }
+        }
+    }
+    p
 }
 
 /// The run's RNG: `seed` on stream `run`.
@@ -357,6 +446,23 @@ pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(run as u64);
     rng
+}
+
+/// A point of the union of `area`, the polygon drawn by area (one polygon:
+/// no draw, so a plan without stated regions sees the same stream).
+fn sample_in_area(area: &[Polygon], rng: &mut ChaCha8Rng) -> Vec2 {
+    if let [one] = area {
+        return sample_in(one, rng);
+    }
+    let total: f64 = area.iter().map(Polygon::area).sum();
+    let mut x = rng.gen_range(0.0..total.max(f64::MIN_POSITIVE));
+    for poly in area {
+        if x < poly.area() {
+            return sample_in(poly, rng);
+        }
+        x -= poly.area();
+    }
+    sample_in(&area[area.len() - 1], rng)
 }
 
 fn sample_in(poly: &Polygon, rng: &mut ChaCha8Rng) -> Vec2 {
@@ -400,9 +506,8 @@ fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng:
 /// The run's deadline is looked at every this many steps.
 const CLOCK_STEPS: usize = 64;
 
-pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> RunResult {
-    let mut rng = run_rng(seed, run);
-    let mut out = RunResult {
+fn empty_result(world: &World, run: usize) -> RunResult {
+    RunResult {
         run,
         cut: None,
         placed: false,
@@ -417,7 +522,12 @@ pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> Ru
                 done: false,
             })
             .collect(),
-    };
+    }
+}
+
+pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> RunResult {
+    let mut rng = run_rng(seed, run);
+    let mut out = empty_result(world, run);
     let Some(pos) = place_robots(world, &mut rng) else { return out };
     out.placed = true;
     let mut r = Run::start(world, rng, pos, out);
@@ -449,6 +559,14 @@ pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> Ru
 fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
     let ds = world.params.safety_distance;
     let mut pos: Vec<Vec2> = Vec::with_capacity(world.robots.len());
+    let path_starts: Vec<Vec2> = world
+        .obstacles
+        .iter()
+        .filter_map(|o| match &o.motion {
+            ObstacleMotion::Path(points) => Some(points[0]),
+            _ => None,
+        })
+        .collect();
     for g in &world.groups {
         let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
         let walls = world.frame(r, r);
@@ -458,6 +576,7 @@ fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
                     && world.wall_distance(p) >= ds
                     && walls.iter().all(|s| s.distance_to_point(p) >= ds)
                     && pos.iter().all(|q| (p - q).norm() >= ds)
+                    && path_starts.iter().all(|q| (p - q).norm() >= 2.0 * ds)
             });
             pos.push(placed?);
         }
@@ -487,15 +606,19 @@ impl<'w> Run<'w> {
     fn start(world: &'w World, mut rng: ChaCha8Rng, pos: Vec<Vec2>, out: RunResult) -> Run<'w> {
         let ds = world.params.safety_distance;
         let mut obstacles: Vec<Obstacle> = Vec::new();
-        for _ in &world.obstacle_speeds {
-            let mut p = sample_in(&world.boundary, &mut rng);
+        for o in &world.obstacles {
+            if let ObstacleMotion::Path(points) = &o.motion {
+                obstacles.push(Obstacle { p: points[0], heading: 0.0, waypoint: 1 % points.len() });
+                continue;
+            }
+            let mut p = sample_in_area(&o.area, &mut rng);
             for _ in 0..PLACEMENT_ATTEMPTS {
                 if pos.iter().all(|q| (p - q).norm() >= 2.0 * ds) {
                     break;
                 }
-                p = sample_in(&world.boundary, &mut rng);
+                p = sample_in_area(&o.area, &mut rng);
             }
-            obstacles.push(Obstacle { p, heading: rng.gen_range(0.0..std::f64::consts::TAU) });
+            obstacles.push(Obstacle { p, heading: rng.gen_range(0.0..std::f64::consts::TAU), waypoint: 0 });
         }
         let mut states: Vec<GroupState> = world
             .groups
@@ -613,15 +736,15 @@ impl<'w> Run<'w> {
     }
 
     /// The barrier QPs of the plan's mode give the inputs; a QP without a
-    /// solution gives zero input and a `qp-feasible` failure.
+    /// solution gives the plan's fallback input and a `qp-feasible` failure.
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
         let n = world.robots.len();
         let obstacle_states: Vec<ObstacleState> = self
             .obstacles
             .iter()
-            .zip(&world.obstacle_speeds)
-            .map(|(o, &(max_speed, speed_norm))| ObstacleState { position: o.p, max_speed, speed_norm })
+            .zip(&world.obstacles)
+            .map(|(o, info)| ObstacleState { position: o.p, max_speed: info.max_speed, speed_norm: info.norm })
             .collect();
         let env = Environment { obstacles: &obstacle_states, walls: &world.walls, discs: &world.discs };
         // (robot, what happened, whether it is only a numerical doubt)
@@ -632,21 +755,21 @@ impl<'w> Run<'w> {
                     let vw = world.frame(frames[i].0, frames[i].1);
                     let rows = decentralized_rows(i, &self.pos, &self.alphas, &env, &vw, &world.params);
                     self.out.qp_solves += 1;
-                    self.u[i] = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
-                        Ok(ExactOutcome::Optimal { u, .. }) => u,
-                        Ok(ExactOutcome::Infeasible { .. }) => {
-                            qp_failed.push((i, "infeasible (Farkas certificate)".into(), false));
-                            Vec2::zeros()
+                    let failed = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
+                        Ok(ExactOutcome::Optimal { u, .. }) => {
+                            self.u[i] = u;
+                            None
                         }
+                        Ok(ExactOutcome::Infeasible { .. }) => Some(("infeasible (Farkas certificate)".to_string(), false)),
                         Ok(ExactOutcome::Inconclusive { .. }) => {
-                            qp_failed.push((i, "the exact solve was inconclusive (no infeasibility certificate)".into(), true));
-                            Vec2::zeros()
+                            Some(("the exact solve was inconclusive (no infeasibility certificate)".to_string(), true))
                         }
-                        Err(e) => {
-                            qp_failed.push((i, format!("bad QP input: {e:?}"), true));
-                            Vec2::zeros()
-                        }
+                        Err(e) => Some((format!("bad QP input: {e:?}"), true)),
                     };
+                    if let Some((why, doubt)) = failed {
+                        self.u[i] = fallback::own_input(world.fallback, &rows, self.alphas[i]);
+                        qp_failed.push((i, why, doubt));
+                    }
                 }
             }
             ControllerMode::Centralized => {
@@ -669,7 +792,7 @@ impl<'w> Run<'w> {
                                 )
                             })),
                         }
-                        self.u.iter_mut().for_each(|x| *x = Vec2::zeros());
+                        self.u = fallback::joint_inputs(world.fallback, &problem);
                     }
                 }
             }
@@ -682,29 +805,47 @@ impl<'w> Run<'w> {
         }
     }
 
-    /// Explicit Euler for the robots; the obstacles take a cautious random-walk step.
+    /// Explicit Euler for the robots; each obstacle takes one step of its
+    /// motion, never yielding to a robot and never leaving its area.
     fn euler_step(&mut self) {
         let world = self.world;
-        let ds = world.params.safety_distance;
         for (p, u) in self.pos.iter_mut().zip(&self.u) {
             *p += u * world.dt;
         }
-        for (o, &(beta, norm)) in self.obstacles.iter_mut().zip(&world.obstacle_speeds) {
-            o.heading += self.rng.gen_range(-0.3..=0.3);
-            for _ in 0..16 {
-                let dir = match norm {
-                    SpeedNorm::L2 => Vec2::new(o.heading.cos(), o.heading.sin()),
-                    SpeedNorm::Linf => {
-                        let d = Vec2::new(o.heading.cos(), o.heading.sin());
-                        d / d.amax().max(1e-12)
+        for (o, info) in self.obstacles.iter_mut().zip(&world.obstacles) {
+            let (beta, norm, dt) = (info.max_speed, info.norm, world.dt);
+            match &info.motion {
+                ObstacleMotion::Pursue => {
+                    let nearest = self.pos.iter().min_by(|a, b| (*a - o.p).norm().total_cmp(&(*b - o.p).norm()));
+                    if let Some(&target) = nearest {
+                        o.p = towards_inside(info, o.p, step_towards(o.p, target, beta, dt, norm));
                     }
-                };
-                let next = o.p + dir * (beta * world.dt);
-                if world.boundary.contains(next) && self.pos.iter().all(|q| (next - q).norm() >= ds) {
-                    o.p = next;
-                    break;
                 }
-                o.heading = self.rng.gen_range(0.0..std::f64::consts::TAU);
+                ObstacleMotion::Path(points) => {
+                    let target = points[o.waypoint];
+                    o.p = towards_inside(info, o.p, step_towards(o.p, target, beta, dt, norm));
+                    if (o.p - target).norm() <= 1e-12 {
+                        o.waypoint = (o.waypoint + 1) % points.len();
+                    }
+                }
+                ObstacleMotion::Random => {
+                    o.heading += self.rng.gen_range(-0.3..=0.3);
+                    for _ in 0..16 {
+                        let dir = match norm {
+                            SpeedNorm::L2 => Vec2::new(o.heading.cos(), o.heading.sin()),
+                            SpeedNorm::Linf => {
+                                let d = Vec2::new(o.heading.cos(), o.heading.sin());
+                                d / d.amax().max(1e-12)
+                            }
+                        };
+                        let next = o.p + dir * (beta * dt);
+                        if info.inside(next) {
+                            o.p = next;
+                            break;
+                        }
+                        o.heading = self.rng.gen_range(0.0..std::f64::consts::TAU);
+                    }
+                }
             }
         }
     }
@@ -849,5 +990,68 @@ impl<'w> Run<'w> {
             }
         }
         self.out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each motion, confined to region B, stays in B for a whole run while it
+    /// chases or wanders (the robot shuttles between A and B).
+    #[test]
+    fn obstacles_never_leave_their_area() {
+        let text = r#"{
+  "swarmcheck": 1, "name": "confined",
+  "workspace": { "boundary": [[0,0],[2,0],[2,1],[0,1]],
+    "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] } } },
+  "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 },
+  "controller": { "mode": "decentralized", "dt": 0.05, "nominal_gain": 1.0 },
+  "dynamic_obstacles": [
+    { "name": "pursuer", "max_speed": 0.3, "regions": ["B"] },
+    { "name": "walker", "max_speed": 0.3, "speed_norm": "linf", "regions": ["B"], "motion": "random" },
+    { "name": "cart", "max_speed": 0.3, "regions": ["B"], "motion": { "path": [[1.2, 0.2], [1.8, 0.2], [1.8, 0.8]] } }
+  ],
+  "teams": [{ "name": "t", "spec": { "swarm": "G F B" }, "groups": [{ "name": "g", "robots": 1, "run": "A B*" }] }]
+}"#;
+        let plan = crate::plan::load("confined.json", text).unwrap();
+        let world = World::new(&plan);
+        let b = &world.regions[1];
+        let mut rng = run_rng(4, 0);
+        let pos = place_robots(&world, &mut rng).unwrap();
+        let mut r = Run::start(&world, rng, pos, empty_result(&world, 0));
+        let mut pursuer_gap = f64::INFINITY;
+        let mut cart_visits = [false; 3];
+        for step in 1..=2000 {
+            r.depart();
+            let frames = r.frames();
+            r.nominal_inputs(step, &frames);
+            r.control(step, &frames);
+            r.euler_step();
+            for (k, o) in r.obstacles.iter().enumerate() {
+                assert!(b.contains(o.p), "step {step}: obstacle {k} at {:?} left B", o.p);
+            }
+            pursuer_gap = pursuer_gap.min((r.obstacles[0].p - r.pos[0]).norm());
+            if let ObstacleMotion::Path(points) = &world.obstacles[2].motion {
+                for (k, p) in points.iter().enumerate() {
+                    cart_visits[k] |= (r.obstacles[2].p - p).norm() < 1e-9;
+                }
+            }
+            r.arrivals();
+        }
+        // It closes in (the robot may keep out of B, where the pursuer must stay).
+        assert!(pursuer_gap <= 0.3, "the pursuer did not close in: {pursuer_gap}");
+        assert_eq!(cart_visits, [true; 3], "the cart did not go round its path");
+    }
+
+    #[test]
+    fn a_pursuing_step_is_full_speed_in_its_norm() {
+        let p = Vec2::new(0.0, 0.0);
+        let l2 = step_towards(p, Vec2::new(3.0, 4.0), 1.0, 0.5, SpeedNorm::L2);
+        assert!((l2 - Vec2::new(0.3, 0.4)).norm() < 1e-12);
+        let linf = step_towards(p, Vec2::new(3.0, 4.0), 1.0, 0.5, SpeedNorm::Linf);
+        assert_eq!(linf, Vec2::new(0.5, 0.5));
+        // Close to the target, it lands on it.
+        assert_eq!(step_towards(p, Vec2::new(0.1, 0.0), 1.0, 0.5, SpeedNorm::L2), Vec2::new(0.1, 0.0));
     }
 }

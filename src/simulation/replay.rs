@@ -115,7 +115,7 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
     let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
     let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
     let world = World::new(plan);
-    if robots.len() != world.robots.len() || obstacles.len() != world.obstacle_speeds.len() {
+    if robots.len() != world.robots.len() || obstacles.len() != world.obstacles.len() {
         return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
     }
     let replay = simulate_run(&world, seed, run, &Budget::unlimited());

@@ -8,7 +8,7 @@ use std::collections::BTreeMap;
 use super::model_check::{check_model, ModelCheck};
 use super::obligations::step_safe::{build, StepContext};
 use super::*;
-use crate::plan::{ControllerMode, DynamicObstacle, Robots, SpeedNorm};
+use crate::plan::{ControllerMode, DynamicObstacle, ObstacleMotion, Robots, SpeedNorm};
 
 const TIMEOUT_MS: u64 = 60_000;
 
@@ -21,7 +21,7 @@ fn context(dt: f64, alpha: f64, neighbours: &[f64], mode: ControllerMode, sensin
 }
 
 fn person(beta: f64, norm: SpeedNorm) -> DynamicObstacle {
-    DynamicObstacle { name: "person".into(), max_speed: beta, speed_norm: norm }
+    DynamicObstacle { name: "person".into(), max_speed: beta, speed_norm: norm, regions: None, motion: ObstacleMotion::Pursue }
 }
 
 fn decide(robots: &Robots, c: &StepContext, obstacles: &[DynamicObstacle]) -> (ProofObligation, SmtOutcome) {

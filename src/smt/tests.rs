@@ -10,7 +10,7 @@ use std::time::Instant;
 use super::model_check::{check_model, ModelCheck};
 use super::obligations::{joint_feasibility, obstacle_soundness, wall_closest_point, TeamBarrierContext};
 use super::*;
-use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
+use crate::plan::{DynamicObstacle, ObstacleMotion, Robots, SpeedNorm};
 
 const TIMEOUT_MS: u64 = 60_000;
 
@@ -19,7 +19,7 @@ fn robots() -> Robots {
 }
 
 fn obstacle(name: &str, beta: f64, norm: SpeedNorm) -> DynamicObstacle {
-    DynamicObstacle { name: name.into(), max_speed: beta, speed_norm: norm }
+    DynamicObstacle { name: name.into(), max_speed: beta, speed_norm: norm, regions: None, motion: ObstacleMotion::Pursue }
 }
 
 fn ctx(robot_count: usize, disc_count: usize) -> TeamBarrierContext {

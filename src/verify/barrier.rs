@@ -340,8 +340,11 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
         );
     }
     m.assumptions.push("nominal input drives to the region goal (roadmap replanning not modelled in the QPs)".into());
-    m.assumptions
-        .push("only this team's robots share the workspace; dynamic obstacles anywhere in the boundary at least D_s from robots".into());
+    m.assumptions.push("only this team's robots share the workspace".into());
+    for (name, area) in model.obstacle_names.iter().zip(&model.obstacle_area_texts) {
+        m.assumptions
+            .push(format!("dynamic obstacle {name}: {area}, at least D_s from every robot, moving in any direction within its bound"));
+    }
     m
 }
 

@@ -364,3 +364,48 @@ fn a_wall_between_robot_and_goal_is_a_deadlock_unless_the_roadmap_routes_around(
     assert_eq!(c.verdict, Verdict::Refuted);
     assert!(!coverage(c).clearance_faults.is_empty());
 }
+
+/// `dynamic_obstacles[].regions` is an assumption the sampling honours:
+/// every sampled obstacle lies in its stated region, and a configuration
+/// with the obstacle elsewhere breaks the placement rules.
+#[test]
+fn an_obstacle_with_stated_regions_is_only_placed_there() {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"))).unwrap())
+            .unwrap();
+    v["dynamic_obstacles"][0]["regions"] = serde_json::json!(["E"]);
+    let plan = crate::plan::load("person-in-e.json", &v.to_string()).unwrap();
+    let e = plan.workspace.regions.iter().position(|r| r.name == "E").unwrap();
+    let model = TeamModel::new(&plan, 0, None).unwrap();
+    let s = crate::barrier::campaign::CampaignSettings {
+        seed: 5,
+        team_index: 0,
+        samples: 1,
+        keep_worst: 1,
+        keep_failures: 1,
+        max_attempts: 200,
+    };
+    let configs: Vec<Config> = (0..300u64).filter_map(|k| crate::barrier::campaign::generate(&model, &s, k)).collect();
+    assert!(configs.len() > 100, "{} placed", configs.len());
+    for c in &configs {
+        assert!(plan.workspace.regions[e].polygon.contains(c.obstacles[0]), "{:?}", c.obstacles[0]);
+        assert!(model.valid(c));
+    }
+    // The same configuration with the obstacle moved to a point of A that is
+    // clear of every robot: only the stated region rules it out.
+    let a = &plan.workspace.regions.iter().find(|r| r.name == "A").unwrap().polygon;
+    let (lo, hi) = a.bbox();
+    let c = &configs[0];
+    let ds = plan.robots.safety_distance;
+    let clear = (0..400)
+        .map(|k| Vec2::new(lo.x + (hi.x - lo.x) * (k % 20) as f64 / 19.0, lo.y + (hi.y - lo.y) * (k / 20) as f64 / 19.0))
+        .find(|p| a.contains(*p) && !plan.workspace.regions[e].polygon.contains(*p) && c.robots.iter().all(|q| (p - q).norm() >= ds))
+        .expect("a clear point in A");
+    let mut outside = c.clone();
+    outside.obstacles[0] = clear;
+    assert!(!model.valid(&outside));
+    let mut unstated = v.clone();
+    unstated["dynamic_obstacles"][0].as_object_mut().unwrap().remove("regions");
+    let anywhere = TeamModel::new(&crate::plan::load("person.json", &unstated.to_string()).unwrap(), 0, None).unwrap();
+    assert!(anywhere.valid(&outside), "without the assumption the same configuration is allowed");
+}

@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 use crate::barrier::clopper_pearson_upper;
 use crate::cert::evidence::{Bound, Evidence, SimulationEvidence, SimulationFailure};
 use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
-use crate::plan::{ControllerMode, Plan};
+use crate::plan::{ControllerMode, Fallback, Plan, SpeedNorm};
 use crate::simulation::{counterexample, replay_counterexample, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS};
 
 fn file_name(team: &str, check: SimulationCheck) -> String {
@@ -74,13 +74,30 @@ pub fn team_obligations(
         method.solver = Some(solver.into());
         method.samples = Some(n as u64);
         method.assumptions = vec![
-            "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and dynamic obstacles as cautious random walks at their full speed (they turn rather than come within D_s of a robot)".into(),
+            "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and where each pursuing or random dynamic obstacle starts (uniform in its area, >= 2 D_s from every robot)".into(),
             "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
             "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
             format!("a run lasts until every group completed its horizon of transitions (its state count) or {} steps", world.max_steps),
             "stalled robots perturb their nominal input tangentially (consistent perturbation); the roadmap is not used".into(),
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
+            match world.fallback {
+                Fallback::Stop => "a robot whose QP has no solution applies the fallback `stop` (zero input)".into(),
+                Fallback::LeastViolation => "a robot whose QP has no solution applies the fallback `least_violation` (the input in the speed box minimizing the largest row violation; a centralized team all together)".into(),
+            },
         ];
+        for o in &world.obstacles {
+            let norm = match o.norm {
+                SpeedNorm::L2 => "l2",
+                SpeedNorm::Linf => "linf",
+            };
+            method.assumptions.push(format!(
+                "dynamic obstacle {} (beta {} m/s, {norm}): {}; {}; walls do not stop it",
+                o.name,
+                o.max_speed,
+                o.motion.describe(),
+                o.area_text
+            ));
+        }
         let failing: Vec<&RunResult> =
             placed_any.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
         let failures = failing.iter().filter(|r| r.cut.is_none()).count();

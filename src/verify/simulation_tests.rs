@@ -44,6 +44,16 @@ fn corridor_plan(robots: usize, groups: usize, dt: f64) -> crate::plan::Plan {
 }
 
 fn corridor_plan_with_walls(robots: usize, groups: usize, dt: f64, walls: &str) -> crate::plan::Plan {
+    corridor_plan_with(robots, groups, dt, walls, "")
+}
+
+/// The corridor with `extra` top-level members (`"dynamic_obstacles": [...],`)
+/// and controller members (`, "fallback": "least_violation"`) spliced in.
+fn corridor_plan_with(robots: usize, groups: usize, dt: f64, walls: &str, extra: &str) -> crate::plan::Plan {
+    corridor_plan_full(robots, groups, dt, walls, extra, "")
+}
+
+fn corridor_plan_full(robots: usize, groups: usize, dt: f64, walls: &str, extra: &str, controller: &str) -> crate::plan::Plan {
     let gs: Vec<String> = (0..groups).map(|g| format!(r#"{{ "name": "g{g}", "robots": {robots}, "run": "A B*" }}"#)).collect();
     let text = format!(
         r#"{{
@@ -58,7 +68,8 @@ fn corridor_plan_with_walls(robots: usize, groups: usize, dt: f64, walls: &str) 
     "walls": {walls}
   }},
   "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
-  "controller": {{ "mode": "decentralized", "dt": {dt}, "nominal_gain": 1.0 }},
+  "controller": {{ "mode": "decentralized", "dt": {dt}, "nominal_gain": 1.0 {controller} }},
+  {extra}
   "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}]
 }}"#,
         gs.join(",")
@@ -191,4 +202,61 @@ fn a_qp_failure_without_a_certificate_is_a_doubt_never_a_refutation() {
     let r = o.reason.as_ref().unwrap();
     assert_eq!(r.kind, crate::cert::model::StopKind::NumericalDoubt);
     assert!(r.message.contains("not a refutation"), "{}", r.message);
+}
+
+/// A pursuing obstacle faster than the robots (beta 0.4 > alpha 0.2) runs
+/// into one: `collision-free` is refuted, the method says how the obstacle
+/// moved, and the counterexample replays from its seed.
+#[test]
+fn a_pursuing_obstacle_faster_than_the_robots_refutes_collision_freedom() {
+    let plan = corridor_plan_with(1, 1, 0.02, "[]", r#""dynamic_obstacles": [{ "name": "chaser", "max_speed": 0.4 }],"#);
+    let (obs, files) = simulation_obligations(&plan, 0, 9, 3, 0.99, 1.0);
+    let o = obs.iter().find(|o| o.id == "simulation/t/collision-free").unwrap();
+    assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.evidence);
+    assert!(o.method.assumptions.iter().any(|a| a.contains("chaser") && a.contains("pursues the nearest robot")), "{:?}", o.method);
+    let (_, text) = files.iter().find(|(f, _)| *f == o.files[0]).expect("file");
+    assert!(text.contains("chaser") || text.contains("obstacle"), "{text}");
+    assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
+    let (again, files_again) = simulation_obligations(&plan, 0, 9, 3, 0.99, 1.0);
+    assert_eq!(serde_json::to_string(&obs).unwrap(), serde_json::to_string(&again).unwrap());
+    assert_eq!(files, files_again);
+}
+/// A pursuer slower than the robots (beta 0.1 < alpha 0.2) still catches a
+/// robot whose region walls it in: the robot's QP has no solution first (a
+/// Farkas certificate), the fallback applies, and the collision follows.
+/// With either fallback the plan is refuted on `collision-free`, which is the
+/// reference's own caveat about obstacles near walls.
+#[test]
+fn a_slower_pursuer_traps_a_walled_in_robot_under_either_fallback() {
+    for fallback in ["stop", "least_violation"] {
+        let plan = corridor_plan_full(
+            2,
+            2,
+            0.02,
+            "[]",
+            r#""dynamic_obstacles": [{ "name": "chaser", "max_speed": 0.1 }],"#,
+            &format!(r#", "fallback": "{fallback}""#),
+        );
+        let report = simulate(&plan, 9, 10, &crate::limits::Budget::unlimited());
+        let mut collided = 0;
+        for run in &report.runs {
+            let f = &run.teams[0].failures;
+            if let Some(c) = &f[SimulationCheck::CollisionFree.index()] {
+                collided += 1;
+                let qp = f[SimulationCheck::QpFeasible.index()].as_ref().expect("an infeasible QP before the collision");
+                assert!(
+                    qp.step < c.step && qp.doubt.is_none(),
+                    "{fallback}: QP at {} (doubt {:?}), collision at {}",
+                    qp.step,
+                    qp.doubt,
+                    c.step
+                );
+            }
+        }
+        assert!(collided > 0, "{fallback}: no run collided");
+        let (obs, _) = team_obligations(&plan, &report, 0, 0.99, 1.0);
+        let o = obs.iter().find(|o| o.id == "simulation/t/collision-free").unwrap();
+        assert_eq!(o.verdict, Verdict::Refuted);
+        assert!(o.method.assumptions.iter().any(|a| a.contains(&format!("fallback `{fallback}`"))), "{:?}", o.method.assumptions);
+    }
 }
