@@ -47,12 +47,11 @@ enum Format {
 struct VerifyArgs {
     /// The plan file (JSON, plan-format version 1).
     plan: PathBuf,
-    /// Output root: writes reports/<plan>/, proofs/<plan>/ and counterexamples/<plan>/ below it.
-    #[arg(long, default_value = ".")]
-    out: PathBuf,
-    /// What to print on standard output.
-    #[arg(long, value_enum, default_value_t = Format::Summary)]
-    format: Format,
+    #[command(flatten)]
+    output: OutputArgs,
+    /// Draw only the K-th of N disjoint ranges of every sampled and simulated check's seeds and write a partial certificate for `swarmcheck merge` (K from 1 to N).
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
     /// Run only these families (comma separated).
     #[arg(long, value_enum, value_delimiter = ',')]
     only: Vec<Family>,
@@ -89,6 +88,17 @@ struct VerifyArgs {
     /// Certification policy: the largest failure-probability bound a simulation check may have and still count.
     #[arg(long, value_name = "BOUND", default_value_t = DEFAULTS.policy.max_simulation_bound)]
     max_simulation_bound: f64,
+}
+
+/// Where and how a run's results go (shared by `verify` and `merge`).
+#[derive(clap::Args)]
+struct OutputArgs {
+    /// Output root: writes reports/<plan>/, proofs/<plan>/ and counterexamples/<plan>/ below it.
+    #[arg(long, default_value = ".")]
+    out: PathBuf,
+    /// What to print on standard output.
+    #[arg(long, value_enum, default_value_t = Format::Summary)]
+    format: Format,
     /// Do not write any file (print only).
     #[arg(long)]
     no_write: bool,
@@ -148,6 +158,8 @@ impl VerifyArgs {
                 max_nominal_bound: self.max_nominal_bound,
                 max_simulation_bound: self.max_simulation_bound,
             },
+            shard: self.shard.as_deref().map(verify::shard::Shard::parse).transpose()?,
+            given: None,
         })
     }
 }
@@ -156,6 +168,17 @@ impl VerifyArgs {
 enum Command {
     /// Verify a plan and write its certificate, report, proofs and counterexamples.
     Verify(VerifyArgs),
+    /// Merge the partial certificates of `verify --shard K/N` (all N of them) into the certificate one run with the same seeds writes.
+    Merge {
+        /// The shards' certificates (reports/<plan>/certificate.json of each shard's output folder).
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
+        /// The plan the shards verified (its bytes must be the ones they hashed).
+        #[arg(long)]
+        plan: PathBuf,
+        #[command(flatten)]
+        output: OutputArgs,
+    },
     /// Re-establish a certificate's evidence independently; exit 0 when it stands, 1 when it does not.
     Recheck {
         /// The certificate (reports/<plan>/certificate.json).
@@ -252,7 +275,7 @@ fn read_plan(path: &Path) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
 
 /// As [`read_plan`], also writing the `--junit`/`--sarif` files a CI job
 /// asked for, with the error, when the plan cannot be read or is not valid.
-fn read_plan_reporting(path: &Path, args: &VerifyArgs) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
+fn read_plan_reporting(path: &Path, args: &OutputArgs) -> Result<(plan::Plan, Vec<u8>, String), ExitCode> {
     let shown = path.display().to_string();
     let report = |message: &str, err: Option<&plan::PlanError>| {
         if let Some(j) = &args.junit {
@@ -310,6 +333,7 @@ fn main() -> ExitCode {
     };
     match cli.command {
         Command::Verify(args) => verify_command(&args),
+        Command::Merge { parts, plan, output } => merge_command(&plan, &parts, &output),
         Command::Recheck { certificate, plan, root } => recheck_command(&certificate, &plan, root),
         Command::Ltl { formula, hoa, negate } => ltl_command(&formula, hoa, negate),
         Command::Schema { which } => schema_command(which),
@@ -323,7 +347,29 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
         Ok(o) => o,
         Err(e) => return usage_error(&e),
     };
-    let shown = args.plan.display().to_string();
+    deliver(&args.plan, &args.output, move |_| Ok(opts))
+}
+
+/// `merge`: the shards' certificates, checked to be the parts of one run of
+/// this plan, become that run's certificate and files.
+fn merge_command(plan: &Path, parts: &[PathBuf], output: &OutputArgs) -> ExitCode {
+    deliver(plan, output, |sha| {
+        let mut read = Vec::new();
+        for p in parts {
+            let text = std::fs::read_to_string(p).map_err(|e| format!("cannot read {}: {e}", p.display()))?;
+            let c: Certificate =
+                serde_json::from_str(&text).map_err(|e| format!("{} is not a swarmcheck certificate: {e}", p.display()))?;
+            read.push((p.display().to_string(), c));
+        }
+        let views: Vec<verify::shard::Part<'_>> = read.iter().map(|(name, c)| verify::shard::Part { name, certificate: c }).collect();
+        verify::shard::merge(sha, &views)
+    })
+}
+
+/// Reads the plan, asks `options_for` (given the plan's sha256) what to run,
+/// runs it, writes the files and prints the summary; the exit status is the verdict's.
+fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -> Result<Options, String>) -> ExitCode {
+    let shown = plan_path.display().to_string();
     // The output folder must be usable before any work is done.
     if !args.no_write {
         if let Err(e) = std::fs::create_dir_all(&args.out) {
@@ -333,11 +379,15 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
             return usage_error(&format!("the output folder {} is read-only", args.out.display()));
         }
     }
-    let (plan, bytes, text) = match read_plan_reporting(&args.plan, args) {
+    let (plan, bytes, text) = match read_plan_reporting(plan_path, args) {
         Ok(x) => x,
         Err(code) => return code,
     };
     let sha = format!("{:x}", Sha256::digest(&bytes));
+    let opts = match options_for(&sha) {
+        Ok(o) => o,
+        Err(e) => return usage_error(&e),
+    };
     let t0 = Instant::now();
     // A spinner on standard error, only on a terminal (never in CI logs or pipes).
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
@@ -411,6 +461,9 @@ fn painted(word: &str, colour: bool) -> String {
 /// The refuted and inconclusive obligations with their reason (every one
 /// with `verbose`), then the counts.
 fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool) {
+    if let Some(line) = swarmcheck::cert::report::shard_line(c) {
+        let _ = writeln!(out, "{line}");
+    }
     let mut quiet = 0;
     for o in &c.obligations {
         if !verbose && !matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive) {

@@ -189,7 +189,7 @@ fn writing_files(sources: &[Source]) -> Vec<String> {
 }
 
 fn serde_on_wire_types_only(sources: &[Source]) -> Vec<String> {
-    let wire = |r: &str| matches!(r, "plan/wire.rs" | "cert/model.rs" | "cert/evidence.rs");
+    let wire = |r: &str| matches!(r, "plan/wire.rs" | "cert/model.rs" | "cert/evidence.rs" | "cert/shard.rs");
     let mut bad = Vec::new();
     for s in sources.iter().filter(|s| !wire(&s.rel)) {
         for line in s.code.lines().filter(|l| l.contains("#[derive(")) {

@@ -185,15 +185,28 @@ const CHUNK: u64 = 4096;
 /// far (a prefix `0..n` of the sample numbers, so the counts stay those of
 /// a run asked for `n` samples) and says so in `cut`.
 pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettings, budget: &Budget) -> CampaignResult {
+    run_range(model, roadmap, s, 0..s.samples, budget)
+}
+
+/// As [`run`], over the sample numbers `range` only (a shard of the
+/// campaign: sample `k` is drawn from its own stream whichever range it is
+/// in, so the shards of `0..samples` together draw exactly what one run does).
+pub fn run_range(
+    model: &TeamModel,
+    roadmap: Option<&RoadmapModel>,
+    s: &CampaignSettings,
+    range: std::ops::Range<u64>,
+    budget: &Budget,
+) -> CampaignResult {
     let mut summaries: Vec<SampleSummary> = Vec::new();
     let mut cut = None;
-    let mut start = 0;
-    while start < s.samples {
+    let mut start = range.start;
+    while start < range.end {
         if let Err(limit) = budget.check_time() {
             cut = Some(limit);
             break;
         }
-        let end = (start + CHUNK).min(s.samples);
+        let end = (start + CHUNK).min(range.end);
         summaries.par_extend((start..end).into_par_iter().map(|k| match generate(model, s, k) {
             Some(c) => summarize(model, roadmap, &c),
             None => SampleSummary {
@@ -213,7 +226,7 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
     let mut coverage = roadmap.map(|_| Tally::default());
     let mut placement_failures = 0;
     for (k, r) in summaries.iter().enumerate() {
-        let k = k as u64;
+        let k = range.start + k as u64;
         if !r.placed {
             placement_failures += 1;
             continue;
@@ -240,4 +253,48 @@ pub fn run(model: &TeamModel, roadmap: Option<&RoadmapModel>, s: &CampaignSettin
         }
     }
     CampaignResult { samples: summaries.len() as u64, placement_failures, properties, stopped, deadlock_faults, coverage, cut }
+}
+
+/// The campaign over the union of the parts' sample ranges: counts add up,
+/// the worst margins and the first failures are the smallest of all parts'
+/// (ties by sample number), so the parts of `0..n` merge into exactly what
+/// one run over `0..n` gives. The parts' ranges must be disjoint and not cut.
+pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
+    let mut out = CampaignResult {
+        samples: 0,
+        placement_failures: 0,
+        properties: vec![PropertyTally::default(); PROPERTIES.len()],
+        stopped: Tally::default(),
+        deadlock_faults: Tally::default(),
+        coverage: parts.first().and_then(|p| p.coverage.as_ref()).map(|_| Tally::default()),
+        cut: None,
+    };
+    fn add(into: &mut Tally, t: &Tally, keep: usize) {
+        into.checked += t.checked;
+        into.failures += t.failures;
+        into.first_failures.extend(&t.first_failures);
+        into.first_failures.sort_unstable();
+        into.first_failures.truncate(keep);
+    }
+    for p in parts {
+        out.samples += p.samples;
+        out.placement_failures += p.placement_failures;
+        for (into, t) in out.properties.iter_mut().zip(&p.properties) {
+            into.checked += t.checked;
+            into.failures += t.failures;
+            into.undecided += t.undecided;
+            into.first_failures.extend(&t.first_failures);
+            into.first_failures.sort_unstable();
+            into.first_failures.truncate(s.keep_failures);
+            into.worst.extend(&t.worst);
+            into.worst.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            into.worst.truncate(s.keep_worst);
+        }
+        add(&mut out.stopped, &p.stopped, s.keep_failures);
+        add(&mut out.deadlock_faults, &p.deadlock_faults, s.keep_failures);
+        if let (Some(into), Some(t)) = (out.coverage.as_mut(), p.coverage.as_ref()) {
+            add(into, t, s.keep_failures);
+        }
+    }
+    out
 }

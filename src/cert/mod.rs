@@ -11,3 +11,4 @@ pub mod output;
 pub mod report;
 pub mod sarif;
 pub mod schema;
+pub mod shard;

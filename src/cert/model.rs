@@ -200,6 +200,10 @@ pub struct Certificate {
     /// Warnings that do not change a verdict (e.g. `X` under asynchronous execution).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub warnings: Vec<String>,
+    /// Present only on a shard's partial certificate (`verify --shard K/N`):
+    /// the raw counts `swarmcheck merge` adds up.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub shard: Option<crate::cert::shard::ShardRecord>,
 }
 
 /// How an obligation came out, before it becomes a verdict word.

@@ -15,5 +15,7 @@
 pub mod closed_loop;
 pub mod replay;
 
-pub use closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, World, CHECKS};
-pub use replay::{counterexample, replay_counterexample, simulate, ReplayOutcome, SimulationReport, DEFAULT_RUNS, REPLAY_TOL};
+pub use closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, TeamRun, World, CHECKS};
+pub use replay::{
+    counterexample, replay_counterexample, simulate, simulate_range, ReplayOutcome, SimulationReport, DEFAULT_RUNS, REPLAY_TOL,
+};

@@ -36,8 +36,14 @@ pub struct SimulationReport {
 /// Simulates `runs` runs of the whole plan; run `k` uses `ChaCha8Rng(seed)` on stream `k`.
 /// A run that the deadline of `budget` stops is marked `cut`.
 pub fn simulate(plan: &Plan, seed: u64, runs: usize, budget: &Budget) -> SimulationReport {
+    simulate_range(plan, seed, 0..runs, budget)
+}
+
+/// The runs numbered `range` only (a shard of a batch: run `k` is the same
+/// whichever batch it is simulated in).
+pub fn simulate_range(plan: &Plan, seed: u64, range: std::ops::Range<usize>, budget: &Budget) -> SimulationReport {
     let world = World::new(plan);
-    let results: Vec<RunResult> = (0..runs).into_par_iter().map(|k| simulate_run(&world, seed, k, budget)).collect();
+    let results: Vec<RunResult> = range.into_par_iter().map(|k| simulate_run(&world, seed, k, budget)).collect();
     SimulationReport { seed, world, runs: results }
 }
 

@@ -439,8 +439,40 @@ pub fn barrier_obligations_given(
     why_unreachable: &str,
     s: &BarrierSettings,
 ) -> (Vec<Obligation>, Vec<(String, String)>) {
+    let (o, f, _) = barrier_obligations_from(plan, team_index, reachable, why_unreachable, s, CampaignSource::All);
+    (o, f)
+}
+
+/// Where a team's sampling campaign comes from.
+#[derive(Clone, Debug)]
+pub enum CampaignSource {
+    /// Every sample number the settings ask for.
+    All,
+    /// The `index`-th of `count` disjoint ranges of them (1-based; `verify --shard`).
+    Shard { index: u64, count: u64 },
+    /// Counts already drawn: the shards' campaigns, in sample order, merged here.
+    Given(Vec<CampaignResult>),
+}
+
+/// The sample numbers `index` of `count` covers out of `0..total`: the
+/// ranges of `1..=count` are disjoint, ascending and cover `0..total`.
+pub fn shard_range(index: u64, count: u64, total: u64) -> std::ops::Range<u64> {
+    let at = |k: u64| (u128::from(total) * u128::from(k) / u128::from(count.max(1))) as u64;
+    at(index.saturating_sub(1))..at(index)
+}
+
+/// As [`barrier_obligations_given`], with the campaign from `source`; also
+/// returns the campaign's range and counts (`None` when the team has nothing to sample).
+pub fn barrier_obligations_from(
+    plan: &Plan,
+    team_index: usize,
+    reachable: Option<&[Vec<(usize, usize)>]>,
+    why_unreachable: &str,
+    s: &BarrierSettings,
+    source: CampaignSource,
+) -> (Vec<Obligation>, Vec<(String, String)>, Option<(std::ops::Range<u64>, CampaignResult)>) {
     let Some(model) = TeamModel::new(plan, team_index, reachable) else {
-        return (Vec::new(), Vec::new());
+        return (Vec::new(), Vec::new(), None);
     };
     let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
     let mut ctx = Ctx {
@@ -456,7 +488,14 @@ pub fn barrier_obligations_given(
         max_nominal_bound: s.max_nominal_bound,
     };
     let team = model.team.clone();
-    let result = campaign::run(&model, roadmap.as_ref(), &ctx.cs, &s.budget);
+    let (range, result) = match source {
+        CampaignSource::All => (0..ctx.cs.samples, campaign::run(&model, roadmap.as_ref(), &ctx.cs, &s.budget)),
+        CampaignSource::Shard { index, count } => {
+            let range = shard_range(index, count, ctx.cs.samples);
+            (range.clone(), campaign::run_range(&model, roadmap.as_ref(), &ctx.cs, range, &s.budget))
+        }
+        CampaignSource::Given(parts) => (0..ctx.cs.samples, campaign::merge(&parts, &ctx.cs)),
+    };
     ctx.cut = result.cut;
     ctx.drawn = result.samples;
     let sampled_worst: Vec<Vec<Config>> =
@@ -508,7 +547,7 @@ pub fn barrier_obligations_given(
         obligations.push(o);
         files.extend(f);
     }
-    (obligations, files)
+    (obligations, files, Some((range, result)))
 }
 
 fn sampled_obligation(

@@ -8,6 +8,7 @@ pub mod barrier;
 #[cfg(test)]
 mod barrier_tests;
 pub mod geometry;
+pub mod shard;
 pub mod simulation;
 #[cfg(test)]
 mod simulation_tests;
@@ -38,6 +39,10 @@ pub struct Options {
     pub simulation_runs: usize,
     /// The thresholds statistical verdicts must meet.
     pub policy: Policy,
+    /// Draw only this shard's ranges and record the counts (`--shard K/N`).
+    pub shard: Option<shard::Shard>,
+    /// Draw nothing: the shards' counts, merged (`swarmcheck merge`).
+    pub given: Option<std::sync::Arc<shard::Given>>,
 }
 
 impl Default for Options {
@@ -53,6 +58,8 @@ impl Default for Options {
             timeout: None,
             simulation_runs: crate::simulation::DEFAULT_RUNS,
             policy: Policy::default(),
+            shard: None,
+            given: None,
         }
     }
 }
@@ -110,6 +117,9 @@ struct Collected {
     findings: Vec<Obligation>,
     files: Vec<OutputFile>,
     warnings: Vec<String>,
+    /// A shard's counts, for its record.
+    campaigns: Vec<crate::cert::shard::CampaignRecord>,
+    simulation: Option<crate::cert::shard::SimulationRecord>,
 }
 
 /// Runs the requested families on a validated plan. `plan_sha256` is the
@@ -154,14 +164,39 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 out.files.extend(f);
                 let reachable = shared.occupancies(plan, ti, budget);
                 let why = reachable.as_ref().err().cloned().unwrap_or_default();
-                let (mut o, f) =
-                    barrier::barrier_obligations_given(plan, ti, reachable.as_ref().ok().map(|v| v.as_slice()), &why, &settings);
+                let source = match (&opts.given, opts.shard) {
+                    (Some(g), _) => barrier::CampaignSource::Given(g.campaigns.get(&team.name).cloned().unwrap_or_default()),
+                    (None, Some(sh)) => barrier::CampaignSource::Shard { index: sh.index, count: sh.count },
+                    (None, None) => barrier::CampaignSource::All,
+                };
+                let (mut o, f, drawn) =
+                    barrier::barrier_obligations_from(plan, ti, reachable.as_ref().ok().map(|v| v.as_slice()), &why, &settings, source);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
                 out.obligations.extend(o);
+                if let (Some(_), Some((range, result))) = (opts.shard, drawn) {
+                    out.campaigns.push(shard::campaign_record(&team.name, range, &result));
+                }
             }
         }
         Family::Simulation => {
-            let report = crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, budget);
+            let report = match (&opts.given, opts.shard) {
+                (Some(g), _) => crate::simulation::SimulationReport {
+                    seed: opts.seed,
+                    world: crate::simulation::World::new(plan),
+                    runs: g.runs.clone(),
+                },
+                (None, Some(sh)) => {
+                    let r = sh.range(opts.simulation_runs as u64);
+                    let report = crate::simulation::simulate_range(plan, opts.seed, r.start as usize..r.end as usize, budget);
+                    out.simulation = Some(crate::cert::shard::SimulationRecord {
+                        first: r.start,
+                        end: r.end,
+                        runs: report.runs.iter().map(shard::run_record).collect(),
+                    });
+                    report
+                }
+                (None, None) => crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, budget),
+            };
             for ti in 0..plan.teams.len() {
                 let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
@@ -213,6 +248,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         obligations: out.obligations,
         findings: out.findings,
         warnings: out.warnings,
+        shard: opts.shard.map(|sh| shard::record(sh, opts.simulation_runs as u64, out.campaigns, out.simulation)),
     };
     Verification { certificate, files: out.files, timings }
 }

@@ -7,7 +7,7 @@ use super::svg::{svg_configuration, svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
     anchor, detailed, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, why, FINDINGS_NOTE,
+    read_lasso_against, repair_sentence, shard_line, why, FINDINGS_NOTE,
 };
 use crate::cert::evidence::{BarrierCounterexample, LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
@@ -83,6 +83,9 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     );
     let _ = writeln!(s, "<p class=\"muted\">Limits: {}</p>", esc(&limits_line(st)));
     let _ = writeln!(s, "<p class=\"muted\">Certification policy: {}</p>", esc(&policy_line(&st.policy)));
+    if let Some(line) = shard_line(c) {
+        let _ = writeln!(s, "<p><strong>{}</strong></p>", esc(&line));
+    }
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c
             .obligations

@@ -6,7 +6,7 @@ use std::fmt::Write;
 use super::view::{EvidenceView, StatView};
 use super::{
     detailed, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, why, FINDINGS_NOTE,
+    read_lasso_against, repair_sentence, shard_line, why, FINDINGS_NOTE,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};
@@ -34,6 +34,9 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     );
     let _ = writeln!(s, "- limits: {}", limits_line(st));
     let _ = writeln!(s, "- certification policy: {}\n", policy_line(&st.policy));
+    if let Some(line) = shard_line(c) {
+        let _ = writeln!(s, "> {line}\n");
+    }
     for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
         let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();
         if !ids.is_empty() {

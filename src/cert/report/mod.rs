@@ -47,6 +47,16 @@ fn num(x: f64) -> String {
     s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
+/// For a shard's partial certificate, what it covers, as the report's header states it.
+pub fn shard_line(c: &crate::cert::model::Certificate) -> Option<String> {
+    c.shard.as_ref().map(|r| {
+        format!(
+            "partial certificate: shard {} of {}; its sampled and simulated checks cover only this shard's seed ranges (merge all {} with `swarmcheck merge`)",
+            r.index, r.count, r.count
+        )
+    })
+}
+
 /// The certification policy in one line, as the report's header states it.
 fn policy_line(p: &Policy) -> String {
     format!(
