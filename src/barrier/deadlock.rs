@@ -8,8 +8,8 @@
 //!
 //! Visibility: a segment is usable when it lies in the closed union of the
 //! move's two regions (cut at every crossing with either polygon's boundary,
-//! each piece's midpoint tested, as `Polygon::contains_segment` does for one
-//! polygon) and keeps `D_s` from every wall segment and disc.
+//! each piece's midpoint tested: `geom::polygon::union_contains_segment`) and
+//! keeps `D_s` from every wall segment and disc.
 //!
 //! Per region pair the usable edges' components are computed once; a start is
 //! covered when it sees a node whose component holds a node the goal sees.
@@ -17,7 +17,8 @@
 use std::collections::BTreeMap;
 
 use super::configuration::TeamModel;
-use crate::geom::{Polygon, Segment, Vec2};
+use crate::geom::polygon::union_contains_segment;
+use crate::geom::{Segment, Vec2};
 use crate::plan::Roadmap;
 
 #[derive(Clone, Debug)]
@@ -42,44 +43,6 @@ pub struct RoadmapModel {
 pub struct ClearanceFault {
     pub what: String,
     pub clearance: f64,
-}
-
-fn in_union(polys: &[&Polygon], p: Vec2) -> bool {
-    polys.iter().any(|q| q.contains(p))
-}
-
-/// Whether the closed segment lies in the closed union of `polys`.
-pub fn segment_in_union(polys: &[&Polygon], s: &Segment) -> bool {
-    let d = s.b - s.a;
-    let len2 = d.norm_squared();
-    if !in_union(polys, s.a) || !in_union(polys, s.b) {
-        return false;
-    }
-    if len2 == 0.0 {
-        return true;
-    }
-    let mut ts = vec![0.0, 1.0];
-    for poly in polys {
-        for e in poly.edges() {
-            for q in [e.a, e.b] {
-                if s.distance_to_point(q) <= crate::geom::EPS {
-                    ts.push(((q - s.a).dot(&d) / len2).clamp(0.0, 1.0));
-                }
-            }
-            let ed = e.b - e.a;
-            let den = d.x * ed.y - d.y * ed.x;
-            if den != 0.0 {
-                let w = e.a - s.a;
-                let t = (w.x * ed.y - w.y * ed.x) / den;
-                let u = (w.x * d.y - w.y * d.x) / den;
-                if (0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&u) {
-                    ts.push(t);
-                }
-            }
-        }
-    }
-    ts.sort_by(|a, b| a.total_cmp(b));
-    ts.windows(2).all(|w| w[1] - w[0] <= 1e-12 || in_union(polys, s.a + d * ((w[0] + w[1]) / 2.0)))
 }
 
 /// Distance from a segment to the nearest wall segment or disc surface.
@@ -113,7 +76,7 @@ impl RoadmapModel {
 
     fn usable(&self, model: &TeamModel, pair: (usize, usize), s: &Segment) -> bool {
         let polys = [&model.regions[pair.0], &model.regions[pair.1]];
-        segment_in_union(&polys, s) && static_segment_clearance(model, s) >= model.params.safety_distance
+        union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.params.safety_distance
     }
 
     fn pair_graph(&self, model: &TeamModel, pair: (usize, usize)) -> PairGraph {

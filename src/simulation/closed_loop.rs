@@ -31,8 +31,9 @@
 //! Deadlock mitigation: the consistent perturbation of [27] (section 3.4): a
 //! robot whose last input was nearly zero (`|u|_inf <= 2 % alpha`) while its
 //! nominal input is not, away from its goal, adds half its nominal input
-//! turned clockwise. The roadmap of section 3.4 (walls between robot and goal)
-//! is not simulated.
+//! turned clockwise. With a roadmap, a robot whose straight way to its goal
+//! is blocked follows the shortest roadmap path instead (section 3.4; see
+//! `route`).
 //!
 //! Arrival. The successor a group takes from `q'` is drawn when it departs
 //! towards `q'`. A group MOVING `q -> q'` arrives when every robot is inside
@@ -48,7 +49,8 @@
 //! QP feasibility (a failed QP is recorded and the robot applies the plan's
 //! `controller.fallback`, see `barrier::fallback`: `stop`, zero input, or
 //! `least_violation`; a centralized team falls back all together),
-//! progress (the team's groups all complete their horizon of transitions
+//! progress (the team's groups all complete their horizon of transitions,
+//! [`LOOPS`] times their state count, so at least two full loops
 //! before `T_max`; the team is deadlocked when every group is waiting at a
 //! barrier or moving with all robots stopped for 1 s).
 //!
@@ -62,6 +64,7 @@ use std::collections::BTreeMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::route::{RouteMap, Scenery};
 use crate::barrier::configuration::obstacle_area;
 use crate::barrier::constraints::{centralized_problem, decentralized_rows, nominal_input, BarrierParams, Environment, ObstacleState};
 use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
@@ -84,6 +87,9 @@ pub const PERTURBATION: f64 = 0.5;
 pub const DEADLOCK_SECONDS: f64 = 1.0;
 /// Initial placement attempts per robot before the run is declared unplaceable.
 const PLACEMENT_ATTEMPTS: usize = 20_000;
+/// Each group's horizon is this many times its controller's state count:
+/// every loop of a run-form controller is gone round at least twice.
+pub const LOOPS: usize = 2;
 /// Upper bound on the horizon in steps, whatever the plan's `dt`.
 const MAX_STEPS_CAP: usize = 200_000;
 
@@ -208,6 +214,8 @@ pub struct World {
     pub discs: Vec<Disc>,
     pub obstacles: Vec<ObstacleInfo>,
     pub fallback: Fallback,
+    /// The plan's roadmap for the replanning of section 3.4, when it has one.
+    pub routes: Option<RouteMap>,
     pub team_names: Vec<String>,
     pub robots: Vec<RobotInfo>,
     pub groups: Vec<GroupInfo>,
@@ -272,7 +280,7 @@ impl World {
                     first,
                     count: g.robots.len(),
                     alpha: team.max_speed,
-                    horizon: g.lts.states.len().max(1),
+                    horizon: LOOPS * g.lts.states.len().max(1),
                 });
             }
             participants.push(labels);
@@ -311,6 +319,11 @@ impl World {
                 }
             }
         }
+        let walls = Obstacles::of(plan).segments;
+        let routes = plan.roadmap.as_ref().map(|rm| {
+            let scenery = Scenery { regions: &regions, walls: &walls, discs: &plan.workspace.discs };
+            RouteMap::new(rm, &scenery, &goals, plan.robots.safety_distance, &frames)
+        });
         World {
             mode: plan.controller.mode,
             params: BarrierParams::from_plan(&plan.robots, &plan.controller),
@@ -318,7 +331,7 @@ impl World {
             boundary: plan.workspace.boundary.clone(),
             regions,
             goals,
-            walls: Obstacles::of(plan).segments,
+            walls,
             discs: plan.workspace.discs.clone(),
             obstacles: plan
                 .dynamic_obstacles
@@ -333,6 +346,7 @@ impl World {
                 })
                 .collect(),
             fallback: plan.controller.fallback,
+            routes,
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
             robots,
             groups,
@@ -340,6 +354,10 @@ impl World {
             max_steps,
             frames,
         }
+    }
+
+    fn scenery(&self) -> Scenery<'_> {
+        Scenery { regions: &self.regions, walls: &self.walls, discs: &self.discs }
     }
 
     fn frame(&self, from: usize, to: usize) -> std::borrow::Cow<'_, [Segment]> {
@@ -594,6 +612,11 @@ struct Run<'w> {
     alphas: Vec<f64>,
     u: Vec<Vec2>,
     nominal: Vec<Vec2>,
+    /// Per robot: the roadmap waypoints it still has to pass, the frame they
+    /// were planned for, and the step before which it does not plan again.
+    route: Vec<Vec<Vec2>>,
+    route_frame: Vec<Option<(usize, usize)>>,
+    replan_at: Vec<usize>,
     deadlock_steps: usize,
     stopped_for: Vec<usize>,
     progress_failed: Vec<bool>,
@@ -648,6 +671,9 @@ impl<'w> Run<'w> {
             alphas: world.robots.iter().map(|r| world.groups[r.group].alpha).collect(),
             u: vec![Vec2::zeros(); n],
             nominal: vec![Vec2::zeros(); n],
+            route: vec![Vec::new(); n],
+            route_frame: vec![None; n],
+            replan_at: vec![0; n],
             deadlock_steps: ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10),
             stopped_for: vec![0; teams],
             progress_failed: vec![false; teams],
@@ -714,6 +740,40 @@ impl<'w> Run<'w> {
             .collect()
     }
 
+    /// Where robot `i`'s nominal controller heads: its goal, or the next
+    /// waypoint of its roadmap route when the straight way is blocked
+    /// (`route`; a failed plan is tried again after 1 s).
+    fn target(&mut self, i: usize, step: usize, frame: (usize, usize, usize)) -> Vec2 {
+        let world = self.world;
+        let goal = world.goals[frame.2];
+        let Some(routes) = &world.routes else { return goal };
+        let pair = (frame.0, frame.1);
+        let scenery = world.scenery();
+        let vw = world.frame(pair.0, pair.1);
+        let p = self.pos[i];
+        if self.route_frame[i] != Some(pair) {
+            self.route[i].clear();
+            self.route_frame[i] = Some(pair);
+            self.replan_at[i] = 0;
+        }
+        if self.route[i].is_empty() && step >= self.replan_at[i] && scenery.blocked(pair, p, goal) {
+            match routes.plan(&scenery, pair, &vw, p, goal) {
+                Some(w) => self.route[i] = w,
+                None => self.replan_at[i] = step + ((1.0 / world.dt).ceil() as usize).max(1),
+            }
+        }
+        let ds = world.params.safety_distance;
+        while let Some(&w) = self.route[i].first() {
+            let next = self.route[i].get(1).copied().unwrap_or(goal);
+            if (p - w).norm() <= 0.5 * ds || routes.sees(&scenery, pair, &vw, p, next) {
+                self.route[i].remove(0);
+            } else {
+                break;
+            }
+        }
+        self.route[i].first().copied().unwrap_or(goal)
+    }
+
     /// The nominal inputs towards the goals, with the consistent perturbation
     /// (section 3.4, after [27]): a robot held still by its barrier rows away
     /// from its goal turns its nominal input to the right.
@@ -721,7 +781,7 @@ impl<'w> Run<'w> {
         let world = self.world;
         let ds = world.params.safety_distance;
         for (i, r) in world.robots.iter().enumerate() {
-            let goal = world.goals[frames[i].2];
+            let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
             let mut v = nominal_input(self.pos[i], goal, world.params.nominal_gain, alpha) * f;

@@ -4,7 +4,8 @@
 //! plan, judged on five checks per team (`collision-free`, `wall-clearance`,
 //! `region-invariance`, `qp-feasible`, `progress`).
 //!
-//! `closed_loop` simulates one run; `replay` runs a seeded batch (rayon,
+//! `closed_loop` simulates one run, with `route` for the roadmap replanning
+//! of section 3.4; `replay` runs a seeded batch (rayon,
 //! results in run order), writes a failure as a counterexample document and
 //! re-checks one by replaying its run. The obligations are built in
 //! `verify::simulation`.
@@ -14,6 +15,7 @@
 
 pub mod closed_loop;
 pub mod replay;
+pub mod route;
 
 pub use closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, TeamRun, World, CHECKS};
 pub use replay::{

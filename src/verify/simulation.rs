@@ -77,8 +77,12 @@ pub fn team_obligations(
             "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and where each pursuing or random dynamic obstacle starts (uniform in its area, >= 2 D_s from every robot)".into(),
             "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
             "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
-            format!("a run lasts until every group completed its horizon of transitions (its state count) or {} steps", world.max_steps),
-            "stalled robots perturb their nominal input tangentially (consistent perturbation); the roadmap is not used".into(),
+            format!("a run lasts until every group completed its horizon of transitions ({} times its state count: every loop gone round at least {} times) or {} steps", crate::simulation::closed_loop::LOOPS, crate::simulation::closed_loop::LOOPS, world.max_steps),
+            if world.routes.is_some() {
+                "stalled robots perturb their nominal input tangentially (consistent perturbation); a robot whose straight way to its goal crosses a wall, a disc or a region edge it may not cross follows the shortest roadmap path (section 3.4)".into()
+            } else {
+                "stalled robots perturb their nominal input tangentially (consistent perturbation); the plan has no roadmap".into()
+            },
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
             match world.fallback {
                 Fallback::Stop => "a robot whose QP has no solution applies the fallback `stop` (zero input)".into(),

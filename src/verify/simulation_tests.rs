@@ -260,3 +260,28 @@ fn a_slower_pursuer_traps_a_walled_in_robot_under_either_fallback() {
         assert!(o.method.assumptions.iter().any(|a| a.contains(&format!("fallback `{fallback}`"))), "{:?}", o.method.assumptions);
     }
 }
+
+/// Section 3.4: a wall from the floor to 0.6 m stands between A and B's
+/// goal, with a 0.4 m gap above it. Without a roadmap the robots press
+/// against the wall (the consistent perturbation slides them down into the
+/// corner) and `progress` is inconclusive; with two roadmap nodes either side
+/// of the gap they take it and every run completes its transitions.
+#[test]
+fn a_wall_between_robot_and_goal_stalls_without_the_roadmap_and_arrives_with_it() {
+    let wall = "[[[1,0],[1,0.6]]]";
+    let roadmap = r#""roadmap": { "nodes": { "a": [0.75, 0.8], "b": [1.25, 0.8] }, "edges": [["a", "b"]] },"#;
+    let without = corridor_plan_with(1, 1, 0.02, wall, "");
+    let with = corridor_plan_with(1, 1, 0.02, wall, roadmap);
+    let verdicts = |plan: &crate::plan::Plan| {
+        let (obs, _) = simulation_obligations(plan, 0, 4, 4, 0.99, 1.0);
+        obs.iter().map(|o| (o.id.rsplit('/').next().unwrap().to_string(), o.verdict)).collect::<Vec<_>>()
+    };
+    let v = verdicts(&without);
+    assert!(v.contains(&("progress".into(), Verdict::Inconclusive)), "{v:?}");
+    let v = verdicts(&with);
+    for check in ["progress", "collision-free", "wall-clearance", "region-invariance", "qp-feasible"] {
+        assert!(v.contains(&(check.into(), Verdict::Statistical)), "{check}: {v:?}");
+    }
+    let report = simulate(&with, 4, 4, &crate::limits::Budget::unlimited());
+    assert!(report.runs.iter().all(|r| r.teams[0].done), "every run completes its transitions");
+}
