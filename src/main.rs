@@ -168,6 +168,23 @@ impl VerifyArgs {
 enum Command {
     /// Verify a plan and write its certificate, report, proofs and counterexamples.
     Verify(VerifyArgs),
+    /// Simulate the plan's closed loop and write each run's trajectory: DIR/simulation/<plan>/run-K.csv and run-K.svg.
+    Simulate {
+        /// The plan file.
+        plan: PathBuf,
+        /// Runs to simulate (run K is the K-th run of `verify`'s simulation with the same seed).
+        #[arg(long, default_value_t = 4)]
+        runs: usize,
+        /// Seeds the runs as `verify --seed` does.
+        #[arg(long, default_value_t = DEFAULTS.seed)]
+        seed: u64,
+        /// Write every K-th control period to the CSV (and always the last).
+        #[arg(long, value_name = "K", default_value_t = 1)]
+        every: usize,
+        /// Output root.
+        #[arg(long, default_value = ".")]
+        out: PathBuf,
+    },
     /// Merge the partial certificates of `verify --shard K/N` (all N of them) into the certificate one run with the same seeds writes.
     Merge {
         /// The shards' certificates (reports/<plan>/certificate.json of each shard's output folder).
@@ -334,6 +351,7 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Verify(args) => verify_command(&args),
         Command::Merge { parts, plan, output } => merge_command(&plan, &parts, &output),
+        Command::Simulate { plan, runs, seed, every, out } => simulate_command(&plan, runs, seed, every, &out),
         Command::Recheck { certificate, plan, root } => recheck_command(&certificate, &plan, root),
         Command::Ltl { formula, hoa, negate } => ltl_command(&formula, hoa, negate),
         Command::Schema { which } => schema_command(which),
@@ -348,6 +366,86 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
         Err(e) => return usage_error(&e),
     };
     deliver(&args.plan, &args.output, move |_| Ok(opts))
+}
+
+/// `simulate`: runs of the closed loop, each written as CSV and SVG as soon
+/// as it ends, with a progress bar on a terminal; a line per run on standard output.
+fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root: &Path) -> ExitCode {
+    if runs == 0 || every == 0 {
+        return usage_error("--runs and --every must be at least 1");
+    }
+    let quiet =
+        OutputArgs { out: out_root.to_path_buf(), format: Format::Summary, no_write: false, verbose: false, junit: None, sarif: None };
+    let (plan, _, _) = match read_plan_reporting(path, &quiet) {
+        Ok(x) => x,
+        Err(code) => return code,
+    };
+    let dir = out_root.join("simulation").join(&plan.name);
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        return usage_error(&format!("cannot create {}: {e}", dir.display()));
+    }
+    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+        let b = indicatif::ProgressBar::new(runs as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let steps = std::sync::atomic::AtomicU64::new(0);
+    let failed_write = std::sync::Mutex::new(None::<String>);
+    let report =
+        swarmcheck::simulation::simulate_traced(&plan, seed, runs, &swarmcheck::limits::Budget::unlimited(), &|world, r, trace| {
+            let name = |ext: &str| dir.join(format!("run-{}.{ext}", r.run));
+            let csv = swarmcheck::simulation::trace::csv(world, &plan, trace, every);
+            let svg = swarmcheck::simulation::trace::svg(world, &plan, trace, &format!("{}: run {} of seed {seed}", plan.name, r.run));
+            for (file, text) in [(name("csv"), csv), (name("svg"), svg)] {
+                if let Err(e) = std::fs::write(&file, text) {
+                    *failed_write.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("cannot write {}: {e}", file.display()));
+                }
+            }
+            let total = steps.fetch_add(r.steps as u64, std::sync::atomic::Ordering::Relaxed) + r.steps as u64;
+            if let Some(b) = &bar {
+                b.inc(1);
+                b.set_message(format!("{total} steps"));
+            }
+        });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(e) = failed_write.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        eprintln!("error: {e}");
+        return ExitCode::from(2);
+    }
+    let mut out = std::io::stdout().lock();
+    for r in &report.runs {
+        let mut failed: Vec<String> = Vec::new();
+        for (t, team) in r.teams.iter().enumerate() {
+            for check in swarmcheck::simulation::CHECKS {
+                if let Some(f) = &team.failures[check.index()] {
+                    failed.push(format!(
+                        "{}/{} at {:.2} s: {}",
+                        report.world.team_names[t],
+                        check.name(),
+                        f.step as f64 * report.world.dt,
+                        f.detail
+                    ));
+                }
+            }
+        }
+        let min = r.teams.iter().map(|t| t.min_distance).fold(f64::INFINITY, f64::min);
+        let _ = writeln!(
+            out,
+            "run {}: {} steps ({:.1} s), closest approach {}, {}",
+            r.run,
+            r.steps,
+            r.steps as f64 * report.world.dt,
+            if min.is_finite() { format!("{min:.4} m") } else { "none".into() },
+            if failed.is_empty() { "no failure".to_string() } else { failed.join("; ") }
+        );
+    }
+    let _ = writeln!(out, "wrote {}/run-*.csv and run-*.svg", dir.display());
+    ExitCode::SUCCESS
 }
 
 /// `merge`: the shards' certificates, checked to be the parts of one run of

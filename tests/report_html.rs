@@ -47,3 +47,30 @@ fn the_example_report_renders_offline_and_shows_the_failure_and_its_fix() {
     assert_eq!(&bytes[1..4], b"PNG");
     assert!(bytes.len() > 50_000, "the screenshot is not blank ({} bytes)", bytes.len());
 }
+
+/// The report embeds the drawing of the run with the closest approach (and
+/// of each simulation counterexample's run): Chromium renders it with every
+/// robot's path and the closest approach marked.
+#[test]
+fn the_report_draws_the_simulated_runs() {
+    let report = std::fs::canonicalize("reports/paper-example-1/report.html").unwrap();
+    let html = std::fs::read_to_string(&report).unwrap();
+    assert!(html.contains("class=\"runfig\""), "a run is drawn in the report");
+    let url = format!("file://{}", report.display());
+    let profile = tempfile::tempdir().unwrap();
+    let dom = chromium(&["--dump-dom", &url], profile.path());
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    let figure = dom.split("<figure class=\"runfig\">").nth(1).expect("the run figure is in the DOM");
+    let figure = &figure[..figure.find("</figure>").unwrap()];
+    assert_eq!(figure.matches("class=\"robot-path\"").count(), 12, "every robot's path");
+    assert!(figure.contains("class=\"obstacle-path\""), "the person's path");
+    assert!(figure.contains("class=\"closest\"") && figure.contains("closest approach:"), "the closest approach is marked");
+    let svg = std::fs::canonicalize("counterexamples/paper-example-1/simulation-swarm-run-0.svg").unwrap();
+    let shot = profile.path().join("run.png");
+    let out = chromium(
+        &["--window-size=720,600", &format!("--screenshot={}", shot.display()), &format!("file://{}", svg.display())],
+        profile.path(),
+    );
+    assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(std::fs::metadata(&shot).unwrap().len() > 20_000, "the drawing is not blank");
+}

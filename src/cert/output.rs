@@ -26,7 +26,10 @@ pub fn rendered_files(certificate: &Certificate, files: &[OutputFile], plan: &Pl
     let mut out = vec![
         (format!("reports/{name}/certificate.json"), certificate_json(certificate)),
         (format!("reports/{name}/report.md"), report::markdown(certificate, plan)),
-        (format!("reports/{name}/report.html"), report::html_with(certificate, plan, &barrier_counterexamples(files))),
+        (
+            format!("reports/{name}/report.html"),
+            report::html_with(certificate, plan, &barrier_counterexamples(files), &run_drawings(files)),
+        ),
     ];
     out.extend(files.iter().map(|f| (f.path.clone(), f.contents.clone())));
     out.sort();
@@ -39,6 +42,15 @@ fn barrier_counterexamples(files: &[OutputFile]) -> Vec<(String, BarrierCountere
         .iter()
         .filter(|f| f.path.starts_with("counterexamples/") && f.path.contains("/barrier-"))
         .filter_map(|f| serde_json::from_str(&f.contents).ok().map(|d| (f.path.clone(), d)))
+        .collect()
+}
+
+/// The drawings of simulated runs among `files` (inlined in report.html).
+fn run_drawings(files: &[OutputFile]) -> Vec<(String, String)> {
+    files
+        .iter()
+        .filter(|f| f.path.starts_with("counterexamples/") && f.path.ends_with(".svg"))
+        .map(|f| (f.path.clone(), f.contents.clone()))
         .collect()
 }
 

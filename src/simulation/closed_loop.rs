@@ -65,6 +65,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::route::{RouteMap, Scenery};
+use super::trace::{Subject, Trace, TraceRow};
 use crate::barrier::configuration::obstacle_area;
 use crate::barrier::constraints::{centralized_problem, decentralized_rows, nominal_input, BarrierParams, Environment, ObstacleState};
 use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
@@ -544,11 +545,25 @@ fn empty_result(world: &World, run: usize) -> RunResult {
 }
 
 pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> RunResult {
+    run_with(world, seed, run, budget, None)
+}
+
+/// As [`simulate_run`], also recording the run's trajectory (same run, same results).
+pub fn simulate_run_traced(world: &World, seed: u64, run: usize, budget: &Budget) -> (RunResult, Trace) {
+    let mut trace = Trace::default();
+    let result = run_with(world, seed, run, budget, Some(&mut trace));
+    (result, trace)
+}
+
+fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, mut trace: Option<&mut Trace>) -> RunResult {
     let mut rng = run_rng(seed, run);
     let mut out = empty_result(world, run);
     let Some(pos) = place_robots(world, &mut rng) else { return out };
     out.placed = true;
     let mut r = Run::start(world, rng, pos, out);
+    if let Some(t) = trace.as_deref_mut() {
+        r.trace_rows(0, &r.obstacles.iter().map(|o| o.p).collect::<Vec<_>>(), t);
+    }
     for step in 1..=world.max_steps {
         if step % CLOCK_STEPS == 1 {
             if let Err(limit) = budget.check_time() {
@@ -560,9 +575,13 @@ pub fn simulate_run(world: &World, seed: u64, run: usize, budget: &Budget) -> Ru
         let frames = r.frames();
         r.nominal_inputs(step, &frames);
         r.control(step, &frames);
+        let before: Vec<Vec2> = if trace.is_some() { r.obstacles.iter().map(|o| o.p).collect() } else { Vec::new() };
         r.euler_step();
         r.out.steps = step;
         r.check_state(step);
+        if let Some(t) = trace.as_deref_mut() {
+            r.trace_rows(step, &before, t);
+        }
         r.arrivals();
         if r.progress(step) {
             break;
@@ -910,6 +929,29 @@ impl<'w> Run<'w> {
         }
     }
 
+    /// The trace's rows of `step` (`before`: the obstacles' positions a step
+    /// earlier, for their velocity).
+    fn trace_rows(&self, step: usize, before: &[Vec2], trace: &mut Trace) {
+        let world = self.world;
+        let ds = world.params.safety_distance;
+        let region = |p: Vec2| world.regions.iter().position(|r| r.contains(p));
+        let frames = self.frames();
+        for (i, &p) in self.pos.iter().enumerate() {
+            let vw = world.frame(frames[i].0, frames[i].1);
+            let others = self.pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| (p - q).norm());
+            let obstacles = self.obstacles.iter().map(|o| (p - o.p).norm());
+            let virtual_walls = vw.iter().map(|s| s.distance_to_point(p));
+            let d = others.chain(obstacles).chain(virtual_walls).fold(world.wall_distance(p), f64::min);
+            let input = if step == 0 { Vec2::zeros() } else { self.u[i] };
+            trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds });
+        }
+        for (j, o) in self.obstacles.iter().enumerate() {
+            let d = self.pos.iter().map(|q| (o.p - q).norm()).fold(f64::INFINITY, f64::min);
+            let v = before.get(j).map_or(Vec2::zeros(), |b| (o.p - b) / world.dt);
+            trace.rows.push(TraceRow { step, subject: Subject::Obstacle(j), position: o.p, input: v, region: region(o.p), h_min: d - ds });
+        }
+    }
+
     /// After the step: distances between robots and to obstacles, walls and
     /// discs, region invariance.
     fn check_state(&mut self, step: usize) {
@@ -936,7 +978,9 @@ impl<'w> Run<'w> {
                 let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
                 if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
-                    worst = Some((d, format!("robot {} and dynamic obstacle {k} at distance {d:.6} < D_s", world.robots[i].name), vec![i]));
+                    let what =
+                        format!("robot {} and dynamic obstacle {} at distance {d:.6} < D_s", world.robots[i].name, world.obstacles[k].name);
+                    worst = Some((d, what, vec![i]));
                 }
             }
             if let Some((_, detail, culprits)) = worst {
@@ -1102,6 +1146,27 @@ mod tests {
         // It closes in (the robot may keep out of B, where the pursuer must stay).
         assert!(pursuer_gap <= 0.3, "the pursuer did not close in: {pursuer_gap}");
         assert_eq!(cart_visits, [true; 3], "the cart did not go round its path");
+    }
+
+    /// Recording the trajectory changes nothing of the run, and the trace
+    /// has a row per robot and obstacle per step.
+    #[test]
+    fn a_traced_run_is_the_same_run() {
+        let path = format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"));
+        let plan = crate::plan::load(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let world = World::new(&plan);
+        let budget = Budget::unlimited();
+        let plain = simulate_run(&world, 3, 1, &budget);
+        let (traced, trace) = simulate_run_traced(&world, 3, 1, &budget);
+        assert_eq!(plain, traced);
+        assert_eq!(trace.rows.len(), (plain.steps + 1) * 13);
+        let last = &trace.rows[trace.rows.len() - 13..];
+        assert!(last.iter().all(|r| r.step == plain.steps));
+        // h_min of a robot row is never above its distance to the nearest other robot minus D_s.
+        let ds = plan.robots.safety_distance;
+        let row0: Vec<_> = trace.rows.iter().filter(|r| r.step == 0).collect();
+        let d01 = (row0[0].position - row0[1].position).norm() - ds;
+        assert!(row0[0].h_min <= d01 + 1e-12);
     }
 
     #[test]

@@ -5,7 +5,7 @@
 //! `region-invariance`, `qp-feasible`, `progress`).
 //!
 //! `closed_loop` simulates one run, with `route` for the roadmap replanning
-//! of section 3.4; `replay` runs a seeded batch (rayon,
+//! of section 3.4 and `trace` for a run's trajectory as CSV and SVG; `replay` runs a seeded batch (rayon,
 //! results in run order), writes a failure as a counterexample document and
 //! re-checks one by replaying its run. The obligations are built in
 //! `verify::simulation`.
@@ -16,8 +16,10 @@
 pub mod closed_loop;
 pub mod replay;
 pub mod route;
+pub mod trace;
 
-pub use closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, TeamRun, World, CHECKS};
+pub use closed_loop::{simulate_run, simulate_run_traced, Failure, Phase, RunResult, SimulationCheck, TeamRun, World, CHECKS};
 pub use replay::{
-    counterexample, replay_counterexample, simulate, simulate_range, ReplayOutcome, SimulationReport, DEFAULT_RUNS, REPLAY_TOL,
+    counterexample, replay_counterexample, simulate, simulate_range, simulate_traced, ReplayOutcome, SimulationReport, DEFAULT_RUNS,
+    REPLAY_TOL,
 };

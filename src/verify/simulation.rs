@@ -4,7 +4,8 @@
 //! seed), else `statistical` with the exact Clopper-Pearson upper bound
 //! (Clopper and Pearson, Biometrika 26, 1934; `barrier::clopper_pearson_upper`)
 //! on the per-run failure probability. A stall (`progress`) is a finding of a
-//! finite run, never a refutation: inconclusive.
+//! finite run, never a refutation: inconclusive. Each counterexample's run,
+//! and the run with the team's closest approach, is drawn (`draw_runs`).
 
 use std::collections::BTreeMap;
 
@@ -12,7 +13,9 @@ use crate::barrier::clopper_pearson_upper;
 use crate::cert::evidence::{Bound, Evidence, SimulationEvidence, SimulationFailure};
 use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::plan::{ControllerMode, Fallback, Plan, SpeedNorm};
-use crate::simulation::{counterexample, replay_counterexample, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS};
+use crate::simulation::{
+    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS,
+};
 
 fn file_name(team: &str, check: SimulationCheck) -> String {
     format!("simulation-{team}-{}.json", check.name())
@@ -189,7 +192,54 @@ pub fn team_obligations(
                 .with_plan_path(format!("teams[{team_index}]")),
         );
     }
+    draw_runs(plan, report, team_index, &placed, &mut obligations, &mut files);
     (obligations, files)
+}
+
+/// Draws the runs a reader should see, each re-simulated from its seed with
+/// its trajectory recorded: the run of each obligation's counterexample, and
+/// for `collision-free` also the run with the team's closest approach. The
+/// drawings are files beside the counterexamples, listed by the obligations.
+fn draw_runs(
+    plan: &Plan,
+    report: &SimulationReport,
+    team_index: usize,
+    placed: &[&RunResult],
+    obligations: &mut [Obligation],
+    files: &mut Vec<(String, String)>,
+) {
+    let world = &report.world;
+    let tname = &plan.teams[team_index].name;
+    let mut drawn: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    let worst =
+        placed.iter().min_by(|a, b| a.teams[team_index].min_distance.total_cmp(&b.teams[team_index].min_distance).then(a.run.cmp(&b.run)));
+    if let Some(w) = worst.filter(|w| w.teams[team_index].min_distance.is_finite()) {
+        drawn.entry(w.run).or_default().push(SimulationCheck::CollisionFree.index());
+    }
+    for (k, o) in obligations.iter().enumerate() {
+        if let Evidence::Simulation(e) = &o.evidence {
+            if let Some(c) = &e.counterexample {
+                drawn.entry(c.run as usize).or_default().push(k);
+            }
+        }
+    }
+    for (run, users) in drawn {
+        // A run a limit cut short cannot be re-simulated as it was.
+        if report.runs.iter().find(|r| r.run == run).is_none_or(|r| r.cut.is_some()) {
+            continue;
+        }
+        let (_, trace) = simulate_run_traced(world, report.seed, run, &crate::limits::Budget::unlimited());
+        let title = format!("{}: simulation run {run} (seed {})", plan.name, report.seed);
+        let name = format!("simulation-{tname}-run-{run}.svg");
+        files.push((name.clone(), crate::simulation::trace::svg(world, plan, &trace, &title)));
+        for k in users {
+            if let Some(o) = obligations.get_mut(k) {
+                if !o.files.contains(&name) {
+                    o.files.push(name.clone());
+                }
+            }
+        }
+    }
 }
 
 /// The `simulation/<team>/<check>` obligations of `plan.teams[team_index]`

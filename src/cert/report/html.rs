@@ -44,13 +44,13 @@ figure.cyc{border-color:#1565c0}figure.cexfig figcaption{max-width:600px}figure.
 tr.bad td{background:#fdecea}td.id{white-space:nowrap}tr.cycstart td{border-top:3px solid #1565c0}.muted{color:#666;font-size:13px}";
 
 pub fn html(c: &Certificate, plan: &Plan) -> String {
-    html_with(c, plan, &[])
+    html_with(c, plan, &[], &[])
 }
 
 /// As [`html`], drawing the first configuration of every barrier
 /// infeasibility counterexample among `counterexamples` (path relative to
 /// the output root, document) on the workspace.
-pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, BarrierCounterexample)]) -> String {
+pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, BarrierCounterexample)], runs: &[(String, String)]) -> String {
     let goals = crate::workspace::goals(plan);
     let drawing = |o: &Obligation| -> Option<String> {
         let (_, doc) = counterexamples.iter().find(|(path, _)| o.files.contains(path))?;
@@ -123,6 +123,12 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
             let _ = writeln!(
                 s,
                 "<figure class=\"cexfig\">{svg}<figcaption>The first listed configuration with an infeasibility certificate, in the plan's coordinates: robots in their group's colour with their inputs (arrows: one second of motion), obstacles as black squares with their D_s disc, the certified robots ringed at D_s, and a dashed red line from each of them to every object whose row the certificate combines (a wall's or region edge's closest point, a disc, an obstacle, a neighbour).</figcaption></figure>"
+            );
+        }
+        for (_, svg) in runs.iter().filter(|(path, _)| o.files.contains(path)) {
+            let _ = writeln!(
+                s,
+                "<figure class=\"runfig\">{svg}<figcaption>A simulated run, in the plan's coordinates: every robot's path in its group's colour (dot: where it started, ring: where it ended), dynamic obstacles' paths dashed, the run's closest approach ringed in red.</figcaption></figure>"
             );
         }
     }

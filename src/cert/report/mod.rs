@@ -15,7 +15,7 @@
 
 mod html;
 mod markdown;
-mod svg;
+pub mod svg;
 #[cfg(test)]
 pub(crate) mod tests;
 mod view;

@@ -1,7 +1,8 @@
 //! The SVG drawings of the HTML report: the workspace (regions, walls,
 //! discs, goals, roadmap) and one small workspace per state of a lasso, with
 //! the regions each group occupies; a barrier counterexample configuration
-//! with the rows of its infeasibility certificate.
+//! with the rows of its infeasibility certificate; a simulated run's paths
+//! (`svg_trajectories`, also written on its own by `swarmcheck simulate`).
 
 use std::collections::BTreeSet;
 use std::fmt::Write;
@@ -342,6 +343,88 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
             r.position[0],
             r.position[1]
         );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// One run's paths, as `simulation::trace` hands them to the drawing.
+pub struct TracePicture {
+    pub title: String,
+    pub group_names: Vec<String>,
+    /// Per robot: its name, its group's index and its path.
+    pub robots: Vec<(String, usize, Vec<Vec2>)>,
+    /// Per obstacle: its name and its path.
+    pub obstacles: Vec<(String, Vec<Vec2>)>,
+    /// Where the closest approach happened, and what it was.
+    pub closest: Option<(Vec2, String)>,
+    pub safety_distance: f64,
+}
+
+/// The workspace with every robot's path in its group's colour (a dot where
+/// it started, a ring where it ended), the obstacles' paths dashed, the
+/// closest approach ringed in red with its text, and a legend of the groups.
+pub fn svg_trajectories(plan: &Plan, goals: &[Vec2], pic: &TracePicture) -> String {
+    let v = View::new(plan, 700.0, 20.0);
+    let legend = 18.0 * (pic.group_names.len() + 2) as f64;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"trajectories\" width=\"{:.0}\" height=\"{:.0}\" viewBox=\"0 0 {:.0} {:.0}\" role=\"img\"><title>{}</title>",
+        v.width,
+        v.height + legend,
+        v.width,
+        v.height + legend,
+        esc(&pic.title)
+    );
+    svg_base(&mut s, plan, &v, true, true, goals);
+    for (name, path) in &pic.obstacles {
+        if path.is_empty() {
+            continue;
+        }
+        let _ = write!(
+            s,
+            "<polyline class=\"obstacle-path\" points=\"{}\" fill=\"none\" stroke=\"#000\" stroke-width=\"1.2\" stroke-dasharray=\"5 4\"><title>obstacle {}</title></polyline>",
+            v.pts(path),
+            esc(name)
+        );
+    }
+    for (name, g, path) in &pic.robots {
+        let c = GROUP_COLORS[g % GROUP_COLORS.len()];
+        let group = pic.group_names.get(*g).map_or("", String::as_str);
+        let _ = write!(
+            s,
+            "<polyline class=\"robot-path\" points=\"{}\" fill=\"none\" stroke=\"{c}\" stroke-width=\"1.2\" stroke-opacity=\"0.8\"><title>{} ({})</title></polyline>",
+            v.pts(path),
+            esc(name),
+            esc(group)
+        );
+        if let (Some(a), Some(b)) = (path.first(), path.last()) {
+            let ((x1, y1), (x2, y2)) = (v.xy(*a), v.xy(*b));
+            let _ = write!(s, "<circle cx=\"{x1:.1}\" cy=\"{y1:.1}\" r=\"3\" fill=\"{c}\"/><circle cx=\"{x2:.1}\" cy=\"{y2:.1}\" r=\"4\" fill=\"none\" stroke=\"{c}\" stroke-width=\"1.5\"/>");
+        }
+    }
+    if let Some((p, text)) = &pic.closest {
+        let (x, y) = v.xy(*p);
+        let _ = write!(
+            s,
+            "<circle class=\"closest\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"none\" stroke=\"#c62828\" stroke-width=\"2.5\"><title>{}</title></circle>",
+            (pic.safety_distance * v.scale).max(8.0),
+            esc(text)
+        );
+    }
+    let mut y = v.height + 14.0;
+    for (g, name) in pic.group_names.iter().enumerate() {
+        let c = GROUP_COLORS[g % GROUP_COLORS.len()];
+        let _ = write!(
+            s,
+            "<line x1=\"20\" y1=\"{:.1}\" x2=\"44\" y2=\"{:.1}\" stroke=\"{c}\" stroke-width=\"3\"/><text x=\"50\" y=\"{y:.1}\" font-size=\"12\">group {}</text>",
+            y - 4.0,
+            y - 4.0,
+            esc(name)
+        );
+        y += 18.0;
+    }
+    if let Some((_, text)) = &pic.closest {
+        let _ = write!(s, "<text class=\"closest-label\" x=\"20\" y=\"{y:.1}\" font-size=\"12\" fill=\"#c62828\">{}</text>", esc(text));
     }
     s.push_str("</svg>");
     s

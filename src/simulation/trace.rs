@@ -1,0 +1,131 @@
+//! One run's trajectory, for a person to look at (`swarmcheck simulate`):
+//! every robot's and obstacle's position, input and smallest barrier value
+//! at every control period, as CSV, and the paths drawn on the workspace.
+//!
+//! A row per robot and per obstacle per step (step 0 is the initial
+//! configuration, with zero input): `t` (s), the robot's name, its group
+//! (`obstacle` for an obstacle), `x`, `y` (m), `ux`, `uy` (m/s: the input
+//! applied over the period that ends at `t`; an obstacle's velocity), the
+//! first region (in name order) that contains the point, empty when none, and
+//! `h_min`: for a robot the smallest `h` of its barrier rows, the distance to
+//! the nearest other robot, obstacle, wall, disc or virtual wall of its frame
+//! minus `D_s`; for an obstacle its distance to the nearest robot minus
+//! `D_s`. Numbers are printed with 6 decimals, so the same plan and seed give
+//! the same bytes whatever the thread count.
+//!
+//! Edge: plain data and text; the binary writes the files.
+
+use std::fmt::Write;
+
+use super::closed_loop::World;
+use crate::cert::report::svg::{svg_trajectories, TracePicture};
+use crate::geom::Vec2;
+use crate::plan::Plan;
+
+/// What a row is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Subject {
+    Robot(usize),
+    Obstacle(usize),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TraceRow {
+    pub step: usize,
+    pub subject: Subject,
+    pub position: Vec2,
+    pub input: Vec2,
+    pub region: Option<usize>,
+    pub h_min: f64,
+}
+
+/// The rows of one run, step by step (robots, then obstacles).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Trace {
+    pub rows: Vec<TraceRow>,
+}
+
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        let s = format!("{x:.6}");
+        // -0.000000 and 0.000000 are one number.
+        if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+            "0.000000".into()
+        } else {
+            s
+        }
+    } else {
+        String::new()
+    }
+}
+
+/// The trace as CSV (see the module comment for the columns), every
+/// `every`-th step and the last one.
+pub fn csv(world: &World, plan: &Plan, trace: &Trace, every: usize) -> String {
+    let mut s = String::from("t,robot,group,x,y,ux,uy,region,h_min\n");
+    let last = trace.rows.last().map_or(0, |r| r.step);
+    for r in trace.rows.iter().filter(|r| r.step % every.max(1) == 0 || r.step == last) {
+        let (name, group) = match r.subject {
+            Subject::Robot(i) => (world.robots[i].name.as_str(), world.groups[world.robots[i].group].name.as_str()),
+            Subject::Obstacle(j) => (world.obstacles[j].name.as_str(), "obstacle"),
+        };
+        let region = r.region.map_or("", |k| plan.workspace.regions[k].name.as_str());
+        let _ = writeln!(
+            s,
+            "{},{name},{group},{},{},{},{},{region},{}",
+            num(r.step as f64 * world.dt),
+            num(r.position.x),
+            num(r.position.y),
+            num(r.input.x),
+            num(r.input.y),
+            num(r.h_min)
+        );
+    }
+    s
+}
+
+/// The closest approach of the run: the robot row with the smallest `h_min`
+/// (the first such row), as (step, robot, position, h).
+pub fn closest_approach(trace: &Trace) -> Option<(usize, usize, Vec2, f64)> {
+    let mut best: Option<(usize, usize, Vec2, f64)> = None;
+    for r in &trace.rows {
+        if let Subject::Robot(i) = r.subject {
+            if r.h_min.is_finite() && best.is_none_or(|b| r.h_min < b.3) {
+                best = Some((r.step, i, r.position, r.h_min));
+            }
+        }
+    }
+    best
+}
+
+/// The paths on the workspace: one line per robot in its group's colour,
+/// obstacles dashed, the closest approach marked.
+pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
+    let n = world.robots.len();
+    let m = world.obstacles.len();
+    let mut robots: Vec<Vec<Vec2>> = vec![Vec::new(); n];
+    let mut obstacles: Vec<Vec<Vec2>> = vec![Vec::new(); m];
+    let steps = trace.rows.last().map_or(0, |r| r.step) + 1;
+    // At most about 800 points per path.
+    let every = steps.div_ceil(800).max(1);
+    for r in &trace.rows {
+        let keep = r.step % every == 0 || r.step + 1 == steps;
+        match r.subject {
+            Subject::Robot(i) if keep => robots[i].push(r.position),
+            Subject::Obstacle(j) if keep => obstacles[j].push(r.position),
+            _ => {}
+        }
+    }
+    let closest = closest_approach(trace).map(|(step, i, p, h)| {
+        (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.robots[i].name, step as f64 * world.dt, h))
+    });
+    let picture = TracePicture {
+        title: title.to_string(),
+        group_names: world.groups.iter().map(|g| g.name.clone()).collect(),
+        robots: world.robots.iter().zip(robots).map(|(r, path)| (r.name.clone(), r.group, path)).collect(),
+        obstacles: world.obstacles.iter().zip(obstacles).map(|(o, path)| (o.name.clone(), path)).collect(),
+        closest,
+        safety_distance: world.params.safety_distance,
+    };
+    svg_trajectories(plan, &crate::workspace::goals(plan), &picture)
+}
