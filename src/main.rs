@@ -181,6 +181,15 @@ enum Command {
         /// Write every K-th control period to the CSV (and always the last).
         #[arg(long, value_name = "K", default_value_t = 1)]
         every: usize,
+        /// Fault: ROBOT executes no command from FROM until UNTIL seconds (repeatable).
+        #[arg(long, value_name = "ROBOT:FROM:UNTIL")]
+        stop: Vec<String>,
+        /// Fault: GROUP's robots move at FACTOR times their commands, in (0, 10] (repeatable).
+        #[arg(long, value_name = "GROUP:FACTOR")]
+        slow: Vec<String>,
+        /// Fault: ROBOT reports its position off by METRES (repeatable).
+        #[arg(long, value_name = "ROBOT:METRES")]
+        position_error: Vec<String>,
         /// Output root.
         #[arg(long, default_value = ".")]
         out: PathBuf,
@@ -351,7 +360,9 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Verify(args) => verify_command(&args),
         Command::Merge { parts, plan, output } => merge_command(&plan, &parts, &output),
-        Command::Simulate { plan, runs, seed, every, out } => simulate_command(&plan, runs, seed, every, &out),
+        Command::Simulate { plan, runs, seed, every, out, stop, slow, position_error } => {
+            simulate_command(&plan, runs, seed, every, &out, &FaultFlags { stop, slow, position_error })
+        }
         Command::Recheck { certificate, plan, root } => recheck_command(&certificate, &plan, root),
         Command::Ltl { formula, hoa, negate } => ltl_command(&formula, hoa, negate),
         Command::Schema { which } => schema_command(which),
@@ -368,9 +379,67 @@ fn verify_command(args: &VerifyArgs) -> ExitCode {
     deliver(&args.plan, &args.output, move |_| Ok(opts))
 }
 
+/// The fault flags of `simulate`, as written.
+struct FaultFlags {
+    stop: Vec<String>,
+    slow: Vec<String>,
+    position_error: Vec<String>,
+}
+
+impl FaultFlags {
+    /// The faults these flags name, or a usage error naming the bad one.
+    fn faults(&self, world: &swarmcheck::simulation::World) -> Result<Vec<swarmcheck::simulation::closed_loop::Fault>, String> {
+        use swarmcheck::simulation::closed_loop::Fault;
+        let robot = |flag: &str, name: &str| {
+            world.robot_index(name).ok_or_else(|| {
+                let names: Vec<&str> = world.robots.iter().map(|r| r.name.as_str()).take(12).collect();
+                format!(
+                    "{flag}: no robot {name:?} in the plan (its robots: {}{})",
+                    names.join(", "),
+                    if world.robots.len() > 12 { ", ..." } else { "" }
+                )
+            })
+        };
+        let number = |flag: &str, text: &str, what: &str| -> Result<f64, String> {
+            text.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite() && *x >= 0.0)
+                .ok_or_else(|| format!("{flag}: {what} must be a non-negative number, found {text:?}"))
+        };
+        let mut out = Vec::new();
+        for f in &self.stop {
+            let parts: Vec<&str> = f.split(':').collect();
+            let [name, from, until] = parts[..] else { return Err(format!("--stop takes ROBOT:FROM:UNTIL (seconds), found {f:?}")) };
+            let (from, until) = (number("--stop", from, "FROM")?, number("--stop", until, "UNTIL")?);
+            if until <= from {
+                return Err(format!("--stop {f}: UNTIL must be after FROM"));
+            }
+            out.push(Fault::Stop { robot: robot("--stop", name)?, from, until });
+        }
+        for f in &self.slow {
+            let Some((name, factor)) = f.split_once(':') else { return Err(format!("--slow takes GROUP:FACTOR, found {f:?}")) };
+            let group = world.group_index(name).ok_or_else(|| {
+                let names: Vec<&str> = world.groups.iter().map(|g| g.name.as_str()).collect();
+                format!("--slow: no group {name:?} in the plan (its groups: {})", names.join(", "))
+            })?;
+            let factor = number("--slow", factor, "FACTOR")?;
+            if !(factor > 0.0 && factor <= 10.0) {
+                return Err(format!("--slow {f}: FACTOR must be in (0, 10]"));
+            }
+            out.push(Fault::Slow { group, factor });
+        }
+        for f in &self.position_error {
+            let Some((name, size)) = f.split_once(':') else { return Err(format!("--position-error takes ROBOT:METRES, found {f:?}")) };
+            out.push(Fault::PositionError { robot: robot("--position-error", name)?, size: number("--position-error", size, "METRES")? });
+        }
+        Ok(out)
+    }
+}
+
 /// `simulate`: runs of the closed loop, each written as CSV and SVG as soon
 /// as it ends, with a progress bar on a terminal; a line per run on standard output.
-fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root: &Path) -> ExitCode {
+fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root: &Path, flags: &FaultFlags) -> ExitCode {
     if runs == 0 || every == 0 {
         return usage_error("--runs and --every must be at least 1");
     }
@@ -380,6 +449,12 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
         Ok(x) => x,
         Err(code) => return code,
     };
+    let world = swarmcheck::simulation::World::new(&plan);
+    let faults = match flags.faults(&world) {
+        Ok(f) => f,
+        Err(e) => return usage_error(&e),
+    };
+    let world = world.with_faults(faults);
     let dir = out_root.join("simulation").join(&plan.name);
     if let Err(e) = std::fs::create_dir_all(&dir) {
         return usage_error(&format!("cannot create {}: {e}", dir.display()));
@@ -395,7 +470,7 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
     let steps = std::sync::atomic::AtomicU64::new(0);
     let failed_write = std::sync::Mutex::new(None::<String>);
     let report =
-        swarmcheck::simulation::simulate_traced(&plan, seed, runs, &swarmcheck::limits::Budget::unlimited(), &|world, r, trace| {
+        swarmcheck::simulation::simulate_traced(world, seed, runs, &swarmcheck::limits::Budget::unlimited(), &|world, r, trace| {
             let name = |ext: &str| dir.join(format!("run-{}.{ext}", r.run));
             let csv = swarmcheck::simulation::trace::csv(world, &plan, trace, every);
             let svg = swarmcheck::simulation::trace::svg(world, &plan, trace, &format!("{}: run {} of seed {seed}", plan.name, r.run));

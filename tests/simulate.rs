@@ -78,3 +78,36 @@ fn bad_flags_are_usage_errors() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("at least 1"));
 }
+
+#[test]
+fn fault_flags_name_what_is_wrong() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let runs = if extra.contains(&"T21.1:122:169") { "2" } else { "1" };
+        let o = Command::new(BIN)
+            .args([&["simulate", "specs/paper-example-2.json", "--runs", runs, "--every", "1000", "--out", out][..], extra].concat())
+            .output()
+            .unwrap();
+        (o.status.code(), String::from_utf8_lossy(&o.stderr).into_owned(), String::from_utf8_lossy(&o.stdout).into_owned())
+    };
+    let (code, err, _) = run(&["--stop", "T99.1:1:2"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("no robot \"T99.1\"") && err.contains("T21.1"), "{err}");
+    let (code, err, _) = run(&["--stop", "T21.1:5:2"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("UNTIL must be after FROM"), "{err}");
+    let (code, err, _) = run(&["--slow", "T21:0"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("(0, 10]"), "{err}");
+    let (code, err, _) = run(&["--slow", "T2:0.5"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("no group \"T2\"") && err.contains("T21, T22, T23"), "{err}");
+    let (code, err, _) = run(&["--position-error", "T21.1"]);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("ROBOT:METRES"), "{err}");
+    // The reference's failure: T21.1 stops at 122 s and a neighbour runs into it (in run 1).
+    let (code, _, stdout) = run(&["--stop", "T21.1:122:169"]);
+    assert_eq!(code, Some(0));
+    assert!(stdout.contains("collision-free at 122."), "{stdout}");
+}

@@ -28,6 +28,13 @@
 //! starts at its first waypoint, and the robots are placed at least `2 D_s`
 //! from it.
 //!
+//! Faults (`Fault`, injected by `swarmcheck simulate`; `verify` simulates
+//! none): a robot that executes no command for a while although every
+//! controller assumes it does, a group that moves at a factor of its
+//! commands, a robot whose reported position (to its own controller and to
+//! the others') is off by a given size. The checks always use the true
+//! positions.
+//!
 //! Deadlock mitigation: the consistent perturbation of [27] (section 3.4): a
 //! robot whose last input was nearly zero (`|u|_inf <= 2 % alpha`) while its
 //! nominal input is not, away from its goal, adds half its nominal input
@@ -217,6 +224,8 @@ pub struct World {
     pub fallback: Fallback,
     /// The plan's roadmap for the replanning of section 3.4, when it has one.
     pub routes: Option<RouteMap>,
+    /// Injected faults (none unless `with_faults` adds them).
+    pub faults: Vec<Fault>,
     pub team_names: Vec<String>,
     pub robots: Vec<RobotInfo>,
     pub groups: Vec<GroupInfo>,
@@ -244,6 +253,21 @@ impl ObstacleInfo {
     fn inside(&self, p: Vec2) -> bool {
         self.area.iter().any(|a| a.contains(p))
     }
+}
+
+/// A fault injected into a simulated run (`swarmcheck simulate --stop`,
+/// `--slow`, `--position-error`); `verify` simulates none.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Fault {
+    /// The robot executes no command from `from` until `until` (s): it
+    /// stands, while its controller and every other robot's assume it moves
+    /// as commanded (the reference's Robotarium failure, Example 2).
+    Stop { robot: usize, from: f64, until: f64 },
+    /// The group's robots move at `factor` times their commanded input.
+    Slow { group: usize, factor: f64 },
+    /// The position the robot reports (to its own controller and to the
+    /// others') is off by `size` metres, in a direction drawn once per run.
+    PositionError { robot: usize, size: f64 },
 }
 
 /// Radius around the goal within which a group of `n` robots counts as arrived.
@@ -348,6 +372,7 @@ impl World {
                 .collect(),
             fallback: plan.controller.fallback,
             routes,
+            faults: Vec::new(),
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
             robots,
             groups,
@@ -355,6 +380,22 @@ impl World {
             max_steps,
             frames,
         }
+    }
+
+    /// The same world with `faults` injected into every run.
+    pub fn with_faults(mut self, faults: Vec<Fault>) -> World {
+        self.faults = faults;
+        self
+    }
+
+    /// The robot named `name`, for fault flags.
+    pub fn robot_index(&self, name: &str) -> Option<usize> {
+        self.robots.iter().position(|r| r.name == name)
+    }
+
+    /// The group named `name`, for fault flags.
+    pub fn group_index(&self, name: &str) -> Option<usize> {
+        self.groups.iter().position(|g| g.name == name)
     }
 
     fn scenery(&self) -> Scenery<'_> {
@@ -636,6 +677,10 @@ struct Run<'w> {
     route: Vec<Vec<Vec2>>,
     route_frame: Vec<Option<(usize, usize)>>,
     replan_at: Vec<usize>,
+    /// Per robot, the error of the position it reports (zero without a fault).
+    offsets: Vec<Vec2>,
+    /// Steps done, for the faults' times.
+    now: usize,
     deadlock_steps: usize,
     stopped_for: Vec<usize>,
     progress_failed: Vec<bool>,
@@ -681,6 +726,15 @@ impl<'w> Run<'w> {
         }
         let n = world.robots.len();
         let teams = world.team_names.len();
+        let mut offsets = vec![Vec2::zeros(); n];
+        for f in &world.faults {
+            if let Fault::PositionError { robot, size } = *f {
+                let th = rng.gen_range(0.0..std::f64::consts::TAU);
+                if let Some(o) = offsets.get_mut(robot) {
+                    *o = Vec2::new(th.cos(), th.sin()) * size;
+                }
+            }
+        }
         Run {
             world,
             rng,
@@ -693,6 +747,8 @@ impl<'w> Run<'w> {
             route: vec![Vec::new(); n],
             route_frame: vec![None; n],
             replan_at: vec![0; n],
+            offsets,
+            now: 0,
             deadlock_steps: ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10),
             stopped_for: vec![0; teams],
             progress_failed: vec![false; teams],
@@ -803,7 +859,7 @@ impl<'w> Run<'w> {
             let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
-            let mut v = nominal_input(self.pos[i], goal, world.params.nominal_gain, alpha) * f;
+            let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.params.nominal_gain, alpha) * f;
             let far = (self.pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
             if step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
@@ -816,9 +872,16 @@ impl<'w> Run<'w> {
 
     /// The barrier QPs of the plan's mode give the inputs; a QP without a
     /// solution gives the plan's fallback input and a `qp-feasible` failure.
+    /// The positions the controllers see: the true ones, with each reported
+    /// position's error.
+    fn measured(&self) -> Vec<Vec2> {
+        self.pos.iter().zip(&self.offsets).map(|(p, e)| p + e).collect()
+    }
+
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
         let n = world.robots.len();
+        let seen = self.measured();
         let obstacle_states: Vec<ObstacleState> = self
             .obstacles
             .iter()
@@ -832,7 +895,7 @@ impl<'w> Run<'w> {
             ControllerMode::Decentralized => {
                 for i in 0..n {
                     let vw = world.frame(frames[i].0, frames[i].1);
-                    let rows = decentralized_rows(i, &self.pos, &self.alphas, &env, &vw, &world.params);
+                    let rows = decentralized_rows(i, &seen, &self.alphas, &env, &vw, &world.params);
                     self.out.qp_solves += 1;
                     let failed = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
                         Ok(ExactOutcome::Optimal { u, .. }) => {
@@ -854,7 +917,7 @@ impl<'w> Run<'w> {
             ControllerMode::Centralized => {
                 let vws: Vec<std::borrow::Cow<'_, [Segment]>> = frames.iter().map(|&(a, b, _)| world.frame(a, b)).collect();
                 let segs: Vec<&[Segment]> = vws.iter().map(|c| c.as_ref()).collect();
-                let problem = centralized_problem(&self.pos, &self.alphas, &self.nominal, &env, &segs, &world.params);
+                let problem = centralized_problem(&seen, &self.alphas, &self.nominal, &env, &segs, &world.params);
                 self.out.qp_solves += 1;
                 match solve_by_blocks(&problem) {
                     BlockOutcome::Solved { u: v } if v.len() == n => self.u = v,
@@ -888,9 +951,19 @@ impl<'w> Run<'w> {
     /// motion, never yielding to a robot and never leaving its area.
     fn euler_step(&mut self) {
         let world = self.world;
-        for (p, u) in self.pos.iter_mut().zip(&self.u) {
-            *p += u * world.dt;
+        let t = self.now as f64 * world.dt;
+        for (i, (p, u)) in self.pos.iter_mut().zip(&self.u).enumerate() {
+            let mut applied = *u;
+            for f in &world.faults {
+                match *f {
+                    Fault::Stop { robot, from, until } if robot == i && t >= from && t < until => applied = Vec2::zeros(),
+                    Fault::Slow { group, factor } if group == world.robots[i].group => applied *= factor,
+                    _ => {}
+                }
+            }
+            *p += applied * world.dt;
         }
+        self.now += 1;
         for (o, info) in self.obstacles.iter_mut().zip(&world.obstacles) {
             let (beta, norm, dt) = (info.max_speed, info.norm, world.dt);
             match &info.motion {

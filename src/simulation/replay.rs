@@ -47,18 +47,18 @@ pub fn simulate_range(plan: &Plan, seed: u64, range: std::ops::Range<usize>, bud
     SimulationReport { seed, world, runs: results }
 }
 
-/// Simulates runs `0..runs` as [`simulate`] does, recording each run's
+/// Simulates runs `0..runs` of `world` (a plan's, with any faults injected)
+/// as [`simulate`] does, recording each run's
 /// trajectory and handing it to `done` as soon as the run ends (from the
 /// worker thread that ran it; the traces are not kept). The results, in run
 /// order, are those of [`simulate`].
 pub fn simulate_traced(
-    plan: &Plan,
+    world: World,
     seed: u64,
     runs: usize,
     budget: &Budget,
     done: &(dyn Fn(&World, &RunResult, &crate::simulation::trace::Trace) + Sync),
 ) -> SimulationReport {
-    let world = World::new(plan);
     let results: Vec<RunResult> = (0..runs)
         .into_par_iter()
         .map(|k| {

@@ -288,3 +288,65 @@ fn a_wall_between_robot_and_goal_stalls_without_the_roadmap_and_arrives_with_it(
     let report = simulate(&with, 4, 4, &crate::limits::Budget::unlimited());
     assert!(report.runs.iter().all(|r| r.teams[0].done), "every run completes its transitions");
 }
+
+/// Example 2 as the reference ran it on the Robotarium (section 4): at
+/// t = 122 s one robot stops executing its commands until t = 169 s. Under
+/// the centralized barrier the others collide with it, because the joint QP
+/// counts on the stopped robot doing its share; under the decentralized
+/// barrier no robot comes closer than D_s, because each keeps its own share.
+/// Without the fault the centralized runs are collision-free. This is the
+/// reference's account, reproduced.
+#[test]
+fn example_2_with_one_robot_stopped_collides_centralized_but_not_decentralized() {
+    use crate::simulation::closed_loop::Fault;
+    let budget = crate::limits::Budget::unlimited();
+    let centralized = spec("paper-example-2");
+    let mut decentralized = centralized.clone();
+    decentralized.controller.mode = crate::plan::ControllerMode::Decentralized;
+    let collisions = |plan: &crate::plan::Plan, faulty: bool| {
+        let world = World::new(plan);
+        let robot = world.robot_index("T21.1").unwrap();
+        let world = if faulty { world.with_faults(vec![Fault::Stop { robot, from: 122.0, until: 169.0 }]) } else { world };
+        (0..6)
+            .filter_map(|k| {
+                let r = simulate_run(&world, 1, k, &budget);
+                r.teams[0].failures[SimulationCheck::CollisionFree.index()].clone()
+            })
+            .collect::<Vec<Failure>>()
+    };
+    let stopped = collisions(&centralized, true);
+    assert!(stopped.len() >= 3, "{} of 6 centralized runs collide", stopped.len());
+    for f in &stopped {
+        let t = f.step as f64 * centralized.controller.dt;
+        assert!((122.0..169.0).contains(&t) && f.detail.contains("T21.1"), "collision at {t} s: {}", f.detail);
+    }
+    assert!(collisions(&centralized, false).is_empty(), "no collision without the fault");
+    assert!(collisions(&decentralized, true).is_empty(), "no collision under the decentralized barrier");
+}
+
+/// A slowed group takes longer over the same transitions; a robot whose
+/// reported position is off by more than D_s runs into its neighbour.
+#[test]
+fn slowed_groups_and_position_errors_change_the_run() {
+    use crate::simulation::closed_loop::Fault;
+    let budget = crate::limits::Budget::unlimited();
+    let plan = corridor_plan(1, 1, 0.02);
+    let world = World::new(&plan);
+    let plain = simulate_run(&world, 2, 0, &budget);
+    let slow = simulate_run(&world.clone().with_faults(vec![Fault::Slow { group: 0, factor: 0.5 }]), 2, 0, &budget);
+    assert!(plain.teams[0].done && slow.teams[0].done);
+    assert!(slow.steps as f64 > 1.5 * plain.steps as f64, "{} steps slowed, {} plain", slow.steps, plain.steps);
+    let pair = corridor_plan(2, 1, 0.02);
+    let world = World::new(&pair);
+    let blind = world.clone().with_faults(vec![Fault::PositionError { robot: 0, size: 0.3 }]);
+    let failed = |w: &World| {
+        (0..4)
+            .filter(|&k| {
+                let r = simulate_run(w, 2, k, &budget);
+                r.teams[0].failures[..3].iter().any(Option::is_some)
+            })
+            .count()
+    };
+    assert_eq!(failed(&world), 0);
+    assert!(failed(&blind) > 0, "a 0.3 m position error breaks a safety check");
+}
