@@ -4,7 +4,9 @@
 //! components of the graph whose edges are the pair rows that can be active
 //! (after pruning, see `constraints`). A robot alone in its component is the
 //! 2-variable QP of `exact_qp` (exact, with a Farkas certificate when
-//! infeasible); a larger component is a smaller centralized QP for clarabel.
+//! infeasible); a larger component whose nominal inputs satisfy every one of
+//! its rows and boxes exactly keeps them (they are its unique optimum); any
+//! other component is a smaller centralized QP for clarabel.
 //! The assembled input is accepted only after the residual re-check of the
 //! whole problem (`joint_max_relative_violation`).
 //!
@@ -80,6 +82,14 @@ pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
                 Ok(ExactOutcome::Optimal { u: ui, .. }) => u[i] = ui,
                 Ok(ExactOutcome::Infeasible { certificate }) => return BlockOutcome::Infeasible { robot: i, certificate },
                 _ => return BlockOutcome::Failed,
+            }
+        } else if rows.iter().all(|r| r.value(&problem.u_hat) <= r.b)
+            && members.iter().all(|&m| problem.u_hat[m].amax() <= problem.alphas[m])
+        {
+            // The nominal inputs satisfy every row and box of the block
+            // exactly: they are the block's unique optimum (objective 0).
+            for &m in &members {
+                u[m] = problem.u_hat[m];
             }
         } else {
             let index = |k: usize| members.iter().position(|&m| m == k).unwrap_or(0);

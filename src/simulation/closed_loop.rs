@@ -59,7 +59,10 @@
 //! progress (the team's groups all complete their horizon of transitions,
 //! [`LOOPS`] times their state count, so at least two full loops
 //! before `T_max`; the team is deadlocked when every group is waiting at a
-//! barrier or moving with all robots stopped for 1 s).
+//! barrier or moving with all robots stopped for 1 s, and stalled when no
+//! group of it completed a transition for [`STALL_FACTOR`] times its longest transition
+//! estimate, `d / (alpha / 2) + 5 s` with `d` the longest goal-to-goal step;
+//! either ends the team's run: `progress` is then inconclusive, never refuted).
 //!
 //! Edge: pure computation on the typed plan; rendering is in `obligations`.
 
@@ -98,6 +101,9 @@ const PLACEMENT_ATTEMPTS: usize = 20_000;
 /// Each group's horizon is this many times its controller's state count:
 /// every loop of a run-form controller is gone round at least twice.
 pub const LOOPS: usize = 2;
+/// A team none of whose groups completed a transition for this many times
+/// its longest transition estimate is stalled (the run ends for it).
+pub const STALL_FACTOR: f64 = 8.0;
 /// Upper bound on the horizon in steps, whatever the plan's `dt`.
 const MAX_STEPS_CAP: usize = 200_000;
 
@@ -232,6 +238,10 @@ pub struct World {
     /// Per team, per sync label index: the groups whose controller has the label.
     pub participants: Vec<Vec<Vec<usize>>>,
     pub max_steps: usize,
+    /// Per team: steps without any of its groups completing a transition
+    /// after which the team counts as stalled ([`STALL_FACTOR`] times its
+    /// longest transition estimate).
+    pub stall_steps: Vec<usize>,
     /// Virtual walls of a region pair: the edges of every other region.
     frames: BTreeMap<(usize, usize), Vec<Segment>>,
 }
@@ -314,6 +324,7 @@ impl World {
         // Horizon in time: per group, each transition at half speed over the
         // longest goal-to-goal distance of its controller plus 5 s to settle; 3x slack.
         let mut longest = 0.0f64;
+        let mut transition_time = vec![0.0f64; plan.teams.len()];
         for g in &groups {
             let mut d = 0.0f64;
             for (q, succ) in g.lts.succ.iter().enumerate() {
@@ -325,9 +336,14 @@ impl World {
             }
             let speed = (0.5 * g.alpha).max(1e-9);
             longest = longest.max(g.horizon as f64 * (d / speed + 5.0));
+            transition_time[g.team] = transition_time[g.team].max(d / speed + 5.0);
         }
         let t_max = 3.0 * longest + 20.0;
         let max_steps = if dt > 0.0 && dt.is_finite() { ((t_max / dt).ceil() as usize).clamp(1, MAX_STEPS_CAP) } else { 1 };
+        let stall_steps = transition_time
+            .iter()
+            .map(|t| if dt > 0.0 && dt.is_finite() { ((STALL_FACTOR * t / dt).ceil() as usize).max(1) } else { 1 })
+            .collect();
         let mut frames = BTreeMap::new();
         let mut pair = |a: usize, b: usize| {
             frames.entry((a, b)).or_insert_with(|| {
@@ -378,6 +394,7 @@ impl World {
             groups,
             participants,
             max_steps,
+            stall_steps,
             frames,
         }
     }
@@ -683,6 +700,8 @@ struct Run<'w> {
     now: usize,
     deadlock_steps: usize,
     stopped_for: Vec<usize>,
+    /// Per team: its transitions so far and the step of the last one.
+    last_transition: Vec<(usize, usize)>,
     progress_failed: Vec<bool>,
     out: RunResult,
 }
@@ -751,6 +770,7 @@ impl<'w> Run<'w> {
             now: 0,
             deadlock_steps: ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10),
             stopped_for: vec![0; teams],
+            last_transition: vec![(0, 0); teams],
             progress_failed: vec![false; teams],
             out,
         }
@@ -1134,17 +1154,29 @@ impl<'w> Run<'w> {
                         && (info.first..info.first + info.count).all(|i| self.u[i].amax() <= STOP_FRACTION * info.alpha)
             });
             self.stopped_for[t] = if stuck { self.stopped_for[t] + 1 } else { 0 };
+            if tr.transitions != self.last_transition[t].0 {
+                self.last_transition[t] = (tr.transitions, step);
+            }
+            let since = step - self.last_transition[t].1;
             let reason = if all_waiting && !team_groups.is_empty() {
-                Some("every group waits at a sync barrier that cannot fill".to_string())
+                Some(format!("deadlock at step {step}: every group waits at a sync barrier that cannot fill"))
             } else if self.stopped_for[t] >= self.deadlock_steps {
-                Some(format!("every robot of the team's moving groups stopped for {DEADLOCK_SECONDS} s away from its goal"))
+                Some(format!(
+                    "deadlock at step {step}: every robot of the team's moving groups stopped for {DEADLOCK_SECONDS} s away from its goal"
+                ))
+            } else if since >= world.stall_steps[t] {
+                Some(format!(
+                    "stall at step {step}: no group of the team completed a transition for {:.1} s ({STALL_FACTOR} times its longest transition estimate), {} of its transitions done",
+                    since as f64 * world.dt,
+                    tr.transitions
+                ))
             } else {
                 None
             };
             if let Some(reason) = reason {
                 self.progress_failed[t] = true;
                 let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
-                let f = self.snapshot(step, culprits, format!("deadlock at step {step}: {reason}"));
+                let f = self.snapshot(step, culprits, reason);
                 self.record(t, SimulationCheck::Progress, f);
             }
         }

@@ -176,7 +176,7 @@ fn a_wall_between_robot_and_goal_is_a_progress_failure() {
     assert_eq!(verdict("collision-free"), Some(Verdict::Statistical));
     assert_eq!(verdict("wall-clearance"), Some(Verdict::Statistical));
     let (_, text) = files.iter().find(|(f, _)| f == "simulation-t-progress.json").expect("progress file");
-    assert!(text.contains("deadlock") || text.contains("horizon not completed"), "{text}");
+    assert!(text.contains("deadlock") || text.contains("stall at step") || text.contains("horizon not completed"), "{text}");
     assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
 }
 
