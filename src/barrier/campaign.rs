@@ -162,8 +162,20 @@ fn push_worst(worst: &mut Vec<(f64, u64)>, m: f64, k: u64, keep: usize) {
         return;
     }
     worst.push((m, k));
+    keep_worst(worst, keep);
+}
+
+/// The `keep` smallest margins, ascending, ties by sample number.
+fn keep_worst(worst: &mut Vec<(f64, u64)>, keep: usize) {
     worst.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     worst.truncate(keep);
+}
+
+/// `into` and `more` together: the `keep` first failing sample numbers.
+fn merge_first_failures(into: &mut Vec<u64>, more: &[u64], keep: usize) {
+    into.extend(more);
+    into.sort_unstable();
+    into.truncate(keep);
 }
 
 fn tally(t: &mut Tally, failed: bool, k: u64, keep: usize) {
@@ -272,9 +284,7 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
     fn add(into: &mut Tally, t: &Tally, keep: usize) {
         into.checked += t.checked;
         into.failures += t.failures;
-        into.first_failures.extend(&t.first_failures);
-        into.first_failures.sort_unstable();
-        into.first_failures.truncate(keep);
+        merge_first_failures(&mut into.first_failures, &t.first_failures, keep);
     }
     for p in parts {
         out.samples += p.samples;
@@ -283,12 +293,9 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
             into.checked += t.checked;
             into.failures += t.failures;
             into.undecided += t.undecided;
-            into.first_failures.extend(&t.first_failures);
-            into.first_failures.sort_unstable();
-            into.first_failures.truncate(s.keep_failures);
+            merge_first_failures(&mut into.first_failures, &t.first_failures, s.keep_failures);
             into.worst.extend(&t.worst);
-            into.worst.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-            into.worst.truncate(s.keep_worst);
+            keep_worst(&mut into.worst, s.keep_worst);
         }
         add(&mut out.stopped, &p.stopped, s.keep_failures);
         add(&mut out.deadlock_faults, &p.deadlock_faults, s.keep_failures);

@@ -518,6 +518,17 @@ fn towards_inside(info: &ObstacleInfo, p: Vec2, step: Vec2) -> Vec2 {
     p
 }
 
+/// The positions the controllers see: the true ones, with each reported
+/// position's error (borrowed when there is none, as in every `verify` run:
+/// no copy on the hot path).
+fn measured<'a>(pos: &'a [Vec2], offsets: &[Vec2]) -> std::borrow::Cow<'a, [Vec2]> {
+    if offsets.iter().all(|e| *e == Vec2::zeros()) {
+        std::borrow::Cow::Borrowed(pos)
+    } else {
+        std::borrow::Cow::Owned(pos.iter().zip(offsets).map(|(p, e)| p + e).collect())
+    }
+}
+
 /// The run's RNG: `seed` on stream `run`.
 pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -892,16 +903,10 @@ impl<'w> Run<'w> {
 
     /// The barrier QPs of the plan's mode give the inputs; a QP without a
     /// solution gives the plan's fallback input and a `qp-feasible` failure.
-    /// The positions the controllers see: the true ones, with each reported
-    /// position's error.
-    fn measured(&self) -> Vec<Vec2> {
-        self.pos.iter().zip(&self.offsets).map(|(p, e)| p + e).collect()
-    }
-
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
         let n = world.robots.len();
-        let seen = self.measured();
+        let seen = measured(&self.pos, &self.offsets);
         let obstacle_states: Vec<ObstacleState> = self
             .obstacles
             .iter()

@@ -126,6 +126,20 @@ fn xy(p: &Vec2) -> [f64; 2] {
     [p.x, p.y]
 }
 
+fn phase_record(p: Phase) -> PhaseRecord {
+    match p {
+        Phase::At { state } => PhaseRecord::At { state: state as u64 },
+        Phase::Moving { from, to } => PhaseRecord::Moving { from: from as u64, to: to as u64 },
+    }
+}
+
+fn phase_from(p: PhaseRecord) -> Phase {
+    match p {
+        PhaseRecord::At { state } => Phase::At { state: state as usize },
+        PhaseRecord::Moving { from, to } => Phase::Moving { from: from as usize, to: to as usize },
+    }
+}
+
 pub fn run_record(r: &RunResult) -> RunRecord {
     RunRecord {
         run: r.run as u64,
@@ -145,14 +159,7 @@ pub fn run_record(r: &RunResult) -> RunRecord {
                             step: f.step as u64,
                             robots: f.robots.iter().map(xy).collect(),
                             obstacles: f.obstacles.iter().map(xy).collect(),
-                            phases: f
-                                .phases
-                                .iter()
-                                .map(|p| match *p {
-                                    Phase::At { state } => PhaseRecord::At { state: state as u64 },
-                                    Phase::Moving { from, to } => PhaseRecord::Moving { from: from as u64, to: to as u64 },
-                                })
-                                .collect(),
+                            phases: f.phases.iter().map(|&p| phase_record(p)).collect(),
                             culprits: f.culprits.iter().map(|&c| c as u64).collect(),
                             detail: f.detail.clone(),
                             doubt: f.doubt.clone(),
@@ -181,14 +188,7 @@ fn run_from(r: &RunRecord) -> Result<RunResult, String> {
                         step: f.step as usize,
                         robots: f.robots.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
                         obstacles: f.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
-                        phases: f
-                            .phases
-                            .iter()
-                            .map(|p| match *p {
-                                PhaseRecord::At { state } => Phase::At { state: state as usize },
-                                PhaseRecord::Moving { from, to } => Phase::Moving { from: from as usize, to: to as usize },
-                            })
-                            .collect(),
+                        phases: f.phases.iter().map(|&p| phase_from(p)).collect(),
                         culprits: f.culprits.iter().map(|&c| c as usize).collect(),
                         detail: f.detail.clone(),
                         doubt: f.doubt.clone(),
