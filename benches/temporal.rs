@@ -1,8 +1,10 @@
-//! Temporal checking throughput: states explored per second on a generated
-//! plan (6 groups, 6-state loops, no sync, the holding liveness formula
-//! `G F R0`, so the whole product is explored), side by side with SPIN on the
-//! exported model (`pan -a -f`, when `spin` and `cc` are installed); and the
-//! time to verify each specs/ plan's temporal and sync families; first, the
+//! Temporal checking side by side with SPIN on the exported model (`pan -a
+//! -f`, with its partial-order reduction and with `-DNOREDUCE`, when `spin`
+//! and `cc` are installed): generated plans of 4 to 6 groups on 6-state
+//! loops (the holding liveness formula `G F R0`, full and reduced), 8 to 12
+//! heterogeneous groups, 12 to 30 identical groups meeting at two barriers
+//! (liveness and mutual exclusion); then symmetric invariants, and the time
+//! to verify each specs/ plan's temporal and sync families; first, the
 //! seconds per family of a full verify of benches/data/warehouse8.json.
 
 mod common;
@@ -10,7 +12,6 @@ mod common;
 use std::process::Command;
 use std::time::Instant;
 
-use swarmcheck::check::formula::check_formula;
 use swarmcheck::check::promela::to_promela;
 use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
@@ -47,7 +48,12 @@ fn generated_with(groups: usize, len: usize, symmetric: bool, formula: &str) -> 
     swarmcheck::plan::load("generated.json", &text).expect("generated plan is valid")
 }
 
-fn spin(plan: &swarmcheck::plan::Plan, states: usize) -> Option<(u64, f64)> {
+/// SPIN on the exported model, `pan -a -f` (weak fairness), with its
+/// partial-order reduction (`reduce`) or `-DNOREDUCE`, killed after
+/// `limit_s` seconds: (states stored, seconds, memory in MB, whether it
+/// found an acceptance cycle), `None` when SPIN or cc is missing or pan
+/// did not finish.
+fn spin(plan: &swarmcheck::plan::Plan, depth: usize, reduce: bool, limit_s: u64) -> Option<(u64, f64, f64, bool)> {
     let dir = tempfile_dir();
     let names: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
     let comp = Composition::new(&plan.teams[0], names.len()).ok()?;
@@ -55,15 +61,83 @@ fn spin(plan: &swarmcheck::plan::Plan, states: usize) -> Option<(u64, f64)> {
     std::fs::write(dir.join("m.pml"), model).ok()?;
     let ok = |c: &mut Command| c.current_dir(&dir).output().ok().filter(|o| o.status.success());
     ok(Command::new("spin").args(["-a", "m.pml"]))?;
-    ok(Command::new("cc").args(["-O2", "-DNFAIR=3", "-DNOREDUCE", "-DMEMLIM=16000", "-o", "pan", "pan.c"]))?;
-    let depth = format!("-m{}", 2 * states + 1000);
+    let mut cc = vec!["-O2", "-DNFAIR=3", "-DMEMLIM=16000", "-o", "pan", "pan.c"];
+    if !reduce {
+        cc.insert(0, "-DNOREDUCE");
+    }
+    ok(Command::new("cc").args(&cc))?;
+    let depth = format!("-m{}", depth);
     let t0 = Instant::now();
-    let out = Command::new("./pan").args(["-a", "-f", &depth, "-w26"]).current_dir(&dir).output().ok()?;
+    let out = Command::new("timeout").args([&format!("{limit_s}"), "./pan", "-a", "-f", &depth, "-w26"]).current_dir(&dir).output().ok()?;
     let secs = t0.elapsed().as_secs_f64();
     let text = String::from_utf8_lossy(&out.stdout);
-    let stored = text.lines().find(|l| l.contains("states, stored"))?.split_whitespace().next()?.parse().ok()?;
     let _ = std::fs::remove_dir_all(&dir);
-    Some((stored, secs))
+    let stored = text.lines().find(|l| l.contains("states, stored"))?.split_whitespace().next()?.parse().ok()?;
+    let mem = text
+        .lines()
+        .find(|l| l.contains("total actual memory usage"))
+        .and_then(|l| l.split_whitespace().next()?.parse().ok())
+        .unwrap_or(f64::NAN);
+    let cycle = text.contains("acceptance cycle");
+    Some((stored, secs, mem, cycle))
+}
+
+/// One formula of a generated plan, searched by us (reduced or not) within
+/// `limit_s` seconds: (verdict, states, seconds, table MB).
+fn ours(plan: &swarmcheck::plan::Plan, formula: &str, reduce: bool, limit_s: u64) -> (&'static str, usize, f64, f64) {
+    let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
+    let f = swarmcheck::ltl::parse(formula).expect("formula");
+    let tgba = swarmcheck::automata::ltl_to_tgba(&swarmcheck::ltl::negate(&f)).expect("translation");
+    let comp = Composition::new(&plan.teams[0], names.len()).expect("composition");
+    let budget = swarmcheck::limits::Budget::new(50_000_000, 12 << 30, Some(std::time::Duration::from_secs(limit_s)));
+    let t0 = Instant::now();
+    let product = swarmcheck::check::product::Product::new(&comp, &tgba, &names, Scope::Team).expect("product");
+    let mut product = if reduce { product.with_partial_order() } else { product };
+    let search = swarmcheck::check::couvreur::couvreur(&mut product, &budget);
+    let secs = t0.elapsed().as_secs_f64();
+    let verdict = match search.result {
+        swarmcheck::check::couvreur::Emptiness::Empty => "holds",
+        swarmcheck::check::couvreur::Emptiness::Accepting { .. } => "violated",
+        swarmcheck::check::couvreur::Emptiness::LimitReached(_) => "limit",
+    };
+    (verdict, search.states, secs, product.bytes() as f64 / 1e6)
+}
+
+/// A plan of `groups` groups on the loop R0 .. R5; `barriers`: every group
+/// runs `R0* R1 R2* R3 R4 R5` (identical groups meeting at R0 and R2),
+/// otherwise group g starts at R(g mod 6) (heterogeneous, no barrier).
+fn loops(groups: usize, barriers: bool, formula: &str) -> swarmcheck::plan::Plan {
+    if !barriers {
+        return generated_with(groups, 6, false, formula);
+    }
+    let text = serde_json::json!({
+        "swarmcheck": 1, "name": "identical",
+        "workspace": { "boundary": [[0,0],[7,0],[7,1],[0,1]],
+            "regions": (0..7).map(|r| (if r < 6 { format!("R{r}") } else { "Rx".to_string() },
+                serde_json::json!({ "polygon": [[r,0],[r+1,0],[r+1,1],[r,1]] }))).collect::<serde_json::Map<_, _>>() },
+        "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 },
+        "controller": { "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 },
+        "teams": [{ "name": "t", "spec": { "swarm": formula },
+            "groups": (0..groups).map(|g| serde_json::json!({ "name": format!("G{g}"), "robots": 1, "run": "R0* R1 R2* R3 R4 R5" })).collect::<Vec<_>>() }]
+    });
+    swarmcheck::plan::load("identical.json", &text.to_string()).expect("valid plan")
+}
+
+fn row(label: &str, plan: &swarmcheck::plan::Plan, formula: &str, unreduced: bool, limit_s: u64) {
+    let show = |(v, n, t, mb): (&str, usize, f64, f64)| format!("{v:>8} {n:>10} {t:>7.2} {mb:>7.1}");
+    let full = if unreduced { show(ours(plan, formula, false, limit_s)) } else { format!("{:>35}", "-") };
+    let red = ours(plan, formula, true, limit_s);
+    let depth = 2 * red.1.max(1_000_000) + 1000;
+    let spin_show = |r: Option<(u64, f64, f64, bool)>| match r {
+        Some((n, t, mb, cycle)) => format!("{:>8} {n:>10} {t:>7.2} {mb:>7.1}", if cycle { "violated" } else { "holds" }),
+        None => format!("{:>35}", "(not run / no answer)"),
+    };
+    println!(
+        "{label:<22} | {full} | {} | {} | {}",
+        show(red),
+        spin_show(spin(plan, depth, true, limit_s)),
+        if unreduced { spin_show(spin(plan, depth, false, limit_s)) } else { format!("{:>35}", "-") }
+    );
 }
 
 fn tempfile_dir() -> std::path::PathBuf {
@@ -88,29 +162,28 @@ fn warehouse() {
 
 fn main() {
     warehouse();
-    println!("== temporal: generated plans (no sync, G F R0 holds, full exploration)");
+    println!("== temporal, side by side (pan -a -f; 120 s limit each; MB: our product tables, SPIN's total memory)");
     println!(
-        "{:>6} {:>12} {:>9} {:>12} | {:>12} {:>9} {:>12}",
-        "groups", "states", "seconds", "states/s", "spin stored", "seconds", "states/s"
+        "{:<22} | {:>35} | {:>35} | {:>35} | {:>35}",
+        "plan / formula", "ours, full product", "ours, partial-order reduced", "SPIN, partial-order reduction", "SPIN, -DNOREDUCE"
+    );
+    println!(
+        "{:<22} | {} | {} | {} | {}",
+        "",
+        "verdict     states       s      MB",
+        "verdict     states       s      MB",
+        "verdict     states       s      MB",
+        "verdict     states       s      MB"
     );
     for groups in [4, 5, 6] {
-        let plan = generated(groups, 6);
-        let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
-        let t0 = Instant::now();
-        let out = check_formula(
-            &[&plan.teams[0]],
-            names.len(),
-            &names,
-            &plan.teams[0].swarm.formula,
-            Scope::Team,
-            &swarmcheck::limits::Budget::states(50_000_000),
-        );
-        let secs = t0.elapsed().as_secs_f64();
-        let states = out.states();
-        let spin_fig = spin(&plan, states)
-            .map(|(s, t)| format!("{s:>12} {t:>9.2} {:>12.0}", s as f64 / t))
-            .unwrap_or_else(|| "(spin not available)".into());
-        println!("{groups:>6} {states:>12} {secs:>9.2} {:>12.0} | {spin_fig}", states as f64 / secs);
+        row(&format!("{groups}x6 loops, G F R0"), &generated(groups, 6), "G F R0", true, 120);
+    }
+    for groups in [8, 10, 12] {
+        row(&format!("{groups} heterogeneous, G F R0"), &generated(groups, 6), "G F R0", false, 120);
+    }
+    for groups in [12, 20, 30] {
+        row(&format!("{groups} identical, G F R0"), &loops(groups, true, "G F R0"), "G F R0", false, 120);
+        row(&format!("{groups} identical, mutex"), &loops(groups, true, "G !(R1 & R4)"), "G !(R1 & R4)", false, 120);
     }
     println!("== symmetric plans: identical groups, the invariant G !Rx (holds), symmetry-reduced reachability");
     println!("{:>6} {:>14} {:>9} | {:>12} {:>9}", "groups", "orbits", "seconds", "spin stored", "seconds");
@@ -123,7 +196,9 @@ fn main() {
         let o = &v.certificate.obligations[0];
         assert!(o.method.algorithm.contains("symmetry"), "{}", o.method.algorithm);
         let states = o.method.states.unwrap_or(0) as usize;
-        let spin_fig = spin(&plan, 20_000_000).map(|(s, t)| format!("{s:>12} {t:>9.2}")).unwrap_or_else(|| "(spin not available)".into());
+        let spin_fig = spin(&plan, 20_000_000, true, 120)
+            .map(|(s, t, _, _)| format!("{s:>12} {t:>9.2}"))
+            .unwrap_or_else(|| "(spin not available)".into());
         println!("{groups:>6} {states:>14} {secs:>9.3} | {spin_fig}");
     }
     println!("== time to verify each specs/ plan (temporal + sync families)");

@@ -5,6 +5,8 @@
 mod common;
 
 use swarmcheck::cert::model::{Family, Verdict};
+use swarmcheck::check::formula::{check_formula_with_tgba, Outcome, Reduction};
+use swarmcheck::skeleton::Scope;
 
 fn plan(runs: &[&str], swarm: &str) -> swarmcheck::plan::Plan {
     let groups: Vec<String> = runs.iter().enumerate().map(|(g, r)| format!(r#"{{ "name": "g{g}", "robots": 1, "run": "{r}" }}"#)).collect();
@@ -66,4 +68,66 @@ fn crossed_barriers_of_symmetric_groups_are_a_deadlock_with_a_path() {
     let dl = temporal(&p).into_iter().find(|o| o.id == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Holds);
     assert!(dl.method.algorithm.contains("symmetry"));
+}
+
+/// The warehouse-style plan of the benchmarks: 8 single-robot groups on
+/// loops of 6 to 8 regions, two barriers, a liveness and two mutual
+/// exclusion conjuncts. Its unreduced product is beyond the default state
+/// limit; the partial-order reduction decides every conjunct.
+fn warehouse(keep: Option<&[usize]>) -> swarmcheck::plan::Plan {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/warehouse8.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    if let Some(keep) = keep {
+        let groups = v["teams"][0]["groups"].as_array().unwrap().clone();
+        v["teams"][0]["groups"] = keep.iter().map(|&g| groups[g].clone()).collect();
+    }
+    common::plan_from(&v.to_string())
+}
+
+const WAREHOUSE_CONJUNCTS: [&str; 3] = ["G F R00", "G !(R11 & R22 & R12)", "G !(R03 & R30 & R33)"];
+
+fn check_both(p: &swarmcheck::plan::Plan, text: &str, max_states: usize) -> (Outcome, Outcome) {
+    let names: Vec<String> = p.workspace.regions.iter().map(|r| r.name.clone()).collect();
+    let f = swarmcheck::ltl::parse(text).unwrap();
+    let negated = swarmcheck::automata::ltl_to_tgba(&swarmcheck::ltl::negate(&f)).unwrap();
+    let budget = swarmcheck::limits::Budget::states(max_states);
+    let teams: Vec<&swarmcheck::plan::Team> = p.teams.iter().collect();
+    let run = |r| check_formula_with_tgba(&teams, names.len(), &names, &f, &negated, Scope::Team, &budget, r);
+    (run(Reduction::None), run(Reduction::PartialOrder))
+}
+
+fn verdict(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::Holds { .. } => "holds",
+        Outcome::Violated { .. } => "violated",
+        Outcome::Inconclusive { .. } => "inconclusive",
+    }
+}
+
+#[test]
+fn warehouse_conjuncts_are_decided_with_the_verdicts_of_the_full_product() {
+    // Copies with four of the eight groups (both barriers kept), small
+    // enough for the full product: the reduced search agrees on each.
+    let mut seen = std::collections::BTreeSet::new();
+    for keep in [[0, 1, 2, 3], [0, 2, 5, 6], [1, 3, 4, 7]] {
+        let p = warehouse(Some(&keep));
+        for text in WAREHOUSE_CONJUNCTS {
+            let (full, reduced) = check_both(&p, text, 3_000_000);
+            assert_ne!(verdict(&full), "inconclusive", "{keep:?} {text}: {full:?}");
+            assert_eq!(verdict(&full), verdict(&reduced), "{keep:?} {text}");
+            seen.insert(verdict(&full));
+        }
+    }
+    assert_eq!(seen.len(), 2, "{seen:?}");
+    // All eight groups: decided with the reduction, far below the limit
+    // the unreduced search hits (5,000,000 states without a verdict).
+    let p = warehouse(None);
+    let obs = temporal(&p);
+    let expected = [Verdict::Holds, Verdict::Refuted, Verdict::Refuted];
+    for (k, want) in expected.iter().enumerate() {
+        let o = obs.iter().find(|o| o.id == format!("temporal/t/swarm/{}", k + 1)).unwrap();
+        assert_eq!(&o.verdict, want, "{}", o.id);
+        assert!(o.method.algorithm.contains("partial-order reduction"), "{}", o.method.algorithm);
+        assert!(o.method.states.unwrap() < 200_000, "{}: {:?} states", o.id, o.method.states);
+    }
 }

@@ -1,8 +1,25 @@
-//! Deadlock search over the composition: full breadth-first reachability
-//! for a global state in which no group can step (docs/plan-format.md, rule 5:
-//! a barrier that can never fill), with a shortest path to it.
+//! Deadlock search over the composition: a global state in which no group
+//! can step (docs/plan-format.md, rule 5: a barrier that can never fill),
+//! with a path to it, and the groups that can starve at a barrier.
 //!
-//! When the whole reachable space is deadlock-free, the explored graph also
+//! [`find_deadlock`] is reduced. Its breadth-first search expands, from each
+//! state, the steps of one group only (the enabled group with the fewest
+//! steps): a *persistent set*, since no step of another group can enable,
+//! disable or fail to commute with them (see `check::product`, "Partial-order
+//! reduction"). Persistent sets preserve every reachable deadlock
+//! (Godefroid, *Partial-Order Methods for the Verification of Concurrent
+//! Systems*, LNCS 1032, 1996, th. 4.3), so "no deadlock" is exact, and a
+//! deadlock found comes with a real path (shortest in the reduced graph).
+//! Starvation ("group g waits at a barrier forever on a weakly fair run") is
+//! then decided per group as the fair emptiness of the product with
+//! `F G (g waits)` (`Product::starvation`, reduced with ample sets, the
+//! stack proviso and visibility of every step that can change whether g
+//! waits), and each witness cycle is re-checked step by step on
+//! `Composition::successors` before it is reported.
+//!
+//! [`find_deadlock_unreduced`] is the full search, kept as the reference the
+//! differential tests compare with: full breadth-first reachability with a
+//! shortest path, and when the whole reachable space is deadlock-free, the explored graph also
 //! gives the starved groups: a group can wait at its barrier forever while
 //! the others go on exactly when some reachable cycle keeps it waiting and is
 //! weakly fair to the others. Per group g, take the states where g waits and
@@ -32,8 +49,9 @@ pub struct Starved {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum DeadlockOutcome {
     /// No reachable deadlock; `starved` lists groups that can wait forever
-    /// (at most one entry per group, ordered by group).
-    Holds { states: usize, transitions: usize, starved: Vec<Starved> },
+    /// (at most one entry per group, ordered by group), `None` when a limit
+    /// stopped that analysis.
+    Holds { states: usize, transitions: usize, starved: Option<Vec<Starved>> },
     /// A shortest path from the initial state to `deadlock`, where no group
     /// can step.
     Violated { path: Vec<(GlobalState, Step)>, deadlock: GlobalState, states: usize, transitions: usize },
@@ -41,8 +59,117 @@ pub enum DeadlockOutcome {
     Inconclusive { reason: String, states: usize, transitions: usize },
 }
 
-/// Breadth-first search of the reachable composition for a deadlock.
+/// The reduced deadlock search and starvation analysis (see the module doc).
 pub fn find_deadlock(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
+    match find_deadlock_only(comp, budget) {
+        DeadlockOutcome::Holds { states, transitions, .. } => {
+            // Starvation per group; `None` as soon as one group's analysis fails.
+            let starved = (0..comp.num_groups()).map(|g| starvation(comp, g, budget)).collect::<Option<Vec<Option<Starved>>>>();
+            DeadlockOutcome::Holds { states, transitions, starved: starved.map(|v| v.into_iter().flatten().collect()) }
+        }
+        other => other,
+    }
+}
+
+/// The reduced deadlock search alone: a `Holds` answer has `starved: None`
+/// (not analysed).
+pub fn find_deadlock_only(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
+    let k = comp.num_groups();
+    let mut store = StateStore::new(k);
+    let _ = store.intern(&comp.packed_initial());
+    let mut parent: Vec<Option<(u32, PackedStep)>> = vec![None];
+    let mut transitions = 0usize;
+    let (mut cur, mut buf) = (Vec::new(), Vec::new());
+    let mut u = 0u32;
+    while (u as usize) < store.len() {
+        cur.clear();
+        cur.extend_from_slice(store.get(u));
+        let chosen = (0..k).filter(|&g| comp.code_enabled(g, cur[g])).min_by_key(|&g| (comp.code_steps(g, cur[g]), g));
+        let Some(g) = chosen else {
+            let states = store.len();
+            return DeadlockOutcome::Violated { path: path_to(comp, &store, &parent, u), deadlock: comp.decode(&cur), states, transitions };
+        };
+        let mut full: Option<Limit> = None;
+        comp.packed_group_successors(&cur, g, &mut buf, |step, t| {
+            if full.is_some() {
+                return;
+            }
+            transitions += 1;
+            if store.find(t).is_some() {
+                return;
+            }
+            if store.len() >= budget.max_states {
+                full = Some(Limit::States { limit: budget.max_states });
+                return;
+            }
+            match store.intern(t) {
+                Some(_) => parent.push(Some((u, step))),
+                None => full = Some(Limit::States { limit: store.len() }),
+            }
+        });
+        let bytes = store.bytes() + vec_bytes(&parent);
+        if let Some(limit) = full.or_else(|| budget.check(store.len(), bytes).err()) {
+            return DeadlockOutcome::Inconclusive {
+                reason: format!("{limit}, exploring the composition"),
+                states: store.len(),
+                transitions,
+            };
+        }
+        u += 1;
+    }
+    DeadlockOutcome::Holds { states: store.len(), transitions, starved: None }
+}
+
+/// Whether group `g` can wait forever on a weakly fair run, with the
+/// witness; `None` when a limit stopped the search or the witness failed
+/// its re-check (an internal error).
+fn starvation(comp: &Composition<'_>, g: usize, budget: &Budget) -> Option<Option<Starved>> {
+    use crate::check::couvreur::{couvreur, Emptiness};
+    let mut product = crate::check::product::Product::starvation(comp, g).ok()?;
+    let search = couvreur(&mut product, budget);
+    match search.result {
+        Emptiness::Empty => Some(None),
+        Emptiness::LimitReached(_) => None,
+        Emptiness::Accepting { scc, .. } => {
+            let lasso = crate::check::lasso::extract(&product, &scc)?;
+            let prefix: Vec<(GlobalState, Step)> = lasso.prefix.into_iter().map(|(s, st)| (s.comp, st)).collect();
+            let cycle: Vec<(GlobalState, Step)> = lasso.cycle.into_iter().map(|(s, st)| (s.comp, st)).collect();
+            if !starvation_cycle_holds(comp, g, &prefix, &cycle) {
+                return None;
+            }
+            // Enter the cycle at the first prefix state it passes through.
+            let cut = prefix.iter().position(|(s, _)| cycle.iter().any(|(c, _)| c == s)).unwrap_or(prefix.len());
+            let state = prefix.get(cut).map_or_else(|| cycle[0].0.clone(), |(s, _)| s.clone());
+            let mut path = prefix;
+            path.truncate(cut);
+            Some(Some(Starved { group: g, path, state }))
+        }
+    }
+}
+
+/// The re-check of a starvation witness on the reference successor
+/// function: the prefix starts at the initial state, every step is a
+/// successor, the cycle closes, `g` waits in every cycle state, and every
+/// other group steps in the cycle or cannot step in one of its states.
+fn starvation_cycle_holds(comp: &Composition<'_>, g: usize, prefix: &[(GlobalState, Step)], cycle: &[(GlobalState, Step)]) -> bool {
+    let Some(first) = cycle.first() else { return false };
+    let run: Vec<&(GlobalState, Step)> = prefix.iter().chain(cycle).collect();
+    if run[0].0 != comp.initial() {
+        return false;
+    }
+    let steps_ok = run.iter().enumerate().all(|(i, (s, step))| {
+        let next = run.get(i + 1).map_or(&first.0, |n| &n.0);
+        comp.successors(s).iter().any(|(st, t)| st == step && t == next)
+    });
+    let waits = cycle.iter().all(|(s, _)| matches!(s[g], GroupState::At { waiting: true, .. }));
+    let fair = (0..comp.num_groups()).all(|h| cycle.iter().any(|(s, step)| step.group() == Some(h) || !comp.enabled(s, h)));
+    steps_ok && waits && fair
+}
+
+/// The unreduced search: breadth-first over the whole reachable
+/// composition for a deadlock (with a shortest path), then the starved
+/// groups from its SCCs.
+pub fn find_deadlock_unreduced(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
     let k = comp.num_groups();
     // Breadth-first numbering: the store's ids are the queue order.
     let mut store = StateStore::new(k);
@@ -132,7 +259,7 @@ pub fn find_deadlock(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome
         }
     }
     starved.sort_by_key(|s| s.group);
-    DeadlockOutcome::Holds { states: store.len(), transitions, starved }
+    DeadlockOutcome::Holds { states: store.len(), transitions, starved: Some(starved) }
 }
 
 fn path_to(comp: &Composition<'_>, store: &StateStore, parent: &[Option<(u32, PackedStep)>], mut v: u32) -> Vec<(GlobalState, Step)> {

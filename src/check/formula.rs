@@ -55,6 +55,23 @@ impl Outcome {
     }
 }
 
+/// Which reductions the product search may use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reduction {
+    /// The full product.
+    None,
+    /// The partial-order reduction of `check::product` when the formula
+    /// has no X (it is then stutter-invariant); the full product otherwise.
+    PartialOrder,
+}
+
+impl Reduction {
+    /// Whether the search of `formula` is reduced.
+    pub fn applies(self, formula: &Formula) -> bool {
+        self == Reduction::PartialOrder && !crate::ltl::uses_next(formula)
+    }
+}
+
 fn inconclusive(reason: String) -> Outcome {
     Outcome::Inconclusive { reason, cause: Doubt::Limit, states: 0, transitions: 0 }
 }
@@ -62,7 +79,8 @@ fn inconclusive(reason: String) -> Outcome {
 /// Checks `formula` over the composition of `teams` under `scope`
 /// (`Scope::Team` for team and top-level formulas, `Scope::Group(g)` to read
 /// the regions of group `g` only), within `budget` (product states,
-/// the tables' bytes, the run's deadline).
+/// the tables' bytes, the run's deadline), with the partial-order
+/// reduction when the formula allows it.
 pub fn check_formula<S: AsRef<str>>(
     teams: &[&Team],
     num_regions: usize,
@@ -73,13 +91,15 @@ pub fn check_formula<S: AsRef<str>>(
 ) -> Outcome {
     let negated = crate::ltl::negate(formula);
     match crate::automata::ltl_to_tgba(&negated) {
-        Ok(tgba) => check_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, scope, budget),
+        Ok(tgba) => check_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, scope, budget, Reduction::PartialOrder),
         Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
     }
 }
 
 /// As [`check_formula`], with `negated` the automaton of `!formula` already
-/// built (`formula` itself is what the lasso is replayed against).
+/// built (`formula` itself is what the lasso is replayed against) and the
+/// reduction chosen.
+#[allow(clippy::too_many_arguments)]
 pub fn check_formula_with_tgba<S: AsRef<str>>(
     teams: &[&Team],
     num_regions: usize,
@@ -88,12 +108,14 @@ pub fn check_formula_with_tgba<S: AsRef<str>>(
     negated: &Tgba,
     scope: Scope,
     budget: &Budget,
+    reduction: Reduction,
 ) -> Outcome {
     let comp = match Composition::from_teams(teams, num_regions) {
         Ok(c) => c,
         Err(e) => return inconclusive(format!("malformed team: {e}")),
     };
     let mut product = match Product::new(&comp, negated, region_names, scope) {
+        Ok(p) if reduction.applies(formula) => p.with_partial_order(),
         Ok(p) => p,
         Err(e) => return inconclusive(format!("cannot build the product: {e}")),
     };
@@ -139,7 +161,7 @@ pub fn check_robot_formula<S: AsRef<str>>(
 ) -> Outcome {
     let negated = crate::ltl::negate(formula);
     match crate::automata::ltl_to_tgba(&negated) {
-        Ok(tgba) => check_robot_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, budget),
+        Ok(tgba) => check_robot_formula_with_tgba(teams, num_regions, region_names, formula, &tgba, budget, Reduction::PartialOrder),
         Err(e) => inconclusive(format!("the negated formula could not be translated: {e}")),
     }
 }
@@ -152,13 +174,14 @@ pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
     formula: &Formula,
     negated: &Tgba,
     budget: &Budget,
+    reduction: Reduction,
 ) -> Outcome {
     let num_groups: usize = teams.iter().map(|t| t.groups.len()).sum();
     let (mut states, mut transitions) = (0, 0);
     let mut doubt: Option<(String, Doubt)> = None;
     let groups = teams.iter().flat_map(|t| t.groups.iter());
     for (g, group) in (0..num_groups).zip(groups) {
-        let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), budget);
+        let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), budget, reduction);
         states += out.states();
         transitions += out.transitions();
         match out {

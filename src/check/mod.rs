@@ -13,8 +13,10 @@ pub mod replay;
 pub mod symmetry;
 
 pub use crate::skeleton::Scope;
-pub use formula::{check_formula, check_formula_with_tgba, check_robot_formula, check_robot_formula_with_tgba, Outcome};
+pub use formula::{check_formula, check_formula_with_tgba, check_robot_formula, check_robot_formula_with_tgba, Outcome, Reduction};
 pub use lasso::{Lasso, LassoState};
 
+#[cfg(test)]
+mod por_tests;
 #[cfg(test)]
 mod tests;

@@ -21,6 +21,62 @@
 //! indexed directly for small automata. Successors are generated into reused
 //! buffers; the search's fast path (`Product::push_successors`) builds no
 //! [`Step`].
+//!
+//! # Partial-order reduction
+//!
+//! [`Product::with_partial_order`] makes the search expand, where it can, an
+//! *ample set* instead of every step: all the steps of one group. This is
+//! the ample-set method of Peled ("All from one, one for all: on model
+//! checking using representatives", CAV 1993; "Combining partial order
+//! reductions with on-the-fly model-checking", CAV 1994), with the
+//! conditions C0-C3 of Clarke, Grumberg and Peled's *Model Checking*
+//! (ch. 10), applied to the product as SPIN applies it to the product with
+//! a never claim (Holzmann and Peled, "An improvement in formal
+//! verification", FORTE 1994). It is sound for stutter-invariant
+//! properties only; `check::formula` uses it for formulas without X.
+//!
+//! Why one group's steps form an ample set here. In the composition
+//! (docs/plan-format.md, rules 1 to 5) a group's state changes only by its
+//! own steps and by a barrier release, and a release only ever *enables*
+//! the groups it frees, which had no step before. So no step of another
+//! group enables or disables a step of group `g`, and two steps of
+//! different groups commute: in either order they reach the same state
+//! (two arrivals at one barrier leave it complete or not alike; which one
+//! completes it does not change the state). Hence:
+//!
+//! - C0: the set is empty only when the group cannot step; we only choose
+//!   a group that can.
+//! - C1: every step dependent on the set is a step of `g`, and `g`'s
+//!   enabled steps stay exactly these until `g` steps.
+//! - C2 (invisibility), when another group can step too: every step of
+//!   `g` from its current code leaves `g`'s own share of the valuation
+//!   unchanged (`quiet`), hence the whole valuation whatever the other
+//!   groups do (a release changes a waiting flag, never a region). For a
+//!   robot formula every group but the one read is invisible.
+//! - C3 (cycle proviso), in the stack form of Holzmann and Peled: a state
+//!   one of whose ample successors is on the depth-first stack is fully
+//!   expanded, so every cycle of the reduced graph has a fully expanded
+//!   state (every cycle of a depth-first search has a back edge).
+//!
+//! Weak fairness. Partial-order reduction does not in general preserve
+//! fair runs (Peled, "Partial order reduction: linear and branching
+//! temporal logics and process algebras", DIMACS 1996, discusses why), so
+//! here is the argument for this model. Take a fair accepting run `r` of
+//! the full product. Under weak fairness a group that can step does step
+//! later in `r` (nobody else can disable it), so from any state the first
+//! step of the ample group `g` in `r` is in the ample set: the
+//! construction of the book's proof only ever moves a later step of `r`
+//! forward and never inserts one, and by C3 every step is moved
+//! eventually. The reduced run is therefore a reordering of `r` by
+//! commuting steps of different groups: every group makes the same steps,
+//! the barrier rounds (a round completes when each participant has made
+//! its k-th arrival) are the same, so a group steps infinitely often in
+//! one run iff in the other, and one that stops waits at the same barrier
+//! forever in both. By C2 the two words are stutter equivalent, so the
+//! automaton accepts both. The reduced graph is finite, so the reduced run
+//! ends in one of its SCCs carrying every mark, which the search finds.
+//! Conversely the reduced graph is a subgraph of the full one: a cycle it
+//! finds is a real fair accepting cycle, and its lasso is replayed anyway.
 
 use crate::automata::tgba::Cube;
 use crate::automata::Tgba;
@@ -95,6 +151,13 @@ struct Fixed<'c, 'a> {
     ap_of_code: Vec<Vec<u64>>,
     /// Per automaton state: its edges as (label, target, masked marks).
     aut_edges: Vec<Vec<(Cube, u32, Marks)>>,
+    /// With the partial-order reduction: per group and code, whether every
+    /// step of the group from that code is invisible (leaves the
+    /// propositions the automaton reads unchanged, whatever the other
+    /// groups do). `None`: every state is fully expanded.
+    quiet: Option<Vec<Vec<bool>>>,
+    /// With the partial-order reduction: the initial code of each group.
+    home: Vec<u32>,
 }
 
 /// The generated states: composition states are interned in packed form
@@ -122,6 +185,8 @@ struct Scratch {
     cur: Vec<u32>,
     buf: Vec<u32>,
     edges: Vec<(u32, Marks)>,
+    /// Candidate groups of an ample set, as (at home, steps, group).
+    candidates: Vec<(bool, u32, usize)>,
 }
 
 impl Table {
@@ -179,30 +244,47 @@ impl Fixed<'_, '_> {
         edges: &mut Vec<(u32, Marks)>,
         mut f: impl FnMut(PackedStep, &[u32], u32, Marks),
     ) {
+        if !self.automaton_edges(c, a, edges) {
+            return;
+        }
+        let disabled = self.disabled(c);
+        self.comp.packed_successors(c, buf, |step, t| {
+            let fair = self.fairness(disabled, step);
+            for &(d, m) in edges.iter() {
+                f(step, t, d, m | fair);
+            }
+        });
+    }
+
+    /// The automaton edges of `a` whose label holds in `c`, as (target,
+    /// marks), into `edges`; whether there is any.
+    fn automaton_edges(&self, c: &[u32], a: usize, edges: &mut Vec<(u32, Marks)>) -> bool {
         let val = self.valuation(c);
         edges.clear();
         edges.extend(self.aut_edges[a].iter().filter(|(l, _, _)| l.matches(val)).map(|&(_, d, m)| (d, m)));
-        if edges.is_empty() {
-            return;
-        }
+        !edges.is_empty()
+    }
+
+    /// The groups that cannot step in `c`, one bit each.
+    fn disabled(&self, c: &[u32]) -> Marks {
         let mut disabled: Marks = 0;
         for (g, &code) in c.iter().enumerate() {
             if !self.comp.code_enabled(g, code) {
                 disabled |= 1u128 << g;
             }
         }
-        let shift = self.num_aut_acc as u32;
-        self.comp.packed_successors(c, buf, |step, t| {
-            let fair = match step.group() {
-                Some(g) => disabled | (1u128 << g),
-                None => disabled,
-            }
-            .checked_shl(shift)
-            .unwrap_or(0);
-            for &(d, m) in edges.iter() {
-                f(step, t, d, m | fair);
-            }
-        });
+        disabled
+    }
+
+    /// The fairness marks of `step` from a state whose disabled groups are
+    /// `disabled`: the stepping group's set and every disabled group's.
+    fn fairness(&self, disabled: Marks, step: PackedStep) -> Marks {
+        match step.group() {
+            Some(g) => disabled | (1u128 << g),
+            None => disabled,
+        }
+        .checked_shl(self.num_aut_acc as u32)
+        .unwrap_or(0)
     }
 }
 
@@ -237,6 +319,65 @@ impl<'c, 'a> Product<'c, 'a> {
             Scope::Team => 0..comp.num_groups(),
             Scope::Group(g) => g..g + 1,
         };
+        Ok(Self::assemble(comp, tgba, scope, scope_groups, ap_of_region, ap_of_code))
+    }
+
+    /// The product of the composition with the automaton of `F G w`, where
+    /// `w` holds when group `g` waits at a barrier: its fair accepting
+    /// cycles are the runs, weakly fair to every group, on which `g` waits
+    /// forever from some point on (starvation). With the partial-order
+    /// reduction, where a step is visible when it can change whether `g`
+    /// waits: `g`'s arrival at a state with a barrier, and any group's
+    /// arrival at a state carrying a barrier of `g` (it may release `g`).
+    pub fn starvation(comp: &'c Composition<'a>, g: usize) -> Result<Self, ProductError> {
+        if g >= comp.num_groups() {
+            return Err(ProductError::NoSuchGroup(g));
+        }
+        if 1 + comp.num_groups() > MAX_MARKS {
+            return Err(ProductError::TooManyMarks { automaton: 1, groups: comp.num_groups() });
+        }
+        let w = Cube { pos: 1, neg: 0 };
+        let any = Cube { pos: 0, neg: 0 };
+        let edge = |dst, label, acc| crate::automata::Edge { dst, label, acc };
+        let tgba = Tgba {
+            aps: vec!["waiting".into()],
+            initial: 0,
+            num_acc: 1,
+            edges: vec![vec![edge(0, any, 0), edge(1, w, 0)], vec![edge(1, w, 1)]],
+        };
+        let waits = |code: u32| matches!(comp.code_state(g, code), GroupState::At { waiting: true, .. });
+        let ap_of_code =
+            (0..comp.num_groups()).map(|h| (0..comp.num_codes(h) as u32).map(|c| (h == g && waits(c)) as u64).collect()).collect();
+        let mut product = Self::assemble(comp, &tgba, Scope::Group(g), g..g + 1, vec![0; comp.num_regions()], ap_of_code);
+        let labels_of_g: Vec<usize> = (0..comp.group(g).lts.states.len()).filter_map(|q| comp.global_label(g, q)).collect();
+        let quiet = (0..comp.num_groups())
+            .map(|h| {
+                (0..comp.num_codes(h) as u32)
+                    .map(|code| match comp.code_state(h, code) {
+                        GroupState::At { .. } => true,
+                        GroupState::Moving { to, .. } => match comp.global_label(h, to as usize) {
+                            None => true,
+                            Some(l) => h != g && !labels_of_g.contains(&l),
+                        },
+                    })
+                    .collect()
+            })
+            .collect();
+        product.fixed.quiet = Some(quiet);
+        product.fixed.home = comp.packed_initial();
+        Ok(product)
+    }
+
+    fn assemble(
+        comp: &'c Composition<'a>,
+        tgba: &Tgba,
+        scope: Scope,
+        scope_groups: std::ops::Range<usize>,
+        ap_of_region: Vec<u64>,
+        ap_of_code: Vec<Vec<u64>>,
+    ) -> Self {
+        let num_aut_acc = tgba.num_acc;
+        let n = tgba.num_states();
         let aut_mask = low_mask(num_aut_acc);
         let aut_edges =
             tgba.edges.iter().map(|es| es.iter().map(|e| (e.label, e.dst as u32, e.acc as u128 & aut_mask)).collect()).collect();
@@ -248,11 +389,49 @@ impl<'c, 'a> Product<'c, 'a> {
             pairs: (num_aut > DIRECT_AUT).then(|| StateStore::new(2)),
             num_aut,
         };
-        Ok(Product {
-            fixed: Fixed { comp, scope, num_aut_acc, initial_aut: tgba.initial as u32, scope_groups, ap_of_region, ap_of_code, aut_edges },
+        Product {
+            fixed: Fixed {
+                comp,
+                scope,
+                num_aut_acc,
+                initial_aut: tgba.initial as u32,
+                scope_groups,
+                ap_of_region,
+                ap_of_code,
+                aut_edges,
+                quiet: None,
+                home: Vec::new(),
+            },
             table,
             scratch: Scratch::default(),
-        })
+        }
+    }
+
+    /// The same product, explored with the partial-order reduction (see the
+    /// module doc): only sound for a stutter-invariant property, such as
+    /// any formula without X. Call before the first state is generated.
+    pub fn with_partial_order(mut self) -> Self {
+        let f = &self.fixed;
+        let comp = f.comp;
+        let quiet = (0..comp.num_groups())
+            .map(|g| {
+                (0..comp.num_codes(g) as u32)
+                    .map(|code| {
+                        !f.scope_groups.contains(&g)
+                            || (0..comp.code_steps(g, code))
+                                .all(|k| f.ap_of_code[g][code as usize] == f.ap_of_code[g][comp.code_after(g, code, k) as usize])
+                    })
+                    .collect()
+            })
+            .collect();
+        self.fixed.quiet = Some(quiet);
+        self.fixed.home = comp.packed_initial();
+        self
+    }
+
+    /// Whether the search explores a partial-order reduced product.
+    pub fn reduced(&self) -> bool {
+        self.fixed.quiet.is_some()
     }
 
     pub fn composition(&self) -> &'c Composition<'a> {
@@ -329,15 +508,33 @@ impl<'c, 'a> Product<'c, 'a> {
 
     /// The edges of `id` as (target id, marks), generating their targets,
     /// appended to `out`; returns how many. As [`Self::successors`] without
-    /// the steps.
-    pub(crate) fn push_successors(&mut self, id: u32, out: &mut Vec<(u32, Marks)>) -> usize {
+    /// the steps. With the partial-order reduction, the edges of an ample
+    /// set when there is one: `on_stack[s]` says whether state `s` is on the
+    /// depth-first stack (the cycle proviso; ids past its end are not).
+    pub(crate) fn push_successors(&mut self, id: u32, out: &mut Vec<(u32, Marks)>, on_stack: &[bool]) -> usize {
         let before = out.len();
         let [cid, a] = self.table.states[id as usize];
         let mut sc = std::mem::take(&mut self.scratch);
         sc.cur.clear();
         sc.cur.extend_from_slice(self.table.comps.get(cid));
         let (fixed, table) = (&self.fixed, &mut self.table);
-        fixed.expand(&sc.cur, a as usize, &mut sc.buf, &mut sc.edges, |_, t, d, marks| out.push((table.intern(t, d), marks)));
+        let ample = match &fixed.quiet {
+            Some(quiet) => ample_group(fixed, table, quiet, &mut sc, a as usize, on_stack),
+            None => None,
+        };
+        match ample {
+            Some(g) => {
+                let disabled = fixed.disabled(&sc.cur);
+                let edges = &sc.edges;
+                fixed.comp.packed_group_successors(&sc.cur, g, &mut sc.buf, |step, t| {
+                    let fair = fixed.fairness(disabled, step);
+                    for &(d, m) in edges.iter() {
+                        out.push((table.intern(t, d), m | fair));
+                    }
+                });
+            }
+            None => fixed.expand(&sc.cur, a as usize, &mut sc.buf, &mut sc.edges, |_, t, d, marks| out.push((table.intern(t, d), marks))),
+        }
         self.scratch = sc;
         out.len() - before
     }
@@ -356,6 +553,49 @@ impl<'c, 'a> Product<'c, 'a> {
         });
         out
     }
+}
+
+/// The group whose steps form an ample set of the state `sc.cur` (automaton
+/// state `a`), with `sc.edges` left holding the automaton edges enabled
+/// there; `None` when the state must be fully expanded. An ample set is
+/// every step of one group that can step, while another can too, when
+/// every such step is invisible (`quiet`) and none leads to a state on
+/// the stack (checked on generated states only: a state on the stack is
+/// generated). Groups away from their initial state are tried first, then
+/// groups with fewer steps, then in order: a group that has left home is
+/// kept going until it is back, so that the reduced graph's cycles tend to
+/// pass through few fully expanded states (on six independent loops this
+/// order explores 2,626 product states where fewest-steps-first explored
+/// 229,380, of 393,216).
+fn ample_group(fixed: &Fixed<'_, '_>, table: &Table, quiet: &[Vec<bool>], sc: &mut Scratch, a: usize, on_stack: &[bool]) -> Option<usize> {
+    let comp = fixed.comp;
+    if !fixed.automaton_edges(&sc.cur, a, &mut sc.edges) {
+        return None;
+    }
+    sc.candidates.clear();
+    let mut enabled = 0;
+    for (g, &code) in sc.cur.iter().enumerate() {
+        if comp.code_enabled(g, code) {
+            enabled += 1;
+            if quiet[g][code as usize] {
+                sc.candidates.push((code == fixed.home[g], comp.code_steps(g, code), g));
+            }
+        }
+    }
+    if enabled < 2 {
+        return None;
+    }
+    sc.candidates.sort_unstable();
+    let edges = &sc.edges;
+    sc.candidates.iter().map(|&(_, _, g)| g).find(|&g| {
+        let mut closes = false;
+        comp.packed_group_successors(&sc.cur, g, &mut sc.buf, |_, t| {
+            if let Some(cid) = table.comps.find(t) {
+                closes |= edges.iter().any(|&(d, _)| table.find_pair(cid, d).is_some_and(|s| on_stack.get(s as usize) == Some(&true)));
+            }
+        });
+        !closes
+    })
 }
 
 /// The marks `0 .. n` (all 128 when `n >= 128`).

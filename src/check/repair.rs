@@ -23,8 +23,8 @@
 //! notation (docs/plan-format.md, "`run`"); it knows nothing of plan loading.
 
 use crate::automata::Tgba;
-use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
+use crate::check::deadlock::{find_deadlock_only, DeadlockOutcome};
+use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome, Reduction};
 use crate::limits::Budget;
 use crate::ltl::Formula;
 use crate::plan::{Lts, Team};
@@ -143,7 +143,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
         }
     }
     let deadlock = match Composition::new(team, num_regions) {
-        Ok(comp) => find_deadlock(&comp, budget),
+        Ok(comp) => find_deadlock_only(&comp, budget),
         Err(e) => return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") },
     };
     match &deadlock {
@@ -233,8 +233,19 @@ impl<S: AsRef<str>> Checker<'_, '_, '_, S> {
     fn formula(&self, team: &Team, k: usize) -> Outcome {
         let (f, kind, tgba) = &self.spec[k];
         match kind {
-            SpecKind::Swarm => check_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, Scope::Team, self.budget),
-            SpecKind::Robot => check_robot_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, self.budget),
+            SpecKind::Swarm => check_formula_with_tgba(
+                &[team],
+                self.num_regions,
+                self.region_names,
+                f,
+                tgba,
+                Scope::Team,
+                self.budget,
+                Reduction::PartialOrder,
+            ),
+            SpecKind::Robot => {
+                check_robot_formula_with_tgba(&[team], self.num_regions, self.region_names, f, tgba, self.budget, Reduction::PartialOrder)
+            }
         }
     }
 
@@ -242,7 +253,7 @@ impl<S: AsRef<str>> Checker<'_, '_, '_, S> {
     /// then the formulas in `order`; stops at the first failure.
     fn all(&self, team: &Team, order: &[usize]) -> CandidateVerdict {
         let deadlock = match Composition::new(team, self.num_regions) {
-            Ok(comp) => find_deadlock(&comp, self.budget),
+            Ok(comp) => find_deadlock_only(&comp, self.budget),
             Err(_) => return CandidateVerdict::Unknown,
         };
         match deadlock {
@@ -693,7 +704,10 @@ mod tests {
             assert!(matches!(o, Outcome::Holds { .. }), "{o:?}");
         }
         let comp = Composition::new(team, names.len()).unwrap();
-        assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { .. }));
+        assert!(matches!(
+            crate::check::deadlock::find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)),
+            DeadlockOutcome::Holds { .. }
+        ));
         for a in added {
             assert!(original.groups[a.group].lts.states[a.state].sync.is_none());
             let l = team.groups[a.group].lts.states[a.state].sync.unwrap();

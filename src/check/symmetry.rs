@@ -168,7 +168,7 @@ pub fn deadlock_free(comp: &Composition<'_>, budget: &Budget) -> Option<(usize, 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
+    use crate::check::deadlock::{find_deadlock, find_deadlock_unreduced, DeadlockOutcome};
     use crate::check::formula::{check_formula, Outcome};
     use crate::skeleton::testkit::{cycle_group, random_team, team, Rng};
 
@@ -183,7 +183,10 @@ mod tests {
         let (states, _) = invariant_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds");
         // 6 local states (3 AT, 3 MOVING) for 4 groups: 6^4 = 1296 states, C(9, 4) = 126 orbits.
         assert_eq!(states, 126);
-        assert!(matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { states: 1296, .. }));
+        assert!(matches!(
+            find_deadlock_unreduced(&comp, &crate::limits::Budget::states(1_000_000)),
+            DeadlockOutcome::Holds { states: 1296, .. }
+        ));
     }
 
     /// The reduced answer agrees with the unreduced checks on random teams

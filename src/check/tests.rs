@@ -3,8 +3,8 @@
 
 use crate::automata::{Cube, Edge, Tgba};
 use crate::check::couvreur::{couvreur, Emptiness};
-use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome};
+use crate::check::deadlock::{find_deadlock, find_deadlock_unreduced, DeadlockOutcome};
+use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome, Reduction};
 use crate::check::lasso::Lasso;
 use crate::check::product::Product;
 use crate::check::replay::{replay, ReplayError};
@@ -72,7 +72,16 @@ fn not_both_infinitely_often() -> Case {
 }
 
 fn check(t: &Team, case: &Case, scope: Scope, max_states: usize) -> Outcome {
-    check_formula_with_tgba(&[t], 4, &NAMES, &case.formula, &case.negated, scope, &crate::limits::Budget::states(max_states))
+    check_formula_with_tgba(
+        &[t],
+        4,
+        &NAMES,
+        &case.formula,
+        &case.negated,
+        scope,
+        &crate::limits::Budget::states(max_states),
+        Reduction::PartialOrder,
+    )
 }
 
 fn violated(out: Outcome) -> Lasso {
@@ -181,11 +190,53 @@ fn barrier_that_can_never_fill_is_a_deadlock_with_a_shortest_path() {
     let comp = Composition::new(&t, 4).unwrap();
     match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
         DeadlockOutcome::Holds { starved, states, .. } => {
-            assert!(starved.is_empty());
+            assert_eq!(starved, Some(Vec::new()));
             assert!(states > 1);
         }
         other => panic!("expected no deadlock, got {other:?}"),
     }
+}
+
+/// The reduced deadlock search against the full one on random teams: the
+/// same answer, the same starved groups, every path a real one ending in a
+/// deadlock, never more states.
+#[test]
+fn reduced_deadlock_search_agrees_with_the_full_one_on_random_teams() {
+    let mut rng = Rng(0x0dea_d10c_5eed_0004);
+    let (mut deadlocks, mut starving) = (0, 0);
+    for i in 0..400 {
+        let t = random_team(&mut rng, 5, 4);
+        let comp = Composition::new(&t, 4).unwrap();
+        let budget = crate::limits::Budget::states(1_000_000);
+        let full = find_deadlock_unreduced(&comp, &budget);
+        let reduced = find_deadlock(&comp, &budget);
+        match (&full, &reduced) {
+            (DeadlockOutcome::Violated { .. }, DeadlockOutcome::Violated { path, deadlock, .. }) => {
+                assert!(comp.is_deadlock(deadlock), "case {i}");
+                let mut s = comp.initial();
+                for (state, step) in path {
+                    assert_eq!(&s, state, "case {i}");
+                    s = comp.successors(&s).into_iter().find(|(st, _)| st == step).expect("a real step").1;
+                }
+                assert_eq!(&s, deadlock, "case {i}");
+                deadlocks += 1;
+            }
+            (
+                DeadlockOutcome::Holds { starved: Some(a), states: n_full, .. },
+                DeadlockOutcome::Holds { starved: Some(b), states: n_reduced, .. },
+            ) => {
+                let groups = |v: &[crate::check::deadlock::Starved]| v.iter().map(|s| s.group).collect::<Vec<_>>();
+                assert_eq!(groups(a), groups(b), "case {i}: {t:?}");
+                assert!(n_reduced <= n_full, "case {i}");
+                for s in b {
+                    assert!(matches!(s.state[s.group], GroupState::At { waiting: true, .. }), "case {i}");
+                }
+                starving += (!b.is_empty()) as usize;
+            }
+            _ => panic!("case {i}: {full:?} vs {reduced:?} on {t:?}"),
+        }
+    }
+    assert!(deadlocks > 20 && starving > 30, "deadlocks {deadlocks}, starving {starving}");
 }
 
 #[test]
@@ -212,7 +263,7 @@ fn group_waiting_forever_while_others_move_is_reported_starved() {
     let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), lts_group("g2", &[(C, None), (B, Some(0))], 0, &[(0, 0)])], 1);
     let comp = Composition::new(&t, 4).unwrap();
     match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
-        DeadlockOutcome::Holds { starved, .. } => {
+        DeadlockOutcome::Holds { starved: Some(starved), .. } => {
             assert_eq!(starved.len(), 1);
             assert_eq!(starved[0].group, 0);
         }
@@ -236,7 +287,7 @@ fn a_group_starved_on_a_fair_cycle_the_run_may_leave_is_reported() {
     let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), g2], 1);
     let comp = Composition::new(&t, 4).unwrap();
     match find_deadlock(&comp, &crate::limits::Budget::states(1000)) {
-        DeadlockOutcome::Holds { starved, .. } => {
+        DeadlockOutcome::Holds { starved: Some(starved), .. } => {
             assert_eq!(starved.iter().map(|s| s.group).collect::<Vec<_>>(), vec![0], "{starved:?}");
             assert!(starved[0].path.is_empty(), "g1 waits from the start");
         }
@@ -247,7 +298,7 @@ fn a_group_starved_on_a_fair_cycle_the_run_may_leave_is_reported() {
     let t = team("t", vec![cycle_group("g1", &[(A, Some(0)), (B, None)]), g2], 1);
     let comp = Composition::new(&t, 4).unwrap();
     assert!(
-        matches!(find_deadlock(&comp, &crate::limits::Budget::states(1000)), DeadlockOutcome::Holds { starved, .. } if starved.is_empty())
+        matches!(find_deadlock(&comp, &crate::limits::Budget::states(1000)), DeadlockOutcome::Holds { starved: Some(s), .. } if s.is_empty())
     );
 }
 
@@ -327,7 +378,15 @@ fn robot_formula_names_the_violating_group() {
     let case = never_c();
     let g0 = check(&t, &case, Scope::Group(0), 10_000);
     assert!(matches!(g0, Outcome::Holds { .. }), "{g0:?}");
-    let out = check_robot_formula_with_tgba(&[&t], 4, &NAMES, &case.formula, &case.negated, &crate::limits::Budget::states(10_000));
+    let out = check_robot_formula_with_tgba(
+        &[&t],
+        4,
+        &NAMES,
+        &case.formula,
+        &case.negated,
+        &crate::limits::Budget::states(10_000),
+        Reduction::PartialOrder,
+    );
     match out {
         Outcome::Violated { scope, lasso, .. } => {
             assert_eq!(scope, Scope::Group(1));

@@ -478,52 +478,97 @@ impl Composition<'_> {
         buf.clear();
         buf.extend_from_slice(s);
         let mut any = false;
-        for (g, codec) in self.codecs.iter().enumerate() {
-            let code = s[g];
-            let two_n = 2 * codec.n;
-            if code < two_n {
-                if code & 1 == 1 {
-                    continue;
-                }
-                let q = code >> 1;
-                let (lo, hi) = (codec.edge_base[q as usize], codec.edge_base[q as usize + 1]);
-                for e in lo..hi {
-                    any = true;
-                    buf[g] = codec.depart_code[e as usize];
-                    f(PackedStep::Depart { group: g as u32, from: q, to: codec.edge_to[e as usize] }, buf);
-                }
-                buf[g] = code;
-            } else {
-                any = true;
-                let GroupState::Moving { from, to } = codec.decode[code as usize] else {
-                    continue;
-                };
-                let label = codec.label[to as usize];
-                buf[g] = 2 * to + (label != NO_LABEL) as u32;
-                let mut released = NO_LABEL;
-                if label != NO_LABEL {
-                    let parts = &self.participants[label as usize];
-                    let complete = parts.iter().all(|&p| {
-                        let c = buf[p];
-                        c < 2 * self.codecs[p].n && c & 1 == 1 && self.codecs[p].label[(c >> 1) as usize] == label
-                    });
-                    if complete && !parts.is_empty() {
-                        released = label;
-                        for &p in parts {
-                            buf[p] &= !1;
-                        }
-                    }
-                }
-                f(PackedStep::Arrive { group: g as u32, from, to, released }, buf);
-                if released != NO_LABEL {
-                    buf.copy_from_slice(s);
-                } else {
-                    buf[g] = code;
-                }
-            }
+        for g in 0..self.codecs.len() {
+            any |= self.group_steps(s, g, buf, &mut f);
         }
         if !any {
             f(PackedStep::Stutter, s);
+        }
+    }
+
+    /// The steps of group `g` alone from `s` (in [`Self::packed_successors`]
+    /// order, no stutter): calls `f` with each step and target.
+    pub(crate) fn packed_group_successors(&self, s: &[u32], g: usize, buf: &mut Vec<u32>, mut f: impl FnMut(PackedStep, &[u32])) {
+        buf.clear();
+        buf.extend_from_slice(s);
+        self.group_steps(s, g, buf, &mut f);
+    }
+
+    /// The number of steps group `g` can take with code `code` (departures
+    /// along its successor list, or the one arrival).
+    pub(crate) fn code_steps(&self, g: usize, code: u32) -> u32 {
+        let codec = &self.codecs[g];
+        if code >= 2 * codec.n {
+            1
+        } else if code & 1 == 1 {
+            0
+        } else {
+            let q = (code >> 1) as usize;
+            codec.edge_base[q + 1] - codec.edge_base[q]
+        }
+    }
+
+    /// The code group `g` has after its `k`-th step (in
+    /// [`Self::packed_group_successors`] order) from code `code`, barrier
+    /// releases aside: MOVING after a departure, AT (waiting if the state
+    /// has a label) after the arrival.
+    pub(crate) fn code_after(&self, g: usize, code: u32, k: u32) -> u32 {
+        let codec = &self.codecs[g];
+        if code >= 2 * codec.n {
+            match codec.decode[code as usize] {
+                GroupState::Moving { to, .. } => 2 * to + (codec.label[to as usize] != NO_LABEL) as u32,
+                GroupState::At { .. } => code,
+            }
+        } else {
+            codec.depart_code[(codec.edge_base[(code >> 1) as usize] + k) as usize]
+        }
+    }
+
+    /// Group `g`'s steps from `s`, with `buf` equal to `s` on entry and on
+    /// return; whether there was any.
+    fn group_steps(&self, s: &[u32], g: usize, buf: &mut [u32], f: &mut impl FnMut(PackedStep, &[u32])) -> bool {
+        let codec = &self.codecs[g];
+        let code = s[g];
+        let two_n = 2 * codec.n;
+        if code < two_n {
+            if code & 1 == 1 {
+                return false;
+            }
+            let q = code >> 1;
+            let (lo, hi) = (codec.edge_base[q as usize], codec.edge_base[q as usize + 1]);
+            for e in lo..hi {
+                buf[g] = codec.depart_code[e as usize];
+                f(PackedStep::Depart { group: g as u32, from: q, to: codec.edge_to[e as usize] }, buf);
+            }
+            buf[g] = code;
+            lo < hi
+        } else {
+            let GroupState::Moving { from, to } = codec.decode[code as usize] else {
+                return true;
+            };
+            let label = codec.label[to as usize];
+            buf[g] = 2 * to + (label != NO_LABEL) as u32;
+            let mut released = NO_LABEL;
+            if label != NO_LABEL {
+                let parts = &self.participants[label as usize];
+                let complete = parts.iter().all(|&p| {
+                    let c = buf[p];
+                    c < 2 * self.codecs[p].n && c & 1 == 1 && self.codecs[p].label[(c >> 1) as usize] == label
+                });
+                if complete && !parts.is_empty() {
+                    released = label;
+                    for &p in parts {
+                        buf[p] &= !1;
+                    }
+                }
+            }
+            f(PackedStep::Arrive { group: g as u32, from, to, released }, buf);
+            if released != NO_LABEL {
+                buf.copy_from_slice(s);
+            } else {
+                buf[g] = code;
+            }
+            true
         }
     }
 }

@@ -12,10 +12,18 @@ use super::Composition;
 use crate::limits::{vec_bytes, Budget};
 use crate::plan::Team;
 
+/// The most global states the enumeration visits, whatever `--max-states`
+/// allows: both readers have a sound answer without it (the static demand
+/// of every group that visits a region; other groups anywhere their
+/// controllers allow), and beyond this many states the enumeration costs
+/// more than the checks that read it (8 groups: 7 s for 5,000,000 states).
+pub const MAX_OCCUPANCY_STATES: usize = 1_000_000;
+
 /// Per reachable global state, per group in team order, its (from, to)
 /// regions, sorted and without repeats. `Err` with the reason when the team
-/// does not compose or a limit of `budget` is hit (states, the bytes of the
-/// packed state table and the occupancy set, the deadline).
+/// does not compose, more than [`MAX_OCCUPANCY_STATES`] states are reached,
+/// or a limit of `budget` is hit (states, the bytes of the packed state
+/// table and the occupancy set, the deadline).
 pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -> Result<Vec<Vec<(usize, usize)>>, String> {
     let comp = Composition::new(team, num_regions).map_err(|e| format!("the team does not compose: {e}"))?;
     let k = comp.num_groups();
@@ -45,6 +53,9 @@ pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -
             }
         });
         let bytes = store.bytes() + occ.len() * per_occ + vec_bytes(&buf);
+        if store.len() > MAX_OCCUPANCY_STATES && MAX_OCCUPANCY_STATES < budget.max_states {
+            return Err(format!("more than {MAX_OCCUPANCY_STATES} reachable global states, where the occupancy enumeration stops"));
+        }
         if let Err(limit) = budget.check(store.len(), bytes) {
             return Err(format!("{limit}, exploring the composition"));
         }

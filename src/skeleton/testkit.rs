@@ -65,19 +65,38 @@ impl Rng {
 /// A random team of 1 to `max_groups` groups with 1 to 3 states each over
 /// `num_regions` regions and 2 sync labels; some states have no successor.
 pub fn random_team(rng: &mut Rng, max_groups: usize, num_regions: usize) -> Team {
-    let num_groups = 1 + rng.below(max_groups);
+    random_team_shaped(rng, Shape { min_groups: 1, max_groups, max_states: 3, num_regions, sync_odds: 3, dead_end_odds: 8 })
+}
+
+/// The shape of [`random_team_shaped`]'s teams.
+pub struct Shape {
+    pub min_groups: usize,
+    pub max_groups: usize,
+    /// Each group has 1 to this many controller states.
+    pub max_states: usize,
+    pub num_regions: usize,
+    /// One state in this many carries one of the 2 sync labels.
+    pub sync_odds: usize,
+    /// One state in this many has no successor.
+    pub dead_end_odds: usize,
+}
+
+/// A random team of the given shape; every other state has 1 or 2
+/// successors.
+pub fn random_team_shaped(rng: &mut Rng, shape: Shape) -> Team {
+    let num_groups = shape.min_groups + rng.below(shape.max_groups + 1 - shape.min_groups);
     let groups: Vec<Group> = (0..num_groups)
         .map(|g| {
-            let n = 1 + rng.below(3);
+            let n = 1 + rng.below(shape.max_states);
             let states: Vec<(usize, Option<usize>)> = (0..n)
                 .map(|_| {
-                    let sync = if rng.below(3) == 0 { Some(rng.below(2)) } else { None };
-                    (rng.below(num_regions), sync)
+                    let sync = if rng.below(shape.sync_odds) == 0 { Some(rng.below(2)) } else { None };
+                    (rng.below(shape.num_regions), sync)
                 })
                 .collect();
             let mut edges = Vec::new();
             for q in 0..n {
-                let k = if rng.below(8) == 0 { 0 } else { 1 + rng.below(2) };
+                let k = if rng.below(shape.dead_end_odds) == 0 { 0 } else { 1 + rng.below(2) };
                 for _ in 0..k {
                     edges.push((q, rng.below(n)));
                 }

@@ -15,7 +15,7 @@ use crate::cert::evidence::{
 };
 use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome};
+use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome, Reduction};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::{symmetry, Lasso};
 use crate::limits::Budget;
@@ -144,8 +144,11 @@ impl Ctx<'_> {
                 m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
                 m
             }
+            None if Reduction::PartialOrder.applies(f) => Method::new(
+                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, stack proviso), Couvreur's SCC-based fair emptiness check",
+            ),
             None => Method::new(
-                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check",
+                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check (full product: the formula uses X)",
             ),
         };
         method.states = Some(outcome.states() as u64);
@@ -311,7 +314,9 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         return;
     }
     let outcome = find_deadlock(&comp, cx.budget);
-    let mut method = Method::new("breadth-first reachability of the asynchronous composition; bottom SCCs (Tarjan) for starved groups");
+    let mut method = Method::new(
+        "breadth-first reachability of the asynchronous composition with persistent sets (one group's steps; every deadlock is kept); starved groups: Couvreur's fair emptiness check of F G (group waits), partial-order reduced, each witness re-checked",
+    );
     let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Vec<StateRecord> {
         let mut states: Vec<(&GlobalState, &Step)> = path.iter().map(|(s, st)| (s, st)).collect();
         states.push((last, &Step::Stutter));
@@ -321,14 +326,15 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         DeadlockOutcome::Holds { states, transitions, starved } => {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
-            let st: Vec<StarvedGroup> = starved
-                .iter()
-                .map(|s| StarvedGroup {
-                    group: comp.group(s.group).name.clone(),
-                    waits_forever_in: comp.describe(&s.state, &cx.regions, Scope::Team).groups.iter().map(group_place).collect(),
-                })
-                .collect();
-            (Status::Holds, Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: Some(st) }), Vec::new())
+            let st: Option<Vec<StarvedGroup>> = starved.as_ref().map(|list| {
+                list.iter()
+                    .map(|s| StarvedGroup {
+                        group: comp.group(s.group).name.clone(),
+                        waits_forever_in: comp.describe(&s.state, &cx.regions, Scope::Team).groups.iter().map(group_place).collect(),
+                    })
+                    .collect()
+            });
+            (Status::Holds, Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: st }), Vec::new())
         }
         DeadlockOutcome::Violated { path, deadlock, states, transitions } => {
             method.states = Some(*states as u64);

@@ -172,7 +172,7 @@ fn sync<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
     let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
     match e {
         Evidence::DeadlockFree(f) => match &f.starved_groups {
-            None => d("starved groups", "not analysed under the symmetry reduction".into()),
+            None => d("starved groups", "not analysed (symmetry reduction, or a limit stopped the analysis)".into()),
             Some(s) if s.is_empty() => d("starved groups", "none".into()),
             Some(s) => {
                 for g in s {

@@ -1,0 +1,182 @@
+//! Differential tests of the partial-order reduction (`check::product`):
+//! on random teams and random formulas without X, the reduced search gives
+//! the verdict of the full product, every counterexample it returns has
+//! passed its replay, and it never explores more states.
+
+use crate::check::formula::{check_formula, check_formula_with_tgba, check_robot_formula_with_tgba, Outcome, Reduction};
+use crate::check::replay::replay;
+use crate::limits::Budget;
+use crate::ltl::{parse, Formula};
+use crate::plan::Team;
+use crate::skeleton::testkit::{cycle_group, lts_group, random_team_shaped, team, Rng, Shape};
+use crate::skeleton::Scope;
+
+const NAMES: [&str; 4] = ["A", "B", "C", "D"];
+
+/// A random formula without X over A..D, of depth at most `depth`, with
+/// the operators a specification uses (F, G, U, R, W and the Boolean ones).
+fn random_formula(rng: &mut Rng, depth: u32) -> String {
+    if depth == 0 || rng.below(5) == 0 {
+        return NAMES[rng.below(4)].to_string();
+    }
+    let a = random_formula(rng, depth - 1);
+    match rng.below(10) {
+        0 => format!("!{a}"),
+        1 => format!("F {a}"),
+        2 => format!("G {a}"),
+        3 => format!("G F {a}"),
+        4 => format!("F G {a}"),
+        5 => format!("({a} U {})", random_formula(rng, depth - 1)),
+        6 => format!("({a} R {})", random_formula(rng, depth - 1)),
+        7 => format!("({a} & {})", random_formula(rng, depth - 1)),
+        8 => format!("({a} | {})", random_formula(rng, depth - 1)),
+        _ => format!("G ({a} -> F {})", random_formula(rng, depth - 1)),
+    }
+}
+
+/// A random team of 2 to 5 groups with 1 to 4 states each over the four
+/// regions, some states at one of two barriers, some without a successor.
+fn random_team(rng: &mut Rng) -> Team {
+    random_team_shaped(rng, Shape { min_groups: 2, max_groups: 5, max_states: 4, num_regions: 4, sync_odds: 4, dead_end_odds: 10 })
+}
+
+fn verdict(o: &Outcome) -> &'static str {
+    match o {
+        Outcome::Holds { .. } => "holds",
+        Outcome::Violated { .. } => "violated",
+        Outcome::Inconclusive { .. } => "inconclusive",
+    }
+}
+
+fn both(t: &Team, f: &Formula, scope: Scope, robot: bool) -> (Outcome, Outcome) {
+    let negated = crate::automata::ltl_to_tgba(&crate::ltl::negate(f)).unwrap();
+    let budget = Budget::states(2_000_000);
+    let run = |r: Reduction| {
+        if robot {
+            check_robot_formula_with_tgba(&[t], 4, &NAMES, f, &negated, &budget, r)
+        } else {
+            check_formula_with_tgba(&[t], 4, &NAMES, f, &negated, scope, &budget, r)
+        }
+    };
+    (run(Reduction::None), run(Reduction::PartialOrder))
+}
+
+#[test]
+fn reduced_and_full_searches_agree_on_random_teams_and_formulas() {
+    let mut rng = Rng(0x09a2_71a1_0bde_0003);
+    let (mut holds, mut violated, mut smaller) = (0, 0, 0);
+    for i in 0..400 {
+        let t = random_team(&mut rng);
+        let text = random_formula(&mut rng, 3);
+        let f = parse(&text).unwrap();
+        let (scope, robot) = match rng.below(4) {
+            0 => (Scope::Group(0), true),
+            _ => (Scope::Team, false),
+        };
+        let (full, reduced) = both(&t, &f, scope, robot);
+        assert_eq!(verdict(&full), verdict(&reduced), "case {i}: {text} on {t:?}:\nfull {full:?}\nreduced {reduced:?}");
+        // A search that holds explored its whole graph: the reduced one is
+        // a subgraph. (A search that stops at a counterexample may stop
+        // earlier or later, as its order differs.)
+        if matches!(full, Outcome::Holds { .. }) {
+            assert!(reduced.states() <= full.states(), "case {i}: {text}: {} > {}", reduced.states(), full.states());
+            smaller += (reduced.states() < full.states()) as usize;
+        }
+        match &reduced {
+            Outcome::Holds { .. } => holds += 1,
+            Outcome::Violated { lasso, scope, .. } => {
+                // Already replayed inside; replayed here once more against
+                // the formula as parsed, by the independent semantics.
+                assert_eq!(replay(&[&t], &NAMES, lasso, &f, *scope), Ok(()), "case {i}: {text}");
+                violated += 1;
+            }
+            Outcome::Inconclusive { reason, .. } => panic!("case {i}: {text}: {reason}"),
+        }
+    }
+    assert!(holds > 60 && violated > 60, "holds {holds}, violated {violated}");
+    assert!(smaller > 30, "the reduction took effect in only {smaller} of the {holds} cases that hold");
+}
+
+/// Liveness under weak fairness is where a reduction can go wrong: a group
+/// postponed forever must not make a cycle fair, and a fair cycle must not
+/// be lost. Loops of different lengths, with and without a barrier.
+#[test]
+fn fairness_sensitive_formulas_agree_on_loops_with_barriers() {
+    const A: usize = 0;
+    const B: usize = 1;
+    const C: usize = 2;
+    const D: usize = 3;
+    let teams = [
+        team(
+            "loops",
+            vec![
+                cycle_group("g0", &[(A, None), (B, None)]),
+                cycle_group("g1", &[(C, None), (D, None), (C, None)]),
+                cycle_group("g2", &[(D, None)]),
+            ],
+            0,
+        ),
+        team(
+            "barrier",
+            vec![
+                cycle_group("g0", &[(A, Some(0)), (B, None)]),
+                cycle_group("g1", &[(C, Some(0)), (D, None), (D, None)]),
+                cycle_group("g2", &[(B, None), (D, None)]),
+            ],
+            1,
+        ),
+        // g1 never comes back to the barrier: g0 waits there forever.
+        team(
+            "stuck",
+            vec![
+                cycle_group("g0", &[(A, Some(0)), (B, None)]),
+                lts_group("g1", &[(C, Some(0)), (D, None)], 0, &[(0, 1), (1, 1)]),
+                cycle_group("g2", &[(B, None), (C, None)]),
+            ],
+            1,
+        ),
+    ];
+    let formulas = [
+        "G F A",
+        "G F C",
+        "F G D",
+        "G F A & G F C",
+        "G (A -> F B)",
+        "F G !A",
+        "G F B -> G F C",
+        "G !(A & C)",
+        "(G F A) | (F G D)",
+        "G (B -> (B U D))",
+    ];
+    let mut seen = std::collections::BTreeSet::new();
+    for t in &teams {
+        for text in formulas {
+            let f = parse(text).unwrap();
+            for (scope, robot) in [(Scope::Team, false), (Scope::Group(0), true)] {
+                let (full, reduced) = both(t, &f, scope, robot);
+                assert_eq!(verdict(&full), verdict(&reduced), "{text} on {}: {full:?} vs {reduced:?}", t.name);
+                seen.insert(verdict(&full));
+            }
+        }
+    }
+    assert!(seen.contains("holds") && seen.contains("violated"), "{seen:?}");
+}
+
+/// Six independent loops and a formula about one region: the reduced
+/// search explores a small fraction of the product, with the same verdict.
+#[test]
+fn reduction_takes_effect_on_independent_groups() {
+    let loop_group = |g: usize, r: usize| cycle_group(&format!("g{g}"), &[(r, None), (3, None), (r, None), (3, None)]);
+    let t = team("six", (0..6).map(|g| loop_group(g, if g == 0 { 0 } else { 1 + g % 2 })).collect(), 0);
+    let f = parse("G F A").unwrap();
+    let (full, reduced) = both(&t, &f, Scope::Team, false);
+    assert_eq!(verdict(&full), "holds");
+    assert_eq!(verdict(&reduced), "holds");
+    assert!(reduced.states() * 20 < full.states(), "reduced {} vs full {}", reduced.states(), full.states());
+    // With X the formula is not stutter-invariant: no reduction.
+    let fx = parse("G F (A & X A)").unwrap();
+    let (full_x, reduced_x) = both(&t, &fx, Scope::Team, false);
+    assert_eq!(full_x.states(), reduced_x.states());
+    // The convenience entry point reduces.
+    assert_eq!(check_formula(&[&t], 4, &NAMES, &f, Scope::Team, &Budget::states(2_000_000)).states(), reduced.states());
+}
