@@ -67,10 +67,6 @@ pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
     // the pending edges of every frame, as (target, marks)
     let mut edges: Vec<(u32, Marks)> = Vec::new();
     let mut transitions = 0usize;
-    // With the partial-order reduction: the states on the depth-first stack
-    // (the frames of `todo`), for the cycle proviso.
-    let reduced = product.reduced();
-    let mut on_stack: Vec<bool> = Vec::new();
 
     let init = product.initial();
     let mut pending: Option<(u32, Marks)> = Some((init, 0));
@@ -87,19 +83,14 @@ pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
             arcs.push(marks_in);
             live.push(id);
             let start = edges.len();
-            if reduced {
-                grow_flags(&mut on_stack, id as usize + 1);
-                on_stack[id as usize] = true;
-            }
-            transitions += product.push_successors(id, &mut edges, &on_stack);
+            transitions += product.push_successors(id, &mut edges);
             let bytes = product.bytes()
                 + vec_bytes(&dfsnum)
                 + vec_bytes(&roots)
                 + vec_bytes(&arcs)
                 + vec_bytes(&live)
                 + vec_bytes(&todo)
-                + vec_bytes(&edges)
-                + vec_bytes(&on_stack);
+                + vec_bytes(&edges);
             if let Err(limit) = budget.check(product.num_states(), bytes) {
                 return Search { result: Emptiness::LimitReached(limit), states: product.num_states(), transitions };
             }
@@ -141,9 +132,6 @@ pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
             let id = top.id;
             edges.truncate(top.start);
             todo.pop();
-            if reduced {
-                on_stack[id as usize] = false;
-            }
             if roots.last().map(|&(r, _)| r) == Some(dfsnum[id as usize]) {
                 // `id` is the root of a finished, non-accepting SCC.
                 roots.pop();
@@ -163,11 +151,5 @@ pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
 fn grow(v: &mut Vec<u32>, len: usize) {
     if v.len() < len {
         v.resize(len, UNVISITED);
-    }
-}
-
-fn grow_flags(v: &mut Vec<bool>, len: usize) {
-    if v.len() < len {
-        v.resize(len, false);
     }
 }

@@ -65,7 +65,7 @@ fn both(t: &Team, f: &Formula, scope: Scope, robot: bool) -> (Outcome, Outcome) 
 fn reduced_and_full_searches_agree_on_random_teams_and_formulas() {
     let mut rng = Rng(0x09a2_71a1_0bde_0003);
     let (mut holds, mut violated, mut smaller) = (0, 0, 0);
-    for i in 0..400 {
+    for i in 0..1000 {
         let t = random_team(&mut rng);
         let text = random_formula(&mut rng, 3);
         let f = parse(&text).unwrap();
@@ -93,8 +93,8 @@ fn reduced_and_full_searches_agree_on_random_teams_and_formulas() {
             Outcome::Inconclusive { reason, .. } => panic!("case {i}: {text}: {reason}"),
         }
     }
-    assert!(holds > 60 && violated > 60, "holds {holds}, violated {violated}");
-    assert!(smaller > 30, "the reduction took effect in only {smaller} of the {holds} cases that hold");
+    assert!(holds > 150 && violated > 150, "holds {holds}, violated {violated}");
+    assert!(smaller > 75, "the reduction took effect in only {smaller} of the {holds} cases that hold");
 }
 
 /// Liveness under weak fairness is where a reduction can go wrong: a group
@@ -179,4 +179,57 @@ fn reduction_takes_effect_on_independent_groups() {
     assert_eq!(full_x.states(), reduced_x.states());
     // The convenience entry point reduces.
     assert_eq!(check_formula(&[&t], 4, &NAMES, &f, Scope::Team, &Budget::states(2_000_000)).states(), reduced.states());
+}
+
+/// The cycle proviso rests on the home codes: on random teams, no home code
+/// is a waiting code, and once the moves out of home codes are removed, the
+/// local moves reachable from the initial code have no cycle.
+#[test]
+fn home_codes_break_every_local_cycle() {
+    use crate::skeleton::{Composition, GroupState};
+    let mut rng = Rng(0x4043_c0de_5eed_0005);
+    for i in 0..300 {
+        let t = random_team(&mut rng);
+        let comp = Composition::new(&t, 4).unwrap();
+        for g in 0..comp.num_groups() {
+            let preset: Vec<bool> = (0..comp.num_codes(g)).map(|_| rng.below(3) == 0).collect();
+            let home = comp.home_codes(g, &preset);
+            for c in 0..comp.num_codes(g) as u32 {
+                if home[c as usize] {
+                    assert!(!matches!(comp.code_state(g, c), GroupState::At { waiting: true, .. }), "case {i}: waiting home");
+                }
+                if preset[c as usize] && !matches!(comp.code_state(g, c), GroupState::At { waiting: true, .. }) {
+                    assert!(home[c as usize], "case {i}: a preset code is not home");
+                }
+            }
+            // Kahn's algorithm on the reachable codes, moves out of homes removed.
+            let n = comp.num_codes(g);
+            let mut reach = vec![false; n];
+            let mut todo = vec![comp.packed_initial()[g]];
+            while let Some(c) = todo.pop() {
+                if !std::mem::replace(&mut reach[c as usize], true) {
+                    todo.extend(comp.local_moves(g, c));
+                }
+            }
+            let edges = |c: u32| if home[c as usize] { Vec::new() } else { comp.local_moves(g, c) };
+            let mut indeg = vec![0usize; n];
+            for c in (0..n as u32).filter(|&c| reach[c as usize]) {
+                for d in edges(c) {
+                    indeg[d as usize] += 1;
+                }
+            }
+            let mut queue: Vec<u32> = (0..n as u32).filter(|&c| reach[c as usize] && indeg[c as usize] == 0).collect();
+            let mut removed = 0;
+            while let Some(c) = queue.pop() {
+                removed += 1;
+                for d in edges(c) {
+                    indeg[d as usize] -= 1;
+                    if indeg[d as usize] == 0 {
+                        queue.push(d);
+                    }
+                }
+            }
+            assert_eq!(removed, reach.iter().filter(|&&r| r).count(), "case {i}, group {g}: a local cycle avoids every home code");
+        }
+    }
 }

@@ -53,10 +53,26 @@
 //!   unchanged (`quiet`), hence the whole valuation whatever the other
 //!   groups do (a release changes a waiting flag, never a region). For a
 //!   robot formula every group but the one read is invisible.
-//! - C3 (cycle proviso), in the stack form of Holzmann and Peled: a state
-//!   one of whose ample successors is on the depth-first stack is fully
-//!   expanded, so every cycle of the reduced graph has a fully expanded
-//!   state (every cycle of a depth-first search has a back edge).
+//! - C3 (cycle proviso), in a static form (the "static" provisos of
+//!   Kurshan, Levin, Minea, Peled and Yenigün, "Static partial order
+//!   reduction", TACAS 1998, break every local cycle at chosen places; here
+//!   with a ranking argument): each group has *home* codes
+//!   (`Composition::home_codes`) that meet every cycle of its local moves,
+//!   releases included, and none of which is a waiting code; a group at
+//!   home is never an ample set. Let the rank of a code be the length of
+//!   the longest chain of local moves from it that does not leave a home
+//!   code (finite, since homes break every cycle), and the rank of a state
+//!   the sum over groups. An ample step moves a group that is away from
+//!   home along a local move, and may release waiting groups (a move out of
+//!   a waiting code, which is never home): every rank involved drops, so
+//!   the state's rank drops. A cycle of the reduced graph cannot drop for
+//!   ever, so it has a fully expanded state. Unlike the stack proviso of
+//!   Holzmann and Peled, this does not depend on the search order, and it
+//!   does not fully expand a state only because the search came back to it
+//!   (on 8 independent 6-region loops it explores 10,583 product states
+//!   where the stack proviso explored more than 5,000,000). Codes with a
+//!   visible step are made homes first: they are never in an ample set
+//!   anyway, so they break cycles for free.
 //!
 //! Weak fairness. Partial-order reduction does not in general preserve
 //! fair runs (Peled, "Partial order reduction: linear and branching
@@ -67,7 +83,8 @@
 //! step of the ample group `g` in `r` is in the ample set: the
 //! construction of the book's proof only ever moves a later step of `r`
 //! forward and never inserts one, and by C3 every step is moved
-//! eventually. The reduced run is therefore a reordering of `r` by
+//! eventually (a step that stays enabled and is never taken would be
+//! postponed along a reduced cycle without a fully expanded state). The reduced run is therefore a reordering of `r` by
 //! commuting steps of different groups: every group makes the same steps,
 //! the barrier rounds (a round completes when each participant has made
 //! its k-th arrival) are the same, so a group steps infinitely often in
@@ -156,8 +173,9 @@ struct Fixed<'c, 'a> {
     /// propositions the automaton reads unchanged, whatever the other
     /// groups do). `None`: every state is fully expanded.
     quiet: Option<Vec<Vec<bool>>>,
-    /// With the partial-order reduction: the initial code of each group.
-    home: Vec<u32>,
+    /// With the partial-order reduction: per group and code, whether it is
+    /// a home code (`Composition::home_codes`).
+    home: Vec<Vec<bool>>,
 }
 
 /// The generated states: composition states are interned in packed form
@@ -185,8 +203,6 @@ struct Scratch {
     cur: Vec<u32>,
     buf: Vec<u32>,
     edges: Vec<(u32, Marks)>,
-    /// Candidate groups of an ample set, as (at home, steps, group).
-    candidates: Vec<(bool, u32, usize)>,
 }
 
 impl Table {
@@ -350,7 +366,7 @@ impl<'c, 'a> Product<'c, 'a> {
             (0..comp.num_groups()).map(|h| (0..comp.num_codes(h) as u32).map(|c| (h == g && waits(c)) as u64).collect()).collect();
         let mut product = Self::assemble(comp, &tgba, Scope::Group(g), g..g + 1, vec![0; comp.num_regions()], ap_of_code);
         let labels_of_g: Vec<usize> = (0..comp.group(g).lts.states.len()).filter_map(|q| comp.global_label(g, q)).collect();
-        let quiet = (0..comp.num_groups())
+        let quiet: Vec<Vec<bool>> = (0..comp.num_groups())
             .map(|h| {
                 (0..comp.num_codes(h) as u32)
                     .map(|code| match comp.code_state(h, code) {
@@ -363,8 +379,8 @@ impl<'c, 'a> Product<'c, 'a> {
                     .collect()
             })
             .collect();
+        product.fixed.home = homes(comp, &quiet);
         product.fixed.quiet = Some(quiet);
-        product.fixed.home = comp.packed_initial();
         Ok(product)
     }
 
@@ -413,7 +429,7 @@ impl<'c, 'a> Product<'c, 'a> {
     pub fn with_partial_order(mut self) -> Self {
         let f = &self.fixed;
         let comp = f.comp;
-        let quiet = (0..comp.num_groups())
+        let quiet: Vec<Vec<bool>> = (0..comp.num_groups())
             .map(|g| {
                 (0..comp.num_codes(g) as u32)
                     .map(|code| {
@@ -424,14 +440,9 @@ impl<'c, 'a> Product<'c, 'a> {
                     .collect()
             })
             .collect();
+        self.fixed.home = homes(comp, &quiet);
         self.fixed.quiet = Some(quiet);
-        self.fixed.home = comp.packed_initial();
         self
-    }
-
-    /// Whether the search explores a partial-order reduced product.
-    pub fn reduced(&self) -> bool {
-        self.fixed.quiet.is_some()
     }
 
     pub fn composition(&self) -> &'c Composition<'a> {
@@ -509,9 +520,8 @@ impl<'c, 'a> Product<'c, 'a> {
     /// The edges of `id` as (target id, marks), generating their targets,
     /// appended to `out`; returns how many. As [`Self::successors`] without
     /// the steps. With the partial-order reduction, the edges of an ample
-    /// set when there is one: `on_stack[s]` says whether state `s` is on the
-    /// depth-first stack (the cycle proviso; ids past its end are not).
-    pub(crate) fn push_successors(&mut self, id: u32, out: &mut Vec<(u32, Marks)>, on_stack: &[bool]) -> usize {
+    /// set when there is one.
+    pub(crate) fn push_successors(&mut self, id: u32, out: &mut Vec<(u32, Marks)>) -> usize {
         let before = out.len();
         let [cid, a] = self.table.states[id as usize];
         let mut sc = std::mem::take(&mut self.scratch);
@@ -519,7 +529,7 @@ impl<'c, 'a> Product<'c, 'a> {
         sc.cur.extend_from_slice(self.table.comps.get(cid));
         let (fixed, table) = (&self.fixed, &mut self.table);
         let ample = match &fixed.quiet {
-            Some(quiet) => ample_group(fixed, table, quiet, &mut sc, a as usize, on_stack),
+            Some(quiet) => ample_group(fixed, quiet, &mut sc, a as usize),
             None => None,
         };
         match ample {
@@ -558,44 +568,40 @@ impl<'c, 'a> Product<'c, 'a> {
 /// The group whose steps form an ample set of the state `sc.cur` (automaton
 /// state `a`), with `sc.edges` left holding the automaton edges enabled
 /// there; `None` when the state must be fully expanded. An ample set is
-/// every step of one group that can step, while another can too, when
-/// every such step is invisible (`quiet`) and none leads to a state on
-/// the stack (checked on generated states only: a state on the stack is
-/// generated). Groups away from their initial state are tried first, then
-/// groups with fewer steps, then in order: a group that has left home is
-/// kept going until it is back, so that the reduced graph's cycles tend to
-/// pass through few fully expanded states (on six independent loops this
-/// order explores 2,626 product states where fewest-steps-first explored
-/// 229,380, of 393,216).
-fn ample_group(fixed: &Fixed<'_, '_>, table: &Table, quiet: &[Vec<bool>], sc: &mut Scratch, a: usize, on_stack: &[bool]) -> Option<usize> {
+/// every step of one group that can step, while another can too, when every
+/// such step is invisible (`quiet`) and the group is away from home (the
+/// cycle proviso, see the module doc). Groups with fewer steps are
+/// preferred, then the lower index.
+fn ample_group(fixed: &Fixed<'_, '_>, quiet: &[Vec<bool>], sc: &mut Scratch, a: usize) -> Option<usize> {
     let comp = fixed.comp;
     if !fixed.automaton_edges(&sc.cur, a, &mut sc.edges) {
         return None;
     }
-    sc.candidates.clear();
     let mut enabled = 0;
+    let mut best: Option<(u32, usize)> = None;
     for (g, &code) in sc.cur.iter().enumerate() {
         if comp.code_enabled(g, code) {
             enabled += 1;
-            if quiet[g][code as usize] {
-                sc.candidates.push((code == fixed.home[g], comp.code_steps(g, code), g));
+            if quiet[g][code as usize] && !fixed.home[g][code as usize] {
+                let key = (comp.code_steps(g, code), g);
+                if best.is_none_or(|b| key < b) {
+                    best = Some(key);
+                }
             }
         }
     }
-    if enabled < 2 {
-        return None;
-    }
-    sc.candidates.sort_unstable();
-    let edges = &sc.edges;
-    sc.candidates.iter().map(|&(_, _, g)| g).find(|&g| {
-        let mut closes = false;
-        comp.packed_group_successors(&sc.cur, g, &mut sc.buf, |_, t| {
-            if let Some(cid) = table.comps.find(t) {
-                closes |= edges.iter().any(|&(d, _)| table.find_pair(cid, d).is_some_and(|s| on_stack.get(s as usize) == Some(&true)));
-            }
-        });
-        !closes
-    })
+    best.filter(|_| enabled >= 2).map(|(_, g)| g)
+}
+
+/// Per group, its home codes (`Composition::home_codes`), every code with a
+/// visible step among them: such a code is never in an ample set anyway.
+fn homes(comp: &Composition<'_>, quiet: &[Vec<bool>]) -> Vec<Vec<bool>> {
+    (0..comp.num_groups())
+        .map(|g| {
+            let visible: Vec<bool> = quiet[g].iter().map(|q| !q).collect();
+            comp.home_codes(g, &visible)
+        })
+        .collect()
 }
 
 /// The marks `0 .. n` (all 128 when `n >= 128`).

@@ -524,6 +524,81 @@ impl Composition<'_> {
         }
     }
 
+    /// Group `g`'s local moves from code `code`, barrier releases included:
+    /// AT free to MOVING along each successor, MOVING to AT its target
+    /// (waiting if the target has a label, or already released), AT waiting
+    /// to AT free (its release).
+    pub(crate) fn local_moves(&self, g: usize, code: u32) -> Vec<u32> {
+        let codec = &self.codecs[g];
+        if code >= 2 * codec.n {
+            match codec.decode[code as usize] {
+                GroupState::Moving { to, .. } if codec.label[to as usize] != NO_LABEL => vec![2 * to + 1, 2 * to],
+                GroupState::Moving { to, .. } => vec![2 * to],
+                GroupState::At { .. } => Vec::new(),
+            }
+        } else if code & 1 == 1 {
+            vec![code & !1]
+        } else {
+            let q = (code >> 1) as usize;
+            (codec.edge_base[q]..codec.edge_base[q + 1]).map(|e| codec.depart_code[e as usize]).collect()
+        }
+    }
+
+    /// Per code of group `g`, whether it is a *home* code: the codes
+    /// `preset` marks that are not waiting codes, and enough others that
+    /// every cycle of the group's local moves ([`Self::local_moves`]) among
+    /// the codes reachable from its initial code passes through a home
+    /// code; a waiting code is never one. The others are the targets of the
+    /// back edges of depth-first searches that treat home codes as sinks
+    /// (every cycle has a back edge), a waiting target replaced by its free
+    /// twin (its only move, so on the same cycle).
+    pub(crate) fn home_codes(&self, g: usize, preset: &[bool]) -> Vec<bool> {
+        let two_n = 2 * self.codecs[g].n;
+        let waiting = |c: u32| c < two_n && c & 1 == 1;
+        let n = self.codecs[g].decode.len();
+        let mut home: Vec<bool> = (0..n as u32).map(|c| preset.get(c as usize) == Some(&true) && !waiting(c)).collect();
+        // The codes the group can reach on its own moves.
+        let mut reach = vec![false; n];
+        let start = self.packed_initial()[g];
+        let mut todo = vec![start];
+        reach[start as usize] = true;
+        while let Some(c) = todo.pop() {
+            for d in self.local_moves(g, c) {
+                if !std::mem::replace(&mut reach[d as usize], true) {
+                    todo.push(d);
+                }
+            }
+        }
+        // 0: unvisited, 1: on the depth-first path, 2: done.
+        let mut color = vec![0u8; n];
+        for root in (0..n as u32).filter(|&c| reach[c as usize]) {
+            if color[root as usize] != 0 {
+                continue;
+            }
+            color[root as usize] = 1;
+            let moves = |c: u32, home: &[bool]| if home[c as usize] { Vec::new() } else { self.local_moves(g, c) };
+            let mut stack: Vec<(u32, Vec<u32>, usize)> = vec![(root, moves(root, &home), 0)];
+            while let Some((c, next, i)) = stack.last_mut() {
+                if let Some(&d) = next.get(*i) {
+                    *i += 1;
+                    match color[d as usize] {
+                        0 => {
+                            color[d as usize] = 1;
+                            let m = moves(d, &home);
+                            stack.push((d, m, 0));
+                        }
+                        1 => home[(if waiting(d) { d & !1 } else { d }) as usize] = true,
+                        _ => {}
+                    }
+                } else {
+                    color[*c as usize] = 2;
+                    stack.pop();
+                }
+            }
+        }
+        home
+    }
+
     /// Group `g`'s steps from `s`, with `buf` equal to `s` on entry and on
     /// return; whether there was any.
     fn group_steps(&self, s: &[u32], g: usize, buf: &mut [u32], f: &mut impl FnMut(PackedStep, &[u32])) -> bool {
