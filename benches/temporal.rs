@@ -82,9 +82,11 @@ fn spin(plan: &swarmcheck::plan::Plan, depth: usize, reduce: bool, limit_s: u64)
     Some((stored, secs, mem, cycle))
 }
 
-/// One formula of a generated plan, searched by us (reduced or not) within
-/// `limit_s` seconds: (verdict, states, seconds, table MB).
-fn ours(plan: &swarmcheck::plan::Plan, formula: &str, reduce: bool, limit_s: u64) -> (&'static str, usize, f64, f64) {
+/// One formula of a generated plan, searched by us (partial-order reduced
+/// or not; with `symmetric`, over orbit representatives too) within
+/// `limit_s` seconds: (verdict, states, seconds, table MB). Under symmetry
+/// an accepting cycle is "no answer" (it may come from an unfair run).
+fn ours(plan: &swarmcheck::plan::Plan, formula: &str, reduce: bool, symmetric: bool, limit_s: u64) -> (&'static str, usize, f64, f64) {
     let names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
     let f = swarmcheck::ltl::parse(formula).expect("formula");
     let tgba = swarmcheck::automata::ltl_to_tgba(&swarmcheck::ltl::negate(&f)).expect("translation");
@@ -93,10 +95,14 @@ fn ours(plan: &swarmcheck::plan::Plan, formula: &str, reduce: bool, limit_s: u64
     let t0 = Instant::now();
     let product = swarmcheck::check::product::Product::new(&comp, &tgba, &names, Scope::Team).expect("product");
     let mut product = if reduce { product.with_partial_order() } else { product };
+    if symmetric {
+        product = product.with_symmetry(&swarmcheck::check::symmetry::classes(&comp));
+    }
     let search = swarmcheck::check::couvreur::couvreur(&mut product, &budget);
     let secs = t0.elapsed().as_secs_f64();
     let verdict = match search.result {
         swarmcheck::check::couvreur::Emptiness::Empty => "holds",
+        swarmcheck::check::couvreur::Emptiness::Accepting { .. } if symmetric => "no answer",
         swarmcheck::check::couvreur::Emptiness::Accepting { .. } => "violated",
         swarmcheck::check::couvreur::Emptiness::LimitReached(_) => "limit",
     };
@@ -123,10 +129,10 @@ fn loops(groups: usize, barriers: bool, formula: &str) -> swarmcheck::plan::Plan
     swarmcheck::plan::load("identical.json", &text.to_string()).expect("valid plan")
 }
 
-fn row(label: &str, plan: &swarmcheck::plan::Plan, formula: &str, unreduced: bool, limit_s: u64) {
+fn row(label: &str, plan: &swarmcheck::plan::Plan, formula: &str, unreduced: bool, symmetric: bool, limit_s: u64) {
     let show = |(v, n, t, mb): (&str, usize, f64, f64)| format!("{v:>8} {n:>10} {t:>7.2} {mb:>7.1}");
-    let full = if unreduced { show(ours(plan, formula, false, limit_s)) } else { format!("{:>35}", "-") };
-    let red = ours(plan, formula, true, limit_s);
+    let full = if unreduced { show(ours(plan, formula, false, false, limit_s)) } else { format!("{:>35}", "-") };
+    let red = ours(plan, formula, true, symmetric, limit_s);
     let depth = 2 * red.1.max(1_000_000) + 1000;
     let spin_show = |r: Option<(u64, f64, f64, bool)>| match r {
         Some((n, t, mb, cycle)) => format!("{:>8} {n:>10} {t:>7.2} {mb:>7.1}", if cycle { "violated" } else { "holds" }),
@@ -162,28 +168,22 @@ fn warehouse() {
 
 fn main() {
     warehouse();
-    println!("== temporal, side by side (pan -a -f; 120 s limit each; MB: our product tables, SPIN's total memory)");
+    println!("== temporal, side by side (pan -a -f; 60 s limit each; MB: our product tables, SPIN's total memory; identical groups: ours also over orbit representatives)");
     println!(
         "{:<22} | {:>35} | {:>35} | {:>35} | {:>35}",
         "plan / formula", "ours, full product", "ours, partial-order reduced", "SPIN, partial-order reduction", "SPIN, -DNOREDUCE"
     );
-    println!(
-        "{:<22} | {} | {} | {} | {}",
-        "",
-        "verdict     states       s      MB",
-        "verdict     states       s      MB",
-        "verdict     states       s      MB",
-        "verdict     states       s      MB"
-    );
+    let cols = "verdict     states       s      MB";
+    println!("{:<22} | {cols} | {cols} | {cols} | {cols}", "");
     for groups in [4, 5, 6] {
-        row(&format!("{groups}x6 loops, G F R0"), &generated(groups, 6), "G F R0", true, 120);
+        row(&format!("{groups}x6 loops, G F R0"), &generated(groups, 6), "G F R0", true, false, 60);
     }
     for groups in [8, 10, 12] {
-        row(&format!("{groups} heterogeneous, G F R0"), &generated(groups, 6), "G F R0", false, 120);
+        row(&format!("{groups} heterogeneous, G F R0"), &generated(groups, 6), "G F R0", false, false, 60);
     }
     for groups in [12, 20, 30] {
-        row(&format!("{groups} identical, G F R0"), &loops(groups, true, "G F R0"), "G F R0", false, 120);
-        row(&format!("{groups} identical, mutex"), &loops(groups, true, "G !(R1 & R4)"), "G !(R1 & R4)", false, 120);
+        row(&format!("{groups} identical, G F R0"), &loops(groups, true, "G F R0"), "G F R0", false, true, 60);
+        row(&format!("{groups} identical, mutex"), &loops(groups, true, "G !(R1 & R4)"), "G !(R1 & R4)", false, true, 60);
     }
     println!("== symmetric plans: identical groups, the invariant G !Rx (holds), symmetry-reduced reachability");
     println!("{:>6} {:>14} {:>9} | {:>12} {:>9}", "groups", "orbits", "seconds", "spin stored", "seconds");

@@ -1,6 +1,8 @@
 //! Temporal and sync obligations through `verify`, on hand-made plans whose
-//! answers are known: interchangeable groups are explored once per orbit for
-//! invariants and deadlock freedom, and the answer is the unreduced one.
+//! answers are known: interchangeable groups are explored once per orbit
+//! (with the partial-order reduction on top), the deadlock search keeps
+//! every deadlock with persistent sets, and the answers are the unreduced
+//! ones.
 
 mod common;
 
@@ -29,19 +31,43 @@ fn temporal(p: &swarmcheck::plan::Plan) -> Vec<swarmcheck::cert::model::Obligati
 
 #[test]
 fn interchangeable_groups_are_explored_once_per_orbit() {
-    // Four copies of one controller: 6^4 = 1296 global states, 126 orbits.
+    // Four copies of one controller: 6^4 = 1296 global states, 126 orbits;
+    // the partial-order reduction keeps fewer still.
     let p = plan(&["A B C", "A B C", "A B C", "A B C"], "G !D & G F A");
     let obs = temporal(&p);
-    let inv = obs.iter().find(|o| o.id == "temporal/t/swarm/1").unwrap();
-    assert_eq!(inv.verdict, Verdict::Holds);
-    assert!(inv.method.algorithm.contains("symmetry"), "{}", inv.method.algorithm);
-    assert_eq!(inv.method.states, Some(126));
-    // The liveness conjunct is not an invariant: the full product check decides it.
-    let live = obs.iter().find(|o| o.id == "temporal/t/swarm/2").unwrap();
-    assert_eq!(live.verdict, Verdict::Holds);
-    assert!(live.method.algorithm.contains("Couvreur"));
+    for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
+        let o = obs.iter().find(|o| o.id == id).unwrap();
+        assert_eq!(o.verdict, Verdict::Holds, "{id}");
+        assert!(o.method.algorithm.contains("symmetry") && o.method.algorithm.contains("partial-order"), "{}", o.method.algorithm);
+        assert!(o.method.states.unwrap() < 126 * 2, "{id}: {:?}", o.method.states);
+        assert!(o.method.assumptions.iter().any(|a| a.contains("g0 ~ g1 ~ g2 ~ g3")), "{:?}", o.method.assumptions);
+    }
+    // Deadlock freedom with persistent sets: far fewer than the 1296 states.
     let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
-    assert_eq!((dl.verdict, dl.method.states), (Verdict::Holds, Some(126)));
+    assert_eq!(dl.verdict, Verdict::Holds);
+    assert!(dl.method.states.unwrap() < 126, "{:?}", dl.method.states);
+    assert_eq!(evidence!(dl, DeadlockFree).starved_groups.as_deref().map(|s| s.len()), Some(0));
+}
+
+/// Twenty identical groups meeting at two barriers, with a liveness and a
+/// mutual-exclusion conjunct: decided over orbit representatives with the
+/// partial-order reduction, in a few thousand states.
+#[test]
+fn twenty_identical_groups_are_decided_in_few_states() {
+    let runs = vec!["A* B C* D"; 20];
+    let obs = temporal(&plan(&runs, "G F A & G !(B & D)"));
+    for id in ["temporal/t/swarm/1", "temporal/t/swarm/2", "sync/t/deadlock"] {
+        let o = obs.iter().find(|o| o.id == id).unwrap();
+        assert_eq!(o.verdict, Verdict::Holds, "{id}");
+        assert!(o.method.states.unwrap() < 20_000, "{id}: {:?}", o.method.states);
+    }
+    // Without the barriers the groups drift apart: the exclusion fails, and
+    // the lasso comes from the search without symmetry.
+    let runs = vec!["A B C D"; 20];
+    let obs = temporal(&plan(&runs, "G !(B & D)"));
+    let o = obs.iter().find(|o| o.id == "temporal/t/swarm/1").unwrap();
+    assert_eq!(o.verdict, Verdict::Refuted);
+    assert!(evidence!(o, Lasso).replayed);
 }
 
 #[test]
@@ -61,13 +87,12 @@ fn crossed_barriers_of_symmetric_groups_are_a_deadlock_with_a_path() {
     let obs = temporal(&p);
     let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Refuted);
-    assert!(!dl.method.algorithm.contains("symmetry"), "the counterexample comes from the unreduced search");
+    assert!(!dl.method.algorithm.contains("symmetry"), "the counterexample comes from the search without symmetry");
     assert!(!evidence!(dl, DeadlockPath).path.is_empty());
-    // Without the crossing, the same groups synchronize and the reduced search says so.
+    // Without the crossing, the same groups synchronize.
     let p = plan(&["A*a B*b", "A*a B*b", "C*a D*b"], "G !D");
     let dl = temporal(&p).into_iter().find(|o| o.id == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Holds);
-    assert!(dl.method.algorithm.contains("symmetry"));
 }
 
 /// The warehouse-style plan of the benchmarks: 8 single-robot groups on

@@ -15,7 +15,10 @@
 //! `F G (g waits)` (`Product::starvation`, reduced with ample sets, the
 //! stack proviso and visibility of every step that can change whether g
 //! waits), and each witness cycle is re-checked step by step on
-//! `Composition::successors` before it is reported.
+//! `Composition::successors` before it is reported. When other groups are
+//! interchangeable, the search first runs over their orbit representatives
+//! (`check::symmetry`, "Formulas under weak fairness"), whose empty answer
+//! is exact: no starvation of that group.
 //!
 //! [`find_deadlock_unreduced`] is the full search, kept as the reference the
 //! differential tests compare with: full breadth-first reachability with a
@@ -125,6 +128,20 @@ pub fn find_deadlock_only(comp: &Composition<'_>, budget: &Budget) -> DeadlockOu
 /// its re-check (an internal error).
 fn starvation(comp: &Composition<'_>, g: usize, budget: &Budget) -> Option<Option<Starved>> {
     use crate::check::couvreur::{couvreur, Emptiness};
+    // The other groups' interchangeable ones, as orbit representatives: an
+    // empty answer there is exact (`check::symmetry`), anything else is
+    // decided without symmetry.
+    let others: Vec<Vec<usize>> = crate::check::symmetry::classes(comp)
+        .into_iter()
+        .map(|c| c.into_iter().filter(|&h| h != g).collect::<Vec<usize>>())
+        .filter(|c| c.len() >= 2)
+        .collect();
+    if !others.is_empty() {
+        let mut quotient = crate::check::product::Product::starvation(comp, g).ok()?.with_symmetry(&others);
+        if couvreur(&mut quotient, budget).result == Emptiness::Empty {
+            return Some(None);
+        }
+    }
     let mut product = crate::check::product::Product::starvation(comp, g).ok()?;
     let search = couvreur(&mut product, budget);
     match search.result {

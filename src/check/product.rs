@@ -176,6 +176,10 @@ struct Fixed<'c, 'a> {
     /// With the partial-order reduction: per group and code, whether it is
     /// a home code (`Composition::home_codes`).
     home: Vec<Vec<bool>>,
+    /// With the symmetry reduction: the classes of interchangeable groups
+    /// (`check::symmetry::classes`), each with the fairness marks of its
+    /// members and the one mark that stands for them all.
+    classes: Vec<(Vec<usize>, Marks, Marks)>,
 }
 
 /// The generated states: composition states are interned in packed form
@@ -203,6 +207,8 @@ struct Scratch {
     cur: Vec<u32>,
     buf: Vec<u32>,
     edges: Vec<(u32, Marks)>,
+    /// A successor's orbit representative.
+    canon: Vec<u32>,
 }
 
 impl Table {
@@ -290,6 +296,28 @@ impl Fixed<'_, '_> {
             }
         }
         disabled
+    }
+
+    /// The orbit representative of a packed state: the codes of each class
+    /// sorted (no change without the symmetry reduction).
+    fn canonical(&self, c: &mut [u32]) {
+        for (class, _, _) in &self.classes {
+            let mut v: Vec<u32> = class.iter().map(|&g| c[g]).collect();
+            v.sort_unstable();
+            for (&g, x) in class.iter().zip(v) {
+                c[g] = x;
+            }
+        }
+    }
+
+    /// `marks` with each class's fairness marks merged into its one mark.
+    fn merge(&self, mut marks: Marks) -> Marks {
+        for &(_, members, first) in &self.classes {
+            if marks & members != 0 {
+                marks = (marks & !members) | first;
+            }
+        }
+        marks
     }
 
     /// The fairness marks of `step` from a state whose disabled groups are
@@ -417,6 +445,7 @@ impl<'c, 'a> Product<'c, 'a> {
                 aut_edges,
                 quiet: None,
                 home: Vec::new(),
+                classes: Vec::new(),
             },
             table,
             scratch: Scratch::default(),
@@ -453,9 +482,32 @@ impl<'c, 'a> Product<'c, 'a> {
         self.fixed.scope
     }
 
-    /// Every mark: the automaton's sets and one fairness set per group.
+    /// The same product over orbit representatives (see `check::symmetry`,
+    /// "Formulas under weak fairness"): every state the search generates is
+    /// canonical (the codes of each class of interchangeable groups
+    /// sorted), and the fairness sets of a class are merged into one that
+    /// holds where some member steps or is disabled. For team-level
+    /// formulas only, and only an empty answer is meaningful: a fair
+    /// accepting run of the composition projects onto an accepting run here,
+    /// not conversely. Call before the first state is generated.
+    pub fn with_symmetry(mut self, classes: &[Vec<usize>]) -> Self {
+        let shift = self.fixed.num_aut_acc;
+        self.fixed.classes = classes
+            .iter()
+            .filter(|c| c.len() >= 2)
+            .map(|c| {
+                let members = c.iter().fold(0, |m, &g| m | 1u128 << (g + shift));
+                (c.clone(), members, 1u128 << (c[0] + shift))
+            })
+            .collect();
+        self
+    }
+
+    /// Every mark: the automaton's sets and one fairness set per group (per
+    /// class under the symmetry reduction).
     pub fn all_marks(&self) -> Marks {
-        low_mask(self.fixed.num_aut_acc + self.fixed.comp.num_groups())
+        let merged = self.fixed.classes.iter().fold(0, |m, &(_, members, first)| m | (members & !first));
+        low_mask(self.fixed.num_aut_acc + self.fixed.comp.num_groups()) & !merged
     }
 
     /// The automaton's part of `marks`.
@@ -476,7 +528,8 @@ impl<'c, 'a> Product<'c, 'a> {
 
     /// The initial product state's id (generated on first call).
     pub fn initial(&mut self) -> u32 {
-        let c = self.fixed.comp.packed_initial();
+        let mut c = self.fixed.comp.packed_initial();
+        self.fixed.canonical(&mut c);
         self.table.intern(&c, self.fixed.initial_aut)
     }
 
@@ -532,6 +585,17 @@ impl<'c, 'a> Product<'c, 'a> {
             Some(quiet) => ample_group(fixed, quiet, &mut sc, a as usize),
             None => None,
         };
+        let canon = &mut sc.canon;
+        let mut push = |t: &[u32], d: u32, marks: Marks| {
+            if fixed.classes.is_empty() {
+                out.push((table.intern(t, d), marks));
+            } else {
+                canon.clear();
+                canon.extend_from_slice(t);
+                fixed.canonical(canon);
+                out.push((table.intern(canon, d), fixed.merge(marks)));
+            }
+        };
         match ample {
             Some(g) => {
                 let disabled = fixed.disabled(&sc.cur);
@@ -539,11 +603,11 @@ impl<'c, 'a> Product<'c, 'a> {
                 fixed.comp.packed_group_successors(&sc.cur, g, &mut sc.buf, |step, t| {
                     let fair = fixed.fairness(disabled, step);
                     for &(d, m) in edges.iter() {
-                        out.push((table.intern(t, d), m | fair));
+                        push(t, d, m | fair);
                     }
                 });
             }
-            None => fixed.expand(&sc.cur, a as usize, &mut sc.buf, &mut sc.edges, |_, t, d, marks| out.push((table.intern(t, d), marks))),
+            None => fixed.expand(&sc.cur, a as usize, &mut sc.buf, &mut sc.edges, |_, t, d, marks| push(t, d, marks)),
         }
         self.scratch = sc;
         out.len() - before

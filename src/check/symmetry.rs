@@ -9,18 +9,41 @@
 //! propositional team-level formula, "no group can step") holds on every
 //! reachable state iff it holds on every representative.
 //!
-//! Used for the two questions where this is exact and needs no fairness:
-//! `G p` with `p` propositional over team-level propositions (every
-//! reachable state lies on a weakly fair run, since from any state a
-//! round-robin schedule is fair, so `G p` fails iff a `!p` state is
-//! reachable) and deadlock freedom. When the reduced search finds a bad
-//! state the caller re-runs the unreduced check, which produces the
-//! counterexample; the reduction itself only ever answers "holds".
+//! Deadlock freedom ([`deadlock_free`]) is a reachability question: exact
+//! on representatives.
+//!
+//! # Formulas under weak fairness
+//!
+//! [`formula_holds`] decides a team-level formula without X on the product
+//! of its negation's automaton with the representatives
+//! (`Product::with_symmetry`), partial-order reduced as well. Fairness is
+//! where a quotient can mislead: a cycle of representatives may stand for
+//! runs on which one member of a class never moves, because the members
+//! swap roles along it (Emerson and Sistla, "Utilizing symmetry when
+//! model-checking under fairness assumptions", TOPLAS 1997, build an
+//! annotated quotient to track them). We use a weaker condition instead and
+//! only trust the empty answer. Each class gets one fairness set, holding
+//! on an edge where *some* member steps or is disabled. A weakly fair run
+//! of the composition satisfies this (each member alone does), and it
+//! projects onto a run of the representatives with the same automaton
+//! marks (the formula's propositions, the steps and the disabled groups
+//! are all invariant under permutations within a class). The reduction is
+//! compatible with that projection: choosing, at each state, the ample set
+//! of its representative carried back by the permutation gives a reduced
+//! graph of the composition that meets the conditions of
+//! `check::product` (invisibility, the home codes and their ranks are the
+//! same for interchangeable groups), whose runs project onto the reduced
+//! representatives. So no accepting cycle here means no fair violating
+//! run of the composition: the formula holds. An accepting cycle proves
+//! nothing (it may come from an unfair run); the caller then runs the
+//! search without symmetry, which gives the verdict and the lasso. For an
+//! invariant `G p` the answer is also complete: from any reachable state a
+//! round-robin schedule is fair.
 //!
 //! Cost: at most (number of orbits) states instead of (number of states);
 //! for k identical groups each with m local states about m^k / k! fewer.
 
-use std::collections::{BTreeSet, HashSet, VecDeque};
+use std::collections::{HashSet, VecDeque};
 
 use crate::limits::Budget;
 use crate::ltl::Formula;
@@ -102,6 +125,32 @@ pub fn reach(comp: &Composition<'_>, classes: &[Vec<usize>], bad: &dyn Fn(&Globa
     Reach::NoneBad { states: seen.len(), transitions }
 }
 
+/// Whether a team-level formula without X holds, by the fair emptiness
+/// check of its product over orbit representatives, partial-order reduced
+/// (see the module doc): `Some((states, transitions))` when the reduced
+/// product has no accepting cycle; `None` when the reduction does not
+/// apply (no class of interchangeable groups, a formula with X, a formula
+/// that cannot be translated) or gives no "holds" answer (an accepting
+/// cycle, which may come from an unfair run, or a limit).
+pub fn formula_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, budget: &Budget) -> Option<(usize, usize)> {
+    use crate::check::couvreur::{couvreur, Emptiness};
+    if crate::ltl::uses_next(f) {
+        return None;
+    }
+    let cls = classes(comp);
+    if cls.is_empty() {
+        return None;
+    }
+    let tgba = crate::automata::ltl_to_tgba(&crate::ltl::negate(f)).ok()?;
+    let mut product =
+        crate::check::product::Product::new(comp, &tgba, region_names, Scope::Team).ok()?.with_partial_order().with_symmetry(&cls);
+    let search = couvreur(&mut product, budget);
+    match search.result {
+        Emptiness::Empty => Some((search.states, search.transitions)),
+        _ => None,
+    }
+}
+
 /// `p` when `f` is `G p` with `p` free of temporal operators.
 pub fn invariant_of(f: &Formula) -> Option<&Formula> {
     match f {
@@ -120,7 +169,7 @@ fn propositional(f: &Formula) -> bool {
 }
 
 /// Truth of a propositional formula when exactly the regions in `true_regions` hold.
-pub fn prop_holds(f: &Formula, true_regions: &BTreeSet<&str>) -> bool {
+pub fn prop_holds(f: &Formula, true_regions: &std::collections::BTreeSet<&str>) -> bool {
     match f {
         Formula::True => true,
         Formula::False => false,
@@ -134,23 +183,110 @@ pub fn prop_holds(f: &Formula, true_regions: &BTreeSet<&str>) -> bool {
     }
 }
 
-/// Whether `G p` holds over the team-level propositions, by symmetry-reduced
-/// reachability; `None` when the reduction does not apply (no class, not an
-/// invariant) or gives no "holds" answer.
-pub fn invariant_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, budget: &Budget) -> Option<(usize, usize)> {
+/// A violated invariant `G p` of a team with interchangeable groups: the
+/// shortest path over orbit representatives to a state where `p` fails
+/// (breadth-first), re-expanded to the concrete groups (each step of a
+/// representative's group is taken by a concrete group in the same state,
+/// which the permutation maps it to), then closed by a round-robin
+/// schedule from that state until a round ends where an earlier one
+/// ended, which is weakly fair (each group steps at its turn or cannot).
+/// The caller replays the lasso (`check::replay`). With the lasso, the
+/// representatives and transitions the search generated. `None` when `f` is not
+/// such an invariant, no class applies, no bad state is reached within
+/// `budget`, or the schedule does not close within `max_rounds`.
+pub fn invariant_counterexample<S: AsRef<str>>(
+    comp: &Composition<'_>,
+    region_names: &[S],
+    f: &Formula,
+    budget: &Budget,
+    max_rounds: usize,
+) -> Option<(crate::check::lasso::Lasso, usize, usize)> {
+    use crate::check::lasso::{Lasso, LassoState};
+    use crate::skeleton::Step;
     let p = invariant_of(f)?;
     let cls = classes(comp);
     if cls.is_empty() {
         return None;
     }
     let bad = |s: &GlobalState| {
-        let names: BTreeSet<&str> = comp.true_regions(s, Scope::Team).into_iter().map(|r| region_names[r].as_ref()).collect();
+        let names: std::collections::BTreeSet<&str> =
+            comp.true_regions(s, Scope::Team).into_iter().map(|r| region_names[r].as_ref()).collect();
         !prop_holds(p, &names)
     };
-    match reach(comp, &cls, &bad, budget) {
-        Reach::NoneBad { states, transitions } => Some((states, transitions)),
-        _ => None,
+    // Breadth-first over representatives, with parents.
+    let mut init = comp.initial();
+    canonical(&mut init, &cls);
+    let mut parent: std::collections::HashMap<GlobalState, Option<(GlobalState, Step)>> =
+        std::collections::HashMap::from([(init.clone(), None)]);
+    let mut queue = VecDeque::from([init]);
+    let per_state = 2 * (comp.num_groups() * std::mem::size_of::<GroupState>() + 32);
+    let mut transitions = 0;
+    let target = loop {
+        let r = queue.pop_front()?;
+        if bad(&r) {
+            break r;
+        }
+        for (step, mut t) in comp.successors(&r) {
+            transitions += 1;
+            canonical(&mut t, &cls);
+            if !parent.contains_key(&t) {
+                budget.check(parent.len() + 1, (parent.len() + 1) * per_state).ok()?;
+                parent.insert(t.clone(), Some((r.clone(), step)));
+                queue.push_back(t);
+            }
+        }
+    };
+    let mut quotient: Vec<(GlobalState, Step)> = Vec::new();
+    let mut cur = target;
+    while let Some(Some((r, step))) = parent.get(&cur) {
+        quotient.push((r.clone(), step.clone()));
+        cur = r.clone();
     }
+    quotient.reverse();
+    // Re-expansion: the concrete state stays in the orbit of the representative.
+    let class_of = |g: usize| cls.iter().find(|c| c.contains(&g));
+    let mut s = comp.initial();
+    let mut prefix: Vec<(LassoState, Step)> = Vec::new();
+    for (r, step) in &quotient {
+        let h = step.group()?;
+        let g = match class_of(h) {
+            Some(c) => *c.iter().find(|&&m| s[m] == r[h])?,
+            None => h,
+        };
+        let (concrete, next) = comp.successors(&s).into_iter().find(|(st, _)| match (st, step) {
+            (Step::Depart { group, from, to }, Step::Depart { from: f2, to: t2, .. }) => *group == g && from == f2 && to == t2,
+            (Step::Arrive { group, from, to, .. }, Step::Arrive { from: f2, to: t2, .. }) => *group == g && from == f2 && to == t2,
+            _ => false,
+        })?;
+        prefix.push((LassoState { comp: s, aut: 0 }, concrete));
+        s = next;
+    }
+    if !bad(&s) {
+        return None;
+    }
+    // Round robin until a round ends in a state where an earlier one ended.
+    let mut trace: Vec<(GlobalState, Step)> = Vec::new();
+    let mut ends: std::collections::HashMap<GlobalState, usize> = std::collections::HashMap::new();
+    for _ in 0..max_rounds {
+        if let Some(&k) = ends.get(&s) {
+            let cycle: Vec<(LassoState, Step)> =
+                trace.split_off(k).into_iter().map(|(c, st)| (LassoState { comp: c, aut: 0 }, st)).collect();
+            prefix.extend(trace.into_iter().map(|(c, st)| (LassoState { comp: c, aut: 0 }, st)));
+            return Some((Lasso { prefix, cycle }, parent.len(), transitions));
+        }
+        ends.insert(s.clone(), trace.len());
+        if comp.is_deadlock(&s) {
+            trace.push((s.clone(), Step::Stutter));
+            continue;
+        }
+        for g in 0..comp.num_groups() {
+            if let Some((step, next)) = comp.successors(&s).into_iter().find(|(st, _)| st.group() == Some(g)) {
+                trace.push((s, step));
+                s = next;
+            }
+        }
+    }
+    None
 }
 
 /// Deadlock freedom by symmetry-reduced reachability; `None` when it does not apply or finds one.
@@ -180,9 +316,12 @@ mod tests {
         let comp = Composition::new(&t, 4).unwrap();
         assert_eq!(classes(&comp), vec![vec![0, 1, 2, 3]]);
         let f = crate::ltl::parse("G !D").unwrap();
-        let (states, _) = invariant_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds");
-        // 6 local states (3 AT, 3 MOVING) for 4 groups: 6^4 = 1296 states, C(9, 4) = 126 orbits.
-        assert_eq!(states, 126);
+        let (states, _) = formula_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds");
+        // 6 local states (3 AT, 3 MOVING) for 4 groups: 6^4 = 1296 states,
+        // C(9, 4) = 126 orbits; the partial-order reduction keeps fewer.
+        assert!(states < 126, "{states}");
+        let live = crate::ltl::parse("G F A").unwrap();
+        assert!(formula_holds(&comp, &NAMES, &live, &crate::limits::Budget::states(1_000_000)).is_some());
         assert!(matches!(
             find_deadlock_unreduced(&comp, &crate::limits::Budget::states(1_000_000)),
             DeadlockOutcome::Holds { states: 1296, .. }
@@ -195,7 +334,8 @@ mod tests {
     fn reduction_agrees_with_the_full_search_on_random_symmetric_teams() {
         let mut rng = Rng(0x51_7e77);
         let formulas = ["G !(A & C)", "G (A | B | C | D)", "G !(B & D)", "G (A -> !C)"];
-        let mut agreed = 0;
+        let liveness = ["G F A", "G (A -> F C)", "F G !B", "G F B -> G F C", "(A U C) | G !A"];
+        let (mut agreed, mut live_holds, mut expanded) = (0, 0, 0);
         for _ in 0..60 {
             let mut t = random_team(&mut rng, 2, 4);
             let copy = t.groups[0].clone();
@@ -208,15 +348,42 @@ mod tests {
             for f in formulas {
                 let f = crate::ltl::parse(f).unwrap();
                 let full = check_formula(&[&t], 4, &NAMES, &f, Scope::Team, &crate::limits::Budget::states(1_000_000));
-                match invariant_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)) {
+                match formula_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)) {
                     Some(_) => assert!(matches!(full, Outcome::Holds { .. }), "reduced says holds, full says {full:?}"),
-                    None => assert!(matches!(full, Outcome::Violated { .. }), "reduced found a bad state, full says {full:?}"),
+                    None => {
+                        assert!(matches!(full, Outcome::Violated { .. }), "reduced found a bad state, full says {full:?}");
+                        // The re-expanded counterexample replays.
+                        let (lasso, _, _) = invariant_counterexample(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000), 10_000)
+                            .expect("a re-expanded lasso");
+                        assert_eq!(crate::check::replay::replay(&[&t], &NAMES, &lasso, &f, Scope::Team), Ok(()), "{f} on {t:?}");
+                        expanded += 1;
+                    }
                 }
                 agreed += 1;
+            }
+            // Liveness: only "holds" is ever answered, and it is never wrong.
+            for f in liveness {
+                let f = crate::ltl::parse(f).unwrap();
+                let full = crate::check::formula::check_formula_with_tgba(
+                    &[&t],
+                    4,
+                    &NAMES,
+                    &f,
+                    &crate::automata::ltl_to_tgba(&crate::ltl::negate(&f)).unwrap(),
+                    Scope::Team,
+                    &crate::limits::Budget::states(1_000_000),
+                    crate::check::formula::Reduction::None,
+                );
+                if formula_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).is_some() {
+                    assert!(matches!(full, Outcome::Holds { .. }), "{f}: reduced says holds, full says {full:?} on {t:?}");
+                    live_holds += 1;
+                }
             }
             let dl = matches!(find_deadlock(&comp, &crate::limits::Budget::states(1_000_000)), DeadlockOutcome::Holds { .. });
             assert_eq!(deadlock_free(&comp, &crate::limits::Budget::states(1_000_000)).is_some(), dl);
         }
         assert_eq!(agreed, 240);
+        assert!(live_holds > 40, "{live_holds}");
+        assert!(expanded > 20, "{expanded}");
     }
 }

@@ -122,32 +122,54 @@ impl Ctx<'_> {
                 "{id}: the formula uses X (next), which has no physical meaning under asynchronous execution; it is checked as written"
             ));
         }
-        // Invariants over interchangeable groups: symmetry-reduced reachability
-        // answers "holds"; anything else goes to the full product check.
+        // Interchangeable groups: the product over orbit representatives
+        // answers "holds"; anything else goes to the product without symmetry.
         let reduced = if robot {
             None
         } else {
+            Composition::from_teams(teams, self.regions.len())
+                .ok()
+                .and_then(|comp| symmetry::formula_holds(&comp, &self.regions, f, self.budget).map(|r| (r, symmetry::classes(&comp), comp)))
+        };
+        // A violated invariant of interchangeable groups: the counterexample
+        // found over representatives and re-expanded, if it replays.
+        let expanded = if robot || reduced.is_some() {
+            None
+        } else {
             Composition::from_teams(teams, self.regions.len()).ok().and_then(|comp| {
-                symmetry::invariant_holds(&comp, &self.regions, f, self.budget).map(|r| (r, symmetry::classes(&comp), comp))
+                let found = symmetry::invariant_counterexample(&comp, &self.regions, f, self.budget, 100_000)?;
+                crate::check::replay::replay(teams, &self.regions, &found.0, f, Scope::Team).ok()?;
+                Some((found, symmetry::classes(&comp), comp))
             })
         };
         let outcome = if let Some(((states, transitions), _, _)) = &reduced {
             Outcome::Holds { states: *states, transitions: *transitions }
+        } else if let Some(((lasso, states, transitions), _, _)) = &expanded {
+            Outcome::Violated { lasso: lasso.clone(), scope: Scope::Team, states: *states, transitions: *transitions }
         } else if robot {
             check_robot_formula(teams, self.regions.len(), &self.regions, f, self.budget)
         } else {
             check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.budget)
         };
-        let mut method = match &reduced {
-            Some((_, classes, comp)) => {
-                let mut m = Method::new("symmetry-reduced breadth-first reachability of the invariant's propositional part (Ip-Dill orbit representatives)");
+        let mut method = match (&reduced, &expanded) {
+            (None, Some((_, classes, comp))) => {
+                let mut m = Method::new(
+                    "breadth-first search over the orbit representatives of the asynchronous composition (symmetry reduction) for a state violating the invariant, the path re-expanded to concrete groups and closed by a round-robin (weakly fair) schedule, then replayed",
+                );
                 m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
                 m
             }
-            None if Reduction::PartialOrder.applies(f) => Method::new(
-                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, stack proviso), Couvreur's SCC-based fair emptiness check",
+            (Some((_, classes, comp)), _) => {
+                let mut m = Method::new(
+                    "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the orbit representatives of the asynchronous composition (symmetry reduction, one fairness set per class of interchangeable groups), partial-order reduction, Couvreur's SCC-based fair emptiness check",
+                );
+                m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
+                m
+            }
+            _ if Reduction::PartialOrder.applies(f) => Method::new(
+                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, static cycle proviso), Couvreur's SCC-based fair emptiness check",
             ),
-            None => Method::new(
+            _ => Method::new(
                 "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check (full product: the formula uses X)",
             ),
         };
@@ -296,24 +318,28 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             return;
         }
     };
-    if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.budget) {
-        let classes = symmetry::classes(&comp);
-        let mut method =
-            Method::new("symmetry-reduced breadth-first reachability of the asynchronous composition (Ip-Dill orbit representatives)");
-        method.states = Some(states as u64);
-        method.transitions = Some(transitions as u64);
-        method.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(&comp, &classes)));
-        cx.obligations.push(Obligation::new(
-            id,
-            Family::Sync,
-            DEADLOCK_CLAIM.into(),
-            Status::Holds,
-            method,
-            Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: None }),
-        ));
-        return;
-    }
     let outcome = find_deadlock(&comp, cx.budget);
+    // Past a limit of the reduced search, interchangeable groups may still
+    // fit in the symmetry-reduced one (deadlock freedom only).
+    if matches!(outcome, DeadlockOutcome::Inconclusive { .. }) {
+        if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.budget) {
+            let classes = symmetry::classes(&comp);
+            let mut method =
+                Method::new("symmetry-reduced breadth-first reachability of the asynchronous composition (Ip-Dill orbit representatives)");
+            method.states = Some(states as u64);
+            method.transitions = Some(transitions as u64);
+            method.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(&comp, &classes)));
+            cx.obligations.push(Obligation::new(
+                id,
+                Family::Sync,
+                DEADLOCK_CLAIM.into(),
+                Status::Holds,
+                method,
+                Evidence::DeadlockFree(DeadlockFreeEvidence { starved_groups: None }),
+            ));
+            return;
+        }
+    }
     let mut method = Method::new(
         "breadth-first reachability of the asynchronous composition with persistent sets (one group's steps; every deadlock is kept); starved groups: Couvreur's fair emptiness check of F G (group waits), partial-order reduced, each witness re-checked",
     );
