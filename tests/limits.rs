@@ -14,6 +14,14 @@ use swarmcheck::cert::model::{Certificate, Overall, StopKind, Verdict};
 /// through all 8 cells (8-state loops, no barriers), starting at different
 /// cells: the composition has 16^groups states.
 fn grid_plan(groups: usize) -> String {
+    grid_plan_with(groups, "G F C00 & G !(C00 & C31)")
+}
+
+/// Two liveness conjuncts that hold: every search explores its whole
+/// (reduced) space, so a large plan meets the limits.
+const LIVENESS: &str = "G F C00 & G (C00 -> F C31)";
+
+fn grid_plan_with(groups: usize, spec: &str) -> String {
     let cells: Vec<(usize, usize)> = vec![(0, 0), (1, 0), (2, 0), (3, 0), (3, 1), (2, 1), (1, 1), (0, 1)];
     let name = |(x, y): (usize, usize)| format!("C{x}{y}");
     let regions: Vec<String> = cells
@@ -36,7 +44,7 @@ fn grid_plan(groups: usize) -> String {
   "workspace": {{ "boundary": [[0, 0], [8, 0], [8, 4], [0, 4]], "regions": {{ {} }} }},
   "robots": {{ "safety_distance": 0.15, "max_speed": 0.2, "gamma": 50.0 }},
   "controller": {{ "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 }},
-  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F C00 & G !(C00 & C31)" }}, "groups": [{}] }}]
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "{spec}" }}, "groups": [{}] }}]
 }}
 "#,
         regions.join(", "),
@@ -62,21 +70,22 @@ fn verify(plan: &str, dir: &Path, flags: &[&str]) -> (i32, Certificate, f64) {
     (out.status.code().unwrap_or(-1), serde_json::from_str(&text).expect("a certificate"), secs)
 }
 
-/// The issue's case: 12 groups of 8-state loops with `--timeout 30` end
-/// within 35 s, inconclusive (exit 3), the certificate written, and every
+/// 24 groups of 8-state loops with two liveness conjuncts (12 groups were
+/// the issue's case, which the reductions now decide) with `--timeout 30` end within
+/// 35 s, inconclusive (exit 3), the certificate written, and every
 /// inconclusive obligation names its limit.
 #[test]
-fn a_twelve_group_plan_ends_at_its_timeout_with_the_limits_named() {
+fn a_large_plan_ends_at_its_timeout_with_the_limits_named() {
     let dir = tempfile::tempdir().unwrap();
-    let (code, cert, secs) = verify(&grid_plan(12), dir.path(), &["--timeout", "30"]);
+    let (code, cert, secs) = verify(&grid_plan_with(24, LIVENESS), dir.path(), &["--timeout", "30"]);
     assert!(secs < 35.0, "the run took {secs:.1} s with --timeout 30");
     assert_eq!(code, 3);
     assert_eq!(cert.verdict, Overall::Inconclusive);
     assert_eq!(cert.settings.timeout_seconds, Some(30.0));
     let inconclusive: Vec<_> = cert.obligations.iter().filter(|o| o.verdict == Verdict::Inconclusive).collect();
     assert!(!inconclusive.is_empty());
-    // The temporal and sync searches cannot finish: they say which limit stopped them.
-    for id in ["temporal/t/swarm/1", "sync/t/deadlock"] {
+    // The liveness searches cannot finish: they say which limit stopped them.
+    for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
         let o = cert.obligations.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("{id} is reported"));
         assert_eq!(o.verdict, Verdict::Inconclusive, "{id}");
         let r = o.reason.as_ref().unwrap();
@@ -97,15 +106,17 @@ fn a_twelve_group_plan_ends_at_its_timeout_with_the_limits_named() {
 #[test]
 fn memory_and_time_limits_are_named_in_the_reason() {
     let dir = tempfile::tempdir().unwrap();
-    let (code, cert, _) = verify(&grid_plan(6), dir.path(), &["--only", "temporal,sync", "--max-memory", "1"]);
+    let (code, cert, _) = verify(&grid_plan_with(12, LIVENESS), dir.path(), &["--only", "temporal,sync", "--max-memory", "1"]);
     assert_eq!(code, 3);
-    for o in &cert.obligations {
-        assert_eq!(o.verdict, Verdict::Inconclusive, "{}", o.id);
+    for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
+        assert_eq!(cert.obligations.iter().find(|o| o.id == id).unwrap().verdict, Verdict::Inconclusive, "{id}");
+    }
+    for o in cert.obligations.iter().filter(|o| o.verdict == Verdict::Inconclusive) {
         assert!(o.reason.as_ref().unwrap().message.contains("memory limit"), "{}: {:?}", o.id, o.reason);
     }
     assert_eq!(cert.settings.max_memory_mb, 1);
     let (code, cert, _) =
-        verify(&grid_plan(6), dir.path(), &["--only", "temporal,sync,barrier", "--timeout", "0.001", "--samples", "1000"]);
+        verify(&grid_plan_with(12, LIVENESS), dir.path(), &["--only", "temporal,sync,barrier", "--timeout", "0.001", "--samples", "1000"]);
     assert_eq!(code, 3);
     for o in cert.obligations.iter().filter(|o| o.id.starts_with("temporal/") || o.id.starts_with("sync/") || o.id.contains("/sampled/")) {
         assert_eq!(o.verdict, Verdict::Inconclusive, "{}", o.id);

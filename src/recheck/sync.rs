@@ -1,7 +1,8 @@
 //! Re-checks `sync/<team>/deadlock`: a deadlock path is replayed against
 //! the rules to a state where no group can step; deadlock freedom is
 //! re-established by a fresh exploration with the same state count (the
-//! unreduced space when the producer used the symmetry reduction).
+//! unreduced space when the producer used a reduction: symmetry, or the
+//! persistent sets, whose counts are of the reduced graph).
 
 use super::skeleton_rules::{Rules, G};
 use super::{team, RecheckOutcome};
@@ -16,8 +17,8 @@ pub(super) fn deadlock(o: &Obligation, plan: &Plan, team_name: &str) -> RecheckO
     };
     let rules = Rules::new(&[t]);
     match o.verdict {
-        Verdict::Holds if o.method.algorithm.contains("symmetry") => {
-            // The count is of orbit representatives; re-explore the unreduced space instead.
+        Verdict::Holds if o.method.algorithm.contains("symmetry") || o.method.algorithm.contains("persistent sets") => {
+            // The count is of a reduced graph; re-explore the unreduced space instead.
             match rules.explore(5_000_000) {
                 Some((n, false)) => RecheckOutcome::Confirmed(format!("re-explored the unreduced {n} states, no deadlock")),
                 Some((_, true)) => RecheckOutcome::Failed("re-exploration found a deadlock".into()),
