@@ -177,6 +177,56 @@ impl<'a> Rules<'a> {
         Some(best)
     }
 
+    /// As [`Self::explore`], expanding from each state only the steps of
+    /// one group: of the groups that can step, the one with the fewest
+    /// steps, the first of them in order (the producer's persistent sets,
+    /// docs/certificate-format.md). Its count is the producer's.
+    pub fn explore_persistent(&self, limit: usize) -> Option<(usize, bool)> {
+        let init = self.initial();
+        let mut seen: BTreeMap<Vec<G>, ()> = BTreeMap::new();
+        seen.insert(init.clone(), ());
+        let mut queue = VecDeque::from([init]);
+        let mut deadlock = false;
+        while let Some(s) = queue.pop_front() {
+            let steps = |g: usize| match s[g] {
+                G::At(q, false) => self.groups[g].1.lts.succ[q].len(),
+                G::At(_, true) => 0,
+                G::Moving(..) => 1,
+            };
+            let Some(g) = (0..s.len()).filter(|&g| self.enabled(&s, g)).min_by_key(|&g| (steps(g), g)) else {
+                deadlock = true;
+                continue;
+            };
+            let mut next = Vec::new();
+            match s[g] {
+                G::At(q, false) => {
+                    for &q2 in &self.groups[g].1.lts.succ[q] {
+                        let mut t = s.clone();
+                        t[g] = G::Moving(q, q2);
+                        next.push(t);
+                    }
+                }
+                G::Moving(_, q2) => {
+                    let mut t = s.clone();
+                    t[g] = G::At(q2, self.groups[g].1.lts.states[q2].sync.is_some());
+                    self.release(&mut t);
+                    next.push(t);
+                }
+                G::At(_, true) => {}
+            }
+            for t in next {
+                if !seen.contains_key(&t) {
+                    if seen.len() >= limit {
+                        return None;
+                    }
+                    seen.insert(t.clone(), ());
+                    queue.push_back(t);
+                }
+            }
+        }
+        Some((seen.len(), deadlock))
+    }
+
     /// Breadth-first reachability: the number of states and whether a deadlock exists, or None past `limit`.
     pub fn explore(&self, limit: usize) -> Option<(usize, bool)> {
         let init = self.initial();

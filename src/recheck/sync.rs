@@ -1,8 +1,9 @@
 //! Re-checks `sync/<team>/deadlock`: a deadlock path is replayed against
 //! the rules to a state where no group can step; deadlock freedom is
-//! re-established by a fresh exploration with the same state count (the
-//! unreduced space when the producer used a reduction: symmetry, or the
-//! persistent sets, whose counts are of the reduced graph).
+//! re-established by a fresh exploration with the same state count: with
+//! the same persistent sets when the producer used them (this module's own
+//! implementation of the rule the certificate format states), the
+//! unreduced space when the producer used the symmetry reduction.
 
 use super::skeleton_rules::{Rules, G};
 use super::{team, RecheckOutcome};
@@ -17,8 +18,8 @@ pub(super) fn deadlock(o: &Obligation, plan: &Plan, team_name: &str) -> RecheckO
     };
     let rules = Rules::new(&[t]);
     match o.verdict {
-        Verdict::Holds if o.method.algorithm.contains("symmetry") || o.method.algorithm.contains("persistent sets") => {
-            // The count is of a reduced graph; re-explore the unreduced space instead.
+        Verdict::Holds if o.method.algorithm.contains("symmetry") => {
+            // The count is of orbit representatives; re-explore the unreduced space instead.
             match rules.explore(5_000_000) {
                 Some((n, false)) => RecheckOutcome::Confirmed(format!("re-explored the unreduced {n} states, no deadlock")),
                 Some((_, true)) => RecheckOutcome::Failed("re-exploration found a deadlock".into()),
@@ -27,7 +28,12 @@ pub(super) fn deadlock(o: &Obligation, plan: &Plan, team_name: &str) -> RecheckO
         }
         Verdict::Holds => {
             let Some(states) = o.method.states else { return RecheckOutcome::Failed("no state count".into()) };
-            match rules.explore(states as usize + 1) {
+            let explored = if o.method.algorithm.contains("persistent sets") {
+                rules.explore_persistent(states as usize + 1)
+            } else {
+                rules.explore(states as usize + 1)
+            };
+            match explored {
                 Some((n, false)) if n as u64 == states => RecheckOutcome::Confirmed(format!("re-explored {n} states, no deadlock")),
                 Some((n, false)) => RecheckOutcome::Failed(format!("re-exploration found {n} states, the certificate says {states}")),
                 Some((_, true)) => RecheckOutcome::Failed("re-exploration found a deadlock".into()),
