@@ -196,7 +196,7 @@ fn main() {
         let o = &v.certificate.obligations[0];
         assert!(o.method.algorithm.contains("symmetry"), "{}", o.method.algorithm);
         let states = o.method.states.unwrap_or(0) as usize;
-        let spin_fig = spin(&plan, 20_000_000, true, 120)
+        let spin_fig = spin(&plan, 20_000_000, true, 60)
             .map(|(s, t, _, _)| format!("{s:>12} {t:>9.2}"))
             .unwrap_or_else(|| "(spin not available)".into());
         println!("{groups:>6} {states:>14} {secs:>9.3} | {spin_fig}");

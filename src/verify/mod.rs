@@ -89,10 +89,13 @@ fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec
 /// Explorations of a team's composition that several families read,
 /// computed once per team on first use and shared read-only: today the
 /// reachable occupancies (capacity demands in geometry, where the other
-/// groups are in the barrier sampling). The temporal products and the
-/// deadlock search explore their own state spaces (a product with each
-/// conjunct's automaton; the deadlock search's fair-cycle and starvation
-/// bookkeeping), so they do not read it.
+/// groups are in the barrier sampling), which need every reachable state.
+/// The temporal products and the deadlock search do not read it: each
+/// explores a reduced graph of its own (the partial-order reduction
+/// depends on the propositions each conjunct reads; the deadlock search's
+/// persistent sets keep only deadlocks), far smaller than the full
+/// composition (8 groups: a few thousand states each, where the full
+/// composition exceeds 5,000,000).
 pub struct Explorations {
     occupancies: Vec<std::sync::OnceLock<Result<Vec<Vec<(usize, usize)>>, String>>>,
 }
