@@ -136,7 +136,8 @@ fn row(label: &str, plan: &swarmcheck::plan::Plan, formula: &str, unreduced: boo
     let depth = 2 * red.1.max(1_000_000) + 1000;
     let spin_show = |r: Option<(u64, f64, f64, bool)>| match r {
         Some((n, t, mb, cycle)) => format!("{:>8} {n:>10} {t:>7.2} {mb:>7.1}", if cycle { "violated" } else { "holds" }),
-        None => format!("{:>35}", "(not run / no answer)"),
+        None if !spin_installed() => format!("{:>35}", "(spin or cc not installed)"),
+        None => format!("{:>35}", format!("(no answer within {limit_s} s)")),
     };
     println!(
         "{label:<22} | {full} | {} | {} | {}",
@@ -144,6 +145,12 @@ fn row(label: &str, plan: &swarmcheck::plan::Plan, formula: &str, unreduced: boo
         spin_show(spin(plan, depth, true, limit_s)),
         if unreduced { spin_show(spin(plan, depth, false, limit_s)) } else { format!("{:>35}", "-") }
     );
+}
+
+/// Whether `spin` and `cc` can be run at all.
+fn spin_installed() -> bool {
+    let runs = |c: &str, a: &str| Command::new(c).arg(a).output().is_ok_and(|o| o.status.success());
+    runs("spin", "-V") && runs("cc", "--version")
 }
 
 fn tempfile_dir() -> std::path::PathBuf {
