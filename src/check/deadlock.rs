@@ -13,7 +13,7 @@
 //! Starvation ("group g waits at a barrier forever on a weakly fair run") is
 //! then decided per group as the fair emptiness of the product with
 //! `F G (g waits)` (`Product::starvation`, reduced with ample sets, the
-//! stack proviso and visibility of every step that can change whether g
+//! static cycle proviso and visibility of every step that can change whether g
 //! waits), and each witness cycle is re-checked step by step on
 //! `Composition::successors` before it is reported. When other groups are
 //! interchangeable, the search first runs over their orbit representatives

@@ -486,8 +486,10 @@ impl<'c, 'a> Product<'c, 'a> {
     /// "Formulas under weak fairness"): every state the search generates is
     /// canonical (the codes of each class of interchangeable groups
     /// sorted), and the fairness sets of a class are merged into one that
-    /// holds where some member steps or is disabled. For team-level
-    /// formulas only, and only an empty answer is meaningful: a fair
+    /// holds where some member steps or is disabled. The classes must leave
+    /// the propositions read unchanged when their members are permuted
+    /// (team-level formulas; for `Self::starvation` of g, classes without
+    /// g), and only an empty answer is meaningful: a fair
     /// accepting run of the composition projects onto an accepting run here,
     /// not conversely. Call before the first state is generated.
     pub fn with_symmetry(mut self, classes: &[Vec<usize>]) -> Self {

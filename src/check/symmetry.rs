@@ -192,8 +192,9 @@ pub fn prop_holds(f: &Formula, true_regions: &std::collections::BTreeSet<&str>) 
 /// ended, which is weakly fair (each group steps at its turn or cannot).
 /// The caller replays the lasso (`check::replay`). With the lasso, the
 /// representatives and transitions the search generated. `None` when `f` is not
-/// such an invariant, no class applies, no bad state is reached within
-/// `budget`, or the schedule does not close within `max_rounds`.
+/// such an invariant, no class applies, no bad state is reached or the
+/// schedule does not close within `budget` (states, bytes and deadline, the
+/// schedule's states counted with the search's), or within `max_rounds`.
 pub fn invariant_counterexample<S: AsRef<str>>(
     comp: &Composition<'_>,
     region_names: &[S],
@@ -268,6 +269,8 @@ pub fn invariant_counterexample<S: AsRef<str>>(
     let mut trace: Vec<(GlobalState, Step)> = Vec::new();
     let mut ends: std::collections::HashMap<GlobalState, usize> = std::collections::HashMap::new();
     for _ in 0..max_rounds {
+        // The trace and the round ends, as for the search above.
+        budget.check(parent.len() + trace.len(), (parent.len() + trace.len() + ends.len()) * per_state).ok()?;
         if let Some(&k) = ends.get(&s) {
             let cycle: Vec<(LassoState, Step)> =
                 trace.split_off(k).into_iter().map(|(c, st)| (LassoState { comp: c, aut: 0 }, st)).collect();
