@@ -207,8 +207,9 @@ struct Scratch {
     cur: Vec<u32>,
     buf: Vec<u32>,
     edges: Vec<(u32, Marks)>,
-    /// A successor's orbit representative.
+    /// A successor's orbit representative, and the codes of one class.
     canon: Vec<u32>,
+    sort: Vec<u32>,
 }
 
 impl Table {
@@ -299,12 +300,13 @@ impl Fixed<'_, '_> {
     }
 
     /// The orbit representative of a packed state: the codes of each class
-    /// sorted (no change without the symmetry reduction).
-    fn canonical(&self, c: &mut [u32]) {
+    /// sorted (no change without the symmetry reduction); `tmp` is scratch.
+    fn canonical(&self, c: &mut [u32], tmp: &mut Vec<u32>) {
         for (class, _, _) in &self.classes {
-            let mut v: Vec<u32> = class.iter().map(|&g| c[g]).collect();
-            v.sort_unstable();
-            for (&g, x) in class.iter().zip(v) {
+            tmp.clear();
+            tmp.extend(class.iter().map(|&g| c[g]));
+            tmp.sort_unstable();
+            for (&g, &x) in class.iter().zip(tmp.iter()) {
                 c[g] = x;
             }
         }
@@ -531,7 +533,7 @@ impl<'c, 'a> Product<'c, 'a> {
     /// The initial product state's id (generated on first call).
     pub fn initial(&mut self) -> u32 {
         let mut c = self.fixed.comp.packed_initial();
-        self.fixed.canonical(&mut c);
+        self.fixed.canonical(&mut c, &mut Vec::new());
         self.table.intern(&c, self.fixed.initial_aut)
     }
 
@@ -587,14 +589,14 @@ impl<'c, 'a> Product<'c, 'a> {
             Some(quiet) => ample_group(fixed, quiet, &mut sc, a as usize),
             None => None,
         };
-        let canon = &mut sc.canon;
+        let (canon, sort) = (&mut sc.canon, &mut sc.sort);
         let mut push = |t: &[u32], d: u32, marks: Marks| {
             if fixed.classes.is_empty() {
                 out.push((table.intern(t, d), marks));
             } else {
                 canon.clear();
                 canon.extend_from_slice(t);
-                fixed.canonical(canon);
+                fixed.canonical(canon, sort);
                 out.push((table.intern(canon, d), fixed.merge(marks)));
             }
         };

@@ -73,29 +73,32 @@ impl<'a> Rules<'a> {
 
     /// Every state one step of some group leads to (a deadlock leads to itself).
     pub fn successors(&self, s: &[G]) -> Vec<Vec<G>> {
-        let mut out = Vec::new();
-        for g in 0..s.len() {
-            match s[g] {
-                G::At(q, false) => {
-                    for &q2 in &self.groups[g].1.lts.succ[q] {
-                        let mut t = s.to_vec();
-                        t[g] = G::Moving(q, q2);
-                        out.push(t);
-                    }
-                }
-                G::Moving(_, q2) => {
-                    let mut t = s.to_vec();
-                    t[g] = G::At(q2, self.groups[g].1.lts.states[q2].sync.is_some());
-                    self.release(&mut t);
-                    out.push(t);
-                }
-                G::At(_, true) => {}
-            }
-        }
+        let mut out: Vec<Vec<G>> = (0..s.len()).flat_map(|g| self.group_successors(s, g)).collect();
         if out.is_empty() {
             out.push(s.to_vec());
         }
         out
+    }
+
+    /// Every state one step of group `g` leads to.
+    fn group_successors(&self, s: &[G], g: usize) -> Vec<Vec<G>> {
+        match s[g] {
+            G::At(q, false) => self.groups[g].1.lts.succ[q]
+                .iter()
+                .map(|&q2| {
+                    let mut t = s.to_vec();
+                    t[g] = G::Moving(q, q2);
+                    t
+                })
+                .collect(),
+            G::Moving(_, q2) => {
+                let mut t = s.to_vec();
+                t[g] = G::At(q2, self.groups[g].1.lts.states[q2].sync.is_some());
+                self.release(&mut t);
+                vec![t]
+            }
+            G::At(_, true) => Vec::new(),
+        }
     }
 
     /// The regions true in `s`: of every group, or of group `only`.
@@ -182,53 +185,27 @@ impl<'a> Rules<'a> {
     /// steps, the first of them in order (the producer's persistent sets,
     /// docs/certificate-format.md). Its count is the producer's.
     pub fn explore_persistent(&self, limit: usize) -> Option<(usize, bool)> {
-        let init = self.initial();
-        let mut seen: BTreeMap<Vec<G>, ()> = BTreeMap::new();
-        seen.insert(init.clone(), ());
-        let mut queue = VecDeque::from([init]);
-        let mut deadlock = false;
-        while let Some(s) = queue.pop_front() {
+        self.breadth_first(limit, |s| {
             let steps = |g: usize| match s[g] {
                 G::At(q, false) => self.groups[g].1.lts.succ[q].len(),
                 G::At(_, true) => 0,
                 G::Moving(..) => 1,
             };
-            let Some(g) = (0..s.len()).filter(|&g| self.enabled(&s, g)).min_by_key(|&g| (steps(g), g)) else {
-                deadlock = true;
-                continue;
-            };
-            let mut next = Vec::new();
-            match s[g] {
-                G::At(q, false) => {
-                    for &q2 in &self.groups[g].1.lts.succ[q] {
-                        let mut t = s.clone();
-                        t[g] = G::Moving(q, q2);
-                        next.push(t);
-                    }
-                }
-                G::Moving(_, q2) => {
-                    let mut t = s.clone();
-                    t[g] = G::At(q2, self.groups[g].1.lts.states[q2].sync.is_some());
-                    self.release(&mut t);
-                    next.push(t);
-                }
-                G::At(_, true) => {}
+            match (0..s.len()).filter(|&g| self.enabled(s, g)).min_by_key(|&g| (steps(g), g)) {
+                Some(g) => self.group_successors(s, g),
+                None => Vec::new(),
             }
-            for t in next {
-                if !seen.contains_key(&t) {
-                    if seen.len() >= limit {
-                        return None;
-                    }
-                    seen.insert(t.clone(), ());
-                    queue.push_back(t);
-                }
-            }
-        }
-        Some((seen.len(), deadlock))
+        })
     }
 
     /// Breadth-first reachability: the number of states and whether a deadlock exists, or None past `limit`.
     pub fn explore(&self, limit: usize) -> Option<(usize, bool)> {
+        self.breadth_first(limit, |s| self.successors(s))
+    }
+
+    /// Breadth-first search from the initial state over `expand`: the number
+    /// of states and whether one has no group able to step, or None past `limit`.
+    fn breadth_first(&self, limit: usize, expand: impl Fn(&[G]) -> Vec<Vec<G>>) -> Option<(usize, bool)> {
         let init = self.initial();
         let mut seen: BTreeMap<Vec<G>, ()> = BTreeMap::new();
         seen.insert(init.clone(), ());
@@ -238,7 +215,7 @@ impl<'a> Rules<'a> {
             if (0..s.len()).all(|g| !self.enabled(&s, g)) {
                 deadlock = true;
             }
-            for t in self.successors(&s) {
+            for t in expand(&s) {
                 if !seen.contains_key(&t) {
                     if seen.len() >= limit {
                         return None;
