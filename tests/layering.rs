@@ -97,7 +97,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("smt", &["geom", "plan"]),
     ("barrier", &["geom", "limits", "plan", "workspace"]),
     ("cert", &["geom", "ltl", "plan", "workspace"]),
-    ("simulation", &["barrier", "cert", "geom", "limits", "plan", "workspace"]),
+    ("simulation", &["automata", "barrier", "cert", "geom", "limits", "ltl", "plan", "skeleton", "workspace"]),
     ("verify", &["automata", "barrier", "cert", "check", "geom", "limits", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"]),
     ("recheck", &["cert", "geom", "ltl", "plan", "smt"]),
 ];

@@ -1,9 +1,11 @@
 //! Automata for LTL checking: the TGBA data type, the translation from LTL,
-//! its reductions, lasso acceptance and HOA output. The checker calls
+//! its reductions, lasso acceptance, HOA output and the three-valued monitor
+//! of a finite prefix (`monitor`). The checker calls
 //! [`ltl_to_tgba`]; nothing here knows plans or skeletons.
 
 pub mod accepts;
 pub mod hoa;
+pub mod monitor;
 pub mod reduce;
 pub mod scc;
 pub mod tgba;

@@ -566,6 +566,53 @@ pub struct SimulationEvidence {
     pub min_wall_distance: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub counterexample: Option<SimulationFailure>,
+    /// `formulas` only: per formula, what the runs' discrete traces showed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub formulas: Vec<TraceFormulaTally>,
+    /// `barriers` only: per sync label of the team.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub barriers: Vec<BarrierTally>,
+}
+
+/// One formula judged on the discrete traces of the runs (counts of runs).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TraceFormulaTally {
+    /// `swarm conjunct 1`, `robot formula 1 (group g)`.
+    pub name: String,
+    pub formula: String,
+    /// Runs whose trace has a bad prefix of it (no continuation satisfies it).
+    pub violated: u64,
+    /// Runs whose trace has a good prefix (every continuation satisfies it).
+    pub satisfied: u64,
+    /// Runs where it stayed open but holds on a cycle the run went round, repeated forever.
+    pub witnessed: u64,
+    pub open: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub first_violation: Option<TraceMoment>,
+    /// Why it was not judged (no monitor could be built).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_judged: Option<String>,
+}
+
+/// A moment of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct TraceMoment {
+    pub run: u64,
+    pub step: u64,
+    pub time: f64,
+}
+
+/// One sync label over the runs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BarrierTally {
+    pub label: String,
+    pub participants: Vec<String>,
+    /// Rounds completed, over all runs.
+    pub rounds: u64,
+    /// Runs in which no round of it was completed.
+    pub runs_without_round: u64,
+    /// The longest a group waited at it (s).
+    pub longest_wait: f64,
 }
 
 /// The first failing run of a simulation check.

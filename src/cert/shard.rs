@@ -108,6 +108,33 @@ pub struct TeamRunRecord {
     pub min_wall_distance: Option<f64>,
     pub transitions: u64,
     pub done: bool,
+    /// Per formula of the team, what the run's discrete trace showed.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub formulas: Vec<FormulaOutcomeRecord>,
+    #[serde(default)]
+    pub events: u64,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub illegal: Option<String>,
+    /// Per sync label of the team.
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub barriers: Vec<BarrierRecord>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(tag = "outcome", rename_all = "snake_case", deny_unknown_fields)]
+pub enum FormulaOutcomeRecord {
+    Violated { step: u64, event: u64 },
+    Satisfied { step: u64, event: u64 },
+    Witnessed { from_step: u64, to_step: u64 },
+    Open,
+    NotJudged,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct BarrierRecord {
+    pub rounds: u64,
+    pub longest_wait: u64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

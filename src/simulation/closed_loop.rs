@@ -74,6 +74,7 @@ use std::collections::BTreeMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+use super::judge::{FormulaOutcome, TeamFormulas, TraceJudge};
 use super::route::{RouteMap, Scenery};
 use super::trace::{Subject, Trace, TraceRow};
 use crate::barrier::configuration::obstacle_area;
@@ -107,7 +108,7 @@ pub const STALL_FACTOR: f64 = 8.0;
 /// Upper bound on the horizon in steps, whatever the plan's `dt`.
 const MAX_STEPS_CAP: usize = 200_000;
 
-/// The five checks, in certificate order.
+/// The checks, in certificate order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum SimulationCheck {
     CollisionFree,
@@ -115,14 +116,23 @@ pub enum SimulationCheck {
     RegionInvariance,
     QpFeasible,
     Progress,
+    /// The run's discrete trace against the team's formulas (`judge`).
+    Formulas,
+    /// Every barrier round a group entered was completed.
+    Barriers,
 }
 
-pub const CHECKS: [SimulationCheck; 5] = [
+/// How many checks there are.
+pub const NUM_CHECKS: usize = 7;
+
+pub const CHECKS: [SimulationCheck; NUM_CHECKS] = [
     SimulationCheck::CollisionFree,
     SimulationCheck::WallClearance,
     SimulationCheck::RegionInvariance,
     SimulationCheck::QpFeasible,
     SimulationCheck::Progress,
+    SimulationCheck::Formulas,
+    SimulationCheck::Barriers,
 ];
 
 impl SimulationCheck {
@@ -133,6 +143,8 @@ impl SimulationCheck {
             SimulationCheck::RegionInvariance => "region-invariance",
             SimulationCheck::QpFeasible => "qp-feasible",
             SimulationCheck::Progress => "progress",
+            SimulationCheck::Formulas => "formulas",
+            SimulationCheck::Barriers => "barriers",
         }
     }
 
@@ -174,11 +186,29 @@ pub struct Failure {
 /// One team's results of one run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TeamRun {
-    pub failures: [Option<Failure>; 5],
+    pub failures: [Option<Failure>; NUM_CHECKS],
     pub min_distance: f64,
     pub min_wall_distance: f64,
     pub transitions: usize,
     pub done: bool,
+    /// Per formula of the team (`World::judged`), what the run's discrete trace showed.
+    pub formulas: Vec<FormulaOutcome>,
+    /// Events of the discrete trace (departures and arrivals).
+    pub events: usize,
+    /// Why the discrete trace is not an execution of the composition, if it is not.
+    pub illegal: Option<String>,
+    /// Per sync label of the team (in the team's label order).
+    pub barriers: Vec<BarrierStats>,
+}
+
+/// One sync label in one run.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BarrierStats {
+    /// Rounds completed (every participant arrived and all were released).
+    pub rounds: usize,
+    /// The longest a group waited at it, in control steps (a wait still open
+    /// at the end of the run counts up to the end).
+    pub longest_wait: usize,
 }
 
 /// One run's results.
@@ -242,6 +272,10 @@ pub struct World {
     /// after which the team counts as stalled ([`STALL_FACTOR`] times its
     /// longest transition estimate).
     pub stall_steps: Vec<usize>,
+    /// Per team: the formulas its discrete traces are judged against.
+    pub judged: Vec<TeamFormulas>,
+    /// Per team: the index of its first group.
+    pub first_group: Vec<usize>,
     /// Virtual walls of a region pair: the edges of every other region.
     frames: BTreeMap<(usize, usize), Vec<Segment>>,
 }
@@ -292,7 +326,9 @@ impl World {
         let mut robots = Vec::new();
         let mut groups = Vec::new();
         let mut participants = Vec::new();
+        let mut first_group = Vec::new();
         for (t, team) in plan.teams.iter().enumerate() {
+            first_group.push(groups.len());
             let mut labels = vec![Vec::new(); team.sync_labels.len()];
             for g in &team.groups {
                 let gi = groups.len();
@@ -395,6 +431,8 @@ impl World {
             participants,
             max_steps,
             stall_steps,
+            judged: (0..plan.teams.len()).map(|t| TeamFormulas::new(plan, t)).collect(),
+            first_group,
             frames,
         }
     }
@@ -569,23 +607,26 @@ fn pick(lts: &Lts, state: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
     Some(succ[rng.gen_range(0..succ.len())])
 }
 
-fn release(world: &World, states: &mut [GroupState], team: usize, label: usize) {
-    let Some(parts) = world.participants.get(team).and_then(|l| l.get(label)) else { return };
-    if parts.iter().all(|&g| states[g].waiting == Some(label)) {
-        for &g in parts {
-            states[g].waiting = None;
-        }
+/// Releases every participant of `label` when all of them wait at it; whether it did.
+fn release(world: &World, states: &mut [GroupState], team: usize, label: usize) -> bool {
+    let Some(parts) = world.participants.get(team).and_then(|l| l.get(label)) else { return false };
+    if !parts.iter().all(|&g| states[g].waiting == Some(label)) {
+        return false;
     }
+    for &g in parts {
+        states[g].waiting = None;
+    }
+    true
 }
 
-fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng: &mut ChaCha8Rng) {
+/// Group `g` arrives at `state`; the label whose barrier the arrival completed, if any.
+fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
     let dwell_max = (1.0 / world.dt).ceil().clamp(0.0, 1e6) as usize;
     states[g].phase = Phase::At { state };
     states[g].dwell = rng.gen_range(0..=dwell_max);
-    if let Some(label) = world.groups[g].lts.states[state].sync {
-        states[g].waiting = Some(label);
-        release(world, states, world.groups[g].team, label);
-    }
+    let label = world.groups[g].lts.states[state].sync?;
+    states[g].waiting = Some(label);
+    release(world, states, world.groups[g].team, label).then_some(label)
 }
 
 /// Simulates run `run` of the plan with `seed`; deterministic in `(seed, run)`.
@@ -602,12 +643,16 @@ fn empty_result(world: &World, run: usize) -> RunResult {
         steps: 0,
         qp_solves: 0,
         teams: (0..world.team_names.len())
-            .map(|_| TeamRun {
+            .map(|t| TeamRun {
                 failures: Default::default(),
                 min_distance: f64::INFINITY,
                 min_wall_distance: f64::INFINITY,
                 transitions: 0,
                 done: false,
+                formulas: world.judged[t].formulas.iter().map(|_| FormulaOutcome::NotJudged).collect(),
+                events: 0,
+                illegal: None,
+                barriers: vec![BarrierStats::default(); world.participants[t].len()],
             })
             .collect(),
     }
@@ -714,6 +759,10 @@ struct Run<'w> {
     /// Per team: its transitions so far and the step of the last one.
     last_transition: Vec<(usize, usize)>,
     progress_failed: Vec<bool>,
+    /// Per team: the judge of its discrete trace.
+    judges: Vec<TraceJudge>,
+    /// Per group: the control step since which it waits at a barrier.
+    wait_since: Vec<Option<usize>>,
     out: RunResult,
 }
 
@@ -749,10 +798,13 @@ impl<'w> Run<'w> {
                 transitions: 0,
             })
             .collect();
+        let mut released = Vec::new();
+        let mut waited = vec![false; states.len()];
         for g in 0..states.len() {
             let init = world.groups[g].lts.initial;
             states[g].next = pick(&world.groups[g].lts, init, &mut rng);
-            arrive(world, &mut states, g, init, &mut rng);
+            waited[g] = world.groups[g].lts.states[init].sync.is_some();
+            released.extend(arrive(world, &mut states, g, init, &mut rng).map(|l| (world.groups[g].team, l)));
         }
         let n = world.robots.len();
         let teams = world.team_names.len();
@@ -765,7 +817,7 @@ impl<'w> Run<'w> {
                 }
             }
         }
-        Run {
+        let mut run = Run {
             world,
             rng,
             pos,
@@ -783,7 +835,86 @@ impl<'w> Run<'w> {
             stopped_for: vec![0; teams],
             last_transition: vec![(0, 0); teams],
             progress_failed: vec![false; teams],
+            judges: world.judged.iter().map(TraceJudge::new).collect(),
+            wait_since: vec![None; world.groups.len()],
             out,
+        };
+        for (g, &w) in waited.iter().enumerate() {
+            if w {
+                run.wait_since[g] = Some(0);
+            }
+        }
+        for (team, label) in released {
+            run.barrier_released(team, label);
+        }
+        for t in 0..teams {
+            run.event(t, None);
+        }
+        run
+    }
+
+    /// The team's global state in the composition's terms.
+    fn team_state(&self, team: usize) -> Vec<crate::skeleton::GroupState> {
+        let first = self.world.first_group[team];
+        let count = self.world.judged[team].team.groups.len();
+        self.states[first..first + count]
+            .iter()
+            .map(|s| match s.phase {
+                Phase::At { state } => crate::skeleton::GroupState::At { state: state as u32, waiting: s.waiting.is_some() },
+                Phase::Moving { from, to } => crate::skeleton::GroupState::Moving { from: from as u32, to: to as u32 },
+            })
+            .collect()
+    }
+
+    /// One event of `team`'s discrete trace (the departure or arrival of
+    /// `group`, `None` for the initial state): the judge reads it, and a
+    /// formula it violates is a `formulas` failure.
+    fn event(&mut self, team: usize, group: Option<usize>) {
+        let state = self.team_state(team);
+        let step = self.now;
+        let violated = self.judges[team].observe(&self.world.judged[team], step, state);
+        for (k, doubt) in violated {
+            let world = self.world;
+            let f = &world.judged[team].formulas[k];
+            let what = match group {
+                Some(g) => {
+                    let info = &world.groups[g];
+                    let regions = &world.judged[team].region_names;
+                    let name = |q: usize| format!("{} ({})", info.lts.states[q].name, regions[info.lts.states[q].region]);
+                    match self.states[g].phase {
+                        Phase::At { state } => format!("group {} arrived at {}", info.name, name(state)),
+                        Phase::Moving { from, to } => format!("group {} left {} for {}", info.name, name(from), name(to)),
+                    }
+                }
+                None => "the initial state".into(),
+            };
+            let detail = format!(
+                "{} `{}` is violated by event {} of the discrete trace at t = {:.3} s ({what}): no continuation of the run can satisfy it",
+                f.name,
+                f.text,
+                self.judges[team].path().len() - 1,
+                step as f64 * world.dt
+            );
+            let culprits =
+                group.map(|g| (world.groups[g].first..world.groups[g].first + world.groups[g].count).collect()).unwrap_or_default();
+            let mut failure = self.snapshot(step, culprits, detail);
+            failure.doubt = doubt;
+            self.record(team, SimulationCheck::Formulas, failure);
+        }
+    }
+
+    /// Barrier bookkeeping after an arrival completed `label` of `team`.
+    fn barrier_released(&mut self, team: usize, label: usize) {
+        let now = self.now;
+        let mut longest = 0;
+        for &g in &self.world.participants[team][label] {
+            if let Some(since) = self.wait_since[g].take() {
+                longest = longest.max(now - since);
+            }
+        }
+        if let Some(stats) = self.out.teams[team].barriers.get_mut(label) {
+            stats.rounds += 1;
+            stats.longest_wait = stats.longest_wait.max(longest);
         }
     }
 
@@ -820,6 +951,7 @@ impl<'w> Run<'w> {
                         st.phase = Phase::Moving { from: state, to };
                         st.next = pick(&info.lts, to, &mut self.rng);
                         st.factor = self.rng.gen_range(0.5..=1.0);
+                        self.event(info.team, Some(g));
                     }
                 }
             }
@@ -1120,7 +1252,14 @@ impl<'w> Run<'w> {
                 });
                 if all {
                     self.states[g].transitions += 1;
-                    arrive(world, &mut self.states, g, to, &mut self.rng);
+                    let completed = arrive(world, &mut self.states, g, to, &mut self.rng);
+                    if world.groups[g].lts.states[to].sync.is_some() {
+                        self.wait_since[g] = Some(self.now);
+                    }
+                    if let Some(label) = completed {
+                        self.barrier_released(info.team, label);
+                    }
+                    self.event(info.team, Some(g));
                 }
             }
         }
@@ -1202,8 +1341,61 @@ impl<'w> Run<'w> {
                 let f = self.snapshot(self.out.steps, culprits, detail);
                 self.record(t, SimulationCheck::Progress, f);
             }
+            self.unfinished_barriers(t);
+        }
+        let judges = std::mem::take(&mut self.judges);
+        for (t, judge) in judges.into_iter().enumerate() {
+            let j = judge.finish(&world.judged[t], world.regions.len());
+            let tr = &mut self.out.teams[t];
+            tr.formulas = j.outcomes;
+            tr.events = j.events;
+            tr.illegal = j.illegal;
         }
         self.out
+    }
+
+    /// Waits still open at the end count towards the longest wait; when the
+    /// team did not complete its run (not cut by a limit), an open round is
+    /// a `barriers` failure naming who waits and who never came.
+    fn unfinished_barriers(&mut self, t: usize) {
+        let world = self.world;
+        let now = self.now;
+        for (label, parts) in world.participants[t].iter().enumerate() {
+            let waiting: Vec<usize> = parts.iter().copied().filter(|&g| self.states[g].waiting == Some(label)).collect();
+            for &g in &waiting {
+                if let (Some(since), Some(stats)) = (self.wait_since[g], self.out.teams[t].barriers.get_mut(label)) {
+                    stats.longest_wait = stats.longest_wait.max(now - since);
+                }
+            }
+            if waiting.is_empty() || self.out.cut.is_some() || self.out.teams[t].done {
+                continue;
+            }
+            let name = &world.judged[t].team.sync_labels[label];
+            let since = |g: usize| self.wait_since[g].map_or(String::new(), |s| format!(" since t = {:.3} s", s as f64 * world.dt));
+            let waits: Vec<String> = waiting.iter().map(|&g| format!("{}{}", world.groups[g].name, since(g))).collect();
+            let absent: Vec<usize> = parts.iter().copied().filter(|g| !waiting.contains(g)).collect();
+            let where_: Vec<String> = absent
+                .iter()
+                .map(|&g| {
+                    let info = &world.groups[g];
+                    let name = |q: usize| &info.lts.states[q].name;
+                    match self.states[g].phase {
+                        Phase::At { state } => format!("{} AT {}", info.name, name(state)),
+                        Phase::Moving { from, to } => format!("{} MOVING {} -> {}", info.name, name(from), name(to)),
+                    }
+                })
+                .collect();
+            let detail = format!(
+                "barrier {name} not completed by the end of the run (step {}): {} waiting; not arrived: {}",
+                self.out.steps,
+                waits.join(", "),
+                if where_.is_empty() { "none".to_string() } else { where_.join(", ") }
+            );
+            let culprits: Vec<usize> =
+                absent.iter().flat_map(|&g| world.groups[g].first..world.groups[g].first + world.groups[g].count).collect();
+            let f = self.snapshot(self.out.steps, culprits, detail);
+            self.record(t, SimulationCheck::Barriers, f);
+        }
     }
 }
 

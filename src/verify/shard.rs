@@ -23,11 +23,11 @@ use crate::barrier::campaign::{CampaignResult, PropertyTally, Tally};
 use crate::cert::model::Certificate;
 use crate::cert::model::Family;
 use crate::cert::shard::{
-    CampaignRecord, PhaseRecord, PropertyTallyRecord, RunFailureRecord, RunRecord, ShardRecord, SimulationRecord, TallyRecord,
-    TeamRunRecord, WorstSample,
+    BarrierRecord, CampaignRecord, FormulaOutcomeRecord, PhaseRecord, PropertyTallyRecord, RunFailureRecord, RunRecord, ShardRecord,
+    SimulationRecord, TallyRecord, TeamRunRecord, WorstSample,
 };
 use crate::geom::Vec2;
-use crate::simulation::{Failure, Phase, RunResult};
+use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, NUM_CHECKS};
 
 /// `--shard K/N`: the K-th (1-based) of N shards.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -170,8 +170,42 @@ pub fn run_record(r: &RunResult) -> RunRecord {
                 min_wall_distance: finite(t.min_wall_distance),
                 transitions: t.transitions as u64,
                 done: t.done,
+                formulas: t.formulas.iter().map(|&o| outcome_record(o)).collect(),
+                events: t.events as u64,
+                illegal: t.illegal.clone(),
+                barriers: t
+                    .barriers
+                    .iter()
+                    .map(|b| BarrierRecord { rounds: b.rounds as u64, longest_wait: b.longest_wait as u64 })
+                    .collect(),
             })
             .collect(),
+    }
+}
+
+fn outcome_record(o: FormulaOutcome) -> FormulaOutcomeRecord {
+    let u = |x: usize| x as u64;
+    match o {
+        FormulaOutcome::Violated { step, event } => FormulaOutcomeRecord::Violated { step: u(step), event: u(event) },
+        FormulaOutcome::Satisfied { step, event } => FormulaOutcomeRecord::Satisfied { step: u(step), event: u(event) },
+        FormulaOutcome::Witnessed { from_step, to_step } => {
+            FormulaOutcomeRecord::Witnessed { from_step: u(from_step), to_step: u(to_step) }
+        }
+        FormulaOutcome::Open => FormulaOutcomeRecord::Open,
+        FormulaOutcome::NotJudged => FormulaOutcomeRecord::NotJudged,
+    }
+}
+
+fn outcome_from(o: FormulaOutcomeRecord) -> FormulaOutcome {
+    let u = |x: u64| x as usize;
+    match o {
+        FormulaOutcomeRecord::Violated { step, event } => FormulaOutcome::Violated { step: u(step), event: u(event) },
+        FormulaOutcomeRecord::Satisfied { step, event } => FormulaOutcome::Satisfied { step: u(step), event: u(event) },
+        FormulaOutcomeRecord::Witnessed { from_step, to_step } => {
+            FormulaOutcome::Witnessed { from_step: u(from_step), to_step: u(to_step) }
+        }
+        FormulaOutcomeRecord::Open => FormulaOutcome::Open,
+        FormulaOutcomeRecord::NotJudged => FormulaOutcome::NotJudged,
     }
 }
 
@@ -195,14 +229,23 @@ fn run_from(r: &RunRecord) -> Result<RunResult, String> {
                     })
                 })
                 .collect();
-            let failures: [Option<Failure>; 5] =
-                failures.try_into().map_err(|v: Vec<_>| format!("run {}: {} simulation checks recorded, expected 5", r.run, v.len()))?;
+            let failures: [Option<Failure>; NUM_CHECKS] = failures
+                .try_into()
+                .map_err(|v: Vec<_>| format!("run {}: {} simulation checks recorded, expected {NUM_CHECKS}", r.run, v.len()))?;
             Ok(crate::simulation::TeamRun {
                 failures,
                 min_distance: t.min_distance.unwrap_or(f64::INFINITY),
                 min_wall_distance: t.min_wall_distance.unwrap_or(f64::INFINITY),
                 transitions: t.transitions as usize,
                 done: t.done,
+                formulas: t.formulas.iter().map(|&o| outcome_from(o)).collect(),
+                events: t.events as usize,
+                illegal: t.illegal.clone(),
+                barriers: t
+                    .barriers
+                    .iter()
+                    .map(|b| BarrierStats { rounds: b.rounds as usize, longest_wait: b.longest_wait as usize })
+                    .collect(),
             })
         })
         .collect::<Result<Vec<_>, String>>()?;

@@ -10,7 +10,7 @@
 use std::collections::BTreeMap;
 
 use crate::barrier::clopper_pearson_upper;
-use crate::cert::evidence::{Bound, Evidence, SimulationEvidence, SimulationFailure};
+use crate::cert::evidence::{BarrierTally, Bound, Evidence, SimulationEvidence, SimulationFailure, TraceFormulaTally, TraceMoment};
 use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::plan::{ControllerMode, Fallback, Plan, SpeedNorm};
 use crate::simulation::{
@@ -34,6 +34,12 @@ fn claim(check: SimulationCheck, team: &str) -> String {
         ),
         SimulationCheck::QpFeasible => format!("in closed-loop runs, every barrier QP of team {team}'s robots has a solution at every control period"),
         SimulationCheck::Progress => format!("in closed-loop runs, every group of team {team} completes its horizon of transitions (no continuous deadlock)"),
+        SimulationCheck::Formulas => format!(
+            "in closed-loop runs, the discrete trace of team {team} (its global state after every departure and arrival) is an execution of the composition, and no prefix of it violates the team's swarm conjuncts or robot formulas (no prefix after which no continuation could satisfy one)"
+        ),
+        SimulationCheck::Barriers => format!(
+            "in closed-loop runs, every barrier round a group of team {team} entered is completed (every participant arrives and all are released), unless the team completed its horizon while the round was filling"
+        ),
     }
 }
 
@@ -126,7 +132,19 @@ pub fn team_obligations(
             min_distance: finite(min_distance),
             min_wall_distance: finite(min_wall),
             counterexample: None,
+            formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team_index, &placed_any, n) } else { Vec::new() },
+            barriers: if check == SimulationCheck::Barriers { barrier_tallies(world, team_index, &placed) } else { Vec::new() },
         };
+        match check {
+            SimulationCheck::Formulas => method.assumptions.push(format!(
+                "the discrete trace has one global state per departure or arrival (simultaneous ones in group order); verdicts are three-valued on the finite trace (exact monitors of the formula and its negation); a conjunct still open at the end is witnessed when it holds on a cycle the run went round (the longest one, or the last one closed), repeated forever; liveness is never refuted by a finite run; traces longer than {} events are not searched for witnesses",
+                crate::simulation::judge::MAX_WITNESS_EVENTS
+            )),
+            SimulationCheck::Barriers => method.assumptions.push(
+                "a round still filling when the team completed its horizon is not a failure; an open round at the end of a run that did not complete is a finding of a finite run (inconclusive), never a refutation".into(),
+            ),
+            _ => {}
+        }
         let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
         // A certain failure is shown before a merely doubtful one.
@@ -148,6 +166,13 @@ pub fn team_obligations(
                         first.run,
                         f.step,
                         f.doubt.as_deref().unwrap_or_default()
+                    ),
+                )),
+                Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Barriers => Status::Inconclusive(StopReason::new(
+                    StopKind::Finding,
+                    format!(
+                        "{failures} of {n} runs ended with a barrier round not completed (first: run {}, {}); see `progress` for why the run did not complete",
+                        first.run, f.detail
                     ),
                 )),
                 Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Progress => {
@@ -186,6 +211,22 @@ pub fn team_obligations(
         } else if n == 0 {
             status = Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no run could place its robots"));
         }
+        if check == SimulationCheck::Formulas && status != Status::Refuted {
+            if let Some(why) =
+                evidence.formulas.iter().find_map(|t| t.not_judged.as_ref().map(|w| format!("{} `{}`: {w}", t.name, t.formula)))
+            {
+                status = Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("not every formula could be judged: {why}")));
+            }
+        }
+        // A trace the composition does not accept cannot be judged as an execution, whatever it showed.
+        if check == SimulationCheck::Formulas {
+            if let Some((run, why)) = placed_any.iter().find_map(|r| r.teams[team_index].illegal.as_ref().map(|w| (r.run, w))) {
+                status = Status::Inconclusive(StopReason::new(
+                    StopKind::NotReproduced,
+                    format!("the discrete trace of run {run} is not an execution of the composition ({why}): the simulation and the composition disagree"),
+                ));
+            }
+        }
         obligations.push(
             Obligation::new(id, Family::Simulation, claim(check, tname), status, method, Evidence::Simulation(evidence))
                 .with_files(obligation_files)
@@ -194,6 +235,69 @@ pub fn team_obligations(
     }
     draw_runs(plan, report, team_index, &placed, &mut obligations, &mut files);
     (obligations, files)
+}
+
+/// Per formula of the team: how many runs violated, satisfied, witnessed it
+/// or left it open (runs cut by a limit count only when they violated it).
+fn formula_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunResult], complete: usize) -> Vec<TraceFormulaTally> {
+    use crate::simulation::FormulaOutcome as O;
+    world.judged[team]
+        .formulas
+        .iter()
+        .enumerate()
+        .map(|(k, f)| {
+            let mut t = TraceFormulaTally {
+                name: f.name.clone(),
+                formula: f.text.clone(),
+                violated: 0,
+                satisfied: 0,
+                witnessed: 0,
+                open: 0,
+                first_violation: None,
+                not_judged: f.monitor.as_ref().err().cloned(),
+            };
+            for r in runs {
+                let outcome = r.teams[team].formulas.get(k).copied().unwrap_or(O::NotJudged);
+                if r.cut.is_some() && !matches!(outcome, O::Violated { .. }) {
+                    continue;
+                }
+                match outcome {
+                    O::Violated { step, .. } => {
+                        t.violated += 1;
+                        if t.first_violation.is_none() {
+                            t.first_violation =
+                                Some(TraceMoment { run: r.run as u64, step: step as u64, time: round(step as f64 * world.dt) });
+                        }
+                    }
+                    O::Satisfied { .. } => t.satisfied += 1,
+                    O::Witnessed { .. } => t.witnessed += 1,
+                    O::Open | O::NotJudged => t.open += 1,
+                }
+            }
+            debug_assert!(t.violated + t.satisfied + t.witnessed + t.open >= complete as u64 || t.not_judged.is_some());
+            t
+        })
+        .collect()
+}
+
+/// Per sync label of the team: rounds completed and longest wait over the complete runs.
+fn barrier_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunResult]) -> Vec<BarrierTally> {
+    let labels = &world.judged[team].team.sync_labels;
+    labels
+        .iter()
+        .enumerate()
+        .map(|(l, label)| {
+            let stats: Vec<crate::simulation::BarrierStats> =
+                runs.iter().map(|r| r.teams[team].barriers.get(l).copied().unwrap_or_default()).collect();
+            BarrierTally {
+                label: label.clone(),
+                participants: world.participants[team][l].iter().map(|&g| world.groups[g].name.clone()).collect(),
+                rounds: stats.iter().map(|s| s.rounds as u64).sum(),
+                runs_without_round: stats.iter().filter(|s| s.rounds == 0).count() as u64,
+                longest_wait: round(stats.iter().map(|s| s.longest_wait).max().unwrap_or(0) as f64 * world.dt),
+            }
+        })
+        .collect()
 }
 
 /// Draws the runs a reader should see, each re-simulated from its seed with

@@ -82,7 +82,7 @@ fn ids(obs: &[crate::cert::model::Obligation]) -> Vec<String> {
 }
 
 #[test]
-fn specs_give_five_obligations_per_team_deterministically() {
+fn specs_give_one_obligation_per_check_and_team_deterministically() {
     for name in ["paper-example-3", "paper-example-2-1"] {
         let plan = spec(name);
         for t in 0..plan.teams.len() {
@@ -112,7 +112,7 @@ fn a_working_plan_is_statistical_with_no_failures() {
     let names: Vec<&str> = files.iter().map(|(f, _)| f.as_str()).collect();
     assert!(names.len() == 1 && names[0].starts_with("simulation-t-run-") && names[0].ends_with(".svg"), "{names:?}");
     assert_eq!(obs[0].files, vec![names[0].to_string()], "collision-free lists the drawing");
-    assert_eq!(obs.len(), 5);
+    assert_eq!(obs.len(), CHECKS.len());
     let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
     for o in &obs {
         assert_eq!(o.verdict, Verdict::Statistical, "{} {:?}", o.id, o.evidence);
@@ -349,4 +349,102 @@ fn slowed_groups_and_position_errors_change_the_run() {
     };
     assert_eq!(failed(&world), 0);
     assert!(failed(&blind) > 0, "a 0.3 m position error breaks a safety check");
+}
+
+/// The corridor's two groups shuttle A <-> B; while one of them travels, A
+/// and B hold together (rule 3), so `G !(A & B)` has a bad prefix in every
+/// run: refuted, with a replayed counterexample, while `G F B` is witnessed
+/// on a cycle of every run, and every run's trace is an execution of the
+/// composition.
+#[test]
+fn a_safety_conjunct_broken_in_the_closed_loop_is_refuted_on_the_trace() {
+    let text = serde_json::to_string(&serde_json::json!({
+        "swarmcheck": 1, "name": "exclusive",
+        "workspace": { "boundary": [[0,0],[2,0],[2,1],[0,1]],
+            "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] } } },
+        "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 },
+        "controller": { "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 },
+        "teams": [{ "name": "t", "spec": { "swarm": "G F B & G !(A & B)", "robot": ["G F A"] },
+            "groups": [{ "name": "g0", "robots": 1, "run": "A B*" }, { "name": "g1", "robots": 1, "run": "A B*" }] }]
+    }))
+    .unwrap();
+    let plan = crate::plan::load("exclusive.json", &text).unwrap();
+    let runs = 4;
+    let report = simulate(&plan, 5, runs, &crate::limits::Budget::unlimited());
+    for r in &report.runs {
+        let t = &r.teams[0];
+        assert!(t.done, "run {} did not complete", r.run);
+        assert_eq!(t.illegal, None, "run {}", r.run);
+        assert!(t.events >= 2 * 2 * 2, "run {}: {} events", r.run, t.events);
+        // The barrier in B: every loop completes it.
+        assert!(t.barriers[0].rounds >= 2, "run {}: {:?}", r.run, t.barriers);
+    }
+    let (obs, files) = team_obligations(&plan, &report, 0, 0.99, 1.0);
+    let o = obs.iter().find(|o| o.id == "simulation/t/formulas").unwrap();
+    assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.reason);
+    let e = sim(o);
+    let names: Vec<&str> = e.formulas.iter().map(|t| t.name.as_str()).collect();
+    assert_eq!(names, ["swarm conjunct 1", "swarm conjunct 2", "robot formula 1 (group g0)", "robot formula 1 (group g1)"]);
+    assert_eq!(e.formulas[0].witnessed, runs as u64, "G F B on a cycle of every run: {:?}", e.formulas[0]);
+    assert_eq!(e.formulas[1].violated, runs as u64, "{:?}", e.formulas[1]);
+    assert!(e.formulas[1].first_violation.is_some());
+    assert_eq!(e.formulas[2].witnessed, runs as u64);
+    let c = e.counterexample.as_ref().unwrap();
+    assert!(c.replayed && c.detail.contains("swarm conjunct 2"), "{c:?}");
+    let (_, text) = files.iter().find(|(f, _)| *f == c.file).unwrap();
+    assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
+    let b = obs.iter().find(|o| o.id == "simulation/t/barriers").unwrap();
+    assert_eq!(b.verdict, Verdict::Statistical, "{:?}", b.reason);
+    assert_eq!(sim(b).barriers[0].participants, ["g0", "g1"]);
+}
+
+/// g1 starts in C behind a wall whose gap is narrower than 2 D_s, so it
+/// never reaches B, where g0 waits for it: `barriers` is a finding
+/// (inconclusive, never refuted) naming who waits and who never came.
+#[test]
+fn a_barrier_that_never_fills_is_a_finding_naming_the_absent_group() {
+    let text = serde_json::to_string(&serde_json::json!({
+        "swarmcheck": 1, "name": "walled",
+        "workspace": { "boundary": [[0,0],[3,0],[3,1],[0,1]],
+            "regions": { "A": { "polygon": [[0,0],[1,0],[1,1],[0,1]] }, "B": { "polygon": [[1,0],[2,0],[2,1],[1,1]] },
+                "C": { "polygon": [[2,0],[3,0],[3,1],[2,1]] } },
+            "walls": [[[2,0],[2,0.85]]] },
+        "robots": { "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 },
+        "controller": { "mode": "decentralized", "dt": 0.05, "nominal_gain": 1.0 },
+        "teams": [{ "name": "t", "spec": { "swarm": "G F B" },
+            "groups": [{ "name": "g0", "robots": 1, "run": "A B*" }, { "name": "g1", "robots": 1, "run": "C B*" }] }]
+    }))
+    .unwrap();
+    let plan = crate::plan::load("walled.json", &text).unwrap();
+    let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99, 1.0);
+    let b = obs.iter().find(|o| o.id == "simulation/t/barriers").unwrap();
+    assert_eq!(b.verdict, Verdict::Inconclusive, "{:?}", b.evidence);
+    let e = sim(b);
+    assert_eq!(e.barriers[0].rounds, 0);
+    assert_eq!(e.barriers[0].runs_without_round, 2);
+    assert!(e.barriers[0].longest_wait > 0.0);
+    let c = e.counterexample.as_ref().unwrap();
+    assert!(c.detail.contains("g0") && c.detail.contains("not arrived: g1 MOVING"), "{}", c.detail);
+    let (_, text) = files.iter().find(|(f, _)| *f == c.file).unwrap();
+    assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
+    // Nothing of the trace violates `G F B`: the finite run is no refutation of liveness.
+    let f = obs.iter().find(|o| o.id == "simulation/t/formulas").unwrap();
+    assert_eq!(f.verdict, Verdict::Statistical, "{:?}", f.reason);
+}
+
+/// Every run of the shipped plans has a discrete trace the composition
+/// accepts, and judges every formula.
+#[test]
+fn shipped_plans_traces_are_executions_of_the_composition() {
+    for name in ["paper-example-2-1", "paper-example-3"] {
+        let plan = spec(name);
+        let report = simulate(&plan, 1, 3, &crate::limits::Budget::unlimited());
+        for r in &report.runs {
+            for (t, tr) in r.teams.iter().enumerate() {
+                assert_eq!(tr.illegal, None, "{name} run {} team {t}", r.run);
+                assert!(tr.events > 0);
+                assert!(tr.formulas.iter().all(|o| *o != FormulaOutcome::NotJudged), "{name}: {:?}", tr.formulas);
+            }
+        }
+    }
 }

@@ -297,6 +297,30 @@ fn simulation<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
                     ),
                 );
             }
+            for t in &s.formulas {
+                let mut text = match &t.not_judged {
+                    Some(why) => format!("not judged: {why}"),
+                    None => format!(
+                        "violated in {} runs, satisfied in {}, witnessed on a cycle in {}, open in {}",
+                        t.violated, t.satisfied, t.witnessed, t.open
+                    ),
+                };
+                if let Some(m) = &t.first_violation {
+                    text.push_str(&format!(" (first: run {} at t = {} s)", m.run, num(m.time)));
+                }
+                d(&format!("{} `{}`", t.name, t.formula), text);
+            }
+            for b in &s.barriers {
+                d(
+                    &format!("barrier {} ({})", b.label, b.participants.join(", ")),
+                    format!(
+                        "{} rounds completed, {} runs without one, longest wait {} s",
+                        b.rounds,
+                        b.runs_without_round,
+                        num(b.longest_wait)
+                    ),
+                );
+            }
         }
         _ => {}
     }
