@@ -74,3 +74,23 @@ fn the_report_draws_the_simulated_runs() {
     assert!(shot.exists(), "no screenshot: {}", String::from_utf8_lossy(&out.stderr));
     assert!(std::fs::metadata(&shot).unwrap().len() > 20_000, "the drawing is not blank");
 }
+
+/// The run with the closest approach also comes as a strip of snapshots at
+/// the moments its barrier rounds completed: Chromium renders one panel per
+/// round (at most eight), each with every robot and its caption.
+#[test]
+fn the_report_shows_the_barrier_moments_of_the_worst_run() {
+    let report = std::fs::canonicalize("reports/paper-example-2-1/report.html").unwrap();
+    let url = format!("file://{}", report.display());
+    let profile = tempfile::tempdir().unwrap();
+    let dom = chromium(&["--dump-dom", &url], profile.path());
+    let dom = String::from_utf8_lossy(&dom.stdout);
+    let strip = dom.split("<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"snapshots\"").nth(1).expect("the strip is in the DOM");
+    let strip = &strip[..strip.find("</svg>").unwrap()];
+    let panels = strip.matches("class=\"snapshot\"").count();
+    assert!((1..=8).contains(&panels), "{panels} panels");
+    // Example 2.1 has 8 robots, each in every panel.
+    assert_eq!(strip.matches("class=\"robot\"").count(), 8 * panels);
+    assert_eq!(strip.matches(") completed</text>").count(), panels, "every panel has its caption");
+    assert!(strip.contains("barrier 1 (g1, g2) completed"));
+}

@@ -701,6 +701,9 @@ fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, mut trace: Op
             break;
         }
     }
+    if let Some(t) = trace {
+        t.releases = std::mem::take(&mut r.releases);
+    }
     r.finish()
 }
 
@@ -763,6 +766,8 @@ struct Run<'w> {
     judges: Vec<TraceJudge>,
     /// Per group: the control step since which it waits at a barrier.
     wait_since: Vec<Option<usize>>,
+    /// Every completed barrier round: (control step, team, label).
+    releases: Vec<(usize, usize, usize)>,
     out: RunResult,
 }
 
@@ -837,6 +842,7 @@ impl<'w> Run<'w> {
             progress_failed: vec![false; teams],
             judges: world.judged.iter().map(TraceJudge::new).collect(),
             wait_since: vec![None; world.groups.len()],
+            releases: Vec::new(),
             out,
         };
         for (g, &w) in waited.iter().enumerate() {
@@ -912,6 +918,7 @@ impl<'w> Run<'w> {
                 longest = longest.max(now - since);
             }
         }
+        self.releases.push((now, team, label));
         if let Some(stats) = self.out.teams[team].barriers.get_mut(label) {
             stats.rounds += 1;
             stats.longest_wait = stats.longest_wait.max(longest);

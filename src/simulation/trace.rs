@@ -1,6 +1,7 @@
 //! One run's trajectory, for a person to look at (`swarmcheck simulate`):
 //! every robot's and obstacle's position, input and smallest barrier value
-//! at every control period, as CSV, and the paths drawn on the workspace.
+//! at every control period, as CSV, the paths drawn on the workspace, and
+//! a strip of snapshots at the moments its barrier rounds completed.
 //!
 //! A row per robot and per obstacle per step (step 0 is the initial
 //! configuration, with zero input): `t` (s), the robot's name, its group
@@ -18,7 +19,7 @@
 use std::fmt::Write;
 
 use super::closed_loop::World;
-use crate::cert::report::svg::{svg_trajectories, TracePicture};
+use crate::cert::report::svg::{svg_snapshots, svg_trajectories, Snapshot, TracePicture};
 use crate::geom::Vec2;
 use crate::plan::Plan;
 
@@ -39,11 +40,16 @@ pub struct TraceRow {
     pub h_min: f64,
 }
 
-/// The rows of one run, step by step (robots, then obstacles).
+/// The rows of one run, step by step (robots, then obstacles), and the
+/// moments its barrier rounds completed: (control step, team, label).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
     pub rows: Vec<TraceRow>,
+    pub releases: Vec<(usize, usize, usize)>,
 }
+
+/// At most this many snapshots in a strip.
+pub const STRIP_PANELS: usize = 8;
 
 fn num(x: f64) -> String {
     if x.is_finite() {
@@ -128,4 +134,39 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
         safety_distance: world.params.safety_distance,
     };
     svg_trajectories(plan, &crate::workspace::goals(plan), &picture)
+}
+
+/// The strip of snapshots at the moments `team`'s barrier rounds completed
+/// (the first [`STRIP_PANELS`]): every robot in its group's colour and every
+/// obstacle where they were at that step. `None` when the run completed none.
+pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, title: &str) -> Option<String> {
+    let moments: Vec<&(usize, usize, usize)> = trace.releases.iter().filter(|m| m.1 == team).collect();
+    if moments.is_empty() {
+        return None;
+    }
+    let labels = &world.judged[team].team.sync_labels;
+    let snapshots = moments
+        .iter()
+        .take(STRIP_PANELS)
+        .map(|&&(step, t, label)| {
+            let parts: Vec<&str> = world.participants[t][label].iter().map(|&g| world.groups[g].name.as_str()).collect();
+            let mut robots = Vec::new();
+            let mut obstacles = Vec::new();
+            for r in trace.rows.iter().filter(|r| r.step == step) {
+                match r.subject {
+                    Subject::Robot(i) => robots.push((world.robots[i].group, r.position)),
+                    Subject::Obstacle(_) => obstacles.push(r.position),
+                }
+            }
+            Snapshot {
+                caption: format!("t = {:.1} s: barrier {} ({}) completed", step as f64 * world.dt, labels[label], parts.join(", ")),
+                robots,
+                obstacles,
+            }
+        })
+        .collect::<Vec<_>>();
+    let more = moments.len().saturating_sub(STRIP_PANELS);
+    let title = if more > 0 { format!("{title}: the first {STRIP_PANELS} of {} barrier rounds", moments.len()) } else { title.to_string() };
+    let names: Vec<String> = world.groups.iter().map(|g| g.name.clone()).collect();
+    Some(svg_snapshots(plan, &crate::workspace::goals(plan), &title, &names, &snapshots))
 }

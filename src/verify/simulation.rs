@@ -317,8 +317,9 @@ fn draw_runs(
     let mut drawn: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
     let worst =
         placed.iter().min_by(|a, b| a.teams[team_index].min_distance.total_cmp(&b.teams[team_index].min_distance).then(a.run.cmp(&b.run)));
-    if let Some(w) = worst.filter(|w| w.teams[team_index].min_distance.is_finite()) {
-        drawn.entry(w.run).or_default().push(SimulationCheck::CollisionFree.index());
+    let worst_run = worst.filter(|w| w.teams[team_index].min_distance.is_finite()).map(|w| w.run);
+    if let Some(w) = worst_run {
+        drawn.entry(w).or_default().push(SimulationCheck::CollisionFree.index());
     }
     for (k, o) in obligations.iter().enumerate() {
         if let Evidence::Simulation(e) = &o.evidence {
@@ -336,10 +337,20 @@ fn draw_runs(
         let title = format!("{}: simulation run {run} (seed {})", plan.name, report.seed);
         let name = format!("simulation-{tname}-run-{run}.svg");
         files.push((name.clone(), crate::simulation::trace::svg(world, plan, &trace, &title)));
+        let mut names = vec![name];
+        // The barrier moments of the run: for the run with the closest approach, and for a `barriers` finding.
+        let strip = Some(run) == worst_run || users.contains(&SimulationCheck::Barriers.index());
+        if let Some(svg) = strip.then(|| crate::simulation::trace::barrier_strip(world, plan, &trace, team_index, &title)).flatten() {
+            let strip_name = format!("simulation-{tname}-run-{run}-barriers.svg");
+            files.push((strip_name.clone(), svg));
+            names.push(strip_name);
+        }
         for k in users {
             if let Some(o) = obligations.get_mut(k) {
-                if !o.files.contains(&name) {
-                    o.files.push(name.clone());
+                for name in &names {
+                    if !o.files.contains(name) {
+                        o.files.push(name.clone());
+                    }
                 }
             }
         }

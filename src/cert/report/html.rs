@@ -125,11 +125,13 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
                 "<figure class=\"cexfig\">{svg}<figcaption>The first listed configuration with an infeasibility certificate, in the plan's coordinates: robots in their group's colour with their inputs (arrows: one second of motion), obstacles as black squares with their D_s disc, the certified robots ringed at D_s, and a dashed red line from each of them to every object whose row the certificate combines (a wall's or region edge's closest point, a disc, an obstacle, a neighbour).</figcaption></figure>"
             );
         }
-        for (_, svg) in runs.iter().filter(|(path, _)| o.files.contains(path)) {
-            let _ = writeln!(
-                s,
-                "<figure class=\"runfig\">{svg}<figcaption>A simulated run, in the plan's coordinates: every robot's path in its group's colour (dot: where it started, ring: where it ended), dynamic obstacles' paths dashed, the run's closest approach ringed in red.</figcaption></figure>"
-            );
+        for (path, svg) in runs.iter().filter(|(path, _)| o.files.contains(path)) {
+            let caption = if path.ends_with("-barriers.svg") {
+                "The same run at the moments its barrier rounds completed: every robot in its group's colour, dynamic obstacles as black squares."
+            } else {
+                "A simulated run, in the plan's coordinates: every robot's path in its group's colour (dot: where it started, ring: where it ended), dynamic obstacles' paths dashed, the run's closest approach ringed in red."
+            };
+            let _ = writeln!(s, "<figure class=\"runfig\">{svg}<figcaption>{caption}</figcaption></figure>");
         }
     }
     if !c.findings.is_empty() {

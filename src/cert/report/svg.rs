@@ -429,3 +429,53 @@ pub fn svg_trajectories(plan: &Plan, goals: &[Vec2], pic: &TracePicture) -> Stri
     s.push_str("</svg>");
     s
 }
+
+/// One panel of a strip: a caption, robots as (group, position), obstacles.
+pub struct Snapshot {
+    pub caption: String,
+    pub robots: Vec<(usize, Vec2)>,
+    pub obstacles: Vec<Vec2>,
+}
+
+/// Panels of the workspace side by side, three to a row, each with every
+/// robot as a dot in its group's colour and every obstacle as a black square.
+pub fn svg_snapshots(plan: &Plan, goals: &[Vec2], title: &str, group_names: &[String], panels: &[Snapshot]) -> String {
+    let v = View::new(plan, 300.0, 12.0);
+    let cols = panels.len().clamp(1, 3);
+    let rows = panels.len().div_ceil(3).max(1);
+    let (pw, ph) = (v.width + 10.0, v.height + 24.0);
+    let legend = 18.0 * group_names.len() as f64 + 6.0;
+    let (w, h) = (pw * cols as f64, ph * rows as f64 + legend);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"snapshots\" width=\"{w:.0}\" height=\"{h:.0}\" viewBox=\"0 0 {w:.0} {h:.0}\" role=\"img\"><title>{}</title>",
+        esc(title)
+    );
+    for (k, p) in panels.iter().enumerate() {
+        let (x0, y0) = (pw * (k % 3) as f64, ph * (k / 3) as f64);
+        let _ = write!(s, "<g class=\"snapshot\" transform=\"translate({x0:.1},{y0:.1})\">");
+        svg_base(&mut s, plan, &v, true, false, goals);
+        for o in &p.obstacles {
+            let (x, y) = v.xy(*o);
+            let _ = write!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"6\" height=\"6\" fill=\"#000\"/>", x - 3.0, y - 3.0);
+        }
+        for (g, r) in &p.robots {
+            let (x, y) = v.xy(*r);
+            let c = GROUP_COLORS[g % GROUP_COLORS.len()];
+            let _ = write!(s, "<circle class=\"robot\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"3\" fill=\"{c}\"/>");
+        }
+        let _ = write!(s, "<text x=\"6\" y=\"{:.1}\" font-size=\"11\">{}</text></g>", v.height + 14.0, esc(&p.caption));
+    }
+    let mut y = ph * rows as f64 + 14.0;
+    for (g, name) in group_names.iter().enumerate() {
+        let c = GROUP_COLORS[g % GROUP_COLORS.len()];
+        let _ = write!(
+            s,
+            "<circle cx=\"26\" cy=\"{:.1}\" r=\"4\" fill=\"{c}\"/><text x=\"36\" y=\"{y:.1}\" font-size=\"12\">group {}</text>",
+            y - 4.0,
+            esc(name)
+        );
+        y += 18.0;
+    }
+    s.push_str("</svg>");
+    s
+}
