@@ -228,7 +228,7 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
     }
     if run("simulation") {
         for t in &plan.teams {
-            for c in ["collision-free", "wall-clearance", "region-invariance", "qp-feasible", "progress"] {
+            for c in ["collision-free", "wall-clearance", "region-invariance", "qp-feasible", "progress", "formulas", "barriers"] {
                 ids.push(format!("simulation/{}/{c}", t.name));
             }
         }

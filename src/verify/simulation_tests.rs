@@ -108,10 +108,12 @@ fn a_working_plan_is_statistical_with_no_failures() {
     let plan = corridor_plan(2, 2, 0.02);
     let runs = 6;
     let (obs, files) = simulation_obligations(&plan, 0, 3, runs, 0.99, 1.0);
-    // No counterexample, only the drawing of the run with the closest approach.
+    // No counterexample, only the drawing of the run with the closest approach
+    // and the strip of that run's barrier moments.
     let names: Vec<&str> = files.iter().map(|(f, _)| f.as_str()).collect();
-    assert!(names.len() == 1 && names[0].starts_with("simulation-t-run-") && names[0].ends_with(".svg"), "{names:?}");
-    assert_eq!(obs[0].files, vec![names[0].to_string()], "collision-free lists the drawing");
+    assert!(names.len() == 2 && names[0].starts_with("simulation-t-run-") && names[0].ends_with(".svg"), "{names:?}");
+    assert_eq!(names[1], names[0].replace(".svg", "-barriers.svg"));
+    assert_eq!(obs[0].files, names, "collision-free lists the drawing and the strip");
     assert_eq!(obs.len(), CHECKS.len());
     let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
     for o in &obs {
