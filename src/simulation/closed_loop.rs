@@ -245,6 +245,13 @@ pub struct GroupInfo {
     pub horizon: usize,
 }
 
+impl GroupInfo {
+    /// The group's robots, as indices into the world's robot list.
+    pub fn robots(&self) -> std::ops::Range<usize> {
+        self.first..self.first + self.count
+    }
+}
+
 /// Everything a run needs, built once from the plan.
 #[derive(Clone, Debug)]
 pub struct World {
@@ -500,6 +507,8 @@ struct GroupState {
     phase: Phase,
     /// Sync label the group waits on (it arrived at a state carrying it).
     waiting: Option<usize>,
+    /// The control step its current wait began (meaningful while `waiting`).
+    since: usize,
     dwell: usize,
     /// The successor the group will take from the state it is at or moving to
     /// (drawn when it departs towards that state, so arrival can check the next frame).
@@ -607,26 +616,36 @@ fn pick(lts: &Lts, state: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
     Some(succ[rng.gen_range(0..succ.len())])
 }
 
-/// Releases every participant of `label` when all of them wait at it; whether it did.
-fn release(world: &World, states: &mut [GroupState], team: usize, label: usize) -> bool {
-    let Some(parts) = world.participants.get(team).and_then(|l| l.get(label)) else { return false };
-    if !parts.iter().all(|&g| states[g].waiting == Some(label)) {
-        return false;
-    }
-    for &g in parts {
-        states[g].waiting = None;
-    }
-    true
+/// A barrier round completed: its label and the longest wait of its participants (control steps).
+#[derive(Clone, Copy)]
+struct Completed {
+    label: usize,
+    longest_wait: usize,
 }
 
-/// Group `g` arrives at `state`; the label whose barrier the arrival completed, if any.
-fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, rng: &mut ChaCha8Rng) -> Option<usize> {
+/// Releases every participant of `label` at step `now` when all of them wait at it.
+fn release(world: &World, states: &mut [GroupState], team: usize, label: usize, now: usize) -> Option<Completed> {
+    let parts = world.participants.get(team).and_then(|l| l.get(label))?;
+    if !parts.iter().all(|&g| states[g].waiting == Some(label)) {
+        return None;
+    }
+    let mut longest_wait = 0;
+    for &g in parts {
+        states[g].waiting = None;
+        longest_wait = longest_wait.max(now - states[g].since);
+    }
+    Some(Completed { label, longest_wait })
+}
+
+/// Group `g` arrives at `state` at step `now`; the barrier round the arrival completed, if any.
+fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, now: usize, rng: &mut ChaCha8Rng) -> Option<Completed> {
     let dwell_max = (1.0 / world.dt).ceil().clamp(0.0, 1e6) as usize;
     states[g].phase = Phase::At { state };
     states[g].dwell = rng.gen_range(0..=dwell_max);
     let label = world.groups[g].lts.states[state].sync?;
     states[g].waiting = Some(label);
-    release(world, states, world.groups[g].team, label).then_some(label)
+    states[g].since = now;
+    release(world, states, world.groups[g].team, label, now)
 }
 
 /// Simulates run `run` of the plan with `seed`; deterministic in `(seed, run)`.
@@ -764,8 +783,6 @@ struct Run<'w> {
     progress_failed: Vec<bool>,
     /// Per team: the judge of its discrete trace.
     judges: Vec<TraceJudge>,
-    /// Per group: the control step since which it waits at a barrier.
-    wait_since: Vec<Option<usize>>,
     /// Every completed barrier round: (control step, team, label).
     releases: Vec<(usize, usize, usize)>,
     out: RunResult,
@@ -797,6 +814,7 @@ impl<'w> Run<'w> {
             .map(|g| GroupState {
                 phase: Phase::At { state: g.lts.initial },
                 waiting: None,
+                since: 0,
                 dwell: 0,
                 next: None,
                 factor: 1.0,
@@ -804,12 +822,10 @@ impl<'w> Run<'w> {
             })
             .collect();
         let mut released = Vec::new();
-        let mut waited = vec![false; states.len()];
         for g in 0..states.len() {
             let init = world.groups[g].lts.initial;
             states[g].next = pick(&world.groups[g].lts, init, &mut rng);
-            waited[g] = world.groups[g].lts.states[init].sync.is_some();
-            released.extend(arrive(world, &mut states, g, init, &mut rng).map(|l| (world.groups[g].team, l)));
+            released.extend(arrive(world, &mut states, g, init, 0, &mut rng).map(|c| (world.groups[g].team, c)));
         }
         let n = world.robots.len();
         let teams = world.team_names.len();
@@ -841,17 +857,11 @@ impl<'w> Run<'w> {
             last_transition: vec![(0, 0); teams],
             progress_failed: vec![false; teams],
             judges: world.judged.iter().map(TraceJudge::new).collect(),
-            wait_since: vec![None; world.groups.len()],
             releases: Vec::new(),
             out,
         };
-        for (g, &w) in waited.iter().enumerate() {
-            if w {
-                run.wait_since[g] = Some(0);
-            }
-        }
-        for (team, label) in released {
-            run.barrier_released(team, label);
+        for (team, completed) in released {
+            run.barrier_released(team, completed);
         }
         for t in 0..teams {
             run.event(t, None);
@@ -901,27 +911,19 @@ impl<'w> Run<'w> {
                 self.judges[team].path().len() - 1,
                 step as f64 * world.dt
             );
-            let culprits =
-                group.map(|g| (world.groups[g].first..world.groups[g].first + world.groups[g].count).collect()).unwrap_or_default();
+            let culprits = group.map(|g| world.groups[g].robots().collect()).unwrap_or_default();
             let mut failure = self.snapshot(step, culprits, detail);
             failure.doubt = doubt;
             self.record(team, SimulationCheck::Formulas, failure);
         }
     }
 
-    /// Barrier bookkeeping after an arrival completed `label` of `team`.
-    fn barrier_released(&mut self, team: usize, label: usize) {
-        let now = self.now;
-        let mut longest = 0;
-        for &g in &self.world.participants[team][label] {
-            if let Some(since) = self.wait_since[g].take() {
-                longest = longest.max(now - since);
-            }
-        }
-        self.releases.push((now, team, label));
-        if let Some(stats) = self.out.teams[team].barriers.get_mut(label) {
+    /// Barrier bookkeeping after an arrival completed a round of `team`.
+    fn barrier_released(&mut self, team: usize, c: Completed) {
+        self.releases.push((self.now, team, c.label));
+        if let Some(stats) = self.out.teams[team].barriers.get_mut(c.label) {
             stats.rounds += 1;
-            stats.longest_wait = stats.longest_wait.max(longest);
+            stats.longest_wait = stats.longest_wait.max(c.longest_wait);
         }
     }
 
@@ -1253,18 +1255,14 @@ impl<'w> Run<'w> {
                 let region = info.lts.states[to].region;
                 let goal = world.goals[region];
                 let radius = arrival_radius(ds, info.count);
-                let all = (info.first..info.first + info.count).all(|i| {
+                let all = info.robots().all(|i| {
                     world.settled(region, self.pos[i])
                         && ((self.pos[i] - goal).norm() <= radius || self.u[i].amax() <= STALL_FRACTION * info.alpha)
                 });
                 if all {
                     self.states[g].transitions += 1;
-                    let completed = arrive(world, &mut self.states, g, to, &mut self.rng);
-                    if world.groups[g].lts.states[to].sync.is_some() {
-                        self.wait_since[g] = Some(self.now);
-                    }
-                    if let Some(label) = completed {
-                        self.barrier_released(info.team, label);
+                    if let Some(c) = arrive(world, &mut self.states, g, to, self.now, &mut self.rng) {
+                        self.barrier_released(info.team, c);
                     }
                     self.event(info.team, Some(g));
                 }
@@ -1301,8 +1299,7 @@ impl<'w> Run<'w> {
                 let s = &states[g];
                 let info = &world.groups[g];
                 s.waiting.is_some()
-                    || matches!(s.phase, Phase::Moving { .. })
-                        && (info.first..info.first + info.count).all(|i| self.u[i].amax() <= STOP_FRACTION * info.alpha)
+                    || matches!(s.phase, Phase::Moving { .. }) && info.robots().all(|i| self.u[i].amax() <= STOP_FRACTION * info.alpha)
             });
             self.stopped_for[t] = if stuck { self.stopped_for[t] + 1 } else { 0 };
             if tr.transitions != self.last_transition[t].0 {
@@ -1370,15 +1367,15 @@ impl<'w> Run<'w> {
         for (label, parts) in world.participants[t].iter().enumerate() {
             let waiting: Vec<usize> = parts.iter().copied().filter(|&g| self.states[g].waiting == Some(label)).collect();
             for &g in &waiting {
-                if let (Some(since), Some(stats)) = (self.wait_since[g], self.out.teams[t].barriers.get_mut(label)) {
-                    stats.longest_wait = stats.longest_wait.max(now - since);
+                if let Some(stats) = self.out.teams[t].barriers.get_mut(label) {
+                    stats.longest_wait = stats.longest_wait.max(now - self.states[g].since);
                 }
             }
             if waiting.is_empty() || self.out.cut.is_some() || self.out.teams[t].done {
                 continue;
             }
             let name = &world.judged[t].team.sync_labels[label];
-            let since = |g: usize| self.wait_since[g].map_or(String::new(), |s| format!(" since t = {:.3} s", s as f64 * world.dt));
+            let since = |g: usize| format!(" since t = {:.3} s", self.states[g].since as f64 * world.dt);
             let waits: Vec<String> = waiting.iter().map(|&g| format!("{}{}", world.groups[g].name, since(g))).collect();
             let absent: Vec<usize> = parts.iter().copied().filter(|g| !waiting.contains(g)).collect();
             let where_: Vec<String> = absent
@@ -1398,8 +1395,7 @@ impl<'w> Run<'w> {
                 waits.join(", "),
                 if where_.is_empty() { "none".to_string() } else { where_.join(", ") }
             );
-            let culprits: Vec<usize> =
-                absent.iter().flat_map(|&g| world.groups[g].first..world.groups[g].first + world.groups[g].count).collect();
+            let culprits: Vec<usize> = absent.iter().flat_map(|&g| world.groups[g].robots()).collect();
             let f = self.snapshot(self.out.steps, culprits, detail);
             self.record(t, SimulationCheck::Barriers, f);
         }

@@ -175,18 +175,22 @@ impl TraceJudge {
     pub fn observe(&mut self, tf: &TeamFormulas, step: usize, state: Vec<GroupState>) -> Vec<(usize, Option<String>)> {
         let event = self.path.len();
         let mut violated = Vec::new();
+        // The team's letter is the same for every swarm conjunct.
+        let team_letter = tf.letter(&state, None);
         for (k, f) in tf.formulas.iter().enumerate() {
             let (Ok(monitor), Some(ms)) = (&f.monitor, self.monitors[k].as_mut()) else { continue };
             if self.outcomes[k] != FormulaOutcome::Open {
                 continue;
             }
-            monitor.step(ms, &tf.letter(&state, f.group));
+            match f.group {
+                None => monitor.step(ms, &team_letter),
+                Some(_) => monitor.step(ms, &tf.letter(&state, f.group)),
+            }
             match monitor.verdict(ms) {
                 Verdict3::Violated => {
                     self.outcomes[k] = FormulaOutcome::Violated { step, event };
                     violated.push(k);
                 }
-
                 Verdict3::Satisfied => self.outcomes[k] = FormulaOutcome::Satisfied { step, event },
                 Verdict3::Open => {}
             }
@@ -217,11 +221,20 @@ impl TraceJudge {
         let illegal = legality(&tf.team, num_regions, &self.path);
         if illegal.is_none() && self.path.len() <= MAX_WITNESS_EVENTS {
             let cycles = candidate_cycles(&self.path);
+            let word_of = |group: Option<usize>| -> Vec<BTreeSet<String>> { self.path.iter().map(|(_, s)| tf.letter(s, group)).collect() };
+            let mut team_word: Option<Vec<BTreeSet<String>>> = None;
             for (k, f) in tf.formulas.iter().enumerate() {
                 if self.outcomes[k] != FormulaOutcome::Open {
                     continue;
                 }
-                let word: Vec<BTreeSet<String>> = self.path.iter().map(|(_, s)| tf.letter(s, f.group)).collect();
+                let own;
+                let word = match f.group {
+                    None => team_word.get_or_insert_with(|| word_of(None)),
+                    Some(_) => {
+                        own = word_of(f.group);
+                        &own
+                    }
+                };
                 if let Some(&(i, j)) = cycles.iter().find(|&&(i, j)| holds_on_lasso(&f.formula, &word[..i], &word[i..j])) {
                     self.outcomes[k] = FormulaOutcome::Witnessed { from_step: self.path[i].0, to_step: self.path[j].0 };
                 }

@@ -152,7 +152,9 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
             let parts: Vec<&str> = world.participants[t][label].iter().map(|&g| world.groups[g].name.as_str()).collect();
             let mut robots = Vec::new();
             let mut obstacles = Vec::new();
-            for r in trace.rows.iter().filter(|r| r.step == step) {
+            // Rows come in step order.
+            let start = trace.rows.partition_point(|r| r.step < step);
+            for r in trace.rows[start..].iter().take_while(|r| r.step == step) {
                 match r.subject {
                     Subject::Robot(i) => robots.push((world.robots[i].group, r.position)),
                     Subject::Obstacle(_) => obstacles.push(r.position),

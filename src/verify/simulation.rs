@@ -132,7 +132,7 @@ pub fn team_obligations(
             min_distance: finite(min_distance),
             min_wall_distance: finite(min_wall),
             counterexample: None,
-            formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team_index, &placed_any, n) } else { Vec::new() },
+            formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team_index, &placed_any) } else { Vec::new() },
             barriers: if check == SimulationCheck::Barriers { barrier_tallies(world, team_index, &placed) } else { Vec::new() },
         };
         match check {
@@ -211,20 +211,17 @@ pub fn team_obligations(
         } else if n == 0 {
             status = Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no run could place its robots"));
         }
-        if check == SimulationCheck::Formulas && status != Status::Refuted {
-            if let Some(why) =
-                evidence.formulas.iter().find_map(|t| t.not_judged.as_ref().map(|w| format!("{} `{}`: {w}", t.name, t.formula)))
-            {
-                status = Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("not every formula could be judged: {why}")));
-            }
-        }
-        // A trace the composition does not accept cannot be judged as an execution, whatever it showed.
         if check == SimulationCheck::Formulas {
-            if let Some((run, why)) = placed_any.iter().find_map(|r| r.teams[team_index].illegal.as_ref().map(|w| (r.run, w))) {
+            let illegal = placed_any.iter().find_map(|r| r.teams[team_index].illegal.as_ref().map(|w| (r.run, w)));
+            let unjudged = evidence.formulas.iter().find_map(|t| t.not_judged.as_ref().map(|w| format!("{} `{}`: {w}", t.name, t.formula)));
+            if let Some((run, why)) = illegal {
+                // A trace the composition does not accept cannot be judged as an execution, whatever it showed.
                 status = Status::Inconclusive(StopReason::new(
                     StopKind::NotReproduced,
                     format!("the discrete trace of run {run} is not an execution of the composition ({why}): the simulation and the composition disagree"),
                 ));
+            } else if let Some(why) = unjudged.filter(|_| status != Status::Refuted) {
+                status = Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("not every formula could be judged: {why}")));
             }
         }
         obligations.push(
@@ -239,7 +236,7 @@ pub fn team_obligations(
 
 /// Per formula of the team: how many runs violated, satisfied, witnessed it
 /// or left it open (runs cut by a limit count only when they violated it).
-fn formula_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunResult], complete: usize) -> Vec<TraceFormulaTally> {
+fn formula_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunResult]) -> Vec<TraceFormulaTally> {
     use crate::simulation::FormulaOutcome as O;
     world.judged[team]
         .formulas
@@ -274,7 +271,6 @@ fn formula_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunRe
                     O::Open | O::NotJudged => t.open += 1,
                 }
             }
-            debug_assert!(t.violated + t.satisfied + t.witnessed + t.open >= complete as u64 || t.not_judged.is_some());
             t
         })
         .collect()
