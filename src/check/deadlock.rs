@@ -20,8 +20,8 @@
 //! (`check::symmetry`, "Formulas under weak fairness"), whose empty answer
 //! is exact: no starvation of that group.
 //!
-//! [`find_deadlock_unreduced`] is the full search, kept as the reference the
-//! differential tests compare with: full breadth-first reachability with a
+//! `find_deadlock_unreduced` (compiled for tests only) is the full search,
+//! kept as the reference the differential tests compare with: full breadth-first reachability with a
 //! shortest path, and when the whole reachable space is deadlock-free, the explored graph also
 //! gives the starved groups: a group can wait at its barrier forever while
 //! the others go on exactly when some reachable cycle keeps it waiting and is
@@ -67,7 +67,8 @@ pub fn find_deadlock(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome
     match find_deadlock_only(comp, budget) {
         DeadlockOutcome::Holds { states, transitions, .. } => {
             // Starvation per group; `None` as soon as one group's analysis fails.
-            let starved = (0..comp.num_groups()).map(|g| starvation(comp, g, budget)).collect::<Option<Vec<Option<Starved>>>>();
+            let classes = crate::check::symmetry::classes(comp);
+            let starved = (0..comp.num_groups()).map(|g| starvation(comp, &classes, g, budget)).collect::<Option<Vec<Option<Starved>>>>();
             DeadlockOutcome::Holds { states, transitions, starved: starved.map(|v| v.into_iter().flatten().collect()) }
         }
         other => other,
@@ -125,17 +126,15 @@ pub fn find_deadlock_only(comp: &Composition<'_>, budget: &Budget) -> DeadlockOu
 
 /// Whether group `g` can wait forever on a weakly fair run, with the
 /// witness; `None` when a limit stopped the search or the witness failed
-/// its re-check (an internal error).
-fn starvation(comp: &Composition<'_>, g: usize, budget: &Budget) -> Option<Option<Starved>> {
+/// its re-check (an internal error). `classes`: the composition's classes
+/// of interchangeable groups (`check::symmetry::classes`).
+fn starvation(comp: &Composition<'_>, classes: &[Vec<usize>], g: usize, budget: &Budget) -> Option<Option<Starved>> {
     use crate::check::couvreur::{couvreur, Emptiness};
     // The other groups' interchangeable ones, as orbit representatives: an
     // empty answer there is exact (`check::symmetry`), anything else is
     // decided without symmetry.
-    let others: Vec<Vec<usize>> = crate::check::symmetry::classes(comp)
-        .into_iter()
-        .map(|c| c.into_iter().filter(|&h| h != g).collect::<Vec<usize>>())
-        .filter(|c| c.len() >= 2)
-        .collect();
+    let others: Vec<Vec<usize>> =
+        classes.iter().map(|c| c.iter().copied().filter(|&h| h != g).collect::<Vec<usize>>()).filter(|c| c.len() >= 2).collect();
     if !others.is_empty() {
         let mut quotient = crate::check::product::Product::starvation(comp, g).ok()?.with_symmetry(&others);
         if couvreur(&mut quotient, budget).result == Emptiness::Empty {
@@ -185,7 +184,8 @@ fn starvation_cycle_holds(comp: &Composition<'_>, g: usize, prefix: &[(GlobalSta
 
 /// The unreduced search: breadth-first over the whole reachable
 /// composition for a deadlock (with a shortest path), then the starved
-/// groups from its SCCs.
+/// groups from its SCCs. Test-only: the differential tests' reference.
+#[cfg(test)]
 pub fn find_deadlock_unreduced(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
     let k = comp.num_groups();
     // Breadth-first numbering: the store's ids are the queue order.
@@ -291,6 +291,7 @@ fn path_to(comp: &Composition<'_>, store: &StateStore, parent: &[Option<(u32, Pa
 
 /// The SCCs of the subgraph of `succ` induced by the vertices `keep`
 /// accepts, by an iterative Tarjan search.
+#[cfg(test)]
 fn sccs_within(succ: &[Vec<(u32, u32)>], keep: &dyn Fn(u32) -> bool) -> Vec<Vec<u32>> {
     const NONE: u32 = u32::MAX;
     let n = succ.len();

@@ -465,8 +465,7 @@ impl<'c, 'a> Product<'c, 'a> {
                 (0..comp.num_codes(g) as u32)
                     .map(|code| {
                         !f.scope_groups.contains(&g)
-                            || (0..comp.code_steps(g, code))
-                                .all(|k| f.ap_of_code[g][code as usize] == f.ap_of_code[g][comp.code_after(g, code, k) as usize])
+                            || comp.local_moves(g, code).iter().all(|&d| f.ap_of_code[g][code as usize] == f.ap_of_code[g][d as usize])
                     })
                     .collect()
             })
@@ -585,11 +584,13 @@ impl<'c, 'a> Product<'c, 'a> {
         sc.cur.clear();
         sc.cur.extend_from_slice(self.table.comps.get(cid));
         let (fixed, table) = (&self.fixed, &mut self.table);
-        let ample = match &fixed.quiet {
-            Some(quiet) => ample_group(fixed, quiet, &mut sc, a as usize),
-            None => None,
-        };
-        let (canon, sort) = (&mut sc.canon, &mut sc.sort);
+        if !fixed.automaton_edges(&sc.cur, a as usize, &mut sc.edges) {
+            self.scratch = sc;
+            return 0;
+        }
+        let ample = fixed.quiet.as_ref().and_then(|quiet| ample_group(fixed, quiet, &sc.cur));
+        let disabled = fixed.disabled(&sc.cur);
+        let (canon, sort, edges) = (&mut sc.canon, &mut sc.sort, &sc.edges);
         let mut push = |t: &[u32], d: u32, marks: Marks| {
             if fixed.classes.is_empty() {
                 out.push((table.intern(t, d), marks));
@@ -600,18 +601,16 @@ impl<'c, 'a> Product<'c, 'a> {
                 out.push((table.intern(canon, d), fixed.merge(marks)));
             }
         };
-        match ample {
-            Some(g) => {
-                let disabled = fixed.disabled(&sc.cur);
-                let edges = &sc.edges;
-                fixed.comp.packed_group_successors(&sc.cur, g, &mut sc.buf, |step, t| {
-                    let fair = fixed.fairness(disabled, step);
-                    for &(d, m) in edges.iter() {
-                        push(t, d, m | fair);
-                    }
-                });
+        // The edges of every step: composition steps in their order, then automaton edges in theirs (as `expand`).
+        let each = |step: PackedStep, t: &[u32]| {
+            let fair = fixed.fairness(disabled, step);
+            for &(d, m) in edges.iter() {
+                push(t, d, m | fair);
             }
-            None => fixed.expand(&sc.cur, a as usize, &mut sc.buf, &mut sc.edges, |_, t, d, marks| push(t, d, marks)),
+        };
+        match ample {
+            Some(g) => fixed.comp.packed_group_successors(&sc.cur, g, &mut sc.buf, each),
+            None => fixed.comp.packed_successors(&sc.cur, &mut sc.buf, each),
         }
         self.scratch = sc;
         out.len() - before
@@ -633,21 +632,17 @@ impl<'c, 'a> Product<'c, 'a> {
     }
 }
 
-/// The group whose steps form an ample set of the state `sc.cur` (automaton
-/// state `a`), with `sc.edges` left holding the automaton edges enabled
-/// there; `None` when the state must be fully expanded. An ample set is
+/// The group whose steps form an ample set of the composition state `cur`
+/// (which has automaton edges); `None` when it must be fully expanded. An ample set is
 /// every step of one group that can step, while another can too, when every
 /// such step is invisible (`quiet`) and the group is away from home (the
 /// cycle proviso, see the module doc). Groups with fewer steps are
 /// preferred, then the lower index.
-fn ample_group(fixed: &Fixed<'_, '_>, quiet: &[Vec<bool>], sc: &mut Scratch, a: usize) -> Option<usize> {
+fn ample_group(fixed: &Fixed<'_, '_>, quiet: &[Vec<bool>], cur: &[u32]) -> Option<usize> {
     let comp = fixed.comp;
-    if !fixed.automaton_edges(&sc.cur, a, &mut sc.edges) {
-        return None;
-    }
     let mut enabled = 0;
     let mut best: Option<(u32, usize)> = None;
-    for (g, &code) in sc.cur.iter().enumerate() {
+    for (g, &code) in cur.iter().enumerate() {
         if comp.code_enabled(g, code) {
             enabled += 1;
             if quiet[g][code as usize] && !fixed.home[g][code as usize] {

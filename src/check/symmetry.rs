@@ -283,6 +283,10 @@ pub fn invariant_counterexample<S: AsRef<str>>(
             continue;
         }
         for g in 0..comp.num_groups() {
+            // A disabled group has no step to take (and generating every successor to find none is wasted).
+            if !comp.enabled(&s, g) {
+                continue;
+            }
             if let Some((step, next)) = comp.successors(&s).into_iter().find(|(st, _)| st.group() == Some(g)) {
                 trace.push((s, step));
                 s = next;

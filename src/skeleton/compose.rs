@@ -508,22 +508,6 @@ impl Composition<'_> {
         }
     }
 
-    /// The code group `g` has after its `k`-th step (in
-    /// [`Self::packed_group_successors`] order) from code `code`, barrier
-    /// releases aside: MOVING after a departure, AT (waiting if the state
-    /// has a label) after the arrival.
-    pub(crate) fn code_after(&self, g: usize, code: u32, k: u32) -> u32 {
-        let codec = &self.codecs[g];
-        if code >= 2 * codec.n {
-            match codec.decode[code as usize] {
-                GroupState::Moving { to, .. } => 2 * to + (codec.label[to as usize] != NO_LABEL) as u32,
-                GroupState::At { .. } => code,
-            }
-        } else {
-            codec.depart_code[(codec.edge_base[(code >> 1) as usize] + k) as usize]
-        }
-    }
-
     /// Group `g`'s local moves from code `code`, barrier releases included:
     /// AT free to MOVING along each successor, MOVING to AT its target
     /// (waiting if the target has a label, or already released), AT waiting
