@@ -168,14 +168,13 @@ struct Fixed<'c, 'a> {
     ap_of_code: Vec<Vec<u64>>,
     /// Per automaton state: its edges as (label, target, masked marks).
     aut_edges: Vec<Vec<(Cube, u32, Marks)>>,
-    /// With the partial-order reduction: per group and code, whether every
-    /// step of the group from that code is invisible (leaves the
-    /// propositions the automaton reads unchanged, whatever the other
-    /// groups do). `None`: every state is fully expanded.
-    quiet: Option<Vec<Vec<bool>>>,
-    /// With the partial-order reduction: per group and code, whether it is
-    /// a home code (`Composition::home_codes`).
-    home: Vec<Vec<bool>>,
+    /// With the partial-order reduction: per group and code, whether the
+    /// group's steps from that code may form an ample set: every one of
+    /// them is invisible (leaves the propositions the automaton reads
+    /// unchanged, whatever the other groups do) and the code is not a home
+    /// code (`Composition::home_codes`, the cycle proviso). `None`: every
+    /// state is fully expanded.
+    ample_ok: Option<Vec<Vec<bool>>>,
     /// With the symmetry reduction: the classes of interchangeable groups
     /// (`check::symmetry::classes`), each with the fairness marks of its
     /// members and the one mark that stands for them all.
@@ -394,7 +393,7 @@ impl<'c, 'a> Product<'c, 'a> {
         let waits = |code: u32| matches!(comp.code_state(g, code), GroupState::At { waiting: true, .. });
         let ap_of_code =
             (0..comp.num_groups()).map(|h| (0..comp.num_codes(h) as u32).map(|c| (h == g && waits(c)) as u64).collect()).collect();
-        let mut product = Self::assemble(comp, &tgba, Scope::Group(g), g..g + 1, vec![0; comp.num_regions()], ap_of_code);
+        let product = Self::assemble(comp, &tgba, Scope::Group(g), g..g + 1, vec![0; comp.num_regions()], ap_of_code);
         let labels_of_g: Vec<usize> = (0..comp.group(g).lts.states.len()).filter_map(|q| comp.global_label(g, q)).collect();
         let quiet: Vec<Vec<bool>> = (0..comp.num_groups())
             .map(|h| {
@@ -409,9 +408,7 @@ impl<'c, 'a> Product<'c, 'a> {
                     .collect()
             })
             .collect();
-        product.fixed.home = homes(comp, &quiet);
-        product.fixed.quiet = Some(quiet);
-        Ok(product)
+        Ok(product.reduced_by(quiet))
     }
 
     fn assemble(
@@ -445,8 +442,7 @@ impl<'c, 'a> Product<'c, 'a> {
                 ap_of_region,
                 ap_of_code,
                 aut_edges,
-                quiet: None,
-                home: Vec::new(),
+                ample_ok: None,
                 classes: Vec::new(),
             },
             table,
@@ -457,7 +453,7 @@ impl<'c, 'a> Product<'c, 'a> {
     /// The same product, explored with the partial-order reduction (see the
     /// module doc): only sound for a stutter-invariant property, such as
     /// any formula without X. Call before the first state is generated.
-    pub fn with_partial_order(mut self) -> Self {
+    pub fn with_partial_order(self) -> Self {
         let f = &self.fixed;
         let comp = f.comp;
         let quiet: Vec<Vec<bool>> = (0..comp.num_groups())
@@ -470,8 +466,15 @@ impl<'c, 'a> Product<'c, 'a> {
                     .collect()
             })
             .collect();
-        self.fixed.home = homes(comp, &quiet);
-        self.fixed.quiet = Some(quiet);
+        self.reduced_by(quiet)
+    }
+
+    /// The partial-order reduction with `quiet` (per group and code: every
+    /// step from it is invisible) and the home codes it implies.
+    fn reduced_by(mut self, quiet: Vec<Vec<bool>>) -> Self {
+        let home = homes(self.fixed.comp, &quiet);
+        let ample_ok = quiet.iter().zip(&home).map(|(q, h)| q.iter().zip(h).map(|(&q, &h)| q && !h).collect()).collect();
+        self.fixed.ample_ok = Some(ample_ok);
         self
     }
 
@@ -588,7 +591,7 @@ impl<'c, 'a> Product<'c, 'a> {
             self.scratch = sc;
             return 0;
         }
-        let ample = fixed.quiet.as_ref().and_then(|quiet| ample_group(fixed, quiet, &sc.cur));
+        let ample = fixed.ample_ok.as_ref().and_then(|ok| ample_group(fixed.comp, ok, &sc.cur));
         let disabled = fixed.disabled(&sc.cur);
         let (canon, sort, edges) = (&mut sc.canon, &mut sc.sort, &sc.edges);
         let mut push = |t: &[u32], d: u32, marks: Marks| {
@@ -635,17 +638,16 @@ impl<'c, 'a> Product<'c, 'a> {
 /// The group whose steps form an ample set of the composition state `cur`
 /// (which has automaton edges); `None` when it must be fully expanded. An ample set is
 /// every step of one group that can step, while another can too, when every
-/// such step is invisible (`quiet`) and the group is away from home (the
+/// such step is invisible and the group is away from home (`ample_ok`; the
 /// cycle proviso, see the module doc). Groups with fewer steps are
 /// preferred, then the lower index.
-fn ample_group(fixed: &Fixed<'_, '_>, quiet: &[Vec<bool>], cur: &[u32]) -> Option<usize> {
-    let comp = fixed.comp;
+fn ample_group(comp: &Composition<'_>, ample_ok: &[Vec<bool>], cur: &[u32]) -> Option<usize> {
     let mut enabled = 0;
     let mut best: Option<(u32, usize)> = None;
     for (g, &code) in cur.iter().enumerate() {
         if comp.code_enabled(g, code) {
             enabled += 1;
-            if quiet[g][code as usize] && !fixed.home[g][code as usize] {
+            if ample_ok[g][code as usize] {
                 let key = (comp.code_steps(g, code), g);
                 if best.is_none_or(|b| key < b) {
                     best = Some(key);

@@ -124,27 +124,20 @@ impl Ctx<'_> {
         }
         // Interchangeable groups: the product over orbit representatives
         // answers "holds"; anything else goes to the product without symmetry.
-        let reduced = if robot {
-            None
-        } else {
-            Composition::from_teams(teams, self.regions.len())
-                .ok()
-                .and_then(|comp| symmetry::formula_holds(&comp, &self.regions, f, self.budget).map(|r| (r, symmetry::classes(&comp), comp)))
-        };
+        let comp = if robot { None } else { Composition::from_teams(teams, self.regions.len()).ok() };
+        let reduced = comp.as_ref().and_then(|comp| symmetry::formula_holds(comp, &self.regions, f, self.budget));
         // A violated invariant of interchangeable groups: the counterexample
         // found over representatives and re-expanded, if it replays.
-        let expanded = if robot || reduced.is_some() {
-            None
-        } else {
-            Composition::from_teams(teams, self.regions.len()).ok().and_then(|comp| {
-                let found = symmetry::invariant_counterexample(&comp, &self.regions, f, self.budget, 100_000)?;
-                crate::check::replay::replay(teams, &self.regions, &found.0, f, Scope::Team).ok()?;
-                Some((found, symmetry::classes(&comp), comp))
-            })
-        };
-        let outcome = if let Some(((states, transitions), _, _)) = &reduced {
+        let expanded = comp.as_ref().filter(|_| reduced.is_none()).and_then(|comp| {
+            let found = symmetry::invariant_counterexample(comp, &self.regions, f, self.budget, 100_000)?;
+            crate::check::replay::replay(teams, &self.regions, &found.0, f, Scope::Team).ok()?;
+            Some(found)
+        });
+        // The interchangeable groups, when either answer used them.
+        let symmetric = comp.as_ref().filter(|_| reduced.is_some() || expanded.is_some()).map(|c| class_names(c, &symmetry::classes(c)));
+        let outcome = if let Some((states, transitions)) = &reduced {
             Outcome::Holds { states: *states, transitions: *transitions }
-        } else if let Some(((lasso, states, transitions), _, _)) = &expanded {
+        } else if let Some((lasso, states, transitions)) = &expanded {
             Outcome::Violated { lasso: lasso.clone(), scope: Scope::Team, states: *states, transitions: *transitions }
         } else if robot {
             check_robot_formula(teams, self.regions.len(), &self.regions, f, self.budget)
@@ -152,20 +145,12 @@ impl Ctx<'_> {
             check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.budget)
         };
         let mut method = match (&reduced, &expanded) {
-            (None, Some((_, classes, comp))) => {
-                let mut m = Method::new(
-                    "breadth-first search over the orbit representatives of the asynchronous composition (symmetry reduction) for a state violating the invariant, the path re-expanded to concrete groups and closed by a round-robin (weakly fair) schedule, then replayed",
-                );
-                m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
-                m
-            }
-            (Some((_, classes, comp)), _) => {
-                let mut m = Method::new(
-                    "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the orbit representatives of the asynchronous composition (symmetry reduction, one fairness set per class of interchangeable groups), partial-order reduction, Couvreur's SCC-based fair emptiness check",
-                );
-                m.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(comp, classes)));
-                m
-            }
+            (None, Some(_)) => Method::new(
+                "breadth-first search over the orbit representatives of the asynchronous composition (symmetry reduction) for a state violating the invariant, the path re-expanded to concrete groups and closed by a round-robin (weakly fair) schedule, then replayed",
+            ),
+            (Some(_), _) => Method::new(
+                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the orbit representatives of the asynchronous composition (symmetry reduction, one fairness set per class of interchangeable groups), partial-order reduction, Couvreur's SCC-based fair emptiness check",
+            ),
             _ if Reduction::PartialOrder.applies(f) => Method::new(
                 "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, static cycle proviso), Couvreur's SCC-based fair emptiness check",
             ),
@@ -173,6 +158,9 @@ impl Ctx<'_> {
                 "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check (full product: the formula uses X)",
             ),
         };
+        if let Some(names) = symmetric {
+            method.assumptions.push(format!("interchangeable groups (identical controllers): {names}"));
+        }
         method.states = Some(outcome.states() as u64);
         method.transitions = Some(outcome.transitions() as u64);
         method.assumptions.push(FAIRNESS.into());
