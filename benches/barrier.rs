@@ -53,7 +53,7 @@ fn campaign_throughput(plan: &swarmcheck::plan::Plan, team: usize) -> f64 {
         max_bound: 1.0,
         max_nominal_bound: 1.0,
     };
-    let cs = campaign::CampaignSettings { samples: 20_000, ..campaign_settings(team, model.mode, &s) };
+    let cs = campaign::CampaignSettings { samples: 20_000, ..campaign_settings(team, model.compiled.mode, &s) };
     let t0 = Instant::now();
     let r = campaign::run(&model, roadmap.as_ref(), &cs, &swarmcheck::limits::Budget::states(1));
     let secs = t0.elapsed().as_secs_f64();

@@ -502,7 +502,7 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
                         "{}/{} at {:.2} s: {}",
                         report.world.team_names[t],
                         check.name(),
-                        f.step as f64 * report.world.dt,
+                        f.step as f64 * report.world.compiled.dt,
                         f.detail
                     ));
                 }
@@ -514,7 +514,7 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
             "run {}: {} steps ({:.1} s), closest approach {}, {}",
             r.run,
             r.steps,
-            r.steps as f64 * report.world.dt,
+            r.steps as f64 * report.world.compiled.dt,
             if min.is_finite() { format!("{min:.4} m") } else { "none".into() },
             if failed.is_empty() { "no failure".to_string() } else { failed.join("; ") }
         );

@@ -17,7 +17,8 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, PropertyStatus, Solver, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, PROPERTIES};
+use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
 use crate::limits::{Budget, Limit};
@@ -64,18 +65,18 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
             })
             .collect(),
     };
-    let ds = model.params.safety_distance;
-    let mut obstacles = Vec::with_capacity(model.obstacle_speeds.len());
-    for area in &model.obstacle_areas {
-        obstacles.push(sample_in(area, rng)?);
+    let ds = model.compiled.params.safety_distance;
+    let mut obstacles = Vec::with_capacity(model.compiled.obstacles.len());
+    for o in &model.compiled.obstacles {
+        obstacles.push(sample_in(&o.area, rng)?);
     }
     let mut robots: Vec<crate::geom::Vec2> = Vec::with_capacity(model.robots());
     for i in 0..model.robots() {
-        let frame = model.frame(occupancy[model.group_of[i]]);
+        let frame = model.compiled.frame(occupancy[model.group_of[i]]);
         let mut placed = None;
         for _ in 0..max_attempts {
             let p = sample_in(&frame.area, rng)?;
-            if model.admissible(p, &frame) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
+            if model.compiled.admissible(p, &frame) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
                 placed = Some(p);
                 break;
             }

@@ -1,11 +1,11 @@
 //! One team's barrier controller checked on one configuration: the model of
 //! what the plan lets a team's robots be doing (which group moves along which
 //! transition, where the other groups are), the placement rules of a
-//! configuration, and [`evaluate`], which solves the controller's QP on it and
-//! checks the five properties of section 3.3 of
+//! configuration, and [`evaluate`], which runs the deployed controller
+//! (`controller`) on it and checks the five properties of section 3.3 of
 //! docs/reference.md for one control period `dt`.
 //!
-//! Frames. A group is AT a region `r` or MOVING between `r1` and `r2`; its
+//! Frames (`controller::Frame`). A group is AT a region `r` or MOVING between `r1` and `r2`; its
 //! frame is the pair `(from, to)` (equal when AT). A robot of that group is
 //! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
 //! region-invariance virtual walls on the edges of every other region
@@ -45,21 +45,15 @@
 // `!(x <= y)` is deliberate: NaN never passes a check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use std::collections::BTreeMap;
-
-use super::clarabel_qp::{solve_centralized, solve_clarabel};
-use super::constraints::{
-    centralized_problem, decentralized_rows_unpruned, environment_rows, max_relative_violation, nominal_input, prune, speed_box_rows,
-    BarrierParams, Environment, ObstacleState, RowKind, REL_TOL,
-};
-use super::decomposed_qp::{block_roots, solve_by_blocks, BlockOutcome};
+use super::constraints::{max_relative_violation, nominal_input, prune, speed_box_rows, BarrierParams, RowKind, REL_TOL};
+use super::controller::{CompiledPlan, Decision, Detail, Rows, Situation, Solver};
+use super::decomposed_qp::block_roots;
 use super::depth::chebyshev_depth;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::worst_obstacle_distance;
-use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{ControllerMode, Disc, DynamicObstacle, Plan, SpeedNorm};
-use crate::workspace::{goals, Obstacles};
+use crate::geom::{Segment, Vec2};
+use crate::plan::{ControllerMode, Plan};
 
 /// The five sampled properties, in certificate order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -94,17 +88,6 @@ impl Property {
     }
 }
 
-/// A group's placement frame: region pair, goal, virtual walls, forbidden regions.
-#[derive(Clone, Debug)]
-pub struct Frame {
-    pub from: usize,
-    pub to: usize,
-    pub area: Vec<Polygon>,
-    pub goal: Vec2,
-    pub virtual_walls: Vec<Segment>,
-    pub forbidden: Vec<Polygon>,
-}
-
 /// A transition of one group that the campaign samples, with the occupancies
 /// of the whole team (one `(from, to)` region pair per group) it can happen in.
 #[derive(Clone, Debug)]
@@ -116,41 +99,15 @@ pub struct Move {
     pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
 }
 
-/// Which solver computes the inputs.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Solver {
-    /// The plan's controller as the campaign runs it: exact 2-variable QPs
-    /// (decentralized) or clarabel's 2N QP (centralized).
-    Primary,
-    /// The independent re-check: clarabel on every decentralized 2-variable QP;
-    /// for the centralized mode clarabel again, with the residuals and the
-    /// certificates recomputed from the rounded configuration.
-    Recheck,
-}
-
-/// Everything about one team that a configuration is checked against.
+/// Everything about one team that a configuration is checked against: the
+/// compiled plan the controller reads, and the team's robots, groups and the
+/// moves the campaign samples.
 #[derive(Clone, Debug)]
 pub struct TeamModel {
-    pub plan_name: String,
+    pub compiled: CompiledPlan,
     pub team: String,
-    pub mode: ControllerMode,
-    pub params: BarrierParams,
+    /// The team's speed bound `alpha`.
     pub alpha: f64,
-    pub dt: f64,
-    pub boundary: Polygon,
-    pub region_names: Vec<String>,
-    pub regions: Vec<Polygon>,
-    pub goals: Vec<Vec2>,
-    /// Static wall segments: the boundary's edges and the walls.
-    pub walls: Vec<Segment>,
-    pub discs: Vec<Disc>,
-    pub obstacle_names: Vec<String>,
-    pub obstacle_speeds: Vec<(f64, SpeedNorm)>,
-    /// Per obstacle, where it may be: its stated regions' polygons, or the
-    /// boundary when the plan states none.
-    pub obstacle_areas: Vec<Vec<Polygon>>,
-    /// Per obstacle, its area as a method's assumption reads it.
-    pub obstacle_area_texts: Vec<String>,
     pub group_names: Vec<String>,
     pub robot_names: Vec<String>,
     /// `group_of[robot]`.
@@ -165,7 +122,6 @@ pub struct TeamModel {
     pub unreachable_moves: usize,
     /// Whether the occupancies came from the temporal check.
     pub reachable_given: bool,
-    frames: BTreeMap<(usize, usize), Frame>,
 }
 
 /// A configuration: the move being made, the team's occupancy, positions.
@@ -240,8 +196,6 @@ impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
     pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
         let team = plan.teams.get(team_index)?;
-        let obstacles = Obstacles::of(plan);
-        let regions: Vec<Polygon> = plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect();
         let mut robot_names = Vec::new();
         let mut group_of = Vec::new();
         for (g, grp) in team.groups.iter().enumerate() {
@@ -281,23 +235,10 @@ impl TeamModel {
                 }
             }
         }
-        let mut model = TeamModel {
-            plan_name: plan.name.clone(),
+        Some(TeamModel {
+            compiled: CompiledPlan::new(plan),
             team: team.name.clone(),
-            mode: plan.controller.mode,
-            params: BarrierParams::from_plan(&plan.robots, &plan.controller),
             alpha: team.max_speed,
-            dt: plan.controller.dt,
-            boundary: plan.workspace.boundary.clone(),
-            region_names: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
-            regions,
-            goals: goals(plan),
-            walls: obstacles.segments,
-            discs: plan.workspace.discs.clone(),
-            obstacle_names: plan.dynamic_obstacles.iter().map(|o| o.name.clone()).collect(),
-            obstacle_speeds: plan.dynamic_obstacles.iter().map(|o| (o.max_speed, o.speed_norm)).collect(),
-            obstacle_areas: plan.dynamic_obstacles.iter().map(|o| obstacle_area(plan, o)).collect(),
-            obstacle_area_texts: plan.dynamic_obstacles.iter().map(|o| plan.obstacle_area_text(o)).collect(),
             group_names: team.groups.iter().map(|g| g.name.clone()).collect(),
             robot_names,
             group_of,
@@ -307,50 +248,7 @@ impl TeamModel {
             moves,
             unreachable_moves,
             reachable_given: reachable.is_some(),
-            frames: BTreeMap::new(),
-        };
-        let mut pairs: Vec<(usize, usize)> = Vec::new();
-        for m in &model.moves {
-            let s = &model.state_regions[m.group];
-            pairs.push((s[m.from_state], s[m.to_state]));
-            if let Some(occ) = &m.occupancies {
-                pairs.extend(occ.iter().flatten().copied());
-            }
-        }
-        for rs in &model.group_regions {
-            pairs.extend(rs.iter().map(|&r| (r, r)));
-        }
-        pairs.sort_unstable();
-        pairs.dedup();
-        for p in pairs {
-            let f = model.make_frame(p.0, p.1);
-            model.frames.insert(p, f);
-        }
-        Some(model)
-    }
-
-    fn make_frame(&self, from: usize, to: usize) -> Frame {
-        let mut area = vec![self.regions[from].clone()];
-        if to != from {
-            area.push(self.regions[to].clone());
-        }
-        let others: Vec<usize> = (0..self.regions.len()).filter(|&r| r != from && r != to).collect();
-        Frame {
-            from,
-            to,
-            area,
-            goal: self.goals[to],
-            virtual_walls: others.iter().flat_map(|&r| self.regions[r].edges()).collect(),
-            forbidden: others.iter().map(|&r| self.regions[r].clone()).collect(),
-        }
-    }
-
-    /// The frame of a region pair (built on demand when not cached).
-    pub fn frame(&self, pair: (usize, usize)) -> std::borrow::Cow<'_, Frame> {
-        match self.frames.get(&pair) {
-            Some(f) => std::borrow::Cow::Borrowed(f),
-            None => std::borrow::Cow::Owned(self.make_frame(pair.0, pair.1)),
-        }
+        })
     }
 
     /// The region pair of the moving group of `move_index`.
@@ -364,37 +262,24 @@ impl TeamModel {
         self.robot_names.len()
     }
 
-    /// `min h` of a robot at `p` against walls, discs and the frame's virtual walls.
-    pub fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
-        let ds = self.params.safety_distance;
-        let w = self.walls.iter().chain(&frame.virtual_walls).map(|s| s.distance_to_point(p) - ds);
-        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius - ds);
-        w.chain(d).fold(f64::INFINITY, f64::min)
-    }
-
-    /// Whether a robot of a group in `frame` may stand at `p` (pairwise distances aside).
-    pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
-        frame.area.iter().any(|a| a.contains(p)) && self.static_clearance(p, frame) >= 0.0
-    }
-
     /// Whether the configuration obeys every placement rule (see the module comment).
     pub fn valid(&self, c: &Config) -> bool {
-        let ds = self.params.safety_distance;
+        let ds = self.compiled.params.safety_distance;
         if c.robots.len() != self.robots()
-            || c.obstacles.len() != self.obstacle_speeds.len()
+            || c.obstacles.len() != self.compiled.obstacles.len()
             || c.occupancy.len() != self.group_names.len()
             || c.move_index >= self.moves.len()
         {
             return false;
         }
         let all_finite = c.robots.iter().chain(&c.obstacles).all(|p| p.x.is_finite() && p.y.is_finite());
-        let obstacle_inside = c.obstacles.iter().zip(&self.obstacle_areas).all(|(o, area)| area.iter().any(|a| a.contains(*o)));
+        let obstacle_inside = c.obstacles.iter().zip(&self.compiled.obstacles).all(|(&o, info)| info.inside(o));
         if !all_finite || !obstacle_inside {
             return false;
         }
         for (i, &p) in c.robots.iter().enumerate() {
-            let frame = self.frame(c.occupancy[self.group_of[i]]);
-            if !self.admissible(p, &frame) {
+            let frame = self.compiled.frame(c.occupancy[self.group_of[i]]);
+            if !self.compiled.admissible(p, &frame) {
                 return false;
             }
             if c.robots[i + 1..].iter().chain(&c.obstacles).any(|q| (p - q).norm() < ds) {
@@ -402,22 +287,6 @@ impl TeamModel {
             }
         }
         true
-    }
-
-    fn obstacle_states(&self, c: &Config) -> Vec<ObstacleState> {
-        self.obstacle_speeds
-            .iter()
-            .zip(&c.obstacles)
-            .map(|(&(max_speed, speed_norm), &position)| ObstacleState { position, max_speed, speed_norm })
-            .collect()
-    }
-}
-
-/// Where an obstacle may be: the polygons of its stated regions, or the boundary.
-pub fn obstacle_area(plan: &Plan, o: &DynamicObstacle) -> Vec<Polygon> {
-    match &o.regions {
-        Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].polygon.clone()).collect(),
-        None => vec![plan.workspace.boundary.clone()],
     }
 }
 
@@ -429,35 +298,41 @@ pub const STOPPED_FRACTION: f64 = 1e-3;
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let scene = Scene::new(model, c);
     let mut checks = [PropertyCheck::new(); 5];
-    for (i, rows) in scene.pruned.iter().enumerate() {
-        checks[0].observe(chebyshev_depth(rows, scene.alpha), i);
+    for (i, rows) in scene.rows.active.iter().enumerate() {
+        checks[0].observe(chebyshev_depth(rows, model.alpha), i);
     }
-    let solved = match model.mode {
-        ControllerMode::Decentralized => scene.solve_decentralized(solver, &mut checks),
-        ControllerMode::Centralized => scene.solve_centralized(solver, &mut checks),
-    };
-    let Solved { inputs, feasible, nominal_checked, certificates, joint_certificate } = solved;
-    if !feasible {
+    let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
+    let certificates = decision.certificates();
+    if !certificates.is_empty() || decision.joint_certificate.is_some() {
+        checks[0].status = PropertyStatus::Fails;
+    } else if !decision.solved() {
+        mark_undecided(&mut checks);
+    }
+    if !decision.solved() {
         for ch in &mut checks[1..] {
             *ch = PropertyCheck::not_checked();
         }
-        mark_undecided(&mut checks);
         return Evaluation {
             checks,
-            inputs,
+            inputs: decision.inputs,
             nominal: scene.nominal,
             certificates,
-            joint_certificate,
+            joint_certificate: decision.joint_certificate,
             stopped: Vec::new(),
             wall_blocked: Vec::new(),
         };
     }
+    let nominal_checked = match model.compiled.mode {
+        ControllerMode::Decentralized => scene.recheck_decentralized(&decision, solver, &mut checks),
+        ControllerMode::Centralized => scene.recheck_centralized(&decision, &mut checks),
+    };
     if !nominal_checked {
         checks[4] = PropertyCheck::not_checked();
     }
+    let inputs = decision.inputs;
     scene.one_step(&inputs, &mut checks);
     let (stopped, wall_blocked) = scene.deadlock_preconditions(&inputs);
-    Evaluation { checks, inputs, nominal: scene.nominal, certificates, joint_certificate, stopped, wall_blocked }
+    Evaluation { checks, inputs, nominal: scene.nominal, certificates, joint_certificate: None, stopped, wall_blocked }
 }
 
 /// `feasible` is undecided unless something already decided it.
@@ -467,99 +342,52 @@ fn mark_undecided(checks: &mut [PropertyCheck; 5]) {
     }
 }
 
-/// A configuration made ready for the controller: the obstacles' states, each
-/// robot's frame (virtual walls, goal), nominal input and rows.
+/// A configuration made ready for the controller: every robot's frame pair,
+/// speed bound and nominal input, and the rows the controller builds from
+/// them (kept unpruned too, for the re-check against every row).
 struct Scene<'a> {
     model: &'a TeamModel,
     c: &'a Config,
     n: usize,
-    alpha: f64,
     alphas: Vec<f64>,
-    states: Vec<ObstacleState>,
-    frames: Vec<std::borrow::Cow<'a, Frame>>,
+    pairs: Vec<(usize, usize)>,
     nominal: Vec<Vec2>,
-    /// Every robot's unpruned rows (decentralized: with its neighbours; centralized: its own).
-    all_rows: Vec<Vec<super::constraints::Row>>,
-    pruned: Vec<Vec<super::constraints::Row>>,
-}
-
-/// The controller's answer: the inputs (zero for a robot whose QP has no
-/// solution), whether every QP had one, whether the nominal input was safe
-/// somewhere (so `nominal-kept` was checked), and the infeasibility
-/// certificates found on the way.
-struct Solved {
-    inputs: Vec<Vec2>,
-    feasible: bool,
-    nominal_checked: bool,
-    certificates: Vec<(usize, FarkasCertificate)>,
-    joint_certificate: Option<JointFarkas>,
+    rows: Rows<'a>,
 }
 
 impl<'a> Scene<'a> {
     fn new(model: &'a TeamModel, c: &'a Config) -> Scene<'a> {
-        let p = &model.params;
-        let alpha = model.alpha;
+        let cp = &model.compiled;
         let n = c.robots.len();
-        let states = model.obstacle_states(c);
-        let alphas = vec![alpha; n];
-        let frames: Vec<std::borrow::Cow<'_, Frame>> = (0..n).map(|i| model.frame(c.occupancy[model.group_of[i]])).collect();
-        let nominal: Vec<Vec2> = (0..n).map(|i| nominal_input(c.robots[i], frames[i].goal, p.nominal_gain, alpha)).collect();
-        let env = Environment { obstacles: &states, walls: &model.walls, discs: &model.discs };
-        let all_rows: Vec<Vec<super::constraints::Row>> = (0..n)
-            .map(|i| match model.mode {
-                ControllerMode::Decentralized => decentralized_rows_unpruned(i, &c.robots, &alphas, &env, &frames[i].virtual_walls, p),
-                // The centralized controller sees everything; pair rows are joint (6).
-                ControllerMode::Centralized => environment_rows(c.robots[i], &env, &frames[i].virtual_walls, p, false),
-            })
-            .collect();
-        let pruned = all_rows.iter().map(|r| prune(r.clone(), alpha)).collect();
-        Scene { model, c, n, alpha, alphas, states, frames, nominal, all_rows, pruned }
+        let alphas = vec![model.alpha; n];
+        let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.group_of[i]]).collect();
+        let nominal: Vec<Vec2> =
+            (0..n).map(|i| nominal_input(c.robots[i], cp.goals[pairs[i].1], cp.params.nominal_gain, model.alpha)).collect();
+        let s = Situation { positions: &c.robots, alphas: &alphas, nominal: &nominal, frames: &pairs, obstacles: &c.obstacles };
+        let rows = cp.rows(&s, Detail::WithUnpruned);
+        Scene { model, c, n, alphas, pairs, nominal, rows }
     }
 
-    /// Each robot's 2-variable QP: the primary solver is the exact one; the
-    /// re-check solver is clarabel, with infeasibility only ever proved by an
-    /// exact certificate. Observes `feasible`, `rows-hold`, `nominal-kept`.
-    fn solve_decentralized(&self, solver: Solver, checks: &mut [PropertyCheck; 5]) -> Solved {
-        let (alpha, n) = (self.alpha, self.n);
-        let mut certificates = Vec::new();
-        let mut inputs = vec![Vec2::zeros(); n];
+    fn situation(&self) -> Situation<'_> {
+        Situation {
+            positions: &self.c.robots,
+            alphas: &self.alphas,
+            nominal: &self.nominal,
+            frames: &self.pairs,
+            obstacles: &self.c.obstacles,
+        }
+    }
+
+    /// `rows-hold` (every unpruned row and the box, recomputed) and
+    /// `nominal-kept` of the decentralized QPs; whether some robot's nominal
+    /// input was safe (so `nominal-kept` was checked).
+    fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; 5]) -> bool {
+        let alpha = self.model.alpha;
         let mut nominal_checked = false;
-        let mut feasible = true;
-        for i in 0..n {
-            let mut all = self.all_rows[i].clone();
+        for i in 0..self.n {
+            let (u, nominal) = (decision.inputs[i], self.nominal[i]);
+            let mut all = self.rows.unpruned[i].clone();
             all.extend_from_slice(&speed_box_rows(alpha));
-            let (rows, nominal) = (&self.pruned[i], self.nominal[i]);
-            let u = match solver {
-                Solver::Primary => match solve_exact(rows, alpha, nominal) {
-                    Ok(ExactOutcome::Optimal { u, .. }) => Some(u),
-                    Ok(ExactOutcome::Infeasible { certificate }) => {
-                        checks[0].status = PropertyStatus::Fails;
-                        certificates.push((i, certificate));
-                        None
-                    }
-                    _ => {
-                        mark_undecided(checks);
-                        None
-                    }
-                },
-                Solver::Recheck => match solve_clarabel(rows, alpha, nominal) {
-                    Ok(o) if o.accepted() => Some(o.u),
-                    _ => {
-                        match solve_exact(rows, alpha, nominal) {
-                            Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => {
-                                checks[0].status = PropertyStatus::Fails;
-                                certificates.push((i, certificate));
-                            }
-                            _ => mark_undecided(checks),
-                        }
-                        None
-                    }
-                },
-            };
-            let Some(u) = u else {
-                feasible = false;
-                continue;
-            };
             let v = max_relative_violation(&all, u);
             checks[1].observe(-v, i);
             let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
@@ -575,58 +403,17 @@ impl<'a> Scene<'a> {
                     checks[4].status = PropertyStatus::Fails;
                 }
             }
-            inputs[i] = u;
         }
-        Solved { inputs, feasible, nominal_checked, certificates, joint_certificate: None }
+        nominal_checked
     }
 
-    /// The joint 2N-variable QP (6): block-wise (primary) or clarabel on the
-    /// whole (re-check, and when the blocks fail), every input re-checked
-    /// against every unpruned row. Infeasibility is shown by some robot's own
-    /// rows (exact 2-variable certificate) or by a verified certificate over
-    /// all rows and boxes (`joint_farkas`).
-    fn solve_centralized(&self, solver: Solver, checks: &mut [PropertyCheck; 5]) -> Solved {
-        let (c, p, alpha, n) = (self.c, &self.model.params, self.alpha, self.n);
-        let env = Environment { obstacles: &self.states, walls: &self.model.walls, discs: &self.model.discs };
-        let segs: Vec<&[Segment]> = self.frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
-        let problem = centralized_problem(&c.robots, &self.alphas, &self.nominal, &env, &segs, p);
-        // Block-wise first (primary); the undivided problem with clarabel when
-        // that fails and always for the re-check. Its multipliers are the
-        // candidate joint certificate when it claims infeasibility.
-        let blocks = match solver {
-            Solver::Primary => match solve_by_blocks(&problem) {
-                BlockOutcome::Solved { u } => Some(u),
-                _ => None,
-            },
-            Solver::Recheck => None,
-        };
-        let (outcome, whole) = match blocks {
-            Some(u) => (Some(u), None),
-            None => match solve_centralized(&problem) {
-                Ok(o) if o.accepted() => (Some(o.u), None),
-                Ok(o) => (None, Some(o)),
-                Err(_) => (None, None),
-            },
-        };
-        let Some(inputs) = outcome else {
-            // Proof of infeasibility: some robot's own rows (a subset of the
-            // joint rows), else a certificate over all rows.
-            let mut certificates = Vec::new();
-            for (i, rows) in self.pruned.iter().enumerate() {
-                if let Ok(ExactOutcome::Infeasible { certificate }) = solve_exact(rows, alpha, self.nominal[i]) {
-                    certificates.push((i, certificate));
-                }
-            }
-            let joint_certificate = match (&whole, certificates.is_empty()) {
-                (Some(o), true) if o.status.claims_infeasible() => JointFarkas::from_dual(&problem, &o.dual).filter(JointFarkas::verifies),
-                _ => None,
-            };
-            let proved = !certificates.is_empty() || joint_certificate.is_some();
-            checks[0].status = if proved { PropertyStatus::Fails } else { PropertyStatus::Undecided };
-            return Solved { inputs: vec![Vec2::zeros(); n], feasible: false, nominal_checked: false, certificates, joint_certificate };
-        };
-        // Re-check against every unpruned row: pairs (6) for all pairs, own rows, boxes.
-        let full = full_centralized_rows(c, &self.all_rows, p);
+    /// `rows-hold` of the joint QP (6) against every unpruned row: pairs for
+    /// all pairs, own rows, boxes; `nominal-kept` per group of coupled robots
+    /// (see `kept_groups`). Whether some robot's nominal input was checked.
+    fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; 5]) -> bool {
+        let (c, p, alpha, n) = (self.c, &self.model.compiled.params, self.model.alpha, self.n);
+        let inputs = &decision.inputs;
+        let full = full_centralized_rows(c, &self.rows.unpruned, p);
         for i in 0..n {
             let mut v: f64 = max_relative_violation(&speed_box_rows(alpha), inputs[i]);
             for r in full.iter().filter(|r| r.0 == i) {
@@ -639,8 +426,8 @@ impl<'a> Scene<'a> {
                 checks[1].status = PropertyStatus::Fails;
             }
         }
-        // nominal-kept, per group of coupled robots (see `kept_groups`).
-        let kept = kept_groups(&problem, &full, &self.nominal);
+        let Some(problem) = &self.rows.joint else { return false };
+        let kept = kept_groups(problem, &full, &self.nominal);
         for i in (0..n).filter(|&i| kept[i]) {
             let dev = (inputs[i] - self.nominal[i]).norm();
             checks[4].observe(-dev, i);
@@ -648,32 +435,32 @@ impl<'a> Scene<'a> {
                 checks[4].status = PropertyStatus::Fails;
             }
         }
-        Solved { inputs, feasible: true, nominal_checked: kept.contains(&true), certificates: Vec::new(), joint_certificate: None }
+        kept.contains(&true)
     }
 
     /// One control period with `inputs`: `step-safe` (robots, the worst
     /// obstacle motion, walls, discs) and `region-invariant` (virtual walls,
     /// forbidden regions).
     fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; 5]) {
-        let (model, c) = (self.model, self.c);
-        let ds = model.params.safety_distance;
-        let next: Vec<Vec2> = c.robots.iter().zip(inputs).map(|(p, u)| p + u * model.dt).collect();
+        let (cp, c) = (&self.model.compiled, self.c);
+        let ds = cp.params.safety_distance;
+        let next: Vec<Vec2> = c.robots.iter().zip(inputs).map(|(p, u)| p + u * cp.dt).collect();
         for (i, &q) in next.iter().enumerate() {
             for (j, &r) in next.iter().enumerate() {
                 if j != i {
                     checks[2].observe((q - r).norm() - ds, i);
                 }
             }
-            for (o, st) in c.obstacles.iter().zip(&self.states) {
-                checks[2].observe(worst_obstacle_distance(q, *o, st.max_speed, st.speed_norm, model.dt) - ds, i);
+            for st in &self.rows.obstacles {
+                checks[2].observe(worst_obstacle_distance(q, st.position, st.max_speed, st.speed_norm, cp.dt) - ds, i);
             }
-            for w in &model.walls {
+            for w in &cp.walls {
                 checks[2].observe(w.distance_to_point(q) - ds, i);
             }
-            for d in &model.discs {
+            for d in &cp.discs {
                 checks[2].observe((q - d.center).norm() - d.radius - ds, i);
             }
-            let f = &self.frames[i];
+            let f = &self.rows.frames[i];
             let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
             for poly in &f.forbidden {
                 if poly.contains_strictly(q) {
@@ -693,20 +480,20 @@ impl<'a> Scene<'a> {
     /// whose static rows alone stop them with a wall or disc on the straight
     /// way to the goal (`wall_blocked`, the one-robot deadlock of section 3.4).
     fn deadlock_preconditions(&self, inputs: &[Vec2]) -> (Vec<usize>, Vec<usize>) {
-        let (model, c, alpha) = (self.model, self.c, self.alpha);
-        let ds = model.params.safety_distance;
+        let (cp, c, alpha) = (&self.model.compiled, self.c, self.model.alpha);
+        let ds = cp.params.safety_distance;
         let mut stopped = Vec::new();
         let mut wall_blocked = Vec::new();
         for i in 0..self.n {
-            let goal = self.frames[i].goal;
+            let goal = self.rows.frames[i].goal;
             let seg = Segment::new(c.robots[i], goal);
             let crosses =
-                model.walls.iter().any(|w| w.intersects(&seg)) || model.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
+                cp.walls.iter().any(|w| w.intersects(&seg)) || cp.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
             // One robot, static obstacles only (section 3.4): the QP with the
             // wall, disc and region-boundary rows alone stops the robot too.
             let tiny = STOPPED_FRACTION * alpha;
             let held = crosses && {
-                let statics: Vec<_> = self.all_rows[i]
+                let statics: Vec<_> = self.rows.unpruned[i]
                     .iter()
                     .filter(|r| matches!(r.kind, RowKind::Wall { .. } | RowKind::Disc { .. } | RowKind::RegionBoundary { .. }))
                     .copied()

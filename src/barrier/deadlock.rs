@@ -47,8 +47,8 @@ pub struct ClearanceFault {
 
 /// Distance from a segment to the nearest wall segment or disc surface.
 pub fn static_segment_clearance(model: &TeamModel, s: &Segment) -> f64 {
-    let w = model.walls.iter().map(|w| w.distance_to_segment(s));
-    let d = model.discs.iter().map(|d| s.distance_to_point(d.center) - d.radius);
+    let w = model.compiled.walls.iter().map(|w| w.distance_to_segment(s));
+    let d = model.compiled.discs.iter().map(|d| s.distance_to_point(d.center) - d.radius);
     w.chain(d).fold(f64::INFINITY, f64::min)
 }
 
@@ -75,8 +75,8 @@ impl RoadmapModel {
     }
 
     fn usable(&self, model: &TeamModel, pair: (usize, usize), s: &Segment) -> bool {
-        let polys = [&model.regions[pair.0], &model.regions[pair.1]];
-        union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.params.safety_distance
+        let polys = [&model.compiled.regions[pair.0], &model.compiled.regions[pair.1]];
+        union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.compiled.params.safety_distance
     }
 
     fn pair_graph(&self, model: &TeamModel, pair: (usize, usize)) -> PairGraph {
@@ -103,7 +103,7 @@ impl RoadmapModel {
                 parent[ra] = rb;
             }
         }
-        let goal = model.goals[pair.1];
+        let goal = model.compiled.goals[pair.1];
         let goal_sees: Vec<usize> = (0..n).filter(|&k| self.usable(model, pair, &Segment::new(goal, self.nodes[k].1))).collect();
         let good_roots: Vec<usize> = goal_sees.iter().map(|&k| find(&mut parent, k)).collect();
         let good = (0..n).map(|k| good_roots.contains(&find(&mut parent, k))).collect();
@@ -129,7 +129,7 @@ impl RoadmapModel {
 
     /// Nodes and edges closer than `D_s` to a static obstacle.
     pub fn clearance_faults(&self, model: &TeamModel) -> Vec<ClearanceFault> {
-        let ds = model.params.safety_distance;
+        let ds = model.compiled.params.safety_distance;
         let mut out = Vec::new();
         for (name, p) in &self.nodes {
             let c = static_segment_clearance(model, &Segment::new(*p, *p));

@@ -1,7 +1,10 @@
 //! Safety barrier certificates (section 3.3 of the reference): the constraint
 //! rows, an exact 2-variable QP solver with Farkas certificates, clarabel
 //! wrappers for the 2-variable and the centralized QP, the Clopper-Pearson
-//! bound (`clopper_pearson`) and sampling helpers (`sampling`); for a plan's team: the
+//! bound (`clopper_pearson`) and sampling helpers (`sampling`); the deployed
+//! controller in one place (`controller`: the compiled plan, frames, rows,
+//! the solve's outcome as data, the fallback), which the configurations and
+//! the closed-loop simulation both call; for a plan's team: the
 //! configuration model and its evaluation (`configuration`), the seeded
 //! campaign (`campaign`), the worst-case search (`worst_case`), the roadmap's
 //! deadlock mitigation (`deadlock`) and the feasibility margin (`depth`).
@@ -14,6 +17,7 @@ pub mod clarabel_qp;
 pub mod clopper_pearson;
 pub mod configuration;
 pub mod constraints;
+pub mod controller;
 pub mod deadlock;
 pub mod decomposed_qp;
 pub mod depth;

@@ -33,7 +33,8 @@
 //! the top bit set, and rayon results are collected in input order.
 
 use super::campaign::{place, rng_for};
-use super::configuration::{evaluate, Config, PropertyStatus, Solver, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, PROPERTIES};
+use super::controller::Solver;
 use crate::geom::{Segment, Vec2};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -83,12 +84,12 @@ fn unit(v: Vec2) -> Option<Vec2> {
 /// The structured cases built from one base configuration.
 pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config)> {
     // A hair above h = 0, so that rounding for the certificate (9 digits) keeps the case valid.
-    let ds = model.params.safety_distance * (1.0 + 1e-6);
+    let ds = model.compiled.params.safety_distance * (1.0 + 1e-6);
     let g = model.moves[base.move_index].group;
     let Some(focus) = model.group_of.iter().position(|&x| x == g) else {
         return Vec::new();
     };
-    let frame = model.frame(base.occupancy[g]);
+    let frame = model.compiled.frame(base.occupancy[g]);
     let p0 = base.robots[focus];
     let mut out: Vec<(String, Config)> = Vec::new();
     let with_robot = |p: Vec2| {
@@ -96,7 +97,7 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
         c.robots[focus] = p;
         c
     };
-    let segs: Vec<Segment> = model.walls.iter().chain(&frame.virtual_walls).copied().collect();
+    let segs: Vec<Segment> = model.compiled.walls.iter().chain(&frame.virtual_walls).copied().collect();
     let mut by_dist: Vec<(f64, usize)> = segs.iter().enumerate().map(|(k, s)| (s.distance_to_point(p0), k)).collect();
     by_dist.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let mut pins: Vec<(Vec2, Vec2)> = Vec::new();
@@ -107,7 +108,7 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
         }
     }
     // Foot of the perpendicular from the goal onto each wall (point Q).
-    for s in &model.walls {
+    for s in &model.compiled.walls {
         let c = s.closest_point(frame.goal);
         let d = s.b - s.a;
         let t = (c - s.a).dot(&d) / d.norm_squared().max(1e-300);
@@ -124,7 +125,7 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
             }
         }
     }
-    let m = model.obstacle_speeds.len();
+    let m = model.compiled.obstacles.len();
     for (p, n) in &pins {
         out.push(("wall-pin".into(), with_robot(*p)));
         if m > 0 {

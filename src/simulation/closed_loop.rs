@@ -1,9 +1,10 @@
 //! One randomized closed-loop execution of a plan: every group of every team
 //! follows its symbolic controller (LTS) while its robots drive with the
 //! nominal controller of section 3.2 of docs/reference.md,
-//! filtered by the plan's safety-barrier QP (section 3.3: decentralized (7)-(9)
-//! per robot with the exact 2-variable solver, or the centralized QP (6) solved
-//! by independent blocks and re-checked), integrated by explicit Euler
+//! filtered by the plan's safety-barrier QP as `barrier::controller` builds
+//! and solves it (section 3.3: decentralized (7)-(9) per robot with the exact
+//! 2-variable solver, or the centralized QP (6) solved by independent blocks,
+//! undivided with clarabel when that fails, and re-checked), integrated by explicit Euler
 //! `p += u dt` with the plan's `dt`. Execution semantics are those of
 //! docs/plan-format.md (asynchronous groups, sync barriers on arrival).
 //!
@@ -69,23 +70,17 @@
 // `!(x <= y)` is deliberate: NaN never passes a check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-use std::collections::BTreeMap;
-
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::judge::{FormulaOutcome, TeamFormulas, TraceJudge};
 use super::route::{RouteMap, Scenery};
 use super::trace::{Subject, Trace, TraceRow};
-use crate::barrier::configuration::obstacle_area;
-use crate::barrier::constraints::{centralized_problem, decentralized_rows, nominal_input, BarrierParams, Environment, ObstacleState};
-use crate::barrier::decomposed_qp::{solve_by_blocks, BlockOutcome};
-use crate::barrier::exact_qp::{solve_exact, ExactOutcome};
-use crate::barrier::fallback;
-use crate::geom::{Polygon, Segment, Vec2};
+use crate::barrier::constraints::nominal_input;
+use crate::barrier::controller::{CompiledPlan, Detail, ObstacleInfo, QpOutcome, Situation, Solver};
+use crate::geom::{Polygon, Vec2};
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Disc, Fallback, Lts, ObstacleMotion, Plan, SpeedNorm};
-use crate::workspace::{goals, Obstacles};
+use crate::plan::{ControllerMode, Lts, ObstacleMotion, Plan, SpeedNorm};
 
 /// Distance tolerance of the geometric checks (m).
 pub const TOL: f64 = 1e-6;
@@ -252,19 +247,11 @@ impl GroupInfo {
     }
 }
 
-/// Everything a run needs, built once from the plan.
+/// Everything a run needs, built once from the plan: the compiled plan the
+/// barrier controller reads, and the teams, groups and robots the run drives.
 #[derive(Clone, Debug)]
 pub struct World {
-    pub mode: ControllerMode,
-    pub params: BarrierParams,
-    pub dt: f64,
-    pub boundary: Polygon,
-    pub regions: Vec<Polygon>,
-    pub goals: Vec<Vec2>,
-    pub walls: Vec<Segment>,
-    pub discs: Vec<Disc>,
-    pub obstacles: Vec<ObstacleInfo>,
-    pub fallback: Fallback,
+    pub compiled: CompiledPlan,
     /// The plan's roadmap for the replanning of section 3.4, when it has one.
     pub routes: Option<RouteMap>,
     /// Injected faults (none unless `with_faults` adds them).
@@ -283,27 +270,6 @@ pub struct World {
     pub judged: Vec<TeamFormulas>,
     /// Per team: the index of its first group.
     pub first_group: Vec<usize>,
-    /// Virtual walls of a region pair: the edges of every other region.
-    frames: BTreeMap<(usize, usize), Vec<Segment>>,
-}
-
-/// A dynamic obstacle as the simulation moves it.
-#[derive(Clone, Debug)]
-pub struct ObstacleInfo {
-    pub name: String,
-    /// How its area reads in an obligation's method ("inside the boundary").
-    pub area_text: String,
-    pub max_speed: f64,
-    pub norm: SpeedNorm,
-    /// Where it may be: its stated regions' polygons, or the boundary.
-    pub area: Vec<Polygon>,
-    pub motion: ObstacleMotion,
-}
-
-impl ObstacleInfo {
-    fn inside(&self, p: Vec2) -> bool {
-        self.area.iter().any(|a| a.contains(p))
-    }
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -328,8 +294,8 @@ pub fn arrival_radius(ds: f64, n: usize) -> f64 {
 
 impl World {
     pub fn new(plan: &Plan) -> World {
-        let regions: Vec<Polygon> = plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect();
-        let goals = goals(plan);
+        let compiled = CompiledPlan::new(plan);
+        let goals = &compiled.goals;
         let mut robots = Vec::new();
         let mut groups = Vec::new();
         let mut participants = Vec::new();
@@ -387,49 +353,12 @@ impl World {
             .iter()
             .map(|t| if dt > 0.0 && dt.is_finite() { ((STALL_FACTOR * t / dt).ceil() as usize).max(1) } else { 1 })
             .collect();
-        let mut frames = BTreeMap::new();
-        let mut pair = |a: usize, b: usize| {
-            frames.entry((a, b)).or_insert_with(|| {
-                (0..regions.len()).filter(|&r| r != a && r != b).flat_map(|r| regions[r].edges()).collect::<Vec<Segment>>()
-            });
-        };
-        for g in &groups {
-            for (q, succ) in g.lts.succ.iter().enumerate() {
-                let r = g.lts.states[q].region;
-                pair(r, r);
-                for &q2 in succ {
-                    pair(r, g.lts.states[q2].region);
-                    pair(g.lts.states[q2].region, r);
-                }
-            }
-        }
-        let walls = Obstacles::of(plan).segments;
         let routes = plan.roadmap.as_ref().map(|rm| {
-            let scenery = Scenery { regions: &regions, walls: &walls, discs: &plan.workspace.discs };
-            RouteMap::new(rm, &scenery, &goals, plan.robots.safety_distance, &frames)
+            let scenery = Scenery { regions: &compiled.regions, walls: &compiled.walls, discs: &compiled.discs };
+            RouteMap::new(rm, &scenery, goals, compiled.params.safety_distance, compiled.frames())
         });
         World {
-            mode: plan.controller.mode,
-            params: BarrierParams::from_plan(&plan.robots, &plan.controller),
-            dt,
-            boundary: plan.workspace.boundary.clone(),
-            regions,
-            goals,
-            walls,
-            discs: plan.workspace.discs.clone(),
-            obstacles: plan
-                .dynamic_obstacles
-                .iter()
-                .map(|o| ObstacleInfo {
-                    name: o.name.clone(),
-                    area_text: plan.obstacle_area_text(o),
-                    max_speed: o.max_speed,
-                    norm: o.speed_norm,
-                    area: obstacle_area(plan, o),
-                    motion: o.motion.clone(),
-                })
-                .collect(),
-            fallback: plan.controller.fallback,
+            compiled,
             routes,
             faults: Vec::new(),
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
@@ -440,7 +369,6 @@ impl World {
             stall_steps,
             judged: (0..plan.teams.len()).map(|t| TeamFormulas::new(plan, t)).collect(),
             first_group,
-            frames,
         }
     }
 
@@ -461,16 +389,8 @@ impl World {
     }
 
     fn scenery(&self) -> Scenery<'_> {
-        Scenery { regions: &self.regions, walls: &self.walls, discs: &self.discs }
-    }
-
-    fn frame(&self, from: usize, to: usize) -> std::borrow::Cow<'_, [Segment]> {
-        match self.frames.get(&(from, to)) {
-            Some(v) => std::borrow::Cow::Borrowed(v.as_slice()),
-            None => std::borrow::Cow::Owned(
-                (0..self.regions.len()).filter(|&r| r != from && r != to).flat_map(|r| self.regions[r].edges()).collect(),
-            ),
-        }
+        let cp = &self.compiled;
+        Scenery { regions: &cp.regions, walls: &cp.walls, discs: &cp.discs }
     }
 
     /// The region pair `(from, to)` of a group's phase.
@@ -482,24 +402,18 @@ impl World {
         }
     }
 
-    /// Distance from `p` to the nearest wall segment or disc surface.
-    pub fn wall_distance(&self, p: Vec2) -> f64 {
-        let w = self.walls.iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min);
-        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
-        w.min(d)
-    }
-
     /// Whether a robot of a group in `phase` at `p` is where region invariance allows.
     pub fn region_ok(&self, group: usize, phase: Phase, p: Vec2) -> bool {
         let (a, b) = self.phase_regions(group, phase);
-        self.regions[a].contains(p) || self.regions[b].contains(p)
+        self.compiled.regions[a].contains(p) || self.compiled.regions[b].contains(p)
     }
 
     /// Inside `region` and `>= D_s` from the virtual walls of a group AT it
     /// (the boundaries of every other region), so its barrier rows start satisfied.
     fn settled(&self, region: usize, p: Vec2) -> bool {
-        let ds = self.params.safety_distance;
-        self.regions[region].contains(p) && self.frame(region, region).iter().all(|s| s.distance_to_point(p) >= ds)
+        let cp = &self.compiled;
+        let ds = cp.params.safety_distance;
+        cp.regions[region].contains(p) && cp.frame((region, region)).virtual_walls.iter().all(|s| s.distance_to_point(p) >= ds)
     }
 }
 
@@ -639,7 +553,7 @@ fn release(world: &World, states: &mut [GroupState], team: usize, label: usize, 
 
 /// Group `g` arrives at `state` at step `now`; the barrier round the arrival completed, if any.
 fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, now: usize, rng: &mut ChaCha8Rng) -> Option<Completed> {
-    let dwell_max = (1.0 / world.dt).ceil().clamp(0.0, 1e6) as usize;
+    let dwell_max = (1.0 / world.compiled.dt).ceil().clamp(0.0, 1e6) as usize;
     states[g].phase = Phase::At { state };
     states[g].dwell = rng.gen_range(0..=dwell_max);
     let label = world.groups[g].lts.states[state].sync?;
@@ -730,9 +644,10 @@ fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, mut trace: Op
 /// pairwise and from walls, discs and virtual walls at least D_s; `None`
 /// when some robot cannot be placed.
 fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
-    let ds = world.params.safety_distance;
+    let ds = world.compiled.params.safety_distance;
     let mut pos: Vec<Vec2> = Vec::with_capacity(world.robots.len());
     let path_starts: Vec<Vec2> = world
+        .compiled
         .obstacles
         .iter()
         .filter_map(|o| match &o.motion {
@@ -742,11 +657,12 @@ fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
         .collect();
     for g in &world.groups {
         let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
-        let walls = world.frame(r, r);
+        let frame = world.compiled.frame((r, r));
+        let walls = &frame.virtual_walls;
         for _ in 0..g.count {
-            let placed = (0..PLACEMENT_ATTEMPTS).map(|_| sample_in(&world.regions[r], rng)).find(|&p| {
-                world.regions[r].contains(p)
-                    && world.wall_distance(p) >= ds
+            let placed = (0..PLACEMENT_ATTEMPTS).map(|_| sample_in(&world.compiled.regions[r], rng)).find(|&p| {
+                world.compiled.regions[r].contains(p)
+                    && world.compiled.wall_distance(p) >= ds
                     && walls.iter().all(|s| s.distance_to_point(p) >= ds)
                     && pos.iter().all(|q| (p - q).norm() >= ds)
                     && path_starts.iter().all(|q| (p - q).norm() >= 2.0 * ds)
@@ -792,9 +708,9 @@ impl<'w> Run<'w> {
     /// Places the obstacles (away from the robots), starts every group at its
     /// initial state (an initial dotted state counts as an arrival).
     fn start(world: &'w World, mut rng: ChaCha8Rng, pos: Vec<Vec2>, out: RunResult) -> Run<'w> {
-        let ds = world.params.safety_distance;
+        let ds = world.compiled.params.safety_distance;
         let mut obstacles: Vec<Obstacle> = Vec::new();
-        for o in &world.obstacles {
+        for o in &world.compiled.obstacles {
             if let ObstacleMotion::Path(points) = &o.motion {
                 obstacles.push(Obstacle { p: points[0], heading: 0.0, waypoint: 1 % points.len() });
                 continue;
@@ -852,7 +768,7 @@ impl<'w> Run<'w> {
             replan_at: vec![0; n],
             offsets,
             now: 0,
-            deadlock_steps: ((DEADLOCK_SECONDS / world.dt).ceil() as usize).max(10),
+            deadlock_steps: ((DEADLOCK_SECONDS / world.compiled.dt).ceil() as usize).max(10),
             stopped_for: vec![0; teams],
             last_transition: vec![(0, 0); teams],
             progress_failed: vec![false; teams],
@@ -909,7 +825,7 @@ impl<'w> Run<'w> {
                 f.name,
                 f.text,
                 self.judges[team].path().len() - 1,
-                step as f64 * world.dt
+                step as f64 * world.compiled.dt
             );
             let culprits = group.map(|g| world.groups[g].robots().collect()).unwrap_or_default();
             let mut failure = self.snapshot(step, culprits, detail);
@@ -992,11 +908,12 @@ impl<'w> Run<'w> {
     /// (`route`; a failed plan is tried again after 1 s).
     fn target(&mut self, i: usize, step: usize, frame: (usize, usize, usize)) -> Vec2 {
         let world = self.world;
-        let goal = world.goals[frame.2];
+        let goal = world.compiled.goals[frame.2];
         let Some(routes) = &world.routes else { return goal };
         let pair = (frame.0, frame.1);
         let scenery = world.scenery();
-        let vw = world.frame(pair.0, pair.1);
+        let frame = world.compiled.frame(pair);
+        let vw = frame.virtual_walls.as_slice();
         let p = self.pos[i];
         if self.route_frame[i] != Some(pair) {
             self.route[i].clear();
@@ -1004,15 +921,15 @@ impl<'w> Run<'w> {
             self.replan_at[i] = 0;
         }
         if self.route[i].is_empty() && step >= self.replan_at[i] && scenery.blocked(pair, p, goal) {
-            match routes.plan(&scenery, pair, &vw, p, goal) {
+            match routes.plan(&scenery, pair, vw, p, goal) {
                 Some(w) => self.route[i] = w,
-                None => self.replan_at[i] = step + ((1.0 / world.dt).ceil() as usize).max(1),
+                None => self.replan_at[i] = step + ((1.0 / world.compiled.dt).ceil() as usize).max(1),
             }
         }
-        let ds = world.params.safety_distance;
+        let ds = world.compiled.params.safety_distance;
         while let Some(&w) = self.route[i].first() {
             let next = self.route[i].get(1).copied().unwrap_or(goal);
-            if (p - w).norm() <= 0.5 * ds || routes.sees(&scenery, pair, &vw, p, next) {
+            if (p - w).norm() <= 0.5 * ds || routes.sees(&scenery, pair, vw, p, next) {
                 self.route[i].remove(0);
             } else {
                 break;
@@ -1026,12 +943,12 @@ impl<'w> Run<'w> {
     /// from its goal turns its nominal input to the right.
     fn nominal_inputs(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
-        let ds = world.params.safety_distance;
+        let ds = world.compiled.params.safety_distance;
         for (i, r) in world.robots.iter().enumerate() {
             let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
-            let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.params.nominal_gain, alpha) * f;
+            let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.compiled.params.nominal_gain, alpha) * f;
             let far = (self.pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
             if step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
@@ -1042,69 +959,46 @@ impl<'w> Run<'w> {
         }
     }
 
-    /// The barrier QPs of the plan's mode give the inputs; a QP without a
-    /// solution gives the plan's fallback input and a `qp-feasible` failure.
+    /// The barrier controller (`barrier::controller`) gives the inputs. A QP
+    /// without an accepted solution gives the plan's fallback input and a
+    /// `qp-feasible` failure: certain when a certificate proves the QP
+    /// infeasible, a doubt otherwise.
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
-        let n = world.robots.len();
+        let cp = &world.compiled;
         let seen = measured(&self.pos, &self.offsets);
-        let obstacle_states: Vec<ObstacleState> = self
-            .obstacles
-            .iter()
-            .zip(&world.obstacles)
-            .map(|(o, info)| ObstacleState { position: o.p, max_speed: info.max_speed, speed_norm: info.norm })
-            .collect();
-        let env = Environment { obstacles: &obstacle_states, walls: &world.walls, discs: &world.discs };
-        // (robot, what happened, whether it is only a numerical doubt)
-        let mut qp_failed: Vec<(usize, String, bool)> = Vec::new();
-        match world.mode {
-            ControllerMode::Decentralized => {
-                for i in 0..n {
-                    let vw = world.frame(frames[i].0, frames[i].1);
-                    let rows = decentralized_rows(i, &seen, &self.alphas, &env, &vw, &world.params);
-                    self.out.qp_solves += 1;
-                    let failed = match solve_exact(&rows, self.alphas[i], self.nominal[i]) {
-                        Ok(ExactOutcome::Optimal { u, .. }) => {
-                            self.u[i] = u;
-                            None
-                        }
-                        Ok(ExactOutcome::Infeasible { .. }) => Some(("infeasible (Farkas certificate)".to_string(), false)),
-                        Ok(ExactOutcome::Inconclusive { .. }) => {
-                            Some(("the exact solve was inconclusive (no infeasibility certificate)".to_string(), true))
-                        }
-                        Err(e) => Some((format!("bad QP input: {e:?}"), true)),
-                    };
-                    if let Some((why, doubt)) = failed {
-                        self.u[i] = fallback::own_input(world.fallback, &rows, self.alphas[i]);
-                        qp_failed.push((i, why, doubt));
-                    }
-                }
-            }
-            ControllerMode::Centralized => {
-                let vws: Vec<std::borrow::Cow<'_, [Segment]>> = frames.iter().map(|&(a, b, _)| world.frame(a, b)).collect();
-                let segs: Vec<&[Segment]> = vws.iter().map(|c| c.as_ref()).collect();
-                let problem = centralized_problem(&seen, &self.alphas, &self.nominal, &env, &segs, &world.params);
-                self.out.qp_solves += 1;
-                match solve_by_blocks(&problem) {
-                    BlockOutcome::Solved { u: v } if v.len() == n => self.u = v,
-                    other => {
-                        match other {
-                            BlockOutcome::Infeasible { robot, .. } => {
-                                qp_failed.push((robot, "infeasible (Farkas certificate of the robot's own rows)".into(), false))
-                            }
-                            _ => qp_failed.extend((0..n).map(|i| {
-                                (
-                                    i,
-                                    "the solver failed or its result failed the residual re-check (no infeasibility certificate)".into(),
-                                    true,
-                                )
-                            })),
-                        }
-                        self.u = fallback::joint_inputs(world.fallback, &problem);
-                    }
-                }
-            }
+        let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        let pairs: Vec<(usize, usize)> = frames.iter().map(|&(a, b, _)| (a, b)).collect();
+        let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
+        let rows = cp.rows(&s, Detail::Active);
+        let decision = cp.decide(&s, &rows, Solver::Primary);
+        self.out.qp_solves += match cp.mode {
+            ControllerMode::Decentralized => world.robots.len(),
+            ControllerMode::Centralized => 1,
+        };
+        if decision.solved() {
+            self.u = decision.inputs;
+            return;
         }
+        self.u = cp.applied_inputs(&s, &rows, &decision);
+        let own = match cp.mode {
+            ControllerMode::Decentralized => "infeasible (Farkas certificate)",
+            ControllerMode::Centralized => "infeasible (Farkas certificate of the robot's own rows)",
+        };
+        // (robot, what happened, whether it is only a numerical doubt)
+        let qp_failed: Vec<(usize, String, bool)> = decision
+            .outcomes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| match o {
+                QpOutcome::Solved | QpOutcome::Unsolved => None,
+                QpOutcome::Infeasible(_) => Some((i, own.to_string(), false)),
+                QpOutcome::JointlyInfeasible => {
+                    Some((i, "infeasible jointly (Farkas certificate over every row of the joint QP)".into(), false))
+                }
+                QpOutcome::Doubt(why) => Some((i, why.clone(), true)),
+            })
+            .collect();
         for (i, why, doubt) in qp_failed {
             let team = world.robots[i].team;
             let mut f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.robots[i].name, step - 1));
@@ -1117,7 +1011,7 @@ impl<'w> Run<'w> {
     /// motion, never yielding to a robot and never leaving its area.
     fn euler_step(&mut self) {
         let world = self.world;
-        let t = self.now as f64 * world.dt;
+        let t = self.now as f64 * world.compiled.dt;
         for (i, (p, u)) in self.pos.iter_mut().zip(&self.u).enumerate() {
             let mut applied = *u;
             for f in &world.faults {
@@ -1127,11 +1021,11 @@ impl<'w> Run<'w> {
                     _ => {}
                 }
             }
-            *p += applied * world.dt;
+            *p += applied * world.compiled.dt;
         }
         self.now += 1;
-        for (o, info) in self.obstacles.iter_mut().zip(&world.obstacles) {
-            let (beta, norm, dt) = (info.max_speed, info.norm, world.dt);
+        for (o, info) in self.obstacles.iter_mut().zip(&world.compiled.obstacles) {
+            let (beta, norm, dt) = (info.max_speed, info.norm, world.compiled.dt);
             match &info.motion {
                 ObstacleMotion::Pursue => {
                     let nearest = self.pos.iter().min_by(|a, b| (*a - o.p).norm().total_cmp(&(*b - o.p).norm()));
@@ -1172,21 +1066,22 @@ impl<'w> Run<'w> {
     /// earlier, for their velocity).
     fn trace_rows(&self, step: usize, before: &[Vec2], trace: &mut Trace) {
         let world = self.world;
-        let ds = world.params.safety_distance;
-        let region = |p: Vec2| world.regions.iter().position(|r| r.contains(p));
+        let ds = world.compiled.params.safety_distance;
+        let region = |p: Vec2| world.compiled.regions.iter().position(|r| r.contains(p));
         let frames = self.frames();
         for (i, &p) in self.pos.iter().enumerate() {
-            let vw = world.frame(frames[i].0, frames[i].1);
+            let frame = world.compiled.frame((frames[i].0, frames[i].1));
+            let vw = &frame.virtual_walls;
             let others = self.pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| (p - q).norm());
             let obstacles = self.obstacles.iter().map(|o| (p - o.p).norm());
             let virtual_walls = vw.iter().map(|s| s.distance_to_point(p));
-            let d = others.chain(obstacles).chain(virtual_walls).fold(world.wall_distance(p), f64::min);
+            let d = others.chain(obstacles).chain(virtual_walls).fold(world.compiled.wall_distance(p), f64::min);
             let input = if step == 0 { Vec2::zeros() } else { self.u[i] };
             trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds });
         }
         for (j, o) in self.obstacles.iter().enumerate() {
             let d = self.pos.iter().map(|q| (o.p - q).norm()).fold(f64::INFINITY, f64::min);
-            let v = before.get(j).map_or(Vec2::zeros(), |b| (o.p - b) / world.dt);
+            let v = before.get(j).map_or(Vec2::zeros(), |b| (o.p - b) / world.compiled.dt);
             trace.rows.push(TraceRow { step, subject: Subject::Obstacle(j), position: o.p, input: v, region: region(o.p), h_min: d - ds });
         }
     }
@@ -1195,7 +1090,7 @@ impl<'w> Run<'w> {
     /// discs, region invariance.
     fn check_state(&mut self, step: usize) {
         let world = self.world;
-        let ds = world.params.safety_distance;
+        let ds = world.compiled.params.safety_distance;
         let n = world.robots.len();
         for i in 0..n {
             let team = world.robots[i].team;
@@ -1217,8 +1112,10 @@ impl<'w> Run<'w> {
                 let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
                 if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
-                    let what =
-                        format!("robot {} and dynamic obstacle {} at distance {d:.6} < D_s", world.robots[i].name, world.obstacles[k].name);
+                    let what = format!(
+                        "robot {} and dynamic obstacle {} at distance {d:.6} < D_s",
+                        world.robots[i].name, world.compiled.obstacles[k].name
+                    );
                     worst = Some((d, what, vec![i]));
                 }
             }
@@ -1226,7 +1123,7 @@ impl<'w> Run<'w> {
                 let f = self.snapshot(step, culprits, detail);
                 self.record(team, SimulationCheck::CollisionFree, f);
             }
-            let w = world.wall_distance(self.pos[i]);
+            let w = world.compiled.wall_distance(self.pos[i]);
             self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
             if !(w >= ds - TOL) {
                 let f =
@@ -1248,12 +1145,12 @@ impl<'w> Run<'w> {
     /// region and near the goal or nearly stopped.
     fn arrivals(&mut self) {
         let world = self.world;
-        let ds = world.params.safety_distance;
+        let ds = world.compiled.params.safety_distance;
         for g in 0..world.groups.len() {
             if let Phase::Moving { to, .. } = self.states[g].phase {
                 let info = &world.groups[g];
                 let region = info.lts.states[to].region;
-                let goal = world.goals[region];
+                let goal = world.compiled.goals[region];
                 let radius = arrival_radius(ds, info.count);
                 let all = info.robots().all(|i| {
                     world.settled(region, self.pos[i])
@@ -1315,7 +1212,7 @@ impl<'w> Run<'w> {
             } else if since >= world.stall_steps[t] {
                 Some(format!(
                     "stall at step {step}: no group of the team completed a transition for {:.1} s ({STALL_FACTOR} times its longest transition estimate), {} of its transitions done",
-                    since as f64 * world.dt,
+                    since as f64 * world.compiled.dt,
                     tr.transitions
                 ))
             } else {
@@ -1349,7 +1246,7 @@ impl<'w> Run<'w> {
         }
         let judges = std::mem::take(&mut self.judges);
         for (t, judge) in judges.into_iter().enumerate() {
-            let j = judge.finish(&world.judged[t], world.regions.len());
+            let j = judge.finish(&world.judged[t], world.compiled.regions.len());
             let tr = &mut self.out.teams[t];
             tr.formulas = j.outcomes;
             tr.events = j.events;
@@ -1375,7 +1272,7 @@ impl<'w> Run<'w> {
                 continue;
             }
             let name = &world.judged[t].team.sync_labels[label];
-            let since = |g: usize| format!(" since t = {:.3} s", self.states[g].since as f64 * world.dt);
+            let since = |g: usize| format!(" since t = {:.3} s", self.states[g].since as f64 * world.compiled.dt);
             let waits: Vec<String> = waiting.iter().map(|&g| format!("{}{}", world.groups[g].name, since(g))).collect();
             let absent: Vec<usize> = parts.iter().copied().filter(|g| !waiting.contains(g)).collect();
             let where_: Vec<String> = absent
@@ -1425,7 +1322,7 @@ mod tests {
 }"#;
         let plan = crate::plan::load("confined.json", text).unwrap();
         let world = World::new(&plan);
-        let b = &world.regions[1];
+        let b = &world.compiled.regions[1];
         let mut rng = run_rng(4, 0);
         let pos = place_robots(&world, &mut rng).unwrap();
         let mut r = Run::start(&world, rng, pos, empty_result(&world, 0));
@@ -1441,7 +1338,7 @@ mod tests {
                 assert!(b.contains(o.p), "step {step}: obstacle {k} at {:?} left B", o.p);
             }
             pursuer_gap = pursuer_gap.min((r.obstacles[0].p - r.pos[0]).norm());
-            if let ObstacleMotion::Path(points) = &world.obstacles[2].motion {
+            if let ObstacleMotion::Path(points) = &world.compiled.obstacles[2].motion {
                 for (k, p) in points.iter().enumerate() {
                     cart_visits[k] |= (r.obstacles[2].p - p).norm() < 1e-9;
                 }

@@ -123,7 +123,7 @@ pub fn counterexample(
         run: run as u64,
         rng: "ChaCha8Rng::seed_from_u64(seed), stream = run".into(),
         step: f.step as u64,
-        time: round(f.step as f64 * world.dt),
+        time: round(f.step as f64 * world.compiled.dt),
         detail: f.detail.clone(),
         culprits: f.culprits.iter().map(|&i| world.robots[i].name.clone()).collect(),
         robots,
@@ -144,7 +144,7 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
     let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
     let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
     let world = World::new(plan);
-    if robots.len() != world.robots.len() || obstacles.len() != world.obstacles.len() {
+    if robots.len() != world.robots.len() || obstacles.len() != world.compiled.obstacles.len() {
         return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
     }
     let replay = simulate_run(&world, seed, run, &Budget::unlimited());
@@ -166,14 +166,14 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
         return Ok(ReplayOutcome::NotReproduced { reason: "group phases differ from the replay".into() });
     }
     // The recorded configuration itself must exhibit a geometric failure.
-    let ds = world.params.safety_distance;
+    let ds = world.compiled.params.safety_distance;
     let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.robots[i].team == team).collect();
     let shows = match check {
         SimulationCheck::CollisionFree => team_robots.iter().any(|&i| {
             (0..robots.len()).any(|j| j != i && (robots[i] - robots[j]).norm() < ds - TOL)
                 || obstacles.iter().any(|o| (robots[i] - o).norm() < ds - TOL)
         }),
-        SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.wall_distance(robots[i]) < ds - TOL),
+        SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.compiled.wall_distance(robots[i]) < ds - TOL),
         SimulationCheck::RegionInvariance => team_robots
             .iter()
             .any(|&i| f.phases.get(world.robots[i].group).is_some_and(|&ph| !world.region_ok(world.robots[i].group, ph, robots[i]))),

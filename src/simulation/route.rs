@@ -19,6 +19,7 @@ use std::collections::BTreeMap;
 use petgraph::algo::astar;
 use petgraph::graph::{NodeIndex, UnGraph};
 
+use crate::barrier::controller::Frame;
 use crate::geom::polygon::union_contains_segment;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::plan::{Disc, Roadmap};
@@ -76,16 +77,17 @@ impl Scenery<'_> {
 impl RouteMap {
     /// The roadmap's usable edges for each frame in `frames` (a region pair
     /// and its virtual walls; `goals[r]`: the goal of region `r`).
-    pub fn new(
+    pub fn new<'a>(
         roadmap: &Roadmap,
         scenery: &Scenery<'_>,
         goals: &[Vec2],
         safety_distance: f64,
-        frames: &BTreeMap<(usize, usize), Vec<Segment>>,
+        frames: impl IntoIterator<Item = &'a Frame>,
     ) -> RouteMap {
         let nodes: Vec<Vec2> = roadmap.nodes.iter().map(|n| n.1).collect();
         let mut out = BTreeMap::new();
-        for (&pair, vw) in frames {
+        for frame in frames {
+            let (pair, vw) = ((frame.from, frame.to), &frame.virtual_walls);
             let edges = roadmap
                 .edges
                 .iter()

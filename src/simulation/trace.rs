@@ -73,13 +73,13 @@ pub fn csv(world: &World, plan: &Plan, trace: &Trace, every: usize) -> String {
     for r in trace.rows.iter().filter(|r| r.step % every.max(1) == 0 || r.step == last) {
         let (name, group) = match r.subject {
             Subject::Robot(i) => (world.robots[i].name.as_str(), world.groups[world.robots[i].group].name.as_str()),
-            Subject::Obstacle(j) => (world.obstacles[j].name.as_str(), "obstacle"),
+            Subject::Obstacle(j) => (world.compiled.obstacles[j].name.as_str(), "obstacle"),
         };
         let region = r.region.map_or("", |k| plan.workspace.regions[k].name.as_str());
         let _ = writeln!(
             s,
             "{},{name},{group},{},{},{},{},{region},{}",
-            num(r.step as f64 * world.dt),
+            num(r.step as f64 * world.compiled.dt),
             num(r.position.x),
             num(r.position.y),
             num(r.input.x),
@@ -108,7 +108,7 @@ pub fn closest_approach(trace: &Trace) -> Option<(usize, usize, Vec2, f64)> {
 /// obstacles dashed, the closest approach marked.
 pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
     let n = world.robots.len();
-    let m = world.obstacles.len();
+    let m = world.compiled.obstacles.len();
     let mut robots: Vec<Vec<Vec2>> = vec![Vec::new(); n];
     let mut obstacles: Vec<Vec<Vec2>> = vec![Vec::new(); m];
     let steps = trace.rows.last().map_or(0, |r| r.step) + 1;
@@ -123,15 +123,15 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
         }
     }
     let closest = closest_approach(trace).map(|(step, i, p, h)| {
-        (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.robots[i].name, step as f64 * world.dt, h))
+        (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.robots[i].name, step as f64 * world.compiled.dt, h))
     });
     let picture = TracePicture {
         title: title.to_string(),
         group_names: world.groups.iter().map(|g| g.name.clone()).collect(),
         robots: world.robots.iter().zip(robots).map(|(r, path)| (r.name.clone(), r.group, path)).collect(),
-        obstacles: world.obstacles.iter().zip(obstacles).map(|(o, path)| (o.name.clone(), path)).collect(),
+        obstacles: world.compiled.obstacles.iter().zip(obstacles).map(|(o, path)| (o.name.clone(), path)).collect(),
         closest,
-        safety_distance: world.params.safety_distance,
+        safety_distance: world.compiled.params.safety_distance,
     };
     svg_trajectories(plan, &crate::workspace::goals(plan), &picture)
 }
@@ -161,7 +161,12 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
                 }
             }
             Snapshot {
-                caption: format!("t = {:.1} s: barrier {} ({}) completed", step as f64 * world.dt, labels[label], parts.join(", ")),
+                caption: format!(
+                    "t = {:.1} s: barrier {} ({}) completed",
+                    step as f64 * world.compiled.dt,
+                    labels[label],
+                    parts.join(", ")
+                ),
                 robots,
                 obstacles,
             }

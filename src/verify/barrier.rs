@@ -45,7 +45,8 @@
 
 use crate::barrier::campaign::{self, CampaignResult, CampaignSettings};
 use crate::barrier::clopper_pearson_upper;
-use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, Solver, TeamModel, PROPERTIES};
+use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, TeamModel, PROPERTIES};
+use crate::barrier::controller::Solver;
 use crate::barrier::deadlock::RoadmapModel;
 use crate::barrier::exact_qp::FarkasCertificate;
 use crate::barrier::joint_farkas::JointFarkas;
@@ -167,7 +168,7 @@ fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
 
 /// A configuration as the certificate shows it (region and state names, rounded positions).
 pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
-    let region = |r: usize| model.region_names[r].clone();
+    let region = |r: usize| model.compiled.region_names[r].clone();
     Configuration {
         mv: move_ref(model, c.move_index),
         occupancy: c
@@ -190,7 +191,7 @@ pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
             .obstacles
             .iter()
             .enumerate()
-            .map(|(j, p)| PlacedObstacle { name: model.obstacle_names[j].clone(), position: point(*p) })
+            .map(|(j, p)| PlacedObstacle { name: model.compiled.obstacles[j].name.clone(), position: point(*p) })
             .collect(),
     }
 }
@@ -200,7 +201,7 @@ fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
     let state = |name: &str| model.state_names[g].iter().position(|n| n == name);
     let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
     let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
-    let region = |x: &str| model.region_names.iter().position(|n| n == x);
+    let region = |x: &str| model.compiled.region_names.iter().position(|n| n == x);
     let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
     let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
     let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
@@ -320,13 +321,13 @@ fn claim(p: Property) -> &'static str {
 }
 
 fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
-    let mut m = Method::new(match model.mode {
+    let mut m = Method::new(match model.compiled.mode {
         ControllerMode::Decentralized => {
             "seeded sampling of reachable configurations; exact 2-variable QP per robot (active-set enumeration, Farkas certificates)"
         }
         ControllerMode::Centralized => "seeded sampling of reachable configurations; centralized 2N QP, accepted after residual re-check",
     });
-    m.solver = Some(match model.mode {
+    m.solver = Some(match model.compiled.mode {
         ControllerMode::Decentralized => "exact active-set (re-check: clarabel)".into(),
         ControllerMode::Centralized => "clarabel (re-check: clarabel from the rounded configuration, exact Farkas certificates)".into(),
     });
@@ -341,9 +342,11 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
     }
     m.assumptions.push("nominal input drives to the region goal (roadmap replanning not modelled in the QPs)".into());
     m.assumptions.push("only this team's robots share the workspace".into());
-    for (name, area) in model.obstacle_names.iter().zip(&model.obstacle_area_texts) {
-        m.assumptions
-            .push(format!("dynamic obstacle {name}: {area}, at least D_s from every robot, moving in any direction within its bound"));
+    for o in &model.compiled.obstacles {
+        m.assumptions.push(format!(
+            "dynamic obstacle {}: {}, at least D_s from every robot, moving in any direction within its bound",
+            o.name, o.area_text
+        ));
     }
     m
 }
@@ -365,7 +368,7 @@ struct Ctx<'a> {
 
 fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<ConfigurationEntry>) -> String {
     let doc = BarrierCounterexample {
-        plan: ctx.model.plan_name.clone(),
+        plan: ctx.model.compiled.plan_name.clone(),
         team: ctx.model.team.clone(),
         property: property.into(),
         configurations: entries,
@@ -478,7 +481,7 @@ pub fn barrier_obligations_from(
     let mut ctx = Ctx {
         model: &model,
         roadmap: roadmap.as_ref(),
-        cs: campaign_settings(team_index, model.mode, s),
+        cs: campaign_settings(team_index, model.compiled.mode, s),
         requested: s.samples,
         conf: s.confidence,
         why_unreachable: why_unreachable.to_string(),

@@ -2,7 +2,8 @@
 //! small plans with known answers.
 
 use super::barrier::*;
-use crate::barrier::configuration::{evaluate, Config, Property, PropertyStatus, Solver, TeamModel};
+use crate::barrier::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
+use crate::barrier::controller::Solver;
 use crate::barrier::worst_case::structured_cases;
 use crate::cert::evidence::{BarrierCounterexample, DeadlockPreconditionEvidence, Evidence, RoadmapCoverageEvidence, SampledEvidence};
 use crate::cert::model::{Family, Obligation, Verdict};
@@ -247,7 +248,7 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
     let focus = model.group_of.iter().position(|&x| x == g).unwrap();
     for c in corners {
         let p = c.robots[focus];
-        let mut d: Vec<f64> = model.walls.iter().map(|w| w.distance_to_point(p)).collect();
+        let mut d: Vec<f64> = model.compiled.walls.iter().map(|w| w.distance_to_point(p)).collect();
         d.sort_by(f64::total_cmp);
         let e = evaluate(&model, c, Solver::Primary);
         assert_eq!(e.checks[Property::Feasible.index()].status, PropertyStatus::Holds);
@@ -255,7 +256,7 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
         if (d[0] - ds).abs() < 1e-6 && (d[1] - ds).abs() < 1e-6 {
             // Pinned by two walls: the input never points into either.
             let u = e.inputs[focus];
-            for w in &model.walls {
+            for w in &model.compiled.walls {
                 let q = w.closest_point(p);
                 if (p - q).norm() < ds + 1e-6 {
                     assert!((q - p).dot(&u) <= 1e-9, "input {u} into wall at {q}");

@@ -67,7 +67,7 @@ pub fn team_obligations(
     let min_wall = placed.iter().map(|r| r.teams[team_index].min_wall_distance).fold(f64::INFINITY, f64::min);
     let horizons: BTreeMap<String, u64> =
         world.groups.iter().filter(|g| g.team == team_index).map(|g| (g.name.clone(), g.horizon as u64)).collect();
-    let (algorithm, solver) = match world.mode {
+    let (algorithm, solver) = match world.compiled.mode {
         ControllerMode::Decentralized => (
             "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the decentralized barrier QP (7)-(9) of every robot, explicit Euler with the plan's dt",
             "exact 2-variable QP (active-set enumeration, Farkas certificates)",
@@ -93,12 +93,12 @@ pub fn team_obligations(
                 "stalled robots perturb their nominal input tangentially (consistent perturbation); the plan has no roadmap".into()
             },
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
-            match world.fallback {
+            match world.compiled.fallback {
                 Fallback::Stop => "a robot whose QP has no solution applies the fallback `stop` (zero input)".into(),
                 Fallback::LeastViolation => "a robot whose QP has no solution applies the fallback `least_violation` (the input in the speed box minimizing the largest row violation; a centralized team all together)".into(),
             },
         ];
-        for o in &world.obstacles {
+        for o in &world.compiled.obstacles {
             let norm = match o.norm {
                 SpeedNorm::L2 => "l2",
                 SpeedNorm::Linf => "linf",
@@ -128,7 +128,7 @@ pub fn team_obligations(
             transitions_completed: transitions as u64,
             horizon_transitions: horizons.clone(),
             max_steps: world.max_steps as u64,
-            dt: world.dt,
+            dt: world.compiled.dt,
             min_distance: finite(min_distance),
             min_wall_distance: finite(min_wall),
             counterexample: None,
@@ -263,7 +263,7 @@ fn formula_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunRe
                         t.violated += 1;
                         if t.first_violation.is_none() {
                             t.first_violation =
-                                Some(TraceMoment { run: r.run as u64, step: step as u64, time: round(step as f64 * world.dt) });
+                                Some(TraceMoment { run: r.run as u64, step: step as u64, time: round(step as f64 * world.compiled.dt) });
                         }
                     }
                     O::Satisfied { .. } => t.satisfied += 1,
@@ -290,7 +290,7 @@ fn barrier_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunRe
                 participants: world.participants[team][l].iter().map(|&g| world.groups[g].name.clone()).collect(),
                 rounds: stats.iter().map(|s| s.rounds as u64).sum(),
                 runs_without_round: stats.iter().filter(|s| s.rounds == 0).count() as u64,
-                longest_wait: round(stats.iter().map(|s| s.longest_wait).max().unwrap_or(0) as f64 * world.dt),
+                longest_wait: round(stats.iter().map(|s| s.longest_wait).max().unwrap_or(0) as f64 * world.compiled.dt),
             }
         })
         .collect()

@@ -1,0 +1,578 @@
+//! The barrier controller as it is deployed, in one place: the compiled plan
+//! it reads ([`CompiledPlan`]), the frame of a transition ([`Frame`]: which
+//! regions' edges are virtual walls), the rows of every robot's QP
+//! ([`CompiledPlan::rows`]), the QP solve with its outcome as data
+//! ([`CompiledPlan::decide`], [`Decision`], [`QpOutcome`]), and the plan's
+//! `controller.fallback` when a QP has no solution
+//! ([`CompiledPlan::applied_inputs`]). The sampled configurations
+//! (`configuration`, and through it the campaign and the worst-case search)
+//! and the closed-loop simulation (`crate::simulation`) all go through it;
+//! none of them builds rows or solves a QP of its own.
+//!
+//! One control period, for every robot of the plan that is given:
+//! 1. Frame. A group AT region `r` has the frame `(r, r)`, a group MOVING
+//!    from `r1` to `r2` the frame `(r1, r2)`. Its robots may be in the
+//!    frame's regions, drive to the goal of `to`, and have the edges of every
+//!    other region as virtual walls (section 3.3.5 of docs/reference.md).
+//! 2. Rows. Decentralized: robot `i`'s rows (7) with each sensed neighbour
+//!    (the neighbour's own speed bound in the split), (9) with each sensed
+//!    obstacle in its norm, and a row for each wall segment, disc and virtual
+//!    wall; rows the speed box implies are pruned. Centralized: the joint QP
+//!    (6) over all robots given, with every robot's own rows (no sensing
+//!    limit).
+//! 3. Solve. [`Solver::Primary`] is what the robots run: the exact
+//!    2-variable solver per robot (decentralized), or the joint QP by
+//!    independent blocks and, when that fails, undivided with clarabel
+//!    (centralized). [`Solver::Recheck`] is the independent re-check:
+//!    clarabel for everything. A QP counts as infeasible only with a Farkas
+//!    certificate that verifies (a robot's own rows, or all rows of the joint
+//!    QP with `joint_farkas`); a solver failure or a rejected residual
+//!    without one is a [`QpOutcome::Doubt`] with the reason, never an
+//!    infeasibility.
+//! 4. Fallback. A robot whose QP has no accepted solution applies the plan's
+//!    fallback (`fallback`): `stop` or `least_violation` over its own rows; a
+//!    centralized team falls back all together.
+//!
+//! Edge: pure computation on plain data; no I/O.
+
+// `!(x <= y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+
+use super::clarabel_qp::{solve_centralized, solve_clarabel};
+use super::constraints::{
+    centralized_problem, decentralized_rows_unpruned, environment_rows, prune, BarrierParams, CentralizedProblem, Environment, JointKind,
+    ObstacleState, Row,
+};
+use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
+use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
+use super::fallback;
+use super::joint_farkas::JointFarkas;
+use crate::geom::{Polygon, Segment, Vec2};
+use crate::plan::{ControllerMode, Disc, DynamicObstacle, Fallback, ObstacleMotion, Plan, SpeedNorm};
+use crate::workspace::{goals, Obstacles};
+
+/// Which solver computes the inputs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Solver {
+    /// The plan's controller as the robots run it: exact 2-variable QPs
+    /// (decentralized), or the joint QP by blocks, then undivided with
+    /// clarabel (centralized).
+    Primary,
+    /// The independent re-check: clarabel on every decentralized 2-variable
+    /// QP and on the undivided joint QP.
+    Recheck,
+}
+
+/// A group's frame: its region pair, where its robots may be, the goal they
+/// drive to, the virtual walls they keep `D_s` from and the regions they may
+/// not enter.
+#[derive(Clone, Debug)]
+pub struct Frame {
+    pub from: usize,
+    pub to: usize,
+    pub area: Vec<Polygon>,
+    pub goal: Vec2,
+    pub virtual_walls: Vec<Segment>,
+    pub forbidden: Vec<Polygon>,
+}
+
+/// A dynamic obstacle as the plan states it.
+#[derive(Clone, Debug)]
+pub struct ObstacleInfo {
+    pub name: String,
+    /// How its area reads in an obligation's method ("inside the boundary").
+    pub area_text: String,
+    pub max_speed: f64,
+    pub norm: SpeedNorm,
+    /// Where it may be: its stated regions' polygons, or the boundary.
+    pub area: Vec<Polygon>,
+    pub motion: ObstacleMotion,
+}
+
+impl ObstacleInfo {
+    /// Whether `p` is in the obstacle's area.
+    pub fn inside(&self, p: Vec2) -> bool {
+        self.area.iter().any(|a| a.contains(p))
+    }
+}
+
+/// The plan compiled for its barrier controller: everything the controller
+/// reads, built once. The campaign's team model and the simulation's world
+/// each hold one.
+#[derive(Clone, Debug)]
+pub struct CompiledPlan {
+    pub plan_name: String,
+    pub mode: ControllerMode,
+    pub params: BarrierParams,
+    pub dt: f64,
+    pub fallback: Fallback,
+    pub boundary: Polygon,
+    pub region_names: Vec<String>,
+    pub regions: Vec<Polygon>,
+    /// `goals[r]`: the goal of region `r`.
+    pub goals: Vec<Vec2>,
+    /// Static wall segments: the boundary's edges and the walls.
+    pub walls: Vec<Segment>,
+    pub discs: Vec<Disc>,
+    pub obstacles: Vec<ObstacleInfo>,
+    /// Frames of the region pairs some group's controller can be in, built once.
+    frames: BTreeMap<(usize, usize), Frame>,
+}
+
+/// Where an obstacle may be: the polygons of its stated regions, or the boundary.
+pub fn obstacle_area(plan: &Plan, o: &DynamicObstacle) -> Vec<Polygon> {
+    match &o.regions {
+        Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].polygon.clone()).collect(),
+        None => vec![plan.workspace.boundary.clone()],
+    }
+}
+
+impl CompiledPlan {
+    pub fn new(plan: &Plan) -> CompiledPlan {
+        let mut compiled = CompiledPlan {
+            plan_name: plan.name.clone(),
+            mode: plan.controller.mode,
+            params: BarrierParams::from_plan(&plan.robots, &plan.controller),
+            dt: plan.controller.dt,
+            fallback: plan.controller.fallback,
+            boundary: plan.workspace.boundary.clone(),
+            region_names: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
+            regions: plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect(),
+            goals: goals(plan),
+            walls: Obstacles::of(plan).segments,
+            discs: plan.workspace.discs.clone(),
+            obstacles: plan
+                .dynamic_obstacles
+                .iter()
+                .map(|o| ObstacleInfo {
+                    name: o.name.clone(),
+                    area_text: plan.obstacle_area_text(o),
+                    max_speed: o.max_speed,
+                    norm: o.speed_norm,
+                    area: obstacle_area(plan, o),
+                    motion: o.motion.clone(),
+                })
+                .collect(),
+            frames: BTreeMap::new(),
+        };
+        // Every phase of every group: AT r, and MOVING either way along a transition.
+        let mut pairs = Vec::new();
+        for g in plan.teams.iter().flat_map(|t| &t.groups) {
+            for (q, succ) in g.lts.succ.iter().enumerate() {
+                let r = g.lts.states[q].region;
+                pairs.push((r, r));
+                for &q2 in succ {
+                    let r2 = g.lts.states[q2].region;
+                    pairs.extend([(r, r2), (r2, r)]);
+                }
+            }
+        }
+        for p in pairs {
+            if !compiled.frames.contains_key(&p) {
+                let f = compiled.make_frame(p.0, p.1);
+                compiled.frames.insert(p, f);
+            }
+        }
+        compiled
+    }
+
+    fn make_frame(&self, from: usize, to: usize) -> Frame {
+        let mut area = vec![self.regions[from].clone()];
+        if to != from {
+            area.push(self.regions[to].clone());
+        }
+        let others: Vec<usize> = (0..self.regions.len()).filter(|&r| r != from && r != to).collect();
+        Frame {
+            from,
+            to,
+            area,
+            goal: self.goals[to],
+            virtual_walls: others.iter().flat_map(|&r| self.regions[r].edges()).collect(),
+            forbidden: others.iter().map(|&r| self.regions[r].clone()).collect(),
+        }
+    }
+
+    /// The frame of a region pair (built on demand when not cached).
+    pub fn frame(&self, pair: (usize, usize)) -> Cow<'_, Frame> {
+        match self.frames.get(&pair) {
+            Some(f) => Cow::Borrowed(f),
+            None => Cow::Owned(self.make_frame(pair.0, pair.1)),
+        }
+    }
+
+    /// The cached frames, by region pair.
+    pub fn frames(&self) -> impl Iterator<Item = &Frame> {
+        self.frames.values()
+    }
+
+    /// The obstacles at `positions`, as the rows read them.
+    pub fn obstacle_states(&self, positions: &[Vec2]) -> Vec<ObstacleState> {
+        self.obstacles
+            .iter()
+            .zip(positions)
+            .map(|(o, &position)| ObstacleState { position, max_speed: o.max_speed, speed_norm: o.norm })
+            .collect()
+    }
+
+    /// Distance from `p` to the nearest wall segment or disc surface.
+    pub fn wall_distance(&self, p: Vec2) -> f64 {
+        let w = self.walls.iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min);
+        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
+        w.min(d)
+    }
+
+    /// `min h` of a robot at `p` against walls, discs and the frame's virtual walls.
+    pub fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
+        let ds = self.params.safety_distance;
+        let w = self.walls.iter().chain(&frame.virtual_walls).map(|s| s.distance_to_point(p) - ds);
+        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius - ds);
+        w.chain(d).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Whether a robot of a group in `frame` may stand at `p` (pairwise distances aside).
+    pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
+        frame.area.iter().any(|a| a.contains(p)) && self.static_clearance(p, frame) >= 0.0
+    }
+
+    /// Every robot's rows for one control period (see the module comment).
+    pub fn rows<'a>(&'a self, s: &Situation<'_>, detail: Detail) -> Rows<'a> {
+        let n = s.positions.len();
+        let frames: Vec<Cow<'a, Frame>> = s.frames.iter().map(|&p| self.frame(p)).collect();
+        let obstacles = self.obstacle_states(s.obstacles);
+        let env = Environment { obstacles: &obstacles, walls: &self.walls, discs: &self.discs };
+        let p = &self.params;
+        let keep = detail == Detail::WithUnpruned;
+        let (active, unpruned, joint) = match self.mode {
+            ControllerMode::Decentralized => {
+                let mut active = Vec::with_capacity(n);
+                let mut unpruned = Vec::new();
+                for i in 0..n {
+                    let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p);
+                    if keep {
+                        unpruned.push(all.clone());
+                    }
+                    active.push(prune(all, s.alphas[i]));
+                }
+                (active, unpruned, None)
+            }
+            ControllerMode::Centralized => {
+                let segs: Vec<&[Segment]> = frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
+                let problem = centralized_problem(s.positions, s.alphas, s.nominal, &env, &segs, p);
+                // Each robot's own rows, as the joint problem pruned them.
+                let mut active = vec![Vec::new(); n];
+                for r in &problem.rows {
+                    if let JointKind::Own { i, kind } = r.kind {
+                        active[i].push(Row { a: r.a_i, b: r.b, kind });
+                    }
+                }
+                let unpruned = if keep {
+                    (0..n).map(|i| environment_rows(s.positions[i], &env, &frames[i].virtual_walls, p, false)).collect()
+                } else {
+                    Vec::new()
+                };
+                (active, unpruned, Some(problem))
+            }
+        };
+        Rows { frames, obstacles, active, unpruned, joint }
+    }
+
+    /// Solves every robot's QP of `rows` with `solver` (see the module comment).
+    pub fn decide(&self, s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> Decision {
+        match &rows.joint {
+            None => decide_decentralized(s, rows, solver),
+            Some(problem) => decide_centralized(s, rows, problem, solver),
+        }
+    }
+
+    /// The inputs that run: the solved ones, and the plan's fallback for every
+    /// robot whose QP has no accepted solution (a centralized team falls back
+    /// all together).
+    pub fn applied_inputs(&self, s: &Situation<'_>, rows: &Rows<'_>, decision: &Decision) -> Vec<Vec2> {
+        if decision.solved() {
+            return decision.inputs.clone();
+        }
+        match &rows.joint {
+            Some(problem) => fallback::joint_inputs(self.fallback, problem),
+            None => decision
+                .outcomes
+                .iter()
+                .enumerate()
+                .map(|(i, o)| match o {
+                    QpOutcome::Solved => decision.inputs[i],
+                    _ => fallback::own_input(self.fallback, &rows.active[i], s.alphas[i]),
+                })
+                .collect(),
+        }
+    }
+}
+
+/// What the controller is given for one control period.
+#[derive(Clone, Copy, Debug)]
+pub struct Situation<'a> {
+    /// The robots' positions as their controllers see them.
+    pub positions: &'a [Vec2],
+    /// Every robot's speed bound (its team's `max_speed`).
+    pub alphas: &'a [f64],
+    /// Every robot's nominal input.
+    pub nominal: &'a [Vec2],
+    /// Every robot's frame, as a region pair `(from, to)`.
+    pub frames: &'a [(usize, usize)],
+    /// The dynamic obstacles' positions.
+    pub obstacles: &'a [Vec2],
+}
+
+/// Whether [`CompiledPlan::rows`] also keeps the rows before pruning (for a
+/// re-check against every row).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Detail {
+    Active,
+    WithUnpruned,
+}
+
+/// Every robot's rows for one control period.
+#[derive(Clone, Debug)]
+pub struct Rows<'a> {
+    pub frames: Vec<Cow<'a, Frame>>,
+    pub obstacles: Vec<ObstacleState>,
+    /// Per robot, the rows that can be active in its speed box, without the
+    /// box rows: decentralized, with its neighbours; centralized, its own
+    /// (the pair rows are in `joint`).
+    pub active: Vec<Vec<Row>>,
+    /// The same before pruning, when [`Detail::WithUnpruned`] asked for them; else empty.
+    pub unpruned: Vec<Vec<Row>>,
+    /// The centralized QP (6), in centralized mode.
+    pub joint: Option<CentralizedProblem>,
+}
+
+/// One robot's QP, decided.
+#[derive(Clone, Debug, PartialEq)]
+pub enum QpOutcome {
+    /// An accepted solution (its input is in [`Decision::inputs`]).
+    Solved,
+    /// The robot's own rows are infeasible: the verifying certificate.
+    Infeasible(FarkasCertificate),
+    /// Centralized: no robot's own rows are infeasible, but the joint QP is,
+    /// by [`Decision::joint_certificate`].
+    JointlyInfeasible,
+    /// Centralized: the joint QP has no solution, proved by another robot's
+    /// own certificate; this robot falls back with its team.
+    Unsolved,
+    /// No accepted solution and no proof of infeasibility: the reason.
+    Doubt(String),
+}
+
+/// The controller's answer for one control period.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    /// Every robot's solved input; zero where its QP has no accepted solution
+    /// (see [`CompiledPlan::applied_inputs`] for what then runs).
+    pub inputs: Vec<Vec2>,
+    pub outcomes: Vec<QpOutcome>,
+    /// Centralized: the verifying certificate over all rows of the joint QP,
+    /// when no robot's own rows are infeasible and the joint QP is.
+    pub joint_certificate: Option<JointFarkas>,
+}
+
+impl Decision {
+    /// Whether every robot's QP has an accepted solution.
+    pub fn solved(&self) -> bool {
+        self.outcomes.iter().all(|o| *o == QpOutcome::Solved)
+    }
+
+    /// Whether some QP is proved infeasible.
+    pub fn proved_infeasible(&self) -> bool {
+        self.outcomes.iter().any(|o| matches!(o, QpOutcome::Infeasible(_) | QpOutcome::JointlyInfeasible))
+    }
+
+    /// The robots whose own rows are proved infeasible, with the certificates.
+    pub fn certificates(&self) -> Vec<(usize, FarkasCertificate)> {
+        self.outcomes
+            .iter()
+            .enumerate()
+            .filter_map(|(i, o)| match o {
+                QpOutcome::Infeasible(c) => Some((i, c.clone())),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+/// The robot's own rows proved infeasible by the exact solver, if they are.
+fn own_certificate(rows: &[Row], alpha: f64, nominal: Vec2) -> Option<FarkasCertificate> {
+    match solve_exact(rows, alpha, nominal) {
+        Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => Some(certificate),
+        _ => None,
+    }
+}
+
+fn decide_decentralized(s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> Decision {
+    let n = rows.active.len();
+    let mut inputs = vec![Vec2::zeros(); n];
+    let mut outcomes = Vec::with_capacity(n);
+    for i in 0..n {
+        let (r, alpha, nominal) = (&rows.active[i], s.alphas[i], s.nominal[i]);
+        let outcome = match solver {
+            Solver::Primary => match solve_exact(r, alpha, nominal) {
+                Ok(ExactOutcome::Optimal { u, .. }) => {
+                    inputs[i] = u;
+                    QpOutcome::Solved
+                }
+                Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => QpOutcome::Infeasible(certificate),
+                Ok(ExactOutcome::Infeasible { .. }) => {
+                    QpOutcome::Doubt("the exact solver's infeasibility certificate does not verify".into())
+                }
+                Ok(ExactOutcome::Inconclusive { .. }) => {
+                    QpOutcome::Doubt("the exact solve was inconclusive (no infeasibility certificate)".into())
+                }
+                Err(e) => QpOutcome::Doubt(format!("bad QP input: {e:?}")),
+            },
+            Solver::Recheck => match solve_clarabel(r, alpha, nominal) {
+                Ok(o) if o.accepted() => {
+                    inputs[i] = o.u;
+                    QpOutcome::Solved
+                }
+                _ => match own_certificate(r, alpha, nominal) {
+                    Some(c) => QpOutcome::Infeasible(c),
+                    None => QpOutcome::Doubt("clarabel gave no accepted solution and no certificate verifies".into()),
+                },
+            },
+        };
+        outcomes.push(outcome);
+    }
+    Decision { inputs, outcomes, joint_certificate: None }
+}
+
+fn decide_centralized(s: &Situation<'_>, rows: &Rows<'_>, problem: &CentralizedProblem, solver: Solver) -> Decision {
+    let n = rows.active.len();
+    // Block-wise first (primary); the undivided problem with clarabel when
+    // that fails and always for the re-check. Its multipliers are the
+    // candidate joint certificate when it claims infeasibility.
+    let blocks = match solver {
+        Solver::Primary => match solve_by_blocks(problem) {
+            BlockOutcome::Solved { u } if u.len() == n => Some(u),
+            _ => None,
+        },
+        Solver::Recheck => None,
+    };
+    let (solved, whole) = match blocks {
+        Some(u) => (Some(u), None),
+        None => match solve_centralized(problem) {
+            Ok(o) if o.accepted() && o.u.len() == n => (Some(o.u), None),
+            Ok(o) => (None, Some(o)),
+            Err(_) => (None, None),
+        },
+    };
+    if let Some(inputs) = solved {
+        return Decision { inputs, outcomes: vec![QpOutcome::Solved; n], joint_certificate: None };
+    }
+    // Proof of infeasibility: some robot's own rows (a subset of the joint
+    // rows), else a certificate over all rows.
+    let own: Vec<Option<FarkasCertificate>> = (0..n).map(|i| own_certificate(&rows.active[i], s.alphas[i], s.nominal[i])).collect();
+    let any_own = own.iter().any(Option::is_some);
+    let joint_certificate = match &whole {
+        Some(o) if !any_own && o.status.claims_infeasible() => JointFarkas::from_dual(problem, &o.dual).filter(JointFarkas::verifies),
+        _ => None,
+    };
+    let outcomes = own
+        .into_iter()
+        .map(|c| match c {
+            Some(c) => QpOutcome::Infeasible(c),
+            None if any_own => QpOutcome::Unsolved,
+            None if joint_certificate.is_some() => QpOutcome::JointlyInfeasible,
+            None => QpOutcome::Doubt("the solver failed or its result failed the residual re-check (no infeasibility certificate)".into()),
+        })
+        .collect();
+    Decision { inputs: vec![Vec2::zeros(); n], outcomes, joint_certificate }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::Plan;
+
+    /// Two unit squares A and B side by side; one group of two robots shuttling A <-> B.
+    fn plan(mode: &str, fallback: &str) -> Plan {
+        let text = format!(
+            r#"{{
+  "swarmcheck": 1,
+  "name": "controller-unit",
+  "workspace": {{
+    "boundary": [[0,0],[2,0],[2,1],[0,1]],
+    "regions": {{
+      "A": {{ "polygon": [[0,0],[1,0],[1,1],[0,1]] }},
+      "B": {{ "polygon": [[1,0],[2,0],[2,1],[1,1]] }}
+    }},
+    "walls": []
+  }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10.0 }},
+  "controller": {{ "mode": "{mode}", "dt": 0.05, "nominal_gain": 1.0, "fallback": "{fallback}" }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{{ "name": "g", "robots": 2, "run": "A B*" }}] }}]
+}}"#
+        );
+        crate::plan::load("controller-unit.json", &text).unwrap_or_else(|e| panic!("{e:?}"))
+    }
+
+    fn decide(cp: &CompiledPlan, positions: &[Vec2], nominal: &[Vec2], solver: Solver) -> (Decision, Vec<Vec2>) {
+        let alphas = vec![0.2; positions.len()];
+        let frames = vec![(0, 1); positions.len()];
+        let s = Situation { positions, alphas: &alphas, nominal, frames: &frames, obstacles: &[] };
+        let rows = cp.rows(&s, Detail::Active);
+        let d = cp.decide(&s, &rows, solver);
+        let applied = cp.applied_inputs(&s, &rows, &d);
+        (d, applied)
+    }
+
+    #[test]
+    fn a_frame_walls_off_every_other_region_and_drives_to_the_goal_of_to() {
+        let cp = CompiledPlan::new(&plan("decentralized", "stop"));
+        let at_a = cp.frame((0, 0));
+        assert_eq!(at_a.virtual_walls.len(), 4, "B's four edges");
+        assert_eq!(at_a.area.len(), 1);
+        let moving = cp.frame((0, 1));
+        assert!(moving.virtual_walls.is_empty() && moving.forbidden.is_empty());
+        assert_eq!(moving.goal, cp.goals[1]);
+        assert!(cp.admissible(Vec2::new(1.5, 0.5), &moving) && !cp.admissible(Vec2::new(1.5, 0.5), &at_a));
+    }
+
+    #[test]
+    fn both_modes_and_both_solvers_agree_on_a_free_configuration() {
+        let positions = [Vec2::new(0.5, 0.3), Vec2::new(0.5, 0.7)];
+        let nominal = [Vec2::new(0.2, 0.0), Vec2::new(0.2, 0.0)];
+        for mode in ["decentralized", "centralized"] {
+            let cp = CompiledPlan::new(&plan(mode, "stop"));
+            for solver in [Solver::Primary, Solver::Recheck] {
+                let (d, applied) = decide(&cp, &positions, &nominal, solver);
+                assert!(d.solved(), "{mode} {solver:?}: {:?}", d.outcomes);
+                for (u, v) in applied.iter().zip(&nominal) {
+                    assert!((u - v).norm() <= 1e-6, "{mode} {solver:?}: the nominal input is kept, {u:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_infeasible_robot_is_proved_so_and_falls_back() {
+        // Robot 0 is 0.02 m from the boundary's left edge (h = -0.08): its
+        // wall row needs u_x >= gamma |h|^3 = 0.00512. Robot 1 is 0.06 m to
+        // its right (h = -0.04): robot 0's share of the pair row (7) needs
+        // u_x <= -0.00032. Its own rows leave no input.
+        let positions = [Vec2::new(0.02, 0.5), Vec2::new(0.08, 0.5)];
+        let nominal = [Vec2::new(-0.2, 0.0), Vec2::new(-0.2, 0.0)];
+        for (mode, fallback) in [("decentralized", Fallback::Stop), ("decentralized", Fallback::LeastViolation)] {
+            let name = if fallback == Fallback::Stop { "stop" } else { "least_violation" };
+            let cp = CompiledPlan::new(&plan(mode, name));
+            let (d, applied) = decide(&cp, &positions, &nominal, Solver::Primary);
+            assert!(d.proved_infeasible(), "{:?}", d.outcomes);
+            let (i, c) = d.certificates().into_iter().next().expect("a certificate");
+            assert!(c.verifies());
+            assert_eq!(d.inputs[i], Vec2::zeros());
+            match fallback {
+                Fallback::Stop => assert_eq!(applied[i], Vec2::zeros()),
+                Fallback::LeastViolation => assert!(applied[i].amax() <= 0.2 + 1e-9 && applied[i] != Vec2::zeros()),
+            }
+        }
+    }
+}
