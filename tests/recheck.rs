@@ -129,6 +129,32 @@ fn a_moved_obstacle_in_an_infeasibility_counterexample_is_rejected() {
     assert_rejected(&f, &f.cert, "barrier/swarm/worst-case/feasible");
 }
 
+/// Example 1's person reaches a robot that stopped because its QP had no
+/// solution: the fallback's cost is re-derived (certificate, inputs, one
+/// period replayed), and a stopped robot that "moves" in the file, or a
+/// changed margin, is rejected.
+#[test]
+fn a_tampered_fallback_counterexample_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let id = "barrier/swarm/worst-case/fallback";
+    let file = f.dir.path().join("counterexamples/paper-example-1/barrier-swarm-worst-case-fallback.json");
+    let text = std::fs::read_to_string(&file).unwrap();
+    let doc: Value = serde_json::from_str(&text).unwrap();
+    let c = &doc["configurations"][0];
+    assert!(c["margin"].as_f64().unwrap() < 0.0 && c["recheck"]["confirmed"] == true, "{c}");
+    let stopped = c["farkas"][0]["robot"].as_str().unwrap().to_string();
+    let k = c["configuration"]["robots"].as_array().unwrap().iter().position(|r| r["name"] == stopped.as_str()).unwrap();
+    assert_eq!(c["inputs"][k], serde_json::json!([0.0, 0.0]), "stop: the robot whose QP is infeasible stands");
+    let mut moved = doc.clone();
+    moved["configurations"][0]["inputs"][k] = serde_json::json!([0.1, 0.0]);
+    std::fs::write(&file, serde_json::to_string_pretty(&moved).unwrap()).unwrap();
+    assert_rejected(&f, &f.cert, id);
+    let mut margin = doc.clone();
+    margin["configurations"][0]["margin"] = serde_json::json!(-0.5);
+    std::fs::write(&file, serde_json::to_string_pretty(&margin).unwrap()).unwrap();
+    assert_rejected(&f, &f.cert, id);
+}
+
 #[test]
 fn a_changed_sample_count_is_rejected() {
     let f = fixture("specs/paper-example-2-1.json");
@@ -305,8 +331,19 @@ fn the_report_draws_each_infeasibility_counterexample_on_the_workspace() {
         let name = f.plan.name.clone();
         let html = std::fs::read_to_string(f.dir.path().join(format!("reports/{name}/report.html"))).unwrap();
         let drawings: Vec<&str> = html.split("<svg class=\"cex\"").skip(1).map(|d| d.split("</svg>").next().unwrap()).collect();
-        // sampled/feasible and worst-case/feasible are refuted with certificates: one drawing each.
-        assert_eq!(drawings.len(), 2, "{spec}");
+        // sampled/feasible and worst-case/feasible are refuted with certificates: one drawing each,
+        // and so is each refuted fallback obligation (its configurations carry the certificates
+        // that made the fallback run, drawn with the inputs that ran).
+        let refuted = |what: &str| {
+            f.cert["obligations"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|o| o["verdict"] == "refuted" && o["id"].as_str().unwrap().ends_with(what))
+                .count()
+        };
+        assert_eq!(refuted("/feasible"), 2, "{spec}");
+        assert_eq!(drawings.len(), refuted("/feasible") + refuted("/fallback"), "{spec}");
         for d in drawings {
             assert!(d.contains("class=\"obstacle\"") && d.contains("class=\"robot\"") && d.contains("class=\"row\""), "{spec}: {d}");
         }

@@ -17,7 +17,7 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, NUM_PROPERTIES, PROPERTIES};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -95,8 +95,8 @@ pub fn generate(model: &TeamModel, s: &CampaignSettings, k: u64) -> Option<Confi
 #[derive(Clone, Copy, Debug)]
 struct SampleSummary {
     placed: bool,
-    status: [PropertyStatus; 5],
-    margins: [f64; 5],
+    status: [PropertyStatus; NUM_PROPERTIES],
+    margins: [f64; NUM_PROPERTIES],
     stopped: bool,
     /// Stopped, the straight way to the goal crosses a wall, and the roadmap does not help.
     deadlock_fault: bool,
@@ -140,8 +140,8 @@ pub struct CampaignResult {
 
 fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> SampleSummary {
     let e = evaluate(model, c, Solver::Primary);
-    let mut status = [PropertyStatus::NotChecked; 5];
-    let mut margins = [f64::INFINITY; 5];
+    let mut status = [PropertyStatus::NotChecked; NUM_PROPERTIES];
+    let mut margins = [f64::INFINITY; NUM_PROPERTIES];
     for (k, ch) in e.checks.iter().enumerate() {
         status[k] = ch.status;
         margins[k] = ch.margin;
@@ -224,8 +224,8 @@ pub fn run_range(
             Some(c) => summarize(model, roadmap, &c),
             None => SampleSummary {
                 placed: false,
-                status: [PropertyStatus::NotChecked; 5],
-                margins: [f64::INFINITY; 5],
+                status: [PropertyStatus::NotChecked; NUM_PROPERTIES],
+                margins: [f64::INFINITY; NUM_PROPERTIES],
                 stopped: false,
                 deadlock_fault: false,
                 start_covered: None,

@@ -30,14 +30,20 @@
 //!   back unchanged (exactly for the exact solver, within 1e-6 for clarabel);
 //!   in a centralized team, every robot of a group of coupled robots whose
 //!   rows all hold at the nominal inputs (see `kept_groups`), so the check
-//!   applies even when some other robot of the team must deviate.
+//!   applies even when some other robot of the team must deviate;
+//! - `fallback`: where some QP has no accepted solution, the inputs that run
+//!   (`controller::CompiledPlan::applied_inputs`: the plan's fallback for the
+//!   robots without a solution, the whole team in centralized mode) keep
+//!   every `h` of `step-safe` `>= 0` after the step; it holds wherever every
+//!   QP is solved (the fallback does not run; margin `+inf`, never shown).
 //!
 //! Margins (smaller is worse, negative is a violation): feasible: the
 //! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
 //! rows-hold: minus the largest relative violation; step-safe: the smallest
 //! post-step `h` (m); region-invariant: the smallest post-step signed distance
 //! to the virtual walls minus `D_s` (m); nominal-kept: minus the largest
-//! deviation from a safe nominal input (m/s).
+//! deviation from a safe nominal input (m/s); fallback: the smallest
+//! post-step `h` under the fallback (m).
 //!
 //! Edge: pure computation on plain data; sampling, search and certificate
 //! rendering live in `campaign`, `worst_case` and `crate::verify::barrier`.
@@ -55,7 +61,7 @@ use super::sampling::worst_obstacle_distance;
 use crate::geom::{Segment, Vec2};
 use crate::plan::{ControllerMode, Plan};
 
-/// The five sampled properties, in certificate order.
+/// The sampled properties, in certificate order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Property {
     Feasible,
@@ -63,10 +69,16 @@ pub enum Property {
     StepSafe,
     RegionInvariant,
     NominalKept,
+    /// Where some QP has no accepted solution, the inputs that run (the
+    /// plan's fallback) keep every `h >= 0` over one period.
+    Fallback,
 }
 
-pub const PROPERTIES: [Property; 5] =
-    [Property::Feasible, Property::RowsHold, Property::StepSafe, Property::RegionInvariant, Property::NominalKept];
+/// How many sampled properties there are.
+pub const NUM_PROPERTIES: usize = 6;
+
+pub const PROPERTIES: [Property; NUM_PROPERTIES] =
+    [Property::Feasible, Property::RowsHold, Property::StepSafe, Property::RegionInvariant, Property::NominalKept, Property::Fallback];
 
 impl Property {
     pub fn name(self) -> &'static str {
@@ -76,6 +88,7 @@ impl Property {
             Property::StepSafe => "step-safe",
             Property::RegionInvariant => "region-invariant",
             Property::NominalKept => "nominal-kept",
+            Property::Fallback => "fallback",
         }
     }
 
@@ -168,8 +181,12 @@ impl PropertyCheck {
 
 #[derive(Clone, Debug)]
 pub struct Evaluation {
-    pub checks: [PropertyCheck; 5],
+    pub checks: [PropertyCheck; NUM_PROPERTIES],
+    /// The QPs' solutions; zero for a robot whose QP has none.
     pub inputs: Vec<Vec2>,
+    /// The inputs that run: `inputs`, or the plan's fallback where some QP
+    /// has no accepted solution (`controller::CompiledPlan::applied_inputs`).
+    pub applied: Vec<Vec2>,
     pub nominal: Vec<Vec2>,
     /// Robots whose QP is proved infeasible, with the verifying certificate.
     pub certificates: Vec<(usize, FarkasCertificate)>,
@@ -297,7 +314,7 @@ pub const STOPPED_FRACTION: f64 = 1e-3;
 /// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let scene = Scene::new(model, c);
-    let mut checks = [PropertyCheck::new(); 5];
+    let mut checks = [PropertyCheck::new(); NUM_PROPERTIES];
     for (i, rows) in scene.rows.active.iter().enumerate() {
         checks[0].observe(chebyshev_depth(rows, model.alpha), i);
     }
@@ -309,12 +326,19 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
         mark_undecided(&mut checks);
     }
     if !decision.solved() {
-        for ch in &mut checks[1..] {
+        for ch in &mut checks[1..Property::Fallback.index()] {
             *ch = PropertyCheck::not_checked();
+        }
+        let applied = model.compiled.applied_inputs(&scene.situation(), &scene.rows, &decision);
+        let fallback = &mut checks[Property::Fallback.index()];
+        scene.step_clearance(&applied, fallback);
+        if !(fallback.margin >= 0.0) {
+            fallback.status = PropertyStatus::Fails;
         }
         return Evaluation {
             checks,
             inputs: decision.inputs,
+            applied,
             nominal: scene.nominal,
             certificates,
             joint_certificate: decision.joint_certificate,
@@ -329,14 +353,16 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     if !nominal_checked {
         checks[4] = PropertyCheck::not_checked();
     }
+    // The fallback does not run: the property holds, with no margin to show.
     let inputs = decision.inputs;
     scene.one_step(&inputs, &mut checks);
     let (stopped, wall_blocked) = scene.deadlock_preconditions(&inputs);
-    Evaluation { checks, inputs, nominal: scene.nominal, certificates, joint_certificate: None, stopped, wall_blocked }
+    let applied = inputs.clone();
+    Evaluation { checks, inputs, applied, nominal: scene.nominal, certificates, joint_certificate: None, stopped, wall_blocked }
 }
 
 /// `feasible` is undecided unless something already decided it.
-fn mark_undecided(checks: &mut [PropertyCheck; 5]) {
+fn mark_undecided(checks: &mut [PropertyCheck; NUM_PROPERTIES]) {
     if checks[0].status == PropertyStatus::Holds {
         checks[0].status = PropertyStatus::Undecided;
     }
@@ -381,7 +407,7 @@ impl<'a> Scene<'a> {
     /// `rows-hold` (every unpruned row and the box, recomputed) and
     /// `nominal-kept` of the decentralized QPs; whether some robot's nominal
     /// input was safe (so `nominal-kept` was checked).
-    fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; 5]) -> bool {
+    fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
         let alpha = self.model.alpha;
         let mut nominal_checked = false;
         for i in 0..self.n {
@@ -410,7 +436,7 @@ impl<'a> Scene<'a> {
     /// `rows-hold` of the joint QP (6) against every unpruned row: pairs for
     /// all pairs, own rows, boxes; `nominal-kept` per group of coupled robots
     /// (see `kept_groups`). Whether some robot's nominal input was checked.
-    fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; 5]) -> bool {
+    fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
         let (c, p, alpha, n) = (self.c, &self.model.compiled.params, self.model.alpha, self.n);
         let inputs = &decision.inputs;
         let full = full_centralized_rows(c, &self.rows.unpruned, p);
@@ -438,28 +464,39 @@ impl<'a> Scene<'a> {
         kept.contains(&true)
     }
 
-    /// One control period with `inputs`: `step-safe` (robots, the worst
-    /// obstacle motion, walls, discs) and `region-invariant` (virtual walls,
-    /// forbidden regions).
-    fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; 5]) {
+    /// The smallest `h` after one control period with `inputs` (robot pairs,
+    /// each obstacle moving at full speed straight at the robot, walls,
+    /// discs), observed into `check`.
+    fn step_clearance(&self, inputs: &[Vec2], check: &mut PropertyCheck) {
         let (cp, c) = (&self.model.compiled, self.c);
         let ds = cp.params.safety_distance;
         let next: Vec<Vec2> = c.robots.iter().zip(inputs).map(|(p, u)| p + u * cp.dt).collect();
         for (i, &q) in next.iter().enumerate() {
             for (j, &r) in next.iter().enumerate() {
                 if j != i {
-                    checks[2].observe((q - r).norm() - ds, i);
+                    check.observe((q - r).norm() - ds, i);
                 }
             }
             for st in &self.rows.obstacles {
-                checks[2].observe(worst_obstacle_distance(q, st.position, st.max_speed, st.speed_norm, cp.dt) - ds, i);
+                check.observe(worst_obstacle_distance(q, st.position, st.max_speed, st.speed_norm, cp.dt) - ds, i);
             }
             for w in &cp.walls {
-                checks[2].observe(w.distance_to_point(q) - ds, i);
+                check.observe(w.distance_to_point(q) - ds, i);
             }
             for d in &cp.discs {
-                checks[2].observe((q - d.center).norm() - d.radius - ds, i);
+                check.observe((q - d.center).norm() - d.radius - ds, i);
             }
+        }
+    }
+
+    /// One control period with `inputs`: `step-safe` ([`Scene::step_clearance`])
+    /// and `region-invariant` (virtual walls, forbidden regions).
+    fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; NUM_PROPERTIES]) {
+        let (cp, c) = (&self.model.compiled, self.c);
+        let ds = cp.params.safety_distance;
+        self.step_clearance(inputs, &mut checks[2]);
+        for (i, (p, u)) in c.robots.iter().zip(inputs).enumerate() {
+            let q = p + u * cp.dt;
             let f = &self.rows.frames[i];
             let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
             for poly in &f.forbidden {

@@ -33,7 +33,7 @@
 //! the top bit set, and rayon results are collected in input order.
 
 use super::campaign::{place, rng_for};
-use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, PROPERTIES};
+use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, NUM_PROPERTIES, PROPERTIES};
 use super::controller::Solver;
 use crate::geom::{Segment, Vec2};
 use rand::Rng;
@@ -199,7 +199,8 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
 /// Whether a result `(margin, status)` is worse than the current finding:
 /// a failure beats any non-failure, then the smaller margin wins.
 fn worse_than(current: &Option<Finding>, margin: f64, status: PropertyStatus) -> bool {
-    if status == PropertyStatus::NotChecked {
+    // A property that holds with no margin to show (the fallback did not run) is no finding.
+    if status == PropertyStatus::NotChecked || (status == PropertyStatus::Holds && !margin.is_finite()) {
         return false;
     }
     match current {
@@ -297,7 +298,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
         }
     }
     let cases: Vec<(String, Config)> = bases.iter().flat_map(|b| structured_cases(model, b)).collect();
-    let evals: Vec<[(f64, PropertyStatus); 5]> = cases
+    let evals: Vec<[(f64, PropertyStatus); NUM_PROPERTIES]> = cases
         .par_iter()
         .map(|(_, c)| {
             let e = evaluate(model, c, Solver::Primary);

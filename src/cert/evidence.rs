@@ -494,6 +494,11 @@ pub struct SampledEvidence {
     /// The counterexample file of the first failures, and how many of them the re-check confirmed.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub first_failures: Option<FailureFile>,
+    /// `fallback` only: the samples on which the fallback ran (some robot's
+    /// QP had no accepted solution: `feasible`'s failures and undecided
+    /// samples); the property holds on every other sample. *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback_ran: Option<u64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -40,7 +40,7 @@ pub struct CampaignRecord {
     /// The limit that ended the campaign early, if one did.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub cut: Option<String>,
-    /// In the order of the sampled properties (feasible, rows-hold, step-safe, region-invariance, nominal-kept).
+    /// In the order of the sampled properties (feasible, rows-hold, step-safe, region-invariance, nominal-kept, fallback).
     pub properties: Vec<PropertyTallyRecord>,
     pub stopped: TallyRecord,
     pub deadlock_faults: TallyRecord,

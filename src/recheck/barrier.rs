@@ -48,24 +48,10 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
 /// box), and the combination must prove that no input in the speed box
 /// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
 pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
-    let t = match team(plan, team_name) {
-        Ok(t) => t,
+    let (file, doc, geo) = match counterexample(o, plan, team_name, env) {
+        Ok(x) => x,
         Err(c) => return c,
     };
-    let Some(file) = o.files.first().cloned() else { return RecheckOutcome::Failed("a refutation without its configurations".into()) };
-    let Some(text) = env.read(&file) else { return RecheckOutcome::Failed(format!("{file} is missing")) };
-    let doc: BarrierCounterexample = match serde_json::from_str(&text) {
-        Ok(d) => d,
-        Err(e) => return RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")),
-    };
-    let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
-    for w in &plan.workspace.walls {
-        segments.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
-    }
-    for r in &plan.workspace.regions {
-        segments.extend(r.polygon.edges());
-    }
-    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
     let (mut confirmed, mut skipped) = (0, Vec::new());
     for c in &doc.configurations {
         let own = c.farkas.iter().map(|f| geo.certificate(&c.configuration, f));
@@ -83,6 +69,139 @@ pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &
         0 => RecheckOutcome::NotRechecked(format!("{file}: the certificates use rows this re-checker does not re-derive")),
         n => RecheckOutcome::Confirmed(format!("{n} infeasibility certificate(s) re-derived from the positions and verified")),
     }
+}
+
+/// A refuted `fallback`: for each recorded configuration whose failure the
+/// tool confirmed, every Farkas certificate is re-derived (so the fallback
+/// did have to run), the recorded inputs are what the plan's fallback allows
+/// (`stop`: zero for every robot whose QP is proved infeasible, the whole
+/// team in centralized mode; `least_violation`: inside the speed box), and
+/// one period with those inputs, every obstacle moving at full speed in its
+/// norm straight at each robot, is replayed here: some `h` (robot pairs,
+/// obstacles, walls, the boundary, discs) must end below 0 and equal the
+/// recorded margin. A configuration without a certificate (an undecided
+/// QP) is not re-checked here.
+pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+    let (file, doc, geo) = match counterexample(o, plan, team_name, env) {
+        Ok(x) => x,
+        Err(c) => return c,
+    };
+    let walls = static_walls(plan);
+    let centralized = plan.controller.mode == crate::plan::ControllerMode::Centralized;
+    let mut confirmed = 0;
+    for (k, c) in doc.configurations.iter().enumerate().filter(|(_, c)| c.recheck.confirmed) {
+        let conf = &c.configuration;
+        let mut proved = Vec::new();
+        for f in &c.farkas {
+            match geo.certificate(conf, f) {
+                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
+                Ok(None) => {}
+                Ok(Some(())) => proved.push(f.robot.clone()),
+            }
+        }
+        if let Some(f) = &c.joint_farkas {
+            match geo.joint_certificate(conf, f) {
+                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
+                Ok(None) => {}
+                Ok(Some(())) => proved.extend(conf.robots.iter().map(|r| r.name.clone())),
+            }
+        }
+        if proved.is_empty() {
+            continue;
+        }
+        if c.inputs.len() != conf.robots.len() {
+            return RecheckOutcome::Failed(format!(
+                "{file}, configuration {k}: {} inputs for {} robots",
+                c.inputs.len(),
+                conf.robots.len()
+            ));
+        }
+        let inputs: Vec<Vec2> = c.inputs.iter().map(vec2).collect();
+        let alpha = geo.alpha * (1.0 + 1e-9);
+        if inputs.iter().any(|u| !(u.x.abs() <= alpha && u.y.abs() <= alpha)) {
+            return RecheckOutcome::Failed(format!("{file}, configuration {k}: an input outside the speed box"));
+        }
+        if plan.controller.fallback == crate::plan::Fallback::Stop {
+            let falls_back = |name: &str| centralized || proved.iter().any(|p| p == name);
+            if conf.robots.iter().zip(&inputs).any(|(r, u)| falls_back(&r.name) && *u != Vec2::zeros()) {
+                return RecheckOutcome::Failed(format!("{file}, configuration {k}: a robot falling back to `stop` moves"));
+            }
+        }
+        let h = one_period_clearance(plan, conf, &inputs, &walls);
+        let recorded = c.margin.unwrap_or(f64::NAN);
+        if !(h < 0.0) || !((h - recorded).abs() <= 1e-6 * (1.0 + recorded.abs())) {
+            return RecheckOutcome::Failed(format!(
+                "{file}, configuration {k}: one period under the fallback gives h = {h:e}, the file says {recorded:e}"
+            ));
+        }
+        confirmed += 1;
+    }
+    match confirmed {
+        0 => RecheckOutcome::NotRechecked(format!("{file}: no configuration with a certificate this re-checker re-derives")),
+        n => RecheckOutcome::Confirmed(format!(
+            "{n} configuration(s): infeasibility re-derived, the fallback's inputs replayed for one period to h < 0"
+        )),
+    }
+}
+
+/// The smallest `h` after one period `dt` of the plan with `inputs`: robot
+/// pairs, each obstacle moving at full speed in its norm straight at the
+/// robot's new position, `walls` (boundary and wall segments) and discs.
+fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], walls: &[Segment]) -> f64 {
+    let (ds, dt) = (plan.robots.safety_distance, plan.controller.dt);
+    let next: Vec<Vec2> = conf.robots.iter().zip(inputs).map(|(r, u)| vec2(&r.position) + u * dt).collect();
+    let mut h = f64::INFINITY;
+    for (i, &p) in next.iter().enumerate() {
+        for q in &next[i + 1..] {
+            h = h.min((p - q).norm() - ds);
+        }
+        for (o, ob) in conf.obstacles.iter().zip(&plan.dynamic_obstacles) {
+            let w = p - vec2(&o.position);
+            let step = ob.max_speed * dt;
+            let left = match ob.speed_norm {
+                SpeedNorm::L2 => (w.norm() - step).max(0.0),
+                SpeedNorm::Linf => Vec2::new(w.x - w.x.clamp(-step, step), w.y - w.y.clamp(-step, step)).norm(),
+            };
+            h = h.min(left - ds);
+        }
+        for s in walls {
+            h = h.min((p - closest(p, s)).norm() - ds);
+        }
+        for d in &plan.workspace.discs {
+            h = h.min((p - d.center).norm() - d.radius - ds);
+        }
+    }
+    h
+}
+
+/// The boundary's edges and the walls' segments.
+fn static_walls(plan: &Plan) -> Vec<Segment> {
+    let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
+    for w in &plan.workspace.walls {
+        segments.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    segments
+}
+
+/// The counterexample file of a refuted barrier obligation, parsed, with the
+/// geometry its rows are re-derived from.
+fn counterexample<'a>(
+    o: &Obligation,
+    plan: &'a Plan,
+    team_name: &str,
+    env: &dyn RecheckIo,
+) -> Result<(String, BarrierCounterexample, QpGeometry<'a>), RecheckOutcome> {
+    let t = team(plan, team_name)?;
+    let file = o.files.first().cloned().ok_or_else(|| RecheckOutcome::Failed("a refutation without its configurations".into()))?;
+    let text = env.read(&file).ok_or_else(|| RecheckOutcome::Failed(format!("{file} is missing")))?;
+    let doc: BarrierCounterexample =
+        serde_json::from_str(&text).map_err(|e| RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")))?;
+    let mut segments = static_walls(plan);
+    for r in &plan.workspace.regions {
+        segments.extend(r.polygon.edges());
+    }
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
+    Ok((file, doc, geo))
 }
 
 struct QpGeometry<'a> {

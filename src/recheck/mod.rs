@@ -217,7 +217,7 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
             if let Ok(obs) = crate::smt::obligations_for_plan_team(plan, t) {
                 ids.extend(obs.iter().map(|o| format!("barrier/{}/{}", t.name, o.id_suffix)));
             }
-            for p in ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept"] {
+            for p in ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept", "fallback"] {
                 ids.push(format!("barrier/{}/sampled/{p}", t.name));
             }
             ids.push(format!("barrier/{}/deadlock-precondition", t.name));
@@ -265,6 +265,9 @@ fn family_check(o: &Obligation, parts: &[&str], plan: &Plan, env: &dyn RecheckIo
         (Family::Barrier, [team, ..], Evidence::Smt(_)) => barrier::smt(o, plan, team, env),
         (Family::Barrier, [team, "sampled" | "worst-case", "feasible"], _) if o.verdict == Verdict::Refuted => {
             barrier::infeasible_qp(o, plan, team, env)
+        }
+        (Family::Barrier, [team, "sampled" | "worst-case", "fallback"], _) if o.verdict == Verdict::Refuted => {
+            barrier::fallback_cost(o, plan, team, env)
         }
         _ => RecheckOutcome::NotRechecked("no independent re-check for this obligation's evidence".into()),
     }

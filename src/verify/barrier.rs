@@ -12,7 +12,8 @@
 //!   `inconclusive` when failures were seen but none survived the re-check.
 //!   Properties other than `feasible` are checked on feasible samples only
 //!   (the bound is conditional on feasibility), `nominal-kept` only where the
-//!   nominal input was safe.
+//!   nominal input was safe; `fallback` on every sample (it holds where the
+//!   fallback does not run, and the evidence counts where it ran).
 //! - The worst-case search proves nothing when it finds nothing, so its
 //!   results go into the matching sampled obligation's evidence
 //!   (`worst_case`), and a `worst-case/<property>` obligation is emitted only
@@ -59,7 +60,7 @@ use crate::cert::evidence::{
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::geom::Vec2;
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Plan};
+use crate::plan::{ControllerMode, Fallback, Plan};
 
 pub struct BarrierSettings {
     pub seed: u64,
@@ -317,6 +318,22 @@ fn claim(p: Property) -> &'static str {
         Property::StepSafe => "one control period under the worst obstacle motion keeps every h >= 0",
         Property::RegionInvariant => "one control period keeps every robot D_s from its virtual walls and out of forbidden regions",
         Property::NominalKept => "a robot whose nominal input is safe gets the nominal input",
+        Property::Fallback => {
+            "where some robot's QP has no accepted solution, one control period under the plan's fallback and the worst obstacle motion keeps every h >= 0"
+        }
+    }
+}
+
+/// The plan's fallback as a method's assumption reads it.
+fn fallback_text(fallback: Fallback, mode: ControllerMode) -> &'static str {
+    match (fallback, mode) {
+        (Fallback::Stop, _) => "fallback `stop`: a robot whose QP has no accepted solution applies zero input",
+        (Fallback::LeastViolation, ControllerMode::Decentralized) => {
+            "fallback `least_violation`: a robot whose QP has no accepted solution applies the input in its speed box minimizing its largest row violation"
+        }
+        (Fallback::LeastViolation, ControllerMode::Centralized) => {
+            "fallback `least_violation`: when the joint QP has no accepted solution, the team applies the inputs in the speed boxes minimizing the largest violation of every row"
+        }
     }
 }
 
@@ -407,7 +424,9 @@ fn entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, c: &Config, property:
     let mut e = bare_entry(ctx, sample, origin, &r, recheck);
     e.margin = Some(round(ch.margin));
     e.robot = ch.robot.map(|i| ctx.model.robot_names[i].clone());
-    e.inputs = primary.inputs.iter().map(|u| point(*u)).collect();
+    // A fallback failure shows the inputs that ran; the others, the QPs' solutions.
+    let inputs = if property == Property::Fallback { &primary.applied } else { &primary.inputs };
+    e.inputs = inputs.iter().map(|u| point(*u)).collect();
     e.farkas = primary.certificates.iter().map(|(i, c)| farkas_view(ctx.model, *i, c)).collect();
     e.joint_farkas = primary.joint_certificate.as_ref().map(|c| joint_farkas_view(ctx.model, c));
     (e, confirmed)
@@ -585,6 +604,10 @@ fn sampled_obligation(
         worst_margins: t.worst.iter().map(|&(m, s)| WorstMargin { margin: margin(m), sample: s }).collect(),
         worst_case: worst_case_view(search, k),
         first_failures,
+        fallback_ran: (p == Property::Fallback).then(|| {
+            let f = &result.properties[Property::Feasible.index()];
+            f.failures + f.undecided
+        }),
     });
     let mut method = base_method(ctx.model, Some(result.samples));
     if result.samples < ctx.requested && result.cut.is_none() {
@@ -592,6 +615,9 @@ fn sampled_obligation(
             "centralized mode: {} of the {} requested samples (cap {CENTRALIZED_SAMPLE_CAP} per team, for time)",
             result.samples, ctx.requested
         ));
+    }
+    if p == Property::Fallback {
+        method.assumptions.push(fallback_text(ctx.model.compiled.fallback, ctx.model.compiled.mode).into());
     }
     let gate = if p == Property::NominalKept { ctx.max_nominal_bound } else { ctx.max_bound };
     let status = campaign_status(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");

@@ -68,7 +68,7 @@ fn file<'a>(r: &'a Out, name: &str) -> &'a str {
     &r.1.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no file {name}")).1
 }
 
-const PROPS: [&str; 5] = ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept"];
+const PROPS: [&str; 6] = ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept", "fallback"];
 
 #[test]
 fn every_example_plan_gets_all_obligations_deterministically() {
@@ -198,6 +198,46 @@ fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_ce
     let tampered = serde_json::to_string(&t).unwrap();
     let re = recheck_counterexample(&plan, 0, &tampered).unwrap();
     assert!(matches!(&re[0], ConfigurationRecheck::NotReproduced { .. }), "{re:?}");
+}
+
+/// What the fallback costs is measured where it runs: two obstacles closing
+/// in from opposite sides leave the robot's QP without a solution; under
+/// `stop` it stands, and an obstacle moving straight at it ends the period
+/// closer than `D_s`. The counterexample shows the inputs that ran (zero).
+#[test]
+fn where_the_qp_has_no_solution_the_fallback_is_measured_and_a_stopped_robot_is_hit() {
+    let plan = crate::plan::load("two-obstacles.json", TWO_OBSTACLES).unwrap();
+    let r = barrier_obligations(&plan, 0, &settings(2000));
+    let w = find(&r, "barrier/solo/worst-case/fallback");
+    assert_eq!(w.verdict, Verdict::Refuted, "{:?}", w.evidence);
+    let text = file(&r, "barrier-solo-worst-case-fallback.json");
+    let v: BarrierCounterexample = serde_json::from_str(text).unwrap();
+    let first = &v.configurations[0];
+    assert!(first.recheck.confirmed && first.margin.unwrap() < 0.0, "{first:?}");
+    assert_eq!(first.inputs, vec![[0.0, 0.0]], "stop: the robot stands");
+    let re = recheck_counterexample(&plan, 0, text).unwrap();
+    assert!(re.iter().all(|x| matches!(x, ConfigurationRecheck::Confirmed { .. })), "{re:?}");
+    let s = find(&r, "barrier/solo/sampled/fallback");
+    let f = sampled(find(&r, "barrier/solo/sampled/feasible"));
+    assert_eq!(sampled(s).fallback_ran, Some(f.failures + f.undecided));
+    assert!(s.method.assumptions.iter().any(|a| a.starts_with("fallback `stop`")), "{:?}", s.method.assumptions);
+    // Where every QP is solved the fallback never runs, and the property holds there.
+    assert_eq!(sampled(s).bound.trials, 2000);
+    assert!(sampled(s).failures <= f.failures + f.undecided);
+}
+
+/// Without dynamic obstacles every row's right-hand side is nonnegative on
+/// the safe set, so zero input is always feasible: the fallback never runs.
+#[test]
+fn without_obstacles_the_fallback_never_runs_and_holds() {
+    let plan = load("paper-example-2-1");
+    assert!(plan.dynamic_obstacles.is_empty());
+    let r = barrier_obligations(&plan, 0, &settings(500));
+    let s = find(&r, "barrier/swarm/sampled/fallback");
+    assert_eq!(sampled(s).fallback_ran, Some(0));
+    assert_eq!(s.verdict, Verdict::Statistical);
+    assert!(sampled(s).worst_margins.is_empty(), "no margin where the fallback did not run");
+    assert!(!r.0.iter().any(|o| o.id == "barrier/swarm/worst-case/fallback"));
 }
 
 fn recheck_margin(plan: &Plan, text: &str) -> f64 {

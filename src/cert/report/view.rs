@@ -203,6 +203,9 @@ fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             if s.undecided > 0 {
                 d("undecided samples (counted as failures)", s.undecided.to_string());
             }
+            if let Some(n) = s.fallback_ran {
+                d("samples on which the fallback ran", format!("{n} (the property holds on the others)"));
+            }
             let w = &s.worst_case;
             d(
                 "worst-case search",
