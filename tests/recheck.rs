@@ -155,6 +155,25 @@ fn a_tampered_fallback_counterexample_is_rejected() {
     assert_rejected(&f, &f.cert, id);
 }
 
+/// A sampled check's strata must add up to its counts and carry the bounds
+/// their own counts give.
+#[test]
+fn a_changed_stratum_count_or_bound_is_rejected() {
+    let f = fixture("specs/paper-example-1.json");
+    let id = "barrier/swarm/sampled/step-safe";
+    let strata = obligation(&mut f.cert.clone(), id)["evidence"]["strata"].clone();
+    assert_eq!(
+        strata.as_array().unwrap().iter().map(|s| s["stratum"].as_str().unwrap().to_string()).collect::<Vec<_>>(),
+        ["uniform", "walls-and-doorways", "region-edges", "contact"]
+    );
+    let mut moved = f.cert.clone();
+    obligation(&mut moved, id)["evidence"]["strata"][3]["samples"] = serde_json::json!(1);
+    assert_rejected(&f, &moved, id);
+    let mut loose = f.cert.clone();
+    obligation(&mut loose, id)["evidence"]["strata"][1]["bound"]["upper_bound"] = serde_json::json!(1e-9);
+    assert_rejected(&f, &loose, id);
+}
+
 #[test]
 fn a_changed_sample_count_is_rejected() {
     let f = fixture("specs/paper-example-2-1.json");

@@ -12,6 +12,31 @@
 //! discs, virtual walls, obstacles and the robots placed before it. A sample
 //! that cannot be placed is counted apart, never as a property failure.
 //!
+//! Strata (issue 9 item 5). Uniform sampling by area almost never puts a
+//! robot in a narrow place, so the sample numbers are split into strata by
+//! `k mod 20` ([`stratum_of`]): 10 of every 20 are the uniform configuration
+//! above; in the others one robot of it, the *focus* (chosen uniformly), is
+//! moved, and the sample is re-drawn (up to `max_attempts` times, each from
+//! the same configuration) until every placement rule holds:
+//! - `walls-and-doorways` (4 of 20): the focus robot at `D_s (1 + u)`, `u`
+//!   uniform in `[0, 1)`, from a wall or boundary segment near its frame
+//!   (along its normal, either side, at a uniform point), or, one time in
+//!   three, from one of the segment's ends (a doorway's jamb) in a uniform
+//!   direction: `h` in `[0, D_s)`; the focus is uniform among the robots
+//!   with such a segment within `2 D_s` of their frame (none: not placed);
+//! - `region-edges` (3 of 20): the same with the frame's virtual walls, the
+//!   edges of the regions the robot must keep `D_s` from;
+//! - `contact` (3 of 20): the focus robot at `D_s (1 + u / 20)` from another
+//!   robot of the team standing in its frame, in a uniform direction (the
+//!   pair uniform among such pairs; none: not placed), or, half the time
+//!   when the plan has dynamic obstacles, an obstacle moved to that distance
+//!   from a uniformly chosen focus robot.
+//!
+//! A stratum sample that cannot be placed is a placement failure of its
+//! stratum. Every stratum has its own counts ([`StratumTally`]); nothing
+//! weights one stratum against another: the campaign's overall counts are
+//! those of the stated mixture.
+//!
 //! Determinism: sample `k` uses `ChaCha8Rng` seeded from `(seed, team)` on
 //! stream `k`, so any sample can be regenerated alone ([`generate`]), and
 //! tallies are formed in sample order after a rayon `collect`: the result does
@@ -21,6 +46,7 @@ use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, NUM_PROP
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
+use crate::geom::{Segment, Vec2};
 use crate::limits::{Budget, Limit};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -70,7 +96,7 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     for o in &model.compiled.obstacles {
         obstacles.push(sample_in(&o.area, rng)?);
     }
-    let mut robots: Vec<crate::geom::Vec2> = Vec::with_capacity(model.robots());
+    let mut robots: Vec<Vec2> = Vec::with_capacity(model.robots());
     for i in 0..model.robots() {
         let frame = model.compiled.frame(occupancy[model.group_of[i]]);
         let mut placed = None;
@@ -86,9 +112,162 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     Some(Config { move_index, occupancy, robots, obstacles })
 }
 
-/// Regenerates sample `k` exactly as the campaign drew it.
+/// Regenerates sample `k` exactly as the campaign drew it (in its stratum).
 pub fn generate(model: &TeamModel, s: &CampaignSettings, k: u64) -> Option<Config> {
-    place(model, &mut rng_for(s.seed, s.team_index, k), s.max_attempts)
+    let mut rng = rng_for(s.seed, s.team_index, k);
+    let c = place(model, &mut rng, s.max_attempts)?;
+    match stratum_of(k) {
+        Stratum::Uniform => Some(c),
+        st => focus(model, &c, st, &mut rng, s.max_attempts),
+    }
+}
+
+/// Where a sample puts its focus robot (see the module comment).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stratum {
+    Uniform,
+    WallsAndDoorways,
+    RegionEdges,
+    Contact,
+}
+
+pub const STRATA: [Stratum; 4] = [Stratum::Uniform, Stratum::WallsAndDoorways, Stratum::RegionEdges, Stratum::Contact];
+
+use Stratum::{Contact as C, RegionEdges as R, Uniform as U, WallsAndDoorways as W};
+/// The stratum of sample `k` is `PATTERN[k mod 20]`.
+const PATTERN: [Stratum; 20] = [U, W, U, R, U, C, U, W, U, R, U, C, U, W, U, R, U, C, U, W];
+
+/// The stratum of sample number `k`.
+pub fn stratum_of(k: u64) -> Stratum {
+    PATTERN[(k % PATTERN.len() as u64) as usize]
+}
+
+impl Stratum {
+    pub fn name(self) -> &'static str {
+        match self {
+            Stratum::Uniform => "uniform",
+            Stratum::WallsAndDoorways => "walls-and-doorways",
+            Stratum::RegionEdges => "region-edges",
+            Stratum::Contact => "contact",
+        }
+    }
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The share of the sample numbers in this stratum.
+    pub fn share(self) -> f64 {
+        PATTERN.iter().filter(|&&p| p == self).count() as f64 / PATTERN.len() as f64
+    }
+
+    /// What the stratum's samples are, as a method's assumption reads it.
+    pub fn description(self) -> &'static str {
+        match self {
+            Stratum::Uniform => "every robot uniform in its group's frame",
+            Stratum::WallsAndDoorways => "one robot within D_s of a wall or boundary segment or a wall's end (h in [0, D_s))",
+            Stratum::RegionEdges => "one robot within D_s of a region edge it must keep D_s from (h in [0, D_s))",
+            Stratum::Contact => "one robot in contact with another robot or an obstacle (h in [0, D_s / 20))",
+        }
+    }
+}
+
+/// A point `D_s (1 + u)` from segment `s`: off a uniform point along its
+/// normal (either side), or, one time in three, off one of its ends in a
+/// uniform direction.
+fn near_segment(s: &Segment, ds: f64, rng: &mut ChaCha8Rng) -> Vec2 {
+    let d = ds * (1.0 + rng.gen_range(0.0..1.0));
+    if rng.gen_range(0..3) == 0 {
+        let end = if rng.gen_bool(0.5) { s.a } else { s.b };
+        let th = rng.gen_range(0.0..std::f64::consts::TAU);
+        return end + Vec2::new(th.cos(), th.sin()) * d;
+    }
+    let t = rng.gen_range(0.0..=1.0);
+    let along = s.b - s.a;
+    let n = Vec2::new(-along.y, along.x) / along.norm().max(1e-300);
+    let side = if rng.gen_bool(0.5) { 1.0 } else { -1.0 };
+    s.a + along * t + n * (side * d)
+}
+
+/// The segments of `segments` that come within `reach` of the frame's area.
+fn near_area(segments: &[Segment], area: &[crate::geom::Polygon], reach: f64) -> Vec<Segment> {
+    segments
+        .iter()
+        .filter(|s| {
+            area.iter().any(|poly| poly.contains(s.a) || poly.contains(s.b) || poly.edges().any(|e| e.distance_to_segment(s) <= reach))
+        })
+        .copied()
+        .collect()
+}
+
+/// Moves the focus robot of `base` (or, for contact, possibly an obstacle)
+/// into `stratum`; `None` when no attempt gives a valid configuration.
+fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rng, max_attempts: usize) -> Option<Config> {
+    let n = base.robots.len();
+    if n == 0 {
+        return None;
+    }
+    let cp = &model.compiled;
+    let ds = cp.params.safety_distance;
+    // The focus robot: uniform among the robots the stratum can apply to
+    // (for walls and region edges, those with such a segment near their frame).
+    let near = |i: usize| {
+        let frame = cp.frame(base.occupancy[model.group_of[i]]);
+        match stratum {
+            Stratum::WallsAndDoorways => near_area(&cp.walls, &frame.area, 2.0 * ds),
+            Stratum::RegionEdges => near_area(&frame.virtual_walls, &frame.area, 2.0 * ds),
+            _ => Vec::new(),
+        }
+    };
+    // For contact with a robot: the other robots standing in the focus robot's frame.
+    let partners = |i: usize| -> Vec<usize> {
+        let frame = cp.frame(base.occupancy[model.group_of[i]]);
+        (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
+    };
+    let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
+    let (i, candidates, others) = match stratum {
+        Stratum::WallsAndDoorways | Stratum::RegionEdges => {
+            let able: Vec<(usize, Vec<Segment>)> = (0..n).map(|i| (i, near(i))).filter(|(_, c)| !c.is_empty()).collect();
+            if able.is_empty() {
+                return None;
+            }
+            let (i, c) = able[rng.gen_range(0..able.len())].clone();
+            (i, c, Vec::new())
+        }
+        Stratum::Contact if !with_obstacle => {
+            let able: Vec<(usize, Vec<usize>)> = (0..n).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
+            if able.is_empty() {
+                return None;
+            }
+            let (i, js) = able[rng.gen_range(0..able.len())].clone();
+            (i, Vec::new(), js)
+        }
+        _ => (rng.gen_range(0..n), Vec::new(), Vec::new()),
+    };
+    for _ in 0..max_attempts {
+        let mut c = base.clone();
+        match stratum {
+            Stratum::Uniform => return Some(c),
+            Stratum::WallsAndDoorways | Stratum::RegionEdges => {
+                c.robots[i] = near_segment(&candidates[rng.gen_range(0..candidates.len())], ds, rng);
+            }
+            Stratum::Contact => {
+                let th = rng.gen_range(0.0..std::f64::consts::TAU);
+                let at = Vec2::new(th.cos(), th.sin()) * (ds * (1.0 + rng.gen_range(0.0..0.05)));
+                if with_obstacle {
+                    let o = rng.gen_range(0..c.obstacles.len());
+                    c.obstacles[o] = c.robots[i] + at;
+                } else {
+                    let j = others[rng.gen_range(0..others.len())];
+                    c.robots[i] = c.robots[j] + at;
+                }
+            }
+        }
+        if model.valid(&c) {
+            return Some(c);
+        }
+    }
+    None
 }
 
 /// What the campaign keeps of one sample.
@@ -112,7 +291,8 @@ pub struct PropertyTally {
     pub undecided: u64,
     /// The smallest margins and their sample numbers, ascending.
     pub worst: Vec<(f64, u64)>,
-    /// The first failing sample numbers.
+    /// The first failing sample numbers of each stratum (at most
+    /// `keep_failures` per stratum), ascending.
     pub first_failures: Vec<u64>,
 }
 
@@ -123,11 +303,45 @@ pub struct Tally {
     pub first_failures: Vec<u64>,
 }
 
+/// A property's counts in one stratum.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Count {
+    pub checked: u64,
+    pub failures: u64,
+    pub undecided: u64,
+}
+
+/// One stratum's counts (see the module comment).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StratumTally {
+    /// Sample numbers of the stratum drawn, and how many could not be placed.
+    pub samples: u64,
+    pub placement_failures: u64,
+    /// Per property, in [`PROPERTIES`] order.
+    pub properties: Vec<Count>,
+}
+
+impl Count {
+    fn add(&mut self, o: &Count) {
+        self.checked += o.checked;
+        self.failures += o.failures;
+        self.undecided += o.undecided;
+    }
+}
+
+impl Default for StratumTally {
+    fn default() -> Self {
+        StratumTally { samples: 0, placement_failures: 0, properties: vec![Count::default(); NUM_PROPERTIES] }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct CampaignResult {
     pub samples: u64,
     pub placement_failures: u64,
     pub properties: Vec<PropertyTally>,
+    /// Per stratum, in [`STRATA`] order.
+    pub strata: Vec<StratumTally>,
     /// Samples with some stopped robot (the deadlock precondition).
     pub stopped: Tally,
     /// Samples with a stopped robot whose goal is behind a wall and not reachable by the roadmap.
@@ -177,6 +391,18 @@ fn merge_first_failures(into: &mut Vec<u64>, more: &[u64], keep: usize) {
     into.extend(more);
     into.sort_unstable();
     into.truncate(keep);
+}
+
+/// As [`merge_first_failures`], keeping the `keep` first of each stratum.
+fn merge_first_failures_per_stratum(into: &mut Vec<u64>, more: &[u64], keep: usize) {
+    into.extend(more);
+    into.sort_unstable();
+    let mut seen = [0usize; STRATA.len()];
+    into.retain(|&k| {
+        let n = &mut seen[stratum_of(k).index()];
+        *n += 1;
+        *n <= keep
+    });
 }
 
 fn tally(t: &mut Tally, failed: bool, k: u64, keep: usize) {
@@ -234,29 +460,39 @@ pub fn run_range(
         start = end;
     }
     let mut properties = vec![PropertyTally::default(); PROPERTIES.len()];
+    let mut strata = vec![StratumTally::default(); STRATA.len()];
     let mut stopped = Tally::default();
     let mut deadlock_faults = Tally::default();
     let mut coverage = roadmap.map(|_| Tally::default());
     let mut placement_failures = 0;
     for (k, r) in summaries.iter().enumerate() {
         let k = range.start + k as u64;
+        let stratum = &mut strata[stratum_of(k).index()];
+        stratum.samples += 1;
         if !r.placed {
             placement_failures += 1;
+            stratum.placement_failures += 1;
             continue;
         }
         for (p, t) in properties.iter_mut().enumerate() {
+            let count = &mut stratum.properties[p];
             match r.status[p] {
                 PropertyStatus::NotChecked => continue,
                 PropertyStatus::Holds => {}
                 PropertyStatus::Fails => {
                     t.failures += 1;
-                    if t.first_failures.len() < s.keep_failures {
+                    if count.failures < s.keep_failures as u64 {
                         t.first_failures.push(k);
                     }
+                    count.failures += 1;
                 }
-                PropertyStatus::Undecided => t.undecided += 1,
+                PropertyStatus::Undecided => {
+                    t.undecided += 1;
+                    count.undecided += 1;
+                }
             }
             t.checked += 1;
+            count.checked += 1;
             push_worst(&mut t.worst, r.margins[p], k, s.keep_worst);
         }
         tally(&mut stopped, r.stopped, k, s.keep_failures);
@@ -265,7 +501,7 @@ pub fn run_range(
             tally(t, !cov, k, s.keep_failures);
         }
     }
-    CampaignResult { samples: summaries.len() as u64, placement_failures, properties, stopped, deadlock_faults, coverage, cut }
+    CampaignResult { samples: summaries.len() as u64, placement_failures, properties, strata, stopped, deadlock_faults, coverage, cut }
 }
 
 /// The campaign over the union of the parts' sample ranges: counts add up,
@@ -277,6 +513,7 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
         samples: 0,
         placement_failures: 0,
         properties: vec![PropertyTally::default(); PROPERTIES.len()],
+        strata: vec![StratumTally::default(); STRATA.len()],
         stopped: Tally::default(),
         deadlock_faults: Tally::default(),
         coverage: parts.first().and_then(|p| p.coverage.as_ref()).map(|_| Tally::default()),
@@ -290,11 +527,18 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
     for p in parts {
         out.samples += p.samples;
         out.placement_failures += p.placement_failures;
+        for (into, t) in out.strata.iter_mut().zip(&p.strata) {
+            into.samples += t.samples;
+            into.placement_failures += t.placement_failures;
+            for (a, b) in into.properties.iter_mut().zip(&t.properties) {
+                a.add(b);
+            }
+        }
         for (into, t) in out.properties.iter_mut().zip(&p.properties) {
             into.checked += t.checked;
             into.failures += t.failures;
             into.undecided += t.undecided;
-            merge_first_failures(&mut into.first_failures, &t.first_failures, s.keep_failures);
+            merge_first_failures_per_stratum(&mut into.first_failures, &t.first_failures, s.keep_failures);
             into.worst.extend(&t.worst);
             keep_worst(&mut into.worst, s.keep_worst);
         }
@@ -305,4 +549,105 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod strata_tests {
+    use super::*;
+
+    /// Two rooms joined by a 0.20 m doorway in the wall x = 2 (impassable
+    /// with D_s = 0.15), two groups going A -> B -> A and B -> A -> B.
+    fn doorway() -> TeamModel {
+        let text = r#"{
+  "swarmcheck": 1,
+  "name": "doorway",
+  "workspace": {
+    "boundary": [[0,0],[4,0],[4,2],[0,2]],
+    "regions": {
+      "A": { "polygon": [[0,0],[2,0],[2,2],[0,2]] },
+      "B": { "polygon": [[2,0],[4,0],[4,2],[2,2]] }
+    },
+    "walls": [ [[2,0],[2,0.9]], [[2,1.1],[2,2]] ]
+  },
+  "robots": { "safety_distance": 0.15, "max_speed": 0.2, "gamma": 50.0 },
+  "controller": { "mode": "decentralized", "dt": 0.02, "nominal_gain": 1.0 },
+  "dynamic_obstacles": [ { "name": "person", "max_speed": 0.1 } ],
+  "teams": [{ "name": "t", "spec": { "swarm": "G F B" },
+    "groups": [ { "name": "g", "robots": 2, "run": "A B*" }, { "name": "h", "robots": 1, "run": "B A*" } ] }]
+}"#;
+        let plan = crate::plan::load("doorway.json", text).unwrap_or_else(|e| panic!("{e:?}"));
+        TeamModel::new(&plan, 0, None).unwrap()
+    }
+
+    fn settings(samples: u64) -> CampaignSettings {
+        CampaignSettings { seed: 3, team_index: 0, samples, keep_worst: 3, keep_failures: 3, max_attempts: 200 }
+    }
+
+    /// The smallest h of the configuration's robots against walls and the
+    /// boundary, against the other robots and obstacles, and (per robot)
+    /// against its frame's virtual walls.
+    fn closest(model: &TeamModel, c: &Config) -> (f64, f64, f64) {
+        let cp = &model.compiled;
+        let ds = cp.params.safety_distance;
+        let (mut wall, mut contact, mut edge) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        for (i, &p) in c.robots.iter().enumerate() {
+            wall = wall.min(cp.walls.iter().map(|s| s.distance_to_point(p) - ds).fold(f64::INFINITY, f64::min));
+            let others = c.robots.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| q).chain(&c.obstacles);
+            contact = contact.min(others.map(|q| (p - q).norm() - ds).fold(f64::INFINITY, f64::min));
+            let f = cp.frame(c.occupancy[model.group_of[i]]);
+            edge = edge.min(f.virtual_walls.iter().map(|s| s.distance_to_point(p) - ds).fold(f64::INFINITY, f64::min));
+        }
+        (wall, contact, edge)
+    }
+
+    #[test]
+    fn each_stratum_puts_a_robot_where_it_says_and_keeps_every_placement_rule() {
+        let model = doorway();
+        let s = settings(400);
+        let ds = model.compiled.params.safety_distance;
+        let mut near_jamb = [0usize; 4];
+        for k in 0..400u64 {
+            let st = stratum_of(k);
+            let Some(c) = generate(&model, &s, k) else { continue };
+            assert!(model.valid(&c), "sample {k} ({}) breaks a placement rule", st.name());
+            let (wall, contact, edge) = closest(&model, &c);
+            match st {
+                Stratum::WallsAndDoorways => assert!((0.0..ds).contains(&wall), "sample {k}: h to the walls {wall}"),
+                Stratum::RegionEdges => assert!((0.0..ds).contains(&edge), "sample {k}: h to the region edges {edge}"),
+                Stratum::Contact => assert!((0.0..ds / 20.0).contains(&contact), "sample {k}: h at contact {contact}"),
+                Stratum::Uniform => {}
+            }
+            // A robot within 2 D_s of the doorway's jambs (2, 0.9) and (2, 1.1).
+            let jamb = c.robots.iter().any(|p| [Vec2::new(2.0, 0.9), Vec2::new(2.0, 1.1)].iter().any(|j| (p - j).norm() < 2.0 * ds));
+            near_jamb[st.index()] += jamb as usize;
+        }
+        // Uniform placement by area seldom visits the doorway; the wall stratum does, on its own samples.
+        assert!(near_jamb[Stratum::WallsAndDoorways.index()] > near_jamb[Stratum::Uniform.index()], "{near_jamb:?}");
+    }
+
+    #[test]
+    fn the_strata_take_their_stated_shares_and_their_counts_add_up() {
+        let total: f64 = STRATA.iter().map(|s| s.share()).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+        assert_eq!(STRATA.map(|s| s.share()), [0.5, 0.2, 0.15, 0.15], "uniform, walls-and-doorways, region-edges, contact");
+        let model = doorway();
+        let r = run(&model, None, &settings(2000), &Budget::unlimited());
+        assert!(r.samples == 2000 && r.placement_failures < 200, "{} drawn, {} not placed", r.samples, r.placement_failures);
+        assert!(r.properties[0].checked > 1800);
+        assert_eq!(r.strata.iter().map(|t| t.samples).sum::<u64>(), r.samples);
+        assert_eq!(r.strata.iter().map(|t| t.placement_failures).sum::<u64>(), r.placement_failures);
+        for (p, t) in r.properties.iter().enumerate() {
+            let sum = |f: fn(&Count) -> u64| r.strata.iter().map(|s| f(&s.properties[p])).sum::<u64>();
+            assert_eq!((sum(|c| c.checked), sum(|c| c.failures), sum(|c| c.undecided)), (t.checked, t.failures, t.undecided));
+        }
+        for st in STRATA {
+            assert_eq!(r.strata[st.index()].samples as f64, st.share() * 2000.0, "{}", st.name());
+        }
+        // A shard's strata merge into the whole campaign's.
+        let parts = [
+            run_range(&model, None, &settings(2000), 0..700, &Budget::unlimited()),
+            run_range(&model, None, &settings(2000), 700..2000, &Budget::unlimited()),
+        ];
+        assert_eq!(merge(&parts, &settings(2000)).strata, r.strata);
+    }
 }

@@ -2,8 +2,8 @@
 //! what the plan lets a team's robots be doing (which group moves along which
 //! transition, where the other groups are), the placement rules of a
 //! configuration, and [`evaluate`], which runs the deployed controller
-//! (`controller`) on it and checks the five properties of section 3.3 of
-//! docs/reference.md for one control period `dt`.
+//! (`controller`) on it and checks the properties of section 3.3 of
+//! docs/reference.md for one control period `dt`, and what the fallback costs.
 //!
 //! Frames (`controller::Frame`). A group is AT a region `r` or MOVING between `r1` and `r2`; its
 //! frame is the pair `(from, to)` (equal when AT). A robot of that group is
@@ -33,9 +33,11 @@
 //!   applies even when some other robot of the team must deviate;
 //! - `fallback`: where some QP has no accepted solution, the inputs that run
 //!   (`controller::CompiledPlan::applied_inputs`: the plan's fallback for the
-//!   robots without a solution, the whole team in centralized mode) keep
-//!   every `h` of `step-safe` `>= 0` after the step; it holds wherever every
-//!   QP is solved (the fallback does not run; margin `+inf`, never shown).
+//!   robots without a solution, the whole team in centralized mode, and the
+//!   solved robots' own inputs) keep every `h` of `step-safe` `>= 0` after
+//!   the step; it holds wherever every QP is solved (the fallback does not
+//!   run; margin `+inf`, never shown). So its bound is on the probability
+//!   that the fallback runs *and* leaves some `h < 0`.
 //!
 //! Margins (smaller is worse, negative is a violation): feasible: the
 //! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);

@@ -6,8 +6,10 @@
 //! `controller.fallback` when a QP has no solution
 //! ([`CompiledPlan::applied_inputs`]). The sampled configurations
 //! (`configuration`, and through it the campaign and the worst-case search)
-//! and the closed-loop simulation (`crate::simulation`) all go through it;
-//! none of them builds rows or solves a QP of its own.
+//! and the closed-loop simulation (`crate::simulation`) all go through it
+//! for the controller's inputs; what they compute beside it is analysis:
+//! `configuration` re-checks the inputs against every row it rebuilds on its
+//! own, and solves the static rows alone for the one-robot deadlock test.
 //!
 //! One control period, for every robot of the plan that is given:
 //! 1. Frame. A group AT region `r` has the frame `(r, r)`, a group MOVING
@@ -27,8 +29,10 @@
 //!    clarabel for everything. A QP counts as infeasible only with a Farkas
 //!    certificate that verifies (a robot's own rows, or all rows of the joint
 //!    QP with `joint_farkas`); a solver failure or a rejected residual
-//!    without one is a [`QpOutcome::Doubt`] with the reason, never an
-//!    infeasibility.
+//!    without one, or a certificate that does not verify, is a
+//!    [`QpOutcome::Doubt`] with the reason, never an infeasibility. A
+//!    verified certificate from the block solver is final: the undivided QP
+//!    is not tried after it.
 //! 4. Fallback. A robot whose QP has no accepted solution applies the plan's
 //!    fallback (`fallback`): `stop` or `least_violation` over its own rows; a
 //!    centralized team falls back all together.
@@ -309,6 +313,19 @@ impl CompiledPlan {
     }
 }
 
+/// The plan's fallback as an obligation's method reads it.
+pub fn fallback_text(fallback: Fallback, mode: ControllerMode) -> &'static str {
+    match (fallback, mode) {
+        (Fallback::Stop, _) => "fallback `stop`: a robot whose QP has no accepted solution applies zero input",
+        (Fallback::LeastViolation, ControllerMode::Decentralized) => {
+            "fallback `least_violation`: a robot whose QP has no accepted solution applies the input in its speed box minimizing its largest row violation"
+        }
+        (Fallback::LeastViolation, ControllerMode::Centralized) => {
+            "fallback `least_violation`: when the joint QP has no accepted solution, the team applies the inputs in the speed boxes minimizing the largest violation of every row"
+        }
+    }
+}
+
 /// What the controller is given for one control period.
 #[derive(Clone, Copy, Debug)]
 pub struct Situation<'a> {
@@ -450,15 +467,21 @@ fn decide_centralized(s: &Situation<'_>, rows: &Rows<'_>, problem: &CentralizedP
     // Block-wise first (primary); the undivided problem with clarabel when
     // that fails and always for the re-check. Its multipliers are the
     // candidate joint certificate when it claims infeasibility.
+    let mut proved_by_blocks = false;
     let blocks = match solver {
         Solver::Primary => match solve_by_blocks(problem) {
             BlockOutcome::Solved { u } if u.len() == n => Some(u),
+            BlockOutcome::Infeasible { certificate, .. } => {
+                proved_by_blocks = certificate.verifies();
+                None
+            }
             _ => None,
         },
         Solver::Recheck => None,
     };
     let (solved, whole) = match blocks {
         Some(u) => (Some(u), None),
+        None if proved_by_blocks => (None, None),
         None => match solve_centralized(problem) {
             Ok(o) if o.accepted() && o.u.len() == n => (Some(o.u), None),
             Ok(o) => (None, Some(o)),

@@ -499,6 +499,26 @@ pub struct SampledEvidence {
     /// samples); the property holds on every other sample. *Addition.*
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fallback_ran: Option<u64>,
+    /// The sampling strata's own counts and bounds, in the campaign's
+    /// stratum order; their counts add up to the ones above. *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub strata: Vec<StratumEvidence>,
+}
+
+/// One sampling stratum's part of a sampled check (see the method's
+/// assumptions for the strata). *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StratumEvidence {
+    pub stratum: String,
+    /// The stratum's share of the sample numbers.
+    pub share: f64,
+    /// Sample numbers of the stratum drawn, and how many could not be placed.
+    pub samples: u64,
+    pub placement_failures: u64,
+    pub failures: u64,
+    pub undecided: u64,
+    /// Clopper-Pearson over the stratum's checked samples (undecided samples count as failures).
+    pub bound: Bound,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -42,6 +42,10 @@ pub struct CampaignRecord {
     pub cut: Option<String>,
     /// In the order of the sampled properties (feasible, rows-hold, step-safe, region-invariance, nominal-kept, fallback).
     pub properties: Vec<PropertyTallyRecord>,
+    /// Per sampling stratum, in the campaign's stratum order (absent in a
+    /// shard of an older version, which `merge` then refuses by name).
+    #[serde(default)]
+    pub strata: Vec<StratumRecord>,
     pub stopped: TallyRecord,
     pub deadlock_faults: TallyRecord,
     #[serde(skip_serializing_if = "Option::is_none", default)]
@@ -58,6 +62,25 @@ pub struct PropertyTallyRecord {
     pub worst: Vec<WorstSample>,
     /// The first failing sample numbers.
     pub first_failures: Vec<u64>,
+}
+
+/// One sampling stratum's counts in a shard's part of a campaign.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct StratumRecord {
+    pub stratum: String,
+    pub samples: u64,
+    pub placement_failures: u64,
+    /// In the order of the sampled properties.
+    pub properties: Vec<CountRecord>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CountRecord {
+    pub checked: u64,
+    pub failures: u64,
+    pub undecided: u64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -91,6 +91,15 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
     let mut confirmed = 0;
     for (k, c) in doc.configurations.iter().enumerate().filter(|(_, c)| c.recheck.confirmed) {
         let conf = &c.configuration;
+        let names: Vec<&str> = conf.obstacles.iter().map(|o| o.name.as_str()).collect();
+        if names != plan.dynamic_obstacles.iter().map(|o| o.name.as_str()).collect::<Vec<_>>() {
+            return RecheckOutcome::Failed(format!("{file}, configuration {k}: the obstacles are not the plan's, in its order"));
+        }
+        // A configuration that already breaks a distance proves nothing about the fallback.
+        let start = one_period_clearance(plan, conf, &vec![Vec2::zeros(); conf.robots.len()], &walls, 0.0);
+        if !(start >= -1e-9) {
+            return RecheckOutcome::Failed(format!("{file}, configuration {k}: the configuration starts with h = {start:e} < 0"));
+        }
         let mut proved = Vec::new();
         for f in &c.farkas {
             match geo.certificate(conf, f) {
@@ -127,7 +136,7 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
                 return RecheckOutcome::Failed(format!("{file}, configuration {k}: a robot falling back to `stop` moves"));
             }
         }
-        let h = one_period_clearance(plan, conf, &inputs, &walls);
+        let h = one_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt);
         let recorded = c.margin.unwrap_or(f64::NAN);
         if !(h < 0.0) || !((h - recorded).abs() <= 1e-6 * (1.0 + recorded.abs())) {
             return RecheckOutcome::Failed(format!(
@@ -144,11 +153,11 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
     }
 }
 
-/// The smallest `h` after one period `dt` of the plan with `inputs`: robot
-/// pairs, each obstacle moving at full speed in its norm straight at the
-/// robot's new position, `walls` (boundary and wall segments) and discs.
-fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], walls: &[Segment]) -> f64 {
-    let (ds, dt) = (plan.robots.safety_distance, plan.controller.dt);
+/// The smallest `h` after a period `dt` with `inputs`: robot pairs, each
+/// obstacle moving at full speed in its norm straight at the robot's new
+/// position, `walls` (boundary and wall segments) and discs.
+fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], walls: &[Segment], dt: f64) -> f64 {
+    let ds = plan.robots.safety_distance;
     let next: Vec<Vec2> = conf.robots.iter().zip(inputs).map(|(r, u)| vec2(&r.position) + u * dt).collect();
     let mut h = f64::INFINITY;
     for (i, &p) in next.iter().enumerate() {
@@ -319,7 +328,7 @@ impl QpGeometry<'_> {
             }
         }
         let margin = -s - g.iter().map(|gi| self.alpha * (gi.x.abs() + gi.y.abs())).sum::<f64>();
-        if margin <= 1e-9 {
+        if !(margin > 1e-9) {
             return Err(format!("the joint Farkas combination does not prove infeasibility (margin {margin:e})"));
         }
         Ok(Some(()))
@@ -344,7 +353,7 @@ impl QpGeometry<'_> {
             sb += b * y;
         }
         let margin = -sb - self.alpha * (sa.x.abs() + sa.y.abs());
-        if margin <= 1e-9 {
+        if !(margin > 1e-9) {
             return Err(format!("the Farkas combination for {} does not prove infeasibility (margin {margin:e})", robots[me].0));
         }
         Ok(Some(()))

@@ -60,6 +60,11 @@ pub(super) fn statistics(o: &Obligation, policy: &Policy) -> Option<RecheckOutco
             "the bound is over {n} trials with {k} failures, which the evidence's counts do not give"
         )));
     }
+    if let Evidence::Sampled(e) = &o.evidence {
+        if let Some(bad) = strata_disagree(e) {
+            return Some(RecheckOutcome::Failed(bad));
+        }
+    }
     let mine = clopper_pearson_upper(k, n, conf);
     if (mine - ub).abs() > 1e-6 * mine.max(1e-3) {
         return Some(RecheckOutcome::Failed(format!(
@@ -82,4 +87,51 @@ pub(super) fn statistics(o: &Obligation, policy: &Policy) -> Option<RecheckOutco
         return Some(RecheckOutcome::Failed(format!("{k} failures in {n} samples, but the verdict is statistical")));
     }
     Some(RecheckOutcome::Confirmed(format!("bound {mine:.6} for {k} failures in {n} samples recomputed")))
+}
+
+/// The sampling strata, as docs/certificate-format.md states them: name and
+/// share of the sample numbers.
+const STRATA: [(&str, f64); 4] = [("uniform", 0.5), ("walls-and-doorways", 0.2), ("region-edges", 0.15), ("contact", 0.15)];
+
+/// The strata of a sampled check must be the stated ones, add up to its
+/// counts, and carry the bounds their own counts give.
+fn strata_disagree(e: &crate::cert::evidence::SampledEvidence) -> Option<String> {
+    if e.strata.is_empty() {
+        return None;
+    }
+    let names: Vec<(&str, f64)> = e.strata.iter().map(|s| (s.stratum.as_str(), s.share)).collect();
+    if names != STRATA {
+        return Some(format!("the strata {names:?} are not the stated ones {STRATA:?}"));
+    }
+    let sum = |f: fn(&crate::cert::evidence::StratumEvidence) -> u64| e.strata.iter().map(|s| u128::from(f(s))).sum::<u128>();
+    let (samples, placement, failures, undecided) =
+        (sum(|s| s.samples), sum(|s| s.placement_failures), sum(|s| s.failures), sum(|s| s.undecided));
+    let whole = (u128::from(e.samples), u128::from(e.placement_failures), u128::from(e.failures), u128::from(e.undecided));
+    if (samples, placement, failures, undecided) != whole {
+        return Some(format!(
+            "the strata count {samples} samples, {placement} not placed, {failures} failures and {undecided} undecided; the check says {}, {}, {} and {}",
+            e.samples, e.placement_failures, e.failures, e.undecided
+        ));
+    }
+    for s in &e.strata {
+        let b = &s.bound;
+        let counted = u128::from(s.failures) + u128::from(s.undecided);
+        if u128::from(b.failures) != counted || b.failures > b.trials || b.trials > s.samples.saturating_sub(s.placement_failures) {
+            return Some(format!(
+                "stratum {}: a bound over {} trials with {} failures, which its counts do not give",
+                s.stratum, b.trials, b.failures
+            ));
+        }
+        if b.confidence != e.bound.confidence {
+            return Some(format!("stratum {}: confidence {}, the check's is {}", s.stratum, b.confidence, e.bound.confidence));
+        }
+        let mine = clopper_pearson_upper(b.failures, b.trials, b.confidence);
+        if (mine - b.upper_bound).abs() > 1e-6 * mine.max(1e-3) {
+            return Some(format!(
+                "stratum {}: the Clopper-Pearson bound for {} failures in {} is {mine:.9}, the certificate says {}",
+                s.stratum, b.failures, b.trials, b.upper_bound
+            ));
+        }
+    }
+    None
 }

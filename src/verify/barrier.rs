@@ -44,10 +44,10 @@
 //! Every float is rounded by `cert::model::round`; margins of magnitude below
 //! 1e-12 are reported as 0 (solver rounding noise, not a finding).
 
-use crate::barrier::campaign::{self, CampaignResult, CampaignSettings};
+use crate::barrier::campaign::{self, CampaignResult, CampaignSettings, STRATA};
 use crate::barrier::clopper_pearson_upper;
 use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, TeamModel, PROPERTIES};
-use crate::barrier::controller::Solver;
+use crate::barrier::controller::{fallback_text, Solver};
 use crate::barrier::deadlock::RoadmapModel;
 use crate::barrier::exact_qp::FarkasCertificate;
 use crate::barrier::joint_farkas::JointFarkas;
@@ -55,12 +55,13 @@ use crate::barrier::worst_case::{self, SearchResult, SearchSettings};
 use crate::cert::evidence::{
     BarrierCounterexample, Bound, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence, EntryRecheck,
     Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, JointFarkasEvidence, JointFarkasTermRecord, MoveRef,
-    PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, SampledEvidence, WorstCaseEvidence, WorstCaseSearch, WorstMargin,
+    PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, SampledEvidence, StratumEvidence, WorstCaseEvidence, WorstCaseSearch,
+    WorstMargin,
 };
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::geom::Vec2;
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Fallback, Plan};
+use crate::plan::{ControllerMode, Plan};
 
 pub struct BarrierSettings {
     pub seed: u64,
@@ -319,20 +320,7 @@ fn claim(p: Property) -> &'static str {
         Property::RegionInvariant => "one control period keeps every robot D_s from its virtual walls and out of forbidden regions",
         Property::NominalKept => "a robot whose nominal input is safe gets the nominal input",
         Property::Fallback => {
-            "where some robot's QP has no accepted solution, one control period under the plan's fallback and the worst obstacle motion keeps every h >= 0"
-        }
-    }
-}
-
-/// The plan's fallback as a method's assumption reads it.
-fn fallback_text(fallback: Fallback, mode: ControllerMode) -> &'static str {
-    match (fallback, mode) {
-        (Fallback::Stop, _) => "fallback `stop`: a robot whose QP has no accepted solution applies zero input",
-        (Fallback::LeastViolation, ControllerMode::Decentralized) => {
-            "fallback `least_violation`: a robot whose QP has no accepted solution applies the input in its speed box minimizing its largest row violation"
-        }
-        (Fallback::LeastViolation, ControllerMode::Centralized) => {
-            "fallback `least_violation`: when the joint QP has no accepted solution, the team applies the inputs in the speed boxes minimizing the largest violation of every row"
+            "no reachable configuration has a QP without an accepted solution after which one control period under the plan's fallback and the worst obstacle motion leaves some h < 0"
         }
     }
 }
@@ -364,6 +352,11 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
             "dynamic obstacle {}: {}, at least D_s from every robot, moving in any direction within its bound",
             o.name, o.area_text
         ));
+    }
+    if samples.is_some() {
+        let strata: Vec<String> =
+            STRATA.iter().map(|st| format!("{} % {} ({})", (st.share() * 100.0).round(), st.name(), st.description())).collect();
+        m.assumptions.push(format!("sampling strata by sample number: {}", strata.join(", ")));
     }
     m
 }
@@ -608,6 +601,22 @@ fn sampled_obligation(
             let f = &result.properties[Property::Feasible.index()];
             f.failures + f.undecided
         }),
+        strata: STRATA
+            .iter()
+            .zip(&result.strata)
+            .map(|(st, t)| {
+                let c = t.properties[k];
+                StratumEvidence {
+                    stratum: st.name().into(),
+                    share: st.share(),
+                    samples: t.samples,
+                    placement_failures: t.placement_failures,
+                    failures: c.failures,
+                    undecided: c.undecided,
+                    bound: bound(c.checked, c.failures + c.undecided, ctx.conf),
+                }
+            })
+            .collect(),
     });
     let mut method = base_method(ctx.model, Some(result.samples));
     if result.samples < ctx.requested && result.cut.is_none() {

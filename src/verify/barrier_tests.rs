@@ -221,8 +221,9 @@ fn where_the_qp_has_no_solution_the_fallback_is_measured_and_a_stopped_robot_is_
     let f = sampled(find(&r, "barrier/solo/sampled/feasible"));
     assert_eq!(sampled(s).fallback_ran, Some(f.failures + f.undecided));
     assert!(s.method.assumptions.iter().any(|a| a.starts_with("fallback `stop`")), "{:?}", s.method.assumptions);
-    // Where every QP is solved the fallback never runs, and the property holds there.
-    assert_eq!(sampled(s).bound.trials, 2000);
+    // Where every QP is solved the fallback never runs, and the property holds there:
+    // the bound is over every placed sample.
+    assert_eq!(sampled(s).bound.trials, 2000 - sampled(s).placement_failures);
     assert!(sampled(s).failures <= f.failures + f.undecided);
 }
 
@@ -449,4 +450,48 @@ fn an_obstacle_with_stated_regions_is_only_placed_there() {
     unstated["dynamic_obstacles"][0].as_object_mut().unwrap().remove("regions");
     let anywhere = TeamModel::new(&crate::plan::load("person.json", &unstated.to_string()).unwrap(), 0, None).unwrap();
     assert!(anywhere.valid(&outside), "without the assumption the same configuration is allowed");
+}
+
+/// Sixteen robots under the centralized controller with a person among
+/// them (issue 9 item 3): every sample's joint QP is decided, solved or
+/// proved infeasible with a certificate (none is left undecided), and
+/// `nominal-kept` is checked per group of coupled robots on most samples.
+#[test]
+fn sixteen_centralized_robots_with_a_person_are_decided_on_every_sample() {
+    let text = r#"{
+  "swarmcheck": 1,
+  "name": "sixteen",
+  "workspace": {
+    "boundary": [[0,0],[4,0],[4,2],[0,2]],
+    "regions": {
+      "A": { "polygon": [[0,0],[2,0],[2,2],[0,2]] },
+      "B": { "polygon": [[2,0],[4,0],[4,2],[2,2]] }
+    }
+  },
+  "robots": { "safety_distance": 0.15, "max_speed": 0.2, "gamma": 50.0 },
+  "controller": { "mode": "centralized", "dt": 0.02, "nominal_gain": 1.0 },
+  "dynamic_obstacles": [ { "name": "person", "max_speed": 0.15 } ],
+  "teams": [{
+    "name": "t",
+    "spec": { "swarm": "G F A & G F B" },
+    "groups": [ { "name": "g", "robots": 8, "run": "A B*" }, { "name": "h", "robots": 8, "run": "B A*" } ]
+  }]
+}"#;
+    let plan = crate::plan::load("sixteen.json", text).unwrap();
+    let r = barrier_obligations(&plan, 0, &settings(1000));
+    let feasible = find(&r, "barrier/t/sampled/feasible");
+    let e = sampled(feasible);
+    assert_eq!(e.undecided, 0, "every joint QP decided: {:?}", e);
+    assert!(e.bound.trials > 900, "{:?}", e.bound);
+    if e.failures > 0 {
+        assert_eq!(feasible.verdict, Verdict::Refuted);
+        let text = file(&r, "barrier-t-sampled-feasible.json");
+        let v: BarrierCounterexample = serde_json::from_str(text).unwrap();
+        assert!(v.configurations.iter().all(|c| !c.farkas.is_empty() || c.joint_farkas.is_some()), "each failure has a certificate");
+        let re = recheck_counterexample(&plan, 0, text).unwrap();
+        assert!(re.iter().all(|x| matches!(x, ConfigurationRecheck::Confirmed { .. })), "{re:?}");
+    }
+    let kept = sampled(find(&r, "barrier/t/sampled/nominal-kept"));
+    assert!(kept.bound.trials > 500, "nominal-kept checked per coupled group: {:?}", kept.bound);
+    assert_eq!(kept.failures, 0);
 }

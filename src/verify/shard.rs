@@ -19,12 +19,13 @@ use std::ops::Range;
 
 use super::barrier::shard_range;
 use super::Options;
-use crate::barrier::campaign::{CampaignResult, PropertyTally, Tally};
+use crate::barrier::campaign::{CampaignResult, Count, PropertyTally, StratumTally, Tally, STRATA};
+use crate::barrier::configuration::NUM_PROPERTIES;
 use crate::cert::model::Certificate;
 use crate::cert::model::Family;
 use crate::cert::shard::{
-    BarrierRecord, CampaignRecord, FormulaOutcomeRecord, PhaseRecord, PropertyTallyRecord, RunFailureRecord, RunRecord, ShardRecord,
-    SimulationRecord, TallyRecord, TeamRunRecord, WorstSample,
+    BarrierRecord, CampaignRecord, CountRecord, FormulaOutcomeRecord, PhaseRecord, PropertyTallyRecord, RunFailureRecord, RunRecord,
+    ShardRecord, SimulationRecord, StratumRecord, TallyRecord, TeamRunRecord, WorstSample,
 };
 use crate::geom::Vec2;
 use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, NUM_CHECKS};
@@ -90,6 +91,20 @@ pub fn campaign_record(team: &str, range: Range<u64>, r: &CampaignResult) -> Cam
                 first_failures: p.first_failures.clone(),
             })
             .collect(),
+        strata: STRATA
+            .iter()
+            .zip(&r.strata)
+            .map(|(st, t)| StratumRecord {
+                stratum: st.name().to_string(),
+                samples: t.samples,
+                placement_failures: t.placement_failures,
+                properties: t
+                    .properties
+                    .iter()
+                    .map(|c| CountRecord { checked: c.checked, failures: c.failures, undecided: c.undecided })
+                    .collect(),
+            })
+            .collect(),
         stopped: tally_record(&r.stopped),
         deadlock_faults: tally_record(&r.deadlock_faults),
         coverage: r.coverage.as_ref().map(tally_record),
@@ -109,6 +124,19 @@ fn campaign_from(r: &CampaignRecord) -> CampaignResult {
                 undecided: p.undecided,
                 worst: p.worst.iter().map(|w| (w.margin, w.sample)).collect(),
                 first_failures: p.first_failures.clone(),
+            })
+            .collect(),
+        strata: r
+            .strata
+            .iter()
+            .map(|t| StratumTally {
+                samples: t.samples,
+                placement_failures: t.placement_failures,
+                properties: t
+                    .properties
+                    .iter()
+                    .map(|c| Count { checked: c.checked, failures: c.failures, undecided: c.undecided })
+                    .collect(),
             })
             .collect(),
         stopped: tally_from(&r.stopped),
@@ -326,6 +354,18 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
             return Err(format!("{name} sampled the teams [{}], shard 1 [{}]", these.join(", "), teams.join(", ")));
         }
         for c in &rec.campaigns {
+            let strata: Vec<&str> = c.strata.iter().map(|s| s.stratum.as_str()).collect();
+            let ours: Vec<&str> = STRATA.iter().map(|s| s.name()).collect();
+            let shapes = c.properties.len() == NUM_PROPERTIES && c.strata.iter().all(|s| s.properties.len() == NUM_PROPERTIES);
+            if strata != ours || !shapes {
+                return Err(format!(
+                    "{name}: team {}'s campaign has the strata [{}] and {} properties; this version samples the strata [{}] and {NUM_PROPERTIES} properties",
+                    c.team,
+                    strata.join(", "),
+                    c.properties.len(),
+                    ours.join(", ")
+                ));
+            }
             let parts = given.campaigns.entry(c.team.clone()).or_default();
             parts.push(campaign_from(c));
         }

@@ -12,7 +12,7 @@ use std::collections::BTreeMap;
 use crate::barrier::clopper_pearson_upper;
 use crate::cert::evidence::{BarrierTally, Bound, Evidence, SimulationEvidence, SimulationFailure, TraceFormulaTally, TraceMoment};
 use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
-use crate::plan::{ControllerMode, Fallback, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Plan, SpeedNorm};
 use crate::simulation::{
     counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS,
 };
@@ -74,7 +74,7 @@ pub fn team_obligations(
         ),
         ControllerMode::Centralized => (
             "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the centralized barrier QP (6), explicit Euler with the plan's dt",
-            "centralized QP split into independent blocks (exact 2-variable solver for single robots, clarabel for coupled blocks), accepted after a residual re-check",
+            "centralized QP split into independent blocks (exact 2-variable solver for single robots, clarabel for coupled blocks), undivided with clarabel when the blocks fail, accepted after a residual re-check; infeasible only with a verifying Farkas certificate",
         ),
     };
     for check in CHECKS {
@@ -93,10 +93,7 @@ pub fn team_obligations(
                 "stalled robots perturb their nominal input tangentially (consistent perturbation); the plan has no roadmap".into()
             },
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
-            match world.compiled.fallback {
-                Fallback::Stop => "a robot whose QP has no solution applies the fallback `stop` (zero input)".into(),
-                Fallback::LeastViolation => "a robot whose QP has no solution applies the fallback `least_violation` (the input in the speed box minimizing the largest row violation; a centralized team all together)".into(),
-            },
+            crate::barrier::controller::fallback_text(world.compiled.fallback, world.compiled.mode).into(),
         ];
         for o in &world.compiled.obstacles {
             let norm = match o.norm {

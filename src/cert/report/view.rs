@@ -203,6 +203,20 @@ fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             if s.undecided > 0 {
                 d("undecided samples (counted as failures)", s.undecided.to_string());
             }
+            for st in &s.strata {
+                d(
+                    &format!("stratum {} ({} %)", st.stratum, (st.share * 100.0).round()),
+                    format!(
+                        "{} samples ({} not placed), {} failures, {} undecided; failure probability <= {} at confidence {}",
+                        st.samples,
+                        st.placement_failures,
+                        st.failures,
+                        st.undecided,
+                        num(st.bound.upper_bound),
+                        st.bound.confidence
+                    ),
+                );
+            }
             if let Some(n) = s.fallback_ran {
                 d("samples on which the fallback ran", format!("{n} (the property holds on the others)"));
             }
