@@ -189,17 +189,6 @@ fn near_segment(s: &Segment, ds: f64, rng: &mut ChaCha8Rng) -> Vec2 {
     s.a + along * t + n * (side * d)
 }
 
-/// The segments of `segments` that come within `reach` of the frame's area.
-fn near_area(segments: &[Segment], area: &[crate::geom::Polygon], reach: f64) -> Vec<Segment> {
-    segments
-        .iter()
-        .filter(|s| {
-            area.iter().any(|poly| poly.contains(s.a) || poly.contains(s.b) || poly.edges().any(|e| e.distance_to_segment(s) <= reach))
-        })
-        .copied()
-        .collect()
-}
-
 /// Moves the focus robot of `base` (or, for contact, possibly an obstacle)
 /// into `stratum`; `None` when no attempt gives a valid configuration.
 fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rng, max_attempts: usize) -> Option<Config> {
@@ -211,14 +200,8 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let ds = cp.params.safety_distance;
     // The focus robot: uniform among the robots the stratum can apply to
     // (for walls and region edges, those with such a segment near their frame).
-    let near = |i: usize| {
-        let frame = cp.frame(base.occupancy[model.group_of[i]]);
-        match stratum {
-            Stratum::WallsAndDoorways => near_area(&cp.walls, &frame.area, 2.0 * ds),
-            Stratum::RegionEdges => near_area(&frame.virtual_walls, &frame.area, 2.0 * ds),
-            _ => Vec::new(),
-        }
-    };
+    let near: Vec<_> = (0..n).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
+    let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
     // For contact with a robot: the other robots standing in the focus robot's frame.
     let partners = |i: usize| -> Vec<usize> {
         let frame = cp.frame(base.occupancy[model.group_of[i]]);
@@ -227,12 +210,12 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
     let (i, candidates, others) = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
-            let able: Vec<(usize, Vec<Segment>)> = (0..n).map(|i| (i, near(i))).filter(|(_, c)| !c.is_empty()).collect();
+            let able: Vec<usize> = (0..n).filter(|&i| !pick(i).is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
-            let (i, c) = able[rng.gen_range(0..able.len())].clone();
-            (i, c, Vec::new())
+            let i = able[rng.gen_range(0..able.len())];
+            (i, pick(i).clone(), Vec::new())
         }
         Stratum::Contact if !with_obstacle => {
             let able: Vec<(usize, Vec<usize>)> = (0..n).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();

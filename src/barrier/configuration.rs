@@ -53,8 +53,10 @@
 // `!(x <= y)` is deliberate: NaN never passes a check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use std::collections::BTreeMap;
+
 use super::constraints::{max_relative_violation, nominal_input, prune, speed_box_rows, BarrierParams, RowKind, REL_TOL};
-use super::controller::{CompiledPlan, Decision, Detail, Rows, Situation, Solver};
+use super::controller::{CompiledPlan, Decision, Detail, Frame, Rows, Situation, Solver};
 use super::decomposed_qp::block_roots;
 use super::depth::chebyshev_depth;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
@@ -137,6 +139,32 @@ pub struct TeamModel {
     pub unreachable_moves: usize,
     /// Whether the occupancies came from the temporal check.
     pub reachable_given: bool,
+    /// Per cached frame: the wall segments and the virtual walls that come
+    /// within `2 D_s` of its area (where the campaign's strata put robots).
+    near: BTreeMap<(usize, usize), NearSegments>,
+}
+
+/// The segments near a frame's area (see [`TeamModel::near_segments`]).
+#[derive(Clone, Debug, Default)]
+pub struct NearSegments {
+    pub walls: Vec<Segment>,
+    pub virtual_walls: Vec<Segment>,
+}
+
+/// The segments of `segments` that come within `reach` of `area`.
+fn near_area(segments: &[Segment], area: &[crate::geom::Polygon], reach: f64) -> Vec<Segment> {
+    segments
+        .iter()
+        .filter(|s| {
+            area.iter().any(|poly| poly.contains(s.a) || poly.contains(s.b) || poly.edges().any(|e| e.distance_to_segment(s) <= reach))
+        })
+        .copied()
+        .collect()
+}
+
+fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
+    let reach = 2.0 * cp.params.safety_distance;
+    NearSegments { walls: near_area(&cp.walls, &frame.area, reach), virtual_walls: near_area(&frame.virtual_walls, &frame.area, reach) }
 }
 
 /// A configuration: the move being made, the team's occupancy, positions.
@@ -254,8 +282,10 @@ impl TeamModel {
                 }
             }
         }
+        let compiled = CompiledPlan::new(plan);
+        let near = compiled.frames().map(|f| ((f.from, f.to), near_segments(&compiled, f))).collect();
         Some(TeamModel {
-            compiled: CompiledPlan::new(plan),
+            compiled,
             team: team.name.clone(),
             alpha: team.max_speed,
             group_names: team.groups.iter().map(|g| g.name.clone()).collect(),
@@ -267,7 +297,17 @@ impl TeamModel {
             moves,
             unreachable_moves,
             reachable_given: reachable.is_some(),
+            near,
         })
+    }
+
+    /// The wall segments and virtual walls within `2 D_s` of the area of the
+    /// frame of `pair` (computed once per cached frame).
+    pub fn near_segments(&self, pair: (usize, usize)) -> std::borrow::Cow<'_, NearSegments> {
+        match self.near.get(&pair) {
+            Some(n) => std::borrow::Cow::Borrowed(n),
+            None => std::borrow::Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
+        }
     }
 
     /// The region pair of the moving group of `move_index`.
