@@ -5,6 +5,9 @@
 //! certificate re-derived from the recorded positions with the reference's
 //! formulas and the combination verified.
 
+// `!(x > y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 use super::{team, RecheckIo, RecheckOutcome};
 use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence, JointFarkasEvidence};
 use crate::cert::model::{Obligation, Verdict};
