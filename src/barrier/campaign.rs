@@ -200,8 +200,6 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let ds = cp.params.safety_distance;
     // The focus robot: uniform among the robots the stratum can apply to
     // (for walls and region edges, those with such a segment near their frame).
-    let near: Vec<_> = (0..n).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
-    let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
     // For contact with a robot: the other robots standing in the focus robot's frame.
     let partners = |i: usize| -> Vec<usize> {
         let frame = cp.frame(base.occupancy[model.group_of[i]]);
@@ -210,6 +208,8 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
     let (i, candidates, others) = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
+            let near: Vec<_> = (0..n).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
+            let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
             let able: Vec<usize> = (0..n).filter(|&i| !pick(i).is_empty()).collect();
             if able.is_empty() {
                 return None;

@@ -362,7 +362,7 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     }
     let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let certificates = decision.certificates();
-    if !certificates.is_empty() || decision.joint_certificate.is_some() {
+    if decision.proved_infeasible() {
         checks[0].status = PropertyStatus::Fails;
     } else if !decision.solved() {
         mark_undecided(&mut checks);

@@ -213,7 +213,7 @@ impl CompiledPlan {
     }
 
     /// The obstacles at `positions`, as the rows read them.
-    pub fn obstacle_states(&self, positions: &[Vec2]) -> Vec<ObstacleState> {
+    fn obstacle_states(&self, positions: &[Vec2]) -> Vec<ObstacleState> {
         self.obstacles
             .iter()
             .zip(positions)
@@ -229,7 +229,7 @@ impl CompiledPlan {
     }
 
     /// `min h` of a robot at `p` against walls, discs and the frame's virtual walls.
-    pub fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
+    fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
         let ds = self.params.safety_distance;
         let w = self.walls.iter().chain(&frame.virtual_walls).map(|s| s.distance_to_point(p) - ds);
         let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius - ds);

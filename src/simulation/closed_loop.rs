@@ -353,10 +353,7 @@ impl World {
             .iter()
             .map(|t| if dt > 0.0 && dt.is_finite() { ((STALL_FACTOR * t / dt).ceil() as usize).max(1) } else { 1 })
             .collect();
-        let routes = plan.roadmap.as_ref().map(|rm| {
-            let scenery = Scenery { regions: &compiled.regions, walls: &compiled.walls, discs: &compiled.discs };
-            RouteMap::new(rm, &scenery, goals, compiled.params.safety_distance, compiled.frames())
-        });
+        let routes = plan.roadmap.as_ref().map(|rm| RouteMap::new(rm, &compiled));
         World {
             compiled,
             routes,
@@ -386,11 +383,6 @@ impl World {
     /// The group named `name`, for fault flags.
     pub fn group_index(&self, name: &str) -> Option<usize> {
         self.groups.iter().position(|g| g.name == name)
-    }
-
-    fn scenery(&self) -> Scenery<'_> {
-        let cp = &self.compiled;
-        Scenery { regions: &cp.regions, walls: &cp.walls, discs: &cp.discs }
     }
 
     /// The region pair `(from, to)` of a group's phase.
@@ -911,7 +903,7 @@ impl<'w> Run<'w> {
         let goal = world.compiled.goals[frame.2];
         let Some(routes) = &world.routes else { return goal };
         let pair = (frame.0, frame.1);
-        let scenery = world.scenery();
+        let scenery = Scenery::of(&world.compiled);
         let frame = world.compiled.frame(pair);
         let vw = frame.virtual_walls.as_slice();
         let p = self.pos[i];

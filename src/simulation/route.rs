@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use petgraph::algo::astar;
 use petgraph::graph::{NodeIndex, UnGraph};
 
-use crate::barrier::controller::Frame;
+use crate::barrier::controller::CompiledPlan;
 use crate::geom::polygon::union_contains_segment;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::plan::{Disc, Roadmap};
@@ -48,7 +48,12 @@ pub struct Scenery<'a> {
     pub discs: &'a [Disc],
 }
 
-impl Scenery<'_> {
+impl<'a> Scenery<'a> {
+    /// The compiled plan's regions, walls and discs.
+    pub fn of(cp: &'a CompiledPlan) -> Scenery<'a> {
+        Scenery { regions: &cp.regions, walls: &cp.walls, discs: &cp.discs }
+    }
+
     fn clearance(&self, s: &Segment, virtual_walls: &[Segment]) -> f64 {
         let w = self.walls.iter().chain(virtual_walls).map(|w| w.distance_to_segment(s));
         let d = self.discs.iter().map(|d| s.distance_to_point(d.center) - d.radius);
@@ -75,18 +80,14 @@ impl Scenery<'_> {
 }
 
 impl RouteMap {
-    /// The roadmap's usable edges for each frame in `frames` (a region pair
-    /// and its virtual walls; `goals[r]`: the goal of region `r`).
-    pub fn new<'a>(
-        roadmap: &Roadmap,
-        scenery: &Scenery<'_>,
-        goals: &[Vec2],
-        safety_distance: f64,
-        frames: impl IntoIterator<Item = &'a Frame>,
-    ) -> RouteMap {
+    /// The roadmap's usable edges for each frame of the compiled plan (a
+    /// region pair, its virtual walls and its goal).
+    pub fn new(roadmap: &Roadmap, cp: &CompiledPlan) -> RouteMap {
+        let scenery = Scenery::of(cp);
+        let safety_distance = cp.params.safety_distance;
         let nodes: Vec<Vec2> = roadmap.nodes.iter().map(|n| n.1).collect();
         let mut out = BTreeMap::new();
-        for frame in frames {
+        for frame in cp.frames() {
             let (pair, vw) = ((frame.from, frame.to), &frame.virtual_walls);
             let edges = roadmap
                 .edges
@@ -94,7 +95,7 @@ impl RouteMap {
                 .filter(|&&(a, b)| scenery.usable(pair, vw, &Segment::new(nodes[a], nodes[b]), safety_distance))
                 .map(|&(a, b)| (a, b, (nodes[a] - nodes[b]).norm()))
                 .collect();
-            let goal = goals[pair.1];
+            let goal = frame.goal;
             let goal_sees =
                 (0..nodes.len()).filter(|&k| scenery.usable(pair, vw, &Segment::new(nodes[k], goal), safety_distance)).collect();
             out.insert(pair, PairRoutes { edges, goal_sees });
