@@ -3,26 +3,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
+use common::Env;
 use serde_json::Value;
 use swarmcheck::cert::model::Certificate;
-use swarmcheck::recheck::{recheck, RecheckIo, RecheckOutcome};
+use swarmcheck::recheck::{recheck, RecheckOutcome};
 use swarmcheck::verify::Options;
-
-struct Env(PathBuf);
-
-impl RecheckIo for Env {
-    fn read(&self, rel: &str) -> Option<String> {
-        std::fs::read_to_string(self.0.join(rel)).ok()
-    }
-    fn z3(&self, script: &str) -> Result<String, String> {
-        let f = self.0.join("recheck-query.smt2");
-        std::fs::write(&f, script).map_err(|e| e.to_string())?;
-        let out = std::process::Command::new("z3").arg("-smt2").arg(&f).output().map_err(|e| e.to_string())?;
-        Ok(String::from_utf8_lossy(&out.stdout).lines().next().unwrap_or_default().to_string())
-    }
-}
 
 struct Fixture {
     dir: tempfile::TempDir,
@@ -297,8 +284,9 @@ fn a_linf_obstacle_proves_its_deployed_row_and_keeps_the_printed_row_as_a_findin
     assert!(soundness["claim"].as_str().unwrap().contains("||dp||_1 beta"));
     assert!(obligations.iter().all(|o| !o["id"].as_str().unwrap().contains("reference-row")));
     let findings = f.cert["findings"].as_array().expect("findings");
-    assert_eq!(findings.len(), 1);
+    assert_eq!(findings.len(), 2);
     assert_eq!(findings[0]["id"], "barrier/swarm/reference-row/person");
+    assert_eq!(findings[1]["id"], "barrier/swarm/generic-joint-feasibility");
     assert_eq!(findings[0]["verdict"], "refuted");
     assert!(findings[0]["evidence"]["answer"]["model"].is_object());
     assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
@@ -362,7 +350,9 @@ fn the_report_draws_each_infeasibility_counterexample_on_the_workspace() {
                 .count()
         };
         assert_eq!(refuted("/feasible"), 2, "{spec}");
-        assert_eq!(drawings.len(), refuted("/feasible") + refuted("/fallback"), "{spec}");
+        // joint-feasibility is refuted by a configuration of the plan, drawn too.
+        assert_eq!(refuted("/joint-feasibility"), 1, "{spec}");
+        assert_eq!(drawings.len(), refuted("/feasible") + refuted("/fallback") + refuted("/joint-feasibility"), "{spec}");
         for d in drawings {
             assert!(d.contains("class=\"obstacle\"") && d.contains("class=\"robot\"") && d.contains("class=\"row\""), "{spec}: {d}");
         }

@@ -309,6 +309,11 @@ pub struct SmtEvidence {
     /// The SMT-LIB2 script, relative to the output root.
     pub script: String,
     pub answer: SmtAnswer,
+    /// A map-aware refutation (`joint-feasibility`): the counterexample file
+    /// of the sampled or worst-case `feasible` obligation whose re-checked
+    /// configurations realize the conflict in the plan's map.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub realized: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

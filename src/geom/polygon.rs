@@ -170,6 +170,32 @@ impl Polygon {
         self.edges().map(|e| e.distance_to_point(p)).fold(f64::INFINITY, f64::min)
     }
 
+    /// Distance from `p` to the closed polygon (0 inside).
+    pub fn distance_to_point(&self, p: Vec2) -> f64 {
+        if self.contains(p) {
+            0.0
+        } else {
+            self.boundary_distance(p)
+        }
+    }
+
+    /// Distance between two closed simple polygons: 0 when they meet or one
+    /// holds the other, else the smallest distance between two edges.
+    pub fn distance_to_polygon(&self, other: &Polygon) -> f64 {
+        if other.points.first().is_some_and(|&q| self.contains(q)) || self.points.first().is_some_and(|&q| other.contains(q)) {
+            return 0.0;
+        }
+        self.edges().flat_map(|e| other.edges().map(move |f| e.distance_to_segment(&f))).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Distance from the closed polygon to the closed segment (0 when they meet).
+    pub fn distance_to_segment(&self, s: &Segment) -> f64 {
+        if self.contains(s.a) || self.contains(s.b) {
+            return 0.0;
+        }
+        self.edges().map(|e| e.distance_to_segment(s)).fold(f64::INFINITY, f64::min)
+    }
+
     /// Whether the closed segment lies in the closed polygon: the segment is
     /// cut at every point where it meets the boundary and each piece's
     /// midpoint is tested.

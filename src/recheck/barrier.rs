@@ -37,6 +37,25 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
         Ok(a) => a,
         Err(e) => return RecheckOutcome::Failed(format!("z3 could not be run: {e}")),
     };
+    // A map-aware joint-feasibility refutation must be realized in the plan.
+    let map_aware = suffix == "joint-feasibility" && plan.dynamic_obstacles.iter().any(|d| d.max_speed > 0.0);
+    if o.verdict == Verdict::Refuted && map_aware {
+        let Some(realized) = &ev.realized else {
+            return RecheckOutcome::Failed("a refuted map-aware joint feasibility without a configuration of the plan".into());
+        };
+        if answer.trim() != "sat" {
+            return RecheckOutcome::Failed(format!("z3 {file} answers {}, the certificate says refuted", answer.trim()));
+        }
+        match env.read(realized).map(|t| serde_json::from_str::<BarrierCounterexample>(&t)) {
+            Some(Ok(doc)) if doc.property == "feasible" && doc.team == team_name && doc.plan == plan.name => {}
+            _ => return RecheckOutcome::Failed(format!("{realized} is not a feasibility counterexample of team {team_name}")),
+        }
+        return match certificates_in(realized, plan, team_name, env) {
+            RecheckOutcome::Confirmed(c) => RecheckOutcome::Confirmed(format!("z3 {file}: sat; {realized}: {c}")),
+            RecheckOutcome::NotRechecked(c) => RecheckOutcome::Failed(format!("{realized}: {c}")),
+            failed => failed,
+        };
+    }
     match (o.verdict, answer.trim()) {
         (Verdict::Proved, "unsat") | (Verdict::Refuted, "sat") => RecheckOutcome::Confirmed(format!("z3 {file}: {}", answer.trim())),
         (Verdict::Inconclusive, _) => RecheckOutcome::NotRechecked("inconclusive".into()),
@@ -51,7 +70,15 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
 /// box), and the combination must prove that no input in the speed box
 /// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
 pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
-    let (file, doc, geo) = match counterexample(o, plan, team_name, env) {
+    match o.files.first() {
+        Some(file) => certificates_in(file, plan, team_name, env),
+        None => RecheckOutcome::Failed("a refutation without its configurations".into()),
+    }
+}
+
+/// The infeasibility certificates of the counterexample file `file`, re-derived and verified.
+fn certificates_in(file: &str, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+    let (file, doc, geo) = match counterexample_file(file, plan, team_name, env) {
         Ok(x) => x,
         Err(c) => return c,
     };
@@ -203,8 +230,19 @@ fn counterexample<'a>(
     team_name: &str,
     env: &dyn RecheckIo,
 ) -> Result<(String, BarrierCounterexample, QpGeometry<'a>), RecheckOutcome> {
-    let t = team(plan, team_name)?;
     let file = o.files.first().cloned().ok_or_else(|| RecheckOutcome::Failed("a refutation without its configurations".into()))?;
+    counterexample_file(&file, plan, team_name, env)
+}
+
+/// As [`counterexample`], for the file `file`.
+fn counterexample_file<'a>(
+    file: &str,
+    plan: &'a Plan,
+    team_name: &str,
+    env: &dyn RecheckIo,
+) -> Result<(String, BarrierCounterexample, QpGeometry<'a>), RecheckOutcome> {
+    let t = team(plan, team_name)?;
+    let file = file.to_string();
     let text = env.read(&file).ok_or_else(|| RecheckOutcome::Failed(format!("{file} is missing")))?;
     let doc: BarrierCounterexample =
         serde_json::from_str(&text).map_err(|e| RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")))?;

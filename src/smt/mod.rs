@@ -24,6 +24,8 @@ pub mod smtlib;
 pub mod solve;
 
 #[cfg(test)]
+mod joint_map_tests;
+#[cfg(test)]
 mod step_safe_tests;
 #[cfg(test)]
 mod tests;
@@ -114,6 +116,9 @@ pub enum Semantics {
         gamma: f64,
         alpha: f64,
         slots: Vec<RowSlot>,
+        /// Map-aware claims: per case (the script's `case_<k>`), per slot,
+        /// the lower bound on the row's `h`. Empty: every row at `h = 0`.
+        cases: Vec<Vec<f64>>,
     },
     /// One control period keeps every h >= 0 (`obligations::step_safe`).
     StepSafe {

@@ -71,7 +71,9 @@ pub fn check_model(semantics: &Semantics, model: &BTreeMap<String, String>) -> M
         Semantics::JointFeasibilityStatic => {
             Ok(ModelCheck::NotConfirmed("u = 0 satisfies every row with h >= 0: no model can refute this claim".into()))
         }
-        Semantics::JointFeasibility { safety_distance, gamma, alpha, slots } => joint(*safety_distance, *gamma, *alpha, slots, model),
+        Semantics::JointFeasibility { safety_distance, gamma, alpha, slots, cases } => {
+            joint(*safety_distance, *gamma, *alpha, slots, cases, model)
+        }
         Semantics::StepSafe { safety_distance, gamma, dt, alpha, cases } => step_safe(*safety_distance, *gamma, *dt, *alpha, cases, model),
     };
     result.unwrap_or_else(ModelCheck::NotConfirmed)
@@ -244,18 +246,37 @@ fn soundness(
     }
 }
 
-fn joint(d: f64, gamma: f64, alpha: f64, slots: &[super::RowSlot], model: &BTreeMap<String, String>) -> Result<ModelCheck, String> {
+fn joint(
+    d: f64,
+    gamma: f64,
+    alpha: f64,
+    slots: &[super::RowSlot],
+    cases: &[Vec<f64>],
+    model: &BTreeMap<String, String>,
+) -> Result<ModelCheck, String> {
+    // The case the model is in: each object stands at D_s plus its lower bound on h.
+    let lift: Vec<f64> = if cases.is_empty() {
+        vec![0.0; slots.len()]
+    } else {
+        let k = (0..cases.len())
+            .find(|k| model.get(&format!("case_{k}")).map(|v| v.trim()) == Some("true"))
+            .ok_or("the model is in no case")?;
+        cases[k].clone()
+    };
+    if lift.len() != slots.len() {
+        return Err("the case bounds do not match the slots".into());
+    }
     // Rows a^T u <= c, built from the objects' positions (robot i at the origin).
     let mut rows: Vec<(Vec2, f64)> = Vec::new();
     let mut robot_positions: Vec<Vec2> = Vec::new();
     let mut layout = Vec::new();
-    for s in slots {
+    for (s, &lifted) in slots.iter().zip(&lift) {
         let e = Vec2::new(get(model, &format!("{}_ex", s.var))?, get(model, &format!("{}_ey", s.var))?);
         let en = e.norm();
         if (en - 1.0).abs() > 1e-6 {
             return Ok(ModelCheck::NotConfirmed(format!("{}: direction of length {en}", s.var)));
         }
-        let object = -(e / en) * d;
+        let object = -(e / en) * (d + lifted);
         let dp = -object;
         let n = dp.norm();
         let (_, b) = barrier(gamma, d, n);

@@ -159,8 +159,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 max_nominal_bound: opts.policy.max_nominal_bound,
             };
             for (ti, team) in plan.teams.iter().enumerate() {
-                let (o, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
-                out.obligations.extend(o);
+                let (mut symbolic_obligations, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.files.extend(f);
                 let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
                 out.findings.extend(o);
@@ -175,6 +174,8 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 let (mut o, f, drawn) =
                     barrier::barrier_obligations_from(plan, ti, reachable.as_ref().ok().map(|v| v.as_slice()), &why, &settings, source);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
+                symbolic::realize_joint_feasibility(&mut symbolic_obligations, &o, &team.name);
+                out.obligations.extend(symbolic_obligations);
                 out.obligations.extend(o);
                 if let (Some(_), Some((range, result))) = (opts.shard, drawn) {
                     out.campaigns.push(shard::campaign_record(&team.name, range, &result));

@@ -4,7 +4,7 @@
 //! `z3 FILE` re-checks it alone.
 
 use crate::cert::evidence::{Evidence, SmtAnswer, SmtEvidence};
-use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason};
+use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 use crate::smt::{self, SmtOutcome};
@@ -74,7 +74,7 @@ fn decide_all(
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
         method.assumptions = ob.assumptions.clone();
-        let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer });
+        let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer, realized: None });
         // Located at the obstacle a claim is about, else at the robots' parameters.
         let plan_path = ob
             .id_suffix
@@ -90,4 +90,46 @@ fn decide_all(
         files.push(OutputFile { path: file, contents: smt::write_smtlib(&ob) });
     }
     (out, files)
+}
+
+/// The map-aware `barrier/<team>/joint-feasibility` refuted by z3 is a
+/// conflict of rows whose directions the script leaves free of the map; it
+/// stays refuted only when a configuration of the plan realizes it: a
+/// re-checked infeasible QP of the team's sampled or worst-case `feasible`
+/// obligation (robots in their frames, obstacles in their areas), whose
+/// file is added to the obligation and drawn in the report. Without one it
+/// is inconclusive (the conflict may not occur in this map).
+pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligation], team: &str) {
+    let Some(ob) = symbolic.iter_mut().find(|o| o.id == format!("barrier/{team}/joint-feasibility")) else { return };
+    if ob.verdict != Verdict::Refuted {
+        return;
+    }
+    let witness = ["sampled", "worst-case"].iter().find_map(|kind| {
+        barrier
+            .iter()
+            .find(|o| o.id == format!("barrier/{team}/{kind}/feasible") && o.verdict == Verdict::Refuted)
+            .and_then(|o| o.files.first().cloned())
+    });
+    let Evidence::Smt(ev) = &mut ob.evidence else { return };
+    match witness {
+        Some(file) => {
+            if let SmtAnswer::Sat { explanation, .. } = &mut ev.answer {
+                *explanation = format!(
+                    "the rows conflict in the plan's map: see the re-checked infeasible configurations of {file} \
+                     (the first is drawn with this obligation); z3's model, with the directions free of the map: {explanation}"
+                );
+            }
+            ev.realized = Some(file.clone());
+            ob.files.push(file);
+        }
+        None => {
+            ob.verdict = Verdict::Inconclusive;
+            ob.reason = Some(StopReason::new(
+                StopKind::NotReproduced,
+                "z3's model of the negated claim (row directions free of the map) was confirmed numerically, but no \
+                 sampled or worst-case configuration of the plan has a robot whose rows are infeasible: the conflict \
+                 may not occur in this map",
+            ));
+        }
+    }
 }

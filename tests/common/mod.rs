@@ -91,3 +91,18 @@ macro_rules! evidence {
 pub fn kind(e: &Evidence) -> String {
     serde_json::to_value(e).unwrap()["kind"].as_str().unwrap().to_string()
 }
+
+/// Files under an output root and the z3 command-line tool, for `recheck`.
+pub struct Env(pub PathBuf);
+
+impl swarmcheck::recheck::RecheckIo for Env {
+    fn read(&self, rel: &str) -> Option<String> {
+        std::fs::read_to_string(self.0.join(rel)).ok()
+    }
+    fn z3(&self, script: &str) -> Result<String, String> {
+        let f = self.0.join("recheck-query.smt2");
+        std::fs::write(&f, script).map_err(|e| e.to_string())?;
+        let out = std::process::Command::new("z3").arg("-smt2").arg(&f).output().map_err(|e| e.to_string())?;
+        Ok(String::from_utf8_lossy(&out.stdout).lines().next().unwrap_or_default().to_string())
+    }
+}

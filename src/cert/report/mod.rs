@@ -356,9 +356,11 @@ fn method_line(o: &Obligation) -> String {
 }
 
 /// What the findings section is, in both renderings.
-const FINDINGS_NOTE: &str = "Statements of the reference checked with this plan's numbers about rows the \
-     controller does not deploy (the printed row (9) for an obstacle whose speed is bounded in the \
-     infinity norm; the controller uses the ||dp||_1 row, proved above). They do not change the verdict.";
+const FINDINGS_NOTE: &str = "Statements of the reference checked with this plan's numbers but not about the \
+     controller as this plan deploys it: the printed row (9) for an obstacle whose speed is bounded in the \
+     infinity norm (the controller uses the ||dp||_1 row, proved above), and joint feasibility stated \
+     without the map (walls and obstacles anywhere; the verdict's joint-feasibility uses the plan's map \
+     and the obstacles' stated regions). They do not change the verdict.";
 
 fn detailed(o: &Obligation) -> bool {
     matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive | Verdict::Statistical)

@@ -14,6 +14,7 @@
 //! the claim is universal over configurations and inputs.
 
 pub mod decentralized_split;
+pub mod exposure;
 pub mod feasibility_bound;
 pub mod joint_feasibility;
 pub mod obstacle_soundness;
@@ -32,8 +33,7 @@ use crate::plan::{DynamicObstacle, Plan, Robots, Team};
 /// regenerates the scripts from here and runs the z3 command-line tool.
 pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofObligation>, SmtInputError> {
     let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
-    let context =
-        TeamBarrierContext { disc_count: plan.workspace.discs.len(), robot_count: team.groups.iter().map(|g| g.robots.len()).sum() };
+    let context = team_context(plan, team);
     let mut obs = obligations_for_team(&plan.robots, team.max_speed, &plan.dynamic_obstacles, has_walls, &context)?;
     let at = obs.iter().position(|o| o.id_suffix == "decentralized-split").map_or(obs.len(), |k| k + 1);
     let cross: Vec<ProofObligation> = plan
@@ -47,6 +47,13 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
         })
         .collect();
     obs.splice(at..at, cross);
+    // With a moving obstacle, the verdict's joint feasibility is the map's
+    // (the generic statement is a finding, `generic-joint-feasibility`).
+    if plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0) {
+        if let Some(k) = obs.iter().position(|o| o.id_suffix == "joint-feasibility") {
+            obs[k] = joint_feasibility::build_map(plan, team.max_speed, &exposure::exposure(plan, team));
+        }
+    }
     finite(plan.controller.dt, "controller.dt")?;
     let mut neighbour_speeds: Vec<f64> = Vec::new();
     let others = plan.teams.iter().filter(|o| o.name != team.name).map(|o| o.max_speed);
@@ -69,10 +76,25 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
 /// Findings on the reference's method for one team, checked with the plan's
 /// numbers but about rows the controller does not deploy: for each
 /// obstacle whose deployed row differs from the printed (9) (the `linf`
-/// ones), `reference-row/<obstacle>`. They go into the certificate's
-/// `findings`, never into its verdict.
-pub fn reference_findings_for_team(plan: &Plan, _team: &Team) -> Vec<ProofObligation> {
-    plan.dynamic_obstacles.iter().filter_map(|o| obstacle_soundness::reference_row(&plan.robots, o)).collect()
+/// ones), `reference-row/<obstacle>`; and, with a moving obstacle,
+/// `generic-joint-feasibility`, the map-free statement of joint feasibility
+/// (walls and obstacles anywhere, as section 3.3 states it). They go into the
+/// certificate's `findings`, never into its verdict.
+pub fn reference_findings_for_team(plan: &Plan, team: &Team) -> Vec<ProofObligation> {
+    let mut out: Vec<ProofObligation> =
+        plan.dynamic_obstacles.iter().filter_map(|o| obstacle_soundness::reference_row(&plan.robots, o)).collect();
+    if plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0) {
+        let context = team_context(plan, team);
+        let mut generic = joint_feasibility::build(&plan.robots, team.max_speed, &plan.dynamic_obstacles, true, &context);
+        generic.id_suffix = "generic-joint-feasibility".into();
+        generic.smtlib = generic.smtlib.replacen("joint-feasibility", "generic-joint-feasibility", 1);
+        out.push(generic);
+    }
+    out
+}
+
+fn team_context(plan: &Plan, team: &Team) -> TeamBarrierContext {
+    TeamBarrierContext { disc_count: plan.workspace.discs.len(), robot_count: team.groups.iter().map(|g| g.robots.len()).sum() }
 }
 
 /// What else of the plan the team-level claims depend on.
