@@ -77,20 +77,22 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     }
     let move_index = rng.gen_range(0..model.moves.len());
     let mv = &model.moves[move_index];
-    let occupancy: Vec<(usize, usize)> = match &mv.occupancies {
-        Some(occ) => occ[rng.gen_range(0..occ.len())].clone(),
-        None => (0..model.group_names.len())
-            .map(|g| {
-                if g == mv.group {
-                    model.move_pair(move_index)
-                } else {
-                    let rs = &model.group_regions[g];
-                    let r = rs[rng.gen_range(0..rs.len())];
-                    (r, r)
-                }
-            })
-            .collect(),
+    let at_some_region = |g: usize, rng: &mut ChaCha8Rng| {
+        let rs = &model.group_regions[g];
+        let r = rs[rng.gen_range(0..rs.len())];
+        (r, r)
     };
+    let mut occupancy: Vec<(usize, usize)> = match &mv.occupancies {
+        Some(occ) => occ[rng.gen_range(0..occ.len())].clone(),
+        None => (0..model.own_groups).map(|g| if g == mv.group { model.move_pair(move_index) } else { at_some_region(g, rng) }).collect(),
+    };
+    // The other teams, each in one of its own reachable occupancies.
+    for guest in &model.guests {
+        match &guest.occupancies {
+            Some(occ) => occupancy.extend_from_slice(&occ[rng.gen_range(0..occ.len())]),
+            None => occupancy.extend(guest.groups.clone().map(|g| at_some_region(g, rng))),
+        }
+    }
     let ds = model.compiled.params.safety_distance;
     let mut obstacles = Vec::with_capacity(model.compiled.obstacles.len());
     for o in &model.compiled.obstacles {
@@ -198,9 +200,11 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     }
     let cp = &model.compiled;
     let ds = cp.params.safety_distance;
-    // The focus robot: uniform among the robots the stratum can apply to
-    // (for walls and region edges, those with such a segment near their frame).
-    // For contact with a robot: the other robots standing in the focus robot's frame.
+    // The focus robot: uniform among the team's own robots the stratum can
+    // apply to (for walls and region edges, those with such a segment near
+    // their frame). For contact with a robot: the other robots, of any team,
+    // standing in the focus robot's frame.
+    let own = model.own_robots.min(n);
     let partners = |i: usize| -> Vec<usize> {
         let frame = cp.frame(base.occupancy[model.group_of[i]]);
         (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
@@ -208,9 +212,9 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
     let (i, candidates, others) = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
-            let near: Vec<_> = (0..n).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
+            let near: Vec<_> = (0..own).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
             let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
-            let able: Vec<usize> = (0..n).filter(|&i| !pick(i).is_empty()).collect();
+            let able: Vec<usize> = (0..own).filter(|&i| !pick(i).is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
@@ -218,14 +222,14 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
             (i, pick(i).clone(), Vec::new())
         }
         Stratum::Contact if !with_obstacle => {
-            let able: Vec<(usize, Vec<usize>)> = (0..n).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
+            let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
             let (i, js) = able[rng.gen_range(0..able.len())].clone();
             (i, Vec::new(), js)
         }
-        _ => (rng.gen_range(0..n), Vec::new(), Vec::new()),
+        _ => (rng.gen_range(0..own.max(1)), Vec::new(), Vec::new()),
     };
     for _ in 0..max_attempts {
         let mut c = base.clone();

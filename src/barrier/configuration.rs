@@ -14,7 +14,18 @@
 //! the plan says it may be in (`dynamic_obstacles[].regions`, an assumption
 //! the certificate prints), or the boundary.
 //!
-//! Properties (one configuration, all robots of the team):
+//! Teams together. The robots of the other teams are part of every
+//! configuration, as the neighbours they are in the deployed controller:
+//! their groups come after the team's own (`TeamModel::guests`), each with
+//! its own speed bound `alpha` (so a pair of robots of two teams splits
+//! (5) into (7) and (8) with `alpha_i / (alpha_i + alpha_j)`), placed in an
+//! occupancy drawn from their own team's reachable occupancies (teams do not
+//! synchronize with each other, so the joint occupancies are the product),
+//! or, when those are not known, each group AT one of its states' regions.
+//! Every property is checked for every robot of the configuration; the
+//! team's moves choose what is sampled, the strata focus on its own robots.
+//!
+//! Properties (one configuration, all robots):
 //! - `feasible`: every QP has a solution (decentralized: the exact 2-variable
 //!   solver, infeasibility proved by its Farkas certificate; centralized: the
 //!   2N QP, by independent blocks (`decomposed_qp`; the re-check solves it
@@ -125,6 +136,14 @@ pub struct TeamModel {
     pub team: String,
     /// The team's speed bound `alpha`.
     pub alpha: f64,
+    /// The team's own groups and robots come first: `group_names[..own_groups]`,
+    /// `robot_names[..own_robots]`; the other teams' follow (see `guests`).
+    pub own_groups: usize,
+    pub own_robots: usize,
+    /// `alpha` of each group's team.
+    pub group_alpha: Vec<f64>,
+    /// The other teams, in plan order.
+    pub guests: Vec<Guest>,
     pub group_names: Vec<String>,
     pub robot_names: Vec<String>,
     /// `group_of[robot]`.
@@ -142,6 +161,17 @@ pub struct TeamModel {
     /// Per cached frame: the wall segments and the virtual walls that come
     /// within `2 D_s` of its area (where the campaign's strata put robots).
     near: BTreeMap<(usize, usize), NearSegments>,
+}
+
+/// Another team whose robots are neighbours in every configuration.
+#[derive(Clone, Debug)]
+pub struct Guest {
+    pub team: String,
+    /// Its groups' indices in the model.
+    pub groups: std::ops::Range<usize>,
+    /// Its reachable occupancies (one region pair per group of that team),
+    /// deduplicated and sorted; `None`: not known.
+    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
 }
 
 /// The segments near a frame's area (see [`TeamModel::near_segments`]).
@@ -243,15 +273,27 @@ impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
     pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
         let team = plan.teams.get(team_index)?;
+        // The team's own groups, then every other team's, in plan order.
+        let order: Vec<&crate::plan::Team> =
+            std::iter::once(team).chain(plan.teams.iter().enumerate().filter(|&(k, _)| k != team_index).map(|(_, t)| t)).collect();
+        let all_groups: Vec<(&crate::plan::Group, f64)> =
+            order.iter().flat_map(|t| t.groups.iter().map(move |g| (g, t.max_speed))).collect();
         let mut robot_names = Vec::new();
         let mut group_of = Vec::new();
-        for (g, grp) in team.groups.iter().enumerate() {
+        for (g, (grp, _)) in all_groups.iter().enumerate() {
             for r in &grp.robots {
                 robot_names.push(r.clone());
                 group_of.push(g);
             }
         }
-        let state_regions: Vec<Vec<usize>> = team.groups.iter().map(|g| g.lts.states.iter().map(|s| s.region).collect()).collect();
+        let own_robots: usize = team.groups.iter().map(|g| g.robots.len()).sum();
+        let mut guests = Vec::new();
+        let mut next = team.groups.len();
+        for t in &order[1..] {
+            guests.push(Guest { team: t.name.clone(), groups: next..next + t.groups.len(), occupancies: None });
+            next += t.groups.len();
+        }
+        let state_regions: Vec<Vec<usize>> = all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.region).collect()).collect();
         let group_regions: Vec<Vec<usize>> = state_regions
             .iter()
             .map(|v| {
@@ -288,10 +330,14 @@ impl TeamModel {
             compiled,
             team: team.name.clone(),
             alpha: team.max_speed,
-            group_names: team.groups.iter().map(|g| g.name.clone()).collect(),
+            own_groups: team.groups.len(),
+            own_robots,
+            group_alpha: all_groups.iter().map(|(_, a)| *a).collect(),
+            guests,
+            group_names: all_groups.iter().map(|(g, _)| g.name.clone()).collect(),
             robot_names,
             group_of,
-            state_names: team.groups.iter().map(|g| g.lts.states.iter().map(|s| s.name.clone()).collect()).collect(),
+            state_names: all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.name.clone()).collect()).collect(),
             state_regions,
             group_regions,
             moves,
@@ -308,6 +354,28 @@ impl TeamModel {
             Some(n) => std::borrow::Cow::Borrowed(n),
             None => std::borrow::Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
         }
+    }
+
+    /// Gives the reachable occupancies of the other team `team` (by name),
+    /// from which its robots' occupancy is drawn.
+    pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<(usize, usize)>]) {
+        if let Some(g) = self.guests.iter_mut().find(|g| g.team == team) {
+            let mut v: Vec<Vec<(usize, usize)>> = reachable.iter().filter(|o| o.len() == g.groups.len()).cloned().collect();
+            v.sort();
+            v.dedup();
+            g.occupancies = (!v.is_empty()).then_some(v);
+        }
+    }
+
+    /// Whether every sampled occupancy is a reachable one: the team's own,
+    /// and every other team's.
+    pub fn shown_reachable(&self) -> bool {
+        self.reachable_given && self.guests.iter().all(|g| g.occupancies.is_some())
+    }
+
+    /// The speed bound of robot `i` (its team's `alpha`).
+    pub fn alpha_of(&self, i: usize) -> f64 {
+        self.group_alpha[self.group_of[i]]
     }
 
     /// The region pair of the moving group of `move_index`.
@@ -358,7 +426,7 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let scene = Scene::new(model, c);
     let mut checks = [PropertyCheck::new(); NUM_PROPERTIES];
     for (i, rows) in scene.rows.active.iter().enumerate() {
-        checks[0].observe(chebyshev_depth(rows, model.alpha), i);
+        checks[0].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
     }
     let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let certificates = decision.certificates();
@@ -427,10 +495,10 @@ impl<'a> Scene<'a> {
     fn new(model: &'a TeamModel, c: &'a Config) -> Scene<'a> {
         let cp = &model.compiled;
         let n = c.robots.len();
-        let alphas = vec![model.alpha; n];
+        let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
         let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.group_of[i]]).collect();
         let nominal: Vec<Vec2> =
-            (0..n).map(|i| nominal_input(c.robots[i], cp.goals[pairs[i].1], cp.params.nominal_gain, model.alpha)).collect();
+            (0..n).map(|i| nominal_input(c.robots[i], cp.goals[pairs[i].1], cp.params.nominal_gain, alphas[i])).collect();
         let s = Situation { positions: &c.robots, alphas: &alphas, nominal: &nominal, frames: &pairs, obstacles: &c.obstacles };
         let rows = cp.rows(&s, Detail::WithUnpruned);
         Scene { model, c, n, alphas, pairs, nominal, rows }
@@ -450,9 +518,9 @@ impl<'a> Scene<'a> {
     /// `nominal-kept` of the decentralized QPs; whether some robot's nominal
     /// input was safe (so `nominal-kept` was checked).
     fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
-        let alpha = self.model.alpha;
         let mut nominal_checked = false;
         for i in 0..self.n {
+            let alpha = self.alphas[i];
             let (u, nominal) = (decision.inputs[i], self.nominal[i]);
             let mut all = self.rows.unpruned[i].clone();
             all.extend_from_slice(&speed_box_rows(alpha));
@@ -479,11 +547,11 @@ impl<'a> Scene<'a> {
     /// all pairs, own rows, boxes; `nominal-kept` per group of coupled robots
     /// (see `kept_groups`). Whether some robot's nominal input was checked.
     fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
-        let (c, p, alpha, n) = (self.c, &self.model.compiled.params, self.model.alpha, self.n);
+        let (c, p, n) = (self.c, &self.model.compiled.params, self.n);
         let inputs = &decision.inputs;
         let full = full_centralized_rows(c, &self.rows.unpruned, p);
         for i in 0..n {
-            let mut v: f64 = max_relative_violation(&speed_box_rows(alpha), inputs[i]);
+            let mut v: f64 = max_relative_violation(&speed_box_rows(self.alphas[i]), inputs[i]);
             for r in full.iter().filter(|r| r.0 == i) {
                 let val = r.1.dot(&inputs[i]) + r.2.map_or(0.0, |(j, a)| a.dot(&inputs[j]));
                 let scale = 1.0 + r.3.abs() + r.1.norm() * inputs[i].norm() + r.2.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
@@ -559,11 +627,12 @@ impl<'a> Scene<'a> {
     /// whose static rows alone stop them with a wall or disc on the straight
     /// way to the goal (`wall_blocked`, the one-robot deadlock of section 3.4).
     fn deadlock_preconditions(&self, inputs: &[Vec2]) -> (Vec<usize>, Vec<usize>) {
-        let (cp, c, alpha) = (&self.model.compiled, self.c, self.model.alpha);
+        let (cp, c) = (&self.model.compiled, self.c);
         let ds = cp.params.safety_distance;
         let mut stopped = Vec::new();
         let mut wall_blocked = Vec::new();
         for i in 0..self.n {
+            let alpha = self.alphas[i];
             let goal = self.rows.frames[i].goal;
             let seg = Segment::new(c.robots[i], goal);
             let crosses =

@@ -156,8 +156,14 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
             ));
         }
         let inputs: Vec<Vec2> = c.inputs.iter().map(vec2).collect();
-        let alpha = geo.alpha * (1.0 + 1e-9);
-        if inputs.iter().any(|u| !(u.x.abs() <= alpha && u.y.abs() <= alpha)) {
+        let mut alphas = Vec::with_capacity(conf.robots.len());
+        for r in &conf.robots {
+            match geo.alpha_of(&r.name) {
+                Ok(a) => alphas.push(a * (1.0 + 1e-9)),
+                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
+            }
+        }
+        if inputs.iter().zip(&alphas).any(|(u, &alpha)| !(u.x.abs() <= alpha && u.y.abs() <= alpha)) {
             return RecheckOutcome::Failed(format!("{file}, configuration {k}: an input outside the speed box"));
         }
         if plan.controller.fallback == crate::plan::Fallback::Stop {
@@ -241,7 +247,7 @@ fn counterexample_file<'a>(
     team_name: &str,
     env: &dyn RecheckIo,
 ) -> Result<(String, BarrierCounterexample, QpGeometry<'a>), RecheckOutcome> {
-    let t = team(plan, team_name)?;
+    team(plan, team_name)?;
     let file = file.to_string();
     let text = env.read(&file).ok_or_else(|| RecheckOutcome::Failed(format!("{file} is missing")))?;
     let doc: BarrierCounterexample =
@@ -250,20 +256,30 @@ fn counterexample_file<'a>(
     for r in &plan.workspace.regions {
         segments.extend(r.polygon.edges());
     }
-    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, alpha: t.max_speed, segments, plan };
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, segments, plan };
     Ok((file, doc, geo))
 }
 
 struct QpGeometry<'a> {
     ds: f64,
     gamma: f64,
-    alpha: f64,
     /// Every wall, boundary edge and region edge: candidates for closest-point rows.
     segments: Vec<Segment>,
     plan: &'a Plan,
 }
 
 impl QpGeometry<'_> {
+    /// The speed bound of the robot `name`: its team's `max_speed` (a
+    /// configuration holds the robots of every team).
+    fn alpha_of(&self, name: &str) -> Result<f64, String> {
+        self.plan
+            .teams
+            .iter()
+            .find(|t| t.groups.iter().any(|g| g.robots.iter().any(|r| r == name)))
+            .map(|t| t.max_speed)
+            .ok_or(format!("the plan has no robot {name}"))
+    }
+
     /// The row of a static or moving point q for the robot at p:
     /// -dp^T u <= share b - ||dp||_* beta, with the dual norm of the
     /// obstacle's speed bound (`||dp||_2` for l2, `||dp||_1` for linf).
@@ -275,13 +291,16 @@ impl QpGeometry<'_> {
     }
 
     /// The row of one recorded term, recomputed from the positions (the
-    /// robot at `p`): a robot neighbour (7) with half of b, a dynamic
+    /// robot at `p`, speed bound `alpha`): a robot neighbour (7) with its
+    /// share `alpha / (alpha + alpha_j)` of b, a dynamic
     /// obstacle, a wall or region edge (matched against the recorded row
     /// `ra . u <= rb`), a disc or a box side. `Ok(None)` for a kind not
     /// re-derived here.
+    #[allow(clippy::too_many_arguments)]
     fn own_or_robot_row(
         &self,
         kind: &str,
+        alpha: f64,
         p: Vec2,
         robots: &[(String, Vec2)],
         obstacles: &[Vec2],
@@ -290,8 +309,9 @@ impl QpGeometry<'_> {
     ) -> Result<Option<(Vec2, f64)>, String> {
         let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
         let row = if kind.starts_with("Robot") {
-            let (_, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
-            self.pair(p, *q, self.ds, 0.5, 0.0, SpeedNorm::L2)
+            let (name, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
+            let share = alpha / (alpha + self.alpha_of(name)?);
+            self.pair(p, *q, self.ds, share, 0.0, SpeedNorm::L2)
         } else if kind.starts_with("Obstacle") {
             let j = index().ok_or(format!("bad row {kind}"))?;
             let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
@@ -310,13 +330,13 @@ impl QpGeometry<'_> {
             let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
             self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
         } else if kind.contains("XMax") {
-            (Vec2::new(1.0, 0.0), self.alpha)
+            (Vec2::new(1.0, 0.0), alpha)
         } else if kind.contains("XMin") {
-            (Vec2::new(-1.0, 0.0), self.alpha)
+            (Vec2::new(-1.0, 0.0), alpha)
         } else if kind.contains("YMax") {
-            (Vec2::new(0.0, 1.0), self.alpha)
+            (Vec2::new(0.0, 1.0), alpha)
         } else if kind.contains("YMin") {
-            (Vec2::new(0.0, -1.0), self.alpha)
+            (Vec2::new(0.0, -1.0), alpha)
         } else {
             return Ok(None);
         };
@@ -332,6 +352,7 @@ impl QpGeometry<'_> {
         let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
         let at =
             |name: &str| robots.iter().position(|(m, _)| m == name).ok_or(format!("a joint certificate names the unknown robot {name}"));
+        let alphas = robots.iter().map(|(name, _)| self.alpha_of(name)).collect::<Result<Vec<f64>, String>>()?;
         let mut g = vec![Vec2::zeros(); robots.len()];
         let mut s = 0.0;
         if f.terms.is_empty() {
@@ -359,7 +380,7 @@ impl QpGeometry<'_> {
                     if inner.starts_with("Robot") {
                         return Err(format!("row {} of a centralized team is not an own row", term.row));
                     }
-                    let Some((a, b)) = self.own_or_robot_row(inner, p, &robots, &obstacles, vec2(&term.a), term.b)? else {
+                    let Some((a, b)) = self.own_or_robot_row(inner, alphas[i], p, &robots, &obstacles, vec2(&term.a), term.b)? else {
                         return Ok(None);
                     };
                     g[i] += a * y;
@@ -368,7 +389,7 @@ impl QpGeometry<'_> {
                 _ => return Err(format!("row {} does not match its robots", term.row)),
             }
         }
-        let margin = -s - g.iter().map(|gi| self.alpha * (gi.x.abs() + gi.y.abs())).sum::<f64>();
+        let margin = -s - g.iter().zip(&alphas).map(|(gi, alpha)| alpha * (gi.x.abs() + gi.y.abs())).sum::<f64>();
         if !(margin > 1e-9) {
             return Err(format!("the joint Farkas combination does not prove infeasibility (margin {margin:e})"));
         }
@@ -382,6 +403,7 @@ impl QpGeometry<'_> {
         let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
         let me = robots.iter().position(|(m, _)| *m == f.robot).ok_or("a certificate for an unknown robot")?;
         let p = robots[me].1;
+        let alpha = self.alpha_of(&f.robot)?;
         let (mut sa, mut sb) = (Vec2::zeros(), 0.0);
         for term in &f.terms {
             let kind = term.row.as_str();
@@ -389,11 +411,11 @@ impl QpGeometry<'_> {
             if y < 0.0 {
                 return Err("a negative Farkas multiplier".into());
             }
-            let Some((a, b)) = self.own_or_robot_row(kind, p, &robots, &obstacles, vec2(&term.a), term.b)? else { return Ok(None) };
+            let Some((a, b)) = self.own_or_robot_row(kind, alpha, p, &robots, &obstacles, vec2(&term.a), term.b)? else { return Ok(None) };
             sa += a * y;
             sb += b * y;
         }
-        let margin = -sb - self.alpha * (sa.x.abs() + sa.y.abs());
+        let margin = -sb - alpha * (sa.x.abs() + sa.y.abs());
         if !(margin > 1e-9) {
             return Err(format!("the Farkas combination for {} does not prove infeasibility (margin {margin:e})", robots[me].0));
         }

@@ -295,7 +295,7 @@ fn campaign_status(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64,
 /// Refuted when the sampled configurations are reachable ones; inconclusive when
 /// the reachable occupancies were not computed.
 fn refuted_if_reachable(ctx: &Ctx<'_>) -> Status {
-    if ctx.model.reachable_given {
+    if ctx.model.shown_reachable() {
         Status::Refuted
     } else {
         Status::Inconclusive(StopReason::new(
@@ -346,7 +346,23 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
         );
     }
     m.assumptions.push("nominal input drives to the region goal (roadmap replanning not modelled in the QPs)".into());
-    m.assumptions.push("only this team's robots share the workspace".into());
+    if model.guests.is_empty() {
+        m.assumptions.push("only this team's robots share the workspace".into());
+    }
+    for g in &model.guests {
+        let robots = (model.own_robots..model.robots()).filter(|&i| g.groups.contains(&model.group_of[i])).count();
+        let alpha = g.groups.clone().next().map_or(0.0, |k| model.group_alpha[k]);
+        m.assumptions.push(format!(
+            "the {robots} robots of team {} (alpha = {alpha}) are neighbours in every configuration, {} (teams are independent, \
+             so the joint occupancies are the product), with their own rows and the alpha_i/(alpha_i+alpha_j) split",
+            g.team,
+            if g.occupancies.is_some() {
+                "in one of the occupancies the temporal check found reachable for that team"
+            } else {
+                "every group AT any region of its states (that team's reachable occupancies were not computed)"
+            }
+        ));
+    }
     for o in &model.compiled.obstacles {
         m.assumptions.push(format!(
             "dynamic obstacle {}: {}, at least D_s from every robot, moving in any direction within its bound",
@@ -438,23 +454,14 @@ fn worst_case_view(search: &SearchResult, k: usize) -> WorstCaseSearch {
 
 /// The barrier obligations of `plan.teams[team_index]` and their files; see the module comment.
 pub fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> (Vec<Obligation>, Vec<(String, String)>) {
-    let Some(team) = plan.teams.get(team_index) else { return (Vec::new(), Vec::new()) };
-    let reachable = crate::skeleton::reachable_occupancies(team, plan.workspace.regions.len(), &s.budget);
-    let why = reachable.as_ref().err().cloned().unwrap_or_default();
-    barrier_obligations_given(plan, team_index, reachable.as_ref().ok().map(|v| v.as_slice()), &why, s)
-}
-
-/// As [`barrier_obligations`], with the reachable occupancies given (`None`:
-/// not known, so the other groups may be anywhere their controllers allow and
-/// a failure is not shown reachable).
-pub fn barrier_obligations_given(
-    plan: &Plan,
-    team_index: usize,
-    reachable: Option<&[Vec<(usize, usize)>]>,
-    why_unreachable: &str,
-    s: &BarrierSettings,
-) -> (Vec<Obligation>, Vec<(String, String)>) {
-    let (o, f, _) = barrier_obligations_from(plan, team_index, reachable, why_unreachable, s, CampaignSource::All);
+    if team_index >= plan.teams.len() {
+        return (Vec::new(), Vec::new());
+    }
+    let all: Vec<_> =
+        plan.teams.iter().map(|t| crate::skeleton::reachable_occupancies(t, plan.workspace.regions.len(), &s.budget)).collect();
+    let why = all[team_index].as_ref().err().cloned().unwrap_or_default();
+    let of: Vec<Option<&[Vec<(usize, usize)>]>> = all.iter().map(|r| r.as_ref().ok().map(|v| v.as_slice())).collect();
+    let (o, f, _) = barrier_obligations_from(plan, team_index, &of, &why, s, CampaignSource::All);
     (o, f)
 }
 
@@ -476,19 +483,28 @@ pub fn shard_range(index: u64, count: u64, total: u64) -> std::ops::Range<u64> {
     at(index.saturating_sub(1))..at(index)
 }
 
-/// As [`barrier_obligations_given`], with the campaign from `source`; also
+/// As [`barrier_obligations`], with every team's reachable occupancies
+/// given (`reachable[k]` for `plan.teams[k]`; `None`: not known, so that
+/// team's other groups may be anywhere their controllers allow and a
+/// failure is not shown reachable) and the campaign from `source`; also
 /// returns the campaign's range and counts (`None` when the team has nothing to sample).
 pub fn barrier_obligations_from(
     plan: &Plan,
     team_index: usize,
-    reachable: Option<&[Vec<(usize, usize)>]>,
+    reachable: &[Option<&[Vec<(usize, usize)>]>],
     why_unreachable: &str,
     s: &BarrierSettings,
     source: CampaignSource,
 ) -> (Vec<Obligation>, Vec<(String, String)>, Option<(std::ops::Range<u64>, CampaignResult)>) {
-    let Some(model) = TeamModel::new(plan, team_index, reachable) else {
+    let Some(mut model) = TeamModel::new(plan, team_index, reachable.get(team_index).copied().flatten()) else {
         return (Vec::new(), Vec::new(), None);
     };
+    for (k, t) in plan.teams.iter().enumerate() {
+        if let (true, Some(Some(occ))) = (k != team_index, reachable.get(k)) {
+            model.set_guest_occupancies(&t.name, occ);
+        }
+    }
+    let model = model;
     let roadmap = plan.roadmap.as_ref().map(|r| RoadmapModel::new(&model, r));
     let mut ctx = Ctx {
         model: &model,

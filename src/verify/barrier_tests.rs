@@ -320,7 +320,8 @@ fn reachable_occupancies_restrict_the_moves() {
     let plan = load("paper-example-2-1");
     // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
     let reach = vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]];
-    let r = barrier_obligations_given(&plan, 0, Some(&reach), "", &settings(200));
+    let (r, _, _) = barrier_obligations_from(&plan, 0, &[Some(&reach)], "", &settings(200), CampaignSource::All);
+    let r = (r, Vec::new());
     let o = find(&r, "barrier/swarm/sampled/feasible");
     // D -> A twice in g1's controller: from the prefix state and from the loop.
     assert_eq!(sampled(o).moves, 2);
@@ -494,4 +495,64 @@ fn sixteen_centralized_robots_with_a_person_are_decided_on_every_sample() {
     let kept = sampled(find(&r, "barrier/t/sampled/nominal-kept"));
     assert!(kept.bound.trials > 500, "nominal-kept checked per coupled group: {:?}", kept.bound);
     assert_eq!(kept.failures, 0);
+}
+
+fn two_speeds() -> Plan {
+    let path = format!("{}/tests/data/teams/two-speeds.json", env!("CARGO_MANIFEST_DIR"));
+    crate::plan::load("two-speeds.json", &std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// Two teams of different speeds in one region (issue 9 item 4): each
+/// team's samples hold the other team's robots too, in their own frames,
+/// with their own speed bound; the contact stratum puts robots of the two
+/// teams in contact; nothing fails without an obstacle.
+#[test]
+fn two_teams_of_different_speeds_are_sampled_together() {
+    let plan = two_speeds();
+    let model = TeamModel::new(&plan, 0, None).unwrap();
+    assert_eq!((model.own_robots, model.robots()), (3, 6));
+    assert_eq!((model.alpha_of(0), model.alpha_of(3)), (0.2, 0.05));
+    assert_eq!(model.guests.len(), 1);
+    let cs = campaign_settings(0, model.compiled.mode, &settings(400));
+    let mut cross_contact = 0;
+    for k in 0..400 {
+        let Some(c) = crate::barrier::campaign::generate(&model, &cs, k) else { continue };
+        assert_eq!(c.robots.len(), 6);
+        assert!(model.valid(&c), "sample {k}: every robot, of either team, in its frame and D_s apart");
+        let near = (0..3).any(|i| (3..6).any(|j| (c.robots[i] - c.robots[j]).norm() < 1.05 * plan.robots.safety_distance));
+        cross_contact += usize::from(near);
+    }
+    assert!(cross_contact > 10, "robots of the two teams meet at contact: {cross_contact}");
+    // A fast robot closing on a slow one at h = 0.01: its row (7) has the share 0.2 / 0.25 of b.
+    let pairs = (model.compiled.region_names.iter().position(|r| r == "A").unwrap(), 0);
+    let a = (pairs.0, pairs.0);
+    let c = Config {
+        move_index: 0,
+        occupancy: vec![model.move_pair(0), a],
+        robots: vec![
+            Vec2::new(0.5, 1.0),
+            Vec2::new(0.5, 0.3),
+            Vec2::new(1.5, 1.7),
+            Vec2::new(0.66, 1.0),
+            Vec2::new(1.5, 0.3),
+            Vec2::new(0.3, 1.7),
+        ],
+        obstacles: vec![],
+    };
+    assert!(model.valid(&c));
+    let e = evaluate(&model, &c, Solver::Primary);
+    assert_eq!(e.checks[Property::Feasible.index()].status, PropertyStatus::Holds);
+    assert_eq!(e.checks[Property::StepSafe.index()].status, PropertyStatus::Holds);
+    let (ds, gamma) = (plan.robots.safety_distance, plan.robots.gamma);
+    let (dp, n) = (c.robots[0] - c.robots[3], 0.16);
+    let b = gamma * (n - ds).powi(3) * n;
+    // The fast robot may approach at most its share of b; the slow one at most its own.
+    assert!(-dp.dot(&e.inputs[0]) <= 0.8 * b * (1.0 + 1e-9) + 1e-12, "{:?}", e.inputs[0]);
+    assert!(dp.dot(&e.inputs[3]) <= 0.2 * b * (1.0 + 1e-9) + 1e-12, "{:?}", e.inputs[3]);
+    let r = barrier_obligations(&plan, 0, &settings(2000));
+    let feasible = find(&r, "barrier/fast/sampled/feasible");
+    assert_eq!(feasible.verdict, Verdict::Statistical);
+    assert_eq!(sampled(feasible).failures, 0);
+    assert!(feasible.method.assumptions.iter().any(|a| a.contains("the 3 robots of team slow (alpha = 0.05)")), "{:?}", feasible.method);
+    assert!(!feasible.method.assumptions.iter().any(|a| a.contains("only this team's robots")));
 }

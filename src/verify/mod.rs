@@ -166,13 +166,14 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 out.files.extend(f);
                 let reachable = shared.occupancies(plan, ti, budget);
                 let why = reachable.as_ref().err().cloned().unwrap_or_default();
+                let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
+                    (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
                 let source = match (&opts.given, opts.shard) {
                     (Some(g), _) => barrier::CampaignSource::Given(g.campaigns.get(&team.name).cloned().unwrap_or_default()),
                     (None, Some(sh)) => barrier::CampaignSource::Shard { index: sh.index, count: sh.count },
                     (None, None) => barrier::CampaignSource::All,
                 };
-                let (mut o, f, drawn) =
-                    barrier::barrier_obligations_from(plan, ti, reachable.as_ref().ok().map(|v| v.as_slice()), &why, &settings, source);
+                let (mut o, f, drawn) = barrier::barrier_obligations_from(plan, ti, &every_team, &why, &settings, source);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
                 symbolic::realize_joint_feasibility(&mut symbolic_obligations, &o, &team.name);
                 out.obligations.extend(symbolic_obligations);
