@@ -110,6 +110,15 @@ fn the_same_person_anywhere_is_refuted_by_a_configuration_of_the_plan() {
     let mut other = r.cert.clone();
     other["obligations"][k]["evidence"]["realized"] = Value::from("counterexamples/lobby/barrier-t-sampled-fallback.json");
     assert!(failures(&r, &other).iter().any(|(w, _)| w == JOINT));
+    // A configuration the plan does not allow (the person 5 cm from the robot, inside D_s) does not stand either.
+    let file = r.out.path().join(&realized);
+    let mut forged = doc.clone();
+    let robot = forged["configurations"][0]["configuration"]["robots"][0]["position"].clone();
+    let x = robot[0].as_f64().unwrap();
+    forged["configurations"][0]["configuration"]["obstacles"][0]["position"] = serde_json::json!([x + 0.05, robot[1]]);
+    std::fs::write(&file, serde_json::to_string_pretty(&forged).unwrap()).unwrap();
+    let fails = failures(&r, &r.cert);
+    assert!(fails.iter().any(|(w, m)| w == JOINT && m.contains("starts with h")), "{fails:?}");
 }
 
 #[test]

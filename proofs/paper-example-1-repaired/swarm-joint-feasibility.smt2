@@ -1,11 +1,11 @@
 ; swarmcheck proof obligation: joint-feasibility
-; claim: At every configuration in the safe set that the plan's map allows (the team's frames, each obstacle anywhere inside the boundary), one robot's rows have a common solution u with ||u||_inf <= alpha = 0.2: (9) for each moving obstacle, walls, region edges and discs (three slots), and 11 robot neighbours, whose rows (7) at h = 0 are wall rows pointing anywhere; in the case of each obstacle that can come within its reach of the team, every other row's h is bounded below by the map's distances, and the directions are free (D_s = 0.12, gamma = 50).
+; claim: At every configuration in the safe set that the plan's map allows (the team's frames, each obstacle anywhere inside the boundary), one robot's rows have a common solution u with ||u||_inf <= alpha = 0.2: (9) for each dynamic obstacle, walls, region edges and discs (three slots), and 11 robot neighbours, whose rows (7) at h = 0 are wall rows pointing anywhere; in the case of each obstacle that can come within its reach of the team, every other row's h is bounded below by the map's distances, and the directions are free (D_s = 0.12, gamma = 50).
 ; this script asserts the NEGATION of the claim: unsat means proved
 (set-option :pp.decimal true)
 (set-logic QF_NRA)
 ; case_0: 'person' within its reach of G, G->C, C->G, C, G->D, D->G, D, G->A, A->G, A, G->E, E->G, E, G->F, F->G, F, G->B, B->G, B
 (declare-fun case_0 () Bool)
-(assert (or case_0))
+(assert case_0)
 (define-fun obs_0_person_g () Real 0.0)
 (define-fun static_0_g () Real 0.0)
 (define-fun static_1_g () Real 0.0)

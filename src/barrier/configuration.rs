@@ -134,7 +134,7 @@ pub struct Move {
 pub struct TeamModel {
     pub compiled: CompiledPlan,
     pub team: String,
-    /// The team's speed bound `alpha`.
+    /// The team's own speed bound `alpha` (a robot's: [`TeamModel::alpha_of`]).
     pub alpha: f64,
     /// The team's own groups and robots come first: `group_names[..own_groups]`,
     /// `robot_names[..own_robots]`; the other teams' follow (see `guests`).

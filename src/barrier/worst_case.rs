@@ -287,7 +287,8 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
                     if model.moves[mv].occupancies.is_none() {
                         c.occupancy[model.moves[mv].group] = model.move_pair(mv);
                     } else if let Some(o) = model.moves[mv].occupancies.as_ref().and_then(|v| v.first()) {
-                        c.occupancy = o.clone();
+                        // The team's own groups; the other teams' stay as sampled.
+                        c.occupancy[..o.len()].clone_from_slice(o);
                     }
                     if model.valid(&c) {
                         got += 1;

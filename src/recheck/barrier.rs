@@ -50,7 +50,7 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
             Some(Ok(doc)) if doc.property == "feasible" && doc.team == team_name && doc.plan == plan.name => {}
             _ => return RecheckOutcome::Failed(format!("{realized} is not a feasibility counterexample of team {team_name}")),
         }
-        return match certificates_in(realized, plan, team_name, env) {
+        return match certificates_in(realized, plan, team_name, env, true) {
             RecheckOutcome::Confirmed(c) => RecheckOutcome::Confirmed(format!("z3 {file}: sat; {realized}: {c}")),
             RecheckOutcome::NotRechecked(c) => RecheckOutcome::Failed(format!("{realized}: {c}")),
             failed => failed,
@@ -71,28 +71,46 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
 /// satisfies the rows: -sum y b - alpha ||sum y a||_1 > 0.
 pub(super) fn infeasible_qp(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
     match o.files.first() {
-        Some(file) => certificates_in(file, plan, team_name, env),
+        Some(file) => certificates_in(file, plan, team_name, env, false),
         None => RecheckOutcome::Failed("a refutation without its configurations".into()),
     }
 }
 
 /// The infeasibility certificates of the counterexample file `file`, re-derived and verified.
-fn certificates_in(file: &str, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+///
+/// With `require_team`, some verified certificate must be about a robot of
+/// the team (a configuration holds every team's robots, and the map-aware
+/// joint feasibility is a claim about the team's own).
+fn certificates_in(file: &str, plan: &Plan, team_name: &str, env: &dyn RecheckIo, require_team: bool) -> RecheckOutcome {
     let (file, doc, geo) = match counterexample_file(file, plan, team_name, env) {
         Ok(x) => x,
         Err(c) => return c,
     };
-    let (mut confirmed, mut skipped) = (0, Vec::new());
-    for c in &doc.configurations {
-        let own = c.farkas.iter().map(|f| geo.certificate(&c.configuration, f));
-        let joint = c.joint_farkas.iter().map(|f| geo.joint_certificate(&c.configuration, f));
-        for outcome in own.chain(joint) {
+    let team_robots: Vec<&String> =
+        plan.teams.iter().filter(|t| t.name == team_name).flat_map(|t| t.groups.iter().flat_map(|g| &g.robots)).collect();
+    let (mut confirmed, mut skipped, mut own_team) = (0, Vec::new(), 0);
+    for (k, c) in doc.configurations.iter().enumerate() {
+        if c.farkas.is_empty() && c.joint_farkas.is_none() {
+            continue;
+        }
+        if let Err(e) = geo.placement(team_name, &c.configuration) {
+            return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}"));
+        }
+        let own = c.farkas.iter().map(|f| (team_robots.contains(&&f.robot), geo.certificate(team_name, &c.configuration, f)));
+        let joint = c.joint_farkas.iter().map(|f| (true, geo.joint_certificate(team_name, &c.configuration, f)));
+        for (mine, outcome) in own.chain(joint) {
             match outcome {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}: {e}")),
                 Ok(None) => skipped.push(()),
-                Ok(Some(())) => confirmed += 1,
+                Ok(Some(())) => {
+                    confirmed += 1;
+                    own_team += usize::from(mine);
+                }
             }
         }
+    }
+    if require_team && confirmed > 0 && own_team == 0 {
+        return RecheckOutcome::Failed(format!("{file}: no certificate is about a robot of team {team_name}"));
     }
     match confirmed {
         0 if skipped.is_empty() => RecheckOutcome::Failed(format!("{file}: no infeasibility certificate to re-check")),
@@ -132,14 +150,14 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
         }
         let mut proved = Vec::new();
         for f in &c.farkas {
-            match geo.certificate(conf, f) {
+            match geo.certificate(team_name, conf, f) {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
                 Ok(None) => {}
                 Ok(Some(())) => proved.push(f.robot.clone()),
             }
         }
         if let Some(f) = &c.joint_farkas {
-            match geo.joint_certificate(conf, f) {
+            match geo.joint_certificate(team_name, conf, f) {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
                 Ok(None) => {}
                 Ok(Some(())) => proved.extend(conf.robots.iter().map(|r| r.name.clone())),
@@ -252,23 +270,99 @@ fn counterexample_file<'a>(
     let text = env.read(&file).ok_or_else(|| RecheckOutcome::Failed(format!("{file} is missing")))?;
     let doc: BarrierCounterexample =
         serde_json::from_str(&text).map_err(|e| RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")))?;
-    let mut segments = static_walls(plan);
-    for r in &plan.workspace.regions {
-        segments.extend(r.polygon.edges());
-    }
-    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, segments, plan };
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, walls: static_walls(plan), plan };
     Ok((file, doc, geo))
 }
 
 struct QpGeometry<'a> {
     ds: f64,
     gamma: f64,
-    /// Every wall, boundary edge and region edge: candidates for closest-point rows.
-    segments: Vec<Segment>,
+    /// Every wall and boundary edge; with the edges of the regions outside
+    /// a robot's frame, the candidates for its closest-point rows.
+    walls: Vec<Segment>,
     plan: &'a Plan,
 }
 
 impl QpGeometry<'_> {
+    /// The groups in the order a team's configurations list them: the
+    /// team's own, then every other team's, in plan order.
+    fn group_order(&self, team: &str) -> Vec<&crate::plan::Group> {
+        let own = self.plan.teams.iter().filter(|t| t.name == team);
+        let others = self.plan.teams.iter().filter(|t| t.name != team);
+        own.chain(others).flat_map(|t| &t.groups).collect()
+    }
+
+    /// Per robot of `conf` (in its order), the region pair of its group's frame.
+    fn frames(&self, team: &str, conf: &Configuration) -> Result<Vec<(usize, usize)>, String> {
+        let groups = self.group_order(team);
+        if conf.occupancy.len() != groups.len() {
+            return Err(format!("{} group occupancies for {} groups", conf.occupancy.len(), groups.len()));
+        }
+        let region =
+            |name: &str| self.plan.workspace.regions.iter().position(|r| r.name == name).ok_or(format!("the plan has no region {name}"));
+        conf.robots
+            .iter()
+            .map(|r| {
+                let g = groups.iter().position(|g| g.robots.contains(&r.name)).ok_or(format!("the plan has no robot {}", r.name))?;
+                let o = &conf.occupancy[g];
+                if o.group != groups[g].name {
+                    return Err(format!("occupancy {g} is of group {}, not {}", o.group, groups[g].name));
+                }
+                Ok((region(&o.from)?, region(&o.to)?))
+            })
+            .collect()
+    }
+
+    /// The segments robot `i`'s closest-point rows come from: walls,
+    /// boundary edges, and the edges of every region outside its frame.
+    fn segments_of(&self, frame: (usize, usize)) -> Vec<Segment> {
+        let mut v = self.walls.clone();
+        for (k, r) in self.plan.workspace.regions.iter().enumerate() {
+            if k != frame.0 && k != frame.1 {
+                v.extend(r.polygon.edges());
+            }
+        }
+        v
+    }
+
+    /// A configuration the plan allows: every robot in its frame's regions
+    /// and at least `D_s` from the edges of the others, every obstacle in its
+    /// area, every distance at least `D_s` (robots, obstacles, walls, discs).
+    fn placement(&self, team: &str, conf: &Configuration) -> Result<(), String> {
+        const TOL: f64 = 1e-8;
+        let frames = self.frames(team, conf)?;
+        for (r, &(a, b)) in conf.robots.iter().zip(&frames) {
+            let p = vec2(&r.position);
+            let regions = &self.plan.workspace.regions;
+            if !(regions[a].polygon.distance_to_point(p) <= TOL || regions[b].polygon.distance_to_point(p) <= TOL) {
+                return Err(format!("robot {} is outside its frame's regions", r.name));
+            }
+            let edge = self.segments_of((a, b)).iter().map(|s| (p - closest(p, s)).norm()).fold(f64::INFINITY, f64::min);
+            if !(edge >= self.ds - TOL) {
+                return Err(format!("robot {} is closer than D_s to a wall or region edge", r.name));
+            }
+        }
+        if conf.obstacles.len() != self.plan.dynamic_obstacles.len() {
+            return Err("the obstacles are not the plan's".into());
+        }
+        for (o, d) in conf.obstacles.iter().zip(&self.plan.dynamic_obstacles) {
+            let q = vec2(&o.position);
+            let inside = match &d.regions {
+                Some(rs) => rs.iter().any(|&k| self.plan.workspace.regions[k].polygon.distance_to_point(q) <= TOL),
+                None => self.plan.workspace.boundary.distance_to_point(q) <= TOL,
+            };
+            if o.name != d.name || !inside {
+                return Err(format!("obstacle {} is not where the plan says it may be", o.name));
+            }
+        }
+        let zeros = vec![Vec2::zeros(); conf.robots.len()];
+        let h = one_period_clearance(self.plan, conf, &zeros, &self.walls, 0.0);
+        if !(h >= -TOL) {
+            return Err(format!("the configuration starts with h = {h:e} < 0"));
+        }
+        Ok(())
+    }
+
     /// The speed bound of the robot `name`: its team's `max_speed` (a
     /// configuration holds the robots of every team).
     fn alpha_of(&self, name: &str) -> Result<f64, String> {
@@ -301,6 +395,7 @@ impl QpGeometry<'_> {
         &self,
         kind: &str,
         alpha: f64,
+        segments: &[Segment],
         p: Vec2,
         robots: &[(String, Vec2)],
         obstacles: &[Vec2],
@@ -320,8 +415,7 @@ impl QpGeometry<'_> {
             self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
         } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
             // The row of the closest point of some real segment, matching the recorded one.
-            let found = self
-                .segments
+            let found = segments
                 .iter()
                 .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
                 .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
@@ -347,7 +441,8 @@ impl QpGeometry<'_> {
     /// and each robot's own row recomputed from the positions, then
     /// `-s - sum_i alpha ||g_i||_1 > 0` with `g_i` the combination's
     /// coefficient on robot i and `s` its right-hand side.
-    fn joint_certificate(&self, conf: &Configuration, f: &JointFarkasEvidence) -> Result<Option<()>, String> {
+    fn joint_certificate(&self, team: &str, conf: &Configuration, f: &JointFarkasEvidence) -> Result<Option<()>, String> {
+        let frames = self.frames(team, conf)?;
         let robots: Vec<(String, Vec2)> = conf.robots.iter().map(|r| (r.name.clone(), vec2(&r.position))).collect();
         let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
         let at =
@@ -380,7 +475,9 @@ impl QpGeometry<'_> {
                     if inner.starts_with("Robot") {
                         return Err(format!("row {} of a centralized team is not an own row", term.row));
                     }
-                    let Some((a, b)) = self.own_or_robot_row(inner, alphas[i], p, &robots, &obstacles, vec2(&term.a), term.b)? else {
+                    let segments = self.segments_of(frames[i]);
+                    let Some((a, b)) = self.own_or_robot_row(inner, alphas[i], &segments, p, &robots, &obstacles, vec2(&term.a), term.b)?
+                    else {
                         return Ok(None);
                     };
                     g[i] += a * y;
@@ -398,12 +495,14 @@ impl QpGeometry<'_> {
 
     /// Ok(Some) when the certificate is re-derived and proves infeasibility,
     /// Ok(None) when it uses a row kind not re-derived here, Err when it is wrong.
-    fn certificate(&self, conf: &Configuration, f: &FarkasEvidence) -> Result<Option<()>, String> {
+    fn certificate(&self, team: &str, conf: &Configuration, f: &FarkasEvidence) -> Result<Option<()>, String> {
+        let frames = self.frames(team, conf)?;
         let robots: Vec<(String, Vec2)> = conf.robots.iter().map(|r| (r.name.clone(), vec2(&r.position))).collect();
         let obstacles: Vec<Vec2> = conf.obstacles.iter().map(|o| vec2(&o.position)).collect();
         let me = robots.iter().position(|(m, _)| *m == f.robot).ok_or("a certificate for an unknown robot")?;
         let p = robots[me].1;
         let alpha = self.alpha_of(&f.robot)?;
+        let segments = self.segments_of(frames[me]);
         let (mut sa, mut sb) = (Vec2::zeros(), 0.0);
         for term in &f.terms {
             let kind = term.row.as_str();
@@ -411,7 +510,9 @@ impl QpGeometry<'_> {
             if y < 0.0 {
                 return Err("a negative Farkas multiplier".into());
             }
-            let Some((a, b)) = self.own_or_robot_row(kind, alpha, p, &robots, &obstacles, vec2(&term.a), term.b)? else { return Ok(None) };
+            let Some((a, b)) = self.own_or_robot_row(kind, alpha, &segments, p, &robots, &obstacles, vec2(&term.a), term.b)? else {
+                return Ok(None);
+            };
             sa += a * y;
             sb += b * y;
         }

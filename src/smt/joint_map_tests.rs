@@ -77,7 +77,10 @@ fn a_person_kept_out_of_reach_of_every_frame_leaves_every_row_satisfied_by_zero(
     let ob = claim(&plan);
     assert_eq!(ob.semantics, Semantics::JointFeasibilityStatic);
     assert_eq!(check(&ob, TIMEOUT_MS), SmtOutcome::Proved, "{}", ob.smtlib);
-    assert!(ob.assumptions.iter().all(|a| a.contains("beyond its reach")), "{:?}", ob.assumptions);
+    let obstacles: Vec<&String> = ob.assumptions.iter().filter(|a| a.starts_with("dynamic obstacle")).collect();
+    assert_eq!(obstacles.len(), 2);
+    assert!(obstacles.iter().all(|a| a.contains("beyond its reach")), "{:?}", ob.assumptions);
+    assert!(ob.assumptions.iter().any(|a| a.contains("every robot in its frame's regions")));
 }
 
 #[test]
@@ -92,4 +95,14 @@ fn the_far_claim_is_not_vacuous() {
     e.far[0].2 = 0.2;
     let ob = joint_feasibility::build_map(&plan, team.max_speed, &e);
     assert!(matches!(check(&ob, TIMEOUT_MS), SmtOutcome::ModelNotConfirmed { .. } | SmtOutcome::Refuted { .. }));
+}
+
+#[test]
+fn a_standing_obstacle_next_to_the_person_pins_a_lone_robot() {
+    // A pillar (max_speed 0) in the person's region: robot, pillar and person in a line.
+    let plan =
+        room(1, r#"{ "name": "person", "max_speed": 0.1, "regions": ["P"] }, { "name": "pillar", "max_speed": 0.0, "regions": ["P"] }"#);
+    let ob = claim(&plan);
+    let SmtOutcome::Refuted { explanation, .. } = check(&ob, TIMEOUT_MS) else { panic!("expected refuted:\n{}", ob.smtlib) };
+    assert!(explanation.contains("pillar"), "{explanation}");
 }

@@ -296,16 +296,18 @@ fn campaign_status(ctx: &Ctx<'_>, max_bound: f64, failures: u64, confirmed: u64,
 /// the reachable occupancies were not computed.
 fn refuted_if_reachable(ctx: &Ctx<'_>) -> Status {
     if ctx.model.shown_reachable() {
-        Status::Refuted
-    } else {
-        Status::Inconclusive(StopReason::new(
-            StopKind::NotShownReachable,
-            format!(
-                "a failure was found, but the reachable occupancies were not computed ({}), so the configuration is not shown reachable",
-                ctx.why_unreachable
-            ),
-        ))
+        return Status::Refuted;
     }
+    let why = if ctx.model.reachable_given {
+        let missing: Vec<&str> = ctx.model.guests.iter().filter(|g| g.occupancies.is_none()).map(|g| g.team.as_str()).collect();
+        format!("the reachable occupancies of team {} were not computed", missing.join(", "))
+    } else {
+        format!("the reachable occupancies were not computed ({})", ctx.why_unreachable)
+    };
+    Status::Inconclusive(StopReason::new(
+        StopKind::NotShownReachable,
+        format!("a failure was found, but {why}, so the configuration is not shown reachable"),
+    ))
 }
 
 fn bound(trials: u64, failures: u64, confidence: f64) -> Bound {

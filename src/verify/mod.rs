@@ -175,7 +175,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 };
                 let (mut o, f, drawn) = barrier::barrier_obligations_from(plan, ti, &every_team, &why, &settings, source);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
-                symbolic::realize_joint_feasibility(&mut symbolic_obligations, &o, &team.name);
+                symbolic::realize_joint_feasibility(&mut symbolic_obligations, &o, &out.files, team);
                 out.obligations.extend(symbolic_obligations);
                 out.obligations.extend(o);
                 if let (Some(_), Some((range, result))) = (opts.shard, drawn) {

@@ -99,16 +99,30 @@ fn decide_all(
 /// obligation (robots in their frames, obstacles in their areas), whose
 /// file is added to the obligation and drawn in the report. Without one it
 /// is inconclusive (the conflict may not occur in this map).
-pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligation], team: &str) {
-    let Some(ob) = symbolic.iter_mut().find(|o| o.id == format!("barrier/{team}/joint-feasibility")) else { return };
+pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligation], files: &[OutputFile], team: &Team) {
+    let Some(ob) = symbolic.iter_mut().find(|o| o.id == format!("barrier/{}/joint-feasibility", team.name)) else { return };
     if ob.verdict != Verdict::Refuted {
         return;
     }
+    // The claim is about the team's robots: a configuration realizes it
+    // when one of them has a certificate (or the team's joint QP has one).
+    let own = |name: &str| team.groups.iter().any(|g| g.robots.iter().any(|r| r == name));
+    let realizes = |path: &str| {
+        let Some(doc) = files
+            .iter()
+            .find(|f| f.path == path)
+            .and_then(|f| serde_json::from_str::<crate::cert::evidence::BarrierCounterexample>(&f.contents).ok())
+        else {
+            return false;
+        };
+        doc.configurations.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()))
+    };
     let witness = ["sampled", "worst-case"].iter().find_map(|kind| {
         barrier
             .iter()
-            .find(|o| o.id == format!("barrier/{team}/{kind}/feasible") && o.verdict == Verdict::Refuted)
+            .find(|o| o.id == format!("barrier/{}/{kind}/feasible", team.name) && o.verdict == Verdict::Refuted)
             .and_then(|o| o.files.first().cloned())
+            .filter(|f| realizes(f))
     });
     let Evidence::Smt(ev) = &mut ob.evidence else { return };
     match witness {

@@ -10,8 +10,13 @@
 //! `h < (k beta / gamma)^(1/3)` with k = 1 (l2) or sqrt 2 (linf), that is
 //! when the robot is closer than `reach = D_s + (k beta / gamma)^(1/3)` to
 //! the obstacle. Every other row (robot neighbours (7), walls, region edges,
-//! discs) has a right-hand side `>= 0` on the safe set, so where no
-//! obstacle is within its reach, u = 0 satisfies every row.
+//! discs, obstacles that stand still) has a right-hand side `>= 0` on the
+//! safe set, so where no moving obstacle is within its reach, u = 0
+//! satisfies every row.
+//!
+//! Premise: a robot is in its frame's regions, as the execution semantics
+//! say (AT: in the state's region; MOVING: in one of the two regions). The
+//! claim's method prints it; the sampling places robots the same way.
 //!
 //! Cases. The robot is in one of its team's frames: AT a region, or MOVING
 //! between the two regions of a transition (the union of both polygons);

@@ -153,14 +153,21 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
             if others.is_empty() { String::new() } else { format!(", and {}", others.join(", ")) }
         ));
     }
+    assumptions.push(
+        "every robot in its frame's regions, as the execution semantics say (AT: the state's region; MOVING: one of the \
+         transition's two regions), where the frames' distances are measured"
+            .into(),
+    );
     if exposure.cases.is_empty() {
         return build_far(plan, alpha, exposure, assumptions);
     }
-    let moving: Vec<usize> = (0..plan.dynamic_obstacles.len()).filter(|&k| plan.dynamic_obstacles[k].max_speed > 0.0).collect();
+    // Every obstacle has a slot: a moving one with its row (9), a standing
+    // one (beta = 0) with a homogeneous row at h = 0, which no other slot
+    // stands for when the static rows are kept away.
     let mut slots = Vec::new();
     // Per slot, per case: the lower bound on h.
     let mut bounds: Vec<Vec<f64>> = Vec::new();
-    for &k in &moving {
+    for k in 0..plan.dynamic_obstacles.len() {
         let o = &plan.dynamic_obstacles[k];
         slots.push(RowSlot {
             var: symbol("obs", k, &o.name),
@@ -190,7 +197,7 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
             comment_text(&case.frames.join(", "))
         ));
     }
-    body.push_str(&format!("(assert (or {}))\n", if names.len() == 1 { names[0].clone() } else { names.join(" ") }));
+    body.push_str(&if names.len() == 1 { format!("(assert {})\n", names[0]) } else { format!("(assert (or {}))\n", names.join(" ")) });
     // g = gamma H^3 per slot, chosen by the case.
     for (s, b) in slots.iter().zip(&bounds) {
         let mut expr = real(gamma * b[b.len() - 1].powi(3));
@@ -208,7 +215,7 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
     };
     let claim = format!(
         "At every configuration in the safe set that the plan's map allows (the team's frames, each obstacle {}), \
-         one robot's rows have a common solution u with ||u||_inf <= alpha = {alpha}: (9) for each moving obstacle, \
+         one robot's rows have a common solution u with ||u||_inf <= alpha = {alpha}: (9) for each dynamic obstacle, \
          walls, region edges and discs (three slots), and {neighbours}; in the case of each obstacle that can come \
          within its reach of the team, every other row's h is bounded below by the map's distances, and the \
          directions are free (D_s = {}, gamma = {gamma}).",

@@ -102,7 +102,8 @@ fn team_context(plan: &Plan, team: &Team) -> TeamBarrierContext {
 pub struct TeamBarrierContext {
     /// Number of static discs in the workspace.
     pub disc_count: usize,
-    /// Number of robots in the team (robot neighbours are the others).
+    /// Number of robots in the team (the map-free statements take the
+    /// other robots of the team as its neighbours).
     pub robot_count: usize,
 }
 
