@@ -135,3 +135,25 @@ fn a_person_in_the_middle_of_a_room_is_harmless_to_one_robot_and_pins_one_of_two
     assert!(joint["evidence"]["realized"].is_string());
     assert!(failures(&two, &two.cert).is_empty(), "{:?}", failures(&two, &two.cert));
 }
+
+#[test]
+fn a_person_faster_than_the_robots_is_harmless_only_where_the_map_keeps_it_away() {
+    // beta 0.3 > alpha 0.2: the reference's feasibility argument needs beta <= alpha.
+    let barrier = Options { samples: 2000, families: vec![swarmcheck::cert::model::Family::Barrier], ..Options::default() };
+    let fast = |p: &mut Value| p["dynamic_obstacles"][0]["max_speed"] = Value::from(0.3);
+    let kept = run_with("lobby", fast, &barrier);
+    let bound = obligation(&kept.cert, "barrier/t/feasibility-bound");
+    assert_eq!(bound["verdict"], "proved", "{bound}");
+    assert!(bound["method"]["assumptions"][0].as_str().unwrap().contains("left out of the query"), "{bound}");
+    assert_eq!(obligation(&kept.cert, JOINT)["verdict"], "proved");
+    assert!(failures(&kept, &kept.cert).is_empty(), "{:?}", failures(&kept, &kept.cert));
+    let anywhere = run_with(
+        "lobby",
+        |p| {
+            fast(p);
+            p["dynamic_obstacles"][0].as_object_mut().unwrap().remove("regions");
+        },
+        &barrier,
+    );
+    assert_eq!(obligation(&anywhere.cert, "barrier/t/feasibility-bound")["verdict"], "refuted");
+}

@@ -50,8 +50,39 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
     // With a moving obstacle, the verdict's joint feasibility is the map's
     // (the generic statement is a finding, `generic-joint-feasibility`).
     if plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0) {
+        let exposure = exposure::exposure(plan, team);
         if let Some(k) = obs.iter().position(|o| o.id_suffix == "joint-feasibility") {
-            obs[k] = joint_feasibility::build_map(plan, team.max_speed, &exposure::exposure(plan, team));
+            obs[k] = joint_feasibility::build_map(plan, team.max_speed, &exposure);
+        }
+        // An obstacle the map keeps beyond its reach of every frame has a row
+        // with a right-hand side >= 0 wherever the team's robots can be: the
+        // bound (a), (b) holds for it, and it is left out of the query.
+        if !exposure.far.is_empty() {
+            let near: Vec<DynamicObstacle> = plan
+                .dynamic_obstacles
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| !exposure.far.iter().any(|f| f.0 == *k))
+                .map(|(_, o)| o.clone())
+                .collect();
+            if let Some(k) = obs.iter().position(|o| o.id_suffix == "feasibility-bound") {
+                let mut ob = feasibility_bound::build(&plan.robots, team.max_speed, &near);
+                ob.assumptions = exposure
+                    .far
+                    .iter()
+                    .map(|&(j, reach, d)| {
+                        let o = &plan.dynamic_obstacles[j];
+                        format!(
+                            "dynamic obstacle '{}' is {}: at least {d:.3} m from every frame of the team, beyond its reach {reach:.3} m, \
+                             so its row's right-hand side is >= 0 wherever the team's robots can be and the bound holds for it \
+                             (left out of the query)",
+                            o.name,
+                            plan.obstacle_area_text(o)
+                        )
+                    })
+                    .collect();
+                obs[k] = ob;
+            }
         }
     }
     finite(plan.controller.dt, "controller.dt")?;
