@@ -146,6 +146,11 @@ fn a_person_faster_than_the_robots_is_harmless_only_where_the_map_keeps_it_away(
     assert_eq!(bound["verdict"], "proved", "{bound}");
     assert!(bound["method"]["assumptions"][0].as_str().unwrap().contains("left out of the query"), "{bound}");
     assert_eq!(obligation(&kept.cert, JOINT)["verdict"], "proved");
+    // step-safe leaves the far person out too: it can never come within D_s.
+    let step = obligation(&kept.cert, "barrier/t/step-safe");
+    assert_eq!(step["verdict"], "proved");
+    assert!(!step["claim"].as_str().unwrap().contains("person"), "{step}");
+    assert!(step["method"]["assumptions"].as_array().unwrap().iter().any(|a| a.as_str().unwrap().contains("its h stays above 0")));
     assert!(failures(&kept, &kept.cert).is_empty(), "{:?}", failures(&kept, &kept.cert));
     let anywhere = run_with(
         "lobby",
@@ -156,4 +161,5 @@ fn a_person_faster_than_the_robots_is_harmless_only_where_the_map_keeps_it_away(
         &barrier,
     );
     assert_eq!(obligation(&anywhere.cert, "barrier/t/feasibility-bound")["verdict"], "refuted");
+    assert!(obligation(&anywhere.cert, "barrier/t/step-safe")["claim"].as_str().unwrap().contains("person"));
 }

@@ -49,38 +49,37 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
     obs.splice(at..at, cross);
     // With a moving obstacle, the verdict's joint feasibility is the map's
     // (the generic statement is a finding, `generic-joint-feasibility`).
-    if plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0) {
-        let exposure = exposure::exposure(plan, team);
+    let moving = plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0);
+    let exposure = moving.then(|| exposure::exposure(plan, team));
+    // The obstacles the map keeps beyond their reach of every frame, and
+    // the others (the ones the queries below still need).
+    let far: &[(usize, f64, f64)] = exposure.as_ref().map_or(&[], |e| e.far.as_slice());
+    let near: Vec<DynamicObstacle> =
+        plan.dynamic_obstacles.iter().enumerate().filter(|(k, _)| !far.iter().any(|f| f.0 == *k)).map(|(_, o)| o.clone()).collect();
+    let far_text = |why: &str| -> Vec<String> {
+        far.iter()
+            .map(|&(j, reach, d)| {
+                let o = &plan.dynamic_obstacles[j];
+                format!(
+                    "dynamic obstacle '{}' is {}: at least {d:.3} m from every frame of the team, beyond its reach {reach:.3} m; {why} \
+                     (left out of the query)",
+                    o.name,
+                    plan.obstacle_area_text(o)
+                )
+            })
+            .collect()
+    };
+    if let Some(e) = &exposure {
         if let Some(k) = obs.iter().position(|o| o.id_suffix == "joint-feasibility") {
-            obs[k] = joint_feasibility::build_map(plan, team.max_speed, &exposure);
+            obs[k] = joint_feasibility::build_map(plan, team.max_speed, e);
         }
-        // An obstacle the map keeps beyond its reach of every frame has a row
-        // with a right-hand side >= 0 wherever the team's robots can be: the
-        // bound (a), (b) holds for it, and it is left out of the query.
-        if !exposure.far.is_empty() {
-            let near: Vec<DynamicObstacle> = plan
-                .dynamic_obstacles
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| !exposure.far.iter().any(|f| f.0 == *k))
-                .map(|(_, o)| o.clone())
-                .collect();
+        // A far obstacle's row has a right-hand side >= 0 wherever the
+        // team's robots can be: the bound (a), (b) holds for it.
+        if !far.is_empty() {
             if let Some(k) = obs.iter().position(|o| o.id_suffix == "feasibility-bound") {
                 let mut ob = feasibility_bound::build(&plan.robots, team.max_speed, &near);
-                ob.assumptions = exposure
-                    .far
-                    .iter()
-                    .map(|&(j, reach, d)| {
-                        let o = &plan.dynamic_obstacles[j];
-                        format!(
-                            "dynamic obstacle '{}' is {}: at least {d:.3} m from every frame of the team, beyond its reach {reach:.3} m, \
-                             so its row's right-hand side is >= 0 wherever the team's robots can be and the bound holds for it \
-                             (left out of the query)",
-                            o.name,
-                            plan.obstacle_area_text(o)
-                        )
-                    })
-                    .collect();
+                ob.assumptions =
+                    far_text("so its row's right-hand side is >= 0 wherever the team's robots can be and the bound holds for it");
                 obs[k] = ob;
             }
         }
@@ -100,7 +99,11 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
         alpha: team.max_speed,
         neighbour_speeds,
     };
-    obs.push(step_safe::build(&plan.robots, &step, &plan.dynamic_obstacles));
+    let mut step_safe = step_safe::build(&plan.robots, &step, &near);
+    // Both the robot and a far obstacle stay in their areas at every instant,
+    // so their distance never drops below the map's, which exceeds D_s.
+    step_safe.assumptions.extend(far_text("the robots and it stay in their areas, so its h stays above 0 in every period"));
+    obs.push(step_safe);
     Ok(obs)
 }
 
