@@ -134,8 +134,6 @@ pub struct Move {
 pub struct TeamModel {
     pub compiled: CompiledPlan,
     pub team: String,
-    /// The team's own speed bound `alpha` (a robot's: [`TeamModel::alpha_of`]).
-    pub alpha: f64,
     /// The team's own groups and robots come first: `group_names[..own_groups]`,
     /// `robot_names[..own_robots]`; the other teams' follow (see `guests`).
     pub own_groups: usize,
@@ -329,7 +327,6 @@ impl TeamModel {
         Some(TeamModel {
             compiled,
             team: team.name.clone(),
-            alpha: team.max_speed,
             own_groups: team.groups.len(),
             own_robots,
             group_alpha: all_groups.iter().map(|(_, a)| *a).collect(),

@@ -55,7 +55,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::fallback;
 use super::joint_farkas::JointFarkas;
 use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{ControllerMode, Disc, DynamicObstacle, Fallback, ObstacleMotion, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Disc, Fallback, ObstacleMotion, Plan, SpeedNorm};
 use crate::workspace::{goals, Obstacles};
 
 /// Which solver computes the inputs.
@@ -126,14 +126,6 @@ pub struct CompiledPlan {
     frames: BTreeMap<(usize, usize), Frame>,
 }
 
-/// Where an obstacle may be: the polygons of its stated regions, or the boundary.
-pub fn obstacle_area(plan: &Plan, o: &DynamicObstacle) -> Vec<Polygon> {
-    match &o.regions {
-        Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].polygon.clone()).collect(),
-        None => vec![plan.workspace.boundary.clone()],
-    }
-}
-
 impl CompiledPlan {
     pub fn new(plan: &Plan) -> CompiledPlan {
         let mut compiled = CompiledPlan {
@@ -156,25 +148,14 @@ impl CompiledPlan {
                     area_text: plan.obstacle_area_text(o),
                     max_speed: o.max_speed,
                     norm: o.speed_norm,
-                    area: obstacle_area(plan, o),
+                    area: plan.obstacle_area(o),
                     motion: o.motion.clone(),
                 })
                 .collect(),
             frames: BTreeMap::new(),
         };
         // Every phase of every group: AT r, and MOVING either way along a transition.
-        let mut pairs = Vec::new();
-        for g in plan.teams.iter().flat_map(|t| &t.groups) {
-            for (q, succ) in g.lts.succ.iter().enumerate() {
-                let r = g.lts.states[q].region;
-                pairs.push((r, r));
-                for &q2 in succ {
-                    let r2 = g.lts.states[q2].region;
-                    pairs.extend([(r, r2), (r2, r)]);
-                }
-            }
-        }
-        for p in pairs {
+        for p in plan.teams.iter().flat_map(|t| t.frame_pairs()) {
             if !compiled.frames.contains_key(&p) {
                 let f = compiled.make_frame(p.0, p.1);
                 compiled.frames.insert(p, f);

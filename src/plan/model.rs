@@ -4,7 +4,7 @@
 //! here is valid (regions, states, sync labels), every polygon is simple and
 //! every formula parsed. No serde: serialization stays at the edge.
 
-use crate::geom::{Polygon, Vec2};
+use crate::geom::{Polygon, Segment, Vec2};
 use crate::ltl::Formula;
 
 #[derive(Clone, Debug)]
@@ -207,9 +207,52 @@ pub struct LtsState {
     pub sync: Option<usize>,
 }
 
+impl Team {
+    /// The region pairs of the team's frames, in order of first appearance:
+    /// for every group state `(r, r)` (AT), and for every transition both
+    /// `(r, r2)` and `(r2, r)` (MOVING either way).
+    pub fn frame_pairs(&self) -> Vec<(usize, usize)> {
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        for g in &self.groups {
+            for (q, succ) in g.lts.succ.iter().enumerate() {
+                let r = g.lts.states[q].region;
+                let mut add = |p: (usize, usize)| {
+                    if !pairs.contains(&p) {
+                        pairs.push(p);
+                    }
+                };
+                add((r, r));
+                for &q2 in succ {
+                    let r2 = g.lts.states[q2].region;
+                    add((r, r2));
+                    add((r2, r));
+                }
+            }
+        }
+        pairs
+    }
+}
+
 impl Plan {
     pub fn region_names(&self) -> Vec<&str> {
         self.workspace.regions.iter().map(|r| r.name.as_str()).collect()
+    }
+
+    /// Where an obstacle may be: the polygons of its stated regions, or the boundary.
+    pub fn obstacle_area(&self, o: &DynamicObstacle) -> Vec<Polygon> {
+        match &o.regions {
+            Some(rs) => rs.iter().map(|&r| self.workspace.regions[r].polygon.clone()).collect(),
+            None => vec![self.workspace.boundary.clone()],
+        }
+    }
+
+    /// The static wall segments: the boundary's edges, then every wall's.
+    pub fn wall_segments(&self) -> Vec<Segment> {
+        let mut segments: Vec<Segment> = self.workspace.boundary.edges().collect();
+        for w in &self.workspace.walls {
+            segments.extend(w.points.windows(2).map(|p| Segment::new(p[0], p[1])));
+        }
+        segments
     }
 
     /// Where an obstacle may be, as a method's assumption reads it.

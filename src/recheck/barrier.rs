@@ -134,7 +134,7 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
         Ok(x) => x,
         Err(c) => return c,
     };
-    let walls = static_walls(plan);
+    let walls = plan.wall_segments();
     let centralized = plan.controller.mode == crate::plan::ControllerMode::Centralized;
     let mut confirmed = 0;
     for (k, c) in doc.configurations.iter().enumerate().filter(|(_, c)| c.recheck.confirmed) {
@@ -237,15 +237,6 @@ fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], wall
     h
 }
 
-/// The boundary's edges and the walls' segments.
-fn static_walls(plan: &Plan) -> Vec<Segment> {
-    let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
-    for w in &plan.workspace.walls {
-        segments.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
-    }
-    segments
-}
-
 /// The counterexample file of a refuted barrier obligation, parsed, with the
 /// geometry its rows are re-derived from.
 fn counterexample<'a>(
@@ -270,7 +261,7 @@ fn counterexample_file<'a>(
     let text = env.read(&file).ok_or_else(|| RecheckOutcome::Failed(format!("{file} is missing")))?;
     let doc: BarrierCounterexample =
         serde_json::from_str(&text).map_err(|e| RecheckOutcome::Failed(format!("{file} is not a barrier counterexample: {e}")))?;
-    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, walls: static_walls(plan), plan };
+    let geo = QpGeometry { ds: plan.robots.safety_distance, gamma: plan.robots.gamma, walls: plan.wall_segments(), plan };
     Ok((file, doc, geo))
 }
 

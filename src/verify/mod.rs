@@ -158,6 +158,8 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 max_bound: opts.policy.max_sampled_bound,
                 max_nominal_bound: opts.policy.max_nominal_bound,
             };
+            let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
+                (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
             for (ti, team) in plan.teams.iter().enumerate() {
                 let (mut symbolic_obligations, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.files.extend(f);
@@ -166,8 +168,6 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 out.files.extend(f);
                 let reachable = shared.occupancies(plan, ti, budget);
                 let why = reachable.as_ref().err().cloned().unwrap_or_default();
-                let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
-                    (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
                 let source = match (&opts.given, opts.shard) {
                     (Some(g), _) => barrier::CampaignSource::Given(g.campaigns.get(&team.name).cloned().unwrap_or_default()),
                     (None, Some(sh)) => barrier::CampaignSource::Shard { index: sh.index, count: sh.count },

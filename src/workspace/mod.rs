@@ -25,12 +25,7 @@ pub struct Obstacles {
 
 impl Obstacles {
     pub fn of(plan: &Plan) -> Self {
-        let mut segments: Vec<Segment> = plan.workspace.boundary.edges().collect();
-        for w in &plan.workspace.walls {
-            for p in w.points.windows(2) {
-                segments.push(Segment::new(p[0], p[1]));
-            }
-        }
+        let segments = plan.wall_segments();
         let discs = plan.workspace.discs.iter().map(|d| (d.center, d.radius)).collect();
         Obstacles { segments, discs }
     }

@@ -93,28 +93,10 @@ struct FrameGeometry {
     virtual_walls: Vec<Segment>,
 }
 
-/// The team's frames (AT every region of a group state, MOVING along every
-/// transition, either way), deduplicated, in order of first appearance.
+/// The team's frames (`Team::frame_pairs`) with their areas and virtual walls.
 fn frames(plan: &Plan, team: &Team) -> Vec<FrameGeometry> {
     let regions = &plan.workspace.regions;
-    let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for g in &team.groups {
-        for (q, succ) in g.lts.succ.iter().enumerate() {
-            let r = g.lts.states[q].region;
-            pairs.push((r, r));
-            for &q2 in succ {
-                let r2 = g.lts.states[q2].region;
-                pairs.extend([(r, r2), (r2, r)]);
-            }
-        }
-    }
-    let mut seen = Vec::new();
-    pairs.retain(|p| {
-        let fresh = !seen.contains(p);
-        seen.push(*p);
-        fresh
-    });
-    pairs
+    team.frame_pairs()
         .into_iter()
         .map(|(a, b)| {
             let name = if a == b { regions[a].name.clone() } else { format!("{}->{}", regions[a].name, regions[b].name) };
@@ -126,13 +108,6 @@ fn frames(plan: &Plan, team: &Team) -> Vec<FrameGeometry> {
             FrameGeometry { name, area, virtual_walls }
         })
         .collect()
-}
-
-fn obstacle_area(plan: &Plan, o: &DynamicObstacle) -> Vec<Polygon> {
-    match &o.regions {
-        Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].polygon.clone()).collect(),
-        None => vec![plan.workspace.boundary.clone()],
-    }
 }
 
 fn area_distance(a: &[Polygon], b: &[Polygon]) -> f64 {
@@ -153,12 +128,9 @@ pub fn exposure(plan: &Plan, team: &Team) -> Exposure {
     let (lo, hi) = ws.boundary.bbox();
     let slack = MARGIN * (1.0 + (hi - lo).norm());
     let ds = plan.robots.safety_distance;
-    let mut walls: Vec<Segment> = ws.boundary.edges().collect();
-    for w in &ws.walls {
-        walls.extend(w.points.windows(2).map(|p| Segment::new(p[0], p[1])));
-    }
+    let walls = plan.wall_segments();
     let frames = frames(plan, team);
-    let areas: Vec<Vec<Polygon>> = plan.dynamic_obstacles.iter().map(|o| obstacle_area(plan, o)).collect();
+    let areas: Vec<Vec<Polygon>> = plan.dynamic_obstacles.iter().map(|o| plan.obstacle_area(o)).collect();
     let (mut cases, mut far) = (Vec::new(), Vec::new());
     for (k, o) in plan.dynamic_obstacles.iter().enumerate() {
         if !(o.max_speed > 0.0) {
