@@ -655,6 +655,16 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
     if quiet > 0 {
         let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");
     }
+    for o in &c.obligations {
+        if let (Verdict::Refuted, swarmcheck::cert::evidence::Evidence::Consistency(e)) = (o.verdict, &o.evidence) {
+            let _ = writeln!(
+                out,
+                "INTERNAL ERROR: swarmcheck contradicts itself ({}): {}. The tool's proofs and its own closed loop disagree, so this certificate cannot be trusted; please report the plan.",
+                o.id,
+                e.contradictions.join("; ")
+            );
+        }
+    }
     let counts = |w: Verdict| c.obligations.iter().filter(|o| o.verdict == w).count();
     let word = match c.verdict {
         Overall::Certified => "certified",
@@ -673,7 +683,9 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
     );
     for f in &c.findings {
         let word = f.verdict.as_str();
-        let _ = writeln!(out, "finding on the reference (not part of the verdict): {word} {}", f.id);
+        let what =
+            if matches!(f.evidence, swarmcheck::cert::evidence::Evidence::Coverage(_)) { "finding" } else { "finding on the reference" };
+        let _ = writeln!(out, "{what} (not part of the verdict): {word} {}", f.id);
     }
     for w in &c.warnings {
         let _ = writeln!(out, "warning: {w}");

@@ -3,8 +3,8 @@
 //! a person kept in a lobby 0.5 m from the robots' rooms and their doorway
 //! is certified; the same person anywhere is refuted by a configuration of
 //! the plan (a robot between the person and a wall), drawn in the report and
-//! re-checked; a person in the middle of a room is harmless to one robot and
-//! can pin one of two robots against the other.
+//! re-checked; a person in the robots' own region, in the middle of a room,
+//! can pin a robot against the region's edge, which keeps the robot in it.
 
 mod common;
 
@@ -122,13 +122,19 @@ fn the_same_person_anywhere_is_refuted_by_a_configuration_of_the_plan() {
 }
 
 #[test]
-fn a_person_in_the_middle_of_a_room_is_harmless_to_one_robot_and_pins_one_of_two() {
+fn a_person_in_the_robots_own_region_pins_one_robot_against_its_edge_and_one_of_two() {
+    // P lies in the middle of the room, floor in no region around it: its
+    // edges are the robots' virtual walls, and the person, who may be
+    // anywhere in P, can press a robot against one. (Before the virtual
+    // walls followed the frame's own area, a lone robot was proved safe here
+    // because nothing kept it in P: the person pushed it out.)
     let one = run("middle-of-the-room", |_| {});
-    assert_eq!(obligation(&one.cert, JOINT)["verdict"], "proved");
-    let text = obligation(&one.cert, JOINT)["method"]["assumptions"][0].as_str().unwrap().to_string();
-    // P is 2 m from the walls and sqrt 2 m from Q's corner (Q's edges are
-    // virtual walls of the frame at P): h >= sqrt 2 - 0.25 - 0.15.
-    assert!(text.contains("h >= 1.014 m"), "{text}");
+    let joint = obligation(&one.cert, JOINT);
+    assert_eq!(joint["verdict"], "refuted", "{joint}");
+    assert!(joint["evidence"]["realized"].is_string(), "a sampled configuration of the plan realizes it: {joint}");
+    let text = joint["method"]["assumptions"][0].as_str().unwrap().to_string();
+    assert!(text.contains("h >= 0.000 m"), "{text}");
+    assert!(failures(&one, &one.cert).is_empty(), "{:?}", failures(&one, &one.cert));
     let two = run("middle-of-the-room", |p| p["teams"][0]["groups"][0]["robots"] = Value::from(2));
     let joint = obligation(&two.cert, JOINT);
     assert_eq!(joint["verdict"], "refuted", "{joint}");

@@ -265,7 +265,10 @@ fn half_second_periods_with_gamma_1000_refute_step_safety_and_a_tampered_script_
     let step = f.cert["obligations"].as_array().unwrap().iter().find(|o| o["id"] == "barrier/swarm/step-safe").unwrap().clone();
     assert_eq!(step["verdict"], "refuted", "{step}");
     let explanation = step["evidence"]["answer"]["explanation"].as_str().unwrap();
-    assert!(explanation.contains("replayed: robot at (0, 0)") && explanation.contains("< D_s = 0.15"), "{explanation}");
+    assert!(
+        explanation.contains("robot at (0, 0)") && explanation.contains("replayed") && explanation.contains("< D_s = 0.15"),
+        "{explanation}"
+    );
     assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
     let script = f.dir.path().join("proofs/paper-example-2-1/swarm-step-safe.smt2");
     let text = std::fs::read_to_string(&script).unwrap();

@@ -592,10 +592,11 @@ mod strata_tests {
         let model = doorway();
         let s = settings(400);
         let ds = model.compiled.params.safety_distance;
-        let mut near_jamb = [0usize; 4];
+        let (mut near_jamb, mut drawn) = ([0usize; 4], [0usize; 4]);
         for k in 0..400u64 {
             let st = stratum_of(k);
             let Some(c) = generate(&model, &s, k) else { continue };
+            drawn[st.index()] += 1;
             assert!(model.valid(&c), "sample {k} ({}) breaks a placement rule", st.name());
             let (wall, contact, edge) = closest(&model, &c);
             match st {
@@ -608,8 +609,10 @@ mod strata_tests {
             let jamb = c.robots.iter().any(|p| [Vec2::new(2.0, 0.9), Vec2::new(2.0, 1.1)].iter().any(|j| (p - j).norm() < 2.0 * ds));
             near_jamb[st.index()] += jamb as usize;
         }
-        // Uniform placement by area seldom visits the doorway; the wall stratum does, on its own samples.
-        assert!(near_jamb[Stratum::WallsAndDoorways.index()] > near_jamb[Stratum::Uniform.index()], "{near_jamb:?}");
+        // Uniform placement by area seldom visits the doorway; the wall stratum
+        // does, on its own samples (rates: the strata have different shares).
+        let rate = |st: Stratum| near_jamb[st.index()] as f64 / drawn[st.index()].max(1) as f64;
+        assert!(rate(Stratum::WallsAndDoorways) > 2.0 * rate(Stratum::Uniform), "{near_jamb:?} of {drawn:?}");
     }
 
     #[test]

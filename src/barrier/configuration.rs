@@ -8,8 +8,11 @@
 //! Frames (`controller::Frame`). A group is AT a region `r` or MOVING between `r1` and `r2`; its
 //! frame is the pair `(from, to)` (equal when AT). A robot of that group is
 //! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
-//! region-invariance virtual walls on the edges of every other region
-//! (section 3.3.5), which it must keep `D_s` from and never enter. A
+//! region-invariance virtual walls on the boundary of that area where it is
+//! not a wall and not shared by the two regions (section 3.3.5 and
+//! `Plan::frame_boundary`), which it must keep `D_s` from. The campaign's
+//! moves are the groups' transitions and, for each region a group has a
+//! state in, the group parked AT it. A
 //! dynamic obstacle is placed anywhere in its area: the union of the regions
 //! the plan says it may be in (`dynamic_obstacles[].regions`, an assumption
 //! the certificate prints), or the boundary.
@@ -35,8 +38,10 @@
 //! - `rows-hold`: the input satisfies every unpruned row and box, recomputed;
 //! - `step-safe`: after an Euler step of `dt`, each obstacle moving at full
 //!   speed straight at each robot, every `h` (robots, obstacles, discs, walls) is `>= 0`;
-//! - `region-invariant`: after the step every robot is `>= D_s` from its
-//!   virtual walls and strictly inside none of its forbidden regions;
+//! - `region-invariant`: after the step every robot is in its frame's area
+//!   (the union of the frame's regions) and `>= D_s` from its virtual walls
+//!   (the stretches of the area's boundary that are not walls and not shared
+//!   by the frame's two regions);
 //! - `nominal-kept`: robots whose nominal input satisfies every row get it
 //!   back unchanged (exactly for the exact solver, within 1e-6 for clarabel);
 //!   in a centralized team, every robot of a group of coupled robots whose
@@ -53,8 +58,9 @@
 //! Margins (smaller is worse, negative is a violation): feasible: the
 //! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
 //! rows-hold: minus the largest relative violation; step-safe: the smallest
-//! post-step `h` (m); region-invariant: the smallest post-step signed distance
-//! to the virtual walls minus `D_s` (m); nominal-kept: minus the largest
+//! post-step `h` (m); region-invariant: the smallest post-step distance to
+//! the virtual walls minus `D_s`, or minus the distance to the area when the
+//! robot left it (m); nominal-kept: minus the largest
 //! deviation from a safe nominal input (m/s); fallback: the smallest
 //! post-step `h` under the fallback (m).
 //!
@@ -117,7 +123,8 @@ impl Property {
 }
 
 /// A transition of one group that the campaign samples, with the occupancies
-/// of the whole team (one `(from, to)` region pair per group) it can happen in.
+/// of the whole team (one `(from, to)` region pair per group) it can happen in;
+/// `from_state == to_state` is the group parked AT that state's region.
 #[derive(Clone, Debug)]
 pub struct Move {
     pub group: usize,
@@ -303,23 +310,40 @@ impl TeamModel {
             .collect();
         let mut moves = Vec::new();
         let mut unreachable_moves = 0;
+        // The reachable occupancies with group `g` at `pair` (None: not known).
+        let occupancies_with = |g: usize, pair: (usize, usize)| {
+            reachable.map(|occ| {
+                let mut v: Vec<Vec<(usize, usize)>> =
+                    occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
+                v.sort();
+                v.dedup();
+                v
+            })
+        };
         for (g, grp) in team.groups.iter().enumerate() {
             for (q, succ) in grp.lts.succ.iter().enumerate() {
                 for &q2 in succ {
-                    let pair = (grp.lts.states[q].region, grp.lts.states[q2].region);
-                    let occupancies = reachable.map(|occ| {
-                        let mut v: Vec<Vec<(usize, usize)>> =
-                            occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
-                        v.sort();
-                        v.dedup();
-                        v
-                    });
+                    let occupancies = occupancies_with(g, (grp.lts.states[q].region, grp.lts.states[q2].region));
                     if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
                         unreachable_moves += 1;
                         continue;
                     }
                     moves.push(Move { group: g, from_state: q, to_state: q2, occupancies });
                 }
+            }
+            // Parked: the group AT each region of its states (the first state
+            // there), so that configurations where no group of the team is
+            // moving (a single group's stay, every group at a barrier) are
+            // sampled too.
+            for (q, st) in grp.lts.states.iter().enumerate() {
+                if grp.lts.states[..q].iter().any(|s| s.region == st.region) {
+                    continue;
+                }
+                let occupancies = occupancies_with(g, (st.region, st.region));
+                if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
+                    continue;
+                }
+                moves.push(Move { group: g, from_state: q, to_state: q, occupancies });
             }
         }
         let compiled = CompiledPlan::new(plan);
@@ -368,6 +392,38 @@ impl TeamModel {
     /// and every other team's.
     pub fn shown_reachable(&self) -> bool {
         self.reachable_given && self.guests.iter().all(|g| g.occupancies.is_some())
+    }
+
+    /// Why a stratum of the campaign could place none of its samples: the
+    /// structural reason when the model has one (no partner for contact, no
+    /// segment near any frame), else the placement rules.
+    pub fn why_not_placed(&self, stratum: super::campaign::Stratum) -> String {
+        use super::campaign::Stratum;
+        let frames: Vec<(usize, usize)> = (0..self.moves.len()).map(|m| self.move_pair(m)).collect();
+        let none_near = |walls: bool| {
+            frames.iter().all(|&f| {
+                let n = self.near_segments(f);
+                if walls {
+                    n.walls.is_empty()
+                } else {
+                    n.virtual_walls.is_empty()
+                }
+            })
+        };
+        match stratum {
+            Stratum::Contact if self.robots() < 2 && self.compiled.obstacles.is_empty() => {
+                "the configuration has one robot and no dynamic obstacle: there is nothing to put in contact with it".into()
+            }
+            Stratum::WallsAndDoorways if none_near(true) => {
+                "no wall, boundary edge or disc comes within 2 D_s of a frame of the team".into()
+            }
+            Stratum::RegionEdges if none_near(false) => {
+                "no frame of the team has a virtual wall (its areas border only walls), so there is no region edge to sample near".into()
+            }
+            _ => {
+                "every attempt broke a placement rule (robots in their frames, D_s from walls, virtual walls, robots and obstacles)".into()
+            }
+        }
     }
 
     /// The speed bound of robot `i` (its team's `alpha`).
@@ -597,7 +653,7 @@ impl<'a> Scene<'a> {
     }
 
     /// One control period with `inputs`: `step-safe` ([`Scene::step_clearance`])
-    /// and `region-invariant` (virtual walls, forbidden regions).
+    /// and `region-invariant` (in the frame's area, `D_s` from its virtual walls).
     fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; NUM_PROPERTIES]) {
         let (cp, c) = (&self.model.compiled, self.c);
         let ds = cp.params.safety_distance;
@@ -606,10 +662,8 @@ impl<'a> Scene<'a> {
             let q = p + u * cp.dt;
             let f = &self.rows.frames[i];
             let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
-            for poly in &f.forbidden {
-                if poly.contains_strictly(q) {
-                    m = signed_margin_min(m, -poly.boundary_distance(q));
-                }
+            if !f.contains(q) {
+                m = signed_margin_min(m, -f.distance_outside(q));
             }
             checks[3].observe(m, i);
         }

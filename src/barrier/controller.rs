@@ -14,8 +14,12 @@
 //! One control period, for every robot of the plan that is given:
 //! 1. Frame. A group AT region `r` has the frame `(r, r)`, a group MOVING
 //!    from `r1` to `r2` the frame `(r1, r2)`. Its robots may be in the
-//!    frame's regions, drive to the goal of `to`, and have the edges of every
-//!    other region as virtual walls (section 3.3.5 of docs/reference.md).
+//!    frame's regions, drive to the goal of `to`, and have as virtual walls
+//!    every stretch of the area's boundary that is not a wall and not shared
+//!    by `r1` and `r2`: the edges of the other regions and of space in no
+//!    region alike (section 3.3.5 and "Region invariance" of
+//!    docs/reference.md: closest-point rows against these keep the robot's
+//!    safety disc inside the area).
 //! 2. Rows. Decentralized: robot `i`'s rows (7) with each sensed neighbour
 //!    (the neighbour's own speed bound in the split), (9) with each sensed
 //!    obstacle in its norm, and a row for each wall segment, disc and virtual
@@ -70,9 +74,12 @@ pub enum Solver {
     Recheck,
 }
 
-/// A group's frame: its region pair, where its robots may be, the goal they
-/// drive to, the virtual walls they keep `D_s` from and the regions they may
-/// not enter.
+/// A group's frame: its region pair, where its robots may be (`area`), the
+/// goal they drive to, and the virtual walls they keep `D_s` from: the
+/// stretches of the area's boundary that are not walls and not shared by the
+/// frame's two regions (`Plan::frame_boundary`), so the rows keep every robot
+/// inside its frame's area wherever the area borders another region or space
+/// in no region.
 #[derive(Clone, Debug)]
 pub struct Frame {
     pub from: usize,
@@ -80,7 +87,22 @@ pub struct Frame {
     pub area: Vec<Polygon>,
     pub goal: Vec2,
     pub virtual_walls: Vec<Segment>,
-    pub forbidden: Vec<Polygon>,
+}
+
+impl Frame {
+    /// Whether `p` is in the frame's area (closed).
+    pub fn contains(&self, p: Vec2) -> bool {
+        self.area.iter().any(|a| a.contains(p))
+    }
+
+    /// Distance from `p` to the frame's area (0 inside).
+    pub fn distance_outside(&self, p: Vec2) -> f64 {
+        if self.contains(p) {
+            0.0
+        } else {
+            self.area.iter().map(|a| a.distance_to_point(p)).fold(f64::INFINITY, f64::min)
+        }
+    }
 }
 
 /// A dynamic obstacle as the plan states it.
@@ -169,14 +191,13 @@ impl CompiledPlan {
         if to != from {
             area.push(self.regions[to].clone());
         }
-        let others: Vec<usize> = (0..self.regions.len()).filter(|&r| r != from && r != to).collect();
+        let other = (to != from).then(|| &self.regions[to]);
         Frame {
             from,
             to,
+            virtual_walls: crate::geom::polygon::union_boundary(&self.regions[from], other, &self.walls),
             area,
             goal: self.goals[to],
-            virtual_walls: others.iter().flat_map(|&r| self.regions[r].edges()).collect(),
-            forbidden: others.iter().map(|&r| self.regions[r].clone()).collect(),
         }
     }
 
@@ -219,7 +240,7 @@ impl CompiledPlan {
 
     /// Whether a robot of a group in `frame` may stand at `p` (pairwise distances aside).
     pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
-        frame.area.iter().any(|a| a.contains(p)) && self.static_clearance(p, frame) >= 0.0
+        frame.contains(p) && self.static_clearance(p, frame) >= 0.0
     }
 
     /// Every robot's rows for one control period (see the module comment).
@@ -530,15 +551,33 @@ mod tests {
     }
 
     #[test]
-    fn a_frame_walls_off_every_other_region_and_drives_to_the_goal_of_to() {
+    fn a_frame_walls_off_its_area_boundary_and_drives_to_the_goal_of_to() {
         let cp = CompiledPlan::new(&plan("decentralized", "stop"));
         let at_a = cp.frame((0, 0));
-        assert_eq!(at_a.virtual_walls.len(), 4, "B's four edges");
+        // A's three other edges lie on the boundary, whose own rows keep them.
+        assert_eq!(at_a.virtual_walls, vec![Segment::new(Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0))], "the edge A shares with B");
         assert_eq!(at_a.area.len(), 1);
         let moving = cp.frame((0, 1));
-        assert!(moving.virtual_walls.is_empty() && moving.forbidden.is_empty());
+        assert!(moving.virtual_walls.is_empty(), "A and B together fill the boundary");
         assert_eq!(moving.goal, cp.goals[1]);
         assert!(cp.admissible(Vec2::new(1.5, 0.5), &moving) && !cp.admissible(Vec2::new(1.5, 0.5), &at_a));
+    }
+
+    #[test]
+    fn an_area_bordering_space_in_no_region_is_walled_off_there() {
+        // An L-shaped region A in a 2 m square: the notch [0.6, 2] x [0.6, 2]
+        // belongs to no region, and its two edges are A's virtual walls.
+        let text = r#"{"swarmcheck":1,"name":"l-shape","workspace":{"boundary":[[0,0],[2,0],[2,2],[0,2]],"regions":{"A":{"polygon":[[0,0],[2,0],[2,0.6],[0.6,0.6],[0.6,2],[0,2]],"goal":[1.7,0.3]}}},"robots":{"safety_distance":0.12,"max_speed":0.2,"gamma":50},"controller":{"mode":"decentralized","dt":0.02,"nominal_gain":1},"teams":[{"name":"t","spec":{"swarm":"G F A"},"groups":[{"name":"g","robots":1,"run":"A"}]}]}"#;
+        let cp = CompiledPlan::new(&crate::plan::load("l.json", text).unwrap_or_else(|e| panic!("{e:?}")));
+        let f = cp.frame((0, 0));
+        let want = [Segment::new(Vec2::new(2.0, 0.6), Vec2::new(0.6, 0.6)), Segment::new(Vec2::new(0.6, 0.6), Vec2::new(0.6, 2.0))];
+        assert_eq!(f.virtual_walls.len(), 2, "{:?}", f.virtual_walls);
+        for (got, want) in f.virtual_walls.iter().zip(&want) {
+            assert!((got.a - want.a).norm() < 1e-12 && (got.b - want.b).norm() < 1e-12, "{got:?} vs {want:?}");
+        }
+        // Near the corner of the notch (0.07 m from it) a robot is not admissible; 0.42 m away it is.
+        assert!(!cp.admissible(Vec2::new(0.55, 0.55), &f) && cp.admissible(Vec2::new(0.3, 0.3), &f));
+        assert!(!f.contains(Vec2::new(1.0, 1.0)) && f.distance_outside(Vec2::new(1.0, 1.0)) > 0.39);
     }
 
     #[test]

@@ -37,6 +37,8 @@ pub enum Evidence {
     Capacity(CapacityEvidence),
     /// `geometry/roadmap`: the roadmap's faults.
     Roadmap(RoadmapEvidence),
+    /// `geometry/coverage` (a finding): the floor in no region. *Addition.*
+    Coverage(CoverageEvidence),
     /// A temporal formula that holds (or could not be decided).
     Formula(FormulaEvidence),
     /// A temporal formula refuted by a replayed lasso.
@@ -57,6 +59,9 @@ pub enum Evidence {
     RoadmapCoverage(RoadmapCoverageEvidence),
     /// `simulation/<team>/<check>`: closed-loop runs.
     Simulation(SimulationEvidence),
+    /// `simulation/<team>/consistency`: the barrier proofs and claims set
+    /// beside the closed-loop runs. *Addition.*
+    Consistency(ConsistencyEvidence),
 }
 
 impl Evidence {
@@ -160,10 +165,14 @@ pub struct CapacityEvidence {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "outcome", rename_all = "kebab-case")]
 pub enum CapacityFit {
-    /// A placement of `demand` robot centres, pairwise and from obstacles at least the safety distance apart.
+    /// A placement of `demand` robot centres, pairwise at least the safety
+    /// distance apart and at least that far from the region's edges, walls and discs.
     Placement { placement: Vec<Xy> },
-    /// The disk-packing bound: at most `packing_bound` robots fit.
-    TooSmall { packing_bound: u64 },
+    /// The disk-packing bound on the region's clear part (the points at least
+    /// the safety distance from its edges, walls and discs): at most
+    /// `packing_bound` robots fit (0: the clear part is empty), fewer than the
+    /// `settled_demand` robots of groups AT the region at once.
+    TooSmall { packing_bound: u64, settled_demand: u64 },
     /// Neither: the lattice placed `placed`, the bound allows `packing_bound`.
     Unknown { placed: u64, packing_bound: u64 },
 }
@@ -314,6 +323,30 @@ pub struct SmtEvidence {
     /// configurations realize the conflict in the plan's map.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub realized: Option<String>,
+    /// `step-safe`: the closed-form limits beside z3's verdict (the largest
+    /// dt for the plan's gamma, the largest gamma for its dt, the smallest
+    /// sensing radius for its speeds), each with the plan's value and the
+    /// margin. *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub limits: Vec<Measurement>,
+}
+
+/// A closed-form limit in the plan's units, beside a verdict. *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Measurement {
+    /// `closing_speed`, `dt_max`, `gamma_max` or `sensing_radius_min`.
+    pub name: String,
+    pub value: f64,
+    /// `m/s`, `s`, `1/(m^2 s)` or `m`.
+    pub unit: String,
+    /// The plan's own value of the quantity the limit bounds, when it has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plan_value: Option<f64>,
+    /// By how much the plan meets the limit, in `unit` (negative: it misses it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margin: Option<f64>,
+    /// The formula, with the plan's numbers.
+    pub formula: String,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -524,6 +557,9 @@ pub struct StratumEvidence {
     pub undecided: u64,
     /// Clopper-Pearson over the stratum's checked samples (undecided samples count as failures).
     pub bound: Bound,
+    /// When none of the stratum's samples could be placed: why. *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub not_placed: Option<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -708,4 +744,59 @@ pub struct LassoCounterexample {
 pub struct DeadlockCounterexample {
     pub obligation: String,
     pub path: Vec<StateRecord>,
+}
+
+/// Where a region some group uses borders space in no region (neither a
+/// wall nor another region's edge). *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct UncoveredStretch {
+    pub region: String,
+    pub from: Xy,
+    pub to: Xy,
+}
+
+/// `geometry/coverage`: the workspace's area, the regions', the difference
+/// (0 when they cover it), and the stretches where a used region touches
+/// the uncovered space. *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct CoverageEvidence {
+    pub workspace_area: f64,
+    pub region_area: f64,
+    pub uncovered_area: f64,
+    pub stretches: Vec<UncoveredStretch>,
+}
+
+// ---------------------------------------------------------------------------
+// Consistency
+
+/// An obligation the consistency rule read, with its verdict and, for a
+/// statistical kind, its failures among its trials. *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ComparedObligation {
+    pub id: String,
+    pub verdict: super::model::Verdict,
+    /// Failing trials (samples or runs), when the obligation counts them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failures: Option<u64>,
+    /// Trials checked, when the obligation counts them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trials: Option<u64>,
+}
+
+/// `simulation/<team>/consistency`: what the tool's families say of the
+/// same closed loop, side by side. *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ConsistencyEvidence {
+    /// `barrier/<team>/joint-feasibility` and `barrier/<team>/step-safe`.
+    pub proofs: Vec<ComparedObligation>,
+    /// Whether both proofs stand (`proved`): then no run may fail the checks below.
+    pub proofs_stand: bool,
+    /// The closed-loop checks the proofs speak for: `collision-free`,
+    /// `wall-clearance`, `region-invariance`, `qp-feasible`.
+    pub runs: Vec<ComparedObligation>,
+    /// `barrier/<team>/sampled/region-invariant` beside `simulation/<team>/region-invariance`.
+    pub sampled: Vec<ComparedObligation>,
+    /// Each contradiction in words (a refuted consistency obligation has at least one).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub contradictions: Vec<String>,
 }

@@ -28,6 +28,26 @@ pub enum NotSimple {
     EdgesIntersect(usize, usize, Vec2),
 }
 
+/// The boundary of `a` (with `b`, whose interior is disjoint from `a`'s)
+/// as segments: every stretch of an edge of either polygon that does not lie
+/// on an edge of the other, nor on a segment of `covered`. Where `a` and `b`
+/// share an edge the stretch is inside the union and left out.
+pub fn union_boundary(a: &Polygon, b: Option<&Polygon>, covered: &[Segment]) -> Vec<Segment> {
+    let mut out = Vec::new();
+    let mut side = |own: &Polygon, other: Option<&Polygon>| {
+        let mut covers = covered.to_vec();
+        covers.extend(other.into_iter().flat_map(|o| o.edges()));
+        for e in own.edges() {
+            out.extend(e.uncovered_by(&covers));
+        }
+    };
+    side(a, b);
+    if let Some(b) = b {
+        side(b, Some(a));
+    }
+    out
+}
+
 /// Whether the closed segment lies in the union of the closed polygons: the
 /// segment is cut at every point where it meets any polygon's boundary, and
 /// each piece (its ends and its midpoint) must lie in one of them.

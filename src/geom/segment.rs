@@ -58,4 +58,57 @@ impl Segment {
         }
         self.distance_to_point(o.a).min(self.distance_to_point(o.b)).min(o.distance_to_point(self.a)).min(o.distance_to_point(self.b))
     }
+
+    /// The stretch where `o` lies on this segment (both collinear within
+    /// `EPS`), when it is longer than `EPS`.
+    pub fn collinear_overlap(&self, o: &Segment) -> Option<Segment> {
+        let d = self.b - self.a;
+        let len2 = d.norm_squared();
+        if len2 <= 0.0 {
+            return None;
+        }
+        let len = len2.sqrt();
+        let off = |p: Vec2| ((p - self.a).x * d.y - (p - self.a).y * d.x).abs() / len;
+        if off(o.a) > EPS || off(o.b) > EPS {
+            return None;
+        }
+        let t = |p: Vec2| (p - self.a).dot(&d) / len2;
+        let (t0, t1) = {
+            let (u, v) = (t(o.a), t(o.b));
+            (u.min(v).max(0.0), u.max(v).min(1.0))
+        };
+        ((t1 - t0) * len > EPS).then(|| Segment::new(self.a + d * t0, self.a + d * t1))
+    }
+
+    /// The parts of this segment that no collinear piece of `covers` lies on,
+    /// in order from `a` to `b` (pieces of at most `EPS` dropped).
+    pub fn uncovered_by(&self, covers: &[Segment]) -> Vec<Segment> {
+        let d = self.b - self.a;
+        let len2 = d.norm_squared();
+        if len2 <= 0.0 {
+            return Vec::new();
+        }
+        let mut covered: Vec<(f64, f64)> = covers
+            .iter()
+            .filter_map(|w| self.collinear_overlap(w))
+            .map(|o| {
+                let (u, v) = ((o.a - self.a).dot(&d) / len2, (o.b - self.a).dot(&d) / len2);
+                (u.min(v), u.max(v))
+            })
+            .collect();
+        covered.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        for (u, v) in covered {
+            if u > t {
+                out.push((t, u));
+            }
+            t = f64::max(t, v);
+        }
+        if t < 1.0 {
+            out.push((t, 1.0));
+        }
+        let len = len2.sqrt();
+        out.into_iter().filter(|(u, v)| (v - u) * len > EPS).map(|(u, v)| Segment::new(self.a + d * u, self.a + d * v)).collect()
+    }
 }

@@ -113,6 +113,22 @@ impl SpeedNorm {
     }
 }
 
+/// The largest speed at which a robot with speed box `alpha` (per component)
+/// and a partner moving at most `partner_speed` in `partner_norm` can close
+/// along a row's direction: `||e||_1 alpha + partner_speed ||e||_*`, largest
+/// on a diagonal (`||e||_1 = sqrt 2`, and `||e||_* = sqrt 2` for an linf
+/// bound, 1 for l2). A wall or disc is a partner of speed 0, a robot
+/// neighbour one of its own `alpha` in linf. The `step-safe` derivation
+/// (`gamma dt^3 s^2 <= 1` for a row, `R >= D_s + dt s` for the sensing
+/// radius) and the plan's dt warning both read it.
+pub fn closing_speed(alpha: f64, partner_speed: f64, partner_norm: SpeedNorm) -> f64 {
+    let dual = match partner_norm {
+        SpeedNorm::L2 => 1.0,
+        SpeedNorm::Linf => std::f64::consts::SQRT_2,
+    };
+    std::f64::consts::SQRT_2 * alpha + partner_speed * dual
+}
+
 #[derive(Clone, Debug)]
 pub struct DynamicObstacle {
     pub name: String,
@@ -253,6 +269,22 @@ impl Plan {
             segments.extend(w.points.windows(2).map(|p| Segment::new(p[0], p[1])));
         }
         segments
+    }
+
+    /// The virtual walls of the frame `(from, to)` (`from == to`: a group AT
+    /// `from`; else MOVING between the two): every stretch of the boundary of
+    /// the frame's area (region `from`, with region `to`) that does not lie
+    /// on the other region of the frame, whatever lies beyond it (another
+    /// region, a wall or space in no region). Stretches on a wall segment
+    /// ([`Plan::wall_segments`]) are left out: the wall's own row is at least
+    /// as strong (a point `D_s` from a segment is `D_s` from every part of
+    /// it). A robot that keeps `D_s` from these and from the walls has its
+    /// whole safety disc inside the area (docs/reference.md, "Region
+    /// invariance"), so it is `D_s` from every region outside its frame.
+    pub fn frame_boundary(&self, from: usize, to: usize) -> Vec<Segment> {
+        let regions = &self.workspace.regions;
+        let other = (to != from).then(|| &regions[to].polygon);
+        crate::geom::polygon::union_boundary(&regions[from].polygon, other, &self.wall_segments())
     }
 
     /// Where an obstacle may be, as a method's assumption reads it.

@@ -232,18 +232,43 @@ fn plausibility(workspace: &Workspace, robots: &Robots, controller: &Controller,
                 show_number(narrower)
             ));
         }
-        let overshoot = robots.gamma * dt.powi(3) * (2.0 * speed).powi(2);
+        // The largest closing speed of a row (step-safe's derivation): a robot
+        // neighbour of the fastest speed that can meet this one, or a wall.
+        let robots_of = |t: &Team| t.groups.iter().map(|g| g.robots.len()).sum::<usize>();
+        let neighbour = teams
+            .iter()
+            .filter(|t| t.max_speed != *speed || robots_of(t) >= 2 || teams.len() > 1)
+            .map(|t| t.max_speed)
+            .fold(None, |m: Option<f64>, a| Some(m.map_or(a, |m| m.max(a))));
+        let (s, what) = match neighbour {
+            Some(a) => (super::model::closing_speed(*speed, a, super::model::SpeedNorm::Linf), "two robots closing on a diagonal"),
+            None => (super::model::closing_speed(*speed, 0.0, super::model::SpeedNorm::Linf), "a robot closing on a wall on a diagonal"),
+        };
+        let overshoot = robots.gamma * dt.powi(3) * s * s;
         if overshoot > 1.0 {
+            let sig = |v: f64| show_number(significant(v, 4));
             out.push(format!(
-                "gamma * dt^3 * (2 max_speed)^2 = {} * {}^3 * (2 * {})^2 = {} > 1{whose}: the discrete-time step may overshoot the barrier condition the continuous-time argument assumes (barrier/<team>/step-safe decides it); reduce dt or gamma",
+                "gamma * dt^3 * s^2 = {} * {}^3 * {}^2 = {} > 1{whose}, with s = {} m/s the largest closing speed ({what}): one control period may overshoot the barrier condition the continuous-time argument assumes (barrier/<team>/step-safe decides it with the same s); dt at most {} s or gamma at most {} would do",
                 show_number(robots.gamma),
                 show_number(dt),
-                show_number(*speed),
-                show_number(overshoot)
+                sig(s),
+                sig(overshoot),
+                sig(s),
+                sig((robots.gamma * s * s).powf(-1.0 / 3.0)),
+                sig(1.0 / (dt.powi(3) * s * s))
             ));
         }
     }
     out
+}
+
+/// `v` to `digits` significant digits (for numbers a message derives).
+fn significant(v: f64, digits: i32) -> f64 {
+    if v == 0.0 || !v.is_finite() {
+        return v;
+    }
+    let f = 10f64.powi(digits - 1 - v.abs().log10().floor() as i32);
+    (v * f).round() / f
 }
 
 fn polygon(cx: &mut Ctx, path: &str, pts: &[Point]) -> Option<Polygon> {
@@ -970,17 +995,18 @@ mod tests {
 
     #[test]
     fn a_coarse_step_for_the_barrier_gain_is_suspected() {
-        // 1e5 * 0.05^3 * (2 * 0.2)^2 = 2
+        // The exact condition of step-safe: s = 2 sqrt 2 * 0.2 for two robots,
+        // 1e5 * 0.05^3 * s^2 = 4 (the old (2 alpha)^2 form said 2).
         let w = warnings_with(|v| {
             v["robots"]["gamma"] = json!(1e5);
             v["controller"]["dt"] = json!(0.05);
         });
         assert_eq!(w.len(), 1, "{w:?}");
-        assert!(w[0].starts_with("gamma * dt^3 * (2 max_speed)^2 = 100000 * 0.05^3 * (2 * 0.2)^2 = 2"), "{w:?}");
-        assert!(w[0].contains("may overshoot"), "{w:?}");
-        // Just below 1: no warning.
+        assert!(w[0].starts_with("gamma * dt^3 * s^2 = 100000 * 0.05^3 * 0.5657^2 = 4 > 1"), "{w:?}");
+        assert!(w[0].contains("may overshoot") && w[0].contains("dt at most 0.0315"), "{w:?}");
+        // Just below 1: no warning (s^2 = 0.32, so gamma 2.49e4 gives 0.996).
         assert!(warnings_with(|v| {
-            v["robots"]["gamma"] = json!(4.9e4);
+            v["robots"]["gamma"] = json!(2.49e4);
             v["controller"]["dt"] = json!(0.05);
         })
         .is_empty());
@@ -997,8 +1023,10 @@ mod tests {
             }
             v["teams"].as_array_mut().unwrap().push(fast);
         });
-        assert_eq!(w.len(), 2, "{w:?}");
-        assert!(w.iter().all(|m| m.contains("(team fast)")), "{w:?}");
+        // The fast team's two warnings, and team t's step: its robots can meet the fast ones.
+        assert_eq!(w.len(), 3, "{w:?}");
+        assert_eq!(w.iter().filter(|m| m.contains("(team fast)")).count(), 2, "{w:?}");
+        assert!(w[0].contains("(team t)") && w[0].contains("two robots closing"), "{w:?}");
     }
 
     #[test]

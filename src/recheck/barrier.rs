@@ -268,8 +268,8 @@ fn counterexample_file<'a>(
 struct QpGeometry<'a> {
     ds: f64,
     gamma: f64,
-    /// Every wall and boundary edge; with the edges of the regions outside
-    /// a robot's frame, the candidates for its closest-point rows.
+    /// Every wall and boundary edge; with the boundary of a robot's frame's
+    /// area, the candidates for its closest-point rows.
     walls: Vec<Segment>,
     plan: &'a Plan,
 }
@@ -305,19 +305,53 @@ impl QpGeometry<'_> {
     }
 
     /// The segments robot `i`'s closest-point rows come from: walls,
-    /// boundary edges, and the edges of every region outside its frame.
+    /// boundary edges, and the boundary of its frame's area (the union of
+    /// the frame's regions) where the two regions do not share it. Derived
+    /// here on its own terms, not with the producers' interval arithmetic:
+    /// each edge of the frame's polygons is cut at every vertex of them and
+    /// every wall end lying on it, and a piece is kept unless the points just
+    /// beside its midpoint, on both sides, are in the area. Pieces lying on a
+    /// wall are kept too (the wall gives the same rows).
     fn segments_of(&self, frame: (usize, usize)) -> Vec<Segment> {
         let mut v = self.walls.clone();
-        for (k, r) in self.plan.workspace.regions.iter().enumerate() {
-            if k != frame.0 && k != frame.1 {
-                v.extend(r.polygon.edges());
+        let regions = &self.plan.workspace.regions;
+        let polys: Vec<&crate::geom::Polygon> =
+            if frame.0 == frame.1 { vec![&regions[frame.0].polygon] } else { vec![&regions[frame.0].polygon, &regions[frame.1].polygon] };
+        let breaks: Vec<Vec2> =
+            polys.iter().flat_map(|p| p.points.iter().copied()).chain(self.walls.iter().flat_map(|s| [s.a, s.b])).collect();
+        let in_area = |x: Vec2| polys.iter().any(|p| p.contains(x));
+        for poly in &polys {
+            for e in poly.edges() {
+                let d = e.b - e.a;
+                let len = d.norm();
+                if !(len > 0.0) {
+                    continue;
+                }
+                let mut ts = vec![0.0, 1.0];
+                for q in &breaks {
+                    let r = q - e.a;
+                    let (t, off) = (r.dot(&d) / (len * len), (r.x * d.y - r.y * d.x) / len);
+                    if off.abs() <= 1e-9 * (1.0 + len) && t > 0.0 && t < 1.0 {
+                        ts.push(t);
+                    }
+                }
+                ts.sort_by(f64::total_cmp);
+                ts.dedup();
+                let normal = Vec2::new(-d.y, d.x) / len;
+                for w in ts.windows(2) {
+                    let (a, b) = (e.a + d * w[0], e.a + d * w[1]);
+                    let (m, eps) = ((a + b) / 2.0, 1e-6 * (1.0 + len));
+                    if !(in_area(m + normal * eps) && in_area(m - normal * eps)) {
+                        v.push(Segment::new(a, b));
+                    }
+                }
             }
         }
         v
     }
 
     /// A configuration the plan allows: every robot in its frame's regions
-    /// and at least `D_s` from the edges of the others, every obstacle in its
+    /// and at least `D_s` from its frame's boundary (the virtual walls), every obstacle in its
     /// area, every distance at least `D_s` (robots, obstacles, walls, discs).
     fn placement(&self, team: &str, conf: &Configuration) -> Result<(), String> {
         const TOL: f64 = 1e-8;

@@ -131,7 +131,7 @@ pub(super) fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &st
     let demand: usize = if !ev.reachable {
         t.groups.iter().filter(|g| g.lts.states.iter().any(|s| s.region == ri)).map(|g| g.robots.len()).sum()
     } else {
-        match Rules::new(&[t]).max_in_region(ri, 5_000_000) {
+        match Rules::new(&[t]).max_in_region(ri, false, 5_000_000) {
             Some(d) => d,
             None => return RecheckOutcome::NotRechecked("more than 5000000 reachable states: the demand is not recomputed".into()),
         }
@@ -155,6 +155,9 @@ pub(super) fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &st
                 if obstacle_distance(plan, *p) < ds - TOL {
                     return RecheckOutcome::Failed(format!("robot {i} of the placement is closer than D_s to a wall"));
                 }
+                if r.polygon.boundary_distance(*p) < ds - TOL {
+                    return RecheckOutcome::Failed(format!("robot {i} of the placement is closer than D_s to an edge of {region}"));
+                }
                 for q in &pts[i + 1..] {
                     if (p - q).norm() < ds - TOL {
                         return RecheckOutcome::Failed("two robots of the placement are closer than D_s".into());
@@ -164,16 +167,145 @@ pub(super) fn capacity(o: &Obligation, plan: &Plan, team_name: &str, region: &st
             RecheckOutcome::Confirmed(format!("placement of {demand} robots re-checked"))
         }
         Verdict::Refuted => {
-            let rr = ds / 2.0;
-            let bound = ((r.polygon.area() + r.polygon.perimeter() * rr + std::f64::consts::PI * rr * rr)
-                / (std::f64::consts::PI * rr * rr))
-                .floor() as usize;
-            if demand > bound {
-                RecheckOutcome::Confirmed(format!("packing bound {bound} < demand {demand}"))
+            let CapacityFit::TooSmall { settled_demand, .. } = ev.fit else {
+                return RecheckOutcome::Failed("a refuted capacity without a packing bound".into());
+            };
+            let settled = match Rules::new(&[t]).max_in_region(ri, true, 5_000_000) {
+                Some(d) => d,
+                None => return RecheckOutcome::NotRechecked("more than 5000000 reachable states: the demand is not recomputed".into()),
+            };
+            if settled_demand != settled as u64 {
+                return RecheckOutcome::Failed(format!("{settled} robots are AT {region} at once, the evidence says otherwise"));
+            }
+            let bound = clear_packing_bound(plan, &r.polygon, ds);
+            if settled > bound {
+                RecheckOutcome::Confirmed(format!("packing bound {bound} on the clear part < {settled} robots AT {region}"))
             } else {
-                RecheckOutcome::Failed(format!("the packing bound {bound} allows the demand {demand}"))
+                RecheckOutcome::Failed(format!("the packing bound {bound} allows the {settled} robots AT {region}"))
             }
         }
         _ => RecheckOutcome::NotRechecked("inconclusive".into()),
+    }
+}
+
+/// The packing bound on a region's clear part (the points `D_s` from its
+/// edges, walls and discs), recomputed with this module's own distances on
+/// the grid docs/reference.md states (cells of side `D_s / 8`, at most
+/// 250,000 over the bounding box): a cell whose centre is at least
+/// `D_s / 2 - s/sqrt 2` from every edge, wall and disc, and inside the
+/// region, may hold part of a robot's `D_s / 2` disc; none at least
+/// `D_s - s/sqrt 2` means no robot fits.
+fn clear_packing_bound(plan: &Plan, poly: &crate::geom::Polygon, ds: f64) -> usize {
+    let (lo, hi) = poly.bbox();
+    let side = (ds / 8.0).max(((hi.x - lo.x) * (hi.y - lo.y) / 250_000.0).sqrt());
+    if !(side > 0.0 && side.is_finite()) {
+        return 0;
+    }
+    let slack = side / std::f64::consts::SQRT_2;
+    let columns = ((hi.x - lo.x) / side).ceil().max(1.0) as usize;
+    let rows = ((hi.y - lo.y) / side).ceil().max(1.0) as usize;
+    let (mut cells, mut any_clear) = (0usize, false);
+    for i in 0..columns {
+        for j in 0..rows {
+            let m = Vec2::new(lo.x + (i as f64 + 0.5) * side, lo.y + (j as f64 + 0.5) * side);
+            let inside = poly.contains(m);
+            let c = obstacle_distance(plan, m).min(poly.boundary_distance(m));
+            cells += usize::from(c >= ds / 2.0 - slack && (inside || slack >= ds / 2.0));
+            any_clear |= c >= ds - slack && (inside || slack >= ds);
+        }
+    }
+    if !any_clear {
+        return 0;
+    }
+    (cells as f64 * side * side / (std::f64::consts::PI * ds * ds / 4.0)).floor() as usize
+}
+
+/// The shoelace area of a vertex list, computed here.
+fn shoelace(points: &[Vec2]) -> f64 {
+    let n = points.len();
+    (0..n).map(|i| points[i].x * points[(i + 1) % n].y - points[(i + 1) % n].x * points[i].y).sum::<f64>().abs() / 2.0
+}
+
+/// The boundary's area and the regions' total, from the plan's vertices.
+fn areas(plan: &Plan) -> (f64, f64) {
+    let ws = &plan.workspace;
+    (shoelace(&ws.boundary.points), ws.regions.iter().map(|r| shoelace(&r.polygon.points)).sum())
+}
+
+/// Whether the regions cover the workspace: no area left over, and no edge
+/// of a used region away from every wall and every other region's edge
+/// (probed at the midpoints of its pieces between the vertices lying on it).
+pub(super) fn regions_cover(plan: &Plan) -> bool {
+    let (w, r) = areas(plan);
+    w - r <= 1e-9 * w.max(1.0) && uncovered_pieces(plan).is_empty()
+}
+
+/// Midpoints of the pieces of used regions' edges that face space in no region.
+fn uncovered_pieces(plan: &Plan) -> Vec<(usize, Vec2)> {
+    let ws = &plan.workspace;
+    let used = |k: usize| plan.teams.iter().flat_map(|t| &t.groups).any(|g| g.lts.states.iter().any(|s| s.region == k));
+    let mut walls: Vec<Segment> = ws.boundary.edges().collect();
+    for w in &ws.walls {
+        walls.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    let vertices: Vec<Vec2> =
+        ws.regions.iter().flat_map(|r| r.polygon.points.iter().copied()).chain(walls.iter().flat_map(|s| [s.a, s.b])).collect();
+    let mut out = Vec::new();
+    for (k, region) in ws.regions.iter().enumerate().filter(|(k, _)| used(*k)) {
+        for e in region.polygon.edges() {
+            let d = e.b - e.a;
+            let len2 = d.norm_squared();
+            if !(len2 > 0.0) {
+                continue;
+            }
+            let mut ts: Vec<f64> = vec![0.0, 1.0];
+            ts.extend(
+                vertices
+                    .iter()
+                    .filter(|q| point_segment(**q, e.a, e.b) <= 1e-9)
+                    .map(|q| (q - e.a).dot(&d) / len2)
+                    .filter(|t| *t > 0.0 && *t < 1.0),
+            );
+            ts.sort_by(f64::total_cmp);
+            ts.dedup();
+            for t in ts.windows(2) {
+                let m = e.a + d * ((t[0] + t[1]) / 2.0);
+                let on_wall = walls.iter().any(|s| point_segment(m, s.a, s.b) <= 1e-9);
+                let on_other =
+                    ws.regions.iter().enumerate().any(|(j, o)| j != k && o.polygon.edges().any(|s| point_segment(m, s.a, s.b) <= 1e-9));
+                if !on_wall && !on_other {
+                    out.push((k, m));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// `geometry/coverage`: the areas re-derived, and every listed stretch on an
+/// edge of its region, facing no wall and no other region.
+pub(super) fn coverage(o: &Obligation, plan: &Plan) -> RecheckOutcome {
+    let Evidence::Coverage(ev) = &o.evidence else { return RecheckOutcome::Failed("no coverage evidence".into()) };
+    let (w, r) = areas(plan);
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * (1.0 + b.abs());
+    if !(close(ev.workspace_area, w) && close(ev.region_area, r) && close(ev.uncovered_area, (w - r).max(0.0))) {
+        return RecheckOutcome::Failed(format!("the areas are {w} (workspace) and {r} (regions), the evidence says otherwise"));
+    }
+    let pieces = uncovered_pieces(plan);
+    for s in &ev.stretches {
+        let Some(k) = plan.workspace.regions.iter().position(|x| x.name == s.region) else {
+            return RecheckOutcome::Failed(format!("no region {}", s.region));
+        };
+        let m = (vec2(&s.from) + vec2(&s.to)) / 2.0;
+        let on_edge = plan.workspace.regions[k].polygon.edges().any(|e| point_segment(m, e.a, e.b) <= 1e-6);
+        let facing = pieces.iter().any(|(j, _)| *j == k) && !plan.wall_segments().iter().any(|w| point_segment(m, w.a, w.b) <= 1e-9);
+        if !on_edge || !facing {
+            return RecheckOutcome::Failed(format!("a stretch of {} does not face space in no region", s.region));
+        }
+    }
+    match (o.verdict, pieces.is_empty() && w - r <= 1e-9 * w.max(1.0)) {
+        (Verdict::Refuted, false) => RecheckOutcome::Confirmed(format!("{} m^2 of the floor in no region", (w - r).max(0.0))),
+        (Verdict::Holds, true) => RecheckOutcome::Confirmed("the regions cover the workspace".into()),
+        _ => RecheckOutcome::Failed("the verdict does not match the re-derived coverage".into()),
     }
 }

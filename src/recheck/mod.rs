@@ -31,7 +31,9 @@
 //! - statistics: every Clopper-Pearson bound recomputed from its counts, and
 //!   a sampled check can only be statistical, refuted or inconclusive;
 //! - QP infeasibility counterexamples: the rows of each Farkas certificate
-//!   re-derived from the recorded positions and the combination verified.
+//!   re-derived from the recorded positions and the combination verified;
+//! - consistency: re-derived from the certificate's own barrier proofs and
+//!   closed-loop checks (`consistency`).
 //!
 //! Not re-established (and so reported as "not re-checked", never as
 //! failed): `holds` verdicts of temporal formulas (that would need a second
@@ -39,6 +41,7 @@
 //! counts and their first failure, when recorded.
 
 mod barrier;
+mod consistency;
 mod geometry;
 pub mod ltl_semantics;
 pub mod skeleton_rules;
@@ -141,25 +144,28 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
             items.push((o.id.clone(), RecheckOutcome::Failed("the obligation id appears twice".into())));
             continue;
         }
-        let c = obligation(o, plan, &cert.settings.policy, env);
+        let c = match &o.evidence {
+            Evidence::Consistency(_) => consistency::consistency(o, plan, &cert.obligations),
+            _ => obligation(o, plan, &cert.settings.policy, env),
+        };
         items.push((o.id.clone(), c));
     }
-    // The findings on the reference: the ones the plan gives, each re-checked like an obligation.
-    let wanted: Vec<String> = if cert.settings.families.contains(&Family::Barrier) {
-        plan.teams
-            .iter()
-            .flat_map(|t| {
-                crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| format!("barrier/{}/{}", t.name, f.id_suffix))
-            })
-            .collect()
-    } else {
-        Vec::new()
-    };
+    // The findings: the floor no region covers and those on the reference,
+    // the ones the plan gives, each re-checked like an obligation.
+    let mut wanted: Vec<String> = Vec::new();
+    if cert.settings.families.contains(&Family::Geometry) && !geometry::regions_cover(plan) {
+        wanted.push("geometry/coverage".into());
+    }
+    if cert.settings.families.contains(&Family::Barrier) {
+        wanted.extend(plan.teams.iter().flat_map(|t| {
+            crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| format!("barrier/{}/{}", t.name, f.id_suffix))
+        }));
+    }
     let listed: Vec<String> = cert.findings.iter().map(|o| o.id.clone()).collect();
     items.push((
         "findings list".to_string(),
         if listed == wanted {
-            RecheckOutcome::Confirmed(format!("all {} findings on the reference the plan gives", wanted.len()))
+            RecheckOutcome::Confirmed(format!("all {} findings the plan gives", wanted.len()))
         } else {
             RecheckOutcome::Failed(format!("the findings are {listed:?}, the plan gives {wanted:?}"))
         },
@@ -231,6 +237,9 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
             for c in ["collision-free", "wall-clearance", "region-invariance", "qp-feasible", "progress", "formulas", "barriers"] {
                 ids.push(format!("simulation/{}/{c}", t.name));
             }
+            if run("barrier") {
+                ids.push(format!("simulation/{}/consistency", t.name));
+            }
         }
     }
     ids
@@ -262,6 +271,7 @@ fn family_check(o: &Obligation, parts: &[&str], plan: &Plan, env: &dyn RecheckIo
         (Family::Geometry, ["goal-clearance", region], _) => geometry::goal_clearance(o, plan, region),
         (Family::Geometry, ["capacity", t, region], _) => geometry::capacity(o, plan, t, region),
         (Family::Geometry, ["adjacency", ..] | ["declared-adjacency"] | ["roadmap"], _) => geometry::listed_faults(o),
+        (Family::Geometry, ["coverage"], _) => geometry::coverage(o, plan),
         (Family::Barrier, [team, ..], Evidence::Smt(_)) => barrier::smt(o, plan, team, env),
         (Family::Barrier, [team, "sampled" | "worst-case", "feasible"], _) if o.verdict == Verdict::Refuted => {
             barrier::infeasible_qp(o, plan, team, env)

@@ -145,8 +145,9 @@ impl<'a> Rules<'a> {
     }
 
     /// The most robots in `region` at once over the reachable states (a group
-    /// AT a state there or MOVING from or to it counts), or None past `limit`.
-    pub fn max_in_region(&self, region: usize, limit: usize) -> Option<usize> {
+    /// AT a state there or, unless `settled_only`, MOVING from or to it
+    /// counts), or None past `limit`.
+    pub fn max_in_region(&self, region: usize, settled_only: bool, limit: usize) -> Option<usize> {
         let count = |s: &[G]| -> usize {
             s.iter()
                 .enumerate()
@@ -154,7 +155,7 @@ impl<'a> Rules<'a> {
                     let st = &self.groups[*g].1.lts.states;
                     match x {
                         G::At(q, _) => st[*q].region == region,
-                        G::Moving(a, b) => st[*a].region == region || st[*b].region == region,
+                        G::Moving(a, b) => !settled_only && (st[*a].region == region || st[*b].region == region),
                     }
                 })
                 .map(|(g, _)| self.groups[g].1.robots.len())

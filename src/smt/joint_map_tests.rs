@@ -33,11 +33,15 @@ fn claim(plan: &Plan) -> ProofObligation {
 }
 
 #[test]
-fn a_lone_robot_with_a_person_in_the_middle_of_its_room_is_proved_feasible() {
+fn a_person_in_the_robots_own_region_can_pin_it_against_the_regions_edge() {
+    // P's edges are the virtual walls that keep the robot in P (space in no
+    // region lies beyond them), so the person, who may be anywhere in P, can
+    // press the robot against one: no lower bound on those rows.
     let plan = room(1, r#"{ "name": "person", "max_speed": 0.1, "regions": ["P"] }"#);
     let ob = claim(&plan);
-    assert_eq!(check(&ob, TIMEOUT_MS), SmtOutcome::Proved, "{}", ob.smtlib);
-    assert!(ob.assumptions[0].contains("inside regions P") && ob.assumptions[0].contains("h >= 3.600 m"), "{:?}", ob.assumptions);
+    assert!(ob.assumptions[0].contains("inside regions P") && ob.assumptions[0].contains("h >= 0.000 m"), "{:?}", ob.assumptions);
+    let SmtOutcome::Refuted { explanation, .. } = check(&ob, TIMEOUT_MS) else { panic!("expected refuted: {}", ob.smtlib) };
+    assert!(explanation.contains("wall/disc"), "{explanation}");
 }
 
 #[test]
@@ -80,7 +84,7 @@ fn a_person_kept_out_of_reach_of_every_frame_leaves_every_row_satisfied_by_zero(
     let obstacles: Vec<&String> = ob.assumptions.iter().filter(|a| a.starts_with("dynamic obstacle")).collect();
     assert_eq!(obstacles.len(), 2);
     assert!(obstacles.iter().all(|a| a.contains("beyond its reach")), "{:?}", ob.assumptions);
-    assert!(ob.assumptions.iter().any(|a| a.contains("every robot in its frame's regions")));
+    assert!(ob.assumptions.iter().any(|a| a.contains("every robot in its frame's area") && a.contains("step-safe")));
 }
 
 #[test]

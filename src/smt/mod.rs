@@ -32,7 +32,10 @@ mod tests;
 
 use std::collections::BTreeMap;
 
-pub use obligations::{obligations_for_plan_team, obligations_for_team, reference_findings_for_team, TeamBarrierContext};
+pub use obligations::step_safe::StepLimits;
+pub use obligations::{
+    obligations_for_plan_team, obligations_for_team, reference_findings_for_team, step_limits_for_plan_team, TeamBarrierContext,
+};
 pub use solve::{check, z3_version};
 
 use crate::plan::SpeedNorm;

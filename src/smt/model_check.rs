@@ -352,7 +352,7 @@ fn step_safe(d: f64, gamma: f64, dt: f64, alpha: f64, cases: &[StepCase], model:
             case.var, e.x, e.y, u.x, u.y
         )));
     }
-    match worst_period(d, gamma, dt, alpha, &case.kind) {
+    match worst_period(d, gamma, dt, alpha, &case.kind, h) {
         Ok(text) => Ok(ModelCheck::Confirmed(format!(
             "{}: z3's model gives h + dt e^T (u - w) = {linear:.6e} < 0 at h = {h:.6e}; {text}",
             step_safe::describe(&case.kind)
@@ -363,9 +363,12 @@ fn step_safe(d: f64, gamma: f64, dt: f64, alpha: f64, cases: &[StepCase], model:
 
 /// The worst period of one case (derivation steps 3 and 4): the robot at the
 /// origin, the object on the diagonal, both moving straight at each other at
-/// the largest speed the boxes and rows allow. Returns the replay in words,
-/// or why it does not leave the safe set.
-fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind) -> Result<String, String> {
+/// the largest speed the boxes and rows allow. It is replayed at z3's own
+/// `h` (`model_h`) when the box-corner inputs fail there (so the explanation
+/// has one `h` for one configuration), else in the middle of the failing
+/// range, and says which. Returns the replay in words, or why it does not
+/// leave the safe set.
+fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind, model_h: f64) -> Result<String, String> {
     let e = Vec2::new(1.0, 1.0) / std::f64::consts::SQRT_2;
     let u = Vec2::new(-alpha, -alpha);
     let obstacle_velocity = |speed: f64, norm: SpeedNorm| match norm {
@@ -379,20 +382,28 @@ fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind) -> 
         StepRowKind::Unsensed { speed, norm, .. } => obstacle_velocity(*speed, *norm),
     };
     let s = e.dot(&(w - u));
-    let n = match kind {
+    // The failing range of n = ||dp|| with box-corner inputs, open at both ends.
+    let (lo, hi) = match kind {
         StepRowKind::Unsensed { sensing_radius, .. } => {
             if *sensing_radius >= d + dt * s {
                 return Err(format!("R = {sensing_radius} >= D_s + dt s = {}", d + dt * s));
             }
-            (sensing_radius + d + dt * s) / 2.0
+            (*sensing_radius, d + dt * s)
         }
         _ => {
             let h_star = (s / gamma).cbrt();
             if h_star >= dt * s {
                 return Err(format!("h* = {h_star} >= dt s = {}: gamma dt^3 s^2 <= 1", dt * s));
             }
-            d + (h_star + dt * s) / 2.0
+            (d + h_star, d + dt * s)
         }
+    };
+    let at_model = d + model_h;
+    let inner = |x: f64| x > lo + REL * (1.0 + lo.abs()) && x < hi - REL * (1.0 + hi.abs());
+    let (n, where_) = if inner(at_model) {
+        (at_model, "at z3's h".to_string())
+    } else {
+        ((lo + hi) / 2.0, format!("z3's h = {model_h:.6e} has the rows cap the closing speed below the boxes, so at the middle of the range where the boxes' inputs fail"))
     };
     let dp = e * n;
     let (h, b) = barrier(gamma, d, n);
@@ -416,7 +427,7 @@ fn worst_period(d: f64, gamma: f64, dt: f64, alpha: f64, kind: &StepRowKind) -> 
         return Err(format!("the distance stays {closest} >= D_s"));
     }
     Ok(format!(
-        "replayed: robot at (0, 0) with input ({:.6}, {:.6}), the object at ({:.9}, {:.9}) (h = {h:.6e}) \
+        "replayed {where_}: robot at (0, 0) with input ({:.6}, {:.6}), the object at ({:.9}, {:.9}) (h = {h:.6e}) \
          with velocity ({:.6}, {:.6}); the rows and boxes hold, and after {tau:.6} s of the {dt} s period the \
          distance is {closest:.9} < D_s = {d}",
         u.x, u.y, -dp.x, -dp.y, w.x, w.y

@@ -57,7 +57,10 @@ fn half_a_second_with_gamma_1000_is_refuted_by_a_replayed_period() {
     let (ob, outcome) = decide(&robots(1000.0), &context(0.5, 0.2, &[0.2], ControllerMode::Decentralized, None), &[]);
     match &outcome {
         SmtOutcome::Refuted { explanation, model } => {
-            assert!(explanation.contains("replayed: robot at (0, 0)"), "{explanation}");
+            assert!(explanation.contains("replayed at z3's h: robot at (0, 0)"), "{explanation}");
+            // One configuration, one h: z3's and the replay's agree.
+            let hs: Vec<&str> = explanation.split("h = ").skip(1).map(|t| t.split([')', ';', ' ']).next().unwrap_or("")).collect();
+            assert!(hs.len() == 2 && hs[0] == hs[1], "{hs:?} in {explanation}");
             assert!(explanation.contains("< D_s = 0.12"), "{explanation}");
             assert_eq!(check_model(&ob.semantics, model), ModelCheck::Confirmed(explanation.clone()));
         }
@@ -163,4 +166,38 @@ fn a_tampered_model_is_not_confirmed() {
     let Semantics::StepSafe { safety_distance, gamma, alpha, cases, .. } = ob.semantics.clone() else { panic!() };
     let safe = Semantics::StepSafe { safety_distance, gamma, dt: 0.001, alpha, cases };
     assert!(matches!(check_model(&safe, &model), ModelCheck::NotConfirmed(_)));
+}
+
+#[test]
+fn the_reported_limits_are_where_z3_changes_its_answer() {
+    // The limits printed beside the verdict (`limits`): 0.1 % below dt_max
+    // (or gamma_max, or above sensing_radius_min) z3 proves the claim, 0.1 %
+    // beyond it z3 refutes it.
+    use super::obligations::step_safe::limits;
+    let person = person(0.15, SpeedNorm::Linf);
+    let r = robots(80.0);
+    let base = context(0.1, 0.2, &[0.2], ControllerMode::Decentralized, None);
+    let l = limits(&r, &base, std::slice::from_ref(&person));
+    let s = std::f64::consts::SQRT_2 * (0.2 + 0.2);
+    assert!((l.closing_speed - s).abs() < 1e-12, "two robots close fastest: {l:?}");
+    for (dt, proved) in [(l.dt_max * 0.999, true), (l.dt_max * 1.001, false)] {
+        let (_, outcome) = decide(&r, &context(dt, 0.2, &[0.2], ControllerMode::Decentralized, None), std::slice::from_ref(&person));
+        assert_eq!(outcome == SmtOutcome::Proved, proved, "dt {dt} (dt_max {}): {outcome:?}", l.dt_max);
+    }
+    for (gamma, proved) in [(l.gamma_max * 0.999, true), (l.gamma_max * 1.001, false)] {
+        let (_, outcome) = decide(&robots(gamma), &base, std::slice::from_ref(&person));
+        assert_eq!(outcome == SmtOutcome::Proved, proved, "gamma {gamma} (gamma_max {}): {outcome:?}", l.gamma_max);
+    }
+    // The sensing radius: a gentle gamma so that only the unsensed cases bind.
+    let gentle = robots(1.0);
+    let rmin = limits(&gentle, &base, std::slice::from_ref(&person)).sensing_radius_min.expect("decentralized with neighbours");
+    assert!((rmin - (0.12 + 0.1 * s)).abs() < 1e-12, "D_s + dt s_u with s_u = sqrt 2 (0.2 + 0.2): {rmin}");
+    for (radius, proved) in [(rmin * 1.001, true), (rmin * 0.999, false)] {
+        let c = context(0.1, 0.2, &[0.2], ControllerMode::Decentralized, Some(radius));
+        let (_, outcome) = decide(&gentle, &c, std::slice::from_ref(&person));
+        assert_eq!(outcome == SmtOutcome::Proved, proved, "radius {radius} (min {rmin}): {outcome:?}");
+        // With that radius, dt_max accounts for the unsensed cases too.
+        let with = limits(&gentle, &c, std::slice::from_ref(&person));
+        assert_eq!(with.dt_max >= 0.1, proved, "{with:?}");
+    }
 }

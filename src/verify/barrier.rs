@@ -319,7 +319,7 @@ fn claim(p: Property) -> &'static str {
         Property::Feasible => "every robot's barrier QP has a solution in every reachable configuration",
         Property::RowsHold => "the controller's input satisfies every barrier row and the speed box",
         Property::StepSafe => "one control period under the worst obstacle motion keeps every h >= 0",
-        Property::RegionInvariant => "one control period keeps every robot D_s from its virtual walls and out of forbidden regions",
+        Property::RegionInvariant => "one control period keeps every robot in its frame's area and D_s from its virtual walls (the area's boundary where it is not a wall and not shared by the frame's two regions)",
         Property::NominalKept => "a robot whose nominal input is safe gets the nominal input",
         Property::Fallback => {
             "no reachable configuration has a QP without an accepted solution after which one control period under the plan's fallback and the worst obstacle motion leaves some h < 0"
@@ -632,6 +632,7 @@ fn sampled_obligation(
                     failures: c.failures,
                     undecided: c.undecided,
                     bound: bound(c.checked, c.failures + c.undecided, ctx.conf),
+                    not_placed: (t.samples > 0 && t.placement_failures == t.samples).then(|| ctx.model.why_not_placed(*st)),
                 }
             })
             .collect(),

@@ -323,8 +323,10 @@ fn reachable_occupancies_restrict_the_moves() {
     let (r, _, _) = barrier_obligations_from(&plan, 0, &[Some(&reach)], "", &settings(200), CampaignSource::All);
     let r = (r, Vec::new());
     let o = find(&r, "barrier/swarm/sampled/feasible");
-    // D -> A twice in g1's controller: from the prefix state and from the loop.
-    assert_eq!(sampled(o).moves, 2);
+    // D -> A twice in g1's controller (from the prefix state and from the
+    // loop), and each group parked AT D (the only region either is AT in a
+    // given occupancy).
+    assert_eq!(sampled(o).moves, 4);
     assert!(sampled(o).unreachable_moves >= 3);
     assert!(o.method.assumptions[0].contains("temporal check"));
 }

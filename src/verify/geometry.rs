@@ -1,9 +1,10 @@
 //! The `geometry/...` obligations, in certificate order: adjacency of every
-//! group's steps, declared adjacency, goal clearance, capacity, roadmap.
+//! group's steps, declared adjacency, goal clearance, capacity, roadmap; and
+//! the finding `geometry/coverage` (in the certificate's findings).
 
 use crate::cert::evidence::{
-    AdjacencyEvidence, CapacityEvidence, CapacityFit, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence, NonAdjacentStep,
-    RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView,
+    AdjacencyEvidence, CapacityEvidence, CapacityFit, CoverageEvidence, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence,
+    NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, UncoveredStretch,
 };
 use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
 use crate::limits::Budget;
@@ -81,6 +82,40 @@ pub fn obligations_shared(plan: &Plan, shared: &super::Explorations, budget: &Bu
     out.extend(capacity(plan, &obstacles, shared, budget));
     out.extend(roadmap(plan, &obstacles, &goals));
     out
+}
+
+/// The finding `geometry/coverage`, only when the regions leave floor
+/// uncovered: refuted (a finding: it does not change the verdict) with the
+/// uncovered area and the stretches where used regions touch it.
+pub fn coverage_finding(plan: &Plan) -> Option<Obligation> {
+    let c = crate::workspace::coverage::coverage(plan);
+    if c.covered() {
+        return None;
+    }
+    let names = &plan.workspace.regions;
+    let evidence = CoverageEvidence {
+        workspace_area: round(c.workspace_area),
+        region_area: round(c.region_area),
+        uncovered_area: round(c.uncovered_area),
+        stretches: c
+            .stretches
+            .iter()
+            .map(|s| UncoveredStretch { region: names[s.region].name.clone(), from: point(s.segment.a), to: point(s.segment.b) })
+            .collect(),
+    };
+    let mut method = Method::new("polygon areas (boundary minus regions); region edges minus walls and the other regions' edges");
+    method.assumptions.push(
+        "space in no region is never used: the controller keeps every robot in its frame's regions, so the edges facing it are virtual walls (D_s from them, like a wall)".into(),
+    );
+    ob(
+        "geometry/coverage".into(),
+        "the regions cover the workspace (no floor belongs to no region)".into(),
+        Status::Refuted,
+        method,
+        Evidence::Coverage(evidence),
+    )
+    .with_plan_path("workspace.regions")
+    .into()
 }
 
 /// `geometry/adjacency/<team>/<group>`: every step between two regions has a passage.
@@ -198,13 +233,15 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
             let name = &regions[c.region].name;
             let (status, fit) = match &c.fit {
                 Fit::Fits { placement } => (Status::Holds, CapacityFit::Placement { placement: placement.iter().map(|p| point(*p)).collect() }),
-                Fit::TooSmall { bound } if c.reachable => (Status::Refuted, CapacityFit::TooSmall { packing_bound: *bound as u64 }),
-                Fit::TooSmall { bound } => (
+                Fit::TooSmall { bound, settled } if c.reachable => {
+                    (Status::Refuted, CapacityFit::TooSmall { packing_bound: *bound as u64, settled_demand: *settled as u64 })
+                }
+                Fit::TooSmall { bound, settled } => (
                     Status::Inconclusive(StopReason::new(
                         StopKind::Limit,
-                        format!("the static demand {} exceeds the packing bound {bound}, but the reachable states were not enumerated ({why_not}), so that many robots are not shown to meet there", c.demand),
+                        format!("the static demand {settled} exceeds the packing bound {bound}, but the reachable states were not enumerated ({why_not}), so that many robots are not shown to meet there"),
                     )),
-                    CapacityFit::TooSmall { packing_bound: *bound as u64 },
+                    CapacityFit::TooSmall { packing_bound: *bound as u64, settled_demand: *settled as u64 },
                 ),
                 Fit::Unknown { placed, bound } => (
                     Status::Inconclusive(StopReason::new(
@@ -217,9 +254,9 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
             out.push(
                 ob(
                     format!("geometry/capacity/{}/{name}", team.name),
-                    format!("the {} robots that may be in {name} at once fit with pairwise safety_distance and clear of walls", c.demand),
+                    format!("the {} robots that may be in {name} at once fit with pairwise safety_distance, and safety_distance from {name}'s edges, walls and discs (the clearance a robot AT {name} keeps)", c.demand),
                     status,
-                    Method::new("disk-packing area bound (refutation), hexagonal lattice placement (proof)"),
+                    Method::new("disk-packing area bound on the region's clear part, counted on a grid of cells (refutation, robots AT the region), hexagonal lattice placement (proof)"),
                     Evidence::Capacity(CapacityEvidence { demand: c.demand as u64, groups: c.groups.clone(), reachable: c.reachable, fit }),
                 )
                 .with_plan_path(region_path(name)),

@@ -7,6 +7,7 @@
 pub mod barrier;
 #[cfg(test)]
 mod barrier_tests;
+pub mod consistency;
 pub mod geometry;
 pub mod shard;
 pub mod simulation;
@@ -142,7 +143,10 @@ impl Options {
 
 fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Explorations, fam: Family, out: &mut Collected) {
     match fam {
-        Family::Geometry => out.obligations.extend(geometry::obligations_shared(plan, shared, budget)),
+        Family::Geometry => {
+            out.obligations.extend(geometry::obligations_shared(plan, shared, budget));
+            out.findings.extend(geometry::coverage_finding(plan));
+        }
         Family::Temporal | Family::Sync => {
             let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, budget);
             out.obligations.extend(o);
@@ -211,6 +215,19 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
     }
 }
 
+/// Every team's `simulation/<team>/consistency` (`consistency`), after the
+/// team's last simulation check, and the warnings it gives.
+fn add_consistency(plan: &Plan, out: &mut Collected) {
+    let last = crate::simulation::CHECKS[crate::simulation::CHECKS.len() - 1].name();
+    for (ti, team) in plan.teams.iter().enumerate() {
+        let (ob, warnings) = consistency::obligation(&team.name, ti, &out.obligations);
+        let after = format!("simulation/{}/{last}", team.name);
+        let at = out.obligations.iter().position(|o| o.id == after).map_or(out.obligations.len(), |k| k + 1);
+        out.obligations.insert(at, ob);
+        out.warnings.extend(warnings);
+    }
+}
+
 /// As [`verify`], calling `progress` with each family as it starts
 /// (the binary shows it on a terminal).
 pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Family)) -> Verification {
@@ -229,6 +246,9 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         run_family(plan, opts, &budget, &shared, fam, &mut out);
         timings.push((fam, t0.elapsed()));
         ran.push(fam);
+    }
+    if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) {
+        add_consistency(plan, &mut out);
     }
     let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.as_str()).collect();
     if !skipped.is_empty() {

@@ -3,8 +3,8 @@
 //! its SMT-LIB2 script written to `proofs/<plan>/<team>-<claim>.smt2` so that
 //! `z3 FILE` re-checks it alone.
 
-use crate::cert::evidence::{Evidence, SmtAnswer, SmtEvidence};
-use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
+use crate::cert::evidence::{Evidence, Measurement, SmtAnswer, SmtEvidence};
+use crate::cert::model::{round, Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 use crate::smt::{self, SmtOutcome};
@@ -74,7 +74,8 @@ fn decide_all(
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
         method.assumptions = ob.assumptions.clone();
-        let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer, realized: None });
+        let limits = if ob.id_suffix == "step-safe" { step_limits(plan, team) } else { Vec::new() };
+        let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer, realized: None, limits });
         // Located at the obstacle a claim is about, else at the robots' parameters.
         let plan_path = ob
             .id_suffix
@@ -90,6 +91,56 @@ fn decide_all(
         files.push(OutputFile { path: file, contents: smt::write_smtlib(&ob) });
     }
     (out, files)
+}
+
+/// The closed-form limits of `step-safe` (`smt::step_limits_for_plan_team`)
+/// as typed measurements, with the plan's values and margins.
+fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
+    let l = smt::step_limits_for_plan_team(plan, team);
+    let (gamma, dt, s) = (plan.robots.gamma, plan.controller.dt, l.closing_speed);
+    let m = |name: &str, value: f64, unit: &str, plan_value: Option<f64>, margin: Option<f64>, formula: String| Measurement {
+        name: name.into(),
+        value: round(value),
+        unit: unit.into(),
+        plan_value: plan_value.map(round),
+        margin: margin.map(round),
+        formula,
+    };
+    let mut out = vec![
+        m("closing_speed", s, "m/s", None, None, format!("the largest closing speed of a row: {}", l.closing_case)),
+        m(
+            "dt_max",
+            l.dt_max,
+            "s",
+            Some(dt),
+            Some(l.dt_max - dt),
+            format!("(gamma s^2)^(-1/3) = ({} * {}^2)^(-1/3), and (R - D_s) / s_u for the unsensed cases", round(gamma), round(s)),
+        ),
+        m(
+            "gamma_max",
+            l.gamma_max,
+            "1/(m^2 s)",
+            Some(gamma),
+            Some(l.gamma_max - gamma),
+            format!("1 / (dt^3 s^2) = 1 / ({}^3 * {}^2)", round(dt), round(s)),
+        ),
+    ];
+    if let Some(r) = l.sensing_radius_min {
+        let plan_r = plan.controller.sensing_radius;
+        out.push(m(
+            "sensing_radius_min",
+            r,
+            "m",
+            plan_r,
+            plan_r.map(|p| p - r),
+            format!(
+                "D_s + dt s_u = {} + {} * s_u, s_u the largest closing speed of a robot or obstacle beyond the radius",
+                round(plan.robots.safety_distance),
+                round(dt)
+            ),
+        ));
+    }
+    out
 }
 
 /// The map-aware `barrier/<team>/joint-feasibility` refuted by z3 is a

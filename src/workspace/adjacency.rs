@@ -12,6 +12,7 @@
 //! Clearances are compared with the tolerance `geom::EPS` (0.1 micrometre).
 
 use crate::geom::{Segment, Vec2, EPS};
+
 use crate::plan::Plan;
 
 use super::Obstacles;
@@ -41,7 +42,7 @@ pub fn derive(plan: &Plan, obstacles: &Obstacles) -> Vec<((usize, usize), Link)>
                 let shared_length = shared.iter().map(|s| s.length()).sum();
                 let mut best: Option<(Segment, Vec2, f64)> = None;
                 for s in &shared {
-                    for opening in cut_walls(s, &obstacles.segments) {
+                    for opening in s.uncovered_by(&obstacles.segments) {
                         let (p, c) = best_point(&opening, obstacles);
                         if best.as_ref().is_none_or(|b| c > b.2) {
                             best = Some((opening, p, c));
@@ -59,55 +60,9 @@ pub fn derive(plan: &Plan, obstacles: &Obstacles) -> Vec<((usize, usize), Link)>
     out
 }
 
-fn collinear_overlap(e: &Segment, f: &Segment) -> Option<Segment> {
-    let d = e.b - e.a;
-    let len2 = d.norm_squared();
-    if len2 <= 0.0 {
-        return None;
-    }
-    let len = len2.sqrt();
-    let off = |p: Vec2| ((p - e.a).x * d.y - (p - e.a).y * d.x).abs() / len;
-    if off(f.a) > EPS || off(f.b) > EPS {
-        return None;
-    }
-    let t = |p: Vec2| (p - e.a).dot(&d) / len2;
-    let (t0, t1) = {
-        let (u, v) = (t(f.a), t(f.b));
-        (u.min(v).max(0.0), u.max(v).min(1.0))
-    };
-    ((t1 - t0) * len > EPS).then(|| Segment::new(e.a + d * t0, e.a + d * t1))
-}
-
 /// The stretches where an edge of one polygon lies on an edge of the other.
 pub fn shared_stretches(a: &[Segment], b: &[Segment]) -> Vec<Segment> {
-    a.iter().flat_map(|e| b.iter().filter_map(move |f| collinear_overlap(e, f))).collect()
-}
-
-/// The parts of `s` not covered by collinear wall pieces.
-fn cut_walls(s: &Segment, walls: &[Segment]) -> Vec<Segment> {
-    let d = s.b - s.a;
-    let len2 = d.norm_squared();
-    let mut covered: Vec<(f64, f64)> = walls
-        .iter()
-        .filter_map(|w| collinear_overlap(s, w))
-        .map(|o| {
-            let (u, v) = ((o.a - s.a).dot(&d) / len2, (o.b - s.a).dot(&d) / len2);
-            (u.min(v), u.max(v))
-        })
-        .collect();
-    covered.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let mut out = Vec::new();
-    let mut t = 0.0;
-    for (u, v) in covered {
-        if u > t {
-            out.push((t, u));
-        }
-        t = t.max(v);
-    }
-    if t < 1.0 {
-        out.push((t, 1.0));
-    }
-    out.into_iter().filter(|(u, v)| (v - u) * len2.sqrt() > EPS).map(|(u, v)| Segment::new(s.a + d * u, s.a + d * v)).collect()
+    a.iter().flat_map(|e| b.iter().filter_map(move |f| e.collinear_overlap(f))).collect()
 }
 
 /// The point of an opening farthest from every static obstacle, and that distance.

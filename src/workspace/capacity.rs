@@ -1,23 +1,38 @@
 //! Capacity: can the robots that may stand in a region at once fit there
-//! with pairwise `safety_distance` between centres and `safety_distance`
-//! from every static obstacle?
+//! with pairwise `safety_distance` between centres and the clearance arrival
+//! needs: a robot AT a region keeps `safety_distance` from the region's own
+//! edges (the virtual walls of its frame, `Plan::frame_boundary`, or walls)
+//! and from every static obstacle, so its centre lies in the region's
+//! *clear part* `K = { x in P : c(x) >= D_s }`, with `c(x)` the distance to
+//! the nearest region edge, wall segment or disc surface.
 //!
 //! Demand: the most robots of the team that can be in the region at once:
 //! the maximum, over the global states the composition reaches, of the robots
 //! of the groups AT a state in the region or MOVING from or to it. When the
 //! reachable states are not known (too many), the robots of every group with
 //! a state in the region, an upper bound; a refutation against that bound is
-//! then not shown reachable and the caller reports it as inconclusive.
+//! then not shown reachable and the caller reports it as inconclusive. The
+//! *settled demand* counts only the groups AT a state in the region (a group
+//! MOVING out of or into it may have robots in the other region, so only the
+//! settled ones are known to be in `K`).
 //!
 //! Two answers, each sound on its own side:
-//! - Refutation (necessary condition, disk packing): discs of radius
-//!   r = D_s / 2 around the centres are disjoint and lie in the region grown
-//!   by r, whose area is at most A + P r + pi r^2 (Steiner's formula, an upper
-//!   bound for non-convex polygons), so N pi r^2 <= A + P r + pi r^2.
+//! - Refutation (necessary condition): discs of radius `r = D_s / 2` around
+//!   the settled robots' centres are disjoint and lie in `K + B(r)`, every
+//!   point of which has `c >= D_s - r = D_s / 2` (c is 1-Lipschitz). Cover
+//!   the region's bounding box with square cells of side `s`: a cell meets
+//!   that set only if its centre `m` is in `P` and `c(m) >= D_s / 2 - s/sqrt 2`
+//!   (a point of the set is within `s / sqrt 2` of `m`, and that far inside
+//!   `P`), so `N pi r^2 <= s^2 * #{such cells}`, the *packing bound*. When no
+//!   cell centre has `c(m) >= D_s - s/sqrt 2`, `K` is empty and the bound is
+//!   0. The cell side is `D_s / 8`, coarsened so that at most
+//!   [`MAX_CELLS`] cells are visited (coarser cells only weaken the bound;
+//!   the centre is asked to be in `P` only while `s / sqrt 2` is below the
+//!   clearance tested, which is what makes a centre near the set inside).
 //! - Proof (constructive): a hexagonal lattice of spacing D_s, tried at
 //!   several offsets and rotations, keeping lattice points strictly inside the
-//!   region and at least D_s from static obstacles; N points found is a
-//!   placement, re-checked pairwise before it is reported.
+//!   region with `c >= D_s`; `demand` points found is a placement, re-checked
+//!   pairwise before it is reported.
 //!
 //! Between the two the answer is inconclusive.
 
@@ -30,8 +45,10 @@ use super::Obstacles;
 pub enum Fit {
     /// A placement of `demand` centres (re-checked).
     Fits { placement: Vec<Vec2> },
-    /// The packing bound shows at most `bound` robots fit.
-    TooSmall { bound: usize },
+    /// The packing bound shows at most `bound` robots fit, fewer than the
+    /// `settled` robots AT the region at once (0: no point of the region has
+    /// the clearance).
+    TooSmall { bound: usize, settled: usize },
     /// Neither: the lattice placed `placed` and the bound allows `bound`.
     Unknown { placed: usize, bound: usize },
 }
@@ -58,6 +75,14 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: 
         if groups.is_empty() {
             continue;
         }
+        let settled = match occupancies {
+            Some(occ) => occ
+                .iter()
+                .map(|o| team.groups.iter().zip(o).filter(|(_, &(a, b))| a == ri && b == ri).map(|(g, _)| g.robots.len()).sum::<usize>())
+                .max()
+                .unwrap_or(0),
+            None => groups.iter().map(|g| g.robots.len()).sum(),
+        };
         let (demand, groups): (usize, Vec<&crate::plan::Group>) = match occupancies {
             Some(occ) => {
                 let inside = |o: &Vec<(usize, usize)>| -> Vec<&crate::plan::Group> {
@@ -70,12 +95,10 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: 
             }
             None => (groups.iter().map(|g| g.robots.len()).sum(), groups),
         };
-        let r = ds / 2.0;
         let poly = &region.polygon;
-        let grown = poly.area() + poly.perimeter() * r + std::f64::consts::PI * r * r;
-        let bound = (grown / (std::f64::consts::PI * r * r)).floor() as usize;
-        let fit = if demand > bound {
-            Fit::TooSmall { bound }
+        let bound = packing_bound(poly, obstacles, ds);
+        let fit = if settled > bound {
+            Fit::TooSmall { bound, settled }
         } else {
             let placement = hex_placement(poly, obstacles, ds, demand);
             if placement.len() >= demand && placement_is_valid(&placement[..demand], poly, obstacles, ds) {
@@ -95,8 +118,49 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: 
     out
 }
 
+/// The most cells [`packing_bound`] visits.
+pub const MAX_CELLS: f64 = 250_000.0;
+
+/// `c(x)`: the distance from `x` to the nearest edge of `poly`, wall segment or disc surface.
+fn clearance(p: Vec2, poly: &crate::geom::Polygon, obstacles: &Obstacles) -> f64 {
+    poly.boundary_distance(p).min(obstacles.clearance(p))
+}
+
+/// The packing bound of the module comment: at most this many robots stand
+/// in `poly` with the clearance arrival needs.
+pub fn packing_bound(poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64) -> usize {
+    let (lo, hi) = poly.bbox();
+    let size = hi - lo;
+    let side = (ds / 8.0).max((size.x * size.y / MAX_CELLS).sqrt());
+    if !(side > 0.0 && side.is_finite()) {
+        return 0;
+    }
+    let (nx, ny) = ((size.x / side).ceil().max(1.0) as usize, (size.y / side).ceil().max(1.0) as usize);
+    let slack = side * std::f64::consts::FRAC_1_SQRT_2;
+    let (mut near, mut clear_part) = (0usize, false);
+    for i in 0..nx {
+        for j in 0..ny {
+            let m = lo + Vec2::new((i as f64 + 0.5) * side, (j as f64 + 0.5) * side);
+            // A point with c >= t inside P is that far from every edge, so a
+            // centre within slack < t of it is inside P too: the test may ask
+            // for it only then.
+            let inside = poly.contains(m);
+            let c = clearance(m, poly, obstacles);
+            if c >= ds / 2.0 - slack && (inside || slack >= ds / 2.0) {
+                near += 1;
+            }
+            clear_part |= c >= ds - slack && (inside || slack >= ds);
+        }
+    }
+    if !clear_part {
+        return 0;
+    }
+    let r = ds / 2.0;
+    ((near as f64 * side * side) / (std::f64::consts::PI * r * r)).floor() as usize
+}
+
 fn admissible(p: Vec2, poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64) -> bool {
-    poly.contains_strictly(p) && obstacles.clearance(p) >= ds
+    poly.contains_strictly(p) && clearance(p, poly, obstacles) >= ds
 }
 
 /// The largest hexagonal-lattice placement found (stops early once `want` are found).
@@ -136,7 +200,8 @@ fn hex_placement(poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64, wa
     best
 }
 
-/// Independent re-check of a placement: every centre admissible, all pairs at least D_s apart.
+/// Independent re-check of a placement: every centre admissible (inside, `D_s`
+/// from the region's edges and the static obstacles), all pairs at least D_s apart.
 pub fn placement_is_valid(pts: &[Vec2], poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64) -> bool {
     pts.iter().all(|p| admissible(*p, poly, obstacles, ds))
         && (0..pts.len()).all(|i| (i + 1..pts.len()).all(|j| (pts[i] - pts[j]).norm() >= ds))

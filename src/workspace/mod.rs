@@ -1,6 +1,7 @@
 //! The plan's geometry findings (the `geometry/...` obligations): derived
 //! adjacency and every controller step against it, declared adjacency, goal
-//! clearance, capacity of regions, the roadmap.
+//! clearance, capacity of regions, the roadmap; and the finding on the floor
+//! no region covers (`coverage`).
 //!
 //! Bad-input geometry (polygons that are not simple, overlapping regions) is
 //! rejected earlier by `plan::validate`; everything here is a verdict about
@@ -9,6 +10,7 @@
 pub mod adjacency;
 pub mod capacity;
 pub mod clearance;
+pub mod coverage;
 pub mod roadmap;
 
 use crate::geom::{Segment, Vec2};

@@ -3,13 +3,13 @@
 
 use std::fmt::Write;
 
-use super::svg::{svg_configuration, svg_step, svg_workspace, GROUP_COLORS};
+use super::svg::{svg_configuration, svg_coverage, svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
-    anchor, detailed, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, shard_line, why, FINDINGS_NOTE,
+    anchor, detailed, findings_heading, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text,
+    policy_line, read_lasso_against, repair_sentence, shard_line, why,
 };
-use crate::cert::evidence::{BarrierCounterexample, LassoRecord, Repair};
+use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Obligation, Verdict};
 use crate::geom::Vec2;
@@ -135,9 +135,17 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         }
     }
     if !c.findings.is_empty() {
-        let _ = writeln!(s, "<h2>Findings on the reference</h2>\n<p class=\"muted\">{}</p>", esc(FINDINGS_NOTE));
+        let (title, note) = findings_heading(c);
+        let _ = writeln!(s, "<h2>{title}</h2>\n<p class=\"muted\">{}</p>", esc(&note));
         for (k, o) in c.findings.iter().enumerate() {
             html_section(&mut s, o, plan, &goals, c.obligations.len() + k);
+            if let Evidence::Coverage(ev) = &o.evidence {
+                let _ = writeln!(
+                    s,
+                    "<figure class=\"cexfig\">{}<figcaption>Hatched: floor in no region, which robots never enter. Orange: where a region robots use faces it (a virtual wall: robots keep D_s from it).</figcaption></figure>",
+                    svg_coverage(plan, &goals, ev)
+                );
+            }
         }
     }
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();

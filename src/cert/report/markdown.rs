@@ -5,8 +5,8 @@ use std::fmt::Write;
 
 use super::view::{EvidenceView, StatView};
 use super::{
-    detailed, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text, policy_line,
-    read_lasso_against, repair_sentence, shard_line, why, FINDINGS_NOTE,
+    detailed, findings_heading, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text,
+    policy_line, read_lasso_against, repair_sentence, shard_line, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, Verdict};
@@ -56,13 +56,8 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
         md_section(&mut s, o, plan);
     }
     if !c.findings.is_empty() {
-        let _ = writeln!(
-            s,
-            "## Findings on the reference
-
-{FINDINGS_NOTE}
-"
-        );
+        let (title, note) = findings_heading(c);
+        let _ = writeln!(s, "## {title}\n\n{note}\n");
         for o in &c.findings {
             md_section(&mut s, o, plan);
         }

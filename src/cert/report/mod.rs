@@ -259,6 +259,12 @@ fn kind_sentence(o: &Obligation) -> String {
         Evidence::WorstCase(_) => "The worst-case search found a configuration that violates the property.",
         Evidence::DeadlockPrecondition(_) => "A robot can be stopped by a wall between it and its goal with no roadmap route around it.",
         Evidence::Simulation(_) => "A closed-loop run violates the check.",
+        Evidence::Coverage(_) => {
+            "Some floor belongs to no region: robots never enter it, and the regions' edges that face it are virtual walls."
+        }
+        Evidence::Consistency(_) => {
+            "A closed-loop run contradicts a barrier proof: an internal error of swarmcheck, not a fault of the plan; this certificate cannot be trusted (please report the plan)."
+        }
         _ => "The evidence below shows what was found.",
     };
     s.into()
@@ -356,11 +362,31 @@ fn method_line(o: &Obligation) -> String {
 }
 
 /// What the findings section is, in both renderings.
-const FINDINGS_NOTE: &str = "Statements of the reference checked with this plan's numbers but not about the \
+const REFERENCE_NOTE: &str = "Statements of the reference checked with this plan's numbers but not about the \
      controller as this plan deploys it: the printed row (9) for an obstacle whose speed is bounded in the \
      infinity norm (the controller uses the ||dp||_1 row, proved above), and joint feasibility stated \
      without the map (walls and obstacles anywhere; the verdict's joint-feasibility uses the plan's map \
-     and the obstacles' stated regions). They do not change the verdict.";
+     and the obstacles' stated regions).";
+
+const COVERAGE_NOTE: &str = "geometry/coverage: floor that belongs to no region. Robots never use it: the \
+     controller keeps every robot in its frame's regions, so a region's edges that face it are virtual walls \
+     (robots keep D_s from them, as from a wall). Cover the floor with regions if robots should pass there.";
+
+/// The findings section's title and note, for the findings the certificate has.
+pub(super) fn findings_heading(c: &crate::cert::model::Certificate) -> (&'static str, String) {
+    let coverage = c.findings.iter().any(|f| matches!(f.evidence, Evidence::Coverage(_)));
+    let reference = c.findings.iter().any(|f| !matches!(f.evidence, Evidence::Coverage(_)));
+    let mut note = Vec::new();
+    if coverage {
+        note.push(COVERAGE_NOTE);
+    }
+    if reference {
+        note.push(REFERENCE_NOTE);
+    }
+    note.push("Findings do not change the verdict.");
+    let title = if coverage { "Findings (not part of the verdict)" } else { "Findings on the reference" };
+    (title, note.join(" "))
+}
 
 fn detailed(o: &Obligation) -> bool {
     matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive | Verdict::Statistical)

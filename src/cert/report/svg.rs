@@ -1,5 +1,6 @@
 //! The SVG drawings of the HTML report: the workspace (regions, walls,
-//! discs, goals, roadmap) and one small workspace per state of a lasso, with
+//! discs, goals, roadmap), the floor in no region (`svg_coverage`), and one
+//! small workspace per state of a lasso, with
 //! the regions each group occupies; a barrier counterexample configuration
 //! with the rows of its infeasibility certificate; a simulated run's paths
 //! (`svg_trajectories`, also written on its own by `swarmcheck simulate`).
@@ -8,7 +9,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use super::{place_of, place_text};
-use crate::cert::evidence::{ConfigurationEntry, GroupPlace, StateRecord};
+use crate::cert::evidence::{ConfigurationEntry, CoverageEvidence, GroupPlace, StateRecord};
 use crate::cert::markup::html_escape as esc;
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -81,8 +82,13 @@ fn open_figure(v: &View, class: &str, title: &str) -> String {
 
 /// The static layers: boundary, regions (filled when `fill`), walls, discs.
 fn svg_base(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goals: &[Vec2]) {
+    svg_base_on(s, plan, v, fill, labels, goals, "#ffffff");
+}
+
+/// As [`svg_base`], with the boundary's own fill (what shows where no region is).
+fn svg_base_on(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goals: &[Vec2], floor: &str) {
     let ws = &plan.workspace;
-    let _ = write!(s, "<polygon points=\"{}\" fill=\"#ffffff\" stroke=\"#555\" stroke-width=\"1.5\"/>", v.pts(&ws.boundary.points));
+    let _ = write!(s, "<polygon points=\"{}\" fill=\"{floor}\" stroke=\"#555\" stroke-width=\"1.5\"/>", v.pts(&ws.boundary.points));
     for (i, r) in ws.regions.iter().enumerate() {
         let color = if fill { REGION_COLORS[i % REGION_COLORS.len()] } else { "#f6f6f6" };
         let _ = write!(
@@ -163,6 +169,25 @@ pub(super) fn svg_workspace(plan: &Plan, goals: &[Vec2]) -> String {
             y + 5.0,
             x + 5.0,
             y - 5.0
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// The floor in no region (hatched) and the stretches where a used region
+/// touches it (thick orange), for `geometry/coverage`.
+pub(super) fn svg_coverage(plan: &Plan, goals: &[Vec2], ev: &CoverageEvidence) -> String {
+    let v = View::new(plan, 600.0, 20.0);
+    let mut s = open_figure(&v, "ws", &format!("floor of {} in no region", plan.name));
+    s.push_str("<defs><pattern id=\"nofloor\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" patternTransform=\"rotate(45)\"><rect width=\"8\" height=\"8\" fill=\"#ffffff\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" stroke=\"#bbbbbb\" stroke-width=\"3\"/></pattern></defs>");
+    svg_base_on(&mut s, plan, &v, true, true, goals, "url(#nofloor)");
+    for st in &ev.stretches {
+        let ((x1, y1), (x2, y2)) = (v.xy(Vec2::new(st.from[0], st.from[1])), v.xy(Vec2::new(st.to[0], st.to[1])));
+        let _ = write!(
+            s,
+            "<line x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#ff7f0e\" stroke-width=\"5\" stroke-linecap=\"round\"><title>{} faces floor in no region</title></line>",
+            esc(&st.region)
         );
     }
     s.push_str("</svg>");

@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 
 use super::num;
 use crate::cert::evidence::{
-    Bound, CapacityFit, Evidence, GroupPlace, LassoRecord, MoveRef, RegionLink, Repair, RoadmapFaultRecord, SmtAnswer, SmtEvidence,
+    Bound, CapacityFit, ComparedObligation, ConsistencyEvidence, Evidence, GroupPlace, LassoRecord, MoveRef, RegionLink, Repair,
+    RoadmapFaultRecord, SmtAnswer, SmtEvidence,
 };
 
 /// Counts and bound of a statistical obligation.
@@ -54,7 +55,11 @@ fn link_text(l: &RegionLink) -> String {
 }
 
 fn move_text(m: &MoveRef) -> String {
-    format!("{} from {} to {}", m.group, m.from, m.to)
+    if m.from == m.to {
+        format!("{} parked at {}", m.group, m.from)
+    } else {
+        format!("{} from {} to {}", m.group, m.from, m.to)
+    }
 }
 
 fn place_region(p: &GroupPlace) -> String {
@@ -73,7 +78,8 @@ impl<'a> EvidenceView<'a> {
             | Evidence::DeclaredAdjacency(_)
             | Evidence::GoalClearance(_)
             | Evidence::Capacity(_)
-            | Evidence::Roadmap(_) => geometry(&mut v, e),
+            | Evidence::Roadmap(_)
+            | Evidence::Coverage(_) => geometry(&mut v, e),
             Evidence::Lasso(l) => {
                 v.lasso = Some(l.lasso.clone());
                 v.replayed = Some(l.replayed);
@@ -83,11 +89,22 @@ impl<'a> EvidenceView<'a> {
                 }
             }
             Evidence::DeadlockFree(_) | Evidence::DeadlockPath(_) => sync(&mut v, e),
-            Evidence::Smt(s) => v.smt = Some(s),
+            Evidence::Smt(s) => {
+                v.smt = Some(s);
+                for l in &s.limits {
+                    let plan = match (l.plan_value, l.margin) {
+                        (Some(p), Some(m)) if m >= 0.0 => format!("; the plan's {p} meets it by {}", num(m)),
+                        (Some(p), Some(m)) => format!("; the plan's {p} misses it by {}", num(-m)),
+                        _ => String::new(),
+                    };
+                    v.details.push((format!("limit {}", l.name), format!("{} {}{plan} ({})", num(l.value), l.unit, l.formula)));
+                }
+            }
             Evidence::Sampled(_) | Evidence::WorstCase(_) | Evidence::DeadlockPrecondition(_) | Evidence::RoadmapCoverage(_) => {
                 barrier(&mut v, e)
             }
             Evidence::Simulation(_) => simulation(&mut v, e),
+            Evidence::Consistency(c) => consistency(&mut v, c),
         }
         v
     }
@@ -107,6 +124,28 @@ impl<'a> EvidenceView<'a> {
             Some(SmtAnswer::Sat { model, .. }) if !model.is_empty() => Some(model),
             _ => None,
         }
+    }
+}
+
+/// The proofs and the runs a consistency obligation set side by side.
+fn consistency(v: &mut EvidenceView<'_>, c: &ConsistencyEvidence) {
+    let line = |o: &ComparedObligation| match (o.failures, o.trials) {
+        (Some(f), Some(n)) => format!("{} ({f} failing of {n})", o.verdict.as_str()),
+        _ => o.verdict.as_str().to_string(),
+    };
+    for o in c.proofs.iter().chain(&c.runs).chain(&c.sampled) {
+        v.details.push((o.id.clone(), line(o)));
+    }
+    v.details.push((
+        "rule".into(),
+        if c.proofs_stand {
+            "both proofs stand, so no run may fail the closed-loop checks".into()
+        } else {
+            "the proofs do not both stand, so the runs contradict nothing".into()
+        },
+    ));
+    for t in &c.contradictions {
+        v.details.push(("CONTRADICTION (an internal error of swarmcheck)".into(), t.clone()));
     }
 }
 
@@ -134,6 +173,25 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             d("distance to the region's edges", format!("{} m", num(g.edge_distance)));
             d("required", format!("{} m", num(g.required)));
         }
+        Evidence::Coverage(c) => {
+            d(
+                "floor in no region",
+                format!(
+                    "{} m^2 of the workspace's {} m^2 (regions: {} m^2)",
+                    num(c.uncovered_area),
+                    num(c.workspace_area),
+                    num(c.region_area)
+                ),
+            );
+            let mut by_region: BTreeMap<&str, f64> = BTreeMap::new();
+            for st in &c.stretches {
+                let len = ((st.to[0] - st.from[0]).powi(2) + (st.to[1] - st.from[1]).powi(2)).sqrt();
+                *by_region.entry(st.region.as_str()).or_default() += len;
+            }
+            for (r, len) in by_region {
+                d(&format!("{r} faces it"), format!("{} m of its edges (virtual walls: robots keep D_s from them)", num(len)));
+            }
+        }
         Evidence::Capacity(c) => {
             d(
                 "robots at once",
@@ -141,7 +199,14 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             );
             match &c.fit {
                 CapacityFit::Placement { placement } => d("placement found", format!("{} positions", placement.len())),
-                CapacityFit::TooSmall { packing_bound } => d("disk-packing bound", format!("at most {packing_bound} robots fit")),
+                CapacityFit::TooSmall { packing_bound: 0, settled_demand } => d(
+                    "no clear part",
+                    format!("no point of the region is D_s from its edges, walls and discs, where {settled_demand} robots AT it must stand"),
+                ),
+                CapacityFit::TooSmall { packing_bound, settled_demand } => d(
+                    "disk-packing bound",
+                    format!("at most {packing_bound} robots fit with D_s from the region's edges, walls and discs; {settled_demand} are AT it at once"),
+                ),
                 CapacityFit::Unknown { placed, packing_bound } => {
                     d("undecided", format!("the lattice placed {placed}, the packing bound allows {packing_bound}"))
                 }
@@ -206,15 +271,18 @@ fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             for st in &s.strata {
                 d(
                     &format!("stratum {} ({} %)", st.stratum, (st.share * 100.0).round()),
-                    format!(
-                        "{} samples ({} not placed), {} failures, {} undecided; failure probability <= {} at confidence {}",
-                        st.samples,
-                        st.placement_failures,
-                        st.failures,
-                        st.undecided,
-                        num(st.bound.upper_bound),
-                        st.bound.confidence
-                    ),
+                    match &st.not_placed {
+                        Some(why) => format!("{} samples, none placed: {why}", st.samples),
+                        None => format!(
+                            "{} samples ({} not placed), {} failures, {} undecided; failure probability <= {} at confidence {}",
+                            st.samples,
+                            st.placement_failures,
+                            st.failures,
+                            st.undecided,
+                            num(st.bound.upper_bound),
+                            st.bound.confidence
+                        ),
+                    },
                 );
             }
             if let Some(n) = s.fallback_ran {

@@ -14,14 +14,22 @@
 //! safe set, so where no moving obstacle is within its reach, u = 0
 //! satisfies every row.
 //!
-//! Premise: a robot is in its frame's regions, as the execution semantics
-//! say (AT: in the state's region; MOVING: in one of the two regions). The
-//! claim's method prints it; the sampling places robots the same way.
+//! Premise: a robot is in its frame's area, as the execution semantics say
+//! (AT: in the state's region; MOVING: in one of the two regions). It is a
+//! property of the controller, not an assumption about the floor: every
+//! stretch of the area's boundary that is not a wall and not shared by the
+//! frame's two regions is a virtual wall of the frame (`Plan::frame_boundary`),
+//! whether another region or space in no region lies beyond it, and the
+//! closest-point rows against those and the walls keep the robot's `D_s`
+//! disc inside the area while the QPs are solved (docs/reference.md,
+//! "Region invariance"). The claims' methods print [`FRAME_PREMISE`], which
+//! names the obligations the induction rests on; the sampling places robots
+//! the same way.
 //!
 //! Cases. The robot is in one of its team's frames: AT a region, or MOVING
 //! between the two regions of a transition (the union of both polygons);
 //! the frame's static rows are the boundary's edges, the walls, the discs,
-//! and the edges of every other region (virtual walls). An obstacle `o`
+//! and the frame's virtual walls. An obstacle `o`
 //! *exposes* a frame when the frame's area comes within `reach_o` of `o`'s
 //! area. A configuration whose rows are infeasible has some obstacle within
 //! its reach, so it falls in the case of that obstacle and one of the frames
@@ -82,6 +90,15 @@ pub fn norm_factor(norm: SpeedNorm) -> f64 {
     }
 }
 
+/// The premise the map-aware claims print: where the robots are, and which
+/// obligations keep them there.
+pub const FRAME_PREMISE: &str = "every robot in its frame's area (AT: the state's region; MOVING: either region of the \
+     transition), where the frames' distances are measured; the controller keeps it there: its rows against the area's \
+     boundary where that is not a wall and not shared by the frame's regions (the virtual walls, whatever lies beyond: \
+     another region or space in no region) keep the robot's D_s disc inside the area in every period whose QP is solved \
+     (docs/reference.md, Region invariance); by induction over the periods from the initial placement, step-safe bounds \
+     one period of dt and joint-feasibility the QP's solution, and sampled/region-invariant samples the step";
+
 /// `D_s + (k beta / gamma)^(1/3)`: beyond it the obstacle's row has a right-hand side `>= 0`.
 pub fn reach(plan: &Plan, o: &DynamicObstacle) -> f64 {
     plan.robots.safety_distance + (norm_factor(o.speed_norm) * o.max_speed / plan.robots.gamma).cbrt()
@@ -104,8 +121,7 @@ fn frames(plan: &Plan, team: &Team) -> Vec<FrameGeometry> {
             if b != a {
                 area.push(regions[b].polygon.clone());
             }
-            let virtual_walls = (0..regions.len()).filter(|&r| r != a && r != b).flat_map(|r| regions[r].polygon.edges()).collect();
-            FrameGeometry { name, area, virtual_walls }
+            FrameGeometry { name, area, virtual_walls: plan.frame_boundary(a, b) }
         })
         .collect()
 }
@@ -236,7 +252,7 @@ mod tests {
     }
 
     #[test]
-    fn a_person_in_the_middle_of_the_robots_room_keeps_the_walls_at_a_distance() {
+    fn a_person_in_the_robots_own_region_meets_its_virtual_walls() {
         let text = r#"{
   "swarmcheck": 1,
   "name": "middle",
@@ -253,8 +269,10 @@ mod tests {
         let p = crate::plan::load("middle.json", text).unwrap();
         let e = exposure(&p, &p.teams[0]);
         assert_eq!(e.cases.len(), 2);
-        // The disc's surface is 1.5 m from P, the boundary 4 m: h >= 1.5 - 0.25 - 0.15.
-        assert!((e.cases[0].static_h - 1.1).abs() < 1e-6, "{:?}", e.cases[0]);
+        // The robot's own region's edges are its virtual walls (space in no
+        // region lies beyond them), and the person may stand at them: no
+        // lower bound on the static rows.
+        assert_eq!(e.cases[0].static_h, 0.0, "{:?}", e.cases[0]);
         // Both obstacles share P: either may be at contact in the other's case.
         assert_eq!(e.cases[0].obstacle_h, [0.0, 0.0]);
         assert_eq!(e.cases[1].frames, ["P"]);

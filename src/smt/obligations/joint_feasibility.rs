@@ -153,11 +153,7 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
             if others.is_empty() { String::new() } else { format!(", and {}", others.join(", ")) }
         ));
     }
-    assumptions.push(
-        "every robot in its frame's regions, as the execution semantics say (AT: the state's region; MOVING: one of the \
-         transition's two regions), where the frames' distances are measured"
-            .into(),
-    );
+    assumptions.push(super::exposure::FRAME_PREMISE.into());
     if exposure.cases.is_empty() {
         return build_far(plan, alpha, exposure, assumptions);
     }

@@ -57,6 +57,7 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
     let near: Vec<DynamicObstacle> =
         plan.dynamic_obstacles.iter().enumerate().filter(|(k, _)| !far.iter().any(|f| f.0 == *k)).map(|(_, o)| o.clone()).collect();
     let far_text = |why: &str| -> Vec<String> {
+        let premise = (!far.is_empty()).then(|| exposure::FRAME_PREMISE.to_string());
         far.iter()
             .map(|&(j, reach, d)| {
                 let o = &plan.dynamic_obstacles[j];
@@ -67,6 +68,7 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
                     plan.obstacle_area_text(o)
                 )
             })
+            .chain(premise)
             .collect()
     };
     if let Some(e) = &exposure {
@@ -85,6 +87,19 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
         }
     }
     finite(plan.controller.dt, "controller.dt")?;
+    let step = step_context(plan, team, &context);
+    let mut step_safe = step_safe::build(&plan.robots, &step, &near);
+    // Both the robot and a far obstacle stay in their areas at every instant,
+    // so their distance never drops below the map's, which exceeds D_s.
+    step_safe.assumptions.extend(far_text("the robots and it stay in their areas, so its h stays above 0 in every period"));
+    obs.push(step_safe);
+    Ok(obs)
+}
+
+/// What `step-safe` is about for `team`: the plan's dt, mode and sensing
+/// radius, the team's speed, and the speeds of the robots that can be its
+/// neighbours (its own when it has two robots or more, every other team's).
+fn step_context(plan: &Plan, team: &Team, context: &TeamBarrierContext) -> step_safe::StepContext {
     let mut neighbour_speeds: Vec<f64> = Vec::new();
     let others = plan.teams.iter().filter(|o| o.name != team.name).map(|o| o.max_speed);
     for a in (context.robot_count >= 2).then_some(team.max_speed).into_iter().chain(others) {
@@ -92,19 +107,25 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
             neighbour_speeds.push(a);
         }
     }
-    let step = step_safe::StepContext {
+    step_safe::StepContext {
         dt: plan.controller.dt,
         mode: plan.controller.mode,
         sensing_radius: plan.controller.sensing_radius,
         alpha: team.max_speed,
         neighbour_speeds,
-    };
-    let mut step_safe = step_safe::build(&plan.robots, &step, &near);
-    // Both the robot and a far obstacle stay in their areas at every instant,
-    // so their distance never drops below the map's, which exceeds D_s.
-    step_safe.assumptions.extend(far_text("the robots and it stay in their areas, so its h stays above 0 in every period"));
-    obs.push(step_safe);
-    Ok(obs)
+    }
+}
+
+/// The closed-form limits of `team`'s `step-safe` claim
+/// (`step_safe::limits`), over the obstacles its query keeps (those the map
+/// keeps beyond their reach of every frame are left out, as there).
+pub fn step_limits_for_plan_team(plan: &Plan, team: &Team) -> step_safe::StepLimits {
+    let context = team_context(plan, team);
+    let moving = plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0);
+    let far: Vec<usize> = if moving { exposure::exposure(plan, team).far.iter().map(|f| f.0).collect() } else { Vec::new() };
+    let near: Vec<DynamicObstacle> =
+        plan.dynamic_obstacles.iter().enumerate().filter(|(k, _)| !far.contains(k)).map(|(_, o)| o.clone()).collect();
+    step_safe::limits(&plan.robots, &step_context(plan, team, &context), &near)
 }
 
 /// Findings on the reference's method for one team, checked with the plan's

@@ -105,6 +105,70 @@ pub struct StepContext {
     pub neighbour_speeds: Vec<f64>,
 }
 
+/// The closed-form limits of the claim in the plan's units (the
+/// derivation's steps 3 and 4): `s` is the largest closing speed of a row
+/// case (`plan::closing_speed`), so the rows allow one period of `dt` iff
+/// `gamma dt^3 s^2 <= 1`: `dt <= (gamma s^2)^(-1/3)`, or for the plan's `dt`
+/// `gamma <= 1 / (dt^3 s^2)`; a decentralized robot's sensing radius must be
+/// at least `D_s + dt s_u`, with `s_u` the largest closing speed of a robot
+/// or obstacle beyond it (no row, boxes only). With a sensing radius `R`,
+/// the unsensed cases also bound `dt <= (R - D_s) / s_u`. They are reported
+/// beside z3's verdict, which does not rest on them; a test compares the two.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepLimits {
+    /// The largest closing speed of a row, and the case it comes from.
+    pub closing_speed: f64,
+    pub closing_case: String,
+    /// The largest dt with which the claim holds (all cases, the unsensed ones included).
+    pub dt_max: f64,
+    /// The largest gamma with which the rows' cases hold at the plan's dt.
+    pub gamma_max: f64,
+    /// Decentralized, with some robot or obstacle to sense: the smallest
+    /// sensing radius for the plan's speeds and dt.
+    pub sensing_radius_min: Option<f64>,
+}
+
+/// The closing speed `s` of a case of the claim.
+pub fn case_speed(kind: &StepRowKind, alpha: f64) -> f64 {
+    match kind {
+        StepRowKind::Static => crate::plan::closing_speed(alpha, 0.0, SpeedNorm::Linf),
+        StepRowKind::Pair { alpha_j, .. } => crate::plan::closing_speed(alpha, *alpha_j, SpeedNorm::Linf),
+        StepRowKind::Obstacle { beta, norm, .. } => crate::plan::closing_speed(alpha, *beta, *norm),
+        StepRowKind::Unsensed { speed, norm, .. } => crate::plan::closing_speed(alpha, *speed, *norm),
+    }
+}
+
+/// The limits of the claim (see [`StepLimits`]).
+pub fn limits(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacle]) -> StepLimits {
+    let (gamma, dt, ds, alpha) = (robots.gamma, context.dt, robots.safety_distance, context.alpha);
+    let list = cases(context, obstacles);
+    let (mut s, mut case) = (0.0, String::new());
+    for c in list.iter().filter(|c| !matches!(c.kind, StepRowKind::Unsensed { .. })) {
+        let v = case_speed(&c.kind, alpha);
+        if v > s {
+            (s, case) = (v, describe(&c.kind));
+        }
+    }
+    let mut dt_max = (gamma * s * s).powf(-1.0 / 3.0);
+    for c in &list {
+        if let StepRowKind::Unsensed { sensing_radius, .. } = c.kind {
+            dt_max = dt_max.min((sensing_radius - ds).max(0.0) / case_speed(&c.kind, alpha));
+        }
+    }
+    let unsensed: Vec<f64> = context
+        .neighbour_speeds
+        .iter()
+        .copied()
+        .reduce(f64::max)
+        .map(|a| crate::plan::closing_speed(alpha, a, SpeedNorm::Linf))
+        .into_iter()
+        .chain(obstacles.iter().map(|o| crate::plan::closing_speed(alpha, o.max_speed, o.speed_norm)))
+        .collect();
+    let sensing_radius_min = (context.mode == ControllerMode::Decentralized && !unsensed.is_empty())
+        .then(|| ds + dt * unsensed.iter().copied().fold(0.0, f64::max));
+    StepLimits { closing_speed: s, closing_case: case, dt_max, gamma_max: 1.0 / (dt.powi(3) * s * s), sensing_radius_min }
+}
+
 /// The cases of the claim, in script order.
 pub fn cases(context: &StepContext, obstacles: &[DynamicObstacle]) -> Vec<StepCase> {
     let centralized = context.mode == ControllerMode::Centralized;

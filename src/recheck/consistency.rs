@@ -1,0 +1,59 @@
+//! Re-derives `simulation/<team>/consistency` from the certificate's other
+//! obligations: the verdicts of the team's two barrier proofs and of its
+//! four closed-loop checks, read here on their own terms (the ids listed
+//! below, the simulation evidence's failure counts), so the producer's rule
+//! is not trusted. The obligation must be refuted exactly when both proofs
+//! are proved and some of the four checks is refuted, and must not hold
+//! while a failing run stands beside both proofs.
+
+use super::RecheckOutcome;
+use crate::cert::evidence::Evidence;
+use crate::cert::model::{Obligation, Verdict};
+use crate::plan::Plan;
+
+pub(super) fn consistency(o: &Obligation, plan: &Plan, all: &[Obligation]) -> RecheckOutcome {
+    let Evidence::Consistency(ev) = &o.evidence else { return RecheckOutcome::Failed("no consistency evidence".into()) };
+    let Some(team) = plan.teams.iter().map(|t| t.name.as_str()).find(|t| o.id == format!("simulation/{t}/consistency")) else {
+        return RecheckOutcome::Failed(format!("{} is the consistency id of no team of the plan", o.id));
+    };
+    let get = |id: String| all.iter().find(|x| x.id == id);
+    let proved =
+        ["joint-feasibility", "step-safe"].iter().all(|p| get(format!("barrier/{team}/{p}")).is_some_and(|x| x.verdict == Verdict::Proved));
+    let checks: Vec<&Obligation> = ["collision-free", "wall-clearance", "region-invariance", "qp-feasible"]
+        .iter()
+        .filter_map(|c| get(format!("simulation/{team}/{c}")))
+        .collect();
+    let fails = |x: &Obligation| {
+        x.verdict == Verdict::Refuted
+            || match &x.evidence {
+                Evidence::Simulation(s) => s.bound.failures > 0,
+                _ => false,
+            }
+    };
+    let refuted_runs = checks.iter().filter(|x| x.verdict == Verdict::Refuted).count();
+    let failing_runs = checks.iter().filter(|x| fails(x)).count();
+    if ev.proofs_stand != proved {
+        let said = if ev.proofs_stand { "stand" } else { "do not stand" };
+        return RecheckOutcome::Failed(format!("the evidence says the proofs {said}; the certificate's verdicts say otherwise"));
+    }
+    let expected = if proved && refuted_runs > 0 {
+        Verdict::Refuted
+    } else if proved && failing_runs > 0 {
+        Verdict::Inconclusive
+    } else {
+        Verdict::Holds
+    };
+    if o.verdict != expected {
+        return RecheckOutcome::Failed(format!(
+            "the verdict is {}, the proofs and the runs give {}",
+            o.verdict.as_str(),
+            expected.as_str()
+        ));
+    }
+    match expected {
+        Verdict::Refuted => RecheckOutcome::Confirmed(format!(
+            "both barrier proofs of team {team} stand and {refuted_runs} closed-loop check(s) are refuted: the certificate contradicts itself"
+        )),
+        _ => RecheckOutcome::Confirmed(format!("the proofs and the {} closed-loop checks of team {team} agree with the verdict", checks.len())),
+    }
+}
