@@ -14,6 +14,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand, ValueEnum};
 use sha2::{Digest, Sha256};
 
+use swarmcheck::cert::junit::InconclusiveAs;
 use swarmcheck::cert::model::{Certificate, Family, Overall, Policy, Verdict};
 use swarmcheck::cert::output;
 use swarmcheck::plan;
@@ -108,9 +109,12 @@ struct OutputArgs {
     /// Also write a JUnit XML file (one test case per obligation) for CI dashboards.
     #[arg(long, value_name = "FILE")]
     junit: Option<PathBuf>,
-    /// Also write a SARIF 2.1.0 file locating refuted obligations in the plan file.
+    /// Also write a SARIF 2.1.0 file locating refuted and inconclusive obligations in the plan file.
     #[arg(long, value_name = "FILE")]
     sarif: Option<PathBuf>,
+    /// How --junit and --sarif report an inconclusive obligation: `failure` (JUnit failure of type `inconclusive`, SARIF level `error`: not certified is not passed) or `skipped` (JUnit `<skipped>`, SARIF `warning`).
+    #[arg(long, value_enum, value_name = "HOW", default_value_t = InconclusiveAs::Failure)]
+    inconclusive_as: InconclusiveAs,
 }
 
 impl VerifyArgs {
@@ -259,7 +263,7 @@ enum ExportKind {
         /// The team to export (default: the first); `*` exports every team's groups together.
         #[arg(long)]
         team: Option<String>,
-        /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct) or `spec/K` (every team); robot formulas and formulas with X are refused.
+        /// Which formula to put in the `ltl` block: `swarm/K` (the K-th conjunct of the team's swarm formula), `robot/K` (the K-th robot formula, as the conjunction over the team's groups of the formula read with each group's own regions) or `spec/K` (the top-level formula, every team); formulas with X are refused.
         #[arg(long, default_value = "swarm/1")]
         formula: String,
     },
@@ -443,8 +447,15 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
     if runs == 0 || every == 0 {
         return usage_error("--runs and --every must be at least 1");
     }
-    let quiet =
-        OutputArgs { out: out_root.to_path_buf(), format: Format::Summary, no_write: false, verbose: false, junit: None, sarif: None };
+    let quiet = OutputArgs {
+        out: out_root.to_path_buf(),
+        format: Format::Summary,
+        no_write: false,
+        verbose: false,
+        junit: None,
+        sarif: None,
+        inconclusive_as: InconclusiveAs::Failure,
+    };
     let (plan, _, _) = match read_plan_reporting(path, &quiet) {
         Ok(x) => x,
         Err(code) => return code,
@@ -584,12 +595,12 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         }
     }
     if let Some(j) = &args.junit {
-        if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate)) {
+        if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate, args.inconclusive_as)) {
             return usage_error(&format!("cannot write {}: {e}", j.display()));
         }
     }
     if let Some(sf) = &args.sarif {
-        if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text)) {
+        if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text, args.inconclusive_as)) {
             return usage_error(&format!("cannot write {}: {e}", sf.display()));
         }
     }
@@ -602,7 +613,8 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
             let _ = writeln!(out, "swarmcheck {}: plan {} ({})", env!("CARGO_PKG_VERSION"), plan.name, shown);
             // Colour only on a terminal, and never with NO_COLOR set (no-color.org).
             let colour = std::io::IsTerminal::is_terminal(&std::io::stdout()) && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
-            print_summary(&mut out, &v.certificate, args.verbose, colour);
+            let written = (!args.no_write).then_some(args.out.as_path());
+            print_summary(&mut out, &v.certificate, args.verbose, colour, written);
             let _ = writeln!(out, "timing:");
             for (f, d) in &v.timings {
                 let _ = writeln!(out, "  {:<12} {:>9.3} s", f.as_str(), d.as_secs_f64());
@@ -633,7 +645,9 @@ fn painted(word: &str, colour: bool) -> String {
 
 /// The refuted and inconclusive obligations with their reason (every one
 /// with `verbose`), then the counts.
-fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool) {
+/// The summary; `written` is the output root when files were written (so a
+/// refuted obligation points at its file only when there is one).
+fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool, written: Option<&Path>) {
     if let Some(line) = swarmcheck::cert::report::shard_line(c) {
         let _ = writeln!(out, "{line}");
     }
@@ -645,7 +659,11 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
         }
         let extra = match (&o.reason, o.files.first()) {
             (Some(r), _) => format!(" ({})", r.message),
-            (None, Some(f)) if o.verdict == Verdict::Refuted => format!(" (see {f})"),
+            (None, Some(f)) if o.verdict == Verdict::Refuted => match written {
+                Some(root) if root == Path::new(".") => format!(" (see {f})"),
+                Some(root) => format!(" (see {})", root.join(f).display()),
+                None => " (--no-write: its files were not written)".to_string(),
+            },
             _ => String::new(),
         };
         let word = o.verdict.as_str();
@@ -776,7 +794,7 @@ fn init_command(file: &Path) -> ExitCode {
         return usage_error(&format!("{} already exists; give another file name or remove it", file.display()));
     }
     let name = file.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
-    let text = swarmcheck::plan::starter::starter_plan(&name);
+    let text = swarmcheck::plan::starter::starter_plan(&name, &file.display().to_string());
     if let Err(e) = std::fs::write(file, &text) {
         return usage_error(&format!("cannot write {}: {e}", file.display()));
     }

@@ -1,6 +1,7 @@
 //! `swarmcheck init` writes a starter plan a newcomer can verify at once:
 //! the written file is `certified` at the default settings, it is named
-//! after the file, and an existing file is never overwritten.
+//! after the file, its notes name that file, and an existing file is never
+//! overwritten. And the summary points only at files that were written.
 
 use std::process::Command;
 
@@ -18,6 +19,8 @@ fn the_starter_plan_verifies_and_is_never_written_over_a_file() {
     assert!(out.contains("swarmcheck verify"), "{out}");
     let text = std::fs::read_to_string(&file).unwrap();
     assert!(text.contains("\"name\": \"warehouse\""));
+    // The notes name the file that was written, not a generic one.
+    assert!(text.contains(&format!("swarmcheck verify {}", file.display())) && !text.contains("starter.json"), "{text}");
     let (code, out, err) = swarmcheck(&["verify".as_ref(), file.as_os_str(), "--out".as_ref(), dir.path().as_os_str()]);
     assert_eq!(code, 0, "the starter plan is not certified:\n{out}\n{err}");
     assert!(out.contains("verdict: certified"), "{out}");
@@ -28,4 +31,23 @@ fn the_starter_plan_verifies_and_is_never_written_over_a_file() {
     assert_eq!(code, 2);
     assert!(err.contains("already exists"), "{err}");
     assert_eq!(std::fs::read_to_string(&file).unwrap(), "mine");
+}
+
+#[test]
+fn no_write_never_points_at_files_it_did_not_write() {
+    let plan = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/regions/open-hall.json");
+    let args = ["verify".as_ref(), plan.as_os_str(), "--only".as_ref(), "barrier".as_ref(), "--samples".as_ref(), "2000".as_ref()];
+    let mut quiet = args.to_vec();
+    quiet.push("--no-write".as_ref());
+    let (code, out, _) = swarmcheck(&quiet);
+    assert_eq!(code, 1, "{out}");
+    assert!(!out.contains("(see ") && !out.contains("wrote "), "{out}");
+    assert!(out.contains("refuted      barrier/t/joint-feasibility (--no-write: its files were not written)"), "{out}");
+    // With files, the path given is the one under --out.
+    let dir = tempfile::tempdir().unwrap();
+    let mut loud = args.to_vec();
+    loud.extend(["--out".as_ref(), dir.path().as_os_str()]);
+    let (_, out, _) = swarmcheck(&loud);
+    let shown = dir.path().join("proofs/open-hall/t-joint-feasibility.smt2");
+    assert!(out.contains(&format!("(see {})", shown.display())) && shown.exists(), "{out}");
 }

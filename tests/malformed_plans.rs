@@ -8,6 +8,7 @@ use std::process::Command;
 const CASES: &[(&str, usize, usize, &str, &str)] = &[
     ("bad-json-trailing-comma", 99, 1, "", "not valid JSON: trailing comma"),
     ("bad-json-truncated", 19, 4, "", "not valid JSON: EOF"),
+    ("bad-json-unterminated-string", 3, 11, "", "the string that starts here is not closed on its line"),
     ("bad-mode", 72, 25, "controller.mode", "expected `decentralized` or `centralized`"),
     ("bad-plan-name", 3, 11, "name", "may only use letters, digits"),
     ("bad-run-character", 89, 22, "teams[0].groups[0].run", "unexpected `%` in a run"),

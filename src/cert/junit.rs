@@ -1,8 +1,11 @@
 //! JUnit XML for CI dashboards: one `<testsuite>` per family (in the
 //! certificate's order), one `<testcase classname="swarmcheck.<family>"
 //! name="<id>">` per obligation. Refuted obligations carry a `<failure>`
-//! with the claim and a short account of the evidence; inconclusive ones a
-//! `<skipped>` with the reason. Follows the de-facto schema read by Jenkins,
+//! (type `refuted`) with the claim and a short account of the evidence;
+//! inconclusive ones, which do not certify the plan either, a `<failure>` of
+//! type `inconclusive` with the reason, or, for teams that ask for it
+//! ([`InconclusiveAs::Skipped`]), a `<skipped>` (which dashboards show as
+//! passing). Follows the de-facto schema read by Jenkins,
 //! GitLab and the common JUnit reporters (`testsuites`/`testsuite`/`testcase`).
 //!
 //! Edge: renders a certificate only; no I/O, no time stamps or durations.
@@ -12,7 +15,17 @@ use std::fmt::Write;
 use super::markup::xml_escape;
 use super::model::{Certificate, Family, Verdict};
 
-pub fn junit(c: &Certificate) -> String {
+/// How JUnit and SARIF report an inconclusive obligation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum InconclusiveAs {
+    /// A failure of its own type (JUnit `<failure type="inconclusive">`, SARIF level `error`): not certified is not passed.
+    #[default]
+    Failure,
+    /// Skipped (JUnit `<skipped>`, SARIF level `warning`), as some teams want.
+    Skipped,
+}
+
+pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
     let mut families: Vec<Family> = Vec::new();
     for o in &c.obligations {
         if !families.contains(&o.family) {
@@ -22,8 +35,9 @@ pub fn junit(c: &Certificate) -> String {
     let count = |f: &dyn Fn(Verdict) -> bool, fam: Option<Family>| {
         c.obligations.iter().filter(|o| fam.is_none_or(|x| o.family == x) && f(o.verdict)).count()
     };
-    let failed = |v: Verdict| v == Verdict::Refuted;
-    let skipped = |v: Verdict| v == Verdict::Inconclusive;
+    let as_failure = inconclusive == InconclusiveAs::Failure;
+    let failed = |v: Verdict| v == Verdict::Refuted || (as_failure && v == Verdict::Inconclusive);
+    let skipped = |v: Verdict| !as_failure && v == Verdict::Inconclusive;
     let any = |_: Verdict| true;
     let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
     let _ = writeln!(
@@ -56,7 +70,16 @@ pub fn junit(c: &Certificate) -> String {
                 }
                 Verdict::Inconclusive => {
                     let reason = o.reason.as_ref().map_or_else(|| "inconclusive".to_string(), |r| r.message.clone());
-                    let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));
+                    if as_failure {
+                        let _ = writeln!(
+                            s,
+                            "{open}>\n      <failure message=\"{}\" type=\"inconclusive\">{}</failure>\n    </testcase>",
+                            xml_escape(&format!("inconclusive: {reason}")),
+                            xml_escape(&format!("claim: {}\nnot established: {reason}", o.claim))
+                        );
+                    } else {
+                        let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));
+                    }
                 }
                 v => {
                     let _ = writeln!(
@@ -174,12 +197,19 @@ mod tests {
         for name in SPECS {
             let (_, plan) = spec(name);
             let c = full_cert(&plan);
-            let x = junit(&c);
+            let x = junit(&c, InconclusiveAs::Skipped);
             let tags = well_formed(&x).unwrap_or_else(|e| panic!("{name}: {e}\n{x}"));
             let n = |t: &str| tags.iter().filter(|s| *s == t).count();
             assert_eq!(n("testcase"), c.obligations.len());
             assert_eq!(n("failure"), c.obligations.iter().filter(|o| o.verdict == Verdict::Refuted).count());
             assert_eq!(n("skipped"), 2);
+            // By default an inconclusive obligation fails its test case: not certified is not passed.
+            let d = junit(&c, InconclusiveAs::Failure);
+            let dt = well_formed(&d).unwrap_or_else(|e| panic!("{name}: {e}\n{d}"));
+            assert_eq!(dt.iter().filter(|t| *t == "skipped").count(), 0);
+            assert_eq!(dt.iter().filter(|t| *t == "failure").count(), n("failure") + 2);
+            assert!(d.contains("<failure message=\"inconclusive: state limit 5000000 reached\" type=\"inconclusive\">"), "{d}");
+            assert!(d.contains("tests=\"5\" failures=\"3\" errors=\"0\" skipped=\"0\""), "{d}");
             assert_eq!(n("testsuite"), 5, "temporal, barrier, geometry, sync, simulation: {tags:?}");
             assert_eq!(n("testsuites"), 1);
             assert!(x.contains("<testcase classname=\"swarmcheck.sync\" name=\"sync/swarm/deadlock\">"));
@@ -192,14 +222,14 @@ mod tests {
     fn families_group_in_order_and_text_is_escaped() {
         let mut c = cert("sample-temporal.json", "a&b");
         c.obligations[0].claim = "G !(A & <B>) \"q\" 'r'\u{1}".into();
-        let x = junit(&c);
+        let x = junit(&c, InconclusiveAs::Failure);
         let tags = well_formed(&x).unwrap_or_else(|e| panic!("{e}\n{x}"));
         assert_eq!(tags.iter().filter(|t| *t == "testsuite").count(), 2);
         assert!(x.contains("name=\"swarmcheck a&amp;b\""));
         assert!(x.contains("message=\"refuted: G !(A &amp; &lt;B&gt;) &quot;q&quot; &apos;r&apos;\u{FFFD}\""));
         assert!(x.find("swarmcheck.temporal").unwrap_or(usize::MAX) < x.find("swarmcheck.barrier").unwrap_or(0));
         // The failure body names the step that breaks the claim and the repair.
-        let real = junit(&cert("sample-temporal.json", "paper-example-1"));
+        let real = junit(&cert("sample-temporal.json", "paper-example-1"), InconclusiveAs::Failure);
         assert!(real.contains("At step 1"));
         assert!(real.contains("Suggested repair: add a synchronization point: T11 waits in G (the 5th state of its loop)."));
     }

@@ -1,6 +1,7 @@
 //! SARIF 2.1.0 (OASIS Static Analysis Results Interchange Format) for code
 //! scanning: one result per refuted obligation (level `error`) and per
-//! inconclusive one (level `warning`), located in the plan file at the
+//! inconclusive one (level `error` too by default, `warning` with
+//! [`InconclusiveAs::Skipped`], as in JUnit), located in the plan file at the
 //! obligation's `plan_path` (line 1 when it has none).
 //!
 //! Edge: renders a certificate only; positions come from
@@ -8,6 +9,7 @@
 
 use serde_json::{json, Value};
 
+use super::junit::InconclusiveAs;
 use super::model::{Certificate, Obligation, Verdict};
 use crate::plan::jsonpos::PositionIndex;
 
@@ -35,13 +37,14 @@ fn message(o: &Obligation) -> String {
     format!("{} `{}` {}: {} — {}", o.family, o.id, o.verdict.as_str(), o.claim, why)
 }
 
-pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str) -> String {
+pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: InconclusiveAs) -> String {
     let index = PositionIndex::new(plan_text);
     let mut rules: Vec<String> = Vec::new();
     let mut results: Vec<Value> = Vec::new();
     for o in &c.obligations {
         let level = match o.verdict {
             Verdict::Refuted => "error",
+            Verdict::Inconclusive if inconclusive == InconclusiveAs::Failure => "error",
             Verdict::Inconclusive => "warning",
             _ => continue,
         };
@@ -149,7 +152,7 @@ mod tests {
         let mut c = full_cert(&plan);
         c.obligations[0].plan_path = Some("teams[0].spec.swarm".into());
         c.obligations[3].plan_path = Some("teams[0].groups[1].run".into());
-        let out = sarif(&c, "specs/paper-example-1.json", &text);
+        let out = sarif(&c, "specs/paper-example-1.json", &text, InconclusiveAs::Skipped);
         let v: Value = serde_json::from_str(&out).expect("valid JSON");
         assert_eq!(v["version"], "2.1.0");
         let results = v["runs"][0]["results"].as_array().expect("results");
@@ -167,7 +170,9 @@ mod tests {
         assert_eq!(r0["locations"][0]["physicalLocation"]["artifactLocation"]["uri"], "specs/paper-example-1.json");
         assert!(r0["message"]["text"].as_str().unwrap_or_default().contains("G !"));
         // groups[1].run is T12's run; the obligation without plan_path sits on line 1.
-        assert_eq!(results[1]["level"], "warning");
+        assert_eq!(results[1]["level"], "warning", "inconclusive, with --inconclusive-as skipped");
+        let default: Value = serde_json::from_str(&sarif(&c, "p.json", &text, InconclusiveAs::Failure)).unwrap();
+        assert_eq!(default["runs"][0]["results"][1]["level"], "error", "inconclusive is not passed by default");
         assert_eq!(results[1]["locations"][0]["physicalLocation"]["region"]["startLine"], line_of(&text, "\"run\": \"G* C G E* G A*\""));
         assert_eq!(results[2]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
         let rules: Vec<&str> =
@@ -180,7 +185,7 @@ mod tests {
         for name in SPECS {
             let (text, plan) = spec(name);
             let c = full_cert(&plan);
-            let v: Value = serde_json::from_str(&sarif(&c, name, &text)).expect("valid JSON");
+            let v: Value = serde_json::from_str(&sarif(&c, name, &text, InconclusiveAs::Failure)).expect("valid JSON");
             let ids: Vec<&str> =
                 v["runs"][0]["results"].as_array().into_iter().flatten().filter_map(|r| r["properties"]["obligation"].as_str()).collect();
             assert!(!ids.contains(&"geometry/roadmap") && !ids.contains(&"barrier/swarm/sampled/feasible"));
@@ -188,7 +193,7 @@ mod tests {
         }
         let c = cert("paper-example-1-barrier.json", "paper-example-1");
         let (text, _) = spec("paper-example-1");
-        let v: Value = serde_json::from_str(&sarif(&c, "p.json", &text)).expect("valid JSON");
+        let v: Value = serde_json::from_str(&sarif(&c, "p.json", &text, InconclusiveAs::Failure)).expect("valid JSON");
         assert_eq!(v["runs"][0]["results"][0]["ruleId"], "barrier/joint-feasibility");
         assert_eq!(v["runs"][0]["results"][0]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
     }

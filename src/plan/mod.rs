@@ -122,7 +122,45 @@ fn syntax_error(text: &str, e: &serde_json::Error) -> Diagnostic {
     }
     let msg = e.to_string();
     let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+    // A string left open: serde_json stops at the line break inside it (column
+    // 0 of the next line) or at the end; the user needs the opening quote.
+    if msg.starts_with("control character") || msg.starts_with("EOF while parsing a string") {
+        if let Some(open) = open_string_start(text, at) {
+            return Diagnostic {
+                path: String::new(),
+                position: open,
+                message: "not valid JSON: the string that starts here is not closed on its line (a JSON string cannot hold a line break)"
+                    .into(),
+                hint: Some("end it with a double quote `\"` before the line ends; write a line break inside a string as \\n".into()),
+                snippet: None,
+            };
+        }
+    }
     Diagnostic { path: String::new(), position: at, message: format!("not valid JSON: {msg}"), hint: None, snippet: None }
+}
+
+/// The opening quote of the string still open where the parser stopped
+/// (`at`, 1-based line; a column of 0 is the line's start), if one is.
+fn open_string_start(text: &str, at: Position) -> Option<Position> {
+    let (mut line, mut column) = (1usize, 0usize);
+    let (mut open, mut escaped): (Option<Position>, bool) = (None, false);
+    for c in text.chars() {
+        if line > at.line || (line == at.line && column >= at.column) {
+            break;
+        }
+        column += 1;
+        match (open.is_some(), c) {
+            (true, _) if escaped => escaped = false,
+            (true, '\\') => escaped = true,
+            (true, '"') => open = None,
+            (false, '"') => open = Some(Position { line, column }),
+            _ => {}
+        }
+        if c == '\n' {
+            (line, column) = (line + 1, 0);
+        }
+    }
+    open
 }
 
 /// Where a text that is not JSON looks like YAML: its first line that is
