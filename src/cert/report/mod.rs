@@ -358,6 +358,25 @@ fn method_line(o: &Obligation) -> String {
     if !m.assumptions.is_empty() {
         let _ = write!(s, "; assuming {}", m.assumptions.join(", "));
     }
+    if let Evidence::Smt(e) = &o.evidence {
+        let limits: Vec<String> = e
+            .limits
+            .iter()
+            .filter_map(|l| {
+                let (word, unit) = match l.name.as_str() {
+                    "dt_max" => ("dt <=", " s"),
+                    "gamma_max" => ("gamma <=", ""),
+                    "sensing_radius_min" => ("sensing radius >=", " m"),
+                    _ => return None,
+                };
+                let plan = l.plan_value.map_or_else(String::new, |p| format!(" (the plan's {}{unit})", num(p)));
+                Some(format!("{word} {}{unit}{plan}", num(l.value)))
+            })
+            .collect();
+        if !limits.is_empty() {
+            let _ = write!(s, "; closed-form limits: {}", limits.join(", "));
+        }
+    }
     s
 }
 
