@@ -292,13 +292,14 @@ pub(super) fn coverage(o: &Obligation, plan: &Plan) -> RecheckOutcome {
         return RecheckOutcome::Failed(format!("the areas are {w} (workspace) and {r} (regions), the evidence says otherwise"));
     }
     let pieces = uncovered_pieces(plan);
+    let walls = plan.wall_segments();
     for s in &ev.stretches {
         let Some(k) = plan.workspace.regions.iter().position(|x| x.name == s.region) else {
             return RecheckOutcome::Failed(format!("no region {}", s.region));
         };
         let m = (vec2(&s.from) + vec2(&s.to)) / 2.0;
         let on_edge = plan.workspace.regions[k].polygon.edges().any(|e| point_segment(m, e.a, e.b) <= 1e-6);
-        let facing = pieces.iter().any(|(j, _)| *j == k) && !plan.wall_segments().iter().any(|w| point_segment(m, w.a, w.b) <= 1e-9);
+        let facing = pieces.iter().any(|(j, _)| *j == k) && !walls.iter().any(|w| point_segment(m, w.a, w.b) <= 1e-9);
         if !on_edge || !facing {
             return RecheckOutcome::Failed(format!("a stretch of {} does not face space in no region", s.region));
         }
