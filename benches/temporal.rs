@@ -169,7 +169,7 @@ fn warehouse() {
     let v = swarmcheck::verify::verify(&plan, &"0".repeat(64), &swarmcheck::verify::Options::default());
     println!("== warehouse8: full verify, default settings: {:.1} s, verdict {:?}", t0.elapsed().as_secs_f64(), v.certificate.verdict);
     for (family, d) in &v.timings {
-        println!("   {:<12} {:>7.2} s", family.as_str(), d.as_secs_f64());
+        println!("   {:<12} {:>7.2} s", family.name(), d.as_secs_f64());
     }
 }
 

@@ -9,6 +9,7 @@ pub mod barrier;
 pub mod cert;
 pub mod check;
 pub mod geom;
+pub mod ids;
 pub mod limits;
 pub mod ltl;
 pub mod plan;

@@ -507,7 +507,7 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
     for r in &report.runs {
         let mut failed: Vec<String> = Vec::new();
         for (t, team) in r.teams.iter().enumerate() {
-            for check in swarmcheck::simulation::CHECKS {
+            for &check in swarmcheck::simulation::SimulationCheck::ALL {
                 if let Some(f) = &team.failures[check.index()] {
                     failed.push(format!(
                         "{}/{} at {:.2} s: {}",
@@ -617,7 +617,7 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
             print_summary(&mut out, &v.certificate, args.verbose, colour, written);
             let _ = writeln!(out, "timing:");
             for (f, d) in &v.timings {
-                let _ = writeln!(out, "  {:<12} {:>9.3} s", f.as_str(), d.as_secs_f64());
+                let _ = writeln!(out, "  {:<12} {:>9.3} s", f.name(), d.as_secs_f64());
             }
             let _ = writeln!(out, "  {:<12} {:>9.3} s", "total", total.as_secs_f64());
             if !args.no_write {

@@ -61,31 +61,35 @@ fn strip(text: &str) -> String {
     out
 }
 
-fn sources() -> Vec<Source> {
-    fn walk(dir: &Path, root: &Path, out: &mut Vec<Source>) {
-        let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
-        entries.sort();
-        for p in entries {
-            if p.is_dir() {
-                walk(&p, root, out);
-            } else if p.extension().is_some_and(|x| x == "rs") {
-                let rel = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
-                if is_test_file(&rel) {
-                    continue;
-                }
-                out.push(Source { code: strip(&std::fs::read_to_string(&p).unwrap()), rel });
-            }
+/// Every `*.rs` file below `dir`, sorted, with its path from `root` and its text.
+fn rust_files(dir: &Path, root: &Path) -> Vec<(String, String)> {
+    let mut out = Vec::new();
+    let mut entries: Vec<_> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()).collect();
+    entries.sort();
+    for p in entries {
+        if p.is_dir() {
+            out.extend(rust_files(&p, root));
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            let rel = p.strip_prefix(root).unwrap().to_string_lossy().replace('\\', "/");
+            out.push((rel, std::fs::read_to_string(&p).unwrap()));
         }
     }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
-    let mut out = Vec::new();
-    walk(&root, &root, &mut out);
     out
+}
+
+fn sources() -> Vec<Source> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    rust_files(&root, &root)
+        .into_iter()
+        .filter(|(rel, _)| !is_test_file(rel))
+        .map(|(rel, text)| Source { code: strip(&text), rel })
+        .collect()
 }
 
 /// The modules each top-level module may name, lowest layer first. A module
 /// not listed here (a new one) must be added on purpose.
 const ALLOWED: &[(&str, &[&str])] = &[
+    ("ids", &[]),
     ("geom", &[]),
     ("limits", &[]),
     ("ltl", &[]),
@@ -94,12 +98,15 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("workspace", &["geom", "plan"]),
     ("skeleton", &["limits", "plan"]),
     ("check", &["automata", "limits", "ltl", "plan", "skeleton"]),
-    ("smt", &["geom", "plan"]),
-    ("barrier", &["geom", "limits", "plan", "workspace"]),
-    ("cert", &["geom", "ltl", "plan", "workspace"]),
-    ("simulation", &["automata", "barrier", "cert", "geom", "limits", "ltl", "plan", "skeleton", "workspace"]),
-    ("verify", &["automata", "barrier", "cert", "check", "geom", "limits", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"]),
-    ("recheck", &["cert", "geom", "ltl", "plan", "smt"]),
+    ("smt", &["geom", "ids", "plan"]),
+    ("barrier", &["geom", "ids", "limits", "plan", "workspace"]),
+    ("cert", &["geom", "ids", "ltl", "plan", "workspace"]),
+    ("simulation", &["automata", "barrier", "cert", "geom", "ids", "limits", "ltl", "plan", "skeleton", "workspace"]),
+    (
+        "verify",
+        &["automata", "barrier", "cert", "check", "geom", "ids", "limits", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"],
+    ),
+    ("recheck", &["cert", "geom", "ids", "ltl", "plan", "smt"]),
 ];
 
 /// What of `smt` the re-checker may name: the claim builders and the script writer.
@@ -188,8 +195,24 @@ fn writing_files(sources: &[Source]) -> Vec<String> {
     )
 }
 
+/// The files ARCHITECTURE.md lists in the invariant that starts with
+/// `opening`: every backticked `*.rs` path of that list item.
+fn architecture_list(opening: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("ARCHITECTURE.md")).unwrap();
+    let start = text.find(opening).unwrap_or_else(|| panic!("ARCHITECTURE.md has no invariant starting {opening:?}"));
+    let item = &text[start..];
+    let item = &item[..item[1..].find("\n- ").map_or(item.len(), |k| k + 1)];
+    item.split('`').skip(1).step_by(2).filter(|w| w.ends_with(".rs") && !w.starts_with("tests/")).map(String::from).collect()
+}
+
+/// The files where serde derives may sit (ARCHITECTURE.md's list).
+const WIRE_TYPES: &[&str] = &["plan/wire.rs", "cert/model.rs", "cert/evidence.rs", "cert/shard.rs"];
+
+/// The files that may handle untyped JSON (ARCHITECTURE.md's list).
+const UNTYPED_JSON: &[&str] = &["cert/sarif.rs", "plan/mod.rs", "plan/wire.rs", "plan/validate.rs"];
+
 fn serde_on_wire_types_only(sources: &[Source]) -> Vec<String> {
-    let wire = |r: &str| matches!(r, "plan/wire.rs" | "cert/model.rs" | "cert/evidence.rs" | "cert/shard.rs");
+    let wire = |r: &str| WIRE_TYPES.contains(&r);
     let mut bad = Vec::new();
     for s in sources.iter().filter(|s| !wire(&s.rel)) {
         for line in s.code.lines().filter(|l| l.contains("#[derive(")) {
@@ -207,12 +230,93 @@ fn typed_json_only(sources: &[Source]) -> Vec<String> {
     only_in(
         sources,
         &["serde_json::Value", "json!", "Value::Object", "serde_json::Map"],
-        &|r| r == "cert/sarif.rs" || r.starts_with("plan/"),
+        &|r| UNTYPED_JSON.contains(&r),
         "evidence and counterexamples are typed (cert::evidence)",
     )
 }
 
+/// Every file of `src/`, `tests/` and `benches/` as written (comments kept),
+/// with its path from the repository root.
+fn raw_files() -> Vec<(String, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    ["src", "tests", "benches"].iter().flat_map(|d| rust_files(&root.join(d), root)).collect()
+}
+
+/// A comment that cites an issue tracker: "issue 9", "issue items 4-6", "the issue's".
+fn cites_an_issue(comment: &str) -> bool {
+    let c = comment.to_lowercase();
+    c.match_indices("issue").any(|(k, _)| {
+        let rest = c[k + "issue".len()..].trim_start_matches('s');
+        let rest = rest.strip_prefix('\'').map_or(rest, |r| r.trim_start_matches('s'));
+        let next = rest.trim_start();
+        next.starts_with(|ch: char| ch.is_ascii_digit()) || next.starts_with("item") || next.starts_with('#')
+    }) || c.contains("the issue's")
+}
+
+/// Tidiness of the text: each file of `src/` opens with its module doc, and
+/// no comment anywhere cites an issue tracker.
+fn tidy(files: &[(String, String)]) -> Vec<String> {
+    let mut bad = Vec::new();
+    for (rel, text) in files {
+        if rel.starts_with("src/") && !text.trim_start().starts_with("//!") {
+            bad.push(format!("{rel}: opens without its module doc (`//!`)"));
+        }
+        // This file states the rule, with examples.
+        if rel == "tests/layering.rs" {
+            continue;
+        }
+        for (n, line) in text.lines().enumerate() {
+            if let Some(k) = line.find("//") {
+                if cites_an_issue(&line[k..]) {
+                    bad.push(format!("{rel}:{}: a comment cites an issue tracker, which is not in the repository", n + 1));
+                }
+            }
+        }
+    }
+    bad
+}
+
+#[test]
+fn the_source_is_tidy() {
+    let files = raw_files();
+    let bad = tidy(&files);
+    assert!(bad.is_empty(), "tidy violations:\n{}", bad.join("\n"));
+    let caught = tidy(&[
+        ("src/x.rs".into(), "fn f() {}\n".into()),
+        ("tests/y.rs".into(), "//! y\n// see issue 9 item 5\n/// (issue items 4-6)\n".into()),
+    ]);
+    assert_eq!(caught.len(), 3, "{caught:?}");
+    assert!(tidy(&[("src/z.rs".into(), "//! z: the issuer of a token\n".into())]).is_empty());
+}
+
+#[test]
+fn architecture_md_lists_what_the_rules_enforce() {
+    assert_eq!(architecture_list("- Serde derives live on wire types only"), WIRE_TYPES, "the wire types");
+    assert_eq!(architecture_list("- Evidence is typed"), UNTYPED_JSON, "the files with untyped JSON");
+}
+
+/// Obligation ids and row kinds are types (`ids::ObligationId`,
+/// `cert::evidence::RowSource`): no file but `ids.rs`, which defines the
+/// wire text, builds an id with `format!` or takes one (or a row kind)
+/// apart as text.
+fn typed_identity(sources: &[Source]) -> Vec<String> {
+    let mut needles: Vec<String> = Vec::new();
+    for field in [".id", ".id.to_string()", ".row", ".row.to_string()", ".id_suffix"] {
+        for method in ["split(", "rsplit(", "split_once(", "starts_with(", "ends_with(", "strip_prefix(", "strip_suffix(", "contains("] {
+            needles.push(format!("{field}.{method}"));
+        }
+    }
+    for family in ["geometry", "temporal", "sync", "barrier", "simulation"] {
+        needles.push(format!("format!(\"{family}/"));
+        needles.push(format!("\"{family}/{{"));
+    }
+    needles.extend(["id == format!(", "id == \"", "format!(\"{:?}\", t.row", "format!(\"{:?}\", r.kind"].map(String::from));
+    let needles: Vec<&str> = needles.iter().map(String::as_str).collect();
+    only_in(sources, &needles, &|r| r == "ids.rs", "identity is typed: build an `ObligationId` or a `RowSource`, match on it")
+}
+
 const RULES: &[(&str, fn(&[Source]) -> Vec<String>)] = &[
+    ("typed identity", typed_identity),
     ("layering", layering),
     ("heavy bindings", heavy_bindings),
     ("printing and exiting", printing_and_exiting),
@@ -247,6 +351,10 @@ fn the_rules_catch_what_they_forbid() {
         ("writing files", file("verify/mod.rs", "std::fs::write(p, s).unwrap();\n")),
         ("serde on wire types", file("barrier/campaign.rs", "#[derive(Clone, Serialize)]\nstruct X;\n")),
         ("typed JSON", file("verify/geometry.rs", "let e = json!({\"a\": 1});\n")),
+        ("typed identity", file("recheck/mod.rs", "let parts: Vec<&str> = o.id.split('/').collect();\n")),
+        ("typed identity", file("cert/report/svg.rs", "if t.row.starts_with(\"SpeedBox\") {}\n")),
+        ("typed identity", file("verify/barrier.rs", "let id = format!(\"barrier/{team}/sampled/{p}\");\n")),
+        ("typed identity", file("cert/model.rs", "if id.to_string() == \"x\" || o.id.to_string().ends_with(\"/nominal-kept\") {}\n")),
     ];
     for (name, src) in cases {
         let rule = RULES.iter().find(|(n, _)| *n == name).unwrap().1;

@@ -70,8 +70,8 @@ fn verify(plan: &str, dir: &Path, flags: &[&str]) -> (i32, Certificate, f64) {
     (out.status.code().unwrap_or(-1), serde_json::from_str(&text).expect("a certificate"), secs)
 }
 
-/// 24 groups of 8-state loops with two liveness conjuncts (12 groups were
-/// the case, which the reductions now decide) with `--timeout 30` end within
+/// 24 groups of 8-state loops with two liveness conjuncts (12 groups, which
+/// the reductions now decide, were once past the limits) with `--timeout 30` end within
 /// 35 s, inconclusive (exit 3), the certificate written, and every
 /// inconclusive obligation names its limit.
 #[test]
@@ -86,7 +86,7 @@ fn a_large_plan_ends_at_its_timeout_with_the_limits_named() {
     assert!(!inconclusive.is_empty());
     // The liveness searches cannot finish: they say which limit stopped them.
     for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
-        let o = cert.obligations.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("{id} is reported"));
+        let o = cert.obligations.iter().find(|o| o.id.to_string() == id).unwrap_or_else(|| panic!("{id} is reported"));
         assert_eq!(o.verdict, Verdict::Inconclusive, "{id}");
         let r = o.reason.as_ref().unwrap();
         assert_eq!(r.kind, StopKind::Limit, "{id}: {}", r.message);
@@ -97,7 +97,7 @@ fn a_large_plan_ends_at_its_timeout_with_the_limits_named() {
         );
     }
     // What does not need the composition is still established.
-    assert!(cert.obligations.iter().any(|o| o.id.starts_with("geometry/adjacency/") && o.verdict == Verdict::Holds));
+    assert!(cert.obligations.iter().any(|o| o.id.to_string().starts_with("geometry/adjacency/") && o.verdict == Verdict::Holds));
     assert!(dir.path().join("reports/grid/report.md").exists());
 }
 
@@ -109,7 +109,7 @@ fn memory_and_time_limits_are_named_in_the_reason() {
     let (code, cert, _) = verify(&grid_plan_with(12, LIVENESS), dir.path(), &["--only", "temporal,sync", "--max-memory", "1"]);
     assert_eq!(code, 3);
     for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
-        assert_eq!(cert.obligations.iter().find(|o| o.id == id).unwrap().verdict, Verdict::Inconclusive, "{id}");
+        assert_eq!(cert.obligations.iter().find(|o| o.id.to_string() == id).unwrap().verdict, Verdict::Inconclusive, "{id}");
     }
     for o in cert.obligations.iter().filter(|o| o.verdict == Verdict::Inconclusive) {
         assert!(o.reason.as_ref().unwrap().message.contains("memory limit"), "{}: {:?}", o.id, o.reason);
@@ -118,7 +118,9 @@ fn memory_and_time_limits_are_named_in_the_reason() {
     let (code, cert, _) =
         verify(&grid_plan_with(12, LIVENESS), dir.path(), &["--only", "temporal,sync,barrier", "--timeout", "0.001", "--samples", "1000"]);
     assert_eq!(code, 3);
-    for o in cert.obligations.iter().filter(|o| o.id.starts_with("temporal/") || o.id.starts_with("sync/") || o.id.contains("/sampled/")) {
+    for o in cert.obligations.iter().filter(|o| {
+        o.id.to_string().starts_with("temporal/") || o.id.to_string().starts_with("sync/") || o.id.to_string().contains("/sampled/")
+    }) {
         assert_eq!(o.verdict, Verdict::Inconclusive, "{}", o.id);
         assert!(o.reason.as_ref().unwrap().message.contains("--timeout"), "{}: {:?}", o.id, o.reason);
     }

@@ -59,7 +59,7 @@ fn scale_field(v: &mut Value, key: &str, k: f64) {
 fn verdicts(text: &str) -> Vec<(String, Verdict)> {
     let plan = common::plan_from(text);
     let v = common::verify_plan(&plan, &common::only(&[Family::Geometry, Family::Temporal, Family::Sync]));
-    v.certificate.obligations.into_iter().map(|o| (o.id, o.verdict)).collect()
+    v.certificate.obligations.into_iter().map(|o| (o.id.to_string(), o.verdict)).collect()
 }
 
 #[test]
@@ -240,7 +240,7 @@ fn everything(text: &str) -> Vec<(String, Verdict, Option<String>, Vec<u64>)> {
                 Evidence::Simulation(e) => vec![e.runs, e.bound.trials, e.bound.failures],
                 _ => Vec::new(),
             };
-            (o.id, o.verdict, o.reason.map(|r| format!("{:?}", r.kind)), counts)
+            (o.id.to_string(), o.verdict, o.reason.map(|r| format!("{:?}", r.kind)), counts)
         })
         .collect()
 }

@@ -1,4 +1,4 @@
-//! An impassable 0.20 m doorway (issue 9 item 5's plan kind, `D_s` 0.15):
+//! An impassable 0.20 m doorway (`D_s` 0.15):
 //! the verdicts are what the analysis says. Geometry refutes the steps
 //! through it (no passage with `D_s` on both sides); the barrier sampling
 //! visits the doorway's jambs in its own stratum and finds the rows
@@ -19,7 +19,7 @@ fn an_impassable_doorway_is_refuted_by_geometry_and_sampled_at_its_jambs() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/narrow/doorway.json");
     let opts = Options { samples: 20_000, simulation_runs: 2, ..Options::default() };
     let (_out, _plan, _bytes, v) = common::verify_into_temp(&path, &opts);
-    let find = |id: &str| v.certificate.obligations.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no {id}"));
+    let find = |id: &str| v.certificate.obligations.iter().find(|o| o.id.to_string() == id).unwrap_or_else(|| panic!("no {id}"));
     assert_eq!(find("geometry/adjacency/t/g").verdict, Verdict::Refuted);
     assert_eq!(find("geometry/adjacency/t/h").verdict, Verdict::Refuted);
     let feasible = find("barrier/t/sampled/feasible");

@@ -1,5 +1,5 @@
 //! Joint feasibility with a moving obstacle is decided on the plan's map
-//! and the regions the plan says the obstacle stays in (issue 9 item 6):
+//! and the regions the plan says the obstacle stays in:
 //! a person kept in a lobby 0.5 m from the robots' rooms and their doorway
 //! is certified; the same person anywhere is refuted by a configuration of
 //! the plan (a robot between the person and a wall), drawn in the report and

@@ -17,14 +17,14 @@ fn ten_samples_and_one_run_are_too_weak_to_certify() {
     assert_eq!(v.certificate.verdict, Overall::Inconclusive);
     let weak: Vec<_> =
         v.certificate.obligations.iter().filter(|o| o.reason.as_ref().is_some_and(|r| r.kind == StopKind::EvidenceTooWeak)).collect();
-    assert!(weak.iter().any(|o| o.id.contains("/sampled/")), "no sampled check was gated");
-    assert!(weak.iter().any(|o| o.id.starts_with("simulation/")), "no simulation check was gated");
+    assert!(weak.iter().any(|o| o.id.to_string().contains("/sampled/")), "no sampled check was gated");
+    assert!(weak.iter().any(|o| o.id.to_string().starts_with("simulation/")), "no simulation check was gated");
     for o in &weak {
         assert_eq!(o.verdict, Verdict::Inconclusive);
         let m = &o.reason.as_ref().unwrap().message;
         assert!(m.starts_with("evidence too weak: bound") && m.contains("> threshold") && m.contains("would do"), "{}: {m}", o.id);
     }
-    let sampled = weak.iter().find(|o| o.id.contains("/sampled/")).unwrap();
+    let sampled = weak.iter().find(|o| o.id.to_string().contains("/sampled/")).unwrap();
     assert!(sampled.reason.as_ref().unwrap().message.contains("4603 failure-free trials would do"), "{:?}", sampled.reason);
     assert_eq!(v.certificate.settings.policy, Policy::default());
 }

@@ -319,14 +319,10 @@ fn a_joint_infeasibility_of_a_centralized_team_is_certified_and_a_forged_certifi
         .iter()
         .position(|c| c.get("joint_farkas").is_some())
         .expect("a joint certificate is listed");
-    assert!(doc["configurations"][k]["joint_farkas"]["terms"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .any(|t| t["row"].as_str().unwrap().starts_with("Pair")));
+    assert!(doc["configurations"][k]["joint_farkas"]["terms"].as_array().unwrap().iter().any(|t| t["row"] == "pair"));
     assert!(failures(&f, &f.cert).is_empty(), "{:?}", failures(&f, &f.cert));
     // Without its pair rows the combination proves nothing.
-    doc["configurations"][k]["joint_farkas"]["terms"].as_array_mut().unwrap().retain(|t| !t["row"].as_str().unwrap().starts_with("Pair"));
+    doc["configurations"][k]["joint_farkas"]["terms"].as_array_mut().unwrap().retain(|t| t["row"] != "pair");
     std::fs::write(&path, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
     assert_rejected(&f, &f.cert, "barrier/swarm/sampled/feasible");
 }

@@ -52,7 +52,7 @@ fn an_l_shaped_region_keeps_its_robot_out_of_the_notch() {
     assert_eq!(f("simulation/t/region-invariance"), 0, "the simulated robot stays in A");
     assert_eq!(common::verdict(obs, "simulation/t/consistency"), Verdict::Holds);
     assert_eq!(v.certificate.verdict, Overall::Certified);
-    let coverage = v.certificate.findings.iter().find(|o| o.id == "geometry/coverage").expect("the coverage finding");
+    let coverage = v.certificate.findings.iter().find(|o| o.id.to_string() == "geometry/coverage").expect("the coverage finding");
     let Evidence::Coverage(c) = &coverage.evidence else { panic!("{:?}", coverage.evidence) };
     assert!((c.uncovered_area - 1.96).abs() < 1e-6 && c.stretches.len() == 2, "{c:?}");
     stands(dir.path(), &plan, &bytes, &v.certificate);
@@ -117,14 +117,14 @@ fn a_certificate_that_contradicts_itself_is_refuted_and_recheck_exits_1() {
     let (dir, plan, bytes, v) = run("l-shape");
     // The library's rule on forged obligations: both proofs stand, a run collides.
     let mut forged = v.certificate.obligations.clone();
-    let k = forged.iter().position(|o| o.id == "simulation/t/collision-free").unwrap();
+    let k = forged.iter().position(|o| o.id.to_string() == "simulation/t/collision-free").unwrap();
     let mut value = serde_json::to_value(&forged[k]).unwrap();
     value["verdict"] = "refuted".into();
     value["evidence"]["bound"]["failures"] = 1.into();
     forged[k] = serde_json::from_value(value).unwrap();
     let (ob, _) = swarmcheck::verify::consistency::obligation("t", 0, &forged);
     assert_eq!(ob.verdict, Verdict::Refuted);
-    forged.retain(|o| o.id != "simulation/t/consistency");
+    forged.retain(|o| o.id.to_string() != "simulation/t/consistency");
     forged.push(ob);
     assert_eq!(Certificate::overall(&forged, &v.certificate.settings.families), Overall::Refuted, "exit status 1");
     // The same forgery in the written certificate, with the consistency

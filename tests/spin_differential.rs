@@ -199,7 +199,7 @@ fn robot_and_top_level_formulas_of_two_teams_agree_with_spin_through_the_export(
             ("robot/1", Some("t2"), "temporal/t2/robot/1"),
             ("spec/1", None, "temporal/spec/1"),
         ] {
-            let Some(o) = v.certificate.obligations.iter().find(|o| o.id == id) else {
+            let Some(o) = v.certificate.obligations.iter().find(|o| o.id.to_string() == id) else {
                 // A conjunct list may be empty (`true` simplified away): nothing to compare.
                 continue;
             };

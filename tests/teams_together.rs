@@ -1,4 +1,4 @@
-//! Two teams of different speeds in one region (issue 9 item 4), with a
+//! Two teams of different speeds in one region, with a
 //! person among them: each team's sampled configurations hold both teams'
 //! robots, so a robot pinned between the person and a robot of the other
 //! team is found, its certificate names the other team's robot with the
@@ -34,14 +34,14 @@ fn a_robot_pinned_against_the_other_team_is_found_and_re_checked() {
         let robots = e["configuration"]["robots"].as_array().unwrap();
         e["farkas"].as_array().unwrap().iter().any(|f| {
             f["terms"].as_array().unwrap().iter().any(|t| {
-                let row = t["row"].as_str().unwrap();
-                let j = row.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
-                row.contains("Robot") && j.is_some_and(|j| slow.contains(&robots[j]["name"].as_str().unwrap()))
+                // A pair row (7) is `{"robot": j}`, j the configuration's robot number.
+                let j = t["row"]["robot"].as_u64();
+                j.is_some_and(|j| slow.contains(&robots[j as usize]["name"].as_str().unwrap()))
             })
         })
     });
     assert!(cross, "a fast robot is pinned against a slow one: {text}");
-    let o = c.obligations.iter().find(|o| o.id == "barrier/fast/sampled/feasible").unwrap();
+    let o = c.obligations.iter().find(|o| o.id.to_string() == "barrier/fast/sampled/feasible").unwrap();
     assert_eq!(o.verdict.as_str(), "refuted");
     let r = recheck(c, &plan, &bytes, &Env(out.path().to_path_buf()));
     let failed: Vec<_> = r.items.iter().filter(|(_, c)| matches!(c, RecheckOutcome::Failed(_))).collect();

@@ -36,14 +36,14 @@ fn interchangeable_groups_are_explored_once_per_orbit() {
     let p = plan(&["A B C", "A B C", "A B C", "A B C"], "G !D & G F A");
     let obs = temporal(&p);
     for id in ["temporal/t/swarm/1", "temporal/t/swarm/2"] {
-        let o = obs.iter().find(|o| o.id == id).unwrap();
+        let o = obs.iter().find(|o| o.id.to_string() == id).unwrap();
         assert_eq!(o.verdict, Verdict::Holds, "{id}");
         assert!(o.method.algorithm.contains("symmetry") && o.method.algorithm.contains("partial-order"), "{}", o.method.algorithm);
         assert!(o.method.states.unwrap() < 126 * 2, "{id}: {:?}", o.method.states);
         assert!(o.method.assumptions.iter().any(|a| a.contains("g0 ~ g1 ~ g2 ~ g3")), "{:?}", o.method.assumptions);
     }
     // Deadlock freedom with persistent sets: far fewer than the 1296 states.
-    let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
+    let dl = obs.iter().find(|o| o.id.to_string() == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Holds);
     assert!(dl.method.states.unwrap() < 126, "{:?}", dl.method.states);
     assert_eq!(evidence!(dl, DeadlockFree).starved_groups.as_deref().map(|s| s.len()), Some(0));
@@ -57,7 +57,7 @@ fn twenty_identical_groups_are_decided_in_few_states() {
     let runs = vec!["A* B C* D"; 20];
     let obs = temporal(&plan(&runs, "G F A & G !(B & D)"));
     for id in ["temporal/t/swarm/1", "temporal/t/swarm/2", "sync/t/deadlock"] {
-        let o = obs.iter().find(|o| o.id == id).unwrap();
+        let o = obs.iter().find(|o| o.id.to_string() == id).unwrap();
         assert_eq!(o.verdict, Verdict::Holds, "{id}");
         assert!(o.method.states.unwrap() < 20_000, "{id}: {:?}", o.method.states);
     }
@@ -65,7 +65,7 @@ fn twenty_identical_groups_are_decided_in_few_states() {
     // the lasso comes from the search without symmetry.
     let runs = vec!["A B C D"; 20];
     let obs = temporal(&plan(&runs, "G !(B & D)"));
-    let o = obs.iter().find(|o| o.id == "temporal/t/swarm/1").unwrap();
+    let o = obs.iter().find(|o| o.id.to_string() == "temporal/t/swarm/1").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted);
     assert!(evidence!(o, Lasso).replayed);
 }
@@ -74,7 +74,7 @@ fn twenty_identical_groups_are_decided_in_few_states() {
 fn a_violated_invariant_of_symmetric_groups_still_gets_a_replayed_lasso() {
     let p = plan(&["A B C", "A B C", "A B C"], "G !(A & C)");
     let obs = temporal(&p);
-    let o = obs.iter().find(|o| o.id == "temporal/t/swarm/1").unwrap();
+    let o = obs.iter().find(|o| o.id.to_string() == "temporal/t/swarm/1").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted);
     assert!(evidence!(o, Lasso).replayed);
     assert!(!evidence!(o, Lasso).lasso.cycle.is_empty());
@@ -85,13 +85,13 @@ fn crossed_barriers_of_symmetric_groups_are_a_deadlock_with_a_path() {
     // The copies wait at label a first, g2 at label b first: nobody is ever released.
     let p = plan(&["A*a B*b", "A*a B*b", "C*b D*a"], "G !D");
     let obs = temporal(&p);
-    let dl = obs.iter().find(|o| o.id == "sync/t/deadlock").unwrap();
+    let dl = obs.iter().find(|o| o.id.to_string() == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Refuted);
     assert!(!dl.method.algorithm.contains("symmetry"), "the counterexample comes from the search without symmetry");
     assert!(!evidence!(dl, DeadlockPath).path.is_empty());
     // Without the crossing, the same groups synchronize.
     let p = plan(&["A*a B*b", "A*a B*b", "C*a D*b"], "G !D");
-    let dl = temporal(&p).into_iter().find(|o| o.id == "sync/t/deadlock").unwrap();
+    let dl = temporal(&p).into_iter().find(|o| o.id.to_string() == "sync/t/deadlock").unwrap();
     assert_eq!(dl.verdict, Verdict::Holds);
 }
 
@@ -150,7 +150,7 @@ fn warehouse_conjuncts_are_decided_with_the_verdicts_of_the_full_product() {
     let obs = temporal(&p);
     let expected = [Verdict::Holds, Verdict::Refuted, Verdict::Refuted];
     for (k, want) in expected.iter().enumerate() {
-        let o = obs.iter().find(|o| o.id == format!("temporal/t/swarm/{}", k + 1)).unwrap();
+        let o = obs.iter().find(|o| o.id.to_string() == format!("temporal/t/swarm/{}", k + 1)).unwrap();
         assert_eq!(&o.verdict, want, "{}", o.id);
         assert!(o.method.algorithm.contains("partial-order reduction"), "{}", o.method.algorithm);
         assert!(o.method.states.unwrap() < 200_000, "{}: {:?} states", o.id, o.method.states);

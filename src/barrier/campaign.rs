@@ -1,5 +1,5 @@
 //! The statistical campaign over one team's reachable configurations
-//! (issue items 4 and 6): seeded sampling of [`Config`]s, evaluation of each
+//! seeded sampling of [`Config`]s, evaluation of each
 //! by [`evaluate`], and tallies per property with the Clopper-Pearson bound
 //! of `clopper_pearson::clopper_pearson_upper`.
 //!
@@ -12,7 +12,7 @@
 //! discs, virtual walls, obstacles and the robots placed before it. A sample
 //! that cannot be placed is counted apart, never as a property failure.
 //!
-//! Strata (issue 9 item 5). Uniform sampling by area almost never puts a
+//! Strata. Uniform sampling by area almost never puts a
 //! robot in a narrow place, so the sample numbers are split into strata by
 //! `k mod 20` ([`stratum_of`]): 10 of every 20 are the uniform configuration
 //! above; in the others one robot of it, the *focus* (chosen uniformly), is
@@ -42,7 +42,7 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, NUM_PROPERTIES, PROPERTIES};
+use super::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -124,16 +124,15 @@ pub fn generate(model: &TeamModel, s: &CampaignSettings, k: u64) -> Option<Confi
     }
 }
 
-/// Where a sample puts its focus robot (see the module comment).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Stratum {
-    Uniform,
-    WallsAndDoorways,
-    RegionEdges,
-    Contact,
+crate::ids::catalogue! {
+    /// Where a sample puts its focus robot (see the module comment).
+    pub enum Stratum {
+        Uniform = "uniform",
+        WallsAndDoorways = "walls-and-doorways",
+        RegionEdges = "region-edges",
+        Contact = "contact",
+    }
 }
-
-pub const STRATA: [Stratum; 4] = [Stratum::Uniform, Stratum::WallsAndDoorways, Stratum::RegionEdges, Stratum::Contact];
 
 use Stratum::{Contact as C, RegionEdges as R, Uniform as U, WallsAndDoorways as W};
 /// The stratum of sample `k` is `PATTERN[k mod 20]`.
@@ -145,19 +144,6 @@ pub fn stratum_of(k: u64) -> Stratum {
 }
 
 impl Stratum {
-    pub fn name(self) -> &'static str {
-        match self {
-            Stratum::Uniform => "uniform",
-            Stratum::WallsAndDoorways => "walls-and-doorways",
-            Stratum::RegionEdges => "region-edges",
-            Stratum::Contact => "contact",
-        }
-    }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
     /// The share of the sample numbers in this stratum.
     pub fn share(self) -> f64 {
         PATTERN.iter().filter(|&&p| p == self).count() as f64 / PATTERN.len() as f64
@@ -261,8 +247,8 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
 #[derive(Clone, Copy, Debug)]
 struct SampleSummary {
     placed: bool,
-    status: [PropertyStatus; NUM_PROPERTIES],
-    margins: [f64; NUM_PROPERTIES],
+    status: [PropertyStatus; Property::COUNT],
+    margins: [f64; Property::COUNT],
     stopped: bool,
     /// Stopped, the straight way to the goal crosses a wall, and the roadmap does not help.
     deadlock_fault: bool,
@@ -304,7 +290,7 @@ pub struct StratumTally {
     /// Sample numbers of the stratum drawn, and how many could not be placed.
     pub samples: u64,
     pub placement_failures: u64,
-    /// Per property, in [`PROPERTIES`] order.
+    /// Per property, in [`Property::ALL`] order.
     pub properties: Vec<Count>,
 }
 
@@ -318,7 +304,7 @@ impl Count {
 
 impl Default for StratumTally {
     fn default() -> Self {
-        StratumTally { samples: 0, placement_failures: 0, properties: vec![Count::default(); NUM_PROPERTIES] }
+        StratumTally { samples: 0, placement_failures: 0, properties: vec![Count::default(); Property::COUNT] }
     }
 }
 
@@ -327,7 +313,7 @@ pub struct CampaignResult {
     pub samples: u64,
     pub placement_failures: u64,
     pub properties: Vec<PropertyTally>,
-    /// Per stratum, in [`STRATA`] order.
+    /// Per stratum, in [`Stratum::ALL`] order.
     pub strata: Vec<StratumTally>,
     /// Samples with some stopped robot (the deadlock precondition).
     pub stopped: Tally,
@@ -341,8 +327,8 @@ pub struct CampaignResult {
 
 fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> SampleSummary {
     let e = evaluate(model, c, Solver::Primary);
-    let mut status = [PropertyStatus::NotChecked; NUM_PROPERTIES];
-    let mut margins = [f64::INFINITY; NUM_PROPERTIES];
+    let mut status = [PropertyStatus::NotChecked; Property::COUNT];
+    let mut margins = [f64::INFINITY; Property::COUNT];
     for (k, ch) in e.checks.iter().enumerate() {
         status[k] = ch.status;
         margins[k] = ch.margin;
@@ -384,7 +370,7 @@ fn merge_first_failures(into: &mut Vec<u64>, more: &[u64], keep: usize) {
 fn merge_first_failures_per_stratum(into: &mut Vec<u64>, more: &[u64], keep: usize) {
     into.extend(more);
     into.sort_unstable();
-    let mut seen = [0usize; STRATA.len()];
+    let mut seen = [0usize; Stratum::ALL.len()];
     into.retain(|&k| {
         let n = &mut seen[stratum_of(k).index()];
         *n += 1;
@@ -437,8 +423,8 @@ pub fn run_range(
             Some(c) => summarize(model, roadmap, &c),
             None => SampleSummary {
                 placed: false,
-                status: [PropertyStatus::NotChecked; NUM_PROPERTIES],
-                margins: [f64::INFINITY; NUM_PROPERTIES],
+                status: [PropertyStatus::NotChecked; Property::COUNT],
+                margins: [f64::INFINITY; Property::COUNT],
                 stopped: false,
                 deadlock_fault: false,
                 start_covered: None,
@@ -446,8 +432,8 @@ pub fn run_range(
         }));
         start = end;
     }
-    let mut properties = vec![PropertyTally::default(); PROPERTIES.len()];
-    let mut strata = vec![StratumTally::default(); STRATA.len()];
+    let mut properties = vec![PropertyTally::default(); Property::ALL.len()];
+    let mut strata = vec![StratumTally::default(); Stratum::ALL.len()];
     let mut stopped = Tally::default();
     let mut deadlock_faults = Tally::default();
     let mut coverage = roadmap.map(|_| Tally::default());
@@ -499,8 +485,8 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
     let mut out = CampaignResult {
         samples: 0,
         placement_failures: 0,
-        properties: vec![PropertyTally::default(); PROPERTIES.len()],
-        strata: vec![StratumTally::default(); STRATA.len()],
+        properties: vec![PropertyTally::default(); Property::ALL.len()],
+        strata: vec![StratumTally::default(); Stratum::ALL.len()],
         stopped: Tally::default(),
         deadlock_faults: Tally::default(),
         coverage: parts.first().and_then(|p| p.coverage.as_ref()).map(|_| Tally::default()),
@@ -617,9 +603,13 @@ mod strata_tests {
 
     #[test]
     fn the_strata_take_their_stated_shares_and_their_counts_add_up() {
-        let total: f64 = STRATA.iter().map(|s| s.share()).sum();
+        let total: f64 = Stratum::ALL.iter().map(|s| s.share()).sum();
         assert!((total - 1.0).abs() < 1e-12);
-        assert_eq!(STRATA.map(|s| s.share()), [0.5, 0.2, 0.15, 0.15], "uniform, walls-and-doorways, region-edges, contact");
+        assert_eq!(
+            Stratum::ALL.iter().map(|s| s.share()).collect::<Vec<_>>(),
+            [0.5, 0.2, 0.15, 0.15],
+            "uniform, walls-and-doorways, region-edges, contact"
+        );
         let model = doorway();
         let r = run(&model, None, &settings(2000), &Budget::unlimited());
         assert!(r.samples == 2000 && r.placement_failures < 200, "{} drawn, {} not placed", r.samples, r.placement_failures);
@@ -630,7 +620,7 @@ mod strata_tests {
             let sum = |f: fn(&Count) -> u64| r.strata.iter().map(|s| f(&s.properties[p])).sum::<u64>();
             assert_eq!((sum(|c| c.checked), sum(|c| c.failures), sum(|c| c.undecided)), (t.checked, t.failures, t.undecided));
         }
-        for st in STRATA {
+        for &st in Stratum::ALL {
             assert_eq!(r.strata[st.index()].samples as f64, st.share() * 2000.0, "{}", st.name());
         }
         // A shard's strata merge into the whole campaign's.

@@ -83,44 +83,7 @@ use crate::geom::{Segment, Vec2};
 use crate::plan::{ControllerMode, Plan};
 
 /// The sampled properties, in certificate order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Property {
-    Feasible,
-    RowsHold,
-    StepSafe,
-    RegionInvariant,
-    NominalKept,
-    /// Where some QP has no accepted solution, the inputs that run (the
-    /// plan's fallback) keep every `h >= 0` over one period.
-    Fallback,
-}
-
-/// How many sampled properties there are.
-pub const NUM_PROPERTIES: usize = 6;
-
-pub const PROPERTIES: [Property; NUM_PROPERTIES] =
-    [Property::Feasible, Property::RowsHold, Property::StepSafe, Property::RegionInvariant, Property::NominalKept, Property::Fallback];
-
-impl Property {
-    pub fn name(self) -> &'static str {
-        match self {
-            Property::Feasible => "feasible",
-            Property::RowsHold => "rows-hold",
-            Property::StepSafe => "step-safe",
-            Property::RegionInvariant => "region-invariant",
-            Property::NominalKept => "nominal-kept",
-            Property::Fallback => "fallback",
-        }
-    }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-
-    pub fn from_name(s: &str) -> Option<Property> {
-        PROPERTIES.iter().copied().find(|p| p.name() == s)
-    }
-}
+pub use crate::ids::Property;
 
 /// A transition of one group that the campaign samples, with the occupancies
 /// of the whole team (one `(from, to)` region pair per group) it can happen in;
@@ -246,7 +209,7 @@ impl PropertyCheck {
 
 #[derive(Clone, Debug)]
 pub struct Evaluation {
-    pub checks: [PropertyCheck; NUM_PROPERTIES],
+    pub checks: [PropertyCheck; Property::COUNT],
     /// The QPs' solutions; zero for a robot whose QP has none.
     pub inputs: Vec<Vec2>,
     /// The inputs that run: `inputs`, or the plan's fallback where some QP
@@ -477,7 +440,7 @@ pub const STOPPED_FRACTION: f64 = 1e-3;
 /// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let scene = Scene::new(model, c);
-    let mut checks = [PropertyCheck::new(); NUM_PROPERTIES];
+    let mut checks = [PropertyCheck::new(); Property::COUNT];
     for (i, rows) in scene.rows.active.iter().enumerate() {
         checks[0].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
     }
@@ -525,7 +488,7 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
 }
 
 /// `feasible` is undecided unless something already decided it.
-fn mark_undecided(checks: &mut [PropertyCheck; NUM_PROPERTIES]) {
+fn mark_undecided(checks: &mut [PropertyCheck; Property::COUNT]) {
     if checks[0].status == PropertyStatus::Holds {
         checks[0].status = PropertyStatus::Undecided;
     }
@@ -570,7 +533,7 @@ impl<'a> Scene<'a> {
     /// `rows-hold` (every unpruned row and the box, recomputed) and
     /// `nominal-kept` of the decentralized QPs; whether some robot's nominal
     /// input was safe (so `nominal-kept` was checked).
-    fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
+    fn recheck_decentralized(&self, decision: &Decision, solver: Solver, checks: &mut [PropertyCheck; Property::COUNT]) -> bool {
         let mut nominal_checked = false;
         for i in 0..self.n {
             let alpha = self.alphas[i];
@@ -599,7 +562,7 @@ impl<'a> Scene<'a> {
     /// `rows-hold` of the joint QP (6) against every unpruned row: pairs for
     /// all pairs, own rows, boxes; `nominal-kept` per group of coupled robots
     /// (see `kept_groups`). Whether some robot's nominal input was checked.
-    fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; NUM_PROPERTIES]) -> bool {
+    fn recheck_centralized(&self, decision: &Decision, checks: &mut [PropertyCheck; Property::COUNT]) -> bool {
         let (c, p, n) = (self.c, &self.model.compiled.params, self.n);
         let inputs = &decision.inputs;
         let full = full_centralized_rows(c, &self.rows.unpruned, p);
@@ -654,7 +617,7 @@ impl<'a> Scene<'a> {
 
     /// One control period with `inputs`: `step-safe` ([`Scene::step_clearance`])
     /// and `region-invariant` (in the frame's area, `D_s` from its virtual walls).
-    fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; NUM_PROPERTIES]) {
+    fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; Property::COUNT]) {
         let (cp, c) = (&self.model.compiled, self.c);
         let ds = cp.params.safety_distance;
         self.step_clearance(inputs, &mut checks[2]);

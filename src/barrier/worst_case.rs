@@ -1,4 +1,4 @@
-//! Worst-case search (issue item 5): structured configurations where the
+//! Worst-case search: structured configurations where the
 //! barrier constraints are tightest, then a local search that minimizes each
 //! property's margin (see `configuration`) from the worst starts.
 //!
@@ -33,7 +33,7 @@
 //! the top bit set, and rayon results are collected in input order.
 
 use super::campaign::{place, rng_for};
-use super::configuration::{evaluate, Config, PropertyStatus, TeamModel, NUM_PROPERTIES, PROPERTIES};
+use super::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use crate::geom::{Segment, Vec2};
 use rand::Rng;
@@ -299,7 +299,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
         }
     }
     let cases: Vec<(String, Config)> = bases.iter().flat_map(|b| structured_cases(model, b)).collect();
-    let evals: Vec<[(f64, PropertyStatus); NUM_PROPERTIES]> = cases
+    let evals: Vec<[(f64, PropertyStatus); Property::COUNT]> = cases
         .par_iter()
         .map(|(_, c)| {
             let e = evaluate(model, c, Solver::Primary);
@@ -315,7 +315,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
         })
         .collect();
     let mut evaluations = (cases.len() + cases.iter().filter(|c| c.0 == "wall-before-goal").count()) as u64;
-    let mut worst: Vec<Option<Finding>> = vec![None; PROPERTIES.len()];
+    let mut worst: Vec<Option<Finding>> = vec![None; Property::ALL.len()];
     for (k, w) in worst.iter_mut().enumerate() {
         for ((name, c), e) in cases.iter().zip(&evals) {
             if worse_than(w, e[k].0, e[k].1) {
@@ -326,7 +326,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
     // Local search starts: the worst structured cases and the worst sampled ones.
     let mut jobs: Vec<(usize, usize, Config)> = Vec::new();
     #[allow(clippy::needless_range_loop)]
-    for k in 0..PROPERTIES.len() {
+    for k in 0..Property::ALL.len() {
         let mut order: Vec<usize> = (0..cases.len()).filter(|&i| evals[i][k].1 != PropertyStatus::NotChecked).collect();
         order.sort_by(|&a, &b| evals[a][k].0.total_cmp(&evals[b][k].0).then(a.cmp(&b)));
         let mut starts: Vec<Config> = order.iter().take(s.starts_per_property).map(|&i| cases[i].1.clone()).collect();

@@ -402,11 +402,78 @@ pub struct Configuration {
     pub obstacles: Vec<PlacedObstacle>,
 }
 
+/// Where a row of a robot's QP comes from: `{"robot": 1}` is the pair row
+/// (7) with robot number 1 of the configuration, `{"obstacle": 0}` the row
+/// (9) of dynamic obstacle 0, `{"wall": 4}` and `{"region-boundary": 2}` the
+/// closest-point rows of Theorem 3.1 for segment 4 of the walls and segment
+/// 2 of the frame's virtual walls (in the order the controller lists them),
+/// `{"disc": 0}` a static disc's row, `{"speed-box": "x-max"}` a side of the
+/// speed box `|u_x|, |u_y| <= alpha`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum RowSource {
+    Robot(usize),
+    Obstacle(usize),
+    Wall(usize),
+    Disc(usize),
+    RegionBoundary(usize),
+    SpeedBox(BoxSideRecord),
+}
+
+/// The side of the speed box a row bounds: `x-max` is `u_x <= alpha`, `x-min` is `-u_x <= alpha`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoxSideRecord {
+    XMax,
+    XMin,
+    YMax,
+    YMin,
+}
+
+impl std::fmt::Display for RowSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RowSource::Robot(j) => write!(f, "robot {j}"),
+            RowSource::Obstacle(j) => write!(f, "obstacle {j}"),
+            RowSource::Wall(k) => write!(f, "wall segment {k}"),
+            RowSource::Disc(k) => write!(f, "disc {k}"),
+            RowSource::RegionBoundary(k) => write!(f, "virtual wall {k}"),
+            RowSource::SpeedBox(side) => {
+                let side = match side {
+                    BoxSideRecord::XMax => "u_x <= alpha",
+                    BoxSideRecord::XMin => "-u_x <= alpha",
+                    BoxSideRecord::YMax => "u_y <= alpha",
+                    BoxSideRecord::YMin => "-u_y <= alpha",
+                };
+                write!(f, "speed box {side}")
+            }
+        }
+    }
+}
+
+/// Where a row of a centralized team's joint QP (6) comes from: `"pair"`,
+/// the pair row of the term's `robot` and `other`, or `{"own": ...}`, a row
+/// of the term's robot alone.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum JointRowSource {
+    Pair,
+    Own(RowSource),
+}
+
+impl std::fmt::Display for JointRowSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            JointRowSource::Pair => f.write_str("pair"),
+            JointRowSource::Own(r) => r.fmt(f),
+        }
+    }
+}
+
 /// One row of a Farkas combination: `a . u <= b` with multiplier `y >= 0`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FarkasTermRecord {
-    /// The row's kind as the controller names it (e.g. `Robot(1)`, `Wall(0)`, `Obstacle(0)`).
-    pub row: String,
+    pub row: RowSource,
     pub a: Xy,
     pub b: f64,
     pub y: f64,
@@ -425,9 +492,7 @@ pub struct FarkasEvidence {
 /// (+ a_other . u_other) <= b` with multiplier `y > 0`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct JointFarkasTermRecord {
-    /// The row's kind as the controller names it (`Pair { i: 0, j: 3 }`,
-    /// `Own { i: 2, kind: Obstacle { j: 0 } }`).
-    pub row: String,
+    pub row: JointRowSource,
     pub robot: String,
     pub a: Xy,
     /// The second robot of a pair row (6) and its coefficient.
@@ -773,7 +838,9 @@ pub struct CoverageEvidence {
 /// statistical kind, its failures among its trials. *Addition.*
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ComparedObligation {
-    pub id: String,
+    #[serde(with = "super::model::id_text")]
+    #[schemars(with = "String")]
+    pub id: crate::ids::ObligationId,
     pub verdict: super::model::Verdict,
     /// Failing trials (samples or runs), when the obligation counts them.
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -58,7 +58,7 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
             count(&skipped, Some(fam))
         );
         for o in c.obligations.iter().filter(|o| o.family == fam) {
-            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id));
+            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id.to_string()));
             match o.verdict {
                 Verdict::Refuted => {
                     let _ = writeln!(

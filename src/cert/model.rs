@@ -13,6 +13,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use super::evidence::Evidence;
+pub use crate::ids::ObligationId;
+use crate::ids::{BarrierClaim, Property};
 
 pub const CERTIFICATE_VERSION: u64 = 1;
 
@@ -103,13 +105,11 @@ pub struct Policy {
 
 impl Policy {
     /// The threshold for a statistical obligation, by its id.
-    pub fn threshold_for(&self, id: &str) -> f64 {
-        if id.starts_with("simulation/") {
-            self.max_simulation_bound
-        } else if id.ends_with("/sampled/nominal-kept") {
-            self.max_nominal_bound
-        } else {
-            self.max_sampled_bound
+    pub fn threshold_for(&self, id: &ObligationId) -> f64 {
+        match id {
+            ObligationId::Simulation { .. } | ObligationId::Consistency { .. } => self.max_simulation_bound,
+            ObligationId::Barrier { claim: BarrierClaim::Sampled(Property::NominalKept), .. } => self.max_nominal_bound,
+            _ => self.max_sampled_bound,
         }
     }
 }
@@ -165,7 +165,10 @@ impl Method {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Obligation {
-    pub id: String,
+    /// The wire id (`barrier/<team>/sampled/feasible`), read and written through [`ObligationId`]'s text.
+    #[serde(with = "id_text")]
+    #[schemars(with = "String")]
+    pub id: ObligationId,
     pub family: Family,
     pub claim: String,
     pub verdict: Verdict,
@@ -228,7 +231,8 @@ impl Obligation {
     /// statistical status whose evidence has no bound, or a bound over no
     /// trial, is inconclusive (a bound over nothing says nothing), and so is
     /// one whose bound exceeds the policy's threshold (evidence too weak).
-    pub fn new(id: String, family: Family, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
+    pub fn new(id: ObligationId, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
+        let family = Family::of(&id);
         let status = match status {
             Status::Statistical { max_bound } => match evidence.bound() {
                 Some(b) if b.trials == 0 => {
@@ -275,38 +279,44 @@ impl Obligation {
     }
 }
 
-/// The verification families, in certificate order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Family {
-    Geometry,
-    Temporal,
-    Sync,
-    Barrier,
-    Simulation,
+crate::ids::catalogue! {
+    /// The verification families, in certificate order.
+    #[derive(Serialize, Deserialize, JsonSchema, clap::ValueEnum)]
+    #[serde(rename_all = "lowercase")]
+    pub enum Family {
+        Geometry = "geometry",
+        Temporal = "temporal",
+        Sync = "sync",
+        Barrier = "barrier",
+        Simulation = "simulation",
+    }
 }
 
 impl Family {
-    pub const ALL: [Family; 5] = [Family::Geometry, Family::Temporal, Family::Sync, Family::Barrier, Family::Simulation];
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Family::Geometry => "geometry",
-            Family::Temporal => "temporal",
-            Family::Sync => "sync",
-            Family::Barrier => "barrier",
-            Family::Simulation => "simulation",
+    /// The family an obligation id belongs to.
+    pub fn of(id: &ObligationId) -> Family {
+        match id {
+            ObligationId::Geometry(_) => Family::Geometry,
+            ObligationId::Formula { .. } | ObligationId::PlanSpec { .. } => Family::Temporal,
+            ObligationId::Deadlock { .. } => Family::Sync,
+            ObligationId::Barrier { .. } => Family::Barrier,
+            ObligationId::Simulation { .. } | ObligationId::Consistency { .. } => Family::Simulation,
         }
-    }
-
-    pub fn from_name(s: &str) -> Option<Family> {
-        Family::ALL.into_iter().find(|f| f.as_str() == s)
     }
 }
 
-impl fmt::Display for Family {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.as_str())
+/// An obligation id as its wire text.
+pub(crate) mod id_text {
+    use super::ObligationId;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(id: &ObligationId, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(id)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ObligationId, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
     }
 }
 

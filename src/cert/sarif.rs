@@ -13,25 +13,6 @@ use super::junit::InconclusiveAs;
 use super::model::{Certificate, Obligation, Verdict};
 use crate::plan::jsonpos::PositionIndex;
 
-/// The rule an obligation instantiates: its family and check, without the
-/// team, region or index parts (`temporal/swarm/swarm/3` -> `temporal/swarm`,
-/// `barrier/t/joint-feasibility` -> `barrier/joint-feasibility`).
-pub fn rule_id(id: &str) -> String {
-    let parts: Vec<&str> = id.split('/').collect();
-    let check = match parts.as_slice() {
-        ["geometry", check, ..] => Some(*check),
-        ["temporal", "spec", ..] => Some("spec"),
-        ["temporal", _team, kind, ..] => Some(*kind),
-        [fam, _team, check, ..] if matches!(*fam, "sync" | "barrier" | "simulation") => Some(*check),
-        [_, second, ..] => Some(*second),
-        _ => None,
-    };
-    match (parts.first(), check) {
-        (Some(f), Some(c)) => format!("{f}/{c}"),
-        _ => id.to_string(),
-    }
-}
-
 fn message(o: &Obligation) -> String {
     let why = super::report::evidence_summary(o);
     format!("{} `{}` {}: {} — {}", o.family, o.id, o.verdict.as_str(), o.claim, why)
@@ -48,7 +29,7 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
             Verdict::Inconclusive => "warning",
             _ => continue,
         };
-        let rule = rule_id(&o.id);
+        let rule = o.id.rule();
         if !rules.contains(&rule) {
             rules.push(rule.clone());
         }
@@ -69,7 +50,7 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
                     "region": { "startLine": line, "startColumn": column }
                 }
             }],
-            "properties": { "obligation": o.id, "verdict": o.verdict.as_str() }
+            "properties": { "obligation": o.id.to_string(), "verdict": o.verdict.as_str() }
         }));
     }
     rules.sort();
@@ -135,6 +116,7 @@ mod tests {
 
     #[test]
     fn rule_ids_drop_team_and_subject() {
+        let rule_id = |id: &str| id.parse::<crate::ids::ObligationId>().unwrap().rule();
         assert_eq!(rule_id("temporal/swarm/swarm/3"), "temporal/swarm");
         assert_eq!(rule_id("temporal/t1/robot/1"), "temporal/robot");
         assert_eq!(rule_id("temporal/spec/2"), "temporal/spec");
@@ -143,7 +125,6 @@ mod tests {
         assert_eq!(rule_id("barrier/swarm/joint-feasibility"), "barrier/joint-feasibility");
         assert_eq!(rule_id("barrier/swarm/obstacle-soundness/person"), "barrier/obstacle-soundness");
         assert_eq!(rule_id("sync/team2/deadlock"), "sync/deadlock");
-        assert_eq!(rule_id("odd"), "odd");
     }
 
     #[test]
@@ -177,7 +158,7 @@ mod tests {
         assert_eq!(results[2]["locations"][0]["physicalLocation"]["region"]["startLine"], 1);
         let rules: Vec<&str> =
             v["runs"][0]["tool"]["driver"]["rules"].as_array().into_iter().flatten().filter_map(|r| r["id"].as_str()).collect();
-        assert_eq!(rules, ["simulation/reach", "sync/deadlock", "temporal/swarm"]);
+        assert_eq!(rules, ["simulation/progress", "sync/deadlock", "temporal/swarm"]);
     }
 
     #[test]

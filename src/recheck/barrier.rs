@@ -9,16 +9,19 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use super::{team, RecheckIo, RecheckOutcome};
-use crate::cert::evidence::{BarrierCounterexample, Configuration, Evidence, FarkasEvidence, JointFarkasEvidence};
+use crate::cert::evidence::{
+    BarrierCounterexample, BoxSideRecord, Configuration, Evidence, FarkasEvidence, JointFarkasEvidence, JointRowSource, RowSource,
+};
 use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
+use crate::ids::BarrierClaim;
 use crate::plan::{Plan, SpeedNorm};
 
 fn vec2(p: &[f64; 2]) -> Vec2 {
     Vec2::new(p[0], p[1])
 }
 
-pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn RecheckIo) -> RecheckOutcome {
+pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, claim: &BarrierClaim, env: &dyn RecheckIo) -> RecheckOutcome {
     let Evidence::Smt(ev) = &o.evidence else { return RecheckOutcome::Failed("no SMT evidence".into()) };
     let file = ev.script.as_str();
     let Some(text) = env.read(file) else { return RecheckOutcome::Failed(format!("{file} is missing")) };
@@ -26,10 +29,9 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
         Ok(t) => t,
         Err(c) => return c,
     };
-    let suffix = o.id.split('/').skip(2).collect::<Vec<_>>().join("/");
     let mut stated = crate::smt::obligations_for_plan_team(plan, t).unwrap_or_default();
     stated.extend(crate::smt::reference_findings_for_team(plan, t));
-    let regenerated = stated.into_iter().find(|ob| ob.id_suffix == suffix).map(|ob| crate::smt::write_smtlib(&ob));
+    let regenerated = stated.into_iter().find(|ob| ob.id == *claim).map(|ob| crate::smt::write_smtlib(&ob));
     if regenerated.as_deref() != Some(text.as_str()) {
         return RecheckOutcome::Failed(format!("{file} is not the proof obligation the plan gives"));
     }
@@ -38,7 +40,7 @@ pub(super) fn smt(o: &Obligation, plan: &Plan, team_name: &str, env: &dyn Rechec
         Err(e) => return RecheckOutcome::Failed(format!("z3 could not be run: {e}")),
     };
     // A map-aware joint-feasibility refutation must be realized in the plan.
-    let map_aware = suffix == "joint-feasibility" && plan.dynamic_obstacles.iter().any(|d| d.max_speed > 0.0);
+    let map_aware = *claim == BarrierClaim::JointFeasibility && plan.dynamic_obstacles.iter().any(|d| d.max_speed > 0.0);
     if o.verdict == Verdict::Refuted && map_aware {
         let Some(realized) = &ev.realized else {
             return RecheckOutcome::Failed("a refuted map-aware joint feasibility without a configuration of the plan".into());
@@ -418,7 +420,7 @@ impl QpGeometry<'_> {
     #[allow(clippy::too_many_arguments)]
     fn own_or_robot_row(
         &self,
-        kind: &str,
+        kind: RowSource,
         alpha: f64,
         segments: &[Segment],
         p: Vec2,
@@ -426,40 +428,37 @@ impl QpGeometry<'_> {
         obstacles: &[Vec2],
         ra: Vec2,
         rb: f64,
-    ) -> Result<Option<(Vec2, f64)>, String> {
-        let index = || kind.split(|ch: char| !ch.is_ascii_digit()).find(|w| !w.is_empty()).and_then(|w| w.parse::<usize>().ok());
-        let row = if kind.starts_with("Robot") {
-            let (name, q) = index().and_then(|j| robots.get(j)).ok_or(format!("row {kind} names no robot"))?;
-            let share = alpha / (alpha + self.alpha_of(name)?);
-            self.pair(p, *q, self.ds, share, 0.0, SpeedNorm::L2)
-        } else if kind.starts_with("Obstacle") {
-            let j = index().ok_or(format!("bad row {kind}"))?;
-            let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
-                return Err(format!("row {kind} names no obstacle"));
-            };
-            self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
-        } else if kind.starts_with("Wall") || kind.starts_with("RegionBoundary") {
-            // The row of the closest point of some real segment, matching the recorded one.
-            let found = segments
-                .iter()
-                .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
-                .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
-            found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
-        } else if kind.starts_with("Disc") {
-            let d = index().and_then(|k| self.plan.workspace.discs.get(k)).ok_or(format!("row {kind} names no disc"))?;
-            self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
-        } else if kind.contains("XMax") {
-            (Vec2::new(1.0, 0.0), alpha)
-        } else if kind.contains("XMin") {
-            (Vec2::new(-1.0, 0.0), alpha)
-        } else if kind.contains("YMax") {
-            (Vec2::new(0.0, 1.0), alpha)
-        } else if kind.contains("YMin") {
-            (Vec2::new(0.0, -1.0), alpha)
-        } else {
-            return Ok(None);
+    ) -> Result<(Vec2, f64), String> {
+        let row = match kind {
+            RowSource::Robot(j) => {
+                let (name, q) = robots.get(j).ok_or(format!("row {kind} names no robot"))?;
+                let share = alpha / (alpha + self.alpha_of(name)?);
+                self.pair(p, *q, self.ds, share, 0.0, SpeedNorm::L2)
+            }
+            RowSource::Obstacle(j) => {
+                let (Some(q), Some(ob)) = (obstacles.get(j), self.plan.dynamic_obstacles.get(j)) else {
+                    return Err(format!("row {kind} names no obstacle"));
+                };
+                self.pair(p, *q, self.ds, 1.0, ob.max_speed, ob.speed_norm)
+            }
+            RowSource::Wall(_) | RowSource::RegionBoundary(_) => {
+                // The row of the closest point of some real segment, matching the recorded one.
+                let found = segments
+                    .iter()
+                    .map(|s| self.pair(p, closest(p, s), self.ds, 1.0, 0.0, SpeedNorm::L2))
+                    .find(|(a, b)| (a - ra).norm() <= 1e-6 && (b - rb).abs() <= 1e-6 * (1.0 + rb.abs()));
+                found.ok_or(format!("row {kind} is not the closest-point row of any wall or region edge"))?
+            }
+            RowSource::Disc(k) => {
+                let d = self.plan.workspace.discs.get(k).ok_or(format!("row {kind} names no disc"))?;
+                self.pair(p, d.center, d.radius + self.ds, 1.0, 0.0, SpeedNorm::L2)
+            }
+            RowSource::SpeedBox(BoxSideRecord::XMax) => (Vec2::new(1.0, 0.0), alpha),
+            RowSource::SpeedBox(BoxSideRecord::XMin) => (Vec2::new(-1.0, 0.0), alpha),
+            RowSource::SpeedBox(BoxSideRecord::YMax) => (Vec2::new(0.0, 1.0), alpha),
+            RowSource::SpeedBox(BoxSideRecord::YMin) => (Vec2::new(0.0, -1.0), alpha),
         };
-        Ok(Some(row))
+        Ok(row)
     }
 
     /// A centralized team's certificate over all rows: each pair row (6)
@@ -485,8 +484,8 @@ impl QpGeometry<'_> {
             }
             let i = at(&term.robot)?;
             let p = robots[i].1;
-            match (&term.other, term.row.starts_with("Pair")) {
-                (Some(other), true) => {
+            match (&term.other, term.row) {
+                (Some(other), JointRowSource::Pair) => {
                     let j = at(other)?;
                     let dp = p - robots[j].1;
                     let n = dp.norm();
@@ -495,16 +494,12 @@ impl QpGeometry<'_> {
                     g[j] += dp * y;
                     s += self.gamma * h.powi(3) * n * y;
                 }
-                (None, false) => {
-                    let inner = term.row.split_once("kind: ").map_or(term.row.as_str(), |(_, k)| k);
-                    if inner.starts_with("Robot") {
+                (None, JointRowSource::Own(own)) => {
+                    if matches!(own, RowSource::Robot(_)) {
                         return Err(format!("row {} of a centralized team is not an own row", term.row));
                     }
                     let segments = self.segments_of(frames[i]);
-                    let Some((a, b)) = self.own_or_robot_row(inner, alphas[i], &segments, p, &robots, &obstacles, vec2(&term.a), term.b)?
-                    else {
-                        return Ok(None);
-                    };
+                    let (a, b) = self.own_or_robot_row(own, alphas[i], &segments, p, &robots, &obstacles, vec2(&term.a), term.b)?;
                     g[i] += a * y;
                     s += b * y;
                 }
@@ -530,14 +525,12 @@ impl QpGeometry<'_> {
         let segments = self.segments_of(frames[me]);
         let (mut sa, mut sb) = (Vec2::zeros(), 0.0);
         for term in &f.terms {
-            let kind = term.row.as_str();
+            let kind = term.row;
             let y = term.y;
             if y < 0.0 {
                 return Err("a negative Farkas multiplier".into());
             }
-            let Some((a, b)) = self.own_or_robot_row(kind, alpha, &segments, p, &robots, &obstacles, vec2(&term.a), term.b)? else {
-                return Ok(None);
-            };
+            let (a, b) = self.own_or_robot_row(kind, alpha, &segments, p, &robots, &obstacles, vec2(&term.a), term.b)?;
             sa += a * y;
             sb += b * y;
         }

@@ -8,21 +8,24 @@
 
 use super::RecheckOutcome;
 use crate::cert::evidence::Evidence;
-use crate::cert::model::{Obligation, Verdict};
+use crate::cert::model::{Obligation, ObligationId, Verdict};
+use crate::ids::{BarrierClaim, SimulationCheck};
 use crate::plan::Plan;
 
 pub(super) fn consistency(o: &Obligation, plan: &Plan, all: &[Obligation]) -> RecheckOutcome {
     let Evidence::Consistency(ev) = &o.evidence else { return RecheckOutcome::Failed("no consistency evidence".into()) };
-    let Some(team) = plan.teams.iter().map(|t| t.name.as_str()).find(|t| o.id == format!("simulation/{t}/consistency")) else {
+    let Some(team) = plan.teams.iter().map(|t| t.name.as_str()).find(|t| o.id == ObligationId::Consistency { team: t.to_string() }) else {
         return RecheckOutcome::Failed(format!("{} is the consistency id of no team of the plan", o.id));
     };
-    let get = |id: String| all.iter().find(|x| x.id == id);
-    let proved =
-        ["joint-feasibility", "step-safe"].iter().all(|p| get(format!("barrier/{team}/{p}")).is_some_and(|x| x.verdict == Verdict::Proved));
-    let checks: Vec<&Obligation> = ["collision-free", "wall-clearance", "region-invariance", "qp-feasible"]
-        .iter()
-        .filter_map(|c| get(format!("simulation/{team}/{c}")))
-        .collect();
+    let get = |id: ObligationId| all.iter().find(|x| x.id == id);
+    let proved = [BarrierClaim::JointFeasibility, BarrierClaim::StepSafe]
+        .into_iter()
+        .all(|p| get(ObligationId::barrier(team, p)).is_some_and(|x| x.verdict == Verdict::Proved));
+    let checks: Vec<&Obligation> =
+        [SimulationCheck::CollisionFree, SimulationCheck::WallClearance, SimulationCheck::RegionInvariance, SimulationCheck::QpFeasible]
+            .into_iter()
+            .filter_map(|c| get(ObligationId::simulation(team, c)))
+            .collect();
     let fails = |x: &Obligation| {
         x.verdict == Verdict::Refuted
             || match &x.evidence {

@@ -54,7 +54,8 @@ use std::collections::BTreeSet;
 use sha2::{Digest, Sha256};
 
 use crate::cert::evidence::Evidence;
-use crate::cert::model::{Certificate, Family, Obligation, Overall, Policy, Verdict};
+use crate::cert::model::{Certificate, Family, Obligation, ObligationId, Overall, Policy, Verdict};
+use crate::ids::{BarrierClaim, FormulaKind, GeometryClaim, ObligationId as Id, Property, SimulationCheck};
 use crate::plan::{Plan, Team};
 
 pub use statistics::clopper_pearson_upper;
@@ -124,15 +125,16 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
         },
     ));
     // Every obligation the plan calls for, for the families run, in the fixed order.
-    let listed: Vec<&str> = cert.obligations.iter().map(|o| o.id.as_str()).filter(|id| !id.contains("/worst-case/")).collect();
+    let worst_case = |id: &ObligationId| matches!(id, Id::Barrier { claim: BarrierClaim::WorstCase(_), .. });
+    let listed: Vec<&ObligationId> = cert.obligations.iter().map(|o| &o.id).filter(|id| !worst_case(id)).collect();
     let wanted = expected_ids(plan, &cert.settings.families);
     items.push((
         "obligation list".to_string(),
-        if listed == wanted.iter().map(String::as_str).collect::<Vec<_>>() {
+        if listed == wanted.iter().collect::<Vec<_>>() {
             RecheckOutcome::Confirmed(format!("all {} obligations the plan calls for, in the fixed order", wanted.len()))
         } else {
-            let missing: Vec<&String> = wanted.iter().filter(|w| !listed.contains(&w.as_str())).collect();
-            let extra: Vec<&&str> = listed.iter().filter(|l| !wanted.iter().any(|w| w == *l)).collect();
+            let missing: Vec<String> = wanted.iter().filter(|w| !listed.contains(w)).map(|w| w.to_string()).collect();
+            let extra: Vec<String> = listed.iter().filter(|l| !wanted.contains(l)).map(|l| l.to_string()).collect();
             RecheckOutcome::Failed(format!(
                 "the obligations differ from what the plan calls for (missing {missing:?}, unexpected {extra:?}, or out of order)"
             ))
@@ -141,104 +143,110 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     let mut ids = BTreeSet::new();
     for o in &cert.obligations {
         if !ids.insert(o.id.clone()) {
-            items.push((o.id.clone(), RecheckOutcome::Failed("the obligation id appears twice".into())));
+            items.push((o.id.to_string(), RecheckOutcome::Failed("the obligation id appears twice".into())));
             continue;
         }
         let c = match &o.evidence {
             Evidence::Consistency(_) => consistency::consistency(o, plan, &cert.obligations),
             _ => obligation(o, plan, &cert.settings.policy, env),
         };
-        items.push((o.id.clone(), c));
+        items.push((o.id.to_string(), c));
     }
     // The findings: the floor no region covers and those on the reference,
     // the ones the plan gives, each re-checked like an obligation.
-    let mut wanted: Vec<String> = Vec::new();
+    let mut wanted: Vec<ObligationId> = Vec::new();
     if cert.settings.families.contains(&Family::Geometry) && !geometry::regions_cover(plan) {
-        wanted.push("geometry/coverage".into());
+        wanted.push(Id::Geometry(GeometryClaim::Coverage));
     }
     if cert.settings.families.contains(&Family::Barrier) {
-        wanted.extend(plan.teams.iter().flat_map(|t| {
-            crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| format!("barrier/{}/{}", t.name, f.id_suffix))
-        }));
+        wanted.extend(
+            plan.teams
+                .iter()
+                .flat_map(|t| crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| Id::barrier(&t.name, f.id))),
+        );
     }
-    let listed: Vec<String> = cert.findings.iter().map(|o| o.id.clone()).collect();
+    let listed: Vec<ObligationId> = cert.findings.iter().map(|o| o.id.clone()).collect();
+    let texts = |ids: &[ObligationId]| ids.iter().map(|i| i.to_string()).collect::<Vec<_>>();
     items.push((
         "findings list".to_string(),
         if listed == wanted {
             RecheckOutcome::Confirmed(format!("all {} findings the plan gives", wanted.len()))
         } else {
-            RecheckOutcome::Failed(format!("the findings are {listed:?}, the plan gives {wanted:?}"))
+            RecheckOutcome::Failed(format!("the findings are {:?}, the plan gives {:?}", texts(&listed), texts(&wanted)))
         },
     ));
     for o in &cert.findings {
         if !ids.insert(o.id.clone()) {
-            items.push((o.id.clone(), RecheckOutcome::Failed("the id appears twice".into())));
+            items.push((o.id.to_string(), RecheckOutcome::Failed("the id appears twice".into())));
             continue;
         }
-        items.push((o.id.clone(), obligation(o, plan, &cert.settings.policy, env)));
+        items.push((o.id.to_string(), obligation(o, plan, &cert.settings.policy, env)));
     }
     RecheckReport { items }
 }
 
 /// The obligation ids the plan calls for, in certificate order (the optional
 /// `barrier/<team>/worst-case/<property>` ones, emitted only when they refute,
-/// left out).
-pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
-    let run = |f: &str| families.iter().any(|g| g.as_str() == f);
+/// left out). The lists of checks are written out here, not taken from the
+/// producers' catalogues, so a check the producer drops or reorders shows.
+pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<ObligationId> {
+    let run = |f: Family| families.contains(&f);
     let mut ids = Vec::new();
-    if run("geometry") {
+    if run(Family::Geometry) {
         for t in &plan.teams {
-            ids.extend(t.groups.iter().map(|g| format!("geometry/adjacency/{}/{}", t.name, g.name)));
+            ids.extend(t.groups.iter().map(|g| Id::Geometry(GeometryClaim::Adjacency { team: t.name.clone(), group: g.name.clone() })));
         }
         if plan.workspace.adjacency.is_some() {
-            ids.push("geometry/declared-adjacency".into());
+            ids.push(Id::Geometry(GeometryClaim::DeclaredAdjacency));
         }
-        ids.extend(plan.workspace.regions.iter().map(|r| format!("geometry/goal-clearance/{}", r.name)));
+        ids.extend(plan.workspace.regions.iter().map(|r| Id::Geometry(GeometryClaim::GoalClearance { region: r.name.clone() })));
         for t in &plan.teams {
             for (ri, r) in plan.workspace.regions.iter().enumerate() {
                 if t.groups.iter().any(|g| g.lts.states.iter().any(|s| s.region == ri)) {
-                    ids.push(format!("geometry/capacity/{}/{}", t.name, r.name));
+                    ids.push(Id::Geometry(GeometryClaim::Capacity { team: t.name.clone(), region: r.name.clone() }));
                 }
             }
         }
         if plan.roadmap.is_some() {
-            ids.push("geometry/roadmap".into());
+            ids.push(Id::Geometry(GeometryClaim::Roadmap));
         }
     }
-    if run("temporal") {
+    if run(Family::Temporal) {
         for t in &plan.teams {
-            let k = crate::ltl::conjuncts(&t.swarm.formula).len();
-            ids.extend((1..=k).map(|i| format!("temporal/{}/swarm/{i}", t.name)));
-            ids.extend((1..=t.robot.len()).map(|i| format!("temporal/{}/robot/{i}", t.name)));
+            let formula = |kind, index| Id::Formula { team: t.name.clone(), kind, index };
+            ids.extend((1..=crate::ltl::conjuncts(&t.swarm.formula).len()).map(|i| formula(FormulaKind::Swarm, i)));
+            ids.extend((1..=t.robot.len()).map(|i| formula(FormulaKind::Robot, i)));
         }
         if let Some(s) = &plan.spec {
-            ids.extend((1..=crate::ltl::conjuncts(&s.formula).len()).map(|i| format!("temporal/spec/{i}")));
+            ids.extend((1..=crate::ltl::conjuncts(&s.formula).len()).map(|index| Id::PlanSpec { index }));
         }
     }
-    if run("sync") {
-        ids.extend(plan.teams.iter().map(|t| format!("sync/{}/deadlock", t.name)));
+    if run(Family::Sync) {
+        ids.extend(plan.teams.iter().map(|t| Id::Deadlock { team: t.name.clone() }));
     }
-    if run("barrier") {
+    if run(Family::Barrier) {
+        use Property::*;
         for t in &plan.teams {
             if let Ok(obs) = crate::smt::obligations_for_plan_team(plan, t) {
-                ids.extend(obs.iter().map(|o| format!("barrier/{}/{}", t.name, o.id_suffix)));
+                ids.extend(obs.into_iter().map(|o| Id::barrier(&t.name, o.id)));
             }
-            for p in ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept", "fallback"] {
-                ids.push(format!("barrier/{}/sampled/{p}", t.name));
+            for p in [Feasible, RowsHold, StepSafe, RegionInvariant, NominalKept, Fallback] {
+                ids.push(Id::barrier(&t.name, BarrierClaim::Sampled(p)));
             }
-            ids.push(format!("barrier/{}/deadlock-precondition", t.name));
+            ids.push(Id::barrier(&t.name, BarrierClaim::DeadlockPrecondition));
             if plan.roadmap.is_some() {
-                ids.push(format!("barrier/{}/roadmap-coverage", t.name));
+                ids.push(Id::barrier(&t.name, BarrierClaim::RoadmapCoverage));
             }
         }
     }
-    if run("simulation") {
+    if run(Family::Simulation) {
+        use SimulationCheck::*;
         for t in &plan.teams {
-            for c in ["collision-free", "wall-clearance", "region-invariance", "qp-feasible", "progress", "formulas", "barriers"] {
-                ids.push(format!("simulation/{}/{c}", t.name));
+            for c in [CollisionFree, WallClearance, RegionInvariance, QpFeasible, Progress, Formulas, Barriers] {
+                ids.push(Id::simulation(&t.name, c));
             }
-            if run("barrier") {
-                ids.push(format!("simulation/{}/consistency", t.name));
+            if run(Family::Barrier) {
+                ids.push(Id::Consistency { team: t.name.clone() });
             }
         }
     }
@@ -246,15 +254,14 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<String> {
 }
 
 fn obligation(o: &Obligation, plan: &Plan, policy: &Policy, env: &dyn RecheckIo) -> RecheckOutcome {
-    let parts: Vec<&str> = o.id.split('/').collect();
-    if parts.first().copied() != Some(o.family.as_str()) {
+    if Family::of(&o.id) != o.family {
         return RecheckOutcome::Failed(format!("family {} does not match the id", o.family));
     }
     let stats = statistics::statistics(o, policy);
     if let Some(c @ RecheckOutcome::Failed(_)) = stats {
         return c;
     }
-    let specific = family_check(o, &parts, plan, env);
+    let specific = family_check(o, plan, env);
     match (stats, specific) {
         (_, c @ RecheckOutcome::Failed(_)) => c,
         (Some(RecheckOutcome::Confirmed(a)), RecheckOutcome::Confirmed(b)) => RecheckOutcome::Confirmed(format!("{a}; {b}")),
@@ -263,20 +270,27 @@ fn obligation(o: &Obligation, plan: &Plan, policy: &Policy, env: &dyn RecheckIo)
     }
 }
 
-fn family_check(o: &Obligation, parts: &[&str], plan: &Plan, env: &dyn RecheckIo) -> RecheckOutcome {
-    match (o.family, &parts[1..], &o.evidence) {
-        (Family::Temporal, [team, kind, k], _) => temporal::temporal(o, plan, Some(team), kind, k),
-        (Family::Temporal, ["spec", k], _) => temporal::temporal(o, plan, None, &"spec", k),
-        (Family::Sync, [team, "deadlock"], _) => sync::deadlock(o, plan, team),
-        (Family::Geometry, ["goal-clearance", region], _) => geometry::goal_clearance(o, plan, region),
-        (Family::Geometry, ["capacity", t, region], _) => geometry::capacity(o, plan, t, region),
-        (Family::Geometry, ["adjacency", ..] | ["declared-adjacency"] | ["roadmap"], _) => geometry::listed_faults(o),
-        (Family::Geometry, ["coverage"], _) => geometry::coverage(o, plan),
-        (Family::Barrier, [team, ..], Evidence::Smt(_)) => barrier::smt(o, plan, team, env),
-        (Family::Barrier, [team, "sampled" | "worst-case", "feasible"], _) if o.verdict == Verdict::Refuted => {
+fn family_check(o: &Obligation, plan: &Plan, env: &dyn RecheckIo) -> RecheckOutcome {
+    let refuted = o.verdict == Verdict::Refuted;
+    match (&o.id, &o.evidence) {
+        (Id::Formula { team, kind, index }, _) => temporal::temporal(o, plan, Some(team), Some(*kind), *index),
+        (Id::PlanSpec { index }, _) => temporal::temporal(o, plan, None, None, *index),
+        (Id::Deadlock { team }, _) => sync::deadlock(o, plan, team),
+        (Id::Geometry(GeometryClaim::GoalClearance { region }), _) => geometry::goal_clearance(o, plan, region),
+        (Id::Geometry(GeometryClaim::Capacity { team, region }), _) => geometry::capacity(o, plan, team, region),
+        (Id::Geometry(GeometryClaim::Adjacency { .. } | GeometryClaim::DeclaredAdjacency | GeometryClaim::Roadmap), _) => {
+            geometry::listed_faults(o)
+        }
+        (Id::Geometry(GeometryClaim::Coverage), _) => geometry::coverage(o, plan),
+        (Id::Barrier { team, claim }, Evidence::Smt(_)) => barrier::smt(o, plan, team, claim, env),
+        (Id::Barrier { team, claim: BarrierClaim::Sampled(Property::Feasible) | BarrierClaim::WorstCase(Property::Feasible) }, _)
+            if refuted =>
+        {
             barrier::infeasible_qp(o, plan, team, env)
         }
-        (Family::Barrier, [team, "sampled" | "worst-case", "fallback"], _) if o.verdict == Verdict::Refuted => {
+        (Id::Barrier { team, claim: BarrierClaim::Sampled(Property::Fallback) | BarrierClaim::WorstCase(Property::Fallback) }, _)
+            if refuted =>
+        {
             barrier::fallback_cost(o, plan, team, env)
         }
         _ => RecheckOutcome::NotRechecked("no independent re-check for this obligation's evidence".into()),

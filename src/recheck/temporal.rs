@@ -10,12 +10,14 @@ use super::skeleton_rules::{Rules, G};
 use super::{ltl_semantics, team, RecheckOutcome};
 use crate::cert::evidence::{Evidence, StateRecord};
 use crate::cert::model::{Obligation, Verdict};
+use crate::ids::FormulaKind;
 use crate::plan::{Plan, Team};
 
 /// A lasso state as the re-checker reads it: the groups' states and the listed propositions.
 type LassoStep = (Vec<G>, Vec<String>);
 
-pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, kind: &&str, k: &&str) -> RecheckOutcome {
+/// `team_name` and `kind` are `None` for a conjunct of the plan's own `spec`.
+pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kind: Option<FormulaKind>, k: usize) -> RecheckOutcome {
     let teams: Vec<&Team> = match team_name {
         Some(t) => match team(plan, t) {
             Ok(t) => vec![t],
@@ -23,11 +25,10 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, ki
         },
         None => plan.teams.iter().collect(),
     };
-    let Ok(k) = k.parse::<usize>() else { return RecheckOutcome::Failed("bad conjunct index".into()) };
-    let formula = match (*kind, team_name) {
-        ("swarm", Some(_)) => crate::ltl::conjuncts(&teams[0].swarm.formula).get(k.wrapping_sub(1)).cloned(),
-        ("robot", Some(_)) => teams[0].robot.get(k.wrapping_sub(1)).map(|s| s.formula.clone()),
-        ("spec", None) => plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k.wrapping_sub(1)).cloned()),
+    let formula = match (kind, team_name) {
+        (Some(FormulaKind::Swarm), Some(_)) => crate::ltl::conjuncts(&teams[0].swarm.formula).get(k.wrapping_sub(1)).cloned(),
+        (Some(FormulaKind::Robot), Some(_)) => teams[0].robot.get(k.wrapping_sub(1)).map(|s| s.formula.clone()),
+        (None, None) => plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k.wrapping_sub(1)).cloned()),
         _ => None,
     };
     let Some(formula) = formula else { return RecheckOutcome::Failed("the plan has no such formula".into()) };
@@ -40,14 +41,14 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&&str>, ki
     let lasso = &ev.lasso;
     let rules = Rules::new(&teams);
     let only = match ev.group.as_deref() {
-        Some(_) if *kind != "robot" => {
+        Some(_) if kind != Some(FormulaKind::Robot) => {
             return RecheckOutcome::Failed("a swarm or spec formula's lasso names a group: its propositions are the whole team's".into())
         }
         Some(g) => match rules.groups.iter().position(|(_, gr)| gr.name == g) {
             Some(i) => Some(i),
             None => return RecheckOutcome::Failed(format!("no group {g}")),
         },
-        None if *kind == "robot" => return RecheckOutcome::Failed("a robot formula's lasso must name its group".into()),
+        None if kind == Some(FormulaKind::Robot) => return RecheckOutcome::Failed("a robot formula's lasso must name its group".into()),
         None => None,
     };
     let parse = |states: &[StateRecord]| -> Result<Vec<LassoStep>, String> {

@@ -104,53 +104,7 @@ pub const STALL_FACTOR: f64 = 8.0;
 const MAX_STEPS_CAP: usize = 200_000;
 
 /// The checks, in certificate order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum SimulationCheck {
-    CollisionFree,
-    WallClearance,
-    RegionInvariance,
-    QpFeasible,
-    Progress,
-    /// The run's discrete trace against the team's formulas (`judge`).
-    Formulas,
-    /// Every barrier round a group entered was completed.
-    Barriers,
-}
-
-/// How many checks there are.
-pub const NUM_CHECKS: usize = 7;
-
-pub const CHECKS: [SimulationCheck; NUM_CHECKS] = [
-    SimulationCheck::CollisionFree,
-    SimulationCheck::WallClearance,
-    SimulationCheck::RegionInvariance,
-    SimulationCheck::QpFeasible,
-    SimulationCheck::Progress,
-    SimulationCheck::Formulas,
-    SimulationCheck::Barriers,
-];
-
-impl SimulationCheck {
-    pub fn name(self) -> &'static str {
-        match self {
-            SimulationCheck::CollisionFree => "collision-free",
-            SimulationCheck::WallClearance => "wall-clearance",
-            SimulationCheck::RegionInvariance => "region-invariance",
-            SimulationCheck::QpFeasible => "qp-feasible",
-            SimulationCheck::Progress => "progress",
-            SimulationCheck::Formulas => "formulas",
-            SimulationCheck::Barriers => "barriers",
-        }
-    }
-
-    pub fn from_name(s: &str) -> Option<SimulationCheck> {
-        CHECKS.iter().copied().find(|c| c.name() == s)
-    }
-
-    pub fn index(self) -> usize {
-        self as usize
-    }
-}
+pub use crate::ids::SimulationCheck;
 
 /// What a group is doing, in LTS state indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,7 +135,7 @@ pub struct Failure {
 /// One team's results of one run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TeamRun {
-    pub failures: [Option<Failure>; NUM_CHECKS],
+    pub failures: [Option<Failure>; SimulationCheck::COUNT],
     pub min_distance: f64,
     pub min_wall_distance: f64,
     pub transitions: usize,

@@ -24,9 +24,7 @@ pub mod replay;
 pub mod route;
 pub mod trace;
 
-pub use closed_loop::{
-    simulate_run, simulate_run_traced, BarrierStats, Failure, Phase, RunResult, SimulationCheck, TeamRun, World, CHECKS, NUM_CHECKS,
-};
+pub use closed_loop::{simulate_run, simulate_run_traced, BarrierStats, Failure, Phase, RunResult, SimulationCheck, TeamRun, World};
 pub use judge::FormulaOutcome;
 pub use replay::{
     counterexample, replay_counterexample, simulate, simulate_range, simulate_traced, ReplayOutcome, SimulationReport, DEFAULT_RUNS,

@@ -115,7 +115,7 @@ pub fn counterexample(
         })
         .collect();
     SimulationCounterexample {
-        obligation: format!("simulation/{tname}/{}", check.name()),
+        obligation: crate::ids::ObligationId::simulation(tname, check).to_string(),
         plan: plan.name.clone(),
         team: tname.clone(),
         check: check.name().into(),

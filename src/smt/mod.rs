@@ -8,7 +8,7 @@
 //! Edge: it knows the plan's numbers only (`crate::plan::Robots`,
 //! `DynamicObstacle`); it does no file I/O and knows nothing of certificates:
 //! the caller turns an [`SmtOutcome`] into an obligation verdict with the id
-//! `barrier/<team>/<id_suffix>`.
+//! `barrier/<team>/<claim>` ([`crate::ids::BarrierClaim`]).
 //!
 //! Every script asserts the NEGATION of its claim, so `unsat` means proved and
 //! `sat` means refuted. A `sat` answer is only reported as
@@ -38,6 +38,7 @@ pub use obligations::{
 };
 pub use solve::{check, z3_version};
 
+use crate::ids::BarrierClaim;
 use crate::plan::SpeedNorm;
 
 /// What a `sat` answer means for every obligation here.
@@ -47,8 +48,8 @@ pub const EXPECTED: &str = "unsat means proved";
 /// data the re-checker needs.
 #[derive(Clone, Debug)]
 pub struct ProofObligation {
-    /// The part of the id after `barrier/<team>/`, e.g. `feasibility-bound`.
-    pub id_suffix: String,
+    /// The claim's id below `barrier/<team>/`, e.g. `feasibility-bound`.
+    pub id: BarrierClaim,
     /// The claim in words, with the reference's equation numbers.
     pub claim: String,
     /// A complete SMT-LIB2 script: set-logic, declarations, the negation of the

@@ -27,7 +27,7 @@ fn ctx(robot_count: usize, disc_count: usize) -> TeamBarrierContext {
 }
 
 fn find<'a>(obs: &'a [ProofObligation], suffix: &str) -> &'a ProofObligation {
-    obs.iter().find(|o| o.id_suffix == suffix).unwrap_or_else(|| panic!("no obligation {suffix}"))
+    obs.iter().find(|o| o.id.to_string() == suffix).unwrap_or_else(|| panic!("no obligation {suffix}"))
 }
 
 fn refuted(outcome: &SmtOutcome) -> (&BTreeMap<String, String>, &str) {
@@ -61,7 +61,7 @@ fn order_of_obligations_follows_the_certificate_format() {
         &ctx(3, 1),
     )
     .expect("finite input");
-    let ids: Vec<&str> = obs.iter().map(|o| o.id_suffix.as_str()).collect();
+    let ids: Vec<String> = obs.iter().map(|o| o.id.to_string()).collect();
     assert_eq!(
         ids,
         [
@@ -160,7 +160,7 @@ fn the_reference_row_is_refuted_for_linf_on_a_diagonal_and_absent_for_l2() {
     assert_eq!(check(&l2, TIMEOUT_MS), SmtOutcome::Proved);
     assert!(obstacle_soundness::reference_row(&r, &obstacle("round", 0.5, SpeedNorm::L2)).is_none());
     let linf = obstacle_soundness::reference_row(&r, &obstacle("square", 0.5, SpeedNorm::Linf)).expect("linf differs");
-    assert_eq!(linf.id_suffix, "reference-row/square");
+    assert_eq!(linf.id.to_string(), "reference-row/square");
     assert!(linf.claim.contains("||dp||_1 beta") && linf.claim.contains("does not deploy"));
     let outcome = check(&linf, TIMEOUT_MS);
     let (model, _) = refuted(&outcome);
@@ -171,7 +171,7 @@ fn the_reference_row_is_refuted_for_linf_on_a_diagonal_and_absent_for_l2() {
 #[test]
 fn obstacle_soundness_proves_the_deployed_linf_row() {
     let ob = obstacle_soundness::build(&robots(), &obstacle("square", 0.5, SpeedNorm::Linf));
-    assert_eq!(ob.id_suffix, "obstacle-soundness/square");
+    assert_eq!(ob.id.to_string(), "obstacle-soundness/square");
     assert_eq!(
         ob.semantics,
         Semantics::ObstacleSoundness { safety_distance: 0.2, gamma: 1.5, beta: 0.5, norm: SpeedNorm::Linf, row: ObstacleRow::L1Corrected }
@@ -284,16 +284,16 @@ fn z3_cli_agrees_with_the_crate_on_every_script_and_typical_team_timing() {
                 SmtOutcome::Proved => "unsat",
                 SmtOutcome::Refuted { .. } => "sat",
                 SmtOutcome::Inconclusive { reason } | SmtOutcome::ModelNotConfirmed { reason } => {
-                    panic!("{team} {}: {reason}", ob.id_suffix)
+                    panic!("{team} {}: {reason}", ob.id)
                 }
             };
-            eprintln!("{team:8} {:32} crate {took:?}", ob.id_suffix);
+            eprintln!("{team:8} {:32} crate {took:?}", ob.id);
             if let SmtOutcome::Refuted { model, explanation } = &outcome {
                 eprintln!("    {explanation}\n    {model:?}");
             }
-            let cli = z3_cli(&format!("{team}-{}", ob.id_suffix), &ob.smtlib);
-            assert_eq!(cli, expected_cli, "{team} {}", ob.id_suffix);
-            eprintln!("{team:8} {:32} {}", ob.id_suffix, expected_cli);
+            let cli = z3_cli(&format!("{team}-{}", ob.id), &ob.smtlib);
+            assert_eq!(cli, expected_cli, "{team} {}", ob.id);
+            eprintln!("{team:8} {:32} {}", ob.id, expected_cli);
         }
         eprintln!("{team}: {} obligations, crate z3 time {total:?}", obs.len());
     }

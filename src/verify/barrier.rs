@@ -1,5 +1,5 @@
 //! The `barrier/<team>/sampled/...`, `worst-case/...`, `deadlock-precondition`
-//! and `roadmap-coverage` obligations of one team (issue items 4-6), built
+//! and `roadmap-coverage` obligations of one team, built
 //! from `crate::barrier::{campaign, worst_case, deadlock}`, with their
 //! counterexample files.
 //!
@@ -44,22 +44,24 @@
 //! Every float is rounded by `cert::model::round`; margins of magnitude below
 //! 1e-12 are reported as 0 (solver rounding noise, not a finding).
 
-use crate::barrier::campaign::{self, CampaignResult, CampaignSettings, STRATA};
+use crate::barrier::campaign::{self, CampaignResult, CampaignSettings, Stratum};
 use crate::barrier::clopper_pearson_upper;
-use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, TeamModel, PROPERTIES};
+use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, TeamModel};
+use crate::barrier::constraints::{BoxSide, JointKind, RowKind};
 use crate::barrier::controller::{fallback_text, Solver};
 use crate::barrier::deadlock::RoadmapModel;
 use crate::barrier::exact_qp::FarkasCertificate;
 use crate::barrier::joint_farkas::JointFarkas;
 use crate::barrier::worst_case::{self, SearchResult, SearchSettings};
 use crate::cert::evidence::{
-    BarrierCounterexample, Bound, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence, EntryRecheck,
-    Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, JointFarkasEvidence, JointFarkasTermRecord, MoveRef,
-    PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, SampledEvidence, StratumEvidence, WorstCaseEvidence, WorstCaseSearch,
-    WorstMargin,
+    BarrierCounterexample, Bound, BoxSideRecord, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence,
+    EntryRecheck, Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, JointFarkasEvidence, JointFarkasTermRecord,
+    JointRowSource, MoveRef, PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, RowSource, SampledEvidence, StratumEvidence,
+    WorstCaseEvidence, WorstCaseSearch, WorstMargin,
 };
-use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
 use crate::geom::Vec2;
+use crate::ids::BarrierClaim;
 use crate::limits::{Budget, Limit};
 use crate::plan::{ControllerMode, Plan};
 
@@ -127,6 +129,24 @@ fn rounded(c: &Config) -> Config {
     }
 }
 
+/// The certificate's name for a controller row kind, written out variant by
+/// variant so that renaming one in the controller changes no certificate byte.
+fn row_source(kind: RowKind) -> RowSource {
+    match kind {
+        RowKind::Robot { j } => RowSource::Robot(j),
+        RowKind::Obstacle { j } => RowSource::Obstacle(j),
+        RowKind::Wall { segment } => RowSource::Wall(segment),
+        RowKind::Disc { k } => RowSource::Disc(k),
+        RowKind::RegionBoundary { segment } => RowSource::RegionBoundary(segment),
+        RowKind::SpeedBox { side } => RowSource::SpeedBox(match side {
+            BoxSide::XMax => BoxSideRecord::XMax,
+            BoxSide::XMin => BoxSideRecord::XMin,
+            BoxSide::YMax => BoxSideRecord::YMax,
+            BoxSide::YMin => BoxSideRecord::YMin,
+        }),
+    }
+}
+
 fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> FarkasEvidence {
     FarkasEvidence {
         robot: model.robot_names[robot].clone(),
@@ -134,7 +154,7 @@ fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> Farkas
         terms: c
             .terms
             .iter()
-            .map(|t| FarkasTermRecord { row: format!("{:?}", t.row.kind), a: point(t.row.a), b: round(t.row.b), y: round(t.y) })
+            .map(|t| FarkasTermRecord { row: row_source(t.row.kind), a: point(t.row.a), b: round(t.row.b), y: round(t.y) })
             .collect(),
     }
 }
@@ -147,7 +167,10 @@ fn joint_farkas_view(model: &TeamModel, c: &JointFarkas) -> JointFarkasEvidence 
             .terms
             .iter()
             .map(|(r, y)| JointFarkasTermRecord {
-                row: format!("{:?}", r.kind),
+                row: match r.kind {
+                    JointKind::Pair { .. } => JointRowSource::Pair,
+                    JointKind::Own { kind, .. } => JointRowSource::Own(row_source(kind)),
+                },
                 robot: name(r.i),
                 a: point(r.a_i),
                 other: r.other.map(|(j, _)| name(j)),
@@ -373,7 +396,7 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
     }
     if samples.is_some() {
         let strata: Vec<String> =
-            STRATA.iter().map(|st| format!("{} % {} ({})", (st.share() * 100.0).round(), st.name(), st.description())).collect();
+            Stratum::ALL.iter().map(|st| format!("{} % {} ({})", (st.share() * 100.0).round(), st.name(), st.description())).collect();
         m.assumptions.push(format!("sampling strata by sample number: {}", strata.join(", ")));
     }
     m
@@ -536,12 +559,12 @@ pub fn barrier_obligations_from(
     let search = worst_case::search(&model, &search_settings(team_index, s), &sampled_worst);
     let mut obligations = Vec::new();
     let mut files = Vec::new();
-    for (k, &p) in PROPERTIES.iter().enumerate() {
+    for (k, &p) in Property::ALL.iter().enumerate() {
         let (o, f) = sampled_obligation(&ctx, &result, &search, k, p);
         obligations.push(o);
         files.extend(f);
     }
-    for (k, &p) in PROPERTIES.iter().enumerate() {
+    for (k, &p) in Property::ALL.iter().enumerate() {
         if let Some(f) = &search.worst[k] {
             if f.status != PropertyStatus::Fails {
                 continue;
@@ -562,8 +585,7 @@ pub fn barrier_obligations_from(
                 counterexample: name.clone(),
             });
             let o = Obligation::new(
-                format!("barrier/{team}/worst-case/{}", p.name()),
-                Family::Barrier,
+                ObligationId::barrier(&team, BarrierClaim::WorstCase(p)),
                 claim(p).into(),
                 refuted_if_reachable(&ctx),
                 m,
@@ -619,7 +641,7 @@ fn sampled_obligation(
             let f = &result.properties[Property::Feasible.index()];
             f.failures + f.undecided
         }),
-        strata: STRATA
+        strata: Stratum::ALL
             .iter()
             .zip(&result.strata)
             .map(|(st, t)| {
@@ -649,7 +671,7 @@ fn sampled_obligation(
     }
     let gate = if p == Property::NominalKept { ctx.max_nominal_bound } else { ctx.max_bound };
     let status = campaign_status(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
-    let o = Obligation::new(format!("barrier/{team}/sampled/{}", p.name()), Family::Barrier, claim(p).into(), status, method, evidence)
+    let o = Obligation::new(ObligationId::barrier(team, BarrierClaim::Sampled(p)), claim(p).into(), status, method, evidence)
         .with_plan_path("controller");
     if entries.is_empty() {
         (o, None)
@@ -706,8 +728,7 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
     let mut m = base_method(ctx.model, Some(result.samples));
     m.algorithm = "sampled and structured (wall-before-goal) configurations: barrier input ~0 while the nominal is not, away from the goal, wall on the straight way to the goal, no roadmap route".into();
     let o = Obligation::new(
-        format!("barrier/{team}/deadlock-precondition"),
-        Family::Barrier,
+        ObligationId::barrier(team, BarrierClaim::DeadlockPrecondition),
         "no reachable configuration leaves a robot stopped by a wall between it and its goal without a roadmap route (section 3.4)".into(),
         status,
         m,
@@ -766,8 +787,7 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
     m.samples = Some(result.samples);
     m.assumptions = base_method(model, None).assumptions;
     let o = Obligation::new(
-        format!("barrier/{team}/roadmap-coverage"),
-        Family::Barrier,
+        ObligationId::barrier(team, BarrierClaim::RoadmapCoverage),
         "the roadmap keeps safety_distance from walls, stays inside each move's two regions and connects every sampled start to the goal"
             .into(),
         status,

@@ -61,7 +61,9 @@ fn render(r: &Out) -> String {
 }
 
 fn find<'a>(r: &'a Out, id: &str) -> &'a Obligation {
-    r.0.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}: {:?}", r.0.iter().map(|o| &o.id).collect::<Vec<_>>()))
+    r.0.iter()
+        .find(|o| o.id.to_string() == id)
+        .unwrap_or_else(|| panic!("no obligation {id}: {:?}", r.0.iter().map(|o| &o.id).collect::<Vec<_>>()))
 }
 
 fn file<'a>(r: &'a Out, name: &str) -> &'a str {
@@ -97,7 +99,7 @@ fn every_example_plan_gets_all_obligations_deterministically() {
                 }
             }
             find(&a, &format!("barrier/{}/deadlock-precondition", team.name));
-            let has_roadmap = a.0.iter().any(|o| o.id.ends_with("/roadmap-coverage"));
+            let has_roadmap = a.0.iter().any(|o| o.id.to_string().ends_with("/roadmap-coverage"));
             assert_eq!(has_roadmap, plan.roadmap.is_some());
             // A different seed changes the samples.
             let d = barrier_obligations(&plan, t, &BarrierSettings { seed: 8, ..s });
@@ -179,7 +181,7 @@ fn two_obstacles_closing_from_opposite_sides_refute_feasibility_with_a_farkas_ce
     let farkas = c["farkas"].as_array().unwrap();
     assert!(!farkas.is_empty());
     assert!(farkas[0]["margin"].as_f64().unwrap() > 0.0);
-    assert!(farkas[0]["terms"].as_array().unwrap().iter().any(|t| t["row"].as_str().unwrap().starts_with("Obstacle")));
+    assert!(farkas[0]["terms"].as_array().unwrap().iter().any(|t| t["row"].get("obstacle").is_some()));
     assert_eq!(
         recheck_counterexample(&plan, 0, text).unwrap(),
         vec![ConfigurationRecheck::Confirmed { margin: recheck_margin(&plan, text) }]
@@ -238,7 +240,7 @@ fn without_obstacles_the_fallback_never_runs_and_holds() {
     assert_eq!(sampled(s).fallback_ran, Some(0));
     assert_eq!(s.verdict, Verdict::Statistical);
     assert!(sampled(s).worst_margins.is_empty(), "no margin where the fallback did not run");
-    assert!(!r.0.iter().any(|o| o.id == "barrier/swarm/worst-case/fallback"));
+    assert!(!r.0.iter().any(|o| o.id.to_string() == "barrier/swarm/worst-case/fallback"));
 }
 
 fn recheck_margin(plan: &Plan, text: &str) -> f64 {
@@ -456,7 +458,7 @@ fn an_obstacle_with_stated_regions_is_only_placed_there() {
 }
 
 /// Sixteen robots under the centralized controller with a person among
-/// them (issue 9 item 3): every sample's joint QP is decided, solved or
+/// them: every sample's joint QP is decided, solved or
 /// proved infeasible with a certificate (none is left undecided), and
 /// `nominal-kept` is checked per group of coupled robots on most samples.
 #[test]
@@ -504,7 +506,7 @@ fn two_speeds() -> Plan {
     crate::plan::load("two-speeds.json", &std::fs::read_to_string(path).unwrap()).unwrap()
 }
 
-/// Two teams of different speeds in one region (issue 9 item 4): each
+/// Two teams of different speeds in one region: each
 /// team's samples hold the other team's robots too, in their own frames,
 /// with their own speed bound; the contact stratum puts robots of the two
 /// teams in contact; nothing fails without an obstacle.

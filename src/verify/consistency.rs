@@ -24,18 +24,15 @@
 //! obligations.
 
 use crate::cert::evidence::{ComparedObligation, ConsistencyEvidence, Evidence};
-use crate::cert::model::{Family, Method, Obligation, Status, StopKind, StopReason, Verdict};
+use crate::cert::model::{Method, Obligation, ObligationId, Status, StopKind, StopReason, Verdict};
+use crate::ids::{BarrierClaim, Property, SimulationCheck};
 
 /// The proofs the rule reads, as `barrier/<team>/<proof>`.
-pub const PROOFS: [&str; 2] = ["joint-feasibility", "step-safe"];
+pub const PROOFS: [BarrierClaim; 2] = [BarrierClaim::JointFeasibility, BarrierClaim::StepSafe];
 
 /// The closed-loop checks the proofs speak for, as `simulation/<team>/<check>`.
-pub const RUN_CHECKS: [&str; 4] = ["collision-free", "wall-clearance", "region-invariance", "qp-feasible"];
-
-/// The obligation's id for `team`.
-pub fn id(team: &str) -> String {
-    format!("simulation/{team}/consistency")
-}
+pub const RUN_CHECKS: [SimulationCheck; 4] =
+    [SimulationCheck::CollisionFree, SimulationCheck::WallClearance, SimulationCheck::RegionInvariance, SimulationCheck::QpFeasible];
 
 fn compared(o: &Obligation) -> ComparedObligation {
     let b = o.evidence.bound();
@@ -45,10 +42,10 @@ fn compared(o: &Obligation) -> ComparedObligation {
 /// The consistency obligation of `team` over the certificate's `obligations`,
 /// and the warnings the statistical comparison gives.
 pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> (Obligation, Vec<String>) {
-    let find = |id: String| obligations.iter().find(|o| o.id == id);
-    let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(format!("barrier/{team}/{p}"))).collect();
+    let find = |id: ObligationId| obligations.iter().find(|o| o.id == id);
+    let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(ObligationId::barrier(team, p.clone()))).collect();
     let proofs_stand = proofs.len() == PROOFS.len() && proofs.iter().all(|o| o.verdict == Verdict::Proved);
-    let runs: Vec<&Obligation> = RUN_CHECKS.iter().filter_map(|c| find(format!("simulation/{team}/{c}"))).collect();
+    let runs: Vec<&Obligation> = RUN_CHECKS.iter().filter_map(|&c| find(ObligationId::simulation(team, c))).collect();
     let failing = |o: &Obligation| o.evidence.bound().is_some_and(|b| b.failures > 0) || o.verdict == Verdict::Refuted;
     let mut contradictions = Vec::new();
     let mut doubtful = Vec::new();
@@ -67,8 +64,8 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
         }
     }
     let mut warnings = Vec::new();
-    let sampled = find(format!("barrier/{team}/sampled/region-invariant"));
-    let run_region = find(format!("simulation/{team}/region-invariance"));
+    let sampled = find(ObligationId::barrier(team, BarrierClaim::Sampled(Property::RegionInvariant)));
+    let run_region = find(ObligationId::simulation(team, SimulationCheck::RegionInvariance));
     if let (Some(s), Some(r)) = (sampled, run_region) {
         if s.verdict == Verdict::Statistical && failing(r) {
             let (sb, rb) = (s.evidence.bound(), r.evidence.bound());
@@ -114,7 +111,7 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
     let claim = format!(
         "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility and step-safe are proved, no run collides, comes closer than D_s to a wall, leaves its regions or meets an infeasible QP"
     );
-    let ob = Obligation::new(id(team), Family::Simulation, claim, status, method, Evidence::Consistency(evidence))
+    let ob = Obligation::new(ObligationId::Consistency { team: team.to_string() }, claim, status, method, Evidence::Consistency(evidence))
         .with_files(files)
         .with_plan_path(format!("teams[{team_index}]"));
     (ob, warnings)
@@ -127,7 +124,7 @@ mod tests {
     use crate::cert::model::Certificate;
 
     fn proof(team: &str, name: &str, status: Status) -> Obligation {
-        Obligation::new(format!("barrier/{team}/{name}"), Family::Barrier, "c".into(), status, Method::new("z3"), Evidence::None)
+        Obligation::new(format!("barrier/{team}/{name}").parse().unwrap(), "c".into(), status, Method::new("z3"), Evidence::None)
     }
 
     fn runs(team: &str, check: &str, failures: u64, status: Status) -> Obligation {
@@ -148,8 +145,7 @@ mod tests {
             barriers: Vec::new(),
         };
         Obligation::new(
-            format!("simulation/{team}/{check}"),
-            Family::Simulation,
+            format!("simulation/{team}/{check}").parse().unwrap(),
             "c".into(),
             status,
             Method::new("sim"),
@@ -176,7 +172,7 @@ mod tests {
         assert!(e.proofs_stand && e.contradictions.len() == 1 && e.contradictions[0].contains("simulation/t/collision-free"));
         let mut all = obs.clone();
         all.push(ob);
-        assert_eq!(Certificate::overall(&all, &Family::ALL), crate::cert::model::Overall::Refuted);
+        assert_eq!(Certificate::overall(&all, crate::cert::model::Family::ALL), crate::cert::model::Overall::Refuted);
     }
 
     #[test]

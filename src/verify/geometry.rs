@@ -6,7 +6,8 @@ use crate::cert::evidence::{
     AdjacencyEvidence, CapacityEvidence, CapacityFit, CoverageEvidence, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence,
     NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, UncoveredStretch,
 };
-use crate::cert::model::{point, round, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
+use crate::ids::GeometryClaim;
 use crate::limits::Budget;
 use crate::plan::Plan;
 use crate::workspace::adjacency::{derive, Link};
@@ -15,8 +16,8 @@ use crate::workspace::clearance::goal_clearances;
 use crate::workspace::roadmap::{check_roadmap, RoadmapFault};
 use crate::workspace::{goals, Obstacles};
 
-fn ob(id: String, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
-    Obligation::new(id, Family::Geometry, claim, status, method, evidence)
+fn ob(id: GeometryClaim, claim: String, status: Status, method: Method, evidence: Evidence) -> Obligation {
+    Obligation::new(ObligationId::Geometry(id), claim, status, method, evidence)
 }
 
 fn holds_if(ok: bool) -> Status {
@@ -108,7 +109,7 @@ pub fn coverage_finding(plan: &Plan) -> Option<Obligation> {
         "space in no region is never used: the controller keeps every robot in its frame's regions, so the edges facing it are virtual walls (D_s from them, like a wall)".into(),
     );
     ob(
-        "geometry/coverage".into(),
+        GeometryClaim::Coverage,
         "the regions cover the workspace (no floor belongs to no region)".into(),
         Status::Refuted,
         method,
@@ -149,7 +150,7 @@ fn adjacency(plan: &Plan, links: &Links) -> Vec<Obligation> {
             }
             out.push(
                 ob(
-                    format!("geometry/adjacency/{}/{}", team.name, g.name),
+                    GeometryClaim::Adjacency { team: team.name.clone(), group: g.name.clone() },
                     format!("every step of group {}'s controller joins adjacent regions", g.name),
                     holds_if(bad.is_empty()),
                     adjacency_method(plan),
@@ -182,7 +183,7 @@ fn declared_adjacency(plan: &Plan, links: &Links) -> Option<Obligation> {
         .collect();
     Some(
         ob(
-            "geometry/declared-adjacency".into(),
+            GeometryClaim::DeclaredAdjacency,
             "every declared adjacency edge is supported by the geometry".into(),
             holds_if(unsupported.is_empty()),
             adjacency_method(plan),
@@ -204,7 +205,7 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
         }
         out.push(
             ob(
-                format!("geometry/goal-clearance/{name}"),
+                GeometryClaim::GoalClearance { region: name.clone() },
                 format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required),
                 holds_if(gc.holds()),
                 m,
@@ -253,7 +254,7 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
             };
             out.push(
                 ob(
-                    format!("geometry/capacity/{}/{name}", team.name),
+                    GeometryClaim::Capacity { team: team.name.clone(), region: name.clone() },
                     format!("the {} robots that may be in {name} at once fit with pairwise safety_distance, and safety_distance from {name}'s edges, walls and discs (the clearance a robot AT {name} keeps)", c.demand),
                     status,
                     Method::new("disk-packing area bound on the region's clear part, counted on a grid of cells (refutation, robots AT the region), hexagonal lattice placement (proof)"),
@@ -283,7 +284,7 @@ fn roadmap(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2]) -> O
         .collect();
     Some(
         ob(
-            "geometry/roadmap".into(),
+            GeometryClaim::Roadmap,
             "the roadmap keeps safety_distance from walls, is connected, and every region's goal sees a node inside its region".into(),
             holds_if(faults.is_empty()),
             Method::new("segment clearance, union-find connectivity, visibility inside the region"),

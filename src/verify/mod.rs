@@ -19,7 +19,7 @@ pub mod temporal;
 use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
-use crate::cert::model::{Certificate, Family, Obligation, PlanRef, Policy, Settings, Tool, CERTIFICATE_VERSION};
+use crate::cert::model::{Certificate, Family, Obligation, ObligationId, PlanRef, Policy, Settings, Tool, CERTIFICATE_VERSION};
 use crate::limits::Budget;
 use crate::plan::Plan;
 
@@ -218,10 +218,10 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
 /// Every team's `simulation/<team>/consistency` (`consistency`), after the
 /// team's last simulation check, and the warnings it gives.
 fn add_consistency(plan: &Plan, out: &mut Collected) {
-    let last = crate::simulation::CHECKS[crate::simulation::CHECKS.len() - 1].name();
+    let last = crate::ids::SimulationCheck::ALL[crate::ids::SimulationCheck::COUNT - 1];
     for (ti, team) in plan.teams.iter().enumerate() {
         let (ob, warnings) = consistency::obligation(&team.name, ti, &out.obligations);
-        let after = format!("simulation/{}/{last}", team.name);
+        let after = ObligationId::simulation(&team.name, last);
         let at = out.obligations.iter().position(|o| o.id == after).map_or(out.obligations.len(), |k| k + 1);
         out.obligations.insert(at, ob);
         out.warnings.extend(warnings);
@@ -237,7 +237,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     let mut ran = Vec::new();
     let budget = opts.budget();
     let shared = Explorations::new(plan);
-    for fam in Family::ALL {
+    for &fam in Family::ALL {
         if !opts.families.contains(&fam) {
             continue;
         }
@@ -250,7 +250,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) {
         add_consistency(plan, &mut out);
     }
-    let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.as_str()).collect();
+    let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.name()).collect();
     if !skipped.is_empty() {
         out.warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
     }

@@ -19,8 +19,8 @@ use std::ops::Range;
 
 use super::barrier::shard_range;
 use super::Options;
-use crate::barrier::campaign::{CampaignResult, Count, PropertyTally, StratumTally, Tally, STRATA};
-use crate::barrier::configuration::NUM_PROPERTIES;
+use crate::barrier::campaign::{CampaignResult, Count, PropertyTally, Stratum, StratumTally, Tally};
+use crate::barrier::configuration::Property;
 use crate::cert::model::Certificate;
 use crate::cert::model::Family;
 use crate::cert::shard::{
@@ -28,7 +28,7 @@ use crate::cert::shard::{
     ShardRecord, SimulationRecord, StratumRecord, TallyRecord, TeamRunRecord, WorstSample,
 };
 use crate::geom::Vec2;
-use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, NUM_CHECKS};
+use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, SimulationCheck};
 
 /// `--shard K/N`: the K-th (1-based) of N shards.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -91,7 +91,7 @@ pub fn campaign_record(team: &str, range: Range<u64>, r: &CampaignResult) -> Cam
                 first_failures: p.first_failures.clone(),
             })
             .collect(),
-        strata: STRATA
+        strata: Stratum::ALL
             .iter()
             .zip(&r.strata)
             .map(|(st, t)| StratumRecord {
@@ -257,9 +257,9 @@ fn run_from(r: &RunRecord) -> Result<RunResult, String> {
                     })
                 })
                 .collect();
-            let failures: [Option<Failure>; NUM_CHECKS] = failures
-                .try_into()
-                .map_err(|v: Vec<_>| format!("run {}: {} simulation checks recorded, expected {NUM_CHECKS}", r.run, v.len()))?;
+            let failures: [Option<Failure>; SimulationCheck::COUNT] = failures.try_into().map_err(|v: Vec<_>| {
+                format!("run {}: {} simulation checks recorded, expected {}", r.run, v.len(), SimulationCheck::COUNT)
+            })?;
             Ok(crate::simulation::TeamRun {
                 failures,
                 min_distance: t.min_distance.unwrap_or(f64::INFINITY),
@@ -355,15 +355,16 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
         }
         for c in &rec.campaigns {
             let strata: Vec<&str> = c.strata.iter().map(|s| s.stratum.as_str()).collect();
-            let ours: Vec<&str> = STRATA.iter().map(|s| s.name()).collect();
-            let shapes = c.properties.len() == NUM_PROPERTIES && c.strata.iter().all(|s| s.properties.len() == NUM_PROPERTIES);
+            let ours: Vec<&str> = Stratum::ALL.iter().map(|s| s.name()).collect();
+            let shapes = c.properties.len() == Property::COUNT && c.strata.iter().all(|s| s.properties.len() == Property::COUNT);
             if strata != ours || !shapes {
                 return Err(format!(
-                    "{name}: team {}'s campaign has the strata [{}] and {} properties; this version samples the strata [{}] and {NUM_PROPERTIES} properties",
+                    "{name}: team {}'s campaign has the strata [{}] and {} properties; this version samples the strata [{}] and {} properties",
                     c.team,
                     strata.join(", "),
                     c.properties.len(),
-                    ours.join(", ")
+                    ours.join(", "),
+                    Property::COUNT
                 ));
             }
             let parts = given.campaigns.entry(c.team.clone()).or_default();

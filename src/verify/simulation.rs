@@ -11,10 +11,10 @@ use std::collections::BTreeMap;
 
 use crate::barrier::clopper_pearson_upper;
 use crate::cert::evidence::{BarrierTally, Bound, Evidence, SimulationEvidence, SimulationFailure, TraceFormulaTally, TraceMoment};
-use crate::cert::model::{round, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::cert::model::{round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
 use crate::plan::{ControllerMode, Plan, SpeedNorm};
 use crate::simulation::{
-    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, CHECKS,
+    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport,
 };
 
 fn file_name(team: &str, check: SimulationCheck) -> String {
@@ -77,8 +77,8 @@ pub fn team_obligations(
             "centralized QP split into independent blocks (exact 2-variable solver for single robots, clarabel for coupled blocks), undivided with clarabel when the blocks fail, accepted after a residual re-check; infeasible only with a verifying Farkas certificate",
         ),
     };
-    for check in CHECKS {
-        let id = format!("simulation/{tname}/{}", check.name());
+    for &check in SimulationCheck::ALL {
+        let id = ObligationId::simulation(tname, check);
         let mut method = Method::new(algorithm);
         method.solver = Some(solver.into());
         method.samples = Some(n as u64);
@@ -222,7 +222,7 @@ pub fn team_obligations(
             }
         }
         obligations.push(
-            Obligation::new(id, Family::Simulation, claim(check, tname), status, method, Evidence::Simulation(evidence))
+            Obligation::new(id, claim(check, tname), status, method, Evidence::Simulation(evidence))
                 .with_files(obligation_files)
                 .with_plan_path(format!("teams[{team_index}]")),
         );

@@ -1,3 +1,7 @@
+//! The simulation family's unit tests: one obligation per check and team,
+//! refutations with replayed counterexamples, stalls, faults, the trace
+//! judged against the formulas, and determinism of the batches.
+
 use super::simulation::*;
 use crate::cert::evidence::{Evidence, SimulationEvidence};
 use crate::cert::model::{Family, Verdict};
@@ -78,7 +82,7 @@ fn corridor_plan_full(robots: usize, groups: usize, dt: f64, walls: &str, extra:
 }
 
 fn ids(obs: &[crate::cert::model::Obligation]) -> Vec<String> {
-    obs.iter().map(|o| o.id.clone()).collect()
+    obs.iter().map(|o| o.id.to_string()).collect()
 }
 
 #[test]
@@ -89,7 +93,7 @@ fn specs_give_one_obligation_per_check_and_team_deterministically() {
             let (a, fa) = simulation_obligations(&plan, t, 7, 2, 0.95, 1.0);
             let (b, fb) = simulation_obligations(&plan, t, 7, 2, 0.95, 1.0);
             let team = &plan.teams[t].name;
-            let expected: Vec<String> = CHECKS.iter().map(|c| format!("simulation/{team}/{}", c.name())).collect();
+            let expected: Vec<String> = SimulationCheck::ALL.iter().map(|c| format!("simulation/{team}/{}", c.name())).collect();
             assert_eq!(ids(&a), expected);
             assert_eq!(serde_json::to_string(&a).unwrap(), serde_json::to_string(&b).unwrap(), "{name}: not deterministic");
             assert_eq!(fa, fb);
@@ -114,7 +118,7 @@ fn a_working_plan_is_statistical_with_no_failures() {
     assert!(names.len() == 2 && names[0].starts_with("simulation-t-run-") && names[0].ends_with(".svg"), "{names:?}");
     assert_eq!(names[1], names[0].replace(".svg", "-barriers.svg"));
     assert_eq!(obs[0].files, names, "collision-free lists the drawing and the strip");
-    assert_eq!(obs.len(), CHECKS.len());
+    assert_eq!(obs.len(), SimulationCheck::ALL.len());
     let bound = 1.0 - (1.0f64 - 0.99).powf(1.0 / runs as f64);
     for o in &obs {
         assert_eq!(o.verdict, Verdict::Statistical, "{} {:?}", o.id, o.evidence);
@@ -131,8 +135,8 @@ fn a_working_plan_is_statistical_with_no_failures() {
 fn a_huge_dt_is_refuted_with_a_replayed_counterexample() {
     let plan = corridor_plan(3, 1, 4.0);
     let (obs, files) = simulation_obligations(&plan, 0, 5, 4, 0.99, 1.0);
-    let refuted: Vec<&str> = obs.iter().filter(|o| o.verdict == Verdict::Refuted).map(|o| o.id.as_str()).collect();
-    assert!(refuted.contains(&"simulation/t/wall-clearance") || refuted.contains(&"simulation/t/region-invariance"), "{refuted:?}");
+    let refuted: Vec<String> = obs.iter().filter(|o| o.verdict == Verdict::Refuted).map(|o| o.id.to_string()).collect();
+    assert!(refuted.iter().any(|r| r == "simulation/t/wall-clearance" || r == "simulation/t/region-invariance"), "{refuted:?}");
     for o in obs.iter().filter(|o| o.verdict == Verdict::Refuted) {
         assert!(sim(o).counterexample.as_ref().is_some_and(|c| c.replayed));
         let name = &o.files[0];
@@ -173,7 +177,7 @@ fn a_wall_between_robot_and_goal_is_a_progress_failure() {
     // The gap above the wall (0.15 m) is narrower than 2 D_s: the robot stops at the wall.
     let plan = corridor_plan_with_walls(1, 1, 0.02, "[[[1,0],[1,0.85]]]");
     let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99, 1.0);
-    let verdict = |c: &str| obs.iter().find(|o| o.id == format!("simulation/t/{c}")).map(|o| o.verdict);
+    let verdict = |c: &str| obs.iter().find(|o| o.id.to_string() == format!("simulation/t/{c}")).map(|o| o.verdict);
     assert_eq!(verdict("progress"), Some(Verdict::Inconclusive));
     assert_eq!(verdict("collision-free"), Some(Verdict::Statistical));
     assert_eq!(verdict("wall-clearance"), Some(Verdict::Statistical));
@@ -202,7 +206,7 @@ fn a_qp_failure_without_a_certificate_is_a_doubt_never_a_refutation() {
     };
     report.runs[0].teams[0].failures[qp] = Some(doubtful(5));
     let (obs, _) = team_obligations(&plan, &report, 0, 0.99, 1.0);
-    let o = obs.iter().find(|o| o.id.ends_with("/qp-feasible")).unwrap();
+    let o = obs.iter().find(|o| o.id.to_string().ends_with("/qp-feasible")).unwrap();
     assert_eq!(o.verdict, Verdict::Inconclusive, "{o:?}");
     let r = o.reason.as_ref().unwrap();
     assert_eq!(r.kind, crate::cert::model::StopKind::NumericalDoubt);
@@ -216,7 +220,7 @@ fn a_qp_failure_without_a_certificate_is_a_doubt_never_a_refutation() {
 fn a_pursuing_obstacle_faster_than_the_robots_refutes_collision_freedom() {
     let plan = corridor_plan_with(1, 1, 0.02, "[]", r#""dynamic_obstacles": [{ "name": "chaser", "max_speed": 0.4 }],"#);
     let (obs, files) = simulation_obligations(&plan, 0, 9, 3, 0.99, 1.0);
-    let o = obs.iter().find(|o| o.id == "simulation/t/collision-free").unwrap();
+    let o = obs.iter().find(|o| o.id.to_string() == "simulation/t/collision-free").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.evidence);
     assert!(o.method.assumptions.iter().any(|a| a.contains("chaser") && a.contains("pursues the nearest robot")), "{:?}", o.method);
     let (_, text) = files.iter().find(|(f, _)| *f == o.files[0]).expect("file");
@@ -260,7 +264,7 @@ fn a_slower_pursuer_traps_a_walled_in_robot_under_either_fallback() {
         }
         assert!(collided > 0, "{fallback}: no run collided");
         let (obs, _) = team_obligations(&plan, &report, 0, 0.99, 1.0);
-        let o = obs.iter().find(|o| o.id == "simulation/t/collision-free").unwrap();
+        let o = obs.iter().find(|o| o.id.to_string() == "simulation/t/collision-free").unwrap();
         assert_eq!(o.verdict, Verdict::Refuted);
         assert!(o.method.assumptions.iter().any(|a| a.contains(&format!("fallback `{fallback}`"))), "{:?}", o.method.assumptions);
     }
@@ -279,7 +283,7 @@ fn a_wall_between_robot_and_goal_stalls_without_the_roadmap_and_arrives_with_it(
     let with = corridor_plan_with(1, 1, 0.02, wall, roadmap);
     let verdicts = |plan: &crate::plan::Plan| {
         let (obs, _) = simulation_obligations(plan, 0, 4, 4, 0.99, 1.0);
-        obs.iter().map(|o| (o.id.rsplit('/').next().unwrap().to_string(), o.verdict)).collect::<Vec<_>>()
+        obs.iter().map(|o| (o.id.to_string().rsplit('/').next().unwrap().to_string(), o.verdict)).collect::<Vec<_>>()
     };
     let v = verdicts(&without);
     assert!(v.contains(&("progress".into(), Verdict::Inconclusive)), "{v:?}");
@@ -382,7 +386,7 @@ fn a_safety_conjunct_broken_in_the_closed_loop_is_refuted_on_the_trace() {
         assert!(t.barriers[0].rounds >= 2, "run {}: {:?}", r.run, t.barriers);
     }
     let (obs, files) = team_obligations(&plan, &report, 0, 0.99, 1.0);
-    let o = obs.iter().find(|o| o.id == "simulation/t/formulas").unwrap();
+    let o = obs.iter().find(|o| o.id.to_string() == "simulation/t/formulas").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.reason);
     let e = sim(o);
     let names: Vec<&str> = e.formulas.iter().map(|t| t.name.as_str()).collect();
@@ -395,7 +399,7 @@ fn a_safety_conjunct_broken_in_the_closed_loop_is_refuted_on_the_trace() {
     assert!(c.replayed && c.detail.contains("swarm conjunct 2"), "{c:?}");
     let (_, text) = files.iter().find(|(f, _)| *f == c.file).unwrap();
     assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
-    let b = obs.iter().find(|o| o.id == "simulation/t/barriers").unwrap();
+    let b = obs.iter().find(|o| o.id.to_string() == "simulation/t/barriers").unwrap();
     assert_eq!(b.verdict, Verdict::Statistical, "{:?}", b.reason);
     assert_eq!(sim(b).barriers[0].participants, ["g0", "g1"]);
 }
@@ -419,7 +423,7 @@ fn a_barrier_that_never_fills_is_a_finding_naming_the_absent_group() {
     .unwrap();
     let plan = crate::plan::load("walled.json", &text).unwrap();
     let (obs, files) = simulation_obligations(&plan, 0, 2, 2, 0.99, 1.0);
-    let b = obs.iter().find(|o| o.id == "simulation/t/barriers").unwrap();
+    let b = obs.iter().find(|o| o.id.to_string() == "simulation/t/barriers").unwrap();
     assert_eq!(b.verdict, Verdict::Inconclusive, "{:?}", b.evidence);
     let e = sim(b);
     assert_eq!(e.barriers[0].rounds, 0);
@@ -430,7 +434,7 @@ fn a_barrier_that_never_fills_is_a_finding_naming_the_absent_group() {
     let (_, text) = files.iter().find(|(f, _)| *f == c.file).unwrap();
     assert_eq!(replay_counterexample(&plan, text), Ok(ReplayOutcome::Confirmed));
     // Nothing of the trace violates `G F B`: the finite run is no refutation of liveness.
-    let f = obs.iter().find(|o| o.id == "simulation/t/formulas").unwrap();
+    let f = obs.iter().find(|o| o.id.to_string() == "simulation/t/formulas").unwrap();
     assert_eq!(f.verdict, Verdict::Statistical, "{:?}", f.reason);
 }
 

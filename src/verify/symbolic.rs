@@ -4,7 +4,8 @@
 //! `z3 FILE` re-checks it alone.
 
 use crate::cert::evidence::{Evidence, Measurement, SmtAnswer, SmtEvidence};
-use crate::cert::model::{round, Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
+use crate::cert::model::{round, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
+use crate::ids::{BarrierClaim, Property};
 use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 use crate::smt::{self, SmtOutcome};
@@ -19,8 +20,7 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
         Ok(o) => o,
         Err(e) => {
             let not_stated = Obligation::new(
-                format!("barrier/{}/feasibility-bound", team.name),
-                Family::Barrier,
+                ObligationId::barrier(&team.name, BarrierClaim::FeasibilityBound),
                 "the barrier proof obligations can be stated".into(),
                 Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("{e:?}"))),
                 Method::new("SMT (z3)"),
@@ -49,7 +49,7 @@ fn decide_all(
     let mut files = Vec::new();
     let solver = format!("z3 {}", smt::z3_version());
     for ob in obs {
-        let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id_suffix.replace('/', "-"));
+        let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id.to_string().replace('/', "-"));
         let outcome = match budget.check_time() {
             Err(limit) => Err(limit),
             Ok(()) => Ok(smt::check(&ob, budget.solver_ms(solver_ms))),
@@ -74,17 +74,16 @@ fn decide_all(
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
         method.assumptions = ob.assumptions.clone();
-        let limits = if ob.id_suffix == "step-safe" { step_limits(plan, team) } else { Vec::new() };
+        let limits = if ob.id == BarrierClaim::StepSafe { step_limits(plan, team) } else { Vec::new() };
         let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer, realized: None, limits });
         // Located at the obstacle a claim is about, else at the robots' parameters.
         let plan_path = ob
-            .id_suffix
-            .strip_prefix("obstacle-soundness/")
-            .or_else(|| ob.id_suffix.strip_prefix("reference-row/"))
+            .id
+            .obstacle()
             .and_then(|o| plan.dynamic_obstacles.iter().position(|d| d.name == o))
             .map_or_else(|| "robots".to_string(), |k| format!("dynamic_obstacles[{k}]"));
         out.push(
-            Obligation::new(format!("barrier/{}/{}", team.name, ob.id_suffix), Family::Barrier, ob.claim.clone(), status, method, evidence)
+            Obligation::new(ObligationId::barrier(&team.name, ob.id.clone()), ob.claim.clone(), status, method, evidence)
                 .with_files(vec![file.clone()])
                 .with_plan_path(plan_path),
         );
@@ -151,7 +150,7 @@ fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
 /// file is added to the obligation and drawn in the report. Without one it
 /// is inconclusive (the conflict may not occur in this map).
 pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligation], files: &[OutputFile], team: &Team) {
-    let Some(ob) = symbolic.iter_mut().find(|o| o.id == format!("barrier/{}/joint-feasibility", team.name)) else { return };
+    let Some(ob) = symbolic.iter_mut().find(|o| o.id == ObligationId::barrier(&team.name, BarrierClaim::JointFeasibility)) else { return };
     if ob.verdict != Verdict::Refuted {
         return;
     }
@@ -168,12 +167,9 @@ pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligat
         };
         doc.configurations.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()))
     };
-    let witness = ["sampled", "worst-case"].iter().find_map(|kind| {
-        barrier
-            .iter()
-            .find(|o| o.id == format!("barrier/{}/{kind}/feasible", team.name) && o.verdict == Verdict::Refuted)
-            .and_then(|o| o.files.first().cloned())
-            .filter(|f| realizes(f))
+    let witness = [BarrierClaim::Sampled(Property::Feasible), BarrierClaim::WorstCase(Property::Feasible)].into_iter().find_map(|claim| {
+        let id = ObligationId::barrier(&team.name, claim);
+        barrier.iter().find(|o| o.id == id && o.verdict == Verdict::Refuted).and_then(|o| o.files.first().cloned()).filter(|f| realizes(f))
     });
     let Evidence::Smt(ev) = &mut ob.evidence else { return };
     match witness {

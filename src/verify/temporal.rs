@@ -13,11 +13,12 @@ use crate::cert::evidence::{
     AddedSyncPoint, DeadlockCounterexample, DeadlockFreeEvidence, DeadlockPathEvidence, Evidence, FormulaEvidence, GroupPlace,
     LassoCounterexample, LassoEvidence, LassoRecord, Repair, StarvedGroup, StateRecord,
 };
-use crate::cert::model::{Family, Method, Obligation, OutputFile, Status, StopKind, StopReason, Verdict};
+use crate::cert::model::{Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome, Reduction};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::{symmetry, Lasso};
+use crate::ids::FormulaKind;
 use crate::limits::Budget;
 use crate::ltl::{self, Formula};
 use crate::plan::{Plan, Spec, Team};
@@ -116,7 +117,7 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     #[allow(clippy::too_many_arguments)]
-    fn formula(&mut self, id: String, teams: &[&Team], spec: &Spec, f: &Formula, robot: bool, plan_path: String) {
+    fn formula(&mut self, id: ObligationId, teams: &[&Team], spec: &Spec, f: &Formula, robot: bool, plan_path: String) {
         if ltl::uses_next(f) {
             self.warnings.push(format!(
                 "{id}: the formula uses X (next), which has no physical meaning under asynchronous execution; it is checked as written"
@@ -185,9 +186,9 @@ impl Ctx<'_> {
                     Scope::Group(g) => Some(comp.group(*g).name.clone()),
                     Scope::Team => None,
                 };
-                let file = format!("counterexamples/{}/{}.json", self.plan.name, id.replace('/', "-"));
+                let file = format!("counterexamples/{}/{}.json", self.plan.name, id.file_stem());
                 let body = LassoCounterexample {
-                    obligation: id.clone(),
+                    obligation: id.to_string(),
                     claim: claim.clone(),
                     formula: spec.text.clone(),
                     group: group.clone(),
@@ -198,8 +199,7 @@ impl Ctx<'_> {
                 (Status::Refuted, Evidence::Lasso(ev), vec![file])
             }
         };
-        self.obligations
-            .push(Obligation::new(id, Family::Temporal, claim, status, method, evidence).with_files(files).with_plan_path(plan_path));
+        self.obligations.push(Obligation::new(id, claim, status, method, evidence).with_files(files).with_plan_path(plan_path));
     }
 }
 
@@ -218,10 +218,24 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
         for team in &plan.teams {
             let first = cx.obligations.len();
             for (k, c) in ltl::conjuncts(&team.swarm.formula).iter().enumerate() {
-                cx.formula(format!("temporal/{}/swarm/{}", team.name, k + 1), &[team], &team.swarm, c, false, team.swarm.json_path.clone());
+                cx.formula(
+                    ObligationId::Formula { team: team.name.clone(), kind: FormulaKind::Swarm, index: k + 1 },
+                    &[team],
+                    &team.swarm,
+                    c,
+                    false,
+                    team.swarm.json_path.clone(),
+                );
             }
             for (k, r) in team.robot.iter().enumerate() {
-                cx.formula(format!("temporal/{}/robot/{}", team.name, k + 1), &[team], r, &r.formula, true, r.json_path.clone());
+                cx.formula(
+                    ObligationId::Formula { team: team.name.clone(), kind: FormulaKind::Robot, index: k + 1 },
+                    &[team],
+                    r,
+                    &r.formula,
+                    true,
+                    r.json_path.clone(),
+                );
             }
             if cx.obligations[first..].iter().any(|o| o.verdict == Verdict::Refuted) {
                 let hint = repair_hint(&cx, team);
@@ -235,7 +249,7 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
         if let Some(spec) = &plan.spec {
             let teams: Vec<&Team> = plan.teams.iter().collect();
             for (k, c) in ltl::conjuncts(&spec.formula).iter().enumerate() {
-                cx.formula(format!("temporal/spec/{}", k + 1), &teams, spec, c, false, spec.json_path.clone());
+                cx.formula(ObligationId::PlanSpec { index: k + 1 }, &teams, spec, c, false, spec.json_path.clone());
             }
         }
     }
@@ -291,13 +305,12 @@ fn repair_hint(cx: &Ctx, team: &Team) -> Repair {
 const MAX_ADDED_BARRIERS: usize = 2;
 
 fn deadlock(cx: &mut Ctx, team: &Team) {
-    let id = format!("sync/{}/deadlock", team.name);
+    let id = ObligationId::Deadlock { team: team.name.clone() };
     let comp = match Composition::new(team, cx.regions.len()) {
         Ok(c) => c,
         Err(e) => {
             cx.obligations.push(Obligation::new(
                 id,
-                Family::Sync,
                 DEADLOCK_CLAIM.into(),
                 Status::Inconclusive(StopReason::new(StopKind::Limit, format!("the composition could not be built: {e}"))),
                 Method::new("breadth-first reachability"),
@@ -319,7 +332,6 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             method.assumptions.push(format!("interchangeable groups (identical controllers): {}", class_names(&comp, &classes)));
             cx.obligations.push(Obligation::new(
                 id,
-                Family::Sync,
                 DEADLOCK_CLAIM.into(),
                 Status::Holds,
                 method,
@@ -355,7 +367,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             method.transitions = Some(*transitions as u64);
             let p = deadlock_path(path, deadlock);
             let file = format!("counterexamples/{}/sync-{}-deadlock.json", cx.plan.name, team.name);
-            cx.files.push(OutputFile::json(file.clone(), &DeadlockCounterexample { obligation: id.clone(), path: p.clone() }));
+            cx.files.push(OutputFile::json(file.clone(), &DeadlockCounterexample { obligation: id.to_string(), path: p.clone() }));
             (Status::Refuted, Evidence::DeadlockPath(DeadlockPathEvidence { path: p }), vec![file])
         }
         DeadlockOutcome::Inconclusive { reason, states, transitions } => {
@@ -365,9 +377,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
         }
     };
     let plan_path = team.groups.first().map(|g| g.json_path.clone()).unwrap_or_default();
-    cx.obligations.push(
-        Obligation::new(id, Family::Sync, DEADLOCK_CLAIM.into(), status, method, evidence).with_files(files).with_plan_path(plan_path),
-    );
+    cx.obligations.push(Obligation::new(id, DEADLOCK_CLAIM.into(), status, method, evidence).with_files(files).with_plan_path(plan_path));
 }
 
 const DEADLOCK_CLAIM: &str = "no reachable global state in which no group can ever step again (a barrier that can never fill)";

@@ -69,7 +69,9 @@ pub fn verify_into_temp(path: &Path, opts: &Options) -> (tempfile::TempDir, Plan
 
 /// The obligation with this id (panics with the ids there are).
 pub fn obligation<'a>(obs: &'a [Obligation], id: &str) -> &'a Obligation {
-    obs.iter().find(|o| o.id == id).unwrap_or_else(|| panic!("no obligation {id}: {:?}", obs.iter().map(|o| &o.id).collect::<Vec<_>>()))
+    obs.iter()
+        .find(|o| o.id.to_string() == id)
+        .unwrap_or_else(|| panic!("no obligation {id}: {:?}", obs.iter().map(|o| &o.id).collect::<Vec<_>>()))
 }
 
 pub fn verdict(obs: &[Obligation], id: &str) -> Verdict {

@@ -79,7 +79,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         st.samples,
         num(st.confidence),
         st.max_states,
-        esc(&st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", "))
+        esc(&st.families.iter().map(|f| f.name()).collect::<Vec<_>>().join(", "))
     );
     let _ = writeln!(s, "<p class=\"muted\">Limits: {}</p>", esc(&limits_line(st)));
     let _ = writeln!(s, "<p class=\"muted\">Certification policy: {}</p>", esc(&policy_line(&st.policy)));
@@ -91,7 +91,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
             .obligations
             .iter()
             .filter(|o| o.verdict == v)
-            .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id)))
+            .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string())))
             .collect();
         if !ids.is_empty() {
             let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
@@ -103,9 +103,9 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     let _ = writeln!(s, "<h2>Summary</h2>\n<table><tr><th>verdict</th><th>obligation</th><th>claim</th></tr>");
     for o in &c.obligations {
         let idc = if detailed(o) {
-            format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id))
+            format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string()))
         } else {
-            format!("<code>{}</code>", esc(&o.id))
+            format!("<code>{}</code>", esc(&o.id.to_string()))
         };
         let _ = writeln!(s, "<tr><td>{}</td><td class=\"id\">{idc}</td><td>{}</td></tr>", badge(o.verdict), esc(&o.claim));
     }
@@ -155,7 +155,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     } else {
         s.push_str("<ul>\n");
         for o in passed {
-            let _ = writeln!(s, "<li>{} <code>{}</code>: {}</li>", badge(o.verdict), esc(&o.id), esc(&method_line(o)));
+            let _ = writeln!(s, "<li>{} <code>{}</code>: {}</li>", badge(o.verdict), esc(&o.id.to_string()), esc(&method_line(o)));
         }
         s.push_str("</ul>\n");
     }
@@ -165,7 +165,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
 
 fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: usize) {
     let e = EvidenceView::of(&o.evidence);
-    let _ = writeln!(s, "<h2 id=\"{}\">{} <code>{}</code></h2>", anchor(&o.id), badge(o.verdict), esc(&o.id));
+    let _ = writeln!(s, "<h2 id=\"{}\">{} <code>{}</code></h2>", anchor(&o.id), badge(o.verdict), esc(&o.id.to_string()));
     let _ = writeln!(s, "<p><b>Claim:</b> <code>{}</code></p>", esc(&o.claim));
     match o.verdict {
         Verdict::Refuted => {

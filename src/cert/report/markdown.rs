@@ -30,7 +30,7 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
         st.samples,
         num(st.confidence),
         st.max_states,
-        st.families.iter().map(|f| f.as_str()).collect::<Vec<_>>().join(", ")
+        st.families.iter().map(|f| f.name()).collect::<Vec<_>>().join(", ")
     );
     let _ = writeln!(s, "- limits: {}", limits_line(st));
     let _ = writeln!(s, "- certification policy: {}\n", policy_line(&st.policy));

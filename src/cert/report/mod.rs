@@ -28,7 +28,7 @@ pub use markdown::markdown;
 use view::EvidenceView;
 
 use super::evidence::{Evidence, GroupPlace, LassoRecord, Repair, SmtAnswer, StateRecord};
-use super::model::{Obligation, Overall, Policy, Settings, Verdict};
+use super::model::{Obligation, ObligationId, Overall, Policy, Settings, Verdict};
 use crate::plan::Plan;
 
 /// Fixed-precision number: integers as integers, small values in scientific
@@ -106,8 +106,8 @@ fn place_text(p: &GroupPlace) -> String {
 
 /// The groups of the lasso's team as columns: the plan's order first (the
 /// team named in the id, else every team), then any other group the states name.
-fn group_columns(plan: &Plan, id: &str, lasso: &LassoRecord) -> Vec<String> {
-    let team = id.split('/').nth(1);
+fn group_columns(plan: &Plan, id: &ObligationId, lasso: &LassoRecord) -> Vec<String> {
+    let team = id.team();
     let mut cols: Vec<String> = Vec::new();
     let teams: Vec<_> = match plan.teams.iter().find(|t| Some(t.name.as_str()) == team) {
         Some(t) => vec![t],
@@ -411,6 +411,6 @@ fn detailed(o: &Obligation) -> bool {
     matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive | Verdict::Statistical)
 }
 
-fn anchor(id: &str) -> String {
-    id.chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
+fn anchor(id: &ObligationId) -> String {
+    id.to_string().chars().map(|c| if c.is_ascii_alphanumeric() { c } else { '-' }).collect()
 }

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use super::{place_of, place_text};
-use crate::cert::evidence::{ConfigurationEntry, CoverageEvidence, GroupPlace, StateRecord};
+use crate::cert::evidence::{ConfigurationEntry, CoverageEvidence, GroupPlace, RowSource, StateRecord};
 use crate::cert::markup::html_escape as esc;
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -303,13 +303,13 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
     };
     // The objects each certified robot's rows refer to: q = p + a for a row
     // -dp^T u <= b with dp = p - q.
-    let mut links: Vec<(Vec2, Vec2, &str)> = Vec::new();
+    let mut links: Vec<(Vec2, Vec2, String)> = Vec::new();
     let mut certified: BTreeSet<&str> = BTreeSet::new();
     for f in &entry.farkas {
         if let Some(p) = position(&f.robot) {
             certified.insert(&f.robot);
-            for t in f.terms.iter().filter(|t| !t.row.starts_with("SpeedBox")) {
-                links.push((p, p + xy(&t.a), t.row.as_str()));
+            for t in f.terms.iter().filter(|t| !matches!(t.row, RowSource::SpeedBox(_))) {
+                links.push((p, p + xy(&t.a), t.row.to_string()));
             }
         }
     }
@@ -318,8 +318,8 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
             let Some(p) = position(&t.robot) else { continue };
             certified.insert(&t.robot);
             match t.other.as_deref().and_then(position) {
-                Some(q) => links.push((p, q, t.row.as_str())),
-                None => links.push((p, p + xy(&t.a), t.row.as_str())),
+                Some(q) => links.push((p, q, t.row.to_string())),
+                None => links.push((p, p + xy(&t.a), t.row.to_string())),
             }
         }
     }

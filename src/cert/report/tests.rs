@@ -1,12 +1,12 @@
-// The renderers' tests: every spec's plan with a certificate built around
-// its own first team, and the example certificates of tests/data/certs.
+//! The renderers' tests: every spec's plan with a certificate built around
+//! its own first team, and the example certificates of tests/data/certs.
 
 use std::collections::BTreeMap;
 
 use super::*;
 use crate::cert::evidence::{DeadlockPathEvidence, FormulaEvidence, LassoEvidence, RoadmapEvidence};
 use crate::cert::markup::html_escape as esc;
-use crate::cert::model::{Certificate, Family, Method, Obligation, Status, StopKind, StopReason};
+use crate::cert::model::{Certificate, Method, Obligation, Status, StopKind, StopReason};
 
 pub(crate) const SPECS: [&str; 4] = ["paper-example-1", "paper-example-2", "paper-example-2-1", "paper-example-3"];
 
@@ -72,8 +72,7 @@ pub(crate) fn own_lasso(plan: &Plan) -> Obligation {
         cycle_closes_with: None,
     };
     Obligation::new(
-        format!("temporal/{}/swarm/1", t.name),
-        Family::Temporal,
+        format!("temporal/{}/swarm/1", t.name).parse().unwrap(),
         claim.clone(),
         Status::Refuted,
         Method::new("test"),
@@ -83,10 +82,9 @@ pub(crate) fn own_lasso(plan: &Plan) -> Obligation {
 }
 
 fn extra_obligations() -> Vec<Obligation> {
-    let open = |id: &str, family: Family| {
+    let open = |id: &str| {
         Obligation::new(
-            id.into(),
-            family,
+            id.parse().unwrap(),
             "no reachable state <without> a move & \"x\"".into(),
             Status::Inconclusive(StopReason::new(StopKind::Limit, "state limit 5000000 reached")),
             Method::new("breadth-first search"),
@@ -94,14 +92,13 @@ fn extra_obligations() -> Vec<Obligation> {
         )
     };
     let holds = Obligation::new(
-        "geometry/roadmap".into(),
-        Family::Geometry,
+        "geometry/roadmap".parse().unwrap(),
         "every roadmap edge is clear".into(),
         Status::Holds,
         Method::new("segment clearance"),
         Evidence::Roadmap(RoadmapEvidence { nodes: 3, edges: 2, faults: vec![] }),
     );
-    vec![holds, open("sync/swarm/deadlock", Family::Sync), open("simulation/swarm/reach", Family::Simulation)]
+    vec![holds, open("sync/swarm/deadlock"), open("simulation/swarm/progress")]
 }
 
 /// A certificate for `plan`: its own lasso, the sample statistical
@@ -132,7 +129,7 @@ fn markdown_of_every_spec_has_summary_lasso_table_and_sections() {
         }
         assert!(md.contains("**Verdict: REFUTED**"), "{name}");
         assert!(md.contains(&format!("**Refuted:** `temporal/{}/swarm/1`", plan.teams[0].name)));
-        assert!(md.contains("**Inconclusive:** `sync/swarm/deadlock`, `simulation/swarm/reach`"));
+        assert!(md.contains("**Inconclusive:** `sync/swarm/deadlock`, `simulation/swarm/progress`"));
         assert!(md.contains("| FAIL | `temporal/"), "{name}");
         assert!(md.contains("## REFUTED `temporal/"));
         assert!(md.contains("## INCONCLUSIVE `sync/swarm/deadlock`"));

@@ -134,7 +134,7 @@ fn consistency(v: &mut EvidenceView<'_>, c: &ConsistencyEvidence) {
         _ => o.verdict.as_str().to_string(),
     };
     for o in c.proofs.iter().chain(&c.runs).chain(&c.sampled) {
-        v.details.push((o.id.clone(), line(o)));
+        v.details.push((o.id.to_string(), line(o)));
     }
     v.details.push((
         "rule".into(),

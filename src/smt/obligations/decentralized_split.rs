@@ -19,6 +19,7 @@
 //! `dp = (n, 0)`, `n > 0`, and only the x components of the inputs appear.
 //! The claim is proved for every `n > 0`, inside and outside the safe set.
 
+use crate::ids::BarrierClaim;
 use crate::plan::Robots;
 use crate::smt::smtlib::{real, script};
 use crate::smt::{ProofObligation, Semantics, EXPECTED};
@@ -46,7 +47,7 @@ pub fn build(robots: &Robots, alpha_i: f64, alpha_j: f64) -> ProofObligation {
         robots.safety_distance, robots.gamma
     );
     ProofObligation {
-        id_suffix: "decentralized-split".into(),
+        id: BarrierClaim::DecentralizedSplit,
         smtlib: script("decentralized-split", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,

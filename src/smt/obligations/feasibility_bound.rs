@@ -20,6 +20,7 @@
 //! `h^3 n`). One Bool `violates_<k>_<name>` per obstacle names the one a model
 //! breaks.
 
+use crate::ids::BarrierClaim;
 use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{real, script, symbol};
 use crate::smt::{ProofObligation, Semantics, EXPECTED};
@@ -80,7 +81,7 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
         robots.gamma
     );
     ProofObligation {
-        id_suffix: "feasibility-bound".into(),
+        id: BarrierClaim::FeasibilityBound,
         smtlib: script("feasibility-bound", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,

@@ -47,6 +47,7 @@
 
 use super::exposure::Exposure;
 use super::TeamBarrierContext;
+use crate::ids::BarrierClaim;
 use crate::plan::{DynamicObstacle, Plan, Robots, SpeedNorm};
 use crate::smt::smtlib::{comment_text, real, script, symbol};
 use crate::smt::{ClaimRowKind, ProofObligation, RowSlot, Semantics, EXPECTED};
@@ -95,7 +96,7 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
         robots.gamma
     );
     ProofObligation {
-        id_suffix: "joint-feasibility".into(),
+        id: BarrierClaim::JointFeasibility,
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
@@ -224,7 +225,7 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
     );
     let cases = (0..exposure.cases.len()).map(|c| bounds.iter().map(|b| b[c]).collect()).collect();
     ProofObligation {
-        id_suffix: "joint-feasibility".into(),
+        id: BarrierClaim::JointFeasibility,
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
@@ -272,7 +273,7 @@ fn build_far(plan: &Plan, alpha: f64, exposure: &Exposure, assumptions: Vec<Stri
         robots.safety_distance, robots.gamma
     );
     ProofObligation {
-        id_suffix: "joint-feasibility".into(),
+        id: BarrierClaim::JointFeasibility,
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
@@ -310,7 +311,7 @@ fn build_static(robots: &Robots, alpha: f64) -> ProofObligation {
         robots.safety_distance, robots.gamma
     );
     ProofObligation {
-        id_suffix: "joint-feasibility".into(),
+        id: BarrierClaim::JointFeasibility,
         smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,

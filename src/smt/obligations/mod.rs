@@ -23,6 +23,7 @@ pub mod wall_closest_point;
 
 use super::smtlib::finite;
 use super::{ProofObligation, SmtInputError};
+use crate::ids::BarrierClaim;
 use crate::plan::{DynamicObstacle, Plan, Robots, Team};
 
 /// The proof obligations of one team of a plan, in certificate order: those
@@ -35,14 +36,14 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
     let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
     let context = team_context(plan, team);
     let mut obs = obligations_for_team(&plan.robots, team.max_speed, &plan.dynamic_obstacles, has_walls, &context)?;
-    let at = obs.iter().position(|o| o.id_suffix == "decentralized-split").map_or(obs.len(), |k| k + 1);
+    let at = obs.iter().position(|o| o.id == BarrierClaim::DecentralizedSplit).map_or(obs.len(), |k| k + 1);
     let cross: Vec<ProofObligation> = plan
         .teams
         .iter()
         .filter(|o| o.name != team.name && o.max_speed != team.max_speed)
         .map(|o| {
             let mut ob = decentralized_split::build(&plan.robots, team.max_speed, o.max_speed);
-            ob.id_suffix = format!("decentralized-split/{}", o.name);
+            ob.id = BarrierClaim::DecentralizedSplitWith { other: o.name.clone() };
             ob
         })
         .collect();
@@ -72,13 +73,13 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
             .collect()
     };
     if let Some(e) = &exposure {
-        if let Some(k) = obs.iter().position(|o| o.id_suffix == "joint-feasibility") {
+        if let Some(k) = obs.iter().position(|o| o.id == BarrierClaim::JointFeasibility) {
             obs[k] = joint_feasibility::build_map(plan, team.max_speed, e);
         }
         // A far obstacle's row has a right-hand side >= 0 wherever the
         // team's robots can be: the bound (a), (b) holds for it.
         if !far.is_empty() {
-            if let Some(k) = obs.iter().position(|o| o.id_suffix == "feasibility-bound") {
+            if let Some(k) = obs.iter().position(|o| o.id == BarrierClaim::FeasibilityBound) {
                 let mut ob = feasibility_bound::build(&plan.robots, team.max_speed, &near);
                 ob.assumptions =
                     far_text("so its row's right-hand side is >= 0 wherever the team's robots can be and the bound holds for it");
@@ -141,7 +142,7 @@ pub fn reference_findings_for_team(plan: &Plan, team: &Team) -> Vec<ProofObligat
     if plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0) {
         let context = team_context(plan, team);
         let mut generic = joint_feasibility::build(&plan.robots, team.max_speed, &plan.dynamic_obstacles, true, &context);
-        generic.id_suffix = "generic-joint-feasibility".into();
+        generic.id = BarrierClaim::GenericJointFeasibility;
         generic.smtlib = generic.smtlib.replacen("joint-feasibility", "generic-joint-feasibility", 1);
         out.push(generic);
     }

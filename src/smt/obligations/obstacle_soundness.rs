@@ -18,6 +18,7 @@
 //! only invariant under the eight symmetries of the square, so dp stays
 //! general in the sector `0 <= dy <= dx` with `n*n = dx*dx + dy*dy`.
 
+use crate::ids::BarrierClaim;
 use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{comment_text, real, script};
 use crate::smt::{ObstacleRow, ProofObligation, Semantics, EXPECTED};
@@ -48,8 +49,12 @@ pub fn reference_row(robots: &Robots, obstacle: &DynamicObstacle) -> Option<Proo
 /// The claim for `row`: `obstacle-soundness/<obstacle>` when it is the
 /// deployed row, `reference-row/<obstacle>` otherwise.
 pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: ObstacleRow) -> ProofObligation {
-    let kind = if row == deployed_row(obstacle.speed_norm) { "obstacle-soundness" } else { "reference-row" };
-    let id = format!("{kind}/{}", obstacle.name);
+    let obstacle_name = obstacle.name.clone();
+    let id = if row == deployed_row(obstacle.speed_norm) {
+        BarrierClaim::ObstacleSoundness { obstacle: obstacle_name }
+    } else {
+        BarrierClaim::ReferenceRow { obstacle: obstacle_name }
+    };
     let d = real(robots.safety_distance);
     let g = real(robots.gamma);
     let beta = real(obstacle.max_speed);
@@ -105,8 +110,8 @@ pub fn build_with_row(robots: &Robots, obstacle: &DynamicObstacle, row: Obstacle
         robots.gamma
     );
     ProofObligation {
-        smtlib: script(&id, &claim, "QF_NRA", &body),
-        id_suffix: id,
+        smtlib: script(&id.to_string(), &claim, "QF_NRA", &body),
+        id,
         claim,
         expected: EXPECTED,
         assumptions: Vec::new(),

@@ -68,6 +68,7 @@
 //! numbers and replays it with the true distance; only then is it a
 //! refutation.
 
+use crate::ids::BarrierClaim;
 use crate::plan::{ControllerMode, DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{comment_text, real, script, symbol};
 use crate::smt::{ProofObligation, Semantics, EXPECTED};
@@ -275,7 +276,7 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
         kinds.join("; ")
     );
     ProofObligation {
-        id_suffix: "step-safe".into(),
+        id: BarrierClaim::StepSafe,
         smtlib: script("step-safe", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,

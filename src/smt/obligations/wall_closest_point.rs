@@ -25,6 +25,7 @@
 //! negation; the clamp of the closest point is an `ite`. Each case has its own
 //! variables (prefixes `s_`, `ri_`, `re_`) and a Bool `violates_<case>`.
 
+use crate::ids::BarrierClaim;
 use crate::plan::Robots;
 use crate::smt::smtlib::{real, script};
 use crate::smt::{ClosestPointRule, ProofObligation, Semantics, WallCase, EXPECTED};
@@ -116,7 +117,7 @@ pub fn build_cases(robots: &Robots, rule: ClosestPointRule, cases: &[WallCase]) 
         robots.safety_distance
     );
     ProofObligation {
-        id_suffix: "wall-closest-point".into(),
+        id: BarrierClaim::WallClosestPoint,
         smtlib: script("wall-closest-point", &claim, "QF_NRA", &body),
         claim,
         expected: EXPECTED,
