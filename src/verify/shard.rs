@@ -7,7 +7,7 @@
 //! from their own random streams (`barrier::campaign::rng_for`,
 //! `simulation::closed_loop::run_rng`), so the union of the ranges is exactly
 //! the single run's draw, and the merged certificate is the single run's,
-//! byte for byte (`tests/shard_merge.rs`). Everything that is not drawn
+//! byte for byte (`tests/integration/shard_merge.rs`). Everything that is not drawn
 //! (geometry, temporal, sync, the z3 obligations, the worst-case search,
 //! which starts from the merged worst samples) is computed again by `merge`.
 //!

@@ -4,7 +4,7 @@
 //! example; recheck refuses a statistical verdict above the certificate's own
 //! threshold.
 
-mod common;
+use crate::common;
 
 use swarmcheck::cert::model::{trials_needed, Overall, Policy, StopKind, Verdict};
 use swarmcheck::verify::Options;
@@ -31,7 +31,7 @@ fn ten_samples_and_one_run_are_too_weak_to_certify() {
 
 #[test]
 fn the_default_settings_certify_the_repaired_example() {
-    // The shipped certificate is what the current code writes (tests/shipped_outputs.rs).
+    // The shipped certificate is what the current code writes (tests/integration/shipped_outputs.rs).
     let text = std::fs::read_to_string("reports/paper-example-2-repaired/certificate.json").unwrap();
     let c: swarmcheck::cert::model::Certificate = serde_json::from_str(&text).unwrap();
     assert_eq!(c.verdict, Overall::Certified);

@@ -8,12 +8,12 @@
 //! hall with a person anywhere, a 0.3 m corridor asked to hold nine robots,
 //! and a 0.20 m corridor with `D_s` 0.12.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use common::Env;
+use crate::common::Env;
 use swarmcheck::cert::evidence::{CapacityFit, Evidence};
 use swarmcheck::cert::model::{Certificate, Overall, Verdict};
 use swarmcheck::recheck::{recheck, RecheckOutcome};

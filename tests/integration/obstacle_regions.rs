@@ -6,11 +6,11 @@
 //! re-checked; a person in the robots' own region, in the middle of a room,
 //! can pin a robot against the region's edge, which keeps the robot in it.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
-use common::Env;
+use crate::common::Env;
 use serde_json::Value;
 use swarmcheck::cert::model::{Certificate, Overall};
 use swarmcheck::recheck::{recheck, RecheckOutcome};

@@ -262,7 +262,7 @@ fn tidy(files: &[(String, String)]) -> Vec<String> {
             bad.push(format!("{rel}: opens without its module doc (`//!`)"));
         }
         // This file states the rule, with examples.
-        if rel == "tests/layering.rs" {
+        if rel == "tests/integration/layering.rs" {
             continue;
         }
         for (n, line) in text.lines().enumerate() {

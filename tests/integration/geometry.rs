@@ -1,8 +1,7 @@
 //! Geometry obligations on hand-made workspaces whose answers are known.
 
-mod common;
-
-use common::{obligation, plan_from, verdict};
+use crate::common::{obligation, plan_from, verdict};
+use crate::evidence;
 use serde_json::{json, Value};
 use swarmcheck::cert::evidence::{CapacityFit, RegionLink, RoadmapFaultRecord};
 use swarmcheck::cert::model::{Obligation, Verdict};

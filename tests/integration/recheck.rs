@@ -1,11 +1,11 @@
 //! `recheck` confirms what the tool wrote and rejects a certificate with one
 //! piece of evidence changed, for each family.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
-use common::Env;
+use crate::common::Env;
 use serde_json::Value;
 use swarmcheck::cert::model::Certificate;
 use swarmcheck::recheck::{recheck, RecheckOutcome};

@@ -6,7 +6,7 @@
 //! make the QP infeasible); the closed loop shows the robots stuck, which
 //! `progress` reports as a possible continuous-level deadlock.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

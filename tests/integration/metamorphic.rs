@@ -9,7 +9,7 @@
 //! the original's, doubled), with the sampled and simulated counts equal
 //! too.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 use swarmcheck::cert::model::{Family, Verdict};

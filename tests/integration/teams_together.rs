@@ -5,11 +5,11 @@
 //! alpha_i/(alpha_i+alpha_j) share of its row, and `recheck` re-derives it
 //! with each robot's own speed bound.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 
-use common::Env;
+use crate::common::Env;
 use serde_json::Value;
 use swarmcheck::cert::model::Certificate;
 use swarmcheck::recheck::{recheck, RecheckOutcome};

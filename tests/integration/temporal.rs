@@ -4,7 +4,8 @@
 //! every deadlock with persistent sets, and the answers are the unreduced
 //! ones.
 
-mod common;
+use crate::common;
+use crate::evidence;
 
 use swarmcheck::cert::model::{Family, Verdict};
 use swarmcheck::check::formula::{check_formula_with_tgba, Outcome, Reduction};

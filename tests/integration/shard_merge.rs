@@ -3,7 +3,7 @@
 //! writes (every byte of every file), and parts that do not belong together
 //! are rejected with a message that says why.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
