@@ -573,16 +573,17 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         Err(e) => return usage_error(&e),
     };
     let t0 = Instant::now();
-    // A spinner on standard error, only on a terminal (never in CI logs or pipes).
+    // On a terminal, a spinner on standard error; elsewhere (a CI log, a
+    // pipe) one line per family as it starts and as it ends, with counts.
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.enable_steady_tick(std::time::Duration::from_millis(120));
         b
     });
-    let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |fam| {
-        if let Some(b) = &bar {
-            b.set_message(format!("verifying {}: {fam}", plan.name));
-        }
+    let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |event| match (&bar, event) {
+        (Some(b), verify::Progress::Started(fam)) => b.set_message(format!("verifying {}: {fam}", plan.name)),
+        (Some(_), verify::Progress::Finished { .. }) => {}
+        (None, event) => eprintln!("{}", progress_line(&plan.name, event)),
     });
     if let Some(b) = bar {
         b.finish_and_clear();
@@ -626,6 +627,26 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         }
     }
     exit_for(v.certificate.verdict)
+}
+
+/// One line of progress for a log: `swarmcheck: plan: barrier started` and
+/// `swarmcheck: plan: barrier done in 12.3 s, 17 obligations (2 refuted, 1 inconclusive)`.
+fn progress_line(plan: &str, event: verify::Progress) -> String {
+    match event {
+        verify::Progress::Started(fam) => format!("swarmcheck: {plan}: {fam} started"),
+        verify::Progress::Finished { family, obligations, refuted, inconclusive, elapsed } => {
+            let mut parts = Vec::new();
+            if refuted > 0 {
+                parts.push(format!("{refuted} refuted"));
+            }
+            if inconclusive > 0 {
+                parts.push(format!("{inconclusive} inconclusive"));
+            }
+            let detail = if parts.is_empty() { String::new() } else { format!(" ({})", parts.join(", ")) };
+            let noun = if obligations == 1 { "obligation" } else { "obligations" };
+            format!("swarmcheck: {plan}: {family} done in {:.1} s, {obligations} {noun}{detail}", elapsed.as_secs_f64())
+        }
+    }
 }
 
 /// A verdict word, in colour when asked (green, red, yellow; plain otherwise).

@@ -19,7 +19,7 @@ pub mod temporal;
 use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
-use crate::cert::model::{Certificate, Family, Obligation, ObligationId, PlanRef, Policy, Settings, Tool, CERTIFICATE_VERSION};
+use crate::cert::model::{Certificate, Family, Obligation, ObligationId, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION};
 use crate::limits::Budget;
 use crate::plan::Plan;
 
@@ -228,9 +228,19 @@ fn add_consistency(plan: &Plan, out: &mut Collected) {
     }
 }
 
-/// As [`verify`], calling `progress` with each family as it starts
-/// (the binary shows it on a terminal).
-pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Family)) -> Verification {
+/// What [`verify_with_progress`] reports as the run goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Progress {
+    /// A family starts.
+    Started(Family),
+    /// A family ended, with the obligations it added and their count by
+    /// verdict (the cross-family consistency obligations come after the last).
+    Finished { family: Family, obligations: usize, refuted: usize, inconclusive: usize, elapsed: Duration },
+}
+
+/// As [`verify`], calling `progress` as each family starts and ends (the
+/// binary shows a spinner on a terminal and one line per event otherwise).
+pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Progress)) -> Verification {
     // The plan's plausibility warnings (likely unit mistakes) come first.
     let mut out = Collected { warnings: plan.warnings.clone(), ..Collected::default() };
     let mut timings = Vec::new();
@@ -241,11 +251,22 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         if !opts.families.contains(&fam) {
             continue;
         }
-        progress(fam);
+        progress(Progress::Started(fam));
         let t0 = Instant::now();
+        let before = out.obligations.len();
         run_family(plan, opts, &budget, &shared, fam, &mut out);
-        timings.push((fam, t0.elapsed()));
+        let elapsed = t0.elapsed();
+        timings.push((fam, elapsed));
         ran.push(fam);
+        let added = &out.obligations[before..];
+        let count = |v: Verdict| added.iter().filter(|o| o.verdict == v).count();
+        progress(Progress::Finished {
+            family: fam,
+            obligations: added.len(),
+            refuted: count(Verdict::Refuted),
+            inconclusive: count(Verdict::Inconclusive),
+            elapsed,
+        });
     }
     if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) {
         add_consistency(plan, &mut out);

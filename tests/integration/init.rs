@@ -25,6 +25,17 @@ fn the_starter_plan_verifies_and_is_never_written_over_a_file() {
     assert_eq!(code, 0, "the starter plan is not certified:\n{out}\n{err}");
     assert!(out.contains("verdict: certified"), "{out}");
     assert!(!out.contains("warning:"), "{out}");
+    // Without a terminal (here, a pipe), standard error has one line per
+    // family as it starts and as it ends, with its counts, in order.
+    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("swarmcheck: warehouse: ")).collect();
+    let families = ["geometry", "temporal", "sync", "barrier", "simulation"];
+    assert_eq!(lines.len(), 2 * families.len(), "{err}");
+    for (k, fam) in families.iter().enumerate() {
+        assert_eq!(lines[2 * k], format!("swarmcheck: warehouse: {fam} started"), "{err}");
+        let done = lines[2 * k + 1];
+        assert!(done.starts_with(&format!("swarmcheck: warehouse: {fam} done in ")) && done.contains(" obligation"), "{err}");
+        assert!(!done.contains("refuted") && !done.contains("inconclusive"), "a certified plan: {done}");
+    }
     // A second init into the same file refuses and leaves it alone.
     std::fs::write(&file, "mine").unwrap();
     let (code, _, err) = swarmcheck(&["init".as_ref(), file.as_os_str()]);

@@ -31,33 +31,71 @@ fn spec_plans() -> Vec<String> {
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
-        .map(|p| p.to_string_lossy().into_owned())
+        .map(|p| p.file_stem().unwrap().to_string_lossy().into_owned())
         .collect();
     v.sort();
     v
 }
 
-#[test]
-fn shipped_outputs_are_what_the_current_code_writes() {
-    let plans = spec_plans();
-    assert!(plans.len() >= 4);
-    for path in plans {
-        let bytes = std::fs::read(&path).unwrap();
-        let text = String::from_utf8(bytes.clone()).unwrap();
-        let plan = swarmcheck::plan::load(&path, &text).unwrap_or_else(|e| panic!("{e}"));
-        let sha = format!("{:x}", Sha256::digest(&bytes));
-        let v = verify(&plan, &sha, &Options::default());
-        let fresh: BTreeMap<String, String> = rendered_files(&v.certificate, &v.files, &plan).into_iter().collect();
-        let committed = committed_files(&plan.name);
-        let fresh_names: Vec<&String> = fresh.keys().collect();
-        let committed_names: Vec<&String> = committed.keys().collect();
-        assert_eq!(fresh_names, committed_names, "{path}: the set of output files differs; regenerate (see this file's comment)");
-        for (name, contents) in &fresh {
-            assert!(committed[name] == *contents, "{name} is not what the current code writes; regenerate (see this file's comment)");
-        }
-        let report = fresh.iter().find(|(k, _)| k.ends_with("report.md")).map(|(_, v)| v.clone()).unwrap();
-        let cert = fresh.iter().find(|(k, _)| k.ends_with("certificate.json")).map(|(_, v)| v.clone()).unwrap();
-        insta::assert_snapshot!(format!("{}-certificate", plan.name), cert);
-        insta::assert_snapshot!(format!("{}-report", plan.name), report);
+/// Verifies `specs/<name>.json` with the default settings and compares every
+/// file it writes with the committed one.
+fn shipped_outputs_of(name: &str) {
+    let path = format!("specs/{name}.json");
+    let bytes = std::fs::read(&path).unwrap();
+    let text = String::from_utf8(bytes.clone()).unwrap();
+    let plan = swarmcheck::plan::load(&path, &text).unwrap_or_else(|e| panic!("{e}"));
+    let sha = format!("{:x}", Sha256::digest(&bytes));
+    let v = verify(&plan, &sha, &Options::default());
+    let fresh: BTreeMap<String, String> = rendered_files(&v.certificate, &v.files, &plan).into_iter().collect();
+    let committed = committed_files(&plan.name);
+    let fresh_names: Vec<&String> = fresh.keys().collect();
+    let committed_names: Vec<&String> = committed.keys().collect();
+    assert_eq!(fresh_names, committed_names, "{path}: the set of output files differs; regenerate (see this file's comment)");
+    for (name, contents) in &fresh {
+        assert!(committed[name] == *contents, "{name} is not what the current code writes; regenerate (see this file's comment)");
     }
+    let report = fresh.iter().find(|(k, _)| k.ends_with("report.md")).map(|(_, v)| v.clone()).unwrap();
+    let cert = fresh.iter().find(|(k, _)| k.ends_with("certificate.json")).map(|(_, v)| v.clone()).unwrap();
+    insta::assert_snapshot!(format!("{}-certificate", plan.name), cert);
+    insta::assert_snapshot!(format!("{}-report", plan.name), report);
+}
+
+/// One test per shipped plan (so that they run side by side), and every
+/// plan of specs/ is one of them.
+const SHIPPED: [&str; 6] =
+    ["paper-example-1", "paper-example-1-repaired", "paper-example-2", "paper-example-2-1", "paper-example-2-repaired", "paper-example-3"];
+
+#[test]
+fn every_plan_of_specs_has_its_shipped_outputs_test() {
+    assert_eq!(spec_plans(), SHIPPED.iter().map(|s| s.to_string()).collect::<Vec<_>>());
+}
+
+#[test]
+fn shipped_outputs_of_example_1() {
+    shipped_outputs_of(SHIPPED[0]);
+}
+
+#[test]
+fn shipped_outputs_of_example_1_repaired() {
+    shipped_outputs_of(SHIPPED[1]);
+}
+
+#[test]
+fn shipped_outputs_of_example_2() {
+    shipped_outputs_of(SHIPPED[2]);
+}
+
+#[test]
+fn shipped_outputs_of_example_2_1() {
+    shipped_outputs_of(SHIPPED[3]);
+}
+
+#[test]
+fn shipped_outputs_of_example_2_repaired() {
+    shipped_outputs_of(SHIPPED[4]);
+}
+
+#[test]
+fn shipped_outputs_of_example_3() {
+    shipped_outputs_of(SHIPPED[5]);
 }

@@ -6,7 +6,9 @@
 
 #![allow(dead_code)]
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use sha2::{Digest, Sha256};
 use swarmcheck::cert::evidence::Evidence;
@@ -58,10 +60,30 @@ pub fn verify_plan(plan: &Plan, opts: &Options) -> Verification {
     verify(plan, &"0".repeat(64), opts)
 }
 
-/// Verifies a plan file and writes every output into a fresh temporary folder.
+/// Verifies a plan file and writes every output into a fresh temporary
+/// folder (each call its own, so a test may forge files in it).
+///
+/// The verification itself is shared by the tests of this binary: it is a
+/// function of the file's path and bytes and of the options (determinism is
+/// an invariant, `shipped_outputs` checks it on every spec), so the first
+/// call computes it and the others reuse it. A run with a deadline is
+/// never shared: what it reaches depends on the machine.
 pub fn verify_into_temp(path: &Path, opts: &Options) -> (tempfile::TempDir, Plan, Vec<u8>, Verification) {
+    type Key = (PathBuf, String, String);
+    type Done = Arc<(Plan, Vec<u8>, Verification)>;
+    static DONE: OnceLock<Mutex<BTreeMap<Key, Arc<OnceLock<Done>>>>> = OnceLock::new();
     let (bytes, plan) = load_file(path);
-    let v = verify(&plan, &sha256(&bytes), opts);
+    let compute = || Arc::new((plan.clone(), bytes.clone(), verify(&plan, &sha256(&bytes), opts)));
+    let done: Done = if opts.timeout.is_none() {
+        let key = (path.to_path_buf(), sha256(&bytes), format!("{opts:?}"));
+        // One slot per key, filled once: a second test asking for the same
+        // run waits for the first instead of computing it again.
+        let slot = DONE.get_or_init(Default::default).lock().unwrap().entry(key).or_default().clone();
+        slot.get_or_init(compute).clone()
+    } else {
+        compute()
+    };
+    let (plan, bytes, v) = (done.0.clone(), done.1.clone(), done.2.clone());
     let dir = tempfile::tempdir().unwrap();
     swarmcheck::cert::output::write(dir.path(), &v.certificate, &v.files, &plan).unwrap();
     (dir, plan, bytes, v)
