@@ -572,6 +572,11 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         Ok(o) => o,
         Err(e) => return usage_error(&e),
     };
+    // The plan's plausibility warnings (likely unit mistakes) before any
+    // work, so a user sees them while a long run goes (the summary repeats them).
+    for w in &plan.warnings {
+        eprintln!("warning: {w}");
+    }
     let t0 = Instant::now();
     // On a terminal, a spinner on standard error; elsewhere (a CI log, a
     // pipe) one line per family as it starts and as it ends, with counts.

@@ -287,6 +287,9 @@ impl Polygon {
     pub fn pole_of_inaccessibility(&self, precision: f64) -> Vec2 {
         let (lo, hi) = self.bbox();
         let size = (hi - lo).max();
+        // A precision below a millionth of the polygon's size buys nothing and
+        // would split a long ridge of equally good points into ever more cells.
+        let precision = precision.max(size * 1e-6);
         let signed = |p: Vec2| {
             let d = self.boundary_distance(p);
             if self.strictly_inside_raw(p) {

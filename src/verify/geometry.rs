@@ -230,7 +230,7 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
     for (ti, team) in plan.teams.iter().enumerate() {
         let occupancies = shared.occupancies(plan, ti, budget);
         let why_not = occupancies.as_ref().err().cloned().unwrap_or_default();
-        for c in capacities(plan, team, obstacles, occupancies.as_ref().ok().map(|v| v.as_slice())) {
+        for c in capacities(plan, team, obstacles, occupancies.as_ref().ok().map(|v| v.as_slice()), budget) {
             let name = &regions[c.region].name;
             let (status, fit) = match &c.fit {
                 Fit::Fits { placement } => (Status::Holds, CapacityFit::Placement { placement: placement.iter().map(|p| point(*p)).collect() }),
@@ -248,6 +248,13 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
                     Status::Inconclusive(StopReason::new(
                         StopKind::Limit,
                         format!("the lattice placed {placed} of {} robots and the packing bound allows {bound}", c.demand),
+                    )),
+                    CapacityFit::Unknown { placed: *placed as u64, packing_bound: *bound as u64 },
+                ),
+                Fit::Stopped { limit, placed, bound } => (
+                    Status::Inconclusive(StopReason::new(
+                        StopKind::Limit,
+                        format!("{limit}: the lattice search stopped after placing {placed} of {} robots (the packing bound allows {bound})", c.demand),
                     )),
                     CapacityFit::Unknown { placed: *placed as u64, packing_bound: *bound as u64 },
                 ),

@@ -34,9 +34,16 @@
 //!   region with `c >= D_s`; `demand` points found is a placement, re-checked
 //!   pairwise before it is reported.
 //!
+//!   Only the lattice points in the region's bounding box are visited (a
+//!   range of the second index per value of the first), and the search
+//!   stops at `demand` points, so its work follows the demand, not the
+//!   region's size in units of `D_s`; it asks the run's deadline once per
+//!   lattice row.
+//!
 //! Between the two the answer is inconclusive.
 
 use crate::geom::Vec2;
+use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 
 use super::Obstacles;
@@ -51,6 +58,8 @@ pub enum Fit {
     TooSmall { bound: usize, settled: usize },
     /// Neither: the lattice placed `placed` and the bound allows `bound`.
     Unknown { placed: usize, bound: usize },
+    /// The run's deadline passed during the lattice search, after `placed`.
+    Stopped { limit: String, placed: usize, bound: usize },
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -67,7 +76,13 @@ pub struct Capacity {
 /// The regions with any demand from this team, in region order.
 /// `occupancies`: per reachable global state, per group, its (from, to)
 /// regions (equal when AT), as `skeleton::reachable_occupancies` gives.
-pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: Option<&[Vec<(usize, usize)>]>) -> Vec<Capacity> {
+pub fn capacities(
+    plan: &Plan,
+    team: &Team,
+    obstacles: &Obstacles,
+    occupancies: Option<&[Vec<(usize, usize)>]>,
+    budget: &Budget,
+) -> Vec<Capacity> {
     let ds = plan.robots.safety_distance;
     let mut out = Vec::new();
     for (ri, region) in plan.workspace.regions.iter().enumerate() {
@@ -100,11 +115,12 @@ pub fn capacities(plan: &Plan, team: &Team, obstacles: &Obstacles, occupancies: 
         let fit = if settled > bound {
             Fit::TooSmall { bound, settled }
         } else {
-            let placement = hex_placement(poly, obstacles, ds, demand);
-            if placement.len() >= demand && placement_is_valid(&placement[..demand], poly, obstacles, ds) {
-                Fit::Fits { placement: placement[..demand].to_vec() }
-            } else {
-                Fit::Unknown { placed: placement.len(), bound }
+            match hex_placement(poly, obstacles, ds, demand, budget) {
+                Err((limit, placed)) => Fit::Stopped { limit, placed, bound },
+                Ok(placement) if placement.len() >= demand && placement_is_valid(&placement[..demand], poly, obstacles, ds) => {
+                    Fit::Fits { placement: placement[..demand].to_vec() }
+                }
+                Ok(placement) => Fit::Unknown { placed: placement.len(), bound },
             }
         };
         out.push(Capacity {
@@ -163,8 +179,38 @@ fn admissible(p: Vec2, poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f
     poly.contains_strictly(p) && clearance(p, poly, obstacles) >= ds
 }
 
-/// The largest hexagonal-lattice placement found (stops early once `want` are found).
-fn hex_placement(poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64, want: usize) -> Vec<Vec2> {
+/// The range of `j` for which `base + e1 i + e2 j` can lie in `[lo, hi]` for
+/// this `i`, widened by one step on each side (the admissibility test
+/// decides; this only skips points outside the box), or `None` when no `j`
+/// does. `e2.y` is never near 0 for the rotations used.
+fn row_range(base: Vec2, e1: Vec2, e2: Vec2, i: i64, lo: Vec2, hi: Vec2, steps: i64) -> Option<(i64, i64)> {
+    let q = base + e1 * i as f64;
+    let mut range = (-steps as f64, steps as f64);
+    for (qk, ek, lok, hik) in [(q.x, e2.x, lo.x, hi.x), (q.y, e2.y, lo.y, hi.y)] {
+        if ek.abs() < 1e-9 * e2.norm() {
+            // The coordinate hardly moves with j: the row is in or out.
+            if qk < lok - e2.norm() || qk > hik + e2.norm() {
+                return None;
+            }
+            continue;
+        }
+        let (a, b) = ((lok - qk) / ek, (hik - qk) / ek);
+        range = (range.0.max(a.min(b) - 1.0), range.1.min(a.max(b) + 1.0));
+    }
+    let (from, to) = (range.0.ceil(), range.1.floor());
+    (from <= to).then(|| (from as i64, to as i64))
+}
+
+/// The largest hexagonal-lattice placement found, stopping as soon as one
+/// offset gives `want` points; `Err` with the limit and the points placed
+/// so far when the run's deadline passes.
+fn hex_placement(
+    poly: &crate::geom::Polygon,
+    obstacles: &Obstacles,
+    ds: f64,
+    want: usize,
+    budget: &Budget,
+) -> Result<Vec<Vec2>, (String, usize)> {
     let spacing = ds * (1.0 + 1e-9);
     let (lo, hi) = poly.bbox();
     let centre = (lo + hi) / 2.0;
@@ -178,13 +224,18 @@ fn hex_placement(poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64, wa
         let e2 = Vec2::new(c * 0.5 - s * 0.75f64.sqrt(), s * 0.5 + c * 0.75f64.sqrt()) * spacing;
         for ox in 0..4 {
             for oy in 0..4 {
-                let off = e1 * (ox as f64 / 4.0) + e2 * (oy as f64 / 4.0);
+                let base = centre + e1 * (ox as f64 / 4.0) + e2 * (oy as f64 / 4.0);
                 let mut pts = Vec::new();
-                for i in -steps..=steps {
-                    for j in -steps..=steps {
-                        let p = centre + off + e1 * i as f64 + e2 * j as f64;
+                'rows: for i in -steps..=steps {
+                    budget.check_time().map_err(|l| (l.to_string(), best.len().max(pts.len())))?;
+                    let Some((from, to)) = row_range(base, e1, e2, i, lo, hi, steps) else { continue };
+                    for j in from..=to {
+                        let p = base + e1 * i as f64 + e2 * j as f64;
                         if admissible(p, poly, obstacles, ds) {
                             pts.push(p);
+                            if pts.len() >= want {
+                                break 'rows;
+                            }
                         }
                     }
                 }
@@ -192,12 +243,12 @@ fn hex_placement(poly: &crate::geom::Polygon, obstacles: &Obstacles, ds: f64, wa
                     best = pts;
                 }
                 if best.len() >= want {
-                    return best;
+                    return Ok(best);
                 }
             }
         }
     }
-    best
+    Ok(best)
 }
 
 /// Independent re-check of a placement: every centre admissible (inside, `D_s`

@@ -95,7 +95,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("ltl", &[]),
     ("automata", &["ltl"]),
     ("plan", &["geom", "ltl"]),
-    ("workspace", &["geom", "plan"]),
+    ("workspace", &["geom", "limits", "plan"]),
     ("skeleton", &["limits", "plan"]),
     ("check", &["automata", "limits", "ltl", "plan", "skeleton"]),
     ("smt", &["geom", "ids", "plan"]),

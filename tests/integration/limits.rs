@@ -154,3 +154,28 @@ fn bad_limits_are_usage_errors() {
         assert!(String::from_utf8_lossy(&out.stderr).contains(flag), "{flag}={value}");
     }
 }
+
+/// A plan written in millimetres with `D_s` in metres (a 12,000 x 8,000
+/// workspace, `D_s` 0.4): the units warning comes on standard error before
+/// any family starts, and the run ends within its `--timeout 10` (the
+/// capacity placement stops at the demand and every family asks the
+/// deadline), with the certificate written.
+#[test]
+fn a_plan_in_millimetres_warns_first_and_ends_within_its_timeout() {
+    let dir = tempfile::tempdir().unwrap();
+    let t0 = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_swarmcheck"))
+        .args(["verify", "tests/data/units/millimetres.json", "--timeout", "10", "--out"])
+        .arg(dir.path())
+        .output()
+        .expect("the binary runs");
+    let secs = t0.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&out.stderr);
+    let warning = err.find("warning: the boundary is 12000 units").unwrap_or_else(|| panic!("no units warning: {err}"));
+    let first_family = err.find(" started").unwrap_or_else(|| panic!("no progress lines: {err}"));
+    assert!(warning < first_family, "the units warning comes before the work: {err}");
+    // Ten seconds of budget and the time to write the outputs and exit.
+    assert!(secs < 40.0, "ran {secs:.1} s with --timeout 10");
+    assert!(matches!(out.status.code(), Some(0 | 1 | 3)), "{err}");
+    assert!(dir.path().join("reports/millimetres/certificate.json").exists(), "the certificate is written");
+}
