@@ -182,9 +182,9 @@ enum Command {
         /// Seeds the runs as `verify --seed` does.
         #[arg(long, default_value_t = DEFAULTS.seed)]
         seed: u64,
-        /// Write every K-th control period to the CSV (and always the last).
-        #[arg(long, value_name = "K", default_value_t = 1)]
-        every: usize,
+        /// Write every K-th control period to the CSV (and always the last); default: every 0.1 s of simulated time, K = ceil(0.1 / dt).
+        #[arg(long, value_name = "K")]
+        every: Option<usize>,
         /// Fault: ROBOT executes no command from FROM until UNTIL seconds (repeatable).
         #[arg(long, value_name = "ROBOT:FROM:UNTIL")]
         stop: Vec<String>,
@@ -443,8 +443,8 @@ impl FaultFlags {
 
 /// `simulate`: runs of the closed loop, each written as CSV and SVG as soon
 /// as it ends, with a progress bar on a terminal; a line per run on standard output.
-fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root: &Path, flags: &FaultFlags) -> ExitCode {
-    if runs == 0 || every == 0 {
+fn simulate_command(path: &Path, runs: usize, seed: u64, every: Option<usize>, out_root: &Path, flags: &FaultFlags) -> ExitCode {
+    if runs == 0 || every == Some(0) {
         return usage_error("--runs and --every must be at least 1");
     }
     let quiet = OutputArgs {
@@ -460,6 +460,9 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: usize, out_root:
         Ok(x) => x,
         Err(code) => return code,
     };
+    // Every period at dt = 0.02 s wrote about 15 MB of CSV per run of a
+    // shipped plan; one row per robot every 0.1 s is a fifth of that.
+    let every = every.unwrap_or_else(|| ((0.1 / plan.controller.dt).ceil() as usize).max(1));
     let world = swarmcheck::simulation::World::new(&plan);
     let faults = match flags.faults(&world) {
         Ok(f) => f,

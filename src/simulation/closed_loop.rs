@@ -1225,10 +1225,14 @@ impl<'w> Run<'w> {
                 .iter()
                 .map(|&g| {
                     let info = &world.groups[g];
+                    // Regions first, as every other message says it; the LTS states after.
                     let name = |q: usize| &info.lts.states[q].name;
+                    let region = |q: usize| &world.compiled.region_names[info.lts.states[q].region];
                     match self.states[g].phase {
-                        Phase::At { state } => format!("{} AT {}", info.name, name(state)),
-                        Phase::Moving { from, to } => format!("{} MOVING {} -> {}", info.name, name(from), name(to)),
+                        Phase::At { state } => format!("{} AT {} (state {})", info.name, region(state), name(state)),
+                        Phase::Moving { from, to } => {
+                            format!("{} MOVING {} -> {} (states {} -> {})", info.name, region(from), region(to), name(from), name(to))
+                        }
                     }
                 })
                 .collect();

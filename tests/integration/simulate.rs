@@ -111,3 +111,20 @@ fn fault_flags_name_what_is_wrong() {
     assert_eq!(code, Some(0));
     assert!(stdout.contains("collision-free at 122."), "{stdout}");
 }
+
+/// Without `--every`, the CSV has a row per robot every 0.1 s of simulated
+/// time (K = ceil(0.1 / dt) periods), not one per control period.
+#[test]
+fn the_default_stride_is_a_tenth_of_a_second() {
+    let tmp = tempfile::tempdir().unwrap();
+    let plan = "specs/paper-example-2-1.json";
+    let o = Command::new(BIN).args(["simulate", plan, "--runs", "1", "--out", tmp.path().to_str().unwrap()]).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(tmp.path().join("simulation/paper-example-2-1/run-0.csv")).unwrap();
+    let plan_text = std::fs::read_to_string(plan).unwrap();
+    let dt = swarmcheck::plan::load(plan, &plan_text).unwrap().controller.dt;
+    let mut times: Vec<f64> = text.lines().skip(1).map(|l| l.split(',').next().unwrap().parse().unwrap()).collect();
+    times.dedup();
+    let k = (0.1 / dt).ceil();
+    assert!((times[1] - k * dt).abs() < 1e-6, "second written time {} with dt {dt}", times[1]);
+}
