@@ -27,6 +27,7 @@ use crate::check::deadlock::{find_deadlock_only, DeadlockOutcome};
 use crate::check::formula::{check_formula_with_tgba, check_robot_formula_with_tgba, Outcome, Reduction};
 use crate::limits::Budget;
 use crate::ltl::Formula;
+use crate::plan::run::{auto_label, write_run};
 use crate::plan::{Lts, Team};
 use crate::skeleton::{Composition, Scope};
 use std::collections::{BTreeMap, BTreeSet};
@@ -447,16 +448,6 @@ pub fn run_shape(lts: &Lts) -> Option<usize> {
     }
 }
 
-/// The label the run notation gives the `k`-th (from 1) dotted state of the
-/// prefix or of the loop.
-fn auto_label(in_prefix: bool, k: usize) -> String {
-    if in_prefix {
-        format!("p{k}")
-    } else {
-        k.to_string()
-    }
-}
-
 /// A label name the run notation can produce unnamed (`3`, `p2`).
 fn is_auto_style(name: &str) -> bool {
     let digits = name.strip_prefix('p').unwrap_or(name);
@@ -544,30 +535,9 @@ pub fn describe_group<S: AsRef<str>>(lts: &Lts, sync_labels: &[String], region_n
     let label = |l: usize| sync_labels.get(l).cloned().unwrap_or_else(|| format!("#{l}"));
     match run_shape(lts) {
         Some(np) => {
-            let (mut kp, mut kl) = (0, 0);
-            let mut tokens = Vec::new();
-            for (q, st) in lts.states.iter().enumerate() {
-                if q == np && np > 0 {
-                    tokens.push(";".to_string());
-                }
-                let mut tok = region(st.region);
-                if let Some(l) = st.sync {
-                    let want = if q < np {
-                        kp += 1;
-                        auto_label(true, kp)
-                    } else {
-                        kl += 1;
-                        auto_label(false, kl)
-                    };
-                    let name = label(l);
-                    tok.push('*');
-                    if name != want {
-                        tok.push_str(&name);
-                    }
-                }
-                tokens.push(tok);
-            }
-            tokens.join(" ")
+            let named: Vec<(String, Option<String>)> = lts.states.iter().map(|st| (region(st.region), st.sync.map(label))).collect();
+            let states: Vec<(&str, Option<&str>)> = named.iter().map(|(r, l)| (r.as_str(), l.as_deref())).collect();
+            write_run(&states, np)
         }
         None => {
             let parts: Vec<String> = lts
@@ -605,27 +575,8 @@ mod tests {
     /// number of prefix states. The k-th dotted loop state gets `k`, the
     /// k-th dotted prefix state `pk`, `R*name` gets `name`.
     fn read_run(run: &str) -> (Vec<(String, Option<String>)>, usize) {
-        let (prefix, cycle) = match run.split_once(';') {
-            Some((p, c)) => (p, c),
-            None => ("", run),
-        };
-        let mut out = Vec::new();
-        for (part, tag) in [(prefix, "p"), (cycle, "")] {
-            let mut k = 0;
-            for tok in part.split_whitespace().filter(|t| *t != "->") {
-                let (region, sync) = match tok.split_once('*') {
-                    Some((r, l)) => {
-                        k += 1;
-                        let l = if l.is_empty() { format!("{tag}{k}") } else { l.to_string() };
-                        (r.to_string(), Some(l))
-                    }
-                    None => (tok.to_string(), None),
-                };
-                out.push((region, sync));
-            }
-        }
-        let np = prefix.split_whitespace().filter(|t| *t != "->").count();
-        (out, np)
+        let p = crate::plan::run::parse_run(run).unwrap_or_else(|e| panic!("{run}: {}", e.message));
+        (p.prefix.iter().chain(&p.cycle).map(|s| (s.region.clone(), s.sync.clone())).collect(), p.prefix.len())
     }
 
     /// A team built from runs as the plan loader builds it.

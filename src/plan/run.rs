@@ -92,26 +92,82 @@ pub fn parse_run(text: &str) -> Result<ParsedRun, RunError> {
     if !semicolons.is_empty() && prefix.is_empty() {
         return Err(err(semicolons[0], semicolons[0] + 1, "`;` with an empty prefix: leave the `;` out".into()));
     }
-    number_dots(&mut prefix, "p");
-    number_dots(&mut cycle, "");
+    number_dots(&mut prefix, true);
+    number_dots(&mut cycle, false);
     Ok(ParsedRun { prefix, cycle })
 }
 
-fn number_dots(states: &mut [RunState], tag: &str) {
+fn number_dots(states: &mut [RunState], in_prefix: bool) {
     let mut k = 0;
     for s in states {
         if let Some(label) = &mut s.sync {
             k += 1;
             if label.is_empty() {
-                *label = format!("{tag}{k}");
+                *label = auto_label(in_prefix, k);
             }
         }
     }
 }
 
+/// The label the notation gives the `k`-th (from 1) dotted state of the
+/// prefix (`p1`, `p2`, ...) or of the loop (`1`, `2`, ...).
+pub fn auto_label(in_prefix: bool, k: usize) -> String {
+    if in_prefix {
+        format!("p{k}")
+    } else {
+        k.to_string()
+    }
+}
+
+/// A run in the notation [`parse_run`] reads: the states as (region,
+/// label of a synchronizing state), the first `prefix_len` of them before
+/// the `;`. A synchronizing state whose label is the one its rank gives
+/// ([`auto_label`]) is written `R*`, any other `R*label`.
+pub fn write_run(states: &[(&str, Option<&str>)], prefix_len: usize) -> String {
+    let (mut kp, mut kl) = (0, 0);
+    let mut tokens = Vec::new();
+    for (q, (region, sync)) in states.iter().enumerate() {
+        if q == prefix_len && prefix_len > 0 {
+            tokens.push(";".to_string());
+        }
+        let mut tok = region.to_string();
+        if let Some(name) = sync {
+            let in_prefix = q < prefix_len;
+            let k = if in_prefix {
+                kp += 1;
+                kp
+            } else {
+                kl += 1;
+                kl
+            };
+            tok.push('*');
+            if *name != auto_label(in_prefix, k) {
+                tok.push_str(name);
+            }
+        }
+        tokens.push(tok);
+    }
+    tokens.join(" ")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn written_runs_read_back_as_themselves() {
+        for text in ["G* C G D* G A*", "A ; G E* G B*", "A* B ; C*x D* E*2", "A*p2 ; B*"] {
+            let p = parse_run(text).unwrap();
+            let states: Vec<(&str, Option<&str>)> =
+                p.prefix.iter().chain(&p.cycle).map(|s| (s.region.as_str(), s.sync.as_deref())).collect();
+            let again = parse_run(&write_run(&states, p.prefix.len())).unwrap();
+            let strip = |r: &ParsedRun| -> Vec<(String, Option<String>)> {
+                r.prefix.iter().chain(&r.cycle).map(|s| (s.region.clone(), s.sync.clone())).collect()
+            };
+            assert_eq!((strip(&again), again.prefix.len()), (strip(&p), p.prefix.len()), "{text}");
+        }
+        assert_eq!(write_run(&[("A", Some("p1")), ("B", Some("1")), ("C", Some("r"))], 1), "A* ; B* C*r");
+    }
 
     fn regions(r: &[RunState]) -> Vec<(String, Option<String>)> {
         r.iter().map(|s| (s.region.clone(), s.sync.clone())).collect()
