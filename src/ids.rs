@@ -229,14 +229,6 @@ impl ObligationId {
     pub fn file_stem(&self) -> String {
         self.to_string().replace('/', "-")
     }
-
-    /// The barrier claim, for a `barrier/...` id.
-    pub fn barrier_claim(&self) -> Option<&BarrierClaim> {
-        match self {
-            ObligationId::Barrier { claim, .. } => Some(claim),
-            _ => None,
-        }
-    }
 }
 
 impl BarrierClaim {
@@ -429,6 +421,7 @@ mod tests {
             let text = id.to_string();
             assert_eq!(text.parse::<ObligationId>().as_ref(), Ok(id), "{text}");
             assert!(text.starts_with(id.family_name()), "{text}");
+            assert_eq!(crate::cert::model::Family::of(id).name(), id.family_name(), "{text}");
         }
         let texts: std::collections::BTreeSet<String> = ids.iter().map(|i| i.to_string()).collect();
         assert_eq!(texts.len(), ids.len(), "two kinds of id print alike");

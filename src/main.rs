@@ -460,8 +460,8 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: Option<usize>, o
         Ok(x) => x,
         Err(code) => return code,
     };
-    // Every period at dt = 0.02 s wrote about 15 MB of CSV per run of a
-    // shipped plan; one row per robot every 0.1 s is a fifth of that.
+    // One row per robot and control period wrote megabytes per run of a
+    // shipped plan; one every 0.1 s of simulated time is a few times less.
     let every = every.unwrap_or_else(|| ((0.1 / plan.controller.dt).ceil() as usize).max(1));
     let world = swarmcheck::simulation::World::new(&plan);
     let faults = match flags.faults(&world) {

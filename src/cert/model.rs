@@ -295,13 +295,8 @@ crate::ids::catalogue! {
 impl Family {
     /// The family an obligation id belongs to.
     pub fn of(id: &ObligationId) -> Family {
-        match id {
-            ObligationId::Geometry(_) => Family::Geometry,
-            ObligationId::Formula { .. } | ObligationId::PlanSpec { .. } => Family::Temporal,
-            ObligationId::Deadlock { .. } => Family::Sync,
-            ObligationId::Barrier { .. } => Family::Barrier,
-            ObligationId::Simulation { .. } | ObligationId::Consistency { .. } => Family::Simulation,
-        }
+        // `family_name` gives one of the five wire names, each a variant here.
+        Family::from_name(id.family_name()).expect("an obligation id's family is a family")
     }
 }
 
