@@ -680,6 +680,15 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
     if let Some(line) = swarmcheck::cert::report::shard_line(c) {
         let _ = writeln!(out, "{line}");
     }
+    if !c.root_causes.is_empty() {
+        let _ = writeln!(out, "root causes ({}; each explains the obligations listed under it):", c.root_causes.len());
+        for (k, cause) in c.root_causes.iter().enumerate() {
+            let _ = writeln!(out, "  {}. {}", k + 1, cause.summary);
+            let _ = writeln!(out, "     remedy: {}", cause.remedy);
+            let ids: Vec<String> = cause.explains.iter().map(|id| id.to_string()).collect();
+            let _ = writeln!(out, "     at {} in the plan; explains {}; see {}", cause.plan_path, ids.join(", "), cause.docs);
+        }
+    }
     let mut quiet = 0;
     for o in &c.obligations {
         if !verbose && !matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive) {
@@ -697,7 +706,8 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
         };
         let word = o.verdict.as_str();
         let pad = " ".repeat(12usize.saturating_sub(word.len()));
-        let _ = writeln!(out, "  {}{pad} {}{}", painted(word, colour), o.id, extra);
+        let cause = c.cause_of(&o.id).map(|(k, _)| format!(" [cause {k}]")).unwrap_or_default();
+        let _ = writeln!(out, "  {}{pad} {}{cause}{}", painted(word, colour), o.id, extra);
     }
     if quiet > 0 {
         let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");

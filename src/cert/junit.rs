@@ -48,6 +48,22 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
         count(&failed, None),
         count(&skipped, None)
     );
+    if !c.root_causes.is_empty() {
+        // The causes once, before the families: a suite without test cases whose properties state them.
+        s.push_str(
+            "  <testsuite name=\"swarmcheck.root-causes\" tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\">\n    <properties>\n",
+        );
+        for (k, cause) in c.root_causes.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "      <property name=\"cause {} ({})\" value=\"{}\"/>",
+                k + 1,
+                cause.kind,
+                xml_escape(&format!("{} Remedy: {} (plan: {}; {})", cause.summary, cause.remedy, cause.plan_path, cause.docs))
+            );
+        }
+        s.push_str("    </properties>\n  </testsuite>\n");
+    }
     for fam in families {
         let _ = writeln!(
             s,
@@ -59,13 +75,15 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
         );
         for o in c.obligations.iter().filter(|o| o.family == fam) {
             let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id.to_string()));
+            let cause =
+                c.cause_of(&o.id).map(|(k, cause)| format!("cause {k}: {} Remedy: {}\n", cause.summary, cause.remedy)).unwrap_or_default();
             match o.verdict {
                 Verdict::Refuted => {
                     let _ = writeln!(
                         s,
                         "{open}>\n      <failure message=\"{}\" type=\"refuted\">{}</failure>\n    </testcase>",
                         xml_escape(&format!("refuted: {}", o.claim)),
-                        xml_escape(&format!("claim: {}\n{}", o.claim, super::report::evidence_summary(o)))
+                        xml_escape(&format!("{cause}claim: {}\n{}", o.claim, super::report::evidence_summary(o)))
                     );
                 }
                 Verdict::Inconclusive => {
@@ -75,7 +93,7 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
                             s,
                             "{open}>\n      <failure message=\"{}\" type=\"inconclusive\">{}</failure>\n    </testcase>",
                             xml_escape(&format!("inconclusive: {reason}")),
-                            xml_escape(&format!("claim: {}\nnot established: {reason}", o.claim))
+                            xml_escape(&format!("{cause}claim: {}\nnot established: {reason}", o.claim))
                         );
                     } else {
                         let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));

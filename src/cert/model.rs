@@ -203,6 +203,11 @@ pub struct Certificate {
     /// Warnings that do not change a verdict (e.g. `X` under asynchronous execution).
     #[serde(skip_serializing_if = "Vec::is_empty", default)]
     pub warnings: Vec<String>,
+    /// The causes of the refuted and inconclusive obligations, most upstream
+    /// first: each failing obligation is explained by exactly one. Empty for
+    /// a certified plan. *Addition.*
+    #[serde(skip_serializing_if = "Vec::is_empty", default)]
+    pub root_causes: Vec<RootCause>,
     /// Present only on a shard's partial certificate (`verify --shard K/N`):
     /// the raw counts `swarmcheck merge` adds up.
     #[serde(skip_serializing_if = "Option::is_none", default)]
@@ -312,6 +317,83 @@ pub(crate) mod id_text {
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ObligationId, D::Error> {
         let text = String::deserialize(d)?;
         text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+crate::ids::catalogue! {
+    /// What a root cause is (docs/diagnoses.md has a section per kind, named by it).
+    #[derive(Serialize, Deserialize, JsonSchema)]
+    #[serde(rename_all = "kebab-case")]
+    pub enum CauseKind {
+        /// The tool's families contradict each other.
+        InternalContradiction = "internal-contradiction",
+        /// The control period is too long for gamma and the speeds.
+        PeriodTooLong = "period-too-long",
+        /// A dynamic obstacle is faster than a team's robots.
+        ObstacleFaster = "obstacle-faster",
+        /// A dynamic obstacle can corner a robot at a wall.
+        ObstacleCorners = "obstacle-corners",
+        /// A run steps between regions that share no passage.
+        NonAdjacentStep = "non-adjacent-step",
+        /// A region cannot hold the robots that settle in it.
+        RegionTooSmall = "region-too-small",
+        /// A region's goal point is too close to a wall or an edge.
+        GoalTooClose = "goal-too-close",
+        /// A doorway has room for one lane and groups cross it both ways.
+        OneLaneDoorway = "one-lane-doorway",
+        /// A team's controller violates one of its formulas.
+        FormulaViolated = "formula-violated",
+        /// A team's barriers can deadlock.
+        BarrierDeadlock = "barrier-deadlock",
+        /// Closed-loop runs in which a team's robots stop short of their goals, with no cause above.
+        ClosedLoopStall = "closed-loop-stall",
+        /// A run stopped at a limit (time, memory, states) or a solver gave up.
+        LimitReached = "limit-reached",
+        /// A statistical bound above the policy: more samples or runs.
+        EvidenceTooWeak = "evidence-too-weak",
+        /// None of the above: the obligation's own account.
+        Other = "other",
+    }
+}
+
+/// One cause of refuted or inconclusive obligations, in the plan's words. *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RootCause {
+    pub kind: CauseKind,
+    /// The cause in one sentence, with the plan's names and numbers.
+    pub summary: String,
+    /// What to change, with a number where one exists, or why there is no remedy.
+    pub remedy: String,
+    /// JSON path in the plan of the element the cause comes from.
+    pub plan_path: String,
+    /// The docs section that explains this kind of cause.
+    pub docs: String,
+    /// The refuted and inconclusive obligations this cause explains, in certificate order.
+    #[serde(with = "id_list")]
+    #[schemars(with = "Vec<String>")]
+    pub explains: Vec<ObligationId>,
+}
+
+impl Certificate {
+    /// The root cause that explains an obligation, with its number (from 1).
+    pub fn cause_of(&self, id: &ObligationId) -> Option<(usize, &RootCause)> {
+        self.root_causes.iter().enumerate().find(|(_, c)| c.explains.contains(id)).map(|(k, c)| (k + 1, c))
+    }
+}
+
+/// A list of obligation ids as their wire texts.
+pub(crate) mod id_list {
+    use super::ObligationId;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(ids: &[ObligationId], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(ids.iter().map(|id| id.to_string()))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<ObligationId>, D::Error> {
+        let texts = Vec::<String>::deserialize(d)?;
+        texts.iter().map(|t| t.parse().map_err(serde::de::Error::custom)).collect()
     }
 }
 

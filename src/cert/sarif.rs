@@ -22,6 +22,25 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
     let index = PositionIndex::new(plan_text);
     let mut rules: Vec<String> = Vec::new();
     let mut results: Vec<Value> = Vec::new();
+    let located = |path: &str| {
+        let pos = index.find(path);
+        (pos.line, pos.column)
+    };
+    for (k, cause) in c.root_causes.iter().enumerate() {
+        let rule = format!("cause/{}", cause.kind);
+        if !rules.contains(&rule) {
+            rules.push(rule.clone());
+        }
+        let (line, column) = located(&cause.plan_path);
+        let level = if cause_level_is_error(c, cause, inconclusive) { "error" } else { "warning" };
+        results.push(json!({
+            "ruleId": rule,
+            "level": level,
+            "message": { "text": format!("cause {}: {} Remedy: {} (explains {} obligation(s); {})", k + 1, cause.summary, cause.remedy, cause.explains.len(), cause.docs) },
+            "locations": [location(plan_file, line, column)],
+            "properties": { "explains": cause.explains.iter().map(|id| id.to_string()).collect::<Vec<_>>() }
+        }));
+    }
     for o in &c.obligations {
         let level = match o.verdict {
             Verdict::Refuted => "error",
@@ -33,23 +52,23 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
         if !rules.contains(&rule) {
             rules.push(rule.clone());
         }
-        let (line, column) = match &o.plan_path {
-            Some(p) => {
-                let pos = index.find(p);
-                (pos.line, pos.column)
-            }
-            None => (1, 1),
+        // Located at the plan element its cause comes from (the obstacle's
+        // speed, the doorway's wall), else at what the obligation is about.
+        let cause = c.cause_of(&o.id);
+        let (line, column) = match (cause, &o.plan_path) {
+            (Some((_, cause)), _) => located(&cause.plan_path),
+            (None, Some(p)) => located(p),
+            (None, None) => (1, 1),
+        };
+        let text = match cause {
+            Some((k, _)) => format!("[cause {k}] {}", message(o)),
+            None => message(o),
         };
         results.push(json!({
             "ruleId": rule,
             "level": level,
-            "message": { "text": message(o) },
-            "locations": [{
-                "physicalLocation": {
-                    "artifactLocation": { "uri": plan_file },
-                    "region": { "startLine": line, "startColumn": column }
-                }
-            }],
+            "message": { "text": text },
+            "locations": [location(plan_file, line, column)],
             "properties": { "obligation": o.id.to_string(), "verdict": o.verdict.as_str() }
         }));
     }
@@ -57,6 +76,23 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
     let rules: Vec<Value> =
         rules.iter().map(|r| json!({ "id": r, "shortDescription": { "text": format!("swarmcheck obligation {r}") } })).collect();
     document(&c.tool.name, &c.tool.version, rules, plan_file, results)
+}
+
+/// A cause is an error when one of the obligations it explains is reported as one.
+fn cause_level_is_error(c: &Certificate, cause: &super::model::RootCause, inconclusive: InconclusiveAs) -> bool {
+    c.obligations
+        .iter()
+        .filter(|o| cause.explains.contains(&o.id))
+        .any(|o| o.verdict == Verdict::Refuted || (o.verdict == Verdict::Inconclusive && inconclusive == InconclusiveAs::Failure))
+}
+
+fn location(plan_file: &str, line: usize, column: usize) -> Value {
+    json!({
+        "physicalLocation": {
+            "artifactLocation": { "uri": plan_file },
+            "region": { "startLine": line, "startColumn": column }
+        }
+    })
 }
 
 /// A SARIF 2.1.0 document with one run of the tool over the plan file, as written.

@@ -7,6 +7,7 @@
 pub mod barrier;
 #[cfg(test)]
 mod barrier_tests;
+pub mod causes;
 pub mod consistency;
 pub mod geometry;
 pub mod shard;
@@ -275,6 +276,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     if !skipped.is_empty() {
         out.warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
     }
+    let root_causes = causes::diagnose(plan, &out.obligations);
     let certificate = Certificate {
         swarmcheck_certificate: CERTIFICATE_VERSION,
         tool: Tool { name: "swarmcheck".into(), version: env!("CARGO_PKG_VERSION").into() },
@@ -294,6 +296,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         obligations: out.obligations,
         findings: out.findings,
         warnings: out.warnings,
+        root_causes,
         shard: opts.shard.map(|sh| shard::record(sh, opts.simulation_runs as u64, out.campaigns, out.simulation)),
     };
     Verification { certificate, files: out.files, timings }

@@ -17,6 +17,7 @@ mod policy;
 mod recheck;
 mod region_invariance;
 mod report_html;
+mod root_causes;
 mod schema;
 mod shard_merge;
 mod shipped_outputs;

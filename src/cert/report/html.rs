@@ -11,7 +11,7 @@ use super::{
 };
 use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
-use crate::cert::model::{Certificate, Obligation, Verdict};
+use crate::cert::model::{Certificate, Obligation, RootCause, Verdict};
 use crate::geom::Vec2;
 use crate::plan::Plan;
 
@@ -67,6 +67,11 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     let ov = overall_word(c.verdict);
     let _ = writeln!(s, "<h1>swarmcheck report: {}</h1>", esc(&plan.name));
     let _ = writeln!(s, "<p>Verdict: <span class=\"badge big v-{ov}\">{}</span></p>", ov.to_uppercase());
+    if !c.root_causes.is_empty() {
+        root_causes(&mut s, c, &|o| {
+            drawing(o).or_else(|| runs.iter().find(|(path, _)| o.files.contains(path)).map(|(_, svg)| svg.clone()))
+        });
+    }
     let _ = writeln!(
         s,
         "<p class=\"muted\">plan <code>{}</code> (certificate names <code>{}</code>), SHA-256 <code>{}</code><br>{} {}; seed {}, samples {}, confidence {}, max states {}, families {}</p>",
@@ -85,17 +90,6 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     let _ = writeln!(s, "<p class=\"muted\">Certification policy: {}</p>", esc(&policy_line(&st.policy)));
     if let Some(line) = shard_line(c) {
         let _ = writeln!(s, "<p><strong>{}</strong></p>", esc(&line));
-    }
-    for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
-        let ids: Vec<String> = c
-            .obligations
-            .iter()
-            .filter(|o| o.verdict == v)
-            .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string())))
-            .collect();
-        if !ids.is_empty() {
-            let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
-        }
     }
     for w in &c.warnings {
         let _ = writeln!(s, "<p class=\"open\">warning: {}</p>", esc(w));
@@ -118,7 +112,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     s.push_str(&svg_workspace(plan, &goals));
     s.push('\n');
     for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
-        html_section(&mut s, o, plan, &goals, k);
+        html_section(&mut s, o, plan, &goals, k, c.cause_of(&o.id));
         if let Some(svg) = drawing(o) {
             let _ = writeln!(
                 s,
@@ -138,7 +132,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         let (title, note) = findings_heading(c);
         let _ = writeln!(s, "<h2>{title}</h2>\n<p class=\"muted\">{}</p>", esc(&note));
         for (k, o) in c.findings.iter().enumerate() {
-            html_section(&mut s, o, plan, &goals, c.obligations.len() + k);
+            html_section(&mut s, o, plan, &goals, c.obligations.len() + k, None);
             if let Evidence::Coverage(ev) = &o.evidence {
                 let _ = writeln!(
                     s,
@@ -163,7 +157,39 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     s
 }
 
-fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: usize) {
+/// The first screen: each root cause with its remedy and the obligations it
+/// explains, then the one drawing of the first cause's first obligation that has one.
+fn root_causes(s: &mut String, c: &Certificate, drawing: &dyn Fn(&Obligation) -> Option<String>) {
+    s.push_str("<h2>Root causes</h2>\n<p class=\"muted\">Every refuted or inconclusive obligation is explained by one of these, most upstream first.</p>\n<ol class=\"causes\">\n");
+    for cause in &c.root_causes {
+        let ids: Vec<String> =
+            cause.explains.iter().map(|id| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(id), esc(&id.to_string()))).collect();
+        let _ = writeln!(
+            s,
+            "<li><b>{}</b><br>Remedy: {}<br><span class=\"muted\">In the plan: <code>{}</code> · <a href=\"{}\">{}</a> · explains {}</span></li>",
+            code_spans(&cause.summary),
+            code_spans(&cause.remedy),
+            esc(&cause.plan_path),
+            esc(&cause.docs),
+            cause.kind,
+            ids.join(", ")
+        );
+    }
+    s.push_str("</ol>\n");
+    let first = c.root_causes.iter().enumerate().find_map(|(k, cause)| {
+        cause.explains.iter().find_map(|id| c.obligations.iter().find(|o| o.id == *id)).and_then(|o| drawing(o).map(|svg| (k + 1, o, svg)))
+    });
+    if let Some((k, o, svg)) = first {
+        let _ = writeln!(
+            s,
+            "<figure class=\"cexfig\">{svg}<figcaption>Cause {k}, as <a href=\"#{}\"><code>{}</code></a> shows it (its section explains the drawing).</figcaption></figure>",
+            anchor(&o.id),
+            esc(&o.id.to_string())
+        );
+    }
+}
+
+fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: usize, cause: Option<(usize, &RootCause)>) {
     let e = EvidenceView::of(&o.evidence);
     let _ = writeln!(s, "<h2 id=\"{}\">{} <code>{}</code></h2>", anchor(&o.id), badge(o.verdict), esc(&o.id.to_string()));
     let _ = writeln!(s, "<p><b>Claim:</b> <code>{}</code></p>", esc(&o.claim));
@@ -176,11 +202,17 @@ fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: 
         }
         _ => {}
     }
+    if let Some((k, cause)) = cause {
+        let _ = writeln!(
+            s,
+            "<p class=\"cause\"><b>Cause {k}:</b> {} <b>Remedy:</b> {}</p>",
+            code_spans(&cause.summary),
+            code_spans(&cause.remedy)
+        );
+    }
     let _ = writeln!(s, "<p><b>Method:</b> {}</p>", esc(&method_line(o)));
     if let Some(r) = e.repair {
         html_repair(s, r);
-    } else if o.verdict == Verdict::Refuted {
-        s.push_str("<p class=\"muted\">No repair was suggested.</p>\n");
     }
     if let Some(l) = &e.lasso {
         html_lasso(s, o, plan, goals, l, e.replayed, k);

@@ -9,7 +9,7 @@ use super::{
     policy_line, read_lasso_against, repair_sentence, shard_line, why,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
-use crate::cert::model::{Certificate, Obligation, Verdict};
+use crate::cert::model::{Certificate, Obligation, RootCause, Verdict};
 use crate::plan::Plan;
 
 fn md_cell(s: &str) -> String {
@@ -37,10 +37,24 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     if let Some(line) = shard_line(c) {
         let _ = writeln!(s, "> {line}\n");
     }
-    for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
-        let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();
-        if !ids.is_empty() {
-            let _ = writeln!(s, "**{word}:** {}\n", ids.join(", "));
+    if !c.root_causes.is_empty() {
+        let _ = writeln!(s, "## Root causes\n");
+        let _ = writeln!(s, "Every refuted or inconclusive obligation is explained by one of these, most upstream first.\n");
+        for (k, cause) in c.root_causes.iter().enumerate() {
+            let _ = writeln!(s, "{}. **{}**", k + 1, cause.summary);
+            let _ = writeln!(s, "   - Remedy: {}", cause.remedy);
+            let _ = writeln!(s, "   - In the plan: `{}`; explained here: [{}]({})", cause.plan_path, cause.kind, cause.docs);
+            let ids: Vec<String> = cause.explains.iter().map(|id| format!("`{id}`")).collect();
+            let _ = writeln!(s, "   - Explains: {}", ids.join(", "));
+        }
+        let _ = writeln!(s);
+    } else {
+        // A certificate without causes (written by hand or by an older version): the failing ids.
+        for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
+            let ids: Vec<String> = c.obligations.iter().filter(|o| o.verdict == v).map(|o| format!("`{}`", o.id)).collect();
+            if !ids.is_empty() {
+                let _ = writeln!(s, "**{word}:** {}\n", ids.join(", "));
+            }
         }
     }
     for w in &c.warnings {
@@ -53,13 +67,13 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     }
     let _ = writeln!(s);
     for o in c.obligations.iter().filter(|o| detailed(o)) {
-        md_section(&mut s, o, plan);
+        md_section(&mut s, o, plan, c.cause_of(&o.id));
     }
     if !c.findings.is_empty() {
         let (title, note) = findings_heading(c);
         let _ = writeln!(s, "## {title}\n\n{note}\n");
         for o in &c.findings {
-            md_section(&mut s, o, plan);
+            md_section(&mut s, o, plan, None);
         }
     }
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
@@ -73,10 +87,13 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     s
 }
 
-fn md_section(s: &mut String, o: &Obligation, plan: &Plan) {
+fn md_section(s: &mut String, o: &Obligation, plan: &Plan, cause: Option<(usize, &RootCause)>) {
     let e = EvidenceView::of(&o.evidence);
     let _ = writeln!(s, "## {} `{}`\n", o.verdict.as_str().to_uppercase(), o.id);
     let _ = writeln!(s, "**Claim:** `{}`\n", o.claim.replace('`', "'"));
+    if let Some((k, cause)) = cause {
+        let _ = writeln!(s, "**Cause {k}:** {} Remedy: {}\n", cause.summary, cause.remedy);
+    }
     if o.verdict != Verdict::Statistical {
         let _ = writeln!(s, "**Why:** {}\n", why(o, &e));
     }
@@ -97,12 +114,8 @@ fn md_section(s: &mut String, o: &Obligation, plan: &Plan) {
     if let Some(st) = &e.stat {
         md_stat(s, st);
     }
-    match e.repair {
-        Some(r) => md_repair(s, r),
-        None if o.verdict == Verdict::Refuted => {
-            let _ = writeln!(s, "No repair was suggested.\n");
-        }
-        None => {}
+    if let Some(r) = e.repair {
+        md_repair(s, r);
     }
     if !e.details.is_empty() {
         let _ = writeln!(s, "Evidence:\n");

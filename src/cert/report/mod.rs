@@ -303,7 +303,7 @@ fn state_words(state: &str) -> String {
     }
 }
 
-fn repair_sentence(r: &Repair) -> String {
+pub(crate) fn repair_sentence(r: &Repair) -> String {
     match r {
         Repair::Found { added_sync_points, .. } => {
             let mut s = String::from("Suggested repair:");

@@ -229,7 +229,7 @@ fn smt_model_and_explanation_are_shown() {
     assert!(md.contains("## REFUTED `barrier/swarm/joint-feasibility`"));
     assert!(md.contains("**Why:** Counterexample: robot at (0, 0)"));
     assert!(md.contains("| `zyp` | 0.4371936470079667948697069983288693058069 |"));
-    assert!(md.contains("No repair was suggested."));
+    assert!(!md.contains("No repair was suggested"));
     // The proved ones are listed as passed, not as sections.
     assert!(!md.contains("## PROVED"));
     assert!(md.contains("- `barrier/swarm/feasibility-bound` proved: negated claim in QF_NRA"));
@@ -285,4 +285,30 @@ fn numbers_have_fixed_precision() {
     assert_eq!(num(0.0000459), "4.590e-5");
     assert_eq!(num(1.0 / 3.0), "0.333333");
     assert_eq!(num(-2.5), "-2.5");
+}
+
+#[test]
+fn root_causes_come_first_and_each_explained_section_names_its_cause() {
+    use crate::cert::model::{CauseKind, RootCause};
+    let (_, plan) = spec("paper-example-1");
+    let mut c = full_cert(&plan);
+    let lasso = c.obligations[0].id.clone();
+    c.root_causes = vec![RootCause {
+        kind: CauseKind::FormulaViolated,
+        summary: "Team swarm's controllers violate the formula.".into(),
+        remedy: "Add a synchronization point.".into(),
+        plan_path: "teams[0].spec.swarm".into(),
+        docs: "docs/diagnoses.md#formula-violated".into(),
+        explains: vec![lasso.clone()],
+    }];
+    let md = markdown(&c, &plan);
+    let top = md.find("## Root causes").expect("the causes");
+    assert!(top < md.find("## Summary").unwrap());
+    assert!(!md.contains("**Refuted:**"), "the causes replace the list of ids");
+    let section = md.find(&format!("## REFUTED `{lasso}`")).unwrap();
+    assert!(md[section..].find("**Cause 1:** Team swarm's").is_some());
+    assert_eq!(md.matches("**Cause 1:**").count(), 1);
+    let h = html(&c, &plan);
+    assert!(h.find("<h2>Root causes</h2>").unwrap() < h.find("<h2>Summary</h2>").unwrap());
+    assert!(h.contains("<b>Cause 1:</b> Team swarm&#39;s") || h.contains("<b>Cause 1:</b> Team swarm's"));
 }
