@@ -374,6 +374,28 @@ impl FromStr for ObligationId {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn selections_match_globs_over_whole_ids_and_substrings() {
+        let sel = |p: &[&str]| Selection::new(p.iter().map(|s| s.to_string()).collect());
+        let id = |s: &str| s.parse::<ObligationId>().unwrap();
+        let step = id("barrier/cleaning/step-safe");
+        assert!(sel(&[]).selects(&step));
+        assert!(sel(&["barrier/cleaning/*"]).selects(&step));
+        assert!(sel(&["step-safe"]).selects(&step) && sel(&["step-safe"]).selects(&id("barrier/t/sampled/step-safe")));
+        assert!(sel(&["*/step-safe"]).selects(&step) && !sel(&["*/step-safe"]).selects(&id("barrier/t/worst-case/feasible")));
+        assert!(!sel(&["barrier/delivery/*"]).selects(&step));
+        assert!(!sel(&["barrier/cleaning"]).selects(&id("sync/t/deadlock")));
+        assert!(sel(&["sync/*", "barrier/cleaning/*"]).selects(&step));
+        // Whether a family or a team can be skipped.
+        assert!(sel(&["barrier/cleaning/*"]).may_select_under("barrier/cleaning/"));
+        assert!(!sel(&["barrier/cleaning/*"]).may_select_under("barrier/delivery/"));
+        assert!(!sel(&["barrier/cleaning/*"]).may_select_under("geometry/"));
+        assert!(sel(&["*/progress"]).may_select_under("simulation/"));
+        assert!(sel(&["progress"]).may_select_under("geometry/"), "a substring can be anywhere");
+        assert!(sel(&["sim*"]).may_select_under("simulation/t/"));
+        assert!(!sel(&["sim*"]).may_select_under("sync/"));
+    }
+
     use super::*;
 
     fn every_kind() -> Vec<ObligationId> {
@@ -464,4 +486,88 @@ mod tests {
         assert_eq!(SimulationCheck::ALL.last().copied(), Some(SimulationCheck::Barriers));
         assert_eq!(SimulationCheck::from_name("no-such-check"), None);
     }
+}
+
+/// `verify --select`: the obligation ids to run and keep. A pattern with
+/// `*` is a glob over the whole id (`*` matches any run of characters,
+/// slashes included: `barrier/cleaning/*`, `*/progress`); one without is a
+/// substring (`step-safe`). An id is selected when any pattern matches it;
+/// no patterns select everything.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Selection {
+    patterns: Vec<String>,
+}
+
+impl Selection {
+    pub fn new(patterns: Vec<String>) -> Selection {
+        Selection { patterns }
+    }
+
+    pub fn patterns(&self) -> &[String] {
+        &self.patterns
+    }
+
+    /// Whether no pattern restricts anything.
+    pub fn is_all(&self) -> bool {
+        self.patterns.is_empty()
+    }
+
+    pub fn selects(&self, id: &ObligationId) -> bool {
+        let text = id.to_string();
+        self.is_all() || self.patterns.iter().any(|p| glob_states(&as_glob(p), &text).contains(&as_glob(p).len()))
+    }
+
+    /// Whether some id that begins with `prefix` (`barrier/cleaning/`) can be
+    /// selected: what lets `verify` skip a family or a team's campaign.
+    pub fn may_select_under(&self, prefix: &str) -> bool {
+        self.is_all() || self.patterns.iter().any(|p| !glob_states(&as_glob(p), prefix).is_empty())
+    }
+}
+
+/// A pattern as a glob: a substring pattern is `*pattern*`.
+fn as_glob(p: &str) -> Vec<char> {
+    if p.contains('*') {
+        p.chars().collect()
+    } else {
+        format!("*{p}*").chars().collect()
+    }
+}
+
+/// The positions of the glob that some way of matching it against all of
+/// `text` can reach (position `glob.len()`: the whole glob matched). A
+/// position inside the glob can always be completed by some suffix.
+fn glob_states(glob: &[char], text: &str) -> Vec<usize> {
+    // Positions reachable without consuming a character: skip over stars.
+    let close = |set: &mut Vec<usize>| {
+        let mut k = 0;
+        while k < set.len() {
+            let p = set[k];
+            if p < glob.len() && glob[p] == '*' && !set.contains(&(p + 1)) {
+                set.push(p + 1);
+            }
+            k += 1;
+        }
+        set.sort_unstable();
+    };
+    let mut states = vec![0];
+    close(&mut states);
+    for c in text.chars() {
+        let mut next = Vec::new();
+        for &p in &states {
+            if p < glob.len() {
+                let step = if glob[p] == '*' { Some(p) } else { (glob[p] == c).then_some(p + 1) };
+                if let Some(q) = step {
+                    if !next.contains(&q) {
+                        next.push(q);
+                    }
+                }
+            }
+        }
+        close(&mut next);
+        states = next;
+        if states.is_empty() {
+            break;
+        }
+    }
+    states
 }

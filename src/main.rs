@@ -56,6 +56,9 @@ struct VerifyArgs {
     /// Run only these families (comma separated).
     #[arg(long, value_enum, value_delimiter = ',')]
     only: Vec<Family>,
+    /// Run and keep only the obligations whose ids match (comma separated or repeated): a pattern with `*` is a glob over the whole id (`barrier/cleaning/*`, `*/progress`), one without is a substring (`step-safe`). A selection is never certified.
+    #[arg(long, short = 'k', value_name = "PATTERN", value_delimiter = ',')]
+    select: Vec<String>,
     /// Seed for all randomness; the same plan and seed give the same bytes.
     #[arg(long, default_value_t = DEFAULTS.seed)]
     seed: u64,
@@ -149,6 +152,7 @@ impl VerifyArgs {
         }
         Ok(Options {
             families: if self.only.is_empty() { Family::ALL.to_vec() } else { self.only.clone() },
+            select: swarmcheck::ids::Selection::new(self.select.clone()),
             seed: self.seed,
             samples: self.samples,
             confidence: self.confidence,
@@ -707,7 +711,7 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
         let word = o.verdict.as_str();
         let pad = " ".repeat(12usize.saturating_sub(word.len()));
         let cause = c.cause_of(&o.id).map(|(k, _)| format!(" [cause {k}]")).unwrap_or_default();
-        let _ = writeln!(out, "  {}{pad} {}{cause}{}", painted(word, colour), o.id, extra);
+        let _ = writeln!(out, "  {}{pad} {}{extra}{cause}", painted(word, colour), o.id);
     }
     if quiet > 0 {
         let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");

@@ -80,6 +80,10 @@ pub struct Settings {
     pub timeout_seconds: Option<f64>,
     /// The families that were run, in the fixed family order.
     pub families: Vec<Family>,
+    /// `--select`: the patterns of the obligations run and kept, when some
+    /// were given; such a certificate is never certified. *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub select: Vec<String>,
     /// The certification policy: the largest failure-probability bound a
     /// statistical verdict may rest on.
     pub policy: Policy,

@@ -106,7 +106,7 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     let all_families = Family::ALL.iter().all(|f| cert.settings.families.contains(f));
     let expected = if any(Verdict::Refuted) {
         "refuted"
-    } else if any(Verdict::Inconclusive) || !all_families {
+    } else if any(Verdict::Inconclusive) || !all_families || !cert.settings.select.is_empty() {
         "inconclusive"
     } else {
         "certified"
@@ -127,7 +127,9 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     // Every obligation the plan calls for, for the families run, in the fixed order.
     let worst_case = |id: &ObligationId| matches!(id, Id::Barrier { claim: BarrierClaim::WorstCase(_), .. });
     let listed: Vec<&ObligationId> = cert.obligations.iter().map(|o| &o.id).filter(|id| !worst_case(id)).collect();
-    let wanted = expected_ids(plan, &cert.settings.families);
+    // With `--select`, the ids of the run's patterns only.
+    let selection = crate::ids::Selection::new(cert.settings.select.clone());
+    let wanted: Vec<ObligationId> = expected_ids(plan, &cert.settings.families).into_iter().filter(|id| selection.selects(id)).collect();
     items.push((
         "obligation list".to_string(),
         if listed == wanted.iter().collect::<Vec<_>>() {
@@ -165,6 +167,7 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
                 .flat_map(|t| crate::smt::reference_findings_for_team(plan, t).into_iter().map(move |f| Id::barrier(&t.name, f.id))),
         );
     }
+    wanted.retain(|id| selection.selects(id));
     let listed: Vec<ObligationId> = cert.findings.iter().map(|o| o.id.clone()).collect();
     let texts = |ids: &[ObligationId]| ids.iter().map(|i| i.to_string()).collect::<Vec<_>>();
     items.push((

@@ -20,13 +20,17 @@ pub mod temporal;
 use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
-use crate::cert::model::{Certificate, Family, Obligation, ObligationId, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION};
+use crate::cert::model::{
+    Certificate, Family, Obligation, ObligationId, Overall, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION,
+};
 use crate::limits::Budget;
 use crate::plan::Plan;
 
 #[derive(Clone, Debug)]
 pub struct Options {
     pub families: Vec<Family>,
+    /// `--select`: the obligations to run and keep (all by default).
+    pub select: crate::ids::Selection,
     pub seed: u64,
     pub samples: u64,
     pub confidence: f64,
@@ -51,6 +55,7 @@ impl Default for Options {
     fn default() -> Self {
         Options {
             families: Family::ALL.to_vec(),
+            select: crate::ids::Selection::default(),
             seed: 1,
             samples: 100_000,
             confidence: 0.99,
@@ -166,6 +171,9 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
             let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
                 (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
             for (ti, team) in plan.teams.iter().enumerate() {
+                if !opts.select.may_select_under(&format!("barrier/{}/", team.name)) {
+                    continue;
+                }
                 let (mut symbolic_obligations, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.files.extend(f);
                 let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
@@ -239,6 +247,20 @@ pub enum Progress {
     Finished { family: Family, obligations: usize, refuted: usize, inconclusive: usize, elapsed: Duration },
 }
 
+/// `--select`: keeps the selected obligations and findings and the files
+/// they name, and says that the rest was not established.
+fn keep_selected(select: &crate::ids::Selection, out: &mut Collected) {
+    out.obligations.retain(|o| select.selects(&o.id));
+    out.findings.retain(|o| select.selects(&o.id));
+    let named: std::collections::BTreeSet<&String> = out.obligations.iter().chain(&out.findings).flat_map(|o| &o.files).collect();
+    out.files.retain(|f| named.contains(&f.path));
+    out.warnings.push(format!(
+        "only the obligations matching --select {} were run and kept ({} of them); a selection never certifies the plan",
+        select.patterns().join(","),
+        out.obligations.len()
+    ));
+}
+
 /// As [`verify`], calling `progress` as each family starts and ends (the
 /// binary shows a spinner on a terminal and one line per event otherwise).
 pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Progress)) -> Verification {
@@ -249,7 +271,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     let budget = opts.budget();
     let shared = Explorations::new(plan);
     for &fam in Family::ALL {
-        if !opts.families.contains(&fam) {
+        if !opts.families.contains(&fam) || !opts.select.may_select_under(&format!("{}/", fam.name())) {
             continue;
         }
         progress(Progress::Started(fam));
@@ -274,7 +296,11 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     }
     let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.name()).collect();
     if !skipped.is_empty() {
-        out.warnings.push(format!("only some families were run (--only); not established: {}", skipped.join(", ")));
+        let why = if opts.select.is_all() { "--only" } else { "--only, or no id of theirs can match --select" };
+        out.warnings.push(format!("only some families were run ({why}); not established: {}", skipped.join(", ")));
+    }
+    if !opts.select.is_all() {
+        keep_selected(&opts.select, &mut out);
     }
     let root_causes = causes::diagnose(plan, &out.obligations);
     let certificate = Certificate {
@@ -290,9 +316,13 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             solver_timeout_seconds: opts.solver_timeout_ms as f64 / 1000.0,
             timeout_seconds: opts.timeout.map(|t| t.as_secs_f64()),
             families: ran.clone(),
+            select: opts.select.patterns().to_vec(),
             policy: opts.policy,
         },
-        verdict: Certificate::overall(&out.obligations, &ran),
+        verdict: match Certificate::overall(&out.obligations, &ran) {
+            Overall::Certified if !opts.select.is_all() => Overall::Inconclusive,
+            v => v,
+        },
         obligations: out.obligations,
         findings: out.findings,
         warnings: out.warnings,

@@ -395,6 +395,7 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
     }
     Ok(Options {
         families: settings.families.clone(),
+        select: crate::ids::Selection::new(settings.select.clone()),
         seed: settings.seed,
         samples: settings.samples,
         confidence: settings.confidence,

@@ -336,7 +336,9 @@ fn the_report_draws_each_infeasibility_counterexample_on_the_workspace() {
         let (_plan_dir, f) = edited_fixture(spec, |p| p["dynamic_obstacles"] = serde_json::json!([edit.clone()]));
         let name = f.plan.name.clone();
         let html = std::fs::read_to_string(f.dir.path().join(format!("reports/{name}/report.html"))).unwrap();
-        let drawings: Vec<&str> = html.split("<svg class=\"cex\"").skip(1).map(|d| d.split("</svg>").next().unwrap()).collect();
+        // The sections' drawings (the first screen repeats the first cause's one above the summary).
+        let sections = &html[html.find("<h2>Summary</h2>").unwrap()..];
+        let drawings: Vec<&str> = sections.split("<svg class=\"cex\"").skip(1).map(|d| d.split("</svg>").next().unwrap()).collect();
         // sampled/feasible and worst-case/feasible are refuted with certificates: one drawing each,
         // and so is each refuted fallback obligation (its configurations carry the certificates
         // that made the fallback run, drawn with the inputs that ran).

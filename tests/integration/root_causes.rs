@@ -124,3 +124,28 @@ fn a_run_between_regions_that_are_not_adjacent_explains_what_follows_from_it() {
     assert!(step.explains.iter().any(|id| id.to_string() == "geometry/adjacency/delivery/d"));
     assert!(step.explains.iter().any(|id| id.to_string() == "simulation/delivery/progress"), "{:?}", step.explains);
 }
+
+#[test]
+fn select_runs_and_keeps_only_the_matching_obligations_and_never_certifies() {
+    let (_out, plan, bytes, all) = common::verify_into_temp(&floor(), &opts());
+    let select = swarmcheck::ids::Selection::new(vec!["barrier/cleaning/*".into(), "*/progress".into()]);
+    let o = Options { select: select.clone(), ..opts() };
+    let v = swarmcheck::verify::verify(&plan, &common::sha256(&bytes), &o);
+    let c = &v.certificate;
+    let want: Vec<String> = all.certificate.obligations.iter().filter(|x| select.selects(&x.id)).map(|x| x.id.to_string()).collect();
+    let got: Vec<String> = c.obligations.iter().map(|x| x.id.to_string()).collect();
+    assert_eq!(got, want, "the selected ids, in certificate order");
+    // The same verdicts as in the full run: the selection changes what runs, not what is found.
+    for x in &c.obligations {
+        assert_eq!(x.verdict, common::verdict(&all.certificate.obligations, &x.id.to_string()), "{}", x.id);
+    }
+    assert_eq!(c.settings.select, ["barrier/cleaning/*", "*/progress"]);
+    assert!(c.warnings.iter().any(|w| w.contains("a selection never certifies")));
+    each_failure_once(c);
+    // A selection of obligations that all pass is still not a certificate.
+    let passing = swarmcheck::ids::Selection::new(vec!["geometry/goal-clearance/*".into()]);
+    let v = swarmcheck::verify::verify(&plan, &common::sha256(&bytes), &Options { select: passing, ..opts() });
+    assert!(v.certificate.obligations.iter().all(|x| x.verdict == Verdict::Holds) && !v.certificate.obligations.is_empty());
+    assert_eq!(v.certificate.verdict, swarmcheck::cert::model::Overall::Inconclusive);
+    assert_eq!(v.certificate.settings.families, [swarmcheck::cert::model::Family::Geometry], "no other family can match");
+}

@@ -7,7 +7,7 @@ use super::svg::{svg_configuration, svg_coverage, svg_step, svg_workspace, GROUP
 use super::view::EvidenceView;
 use super::{
     anchor, detailed, findings_heading, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text,
-    policy_line, read_lasso_against, repair_sentence, shard_line, why,
+    policy_line, read_lasso_against, repair_sentence, shard_line, why, MethodRef, Methods,
 };
 use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair};
 use crate::cert::markup::html_escape as esc;
@@ -111,8 +111,9 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     );
     s.push_str(&svg_workspace(plan, &goals));
     s.push('\n');
+    let methods = Methods::of(c.obligations.iter().filter(|o| detailed(o)).chain(&c.findings));
     for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
-        html_section(&mut s, o, plan, &goals, k, c.cause_of(&o.id));
+        html_section(&mut s, o, plan, &goals, k, c.cause_of(&o.id), &methods);
         if let Some(svg) = drawing(o) {
             let _ = writeln!(
                 s,
@@ -132,7 +133,7 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         let (title, note) = findings_heading(c);
         let _ = writeln!(s, "<h2>{title}</h2>\n<p class=\"muted\">{}</p>", esc(&note));
         for (k, o) in c.findings.iter().enumerate() {
-            html_section(&mut s, o, plan, &goals, c.obligations.len() + k, None);
+            html_section(&mut s, o, plan, &goals, c.obligations.len() + k, None, &methods);
             if let Evidence::Coverage(ev) = &o.evidence {
                 let _ = writeln!(
                     s,
@@ -152,6 +153,12 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
             let _ = writeln!(s, "<li>{} <code>{}</code>: {}</li>", badge(o.verdict), esc(&o.id.to_string()), esc(&method_line(o)));
         }
         s.push_str("</ul>\n");
+    }
+    if !methods.all().is_empty() {
+        s.push_str("<h2>Methods</h2>\n<p class=\"muted\">The accounts the sections above refer to, each written once.</p>\n");
+        for (k, m) in methods.all().iter().enumerate() {
+            let _ = writeln!(s, "<p id=\"method-{}\"><b>Method {}.</b> {}</p>", k + 1, k + 1, esc(m));
+        }
     }
     s.push_str("</body></html>\n");
     s
@@ -189,7 +196,15 @@ fn root_causes(s: &mut String, c: &Certificate, drawing: &dyn Fn(&Obligation) ->
     }
 }
 
-fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: usize, cause: Option<(usize, &RootCause)>) {
+fn html_section(
+    s: &mut String,
+    o: &Obligation,
+    plan: &Plan,
+    goals: &[Vec2],
+    k: usize,
+    cause: Option<(usize, &RootCause)>,
+    methods: &Methods,
+) {
     let e = EvidenceView::of(&o.evidence);
     let _ = writeln!(s, "<h2 id=\"{}\">{} <code>{}</code></h2>", anchor(&o.id), badge(o.verdict), esc(&o.id.to_string()));
     let _ = writeln!(s, "<p><b>Claim:</b> <code>{}</code></p>", esc(&o.claim));
@@ -210,7 +225,15 @@ fn html_section(s: &mut String, o: &Obligation, plan: &Plan, goals: &[Vec2], k: 
             code_spans(&cause.remedy)
         );
     }
-    let _ = writeln!(s, "<p><b>Method:</b> {}</p>", esc(&method_line(o)));
+    match methods.refer(o) {
+        MethodRef::Full(line) => {
+            let _ = writeln!(s, "<p><b>Method:</b> {}</p>", esc(&line));
+        }
+        MethodRef::Shared { head, number } => {
+            let _ =
+                writeln!(s, "<p><b>Method:</b> {}; the full account is <a href=\"#method-{number}\">method {number}</a>.</p>", esc(&head));
+        }
+    }
     if let Some(r) = e.repair {
         html_repair(s, r);
     }

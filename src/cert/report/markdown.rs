@@ -6,7 +6,7 @@ use std::fmt::Write;
 use super::view::{EvidenceView, StatView};
 use super::{
     detailed, findings_heading, group_columns, lasso_shape, limits_line, mark, method_line, num, overall_word, place_of, place_text,
-    policy_line, read_lasso_against, repair_sentence, shard_line, why,
+    policy_line, read_lasso_against, repair_sentence, shard_line, why, MethodRef, Methods,
 };
 use crate::cert::evidence::{LassoRecord, Repair};
 use crate::cert::model::{Certificate, Obligation, RootCause, Verdict};
@@ -66,14 +66,15 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
         let _ = writeln!(s, "| {} | `{}` | {} | {} |", mark(o.verdict), o.id, o.verdict.as_str(), md_cell(&o.claim));
     }
     let _ = writeln!(s);
+    let methods = Methods::of(c.obligations.iter().filter(|o| detailed(o)).chain(&c.findings));
     for o in c.obligations.iter().filter(|o| detailed(o)) {
-        md_section(&mut s, o, plan, c.cause_of(&o.id));
+        md_section(&mut s, o, plan, c.cause_of(&o.id), &methods);
     }
     if !c.findings.is_empty() {
         let (title, note) = findings_heading(c);
         let _ = writeln!(s, "## {title}\n\n{note}\n");
         for o in &c.findings {
-            md_section(&mut s, o, plan, None);
+            md_section(&mut s, o, plan, None, &methods);
         }
     }
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
@@ -84,10 +85,16 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     for o in passed {
         let _ = writeln!(s, "- `{}` {}: {}", o.id, o.verdict.as_str(), method_line(o));
     }
+    if !methods.all().is_empty() {
+        let _ = writeln!(s, "\n## Methods\n\nThe accounts the sections above refer to, each written once.\n");
+        for (k, m) in methods.all().iter().enumerate() {
+            let _ = writeln!(s, "### Method {}\n\n{m}\n", k + 1);
+        }
+    }
     s
 }
 
-fn md_section(s: &mut String, o: &Obligation, plan: &Plan, cause: Option<(usize, &RootCause)>) {
+fn md_section(s: &mut String, o: &Obligation, plan: &Plan, cause: Option<(usize, &RootCause)>, methods: &Methods) {
     let e = EvidenceView::of(&o.evidence);
     let _ = writeln!(s, "## {} `{}`\n", o.verdict.as_str().to_uppercase(), o.id);
     let _ = writeln!(s, "**Claim:** `{}`\n", o.claim.replace('`', "'"));
@@ -97,7 +104,14 @@ fn md_section(s: &mut String, o: &Obligation, plan: &Plan, cause: Option<(usize,
     if o.verdict != Verdict::Statistical {
         let _ = writeln!(s, "**Why:** {}\n", why(o, &e));
     }
-    let _ = writeln!(s, "**Method:** {}\n", method_line(o));
+    match methods.refer(o) {
+        MethodRef::Full(line) => {
+            let _ = writeln!(s, "**Method:** {line}\n");
+        }
+        MethodRef::Shared { head, number } => {
+            let _ = writeln!(s, "**Method:** {head}; the full account is [method {number}](#method-{number}).\n");
+        }
+    }
     if let Some(l) = &e.lasso {
         md_lasso(s, o, plan, l, e.replayed);
     }

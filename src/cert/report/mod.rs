@@ -336,6 +336,62 @@ fn lasso_shape(l: &LassoRecord) -> String {
     }
 }
 
+/// Method accounts longer than this are written once, in the report's
+/// "Methods" part, and each section that uses one refers to it by number.
+const LONG_METHOD: usize = 240;
+
+/// The long method accounts of a report's sections, numbered from 1 in the
+/// order of first use.
+pub(crate) struct Methods(Vec<String>);
+
+/// How a section states its method.
+pub(crate) enum MethodRef {
+    /// A short account, in full.
+    Full(String),
+    /// The head of a long account and the number of the full one.
+    Shared { head: String, number: usize },
+}
+
+impl Methods {
+    pub(crate) fn of<'a>(sections: impl Iterator<Item = &'a Obligation>) -> Methods {
+        let mut all: Vec<String> = Vec::new();
+        for o in sections {
+            let line = method_line(o);
+            if line.len() > LONG_METHOD && !all.contains(&line) {
+                all.push(line);
+            }
+        }
+        Methods(all)
+    }
+
+    pub(crate) fn refer(&self, o: &Obligation) -> MethodRef {
+        let line = method_line(o);
+        match self.0.iter().position(|m| *m == line) {
+            Some(k) => MethodRef::Shared { head: method_head(o), number: k + 1 },
+            None => MethodRef::Full(line),
+        }
+    }
+
+    pub(crate) fn all(&self) -> &[String] {
+        &self.0
+    }
+}
+
+/// The algorithm's first clause, with the counts.
+fn method_head(o: &Obligation) -> String {
+    let m = &o.method;
+    let cut = m.algorithm.find([';', ':', '(']).unwrap_or(m.algorithm.len());
+    let mut head = m.algorithm[..cut].trim_end().to_string();
+    let counts: Vec<String> = [(m.states, "states"), (m.transitions, "transitions"), (m.samples, "samples")]
+        .iter()
+        .filter_map(|(x, w)| x.map(|x| format!("{x} {w}")))
+        .collect();
+    if !counts.is_empty() {
+        let _ = write!(head, " ({})", counts.join(", "));
+    }
+    head
+}
+
 fn method_line(o: &Obligation) -> String {
     let m = &o.method;
     let mut s = m.algorithm.clone();

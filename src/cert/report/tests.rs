@@ -312,3 +312,23 @@ fn root_causes_come_first_and_each_explained_section_names_its_cause() {
     assert!(h.find("<h2>Root causes</h2>").unwrap() < h.find("<h2>Summary</h2>").unwrap());
     assert!(h.contains("<b>Cause 1:</b> Team swarm&#39;s") || h.contains("<b>Cause 1:</b> Team swarm's"));
 }
+
+#[test]
+fn a_long_method_account_is_written_once_and_each_section_links_to_it() {
+    let (_, plan) = spec("paper-example-1");
+    let mut c = cert("paper-example-1-barrier.json", "paper-example-1");
+    // Two sections with the same long account.
+    let mut twin = c.obligations.iter().find(|o| detailed(o)).expect("a detailed section").clone();
+    twin.method.assumptions = vec!["an assumption long enough to make the account long; ".repeat(6)];
+    let mut other = twin.clone();
+    other.id = crate::ids::ObligationId::Deadlock { team: "other".into() };
+    c.obligations.extend([twin.clone(), other]);
+    let md = markdown(&c, &plan);
+    let account = super::method_line(&twin);
+    assert_eq!(md.matches(account.as_str()).count(), 1, "the long account once");
+    let k = md.matches("](#method-").count();
+    assert!(k >= 2, "both sections refer to it");
+    assert!(md.contains("## Methods"));
+    let h = html(&c, &plan);
+    assert!(h.contains("<h2>Methods</h2>") && h.contains("href=\"#method-1\"") && h.contains("id=\"method-1\""));
+}
