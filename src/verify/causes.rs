@@ -25,6 +25,9 @@ use crate::plan::{Plan, Team};
 use crate::workspace::adjacency::{self, Link};
 use crate::workspace::Obstacles;
 
+/// The flags every limit's message names (`limits::Limit`'s `Display`).
+const LIMIT_FLAGS: [&str; 3] = ["(--timeout)", "(--max-states)", "(--max-memory)"];
+
 /// The docs page every cause links into.
 const DOCS: &str = "docs/diagnoses.md";
 
@@ -37,6 +40,8 @@ pub fn diagnose(plan: &Plan, obligations: &[Obligation]) -> Vec<RootCause> {
     let mut d =
         Diagnosis { plan, failing: obligations.iter().filter(|o| failing(o)).collect(), claimed: BTreeSet::new(), causes: Vec::new() };
     d.internal_contradictions();
+    // A search stopped by a limit established no failure: the limit is its cause.
+    d.limits_reached();
     d.non_adjacent_steps();
     d.periods_too_long();
     d.regions_too_small();
@@ -496,12 +501,18 @@ impl<'a> Diagnosis<'a> {
         }
     }
 
-    /// What no rule explains: limits and weak evidence grouped, the rest one cause each.
-    fn the_rest(&mut self) {
+    /// Obligations stopped at a resource limit or by a solver's unknown, as one cause.
+    fn limits_reached(&mut self) {
         let stopped: Vec<&Obligation> = self
             .failing_with(&|_| true)
             .into_iter()
-            .filter(|o| o.reason.as_ref().is_some_and(|r| matches!(r.kind, StopKind::Limit | StopKind::SolverUnknown)))
+            .filter(|o| {
+                o.reason.as_ref().is_some_and(|r| {
+                    matches!(r.kind, StopKind::Limit | StopKind::SolverUnknown)
+                        // A failure not shown reachable because the reachability search was cut short.
+                        || (r.kind == StopKind::NotShownReachable && LIMIT_FLAGS.iter().any(|f| r.message.contains(f)))
+                })
+            })
             .collect();
         if let Some(first) = stopped.first() {
             let ids: Vec<ObligationId> = stopped.iter().map(|o| o.id.clone()).collect();
@@ -514,6 +525,10 @@ impl<'a> Diagnosis<'a> {
                 &|id| ids.contains(id),
             );
         }
+    }
+
+    /// What no rule explains: weak evidence grouped, the rest one cause each.
+    fn the_rest(&mut self) {
         let weak: Vec<ObligationId> = self
             .failing_with(&|_| true)
             .into_iter()

@@ -179,3 +179,43 @@ fn a_plan_in_millimetres_warns_first_and_ends_within_its_timeout() {
     assert!(matches!(out.status.code(), Some(0 | 1 | 3)), "{err}");
     assert!(dir.path().join("reports/millimetres/certificate.json").exists(), "the certificate is written");
 }
+
+/// No family ignores the run's budget: with a deadline that has already
+/// passed, each family alone stops every search it starts and says so. The
+/// closed-form checks (adjacency, goal clearance) are not searches and
+/// still decide; everything that explores, samples, solves or simulates is
+/// `inconclusive` with the limit as its reason and as its root cause.
+#[test]
+fn every_family_stops_at_a_deadline_that_has_passed() {
+    use swarmcheck::cert::model::{CauseKind, Family};
+    use swarmcheck::ids::{GeometryClaim, ObligationId};
+    let (bytes, plan) = crate::common::load_file(&crate::common::spec_path("paper-example-1"));
+    let searches = |id: &ObligationId| {
+        !matches!(
+            id,
+            ObligationId::Geometry(
+                GeometryClaim::Adjacency { .. }
+                    | GeometryClaim::DeclaredAdjacency
+                    | GeometryClaim::GoalClearance { .. }
+                    | GeometryClaim::Roadmap
+            )
+        )
+    };
+    for &family in Family::ALL {
+        let opts = swarmcheck::verify::Options {
+            families: vec![family],
+            timeout: Some(std::time::Duration::ZERO),
+            ..swarmcheck::verify::Options::default()
+        };
+        let v = swarmcheck::verify::verify(&plan, &crate::common::sha256(&bytes), &opts);
+        let c = &v.certificate;
+        let stopped: Vec<_> = c.obligations.iter().filter(|o| searches(&o.id)).collect();
+        assert!(!stopped.is_empty(), "{family}: no search ran");
+        for o in stopped {
+            assert_eq!(o.verdict, Verdict::Inconclusive, "{family}: {} ignored the deadline", o.id);
+            assert!(o.reason_text().contains("--timeout"), "{family}: {}: {}", o.id, o.reason_text());
+            let (_, cause) = c.cause_of(&o.id).expect("a cause");
+            assert_eq!(cause.kind, CauseKind::LimitReached, "{family}: {}", o.id);
+        }
+    }
+}
