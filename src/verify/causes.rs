@@ -248,7 +248,7 @@ impl<'a> Diagnosis<'a> {
                 self.add(
                     CauseKind::ObstacleFaster,
                     format!(
-                        "Dynamic obstacle '{}' moves at up to {} m/s, faster than the robots of team{} {}, in regions it shares with them ({shared}): \
+                        "Dynamic obstacle '{}' moves at up to {} m/s, faster than the robots of team{} {}, in or next to regions they use ({shared}): \
                          when it comes straight at a robot, no input in the robot's speed box gets out of its way.",
                         o.name,
                         num(o.max_speed),
@@ -272,7 +272,7 @@ impl<'a> Diagnosis<'a> {
                 self.add(
                     CauseKind::ObstacleCorners,
                     format!(
-                        "Dynamic obstacle '{}' may be in {shared}, where robots of team{} {} travel next to walls: \
+                        "Dynamic obstacle '{}' may come within safety_distance of robots of team{} {} in {shared}, where they travel next to walls and region edges: \
                          coming at a robot from the open side it leaves no input that keeps the robot both off the wall and out of its way, \
                          and as it never yields it can hold robots up.",
                         o.name,
@@ -280,9 +280,11 @@ impl<'a> Diagnosis<'a> {
                         met.join(" and ")
                     ),
                     format!(
-                        "Keep '{}' out of the regions the teams use (set `dynamic_obstacles[{k}].regions` to regions they do not enter; now {area}), \
-                         or route the robots through regions it does not enter.",
-                        o.name
+                        "Keep '{}' out of the regions the teams use and more than safety_distance = {} m from them \
+                         (set `dynamic_obstacles[{k}].regions` to regions they do not enter, with a region between; now {area}), \
+                         or route the robots through regions it does not come near.",
+                        o.name,
+                        num(plan.robots.safety_distance)
                     ),
                     format!("dynamic_obstacles[{k}].regions"),
                     &|id| {
@@ -294,14 +296,18 @@ impl<'a> Diagnosis<'a> {
         }
     }
 
-    /// The regions of a team's controllers an obstacle may be in (`None`: none).
+    /// The regions of a team's controllers an obstacle may be in or come
+    /// within `safety_distance` of (a robot at such a region's edge is in its
+    /// reach); `None`: none.
     fn shared_regions(&self, t: &Team, obstacle: Option<&[usize]>) -> Option<Vec<String>> {
+        let regions = &self.plan.workspace.regions;
+        let ds = self.plan.robots.safety_distance;
+        let near = |r: usize, q: usize| {
+            r == q || regions[r].polygon.edges().any(|a| regions[q].polygon.edges().any(|b| a.distance_to_segment(&b) <= ds))
+        };
         let used: BTreeSet<usize> = t.groups.iter().flat_map(|g| g.lts.states.iter().map(|s| s.region)).collect();
-        let shared: Vec<String> = used
-            .into_iter()
-            .filter(|r| obstacle.is_none_or(|o| o.contains(r)))
-            .map(|r| self.plan.workspace.regions[r].name.clone())
-            .collect();
+        let shared: Vec<String> =
+            used.into_iter().filter(|&r| obstacle.is_none_or(|o| o.iter().any(|&q| near(r, q)))).map(|r| regions[r].name.clone()).collect();
         (!shared.is_empty()).then_some(shared)
     }
 

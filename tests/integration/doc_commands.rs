@@ -2,7 +2,8 @@
 //! docs/*.md runs as written: `swarmcheck ...` and `cargo run ... -- ...`
 //! lines run the binary built for this test (with `/tmp/swarmcheck-out`
 //! replaced by a temporary folder), from the repository's root, and must
-//! not end in a usage error (exit 2) or a crash; the README's first two
+//! not end in a usage error (exit 2) or a crash, and must exit as a
+//! `# exits N` comment line before them states; the README's first two
 //! verify commands must give the verdicts the README states. `cargo test`,
 //! `cargo install` and `cargo bench` are the commands that run, install or
 //! time this very build: they are recognised and not run. Any other line
@@ -15,19 +16,27 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The lines of every fenced `sh` block of a markdown text, with their line numbers.
-fn sh_lines(text: &str) -> Vec<(usize, String)> {
+/// The command lines of every fenced `sh` block of a markdown text, with
+/// their line numbers and the exit status a `# exits N` comment line just
+/// before them states.
+fn sh_lines(text: &str) -> Vec<(usize, String, Option<i32>)> {
     let mut out = Vec::new();
     let mut inside = false;
+    let mut expected = None;
     for (k, line) in text.lines().enumerate() {
         let t = line.trim();
         if t.starts_with("```") {
             inside = !inside && t == "```sh";
             continue;
         }
-        if inside && !t.is_empty() && !t.starts_with('#') {
-            out.push((k + 1, t.to_string()));
+        if !inside || t.is_empty() {
+            continue;
         }
+        if let Some(comment) = t.strip_prefix('#') {
+            expected = comment.trim().strip_prefix("exits ").map(|n| n.parse().expect("`# exits N` with a number"));
+            continue;
+        }
+        out.push((k + 1, t.to_string(), expected.take()));
     }
     out
 }
@@ -89,7 +98,7 @@ fn every_documented_command_runs_as_written() {
     for doc in documents() {
         let text = std::fs::read_to_string(&doc).unwrap();
         let name = doc.strip_prefix(root()).unwrap_or(&doc).display().to_string();
-        for (line_no, line) in sh_lines(&text) {
+        for (line_no, line, expected) in sh_lines(&text) {
             let at = format!("{name}:{line_no}");
             let Some(args) = tool_arguments(&line, &at) else { continue };
             let args: Vec<String> = args.iter().map(|a| a.replace("/tmp/swarmcheck-out", &out.path().display().to_string())).collect();
@@ -97,6 +106,9 @@ fn every_documented_command_runs_as_written() {
             let code = run.status.code().unwrap_or_else(|| panic!("{at}: {line:?} was killed by a signal"));
             assert_ne!(code, 2, "{at}: {line:?} is a usage or input error:\n{}", String::from_utf8_lossy(&run.stderr));
             assert!(matches!(code, 0 | 1 | 3), "{at}: {line:?} exited {code}");
+            if let Some(want) = expected {
+                assert_eq!(code, want, "{at}: {line:?} exits {code}, the text says {want}");
+            }
             if name == "README.md" && args.first().is_some_and(|a| a == "verify") {
                 verdicts.push((args[1].clone(), code));
             }
@@ -113,7 +125,7 @@ fn every_documented_command_runs_as_written() {
 #[test]
 fn the_ci_script_runs_the_readmes_test_command() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let test = sh_lines(&readme).into_iter().map(|(_, l)| l).find(|l| l.starts_with("cargo test")).expect("a test command in README.md");
+    let test = sh_lines(&readme).into_iter().map(|(_, l, _)| l).find(|l| l.starts_with("cargo test")).expect("a test command in README.md");
     let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
     assert!(ci.lines().any(|l| l.trim() == test), ".ci/run must run {test:?}, the README's test command");
 }
