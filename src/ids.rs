@@ -517,8 +517,19 @@ impl Selection {
         self.is_all() || self.patterns.iter().any(|p| glob_states(&as_glob(p), &text).contains(&as_glob(p).len()))
     }
 
-    /// Whether some id that begins with `prefix` (`barrier/cleaning/`) can be
-    /// selected: what lets `verify` skip a family or a team's campaign.
+    /// Whether some id of this family (its wire name: `geometry`, `barrier`)
+    /// can be selected: what lets `verify` skip a family.
+    pub fn may_select_family(&self, family: &str) -> bool {
+        self.may_select_under(&format!("{family}/"))
+    }
+
+    /// Whether some id of this family about this team (`barrier/<team>/...`)
+    /// can be selected: what lets `verify` skip a team's barrier campaign.
+    pub fn may_select_team(&self, family: &str, team: &str) -> bool {
+        self.may_select_under(&format!("{family}/{team}/"))
+    }
+
+    /// Whether some id that begins with `prefix` (`barrier/cleaning/`) can be selected.
     pub fn may_select_under(&self, prefix: &str) -> bool {
         self.is_all() || self.patterns.iter().any(|p| !glob_states(&as_glob(p), prefix).is_empty())
     }

@@ -104,7 +104,8 @@ fn feasibility_bound(
         if rhs < -dual * alpha - tol {
             return Ok(ModelCheck::Confirmed(format!(
                 "obstacle '{name}' (beta = {beta}, alpha = {alpha}): at dp = ({dx}, {dy}), \
-                 h = {h}: b - ||dp||_* beta = {rhs} < -||dp||_* alpha = {}",
+                 h = {h}: b - ||dp||_* beta = {rhs} < -||dp||_* alpha = {}; at contact the bound needs beta <= alpha, \
+                 an obstacle no faster than the robots",
                 -dual * alpha
             )));
         }

@@ -171,7 +171,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
             let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
                 (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
             for (ti, team) in plan.teams.iter().enumerate() {
-                if !opts.select.may_select_under(&format!("barrier/{}/", team.name)) {
+                if !opts.select.may_select_team(Family::Barrier.name(), &team.name) {
                     continue;
                 }
                 let (mut symbolic_obligations, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
@@ -271,7 +271,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     let budget = opts.budget();
     let shared = Explorations::new(plan);
     for &fam in Family::ALL {
-        if !opts.families.contains(&fam) || !opts.select.may_select_under(&format!("{}/", fam.name())) {
+        if !opts.families.contains(&fam) || !opts.select.may_select_family(fam.name()) {
             continue;
         }
         progress(Progress::Started(fam));
