@@ -343,6 +343,10 @@ crate::ids::catalogue! {
         RegionTooSmall = "region-too-small",
         /// A region's goal point is too close to a wall or an edge.
         GoalTooClose = "goal-too-close",
+        /// A wall between a robot and its goal, with no roadmap route around it.
+        WallBeforeGoal = "wall-before-goal",
+        /// The roadmap leaves some starts without a route.
+        RoadmapGap = "roadmap-gap",
         /// A doorway has room for one lane and groups cross it both ways.
         OneLaneDoorway = "one-lane-doorway",
         /// A team's controller violates one of its formulas.

@@ -47,6 +47,8 @@ pub fn diagnose(plan: &Plan, obligations: &[Obligation]) -> Vec<RootCause> {
     d.regions_too_small();
     d.goals_too_close();
     d.one_lane_doorways();
+    d.walls_before_goals();
+    d.roadmap_gaps();
     d.obstacles();
     d.formulas();
     d.barrier_deadlocks();
@@ -433,6 +435,66 @@ impl<'a> Diagnosis<'a> {
                 ),
                 nearest_wall(plan, mid),
                 &|id| id.team().is_some_and(|t| teams.contains(t)) && stalled(id),
+            );
+        }
+    }
+
+    /// `deadlock-precondition` refuted: robots stopped by a wall on their
+    /// straight way to the goal, with no roadmap route (section 3.4).
+    fn walls_before_goals(&mut self) {
+        for o in self.failing_with(&|id| matches!(id, ObligationId::Barrier { claim: BarrierClaim::DeadlockPrecondition, .. })) {
+            let (Some(team), Evidence::DeadlockPrecondition(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
+            if o.verdict != Verdict::Refuted {
+                continue;
+            }
+            let remedy = if e.roadmap {
+                "Extend the `roadmap` so that it leads around the wall from where the robots stop (the counterexample lists \
+                 those configurations): `geometry/roadmap` and `roadmap-coverage` check what you add."
+            } else {
+                "Add a `roadmap`: nodes from the doorway around the wall's ends to the region's goal, joined by edges that keep \
+                 safety_distance from the walls (docs/tutorial.md, step 9); `geometry/roadmap` and `roadmap-coverage` check it."
+            };
+            let own = o.id.clone();
+            self.add(
+                CauseKind::WallBeforeGoal,
+                format!(
+                    "Robots of team {team} can be stopped by a wall on their straight way to their goal, with {}: {} of {} sampled \
+                     configurations, and {} of the structured wall-before-goal ones (section 3.4).",
+                    if e.roadmap { "no roadmap route around it" } else { "no roadmap to go around it" },
+                    e.stopped_behind_wall_unmitigated,
+                    e.bound.trials,
+                    e.structured_unmitigated
+                ),
+                remedy.into(),
+                if e.roadmap { "roadmap".into() } else { "workspace.walls".into() },
+                &|id| *id == own || (id.team() == Some(team.as_str()) && matches!(id, ObligationId::Simulation { .. }) && stalled(id)),
+            );
+        }
+    }
+
+    /// `roadmap-coverage` refuted: starts the roadmap gives no route from.
+    fn roadmap_gaps(&mut self) {
+        for o in self.failing_with(&|id| matches!(id, ObligationId::Barrier { claim: BarrierClaim::RoadmapCoverage, .. })) {
+            let (Some(team), Evidence::RoadmapCoverage(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
+            if o.verdict != Verdict::Refuted {
+                continue;
+            }
+            let mut what = vec![format!("{} of {} sampled starts have no route", e.bound.failures, e.bound.trials)];
+            if !e.clearance_faults.is_empty() {
+                what.push(format!("{} node(s) or edge(s) closer than safety_distance to a wall", e.clearance_faults.len()));
+            }
+            if !e.moves_whose_goal_sees_no_node.is_empty() {
+                what.push(format!("{} move(s) whose goal sees no node", e.moves_whose_goal_sees_no_node.len()));
+            }
+            let own = o.id.clone();
+            self.add(
+                CauseKind::RoadmapGap,
+                format!("The roadmap does not serve team {team}: {} (routes must stay inside the move's two regions).", what.join("; ")),
+                "Add nodes and edges that reach the starts the counterexample lists (the other side of a wall, a corner the \
+                 edges miss), each safety_distance from the walls."
+                    .into(),
+                "roadmap".into(),
+                &|id| *id == own || (id.team() == Some(team.as_str()) && matches!(id, ObligationId::Simulation { .. }) && stalled(id)),
             );
         }
     }

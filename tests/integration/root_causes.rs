@@ -149,3 +149,16 @@ fn select_runs_and_keeps_only_the_matching_obligations_and_never_certifies() {
     assert_eq!(v.certificate.verdict, swarmcheck::cert::model::Overall::Inconclusive);
     assert_eq!(v.certificate.settings.families, [swarmcheck::cert::model::Family::Geometry], "no other family can match");
 }
+
+#[test]
+fn a_wall_before_the_goal_is_its_own_cause_and_the_roadmap_removes_it() {
+    let tutorial = |k: usize| Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("docs/tutorial/step-{k}.json"));
+    let (_out, _plan, _bytes, v) = common::verify_into_temp(&tutorial(8), &opts());
+    let c = &v.certificate;
+    each_failure_once(c);
+    let kinds: Vec<CauseKind> = c.root_causes.iter().map(|k| k.kind).collect();
+    assert!(!kinds.is_empty() && kinds.iter().all(|k| *k == CauseKind::WallBeforeGoal), "{:#?}", c.root_causes);
+    assert!(c.root_causes[0].remedy.contains("`roadmap`"), "{}", c.root_causes[0].remedy);
+    let (_out, _plan, _bytes, v) = common::verify_into_temp(&tutorial(9), &opts());
+    assert_eq!(v.certificate.verdict, swarmcheck::cert::model::Overall::Certified, "{:#?}", v.certificate.root_causes);
+}
