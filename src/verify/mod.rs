@@ -174,7 +174,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 if !opts.select.may_select_team(Family::Barrier.name(), &team.name) {
                     continue;
                 }
-                let (mut symbolic_obligations, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
+                let (decided, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
                 out.files.extend(f);
                 let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
                 out.findings.extend(o);
@@ -188,8 +188,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
                 };
                 let (mut o, f, drawn) = barrier::barrier_obligations_from(plan, ti, &every_team, &why, &settings, source);
                 place_counterexamples(plan, &mut o, f, &mut out.files);
-                symbolic::realize_joint_feasibility(&mut symbolic_obligations, &o, &out.files, team);
-                out.obligations.extend(symbolic_obligations);
+                out.obligations.extend(symbolic::settle(decided, &o, &out.files, team));
                 out.obligations.extend(o);
                 if let (Some(_), Some((range, result))) = (opts.shard, drawn) {
                     out.campaigns.push(shard::campaign_record(&team.name, range, &result));

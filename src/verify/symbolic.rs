@@ -15,27 +15,49 @@ use crate::smt::{self, SmtOutcome};
 /// machine's speed), cut to what is left of the run's deadline; a query that
 /// hits it is inconclusive, never proved, and once the deadline has passed
 /// the queries are not started.
-pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
+pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Decided>, Vec<OutputFile>) {
     let obs = match smt::obligations_for_plan_team(plan, team) {
         Ok(o) => o,
         Err(e) => {
-            let not_stated = Obligation::new(
-                ObligationId::barrier(&team.name, BarrierClaim::FeasibilityBound),
-                "the barrier proof obligations can be stated".into(),
-                Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("{e:?}"))),
-                Method::new("SMT (z3)"),
-                Evidence::None,
-            );
+            let not_stated = Decided {
+                id: ObligationId::barrier(&team.name, BarrierClaim::FeasibilityBound),
+                claim: "the barrier proof obligations can be stated".into(),
+                status: Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("{e:?}"))),
+                method: Method::new("SMT (z3)"),
+                evidence: Evidence::None,
+                files: Vec::new(),
+                plan_path: "robots".into(),
+            };
             return (vec![not_stated], Vec::new());
         }
     };
     decide_all(plan, team, obs, budget, solver_ms)
 }
 
+/// A decided symbolic claim before it becomes an obligation: what
+/// [`settle`] may still complete from the sampled obligations, so that the
+/// verdict is computed once, when the obligation is built.
+pub struct Decided {
+    id: ObligationId,
+    claim: String,
+    status: Status,
+    method: Method,
+    evidence: Evidence,
+    files: Vec<String>,
+    plan_path: String,
+}
+
+impl Decided {
+    fn into_obligation(self) -> Obligation {
+        Obligation::new(self.id, self.claim, self.status, self.method, self.evidence).with_files(self.files).with_plan_path(self.plan_path)
+    }
+}
+
 /// The findings on the reference for `team` (`smt::reference_findings_for_team`),
 /// decided like the obligations; the caller keeps them out of the verdict.
 pub fn reference_findings(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
-    decide_all(plan, team, smt::reference_findings_for_team(plan, team), budget, solver_ms)
+    let (decided, files) = decide_all(plan, team, smt::reference_findings_for_team(plan, team), budget, solver_ms);
+    (decided.into_iter().map(Decided::into_obligation).collect(), files)
 }
 
 fn decide_all(
@@ -44,7 +66,7 @@ fn decide_all(
     obs: Vec<smt::ProofObligation>,
     budget: &Budget,
     solver_ms: u64,
-) -> (Vec<Obligation>, Vec<OutputFile>) {
+) -> (Vec<Decided>, Vec<OutputFile>) {
     let mut out = Vec::new();
     let mut files = Vec::new();
     let solver = format!("z3 {}", smt::z3_version());
@@ -82,11 +104,15 @@ fn decide_all(
             .obstacle()
             .and_then(|o| plan.dynamic_obstacles.iter().position(|d| d.name == o))
             .map_or_else(|| "robots".to_string(), |k| format!("dynamic_obstacles[{k}]"));
-        out.push(
-            Obligation::new(ObligationId::barrier(&team.name, ob.id.clone()), ob.claim.clone(), status, method, evidence)
-                .with_files(vec![file.clone()])
-                .with_plan_path(plan_path),
-        );
+        out.push(Decided {
+            id: ObligationId::barrier(&team.name, ob.id.clone()),
+            claim: ob.claim.clone(),
+            status,
+            method,
+            evidence,
+            files: vec![file.clone()],
+            plan_path,
+        });
         files.push(OutputFile { path: file, contents: smt::write_smtlib(&ob) });
     }
     (out, files)
@@ -142,20 +168,49 @@ fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
     out
 }
 
-/// The map-aware `barrier/<team>/joint-feasibility` refuted by z3 is a
-/// conflict of rows whose directions the script leaves free of the map; it
-/// stays refuted only when a configuration of the plan realizes it: a
-/// re-checked infeasible QP of the team's sampled or worst-case `feasible`
-/// obligation (robots in their frames, obstacles in their areas), whose
-/// file is added to the obligation and drawn in the report. Without one it
-/// is inconclusive (the conflict may not occur in this map).
-pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligation], files: &[OutputFile], team: &Team) {
-    let Some(ob) = symbolic.iter_mut().find(|o| o.id == ObligationId::barrier(&team.name, BarrierClaim::JointFeasibility)) else { return };
-    if ob.verdict != Verdict::Refuted {
-        return;
-    }
-    // The claim is about the team's robots: a configuration realizes it
-    // when one of them has a certificate (or the team's joint QP has one).
+/// The team's symbolic obligations, built once every fact they rest on is
+/// known: a map-aware `joint-feasibility` refuted by z3 stays refuted only
+/// with a re-checked infeasible configuration of the plan from the team's
+/// sampled or worst-case `feasible` obligation (named in `realized` and
+/// drawn with it); without one it is inconclusive (`not-reproduced`), since
+/// z3's model leaves the rows' directions free of the map.
+pub fn settle(decided: Vec<Decided>, barrier: &[Obligation], files: &[OutputFile], team: &Team) -> Vec<Obligation> {
+    decided
+        .into_iter()
+        .map(|mut d| {
+            if d.id == ObligationId::barrier(&team.name, BarrierClaim::JointFeasibility) && d.status == Status::Refuted {
+                match realizing_file(barrier, files, team) {
+                    Some(file) => {
+                        if let Evidence::Smt(ev) = &mut d.evidence {
+                            if let SmtAnswer::Sat { explanation, .. } = &mut ev.answer {
+                                *explanation = format!(
+                                    "the rows conflict in the plan's map: see the re-checked infeasible configurations of {file} \
+                                     (the first is drawn with this obligation); z3's model, with the directions free of the map: {explanation}"
+                                );
+                            }
+                            ev.realized = Some(file.clone());
+                        }
+                        d.files.push(file);
+                    }
+                    None => {
+                        d.status = Status::Inconclusive(StopReason::new(
+                            StopKind::NotReproduced,
+                            "z3's model of the negated claim (row directions free of the map) was confirmed numerically, but no \
+                             sampled or worst-case configuration of the plan has a robot whose rows are infeasible: the conflict \
+                             may not occur in this map",
+                        ));
+                    }
+                }
+            }
+            d.into_obligation()
+        })
+        .collect()
+}
+
+/// The counterexample file of the team's refuted sampled or worst-case
+/// `feasible` with a re-checked configuration in which one of the team's
+/// robots (or its joint QP) has an infeasibility certificate.
+fn realizing_file(barrier: &[Obligation], files: &[OutputFile], team: &Team) -> Option<String> {
     let own = |name: &str| team.groups.iter().any(|g| g.robots.iter().any(|r| r == name));
     let realizes = |path: &str| {
         let Some(doc) = files
@@ -167,30 +222,8 @@ pub fn realize_joint_feasibility(symbolic: &mut [Obligation], barrier: &[Obligat
         };
         doc.configurations.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()))
     };
-    let witness = [BarrierClaim::Sampled(Property::Feasible), BarrierClaim::WorstCase(Property::Feasible)].into_iter().find_map(|claim| {
+    [BarrierClaim::Sampled(Property::Feasible), BarrierClaim::WorstCase(Property::Feasible)].into_iter().find_map(|claim| {
         let id = ObligationId::barrier(&team.name, claim);
         barrier.iter().find(|o| o.id == id && o.verdict == Verdict::Refuted).and_then(|o| o.files.first().cloned()).filter(|f| realizes(f))
-    });
-    let Evidence::Smt(ev) = &mut ob.evidence else { return };
-    match witness {
-        Some(file) => {
-            if let SmtAnswer::Sat { explanation, .. } = &mut ev.answer {
-                *explanation = format!(
-                    "the rows conflict in the plan's map: see the re-checked infeasible configurations of {file} \
-                     (the first is drawn with this obligation); z3's model, with the directions free of the map: {explanation}"
-                );
-            }
-            ev.realized = Some(file.clone());
-            ob.files.push(file);
-        }
-        None => {
-            ob.verdict = Verdict::Inconclusive;
-            ob.reason = Some(StopReason::new(
-                StopKind::NotReproduced,
-                "z3's model of the negated claim (row directions free of the map) was confirmed numerically, but no \
-                 sampled or worst-case configuration of the plan has a robot whose rows are infeasible: the conflict \
-                 may not occur in this map",
-            ));
-        }
-    }
+    })
 }

@@ -315,8 +315,20 @@ fn typed_identity(sources: &[Source]) -> Vec<String> {
     only_in(sources, &needles, &|r| r == "ids.rs", "identity is typed: build an `ObligationId` or a `RowSource`, match on it")
 }
 
+/// An obligation's verdict is computed once, by `Obligation::new` from a
+/// typed status: no producer assigns it afterwards.
+fn verdict_set_once(sources: &[Source]) -> Vec<String> {
+    only_in(
+        sources,
+        &[".verdict = Verdict::", "verdict: Verdict::"],
+        &|r| r == "cert/model.rs" || r.ends_with("tests.rs"),
+        "a verdict is computed once, by `Obligation::new` from a `Status`; build the obligation when its facts are known",
+    )
+}
+
 const RULES: &[(&str, fn(&[Source]) -> Vec<String>)] = &[
     ("typed identity", typed_identity),
+    ("verdict set once", verdict_set_once),
     ("layering", layering),
     ("heavy bindings", heavy_bindings),
     ("printing and exiting", printing_and_exiting),
@@ -352,6 +364,7 @@ fn the_rules_catch_what_they_forbid() {
         ("serde on wire types", file("barrier/campaign.rs", "#[derive(Clone, Serialize)]\nstruct X;\n")),
         ("typed JSON", file("verify/geometry.rs", "let e = json!({\"a\": 1});\n")),
         ("typed identity", file("recheck/mod.rs", "let parts: Vec<&str> = o.id.split('/').collect();\n")),
+        ("verdict set once", file("verify/symbolic.rs", "ob.verdict = Verdict::Inconclusive;\n")),
         ("typed identity", file("cert/report/svg.rs", "if t.row.starts_with(\"SpeedBox\") {}\n")),
         ("typed identity", file("verify/barrier.rs", "let id = format!(\"barrier/{team}/sampled/{p}\");\n")),
         ("typed identity", file("cert/model.rs", "if id.to_string() == \"x\" || o.id.to_string().ends_with(\"/nominal-kept\") {}\n")),
