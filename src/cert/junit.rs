@@ -96,7 +96,11 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
                             xml_escape(&format!("{cause}claim: {}\nnot established: {reason}", o.claim))
                         );
                     } else {
-                        let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&reason));
+                        let _ = writeln!(
+                            s,
+                            "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>",
+                            xml_escape(&format!("{cause}{reason}"))
+                        );
                     }
                 }
                 v => {

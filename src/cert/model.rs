@@ -331,32 +331,32 @@ crate::ids::catalogue! {
     pub enum CauseKind {
         /// The tool's families contradict each other.
         InternalContradiction = "internal-contradiction",
-        /// The control period is too long for gamma and the speeds.
-        PeriodTooLong = "period-too-long",
-        /// A dynamic obstacle is faster than a team's robots.
-        ObstacleFaster = "obstacle-faster",
-        /// A dynamic obstacle can corner a robot at a wall.
-        ObstacleCorners = "obstacle-corners",
+        /// A run stopped at a limit (time, memory, states) or a solver gave up.
+        LimitReached = "limit-reached",
         /// A run steps between regions that share no passage.
         NonAdjacentStep = "non-adjacent-step",
+        /// The control period is too long for gamma and the speeds.
+        PeriodTooLong = "period-too-long",
         /// A region cannot hold the robots that settle in it.
         RegionTooSmall = "region-too-small",
         /// A region's goal point is too close to a wall or an edge.
         GoalTooClose = "goal-too-close",
+        /// A doorway has room for one lane and groups cross it both ways.
+        OneLaneDoorway = "one-lane-doorway",
         /// A wall between a robot and its goal, with no roadmap route around it.
         WallBeforeGoal = "wall-before-goal",
         /// The roadmap leaves some starts without a route.
         RoadmapGap = "roadmap-gap",
-        /// A doorway has room for one lane and groups cross it both ways.
-        OneLaneDoorway = "one-lane-doorway",
+        /// A dynamic obstacle is faster than a team's robots.
+        ObstacleFaster = "obstacle-faster",
+        /// A dynamic obstacle can corner a robot at a wall.
+        ObstacleCorners = "obstacle-corners",
         /// A team's controller violates one of its formulas.
         FormulaViolated = "formula-violated",
         /// A team's barriers can deadlock.
         BarrierDeadlock = "barrier-deadlock",
         /// Closed-loop runs in which a team's robots stop short of their goals, with no cause above.
         ClosedLoopStall = "closed-loop-stall",
-        /// A run stopped at a limit (time, memory, states) or a solver gave up.
-        LimitReached = "limit-reached",
         /// A statistical bound above the policy: more samples or runs.
         EvidenceTooWeak = "evidence-too-weak",
         /// None of the above: the obligation's own account.

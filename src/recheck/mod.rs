@@ -129,7 +129,10 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     let listed: Vec<&ObligationId> = cert.obligations.iter().map(|o| &o.id).filter(|id| !worst_case(id)).collect();
     // With `--select`, the ids of the run's patterns only.
     let selection = crate::ids::Selection::new(cert.settings.select.clone());
-    let wanted: Vec<ObligationId> = expected_ids(plan, &cert.settings.families).into_iter().filter(|id| selection.selects(id)).collect();
+    let wanted: Vec<ObligationId> = expected_ids(plan, &cert.settings.families)
+        .into_iter()
+        .filter(|id| selection.is_all() || (selection.selects(id) && !matches!(id, ObligationId::Consistency { .. })))
+        .collect();
     items.push((
         "obligation list".to_string(),
         if listed == wanted.iter().collect::<Vec<_>>() {

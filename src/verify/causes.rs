@@ -54,8 +54,8 @@ pub fn diagnose(plan: &Plan, obligations: &[Obligation]) -> Vec<RootCause> {
     d.barrier_deadlocks();
     d.stalls();
     d.the_rest();
-    // Stated in the catalogue's order (most upstream kind first); within a
-    // kind, in the order the rules found them.
+    // The rules run in the catalogue's order, so the causes come in it (most
+    // upstream first); within a kind, in the order the rules found them.
     d.causes.sort_by_key(|c| c.kind.index());
     d.causes
 }
@@ -228,7 +228,8 @@ impl<'a> Diagnosis<'a> {
             }
             let fails = |t: &Team, claim: BarrierClaim| {
                 self.failing.iter().any(|f| {
-                    !self.claimed.contains(&f.id)
+                    f.verdict == Verdict::Refuted
+                        && !self.claimed.contains(&f.id)
                         && matches!(&f.id, ObligationId::Barrier { team, claim: c } if *team == t.name && *c == claim)
                 })
             };
@@ -371,8 +372,9 @@ impl<'a> Diagnosis<'a> {
                     num(e.required)
                 ),
                 format!(
-                    "Declare a `goal` for {region} at least {} m from its walls and edges (`workspace.regions.{region}.goal`), or move the walls.",
-                    num(e.required)
+                    "Declare a `goal` for {region} at least {} m from its walls and edges (`{}`), or move the walls.",
+                    num(e.required),
+                    crate::plan::jsonpos::join_key(&self.region_path(region), "goal")
                 ),
                 self.region_path(region),
                 &|id| *id == own || (id.team().is_some_and(|t| teams.iter().any(|x| x == t)) && downstream_of_motion(id)),
@@ -381,7 +383,7 @@ impl<'a> Diagnosis<'a> {
     }
 
     fn region_path(&self, region: &str) -> String {
-        format!("workspace.regions.{region}")
+        crate::plan::jsonpos::join_key("workspace.regions", region)
     }
 
     /// Doorways where two robots cannot pass side by side, crossed both ways
@@ -643,7 +645,6 @@ fn downstream_of_motion(id: &ObligationId) -> bool {
                 | BarrierClaim::JointFeasibility,
             ..
         } | ObligationId::Simulation { .. }
-            | ObligationId::Deadlock { .. }
     )
 }
 
@@ -662,13 +663,9 @@ fn explained_by_obstacle(id: &ObligationId) -> bool {
     )
 }
 
-/// The closed-loop claims a jam fails: progress, barrier rounds, the trace's formulas.
+/// The closed-loop claims a jam fails: progress, and the barrier rounds a group never arrived at.
 fn stalled(id: &ObligationId) -> bool {
-    matches!(
-        id,
-        ObligationId::Simulation { check: SimulationCheck::Progress | SimulationCheck::Barriers | SimulationCheck::Formulas, .. }
-            | ObligationId::Barrier { claim: BarrierClaim::DeadlockPrecondition, .. }
-    )
+    matches!(id, ObligationId::Simulation { check: SimulationCheck::Progress | SimulationCheck::Barriers, .. })
 }
 
 /// The JSON path of the wall (or the boundary) nearest a point.

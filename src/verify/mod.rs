@@ -290,7 +290,8 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             elapsed,
         });
     }
-    if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) {
+    // The families set beside each other need both whole: a selection leaves them out.
+    if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) && opts.select.is_all() {
         add_consistency(plan, &mut out);
     }
     let skipped: Vec<&str> = Family::ALL.iter().filter(|f| !ran.contains(f)).map(|f| f.name()).collect();
@@ -298,10 +299,15 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         let why = if opts.select.is_all() { "--only" } else { "--only, or no id of theirs can match --select" };
         out.warnings.push(format!("only some families were run ({why}); not established: {}", skipped.join(", ")));
     }
+    // Diagnosed on everything that ran, so that a selected failure keeps its upstream cause.
+    let mut root_causes = causes::diagnose(plan, &out.obligations);
     if !opts.select.is_all() {
         keep_selected(&opts.select, &mut out);
+        for cause in &mut root_causes {
+            cause.explains.retain(|id| out.obligations.iter().any(|o| o.id == *id));
+        }
+        root_causes.retain(|c| !c.explains.is_empty());
     }
-    let root_causes = causes::diagnose(plan, &out.obligations);
     let certificate = Certificate {
         swarmcheck_certificate: CERTIFICATE_VERSION,
         tool: Tool { name: "swarmcheck".into(), version: env!("CARGO_PKG_VERSION").into() },

@@ -26,7 +26,7 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
                 method: Method::new("SMT (z3)"),
                 evidence: Evidence::None,
                 files: Vec::new(),
-                plan_path: "robots".into(),
+                plan_path: None,
             };
             return (vec![not_stated], Vec::new());
         }
@@ -44,12 +44,16 @@ pub struct Decided {
     method: Method,
     evidence: Evidence,
     files: Vec<String>,
-    plan_path: String,
+    plan_path: Option<String>,
 }
 
 impl Decided {
     fn into_obligation(self) -> Obligation {
-        Obligation::new(self.id, self.claim, self.status, self.method, self.evidence).with_files(self.files).with_plan_path(self.plan_path)
+        let ob = Obligation::new(self.id, self.claim, self.status, self.method, self.evidence).with_files(self.files);
+        match self.plan_path {
+            Some(p) => ob.with_plan_path(p),
+            None => ob,
+        }
     }
 }
 
@@ -111,7 +115,7 @@ fn decide_all(
             method,
             evidence,
             files: vec![file.clone()],
-            plan_path,
+            plan_path: Some(plan_path),
         });
         files.push(OutputFile { path: file, contents: smt::write_smtlib(&ob) });
     }

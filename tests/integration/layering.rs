@@ -320,7 +320,7 @@ fn typed_identity(sources: &[Source]) -> Vec<String> {
 fn verdict_set_once(sources: &[Source]) -> Vec<String> {
     only_in(
         sources,
-        &[".verdict = Verdict::", "verdict: Verdict::"],
+        &[".verdict = ", "verdict: Verdict::"],
         &|r| r == "cert/model.rs" || r.ends_with("tests.rs"),
         "a verdict is computed once, by `Obligation::new` from a `Status`; build the obligation when its facts are known",
     )

@@ -44,14 +44,14 @@ fn the_hospital_floor_has_two_causes_each_with_a_remedy_stated_once_everywhere()
     let (out, _plan, bytes, v) = common::verify_into_temp(&floor(), &opts());
     let c = &v.certificate;
     let kinds: Vec<CauseKind> = c.root_causes.iter().map(|k| k.kind).collect();
-    assert_eq!(kinds, [CauseKind::ObstacleFaster, CauseKind::OneLaneDoorway], "{:#?}", c.root_causes);
+    assert_eq!(kinds, [CauseKind::OneLaneDoorway, CauseKind::ObstacleFaster], "{:#?}", c.root_causes);
     each_failure_once(c);
-    let fast = &c.root_causes[0];
+    let fast = &c.root_causes[1];
     assert_eq!(fast.plan_path, "dynamic_obstacles[0].max_speed");
     assert!(fast.summary.contains("'visitor'") && fast.summary.contains("1 m/s"), "{}", fast.summary);
     assert_eq!(number_after(&fast.remedy, "to at most "), 0.2, "{}", fast.remedy);
     assert!(fast.explains.iter().any(|id| id.to_string() == "barrier/cleaning/feasibility-bound"));
-    let door = &c.root_causes[1];
+    let door = &c.root_causes[0];
     assert!(door.summary.contains("between corridor and ward") && door.summary.contains("1 m wide"), "{}", door.summary);
     assert_eq!(number_after(&door.remedy, "3 safety_distance = "), 1.05, "{}", door.remedy);
     assert!(door.explains.iter().all(|id| id.to_string().ends_with("/progress")), "{:?}", door.explains);
@@ -61,8 +61,8 @@ fn the_hospital_floor_has_two_causes_each_with_a_remedy_stated_once_everywhere()
     let causes_at = md.find("## Root causes").expect("a root-causes section");
     assert!(causes_at < md.find("## Summary").unwrap());
     assert!(!md.contains("No repair was suggested"));
-    assert_eq!(md.matches("**Cause 1:**").count(), fast.explains.len());
-    assert_eq!(md.matches("**Cause 2:**").count(), door.explains.len());
+    assert_eq!(md.matches("**Cause 1:**").count(), door.explains.len());
+    assert_eq!(md.matches("**Cause 2:**").count(), fast.explains.len());
     let html = std::fs::read_to_string(out.path().join("reports/hospital-floor/report.html")).unwrap();
     assert!(html.find("<h2>Root causes</h2>").unwrap() < html.find("<h2>Summary</h2>").unwrap());
 
@@ -140,6 +140,30 @@ fn select_runs_and_keeps_only_the_matching_obligations_and_never_certifies() {
         assert_eq!(x.verdict, common::verdict(&all.certificate.obligations, &x.id.to_string()), "{}", x.id);
     }
     assert_eq!(c.settings.select, ["barrier/cleaning/*", "*/progress"]);
+    // The causes are the whole run's, restricted to the kept ids.
+    let restricted: Vec<(CauseKind, Vec<String>)> = all
+        .certificate
+        .root_causes
+        .iter()
+        .map(|k| (k.kind, k.explains.iter().filter(|id| select.selects(id)).map(|id| id.to_string()).collect::<Vec<_>>()))
+        .filter(|(_, ids)| !ids.is_empty())
+        .collect();
+    let kept: Vec<(CauseKind, Vec<String>)> =
+        c.root_causes.iter().map(|k| (k.kind, k.explains.iter().map(|id| id.to_string()).collect())).collect();
+    assert_eq!(kept, restricted);
+    // The selection's certificate stands under the independent re-check.
+    let dir = tempfile::tempdir().unwrap();
+    swarmcheck::cert::output::write(dir.path(), c, &v.files, &plan).unwrap();
+    let cert_path = dir.path().join("reports/hospital-floor/certificate.json");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_swarmcheck"))
+        .args(["recheck".as_ref(), cert_path.as_os_str(), floor().as_os_str()])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stdout));
+    // The families set beside each other need both whole: no consistency under a selection.
+    let with_consistency = swarmcheck::ids::Selection::new(vec!["consistency".into(), "barrier/*".into()]);
+    let v2 = swarmcheck::verify::verify(&plan, &common::sha256(&bytes), &Options { select: with_consistency, ..opts() });
+    assert!(v2.certificate.obligations.iter().all(|x| !matches!(x.id, swarmcheck::ids::ObligationId::Consistency { .. })));
     assert!(c.warnings.iter().any(|w| w.contains("a selection never certifies")));
     each_failure_once(c);
     // A selection of obligations that all pass is still not a certificate.
@@ -161,4 +185,17 @@ fn a_wall_before_the_goal_is_its_own_cause_and_the_roadmap_removes_it() {
     assert!(c.root_causes[0].remedy.contains("`roadmap`"), "{}", c.root_causes[0].remedy);
     let (_out, _plan, _bytes, v) = common::verify_into_temp(&tutorial(9), &opts());
     assert_eq!(v.certificate.verdict, swarmcheck::cert::model::Overall::Certified, "{:#?}", v.certificate.root_causes);
+}
+
+#[test]
+fn a_select_pattern_that_matches_nothing_is_a_usage_error() {
+    for (pattern, says) in [("barier/*", "matches no obligation of this plan"), ("", "non-empty patterns")] {
+        let run = std::process::Command::new(env!("CARGO_BIN_EXE_swarmcheck"))
+            .args(["verify".as_ref(), floor().as_os_str(), "--no-write".as_ref(), "-k".as_ref(), pattern.as_ref()])
+            .output()
+            .unwrap();
+        assert_eq!(run.status.code(), Some(2), "{pattern:?}");
+        let err = String::from_utf8_lossy(&run.stderr);
+        assert!(err.contains(says), "{pattern:?}: {err}");
+    }
 }

@@ -71,6 +71,19 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         root_causes(&mut s, c, &|o| {
             drawing(o).or_else(|| runs.iter().find(|(path, _)| o.files.contains(path)).map(|(_, svg)| svg.clone()))
         });
+    } else {
+        // A certificate without causes (written by hand or by an older version): the failing ids.
+        for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
+            let ids: Vec<String> = c
+                .obligations
+                .iter()
+                .filter(|o| o.verdict == v)
+                .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string())))
+                .collect();
+            if !ids.is_empty() {
+                let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
+            }
+        }
     }
     let _ = writeln!(
         s,
@@ -173,12 +186,12 @@ fn root_causes(s: &mut String, c: &Certificate, drawing: &dyn Fn(&Obligation) ->
             cause.explains.iter().map(|id| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(id), esc(&id.to_string()))).collect();
         let _ = writeln!(
             s,
-            "<li><b>{}</b><br>Remedy: {}<br><span class=\"muted\">In the plan: <code>{}</code> · <a href=\"{}\">{}</a> · explains {}</span></li>",
+            "<li><b>{}</b><br>Remedy: {}<br><span class=\"muted\">In the plan: <code>{}</code> · {} (explained in the repository's <code>{}</code>) · explains {}</span></li>",
             code_spans(&cause.summary),
             code_spans(&cause.remedy),
             esc(&cause.plan_path),
-            esc(&cause.docs),
             cause.kind,
+            esc(&cause.docs),
             ids.join(", ")
         );
     }
