@@ -374,6 +374,8 @@ impl FromStr for ObligationId {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn selections_match_globs_over_whole_ids_and_substrings() {
         let sel = |p: &[&str]| Selection::new(p.iter().map(|s| s.to_string()).collect());
@@ -395,8 +397,6 @@ mod tests {
         assert!(sel(&["sim*"]).may_select_under("simulation/t/"));
         assert!(!sel(&["sim*"]).may_select_under("sync/"));
     }
-
-    use super::*;
 
     fn every_kind() -> Vec<ObligationId> {
         let t = || "team_1".to_string();
@@ -514,7 +514,11 @@ impl Selection {
 
     pub fn selects(&self, id: &ObligationId) -> bool {
         let text = id.to_string();
-        self.is_all() || self.patterns.iter().any(|p| glob_states(&as_glob(p), &text).contains(&as_glob(p).len()))
+        self.is_all()
+            || self.patterns.iter().any(|p| {
+                let glob = as_glob(p);
+                glob_states(&glob, &text).contains(&glob.len())
+            })
     }
 
     /// Whether some id of this family (its wire name: `geometry`, `barrier`)

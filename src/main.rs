@@ -557,8 +557,6 @@ fn merge_command(plan: &Path, parts: &[PathBuf], output: &OutputArgs) -> ExitCod
     })
 }
 
-/// Reads the plan, asks `options_for` (given the plan's sha256) what to run,
-/// runs it, writes the files and prints the summary; the exit status is the verdict's.
 /// `--select`: every pattern is non-empty and some pattern matches an id the
 /// plan gives (a misspelt pattern would otherwise run nothing and say little).
 fn selection_reaches(plan: &swarmcheck::plan::Plan, opts: &Options) -> Result<(), String> {
@@ -568,17 +566,7 @@ fn selection_reaches(plan: &swarmcheck::plan::Plan, opts: &Options) -> Result<()
     if opts.select.patterns().iter().any(|p| p.is_empty()) {
         return Err("--select takes non-empty patterns (a glob with `*` over the whole id, or a substring)".into());
     }
-    use swarmcheck::ids::{BarrierClaim, GeometryClaim, ObligationId, Property};
-    let mut ids = swarmcheck::recheck::expected_ids(plan, &opts.families);
-    // What a run may add: worst cases (only when refuted) and the findings.
-    ids.push(ObligationId::Geometry(GeometryClaim::Coverage));
-    for t in &plan.teams {
-        ids.extend(Property::ALL.iter().map(|&p| ObligationId::barrier(&t.name, BarrierClaim::WorstCase(p))));
-        ids.push(ObligationId::barrier(&t.name, BarrierClaim::GenericJointFeasibility));
-        ids.extend(
-            plan.dynamic_obstacles.iter().map(|o| ObligationId::barrier(&t.name, BarrierClaim::ReferenceRow { obstacle: o.name.clone() })),
-        );
-    }
+    let ids = swarmcheck::recheck::possible_ids(plan, &opts.families);
     if ids.iter().any(|id| opts.select.selects(id)) {
         return Ok(());
     }
@@ -590,6 +578,8 @@ fn selection_reaches(plan: &swarmcheck::plan::Plan, opts: &Options) -> Result<()
     ))
 }
 
+/// Reads the plan, asks `options_for` (given the plan's sha256) what to run,
+/// runs it, writes the files and prints the summary; the exit status is the verdict's.
 fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -> Result<Options, String>) -> ExitCode {
     let shown = plan_path.display().to_string();
     // The output folder must be usable before any work is done.

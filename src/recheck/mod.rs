@@ -191,6 +191,19 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     RecheckReport { items }
 }
 
+/// Every id a run of these families may give the plan: the obligations it
+/// always calls for, the worst cases a search adds when it refutes, and the
+/// findings (a superset; what `verify --select` checks a pattern against).
+pub fn possible_ids(plan: &Plan, families: &[Family]) -> Vec<ObligationId> {
+    let mut ids = expected_ids(plan, families);
+    ids.push(Id::Geometry(GeometryClaim::Coverage));
+    for t in &plan.teams {
+        ids.extend(Property::ALL.iter().map(|&p| Id::barrier(&t.name, BarrierClaim::WorstCase(p))));
+        ids.extend(crate::smt::reference_findings_for_team(plan, t).into_iter().map(|f| Id::barrier(&t.name, f.id)));
+    }
+    ids
+}
+
 /// The obligation ids the plan calls for, in certificate order (the optional
 /// `barrier/<team>/worst-case/<property>` ones, emitted only when they refute,
 /// left out). The lists of checks are written out here, not taken from the

@@ -137,7 +137,7 @@ impl<'a> Diagnosis<'a> {
                     num(ds)
                 ),
                 remedies.join(" "),
-                o.plan_path.clone().unwrap_or_else(|| "teams".into()),
+                plan_path_of(o),
                 &|id| *id == own || (id.team() == Some(team.as_str()) && downstream_of_motion(id)),
             );
         }
@@ -292,7 +292,7 @@ impl<'a> Diagnosis<'a> {
                     format!("dynamic_obstacles[{k}].regions"),
                     &|id| {
                         explained_by_obstacle(id)
-                            || (matches!(id, ObligationId::Simulation { .. }) && stalled(id) && id.team().is_some_and(|t| met.contains(&t)))
+                            || (stalled(id) && id.team().is_some_and(|t| met.contains(&t)))
                     },
                 );
             }
@@ -469,7 +469,7 @@ impl<'a> Diagnosis<'a> {
                 ),
                 remedy.into(),
                 if e.roadmap { "roadmap".into() } else { "workspace.walls".into() },
-                &|id| *id == own || (id.team() == Some(team.as_str()) && matches!(id, ObligationId::Simulation { .. }) && stalled(id)),
+                &|id| *id == own || (id.team() == Some(team.as_str()) && stalled(id)),
             );
         }
     }
@@ -496,7 +496,7 @@ impl<'a> Diagnosis<'a> {
                  edges miss), each safety_distance from the walls."
                     .into(),
                 "roadmap".into(),
-                &|id| *id == own || (id.team() == Some(team.as_str()) && matches!(id, ObligationId::Simulation { .. }) && stalled(id)),
+                &|id| *id == own || (id.team() == Some(team.as_str()) && stalled(id)),
             );
         }
     }
@@ -521,7 +521,7 @@ impl<'a> Diagnosis<'a> {
                 CauseKind::FormulaViolated,
                 format!("{whose} `{}` in some asynchronous execution ({}).", l.formula, o.id),
                 remedy,
-                o.plan_path.clone().unwrap_or_else(|| "teams".into()),
+                plan_path_of(o),
                 &|id| {
                     *id == own
                         || (team.is_some()
@@ -544,7 +544,7 @@ impl<'a> Diagnosis<'a> {
                 format!("Team {team}'s groups can reach a state where none of them can move: each waits at a barrier the others never reach."),
                 "The deadlock path in the report ends in that state; let the groups that wait there meet at one barrier, or drop a synchronization point."
                     .into(),
-                o.plan_path.clone().unwrap_or_else(|| "teams".into()),
+                plan_path_of(o),
                 &|id| *id == own || (id.team() == Some(team.as_str()) && stalled(id)),
             );
         }
@@ -565,8 +565,8 @@ impl<'a> Diagnosis<'a> {
                  Where they block each other head-on, let the groups cross one at a time (a barrier) or give them separate routes \
                  (a `roadmap` or a region between); where a wall is in the way, add roadmap nodes around it."
                     .into(),
-                o.plan_path.clone().unwrap_or_else(|| "teams".into()),
-                &|id| id.team() == Some(team.as_str()) && matches!(id, ObligationId::Simulation { .. }) && stalled(id),
+                plan_path_of(o),
+                &|id| id.team() == Some(team.as_str()) && stalled(id),
             );
         }
     }
@@ -625,7 +625,7 @@ impl<'a> Diagnosis<'a> {
                 format!("`{}` is {}: {}", o.id, o.verdict.as_str(), account.trim_end_matches('.')),
                 "No rule of the diagnosis matches this failure, so no remedy is computed; its section in the report has the evidence."
                     .into(),
-                o.plan_path.clone().unwrap_or_else(|| "teams".into()),
+                plan_path_of(o),
                 &|id| *id == own,
             );
         }
@@ -666,6 +666,11 @@ fn explained_by_obstacle(id: &ObligationId) -> bool {
 /// The closed-loop claims a jam fails: progress, and the barrier rounds a group never arrived at.
 fn stalled(id: &ObligationId) -> bool {
     matches!(id, ObligationId::Simulation { check: SimulationCheck::Progress | SimulationCheck::Barriers, .. })
+}
+
+/// Where in the plan an obligation is about, for a cause that comes from it.
+fn plan_path_of(o: &Obligation) -> String {
+    o.plan_path.clone().unwrap_or_else(|| "teams".into())
 }
 
 /// The JSON path of the wall (or the boundary) nearest a point.

@@ -246,9 +246,14 @@ pub enum Progress {
     Finished { family: Family, obligations: usize, refuted: usize, inconclusive: usize, elapsed: Duration },
 }
 
-/// `--select`: keeps the selected obligations and findings and the files
-/// they name, and says that the rest was not established.
-fn keep_selected(select: &crate::ids::Selection, out: &mut Collected) {
+/// `--select`: keeps the selected obligations and findings, the files they
+/// name and the causes that explain some of them (restricted to those), and
+/// says that the rest was not established.
+fn keep_selected(select: &crate::ids::Selection, out: &mut Collected, root_causes: &mut Vec<crate::cert::model::RootCause>) {
+    for cause in root_causes.iter_mut() {
+        cause.explains.retain(|id| select.selects(id));
+    }
+    root_causes.retain(|c| !c.explains.is_empty());
     out.obligations.retain(|o| select.selects(&o.id));
     out.findings.retain(|o| select.selects(&o.id));
     let named: std::collections::BTreeSet<&String> = out.obligations.iter().chain(&out.findings).flat_map(|o| &o.files).collect();
@@ -302,11 +307,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     // Diagnosed on everything that ran, so that a selected failure keeps its upstream cause.
     let mut root_causes = causes::diagnose(plan, &out.obligations);
     if !opts.select.is_all() {
-        keep_selected(&opts.select, &mut out);
-        for cause in &mut root_causes {
-            cause.explains.retain(|id| out.obligations.iter().any(|o| o.id == *id));
-        }
-        root_causes.retain(|c| !c.explains.is_empty());
+        keep_selected(&opts.select, &mut out, &mut root_causes);
     }
     let certificate = Certificate {
         swarmcheck_certificate: CERTIFICATE_VERSION,
