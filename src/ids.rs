@@ -151,6 +151,10 @@ pub enum BarrierClaim {
     /// The map-free statement of joint feasibility (a finding).
     GenericJointFeasibility,
     StepSafe,
+    /// Controlled points `D_s` apart keep the robots' bodies apart and off the walls.
+    BodyClearance,
+    /// Every input of the speed box is within a unicycle's wheel limits at every heading.
+    ActuatorLimits,
     WallClosestPoint,
     /// `obstacle-soundness/<obstacle>`: the deployed row of a dynamic obstacle.
     ObstacleSoundness {
@@ -240,6 +244,8 @@ impl BarrierClaim {
             BarrierClaim::JointFeasibility => "joint-feasibility",
             BarrierClaim::GenericJointFeasibility => "generic-joint-feasibility",
             BarrierClaim::StepSafe => "step-safe",
+            BarrierClaim::BodyClearance => "body-clearance",
+            BarrierClaim::ActuatorLimits => "actuator-limits",
             BarrierClaim::WallClosestPoint => "wall-closest-point",
             BarrierClaim::ObstacleSoundness { .. } => "obstacle-soundness",
             BarrierClaim::ReferenceRow { .. } => "reference-row",
@@ -268,6 +274,8 @@ impl fmt::Display for BarrierClaim {
             BarrierClaim::JointFeasibility => f.write_str("joint-feasibility"),
             BarrierClaim::GenericJointFeasibility => f.write_str("generic-joint-feasibility"),
             BarrierClaim::StepSafe => f.write_str("step-safe"),
+            BarrierClaim::BodyClearance => f.write_str("body-clearance"),
+            BarrierClaim::ActuatorLimits => f.write_str("actuator-limits"),
             BarrierClaim::WallClosestPoint => f.write_str("wall-closest-point"),
             BarrierClaim::ObstacleSoundness { obstacle } => write!(f, "obstacle-soundness/{obstacle}"),
             BarrierClaim::ReferenceRow { obstacle } => write!(f, "reference-row/{obstacle}"),
@@ -331,6 +339,8 @@ fn barrier_claim(parts: &[&str]) -> Option<BarrierClaim> {
         ["joint-feasibility"] => BarrierClaim::JointFeasibility,
         ["generic-joint-feasibility"] => BarrierClaim::GenericJointFeasibility,
         ["step-safe"] => BarrierClaim::StepSafe,
+        ["body-clearance"] => BarrierClaim::BodyClearance,
+        ["actuator-limits"] => BarrierClaim::ActuatorLimits,
         ["wall-closest-point"] => BarrierClaim::WallClosestPoint,
         ["obstacle-soundness", o] => BarrierClaim::ObstacleSoundness { obstacle: name(o)? },
         ["reference-row", o] => BarrierClaim::ReferenceRow { obstacle: name(o)? },
@@ -420,6 +430,8 @@ mod tests {
             BarrierClaim::JointFeasibility,
             BarrierClaim::GenericJointFeasibility,
             BarrierClaim::StepSafe,
+            BarrierClaim::BodyClearance,
+            BarrierClaim::ActuatorLimits,
             BarrierClaim::WallClosestPoint,
             BarrierClaim::ObstacleSoundness { obstacle: "person".into() },
             BarrierClaim::ReferenceRow { obstacle: "square".into() },

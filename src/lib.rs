@@ -14,6 +14,7 @@ pub mod limits;
 pub mod ltl;
 pub mod plan;
 pub mod recheck;
+pub mod robot;
 pub mod simulation;
 pub mod skeleton;
 pub mod smt;

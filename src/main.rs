@@ -747,6 +747,9 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
             );
         }
     }
+    for line in c.tolerance_lines() {
+        let _ = writeln!(out, "tolerances, {line}");
+    }
     let counts = |w: Verdict| c.obligations.iter().filter(|o| o.verdict == w).count();
     let word = match c.verdict {
         Overall::Certified => "certified",

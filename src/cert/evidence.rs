@@ -49,6 +49,9 @@ pub enum Evidence {
     DeadlockPath(DeadlockPathEvidence),
     /// A symbolic barrier obligation decided by z3.
     Smt(SmtEvidence),
+    /// `step-safe` for robots as deployed, `body-clearance`, `actuator-limits`:
+    /// closed forms, re-checked by `recheck`. *Addition.*
+    Deployed(DeployedEvidence),
     /// `barrier/<team>/sampled/<property>`: sampled configurations.
     Sampled(SampledEvidence),
     /// `barrier/<team>/worst-case/<property>`: a violation the search found.
@@ -312,6 +315,88 @@ pub struct DeadlockPathEvidence {
 
 // ---------------------------------------------------------------------------
 // Symbolic barrier obligations
+
+/// A closed-form claim about the robots as deployed (docs/reference.md,
+/// "Robots as deployed"). *Addition.*
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeployedEvidence {
+    /// The team's robot model in words.
+    pub model: String,
+    /// `step-safe`: each row case with its numbers and its answer.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub cases: Vec<DeployedCase>,
+    /// The tolerances and slacks, with the plan's values.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measurements: Vec<Measurement>,
+    /// `step-safe` refuted: the replayed period.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub period: Option<PeriodCounterexample>,
+    /// `actuator-limits` refuted: the heading and input that need more than the limits.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorWitness>,
+}
+
+/// One row case of the as-deployed `step-safe`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DeployedCase {
+    pub case: String,
+    /// `D`, the floor (bodies touching), the estimate error bound `E`, the
+    /// per-period deviation, the largest closing speed `s`, the largest
+    /// separation a single row can demand, what braking adds (m, m/s).
+    pub distance: f64,
+    pub floor: f64,
+    pub error: f64,
+    pub deviation: f64,
+    pub closing: f64,
+    pub cap: f64,
+    pub braking: f64,
+    /// `holds`, `broken` or `undecided`.
+    pub answer: String,
+    /// `holds`: the true distance never drops below `distance - dip`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dip: Option<f64>,
+    /// `undecided`: why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+}
+
+/// A control period that takes a true distance below its floor.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PeriodCounterexample {
+    pub case: String,
+    /// The true offset from the object to robot i at the start (m).
+    pub offset: [f64; 2],
+    /// The error of the offset the controller used, and its bound.
+    pub estimate_error: [f64; 2],
+    pub error_bound: f64,
+    /// Robot i's input (the point's, m/s) and the object's velocity.
+    pub input: [f64; 2],
+    pub partner_velocity: [f64; 2],
+    /// Unicycles: the headings at the start (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub partner_heading: Option<f64>,
+    /// The smallest true distance over the period (after braking, for an
+    /// unsensed pair), and the floor it breaks.
+    pub min_distance: f64,
+    pub floor: f64,
+    pub distance: f64,
+    pub braking: f64,
+    /// How the period was replayed.
+    pub substeps: usize,
+}
+
+/// A heading and box input whose wheel speeds exceed the limits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ActuatorWitness {
+    pub heading: f64,
+    pub input: [f64; 2],
+    /// `v` (m/s), `omega` (rad/s) before the limits, and the limit ratio they need (> 1).
+    pub v: f64,
+    pub omega: f64,
+    pub ratio: f64,
+}
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SmtEvidence {

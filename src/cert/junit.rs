@@ -64,6 +64,16 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
         }
         s.push_str("    </properties>\n  </testsuite>\n");
     }
+    let tolerances = c.tolerance_lines();
+    if !tolerances.is_empty() {
+        s.push_str(
+            "  <testsuite name=\"swarmcheck.tolerances\" tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\">\n    <properties>\n",
+        );
+        for (k, line) in tolerances.iter().enumerate() {
+            let _ = writeln!(s, "      <property name=\"tolerances {}\" value=\"{}\"/>", k + 1, xml_escape(line));
+        }
+        s.push_str("    </properties>\n  </testsuite>\n");
+    }
     for fam in families {
         let _ = writeln!(
             s,

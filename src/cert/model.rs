@@ -337,6 +337,12 @@ crate::ids::catalogue! {
         NonAdjacentStep = "non-adjacent-step",
         /// The control period is too long for gamma and the speeds.
         PeriodTooLong = "period-too-long",
+        /// The robots' bodies reach past the safety distance of their controlled points.
+        BodyTooLarge = "body-too-large",
+        /// A unicycle's wheels cannot realize the speed box at every heading.
+        WheelsTooSlow = "wheels-too-slow",
+        /// Estimate errors, latency or the robots' motion exceed what the margins above the bodies allow.
+        BeyondTolerance = "beyond-tolerance",
         /// A region cannot hold the robots that settle in it.
         RegionTooSmall = "region-too-small",
         /// A region's goal point is too close to a wall or an edge.
@@ -388,6 +394,54 @@ impl Certificate {
     pub fn cause_of(&self, id: &ObligationId) -> Option<(usize, &RootCause)> {
         self.root_causes.iter().enumerate().find(|(_, c)| c.explains.contains(id)).map(|(k, c)| (k + 1, c))
     }
+
+    /// Per team with a `step-safe` obligation, the tolerances its evidence
+    /// states, as one sentence: "team bots: step-safe holds for position
+    /// errors up to 0.00597 m, latency up to 0.0412 s, ...". Numbers are cut
+    /// to 3 significant digits towards the safe side.
+    pub fn tolerance_lines(&self) -> Vec<String> {
+        use crate::cert::evidence::Evidence;
+        use crate::ids::BarrierClaim;
+        let mut out = Vec::new();
+        for o in &self.obligations {
+            let ObligationId::Barrier { team, claim: BarrierClaim::StepSafe } = &o.id else { continue };
+            let list = match &o.evidence {
+                Evidence::Smt(e) => &e.limits,
+                Evidence::Deployed(e) => &e.measurements,
+                _ => continue,
+            };
+            let mut parts = Vec::new();
+            for (name, words, unit, down) in [
+                ("position_error_max", "position errors up to", "m", true),
+                ("latency_max", "latency up to", "s", true),
+                ("dt_max", "dt up to", "s", true),
+                ("safety_distance_min", "D_s down to", "m", false),
+                ("sensing_radius_min", "sensing radius down to", "m", false),
+            ] {
+                if let Some(m) = list.iter().find(|m| m.name == name) {
+                    let why = if m.value == 0.0 && m.formula.starts_with("no body_radius") { " (no body_radius stated)" } else { "" };
+                    parts.push(format!("{words} {} {unit}{why}", three_digits(m.value, down)));
+                }
+            }
+            if parts.is_empty() {
+                continue;
+            }
+            let verb = if o.verdict == Verdict::Proved { "holds" } else { "would hold" };
+            out.push(format!("team {team}: step-safe {verb} for {}", parts.join(", ")));
+        }
+        out
+    }
+}
+
+/// `x` with 3 significant digits, cut towards `-inf` (`down`) or `+inf`.
+fn three_digits(x: f64, down: bool) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return if x == 0.0 { "0".into() } else { x.to_string() };
+    }
+    let digits = 2 - x.abs().log10().floor() as i32;
+    let f = 10f64.powi(digits);
+    let v = if down { (x * f).floor() / f } else { (x * f).ceil() / f };
+    format!("{:.*}", digits.max(0) as usize, v)
 }
 
 /// A list of obligation ids as their wire texts.

@@ -75,7 +75,12 @@ pub fn sarif(c: &Certificate, plan_file: &str, plan_text: &str, inconclusive: In
     rules.sort();
     let rules: Vec<Value> =
         rules.iter().map(|r| json!({ "id": r, "shortDescription": { "text": format!("swarmcheck obligation {r}") } })).collect();
-    document(&c.tool.name, &c.tool.version, rules, plan_file, results)
+    let mut doc = document(&c.tool.name, &c.tool.version, rules, plan_file, results);
+    let tolerances = c.tolerance_lines();
+    if !tolerances.is_empty() {
+        doc["runs"][0]["properties"] = json!({ "tolerances": tolerances });
+    }
+    text(&doc)
 }
 
 /// A cause is an error when one of the obligations it explains is reported as one.
@@ -96,8 +101,8 @@ fn location(plan_file: &str, line: usize, column: usize) -> Value {
 }
 
 /// A SARIF 2.1.0 document with one run of the tool over the plan file, as written.
-fn document(name: &str, version: &str, rules: Vec<Value>, plan_file: &str, results: Vec<Value>) -> String {
-    let doc = json!({
+fn document(name: &str, version: &str, rules: Vec<Value>, plan_file: &str, results: Vec<Value>) -> Value {
+    json!({
         "$schema": "https://json.schemastore.org/sarif-2.1.0.json",
         "version": "2.1.0",
         "runs": [{
@@ -105,8 +110,11 @@ fn document(name: &str, version: &str, rules: Vec<Value>, plan_file: &str, resul
             "artifacts": [{ "location": { "uri": plan_file } }],
             "results": results
         }]
-    });
-    let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    })
+}
+
+fn text(doc: &Value) -> String {
+    let mut s = serde_json::to_string_pretty(doc).unwrap_or_default();
     s.push('\n');
     s
 }
@@ -137,7 +145,7 @@ pub fn bad_input(plan_file: &str, err: &crate::plan::PlanError) -> String {
         })
         .collect();
     let rules = vec![json!({ "id": "input/plan", "shortDescription": { "text": "the plan is not valid input (exit 2)" } })];
-    document("swarmcheck", env!("CARGO_PKG_VERSION"), rules, plan_file, results)
+    text(&document("swarmcheck", env!("CARGO_PKG_VERSION"), rules, plan_file, results))
 }
 
 #[cfg(test)]

@@ -613,6 +613,7 @@ mod tests {
         Team {
             name: name.into(),
             max_speed: 1.0,
+            model: Default::default(),
             swarm: Spec { text: "true".into(), formula: Formula::True, json_path: String::new() },
             robot: Vec::new(),
             groups,

@@ -60,6 +60,82 @@ pub struct Robots {
     pub safety_distance: f64,
     pub max_speed: f64,
     pub gamma: f64,
+    /// The robots' model (`single_integrator` when the plan names none).
+    pub model: RobotModel,
+    /// m: the bound on every robot's error in every position it uses (0: exact).
+    pub position_error: f64,
+}
+
+impl Robots {
+    /// Ideal robots: exact single integrators without a stated body.
+    pub fn ideal(safety_distance: f64, max_speed: f64, gamma: f64) -> Robots {
+        Robots { safety_distance, max_speed, gamma, model: RobotModel::default(), position_error: 0.0 }
+    }
+}
+
+/// How a robot moves and what it is physically (docs/plan-format.md, "Robot models").
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotModel {
+    pub kind: ModelKind,
+    /// m: the radius of the robot's body around the point it is controlled
+    /// by (single integrator) or around its axle centre (unicycle).
+    pub body_radius: Option<f64>,
+    /// m/s^2: the largest change of the commanded velocity per second.
+    pub max_acceleration: Option<f64>,
+}
+
+impl Default for RobotModel {
+    fn default() -> RobotModel {
+        RobotModel { kind: ModelKind::SingleIntegrator, body_radius: None, max_acceleration: None }
+    }
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelKind {
+    /// `p' = u`: the barrier's own model.
+    SingleIntegrator,
+    /// A differential-drive robot controlled through the point
+    /// `projection_distance` ahead of its axle.
+    Unicycle(Unicycle),
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unicycle {
+    /// m: the look-ahead distance l.
+    pub projection_distance: f64,
+    pub limits: UnicycleLimits,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum UnicycleLimits {
+    /// `|v| <= max_linear`, `|omega| <= max_angular`.
+    Direct { max_linear: f64, max_angular: f64 },
+    /// `|v| + |omega| axle_length / 2 <= wheel_radius max_wheel_speed`.
+    Wheels { wheel_radius: f64, axle_length: f64, max_wheel_speed: f64 },
+}
+
+impl RobotModel {
+    /// The unicycle's parameters, if it is one.
+    pub fn unicycle(&self) -> Option<&Unicycle> {
+        match &self.kind {
+            ModelKind::Unicycle(u) => Some(u),
+            ModelKind::SingleIntegrator => None,
+        }
+    }
+
+    /// The model's name as the plan writes it.
+    pub fn name(&self) -> &'static str {
+        match self.kind {
+            ModelKind::SingleIntegrator => "single_integrator",
+            ModelKind::Unicycle(_) => "unicycle",
+        }
+    }
+
+    /// True for the barrier's own model: an exact single integrator with no
+    /// acceleration limit (its proofs need no margin).
+    pub fn is_ideal(&self) -> bool {
+        self.kind == ModelKind::SingleIntegrator && self.max_acceleration.is_none()
+    }
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -76,6 +152,8 @@ pub struct Controller {
     pub sensing_radius: Option<f64>,
     pub nominal_gain: f64,
     pub fallback: Fallback,
+    /// s: how old the positions an applied input was computed from are (0: none).
+    pub latency: f64,
 }
 
 /// What a robot does when its barrier QP has no solution.
@@ -185,6 +263,8 @@ pub struct Team {
     pub name: String,
     /// The team's `max_speed` if it overrides the robots' one.
     pub max_speed: f64,
+    /// The team's robot model (its own `model`, else `robots.model`).
+    pub model: RobotModel,
     pub swarm: Spec,
     pub robot: Vec<Spec>,
     pub groups: Vec<Group>,

@@ -93,7 +93,7 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
         if !is_identifier(&t.name) {
             cx.err(&join_key(&path, "name"), format!("team name {:?} must be an identifier (letters, digits, `_`)", t.name), None);
         }
-        if let Some(team) = team(&mut cx, t, &path, &region_names, robots.max_speed, &mut robot_names) {
+        if let Some(team) = team(&mut cx, t, &path, &region_names, &robots, &mut robot_names) {
             teams.push(team);
         }
     }
@@ -454,7 +454,119 @@ fn robots(cx: &mut Ctx, r: &WireRobots) -> Robots {
         safety_distance: positive(cx, "robots.safety_distance", "safety_distance", r.safety_distance, Quantity::Length),
         max_speed: positive(cx, "robots.max_speed", "max_speed", r.max_speed, Quantity::Speed),
         gamma: positive(cx, "robots.gamma", "gamma", r.gamma, Quantity::Gain("1/(m^2 s)")),
+        model: r.model.as_ref().map_or_else(RobotModel::default, |m| model(cx, "robots.model", m)),
+        position_error: r.position_error.map_or(0.0, |v| non_negative(cx, "robots.position_error", "position_error", v, Quantity::Length)),
     }
+}
+
+/// A number that may be zero (an error bound, a delay) but not negative.
+fn non_negative(cx: &mut Ctx, path: &str, what: &str, v: f64, q: Quantity) -> f64 {
+    if v == 0.0 && !v.is_sign_negative() {
+        return 0.0;
+    }
+    if v < 0.0 || v.is_nan() || (v == 0.0 && v.is_sign_negative()) {
+        let (unit, _, max_text) = q.unit_and_max();
+        cx.err(
+            path,
+            format!("{what} must be zero or a positive number, found {}", show_number(v)),
+            Some(format!("accepted range: 0, or from 2.2e-308 to {max_text} {unit}")),
+        );
+        return 0.0;
+    }
+    positive(cx, path, what, v, q)
+}
+
+/// `robots.model` or a team's `model` (docs/plan-format.md, "Robot models").
+fn model(cx: &mut Ctx, path: &str, m: &WireModel) -> RobotModel {
+    const KINDS: &str = "\"single_integrator\", or an object {\"type\": \"single_integrator\" | \"unicycle\", ...}";
+    let f = match m {
+        WireModel::Name(n) if n == "single_integrator" => return RobotModel::default(),
+        WireModel::Name(n) if n == "unicycle" => {
+            cx.err(
+                path,
+                "a unicycle needs its numbers: write the model as an object",
+                Some("{\"type\": \"unicycle\", \"projection_distance\": 0.05, \"body_radius\": 0.055, \"max_linear\": 0.2, \"max_angular\": 3.6}".into()),
+            );
+            return RobotModel::default();
+        }
+        WireModel::Name(n) => {
+            cx.err(path, format!("unknown robot model {n:?}"), Some(format!("a model is {KINDS}")));
+            return RobotModel::default();
+        }
+        WireModel::Fields(f) => f,
+    };
+    let num = |cx: &mut Ctx, key: &str, v: Option<f64>, q: Quantity| v.map(|v| positive(cx, &join_key(path, key), key, v, q));
+    let body_radius = num(cx, "body_radius", f.body_radius, Quantity::Length);
+    let max_acceleration = num(cx, "max_acceleration", f.max_acceleration, Quantity::Gain("m/s^2"));
+    let unicycle_fields = [
+        ("projection_distance", f.projection_distance),
+        ("max_linear", f.max_linear),
+        ("max_angular", f.max_angular),
+        ("wheel_radius", f.wheel_radius),
+        ("axle_length", f.axle_length),
+        ("max_wheel_speed", f.max_wheel_speed),
+    ];
+    let kind = match f.kind.as_str() {
+        "single_integrator" => {
+            for (key, v) in unicycle_fields {
+                if v.is_some() {
+                    cx.err(
+                        &join_key(path, key),
+                        format!("`{key}` belongs to a unicycle, not to a single integrator"),
+                        Some("a single integrator takes only `body_radius` and `max_acceleration`; or set \"type\": \"unicycle\"".into()),
+                    );
+                }
+            }
+            ModelKind::SingleIntegrator
+        }
+        "unicycle" => {
+            let required = |cx: &mut Ctx, key: &str, v: Option<f64>, q: Quantity| {
+                let got = num(cx, key, v, q);
+                if got.is_none() {
+                    cx.err(path, format!("a unicycle needs `{key}`"), None);
+                }
+                got.unwrap_or(1.0)
+            };
+            let l = required(cx, "projection_distance", f.projection_distance, Quantity::Length);
+            if body_radius.is_none() {
+                cx.err(path, "a unicycle needs `body_radius` (m, around its axle centre)", None);
+            }
+            let direct = f.max_linear.is_some() || f.max_angular.is_some();
+            let wheels = f.wheel_radius.is_some() || f.axle_length.is_some() || f.max_wheel_speed.is_some();
+            let limits = if direct && wheels {
+                cx.err(
+                    path,
+                    "a unicycle's limits are either `max_linear` and `max_angular` or `wheel_radius`, `axle_length` and `max_wheel_speed`, not both",
+                    None,
+                );
+                UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
+            } else if wheels {
+                UnicycleLimits::Wheels {
+                    wheel_radius: required(cx, "wheel_radius", f.wheel_radius, Quantity::Length),
+                    axle_length: required(cx, "axle_length", f.axle_length, Quantity::Length),
+                    max_wheel_speed: required(cx, "max_wheel_speed", f.max_wheel_speed, Quantity::Gain("rad/s")),
+                }
+            } else if direct {
+                UnicycleLimits::Direct {
+                    max_linear: required(cx, "max_linear", f.max_linear, Quantity::Speed),
+                    max_angular: required(cx, "max_angular", f.max_angular, Quantity::Gain("rad/s")),
+                }
+            } else {
+                cx.err(
+                    path,
+                    "a unicycle needs its limits",
+                    Some("give `max_linear` (m/s) and `max_angular` (rad/s), or `wheel_radius` (m), `axle_length` (m) and `max_wheel_speed` (rad/s)".into()),
+                );
+                UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
+            };
+            ModelKind::Unicycle(Unicycle { projection_distance: l, limits })
+        }
+        other => {
+            cx.err(&join_key(path, "type"), format!("unknown robot model {other:?}"), Some(format!("a model is {KINDS}")));
+            ModelKind::SingleIntegrator
+        }
+    };
+    RobotModel { kind, body_radius, max_acceleration }
 }
 
 fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
@@ -471,6 +583,7 @@ fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
             None | Some(WireFallback::Stop) => Fallback::Stop,
             Some(WireFallback::LeastViolation) => Fallback::LeastViolation,
         },
+        latency: c.latency.map_or(0.0, |v| non_negative(cx, "controller.latency", "latency", v, Quantity::Time)),
     }
 }
 
@@ -663,13 +776,14 @@ fn team(
     t: &WireTeam,
     path: &str,
     regions: &[String],
-    default_speed: f64,
+    defaults: &Robots,
     robot_names: &mut BTreeMap<String, String>,
 ) -> Option<Team> {
     let max_speed = match t.max_speed {
         Some(v) => positive(cx, &join_key(path, "max_speed"), "max_speed", v, Quantity::Speed),
-        None => default_speed,
+        None => defaults.max_speed,
     };
+    let team_model = t.model.as_ref().map_or_else(|| defaults.model.clone(), |m| model(cx, &join_key(path, "model"), m));
     let spec_path = join_key(path, "spec");
     let swarm = formula(cx, &join_key(&spec_path, "swarm"), &t.spec.swarm, regions);
     let mut robot = Vec::new();
@@ -725,7 +839,7 @@ fn team(
             Group { name, robots, lts, json_path, run }
         })
         .collect();
-    Some(Team { name: t.name.clone(), max_speed, swarm: swarm?, robot, groups, sync_labels })
+    Some(Team { name: t.name.clone(), max_speed, model: team_model, swarm: swarm?, robot, groups, sync_labels })
 }
 
 fn group_robots(cx: &mut Ctx, gp: &str, g: &WireGroup, seen: &mut BTreeMap<String, String>) -> Vec<String> {

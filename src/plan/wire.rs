@@ -72,6 +72,36 @@ pub struct WireRobots {
     pub safety_distance: f64,
     pub max_speed: f64,
     pub gamma: f64,
+    /// The robots' motion model; read by `validate` so that a wrong
+    /// combination of fields gets a message naming what each model takes.
+    /// An addition to docs/plan-format.md.
+    pub model: Option<WireModel>,
+    /// m: each robot's estimate of every position is off by at most this. An addition.
+    pub position_error: Option<f64>,
+}
+
+/// `robots.model` or a team's `model`: `"single_integrator"`, or an object
+/// with `type` and the model's fields.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+pub enum WireModel {
+    Name(String),
+    Fields(WireModelFields),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireModelFields {
+    #[serde(rename = "type")]
+    pub kind: String,
+    pub body_radius: Option<f64>,
+    pub projection_distance: Option<f64>,
+    pub max_linear: Option<f64>,
+    pub max_angular: Option<f64>,
+    pub wheel_radius: Option<f64>,
+    pub axle_length: Option<f64>,
+    pub max_wheel_speed: Option<f64>,
+    pub max_acceleration: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
@@ -89,6 +119,8 @@ pub struct WireController {
     pub sensing_radius: Option<f64>,
     pub nominal_gain: f64,
     pub fallback: Option<WireFallback>,
+    /// s: the input computed from positions this old is applied this late. An addition.
+    pub latency: Option<f64>,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
@@ -130,6 +162,8 @@ pub struct WireRoadmap {
 pub struct WireTeam {
     pub name: String,
     pub max_speed: Option<f64>,
+    /// Overrides `robots.model` for this team's robots. An addition.
+    pub model: Option<WireModel>,
     pub spec: WireTeamSpec,
     pub groups: Vec<WireGroup>,
 }

@@ -42,6 +42,7 @@
 
 mod barrier;
 mod consistency;
+mod deployed;
 mod geometry;
 pub mod ltl_semantics;
 pub mod skeleton_rules;
@@ -249,6 +250,15 @@ pub fn expected_ids(plan: &Plan, families: &[Family]) -> Vec<ObligationId> {
             if let Ok(obs) = crate::smt::obligations_for_plan_team(plan, t) {
                 ids.extend(obs.into_iter().map(|o| Id::barrier(&t.name, o.id)));
             }
+            // The claims about the robots as deployed: bodies, then wheels.
+            let count: usize = t.groups.iter().map(|g| g.robots.len()).sum();
+            let neighbours = plan.teams.iter().filter(|o| o.name != t.name || count >= 2);
+            if t.model.body_radius.is_some() && neighbours.clone().all(|o| o.model.body_radius.is_some()) {
+                ids.push(Id::barrier(&t.name, BarrierClaim::BodyClearance));
+            }
+            if t.model.unicycle().is_some() {
+                ids.push(Id::barrier(&t.name, BarrierClaim::ActuatorLimits));
+            }
             for p in [Feasible, RowsHold, StepSafe, RegionInvariant, NominalKept, Fallback] {
                 ids.push(Id::barrier(&t.name, BarrierClaim::Sampled(p)));
             }
@@ -301,7 +311,17 @@ fn family_check(o: &Obligation, plan: &Plan, env: &dyn RecheckIo) -> RecheckOutc
             geometry::listed_faults(o)
         }
         (Id::Geometry(GeometryClaim::Coverage), _) => geometry::coverage(o, plan),
+        (Id::Barrier { team, claim: claim @ BarrierClaim::StepSafe }, Evidence::Smt(ev)) => {
+            match (barrier::smt(o, plan, team, claim, env), self::team(plan, team)) {
+                (RecheckOutcome::Confirmed(c), Ok(t)) => match deployed::tolerances(plan, t, &ev.limits, false) {
+                    Ok(()) => RecheckOutcome::Confirmed(format!("{c}; tolerances proved at their values")),
+                    Err(why) => RecheckOutcome::Failed(why),
+                },
+                (other, _) => other,
+            }
+        }
         (Id::Barrier { team, claim }, Evidence::Smt(_)) => barrier::smt(o, plan, team, claim, env),
+        (Id::Barrier { team, claim }, Evidence::Deployed(_)) => deployed::deployed(o, plan, team, claim),
         (Id::Barrier { team, claim: BarrierClaim::Sampled(Property::Feasible) | BarrierClaim::WorstCase(Property::Feasible) }, _)
             if refuted =>
         {

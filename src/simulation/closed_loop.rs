@@ -80,7 +80,7 @@ use crate::barrier::constraints::nominal_input;
 use crate::barrier::controller::{CompiledPlan, Detail, ObstacleInfo, QpOutcome, Situation, Solver};
 use crate::geom::{Polygon, Vec2};
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Lts, ObstacleMotion, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Lts, ObstacleMotion, Plan, RobotModel, SpeedNorm};
 
 /// Distance tolerance of the geometric checks (m).
 pub const TOL: f64 = 1e-6;
@@ -179,6 +179,15 @@ pub struct RobotInfo {
     pub name: String,
     pub team: usize,
     pub group: usize,
+    /// Its team's model (`robots.model` or the team's own).
+    pub model: RobotModel,
+}
+
+impl RobotInfo {
+    /// The unicycle's look-ahead distance (0 for a single integrator).
+    pub fn projection(&self) -> f64 {
+        self.model.unicycle().map_or(0.0, |u| u.projection_distance)
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -224,6 +233,15 @@ pub struct World {
     pub judged: Vec<TeamFormulas>,
     /// Per team: the index of its first group.
     pub first_group: Vec<usize>,
+    /// The plan's `position_error` (m): every position a controller uses is
+    /// off by a fresh error within it in every period.
+    pub position_error: f64,
+    /// The plan's `controller.latency` in control periods.
+    pub latency_steps: f64,
+    /// True when some robot is not ideal or the plan has estimate errors or
+    /// latency: the checks are then on the bodies (the as-deployed claim's
+    /// floors) instead of `D_s` between the controlled points.
+    pub deployed: bool,
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -269,7 +287,7 @@ impl World {
                 }
                 let first = robots.len();
                 for r in &g.robots {
-                    robots.push(RobotInfo { name: r.clone(), team: t, group: gi });
+                    robots.push(RobotInfo { name: r.clone(), team: t, group: gi, model: team.model.clone() });
                 }
                 groups.push(GroupInfo {
                     name: g.name.clone(),
@@ -320,6 +338,9 @@ impl World {
             stall_steps,
             judged: (0..plan.teams.len()).map(|t| TeamFormulas::new(plan, t)).collect(),
             first_group,
+            position_error: plan.robots.position_error,
+            latency_steps: if dt > 0.0 && dt.is_finite() { plan.controller.latency / dt } else { 0.0 },
+            deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
         }
     }
 
@@ -636,6 +657,14 @@ struct Run<'w> {
     replan_at: Vec<usize>,
     /// Per robot, the error of the position it reports (zero without a fault).
     offsets: Vec<Vec2>,
+    /// Per robot: the unicycle's heading (0 for a single integrator), the
+    /// input it applies (the commanded one unless an acceleration limit
+    /// lags it), and the unicycle's last (v, omega).
+    headings: Vec<f64>,
+    applied: Vec<Vec2>,
+    commands: Vec<(f64, f64)>,
+    /// With a latency: the true positions of the last steps, newest last.
+    history: std::collections::VecDeque<Vec<Vec2>>,
     /// Steps done, for the faults' times.
     now: usize,
     deadlock_steps: usize,
@@ -700,9 +729,20 @@ impl<'w> Run<'w> {
                 }
             }
         }
+        // Headings only for unicycles, so that an ideal plan's runs draw
+        // the same random numbers as before.
+        let headings: Vec<f64> = world
+            .robots
+            .iter()
+            .map(|r| if r.model.unicycle().is_some() { rng.gen_range(0.0..std::f64::consts::TAU) } else { 0.0 })
+            .collect();
         let mut run = Run {
             world,
             rng,
+            headings,
+            applied: vec![Vec2::zeros(); n],
+            commands: vec![(0.0, 0.0); n],
+            history: std::collections::VecDeque::new(),
             pos,
             obstacles,
             states,
@@ -912,7 +952,18 @@ impl<'w> Run<'w> {
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
         let cp = &world.compiled;
-        let seen = measured(&self.pos, &self.offsets);
+        let stale = self.stale_positions();
+        let mut offsets = self.offsets.clone();
+        if world.position_error > 0.0 {
+            for o in offsets.iter_mut() {
+                let (r, th) = (world.position_error * self.rng.gen::<f64>().sqrt(), self.rng.gen_range(0.0..std::f64::consts::TAU));
+                let fresh = *o + Vec2::new(th.cos(), th.sin()) * r;
+                // A fault's offset and the fresh error together stay within the larger bound.
+                let bound = world.position_error.max(o.norm());
+                *o = if fresh.norm() > bound { fresh * (bound / fresh.norm()) } else { fresh };
+            }
+        }
+        let seen = measured(stale.as_deref().unwrap_or(&self.pos), &offsets);
         let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
         let pairs: Vec<(usize, usize)> = frames.iter().map(|&(a, b, _)| (a, b)).collect();
         let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
@@ -953,21 +1004,75 @@ impl<'w> Run<'w> {
         }
     }
 
-    /// Explicit Euler for the robots; each obstacle takes one step of its
+    /// With a latency, the positions the controller reads: where the robots
+    /// were `latency` ago (linear between two steps, exact for straight
+    /// motion), the initial ones before that; `None` without a latency.
+    fn stale_positions(&self) -> Option<Vec<Vec2>> {
+        let lag = self.world.latency_steps;
+        if lag <= 0.0 {
+            return None;
+        }
+        let k = lag.floor() as usize;
+        let frac = lag - k as f64;
+        let back = |j: usize| -> &Vec<Vec2> {
+            if j == 0 {
+                &self.pos
+            } else {
+                let len = self.history.len();
+                if j <= len {
+                    &self.history[len - j]
+                } else {
+                    self.history.front().unwrap_or(&self.pos)
+                }
+            }
+        };
+        let (a, b) = (back(k), back(k + 1));
+        Some(a.iter().zip(b).map(|(p, q)| p + (q - p) * frac).collect())
+    }
+
+    /// One period for the robots (a single integrator's straight step, a
+    /// unicycle's exact arc with its limits, an acceleration limit on the
+    /// commanded velocity first); each obstacle takes one step of its
     /// motion, never yielding to a robot and never leaving its area.
     fn euler_step(&mut self) {
         let world = self.world;
         let t = self.now as f64 * world.compiled.dt;
-        for (i, (p, u)) in self.pos.iter_mut().zip(&self.u).enumerate() {
-            let mut applied = *u;
+        let dt = world.compiled.dt;
+        if world.latency_steps > 0.0 {
+            self.history.push_back(self.pos.clone());
+            while self.history.len() > world.latency_steps.ceil() as usize + 1 {
+                self.history.pop_front();
+            }
+        }
+        for i in 0..self.pos.len() {
+            let mut applied = self.u[i];
+            let info = &world.robots[i];
+            if let Some(a) = info.model.max_acceleration {
+                let change = applied - self.applied[i];
+                let most = a * dt;
+                if change.norm() > most {
+                    applied = self.applied[i] + change * (most / change.norm());
+                }
+            }
+            self.applied[i] = applied;
             for f in &world.faults {
                 match *f {
                     Fault::Stop { robot, from, until } if robot == i && t >= from && t < until => applied = Vec2::zeros(),
-                    Fault::Slow { group, factor } if group == world.robots[i].group => applied *= factor,
+                    Fault::Slow { group, factor } if group == info.group => applied *= factor,
                     _ => {}
                 }
             }
-            *p += applied * world.compiled.dt;
+            match info.model.unicycle() {
+                None => self.pos[i] += applied * dt,
+                Some(uni) => {
+                    let l = uni.projection_distance;
+                    let pose = crate::robot::kinematics::Pose::from_point(self.pos[i], self.headings[i], l);
+                    let (v, w, end) = crate::robot::kinematics::unicycle_period(pose, applied, uni, dt);
+                    self.commands[i] = (v, w);
+                    self.pos[i] = end.point(l);
+                    self.headings[i] = end.heading;
+                }
+            }
         }
         self.now += 1;
         for (o, info) in self.obstacles.iter_mut().zip(&world.compiled.obstacles) {
@@ -1023,21 +1128,41 @@ impl<'w> Run<'w> {
             let virtual_walls = vw.iter().map(|s| s.distance_to_point(p));
             let d = others.chain(obstacles).chain(virtual_walls).fold(world.compiled.wall_distance(p), f64::min);
             let input = if step == 0 { Vec2::zeros() } else { self.u[i] };
-            trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds });
+            let unicycle = world.robots[i].model.unicycle().map(|_| (self.headings[i], self.commands[i].0, self.commands[i].1));
+            trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds, unicycle });
         }
         for (j, o) in self.obstacles.iter().enumerate() {
             let d = self.pos.iter().map(|q| (o.p - q).norm()).fold(f64::INFINITY, f64::min);
             let v = before.get(j).map_or(Vec2::zeros(), |b| (o.p - b) / world.compiled.dt);
-            trace.rows.push(TraceRow { step, subject: Subject::Obstacle(j), position: o.p, input: v, region: region(o.p), h_min: d - ds });
+            trace.rows.push(TraceRow {
+                step,
+                subject: Subject::Obstacle(j),
+                position: o.p,
+                input: v,
+                region: region(o.p),
+                h_min: d - ds,
+                unicycle: None,
+            });
         }
     }
 
     /// After the step: distances between robots and to obstacles, walls and
     /// discs, region invariance.
+    /// Where robot `i`'s body is centred (its axle centre for a unicycle).
+    fn centre(&self, i: usize) -> Vec2 {
+        let l = self.world.robots[i].projection();
+        self.pos[i] - Vec2::new(self.headings[i].cos(), self.headings[i].sin()) * l
+    }
+
+    /// After the step: distances between robots and to obstacles, walls and
+    /// discs, region invariance. An ideal plan's checks are `D_s` between
+    /// the controlled points; a deployed one's are its bodies (the floors of
+    /// the as-deployed `step-safe`; `D_s` between points without a body).
     fn check_state(&mut self, step: usize) {
         let world = self.world;
         let ds = world.compiled.params.safety_distance;
         let n = world.robots.len();
+        let body = |i: usize| if world.deployed { world.robots[i].model.body_radius } else { None };
         for i in 0..n {
             let team = world.robots[i].team;
             let mut worst: Option<(f64, String, Vec<usize>)> = None;
@@ -1045,10 +1170,19 @@ impl<'w> Run<'w> {
                 let d = (self.pos[i] - self.pos[j]).norm();
                 let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
-                if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                let (d, need, what) = match (body(i), body(j)) {
+                    (Some(a), Some(b)) => ((self.centre(i) - self.centre(j)).norm(), a + b, Some("the bodies touch")),
+                    _ => (d, ds, None),
+                };
+                if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
                     worst = Some((
                         d,
-                        format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                        match what {
+                            None => format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                            Some(w) => {
+                                format!("robots {} and {} at distance {d:.6} < {need:.6} ({w})", world.robots[i].name, world.robots[j].name)
+                            }
+                        },
                         vec![i, j],
                     ));
                 }
@@ -1057,9 +1191,14 @@ impl<'w> Run<'w> {
                 let d = (self.pos[i] - o.p).norm();
                 let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
-                if d < ds - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                // An obstacle counts as a body of the robot's own radius.
+                let (d, need, bound) = match body(i) {
+                    Some(r) => ((self.centre(i) - o.p).norm(), 2.0 * r, format!("{:.6} (the bodies touch)", 2.0 * r)),
+                    None => (d, ds, "D_s".to_string()),
+                };
+                if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
                     let what = format!(
-                        "robot {} and dynamic obstacle {} at distance {d:.6} < D_s",
+                        "robot {} and dynamic obstacle {} at distance {d:.6} < {bound}",
                         world.robots[i].name, world.compiled.obstacles[k].name
                     );
                     worst = Some((d, what, vec![i]));
@@ -1071,9 +1210,16 @@ impl<'w> Run<'w> {
             }
             let w = world.compiled.wall_distance(self.pos[i]);
             self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
-            if !(w >= ds - TOL) {
-                let f =
-                    self.snapshot(step, vec![i], format!("robot {} at distance {w:.6} < D_s from a wall or disc", world.robots[i].name));
+            let (w, need, bound) = match body(i) {
+                Some(r) => (world.compiled.wall_distance(self.centre(i)), r, format!("{r:.6} (its body touches)")),
+                None => (w, ds, "D_s".to_string()),
+            };
+            if !(w >= need - TOL) {
+                let f = self.snapshot(
+                    step,
+                    vec![i],
+                    format!("robot {} at distance {w:.6} < {bound} from a wall or disc", world.robots[i].name),
+                );
                 self.record(team, SimulationCheck::WallClearance, f);
             }
             let g = world.robots[i].group;

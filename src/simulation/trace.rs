@@ -11,7 +11,9 @@
 //! `h_min`: for a robot the smallest `h` of its barrier rows, the distance to
 //! the nearest other robot, obstacle, wall, disc or virtual wall of its frame
 //! minus `D_s`; for an obstacle its distance to the nearest robot minus
-//! `D_s`. Numbers are printed with 6 decimals, so the same plan and seed give
+//! `D_s`. With unicycles, three more columns: `theta` (rad), `v` (m/s),
+//! `omega` (rad/s), empty for single integrators and obstacles; a
+//! unicycle's position is its look-ahead point. Numbers are printed with 6 decimals, so the same plan and seed give
 //! the same bytes whatever the thread count.
 //!
 //! Edge: plain data and text; the binary writes the files.
@@ -38,6 +40,8 @@ pub struct TraceRow {
     pub input: Vec2,
     pub region: Option<usize>,
     pub h_min: f64,
+    /// A unicycle's heading (rad) and its (v, omega) over the period that ends at `t`.
+    pub unicycle: Option<(f64, f64, f64)>,
 }
 
 /// The rows of one run, step by step (robots, then obstacles), and the
@@ -68,7 +72,12 @@ fn num(x: f64) -> String {
 /// The trace as CSV (see the module comment for the columns), every
 /// `every`-th step and the last one.
 pub fn csv(world: &World, plan: &Plan, trace: &Trace, every: usize) -> String {
-    let mut s = String::from("t,robot,group,x,y,ux,uy,region,h_min\n");
+    let unicycles = trace.rows.iter().any(|r| r.unicycle.is_some());
+    let mut s = String::from(if unicycles {
+        "t,robot,group,x,y,ux,uy,region,h_min,theta,v,omega\n"
+    } else {
+        "t,robot,group,x,y,ux,uy,region,h_min\n"
+    });
     let last = trace.rows.last().map_or(0, |r| r.step);
     for r in trace.rows.iter().filter(|r| r.step % every.max(1) == 0 || r.step == last) {
         let (name, group) = match r.subject {
@@ -86,6 +95,15 @@ pub fn csv(world: &World, plan: &Plan, trace: &Trace, every: usize) -> String {
             num(r.input.y),
             num(r.h_min)
         );
+        if unicycles {
+            s.pop();
+            match r.unicycle {
+                Some((th, v, w)) => {
+                    let _ = writeln!(s, ",{},{},{}", num(th), num(v), num(w));
+                }
+                None => s.push_str(",,,\n"),
+            }
+        }
     }
     s
 }

@@ -39,6 +39,7 @@ pub fn team(name: &str, groups: Vec<Group>, num_labels: usize) -> Team {
     Team {
         name: name.to_string(),
         max_speed: 1.0,
+        model: Default::default(),
         swarm: Spec { text: "true".into(), formula: Formula::True, json_path: "/teams/0/spec/swarm".into() },
         robot: Vec::new(),
         groups,

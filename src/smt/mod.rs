@@ -34,7 +34,8 @@ use std::collections::BTreeMap;
 
 pub use obligations::step_safe::StepLimits;
 pub use obligations::{
-    obligations_for_plan_team, obligations_for_team, reference_findings_for_team, step_limits_for_plan_team, TeamBarrierContext,
+    obligations_for_plan_team, obligations_for_team, reference_findings_for_team, step_limits_for_plan_team, step_obstacles_for_plan_team,
+    TeamBarrierContext,
 };
 pub use solve::{check, z3_version};
 

@@ -13,7 +13,7 @@ use crate::plan::{ControllerMode, DynamicObstacle, ObstacleMotion, Robots, Speed
 const TIMEOUT_MS: u64 = 60_000;
 
 fn robots(gamma: f64) -> Robots {
-    Robots { safety_distance: 0.12, max_speed: 0.2, gamma }
+    Robots::ideal(0.12, 0.2, gamma)
 }
 
 fn context(dt: f64, alpha: f64, neighbours: &[f64], mode: ControllerMode, sensing: Option<f64>) -> StepContext {

@@ -15,7 +15,7 @@ use crate::plan::{DynamicObstacle, ObstacleMotion, Robots, SpeedNorm};
 const TIMEOUT_MS: u64 = 60_000;
 
 fn robots() -> Robots {
-    Robots { safety_distance: 0.2, max_speed: 1.0, gamma: 1.5 }
+    Robots::ideal(0.2, 1.0, 1.5)
 }
 
 fn obstacle(name: &str, beta: f64, norm: SpeedNorm) -> DynamicObstacle {
@@ -336,7 +336,7 @@ mod differential {
             ratio in 0.2f64..1.8,
         ) {
             let beta = (alpha * ratio * 64.0).round() / 64.0;
-            let r = Robots { safety_distance: d, max_speed: alpha, gamma };
+            let r = Robots::ideal(d, alpha, gamma);
             let ob = obligations::feasibility_bound::build(&r, alpha, &[obstacle("o", beta, SpeedNorm::L2)]);
             let outcome = check(&ob, TIMEOUT_MS);
             if beta > alpha {
@@ -353,7 +353,7 @@ mod differential {
             beta in 0.01f64..2.0,
             linf in any::<bool>(),
         ) {
-            let r = Robots { safety_distance: d, max_speed: 1.0, gamma };
+            let r = Robots::ideal(d, 1.0, gamma);
             let norm = if linf { SpeedNorm::Linf } else { SpeedNorm::L2 };
             let ob = obstacle_soundness::build(&r, &obstacle("o", beta, norm));
             prop_assert_eq!(check(&ob, TIMEOUT_MS), SmtOutcome::Proved);

@@ -44,6 +44,7 @@ pub fn diagnose(plan: &Plan, obligations: &[Obligation]) -> Vec<RootCause> {
     d.limits_reached();
     d.non_adjacent_steps();
     d.periods_too_long();
+    d.robots_as_deployed();
     d.regions_too_small();
     d.goals_too_close();
     d.one_lane_doorways();
@@ -166,6 +167,110 @@ impl<'a> Diagnosis<'a> {
                  or insert a region adjacent to both in the run.",
                 num(2.0 * ds)
             ),
+        }
+    }
+
+    /// The claims about the robots as deployed: bodies, wheels, and the
+    /// as-deployed `step-safe` with the tolerances its evidence states.
+    fn robots_as_deployed(&mut self) {
+        let barrier = |id: &ObligationId, c: &BarrierClaim| matches!(id, ObligationId::Barrier { claim, .. } if claim == c);
+        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::BodyClearance)) {
+            let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
+            let slack = e.measurements.iter().map(|m| m.value).fold(f64::INFINITY, f64::min);
+            let ds = self.plan.robots.safety_distance;
+            let id = o.id.clone();
+            self.add(
+                CauseKind::BodyTooLarge,
+                format!(
+                    "Team {team}'s robots reach {} m further than D_s = {} m allows: look-ahead points D_s apart can leave the bodies touching.",
+                    num(-slack),
+                    num(ds)
+                ),
+                format!(
+                    "Raise `robots.safety_distance` from {} m to at least {} m, or shorten `projection_distance`.",
+                    num(ds),
+                    num_up(ds - slack)
+                ),
+                "robots.safety_distance".into(),
+                &|x| *x == id,
+            );
+        }
+        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::ActuatorLimits)) {
+            let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
+            let Some(ratio) = e.measurements.iter().find(|m| m.name == "limit_ratio").map(|m| m.value) else { continue };
+            let Some((k, t)) = self.team(&team) else { continue };
+            let path =
+                if t.max_speed == self.plan.robots.max_speed { "robots.max_speed".to_string() } else { format!("teams[{k}].max_speed") };
+            let heading = e.actuator.as_ref().map_or(String::new(), |a| format!(" (at heading {} rad)", num(a.heading)));
+            let t2 = team.clone();
+            self.add(
+                CauseKind::WheelsTooSlow,
+                format!(
+                    "Team {team}'s speed box needs {} times what its wheels give at some headings{heading}: there the wheels saturate and the \
+                     barrier's input is not the one applied.",
+                    num(ratio)
+                ),
+                format!(
+                    "Lower the team's `max_speed` from {} m/s to at most {} m/s, or give the wheels {} times their speed.",
+                    num(t.max_speed),
+                    num_down(t.max_speed / ratio),
+                    num_up(ratio)
+                ),
+                path,
+                &|x| {
+                    x.team() == Some(t2.as_str())
+                        && (barrier(x, &BarrierClaim::ActuatorLimits)
+                            || matches!(x, ObligationId::Simulation { check: SimulationCheck::CollisionFree | SimulationCheck::WallClearance, .. }))
+                },
+            );
+        }
+        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::StepSafe)) {
+            let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
+            let m = |name: &str| e.measurements.iter().find(|m| m.name == name);
+            let (r, c) = (&self.plan.robots, &self.plan.controller);
+            let mut remedy = Vec::new();
+            if let Some(t) = m("position_error_max").filter(|t| t.value < r.position_error) {
+                remedy.push(format!("lower `robots.position_error` from {} m to at most {} m", num(r.position_error), num_down(t.value)));
+            }
+            if let Some(t) = m("latency_max").filter(|t| t.value < c.latency) {
+                remedy.push(format!("lower `controller.latency` from {} s to at most {} s", num(c.latency), num_down(t.value)));
+            }
+            if let Some(t) = m("safety_distance_min").filter(|t| t.value > r.safety_distance) {
+                remedy.push(format!("raise `robots.safety_distance` from {} m to at least {} m", num(r.safety_distance), num_up(t.value)));
+            }
+            if let Some(t) = m("dt_max").filter(|t| t.value < c.dt) {
+                remedy.push(format!("lower `controller.dt` from {} s to at most {} s", num(c.dt), num_down(t.value)));
+            }
+            if let Some(t) = m("sensing_radius_min") {
+                if c.sensing_radius.is_some_and(|have| have < t.value) {
+                    remedy.push(format!("raise `controller.sensing_radius` to at least {} m", num_up(t.value)));
+                }
+            }
+            let remedy = if remedy.is_empty() {
+                "No single number of the plan restores it (each tolerance is computed with the others as they are): state a \
+                 `body_radius` if the robots have one, or lower the errors and the speed together; the evidence lists each row \
+                 case's floor and dip."
+                    .to_string()
+            } else {
+                capitalize(&remedy.join(", or ")) + " (each with the other numbers as they are)."
+            };
+            let t2 = team.clone();
+            self.add(
+                CauseKind::BeyondTolerance,
+                format!(
+                    "For team {team} the robots as deployed ({}; position error {} m, latency {} s) can come closer than their bodies allow.",
+                    e.model,
+                    num(r.position_error),
+                    num(c.latency)
+                ),
+                remedy,
+                "robots".into(),
+                &|x| {
+                    x.team() == Some(t2.as_str())
+                        && (barrier(x, &BarrierClaim::StepSafe)
+                            || matches!(x, ObligationId::Simulation { check: SimulationCheck::CollisionFree | SimulationCheck::WallClearance, .. }))
+                },
+            );
         }
     }
 

@@ -31,7 +31,10 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
             return (vec![not_stated], Vec::new());
         }
     };
-    decide_all(plan, team, obs, budget, solver_ms)
+    let (mut decided, files) = decide_all(plan, team, obs, budget, solver_ms);
+    decided.extend(super::deployed::body_clearance(plan, team));
+    decided.extend(super::deployed::actuator_limits(plan, team));
+    (decided, files)
 }
 
 /// A decided symbolic claim before it becomes an obligation: what
@@ -48,6 +51,17 @@ pub struct Decided {
 }
 
 impl Decided {
+    pub(super) fn new(
+        id: ObligationId,
+        claim: String,
+        status: Status,
+        method: Method,
+        evidence: Evidence,
+        plan_path: Option<String>,
+    ) -> Decided {
+        Decided { id, claim, status, method, evidence, files: Vec::new(), plan_path }
+    }
+
     fn into_obligation(self) -> Obligation {
         let ob = Obligation::new(self.id, self.claim, self.status, self.method, self.evidence).with_files(self.files);
         match self.plan_path {
@@ -75,6 +89,10 @@ fn decide_all(
     let mut files = Vec::new();
     let solver = format!("z3 {}", smt::z3_version());
     for ob in obs {
+        if ob.id == BarrierClaim::StepSafe && !super::deployed::deployment(plan, team).is_ideal() {
+            out.push(super::deployed::step_safe(plan, team));
+            continue;
+        }
         let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id.to_string().replace('/', "-"));
         let outcome = match budget.check_time() {
             Err(limit) => Err(limit),
@@ -154,6 +172,7 @@ fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
             format!("1 / (dt^3 s^2) = 1 / ({}^3 * {}^2)", round(dt), round(s)),
         ),
     ];
+    out.extend(super::deployed::tolerances(&super::deployed::deployment(plan, team)));
     if let Some(r) = l.sensing_radius_min {
         let plan_r = plan.controller.sensing_radius;
         out.push(m(

@@ -97,20 +97,36 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("plan", &["geom", "ltl"]),
     ("workspace", &["geom", "limits", "plan"]),
     ("skeleton", &["limits", "plan"]),
+    ("robot", &["geom", "plan"]),
     ("check", &["automata", "limits", "ltl", "plan", "skeleton"]),
     ("smt", &["geom", "ids", "plan"]),
     ("barrier", &["geom", "ids", "limits", "plan", "workspace"]),
     ("cert", &["geom", "ids", "ltl", "plan", "workspace"]),
-    ("simulation", &["automata", "barrier", "cert", "geom", "ids", "limits", "ltl", "plan", "skeleton", "workspace"]),
+    ("simulation", &["automata", "barrier", "cert", "geom", "ids", "limits", "ltl", "plan", "robot", "skeleton", "workspace"]),
     (
         "verify",
-        &["automata", "barrier", "cert", "check", "geom", "ids", "limits", "ltl", "plan", "simulation", "skeleton", "smt", "workspace"],
+        &[
+            "automata",
+            "barrier",
+            "cert",
+            "check",
+            "geom",
+            "ids",
+            "limits",
+            "ltl",
+            "plan",
+            "robot",
+            "simulation",
+            "skeleton",
+            "smt",
+            "workspace",
+        ],
     ),
     ("recheck", &["cert", "geom", "ids", "ltl", "plan", "smt"]),
 ];
 
 /// What of `smt` the re-checker may name: the claim builders and the script writer.
-const RECHECK_SMT: &[&str] = &["obligations_for_plan_team", "reference_findings_for_team", "write_smtlib"];
+const RECHECK_SMT: &[&str] = &["obligations_for_plan_team", "reference_findings_for_team", "step_obstacles_for_plan_team", "write_smtlib"];
 
 /// Every `crate::<module>` a file names, with what follows it.
 fn crate_paths(code: &str) -> Vec<(String, String)> {

@@ -4,6 +4,7 @@
 //! and its dependencies once, and its tests share the machine's cores.
 
 mod common;
+mod deployed;
 mod doc_commands;
 mod geometry;
 mod init;

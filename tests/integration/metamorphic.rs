@@ -261,7 +261,21 @@ fn doubling_lengths_and_speeds_and_quartering_gamma_changes_no_verdict_of_any_fa
         scale_field(&mut v["robots"], "safety_distance", 2.0);
         scale_field(&mut v["robots"], "max_speed", 2.0);
         scale_field(&mut v["robots"], "gamma", 0.25);
+        scale_field(&mut v["robots"], "position_error", 2.0);
         scale_field(&mut v["controller"], "sensing_radius", 2.0);
+        // A robot model's lengths, speeds and accelerations double; its
+        // angular limits and the latency, in time, stay.
+        let mut team_models: Vec<Value> = v["teams"].as_array().unwrap().iter().map(|t| t["model"].clone()).collect();
+        for m in std::iter::once(&mut v["robots"]["model"]).chain(team_models.iter_mut()) {
+            for key in ["projection_distance", "body_radius", "wheel_radius", "axle_length", "max_linear", "max_acceleration"] {
+                scale_field(m, key, 2.0);
+            }
+        }
+        for (t, m) in v["teams"].as_array_mut().unwrap().iter_mut().zip(team_models) {
+            if !m.is_null() {
+                t["model"] = m;
+            }
+        }
         for o in v.get_mut("dynamic_obstacles").and_then(Value::as_array_mut).into_iter().flatten() {
             scale_field(o, "max_speed", 2.0);
         }

@@ -62,8 +62,16 @@ fn shipped_outputs_of(name: &str) {
 
 /// One test per shipped plan (so that they run side by side), and every
 /// plan of specs/ is one of them.
-const SHIPPED: [&str; 6] =
-    ["paper-example-1", "paper-example-1-repaired", "paper-example-2", "paper-example-2-1", "paper-example-2-repaired", "paper-example-3"];
+const SHIPPED: [&str; 8] = [
+    "paper-example-1",
+    "paper-example-1-repaired",
+    "paper-example-2",
+    "paper-example-2-1",
+    "paper-example-2-repaired",
+    "paper-example-3",
+    "robotarium-unicycles",
+    "robotarium-unicycles-slow-wheels",
+];
 
 #[test]
 fn every_plan_of_specs_has_its_shipped_outputs_test() {
@@ -98,4 +106,14 @@ fn shipped_outputs_of_example_2_repaired() {
 #[test]
 fn shipped_outputs_of_example_3() {
     shipped_outputs_of(SHIPPED[5]);
+}
+
+#[test]
+fn shipped_outputs_of_the_robotarium_unicycles() {
+    shipped_outputs_of(SHIPPED[6]);
+}
+
+#[test]
+fn shipped_outputs_of_the_robotarium_unicycles_with_slow_wheels() {
+    shipped_outputs_of(SHIPPED[7]);
 }

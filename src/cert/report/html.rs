@@ -67,6 +67,9 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     let ov = overall_word(c.verdict);
     let _ = writeln!(s, "<h1>swarmcheck report: {}</h1>", esc(&plan.name));
     let _ = writeln!(s, "<p>Verdict: <span class=\"badge big v-{ov}\">{}</span></p>", ov.to_uppercase());
+    for line in c.tolerance_lines() {
+        let _ = writeln!(s, "<p class=\"muted\">Tolerances, {}.</p>", esc(&line));
+    }
     if !c.root_causes.is_empty() {
         root_causes(&mut s, c, &|o| {
             drawing(o).or_else(|| runs.iter().find(|(path, _)| o.files.contains(path)).map(|(_, svg)| svg.clone()))

@@ -37,6 +37,9 @@ pub fn markdown(c: &Certificate, plan: &Plan) -> String {
     if let Some(line) = shard_line(c) {
         let _ = writeln!(s, "> {line}\n");
     }
+    for line in c.tolerance_lines() {
+        let _ = writeln!(s, "> Tolerances, {line}.\n");
+    }
     if !c.root_causes.is_empty() {
         let _ = writeln!(s, "## Root causes\n");
         let _ = writeln!(s, "Every refuted or inconclusive obligation is explained by one of these, most upstream first.\n");

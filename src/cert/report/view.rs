@@ -7,8 +7,8 @@ use std::collections::BTreeMap;
 
 use super::num;
 use crate::cert::evidence::{
-    Bound, CapacityFit, ComparedObligation, ConsistencyEvidence, Evidence, GroupPlace, LassoRecord, MoveRef, RegionLink, Repair,
-    RoadmapFaultRecord, SmtAnswer, SmtEvidence,
+    Bound, CapacityFit, ComparedObligation, ConsistencyEvidence, DeployedEvidence, Evidence, GroupPlace, LassoRecord, Measurement, MoveRef,
+    RegionLink, Repair, RoadmapFaultRecord, SmtAnswer, SmtEvidence,
 };
 
 /// Counts and bound of a statistical obligation.
@@ -91,15 +91,9 @@ impl<'a> EvidenceView<'a> {
             Evidence::DeadlockFree(_) | Evidence::DeadlockPath(_) => sync(&mut v, e),
             Evidence::Smt(s) => {
                 v.smt = Some(s);
-                for l in &s.limits {
-                    let plan = match (l.plan_value, l.margin) {
-                        (Some(p), Some(m)) if m >= 0.0 => format!("; the plan's {p} meets it by {}", num(m)),
-                        (Some(p), Some(m)) => format!("; the plan's {p} misses it by {}", num(-m)),
-                        _ => String::new(),
-                    };
-                    v.details.push((format!("limit {}", l.name), format!("{} {}{plan} ({})", num(l.value), l.unit, l.formula)));
-                }
+                measurements(&mut v, &s.limits);
             }
+            Evidence::Deployed(d) => deployed(&mut v, d),
             Evidence::Sampled(_) | Evidence::WorstCase(_) | Evidence::DeadlockPrecondition(_) | Evidence::RoadmapCoverage(_) => {
                 barrier(&mut v, e)
             }
@@ -150,6 +144,78 @@ fn consistency(v: &mut EvidenceView<'_>, c: &ConsistencyEvidence) {
 }
 
 /// The measurements of the geometry kinds.
+/// Closed-form limits and tolerances, each with the plan's value.
+fn measurements(v: &mut EvidenceView<'_>, list: &[Measurement]) {
+    for l in list {
+        let plan = match (l.plan_value, l.margin) {
+            (Some(p), Some(m)) if m >= 0.0 => format!("; the plan's {p} meets it by {}", num(m)),
+            (Some(p), Some(m)) => format!("; the plan's {p} misses it by {}", num(-m)),
+            _ => String::new(),
+        };
+        v.details.push((format!("limit {}", l.name), format!("{} {}{plan} ({})", num(l.value), l.unit, l.formula)));
+    }
+}
+
+/// A claim about the robots as deployed.
+fn deployed(v: &mut EvidenceView<'_>, d: &DeployedEvidence) {
+    v.details.push(("robot model".into(), d.model.clone()));
+    for c in &d.cases {
+        let answer = match (c.answer.as_str(), c.dip, &c.reason) {
+            ("holds", Some(dip), _) => format!("holds: the true distance stays >= {} m", num(c.distance - dip)),
+            (_, _, Some(r)) => format!("{}: {r}", c.answer),
+            (a, _, _) => a.to_string(),
+        };
+        v.details.push((
+            format!("case {}", c.case),
+            format!(
+                "{answer} (floor {} m, estimate error <= {} m, deviation {} m per period, closing speed <= {} m/s{})",
+                num(c.floor),
+                num(c.error),
+                num(c.deviation),
+                num(c.closing),
+                if c.braking > 0.0 { format!(", braking {} m", num(c.braking)) } else { String::new() }
+            ),
+        ));
+    }
+    measurements(v, &d.measurements);
+    if let Some(p) = &d.period {
+        let heading = p.heading.map_or_else(String::new, |h| format!(", heading {} rad", num(h)));
+        v.details.push((
+            "counterexample".into(),
+            format!(
+                "{}: true offset ({}, {}) m, estimate error ({}, {}) m (bound {} m), input ({}, {}) m/s, object velocity ({}, {}) m/s{heading}: \
+                 the true distance falls to {} m, below the floor {} m",
+                p.case,
+                num(p.offset[0]),
+                num(p.offset[1]),
+                num(p.estimate_error[0]),
+                num(p.estimate_error[1]),
+                num(p.error_bound),
+                num(p.input[0]),
+                num(p.input[1]),
+                num(p.partner_velocity[0]),
+                num(p.partner_velocity[1]),
+                num(p.min_distance),
+                num(p.floor)
+            ),
+        ));
+    }
+    if let Some(a) = &d.actuator {
+        v.details.push((
+            "counterexample".into(),
+            format!(
+                "heading {} rad, input ({}, {}) m/s: v = {} m/s, omega = {} rad/s, {} times what the limits allow",
+                num(a.heading),
+                num(a.input[0]),
+                num(a.input[1]),
+                num(a.v),
+                num(a.omega),
+                num(a.ratio)
+            ),
+        ));
+    }
+}
+
 fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
     let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
     match e {

@@ -122,11 +122,15 @@ fn step_context(plan: &Plan, team: &Team, context: &TeamBarrierContext) -> step_
 /// keeps beyond their reach of every frame are left out, as there).
 pub fn step_limits_for_plan_team(plan: &Plan, team: &Team) -> step_safe::StepLimits {
     let context = team_context(plan, team);
+    step_safe::limits(&plan.robots, &step_context(plan, team, &context), &step_obstacles_for_plan_team(plan, team))
+}
+
+/// The dynamic obstacles `team`'s `step-safe` claim is about: those the map
+/// does not keep beyond their reach of every frame of the team.
+pub fn step_obstacles_for_plan_team(plan: &Plan, team: &Team) -> Vec<DynamicObstacle> {
     let moving = plan.dynamic_obstacles.iter().any(|o| o.max_speed > 0.0);
     let far: Vec<usize> = if moving { exposure::exposure(plan, team).far.iter().map(|f| f.0).collect() } else { Vec::new() };
-    let near: Vec<DynamicObstacle> =
-        plan.dynamic_obstacles.iter().enumerate().filter(|(k, _)| !far.contains(k)).map(|(_, o)| o.clone()).collect();
-    step_safe::limits(&plan.robots, &step_context(plan, team, &context), &near)
+    plan.dynamic_obstacles.iter().enumerate().filter(|(k, _)| !far.contains(k)).map(|(_, o)| o.clone()).collect()
 }
 
 /// Findings on the reference's method for one team, checked with the plan's

@@ -1,0 +1,480 @@
+//! Re-checks the claims about robots as deployed with code of its own,
+//! written from docs/reference.md ("Robots as deployed"), not from
+//! `robot::margin`: the row cases' numbers are derived again from the plan
+//! and compared with the certificate's; a proved case is proved again by an
+//! interval bisection of its own at the stated dip; a refuting period is
+//! replayed on fine substeps of the robot's equations of motion; the
+//! tolerances are proved again at their printed values; `body-clearance`
+//! and `actuator-limits` are recomputed, the latter by a scan over headings.
+
+// `!(x > y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::{team, RecheckOutcome};
+use crate::cert::evidence::{DeployedCase, DeployedEvidence, Evidence, PeriodCounterexample};
+use crate::cert::model::{Obligation, Verdict};
+use crate::geom::Vec2;
+use crate::ids::BarrierClaim;
+use crate::plan::{ControllerMode, Plan, RobotModel, SpeedNorm, Team, UnicycleLimits};
+
+const SQRT2: f64 = std::f64::consts::SQRT_2;
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+}
+
+fn look_ahead(m: &RobotModel) -> f64 {
+    m.unicycle().map_or(0.0, |u| u.projection_distance)
+}
+
+/// Body radius plus look-ahead: how far a body reaches from its controlled point.
+fn reach(m: &RobotModel) -> Option<f64> {
+    Some(m.body_radius? + look_ahead(m))
+}
+
+/// The drift of one period: the turning point's `S^2 dt^2 / (2 l)`, plus
+/// `2 S dt` with an acceleration limit.
+fn drift(m: &RobotModel, alpha: f64, dt: f64, with_lag: bool) -> f64 {
+    let s = SQRT2 * alpha;
+    let turn = if m.unicycle().is_some() { s * s * dt * dt / (2.0 * look_ahead(m)) } else { 0.0 };
+    turn + if with_lag && m.max_acceleration.is_some() { 2.0 * s * dt } else { 0.0 }
+}
+
+/// One row case, derived again.
+#[derive(Clone, Debug)]
+struct Row {
+    unsensed: Option<f64>,
+    d: f64,
+    floor: f64,
+    e: f64,
+    dev: f64,
+    s: f64,
+    cap: f64,
+    brake: f64,
+}
+
+/// The team's row cases for estimate error `delta`, latency `lat`, period
+/// `dt` and safety distance `ds`, in the certificate's order.
+fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Row> {
+    let m = &t.model;
+    let a = t.max_speed;
+    let si = SQRT2 * a;
+    let mut partners: Vec<(f64, RobotModel)> = Vec::new();
+    let count: usize = t.groups.iter().map(|g| g.robots.len()).sum();
+    let mut add = |x: f64, mm: &RobotModel| {
+        if !partners.iter().any(|(y, n)| y.to_bits() == x.to_bits() && n == mm) {
+            partners.push((x, mm.clone()));
+        }
+    };
+    if count >= 2 {
+        add(a, m);
+    }
+    for o in plan.teams.iter().filter(|o| o.name != t.name) {
+        add(o.max_speed, &o.model);
+    }
+    let obstacles = crate::smt::step_obstacles_for_plan_team(plan, t);
+    let mut out = vec![Row {
+        unsensed: None,
+        d: ds,
+        floor: reach(m).map_or(ds, |r| r.min(ds)),
+        e: delta + lat * si,
+        dev: drift(m, a, dt, true),
+        s: SQRT2 * a,
+        cap: a,
+        brake: 0.0,
+    }];
+    let pair_floor = |pm: &RobotModel| match (reach(m), reach(pm)) {
+        (Some(x), Some(y)) => (x + y).min(ds),
+        _ => ds,
+    };
+    for (aj, pm) in &partners {
+        out.push(Row {
+            unsensed: None,
+            d: ds,
+            floor: pair_floor(pm),
+            e: 2.0 * delta + lat * (si + SQRT2 * aj),
+            dev: drift(m, a, dt, true) + drift(pm, *aj, dt, true),
+            s: SQRT2 * (a + aj),
+            cap: a + aj,
+            brake: 0.0,
+        });
+    }
+    let obstacle_row = |beta: f64, norm: SpeedNorm| {
+        let (sw, dual) = match norm {
+            SpeedNorm::L2 => (beta, 1.0),
+            SpeedNorm::Linf => (SQRT2 * beta, SQRT2),
+        };
+        Row {
+            unsensed: None,
+            d: ds,
+            floor: match (reach(m), m.body_radius) {
+                (Some(x), Some(r)) => (x + r).min(ds),
+                _ => ds,
+            },
+            e: 2.0 * delta + lat * (si + sw),
+            dev: drift(m, a, dt, true),
+            s: SQRT2 * a + beta * dual,
+            cap: a - beta,
+            brake: 0.0,
+        }
+    };
+    for o in &obstacles {
+        out.push(obstacle_row(o.max_speed, o.speed_norm));
+    }
+    let brake = |mm: &RobotModel, x: f64| mm.max_acceleration.map_or(0.0, |acc| (SQRT2 * x).powi(2) / (2.0 * acc));
+    if let (Some(r), ControllerMode::Decentralized) = (plan.controller.sensing_radius, plan.controller.mode) {
+        if let Some((aj, pm)) = partners.iter().max_by(|x, y| x.0.total_cmp(&y.0)) {
+            let mut row = out[1 + partners.iter().position(|p| p.0 == *aj && p.1 == *pm).unwrap_or(0)].clone();
+            row.unsensed = Some(r);
+            row.dev = drift(m, a, dt, false) + drift(pm, *aj, dt, false);
+            row.brake = brake(m, a) + brake(pm, *aj);
+            out.push(row);
+        }
+        for o in &obstacles {
+            let mut row = obstacle_row(o.max_speed, o.speed_norm);
+            row.unsensed = Some(r);
+            row.dev = drift(m, a, dt, false);
+            row.brake = brake(m, a);
+            out.push(row);
+        }
+    }
+    out
+}
+
+/// `||e - e^||` for a true distance `n` and an error within `e`.
+fn turn(n: f64, e: f64) -> f64 {
+    if e <= 0.0 {
+        0.0
+    } else if n <= e {
+        2.0
+    } else {
+        2.0 * ((e / n).asin() / 2.0).sin()
+    }
+}
+
+/// The row keeps `h >= -m` in every period, and a single row is feasible
+/// at the deepest estimate.
+fn keeps(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
+    invariant(r, gamma, dt, m) && (r.unsensed.is_some() || r.e == 0.0 && r.dev == 0.0 || gamma * (m + r.e).powi(3) <= r.cap)
+}
+
+/// Some margin up to the row's own keeps it: the smallest that keeps `h >=
+/// -m` invariant (bisection), with the feasibility there.
+fn kept(r: &Row, gamma: f64, dt: f64) -> bool {
+    let most = r.d - r.floor;
+    if !invariant(r, gamma, dt, most) {
+        return false;
+    }
+    let (mut lo, mut hi) = (0.0, most);
+    for _ in 0..50 {
+        let mid = 0.5 * (lo + hi);
+        if invariant(r, gamma, dt, mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    keeps(r, gamma, dt, hi)
+}
+
+/// The row keeps `h >= -m` in every period (own bisection of `[-m, top]`).
+fn invariant(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
+    if let Some(radius) = r.unsensed {
+        return radius - r.e - dt * r.s - r.dev - r.brake >= r.d - m;
+    }
+    if r.e == 0.0 && r.dev == 0.0 {
+        return gamma * dt.powi(3) * r.s * r.s <= 1.0;
+    }
+    if !(m >= 0.0) {
+        return false;
+    }
+    let top = dt * r.s + r.dev - m;
+    let mut todo = vec![(-m, top.max(-m))];
+    let mut budget = 400_000;
+    while let Some((lo, hi)) = todo.pop() {
+        budget -= 1;
+        if budget == 0 {
+            return false;
+        }
+        let worst = r.s.min(gamma * (hi + r.e).powi(3) + turn(lo + r.d, r.e) * r.s);
+        if lo + m - r.dev - dt * worst > 1e-12 * (1.0 + r.d) {
+            continue;
+        }
+        if hi - lo < 1e-12 {
+            return false;
+        }
+        let mid = 0.5 * (lo + hi);
+        todo.push((lo, mid));
+        todo.push((mid, hi));
+    }
+    true
+}
+
+/// Every row keeps its floor with these numbers.
+fn holds(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> bool {
+    rows(plan, t, delta, lat, dt, ds).iter().all(|r| kept(r, plan.robots.gamma, dt))
+}
+
+/// The tolerances, proved again at their printed values (`dt_max` only
+/// for a deployed claim: an ideal one's is the closed form beside z3's).
+pub(super) fn tolerances(plan: &Plan, t: &Team, list: &[crate::cert::evidence::Measurement], deployed: bool) -> Result<(), String> {
+    let (delta, lat, dt, ds) = (plan.robots.position_error, plan.controller.latency, plan.controller.dt, plan.robots.safety_distance);
+    for m in list {
+        let ok = match m.name.as_str() {
+            "position_error_max" => holds(plan, t, m.value, lat, dt, ds),
+            "latency_max" => holds(plan, t, delta, m.value, dt, ds),
+            "dt_max" if deployed => holds(plan, t, delta, lat, m.value, ds),
+            "safety_distance_min" => holds(plan, t, delta, lat, dt, m.value),
+            _ => true,
+        };
+        if !ok {
+            return Err(format!("{} = {} does not hold", m.name, m.value));
+        }
+    }
+    Ok(())
+}
+
+fn same_numbers(c: &DeployedCase, r: &Row) -> bool {
+    close(c.distance, r.d)
+        && close(c.floor, r.floor)
+        && close(c.error, r.e)
+        && close(c.deviation, r.dev)
+        && close(c.closing, r.s)
+        && close(c.cap, r.cap)
+        && close(c.braking, r.brake)
+}
+
+pub(super) fn deployed(o: &Obligation, plan: &Plan, team_name: &str, claim: &BarrierClaim) -> RecheckOutcome {
+    let Evidence::Deployed(ev) = &o.evidence else { return RecheckOutcome::Failed("no deployed evidence".into()) };
+    let t = match team(plan, team_name) {
+        Ok(t) => t,
+        Err(c) => return c,
+    };
+    match claim {
+        BarrierClaim::StepSafe => step_safe(o, ev, plan, t),
+        BarrierClaim::BodyClearance => body_clearance(o, ev, plan, t),
+        BarrierClaim::ActuatorLimits => actuator(o, ev, t),
+        _ => RecheckOutcome::NotRechecked("no re-check of deployed evidence for this claim".into()),
+    }
+}
+
+fn step_safe(o: &Obligation, ev: &DeployedEvidence, plan: &Plan, t: &Team) -> RecheckOutcome {
+    let (delta, lat, dt, ds, gamma) =
+        (plan.robots.position_error, plan.controller.latency, plan.controller.dt, plan.robots.safety_distance, plan.robots.gamma);
+    let own = rows(plan, t, delta, lat, dt, ds);
+    if own.len() != ev.cases.len() || ev.cases.iter().zip(&own).any(|(c, r)| !same_numbers(c, r)) {
+        return RecheckOutcome::Failed("the row cases' numbers are not the ones the plan gives".into());
+    }
+    for (c, r) in ev.cases.iter().zip(&own) {
+        if let (Some(dip), "holds") = (c.dip, c.answer.as_str()) {
+            if !(dip <= r.d - r.floor + 1e-12) || !keeps(r, gamma, dt, dip) {
+                return RecheckOutcome::Failed(format!("case {}: h >= -{dip} is not kept", c.case));
+            }
+        } else if c.answer == "holds" {
+            return RecheckOutcome::Failed(format!("case {} holds without a dip", c.case));
+        }
+    }
+    let all_hold = ev.cases.iter().all(|c| c.answer == "holds");
+    match o.verdict {
+        Verdict::Proved if !all_hold => return RecheckOutcome::Failed("proved with a case that does not hold".into()),
+        Verdict::Refuted => {
+            let Some(p) = &ev.period else { return RecheckOutcome::Failed("refuted without a period".into()) };
+            if let Err(why) = replay(p, plan, t, &own) {
+                return RecheckOutcome::Failed(why);
+            }
+        }
+        _ => {}
+    }
+    if let Err(why) = tolerances(plan, t, &ev.measurements, true) {
+        return RecheckOutcome::Failed(why);
+    }
+    RecheckOutcome::Confirmed(format!(
+        "{} row cases derived again and {} by an own bisection; tolerances proved at their values{}",
+        own.len(),
+        if all_hold { "each kept" } else { "the holding ones kept" },
+        if o.verdict == Verdict::Refuted { "; the refuting period replayed" } else { "" }
+    ))
+}
+
+/// The unicycle's commands for the point input `u` at heading `th`, scaled to the limits.
+fn commands(m: &RobotModel, th: f64, u: Vec2) -> (f64, f64) {
+    let Some(uni) = m.unicycle() else { return (0.0, 0.0) };
+    let l = uni.projection_distance;
+    let v = th.cos() * u.x + th.sin() * u.y;
+    let w = (th.cos() * u.y - th.sin() * u.x) / l;
+    let need = match uni.limits {
+        UnicycleLimits::Direct { max_linear, max_angular } => (v.abs() / max_linear).max(w.abs() / max_angular),
+        UnicycleLimits::Wheels { wheel_radius, axle_length, max_wheel_speed } => {
+            (v.abs() + w.abs() * axle_length / 2.0) / (wheel_radius * max_wheel_speed)
+        }
+    };
+    let k = if need > 1.0 { 1.0 / need } else { 1.0 };
+    (v * k, w * k)
+}
+
+/// The controlled point's positions over the period, on `n` Euler substeps
+/// of the equations of motion (relative to the start).
+fn motion(m: &RobotModel, heading: Option<f64>, u: Vec2, dt: f64, n: usize) -> Vec<Vec2> {
+    let h = dt / n as f64;
+    match (m.unicycle(), heading) {
+        (Some(uni), Some(th0)) => {
+            let l = uni.projection_distance;
+            let (v, w) = commands(m, th0, u);
+            let (mut c, mut th) = (-Vec2::new(th0.cos(), th0.sin()) * l, th0);
+            (0..n)
+                .map(|_| {
+                    // midpoint rule for the heading over the substep
+                    let mid = th + 0.5 * w * h;
+                    c += Vec2::new(mid.cos(), mid.sin()) * (v * h);
+                    th += w * h;
+                    c + Vec2::new(th.cos(), th.sin()) * l
+                })
+                .collect()
+        }
+        _ => (1..=n).map(|k| u * (h * k as f64)).collect(),
+    }
+}
+
+fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, own: &[Row]) -> Result<(), String> {
+    let (dp, err, u, w) = (
+        Vec2::new(p.offset[0], p.offset[1]),
+        Vec2::new(p.estimate_error[0], p.estimate_error[1]),
+        Vec2::new(p.input[0], p.input[1]),
+        Vec2::new(p.partner_velocity[0], p.partner_velocity[1]),
+    );
+    let largest_e = own.iter().map(|r| r.e).fold(0.0, f64::max);
+    if !(err.norm() <= largest_e * (1.0 + 1e-12) + 1e-15) {
+        return Err(format!("the estimate error {} exceeds the plan's bound {largest_e}", err.norm()));
+    }
+    let a = t.max_speed;
+    if !(u.x.abs() <= a * (1.0 + 1e-12) && u.y.abs() <= a * (1.0 + 1e-12)) {
+        return Err("the input is outside the speed box".into());
+    }
+    let floors: Vec<f64> = own.iter().map(|r| r.floor).collect();
+    if !floors.iter().any(|f| close(*f, p.floor)) {
+        return Err(format!("the floor {} is none of the plan's", p.floor));
+    }
+    if !(dp.norm() >= p.floor - 1e-12) {
+        return Err("the period starts below the floor".into());
+    }
+    let est = dp + err;
+    let ds = plan.robots.safety_distance;
+    if p.case.contains("beyond the sensing radius") {
+        let r = plan.controller.sensing_radius.unwrap_or(f64::INFINITY);
+        if !(est.norm() > r) {
+            return Err("the unsensed partner is within the sensing radius".into());
+        }
+        let end = (dp + (u - w) * plan.controller.dt).norm() - p.braking;
+        return if end < p.floor { Ok(()) } else { Err(format!("replayed: {end} is not below the floor {}", p.floor)) };
+    }
+    let hh = est.norm() - ds;
+    if !(hh >= 0.0) {
+        return Err("the controller does not take the start as safe".into());
+    }
+    let b = plan.robots.gamma * hh.powi(3) * est.norm();
+    let slack = 1e-9 * (1.0 + b.abs());
+    let rows_ok = if p.case.starts_with("walls") {
+        -est.dot(&u) <= b + slack && w == Vec2::zeros()
+    } else if p.case.starts_with("robot neighbours") {
+        let aj = p.case.split("alpha_j = ").nth(1).and_then(|x| x.trim().parse::<f64>().ok()).unwrap_or(a);
+        let k = a / (a + aj);
+        match plan.controller.mode {
+            ControllerMode::Centralized => -est.dot(&(u - w)) <= b + slack,
+            ControllerMode::Decentralized => -est.dot(&u) <= k * b + slack && est.dot(&w) <= (1.0 - k) * b + slack,
+        }
+    } else {
+        let Some(o) = plan.dynamic_obstacles.iter().find(|o| p.case.contains(&format!("'{}'", o.name))) else {
+            return Err(format!("no obstacle of the plan in {:?}", p.case));
+        };
+        let dual = match o.speed_norm {
+            SpeedNorm::L2 => est.norm(),
+            SpeedNorm::Linf => est.x.abs() + est.y.abs(),
+        };
+        let speed = match o.speed_norm {
+            SpeedNorm::L2 => w.norm(),
+            SpeedNorm::Linf => w.amax(),
+        };
+        -est.dot(&u) <= b - o.max_speed * dual + slack && speed <= o.max_speed * (1.0 + 1e-12)
+    };
+    if !rows_ok {
+        return Err("the input does not satisfy the deployed row on the estimate".into());
+    }
+    let n = 4096;
+    let dt = plan.controller.dt;
+    let mine = motion(&t.model, p.heading, u, dt, n);
+    let theirs: Vec<Vec2> = match p.partner_heading {
+        Some(_) if p.case.starts_with("robot neighbours") => motion(&t.model, p.partner_heading, w, dt, n),
+        _ => (1..=n).map(|k| w * (dt * k as f64 / n as f64)).collect(),
+    };
+    let min = mine.iter().zip(&theirs).map(|(x, y)| (dp + x - y).norm()).fold(dp.norm(), f64::min);
+    if min < p.floor - 1e-7 {
+        Ok(())
+    } else {
+        Err(format!("replayed on {n} substeps the true distance stays at {min}, not below the floor {}", p.floor))
+    }
+}
+
+fn body_clearance(o: &Obligation, ev: &DeployedEvidence, plan: &Plan, t: &Team) -> RecheckOutcome {
+    let ds = plan.robots.safety_distance;
+    let Some(mine) = reach(&t.model) else { return RecheckOutcome::Failed("body-clearance for robots without a body".into()) };
+    let count: usize = t.groups.iter().map(|g| g.robots.len()).sum();
+    let mut pair = ds - 2.0 * mine;
+    for other in plan.teams.iter().filter(|x| x.name != t.name || count >= 2) {
+        if let Some(r) = reach(&other.model) {
+            pair = pair.min(ds - mine - r);
+        }
+    }
+    let wall = ds - mine;
+    let stated = |name: &str| ev.measurements.iter().find(|m| m.name == name).map(|m| m.value);
+    let rounded = |x: f64| crate::cert::model::round(x);
+    if stated("pair_slack") != Some(rounded(pair)) || stated("wall_slack") != Some(rounded(wall)) {
+        return RecheckOutcome::Failed(format!("the slacks are {pair} and {wall} m"));
+    }
+    let proved = pair >= 0.0 && wall >= 0.0;
+    if proved != (o.verdict == Verdict::Proved) {
+        return RecheckOutcome::Failed(format!("slacks {pair} and {wall} m, but the verdict is {:?}", o.verdict));
+    }
+    RecheckOutcome::Confirmed(format!("slacks recomputed: {pair} m between bodies, {wall} m to walls"))
+}
+
+fn actuator(o: &Obligation, ev: &DeployedEvidence, t: &Team) -> RecheckOutcome {
+    let a = t.max_speed;
+    let mut worst: f64 = 0.0;
+    let Some(uni) = t.model.unicycle() else { return RecheckOutcome::Failed("actuator-limits for a single integrator".into()) };
+    let l = uni.projection_distance;
+    // The share of the limits the unlimited commands of (th, u) need.
+    let need = |th: f64, u: Vec2| {
+        let v = th.cos() * u.x + th.sin() * u.y;
+        let w = (th.cos() * u.y - th.sin() * u.x) / l;
+        match uni.limits {
+            UnicycleLimits::Direct { max_linear, max_angular } => (v.abs() / max_linear).max(w.abs() / max_angular),
+            UnicycleLimits::Wheels { wheel_radius, axle_length, max_wheel_speed } => {
+                (v.abs() + w.abs() * axle_length / 2.0) / (wheel_radius * max_wheel_speed)
+            }
+        }
+    };
+    for k in 0..7200 {
+        let th = k as f64 * std::f64::consts::TAU / 7200.0;
+        for u in [Vec2::new(a, a), Vec2::new(a, -a), Vec2::new(-a, a), Vec2::new(-a, -a)] {
+            worst = worst.max(need(th, u));
+        }
+    }
+    let stated = ev.measurements.iter().find(|m| m.name == "limit_ratio").map_or(f64::NAN, |m| m.value);
+    if !(worst <= stated * (1.0 + 1e-6)) || !(worst >= stated * (1.0 - 1e-3)) {
+        return RecheckOutcome::Failed(format!("a scan over headings needs {worst} of the limits, the certificate says {stated}"));
+    }
+    match (o.verdict, &ev.actuator) {
+        (Verdict::Proved, None) if worst <= 1.0 => {
+            RecheckOutcome::Confirmed(format!("a scan over 7200 headings and the box's corners needs at most {worst:.6} of the limits"))
+        }
+        (Verdict::Refuted, Some(w)) => {
+            let r = need(w.heading, Vec2::new(w.input[0], w.input[1]));
+            if r > 1.0 && close(r, w.ratio) {
+                RecheckOutcome::Confirmed(format!("at heading {} the box input needs {r:.6} times the limits", w.heading))
+            } else {
+                RecheckOutcome::Failed(format!("the witness needs {r} of the limits"))
+            }
+        }
+        _ => RecheckOutcome::Failed(format!("verdict {:?} with a scan needing {worst} of the limits", o.verdict)),
+    }
+}
