@@ -21,9 +21,13 @@ pub(super) fn consistency(o: &Obligation, plan: &Plan, all: &[Obligation]) -> Re
     let proved = [BarrierClaim::JointFeasibility, BarrierClaim::StepSafe]
         .into_iter()
         .all(|p| get(ObligationId::barrier(team, p)).is_some_and(|x| x.verdict == Verdict::Proved));
+    // As deployed, the stop fallback is part of step-safe's claim and
+    // infeasible QPs are no contradiction.
+    let as_deployed = get(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|x| matches!(x.evidence, Evidence::Deployed(_)));
     let checks: Vec<&Obligation> =
         [SimulationCheck::CollisionFree, SimulationCheck::WallClearance, SimulationCheck::RegionInvariance, SimulationCheck::QpFeasible]
             .into_iter()
+            .filter(|&c| !(as_deployed && c == SimulationCheck::QpFeasible))
             .filter_map(|c| get(ObligationId::simulation(team, c)))
             .collect();
     let fails = |x: &Obligation| {

@@ -51,6 +51,11 @@ struct Row {
     s: f64,
     cap: f64,
     brake: f64,
+    least_violation: bool,
+    /// The share of the cube that still separates when one robot stops, and
+    /// whether something keeps moving towards a stopped robot (an obstacle).
+    share: f64,
+    moves_on: bool,
 }
 
 /// The team's row cases for estimate error `delta`, latency `lat`, period
@@ -82,6 +87,9 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
         s: SQRT2 * a,
         cap: a,
         brake: 0.0,
+        least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
+        share: 1.0,
+        moves_on: false,
     }];
     let pair_floor = |pm: &RobotModel| match (reach(m), reach(pm)) {
         (Some(x), Some(y)) => (x + y).min(ds),
@@ -97,6 +105,9 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             s: SQRT2 * (a + aj),
             cap: a + aj,
             brake: 0.0,
+            least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
+            share: if plan.controller.mode == ControllerMode::Decentralized { a.min(*aj) / (a + aj) } else { 1.0 },
+            moves_on: false,
         });
     }
     let obstacle_row = |beta: f64, norm: SpeedNorm| {
@@ -116,6 +127,9 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             s: SQRT2 * a + beta * dual,
             cap: a - beta,
             brake: 0.0,
+            least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
+            share: 1.0,
+            moves_on: beta > 0.0,
         }
     };
     for o in &obstacles {
@@ -152,29 +166,13 @@ fn turn(n: f64, e: f64) -> f64 {
     }
 }
 
-/// The row keeps `h >= -m` in every period, and a single row is feasible
-/// at the deepest estimate.
-fn keeps(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
-    invariant(r, gamma, dt, m) && (r.unsensed.is_some() || r.e == 0.0 && r.dev == 0.0 || gamma * (m + r.e).powi(3) <= r.cap)
-}
-
-/// Some margin up to the row's own keeps it: the smallest that keeps `h >=
-/// -m` invariant (bisection), with the feasibility there.
+/// Some margin up to the row's own keeps `h >= -m` invariant.
 fn kept(r: &Row, gamma: f64, dt: f64) -> bool {
     let most = r.d - r.floor;
     if !invariant(r, gamma, dt, most) {
         return false;
     }
-    let (mut lo, mut hi) = (0.0, most);
-    for _ in 0..50 {
-        let mid = 0.5 * (lo + hi);
-        if invariant(r, gamma, dt, mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    keeps(r, gamma, dt, hi)
+    true
 }
 
 /// The row keeps `h >= -m` in every period (own bisection of `[-m, top]`).
@@ -185,7 +183,10 @@ fn invariant(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
     if r.e == 0.0 && r.dev == 0.0 {
         return gamma * dt.powi(3) * r.s * r.s <= 1.0;
     }
-    if !(m >= 0.0) {
+    // Estimate errors make infeasible QPs reachable: the stop fallback holds
+    // a robot still, which an obstacle does not respect, and the
+    // least-violation input obeys no row.
+    if !(m >= 0.0) || r.moves_on || r.least_violation {
         return false;
     }
     let top = dt * r.s + r.dev - m;
@@ -196,7 +197,9 @@ fn invariant(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
         if budget == 0 {
             return false;
         }
-        let worst = r.s.min(gamma * (hi + r.e).powi(3) + turn(lo + r.d, r.e) * r.s);
+        let c = gamma * (hi + r.e).powi(3);
+        let c = if c < 0.0 { r.share * c } else { c };
+        let worst = r.s.min(c + turn(lo + r.d, r.e) * r.s);
         if lo + m - r.dev - dt * worst > 1e-12 * (1.0 + r.d) {
             continue;
         }
@@ -267,7 +270,7 @@ fn step_safe(o: &Obligation, ev: &DeployedEvidence, plan: &Plan, t: &Team) -> Re
     }
     for (c, r) in ev.cases.iter().zip(&own) {
         if let (Some(dip), "holds") = (c.dip, c.answer.as_str()) {
-            if !(dip <= r.d - r.floor + 1e-12) || !keeps(r, gamma, dt, dip) {
+            if !(dip <= r.d - r.floor + 1e-12) || !invariant(r, gamma, dt, dip) {
                 return RecheckOutcome::Failed(format!("case {}: h >= -{dip} is not kept", c.case));
             }
         } else if c.answer == "holds" {

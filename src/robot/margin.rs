@@ -52,19 +52,26 @@
 //!    interval is split until that bound is positive or `F` itself is
 //!    negative at a point. Rows with `E = dev = 0` are the ideal claim:
 //!    `gamma dt^3 s^2 <= 1`, exact.
-//! 6. *Feasibility below zero.* A state in the set may have `h^` down to
-//!    `-(m + E)`, where the row demands separation `gamma |h^|^3`; a single
-//!    row is feasible there iff `gamma (m + E)^3 <= cap` with `cap = alpha`
-//!    for a static row, `alpha_i + alpha_j` for a pair (either split),
-//!    `alpha - beta` for an obstacle (the worst direction is an axis,
-//!    `||e||_1 = 1`).
+//! 6. *Infeasible QPs.* With estimate errors a state in the set may have
+//!    `h^ < 0`, where the rows demand separation, and inconsistent estimates
+//!    can make a QP infeasible (a robot seen too close on two sides): the
+//!    closed loop meets such QPs, and no proof rules them out. The plan's
+//!    `stop` fallback is then part of the claim: a stopped robot closes
+//!    nothing (and deviates by nothing), so a static row keeps `h`, and of a
+//!    pair at least one robot's row still separates, with its share
+//!    `alpha_j / (alpha_i + alpha_j)` of `gamma h^3`: below `h + E < 0` the
+//!    cube counts only with the smaller share in decentralized mode (a
+//!    centralized QP stops all robots at once). An obstacle does not stop
+//!    with the robot: its case adds the stopped robot's closing speed, the
+//!    obstacle's own. With the `least_violation` fallback an infeasible QP's
+//!    input obeys no row, so a non-ideal case is not decided.
 //! 7. *Beyond the sensing radius.* A robot or obstacle the robot does not
 //!    sense has `n^ > R`, so `n > R - E`, and one period later it is at least
 //!    `R - E - dt s - dev` away; with an acceleration limit both must then
 //!    still brake from full speed, `S_i^2 / (2 a_i) + S_j^2 / (2 a_j)`. The
 //!    case holds iff what is left is at least the floor.
 //!
-//! The smallest margin `m*` with which 5 and 6 hold (bisection, then proved
+//! The smallest margin `m*` with which 5 holds (bisection, then proved
 //! at that value) is the *dip*: the true distance never drops below `D -
 //! m*`. The claim holds iff `m* <= m` for every row.
 //!
@@ -100,6 +107,7 @@ pub struct Deployment {
     pub model: RobotModel,
     pub position_error: f64,
     pub latency: f64,
+    pub fallback: crate::plan::Fallback,
     /// The robots that can be neighbours: speed box and model, without repeats.
     pub neighbours: Vec<(f64, RobotModel)>,
     /// The dynamic obstacles the query keeps: name, speed bound, norm.
@@ -142,8 +150,15 @@ pub struct Case {
     pub lag: bool,
     /// `s`: the largest closing (relative) speed.
     pub closing: f64,
-    /// The largest separation a single row can demand (step 6).
+    /// The largest separation a single row can demand in the box.
     pub cap: f64,
+    /// Step 6: the share of `gamma h^3` that still separates when one robot
+    /// of the pair has stopped (1 for one robot or a joint QP), and the
+    /// closing speed of what moves on towards a stopped robot (an obstacle).
+    pub share_min: f64,
+    pub stop_closing: f64,
+    /// The plan's fallback is `stop` (step 6).
+    pub stops: bool,
     /// Unsensed cases with acceleration limits: what both close while braking.
     pub braking: f64,
     /// Robot i's box and the partner's (a neighbour's box, an obstacle's bound, 0).
@@ -219,6 +234,9 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         lag: lag_i,
         closing: 0.0,
         cap: d.alpha,
+        share_min: 1.0,
+        stop_closing: 0.0,
+        stops: d.fallback == crate::plan::Fallback::Stop,
         braking: 0.0,
         alpha: d.alpha,
         partner: 0.0,
@@ -245,6 +263,9 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         c.error = 2.0 * d.position_error + d.latency * (si + point_speed(alpha_j));
         c.closing = crate::plan::closing_speed(d.alpha, alpha_j, SpeedNorm::Linf);
         c.cap = d.alpha + alpha_j;
+        if !centralized {
+            c.share_min = d.alpha.min(alpha_j) / (d.alpha + alpha_j);
+        }
         c.partner = alpha_j;
         c.partner_model = Some(m.clone());
         c
@@ -267,6 +288,7 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         c.error = 2.0 * d.position_error + d.latency * (si + sw);
         c.closing = crate::plan::closing_speed(d.alpha, beta, norm);
         c.cap = d.alpha - beta;
+        c.stop_closing = crate::plan::closing_speed(0.0, beta, norm);
         c.partner = beta;
         c.partner_norm = norm;
         let _ = name;
@@ -309,9 +331,21 @@ pub fn direction_error(n: f64, e_bound: f64) -> f64 {
     2.0 * (phi / 2.0).sin()
 }
 
-/// The bound on the true closing speed at `h` (step 2).
+/// The rows' bound on the estimated closing speed at `h` (steps 2 and 6):
+/// `gamma (h + E)^3`, with only the smaller share where it separates.
+/// Increasing in `h`.
+fn cube(c: &Case, gamma: f64, h: f64) -> f64 {
+    let x = gamma * (h + c.error).powi(3);
+    if x < 0.0 {
+        c.share_min * x
+    } else {
+        x
+    }
+}
+
+/// The bound on the true closing speed at `h` (steps 2 and 6).
 fn closing_bound(c: &Case, gamma: f64, h: f64) -> f64 {
-    c.closing.min(gamma * (h + c.error).powi(3) + direction_error(h + c.distance, c.error) * c.closing)
+    c.closing.min(cube(c, gamma, h) + direction_error(h + c.distance, c.error) * c.closing)
 }
 
 /// `F(h)` of step 5 for margin `m`.
@@ -342,7 +376,9 @@ pub fn invariant(c: &Case, gamma: f64, dt: f64, m: f64) -> Bound {
         // The ideal claim: gamma dt^3 s^2 <= 1, exact (smt::obligations::step_safe).
         return if gamma * dt.powi(3) * c.closing * c.closing <= 1.0 { Bound::Holds } else { Bound::Fails { h: dt * c.closing } };
     }
-    if m < 0.0 {
+    // A robot stopped by its fallback keeps h against a wall or a stopped
+    // neighbour, but not against an obstacle, which moves on (step 6).
+    if m < 0.0 || c.stop_closing > 0.0 {
         return Bound::Fails { h: -m };
     }
     let top = dt * c.closing + c.deviation - m;
@@ -357,7 +393,7 @@ pub fn invariant(c: &Case, gamma: f64, dt: f64, m: f64) -> Bound {
         if used > INTERVALS {
             return Bound::Undecided;
         }
-        let upper = c.closing.min(gamma * (b + c.error).powi(3) + direction_error(a + c.distance, c.error) * c.closing);
+        let upper = c.closing.min(cube(c, gamma, b) + direction_error(a + c.distance, c.error) * c.closing);
         if a + m - c.deviation - dt * upper > tol {
             continue;
         }
@@ -395,16 +431,11 @@ pub enum CaseVerdict {
     Undecided(String),
 }
 
-/// Step 6 at margin `m`: a single row is feasible down to `h^ = -(m + E)`.
-pub fn feasible_below(c: &Case, gamma: f64, m: f64) -> bool {
-    matches!(c.kind, CaseKind::Unsensed { .. }) || gamma * (m + c.error).powi(3) <= c.cap
-}
-
-/// The smallest margin with which the case holds (steps 5 and 6, proved at
-/// that value), if it is at most the case's margin.
+/// The smallest margin with which the case holds (step 5, proved at that
+/// value), if it is at most the case's margin.
 pub fn dip(c: &Case, gamma: f64, dt: f64) -> Option<f64> {
     let m = c.margin();
-    if invariant(c, gamma, dt, m) != Bound::Holds {
+    if !settles(c) || invariant(c, gamma, dt, m) != Bound::Holds {
         return None;
     }
     if matches!(c.kind, CaseKind::Unsensed { .. }) {
@@ -422,7 +453,12 @@ pub fn dip(c: &Case, gamma: f64, dt: f64) -> Option<f64> {
             lo = mid;
         }
     }
-    (invariant(c, gamma, dt, hi) == Bound::Holds && feasible_below(c, gamma, hi)).then_some(hi)
+    (invariant(c, gamma, dt, hi) == Bound::Holds).then_some(hi)
+}
+
+/// False for a non-ideal sensed case under the `least_violation` fallback (step 6).
+fn settles(c: &Case) -> bool {
+    c.stops || matches!(c.kind, CaseKind::Unsensed { .. }) || (c.error == 0.0 && c.deviation == 0.0)
 }
 
 /// Decides one case: a proof, else a realized counterexample, else undecided.
@@ -432,6 +468,16 @@ pub fn decide(c: &Case, gamma: f64, dt: f64) -> CaseVerdict {
     }
     match search(c, gamma, dt) {
         Some(x) => CaseVerdict::Broken(Box::new(x)),
+        None if !settles(c) => CaseVerdict::Undecided(
+            "with the least_violation fallback an infeasible QP's input obeys no row, and estimate errors make infeasible QPs \
+             reachable (step 6): use the stop fallback"
+                .into(),
+        ),
+        None if c.stop_closing > 0.0 => CaseVerdict::Undecided(format!(
+            "estimate errors make infeasible QPs reachable, and the obstacle moves on (at a closing speed up to {} m/s) towards a \
+             robot its stop fallback holds still (step 6)",
+            c.stop_closing
+        )),
         None => {
             let why = match invariant(c, gamma, dt, c.margin()) {
                 Bound::Undecided => "the branch and bound did not settle the bound within its interval budget".to_string(),
@@ -442,9 +488,7 @@ pub fn decide(c: &Case, gamma: f64, dt: f64) -> CaseVerdict {
                     "the bound of the derivation (worst radial and angular error at once) fails at h = {h:.6} m, and no \
                      period from a state the controller takes as safe realized it"
                 ),
-                Bound::Holds => {
-                    format!("a single row cannot be satisfied at the deepest estimate the errors allow (gamma (m + E)^3 > {} m/s)", c.cap)
-                }
+                Bound::Holds => "the branch and bound holds at the margin but not at its own dip".to_string(),
             };
             CaseVerdict::Undecided(why)
         }

@@ -34,6 +34,7 @@ pub fn deployment(plan: &Plan, team: &Team, obstacles: &[DynamicObstacle]) -> De
         model: team.model.clone(),
         position_error: plan.robots.position_error,
         latency: plan.controller.latency,
+        fallback: plan.controller.fallback,
         neighbours,
         obstacles: obstacles.iter().map(|o| (o.name.clone(), o.max_speed, o.speed_norm)).collect(),
     }

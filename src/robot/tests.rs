@@ -21,6 +21,7 @@ fn deployment(error: f64, body: Option<f64>) -> Deployment {
         model: model.clone(),
         position_error: error,
         latency: 0.0,
+        fallback: crate::plan::Fallback::Stop,
         neighbours: vec![(0.2, model)],
         obstacles: Vec::new(),
     }

@@ -15,6 +15,13 @@
 //! says so in plain words. A failing run that its replay did not confirm
 //! (numerical doubt, not reproduced) leaves the obligation inconclusive.
 //!
+//! For robots as deployed (a `step-safe` with `deployed` evidence) the
+//! proofs keep the bodies apart and the robots in their regions, with the
+//! plan's `stop` fallback part of the claim: estimate errors make QPs the
+//! closed loop meets infeasible although `joint-feasibility` (about exact
+//! positions) is proved, so `qp-feasible` is not among the checks the
+//! proofs speak for there.
+//!
 //! A statistical claim is not a proof: `sampled/region-invariant` with a
 //! small bound can meet a run that leaves its regions by chance. That is a
 //! warning with both counts, not a refutation.
@@ -45,7 +52,12 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
     let find = |id: ObligationId| obligations.iter().find(|o| o.id == id);
     let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(ObligationId::barrier(team, p.clone()))).collect();
     let proofs_stand = proofs.len() == PROOFS.len() && proofs.iter().all(|o| o.verdict == Verdict::Proved);
-    let runs: Vec<&Obligation> = RUN_CHECKS.iter().filter_map(|&c| find(ObligationId::simulation(team, c))).collect();
+    let deployed = find(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|o| matches!(o.evidence, Evidence::Deployed(_)));
+    let runs: Vec<&Obligation> = RUN_CHECKS
+        .iter()
+        .filter(|&&c| !(deployed && c == SimulationCheck::QpFeasible))
+        .filter_map(|&c| find(ObligationId::simulation(team, c)))
+        .collect();
     let failing = |o: &Obligation| o.evidence.bound().is_some_and(|b| b.failures > 0) || o.verdict == Verdict::Refuted;
     let mut contradictions = Vec::new();
     let mut doubtful = Vec::new();

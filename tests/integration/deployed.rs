@@ -198,3 +198,20 @@ fn a_wrong_model_is_an_input_error_that_names_its_place() {
     let err = swarmcheck::plan::load("p.json", &serde_json::to_string_pretty(&p).unwrap()).unwrap_err().to_string();
     assert!(err.contains("robots.position_error") && err.contains("zero or a positive"), "{err}");
 }
+
+#[test]
+fn with_estimate_errors_an_infeasible_qp_is_the_stop_fallbacks_business_not_a_contradiction() {
+    let mut p = spec("robotarium-unicycles");
+    p["robots"]["position_error"] = json!(0.006);
+    p["teams"][0]["groups"][0]["robots"] = json!(4);
+    let c = verify(&p);
+    assert_eq!(common::verdict(&c.obligations, "simulation/bots/qp-feasible"), Verdict::Refuted);
+    assert_ne!(common::verdict(&c.obligations, "simulation/bots/consistency"), Verdict::Refuted);
+    // With the least-violation fallback an infeasible QP's input obeys no row: not decided.
+    p["controller"]["fallback"] = json!("least_violation");
+    p["robots"]["position_error"] = json!(0.002);
+    let lv = verify(&p);
+    let (e, verdict) = deployed(&lv, "barrier/bots/step-safe");
+    assert_eq!(verdict, Verdict::Inconclusive);
+    assert!(e.cases.iter().any(|k| k.reason.as_deref().is_some_and(|r| r.contains("least_violation"))), "{:?}", e.cases);
+}
