@@ -2,7 +2,10 @@
 //! (exact active-set solver and clarabel), centralized QP time for N = 10,
 //! 100, 1000 robots, joint LP Farkas certificates per second for N = 16 and
 //! 100, sampled configurations per second for
-//! specs/paper-example-1.json (all cores), and total z3 time per specs plan.
+//! specs/paper-example-1.json (all cores), total z3 time per specs plan, and
+//! per specs plan the time of the claims about the robots as deployed
+//! (the as-deployed step-safe where it applies, body-clearance,
+//! actuator-limits and the tolerances' bisections).
 
 mod common;
 
@@ -149,5 +152,17 @@ fn main() {
             std::hint::black_box(swarmcheck::verify::symbolic::obligations(&plan, team, &swarmcheck::limits::Budget::states(1), 60_000));
         }
         println!("{:<40} {:>8.1} ms", p.display(), t0.elapsed().as_secs_f64() * 1e3);
+        let t0 = Instant::now();
+        for team in &plan.teams {
+            use swarmcheck::verify::deployed;
+            let d = deployed::deployment(&plan, team);
+            if !d.is_ideal() {
+                std::hint::black_box(deployed::step_safe(&plan, team));
+            }
+            std::hint::black_box(deployed::tolerances(&d));
+            std::hint::black_box(deployed::body_clearance(&plan, team));
+            std::hint::black_box(deployed::actuator_limits(&plan, team));
+        }
+        println!("{:<40} {:>8.1} ms as deployed (claims and tolerances)", "", t0.elapsed().as_secs_f64() * 1e3);
     }
 }

@@ -140,6 +140,19 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
             _ => {}
         }
     }
+    // A heading tick every 1/20 of a unicycle's path.
+    let mut headings: Vec<Vec<(Vec2, f64)>> = vec![Vec::new(); n];
+    let tick = steps.div_ceil(20).max(1);
+    for r in &trace.rows {
+        if let (Subject::Robot(i), Some((th, _, _))) = (r.subject, r.unicycle) {
+            if r.step % tick == 0 || r.step + 1 == steps {
+                headings[i].push((r.position, th));
+            }
+        }
+    }
+    if headings.iter().all(Vec::is_empty) {
+        headings.clear();
+    }
     let closest = closest_approach(trace).map(|(step, i, p, h)| {
         (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.robots[i].name, step as f64 * world.compiled.dt, h))
     });
@@ -150,6 +163,7 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
         obstacles: world.compiled.obstacles.iter().zip(obstacles).map(|(o, path)| (o.name.clone(), path)).collect(),
         closest,
         safety_distance: world.compiled.params.safety_distance,
+        headings,
     };
     svg_trajectories(plan, &crate::workspace::goals(plan), &picture)
 }

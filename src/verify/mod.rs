@@ -9,7 +9,7 @@ pub mod barrier;
 mod barrier_tests;
 pub mod causes;
 pub mod consistency;
-mod deployed;
+pub mod deployed;
 pub mod geometry;
 pub mod shard;
 pub mod simulation;

@@ -118,6 +118,9 @@ fn wheels_that_cannot_realize_the_speed_box_refute_actuator_limits_and_saturate_
         saturated += usize::from(need > 0.999);
     }
     assert!(saturated > 0, "no period ran at the wheels' limit");
+    // The drawing shows the unicycles' headings.
+    let svg = std::fs::read_to_string(out.path().join("simulation/robotarium-unicycles-slow-wheels/run-0.svg")).unwrap();
+    assert!(svg.matches("class=\"heading\"").count() >= 20, "no heading ticks");
 }
 
 #[test]

@@ -384,6 +384,9 @@ pub struct TracePicture {
     /// Where the closest approach happened, and what it was.
     pub closest: Option<(Vec2, String)>,
     pub safety_distance: f64,
+    /// Unicycles: per robot, headings along its path (point, heading in
+    /// rad), drawn as ticks; empty for single integrators.
+    pub headings: Vec<Vec<(Vec2, f64)>>,
 }
 
 /// The workspace with every robot's path in its group's colour (a dot where
@@ -412,7 +415,7 @@ pub fn svg_trajectories(plan: &Plan, goals: &[Vec2], pic: &TracePicture) -> Stri
             esc(name)
         );
     }
-    for (name, g, path) in &pic.robots {
+    for (k, (name, g, path)) in pic.robots.iter().enumerate() {
         let c = GROUP_COLORS[g % GROUP_COLORS.len()];
         let group = pic.group_names.get(*g).map_or("", String::as_str);
         let _ = write!(
@@ -422,6 +425,13 @@ pub fn svg_trajectories(plan: &Plan, goals: &[Vec2], pic: &TracePicture) -> Stri
             esc(name),
             esc(group)
         );
+        for &(p, th) in pic.headings.get(k).into_iter().flatten() {
+            let ((x1, y1), (x2, y2)) = (v.xy(p), v.xy(p + Vec2::new(th.cos(), th.sin()) * (12.0 / v.scale)));
+            let _ = write!(
+                s,
+                "<line class=\"heading\" x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"{c}\" stroke-width=\"1.5\"/>"
+            );
+        }
         if let (Some(a), Some(b)) = (path.first(), path.last()) {
             let ((x1, y1), (x2, y2)) = (v.xy(*a), v.xy(*b));
             let _ = write!(s, "<circle cx=\"{x1:.1}\" cy=\"{y1:.1}\" r=\"3\" fill=\"{c}\"/><circle cx=\"{x2:.1}\" cy=\"{y2:.1}\" r=\"4\" fill=\"none\" stroke=\"{c}\" stroke-width=\"1.5\"/>");
