@@ -18,12 +18,14 @@ pub(super) fn consistency(o: &Obligation, plan: &Plan, all: &[Obligation]) -> Re
         return RecheckOutcome::Failed(format!("{} is the consistency id of no team of the plan", o.id));
     };
     let get = |id: ObligationId| all.iter().find(|x| x.id == id);
+    // actuator-limits, where the team has it, is step-safe's assumption too.
     let proved = [BarrierClaim::JointFeasibility, BarrierClaim::StepSafe]
         .into_iter()
-        .all(|p| get(ObligationId::barrier(team, p)).is_some_and(|x| x.verdict == Verdict::Proved));
+        .all(|p| get(ObligationId::barrier(team, p)).is_some_and(|x| x.verdict == Verdict::Proved))
+        && get(ObligationId::barrier(team, BarrierClaim::ActuatorLimits)).is_none_or(|x| x.verdict == Verdict::Proved);
     // As deployed, the stop fallback is part of step-safe's claim and
     // infeasible QPs are no contradiction.
-    let as_deployed = get(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|x| matches!(x.evidence, Evidence::Deployed(_)));
+    let as_deployed = plan.teams.iter().find(|t| t.name == team).is_some_and(|t| !super::deployed::ideal(plan, t));
     let checks: Vec<&Obligation> =
         [SimulationCheck::CollisionFree, SimulationCheck::WallClearance, SimulationCheck::RegionInvariance, SimulationCheck::QpFeasible]
             .into_iter()

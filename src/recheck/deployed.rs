@@ -56,6 +56,18 @@ struct Row {
     /// whether something keeps moving towards a stopped robot (an obstacle).
     share: f64,
     moves_on: bool,
+    /// An acceleration lag enters the drift (a fallback's stop does not stop the robot).
+    lag: bool,
+    /// What the row is against: a wall (`None`), a robot with its box and
+    /// model, or an obstacle with its bound and norm.
+    partner: Partner,
+}
+
+#[derive(Clone, Debug)]
+enum Partner {
+    Wall,
+    Robot(f64, RobotModel),
+    Obstacle(f64, SpeedNorm),
 }
 
 /// The team's row cases for estimate error `delta`, latency `lat`, period
@@ -90,6 +102,8 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
         least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
         share: 1.0,
         moves_on: false,
+        lag: m.max_acceleration.is_some(),
+        partner: Partner::Wall,
     }];
     let pair_floor = |pm: &RobotModel| match (reach(m), reach(pm)) {
         (Some(x), Some(y)) => (x + y).min(ds),
@@ -108,6 +122,8 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
             share: if plan.controller.mode == ControllerMode::Decentralized { a.min(*aj) / (a + aj) } else { 1.0 },
             moves_on: false,
+            lag: m.max_acceleration.is_some() || pm.max_acceleration.is_some(),
+            partner: Partner::Robot(*aj, pm.clone()),
         });
     }
     let obstacle_row = |beta: f64, norm: SpeedNorm| {
@@ -130,6 +146,8 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
             share: 1.0,
             moves_on: beta > 0.0,
+            lag: m.max_acceleration.is_some(),
+            partner: Partner::Obstacle(beta, norm),
         }
     };
     for o in &obstacles {
@@ -137,11 +155,12 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
     }
     let brake = |mm: &RobotModel, x: f64| mm.max_acceleration.map_or(0.0, |acc| (SQRT2 * x).powi(2) / (2.0 * acc));
     if let (Some(r), ControllerMode::Decentralized) = (plan.controller.sensing_radius, plan.controller.mode) {
-        if let Some((aj, pm)) = partners.iter().max_by(|x, y| x.0.total_cmp(&y.0)) {
-            let mut row = out[1 + partners.iter().position(|p| p.0 == *aj && p.1 == *pm).unwrap_or(0)].clone();
+        for (k, (aj, pm)) in partners.iter().enumerate() {
+            let mut row = out[1 + k].clone();
             row.unsensed = Some(r);
             row.dev = drift(m, a, dt, false) + drift(pm, *aj, dt, false);
             row.brake = brake(m, a) + brake(pm, *aj);
+            row.lag = false;
             out.push(row);
         }
         for o in &obstacles {
@@ -149,10 +168,22 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             row.unsensed = Some(r);
             row.dev = drift(m, a, dt, false);
             row.brake = brake(m, a);
+            row.lag = false;
             out.push(row);
         }
     }
     out
+}
+
+/// True when the team's claim is the ideal one: single integrators without
+/// an acceleration limit for it and every neighbour, exact positions, no latency.
+pub(super) fn ideal(plan: &Plan, t: &Team) -> bool {
+    let count: usize = t.groups.iter().map(|g| g.robots.len()).sum();
+    let plain = |m: &RobotModel| m.unicycle().is_none() && m.max_acceleration.is_none();
+    plan.robots.position_error == 0.0
+        && plan.controller.latency == 0.0
+        && plain(&t.model)
+        && plan.teams.iter().filter(|o| o.name != t.name || count >= 2).all(|o| plain(&o.model))
 }
 
 /// `||e - e^||` for a true distance `n` and an error within `e`.
@@ -186,7 +217,7 @@ fn invariant(r: &Row, gamma: f64, dt: f64, m: f64) -> bool {
     // Estimate errors make infeasible QPs reachable: the stop fallback holds
     // a robot still, which an obstacle does not respect, and the
     // least-violation input obeys no row.
-    if !(m >= 0.0) || r.moves_on || r.least_violation {
+    if !(m >= 0.0) || r.moves_on || r.least_violation || r.lag {
         return false;
     }
     let top = dt * r.s + r.dev - m;
@@ -264,6 +295,9 @@ pub(super) fn deployed(o: &Obligation, plan: &Plan, team_name: &str, claim: &Bar
 fn step_safe(o: &Obligation, ev: &DeployedEvidence, plan: &Plan, t: &Team) -> RecheckOutcome {
     let (delta, lat, dt, ds, gamma) =
         (plan.robots.position_error, plan.controller.latency, plan.controller.dt, plan.robots.safety_distance, plan.robots.gamma);
+    if ideal(plan, t) {
+        return RecheckOutcome::Failed("an as-deployed step-safe for a team whose plan is ideal (z3's claim is the one)".into());
+    }
     let own = rows(plan, t, delta, lat, dt, ds);
     if own.len() != ev.cases.len() || ev.cases.iter().zip(&own).any(|(c, r)| !same_numbers(c, r)) {
         return RecheckOutcome::Failed("the row cases' numbers are not the ones the plan gives".into());
@@ -282,7 +316,10 @@ fn step_safe(o: &Obligation, ev: &DeployedEvidence, plan: &Plan, t: &Team) -> Re
         Verdict::Proved if !all_hold => return RecheckOutcome::Failed("proved with a case that does not hold".into()),
         Verdict::Refuted => {
             let Some(p) = &ev.period else { return RecheckOutcome::Failed("refuted without a period".into()) };
-            if let Err(why) = replay(p, plan, t, &own) {
+            let Some(k) = ev.cases.iter().position(|c| c.case == p.case) else {
+                return RecheckOutcome::Failed(format!("the refuting period's case {:?} is none of the claim's", p.case));
+            };
+            if let Err(why) = replay(p, plan, t, &own[k]) {
                 return RecheckOutcome::Failed(why);
             }
         }
@@ -338,37 +375,77 @@ fn motion(m: &RobotModel, heading: Option<f64>, u: Vec2, dt: f64, n: usize) -> V
     }
 }
 
-fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, own: &[Row]) -> Result<(), String> {
+/// What braking from `speed` at `a` covers when the velocity drops by `a dt`
+/// at the start of each period (summed period by period).
+fn braked(speed: f64, a: f64, dt: f64) -> f64 {
+    let mut v = speed;
+    let mut d = 0.0;
+    for _ in 0..10_000_000 {
+        v -= a * dt;
+        if v <= 0.0 {
+            break;
+        }
+        d += v * dt;
+    }
+    d
+}
+
+fn in_box(v: Vec2, a: f64) -> bool {
+    v.x.abs() <= a * (1.0 + 1e-12) && v.y.abs() <= a * (1.0 + 1e-12)
+}
+
+/// Replays a refuting period of the row `r` (the case it names).
+fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, r: &Row) -> Result<(), String> {
     let (dp, err, u, w) = (
         Vec2::new(p.offset[0], p.offset[1]),
         Vec2::new(p.estimate_error[0], p.estimate_error[1]),
         Vec2::new(p.input[0], p.input[1]),
         Vec2::new(p.partner_velocity[0], p.partner_velocity[1]),
     );
-    let largest_e = own.iter().map(|r| r.e).fold(0.0, f64::max);
-    if !(err.norm() <= largest_e * (1.0 + 1e-12) + 1e-15) {
-        return Err(format!("the estimate error {} exceeds the plan's bound {largest_e}", err.norm()));
+    if !(err.norm() <= r.e * (1.0 + 1e-12) + 1e-15) {
+        return Err(format!("the estimate error {} exceeds the case's bound {}", err.norm(), r.e));
     }
     let a = t.max_speed;
-    if !(u.x.abs() <= a * (1.0 + 1e-12) && u.y.abs() <= a * (1.0 + 1e-12)) {
+    if !in_box(u, a) {
         return Err("the input is outside the speed box".into());
     }
-    let floors: Vec<f64> = own.iter().map(|r| r.floor).collect();
-    if !floors.iter().any(|f| close(*f, p.floor)) {
-        return Err(format!("the floor {} is none of the plan's", p.floor));
+    let partner_ok = match &r.partner {
+        Partner::Wall => w == Vec2::zeros(),
+        Partner::Robot(aj, _) => in_box(w, *aj),
+        Partner::Obstacle(beta, SpeedNorm::L2) => w.norm() <= beta * (1.0 + 1e-12),
+        Partner::Obstacle(beta, SpeedNorm::Linf) => in_box(w, *beta),
+    };
+    if !partner_ok {
+        return Err("the partner's velocity is outside its bound".into());
     }
-    if !(dp.norm() >= p.floor - 1e-12) {
+    if !close(r.floor, p.floor) {
+        return Err(format!("the floor {} is not the case's {}", p.floor, r.floor));
+    }
+    if !(dp.norm() >= r.floor - 1e-12) {
         return Err("the period starts below the floor".into());
+    }
+    let unicycle = |m: &RobotModel, h: Option<f64>| m.unicycle().is_none() || h.is_some();
+    let partner_model = match &r.partner {
+        Partner::Robot(_, m) => Some(m),
+        _ => None,
+    };
+    if !unicycle(&t.model, p.heading) || !partner_model.is_none_or(|m| unicycle(m, p.partner_heading)) {
+        return Err("a unicycle's period without its heading".into());
     }
     let est = dp + err;
     let ds = plan.robots.safety_distance;
-    if p.case.contains("beyond the sensing radius") {
-        let r = plan.controller.sensing_radius.unwrap_or(f64::INFINITY);
-        if !(est.norm() > r) {
+    let dt = plan.controller.dt;
+    if let Some(radius) = r.unsensed {
+        if !(est.norm() > radius) {
             return Err("the unsensed partner is within the sensing radius".into());
         }
-        let end = (dp + (u - w) * plan.controller.dt).norm() - p.braking;
-        return if end < p.floor { Ok(()) } else { Err(format!("replayed: {end} is not below the floor {}", p.floor)) };
+        if t.model.unicycle().is_some() || partner_model.is_some_and(|m| m.unicycle().is_some()) {
+            return Err("an unsensed unicycle period is not replayed".into());
+        }
+        let brake = |m: &RobotModel, x: f64| m.max_acceleration.map_or(0.0, |acc| braked(SQRT2 * x, acc, dt));
+        let braking = brake(&t.model, a) + partner_model.map_or(0.0, |m| brake(m, r.cap - a));
+        let end = (dp + (u - w) * dt).norm() - braking;
+        return if end < r.floor { Ok(()) } else { Err(format!("replayed: {end} is not below the floor {}", r.floor)) };
     }
     let hh = est.norm() - ds;
     if !(hh >= 0.0) {
@@ -376,44 +453,43 @@ fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, own: &[Row]) -> Resul
     }
     let b = plan.robots.gamma * hh.powi(3) * est.norm();
     let slack = 1e-9 * (1.0 + b.abs());
-    let rows_ok = if p.case.starts_with("walls") {
-        -est.dot(&u) <= b + slack && w == Vec2::zeros()
-    } else if p.case.starts_with("robot neighbours") {
-        let aj = p.case.split("alpha_j = ").nth(1).and_then(|x| x.trim().parse::<f64>().ok()).unwrap_or(a);
-        let k = a / (a + aj);
-        match plan.controller.mode {
-            ControllerMode::Centralized => -est.dot(&(u - w)) <= b + slack,
-            ControllerMode::Decentralized => -est.dot(&u) <= k * b + slack && est.dot(&w) <= (1.0 - k) * b + slack,
+    let rows_ok = match &r.partner {
+        // A wall face: the estimated offset is its normal, so the error lies along it.
+        Partner::Wall => -est.dot(&u) <= b + slack && (err.x * dp.y - err.y * dp.x).abs() <= 1e-9 * (1.0 + dp.norm()),
+        Partner::Robot(aj, _) => {
+            let k = a / (a + aj);
+            match plan.controller.mode {
+                ControllerMode::Centralized => -est.dot(&(u - w)) <= b + slack,
+                ControllerMode::Decentralized => -est.dot(&u) <= k * b + slack && est.dot(&w) <= (1.0 - k) * b + slack,
+            }
         }
-    } else {
-        let Some(o) = plan.dynamic_obstacles.iter().find(|o| p.case.contains(&format!("'{}'", o.name))) else {
-            return Err(format!("no obstacle of the plan in {:?}", p.case));
-        };
-        let dual = match o.speed_norm {
-            SpeedNorm::L2 => est.norm(),
-            SpeedNorm::Linf => est.x.abs() + est.y.abs(),
-        };
-        let speed = match o.speed_norm {
-            SpeedNorm::L2 => w.norm(),
-            SpeedNorm::Linf => w.amax(),
-        };
-        -est.dot(&u) <= b - o.max_speed * dual + slack && speed <= o.max_speed * (1.0 + 1e-12)
+        Partner::Obstacle(beta, norm) => {
+            let dual = match norm {
+                SpeedNorm::L2 => est.norm(),
+                SpeedNorm::Linf => est.x.abs() + est.y.abs(),
+            };
+            -est.dot(&u) <= b - beta * dual + slack
+        }
     };
     if !rows_ok {
         return Err("the input does not satisfy the deployed row on the estimate".into());
     }
     let n = 4096;
-    let dt = plan.controller.dt;
     let mine = motion(&t.model, p.heading, u, dt, n);
-    let theirs: Vec<Vec2> = match p.partner_heading {
-        Some(_) if p.case.starts_with("robot neighbours") => motion(&t.model, p.partner_heading, w, dt, n),
-        _ => (1..=n).map(|k| w * (dt * k as f64 / n as f64)).collect(),
+    let theirs: Vec<Vec2> = match partner_model {
+        Some(m) => motion(m, p.partner_heading, w, dt, n),
+        None => (1..=n).map(|k| w * (dt * k as f64 / n as f64)).collect(),
     };
-    let min = mine.iter().zip(&theirs).map(|(x, y)| (dp + x - y).norm()).fold(dp.norm(), f64::min);
-    if min < p.floor - 1e-7 {
+    let normal = dp / dp.norm();
+    let distance = |x: &Vec2, y: &Vec2| match r.partner {
+        Partner::Wall => dp.norm() + normal.dot(&(x - y)),
+        _ => (dp + x - y).norm(),
+    };
+    let min = mine.iter().zip(&theirs).map(|(x, y)| distance(x, y)).fold(dp.norm(), f64::min);
+    if min < r.floor - 1e-7 {
         Ok(())
     } else {
-        Err(format!("replayed on {n} substeps the true distance stays at {min}, not below the floor {}", p.floor))
+        Err(format!("replayed on {n} substeps the true distance stays at {min}, not below the floor {}", r.floor))
     }
 }
 

@@ -313,6 +313,10 @@ fn family_check(o: &Obligation, plan: &Plan, env: &dyn RecheckIo) -> RecheckOutc
         (Id::Geometry(GeometryClaim::Coverage), _) => geometry::coverage(o, plan),
         (Id::Barrier { team, claim: claim @ BarrierClaim::StepSafe }, Evidence::Smt(ev)) => {
             match (barrier::smt(o, plan, team, claim, env), self::team(plan, team)) {
+                (_, Ok(t)) if !deployed::ideal(plan, t) => RecheckOutcome::Failed(
+                    "z3's ideal step-safe for a team with a robot model, estimate errors or latency (the as-deployed claim is the one)"
+                        .into(),
+                ),
                 (RecheckOutcome::Confirmed(c), Ok(t)) => match deployed::tolerances(plan, t, &ev.limits, false) {
                     Ok(()) => RecheckOutcome::Confirmed(format!("{c}; tolerances proved at their values")),
                     Err(why) => RecheckOutcome::Failed(why),

@@ -298,9 +298,10 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         out.push(obstacle(name, *beta, *norm, CaseKind::Obstacle { name: name.clone(), beta: *beta }));
     }
     if let (Some(r), false) = (d.sensing_radius, centralized) {
-        let fastest = d.neighbours.iter().max_by(|a, b| a.0.total_cmp(&b.0));
-        if let Some((alpha_j, m)) = fastest {
-            let mut c = pair(*alpha_j, m, CaseKind::Unsensed { what: "a robot".into(), radius: r });
+        // One case per neighbour: a slower one may have a larger body, a
+        // shorter look-ahead or a longer braking distance.
+        for (alpha_j, m) in &d.neighbours {
+            let mut c = pair(*alpha_j, m, CaseKind::Unsensed { what: format!("a robot with alpha_j = {alpha_j}"), radius: r });
             c.braking = braking(&d.model, d.alpha) + braking(m, *alpha_j);
             // Applied inputs stay in the boxes (a lag only mixes boxed
             // inputs), so an unsensed pair closes at most s; braking counts the rest.
@@ -378,7 +379,9 @@ pub fn invariant(c: &Case, gamma: f64, dt: f64, m: f64) -> Bound {
     }
     // A robot stopped by its fallback keeps h against a wall or a stopped
     // neighbour, but not against an obstacle, which moves on (step 6).
-    if m < 0.0 || c.stop_closing > 0.0 {
+    // An acceleration lag also moves a robot its fallback stops (step 3),
+    // so the stop branch gives no pull-back: nothing rests on it here.
+    if m < 0.0 || c.stop_closing > 0.0 || c.lag {
         return Bound::Fails { h: -m };
     }
     let top = dt * c.closing + c.deviation - m;
@@ -567,6 +570,14 @@ pub fn search(c: &Case, gamma: f64, dt: f64) -> Option<Counterexample> {
     if let CaseKind::Unsensed { radius, .. } = c.kind {
         return unsensed_counterexample(c, radius, dt);
     }
+    // With an acceleration lag the previous velocity is not the input: a
+    // replayed period would assume what the limit may forbid.
+    if c.lag {
+        return None;
+    }
+    // Against a wall face the estimated offset stays its normal: only the
+    // error along it counts, and the distance is the line's.
+    let wall = c.kind == CaseKind::Static;
     let m = c.margin();
     let top = (dt * c.closing + c.deviation).max(0.0);
     let headings: Vec<f64> = if c.model.unicycle().is_some() || c.partner_model.as_ref().is_some_and(|p| p.unicycle().is_some()) {
@@ -586,7 +597,7 @@ pub fn search(c: &Case, gamma: f64, dt: f64) -> Option<Counterexample> {
             let t = Vec2::new(-e.y, e.x);
             let dp = e * n;
             for scale in [1.0, 0.5] {
-                for j in 0..48 {
+                for j in (0..48).filter(|j| !wall || j % 24 == 0) {
                     let psi = j as f64 * std::f64::consts::TAU / 48.0;
                     let eps = (e * psi.cos() + t * psi.sin()) * (c.error * scale);
                     let est = dp + eps;
@@ -602,7 +613,8 @@ pub fn search(c: &Case, gamma: f64, dt: f64) -> Option<Counterexample> {
                             Some(pm) => path(pm, th + std::f64::consts::PI, w, dt),
                             None => (1..=SUBSTEPS).map(|s| w * (dt * s as f64 / SUBSTEPS as f64)).collect(),
                         };
-                        let min = mine.iter().zip(&theirs).map(|(a, b)| (dp + a - b).norm()).fold(n, f64::min);
+                        let distance = |a: &Vec2, b: &Vec2| if wall { n + e.dot(&(a - b)) } else { (dp + a - b).norm() };
+                        let min = mine.iter().zip(&theirs).map(|(a, b)| distance(a, b)).fold(n, f64::min);
                         if min < c.floor - 1e-9 && best.as_ref().is_none_or(|b| min < b.min_distance) {
                             let uni = |m: &RobotModel| m.unicycle().map(|_| th);
                             best = Some(Counterexample {
@@ -675,7 +687,11 @@ fn unsensed_counterexample(c: &Case, radius: f64, dt: f64) -> Option<Counterexam
         return None;
     }
     let end = (dp + (u - w) * dt).norm();
-    let min = end - c.braking;
+    // What they close while braking in the closed loop's periods (less than
+    // the continuous S^2 / (2 a) the claim uses).
+    let stepped = |alpha: f64, m: &RobotModel| m.max_acceleration.map_or(0.0, |a| stepped_braking(point_speed(alpha), a, dt));
+    let braking = stepped(c.alpha, &c.model) + c.partner_model.as_ref().map_or(0.0, |m| stepped(c.partner, m));
+    let min = end - braking;
     (min < c.floor - 1e-9).then(|| Counterexample {
         case: c.describe(),
         offset: dp,
@@ -688,8 +704,17 @@ fn unsensed_counterexample(c: &Case, radius: f64, dt: f64) -> Option<Counterexam
         min_distance: min,
         floor: c.floor,
         distance: c.distance,
-        braking: c.braking,
+        braking,
     })
+}
+
+/// The distance a robot covers braking from `speed` at `a`, its velocity
+/// lowered by `a dt` at the start of each period: `sum_k max(speed - k a
+/// dt, 0) dt`.
+pub fn stepped_braking(speed: f64, a: f64, dt: f64) -> f64 {
+    let step = a * dt;
+    let k = (speed / step).floor();
+    (dt * (k * speed - step * k * (k + 1.0) / 2.0)).max(0.0)
 }
 
 /// Every case of the deployment with its verdict, in order.

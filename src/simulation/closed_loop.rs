@@ -964,7 +964,14 @@ impl<'w> Run<'w> {
             }
         }
         let seen = measured(stale.as_deref().unwrap_or(&self.pos), &offsets);
-        let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        let mut obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        if world.position_error > 0.0 {
+            // The obstacles' positions are estimates too (their latency is not modelled).
+            for o in obstacles.iter_mut() {
+                let (r, th) = (world.position_error * self.rng.gen::<f64>().sqrt(), self.rng.gen_range(0.0..std::f64::consts::TAU));
+                *o += Vec2::new(th.cos(), th.sin()) * r;
+            }
+        }
         let pairs: Vec<(usize, usize)> = frames.iter().map(|&(a, b, _)| (a, b)).collect();
         let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
         let rows = cp.rows(&s, Detail::Active);

@@ -51,7 +51,11 @@ fn compared(o: &Obligation) -> ComparedObligation {
 pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> (Obligation, Vec<String>) {
     let find = |id: ObligationId| obligations.iter().find(|o| o.id == id);
     let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(ObligationId::barrier(team, p.clone()))).collect();
-    let proofs_stand = proofs.len() == PROOFS.len() && proofs.iter().all(|o| o.verdict == Verdict::Proved);
+    // actuator-limits, where the team has it, is step-safe's assumption too.
+    let wheels = find(ObligationId::barrier(team, BarrierClaim::ActuatorLimits));
+    let proofs_stand = proofs.len() == PROOFS.len()
+        && proofs.iter().all(|o| o.verdict == Verdict::Proved)
+        && wheels.is_none_or(|o| o.verdict == Verdict::Proved);
     let deployed = find(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|o| matches!(o.evidence, Evidence::Deployed(_)));
     let runs: Vec<&Obligation> = RUN_CHECKS
         .iter()
@@ -100,12 +104,18 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
     } else {
         Status::Holds
     };
-    let mut method = Method::new(
-        "cross-family rule on the certificate's own obligations, decided after every family ran: with joint-feasibility and step-safe proved, no closed-loop run may fail collision-free, wall-clearance, region-invariance or qp-feasible",
-    );
+    let mut method = Method::new(if deployed {
+        "cross-family rule on the certificate's own obligations, decided after every family ran: with joint-feasibility, step-safe (as deployed) and actuator-limits proved, no closed-loop run may fail collision-free, wall-clearance (both between bodies) or region-invariance; an infeasible QP is the stop fallback's, which the claim covers"
+    } else {
+        "cross-family rule on the certificate's own obligations, decided after every family ran: with joint-feasibility and step-safe proved, no closed-loop run may fail collision-free, wall-clearance, region-invariance or qp-feasible"
+    });
     method.assumptions = vec![
-        "the runs of verify inject no faults (no stopped or slowed robot, no position error), so they execute the verified controller"
-            .into(),
+        if deployed {
+            "the runs of verify inject no faults beyond the plan's own estimate errors and latency, so they execute the controller as deployed"
+        } else {
+            "the runs of verify inject no faults (no stopped or slowed robot, no position error), so they execute the verified controller"
+        }
+        .into(),
         "a statistical claim the runs contradict is a warning, not a refutation (a small failure probability allows a failure)".into(),
     ];
     let files: Vec<String> = if contradictions.is_empty() {
@@ -120,9 +130,15 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
         sampled: sampled.into_iter().chain(run_region).map(compared).collect(),
         contradictions,
     };
-    let claim = format!(
-        "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility and step-safe are proved, no run collides, comes closer than D_s to a wall, leaves its regions or meets an infeasible QP"
-    );
+    let claim = if deployed {
+        format!(
+            "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility, step-safe (as deployed) and actuator-limits are proved, no run's bodies touch each other or a wall, and no run leaves its regions"
+        )
+    } else {
+        format!(
+            "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility and step-safe are proved, no run collides, comes closer than D_s to a wall, leaves its regions or meets an infeasible QP"
+        )
+    };
     let ob = Obligation::new(ObligationId::Consistency { team: team.to_string() }, claim, status, method, Evidence::Consistency(evidence))
         .with_files(files)
         .with_plan_path(format!("teams[{team_index}]"));

@@ -184,7 +184,8 @@ pub fn step_safe(plan: &Plan, team: &Team) -> Decided {
     );
     let mut method = Method::new("closed form with a branch and bound over h, the worst period replayed; re-checked by recheck");
     method.assumptions = vec![
-        "the QP is feasible where the rows are stated (joint-feasibility and the sampled feasible check cover it)".into(),
+        "a robot whose QP has no solution applies the stop fallback (estimate errors make such QPs reachable; the claim covers them)"
+            .into(),
         "the input is realized by the wheels (actuator-limits)".into(),
         "latency counts as an estimate error of L times the robots' largest speed".into(),
         "an obstacle has a body of the robots' own body radius".into(),
@@ -198,6 +199,10 @@ pub fn step_safe(plan: &Plan, team: &Team) -> Decided {
 pub fn body_clearance(plan: &Plan, team: &Team) -> Option<Decided> {
     let d = deployment(plan, team);
     let partners: Vec<RobotModel> = d.neighbours.iter().map(|n| n.1.clone()).collect();
+    // Only when every neighbour has a body too: without one the floor is D_s.
+    if partners.iter().any(|m| m.body_radius.is_none()) {
+        return None;
+    }
     let (pair, wall) = crate::robot::body_slack(d.safety_distance, &d.model, &partners)?;
     let ok = pair >= 0.0 && wall >= 0.0;
     let m = |name: &str, v: f64, formula: &str| Measurement {
