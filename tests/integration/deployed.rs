@@ -218,3 +218,18 @@ fn with_estimate_errors_an_infeasible_qp_is_the_stop_fallbacks_business_not_a_co
     assert_eq!(verdict, Verdict::Inconclusive);
     assert!(e.cases.iter().any(|k| k.reason.as_deref().is_some_and(|r| r.contains("least_violation"))), "{:?}", e.cases);
 }
+
+#[test]
+fn recheck_refuses_the_ideal_proof_for_robots_that_are_not_ideal() {
+    // The ideal plan's certificate (z3's step-safe), re-checked against the
+    // same plan with a 2 cm position error: the ideal script proves nothing about it.
+    let ideal = common::plan_from(&bodies(0.0, 0.0).to_string());
+    let v = common::verify_plan(&ideal, &Options { simulation_runs: 2, samples: 2000, ..Options::default() });
+    let dir = tempfile::tempdir().unwrap();
+    swarmcheck::cert::output::write(dir.path(), &v.certificate, &v.files, &ideal).unwrap();
+    let text = bodies(0.02, 0.0).to_string();
+    let erring = common::plan_from(&text);
+    let r = recheck(&v.certificate, &erring, text.as_bytes(), &Env(dir.path().to_path_buf()));
+    let step = r.items.iter().find(|(w, _)| w == "barrier/bots/step-safe").expect("step-safe re-checked");
+    assert!(matches!(&step.1, RecheckOutcome::Failed(m) if m.contains("ideal")), "{:?}", step.1);
+}
