@@ -157,10 +157,10 @@ fn main() {
             use swarmcheck::verify::deployed;
             let d = deployed::deployment(&plan, team);
             if !d.is_ideal() {
-                std::hint::black_box(deployed::step_safe(&plan, team));
+                std::hint::black_box(deployed::step_safe(team, &d));
             }
             std::hint::black_box(deployed::tolerances(&d));
-            std::hint::black_box(deployed::body_clearance(&plan, team));
+            std::hint::black_box(deployed::body_clearance(team, &d));
             std::hint::black_box(deployed::actuator_limits(&plan, team));
         }
         println!("{:<40} {:>8.1} ms as deployed (claims and tolerances)", "", t0.elapsed().as_secs_f64() * 1e3);

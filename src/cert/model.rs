@@ -433,15 +433,27 @@ impl Certificate {
     }
 }
 
+/// `x` with `significant` digits, cut towards `-inf` (`down`) or `+inf`,
+/// so that a printed limit still holds.
+pub fn round_toward(x: f64, significant: i32, down: bool) -> f64 {
+    if !x.is_finite() || x == 0.0 {
+        return x;
+    }
+    let f = 10f64.powi((significant - 1 - x.abs().log10().floor() as i32).clamp(-300, 300));
+    if down {
+        (x * f).floor() / f
+    } else {
+        (x * f).ceil() / f
+    }
+}
+
 /// `x` with 3 significant digits, cut towards `-inf` (`down`) or `+inf`.
 fn three_digits(x: f64, down: bool) -> String {
     if !x.is_finite() || x == 0.0 {
         return if x == 0.0 { "0".into() } else { x.to_string() };
     }
-    let digits = 2 - x.abs().log10().floor() as i32;
-    let f = 10f64.powi(digits);
-    let v = if down { (x * f).floor() / f } else { (x * f).ceil() / f };
-    format!("{:.*}", digits.max(0) as usize, v)
+    let decimals = (2 - x.abs().log10().floor() as i32).max(0) as usize;
+    format!("{:.*}", decimals, round_toward(x, 3, down))
 }
 
 /// A list of obligation ids as their wire texts.

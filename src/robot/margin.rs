@@ -275,7 +275,7 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
     }
     // An obstacle is taken to have the robots' own body (the plan keeps
     // the same D_s from it as from a robot).
-    let obstacle = |name: &str, beta: f64, norm: SpeedNorm, kind: CaseKind| {
+    let obstacle = |beta: f64, norm: SpeedNorm, kind: CaseKind| {
         let mut c = base(kind);
         let sw = match norm {
             SpeedNorm::L2 => beta,
@@ -291,11 +291,10 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         c.stop_closing = crate::plan::closing_speed(0.0, beta, norm);
         c.partner = beta;
         c.partner_norm = norm;
-        let _ = name;
         c
     };
     for (name, beta, norm) in &d.obstacles {
-        out.push(obstacle(name, *beta, *norm, CaseKind::Obstacle { name: name.clone(), beta: *beta }));
+        out.push(obstacle(*beta, *norm, CaseKind::Obstacle { name: name.clone(), beta: *beta }));
     }
     if let (Some(r), false) = (d.sensing_radius, centralized) {
         // One case per neighbour: a slower one may have a larger body, a
@@ -310,7 +309,7 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
             out.push(c);
         }
         for (name, beta, norm) in &d.obstacles {
-            let mut c = obstacle(name, *beta, *norm, CaseKind::Unsensed { what: format!("obstacle '{name}'"), radius: r });
+            let mut c = obstacle(*beta, *norm, CaseKind::Unsensed { what: format!("obstacle '{name}'"), radius: r });
             c.braking = braking(&d.model, d.alpha);
             c.deviation = arc_only(&d.model, d.alpha, dt);
             c.lag = false;

@@ -466,6 +466,13 @@ pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
 
 /// A point of the union of `area`, the polygon drawn by area (one polygon:
 /// no draw, so a plan without stated regions sees the same stream).
+/// A point drawn uniformly in the disc of `radius` around the origin.
+fn uniform_in_disc(rng: &mut ChaCha8Rng, radius: f64) -> Vec2 {
+    let r = radius * rng.gen::<f64>().sqrt();
+    let th = rng.gen_range(0.0..std::f64::consts::TAU);
+    Vec2::new(th.cos(), th.sin()) * r
+}
+
 fn sample_in_area(area: &[Polygon], rng: &mut ChaCha8Rng) -> Vec2 {
     if let [one] = area {
         return sample_in(one, rng);
@@ -953,23 +960,31 @@ impl<'w> Run<'w> {
         let world = self.world;
         let cp = &world.compiled;
         let stale = self.stale_positions();
-        let mut offsets = self.offsets.clone();
-        if world.position_error > 0.0 {
-            for o in offsets.iter_mut() {
-                let (r, th) = (world.position_error * self.rng.gen::<f64>().sqrt(), self.rng.gen_range(0.0..std::f64::consts::TAU));
-                let fresh = *o + Vec2::new(th.cos(), th.sin()) * r;
-                // A fault's offset and the fresh error together stay within the larger bound.
-                let bound = world.position_error.max(o.norm());
-                *o = if fresh.norm() > bound { fresh * (bound / fresh.norm()) } else { fresh };
-            }
-        }
-        let seen = measured(stale.as_deref().unwrap_or(&self.pos), &offsets);
+        let delta = world.position_error;
+        // Fresh estimate errors only when the plan has them (an ideal plan's
+        // runs neither allocate nor draw here).
+        let fresh: Option<Vec<Vec2>> = (delta > 0.0).then(|| {
+            self.offsets
+                .clone()
+                .into_iter()
+                .map(|o| {
+                    let fresh = o + uniform_in_disc(&mut self.rng, delta);
+                    // A fault's offset and the fresh error together stay within the larger bound.
+                    let bound = delta.max(o.norm());
+                    if fresh.norm() > bound {
+                        fresh * (bound / fresh.norm())
+                    } else {
+                        fresh
+                    }
+                })
+                .collect()
+        });
+        let seen = measured(stale.as_deref().unwrap_or(&self.pos), fresh.as_deref().unwrap_or(&self.offsets));
         let mut obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
-        if world.position_error > 0.0 {
+        if delta > 0.0 {
             // The obstacles' positions are estimates too (their latency is not modelled).
             for o in obstacles.iter_mut() {
-                let (r, th) = (world.position_error * self.rng.gen::<f64>().sqrt(), self.rng.gen_range(0.0..std::f64::consts::TAU));
-                *o += Vec2::new(th.cos(), th.sin()) * r;
+                *o += uniform_in_disc(&mut self.rng, delta);
             }
         }
         let pairs: Vec<(usize, usize)> = frames.iter().map(|&(a, b, _)| (a, b)).collect();

@@ -6,7 +6,7 @@
 //! `recheck::deployed`.
 
 use crate::cert::evidence::{ActuatorWitness, DeployedCase, DeployedEvidence, Evidence, Measurement, PeriodCounterexample};
-use crate::cert::model::{round, Method, ObligationId, Status, StopKind, StopReason};
+use crate::cert::model::{round, round_toward, Method, ObligationId, Status, StopKind, StopReason};
 use crate::ids::BarrierClaim;
 use crate::plan::{Plan, RobotModel, Team, UnicycleLimits};
 use crate::robot::margin::{self, CaseKind, CaseVerdict, Deployment};
@@ -41,23 +41,8 @@ pub fn model_text(m: &RobotModel) -> String {
     s
 }
 
-/// `x` rounded to 9 significant digits towards `-inf` (`down`) or `+inf`, so
-/// that a printed tolerance still holds.
-fn round_toward(x: f64, down: bool) -> f64 {
-    if !x.is_finite() || x == 0.0 {
-        return x;
-    }
-    let digits = 9 - (x.abs().log10().floor() as i32) - 1;
-    let f = 10f64.powi(digits.clamp(-300, 300));
-    if down {
-        (x * f).floor() / f
-    } else {
-        (x * f).ceil() / f
-    }
-}
-
 fn measurement(name: &str, value: f64, unit: &str, plan_value: f64, larger_is_better: bool, formula: String) -> Measurement {
-    let value = round_toward(value, larger_is_better);
+    let value = round_toward(value, 9, larger_is_better);
     let margin = if larger_is_better { value - plan_value } else { plan_value - value };
     Measurement { name: name.into(), value, unit: unit.into(), plan_value: Some(round(plan_value)), margin: Some(round(margin)), formula }
 }
@@ -132,16 +117,15 @@ fn period_record(x: &margin::Counterexample) -> PeriodCounterexample {
     }
 }
 
-/// `step-safe` as deployed (the plan is not ideal for the team).
-pub fn step_safe(plan: &Plan, team: &Team) -> Decided {
-    let d = deployment(plan, team);
-    let verdicts = margin::decide_all(&d);
+/// `step-safe` as deployed (`d`, the team's deployment, is not ideal).
+pub fn step_safe(team: &Team, d: &Deployment) -> Decided {
+    let verdicts = margin::decide_all(d);
     let mut cases = Vec::new();
     let mut period = None;
     let mut undecided = Vec::new();
     for (c, v) in &verdicts {
         let (answer, dip, reason) = match v {
-            CaseVerdict::Holds { dip } => ("holds", Some(round_toward(*dip, false)), None),
+            CaseVerdict::Holds { dip } => ("holds", Some(round_toward(*dip, 9, false)), None),
             CaseVerdict::Broken(x) => {
                 period.get_or_insert_with(|| period_record(x));
                 ("broken", None, None)
@@ -196,8 +180,7 @@ pub fn step_safe(plan: &Plan, team: &Team) -> Decided {
 }
 
 /// `body-clearance`, when the team's robots and their neighbours have bodies.
-pub fn body_clearance(plan: &Plan, team: &Team) -> Option<Decided> {
-    let d = deployment(plan, team);
+pub fn body_clearance(team: &Team, d: &Deployment) -> Option<Decided> {
     let partners: Vec<RobotModel> = d.neighbours.iter().map(|n| n.1.clone()).collect();
     // Only when every neighbour has a body too: without one the floor is D_s.
     if partners.iter().any(|m| m.body_radius.is_none()) {

@@ -31,8 +31,10 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
             return (vec![not_stated], Vec::new());
         }
     };
-    let (mut decided, files) = decide_all(plan, team, obs, budget, solver_ms);
-    decided.extend(super::deployed::body_clearance(plan, team));
+    // The team's robots as deployed, computed once for the claims about them.
+    let deployment = super::deployed::deployment(plan, team);
+    let (mut decided, files) = decide_all(plan, team, obs, Some(&deployment), budget, solver_ms);
+    decided.extend(super::deployed::body_clearance(team, &deployment));
     decided.extend(super::deployed::actuator_limits(plan, team));
     (decided, files)
 }
@@ -74,7 +76,7 @@ impl Decided {
 /// The findings on the reference for `team` (`smt::reference_findings_for_team`),
 /// decided like the obligations; the caller keeps them out of the verdict.
 pub fn reference_findings(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) -> (Vec<Obligation>, Vec<OutputFile>) {
-    let (decided, files) = decide_all(plan, team, smt::reference_findings_for_team(plan, team), budget, solver_ms);
+    let (decided, files) = decide_all(plan, team, smt::reference_findings_for_team(plan, team), None, budget, solver_ms);
     (decided.into_iter().map(Decided::into_obligation).collect(), files)
 }
 
@@ -82,6 +84,7 @@ fn decide_all(
     plan: &Plan,
     team: &Team,
     obs: Vec<smt::ProofObligation>,
+    deployment: Option<&crate::robot::Deployment>,
     budget: &Budget,
     solver_ms: u64,
 ) -> (Vec<Decided>, Vec<OutputFile>) {
@@ -89,8 +92,9 @@ fn decide_all(
     let mut files = Vec::new();
     let solver = format!("z3 {}", smt::z3_version());
     for ob in obs {
-        if ob.id == BarrierClaim::StepSafe && !super::deployed::deployment(plan, team).is_ideal() {
-            out.push(super::deployed::step_safe(plan, team));
+        let deployed = deployment.filter(|d| ob.id == BarrierClaim::StepSafe && !d.is_ideal());
+        if let Some(d) = deployed {
+            out.push(super::deployed::step_safe(team, d));
             continue;
         }
         let file = format!("proofs/{}/{}-{}.smt2", plan.name, team.name, ob.id.to_string().replace('/', "-"));
@@ -118,7 +122,10 @@ fn decide_all(
         let mut method = Method::new("negated claim in QF_NRA, decided by z3; sat models re-checked numerically");
         method.solver = Some(solver.clone());
         method.assumptions = ob.assumptions.clone();
-        let limits = if ob.id == BarrierClaim::StepSafe { step_limits(plan, team) } else { Vec::new() };
+        let limits = match deployment {
+            Some(d) if ob.id == BarrierClaim::StepSafe => step_limits(plan, team, d),
+            _ => Vec::new(),
+        };
         let evidence = Evidence::Smt(SmtEvidence { script: file.clone(), answer, realized: None, limits });
         // Located at the obstacle a claim is about, else at the robots' parameters.
         let plan_path = ob
@@ -142,7 +149,7 @@ fn decide_all(
 
 /// The closed-form limits of `step-safe` (`smt::step_limits_for_plan_team`)
 /// as typed measurements, with the plan's values and margins.
-fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
+fn step_limits(plan: &Plan, team: &Team, deployment: &crate::robot::Deployment) -> Vec<Measurement> {
     let l = smt::step_limits_for_plan_team(plan, team);
     let (gamma, dt, s) = (plan.robots.gamma, plan.controller.dt, l.closing_speed);
     let m = |name: &str, value: f64, unit: &str, plan_value: Option<f64>, margin: Option<f64>, formula: String| Measurement {
@@ -172,7 +179,7 @@ fn step_limits(plan: &Plan, team: &Team) -> Vec<Measurement> {
             format!("1 / (dt^3 s^2) = 1 / ({}^3 * {}^2)", round(dt), round(s)),
         ),
     ];
-    out.extend(super::deployed::tolerances(&super::deployed::deployment(plan, team)));
+    out.extend(super::deployed::tolerances(deployment));
     if let Some(r) = l.sensing_radius_min {
         let plan_r = plan.controller.sensing_radius;
         out.push(m(
