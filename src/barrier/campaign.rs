@@ -11,6 +11,9 @@
 //! uniformly (rejection) in its group's frame, keeping `D_s` from walls,
 //! discs, virtual walls, obstacles and the robots placed before it. A sample
 //! that cannot be placed is counted apart, never as a property failure.
+//! For robots as deployed the sample then draws what the controller reads
+//! and how the robots move (`TeamModel::draw`: estimate errors, previous
+//! velocities, headings); an ideal plan draws nothing more.
 //!
 //! Strata. Uniform sampling by area almost never puts a
 //! robot in a narrow place, so the sample numbers are split into strata by
@@ -111,7 +114,8 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
         }
         robots.push(placed?);
     }
-    Some(Config { move_index, occupancy, robots, obstacles })
+    let deployed = model.deployed.as_ref().map(|d| model.draw(d, robots.len(), rng));
+    Some(Config { move_index, occupancy, robots, obstacles, deployed })
 }
 
 /// Regenerates sample `k` exactly as the campaign drew it (in its stratum).

@@ -55,6 +55,19 @@
 //!   run; margin `+inf`, never shown). So its bound is on the probability
 //!   that the fallback runs *and* leaves some `h < 0`.
 //!
+//! As deployed (`TeamModel::deployed`: a robot model, an acceleration
+//! limit, a position error or a latency anywhere in the plan), a
+//! configuration's positions are the true ones and its [`Draws`] say what
+//! the controller read: each robot and obstacle at `p - v_prev L + e`
+//! (moved with its previous velocity during the latency `L`, off by its
+//! estimate error `e`). Rows, QPs, `feasible`, `rows-hold` and
+//! `nominal-kept` are about what it read; `step-safe`, `region-invariant`
+//! and `fallback` about the true period ([`TeamModel::moved`]: the
+//! acceleration limit from `v_prev`, the unicycle's exact arc from its
+//! heading) against the floors where the bodies touch (`robot::margin`),
+//! not `D_s`. A failure where the acceleration limit cut an input is
+//! undecided: the drawn previous velocity is not shown reachable.
+//!
 //! Margins (smaller is worse, negative is a violation): feasible: the
 //! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
 //! rows-hold: minus the largest relative violation; step-safe: the smallest
@@ -78,9 +91,12 @@ use super::decomposed_qp::block_roots;
 use super::depth::chebyshev_depth;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
-use super::sampling::worst_obstacle_distance;
+use super::sampling::{uniform_in_disc, worst_obstacle_distance};
 use crate::geom::{Segment, Vec2};
-use crate::plan::{ControllerMode, Plan};
+use crate::plan::{ControllerMode, Plan, RobotModel, SpeedNorm};
+use crate::robot::margin::reach;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 
 /// The sampled properties, in certificate order.
 pub use crate::ids::Property;
@@ -129,6 +145,9 @@ pub struct TeamModel {
     /// Per cached frame: the wall segments and the virtual walls that come
     /// within `2 D_s` of its area (where the campaign's strata put robots).
     near: BTreeMap<(usize, usize), NearSegments>,
+    /// `None` for an ideal plan: single integrators without an acceleration
+    /// limit, no position error, no latency.
+    pub deployed: Option<Deployed>,
 }
 
 /// Another team whose robots are neighbours in every configuration.
@@ -165,13 +184,41 @@ fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
     NearSegments { walls: near_area(&cp.walls, &frame.area, reach), virtual_walls: near_area(&frame.virtual_walls, &frame.area, reach) }
 }
 
-/// A configuration: the move being made, the team's occupancy, positions.
+/// A configuration: the move being made, the team's occupancy, positions
+/// (the true ones), and, for robots as deployed, what the controller's view
+/// and the period's motion draw.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     pub move_index: usize,
     pub occupancy: Vec<(usize, usize)>,
     pub robots: Vec<Vec2>,
     pub obstacles: Vec<Vec2>,
+    /// `None` for an ideal plan (the controller sees the true positions).
+    pub deployed: Option<Draws>,
+}
+
+/// What robots as deployed add to a plan (`TeamModel::deployed`): every
+/// position a controller reads is off by at most `position_error` and
+/// `latency` old, and each group's team has its robot model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Deployed {
+    pub position_error: f64,
+    pub latency: f64,
+    /// Per group (the model's group order): its team's robot model.
+    pub models: Vec<RobotModel>,
+}
+
+/// The draws of one configuration as deployed (see the module comment):
+/// per robot its estimate error, the velocity it applied in the period
+/// before, and its heading (0 for a single integrator); per obstacle its
+/// estimate error and its velocity before.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Draws {
+    pub errors: Vec<Vec2>,
+    pub previous: Vec<Vec2>,
+    pub headings: Vec<f64>,
+    pub obstacle_errors: Vec<Vec2>,
+    pub obstacle_previous: Vec<Vec2>,
 }
 
 /// Outcome of one property on one configuration.
@@ -328,6 +375,7 @@ impl TeamModel {
             unreachable_moves,
             reachable_given: reachable.is_some(),
             near,
+            deployed: Deployed::of(plan, &order),
         })
     }
 
@@ -433,13 +481,135 @@ impl TeamModel {
     }
 }
 
+impl Deployed {
+    /// The plan's robots as deployed, groups in the order of `teams`;
+    /// `None` when the plan is ideal.
+    fn of(plan: &Plan, teams: &[&crate::plan::Team]) -> Option<Deployed> {
+        let ideal = plan.robots.position_error == 0.0 && plan.controller.latency == 0.0 && teams.iter().all(|t| t.model.is_ideal());
+        (!ideal).then(|| Deployed {
+            position_error: plan.robots.position_error,
+            latency: plan.controller.latency,
+            models: teams.iter().flat_map(|t| t.groups.iter().map(|_| t.model.clone())).collect(),
+        })
+    }
+}
+
+/// A velocity uniform in the set of speed bound `beta` in `norm`.
+fn uniform_velocity(rng: &mut ChaCha8Rng, beta: f64, norm: SpeedNorm) -> Vec2 {
+    match norm {
+        SpeedNorm::L2 => uniform_in_disc(rng, beta),
+        SpeedNorm::Linf => Vec2::new(rng.gen_range(-beta..=beta), rng.gen_range(-beta..=beta)),
+    }
+}
+
+impl TeamModel {
+    /// The draws of a configuration with these robots as deployed (see the
+    /// module comment), in this order: each robot's estimate error, previous
+    /// velocity and heading, then each obstacle's error and previous velocity;
+    /// a term the plan does not have is not drawn (it is zero).
+    pub fn draw(&self, d: &Deployed, robots: usize, rng: &mut ChaCha8Rng) -> Draws {
+        let (delta, lat) = (d.position_error, d.latency);
+        let mut out = Draws {
+            errors: Vec::with_capacity(robots),
+            previous: Vec::with_capacity(robots),
+            headings: Vec::with_capacity(robots),
+            obstacle_errors: Vec::new(),
+            obstacle_previous: Vec::new(),
+        };
+        for i in 0..robots {
+            let m = &d.models[self.group_of[i]];
+            out.errors.push(if delta > 0.0 { uniform_in_disc(rng, delta) } else { Vec2::zeros() });
+            let moved = lat > 0.0 || m.max_acceleration.is_some();
+            out.previous.push(if moved { uniform_velocity(rng, self.alpha_of(i), SpeedNorm::Linf) } else { Vec2::zeros() });
+            out.headings.push(if m.unicycle().is_some() { rng.gen_range(0.0..std::f64::consts::TAU) } else { 0.0 });
+        }
+        for o in &self.compiled.obstacles {
+            out.obstacle_errors.push(if delta > 0.0 { uniform_in_disc(rng, delta) } else { Vec2::zeros() });
+            out.obstacle_previous.push(if lat > 0.0 { uniform_velocity(rng, o.max_speed, o.norm) } else { Vec2::zeros() });
+        }
+        out
+    }
+
+    /// The positions the controller reads: the true ones for an ideal plan;
+    /// as deployed, where each robot and obstacle was `latency` ago (moving
+    /// with its previous velocity), off by its estimate error.
+    pub fn seen<'c>(&self, c: &'c Config) -> std::borrow::Cow<'c, Config> {
+        let (Some(d), Some(w)) = (&self.deployed, &c.deployed) else { return std::borrow::Cow::Borrowed(c) };
+        let lat = d.latency;
+        let mut s = c.clone();
+        for (k, p) in s.robots.iter_mut().enumerate() {
+            *p += w.errors[k] - w.previous[k] * lat;
+        }
+        for (k, p) in s.obstacles.iter_mut().enumerate() {
+            *p += w.obstacle_errors[k] - w.obstacle_previous[k] * lat;
+        }
+        s.deployed = None;
+        std::borrow::Cow::Owned(s)
+    }
+
+    /// The true distance robot `i`'s row with robot `j` must keep, as
+    /// deployed (`robot::margin`: the bodies touch; `D_s` without bodies).
+    fn floor_pair(&self, d: &Deployed, i: usize, j: usize) -> f64 {
+        let ds = self.compiled.params.safety_distance;
+        match (reach(&d.models[self.group_of[i]]), reach(&d.models[self.group_of[j]])) {
+            (Some(a), Some(b)) => (a + b).min(ds),
+            _ => ds,
+        }
+    }
+
+    /// The same from walls, region edges and discs.
+    fn floor_static(&self, d: &Deployed, i: usize) -> f64 {
+        let ds = self.compiled.params.safety_distance;
+        reach(&d.models[self.group_of[i]]).map_or(ds, |a| a.min(ds))
+    }
+
+    /// The same from a dynamic obstacle (taken to have the robot's own body).
+    fn floor_obstacle(&self, d: &Deployed, i: usize) -> f64 {
+        let ds = self.compiled.params.safety_distance;
+        let m = &d.models[self.group_of[i]];
+        match (reach(m), m.body_radius) {
+            (Some(a), Some(r)) => (a + r).min(ds),
+            _ => ds,
+        }
+    }
+
+    /// Robot `i`'s controlled point after one period with the commanded
+    /// input `u`, as deployed: an acceleration limit moves the previous
+    /// velocity towards `u` by at most `a dt`, a unicycle follows the exact
+    /// arc of its limited commands from its heading; and whether the
+    /// acceleration limit cut the input.
+    fn moved(&self, d: &Deployed, w: &Draws, p: Vec2, i: usize, u: Vec2) -> (Vec2, bool) {
+        let dt = self.compiled.dt;
+        let m = &d.models[self.group_of[i]];
+        let mut applied = u;
+        let mut cut = false;
+        if let Some(a) = m.max_acceleration {
+            let change = u - w.previous[i];
+            if change.norm() > a * dt {
+                applied = w.previous[i] + change * (a * dt / change.norm());
+                cut = true;
+            }
+        }
+        match m.unicycle() {
+            None => (p + applied * dt, cut),
+            Some(uni) => {
+                let l = uni.projection_distance;
+                let pose = crate::robot::kinematics::Pose::from_point(p, w.headings[i], l);
+                let (_, _, end) = crate::robot::kinematics::unicycle_period(pose, applied, uni, dt);
+                (end.point(l), cut)
+            }
+        }
+    }
+}
+
 /// A robot with an input this small (relative to `alpha`) is "stopped".
 pub const STOPPED_FRACTION: f64 = 1e-3;
 
 /// Solves the team's controller on `c` and checks every property.
 /// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
-    let scene = Scene::new(model, c);
+    let seen = model.seen(c);
+    let scene = Scene::new(model, &seen, c);
     let mut checks = [PropertyCheck::new(); Property::COUNT];
     for (i, rows) in scene.rows.active.iter().enumerate() {
         checks[0].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
@@ -457,10 +627,9 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
         }
         let applied = model.compiled.applied_inputs(&scene.situation(), &scene.rows, &decision);
         let fallback = &mut checks[Property::Fallback.index()];
-        scene.step_clearance(&applied, fallback);
-        if !(fallback.margin >= 0.0) {
-            fallback.status = PropertyStatus::Fails;
-        }
+        let next = scene.next_positions(&applied);
+        scene.step_clearance(&next.0, fallback);
+        settle(fallback, next.1);
         return Evaluation {
             checks,
             inputs: decision.inputs,
@@ -487,6 +656,15 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     Evaluation { checks, inputs, applied, nominal: scene.nominal, certificates, joint_certificate: None, stopped, wall_blocked }
 }
 
+/// A check whose margin is negative fails, unless an acceleration limit cut
+/// some input of the period: the previous velocity it started from was
+/// drawn, not shown reachable, so the failure is undecided.
+fn settle(check: &mut PropertyCheck, cut: bool) {
+    if !(check.margin >= 0.0) {
+        check.status = if cut { PropertyStatus::Undecided } else { PropertyStatus::Fails };
+    }
+}
+
 /// `feasible` is undecided unless something already decided it.
 fn mark_undecided(checks: &mut [PropertyCheck; Property::COUNT]) {
     if checks[0].status == PropertyStatus::Holds {
@@ -496,10 +674,12 @@ fn mark_undecided(checks: &mut [PropertyCheck; Property::COUNT]) {
 
 /// A configuration made ready for the controller: every robot's frame pair,
 /// speed bound and nominal input, and the rows the controller builds from
-/// them (kept unpruned too, for the re-check against every row).
+/// them (kept unpruned too, for the re-check against every row), all from
+/// the positions it reads (`c`); the period is checked on the true ones.
 struct Scene<'a> {
     model: &'a TeamModel,
     c: &'a Config,
+    truth: &'a Config,
     n: usize,
     alphas: Vec<f64>,
     pairs: Vec<(usize, usize)>,
@@ -508,7 +688,7 @@ struct Scene<'a> {
 }
 
 impl<'a> Scene<'a> {
-    fn new(model: &'a TeamModel, c: &'a Config) -> Scene<'a> {
+    fn new(model: &'a TeamModel, c: &'a Config, truth: &'a Config) -> Scene<'a> {
         let cp = &model.compiled;
         let n = c.robots.len();
         let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
@@ -517,7 +697,7 @@ impl<'a> Scene<'a> {
             (0..n).map(|i| nominal_input(c.robots[i], cp.goals[pairs[i].1], cp.params.nominal_gain, alphas[i])).collect();
         let s = Situation { positions: &c.robots, alphas: &alphas, nominal: &nominal, frames: &pairs, obstacles: &c.obstacles };
         let rows = cp.rows(&s, Detail::WithUnpruned);
-        Scene { model, c, n, alphas, pairs, nominal, rows }
+        Scene { model, c, truth, n, alphas, pairs, nominal, rows }
     }
 
     fn situation(&self) -> Situation<'_> {
@@ -590,50 +770,85 @@ impl<'a> Scene<'a> {
         kept.contains(&true)
     }
 
-    /// The smallest `h` after one control period with `inputs` (robot pairs,
-    /// each obstacle moving at full speed straight at the robot, walls,
-    /// discs), observed into `check`.
-    fn step_clearance(&self, inputs: &[Vec2], check: &mut PropertyCheck) {
-        let (cp, c) = (&self.model.compiled, self.c);
+    /// The true positions after one control period with the commanded
+    /// `inputs` (an Euler step; as deployed, [`TeamModel::moved`]), and
+    /// whether an acceleration limit cut some input.
+    fn next_positions(&self, inputs: &[Vec2]) -> (Vec<Vec2>, bool) {
+        let (cp, c) = (&self.model.compiled, self.truth);
+        match (&self.model.deployed, &c.deployed) {
+            (Some(d), Some(w)) => {
+                let mut cut = false;
+                let next = (0..c.robots.len())
+                    .map(|i| {
+                        let (q, k) = self.model.moved(d, w, c.robots[i], i, inputs[i]);
+                        cut |= k;
+                        q
+                    })
+                    .collect();
+                (next, cut)
+            }
+            _ => (c.robots.iter().zip(inputs).map(|(p, u)| p + u * cp.dt).collect(), false),
+        }
+    }
+
+    /// The smallest `h` after one control period that ends at `next`
+    /// (robot pairs, each obstacle moving at full speed straight at the
+    /// robot, walls, discs), observed into `check`. As deployed, `h` is the
+    /// true distance minus the row's floor (`TeamModel::floor_pair`, ...),
+    /// from the obstacles' true positions.
+    fn step_clearance(&self, next: &[Vec2], check: &mut PropertyCheck) {
+        let cp = &self.model.compiled;
         let ds = cp.params.safety_distance;
-        let next: Vec<Vec2> = c.robots.iter().zip(inputs).map(|(p, u)| p + u * cp.dt).collect();
+        let d = self.model.deployed.as_ref().filter(|_| self.truth.deployed.is_some());
+        let pair_floor = |i: usize, j: usize| d.map_or(ds, |d| self.model.floor_pair(d, i, j));
+        let static_floor = |i: usize| d.map_or(ds, |d| self.model.floor_static(d, i));
         for (i, &q) in next.iter().enumerate() {
             for (j, &r) in next.iter().enumerate() {
                 if j != i {
-                    check.observe((q - r).norm() - ds, i);
+                    check.observe((q - r).norm() - pair_floor(i, j), i);
                 }
             }
-            for st in &self.rows.obstacles {
-                check.observe(worst_obstacle_distance(q, st.position, st.max_speed, st.speed_norm, cp.dt) - ds, i);
+            match d {
+                None => {
+                    for st in &self.rows.obstacles {
+                        check.observe(worst_obstacle_distance(q, st.position, st.max_speed, st.speed_norm, cp.dt) - ds, i);
+                    }
+                }
+                Some(d) => {
+                    let floor = self.model.floor_obstacle(d, i);
+                    for (o, info) in self.truth.obstacles.iter().zip(&cp.obstacles) {
+                        check.observe(worst_obstacle_distance(q, *o, info.max_speed, info.norm, cp.dt) - floor, i);
+                    }
+                }
             }
             for w in &cp.walls {
-                check.observe(w.distance_to_point(q) - ds, i);
+                check.observe(w.distance_to_point(q) - static_floor(i), i);
             }
-            for d in &cp.discs {
-                check.observe((q - d.center).norm() - d.radius - ds, i);
+            for disc in &cp.discs {
+                check.observe((q - disc.center).norm() - disc.radius - static_floor(i), i);
             }
         }
     }
 
     /// One control period with `inputs`: `step-safe` ([`Scene::step_clearance`])
-    /// and `region-invariant` (in the frame's area, `D_s` from its virtual walls).
+    /// and `region-invariant` (in the frame's area, `D_s`, as deployed the
+    /// static floor, from its virtual walls).
     fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; Property::COUNT]) {
-        let (cp, c) = (&self.model.compiled, self.c);
-        let ds = cp.params.safety_distance;
-        self.step_clearance(inputs, &mut checks[2]);
-        for (i, (p, u)) in c.robots.iter().zip(inputs).enumerate() {
-            let q = p + u * cp.dt;
+        let (next, cut) = self.next_positions(inputs);
+        self.step_clearance(&next, &mut checks[2]);
+        let ds = self.model.compiled.params.safety_distance;
+        let d = self.model.deployed.as_ref().filter(|_| self.truth.deployed.is_some());
+        for (i, &q) in next.iter().enumerate() {
+            let floor = d.map_or(ds, |d| self.model.floor_static(d, i));
             let f = &self.rows.frames[i];
-            let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - ds).fold(f64::INFINITY, f64::min);
+            let mut m = f.virtual_walls.iter().map(|w| w.distance_to_point(q) - floor).fold(f64::INFINITY, f64::min);
             if !f.contains(q) {
                 m = signed_margin_min(m, -f.distance_outside(q));
             }
             checks[3].observe(m, i);
         }
         for ch in &mut checks[2..4] {
-            if !(ch.margin >= 0.0) {
-                ch.status = PropertyStatus::Fails;
-            }
+            settle(ch, cut);
         }
     }
 

@@ -2,7 +2,9 @@
 //! point uniform in a union of polygons (area-weighted choice of the polygon,
 //! then rejection in its bounding box), and the distance after one control
 //! period to an obstacle that moves at full speed, in its norm, towards the
-//! robot's next position (the worst case the step-safety check assumes).
+//! robot's next position (the worst case the step-safety check assumes),
+//! and a point uniform in a disc (the estimate errors of robots as deployed,
+//! drawn here for the campaign and in the closed loop).
 
 use crate::geom::{Polygon, Vec2};
 use crate::plan::SpeedNorm;
@@ -12,6 +14,13 @@ use rand_chacha::ChaCha8Rng;
 /// Whether `p` is inside the polygon (ray casting; boundary points either way).
 fn point_in_polygon(poly: &Polygon, p: Vec2) -> bool {
     poly.strictly_inside_raw(p)
+}
+
+/// A point drawn uniformly in the disc of `radius` around the origin.
+pub fn uniform_in_disc(rng: &mut ChaCha8Rng, radius: f64) -> Vec2 {
+    let r = radius * rng.gen::<f64>().sqrt();
+    let th = rng.gen_range(0.0..std::f64::consts::TAU);
+    Vec2::new(th.cos(), th.sin()) * r
 }
 
 pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2> {

@@ -467,13 +467,33 @@ pub struct GroupOccupancy {
 pub struct PlacedRobot {
     pub name: String,
     pub group: String,
+    /// The true position.
     pub position: Xy,
+    /// As deployed (plans that are not ideal): the error of the position
+    /// every controller reads (m). The controller reads `position -
+    /// previous_velocity * latency + estimate_error`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate_error: Option<Xy>,
+    /// As deployed: the velocity the robot applied in the period before
+    /// (m/s); it moved with it during the latency, and an acceleration limit
+    /// starts from it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous_velocity: Option<Xy>,
+    /// As deployed, a unicycle's heading at the start of the period (rad).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heading: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct PlacedObstacle {
     pub name: String,
     pub position: Xy,
+    /// As deployed: the error of the position the controllers read (m).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimate_error: Option<Xy>,
+    /// As deployed: the obstacle's velocity during the latency (m/s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous_velocity: Option<Xy>,
 }
 
 /// A sampled configuration: the move, where the other groups are, positions.

@@ -343,6 +343,8 @@ crate::ids::catalogue! {
         WheelsTooSlow = "wheels-too-slow",
         /// Estimate errors, latency or the robots' motion exceed what the margins above the bodies allow.
         BeyondTolerance = "beyond-tolerance",
+        /// Estimate errors or latency let a controller read positions that leave its QP without a solution.
+        EstimatesInfeasible = "estimates-infeasible",
         /// A region cannot hold the robots that settle in it.
         RegionTooSmall = "region-too-small",
         /// A region's goal point is too close to a wall or an edge.

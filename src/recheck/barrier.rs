@@ -98,8 +98,10 @@ fn certificates_in(file: &str, plan: &Plan, team_name: &str, env: &dyn RecheckIo
         if let Err(e) = geo.placement(team_name, &c.configuration) {
             return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}"));
         }
-        let own = c.farkas.iter().map(|f| (team_robots.contains(&&f.robot), geo.certificate(team_name, &c.configuration, f)));
-        let joint = c.joint_farkas.iter().map(|f| (true, geo.joint_certificate(team_name, &c.configuration, f)));
+        // The rows are those of the positions the controller read.
+        let read = seen(plan, &c.configuration);
+        let own = c.farkas.iter().map(|f| (team_robots.contains(&&f.robot), geo.certificate(team_name, &read, f)));
+        let joint = c.joint_farkas.iter().map(|f| (true, geo.joint_certificate(team_name, &read, f)));
         for (mine, outcome) in own.chain(joint) {
             match outcome {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}: {e}")),
@@ -150,16 +152,17 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
         if !(start >= -1e-9) {
             return RecheckOutcome::Failed(format!("{file}, configuration {k}: the configuration starts with h = {start:e} < 0"));
         }
+        let read = seen(plan, conf);
         let mut proved = Vec::new();
         for f in &c.farkas {
-            match geo.certificate(team_name, conf, f) {
+            match geo.certificate(team_name, &read, f) {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
                 Ok(None) => {}
                 Ok(Some(())) => proved.push(f.robot.clone()),
             }
         }
         if let Some(f) = &c.joint_farkas {
-            match geo.joint_certificate(team_name, conf, f) {
+            match geo.joint_certificate(team_name, &read, f) {
                 Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
                 Ok(None) => {}
                 Ok(Some(())) => proved.extend(conf.robots.iter().map(|r| r.name.clone())),
@@ -192,7 +195,14 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
                 return RecheckOutcome::Failed(format!("{file}, configuration {k}: a robot falling back to `stop` moves"));
             }
         }
-        let h = one_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt);
+        let h = if ideal_plan(plan) {
+            one_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt)
+        } else {
+            match deployed_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt) {
+                Ok(h) => h,
+                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
+            }
+        };
         let recorded = c.margin.unwrap_or(f64::NAN);
         if !(h < 0.0) || !((h - recorded).abs() <= 1e-6 * (1.0 + recorded.abs())) {
             return RecheckOutcome::Failed(format!(
@@ -215,10 +225,25 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
 fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], walls: &[Segment], dt: f64) -> f64 {
     let ds = plan.robots.safety_distance;
     let next: Vec<Vec2> = conf.robots.iter().zip(inputs).map(|(r, u)| vec2(&r.position) + u * dt).collect();
+    let floors = Floors { pair: &|_, _| ds, obstacle: &|_| ds, fixed: &|_| ds };
+    clearance(plan, conf, &next, walls, dt, &floors)
+}
+
+/// The distances a period's end must keep, per robot index: to another
+/// robot, to an obstacle, to a wall or disc.
+struct Floors<'f> {
+    pair: &'f dyn Fn(usize, usize) -> f64,
+    obstacle: &'f dyn Fn(usize) -> f64,
+    fixed: &'f dyn Fn(usize) -> f64,
+}
+
+/// The smallest distance minus its floor with the robots at `next`, every
+/// obstacle having moved `dt` at full speed in its norm straight at each.
+fn clearance(plan: &Plan, conf: &Configuration, next: &[Vec2], walls: &[Segment], dt: f64, floors: &Floors) -> f64 {
     let mut h = f64::INFINITY;
     for (i, &p) in next.iter().enumerate() {
-        for q in &next[i + 1..] {
-            h = h.min((p - q).norm() - ds);
+        for (k, q) in next.iter().enumerate().skip(i + 1) {
+            h = h.min((p - q).norm() - (floors.pair)(i, k));
         }
         for (o, ob) in conf.obstacles.iter().zip(&plan.dynamic_obstacles) {
             let w = p - vec2(&o.position);
@@ -227,16 +252,86 @@ fn one_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], wall
                 SpeedNorm::L2 => (w.norm() - step).max(0.0),
                 SpeedNorm::Linf => Vec2::new(w.x - w.x.clamp(-step, step), w.y - w.y.clamp(-step, step)).norm(),
             };
-            h = h.min(left - ds);
+            h = h.min(left - (floors.obstacle)(i));
         }
         for s in walls {
-            h = h.min((p - closest(p, s)).norm() - ds);
+            h = h.min((p - closest(p, s)).norm() - (floors.fixed)(i));
         }
         for d in &plan.workspace.discs {
-            h = h.min((p - d.center).norm() - d.radius - ds);
+            h = h.min((p - d.center).norm() - d.radius - (floors.fixed)(i));
         }
     }
     h
+}
+
+/// Whether the plan's robots are ideal: single integrators without an
+/// acceleration limit, exact positions, no latency (else its sampled
+/// configurations carry what the controller read, docs/certificate-format.md).
+fn ideal_plan(plan: &Plan) -> bool {
+    plan.robots.position_error == 0.0 && plan.controller.latency == 0.0 && plan.teams.iter().all(|t| t.model.is_ideal())
+}
+
+/// The configuration as the controller read it: each robot and obstacle at
+/// `position - previous_velocity * latency + estimate_error` (the true
+/// positions for an ideal plan).
+fn seen(plan: &Plan, conf: &Configuration) -> Configuration {
+    let lat = plan.controller.latency;
+    let moved = |p: &[f64; 2], e: &Option<[f64; 2]>, v: &Option<[f64; 2]>| {
+        let (e, v) = (e.map_or(Vec2::zeros(), |e| vec2(&e)), v.map_or(Vec2::zeros(), |v| vec2(&v)));
+        let q = vec2(p) + e - v * lat;
+        [q.x, q.y]
+    };
+    let mut s = conf.clone();
+    for r in &mut s.robots {
+        r.position = moved(&r.position, &r.estimate_error, &r.previous_velocity);
+    }
+    for o in &mut s.obstacles {
+        o.position = moved(&o.position, &o.estimate_error, &o.previous_velocity);
+    }
+    s
+}
+
+/// As [`one_period_clearance`], for robots as deployed: each robot's point
+/// moves on 4096 substeps of its own equations of motion from its recorded
+/// heading, and every distance is measured against its floor, where the
+/// bodies touch (`r_i + l_i + r_j + l_j` between two robots, `r + l` from a
+/// wall or disc, `r + l + r` from an obstacle; `D_s` without bodies, never
+/// more than `D_s`). An input that an acceleration limit would cut from the
+/// recorded previous velocity is refused (such a failure is never a
+/// refutation).
+fn deployed_period_clearance(plan: &Plan, conf: &Configuration, inputs: &[Vec2], walls: &[Segment], dt: f64) -> Result<f64, String> {
+    let ds = plan.robots.safety_distance;
+    let mut next = Vec::with_capacity(inputs.len());
+    let mut reaches = Vec::with_capacity(inputs.len());
+    for (r, &u) in conf.robots.iter().zip(inputs) {
+        let t = plan
+            .teams
+            .iter()
+            .find(|t| t.groups.iter().any(|g| g.robots.contains(&r.name)))
+            .ok_or(format!("the plan has no robot {}", r.name))?;
+        let m = &t.model;
+        let before = r.previous_velocity.map_or(Vec2::zeros(), |v| vec2(&v));
+        if m.max_acceleration.is_some_and(|a| (u - before).norm() > a * dt * (1.0 + 1e-9)) {
+            return Err(format!("robot {}'s input needs more than its acceleration limit from its previous velocity", r.name));
+        }
+        if m.unicycle().is_some() && r.heading.is_none() {
+            return Err(format!("robot {} is a unicycle without a heading", r.name));
+        }
+        let path = super::deployed::motion(m, r.heading, u, dt, 4096);
+        next.push(vec2(&r.position) + path.last().copied().unwrap_or_else(Vec2::zeros));
+        reaches.push((super::deployed::reach(m), m.body_radius));
+    }
+    let floor = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) => (a + b).min(ds),
+        _ => ds,
+    };
+    let floors = Floors {
+        pair: &|i, k| floor(reaches[i].0, reaches[k].0),
+        obstacle: &|i| floor(reaches[i].0, reaches[i].1),
+        fixed: &|i| reaches[i].0.map_or(ds, |r| r.min(ds)),
+    };
+    let h = clearance(plan, conf, &next, walls, dt, &floors);
+    Ok(h)
 }
 
 /// The counterexample file of a refuted barrier obligation, parsed, with the

@@ -28,16 +28,23 @@ fn look_ahead(m: &RobotModel) -> f64 {
 }
 
 /// Body radius plus look-ahead: how far a body reaches from its controlled point.
-fn reach(m: &RobotModel) -> Option<f64> {
+pub(super) fn reach(m: &RobotModel) -> Option<f64> {
     Some(m.body_radius? + look_ahead(m))
 }
 
 /// The drift of one period: the turning point's `S^2 dt^2 / (2 l)`, plus
-/// `2 S dt` with an acceleration limit.
+/// the lag of an acceleration limit (`lag`).
 fn drift(m: &RobotModel, alpha: f64, dt: f64, with_lag: bool) -> f64 {
     let s = SQRT2 * alpha;
     let turn = if m.unicycle().is_some() { s * s * dt * dt / (2.0 * look_ahead(m)) } else { 0.0 };
-    turn + if with_lag && m.max_acceleration.is_some() { 2.0 * s * dt } else { 0.0 }
+    turn + if with_lag { lag(m, alpha, dt) } else { 0.0 }
+}
+
+/// An acceleration limit `a` turns the velocity by at most `a dt` a
+/// period, from one up to `2 S` away: the period misses the input by
+/// `(2 S - a dt) dt` at most, nothing once `a dt >= 2 S`.
+fn lag(m: &RobotModel, alpha: f64, dt: f64) -> f64 {
+    m.max_acceleration.map_or(0.0, |a| (2.0 * SQRT2 * alpha - a * dt).max(0.0) * dt)
 }
 
 /// One row case, derived again.
@@ -102,7 +109,7 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
         least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
         share: 1.0,
         moves_on: false,
-        lag: m.max_acceleration.is_some(),
+        lag: lag(m, a, dt) > 0.0,
         partner: Partner::Wall,
     }];
     let pair_floor = |pm: &RobotModel| match (reach(m), reach(pm)) {
@@ -122,7 +129,7 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
             share: if plan.controller.mode == ControllerMode::Decentralized { a.min(*aj) / (a + aj) } else { 1.0 },
             moves_on: false,
-            lag: m.max_acceleration.is_some() || pm.max_acceleration.is_some(),
+            lag: lag(m, a, dt) > 0.0 || lag(pm, *aj, dt) > 0.0,
             partner: Partner::Robot(*aj, pm.clone()),
         });
     }
@@ -146,7 +153,7 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
             least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
             share: 1.0,
             moves_on: beta > 0.0,
-            lag: m.max_acceleration.is_some(),
+            lag: lag(m, a, dt) > 0.0,
             partner: Partner::Obstacle(beta, norm),
         }
     };
@@ -354,7 +361,7 @@ fn commands(m: &RobotModel, th: f64, u: Vec2) -> (f64, f64) {
 
 /// The controlled point's positions over the period, on `n` Euler substeps
 /// of the equations of motion (relative to the start).
-fn motion(m: &RobotModel, heading: Option<f64>, u: Vec2, dt: f64, n: usize) -> Vec<Vec2> {
+pub(super) fn motion(m: &RobotModel, heading: Option<f64>, u: Vec2, dt: f64, n: usize) -> Vec<Vec2> {
     let h = dt / n as f64;
     match (m.unicycle(), heading) {
         (Some(uni), Some(th0)) => {

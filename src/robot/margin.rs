@@ -37,9 +37,11 @@
 //!    speed is at most `c(h) = min(s, gamma (h + E)^3 + q(h + D) s)`.
 //! 3. *The deviation.* The displacement of a period differs from `dt u` by
 //!    at most `dev`: `||u||^2 dt^2 / (2 l)` for a unicycle's look-ahead point
-//!    (`kinematics::arc_deviation`), and `2 S dt` when an acceleration limit
-//!    may keep the previous input for the whole period (the input can be
-//!    reversed); summed over both robots of a pair.
+//!    (`kinematics::arc_deviation`), and `(2 S - a dt)^+ dt` with an
+//!    acceleration limit `a` (the applied velocity starts from the previous
+//!    one, up to `2 S` away, and moves towards the input by at most `a dt`,
+//!    once for the period); summed over both robots of a pair. A limit with
+//!    `a dt >= 2 S` adds nothing: the robot is then as the ideal one.
 //! 4. *The step.* As in the ideal claim (`smt::obligations::step_safe`), the
 //!    distance lies above its tangent, so at every instant `tau` of the
 //!    period `h(tau) >= h - tau c(h) - dev(tau)`, whose smallest value is at
@@ -205,9 +207,22 @@ pub fn deviation(model: &RobotModel, alpha: f64, dt: f64) -> (f64, bool) {
     let s = point_speed(alpha);
     let arc = model.unicycle().map_or(0.0, |u| kinematics::arc_deviation(s, u.projection_distance, dt));
     match model.max_acceleration {
-        Some(_) => (arc + 2.0 * s * dt, true),
+        Some(a) => {
+            let lag = acceleration_lag(s, a, dt);
+            (arc + lag, lag > 0.0)
+        }
         None => (arc, false),
     }
+}
+
+/// What an acceleration limit `a` adds to a period's displacement error
+/// for a robot of largest speed `s`: the applied velocity moves from the
+/// previous one towards the input by at most `a dt`, and the two differ
+/// by at most `2 s`, so it misses the input by at most `(2 s - a dt)^+`
+/// for the whole period. Zero when the limit can reverse the input in one
+/// period.
+pub fn acceleration_lag(s: f64, a: f64, dt: f64) -> f64 {
+    (2.0 * s - a * dt).max(0.0) * dt
 }
 
 fn arc_only(model: &RobotModel, alpha: f64, dt: f64) -> f64 {

@@ -162,3 +162,26 @@ fn an_unsensed_pair_that_cannot_brake_in_time_is_refuted() {
     assert!(c.braking > 0.1 && x.min_distance < c.floor);
     let _ = SpeedNorm::L2;
 }
+
+#[test]
+fn an_acceleration_limit_that_reverses_the_input_in_one_period_leaves_nothing_undecided() {
+    // S = 0.283 m/s; a dt >= 2 S needs a >= 17.1 m/s^2 at dt = 0.033 s.
+    let s = point_speed(0.2);
+    assert_eq!(acceleration_lag(s, 2.0 * s / 0.033, 0.033), 0.0);
+    assert!((acceleration_lag(s, 1.0, 0.033) - (2.0 * s - 0.033) * 0.033).abs() < 1e-15);
+    let with = |a: f64| {
+        let mut d = deployment(0.002, Some(0.09));
+        d.model.max_acceleration = Some(a);
+        d.neighbours = vec![(0.2, d.model.clone())];
+        decide_all(&d)
+    };
+    // A slow limit: the lag is a displacement error, and a sensed case resting on it is undecided.
+    assert!(with(1.0).iter().any(|(_, v)| matches!(v, CaseVerdict::Undecided(_))), "{:?}", with(1.0));
+    // A limit fast enough to reverse the input: every case is decided as without the limit.
+    let fast = with(20.0);
+    assert!(fast.iter().all(|(_, v)| !matches!(v, CaseVerdict::Undecided(_))), "{fast:?}");
+    let ideal_motion = decide_all(&deployment(0.002, Some(0.09)));
+    for ((_, a), (_, b)) in fast.iter().zip(&ideal_motion) {
+        assert_eq!(std::mem::discriminant(a), std::mem::discriminant(b));
+    }
+}

@@ -78,6 +78,7 @@ use super::route::{RouteMap, Scenery};
 use super::trace::{Subject, Trace, TraceRow};
 use crate::barrier::constraints::nominal_input;
 use crate::barrier::controller::{CompiledPlan, Detail, ObstacleInfo, QpOutcome, Situation, Solver};
+use crate::barrier::sampling::uniform_in_disc;
 use crate::geom::{Polygon, Vec2};
 use crate::limits::{Budget, Limit};
 use crate::plan::{ControllerMode, Lts, ObstacleMotion, Plan, RobotModel, SpeedNorm};
@@ -457,6 +458,28 @@ fn measured<'a>(pos: &'a [Vec2], offsets: &[Vec2]) -> std::borrow::Cow<'a, [Vec2
     }
 }
 
+/// With a latency of `lag` periods, the positions read now: where the
+/// points `now` (with `history`, newest last) were `lag` periods ago,
+/// linear between two steps (exact for straight motion), the oldest known
+/// before that; `None` without a latency.
+fn stale(lag: f64, now: &[Vec2], history: &std::collections::VecDeque<Vec<Vec2>>) -> Option<Vec<Vec2>> {
+    if lag <= 0.0 {
+        return None;
+    }
+    let k = lag.floor() as usize;
+    let frac = lag - k as f64;
+    let back = |j: usize| -> &[Vec2] {
+        let len = history.len();
+        match j {
+            0 => now,
+            j if j <= len => &history[len - j],
+            _ => history.front().map_or(now, |v| v.as_slice()),
+        }
+    };
+    let (a, b) = (back(k), back(k + 1));
+    Some(a.iter().zip(b).map(|(p, q)| p + (q - p) * frac).collect())
+}
+
 /// The run's RNG: `seed` on stream `run`.
 pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -466,13 +489,6 @@ pub fn run_rng(seed: u64, run: usize) -> ChaCha8Rng {
 
 /// A point of the union of `area`, the polygon drawn by area (one polygon:
 /// no draw, so a plan without stated regions sees the same stream).
-/// A point drawn uniformly in the disc of `radius` around the origin.
-fn uniform_in_disc(rng: &mut ChaCha8Rng, radius: f64) -> Vec2 {
-    let r = radius * rng.gen::<f64>().sqrt();
-    let th = rng.gen_range(0.0..std::f64::consts::TAU);
-    Vec2::new(th.cos(), th.sin()) * r
-}
-
 fn sample_in_area(area: &[Polygon], rng: &mut ChaCha8Rng) -> Vec2 {
     if let [one] = area {
         return sample_in(one, rng);
@@ -672,6 +688,8 @@ struct Run<'w> {
     commands: Vec<(f64, f64)>,
     /// With a latency: the true positions of the last steps, newest last.
     history: std::collections::VecDeque<Vec<Vec2>>,
+    /// The same for the dynamic obstacles.
+    obstacle_history: std::collections::VecDeque<Vec<Vec2>>,
     /// Steps done, for the faults' times.
     now: usize,
     deadlock_steps: usize,
@@ -750,6 +768,7 @@ impl<'w> Run<'w> {
             applied: vec![Vec2::zeros(); n],
             commands: vec![(0.0, 0.0); n],
             history: std::collections::VecDeque::new(),
+            obstacle_history: std::collections::VecDeque::new(),
             pos,
             obstacles,
             states,
@@ -959,7 +978,7 @@ impl<'w> Run<'w> {
     fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
         let cp = &world.compiled;
-        let stale = self.stale_positions();
+        let read = self.stale_positions();
         let delta = world.position_error;
         // Fresh estimate errors only when the plan has them (an ideal plan's
         // runs neither allocate nor draw here).
@@ -979,10 +998,11 @@ impl<'w> Run<'w> {
                 })
                 .collect()
         });
-        let seen = measured(stale.as_deref().unwrap_or(&self.pos), fresh.as_deref().unwrap_or(&self.offsets));
-        let mut obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        let seen = measured(read.as_deref().unwrap_or(&self.pos), fresh.as_deref().unwrap_or(&self.offsets));
+        let now: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        // The obstacles' positions are as old, and estimates too.
+        let mut obstacles = stale(self.world.latency_steps, &now, &self.obstacle_history).unwrap_or(now);
         if delta > 0.0 {
-            // The obstacles' positions are estimates too (their latency is not modelled).
             for o in obstacles.iter_mut() {
                 *o += uniform_in_disc(&mut self.rng, delta);
             }
@@ -1030,26 +1050,7 @@ impl<'w> Run<'w> {
     /// were `latency` ago (linear between two steps, exact for straight
     /// motion), the initial ones before that; `None` without a latency.
     fn stale_positions(&self) -> Option<Vec<Vec2>> {
-        let lag = self.world.latency_steps;
-        if lag <= 0.0 {
-            return None;
-        }
-        let k = lag.floor() as usize;
-        let frac = lag - k as f64;
-        let back = |j: usize| -> &Vec<Vec2> {
-            if j == 0 {
-                &self.pos
-            } else {
-                let len = self.history.len();
-                if j <= len {
-                    &self.history[len - j]
-                } else {
-                    self.history.front().unwrap_or(&self.pos)
-                }
-            }
-        };
-        let (a, b) = (back(k), back(k + 1));
-        Some(a.iter().zip(b).map(|(p, q)| p + (q - p) * frac).collect())
+        stale(self.world.latency_steps, &self.pos, &self.history)
     }
 
     /// One period for the robots (a single integrator's straight step, a
@@ -1061,9 +1062,12 @@ impl<'w> Run<'w> {
         let t = self.now as f64 * world.compiled.dt;
         let dt = world.compiled.dt;
         if world.latency_steps > 0.0 {
+            let keep = world.latency_steps.ceil() as usize + 1;
             self.history.push_back(self.pos.clone());
-            while self.history.len() > world.latency_steps.ceil() as usize + 1 {
+            self.obstacle_history.push_back(self.obstacles.iter().map(|o| o.p).collect());
+            while self.history.len() > keep {
                 self.history.pop_front();
+                self.obstacle_history.pop_front();
             }
         }
         for i in 0..self.pos.len() {

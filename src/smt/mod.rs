@@ -95,6 +95,9 @@ pub enum Semantics {
         /// norm of its speed bound); the static obstacles (discs, wall
         /// closest points) are `("static", 0, l2)`.
         obstacles: Vec<(String, String, f64, SpeedNorm)>,
+        /// Per entry of `obstacles`: how far below 0 the estimated `h` of
+        /// its row may be (robots as deployed; 0 for an ideal plan).
+        depths: Vec<f64>,
     },
     DecentralizedSplit {
         gamma: f64,

@@ -58,8 +58,8 @@ fn get(model: &BTreeMap<String, String>, key: &str) -> Result<f64, String> {
 /// Re-evaluates `semantics` at `model`.
 pub fn check_model(semantics: &Semantics, model: &BTreeMap<String, String>) -> ModelCheck {
     let result = match semantics {
-        Semantics::FeasibilityBound { safety_distance, gamma, alpha, obstacles } => {
-            feasibility_bound(*safety_distance, *gamma, *alpha, obstacles, model)
+        Semantics::FeasibilityBound { safety_distance, gamma, alpha, obstacles, depths } => {
+            feasibility_bound(*safety_distance, *gamma, *alpha, obstacles, depths, model)
         }
         Semantics::DecentralizedSplit { gamma, safety_distance, alpha_i, alpha_j } => {
             decentralized_split(*gamma, *safety_distance, *alpha_i, *alpha_j, model)
@@ -89,16 +89,22 @@ fn feasibility_bound(
     gamma: f64,
     alpha: f64,
     obstacles: &[(String, String, f64, SpeedNorm)],
+    depths: &[f64],
     model: &BTreeMap<String, String>,
 ) -> Result<ModelCheck, String> {
     let (dx, dy) = (get(model, "dx")?, get(model, "dy")?);
     let n = dx.hypot(dy);
     let (h, b) = barrier(gamma, d, n);
-    if h < -REL * (1.0 + d) {
-        return Ok(ModelCheck::NotConfirmed(format!("h = {h} < 0: outside the safe set")));
+    let deepest = depths.iter().copied().fold(0.0, f64::max);
+    if h < -deepest - REL * (1.0 + d) {
+        return Ok(ModelCheck::NotConfirmed(format!("h = {h} < {}: outside every row's domain", -deepest)));
     }
     let tol = REL * (1.0 + n) * (1.0 + alpha + b.abs());
-    for (_, name, beta, norm) in obstacles {
+    for (k, (_, name, beta, norm)) in obstacles.iter().enumerate() {
+        // Each row is claimed where the controller may read it: h >= -depth.
+        if h < -depths.get(k).copied().unwrap_or(0.0) - REL * (1.0 + d) {
+            continue;
+        }
         let dual = norm.dual_norm(Vec2::new(dx, dy));
         let rhs = b - dual * beta;
         if rhs < -dual * alpha - tol {

@@ -320,6 +320,21 @@ fn joint_feasibility_with_many_obstacles_uses_the_three_fastest() {
     refuted(&check(&ob, TIMEOUT_MS));
 }
 
+#[test]
+fn the_deployed_feasibility_bound_is_the_ideal_one_at_depth_zero_and_breaks_where_gamma_depth_cubed_exceeds_alpha() {
+    let r = Robots::ideal(0.25, 0.1, 300.0);
+    let obs = [obstacle("o", 0.05, SpeedNorm::L2)];
+    let ideal = obligations::feasibility_bound::build(&r, 0.1, &obs);
+    let zero = obligations::feasibility_bound::build_deployed(&r, 0.1, &obs, &[0.0, 0.0]);
+    assert_eq!(ideal.smtlib, zero.smtlib, "depth 0 is the ideal script, byte for byte");
+    // At h = -x the row needs gamma x^3 <= alpha - beta: 300 x^3 <= 0.05 at x = 0.055 for the obstacle.
+    let shallow = obligations::feasibility_bound::build_deployed(&r, 0.1, &obs, &[0.05, 0.05]);
+    assert_eq!(check(&shallow, TIMEOUT_MS), SmtOutcome::Proved);
+    let deep = obligations::feasibility_bound::build_deployed(&r, 0.1, &obs, &[0.05, 0.06]);
+    refuted(&check(&deep, TIMEOUT_MS));
+    assert!(deep.claim.contains("o: 0.06"), "{}", deep.claim);
+}
+
 mod differential {
     //! z3's verdicts against the closed-form answers, on random plan numbers.
     use super::*;

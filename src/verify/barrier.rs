@@ -46,7 +46,7 @@
 
 use crate::barrier::campaign::{self, CampaignResult, CampaignSettings, Stratum};
 use crate::barrier::clopper_pearson_upper;
-use crate::barrier::configuration::{evaluate, Config, Evaluation, Property, PropertyStatus, TeamModel};
+use crate::barrier::configuration::{evaluate, Config, Draws, Evaluation, Property, PropertyStatus, TeamModel};
 use crate::barrier::constraints::{BoxSide, JointKind, RowKind};
 use crate::barrier::controller::{fallback_text, Solver};
 use crate::barrier::deadlock::RoadmapModel;
@@ -121,11 +121,19 @@ fn margin(m: f64) -> f64 {
 
 fn rounded(c: &Config) -> Config {
     let r = |p: &Vec2| Vec2::new(round(p.x), round(p.y));
+    let all = |v: &[Vec2]| v.iter().map(r).collect();
     Config {
         move_index: c.move_index,
         occupancy: c.occupancy.clone(),
-        robots: c.robots.iter().map(r).collect(),
-        obstacles: c.obstacles.iter().map(r).collect(),
+        robots: all(&c.robots),
+        obstacles: all(&c.obstacles),
+        deployed: c.deployed.as_ref().map(|w| Draws {
+            errors: all(&w.errors),
+            previous: all(&w.previous),
+            headings: w.headings.iter().map(|&t| round(t)).collect(),
+            obstacle_errors: all(&w.obstacle_errors),
+            obstacle_previous: all(&w.obstacle_previous),
+        }),
     }
 }
 
@@ -193,6 +201,7 @@ fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
 
 /// A configuration as the certificate shows it (region and state names, rounded positions).
 pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
+    let w = c.deployed.as_ref();
     let region = |r: usize| model.compiled.region_names[r].clone();
     Configuration {
         mv: move_ref(model, c.move_index),
@@ -210,13 +219,24 @@ pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
                 name: model.robot_names[i].clone(),
                 group: model.group_names[model.group_of[i]].clone(),
                 position: point(*p),
+                estimate_error: w.map(|w| point(w.errors[i])),
+                previous_velocity: w.map(|w| point(w.previous[i])),
+                heading: w
+                    .zip(model.deployed.as_ref())
+                    .filter(|(_, d)| d.models[model.group_of[i]].unicycle().is_some())
+                    .map(|(w, _)| round(w.headings[i])),
             })
             .collect(),
         obstacles: c
             .obstacles
             .iter()
             .enumerate()
-            .map(|(j, p)| PlacedObstacle { name: model.compiled.obstacles[j].name.clone(), position: point(*p) })
+            .map(|(j, p)| PlacedObstacle {
+                name: model.compiled.obstacles[j].name.clone(),
+                position: point(*p),
+                estimate_error: w.map(|w| point(w.obstacle_errors[j])),
+                previous_velocity: w.map(|w| point(w.obstacle_previous[j])),
+            })
             .collect(),
     }
 }
@@ -229,9 +249,18 @@ fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
     let region = |x: &str| model.compiled.region_names.iter().position(|n| n == x);
     let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
     let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
+    let or_zero = |p: &Option<[f64; 2]>| p.as_ref().map_or(Vec2::zeros(), pos);
     let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
     let obstacles = v.obstacles.iter().map(|o| pos(&o.position)).collect();
-    Some(Config { move_index, occupancy, robots, obstacles })
+    // A plan as deployed reads its draws (absent ones are zero); an ideal plan has none.
+    let deployed = model.deployed.as_ref().map(|_| Draws {
+        errors: v.robots.iter().map(|r| or_zero(&r.estimate_error)).collect(),
+        previous: v.robots.iter().map(|r| or_zero(&r.previous_velocity)).collect(),
+        headings: v.robots.iter().map(|r| r.heading.unwrap_or(0.0)).collect(),
+        obstacle_errors: v.obstacles.iter().map(|o| or_zero(&o.estimate_error)).collect(),
+        obstacle_previous: v.obstacles.iter().map(|o| or_zero(&o.previous_velocity)).collect(),
+    });
+    Some(Config { move_index, occupancy, robots, obstacles, deployed })
 }
 
 /// What the independent re-check says about one configuration and property.
@@ -337,7 +366,32 @@ fn bound(trials: u64, failures: u64, confidence: f64) -> Bound {
     Bound { trials, failures, confidence: round(confidence), upper_bound: round(clopper_pearson_upper(failures, trials, confidence)) }
 }
 
-fn claim(p: Property) -> &'static str {
+fn claim(model: &TeamModel, p: Property) -> String {
+    if model.deployed.is_some() {
+        let deployed = match p {
+            Property::StepSafe => Some(
+                "one control period of the robots as deployed (what the controller reads drawn per sample) under the worst \
+                 obstacle motion keeps every true distance at or above its floor (the bodies touching; D_s without a body)",
+            ),
+            Property::RegionInvariant => Some(
+                "one control period of the robots as deployed keeps every robot in its frame's area and its floor (the body's \
+                 reach, at most D_s) from its virtual walls (the area's boundary where it is not a wall and not shared by the \
+                 frame's two regions)",
+            ),
+            Property::Fallback => Some(
+                "no reachable configuration has a QP without an accepted solution after which one control period of the robots as \
+                 deployed under the plan's fallback and the worst obstacle motion leaves some true distance below its floor",
+            ),
+            _ => None,
+        };
+        if let Some(text) = deployed {
+            return text.to_string();
+        }
+    }
+    ideal_claim(p).to_string()
+}
+
+fn ideal_claim(p: Property) -> &'static str {
     match p {
         Property::Feasible => "every robot's barrier QP has a solution in every reachable configuration",
         Property::RowsHold => "the controller's input satisfies every barrier row and the speed box",
@@ -392,6 +446,15 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
         m.assumptions.push(format!(
             "dynamic obstacle {}: {}, at least D_s from every robot, moving in any direction within its bound",
             o.name, o.area_text
+        ));
+    }
+    if let Some(d) = &model.deployed {
+        m.assumptions.push(format!(
+            "robots as deployed: each sample draws every robot's estimate error uniformly within {} m, its previous velocity \
+             uniformly in its speed box (latency {} s, acceleration limits), a unicycle's heading uniformly, and each obstacle's \
+             error and previous velocity; the controller reads p - v_prev latency + error, the period is judged on the true \
+             positions; a failure an acceleration limit's cut may have caused is undecided",
+            d.position_error, d.latency
         ));
     }
     if samples.is_some() {
@@ -586,7 +649,7 @@ pub fn barrier_obligations_from(
             });
             let o = Obligation::new(
                 ObligationId::barrier(&team, BarrierClaim::WorstCase(p)),
-                claim(p).into(),
+                claim(ctx.model, p),
                 refuted_if_reachable(&ctx),
                 m,
                 evidence,
@@ -671,7 +734,7 @@ fn sampled_obligation(
     }
     let gate = if p == Property::NominalKept { ctx.max_nominal_bound } else { ctx.max_bound };
     let status = campaign_status(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
-    let o = Obligation::new(ObligationId::barrier(team, BarrierClaim::Sampled(p)), claim(p).into(), status, method, evidence)
+    let o = Obligation::new(ObligationId::barrier(team, BarrierClaim::Sampled(p)), claim(ctx.model, p), status, method, evidence)
         .with_plan_path("controller");
     if entries.is_empty() {
         (o, None)

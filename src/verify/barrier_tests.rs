@@ -542,6 +542,7 @@ fn two_teams_of_different_speeds_are_sampled_together() {
             Vec2::new(0.3, 1.7),
         ],
         obstacles: vec![],
+        deployed: None,
     };
     assert!(model.valid(&c));
     let e = evaluate(&model, &c, Solver::Primary);

@@ -51,6 +51,7 @@ pub fn diagnose(plan: &Plan, obligations: &[Obligation]) -> Vec<RootCause> {
     d.walls_before_goals();
     d.roadmap_gaps();
     d.obstacles();
+    d.estimates_infeasible();
     d.formulas();
     d.barrier_deadlocks();
     d.stalls();
@@ -266,12 +267,81 @@ impl<'a> Diagnosis<'a> {
                 remedy,
                 "robots".into(),
                 &|x| {
+                    // The feasibility bound as deployed is claimed down to the dips
+                    // step-safe proves; without them, down to the floor.
                     x.team() == Some(t2.as_str())
                         && (barrier(x, &BarrierClaim::StepSafe)
+                            || barrier(x, &BarrierClaim::FeasibilityBound)
                             || matches!(x, ObligationId::Simulation { check: SimulationCheck::CollisionFree | SimulationCheck::WallClearance, .. }))
                 },
             );
         }
+    }
+
+    /// With estimate errors or a latency, QPs without a solution are a fact
+    /// of the deployment, not of the plan's geometry: what the sampling and
+    /// the closed loop meet is stated as such, and the `stop` fallback is
+    /// the claim that covers it.
+    fn estimates_infeasible(&mut self) {
+        let (r, c) = (&self.plan.robots, &self.plan.controller);
+        if !(r.position_error > 0.0 || c.latency > 0.0) {
+            return;
+        }
+        let remedy = match c.fallback {
+            crate::plan::Fallback::Stop => {
+                "No number restores every QP: estimates off in opposite directions can make any rows inconsistent. The plan's `stop` \
+                 fallback is part of the as-deployed `step-safe` claim (a stopped robot closes nothing), so read that verdict for safety; \
+                 smaller errors make these periods rarer."
+            }
+            crate::plan::Fallback::LeastViolation => {
+                "Set `controller.fallback` to `stop`: a stopped robot closes nothing, and the as-deployed `step-safe` claim then covers \
+                 these periods; a least-violation input obeys no row."
+            }
+        };
+        // The feasibility bound as deployed: at an estimated depth below D_s
+        // a row demands gamma depth^3 more separation speed than at contact.
+        for o in self.failing_with(&|id| matches!(id, ObligationId::Barrier { claim: BarrierClaim::FeasibilityBound, .. })) {
+            let Some((_, t)) = o.id.team().and_then(|n| self.team(n)) else { continue };
+            let Some(depths) = crate::smt::obligations::deployed_depths(self.plan, t, &self.plan.dynamic_obstacles) else { continue };
+            let betas = std::iter::once(0.0).chain(self.plan.dynamic_obstacles.iter().map(|o| o.max_speed));
+            let room = betas.zip(&depths).filter(|(_, &x)| x > 0.0).map(|(b, &x)| (t.max_speed - b) / x.powi(3)).reduce(f64::min);
+            let (Some(g), name) = (room.filter(|g| *g > 0.0), t.name.clone()) else { continue };
+            let deepest = depths.iter().copied().fold(0.0, f64::max);
+            self.add(
+                CauseKind::EstimatesInfeasible,
+                format!(
+                    "Team {name}'s controllers may read a distance up to {} m below D_s (estimate error and dip): there a row demands \
+                     separation faster than the speed box allows.",
+                    num(deepest)
+                ),
+                format!(
+                    "Lower `robots.gamma` from {} to at most {}, or lower `robots.position_error` and `controller.latency`.",
+                    num(self.plan.robots.gamma),
+                    num_down(g)
+                ),
+                "robots.gamma".into(),
+                &|x| x.team() == Some(name.as_str()) && matches!(x, ObligationId::Barrier { claim: BarrierClaim::FeasibilityBound, .. }),
+            );
+        }
+        self.add(
+            CauseKind::EstimatesInfeasible,
+            format!(
+                "Every controller reads positions off by up to {} m and {} s old: a robot seen too close on two sides has no QP solution.",
+                num(r.position_error),
+                num(c.latency)
+            ),
+            remedy.to_string(),
+            if r.position_error > 0.0 { "robots.position_error".into() } else { "controller.latency".into() },
+            &|x| {
+                matches!(
+                    x,
+                    ObligationId::Barrier {
+                        claim: BarrierClaim::Sampled(Property::Feasible) | BarrierClaim::WorstCase(Property::Feasible),
+                        ..
+                    } | ObligationId::Simulation { check: SimulationCheck::QpFeasible, .. }
+                )
+            },
+        );
     }
 
     /// `step-safe` refuted: one control period can carry a robot through a barrier.

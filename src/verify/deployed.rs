@@ -68,7 +68,9 @@ pub fn tolerances(d: &Deployment) -> Vec<Measurement> {
         out.push(measurement("latency_max", v, "s", d.latency, true, why.clone()));
     }
     if !d.is_ideal() {
-        if let Some(v) = margin::largest(d, 1.0, &|x, v| x.dt = v) {
+        // A shorter period moves nothing closer at dt = 0 itself, so a
+        // bisection that ends there found no period that helps: no tolerance.
+        if let Some(v) = margin::largest(d, 1.0, &|x, v| x.dt = v).filter(|&v| round_toward(v, 9, true) > 0.0) {
             out.push(measurement("dt_max", v, "s", d.dt, true, why.clone()));
         }
     }

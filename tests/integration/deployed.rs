@@ -233,3 +233,68 @@ fn recheck_refuses_the_ideal_proof_for_robots_that_are_not_ideal() {
     let step = r.items.iter().find(|(w, _)| w == "barrier/bots/step-safe").expect("step-safe re-checked");
     assert!(matches!(&step.1, RecheckOutcome::Failed(m) if m.contains("ideal")), "{:?}", step.1);
 }
+
+/// Verifies `v` from a plan file in a fresh folder (so that `recheck` can read its files).
+fn verify_in_folder(v: &Value) -> (tempfile::TempDir, swarmcheck::plan::Plan, Vec<u8>, Certificate) {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("plan.json");
+    std::fs::write(&path, serde_json::to_string_pretty(v).unwrap()).unwrap();
+    let (out, plan, bytes, v) = common::verify_into_temp(&path, &Options { simulation_runs: 4, ..Options::default() });
+    drop(dir);
+    (out, plan, bytes, v.certificate)
+}
+
+fn failed_rechecks(c: &Certificate, plan: &swarmcheck::plan::Plan, bytes: &[u8], dir: &Path) -> Vec<(String, String)> {
+    recheck(c, plan, bytes, &Env(dir.to_path_buf()))
+        .items
+        .into_iter()
+        .filter_map(|(w, c)| if let RecheckOutcome::Failed(m) = c { Some((w, m)) } else { None })
+        .collect()
+}
+
+#[test]
+fn the_sampling_reads_estimates_within_the_bound_and_recheck_derives_the_rows_from_them() {
+    let (dir, plan, bytes, c) = verify_in_folder(&bodies(0.02, 0.0));
+    // Estimates 2 cm off make some QPs infeasible; that is stated as a fact of the deployment.
+    let o = common::obligation(&c.obligations, "barrier/bots/sampled/feasible");
+    assert_eq!(o.verdict, Verdict::Refuted);
+    let cause = c.root_causes.iter().find(|k| k.kind == CauseKind::EstimatesInfeasible).expect("estimates-infeasible");
+    assert!(cause.explains.iter().any(|id| id.to_string() == "barrier/bots/sampled/feasible"), "{cause:?}");
+    let file = dir.path().join(&o.files[0]);
+    let mut doc: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    for conf in doc["configurations"].as_array().unwrap() {
+        for r in conf["configuration"]["robots"].as_array().unwrap() {
+            let e = &r["estimate_error"];
+            assert!(e[0].as_f64().unwrap().hypot(e[1].as_f64().unwrap()) <= 0.02 + 1e-12, "{r}");
+            assert!(r["previous_velocity"].is_array(), "latency 0.01 s: the previous velocity is drawn: {r}");
+        }
+    }
+    assert_eq!(failed_rechecks(&c, &plan, &bytes, dir.path()), vec![], "the certificate stands");
+    // Read at the true positions instead, the recorded rows are not the controller's: recheck refuses them.
+    for conf in doc["configurations"].as_array_mut().unwrap() {
+        for r in conf["configuration"]["robots"].as_array_mut().unwrap() {
+            r["estimate_error"] = json!([0.0, 0.0]);
+        }
+    }
+    std::fs::write(&file, serde_json::to_string_pretty(&doc).unwrap()).unwrap();
+    let failed = failed_rechecks(&c, &plan, &bytes, dir.path());
+    assert!(failed.iter().any(|(w, _)| w == "barrier/bots/sampled/feasible"), "{failed:?}");
+}
+
+#[test]
+fn sampled_periods_as_deployed_are_judged_on_the_true_positions_against_the_bodies() {
+    // Bodies that fill D_s leave no margin: estimates 1 cm off let a pair
+    // close below D_s, and the sampled step-safe finds such a period.
+    let mut p = bodies(0.01, 0.0);
+    p["robots"]["model"]["body_radius"] = json!(0.125);
+    let (_dir, _plan, _bytes, c) = verify_in_folder(&p);
+    assert_eq!(common::verdict(&c.obligations, "barrier/bots/step-safe"), Verdict::Refuted);
+    let o = common::obligation(&c.obligations, "barrier/bots/sampled/step-safe");
+    assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.evidence);
+    // With room for the errors (floor 0.24 m, estimates 2 mm off) no sampled period reaches the bodies.
+    let (_dir, _plan, _bytes, c) = verify_in_folder(&bodies(0.002, 0.0));
+    assert_eq!(common::verdict(&c.obligations, "barrier/bots/sampled/step-safe"), Verdict::Statistical);
+    let step = common::obligation(&c.obligations, "barrier/bots/feasibility-bound");
+    assert_eq!(step.verdict, Verdict::Proved);
+    assert!(step.claim.contains("robots as deployed"), "{}", step.claim);
+}

@@ -99,8 +99,8 @@ const ALLOWED: &[(&str, &[&str])] = &[
     ("skeleton", &["limits", "plan"]),
     ("robot", &["geom", "plan"]),
     ("check", &["automata", "limits", "ltl", "plan", "skeleton"]),
-    ("smt", &["geom", "ids", "plan"]),
-    ("barrier", &["geom", "ids", "limits", "plan", "workspace"]),
+    ("smt", &["geom", "ids", "plan", "robot"]),
+    ("barrier", &["geom", "ids", "limits", "plan", "robot", "workspace"]),
     ("cert", &["geom", "ids", "ltl", "plan", "workspace"]),
     ("simulation", &["automata", "barrier", "cert", "geom", "ids", "limits", "ltl", "plan", "robot", "skeleton", "workspace"]),
     (

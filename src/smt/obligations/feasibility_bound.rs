@@ -19,13 +19,39 @@
 //! free). What is left is a small QF_NRA problem in dx, dy, n (degree 4 via
 //! `h^3 n`). One Bool `violates_<k>_<name>` per obstacle names the one a model
 //! breaks.
+//!
+//! Robots as deployed ([`build_deployed`]): the controller builds its rows
+//! from estimated positions, so `dp` is the *estimated* offset and `h` may be
+//! below 0 by up to a row's *depth*: its estimate error bound `E` plus the
+//! dip its as-deployed `step-safe` case proves (the true distance stays above
+//! `D_s - dip`, and the estimate is off by at most `E`; without a proved
+//! dip, the case's whole margin `D_s - floor`). Each obstacle's violation is
+//! then asserted with its own domain `h >= -depth`; an ideal plan's depths
+//! are all 0 and its script is the one above, byte for byte.
 
 use crate::ids::BarrierClaim;
 use crate::plan::{DynamicObstacle, Robots, SpeedNorm};
 use crate::smt::smtlib::{real, script, symbol};
 use crate::smt::{ProofObligation, Semantics, EXPECTED};
 
+/// A depth as the claim prints it (nine significant digits).
+fn round9(x: f64) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let k = 8 - x.abs().log10().floor() as i32;
+    let f = 10f64.powi(k);
+    (x * f).round() / f
+}
+
 pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> ProofObligation {
+    build_deployed(robots, alpha, obstacles, &vec![0.0; obstacles.len() + 1])
+}
+
+/// As [`build`], with each row's depth (the static rows first, then the
+/// obstacles in order): the estimated `h` the controller may see.
+pub fn build_deployed(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], depths: &[f64]) -> ProofObligation {
+    let ideal = depths.iter().all(|&x| x == 0.0);
     let d = real(robots.safety_distance);
     let g = real(robots.gamma);
     let a = real(alpha);
@@ -39,8 +65,10 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
     body.push_str("(assert (>= n 0.0))\n(assert (= (* n n) (+ (* dx dx) (* dy dy))))\n");
     body.push_str(&format!("(define-fun h () Real (- n {d}))\n"));
     body.push_str(&format!("(define-fun b () Real (* {g} h h h n))\n"));
-    body.push_str("(assert (>= h 0.0))\n");
-    for (var, _, beta, norm) in &list {
+    if ideal {
+        body.push_str("(assert (>= h 0.0))\n");
+    }
+    for (k, (var, _, beta, norm)) in list.iter().enumerate() {
         // The dual norm of dp in the sector 0 <= dy <= dx.
         let dual = match norm {
             SpeedNorm::L2 => "n",
@@ -54,7 +82,12 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
             }
         }
         body.push_str(&format!("(declare-fun {var} () Bool)\n"));
-        body.push_str(&format!("(assert (= {var} (or (< {rhs} (- (* {dual} {a}))) (and {}))))\n", vertices.join(" ")));
+        let broken = format!("(or (< {rhs} (- (* {dual} {a}))) (and {}))", vertices.join(" "));
+        if ideal {
+            body.push_str(&format!("(assert (= {var} {broken}))\n"));
+        } else {
+            body.push_str(&format!("(assert (= {var} (and (>= h {}) {broken})))\n", real(-depths[k])));
+        }
     }
     let vars: Vec<&str> = list.iter().map(|(v, _, _, _)| v.as_str()).collect();
     body.push_str(&format!("(assert (or {}))\n", vars.join(" ")));
@@ -69,9 +102,18 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
             format!("{name}: beta = {beta}, {word}")
         })
         .collect();
+    let domain = if ideal {
+        "every configuration with h = ||dp|| - D_s >= 0".to_string()
+    } else {
+        let each: Vec<String> = list.iter().zip(depths).map(|((_, name, _, _), x)| format!("{name}: {}", round9(*x))).collect();
+        format!(
+            "every estimated configuration the controller may read, h = ||dp|| - D_s >= -depth (robots as deployed, the depth \
+             being the row's estimate error bound plus the dip its as-deployed step-safe case keeps: {})",
+            each.join(", ")
+        )
+    };
     let claim = format!(
-        "For every obstacle j (static: beta = 0; dynamic: {}) and every configuration with \
-         h = ||dp|| - D_s >= 0 (D_s = {}, gamma = {}, alpha = {alpha}): \
+        "For every obstacle j (static: beta = 0; dynamic: {}) and {domain} (D_s = {}, gamma = {}, alpha = {alpha}): \
          b - ||dp||_* beta_j >= -||dp||_* alpha, and some u with ||u||_inf <= alpha satisfies the \
          deployed row -dp^T u <= b - ||dp||_* beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j, \
          ||.||_* the dual norm of the obstacle's speed bound: ||dp||_2 for l2, which is (9), \
@@ -86,6 +128,12 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
         claim,
         expected: EXPECTED,
         assumptions: Vec::new(),
-        semantics: Semantics::FeasibilityBound { safety_distance: robots.safety_distance, gamma: robots.gamma, alpha, obstacles: list },
+        semantics: Semantics::FeasibilityBound {
+            safety_distance: robots.safety_distance,
+            gamma: robots.gamma,
+            alpha,
+            obstacles: list,
+            depths: depths.to_vec(),
+        },
     }
 }

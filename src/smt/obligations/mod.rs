@@ -88,6 +88,14 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
         }
     }
     finite(plan.controller.dt, "controller.dt")?;
+    // Robots as deployed: each row of the feasibility bound is claimed down to its depth.
+    if let Some(depths) = deployed_depths(plan, team, &near) {
+        if let Some(k) = obs.iter().position(|o| o.id == BarrierClaim::FeasibilityBound) {
+            let assumptions = std::mem::take(&mut obs[k].assumptions);
+            obs[k] = feasibility_bound::build_deployed(&plan.robots, team.max_speed, &near, &depths);
+            obs[k].assumptions = assumptions;
+        }
+    }
     let step = step_context(plan, team, &context);
     let mut step_safe = step_safe::build(&plan.robots, &step, &near);
     // Both the robot and a far obstacle stay in their areas at every instant,
@@ -95,6 +103,28 @@ pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofOb
     step_safe.assumptions.extend(far_text("the robots and it stay in their areas, so its h stays above 0 in every period"));
     obs.push(step_safe);
     Ok(obs)
+}
+
+/// For robots as deployed (`None` when the team's claim is the ideal one),
+/// the depth of each row of the feasibility bound, static rows first, then
+/// `obstacles` in order: how far below 0 the estimated `h` may be, the
+/// row's estimate error bound `E` plus the dip its as-deployed `step-safe`
+/// case proves, or the case's whole margin `D_s - floor` when none is proved
+/// (`robot::margin`).
+pub fn deployed_depths(plan: &Plan, team: &Team, obstacles: &[DynamicObstacle]) -> Option<Vec<f64>> {
+    use crate::robot::margin::{cases, dip, CaseKind};
+    let d = crate::robot::deployment(plan, team, obstacles);
+    if d.is_ideal() {
+        return None;
+    }
+    let all = cases(&d);
+    let depth = |c: &crate::robot::Case| c.error + dip(c, d.gamma, d.dt).unwrap_or_else(|| c.margin());
+    let of = |pick: &dyn Fn(&CaseKind) -> bool| all.iter().find(|c| pick(&c.kind)).map_or(0.0, depth);
+    let mut out = vec![of(&|k| matches!(k, CaseKind::Static))];
+    for o in obstacles {
+        out.push(of(&|k| matches!(k, CaseKind::Obstacle { name, .. } if *name == o.name)));
+    }
+    Some(out)
 }
 
 /// What `step-safe` is about for `team`: the plan's dt, mode and sensing
