@@ -175,11 +175,14 @@ fn an_acceleration_limit_that_reverses_the_input_in_one_period_leaves_nothing_un
         d.neighbours = vec![(0.2, d.model.clone())];
         decide_all(&d)
     };
-    // A slow limit: the lag is a displacement error, and a sensed case resting on it is undecided.
-    assert!(with(1.0).iter().any(|(_, v)| matches!(v, CaseVerdict::Undecided(_))), "{:?}", with(1.0));
-    // A limit fast enough to reverse the input: every case is decided as without the limit.
+    // A slow limit: the lag is a displacement error, and the walls' case, resting on it, is undecided.
+    let slow = with(1.0);
+    assert!(slow[0].0.lag && matches!(slow[0].1, CaseVerdict::Undecided(_)), "{slow:?}");
+    // A limit fast enough to reverse the input: no case has a lag, and each
+    // is decided as without the limit (the walls' case holds).
     let fast = with(20.0);
-    assert!(fast.iter().all(|(_, v)| !matches!(v, CaseVerdict::Undecided(_))), "{fast:?}");
+    assert!(fast.iter().all(|(c, _)| !c.lag && c.deviation == 0.0), "{fast:?}");
+    assert!(matches!(fast[0].1, CaseVerdict::Holds { .. }), "{fast:?}");
     let ideal_motion = decide_all(&deployment(0.002, Some(0.09)));
     for ((_, a), (_, b)) in fast.iter().zip(&ideal_motion) {
         assert_eq!(std::mem::discriminant(a), std::mem::discriminant(b));
