@@ -693,8 +693,12 @@ impl<'a> Scene<'a> {
         let n = c.robots.len();
         let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
         let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.group_of[i]]).collect();
-        let nominal: Vec<Vec2> =
-            (0..n).map(|i| nominal_input(c.robots[i], cp.goals[pairs[i].1], cp.params.nominal_gain, alphas[i])).collect();
+        let nominal: Vec<Vec2> = (0..n)
+            .map(|i| {
+                let target = crate::workspace::nearest(&cp.targets[pairs[i].1], c.robots[i]);
+                nominal_input(c.robots[i], target, cp.params.nominal_gain, alphas[i])
+            })
+            .collect();
         let s = Situation { positions: &c.robots, alphas: &alphas, nominal: &nominal, frames: &pairs, obstacles: &c.obstacles };
         let rows = cp.rows(&s, Detail::WithUnpruned);
         Scene { model, c, truth, n, alphas, pairs, nominal, rows }
@@ -862,7 +866,7 @@ impl<'a> Scene<'a> {
         let mut wall_blocked = Vec::new();
         for i in 0..self.n {
             let alpha = self.alphas[i];
-            let goal = self.rows.frames[i].goal;
+            let goal = self.rows.frames[i].target_for(c.robots[i]);
             let seg = Segment::new(c.robots[i], goal);
             let crosses =
                 cp.walls.iter().any(|w| w.intersects(&seg)) || cp.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);

@@ -60,7 +60,7 @@ use super::fallback;
 use super::joint_farkas::JointFarkas;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::plan::{ControllerMode, Disc, Fallback, ObstacleMotion, Plan, SpeedNorm};
-use crate::workspace::{goals, Obstacles};
+use crate::workspace::{goals, targets, Obstacles};
 
 /// Which solver computes the inputs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,10 +86,18 @@ pub struct Frame {
     pub to: usize,
     pub area: Vec<Polygon>,
     pub goal: Vec2,
+    /// Where robots of the frame drive: the `to` region's stations, or its goal.
+    pub targets: Vec<Vec2>,
     pub virtual_walls: Vec<Segment>,
 }
 
 impl Frame {
+    /// The target a robot at `p` drives to in the sampled configurations: the
+    /// nearest of the frame's targets (the closed loop assigns stations).
+    pub fn target_for(&self, p: Vec2) -> Vec2 {
+        crate::workspace::nearest(&self.targets, p)
+    }
+
     /// Whether `p` is in the frame's area (closed).
     pub fn contains(&self, p: Vec2) -> bool {
         self.area.iter().any(|a| a.contains(p))
@@ -140,6 +148,8 @@ pub struct CompiledPlan {
     pub regions: Vec<Polygon>,
     /// `goals[r]`: the goal of region `r`.
     pub goals: Vec<Vec2>,
+    /// `targets[r]`: the stations of region `r`, or its goal alone.
+    pub targets: Vec<Vec<Vec2>>,
     /// Static wall segments: the boundary's edges and the walls.
     pub walls: Vec<Segment>,
     pub discs: Vec<Disc>,
@@ -160,6 +170,7 @@ impl CompiledPlan {
             region_names: plan.workspace.regions.iter().map(|r| r.name.clone()).collect(),
             regions: plan.workspace.regions.iter().map(|r| r.polygon.clone()).collect(),
             goals: goals(plan),
+            targets: Vec::new(),
             walls: Obstacles::of(plan).segments,
             discs: plan.workspace.discs.clone(),
             obstacles: plan
@@ -176,6 +187,7 @@ impl CompiledPlan {
                 .collect(),
             frames: BTreeMap::new(),
         };
+        compiled.targets = targets(plan, &compiled.goals);
         // Every phase of every group: AT r, and MOVING either way along a transition.
         for p in plan.teams.iter().flat_map(|t| t.frame_pairs()) {
             if !compiled.frames.contains_key(&p) {
@@ -198,6 +210,7 @@ impl CompiledPlan {
             virtual_walls: crate::geom::polygon::union_boundary(&self.regions[from], other, &self.walls),
             area,
             goal: self.goals[to],
+            targets: self.targets[to].clone(),
         }
     }
 

@@ -35,7 +35,9 @@ pub struct PairGraph {
 pub struct RoadmapModel {
     pub nodes: Vec<(String, Vec2)>,
     pub edges: Vec<(usize, usize)>,
-    pairs: BTreeMap<(usize, usize), PairGraph>,
+    /// Per region pair, one graph per target of the pair's `to` region
+    /// (its stations, or its goal), in the targets' order.
+    pairs: BTreeMap<(usize, usize), Vec<PairGraph>>,
 }
 
 /// A static-clearance fault of a node or edge.
@@ -68,7 +70,7 @@ impl RoadmapModel {
         pairs.sort_unstable();
         pairs.dedup();
         for p in pairs {
-            let g = r.pair_graph(model, p);
+            let g = r.pair_graphs(model, p);
             r.pairs.insert(p, g);
         }
         r
@@ -79,7 +81,11 @@ impl RoadmapModel {
         union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.compiled.params.safety_distance
     }
 
-    fn pair_graph(&self, model: &TeamModel, pair: (usize, usize)) -> PairGraph {
+    fn pair_graphs(&self, model: &TeamModel, pair: (usize, usize)) -> Vec<PairGraph> {
+        model.compiled.frame(pair).targets.iter().map(|&t| self.pair_graph(model, pair, t)).collect()
+    }
+
+    fn pair_graph(&self, model: &TeamModel, pair: (usize, usize), goal: Vec2) -> PairGraph {
         let n = self.nodes.len();
         let mut parent: Vec<usize> = (0..n).collect();
         fn find(p: &mut [usize], x: usize) -> usize {
@@ -103,24 +109,33 @@ impl RoadmapModel {
                 parent[ra] = rb;
             }
         }
-        let goal = model.compiled.goals[pair.1];
         let goal_sees: Vec<usize> = (0..n).filter(|&k| self.usable(model, pair, &Segment::new(goal, self.nodes[k].1))).collect();
         let good_roots: Vec<usize> = goal_sees.iter().map(|&k| find(&mut parent, k)).collect();
         let good = (0..n).map(|k| good_roots.contains(&find(&mut parent, k))).collect();
         PairGraph { good, goal_sees, usable_edges }
     }
 
-    pub fn pair(&self, pair: (usize, usize)) -> Option<&PairGraph> {
-        self.pairs.get(&pair)
+    /// The pair's graphs, one per target of its `to` region.
+    pub fn pair(&self, pair: (usize, usize)) -> Option<&[PairGraph]> {
+        self.pairs.get(&pair).map(Vec::as_slice)
     }
 
-    /// Whether a robot at `p` in the frame `pair` can reach its goal over the roadmap.
+    /// Whether a robot at `p` in the frame `pair` can reach the target it
+    /// drives to (the nearest, as in the sampled configurations) over the roadmap.
     pub fn covers(&self, model: &TeamModel, p: Vec2, pair: (usize, usize)) -> bool {
+        let frame = model.compiled.frame(pair);
+        let k = (0..frame.targets.len()).fold(0, |best, k| {
+            if (frame.targets[k] - p).norm_squared() < (frame.targets[best] - p).norm_squared() {
+                k
+            } else {
+                best
+            }
+        });
         let owned;
         let g = match self.pairs.get(&pair) {
-            Some(g) => g,
+            Some(gs) => &gs[k],
             None => {
-                owned = self.pair_graph(model, pair);
+                owned = self.pair_graph(model, pair, frame.targets[k]);
                 &owned
             }
         };

@@ -108,8 +108,8 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
         }
     }
     // Foot of the perpendicular from the goal onto each wall (point Q).
-    for s in &model.compiled.walls {
-        let c = s.closest_point(frame.goal);
+    for (s, &goal) in model.compiled.walls.iter().flat_map(|s| frame.targets.iter().map(move |g| (s, g))) {
+        let c = s.closest_point(goal);
         let d = s.b - s.a;
         let t = (c - s.a).dot(&d) / d.norm_squared().max(1e-300);
         if !(1e-9..1.0 - 1e-9).contains(&t) {
@@ -119,7 +119,7 @@ pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config
             for n in [n, -n] {
                 let q = c + n * ds;
                 // Q is on the far side of the wall from the goal.
-                if (frame.goal - c).dot(&n) < 0.0 {
+                if (goal - c).dot(&n) < 0.0 {
                     out.push(("wall-before-goal".into(), with_robot(q)));
                 }
             }

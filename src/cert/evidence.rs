@@ -153,6 +153,28 @@ pub struct GoalClearanceEvidence {
     pub wall_distance: f64,
     pub edge_distance: f64,
     pub required: f64,
+    /// The region's stations with their clearances, when it has them (the
+    /// claim is then about them, not the goal). *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stations: Vec<StationRecord>,
+    /// The least distance between two stations. *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closest_stations: Option<StationPair>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StationRecord {
+    pub point: Xy,
+    pub wall_distance: f64,
+    pub edge_distance: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StationPair {
+    /// Indices into the region's `stations`.
+    pub first: u64,
+    pub second: u64,
+    pub distance: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -160,6 +182,11 @@ pub struct CapacityEvidence {
     pub demand: u64,
     /// Groups of the team in the region in a state of greatest demand.
     pub groups: Vec<String>,
+    /// Stations to paste into `workspace.regions.<R>.stations`, offered when
+    /// more than one robot may be in a region that has none (advice, not
+    /// part of the verdict; `workspace::stations`). *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub proposed_stations: Vec<Xy>,
     /// Whether the demand is that of a reachable global state (else the static bound).
     pub reachable: bool,
     pub fit: CapacityFit,
@@ -808,6 +835,9 @@ pub struct SimulationEvidence {
     /// `barriers` only: per sync label of the team.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub barriers: Vec<BarrierTally>,
+    /// `progress` only: the failing runs' stalls by class, in class order. *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub stalls: Vec<StallTally>,
 }
 
 /// One formula judged on the discrete traces of the runs (counts of runs).
@@ -861,6 +891,72 @@ pub struct SimulationFailure {
     pub file: String,
     /// Whether the replay from the run's seed reproduced it.
     pub replayed: bool,
+    /// `progress` only: what jammed at that moment. *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stall: Option<StallRecord>,
+}
+
+/// The class of a closed-loop stall (docs/certificate-format.md, "Stall classes").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum StallKind {
+    HeadOnDoorway,
+    HeadOn,
+    CrowdAtGoal,
+    BehindWall,
+    PinnedByObstacle,
+    BarrierWait,
+    Other,
+}
+
+/// One stall: its class, who and where, and the rows that hold the robots.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StallRecord {
+    pub class: StallKind,
+    pub robots: Vec<String>,
+    pub groups: Vec<String>,
+    pub regions: Vec<String>,
+    /// The opening a head-on stall is at (its two end points).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub doorway: Option<[Xy; 2]>,
+    pub rows: Vec<BlockingRow>,
+}
+
+/// A barrier row that blocks a robot: it is against the other body and its
+/// nominal input points into it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct BlockingRow {
+    pub robot: String,
+    pub by: Blocker,
+    /// Centre to centre, or to the wall's nearest point (m).
+    pub distance: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum Blocker {
+    Robot(String),
+    Obstacle(String),
+    /// A wall segment: its two end points.
+    Wall([Xy; 2]),
+    /// A disc: its centre.
+    Disc(Xy),
+    /// The robot's region edge (a virtual wall of its frame).
+    RegionEdge,
+}
+
+/// `progress` only: the stalls of the failing runs by class.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct StallTally {
+    pub class: StallKind,
+    /// Failing runs whose stall is of this class.
+    pub runs: u64,
+    pub first_run: u64,
+    /// True when every failing run stalled in this class with the same robots.
+    pub recurrent: bool,
+    /// The robots of the first such run.
+    pub robots: Vec<String>,
+    pub regions: Vec<String>,
 }
 
 /// Where a group is at a simulation failure.

@@ -389,6 +389,36 @@ pub struct RootCause {
     #[serde(with = "id_list")]
     #[schemars(with = "Vec<String>")]
     pub explains: Vec<ObligationId>,
+    /// Changes of the plan the tool tried for this cause and what the same
+    /// closed-loop runs showed with each, in the order tried; the search stops
+    /// at the first that worked. *Addition.*
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub checked_remedies: Vec<CheckedRemedy>,
+}
+
+/// A plan change the tool simulated on the same seeds before proposing it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct CheckedRemedy {
+    /// What to set in the plan.
+    pub change: Vec<PlanEdit>,
+    /// Runs simulated with the change (the seeds of the team's `progress`).
+    pub runs: u64,
+    /// Of those, the runs in which a check of the team failed (or the robots
+    /// could not be placed, or a limit cut the run).
+    pub failing_runs: u64,
+    /// True when no run failed: every check of the team passed on every run.
+    pub works: bool,
+}
+
+/// One change of the plan: the region's `stations` set to a list.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct PlanEdit {
+    /// The JSON path of the field (`workspace.regions.<R>.stations`).
+    pub path: String,
+    /// The value to write there.
+    pub stations: Vec<super::evidence::Xy>,
 }
 
 impl Certificate {

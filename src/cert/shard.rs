@@ -172,6 +172,33 @@ pub struct RunFailureRecord {
     pub detail: String,
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub doubt: Option<String>,
+    /// For `progress`: what jammed, by world indices.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub stall: Option<RunStallRecord>,
+}
+
+/// A stall as the run recorded it (`simulation::stall`), by world indices.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RunStallRecord {
+    pub class: crate::cert::evidence::StallKind,
+    pub robots: Vec<u64>,
+    pub groups: Vec<u64>,
+    pub regions: Vec<u64>,
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub doorway: Option<[[f64; 2]; 2]>,
+    pub rows: Vec<RunBlockRecord>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct RunBlockRecord {
+    pub robot: u64,
+    /// `robot`, `obstacle`, `wall`, `disc` or `region-edge`.
+    pub by: String,
+    /// The robot, obstacle, wall segment or disc index (0 for a region edge).
+    pub index: u64,
+    pub distance: f64,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

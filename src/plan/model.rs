@@ -41,6 +41,9 @@ pub struct Region {
     pub polygon: Polygon,
     /// The goal as written in the plan, if any.
     pub declared_goal: Option<Vec2>,
+    /// The region's stations as written (empty: none): robots at the region
+    /// each drive to their own (docs/plan-format.md, "Stations").
+    pub stations: Vec<Vec2>,
 }
 
 /// A polyline wall; a closed polygon repeats its first point.

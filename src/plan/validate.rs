@@ -301,6 +301,40 @@ fn polygon(cx: &mut Ctx, path: &str, pts: &[Point]) -> Option<Polygon> {
     }
 }
 
+/// A region's `stations`: a non-empty list of distinct points strictly inside
+/// its polygon (their clearance is a geometric finding, `geometry/goal-clearance`).
+fn stations(cx: &mut Ctx, path: &str, name: &str, poly: &Polygon, given: Option<&[Point]>) -> Vec<Vec2> {
+    let Some(given) = given else { return Vec::new() };
+    let at = join_key(path, "stations");
+    if given.is_empty() {
+        cx.err(
+            &at,
+            format!("region {name} has an empty list of stations"),
+            Some("give at least one point, or leave `stations` out (robots then share the goal)".into()),
+        );
+        return Vec::new();
+    }
+    let mut out: Vec<Vec2> = Vec::new();
+    for (k, p) in given.iter().enumerate() {
+        let here = join_index(&at, k);
+        if !coordinate_ok(cx, &here, p) {
+            continue;
+        }
+        let v = vec2(p);
+        if !poly.contains_strictly(v) {
+            cx.err(&here, format!("station {k} ({}, {}) of region {name} is not inside its polygon", v.x, v.y), None);
+        } else if let Some(j) = out.iter().position(|q| *q == v) {
+            cx.err(
+                &here,
+                format!("station {k} of region {name} repeats station {j}"),
+                Some("each station holds one robot: give distinct points".into()),
+            );
+        }
+        out.push(v);
+    }
+    out
+}
+
 fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
     let boundary = polygon(cx, "workspace.boundary", &w.boundary);
     let mut regions: Vec<Region> = Vec::new();
@@ -314,7 +348,7 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
         }
         let Some(poly) = polygon(cx, &join_key(&path, "polygon"), &r.polygon) else {
             // Keep the name so formulas and runs that use it are not reported as well.
-            regions.push(Region { name: name.clone(), polygon: Polygon::new(Vec::new()), declared_goal: None });
+            regions.push(Region { name: name.clone(), polygon: Polygon::new(Vec::new()), declared_goal: None, stations: Vec::new() });
             continue;
         };
         if let Some(b) = &boundary {
@@ -328,7 +362,8 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
                 cx.err(&join_key(&path, "goal"), format!("the goal ({}, {}) of region {name} is not inside its polygon", g.x, g.y), None);
             }
         }
-        regions.push(Region { name: name.clone(), polygon: poly, declared_goal: goal });
+        let stations = stations(cx, &path, name, &poly, r.stations.as_deref());
+        regions.push(Region { name: name.clone(), polygon: poly, declared_goal: goal, stations });
     }
     for i in 0..regions.len() {
         for j in i + 1..regions.len() {

@@ -57,6 +57,8 @@ pub struct WireWorkspace {
 pub struct WireRegion {
     pub polygon: Vec<Point>,
     pub goal: Option<Point>,
+    /// Points where robots AT the region stand, one robot each. An addition to docs/plan-format.md.
+    pub stations: Option<Vec<Point>>,
 }
 
 #[derive(Debug, Deserialize)]

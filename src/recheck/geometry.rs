@@ -79,15 +79,18 @@ pub(super) fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Reche
         }
     }
     let pts = &r.polygon.points;
-    let edge = (0..pts.len()).map(|i| point_segment(goal, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
-    let wall = obstacle_distance(plan, goal);
+    let edge_of = |p: Vec2| (0..pts.len()).map(|i| point_segment(p, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
+    let (edge, wall) = (edge_of(goal), obstacle_distance(plan, goal));
     let ds = plan.robots.safety_distance;
-    let ok = wall >= ds - TOL && edge >= ds - TOL;
     if (ev.wall_distance - wall).abs() > 1e-5 || (ev.edge_distance - edge).abs() > 1e-5 {
         return RecheckOutcome::Failed(format!(
             "re-measured distances: walls {wall:.6}, edges {edge:.6}, which the evidence does not state"
         ));
     }
+    if !r.stations.is_empty() {
+        return station_clearance(o, r, ev, plan, &edge_of);
+    }
+    let ok = wall >= ds - TOL && edge >= ds - TOL;
     match (ok, o.verdict) {
         (true, Verdict::Holds) | (false, Verdict::Refuted) => {
             RecheckOutcome::Confirmed(format!("walls {wall:.4} m, edges {edge:.4} m, D_s {ds}"))
@@ -308,5 +311,47 @@ pub(super) fn coverage(o: &Obligation, plan: &Plan) -> RecheckOutcome {
         (Verdict::Refuted, false) => RecheckOutcome::Confirmed(format!("{} m^2 of the floor in no region", (w - r).max(0.0))),
         (Verdict::Holds, true) => RecheckOutcome::Confirmed("the regions cover the workspace".into()),
         _ => RecheckOutcome::Failed("the verdict does not match the re-derived coverage".into()),
+    }
+}
+
+/// A region with stations: each station's distances re-measured, every pair
+/// of stations compared, and the verdict judged on the stations alone.
+fn station_clearance(
+    o: &Obligation,
+    r: &crate::plan::Region,
+    ev: &crate::cert::evidence::GoalClearanceEvidence,
+    plan: &Plan,
+    edge_of: &dyn Fn(Vec2) -> f64,
+) -> RecheckOutcome {
+    let ds = plan.robots.safety_distance;
+    if ev.stations.len() != r.stations.len() {
+        return RecheckOutcome::Failed(format!("the plan gives {} stations, the evidence {}", r.stations.len(), ev.stations.len()));
+    }
+    let mut ok = true;
+    for (k, (st, rec)) in r.stations.iter().zip(&ev.stations).enumerate() {
+        let (edge, wall) = (edge_of(*st), obstacle_distance(plan, *st));
+        if (vec2(&rec.point) - st).norm() > TOL || (rec.wall_distance - wall).abs() > 1e-5 || (rec.edge_distance - edge).abs() > 1e-5 {
+            return RecheckOutcome::Failed(format!(
+                "station {k}: re-measured walls {wall:.6}, edges {edge:.6}, which the evidence does not state"
+            ));
+        }
+        ok &= wall >= ds - TOL && edge >= ds - TOL;
+    }
+    let mut least = f64::INFINITY;
+    for (i, a) in r.stations.iter().enumerate() {
+        for b in &r.stations[i + 1..] {
+            least = least.min((a - b).norm());
+        }
+    }
+    let stated = ev.closest_stations.as_ref().map_or(f64::INFINITY, |p| p.distance);
+    if (least.is_finite() || stated.is_finite()) && !((least - stated).abs() <= 1e-5) {
+        return RecheckOutcome::Failed(format!("the closest stations are {least:.6} m apart, the evidence says {stated}"));
+    }
+    ok &= !(least < ds - TOL);
+    match (ok, o.verdict) {
+        (true, Verdict::Holds) | (false, Verdict::Refuted) => {
+            RecheckOutcome::Confirmed(format!("{} stations re-measured, closest pair {least:.4} m, D_s {ds}", r.stations.len()))
+        }
+        _ => RecheckOutcome::Failed(format!("re-measured {} stations against D_s {ds}: the verdict should differ", r.stations.len())),
     }
 }

@@ -75,6 +75,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::judge::{FormulaOutcome, TeamFormulas, TraceJudge};
 use super::route::{RouteMap, Scenery};
+use super::stall::{classify, Moment, Stall};
 use super::trace::{Subject, Trace, TraceRow};
 use crate::barrier::constraints::nominal_input;
 use crate::barrier::controller::{CompiledPlan, Detail, ObstacleInfo, QpOutcome, Situation, Solver};
@@ -131,6 +132,8 @@ pub struct Failure {
     /// (a QP solve that failed, or whose result failed its residual check,
     /// without a Farkas certificate of infeasibility): never a refutation.
     pub doubt: Option<String>,
+    /// For a `progress` failure: what jammed (`stall`).
+    pub stall: Option<Stall>,
 }
 
 /// One team's results of one run.
@@ -243,6 +246,8 @@ pub struct World {
     /// latency: the checks are then on the bodies (the as-deployed claim's
     /// floors) instead of `D_s` between the controlled points.
     pub deployed: bool,
+    /// Per region: whether the plan gives it stations (`compiled.targets` then lists them).
+    pub has_stations: Vec<bool>,
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -311,9 +316,12 @@ impl World {
             let mut d = 0.0f64;
             for (q, succ) in g.lts.succ.iter().enumerate() {
                 for &q2 in succ {
-                    let a = goals[g.lts.states[q].region];
-                    let b = goals[g.lts.states[q2].region];
-                    d = d.max((a - b).amax());
+                    let (a, b) = (g.lts.states[q].region, g.lts.states[q2].region);
+                    for p in compiled.targets[a].iter().chain([&goals[a]]) {
+                        for q in compiled.targets[b].iter().chain([&goals[b]]) {
+                            d = d.max((p - q).amax());
+                        }
+                    }
                 }
             }
             let speed = (0.5 * g.alpha).max(1e-9);
@@ -342,6 +350,7 @@ impl World {
             position_error: plan.robots.position_error,
             latency_steps: if dt > 0.0 && dt.is_finite() { plan.controller.latency / dt } else { 0.0 },
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
+            has_stations: plan.workspace.regions.iter().map(|r| !r.stations.is_empty()).collect(),
         }
     }
 
@@ -359,6 +368,15 @@ impl World {
     /// The group named `name`, for fault flags.
     pub fn group_index(&self, name: &str) -> Option<usize> {
         self.groups.iter().position(|g| g.name == name)
+    }
+
+    /// The stations of region `r` (empty: its robots share the goal).
+    pub fn stations(&self, r: usize) -> &[Vec2] {
+        if self.has_stations[r] {
+            &self.compiled.targets[r]
+        } else {
+            &[]
+        }
     }
 
     /// The region pair `(from, to)` of a group's phase.
@@ -701,6 +719,11 @@ struct Run<'w> {
     judges: Vec<TraceJudge>,
     /// Every completed barrier round: (control step, team, label).
     releases: Vec<(usize, usize, usize)>,
+    /// Per robot: the station it drives to (an index into its goal region's
+    /// stations), if it holds one.
+    station: Vec<Option<usize>>,
+    /// Per region, per station: the robot holding it.
+    holder: Vec<Vec<Option<usize>>>,
     out: RunResult,
 }
 
@@ -786,8 +809,14 @@ impl<'w> Run<'w> {
             progress_failed: vec![false; teams],
             judges: world.judged.iter().map(TraceJudge::new).collect(),
             releases: Vec::new(),
+            station: vec![None; n],
+            holder: world.compiled.regions.iter().enumerate().map(|(r, _)| vec![None; world.stations(r).len()]).collect(),
             out,
         };
+        for g in 0..world.groups.len() {
+            let init = world.groups[g].lts.initial;
+            run.take_stations(g, world.groups[g].lts.states[init].region);
+        }
         for (team, completed) in released {
             run.barrier_released(team, completed);
         }
@@ -873,7 +902,52 @@ impl<'w> Run<'w> {
             culprits,
             detail,
             doubt: None,
+            stall: None,
         }
+    }
+
+    /// What holds team `t` now (`stall::classify` on the current moment).
+    fn stall(&self, t: usize) -> Stall {
+        let world = self.world;
+        let cp = &world.compiled;
+        let frames = self.frames();
+        let n = world.robots.len();
+        let goals: Vec<(Vec2, bool, f64)> =
+            (0..n).map(|i| (self.goal_of(i, frames[i].2), self.station[i].is_none(), self.arrival_radius_of(i))).collect();
+        let group_regions: Vec<(usize, usize)> = (0..world.groups.len()).map(|g| world.phase_regions(g, self.states[g].phase)).collect();
+        let frame_walls: Vec<_> = frames.iter().map(|f| cp.frame((f.0, f.1))).collect();
+        let virtual_walls: Vec<&[crate::geom::Segment]> = frame_walls.iter().map(|f| f.virtual_walls.as_slice()).collect();
+        let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
+        let discs: Vec<(Vec2, f64)> = cp.discs.iter().map(|d| (d.center, d.radius)).collect();
+        let opening = |a: usize, b: usize| {
+            let edges = |r: usize| cp.regions[r].edges().collect::<Vec<_>>();
+            let shared = crate::workspace::adjacency::shared_stretches(&edges(a), &edges(b));
+            shared.iter().flat_map(|s| s.uncovered_by(&cp.walls)).max_by(|x, y| x.length().total_cmp(&y.length()))
+        };
+        let speeds: Vec<f64> = cp.obstacles.iter().map(|o| o.max_speed).collect();
+        let moment = Moment {
+            team: t,
+            ds: cp.params.safety_distance,
+            gamma: cp.params.gamma,
+            obstacle_speeds: &speeds,
+            positions: &self.pos,
+            obstacles: &obstacles,
+            inputs: &self.u,
+            nominal: &self.nominal,
+            goals: &goals,
+            robot_team: &world.robots.iter().map(|r| r.team).collect::<Vec<_>>(),
+            robot_group: &world.robots.iter().map(|r| r.group).collect::<Vec<_>>(),
+            alphas: &self.alphas,
+            group_regions: &group_regions,
+            moving: &self.states.iter().map(|s| matches!(s.phase, Phase::Moving { .. })).collect::<Vec<_>>(),
+            waiting: &self.states.iter().map(|s| s.waiting.is_some()).collect::<Vec<_>>(),
+            virtual_walls: &virtual_walls,
+            walls: &cp.walls,
+            discs: &discs,
+            opening: &opening,
+            region_contains: &|r, p| cp.regions[r].contains(p),
+        };
+        classify(&moment)
     }
 
     /// Groups AT a state, released and done dwelling, depart towards their chosen successor.
@@ -888,10 +962,53 @@ impl<'w> Run<'w> {
                         st.phase = Phase::Moving { from: state, to };
                         st.next = pick(&info.lts, to, &mut self.rng);
                         st.factor = self.rng.gen_range(0.5..=1.0);
+                        self.take_stations(g, info.lts.states[to].region);
                         self.event(info.team, Some(g));
                     }
                 }
             }
+        }
+    }
+
+    /// Group `g` heads for `region`: its robots give up the stations they
+    /// hold and, in robot order, each takes the free station of `region`
+    /// nearest to it (the first of equally near ones); a robot that finds
+    /// none free drives to the region's goal (docs/plan-format.md, "Stations").
+    fn take_stations(&mut self, g: usize, region: usize) {
+        let world = self.world;
+        for i in world.groups[g].robots() {
+            for h in self.holder.iter_mut().flatten() {
+                if *h == Some(i) {
+                    *h = None;
+                }
+            }
+            let stations = world.stations(region);
+            let p = self.pos[i];
+            let free = (0..stations.len()).filter(|&k| self.holder[region][k].is_none());
+            let best = free.fold(None, |best: Option<usize>, k| match best {
+                Some(b) if (stations[b] - p).norm_squared() <= (stations[k] - p).norm_squared() => Some(b),
+                _ => Some(k),
+            });
+            if let Some(k) = best {
+                self.holder[region][k] = Some(i);
+            }
+            self.station[i] = best;
+        }
+    }
+
+    /// How near its goal robot `i` counts as arrived: [`arrival_radius`] of
+    /// its group at a shared goal, of a single robot at its own station.
+    fn arrival_radius_of(&self, i: usize) -> f64 {
+        let world = self.world;
+        let n = if self.station[i].is_some() { 1 } else { world.groups[world.robots[i].group].count };
+        arrival_radius(world.compiled.params.safety_distance, n)
+    }
+
+    /// Where robot `i` stands when it has arrived at `region`: its station, or the region's goal.
+    fn goal_of(&self, i: usize, region: usize) -> Vec2 {
+        match self.station[i] {
+            Some(k) => self.world.stations(region)[k],
+            None => self.world.compiled.goals[region],
         }
     }
 
@@ -920,7 +1037,7 @@ impl<'w> Run<'w> {
     /// (`route`; a failed plan is tried again after 1 s).
     fn target(&mut self, i: usize, step: usize, frame: (usize, usize, usize)) -> Vec2 {
         let world = self.world;
-        let goal = world.compiled.goals[frame.2];
+        let goal = self.goal_of(i, frame.2);
         let Some(routes) = &world.routes else { return goal };
         let pair = (frame.0, frame.1);
         let scenery = Scenery::of(&world.compiled);
@@ -955,13 +1072,12 @@ impl<'w> Run<'w> {
     /// from its goal turns its nominal input to the right.
     fn nominal_inputs(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
         let world = self.world;
-        let ds = world.compiled.params.safety_distance;
         for (i, r) in world.robots.iter().enumerate() {
             let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
             let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.compiled.params.nominal_gain, alpha) * f;
-            let far = (self.pos[i] - goal).norm() > arrival_radius(ds, world.groups[r.group].count);
+            let far = (self.pos[i] - self.goal_of(i, frames[i].2)).norm() > self.arrival_radius_of(i);
             if step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
                 let a = alpha * f;
@@ -1263,16 +1379,14 @@ impl<'w> Run<'w> {
     /// region and near the goal or nearly stopped.
     fn arrivals(&mut self) {
         let world = self.world;
-        let ds = world.compiled.params.safety_distance;
         for g in 0..world.groups.len() {
             if let Phase::Moving { to, .. } = self.states[g].phase {
                 let info = &world.groups[g];
                 let region = info.lts.states[to].region;
-                let goal = world.compiled.goals[region];
-                let radius = arrival_radius(ds, info.count);
                 let all = info.robots().all(|i| {
                     world.settled(region, self.pos[i])
-                        && ((self.pos[i] - goal).norm() <= radius || self.u[i].amax() <= STALL_FRACTION * info.alpha)
+                        && ((self.pos[i] - self.goal_of(i, region)).norm() <= self.arrival_radius_of(i)
+                            || self.u[i].amax() <= STALL_FRACTION * info.alpha)
                 });
                 if all {
                     self.states[g].transitions += 1;
@@ -1339,7 +1453,8 @@ impl<'w> Run<'w> {
             if let Some(reason) = reason {
                 self.progress_failed[t] = true;
                 let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
-                let f = self.snapshot(step, culprits, reason);
+                let mut f = self.snapshot(step, culprits, reason);
+                f.stall = Some(self.stall(t));
                 self.record(t, SimulationCheck::Progress, f);
             }
         }
@@ -1357,7 +1472,8 @@ impl<'w> Run<'w> {
                     "horizon not completed within {} steps ({} of the team's transitions done)",
                     world.max_steps, self.out.teams[t].transitions
                 );
-                let f = self.snapshot(self.out.steps, culprits, detail);
+                let mut f = self.snapshot(self.out.steps, culprits, detail);
+                f.stall = Some(self.stall(t));
                 self.record(t, SimulationCheck::Progress, f);
             }
             self.unfinished_barriers(t);

@@ -8,7 +8,8 @@
 //! `closed_loop` simulates one run, `judge` judges its discrete trace against
 //! the team's formulas (three-valued monitors, cycle witnesses, a replay on
 //! the composition), with `route` for the roadmap replanning
-//! of section 3.4 and `trace` for a run's trajectory as CSV and SVG; `replay` runs a seeded batch (rayon,
+//! of section 3.4, `stall` for what jammed when a team stops making progress,
+//! and `trace` for a run's trajectory as CSV and SVG; `replay` runs a seeded batch (rayon,
 //! results in run order), writes a failure as a counterexample document and
 //! re-checks one by replaying its run. The obligations are built in
 //! `verify::simulation`.
@@ -22,6 +23,7 @@ pub mod closed_loop;
 pub mod judge;
 pub mod replay;
 pub mod route;
+pub mod stall;
 pub mod trace;
 
 pub use closed_loop::{simulate_run, simulate_run_traced, BarrierStats, Failure, Phase, RunResult, SimulationCheck, TeamRun, World};

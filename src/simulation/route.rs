@@ -37,7 +37,9 @@ pub struct RouteMap {
 struct PairRoutes {
     /// Usable edges with their lengths.
     edges: Vec<(usize, usize, f64)>,
-    /// Nodes with a usable link to the goal of the pair's second region.
+    /// The goal of the pair's second region.
+    goal: Vec2,
+    /// Nodes with a usable link to that goal.
     goal_sees: Vec<usize>,
 }
 
@@ -98,7 +100,7 @@ impl RouteMap {
             let goal = frame.goal;
             let goal_sees =
                 (0..nodes.len()).filter(|&k| scenery.usable(pair, vw, &Segment::new(nodes[k], goal), safety_distance)).collect();
-            out.insert(pair, PairRoutes { edges, goal_sees });
+            out.insert(pair, PairRoutes { edges, goal, goal_sees });
         }
         RouteMap { nodes, safety_distance, pairs: out }
     }
@@ -126,7 +128,13 @@ impl RouteMap {
                 g.add_edge(start, NodeIndex::new(k), (p - self.nodes[k]).norm());
             }
         }
-        for &k in &routes.goal_sees {
+        // A station is not the frame's goal: which nodes see it is asked here.
+        let seen_by_goal: Vec<usize> = if goal == routes.goal {
+            routes.goal_sees.clone()
+        } else {
+            (0..n).filter(|&k| scenery.usable(pair, virtual_walls, &Segment::new(self.nodes[k], goal), self.safety_distance)).collect()
+        };
+        for k in seen_by_goal {
             g.add_edge(NodeIndex::new(k), end, (self.nodes[k] - goal).norm());
         }
         let (_, path) = astar(&g, start, |x| x == end, |e| *e.weight(), |x| (g[x] - goal).norm())?;

@@ -20,7 +20,8 @@
 
 use std::fmt::Write;
 
-use super::closed_loop::World;
+use super::closed_loop::{Failure, World};
+use super::stall::Blocker;
 use crate::cert::report::svg::{svg_snapshots, svg_trajectories, Snapshot, TracePicture};
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -168,6 +169,52 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
     svg_trajectories(plan, &crate::workspace::goals(plan), &picture)
 }
 
+/// The moment a team's run was given up for lack of progress: every robot
+/// and obstacle where they stood, the stall's blocking rows marked in red
+/// from each held robot to what holds it.
+pub fn stall_picture(world: &World, plan: &Plan, failure: &Failure, title: &str) -> Option<String> {
+    let stall = failure.stall.as_ref()?;
+    let cp = &world.compiled;
+    let marks = stall
+        .rows
+        .iter()
+        .map(|b| {
+            let p = failure.robots[b.robot];
+            let q = match b.by {
+                Blocker::Robot(j) => failure.robots[j],
+                Blocker::Obstacle(j) => failure.obstacles[j],
+                Blocker::Wall(k) => cp.walls[k].closest_point(p),
+                Blocker::Disc(k) => {
+                    let d = &cp.discs[k];
+                    let n = (p - d.center).norm();
+                    if n > 0.0 {
+                        d.center + (p - d.center) * (d.radius / n)
+                    } else {
+                        d.center
+                    }
+                }
+                // Towards the region's edge the robot is against: its distance along the nominal way is not recorded.
+                Blocker::RegionEdge => p,
+            };
+            (p, q)
+        })
+        .filter(|(p, q)| p != q)
+        .collect();
+    let names: Vec<String> = world.groups.iter().map(|g| g.name.clone()).collect();
+    let panel = Snapshot {
+        caption: format!(
+            "t = {:.1} s: {} ({} blocking rows)",
+            failure.step as f64 * cp.dt,
+            super::stall::class_name(stall.class),
+            stall.rows.len()
+        ),
+        robots: world.robots.iter().zip(&failure.robots).map(|(r, p)| (r.group, *p)).collect(),
+        obstacles: failure.obstacles.clone(),
+        marks,
+    };
+    Some(svg_snapshots(plan, &crate::workspace::goals(plan), title, &names, &[panel]))
+}
+
 /// The strip of snapshots at the moments `team`'s barrier rounds completed
 /// (the first [`STRIP_PANELS`]): every robot in its group's colour and every
 /// obstacle where they were at that step. `None` when the run completed none.
@@ -201,6 +248,7 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
                 ),
                 robots,
                 obstacles,
+                marks: Vec::new(),
             }
         })
         .collect::<Vec<_>>();

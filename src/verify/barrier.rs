@@ -812,7 +812,7 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
     let mut blind_moves = Vec::new();
     for mi in 0..model.moves.len() {
         let pair = model.move_pair(mi);
-        if rm.pair(pair).is_none_or(|g| g.goal_sees.is_empty()) {
+        if rm.pair(pair).is_none_or(|gs| gs.iter().any(|g| g.goal_sees.is_empty())) {
             blind_moves.push(move_ref(model, mi));
         }
     }

@@ -17,7 +17,7 @@
 
 use std::collections::BTreeSet;
 
-use crate::cert::evidence::{CapacityFit, Evidence, Repair};
+use crate::cert::evidence::{CapacityFit, Evidence, Repair, StallKind, StallTally};
 use crate::cert::model::{CauseKind, Obligation, RootCause, StopKind, Verdict};
 use crate::geom::Vec2;
 use crate::ids::{BarrierClaim, GeometryClaim, ObligationId, Property, SimulationCheck};
@@ -83,7 +83,15 @@ impl<'a> Diagnosis<'a> {
             return;
         }
         self.claimed.extend(ids.iter().cloned());
-        self.causes.push(RootCause { kind, summary, remedy, plan_path, docs: format!("{DOCS}#{kind}"), explains: ids });
+        self.causes.push(RootCause {
+            kind,
+            summary,
+            remedy,
+            plan_path,
+            docs: format!("{DOCS}#{kind}"),
+            explains: ids,
+            checked_remedies: Vec::new(),
+        });
     }
 
     fn failing_with(&self, pred: &dyn Fn(&ObligationId) -> bool) -> Vec<&'a Obligation> {
@@ -733,13 +741,18 @@ impl<'a> Diagnosis<'a> {
             }
             let Some(team) = o.id.team().map(str::to_string) else { continue };
             let account = o.reason.as_ref().map_or_else(|| crate::cert::report::evidence_summary(o), |r| r.message.clone());
+            let top = match &o.evidence {
+                // The most frequent class (the first in class order among equals).
+                Evidence::Simulation(e) => e.stalls.iter().fold(None, |best: Option<&StallTally>, t| match best {
+                    Some(b) if b.runs >= t.runs => Some(b),
+                    _ => Some(t),
+                }),
+                _ => None,
+            };
             self.add(
                 CauseKind::ClosedLoopStall,
                 format!("In the closed-loop runs team {team}'s robots stop short of their goals: {account}."),
-                "The counterexample of `progress` names the robots that stopped and where (drawn in the report). \
-                 Where they block each other head-on, let the groups cross one at a time (a barrier) or give them separate routes \
-                 (a `roadmap` or a region between); where a wall is in the way, add roadmap nodes around it."
-                    .into(),
+                stall_remedy(top),
                 plan_path_of(o),
                 &|id| id.team() == Some(team.as_str()) && stalled(id),
             );
@@ -839,6 +852,31 @@ fn explained_by_obstacle(id: &ObligationId) -> bool {
 }
 
 /// The closed-loop claims a jam fails: progress, and the barrier rounds a group never arrived at.
+/// What to change for the most frequent stall class (docs/diagnoses.md, closed-loop-stall).
+fn stall_remedy(top: Option<&StallTally>) -> String {
+    let Some(t) = top else {
+        return "The counterexample of `progress` names the robots that stopped and where (drawn in the report).".into();
+    };
+    let at = t.regions.join(" and ");
+    match t.class {
+        StallKind::CrowdAtGoal => format!(
+            "The robots pack around the one goal point of {at}: give {at} `stations` (docs/plan-format.md, \"Stations\"); geometry/capacity proposes a list to paste."
+        ),
+        StallKind::HeadOnDoorway => format!(
+            "Two groups meet in the doorway between {at}: let them cross one at a time (a barrier before the doorway) or give them separate lanes (a region between, a wider opening, a `roadmap`)."
+        ),
+        StallKind::HeadOn => format!(
+            "Two groups' ways cross in {at} and their robots hold each other: spread the robots before they leave (`stations` for {at}), or let the groups leave one at a time (a barrier)."
+        ),
+        StallKind::BehindWall => format!("A wall stands between a robot in {at} and its goal: add `roadmap` nodes around it, or move the goal."),
+        StallKind::PinnedByObstacle => format!("A dynamic obstacle holds a robot in {at}: keep the obstacle's `regions` away from the robots' way."),
+        StallKind::BarrierWait => format!(
+            "Groups wait at a barrier in {at} for partners that do not come: the team's `barriers` check names who never arrived."
+        ),
+        StallKind::Other => "The counterexample of `progress` names the robots that stopped and where (drawn in the report).".into(),
+    }
+}
+
 fn stalled(id: &ObligationId) -> bool {
     matches!(id, ObligationId::Simulation { check: SimulationCheck::Progress | SimulationCheck::Barriers, .. })
 }

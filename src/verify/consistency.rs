@@ -171,6 +171,7 @@ mod tests {
             counterexample: None,
             formulas: Vec::new(),
             barriers: Vec::new(),
+            stalls: Vec::new(),
         };
         Obligation::new(
             format!("simulation/{team}/{check}").parse().unwrap(),

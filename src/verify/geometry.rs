@@ -4,7 +4,7 @@
 
 use crate::cert::evidence::{
     AdjacencyEvidence, CapacityEvidence, CapacityFit, CoverageEvidence, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence,
-    NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, UncoveredStretch,
+    NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, StationPair, StationRecord, UncoveredStretch, Xy,
 };
 use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
 use crate::ids::GeometryClaim;
@@ -199,14 +199,29 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
     let mut out = Vec::new();
     for gc in goal_clearances(plan, obstacles, goals) {
         let name = &regions[gc.region].name;
-        let mut m = Method::new("distance from the goal to static obstacles and to the region's edges");
-        if !gc.declared {
+        let with_stations = !gc.stations.is_empty();
+        let mut m = Method::new(if with_stations {
+            "distance from each station to static obstacles, to the region's edges and to the other stations"
+        } else {
+            "distance from the goal to static obstacles and to the region's edges"
+        });
+        if with_stations {
+            m.assumptions
+                .push("robots at the region drive to its stations, not to its goal: the goal's distances are stated, not judged".into());
+        } else if !gc.declared {
             m.assumptions.push("goal not given: the point farthest from the region's boundary (within 1 mm)".into());
         }
         out.push(
             ob(
                 GeometryClaim::GoalClearance { region: name.clone() },
-                format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required),
+                if with_stations {
+                    format!(
+                        "a robot at each station of {name} keeps safety_distance = {} m from walls, from the region's edges and from the robots at the other stations",
+                        gc.required
+                    )
+                } else {
+                    format!("a robot at the goal of {name} keeps safety_distance = {} m from walls and from the region's edges", gc.required)
+                },
                 holds_if(gc.holds()),
                 m,
                 Evidence::GoalClearance(GoalClearanceEvidence {
@@ -215,6 +230,16 @@ fn goal_clearance(plan: &Plan, obstacles: &Obstacles, goals: &[crate::geom::Vec2
                     wall_distance: round(gc.wall_distance),
                     edge_distance: round(gc.edge_distance),
                     required: gc.required,
+                    stations: gc
+                        .stations
+                        .iter()
+                        .map(|st| StationRecord {
+                            point: point(st.point),
+                            wall_distance: round(st.wall_distance),
+                            edge_distance: round(st.edge_distance),
+                        })
+                        .collect(),
+                    closest_stations: gc.closest_stations.map(|(i, j, d)| StationPair { first: i as u64, second: j as u64, distance: round(d) }),
                 }),
             )
             .with_plan_path(region_path(name)),
@@ -265,13 +290,31 @@ fn capacity(plan: &Plan, obstacles: &Obstacles, shared: &super::Explorations, bu
                     format!("the {} robots that may be in {name} at once fit with pairwise safety_distance, and safety_distance from {name}'s edges, walls and discs (the clearance a robot AT {name} keeps)", c.demand),
                     status,
                     Method::new("disk-packing area bound on the region's clear part, counted on a grid of cells (refutation, robots AT the region), hexagonal lattice placement (proof)"),
-                    Evidence::Capacity(CapacityEvidence { demand: c.demand as u64, groups: c.groups.clone(), reachable: c.reachable, fit }),
+                    Evidence::Capacity(CapacityEvidence {
+                        demand: c.demand as u64,
+                        groups: c.groups.clone(),
+                        proposed_stations: proposed_stations(plan, obstacles, &c),
+                        reachable: c.reachable,
+                        fit,
+                    }),
                 )
                 .with_plan_path(region_path(name)),
             );
         }
     }
     out
+}
+
+/// Stations for a region more than one robot may stand in and that has
+/// none, away from its openings (`workspace::stations`), when they fit.
+fn proposed_stations(plan: &Plan, obstacles: &Obstacles, c: &crate::workspace::capacity::Capacity) -> Vec<Xy> {
+    let region = &plan.workspace.regions[c.region];
+    if c.demand < 2 || !region.stations.is_empty() || !matches!(c.fit, Fit::Fits { .. }) {
+        return Vec::new();
+    }
+    let doors = crate::workspace::adjacency::openings(plan, obstacles, c.region);
+    let found = crate::workspace::stations::propose(&region.polygon, obstacles, plan.robots.safety_distance, c.demand, &doors);
+    found.unwrap_or_default().into_iter().map(point).collect()
 }
 
 /// `geometry/roadmap`, when the plan has one.

@@ -11,6 +11,7 @@ pub mod causes;
 pub mod consistency;
 pub mod deployed;
 pub mod geometry;
+pub mod remedy;
 pub mod shard;
 pub mod simulation;
 #[cfg(test)]
@@ -307,6 +308,10 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     }
     // Diagnosed on everything that ran, so that a selected failure keeps its upstream cause.
     let mut root_causes = causes::diagnose(plan, &out.obligations);
+    // Remedies are simulated on the certificate's own seeds; a shard's partial certificate has not all of them.
+    if ran.contains(&Family::Simulation) && opts.shard.is_none() {
+        remedy::check(plan, opts.seed, opts.simulation_runs, &out.obligations, &mut root_causes, &budget);
+    }
     if !opts.select.is_all() {
         keep_selected(&opts.select, &mut out, &mut root_causes);
     }

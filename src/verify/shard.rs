@@ -24,10 +24,11 @@ use crate::barrier::configuration::Property;
 use crate::cert::model::Certificate;
 use crate::cert::model::Family;
 use crate::cert::shard::{
-    BarrierRecord, CampaignRecord, CountRecord, FormulaOutcomeRecord, PhaseRecord, PropertyTallyRecord, RunFailureRecord, RunRecord,
-    ShardRecord, SimulationRecord, StratumRecord, TallyRecord, TeamRunRecord, WorstSample,
+    BarrierRecord, CampaignRecord, CountRecord, FormulaOutcomeRecord, PhaseRecord, PropertyTallyRecord, RunBlockRecord, RunFailureRecord,
+    RunRecord, RunStallRecord, ShardRecord, SimulationRecord, StratumRecord, TallyRecord, TeamRunRecord, WorstSample,
 };
 use crate::geom::Vec2;
+use crate::simulation::stall::{Block, Blocker, Stall};
 use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, SimulationCheck};
 
 /// `--shard K/N`: the K-th (1-based) of N shards.
@@ -191,6 +192,7 @@ pub fn run_record(r: &RunResult) -> RunRecord {
                             culprits: f.culprits.iter().map(|&c| c as u64).collect(),
                             detail: f.detail.clone(),
                             doubt: f.doubt.clone(),
+                            stall: f.stall.as_ref().map(stall_record),
                         })
                     })
                     .collect(),
@@ -209,6 +211,59 @@ pub fn run_record(r: &RunResult) -> RunRecord {
             })
             .collect(),
     }
+}
+
+fn stall_record(st: &Stall) -> RunStallRecord {
+    let u = |v: &[usize]| v.iter().map(|&x| x as u64).collect();
+    RunStallRecord {
+        class: st.class,
+        robots: u(&st.robots),
+        groups: u(&st.groups),
+        regions: u(&st.regions),
+        doorway: st.doorway.map(|d| [xy(&d.a), xy(&d.b)]),
+        rows: st
+            .rows
+            .iter()
+            .map(|b| {
+                let (by, index) = match b.by {
+                    Blocker::Robot(j) => ("robot", j),
+                    Blocker::Obstacle(j) => ("obstacle", j),
+                    Blocker::Wall(k) => ("wall", k),
+                    Blocker::Disc(k) => ("disc", k),
+                    Blocker::RegionEdge => ("region-edge", 0),
+                };
+                RunBlockRecord { robot: b.robot as u64, by: by.into(), index: index as u64, distance: b.distance }
+            })
+            .collect(),
+    }
+}
+
+fn stall_from(r: &RunStallRecord) -> Result<Stall, String> {
+    let u = |v: &[u64]| v.iter().map(|&x| x as usize).collect();
+    let rows = r
+        .rows
+        .iter()
+        .map(|b| {
+            let k = b.index as usize;
+            let by = match b.by.as_str() {
+                "robot" => Blocker::Robot(k),
+                "obstacle" => Blocker::Obstacle(k),
+                "wall" => Blocker::Wall(k),
+                "disc" => Blocker::Disc(k),
+                "region-edge" => Blocker::RegionEdge,
+                other => return Err(format!("a blocking row by {other:?}: expected robot, obstacle, wall, disc or region-edge")),
+            };
+            Ok(Block { robot: b.robot as usize, by, distance: b.distance })
+        })
+        .collect::<Result<_, String>>()?;
+    Ok(Stall {
+        class: r.class,
+        robots: u(&r.robots),
+        groups: u(&r.groups),
+        regions: u(&r.regions),
+        doorway: r.doorway.map(|[a, b]| crate::geom::Segment::new(Vec2::new(a[0], a[1]), Vec2::new(b[0], b[1]))),
+        rows,
+    })
 }
 
 fn outcome_record(o: FormulaOutcome) -> FormulaOutcomeRecord {
@@ -246,17 +301,22 @@ fn run_from(r: &RunRecord) -> Result<RunResult, String> {
                 .failures
                 .iter()
                 .map(|f| {
-                    f.as_ref().map(|f| Failure {
-                        step: f.step as usize,
-                        robots: f.robots.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
-                        obstacles: f.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
-                        phases: f.phases.iter().map(|&p| phase_from(p)).collect(),
-                        culprits: f.culprits.iter().map(|&c| c as usize).collect(),
-                        detail: f.detail.clone(),
-                        doubt: f.doubt.clone(),
-                    })
+                    f.as_ref()
+                        .map(|f| -> Result<Failure, String> {
+                            Ok(Failure {
+                                step: f.step as usize,
+                                robots: f.robots.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
+                                obstacles: f.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect(),
+                                phases: f.phases.iter().map(|&p| phase_from(p)).collect(),
+                                culprits: f.culprits.iter().map(|&c| c as usize).collect(),
+                                detail: f.detail.clone(),
+                                doubt: f.doubt.clone(),
+                                stall: f.stall.as_ref().map(stall_from).transpose()?,
+                            })
+                        })
+                        .transpose()
                 })
-                .collect();
+                .collect::<Result<_, String>>()?;
             let failures: [Option<Failure>; SimulationCheck::COUNT] = failures.try_into().map_err(|v: Vec<_>| {
                 format!("run {}: {} simulation checks recorded, expected {}", r.run, v.len(), SimulationCheck::COUNT)
             })?;

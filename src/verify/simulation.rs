@@ -10,9 +10,13 @@
 use std::collections::BTreeMap;
 
 use crate::barrier::clopper_pearson_upper;
-use crate::cert::evidence::{BarrierTally, Bound, Evidence, SimulationEvidence, SimulationFailure, TraceFormulaTally, TraceMoment};
-use crate::cert::model::{round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
+use crate::cert::evidence::{
+    BarrierTally, Blocker as WireBlocker, BlockingRow, Bound, Evidence, SimulationEvidence, SimulationFailure, StallRecord, StallTally,
+    TraceFormulaTally, TraceMoment,
+};
+use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
 use crate::plan::{ControllerMode, Plan, SpeedNorm};
+use crate::simulation::stall::{Blocker, Stall};
 use crate::simulation::{
     counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport,
 };
@@ -131,6 +135,7 @@ pub fn team_obligations(
             counterexample: None,
             formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team_index, &placed_any) } else { Vec::new() },
             barriers: if check == SimulationCheck::Barriers { barrier_tallies(world, team_index, &placed) } else { Vec::new() },
+            stalls: if check == SimulationCheck::Progress { stall_tallies(world, team_index, &failing) } else { Vec::new() },
         };
         match check {
             SimulationCheck::Formulas => method.assumptions.push(format!(
@@ -179,8 +184,10 @@ pub fn team_obligations(
                     Status::Inconclusive(StopReason::new(
                         StopKind::Finding,
                         format!(
-                            "{failures} of {n} runs did not complete their transitions (first: run {}, {}); a possible continuous-level deadlock (section 3.4), see the counterexample",
-                            first.run, f.detail
+                            "{failures} of {n} runs did not complete their transitions (first: run {}, {}); {}, see the counterexample",
+                            first.run,
+                            f.detail,
+                            stall_summary(&evidence.stalls, failures)
                         ),
                     ))
                 }
@@ -196,9 +203,16 @@ pub fn team_obligations(
                 detail: f.detail.clone(),
                 file: name.clone(),
                 replayed: confirmed,
+                stall: f.stall.as_ref().map(|st| stall_record(world, st)),
             });
             obligation_files.push(name.clone());
             files.push((name, text));
+            let title = format!("{}: team {tname}'s robots when run {} was given up at step {}", plan.name, first.run, f.step);
+            if let Some(svg) = crate::simulation::trace::stall_picture(world, plan, f, &title) {
+                let picture = format!("simulation-{tname}-{}-stall.svg", check.name());
+                obligation_files.push(picture.clone());
+                files.push((picture, svg));
+            }
         } else if let Some(limit) = cut {
             let stopped = placed_any.len() - n;
             status = Status::Inconclusive(StopReason::new(
@@ -229,6 +243,89 @@ pub fn team_obligations(
     }
     draw_runs(plan, report, team_index, &placed, &mut obligations, &mut files);
     (obligations, files)
+}
+
+/// A stall in the certificate's words: names for indices.
+pub fn stall_record(world: &crate::simulation::World, st: &Stall) -> StallRecord {
+    let cp = &world.compiled;
+    let robot = |i: usize| world.robots[i].name.clone();
+    StallRecord {
+        class: st.class,
+        robots: st.robots.iter().map(|&i| robot(i)).collect(),
+        groups: st.groups.iter().map(|&g| world.groups[g].name.clone()).collect(),
+        regions: st.regions.iter().map(|&r| cp.region_names[r].clone()).collect(),
+        doorway: st.doorway.map(|d| [point(d.a), point(d.b)]),
+        rows: st
+            .rows
+            .iter()
+            .map(|b| BlockingRow {
+                robot: robot(b.robot),
+                by: match b.by {
+                    Blocker::Robot(j) => WireBlocker::Robot(robot(j)),
+                    Blocker::Obstacle(j) => WireBlocker::Obstacle(cp.obstacles[j].name.clone()),
+                    Blocker::Wall(k) => WireBlocker::Wall([point(cp.walls[k].a), point(cp.walls[k].b)]),
+                    Blocker::Disc(k) => WireBlocker::Disc(point(cp.discs[k].center)),
+                    Blocker::RegionEdge => WireBlocker::RegionEdge,
+                },
+                distance: round(b.distance),
+            })
+            .collect(),
+    }
+}
+
+/// The stall classes in words, for the `progress` reason.
+fn stall_summary(tallies: &[StallTally], failing: usize) -> String {
+    if tallies.is_empty() {
+        return "a possible continuous-level deadlock (section 3.4)".into();
+    }
+    let parts: Vec<String> = tallies
+        .iter()
+        .map(|t| {
+            let name = crate::simulation::stall::class_name(t.class);
+            let place = if t.regions.is_empty() { String::new() } else { format!(" in {}", t.regions.join("/")) };
+            if t.recurrent {
+                format!("{name}{place} in every failing run, robots {} each time", t.robots.join(", "))
+            } else {
+                let who = if t.robots.is_empty() {
+                    "no robot held by a barrier row".to_string()
+                } else {
+                    format!("robots {}", t.robots.join(", "))
+                };
+                format!("{name}{place} in {} of {failing} (first run {}: {who})", t.runs, t.first_run)
+            }
+        })
+        .collect();
+    format!("stalled: {}", parts.join("; "))
+}
+
+/// The failing runs' stalls by class (class order): how many, the first,
+/// and whether every failing run stalled in that class with the same robots.
+fn stall_tallies(world: &crate::simulation::World, team: usize, failing: &[&RunResult]) -> Vec<StallTally> {
+    let stalls: Vec<(usize, &Stall)> = failing
+        .iter()
+        .filter_map(|r| {
+            r.teams[team].failures[SimulationCheck::Progress.index()].as_ref().and_then(|f| f.stall.as_ref()).map(|s| (r.run, s))
+        })
+        .collect();
+    let mut by_class: BTreeMap<crate::cert::evidence::StallKind, Vec<(usize, &Stall)>> = BTreeMap::new();
+    for &(run, st) in &stalls {
+        by_class.entry(st.class).or_default().push((run, st));
+    }
+    by_class
+        .into_values()
+        .map(|v| {
+            let (first_run, first) = v[0];
+            let record = stall_record(world, first);
+            StallTally {
+                class: first.class,
+                runs: v.len() as u64,
+                first_run: first_run as u64,
+                recurrent: v.len() == failing.len() && v.iter().all(|(_, s)| s.robots == first.robots),
+                robots: record.robots,
+                regions: record.regions,
+            }
+        })
+        .collect()
 }
 
 /// Per formula of the team: how many runs violated, satisfied, witnessed it

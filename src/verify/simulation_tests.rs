@@ -203,6 +203,7 @@ fn a_qp_failure_without_a_certificate_is_a_doubt_never_a_refutation() {
         culprits: vec![0],
         detail: "QP of robot g1.1: the solver failed".into(),
         doubt: Some("the solver failed".into()),
+        stall: None,
     };
     report.runs[0].teams[0].failures[qp] = Some(doubtful(5));
     let (obs, _) = team_obligations(&plan, &report, 0, 0.99, 1.0);

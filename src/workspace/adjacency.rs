@@ -60,6 +60,25 @@ pub fn derive(plan: &Plan, obstacles: &Obstacles) -> Vec<((usize, usize), Link)>
     out
 }
 
+/// The openings of region `r` onto its neighbours: the stretches of its
+/// boundary shared with another region, minus the wall pieces on them, each
+/// at least `2 D_s` long (narrower ones let no robot through).
+pub fn openings(plan: &Plan, obstacles: &Obstacles, r: usize) -> Vec<Segment> {
+    let regions = &plan.workspace.regions;
+    let mine: Vec<Segment> = regions[r].polygon.edges().collect();
+    let ds = plan.robots.safety_distance;
+    let mut out = Vec::new();
+    for (j, other) in regions.iter().enumerate() {
+        if j == r {
+            continue;
+        }
+        for s in shared_stretches(&mine, &other.polygon.edges().collect::<Vec<_>>()) {
+            out.extend(s.uncovered_by(&obstacles.segments).into_iter().filter(|o| o.length() >= 2.0 * ds));
+        }
+    }
+    out
+}
+
 /// The stretches where an edge of one polygon lies on an edge of the other.
 pub fn shared_stretches(a: &[Segment], b: &[Segment]) -> Vec<Segment> {
     a.iter().flat_map(|e| b.iter().filter_map(move |f| e.collinear_overlap(f))).collect()

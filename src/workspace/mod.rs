@@ -12,6 +12,7 @@ pub mod capacity;
 pub mod clearance;
 pub mod coverage;
 pub mod roadmap;
+pub mod stations;
 
 use crate::geom::{Segment, Vec2};
 use crate::plan::Plan;
@@ -50,4 +51,21 @@ impl Obstacles {
 /// The goal of every region: the declared one, or the pole of inaccessibility within 1 mm.
 pub fn goals(plan: &Plan) -> Vec<Vec2> {
     plan.workspace.regions.iter().map(|r| r.declared_goal.unwrap_or_else(|| r.polygon.pole_of_inaccessibility(1e-3))).collect()
+}
+
+/// The points robots at each region drive to: its stations, or its goal
+/// alone when it has none (`goals` gives the goals).
+pub fn targets(plan: &Plan, goals: &[Vec2]) -> Vec<Vec<Vec2>> {
+    plan.workspace.regions.iter().zip(goals).map(|(r, g)| if r.stations.is_empty() { vec![*g] } else { r.stations.clone() }).collect()
+}
+
+/// The point of `targets` nearest `p` (the first of equally near ones).
+pub fn nearest(targets: &[Vec2], p: Vec2) -> Vec2 {
+    let mut best = targets[0];
+    for t in &targets[1..] {
+        if (t - p).norm_squared() < (best - p).norm_squared() {
+            best = *t;
+        }
+    }
+    best
 }

@@ -1,6 +1,7 @@
 //! The roadmap of section 3.4: every node and edge keeps `safety_distance`
 //! from static obstacles, the graph is connected, and every region's goal
-//! sees some node along a segment that stays in the region with clearance.
+//! (each of its stations, when it has them) sees some node along a segment
+//! that stays in the region with clearance.
 
 use crate::geom::{Segment, Vec2};
 use crate::plan::{Plan, Roadmap};
@@ -42,10 +43,13 @@ pub fn check_roadmap(plan: &Plan, roadmap: &Roadmap, obstacles: &Obstacles, goal
             faults.push(RoadmapFault::Disconnected { component: comp });
         }
     }
+    let targets = super::targets(plan, goals);
     for (ri, region) in plan.workspace.regions.iter().enumerate() {
-        let sees = roadmap.nodes.iter().any(|(_, p)| {
-            let s = Segment::new(goals[ri], *p);
-            region.polygon.contains_segment(&s) && obstacles.segment_clearance(&s) >= ds
+        let sees = targets[ri].iter().all(|&t| {
+            roadmap.nodes.iter().any(|(_, p)| {
+                let s = Segment::new(t, *p);
+                region.polygon.contains_segment(&s) && obstacles.segment_clearance(&s) >= ds
+            })
         });
         if !sees {
             faults.push(RoadmapFault::GoalSeesNoNode { region: region.name.clone() });

@@ -25,5 +25,6 @@ mod shard_merge;
 mod shipped_outputs;
 mod simulate;
 mod spin_differential;
+mod stations;
 mod teams_together;
 mod temporal;

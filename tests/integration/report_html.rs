@@ -77,7 +77,8 @@ fn the_report_draws_the_simulated_runs() {
 
 /// The run with the closest approach also comes as a strip of snapshots at
 /// the moments its barrier rounds completed: Chromium renders one panel per
-/// round (at most eight), each with every robot and its caption.
+/// round (at most eight), each with every robot and its caption; and the
+/// stall of `progress` as one panel with its blocking rows.
 #[test]
 fn the_report_shows_the_barrier_moments_of_the_worst_run() {
     let report = std::fs::canonicalize("reports/paper-example-2-1/report.html").unwrap();
@@ -85,8 +86,16 @@ fn the_report_shows_the_barrier_moments_of_the_worst_run() {
     let profile = tempfile::tempdir().unwrap();
     let dom = chromium(&["--dump-dom", &url], profile.path());
     let dom = String::from_utf8_lossy(&dom.stdout);
-    let strip = dom.split("<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"snapshots\"").nth(1).expect("the strip is in the DOM");
-    let strip = &strip[..strip.find("</svg>").unwrap()];
+    let pictures: Vec<&str> = dom
+        .split("<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"snapshots\"")
+        .skip(1)
+        .map(|s| &s[..s.find("</svg>").unwrap()])
+        .collect();
+    let strip = pictures.iter().find(|s| s.contains(") completed</text>")).expect("the strip is in the DOM");
+    // The moment a stalled run was given up is drawn too, with the rows that hold the robots in red.
+    let stall = pictures.iter().find(|s| s.contains("blocking rows)</text>")).expect("the stall is in the DOM");
+    assert!(stall.matches("class=\"blocking-row\"").count() >= 1, "the blocking rows are drawn");
+    assert_eq!(stall.matches("class=\"robot\"").count(), 8);
     let panels = strip.matches("class=\"snapshot\"").count();
     assert!((1..=8).contains(&panels), "{panels} panels");
     // Example 2.1 has 8 robots, each in every panel.

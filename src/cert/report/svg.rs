@@ -465,11 +465,13 @@ pub fn svg_trajectories(plan: &Plan, goals: &[Vec2], pic: &TracePicture) -> Stri
     s
 }
 
-/// One panel of a strip: a caption, robots as (group, position), obstacles.
+/// One panel of a strip: a caption, robots as (group, position), obstacles,
+/// and marked segments (a stall's blocking rows: from the held robot to what holds it).
 pub struct Snapshot {
     pub caption: String,
     pub robots: Vec<(usize, Vec2)>,
     pub obstacles: Vec<Vec2>,
+    pub marks: Vec<(Vec2, Vec2)>,
 }
 
 /// Panels of the workspace side by side, three to a row, each with every
@@ -492,6 +494,13 @@ pub fn svg_snapshots(plan: &Plan, goals: &[Vec2], title: &str, group_names: &[St
         for o in &p.obstacles {
             let (x, y) = v.xy(*o);
             let _ = write!(s, "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"6\" height=\"6\" fill=\"#000\"/>", x - 3.0, y - 3.0);
+        }
+        for (a, b) in &p.marks {
+            let ((x1, y1), (x2, y2)) = (v.xy(*a), v.xy(*b));
+            let _ = write!(
+                s,
+                "<line class=\"blocking-row\" x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#d62728\" stroke-width=\"2\"/>"
+            );
         }
         for (g, r) in &p.robots {
             let (x, y) = v.xy(*r);

@@ -300,6 +300,7 @@ fn root_causes_come_first_and_each_explained_section_names_its_cause() {
         plan_path: "teams[0].spec.swarm".into(),
         docs: "docs/diagnoses.md#formula-violated".into(),
         explains: vec![lasso.clone()],
+        checked_remedies: Vec::new(),
     }];
     let md = markdown(&c, &plan);
     let top = md.find("## Root causes").expect("the causes");

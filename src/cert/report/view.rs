@@ -238,6 +238,21 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             d("distance to walls, boundary and discs", format!("{} m", num(g.wall_distance)));
             d("distance to the region's edges", format!("{} m", num(g.edge_distance)));
             d("required", format!("{} m", num(g.required)));
+            for (k, st) in g.stations.iter().enumerate() {
+                d(
+                    &format!("station {k}"),
+                    format!(
+                        "({}, {}): {} m to walls, boundary and discs, {} m to the region's edges",
+                        num(st.point[0]),
+                        num(st.point[1]),
+                        num(st.wall_distance),
+                        num(st.edge_distance)
+                    ),
+                );
+            }
+            if let Some(p) = &g.closest_stations {
+                d("closest stations", format!("{} and {}, {} m apart", p.first, p.second, num(p.distance)));
+            }
         }
         Evidence::Coverage(c) => {
             d(
@@ -276,6 +291,16 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
                 CapacityFit::Unknown { placed, packing_bound } => {
                     d("undecided", format!("the lattice placed {placed}, the packing bound allows {packing_bound}"))
                 }
+            }
+            if !c.proposed_stations.is_empty() {
+                let list: Vec<String> = c.proposed_stations.iter().map(|p| format!("[{}, {}]", num(p[0]), num(p[1]))).collect();
+                d(
+                    "proposed stations",
+                    format!(
+                        "\"stations\": [{}] (paste into the region, docs/plan-format.md, \"Stations\": each robot then stands at its own)",
+                        list.join(", ")
+                    ),
+                );
             }
         }
         Evidence::Roadmap(r) => {

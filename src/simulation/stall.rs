@@ -1,0 +1,471 @@
+//! What jammed: the class of a closed-loop stall, read off the moment the
+//! run gave up on a team's progress (docs/certificate-format.md, "Stall
+//! classes").
+//!
+//! A barrier row blocks a robot when the robot is against it and the
+//! nominal input points into it. With `h = ||dp|| - D_s` the row lets the
+//! robot close on the other body at most at `gamma h^3` (less its share in
+//! decentralized mode, less `beta` for a moving obstacle), so once
+//! `gamma h^3 <= 2 % alpha + beta` the row allows less approach than the
+//! closed loop's stall threshold and a nominal input towards the body is cut
+//! to its component along the row's boundary; rows on two sides cut it to
+//! zero. Measured here without the QP (the same for both controller modes):
+//! `h <= ((2 % alpha + beta) / gamma)^(1/3)` for the other body (a robot,
+//! an obstacle's centre, the nearest point of a wall segment, a disc's
+//! surface, or the frame's virtual walls; `beta = 0` but for obstacles), and
+//! the nominal input has a component of at least [`INTO`] of its length
+//! towards it.
+//!
+//! A *held* robot belongs to the stalled team, is away from its goal (outside
+//! its arrival radius), nearly stopped (`|u|_inf <= 2 % alpha`), and has at
+//! least one blocking row. The classes, tried in this order:
+//!
+//! 1. `head-on-doorway`: two groups MOVING between the same two regions in
+//!    opposite directions, a held robot of each blocked by a robot of the
+//!    other. The place is the opening between the two regions.
+//! 2. `head-on`: held robots of two groups blocking each other (each is
+//!    against the other and drives into it), away from a shared doorway:
+//!    groups whose ways cross on open floor. The place is the region(s)
+//!    the robots are in.
+//! 3. `crowd-at-goal`: two or more held robots driving to the same point
+//!    (a shared goal: the region has no stations), blocked by each other or by
+//!    robots driving to it too. The place is the region.
+//! 4. `behind-wall`: a held robot blocked by a wall, disc or virtual wall
+//!    whose straight way to its goal crosses a wall or disc (the one-robot
+//!    deadlock of section 3.4).
+//! 5. `pinned-by-obstacle`: a held robot blocked by a dynamic obstacle.
+//! 6. `barrier-wait`: a group waits at a sync barrier whose other
+//!    participants do not come (no robot is held by a row, or every group
+//!    waits).
+//! 7. `other`: none of these (for example robots slowed by rows that do not
+//!    stop them); the rows found are still listed.
+
+use crate::geom::{Segment, Vec2};
+
+/// The nominal input points into a row when its component towards the other
+/// body is at least this fraction of its length.
+pub const INTO: f64 = 0.1;
+
+/// The kinds of stall, in the order they are tried (the certificate's wire enum).
+pub use crate::cert::evidence::StallKind as StallClass;
+
+/// The wire name of a class (docs/certificate-format.md).
+pub fn class_name(c: StallClass) -> &'static str {
+    match c {
+        StallClass::HeadOnDoorway => "head-on-doorway",
+        StallClass::HeadOn => "head-on",
+        StallClass::CrowdAtGoal => "crowd-at-goal",
+        StallClass::BehindWall => "behind-wall",
+        StallClass::PinnedByObstacle => "pinned-by-obstacle",
+        StallClass::BarrierWait => "barrier-wait",
+        StallClass::Other => "other",
+    }
+}
+
+/// What holds a robot.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Blocker {
+    Robot(usize),
+    Obstacle(usize),
+    /// A wall segment of the compiled plan's list (the boundary's edges first).
+    Wall(usize),
+    Disc(usize),
+    /// A virtual wall of the robot's frame (the region's own edge).
+    RegionEdge,
+}
+
+/// One blocking row: robot `robot` against `by`, at centre distance `distance`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Block {
+    pub robot: usize,
+    pub by: Blocker,
+    pub distance: f64,
+}
+
+/// The classification of one stall.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Stall {
+    pub class: StallClass,
+    /// The robots the class is about (world indices, sorted).
+    pub robots: Vec<usize>,
+    /// The groups those robots belong to, or the waiting groups (sorted).
+    pub groups: Vec<usize>,
+    /// Region indices: the doorway's two regions, the crowded region, the
+    /// region of the robot behind the wall or pinned, the waiting groups' regions.
+    pub regions: Vec<usize>,
+    /// The opening of a head-on doorway, when the regions share one.
+    pub doorway: Option<Segment>,
+    /// The blocking rows of the held robots.
+    pub rows: Vec<Block>,
+}
+
+/// The moment of the stall, as the run saw it.
+pub struct Moment<'a> {
+    pub team: usize,
+    pub ds: f64,
+    pub gamma: f64,
+    /// Per dynamic obstacle: its speed bound.
+    pub obstacle_speeds: &'a [f64],
+    pub positions: &'a [Vec2],
+    pub obstacles: &'a [Vec2],
+    pub inputs: &'a [Vec2],
+    pub nominal: &'a [Vec2],
+    /// Per robot: the point it drives to, whether that point is shared with
+    /// other robots (a goal, not a station), and its arrival radius.
+    pub goals: &'a [(Vec2, bool, f64)],
+    /// Per robot: its team, group and speed limit.
+    pub robot_team: &'a [usize],
+    pub robot_group: &'a [usize],
+    pub alphas: &'a [f64],
+    /// Per group: `(from, to)` regions, equal when AT; whether it is MOVING; whether it waits at a barrier.
+    pub group_regions: &'a [(usize, usize)],
+    pub moving: &'a [bool],
+    pub waiting: &'a [bool],
+    /// Per robot: the virtual walls of its frame.
+    pub virtual_walls: &'a [&'a [Segment]],
+    pub walls: &'a [Segment],
+    pub discs: &'a [(Vec2, f64)],
+    /// The openings between two regions (for the doorway of a head-on stall).
+    pub opening: &'a dyn Fn(usize, usize) -> Option<Segment>,
+    /// Whether region `r` contains a point.
+    pub region_contains: &'a dyn Fn(usize, Vec2) -> bool,
+}
+
+/// Nearly stopped, as the closed loop's stall rule says.
+const STALLED: f64 = 0.02;
+
+/// The classification of the moment (see the module comment).
+pub fn classify(m: &Moment<'_>) -> Stall {
+    let n = m.positions.len();
+    let held: Vec<(usize, Vec<Block>)> = (0..n)
+        .filter(|&i| m.robot_team[i] == m.team)
+        .filter(|&i| (m.positions[i] - m.goals[i].0).norm() > m.goals[i].2 && m.inputs[i].amax() <= STALLED * m.alphas[i])
+        .map(|i| (i, blocks(m, i)))
+        .filter(|(_, b)| !b.is_empty())
+        .collect();
+    let rows: Vec<Block> = held.iter().flat_map(|(_, b)| b.iter().copied()).collect();
+    let groups_of = |robots: &[usize]| {
+        let mut g: Vec<usize> = robots.iter().map(|&i| m.robot_group[i]).collect();
+        g.sort_unstable();
+        g.dedup();
+        g
+    };
+    let make = |class, mut robots: Vec<usize>, regions: Vec<usize>, doorway, rows: Vec<Block>| {
+        robots.sort_unstable();
+        robots.dedup();
+        let groups = groups_of(&robots);
+        Stall { class, robots, groups, regions, doorway, rows }
+    };
+    // 1. Head-on: held robots of two groups moving A -> B and B -> A, blocking each other.
+    for (i, bi) in &held {
+        let gi = m.robot_group[*i];
+        for b in bi {
+            let Blocker::Robot(j) = b.by else { continue };
+            let gj = m.robot_group[j];
+            let (a, c) = m.group_regions[gi];
+            if m.moving[gi] && m.moving[gj] && a != c && m.group_regions[gj] == (c, a) {
+                let involved: Vec<Block> = rows.iter().filter(|r| [gi, gj].contains(&m.robot_group[r.robot])).copied().collect();
+                let robots: Vec<usize> = involved.iter().map(|r| r.robot).chain([*i, j]).collect();
+                let (lo, hi) = (a.min(c), a.max(c));
+                return make(StallClass::HeadOnDoorway, robots, vec![lo, hi], (m.opening)(lo, hi), involved);
+            }
+        }
+    }
+    // 2. Head-on on open floor: held robots of two groups, each against the other.
+    let mutual = |i: usize, j: usize| held.iter().any(|(k, b)| *k == j && b.iter().any(|r| r.by == Blocker::Robot(i)));
+    for (i, bi) in &held {
+        for b in bi {
+            let Blocker::Robot(j) = b.by else { continue };
+            let (gi, gj) = (m.robot_group[*i], m.robot_group[j]);
+            if gi != gj && mutual(*i, j) {
+                let involved: Vec<Block> = rows
+                    .iter()
+                    .filter(|r| {
+                        [gi, gj].contains(&m.robot_group[r.robot])
+                            && matches!(r.by, Blocker::Robot(k) if [gi, gj].contains(&m.robot_group[k]))
+                    })
+                    .copied()
+                    .collect();
+                let robots: Vec<usize> = involved.iter().map(|r| r.robot).collect();
+                let mut regions: Vec<usize> = robots.iter().map(|&k| region_of(m, k)).collect();
+                regions.sort_unstable();
+                regions.dedup();
+                return make(StallClass::HeadOn, robots, regions, None, involved);
+            }
+        }
+    }
+    // 3. Crowd: held robots driving to one shared point, held by robots driving there too.
+    for (i, bi) in &held {
+        let (goal, shared, _) = m.goals[*i];
+        if !shared {
+            continue;
+        }
+        let same = |j: usize| m.goals[j].1 && (m.goals[j].0 - goal).norm() <= 1e-9;
+        if bi.iter().any(|b| matches!(b.by, Blocker::Robot(j) if same(j))) {
+            let crowd: Vec<Block> = rows.iter().filter(|r| same(r.robot)).copied().collect();
+            let robots: Vec<usize> = crowd
+                .iter()
+                .map(|r| r.robot)
+                .chain((0..n).filter(|&j| same(j) && crowd.iter().any(|r| r.by == Blocker::Robot(j))))
+                .collect();
+            let region = m.group_regions[m.robot_group[*i]].1;
+            return make(StallClass::CrowdAtGoal, robots, vec![region], None, crowd);
+        }
+    }
+    // 4. Behind a wall: blocked by a static row with a wall or disc across the straight way.
+    for (i, bi) in &held {
+        let statics = bi.iter().any(|b| matches!(b.by, Blocker::Wall(_) | Blocker::Disc(_) | Blocker::RegionEdge));
+        let way = Segment::new(m.positions[*i], m.goals[*i].0);
+        let crosses = m.walls.iter().any(|w| w.intersects(&way)) || m.discs.iter().any(|(c, r)| way.distance_to_point(*c) < *r);
+        if statics && crosses {
+            let region = m.group_regions[m.robot_group[*i]].1;
+            return make(StallClass::BehindWall, vec![*i], vec![region], None, bi.clone());
+        }
+    }
+    // 5. Pinned by a dynamic obstacle.
+    for (i, bi) in &held {
+        if bi.iter().any(|b| matches!(b.by, Blocker::Obstacle(_))) {
+            let region = m.group_regions[m.robot_group[*i]].1;
+            return make(StallClass::PinnedByObstacle, vec![*i], vec![region], None, bi.clone());
+        }
+    }
+    // 6. A barrier that does not fill.
+    let waiting: Vec<usize> = (0..m.waiting.len()).filter(|&g| m.waiting[g] && team_of_group(m, g) == Some(m.team)).collect();
+    if !waiting.is_empty() && held.is_empty() {
+        let robots: Vec<usize> = (0..n).filter(|&i| waiting.contains(&m.robot_group[i])).collect();
+        let mut regions: Vec<usize> = waiting.iter().map(|&g| m.group_regions[g].1).collect();
+        regions.sort_unstable();
+        regions.dedup();
+        let mut s = make(StallClass::BarrierWait, robots, regions, None, Vec::new());
+        s.groups = waiting;
+        return s;
+    }
+    let robots: Vec<usize> = held.iter().map(|(i, _)| *i).collect();
+    let mut regions: Vec<usize> = robots.iter().map(|&i| m.group_regions[m.robot_group[i]].1).collect();
+    regions.sort_unstable();
+    regions.dedup();
+    make(StallClass::Other, robots, regions, None, rows)
+}
+
+/// The region robot `i` stands in (the `from` region of a moving group when it is still there).
+fn region_of(m: &Moment<'_>, i: usize) -> usize {
+    let (a, b) = m.group_regions[m.robot_group[i]];
+    if (m.region_contains)(a, m.positions[i]) {
+        a
+    } else {
+        b
+    }
+}
+
+fn team_of_group(m: &Moment<'_>, g: usize) -> Option<usize> {
+    (0..m.robot_group.len()).find(|&i| m.robot_group[i] == g).map(|i| m.robot_team[i])
+}
+
+/// The rows that block robot `i` (module comment), robots first, each by index.
+fn blocks(m: &Moment<'_>, i: usize) -> Vec<Block> {
+    let p = m.positions[i];
+    let u = m.nominal[i];
+    let len = u.norm();
+    if !(len > 0.0) {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    // The h below which a row lets the robot close at most at the stall threshold.
+    let reach = |beta: f64| {
+        let r = ((STALLED * m.alphas[i] + beta) / m.gamma).cbrt();
+        if r.is_finite() {
+            r
+        } else {
+            0.0
+        }
+    };
+    let still = reach(0.0);
+    // Against a body at `q` within `h_max` of the row's boundary, the input pointing towards it.
+    let against = |q: Vec2, h_max: f64| {
+        let d = (q - p).norm();
+        d > 0.0 && d - m.ds <= h_max && (q - p).dot(&u) >= INTO * len * d
+    };
+    for j in 0..m.positions.len() {
+        if j != i && against(m.positions[j], still) {
+            out.push(Block { robot: i, by: Blocker::Robot(j), distance: (m.positions[j] - p).norm() });
+        }
+    }
+    for (k, &o) in m.obstacles.iter().enumerate() {
+        if against(o, reach(m.obstacle_speeds.get(k).copied().unwrap_or(0.0))) {
+            out.push(Block { robot: i, by: Blocker::Obstacle(k), distance: (o - p).norm() });
+        }
+    }
+    for (k, w) in m.walls.iter().enumerate() {
+        let q = w.closest_point(p);
+        if against(q, still) {
+            out.push(Block { robot: i, by: Blocker::Wall(k), distance: (q - p).norm() });
+        }
+    }
+    for (k, &(c, r)) in m.discs.iter().enumerate() {
+        let d = (c - p).norm();
+        if d > 0.0 {
+            let q = c + (p - c) * (r / d);
+            if against(q, still) {
+                out.push(Block { robot: i, by: Blocker::Disc(k), distance: (q - p).norm() });
+            }
+        }
+    }
+    if let Some(d) =
+        m.virtual_walls[i].iter().map(|s| s.closest_point(p)).filter(|&q| against(q, still)).map(|q| (q - p).norm()).reduce(f64::min)
+    {
+        out.push(Block { robot: i, by: Blocker::RegionEdge, distance: d });
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Scene {
+        positions: Vec<Vec2>,
+        nominal: Vec<Vec2>,
+        goals: Vec<(Vec2, bool, f64)>,
+        group: Vec<usize>,
+        regions: Vec<(usize, usize)>,
+        moving: Vec<bool>,
+        walls: Vec<Segment>,
+    }
+
+    fn classify_scene(s: &Scene) -> Stall {
+        let n = s.positions.len();
+        let none: &[Segment] = &[];
+        let vw: Vec<&[Segment]> = vec![none; n];
+        let opening = |_: usize, _: usize| Some(Segment::new(Vec2::new(1.0, -0.5), Vec2::new(1.0, 0.5)));
+        let m = Moment {
+            team: 0,
+            ds: 0.2,
+            gamma: 1e6,
+            obstacle_speeds: &[],
+            positions: &s.positions,
+            obstacles: &[],
+            inputs: &vec![Vec2::zeros(); n],
+            nominal: &s.nominal,
+            goals: &s.goals,
+            robot_team: &vec![0; n],
+            robot_group: &s.group,
+            alphas: &vec![0.2; n],
+            group_regions: &s.regions,
+            moving: &s.moving,
+            waiting: &vec![false; s.regions.len()],
+            virtual_walls: &vw,
+            walls: &s.walls,
+            discs: &[],
+            opening: &opening,
+            region_contains: &|r, p| if r == 0 { p.x <= 1.0 } else { p.x >= 1.0 },
+        };
+        classify(&m)
+    }
+
+    #[test]
+    fn class_names_are_the_wire_names() {
+        for c in [
+            StallClass::HeadOnDoorway,
+            StallClass::HeadOn,
+            StallClass::CrowdAtGoal,
+            StallClass::BehindWall,
+            StallClass::PinnedByObstacle,
+            StallClass::BarrierWait,
+            StallClass::Other,
+        ] {
+            assert_eq!(serde_json::to_string(&c).unwrap(), format!("\"{}\"", class_name(c)));
+        }
+    }
+
+    #[test]
+    fn two_groups_crossing_one_doorway_in_opposite_directions_meet_head_on() {
+        let s = Scene {
+            positions: vec![Vec2::new(0.9, 0.0), Vec2::new(1.1, 0.0)],
+            nominal: vec![Vec2::new(0.2, 0.0), Vec2::new(-0.2, 0.0)],
+            goals: vec![(Vec2::new(2.0, 0.0), true, 0.3), (Vec2::new(0.0, 0.0), true, 0.3)],
+            group: vec![0, 1],
+            regions: vec![(0, 1), (1, 0)],
+            moving: vec![true, true],
+            walls: Vec::new(),
+        };
+        let st = classify_scene(&s);
+        assert_eq!(st.class, StallClass::HeadOnDoorway);
+        assert_eq!((st.robots.clone(), st.groups.clone(), st.regions.clone()), (vec![0, 1], vec![0, 1], vec![0, 1]));
+        assert!(st.doorway.is_some());
+        assert_eq!(st.rows.len(), 2);
+    }
+
+    #[test]
+    fn groups_whose_ways_cross_on_open_floor_meet_head_on_there() {
+        let s = Scene {
+            positions: vec![Vec2::new(0.3, 0.0), Vec2::new(0.5, 0.0)],
+            nominal: vec![Vec2::new(0.2, 0.05), Vec2::new(-0.2, 0.05)],
+            goals: vec![(Vec2::new(0.9, 1.0), true, 0.1), (Vec2::new(-0.9, 1.0), true, 0.1)],
+            group: vec![0, 1],
+            regions: vec![(0, 2), (0, 3)],
+            moving: vec![true, true],
+            walls: Vec::new(),
+        };
+        let st = classify_scene(&s);
+        assert_eq!(st.class, StallClass::HeadOn);
+        assert_eq!((st.robots.clone(), st.regions.clone()), (vec![0, 1], vec![0]));
+    }
+
+    #[test]
+    fn robots_driving_to_one_goal_point_are_a_crowd_and_robots_at_their_own_stations_are_not() {
+        let goal = Vec2::new(0.0, 0.0);
+        let mut s = Scene {
+            positions: vec![Vec2::new(-0.6, 0.1), Vec2::new(-0.6, -0.1), Vec2::new(-0.8, 0.0)],
+            nominal: vec![Vec2::new(0.2, 0.0); 3],
+            goals: vec![(goal, true, 0.3); 3],
+            group: vec![0, 0, 1],
+            regions: vec![(0, 0), (1, 0)],
+            moving: vec![false, true],
+            walls: Vec::new(),
+        };
+        s.positions[0] = Vec2::new(-0.4, 0.0);
+        s.positions[1] = Vec2::new(-0.6, 0.0);
+        let st = classify_scene(&s);
+        assert_eq!(st.class, StallClass::CrowdAtGoal);
+        assert_eq!(st.regions, vec![0]);
+        assert!(st.robots.contains(&1) && st.robots.contains(&0));
+        // The same robots each with a station of its own: no crowd.
+        s.goals = vec![(Vec2::new(0.0, 1.0), false, 0.3), (Vec2::new(0.0, -1.0), false, 0.3), (Vec2::new(0.0, 2.0), false, 0.3)];
+        s.nominal = vec![Vec2::new(0.2, 0.0); 3];
+        assert_ne!(classify_scene(&s).class, StallClass::CrowdAtGoal);
+    }
+
+    #[test]
+    fn a_robot_against_a_wall_that_crosses_its_way_is_behind_the_wall() {
+        let s = Scene {
+            positions: vec![Vec2::new(0.8, 0.0)],
+            nominal: vec![Vec2::new(0.2, 0.0)],
+            goals: vec![(Vec2::new(2.0, 0.0), true, 0.3)],
+            group: vec![0],
+            regions: vec![(0, 0)],
+            moving: vec![false],
+            walls: vec![Segment::new(Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0))],
+        };
+        let st = classify_scene(&s);
+        assert_eq!(st.class, StallClass::BehindWall);
+        assert_eq!(st.rows.len(), 1);
+        assert_eq!((st.rows[0].robot, st.rows[0].by), (0, Blocker::Wall(0)));
+        assert!((st.rows[0].distance - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_robot_moving_away_from_its_neighbour_is_not_blocked_by_it() {
+        let s = Scene {
+            positions: vec![Vec2::new(0.0, 0.0), Vec2::new(0.2, 0.0)],
+            nominal: vec![Vec2::new(-0.2, 0.0), Vec2::new(0.2, 0.0)],
+            goals: vec![(Vec2::new(-2.0, 0.0), true, 0.3), (Vec2::new(2.0, 0.0), true, 0.3)],
+            group: vec![0, 1],
+            regions: vec![(0, 1), (1, 0)],
+            moving: vec![true, true],
+            walls: Vec::new(),
+        };
+        let st = classify_scene(&s);
+        assert_eq!(st.class, StallClass::Other);
+        assert!(st.rows.is_empty());
+    }
+}

@@ -1,0 +1,115 @@
+//! Stations (docs/plan-format.md, "Stations"), the stall classes of
+//! `progress` and the remedies the tool checks before it proposes them
+//! (docs/certificate-format.md, "Stall classes"; docs/diagnoses.md).
+
+use crate::common;
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+use swarmcheck::cert::evidence::StallKind;
+use swarmcheck::cert::model::{CauseKind, Certificate, Family, Verdict};
+use swarmcheck::recheck::{recheck, RecheckOutcome};
+use swarmcheck::verify::Options;
+
+fn example_2_1() -> Value {
+    serde_json::from_str(&std::fs::read_to_string(common::spec_path("paper-example-2-1")).unwrap()).unwrap()
+}
+
+fn load(v: &Value) -> Result<swarmcheck::plan::Plan, String> {
+    swarmcheck::plan::load("test.json", &serde_json::to_string_pretty(v).unwrap()).map_err(|e| e.to_string())
+}
+
+#[test]
+fn stations_outside_their_region_repeated_or_empty_are_bad_input_at_their_path() {
+    let mut v = example_2_1();
+    v["workspace"]["regions"]["D"]["stations"] = json!([[1, 1], [5, 1]]);
+    let e = load(&v).unwrap_err();
+    assert!(e.contains("workspace.regions.D.stations[1]") && e.contains("not inside its polygon"), "{e}");
+    v["workspace"]["regions"]["D"]["stations"] = json!([[1, 1], [1, 1]]);
+    let e = load(&v).unwrap_err();
+    assert!(e.contains("workspace.regions.D.stations[1]") && e.contains("repeats station 0"), "{e}");
+    v["workspace"]["regions"]["D"]["stations"] = json!([]);
+    let e = load(&v).unwrap_err();
+    assert!(e.contains("workspace.regions.D.stations") && e.contains("leave `stations` out"), "{e}");
+}
+
+#[test]
+fn goal_clearance_judges_a_region_s_stations_and_recheck_remeasures_them() {
+    let mut v = example_2_1();
+    // 0.1 m apart with D_s = 0.15 m: two robots cannot both stand there.
+    v["workspace"]["regions"]["D"]["stations"] = json!([[1, 0.75], [1.1, 0.75], [3, 0.75]]);
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("close-stations.json");
+    std::fs::write(&file, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let opts = Options { families: vec![Family::Geometry], ..Options::default() };
+    let (out, plan, bytes, ver) = common::verify_into_temp(&file, &opts);
+    let o = common::obligation(&ver.certificate.obligations, "geometry/goal-clearance/D");
+    assert_eq!(o.verdict, Verdict::Refuted, "{o:?}");
+    let e = crate::evidence!(o, GoalClearance);
+    assert_eq!(e.stations.len(), 3);
+    let pair = e.closest_stations.as_ref().expect("the closest pair");
+    assert_eq!((pair.first, pair.second), (0, 1));
+    assert!((pair.distance - 0.1).abs() < 1e-9);
+    // The region without stations is still judged on its goal.
+    assert!(crate::evidence!(common::obligation(&ver.certificate.obligations, "geometry/goal-clearance/A"), GoalClearance)
+        .stations
+        .is_empty());
+    let check = |c: &Certificate| {
+        recheck(c, &plan, &bytes, &common::Env(out.path().to_path_buf()))
+            .items
+            .into_iter()
+            .filter(|(w, _)| w == "geometry/goal-clearance/D")
+            .map(|(_, r)| r)
+            .collect::<Vec<_>>()
+    };
+    assert!(matches!(check(&ver.certificate).as_slice(), [RecheckOutcome::Confirmed(_)]));
+    // A station moved in the certificate is caught.
+    let mut forged: Value = serde_json::to_value(&ver.certificate).unwrap();
+    let ob = forged["obligations"].as_array_mut().unwrap().iter_mut().find(|o| o["id"] == "geometry/goal-clearance/D").unwrap();
+    ob["evidence"]["closest_stations"]["distance"] = json!(0.2);
+    let forged: Certificate = serde_json::from_value(forged).unwrap();
+    assert!(matches!(check(&forged).as_slice(), [RecheckOutcome::Failed(_)]));
+}
+
+/// Example 2.1 stalls in some runs: the stalls are classified, and the
+/// remedy the tool checked, applied as printed, makes every run complete.
+#[test]
+fn example_2_1_s_stalls_are_classified_and_the_checked_remedy_applied_as_printed_makes_it_progress() {
+    let (_dir, _plan, _bytes, ver) = common::verify_into_temp(&common::spec_path("paper-example-2-1"), &Options::default());
+    let c = &ver.certificate;
+    let progress = common::obligation(&c.obligations, "simulation/swarm/progress");
+    assert_eq!(progress.verdict, Verdict::Inconclusive);
+    let e = crate::evidence!(progress, Simulation);
+    let failing: u64 = e.bound.failures;
+    assert!(!e.stalls.is_empty() && e.stalls.iter().map(|t| t.runs).sum::<u64>() == failing, "{:?}", e.stalls);
+    assert!(e.stalls.iter().any(|t| matches!(t.class, StallKind::HeadOn | StallKind::HeadOnDoorway | StallKind::CrowdAtGoal)));
+    let stall = e.counterexample.as_ref().and_then(|x| x.stall.as_ref()).expect("the counterexample's stall");
+    assert!(!stall.rows.is_empty(), "the rows that hold the robots are named");
+    assert!(progress.files.iter().any(|f| f.ends_with("-stall.svg")), "the moment is drawn: {:?}", progress.files);
+    let cause = c.root_causes.iter().find(|k| k.kind == CauseKind::ClosedLoopStall).expect("a stall cause");
+    let last = cause.checked_remedies.last().expect("a remedy was tried");
+    assert!(last.works, "{:?}", cause.checked_remedies);
+    assert!(cause.remedy.contains("Checked by the tool"), "{}", cause.remedy);
+    // Apply the change as printed: each path gets its value.
+    let mut v = example_2_1();
+    for edit in &last.change {
+        let mut at = &mut v;
+        for key in edit.path.split('.') {
+            at = &mut at[key];
+        }
+        *at = json!(edit.stations);
+        assert!(cause.remedy.contains(&format!("`{}` = {}", edit.path, serde_json::to_string(&edit.stations).unwrap())));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("paper-example-2-1-stations.json");
+    std::fs::write(&file, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let opts = Options { families: vec![Family::Geometry, Family::Simulation], ..Options::default() };
+    let (_d, _p, _b, fixed) = common::verify_into_temp(Path::new(&file), &opts);
+    for check in ["progress", "collision-free", "wall-clearance", "region-invariance", "qp-feasible", "barriers"] {
+        let o = common::obligation(&fixed.certificate.obligations, &format!("simulation/swarm/{check}"));
+        assert_eq!(o.verdict, Verdict::Statistical, "{check}: {:?}", o.reason);
+    }
+    assert_eq!(common::verdict(&fixed.certificate.obligations, "geometry/goal-clearance/D"), Verdict::Holds);
+    assert!(fixed.certificate.root_causes.iter().all(|k| k.kind != CauseKind::ClosedLoopStall));
+}
