@@ -128,6 +128,8 @@ pub enum GeometryClaim {
     Roadmap,
     /// `geometry/coverage` (a finding).
     Coverage,
+    /// `geometry/doorway-clear/<region>` (a finding).
+    DoorwayClear { region: String },
 }
 
 catalogue! {
@@ -218,6 +220,7 @@ impl ObligationId {
                 GeometryClaim::Capacity { .. } => "capacity",
                 GeometryClaim::Roadmap => "roadmap",
                 GeometryClaim::Coverage => "coverage",
+                GeometryClaim::DoorwayClear { .. } => "doorway-clear",
             },
             ObligationId::Formula { kind, .. } => kind.name(),
             ObligationId::PlanSpec { .. } => "spec",
@@ -297,6 +300,7 @@ impl fmt::Display for ObligationId {
                 GeometryClaim::Capacity { team, region } => write!(f, "geometry/capacity/{team}/{region}"),
                 GeometryClaim::Roadmap => f.write_str("geometry/roadmap"),
                 GeometryClaim::Coverage => f.write_str("geometry/coverage"),
+                GeometryClaim::DoorwayClear { region } => write!(f, "geometry/doorway-clear/{region}"),
             },
             ObligationId::Formula { team, kind, index } => write!(f, "temporal/{team}/{kind}/{index}"),
             ObligationId::PlanSpec { index } => write!(f, "temporal/spec/{index}"),
@@ -361,6 +365,7 @@ fn parse(parts: &[&str]) -> Option<ObligationId> {
             ["capacity", t, r] => GeometryClaim::Capacity { team: name(t)?, region: name(r)? },
             ["roadmap"] => GeometryClaim::Roadmap,
             ["coverage"] => GeometryClaim::Coverage,
+            ["doorway-clear", r] => GeometryClaim::DoorwayClear { region: name(r)? },
             _ => return None,
         }),
         ["temporal", "spec", k] => ObligationId::PlanSpec { index: ordinal(k)? },
@@ -417,6 +422,7 @@ mod tests {
             ObligationId::Geometry(GeometryClaim::Capacity { team: t(), region: "A".into() }),
             ObligationId::Geometry(GeometryClaim::Roadmap),
             ObligationId::Geometry(GeometryClaim::Coverage),
+            ObligationId::Geometry(GeometryClaim::DoorwayClear { region: "hall".into() }),
             ObligationId::Formula { team: t(), kind: FormulaKind::Swarm, index: 1 },
             ObligationId::Formula { team: "spec".into(), kind: FormulaKind::Robot, index: 12 },
             ObligationId::PlanSpec { index: 3 },

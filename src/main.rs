@@ -768,8 +768,14 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
     );
     for f in &c.findings {
         let word = f.verdict.as_str();
-        let what =
-            if matches!(f.evidence, swarmcheck::cert::evidence::Evidence::Coverage(_)) { "finding" } else { "finding on the reference" };
+        let what = if matches!(
+            f.evidence,
+            swarmcheck::cert::evidence::Evidence::Coverage(_) | swarmcheck::cert::evidence::Evidence::DoorwayClear(_)
+        ) {
+            "finding"
+        } else {
+            "finding on the reference"
+        };
         let _ = writeln!(out, "{what} (not part of the verdict): {word} {}", f.id);
     }
     for w in &c.warnings {

@@ -39,6 +39,9 @@ pub enum Evidence {
     Roadmap(RoadmapEvidence),
     /// `geometry/coverage` (a finding): the floor in no region. *Addition.*
     Coverage(CoverageEvidence),
+    /// `geometry/doorway-clear/<region>` (a finding): standing points near
+    /// crossed doorways and barrier states in passages. *Addition.*
+    DoorwayClear(DoorwayClearEvidence),
     /// A temporal formula that holds (or could not be decided).
     Formula(FormulaEvidence),
     /// A temporal formula refuted by a replayed lasso.
@@ -160,6 +163,41 @@ pub struct GoalClearanceEvidence {
     /// The least distance between two stations. *Addition.*
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub closest_stations: Option<StationPair>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct DoorwayClearEvidence {
+    /// `D_s` plus the stopping distance (m): how far a standing point must be from a crossed doorway.
+    pub required: f64,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub near: Vec<NearDoorwayRecord>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub waiting: Vec<WaitingRecord>,
+}
+
+/// A point robots stand at (a station, or the goal) near a doorway other groups cross.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct NearDoorwayRecord {
+    pub point: Xy,
+    /// The station's index; absent for the goal.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub station: Option<u64>,
+    /// The doorway's end points.
+    pub doorway: [Xy; 2],
+    /// The region on the doorway's other side.
+    pub to: String,
+    pub distance: f64,
+    /// `team.group` names: the groups that stand in the region, and those that cross the doorway.
+    pub standing: Vec<String>,
+    pub crossing: Vec<String>,
+}
+
+/// A group's barrier state in a region other groups pass through.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct WaitingRecord {
+    /// `team.group`.
+    pub group: String,
+    pub passing: Vec<String>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

@@ -157,6 +157,27 @@ pub struct Controller {
     pub fallback: Fallback,
     /// s: how old the positions an applied input was computed from are (0: none).
     pub latency: f64,
+    /// What a robot held still by its barrier rows does with its nominal input.
+    pub deadlock_resolution: DeadlockResolution,
+}
+
+/// The deadlock-resolution rule of the closed loop (docs/plan-format.md,
+/// `controller.deadlock_resolution`). It changes only the nominal input.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DeadlockResolution {
+    /// The nominal input is left as it is.
+    None,
+    /// The consistent perturbation of [27] in the reference (the default).
+    Perturbation,
+}
+
+impl DeadlockResolution {
+    pub fn name(self) -> &'static str {
+        match self {
+            DeadlockResolution::None => "none",
+            DeadlockResolution::Perturbation => "perturbation",
+        }
+    }
 }
 
 /// What a robot does when its barrier QP has no solution.

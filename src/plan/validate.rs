@@ -619,6 +619,10 @@ fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
             Some(WireFallback::LeastViolation) => Fallback::LeastViolation,
         },
         latency: c.latency.map_or(0.0, |v| non_negative(cx, "controller.latency", "latency", v, Quantity::Time)),
+        deadlock_resolution: match c.deadlock_resolution {
+            None | Some(WireResolution::Perturbation) => DeadlockResolution::Perturbation,
+            Some(WireResolution::None) => DeadlockResolution::None,
+        },
     }
 }
 
@@ -1259,7 +1263,7 @@ mod tests {
     #[test]
     fn obstacle_regions_motion_and_the_fallback_are_read_and_checked() {
         use crate::geom::Vec2;
-        use crate::plan::{Fallback, ObstacleMotion};
+        use crate::plan::{DeadlockResolution, Fallback, ObstacleMotion};
         let plan = load_with(|v| {
             v["controller"]["fallback"] = json!("least_violation");
             v["dynamic_obstacles"] = json!([
@@ -1276,6 +1280,11 @@ mod tests {
         assert_eq!((q.regions.clone(), q.motion.clone()), (None, ObstacleMotion::Random));
         assert_eq!(r.motion, ObstacleMotion::Pursue, "pursue is the default");
         assert_eq!(load_with(|_| ()).unwrap().controller.fallback, Fallback::Stop, "stop is the default");
+        assert_eq!(load_with(|_| ()).unwrap().controller.deadlock_resolution, DeadlockResolution::Perturbation, "the default");
+        let off = load_with(|v| v["controller"]["deadlock_resolution"] = json!("none")).unwrap();
+        assert_eq!(off.controller.deadlock_resolution, DeadlockResolution::None);
+        let e = load_with(|v| v["controller"]["deadlock_resolution"] = json!("wiggle")).expect_err("rejected");
+        assert!(e.to_string().contains("controller.deadlock_resolution"), "{e}");
 
         let d = diagnostics_of(|v| v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "regions": ["b", "A", "A"]}]));
         assert_eq!(d[0].0, "dynamic_obstacles[0].regions[0]");

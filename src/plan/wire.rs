@@ -123,6 +123,15 @@ pub struct WireController {
     pub fallback: Option<WireFallback>,
     /// s: the input computed from positions this old is applied this late. An addition.
     pub latency: Option<f64>,
+    /// What a stalled robot's nominal input does. An addition.
+    pub deadlock_resolution: Option<WireResolution>,
+}
+
+#[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum WireResolution {
+    None,
+    Perturbation,
 }
 
 #[derive(Debug, Deserialize, Clone, Copy, PartialEq, Eq)]

@@ -355,3 +355,127 @@ fn station_clearance(
         _ => RecheckOutcome::Failed(format!("re-measured {} stations against D_s {ds}: the verdict should differ", r.stations.len())),
     }
 }
+
+/// Own derivation of the `geometry/doorway-clear` items, region by region
+/// (the region, its standing points near a crossed doorway as (point, the
+/// doorway's other region, distance), and the waiting groups), for the
+/// regions that have any.
+pub(super) fn doorway_items(plan: &Plan) -> Vec<(usize, Vec<(Vec2, usize, f64)>, Vec<String>)> {
+    let ws = &plan.workspace;
+    let ds = plan.robots.safety_distance;
+    let stop = plan.teams.iter().fold(0.0f64, |m, t| {
+        let brake = match t.model.max_acceleration {
+            Some(a) => t.max_speed * t.max_speed / (2.0 * a),
+            None => 0.0,
+        };
+        m.max(t.max_speed * plan.controller.dt + brake)
+    });
+    let mut walls: Vec<Segment> = ws.boundary.edges().collect();
+    for w in &ws.walls {
+        walls.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
+    }
+    let all: Vec<(String, &crate::plan::Group)> =
+        plan.teams.iter().flat_map(|t| t.groups.iter().map(move |g| (format!("{}.{}", t.name, g.name), g))).collect();
+    let region_of_state = |g: &crate::plan::Group, q: usize| g.lts.states[q].region;
+    let mut out = Vec::new();
+    for r in 0..ws.regions.len() {
+        let points: Vec<Vec2> = if ws.regions[r].stations.is_empty() {
+            vec![ws.regions[r].declared_goal.unwrap_or_else(|| ws.regions[r].polygon.pole_of_inaccessibility(1e-3))]
+        } else {
+            ws.regions[r].stations.clone()
+        };
+        let standing: Vec<&str> =
+            all.iter().filter(|(_, g)| g.lts.states.iter().any(|st| st.region == r)).map(|(n, _)| n.as_str()).collect();
+        let mut near = Vec::new();
+        for s in 0..ws.regions.len() {
+            if s == r {
+                continue;
+            }
+            let crossing: Vec<&str> = all
+                .iter()
+                .filter(|(_, g)| {
+                    (0..g.lts.states.len()).any(|q| {
+                        g.lts.succ[q].iter().any(|&q2| {
+                            let pair = (region_of_state(g, q), region_of_state(g, q2));
+                            pair == (r, s) || pair == (s, r)
+                        })
+                    })
+                })
+                .map(|(n, _)| n.as_str())
+                .collect();
+            if !crossing.iter().any(|c| standing.iter().any(|h| h != c)) {
+                continue;
+            }
+            let mut doors = Vec::new();
+            for e in ws.regions[r].polygon.edges() {
+                for f in ws.regions[s].polygon.edges() {
+                    if let Some(shared) = e.collinear_overlap(&f) {
+                        doors.extend(shared.uncovered_by(&walls).into_iter().filter(|d| (d.b - d.a).norm() >= 2.0 * ds));
+                    }
+                }
+            }
+            for d in &doors {
+                for &p in &points {
+                    let dist = point_segment(p, d.a, d.b);
+                    if dist < ds + stop {
+                        near.push((p, s, dist));
+                    }
+                }
+            }
+        }
+        let passes = |g: &crate::plan::Group| {
+            (0..g.lts.states.len()).filter(|&q| region_of_state(g, q) == r).any(|q| {
+                let into: Vec<usize> = (0..g.lts.states.len())
+                    .filter(|&p| g.lts.succ[p].contains(&q) && region_of_state(g, p) != r)
+                    .map(|p| region_of_state(g, p))
+                    .collect();
+                g.lts.succ[q].iter().map(|&p| region_of_state(g, p)).filter(|&x| x != r).any(|x| into.iter().any(|&y| y != x))
+            })
+        };
+        let waiting: Vec<String> = all
+            .iter()
+            .filter(|(n, g)| {
+                g.lts.states.iter().any(|st| st.region == r && st.sync.is_some()) && all.iter().any(|(m, h)| m != n && passes(h))
+            })
+            .map(|(n, _)| n.clone())
+            .collect();
+        if !near.is_empty() || !waiting.is_empty() {
+            out.push((r, near, waiting));
+        }
+    }
+    out
+}
+
+/// `geometry/doorway-clear/<region>`: the items derived again and compared with the evidence.
+pub(super) fn doorway_clear(o: &Obligation, plan: &Plan, region: &str) -> RecheckOutcome {
+    let Evidence::DoorwayClear(ev) = &o.evidence else { return RecheckOutcome::Failed("no doorway-clear evidence".into()) };
+    let Some(r) = plan.workspace.regions.iter().position(|x| x.name == region) else {
+        return RecheckOutcome::Failed(format!("no region {region}"));
+    };
+    let items = doorway_items(plan);
+    let Some((_, near, waiting)) = items.iter().find(|(k, _, _)| *k == r) else {
+        return RecheckOutcome::Failed(format!("the plan gives {region} no doorway item"));
+    };
+    let names = &plan.workspace.regions;
+    let mut stated: Vec<(Vec2, String, f64)> = ev.near.iter().map(|n| (vec2(&n.point), n.to.clone(), n.distance)).collect();
+    let mut mine: Vec<(Vec2, String, f64)> = near.iter().map(|(p, s, d)| (*p, names[*s].name.clone(), *d)).collect();
+    let key = |a: &(Vec2, String, f64), b: &(Vec2, String, f64)| {
+        a.1.cmp(&b.1).then(a.2.total_cmp(&b.2)).then(a.0.x.total_cmp(&b.0.x)).then(a.0.y.total_cmp(&b.0.y))
+    };
+    stated.sort_by(key);
+    mine.sort_by(key);
+    let same = stated.len() == mine.len()
+        && stated.iter().zip(&mine).all(|(a, b)| a.1 == b.1 && (a.0 - b.0).norm() <= 1e-6 && (a.2 - b.2).abs() <= 1e-6);
+    let groups: Vec<&String> = ev.waiting.iter().map(|w| &w.group).collect();
+    if !same {
+        return RecheckOutcome::Failed(format!(
+            "re-derived {} standing points near crossed doorways, the evidence lists {}",
+            mine.len(),
+            stated.len()
+        ));
+    }
+    if groups.len() != waiting.len() || groups.iter().zip(waiting).any(|(a, b)| *a != b) {
+        return RecheckOutcome::Failed(format!("re-derived waiting groups {waiting:?}, the evidence lists {groups:?}"));
+    }
+    RecheckOutcome::Confirmed(format!("{} standing points near crossed doorways, {} barrier states in passages", mine.len(), waiting.len()))
+}

@@ -164,6 +164,14 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     if cert.settings.families.contains(&Family::Geometry) && !geometry::regions_cover(plan) {
         wanted.push(Id::Geometry(GeometryClaim::Coverage));
     }
+    if cert.settings.families.contains(&Family::Geometry) {
+        let names = &plan.workspace.regions;
+        wanted.extend(
+            geometry::doorway_items(plan)
+                .into_iter()
+                .map(|(r, _, _)| Id::Geometry(GeometryClaim::DoorwayClear { region: names[r].name.clone() })),
+        );
+    }
     if cert.settings.families.contains(&Family::Barrier) {
         wanted.extend(
             plan.teams
@@ -198,6 +206,7 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
 pub fn possible_ids(plan: &Plan, families: &[Family]) -> Vec<ObligationId> {
     let mut ids = expected_ids(plan, families);
     ids.push(Id::Geometry(GeometryClaim::Coverage));
+    ids.extend(plan.workspace.regions.iter().map(|r| Id::Geometry(GeometryClaim::DoorwayClear { region: r.name.clone() })));
     for t in &plan.teams {
         ids.extend(Property::ALL.iter().map(|&p| Id::barrier(&t.name, BarrierClaim::WorstCase(p))));
         ids.extend(crate::smt::reference_findings_for_team(plan, t).into_iter().map(|f| Id::barrier(&t.name, f.id)));
@@ -311,6 +320,7 @@ fn family_check(o: &Obligation, plan: &Plan, env: &dyn RecheckIo) -> RecheckOutc
             geometry::listed_faults(o)
         }
         (Id::Geometry(GeometryClaim::Coverage), _) => geometry::coverage(o, plan),
+        (Id::Geometry(GeometryClaim::DoorwayClear { region }), _) => geometry::doorway_clear(o, plan, region),
         (Id::Barrier { team, claim: claim @ BarrierClaim::StepSafe }, Evidence::Smt(ev)) => {
             match (barrier::smt(o, plan, team, claim, env), self::team(plan, team)) {
                 (_, Ok(t)) if !deployed::ideal(plan, t) => RecheckOutcome::Failed(

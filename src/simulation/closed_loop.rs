@@ -36,10 +36,12 @@
 //! the others') is off by a given size. The checks always use the true
 //! positions.
 //!
-//! Deadlock mitigation: the consistent perturbation of [27] (section 3.4): a
+//! Deadlock mitigation (`controller.deadlock_resolution`, `perturbation` by
+//! default): the consistent perturbation of [27] (section 3.4): a
 //! robot whose last input was nearly zero (`|u|_inf <= 2 % alpha`) while its
 //! nominal input is not, away from its goal, adds half its nominal input
-//! turned clockwise. With a roadmap, a robot whose straight way to its goal
+//! turned clockwise; `none` leaves the nominal input as it is. Either way
+//! only the nominal input changes, which no barrier proof depends on. With a roadmap, a robot whose straight way to its goal
 //! is blocked follows the shortest roadmap path instead (section 3.4; see
 //! `route`).
 //!
@@ -82,7 +84,7 @@ use crate::barrier::controller::{CompiledPlan, Detail, ObstacleInfo, QpOutcome, 
 use crate::barrier::sampling::uniform_in_disc;
 use crate::geom::{Polygon, Vec2};
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Lts, ObstacleMotion, Plan, RobotModel, SpeedNorm};
+use crate::plan::{ControllerMode, DeadlockResolution, Lts, ObstacleMotion, Plan, RobotModel, SpeedNorm};
 
 /// Distance tolerance of the geometric checks (m).
 pub const TOL: f64 = 1e-6;
@@ -248,6 +250,8 @@ pub struct World {
     pub deployed: bool,
     /// Per region: whether the plan gives it stations (`compiled.targets` then lists them).
     pub has_stations: Vec<bool>,
+    /// The plan's `controller.deadlock_resolution` is the consistent perturbation.
+    pub perturb: bool,
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -351,6 +355,7 @@ impl World {
             latency_steps: if dt > 0.0 && dt.is_finite() { plan.controller.latency / dt } else { 0.0 },
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
             has_stations: plan.workspace.regions.iter().map(|r| !r.stations.is_empty()).collect(),
+            perturb: plan.controller.deadlock_resolution == DeadlockResolution::Perturbation,
         }
     }
 
@@ -1078,7 +1083,7 @@ impl<'w> Run<'w> {
             let alpha = self.alphas[i];
             let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.compiled.params.nominal_gain, alpha) * f;
             let far = (self.pos[i] - self.goal_of(i, frames[i].2)).norm() > self.arrival_radius_of(i);
-            if step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
+            if world.perturb && step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
                 let a = alpha * f;
                 v = Vec2::new(t.x.clamp(-a, a), t.y.clamp(-a, a));

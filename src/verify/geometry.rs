@@ -3,8 +3,9 @@
 //! the finding `geometry/coverage` (in the certificate's findings).
 
 use crate::cert::evidence::{
-    AdjacencyEvidence, CapacityEvidence, CapacityFit, CoverageEvidence, DeclaredAdjacencyEvidence, Evidence, GoalClearanceEvidence,
-    NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, StationPair, StationRecord, UncoveredStretch, Xy,
+    AdjacencyEvidence, CapacityEvidence, CapacityFit, CoverageEvidence, DeclaredAdjacencyEvidence, DoorwayClearEvidence, Evidence,
+    GoalClearanceEvidence, NearDoorwayRecord, NonAdjacentStep, RegionLink, RoadmapEvidence, RoadmapFaultRecord as FaultView, StationPair,
+    StationRecord, UncoveredStretch, WaitingRecord, Xy,
 };
 use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
 use crate::ids::GeometryClaim;
@@ -117,6 +118,51 @@ pub fn coverage_finding(plan: &Plan) -> Option<Obligation> {
     )
     .with_plan_path("workspace.regions")
     .into()
+}
+
+/// `geometry/doorway-clear/<region>` (findings): standing points near crossed
+/// doorways and barrier states in passages (`workspace::doorways`).
+pub fn doorway_findings(plan: &Plan) -> Vec<Obligation> {
+    let obstacles = Obstacles::of(plan);
+    let targets = crate::workspace::targets(plan, &goals(plan));
+    let regions = &plan.workspace.regions;
+    crate::workspace::doorways::doorway_clear(plan, &obstacles, &targets)
+        .into_iter()
+        .map(|d| {
+            let name = &regions[d.region].name;
+            let evidence = DoorwayClearEvidence {
+                required: round(d.required),
+                near: d
+                    .near
+                    .iter()
+                    .map(|n| NearDoorwayRecord {
+                        point: point(n.point),
+                        station: n.station.map(|k| k as u64),
+                        doorway: [point(n.doorway.a), point(n.doorway.b)],
+                        to: regions[n.to].name.clone(),
+                        distance: round(n.distance),
+                        standing: n.standing.clone(),
+                        crossing: n.crossing.clone(),
+                    })
+                    .collect(),
+                waiting: d.waiting.iter().map(|w| WaitingRecord { group: w.group.clone(), passing: w.passing.clone() }).collect(),
+            };
+            let mut method = Method::new("distance from each station (or the goal) to each doorway a group crosses; barrier states against the groups that pass through the region");
+            method.assumptions.push(format!(
+                "required: D_s plus the fastest team's stopping distance (alpha dt, plus alpha^2 / (2 a) with an acceleration limit a) = {} m",
+                round(d.required)
+            ));
+            method.assumptions.push("a finding: robots may slide around each other and a waiting group may leave first; `progress` shows what the closed loop does".into());
+            ob(
+                GeometryClaim::DoorwayClear { region: name.clone() },
+                format!("robots standing in {name} leave the way clear for the groups that cross it"),
+                Status::Refuted,
+                method,
+                Evidence::DoorwayClear(evidence),
+            )
+            .with_plan_path(region_path(name))
+        })
+        .collect()
 }
 
 /// `geometry/adjacency/<team>/<group>`: every step between two regions has a passage.

@@ -154,6 +154,7 @@ fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Exploration
         Family::Geometry => {
             out.obligations.extend(geometry::obligations_shared(plan, shared, budget));
             out.findings.extend(geometry::coverage_finding(plan));
+            out.findings.extend(geometry::doorway_findings(plan));
         }
         Family::Temporal | Family::Sync => {
             let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, budget);

@@ -91,11 +91,19 @@ pub fn team_obligations(
             "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
             "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
             format!("a run lasts until every group completed its horizon of transitions ({} times its state count: every loop gone round at least {} times) or {} steps", crate::simulation::closed_loop::LOOPS, crate::simulation::closed_loop::LOOPS, world.max_steps),
-            if world.routes.is_some() {
-                "stalled robots perturb their nominal input tangentially (consistent perturbation); a robot whose straight way to its goal crosses a wall, a disc or a region edge it may not cross follows the shortest roadmap path (section 3.4)".into()
-            } else {
-                "stalled robots perturb their nominal input tangentially (consistent perturbation); the plan has no roadmap".into()
-            },
+            format!(
+                "{}; {}",
+                if world.perturb {
+                    "stalled robots perturb their nominal input tangentially (controller.deadlock_resolution `perturbation`, the consistent perturbation of [27]: it changes only the nominal input, so the barrier proofs hold with it)"
+                } else {
+                    "stalled robots keep their nominal input (controller.deadlock_resolution `none`)"
+                },
+                if world.routes.is_some() {
+                    "a robot whose straight way to its goal crosses a wall, a disc or a region edge it may not cross follows the shortest roadmap path (section 3.4)"
+                } else {
+                    "the plan has no roadmap"
+                }
+            ),
             "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
             crate::barrier::controller::fallback_text(world.compiled.fallback, world.compiled.mode).into(),
         ];

@@ -296,6 +296,34 @@ fn a_wall_between_robot_and_goal_stalls_without_the_roadmap_and_arrives_with_it(
     assert!(report.runs.iter().all(|r| r.teams[0].done), "every run completes its transitions");
 }
 
+/// `controller.deadlock_resolution`: against the wall of the test above,
+/// with no roadmap, the perturbation slides the robot along the wall and
+/// `none` leaves it pressed where its straight way meets the wall; either way
+/// it stalls, the runs differ only in the nominal input, and the method says
+/// which rule ran.
+#[test]
+fn the_deadlock_resolution_rule_is_the_plan_s_and_the_method_names_it() {
+    let wall = "[[[1,0],[1,0.6]]]";
+    let on = corridor_plan_full(1, 1, 0.02, wall, "", "");
+    let off = corridor_plan_full(1, 1, 0.02, wall, "", r#", "deadlock_resolution": "none""#);
+    let stall = |plan: &crate::plan::Plan| {
+        let report = simulate(plan, 4, 2, &crate::limits::Budget::unlimited());
+        let f = report.runs[0].teams[0].failures[SimulationCheck::Progress.index()].clone().expect("the robot stalls at the wall");
+        let (obs, _) = team_obligations(plan, &report, 0, 0.99, 1.0);
+        let progress = obs.iter().find(|o| o.id.to_string().ends_with("/progress")).unwrap().clone();
+        (f, progress)
+    };
+    let ((f_on, o_on), (f_off, o_off)) = (stall(&on), stall(&off));
+    assert_ne!(f_on.robots, f_off.robots, "the rule changes where the robot ends");
+    // Held at the wall's face without the perturbation: a little more than D_s from it
+    // (the rows let it close ever slower), below its top.
+    let p = f_off.robots[0];
+    assert!((0.1..0.13).contains(&(1.0 - p.x)) && p.y < 0.6, "{p:?}");
+    let says = |o: &crate::cert::model::Obligation, what: &str| o.method.assumptions.iter().any(|a| a.contains(what));
+    assert!(says(&o_on, "deadlock_resolution `perturbation`") && says(&o_on, "the barrier proofs hold"));
+    assert!(says(&o_off, "deadlock_resolution `none`"));
+}
+
 /// Example 2 as the reference ran it on the Robotarium (section 4): at
 /// t = 122 s one robot stops executing its commands until t = 169 s. Under
 /// the centralized barrier the others collide with it, because the joint QP

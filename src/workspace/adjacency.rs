@@ -64,19 +64,19 @@ pub fn derive(plan: &Plan, obstacles: &Obstacles) -> Vec<((usize, usize), Link)>
 /// boundary shared with another region, minus the wall pieces on them, each
 /// at least `2 D_s` long (narrower ones let no robot through).
 pub fn openings(plan: &Plan, obstacles: &Obstacles, r: usize) -> Vec<Segment> {
+    (0..plan.workspace.regions.len()).filter(|&j| j != r).flat_map(|j| openings_between(plan, obstacles, r, j)).collect()
+}
+
+/// The openings between regions `r` and `s` (as [`openings`]).
+pub fn openings_between(plan: &Plan, obstacles: &Obstacles, r: usize, s: usize) -> Vec<Segment> {
     let regions = &plan.workspace.regions;
-    let mine: Vec<Segment> = regions[r].polygon.edges().collect();
     let ds = plan.robots.safety_distance;
-    let mut out = Vec::new();
-    for (j, other) in regions.iter().enumerate() {
-        if j == r {
-            continue;
-        }
-        for s in shared_stretches(&mine, &other.polygon.edges().collect::<Vec<_>>()) {
-            out.extend(s.uncovered_by(&obstacles.segments).into_iter().filter(|o| o.length() >= 2.0 * ds));
-        }
-    }
-    out
+    let edges = |k: usize| regions[k].polygon.edges().collect::<Vec<_>>();
+    shared_stretches(&edges(r), &edges(s))
+        .into_iter()
+        .flat_map(|st| st.uncovered_by(&obstacles.segments))
+        .filter(|o| o.length() >= 2.0 * ds)
+        .collect()
 }
 
 /// The stretches where an edge of one polygon lies on an edge of the other.

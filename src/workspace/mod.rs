@@ -11,6 +11,7 @@ pub mod adjacency;
 pub mod capacity;
 pub mod clearance;
 pub mod coverage;
+pub mod doorways;
 pub mod roadmap;
 pub mod stations;
 

@@ -113,3 +113,29 @@ fn example_2_1_s_stalls_are_classified_and_the_checked_remedy_applied_as_printed
     assert_eq!(common::verdict(&fixed.certificate.obligations, "geometry/goal-clearance/D"), Verdict::Holds);
     assert!(fixed.certificate.root_causes.iter().all(|k| k.kind != CauseKind::ClosedLoopStall));
 }
+
+/// Two robots swapping rooms through a doorway only one fits through meet
+/// head-on in it in every run: the stall is classified as such, with both
+/// robots, the two regions and the doorway, and recurrent.
+#[test]
+fn robots_crossing_a_one_lane_doorway_in_opposite_directions_stall_head_on_in_it() {
+    let opts = Options { families: vec![Family::Simulation], ..Options::default() };
+    let (_d, _p, _b, ver) = common::verify_into_temp(Path::new("tests/data/stalls/head-on-doorway.json"), &opts);
+    let progress = common::obligation(&ver.certificate.obligations, "simulation/pair/progress");
+    let e = crate::evidence!(progress, Simulation);
+    assert_eq!(e.stalls.len(), 1, "{:?}", e.stalls);
+    let t = &e.stalls[0];
+    assert_eq!(t.class, StallKind::HeadOnDoorway);
+    assert!(t.recurrent && t.runs == e.bound.failures && t.runs > 0, "{t:?}");
+    assert_eq!(
+        (t.robots.clone(), t.regions.clone()),
+        (vec!["east.1".to_string(), "west.1".to_string()], vec!["A".to_string(), "B".to_string()])
+    );
+    let stall = e.counterexample.as_ref().and_then(|c| c.stall.as_ref()).unwrap();
+    let [a, b] = stall.doorway.expect("the doorway");
+    assert_eq!((a[0], b[0]), (2.0, 2.0), "the opening on x = 2");
+    assert!((a[1] - b[1]).abs() > 0.29 && (a[1] - b[1]).abs() < 0.31);
+    assert!(stall.rows.iter().any(|r| r.robot == "east.1" && r.by == swarmcheck::cert::evidence::Blocker::Robot("west.1".into())));
+    let reason = &progress.reason.as_ref().unwrap().message;
+    assert!(reason.contains("head-on-doorway in A/B in every failing run, robots east.1, west.1 each time"), "{reason}");
+}

@@ -259,6 +259,9 @@ fn kind_sentence(o: &Obligation) -> String {
         Evidence::WorstCase(_) => "The worst-case search found a configuration that violates the property.",
         Evidence::DeadlockPrecondition(_) => "A robot can be stopped by a wall between it and its goal with no roadmap route around it.",
         Evidence::Simulation(_) => "A closed-loop run violates the check.",
+        Evidence::DoorwayClear(_) => {
+            "Robots stand where other groups pass: at a goal or station near a doorway they cross, or waiting at a barrier in a region they pass through."
+        }
         Evidence::Coverage(_) => {
             "Some floor belongs to no region: robots never enter it, and the regions' edges that face it are virtual walls."
         }
@@ -447,19 +450,28 @@ const COVERAGE_NOTE: &str = "geometry/coverage: floor that belongs to no region.
      controller keeps every robot in its frame's regions, so a region's edges that face it are virtual walls \
      (robots keep D_s from them, as from a wall). Cover the floor with regions if robots should pass there.";
 
+const DOORWAY_NOTE: &str = "geometry/doorway-clear: robots that stand still where other groups pass. A goal or station \
+     closer to a doorway that another group crosses than D_s plus a stopping distance holds that group's robots back, and \
+     a group waiting at a barrier in a region others pass through stands in their way. Move the goal or the stations \
+     away from the doorway (docs/plan-format.md, \"Stations\"), or put the barrier in a region nobody passes through.";
+
 /// The findings section's title and note, for the findings the certificate has.
 pub(super) fn findings_heading(c: &crate::cert::model::Certificate) -> (&'static str, String) {
     let coverage = c.findings.iter().any(|f| matches!(f.evidence, Evidence::Coverage(_)));
-    let reference = c.findings.iter().any(|f| !matches!(f.evidence, Evidence::Coverage(_)));
+    let doorways = c.findings.iter().any(|f| matches!(f.evidence, Evidence::DoorwayClear(_)));
+    let reference = c.findings.iter().any(|f| !matches!(f.evidence, Evidence::Coverage(_) | Evidence::DoorwayClear(_)));
     let mut note = Vec::new();
     if coverage {
         note.push(COVERAGE_NOTE);
+    }
+    if doorways {
+        note.push(DOORWAY_NOTE);
     }
     if reference {
         note.push(REFERENCE_NOTE);
     }
     note.push("Findings do not change the verdict.");
-    let title = if coverage { "Findings (not part of the verdict)" } else { "Findings on the reference" };
+    let title = if coverage || doorways { "Findings (not part of the verdict)" } else { "Findings on the reference" };
     (title, note.join(" "))
 }
 

@@ -79,7 +79,8 @@ impl<'a> EvidenceView<'a> {
             | Evidence::GoalClearance(_)
             | Evidence::Capacity(_)
             | Evidence::Roadmap(_)
-            | Evidence::Coverage(_) => geometry(&mut v, e),
+            | Evidence::Coverage(_)
+            | Evidence::DoorwayClear(_) => geometry(&mut v, e),
             Evidence::Lasso(l) => {
                 v.lasso = Some(l.lasso.clone());
                 v.replayed = Some(l.replayed);
@@ -252,6 +253,29 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             }
             if let Some(p) = &g.closest_stations {
                 d("closest stations", format!("{} and {}, {} m apart", p.first, p.second, num(p.distance)));
+            }
+        }
+        Evidence::DoorwayClear(dc) => {
+            d("required", format!("{} m from a crossed doorway (D_s plus the stopping distance)", num(dc.required)));
+            for n in &dc.near {
+                let what = n.station.map_or_else(|| "the goal".to_string(), |k| format!("station {k}"));
+                d(
+                    &format!("{what} ({}, {})", num(n.point[0]), num(n.point[1])),
+                    format!(
+                        "{} m from the doorway to {} ({}, {}) - ({}, {}) that {} cross, where {} stand",
+                        num(n.distance),
+                        n.to,
+                        num(n.doorway[0][0]),
+                        num(n.doorway[0][1]),
+                        num(n.doorway[1][0]),
+                        num(n.doorway[1][1]),
+                        n.crossing.join(", "),
+                        n.standing.join(", ")
+                    ),
+                );
+            }
+            for w in &dc.waiting {
+                d(&format!("{} waits here", w.group), format!("at a barrier, in the way of {}, which pass through", w.passing.join(", ")));
             }
         }
         Evidence::Coverage(c) => {
