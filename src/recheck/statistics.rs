@@ -65,6 +65,11 @@ pub(super) fn statistics(o: &Obligation, policy: &Policy) -> Option<RecheckOutco
             return Some(RecheckOutcome::Failed(bad));
         }
     }
+    if let Evidence::Simulation(e) = &o.evidence {
+        if let Some(bad) = stalls_disagree(e) {
+            return Some(RecheckOutcome::Failed(bad));
+        }
+    }
     let mine = clopper_pearson_upper(k, n, conf);
     if (mine - ub).abs() > 1e-6 * mine.max(1e-3) {
         return Some(RecheckOutcome::Failed(format!(
@@ -134,4 +139,33 @@ fn strata_disagree(e: &crate::cert::evidence::SampledEvidence) -> Option<String>
         }
     }
     None
+}
+
+/// The stall classes of `progress` against the runs: each class counts at
+/// least one failing run and at most the runs, all together at most the
+/// runs, no class twice, the first run among the runs, a recurrent class
+/// alone, and the counterexample's stall among them.
+fn stalls_disagree(e: &crate::cert::evidence::SimulationEvidence) -> Option<String> {
+    if e.stalls.is_empty() {
+        return None;
+    }
+    let total: u64 = e.stalls.iter().map(|t| t.runs).sum();
+    if total > e.runs || e.stalls.iter().any(|t| t.runs == 0 || t.first_run >= e.runs) {
+        return Some(format!("the stall classes count {total} runs of {}, or a class counts none", e.runs));
+    }
+    let mut classes: Vec<_> = e.stalls.iter().map(|t| t.class).collect();
+    classes.sort();
+    classes.dedup();
+    if classes.len() != e.stalls.len() {
+        return Some("a stall class is listed twice".into());
+    }
+    if e.stalls.len() > 1 && e.stalls.iter().any(|t| t.recurrent) {
+        return Some("a class is recurrent (every failing run) while another class has failing runs too".into());
+    }
+    match e.counterexample.as_ref().and_then(|c| c.stall.as_ref()) {
+        Some(s) if !e.stalls.iter().any(|t| t.class == s.class) => {
+            Some("the counterexample's stall class is not among the classes counted".into())
+        }
+        _ => None,
+    }
 }

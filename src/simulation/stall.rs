@@ -136,28 +136,50 @@ const STALLED: f64 = 0.02;
 
 /// The classification of the moment (see the module comment).
 pub fn classify(m: &Moment<'_>) -> Stall {
-    let n = m.positions.len();
-    let held: Vec<(usize, Vec<Block>)> = (0..n)
+    let held: Vec<Held> = (0..m.positions.len())
         .filter(|&i| m.robot_team[i] == m.team)
         .filter(|&i| (m.positions[i] - m.goals[i].0).norm() > m.goals[i].2 && m.inputs[i].amax() <= STALLED * m.alphas[i])
         .map(|i| (i, blocks(m, i)))
         .filter(|(_, b)| !b.is_empty())
         .collect();
     let rows: Vec<Block> = held.iter().flat_map(|(_, b)| b.iter().copied()).collect();
-    let groups_of = |robots: &[usize]| {
-        let mut g: Vec<usize> = robots.iter().map(|&i| m.robot_group[i]).collect();
-        g.sort_unstable();
-        g.dedup();
-        g
-    };
-    let make = |class, mut robots: Vec<usize>, regions: Vec<usize>, doorway, rows: Vec<Block>| {
-        robots.sort_unstable();
-        robots.dedup();
-        let groups = groups_of(&robots);
-        Stall { class, robots, groups, regions, doorway, rows }
-    };
-    // 1. Head-on: held robots of two groups moving A -> B and B -> A, blocking each other.
-    for (i, bi) in &held {
+    head_on_doorway(m, &held, &rows)
+        .or_else(|| head_on(m, &held, &rows))
+        .or_else(|| crowd(m, &held, &rows))
+        .or_else(|| alone(m, &held))
+        .or_else(|| barrier_wait(m, &held))
+        .unwrap_or_else(|| {
+            let robots: Vec<usize> = held.iter().map(|(i, _)| *i).collect();
+            let regions = robots.iter().map(|&i| m.group_regions[m.robot_group[i]].1).collect();
+            stall(m, StallClass::Other, robots, regions, None, rows)
+        })
+}
+
+/// A held robot and its blocking rows.
+type Held = (usize, Vec<Block>);
+
+/// The stall record: robots and regions sorted and deduplicated, the robots' groups.
+fn stall(
+    m: &Moment<'_>,
+    class: StallClass,
+    mut robots: Vec<usize>,
+    mut regions: Vec<usize>,
+    doorway: Option<Segment>,
+    rows: Vec<Block>,
+) -> Stall {
+    robots.sort_unstable();
+    robots.dedup();
+    regions.sort_unstable();
+    regions.dedup();
+    let mut groups: Vec<usize> = robots.iter().map(|&i| m.robot_group[i]).collect();
+    groups.sort_unstable();
+    groups.dedup();
+    Stall { class, robots, groups, regions, doorway, rows }
+}
+
+/// Class 1: held robots of two groups moving A -> B and B -> A, blocking each other.
+fn head_on_doorway(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
+    for (i, bi) in held {
         let gi = m.robot_group[*i];
         for b in bi {
             let Blocker::Robot(j) = b.by else { continue };
@@ -167,35 +189,41 @@ pub fn classify(m: &Moment<'_>) -> Stall {
                 let involved: Vec<Block> = rows.iter().filter(|r| [gi, gj].contains(&m.robot_group[r.robot])).copied().collect();
                 let robots: Vec<usize> = involved.iter().map(|r| r.robot).chain([*i, j]).collect();
                 let (lo, hi) = (a.min(c), a.max(c));
-                return make(StallClass::HeadOnDoorway, robots, vec![lo, hi], (m.opening)(lo, hi), involved);
+                return Some(stall(m, StallClass::HeadOnDoorway, robots, vec![lo, hi], (m.opening)(lo, hi), involved));
             }
         }
     }
-    // 2. Head-on on open floor: held robots of two groups, each against the other.
+    None
+}
+
+/// Class 2: held robots of two groups, each against the other, on open floor.
+fn head_on(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
     let mutual = |i: usize, j: usize| held.iter().any(|(k, b)| *k == j && b.iter().any(|r| r.by == Blocker::Robot(i)));
-    for (i, bi) in &held {
+    for (i, bi) in held {
         for b in bi {
             let Blocker::Robot(j) = b.by else { continue };
             let (gi, gj) = (m.robot_group[*i], m.robot_group[j]);
             if gi != gj && mutual(*i, j) {
+                let pair = [gi, gj];
                 let involved: Vec<Block> = rows
                     .iter()
                     .filter(|r| {
-                        [gi, gj].contains(&m.robot_group[r.robot])
-                            && matches!(r.by, Blocker::Robot(k) if [gi, gj].contains(&m.robot_group[k]))
+                        pair.contains(&m.robot_group[r.robot]) && matches!(r.by, Blocker::Robot(k) if pair.contains(&m.robot_group[k]))
                     })
                     .copied()
                     .collect();
                 let robots: Vec<usize> = involved.iter().map(|r| r.robot).collect();
-                let mut regions: Vec<usize> = robots.iter().map(|&k| region_of(m, k)).collect();
-                regions.sort_unstable();
-                regions.dedup();
-                return make(StallClass::HeadOn, robots, regions, None, involved);
+                let regions = robots.iter().map(|&k| region_of(m, k)).collect();
+                return Some(stall(m, StallClass::HeadOn, robots, regions, None, involved));
             }
         }
     }
-    // 3. Crowd: held robots driving to one shared point, held by robots driving there too.
-    for (i, bi) in &held {
+    None
+}
+
+/// Class 3: held robots driving to one shared point, held by robots driving there too.
+fn crowd(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
+    for (i, bi) in held {
         let (goal, shared, _) = m.goals[*i];
         if !shared {
             continue;
@@ -203,48 +231,42 @@ pub fn classify(m: &Moment<'_>) -> Stall {
         let same = |j: usize| m.goals[j].1 && (m.goals[j].0 - goal).norm() <= 1e-9;
         if bi.iter().any(|b| matches!(b.by, Blocker::Robot(j) if same(j))) {
             let crowd: Vec<Block> = rows.iter().filter(|r| same(r.robot)).copied().collect();
-            let robots: Vec<usize> = crowd
-                .iter()
-                .map(|r| r.robot)
-                .chain((0..n).filter(|&j| same(j) && crowd.iter().any(|r| r.by == Blocker::Robot(j))))
-                .collect();
+            let blockers = (0..m.positions.len()).filter(|&j| same(j) && crowd.iter().any(|r| r.by == Blocker::Robot(j)));
+            let robots: Vec<usize> = crowd.iter().map(|r| r.robot).chain(blockers).collect();
             let region = m.group_regions[m.robot_group[*i]].1;
-            return make(StallClass::CrowdAtGoal, robots, vec![region], None, crowd);
+            return Some(stall(m, StallClass::CrowdAtGoal, robots, vec![region], None, crowd));
         }
     }
-    // 4. Behind a wall: blocked by a static row with a wall or disc across the straight way.
-    for (i, bi) in &held {
+    None
+}
+
+/// Classes 4 and 5, one robot each: blocked by a static row with a wall or
+/// disc across its straight way (behind a wall), then by a dynamic obstacle.
+fn alone(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
+    let region = |i: usize| vec![m.group_regions[m.robot_group[i]].1];
+    for (i, bi) in held {
         let statics = bi.iter().any(|b| matches!(b.by, Blocker::Wall(_) | Blocker::Disc(_) | Blocker::RegionEdge));
         let way = Segment::new(m.positions[*i], m.goals[*i].0);
         let crosses = m.walls.iter().any(|w| w.intersects(&way)) || m.discs.iter().any(|(c, r)| way.distance_to_point(*c) < *r);
         if statics && crosses {
-            let region = m.group_regions[m.robot_group[*i]].1;
-            return make(StallClass::BehindWall, vec![*i], vec![region], None, bi.clone());
+            return Some(stall(m, StallClass::BehindWall, vec![*i], region(*i), None, bi.clone()));
         }
     }
-    // 5. Pinned by a dynamic obstacle.
-    for (i, bi) in &held {
-        if bi.iter().any(|b| matches!(b.by, Blocker::Obstacle(_))) {
-            let region = m.group_regions[m.robot_group[*i]].1;
-            return make(StallClass::PinnedByObstacle, vec![*i], vec![region], None, bi.clone());
-        }
-    }
-    // 6. A barrier that does not fill.
+    let (i, bi) = held.iter().find(|(_, bi)| bi.iter().any(|b| matches!(b.by, Blocker::Obstacle(_))))?;
+    Some(stall(m, StallClass::PinnedByObstacle, vec![*i], region(*i), None, bi.clone()))
+}
+
+/// Class 6: no robot held, and groups of the team wait at a barrier.
+fn barrier_wait(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
     let waiting: Vec<usize> = (0..m.waiting.len()).filter(|&g| m.waiting[g] && team_of_group(m, g) == Some(m.team)).collect();
-    if !waiting.is_empty() && held.is_empty() {
-        let robots: Vec<usize> = (0..n).filter(|&i| waiting.contains(&m.robot_group[i])).collect();
-        let mut regions: Vec<usize> = waiting.iter().map(|&g| m.group_regions[g].1).collect();
-        regions.sort_unstable();
-        regions.dedup();
-        let mut s = make(StallClass::BarrierWait, robots, regions, None, Vec::new());
-        s.groups = waiting;
-        return s;
+    if waiting.is_empty() || !held.is_empty() {
+        return None;
     }
-    let robots: Vec<usize> = held.iter().map(|(i, _)| *i).collect();
-    let mut regions: Vec<usize> = robots.iter().map(|&i| m.group_regions[m.robot_group[i]].1).collect();
-    regions.sort_unstable();
-    regions.dedup();
-    make(StallClass::Other, robots, regions, None, rows)
+    let robots: Vec<usize> = (0..m.positions.len()).filter(|&i| waiting.contains(&m.robot_group[i])).collect();
+    let regions = waiting.iter().map(|&g| m.group_regions[g].1).collect();
+    let mut s = stall(m, StallClass::BarrierWait, robots, regions, None, Vec::new());
+    s.groups = waiting;
+    Some(s)
 }
 
 /// The region robot `i` stands in (the `from` region of a moving group when it is still there).

@@ -76,8 +76,22 @@ fn goal_clearance_judges_a_region_s_stations_and_recheck_remeasures_them() {
 /// remedy the tool checked, applied as printed, makes every run complete.
 #[test]
 fn example_2_1_s_stalls_are_classified_and_the_checked_remedy_applied_as_printed_makes_it_progress() {
-    let (_dir, _plan, _bytes, ver) = common::verify_into_temp(&common::spec_path("paper-example-2-1"), &Options::default());
+    let (dir, plan, bytes, ver) = common::verify_into_temp(&common::spec_path("paper-example-2-1"), &Options::default());
     let c = &ver.certificate;
+    // recheck holds the stall classes to the runs: a class that counts no run is caught.
+    let progress_check = |cert: &Certificate| {
+        recheck(cert, &plan, &bytes, &common::Env(dir.path().to_path_buf()))
+            .items
+            .into_iter()
+            .find(|(w, _)| w == "simulation/swarm/progress")
+            .map(|(_, r)| r)
+            .unwrap()
+    };
+    assert!(!matches!(progress_check(c), RecheckOutcome::Failed(_)));
+    let mut forged: Value = serde_json::to_value(c).unwrap();
+    let ob = forged["obligations"].as_array_mut().unwrap().iter_mut().find(|o| o["id"] == "simulation/swarm/progress").unwrap();
+    ob["evidence"]["stalls"][0]["runs"] = json!(0);
+    assert!(matches!(progress_check(&serde_json::from_value(forged).unwrap()), RecheckOutcome::Failed(_)));
     let progress = common::obligation(&c.obligations, "simulation/swarm/progress");
     assert_eq!(progress.verdict, Verdict::Inconclusive);
     let e = crate::evidence!(progress, Simulation);
