@@ -124,13 +124,7 @@ impl RoadmapModel {
     /// drives to (the nearest, as in the sampled configurations) over the roadmap.
     pub fn covers(&self, model: &TeamModel, p: Vec2, pair: (usize, usize)) -> bool {
         let frame = model.compiled.frame(pair);
-        let k = (0..frame.targets.len()).fold(0, |best, k| {
-            if (frame.targets[k] - p).norm_squared() < (frame.targets[best] - p).norm_squared() {
-                k
-            } else {
-                best
-            }
-        });
+        let k = crate::workspace::nearest_index(&frame.targets, p);
         let owned;
         let g = match self.pairs.get(&pair) {
             Some(gs) => &gs[k],

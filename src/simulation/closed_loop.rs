@@ -248,8 +248,8 @@ pub struct World {
     /// latency: the checks are then on the bodies (the as-deployed claim's
     /// floors) instead of `D_s` between the controlled points.
     pub deployed: bool,
-    /// Per region: whether the plan gives it stations (`compiled.targets` then lists them).
-    pub has_stations: Vec<bool>,
+    /// Per region: the plan's stations (empty: its robots share the goal).
+    pub stations: Vec<Vec<Vec2>>,
     /// The plan's `controller.deadlock_resolution` is the consistent perturbation.
     pub perturb: bool,
 }
@@ -354,7 +354,7 @@ impl World {
             position_error: plan.robots.position_error,
             latency_steps: if dt > 0.0 && dt.is_finite() { plan.controller.latency / dt } else { 0.0 },
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
-            has_stations: plan.workspace.regions.iter().map(|r| !r.stations.is_empty()).collect(),
+            stations: plan.workspace.regions.iter().map(|r| r.stations.clone()).collect(),
             perturb: plan.controller.deadlock_resolution == DeadlockResolution::Perturbation,
         }
     }
@@ -373,15 +373,6 @@ impl World {
     /// The group named `name`, for fault flags.
     pub fn group_index(&self, name: &str) -> Option<usize> {
         self.groups.iter().position(|g| g.name == name)
-    }
-
-    /// The stations of region `r` (empty: its robots share the goal).
-    pub fn stations(&self, r: usize) -> &[Vec2] {
-        if self.has_stations[r] {
-            &self.compiled.targets[r]
-        } else {
-            &[]
-        }
     }
 
     /// The region pair `(from, to)` of a group's phase.
@@ -815,7 +806,7 @@ impl<'w> Run<'w> {
             judges: world.judged.iter().map(TraceJudge::new).collect(),
             releases: Vec::new(),
             station: vec![None; n],
-            holder: world.compiled.regions.iter().enumerate().map(|(r, _)| vec![None; world.stations(r).len()]).collect(),
+            holder: world.stations.iter().map(|s| vec![None; s.len()]).collect(),
             out,
         };
         for g in 0..world.groups.len() {
@@ -925,9 +916,8 @@ impl<'w> Run<'w> {
         let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
         let discs: Vec<(Vec2, f64)> = cp.discs.iter().map(|d| (d.center, d.radius)).collect();
         let opening = |a: usize, b: usize| {
-            let edges = |r: usize| cp.regions[r].edges().collect::<Vec<_>>();
-            let shared = crate::workspace::adjacency::shared_stretches(&edges(a), &edges(b));
-            shared.iter().flat_map(|s| s.uncovered_by(&cp.walls)).max_by(|x, y| x.length().total_cmp(&y.length()))
+            let all = crate::workspace::adjacency::openings_of(&cp.regions[a], &cp.regions[b], &cp.walls, 0.0);
+            all.into_iter().max_by(|x, y| x.length().total_cmp(&y.length()))
         };
         let speeds: Vec<f64> = cp.obstacles.iter().map(|o| o.max_speed).collect();
         let moment = Moment {
@@ -987,7 +977,7 @@ impl<'w> Run<'w> {
                     *h = None;
                 }
             }
-            let stations = world.stations(region);
+            let stations = &world.stations[region];
             let p = self.pos[i];
             let free = (0..stations.len()).filter(|&k| self.holder[region][k].is_none());
             let best = free.fold(None, |best: Option<usize>, k| match best {
@@ -1012,7 +1002,7 @@ impl<'w> Run<'w> {
     /// Where robot `i` stands when it has arrived at `region`: its station, or the region's goal.
     fn goal_of(&self, i: usize, region: usize) -> Vec2 {
         match self.station[i] {
-            Some(k) => self.world.stations(region)[k],
+            Some(k) => self.world.stations[region][k],
             None => self.world.compiled.goals[region],
         }
     }

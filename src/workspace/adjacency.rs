@@ -11,7 +11,7 @@
 //! wrongly; the witness point is part of the evidence and re-measured.
 //! Clearances are compared with the tolerance `geom::EPS` (0.1 micrometre).
 
-use crate::geom::{Segment, Vec2, EPS};
+use crate::geom::{Polygon, Segment, Vec2, EPS};
 
 use crate::plan::Plan;
 
@@ -70,13 +70,13 @@ pub fn openings(plan: &Plan, obstacles: &Obstacles, r: usize) -> Vec<Segment> {
 /// The openings between regions `r` and `s` (as [`openings`]).
 pub fn openings_between(plan: &Plan, obstacles: &Obstacles, r: usize, s: usize) -> Vec<Segment> {
     let regions = &plan.workspace.regions;
-    let ds = plan.robots.safety_distance;
-    let edges = |k: usize| regions[k].polygon.edges().collect::<Vec<_>>();
-    shared_stretches(&edges(r), &edges(s))
-        .into_iter()
-        .flat_map(|st| st.uncovered_by(&obstacles.segments))
-        .filter(|o| o.length() >= 2.0 * ds)
-        .collect()
+    openings_of(&regions[r].polygon, &regions[s].polygon, &obstacles.segments, 2.0 * plan.robots.safety_distance)
+}
+
+/// The stretches two polygons share, minus the `walls` on them, each at least `min_length` long.
+pub fn openings_of(a: &Polygon, b: &Polygon, walls: &[Segment], min_length: f64) -> Vec<Segment> {
+    let edges = |p: &Polygon| p.edges().collect::<Vec<_>>();
+    shared_stretches(&edges(a), &edges(b)).into_iter().flat_map(|st| st.uncovered_by(walls)).filter(|o| o.length() >= min_length).collect()
 }
 
 /// The stretches where an edge of one polygon lies on an edge of the other.

@@ -62,11 +62,10 @@ pub fn targets(plan: &Plan, goals: &[Vec2]) -> Vec<Vec<Vec2>> {
 
 /// The point of `targets` nearest `p` (the first of equally near ones).
 pub fn nearest(targets: &[Vec2], p: Vec2) -> Vec2 {
-    let mut best = targets[0];
-    for t in &targets[1..] {
-        if (t - p).norm_squared() < (best - p).norm_squared() {
-            best = *t;
-        }
-    }
-    best
+    targets[nearest_index(targets, p)]
+}
+
+/// The index of the point of `targets` nearest `p` (the first of equally near ones).
+pub fn nearest_index(targets: &[Vec2], p: Vec2) -> usize {
+    (1..targets.len()).fold(0, |best, k| if (targets[k] - p).norm_squared() < (targets[best] - p).norm_squared() { k } else { best })
 }
