@@ -2,6 +2,7 @@
 //! TGBA, fair emptiness, lasso extraction and independent replay, and the
 //! deadlock search.
 
+pub mod atoms;
 pub mod couvreur;
 pub mod deadlock;
 pub mod formula;

@@ -233,3 +233,84 @@ fn home_codes_break_every_local_cycle() {
         }
     }
 }
+
+/// A random formula without X over the regions A..D and the group atoms
+/// `g0@A` .. `g1@D` (every random team has groups g0 and g1).
+fn random_group_formula(rng: &mut Rng, depth: u32) -> String {
+    if depth == 0 || rng.below(4) == 0 {
+        return match rng.below(3) {
+            0 => NAMES[rng.below(4)].to_string(),
+            _ => format!("g{}@{}", rng.below(2), NAMES[rng.below(4)]),
+        };
+    }
+    let a = random_group_formula(rng, depth - 1);
+    match rng.below(8) {
+        0 => format!("!{a}"),
+        1 => format!("F {a}"),
+        2 => format!("G {a}"),
+        3 => format!("G F {a}"),
+        4 => format!("({a} U {})", random_group_formula(rng, depth - 1)),
+        5 => format!("({a} & {})", random_group_formula(rng, depth - 1)),
+        6 => format!("G !({a} & {})", random_group_formula(rng, depth - 1)),
+        _ => format!("G ({a} -> F {})", random_group_formula(rng, depth - 1)),
+    }
+}
+
+/// A group atom reads one group: its steps into and out of the region are
+/// visible (so never in an ample set while they change the atom), and the
+/// group is no longer interchangeable with its twins. On random teams, the
+/// reduced search gives the full product's verdict; on teams of identical
+/// groups, the symmetry-reduced answers (a "holds", or an invariant's
+/// re-expanded counterexample) agree with it too.
+#[test]
+fn group_atoms_keep_the_reductions_sound() {
+    use crate::check::symmetry;
+    use crate::skeleton::Composition;
+    let mut rng = Rng(0x6a70_a7e5_0bde_0007);
+    let (mut holds, mut violated) = (0, 0);
+    for i in 0..400 {
+        let t = random_team(&mut rng);
+        let text = random_group_formula(&mut rng, 3);
+        let f = parse(&text).unwrap();
+        let (full, reduced) = both(&t, &f, Scope::Team, false);
+        assert_eq!(verdict(&full), verdict(&reduced), "case {i}: {text} on {t:?}:\nfull {full:?}\nreduced {reduced:?}");
+        match &reduced {
+            Outcome::Holds { .. } => holds += 1,
+            Outcome::Violated { lasso, .. } => {
+                assert_eq!(replay(&[&t], &NAMES, lasso, &f, Scope::Team), Ok(()), "case {i}: {text}");
+                violated += 1;
+            }
+            Outcome::Inconclusive { reason, .. } => panic!("case {i}: {text}: {reason}"),
+        }
+    }
+    assert!(holds > 60 && violated > 60, "holds {holds}, violated {violated}");
+    // Identical groups: without the named groups left out of the classes,
+    // `G !(g0@A & g1@A)` would hold over representatives (sorted codes
+    // forget which twin is where) while g0 and g1 meet in A.
+    let (mut sym_holds, mut sym_violated) = (0, 0);
+    for i in 0..200 {
+        let n = 1 + rng.below(3);
+        let states: Vec<(usize, Option<usize>)> = (0..n).map(|_| (rng.below(4), None)).collect();
+        let k = 3 + rng.below(2);
+        let t = team("twins", (0..k).map(|g| cycle_group(&format!("g{g}"), &states)).collect(), 0);
+        let text = if i % 2 == 0 {
+            format!("G !(g0@{a} & g1@{a})", a = NAMES[rng.below(4)])
+        } else {
+            format!("G ({} | {})", random_group_formula(&mut rng, 1), random_group_formula(&mut rng, 1))
+        };
+        let f = parse(&text).unwrap();
+        let (full, _) = both(&t, &f, Scope::Team, false);
+        let comp = Composition::new(&t, 4).unwrap();
+        let budget = Budget::states(2_000_000);
+        if symmetry::formula_holds(&comp, &NAMES, &f, &budget).is_some() {
+            assert_eq!(verdict(&full), "holds", "case {i}: {text} holds over representatives only");
+            sym_holds += 1;
+        }
+        if let Some((lasso, _, _)) = symmetry::invariant_counterexample(&comp, &NAMES, &f, &budget, 10_000) {
+            assert_eq!(verdict(&full), "violated", "case {i}: {text}");
+            assert_eq!(replay(&[&t], &NAMES, &lasso, &f, Scope::Team), Ok(()), "case {i}: {text}");
+            sym_violated += 1;
+        }
+    }
+    assert!(sym_holds > 10 && sym_violated > 10, "symmetry answered holds {sym_holds}, violated {sym_violated}");
+}

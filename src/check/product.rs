@@ -6,7 +6,11 @@
 //! `c -> c'` and every automaton edge `a -> a'` whose label holds in the
 //! valuation of `c` (the state the edge leaves), so the word read is the
 //! sequence of valuations along the run. The automaton's propositions are
-//! region names, mapped to region indices once.
+//! region names and group atoms (`check::atoms`), mapped to indices once: a
+//! group's code carries the bits of the regions it occupies and of the
+//! group atoms naming it and one of those regions. A group atom thus makes
+//! its group's steps that enter or leave its region visible (C2 below), and
+//! no other group's.
 //!
 //! Acceptance marks: bits `0 .. num_acc` are the automaton's sets; bit
 //! `num_acc + g` is group `g`'s fairness set, which holds on an edge where
@@ -97,6 +101,7 @@
 
 use crate::automata::tgba::Cube;
 use crate::automata::Tgba;
+use crate::check::atoms::Prop;
 use crate::limits::vec_bytes;
 use crate::skeleton::compose::{PackedStep, StateStore};
 use crate::skeleton::{Composition, GlobalState, GroupState, Scope, Step};
@@ -111,8 +116,11 @@ pub const MAX_MARKS: usize = 128;
 /// Why a product cannot be built.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum ProductError {
-    /// An automaton proposition that names no region.
+    /// An automaton proposition that names no region (or, for a group
+    /// atom, no single group or no region).
     UnknownProposition(String),
+    /// A group atom of another group than the one a robot formula reads.
+    OutOfScope(String),
     /// More acceptance marks than [`MAX_MARKS`].
     TooManyMarks { automaton: usize, groups: usize },
     /// The scope names a group the composition does not have.
@@ -125,8 +133,9 @@ impl fmt::Display for ProductError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ProductError::UnknownProposition(p) => {
-                write!(f, "the automaton reads proposition {p:?}, which names no region")
+                write!(f, "the automaton reads proposition {p:?}, which names no region or group")
             }
+            ProductError::OutOfScope(p) => write!(f, "the proposition {p:?} names a group the formula does not read"),
             ProductError::TooManyMarks { automaton, groups } => {
                 write!(f, "{automaton} acceptance sets plus {groups} fairness sets exceed {MAX_MARKS}")
             }
@@ -349,16 +358,30 @@ impl<'c, 'a> Product<'c, 'a> {
             return Err(ProductError::MalformedAutomaton);
         }
         let mut ap_of_region = vec![0u64; comp.num_regions()];
+        // Per group: the bits of the group atoms naming it, by region.
+        let mut ap_of_group_region = vec![Vec::<(usize, u64)>::new(); comp.num_groups()];
         for (i, ap) in tgba.aps.iter().enumerate() {
-            let r = region_names
-                .iter()
-                .position(|n| n.as_ref() == ap)
-                .filter(|&r| r < ap_of_region.len())
-                .ok_or_else(|| ProductError::UnknownProposition(ap.clone()))?;
-            ap_of_region[r] |= 1u64 << i;
+            match crate::check::atoms::resolve(comp, region_names, ap) {
+                Some(Prop::Region(r)) => ap_of_region[r] |= 1u64 << i,
+                Some(Prop::Group { group, region }) => {
+                    if matches!(scope, Scope::Group(g) if g != group) {
+                        return Err(ProductError::OutOfScope(ap.clone()));
+                    }
+                    ap_of_group_region[group].push((region, 1u64 << i));
+                }
+                None => return Err(ProductError::UnknownProposition(ap.clone())),
+            }
         }
         let ap_of_code = (0..comp.num_groups())
-            .map(|g| (0..comp.num_codes(g) as u32).map(|c| comp.code_regions(g, c).iter().fold(0, |v, &r| v | ap_of_region[r])).collect())
+            .map(|g| {
+                (0..comp.num_codes(g) as u32)
+                    .map(|c| {
+                        let regions = comp.code_regions(g, c);
+                        let own = ap_of_group_region[g].iter().filter(|(r, _)| regions.contains(r)).fold(0, |v, (_, b)| v | b);
+                        regions.iter().fold(own, |v, &r| v | ap_of_region[r])
+                    })
+                    .collect()
+            })
             .collect();
         let scope_groups = match scope {
             Scope::Team => 0..comp.num_groups(),

@@ -9,7 +9,8 @@
 //! participant at once (docs/plan-format.md rule 2; counting arrivals, rule 5).
 //! Per group and region an occupancy counter is updated atomically with the
 //! move, and each region proposition is a `#define` over those counters, so
-//! the valuation is the one of `skeleton::compose` in every state. SPIN's
+//! the valuation is the one of `skeleton::compose` in every state; a group
+//! atom is the `#define` of its one group's counter. SPIN's
 //! weak fairness (`-f`) is per process, as ours is per group, and a state
 //! where every process blocks is stuttered forever, as ours is.
 //!
@@ -80,6 +81,18 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
             }
         }
     }
+    // Group atoms (`group@region`): that group's occupancy alone, named
+    // like a robot formula's per-group propositions.
+    let group_props = formula.map(|f| crate::check::atoms::group_props(comp, region_names, f).unwrap_or_default()).unwrap_or_default();
+    if matches!(reading, Reading::Scope(_)) {
+        let mut defined = Vec::new();
+        for p in &group_props {
+            if !defined.contains(&(p.group, p.region)) {
+                defined.push((p.group, p.region));
+                let _ = writeln!(out, "#define q{g}_{r} (o{g}_{r} > 0) /* group atom {} */", p.name, g = p.group, r = p.region);
+            }
+        }
+    }
     // One proctype per group.
     for (g, gs) in init.iter().enumerate() {
         let lts = &comp.group(g).lts;
@@ -122,11 +135,18 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
         let _ = writeln!(out, "}}");
     }
     if let Some(f) = formula {
-        let region = |name: &str| region_names.iter().position(|s| s.as_ref() == name);
+        use crate::check::atoms::{resolve, Prop};
+        // A region reads the scope's groups (`p`) or group `g` (`q`); a group atom always its group.
+        let atom = |name: &str, g: Option<usize>| match (resolve(comp, region_names, name), g) {
+            (Some(Prop::Region(r)), None) => format!("p{r}"),
+            (Some(Prop::Region(r)), Some(g)) => format!("q{g}_{r}"),
+            (Some(Prop::Group { group, region }), _) => format!("q{group}_{region}"),
+            (None, _) => "false".into(),
+        };
         let text = match reading {
-            Reading::Scope(_) => crate::ltl::to_spin(f, &|name: &str| region(name).map_or("false".into(), |r| format!("p{r}"))),
+            Reading::Scope(_) => crate::ltl::to_spin(f, &|name: &str| atom(name, None)),
             Reading::EachGroup => (0..n)
-                .map(|g| crate::ltl::to_spin(f, &|name: &str| region(name).map_or("false".into(), |r| format!("q{g}_{r}"))))
+                .map(|g| crate::ltl::to_spin(f, &|name: &str| atom(name, Some(g))))
                 .collect::<Option<Vec<String>>>()
                 .map(|parts| parts.iter().map(|p| format!("({p})")).collect::<Vec<_>>().join(" && ")),
         };

@@ -9,8 +9,9 @@
 //! cycle closes on its first state, and the cycle is weakly fair (every group
 //! steps in it or is disabled at one of its states).
 //!
-//! (b) The formula's direct semantics: the word of true-proposition sets along
-//! the lasso must falsify the ORIGINAL formula under
+//! (b) The formula's direct semantics: the word of true-proposition sets
+//! along the lasso (regions, and the formula's group atoms, resolved here
+//! by name) must falsify the ORIGINAL formula under
 //! [`crate::ltl::eval::holds_on_lasso`].
 //!
 //! The automaton component of the lasso states is not checked: it is only
@@ -214,20 +215,51 @@ impl<'a> Groups<'a> {
         Ok(t)
     }
 
-    fn true_props<S: AsRef<str>>(&self, s: &[GroupState], names: &[S], scope: Scope) -> BTreeSet<String> {
+    /// The regions group `g` occupies in `s`.
+    fn regions_of(&self, s: &[GroupState], g: usize) -> [usize; 2] {
+        let st = &self.groups[g].1.lts.states;
+        match s[g] {
+            GroupState::At { state, .. } => [st[state as usize].region; 2],
+            GroupState::Moving { from, to } => [st[from as usize].region, st[to as usize].region],
+        }
+    }
+
+    /// The group atoms of `formula` as (name, group, region), each naming
+    /// exactly one group of `teams` and a region of `names`.
+    fn group_atoms<S: AsRef<str>>(&self, teams: &[&Team], names: &[S], formula: &Formula) -> Result<Vec<(String, usize, usize)>, String> {
+        let mut out = Vec::new();
+        for name in crate::ltl::atoms(formula) {
+            let Some(atom) = crate::ltl::GroupAtom::read(&name) else { continue };
+            let named: Vec<usize> =
+                (0..self.groups.len()).filter(|&g| atom.names(&teams[self.groups[g].0].name, &self.groups[g].1.name)).collect();
+            let region = names.iter().position(|n| n.as_ref() == atom.region);
+            match (named.as_slice(), region) {
+                ([g], Some(r)) => out.push((name.clone(), *g, r)),
+                _ => return Err(format!("the atom {name} names no single group and region")),
+            }
+        }
+        Ok(out)
+    }
+
+    fn true_props<S: AsRef<str>>(
+        &self,
+        s: &[GroupState],
+        names: &[S],
+        scope: Scope,
+        group_atoms: &[(String, usize, usize)],
+    ) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
-        for (g, gs) in s.iter().enumerate() {
+        for g in 0..s.len() {
             if scope != Scope::Team && scope != Scope::Group(g) {
                 continue;
             }
-            let st = &self.groups[g].1.lts.states;
-            let qs = match *gs {
-                GroupState::At { state, .. } => [state, state],
-                GroupState::Moving { from, to } => [from, to],
-            };
-            for q in qs {
-                let r = st[q as usize].region;
+            for r in self.regions_of(s, g) {
                 out.insert(names.get(r).map(|n| n.as_ref().to_string()).unwrap_or_else(|| format!("#{r}")));
+            }
+        }
+        for (name, g, r) in group_atoms {
+            if self.regions_of(s, *g).contains(r) {
+                out.insert(name.clone());
             }
         }
         out
@@ -281,8 +313,9 @@ pub fn replay<S: AsRef<str>>(
             return Err(ReplayError::Unfair { group: gs.groups[g].1.name.clone() });
         }
     }
+    let group_atoms = gs.group_atoms(teams, region_names, formula).map_err(|reason| ReplayError::MalformedState { position: 0, reason })?;
     let word = |part: &[(crate::check::lasso::LassoState, Step)]| -> Vec<BTreeSet<String>> {
-        part.iter().map(|(st, _)| gs.true_props(&st.comp, region_names, scope)).collect()
+        part.iter().map(|(st, _)| gs.true_props(&st.comp, region_names, scope, &group_atoms)).collect()
     };
     if crate::ltl::eval::holds_on_lasso(formula, &word(&lasso.prefix), &word(&lasso.cycle)) {
         return Err(ReplayError::FormulaHolds);

@@ -9,6 +9,10 @@
 //! propositional team-level formula, "no group can step") holds on every
 //! reachable state iff it holds on every representative.
 //!
+//! A group atom (`group@region`) reads one group, so permuting that group
+//! with another changes the formula's valuation: [`classes_for`] leaves the
+//! groups a formula names out of every class.
+//!
 //! Deadlock freedom ([`deadlock_free`]) is a reachability question: exact
 //! on representatives.
 //!
@@ -45,6 +49,7 @@
 
 use std::collections::{HashSet, VecDeque};
 
+use crate::check::atoms::{group_props, true_group_props};
 use crate::limits::Budget;
 use crate::ltl::Formula;
 use crate::skeleton::{Composition, GlobalState, GroupState, Scope};
@@ -73,6 +78,21 @@ pub fn classes(comp: &Composition<'_>) -> Vec<Vec<usize>> {
         }
     }
     out
+}
+
+/// The classes of interchangeable groups for formula `f`: [`classes`]
+/// without the groups a group atom of `f` names (permuting such a group
+/// changes what the formula reads), each still of size >= 2; `None` when a
+/// group atom resolves to nothing.
+pub fn classes_for<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula) -> Option<Vec<Vec<usize>>> {
+    let named: Vec<usize> = group_props(comp, region_names, f).ok()?.iter().map(|p| p.group).collect();
+    Some(
+        classes(comp)
+            .into_iter()
+            .map(|c| c.into_iter().filter(|g| !named.contains(g)).collect::<Vec<usize>>())
+            .filter(|c| c.len() >= 2)
+            .collect(),
+    )
 }
 
 /// The orbit representative: the states of each class's groups sorted.
@@ -137,7 +157,7 @@ pub fn formula_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], 
     if crate::ltl::uses_next(f) {
         return None;
     }
-    let cls = classes(comp);
+    let cls = classes_for(comp, region_names, f)?;
     if cls.is_empty() {
         return None;
     }
@@ -168,7 +188,7 @@ fn propositional(f: &Formula) -> bool {
     }
 }
 
-/// Truth of a propositional formula when exactly the regions in `true_regions` hold.
+/// Truth of a propositional formula when exactly the atoms in `true_regions` hold (regions and group atoms).
 pub fn prop_holds(f: &Formula, true_regions: &std::collections::BTreeSet<&str>) -> bool {
     match f {
         Formula::True => true,
@@ -205,13 +225,18 @@ pub fn invariant_counterexample<S: AsRef<str>>(
     use crate::check::lasso::{Lasso, LassoState};
     use crate::skeleton::Step;
     let p = invariant_of(f)?;
-    let cls = classes(comp);
+    let cls = classes_for(comp, region_names, f)?;
     if cls.is_empty() {
         return None;
     }
+    let props = group_props(comp, region_names, f).ok()?;
     let bad = |s: &GlobalState| {
-        let names: std::collections::BTreeSet<&str> =
-            comp.true_regions(s, Scope::Team).into_iter().map(|r| region_names[r].as_ref()).collect();
+        let names: std::collections::BTreeSet<&str> = comp
+            .true_regions(s, Scope::Team)
+            .into_iter()
+            .map(|r| region_names[r].as_ref())
+            .chain(true_group_props(comp, s, &props))
+            .collect();
         !prop_holds(p, &names)
     };
     // Breadth-first over representatives, with parents.

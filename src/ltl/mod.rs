@@ -31,6 +31,40 @@ pub use simplify::simplify;
 
 use std::collections::BTreeSet;
 
+/// An atom that names a group (docs/plan-format.md, "Group atoms"):
+/// `group@region`, or `team.group@region`. It holds when that group is AT
+/// a state in the region or MOVING along a transition that starts or ends
+/// there; the plan decides whether the names exist.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GroupAtom<'a> {
+    pub team: Option<&'a str>,
+    pub group: &'a str,
+    pub region: &'a str,
+}
+
+impl<'a> GroupAtom<'a> {
+    /// The parts of an atom's name, when it has the form of a group atom
+    /// (every part an identifier); `None` for a region atom or a name with
+    /// `@` that is no group atom (the plan reports that).
+    pub fn read(name: &'a str) -> Option<GroupAtom<'a>> {
+        let (who, region) = name.split_once('@')?;
+        let (team, group) = match who.split_once('.') {
+            Some((t, g)) => (Some(t), g),
+            None => (None, who),
+        };
+        let ident = |w: &str| {
+            let mut cs = w.chars();
+            cs.next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_') && cs.all(|c| c.is_ascii_alphanumeric() || c == '_')
+        };
+        (team.is_none_or(ident) && ident(group) && ident(region)).then_some(GroupAtom { team, group, region })
+    }
+
+    /// Whether the atom names group `group` of team `team`.
+    pub fn names(&self, team: &str, group: &str) -> bool {
+        self.group == group && self.team.is_none_or(|t| t == team)
+    }
+}
+
 /// The top-level conjuncts of `f` as written: nested `&` flattened left to
 /// right, nothing else rewritten. A formula without a top-level `&` is its
 /// own single conjunct.
@@ -103,6 +137,30 @@ mod tests {
         assert_eq!(got, want);
         assert_eq!(conjuncts(&parse("a | b").unwrap()).len(), 1);
         assert_eq!(conjuncts(&parse("a & (b & c)").unwrap()).len(), 3);
+    }
+
+    #[test]
+    fn group_atoms_read_as_one_atom() {
+        let f = parse("G !(dA@wardA & hospital.dB@wardA) & F 'dA@B'").unwrap();
+        let names: Vec<String> = atoms(&f).into_iter().collect();
+        assert_eq!(names, vec!["dA@B", "dA@wardA", "hospital.dB@wardA"]);
+        let a = GroupAtom::read("hospital.dB@wardA").unwrap();
+        assert_eq!((a.team, a.group, a.region), (Some("hospital"), "dB", "wardA"));
+        assert!(a.names("hospital", "dB") && !a.names("other", "dB") && !a.names("hospital", "dA"));
+        assert!(GroupAtom::read("dA@wardA").unwrap().names("any", "dA"));
+        // A group part glued to an operator letter is not split.
+        assert_eq!(parse("GdA@B").unwrap(), Formula::Atom("GdA@B".into()));
+        assert_eq!(parse("G dA@B").unwrap(), Formula::Globally(Box::new(Formula::Atom("dA@B".into()))));
+        for bad in ["A", "a@", "@b", "a@b@c", "a.b.c@d", "1a@b", "a@b c"] {
+            assert_eq!(GroupAtom::read(bad), None, "{bad}");
+        }
+        for bad in ["dA@", "dA @wardA", "dA@ wardA", "t.dA@(B)"] {
+            let e = parse(bad).unwrap_err();
+            assert!(e.message.contains('@') && e.hint.as_deref().unwrap_or("").contains("group@region"), "{bad}: {e:?}");
+        }
+        // Printed quoted, so that Spot reads it as one atom, and read back alike.
+        assert_eq!(f.to_string(), "G !('dA@wardA' & 'hospital.dB@wardA') & F 'dA@B'");
+        assert_eq!(parse(&f.to_string()).unwrap(), f);
     }
 
     #[test]

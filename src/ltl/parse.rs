@@ -13,6 +13,13 @@
 //! operators `! X F G`. Nesting depth is bounded so that no input can exhaust
 //! the stack.
 //!
+//! Group atoms: a word followed without spaces by `@` and a region
+//! (`dA@wardA`), or a team, `.`, a group, `@` and a region
+//! (`hospital.dA@wardA`), is one atom whose name is that text; it is never
+//! split into operators. Spot has no such word (`@` is not in its syntax),
+//! so it reads only the quoted form, `"dA@wardA"`, which is the same atom
+//! here ([`crate::ltl::GroupAtom`] reads the name).
+//!
 //! Words glued to operators, as Spot reads them: a bare word that starts with
 //! `X`, `F` or `G` followed by a letter or `_` is that unary operator applied
 //! to the rest of the word, again by this rule (`Fp1` is `F p1`, `GFa` is
@@ -303,9 +310,12 @@ fn lex(chars: &[char], is_region: &dyn Fn(&str) -> bool, ambiguous: &mut Vec<Amb
         }
         if c.is_ascii_alphabetic() || c == '_' {
             let start = i;
-            let mut j = i;
-            while j < chars.len() && (chars[j].is_ascii_alphanumeric() || chars[j] == '_') {
-                j += 1;
+            let j = identifier_end(chars, i);
+            if let Some(end) = group_atom_end(chars, j)? {
+                let text: String = chars[start..end].iter().collect();
+                tokens.push(Token { kind: Tok::Atom(text.clone()), start, end, text, word: None, from: None });
+                i = end;
+                continue;
             }
             let word: String = chars[start..j].iter().collect();
             i = j;
@@ -335,9 +345,49 @@ fn lex(chars: &[char], is_region: &dyn Fn(&str) -> bool, ambiguous: &mut Vec<Amb
             i = j;
             continue;
         }
-        return Err(ParseError { start: i, end: i + 1, message: format!("unknown character `{c}`"), hint: None });
+        let hint = (c == '@').then(|| "a group atom is written group@region or team.group@region, without spaces".to_string());
+        return Err(ParseError { start: i, end: i + 1, message: format!("unknown character `{c}`"), hint });
     }
     Ok(tokens)
+}
+
+/// The end of the identifier `[A-Za-z0-9_]*` starting at char `i`.
+fn identifier_end(chars: &[char], mut i: usize) -> usize {
+    while i < chars.len() && (chars[i].is_ascii_alphanumeric() || chars[i] == '_') {
+        i += 1;
+    }
+    i
+}
+
+/// Whether the char at `i` starts an identifier.
+fn starts_identifier(chars: &[char], i: usize) -> bool {
+    chars.get(i).is_some_and(|c| c.is_ascii_alphabetic() || *c == '_')
+}
+
+/// When the word ending at char `j` is the group part of a group atom
+/// (`group@region`, `team.group@region`), the end of the atom; `None` when
+/// the word stands alone. An `@` without a region after it is an error.
+fn group_atom_end(chars: &[char], j: usize) -> Result<Option<usize>, ParseError> {
+    let mut at = j;
+    if chars.get(at) == Some(&'.') && starts_identifier(chars, at + 1) {
+        let k = identifier_end(chars, at + 1);
+        if chars.get(k) != Some(&'@') {
+            return Ok(None);
+        }
+        at = k;
+    }
+    if chars.get(at) != Some(&'@') {
+        return Ok(None);
+    }
+    if !starts_identifier(chars, at + 1) {
+        return Err(ParseError {
+            start: at,
+            end: at + 1,
+            message: "`@` must be followed by a region name".to_string(),
+            hint: Some("a group atom is written group@region or team.group@region, without spaces".to_string()),
+        });
+    }
+    Ok(Some(identifier_end(chars, at + 1)))
 }
 
 fn describe(tok: &Token) -> String {

@@ -97,7 +97,9 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
             teams.push(team);
         }
     }
-    let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names));
+    let all_groups: Vec<(&str, &str)> =
+        w.teams.iter().flat_map(|t| t.groups.iter().map(move |g| (t.name.as_str(), g.name.as_str()))).collect();
+    let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names, &Readers::Plan(all_groups)));
     if cx.diags.is_empty() {
         let mut warnings = std::mem::take(&mut cx.warnings);
         warnings.extend(plausibility(&workspace, &robots, &controller, &teams));
@@ -772,7 +774,69 @@ fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
 /// Parses a formula and resolves its atoms against the plan's regions. A
 /// region name that Spot would read as operators (`Garage`: G arage) is
 /// that region here, with a warning.
-fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<Spec> {
+/// Which groups a formula's group atoms may name (docs/plan-format.md,
+/// "Group atoms").
+enum Readers<'a> {
+    /// A team's swarm formula: that team's groups.
+    Team { team: &'a str, groups: Vec<&'a str> },
+    /// A robot formula: none (it speaks of one robot).
+    Robot,
+    /// The plan's `spec`: every team's groups, as (team, group).
+    Plan(Vec<(&'a str, &'a str)>),
+}
+
+/// Why a group atom names nothing it may name, with a hint; `None` when it
+/// names one group it may read (its region is checked with the others).
+fn group_atom_error(name: &str, readers: &Readers<'_>) -> Option<(String, Option<String>)> {
+    let Some(atom) = ltl::GroupAtom::read(name) else {
+        return Some((format!("`{name}` is not a group atom"), Some("write group@region or team.group@region (identifiers)".into())));
+    };
+    let qualified = |t: &str, g: &str| format!("{t}.{g}@{}", atom.region);
+    match readers {
+        Readers::Robot => Some((
+            format!("the group atom `{name}` names a group, but a robot formula speaks of one robot"),
+            Some("write it in the team's swarm formula or in the plan's `spec`".into()),
+        )),
+        Readers::Team { team, groups } => {
+            if let Some(t) = atom.team.filter(|t| t != team) {
+                return Some((
+                    format!("the group atom `{name}` names team {t}, but a team's formulas read only its own groups"),
+                    Some("write it in the plan's `spec`, which reads every team".into()),
+                ));
+            }
+            (!groups.contains(&atom.group)).then(|| {
+                (
+                    format!("unknown group {:?} of team {team} in the group atom `{name}`", atom.group),
+                    Some(unknown_name_hint(atom.group, groups, "the team's groups")),
+                )
+            })
+        }
+        Readers::Plan(all) => {
+            let named: Vec<&(&str, &str)> = all.iter().filter(|(t, g)| atom.names(t, g)).collect();
+            match named.len() {
+                1 => None,
+                0 => {
+                    let known: Vec<String> = all.iter().map(|(t, g)| format!("{t}.{g}")).collect();
+                    let known: Vec<&str> = known.iter().map(String::as_str).collect();
+                    let who = atom.team.map_or(atom.group.to_string(), |t| format!("{t}.{}", atom.group));
+                    Some((
+                        format!("unknown group {who:?} in the group atom `{name}`"),
+                        Some(unknown_name_hint(&who, &known, "the plan's groups")),
+                    ))
+                }
+                _ => {
+                    let forms: Vec<String> = named.iter().map(|(t, g)| qualified(t, g)).collect();
+                    Some((
+                        format!("the group atom `{name}` is ambiguous: several teams have a group {}", atom.group),
+                        Some(format!("name the team: {}", forms.join(" or "))),
+                    ))
+                }
+            }
+        }
+    }
+}
+
+fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String], readers: &Readers<'_>) -> Option<Spec> {
     let is_region = |w: &str| regions.iter().any(|r| r == w);
     match ltl::parse_in_plan(text, &is_region) {
         Err(e) => {
@@ -782,7 +846,18 @@ fn formula(cx: &mut Ctx, path: &str, text: &str, regions: &[String]) -> Option<S
         Ok((f, atoms, ambiguous)) => {
             let mut ok = true;
             for a in &atoms {
-                if !regions.contains(&a.name) {
+                if a.name.contains('@') {
+                    let region = ltl::GroupAtom::read(&a.name).map(|g| g.region.to_string());
+                    let (message, hint) = match group_atom_error(&a.name, readers) {
+                        Some(e) => e,
+                        None => match region.filter(|r| !regions.contains(r)) {
+                            Some(r) => (format!("unknown region {r:?} in the group atom `{}`", a.name), regions_hint(&r, regions)),
+                            None => continue,
+                        },
+                    };
+                    ok = false;
+                    cx.err_in_string(path, text, a.start, a.end, message, hint);
+                } else if !regions.contains(&a.name) {
                     ok = false;
                     let (message, hint) = match &a.split_from {
                         Some((word, _)) => (
@@ -824,10 +899,11 @@ fn team(
     };
     let team_model = t.model.as_ref().map_or_else(|| defaults.model.clone(), |m| model(cx, &join_key(path, "model"), m));
     let spec_path = join_key(path, "spec");
-    let swarm = formula(cx, &join_key(&spec_path, "swarm"), &t.spec.swarm, regions);
+    let readers = Readers::Team { team: &t.name, groups: t.groups.iter().map(|g| g.name.as_str()).collect() };
+    let swarm = formula(cx, &join_key(&spec_path, "swarm"), &t.spec.swarm, regions, &readers);
     let mut robot = Vec::new();
     for (k, r) in t.spec.robot.iter().enumerate() {
-        if let Some(s) = formula(cx, &join_index(&join_key(&spec_path, "robot"), k), r, regions) {
+        if let Some(s) = formula(cx, &join_index(&join_key(&spec_path, "robot"), k), r, regions, &Readers::Robot) {
             robot.push(s);
         }
     }

@@ -102,6 +102,15 @@ impl<'a> Rules<'a> {
     }
 
     /// The regions true in `s`: of every group, or of group `only`.
+    /// The regions group `g` occupies in `s` (twice the same when AT).
+    pub fn regions_of(&self, s: &[G], g: usize) -> [usize; 2] {
+        let st = &self.groups[g].1.lts.states;
+        match &s[g] {
+            G::At(q, _) => [st[*q].region; 2],
+            G::Moving(a, b) => [st[*a].region, st[*b].region],
+        }
+    }
+
     pub fn true_regions(&self, s: &[G], only: Option<usize>, names: &[String]) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
         for (g, x) in s.iter().enumerate() {

@@ -1,6 +1,7 @@
 //! Re-checks temporal refutations: the lasso is a legal run of the
 //! composition from its initial state (`skeleton_rules`), closes, is weakly
-//! fair, lists the right propositions, and the claim is false on its word
+//! fair, lists the right propositions (the regions, and the formula's group
+//! atoms resolved here by name), and the claim is false on its word
 //! (`ltl_semantics`). A holding formula would need a second model checker:
 //! not re-checked.
 
@@ -66,8 +67,18 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
     if run[0].0 != rules.initial() {
         return RecheckOutcome::Failed("the lasso does not start in the initial global state".into());
     }
+    let group_atoms = match group_atoms(&rules, &formula, &names) {
+        Ok(a) => a,
+        Err(e) => return RecheckOutcome::Failed(e),
+    };
     for (i, (s, t)) in run.iter().enumerate() {
-        let props: Vec<String> = rules.true_regions(s, only, &names).into_iter().collect();
+        let mut props = rules.true_regions(s, only, &names);
+        for (name, g, r) in &group_atoms {
+            if rules.regions_of(s, *g).contains(r) {
+                props.insert(name.clone());
+            }
+        }
+        let props: Vec<String> = props.into_iter().collect();
         if props != *t {
             return RecheckOutcome::Failed(format!("state {i} lists true propositions {t:?}, the groups' positions give {props:?}"));
         }
@@ -92,4 +103,20 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
         return RecheckOutcome::Failed("the claim holds on the lasso's word: it is no counterexample".into());
     }
     RecheckOutcome::Confirmed(format!("lasso of {} + {} states replayed; fair; the claim is false on it", prefix.len(), cycle.len()))
+}
+
+/// The formula's group atoms as (name, group, region): each must name
+/// exactly one group of the teams read and a region of the plan.
+fn group_atoms(rules: &Rules<'_>, formula: &crate::ltl::Formula, names: &[String]) -> Result<Vec<(String, usize, usize)>, String> {
+    let mut out = Vec::new();
+    for name in crate::ltl::atoms(formula) {
+        let Some(atom) = crate::ltl::GroupAtom::read(&name) else { continue };
+        let named: Vec<usize> =
+            (0..rules.groups.len()).filter(|&g| atom.names(&rules.teams[rules.groups[g].0].name, &rules.groups[g].1.name)).collect();
+        match (named.as_slice(), names.iter().position(|n| n == atom.region)) {
+            ([g], Some(r)) => out.push((name.clone(), *g, r)),
+            _ => return Err(format!("the formula's atom {name} names no single group and region of the plan")),
+        }
+    }
+    Ok(out)
 }

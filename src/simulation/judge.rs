@@ -68,6 +68,8 @@ pub struct TeamFormulas {
     pub team: Team,
     pub formulas: Vec<JudgedFormula>,
     pub region_names: Vec<String>,
+    /// The formulas' group atoms (`group@region`) as (name, group, region).
+    pub group_atoms: Vec<(String, usize, usize)>,
 }
 
 impl TeamFormulas {
@@ -97,21 +99,45 @@ impl TeamFormulas {
                 });
             }
         }
-        let region_names = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
-        TeamFormulas { team: t.clone(), formulas, region_names }
+        let region_names: Vec<String> = plan.workspace.regions.iter().map(|r| r.name.clone()).collect();
+        let mut group_atoms = Vec::new();
+        for f in &formulas {
+            for name in crate::ltl::atoms(&f.formula) {
+                let Some(atom) = crate::ltl::GroupAtom::read(&name) else { continue };
+                let group = t.groups.iter().position(|g| atom.names(&t.name, &g.name));
+                let region = region_names.iter().position(|r| r == atom.region);
+                // The loader accepts only group atoms that name a group of the team and a region.
+                if let (Some(g), Some(r)) = (group, region) {
+                    if !group_atoms.iter().any(|(n, _, _)| n == &name) {
+                        group_atoms.push((name, g, r));
+                    }
+                }
+            }
+        }
+        TeamFormulas { team: t.clone(), formulas, region_names, group_atoms }
     }
 
-    /// The true propositions of `state`, for the whole team or one group (rule 3).
+    /// The regions group `g` occupies in `state`.
+    fn regions_of(&self, state: &[GroupState], g: usize) -> [usize; 2] {
+        let st = &self.team.groups[g].lts.states;
+        match state[g] {
+            GroupState::At { state, .. } => [st[state as usize].region; 2],
+            GroupState::Moving { from, to } => [st[from as usize].region, st[to as usize].region],
+        }
+    }
+
+    /// The true propositions of `state`, for the whole team or one group
+    /// (rule 3), with the group atoms that hold.
     fn letter(&self, state: &[GroupState], group: Option<usize>) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
-        for (g, s) in state.iter().enumerate().filter(|(g, _)| group.is_none_or(|x| x == *g)) {
-            let st = &self.team.groups[g].lts.states;
-            let regions = match *s {
-                GroupState::At { state, .. } => [st[state as usize].region; 2],
-                GroupState::Moving { from, to } => [st[from as usize].region, st[to as usize].region],
-            };
-            for r in regions {
+        for g in (0..state.len()).filter(|g| group.is_none_or(|x| x == *g)) {
+            for r in self.regions_of(state, g) {
                 out.insert(self.region_names[r].clone());
+            }
+        }
+        for (name, g, r) in &self.group_atoms {
+            if self.regions_of(state, *g).contains(r) {
+                out.insert(name.clone());
             }
         }
         out

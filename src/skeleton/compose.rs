@@ -94,6 +94,8 @@ pub struct Composition<'a> {
     /// or `team/group` when the composition has several teams (group names
     /// are unique only within a team).
     keys: Vec<String>,
+    /// Per group: its team's name (for group atoms, `team.group@region`).
+    teams: Vec<String>,
     /// Per group: the offset of its team's labels in the global label space.
     label_base: Vec<usize>,
     /// Per global label: the groups whose controller contains it (sorted).
@@ -113,6 +115,7 @@ impl<'a> Composition<'a> {
     pub fn from_teams(teams: &[&'a Team], num_regions: usize) -> Result<Self, CompositionError> {
         let mut groups = Vec::new();
         let mut keys = Vec::new();
+        let mut team_of = Vec::new();
         let mut label_base = Vec::new();
         let mut participants: Vec<Vec<usize>> = Vec::new();
         for team in teams {
@@ -123,6 +126,7 @@ impl<'a> Composition<'a> {
                 let g = groups.len();
                 groups.push(group);
                 keys.push(if teams.len() > 1 { format!("{}/{}", team.name, group.name) } else { group.name.clone() });
+                team_of.push(team.name.clone());
                 label_base.push(base);
                 let mut labels: Vec<usize> = group.lts.states.iter().filter_map(|s| s.sync).collect();
                 labels.sort_unstable();
@@ -133,7 +137,7 @@ impl<'a> Composition<'a> {
             }
         }
         let codecs = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base)).collect();
-        Ok(Composition { groups, keys, label_base, participants, num_regions, codecs })
+        Ok(Composition { groups, keys, teams: team_of, label_base, participants, num_regions, codecs })
     }
 
     pub fn num_groups(&self) -> usize {
@@ -147,6 +151,14 @@ impl<'a> Composition<'a> {
 
     pub fn num_regions(&self) -> usize {
         self.num_regions
+    }
+
+    /// The one group called `group` (of team `team` when given); `None`
+    /// when none or several are.
+    pub fn named_group(&self, team: Option<&str>, group: &str) -> Option<usize> {
+        let mut found = (0..self.groups.len()).filter(|&g| self.groups[g].name == group && team.is_none_or(|t| t == self.teams[g]));
+        let g = found.next()?;
+        found.next().is_none().then_some(g)
     }
 
     pub fn group(&self, g: usize) -> &'a Group {

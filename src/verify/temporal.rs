@@ -14,6 +14,7 @@ use crate::cert::evidence::{
     LassoCounterexample, LassoEvidence, LassoRecord, Repair, StarvedGroup, StateRecord,
 };
 use crate::cert::model::{Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
+use crate::check::atoms::{true_group_props, GroupProp};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome, Reduction};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
@@ -65,10 +66,22 @@ pub fn describe_step(comp: &Composition<'_>, step: &Step, regions: &[String]) ->
     }
 }
 
-fn state_view(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, regions: &[String], scope: Scope) -> StateRecord {
-    let view = comp.describe(s, regions, scope);
+/// How a run's states are shown: the plan's region names, whose
+/// propositions are read, and the formula's group atoms (their true ones
+/// are listed with the regions).
+struct Shown<'r> {
+    regions: &'r [String],
+    scope: Scope,
+    group_props: &'r [GroupProp],
+}
+
+fn state_view(comp: &Composition<'_>, s: &GlobalState, moved: Option<&Step>, shown: &Shown<'_>) -> StateRecord {
+    let view = comp.describe(s, shown.regions, shown.scope);
     let groups: BTreeMap<String, GroupPlace> = view.groups.iter().map(group_place).collect();
-    StateRecord { moved: moved.map(|m| describe_step(comp, m, regions)), groups, true_props: view.true_props }
+    let mut true_props = view.true_props;
+    true_props.extend(true_group_props(comp, s, shown.group_props).map(String::from));
+    true_props.sort();
+    StateRecord { moved: moved.map(|m| describe_step(comp, m, shown.regions)), groups, true_props }
 }
 
 /// A run as certificate states: each state with the step that led to it
@@ -77,33 +90,32 @@ fn path_views(
     comp: &Composition<'_>,
     states: &[(&GlobalState, &Step)],
     before_first: Option<&Step>,
-    regions: &[String],
-    scope: Scope,
+    shown: &Shown<'_>,
 ) -> Vec<StateRecord> {
     let mut prev = before_first;
     let mut out = Vec::new();
     for (s, step) in states {
-        out.push(state_view(comp, s, prev, regions, scope));
+        out.push(state_view(comp, s, prev, shown));
         prev = Some(step);
     }
     out
 }
 
-fn lasso_view(comp: &Composition<'_>, lasso: &Lasso, regions: &[String], scope: Scope) -> LassoRecord {
+fn lasso_view(comp: &Composition<'_>, lasso: &Lasso, shown: &Shown<'_>) -> LassoRecord {
     let pre: Vec<(&GlobalState, &Step)> = lasso.prefix.iter().map(|(s, st)| (&s.comp, st)).collect();
     let cyc: Vec<(&GlobalState, &Step)> = lasso.cycle.iter().map(|(s, st)| (&s.comp, st)).collect();
     // The step into the cycle's first state: the prefix's last step, or (no prefix) the cycle's last.
     let into_cycle = pre.last().or(cyc.last()).map(|(_, st)| *st);
     let first_is_initial = pre.is_empty();
-    let prefix = path_views(comp, &pre, None, regions, scope);
-    let mut cycle = path_views(comp, &cyc, into_cycle, regions, scope);
+    let prefix = path_views(comp, &pre, None, shown);
+    let mut cycle = path_views(comp, &cyc, into_cycle, shown);
     if first_is_initial {
         // The run starts at the cycle's first state: nothing moved before it.
         if let Some(first) = cycle.first_mut() {
             first.moved = None;
         }
     }
-    LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st, regions)) }
+    LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st, shown.regions)) }
 }
 
 struct Ctx<'a> {
@@ -135,7 +147,10 @@ impl Ctx<'_> {
             Some(found)
         });
         // The interchangeable groups, when either answer used them.
-        let symmetric = comp.as_ref().filter(|_| reduced.is_some() || expanded.is_some()).map(|c| class_names(c, &symmetry::classes(c)));
+        let symmetric = comp
+            .as_ref()
+            .filter(|_| reduced.is_some() || expanded.is_some())
+            .map(|c| class_names(c, &symmetry::classes_for(c, &self.regions, f).unwrap_or_default()));
         let outcome = if let Some((states, transitions)) = &reduced {
             Outcome::Holds { states: *states, transitions: *transitions }
         } else if let Some((lasso, states, transitions)) = &expanded {
@@ -181,7 +196,8 @@ impl Ctx<'_> {
             }
             Outcome::Violated { lasso, scope, .. } => {
                 let comp = Composition::from_teams(teams, self.regions.len()).expect("checked teams compose");
-                let l = lasso_view(&comp, lasso, &self.regions, *scope);
+                let group_props = crate::check::atoms::group_props(&comp, &self.regions, f).unwrap_or_default();
+                let l = lasso_view(&comp, lasso, &Shown { regions: &self.regions, scope: *scope, group_props: &group_props });
                 let group = match scope {
                     Scope::Group(g) => Some(comp.group(*g).name.clone()),
                     Scope::Team => None,
@@ -346,7 +362,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
     let deadlock_path = |path: &[(GlobalState, Step)], last: &GlobalState| -> Vec<StateRecord> {
         let mut states: Vec<(&GlobalState, &Step)> = path.iter().map(|(s, st)| (s, st)).collect();
         states.push((last, &Step::Stutter));
-        path_views(&comp, &states, None, &cx.regions, Scope::Team)
+        path_views(&comp, &states, None, &Shown { regions: &cx.regions, scope: Scope::Team, group_props: &[] })
     };
     let (status, evidence, files) = match &outcome {
         DeadlockOutcome::Holds { states, transitions, starved } => {

@@ -7,6 +7,7 @@ mod common;
 mod deployed;
 mod doc_commands;
 mod geometry;
+mod group_atoms;
 mod init;
 mod layering;
 mod limits;

@@ -81,6 +81,21 @@ fn template(rng: &mut Rng) -> String {
     }
 }
 
+/// A formula with group atoms: `who(rng)` names a group (`g0`, or
+/// `t1.g0` in a plan's spec), mixed with region atoms.
+fn group_template(rng: &mut Rng, who: &dyn Fn(&mut Rng) -> String) -> String {
+    let (g, h) = (who(rng), who(rng));
+    let (a, b) = (REGIONS[rng.below(4)], REGIONS[rng.below(4)]);
+    match rng.below(6) {
+        0 => format!("G !({g}@{a} & {h}@{a})"),
+        1 => format!("G F {g}@{a}"),
+        2 => format!("G ({g}@{a} -> F {h}@{b})"),
+        3 => format!("F G !{g}@{a}"),
+        4 => format!("G F ({g}@{a} & !{b})"),
+        _ => format!("({g}@{a} U {b}) | G F {h}@{b}"),
+    }
+}
+
 /// The 2 m x 2 m workspace of four cells A B C D and the robots and
 /// controller every random plan shares (JSON members, with a comma after).
 const SETTING: &str = r#"
@@ -148,6 +163,57 @@ fn swarmcheck_and_spin_agree_on_random_plans() {
     assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
 }
 
+/// Group atoms (`g0@A`) read one group each: swarmcheck's verdict, with
+/// its partial-order and symmetry reductions, against SPIN's on the
+/// exported model, on random plans whose groups sometimes share one run (so
+/// that they are interchangeable but for the atoms that name them).
+#[test]
+fn group_atoms_agree_with_spin() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x6a70_5eed);
+    let cases = 24;
+    let mut violated = 0;
+    for k in 0..cases {
+        let mut text = plan_json(&mut rng);
+        if k % 2 == 0 {
+            // Every group on the first group's run: twins.
+            let plan = swarmcheck::plan::load("random.json", &text).unwrap();
+            let run = random_run(&mut rng);
+            let groups: Vec<String> =
+                (0..plan.teams[0].groups.len()).map(|g| format!(r#"{{ "name": "g{g}", "robots": 1, "run": "{run}" }}"#)).collect();
+            text = format!(
+                r#"{{ "swarmcheck": 1, "name": "random", {SETTING}
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "true" }}, "groups": [{}] }}] }}"#,
+                groups.join(", ")
+            );
+        }
+        let formula_text = group_template(&mut rng, &|rng: &mut Rng| format!("g{}", rng.below(2)));
+        let with_formula = text.replace(r#""swarm": "true""#, &format!(r#""swarm": "{formula_text}""#));
+        let plan = swarmcheck::plan::load("random.json", &with_formula).unwrap_or_else(|e| {
+            panic!(
+                "{e}
+{with_formula}"
+            )
+        });
+        let opts = swarmcheck::verify::Options { families: vec![swarmcheck::cert::model::Family::Temporal], ..Default::default() };
+        let v = swarmcheck::verify::verify(&plan, "0", &opts);
+        let o = v.certificate.obligations.iter().find(|o| o.id.to_string() == "temporal/t/swarm/1").expect("the swarm obligation");
+        let ours = match o.verdict {
+            swarmcheck::cert::model::Verdict::Holds => false,
+            swarmcheck::cert::model::Verdict::Refuted => true,
+            other => panic!(
+                "case {k}: {other:?} on {formula_text}
+{with_formula}"
+            ),
+        };
+        let model = export_plan(&plan, None, "swarm/1").unwrap();
+        let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search"));
+        assert_eq!(ours, spin, "case {k}: swarmcheck says violated={ours}, SPIN says violated={spin} for {formula_text}\nplan:\n{with_formula}\nmodel:\n{model}");
+        violated += usize::from(ours);
+    }
+    assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
+}
+
 /// Two teams of 1 or 2 groups each, named `g0`, `g1` in both teams, with a
 /// robot formula per team and a top-level formula.
 fn two_team_plan(rng: &mut Rng) -> String {
@@ -159,7 +225,12 @@ fn two_team_plan(rng: &mut Rng) -> String {
         format!(r#"{{ "name": "{name}", "spec": {{ "swarm": "true", "robot": ["{robot}"] }}, "groups": [{}] }}"#, groups.join(", "))
     };
     let (t1, t2) = (team(rng, "t1"), team(rng, "t2"));
-    let spec = if rng.below(2) == 0 { template(rng) } else { random_formula(rng, 3) };
+    let spec = match rng.below(3) {
+        0 => template(rng),
+        1 => random_formula(rng, 3),
+        // Group atoms of both teams (whose groups share names), qualified.
+        _ => group_template(rng, &|rng: &mut Rng| format!("t{}.g0", 1 + rng.below(2))),
+    };
     format!(
         r#"{{ "swarmcheck": 1, "name": "random2", {SETTING}
   "teams": [{t1}, {t2}], "spec": "{spec}" }}"#

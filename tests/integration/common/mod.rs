@@ -21,6 +21,11 @@ pub fn spec_path(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("specs").join(format!("{name}.json"))
 }
 
+/// The path of a test fixture, `tests/data/<rel>`.
+pub fn data_path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("data").join(rel)
+}
+
 /// Every spec plan's path, sorted.
 pub fn spec_paths() -> Vec<PathBuf> {
     let mut v: Vec<PathBuf> = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("specs"))
