@@ -103,3 +103,32 @@ fn the_report_shows_the_barrier_moments_of_the_worst_run() {
     assert_eq!(strip.matches(") completed</text>").count(), panels, "every panel has its caption");
     assert!(strip.contains("barrier 1 (g1, g2) completed"));
 }
+
+/// A `geometry/doorway-clear/<region>` finding comes with its picture: the
+/// doorway another group crosses, the goal standing in front of it with the
+/// circle it should keep clear, the region outlined.
+#[test]
+fn the_report_draws_a_goal_that_crowds_a_crossed_doorway() {
+    let text = r#"{ "swarmcheck": 1, "name": "hall",
+  "workspace": { "boundary": [[0,0],[6,0],[6,2],[0,2]],
+    "regions": { "A": { "polygon": [[0,0],[2,0],[2,2],[0,2]], "goal": [1.85, 1.0] },
+                 "B": { "polygon": [[2,0],[4,0],[4,2],[2,2]] }, "C": { "polygon": [[4,0],[6,0],[6,2],[4,2]] } },
+    "walls": [[[2,0],[2,0.6]], [[2,1.4],[2,2]]] },
+  "robots": { "safety_distance": 0.2, "max_speed": 0.5, "gamma": 50 },
+  "controller": { "mode": "decentralized", "dt": 0.1, "nominal_gain": 1 },
+  "teams": [{ "name": "t", "spec": { "swarm": "G F C" }, "groups": [
+    { "name": "g1", "robots": 1, "run": "A B" }, { "name": "g2", "robots": 1, "run": "A" } ] }] }"#;
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("hall.json");
+    std::fs::write(&file, text).unwrap();
+    let (out, _, _, v) = crate::common::verify_into_temp(&file, &crate::common::only(&[swarmcheck::cert::model::Family::Geometry]));
+    assert!(v.certificate.findings.iter().any(|f| f.id.to_string() == "geometry/doorway-clear/A"));
+    let html = std::fs::read_to_string(out.path().join("reports/hall/report.html")).unwrap();
+    let figure = html.split("<title>doorways of A in hall</title>").nth(1).expect("the doorway picture of A");
+    let figure = &figure[..figure.find("</svg>").unwrap()];
+    assert!(figure.contains("stroke=\"#ff7f0e\"") && figure.contains("doorway to B that t.g1 cross"), "the crossed doorway");
+    assert!(figure.contains("the goal: 0.150 m from the doorway to B"), "the goal in front of it");
+    // The ring has the required radius, D_s plus the stopping distance, at the drawing's scale (560 px for 6 m).
+    let ring = format!("r=\"{:.1}\"", (0.2 + 0.5 * 0.1) * 560.0 / 6.0);
+    assert!(figure.contains(&ring), "{ring} in {figure}");
+}

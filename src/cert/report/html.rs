@@ -3,7 +3,7 @@
 
 use std::fmt::Write;
 
-use super::svg::{svg_configuration, svg_coverage, svg_step, svg_workspace, GROUP_COLORS};
+use super::svg::{svg_configuration, svg_coverage, svg_doorway_clear, svg_step, svg_workspace, GROUP_COLORS};
 use super::view::EvidenceView;
 use super::{
     anchor, detailed, findings_heading, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text,
@@ -13,6 +13,7 @@ use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair
 use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Obligation, RootCause, Verdict};
 use crate::geom::Vec2;
+use crate::ids::{GeometryClaim, ObligationId};
 use crate::plan::Plan;
 
 /// Escapes `s` and turns `code` spans (as written in the shared sentences) into `<code>`.
@@ -155,6 +156,14 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
                     s,
                     "<figure class=\"cexfig\">{}<figcaption>Hatched: floor in no region, which robots never enter. Orange: where a region robots use faces it (a virtual wall: robots keep D_s from it).</figcaption></figure>",
                     svg_coverage(plan, &goals, ev)
+                );
+            }
+            if let (Evidence::DoorwayClear(ev), ObligationId::Geometry(GeometryClaim::DoorwayClear { region })) = (&o.evidence, &o.id) {
+                let _ = writeln!(
+                    s,
+                    "<figure class=\"cexfig\">{}<figcaption>Outlined in red: {}. Orange: doorways other groups cross. Red dots: where robots stand too close to one, each ringed by the distance it should keep (D_s plus the stopping distance). A dashed outline: groups wait at a barrier in this region while others pass through.</figcaption></figure>",
+                    svg_doorway_clear(plan, &goals, region, ev),
+                    esc(region)
                 );
             }
         }

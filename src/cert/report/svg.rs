@@ -1,5 +1,6 @@
 //! The SVG drawings of the HTML report: the workspace (regions, walls,
-//! discs, goals, roadmap), the floor in no region (`svg_coverage`), and one
+//! discs, goals, roadmap), the floor in no region (`svg_coverage`), the
+//! doorways a region's standing points crowd (`svg_doorway_clear`), and one
 //! small workspace per state of a lasso, with
 //! the regions each group occupies; a barrier counterexample configuration
 //! with the rows of its infeasibility certificate; a simulated run's paths
@@ -9,7 +10,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use super::{place_of, place_text};
-use crate::cert::evidence::{ConfigurationEntry, CoverageEvidence, GroupPlace, RowSource, StateRecord};
+use crate::cert::evidence::{ConfigurationEntry, CoverageEvidence, DoorwayClearEvidence, GroupPlace, RowSource, StateRecord};
 use crate::cert::markup::html_escape as esc;
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -188,6 +189,48 @@ pub(super) fn svg_coverage(plan: &Plan, goals: &[Vec2], ev: &CoverageEvidence) -
             s,
             "<line x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#ff7f0e\" stroke-width=\"5\" stroke-linecap=\"round\"><title>{} faces floor in no region</title></line>",
             esc(&st.region)
+        );
+    }
+    s.push_str("</svg>");
+    s
+}
+
+/// A `geometry/doorway-clear/<region>` finding: the region outlined, each
+/// crossed doorway in orange, each point robots stand at near one in red
+/// with the circle (D_s plus the stopping distance) it should keep clear;
+/// the region dashed red when groups wait at a barrier in it.
+pub(super) fn svg_doorway_clear(plan: &Plan, goals: &[Vec2], region: &str, ev: &DoorwayClearEvidence) -> String {
+    let v = View::new(plan, 600.0, 20.0);
+    let mut s = open_figure(&v, "ws", &format!("doorways of {region} in {}", plan.name));
+    svg_base(&mut s, plan, &v, true, true, goals);
+    if let Some(r) = region_index(plan, region) {
+        let dash = if ev.waiting.is_empty() { "" } else { " stroke-dasharray=\"8 4\"" };
+        let _ = write!(
+            s,
+            "<polygon points=\"{}\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"2\"{dash}/>",
+            v.pts(&plan.workspace.regions[r].polygon.points)
+        );
+    }
+    let xy = |p: &[f64; 2]| v.xy(Vec2::new(p[0], p[1]));
+    for n in &ev.near {
+        let ((x1, y1), (x2, y2)) = (xy(&n.doorway[0]), xy(&n.doorway[1]));
+        let _ = write!(
+            s,
+            "<line x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#ff7f0e\" stroke-width=\"6\" stroke-linecap=\"round\"><title>doorway to {} that {} cross</title></line>",
+            esc(&n.to),
+            esc(&n.crossing.join(", "))
+        );
+    }
+    for n in &ev.near {
+        let (x, y) = xy(&n.point);
+        let what = n.station.map_or_else(|| "the goal".to_string(), |k| format!("station {k}"));
+        let _ = write!(
+            s,
+            "<circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"1.2\" stroke-dasharray=\"4 3\"/><circle cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"4\" fill=\"#d62728\"><title>{}: {:.3} m from the doorway to {}</title></circle>",
+            ev.required * v.scale,
+            esc(&what),
+            n.distance,
+            esc(&n.to)
         );
     }
     s.push_str("</svg>");
