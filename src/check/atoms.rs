@@ -10,7 +10,7 @@
 //! name resolves to nothing and the caller reports it.
 
 use crate::ltl::{Formula, GroupAtom};
-use crate::skeleton::Composition;
+use crate::skeleton::{Composition, Scope};
 
 /// An atom resolved to the composition's indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -21,12 +21,17 @@ pub enum Prop {
     Group { group: usize, region: usize },
 }
 
-/// What `name` reads in `comp`, or `None` when it names no region (or, for
-/// a group atom, no single group or no region).
-pub fn resolve<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], name: &str) -> Option<Prop> {
+/// What `name` reads in `comp` for a formula read under `scope` (a group
+/// atom without its team names a group of the groups the scope reads when
+/// one of them has that name: a team's formula composed with other teams
+/// names its own groups), or `None` when it names no region (or, for a
+/// group atom, no single group or no region).
+pub fn resolve<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], name: &str, scope: Scope) -> Option<Prop> {
     let region = |n: &str| region_names.iter().position(|r| r.as_ref() == n).filter(|&r| r < comp.num_regions());
     match GroupAtom::read(name) {
-        Some(a) => Some(Prop::Group { group: comp.named_group(a.team, a.group)?, region: region(a.region)? }),
+        Some(a) => {
+            Some(Prop::Group { group: comp.named_group(a.team, a.group, scope.range(comp.num_groups()))?, region: region(a.region)? })
+        }
         None => region(name).map(Prop::Region),
     }
 }
@@ -42,13 +47,13 @@ pub struct GroupProp {
 
 /// The group atoms of `f`, in name order, resolved in `comp`; the name of
 /// the first one that resolves to nothing as the error.
-pub fn group_props<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula) -> Result<Vec<GroupProp>, String> {
+pub fn group_props<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, scope: Scope) -> Result<Vec<GroupProp>, String> {
     let mut out = Vec::new();
     for name in crate::ltl::atoms(f) {
         if GroupAtom::read(&name).is_none() {
             continue;
         }
-        match resolve(comp, region_names, &name) {
+        match resolve(comp, region_names, &name, scope) {
             Some(Prop::Group { group, region }) => out.push(GroupProp { name, group, region }),
             _ => return Err(name),
         }
@@ -77,21 +82,23 @@ mod tests {
         let t2 = team("t2", vec![cycle_group("a", &[(2, None)])], 0);
         let names = ["A", "B", "C"];
         let one = Composition::new(&t1, 3).unwrap();
-        assert_eq!(resolve(&one, &names, "B"), Some(Prop::Region(1)));
-        assert_eq!(resolve(&one, &names, "a@C"), Some(Prop::Group { group: 0, region: 2 }));
-        assert_eq!(resolve(&one, &names, "t1.b@A"), Some(Prop::Group { group: 1, region: 0 }));
-        assert_eq!(resolve(&one, &names, "t2.b@A"), None);
-        assert_eq!(resolve(&one, &names, "a@Z"), None);
+        assert_eq!(resolve(&one, &names, "B", Scope::Team), Some(Prop::Region(1)));
+        assert_eq!(resolve(&one, &names, "a@C", Scope::Team), Some(Prop::Group { group: 0, region: 2 }));
+        assert_eq!(resolve(&one, &names, "t1.b@A", Scope::Team), Some(Prop::Group { group: 1, region: 0 }));
+        assert_eq!(resolve(&one, &names, "t2.b@A", Scope::Team), None);
+        assert_eq!(resolve(&one, &names, "a@Z", Scope::Team), None);
         let both = Composition::from_teams(&[&t1, &t2], 3).unwrap();
         // `a` is a group of both teams: only the qualified atom names one.
-        assert_eq!(resolve(&both, &names, "a@A"), None);
-        assert_eq!(resolve(&both, &names, "t2.a@A"), Some(Prop::Group { group: 2, region: 0 }));
+        assert_eq!(resolve(&both, &names, "a@A", Scope::Team), None);
+        // Read as team t2's formula (its groups first), `a` is t2's.
+        assert_eq!(resolve(&both, &names, "a@A", Scope::Groups(2, 3)), Some(Prop::Group { group: 2, region: 0 }));
+        assert_eq!(resolve(&both, &names, "t2.a@A", Scope::Team), Some(Prop::Group { group: 2, region: 0 }));
         let f = crate::ltl::parse("G !(t1.a@B & b@B) & F A").unwrap();
-        let props = group_props(&both, &names, &f).unwrap();
+        let props = group_props(&both, &names, &f, Scope::Team).unwrap();
         assert_eq!(props.iter().map(|p| (p.group, p.region)).collect::<Vec<_>>(), vec![(1, 1), (0, 1)]);
         // Initially a is AT A, b AT B: only b@B holds.
         let init = both.initial();
         assert_eq!(true_group_props(&both, &init, &props).collect::<Vec<_>>(), vec!["b@B"]);
-        assert_eq!(group_props(&both, &names, &crate::ltl::parse("a@A").unwrap()), Err("a@A".to_string()));
+        assert_eq!(group_props(&both, &names, &crate::ltl::parse("a@A").unwrap(), Scope::Team), Err("a@A".to_string()));
     }
 }

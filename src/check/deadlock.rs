@@ -4,9 +4,17 @@
 //!
 //! [`find_deadlock`] is reduced. Its breadth-first search expands, from each
 //! state, the steps of one group only (the enabled group with the fewest
-//! steps): a *persistent set*, since no step of another group can enable,
+//! steps, among those whose steps take or give back no resource): a
+//! *persistent set*, since no step of another group can enable,
 //! disable or fail to commute with them (see `check::product`, "Partial-order
-//! reduction"). Persistent sets preserve every reachable deadlock
+//! reduction" and "Resources"); a state where every group that can step
+//! touches a resource is expanded fully.
+//!
+//! Resources add no deadlock of their own: a group holding one is MOVING,
+//! and a MOVING group can always arrive, so in a state where a departure
+//! is refused for a lock some group can step. A deadlock is still a state
+//! where every group waits at a barrier or has no successor; the locks
+//! only change which such states are reachable. Persistent sets preserve every reachable deadlock
 //! (Godefroid, *Partial-Order Methods for the Verification of Concurrent
 //! Systems*, LNCS 1032, 1996, th. 4.3), so "no deadlock" is exact, and a
 //! deadlock found comes with a real path (shortest in the reduced graph).
@@ -88,13 +96,17 @@ pub fn find_deadlock_only(comp: &Composition<'_>, budget: &Budget) -> DeadlockOu
     while (u as usize) < store.len() {
         cur.clear();
         cur.extend_from_slice(store.get(u));
-        let chosen = (0..k).filter(|&g| comp.code_enabled(g, cur[g])).min_by_key(|&g| (comp.code_steps(g, cur[g]), g));
-        let Some(g) = chosen else {
+        // One group whose steps touch no resource is a persistent set; when
+        // every group that can step takes or gives back a resource, all steps.
+        let chosen = (0..k)
+            .filter(|&g| comp.code_enabled(g, cur[g]) && !comp.code_locks(g, cur[g]))
+            .min_by_key(|&g| (comp.code_steps(g, cur[g]), g));
+        if chosen.is_none() && !(0..k).any(|g| comp.packed_enabled(&cur, g)) {
             let states = store.len();
             return DeadlockOutcome::Violated { path: path_to(comp, &store, &parent, u), deadlock: comp.decode(&cur), states, transitions };
-        };
+        }
         let mut full: Option<Limit> = None;
-        comp.packed_group_successors(&cur, g, &mut buf, |step, t| {
+        let mut visit = |step: PackedStep, t: &[u32]| {
             if full.is_some() {
                 return;
             }
@@ -110,7 +122,11 @@ pub fn find_deadlock_only(comp: &Composition<'_>, budget: &Budget) -> DeadlockOu
                 Some(_) => parent.push(Some((u, step))),
                 None => full = Some(Limit::States { limit: store.len() }),
             }
-        });
+        };
+        match chosen {
+            Some(g) => comp.packed_group_successors(&cur, g, &mut buf, &mut visit),
+            None => comp.packed_successors(&cur, &mut buf, &mut visit),
+        }
         let bytes = store.bytes() + vec_bytes(&parent);
         if let Some(limit) = full.or_else(|| budget.check(store.len(), bytes).err()) {
             return DeadlockOutcome::Inconclusive {
@@ -178,7 +194,7 @@ fn starvation_cycle_holds(comp: &Composition<'_>, g: usize, prefix: &[(GlobalSta
         comp.successors(s).iter().any(|(st, t)| st == step && t == next)
     });
     let waits = cycle.iter().all(|(s, _)| matches!(s[g], GroupState::At { waiting: true, .. }));
-    let fair = (0..comp.num_groups()).all(|h| cycle.iter().any(|(s, step)| step.group() == Some(h) || !comp.enabled(s, h)));
+    let fair = (0..comp.num_groups()).all(|h| cycle.iter().any(|(s, step)| step.group() == Some(h) || !comp.ready(s, h)));
     steps_ok && waits && fair
 }
 

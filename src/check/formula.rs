@@ -177,10 +177,28 @@ pub fn check_robot_formula_with_tgba<S: AsRef<str>>(
     reduction: Reduction,
 ) -> Outcome {
     let num_groups: usize = teams.iter().map(|t| t.groups.len()).sum();
+    check_robot_formula_over(teams, num_regions, region_names, formula, negated, budget, reduction, 0..num_groups)
+}
+
+/// As [`check_robot_formula_with_tgba`], for the robots of the groups
+/// `over` only (one team's, in a composition of several coupled by
+/// resources).
+#[allow(clippy::too_many_arguments)]
+pub fn check_robot_formula_over<S: AsRef<str>>(
+    teams: &[&Team],
+    num_regions: usize,
+    region_names: &[S],
+    formula: &Formula,
+    negated: &Tgba,
+    budget: &Budget,
+    reduction: Reduction,
+    over: std::ops::Range<usize>,
+) -> Outcome {
     let (mut states, mut transitions) = (0, 0);
     let mut doubt: Option<(String, Doubt)> = None;
-    let groups = teams.iter().flat_map(|t| t.groups.iter());
-    for (g, group) in (0..num_groups).zip(groups) {
+    let groups: Vec<&crate::plan::Group> = teams.iter().flat_map(|t| t.groups.iter()).collect();
+    for g in over {
+        let group = groups[g];
         let out = check_formula_with_tgba(teams, num_regions, region_names, formula, negated, Scope::Group(g), budget, reduction);
         states += out.states();
         transitions += out.transitions();

@@ -20,4 +20,6 @@ pub use lasso::{Lasso, LassoState};
 #[cfg(test)]
 mod por_tests;
 #[cfg(test)]
+mod resource_tests;
+#[cfg(test)]
 mod tests;

@@ -78,6 +78,21 @@
 //!   visible step are made homes first: they are never in an ample set
 //!   anyway, so they break cycles for free.
 //!
+//! Resources (docs/plan-format.md, rule 8). A departure through a
+//! resource is possible only while fewer groups than its capacity are
+//! MOVING through it, so the departures and arrivals through a resource
+//! can enable and disable other groups' departures: the independence above
+//! fails for them. Such steps (`Composition::code_locks`) are treated as
+//! visible, so never in an ample set. Every other step neither takes nor
+//! gives back a resource, hence cannot change whether another group may
+//! depart, and no other group's step can enable or disable it (its
+//! departures pass through no resource, an arrival is always possible):
+//! C1 and the rest of the argument hold as stated. The fairness sets ask
+//! whether a group is able to step by its own state (`code_enabled`): a
+//! group that only a lock holds back is not disabled, so a fair run lets it
+//! through eventually (rule 8: locks are granted fairly), and the argument
+//! above, which only ever used a group's own state, is unchanged.
+//!
 //! Weak fairness. Partial-order reduction does not in general preserve
 //! fair runs (Peled, "Partial order reduction: linear and branching
 //! temporal logics and process algebras", DIMACS 1996, discusses why), so
@@ -299,6 +314,8 @@ impl Fixed<'_, '_> {
     /// The groups that cannot step in `c`, one bit each.
     fn disabled(&self, c: &[u32]) -> Marks {
         let mut disabled: Marks = 0;
+        // Fairness asks whether a group is able to step as far as its own
+        // state goes: a lock only defers it (rule 8), it is not disabled.
         for (g, &code) in c.iter().enumerate() {
             if !self.comp.code_enabled(g, code) {
                 disabled |= 1u128 << g;
@@ -344,10 +361,14 @@ impl Fixed<'_, '_> {
 
 impl<'c, 'a> Product<'c, 'a> {
     pub fn new<S: AsRef<str>>(comp: &'c Composition<'a>, tgba: &'c Tgba, region_names: &[S], scope: Scope) -> Result<Self, ProductError> {
-        if let Scope::Group(g) = scope {
-            if g >= comp.num_groups() {
-                return Err(ProductError::NoSuchGroup(g));
-            }
+        let n = comp.num_groups();
+        let missing = match scope {
+            Scope::Team => None,
+            Scope::Group(g) => (g >= n).then_some(g),
+            Scope::Groups(first, end) => (first >= end || end > n).then_some(end),
+        };
+        if let Some(g) = missing {
+            return Err(ProductError::NoSuchGroup(g));
         }
         let num_aut_acc = tgba.num_acc;
         if num_aut_acc + comp.num_groups() > MAX_MARKS || tgba.aps.len() > 64 {
@@ -361,10 +382,10 @@ impl<'c, 'a> Product<'c, 'a> {
         // Per group: the bits of the group atoms naming it, by region.
         let mut ap_of_group_region = vec![Vec::<(usize, u64)>::new(); comp.num_groups()];
         for (i, ap) in tgba.aps.iter().enumerate() {
-            match crate::check::atoms::resolve(comp, region_names, ap) {
+            match crate::check::atoms::resolve(comp, region_names, ap, scope) {
                 Some(Prop::Region(r)) => ap_of_region[r] |= 1u64 << i,
                 Some(Prop::Group { group, region }) => {
-                    if matches!(scope, Scope::Group(g) if g != group) {
+                    if !scope.reads(group) {
                         return Err(ProductError::OutOfScope(ap.clone()));
                     }
                     ap_of_group_region[group].push((region, 1u64 << i));
@@ -383,10 +404,7 @@ impl<'c, 'a> Product<'c, 'a> {
                     .collect()
             })
             .collect();
-        let scope_groups = match scope {
-            Scope::Team => 0..comp.num_groups(),
-            Scope::Group(g) => g..g + 1,
-        };
+        let scope_groups = scope.range(comp.num_groups());
         Ok(Self::assemble(comp, tgba, scope, scope_groups, ap_of_region, ap_of_code))
     }
 
@@ -494,7 +512,15 @@ impl<'c, 'a> Product<'c, 'a> {
 
     /// The partial-order reduction with `quiet` (per group and code: every
     /// step from it is invisible) and the home codes it implies.
-    fn reduced_by(mut self, quiet: Vec<Vec<bool>>) -> Self {
+    fn reduced_by(mut self, mut quiet: Vec<Vec<bool>>) -> Self {
+        // A step that takes or gives back a resource can enable or disable
+        // another group's departure: never in an ample set.
+        let comp = self.fixed.comp;
+        for (g, q) in quiet.iter_mut().enumerate() {
+            for (code, quiet) in q.iter_mut().enumerate() {
+                *quiet &= !comp.code_locks(g, code as u32);
+            }
+        }
         let home = homes(self.fixed.comp, &quiet);
         let ample_ok = quiet.iter().zip(&home).map(|(q, h)| q.iter().zip(h).map(|(&q, &h)| q && !h).collect()).collect();
         self.fixed.ample_ok = Some(ample_ok);
@@ -668,7 +694,7 @@ fn ample_group(comp: &Composition<'_>, ample_ok: &[Vec<bool>], cur: &[u32]) -> O
     let mut enabled = 0;
     let mut best: Option<(u32, usize)> = None;
     for (g, &code) in cur.iter().enumerate() {
-        if comp.code_enabled(g, code) {
+        if comp.packed_enabled(cur, g) {
             enabled += 1;
             if ample_ok[g][code as usize] {
                 let key = (comp.code_steps(g, code), g);

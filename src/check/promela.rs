@@ -14,6 +14,12 @@
 //! weak fairness (`-f`) is per process, as ours is per group, and a state
 //! where every process blocks is stuttered forever, as ours is.
 //!
+//! A resource (rule 8) is a counter of the groups MOVING through it: a
+//! departure through it is guarded by the counter being below the
+//! capacity and increments it in the same atomic statement, the arrival
+//! decrements it. A process whose only departures are refused blocks, as a
+//! group that cannot step is disabled for weak fairness.
+//!
 //! The initial state is the composition's own (with its initial releases).
 
 use crate::ltl::Formula;
@@ -28,6 +34,9 @@ pub enum Reading {
     /// Every group with its own propositions, the claims conjoined: a robot
     /// formula ("for every robot", and a group's robots move together).
     EachGroup,
+    /// As `EachGroup`, for the groups `first .. end` only (a team's robots
+    /// when resources couple it with other teams).
+    EachGroupOf(usize, usize),
 }
 
 /// The Promela text of `comp`, with `formula` (if given) as an `ltl`
@@ -61,20 +70,41 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
             .count();
         let _ = writeln!(out, "byte a{l} = {waiting}; /* participants: {parts:?} */");
     }
+    // Resources: per resource some group's move passes through, the number
+    // of groups MOVING through it (rule 8; every group starts AT a state).
+    let mut used: Vec<usize> = (0..n)
+        .flat_map(|g| {
+            let lts = &comp.group(g).lts;
+            (0..lts.states.len()).flat_map(move |q| lts.succ[q].iter().filter_map(move |&t| comp.resource_of(g, q, t)))
+        })
+        .collect();
+    used.sort_unstable();
+    used.dedup();
+    for &k in &used {
+        let _ = writeln!(out, "byte h{k} = 0; /* resource {k}, capacity {} */", comp.resource_capacity(k));
+    }
+    // With locks, fairness is ours, not SPIN's alone: a group that only a
+    // lock holds back is able to step (rule 8), where SPIN counts it as
+    // blocked. Per group that takes locks, a flag for MOVING (`m`) and one
+    // for standing at a state without successors (`d`), so that the formula
+    // can assume each such group is infinitely often MOVING, waiting or at a
+    // dead end: with SPIN's own weak fairness, that is our fairness.
+    let lockers: Vec<usize> = (0..n).filter(|&g| used.iter().any(|&k| group_takes(comp, g, k))).collect();
+    for &g in &lockers {
+        let dead = matches!(init[g], GroupState::At { state, .. } if comp.group(g).lts.succ[state as usize].is_empty());
+        let _ = writeln!(out, "bool m{g} = 0;\nbool d{g} = {};", u8::from(dead));
+    }
     // Region propositions: over the scope's groups, or one set per group.
     for r in 0..comp.num_regions() {
         let name = region_names.get(r).map(|s| s.as_ref()).unwrap_or("?");
         match reading {
             Reading::Scope(scope) => {
-                let groups: Vec<usize> = match scope {
-                    Scope::Team => (0..n).collect(),
-                    Scope::Group(g) => vec![g],
-                };
+                let groups: Vec<usize> = scope.range(n).collect();
                 let sum: Vec<String> = groups.iter().map(|g| format!("o{g}_{r}")).collect();
                 let sum = if sum.is_empty() { "0".to_string() } else { sum.join(" + ") };
                 let _ = writeln!(out, "#define p{r} ({sum} > 0) /* region {name} */");
             }
-            Reading::EachGroup => {
+            Reading::EachGroup | Reading::EachGroupOf(..) => {
                 for g in 0..n {
                     let _ = writeln!(out, "#define q{g}_{r} (o{g}_{r} > 0) /* group {}, region {name} */", comp.group_key(g));
                 }
@@ -83,7 +113,13 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
     }
     // Group atoms (`group@region`): that group's occupancy alone, named
     // like a robot formula's per-group propositions.
-    let group_props = formula.map(|f| crate::check::atoms::group_props(comp, region_names, f).unwrap_or_default()).unwrap_or_default();
+    let scope = match reading {
+        Reading::Scope(scope) => scope,
+        Reading::EachGroup => Scope::Team,
+        Reading::EachGroupOf(first, end) => Scope::Groups(first, end),
+    };
+    let group_props =
+        formula.map(|f| crate::check::atoms::group_props(comp, region_names, f, scope).unwrap_or_default()).unwrap_or_default();
     if matches!(reading, Reading::Scope(_)) {
         let mut defined = Vec::new();
         for p in &group_props {
@@ -111,8 +147,26 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
             let _ = writeln!(out, "  if");
             for &t in &lts.succ[q] {
                 let (r, rt) = (st.region, lts.states[t].region);
-                let depart = if r == rt { String::from("skip") } else { format!("o{g}_{rt}++") };
+                let lock = comp.resource_of(g, q, t);
+                let mut depart: Vec<String> = Vec::new();
+                if r != rt {
+                    depart.push(format!("o{g}_{rt}++"));
+                }
+                let mut guard = format!("!w{g}");
                 let mut arrive = Vec::new();
+                if lockers.contains(&g) {
+                    depart.push(format!("m{g} = 1"));
+                    arrive.push(format!("m{g} = 0"));
+                    if lts.succ[t].is_empty() {
+                        arrive.push(format!("d{g} = 1"));
+                    }
+                }
+                if let Some(k) = lock {
+                    guard = format!("{guard} && h{k} < {}", comp.resource_capacity(k));
+                    depart.push(format!("h{k}++"));
+                    arrive.push(format!("h{k}--"));
+                }
+                let depart = if depart.is_empty() { String::from("skip") } else { depart.join("; ") };
                 if r != rt {
                     arrive.push(format!("o{g}_{r}--"));
                 }
@@ -128,7 +182,7 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
                 if arrive.is_empty() {
                     arrive.push("skip".into());
                 }
-                let _ = writeln!(out, "  :: atomic {{ !w{g} -> {depart} }}; atomic {{ {} }}; goto S{t}", arrive.join("; "));
+                let _ = writeln!(out, "  :: atomic {{ {guard} -> {depart} }}; atomic {{ {} }}; goto S{t}", arrive.join("; "));
             }
             let _ = writeln!(out, "  fi;");
         }
@@ -137,7 +191,7 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
     if let Some(f) = formula {
         use crate::check::atoms::{resolve, Prop};
         // A region reads the scope's groups (`p`) or group `g` (`q`); a group atom always its group.
-        let atom = |name: &str, g: Option<usize>| match (resolve(comp, region_names, name), g) {
+        let atom = |name: &str, g: Option<usize>| match (resolve(comp, region_names, name, scope), g) {
             (Some(Prop::Region(r)), None) => format!("p{r}"),
             (Some(Prop::Region(r)), Some(g)) => format!("q{g}_{r}"),
             (Some(Prop::Group { group, region }), _) => format!("q{group}_{region}"),
@@ -145,11 +199,21 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
         };
         let text = match reading {
             Reading::Scope(_) => crate::ltl::to_spin(f, &|name: &str| atom(name, None)),
-            Reading::EachGroup => (0..n)
-                .map(|g| crate::ltl::to_spin(f, &|name: &str| atom(name, Some(g))))
-                .collect::<Option<Vec<String>>>()
-                .map(|parts| parts.iter().map(|p| format!("({p})")).collect::<Vec<_>>().join(" && ")),
+            Reading::EachGroup | Reading::EachGroupOf(..) => match reading {
+                Reading::EachGroupOf(first, end) => first..end.min(n),
+                _ => 0..n,
+            }
+            .map(|g| crate::ltl::to_spin(f, &|name: &str| atom(name, Some(g))))
+            .collect::<Option<Vec<String>>>()
+            .map(|parts| parts.iter().map(|p| format!("({p})")).collect::<Vec<_>>().join(" && ")),
         };
+        let text = text.map(|text| {
+            if lockers.is_empty() {
+                return text;
+            }
+            let fair: Vec<String> = lockers.iter().map(|g| format!("[]<> (m{g} || w{g} || d{g})")).collect();
+            format!("({}) -> ({text})", fair.join(" && "))
+        });
         match text {
             Some(text) => {
                 let _ = writeln!(out, "\nltl spec {{ {text} }}");
@@ -160,6 +224,12 @@ pub fn to_promela<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], for
         }
     }
     out
+}
+
+/// Whether some transition of group `g` passes through resource `k`.
+fn group_takes(comp: &Composition<'_>, g: usize, k: usize) -> bool {
+    let lts = &comp.group(g).lts;
+    (0..lts.states.len()).any(|q| lts.succ[q].iter().any(|&t| comp.resource_of(g, q, t) == Some(k)))
 }
 
 /// The global sync labels some group uses, sorted, each with its
@@ -210,11 +280,41 @@ pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str)
     if kind == "robot" && teams.len() > 1 {
         return Err(format!("{selector}: a robot formula belongs to one team; name it with --team"));
     }
-    let teams = if kind == "spec" { plan.teams.iter().collect() } else { teams };
+    // A team whose resources couple it with other teams is exported with
+    // them, its formula reading its own groups (as `verify` checks it).
+    let (teams, own): (Vec<&crate::plan::Team>, Option<(usize, usize)>) = match (kind, teams.as_slice()) {
+        ("spec", _) => (plan.teams.iter().collect(), None),
+        (_, [one]) => {
+            let t = plan.teams.iter().position(|u| u.name == one.name).unwrap_or(0);
+            let coupled = plan.coupled_teams(t);
+            if coupled.len() > 1 {
+                let first: usize = coupled.iter().take_while(|&&u| u != t).map(|&u| plan.teams[u].groups.len()).sum();
+                (coupled.iter().map(|&u| &plan.teams[u]).collect(), Some((first, first + one.groups.len())))
+            } else {
+                (teams, None)
+            }
+        }
+        _ => (teams, None),
+    };
+    let formula_team = own.map_or(teams[0], |(first, _)| {
+        let mut seen = 0;
+        *teams
+            .iter()
+            .find(|t| {
+                seen += t.groups.len();
+                seen > first
+            })
+            .unwrap_or(&teams[0])
+    });
     let k: usize = k.parse().ok().filter(|&k| k >= 1).ok_or_else(|| format!("bad formula index in {selector:?}: a number from 1"))?;
     let (formula, reading) = match kind {
-        "swarm" => (crate::ltl::conjuncts(&teams[0].swarm.formula).get(k - 1).cloned(), Reading::Scope(Scope::Team)),
-        "robot" => (teams[0].robot.get(k - 1).map(|r| r.formula.clone()), Reading::EachGroup),
+        "swarm" => (
+            crate::ltl::conjuncts(&formula_team.swarm.formula).get(k - 1).cloned(),
+            Reading::Scope(own.map_or(Scope::Team, |(a, b)| Scope::Groups(a, b))),
+        ),
+        "robot" => {
+            (formula_team.robot.get(k - 1).map(|r| r.formula.clone()), own.map_or(Reading::EachGroup, |(a, b)| Reading::EachGroupOf(a, b)))
+        }
         "spec" => (plan.spec.as_ref().and_then(|s| crate::ltl::conjuncts(&s.formula).get(k - 1).cloned()), Reading::Scope(Scope::Team)),
         _ => return Err(format!("bad formula selector {selector:?}: use swarm/K, robot/K or spec/K")),
     };

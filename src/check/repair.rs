@@ -618,6 +618,7 @@ mod tests {
             robot: Vec::new(),
             groups,
             sync_labels: labels,
+            resources: Vec::new(),
         }
     }
 

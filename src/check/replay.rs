@@ -4,7 +4,8 @@
 //! here from the teams' controllers with this file's own small step rule,
 //! without `skeleton::compose`: the first state is the initial one (with the
 //! barriers complete at the start released), every step is a legal departure
-//! or arrival of the group it names, barrier waits and releases are exactly
+//! or arrival of the group it names (a departure through a resource only
+//! while it has room, rule 8), barrier waits and releases are exactly
 //! as the rules demand, a stutter happens only where no group can step, the
 //! cycle closes on its first state, and the cycle is weakly fair (every group
 //! steps in it or is disabled at one of its states).
@@ -77,11 +78,31 @@ impl std::error::Error for ReplayError {}
 /// The groups of the teams with their barrier labels qualified by team.
 struct Groups<'a> {
     groups: Vec<(usize, &'a Group)>,
+    /// The plan's resources as (the two regions, capacity).
+    resources: Vec<([usize; 2], usize)>,
 }
 
 impl<'a> Groups<'a> {
     fn new(teams: &[&'a Team]) -> Self {
-        Groups { groups: teams.iter().enumerate().flat_map(|(t, team)| team.groups.iter().map(move |g| (t, g))).collect() }
+        let resources = teams.first().map_or(Vec::new(), |t| t.resources.iter().map(|r| (r.regions, r.capacity as usize)).collect());
+        Groups { groups: teams.iter().enumerate().flat_map(|(t, team)| team.groups.iter().map(move |g| (t, g))).collect(), resources }
+    }
+
+    /// The resource group `g`'s move `from -> to` passes through: the one
+    /// joining the two states' regions (rule 8).
+    fn resource(&self, g: usize, from: u32, to: u32) -> Option<usize> {
+        let st = &self.groups[g].1.lts.states;
+        let (a, b) = (st[from as usize].region, st[to as usize].region);
+        self.resources.iter().position(|(pair, _)| a != b && (*pair == [a, b] || *pair == [b, a]))
+    }
+
+    /// Whether group `g` may leave `from` for `to` in `s`: the resource on
+    /// the way, if any, is held by fewer MOVING groups than its capacity.
+    fn may_depart(&self, s: &[GroupState], g: usize, from: u32, to: u32) -> bool {
+        let Some(k) = self.resource(g, from, to) else { return true };
+        let held =
+            (0..s.len()).filter(|&h| matches!(s[h], GroupState::Moving { from, to } if self.resource(h, from, to) == Some(k))).count();
+        held < self.resources[k].1
     }
 
     fn label(&self, g: usize, q: u32) -> Option<(usize, usize)> {
@@ -89,10 +110,21 @@ impl<'a> Groups<'a> {
         gr.lts.states[q as usize].sync.map(|l| (t, l))
     }
 
-    fn can_step(&self, s: &[GroupState], g: usize) -> bool {
+    /// Whether group `g` is able to step by its own state: MOVING, or AT a
+    /// state with a successor and not waiting (a lock may still defer it).
+    fn ready(&self, s: &[GroupState], g: usize) -> bool {
         match s[g] {
             GroupState::Moving { .. } => true,
             GroupState::At { state, waiting } => !waiting && !self.groups[g].1.lts.succ[state as usize].is_empty(),
+        }
+    }
+
+    fn can_step(&self, s: &[GroupState], g: usize) -> bool {
+        match s[g] {
+            GroupState::Moving { .. } => true,
+            GroupState::At { state, waiting } => {
+                !waiting && self.groups[g].1.lts.succ[state as usize].iter().any(|&to| self.may_depart(s, g, state, to as u32))
+            }
         }
     }
 
@@ -192,6 +224,9 @@ impl<'a> Groups<'a> {
                 if !self.groups[g].1.lts.succ[*from].contains(to) {
                     return Err(format!("no transition {from} -> {to}"));
                 }
+                if !self.may_depart(s, g, *from as u32, *to as u32) {
+                    return Err(format!("group {} departs through a resource that is full", self.groups[g].1.name));
+                }
                 t[g] = GroupState::Moving { from: *from as u32, to: *to as u32 };
             }
             Step::Arrive { group, from, to, released } => {
@@ -226,12 +261,22 @@ impl<'a> Groups<'a> {
 
     /// The group atoms of `formula` as (name, group, region), each naming
     /// exactly one group of `teams` and a region of `names`.
-    fn group_atoms<S: AsRef<str>>(&self, teams: &[&Team], names: &[S], formula: &Formula) -> Result<Vec<(String, usize, usize)>, String> {
+    fn group_atoms<S: AsRef<str>>(
+        &self,
+        teams: &[&Team],
+        names: &[S],
+        formula: &Formula,
+        scope: Scope,
+    ) -> Result<Vec<(String, usize, usize)>, String> {
         let mut out = Vec::new();
         for name in crate::ltl::atoms(formula) {
             let Some(atom) = crate::ltl::GroupAtom::read(&name) else { continue };
-            let named: Vec<usize> =
-                (0..self.groups.len()).filter(|&g| atom.names(&teams[self.groups[g].0].name, &self.groups[g].1.name)).collect();
+            let names_it = |g: &usize| atom.names(&teams[self.groups[*g].0].name, &self.groups[*g].1.name);
+            // The groups the formula reads first (a team's own, among coupled teams), then all.
+            let mut named: Vec<usize> = (0..self.groups.len()).filter(|g| scope.reads(*g)).filter(names_it).collect();
+            if named.len() != 1 {
+                named = (0..self.groups.len()).filter(names_it).collect();
+            }
             let region = names.iter().position(|n| n.as_ref() == atom.region);
             match (named.as_slice(), region) {
                 ([g], Some(r)) => out.push((name.clone(), *g, r)),
@@ -250,7 +295,7 @@ impl<'a> Groups<'a> {
     ) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
         for g in 0..s.len() {
-            if scope != Scope::Team && scope != Scope::Group(g) {
+            if !scope.reads(g) {
                 continue;
             }
             for r in self.regions_of(s, g) {
@@ -308,12 +353,14 @@ pub fn replay<S: AsRef<str>>(
     }
     for g in 0..gs.groups.len() {
         let steps = lasso.cycle.iter().any(|(_, step)| step.group() == Some(g));
-        let disabled = lasso.cycle.iter().any(|(st, _)| !gs.can_step(&st.comp, g));
+        // Fairness: a group that only a lock holds back is able to step (rule 8).
+        let disabled = lasso.cycle.iter().any(|(st, _)| !gs.ready(&st.comp, g));
         if !steps && !disabled {
             return Err(ReplayError::Unfair { group: gs.groups[g].1.name.clone() });
         }
     }
-    let group_atoms = gs.group_atoms(teams, region_names, formula).map_err(|reason| ReplayError::MalformedState { position: 0, reason })?;
+    let group_atoms =
+        gs.group_atoms(teams, region_names, formula, scope).map_err(|reason| ReplayError::MalformedState { position: 0, reason })?;
     let word = |part: &[(crate::check::lasso::LassoState, Step)]| -> Vec<BTreeSet<String>> {
         part.iter().map(|(st, _)| gs.true_props(&st.comp, region_names, scope, &group_atoms)).collect()
     };

@@ -85,7 +85,7 @@ pub fn classes(comp: &Composition<'_>) -> Vec<Vec<usize>> {
 /// changes what the formula reads), each still of size >= 2; `None` when a
 /// group atom resolves to nothing.
 pub fn classes_for<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula) -> Option<Vec<Vec<usize>>> {
-    let named: Vec<usize> = group_props(comp, region_names, f).ok()?.iter().map(|p| p.group).collect();
+    let named: Vec<usize> = group_props(comp, region_names, f, Scope::Team).ok()?.iter().map(|p| p.group).collect();
     Some(
         classes(comp)
             .into_iter()
@@ -229,7 +229,7 @@ pub fn invariant_counterexample<S: AsRef<str>>(
     if cls.is_empty() {
         return None;
     }
-    let props = group_props(comp, region_names, f).ok()?;
+    let props = group_props(comp, region_names, f, Scope::Team).ok()?;
     let bad = |s: &GlobalState| {
         let names: std::collections::BTreeSet<&str> = comp
             .true_regions(s, Scope::Team)

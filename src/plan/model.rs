@@ -18,6 +18,8 @@ pub struct Plan {
     pub teams: Vec<Team>,
     /// The top-level formula over every team's region propositions, if any.
     pub spec: Option<Spec>,
+    /// The doorways declared as locks, in the plan's order.
+    pub resources: Vec<Resource>,
     /// Plausibility warnings found by validation (likely unit mistakes, a
     /// control period too coarse for the barrier condition): the plan is
     /// valid, but probably not meant as written. In the order found.
@@ -294,6 +296,29 @@ pub struct Team {
     pub groups: Vec<Group>,
     /// Sync labels used by this team's groups, sorted; a label index is the position here.
     pub sync_labels: Vec<String>,
+    /// The plan's resources (every team carries the same list: a lock is
+    /// shared by all teams' groups), so that a composition of teams knows them.
+    pub resources: Vec<Resource>,
+}
+
+/// A resource (docs/plan-format.md, "Resources"): the passage between two
+/// regions, held by every group MOVING along a transition between them
+/// (either way); a group may depart along one only while fewer than
+/// `capacity` groups, of any team, hold it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Resource {
+    pub name: String,
+    /// The two regions' indices, the smaller first.
+    pub regions: [usize; 2],
+    pub capacity: u32,
+    pub json_path: String,
+}
+
+impl Resource {
+    /// Whether a transition between regions `a` and `b` passes through it.
+    pub fn crossed_by(&self, a: usize, b: usize) -> bool {
+        a != b && self.regions == [a.min(b), a.max(b)]
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -354,6 +379,41 @@ impl Team {
 }
 
 impl Plan {
+    /// The teams team `t` is composed with for its own formulas (itself
+    /// included, in plan order): those whose groups move through a resource
+    /// that a group of `t`, or of a team already coupled with it, moves
+    /// through (docs/plan-format.md, rule 8). Just `[t]` without shared
+    /// resources.
+    pub fn coupled_teams(&self, t: usize) -> Vec<usize> {
+        let crossed: Vec<Vec<usize>> = self
+            .teams
+            .iter()
+            .map(|team| {
+                (0..self.resources.len())
+                    .filter(|&k| {
+                        team.groups.iter().any(|g| {
+                            let st = &g.lts.states;
+                            (0..st.len()).any(|q| g.lts.succ[q].iter().any(|&to| self.resources[k].crossed_by(st[q].region, st[to].region)))
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut members = vec![t];
+        let mut grew = true;
+        while grew {
+            grew = false;
+            for u in 0..self.teams.len() {
+                if !members.contains(&u) && members.iter().any(|&m| crossed[m].iter().any(|k| crossed[u].contains(k))) {
+                    members.push(u);
+                    grew = true;
+                }
+            }
+        }
+        members.sort_unstable();
+        members
+    }
+
     pub fn region_names(&self) -> Vec<&str> {
         self.workspace.regions.iter().map(|r| r.name.as_str()).collect()
     }

@@ -100,11 +100,16 @@ pub fn validate(w: WirePlan, index: &PositionIndex) -> Result<Plan, Vec<Diagnost
     let all_groups: Vec<(&str, &str)> =
         w.teams.iter().flat_map(|t| t.groups.iter().map(move |g| (t.name.as_str(), g.name.as_str()))).collect();
     let spec = w.spec.as_ref().and_then(|s| formula(&mut cx, "spec", s, &region_names, &Readers::Plan(all_groups)));
+    let resources = resources(&mut cx, &w.resources, &region_names);
+    for t in &mut teams {
+        t.resources = resources.clone();
+    }
     if cx.diags.is_empty() {
         let mut warnings = std::mem::take(&mut cx.warnings);
+        warnings.extend(unused_resources(&resources, &teams, &region_names));
         warnings.extend(plausibility(&workspace, &robots, &controller, &teams));
         warnings.extend(teams.iter().flat_map(barrier_participation));
-        Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec, warnings })
+        Ok(Plan { name: w.name, workspace, robots, controller, dynamic_obstacles, roadmap, teams, spec, resources, warnings })
     } else {
         Err(cx.diags)
     }
@@ -954,7 +959,87 @@ fn team(
             Group { name, robots, lts, json_path, run }
         })
         .collect();
-    Some(Team { name: t.name.clone(), max_speed, model: team_model, swarm: swarm?, robot, groups, sync_labels })
+    Some(Team { name: t.name.clone(), max_speed, model: team_model, swarm: swarm?, robot, groups, sync_labels, resources: Vec::new() })
+}
+
+/// A warning per resource no group's transition crosses: it locks nothing.
+fn unused_resources(resources: &[Resource], teams: &[Team], regions: &[String]) -> Vec<String> {
+    let crossed = |r: &Resource| {
+        teams.iter().flat_map(|t| &t.groups).any(|g| {
+            let st = &g.lts.states;
+            g.lts.succ.iter().enumerate().any(|(q, succ)| succ.iter().any(|&to| r.crossed_by(st[q].region, st[to].region)))
+        })
+    };
+    resources
+        .iter()
+        .filter(|r| !crossed(r))
+        .map(|r| {
+            format!(
+                "{}: no group moves between {} and {}, so resource {} locks nothing",
+                r.json_path, regions[r.regions[0]], regions[r.regions[1]], r.name
+            )
+        })
+        .collect()
+}
+
+/// The most groups a resource may admit at once.
+const MAX_CAPACITY: u64 = 10_000;
+
+/// The plan's `resources` (docs/plan-format.md, "Resources"): unique
+/// identifiers, two different regions of the plan, a pair declared once, a
+/// capacity from 1 (the default) to [`MAX_CAPACITY`].
+fn resources(cx: &mut Ctx, wire: &[WireResource], regions: &[String]) -> Vec<Resource> {
+    let mut out: Vec<Resource> = Vec::new();
+    for (k, w) in wire.iter().enumerate() {
+        let path = join_index("resources", k);
+        if !is_identifier(&w.name) {
+            cx.err(&join_key(&path, "name"), format!("resource name {:?} must be an identifier", w.name), None);
+        } else if out.iter().any(|r| r.name == w.name) {
+            cx.err(&join_key(&path, "name"), format!("resource name {:?} is used twice", w.name), None);
+        }
+        let between = join_key(&path, "between");
+        let mut idx = Vec::new();
+        for (i, name) in w.between.iter().enumerate() {
+            match regions.iter().position(|r| r == name) {
+                Some(r) => idx.push(r),
+                None => cx.err(&join_index(&between, i), format!("unknown region {name:?}"), regions_hint(name, regions)),
+            }
+        }
+        if w.between.len() != 2 {
+            cx.err(
+                &between,
+                format!("`between` names two regions, found {}", w.between.len()),
+                Some("for example [\"hall\", \"wardA\"]".into()),
+            );
+            continue;
+        }
+        if idx.len() != 2 {
+            continue;
+        }
+        if idx[0] == idx[1] {
+            cx.err(&between, format!("`between` names {} twice: a resource joins two different regions", w.between[0]), None);
+            continue;
+        }
+        let regions = [idx[0].min(idx[1]), idx[0].max(idx[1])];
+        if let Some(other) = out.iter().find(|r| r.regions == regions) {
+            cx.err(&between, format!("resource {} already joins {} and {}", other.name, w.between[0], w.between[1]), None);
+            continue;
+        }
+        let capacity = match w.capacity {
+            None => 1,
+            Some(c) if (1..=MAX_CAPACITY).contains(&c) => c as u32,
+            Some(c) => {
+                cx.err(
+                    &join_key(&path, "capacity"),
+                    format!("capacity must be a count from 1 to {MAX_CAPACITY}, found {c}"),
+                    Some("1 lets one group through at a time".into()),
+                );
+                continue;
+            }
+        };
+        out.push(Resource { name: w.name.clone(), regions, capacity, json_path: path });
+    }
+    out
 }
 
 fn group_robots(cx: &mut Ctx, gp: &str, g: &WireGroup, seen: &mut BTreeMap<String, String>) -> Vec<String> {

@@ -38,6 +38,18 @@ pub struct WirePlan {
     pub roadmap: Option<WireRoadmap>,
     pub teams: Vec<WireTeam>,
     pub spec: Option<String>,
+    /// Doorways shared as locks by every team's groups. An addition.
+    #[serde(default)]
+    pub resources: Vec<WireResource>,
+}
+
+/// A lock on the passage between two regions (docs/plan-format.md, "Resources").
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WireResource {
+    pub name: String,
+    pub between: Vec<String>,
+    pub capacity: Option<u64>,
 }
 
 #[derive(Debug, Deserialize)]

@@ -65,10 +65,38 @@ impl<'a> Rules<'a> {
 
     pub fn enabled(&self, s: &[G], g: usize) -> bool {
         match s[g] {
+            G::At(q, false) => self.groups[g].1.lts.succ[q].iter().any(|&q2| self.passage_free(s, g, q, q2)),
+            G::At(_, true) => false,
+            G::Moving(..) => true,
+        }
+    }
+
+    /// Whether group `g` is able to step by its own state (for fairness: a
+    /// lock only defers it).
+    pub fn ready(&self, s: &[G], g: usize) -> bool {
+        match s[g] {
             G::At(q, false) => !self.groups[g].1.lts.succ[q].is_empty(),
             G::At(_, true) => false,
             G::Moving(..) => true,
         }
+    }
+
+    /// The regions of group `g`'s move `q -> q2`, as an unordered pair.
+    fn passage(&self, g: usize, q: usize, q2: usize) -> (usize, usize) {
+        let st = &self.groups[g].1.lts.states;
+        let (a, b) = (st[q].region, st[q2].region);
+        (a.min(b), a.max(b))
+    }
+
+    /// Whether group `g` may start the move `q -> q2` in `s`: when a
+    /// resource of the plan joins the two regions, fewer groups than its
+    /// capacity are MOVING between them (either way).
+    fn passage_free(&self, s: &[G], g: usize, q: usize, q2: usize) -> bool {
+        let (a, b) = self.passage(g, q, q2);
+        let resources = self.teams.first().map_or(&[][..], |t| &t.resources[..]);
+        let Some(r) = resources.iter().find(|r| a != b && r.regions[0] == a && r.regions[1] == b) else { return true };
+        let moving = (0..s.len()).filter(|&h| matches!(s[h], G::Moving(x, y) if self.passage(h, x, y) == (a, b))).count();
+        moving < r.capacity as usize
     }
 
     /// Every state one step of some group leads to (a deadlock leads to itself).
@@ -85,6 +113,7 @@ impl<'a> Rules<'a> {
         match s[g] {
             G::At(q, false) => self.groups[g].1.lts.succ[q]
                 .iter()
+                .filter(|&&q2| self.passage_free(s, g, q, q2))
                 .map(|&q2| {
                     let mut t = s.to_vec();
                     t[g] = G::Moving(q, q2);

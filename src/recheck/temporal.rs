@@ -19,12 +19,14 @@ type LassoStep = (Vec<G>, Vec<String>);
 
 /// `team_name` and `kind` are `None` for a conjunct of the plan's own `spec`.
 pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kind: Option<FormulaKind>, k: usize) -> RecheckOutcome {
-    let teams: Vec<&Team> = match team_name {
+    // A team's formulas are read over its own groups, composed with the
+    // teams its resources couple it with (rule 8); the spec over every team.
+    let (teams, reads): (Vec<&Team>, std::ops::Range<usize>) = match team_name {
         Some(t) => match team(plan, t) {
-            Ok(t) => vec![t],
+            Ok(t) => coupled(plan, t),
             Err(c) => return c,
         },
-        None => plan.teams.iter().collect(),
+        None => (plan.teams.iter().collect(), 0..plan.teams.iter().map(|t| t.groups.len()).sum()),
     };
     let formula = match (kind, team_name) {
         (Some(FormulaKind::Swarm), Some(_)) => crate::ltl::conjuncts(&teams[0].swarm.formula).get(k.wrapping_sub(1)).cloned(),
@@ -45,7 +47,7 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
         Some(_) if kind != Some(FormulaKind::Robot) => {
             return RecheckOutcome::Failed("a swarm or spec formula's lasso names a group: its propositions are the whole team's".into())
         }
-        Some(g) => match rules.groups.iter().position(|(_, gr)| gr.name == g) {
+        Some(g) => match reads.clone().find(|&i| rules.groups[i].1.name == g) {
             Some(i) => Some(i),
             None => return RecheckOutcome::Failed(format!("no group {g}")),
         },
@@ -67,12 +69,15 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
     if run[0].0 != rules.initial() {
         return RecheckOutcome::Failed("the lasso does not start in the initial global state".into());
     }
-    let group_atoms = match group_atoms(&rules, &formula, &names) {
+    let group_atoms = match group_atoms(&rules, &formula, &names, &reads) {
         Ok(a) => a,
         Err(e) => return RecheckOutcome::Failed(e),
     };
     for (i, (s, t)) in run.iter().enumerate() {
-        let mut props = rules.true_regions(s, only, &names);
+        let mut props: BTreeSet<String> = match only {
+            Some(g) => rules.true_regions(s, Some(g), &names),
+            None => reads.clone().flat_map(|g| rules.regions_of(s, g)).map(|r| names[r].clone()).collect(),
+        };
         for (name, g, r) in &group_atoms {
             if rules.regions_of(s, *g).contains(r) {
                 props.insert(name.clone());
@@ -90,7 +95,8 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
     // Weak fairness: in the cycle each group steps or is disabled somewhere.
     for g in 0..rules.groups.len() {
         let steps = (0..cycle.len()).any(|i| cycle[i].0[g] != cycle[(i + 1) % cycle.len()].0[g]);
-        let disabled = cycle.iter().any(|(s, _)| !rules.enabled(s, g));
+        // A group that only a lock holds back is able to step (rule 8).
+        let disabled = cycle.iter().any(|(s, _)| !rules.ready(s, g));
         if !steps && !disabled {
             return RecheckOutcome::Failed(format!(
                 "the cycle is not weakly fair: group {} stays able to step and never does",
@@ -107,16 +113,57 @@ pub(super) fn temporal(o: &Obligation, plan: &Plan, team_name: Option<&str>, kin
 
 /// The formula's group atoms as (name, group, region): each must name
 /// exactly one group of the teams read and a region of the plan.
-fn group_atoms(rules: &Rules<'_>, formula: &crate::ltl::Formula, names: &[String]) -> Result<Vec<(String, usize, usize)>, String> {
+fn group_atoms(
+    rules: &Rules<'_>,
+    formula: &crate::ltl::Formula,
+    names: &[String],
+    reads: &std::ops::Range<usize>,
+) -> Result<Vec<(String, usize, usize)>, String> {
     let mut out = Vec::new();
     for name in crate::ltl::atoms(formula) {
         let Some(atom) = crate::ltl::GroupAtom::read(&name) else { continue };
-        let named: Vec<usize> =
-            (0..rules.groups.len()).filter(|&g| atom.names(&rules.teams[rules.groups[g].0].name, &rules.groups[g].1.name)).collect();
+        let names_it = |g: &usize| atom.names(&rules.teams[rules.groups[*g].0].name, &rules.groups[*g].1.name);
+        // The formula's own groups first (a team's, among coupled teams), then all.
+        let mut named: Vec<usize> = reads.clone().filter(names_it).collect();
+        if named.len() != 1 {
+            named = (0..rules.groups.len()).filter(names_it).collect();
+        }
         match (named.as_slice(), names.iter().position(|n| n == atom.region)) {
             ([g], Some(r)) => out.push((name.clone(), *g, r)),
             _ => return Err(format!("the formula's atom {name} names no single group and region of the plan")),
         }
     }
     Ok(out)
+}
+
+/// Team `t` with the teams its resources couple it with, in plan order, and
+/// the range of `t`'s groups among theirs: teams are coupled when groups of
+/// both move between the two regions of one resource (rule 8), and
+/// coupling is transitive.
+fn coupled<'p>(plan: &'p Plan, t: &'p Team) -> (Vec<&'p Team>, std::ops::Range<usize>) {
+    let crosses = |team: &Team, pair: [usize; 2]| {
+        team.groups.iter().any(|g| {
+            let st = &g.lts.states;
+            g.lts.succ.iter().enumerate().any(|(q, next)| {
+                next.iter().any(|&q2| {
+                    let (a, b) = (st[q].region, st[q2].region);
+                    a != b && pair.contains(&a) && pair.contains(&b)
+                })
+            })
+        })
+    };
+    let mut with: Vec<&Team> = vec![t];
+    loop {
+        let more = plan.teams.iter().find(|u| {
+            !with.iter().any(|w| w.name == u.name)
+                && plan.resources.iter().any(|r| crosses(u, r.regions) && with.iter().any(|w| crosses(w, r.regions)))
+        });
+        match more {
+            Some(u) => with.push(u),
+            None => break,
+        }
+    }
+    let teams: Vec<&Team> = plan.teams.iter().filter(|u| with.iter().any(|w| w.name == u.name)).collect();
+    let first: usize = teams.iter().take_while(|u| u.name != t.name).map(|u| u.groups.len()).sum();
+    (teams, first..first + t.groups.len())
 }

@@ -252,6 +252,8 @@ pub struct World {
     pub stations: Vec<Vec<Vec2>>,
     /// The plan's `controller.deadlock_resolution` is the consistent perturbation.
     pub perturb: bool,
+    /// The plan's resources (rule 8): the two regions and the capacity.
+    pub resources: Vec<([usize; 2], u32)>,
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -356,6 +358,7 @@ impl World {
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
             stations: plan.workspace.regions.iter().map(|r| r.stations.clone()).collect(),
             perturb: plan.controller.deadlock_resolution == DeadlockResolution::Perturbation,
+            resources: plan.resources.iter().map(|r| (r.regions, r.capacity)).collect(),
         }
     }
 
@@ -411,6 +414,9 @@ struct GroupState {
     next: Option<usize>,
     factor: f64,
     transitions: usize,
+    /// The control step since which the group waits before a full
+    /// resource on its next move (rule 8), if it does.
+    lock_wait: Option<usize>,
 }
 
 struct Obstacle {
@@ -754,6 +760,7 @@ impl<'w> Run<'w> {
                 next: None,
                 factor: 1.0,
                 transitions: 0,
+                lock_wait: None,
             })
             .collect();
         let mut released = Vec::new();
@@ -945,7 +952,10 @@ impl<'w> Run<'w> {
         classify(&moment)
     }
 
-    /// Groups AT a state, released and done dwelling, depart towards their chosen successor.
+    /// Groups AT a state, released and done dwelling, depart towards their
+    /// chosen successor; one whose move passes through a full resource
+    /// waits where it stands, and resources are granted first come, first
+    /// served (rule 8).
     fn depart(&mut self) {
         for (g, info) in self.world.groups.iter().enumerate() {
             let st = &mut self.states[g];
@@ -954,6 +964,13 @@ impl<'w> Run<'w> {
                     if st.dwell > 0 {
                         st.dwell -= 1;
                     } else if let Some(to) = st.next {
+                        if !self.lock_free(g, state, to) {
+                            let now = self.now;
+                            self.states[g].lock_wait.get_or_insert(now);
+                            continue;
+                        }
+                        let st = &mut self.states[g];
+                        st.lock_wait = None;
                         st.phase = Phase::Moving { from: state, to };
                         st.next = pick(&info.lts, to, &mut self.rng);
                         st.factor = self.rng.gen_range(0.5..=1.0);
@@ -963,6 +980,30 @@ impl<'w> Run<'w> {
                 }
             }
         }
+    }
+
+    /// The resource group `g`'s move `from -> to` passes through, if any.
+    fn resource(&self, g: usize, from: usize, to: usize) -> Option<usize> {
+        let st = &self.world.groups[g].lts.states;
+        let (a, b) = (st[from].region, st[to].region);
+        self.world.resources.iter().position(|(pair, _)| a != b && *pair == [a.min(b), a.max(b)])
+    }
+
+    /// Whether group `g` may leave `from` for `to` now: the resource on the
+    /// way, if any, holds fewer groups (of any team) MOVING through it, plus
+    /// those that began waiting for it before `g` (or at the same step with
+    /// a lower index), than its capacity (rule 8).
+    fn lock_free(&self, g: usize, from: usize, to: usize) -> bool {
+        let Some(k) = self.resource(g, from, to) else { return true };
+        let mine = (self.states[g].lock_wait.unwrap_or(self.now), g);
+        let ahead = (0..self.states.len())
+            .filter(|&h| match (self.states[h].phase, self.states[h].next, self.states[h].lock_wait) {
+                (Phase::Moving { from, to }, _, _) => self.resource(h, from, to) == Some(k),
+                (Phase::At { state }, Some(next), Some(since)) => h != g && (since, h) < mine && self.resource(h, state, next) == Some(k),
+                _ => false,
+            })
+            .count();
+        ahead < self.world.resources[k].1 as usize
     }
 
     /// Group `g` heads for `region`: its robots give up the stations they
@@ -1538,6 +1579,43 @@ mod tests {
 
     /// Each motion, confined to region B, stays in B for a whole run while it
     /// chases or wanders (the robot shuttles between A and B).
+    /// A resource of capacity 1 between the hospital's ward A and hall: in
+    /// every control period at most one group (of either team) is MOVING
+    /// through it, a group that finds it held waits, and both teams still
+    /// complete their transitions.
+    #[test]
+    fn a_resource_admits_one_group_at_a_time_across_teams() {
+        let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/resources/hospital.json")).unwrap();
+        let plan = crate::plan::load("hospital.json", &text).unwrap();
+        let world = World::new(&plan);
+        let mut rng = run_rng(7, 0);
+        let pos = place_robots(&world, &mut rng).unwrap();
+        let mut r = Run::start(&world, rng, pos, empty_result(&world, 0));
+        let (mut waited, mut max_held) = (0, [0usize; 2]);
+        for step in 1..=6000 {
+            r.depart();
+            for (k, max) in max_held.iter_mut().enumerate() {
+                let held = (0..r.states.len())
+                    .filter(|&g| matches!(r.states[g].phase, Phase::Moving { from, to } if r.resource(g, from, to) == Some(k)))
+                    .count();
+                *max = (*max).max(held);
+            }
+            waited += r.states.iter().filter(|s| s.lock_wait.is_some()).count();
+            let frames = r.frames();
+            r.nominal_inputs(step, &frames);
+            r.control(step, &frames);
+            r.euler_step();
+            r.arrivals();
+        }
+        assert_eq!(max_held, [1, 1], "at most one group through each doorway, and each was used");
+        assert!(waited > 0, "a group found a doorway held and waited");
+        assert!(
+            r.states.iter().all(|s| s.transitions >= 4),
+            "both teams kept moving: {:?}",
+            r.states.iter().map(|s| s.transitions).collect::<Vec<_>>()
+        );
+    }
+
     #[test]
     fn obstacles_never_leave_their_area() {
         let text = r#"{

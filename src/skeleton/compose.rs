@@ -64,6 +64,30 @@ impl Step {
 pub enum Scope {
     Team,
     Group(usize),
+    /// The groups `first .. end` of the composition: one team's formulas
+    /// when resources couple it with other teams (docs/plan-format.md,
+    /// rule 8), composed together.
+    Groups(usize, usize),
+}
+
+impl Scope {
+    /// Whether the scope reads group `g`'s regions.
+    pub fn reads(self, g: usize) -> bool {
+        match self {
+            Scope::Team => true,
+            Scope::Group(h) => g == h,
+            Scope::Groups(first, end) => (first..end).contains(&g),
+        }
+    }
+
+    /// The groups read, of a composition of `n` groups.
+    pub fn range(self, n: usize) -> std::ops::Range<usize> {
+        match self {
+            Scope::Team => 0..n,
+            Scope::Group(g) => g..g + 1,
+            Scope::Groups(first, end) => first..end.min(n),
+        }
+    }
 }
 
 /// A malformed team (only possible for hand-built values: the plan loader
@@ -103,6 +127,11 @@ pub struct Composition<'a> {
     num_regions: usize,
     /// Per group: the packed coding of its [`GroupState`]s.
     codecs: Vec<Codec>,
+    /// Per resource (the teams' `resources`): its capacity.
+    capacity: Vec<u32>,
+    /// Whether some transition passes through a resource (else the locks
+    /// are never consulted).
+    locks: bool,
 }
 
 impl<'a> Composition<'a> {
@@ -136,8 +165,11 @@ impl<'a> Composition<'a> {
                 }
             }
         }
-        let codecs = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base)).collect();
-        Ok(Composition { groups, keys, teams: team_of, label_base, participants, num_regions, codecs })
+        let resources: &[crate::plan::Resource] = teams.first().map_or(&[], |t| &t.resources);
+        let codecs: Vec<Codec> = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base, resources)).collect();
+        let capacity = resources.iter().map(|r| r.capacity).collect();
+        let locks = codecs.iter().any(|c| c.edge_resource.iter().any(|&r| r != NO_LABEL));
+        Ok(Composition { groups, keys, teams: team_of, label_base, participants, num_regions, codecs, capacity, locks })
     }
 
     pub fn num_groups(&self) -> usize {
@@ -153,12 +185,13 @@ impl<'a> Composition<'a> {
         self.num_regions
     }
 
-    /// The one group called `group` (of team `team` when given); `None`
-    /// when none or several are.
-    pub fn named_group(&self, team: Option<&str>, group: &str) -> Option<usize> {
-        let mut found = (0..self.groups.len()).filter(|&g| self.groups[g].name == group && team.is_none_or(|t| t == self.teams[g]));
-        let g = found.next()?;
-        found.next().is_none().then_some(g)
+    /// The one group called `group` (of team `team` when given) among the
+    /// groups `first` (a formula's own team's, when several teams are
+    /// composed), else among all; `None` when none or several are.
+    pub fn named_group(&self, team: Option<&str>, group: &str, first: std::ops::Range<usize>) -> Option<usize> {
+        let named = |g: &usize| self.groups[*g].name == group && team.is_none_or(|t| t == self.teams[*g]);
+        let one = |found: Vec<usize>| (found.len() == 1).then(|| found[0]);
+        one(first.filter(named).collect()).or_else(|| one((0..self.groups.len()).filter(named).collect()))
     }
 
     pub fn group(&self, g: usize) -> &'a Group {
@@ -215,6 +248,53 @@ impl<'a> Composition<'a> {
     pub fn enabled(&self, s: &[GroupState], g: usize) -> bool {
         match s[g] {
             GroupState::Moving { .. } => true,
+            GroupState::At { state, waiting } => {
+                !waiting && self.groups[g].lts.succ[state as usize].iter().any(|&to| self.open(s, g, state as usize, to))
+            }
+        }
+    }
+
+    /// The resource group `g`'s transition `from -> to` passes through, if any.
+    pub fn resource_of(&self, g: usize, from: usize, to: usize) -> Option<usize> {
+        let codec = &self.codecs[g];
+        let (lo, hi) = (codec.edge_base[from], codec.edge_base[from + 1]);
+        (lo..hi)
+            .find(|&e| codec.edge_to[e as usize] as usize == to)
+            .map(|e| codec.edge_resource[e as usize])
+            .filter(|&r| r != NO_LABEL)
+            .map(|r| r as usize)
+    }
+
+    /// Whether some transition passes through a resource.
+    pub fn has_locks(&self) -> bool {
+        self.locks
+    }
+
+    /// The capacity of resource `k` (an index into the teams' `resources`).
+    pub fn resource_capacity(&self, k: usize) -> u32 {
+        self.capacity[k]
+    }
+
+    /// Whether group `g` may depart along `from -> to` in `s`: its resource,
+    /// if any, is held by fewer groups than its capacity (rule 8).
+    fn open(&self, s: &[GroupState], g: usize, from: usize, to: usize) -> bool {
+        let Some(k) = self.resource_of(g, from, to).filter(|_| self.locks) else { return true };
+        let held = (0..s.len())
+            .filter(|&h| match s[h] {
+                GroupState::Moving { from, to } => self.resource_of(h, from as usize, to as usize) == Some(k),
+                GroupState::At { .. } => false,
+            })
+            .count();
+        held < self.capacity[k] as usize
+    }
+
+    /// Whether group `g` is able to step by its own state, for weak
+    /// fairness: MOVING, or AT a state with a successor and not waiting. A
+    /// group that only a resource holds back (rule 8) is able: locks are
+    /// granted fairly.
+    pub fn ready(&self, s: &[GroupState], g: usize) -> bool {
+        match s[g] {
+            GroupState::Moving { .. } => true,
             GroupState::At { state, waiting } => !waiting && !self.groups[g].lts.succ[state as usize].is_empty(),
         }
     }
@@ -232,6 +312,9 @@ impl<'a> Composition<'a> {
             match s[g] {
                 GroupState::At { state, waiting: false } => {
                     for &to in &self.groups[g].lts.succ[state as usize] {
+                        if !self.open(s, g, state as usize, to) {
+                            continue;
+                        }
                         let mut t = s.to_vec();
                         t[g] = GroupState::Moving { from: state, to: to as u32 };
                         out.push((Step::Depart { group: g, from: state as usize, to }, t));
@@ -271,10 +354,7 @@ impl<'a> Composition<'a> {
 
     /// The true region propositions of `s` under `scope`, sorted, deduplicated.
     pub fn true_regions(&self, s: &[GroupState], scope: Scope) -> Vec<usize> {
-        let mut out: Vec<usize> = match scope {
-            Scope::Team => (0..self.groups.len()).flat_map(|g| self.group_regions(s, g)).collect(),
-            Scope::Group(g) => self.group_regions(s, g).to_vec(),
-        };
+        let mut out: Vec<usize> = scope.range(self.groups.len()).flat_map(|g| self.group_regions(s, g)).collect();
         out.sort_unstable();
         out.dedup();
         out
@@ -347,12 +427,17 @@ struct Codec {
     enabled: Vec<bool>,
     /// Per controller state: its global sync label, [`NO_LABEL`] if none.
     label: Vec<u32>,
+    /// Per successor-list entry: the resource its transition passes
+    /// through, [`NO_LABEL`] if none.
+    edge_resource: Vec<u32>,
+    /// Per code: the resource a group MOVING with it holds, [`NO_LABEL`] if none.
+    holds: Vec<u32>,
 }
 
 const NO_LABEL: u32 = u32::MAX;
 
 impl Codec {
-    fn new(group: &Group, label_base: usize) -> Codec {
+    fn new(group: &Group, label_base: usize, resources: &[crate::plan::Resource]) -> Codec {
         let lts = &group.lts;
         let n = lts.states.len();
         let mut edge_base = Vec::with_capacity(n + 1);
@@ -394,7 +479,24 @@ impl Codec {
             })
             .collect();
         let label = st.iter().map(|s| s.sync.map_or(NO_LABEL, |l| (label_base + l) as u32)).collect();
-        Codec { n: n as u32, edge_base, depart_code, edge_to, decode, regions, enabled, label }
+        let through = |from: u32, to: u32| {
+            let (a, b) = (st[from as usize].region, st[to as usize].region);
+            resources.iter().position(|r| r.crossed_by(a, b)).map_or(NO_LABEL, |k| k as u32)
+        };
+        let mut edge_resource = Vec::with_capacity(edge_to.len());
+        for q in 0..n {
+            for e in edge_base[q]..edge_base[q + 1] {
+                edge_resource.push(through(q as u32, edge_to[e as usize]));
+            }
+        }
+        let holds = decode
+            .iter()
+            .map(|d| match *d {
+                GroupState::Moving { from, to } => through(from, to),
+                GroupState::At { .. } => NO_LABEL,
+            })
+            .collect();
+        Codec { n: n as u32, edge_base, depart_code, edge_to, decode, regions, enabled, label, edge_resource, holds }
     }
 
     fn encode(&self, s: GroupState) -> Option<u32> {
@@ -455,9 +557,45 @@ impl Composition<'_> {
         self.codecs[g].regions[code as usize]
     }
 
-    /// Whether group `g` can step with code `code` (see [`Self::enabled`]).
+    /// Whether group `g` can step with code `code` when no resource stops
+    /// it (see [`Self::enabled`]; [`Self::packed_enabled`] asks the locks too).
     pub(crate) fn code_enabled(&self, g: usize, code: u32) -> bool {
         self.codecs[g].enabled[code as usize]
+    }
+
+    /// Whether group `g` can step in the packed state `s` (see [`Self::enabled`]).
+    pub(crate) fn packed_enabled(&self, s: &[u32], g: usize) -> bool {
+        let code = s[g];
+        let codec = &self.codecs[g];
+        if !codec.enabled[code as usize] || !self.locks || code >= 2 * codec.n {
+            return codec.enabled[code as usize];
+        }
+        let q = (code >> 1) as usize;
+        (codec.edge_base[q]..codec.edge_base[q + 1]).any(|e| self.packed_open(s, codec.edge_resource[e as usize]))
+    }
+
+    /// Whether resource `k` ([`NO_LABEL`]: none) admits one more group in `s`.
+    fn packed_open(&self, s: &[u32], k: u32) -> bool {
+        if k == NO_LABEL || !self.locks {
+            return true;
+        }
+        let held = s.iter().zip(&self.codecs).filter(|(&c, codec)| codec.holds[c as usize] == k).count();
+        held < self.capacity[k as usize] as usize
+    }
+
+    /// Whether a step of group `g` from code `code` can take or give back a
+    /// resource (a departure through one, or the arrival that ends holding
+    /// one): such a step can enable or disable another group's departure.
+    pub(crate) fn code_locks(&self, g: usize, code: u32) -> bool {
+        let codec = &self.codecs[g];
+        if !self.locks {
+            return false;
+        }
+        if code >= 2 * codec.n {
+            return codec.holds[code as usize] != NO_LABEL;
+        }
+        let q = (code >> 1) as usize;
+        (codec.edge_base[q]..codec.edge_base[q + 1]).any(|e| codec.edge_resource[e as usize] != NO_LABEL)
     }
 
     /// The state of group `g` that code `code` stands for.
@@ -607,12 +745,17 @@ impl Composition<'_> {
             }
             let q = code >> 1;
             let (lo, hi) = (codec.edge_base[q as usize], codec.edge_base[q as usize + 1]);
+            let mut any = false;
             for e in lo..hi {
+                if !self.packed_open(s, codec.edge_resource[e as usize]) {
+                    continue;
+                }
+                any = true;
                 buf[g] = codec.depart_code[e as usize];
                 f(PackedStep::Depart { group: g as u32, from: q, to: codec.edge_to[e as usize] }, buf);
             }
             buf[g] = code;
-            lo < hi
+            any
         } else {
             let GroupState::Moving { from, to } = codec.decode[code as usize] else {
                 return true;

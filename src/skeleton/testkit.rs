@@ -44,6 +44,7 @@ pub fn team(name: &str, groups: Vec<Group>, num_labels: usize) -> Team {
         robot: Vec::new(),
         groups,
         sync_labels: (0..num_labels).map(|i| format!("s{i}")).collect(),
+        resources: Vec::new(),
     }
 }
 

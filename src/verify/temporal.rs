@@ -16,7 +16,7 @@ use crate::cert::evidence::{
 use crate::cert::model::{Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::check::atoms::{true_group_props, GroupProp};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
-use crate::check::formula::{check_formula, check_robot_formula, Doubt, Outcome, Reduction};
+use crate::check::formula::{check_formula, check_robot_formula, check_robot_formula_over, Doubt, Outcome, Reduction};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::check::{symmetry, Lasso};
 use crate::ids::FormulaKind;
@@ -118,6 +118,35 @@ fn lasso_view(comp: &Composition<'_>, lasso: &Lasso, shown: &Shown<'_>) -> Lasso
     LassoRecord { prefix, cycle, cycle_closes_with: cyc.last().map(|(_, st)| describe_step(comp, st, shown.regions)) }
 }
 
+/// The teams a formula is checked over, and whose groups' regions it reads:
+/// a team alone, every team (the plan's `spec`), or a team with the teams
+/// its resources couple it with (`Plan::coupled_teams`), reading its own
+/// groups only.
+struct Composed<'t> {
+    teams: Vec<&'t Team>,
+    reads: Scope,
+    /// For coupled teams: the method's assumption that says so.
+    note: Option<String>,
+}
+
+impl<'t> Composed<'t> {
+    fn team(plan: &'t Plan, t: usize) -> Composed<'t> {
+        let coupled = plan.coupled_teams(t);
+        if coupled.len() == 1 {
+            return Composed { teams: vec![&plan.teams[t]], reads: Scope::Team, note: None };
+        }
+        let teams: Vec<&Team> = coupled.iter().map(|&u| &plan.teams[u]).collect();
+        let first: usize = coupled.iter().take_while(|&&u| u != t).map(|&u| plan.teams[u].groups.len()).sum();
+        let others: Vec<&str> = coupled.iter().filter(|&&u| u != t).map(|&u| plan.teams[u].name.as_str()).collect();
+        let note = format!(
+            "composed with team(s) {} (they share resources, docs/plan-format.md rule 8): their groups move and hold the locks, the formula reads team {}'s groups only",
+            others.join(", "),
+            plan.teams[t].name
+        );
+        Composed { teams, reads: Scope::Groups(first, first + plan.teams[t].groups.len()), note: Some(note) }
+    }
+}
+
 struct Ctx<'a> {
     plan: &'a Plan,
     regions: Vec<String>,
@@ -129,7 +158,8 @@ struct Ctx<'a> {
 
 impl Ctx<'_> {
     #[allow(clippy::too_many_arguments)]
-    fn formula(&mut self, id: ObligationId, teams: &[&Team], spec: &Spec, f: &Formula, robot: bool, plan_path: String) {
+    fn formula(&mut self, id: ObligationId, on: &Composed<'_>, spec: &Spec, f: &Formula, robot: bool, plan_path: String) {
+        let teams = &on.teams[..];
         if ltl::uses_next(f) {
             self.warnings.push(format!(
                 "{id}: the formula uses X (next), which has no physical meaning under asynchronous execution; it is checked as written"
@@ -137,7 +167,7 @@ impl Ctx<'_> {
         }
         // Interchangeable groups: the product over orbit representatives
         // answers "holds"; anything else goes to the product without symmetry.
-        let comp = if robot { None } else { Composition::from_teams(teams, self.regions.len()).ok() };
+        let comp = if robot || on.reads != Scope::Team { None } else { Composition::from_teams(teams, self.regions.len()).ok() };
         let reduced = comp.as_ref().and_then(|comp| symmetry::formula_holds(comp, &self.regions, f, self.budget));
         // A violated invariant of interchangeable groups: the counterexample
         // found over representatives and re-expanded, if it replays.
@@ -156,9 +186,22 @@ impl Ctx<'_> {
         } else if let Some((lasso, states, transitions)) = &expanded {
             Outcome::Violated { lasso: lasso.clone(), scope: Scope::Team, states: *states, transitions: *transitions }
         } else if robot {
-            check_robot_formula(teams, self.regions.len(), &self.regions, f, self.budget)
+            let n: usize = teams.iter().map(|t| t.groups.len()).sum();
+            match crate::automata::ltl_to_tgba(&ltl::negate(f)) {
+                Ok(negated) => check_robot_formula_over(
+                    teams,
+                    self.regions.len(),
+                    &self.regions,
+                    f,
+                    &negated,
+                    self.budget,
+                    Reduction::PartialOrder,
+                    on.reads.range(n),
+                ),
+                Err(_) => check_robot_formula(teams, self.regions.len(), &self.regions, f, self.budget),
+            }
         } else {
-            check_formula(teams, self.regions.len(), &self.regions, f, Scope::Team, self.budget)
+            check_formula(teams, self.regions.len(), &self.regions, f, on.reads, self.budget)
         };
         let mut method = match (&reduced, &expanded) {
             (None, Some(_)) => Method::new(
@@ -179,6 +222,9 @@ impl Ctx<'_> {
         }
         method.states = Some(outcome.states() as u64);
         method.transitions = Some(outcome.transitions() as u64);
+        if let Some(note) = &on.note {
+            method.assumptions.push(note.clone());
+        }
         method.assumptions.push(FAIRNESS.into());
         if robot {
             method.assumptions.push("robots of a group move together: checked once per group, with that group's propositions".into());
@@ -196,11 +242,11 @@ impl Ctx<'_> {
             }
             Outcome::Violated { lasso, scope, .. } => {
                 let comp = Composition::from_teams(teams, self.regions.len()).expect("checked teams compose");
-                let group_props = crate::check::atoms::group_props(&comp, &self.regions, f).unwrap_or_default();
+                let group_props = crate::check::atoms::group_props(&comp, &self.regions, f, *scope).unwrap_or_default();
                 let l = lasso_view(&comp, lasso, &Shown { regions: &self.regions, scope: *scope, group_props: &group_props });
                 let group = match scope {
                     Scope::Group(g) => Some(comp.group(*g).name.clone()),
-                    Scope::Team => None,
+                    Scope::Team | Scope::Groups(..) => None,
                 };
                 let file = format!("counterexamples/{}/{}.json", self.plan.name, id.file_stem());
                 let body = LassoCounterexample {
@@ -231,12 +277,13 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
         warnings: Vec::new(),
     };
     if temporal {
-        for team in &plan.teams {
+        for (ti, team) in plan.teams.iter().enumerate() {
             let first = cx.obligations.len();
+            let on = Composed::team(plan, ti);
             for (k, c) in ltl::conjuncts(&team.swarm.formula).iter().enumerate() {
                 cx.formula(
                     ObligationId::Formula { team: team.name.clone(), kind: FormulaKind::Swarm, index: k + 1 },
-                    &[team],
+                    &on,
                     &team.swarm,
                     c,
                     false,
@@ -246,7 +293,7 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
             for (k, r) in team.robot.iter().enumerate() {
                 cx.formula(
                     ObligationId::Formula { team: team.name.clone(), kind: FormulaKind::Robot, index: k + 1 },
-                    &[team],
+                    &on,
                     r,
                     &r.formula,
                     true,
@@ -254,7 +301,13 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
                 );
             }
             if cx.obligations[first..].iter().any(|o| o.verdict == Verdict::Refuted) {
-                let hint = repair_hint(&cx, team);
+                let hint = match on.reads {
+                    Scope::Team => repair_hint(&cx, team),
+                    _ => Repair::NotFound {
+                        reason: "the team shares resources with other teams, and the repair search composes one team alone".into(),
+                        candidates_tried: None,
+                    },
+                };
                 for o in cx.obligations[first..].iter_mut() {
                     if let Evidence::Lasso(l) = &mut o.evidence {
                         l.repair = Some(hint.clone());
@@ -263,9 +316,9 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
             }
         }
         if let Some(spec) = &plan.spec {
-            let teams: Vec<&Team> = plan.teams.iter().collect();
+            let on = Composed { teams: plan.teams.iter().collect(), reads: Scope::Team, note: None };
             for (k, c) in ltl::conjuncts(&spec.formula).iter().enumerate() {
-                cx.formula(ObligationId::PlanSpec { index: k + 1 }, &teams, spec, c, false, spec.json_path.clone());
+                cx.formula(ObligationId::PlanSpec { index: k + 1 }, &on, spec, c, false, spec.json_path.clone());
             }
         }
     }

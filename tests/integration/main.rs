@@ -20,6 +20,7 @@ mod policy;
 mod recheck;
 mod region_invariance;
 mod report_html;
+mod resources;
 mod root_causes;
 mod schema;
 mod shard_merge;

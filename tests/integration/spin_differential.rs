@@ -116,7 +116,7 @@ fn plan_json(rng: &mut Rng) -> String {
 }
 
 /// SPIN's verdict: Some(true) when it finds a fair acceptance cycle, None when its search was cut short.
-fn spin_violates(model: &str, dir: &std::path::Path) -> Option<bool> {
+pub(crate) fn spin_violates(model: &str, dir: &std::path::Path) -> Option<bool> {
     std::fs::write(dir.join("m.pml"), model).unwrap();
     let run = |cmd: &str, args: &[&str]| {
         Command::new(cmd).args(args).current_dir(dir).output().unwrap_or_else(|e| panic!("cannot run {cmd}: {e}"))
@@ -209,6 +209,55 @@ fn group_atoms_agree_with_spin() {
         let model = export_plan(&plan, None, "swarm/1").unwrap();
         let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search"));
         assert_eq!(ours, spin, "case {k}: swarmcheck says violated={ours}, SPIN says violated={spin} for {formula_text}\nplan:\n{with_formula}\nmodel:\n{model}");
+        violated += usize::from(ours);
+    }
+    assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
+}
+
+/// Resources (rule 8): random plans with one or two doorways locked at
+/// capacity 1 or 2, the swarm formula from the templates and the grammar,
+/// decided by `verify` (partial-order and symmetry reductions, locks
+/// treated as fair) and by SPIN on the export (the locks as guarded
+/// counters, their fairness assumed in the formula).
+#[test]
+fn resources_agree_with_spin() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x7e50_5eed);
+    let cases = 20;
+    let mut violated = 0;
+    for k in 0..cases {
+        let text = plan_json(&mut rng);
+        let pairs = [["A", "B"], ["B", "C"], ["C", "D"], ["D", "A"]];
+        let first = rng.below(4);
+        let mut doors = vec![format!(
+            r#"{{ "name": "r0", "between": ["{}", "{}"], "capacity": {} }}"#,
+            pairs[first][0],
+            pairs[first][1],
+            1 + rng.below(2)
+        )];
+        if rng.below(2) == 0 {
+            let second = (first + 1 + rng.below(3)) % 4;
+            doors.push(format!(r#"{{ "name": "r1", "between": ["{}", "{}"] }}"#, pairs[second][0], pairs[second][1]));
+        }
+        let formula_text = if k % 2 == 0 { template(&mut rng) } else { random_formula(&mut rng, 2) };
+        let with = text
+            .replace(r#""swarm": "true""#, &format!(r#""swarm": "{formula_text}""#))
+            .replace(r#""teams": ["#, &format!(r#""resources": [{}], "teams": ["#, doors.join(", ")));
+        let plan = swarmcheck::plan::load("random.json", &with).unwrap_or_else(|e| panic!("{e}\n{with}"));
+        let opts = swarmcheck::verify::Options { families: vec![swarmcheck::cert::model::Family::Temporal], ..Default::default() };
+        let v = swarmcheck::verify::verify(&plan, "0", &opts);
+        let Some(o) = v.certificate.obligations.iter().find(|o| o.id.to_string() == "temporal/t/swarm/1") else { continue };
+        let ours = match o.verdict {
+            swarmcheck::cert::model::Verdict::Holds => false,
+            swarmcheck::cert::model::Verdict::Refuted => true,
+            other => panic!("case {k}: {other:?} on {formula_text}\n{with}"),
+        };
+        let model = export_plan(&plan, None, "swarm/1").unwrap();
+        let spin = spin_violates(&model, dir.path()).unwrap_or_else(|| panic!("case {k}: SPIN's depth bound cut the search"));
+        assert_eq!(
+            ours, spin,
+            "case {k}: swarmcheck says violated={ours}, SPIN says violated={spin} for {formula_text}\nplan:\n{with}\nmodel:\n{model}"
+        );
         violated += usize::from(ours);
     }
     assert!(violated > 0 && violated < cases, "{violated} of {cases} violated");
