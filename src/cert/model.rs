@@ -411,14 +411,29 @@ pub struct CheckedRemedy {
     pub works: bool,
 }
 
-/// One change of the plan: the region's `stations` set to a list.
+/// One change of the plan: the region's `stations` set to a list, or a
+/// resource added to `resources`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct PlanEdit {
-    /// The JSON path of the field (`workspace.regions.<R>.stations`).
+    /// The JSON path of the field (`workspace.regions.<R>.stations`, or
+    /// `resources` for a resource appended to the list).
     pub path: String,
-    /// The value to write there.
+    /// The stations to write there.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub stations: Vec<super::evidence::Xy>,
+    /// The resource to append. *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resource: Option<ResourceEdit>,
+}
+
+/// A resource as the plan declares it (docs/plan-format.md, "Resources").
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ResourceEdit {
+    pub name: String,
+    pub between: [String; 2],
+    pub capacity: u32,
 }
 
 impl Certificate {

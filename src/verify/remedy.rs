@@ -1,6 +1,6 @@
-//! Remedies the tool has checked: for a closed-loop stall (the cause
-//! `closed-loop-stall`), plan changes simulated on the same seeds before
-//! one is proposed.
+//! Remedies the tool has checked: for a closed-loop stall (the causes
+//! `closed-loop-stall` and `one-lane-doorway`), plan changes simulated on
+//! the same seeds before one is proposed.
 //!
 //! The candidates are `stations` for the regions the stalls happened in
 //! (the `progress` evidence's stall classes name them), each region alone,
@@ -18,11 +18,21 @@
 //! Stations change only where the robots drive (the nominal input), so no
 //! barrier proof changes with them (docs/plan-format.md, "Stations"); the
 //! proposed stations keep the clearance `geometry/goal-clearance` asks.
+//!
+//! A head-on stall in a doorway (`head-on-doorway`) is then tried with a
+//! resource of capacity 1 between its two regions (one group at a time,
+//! docs/plan-format.md rule 8), alone and then with the stations proposed
+//! for the stall regions (at most [`MAX_TRIED`] station changes, then these two). A resource changes the
+//! discrete runs, so such a change also has the temporal and sync families
+//! run again on the changed plan, and works only if nothing they decided
+//! becomes refuted. (Nothing can: a run that is fair with the locks is a
+//! weakly fair run without them, and locks add no deadlock; the re-check
+//! makes sure.)
 
 use std::collections::BTreeMap;
 
 use crate::cert::evidence::{Evidence, Xy};
-use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, RootCause};
+use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, ResourceEdit, RootCause};
 use crate::ids::{GeometryClaim, ObligationId, SimulationCheck};
 use crate::limits::Budget;
 use crate::plan::jsonpos::join_key;
@@ -34,7 +44,7 @@ pub const MAX_TRIED: usize = 3;
 /// Checks remedies for every stall cause (module comment); `runs` and
 /// `seed` are the simulation family's.
 pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], causes: &mut [RootCause], budget: &Budget) {
-    for cause in causes.iter_mut().filter(|c| c.kind == CauseKind::ClosedLoopStall) {
+    for cause in causes.iter_mut().filter(|c| matches!(c.kind, CauseKind::ClosedLoopStall | CauseKind::OneLaneDoorway)) {
         let Some((team_index, progress)) = progress_of(plan, obligations, cause) else { continue };
         let team = &plan.teams[team_index].name;
         let regions = stall_regions(progress);
@@ -47,17 +57,25 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
                 Some((r, list))
             })
             .collect();
-        let mut candidates: Vec<Vec<(usize, Vec<Xy>)>> = proposals.iter().map(|p| vec![p.clone()]).collect();
+        let mut candidates: Vec<Change> = proposals.iter().map(|p| Change { stations: vec![p.clone()], doors: Vec::new() }).collect();
         if proposals.len() > 1 {
-            candidates.push(proposals.clone());
+            candidates.push(Change { stations: proposals.clone(), doors: Vec::new() });
+        }
+        candidates.truncate(MAX_TRIED);
+        let doors = doorway_stalls(plan, progress);
+        if !doors.is_empty() {
+            candidates.push(Change { stations: Vec::new(), doors: doors.clone() });
+            if !proposals.is_empty() {
+                candidates.push(Change { stations: proposals.clone(), doors });
+            }
         }
         let mut names: Vec<&str> = Vec::new();
-        for change in candidates.into_iter().take(MAX_TRIED) {
+        for change in candidates {
             if budget.check_time().is_err() {
                 break;
             }
-            names = change.iter().map(|(r, _)| plan.workspace.regions[*r].name.as_str()).collect();
-            let tried = simulate_with(plan, team_index, &change, seed, runs, budget);
+            names = change.stations.iter().map(|(r, _)| plan.workspace.regions[*r].name.as_str()).collect();
+            let tried = simulate_with(plan, team_index, &change, seed, runs, obligations, budget);
             let works = tried.works;
             cause.checked_remedies.push(tried);
             if works {
@@ -70,6 +88,39 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
             None => {}
         }
     }
+}
+
+/// A candidate change: stations for some regions, resources (capacity 1)
+/// between some pairs of regions.
+struct Change {
+    stations: Vec<(usize, Vec<Xy>)>,
+    doors: Vec<[usize; 2]>,
+}
+
+/// The region pairs of the `head-on-doorway` stalls that no resource
+/// joins yet, most failing runs first.
+fn doorway_stalls(plan: &Plan, progress: &Obligation) -> Vec<[usize; 2]> {
+    let Evidence::Simulation(e) = &progress.evidence else { return Vec::new() };
+    let index = |n: &str| plan.workspace.regions.iter().position(|r| r.name == n);
+    let mut tallies: Vec<(u64, [usize; 2])> = e
+        .stalls
+        .iter()
+        .filter(|t| t.class == crate::cert::evidence::StallKind::HeadOnDoorway)
+        .filter_map(|t| match t.regions.as_slice() {
+            [a, b] => Some((t.runs, [index(a)?, index(b)?])),
+            _ => None,
+        })
+        .map(|(runs, [a, b])| (runs, [a.min(b), a.max(b)]))
+        .filter(|(_, pair)| pair[0] != pair[1] && !plan.resources.iter().any(|r| r.regions == *pair))
+        .collect();
+    tallies.sort_by(|x, y| y.0.cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut out: Vec<[usize; 2]> = Vec::new();
+    for (_, pair) in tallies {
+        if !out.contains(&pair) {
+            out.push(pair);
+        }
+    }
+    out
 }
 
 /// The team and the `progress` obligation a stall cause explains.
@@ -107,46 +158,100 @@ fn proposed(obligations: &[Obligation], team: &str, region: &str) -> Option<Vec<
     })
 }
 
-/// The plan with `change` applied, simulated on the same seeds, judged on the team's checks.
-fn simulate_with(plan: &Plan, team: usize, change: &[(usize, Vec<Xy>)], seed: u64, runs: usize, budget: &Budget) -> CheckedRemedy {
+/// The plan with `change` applied, simulated on the same seeds, judged on
+/// the team's checks (and, with a resource, on the temporal and sync
+/// families run again: `obligations` are the original plan's).
+fn simulate_with(
+    plan: &Plan,
+    team: usize,
+    change: &Change,
+    seed: u64,
+    runs: usize,
+    obligations: &[Obligation],
+    budget: &Budget,
+) -> CheckedRemedy {
     let mut changed = plan.clone();
     let mut edits = Vec::new();
-    for (r, list) in change {
+    for pair in &change.doors {
+        let names = [plan.workspace.regions[pair[0]].name.clone(), plan.workspace.regions[pair[1]].name.clone()];
+        let name = format!("door_{}_{}", names[0], names[1]);
+        let json_path = crate::plan::jsonpos::join_index("resources", changed.resources.len());
+        changed.resources.push(crate::plan::Resource { name: name.clone(), regions: *pair, capacity: 1, json_path });
+        edits.push(PlanEdit {
+            path: "resources".into(),
+            stations: Vec::new(),
+            resource: Some(ResourceEdit { name, between: names, capacity: 1 }),
+        });
+    }
+    let resources = changed.resources.clone();
+    for t in &mut changed.teams {
+        t.resources = resources.clone();
+    }
+    for (r, list) in &change.stations {
         let region = &mut changed.workspace.regions[*r];
         region.stations = list.iter().map(|p| crate::geom::Vec2::new(p[0], p[1])).collect();
         let path = join_key(&join_key("workspace.regions", &region.name), "stations");
-        edits.push(PlanEdit { path, stations: list.clone() });
+        edits.push(PlanEdit { path, stations: list.clone(), resource: None });
     }
     let report = crate::simulation::simulate(&changed, seed, runs, budget);
     let failing = report.runs.iter().filter(|r| !r.placed || r.cut.is_some() || r.teams[team].failures.iter().any(Option::is_some)).count();
+    let discrete_ok = change.doors.is_empty() || {
+        let (after, _, _) = crate::verify::temporal::obligations(&changed, true, true, budget);
+        let refuted_before =
+            |id: &ObligationId| obligations.iter().any(|o| &o.id == id && o.verdict == crate::cert::model::Verdict::Refuted);
+        after.iter().all(|o| o.verdict != crate::cert::model::Verdict::Refuted || refuted_before(&o.id))
+    };
     CheckedRemedy {
         change: edits,
         runs: report.runs.len() as u64,
         failing_runs: failing as u64,
-        works: failing == 0 && !report.runs.is_empty(),
+        works: failing == 0 && !report.runs.is_empty() && discrete_ok,
     }
 }
 
-/// A change as the plan diff a user applies: `path` = value, ...
+/// A change as the plan diff a user applies: `path` = value, or
+/// `resources` += value, ...
 fn show(c: &CheckedRemedy) -> String {
     c.change
         .iter()
-        .map(|e| format!("`{}` = {}", e.path, serde_json::to_string(&e.stations).unwrap_or_default()))
+        .map(|e| match &e.resource {
+            Some(r) => format!(
+                "`{}` += {{\"name\": \"{}\", \"between\": [\"{}\", \"{}\"], \"capacity\": {}}}",
+                e.path, r.name, r.between[0], r.between[1], r.capacity
+            ),
+            None => format!("`{}` = {}", e.path, serde_json::to_string(&e.stations).unwrap_or_default()),
+        })
         .collect::<Vec<_>>()
         .join(" and ")
 }
 
 /// The remedy that works, as an instruction.
 fn give(c: &CheckedRemedy, regions: &[&str]) -> String {
-    format!("Give {} stations so that its robots stand apart: set {}.", regions.join(" and "), show(c))
+    let doors: Vec<String> =
+        c.change.iter().filter_map(|e| e.resource.as_ref()).map(|r| format!("{} and {}", r.between[0], r.between[1])).collect();
+    match (doors.is_empty(), regions.is_empty()) {
+        (true, _) => format!("Give {} stations so that its robots stand apart: set {}.", regions.join(" and "), show(c)),
+        (false, true) => format!("Let one group at a time through the doorway between {}: set {}.", doors.join(", "), show(c)),
+        (false, false) => format!(
+            "Let one group at a time through the doorway between {}, and give {} stations so that the waiting robots stand apart: set {}.",
+            doors.join(", "),
+            regions.join(" and "),
+            show(c)
+        ),
+    }
 }
 
 /// What the tries showed: the change that works, or each change and its failing runs.
 fn account(team: &str, tried: &[CheckedRemedy]) -> String {
     match tried.last() {
         Some(last) if last.works => {
+            let discrete = if last.change.iter().any(|e| e.resource.is_some()) {
+                " The temporal and sync obligations were decided again with the lock: none became refuted."
+            } else {
+                ""
+            };
             format!(
-                "Checked by the tool: with it, all {} runs on the same seeds complete, with no failure of team {team}'s checks.",
+                "Checked by the tool: with it, all {} runs on the same seeds complete, with no failure of team {team}'s checks.{discrete}",
                 last.runs
             )
         }
