@@ -321,6 +321,14 @@ impl Resource {
     }
 }
 
+impl Group {
+    /// Whether some transition of the group's controller passes through `r`.
+    pub fn crosses(&self, r: &Resource) -> bool {
+        let st = &self.lts.states;
+        self.lts.succ.iter().enumerate().any(|(q, next)| next.iter().any(|&to| r.crossed_by(st[q].region, st[to].region)))
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Group {
     pub name: String,
@@ -388,16 +396,7 @@ impl Plan {
         let crossed: Vec<Vec<usize>> = self
             .teams
             .iter()
-            .map(|team| {
-                (0..self.resources.len())
-                    .filter(|&k| {
-                        team.groups.iter().any(|g| {
-                            let st = &g.lts.states;
-                            (0..st.len()).any(|q| g.lts.succ[q].iter().any(|&to| self.resources[k].crossed_by(st[q].region, st[to].region)))
-                        })
-                    })
-                    .collect()
-            })
+            .map(|team| (0..self.resources.len()).filter(|&k| team.groups.iter().any(|g| g.crosses(&self.resources[k]))).collect())
             .collect();
         let mut members = vec![t];
         let mut grew = true;

@@ -964,12 +964,7 @@ fn team(
 
 /// A warning per resource no group's transition crosses: it locks nothing.
 fn unused_resources(resources: &[Resource], teams: &[Team], regions: &[String]) -> Vec<String> {
-    let crossed = |r: &Resource| {
-        teams.iter().flat_map(|t| &t.groups).any(|g| {
-            let st = &g.lts.states;
-            g.lts.succ.iter().enumerate().any(|(q, succ)| succ.iter().any(|&to| r.crossed_by(st[q].region, st[to].region)))
-        })
-    };
+    let crossed = |r: &Resource| teams.iter().flat_map(|t| &t.groups).any(|g| g.crosses(r));
     resources
         .iter()
         .filter(|r| !crossed(r))

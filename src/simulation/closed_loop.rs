@@ -252,8 +252,8 @@ pub struct World {
     pub stations: Vec<Vec<Vec2>>,
     /// The plan's `controller.deadlock_resolution` is the consistent perturbation.
     pub perturb: bool,
-    /// The plan's resources (rule 8): the two regions and the capacity.
-    pub resources: Vec<([usize; 2], u32)>,
+    /// The plan's resources (rule 8).
+    pub resources: Vec<crate::plan::Resource>,
 }
 
 /// A fault injected into a simulated run (`swarmcheck simulate --stop`,
@@ -358,7 +358,7 @@ impl World {
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
             stations: plan.workspace.regions.iter().map(|r| r.stations.clone()).collect(),
             perturb: plan.controller.deadlock_resolution == DeadlockResolution::Perturbation,
-            resources: plan.resources.iter().map(|r| (r.regions, r.capacity)).collect(),
+            resources: plan.resources.clone(),
         }
     }
 
@@ -986,7 +986,7 @@ impl<'w> Run<'w> {
     fn resource(&self, g: usize, from: usize, to: usize) -> Option<usize> {
         let st = &self.world.groups[g].lts.states;
         let (a, b) = (st[from].region, st[to].region);
-        self.world.resources.iter().position(|(pair, _)| a != b && *pair == [a.min(b), a.max(b)])
+        self.world.resources.iter().position(|r| r.crossed_by(a, b))
     }
 
     /// Whether group `g` may leave `from` for `to` now: the resource on the
@@ -1003,7 +1003,7 @@ impl<'w> Run<'w> {
                 _ => false,
             })
             .count();
-        ahead < self.world.resources[k].1 as usize
+        ahead < self.world.resources[k].capacity as usize
     }
 
     /// Group `g` heads for `region`: its robots give up the stations they
