@@ -425,6 +425,10 @@ pub struct PlanEdit {
     /// The resource to append. *Addition.*
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub resource: Option<ResourceEdit>,
+    /// A word to write there (`controller.deadlock_resolution` =
+    /// `perturbation`). *Addition.*
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value: Option<String>,
 }
 
 /// A resource as the plan declares it (docs/plan-format.md, "Resources").

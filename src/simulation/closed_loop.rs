@@ -1007,28 +1007,27 @@ impl<'w> Run<'w> {
     }
 
     /// Group `g` heads for `region`: its robots give up the stations they
-    /// hold and, in robot order, each takes the free station of `region`
-    /// nearest to it (the first of equally near ones); a robot that finds
-    /// none free drives to the region's goal (docs/plan-format.md, "Stations").
+    /// hold and take free stations of `region` by the assignment of least
+    /// total distance (`assign`); a robot left without one drives to the
+    /// region's goal (docs/plan-format.md, "Stations").
     fn take_stations(&mut self, g: usize, region: usize) {
         let world = self.world;
-        for i in world.groups[g].robots() {
-            for h in self.holder.iter_mut().flatten() {
-                if *h == Some(i) {
-                    *h = None;
-                }
+        let robots: Vec<usize> = world.groups[g].robots().collect();
+        for h in self.holder.iter_mut().flatten() {
+            if h.is_some_and(|i| robots.contains(&i)) {
+                *h = None;
             }
-            let stations = &world.stations[region];
-            let p = self.pos[i];
-            let free = (0..stations.len()).filter(|&k| self.holder[region][k].is_none());
-            let best = free.fold(None, |best: Option<usize>, k| match best {
-                Some(b) if (stations[b] - p).norm_squared() <= (stations[k] - p).norm_squared() => Some(b),
-                _ => Some(k),
-            });
-            if let Some(k) = best {
+        }
+        let stations = &world.stations[region];
+        let free: Vec<usize> = (0..stations.len()).filter(|&k| self.holder[region][k].is_none()).collect();
+        let from: Vec<Vec2> = robots.iter().map(|&i| self.pos[i]).collect();
+        let to: Vec<Vec2> = free.iter().map(|&k| stations[k]).collect();
+        for (&i, pick) in robots.iter().zip(super::assign::least_total_distance(&from, &to)) {
+            let k = pick.map(|j| free[j]);
+            if let Some(k) = k {
                 self.holder[region][k] = Some(i);
             }
-            self.station[i] = best;
+            self.station[i] = k;
         }
     }
 

@@ -19,6 +19,7 @@
 //! composition the trace is replayed on)
 //! and the counterexample wire type of `cert::evidence`; does no I/O.
 
+pub mod assign;
 pub mod closed_loop;
 pub mod judge;
 pub mod replay;

@@ -1,33 +1,40 @@
 //! Remedies the tool has checked: for a closed-loop stall (the causes
 //! `closed-loop-stall` and `one-lane-doorway`), plan changes simulated on
-//! the same seeds before one is proposed.
+//! the same seeds before one is proposed (docs/diagnoses.md,
+//! "closed-loop-stall").
 //!
-//! The candidates are `stations` for the regions the stalls happened in
-//! (the `progress` evidence's stall classes name them), each region alone,
-//! most often named first (by the failing runs whose stall names it; by
-//! name among equals), then all of them together, at most [`MAX_TRIED`]
-//! changes; only regions without stations for which `geometry/capacity`
-//! proposed a list (`workspace::stations`). Each candidate plan is simulated
-//! with the certificate's seed and number of runs (run `k` is the same run
-//! of the same plan but for the change). A change *works* when every run of
-//! the team places its robots, is not cut by a limit and fails none of the
-//! team's checks. The search stops at the first that works. The cause's
-//! `checked_remedies` records each change tried with its counts, and the
-//! remedy's text names the one that works, or what the tries showed.
+//! The candidates, in order:
 //!
-//! Stations change only where the robots drive (the nominal input), so no
-//! barrier proof changes with them (docs/plan-format.md, "Stations"); the
-//! proposed stations keep the clearance `geometry/goal-clearance` asks.
+//! 1. when the plan sets `controller.deadlock_resolution` to `none`, the
+//!    perturbation rule: it changes only the nominal input;
+//! 2. `stations` for the regions the stalls happened in (the `progress`
+//!    evidence's stall classes name them), each region alone, most often
+//!    named first (by the failing runs whose stall names it; by name among
+//!    equals), then all of them together, then every region the team's
+//!    groups have a state in, at most [`MAX_TRIED`] station changes; only
+//!    regions without stations for which `geometry/capacity` proposed a list
+//!    (`workspace::stations`);
+//! 3. for a head-on stall in a doorway (`head-on-doorway`), a resource of
+//!    capacity 1 between its two regions (one group at a time,
+//!    docs/plan-format.md rule 8), alone and then with the stations proposed
+//!    for the stall regions.
 //!
-//! A head-on stall in a doorway (`head-on-doorway`) is then tried with a
-//! resource of capacity 1 between its two regions (one group at a time,
-//! docs/plan-format.md rule 8), alone and then with the stations proposed
-//! for the stall regions (at most [`MAX_TRIED`] station changes, then these two). A resource changes the
-//! discrete runs, so such a change also has the temporal and sync families
-//! run again on the changed plan, and works only if nothing they decided
-//! becomes refuted. (Nothing can: a run that is fair with the locks is a
-//! weakly fair run without them, and locks add no deadlock; the re-check
-//! makes sure.)
+//! Each candidate plan is simulated with the certificate's seed and number
+//! of runs (run `k` is the same run of the same plan but for the change). A
+//! change *works* when every run of the team places its robots, is not cut
+//! by a limit and fails none of the team's checks. The search stops at the
+//! first that works. The cause's `checked_remedies` records each change
+//! tried with its counts, and the remedy's text names the one that works,
+//! or what the tries showed.
+//!
+//! Stations and the perturbation rule change only where the robots drive
+//! (the nominal input), so no barrier proof changes with them
+//! (docs/plan-format.md, "Stations"); the proposed stations keep the
+//! clearance `geometry/goal-clearance` asks. A resource changes the discrete
+//! runs, so such a change also has the temporal and sync families run again
+//! on the changed plan, and works only if nothing they decided becomes
+//! refuted. (Nothing can: a run that is fair with the locks is a weakly fair
+//! run without them, and locks add no deadlock; the re-check makes sure.)
 
 use std::collections::BTreeMap;
 
@@ -36,10 +43,10 @@ use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, Resourc
 use crate::ids::{GeometryClaim, ObligationId, SimulationCheck};
 use crate::limits::Budget;
 use crate::plan::jsonpos::join_key;
-use crate::plan::Plan;
+use crate::plan::{DeadlockResolution, Plan};
 
-/// The most plan changes tried for one cause.
-pub const MAX_TRIED: usize = 3;
+/// The most station changes tried for one cause.
+pub const MAX_TRIED: usize = 4;
 
 /// Checks remedies for every stall cause (module comment); `runs` and
 /// `seed` are the simulation family's.
@@ -57,16 +64,27 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
                 Some((r, list))
             })
             .collect();
-        let mut candidates: Vec<Change> = proposals.iter().map(|p| Change { stations: vec![p.clone()], doors: Vec::new() }).collect();
-        if proposals.len() > 1 {
-            candidates.push(Change { stations: proposals.clone(), doors: Vec::new() });
+        let mut candidates: Vec<Change> = Vec::new();
+        if plan.controller.deadlock_resolution == DeadlockResolution::None {
+            candidates.push(Change { perturb: true, ..Change::default() });
         }
-        candidates.truncate(MAX_TRIED);
+        let mut station_tries: Vec<Change> = proposals.iter().map(|p| Change { stations: vec![p.clone()], ..Change::default() }).collect();
+        if proposals.len() > 1 {
+            station_tries.push(Change { stations: proposals.clone(), ..Change::default() });
+        }
+        // Every region the team's groups stand in that has a proposal: a crowd
+        // relieved in one region often forms again in the next.
+        let everywhere = every_proposal(plan, team_index, obligations);
+        if everywhere.len() > proposals.len() {
+            station_tries.push(Change { stations: everywhere, ..Change::default() });
+        }
+        station_tries.truncate(MAX_TRIED);
+        candidates.extend(station_tries);
         let doors = doorway_stalls(plan, progress);
         if !doors.is_empty() {
-            candidates.push(Change { stations: Vec::new(), doors: doors.clone() });
+            candidates.push(Change { doors: doors.clone(), ..Change::default() });
             if !proposals.is_empty() {
-                candidates.push(Change { stations: proposals.clone(), doors });
+                candidates.push(Change { stations: proposals.clone(), doors, ..Change::default() });
             }
         }
         let mut names: Vec<&str> = Vec::new();
@@ -91,10 +109,23 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
 }
 
 /// A candidate change: stations for some regions, resources (capacity 1)
-/// between some pairs of regions.
+/// between some pairs of regions, the perturbation rule switched on.
+#[derive(Default)]
 struct Change {
     stations: Vec<(usize, Vec<Xy>)>,
     doors: Vec<[usize; 2]>,
+    perturb: bool,
+}
+
+/// The proposed stations of every region, without stations, that a group
+/// of team `team` has a state in, in region order.
+fn every_proposal(plan: &Plan, team: usize, obligations: &[Obligation]) -> Vec<(usize, Vec<Xy>)> {
+    let t = &plan.teams[team];
+    let used: std::collections::BTreeSet<usize> = t.groups.iter().flat_map(|g| g.lts.states.iter().map(|s| s.region)).collect();
+    used.into_iter()
+        .filter(|&r| plan.workspace.regions[r].stations.is_empty())
+        .filter_map(|r| Some((r, proposed(obligations, &t.name, &plan.workspace.regions[r].name)?)))
+        .collect()
 }
 
 /// The region pairs of the `head-on-doorway` stalls that no resource
@@ -181,6 +212,16 @@ fn simulate_with(
             path: "resources".into(),
             stations: Vec::new(),
             resource: Some(ResourceEdit { name, between: names, capacity: 1 }),
+            value: None,
+        });
+    }
+    if change.perturb {
+        changed.controller.deadlock_resolution = DeadlockResolution::Perturbation;
+        edits.push(PlanEdit {
+            path: "controller.deadlock_resolution".into(),
+            stations: Vec::new(),
+            resource: None,
+            value: Some(DeadlockResolution::Perturbation.name().into()),
         });
     }
     let resources = changed.resources.clone();
@@ -191,7 +232,7 @@ fn simulate_with(
         let region = &mut changed.workspace.regions[*r];
         region.stations = list.iter().map(|p| crate::geom::Vec2::new(p[0], p[1])).collect();
         let path = join_key(&join_key("workspace.regions", &region.name), "stations");
-        edits.push(PlanEdit { path, stations: list.clone(), resource: None });
+        edits.push(PlanEdit { path, stations: list.clone(), resource: None, value: None });
     }
     let report = crate::simulation::simulate(&changed, seed, runs, budget);
     let failing = report.runs.iter().filter(|r| !r.placed || r.cut.is_some() || r.teams[team].failures.iter().any(Option::is_some)).count();
@@ -214,12 +255,13 @@ fn simulate_with(
 fn show(c: &CheckedRemedy) -> String {
     c.change
         .iter()
-        .map(|e| match &e.resource {
-            Some(r) => format!(
+        .map(|e| match (&e.resource, &e.value) {
+            (Some(r), _) => format!(
                 "`{}` += {{\"name\": \"{}\", \"between\": [\"{}\", \"{}\"], \"capacity\": {}}}",
                 e.path, r.name, r.between[0], r.between[1], r.capacity
             ),
-            None => format!("`{}` = {}", e.path, serde_json::to_string(&e.stations).unwrap_or_default()),
+            (None, Some(v)) => format!("`{}` = \"{v}\"", e.path),
+            (None, None) => format!("`{}` = {}", e.path, serde_json::to_string(&e.stations).unwrap_or_default()),
         })
         .collect::<Vec<_>>()
         .join(" and ")
@@ -229,7 +271,17 @@ fn show(c: &CheckedRemedy) -> String {
 fn give(c: &CheckedRemedy, regions: &[&str]) -> String {
     let doors: Vec<String> =
         c.change.iter().filter_map(|e| e.resource.as_ref()).map(|r| format!("{} and {}", r.between[0], r.between[1])).collect();
+    if c.change.iter().any(|e| e.value.is_some()) {
+        return format!(
+            "Let a robot that its barrier rows hold still away from its goal turn its nominal input aside (section 3.4, after \
+             [27]): set {}. Only the nominal input changes, so every barrier proof still holds.",
+            show(c)
+        );
+    }
     match (doors.is_empty(), regions.is_empty()) {
+        (true, _) if regions.len() > 1 => {
+            format!("Give {} stations so that their robots stand apart: set {}.", regions.join(" and "), show(c))
+        }
         (true, _) => format!("Give {} stations so that its robots stand apart: set {}.", regions.join(" and "), show(c)),
         (false, true) => format!("Let one group at a time through the doorway between {}: set {}.", doors.join(", "), show(c)),
         (false, false) => format!(

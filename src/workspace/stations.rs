@@ -14,7 +14,9 @@
 //! spreads over the space that leaves. The spacing
 //! tried is `2 D_s`, then `1.5 D_s`, then `D_s` (robots at stations exactly
 //! `D_s` apart hold their barrier rows at zero, so a wider spacing is
-//! preferred when the region has room). Points are rounded to the
+//! preferred when the region has room); with the two wider spacings the
+//! points also keep `1.5 D_s` from the region's edges and the obstacles
+//! ([`CLEAR`]), with the narrowest only the `D_s` that admission asks. Points are rounded to the
 //! millimetre, as a user would paste them, and the rounded list is re-checked
 //! by `capacity::placement_is_valid`; a list that fails it is not proposed.
 
@@ -40,25 +42,33 @@ pub fn propose(poly: &Polygon, obstacles: &Obstacles, ds: f64, want: usize, door
         step *= 2.0;
     }
     let (nx, ny) = ((size.x / step).floor() as usize, (size.y / step).floor() as usize);
-    let mut candidates: Vec<(f64, Vec2)> = Vec::new();
+    // Each candidate with its clearance from the region's edges and the obstacles.
+    let mut all: Vec<(f64, f64, Vec2)> = Vec::new();
     for i in 0..=nx {
         for j in 0..=ny {
             let p = round_mm(lo + Vec2::new(i as f64 * step, j as f64 * step));
-            if poly.contains_strictly(p) && poly.boundary_distance(p) >= ds && obstacles.clearance(p) >= ds {
+            let clear = poly.boundary_distance(p).min(obstacles.clearance(p));
+            if poly.contains_strictly(p) && clear >= ds {
                 let away = doorways.iter().map(|d| d.distance_to_point(p)).fold(f64::INFINITY, f64::min);
-                candidates.push((away, p));
+                all.push((clear, away, p));
             }
         }
     }
-    for factor in [2.0, 1.5, 1.0 + 1e-6] {
-        let spacing = ds * factor;
-        let taken = maximin(&candidates, spacing, want);
+    for factor in [2.0_f64, 1.5, 1.0 + 1e-6] {
+        let candidates: Vec<(f64, Vec2)> = all.iter().filter(|c| c.0 >= ds * factor.min(CLEAR)).map(|c| (c.1, c.2)).collect();
+        let taken = maximin(&candidates, ds * factor, want);
         if taken.len() == want && placement_is_valid(&taken, poly, obstacles, ds) {
             return Some(taken);
         }
     }
     None
 }
+
+/// The clearance, in `D_s`, a proposed station keeps from walls where the
+/// region has room (module comment): a robot there stands `D_s / 2` beyond
+/// its wall rows' boundary, where `dh/dt >= -gamma h^3` still lets it close
+/// in on the station, instead of creeping towards a point on that boundary.
+const CLEAR: f64 = 1.5;
 
 /// Up to `want` of the candidates `(distance to the doorways, point)`,
 /// `spacing` apart, each the one farthest from the doorways and the points
@@ -112,9 +122,10 @@ mod tests {
         let s = propose(&room(), &obstacles, ds, 4, &[door]).expect("a 3 m x 2 m room holds four robots");
         assert_eq!(s.len(), 4);
         assert!(placement_is_valid(&s, &room(), &obstacles, ds));
-        // Two D_s apart where the room has space, and none within 1.2 m of the door.
+        // Two D_s apart and 1.5 D_s from the walls where the room has space, and none within 1.1 m of the door.
         for (i, a) in s.iter().enumerate() {
-            assert!(door.distance_to_point(*a) >= 1.2, "station {a:?} is near the doorway");
+            assert!(door.distance_to_point(*a) >= 1.1, "station {a:?} is near the doorway");
+            assert!(room().boundary_distance(*a) >= CLEAR * ds - 1e-9, "station {a:?} hugs a wall");
             for b in &s[i + 1..] {
                 assert!((a - b).norm() >= 2.0 * ds - 1e-9);
             }

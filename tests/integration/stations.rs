@@ -102,30 +102,88 @@ fn example_2_1_s_stalls_are_classified_and_the_checked_remedy_applied_as_printed
     assert!(!stall.rows.is_empty(), "the rows that hold the robots are named");
     assert!(progress.files.iter().any(|f| f.ends_with("-stall.svg")), "the moment is drawn: {:?}", progress.files);
     let cause = c.root_causes.iter().find(|k| k.kind == CauseKind::ClosedLoopStall).expect("a stall cause");
+    let fixed = applied_as_printed(example_2_1(), cause, "swarm");
+    assert_eq!(common::verdict(&fixed.certificate.obligations, "geometry/goal-clearance/D"), Verdict::Holds);
+}
+
+/// The plan `v` with the cause's working remedy applied as its text prints
+/// it (each path gets its value), verified again: every simulation check of
+/// `team` is then statistical and no stall cause is left.
+fn applied_as_printed(mut v: Value, cause: &swarmcheck::cert::model::RootCause, team: &str) -> swarmcheck::verify::Verification {
     let last = cause.checked_remedies.last().expect("a remedy was tried");
     assert!(last.works, "{:?}", cause.checked_remedies);
     assert!(cause.remedy.contains("Checked by the tool"), "{}", cause.remedy);
-    // Apply the change as printed: each path gets its value.
-    let mut v = example_2_1();
     for edit in &last.change {
         let mut at = &mut v;
         for key in edit.path.split('.') {
             at = &mut at[key];
         }
-        *at = json!(edit.stations);
-        assert!(cause.remedy.contains(&format!("`{}` = {}", edit.path, serde_json::to_string(&edit.stations).unwrap())));
+        if let Some(r) = &edit.resource {
+            at.as_array_mut().expect("a list of resources").push(serde_json::to_value(r).unwrap());
+        } else if let Some(word) = &edit.value {
+            assert!(cause.remedy.contains(&format!("`{}` = \"{word}\"", edit.path)), "{}", cause.remedy);
+            *at = json!(word);
+        } else {
+            *at = json!(edit.stations);
+            assert!(cause.remedy.contains(&format!("`{}` = {}", edit.path, serde_json::to_string(&edit.stations).unwrap())));
+        }
     }
     let dir = tempfile::tempdir().unwrap();
-    let file = dir.path().join("paper-example-2-1-stations.json");
+    let file = dir.path().join("remedied.json");
     std::fs::write(&file, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     let opts = Options { families: vec![Family::Geometry, Family::Simulation], ..Options::default() };
     let (_d, _p, _b, fixed) = common::verify_into_temp(Path::new(&file), &opts);
     for check in ["progress", "collision-free", "wall-clearance", "region-invariance", "qp-feasible", "barriers"] {
-        let o = common::obligation(&fixed.certificate.obligations, &format!("simulation/swarm/{check}"));
+        let o = common::obligation(&fixed.certificate.obligations, &format!("simulation/{team}/{check}"));
         assert_eq!(o.verdict, Verdict::Statistical, "{check}: {:?}", o.reason);
     }
-    assert_eq!(common::verdict(&fixed.certificate.obligations, "geometry/goal-clearance/D"), Verdict::Holds);
     assert!(fixed.certificate.root_causes.iter().all(|k| k.kind != CauseKind::ClosedLoopStall));
+    fixed
+}
+
+/// The stall cause of `team` in the plan at `path`, whose `progress` tallies
+/// a `crowd-at-goal` in `region` as the most frequent class (or one of them).
+fn crowd_cause(path: &str, team: &str, region: &str) -> (Value, swarmcheck::cert::model::RootCause) {
+    let opts = Options { families: vec![Family::Geometry, Family::Simulation], ..Options::default() };
+    let (_d, _p, _b, ver) = common::verify_into_temp(Path::new(path), &opts);
+    let progress = common::obligation(&ver.certificate.obligations, &format!("simulation/{team}/progress"));
+    assert_eq!(progress.verdict, Verdict::Inconclusive);
+    let e = crate::evidence!(progress, Simulation);
+    let most = e.stalls.iter().map(|t| t.runs).max().expect("the stalls are classified");
+    let crowd = e.stalls.iter().find(|t| t.class == StallKind::CrowdAtGoal).expect("a crowd at a goal");
+    assert_eq!((crowd.runs, crowd.regions.clone()), (most, vec![region.to_string()]), "{:?}", e.stalls);
+    let cause = ver.certificate.root_causes.iter().find(|k| k.kind == CauseKind::ClosedLoopStall).expect("a stall cause").clone();
+    let v = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    (v, cause)
+}
+
+/// The warehouse a new user wrote: the corridor, with no goal, is where g1
+/// and g2 wait for each other, around the point 1 m in front of the two
+/// doorways g3 goes through. The stall is a crowd at the corridor's goal;
+/// the stations the tool proposes (the corridor's alone are not enough, so
+/// it tries every region the team stands in) and checked make every run
+/// complete when applied as printed.
+#[test]
+fn a_warehouse_corridor_used_as_a_waiting_area_gets_stations_that_make_it_progress() {
+    let (v, cause) = crowd_cause("tests/data/stalls/warehouse.json", "pick", "corridor");
+    let last = cause.checked_remedies.last().unwrap();
+    assert!(last.change.iter().any(|e| e.path == "workspace.regions.corridor.stations"), "{}", cause.remedy);
+    applied_as_printed(v, &cause, "pick");
+}
+
+/// Sixteen decentralized robots driving to one point per half of a hall do
+/// not complete a transition: a crowd at the goal. Stations in the region
+/// the stalls name are not enough (the crowd forms again in the other
+/// half); the tool then tries every region the team stands in, and that
+/// change, applied as printed, makes every run complete.
+#[test]
+fn a_crowd_of_sixteen_robots_gets_stations_in_both_halves_and_progresses() {
+    let (v, cause) = crowd_cause("tests/data/stalls/crowd-16.json", "crowd", "East");
+    let last = cause.checked_remedies.last().unwrap();
+    let paths: Vec<&str> = last.change.iter().map(|e| e.path.as_str()).collect();
+    assert_eq!(paths, ["workspace.regions.East.stations", "workspace.regions.West.stations"]);
+    assert!(cause.checked_remedies.len() >= 2 && !cause.checked_remedies[0].works, "{:?}", cause.checked_remedies);
+    applied_as_printed(v, &cause, "crowd");
 }
 
 /// Two robots swapping rooms through a doorway only one fits through meet
