@@ -7,17 +7,26 @@
 //!
 //! 1. when the plan sets `controller.deadlock_resolution` to `none`, the
 //!    perturbation rule: it changes only the nominal input;
-//! 2. `stations` for the regions the stalls happened in (the `progress`
+//! 2. for head-on stalls in doorways (`head-on-doorway`) of a team that
+//!    shares no resource with another, one group at a time through them:
+//!    the requirement [`exclusion_formulas`] (no two groups of the team
+//!    MOVING through the doorway in opposite directions at once, as LTL over
+//!    group atoms) is added to the team's formulas and the sync family's
+//!    repair search (`check::repair`) looks for at most two barriers that
+//!    make all of them hold with no deadlock, verified exhaustively; the
+//!    barriers found change the groups' runs;
+//! 3. `stations` for the regions the stalls happened in (the `progress`
 //!    evidence's stall classes name them), each region alone, most often
 //!    named first (by the failing runs whose stall names it; by name among
 //!    equals), then all of them together, then every region the team's
 //!    groups have a state in, at most [`MAX_TRIED`] station changes; only
 //!    regions without stations for which `geometry/capacity` proposed a list
 //!    (`workspace::stations`);
-//! 3. for a head-on stall in a doorway (`head-on-doorway`), a resource of
-//!    capacity 1 between its two regions (one group at a time,
-//!    docs/plan-format.md rule 8), alone and then with the stations proposed
-//!    for the stall regions.
+//! 4. the barriers of 2 with the stations of every region the team stands
+//!    in (the barriers make groups wait for each other: stations say where);
+//! 5. for a head-on stall in a doorway, a resource of capacity 1 between
+//!    its two regions (one group at a time, docs/plan-format.md rule 8),
+//!    alone and then with the stations proposed for the stall regions.
 //!
 //! Each candidate plan is simulated with the certificate's seed and number
 //! of runs (run `k` is the same run of the same plan but for the change). A
@@ -30,8 +39,9 @@
 //! Stations and the perturbation rule change only where the robots drive
 //! (the nominal input), so no barrier proof changes with them
 //! (docs/plan-format.md, "Stations"); the proposed stations keep the
-//! clearance `geometry/goal-clearance` asks. A resource changes the discrete
-//! runs, so such a change also has the temporal and sync families run again
+//! clearance `geometry/goal-clearance` asks. Barriers and a resource change
+//! the discrete runs (not the moves, so no barrier or geometry obligation
+//! changes), so such a change also has the temporal and sync families run again
 //! on the changed plan, and works only if nothing they decided becomes
 //! refuted. (Nothing can: a run that is fair with the locks is a weakly fair
 //! run without them, and locks add no deadlock; the re-check makes sure.)
@@ -40,10 +50,12 @@ use std::collections::BTreeMap;
 
 use crate::cert::evidence::{Evidence, Xy};
 use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, ResourceEdit, RootCause};
+use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
 use crate::ids::{GeometryClaim, ObligationId, SimulationCheck};
 use crate::limits::Budget;
+use crate::ltl::Formula;
 use crate::plan::jsonpos::join_key;
-use crate::plan::{DeadlockResolution, Plan};
+use crate::plan::{DeadlockResolution, Plan, Team};
 
 /// The most station changes tried for one cause.
 pub const MAX_TRIED: usize = 4;
@@ -64,29 +76,7 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
                 Some((r, list))
             })
             .collect();
-        let mut candidates: Vec<Change> = Vec::new();
-        if plan.controller.deadlock_resolution == DeadlockResolution::None {
-            candidates.push(Change { perturb: true, ..Change::default() });
-        }
-        let mut station_tries: Vec<Change> = proposals.iter().map(|p| Change { stations: vec![p.clone()], ..Change::default() }).collect();
-        if proposals.len() > 1 {
-            station_tries.push(Change { stations: proposals.clone(), ..Change::default() });
-        }
-        // Every region the team's groups stand in that has a proposal: a crowd
-        // relieved in one region often forms again in the next.
-        let everywhere = every_proposal(plan, team_index, obligations);
-        if everywhere.len() > proposals.len() {
-            station_tries.push(Change { stations: everywhere, ..Change::default() });
-        }
-        station_tries.truncate(MAX_TRIED);
-        candidates.extend(station_tries);
-        let doors = doorway_stalls(plan, progress);
-        if !doors.is_empty() {
-            candidates.push(Change { doors: doors.clone(), ..Change::default() });
-            if !proposals.is_empty() {
-                candidates.push(Change { stations: proposals.clone(), doors, ..Change::default() });
-            }
-        }
+        let candidates = candidates(plan, team_index, progress, obligations, &proposals, budget);
         let mut names: Vec<&str> = Vec::new();
         for change in candidates {
             if budget.check_time().is_err() {
@@ -109,13 +99,127 @@ pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], ca
 }
 
 /// A candidate change: stations for some regions, resources (capacity 1)
-/// between some pairs of regions, the perturbation rule switched on.
+/// between some pairs of regions, the perturbation rule switched on, or the
+/// team with the barriers the repair search added (its groups' new runs).
 #[derive(Default)]
 struct Change {
     stations: Vec<(usize, Vec<Xy>)>,
     doors: Vec<[usize; 2]>,
     perturb: bool,
+    repaired: Option<(Team, Vec<(usize, String)>)>,
 }
+
+/// The changes to try for team `team`'s stalls, in the order of the module
+/// comment; `proposals` are the stations proposed for the regions the
+/// stalls name.
+fn candidates(
+    plan: &Plan,
+    team: usize,
+    progress: &Obligation,
+    obligations: &[Obligation],
+    proposals: &[(usize, Vec<Xy>)],
+    budget: &Budget,
+) -> Vec<Change> {
+    let mut out: Vec<Change> = Vec::new();
+    if plan.controller.deadlock_resolution == DeadlockResolution::None {
+        out.push(Change { perturb: true, ..Change::default() });
+    }
+    let doors = doorway_stalls(plan, progress);
+    // One group at a time through the doorways of head-on stalls, by barriers.
+    let barriers = one_at_a_time(plan, team, &doors, budget);
+    if let Some(r) = &barriers {
+        out.push(Change { repaired: Some(r.clone()), ..Change::default() });
+    }
+    let mut station_tries: Vec<Change> = proposals.iter().map(|p| Change { stations: vec![p.clone()], ..Change::default() }).collect();
+    if proposals.len() > 1 {
+        station_tries.push(Change { stations: proposals.to_vec(), ..Change::default() });
+    }
+    // Every region the team's groups stand in that has a proposal: a crowd
+    // relieved in one region often forms again in the next.
+    let everywhere = every_proposal(plan, team, obligations);
+    if everywhere.len() > proposals.len() {
+        station_tries.push(Change { stations: everywhere.clone(), ..Change::default() });
+    }
+    station_tries.truncate(MAX_TRIED);
+    out.extend(station_tries);
+    // The barriers make the groups wait for each other: with stations, where they wait.
+    if let (Some(r), false) = (barriers, everywhere.is_empty()) {
+        out.push(Change { repaired: Some(r), stations: everywhere, ..Change::default() });
+    }
+    if !doors.is_empty() {
+        out.push(Change { doors: doors.clone(), ..Change::default() });
+        if !proposals.is_empty() {
+            out.push(Change { stations: proposals.to_vec(), doors, ..Change::default() });
+        }
+    }
+    out
+}
+
+/// The most ordered group pairs the one-at-a-time requirement names.
+const MAX_EXCLUSIONS: usize = 6;
+
+/// The requirement that no two groups of team `team` move through one of
+/// `doors` in opposite directions at once, as formulas over group atoms
+/// (one per ordered pair of groups with opposite moves through a doorway):
+/// `G !(dir(g, A, B) & dir(h, B, A))`, where `g` moves from A to B when
+/// `g@A & g@B` holds and keeps holding until `g@B & !g@A` (it arrives AT
+/// B; arriving AT A breaks it), so that the formula reads the direction
+/// with the atoms the format has. Empty when the groups never cross a
+/// doorway in opposite directions or the team shares resources with other
+/// teams (the repair search composes one team alone).
+pub fn exclusion_formulas(plan: &Plan, team: usize, doors: &[[usize; 2]]) -> Vec<String> {
+    if plan.coupled_teams(team).len() > 1 {
+        return Vec::new();
+    }
+    let t = &plan.teams[team];
+    let names = |r: usize| plan.workspace.regions[r].name.as_str();
+    let moves = |g: &crate::plan::Group, a: usize, b: usize| {
+        let st = &g.lts.states;
+        g.lts.succ.iter().enumerate().any(|(p, next)| st[p].region == a && next.iter().any(|&q| st[q].region == b))
+    };
+    let dir = |g: &str, a: &str, b: &str| format!("({g}@{a} & {g}@{b} & (({g}@{a} & {g}@{b}) U ({g}@{b} & !{g}@{a})))");
+    let mut out = Vec::new();
+    for &[a, b] in doors {
+        for g in &t.groups {
+            for h in &t.groups {
+                if g.name != h.name && moves(g, a, b) && moves(h, b, a) && out.len() < MAX_EXCLUSIONS {
+                    out.push(format!("G !({} & {})", dir(&g.name, names(a), names(b)), dir(&h.name, names(b), names(a))));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Barriers that enforce [`exclusion_formulas`] on team `team` with its own
+/// formulas and no deadlock, found and verified by the repair search
+/// (`check::repair`); `None` when the requirement names nothing, already
+/// holds, or the search finds no repair.
+fn one_at_a_time(plan: &Plan, team: usize, doors: &[[usize; 2]], budget: &Budget) -> Option<(Team, Vec<(usize, String)>)> {
+    let required = exclusion_formulas(plan, team, doors);
+    if required.is_empty() {
+        return None;
+    }
+    let t = &plan.teams[team];
+    let mut formulas: Vec<(Formula, SpecKind)> =
+        crate::ltl::conjuncts(&t.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
+    formulas.extend(t.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
+    for text in &required {
+        formulas.push((crate::ltl::parse(text).ok()?, SpecKind::Swarm));
+    }
+    let regions: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
+    match suggest_repair(t, regions.len(), &regions, &formulas, budget, MAX_ADDED_BARRIERS) {
+        RepairOutcome::Found { team: fixed, runs, .. } => {
+            let changed: Vec<(usize, String)> =
+                runs.into_iter().enumerate().filter(|(g, r)| t.groups[*g].run.as_deref() != Some(r.as_str())).collect();
+            Some((fixed, changed))
+        }
+        _ => None,
+    }
+}
+
+/// How many barriers the one-at-a-time repair may add.
+const MAX_ADDED_BARRIERS: usize = 2;
 
 /// The proposed stations of every region, without stations, that a group
 /// of team `team` has a state in, in region order.
@@ -224,6 +328,19 @@ fn simulate_with(
             value: Some(DeadlockResolution::Perturbation.name().into()),
         });
     }
+    if let Some((fixed, runs)) = &change.repaired {
+        let mut fixed = fixed.clone();
+        for (g, run) in runs {
+            fixed.groups[*g].run = Some(run.clone());
+            edits.push(PlanEdit {
+                path: format!("teams[{team}].groups[{g}].run"),
+                stations: Vec::new(),
+                resource: None,
+                value: Some(run.clone()),
+            });
+        }
+        changed.teams[team] = fixed;
+    }
     let resources = changed.resources.clone();
     for t in &mut changed.teams {
         t.resources = resources.clone();
@@ -236,7 +353,7 @@ fn simulate_with(
     }
     let report = crate::simulation::simulate(&changed, seed, runs, budget);
     let failing = report.runs.iter().filter(|r| !r.placed || r.cut.is_some() || r.teams[team].failures.iter().any(Option::is_some)).count();
-    let discrete_ok = change.doors.is_empty() || {
+    let discrete_ok = (change.doors.is_empty() && change.repaired.is_none()) || {
         let (after, _, _) = crate::verify::temporal::obligations(&changed, true, true, budget);
         let refuted_before =
             |id: &ObligationId| obligations.iter().any(|o| &o.id == id && o.verdict == crate::cert::model::Verdict::Refuted);
@@ -271,7 +388,20 @@ fn show(c: &CheckedRemedy) -> String {
 fn give(c: &CheckedRemedy, regions: &[&str]) -> String {
     let doors: Vec<String> =
         c.change.iter().filter_map(|e| e.resource.as_ref()).map(|r| format!("{} and {}", r.between[0], r.between[1])).collect();
-    if c.change.iter().any(|e| e.value.is_some()) {
+    if c.change.iter().any(|e| e.path.ends_with(".run")) {
+        let waiting = if regions.is_empty() {
+            String::new()
+        } else {
+            format!(", and give {} stations so that the waiting robots stand apart", regions.join(" and "))
+        };
+        return format!(
+            "Let one group at a time through the doorway the groups meet in{waiting}: with the barriers the repair search found, no \
+             two groups cross it in opposite directions at once, the team's formulas hold and no deadlock is reachable (exhaustive, \
+             weak fairness): set {}.",
+            show(c)
+        );
+    }
+    if c.change.iter().any(|e| e.path == "controller.deadlock_resolution") {
         return format!(
             "Let a robot that its barrier rows hold still away from its goal turn its nominal input aside (section 3.4, after \
              [27]): set {}. Only the nominal input changes, so every barrier proof still holds.",
@@ -299,6 +429,8 @@ fn account(team: &str, tried: &[CheckedRemedy]) -> String {
         Some(last) if last.works => {
             let discrete = if last.change.iter().any(|e| e.resource.is_some()) {
                 " The temporal and sync obligations were decided again with the lock: none became refuted."
+            } else if last.change.iter().any(|e| e.path.ends_with(".run")) {
+                " The temporal and sync obligations were decided again with the new runs: none became refuted."
             } else {
                 ""
             };

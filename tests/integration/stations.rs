@@ -211,3 +211,55 @@ fn robots_crossing_a_one_lane_doorway_in_opposite_directions_stall_head_on_in_it
     let reason = &progress.reason.as_ref().unwrap().message;
     assert!(reason.contains("head-on-doorway in A/B in every failing run, robots east.1, west.1 each time"), "{reason}");
 }
+
+/// One group at a time through a doorway (docs/diagnoses.md): the
+/// requirement is decided by the temporal checker over group atoms, reads
+/// the direction of the moves (two groups crossing together in the same
+/// direction keep it), and on Example 2.1 the repair search enforces it
+/// with a barrier in C, which the remedy search then simulates.
+#[test]
+fn one_group_at_a_time_through_a_doorway_is_decided_on_the_runs_and_enforced_by_barriers() {
+    use swarmcheck::check::formula::{check_formula, Outcome};
+    use swarmcheck::skeleton::Scope;
+    let decide = |v: &Value, door: [&str; 2]| -> Vec<bool> {
+        let plan = load(v).unwrap();
+        let index = |n: &str| plan.workspace.regions.iter().position(|r| r.name == n).unwrap();
+        let names: Vec<&str> = plan.workspace.regions.iter().map(|r| r.name.as_str()).collect();
+        let (a, b) = (index(door[0]), index(door[1]));
+        let required = swarmcheck::verify::remedy::exclusion_formulas(&plan, 0, &[[a.min(b), a.max(b)]]);
+        required
+            .iter()
+            .map(|text| {
+                let f = swarmcheck::ltl::parse(text).unwrap();
+                match check_formula(&[&plan.teams[0]], names.len(), &names, &f, Scope::Team, &swarmcheck::limits::Budget::states(1_000_000))
+                {
+                    Outcome::Holds { .. } => true,
+                    Outcome::Violated { .. } => false,
+                    other => panic!("{text}: {other:?}"),
+                }
+            })
+            .collect()
+    };
+    let head_on: Value = serde_json::from_str(&std::fs::read_to_string("tests/data/stalls/head-on-doorway.json").unwrap()).unwrap();
+    assert_eq!(decide(&head_on, ["A", "B"]), [false, false], "east and west swap rooms at once");
+    let mut together = head_on.clone();
+    together["teams"][0]["groups"][1]["run"] = json!("A* B*");
+    // Both cross in both directions, but a barrier at each end keeps them
+    // going the same way: often between A and B together, never head-on.
+    assert_eq!(decide(&together, ["A", "B"]), [true, true], "the direction is read");
+    // Example 2.1: g1 and g2 both go D -> C -> D; unsynchronized in C, one comes back while the other goes in.
+    let mut e21 = example_2_1();
+    assert_eq!(decide(&e21, ["C", "D"]), [false, false]);
+    // The barrier the repair search adds in C: both are in C before either leaves.
+    e21["teams"][0]["groups"][0]["run"] = json!("D ; A* D* C* D*");
+    e21["teams"][0]["groups"][1]["run"] = json!("D ; B* D* C* D*");
+    assert_eq!(decide(&e21, ["C", "D"]), [true, true]);
+    // The remedy search tried exactly that change first, and recorded it.
+    let opts = Options { families: vec![Family::Geometry, Family::Simulation], ..Options::default() };
+    let (_d, _p, _b, ver) = common::verify_into_temp(&common::spec_path("paper-example-2-1"), &opts);
+    let cause = ver.certificate.root_causes.iter().find(|k| k.kind == CauseKind::ClosedLoopStall).unwrap();
+    let first = &cause.checked_remedies[0];
+    let runs: Vec<(&str, Option<&str>)> = first.change.iter().map(|e| (e.path.as_str(), e.value.as_deref())).collect();
+    assert_eq!(runs, [("teams[0].groups[0].run", Some("D ; A* D* C* D*")), ("teams[0].groups[1].run", Some("D ; B* D* C* D*"))]);
+    assert_eq!(first.runs, 20);
+}
