@@ -16,9 +16,11 @@
 //! the nominal input has a component of at least [`INTO`] of its length
 //! towards it.
 //!
-//! A *held* robot belongs to the stalled team, is away from its goal (outside
-//! its arrival radius), nearly stopped (`|u|_inf <= 2 % alpha`), and has at
-//! least one blocking row. The classes, tried in this order:
+//! A *held* robot belongs to the stalled team, is not where an arrival
+//! counts it (outside its arrival radius, or inside it but not settled in
+//! the target region, `D_s` from its virtual walls: a robot pinned in a
+//! doorway by one standing at the goal), nearly stopped
+//! (`|u|_inf <= 2 % alpha`), and has at least one blocking row. The classes, tried in this order:
 //!
 //! 1. `head-on-doorway`: two groups MOVING between the same two regions in
 //!    opposite directions, a held robot of each blocked by a robot of the
@@ -113,6 +115,9 @@ pub struct Moment<'a> {
     /// Per robot: the point it drives to, whether that point is shared with
     /// other robots (a goal, not a station), and its arrival radius.
     pub goals: &'a [(Vec2, bool, f64)],
+    /// Per robot: whether it stands where an arrival counts it (inside its
+    /// group's target region, `D_s` from that region's virtual walls).
+    pub settled: &'a [bool],
     /// Per robot: its team, group and speed limit.
     pub robot_team: &'a [usize],
     pub robot_group: &'a [usize],
@@ -138,7 +143,10 @@ const STALLED: f64 = 0.02;
 pub fn classify(m: &Moment<'_>) -> Stall {
     let held: Vec<Held> = (0..m.positions.len())
         .filter(|&i| m.robot_team[i] == m.team)
-        .filter(|&i| (m.positions[i] - m.goals[i].0).norm() > m.goals[i].2 && m.inputs[i].amax() <= STALLED * m.alphas[i])
+        .filter(|&i| {
+            let near = (m.positions[i] - m.goals[i].0).norm() <= m.goals[i].2;
+            !(near && m.settled[i]) && m.inputs[i].amax() <= STALLED * m.alphas[i]
+        })
         .map(|i| (i, blocks(m, i)))
         .filter(|(_, b)| !b.is_empty())
         .collect();
@@ -355,6 +363,11 @@ mod tests {
     }
 
     fn classify_scene(s: &Scene) -> Stall {
+        classify_settled(s, &vec![true; s.positions.len()])
+    }
+
+    /// As `classify_scene`, with whether each robot is settled in its target region.
+    fn classify_settled(s: &Scene, settled: &[bool]) -> Stall {
         let n = s.positions.len();
         let none: &[Segment] = &[];
         let vw: Vec<&[Segment]> = vec![none; n];
@@ -369,6 +382,7 @@ mod tests {
             inputs: &vec![Vec2::zeros(); n],
             nominal: &s.nominal,
             goals: &s.goals,
+            settled,
             robot_team: &vec![0; n],
             robot_group: &s.group,
             alphas: &vec![0.2; n],
@@ -455,6 +469,26 @@ mod tests {
         s.goals = vec![(Vec2::new(0.0, 1.0), false, 0.3), (Vec2::new(0.0, -1.0), false, 0.3), (Vec2::new(0.0, 2.0), false, 0.3)];
         s.nominal = vec![Vec2::new(0.2, 0.0); 3];
         assert_ne!(classify_scene(&s).class, StallClass::CrowdAtGoal);
+    }
+
+    #[test]
+    fn a_robot_near_the_goal_but_not_yet_settled_in_the_region_is_held_by_the_one_at_the_goal() {
+        // Robot 0 stands at the goal; robot 1, of the same group coming in,
+        // is within the arrival radius but still in the doorway (unsettled).
+        let goal = Vec2::new(0.0, 0.0);
+        let s = Scene {
+            positions: vec![goal, Vec2::new(0.2005, 0.0)],
+            nominal: vec![Vec2::zeros(), Vec2::new(-0.2, 0.0)],
+            goals: vec![(goal, true, 0.6); 2],
+            group: vec![0, 0],
+            regions: vec![(1, 0)],
+            moving: vec![true],
+            walls: Vec::new(),
+        };
+        let st = classify_settled(&s, &[true, false]);
+        assert_eq!((st.class, st.robots.clone(), st.regions.clone()), (StallClass::CrowdAtGoal, vec![0, 1], vec![0]));
+        // Settled, robot 1 counts as arrived: nothing holds it.
+        assert_ne!(classify_settled(&s, &[true, true]).class, StallClass::CrowdAtGoal);
     }
 
     #[test]

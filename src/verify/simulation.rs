@@ -291,7 +291,9 @@ fn stall_summary(tallies: &[StallTally], failing: usize) -> String {
         .map(|t| {
             let name = crate::simulation::stall::class_name(t.class);
             let place = if t.regions.is_empty() { String::new() } else { format!(" in {}", t.regions.join("/")) };
-            if t.recurrent {
+            if t.recurrent && t.robots.is_empty() {
+                format!("{name}{place} in every failing run, no robot held by a barrier row")
+            } else if t.recurrent {
                 format!("{name}{place} in every failing run, robots {} each time", t.robots.join(", "))
             } else {
                 let who = if t.robots.is_empty() {

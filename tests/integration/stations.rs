@@ -171,6 +171,18 @@ fn a_warehouse_corridor_used_as_a_waiting_area_gets_stations_that_make_it_progre
     applied_as_printed(v, &cause, "pick");
 }
 
+/// A corridor mouth: the robot that comes back second is pinned in the
+/// mouth by the one standing at the goal in front of it, in every run. The
+/// stall is a recurrent crowd at A's goal with both robots (the pinned one
+/// is within the arrival radius but not settled in A, so it counts as
+/// held); A's proposed stations, applied as printed, make every run complete.
+#[test]
+fn a_robot_pinned_in_a_corridor_mouth_by_one_at_the_goal_is_a_crowd_and_stations_free_it() {
+    let (v, cause) = crowd_cause("tests/data/stalls/corridor-mouth.json", "pair", "A");
+    assert!(cause.summary.contains("crowd-at-goal in A in every failing run, robots g.1, g.2 each time"), "{}", cause.summary);
+    applied_as_printed(v, &cause, "pair");
+}
+
 /// Sixteen decentralized robots driving to one point per half of a hall do
 /// not complete a transition: a crowd at the goal. Stations in the region
 /// the stalls name are not enough (the crowd forms again in the other
