@@ -29,9 +29,9 @@
 //!    against the other and drives into it), away from a shared doorway:
 //!    groups whose ways cross on open floor. The place is the region(s)
 //!    the robots are in.
-//! 3. `crowd-at-goal`: two or more held robots driving to the same point
-//!    (a shared goal: the region has no stations), blocked by each other or by
-//!    robots driving to it too. The place is the region.
+//! 3. `crowd-at-goal`: a held robot driving to a shared point (a goal: the
+//!    region has no stations), blocked by a robot driving to it too (held
+//!    as well, or already standing at it). The place is the region.
 //! 4. `behind-wall`: a held robot blocked by a wall, disc or virtual wall
 //!    whose straight way to its goal crosses a wall or disc (the one-robot
 //!    deadlock of section 3.4).
