@@ -32,6 +32,19 @@ use crate::plan::{Lts, Team};
 use crate::skeleton::{Composition, Scope};
 use std::collections::{BTreeMap, BTreeSet};
 
+/// How many barriers a suggested repair adds at most (the temporal
+/// family's repair hint and the one-at-a-time remedy alike).
+pub const MAX_ADDED_BARRIERS: usize = 2;
+
+/// Every formula of `team`'s spec as the search reads it: each swarm
+/// conjunct, then each robot formula.
+pub fn team_spec(team: &Team) -> Vec<(Formula, SpecKind)> {
+    let mut formulas: Vec<(Formula, SpecKind)> =
+        crate::ltl::conjuncts(&team.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
+    formulas.extend(team.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
+    formulas
+}
+
 /// How many candidate repairs [`suggest_repair`] verifies at most.
 pub const DEFAULT_MAX_CANDIDATES: usize = 2_000;
 

@@ -50,10 +50,9 @@ use std::collections::BTreeMap;
 
 use crate::cert::evidence::{Evidence, Xy};
 use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, ResourceEdit, RootCause};
-use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
+use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind, MAX_ADDED_BARRIERS};
 use crate::ids::{GeometryClaim, ObligationId, SimulationCheck};
 use crate::limits::Budget;
-use crate::ltl::Formula;
 use crate::plan::jsonpos::join_key;
 use crate::plan::{DeadlockResolution, Plan, Team};
 
@@ -201,9 +200,7 @@ fn one_at_a_time(plan: &Plan, team: usize, doors: &[[usize; 2]], budget: &Budget
         return None;
     }
     let t = &plan.teams[team];
-    let mut formulas: Vec<(Formula, SpecKind)> =
-        crate::ltl::conjuncts(&t.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
-    formulas.extend(t.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
+    let mut formulas = crate::check::repair::team_spec(t);
     for text in &required {
         formulas.push((crate::ltl::parse(text).ok()?, SpecKind::Swarm));
     }
@@ -217,9 +214,6 @@ fn one_at_a_time(plan: &Plan, team: usize, doors: &[[usize; 2]], budget: &Budget
         _ => None,
     }
 }
-
-/// How many barriers the one-at-a-time repair may add.
-const MAX_ADDED_BARRIERS: usize = 2;
 
 /// The proposed stations of every region, without stations, that a group
 /// of team `team` has a state in, in region order.

@@ -17,7 +17,7 @@ use crate::cert::model::{Method, Obligation, ObligationId, OutputFile, Status, S
 use crate::check::atoms::{true_group_props, GroupProp};
 use crate::check::deadlock::{find_deadlock, DeadlockOutcome};
 use crate::check::formula::{check_formula, check_robot_formula, check_robot_formula_over, Doubt, Outcome, Reduction};
-use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind};
+use crate::check::repair::{suggest_repair, RepairOutcome};
 use crate::check::{symmetry, Lasso};
 use crate::ids::FormulaKind;
 use crate::limits::Budget;
@@ -334,9 +334,8 @@ pub fn obligations(plan: &Plan, temporal: bool, sync: bool, budget: &Budget) -> 
 /// (every swarm conjunct, every robot formula, no deadlock), verified by the
 /// repair search before it is returned; or why none is suggested.
 fn repair_hint(cx: &Ctx, team: &Team) -> Repair {
-    let mut formulas: Vec<(Formula, SpecKind)> = ltl::conjuncts(&team.swarm.formula).into_iter().map(|f| (f, SpecKind::Swarm)).collect();
-    formulas.extend(team.robot.iter().map(|r| (r.formula.clone(), SpecKind::Robot)));
-    match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.budget, MAX_ADDED_BARRIERS) {
+    let formulas = crate::check::repair::team_spec(team);
+    match suggest_repair(team, cx.regions.len(), &cx.regions, &formulas, cx.budget, crate::check::repair::MAX_ADDED_BARRIERS) {
         RepairOutcome::Found { added, team: fixed, runs, tried, .. } => {
             let points: Vec<AddedSyncPoint> = added
                 .iter()
@@ -369,9 +368,6 @@ fn repair_hint(cx: &Ctx, team: &Team) -> Repair {
         }
     }
 }
-
-/// How many extra barriers a suggested repair may add.
-const MAX_ADDED_BARRIERS: usize = 2;
 
 fn deadlock(cx: &mut Ctx, team: &Team) {
     let id = ObligationId::Deadlock { team: team.name.clone() };

@@ -70,12 +70,7 @@ fn two_delivery_groups_in_one_ward_are_found_shown_and_rechecked_and_barriers_ke
 
 /// The error a plan with `from` replaced by `to` gets, as the user reads it.
 fn error_with(from: &str, to: &str) -> String {
-    let text = wards();
-    assert!(text.contains(from), "{from}");
-    match swarmcheck::plan::load("wards.json", &text.replacen(from, to, 1)) {
-        Ok(_) => panic!("{to} was accepted"),
-        Err(e) => e.to_string(),
-    }
+    common::load_error_with("wards.json", &wards(), from, to)
 }
 
 #[test]

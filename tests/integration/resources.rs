@@ -16,12 +16,7 @@ fn hospital() -> String {
 }
 
 fn error_with(from: &str, to: &str) -> String {
-    let text = hospital();
-    assert!(text.contains(from), "{from}");
-    match swarmcheck::plan::load("hospital.json", &text.replacen(from, to, 1)) {
-        Ok(_) => panic!("{to} was accepted"),
-        Err(e) => e.to_string(),
-    }
+    common::load_error_with("hospital.json", &hospital(), from, to)
 }
 
 #[test]

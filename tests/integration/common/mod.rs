@@ -22,6 +22,16 @@ pub fn spec_path(name: &str) -> PathBuf {
 }
 
 /// The path of a test fixture, `tests/data/<rel>`.
+/// The error the plan `text` (read as `name`) gets with the first `from`
+/// replaced by `to`, as the user reads it.
+pub fn load_error_with(name: &str, text: &str, from: &str, to: &str) -> String {
+    assert!(text.contains(from), "{from}");
+    match swarmcheck::plan::load(name, &text.replacen(from, to, 1)) {
+        Ok(_) => panic!("{to} was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
 pub fn data_path(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("data").join(rel)
 }
