@@ -91,29 +91,3 @@ fn the_hospital_export_agrees_with_spin() {
         assert_eq!(crate::spin_differential::spin_violates(&model, dir.path()), Some(false), "{team} {selector}:\n{model}");
     }
 }
-
-/// The head-on doorway fixture: the tool tries a resource on the doorway
-/// (after the stations) on the same seeds and reports what it did. Applied,
-/// the lock ends the head-on meetings (no run stalls head-on any more); the
-/// robots then wait on each other's goal, which the account says by its
-/// counts rather than calling the change a fix.
-#[test]
-fn a_head_on_doorway_stall_is_tried_with_a_lock_and_the_lock_ends_the_head_on_meetings() {
-    let path = common::data_path("stalls/head-on-doorway.json");
-    let (_d, _p, _b, v) = common::verify_into_temp(&path, &swarmcheck::verify::Options::default());
-    let cause = v.certificate.root_causes.iter().find(|c| c.checked_remedies.iter().any(|r| r.change.iter().any(|e| e.resource.is_some())));
-    let cause = cause.expect("a cause with a resource tried");
-    let tried = cause.checked_remedies.iter().find(|r| r.change.iter().any(|e| e.resource.is_some())).unwrap();
-    let edit = tried.change.iter().find_map(|e| e.resource.as_ref()).unwrap();
-    assert_eq!((edit.name.as_str(), edit.between.clone(), edit.capacity), ("door_A_B", ["A".to_string(), "B".to_string()], 1));
-    assert!(cause.remedy.contains(r#"`resources` += {"name": "door_A_B", "between": ["A", "B"], "capacity": 1}"#), "{}", cause.remedy);
-    assert_eq!(tried.works, tried.failing_runs == 0);
-    // Applied as printed.
-    let mut plan: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    plan["resources"] = serde_json::json!([{ "name": "door_A_B", "between": ["A", "B"], "capacity": 1 }]);
-    let plan = swarmcheck::plan::load("locked.json", &plan.to_string()).unwrap();
-    let v = common::verify_plan(&plan, &common::only(&[Family::Simulation]));
-    let e = crate::evidence!(common::obligation(&v.certificate.obligations, "simulation/pair/progress"), Simulation);
-    assert!(e.stalls.iter().all(|t| t.class != swarmcheck::cert::evidence::StallKind::HeadOnDoorway), "{:?}", e.stalls);
-    assert_eq!(e.bound.failures, tried.failing_runs, "the same seeds, the same count");
-}

@@ -119,6 +119,11 @@ fn applied_as_printed(mut v: Value, cause: &swarmcheck::cert::model::RootCause, 
             at = &mut at[key];
         }
         if let Some(r) = &edit.resource {
+            let printed = format!("`{}` += {}", edit.path, serde_json::to_string(r).unwrap().replace(',', ", ").replace(':', ": "));
+            assert!(cause.remedy.contains(&printed), "{printed} in {}", cause.remedy);
+            if at.is_null() {
+                *at = json!([]);
+            }
             at.as_array_mut().expect("a list of resources").push(serde_json::to_value(r).unwrap());
         } else if let Some(word) = &edit.value {
             assert!(cause.remedy.contains(&format!("`{}` = \"{word}\"", edit.path)), "{}", cause.remedy);
@@ -218,10 +223,32 @@ fn robots_crossing_a_one_lane_doorway_in_opposite_directions_stall_head_on_in_it
     let stall = e.counterexample.as_ref().and_then(|c| c.stall.as_ref()).unwrap();
     let [a, b] = stall.doorway.expect("the doorway");
     assert_eq!((a[0], b[0]), (2.0, 2.0), "the opening on x = 2");
-    assert!((a[1] - b[1]).abs() > 0.29 && (a[1] - b[1]).abs() < 0.31);
+    assert!((a[1] - b[1]).abs() > 0.35 && (a[1] - b[1]).abs() < 0.37);
     assert!(stall.rows.iter().any(|r| r.robot == "east.1" && r.by == swarmcheck::cert::evidence::Blocker::Robot("west.1".into())));
     let reason = &progress.reason.as_ref().unwrap().message;
     assert!(reason.contains("head-on-doorway in A/B in every failing run, robots east.1, west.1 each time"), "{reason}");
+}
+
+/// The head-on doorway's checked remedy: a lock of capacity 1 on the
+/// doorway (a resource), tried on the same seeds with the temporal and sync
+/// families decided again; applied as printed, every run completes and no
+/// run stalls head-on. (A doorway exactly 2 D_s wide would not do: the wall
+/// rows let a robot creep up to its only passing point, h = 0, and never
+/// through, so even a lone robot stalls there.)
+#[test]
+fn robots_meeting_head_on_in_a_doorway_progress_with_the_lock_the_tool_checked() {
+    let path = "tests/data/stalls/head-on-doorway.json";
+    let opts = Options { families: vec![Family::Geometry, Family::Simulation], ..Options::default() };
+    let (_d, _p, _b, ver) = common::verify_into_temp(Path::new(path), &opts);
+    let cause = ver.certificate.root_causes.iter().find(|k| k.kind == CauseKind::OneLaneDoorway).expect("a one-lane doorway");
+    let last = cause.checked_remedies.last().unwrap();
+    let edit = last.change.iter().find_map(|e| e.resource.as_ref()).expect("a lock");
+    assert_eq!((edit.name.as_str(), edit.between.clone(), edit.capacity), ("door_A_B", ["A".to_string(), "B".to_string()], 1));
+    assert!(cause.remedy.contains("decided again with the lock: none became refuted"), "{}", cause.remedy);
+    let v = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let fixed = applied_as_printed(v, cause, "pair");
+    let e = crate::evidence!(common::obligation(&fixed.certificate.obligations, "simulation/pair/progress"), Simulation);
+    assert!(e.stalls.is_empty() && e.bound.failures == 0, "{:?}", e.stalls);
 }
 
 /// One group at a time through a doorway (docs/diagnoses.md): the
