@@ -939,8 +939,10 @@ pub struct SimulationFailure {
 #[serde(rename_all = "kebab-case")]
 pub enum StallKind {
     HeadOnDoorway,
+    ResourceWait,
     HeadOn,
     CrowdAtGoal,
+    InTheWay,
     BehindWall,
     PinnedByObstacle,
     BarrierWait,

@@ -928,6 +928,19 @@ impl<'w> Run<'w> {
             all.into_iter().max_by(|x, y| x.length().total_cmp(&y.length()))
         };
         let speeds: Vec<f64> = cp.obstacles.iter().map(|o| o.max_speed).collect();
+        let holds: Vec<Option<usize>> = (0..world.groups.len())
+            .map(|g| match self.states[g].phase {
+                Phase::Moving { from, to } => self.resource(g, from, to),
+                Phase::At { .. } => None,
+            })
+            .collect();
+        let waits_for: Vec<Option<usize>> = (0..world.groups.len())
+            .map(|g| match (self.states[g].phase, self.states[g].next, self.states[g].lock_wait) {
+                (Phase::At { state }, Some(next), Some(_)) => self.resource(g, state, next),
+                _ => None,
+            })
+            .collect();
+        let resource_regions: Vec<[usize; 2]> = world.resources.iter().map(|r| r.regions).collect();
         let moment = Moment {
             team: t,
             ds: cp.params.safety_distance,
@@ -945,6 +958,9 @@ impl<'w> Run<'w> {
             group_regions: &group_regions,
             moving: &self.states.iter().map(|s| matches!(s.phase, Phase::Moving { .. })).collect::<Vec<_>>(),
             waiting: &self.states.iter().map(|s| s.waiting.is_some()).collect::<Vec<_>>(),
+            holds: &holds,
+            waits_for: &waits_for,
+            resource_regions: &resource_regions,
             virtual_walls: &virtual_walls,
             walls: &cp.walls,
             discs: &discs,

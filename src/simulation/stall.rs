@@ -25,6 +25,14 @@
 //! 1. `head-on-doorway`: two groups MOVING between the same two regions in
 //!    opposite directions, a held robot of each blocked by a robot of the
 //!    other. The place is the opening between the two regions.
+//! 1a. `resource-wait`: a group of the team waits AT a state for a resource
+//!    (docs/plan-format.md, rule 8) whose holder cannot arrive: a held robot
+//!    of a group holding it is blocked by a robot of a group waiting for it
+//!    (the waiting robot stands on the holder's way or goal), so neither
+//!    moves again. Without such a standoff, when no robot is held and
+//!    groups of the team wait for resources, the class is the same (the
+//!    holders stopped for a reason no row shows). The place is the
+//!    resource's two regions, with the opening between them.
 //! 2. `head-on`: held robots of two groups blocking each other (each is
 //!    against the other and drives into it), away from a shared doorway:
 //!    groups whose ways cross on open floor. The place is the region(s)
@@ -32,6 +40,10 @@
 //! 3. `crowd-at-goal`: a held robot driving to a shared point (a goal: the
 //!    region has no stations), blocked by a robot driving to it too (held
 //!    as well, or already standing at it). The place is the region.
+//! 3a. `in-the-way`: a held robot of a MOVING group blocked by a robot of a
+//!    group AT a state (waiting at a barrier or for a resource, or
+//!    dwelling): the waiting robot stands on the other's way. The place is
+//!    the region the waiting robot stands in.
 //! 4. `behind-wall`: a held robot blocked by a wall, disc or virtual wall
 //!    whose straight way to its goal crosses a wall or disc (the one-robot
 //!    deadlock of section 3.4).
@@ -55,8 +67,10 @@ pub use crate::cert::evidence::StallKind as StallClass;
 pub fn class_name(c: StallClass) -> &'static str {
     match c {
         StallClass::HeadOnDoorway => "head-on-doorway",
+        StallClass::ResourceWait => "resource-wait",
         StallClass::HeadOn => "head-on",
         StallClass::CrowdAtGoal => "crowd-at-goal",
+        StallClass::InTheWay => "in-the-way",
         StallClass::BehindWall => "behind-wall",
         StallClass::PinnedByObstacle => "pinned-by-obstacle",
         StallClass::BarrierWait => "barrier-wait",
@@ -126,6 +140,12 @@ pub struct Moment<'a> {
     pub group_regions: &'a [(usize, usize)],
     pub moving: &'a [bool],
     pub waiting: &'a [bool],
+    /// Per group: the resource it holds (MOVING through it), and the
+    /// resource it waits for (AT a state, its departure held back by the lock).
+    pub holds: &'a [Option<usize>],
+    pub waits_for: &'a [Option<usize>],
+    /// Per resource: its two regions.
+    pub resource_regions: &'a [[usize; 2]],
     /// Per robot: the virtual walls of its frame.
     pub virtual_walls: &'a [&'a [Segment]],
     pub walls: &'a [Segment],
@@ -152,8 +172,10 @@ pub fn classify(m: &Moment<'_>) -> Stall {
         .collect();
     let rows: Vec<Block> = held.iter().flat_map(|(_, b)| b.iter().copied()).collect();
     head_on_doorway(m, &held, &rows)
+        .or_else(|| resource_wait(m, &held, &rows))
         .or_else(|| head_on(m, &held, &rows))
         .or_else(|| crowd(m, &held, &rows))
+        .or_else(|| in_the_way(m, &held))
         .or_else(|| alone(m, &held))
         .or_else(|| barrier_wait(m, &held))
         .unwrap_or_else(|| {
@@ -204,6 +226,39 @@ fn head_on_doorway(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stal
     None
 }
 
+/// Class 1a: a resource's holder held by a robot of a group waiting for it,
+/// or, with no robot held, groups of the team waiting for resources.
+fn resource_wait(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
+    let place = |k: usize| {
+        let [a, b] = m.resource_regions[k];
+        (vec![a, b], (m.opening)(a.min(b), a.max(b)))
+    };
+    for (i, bi) in held {
+        let Some(k) = m.holds[m.robot_group[*i]] else { continue };
+        let waiter = |j: usize| m.waits_for[m.robot_group[j]] == Some(k);
+        let standoff: Vec<Block> = bi.iter().filter(|b| matches!(b.by, Blocker::Robot(j) if waiter(j))).copied().collect();
+        if standoff.is_empty() {
+            continue;
+        }
+        let holders: Vec<Block> = rows.iter().filter(|r| m.holds[m.robot_group[r.robot]] == Some(k)).copied().collect();
+        let robots: Vec<usize> = holders
+            .iter()
+            .map(|r| r.robot)
+            .chain(standoff.iter().filter_map(|b| if let Blocker::Robot(j) = b.by { Some(j) } else { None }))
+            .collect();
+        let (regions, doorway) = place(k);
+        return Some(stall(m, StallClass::ResourceWait, robots, regions, doorway, holders));
+    }
+    let waiting: Vec<usize> = (0..m.waits_for.len()).filter(|&g| m.waits_for[g].is_some() && team_of_group(m, g) == Some(m.team)).collect();
+    if !held.is_empty() || waiting.is_empty() {
+        return None;
+    }
+    let k = m.waits_for[waiting[0]]?;
+    let robots: Vec<usize> = (0..m.positions.len()).filter(|&i| waiting.contains(&m.robot_group[i])).collect();
+    let (regions, doorway) = place(k);
+    Some(stall(m, StallClass::ResourceWait, robots, regions, doorway, Vec::new()))
+}
+
 /// Class 2: held robots of two groups, each against the other, on open floor.
 fn head_on(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
     let mutual = |i: usize, j: usize| held.iter().any(|(k, b)| *k == j && b.iter().any(|r| r.by == Blocker::Robot(i)));
@@ -244,6 +299,22 @@ fn crowd(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
             let region = m.group_regions[m.robot_group[*i]].1;
             return Some(stall(m, StallClass::CrowdAtGoal, robots, vec![region], None, crowd));
         }
+    }
+    None
+}
+
+/// Class 3a: a held robot of a moving group blocked by a robot whose group is AT a state.
+fn in_the_way(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
+    let standing = |j: usize| !m.moving[m.robot_group[j]];
+    for (i, bi) in held {
+        if !m.moving[m.robot_group[*i]] {
+            continue;
+        }
+        let rows: Vec<Block> = bi.iter().filter(|b| matches!(b.by, Blocker::Robot(j) if standing(j))).copied().collect();
+        let Some(Blocker::Robot(first)) = rows.first().map(|b| b.by) else { continue };
+        let robots: Vec<usize> =
+            rows.iter().filter_map(|b| if let Blocker::Robot(j) = b.by { Some(j) } else { None }).chain([*i]).collect();
+        return Some(stall(m, StallClass::InTheWay, robots, vec![region_of(m, first)], None, rows));
     }
     None
 }
@@ -368,6 +439,12 @@ mod tests {
 
     /// As `classify_scene`, with whether each robot is settled in its target region.
     fn classify_settled(s: &Scene, settled: &[bool]) -> Stall {
+        let none = vec![None; s.regions.len()];
+        classify_locked(s, settled, &none, &none)
+    }
+
+    /// As `classify_settled`, with the resource (region pair 0-1) each group holds or waits for.
+    fn classify_locked(s: &Scene, settled: &[bool], holds: &[Option<usize>], waits_for: &[Option<usize>]) -> Stall {
         let n = s.positions.len();
         let none: &[Segment] = &[];
         let vw: Vec<&[Segment]> = vec![none; n];
@@ -389,6 +466,9 @@ mod tests {
             group_regions: &s.regions,
             moving: &s.moving,
             waiting: &vec![false; s.regions.len()],
+            holds,
+            waits_for,
+            resource_regions: &[[0, 1]],
             virtual_walls: &vw,
             walls: &s.walls,
             discs: &[],
@@ -402,8 +482,10 @@ mod tests {
     fn class_names_are_the_wire_names() {
         for c in [
             StallClass::HeadOnDoorway,
+            StallClass::ResourceWait,
             StallClass::HeadOn,
             StallClass::CrowdAtGoal,
+            StallClass::InTheWay,
             StallClass::BehindWall,
             StallClass::PinnedByObstacle,
             StallClass::BarrierWait,
@@ -429,6 +511,52 @@ mod tests {
         assert_eq!((st.robots.clone(), st.groups.clone(), st.regions.clone()), (vec![0, 1], vec![0, 1], vec![0, 1]));
         assert!(st.doorway.is_some());
         assert_eq!(st.rows.len(), 2);
+    }
+
+    /// The holder of the lock drives to B's goal, where the group waiting
+    /// for the lock stands: a standoff only the lock explains. Without the
+    /// lock the same scene is a crowd at the goal.
+    #[test]
+    fn a_lock_holder_held_by_the_robot_waiting_for_its_lock_is_a_resource_wait() {
+        let goal = Vec2::new(1.6, 0.0);
+        let s = Scene {
+            positions: vec![Vec2::new(1.399, 0.0), goal],
+            nominal: vec![Vec2::new(0.2, 0.0), Vec2::zeros()],
+            goals: vec![(goal, true, 0.1), (goal, true, 0.1)],
+            group: vec![0, 1],
+            regions: vec![(0, 1), (1, 1)],
+            moving: vec![true, false],
+            walls: Vec::new(),
+        };
+        let st = classify_locked(&s, &[false, true], &[Some(0), None], &[None, Some(0)]);
+        assert_eq!(st.class, StallClass::ResourceWait);
+        assert_eq!((st.robots.clone(), st.groups.clone(), st.regions.clone()), (vec![0, 1], vec![0, 1], vec![0, 1]));
+        assert!(st.doorway.is_some());
+        assert_eq!(st.rows.iter().map(|r| (r.robot, r.by)).collect::<Vec<_>>(), [(0, Blocker::Robot(1))]);
+        assert!((st.rows[0].distance - 0.201).abs() < 1e-12);
+        assert_eq!(classify_settled(&s, &[false, true]).class, StallClass::CrowdAtGoal);
+        // No robot held and a group waiting for a lock: still the lock's stall.
+        let idle = Scene { nominal: vec![Vec2::zeros(), Vec2::zeros()], ..s };
+        let st = classify_locked(&idle, &[false, true], &[Some(0), None], &[None, Some(0)]);
+        assert_eq!((st.class, st.robots), (StallClass::ResourceWait, vec![1]));
+    }
+
+    /// A group leaving A for B is held by a robot of a group waiting AT A
+    /// on its way (a barrier wait): in the way, in A.
+    #[test]
+    fn a_robot_waiting_on_another_s_way_is_in_the_way() {
+        let s = Scene {
+            positions: vec![Vec2::new(0.5, 0.0), Vec2::new(0.701, 0.0)],
+            nominal: vec![Vec2::new(0.2, 0.0), Vec2::zeros()],
+            goals: vec![(Vec2::new(1.6, 0.0), true, 0.1), (Vec2::new(0.7, 0.0), true, 0.1)],
+            group: vec![0, 1],
+            regions: vec![(0, 1), (0, 0)],
+            moving: vec![true, false],
+            walls: Vec::new(),
+        };
+        let st = classify_settled(&s, &[false, true]);
+        assert_eq!((st.class, st.robots.clone(), st.regions.clone()), (StallClass::InTheWay, vec![0, 1], vec![0]));
+        assert_eq!(st.rows.len(), 1);
     }
 
     #[test]

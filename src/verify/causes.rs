@@ -865,8 +865,14 @@ fn stall_remedy(top: Option<&StallTally>) -> String {
         StallKind::HeadOnDoorway => format!(
             "Two groups meet in the doorway between {at}: let them cross one at a time (a barrier before the doorway) or give them separate lanes (a region between, a wider opening, a `roadmap`)."
         ),
+        StallKind::ResourceWait => format!(
+            "A group waits for the doorway between {at} while the group holding it cannot arrive (a waiting robot stands in its way): give {at} `stations` away from the doorway, so that a robot waits beside the way, not on it."
+        ),
         StallKind::HeadOn => format!(
             "Two groups' ways cross in {at} and their robots hold each other: spread the robots before they leave (`stations` for {at}), or let the groups leave one at a time (a barrier)."
+        ),
+        StallKind::InTheWay => format!(
+            "A robot waiting in {at} (at a barrier, for a resource, or dwelling) stands on another group's way: give {at} `stations` away from the doorways, so that robots wait beside the ways, not on them."
         ),
         StallKind::BehindWall => format!("A wall stands between a robot in {at} and its goal: add `roadmap` nodes around it, or move the goal."),
         StallKind::PinnedByObstacle => format!("A dynamic obstacle holds a robot in {at}: keep the obstacle's `regions` away from the robots' way."),

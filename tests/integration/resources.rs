@@ -91,3 +91,33 @@ fn the_hospital_export_agrees_with_spin() {
         assert_eq!(crate::spin_differential::spin_violates(&model, dir.path()), Some(false), "{team} {selector}:\n{model}");
     }
 }
+
+/// With `deadlock_resolution: none` the hospital stalls on its locks: the
+/// cleaning robot holds a doorway and cannot arrive because the delivery
+/// robot waiting for that doorway stands in its way. The stall is a
+/// `resource-wait` with both robots and the doorway's two regions, and the
+/// tool's checked remedy (the perturbation rule) makes every run complete.
+#[test]
+fn a_lock_holder_stopped_by_the_robot_waiting_for_its_lock_is_a_resource_wait() {
+    use swarmcheck::cert::evidence::StallKind;
+    let mut v: serde_json::Value = serde_json::from_str(&hospital()).unwrap();
+    v["controller"]["deadlock_resolution"] = serde_json::json!("none");
+    let plan = swarmcheck::plan::load("hospital.json", &v.to_string()).unwrap();
+    let ver = common::verify_plan(&plan, &common::only(&[Family::Simulation]));
+    let progress = common::obligation(&ver.certificate.obligations, "simulation/cleaning/progress");
+    assert_eq!(progress.verdict, Verdict::Inconclusive);
+    let e = crate::evidence!(progress, Simulation);
+    let t = e.stalls.iter().find(|t| t.class == StallKind::ResourceWait).expect("a resource wait");
+    assert_eq!(t.runs, e.bound.failures, "{:?}", e.stalls);
+    assert_eq!(
+        (t.robots.clone(), t.regions.clone()),
+        (vec!["d1.1".to_string(), "c1.1".to_string()], vec!["hall".to_string(), "wardB".to_string()])
+    );
+    let stall = e.counterexample.as_ref().and_then(|c| c.stall.as_ref()).unwrap();
+    assert!(stall.doorway.is_some() && stall.rows.iter().any(|r| r.robot == "c1.1"), "{stall:?}");
+    let cause =
+        ver.certificate.root_causes.iter().find(|k| k.explains.iter().any(|id| id.to_string() == "simulation/cleaning/progress")).unwrap();
+    assert!(cause.summary.contains("resource-wait in hall/wardB"), "{}", cause.summary);
+    let last = cause.checked_remedies.last().unwrap();
+    assert!(last.works && last.change.iter().any(|c| c.value.as_deref() == Some("perturbation")), "{:?}", cause.checked_remedies);
+}

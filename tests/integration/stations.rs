@@ -251,6 +251,24 @@ fn robots_meeting_head_on_in_a_doorway_progress_with_the_lock_the_tool_checked()
     assert!(e.stalls.is_empty() && e.bound.failures == 0, "{:?}", e.stalls);
 }
 
+/// The head-on pair with the doorway as a lock and no deadlock resolution:
+/// west, holding the lock on its way back to B, is held in A by east, which
+/// waits AT A at its barrier on west's way. The stall is `in-the-way` in A
+/// with both robots, not `other`.
+#[test]
+fn a_robot_waiting_at_its_barrier_on_another_s_way_is_in_the_way() {
+    let mut v: Value = serde_json::from_str(&std::fs::read_to_string("tests/data/stalls/head-on-doorway.json").unwrap()).unwrap();
+    v["resources"] = json!([{ "name": "door", "between": ["A", "B"] }]);
+    v["controller"]["deadlock_resolution"] = json!("none");
+    let ver = common::verify_plan(&load(&v).unwrap(), &common::only(&[Family::Simulation]));
+    let e = crate::evidence!(common::obligation(&ver.certificate.obligations, "simulation/pair/progress"), Simulation);
+    assert!(e.bound.failures > 0);
+    assert_eq!(e.stalls.len(), 1, "{:?}", e.stalls);
+    let t = &e.stalls[0];
+    assert_eq!((t.class, t.runs), (StallKind::InTheWay, e.bound.failures));
+    assert_eq!((t.robots.clone(), t.regions.clone()), (vec!["east.1".to_string(), "west.1".to_string()], vec!["A".to_string()]));
+}
+
 /// One group at a time through a doorway (docs/diagnoses.md): the
 /// requirement is decided by the temporal checker over group atoms, reads
 /// the direction of the moves (two groups crossing together in the same
