@@ -10,9 +10,12 @@
 //! optimum lies on the boundary and, by the KKT conditions and conic
 //! Caratheodory in the plane, `u_hat - u` is a nonnegative combination of at
 //! most two linearly independent active normals; so `u` is the projection of
-//! `u_hat` onto one row's line or a vertex of two rows. All `m + m(m-1)/2`
-//! such candidates are formed and the nearest feasible one is the optimum
-//! (O(m^3) for `m` rows with the box; the rows are few after pruning).
+//! `u_hat` onto one row's line or a vertex of two rows, and one of those rows
+//! is violated at `u_hat` (were every active row satisfied there, `u_hat`
+//! would solve the QP of the active rows alone, whose solution the optimum
+//! is). Those candidates, at most `v + v m` for `v` violated rows of `m`, are
+//! formed and the nearest feasible one is the optimum (the rows are few after
+//! pruning, and few are violated).
 //!
 //! Infeasibility. If no candidate is feasible the half-planes have an empty
 //! intersection and, by Helly's theorem in the plane (equivalently: a basic
@@ -132,8 +135,23 @@ pub fn with_speed_box(rows: &[Row], alpha: f64) -> Vec<Row> {
 /// Candidates are accepted at a tenth of the re-check tolerance.
 const ACCEPT_TOL: f64 = 0.1 * REL_TOL;
 
-fn feasible(all: &[Row], u: Vec2) -> bool {
-    max_relative_violation(all, u) <= ACCEPT_TOL
+/// `max_relative_violation(all, u) <= ACCEPT_TOL`, computed row by row and
+/// stopped at the first row over the tolerance: a row that holds adds 0 to
+/// the maximum and needs no scale, and the scale of a violated row is the
+/// same number (`norms` are the rows' `||a||`), so the answer is the same bit
+/// for bit (a NaN ratio is passed over, as `f64::max` passes it over).
+fn feasible(all: &[Row], norms: &[f64], u: Vec2) -> bool {
+    let mut un: Option<f64> = None;
+    for (r, &n) in all.iter().zip(norms) {
+        let v = (r.a.dot(&u) - r.b).max(0.0);
+        if v > 0.0 {
+            let un = *un.get_or_insert_with(|| u.norm());
+            if v / row_scale(n, r.b, un) > ACCEPT_TOL {
+                return false;
+            }
+        }
+    }
+    true
 }
 
 fn det(a: Vec2, b: Vec2) -> f64 {
@@ -152,8 +170,10 @@ pub fn solve_exact(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ExactOutcome
         return Err(QpInputError::NonFiniteRow { index });
     }
     let all = with_speed_box(rows, alpha);
+    let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
 
-    let (u, nominal_kept) = if feasible(&all, u_hat) { (Some(u_hat), true) } else { (nearest_feasible_candidate(&all, u_hat), false) };
+    let (u, nominal_kept) =
+        if feasible(&all, &norms, u_hat) { (Some(u_hat), true) } else { (nearest_feasible_candidate(&all, &norms, u_hat), false) };
     match u {
         Some(u) => {
             let v = max_relative_violation(&all, u);
@@ -178,15 +198,20 @@ pub fn solve_exact(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ExactOutcome
 
 /// The nearest feasible point among the projections of `u_hat` onto every
 /// row's line and every vertex of two rows.
-fn nearest_feasible_candidate(all: &[Row], u_hat: Vec2) -> Option<Vec2> {
+fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     let mut best: Option<(f64, Vec2)> = None;
     let consider = |u: Vec2, best: &mut Option<(f64, Vec2)>| {
         let d = (u - u_hat).norm_squared();
-        if best.is_none_or(|(bd, _)| d < bd) && feasible(all, u) {
+        if best.is_none_or(|(bd, _)| d < bd) && feasible(all, norms, u) {
             *best = Some((d, u));
         }
     };
-    for r in all {
+    // The optimum's active set holds a row that `u_hat` violates (were all
+    // its active rows satisfied at `u_hat`, `u_hat` would be the optimum of
+    // the QP with only those rows, which the optimum is by KKT): only such
+    // lines and vertices are candidates.
+    let violated: Vec<bool> = all.iter().map(|r| r.a.dot(&u_hat) - r.b > 0.0).collect();
+    for (r, _) in all.iter().zip(&violated).filter(|(_, &v)| v) {
         let n2 = r.a.norm_squared();
         if n2 > 0.0 {
             let u = u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2);
@@ -194,7 +219,7 @@ fn nearest_feasible_candidate(all: &[Row], u_hat: Vec2) -> Option<Vec2> {
         }
     }
     for (k, rk) in all.iter().enumerate() {
-        for rl in &all[k + 1..] {
+        for (rl, _) in all[k + 1..].iter().zip(&violated[k + 1..]).filter(|(_, &vl)| vl || violated[k]) {
             let d = det(rk.a, rl.a);
             if d.abs() <= 1e-14 * rk.a.norm() * rl.a.norm() || d == 0.0 {
                 continue;
