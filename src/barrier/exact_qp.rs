@@ -242,22 +242,27 @@ fn farkas_certificate(all: &[Row], alpha: f64) -> (Option<FarkasCertificate>, f6
     let mut best: Option<FarkasCertificate> = None;
     let mut best_margin = f64::NEG_INFINITY;
     // Multipliers are given on the unit-normal rows, then rescaled by 1/||a||.
+    // The margin is `FarkasCertificate::margin`'s sum in its order, formed
+    // before the certificate is (only a better one is built).
+    let y = |k: usize, w: f64| if norms[k] > 0.0 { w / norms[k] } else { w };
     let mut offer = |support: &[(usize, f64)], best: &mut Option<FarkasCertificate>| {
-        let terms =
-            support.iter().map(|&(k, w)| FarkasTerm { index: k, row: all[k], y: if norms[k] > 0.0 { w / norms[k] } else { w } }).collect();
-        let c = FarkasCertificate { terms, alpha };
-        let m = c.margin();
+        let (r, s) = support.iter().fold((Vec2::zeros(), 0.0), |(r, s), &(k, w)| (r + all[k].a * y(k, w), s + all[k].b * y(k, w)));
+        let m = -s - box_max(r, alpha);
         if m > best_margin {
             best_margin = m;
-            *best = Some(c);
+            let terms = support.iter().map(|&(k, w)| FarkasTerm { index: k, row: all[k], y: y(k, w) }).collect();
+            *best = Some(FarkasCertificate { terms, alpha });
         }
     };
+    let m = all.len();
+    // det(unit[k], unit[l]) for every pair, computed once.
+    let dets: Vec<f64> = (0..m * m).map(|x| det(unit[x / m], unit[x % m])).collect();
+    let dt = |a: usize, b: usize| dets[a * m + b];
     for (k, r) in all.iter().enumerate() {
         if norms[k] == 0.0 && r.b < 0.0 {
             offer(&[(k, 1.0)], &mut best);
         }
     }
-    let m = all.len();
     for k in 0..m {
         if norms[k] == 0.0 {
             continue;
@@ -266,14 +271,19 @@ fn farkas_certificate(all: &[Row], alpha: f64) -> (Option<FarkasCertificate>, f6
             if norms[l] == 0.0 {
                 continue;
             }
-            if unit[k].dot(&unit[l]) < 0.0 && det(unit[k], unit[l]).abs() <= 1e-12 {
+            let d3 = dt(k, l);
+            if unit[k].dot(&unit[l]) < 0.0 && d3.abs() <= 1e-12 {
                 offer(&[(k, 0.5), (l, 0.5)], &mut best);
+            }
+            // A positively spanning triple needs d3 of the sign of d1 and d2.
+            if d3 == 0.0 || d3.is_nan() {
+                continue;
             }
             for n in l + 1..m {
                 if norms[n] == 0.0 {
                     continue;
                 }
-                let (d1, d2, d3) = (det(unit[l], unit[n]), det(unit[n], unit[k]), det(unit[k], unit[l]));
+                let (d1, d2) = (dt(l, n), dt(n, k));
                 let sign = if d1 > 0.0 && d2 > 0.0 && d3 > 0.0 {
                     1.0
                 } else if d1 < 0.0 && d2 < 0.0 && d3 < 0.0 {

@@ -50,8 +50,13 @@ pub fn union_boundary(a: &Polygon, b: Option<&Polygon>, covered: &[Segment]) -> 
 
 /// Whether the closed segment lies in the union of the closed polygons: the
 /// segment is cut at every point where it meets any polygon's boundary, and
-/// each piece (its ends and its midpoint) must lie in one of them.
+/// each piece (its ends and its midpoint) must lie in one of them. A convex
+/// polygon holding both end points answers at once.
 pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
+    // A convex polygon that holds both end points holds the segment.
+    if polys.iter().any(|p| p.contains(s.a) && p.contains(s.b) && p.is_convex()) {
+        return true;
+    }
     let d = s.b - s.a;
     let len2 = d.norm_squared();
     let mut ts = vec![0.0, 1.0];
@@ -177,7 +182,22 @@ impl Polygon {
 
     /// Closed containment: inside or on the boundary.
     pub fn contains(&self, p: Vec2) -> bool {
-        self.on_boundary(p) || self.strictly_inside_raw(p)
+        // The cheap crossing test first: the same answer, as either holding suffices.
+        self.strictly_inside_raw(p) || self.on_boundary(p)
+    }
+
+    /// Whether the (simple) polygon is convex: every turn between
+    /// consecutive edges goes the same way (collinear points allowed).
+    pub fn is_convex(&self) -> bool {
+        let n = self.points.len();
+        let (mut left, mut right) = (false, false);
+        for i in 0..n {
+            let (a, b, c) = (self.points[i], self.points[(i + 1) % n], self.points[(i + 2) % n]);
+            let turn = (b - a).x * (c - b).y - (b - a).y * (c - b).x;
+            left |= turn > 0.0;
+            right |= turn < 0.0;
+        }
+        !(left && right)
     }
 
     /// Open containment: inside and not on the boundary.
