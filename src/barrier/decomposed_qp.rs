@@ -6,7 +6,9 @@
 //! 2-variable QP of `exact_qp` (exact, with a Farkas certificate when
 //! infeasible); a larger component whose nominal inputs satisfy every one of
 //! its rows and boxes exactly keeps them (they are its unique optimum); any
-//! other component is a smaller centralized QP for clarabel.
+//! other component is a smaller centralized QP, solved by the dual
+//! active-set method of `dual_qp` (exact up to rounding, KKT re-checked) and
+//! by clarabel when that gives no checked answer.
 //! The assembled input is accepted only after the residual re-check of the
 //! whole problem (`joint_max_relative_violation`).
 //!
@@ -98,13 +100,15 @@ pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
                 alphas: members.iter().map(|&m| problem.alphas[m]).collect(),
                 rows: rows.iter().map(|r| JointRow { i: index(r.i), other: r.other.map(|(j, a)| (index(j), a)), ..**r }).collect(),
             };
-            match solve_centralized(&sub) {
-                Ok(o) if o.accepted() => {
-                    for (k, &m) in members.iter().enumerate() {
-                        u[m] = o.u[k];
-                    }
-                }
-                _ => return BlockOutcome::Failed,
+            let solved = match super::dual_qp::solve_block(&sub) {
+                Some(v) => v,
+                None => match solve_centralized(&sub) {
+                    Ok(o) if o.accepted() => o.u,
+                    _ => return BlockOutcome::Failed,
+                },
+            };
+            for (k, &m) in members.iter().enumerate() {
+                u[m] = solved[k];
             }
         }
     }

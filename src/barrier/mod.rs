@@ -21,6 +21,7 @@ pub mod controller;
 pub mod deadlock;
 pub mod decomposed_qp;
 pub mod depth;
+pub mod dual_qp;
 pub mod exact_qp;
 pub mod fallback;
 pub mod joint_farkas;
