@@ -122,26 +122,15 @@ pub fn solve_by_blocks(problem: &CentralizedProblem) -> BlockOutcome {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::barrier::constraints::{centralized_problem, BarrierParams, Environment};
-    use rand::{Rng, SeedableRng};
+    use crate::barrier::dual_qp::tests::random_problem;
+    use rand::SeedableRng;
 
     #[test]
     fn blocks_agree_with_the_undivided_qp() {
-        let params = BarrierParams { safety_distance: 0.15, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 };
-        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let mut coupled = 0;
         for _ in 0..40 {
-            let n = 6;
-            let mut pos: Vec<Vec2> = Vec::new();
-            while pos.len() < n {
-                let p = Vec2::new(rng.gen_range(0.0..1.5), rng.gen_range(0.0..1.5));
-                if pos.iter().all(|q| (p - q).norm() >= 0.15) {
-                    pos.push(p);
-                }
-            }
-            let u_hat: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.gen_range(-0.2..0.2), rng.gen_range(-0.2..0.2))).collect();
-            let prob = centralized_problem(&pos, &vec![0.2; n], &u_hat, &env, &[], &params);
+            let prob = random_problem(&mut rng, 6, 1.5, 0.15, 0.2);
             coupled += prob.rows.iter().filter(|r| r.other.is_some()).count();
             let whole = solve_centralized(&prob).unwrap();
             assert!(whole.accepted());

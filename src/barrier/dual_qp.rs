@@ -198,32 +198,38 @@ fn kkt_holds(rows: &[Half], x0: &[f64], x: &[f64], active: &[usize], mu: &[f64])
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::barrier::clarabel_qp::solve_centralized;
     use crate::barrier::constraints::{centralized_problem, BarrierParams, Environment};
     use rand::{Rng, SeedableRng};
+
+    /// A random centralized problem without walls: `n` robots uniform in a
+    /// square of side `side`, pairwise `spacing` apart, nominal inputs
+    /// uniform in `[-u_max, u_max]^2`, `D_s` 0.15, gamma 50, alpha 0.2.
+    pub(crate) fn random_problem(rng: &mut rand_chacha::ChaCha8Rng, n: usize, side: f64, spacing: f64, u_max: f64) -> CentralizedProblem {
+        let params = BarrierParams { safety_distance: 0.15, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 };
+        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
+        let mut pos: Vec<Vec2> = Vec::new();
+        while pos.len() < n {
+            let p = Vec2::new(rng.gen_range(0.0..side), rng.gen_range(0.0..side));
+            if pos.iter().all(|q| (p - q).norm() >= spacing) {
+                pos.push(p);
+            }
+        }
+        let u_hat: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.gen_range(-u_max..u_max), rng.gen_range(-u_max..u_max))).collect();
+        centralized_problem(&pos, &vec![0.2; n], &u_hat, &env, &[], &params)
+    }
 
     /// On random crowded centralized problems (pairs in contact, walls none,
     /// boxes active) the dual method agrees with clarabel's optimum and
     /// never returns an input that breaks a row.
     #[test]
     fn the_dual_method_agrees_with_clarabel_on_random_blocks() {
-        let params = BarrierParams { safety_distance: 0.15, gamma: 50.0, sensing_radius: None, nominal_gain: 1.0 };
-        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut solved = 0;
         for case in 0..300 {
-            let n = 2 + case % 5;
-            let mut pos: Vec<Vec2> = Vec::new();
-            while pos.len() < n {
-                let p = Vec2::new(rng.gen_range(0.0..0.6), rng.gen_range(0.0..0.6));
-                if pos.iter().all(|q| (p - q).norm() >= 0.151) {
-                    pos.push(p);
-                }
-            }
-            let u_hat: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.gen_range(-0.3..0.3), rng.gen_range(-0.3..0.3))).collect();
-            let prob = centralized_problem(&pos, &vec![0.2; n], &u_hat, &env, &[], &params);
+            let prob = random_problem(&mut rng, 2 + case % 5, 0.6, 0.151, 0.3);
             let Some(u) = solve_block(&prob) else { continue };
             solved += 1;
             assert!(crate::barrier::constraints::joint_max_relative_violation(&prob, &u) <= 1e-9, "case {case}");
