@@ -235,21 +235,39 @@ pub fn environment_rows(
     sensing: bool,
 ) -> Vec<Row> {
     let mut rows = Vec::new();
+    environment_rows_into(p_i, env, region_boundaries, params, sensing, &|_| true, &mut rows);
+    rows
+}
+
+/// [`environment_rows`], appending to `out` only the rows `keep` accepts.
+fn environment_rows_into(
+    p_i: Vec2,
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+    sensing: bool,
+    keep: &dyn Fn(&Row) -> bool,
+    out: &mut Vec<Row>,
+) {
+    let mut push = |r: Row| {
+        if keep(&r) {
+            out.push(r);
+        }
+    };
     for (j, o) in env.obstacles.iter().enumerate() {
         if !sensing || params.senses((p_i - o.position).norm()) {
-            rows.push(obstacle_row(p_i, o, j, params));
+            push(obstacle_row(p_i, o, j, params));
         }
     }
     for (k, d) in env.discs.iter().enumerate() {
-        rows.push(disc_row(p_i, d, k, params));
+        push(disc_row(p_i, d, k, params));
     }
     for (s, seg) in env.walls.iter().enumerate() {
-        rows.push(segment_row(p_i, seg, RowKind::Wall { segment: s }, params));
+        push(segment_row(p_i, seg, RowKind::Wall { segment: s }, params));
     }
     for (s, seg) in region_boundaries.iter().enumerate() {
-        rows.push(segment_row(p_i, seg, RowKind::RegionBoundary { segment: s }, params));
+        push(segment_row(p_i, seg, RowKind::RegionBoundary { segment: s }, params));
     }
-    rows
 }
 
 /// All rows of robot `i`'s decentralized QP, before pruning, without the box:
@@ -285,8 +303,21 @@ pub fn decentralized_rows(
     region_boundaries: &[Segment],
     params: &BarrierParams,
 ) -> Vec<Row> {
-    let alpha = alphas.get(i).copied().unwrap_or(0.0);
-    prune(decentralized_rows_unpruned(i, positions, alphas, env, region_boundaries, params), alpha)
+    let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
+        return Vec::new();
+    };
+    // `prune(decentralized_rows_unpruned(..))`, built without the rows it drops.
+    let mut rows = Vec::with_capacity(16);
+    for (j, (&p_j, &alpha_j)) in positions.iter().zip(alphas).enumerate() {
+        if j != i && params.senses((p_i - p_j).norm()) {
+            let r = robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params);
+            if can_be_active(&r, alpha_i) {
+                rows.push(r);
+            }
+        }
+    }
+    environment_rows_into(p_i, env, region_boundaries, params, true, &|r| can_be_active(r, alpha_i), &mut rows);
+    rows
 }
 
 /// `a . u - b` for every row: positive is a violation.

@@ -51,8 +51,8 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    centralized_problem, decentralized_rows_unpruned, environment_rows, prune, BarrierParams, CentralizedProblem, Environment, JointKind,
-    ObstacleState, Row,
+    centralized_problem, decentralized_rows, decentralized_rows_unpruned, environment_rows, prune, BarrierParams, CentralizedProblem,
+    Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
@@ -269,11 +269,13 @@ impl CompiledPlan {
                 let mut active = Vec::with_capacity(n);
                 let mut unpruned = Vec::new();
                 for i in 0..n {
-                    let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p);
                     if keep {
+                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p);
                         unpruned.push(all.clone());
+                        active.push(prune(all, s.alphas[i]));
+                    } else {
+                        active.push(decentralized_rows(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p));
                     }
-                    active.push(prune(all, s.alphas[i]));
                 }
                 (active, unpruned, None)
             }

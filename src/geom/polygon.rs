@@ -53,10 +53,28 @@ pub fn union_boundary(a: &Polygon, b: Option<&Polygon>, covered: &[Segment]) -> 
 /// each piece (its ends and its midpoint) must lie in one of them. A convex
 /// polygon holding both end points answers at once.
 pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
-    // A convex polygon that holds both end points holds the segment.
+    // A convex polygon that holds both end points holds the segment; two
+    // convex ones, one holding each end, hold it when the part of the
+    // segment in the first reaches the part in the second (to within 1e-9 of
+    // its length, far inside the EPS the cut-and-test below allows on a
+    // boundary). Anything else is decided by the cut-and-test.
     if polys.iter().any(|p| p.contains(s.a) && p.contains(s.b) && p.is_convex()) {
         return true;
     }
+    let convex_with = |e: Vec2| polys.iter().filter(move |p| p.contains(e) && p.is_convex());
+    for pa in convex_with(s.a) {
+        for pb in convex_with(s.b) {
+            let (out_of_a, into_b) = (pa.convex_exit(s.a, s.b), 1.0 - pb.convex_exit(s.b, s.a));
+            if into_b <= out_of_a + 1e-9 {
+                return true;
+            }
+        }
+    }
+    cut_and_test(polys, s)
+}
+
+/// [`union_contains_segment`] without its convex shortcuts.
+fn cut_and_test(polys: &[&Polygon], s: &Segment) -> bool {
     let d = s.b - s.a;
     let len2 = d.norm_squared();
     let mut ts = vec![0.0, 1.0];
@@ -184,6 +202,24 @@ impl Polygon {
     pub fn contains(&self, p: Vec2) -> bool {
         // The cheap crossing test first: the same answer, as either holding suffices.
         self.strictly_inside_raw(p) || self.on_boundary(p)
+    }
+
+    /// For a convex polygon holding `p`: the fraction of the way from `p` to
+    /// `q` at which the segment leaves it (1 when it does not).
+    fn convex_exit(&self, p: Vec2, q: Vec2) -> f64 {
+        let d = q - p;
+        let orientation = if self.signed_area() >= 0.0 { 1.0 } else { -1.0 };
+        let mut t = 1.0_f64;
+        for e in self.edges() {
+            let edge = e.b - e.a;
+            // Outward normal of a counter-clockwise polygon's edge, flipped for clockwise.
+            let n = Vec2::new(edge.y, -edge.x) * orientation;
+            let going_out = n.dot(&d);
+            if going_out > 0.0 {
+                t = t.min((n.dot(&(e.a - p)) / going_out).max(0.0));
+            }
+        }
+        t
     }
 
     /// Whether the (simple) polygon is convex: every turn between
@@ -451,6 +487,40 @@ mod tests {
 
     fn square(x: f64, y: f64, s: f64) -> Polygon {
         poly(&[(x, y), (x + s, y), (x + s, y + s), (x, y + s)])
+    }
+
+    /// The convex shortcuts of `union_contains_segment` agree with the
+    /// cut-and-test on random segments: two rooms side by side (one
+    /// clockwise), a room and a corridor meeting in an L, overlapping ones.
+    #[test]
+    fn the_convex_shortcuts_agree_with_the_cut_and_test() {
+        use rand::{Rng, SeedableRng};
+        let rect = |x0: f64, y0: f64, x1: f64, y1: f64| {
+            Polygon::new(vec![Vec2::new(x0, y0), Vec2::new(x1, y0), Vec2::new(x1, y1), Vec2::new(x0, y1)])
+        };
+        let cw = |p: Polygon| Polygon::new(p.points.iter().rev().copied().collect());
+        let pairs = [
+            (rect(0.0, 0.0, 2.0, 2.0), cw(rect(2.0, 0.0, 4.0, 2.0))),
+            (rect(0.0, 0.0, 2.0, 2.0), rect(2.0, 1.5, 5.0, 2.0)),
+            (rect(0.0, 0.0, 2.0, 2.0), rect(1.0, 1.0, 3.0, 3.0)),
+        ];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let (mut inside, mut outside) = (0, 0);
+        for (a, b) in &pairs {
+            for _ in 0..4000 {
+                let p = Vec2::new(rng.gen_range(-0.5..5.5), rng.gen_range(-0.5..3.5));
+                let q = Vec2::new(rng.gen_range(-0.5..5.5), rng.gen_range(-0.5..3.5));
+                let seg = Segment::new(p, q);
+                let fast = union_contains_segment(&[a, b], &seg);
+                assert_eq!(fast, cut_and_test(&[a, b], &seg), "{p} {q}");
+                if fast {
+                    inside += 1
+                } else {
+                    outside += 1
+                }
+            }
+        }
+        assert!(inside > 500 && outside > 500, "{inside} {outside}");
     }
 
     #[test]

@@ -413,7 +413,7 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
     });
     m.solver = Some(match model.compiled.mode {
         ControllerMode::Decentralized => "exact active-set (re-check: clarabel)".into(),
-        ControllerMode::Centralized => "clarabel (re-check: clarabel from the rounded configuration, exact Farkas certificates)".into(),
+        ControllerMode::Centralized => "independent blocks: exact 2-variable solver for single robots, dual active-set with a KKT re-check for coupled blocks, clarabel when those give no checked answer (re-check: clarabel from the rounded configuration, exact Farkas certificates)".into(),
     });
     m.samples = samples;
     if model.reachable_given {

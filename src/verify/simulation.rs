@@ -78,7 +78,7 @@ pub fn team_obligations(
         ),
         ControllerMode::Centralized => (
             "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the centralized barrier QP (6), explicit Euler with the plan's dt",
-            "centralized QP split into independent blocks (exact 2-variable solver for single robots, clarabel for coupled blocks), undivided with clarabel when the blocks fail, accepted after a residual re-check; infeasible only with a verifying Farkas certificate",
+            "centralized QP split into independent blocks (exact 2-variable solver for single robots, a dual active-set method with a KKT re-check for coupled blocks, clarabel when it gives no checked answer), undivided with clarabel when the blocks fail, accepted after a residual re-check; infeasible only with a verifying Farkas certificate",
         ),
     };
     for &check in SimulationCheck::ALL {
