@@ -16,6 +16,8 @@
 //! are infeasible. Every iterate is the optimum of the QP of the rows made
 //! active so far, and the objective grows at each step, so the method ends.
 //!
+//! Size. Blocks of at most [`MAX_ROBOTS`] robots; larger ones return `None`.
+//!
 //! Trust. The answer is only returned when our own code re-checks the KKT
 //! conditions on it: stationarity `u - u_hat + sum mu_k a_k = 0`, `mu >= 0`,
 //! every row met and complementary slackness, each within a relative 1e-9.
@@ -29,6 +31,10 @@ use crate::geom::Vec2;
 
 /// Relative tolerance of the KKT re-check and of "violated".
 const TOL: f64 = 1e-9;
+
+/// The largest block (robots) the method takes: its dense steps cost the
+/// cube of the active rows, so larger blocks go to clarabel's sparse solver.
+pub const MAX_ROBOTS: usize = 12;
 
 /// One row over the stacked inputs: sparse coefficients and bound.
 struct Half {
@@ -102,7 +108,7 @@ fn solve_dense(mut m: Vec<f64>, mut v: Vec<f64>, q: usize) -> Option<Vec<f64>> {
 /// The block's optimal inputs, KKT-checked (module comment), or `None`.
 pub fn solve_block(problem: &CentralizedProblem) -> Option<Vec<Vec2>> {
     let n = problem.alphas.len();
-    if problem.u_hat.len() != n || n == 0 {
+    if problem.u_hat.len() != n || n == 0 || n > MAX_ROBOTS {
         return None;
     }
     let rows = halves(problem);
