@@ -184,23 +184,30 @@ pub fn solve_block(problem: &CentralizedProblem) -> Option<Vec<Vec2>> {
 }
 
 /// The KKT re-check of the module comment.
+///
+/// Stationarity is measured against the size of the vectors it balances
+/// (`u`, `u_hat` and `sum mu_k a_k`, not each term), so large multipliers
+/// that cancel cannot loosen it; rounding in forming the sum is allowed for
+/// separately at 1e-14 of `sum |mu_k| ||a_k||`.
 fn kkt_holds(rows: &[Half], x0: &[f64], x: &[f64], active: &[usize], mu: &[f64]) -> bool {
-    let mut grad: Vec<f64> = x.iter().zip(x0).map(|(a, b)| a - b).collect();
-    let mut size = x.iter().chain(x0).map(|v| v.abs()).fold(1.0, f64::max);
+    let mut pull = vec![0.0; x.len()];
+    let mut spread = 0.0;
     for (&k, &m) in active.iter().zip(mu) {
         if !(m >= -TOL) {
             return false;
         }
         for &(idx, c) in &rows[k].coef {
-            grad[idx] += m * c;
+            pull[idx] += m * c;
         }
-        size = size.max(m.abs() * rows[k].norm);
+        spread += m.abs() * rows[k].norm;
         let slack = rows[k].dot(x) - rows[k].b;
         if !(m.abs() * slack.abs() <= TOL * rows[k].scale(x) * (1.0 + m.abs())) {
             return false;
         }
     }
-    grad.iter().all(|g| g.abs() <= TOL * size) && rows.iter().all(|r| r.dot(x) - r.b <= TOL * r.scale(x))
+    let size = x.iter().chain(x0).chain(&pull).map(|v| v.abs()).fold(1.0, f64::max);
+    let stationary = x.iter().zip(x0).zip(&pull).all(|((a, b), p)| (a - b + p).abs() <= TOL * size + 1e-14 * spread);
+    stationary && rows.iter().all(|r| r.dot(x) - r.b <= TOL * r.scale(x))
 }
 
 #[cfg(test)]
@@ -246,6 +253,18 @@ pub(crate) mod tests {
             }
         }
         assert!(solved >= 290, "the dual method gave up on {} of 300", 300 - solved);
+    }
+
+    /// The re-check refuses a point whose stationarity only holds by large
+    /// multipliers that cancel: rows (1, 1e-10) u <= 0 and (-1, 1e-10) u <= 0
+    /// at multipliers 1e8 each leave a residual of 0.07 in y.
+    #[test]
+    fn cancelling_multipliers_do_not_pass_the_kkt_check() {
+        let half = |a: f64| Half { coef: vec![(0, a), (1, 1e-10)], b: 0.0, norm: (a * a + 1e-20).sqrt() };
+        let rows = [half(1.0), half(-1.0)];
+        assert!(!kkt_holds(&rows, &[0.0, -0.05], &[0.0, 0.0], &[0, 1], &[1e8, 1e8]));
+        // The true optimum (u_hat itself, no row active) passes.
+        assert!(kkt_holds(&rows, &[0.0, -0.05], &[0.0, -0.05], &[], &[]));
     }
 
     /// Two robots driven into each other: the pair row is active and both

@@ -10,12 +10,13 @@
 //! optimum lies on the boundary and, by the KKT conditions and conic
 //! Caratheodory in the plane, `u_hat - u` is a nonnegative combination of at
 //! most two linearly independent active normals; so `u` is the projection of
-//! `u_hat` onto one row's line or a vertex of two rows, and one of those rows
-//! is violated at `u_hat` (were every active row satisfied there, `u_hat`
-//! would solve the QP of the active rows alone, whose solution the optimum
-//! is). Those candidates, at most `v + v m` for `v` violated rows of `m`, are
-//! formed and the nearest feasible one is the optimum (the rows are few after
-//! pruning, and few are violated).
+//! `u_hat` onto one row's line or a vertex of two rows. All `m + m(m-1)/2`
+//! such candidates are formed and the nearest feasible one is the optimum
+//! (O(m^3) for `m` rows with the box; the rows are few after pruning). (One
+//! of the optimum's rows is violated at `u_hat`, which would allow fewer
+//! candidates; but candidates are accepted within a tolerance, and a nearly
+//! feasible vertex of two satisfied rows can be nearer, so the restriction
+//! would change answers on nearly empty polygons, and it measured no faster.)
 //!
 //! Infeasibility. If no candidate is feasible the half-planes have an empty
 //! intersection and, by Helly's theorem in the plane (equivalently: a basic
@@ -206,12 +207,7 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
             *best = Some((d, u));
         }
     };
-    // The optimum's active set holds a row that `u_hat` violates (were all
-    // its active rows satisfied at `u_hat`, `u_hat` would be the optimum of
-    // the QP with only those rows, which the optimum is by KKT): only such
-    // lines and vertices are candidates.
-    let violated: Vec<bool> = all.iter().map(|r| r.a.dot(&u_hat) - r.b > 0.0).collect();
-    for (r, _) in all.iter().zip(&violated).filter(|(_, &v)| v) {
+    for r in all {
         let n2 = r.a.norm_squared();
         if n2 > 0.0 {
             let u = u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2);
@@ -219,7 +215,7 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
         }
     }
     for (k, rk) in all.iter().enumerate() {
-        for (rl, _) in all[k + 1..].iter().zip(&violated[k + 1..]).filter(|(_, &vl)| vl || violated[k]) {
+        for rl in &all[k + 1..] {
             let d = det(rk.a, rl.a);
             if d.abs() <= 1e-14 * rk.a.norm() * rl.a.norm() || d == 0.0 {
                 continue;

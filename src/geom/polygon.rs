@@ -55,9 +55,10 @@ pub fn union_boundary(a: &Polygon, b: Option<&Polygon>, covered: &[Segment]) -> 
 pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
     // A convex polygon that holds both end points holds the segment; two
     // convex ones, one holding each end, hold it when the part of the
-    // segment in the first reaches the part in the second (to within 1e-9 of
-    // its length, far inside the EPS the cut-and-test below allows on a
-    // boundary). Anything else is decided by the cut-and-test.
+    // segment in the first reaches the part in the second (to within 1e-9 m,
+    // far inside the EPS the cut-and-test below allows on a boundary).
+    // Anything else is decided by the cut-and-test. (Plan regions are
+    // simple polygons, which `is_convex` assumes.)
     if polys.iter().any(|p| p.contains(s.a) && p.contains(s.b) && p.is_convex()) {
         return true;
     }
@@ -65,7 +66,7 @@ pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
     for pa in convex_with(s.a) {
         for pb in convex_with(s.b) {
             let (out_of_a, into_b) = (pa.convex_exit(s.a, s.b), 1.0 - pb.convex_exit(s.b, s.a));
-            if into_b <= out_of_a + 1e-9 {
+            if (into_b - out_of_a) * (s.b - s.a).norm() <= 1e-9 {
                 return true;
             }
         }
