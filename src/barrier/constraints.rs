@@ -303,12 +303,29 @@ pub fn decentralized_rows(
     region_boundaries: &[Segment],
     params: &BarrierParams,
 ) -> Vec<Row> {
+    let n = positions.len().min(alphas.len());
+    decentralized_rows_among(i, 0..n, positions, alphas, env, region_boundaries, params)
+}
+
+/// [`decentralized_rows`] with the other robots taken from `others` (in
+/// increasing order; [`neighbours`] gives lists that drop only robots whose
+/// rows pruning would drop).
+pub fn decentralized_rows_among(
+    i: usize,
+    others: impl Iterator<Item = usize>,
+    positions: &[Vec2],
+    alphas: &[f64],
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+) -> Vec<Row> {
     let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
         return Vec::new();
     };
     // `prune(decentralized_rows_unpruned(..))`, built without the rows it drops.
     let mut rows = Vec::with_capacity(16);
-    for (j, (&p_j, &alpha_j)) in positions.iter().zip(alphas).enumerate() {
+    for j in others {
+        let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
             let r = robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params);
             if can_be_active(&r, alpha_i) {
@@ -397,7 +414,7 @@ pub fn centralized_pair_row(p_i: Vec2, p_j: Vec2, i: usize, j: usize, params: &B
 
 /// Pairs `i < j` closer than `radius`, sorted; a uniform grid of cell `radius`
 /// keeps this near-linear for spread-out robots (all pairs when `radius` is not finite).
-fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
+pub fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
     let n = positions.len();
     let mut pairs = Vec::new();
     if !(radius.is_finite() && radius > 0.0) || n < 64 {
@@ -433,6 +450,31 @@ fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
     pairs.sort_unstable();
     pairs.dedup();
     pairs
+}
+
+/// Least robots for which [`neighbours`] uses its grid.
+pub const NEIGHBOUR_GRID_MIN: usize = 64;
+
+/// Per robot, in increasing order, the other robots whose decentralized pair
+/// row can be active or is sensed: those closer than the smaller of the pair
+/// cutoff ([`pair_cutoff_distance`] at the largest speed) and the sensing
+/// radius, each widened by a relative 1e-6 so that rounding never drops a
+/// row pruning would keep (found by [`near_pairs`]' grid). `None` below
+/// [`NEIGHBOUR_GRID_MIN`] robots or without a finite radius: scan them all.
+pub fn neighbours(positions: &[Vec2], alphas: &[f64], params: &BarrierParams) -> Option<Vec<Vec<usize>>> {
+    let n = positions.len().min(alphas.len());
+    let alpha_max = alphas[..n].iter().copied().fold(0.0, f64::max);
+    let radius = pair_cutoff_distance(alpha_max, alpha_max, params).min(params.sensing_radius.unwrap_or(f64::INFINITY)) * (1.0 + 1e-6);
+    if n < NEIGHBOUR_GRID_MIN || !radius.is_finite() {
+        return None;
+    }
+    let mut lists = vec![Vec::new(); n];
+    // Pairs come sorted, so each list is increasing (its smaller partners first).
+    for (i, j) in near_pairs(&positions[..n], radius) {
+        lists[i].push(j);
+        lists[j].push(i);
+    }
+    Some(lists)
 }
 
 /// Builds the centralized QP: pair rows (6) for every pair that can be active
@@ -496,6 +538,33 @@ mod tests {
 
     fn params() -> BarrierParams {
         BarrierParams { safety_distance: 0.15, gamma: 100.0, sensing_radius: None, nominal_gain: 1.0 }
+    }
+
+    /// A crowd of 300 robots of mixed speeds, packed and spread, with and
+    /// without a sensing radius: the rows from the grid's neighbour lists
+    /// are the rows from scanning every robot, row for row.
+    #[test]
+    fn neighbour_lists_give_the_rows_of_the_full_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let env = Environment { obstacles: &[], walls: &[], discs: &[] };
+        let mut near_rows = 0;
+        for (side, sensing) in [(3.0, None), (3.0, Some(0.4)), (12.0, None), (1.0, Some(2.0))] {
+            let p = BarrierParams { sensing_radius: sensing, ..params() };
+            let n = 300;
+            let positions: Vec<Vec2> = (0..n).map(|_| Vec2::new(rng.gen_range(0.0..side), rng.gen_range(0.0..side))).collect();
+            let alphas: Vec<f64> = (0..n).map(|_| rng.gen_range(0.05..0.4)).collect();
+            let lists = neighbours(&positions, &alphas, &p).expect("the grid is used");
+            for i in 0..n {
+                let full = decentralized_rows(i, &positions, &alphas, &env, &[], &p);
+                let grid = decentralized_rows_among(i, lists[i].iter().copied(), &positions, &alphas, &env, &[], &p);
+                assert_eq!(full, grid, "robot {i}");
+                assert!(lists[i].windows(2).all(|w| w[0] < w[1]));
+                near_rows += full.len();
+            }
+        }
+        assert!(near_rows > 300, "the crowds made pair rows: {near_rows}");
+        assert!(neighbours(&[Vec2::zeros(); 10], &[0.2; 10], &params()).is_none(), "few robots: scan them all");
     }
 
     #[test]

@@ -51,8 +51,8 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    centralized_problem, decentralized_rows, decentralized_rows_unpruned, environment_rows, prune, BarrierParams, CentralizedProblem,
-    Environment, JointKind, ObstacleState, Row,
+    centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows, neighbours, prune,
+    BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
@@ -268,13 +268,17 @@ impl CompiledPlan {
             ControllerMode::Decentralized => {
                 let mut active = Vec::with_capacity(n);
                 let mut unpruned = Vec::new();
+                let near = if keep { None } else { neighbours(s.positions, s.alphas, p) };
                 for i in 0..n {
+                    let walls = &frames[i].virtual_walls;
                     if keep {
-                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p);
+                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, walls, p);
                         unpruned.push(all.clone());
                         active.push(prune(all, s.alphas[i]));
+                    } else if let Some(near) = &near {
+                        active.push(decentralized_rows_among(i, near[i].iter().copied(), s.positions, s.alphas, &env, walls, p));
                     } else {
-                        active.push(decentralized_rows(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p));
+                        active.push(decentralized_rows(i, s.positions, s.alphas, &env, walls, p));
                     }
                 }
                 (active, unpruned, None)

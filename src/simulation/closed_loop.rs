@@ -225,6 +225,9 @@ pub struct World {
     pub routes: Option<RouteMap>,
     /// Injected faults (none unless `with_faults` adds them).
     pub faults: Vec<Fault>,
+    /// Whether the state checks of 64 robots or more find close pairs by a
+    /// grid (the default; the same results as scanning every pair).
+    pub pair_grid: bool,
     pub team_names: Vec<String>,
     pub robots: Vec<RobotInfo>,
     pub groups: Vec<GroupInfo>,
@@ -345,6 +348,7 @@ impl World {
             compiled,
             routes,
             faults: Vec::new(),
+            pair_grid: true,
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
             robots,
             groups,
@@ -1358,10 +1362,32 @@ impl<'w> Run<'w> {
         let ds = world.compiled.params.safety_distance;
         let n = world.robots.len();
         let body = |i: usize| if world.deployed { world.robots[i].model.body_radius } else { None };
+        // Many robots: the pairs closer than `reach` from a grid; `reach` is
+        // at least every distance at which two can collide (D_s, or two
+        // bodies and look-ahead distances, widened by 1e-6), and 4 D_s. A
+        // robot whose team already came closer than `reach` needs no pair
+        // beyond it, for a collision or for the team's closest approach; the
+        // others scan every robot.
+        let collide = world.robots.iter().map(|r| 2.0 * (r.model.body_radius.unwrap_or(0.0) + r.projection())).fold(ds, f64::max);
+        let reach = collide.max(4.0 * ds) * (1.0 + 1e-6);
+        let near: Option<Vec<Vec<usize>>> = (world.pair_grid && n >= crate::barrier::constraints::NEIGHBOUR_GRID_MIN && reach.is_finite())
+            .then(|| {
+                let mut lists = vec![Vec::new(); n];
+                for (i, j) in crate::barrier::constraints::near_pairs(&self.pos, reach) {
+                    lists[i].push(j);
+                    lists[j].push(i);
+                }
+                lists
+            });
+        let everyone: Vec<usize> = (0..n).collect();
         for i in 0..n {
             let team = world.robots[i].team;
             let mut worst: Option<(f64, String, Vec<usize>)> = None;
-            for j in (0..n).filter(|&j| j != i) {
+            let others = match &near {
+                Some(lists) if self.out.teams[team].min_distance < reach => &lists[i],
+                _ => &everyone,
+            };
+            for &j in others.iter().filter(|&&j| j != i) {
                 let d = (self.pos[i] - self.pos[j]).norm();
                 let tr = &mut self.out.teams[team];
                 tr.min_distance = tr.min_distance.min(d);
@@ -1697,6 +1723,31 @@ mod tests {
         let row0: Vec<_> = trace.rows.iter().filter(|r| r.step == 0).collect();
         let d01 = (row0[0].position - row0[1].position).norm() - ds;
         assert!(row0[0].h_min <= d01 + 1e-12);
+    }
+
+    /// Seventy robots shuttling between two rooms: the run with the state
+    /// checks' pair grid is the run that scans every pair, result for result.
+    #[test]
+    fn the_pair_grid_gives_the_run_of_the_full_scan() {
+        let groups: Vec<String> = (0..7).map(|g| format!(r#"{{ "name": "g{g}", "robots": 10, "run": "A B*" }}"#)).collect();
+        let text = format!(
+            r#"{{ "swarmcheck": 1, "name": "crowd70",
+  "workspace": {{ "boundary": [[0,0],[5,0],[5,2.5],[0,2.5]],
+    "regions": {{ "A": {{ "polygon": [[0,0],[2.5,0],[2.5,2.5],[0,2.5]] }}, "B": {{ "polygon": [[2.5,0],[5,0],[5,2.5],[2.5,2.5]] }} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1.0 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}] }}"#,
+            groups.join(",")
+        );
+        let plan = crate::plan::load("crowd70.json", &text).unwrap();
+        let grid = World::new(&plan);
+        let mut scan = World::new(&plan);
+        scan.pair_grid = false;
+        let budget = Budget::unlimited();
+        let (a, b) = (simulate_run(&grid, 2, 0, &budget), simulate_run(&scan, 2, 0, &budget));
+        assert!(a.placed && a.steps > 100, "{} steps", a.steps);
+        assert!(a.teams[0].min_distance < 0.4, "the grid was used: the team came within 4 D_s");
+        assert_eq!(a, b);
     }
 
     #[test]
