@@ -280,17 +280,8 @@ pub fn decentralized_rows_unpruned(
     region_boundaries: &[Segment],
     params: &BarrierParams,
 ) -> Vec<Row> {
-    let mut rows = Vec::new();
-    let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
-        return rows;
-    };
-    for (j, (&p_j, &alpha_j)) in positions.iter().zip(alphas).enumerate() {
-        if j != i && params.senses((p_i - p_j).norm()) {
-            rows.push(robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params));
-        }
-    }
-    rows.extend(environment_rows(p_i, env, region_boundaries, params, true));
-    rows
+    let n = positions.len().min(alphas.len());
+    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false)
 }
 
 /// Robot `i`'s decentralized rows that can be active inside its speed box
@@ -319,21 +310,38 @@ pub fn decentralized_rows_among(
     region_boundaries: &[Segment],
     params: &BarrierParams,
 ) -> Vec<Row> {
+    robot_rows(i, others, positions, alphas, env, region_boundaries, params, true)
+}
+
+/// Robot `i`'s rows against the robots `others` and the environment, all of
+/// them or (`pruned`) only those that can be active in its speed box: the
+/// same rows as `prune` of all of them, built without the rows it drops.
+#[allow(clippy::too_many_arguments)]
+fn robot_rows(
+    i: usize,
+    others: impl Iterator<Item = usize>,
+    positions: &[Vec2],
+    alphas: &[f64],
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+    pruned: bool,
+) -> Vec<Row> {
     let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
         return Vec::new();
     };
-    // `prune(decentralized_rows_unpruned(..))`, built without the rows it drops.
+    let keep = |r: &Row| !pruned || can_be_active(r, alpha_i);
     let mut rows = Vec::with_capacity(16);
     for j in others {
         let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
             let r = robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params);
-            if can_be_active(&r, alpha_i) {
+            if keep(&r) {
                 rows.push(r);
             }
         }
     }
-    environment_rows_into(p_i, env, region_boundaries, params, true, &|r| can_be_active(r, alpha_i), &mut rows);
+    environment_rows_into(p_i, env, region_boundaries, params, true, &keep, &mut rows);
     rows
 }
 
@@ -414,7 +422,7 @@ pub fn centralized_pair_row(p_i: Vec2, p_j: Vec2, i: usize, j: usize, params: &B
 
 /// Pairs `i < j` closer than `radius`, sorted; a uniform grid of cell `radius`
 /// keeps this near-linear for spread-out robots (all pairs when `radius` is not finite).
-pub fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
+fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
     let n = positions.len();
     let mut pairs = Vec::new();
     if !(radius.is_finite() && radius > 0.0) || n < 64 {
@@ -468,13 +476,18 @@ pub fn neighbours(positions: &[Vec2], alphas: &[f64], params: &BarrierParams) ->
     if n < NEIGHBOUR_GRID_MIN || !radius.is_finite() {
         return None;
     }
-    let mut lists = vec![Vec::new(); n];
+    Some(near_lists(&positions[..n], radius))
+}
+
+/// Per robot, in increasing order, the others closer than `radius` ([`near_pairs`]).
+pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
+    let mut lists = vec![Vec::new(); positions.len()];
     // Pairs come sorted, so each list is increasing (its smaller partners first).
-    for (i, j) in near_pairs(&positions[..n], radius) {
+    for (i, j) in near_pairs(positions, radius) {
         lists[i].push(j);
         lists[j].push(i);
     }
-    Some(lists)
+    lists
 }
 
 /// Builds the centralized QP: pair rows (6) for every pair that can be active

@@ -50,9 +50,14 @@ impl Half {
     fn dot_half(&self, other: &Half) -> f64 {
         self.coef.iter().map(|&(k, c)| c * other.coef.iter().filter(|o| o.0 == k).map(|o| o.1).sum::<f64>()).sum()
     }
-    fn scale(&self, x: &[f64]) -> f64 {
-        1.0 + self.b.abs() + self.norm * x.iter().map(|v| v * v).sum::<f64>().sqrt()
+    /// `1 + |b| + ||a|| ||x||`, with `x_norm = ||x||`.
+    fn scale(&self, x_norm: f64) -> f64 {
+        1.0 + self.b.abs() + self.norm * x_norm
     }
+}
+
+fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|v| v * v).sum::<f64>().sqrt()
 }
 
 fn halves(problem: &CentralizedProblem) -> Vec<Half> {
@@ -120,10 +125,10 @@ pub fn solve_block(problem: &CentralizedProblem) -> Option<Vec<Vec2>> {
     let limit = 4 * rows.len() + 16;
     let mut iterations = 0;
     loop {
-        let violation = |k: usize, x: &[f64]| (rows[k].dot(x) - rows[k].b) / rows[k].scale(x);
+        let x_norm = norm(&x);
         let p = (0..rows.len())
             .filter(|k| !active.contains(k))
-            .map(|k| (k, violation(k, &x)))
+            .map(|k| (k, (rows[k].dot(&x) - rows[k].b) / rows[k].scale(x_norm)))
             .filter(|&(_, v)| v > 0.1 * TOL)
             .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
             .map(|(k, _)| k);
@@ -190,6 +195,7 @@ pub fn solve_block(problem: &CentralizedProblem) -> Option<Vec<Vec2>> {
 /// that cancel cannot loosen it; rounding in forming the sum is allowed for
 /// separately at 1e-14 of `sum |mu_k| ||a_k||`.
 fn kkt_holds(rows: &[Half], x0: &[f64], x: &[f64], active: &[usize], mu: &[f64]) -> bool {
+    let x_norm = norm(x);
     let mut pull = vec![0.0; x.len()];
     let mut spread = 0.0;
     for (&k, &m) in active.iter().zip(mu) {
@@ -201,13 +207,13 @@ fn kkt_holds(rows: &[Half], x0: &[f64], x: &[f64], active: &[usize], mu: &[f64])
         }
         spread += m.abs() * rows[k].norm;
         let slack = rows[k].dot(x) - rows[k].b;
-        if !(m.abs() * slack.abs() <= TOL * rows[k].scale(x) * (1.0 + m.abs())) {
+        if !(m.abs() * slack.abs() <= TOL * rows[k].scale(x_norm) * (1.0 + m.abs())) {
             return false;
         }
     }
     let size = x.iter().chain(x0).chain(&pull).map(|v| v.abs()).fold(1.0, f64::max);
     let stationary = x.iter().zip(x0).zip(&pull).all(|((a, b), p)| (a - b + p).abs() <= TOL * size + 1e-14 * spread);
-    stationary && rows.iter().all(|r| r.dot(x) - r.b <= TOL * r.scale(x))
+    stationary && rows.iter().all(|r| r.dot(x) - r.b <= TOL * r.scale(x_norm))
 }
 
 #[cfg(test)]

@@ -228,6 +228,10 @@ pub struct World {
     /// Whether the state checks of 64 robots or more find close pairs by a
     /// grid (the default; the same results as scanning every pair).
     pub pair_grid: bool,
+    /// The grid's radius: at least every distance at which two robots can
+    /// collide (`D_s`, or two bodies and look-ahead distances), and `4 D_s`,
+    /// widened by 1e-6.
+    pub pair_reach: f64,
     pub team_names: Vec<String>,
     pub robots: Vec<RobotInfo>,
     pub groups: Vec<GroupInfo>,
@@ -344,11 +348,15 @@ impl World {
             .map(|t| if dt > 0.0 && dt.is_finite() { ((STALL_FACTOR * t / dt).ceil() as usize).max(1) } else { 1 })
             .collect();
         let routes = plan.roadmap.as_ref().map(|rm| RouteMap::new(rm, &compiled));
+        let ds = compiled.params.safety_distance;
+        let collide = robots.iter().map(|r| 2.0 * (r.model.body_radius.unwrap_or(0.0) + r.projection())).fold(ds, f64::max);
+        let pair_reach = collide.max(4.0 * ds) * (1.0 + 1e-6);
         World {
             compiled,
             routes,
             faults: Vec::new(),
             pair_grid: true,
+            pair_reach,
             team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
             robots,
             groups,
@@ -932,18 +940,8 @@ impl<'w> Run<'w> {
             all.into_iter().max_by(|x, y| x.length().total_cmp(&y.length()))
         };
         let speeds: Vec<f64> = cp.obstacles.iter().map(|o| o.max_speed).collect();
-        let holds: Vec<Option<usize>> = (0..world.groups.len())
-            .map(|g| match self.states[g].phase {
-                Phase::Moving { from, to } => self.resource(g, from, to),
-                Phase::At { .. } => None,
-            })
-            .collect();
-        let waits_for: Vec<Option<usize>> = (0..world.groups.len())
-            .map(|g| match (self.states[g].phase, self.states[g].next, self.states[g].lock_wait) {
-                (Phase::At { state }, Some(next), Some(_)) => self.resource(g, state, next),
-                _ => None,
-            })
-            .collect();
+        let holds: Vec<Option<usize>> = (0..world.groups.len()).map(|g| self.holding(g)).collect();
+        let waits_for: Vec<Option<usize>> = (0..world.groups.len()).map(|g| self.awaiting(g).map(|(r, _)| r)).collect();
         let resource_regions: Vec<[usize; 2]> = world.resources.iter().map(|r| r.regions).collect();
         let moment = Moment {
             team: t,
@@ -1019,13 +1017,25 @@ impl<'w> Run<'w> {
         let Some(k) = self.resource(g, from, to) else { return true };
         let mine = (self.states[g].lock_wait.unwrap_or(self.now), g);
         let ahead = (0..self.states.len())
-            .filter(|&h| match (self.states[h].phase, self.states[h].next, self.states[h].lock_wait) {
-                (Phase::Moving { from, to }, _, _) => self.resource(h, from, to) == Some(k),
-                (Phase::At { state }, Some(next), Some(since)) => h != g && (since, h) < mine && self.resource(h, state, next) == Some(k),
-                _ => false,
-            })
+            .filter(|&h| self.holding(h) == Some(k) || self.awaiting(h).is_some_and(|(r, since)| r == k && h != g && (since, h) < mine))
             .count();
         ahead < self.world.resources[k].capacity as usize
+    }
+
+    /// The resource group `g` holds: the one its move passes through.
+    fn holding(&self, g: usize) -> Option<usize> {
+        match self.states[g].phase {
+            Phase::Moving { from, to } => self.resource(g, from, to),
+            Phase::At { .. } => None,
+        }
+    }
+
+    /// The resource group `g` waits for AT its state, and since when.
+    fn awaiting(&self, g: usize) -> Option<(usize, usize)> {
+        match (self.states[g].phase, self.states[g].next, self.states[g].lock_wait) {
+            (Phase::At { state }, Some(next), Some(since)) => Some((self.resource(g, state, next)?, since)),
+            _ => None,
+        }
     }
 
     /// Group `g` heads for `region`: its robots give up the stations they
@@ -1362,23 +1372,13 @@ impl<'w> Run<'w> {
         let ds = world.compiled.params.safety_distance;
         let n = world.robots.len();
         let body = |i: usize| if world.deployed { world.robots[i].model.body_radius } else { None };
-        // Many robots: the pairs closer than `reach` from a grid; `reach` is
-        // at least every distance at which two can collide (D_s, or two
-        // bodies and look-ahead distances, widened by 1e-6), and 4 D_s. A
-        // robot whose team already came closer than `reach` needs no pair
+        // Many robots: the pairs closer than `reach` from a grid (see
+        // `World::pair_reach`). A robot whose team already came closer than `reach` needs no pair
         // beyond it, for a collision or for the team's closest approach; the
         // others scan every robot.
-        let collide = world.robots.iter().map(|r| 2.0 * (r.model.body_radius.unwrap_or(0.0) + r.projection())).fold(ds, f64::max);
-        let reach = collide.max(4.0 * ds) * (1.0 + 1e-6);
-        let near: Option<Vec<Vec<usize>>> = (world.pair_grid && n >= crate::barrier::constraints::NEIGHBOUR_GRID_MIN && reach.is_finite())
-            .then(|| {
-                let mut lists = vec![Vec::new(); n];
-                for (i, j) in crate::barrier::constraints::near_pairs(&self.pos, reach) {
-                    lists[i].push(j);
-                    lists[j].push(i);
-                }
-                lists
-            });
+        let reach = world.pair_reach;
+        let near = (world.pair_grid && n >= crate::barrier::constraints::NEIGHBOUR_GRID_MIN && reach.is_finite())
+            .then(|| crate::barrier::constraints::near_lists(&self.pos, reach));
         let everyone: Vec<usize> = (0..n).collect();
         for i in 0..n {
             let team = world.robots[i].team;

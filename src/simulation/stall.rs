@@ -90,6 +90,16 @@ pub enum Blocker {
     RegionEdge,
 }
 
+impl Blocker {
+    /// The other robot, when a robot blocks.
+    fn robot(self) -> Option<usize> {
+        match self {
+            Blocker::Robot(j) => Some(j),
+            _ => None,
+        }
+    }
+}
+
 /// One blocking row: robot `robot` against `by`, at centre distance `distance`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Block {
@@ -241,11 +251,7 @@ fn resource_wait(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall>
             continue;
         }
         let holders: Vec<Block> = rows.iter().filter(|r| m.holds[m.robot_group[r.robot]] == Some(k)).copied().collect();
-        let robots: Vec<usize> = holders
-            .iter()
-            .map(|r| r.robot)
-            .chain(standoff.iter().filter_map(|b| if let Blocker::Robot(j) = b.by { Some(j) } else { None }))
-            .collect();
+        let robots: Vec<usize> = holders.iter().map(|r| r.robot).chain(standoff.iter().filter_map(|b| b.by.robot())).collect();
         let (regions, doorway) = place(k);
         return Some(stall(m, StallClass::ResourceWait, robots, regions, doorway, holders));
     }
@@ -312,8 +318,7 @@ fn in_the_way(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
         }
         let rows: Vec<Block> = bi.iter().filter(|b| matches!(b.by, Blocker::Robot(j) if standing(j))).copied().collect();
         let Some(Blocker::Robot(first)) = rows.first().map(|b| b.by) else { continue };
-        let robots: Vec<usize> =
-            rows.iter().filter_map(|b| if let Blocker::Robot(j) = b.by { Some(j) } else { None }).chain([*i]).collect();
+        let robots: Vec<usize> = rows.iter().filter_map(|b| b.by.robot()).chain([*i]).collect();
         return Some(stall(m, StallClass::InTheWay, robots, vec![region_of(m, first)], None, rows));
     }
     None
