@@ -7,8 +7,8 @@
 //! - `sampled/<property>`: `statistical` with the Clopper-Pearson upper bound
 //!   on the failure probability under the sampling distribution (undecided
 //!   samples count as failures in the bound); `refuted` when a sampled failure
-//!   survives the independent re-check ([`recheck_counterexample`]: rounded
-//!   configuration read back from the file, re-solved with the other solver);
+//!   survives the family's re-check (`barrier_recheck`: the configuration
+//!   rounded as its file holds it, re-solved with the other solver);
 //!   `inconclusive` when failures were seen but none survived the re-check.
 //!   Properties other than `feasible` are checked on feasible samples only
 //!   (the bound is conditional on feasibility), `nominal-kept` only where the
@@ -40,31 +40,30 @@
 //!
 //! Files: `barrier-<team>-sampled-<property>.json`, `barrier-<team>-worst-case-<property>.json`,
 //! `barrier-<team>-deadlock-precondition.json`, `barrier-<team>-roadmap-coverage.json`;
-//! each holds `configurations` that [`recheck_counterexample`] can replay.
+//! each holds `configurations` that `swarmcheck recheck` replays.
 //! Every float is rounded by `cert::model::round`; margins of magnitude below
 //! 1e-12 are reported as 0 (solver rounding noise, not a finding).
 
+use super::barrier_recheck::{deadlocked, recheck, recheck_deadlock, rounded, ConfigurationRecheck};
+use super::barrier_view::{config_view, farkas_view, joint_farkas_view, move_ref};
+use super::family::{counterexample_path, Context, Draws, Output};
+use super::{shard, symbolic, Options};
 use crate::barrier::campaign::{self, CampaignResult, CampaignSettings, Stratum};
 use crate::barrier::clopper_pearson_upper;
-use crate::barrier::configuration::{evaluate, Config, Draws, Evaluation, Property, PropertyStatus, TeamModel};
-use crate::barrier::constraints::{BoxSide, JointKind, RowKind};
+use crate::barrier::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
 use crate::barrier::controller::{fallback_text, Solver};
 use crate::barrier::deadlock::RoadmapModel;
-use crate::barrier::exact_qp::FarkasCertificate;
-use crate::barrier::joint_farkas::JointFarkas;
 use crate::barrier::worst_case::{self, SearchResult, SearchSettings};
 use crate::cert::evidence::{
-    BarrierCounterexample, Bound, BoxSideRecord, ClearanceFaultRecord, Configuration, ConfigurationEntry, DeadlockPreconditionEvidence,
-    EntryRecheck, Evidence, FailureFile, FarkasEvidence, FarkasTermRecord, GroupOccupancy, JointFarkasEvidence, JointFarkasTermRecord,
-    JointRowSource, MoveRef, PlacedObstacle, PlacedRobot, RoadmapCoverageEvidence, RowSource, SampledEvidence, StratumEvidence,
-    WorstCaseEvidence, WorstCaseSearch, WorstMargin,
+    BarrierCounterexample, Bound, ClearanceFaultRecord, ConfigurationEntry, DeadlockPreconditionEvidence, EntryRecheck, Evidence,
+    FailureFile, RoadmapCoverageEvidence, SampledEvidence, StratumEvidence, WorstCaseEvidence, WorstCaseSearch, WorstMargin,
 };
-use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
-use crate::geom::Vec2;
+use crate::cert::model::{point, round, Family, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::ids::BarrierClaim;
 use crate::limits::{Budget, Limit};
 use crate::plan::{ControllerMode, Plan};
 
+/// The sampling's settings, from `verify`'s options.
 pub struct BarrierSettings {
     pub seed: u64,
     pub samples: u64,
@@ -117,208 +116,6 @@ fn margin(m: f64) -> f64 {
     } else {
         round(m)
     }
-}
-
-fn rounded(c: &Config) -> Config {
-    let r = |p: &Vec2| Vec2::new(round(p.x), round(p.y));
-    let all = |v: &[Vec2]| v.iter().map(r).collect();
-    Config {
-        move_index: c.move_index,
-        occupancy: c.occupancy.clone(),
-        robots: all(&c.robots),
-        obstacles: all(&c.obstacles),
-        deployed: c.deployed.as_ref().map(|w| Draws {
-            errors: all(&w.errors),
-            previous: all(&w.previous),
-            headings: w.headings.iter().map(|&t| round(t)).collect(),
-            obstacle_errors: all(&w.obstacle_errors),
-            obstacle_previous: all(&w.obstacle_previous),
-        }),
-    }
-}
-
-/// The certificate's name for a controller row kind, written out variant by
-/// variant so that renaming one in the controller changes no certificate byte.
-fn row_source(kind: RowKind) -> RowSource {
-    match kind {
-        RowKind::Robot { j } => RowSource::Robot(j),
-        RowKind::Obstacle { j } => RowSource::Obstacle(j),
-        RowKind::Wall { segment } => RowSource::Wall(segment),
-        RowKind::Disc { k } => RowSource::Disc(k),
-        RowKind::RegionBoundary { segment } => RowSource::RegionBoundary(segment),
-        RowKind::SpeedBox { side } => RowSource::SpeedBox(match side {
-            BoxSide::XMax => BoxSideRecord::XMax,
-            BoxSide::XMin => BoxSideRecord::XMin,
-            BoxSide::YMax => BoxSideRecord::YMax,
-            BoxSide::YMin => BoxSideRecord::YMin,
-        }),
-    }
-}
-
-fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> FarkasEvidence {
-    FarkasEvidence {
-        robot: model.robot_names[robot].clone(),
-        margin: round(c.margin()),
-        terms: c
-            .terms
-            .iter()
-            .map(|t| FarkasTermRecord { row: row_source(t.row.kind), a: point(t.row.a), b: round(t.row.b), y: round(t.y) })
-            .collect(),
-    }
-}
-
-fn joint_farkas_view(model: &TeamModel, c: &JointFarkas) -> JointFarkasEvidence {
-    let name = |i: usize| model.robot_names.get(i).cloned().unwrap_or_else(|| format!("robot {i}"));
-    JointFarkasEvidence {
-        margin: round(c.margin()),
-        terms: c
-            .terms
-            .iter()
-            .map(|(r, y)| JointFarkasTermRecord {
-                row: match r.kind {
-                    JointKind::Pair { .. } => JointRowSource::Pair,
-                    JointKind::Own { kind, .. } => JointRowSource::Own(row_source(kind)),
-                },
-                robot: name(r.i),
-                a: point(r.a_i),
-                other: r.other.map(|(j, _)| name(j)),
-                a_other: r.other.map(|(_, a)| point(a)),
-                b: round(r.b),
-                y: round(*y),
-            })
-            .collect(),
-    }
-}
-
-fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
-    let mv = &model.moves[move_index];
-    MoveRef {
-        group: model.group_names[mv.group].clone(),
-        from: model.state_names[mv.group][mv.from_state].clone(),
-        to: model.state_names[mv.group][mv.to_state].clone(),
-    }
-}
-
-/// A configuration as the certificate shows it (region and state names, rounded positions).
-pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
-    let w = c.deployed.as_ref();
-    let region = |r: usize| model.compiled.region_names[r].clone();
-    Configuration {
-        mv: move_ref(model, c.move_index),
-        occupancy: c
-            .occupancy
-            .iter()
-            .enumerate()
-            .map(|(g, &(a, b))| GroupOccupancy { group: model.group_names[g].clone(), from: region(a), to: region(b) })
-            .collect(),
-        robots: c
-            .robots
-            .iter()
-            .enumerate()
-            .map(|(i, p)| PlacedRobot {
-                name: model.robot_names[i].clone(),
-                group: model.group_names[model.group_of[i]].clone(),
-                position: point(*p),
-                estimate_error: w.map(|w| point(w.errors[i])),
-                previous_velocity: w.map(|w| point(w.previous[i])),
-                heading: w
-                    .zip(model.deployed.as_ref())
-                    .filter(|(_, d)| d.models[model.group_of[i]].unicycle().is_some())
-                    .map(|(w, _)| round(w.headings[i])),
-            })
-            .collect(),
-        obstacles: c
-            .obstacles
-            .iter()
-            .enumerate()
-            .map(|(j, p)| PlacedObstacle {
-                name: model.compiled.obstacles[j].name.clone(),
-                position: point(*p),
-                estimate_error: w.map(|w| point(w.obstacle_errors[j])),
-                previous_velocity: w.map(|w| point(w.obstacle_previous[j])),
-            })
-            .collect(),
-    }
-}
-
-fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
-    let g = model.group_names.iter().position(|n| *n == v.mv.group)?;
-    let state = |name: &str| model.state_names[g].iter().position(|n| n == name);
-    let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
-    let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
-    let region = |x: &str| model.compiled.region_names.iter().position(|n| n == x);
-    let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
-    let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
-    let or_zero = |p: &Option<[f64; 2]>| p.as_ref().map_or(Vec2::zeros(), pos);
-    let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
-    let obstacles = v.obstacles.iter().map(|o| pos(&o.position)).collect();
-    // A plan as deployed reads its draws (absent ones are zero); an ideal plan has none.
-    let deployed = model.deployed.as_ref().map(|_| Draws {
-        errors: v.robots.iter().map(|r| or_zero(&r.estimate_error)).collect(),
-        previous: v.robots.iter().map(|r| or_zero(&r.previous_velocity)).collect(),
-        headings: v.robots.iter().map(|r| r.heading.unwrap_or(0.0)).collect(),
-        obstacle_errors: v.obstacles.iter().map(|o| or_zero(&o.estimate_error)).collect(),
-        obstacle_previous: v.obstacles.iter().map(|o| or_zero(&o.previous_velocity)).collect(),
-    });
-    Some(Config { move_index, occupancy, robots, obstacles, deployed })
-}
-
-/// What the independent re-check says about one configuration and property.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ConfigurationRecheck {
-    /// The violation is reproduced (feasible: with a verifying Farkas certificate).
-    Confirmed { margin: f64 },
-    /// The re-solve shows no violation (or the configuration breaks a placement rule).
-    NotReproduced { reason: String },
-}
-
-/// Re-checks one configuration: placement rules, then the re-check solver
-/// ([`Solver::Recheck`]) on the configuration as given (already rounded).
-pub fn recheck(model: &TeamModel, c: &Config, property: Property) -> ConfigurationRecheck {
-    if !model.valid(c) {
-        return ConfigurationRecheck::NotReproduced { reason: "the configuration breaks a placement rule".into() };
-    }
-    let e = evaluate(model, c, Solver::Recheck);
-    let ch = e.checks[property.index()];
-    let ok = ch.status == PropertyStatus::Fails
-        && (property != Property::Feasible
-            || (!e.certificates.is_empty() && e.certificates.iter().all(|(_, c)| c.verifies()))
-            || e.joint_certificate.as_ref().is_some_and(JointFarkas::verifies));
-    if ok {
-        ConfigurationRecheck::Confirmed { margin: ch.margin }
-    } else {
-        ConfigurationRecheck::NotReproduced { reason: format!("re-solve gives {:?} with margin {}", ch.status, round(ch.margin)) }
-    }
-}
-
-/// Re-checks a deadlock configuration: a robot stopped with a wall before its goal, uncovered.
-fn recheck_deadlock(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> bool {
-    if !model.valid(c) {
-        return false;
-    }
-    let e = evaluate(model, c, Solver::Recheck);
-    deadlocked(model, roadmap, c, &e)
-}
-
-fn deadlocked(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config, e: &Evaluation) -> bool {
-    e.stopped
-        .iter()
-        .any(|i| e.wall_blocked.contains(i) && !roadmap.is_some_and(|r| r.covers(model, c.robots[*i], c.occupancy[model.group_of[*i]])))
-}
-
-/// Replays a counterexample file written by [`barrier_obligations`]: one
-/// [`ConfigurationRecheck`] per configuration (`None` if the file or the team does not parse).
-pub fn recheck_counterexample(plan: &Plan, team_index: usize, text: &str) -> Option<Vec<ConfigurationRecheck>> {
-    let model = TeamModel::new(plan, team_index, None)?;
-    let doc: BarrierCounterexample = serde_json::from_str(text).ok()?;
-    let property = Property::from_name(&doc.property)?;
-    let mut out = Vec::new();
-    for entry in &doc.configurations {
-        // Moves unreachable under `None` do not exist: the static model has every transition.
-        let c = parse_config(&model, &entry.configuration)?;
-        out.push(recheck(&model, &c, property));
-    }
-    Some(out)
 }
 
 fn file_name(team: &str, what: &str) -> String {
@@ -478,6 +275,8 @@ struct Ctx<'a> {
     drawn: u64,
     max_bound: f64,
     max_nominal_bound: f64,
+    /// The team's own robots (the model also holds other teams' as guests).
+    own_robots: Vec<String>,
 }
 
 fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<ConfigurationEntry>) -> String {
@@ -540,52 +339,87 @@ fn worst_case_view(search: &SearchResult, k: usize) -> WorstCaseSearch {
     }
 }
 
-/// The barrier obligations of `plan.teams[team_index]` and their files; see the module comment.
-pub fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> (Vec<Obligation>, Vec<(String, String)>) {
-    if team_index >= plan.teams.len() {
-        return (Vec::new(), Vec::new());
+/// The barrier family: per team, the z3 claims (`verify::symbolic`,
+/// settled by the team's sampled evidence), the findings on the reference,
+/// and the sampled and worst-case obligations, with a shard's counts.
+pub fn run(cx: &Context<'_>) -> Output {
+    let (plan, budget) = (cx.plan, cx.budget);
+    let settings = BarrierSettings::of(cx.opts, budget);
+    let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
+        (0..plan.teams.len()).map(|k| cx.shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
+    let mut out = Output::default();
+    for (ti, team) in plan.teams.iter().enumerate() {
+        if !cx.opts.select.may_select_team(Family::Barrier.name(), &team.name) {
+            continue;
+        }
+        let (decided, files) = symbolic::obligations(plan, team, budget, cx.opts.solver_timeout_ms);
+        out.files.extend(files);
+        let (findings, files) = symbolic::reference_findings(plan, team, budget, cx.opts.solver_timeout_ms);
+        out.findings.extend(findings);
+        out.files.extend(files);
+        let why = cx.shared.occupancies(plan, ti, budget).as_ref().err().cloned().unwrap_or_default();
+        let sampled = team_sampling(plan, ti, &every_team, &why, &settings, cx.draws);
+        out.obligations.extend(symbolic::settle(decided, sampled.realizing.as_deref(), team));
+        out.obligations.extend(sampled.obligations);
+        out.files.extend(sampled.files);
+        if let (Draws::Shard(_), Some((range, result))) = (cx.draws, &sampled.campaign) {
+            out.campaigns.push(shard::campaign_record(&team.name, range.clone(), result));
+        }
     }
-    let all: Vec<_> =
-        plan.teams.iter().map(|t| crate::skeleton::reachable_occupancies(t, plan.workspace.regions.len(), &s.budget)).collect();
-    let why = all[team_index].as_ref().err().cloned().unwrap_or_default();
-    let of: Vec<Option<&[Vec<(usize, usize)>]>> = all.iter().map(|r| r.as_ref().ok().map(|v| v.as_slice())).collect();
-    let (o, f, _) = barrier_obligations_from(plan, team_index, &of, &why, s, CampaignSource::All);
-    (o, f)
+    out
 }
 
-/// Where a team's sampling campaign comes from.
-#[derive(Clone, Debug)]
-pub enum CampaignSource {
-    /// Every sample number the settings ask for.
-    All,
-    /// The `index`-th of `count` disjoint ranges of them (1-based; `verify --shard`).
-    Shard { index: u64, count: u64 },
-    /// Counts already drawn: the shards' campaigns, in sample order, merged here.
-    Given(Vec<CampaignResult>),
+impl BarrierSettings {
+    /// The settings `verify`'s options give, with the run's budget.
+    pub fn of(opts: &Options, budget: &Budget) -> BarrierSettings {
+        BarrierSettings {
+            seed: opts.seed,
+            samples: opts.samples,
+            confidence: opts.confidence,
+            budget: *budget,
+            max_bound: opts.policy.max_sampled_bound,
+            max_nominal_bound: opts.policy.max_nominal_bound,
+        }
+    }
 }
 
-/// The sample numbers `index` of `count` covers out of `0..total`: the
-/// ranges of `1..=count` are disjoint, ascending and cover `0..total`.
-pub fn shard_range(index: u64, count: u64, total: u64) -> std::ops::Range<u64> {
-    let at = |k: u64| (u128::from(total) * u128::from(k) / u128::from(count.max(1))) as u64;
-    at(index.saturating_sub(1))..at(index)
+/// One team's sampled and worst-case obligations with their files.
+pub struct TeamSampling {
+    pub obligations: Vec<Obligation>,
+    pub files: Vec<OutputFile>,
+    /// The counterexample file (its path) of a refuted sampled, else
+    /// worst-case, `feasible` with a re-checked configuration in which one of
+    /// the team's robots (or its joint QP) has an infeasibility certificate:
+    /// what keeps a map-aware `joint-feasibility` refutation (`symbolic::settle`).
+    pub realizing: Option<String>,
+    /// The campaign's sample range and counts (`None` when the team has nothing to sample).
+    pub campaign: Option<(std::ops::Range<u64>, CampaignResult)>,
 }
 
-/// As [`barrier_obligations`], with every team's reachable occupancies
-/// given (`reachable[k]` for `plan.teams[k]`; `None`: not known, so that
-/// team's other groups may be anywhere their controllers allow and a
-/// failure is not shown reachable) and the campaign from `source`; also
-/// returns the campaign's range and counts (`None` when the team has nothing to sample).
-pub fn barrier_obligations_from(
+/// An obligation with its counterexample file, if it has one.
+struct Written {
+    obligation: Obligation,
+    file: Option<OutputFile>,
+    /// The file holds a re-checked infeasibility of one of the team's robots or of its joint QP.
+    realizes: bool,
+}
+
+/// The sampled obligations of `plan.teams[team_index]`, with every team's
+/// reachable occupancies given (`reachable[k]` for `plan.teams[k]`; `None`:
+/// not known, so that team's other groups may be anywhere their
+/// controllers allow and a failure is not shown reachable) and the
+/// campaign drawn as `draws` says.
+pub fn team_sampling(
     plan: &Plan,
     team_index: usize,
     reachable: &[Option<&[Vec<(usize, usize)>]>],
     why_unreachable: &str,
     s: &BarrierSettings,
-    source: CampaignSource,
-) -> (Vec<Obligation>, Vec<(String, String)>, Option<(std::ops::Range<u64>, CampaignResult)>) {
+    draws: Draws<'_>,
+) -> TeamSampling {
+    let none = TeamSampling { obligations: Vec::new(), files: Vec::new(), realizing: None, campaign: None };
     let Some(mut model) = TeamModel::new(plan, team_index, reachable.get(team_index).copied().flatten()) else {
-        return (Vec::new(), Vec::new(), None);
+        return none;
     };
     for (k, t) in plan.teams.iter().enumerate() {
         if let (true, Some(Some(occ))) = (k != team_index, reachable.get(k)) {
@@ -605,76 +439,84 @@ pub fn barrier_obligations_from(
         drawn: 0,
         max_bound: s.max_bound,
         max_nominal_bound: s.max_nominal_bound,
+        own_robots: plan.teams[team_index].groups.iter().flat_map(|g| g.robots.iter().cloned()).collect(),
     };
-    let team = model.team.clone();
-    let (range, result) = match source {
-        CampaignSource::All => (0..ctx.cs.samples, campaign::run(&model, roadmap.as_ref(), &ctx.cs, &s.budget)),
-        CampaignSource::Shard { index, count } => {
-            let range = shard_range(index, count, ctx.cs.samples);
-            (range.clone(), campaign::run_range(&model, roadmap.as_ref(), &ctx.cs, range, &s.budget))
-        }
-        CampaignSource::Given(parts) => (0..ctx.cs.samples, campaign::merge(&parts, &ctx.cs)),
-    };
+    let (range, result) = draw(&ctx, roadmap.as_ref(), s, draws);
     ctx.cut = result.cut;
     ctx.drawn = result.samples;
     let sampled_worst: Vec<Vec<Config>> =
         result.properties.iter().map(|t| t.worst.iter().filter_map(|&(_, k)| campaign::generate(&model, &ctx.cs, k)).collect()).collect();
     let search = worst_case::search(&model, &search_settings(team_index, s), &sampled_worst);
-    let mut obligations = Vec::new();
-    let mut files = Vec::new();
-    for (k, &p) in Property::ALL.iter().enumerate() {
-        let (o, f) = sampled_obligation(&ctx, &result, &search, k, p);
-        obligations.push(o);
-        files.extend(f);
-    }
-    for (k, &p) in Property::ALL.iter().enumerate() {
-        if let Some(f) = &search.worst[k] {
-            if f.status != PropertyStatus::Fails {
-                continue;
-            }
-            let (v, confirmed) = entry(&ctx, None, &f.origin, &f.config, p);
-            if !confirmed {
-                continue;
-            }
-            let name = file_name(&team, &format!("worst-case-{}", p.name()));
-            files.push((name.clone(), failure_file(&ctx, p.name(), vec![v])));
-            let mut m = base_method(&model, None);
-            m.algorithm = "structured worst cases and seeded local search minimizing the margin".into();
-            let evidence = Evidence::WorstCase(WorstCaseEvidence {
-                margin: round(f.margin),
-                origin: f.origin.clone(),
-                structured_cases: search.structured_cases as u64,
-                evaluations: search.evaluations as u64,
-                counterexample: name.clone(),
-            });
-            let o = Obligation::new(
-                ObligationId::barrier(&team, BarrierClaim::WorstCase(p)),
-                claim(ctx.model, p),
-                refuted_if_reachable(&ctx),
-                m,
-                evidence,
-            );
-            obligations.push(o.with_files(vec![name]).with_plan_path("controller"));
-        }
-    }
-    let (o, f) = deadlock_obligation(&ctx, &result, &search);
-    obligations.push(o);
-    files.extend(f);
-    if let Some(rm) = roadmap.as_ref() {
-        let (o, f) = roadmap_obligation(&ctx, rm, &result);
-        obligations.push(o);
-        files.extend(f);
-    }
-    (obligations, files, Some((range, result)))
+    let feasible = Property::Feasible.index();
+    let sampled: Vec<Written> = Property::ALL.iter().enumerate().map(|(k, &p)| sampled_obligation(&ctx, &result, &search, k, p)).collect();
+    let worst: Vec<Option<Written>> = Property::ALL.iter().enumerate().map(|(k, &p)| worst_case_obligation(&ctx, &search, k, p)).collect();
+    let realizing = [Some(&sampled[feasible]), worst[feasible].as_ref()]
+        .into_iter()
+        .flatten()
+        .find(|w| w.realizes && w.obligation.verdict == Verdict::Refuted)
+        .and_then(|w| w.obligation.files.first().cloned());
+    let mut written: Vec<Written> = sampled.into_iter().chain(worst.into_iter().flatten()).collect();
+    written.push(deadlock_obligation(&ctx, &result, &search));
+    written.extend(roadmap.as_ref().map(|rm| roadmap_obligation(&ctx, rm, &result)));
+    let (obligations, files) = written.into_iter().map(|w| (w.obligation, w.file)).unzip::<_, _, Vec<_>, Vec<_>>();
+    TeamSampling { obligations, files: files.into_iter().flatten().collect(), realizing, campaign: Some((range, result)) }
 }
 
-fn sampled_obligation(
-    ctx: &Ctx<'_>,
-    result: &CampaignResult,
-    search: &SearchResult,
-    k: usize,
-    p: Property,
-) -> (Obligation, Option<(String, String)>) {
+/// The team's campaign: every sample, a shard's range, or the shards' counts merged.
+fn draw(ctx: &Ctx<'_>, roadmap: Option<&RoadmapModel>, s: &BarrierSettings, draws: Draws<'_>) -> (std::ops::Range<u64>, CampaignResult) {
+    let samples = ctx.cs.samples;
+    match draws {
+        Draws::All => (0..samples, campaign::run(ctx.model, roadmap, &ctx.cs, &s.budget)),
+        Draws::Shard(sh) => {
+            let range = shard::shard_range(sh.index, sh.count, samples);
+            (range.clone(), campaign::run_range(ctx.model, roadmap, &ctx.cs, range, &s.budget))
+        }
+        Draws::Given(g) => (0..samples, campaign::merge(g.campaigns.get(&ctx.model.team).map_or(&[], Vec::as_slice), &ctx.cs)),
+    }
+}
+
+/// `worst-case/<p>`, only when the search found a violation of `p` that survives the re-check.
+fn worst_case_obligation(ctx: &Ctx<'_>, search: &SearchResult, k: usize, p: Property) -> Option<Written> {
+    let f = search.worst[k].as_ref().filter(|f| f.status == PropertyStatus::Fails)?;
+    let (v, confirmed) = entry(ctx, None, &f.origin, &f.config, p);
+    if !confirmed {
+        return None;
+    }
+    let name = file_name(&ctx.model.team, &format!("worst-case-{}", p.name()));
+    let mut m = base_method(ctx.model, None);
+    m.algorithm = "structured worst cases and seeded local search minimizing the margin".into();
+    let evidence = Evidence::WorstCase(WorstCaseEvidence {
+        margin: round(f.margin),
+        origin: f.origin.clone(),
+        structured_cases: search.structured_cases as u64,
+        evaluations: search.evaluations as u64,
+        counterexample: name.clone(),
+    });
+    let o = Obligation::new(
+        ObligationId::barrier(&ctx.model.team, BarrierClaim::WorstCase(p)),
+        claim(ctx.model, p),
+        refuted_if_reachable(ctx),
+        m,
+        evidence,
+    )
+    .with_plan_path("controller");
+    Some(written(ctx, o, name, p.name(), vec![v]))
+}
+
+/// The obligation with its counterexample file `name` holding `entries`
+/// (none when there are none), under `counterexamples/<plan>/`.
+fn written(ctx: &Ctx<'_>, obligation: Obligation, name: String, property: &str, entries: Vec<ConfigurationEntry>) -> Written {
+    if entries.is_empty() {
+        return Written { obligation, file: None, realizes: false };
+    }
+    let own = |robot: &str| ctx.own_robots.iter().any(|r| r == robot);
+    let realizes = entries.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()));
+    let path = counterexample_path(&ctx.model.compiled.plan_name, &name);
+    let file = OutputFile { path: path.clone(), contents: failure_file(ctx, property, entries) };
+    Written { obligation: obligation.with_files(vec![path]), file: Some(file), realizes }
+}
+
+fn sampled_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult, k: usize, p: Property) -> Written {
     let team = &ctx.model.team;
     let t = &result.properties[k];
     let mut entries = Vec::new();
@@ -736,14 +578,10 @@ fn sampled_obligation(
     let status = campaign_status(ctx, gate, t.failures, confirmed, "sampled failures were not reproduced by the independent re-check");
     let o = Obligation::new(ObligationId::barrier(team, BarrierClaim::Sampled(p)), claim(ctx.model, p), status, method, evidence)
         .with_plan_path("controller");
-    if entries.is_empty() {
-        (o, None)
-    } else {
-        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, p.name(), entries))))
-    }
+    written(ctx, o, name, p.name(), entries)
 }
 
-fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult) -> (Obligation, Option<(String, String)>) {
+fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult) -> Written {
     let team = &ctx.model.team;
     let d = &result.deadlock_faults;
     let mut entries = Vec::new();
@@ -798,14 +636,10 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
         evidence,
     )
     .with_plan_path("controller");
-    if entries.is_empty() {
-        (o, None)
-    } else {
-        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, "deadlock-precondition", entries))))
-    }
+    written(ctx, o, name, "deadlock-precondition", entries)
 }
 
-fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult) -> (Obligation, Option<(String, String)>) {
+fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult) -> Written {
     let model = ctx.model;
     let team = &model.team;
     let faults = rm.clearance_faults(model);
@@ -858,9 +692,5 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
         evidence,
     )
     .with_plan_path("roadmap");
-    if entries.is_empty() {
-        (o, None)
-    } else {
-        (o.with_files(vec![name.clone()]), Some((name, failure_file(ctx, "roadmap-coverage", entries))))
-    }
+    written(ctx, o, name, "roadmap-coverage", entries)
 }

@@ -2,11 +2,15 @@
 //! small plans with known answers.
 
 use super::barrier::*;
+use super::barrier_recheck::{recheck, ConfigurationRecheck};
+use super::family::Draws;
+use crate::barrier::configuration::Draws as Drawn;
 use crate::barrier::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
 use crate::barrier::controller::Solver;
 use crate::barrier::worst_case::structured_cases;
+use crate::cert::evidence::Configuration;
 use crate::cert::evidence::{BarrierCounterexample, DeadlockPreconditionEvidence, Evidence, RoadmapCoverageEvidence, SampledEvidence};
-use crate::cert::model::{Family, Obligation, Verdict};
+use crate::cert::model::{Family, Obligation, OutputFile, Verdict};
 use crate::geom::Vec2;
 use crate::plan::Plan;
 
@@ -49,13 +53,24 @@ fn coverage(o: &Obligation) -> &RoadmapCoverageEvidence {
     }
 }
 
-type Out = (Vec<Obligation>, Vec<(String, String)>);
+type Out = (Vec<Obligation>, Vec<OutputFile>);
+
+/// The barrier family's sampled obligations of `plan.teams[team_index]` and
+/// their files, every team's reachable occupancies computed with `s.budget`.
+fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> Out {
+    let all: Vec<_> =
+        plan.teams.iter().map(|t| crate::skeleton::reachable_occupancies(t, plan.workspace.regions.len(), &s.budget)).collect();
+    let why = all[team_index].as_ref().err().cloned().unwrap_or_default();
+    let of: Vec<Option<&[Vec<(usize, usize)>]>> = all.iter().map(|r| r.as_ref().ok().map(|v| v.as_slice())).collect();
+    let t = team_sampling(plan, team_index, &of, &why, s, Draws::All);
+    (t.obligations, t.files)
+}
 
 fn render(r: &Out) -> String {
     let mut s = serde_json::to_string_pretty(&r.0).unwrap();
-    for (n, t) in &r.1 {
-        s.push_str(n);
-        s.push_str(t);
+    for f in &r.1 {
+        s.push_str(&f.path);
+        s.push_str(&f.contents);
     }
     s
 }
@@ -66,8 +81,47 @@ fn find<'a>(r: &'a Out, id: &str) -> &'a Obligation {
         .unwrap_or_else(|| panic!("no obligation {id}: {:?}", r.0.iter().map(|o| &o.id).collect::<Vec<_>>()))
 }
 
+/// The file at `name`: its path, or its name inside `counterexamples/<plan>/`.
 fn file<'a>(r: &'a Out, name: &str) -> &'a str {
-    &r.1.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no file {name}")).1
+    &r.1.iter().find(|f| f.path == name || f.path.rsplit('/').next() == Some(name)).unwrap_or_else(|| panic!("no file {name}")).contents
+}
+
+/// Reads a configuration of a counterexample file back (names to indices).
+fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
+    let g = model.group_names.iter().position(|n| *n == v.mv.group)?;
+    let state = |name: &str| model.state_names[g].iter().position(|n| n == name);
+    let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
+    let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
+    let region = |x: &str| model.compiled.region_names.iter().position(|n| n == x);
+    let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
+    let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
+    let or_zero = |p: &Option<[f64; 2]>| p.as_ref().map_or(Vec2::zeros(), pos);
+    let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
+    let obstacles = v.obstacles.iter().map(|o| pos(&o.position)).collect();
+    // A plan as deployed reads its draws (absent ones are zero); an ideal plan has none.
+    let deployed = model.deployed.as_ref().map(|_| Drawn {
+        errors: v.robots.iter().map(|r| or_zero(&r.estimate_error)).collect(),
+        previous: v.robots.iter().map(|r| or_zero(&r.previous_velocity)).collect(),
+        headings: v.robots.iter().map(|r| r.heading.unwrap_or(0.0)).collect(),
+        obstacle_errors: v.obstacles.iter().map(|o| or_zero(&o.estimate_error)).collect(),
+        obstacle_previous: v.obstacles.iter().map(|o| or_zero(&o.previous_velocity)).collect(),
+    });
+    Some(Config { move_index, occupancy, robots, obstacles, deployed })
+}
+
+/// Replays a counterexample file written by `barrier_obligations`: one
+/// [`ConfigurationRecheck`] per configuration (`None` if the file or the team does not parse).
+pub fn recheck_counterexample(plan: &Plan, team_index: usize, text: &str) -> Option<Vec<ConfigurationRecheck>> {
+    let model = TeamModel::new(plan, team_index, None)?;
+    let doc: BarrierCounterexample = serde_json::from_str(text).ok()?;
+    let property = Property::from_name(&doc.property)?;
+    let mut out = Vec::new();
+    for entry in &doc.configurations {
+        // Moves unreachable under `None` do not exist: the static model has every transition.
+        let c = parse_config(&model, &entry.configuration)?;
+        out.push(recheck(&model, &c, property));
+    }
+    Some(out)
 }
 
 const PROPS: [&str; 6] = ["feasible", "rows-hold", "step-safe", "region-invariant", "nominal-kept", "fallback"];
@@ -322,8 +376,7 @@ fn reachable_occupancies_restrict_the_moves() {
     let plan = load("paper-example-2-1");
     // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
     let reach = vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]];
-    let (r, _, _) = barrier_obligations_from(&plan, 0, &[Some(&reach)], "", &settings(200), CampaignSource::All);
-    let r = (r, Vec::new());
+    let r = (team_sampling(&plan, 0, &[Some(&reach)], "", &settings(200), Draws::All).obligations, Vec::new());
     let o = find(&r, "barrier/swarm/sampled/feasible");
     // D -> A twice in g1's controller (from the prefix state and from the
     // loop), and each group parked AT D (the only region either is AT in a

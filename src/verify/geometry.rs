@@ -67,14 +67,18 @@ fn adjacency_method(plan: &Plan) -> Method {
     m
 }
 
-/// `budget` bounds the reachability search that gives the capacity demands.
-pub fn obligations(plan: &Plan, budget: &Budget) -> Vec<Obligation> {
-    obligations_shared(plan, &super::Explorations::new(plan), budget)
+/// The geometry family: its obligations and its findings (coverage, doorways).
+pub fn run(cx: &super::family::Context<'_>) -> super::family::Output {
+    let mut out = super::family::Output { obligations: obligations(cx.plan, cx.shared, cx.budget), ..Default::default() };
+    out.findings.extend(coverage_finding(cx.plan));
+    out.findings.extend(doorway_findings(cx.plan));
+    out
 }
 
-/// As [`obligations`], with the teams' reachable occupancies from `shared`
-/// (computed there once per team for every family that reads them).
-pub fn obligations_shared(plan: &Plan, shared: &super::Explorations, budget: &Budget) -> Vec<Obligation> {
+/// The obligations, in certificate order, with the teams' reachable
+/// occupancies from `shared` (computed there once per team for every
+/// family that reads them; `budget` bounds that search).
+fn obligations(plan: &Plan, shared: &super::Explorations, budget: &Budget) -> Vec<Obligation> {
     let obstacles = Obstacles::of(plan);
     let links = Links(derive(plan, &obstacles));
     let mut out = adjacency(plan, &links);
@@ -89,7 +93,7 @@ pub fn obligations_shared(plan: &Plan, shared: &super::Explorations, budget: &Bu
 /// The finding `geometry/coverage`, only when the regions leave floor
 /// uncovered: refuted (a finding: it does not change the verdict) with the
 /// uncovered area and the stretches where used regions touch it.
-pub fn coverage_finding(plan: &Plan) -> Option<Obligation> {
+fn coverage_finding(plan: &Plan) -> Option<Obligation> {
     let c = crate::workspace::coverage::coverage(plan);
     if c.covered() {
         return None;
@@ -122,7 +126,7 @@ pub fn coverage_finding(plan: &Plan) -> Option<Obligation> {
 
 /// `geometry/doorway-clear/<region>` (findings): standing points near crossed
 /// doorways and barrier states in passages (`workspace::doorways`).
-pub fn doorway_findings(plan: &Plan) -> Vec<Obligation> {
+fn doorway_findings(plan: &Plan) -> Vec<Obligation> {
     let obstacles = Obstacles::of(plan);
     let targets = crate::workspace::targets(plan, &goals(plan));
     let regions = &plan.workspace.regions;

@@ -5,11 +5,14 @@
 //! turns one stage's plain results into certificate obligations.
 
 pub mod barrier;
+mod barrier_recheck;
 #[cfg(test)]
 mod barrier_tests;
+mod barrier_view;
 pub mod causes;
 pub mod consistency;
 pub mod deployed;
+pub mod family;
 pub mod geometry;
 pub mod remedy;
 pub mod shard;
@@ -22,11 +25,10 @@ pub mod temporal;
 use std::time::{Duration, Instant};
 
 pub use crate::cert::model::OutputFile;
-use crate::cert::model::{
-    Certificate, Family, Obligation, ObligationId, Overall, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION,
-};
+use crate::cert::model::{Certificate, Family, ObligationId, Overall, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION};
 use crate::limits::Budget;
 use crate::plan::Plan;
+use family::{Context, Output, FAMILIES};
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -83,18 +85,6 @@ pub struct Verification {
     pub timings: Vec<(Family, Duration)>,
 }
 
-/// Puts a family's counterexample files, named bare by the family, under
-/// `counterexamples/<plan>/`, in the obligations' `files` too.
-fn place_counterexamples(plan: &Plan, obligations: &mut [Obligation], named: Vec<(String, String)>, files: &mut Vec<OutputFile>) {
-    let path = |name: &str| format!("counterexamples/{}/{name}", plan.name);
-    for ob in obligations.iter_mut() {
-        for name in &mut ob.files {
-            *name = path(name);
-        }
-    }
-    files.extend(named.into_iter().map(|(name, contents)| OutputFile { path: path(&name), contents }));
-}
-
 /// Explorations of a team's composition that several families read,
 /// computed once per team on first use and shared read-only: today the
 /// reachable occupancies (capacity demands in geometry, where the other
@@ -122,18 +112,6 @@ impl Explorations {
     }
 }
 
-/// The family outputs, accumulated.
-#[derive(Default)]
-struct Collected {
-    obligations: Vec<Obligation>,
-    findings: Vec<Obligation>,
-    files: Vec<OutputFile>,
-    warnings: Vec<String>,
-    /// A shard's counts, for its record.
-    campaigns: Vec<crate::cert::shard::CampaignRecord>,
-    simulation: Option<crate::cert::shard::SimulationRecord>,
-}
-
 /// Runs the requested families on a validated plan. `plan_sha256` is the
 /// hash of the plan file's bytes (the caller read them).
 pub fn verify(plan: &Plan, plan_sha256: &str, opts: &Options) -> Verification {
@@ -149,86 +127,9 @@ impl Options {
     }
 }
 
-fn run_family(plan: &Plan, opts: &Options, budget: &Budget, shared: &Explorations, fam: Family, out: &mut Collected) {
-    match fam {
-        Family::Geometry => {
-            out.obligations.extend(geometry::obligations_shared(plan, shared, budget));
-            out.findings.extend(geometry::coverage_finding(plan));
-            out.findings.extend(geometry::doorway_findings(plan));
-        }
-        Family::Temporal | Family::Sync => {
-            let (o, f, w) = temporal::obligations(plan, fam == Family::Temporal, fam == Family::Sync, budget);
-            out.obligations.extend(o);
-            out.files.extend(f);
-            out.warnings.extend(w);
-        }
-        Family::Barrier => {
-            let settings = barrier::BarrierSettings {
-                seed: opts.seed,
-                samples: opts.samples,
-                confidence: opts.confidence,
-                budget: *budget,
-                max_bound: opts.policy.max_sampled_bound,
-                max_nominal_bound: opts.policy.max_nominal_bound,
-            };
-            let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
-                (0..plan.teams.len()).map(|k| shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
-            for (ti, team) in plan.teams.iter().enumerate() {
-                if !opts.select.may_select_team(Family::Barrier.name(), &team.name) {
-                    continue;
-                }
-                let (decided, f) = symbolic::obligations(plan, team, budget, opts.solver_timeout_ms);
-                out.files.extend(f);
-                let (o, f) = symbolic::reference_findings(plan, team, budget, opts.solver_timeout_ms);
-                out.findings.extend(o);
-                out.files.extend(f);
-                let reachable = shared.occupancies(plan, ti, budget);
-                let why = reachable.as_ref().err().cloned().unwrap_or_default();
-                let source = match (&opts.given, opts.shard) {
-                    (Some(g), _) => barrier::CampaignSource::Given(g.campaigns.get(&team.name).cloned().unwrap_or_default()),
-                    (None, Some(sh)) => barrier::CampaignSource::Shard { index: sh.index, count: sh.count },
-                    (None, None) => barrier::CampaignSource::All,
-                };
-                let (mut o, f, drawn) = barrier::barrier_obligations_from(plan, ti, &every_team, &why, &settings, source);
-                place_counterexamples(plan, &mut o, f, &mut out.files);
-                out.obligations.extend(symbolic::settle(decided, &o, &out.files, team));
-                out.obligations.extend(o);
-                if let (Some(_), Some((range, result))) = (opts.shard, drawn) {
-                    out.campaigns.push(shard::campaign_record(&team.name, range, &result));
-                }
-            }
-        }
-        Family::Simulation => {
-            let report = match (&opts.given, opts.shard) {
-                (Some(g), _) => crate::simulation::SimulationReport {
-                    seed: opts.seed,
-                    world: crate::simulation::World::new(plan),
-                    runs: g.runs.clone(),
-                },
-                (None, Some(sh)) => {
-                    let r = sh.range(opts.simulation_runs as u64);
-                    let report = crate::simulation::simulate_range(plan, opts.seed, r.start as usize..r.end as usize, budget);
-                    out.simulation = Some(crate::cert::shard::SimulationRecord {
-                        first: r.start,
-                        end: r.end,
-                        runs: report.runs.iter().map(shard::run_record).collect(),
-                    });
-                    report
-                }
-                (None, None) => crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, budget),
-            };
-            for ti in 0..plan.teams.len() {
-                let (mut o, f) = simulation::team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
-                place_counterexamples(plan, &mut o, f, &mut out.files);
-                out.obligations.extend(o);
-            }
-        }
-    }
-}
-
 /// Every team's `simulation/<team>/consistency` (`consistency`), after the
 /// team's last simulation check, and the warnings it gives.
-fn add_consistency(plan: &Plan, out: &mut Collected) {
+fn add_consistency(plan: &Plan, out: &mut Output) {
     let last = crate::ids::SimulationCheck::ALL[crate::ids::SimulationCheck::COUNT - 1];
     for (ti, team) in plan.teams.iter().enumerate() {
         let (ob, warnings) = consistency::obligation(&team.name, ti, &out.obligations);
@@ -252,7 +153,7 @@ pub enum Progress {
 /// `--select`: keeps the selected obligations and findings, the files they
 /// name and the causes that explain some of them (restricted to those), and
 /// says that the rest was not established.
-fn keep_selected(select: &crate::ids::Selection, out: &mut Collected, root_causes: &mut Vec<crate::cert::model::RootCause>) {
+fn keep_selected(select: &crate::ids::Selection, out: &mut Output, root_causes: &mut Vec<crate::cert::model::RootCause>) {
     for cause in root_causes.iter_mut() {
         cause.explains.retain(|id| select.selects(id));
     }
@@ -272,31 +173,31 @@ fn keep_selected(select: &crate::ids::Selection, out: &mut Collected, root_cause
 /// binary shows a spinner on a terminal and one line per event otherwise).
 pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Progress)) -> Verification {
     // The plan's plausibility warnings (likely unit mistakes) come first.
-    let mut out = Collected { warnings: plan.warnings.clone(), ..Collected::default() };
+    let mut out = Output { warnings: plan.warnings.clone(), ..Output::default() };
     let mut timings = Vec::new();
     let mut ran = Vec::new();
     let budget = opts.budget();
     let shared = Explorations::new(plan);
-    for &fam in Family::ALL {
+    let cx = Context { plan, opts, budget: &budget, shared: &shared, draws: opts.draws() };
+    for (fam, run) in FAMILIES {
         if !opts.families.contains(&fam) || !opts.select.may_select_family(fam.name()) {
             continue;
         }
         progress(Progress::Started(fam));
         let t0 = Instant::now();
-        let before = out.obligations.len();
-        run_family(plan, opts, &budget, &shared, fam, &mut out);
+        let added = run(&cx);
         let elapsed = t0.elapsed();
         timings.push((fam, elapsed));
         ran.push(fam);
-        let added = &out.obligations[before..];
-        let count = |v: Verdict| added.iter().filter(|o| o.verdict == v).count();
+        let count = |v: Verdict| added.obligations.iter().filter(|o| o.verdict == v).count();
         progress(Progress::Finished {
             family: fam,
-            obligations: added.len(),
+            obligations: added.obligations.len(),
             refuted: count(Verdict::Refuted),
             inconclusive: count(Verdict::Inconclusive),
             elapsed,
         });
+        out.absorb(added);
     }
     // The families set beside each other need both whole: a selection leaves them out.
     if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) && opts.select.is_all() {

@@ -17,7 +17,6 @@
 use std::collections::BTreeMap;
 use std::ops::Range;
 
-use super::barrier::shard_range;
 use super::Options;
 use crate::barrier::campaign::{CampaignResult, Count, PropertyTally, Stratum, StratumTally, Tally};
 use crate::barrier::configuration::Property;
@@ -30,6 +29,13 @@ use crate::cert::shard::{
 use crate::geom::Vec2;
 use crate::simulation::stall::{Block, Blocker, Stall};
 use crate::simulation::{BarrierStats, Failure, FormulaOutcome, Phase, RunResult, SimulationCheck};
+
+/// The sample numbers `index` of `count` covers out of `0..total`: the
+/// ranges of `1..=count` are disjoint, ascending and cover `0..total`.
+pub fn shard_range(index: u64, count: u64, total: u64) -> std::ops::Range<u64> {
+    let at = |k: u64| (u128::from(total) * u128::from(k) / u128::from(count.max(1))) as u64;
+    at(index.saturating_sub(1))..at(index)
+}
 
 /// `--shard K/N`: the K-th (1-based) of N shards.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -354,49 +360,7 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
     let Some(first) = parts.first() else { return Err("merge needs at least one shard's certificate".into()) };
     let mut records: Vec<(&str, &ShardRecord)> = Vec::new();
     for p in parts {
-        let c = p.certificate;
-        let Some(rec) = &c.shard else {
-            return Err(format!(
-                "{} is not a shard's certificate (it has no `shard` member; write shards with `verify --shard K/N`)",
-                p.name
-            ));
-        };
-        if c.plan.sha256 != plan_sha256 {
-            return Err(format!(
-                "{} is a shard of another plan: its plan {} has sha256 {}, the plan given has {plan_sha256}",
-                p.name, c.plan.name, c.plan.sha256
-            ));
-        }
-        if c.tool != first.certificate.tool {
-            return Err(format!(
-                "{} was written by {} {}, {} by {} {}",
-                p.name, c.tool.name, c.tool.version, first.name, first.certificate.tool.name, first.certificate.tool.version
-            ));
-        }
-        if c.settings != first.certificate.settings {
-            return Err(format!(
-                "{} and {} were run with different settings (seed, samples, limits, families or policy)",
-                p.name, first.name
-            ));
-        }
-        let r0 = first.certificate.shard.as_ref().expect("checked first");
-        if rec.count != r0.count || rec.simulation_runs != r0.simulation_runs {
-            return Err(format!(
-                "{} is shard {}/{} with {} runs, {} is shard {}/{} with {} runs: not parts of one run",
-                p.name, rec.index, rec.count, rec.simulation_runs, first.name, r0.index, r0.count, r0.simulation_runs
-            ));
-        }
-        if let Some((other, _)) = records.iter().find(|(_, r)| r.index == rec.index) {
-            return Err(format!("shard {}/{} is given twice ({other} and {}): their seed ranges overlap", rec.index, rec.count, p.name));
-        }
-        if let Some(cut) =
-            rec.campaigns.iter().find_map(|c| c.cut.as_ref()).or(rec.simulation.iter().flat_map(|s| &s.runs).find_map(|r| r.cut.as_ref()))
-        {
-            return Err(format!(
-                "{} (shard {}/{}) was cut by a limit ({cut}): its counts cover only part of its range; run that shard again",
-                p.name, rec.index, rec.count
-            ));
-        }
+        let rec = belongs(plan_sha256, first, p, &records)?;
         records.push((p.name, rec));
     }
     let count = records[0].1.count;
@@ -406,9 +370,80 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
         return Err(format!("shards missing: {} (merge needs all {count})", missing.join(", ")));
     }
     records.sort_by_key(|(_, r)| r.index);
+    let mut given = Given { campaigns: merged_campaigns(&records)?, runs: Vec::new() };
+    let settings = &first.certificate.settings;
+    let runs = records[0].1.simulation_runs;
+    if settings.families.contains(&Family::Simulation) {
+        given.runs = merged_runs(&records, runs)?;
+    }
+    Ok(Options {
+        families: settings.families.clone(),
+        select: crate::ids::Selection::new(settings.select.clone()),
+        seed: settings.seed,
+        samples: settings.samples,
+        confidence: settings.confidence,
+        max_states: settings.max_states,
+        max_memory_mb: settings.max_memory_mb,
+        solver_timeout_ms: (settings.solver_timeout_seconds * 1000.0).round() as u64,
+        timeout: settings.timeout_seconds.map(std::time::Duration::from_secs_f64),
+        simulation_runs: runs as usize,
+        policy: settings.policy,
+        shard: None,
+        given: Some(std::sync::Arc::new(given)),
+    })
+}
+
+/// `p`'s shard record, when `p` is a shard of the same run as `first` (same
+/// plan bytes, tool, settings and shard count), not one of `records` again,
+/// and not cut by a limit.
+fn belongs<'a>(plan_sha256: &str, first: &Part<'_>, p: &Part<'a>, records: &[(&str, &ShardRecord)]) -> Result<&'a ShardRecord, String> {
+    let c = p.certificate;
+    let Some(rec) = &c.shard else {
+        return Err(format!("{} is not a shard's certificate (it has no `shard` member; write shards with `verify --shard K/N`)", p.name));
+    };
+    if c.plan.sha256 != plan_sha256 {
+        return Err(format!(
+            "{} is a shard of another plan: its plan {} has sha256 {}, the plan given has {plan_sha256}",
+            p.name, c.plan.name, c.plan.sha256
+        ));
+    }
+    if c.tool != first.certificate.tool {
+        return Err(format!(
+            "{} was written by {} {}, {} by {} {}",
+            p.name, c.tool.name, c.tool.version, first.name, first.certificate.tool.name, first.certificate.tool.version
+        ));
+    }
+    if c.settings != first.certificate.settings {
+        return Err(format!("{} and {} were run with different settings (seed, samples, limits, families or policy)", p.name, first.name));
+    }
+    let r0 = first.certificate.shard.as_ref().expect("checked first");
+    if rec.count != r0.count || rec.simulation_runs != r0.simulation_runs {
+        return Err(format!(
+            "{} is shard {}/{} with {} runs, {} is shard {}/{} with {} runs: not parts of one run",
+            p.name, rec.index, rec.count, rec.simulation_runs, first.name, r0.index, r0.count, r0.simulation_runs
+        ));
+    }
+    if let Some((other, _)) = records.iter().find(|(_, r)| r.index == rec.index) {
+        return Err(format!("shard {}/{} is given twice ({other} and {}): their seed ranges overlap", rec.index, rec.count, p.name));
+    }
+    if let Some(cut) =
+        rec.campaigns.iter().find_map(|c| c.cut.as_ref()).or(rec.simulation.iter().flat_map(|s| &s.runs).find_map(|r| r.cut.as_ref()))
+    {
+        return Err(format!(
+            "{} (shard {}/{}) was cut by a limit ({cut}): its counts cover only part of its range; run that shard again",
+            p.name, rec.index, rec.count
+        ));
+    }
+    Ok(rec)
+}
+
+/// Every team's campaigns, in shard order, after checking that every shard
+/// sampled the same teams with this version's strata and properties and
+/// that each team's ranges tile its samples.
+fn merged_campaigns(records: &[(&str, &ShardRecord)]) -> Result<BTreeMap<String, Vec<CampaignResult>>, String> {
     let teams: Vec<&str> = records[0].1.campaigns.iter().map(|c| c.team.as_str()).collect();
-    let mut given = Given::default();
-    for (name, rec) in &records {
+    let mut campaigns: BTreeMap<String, Vec<CampaignResult>> = BTreeMap::new();
+    for (name, rec) in records {
         let these: Vec<&str> = rec.campaigns.iter().map(|c| c.team.as_str()).collect();
         if these != teams {
             return Err(format!("{name} sampled the teams [{}], shard 1 [{}]", these.join(", "), teams.join(", ")));
@@ -427,7 +462,7 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
                     Property::COUNT
                 ));
             }
-            let parts = given.campaigns.entry(c.team.clone()).or_default();
+            let parts = campaigns.entry(c.team.clone()).or_default();
             parts.push(campaign_from(c));
         }
     }
@@ -436,38 +471,27 @@ pub fn merge(plan_sha256: &str, parts: &[Part<'_>]) -> Result<Options, String> {
             records.iter().flat_map(|(_, r)| r.campaigns.iter().filter(|c| c.team == *team).map(|c| (c.first, c.end))).collect();
         tiles(&ranges).map_err(|e| format!("team {team}'s sample ranges: {e}"))?;
     }
-    let settings = &first.certificate.settings;
-    let runs = records[0].1.simulation_runs;
-    if settings.families.contains(&Family::Simulation) {
-        let mut ranges = Vec::new();
-        for (name, rec) in &records {
-            let Some(sim) = &rec.simulation else { return Err(format!("{name} has no simulation runs, but the simulation family ran")) };
-            ranges.push((sim.first, sim.end));
-            for r in &sim.runs {
-                given.runs.push(run_from(r).map_err(|e| format!("{name}: {e}"))?);
-            }
+    Ok(campaigns)
+}
+
+/// The shards' closed-loop runs in run order, after checking that their
+/// ranges tile the `runs` asked for.
+fn merged_runs(records: &[(&str, &ShardRecord)], runs: u64) -> Result<Vec<RunResult>, String> {
+    let mut ranges = Vec::new();
+    let mut out = Vec::new();
+    for (name, rec) in records {
+        let Some(sim) = &rec.simulation else { return Err(format!("{name} has no simulation runs, but the simulation family ran")) };
+        ranges.push((sim.first, sim.end));
+        for r in &sim.runs {
+            out.push(run_from(r).map_err(|e| format!("{name}: {e}"))?);
         }
-        tiles(&ranges).map_err(|e| format!("the simulation runs: {e}"))?;
-        if ranges.last().map(|r| r.1) != Some(runs) || given.runs.len() as u64 != runs {
-            return Err(format!("the shards' simulation runs do not add up to the {runs} asked for"));
-        }
-        given.runs.sort_by_key(|r| r.run);
     }
-    Ok(Options {
-        families: settings.families.clone(),
-        select: crate::ids::Selection::new(settings.select.clone()),
-        seed: settings.seed,
-        samples: settings.samples,
-        confidence: settings.confidence,
-        max_states: settings.max_states,
-        max_memory_mb: settings.max_memory_mb,
-        solver_timeout_ms: (settings.solver_timeout_seconds * 1000.0).round() as u64,
-        timeout: settings.timeout_seconds.map(std::time::Duration::from_secs_f64),
-        simulation_runs: runs as usize,
-        policy: settings.policy,
-        shard: None,
-        given: Some(std::sync::Arc::new(given)),
-    })
+    tiles(&ranges).map_err(|e| format!("the simulation runs: {e}"))?;
+    if ranges.last().map(|r| r.1) != Some(runs) || out.len() as u64 != runs {
+        return Err(format!("the shards' simulation runs do not add up to the {runs} asked for"));
+    }
+    out.sort_by_key(|r| r.run);
+    Ok(out)
 }
 
 /// Whether the ranges, in shard order, are contiguous from 0.

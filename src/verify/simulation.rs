@@ -9,16 +9,20 @@
 
 use std::collections::BTreeMap;
 
+use super::family::{counterexample_path, Context, Draws, Output};
+use super::shard;
 use crate::barrier::clopper_pearson_upper;
 use crate::cert::evidence::{
     BarrierTally, Blocker as WireBlocker, BlockingRow, Bound, Evidence, SimulationEvidence, SimulationFailure, StallRecord, StallTally,
     TraceFormulaTally, TraceMoment,
 };
-use crate::cert::model::{point, round, Method, Obligation, ObligationId, Status, StopKind, StopReason};
+use crate::cert::model::{point, round, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason};
+use crate::cert::shard::SimulationRecord;
+use crate::limits::Limit;
 use crate::plan::{ControllerMode, Plan, SpeedNorm};
 use crate::simulation::stall::{Blocker, Stall};
 use crate::simulation::{
-    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport,
+    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, TeamRun, World,
 };
 
 fn file_name(team: &str, check: SimulationCheck) -> String {
@@ -47,30 +51,94 @@ fn claim(check: SimulationCheck, team: &str) -> String {
     }
 }
 
-/// The obligations of `plan.teams[team_index]` from a report, with counterexample files.
-pub fn team_obligations(
-    plan: &Plan,
-    report: &SimulationReport,
-    team_index: usize,
-    confidence: f64,
-    max_bound: f64,
-) -> (Vec<Obligation>, Vec<(String, String)>) {
-    let mut obligations = Vec::new();
-    let mut files = Vec::new();
-    let world = &report.world;
-    let Some(tname) = world.team_names.get(team_index) else { return (obligations, files) };
-    // Runs a limit cut short count as trials only for their failures.
-    let placed_any: Vec<&RunResult> = report.runs.iter().filter(|r| r.placed).collect();
-    let placed: Vec<&RunResult> = placed_any.iter().copied().filter(|r| r.cut.is_none()).collect();
-    let cut = report.runs.iter().find_map(|r| r.cut);
-    let n = placed.len();
-    let steps: usize = placed.iter().map(|r| r.steps).sum();
-    let qp_solves: usize = placed.iter().map(|r| r.qp_solves).sum();
-    let transitions: usize = placed.iter().map(|r| r.teams[team_index].transitions).sum();
-    let min_distance = placed.iter().map(|r| r.teams[team_index].min_distance).fold(f64::INFINITY, f64::min);
-    let min_wall = placed.iter().map(|r| r.teams[team_index].min_wall_distance).fold(f64::INFINITY, f64::min);
-    let horizons: BTreeMap<String, u64> =
-        world.groups.iter().filter(|g| g.team == team_index).map(|g| (g.name.clone(), g.horizon as u64)).collect();
+/// The simulation family: one batch of closed-loop runs of every team
+/// together (all of them, a shard's range, or the shards' runs merged) and
+/// every team's obligations from it.
+pub fn run(cx: &Context<'_>) -> Output {
+    let (plan, opts) = (cx.plan, cx.opts);
+    let mut out = Output::default();
+    let report = match cx.draws {
+        Draws::Given(g) => SimulationReport { seed: opts.seed, world: World::new(plan), runs: g.runs.clone() },
+        Draws::Shard(sh) => {
+            let r = sh.range(opts.simulation_runs as u64);
+            let report = crate::simulation::simulate_range(plan, opts.seed, r.start as usize..r.end as usize, cx.budget);
+            let runs = report.runs.iter().map(shard::run_record).collect();
+            out.simulation = Some(SimulationRecord { first: r.start, end: r.end, runs });
+            report
+        }
+        Draws::All => crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, cx.budget),
+    };
+    for ti in 0..plan.teams.len() {
+        let (obligations, files) = team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
+        out.obligations.extend(obligations);
+        out.files.extend(files);
+    }
+    out
+}
+
+/// One team's view of a batch of runs, counted once for its checks.
+struct Batch<'r> {
+    report: &'r SimulationReport,
+    team: usize,
+    /// Every run that placed its robots (a limit may have cut some short).
+    placed_any: Vec<&'r RunResult>,
+    /// The placed runs no limit cut short: the trials. Runs a limit cut
+    /// short count as trials only for their failures.
+    placed: Vec<&'r RunResult>,
+    /// The limit that cut a run short, if one did.
+    cut: Option<Limit>,
+}
+
+impl<'r> Batch<'r> {
+    fn of(report: &'r SimulationReport, team: usize) -> Batch<'r> {
+        let placed_any: Vec<&RunResult> = report.runs.iter().filter(|r| r.placed).collect();
+        let placed = placed_any.iter().copied().filter(|r| r.cut.is_none()).collect();
+        Batch { report, team, placed_any, placed, cut: report.runs.iter().find_map(|r| r.cut) }
+    }
+
+    fn trials(&self) -> usize {
+        self.placed.len()
+    }
+
+    /// The runs that failed `check` (cut short or not).
+    fn failing(&self, check: SimulationCheck) -> Vec<&'r RunResult> {
+        self.placed_any.iter().copied().filter(|r| r.teams[self.team].failures[check.index()].is_some()).collect()
+    }
+
+    /// The evidence of `check`, without its counterexample.
+    fn evidence(&self, check: SimulationCheck, failing: &[&RunResult], confidence: f64) -> SimulationEvidence {
+        let (world, team, placed) = (&self.report.world, self.team, &self.placed);
+        let n = placed.len() as u64;
+        let failures = failing.iter().filter(|r| r.cut.is_none()).count() as u64;
+        let min = |d: fn(&TeamRun) -> f64| placed.iter().map(|r| d(&r.teams[team])).fold(f64::INFINITY, f64::min);
+        SimulationEvidence {
+            runs: n,
+            unplaced_runs: (self.report.runs.len() - self.placed_any.len()) as u64,
+            bound: Bound {
+                trials: n,
+                failures,
+                confidence: round(confidence),
+                upper_bound: round(clopper_pearson_upper(failures, n, confidence)),
+            },
+            steps_simulated: placed.iter().map(|r| r.steps).sum::<usize>() as u64,
+            qp_solves: placed.iter().map(|r| r.qp_solves).sum::<usize>() as u64,
+            transitions_completed: placed.iter().map(|r| r.teams[team].transitions).sum::<usize>() as u64,
+            horizon_transitions: world.groups.iter().filter(|g| g.team == team).map(|g| (g.name.clone(), g.horizon as u64)).collect(),
+            max_steps: world.max_steps as u64,
+            dt: world.compiled.dt,
+            min_distance: finite(min(|t| t.min_distance)),
+            min_wall_distance: finite(min(|t| t.min_wall_distance)),
+            counterexample: None,
+            formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team, &self.placed_any) } else { Vec::new() },
+            barriers: if check == SimulationCheck::Barriers { barrier_tallies(world, team, placed) } else { Vec::new() },
+            stalls: if check == SimulationCheck::Progress { stall_tallies(world, team, failing) } else { Vec::new() },
+        }
+    }
+}
+
+/// The method every check of the team shares: the algorithm, the solver and
+/// what the runs randomize and assume.
+fn shared_method(world: &World, trials: usize) -> Method {
     let (algorithm, solver) = match world.compiled.mode {
         ControllerMode::Decentralized => (
             "randomized closed-loop simulation: the groups' LTSs with sync barriers, nominal controller filtered by the decentralized barrier QP (7)-(9) of every robot, explicit Euler with the plan's dt",
@@ -81,176 +149,202 @@ pub fn team_obligations(
             "centralized QP split into independent blocks (exact 2-variable solver for single robots, a dual active-set method with a KKT re-check for coupled blocks, clarabel when it gives no checked answer), undivided with clarabel when the blocks fail, accepted after a residual re-check; infeasible only with a verifying Farkas certificate",
         ),
     };
-    for &check in SimulationCheck::ALL {
-        let id = ObligationId::simulation(tname, check);
-        let mut method = Method::new(algorithm);
-        method.solver = Some(solver.into());
-        method.samples = Some(n as u64);
-        method.assumptions = vec![
-            "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and where each pursuing or random dynamic obstacle starts (uniform in its area, >= 2 D_s from every robot)".into(),
-            "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
-            "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
-            format!("a run lasts until every group completed its horizon of transitions ({} times its state count: every loop gone round at least {} times) or {} steps", crate::simulation::closed_loop::LOOPS, crate::simulation::closed_loop::LOOPS, world.max_steps),
-            format!(
-                "{}; {}",
-                if world.perturb {
-                    "stalled robots perturb their nominal input tangentially (controller.deadlock_resolution `perturbation`, the consistent perturbation of [27]: it changes only the nominal input, so the barrier proofs hold with it)"
-                } else {
-                    "stalled robots keep their nominal input (controller.deadlock_resolution `none`)"
-                },
-                if world.routes.is_some() {
-                    "a robot whose straight way to its goal crosses a wall, a disc or a region edge it may not cross follows the shortest roadmap path (section 3.4)"
-                } else {
-                    "the plan has no roadmap"
-                }
-            ),
-            "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
-            crate::barrier::controller::fallback_text(world.compiled.fallback, world.compiled.mode).into(),
-        ];
-        for o in &world.compiled.obstacles {
-            let norm = match o.norm {
-                SpeedNorm::L2 => "l2",
-                SpeedNorm::Linf => "linf",
-            };
-            method.assumptions.push(format!(
-                "dynamic obstacle {} (beta {} m/s, {norm}): {}; {}; walls do not stop it",
-                o.name,
-                o.max_speed,
-                o.motion.describe(),
-                o.area_text
-            ));
-        }
-        let failing: Vec<&RunResult> =
-            placed_any.iter().copied().filter(|r| r.teams[team_index].failures[check.index()].is_some()).collect();
-        let failures = failing.iter().filter(|r| r.cut.is_none()).count();
-        let mut evidence = SimulationEvidence {
-            runs: n as u64,
-            unplaced_runs: (report.runs.len() - placed_any.len()) as u64,
-            bound: Bound {
-                trials: n as u64,
-                failures: failures as u64,
-                confidence: round(confidence),
-                upper_bound: round(clopper_pearson_upper(failures as u64, n as u64, confidence)),
+    let mut method = Method::new(algorithm);
+    method.solver = Some(solver.into());
+    method.samples = Some(trials as u64);
+    method.assumptions = vec![
+        "runs randomize: initial positions (uniform in the initial states' regions, pairwise >= D_s, >= D_s from walls, discs and virtual walls), nondeterministic successor choices (uniform), per-transition speed factors of the nominal input (uniform in [0.5, 1]), dwell times before departures (0 to 1 s), and where each pursuing or random dynamic obstacle starts (uniform in its area, >= 2 D_s from every robot)".into(),
+        "the bound is on the per-run failure probability over that distribution only; it says nothing about other initial conditions, schedules or obstacle behaviour".into(),
+        "all teams run together; robots of other teams are other robots, with (7) split by each robot's own team max_speed".into(),
+        format!("a run lasts until every group completed its horizon of transitions ({} times its state count: every loop gone round at least {} times) or {} steps", crate::simulation::closed_loop::LOOPS, crate::simulation::closed_loop::LOOPS, world.max_steps),
+        format!(
+            "{}; {}",
+            if world.perturb {
+                "stalled robots perturb their nominal input tangentially (controller.deadlock_resolution `perturbation`, the consistent perturbation of [27]: it changes only the nominal input, so the barrier proofs hold with it)"
+            } else {
+                "stalled robots keep their nominal input (controller.deadlock_resolution `none`)"
             },
-            steps_simulated: steps as u64,
-            qp_solves: qp_solves as u64,
-            transitions_completed: transitions as u64,
-            horizon_transitions: horizons.clone(),
-            max_steps: world.max_steps as u64,
-            dt: world.compiled.dt,
-            min_distance: finite(min_distance),
-            min_wall_distance: finite(min_wall),
-            counterexample: None,
-            formulas: if check == SimulationCheck::Formulas { formula_tallies(world, team_index, &placed_any) } else { Vec::new() },
-            barriers: if check == SimulationCheck::Barriers { barrier_tallies(world, team_index, &placed) } else { Vec::new() },
-            stalls: if check == SimulationCheck::Progress { stall_tallies(world, team_index, &failing) } else { Vec::new() },
+            if world.routes.is_some() {
+                "a robot whose straight way to its goal crosses a wall, a disc or a region edge it may not cross follows the shortest roadmap path (section 3.4)"
+            } else {
+                "the plan has no roadmap"
+            }
+        ),
+        "arrival: every robot inside the target region, >= D_s from every other region's edges, and near the goal or nearly stopped".into(),
+        crate::barrier::controller::fallback_text(world.compiled.fallback, world.compiled.mode).into(),
+    ];
+    for o in &world.compiled.obstacles {
+        let norm = match o.norm {
+            SpeedNorm::L2 => "l2",
+            SpeedNorm::Linf => "linf",
         };
-        match check {
-            SimulationCheck::Formulas => method.assumptions.push(format!(
-                "the discrete trace has one global state per departure or arrival (simultaneous ones in group order); verdicts are three-valued on the finite trace (exact monitors of the formula and its negation); a conjunct still open at the end is witnessed when it holds on a cycle the run went round (the longest one, or the last one closed), repeated forever; liveness is never refuted by a finite run; traces longer than {} events are not searched for witnesses",
-                crate::simulation::judge::MAX_WITNESS_EVENTS
-            )),
-            SimulationCheck::Barriers => method.assumptions.push(
-                "a round still filling when the team completed its horizon is not a failure; an open round at the end of a run that did not complete is a finding of a finite run (inconclusive), never a refutation".into(),
-            ),
-            _ => {}
-        }
+        method.assumptions.push(format!(
+            "dynamic obstacle {} (beta {} m/s, {norm}): {}; {}; walls do not stop it",
+            o.name,
+            o.max_speed,
+            o.motion.describe(),
+            o.area_text
+        ));
+    }
+    method
+}
+
+/// What `check`'s verdict adds to the shared assumptions.
+fn check_assumption(check: SimulationCheck) -> Option<String> {
+    match check {
+        SimulationCheck::Formulas => Some(format!(
+            "the discrete trace has one global state per departure or arrival (simultaneous ones in group order); verdicts are three-valued on the finite trace (exact monitors of the formula and its negation); a conjunct still open at the end is witnessed when it holds on a cycle the run went round (the longest one, or the last one closed), repeated forever; liveness is never refuted by a finite run; traces longer than {} events are not searched for witnesses",
+            crate::simulation::judge::MAX_WITNESS_EVENTS
+        )),
+        SimulationCheck::Barriers => Some(
+            "a round still filling when the team completed its horizon is not a failure; an open round at the end of a run that did not complete is a finding of a finite run (inconclusive), never a refutation".into(),
+        ),
+        _ => None,
+    }
+}
+
+/// The obligations of `plan.teams[team_index]` from a report, with their
+/// counterexample files and drawings under `counterexamples/<plan>/`.
+pub fn team_obligations(
+    plan: &Plan,
+    report: &SimulationReport,
+    team_index: usize,
+    confidence: f64,
+    max_bound: f64,
+) -> (Vec<Obligation>, Vec<OutputFile>) {
+    let mut obligations = Vec::new();
+    let mut files = Vec::new();
+    let Some(tname) = report.world.team_names.get(team_index) else { return (obligations, files) };
+    let batch = Batch::of(report, team_index);
+    let shared = shared_method(&report.world, batch.trials());
+    for &check in SimulationCheck::ALL {
+        let mut method = shared.clone();
+        method.assumptions.extend(check_assumption(check));
+        let failing = batch.failing(check);
+        let mut evidence = batch.evidence(check, &failing, confidence);
         let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
         // A certain failure is shown before a merely doubtful one.
         let certain = |r: &&&RunResult| r.teams[team_index].failures[check.index()].as_ref().is_some_and(|f| f.doubt.is_none());
         if let Some(first) = failing.iter().find(certain).or(failing.first()) {
-            let f = first.teams[team_index].failures[check.index()].as_ref().expect("filtered on failure");
-            let doc = counterexample(plan, report.seed, world, team_index, check, first.run, f);
-            let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
-            text.push('\n');
-            let name = file_name(tname, check);
-            let replayed = replay_counterexample(plan, &text);
-            let confirmed = matches!(replayed, Ok(ReplayOutcome::Confirmed));
-            status = match replayed {
-                // Numerical doubt is never a refutation: no certificate says the QP has no solution.
-                _ if f.doubt.is_some() => Status::Inconclusive(StopReason::new(
-                    StopKind::NumericalDoubt,
-                    format!(
-                        "run {} step {}: {} (the robot applied zero input); without an infeasibility certificate this is not a refutation",
-                        first.run,
-                        f.step,
-                        f.doubt.as_deref().unwrap_or_default()
-                    ),
-                )),
-                Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Barriers => Status::Inconclusive(StopReason::new(
-                    StopKind::Finding,
-                    format!(
-                        "{failures} of {n} runs ended with a barrier round not completed (first: run {}, {}); see `progress` for why the run did not complete",
-                        first.run, f.detail
-                    ),
-                )),
-                Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Progress => {
-                    // A stall in a finite simulation is not a proof that the robots never
-                    // move again (other groups, obstacles or the perturbation may free
-                    // them), nor is a missed horizon: a finding, not a refutation.
-                    Status::Inconclusive(StopReason::new(
-                        StopKind::Finding,
-                        format!(
-                            "{failures} of {n} runs did not complete their transitions (first: run {}, {}); {}, see the counterexample",
-                            first.run,
-                            f.detail,
-                            stall_summary(&evidence.stalls, failures)
-                        ),
-                    ))
-                }
-                Ok(ReplayOutcome::Confirmed) => Status::Refuted,
-                Ok(ReplayOutcome::NotReproduced { reason: why }) | Err(why) => Status::Inconclusive(StopReason::new(
-                    StopKind::NotReproduced,
-                    format!("a run failed but its replay did not confirm it: {why}"),
-                )),
-            };
-            evidence.counterexample = Some(SimulationFailure {
-                run: first.run as u64,
-                step: f.step as u64,
-                detail: f.detail.clone(),
-                file: name.clone(),
-                replayed: confirmed,
-                stall: f.stall.as_ref().map(|st| stall_record(world, st)),
-            });
-            obligation_files.push(name.clone());
-            files.push((name, text));
-            let title = format!("{}: team {tname}'s robots when run {} was given up at step {}", plan.name, first.run, f.step);
-            if let Some(svg) = crate::simulation::trace::stall_picture(world, plan, f, &title) {
-                let picture = format!("simulation-{tname}-{}-stall.svg", check.name());
-                obligation_files.push(picture.clone());
-                files.push((picture, svg));
-            }
-        } else if let Some(limit) = cut {
-            let stopped = placed_any.len() - n;
+            let shown = show_failure(plan, &batch, check, first, &evidence);
+            status = shown.status;
+            evidence.counterexample = Some(shown.record);
+            obligation_files.extend(shown.files.iter().map(|f| f.path.clone()));
+            files.extend(shown.files);
+        } else if let Some(limit) = batch.cut {
+            let stopped = batch.placed_any.len() - batch.trials();
             status = Status::Inconclusive(StopReason::new(
                 StopKind::Limit,
                 format!("{limit}: {stopped} of the {} runs were stopped before their end", report.runs.len()),
             ));
-        } else if n == 0 {
+        } else if batch.trials() == 0 {
             status = Status::Inconclusive(StopReason::new(StopKind::NoSamples, "no run could place its robots"));
         }
         if check == SimulationCheck::Formulas {
-            let illegal = placed_any.iter().find_map(|r| r.teams[team_index].illegal.as_ref().map(|w| (r.run, w)));
-            let unjudged = evidence.formulas.iter().find_map(|t| t.not_judged.as_ref().map(|w| format!("{} `{}`: {w}", t.name, t.formula)));
-            if let Some((run, why)) = illegal {
-                // A trace the composition does not accept cannot be judged as an execution, whatever it showed.
-                status = Status::Inconclusive(StopReason::new(
-                    StopKind::NotReproduced,
-                    format!("the discrete trace of run {run} is not an execution of the composition ({why}): the simulation and the composition disagree"),
-                ));
-            } else if let Some(why) = unjudged.filter(|_| status != Status::Refuted) {
-                status = Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("not every formula could be judged: {why}")));
-            }
+            status = judged_formulas(&batch, &evidence, status);
         }
         obligations.push(
-            Obligation::new(id, claim(check, tname), status, method, Evidence::Simulation(evidence))
+            Obligation::new(ObligationId::simulation(tname, check), claim(check, tname), status, method, Evidence::Simulation(evidence))
                 .with_files(obligation_files)
                 .with_plan_path(format!("teams[{team_index}]")),
         );
     }
-    draw_runs(plan, report, team_index, &placed, &mut obligations, &mut files);
+    draw_runs(plan, report, team_index, &batch.placed, &mut obligations, &mut files);
     (obligations, files)
+}
+
+/// A failing run shown: the status it gives, its record in the evidence,
+/// and its files (the counterexample, and the stall's picture).
+struct Shown {
+    status: Status,
+    record: SimulationFailure,
+    files: Vec<OutputFile>,
+}
+
+/// Writes `first`'s failure of `check` as a counterexample, replays it
+/// from its seed, and says what it establishes: a refutation only when the
+/// replay confirms it and the check can be refuted by a finite run.
+fn show_failure(plan: &Plan, batch: &Batch<'_>, check: SimulationCheck, first: &RunResult, evidence: &SimulationEvidence) -> Shown {
+    let (report, team) = (batch.report, batch.team);
+    let world = &report.world;
+    let tname = &world.team_names[team];
+    let f = first.teams[team].failures[check.index()].as_ref().expect("filtered on failure");
+    let doc = counterexample(plan, report.seed, world, team, check, first.run, f);
+    let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
+    text.push('\n');
+    let name = file_name(tname, check);
+    let replayed = replay_counterexample(plan, &text);
+    let confirmed = matches!(replayed, Ok(ReplayOutcome::Confirmed));
+    let failures = evidence.bound.failures;
+    let n = evidence.runs;
+    let status = match replayed {
+        // Numerical doubt is never a refutation: no certificate says the QP has no solution.
+        _ if f.doubt.is_some() => Status::Inconclusive(StopReason::new(
+            StopKind::NumericalDoubt,
+            format!(
+                "run {} step {}: {} (the robot applied zero input); without an infeasibility certificate this is not a refutation",
+                first.run,
+                f.step,
+                f.doubt.as_deref().unwrap_or_default()
+            ),
+        )),
+        Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Barriers => Status::Inconclusive(StopReason::new(
+            StopKind::Finding,
+            format!(
+                "{failures} of {n} runs ended with a barrier round not completed (first: run {}, {}); see `progress` for why the run did not complete",
+                first.run, f.detail
+            ),
+        )),
+        // A stall in a finite simulation is not a proof that the robots never
+        // move again (other groups, obstacles or the perturbation may free
+        // them), nor is a missed horizon: a finding, not a refutation.
+        Ok(ReplayOutcome::Confirmed) if check == SimulationCheck::Progress => Status::Inconclusive(StopReason::new(
+            StopKind::Finding,
+            format!(
+                "{failures} of {n} runs did not complete their transitions (first: run {}, {}); {}, see the counterexample",
+                first.run,
+                f.detail,
+                stall_summary(&evidence.stalls, failures as usize)
+            ),
+        )),
+        Ok(ReplayOutcome::Confirmed) => Status::Refuted,
+        Ok(ReplayOutcome::NotReproduced { reason: why }) | Err(why) => {
+            Status::Inconclusive(StopReason::new(StopKind::NotReproduced, format!("a run failed but its replay did not confirm it: {why}")))
+        }
+    };
+    let record = SimulationFailure {
+        run: first.run as u64,
+        step: f.step as u64,
+        detail: f.detail.clone(),
+        file: name.clone(),
+        replayed: confirmed,
+        stall: f.stall.as_ref().map(|st| stall_record(world, st)),
+    };
+    let mut files = vec![OutputFile { path: counterexample_path(&plan.name, &name), contents: text }];
+    let title = format!("{}: team {tname}'s robots when run {} was given up at step {}", plan.name, first.run, f.step);
+    if let Some(svg) = crate::simulation::trace::stall_picture(world, plan, f, &title) {
+        let picture = format!("simulation-{tname}-{}-stall.svg", check.name());
+        files.push(OutputFile { path: counterexample_path(&plan.name, &picture), contents: svg });
+    }
+    Shown { status, record, files }
+}
+
+/// `formulas` is inconclusive when a run's trace is not an execution of the
+/// composition (whatever it showed), or, unless refuted, when a formula could not be judged.
+fn judged_formulas(batch: &Batch<'_>, evidence: &SimulationEvidence, status: Status) -> Status {
+    let illegal = batch.placed_any.iter().find_map(|r| r.teams[batch.team].illegal.as_ref().map(|w| (r.run, w)));
+    let unjudged = evidence.formulas.iter().find_map(|t| t.not_judged.as_ref().map(|w| format!("{} `{}`: {w}", t.name, t.formula)));
+    if let Some((run, why)) = illegal {
+        Status::Inconclusive(StopReason::new(
+            StopKind::NotReproduced,
+            format!("the discrete trace of run {run} is not an execution of the composition ({why}): the simulation and the composition disagree"),
+        ))
+    } else if let Some(why) = unjudged.filter(|_| status != Status::Refuted) {
+        Status::Inconclusive(StopReason::new(StopKind::NotStated, format!("not every formula could be judged: {why}")))
+    } else {
+        status
+    }
 }
 
 /// A stall in the certificate's words: names for indices.
@@ -410,7 +504,7 @@ fn draw_runs(
     team_index: usize,
     placed: &[&RunResult],
     obligations: &mut [Obligation],
-    files: &mut Vec<(String, String)>,
+    files: &mut Vec<OutputFile>,
 ) {
     let world = &report.world;
     let tname = &plan.teams[team_index].name;
@@ -435,14 +529,14 @@ fn draw_runs(
         }
         let (_, trace) = simulate_run_traced(world, report.seed, run, &crate::limits::Budget::unlimited());
         let title = format!("{}: simulation run {run} (seed {})", plan.name, report.seed);
-        let name = format!("simulation-{tname}-run-{run}.svg");
-        files.push((name.clone(), crate::simulation::trace::svg(world, plan, &trace, &title)));
+        let name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}.svg"));
+        files.push(OutputFile { path: name.clone(), contents: crate::simulation::trace::svg(world, plan, &trace, &title) });
         let mut names = vec![name];
         // The barrier moments of the run: for the run with the closest approach, and for a `barriers` finding.
         let strip = Some(run) == worst_run || users.contains(&SimulationCheck::Barriers.index());
         if let Some(svg) = strip.then(|| crate::simulation::trace::barrier_strip(world, plan, &trace, team_index, &title)).flatten() {
-            let strip_name = format!("simulation-{tname}-run-{run}-barriers.svg");
-            files.push((strip_name.clone(), svg));
+            let strip_name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}-barriers.svg"));
+            files.push(OutputFile { path: strip_name.clone(), contents: svg });
             names.push(strip_name);
         }
         for k in users {
@@ -455,22 +549,4 @@ fn draw_runs(
             }
         }
     }
-}
-
-/// The `simulation/<team>/<check>` obligations of `plan.teams[team_index]`
-/// from `runs` randomized runs with `seed`, and the counterexample files as
-/// `(file name, JSON)`.
-pub fn simulation_obligations(
-    plan: &Plan,
-    team_index: usize,
-    seed: u64,
-    runs: usize,
-    confidence: f64,
-    max_bound: f64,
-) -> (Vec<Obligation>, Vec<(String, String)>) {
-    if team_index >= plan.teams.len() {
-        return (Vec::new(), Vec::new());
-    }
-    let report = crate::simulation::simulate(plan, seed, runs, &crate::limits::Budget::unlimited());
-    team_obligations(plan, &report, team_index, confidence, max_bound)
 }

@@ -20,6 +20,33 @@ fn spec(name: &str) -> crate::plan::Plan {
     crate::plan::load(&path, &text).expect("valid plan")
 }
 
+/// `team_obligations` of a fresh batch of `runs` runs with `seed`.
+fn simulation_obligations(
+    plan: &crate::plan::Plan,
+    team_index: usize,
+    seed: u64,
+    runs: usize,
+    confidence: f64,
+    max_bound: f64,
+) -> (Vec<crate::cert::model::Obligation>, Vec<(String, String)>) {
+    let report = simulate(plan, seed, runs, &crate::limits::Budget::unlimited());
+    bare(team_obligations(plan, &report, team_index, confidence, max_bound))
+}
+
+/// The obligations and files with every file named as inside `counterexamples/<plan>/`
+/// (the name the evidence gives).
+fn bare(
+    (mut obs, files): (Vec<crate::cert::model::Obligation>, Vec<crate::cert::model::OutputFile>),
+) -> (Vec<crate::cert::model::Obligation>, Vec<(String, String)>) {
+    let name = |p: &str| p.rsplit('/').next().unwrap_or(p).to_string();
+    for o in &mut obs {
+        for f in &mut o.files {
+            *f = name(f);
+        }
+    }
+    (obs, files.into_iter().map(|f| (name(&f.path), f.contents)).collect())
+}
+
 #[test]
 #[ignore]
 fn figures_for_specs() {
@@ -29,7 +56,7 @@ fn figures_for_specs() {
         let report = simulate(&plan, 1, DEFAULT_RUNS, &crate::limits::Budget::unlimited());
         let el = t0.elapsed();
         for t in 0..plan.teams.len() {
-            let (obs, files) = team_obligations(&plan, &report, t, 0.99, 1.0);
+            let (obs, files) = bare(team_obligations(&plan, &report, t, 0.99, 1.0));
             for o in &obs {
                 println!("{name} {} {:?} {:?}", o.id, o.verdict, o.evidence);
             }
@@ -414,7 +441,7 @@ fn a_safety_conjunct_broken_in_the_closed_loop_is_refuted_on_the_trace() {
         // The barrier in B: every loop completes it.
         assert!(t.barriers[0].rounds >= 2, "run {}: {:?}", r.run, t.barriers);
     }
-    let (obs, files) = team_obligations(&plan, &report, 0, 0.99, 1.0);
+    let (obs, files) = bare(team_obligations(&plan, &report, 0, 0.99, 1.0));
     let o = obs.iter().find(|o| o.id.to_string() == "simulation/t/formulas").unwrap();
     assert_eq!(o.verdict, Verdict::Refuted, "{:?}", o.reason);
     let e = sim(o);

@@ -4,8 +4,8 @@
 //! `z3 FILE` re-checks it alone.
 
 use crate::cert::evidence::{Evidence, Measurement, SmtAnswer, SmtEvidence};
-use crate::cert::model::{round, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
-use crate::ids::{BarrierClaim, Property};
+use crate::cert::model::{round, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason};
+use crate::ids::BarrierClaim;
 use crate::limits::Budget;
 use crate::plan::{Plan, Team};
 use crate::smt::{self, SmtOutcome};
@@ -201,15 +201,15 @@ fn step_limits(plan: &Plan, team: &Team, deployment: &crate::robot::Deployment) 
 /// The team's symbolic obligations, built once every fact they rest on is
 /// known: a map-aware `joint-feasibility` refuted by z3 stays refuted only
 /// with a re-checked infeasible configuration of the plan from the team's
-/// sampled or worst-case `feasible` obligation (named in `realized` and
-/// drawn with it); without one it is inconclusive (`not-reproduced`), since
+/// sampled or worst-case `feasible` obligation (`realizing`, from
+/// `barrier::TeamSampling`; named in `realized` and drawn with it); without one it is inconclusive (`not-reproduced`), since
 /// z3's model leaves the rows' directions free of the map.
-pub fn settle(decided: Vec<Decided>, barrier: &[Obligation], files: &[OutputFile], team: &Team) -> Vec<Obligation> {
+pub fn settle(decided: Vec<Decided>, realizing: Option<&str>, team: &Team) -> Vec<Obligation> {
     decided
         .into_iter()
         .map(|mut d| {
             if d.id == ObligationId::barrier(&team.name, BarrierClaim::JointFeasibility) && d.status == Status::Refuted {
-                match realizing_file(barrier, files, team) {
+                match realizing {
                     Some(file) => {
                         if let Evidence::Smt(ev) = &mut d.evidence {
                             if let SmtAnswer::Sat { explanation, .. } = &mut ev.answer {
@@ -218,9 +218,9 @@ pub fn settle(decided: Vec<Decided>, barrier: &[Obligation], files: &[OutputFile
                                      (the first is drawn with this obligation); z3's model, with the directions free of the map: {explanation}"
                                 );
                             }
-                            ev.realized = Some(file.clone());
+                            ev.realized = Some(file.to_string());
                         }
-                        d.files.push(file);
+                        d.files.push(file.to_string());
                     }
                     None => {
                         d.status = Status::Inconclusive(StopReason::new(
@@ -235,25 +235,4 @@ pub fn settle(decided: Vec<Decided>, barrier: &[Obligation], files: &[OutputFile
             d.into_obligation()
         })
         .collect()
-}
-
-/// The counterexample file of the team's refuted sampled or worst-case
-/// `feasible` with a re-checked configuration in which one of the team's
-/// robots (or its joint QP) has an infeasibility certificate.
-fn realizing_file(barrier: &[Obligation], files: &[OutputFile], team: &Team) -> Option<String> {
-    let own = |name: &str| team.groups.iter().any(|g| g.robots.iter().any(|r| r == name));
-    let realizes = |path: &str| {
-        let Some(doc) = files
-            .iter()
-            .find(|f| f.path == path)
-            .and_then(|f| serde_json::from_str::<crate::cert::evidence::BarrierCounterexample>(&f.contents).ok())
-        else {
-            return false;
-        };
-        doc.configurations.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()))
-    };
-    [BarrierClaim::Sampled(Property::Feasible), BarrierClaim::WorstCase(Property::Feasible)].into_iter().find_map(|claim| {
-        let id = ObligationId::barrier(&team.name, claim);
-        barrier.iter().find(|o| o.id == id && o.verdict == Verdict::Refuted).and_then(|o| o.files.first().cloned()).filter(|f| realizes(f))
-    })
 }

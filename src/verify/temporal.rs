@@ -156,15 +156,65 @@ struct Ctx<'a> {
     warnings: Vec<String>,
 }
 
+/// How a formula was decided: the outcome, and whether the symmetry
+/// reduction answered it (proved over orbit representatives, or a violated
+/// invariant re-expanded), with the interchangeable groups' names then.
+struct Decision {
+    outcome: Outcome,
+    /// Proved over the orbit representatives.
+    reduced: bool,
+    /// A violated invariant found over the representatives, re-expanded and replayed.
+    expanded: bool,
+    symmetric: Option<String>,
+}
+
 impl Ctx<'_> {
     #[allow(clippy::too_many_arguments)]
     fn formula(&mut self, id: ObligationId, on: &Composed<'_>, spec: &Spec, f: &Formula, robot: bool, plan_path: String) {
-        let teams = &on.teams[..];
         if ltl::uses_next(f) {
             self.warnings.push(format!(
                 "{id}: the formula uses X (next), which has no physical meaning under asynchronous execution; it is checked as written"
             ));
         }
+        let d = self.decide(on, f, robot);
+        let mut method = formula_method(&d, f);
+        if let Some(names) = &d.symmetric {
+            method.assumptions.push(format!("interchangeable groups (identical controllers): {names}"));
+        }
+        let outcome = d.outcome;
+        method.states = Some(outcome.states() as u64);
+        method.transitions = Some(outcome.transitions() as u64);
+        if let Some(note) = &on.note {
+            method.assumptions.push(note.clone());
+        }
+        method.assumptions.push(FAIRNESS.into());
+        if robot {
+            method.assumptions.push("robots of a group move together: checked once per group, with that group's propositions".into());
+        }
+        let claim = if robot { format!("for every robot of the team: {f}") } else { f.to_string() };
+        let formula = || Evidence::Formula(FormulaEvidence { formula: spec.text.clone() });
+        let (status, evidence, files) = match &outcome {
+            Outcome::Holds { .. } => (Status::Holds, formula(), Vec::new()),
+            Outcome::Inconclusive { reason, cause, .. } => {
+                let kind = match cause {
+                    Doubt::Limit => StopKind::Limit,
+                    Doubt::Internal => StopKind::NotReproduced,
+                };
+                (Status::Inconclusive(StopReason::new(kind, reason.clone())), formula(), Vec::new())
+            }
+            Outcome::Violated { lasso, scope, .. } => {
+                let (evidence, file) = self.violation(&id, &on.teams, spec, f, &claim, lasso, *scope);
+                (Status::Refuted, evidence, vec![file])
+            }
+        };
+        self.obligations.push(Obligation::new(id, claim, status, method, evidence).with_files(files).with_plan_path(plan_path));
+    }
+
+    /// Decides `f` on the composition of `on`'s teams: by the symmetry
+    /// reduction when the groups are interchangeable and it answers, else on
+    /// the product without it (per group for a robot formula).
+    fn decide(&self, on: &Composed<'_>, f: &Formula, robot: bool) -> Decision {
+        let teams = &on.teams[..];
         // Interchangeable groups: the product over orbit representatives
         // answers "holds"; anything else goes to the product without symmetry.
         let comp = if robot || on.reads != Scope::Team { None } else { Composition::from_teams(teams, self.regions.len()).ok() };
@@ -203,66 +253,70 @@ impl Ctx<'_> {
         } else {
             check_formula(teams, self.regions.len(), &self.regions, f, on.reads, self.budget)
         };
-        let mut method = match (&reduced, &expanded) {
-            (None, Some(_)) => Method::new(
-                "breadth-first search over the orbit representatives of the asynchronous composition (symmetry reduction) for a state violating the invariant, the path re-expanded to concrete groups and closed by a round-robin (weakly fair) schedule, then replayed",
-            ),
-            (Some(_), _) => Method::new(
-                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the orbit representatives of the asynchronous composition (symmetry reduction, one fairness set per class of interchangeable groups), partial-order reduction, Couvreur's SCC-based fair emptiness check",
-            ),
-            _ if Reduction::PartialOrder.applies(f) => Method::new(
-                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, static cycle proviso), Couvreur's SCC-based fair emptiness check",
-            ),
-            _ => Method::new(
-                "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check (full product: the formula uses X)",
-            ),
-        };
-        if let Some(names) = symmetric {
-            method.assumptions.push(format!("interchangeable groups (identical controllers): {names}"));
-        }
-        method.states = Some(outcome.states() as u64);
-        method.transitions = Some(outcome.transitions() as u64);
-        if let Some(note) = &on.note {
-            method.assumptions.push(note.clone());
-        }
-        method.assumptions.push(FAIRNESS.into());
-        if robot {
-            method.assumptions.push("robots of a group move together: checked once per group, with that group's propositions".into());
-        }
-        let claim = if robot { format!("for every robot of the team: {f}") } else { f.to_string() };
-        let formula = || Evidence::Formula(FormulaEvidence { formula: spec.text.clone() });
-        let (status, evidence, files) = match &outcome {
-            Outcome::Holds { .. } => (Status::Holds, formula(), Vec::new()),
-            Outcome::Inconclusive { reason, cause, .. } => {
-                let kind = match cause {
-                    Doubt::Limit => StopKind::Limit,
-                    Doubt::Internal => StopKind::NotReproduced,
-                };
-                (Status::Inconclusive(StopReason::new(kind, reason.clone())), formula(), Vec::new())
-            }
-            Outcome::Violated { lasso, scope, .. } => {
-                let comp = Composition::from_teams(teams, self.regions.len()).expect("checked teams compose");
-                let group_props = crate::check::atoms::group_props(&comp, &self.regions, f, *scope).unwrap_or_default();
-                let l = lasso_view(&comp, lasso, &Shown { regions: &self.regions, scope: *scope, group_props: &group_props });
-                let group = match scope {
-                    Scope::Group(g) => Some(comp.group(*g).name.clone()),
-                    Scope::Team | Scope::Groups(..) => None,
-                };
-                let file = format!("counterexamples/{}/{}.json", self.plan.name, id.file_stem());
-                let body = LassoCounterexample {
-                    obligation: id.to_string(),
-                    claim: claim.clone(),
-                    formula: spec.text.clone(),
-                    group: group.clone(),
-                    lasso: l.clone(),
-                };
-                self.files.push(OutputFile::json(file.clone(), &body));
-                let ev = LassoEvidence { formula: spec.text.clone(), group, lasso: l, replayed: true, repair: None };
-                (Status::Refuted, Evidence::Lasso(ev), vec![file])
-            }
-        };
-        self.obligations.push(Obligation::new(id, claim, status, method, evidence).with_files(files).with_plan_path(plan_path));
+        Decision { outcome, reduced: reduced.is_some(), expanded: expanded.is_some(), symmetric }
     }
+
+    /// The lasso of a violation as evidence, written as a counterexample file (its path returned).
+    #[allow(clippy::too_many_arguments)]
+    fn violation(
+        &mut self,
+        id: &ObligationId,
+        teams: &[&Team],
+        spec: &Spec,
+        f: &Formula,
+        claim: &str,
+        lasso: &Lasso,
+        scope: Scope,
+    ) -> (Evidence, String) {
+        let comp = Composition::from_teams(teams, self.regions.len()).expect("checked teams compose");
+        let group_props = crate::check::atoms::group_props(&comp, &self.regions, f, scope).unwrap_or_default();
+        let l = lasso_view(&comp, lasso, &Shown { regions: &self.regions, scope, group_props: &group_props });
+        let group = match scope {
+            Scope::Group(g) => Some(comp.group(g).name.clone()),
+            Scope::Team | Scope::Groups(..) => None,
+        };
+        let file = super::family::counterexample_path(&self.plan.name, &format!("{}.json", id.file_stem()));
+        let body = LassoCounterexample {
+            obligation: id.to_string(),
+            claim: claim.to_string(),
+            formula: spec.text.clone(),
+            group: group.clone(),
+            lasso: l.clone(),
+        };
+        self.files.push(OutputFile::json(file.clone(), &body));
+        let ev = LassoEvidence { formula: spec.text.clone(), group, lasso: l, replayed: true, repair: None };
+        (Evidence::Lasso(ev), file)
+    }
+}
+
+/// The method text: which algorithm decided the formula.
+fn formula_method(d: &Decision, f: &Formula) -> Method {
+    match (d.reduced, d.expanded) {
+        (false, true) => Method::new(
+            "breadth-first search over the orbit representatives of the asynchronous composition (symmetry reduction) for a state violating the invariant, the path re-expanded to concrete groups and closed by a round-robin (weakly fair) schedule, then replayed",
+        ),
+        (true, _) => Method::new(
+            "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the orbit representatives of the asynchronous composition (symmetry reduction, one fairness set per class of interchangeable groups), partial-order reduction, Couvreur's SCC-based fair emptiness check",
+        ),
+        _ if Reduction::PartialOrder.applies(f) => Method::new(
+            "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, partial-order reduction (one group's invisible steps as the ample set, static cycle proviso), Couvreur's SCC-based fair emptiness check",
+        ),
+        _ => Method::new(
+            "LTL to TGBA (Gastin-Oddoux) of the negation, on-the-fly product with the asynchronous composition, Couvreur's SCC-based fair emptiness check (full product: the formula uses X)",
+        ),
+    }
+}
+
+/// The temporal family: every team's formulas and the plan's spec.
+pub fn run_temporal(cx: &super::family::Context<'_>) -> super::family::Output {
+    let (obligations, files, warnings) = obligations(cx.plan, true, false, cx.budget);
+    super::family::Output { obligations, files, warnings, ..Default::default() }
+}
+
+/// The sync family: every team's barrier deadlock check.
+pub fn run_sync(cx: &super::family::Context<'_>) -> super::family::Output {
+    let (obligations, files, warnings) = obligations(cx.plan, false, true, cx.budget);
+    super::family::Output { obligations, files, warnings, ..Default::default() }
 }
 
 /// The temporal obligations (`temporal` family) and, when `sync` is asked
@@ -431,7 +485,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
             method.states = Some(*states as u64);
             method.transitions = Some(*transitions as u64);
             let p = deadlock_path(path, deadlock);
-            let file = format!("counterexamples/{}/sync-{}-deadlock.json", cx.plan.name, team.name);
+            let file = super::family::counterexample_path(&cx.plan.name, &format!("sync-{}-deadlock.json", team.name));
             cx.files.push(OutputFile::json(file.clone(), &DeadlockCounterexample { obligation: id.to_string(), path: p.clone() }));
             (Status::Refuted, Evidence::DeadlockPath(DeadlockPathEvidence { path: p }), vec![file])
         }

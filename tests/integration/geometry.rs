@@ -27,8 +27,14 @@ fn two_rooms(opening: (f64, f64), ds: f64, robots: u64, goal_a: Option<[f64; 2]>
     })
 }
 
+/// The geometry family's obligations (not its findings), as `verify --only geometry` gives them.
 fn geometry(plan: &Value) -> Vec<Obligation> {
-    swarmcheck::verify::geometry::obligations(&plan_from(&plan.to_string()), &swarmcheck::limits::Budget::states(1_000_000))
+    let opts = swarmcheck::verify::Options {
+        families: vec![swarmcheck::cert::model::Family::Geometry],
+        max_states: 1_000_000,
+        ..Default::default()
+    };
+    swarmcheck::verify::verify(&plan_from(&plan.to_string()), "0", &opts).certificate.obligations
 }
 
 #[test]

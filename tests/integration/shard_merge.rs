@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 use swarmcheck::barrier::campaign::{self, CampaignSettings};
 use swarmcheck::barrier::configuration::TeamModel;
-use swarmcheck::verify::barrier::shard_range;
+use swarmcheck::verify::shard::shard_range;
 
 const BIN: &str = env!("CARGO_BIN_EXE_swarmcheck");
 const SMALL: [&str; 4] = ["--samples", "20000", "--runs", "8"];
