@@ -17,11 +17,11 @@
 
 use std::collections::BTreeSet;
 
-use crate::cert::evidence::{CapacityFit, Evidence, Repair, StallKind, StallTally};
+use crate::cert::evidence::{CapacityFit, DeployedEvidence, Evidence, Repair, StallKind, StallTally};
 use crate::cert::model::{CauseKind, Obligation, RootCause, StopKind, Verdict};
 use crate::geom::Vec2;
 use crate::ids::{BarrierClaim, GeometryClaim, ObligationId, Property, SimulationCheck};
-use crate::plan::{Plan, Team};
+use crate::plan::{DynamicObstacle, Plan, Team};
 use crate::workspace::adjacency::{self, Link};
 use crate::workspace::Obstacles;
 
@@ -71,6 +71,19 @@ struct Diagnosis<'a> {
     failing: Vec<&'a Obligation>,
     claimed: BTreeSet<ObligationId>,
     causes: Vec<RootCause>,
+}
+
+/// A dynamic obstacle and the teams whose regions it is in or near.
+struct Meeting<'a> {
+    /// The obstacle's index in `dynamic_obstacles`.
+    index: usize,
+    obstacle: &'a DynamicObstacle,
+    /// The teams it meets, in the plan's order.
+    teams: Vec<&'a Team>,
+    /// The regions of those teams it meets, joined by commas.
+    shared: String,
+    /// Where the obstacle may be, in words (`anywhere` or its regions).
+    area: String,
 }
 
 impl<'a> Diagnosis<'a> {
@@ -182,8 +195,15 @@ impl<'a> Diagnosis<'a> {
     /// The claims about the robots as deployed: bodies, wheels, and the
     /// as-deployed `step-safe` with the tolerances its evidence states.
     fn robots_as_deployed(&mut self) {
-        let barrier = |id: &ObligationId, c: &BarrierClaim| matches!(id, ObligationId::Barrier { claim, .. } if claim == c);
-        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::BodyClearance)) {
+        self.bodies_too_large();
+        self.wheels_too_slow();
+        self.beyond_tolerance();
+    }
+
+    /// `body-clearance` refuted: the bodies reach past the look-ahead points
+    /// by the evidence's smallest slack.
+    fn bodies_too_large(&mut self) {
+        for o in self.failing_with(&|id| is_barrier(id, &BarrierClaim::BodyClearance)) {
             let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
             let slack = e.measurements.iter().map(|m| m.value).fold(f64::INFINITY, f64::min);
             let ds = self.plan.robots.safety_distance;
@@ -204,7 +224,12 @@ impl<'a> Diagnosis<'a> {
                 &|x| *x == id,
             );
         }
-        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::ActuatorLimits)) {
+    }
+
+    /// `actuator-limits` refuted: the team's speed box asks more of the
+    /// wheels than they give, with the collisions that saturation explains.
+    fn wheels_too_slow(&mut self) {
+        for o in self.failing_with(&|id| is_barrier(id, &BarrierClaim::ActuatorLimits)) {
             let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
             let Some(ratio) = e.measurements.iter().find(|m| m.name == "limit_ratio").map(|m| m.value) else { continue };
             let Some((k, t)) = self.team(&team) else { continue };
@@ -228,41 +253,20 @@ impl<'a> Diagnosis<'a> {
                 path,
                 &|x| {
                     x.team() == Some(t2.as_str())
-                        && (barrier(x, &BarrierClaim::ActuatorLimits)
+                        && (is_barrier(x, &BarrierClaim::ActuatorLimits)
                             || matches!(x, ObligationId::Simulation { check: SimulationCheck::CollisionFree | SimulationCheck::WallClearance, .. }))
                 },
             );
         }
-        for o in self.failing_with(&|id| barrier(id, &BarrierClaim::StepSafe)) {
+    }
+
+    /// The as-deployed `step-safe` refuted: the estimate errors and latency
+    /// exceed what the bodies tolerate.
+    fn beyond_tolerance(&mut self) {
+        for o in self.failing_with(&|id| is_barrier(id, &BarrierClaim::StepSafe)) {
             let (Some(team), Evidence::Deployed(e)) = (o.id.team().map(str::to_string), &o.evidence) else { continue };
-            let m = |name: &str| e.measurements.iter().find(|m| m.name == name);
             let (r, c) = (&self.plan.robots, &self.plan.controller);
-            let mut remedy = Vec::new();
-            if let Some(t) = m("position_error_max").filter(|t| t.value < r.position_error) {
-                remedy.push(format!("lower `robots.position_error` from {} m to at most {} m", num(r.position_error), num_down(t.value)));
-            }
-            if let Some(t) = m("latency_max").filter(|t| t.value < c.latency) {
-                remedy.push(format!("lower `controller.latency` from {} s to at most {} s", num(c.latency), num_down(t.value)));
-            }
-            if let Some(t) = m("safety_distance_min").filter(|t| t.value > r.safety_distance) {
-                remedy.push(format!("raise `robots.safety_distance` from {} m to at least {} m", num(r.safety_distance), num_up(t.value)));
-            }
-            if let Some(t) = m("dt_max").filter(|t| t.value < c.dt) {
-                remedy.push(format!("lower `controller.dt` from {} s to at most {} s", num(c.dt), num_down(t.value)));
-            }
-            if let Some(t) = m("sensing_radius_min") {
-                if c.sensing_radius.is_some_and(|have| have < t.value) {
-                    remedy.push(format!("raise `controller.sensing_radius` to at least {} m", num_up(t.value)));
-                }
-            }
-            let remedy = if remedy.is_empty() {
-                "No single number of the plan restores it (each tolerance is computed with the others as they are): state a \
-                 `body_radius` if the robots have one, or lower the errors and the speed together; the evidence lists each row \
-                 case's floor and dip."
-                    .to_string()
-            } else {
-                capitalize(&remedy.join(", or ")) + " (each with the other numbers as they are)."
-            };
+            let remedy = self.tolerance_remedy(e);
             let t2 = team.clone();
             self.add(
                 CauseKind::BeyondTolerance,
@@ -278,11 +282,44 @@ impl<'a> Diagnosis<'a> {
                     // The feasibility bound as deployed is claimed down to the dips
                     // step-safe proves; without them, down to the floor.
                     x.team() == Some(t2.as_str())
-                        && (barrier(x, &BarrierClaim::StepSafe)
-                            || barrier(x, &BarrierClaim::FeasibilityBound)
+                        && (is_barrier(x, &BarrierClaim::StepSafe)
+                            || is_barrier(x, &BarrierClaim::FeasibilityBound)
                             || matches!(x, ObligationId::Simulation { check: SimulationCheck::CollisionFree | SimulationCheck::WallClearance, .. }))
                 },
             );
+        }
+    }
+
+    /// The plan numbers that, each alone, bring the robots back within the
+    /// tolerances the as-deployed `step-safe` evidence states.
+    fn tolerance_remedy(&self, e: &DeployedEvidence) -> String {
+        let m = |name: &str| e.measurements.iter().find(|m| m.name == name);
+        let (r, c) = (&self.plan.robots, &self.plan.controller);
+        let mut remedy = Vec::new();
+        if let Some(t) = m("position_error_max").filter(|t| t.value < r.position_error) {
+            remedy.push(format!("lower `robots.position_error` from {} m to at most {} m", num(r.position_error), num_down(t.value)));
+        }
+        if let Some(t) = m("latency_max").filter(|t| t.value < c.latency) {
+            remedy.push(format!("lower `controller.latency` from {} s to at most {} s", num(c.latency), num_down(t.value)));
+        }
+        if let Some(t) = m("safety_distance_min").filter(|t| t.value > r.safety_distance) {
+            remedy.push(format!("raise `robots.safety_distance` from {} m to at least {} m", num(r.safety_distance), num_up(t.value)));
+        }
+        if let Some(t) = m("dt_max").filter(|t| t.value < c.dt) {
+            remedy.push(format!("lower `controller.dt` from {} s to at most {} s", num(c.dt), num_down(t.value)));
+        }
+        if let Some(t) = m("sensing_radius_min") {
+            if c.sensing_radius.is_some_and(|have| have < t.value) {
+                remedy.push(format!("raise `controller.sensing_radius` to at least {} m", num_up(t.value)));
+            }
+        }
+        if remedy.is_empty() {
+            "No single number of the plan restores it (each tolerance is computed with the others as they are): state a \
+             `body_radius` if the robots have one, or lower the errors and the speed together; the evidence lists each row \
+             case's floor and dip."
+                .to_string()
+        } else {
+            capitalize(&remedy.join(", or ")) + " (each with the other numbers as they are)."
         }
     }
 
@@ -402,84 +439,109 @@ impl<'a> Diagnosis<'a> {
     fn obstacles(&mut self) {
         let plan = self.plan;
         for (k, o) in plan.dynamic_obstacles.iter().enumerate() {
-            // Every team's sampled configurations hold every team's robots, so
-            // an obstacle that meets one team's robots can fail any team's QPs.
-            let meets: Vec<(&Team, Vec<String>)> =
-                plan.teams.iter().filter_map(|t| self.shared_regions(t, o.regions.as_deref()).map(|r| (t, r))).collect();
-            if meets.is_empty() {
-                continue;
-            }
-            let fails = |t: &Team, claim: BarrierClaim| {
-                self.failing.iter().any(|f| {
-                    f.verdict == Verdict::Refuted
-                        && !self.claimed.contains(&f.id)
-                        && matches!(&f.id, ObligationId::Barrier { team, claim: c } if *team == t.name && *c == claim)
-                })
-            };
-            let area = match &o.regions {
-                None => "anywhere".to_string(),
-                Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].name.as_str()).collect::<Vec<_>>().join(", "),
-            };
-            let shared: BTreeSet<&String> = meets.iter().flat_map(|(_, r)| r).collect();
-            let shared = shared.into_iter().cloned().collect::<Vec<_>>().join(", ");
-            let met: Vec<&str> = meets.iter().map(|(t, _)| t.name.as_str()).collect();
-            let plural = |n: usize| if n > 1 { "s" } else { "" };
-            let faster: Vec<&Team> =
-                meets.iter().map(|(t, _)| *t).filter(|t| o.max_speed > t.max_speed && fails(t, BarrierClaim::FeasibilityBound)).collect();
-            let corners =
-                plan.teams.iter().any(|t| fails(t, BarrierClaim::JointFeasibility) || fails(t, BarrierClaim::Sampled(Property::Feasible)));
+            let Some(meeting) = self.meeting(k, o) else { continue };
+            let faster: Vec<&Team> = meeting
+                .teams
+                .iter()
+                .copied()
+                .filter(|t| o.max_speed > t.max_speed && self.refuted_unclaimed(t, BarrierClaim::FeasibilityBound))
+                .collect();
+            let corners = plan.teams.iter().any(|t| {
+                self.refuted_unclaimed(t, BarrierClaim::JointFeasibility)
+                    || self.refuted_unclaimed(t, BarrierClaim::Sampled(Property::Feasible))
+            });
             if !faster.is_empty() {
-                let slowest = faster.iter().map(|t| t.max_speed).fold(f64::INFINITY, f64::min);
-                let teams: Vec<String> = faster.iter().map(|t| format!("{} ({} m/s)", t.name, num(t.max_speed))).collect();
-                self.add(
-                    CauseKind::ObstacleFaster,
-                    format!(
-                        "Dynamic obstacle '{}' moves at up to {} m/s, faster than the robots of team{} {}, in or next to regions they use ({shared}): \
-                         when it comes straight at a robot, no input in the robot's speed box gets out of its way.",
-                        o.name,
-                        num(o.max_speed),
-                        plural(teams.len()),
-                        teams.join(" and "),
-                    ),
-                    format!(
-                        "Lower `dynamic_obstacles[{k}].max_speed` ('{}') from {} to at most {} m/s, the speed of the slowest of these teams, \
-                         or keep '{}' out of the regions the teams use (its `regions`: now {area}); \
-                         at a speed at most the robots' it may still corner a robot at a wall (`obstacle-corners`).",
-                        o.name,
-                        num(o.max_speed),
-                        num(slowest),
-                        o.name
-                    ),
-                    format!("dynamic_obstacles[{k}].max_speed"),
-                    &explained_by_obstacle,
-                );
+                self.obstacle_faster(&meeting, &faster);
             }
             if corners {
-                self.add(
-                    CauseKind::ObstacleCorners,
-                    format!(
-                        "Dynamic obstacle '{}' may come within safety_distance of robots of team{} {} in {shared}, where they travel next to walls and region edges: \
-                         coming at a robot from the open side it leaves no input that keeps the robot both off the wall and out of its way, \
-                         and as it never yields it can hold robots up.",
-                        o.name,
-                        plural(met.len()),
-                        met.join(" and ")
-                    ),
-                    format!(
-                        "Keep '{}' out of the regions the teams use and more than safety_distance = {} m from them \
-                         (set `dynamic_obstacles[{k}].regions` to regions they do not enter, with a region between; now {area}), \
-                         or route the robots through regions it does not come near.",
-                        o.name,
-                        num(plan.robots.safety_distance)
-                    ),
-                    format!("dynamic_obstacles[{k}].regions"),
-                    &|id| {
-                        explained_by_obstacle(id)
-                            || (stalled(id) && id.team().is_some_and(|t| met.contains(&t)))
-                    },
-                );
+                self.obstacle_corners(&meeting);
             }
         }
+    }
+
+    /// The teams obstacle `k` meets and where; `None`: it meets none.
+    fn meeting(&self, k: usize, o: &'a DynamicObstacle) -> Option<Meeting<'a>> {
+        let plan = self.plan;
+        // Every team's sampled configurations hold every team's robots, so
+        // an obstacle that meets one team's robots can fail any team's QPs.
+        let meets: Vec<(&Team, Vec<String>)> =
+            plan.teams.iter().filter_map(|t| self.shared_regions(t, o.regions.as_deref()).map(|r| (t, r))).collect();
+        if meets.is_empty() {
+            return None;
+        }
+        let area = match &o.regions {
+            None => "anywhere".to_string(),
+            Some(rs) => rs.iter().map(|&r| plan.workspace.regions[r].name.as_str()).collect::<Vec<_>>().join(", "),
+        };
+        let shared: BTreeSet<&String> = meets.iter().flat_map(|(_, r)| r).collect();
+        let shared = shared.into_iter().cloned().collect::<Vec<_>>().join(", ");
+        Some(Meeting { index: k, obstacle: o, teams: meets.iter().map(|(t, _)| *t).collect(), shared, area })
+    }
+
+    /// Whether an unclaimed barrier obligation `claim` of team `t` is refuted.
+    fn refuted_unclaimed(&self, t: &Team, claim: BarrierClaim) -> bool {
+        self.failing.iter().any(|f| {
+            f.verdict == Verdict::Refuted
+                && !self.claimed.contains(&f.id)
+                && matches!(&f.id, ObligationId::Barrier { team, claim: c } if *team == t.name && *c == claim)
+        })
+    }
+
+    /// The obstacle is faster than the robots of the `faster` teams, whose
+    /// feasibility bound it refutes.
+    fn obstacle_faster(&mut self, m: &Meeting, faster: &[&Team]) {
+        let (k, o, shared, area) = (m.index, m.obstacle, &m.shared, &m.area);
+        let slowest = faster.iter().map(|t| t.max_speed).fold(f64::INFINITY, f64::min);
+        let teams: Vec<String> = faster.iter().map(|t| format!("{} ({} m/s)", t.name, num(t.max_speed))).collect();
+        self.add(
+            CauseKind::ObstacleFaster,
+            format!(
+                "Dynamic obstacle '{}' moves at up to {} m/s, faster than the robots of team{} {}, in or next to regions they use ({shared}): \
+                 when it comes straight at a robot, no input in the robot's speed box gets out of its way.",
+                o.name,
+                num(o.max_speed),
+                plural(teams.len()),
+                teams.join(" and "),
+            ),
+            format!(
+                "Lower `dynamic_obstacles[{k}].max_speed` ('{}') from {} to at most {} m/s, the speed of the slowest of these teams, \
+                 or keep '{}' out of the regions the teams use (its `regions`: now {area}); \
+                 at a speed at most the robots' it may still corner a robot at a wall (`obstacle-corners`).",
+                o.name,
+                num(o.max_speed),
+                num(slowest),
+                o.name
+            ),
+            format!("dynamic_obstacles[{k}].max_speed"),
+            &explained_by_obstacle,
+        );
+    }
+
+    /// The obstacle can corner the met teams' robots at walls, where no
+    /// input keeps a robot off both; it also explains their stalls.
+    fn obstacle_corners(&mut self, m: &Meeting) {
+        let (k, o, shared, area) = (m.index, m.obstacle, &m.shared, &m.area);
+        let met: Vec<&str> = m.teams.iter().map(|t| t.name.as_str()).collect();
+        self.add(
+            CauseKind::ObstacleCorners,
+            format!(
+                "Dynamic obstacle '{}' may come within safety_distance of robots of team{} {} in {shared}, where they travel next to walls and region edges: \
+                 coming at a robot from the open side it leaves no input that keeps the robot both off the wall and out of its way, \
+                 and as it never yields it can hold robots up.",
+                o.name,
+                plural(met.len()),
+                met.join(" and ")
+            ),
+            format!(
+                "Keep '{}' out of the regions the teams use and more than safety_distance = {} m from them \
+                 (set `dynamic_obstacles[{k}].regions` to regions they do not enter, with a region between; now {area}), \
+                 or route the robots through regions it does not come near.",
+                o.name,
+                num(self.plan.robots.safety_distance)
+            ),
+            format!("dynamic_obstacles[{k}].regions"),
+            &|id| explained_by_obstacle(id) || (stalled(id) && id.team().is_some_and(|t| met.contains(&t))),
+        );
     }
 
     /// The regions of a team's controllers an obstacle may be in or come
@@ -880,6 +942,20 @@ fn stall_remedy(top: Option<&StallTally>) -> String {
             "Groups wait at a barrier in {at} for partners that do not come: the team's `barriers` check names who never arrived."
         ),
         StallKind::Other => "The counterexample of `progress` names the robots that stopped and where (drawn in the report).".into(),
+    }
+}
+
+/// Whether `id` is a barrier obligation of the claim `c`.
+fn is_barrier(id: &ObligationId, c: &BarrierClaim) -> bool {
+    matches!(id, ObligationId::Barrier { claim, .. } if claim == c)
+}
+
+/// The plural ending for `n` things.
+fn plural(n: usize) -> &'static str {
+    if n > 1 {
+        "s"
+    } else {
+        ""
     }
 }
 

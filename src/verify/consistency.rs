@@ -46,64 +46,126 @@ fn compared(o: &Obligation) -> ComparedObligation {
     ComparedObligation { id: o.id.clone(), verdict: o.verdict, failures: b.map(|b| b.failures), trials: b.map(|b| b.trials) }
 }
 
-/// The consistency obligation of `team` over the certificate's `obligations`,
-/// and the warnings the statistical comparison gives.
-pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> (Obligation, Vec<String>) {
-    let find = |id: ObligationId| obligations.iter().find(|o| o.id == id);
-    let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(ObligationId::barrier(team, p.clone()))).collect();
-    // actuator-limits, where the team has it, is step-safe's assumption too.
-    let wheels = find(ObligationId::barrier(team, BarrierClaim::ActuatorLimits));
-    let proofs_stand = proofs.len() == PROOFS.len()
-        && proofs.iter().all(|o| o.verdict == Verdict::Proved)
-        && wheels.is_none_or(|o| o.verdict == Verdict::Proved);
-    let deployed = find(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|o| matches!(o.evidence, Evidence::Deployed(_)));
-    let runs: Vec<&Obligation> = RUN_CHECKS
-        .iter()
-        .filter(|&&c| !(deployed && c == SimulationCheck::QpFeasible))
-        .filter_map(|&c| find(ObligationId::simulation(team, c)))
-        .collect();
-    let failing = |o: &Obligation| o.evidence.bound().is_some_and(|b| b.failures > 0) || o.verdict == Verdict::Refuted;
-    let mut contradictions = Vec::new();
-    let mut doubtful = Vec::new();
-    if proofs_stand {
-        for o in runs.iter().filter(|o| failing(o)) {
-            let (failures, trials) = o.evidence.bound().map_or((0, 0), |b| (b.failures, b.trials));
-            let text = format!(
-                "{}: {failures} of {trials} closed-loop runs fail it, while barrier/{team}/joint-feasibility and barrier/{team}/step-safe are proved",
-                o.id
-            );
-            if o.verdict == Verdict::Refuted {
-                contradictions.push(text);
-            } else {
-                doubtful.push(format!("{text} (the failing run was not confirmed: {})", o.reason_text()));
+/// Whether a run check or a claim failed: a failing run, or refuted.
+fn failing(o: &Obligation) -> bool {
+    o.evidence.bound().is_some_and(|b| b.failures > 0) || o.verdict == Verdict::Refuted
+}
+
+/// The obligations of one team that the rule compares.
+struct RuleInputs<'o> {
+    /// The proofs of `PROOFS` the certificate has.
+    proofs: Vec<&'o Obligation>,
+    /// Every proof of `PROOFS` is there and proved, and actuator-limits too
+    /// where the team has it.
+    proofs_stand: bool,
+    /// `step-safe` is about the robots as deployed.
+    deployed: bool,
+    /// The run checks of `RUN_CHECKS` the proofs speak for.
+    runs: Vec<&'o Obligation>,
+    /// `sampled/region-invariant`, the statistical claim the runs may contradict.
+    sampled: Option<&'o Obligation>,
+    /// The runs' `region-invariance`.
+    run_region: Option<&'o Obligation>,
+}
+
+impl<'o> RuleInputs<'o> {
+    /// Picks out of `obligations` those of `team` the rule reads.
+    fn read(team: &str, obligations: &'o [Obligation]) -> Self {
+        let find = |id: ObligationId| obligations.iter().find(|o| o.id == id);
+        let proofs: Vec<&Obligation> = PROOFS.iter().filter_map(|p| find(ObligationId::barrier(team, p.clone()))).collect();
+        // actuator-limits, where the team has it, is step-safe's assumption too.
+        let wheels = find(ObligationId::barrier(team, BarrierClaim::ActuatorLimits));
+        let proofs_stand = proofs.len() == PROOFS.len()
+            && proofs.iter().all(|o| o.verdict == Verdict::Proved)
+            && wheels.is_none_or(|o| o.verdict == Verdict::Proved);
+        let deployed =
+            find(ObligationId::barrier(team, BarrierClaim::StepSafe)).is_some_and(|o| matches!(o.evidence, Evidence::Deployed(_)));
+        let runs: Vec<&Obligation> = RUN_CHECKS
+            .iter()
+            .filter(|&&c| !(deployed && c == SimulationCheck::QpFeasible))
+            .filter_map(|&c| find(ObligationId::simulation(team, c)))
+            .collect();
+        let sampled = find(ObligationId::barrier(team, BarrierClaim::Sampled(Property::RegionInvariant)));
+        let run_region = find(ObligationId::simulation(team, SimulationCheck::RegionInvariance));
+        RuleInputs { proofs, proofs_stand, deployed, runs, sampled, run_region }
+    }
+
+    /// The failing runs under standing proofs: those confirmed (contradictions)
+    /// and those their replay did not confirm (doubtful), each in words.
+    fn contradictions(&self, team: &str) -> (Vec<String>, Vec<String>) {
+        let mut contradictions = Vec::new();
+        let mut doubtful = Vec::new();
+        if self.proofs_stand {
+            for o in self.runs.iter().filter(|o| failing(o)) {
+                let (failures, trials) = o.evidence.bound().map_or((0, 0), |b| (b.failures, b.trials));
+                let text = format!(
+                    "{}: {failures} of {trials} closed-loop runs fail it, while barrier/{team}/joint-feasibility and barrier/{team}/step-safe are proved",
+                    o.id
+                );
+                if o.verdict == Verdict::Refuted {
+                    contradictions.push(text);
+                } else {
+                    doubtful.push(format!("{text} (the failing run was not confirmed: {})", o.reason_text()));
+                }
             }
         }
+        (contradictions, doubtful)
     }
-    let mut warnings = Vec::new();
-    let sampled = find(ObligationId::barrier(team, BarrierClaim::Sampled(Property::RegionInvariant)));
-    let run_region = find(ObligationId::simulation(team, SimulationCheck::RegionInvariance));
-    if let (Some(s), Some(r)) = (sampled, run_region) {
-        if s.verdict == Verdict::Statistical && failing(r) {
-            let (sb, rb) = (s.evidence.bound(), r.evidence.bound());
-            warnings.push(format!(
-                "team {team}: {} is statistical ({} failures in {} samples, failure probability <= {}), but {} of {} closed-loop runs leave their regions ({}); possible by chance, but look at the run",
-                s.id,
-                sb.map_or(0, |b| b.failures),
-                sb.map_or(0, |b| b.trials),
-                sb.map_or(0.0, |b| b.upper_bound),
-                rb.map_or(0, |b| b.failures),
-                rb.map_or(0, |b| b.trials),
-                r.id
-            ));
+
+    /// The warning when runs leave their regions although the sampled
+    /// region invariant is statistical; `None` otherwise.
+    fn chance_warning(&self, team: &str) -> Option<String> {
+        let (Some(s), Some(r)) = (self.sampled, self.run_region) else { return None };
+        if !(s.verdict == Verdict::Statistical && failing(r)) {
+            return None;
+        }
+        let (sb, rb) = (s.evidence.bound(), r.evidence.bound());
+        Some(format!(
+            "team {team}: {} is statistical ({} failures in {} samples, failure probability <= {}), but {} of {} closed-loop runs leave their regions ({}); possible by chance, but look at the run",
+            s.id,
+            sb.map_or(0, |b| b.failures),
+            sb.map_or(0, |b| b.trials),
+            sb.map_or(0.0, |b| b.upper_bound),
+            rb.map_or(0, |b| b.failures),
+            rb.map_or(0, |b| b.trials),
+            r.id
+        ))
+    }
+
+    /// The files of the proofs and the failing runs, when they contradict
+    /// each other; none otherwise.
+    fn files(&self, contradicted: bool) -> Vec<String> {
+        if !contradicted {
+            return Vec::new();
+        }
+        self.proofs.iter().chain(self.runs.iter().filter(|o| failing(o))).flat_map(|o| o.files.clone()).collect()
+    }
+
+    /// The evidence: every compared obligation, and the contradictions found.
+    fn evidence(&self, contradictions: Vec<String>) -> ConsistencyEvidence {
+        ConsistencyEvidence {
+            proofs: self.proofs.iter().map(|o| compared(o)).collect(),
+            proofs_stand: self.proofs_stand,
+            runs: self.runs.iter().map(|o| compared(o)).collect(),
+            sampled: self.sampled.into_iter().chain(self.run_region).map(compared).collect(),
+            contradictions,
         }
     }
-    let status = if !contradictions.is_empty() {
+}
+
+/// Refuted on a contradiction, inconclusive on a doubtful failing run, else holds.
+fn status(contradictions: &[String], doubtful: &[String]) -> Status {
+    if !contradictions.is_empty() {
         Status::Refuted
     } else if !doubtful.is_empty() {
         Status::Inconclusive(StopReason::new(StopKind::NotReproduced, doubtful.join("; ")))
     } else {
         Status::Holds
-    };
+    }
+}
+
+/// The rule's method and assumptions, for exact or as-deployed proofs.
+fn method(deployed: bool) -> Method {
     let mut method = Method::new(if deployed {
         "cross-family rule on the certificate's own obligations, decided after every family ran: with joint-feasibility, step-safe (as deployed) and actuator-limits proved, no closed-loop run may fail collision-free, wall-clearance (both between bodies) or region-invariance; an infeasible QP is the stop fallback's, which the claim covers"
     } else {
@@ -118,19 +180,12 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
         .into(),
         "a statistical claim the runs contradict is a warning, not a refutation (a small failure probability allows a failure)".into(),
     ];
-    let files: Vec<String> = if contradictions.is_empty() {
-        Vec::new()
-    } else {
-        proofs.iter().chain(runs.iter().filter(|o| failing(o))).flat_map(|o| o.files.clone()).collect()
-    };
-    let evidence = ConsistencyEvidence {
-        proofs: proofs.iter().map(|o| compared(o)).collect(),
-        proofs_stand,
-        runs: runs.iter().map(|o| compared(o)).collect(),
-        sampled: sampled.into_iter().chain(run_region).map(compared).collect(),
-        contradictions,
-    };
-    let claim = if deployed {
+    method
+}
+
+/// The obligation's claim, for exact or as-deployed proofs.
+fn claim(team: &str, deployed: bool) -> String {
+    if deployed {
         format!(
             "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility, step-safe (as deployed) and actuator-limits are proved, no run's bodies touch each other or a wall, and no run leaves its regions"
         )
@@ -138,10 +193,27 @@ pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> 
         format!(
             "the closed-loop runs of team {team} do not contradict its barrier proofs: when joint-feasibility and step-safe are proved, no run collides, comes closer than D_s to a wall, leaves its regions or meets an infeasible QP"
         )
-    };
-    let ob = Obligation::new(ObligationId::Consistency { team: team.to_string() }, claim, status, method, Evidence::Consistency(evidence))
-        .with_files(files)
-        .with_plan_path(format!("teams[{team_index}]"));
+    }
+}
+
+/// The consistency obligation of `team` over the certificate's `obligations`,
+/// and the warnings the statistical comparison gives.
+pub fn obligation(team: &str, team_index: usize, obligations: &[Obligation]) -> (Obligation, Vec<String>) {
+    let c = RuleInputs::read(team, obligations);
+    let (contradictions, doubtful) = c.contradictions(team);
+    let warnings: Vec<String> = c.chance_warning(team).into_iter().collect();
+    let status = status(&contradictions, &doubtful);
+    let files = c.files(!contradictions.is_empty());
+    let evidence = c.evidence(contradictions);
+    let ob = Obligation::new(
+        ObligationId::Consistency { team: team.to_string() },
+        claim(team, c.deployed),
+        status,
+        method(c.deployed),
+        Evidence::Consistency(evidence),
+    )
+    .with_files(files)
+    .with_plan_path(format!("teams[{team_index}]"));
     (ob, warnings)
 }
 
