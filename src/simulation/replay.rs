@@ -12,7 +12,10 @@
 
 use rayon::prelude::*;
 
-use super::closed_loop::{simulate_run, Failure, Phase, RunResult, SimulationCheck, World, TOL};
+use super::checks::TOL;
+use super::closed_loop::{simulate_run, simulate_run_traced};
+use super::outcome::{Failure, RunResult, SimulationCheck};
+use super::world::{Phase, World};
 use crate::cert::evidence::{GroupPlace, SimulatedGroup, SimulatedRobot, SimulationCounterexample};
 use crate::cert::model::{point, round};
 use crate::geom::Vec2;
@@ -62,7 +65,7 @@ pub fn simulate_traced(
     let results: Vec<RunResult> = (0..runs)
         .into_par_iter()
         .map(|k| {
-            let (r, trace) = super::closed_loop::simulate_run_traced(&world, seed, k, budget);
+            let (r, trace) = simulate_run_traced(&world, seed, k, budget);
             done(&world, &r, &trace);
             r
         })

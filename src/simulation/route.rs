@@ -11,7 +11,7 @@
 //! held at a wall is exactly `D_s` from it). A waypoint is passed when the robot is within `D_s / 2` of it
 //! or already sees the next one (or the goal) with that clearance.
 //!
-//! Edge: geometry and graph search on plain data; `closed_loop` owns when
+//! Edge: geometry and graph search on plain data; `motion` owns when
 //! it is asked.
 
 use std::collections::BTreeMap;

@@ -13,15 +13,18 @@
 //! minus `D_s`; for an obstacle its distance to the nearest robot minus
 //! `D_s`. With unicycles, three more columns: `theta` (rad), `v` (m/s),
 //! `omega` (rad/s), empty for single integrators and obstacles; a
-//! unicycle's position is its look-ahead point. Numbers are printed with 6 decimals, so the same plan and seed give
+//! unicycle's position is its look-ahead point. The run records its rows
+//! as it goes (`Run::trace_rows`); numbers are printed with 6 decimals, so the same plan and seed give
 //! the same bytes whatever the thread count.
 //!
 //! Edge: plain data and text; the binary writes the files.
 
 use std::fmt::Write;
 
-use super::closed_loop::{Failure, World};
+use super::outcome::Failure;
+use super::run::Run;
 use super::stall::Blocker;
+use super::world::World;
 use crate::cert::report::svg::{svg_snapshots, svg_trajectories, Snapshot, TracePicture};
 use crate::geom::Vec2;
 use crate::plan::Plan;
@@ -51,6 +54,41 @@ pub struct TraceRow {
 pub struct Trace {
     pub rows: Vec<TraceRow>,
     pub releases: Vec<(usize, usize, usize)>,
+}
+
+impl Run<'_> {
+    /// The trace's rows of `step` (`before`: the obstacles' positions a step
+    /// earlier, for their velocity).
+    pub(super) fn trace_rows(&self, step: usize, before: &[Vec2], trace: &mut Trace) {
+        let world = self.world;
+        let ds = world.compiled.params.safety_distance;
+        let region = |p: Vec2| world.compiled.regions.iter().position(|r| r.contains(p));
+        let frames = self.frames();
+        for (i, &p) in self.pos.iter().enumerate() {
+            let frame = world.compiled.frame((frames[i].0, frames[i].1));
+            let vw = &frame.virtual_walls;
+            let others = self.pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| (p - q).norm());
+            let obstacles = self.obstacles.iter().map(|o| (p - o.p).norm());
+            let virtual_walls = vw.iter().map(|s| s.distance_to_point(p));
+            let d = others.chain(obstacles).chain(virtual_walls).fold(world.compiled.wall_distance(p), f64::min);
+            let input = if step == 0 { Vec2::zeros() } else { self.u[i] };
+            let unicycle = world.robots[i].model.unicycle().map(|_| (self.headings[i], self.commands[i].0, self.commands[i].1));
+            trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds, unicycle });
+        }
+        for (j, o) in self.obstacles.iter().enumerate() {
+            let d = self.pos.iter().map(|q| (o.p - q).norm()).fold(f64::INFINITY, f64::min);
+            let v = before.get(j).map_or(Vec2::zeros(), |b| (o.p - b) / world.compiled.dt);
+            trace.rows.push(TraceRow {
+                step,
+                subject: Subject::Obstacle(j),
+                position: o.p,
+                input: v,
+                region: region(o.p),
+                h_min: d - ds,
+                unicycle: None,
+            });
+        }
+    }
 }
 
 /// At most this many snapshots in a strip.

@@ -1,0 +1,193 @@
+//! The state checks after each Euler step, per robot of every team:
+//! collision (robot pairs of all teams and dynamic obstacles `>= D_s - TOL`),
+//! wall clearance (wall segments, boundary and discs), region invariance (AT
+//! `q`: in `region(q)`; MOVING `q -> q'`: in their union; closed
+//! containment), with each team's closest approaches to a robot or
+//! obstacle and to a wall. An ideal plan's checks are `D_s` between the
+//! controlled points; a deployed one's are on its bodies.
+//!
+//! Edge: reads the run's positions; records failures.
+
+// `!(x <= y)` is deliberate: NaN never passes a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use super::outcome::SimulationCheck;
+use super::run::Run;
+use crate::geom::Vec2;
+
+/// Distance tolerance of the geometric checks (m).
+pub(super) const TOL: f64 = 1e-6;
+
+/// A collision seen: its distance, what it is, and the robots involved.
+type Collision = (f64, String, Vec<usize>);
+
+impl Run<'_> {
+    /// Where robot `i`'s body is centred (its axle centre for a unicycle).
+    fn centre(&self, i: usize) -> Vec2 {
+        let l = self.world.robots[i].projection();
+        self.pos[i] - Vec2::new(self.headings[i].cos(), self.headings[i].sin()) * l
+    }
+
+    /// Robot `i`'s body radius when the checks are on bodies (a deployed
+    /// plan), else `None`.
+    fn body(&self, i: usize) -> Option<f64> {
+        if self.world.deployed {
+            self.world.robots[i].model.body_radius
+        } else {
+            None
+        }
+    }
+
+    /// After the step: distances between robots and to obstacles, walls and
+    /// discs, region invariance. An ideal plan's checks are `D_s` between
+    /// the controlled points; a deployed one's are its bodies (the floors of
+    /// the as-deployed `step-safe`; `D_s` between points without a body).
+    pub(super) fn check_state(&mut self, step: usize) {
+        let world = self.world;
+        let n = world.robots.len();
+        // Many robots: the pairs closer than `reach` from a grid (see
+        // `World::pair_reach`). A robot whose team already came closer than `reach` needs no pair
+        // beyond it, for a collision or for the team's closest approach; the
+        // others scan every robot.
+        let reach = world.pair_reach;
+        let near = (world.pair_grid && n >= crate::barrier::constraints::NEIGHBOUR_GRID_MIN && reach.is_finite())
+            .then(|| crate::barrier::constraints::near_lists(&self.pos, reach));
+        let everyone: Vec<usize> = (0..n).collect();
+        for i in 0..n {
+            let team = world.robots[i].team;
+            let others = match &near {
+                Some(lists) if self.out.teams[team].min_distance < reach => &lists[i],
+                _ => &everyone,
+            };
+            let worst = self.robot_collision(i, others);
+            if let Some((_, detail, culprits)) = self.obstacle_collision(i, worst) {
+                let f = self.snapshot(step, culprits, detail);
+                self.record(team, SimulationCheck::CollisionFree, f);
+            }
+            self.check_walls(step, i);
+            self.check_region(step, i);
+        }
+    }
+
+    /// Robot `i` and the robots `others`: the team's closest approach, and
+    /// the closest pair that collides (nearer than `D_s`, or bodies that
+    /// touch).
+    fn robot_collision(&mut self, i: usize, others: &[usize]) -> Option<Collision> {
+        let world = self.world;
+        let ds = world.compiled.params.safety_distance;
+        let team = world.robots[i].team;
+        let mut worst: Option<Collision> = None;
+        for &j in others.iter().filter(|&&j| j != i) {
+            let d = (self.pos[i] - self.pos[j]).norm();
+            let tr = &mut self.out.teams[team];
+            tr.min_distance = tr.min_distance.min(d);
+            let (d, need, what) = match (self.body(i), self.body(j)) {
+                (Some(a), Some(b)) => ((self.centre(i) - self.centre(j)).norm(), a + b, Some("the bodies touch")),
+                _ => (d, ds, None),
+            };
+            if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                worst = Some((
+                    d,
+                    match what {
+                        None => format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                        Some(w) => {
+                            format!("robots {} and {} at distance {d:.6} < {need:.6} ({w})", world.robots[i].name, world.robots[j].name)
+                        }
+                    },
+                    vec![i, j],
+                ));
+            }
+        }
+        worst
+    }
+
+    /// Robot `i` and the dynamic obstacles: the team's closest approach, and
+    /// `worst` or a nearer collision with an obstacle.
+    fn obstacle_collision(&mut self, i: usize, mut worst: Option<Collision>) -> Option<Collision> {
+        let world = self.world;
+        let ds = world.compiled.params.safety_distance;
+        let team = world.robots[i].team;
+        for (k, o) in self.obstacles.iter().enumerate() {
+            let d = (self.pos[i] - o.p).norm();
+            let tr = &mut self.out.teams[team];
+            tr.min_distance = tr.min_distance.min(d);
+            // An obstacle counts as a body of the robot's own radius.
+            let (d, need, bound) = match self.body(i) {
+                Some(r) => ((self.centre(i) - o.p).norm(), 2.0 * r, format!("{:.6} (the bodies touch)", 2.0 * r)),
+                None => (d, ds, "D_s".to_string()),
+            };
+            if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
+                let what = format!(
+                    "robot {} and dynamic obstacle {} at distance {d:.6} < {bound}",
+                    world.robots[i].name, world.compiled.obstacles[k].name
+                );
+                worst = Some((d, what, vec![i]));
+            }
+        }
+        worst
+    }
+
+    /// Robot `i`'s wall clearance: the team's closest approach to a wall,
+    /// and a `wall-clearance` failure nearer than `D_s` (or its body radius).
+    fn check_walls(&mut self, step: usize, i: usize) {
+        let world = self.world;
+        let ds = world.compiled.params.safety_distance;
+        let team = world.robots[i].team;
+        let w = world.compiled.wall_distance(self.pos[i]);
+        self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
+        let (w, need, bound) = match self.body(i) {
+            Some(r) => (world.compiled.wall_distance(self.centre(i)), r, format!("{r:.6} (its body touches)")),
+            None => (w, ds, "D_s".to_string()),
+        };
+        if !(w >= need - TOL) {
+            let f =
+                self.snapshot(step, vec![i], format!("robot {} at distance {w:.6} < {bound} from a wall or disc", world.robots[i].name));
+            self.record(team, SimulationCheck::WallClearance, f);
+        }
+    }
+
+    /// Robot `i` is where its group's phase allows (`region-invariance`).
+    fn check_region(&mut self, step: usize, i: usize) {
+        let world = self.world;
+        let team = world.robots[i].team;
+        let g = world.robots[i].group;
+        if !world.region_ok(g, self.states[g].phase, self.pos[i]) {
+            let (a, b) = world.phase_regions(g, self.states[g].phase);
+            let detail = format!("robot {} of group {} left its regions (indices {a}, {b})", world.robots[i].name, world.groups[g].name);
+            let f = self.snapshot(step, vec![i], detail);
+            self.record(team, SimulationCheck::RegionInvariance, f);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::limits::Budget;
+    use crate::simulation::closed_loop::simulate_run;
+    use crate::simulation::world::World;
+
+    /// Seventy robots shuttling between two rooms: the run with the state
+    /// checks' pair grid is the run that scans every pair, result for result.
+    #[test]
+    fn the_pair_grid_gives_the_run_of_the_full_scan() {
+        let groups: Vec<String> = (0..7).map(|g| format!(r#"{{ "name": "g{g}", "robots": 10, "run": "A B*" }}"#)).collect();
+        let text = format!(
+            r#"{{ "swarmcheck": 1, "name": "crowd70",
+  "workspace": {{ "boundary": [[0,0],[5,0],[5,2.5],[0,2.5]],
+    "regions": {{ "A": {{ "polygon": [[0,0],[2.5,0],[2.5,2.5],[0,2.5]] }}, "B": {{ "polygon": [[2.5,0],[5,0],[5,2.5],[2.5,2.5]] }} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1.0 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}] }}"#,
+            groups.join(",")
+        );
+        let plan = crate::plan::load("crowd70.json", &text).unwrap();
+        let grid = World::new(&plan);
+        let mut scan = World::new(&plan);
+        scan.pair_grid = false;
+        let budget = Budget::unlimited();
+        let (a, b) = (simulate_run(&grid, 2, 0, &budget), simulate_run(&scan, 2, 0, &budget));
+        assert!(a.placed && a.steps > 100, "{} steps", a.steps);
+        assert!(a.teams[0].min_distance < 0.4, "the grid was used: the team came within 4 D_s");
+        assert_eq!(a, b);
+    }
+}

@@ -1,0 +1,76 @@
+//! Where each robot of a run heads: its frame (the virtual walls of its
+//! group's phase and its goal region), its goal there (its own station, or
+//! the region's goal shared by its group), how near that counts as arrived,
+//! and the stations a group takes when it heads for a region (the
+//! assignment of least total distance, `assign`; docs/plan-format.md,
+//! "Stations").
+//!
+//! Edge: reads and updates the run's stations; no random draws.
+
+use super::assign::least_total_distance;
+use super::run::Run;
+use super::world::{arrival_radius, Phase};
+use crate::geom::Vec2;
+
+impl Run<'_> {
+    /// Per robot `(virtual walls from, to, goal region)`: a group AT q may only
+    /// be in region(q) (docs/plan-format.md, rule 1), so every other region is
+    /// walled off; a group MOVING q -> q' may be in either region.
+    pub(super) fn frames(&self) -> Vec<(usize, usize, usize)> {
+        self.world
+            .robots
+            .iter()
+            .map(|r| {
+                let lts = &self.world.groups[r.group].lts;
+                match self.states[r.group].phase {
+                    Phase::At { state } => {
+                        let a = lts.states[state].region;
+                        (a, a, a)
+                    }
+                    Phase::Moving { from, to } => (lts.states[from].region, lts.states[to].region, lts.states[to].region),
+                }
+            })
+            .collect()
+    }
+
+    /// Where robot `i` stands when it has arrived at `region`: its station, or the region's goal.
+    pub(super) fn goal_of(&self, i: usize, region: usize) -> Vec2 {
+        match self.station[i] {
+            Some(k) => self.world.stations[region][k],
+            None => self.world.compiled.goals[region],
+        }
+    }
+
+    /// How near its goal robot `i` counts as arrived: [`arrival_radius`] of
+    /// its group at a shared goal, of a single robot at its own station.
+    pub(super) fn arrival_radius_of(&self, i: usize) -> f64 {
+        let world = self.world;
+        let n = if self.station[i].is_some() { 1 } else { world.groups[world.robots[i].group].count };
+        arrival_radius(world.compiled.params.safety_distance, n)
+    }
+
+    /// Group `g` heads for `region`: its robots give up the stations they
+    /// hold and take free stations of `region` by the assignment of least
+    /// total distance (`assign`); a robot left without one drives to the
+    /// region's goal (docs/plan-format.md, "Stations").
+    pub(super) fn take_stations(&mut self, g: usize, region: usize) {
+        let world = self.world;
+        let robots: Vec<usize> = world.groups[g].robots().collect();
+        for h in self.holder.iter_mut().flatten() {
+            if h.is_some_and(|i| robots.contains(&i)) {
+                *h = None;
+            }
+        }
+        let stations = &world.stations[region];
+        let free: Vec<usize> = (0..stations.len()).filter(|&k| self.holder[region][k].is_none()).collect();
+        let from: Vec<Vec2> = robots.iter().map(|&i| self.pos[i]).collect();
+        let to: Vec<Vec2> = free.iter().map(|&k| stations[k]).collect();
+        for (&i, pick) in robots.iter().zip(least_total_distance(&from, &to)) {
+            let k = pick.map(|j| free[j]);
+            if let Some(k) = k {
+                self.holder[region][k] = Some(i);
+            }
+            self.station[i] = k;
+        }
+    }
+}
