@@ -54,98 +54,123 @@ struct Frame {
 /// budget (a state, byte or time limit hit is [`Emptiness::LimitReached`]).
 pub fn couvreur(product: &mut Product<'_, '_>, budget: &Budget) -> Search {
     let all: Marks = product.all_marks();
-    // Depth-first number per state id; UNVISITED, or DEAD once its SCC is done.
-    let mut dfsnum: Vec<u32> = Vec::new();
-    let mut count: u32 = 0;
-    // (dfs number of the root, marks inside its tentative SCC)
-    let mut roots: Vec<(u32, Marks)> = Vec::new();
-    // marks of the edge that entered each root
-    let mut arcs: Vec<Marks> = Vec::new();
-    // visited states whose SCC is not finished, in dfs order
-    let mut live: Vec<u32> = Vec::new();
-    let mut todo: Vec<Frame> = Vec::new();
-    // the pending edges of every frame, as (target, marks)
-    let mut edges: Vec<(u32, Marks)> = Vec::new();
-    let mut transitions = 0usize;
-
+    let mut dfs = Dfs::default();
     let init = product.initial();
     let mut pending: Option<(u32, Marks)> = Some((init, 0));
-    loop {
+    let result = loop {
         if let Some((id, marks_in)) = pending.take() {
-            if count == DEAD - 1 {
-                let limit = Limit::States { limit: budget.max_states.min(DEAD as usize - 2) };
-                return Search { result: Emptiness::LimitReached(limit), states: product.num_states(), transitions };
+            if let Err(limit) = dfs.visit(product, id, marks_in, budget) {
+                break Emptiness::LimitReached(limit);
             }
-            count += 1;
-            grow(&mut dfsnum, id as usize + 1);
-            dfsnum[id as usize] = count;
-            roots.push((count, 0));
-            arcs.push(marks_in);
-            live.push(id);
-            let start = edges.len();
-            transitions += product.push_successors(id, &mut edges);
-            let bytes = product.bytes()
-                + vec_bytes(&dfsnum)
-                + vec_bytes(&roots)
-                + vec_bytes(&arcs)
-                + vec_bytes(&live)
-                + vec_bytes(&todo)
-                + vec_bytes(&edges);
-            if let Err(limit) = budget.check(product.num_states(), bytes) {
-                return Search { result: Emptiness::LimitReached(limit), states: product.num_states(), transitions };
-            }
-            todo.push(Frame { id, start, next: start });
         }
-        let Some(top) = todo.last_mut() else {
-            break;
+        let Some(top) = dfs.todo.last_mut() else {
+            break Emptiness::Empty;
         };
-        if top.next < edges.len() {
-            let (dst, marks) = edges[top.next];
+        if top.next < dfs.edges.len() {
+            let (dst, marks) = dfs.edges[top.next];
             top.next += 1;
-            grow(&mut dfsnum, dst as usize + 1);
-            match dfsnum[dst as usize] {
+            grow(&mut dfs.dfsnum, dst as usize + 1);
+            match dfs.dfsnum[dst as usize] {
                 UNVISITED => pending = Some((dst, marks)),
                 DEAD => {}
                 d => {
-                    // A cycle back into a live SCC: merge every root above it.
-                    let mut acc = marks;
-                    while roots.last().is_some_and(|&(r, _)| d < r) {
-                        let (_, m) = roots.pop().unwrap_or((0, 0));
-                        acc |= m | arcs.pop().unwrap_or(0);
-                    }
-                    if let Some(last) = roots.last_mut() {
-                        last.1 |= acc;
-                        if last.1 & all == all {
-                            let root_num = last.0;
-                            let start = live.partition_point(|&s| dfsnum[s as usize] < root_num);
-                            let scc = live[start..].to_vec();
-                            return Search {
-                                result: Emptiness::Accepting { root: live[start], scc },
-                                states: product.num_states(),
-                                transitions,
-                            };
-                        }
+                    if let Some(accepting) = dfs.close_cycle(d, marks, all) {
+                        break accepting;
                     }
                 }
             }
         } else {
-            let id = top.id;
-            edges.truncate(top.start);
-            todo.pop();
-            if roots.last().map(|&(r, _)| r) == Some(dfsnum[id as usize]) {
-                // `id` is the root of a finished, non-accepting SCC.
-                roots.pop();
-                arcs.pop();
-                while let Some(s) = live.pop() {
-                    dfsnum[s as usize] = DEAD;
-                    if s == id {
-                        break;
-                    }
+            dfs.backtrack();
+        }
+    };
+    Search { result, states: product.num_states(), transitions: dfs.transitions }
+}
+
+/// The depth-first search's stacks and counters.
+#[derive(Default)]
+struct Dfs {
+    /// Depth-first number per state id; UNVISITED, or DEAD once its SCC is done.
+    dfsnum: Vec<u32>,
+    count: u32,
+    /// (dfs number of the root, marks inside its tentative SCC)
+    roots: Vec<(u32, Marks)>,
+    /// marks of the edge that entered each root
+    arcs: Vec<Marks>,
+    /// visited states whose SCC is not finished, in dfs order
+    live: Vec<u32>,
+    todo: Vec<Frame>,
+    /// the pending edges of every frame, as (target, marks)
+    edges: Vec<(u32, Marks)>,
+    transitions: usize,
+}
+
+impl Dfs {
+    /// Enters state `id` by an edge with `marks_in`: numbers it, makes it a
+    /// root, pushes its successors' edges and its frame. The limit of
+    /// `budget` (or of the numbering) if one is hit.
+    fn visit(&mut self, product: &mut Product<'_, '_>, id: u32, marks_in: Marks, budget: &Budget) -> Result<(), Limit> {
+        if self.count == DEAD - 1 {
+            return Err(Limit::States { limit: budget.max_states.min(DEAD as usize - 2) });
+        }
+        self.count += 1;
+        grow(&mut self.dfsnum, id as usize + 1);
+        self.dfsnum[id as usize] = self.count;
+        self.roots.push((self.count, 0));
+        self.arcs.push(marks_in);
+        self.live.push(id);
+        let start = self.edges.len();
+        self.transitions += product.push_successors(id, &mut self.edges);
+        let bytes = product.bytes()
+            + vec_bytes(&self.dfsnum)
+            + vec_bytes(&self.roots)
+            + vec_bytes(&self.arcs)
+            + vec_bytes(&self.live)
+            + vec_bytes(&self.todo)
+            + vec_bytes(&self.edges);
+        budget.check(product.num_states(), bytes)?;
+        self.todo.push(Frame { id, start, next: start });
+        Ok(())
+    }
+
+    /// An edge with `marks` back to the live state numbered `d`: a cycle
+    /// back into a live SCC, so every root above it is merged. The accepting
+    /// answer when the merged SCC carries every mark of `all`.
+    fn close_cycle(&mut self, d: u32, marks: Marks, all: Marks) -> Option<Emptiness> {
+        let mut acc = marks;
+        while self.roots.last().is_some_and(|&(r, _)| d < r) {
+            let (_, m) = self.roots.pop().unwrap_or((0, 0));
+            acc |= m | self.arcs.pop().unwrap_or(0);
+        }
+        let last = self.roots.last_mut()?;
+        last.1 |= acc;
+        if last.1 & all != all {
+            return None;
+        }
+        let root_num = last.0;
+        let start = self.live.partition_point(|&s| self.dfsnum[s as usize] < root_num);
+        let scc = self.live[start..].to_vec();
+        Some(Emptiness::Accepting { root: self.live[start], scc })
+    }
+
+    /// Leaves the top frame, whose edges are all followed; if its state is
+    /// the root of a finished, non-accepting SCC, that SCC's states die.
+    fn backtrack(&mut self) {
+        let Some(top) = self.todo.pop() else {
+            return;
+        };
+        let id = top.id;
+        self.edges.truncate(top.start);
+        if self.roots.last().map(|&(r, _)| r) == Some(self.dfsnum[id as usize]) {
+            self.roots.pop();
+            self.arcs.pop();
+            while let Some(s) = self.live.pop() {
+                self.dfsnum[s as usize] = DEAD;
+                if s == id {
+                    break;
                 }
             }
         }
     }
-    Search { result: Emptiness::Empty, states: product.num_states(), transitions }
 }
 
 fn grow(v: &mut Vec<u32>, len: usize) {

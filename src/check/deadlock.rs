@@ -203,32 +203,83 @@ fn starvation_cycle_holds(comp: &Composition<'_>, g: usize, prefix: &[(GlobalSta
 /// groups from its SCCs. Test-only: the differential tests' reference.
 #[cfg(test)]
 pub fn find_deadlock_unreduced(comp: &Composition<'_>, budget: &Budget) -> DeadlockOutcome {
-    let k = comp.num_groups();
-    // Breadth-first numbering: the store's ids are the queue order.
-    let mut store = StateStore::new(k);
-    let _ = store.intern(&comp.packed_initial());
-    let mut parent: Vec<Option<(u32, PackedStep)>> = vec![None];
-    // Per state: its successors and the group whose step leads there.
-    let mut succ: Vec<Vec<(u32, u32)>> = Vec::new();
-    let mut transitions = 0usize;
-    // Bytes of the successor lists, kept as they are added.
-    let mut succ_bytes = 0usize;
-    let (mut cur, mut buf) = (Vec::new(), Vec::new());
-    let mut u = 0u32;
-    while (u as usize) < store.len() {
-        cur.clear();
-        cur.extend_from_slice(store.get(u));
-        if (0..k).all(|g| !comp.code_enabled(g, cur[g])) {
-            let states = store.len();
-            return DeadlockOutcome::Violated { path: path_to(comp, &store, &parent, u), deadlock: comp.decode(&cur), states, transitions };
+    let graph = match Unreduced::explore(comp, budget) {
+        Ok(graph) => graph,
+        Err(outcome) => return outcome,
+    };
+    let mut starved: Vec<Starved> = (0..comp.num_groups()).filter_map(|g| graph.starved(comp, g)).collect();
+    starved.sort_by_key(|s| s.group);
+    DeadlockOutcome::Holds { states: graph.store.len(), transitions: graph.transitions, starved: Some(starved) }
+}
+
+/// The whole reachable composition, numbered breadth-first, as the
+/// unreduced search explored it.
+#[cfg(test)]
+struct Unreduced {
+    /// Breadth-first numbering: the store's ids are the queue order.
+    store: StateStore,
+    parent: Vec<Option<(u32, PackedStep)>>,
+    /// Per state: its successors and the group whose step leads there.
+    succ: Vec<Vec<(u32, u32)>>,
+    transitions: usize,
+}
+
+#[cfg(test)]
+impl Unreduced {
+    /// Explores the reachable composition breadth-first within `budget`; the
+    /// search's answer instead if a deadlock is reached (with a shortest
+    /// path) or a limit hit.
+    fn explore(comp: &Composition<'_>, budget: &Budget) -> Result<Self, DeadlockOutcome> {
+        let k = comp.num_groups();
+        let mut store = StateStore::new(k);
+        let _ = store.intern(&comp.packed_initial());
+        let mut graph = Unreduced { store, parent: vec![None], succ: Vec::new(), transitions: 0 };
+        // Bytes of the successor lists, kept as they are added.
+        let mut succ_bytes = 0usize;
+        let (mut cur, mut buf) = (Vec::new(), Vec::new());
+        let mut u = 0u32;
+        while (u as usize) < graph.store.len() {
+            cur.clear();
+            cur.extend_from_slice(graph.store.get(u));
+            if (0..k).all(|g| !comp.code_enabled(g, cur[g])) {
+                let (states, transitions) = (graph.store.len(), graph.transitions);
+                let path = path_to(comp, &graph.store, &graph.parent, u);
+                return Err(DeadlockOutcome::Violated { path, deadlock: comp.decode(&cur), states, transitions });
+            }
+            let out = match graph.expand(comp, budget, u, &cur, &mut buf) {
+                Ok(out) => out,
+                Err(limit) => return Err(graph.inconclusive(limit)),
+            };
+            let bytes = graph.store.bytes() + vec_bytes(&graph.parent) + vec_bytes(&graph.succ) + succ_bytes;
+            if let Err(limit) = budget.check(graph.store.len(), bytes) {
+                return Err(graph.inconclusive(limit));
+            }
+            succ_bytes += vec_bytes(&out);
+            graph.succ.push(out);
+            u += 1;
         }
+        Ok(graph)
+    }
+
+    /// The successors of state `u` (packed, `cur`), each with the group whose
+    /// step leads there, the new ones interned with `u` as their parent; the
+    /// limit if the store fills up.
+    fn expand(
+        &mut self,
+        comp: &Composition<'_>,
+        budget: &Budget,
+        u: u32,
+        cur: &[u32],
+        buf: &mut Vec<u32>,
+    ) -> Result<Vec<(u32, u32)>, Limit> {
+        let Unreduced { store, parent, transitions, .. } = self;
         let mut out = Vec::new();
         let mut full: Option<Limit> = None;
-        comp.packed_successors(&cur, &mut buf, |step, t| {
+        comp.packed_successors(cur, buf, |step, t| {
             if full.is_some() {
                 return;
             }
-            transitions += 1;
+            *transitions += 1;
             let v = match store.find(t) {
                 Some(v) => v,
                 None if store.len() >= budget.max_states => {
@@ -248,20 +299,25 @@ pub fn find_deadlock_unreduced(comp: &Composition<'_>, budget: &Budget) -> Deadl
             };
             out.push((v, step.group().map_or(u32::MAX, |g| g as u32)));
         });
-        let bytes = store.bytes() + vec_bytes(&parent) + vec_bytes(&succ) + succ_bytes;
-        if let Some(limit) = full.or_else(|| budget.check(store.len(), bytes).err()) {
-            return DeadlockOutcome::Inconclusive {
-                reason: format!("{limit}, exploring the composition"),
-                states: store.len(),
-                transitions,
-            };
+        match full {
+            Some(limit) => Err(limit),
+            None => Ok(out),
         }
-        succ_bytes += vec_bytes(&out);
-        succ.push(out);
-        u += 1;
     }
-    let mut starved: Vec<Starved> = Vec::new();
-    for g in 0..k {
+
+    /// The inconclusive answer for `limit` hit while exploring.
+    fn inconclusive(&self, limit: Limit) -> DeadlockOutcome {
+        DeadlockOutcome::Inconclusive {
+            reason: format!("{limit}, exploring the composition"),
+            states: self.store.len(),
+            transitions: self.transitions,
+        }
+    }
+
+    /// Group `g` starved on the explored graph: the fair cycle where `g`
+    /// waits nearest the start (BFS numbering), for the evidence.
+    fn starved(&self, comp: &Composition<'_>, g: usize) -> Option<Starved> {
+        let (store, succ, k) = (&self.store, &self.succ, comp.num_groups());
         let waits = |v: u32| matches!(comp.code_state(g, store.get(v)[g]), GroupState::At { waiting: true, .. });
         let fair = |scc: &[u32], inside: &dyn Fn(u32) -> bool| {
             // Which groups move inside the SCC; none: a single state, no cycle.
@@ -278,21 +334,16 @@ pub fn find_deadlock_unreduced(comp: &Composition<'_>, budget: &Budget) -> Deadl
             moves.iter().any(|&m| m)
                 && (0..k).filter(|&h| h != g).all(|h| moves[h] || scc.iter().any(|&v| !comp.code_enabled(h, store.get(v)[h])))
         };
-        // The fair cycle nearest the start (BFS numbering), for the evidence.
-        let best = sccs_within(&succ, &waits)
+        let v = sccs_within(succ, &waits)
             .into_iter()
             .filter(|scc| {
                 let set: std::collections::HashSet<u32> = scc.iter().copied().collect();
                 fair(scc, &|w| set.contains(&w))
             })
             .filter_map(|scc| scc.into_iter().min())
-            .min();
-        if let Some(v) = best {
-            starved.push(Starved { group: g, path: path_to(comp, &store, &parent, v), state: comp.decode(store.get(v)) });
-        }
+            .min()?;
+        Some(Starved { group: g, path: path_to(comp, store, &self.parent, v), state: comp.decode(store.get(v)) })
     }
-    starved.sort_by_key(|s| s.group);
-    DeadlockOutcome::Holds { states: store.len(), transitions, starved: Some(starved) }
 }
 
 fn path_to(comp: &Composition<'_>, store: &StateStore, parent: &[Option<(u32, PackedStep)>], mut v: u32) -> Vec<(GlobalState, Step)> {

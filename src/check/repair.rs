@@ -31,6 +31,7 @@ use crate::plan::run::{auto_label, write_run};
 use crate::plan::{Lts, Team};
 use crate::skeleton::{Composition, Scope};
 use std::collections::{BTreeMap, BTreeSet};
+use std::ops::ControlFlow;
 
 /// How many barriers a suggested repair adds at most (the temporal
 /// family's repair hint and the one-at-a-time remedy alike).
@@ -134,48 +135,20 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
     if let Err(e) = Composition::new(team, num_regions) {
         return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") };
     }
-    let mut spec = Vec::with_capacity(formulas.len());
-    for (k, (f, kind)) in formulas.iter().enumerate() {
-        match crate::automata::ltl_to_tgba(&crate::ltl::negate(f)) {
-            Ok(tgba) => spec.push((f, *kind, tgba)),
-            Err(e) => return RepairOutcome::Inconclusive { reason: format!("formula {k}: the negation could not be translated: {e}") },
-        }
-    }
-    let checker = Checker { num_regions, region_names, spec, budget };
-
-    // The original team: which formulas fail (all must be known).
-    let all: Vec<usize> = (0..formulas.len()).collect();
-    let mut refuted = Vec::new();
-    let mut outcomes = Vec::new();
-    for &k in &all {
-        match checker.formula(team, k) {
-            out @ Outcome::Holds { .. } => outcomes.push(out),
-            Outcome::Violated { .. } => refuted.push(k),
-            Outcome::Inconclusive { reason, .. } => {
-                return RepairOutcome::Inconclusive { reason: format!("formula {k} on the original team: {reason}") }
-            }
-        }
-    }
-    let deadlock = match Composition::new(team, num_regions) {
-        Ok(comp) => find_deadlock_only(&comp, budget),
-        Err(e) => return RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") },
+    let checker = match Checker::new(num_regions, region_names, formulas, budget) {
+        Ok(checker) => checker,
+        Err(outcome) => return outcome,
     };
-    match &deadlock {
-        DeadlockOutcome::Inconclusive { reason, .. } => {
-            return RepairOutcome::Inconclusive { reason: format!("deadlock search on the original team: {reason}") }
-        }
-        DeadlockOutcome::Holds { .. } if refuted.is_empty() => {
-            return RepairOutcome::NotNeeded { checked: RepairVerification { formulas: outcomes, deadlock } }
-        }
-        _ => {}
-    }
-
+    let refuted = match checker.refuted_on(team) {
+        ControlFlow::Continue(refuted) => refuted,
+        ControlFlow::Break(outcome) => return outcome,
+    };
     // Refuted formulas first: a bad candidate usually fails them at once.
+    let all: Vec<usize> = (0..formulas.len()).collect();
     let order: Vec<usize> = refuted.iter().copied().chain(all.iter().copied().filter(|k| !refuted.contains(k))).collect();
     let (singles, singles_complete) = single_barriers(team, max_candidates);
-    let names = fresh_labels(team, max_added);
-    let mut tried = 0usize;
-    let mut inconclusive = 0usize;
+    let mut search =
+        Search { team, checker: &checker, names: fresh_labels(team, max_added), order, max_candidates, tried: 0, inconclusive: 0 };
     for size in 1..=max_added {
         let mut combo: Vec<usize> = (0..size).collect();
         if size > singles.len() {
@@ -184,28 +157,8 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
         loop {
             let chosen: Vec<&Barrier> = combo.iter().map(|&i| &singles[i]).collect();
             if disjoint(&chosen) {
-                if let Err(limit) = budget.check_time() {
-                    return RepairOutcome::Inconclusive { reason: format!("{limit} after {tried} candidates verified, none a repair") };
-                }
-                if tried >= max_candidates {
-                    return RepairOutcome::Inconclusive {
-                        reason: format!(
-                            "candidate cap reached: {tried} candidates verified, none a repair \
-                             ({inconclusive} inconclusive)"
-                        ),
-                    };
-                }
-                tried += 1;
-                let repaired = with_barriers(team, &chosen, &names);
-                match checker.all(&repaired, &order) {
-                    CandidateVerdict::Holds(checked) => {
-                        let added = added_syncs(&repaired, &chosen);
-                        let (team, added, checked) = canonical(&checker, &repaired, added, checked, &names, &order);
-                        let runs = team.groups.iter().map(|g| describe_group(&g.lts, &team.sync_labels, region_names)).collect();
-                        return RepairOutcome::Found { added, team, runs, refuted, tried, inconclusive, checked };
-                    }
-                    CandidateVerdict::Fails => {}
-                    CandidateVerdict::Unknown => inconclusive += 1,
+                if let Some(outcome) = search.verify(&chosen, &refuted) {
+                    return outcome;
                 }
             }
             if !next_combination(&mut combo, singles.len()) {
@@ -213,6 +166,7 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
             }
         }
     }
+    let Search { tried, inconclusive, .. } = search;
     if inconclusive > 0 || !singles_complete {
         let why = if singles_complete {
             format!("{inconclusive} candidates had an inconclusive check")
@@ -230,6 +184,54 @@ pub fn suggest_repair_bounded<S: AsRef<str>>(
     }
 }
 
+/// The breadth-first search's state: what every candidate is checked
+/// with, and how many were verified and how many were inconclusive.
+struct Search<'t, 'c, 'f, 'n, 'b, S> {
+    team: &'t Team,
+    checker: &'c Checker<'f, 'n, 'b, S>,
+    /// The labels of the added barriers, in order.
+    names: Vec<String>,
+    /// The order in which a candidate's formulas are checked.
+    order: Vec<usize>,
+    max_candidates: usize,
+    tried: usize,
+    inconclusive: usize,
+}
+
+impl<S: AsRef<str>> Search<'_, '_, '_, '_, '_, S> {
+    /// Verifies the team with the barriers `chosen` added: the search's
+    /// answer if that candidate is a repair, or the search must stop (out
+    /// of time or at the candidate cap); `None` to go on.
+    fn verify(&mut self, chosen: &[&Barrier], refuted: &[usize]) -> Option<RepairOutcome> {
+        let (tried, inconclusive) = (self.tried, self.inconclusive);
+        if let Err(limit) = self.checker.budget.check_time() {
+            return Some(RepairOutcome::Inconclusive { reason: format!("{limit} after {tried} candidates verified, none a repair") });
+        }
+        if tried >= self.max_candidates {
+            return Some(RepairOutcome::Inconclusive {
+                reason: format!(
+                    "candidate cap reached: {tried} candidates verified, none a repair \
+                     ({inconclusive} inconclusive)"
+                ),
+            });
+        }
+        self.tried += 1;
+        let repaired = with_barriers(self.team, chosen, &self.names);
+        match self.checker.all(&repaired, &self.order) {
+            CandidateVerdict::Holds(checked) => {
+                let added = added_syncs(&repaired, chosen);
+                let (team, added, checked) = canonical(self.checker, &repaired, added, checked, &self.names, &self.order);
+                let runs = team.groups.iter().map(|g| describe_group(&g.lts, &team.sync_labels, self.checker.region_names)).collect();
+                let (tried, inconclusive, refuted) = (self.tried, self.inconclusive, refuted.to_vec());
+                return Some(RepairOutcome::Found { added, team, runs, refuted, tried, inconclusive, checked });
+            }
+            CandidateVerdict::Fails => {}
+            CandidateVerdict::Unknown => self.inconclusive += 1,
+        }
+        None
+    }
+}
+
 struct Checker<'f, 'n, 'b, S> {
     num_regions: usize,
     region_names: &'n [S],
@@ -243,7 +245,61 @@ enum CandidateVerdict {
     Unknown,
 }
 
-impl<S: AsRef<str>> Checker<'_, '_, '_, S> {
+impl<'f, 'n, 'b, S: AsRef<str>> Checker<'f, 'n, 'b, S> {
+    /// The checker of `formulas`, each with the automaton of its negation;
+    /// the search's answer if one cannot be translated.
+    fn new(
+        num_regions: usize,
+        region_names: &'n [S],
+        formulas: &'f [(Formula, SpecKind)],
+        budget: &'b Budget,
+    ) -> Result<Self, RepairOutcome> {
+        let mut spec = Vec::with_capacity(formulas.len());
+        for (k, (f, kind)) in formulas.iter().enumerate() {
+            match crate::automata::ltl_to_tgba(&crate::ltl::negate(f)) {
+                Ok(tgba) => spec.push((f, *kind, tgba)),
+                Err(e) => {
+                    return Err(RepairOutcome::Inconclusive { reason: format!("formula {k}: the negation could not be translated: {e}") })
+                }
+            }
+        }
+        Ok(Checker { num_regions, region_names, spec, budget })
+    }
+
+    /// The formulas refuted on the original `team` (all must be known), or
+    /// the search's answer already: inconclusive, or nothing to repair.
+    fn refuted_on(&self, team: &Team) -> ControlFlow<RepairOutcome, Vec<usize>> {
+        let mut refuted = Vec::new();
+        let mut outcomes = Vec::new();
+        for k in 0..self.spec.len() {
+            match self.formula(team, k) {
+                out @ Outcome::Holds { .. } => outcomes.push(out),
+                Outcome::Violated { .. } => refuted.push(k),
+                Outcome::Inconclusive { reason, .. } => {
+                    return ControlFlow::Break(RepairOutcome::Inconclusive {
+                        reason: format!("formula {k} on the original team: {reason}"),
+                    })
+                }
+            }
+        }
+        let deadlock = match Composition::new(team, self.num_regions) {
+            Ok(comp) => find_deadlock_only(&comp, self.budget),
+            Err(e) => return ControlFlow::Break(RepairOutcome::Inconclusive { reason: format!("malformed team: {e}") }),
+        };
+        match &deadlock {
+            DeadlockOutcome::Inconclusive { reason, .. } => {
+                return ControlFlow::Break(RepairOutcome::Inconclusive {
+                    reason: format!("deadlock search on the original team: {reason}"),
+                })
+            }
+            DeadlockOutcome::Holds { .. } if refuted.is_empty() => {
+                return ControlFlow::Break(RepairOutcome::NotNeeded { checked: RepairVerification { formulas: outcomes, deadlock } })
+            }
+            _ => {}
+        }
+        ControlFlow::Continue(refuted)
+    }
+
     fn formula(&self, team: &Team, k: usize) -> Outcome {
         let (f, kind, tgba) = &self.spec[k];
         match kind {

@@ -47,12 +47,13 @@
 //! Cost: at most (number of orbits) states instead of (number of states);
 //! for k identical groups each with m local states about m^k / k! fewer.
 
-use std::collections::{HashSet, VecDeque};
+use std::collections::{HashMap, HashSet, VecDeque};
 
 use crate::check::atoms::{group_props, true_group_props};
+use crate::check::lasso::{Lasso, LassoState};
 use crate::limits::Budget;
 use crate::ltl::Formula;
-use crate::skeleton::{Composition, GlobalState, GroupState, Scope};
+use crate::skeleton::{Composition, GlobalState, GroupState, Scope, Step};
 
 /// Classes of interchangeable groups (indices in composition order), each of size >= 2.
 pub fn classes(comp: &Composition<'_>) -> Vec<Vec<usize>> {
@@ -221,9 +222,7 @@ pub fn invariant_counterexample<S: AsRef<str>>(
     f: &Formula,
     budget: &Budget,
     max_rounds: usize,
-) -> Option<(crate::check::lasso::Lasso, usize, usize)> {
-    use crate::check::lasso::{Lasso, LassoState};
-    use crate::skeleton::Step;
+) -> Option<(Lasso, usize, usize)> {
     let p = invariant_of(f)?;
     let cls = classes_for(comp, region_names, f)?;
     if cls.is_empty() {
@@ -239,13 +238,31 @@ pub fn invariant_counterexample<S: AsRef<str>>(
             .collect();
         !prop_holds(p, &names)
     };
-    // Breadth-first over representatives, with parents.
-    let mut init = comp.initial();
-    canonical(&mut init, &cls);
-    let mut parent: std::collections::HashMap<GlobalState, Option<(GlobalState, Step)>> =
-        std::collections::HashMap::from([(init.clone(), None)]);
-    let mut queue = VecDeque::from([init]);
     let per_state = 2 * (comp.num_groups() * std::mem::size_of::<GroupState>() + 32);
+    let (quotient, states, transitions) = quotient_path(comp, &cls, &bad, budget, per_state)?;
+    let (prefix, s) = reexpand(comp, &cls, &quotient)?;
+    if !bad(&s) {
+        return None;
+    }
+    let lasso = round_robin_lasso(comp, prefix, s, budget, per_state, states, max_rounds)?;
+    Some((lasso, states, transitions))
+}
+
+/// The shortest path over orbit representatives from the initial one to a
+/// `bad` one (breadth-first, with parents), each representative with the
+/// step taken from it; with the representatives and transitions generated.
+/// `None` when no bad state is reached within `budget`.
+fn quotient_path(
+    comp: &Composition<'_>,
+    cls: &[Vec<usize>],
+    bad: &dyn Fn(&GlobalState) -> bool,
+    budget: &Budget,
+    per_state: usize,
+) -> Option<(Vec<(GlobalState, Step)>, usize, usize)> {
+    let mut init = comp.initial();
+    canonical(&mut init, cls);
+    let mut parent: HashMap<GlobalState, Option<(GlobalState, Step)>> = HashMap::from([(init.clone(), None)]);
+    let mut queue = VecDeque::from([init]);
     let mut transitions = 0;
     let target = loop {
         let r = queue.pop_front()?;
@@ -254,7 +271,7 @@ pub fn invariant_counterexample<S: AsRef<str>>(
         }
         for (step, mut t) in comp.successors(&r) {
             transitions += 1;
-            canonical(&mut t, &cls);
+            canonical(&mut t, cls);
             if !parent.contains_key(&t) {
                 budget.check(parent.len() + 1, (parent.len() + 1) * per_state).ok()?;
                 parent.insert(t.clone(), Some((r.clone(), step)));
@@ -269,11 +286,22 @@ pub fn invariant_counterexample<S: AsRef<str>>(
         cur = r.clone();
     }
     quotient.reverse();
-    // Re-expansion: the concrete state stays in the orbit of the representative.
+    Some((quotient, parent.len(), transitions))
+}
+
+/// The concrete run the representatives' path `quotient` stands for, and
+/// the state it ends in. Re-expansion: the concrete state stays in the
+/// orbit of the representative, a representative's group's step taken by
+/// the concrete group of its class in the same state.
+fn reexpand(
+    comp: &Composition<'_>,
+    cls: &[Vec<usize>],
+    quotient: &[(GlobalState, Step)],
+) -> Option<(Vec<(LassoState, Step)>, GlobalState)> {
     let class_of = |g: usize| cls.iter().find(|c| c.contains(&g));
     let mut s = comp.initial();
     let mut prefix: Vec<(LassoState, Step)> = Vec::new();
-    for (r, step) in &quotient {
+    for (r, step) in quotient {
         let h = step.group()?;
         let g = match class_of(h) {
             Some(c) => *c.iter().find(|&&m| s[m] == r[h])?,
@@ -287,20 +315,32 @@ pub fn invariant_counterexample<S: AsRef<str>>(
         prefix.push((LassoState { comp: s, aut: 0 }, concrete));
         s = next;
     }
-    if !bad(&s) {
-        return None;
-    }
-    // Round robin until a round ends in a state where an earlier one ended.
+    Some((prefix, s))
+}
+
+/// The lasso of `prefix` (ending in `s`) closed by a round-robin schedule
+/// from `s`, round after round until a round ends in a state where an
+/// earlier one ended. The schedule's states are counted with the search's
+/// `searched` ones against `budget`; `None` past it or past `max_rounds`.
+fn round_robin_lasso(
+    comp: &Composition<'_>,
+    mut prefix: Vec<(LassoState, Step)>,
+    mut s: GlobalState,
+    budget: &Budget,
+    per_state: usize,
+    searched: usize,
+    max_rounds: usize,
+) -> Option<Lasso> {
     let mut trace: Vec<(GlobalState, Step)> = Vec::new();
-    let mut ends: std::collections::HashMap<GlobalState, usize> = std::collections::HashMap::new();
+    let mut ends: HashMap<GlobalState, usize> = HashMap::new();
     for _ in 0..max_rounds {
         // The trace and the round ends, as for the search above.
-        budget.check(parent.len() + trace.len(), (parent.len() + trace.len() + ends.len()) * per_state).ok()?;
+        budget.check(searched + trace.len(), (searched + trace.len() + ends.len()) * per_state).ok()?;
         if let Some(&k) = ends.get(&s) {
             let cycle: Vec<(LassoState, Step)> =
                 trace.split_off(k).into_iter().map(|(c, st)| (LassoState { comp: c, aut: 0 }, st)).collect();
             prefix.extend(trace.into_iter().map(|(c, st)| (LassoState { comp: c, aut: 0 }, st)));
-            return Some((Lasso { prefix, cycle }, parent.len(), transitions));
+            return Some(Lasso { prefix, cycle });
         }
         ends.insert(s.clone(), trace.len());
         if comp.is_deadlock(&s) {
