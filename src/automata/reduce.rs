@@ -76,72 +76,20 @@ fn successors(a: &Tgba) -> Vec<Vec<usize>> {
 pub fn prune_sccs(a: &Tgba) -> Tgba {
     let a = remove_unreachable(a);
     let n = a.num_states();
-    let comp = tarjan(&successors(&a));
-    let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
-    let mut marks = vec![0u64; ncomp];
-    let mut cyclic = vec![false; ncomp];
-    for (s, es) in a.edges.iter().enumerate() {
-        for e in es {
-            if comp[e.dst] == comp[s] {
-                marks[comp[s]] |= e.acc;
-                cyclic[comp[s]] = true;
-            }
-        }
-    }
-    let all = a.all_acc();
-    let accepting: Vec<bool> = (0..ncomp).map(|c| cyclic[c] && marks[c] & all == all).collect();
-    // Useful: can reach an accepting SCC. Components come in reverse
-    // topological order, so process them by increasing index.
-    let mut members: Vec<Vec<usize>> = vec![Vec::new(); ncomp];
-    for s in 0..n {
-        members[comp[s]].push(s);
-    }
-    let mut useful_comp = accepting.clone();
-    for c in 0..ncomp {
-        if useful_comp[c] {
-            continue;
-        }
-        useful_comp[c] = members[c].iter().any(|&s| a.edges[s].iter().any(|e| comp[e.dst] != c && useful_comp[comp[e.dst]]));
-    }
-    if !useful_comp[comp[a.initial]] {
+    let sccs = Sccs::of(&a);
+    if !sccs.useful[sccs.comp[a.initial]] {
         return empty(&a);
     }
     // Strip marks not inside an accepting SCC.
     let mut b = a.clone();
     for (s, es) in b.edges.iter_mut().enumerate() {
         for e in es.iter_mut() {
-            if !(comp[e.dst] == comp[s] && accepting[comp[s]]) {
+            if !sccs.inside_accepting(s, e.dst) {
                 e.acc = 0;
             }
         }
     }
-    // Redundant sets: j is implied by k when every marked edge with k has j.
-    let mut alive: Vec<usize> = (0..b.num_acc).collect();
-    let edges_acc: Vec<u64> = b.edges.iter().flatten().map(|e| e.acc).collect();
-    let mut j_idx = 0;
-    while j_idx < alive.len() {
-        let j = alive[j_idx];
-        let implied = alive.iter().any(|&k| k != j && edges_acc.iter().all(|&m| m & (1 << k) == 0 || m & (1 << j) != 0));
-        if implied {
-            alive.remove(j_idx);
-        } else {
-            j_idx += 1;
-        }
-    }
-    // A single remaining set present on every edge of every accepting SCC
-    // can be dropped when no non-accepting cycle exists.
-    if alive.len() == 1 {
-        let k = alive[0];
-        let on_all = b
-            .edges
-            .iter()
-            .enumerate()
-            .all(|(s, es)| es.iter().all(|e| !(comp[e.dst] == comp[s] && accepting[comp[s]]) || e.acc & (1 << k) != 0));
-        let bad_cycle = (0..ncomp).any(|c| cyclic[c] && !accepting[c] && useful_comp[c]);
-        if on_all && !bad_cycle {
-            alive.clear();
-        }
-    }
+    let alive = sccs.needed_sets(&b);
     for es in b.edges.iter_mut() {
         for e in es.iter_mut() {
             let mut m = 0u64;
@@ -154,8 +102,88 @@ pub fn prune_sccs(a: &Tgba) -> Tgba {
         }
     }
     b.num_acc = alive.len();
-    let keep: Vec<bool> = (0..n).map(|s| useful_comp[comp[s]]).collect();
+    let keep: Vec<bool> = (0..n).map(|s| sccs.useful[sccs.comp[s]]).collect();
     restrict(&b, &keep)
+}
+
+/// The SCCs of an automaton, and per SCC whether it has a cycle, whether
+/// that cycle meets every acceptance set, and whether it can reach one that
+/// does.
+struct Sccs {
+    /// Per state, its SCC.
+    comp: Vec<usize>,
+    cyclic: Vec<bool>,
+    accepting: Vec<bool>,
+    useful: Vec<bool>,
+}
+
+impl Sccs {
+    /// The SCCs of `a` and their kinds.
+    fn of(a: &Tgba) -> Sccs {
+        let comp = tarjan(&successors(a));
+        let ncomp = comp.iter().copied().max().map_or(0, |m| m + 1);
+        let mut marks = vec![0u64; ncomp];
+        let mut cyclic = vec![false; ncomp];
+        for (s, es) in a.edges.iter().enumerate() {
+            for e in es {
+                if comp[e.dst] == comp[s] {
+                    marks[comp[s]] |= e.acc;
+                    cyclic[comp[s]] = true;
+                }
+            }
+        }
+        let all = a.all_acc();
+        let accepting: Vec<bool> = (0..ncomp).map(|c| cyclic[c] && marks[c] & all == all).collect();
+        // Useful: can reach an accepting SCC. Components come in reverse
+        // topological order, so process them by increasing index.
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); ncomp];
+        for s in 0..a.num_states() {
+            members[comp[s]].push(s);
+        }
+        let mut useful = accepting.clone();
+        for c in 0..ncomp {
+            if useful[c] {
+                continue;
+            }
+            useful[c] = members[c].iter().any(|&s| a.edges[s].iter().any(|e| comp[e.dst] != c && useful[comp[e.dst]]));
+        }
+        Sccs { comp, cyclic, accepting, useful }
+    }
+
+    /// Whether the edge `s -> dst` lies inside an accepting SCC.
+    fn inside_accepting(&self, s: usize, dst: usize) -> bool {
+        self.comp[dst] == self.comp[s] && self.accepting[self.comp[s]]
+    }
+
+    /// The acceptance sets of `b` (its marks already stripped outside the
+    /// accepting SCCs) that are not redundant, in increasing order.
+    fn needed_sets(&self, b: &Tgba) -> Vec<usize> {
+        // Redundant sets: j is implied by k when every marked edge with k has j.
+        let mut alive: Vec<usize> = (0..b.num_acc).collect();
+        let edges_acc: Vec<u64> = b.edges.iter().flatten().map(|e| e.acc).collect();
+        let mut j_idx = 0;
+        while j_idx < alive.len() {
+            let j = alive[j_idx];
+            let implied = alive.iter().any(|&k| k != j && edges_acc.iter().all(|&m| m & (1 << k) == 0 || m & (1 << j) != 0));
+            if implied {
+                alive.remove(j_idx);
+            } else {
+                j_idx += 1;
+            }
+        }
+        // A single remaining set present on every edge of every accepting SCC
+        // can be dropped when no non-accepting cycle exists.
+        if alive.len() == 1 {
+            let k = alive[0];
+            let on_all =
+                b.edges.iter().enumerate().all(|(s, es)| es.iter().all(|e| !self.inside_accepting(s, e.dst) || e.acc & (1 << k) != 0));
+            let bad_cycle = (0..self.cyclic.len()).any(|c| self.cyclic[c] && !self.accepting[c] && self.useful[c]);
+            if on_all && !bad_cycle {
+                alive.clear();
+            }
+        }
+        alive
+    }
 }
 
 /// The cube covering exactly `c1 | c2` when they differ in one literal.

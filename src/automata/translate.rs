@@ -186,15 +186,8 @@ impl Arena {
     /// Negation normal form of `f` (negated when `neg`).
     fn convert(&mut self, f: &Formula, neg: bool) -> usize {
         match f {
-            Formula::True => {
-                if neg {
-                    FALSE
-                } else {
-                    TRUE
-                }
-            }
-            Formula::False => {
-                if neg {
+            Formula::True | Formula::False => {
+                if matches!(f, Formula::True) != neg {
                     TRUE
                 } else {
                     FALSE
@@ -214,90 +207,72 @@ impl Arena {
                     self.mk_or(vec![x, y])
                 }
             }
-            Formula::Implies(a, b) => {
-                // a -> b = !a | b ; !(a -> b) = a & !b
-                let x = self.convert(a, !neg);
-                let y = self.convert(b, neg);
-                if neg {
-                    self.mk_and(vec![x, y])
-                } else {
-                    self.mk_or(vec![x, y])
-                }
-            }
-            Formula::Equiv(a, b) => {
-                let pa = self.convert(a, false);
-                let na = self.convert(a, true);
-                let pb = self.convert(b, false);
-                let nb = self.convert(b, true);
-                let (l, r) = if neg {
-                    (self.mk_and(vec![pa, nb]), self.mk_and(vec![na, pb]))
-                } else {
-                    (self.mk_and(vec![pa, pb]), self.mk_and(vec![na, nb]))
-                };
-                self.mk_or(vec![l, r])
-            }
+            Formula::Implies(a, b) => self.convert_implies(a, b, neg),
+            Formula::Equiv(a, b) => self.convert_equiv(a, b, neg),
             Formula::Next(a) => {
                 let x = self.convert(a, neg);
                 self.mk_next(x)
             }
-            Formula::Finally(a) => {
+            Formula::Finally(a) | Formula::Globally(a) => {
                 let x = self.convert(a, neg);
-                if neg {
-                    self.mk_glob(x)
-                } else {
-                    self.mk_fin(x)
-                }
-            }
-            Formula::Globally(a) => {
-                let x = self.convert(a, neg);
-                if neg {
+                if matches!(f, Formula::Finally(_)) != neg {
                     self.mk_fin(x)
                 } else {
                     self.mk_glob(x)
                 }
             }
-            Formula::Until(a, b) => {
+            Formula::Until(a, b) | Formula::Release(a, b) => {
                 let x = self.convert(a, neg);
                 let y = self.convert(b, neg);
-                if neg {
-                    self.mk_release(x, y)
-                } else {
-                    self.mk_until(x, y)
-                }
-            }
-            Formula::Release(a, b) => {
-                let x = self.convert(a, neg);
-                let y = self.convert(b, neg);
-                if neg {
+                if matches!(f, Formula::Until(..)) != neg {
                     self.mk_until(x, y)
                 } else {
                     self.mk_release(x, y)
                 }
             }
-            Formula::WeakUntil(a, b) => {
-                // a W b = b R (a | b) ; !(a W b) = !b U (!a & !b)
-                let x = self.convert(a, neg);
-                let y = self.convert(b, neg);
-                if neg {
-                    let both = self.mk_and(vec![x, y]);
-                    self.mk_until(y, both)
-                } else {
-                    let either = self.mk_or(vec![x, y]);
-                    self.mk_release(y, either)
-                }
-            }
-            Formula::StrongRelease(a, b) => {
-                // a M b = b U (a & b) ; !(a M b) = !b R (!a | !b)
-                let x = self.convert(a, neg);
-                let y = self.convert(b, neg);
-                if neg {
-                    let either = self.mk_or(vec![x, y]);
-                    self.mk_release(y, either)
-                } else {
-                    let both = self.mk_and(vec![x, y]);
-                    self.mk_until(y, both)
-                }
-            }
+            Formula::WeakUntil(a, b) | Formula::StrongRelease(a, b) => self.convert_weak_strong(f, a, b, neg),
+        }
+    }
+
+    /// Negation normal form of `a -> b` (negated when `neg`).
+    fn convert_implies(&mut self, a: &Formula, b: &Formula, neg: bool) -> usize {
+        // a -> b = !a | b ; !(a -> b) = a & !b
+        let x = self.convert(a, !neg);
+        let y = self.convert(b, neg);
+        if neg {
+            self.mk_and(vec![x, y])
+        } else {
+            self.mk_or(vec![x, y])
+        }
+    }
+
+    /// Negation normal form of `a <-> b` (negated when `neg`).
+    fn convert_equiv(&mut self, a: &Formula, b: &Formula, neg: bool) -> usize {
+        let pa = self.convert(a, false);
+        let na = self.convert(a, true);
+        let pb = self.convert(b, false);
+        let nb = self.convert(b, true);
+        let (l, r) = if neg {
+            (self.mk_and(vec![pa, nb]), self.mk_and(vec![na, pb]))
+        } else {
+            (self.mk_and(vec![pa, pb]), self.mk_and(vec![na, nb]))
+        };
+        self.mk_or(vec![l, r])
+    }
+
+    /// Negation normal form of `f`, which is `a W b` or `a M b` (negated
+    /// when `neg`).
+    fn convert_weak_strong(&mut self, f: &Formula, a: &Formula, b: &Formula, neg: bool) -> usize {
+        // a W b = b R (a | b) ; !(a W b) = !b U (!a & !b)
+        // a M b = b U (a & b) ; !(a M b) = !b R (!a | !b)
+        let x = self.convert(a, neg);
+        let y = self.convert(b, neg);
+        if matches!(f, Formula::StrongRelease(..)) != neg {
+            let both = self.mk_and(vec![x, y]);
+            self.mk_until(y, both)
+        } else {
+            let either = self.mk_or(vec![x, y]);
+            self.mk_release(y, either)
         }
     }
 
@@ -588,6 +563,29 @@ fn dominates(t1: &Term, t2: &Term) -> bool {
     t2.label.implies(&t1.label) && t1.pend & !t2.pend == 0 && is_subset(&t1.dest, &t2.dest)
 }
 
+/// The edges `cands`, sorted and without repeats, less those dominated by
+/// another: a weaker-or-equal cube, a subset target and a superset
+/// acceptance.
+fn undominated(mut cands: Vec<(Cube, Vec<usize>, u64)>) -> Vec<(Cube, Vec<usize>, u64)> {
+    cands.sort();
+    cands.dedup();
+    let n = cands.len();
+    let mut keep = vec![true; n];
+    for i in 0..n {
+        for j in 0..n {
+            if i != j && keep[j] {
+                let (li, di, ai) = &cands[i];
+                let (lj, dj, aj) = &cands[j];
+                if li.implies(lj) && is_subset(dj, di) && ai & !aj == 0 {
+                    keep[i] = false;
+                    break;
+                }
+            }
+        }
+    }
+    cands.into_iter().zip(keep).filter_map(|(c, k)| k.then_some(c)).collect()
+}
+
 /// Removes duplicate and dominated terms (deterministically).
 fn prune(mut terms: Vec<Term>) -> Vec<Term> {
     terms.sort();
@@ -788,51 +786,9 @@ impl Builder {
                 terms = self.product(&terms, &d)?;
             }
             // Final edges with acceptance, then domination among them.
-            let mut cands: Vec<(Cube, Vec<usize>, u64)> = Vec::new();
-            if self.merge {
-                // Terms with the same cube and promises share one target: the
-                // disjunction of their obligations (Couvreur's acceptance).
-                let mut groups: BTreeMap<(Cube, u64), Vec<Vec<usize>>> = BTreeMap::new();
-                for t in terms {
-                    groups.entry((t.label, t.pend)).or_default().push(t.dest);
-                }
-                for ((label, pend), dests) in groups {
-                    let dest = if dests.len() == 1 {
-                        dests.into_iter().next().unwrap_or_default()
-                    } else {
-                        let alts: Vec<usize> = dests.into_iter().map(|d| self.arena.mk_and(d)).collect();
-                        let or = self.arena.mk_or(alts);
-                        self.obligation(or)
-                    };
-                    cands.push((label, dest, all_acc & !pend));
-                }
-            } else {
-                for t in terms {
-                    let acc = self.acceptance(&t)?;
-                    cands.push((t.label, t.dest, acc));
-                }
-            }
-            cands.sort();
-            cands.dedup();
-            let n = cands.len();
-            let mut keep = vec![true; n];
-            for i in 0..n {
-                for j in 0..n {
-                    if i != j && keep[j] {
-                        let (li, di, ai) = &cands[i];
-                        let (lj, dj, aj) = &cands[j];
-                        if li.implies(lj) && is_subset(dj, di) && ai & !aj == 0 {
-                            keep[i] = false;
-                            break;
-                        }
-                    }
-                }
-            }
+            let cands = undominated(self.final_edges(terms, all_acc)?);
             let mut out = Vec::new();
-            for ((label, dest, acc), k) in cands.into_iter().zip(keep) {
-                if !k {
-                    continue;
-                }
+            for (label, dest, acc) in cands {
                 let dst = match ids.get(&dest) {
                     Some(&d) => d,
                     None => {
@@ -857,5 +813,36 @@ impl Builder {
         }
         edges.resize(states.len(), Vec::new());
         Ok(Tgba { aps, initial: 0, num_acc, edges })
+    }
+
+    /// A state's final edges, as (cube, target obligations, acceptance), from
+    /// its `terms`: one per term with its acceptance, or with `merge` one per
+    /// cube and promises.
+    fn final_edges(&mut self, terms: Vec<Term>, all_acc: u64) -> Result<Vec<(Cube, Vec<usize>, u64)>, TranslateError> {
+        let mut cands: Vec<(Cube, Vec<usize>, u64)> = Vec::new();
+        if self.merge {
+            // Terms with the same cube and promises share one target: the
+            // disjunction of their obligations (Couvreur's acceptance).
+            let mut groups: BTreeMap<(Cube, u64), Vec<Vec<usize>>> = BTreeMap::new();
+            for t in terms {
+                groups.entry((t.label, t.pend)).or_default().push(t.dest);
+            }
+            for ((label, pend), dests) in groups {
+                let dest = if dests.len() == 1 {
+                    dests.into_iter().next().unwrap_or_default()
+                } else {
+                    let alts: Vec<usize> = dests.into_iter().map(|d| self.arena.mk_and(d)).collect();
+                    let or = self.arena.mk_or(alts);
+                    self.obligation(or)
+                };
+                cands.push((label, dest, all_acc & !pend));
+            }
+        } else {
+            for t in terms {
+                let acc = self.acceptance(&t)?;
+                cands.push((t.label, t.dest, acc));
+            }
+        }
+        Ok(cands)
     }
 }

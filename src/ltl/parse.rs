@@ -244,111 +244,135 @@ fn op_letter(c: char) -> Option<Tok> {
     })
 }
 
+/// The operator and parenthesis symbols, longest first where one is the
+/// prefix of another.
+const SYMBOLS: [(&str, Tok); 16] = [
+    ("<->", Tok::Equiv),
+    ("<=>", Tok::Equiv),
+    ("->", Tok::Implies),
+    ("=>", Tok::Implies),
+    ("<>", Tok::Finally),
+    ("[]", Tok::Globally),
+    ("&&", Tok::And),
+    ("/\\", Tok::And),
+    ("||", Tok::Or),
+    ("\\/", Tok::Or),
+    ("&", Tok::And),
+    ("|", Tok::Or),
+    ("!", Tok::Not),
+    ("~", Tok::Not),
+    ("(", Tok::LParen),
+    (")", Tok::RParen),
+];
+
+/// The spanned tokens of `chars`, words read with `is_region` (the words
+/// Spot reads otherwise pushed to `ambiguous`).
 fn lex(chars: &[char], is_region: &dyn Fn(&str) -> bool, ambiguous: &mut Vec<Ambiguous>) -> Result<Vec<Token>, ParseError> {
     let mut tokens = Vec::new();
     let mut i = 0;
-    let symbols: [(&str, Tok); 16] = [
-        ("<->", Tok::Equiv),
-        ("<=>", Tok::Equiv),
-        ("->", Tok::Implies),
-        ("=>", Tok::Implies),
-        ("<>", Tok::Finally),
-        ("[]", Tok::Globally),
-        ("&&", Tok::And),
-        ("/\\", Tok::And),
-        ("||", Tok::Or),
-        ("\\/", Tok::Or),
-        ("&", Tok::And),
-        ("|", Tok::Or),
-        ("!", Tok::Not),
-        ("~", Tok::Not),
-        ("(", Tok::LParen),
-        (")", Tok::RParen),
-    ];
-    'outer: while i < chars.len() {
+    while i < chars.len() {
         let c = chars[i];
         if c.is_whitespace() {
             i += 1;
             continue;
         }
-        for (sym, kind) in &symbols {
-            let n = sym.chars().count();
-            if i + n <= chars.len() && chars[i..i + n].iter().copied().eq(sym.chars()) {
-                tokens.push(Token { kind: kind.clone(), start: i, end: i + n, text: sym.to_string(), word: None, from: None });
-                i += n;
-                continue 'outer;
-            }
-        }
-        if c == '"' || c == '\'' {
-            let start = i;
-            let mut j = i + 1;
-            while j < chars.len() && chars[j] != c {
-                j += 1;
-            }
-            if j >= chars.len() {
-                return Err(ParseError {
-                    start,
-                    end: chars.len(),
-                    message: "unterminated quoted atom".to_string(),
-                    hint: Some(format!("close it with {c}")),
-                });
-            }
-            let name: String = chars[start + 1..j].iter().collect();
-            if name.is_empty() {
-                return Err(ParseError { start, end: j + 1, message: "empty quoted atom".to_string(), hint: None });
-            }
-            tokens.push(Token {
-                kind: Tok::Atom(name),
-                start,
-                end: j + 1,
-                text: chars[start..=j].iter().collect(),
-                word: None,
-                from: None,
-            });
-            i = j + 1;
-            continue;
-        }
         if c.is_ascii_alphabetic() || c == '_' {
-            let start = i;
-            let j = identifier_end(chars, i);
-            if let Some(end) = group_atom_end(chars, j)? {
-                let text: String = chars[start..end].iter().collect();
-                tokens.push(Token { kind: Tok::Atom(text.clone()), start, end, text, word: None, from: None });
-                i = end;
-                continue;
-            }
-            let word: String = chars[start..j].iter().collect();
-            i = j;
-            split_word(&word, start, is_region, &mut tokens, ambiguous);
+            i = lex_word(chars, i, is_region, &mut tokens, ambiguous)?;
             continue;
         }
-        if c.is_ascii_digit() {
-            let start = i;
-            let mut j = i;
-            while j < chars.len() && chars[j].is_ascii_alphanumeric() {
-                j += 1;
+        let token = match symbol_at(chars, i) {
+            Some(token) => token,
+            None if c == '"' || c == '\'' => quoted_atom(chars, i)?,
+            None if c.is_ascii_digit() => constant(chars, i)?,
+            None => {
+                let hint = (c == '@').then(|| "a group atom is written group@region or team.group@region, without spaces".to_string());
+                return Err(ParseError { start: i, end: i + 1, message: format!("unknown character `{c}`"), hint });
             }
-            let text: String = chars[start..j].iter().collect();
-            let kind = match text.as_str() {
-                "1" => Tok::True,
-                "0" => Tok::False,
-                _ => {
-                    return Err(ParseError {
-                        start,
-                        end: j,
-                        message: format!("`{text}` is not an atom or a constant"),
-                        hint: Some(format!("atoms start with a letter or `_`; write '{text}' (quoted) for a region with that name")),
-                    })
-                }
-            };
-            tokens.push(Token { kind, start, end: j, text, word: None, from: None });
-            i = j;
-            continue;
-        }
-        let hint = (c == '@').then(|| "a group atom is written group@region or team.group@region, without spaces".to_string());
-        return Err(ParseError { start: i, end: i + 1, message: format!("unknown character `{c}`"), hint });
+        };
+        i = token.end;
+        tokens.push(token);
     }
     Ok(tokens)
+}
+
+/// Lexes the word starting at char `start`: a group atom, or the tokens of
+/// a bare word (see [`split_word`]). Returns the char after it.
+fn lex_word(
+    chars: &[char],
+    start: usize,
+    is_region: &dyn Fn(&str) -> bool,
+    tokens: &mut Vec<Token>,
+    ambiguous: &mut Vec<Ambiguous>,
+) -> Result<usize, ParseError> {
+    let j = identifier_end(chars, start);
+    if let Some(end) = group_atom_end(chars, j)? {
+        let text: String = chars[start..end].iter().collect();
+        tokens.push(Token { kind: Tok::Atom(text.clone()), start, end, text, word: None, from: None });
+        return Ok(end);
+    }
+    let word: String = chars[start..j].iter().collect();
+    split_word(&word, start, is_region, tokens, ambiguous);
+    Ok(j)
+}
+
+/// The operator or parenthesis symbol at char `i`, if one starts there.
+fn symbol_at(chars: &[char], i: usize) -> Option<Token> {
+    SYMBOLS.iter().find_map(|(sym, kind)| {
+        let n = sym.chars().count();
+        (i + n <= chars.len() && chars[i..i + n].iter().copied().eq(sym.chars())).then(|| Token {
+            kind: kind.clone(),
+            start: i,
+            end: i + n,
+            text: sym.to_string(),
+            word: None,
+            from: None,
+        })
+    })
+}
+
+/// The quoted atom whose opening quote is char `start`.
+fn quoted_atom(chars: &[char], start: usize) -> Result<Token, ParseError> {
+    let c = chars[start];
+    let mut j = start + 1;
+    while j < chars.len() && chars[j] != c {
+        j += 1;
+    }
+    if j >= chars.len() {
+        return Err(ParseError {
+            start,
+            end: chars.len(),
+            message: "unterminated quoted atom".to_string(),
+            hint: Some(format!("close it with {c}")),
+        });
+    }
+    let name: String = chars[start + 1..j].iter().collect();
+    if name.is_empty() {
+        return Err(ParseError { start, end: j + 1, message: "empty quoted atom".to_string(), hint: None });
+    }
+    Ok(Token { kind: Tok::Atom(name), start, end: j + 1, text: chars[start..=j].iter().collect(), word: None, from: None })
+}
+
+/// The constant `1` or `0` written as the alphanumeric run starting with
+/// the digit at char `start`; any other such run is an error.
+fn constant(chars: &[char], start: usize) -> Result<Token, ParseError> {
+    let mut j = start;
+    while j < chars.len() && chars[j].is_ascii_alphanumeric() {
+        j += 1;
+    }
+    let text: String = chars[start..j].iter().collect();
+    let kind = match text.as_str() {
+        "1" => Tok::True,
+        "0" => Tok::False,
+        _ => {
+            return Err(ParseError {
+                start,
+                end: j,
+                message: format!("`{text}` is not an atom or a constant"),
+                hint: Some(format!("atoms start with a letter or `_`; write '{text}' (quoted) for a region with that name")),
+            })
+        }
+    };
+    Ok(Token { kind, start, end: j, text, word: None, from: None })
 }
 
 /// The end of the identifier `[A-Za-z0-9_]*` starting at char `i`.
