@@ -261,18 +261,7 @@ fn joint(
     cases: &[Vec<f64>],
     model: &BTreeMap<String, String>,
 ) -> Result<ModelCheck, String> {
-    // The case the model is in: each object stands at D_s plus its lower bound on h.
-    let lift: Vec<f64> = if cases.is_empty() {
-        vec![0.0; slots.len()]
-    } else {
-        let k = (0..cases.len())
-            .find(|k| model.get(&format!("case_{k}")).map(|v| v.trim()) == Some("true"))
-            .ok_or("the model is in no case")?;
-        cases[k].clone()
-    };
-    if lift.len() != slots.len() {
-        return Err("the case bounds do not match the slots".into());
-    }
+    let lift = case_lift(slots.len(), cases, model)?;
     // Rows a^T u <= c, built from the objects' positions (robot i at the origin).
     let mut rows: Vec<(Vec2, f64)> = Vec::new();
     let mut robot_positions: Vec<Vec2> = Vec::new();
@@ -303,17 +292,60 @@ fn joint(
         };
         layout.push(format!("{what} at ({:.6}, {:.6})", object.x, object.y));
     }
-    for (i, p) in robot_positions.iter().enumerate() {
-        for q in robot_positions.iter().skip(i + 1) {
-            if (p - q).norm() < d * (1.0 - 1e-9) {
-                return Ok(ModelCheck::NotConfirmed("two robot neighbours closer than D_s".into()));
-            }
-        }
+    if !spread_apart(&robot_positions, d) {
+        return Ok(ModelCheck::NotConfirmed("two robot neighbours closer than D_s".into()));
     }
     for (a, c) in [(Vec2::new(1.0, 0.0), alpha), (Vec2::new(-1.0, 0.0), alpha), (Vec2::new(0.0, 1.0), alpha), (Vec2::new(0.0, -1.0), alpha)]
     {
         rows.push((a, c));
     }
+    let best = least_violation(&rows);
+    let tol = REL * (1.0 + alpha + d);
+    if best > tol {
+        Ok(ModelCheck::Confirmed(format!(
+            "robot at (0, 0) with {}: every u with ||u||_inf <= {alpha} violates some row by at \
+             least {best}",
+            layout.join(", ")
+        )))
+    } else {
+        Ok(ModelCheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
+    }
+}
+
+/// The lower bounds on h, per slot, of the case the model is in (all 0
+/// without cases): each object stands at D_s plus its bound.
+fn case_lift(num_slots: usize, cases: &[Vec<f64>], model: &BTreeMap<String, String>) -> Result<Vec<f64>, String> {
+    let lift: Vec<f64> = if cases.is_empty() {
+        vec![0.0; num_slots]
+    } else {
+        let k = (0..cases.len())
+            .find(|k| model.get(&format!("case_{k}")).map(|v| v.trim()) == Some("true"))
+            .ok_or("the model is in no case")?;
+        cases[k].clone()
+    };
+    if lift.len() != num_slots {
+        return Err("the case bounds do not match the slots".into());
+    }
+    Ok(lift)
+}
+
+/// Whether the robot neighbours at `positions` keep `d` (less a relative
+/// 1e-9) from each other.
+fn spread_apart(positions: &[Vec2], d: f64) -> bool {
+    for (i, p) in positions.iter().enumerate() {
+        for q in positions.iter().skip(i + 1) {
+            if (p - q).norm() < d * (1.0 - 1e-9) {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// The least, over the vertices of the arrangement of `rows` (`a^T u <= c`),
+/// of the largest normalized violation of a row there: positive when the
+/// rows have no common solution. Infinite with no vertex.
+fn least_violation(rows: &[(Vec2, f64)]) -> f64 {
     let worst = |u: Vec2| rows.iter().map(|(a, c)| (a.dot(&u) - c) / a.norm().max(f64::MIN_POSITIVE)).fold(f64::NEG_INFINITY, f64::max);
     let mut best = f64::INFINITY;
     for i in 0..rows.len() {
@@ -328,16 +360,7 @@ fn joint(
             best = best.min(worst(u));
         }
     }
-    let tol = REL * (1.0 + alpha + d);
-    if best > tol {
-        Ok(ModelCheck::Confirmed(format!(
-            "robot at (0, 0) with {}: every u with ||u||_inf <= {alpha} violates some row by at \
-             least {best}",
-            layout.join(", ")
-        )))
-    } else {
-        Ok(ModelCheck::NotConfirmed(format!("the rows have a common solution (worst violation {best}) at this configuration")))
-    }
+    best
 }
 
 /// `step-safe`: the case z3's model flags must violate the linear bound at

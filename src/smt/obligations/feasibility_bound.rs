@@ -48,17 +48,43 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]) -> Proo
     build_deployed(robots, alpha, obstacles, &vec![0.0; obstacles.len() + 1])
 }
 
+/// One obstacle of the claim: its violation flag, its name, its speed bound
+/// and the bound's norm (the static rows first, with beta = 0).
+type ObstacleRow = (String, String, f64, SpeedNorm);
+
 /// As [`build`], with each row's depth (the static rows first, then the
 /// obstacles in order): the estimated `h` the controller may see.
 pub fn build_deployed(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], depths: &[f64]) -> ProofObligation {
     let ideal = depths.iter().all(|&x| x == 0.0);
-    let d = real(robots.safety_distance);
-    let g = real(robots.gamma);
-    let a = real(alpha);
-    let mut list: Vec<(String, String, f64, SpeedNorm)> = vec![(symbol("violates", 0, "static"), "static".into(), 0.0, SpeedNorm::L2)];
+    let mut list: Vec<ObstacleRow> = vec![(symbol("violates", 0, "static"), "static".into(), 0.0, SpeedNorm::L2)];
     for (k, o) in obstacles.iter().enumerate() {
         list.push((symbol("violates", k + 1, &o.name), o.name.clone(), o.max_speed, o.speed_norm));
     }
+    let body = violation_body(robots, alpha, &list, depths, ideal);
+    let claim = claim_text(robots, alpha, &list, depths, ideal);
+    ProofObligation {
+        id: BarrierClaim::FeasibilityBound,
+        smtlib: script("feasibility-bound", &claim, "QF_NRA", &body),
+        claim,
+        expected: EXPECTED,
+        assumptions: Vec::new(),
+        semantics: Semantics::FeasibilityBound {
+            safety_distance: robots.safety_distance,
+            gamma: robots.gamma,
+            alpha,
+            obstacles: list,
+            depths: depths.to_vec(),
+        },
+    }
+}
+
+/// The script's body: the configuration in the sector `0 <= dy <= dx`, and
+/// per obstacle of `list` a flag for "(a) or (b) fails" (on its own domain
+/// `h >= -depth` unless `ideal`), one of which must hold.
+fn violation_body(robots: &Robots, alpha: f64, list: &[ObstacleRow], depths: &[f64], ideal: bool) -> String {
+    let d = real(robots.safety_distance);
+    let g = real(robots.gamma);
+    let a = real(alpha);
     let mut body = String::new();
     body.push_str("(declare-fun dx () Real)\n(declare-fun dy () Real)\n(declare-fun n () Real)\n");
     body.push_str("(assert (<= 0.0 dy))\n(assert (<= dy dx))\n");
@@ -91,6 +117,12 @@ pub fn build_deployed(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]
     }
     let vars: Vec<&str> = list.iter().map(|(v, _, _, _)| v.as_str()).collect();
     body.push_str(&format!("(assert (or {}))\n", vars.join(" ")));
+    body
+}
+
+/// The claim's text, naming the obstacles' bounds and the domain (with the
+/// depths unless `ideal`).
+fn claim_text(robots: &Robots, alpha: f64, list: &[ObstacleRow], depths: &[f64], ideal: bool) -> String {
     let betas: Vec<String> = list
         .iter()
         .skip(1)
@@ -112,7 +144,7 @@ pub fn build_deployed(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]
             each.join(", ")
         )
     };
-    let claim = format!(
+    format!(
         "For every obstacle j (static: beta = 0; dynamic: {}) and {domain} (D_s = {}, gamma = {}, alpha = {alpha}): \
          b - ||dp||_* beta_j >= -||dp||_* alpha, and some u with ||u||_inf <= alpha satisfies the \
          deployed row -dp^T u <= b - ||dp||_* beta_j (b = gamma h^3 ||dp||, dp = p_i - p_j, \
@@ -121,19 +153,5 @@ pub fn build_deployed(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle]
         if betas.is_empty() { "none".to_string() } else { betas.join(", ") },
         robots.safety_distance,
         robots.gamma
-    );
-    ProofObligation {
-        id: BarrierClaim::FeasibilityBound,
-        smtlib: script("feasibility-bound", &claim, "QF_NRA", &body),
-        claim,
-        expected: EXPECTED,
-        assumptions: Vec::new(),
-        semantics: Semantics::FeasibilityBound {
-            safety_distance: robots.safety_distance,
-            gamma: robots.gamma,
-            alpha,
-            obstacles: list,
-            depths: depths.to_vec(),
-        },
-    }
+    )
 }

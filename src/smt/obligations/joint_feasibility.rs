@@ -95,20 +95,12 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
         robots.safety_distance,
         robots.gamma
     );
-    ProofObligation {
-        id: BarrierClaim::JointFeasibility,
-        smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
+    obligation(
         claim,
-        expected: EXPECTED,
-        assumptions: Vec::new(),
-        semantics: Semantics::JointFeasibility {
-            safety_distance: robots.safety_distance,
-            gamma: robots.gamma,
-            alpha,
-            slots,
-            cases: Vec::new(),
-        },
-    }
+        &body,
+        Vec::new(),
+        Semantics::JointFeasibility { safety_distance: robots.safety_distance, gamma: robots.gamma, alpha, slots, cases: Vec::new() },
+    )
 }
 
 /// The map-aware claim (see `exposure`): for every case in which an obstacle
@@ -122,6 +114,58 @@ pub fn build(robots: &Robots, alpha: f64, obstacles: &[DynamicObstacle], has_wal
 pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligation {
     let robots = &plan.robots;
     let gamma = robots.gamma;
+    let assumptions = map_assumptions(plan, exposure);
+    if exposure.cases.is_empty() {
+        return build_far(plan, alpha, exposure, assumptions);
+    }
+    let (slots, bounds, robot_slots) = map_slots(plan, exposure);
+    let mut body = String::new();
+    let names: Vec<String> = (0..exposure.cases.len()).map(|c| format!("case_{c}")).collect();
+    for (c, name) in names.iter().enumerate() {
+        let case = &exposure.cases[c];
+        body.push_str(&format!(
+            "; {name}: '{}' within its reach of {}\n(declare-fun {name} () Bool)\n",
+            comment_text(&plan.dynamic_obstacles[case.obstacle].name),
+            comment_text(&case.frames.join(", "))
+        ));
+    }
+    body.push_str(&if names.len() == 1 { format!("(assert {})\n", names[0]) } else { format!("(assert (or {}))\n", names.join(" ")) });
+    // g = gamma H^3 per slot, chosen by the case.
+    for (s, b) in slots.iter().zip(&bounds) {
+        let mut expr = real(gamma * b[b.len() - 1].powi(3));
+        for c in (0..b.len() - 1).rev() {
+            expr = format!("(ite {} {} {expr})", names[c], real(gamma * b[c].powi(3)));
+        }
+        body.push_str(&format!("(define-fun {}_g () Real {expr})\n", s.var));
+    }
+    let has_lower = |k: usize| bounds[k].iter().any(|&h| h > 0.0);
+    body.push_str(&farkas_body(alpha, &slots, &|k| has_lower(k).then(|| format!("{}_g", slots[k].var))));
+    let claim = map_claim(plan, alpha, exposure.robot_neighbours, robot_slots);
+    let cases = (0..exposure.cases.len()).map(|c| bounds.iter().map(|b| b[c]).collect()).collect();
+    obligation(
+        claim,
+        &body,
+        assumptions,
+        Semantics::JointFeasibility { safety_distance: robots.safety_distance, gamma, alpha, slots, cases },
+    )
+}
+
+/// The `joint-feasibility` obligation of `claim` with its script's `body`.
+fn obligation(claim: String, body: &str, assumptions: Vec<String>, semantics: Semantics) -> ProofObligation {
+    ProofObligation {
+        id: BarrierClaim::JointFeasibility,
+        smtlib: script("joint-feasibility", &claim, "QF_NRA", body),
+        claim,
+        expected: EXPECTED,
+        assumptions,
+        semantics,
+    }
+}
+
+/// The map-aware claim's assumptions: per obstacle the map keeps beyond its
+/// reach, the distance; per case, the frames it comes near and the lower
+/// bounds on h there; then the frame premise.
+fn map_assumptions(plan: &Plan, exposure: &Exposure) -> Vec<String> {
     let mut assumptions: Vec<String> = Vec::new();
     for &(k, reach, d) in &exposure.far {
         let o = &plan.dynamic_obstacles[k];
@@ -155,9 +199,12 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
         ));
     }
     assumptions.push(super::exposure::FRAME_PREMISE.into());
-    if exposure.cases.is_empty() {
-        return build_far(plan, alpha, exposure, assumptions);
-    }
+    assumptions
+}
+
+/// The map-aware claim's row slots, per slot and case the lower bound on h,
+/// and the number of robot slots.
+fn map_slots(plan: &Plan, exposure: &Exposure) -> (Vec<RowSlot>, Vec<Vec<f64>>, usize) {
     // Every obstacle has a slot: a moving one with its row (9), a standing
     // one (beta = 0) with a homogeneous row at h = 0, which no other slot
     // stands for when the static rows are kept away.
@@ -184,33 +231,20 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
         slots.push(RowSlot { var: format!("static_{k}"), kind: ClaimRowKind::Static });
         bounds.push(exposure.cases.iter().map(|c| c.static_h).collect());
     }
-    let mut body = String::new();
-    let names: Vec<String> = (0..exposure.cases.len()).map(|c| format!("case_{c}")).collect();
-    for (c, name) in names.iter().enumerate() {
-        let case = &exposure.cases[c];
-        body.push_str(&format!(
-            "; {name}: '{}' within its reach of {}\n(declare-fun {name} () Bool)\n",
-            comment_text(&plan.dynamic_obstacles[case.obstacle].name),
-            comment_text(&case.frames.join(", "))
-        ));
-    }
-    body.push_str(&if names.len() == 1 { format!("(assert {})\n", names[0]) } else { format!("(assert (or {}))\n", names.join(" ")) });
-    // g = gamma H^3 per slot, chosen by the case.
-    for (s, b) in slots.iter().zip(&bounds) {
-        let mut expr = real(gamma * b[b.len() - 1].powi(3));
-        for c in (0..b.len() - 1).rev() {
-            expr = format!("(ite {} {} {expr})", names[c], real(gamma * b[c].powi(3)));
-        }
-        body.push_str(&format!("(define-fun {}_g () Real {expr})\n", s.var));
-    }
-    let has_lower = |k: usize| bounds[k].iter().any(|&h| h > 0.0);
-    body.push_str(&farkas_body(alpha, &slots, &|k| has_lower(k).then(|| format!("{}_g", slots[k].var))));
-    let neighbours = match (exposure.robot_neighbours, robot_slots) {
+    (slots, bounds, robot_slots)
+}
+
+/// The text of the map-aware claim, with `robot_neighbours` of which
+/// `robot_slots` have a slot.
+fn map_claim(plan: &Plan, alpha: f64, robot_neighbours: usize, robot_slots: usize) -> String {
+    let robots = &plan.robots;
+    let gamma = robots.gamma;
+    let neighbours = match (robot_neighbours, robot_slots) {
         (0, _) => "no robot neighbours (the plan has one robot)".to_string(),
         (n, 0) => format!("{n} robot neighbours, whose rows (7) at h = 0 are wall rows pointing anywhere"),
         (n, k) => format!("{n} robot neighbours, {k} of them at h = 0 in rows (7) (Helly: at most 3 rows take part)"),
     };
-    let claim = format!(
+    format!(
         "At every configuration in the safe set that the plan's map allows (the team's frames, each obstacle {}), \
          one robot's rows have a common solution u with ||u||_inf <= alpha = {alpha}: (9) for each dynamic obstacle, \
          walls, region edges and discs (three slots), and {neighbours}; in the case of each obstacle that can come \
@@ -222,16 +256,7 @@ pub fn build_map(plan: &Plan, alpha: f64, exposure: &Exposure) -> ProofObligatio
             "anywhere inside the boundary"
         },
         robots.safety_distance
-    );
-    let cases = (0..exposure.cases.len()).map(|c| bounds.iter().map(|b| b[c]).collect()).collect();
-    ProofObligation {
-        id: BarrierClaim::JointFeasibility,
-        smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
-        claim,
-        expected: EXPECTED,
-        assumptions,
-        semantics: Semantics::JointFeasibility { safety_distance: robots.safety_distance, gamma, alpha, slots, cases },
-    }
+    )
 }
 
 /// No obstacle comes within its reach of the team's frames: each one's row
@@ -272,14 +297,7 @@ fn build_far(plan: &Plan, alpha: f64, exposure: &Exposure, assumptions: Vec<Stri
          satisfies the speed box (alpha = {alpha}) and every row, and the rows are jointly feasible (D_s = {}, gamma = {}).",
         robots.safety_distance, robots.gamma
     );
-    ProofObligation {
-        id: BarrierClaim::JointFeasibility,
-        smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
-        claim,
-        expected: EXPECTED,
-        assumptions,
-        semantics: Semantics::JointFeasibilityStatic,
-    }
+    obligation(claim, &body, assumptions, Semantics::JointFeasibilityStatic)
 }
 
 /// A distance as the assumptions print it (text only; the script has the exact bound).
@@ -310,14 +328,7 @@ fn build_static(robots: &Robots, alpha: f64) -> ProofObligation {
          (D_s = {}, gamma = {}); hence all rows are jointly feasible.",
         robots.safety_distance, robots.gamma
     );
-    ProofObligation {
-        id: BarrierClaim::JointFeasibility,
-        smtlib: script("joint-feasibility", &claim, "QF_NRA", &body),
-        claim,
-        expected: EXPECTED,
-        assumptions: Vec::new(),
-        semantics: Semantics::JointFeasibilityStatic,
-    }
+    obligation(claim, &body, Vec::new(), Semantics::JointFeasibilityStatic)
 }
 
 /// The negated claim for `slots` and the speed box: unit directions `e_k`

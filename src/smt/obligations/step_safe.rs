@@ -208,60 +208,8 @@ pub fn cases(context: &StepContext, obstacles: &[DynamicObstacle]) -> Vec<StepCa
 /// The `step-safe` obligation of a team.
 pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacle]) -> ProofObligation {
     let list = cases(context, obstacles);
-    let g = real(robots.gamma);
-    let dt = real(context.dt);
-    let a = real(context.alpha);
     let mut body = String::new();
-    let mut flags = Vec::new();
-    for case in &list {
-        let v = |s: &str| format!("{}_{s}", case.var);
-        let (ex, ey, h, ux, uy, wx, wy) = (v("ex"), v("ey"), v("h"), v("ux"), v("uy"), v("wx"), v("wy"));
-        for name in [&ex, &ey, &h, &ux, &uy, &wx, &wy] {
-            body.push_str(&format!("(declare-fun {name} () Real)\n"));
-        }
-        let flag = v("violates");
-        body.push_str(&format!("(declare-fun {flag} () Bool)\n"));
-        let eu = format!("(+ (* {ex} {ux}) (* {ey} {uy}))");
-        let h3 = format!("(* {g} {h} {h} {h})");
-        let mut hyp = vec![
-            format!("(= (+ (* {ex} {ex}) (* {ey} {ey})) 1.0)"),
-            format!("(<= 0.0 {ey})"),
-            format!("(<= {ey} {ex})"),
-            format!("(>= {h} 0.0)"),
-            format!("(<= (- {a}) {ux} {a})"),
-            format!("(<= (- {a}) {uy} {a})"),
-        ];
-        let (ew, bound) = match partner(&case.kind) {
-            None => (format!("(+ (* {ex} {wx}) (* {ey} {wy}))"), vec![format!("(= {wx} 0.0)"), format!("(= {wy} 0.0)")]),
-            Some((speed, norm)) => partner_bound(&case.var, speed, norm, &mut body),
-        };
-        hyp.extend(bound);
-        match &case.kind {
-            StepRowKind::Static => hyp.push(format!("(<= (- {eu}) {h3})")),
-            StepRowKind::Pair { alpha_j, centralized } => {
-                let aj = real(*alpha_j);
-                if *centralized {
-                    hyp.push(format!("(<= (- {ew} {eu}) {h3})"));
-                } else {
-                    hyp.push(format!("(<= (- {eu}) (* (/ {a} (+ {a} {aj})) {h3}))"));
-                    hyp.push(format!("(<= {ew} (* (/ {aj} (+ {a} {aj})) {h3}))"));
-                }
-            }
-            StepRowKind::Obstacle { beta, norm, .. } => {
-                let dual = match norm {
-                    SpeedNorm::L2 => "1.0".to_string(),
-                    SpeedNorm::Linf => format!("(+ {ex} {ey})"),
-                };
-                hyp.push(format!("(<= (- {eu}) (- {h3} (* {} {dual})))", real(*beta)));
-            }
-            StepRowKind::Unsensed { sensing_radius, .. } => {
-                hyp.push(format!("(> (+ {h} {}) {})", real(robots.safety_distance), real(*sensing_radius)));
-            }
-        }
-        body.push_str(&format!("; case {}\n", comment_text(&describe(&case.kind))));
-        body.push_str(&format!("(assert (= {flag} (and {} (< (+ {h} (* {dt} (- {eu} {ew}))) 0.0))))\n", hyp.join(" ")));
-        flags.push(flag);
-    }
+    let flags: Vec<String> = list.iter().map(|case| declare_case(robots, context, case, &mut body)).collect();
     body.push_str(&format!("(assert (or {}))\n", flags.join(" ")));
     let kinds: Vec<String> = list.iter().map(|c| describe(&c.kind)).collect();
     let claim = format!(
@@ -292,6 +240,84 @@ pub fn build(robots: &Robots, context: &StepContext, obstacles: &[DynamicObstacl
             alpha: context.alpha,
             cases: list,
         },
+    }
+}
+
+/// Declares `case`'s variables in `body` and asserts its flag equal to "the
+/// case's hypotheses hold and h goes negative within the period"; returns
+/// the flag's name.
+fn declare_case(robots: &Robots, context: &StepContext, case: &StepCase, body: &mut String) -> String {
+    let g = real(robots.gamma);
+    let dt = real(context.dt);
+    let a = real(context.alpha);
+    let v = |s: &str| format!("{}_{s}", case.var);
+    let (ex, ey, h, ux, uy, wx, wy) = (v("ex"), v("ey"), v("h"), v("ux"), v("uy"), v("wx"), v("wy"));
+    for name in [&ex, &ey, &h, &ux, &uy, &wx, &wy] {
+        body.push_str(&format!("(declare-fun {name} () Real)\n"));
+    }
+    let flag = v("violates");
+    body.push_str(&format!("(declare-fun {flag} () Bool)\n"));
+    let eu = format!("(+ (* {ex} {ux}) (* {ey} {uy}))");
+    let h3 = format!("(* {g} {h} {h} {h})");
+    let mut hyp = vec![
+        format!("(= (+ (* {ex} {ex}) (* {ey} {ey})) 1.0)"),
+        format!("(<= 0.0 {ey})"),
+        format!("(<= {ey} {ex})"),
+        format!("(>= {h} 0.0)"),
+        format!("(<= (- {a}) {ux} {a})"),
+        format!("(<= (- {a}) {uy} {a})"),
+    ];
+    let (ew, bound) = match partner(&case.kind) {
+        None => (format!("(+ (* {ex} {wx}) (* {ey} {wy}))"), vec![format!("(= {wx} 0.0)"), format!("(= {wy} 0.0)")]),
+        Some((speed, norm)) => partner_bound(&case.var, speed, norm, body),
+    };
+    hyp.extend(bound);
+    let row = CaseTerms { a: &a, ex: &ex, ey: &ey, h: &h, eu: &eu, ew: &ew, h3: &h3 };
+    hyp.extend(row.hypotheses(&case.kind, robots.safety_distance));
+    body.push_str(&format!("; case {}\n", comment_text(&describe(&case.kind))));
+    body.push_str(&format!("(assert (= {flag} (and {} (< (+ {h} (* {dt} (- {eu} {ew}))) 0.0))))\n", hyp.join(" ")));
+    flag
+}
+
+/// The SMT-LIB2 terms of one case that its row is written with: the speed
+/// bound `a`, the direction `(ex, ey)`, the barrier `h`, `e^T u`, `e^T w`
+/// and `gamma h^3`.
+struct CaseTerms<'t> {
+    a: &'t str,
+    ex: &'t str,
+    ey: &'t str,
+    h: &'t str,
+    eu: &'t str,
+    ew: &'t str,
+    h3: &'t str,
+}
+
+impl CaseTerms<'_> {
+    /// The hypotheses of the deployed row(s) of `kind` (for an unsensed
+    /// partner: that it is beyond the sensing radius).
+    fn hypotheses(&self, kind: &StepRowKind, safety_distance: f64) -> Vec<String> {
+        let CaseTerms { a, ex, ey, h, eu, ew, h3 } = *self;
+        match kind {
+            StepRowKind::Static => vec![format!("(<= (- {eu}) {h3})")],
+            StepRowKind::Pair { alpha_j, centralized } => {
+                let aj = real(*alpha_j);
+                if *centralized {
+                    vec![format!("(<= (- {ew} {eu}) {h3})")]
+                } else {
+                    vec![format!("(<= (- {eu}) (* (/ {a} (+ {a} {aj})) {h3}))"), format!("(<= {ew} (* (/ {aj} (+ {a} {aj})) {h3}))")]
+                }
+            }
+            StepRowKind::Obstacle { beta, norm, .. } => {
+                let dual = match norm {
+                    SpeedNorm::L2 => "1.0".to_string(),
+                    SpeedNorm::Linf => format!("(+ {ex} {ey})"),
+                };
+                vec![format!("(<= (- {eu}) (- {h3} (* {} {dual})))", real(*beta))]
+            }
+            StepRowKind::Unsensed { sensing_radius, .. } => {
+                vec![format!("(> (+ {h} {}) {})", real(safety_distance), real(*sensing_radius))]
+            }
+        }
     }
 }
 
