@@ -284,6 +284,50 @@ fn signed_margin_min(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The moves the campaign samples for `team`'s groups, each with its
+/// reachable occupancies (`None`: not known), and the number of
+/// transitions left out because no reachable occupancy has them.
+fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize)>]>) -> (Vec<Move>, usize) {
+    let mut moves = Vec::new();
+    let mut unreachable_moves = 0;
+    // The reachable occupancies with group `g` at `pair` (None: not known).
+    let occupancies_with = |g: usize, pair: (usize, usize)| {
+        reachable.map(|occ| {
+            let mut v: Vec<Vec<(usize, usize)>> = occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
+            v.sort();
+            v.dedup();
+            v
+        })
+    };
+    for (g, grp) in team.groups.iter().enumerate() {
+        for (q, succ) in grp.lts.succ.iter().enumerate() {
+            for &q2 in succ {
+                let occupancies = occupancies_with(g, (grp.lts.states[q].region, grp.lts.states[q2].region));
+                if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
+                    unreachable_moves += 1;
+                    continue;
+                }
+                moves.push(Move { group: g, from_state: q, to_state: q2, occupancies });
+            }
+        }
+        // Parked: the group AT each region of its states (the first state
+        // there), so that configurations where no group of the team is
+        // moving (a single group's stay, every group at a barrier) are
+        // sampled too.
+        for (q, st) in grp.lts.states.iter().enumerate() {
+            if grp.lts.states[..q].iter().any(|s| s.region == st.region) {
+                continue;
+            }
+            let occupancies = occupancies_with(g, (st.region, st.region));
+            if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
+                continue;
+            }
+            moves.push(Move { group: g, from_state: q, to_state: q, occupancies });
+        }
+    }
+    (moves, unreachable_moves)
+}
+
 impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
     pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
@@ -318,44 +362,7 @@ impl TeamModel {
                 v
             })
             .collect();
-        let mut moves = Vec::new();
-        let mut unreachable_moves = 0;
-        // The reachable occupancies with group `g` at `pair` (None: not known).
-        let occupancies_with = |g: usize, pair: (usize, usize)| {
-            reachable.map(|occ| {
-                let mut v: Vec<Vec<(usize, usize)>> =
-                    occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
-                v.sort();
-                v.dedup();
-                v
-            })
-        };
-        for (g, grp) in team.groups.iter().enumerate() {
-            for (q, succ) in grp.lts.succ.iter().enumerate() {
-                for &q2 in succ {
-                    let occupancies = occupancies_with(g, (grp.lts.states[q].region, grp.lts.states[q2].region));
-                    if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
-                        unreachable_moves += 1;
-                        continue;
-                    }
-                    moves.push(Move { group: g, from_state: q, to_state: q2, occupancies });
-                }
-            }
-            // Parked: the group AT each region of its states (the first state
-            // there), so that configurations where no group of the team is
-            // moving (a single group's stay, every group at a barrier) are
-            // sampled too.
-            for (q, st) in grp.lts.states.iter().enumerate() {
-                if grp.lts.states[..q].iter().any(|s| s.region == st.region) {
-                    continue;
-                }
-                let occupancies = occupancies_with(g, (st.region, st.region));
-                if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
-                    continue;
-                }
-                moves.push(Move { group: g, from_state: q, to_state: q, occupancies });
-            }
-        }
+        let (moves, unreachable_moves) = sampled_moves(team, reachable);
         let compiled = CompiledPlan::new(plan);
         let near = compiled.frames().map(|f| ((f.from, f.to), near_segments(&compiled, f))).collect();
         Some(TeamModel {

@@ -34,7 +34,7 @@
 
 use super::campaign::{place, rng_for};
 use super::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
-use super::controller::Solver;
+use super::controller::{Frame, Solver};
 use crate::geom::{Segment, Vec2};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -83,117 +83,170 @@ fn unit(v: Vec2) -> Option<Vec2> {
 
 /// The structured cases built from one base configuration.
 pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config)> {
-    // A hair above h = 0, so that rounding for the certificate (9 digits) keeps the case valid.
-    let ds = model.compiled.params.safety_distance * (1.0 + 1e-6);
     let g = model.moves[base.move_index].group;
     let Some(focus) = model.group_of.iter().position(|&x| x == g) else {
         return Vec::new();
     };
     let frame = model.compiled.frame(base.occupancy[g]);
-    let p0 = base.robots[focus];
-    let mut out: Vec<(String, Config)> = Vec::new();
-    let with_robot = |p: Vec2| {
-        let mut c = base.clone();
-        c.robots[focus] = p;
-        c
-    };
     let segs: Vec<Segment> = model.compiled.walls.iter().chain(&frame.virtual_walls).copied().collect();
-    let mut by_dist: Vec<(f64, usize)> = segs.iter().enumerate().map(|(k, s)| (s.distance_to_point(p0), k)).collect();
-    by_dist.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-    let mut pins: Vec<(Vec2, Vec2)> = Vec::new();
-    for &(_, k) in by_dist.iter().take(3) {
-        let c = segs[k].closest_point(p0);
-        if let Some(n) = unit(p0 - c) {
-            pins.push((c + n * ds, n));
-        }
-    }
-    // Foot of the perpendicular from the goal onto each wall (point Q).
-    for (s, &goal) in model.compiled.walls.iter().flat_map(|s| frame.targets.iter().map(move |g| (s, g))) {
-        let c = s.closest_point(goal);
-        let d = s.b - s.a;
-        let t = (c - s.a).dot(&d) / d.norm_squared().max(1e-300);
-        if !(1e-9..1.0 - 1e-9).contains(&t) {
-            continue;
-        }
-        if let Some(n) = unit(Vec2::new(-d.y, d.x)) {
-            for n in [n, -n] {
-                let q = c + n * ds;
-                // Q is on the far side of the wall from the goal.
-                if (goal - c).dot(&n) < 0.0 {
-                    out.push(("wall-before-goal".into(), with_robot(q)));
-                }
-            }
-        }
-    }
-    let m = model.compiled.obstacles.len();
+    // A hair above h = 0, so that rounding for the certificate (9 digits) keeps the case valid.
+    let ds = model.compiled.params.safety_distance * (1.0 + 1e-6);
+    let cb = CaseBase { model, base, focus, p0: base.robots[focus], ds, frame: &frame, segs };
+    let mut out: Vec<(String, Config)> = Vec::new();
+    let pins = cb.wall_pins();
+    cb.walls_before_goal(&mut out);
     for (p, n) in &pins {
-        out.push(("wall-pin".into(), with_robot(*p)));
-        if m > 0 {
-            let mut c = with_robot(*p);
-            for j in 0..m {
-                let k = (j as f64 / 2.0).ceil() * if j % 2 == 1 { 1.0 } else { -1.0 };
-                c.obstacles[j] = *p + rot(*n, 50.0 * k) * ds;
-            }
-            out.push(("wall-pin+obstacles".into(), c));
-        }
-        let nearest = (0..base.robots.len())
-            .filter(|&j| j != focus)
-            .min_by(|&a, &b| (base.robots[a] - p).norm().total_cmp(&(base.robots[b] - p).norm()));
-        if let Some(j) = nearest {
-            for deg in [0.0, 60.0, -60.0] {
-                let mut c = with_robot(*p);
-                c.robots[j] = *p + rot(*n, deg) * ds;
-                out.push(("wall-pin+neighbour".into(), c));
-            }
-        }
+        cb.pinned(*p, *n, &mut out);
     }
-    if m > 0 {
-        for start in [0.0, 45.0, 90.0, 135.0] {
-            let mut c = base.clone();
-            for j in 0..m {
-                c.obstacles[j] = p0 + rot(Vec2::new(1.0, 0.0), start + 360.0 * j as f64 / m as f64) * ds;
-            }
-            out.push(("surrounded".into(), c));
-        }
+    cb.surrounded(&mut out);
+    cb.vertices_and_corners(&mut out);
+    out.retain(|(_, c)| model.valid(c));
+    out
+}
+
+/// What the structured cases of one base configuration are built from: its
+/// focus robot (of the moving group) and the walls of its frame.
+struct CaseBase<'a> {
+    model: &'a TeamModel,
+    base: &'a Config,
+    focus: usize,
+    /// The focus robot's sampled position.
+    p0: Vec2,
+    ds: f64,
+    frame: &'a Frame,
+    /// The plan's walls, then the frame's virtual walls.
+    segs: Vec<Segment>,
+}
+
+impl CaseBase<'_> {
+    /// The base with the focus robot moved to `p`.
+    fn with_robot(&self, p: Vec2) -> Config {
+        let mut c = self.base.clone();
+        c.robots[self.focus] = p;
+        c
     }
-    // Vertices and corners near the focus robot's frame.
-    let mut ends: Vec<Vec2> = segs.iter().flat_map(|s| [s.a, s.b]).collect();
-    ends.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
-    ends.dedup_by(|a, b| (*a - *b).norm() <= 1e-12);
-    for v in ends {
-        if !frame.area.iter().any(|a| a.boundary_distance(v) <= 2.0 * ds || a.contains(v)) {
-            continue;
+
+    /// The focus robot's pins on `h = 0` of its three nearest segments, each
+    /// with the segment's outward normal towards it.
+    fn wall_pins(&self) -> Vec<(Vec2, Vec2)> {
+        let p0 = self.p0;
+        let mut by_dist: Vec<(f64, usize)> = self.segs.iter().enumerate().map(|(k, s)| (s.distance_to_point(p0), k)).collect();
+        by_dist.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut pins: Vec<(Vec2, Vec2)> = Vec::new();
+        for &(_, k) in by_dist.iter().take(3) {
+            let c = self.segs[k].closest_point(p0);
+            if let Some(n) = unit(p0 - c) {
+                pins.push((c + n * self.ds, n));
+            }
         }
-        for k in 0..12 {
-            out.push(("vertex".into(), with_robot(v + rot(Vec2::new(ds, 0.0), 30.0 * k as f64 + 15.0))));
-        }
-        let dirs: Vec<Vec2> = segs
-            .iter()
-            .filter_map(|s| {
-                if (s.a - v).norm() <= 1e-12 {
-                    unit(s.b - v)
-                } else if (s.b - v).norm() <= 1e-12 {
-                    unit(s.a - v)
-                } else {
-                    None
-                }
-            })
-            .collect();
-        for a in 0..dirs.len() {
-            for b in a + 1..dirs.len() {
-                let cos = dirs[a].dot(&dirs[b]).clamp(-1.0, 1.0);
-                let half = cos.acos() / 2.0;
-                if let Some(bis) = unit(dirs[a] + dirs[b]) {
-                    if half.sin() > 1e-6 {
-                        out.push(("corner".into(), with_robot(v + bis * (ds / half.sin()))));
-                        out.push(("corner".into(), with_robot(v - bis * ds)));
+        pins
+    }
+
+    /// `wall-before-goal`: the foot of the perpendicular from the goal onto
+    /// each wall (point Q), `D_s` out on the far side from the goal.
+    fn walls_before_goal(&self, out: &mut Vec<(String, Config)>) {
+        for (s, &goal) in self.model.compiled.walls.iter().flat_map(|s| self.frame.targets.iter().map(move |g| (s, g))) {
+            let c = s.closest_point(goal);
+            let d = s.b - s.a;
+            let t = (c - s.a).dot(&d) / d.norm_squared().max(1e-300);
+            if !(1e-9..1.0 - 1e-9).contains(&t) {
+                continue;
+            }
+            if let Some(n) = unit(Vec2::new(-d.y, d.x)) {
+                for n in [n, -n] {
+                    let q = c + n * self.ds;
+                    // Q is on the far side of the wall from the goal.
+                    if (goal - c).dot(&n) < 0.0 {
+                        out.push(("wall-before-goal".into(), self.with_robot(q)));
                     }
                 }
             }
         }
     }
-    out.retain(|(_, c)| model.valid(c));
-    out
+
+    /// `wall-pin` at `p` (normal `n`), with the obstacles fanned out on
+    /// `h = 0` from the open side, and with the nearest other robot on `h = 0`.
+    fn pinned(&self, p: Vec2, n: Vec2, out: &mut Vec<(String, Config)>) {
+        let (ds, m) = (self.ds, self.model.compiled.obstacles.len());
+        out.push(("wall-pin".into(), self.with_robot(p)));
+        if m > 0 {
+            let mut c = self.with_robot(p);
+            for j in 0..m {
+                let k = (j as f64 / 2.0).ceil() * if j % 2 == 1 { 1.0 } else { -1.0 };
+                c.obstacles[j] = p + rot(n, 50.0 * k) * ds;
+            }
+            out.push(("wall-pin+obstacles".into(), c));
+        }
+        let robots = &self.base.robots;
+        let nearest =
+            (0..robots.len()).filter(|&j| j != self.focus).min_by(|&a, &b| (robots[a] - p).norm().total_cmp(&(robots[b] - p).norm()));
+        if let Some(j) = nearest {
+            for deg in [0.0, 60.0, -60.0] {
+                let mut c = self.with_robot(p);
+                c.robots[j] = p + rot(n, deg) * ds;
+                out.push(("wall-pin+neighbour".into(), c));
+            }
+        }
+    }
+
+    /// `surrounded`: the obstacles on `h = 0` evenly around the focus robot,
+    /// at four starting angles.
+    fn surrounded(&self, out: &mut Vec<(String, Config)>) {
+        let m = self.model.compiled.obstacles.len();
+        if m == 0 {
+            return;
+        }
+        for start in [0.0, 45.0, 90.0, 135.0] {
+            let mut c = self.base.clone();
+            for j in 0..m {
+                c.obstacles[j] = self.p0 + rot(Vec2::new(1.0, 0.0), start + 360.0 * j as f64 / m as f64) * self.ds;
+            }
+            out.push(("surrounded".into(), c));
+        }
+    }
+
+    /// `vertex` and `corner`: vertices and corners near the focus robot's
+    /// frame, the robot `D_s` from the vertex in 12 directions and `D_s` from
+    /// both segments of each corner.
+    fn vertices_and_corners(&self, out: &mut Vec<(String, Config)>) {
+        let ds = self.ds;
+        let mut ends: Vec<Vec2> = self.segs.iter().flat_map(|s| [s.a, s.b]).collect();
+        ends.sort_by(|a, b| a.x.total_cmp(&b.x).then(a.y.total_cmp(&b.y)));
+        ends.dedup_by(|a, b| (*a - *b).norm() <= 1e-12);
+        for v in ends {
+            if !self.frame.area.iter().any(|a| a.boundary_distance(v) <= 2.0 * ds || a.contains(v)) {
+                continue;
+            }
+            for k in 0..12 {
+                out.push(("vertex".into(), self.with_robot(v + rot(Vec2::new(ds, 0.0), 30.0 * k as f64 + 15.0))));
+            }
+            let dirs: Vec<Vec2> = self
+                .segs
+                .iter()
+                .filter_map(|s| {
+                    if (s.a - v).norm() <= 1e-12 {
+                        unit(s.b - v)
+                    } else if (s.b - v).norm() <= 1e-12 {
+                        unit(s.a - v)
+                    } else {
+                        None
+                    }
+                })
+                .collect();
+            for a in 0..dirs.len() {
+                for b in a + 1..dirs.len() {
+                    let cos = dirs[a].dot(&dirs[b]).clamp(-1.0, 1.0);
+                    let half = cos.acos() / 2.0;
+                    if let Some(bis) = unit(dirs[a] + dirs[b]) {
+                        if half.sin() > 1e-6 {
+                            out.push(("corner".into(), self.with_robot(v + bis * (ds / half.sin()))));
+                            out.push(("corner".into(), self.with_robot(v - bis * ds)));
+                        }
+                    }
+                }
+            }
+        }
+    }
 }
 
 /// Whether a result `(margin, status)` is worse than the current finding:
@@ -265,9 +318,10 @@ fn descend(model: &TeamModel, start: &Config, prop: usize, rng: &mut ChaCha8Rng,
     (cur, best, status, evals)
 }
 
-/// Runs the structured cases and the local search; `sampled_worst[p]` are the
-/// campaign's worst configurations for property `p` (extra starts).
-pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config>]) -> SearchResult {
+/// Up to `bases_per_move` sampled base configurations per move (at most
+/// four times as many placements tried), a placement under another move
+/// forced onto this one.
+fn base_configs(model: &TeamModel, s: &SearchSettings) -> Vec<Config> {
     let mut bases = Vec::new();
     for mv in 0..model.moves.len() {
         let mut rng = rng_for(s.seed, s.team_index, SEARCH_STREAM | (mv as u64) << 20);
@@ -298,6 +352,38 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
             }
         }
     }
+    bases
+}
+
+/// The local search's starts, as (property, start number, configuration):
+/// per property the `per_property` worst structured cases (by their
+/// margins `evals`), then as many of the worst sampled ones.
+fn search_starts(
+    cases: &[(String, Config)],
+    evals: &[[(f64, PropertyStatus); Property::COUNT]],
+    sampled_worst: &[Vec<Config>],
+    per_property: usize,
+) -> Vec<(usize, usize, Config)> {
+    let mut jobs: Vec<(usize, usize, Config)> = Vec::new();
+    #[allow(clippy::needless_range_loop)]
+    for k in 0..Property::ALL.len() {
+        let mut order: Vec<usize> = (0..cases.len()).filter(|&i| evals[i][k].1 != PropertyStatus::NotChecked).collect();
+        order.sort_by(|&a, &b| evals[a][k].0.total_cmp(&evals[b][k].0).then(a.cmp(&b)));
+        let mut starts: Vec<Config> = order.iter().take(per_property).map(|&i| cases[i].1.clone()).collect();
+        if let Some(extra) = sampled_worst.get(k) {
+            starts.extend(extra.iter().take(per_property).cloned());
+        }
+        for (j, c) in starts.into_iter().enumerate() {
+            jobs.push((k, j, c));
+        }
+    }
+    jobs
+}
+
+/// Runs the structured cases and the local search; `sampled_worst[p]` are the
+/// campaign's worst configurations for property `p` (extra starts).
+pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config>]) -> SearchResult {
+    let bases = base_configs(model, s);
     let cases: Vec<(String, Config)> = bases.iter().flat_map(|b| structured_cases(model, b)).collect();
     let evals: Vec<[(f64, PropertyStatus); Property::COUNT]> = cases
         .par_iter()
@@ -323,20 +409,7 @@ pub fn search(model: &TeamModel, s: &SearchSettings, sampled_worst: &[Vec<Config
             }
         }
     }
-    // Local search starts: the worst structured cases and the worst sampled ones.
-    let mut jobs: Vec<(usize, usize, Config)> = Vec::new();
-    #[allow(clippy::needless_range_loop)]
-    for k in 0..Property::ALL.len() {
-        let mut order: Vec<usize> = (0..cases.len()).filter(|&i| evals[i][k].1 != PropertyStatus::NotChecked).collect();
-        order.sort_by(|&a, &b| evals[a][k].0.total_cmp(&evals[b][k].0).then(a.cmp(&b)));
-        let mut starts: Vec<Config> = order.iter().take(s.starts_per_property).map(|&i| cases[i].1.clone()).collect();
-        if let Some(extra) = sampled_worst.get(k) {
-            starts.extend(extra.iter().take(s.starts_per_property).cloned());
-        }
-        for (j, c) in starts.into_iter().enumerate() {
-            jobs.push((k, j, c));
-        }
-    }
+    let jobs = search_starts(&cases, &evals, sampled_worst, s.starts_per_property);
     let results: Vec<(usize, Config, f64, PropertyStatus, u64)> = jobs
         .par_iter()
         .map(|(k, j, c)| {

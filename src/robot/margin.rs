@@ -235,87 +235,20 @@ fn braking(model: &RobotModel, alpha: f64) -> f64 {
 
 /// The row cases of a deployment, in the ideal claim's order.
 pub fn cases(d: &Deployment) -> Vec<Case> {
-    let (ds, dt) = (d.safety_distance, d.dt);
-    let si = point_speed(d.alpha);
-    let (dev_i, lag_i) = deviation(&d.model, d.alpha, dt);
-    let own = reach(&d.model);
-    let centralized = d.mode == ControllerMode::Centralized;
-    let base = |kind: CaseKind| Case {
-        kind,
-        distance: ds,
-        floor: ds,
-        error: 0.0,
-        deviation: dev_i,
-        lag: lag_i,
-        closing: 0.0,
-        cap: d.alpha,
-        share_min: 1.0,
-        stop_closing: 0.0,
-        stops: d.fallback == crate::plan::Fallback::Stop,
-        braking: 0.0,
-        alpha: d.alpha,
-        partner: 0.0,
-        partner_norm: SpeedNorm::Linf,
-        model: d.model.clone(),
-        partner_model: None,
-        centralized,
-    };
-    let mut out = Vec::new();
-    let mut st = base(CaseKind::Static);
-    st.floor = own.map_or(ds, |r| r.min(ds));
-    st.error = d.position_error + d.latency * si;
-    st.closing = crate::plan::closing_speed(d.alpha, 0.0, SpeedNorm::Linf);
-    out.push(st);
-    let pair = |alpha_j: f64, m: &RobotModel, kind: CaseKind| {
-        let mut c = base(kind);
-        let (dev_j, lag_j) = deviation(m, alpha_j, dt);
-        c.deviation = dev_i + dev_j;
-        c.lag = lag_i || lag_j;
-        c.floor = match (own, reach(m)) {
-            (Some(a), Some(b)) => (a + b).min(ds),
-            _ => ds,
-        };
-        c.error = 2.0 * d.position_error + d.latency * (si + point_speed(alpha_j));
-        c.closing = crate::plan::closing_speed(d.alpha, alpha_j, SpeedNorm::Linf);
-        c.cap = d.alpha + alpha_j;
-        if !centralized {
-            c.share_min = d.alpha.min(alpha_j) / (d.alpha + alpha_j);
-        }
-        c.partner = alpha_j;
-        c.partner_model = Some(m.clone());
-        c
-    };
+    let cases = CaseMaker::new(d);
+    let mut out = vec![cases.static_rows()];
     for (alpha_j, m) in &d.neighbours {
-        out.push(pair(*alpha_j, m, CaseKind::Pair { alpha_j: *alpha_j }));
+        out.push(cases.pair(*alpha_j, m, CaseKind::Pair { alpha_j: *alpha_j }));
     }
-    // An obstacle is taken to have the robots' own body (the plan keeps
-    // the same D_s from it as from a robot).
-    let obstacle = |beta: f64, norm: SpeedNorm, kind: CaseKind| {
-        let mut c = base(kind);
-        let sw = match norm {
-            SpeedNorm::L2 => beta,
-            SpeedNorm::Linf => point_speed(beta),
-        };
-        c.floor = match (own, d.model.body_radius) {
-            (Some(a), Some(r)) => (a + r).min(ds),
-            _ => ds,
-        };
-        c.error = 2.0 * d.position_error + d.latency * (si + sw);
-        c.closing = crate::plan::closing_speed(d.alpha, beta, norm);
-        c.cap = d.alpha - beta;
-        c.stop_closing = crate::plan::closing_speed(0.0, beta, norm);
-        c.partner = beta;
-        c.partner_norm = norm;
-        c
-    };
     for (name, beta, norm) in &d.obstacles {
-        out.push(obstacle(*beta, *norm, CaseKind::Obstacle { name: name.clone(), beta: *beta }));
+        out.push(cases.obstacle(*beta, *norm, CaseKind::Obstacle { name: name.clone(), beta: *beta }));
     }
-    if let (Some(r), false) = (d.sensing_radius, centralized) {
+    if let (Some(r), false) = (d.sensing_radius, cases.centralized) {
+        let dt = d.dt;
         // One case per neighbour: a slower one may have a larger body, a
         // shorter look-ahead or a longer braking distance.
         for (alpha_j, m) in &d.neighbours {
-            let mut c = pair(*alpha_j, m, CaseKind::Unsensed { what: format!("a robot with alpha_j = {alpha_j}"), radius: r });
+            let mut c = cases.pair(*alpha_j, m, CaseKind::Unsensed { what: format!("a robot with alpha_j = {alpha_j}"), radius: r });
             c.braking = braking(&d.model, d.alpha) + braking(m, *alpha_j);
             // Applied inputs stay in the boxes (a lag only mixes boxed
             // inputs), so an unsensed pair closes at most s; braking counts the rest.
@@ -324,7 +257,7 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
             out.push(c);
         }
         for (name, beta, norm) in &d.obstacles {
-            let mut c = obstacle(*beta, *norm, CaseKind::Unsensed { what: format!("obstacle '{name}'"), radius: r });
+            let mut c = cases.obstacle(*beta, *norm, CaseKind::Unsensed { what: format!("obstacle '{name}'"), radius: r });
             c.braking = braking(&d.model, d.alpha);
             c.deviation = arc_only(&d.model, d.alpha, dt);
             c.lag = false;
@@ -332,6 +265,112 @@ pub fn cases(d: &Deployment) -> Vec<Case> {
         }
     }
     out
+}
+
+/// Builds the row cases of one deployment from the terms its robot
+/// contributes to every case.
+struct CaseMaker<'d> {
+    d: &'d Deployment,
+    /// The robot's largest speed.
+    si: f64,
+    /// The robot's deviation and whether it includes a lag.
+    dev_i: f64,
+    lag_i: bool,
+    /// The robot's reach (body and look-ahead), if it has a body.
+    own: Option<f64>,
+    centralized: bool,
+}
+
+impl<'d> CaseMaker<'d> {
+    /// The robot's own terms in deployment `d`.
+    fn new(d: &'d Deployment) -> Self {
+        let (dev_i, lag_i) = deviation(&d.model, d.alpha, d.dt);
+        CaseMaker { d, si: point_speed(d.alpha), dev_i, lag_i, own: reach(&d.model), centralized: d.mode == ControllerMode::Centralized }
+    }
+
+    /// A case of `kind` with the robot's own terms only.
+    fn base(&self, kind: CaseKind) -> Case {
+        let d = self.d;
+        let ds = d.safety_distance;
+        Case {
+            kind,
+            distance: ds,
+            floor: ds,
+            error: 0.0,
+            deviation: self.dev_i,
+            lag: self.lag_i,
+            closing: 0.0,
+            cap: d.alpha,
+            share_min: 1.0,
+            stop_closing: 0.0,
+            stops: d.fallback == crate::plan::Fallback::Stop,
+            braking: 0.0,
+            alpha: d.alpha,
+            partner: 0.0,
+            partner_norm: SpeedNorm::Linf,
+            model: d.model.clone(),
+            partner_model: None,
+            centralized: self.centralized,
+        }
+    }
+
+    /// The case of the static rows: walls, region edges and discs.
+    fn static_rows(&self) -> Case {
+        let d = self.d;
+        let ds = d.safety_distance;
+        let mut st = self.base(CaseKind::Static);
+        st.floor = self.own.map_or(ds, |r| r.min(ds));
+        st.error = d.position_error + d.latency * self.si;
+        st.closing = crate::plan::closing_speed(d.alpha, 0.0, SpeedNorm::Linf);
+        st
+    }
+
+    /// A case of `kind` against a robot with speed box `alpha_j` and model `m`.
+    fn pair(&self, alpha_j: f64, m: &RobotModel, kind: CaseKind) -> Case {
+        let d = self.d;
+        let ds = d.safety_distance;
+        let mut c = self.base(kind);
+        let (dev_j, lag_j) = deviation(m, alpha_j, d.dt);
+        c.deviation = self.dev_i + dev_j;
+        c.lag = self.lag_i || lag_j;
+        c.floor = match (self.own, reach(m)) {
+            (Some(a), Some(b)) => (a + b).min(ds),
+            _ => ds,
+        };
+        c.error = 2.0 * d.position_error + d.latency * (self.si + point_speed(alpha_j));
+        c.closing = crate::plan::closing_speed(d.alpha, alpha_j, SpeedNorm::Linf);
+        c.cap = d.alpha + alpha_j;
+        if !self.centralized {
+            c.share_min = d.alpha.min(alpha_j) / (d.alpha + alpha_j);
+        }
+        c.partner = alpha_j;
+        c.partner_model = Some(m.clone());
+        c
+    }
+
+    /// A case of `kind` against an obstacle with speed bound `beta` in
+    /// `norm`. An obstacle is taken to have the robots' own body (the plan
+    /// keeps the same D_s from it as from a robot).
+    fn obstacle(&self, beta: f64, norm: SpeedNorm, kind: CaseKind) -> Case {
+        let d = self.d;
+        let ds = d.safety_distance;
+        let mut c = self.base(kind);
+        let sw = match norm {
+            SpeedNorm::L2 => beta,
+            SpeedNorm::Linf => point_speed(beta),
+        };
+        c.floor = match (self.own, d.model.body_radius) {
+            (Some(a), Some(r)) => (a + r).min(ds),
+            _ => ds,
+        };
+        c.error = 2.0 * d.position_error + d.latency * (self.si + sw);
+        c.closing = crate::plan::closing_speed(d.alpha, beta, norm);
+        c.cap = d.alpha - beta;
+        c.stop_closing = crate::plan::closing_speed(0.0, beta, norm);
+        c.partner = beta;
+        c.partner_norm = norm;
+        c
+    }
 }
 
 /// `||e - e^||`'s bound at true distance `n` with error `e_bound` (step 2).
