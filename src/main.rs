@@ -477,55 +477,18 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: Option<usize>, o
     if let Err(e) = std::fs::create_dir_all(&dir) {
         return usage_error(&format!("cannot create {}: {e}", dir.display()));
     }
-    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
-        let b = indicatif::ProgressBar::new(runs as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
-    let steps = std::sync::atomic::AtomicU64::new(0);
-    let failed_write = std::sync::Mutex::new(None::<String>);
+    let files = RunFiles::new(&dir, &plan, every, seed, runs);
     let report =
         swarmcheck::simulation::simulate_traced(world, seed, runs, &swarmcheck::limits::Budget::unlimited(), &|world, r, trace| {
-            let name = |ext: &str| dir.join(format!("run-{}.{ext}", r.run));
-            let csv = swarmcheck::simulation::trace::csv(world, &plan, trace, every);
-            let svg = swarmcheck::simulation::trace::svg(world, &plan, trace, &format!("{}: run {} of seed {seed}", plan.name, r.run));
-            for (file, text) in [(name("csv"), csv), (name("svg"), svg)] {
-                if let Err(e) = std::fs::write(&file, text) {
-                    *failed_write.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("cannot write {}: {e}", file.display()));
-                }
-            }
-            let total = steps.fetch_add(r.steps as u64, std::sync::atomic::Ordering::Relaxed) + r.steps as u64;
-            if let Some(b) = &bar {
-                b.inc(1);
-                b.set_message(format!("{total} steps"));
-            }
+            files.write(world, r, trace)
         });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    if let Some(e) = failed_write.into_inner().unwrap_or_else(|p| p.into_inner()) {
+    if let Some(e) = files.finish() {
         eprintln!("error: {e}");
         return ExitCode::from(2);
     }
     let mut out = std::io::stdout().lock();
     for r in &report.runs {
-        let mut failed: Vec<String> = Vec::new();
-        for (t, team) in r.teams.iter().enumerate() {
-            for &check in swarmcheck::simulation::SimulationCheck::ALL {
-                if let Some(f) = &team.failures[check.index()] {
-                    failed.push(format!(
-                        "{}/{} at {:.2} s: {}",
-                        report.world.team_names[t],
-                        check.name(),
-                        f.step as f64 * report.world.compiled.dt,
-                        f.detail
-                    ));
-                }
-            }
-        }
+        let failed = run_failures(&report.world, r);
         let min = r.teams.iter().map(|t| t.min_distance).fold(f64::INFINITY, f64::min);
         let _ = writeln!(
             out,
@@ -539,6 +502,85 @@ fn simulate_command(path: &Path, runs: usize, seed: u64, every: Option<usize>, o
     }
     let _ = writeln!(out, "wrote {}/run-*.csv and run-*.svg", dir.display());
     ExitCode::SUCCESS
+}
+
+/// Writes each simulated run's CSV and SVG under `dir` as the run ends
+/// (runs end in parallel), counting steps on a progress bar on a terminal
+/// and keeping the last write error.
+struct RunFiles<'a> {
+    dir: &'a Path,
+    plan: &'a plan::Plan,
+    /// Write a CSV row every this many control periods.
+    every: usize,
+    seed: u64,
+    steps: std::sync::atomic::AtomicU64,
+    failed_write: std::sync::Mutex<Option<String>>,
+    bar: Option<indicatif::ProgressBar>,
+}
+
+impl<'a> RunFiles<'a> {
+    fn new(dir: &'a Path, plan: &'a plan::Plan, every: usize, seed: u64, runs: usize) -> RunFiles<'a> {
+        let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+            let b = indicatif::ProgressBar::new(runs as u64);
+            b.set_style(
+                indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {msg}")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            b
+        });
+        let (steps, failed_write) = (std::sync::atomic::AtomicU64::new(0), std::sync::Mutex::new(None));
+        RunFiles { dir, plan, every, seed, steps, failed_write, bar }
+    }
+
+    /// Writes run `r`'s files and advances the bar.
+    fn write(
+        &self,
+        world: &swarmcheck::simulation::World,
+        r: &swarmcheck::simulation::RunResult,
+        trace: &swarmcheck::simulation::trace::Trace,
+    ) {
+        let (plan, seed) = (self.plan, self.seed);
+        let name = |ext: &str| self.dir.join(format!("run-{}.{ext}", r.run));
+        let csv = swarmcheck::simulation::trace::csv(world, plan, trace, self.every);
+        let svg = swarmcheck::simulation::trace::svg(world, plan, trace, &format!("{}: run {} of seed {seed}", plan.name, r.run));
+        for (file, text) in [(name("csv"), csv), (name("svg"), svg)] {
+            if let Err(e) = std::fs::write(&file, text) {
+                *self.failed_write.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("cannot write {}: {e}", file.display()));
+            }
+        }
+        let total = self.steps.fetch_add(r.steps as u64, std::sync::atomic::Ordering::Relaxed) + r.steps as u64;
+        if let Some(b) = &self.bar {
+            b.inc(1);
+            b.set_message(format!("{total} steps"));
+        }
+    }
+
+    /// Clears the bar; the last write error, if any.
+    fn finish(self) -> Option<String> {
+        if let Some(b) = self.bar {
+            b.finish_and_clear();
+        }
+        self.failed_write.into_inner().unwrap_or_else(|p| p.into_inner())
+    }
+}
+
+/// Run `r`'s failures, team by team and check by check, as `team/check at T s: detail`.
+fn run_failures(world: &swarmcheck::simulation::World, r: &swarmcheck::simulation::RunResult) -> Vec<String> {
+    let mut failed: Vec<String> = Vec::new();
+    for (t, team) in r.teams.iter().enumerate() {
+        for &check in swarmcheck::simulation::SimulationCheck::ALL {
+            if let Some(f) = &team.failures[check.index()] {
+                failed.push(format!(
+                    "{}/{} at {:.2} s: {}",
+                    world.team_names[t],
+                    check.name(),
+                    f.step as f64 * world.compiled.dt,
+                    f.detail
+                ));
+            }
+        }
+    }
+    failed
 }
 
 /// `merge`: the shards' certificates, checked to be the parts of one run of
@@ -606,37 +648,10 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         eprintln!("warning: {w}");
     }
     let t0 = Instant::now();
-    // On a terminal, a spinner on standard error; elsewhere (a CI log, a
-    // pipe) one line per family as it starts and as it ends, with counts.
-    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
-        let b = indicatif::ProgressBar::new_spinner();
-        b.enable_steady_tick(std::time::Duration::from_millis(120));
-        b
-    });
-    let v = verify::verify_with_progress(&plan, &sha, &opts, &mut |event| match (&bar, event) {
-        (Some(b), verify::Progress::Started(fam)) => b.set_message(format!("verifying {}: {fam}", plan.name)),
-        (Some(_), verify::Progress::Finished { .. }) => {}
-        (None, event) => eprintln!("{}", progress_line(&plan.name, event)),
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let v = verify_showing_progress(&plan, &sha, &opts);
     let total = t0.elapsed();
-    if !args.no_write {
-        if let Err(e) = output::write(&args.out, &v.certificate, &v.files, &plan) {
-            eprintln!("error: cannot write outputs under {}: {e}", args.out.display());
-            return ExitCode::from(2);
-        }
-    }
-    if let Some(j) = &args.junit {
-        if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate, args.inconclusive_as)) {
-            return usage_error(&format!("cannot write {}: {e}", j.display()));
-        }
-    }
-    if let Some(sf) = &args.sarif {
-        if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, &shown, &text, args.inconclusive_as)) {
-            return usage_error(&format!("cannot write {}: {e}", sf.display()));
-        }
+    if let Err(code) = write_outputs(args, &v, &plan, &shown, &text) {
+        return code;
     }
     let mut out = std::io::stdout().lock();
     match args.format {
@@ -660,6 +675,49 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
         }
     }
     exit_for(v.certificate.verdict)
+}
+
+/// Runs the verification, on a terminal with a spinner on standard error;
+/// elsewhere (a CI log, a pipe) one line per family as it starts and as it
+/// ends, with counts.
+fn verify_showing_progress(plan: &plan::Plan, sha: &str, opts: &Options) -> verify::Verification {
+    let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.enable_steady_tick(std::time::Duration::from_millis(120));
+        b
+    });
+    let v = verify::verify_with_progress(plan, sha, opts, &mut |event| match (&bar, event) {
+        (Some(b), verify::Progress::Started(fam)) => b.set_message(format!("verifying {}: {fam}", plan.name)),
+        (Some(_), verify::Progress::Finished { .. }) => {}
+        (None, event) => eprintln!("{}", progress_line(&plan.name, event)),
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    v
+}
+
+/// Writes the certificate, reports and files under the output root (unless
+/// `--no-write`), then the JUnit and SARIF files asked for; the exit code of
+/// the first that fails.
+fn write_outputs(args: &OutputArgs, v: &verify::Verification, plan: &plan::Plan, shown: &str, text: &str) -> Result<(), ExitCode> {
+    if !args.no_write {
+        if let Err(e) = output::write(&args.out, &v.certificate, &v.files, plan) {
+            eprintln!("error: cannot write outputs under {}: {e}", args.out.display());
+            return Err(ExitCode::from(2));
+        }
+    }
+    if let Some(j) = &args.junit {
+        if let Err(e) = std::fs::write(j, swarmcheck::cert::junit::junit(&v.certificate, args.inconclusive_as)) {
+            return Err(usage_error(&format!("cannot write {}: {e}", j.display())));
+        }
+    }
+    if let Some(sf) = &args.sarif {
+        if let Err(e) = std::fs::write(sf, swarmcheck::cert::sarif::sarif(&v.certificate, shown, text, args.inconclusive_as)) {
+            return Err(usage_error(&format!("cannot write {}: {e}", sf.display())));
+        }
+    }
+    Ok(())
 }
 
 /// One line of progress for a log: `swarmcheck: plan: barrier started` and
@@ -697,23 +755,65 @@ fn painted(word: &str, colour: bool) -> String {
     }
 }
 
-/// The refuted and inconclusive obligations with their reason (every one
-/// with `verbose`), then the counts.
-/// The summary; `written` is the output root when files were written (so a
-/// refuted obligation points at its file only when there is one).
+/// The summary: the shard's scope, the root causes, the refuted and
+/// inconclusive obligations with their reason (every one with `verbose`),
+/// any internal contradiction, the tolerances, the verdict with the counts,
+/// the findings and the warnings. `written` is the output root when files
+/// were written (so a refuted obligation points at its file only when there is one).
 fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool, written: Option<&Path>) {
     if let Some(line) = swarmcheck::cert::report::shard_line(c) {
         let _ = writeln!(out, "{line}");
     }
-    if !c.root_causes.is_empty() {
-        let _ = writeln!(out, "root causes ({}; each explains the obligations listed under it):", c.root_causes.len());
-        for (k, cause) in c.root_causes.iter().enumerate() {
-            let _ = writeln!(out, "  {}. {}", k + 1, cause.summary);
-            let _ = writeln!(out, "     remedy: {}", cause.remedy);
-            let ids: Vec<String> = cause.explains.iter().map(|id| id.to_string()).collect();
-            let _ = writeln!(out, "     at {} in the plan; explains {}; see {}", cause.plan_path, ids.join(", "), cause.docs);
+    print_root_causes(out, c);
+    print_obligations(out, c, verbose, colour, written);
+    for o in &c.obligations {
+        if let (Verdict::Refuted, swarmcheck::cert::evidence::Evidence::Consistency(e)) = (o.verdict, &o.evidence) {
+            let _ = writeln!(
+                out,
+                "INTERNAL ERROR: swarmcheck contradicts itself ({}): {}. The tool's proofs and its own closed loop disagree, so this certificate cannot be trusted; please report the plan.",
+                o.id,
+                e.contradictions.join("; ")
+            );
         }
     }
+    for line in c.tolerance_lines() {
+        let _ = writeln!(out, "tolerances, {line}");
+    }
+    print_verdict(out, c, colour);
+    for f in &c.findings {
+        let word = f.verdict.as_str();
+        let what = if matches!(
+            f.evidence,
+            swarmcheck::cert::evidence::Evidence::Coverage(_) | swarmcheck::cert::evidence::Evidence::DoorwayClear(_)
+        ) {
+            "finding"
+        } else {
+            "finding on the reference"
+        };
+        let _ = writeln!(out, "{what} (not part of the verdict): {word} {}", f.id);
+    }
+    for w in &c.warnings {
+        let _ = writeln!(out, "warning: {w}");
+    }
+}
+
+/// The root causes, each with its remedy, where it is in the plan and the obligations it explains.
+fn print_root_causes(out: &mut impl Write, c: &Certificate) {
+    if c.root_causes.is_empty() {
+        return;
+    }
+    let _ = writeln!(out, "root causes ({}; each explains the obligations listed under it):", c.root_causes.len());
+    for (k, cause) in c.root_causes.iter().enumerate() {
+        let _ = writeln!(out, "  {}. {}", k + 1, cause.summary);
+        let _ = writeln!(out, "     remedy: {}", cause.remedy);
+        let ids: Vec<String> = cause.explains.iter().map(|id| id.to_string()).collect();
+        let _ = writeln!(out, "     at {} in the plan; explains {}; see {}", cause.plan_path, ids.join(", "), cause.docs);
+    }
+}
+
+/// One line per refuted or inconclusive obligation (every one with
+/// `verbose`) with its reason or file and its cause, then how many were left out.
+fn print_obligations(out: &mut impl Write, c: &Certificate, verbose: bool, colour: bool, written: Option<&Path>) {
     let mut quiet = 0;
     for o in &c.obligations {
         if !verbose && !matches!(o.verdict, Verdict::Refuted | Verdict::Inconclusive) {
@@ -737,19 +837,10 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
     if quiet > 0 {
         let _ = writeln!(out, "  ... and {quiet} obligations that hold, are proved or are statistical (--verbose lists them)");
     }
-    for o in &c.obligations {
-        if let (Verdict::Refuted, swarmcheck::cert::evidence::Evidence::Consistency(e)) = (o.verdict, &o.evidence) {
-            let _ = writeln!(
-                out,
-                "INTERNAL ERROR: swarmcheck contradicts itself ({}): {}. The tool's proofs and its own closed loop disagree, so this certificate cannot be trusted; please report the plan.",
-                o.id,
-                e.contradictions.join("; ")
-            );
-        }
-    }
-    for line in c.tolerance_lines() {
-        let _ = writeln!(out, "tolerances, {line}");
-    }
+}
+
+/// The overall verdict with the count of each verdict.
+fn print_verdict(out: &mut impl Write, c: &Certificate, colour: bool) {
     let counts = |w: Verdict| c.obligations.iter().filter(|o| o.verdict == w).count();
     let word = match c.verdict {
         Overall::Certified => "certified",
@@ -766,21 +857,6 @@ fn print_summary(out: &mut impl Write, c: &Certificate, verbose: bool, colour: b
         counts(Verdict::Refuted),
         counts(Verdict::Inconclusive)
     );
-    for f in &c.findings {
-        let word = f.verdict.as_str();
-        let what = if matches!(
-            f.evidence,
-            swarmcheck::cert::evidence::Evidence::Coverage(_) | swarmcheck::cert::evidence::Evidence::DoorwayClear(_)
-        ) {
-            "finding"
-        } else {
-            "finding on the reference"
-        };
-        let _ = writeln!(out, "{what} (not part of the verdict): {word} {}", f.id);
-    }
-    for w in &c.warnings {
-        let _ = writeln!(out, "warning: {w}");
-    }
 }
 
 fn recheck_command(certificate: &Path, plan_path: &Path, root: Option<PathBuf>) -> ExitCode {

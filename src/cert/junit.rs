@@ -13,7 +13,7 @@
 use std::fmt::Write;
 
 use super::markup::xml_escape;
-use super::model::{Certificate, Family, Verdict};
+use super::model::{Certificate, Family, Obligation, Verdict};
 
 /// How JUnit and SARIF report an inconclusive obligation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -48,32 +48,14 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
         count(&failed, None),
         count(&skipped, None)
     );
-    if !c.root_causes.is_empty() {
-        // The causes once, before the families: a suite without test cases whose properties state them.
-        s.push_str(
-            "  <testsuite name=\"swarmcheck.root-causes\" tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\">\n    <properties>\n",
-        );
-        for (k, cause) in c.root_causes.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "      <property name=\"cause {} ({})\" value=\"{}\"/>",
-                k + 1,
-                cause.kind,
-                xml_escape(&format!("{} Remedy: {} (plan: {}; {})", cause.summary, cause.remedy, cause.plan_path, cause.docs))
-            );
-        }
-        s.push_str("    </properties>\n  </testsuite>\n");
-    }
-    let tolerances = c.tolerance_lines();
-    if !tolerances.is_empty() {
-        s.push_str(
-            "  <testsuite name=\"swarmcheck.tolerances\" tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\">\n    <properties>\n",
-        );
-        for (k, line) in tolerances.iter().enumerate() {
-            let _ = writeln!(s, "      <property name=\"tolerances {}\" value=\"{}\"/>", k + 1, xml_escape(line));
-        }
-        s.push_str("    </properties>\n  </testsuite>\n");
-    }
+    // The causes once, before the families: a suite without test cases whose properties state them.
+    let causes = c.root_causes.iter().enumerate().map(|(k, cause)| {
+        let value = format!("{} Remedy: {} (plan: {}; {})", cause.summary, cause.remedy, cause.plan_path, cause.docs);
+        (format!("cause {} ({})", k + 1, cause.kind), value)
+    });
+    property_suite(&mut s, "root-causes", causes.collect());
+    let tolerances = c.tolerance_lines().into_iter().enumerate().map(|(k, line)| (format!("tolerances {}", k + 1), line));
+    property_suite(&mut s, "tolerances", tolerances.collect());
     for fam in families {
         let _ = writeln!(
             s,
@@ -84,48 +66,63 @@ pub fn junit(c: &Certificate, inconclusive: InconclusiveAs) -> String {
             count(&skipped, Some(fam))
         );
         for o in c.obligations.iter().filter(|o| o.family == fam) {
-            let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id.to_string()));
-            let cause =
-                c.cause_of(&o.id).map(|(k, cause)| format!("cause {k}: {} Remedy: {}\n", cause.summary, cause.remedy)).unwrap_or_default();
-            match o.verdict {
-                Verdict::Refuted => {
-                    let _ = writeln!(
-                        s,
-                        "{open}>\n      <failure message=\"{}\" type=\"refuted\">{}</failure>\n    </testcase>",
-                        xml_escape(&format!("refuted: {}", o.claim)),
-                        xml_escape(&format!("{cause}claim: {}\n{}", o.claim, super::report::evidence_summary(o)))
-                    );
-                }
-                Verdict::Inconclusive => {
-                    let reason = o.reason.as_ref().map_or_else(|| "inconclusive".to_string(), |r| r.message.clone());
-                    if as_failure {
-                        let _ = writeln!(
-                            s,
-                            "{open}>\n      <failure message=\"{}\" type=\"inconclusive\">{}</failure>\n    </testcase>",
-                            xml_escape(&format!("inconclusive: {reason}")),
-                            xml_escape(&format!("{cause}claim: {}\nnot established: {reason}", o.claim))
-                        );
-                    } else {
-                        let _ = writeln!(
-                            s,
-                            "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>",
-                            xml_escape(&format!("{cause}{reason}"))
-                        );
-                    }
-                }
-                v => {
-                    let _ = writeln!(
-                        s,
-                        "{open}>\n      <system-out>{}</system-out>\n    </testcase>",
-                        xml_escape(&format!("{}: {}", v.as_str(), o.claim))
-                    );
-                }
-            }
+            testcase(&mut s, c, o, as_failure);
         }
         s.push_str("  </testsuite>\n");
     }
     s.push_str("</testsuites>\n");
     s
+}
+
+/// A suite without test cases named `swarmcheck.<name>` whose properties
+/// are `props` (name, value; the value escaped), nothing when there are none.
+fn property_suite(s: &mut String, name: &str, props: Vec<(String, String)>) {
+    if props.is_empty() {
+        return;
+    }
+    let _ = writeln!(s, "  <testsuite name=\"swarmcheck.{name}\" tests=\"0\" failures=\"0\" errors=\"0\" skipped=\"0\">\n    <properties>");
+    for (name, value) in &props {
+        let _ = writeln!(s, "      <property name=\"{name}\" value=\"{}\"/>", xml_escape(value));
+    }
+    s.push_str("    </properties>\n  </testsuite>\n");
+}
+
+/// One obligation's `<testcase>`: a failure when refuted (or inconclusive
+/// counted as failing, `as_failure`), skipped when inconclusive otherwise,
+/// the verdict and claim as output when it passed.
+fn testcase(s: &mut String, c: &Certificate, o: &Obligation, as_failure: bool) {
+    let open = format!("    <testcase classname=\"swarmcheck.{}\" name=\"{}\"", o.family, xml_escape(&o.id.to_string()));
+    let cause = c.cause_of(&o.id).map(|(k, cause)| format!("cause {k}: {} Remedy: {}\n", cause.summary, cause.remedy)).unwrap_or_default();
+    match o.verdict {
+        Verdict::Refuted => {
+            let _ = writeln!(
+                s,
+                "{open}>\n      <failure message=\"{}\" type=\"refuted\">{}</failure>\n    </testcase>",
+                xml_escape(&format!("refuted: {}", o.claim)),
+                xml_escape(&format!("{cause}claim: {}\n{}", o.claim, super::report::evidence_summary(o)))
+            );
+        }
+        Verdict::Inconclusive => {
+            let reason = o.reason.as_ref().map_or_else(|| "inconclusive".to_string(), |r| r.message.clone());
+            if as_failure {
+                let _ = writeln!(
+                    s,
+                    "{open}>\n      <failure message=\"{}\" type=\"inconclusive\">{}</failure>\n    </testcase>",
+                    xml_escape(&format!("inconclusive: {reason}")),
+                    xml_escape(&format!("{cause}claim: {}\nnot established: {reason}", o.claim))
+                );
+            } else {
+                let _ = writeln!(s, "{open}>\n      <skipped message=\"{}\"/>\n    </testcase>", xml_escape(&format!("{cause}{reason}")));
+            }
+        }
+        v => {
+            let _ = writeln!(
+                s,
+                "{open}>\n      <system-out>{}</system-out>\n    </testcase>",
+                xml_escape(&format!("{}: {}", v.as_str(), o.claim))
+            );
+        }
+    }
 }
 
 /// JUnit for a plan that could not be read or is not valid: one failing

@@ -10,7 +10,8 @@
 
 use super::{team, RecheckIo, RecheckOutcome};
 use crate::cert::evidence::{
-    BarrierCounterexample, BoxSideRecord, Configuration, Evidence, FarkasEvidence, JointFarkasEvidence, JointRowSource, RowSource,
+    BarrierCounterexample, BoxSideRecord, Configuration, ConfigurationEntry, Evidence, FarkasEvidence, JointFarkasEvidence, JointRowSource,
+    RowSource,
 };
 use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
@@ -139,77 +140,13 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
         Err(c) => return c,
     };
     let walls = plan.wall_segments();
-    let centralized = plan.controller.mode == crate::plan::ControllerMode::Centralized;
     let mut confirmed = 0;
     for (k, c) in doc.configurations.iter().enumerate().filter(|(_, c)| c.recheck.confirmed) {
-        let conf = &c.configuration;
-        let names: Vec<&str> = conf.obstacles.iter().map(|o| o.name.as_str()).collect();
-        if names != plan.dynamic_obstacles.iter().map(|o| o.name.as_str()).collect::<Vec<_>>() {
-            return RecheckOutcome::Failed(format!("{file}, configuration {k}: the obstacles are not the plan's, in its order"));
+        match fallback_configuration(plan, team_name, &geo, &walls, c) {
+            Ok(true) => confirmed += 1,
+            Ok(false) => {}
+            Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
         }
-        // A configuration that already breaks a distance proves nothing about the fallback.
-        let start = one_period_clearance(plan, conf, &vec![Vec2::zeros(); conf.robots.len()], &walls, 0.0);
-        if !(start >= -1e-9) {
-            return RecheckOutcome::Failed(format!("{file}, configuration {k}: the configuration starts with h = {start:e} < 0"));
-        }
-        let read = seen(plan, conf);
-        let mut proved = Vec::new();
-        for f in &c.farkas {
-            match geo.certificate(team_name, &read, f) {
-                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
-                Ok(None) => {}
-                Ok(Some(())) => proved.push(f.robot.clone()),
-            }
-        }
-        if let Some(f) = &c.joint_farkas {
-            match geo.joint_certificate(team_name, &read, f) {
-                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
-                Ok(None) => {}
-                Ok(Some(())) => proved.extend(conf.robots.iter().map(|r| r.name.clone())),
-            }
-        }
-        if proved.is_empty() {
-            continue;
-        }
-        if c.inputs.len() != conf.robots.len() {
-            return RecheckOutcome::Failed(format!(
-                "{file}, configuration {k}: {} inputs for {} robots",
-                c.inputs.len(),
-                conf.robots.len()
-            ));
-        }
-        let inputs: Vec<Vec2> = c.inputs.iter().map(vec2).collect();
-        let mut alphas = Vec::with_capacity(conf.robots.len());
-        for r in &conf.robots {
-            match geo.alpha_of(&r.name) {
-                Ok(a) => alphas.push(a * (1.0 + 1e-9)),
-                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
-            }
-        }
-        if inputs.iter().zip(&alphas).any(|(u, &alpha)| !(u.x.abs() <= alpha && u.y.abs() <= alpha)) {
-            return RecheckOutcome::Failed(format!("{file}, configuration {k}: an input outside the speed box"));
-        }
-        if plan.controller.fallback == crate::plan::Fallback::Stop {
-            let falls_back = |name: &str| centralized || proved.iter().any(|p| p == name);
-            if conf.robots.iter().zip(&inputs).any(|(r, u)| falls_back(&r.name) && *u != Vec2::zeros()) {
-                return RecheckOutcome::Failed(format!("{file}, configuration {k}: a robot falling back to `stop` moves"));
-            }
-        }
-        let h = if ideal_plan(plan) {
-            one_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt)
-        } else {
-            match deployed_period_clearance(plan, conf, &inputs, &walls, plan.controller.dt) {
-                Ok(h) => h,
-                Err(e) => return RecheckOutcome::Failed(format!("{file}, configuration {k}: {e}")),
-            }
-        };
-        let recorded = c.margin.unwrap_or(f64::NAN);
-        if !(h < 0.0) || !((h - recorded).abs() <= 1e-6 * (1.0 + recorded.abs())) {
-            return RecheckOutcome::Failed(format!(
-                "{file}, configuration {k}: one period under the fallback gives h = {h:e}, the file says {recorded:e}"
-            ));
-        }
-        confirmed += 1;
     }
     match confirmed {
         0 => RecheckOutcome::NotRechecked(format!("{file}: no configuration with a certificate this re-checker re-derives")),
@@ -217,6 +154,88 @@ pub(super) fn fallback_cost(o: &Obligation, plan: &Plan, team_name: &str, env: &
             "{n} configuration(s): infeasibility re-derived, the fallback's inputs replayed for one period to h < 0"
         )),
     }
+}
+
+/// One recorded configuration of a refuted `fallback`, as [`fallback_cost`]
+/// re-checks it: `Ok(false)` when no certificate is re-derived (nothing to
+/// re-check), `Ok(true)` when the fallback's period is replayed to the
+/// recorded margin below 0.
+fn fallback_configuration(
+    plan: &Plan,
+    team_name: &str,
+    geo: &QpGeometry<'_>,
+    walls: &[Segment],
+    c: &ConfigurationEntry,
+) -> Result<bool, String> {
+    let conf = &c.configuration;
+    let names: Vec<&str> = conf.obstacles.iter().map(|o| o.name.as_str()).collect();
+    if names != plan.dynamic_obstacles.iter().map(|o| o.name.as_str()).collect::<Vec<_>>() {
+        return Err("the obstacles are not the plan's, in its order".into());
+    }
+    // A configuration that already breaks a distance proves nothing about the fallback.
+    let start = one_period_clearance(plan, conf, &vec![Vec2::zeros(); conf.robots.len()], walls, 0.0);
+    if !(start >= -1e-9) {
+        return Err(format!("the configuration starts with h = {start:e} < 0"));
+    }
+    let proved = proved_infeasible(team_name, geo, &seen(plan, conf), c)?;
+    if proved.is_empty() {
+        return Ok(false);
+    }
+    let inputs = fallback_inputs(plan, geo, c, &proved)?;
+    let h = if ideal_plan(plan) {
+        one_period_clearance(plan, conf, &inputs, walls, plan.controller.dt)
+    } else {
+        deployed_period_clearance(plan, conf, &inputs, walls, plan.controller.dt)?
+    };
+    let recorded = c.margin.unwrap_or(f64::NAN);
+    if !(h < 0.0) || !((h - recorded).abs() <= 1e-6 * (1.0 + recorded.abs())) {
+        return Err(format!("one period under the fallback gives h = {h:e}, the file says {recorded:e}"));
+    }
+    Ok(true)
+}
+
+/// The robots whose QP the configuration's certificates, re-derived from
+/// the positions the controller read (`read`), prove infeasible: each
+/// certificate's robot, every robot for a joint one.
+fn proved_infeasible(team_name: &str, geo: &QpGeometry<'_>, read: &Configuration, c: &ConfigurationEntry) -> Result<Vec<String>, String> {
+    let mut proved = Vec::new();
+    for f in &c.farkas {
+        if geo.certificate(team_name, read, f)?.is_some() {
+            proved.push(f.robot.clone());
+        }
+    }
+    if let Some(f) = &c.joint_farkas {
+        if geo.joint_certificate(team_name, read, f)?.is_some() {
+            proved.extend(c.configuration.robots.iter().map(|r| r.name.clone()));
+        }
+    }
+    Ok(proved)
+}
+
+/// The recorded inputs, checked to be what the plan's fallback allows:
+/// inside each robot's speed box, and with `stop` zero for every robot
+/// `proved` infeasible (the whole team in centralized mode).
+fn fallback_inputs(plan: &Plan, geo: &QpGeometry<'_>, c: &ConfigurationEntry, proved: &[String]) -> Result<Vec<Vec2>, String> {
+    let conf = &c.configuration;
+    if c.inputs.len() != conf.robots.len() {
+        return Err(format!("{} inputs for {} robots", c.inputs.len(), conf.robots.len()));
+    }
+    let inputs: Vec<Vec2> = c.inputs.iter().map(vec2).collect();
+    let mut alphas = Vec::with_capacity(conf.robots.len());
+    for r in &conf.robots {
+        alphas.push(geo.alpha_of(&r.name)? * (1.0 + 1e-9));
+    }
+    if inputs.iter().zip(&alphas).any(|(u, &alpha)| !(u.x.abs() <= alpha && u.y.abs() <= alpha)) {
+        return Err("an input outside the speed box".into());
+    }
+    if plan.controller.fallback == crate::plan::Fallback::Stop {
+        let centralized = plan.controller.mode == crate::plan::ControllerMode::Centralized;
+        let falls_back = |name: &str| centralized || proved.iter().any(|p| p == name);
+        if conf.robots.iter().zip(&inputs).any(|(r, u)| falls_back(&r.name) && *u != Vec2::zeros()) {
+            return Err("a robot falling back to `stop` moves".into());
+        }
+    }
+    Ok(inputs)
 }
 
 /// The smallest `h` after a period `dt` with `inputs`: robot pairs, each

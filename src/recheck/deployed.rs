@@ -80,9 +80,31 @@ enum Partner {
 /// The team's row cases for estimate error `delta`, latency `lat`, period
 /// `dt` and safety distance `ds`, in the certificate's order.
 fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Row> {
-    let m = &t.model;
-    let a = t.max_speed;
-    let si = SQRT2 * a;
+    let basis = RowBasis {
+        m: &t.model,
+        a: t.max_speed,
+        delta,
+        lat,
+        dt,
+        ds,
+        least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
+        decentralized: plan.controller.mode == ControllerMode::Decentralized,
+    };
+    let partners = partners(plan, t);
+    let obstacles = crate::smt::step_obstacles_for_plan_team(plan, t);
+    let mut out = vec![basis.wall()];
+    out.extend(partners.iter().map(|(aj, pm)| basis.robot(*aj, pm)));
+    out.extend(obstacles.iter().map(|o| basis.obstacle(o.max_speed, o.speed_norm)));
+    if let (Some(r), ControllerMode::Decentralized) = (plan.controller.sensing_radius, plan.controller.mode) {
+        out.extend(partners.iter().map(|(aj, pm)| basis.unsensed(basis.robot(*aj, pm), r, Some((*aj, pm)))));
+        out.extend(obstacles.iter().map(|o| basis.unsensed(basis.obstacle(o.max_speed, o.speed_norm), r, None)));
+    }
+    out
+}
+
+/// The robots a team's rows are against, as (speed bound, model), each
+/// once: its own kind when it has two robots or more, then every other team's.
+fn partners(plan: &Plan, t: &Team) -> Vec<(f64, RobotModel)> {
     let mut partners: Vec<(f64, RobotModel)> = Vec::new();
     let count: usize = t.groups.iter().map(|g| g.robots.len()).sum();
     let mut add = |x: f64, mm: &RobotModel| {
@@ -91,49 +113,82 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
         }
     };
     if count >= 2 {
-        add(a, m);
+        add(t.max_speed, &t.model);
     }
     for o in plan.teams.iter().filter(|o| o.name != t.name) {
         add(o.max_speed, &o.model);
     }
-    let obstacles = crate::smt::step_obstacles_for_plan_team(plan, t);
-    let mut out = vec![Row {
-        unsensed: None,
-        d: ds,
-        floor: reach(m).map_or(ds, |r| r.min(ds)),
-        e: delta + lat * si,
-        dev: drift(m, a, dt, true),
-        s: SQRT2 * a,
-        cap: a,
-        brake: 0.0,
-        least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
-        share: 1.0,
-        moves_on: false,
-        lag: lag(m, a, dt) > 0.0,
-        partner: Partner::Wall,
-    }];
-    let pair_floor = |pm: &RobotModel| match (reach(m), reach(pm)) {
-        (Some(x), Some(y)) => (x + y).min(ds),
-        _ => ds,
-    };
-    for (aj, pm) in &partners {
-        out.push(Row {
+    partners
+}
+
+/// What braking from the corner of the speed box `x` covers at the model's
+/// acceleration limit (nothing without one).
+fn brake(m: &RobotModel, x: f64) -> f64 {
+    m.max_acceleration.map_or(0.0, |acc| (SQRT2 * x).powi(2) / (2.0 * acc))
+}
+
+/// What every row case of one team is derived from: its model `m` and
+/// speed bound `a`, the estimate error, latency, period and safety
+/// distance, and the controller's fallback and mode.
+struct RowBasis<'a> {
+    m: &'a RobotModel,
+    a: f64,
+    delta: f64,
+    lat: f64,
+    dt: f64,
+    ds: f64,
+    least_violation: bool,
+    decentralized: bool,
+}
+
+impl RowBasis<'_> {
+    /// The row against a wall.
+    fn wall(&self) -> Row {
+        let (m, a, dt, ds) = (self.m, self.a, self.dt, self.ds);
+        Row {
             unsensed: None,
             d: ds,
-            floor: pair_floor(pm),
-            e: 2.0 * delta + lat * (si + SQRT2 * aj),
-            dev: drift(m, a, dt, true) + drift(pm, *aj, dt, true),
+            floor: reach(m).map_or(ds, |r| r.min(ds)),
+            e: self.delta + self.lat * (SQRT2 * a),
+            dev: drift(m, a, dt, true),
+            s: SQRT2 * a,
+            cap: a,
+            brake: 0.0,
+            least_violation: self.least_violation,
+            share: 1.0,
+            moves_on: false,
+            lag: lag(m, a, dt) > 0.0,
+            partner: Partner::Wall,
+        }
+    }
+
+    /// The row against a robot of speed bound `aj` and model `pm`.
+    fn robot(&self, aj: f64, pm: &RobotModel) -> Row {
+        let (m, a, dt, ds) = (self.m, self.a, self.dt, self.ds);
+        let floor = match (reach(m), reach(pm)) {
+            (Some(x), Some(y)) => (x + y).min(ds),
+            _ => ds,
+        };
+        Row {
+            unsensed: None,
+            d: ds,
+            floor,
+            e: 2.0 * self.delta + self.lat * (SQRT2 * a + SQRT2 * aj),
+            dev: drift(m, a, dt, true) + drift(pm, aj, dt, true),
             s: SQRT2 * (a + aj),
             cap: a + aj,
             brake: 0.0,
-            least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
-            share: if plan.controller.mode == ControllerMode::Decentralized { a.min(*aj) / (a + aj) } else { 1.0 },
+            least_violation: self.least_violation,
+            share: if self.decentralized { a.min(aj) / (a + aj) } else { 1.0 },
             moves_on: false,
-            lag: lag(m, a, dt) > 0.0 || lag(pm, *aj, dt) > 0.0,
-            partner: Partner::Robot(*aj, pm.clone()),
-        });
+            lag: lag(m, a, dt) > 0.0 || lag(pm, aj, dt) > 0.0,
+            partner: Partner::Robot(aj, pm.clone()),
+        }
     }
-    let obstacle_row = |beta: f64, norm: SpeedNorm| {
+
+    /// The row against an obstacle of speed bound `beta` in the norm `norm`.
+    fn obstacle(&self, beta: f64, norm: SpeedNorm) -> Row {
+        let (m, a, dt, ds) = (self.m, self.a, self.dt, self.ds);
         let (sw, dual) = match norm {
             SpeedNorm::L2 => (beta, 1.0),
             SpeedNorm::Linf => (SQRT2 * beta, SQRT2),
@@ -145,41 +200,38 @@ fn rows(plan: &Plan, t: &Team, delta: f64, lat: f64, dt: f64, ds: f64) -> Vec<Ro
                 (Some(x), Some(r)) => (x + r).min(ds),
                 _ => ds,
             },
-            e: 2.0 * delta + lat * (si + sw),
+            e: 2.0 * self.delta + self.lat * (SQRT2 * a + sw),
             dev: drift(m, a, dt, true),
             s: SQRT2 * a + beta * dual,
             cap: a - beta,
             brake: 0.0,
-            least_violation: plan.controller.fallback == crate::plan::Fallback::LeastViolation,
+            least_violation: self.least_violation,
             share: 1.0,
             moves_on: beta > 0.0,
             lag: lag(m, a, dt) > 0.0,
             partner: Partner::Obstacle(beta, norm),
         }
-    };
-    for o in &obstacles {
-        out.push(obstacle_row(o.max_speed, o.speed_norm));
     }
-    let brake = |mm: &RobotModel, x: f64| mm.max_acceleration.map_or(0.0, |acc| (SQRT2 * x).powi(2) / (2.0 * acc));
-    if let (Some(r), ControllerMode::Decentralized) = (plan.controller.sensing_radius, plan.controller.mode) {
-        for (k, (aj, pm)) in partners.iter().enumerate() {
-            let mut row = out[1 + k].clone();
-            row.unsensed = Some(r);
-            row.dev = drift(m, a, dt, false) + drift(pm, *aj, dt, false);
-            row.brake = brake(m, a) + brake(pm, *aj);
-            row.lag = false;
-            out.push(row);
+
+    /// The sensed `row` for a partner beyond the sensing radius `radius`:
+    /// the drift without lag, and the braking of both (of the robot alone
+    /// against an obstacle, `partner` `None`).
+    fn unsensed(&self, mut row: Row, radius: f64, partner: Option<(f64, &RobotModel)>) -> Row {
+        let (m, a, dt) = (self.m, self.a, self.dt);
+        row.unsensed = Some(radius);
+        match partner {
+            Some((aj, pm)) => {
+                row.dev = drift(m, a, dt, false) + drift(pm, aj, dt, false);
+                row.brake = brake(m, a) + brake(pm, aj);
+            }
+            None => {
+                row.dev = drift(m, a, dt, false);
+                row.brake = brake(m, a);
+            }
         }
-        for o in &obstacles {
-            let mut row = obstacle_row(o.max_speed, o.speed_norm);
-            row.unsensed = Some(r);
-            row.dev = drift(m, a, dt, false);
-            row.brake = brake(m, a);
-            row.lag = false;
-            out.push(row);
-        }
+        row.lag = false;
+        row
     }
-    out
 }
 
 /// True when the team's claim is the ideal one: single integrators without
@@ -403,89 +455,22 @@ fn in_box(v: Vec2, a: f64) -> bool {
 
 /// Replays a refuting period of the row `r` (the case it names).
 fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, r: &Row) -> Result<(), String> {
-    let (dp, err, u, w) = (
-        Vec2::new(p.offset[0], p.offset[1]),
-        Vec2::new(p.estimate_error[0], p.estimate_error[1]),
-        Vec2::new(p.input[0], p.input[1]),
-        Vec2::new(p.partner_velocity[0], p.partner_velocity[1]),
-    );
-    if !(err.norm() <= r.e * (1.0 + 1e-12) + 1e-15) {
-        return Err(format!("the estimate error {} exceeds the case's bound {}", err.norm(), r.e));
-    }
-    let a = t.max_speed;
-    if !in_box(u, a) {
-        return Err("the input is outside the speed box".into());
-    }
-    let partner_ok = match &r.partner {
-        Partner::Wall => w == Vec2::zeros(),
-        Partner::Robot(aj, _) => in_box(w, *aj),
-        Partner::Obstacle(beta, SpeedNorm::L2) => w.norm() <= beta * (1.0 + 1e-12),
-        Partner::Obstacle(beta, SpeedNorm::Linf) => in_box(w, *beta),
+    let period = Period {
+        dp: Vec2::new(p.offset[0], p.offset[1]),
+        err: Vec2::new(p.estimate_error[0], p.estimate_error[1]),
+        u: Vec2::new(p.input[0], p.input[1]),
+        w: Vec2::new(p.partner_velocity[0], p.partner_velocity[1]),
     };
-    if !partner_ok {
-        return Err("the partner's velocity is outside its bound".into());
-    }
-    if !close(r.floor, p.floor) {
-        return Err(format!("the floor {} is not the case's {}", p.floor, r.floor));
-    }
-    if !(dp.norm() >= r.floor - 1e-12) {
-        return Err("the period starts below the floor".into());
-    }
-    let unicycle = |m: &RobotModel, h: Option<f64>| m.unicycle().is_none() || h.is_some();
-    let partner_model = match &r.partner {
-        Partner::Robot(_, m) => Some(m),
-        _ => None,
-    };
-    if !unicycle(&t.model, p.heading) || !partner_model.is_none_or(|m| unicycle(m, p.partner_heading)) {
-        return Err("a unicycle's period without its heading".into());
-    }
-    let est = dp + err;
-    let ds = plan.robots.safety_distance;
-    let dt = plan.controller.dt;
+    period.within_bounds(p, t, r)?;
     if let Some(radius) = r.unsensed {
-        if !(est.norm() > radius) {
-            return Err("the unsensed partner is within the sensing radius".into());
-        }
-        if t.model.unicycle().is_some() || partner_model.is_some_and(|m| m.unicycle().is_some()) {
-            return Err("an unsensed unicycle period is not replayed".into());
-        }
-        let brake = |m: &RobotModel, x: f64| m.max_acceleration.map_or(0.0, |acc| braked(SQRT2 * x, acc, dt));
-        let braking = brake(&t.model, a) + partner_model.map_or(0.0, |m| brake(m, r.cap - a));
-        let end = (dp + (u - w) * dt).norm() - braking;
-        return if end < r.floor { Ok(()) } else { Err(format!("replayed: {end} is not below the floor {}", r.floor)) };
+        return period.replay_unsensed(plan, t, r, radius);
     }
-    let hh = est.norm() - ds;
-    if !(hh >= 0.0) {
-        return Err("the controller does not take the start as safe".into());
-    }
-    let b = plan.robots.gamma * hh.powi(3) * est.norm();
-    let slack = 1e-9 * (1.0 + b.abs());
-    let rows_ok = match &r.partner {
-        // A wall face: the estimated offset is its normal, so the error lies along it.
-        Partner::Wall => -est.dot(&u) <= b + slack && (err.x * dp.y - err.y * dp.x).abs() <= 1e-9 * (1.0 + dp.norm()),
-        Partner::Robot(aj, _) => {
-            let k = a / (a + aj);
-            match plan.controller.mode {
-                ControllerMode::Centralized => -est.dot(&(u - w)) <= b + slack,
-                ControllerMode::Decentralized => -est.dot(&u) <= k * b + slack && est.dot(&w) <= (1.0 - k) * b + slack,
-            }
-        }
-        Partner::Obstacle(beta, norm) => {
-            let dual = match norm {
-                SpeedNorm::L2 => est.norm(),
-                SpeedNorm::Linf => est.x.abs() + est.y.abs(),
-            };
-            -est.dot(&u) <= b - beta * dual + slack
-        }
-    };
-    if !rows_ok {
-        return Err("the input does not satisfy the deployed row on the estimate".into());
-    }
-    let n = 4096;
-    let mine = motion(&t.model, p.heading, u, dt, n);
-    let theirs: Vec<Vec2> = match partner_model {
-        Some(m) => motion(m, p.partner_heading, w, dt, n),
-        None => (1..=n).map(|k| w * (dt * k as f64 / n as f64)).collect(),
+    period.obeys_row(plan, t, r)?;
+    let (dp, n, dt) = (period.dp, 4096, plan.controller.dt);
+    let mine = motion(&t.model, p.heading, period.u, dt, n);
+    let theirs: Vec<Vec2> = match r.partner_model() {
+        Some(m) => motion(m, p.partner_heading, period.w, dt, n),
+        None => (1..=n).map(|k| period.w * (dt * k as f64 / n as f64)).collect(),
     };
     let normal = dp / dp.norm();
     let distance = |x: &Vec2, y: &Vec2| match r.partner {
@@ -497,6 +482,117 @@ fn replay(p: &PeriodCounterexample, plan: &Plan, t: &Team, r: &Row) -> Result<()
         Ok(())
     } else {
         Err(format!("replayed on {n} substeps the true distance stays at {min}, not below the floor {}", r.floor))
+    }
+}
+
+impl Row {
+    /// The partner's model when the row is against a robot.
+    fn partner_model(&self) -> Option<&RobotModel> {
+        match &self.partner {
+            Partner::Robot(_, m) => Some(m),
+            _ => None,
+        }
+    }
+}
+
+/// A refuting period's vectors: the true offset `dp`, the estimate error,
+/// the robot's input `u` and the partner's velocity `w`.
+struct Period {
+    dp: Vec2,
+    err: Vec2,
+    u: Vec2,
+    w: Vec2,
+}
+
+impl Period {
+    /// The period is one the case allows: error, input and partner velocity
+    /// within their bounds, the case's floor, a start at or above it, and a
+    /// heading for each unicycle.
+    fn within_bounds(&self, p: &PeriodCounterexample, t: &Team, r: &Row) -> Result<(), String> {
+        let (dp, err, u, w) = (self.dp, self.err, self.u, self.w);
+        if !(err.norm() <= r.e * (1.0 + 1e-12) + 1e-15) {
+            return Err(format!("the estimate error {} exceeds the case's bound {}", err.norm(), r.e));
+        }
+        if !in_box(u, t.max_speed) {
+            return Err("the input is outside the speed box".into());
+        }
+        let partner_ok = match &r.partner {
+            Partner::Wall => w == Vec2::zeros(),
+            Partner::Robot(aj, _) => in_box(w, *aj),
+            Partner::Obstacle(beta, SpeedNorm::L2) => w.norm() <= beta * (1.0 + 1e-12),
+            Partner::Obstacle(beta, SpeedNorm::Linf) => in_box(w, *beta),
+        };
+        if !partner_ok {
+            return Err("the partner's velocity is outside its bound".into());
+        }
+        if !close(r.floor, p.floor) {
+            return Err(format!("the floor {} is not the case's {}", p.floor, r.floor));
+        }
+        if !(dp.norm() >= r.floor - 1e-12) {
+            return Err("the period starts below the floor".into());
+        }
+        let unicycle = |m: &RobotModel, h: Option<f64>| m.unicycle().is_none() || h.is_some();
+        if !unicycle(&t.model, p.heading) || !r.partner_model().is_none_or(|m| unicycle(m, p.partner_heading)) {
+            return Err("a unicycle's period without its heading".into());
+        }
+        Ok(())
+    }
+
+    /// A partner beyond the sensing radius `radius`: one straight period,
+    /// less both robots' braking, must end below the floor.
+    fn replay_unsensed(&self, plan: &Plan, t: &Team, r: &Row, radius: f64) -> Result<(), String> {
+        let (dp, est, dt, a) = (self.dp, self.dp + self.err, plan.controller.dt, t.max_speed);
+        let partner_model = r.partner_model();
+        if !(est.norm() > radius) {
+            return Err("the unsensed partner is within the sensing radius".into());
+        }
+        if t.model.unicycle().is_some() || partner_model.is_some_and(|m| m.unicycle().is_some()) {
+            return Err("an unsensed unicycle period is not replayed".into());
+        }
+        let brake = |m: &RobotModel, x: f64| m.max_acceleration.map_or(0.0, |acc| braked(SQRT2 * x, acc, dt));
+        let braking = brake(&t.model, a) + partner_model.map_or(0.0, |m| brake(m, r.cap - a));
+        let end = (dp + (self.u - self.w) * dt).norm() - braking;
+        if end < r.floor {
+            Ok(())
+        } else {
+            Err(format!("replayed: {end} is not below the floor {}", r.floor))
+        }
+    }
+
+    /// The controller takes the start as safe and the input satisfies the
+    /// deployed row on the estimated offset.
+    fn obeys_row(&self, plan: &Plan, t: &Team, r: &Row) -> Result<(), String> {
+        let (dp, err, u, w, a) = (self.dp, self.err, self.u, self.w, t.max_speed);
+        let est = dp + err;
+        let hh = est.norm() - plan.robots.safety_distance;
+        if !(hh >= 0.0) {
+            return Err("the controller does not take the start as safe".into());
+        }
+        let b = plan.robots.gamma * hh.powi(3) * est.norm();
+        let slack = 1e-9 * (1.0 + b.abs());
+        let rows_ok = match &r.partner {
+            // A wall face: the estimated offset is its normal, so the error lies along it.
+            Partner::Wall => -est.dot(&u) <= b + slack && (err.x * dp.y - err.y * dp.x).abs() <= 1e-9 * (1.0 + dp.norm()),
+            Partner::Robot(aj, _) => {
+                let k = a / (a + aj);
+                match plan.controller.mode {
+                    ControllerMode::Centralized => -est.dot(&(u - w)) <= b + slack,
+                    ControllerMode::Decentralized => -est.dot(&u) <= k * b + slack && est.dot(&w) <= (1.0 - k) * b + slack,
+                }
+            }
+            Partner::Obstacle(beta, norm) => {
+                let dual = match norm {
+                    SpeedNorm::L2 => est.norm(),
+                    SpeedNorm::Linf => est.x.abs() + est.y.abs(),
+                };
+                -est.dot(&u) <= b - beta * dual + slack
+            }
+        };
+        if rows_ok {
+            Ok(())
+        } else {
+            Err("the input does not satisfy the deployed row on the estimate".into())
+        }
     }
 }
 

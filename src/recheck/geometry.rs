@@ -12,11 +12,17 @@ use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
 use crate::plan::Plan;
 
-pub(super) fn obstacle_distance(plan: &Plan, p: Vec2) -> f64 {
+/// The boundary's edges, then every wall's segments, in plan order.
+fn wall_segments(plan: &Plan) -> Vec<Segment> {
     let mut segs: Vec<Segment> = plan.workspace.boundary.edges().collect();
     for w in &plan.workspace.walls {
         segs.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
     }
+    segs
+}
+
+pub(super) fn obstacle_distance(plan: &Plan, p: Vec2) -> f64 {
+    let segs = wall_segments(plan);
     let d_seg = segs.iter().map(|s| point_segment(p, s.a, s.b)).fold(f64::INFINITY, f64::min);
     let d_disc = plan.workspace.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
     d_seg.min(d_disc)
@@ -361,68 +367,111 @@ fn station_clearance(
 /// doorway's other region, distance), and the waiting groups), for the
 /// regions that have any.
 pub(super) fn doorway_items(plan: &Plan) -> Vec<(usize, Vec<(Vec2, usize, f64)>, Vec<String>)> {
-    let ws = &plan.workspace;
-    let ds = plan.robots.safety_distance;
-    let stop = plan.teams.iter().fold(0.0f64, |m, t| {
-        let brake = match t.model.max_acceleration {
-            Some(a) => t.max_speed * t.max_speed / (2.0 * a),
-            None => 0.0,
-        };
-        m.max(t.max_speed * plan.controller.dt + brake)
-    });
-    let mut walls: Vec<Segment> = ws.boundary.edges().collect();
-    for w in &ws.walls {
-        walls.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
-    }
-    let all: Vec<(String, &crate::plan::Group)> =
-        plan.teams.iter().flat_map(|t| t.groups.iter().map(move |g| (format!("{}.{}", t.name, g.name), g))).collect();
-    let region_of_state = |g: &crate::plan::Group, q: usize| g.lts.states[q].region;
+    let doorways = Doorways::of(plan);
     let mut out = Vec::new();
-    for r in 0..ws.regions.len() {
+    for r in 0..plan.workspace.regions.len() {
+        let near = doorways.near(r);
+        let waiting = doorways.waiting(r);
+        if !near.is_empty() || !waiting.is_empty() {
+            out.push((r, near, waiting));
+        }
+    }
+    out
+}
+
+/// The region of group `g`'s state `q`.
+fn region_of_state(g: &crate::plan::Group, q: usize) -> usize {
+    g.lts.states[q].region
+}
+
+/// What the doorway items are derived from: the safety distance `ds`, the
+/// largest stopping distance of any team (one period at full speed plus
+/// braking), the walls and boundary, and every group with its full name.
+struct Doorways<'p> {
+    plan: &'p Plan,
+    ds: f64,
+    stop: f64,
+    walls: Vec<Segment>,
+    all: Vec<(String, &'p crate::plan::Group)>,
+}
+
+impl<'p> Doorways<'p> {
+    fn of(plan: &'p Plan) -> Doorways<'p> {
+        let stop = plan.teams.iter().fold(0.0f64, |m, t| {
+            let brake = match t.model.max_acceleration {
+                Some(a) => t.max_speed * t.max_speed / (2.0 * a),
+                None => 0.0,
+            };
+            m.max(t.max_speed * plan.controller.dt + brake)
+        });
+        let all = plan.teams.iter().flat_map(|t| t.groups.iter().map(move |g| (format!("{}.{}", t.name, g.name), g))).collect();
+        Doorways { plan, ds: plan.robots.safety_distance, stop, walls: wall_segments(plan), all }
+    }
+
+    /// Region `r`'s standing points (its stations, else its goal) closer
+    /// than `ds + stop` to a doorway into a region `s` that a group crosses
+    /// while another stands in `r`, as (point, s, distance).
+    fn near(&self, r: usize) -> Vec<(Vec2, usize, f64)> {
+        let ws = &self.plan.workspace;
         let points: Vec<Vec2> = if ws.regions[r].stations.is_empty() {
             vec![ws.regions[r].declared_goal.unwrap_or_else(|| ws.regions[r].polygon.pole_of_inaccessibility(1e-3))]
         } else {
             ws.regions[r].stations.clone()
         };
         let standing: Vec<&str> =
-            all.iter().filter(|(_, g)| g.lts.states.iter().any(|st| st.region == r)).map(|(n, _)| n.as_str()).collect();
+            self.all.iter().filter(|(_, g)| g.lts.states.iter().any(|st| st.region == r)).map(|(n, _)| n.as_str()).collect();
         let mut near = Vec::new();
-        for s in 0..ws.regions.len() {
-            if s == r {
-                continue;
-            }
-            let crossing: Vec<&str> = all
-                .iter()
-                .filter(|(_, g)| {
-                    (0..g.lts.states.len()).any(|q| {
-                        g.lts.succ[q].iter().any(|&q2| {
-                            let pair = (region_of_state(g, q), region_of_state(g, q2));
-                            pair == (r, s) || pair == (s, r)
-                        })
-                    })
-                })
-                .map(|(n, _)| n.as_str())
-                .collect();
+        for s in (0..ws.regions.len()).filter(|&s| s != r) {
+            let crossing = self.crossing(r, s);
             if !crossing.iter().any(|c| standing.iter().any(|h| h != c)) {
                 continue;
             }
-            let mut doors = Vec::new();
-            for e in ws.regions[r].polygon.edges() {
-                for f in ws.regions[s].polygon.edges() {
-                    if let Some(shared) = e.collinear_overlap(&f) {
-                        doors.extend(shared.uncovered_by(&walls).into_iter().filter(|d| (d.b - d.a).norm() >= 2.0 * ds));
-                    }
-                }
-            }
-            for d in &doors {
+            for d in &self.doors(r, s) {
                 for &p in &points {
                     let dist = point_segment(p, d.a, d.b);
-                    if dist < ds + stop {
+                    if dist < self.ds + self.stop {
                         near.push((p, s, dist));
                     }
                 }
             }
         }
+        near
+    }
+
+    /// The groups with a step between regions `r` and `s` (either way).
+    fn crossing(&self, r: usize, s: usize) -> Vec<&str> {
+        self.all
+            .iter()
+            .filter(|(_, g)| {
+                (0..g.lts.states.len()).any(|q| {
+                    g.lts.succ[q].iter().any(|&q2| {
+                        let pair = (region_of_state(g, q), region_of_state(g, q2));
+                        pair == (r, s) || pair == (s, r)
+                    })
+                })
+            })
+            .map(|(n, _)| n.as_str())
+            .collect()
+    }
+
+    /// The doorways between regions `r` and `s`: the stretches of their
+    /// shared edges no wall covers, at least `2 ds` long.
+    fn doors(&self, r: usize, s: usize) -> Vec<Segment> {
+        let ws = &self.plan.workspace;
+        let mut doors = Vec::new();
+        for e in ws.regions[r].polygon.edges() {
+            for f in ws.regions[s].polygon.edges() {
+                if let Some(shared) = e.collinear_overlap(&f) {
+                    doors.extend(shared.uncovered_by(&self.walls).into_iter().filter(|d| (d.b - d.a).norm() >= 2.0 * self.ds));
+                }
+            }
+        }
+        doors
+    }
+
+    /// The groups with a barrier state in region `r` while another group
+    /// passes through `r` (enters from one region and leaves to another).
+    fn waiting(&self, r: usize) -> Vec<String> {
         let passes = |g: &crate::plan::Group| {
             (0..g.lts.states.len()).filter(|&q| region_of_state(g, q) == r).any(|q| {
                 let into: Vec<usize> = (0..g.lts.states.len())
@@ -432,18 +481,14 @@ pub(super) fn doorway_items(plan: &Plan) -> Vec<(usize, Vec<(Vec2, usize, f64)>,
                 g.lts.succ[q].iter().map(|&p| region_of_state(g, p)).filter(|&x| x != r).any(|x| into.iter().any(|&y| y != x))
             })
         };
-        let waiting: Vec<String> = all
+        self.all
             .iter()
             .filter(|(n, g)| {
-                g.lts.states.iter().any(|st| st.region == r && st.sync.is_some()) && all.iter().any(|(m, h)| m != n && passes(h))
+                g.lts.states.iter().any(|st| st.region == r && st.sync.is_some()) && self.all.iter().any(|(m, h)| m != n && passes(h))
             })
             .map(|(n, _)| n.clone())
-            .collect();
-        if !near.is_empty() || !waiting.is_empty() {
-            out.push((r, near, waiting));
-        }
+            .collect()
     }
-    out
 }
 
 /// `geometry/doorway-clear/<region>`: the items derived again and compared with the evidence.

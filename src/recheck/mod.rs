@@ -90,9 +90,37 @@ impl RecheckReport {
 }
 
 pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn RecheckIo) -> RecheckReport {
-    let mut items = Vec::new();
+    let mut items = vec![plan_hash(cert, plan, plan_bytes), overall_verdict(cert)];
+    // With `--select`, the ids of the run's patterns only.
+    let selection = crate::ids::Selection::new(cert.settings.select.clone());
+    items.push(obligation_list(cert, plan, &selection));
+    let mut ids = BTreeSet::new();
+    for o in &cert.obligations {
+        if !ids.insert(o.id.clone()) {
+            items.push((o.id.to_string(), RecheckOutcome::Failed("the obligation id appears twice".into())));
+            continue;
+        }
+        let c = match &o.evidence {
+            Evidence::Consistency(_) => consistency::consistency(o, plan, &cert.obligations),
+            _ => obligation(o, plan, &cert.settings.policy, env),
+        };
+        items.push((o.id.to_string(), c));
+    }
+    items.push(findings_list(cert, plan, &selection));
+    for o in &cert.findings {
+        if !ids.insert(o.id.clone()) {
+            items.push((o.id.to_string(), RecheckOutcome::Failed("the id appears twice".into())));
+            continue;
+        }
+        items.push((o.id.to_string(), obligation(o, plan, &cert.settings.policy, env)));
+    }
+    RecheckReport { items }
+}
+
+/// The plan's SHA-256 and name against the certificate's.
+fn plan_hash(cert: &Certificate, plan: &Plan, plan_bytes: &[u8]) -> (String, RecheckOutcome) {
     let sha = format!("{:x}", Sha256::digest(plan_bytes));
-    items.push((
+    (
         "plan hash".to_string(),
         if sha == cert.plan.sha256 && cert.plan.name == plan.name {
             RecheckOutcome::Confirmed(format!("SHA-256 {sha}"))
@@ -102,7 +130,11 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
                 plan.name, cert.plan.sha256, cert.plan.name
             ))
         },
-    ));
+    )
+}
+
+/// The overall verdict against what the obligations and the families run give.
+fn overall_verdict(cert: &Certificate) -> (String, RecheckOutcome) {
     let any = |v: Verdict| cert.obligations.iter().any(|o| o.verdict == v);
     let all_families = Family::ALL.iter().all(|f| cert.settings.families.contains(f));
     let expected = if any(Verdict::Refuted) {
@@ -117,24 +149,26 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
         Overall::Refuted => "refuted",
         Overall::Inconclusive => "inconclusive",
     };
-    items.push((
+    (
         "overall verdict".to_string(),
         if actual == expected {
             RecheckOutcome::Confirmed(format!("{actual}, as the obligations and the families run give"))
         } else {
             RecheckOutcome::Failed(format!("the certificate says {actual}, its obligations and families give {expected}"))
         },
-    ));
-    // Every obligation the plan calls for, for the families run, in the fixed order.
+    )
+}
+
+/// Every obligation the plan calls for, for the families run and the
+/// selection, in the fixed order (worst cases aside): none dropped, none added.
+fn obligation_list(cert: &Certificate, plan: &Plan, selection: &crate::ids::Selection) -> (String, RecheckOutcome) {
     let worst_case = |id: &ObligationId| matches!(id, Id::Barrier { claim: BarrierClaim::WorstCase(_), .. });
     let listed: Vec<&ObligationId> = cert.obligations.iter().map(|o| &o.id).filter(|id| !worst_case(id)).collect();
-    // With `--select`, the ids of the run's patterns only.
-    let selection = crate::ids::Selection::new(cert.settings.select.clone());
     let wanted: Vec<ObligationId> = expected_ids(plan, &cert.settings.families)
         .into_iter()
         .filter(|id| selection.is_all() || (selection.selects(id) && !matches!(id, ObligationId::Consistency { .. })))
         .collect();
-    items.push((
+    (
         "obligation list".to_string(),
         if listed == wanted.iter().collect::<Vec<_>>() {
             RecheckOutcome::Confirmed(format!("all {} obligations the plan calls for, in the fixed order", wanted.len()))
@@ -145,21 +179,12 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
                 "the obligations differ from what the plan calls for (missing {missing:?}, unexpected {extra:?}, or out of order)"
             ))
         },
-    ));
-    let mut ids = BTreeSet::new();
-    for o in &cert.obligations {
-        if !ids.insert(o.id.clone()) {
-            items.push((o.id.to_string(), RecheckOutcome::Failed("the obligation id appears twice".into())));
-            continue;
-        }
-        let c = match &o.evidence {
-            Evidence::Consistency(_) => consistency::consistency(o, plan, &cert.obligations),
-            _ => obligation(o, plan, &cert.settings.policy, env),
-        };
-        items.push((o.id.to_string(), c));
-    }
-    // The findings: the floor no region covers and those on the reference,
-    // the ones the plan gives, each re-checked like an obligation.
+    )
+}
+
+/// The findings: the floor no region covers and those on the reference,
+/// the ones the plan gives (for the families run and the selection), in order.
+fn findings_list(cert: &Certificate, plan: &Plan, selection: &crate::ids::Selection) -> (String, RecheckOutcome) {
     let mut wanted: Vec<ObligationId> = Vec::new();
     if cert.settings.families.contains(&Family::Geometry) && !geometry::regions_cover(plan) {
         wanted.push(Id::Geometry(GeometryClaim::Coverage));
@@ -182,22 +207,14 @@ pub fn recheck(cert: &Certificate, plan: &Plan, plan_bytes: &[u8], env: &dyn Rec
     wanted.retain(|id| selection.selects(id));
     let listed: Vec<ObligationId> = cert.findings.iter().map(|o| o.id.clone()).collect();
     let texts = |ids: &[ObligationId]| ids.iter().map(|i| i.to_string()).collect::<Vec<_>>();
-    items.push((
+    (
         "findings list".to_string(),
         if listed == wanted {
             RecheckOutcome::Confirmed(format!("all {} findings the plan gives", wanted.len()))
         } else {
             RecheckOutcome::Failed(format!("the findings are {:?}, the plan gives {:?}", texts(&listed), texts(&wanted)))
         },
-    ));
-    for o in &cert.findings {
-        if !ids.insert(o.id.clone()) {
-            items.push((o.id.to_string(), RecheckOutcome::Failed("the id appears twice".into())));
-            continue;
-        }
-        items.push((o.id.to_string(), obligation(o, plan, &cert.settings.policy, env)));
-    }
-    RecheckReport { items }
+    )
 }
 
 /// Every id a run of these families may give the plan: the obligations it

@@ -4,12 +4,12 @@
 use std::fmt::Write;
 
 use super::svg::{svg_configuration, svg_coverage, svg_doorway_clear, svg_step, svg_workspace, GROUP_COLORS};
-use super::view::EvidenceView;
+use super::view::{EvidenceView, StatView};
 use super::{
     anchor, detailed, findings_heading, group_columns, lasso_shape, limits_line, method_line, num, overall_word, place_of, place_text,
     policy_line, read_lasso_against, repair_sentence, shard_line, why, MethodRef, Methods,
 };
-use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair};
+use crate::cert::evidence::{BarrierCounterexample, Evidence, LassoRecord, Repair, SmtEvidence};
 use crate::cert::markup::html_escape as esc;
 use crate::cert::model::{Certificate, Obligation, RootCause, Verdict};
 use crate::geom::Vec2;
@@ -58,8 +58,45 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         let entry = doc.configurations.iter().find(|e| !e.farkas.is_empty() || e.joint_farkas.is_some())?;
         Some(svg_configuration(plan, &goals, entry, plan.robots.safety_distance))
     };
-    let st = &c.settings;
     let mut s = String::new();
+    html_head(&mut s, c, plan);
+    if !c.root_causes.is_empty() {
+        root_causes(&mut s, c, &|o| {
+            drawing(o).or_else(|| runs.iter().find(|(path, _)| o.files.contains(path)).map(|(_, svg)| svg.clone()))
+        });
+    } else {
+        failing_ids(&mut s, c);
+    }
+    html_settings(&mut s, c, plan);
+    summary_table(&mut s, c);
+    let _ = writeln!(
+        s,
+        "<h2>Workspace</h2>\n<p class=\"muted\">Regions (labelled at their goal, goals as red crosses), walls as thick dark lines, discs in grey{}.</p>",
+        if plan.roadmap.is_some() { ", the roadmap dashed in blue" } else { "" }
+    );
+    s.push_str(&svg_workspace(plan, &goals));
+    s.push('\n');
+    let methods = Methods::of(c.obligations.iter().filter(|o| detailed(o)).chain(&c.findings));
+    for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
+        html_section(&mut s, o, plan, &goals, k, c.cause_of(&o.id), &methods);
+        obligation_figures(&mut s, o, drawing(o), runs);
+    }
+    if !c.findings.is_empty() {
+        findings(&mut s, c, plan, &goals, &methods);
+    }
+    what_passed(&mut s, c);
+    if !methods.all().is_empty() {
+        s.push_str("<h2>Methods</h2>\n<p class=\"muted\">The accounts the sections above refer to, each written once.</p>\n");
+        for (k, m) in methods.all().iter().enumerate() {
+            let _ = writeln!(s, "<p id=\"method-{}\"><b>Method {}.</b> {}</p>", k + 1, k + 1, esc(m));
+        }
+    }
+    s.push_str("</body></html>\n");
+    s
+}
+
+/// The document's head, the title and verdict, and the tolerance lines.
+fn html_head(s: &mut String, c: &Certificate, plan: &Plan) {
     let _ = write!(
         s,
         "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>swarmcheck: {}</title><style>{CSS}</style></head><body>\n",
@@ -71,24 +108,28 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     for line in c.tolerance_lines() {
         let _ = writeln!(s, "<p class=\"muted\">Tolerances, {}.</p>", esc(&line));
     }
-    if !c.root_causes.is_empty() {
-        root_causes(&mut s, c, &|o| {
-            drawing(o).or_else(|| runs.iter().find(|(path, _)| o.files.contains(path)).map(|(_, svg)| svg.clone()))
-        });
-    } else {
-        // A certificate without causes (written by hand or by an older version): the failing ids.
-        for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
-            let ids: Vec<String> = c
-                .obligations
-                .iter()
-                .filter(|o| o.verdict == v)
-                .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string())))
-                .collect();
-            if !ids.is_empty() {
-                let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
-            }
+}
+
+/// For a certificate without causes (written by hand or by an older
+/// version): the refuted and the inconclusive ids, linked to their sections.
+fn failing_ids(s: &mut String, c: &Certificate) {
+    for (v, word) in [(Verdict::Refuted, "Refuted"), (Verdict::Inconclusive, "Inconclusive")] {
+        let ids: Vec<String> = c
+            .obligations
+            .iter()
+            .filter(|o| o.verdict == v)
+            .map(|o| format!("<a href=\"#{}\"><code>{}</code></a>", anchor(&o.id), esc(&o.id.to_string())))
+            .collect();
+        if !ids.is_empty() {
+            let _ = writeln!(s, "<p><b>{word}:</b> {}</p>", ids.join(", "));
         }
     }
+}
+
+/// The plan, the tool and the run's settings, limits and policy, the
+/// shard's scope and the warnings.
+fn html_settings(s: &mut String, c: &Certificate, plan: &Plan) {
+    let st = &c.settings;
     let _ = writeln!(
         s,
         "<p class=\"muted\">plan <code>{}</code> (certificate names <code>{}</code>), SHA-256 <code>{}</code><br>{} {}; seed {}, samples {}, confidence {}, max states {}, families {}</p>",
@@ -111,6 +152,10 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
     for w in &c.warnings {
         let _ = writeln!(s, "<p class=\"open\">warning: {}</p>", esc(w));
     }
+}
+
+/// The summary table: every obligation's verdict, id (linked when it has a section) and claim.
+fn summary_table(s: &mut String, c: &Certificate) {
     let _ = writeln!(s, "<h2>Summary</h2>\n<table><tr><th>verdict</th><th>obligation</th><th>claim</th></tr>");
     for o in &c.obligations {
         let idc = if detailed(o) {
@@ -121,53 +166,54 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         let _ = writeln!(s, "<tr><td>{}</td><td class=\"id\">{idc}</td><td>{}</td></tr>", badge(o.verdict), esc(&o.claim));
     }
     s.push_str("</table>\n");
-    let _ = writeln!(
-        s,
-        "<h2>Workspace</h2>\n<p class=\"muted\">Regions (labelled at their goal, goals as red crosses), walls as thick dark lines, discs in grey{}.</p>",
-        if plan.roadmap.is_some() { ", the roadmap dashed in blue" } else { "" }
-    );
-    s.push_str(&svg_workspace(plan, &goals));
-    s.push('\n');
-    let methods = Methods::of(c.obligations.iter().filter(|o| detailed(o)).chain(&c.findings));
-    for (k, o) in c.obligations.iter().enumerate().filter(|(_, o)| detailed(o)) {
-        html_section(&mut s, o, plan, &goals, k, c.cause_of(&o.id), &methods);
-        if let Some(svg) = drawing(o) {
+}
+
+/// Below an obligation's section: its counterexample configuration's
+/// drawing (`drawing`), then the drawings of its simulated runs among `runs`.
+fn obligation_figures(s: &mut String, o: &Obligation, drawing: Option<String>, runs: &[(String, String)]) {
+    if let Some(svg) = drawing {
+        let _ = writeln!(
+            s,
+            "<figure class=\"cexfig\">{svg}<figcaption>The first listed configuration with an infeasibility certificate, in the plan's coordinates: robots in their group's colour with their inputs (arrows: one second of motion), obstacles as black squares with their D_s disc, the certified robots ringed at D_s, and a dashed red line from each of them to every object whose row the certificate combines (a wall's or region edge's closest point, a disc, an obstacle, a neighbour).</figcaption></figure>"
+        );
+    }
+    for (path, svg) in runs.iter().filter(|(path, _)| o.files.contains(path)) {
+        let caption = if path.ends_with("-barriers.svg") {
+            "The same run at the moments its barrier rounds completed: every robot in its group's colour, dynamic obstacles as black squares."
+        } else {
+            "A simulated run, in the plan's coordinates: every robot's path in its group's colour (dot: where it started, ring: where it ended), dynamic obstacles' paths dashed, the run's closest approach ringed in red."
+        };
+        let _ = writeln!(s, "<figure class=\"runfig\">{svg}<figcaption>{caption}</figcaption></figure>");
+    }
+}
+
+/// The findings' heading and sections, each with its drawing (the floor in
+/// no region, a region's crowded doorways) when it has one.
+fn findings(s: &mut String, c: &Certificate, plan: &Plan, goals: &[Vec2], methods: &Methods) {
+    let (title, note) = findings_heading(c);
+    let _ = writeln!(s, "<h2>{title}</h2>\n<p class=\"muted\">{}</p>", esc(&note));
+    for (k, o) in c.findings.iter().enumerate() {
+        html_section(s, o, plan, goals, c.obligations.len() + k, None, methods);
+        if let Evidence::Coverage(ev) = &o.evidence {
             let _ = writeln!(
                 s,
-                "<figure class=\"cexfig\">{svg}<figcaption>The first listed configuration with an infeasibility certificate, in the plan's coordinates: robots in their group's colour with their inputs (arrows: one second of motion), obstacles as black squares with their D_s disc, the certified robots ringed at D_s, and a dashed red line from each of them to every object whose row the certificate combines (a wall's or region edge's closest point, a disc, an obstacle, a neighbour).</figcaption></figure>"
+                "<figure class=\"cexfig\">{}<figcaption>Hatched: floor in no region, which robots never enter. Orange: where a region robots use faces it (a virtual wall: robots keep D_s from it).</figcaption></figure>",
+                svg_coverage(plan, goals, ev)
             );
         }
-        for (path, svg) in runs.iter().filter(|(path, _)| o.files.contains(path)) {
-            let caption = if path.ends_with("-barriers.svg") {
-                "The same run at the moments its barrier rounds completed: every robot in its group's colour, dynamic obstacles as black squares."
-            } else {
-                "A simulated run, in the plan's coordinates: every robot's path in its group's colour (dot: where it started, ring: where it ended), dynamic obstacles' paths dashed, the run's closest approach ringed in red."
-            };
-            let _ = writeln!(s, "<figure class=\"runfig\">{svg}<figcaption>{caption}</figcaption></figure>");
+        if let (Evidence::DoorwayClear(ev), ObligationId::Geometry(GeometryClaim::DoorwayClear { region })) = (&o.evidence, &o.id) {
+            let _ = writeln!(
+                s,
+                "<figure class=\"cexfig\">{}<figcaption>Outlined in red: {}. Orange: doorways other groups cross. Red dots: where robots stand too close to one, each ringed by the distance it should keep (D_s plus the stopping distance). A dashed outline: groups wait at a barrier in this region while others pass through.</figcaption></figure>",
+                svg_doorway_clear(plan, goals, region, ev),
+                esc(region)
+            );
         }
     }
-    if !c.findings.is_empty() {
-        let (title, note) = findings_heading(c);
-        let _ = writeln!(s, "<h2>{title}</h2>\n<p class=\"muted\">{}</p>", esc(&note));
-        for (k, o) in c.findings.iter().enumerate() {
-            html_section(&mut s, o, plan, &goals, c.obligations.len() + k, None, &methods);
-            if let Evidence::Coverage(ev) = &o.evidence {
-                let _ = writeln!(
-                    s,
-                    "<figure class=\"cexfig\">{}<figcaption>Hatched: floor in no region, which robots never enter. Orange: where a region robots use faces it (a virtual wall: robots keep D_s from it).</figcaption></figure>",
-                    svg_coverage(plan, &goals, ev)
-                );
-            }
-            if let (Evidence::DoorwayClear(ev), ObligationId::Geometry(GeometryClaim::DoorwayClear { region })) = (&o.evidence, &o.id) {
-                let _ = writeln!(
-                    s,
-                    "<figure class=\"cexfig\">{}<figcaption>Outlined in red: {}. Orange: doorways other groups cross. Red dots: where robots stand too close to one, each ringed by the distance it should keep (D_s plus the stopping distance). A dashed outline: groups wait at a barrier in this region while others pass through.</figcaption></figure>",
-                    svg_doorway_clear(plan, &goals, region, ev),
-                    esc(region)
-                );
-            }
-        }
-    }
+}
+
+/// "What passed": the obligations that hold or are proved, each with its method.
+fn what_passed(s: &mut String, c: &Certificate) {
     let passed: Vec<&Obligation> = c.obligations.iter().filter(|o| matches!(o.verdict, Verdict::Holds | Verdict::Proved)).collect();
     s.push_str("<h2>What passed</h2>\n");
     if passed.is_empty() {
@@ -179,14 +225,6 @@ pub fn html_with(c: &Certificate, plan: &Plan, counterexamples: &[(String, Barri
         }
         s.push_str("</ul>\n");
     }
-    if !methods.all().is_empty() {
-        s.push_str("<h2>Methods</h2>\n<p class=\"muted\">The accounts the sections above refer to, each written once.</p>\n");
-        for (k, m) in methods.all().iter().enumerate() {
-            let _ = writeln!(s, "<p id=\"method-{}\"><b>Method {}.</b> {}</p>", k + 1, k + 1, esc(m));
-        }
-    }
-    s.push_str("</body></html>\n");
-    s
 }
 
 /// The first screen: each root cause with its remedy and the obligations it
@@ -266,29 +304,10 @@ fn html_section(
         html_lasso(s, o, plan, goals, l, e.replayed, k);
     }
     if let Some(smt) = e.smt {
-        let _ = writeln!(s, "<p><b>Solver answer:</b> <code>{}</code> (script <code>{}</code>)</p>", esc(e.smt_word()), esc(&smt.script));
-        if let Some(model) = e.smt_model() {
-            s.push_str("<table><tr><th>variable</th><th>value</th></tr>");
-            for (k, v) in model {
-                let _ = write!(s, "<tr><td><code>{}</code></td><td><code>{}</code></td></tr>", esc(k), esc(v));
-            }
-            s.push_str("</table>\n");
-        }
+        html_smt(s, &e, smt);
     }
     if let Some(st) = &e.stat {
-        let _ = writeln!(
-            s,
-            "<table><tr><th>{}</th><th>failures</th><th>failure probability bound</th><th>confidence</th></tr><tr><td>{}</td><td>{}</td><td>&le; {}</td><td>{}</td></tr></table>",
-            st.unit,
-            st.trials,
-            st.failures,
-            num(st.upper_bound),
-            num(st.confidence)
-        );
-        if !st.worst.is_empty() {
-            let w: Vec<String> = st.worst.iter().map(|x| num(*x)).collect();
-            let _ = writeln!(s, "<p>Smallest margins: {}</p>", esc(&w.join(", ")));
-        }
+        html_stat(s, st);
     }
     if !e.details.is_empty() {
         s.push_str("<table class=\"details\">");
@@ -300,6 +319,34 @@ fn html_section(
     if !o.files.is_empty() {
         let f: Vec<String> = o.files.iter().map(|f| format!("<code>{}</code>", esc(f))).collect();
         let _ = writeln!(s, "<p class=\"muted\">Files: {}</p>", f.join(", "));
+    }
+}
+
+/// The solver's answer, its script, and the model of a `sat` answer.
+fn html_smt(s: &mut String, e: &EvidenceView<'_>, smt: &SmtEvidence) {
+    let _ = writeln!(s, "<p><b>Solver answer:</b> <code>{}</code> (script <code>{}</code>)</p>", esc(e.smt_word()), esc(&smt.script));
+    if let Some(model) = e.smt_model() {
+        s.push_str("<table><tr><th>variable</th><th>value</th></tr>");
+        for (k, v) in model {
+            let _ = write!(s, "<tr><td><code>{}</code></td><td><code>{}</code></td></tr>", esc(k), esc(v));
+        }
+        s.push_str("</table>\n");
+    }
+}
+
+/// A statistical obligation's counts, bound and confidence, then its smallest margins.
+fn html_stat(s: &mut String, st: &StatView) {
+    let _ = writeln!(
+        s,
+        "<table><tr><th>{}</th><th>failures</th><th>failure probability bound</th><th>confidence</th></tr><tr><td>{}</td><td>{}</td><td>&le; {}</td><td>{}</td></tr></table>",
+        st.unit,
+        st.trials,
+        st.failures,
+        num(st.upper_bound),
+        num(st.confidence)
+    );
+    if let Some(w) = st.margins() {
+        let _ = writeln!(s, "<p>Smallest margins: {}</p>", esc(&w));
     }
 }
 

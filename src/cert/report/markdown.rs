@@ -196,9 +196,8 @@ fn md_stat(s: &mut String, st: &StatView) {
         num(st.upper_bound),
         num(st.confidence)
     );
-    if !st.worst.is_empty() {
-        let w: Vec<String> = st.worst.iter().map(|x| num(*x)).collect();
-        let _ = writeln!(s, "Smallest margins: {}\n", w.join(", "));
+    if let Some(w) = st.margins() {
+        let _ = writeln!(s, "Smallest margins: {w}\n");
     }
 }
 

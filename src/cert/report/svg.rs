@@ -258,58 +258,12 @@ pub(super) fn svg_step(plan: &Plan, goals: &[Vec2], cols: &[String], step: &Stat
     }
     s.push_str("</defs>");
     svg_base(&mut s, plan, &v, false, false, goals);
-    let poly = |r: usize| v.pts(&plan.workspace.regions[r].polygon.points);
-    let n = cols.len() as f64;
-    let offset = |gi: usize| (gi as f64 - (n - 1.0) / 2.0) * 11.0;
+    let painter = StepPainter { plan, goals, v: &v, uid, groups: cols.len() as f64, shared: shared_regions(step) };
     let mut marks = String::new();
-    let mut at_count: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
-    for p in step.groups.values() {
-        if let GroupPlace::At { region, .. } = p {
-            *at_count.entry(region.as_str()).or_default() += 1;
-        }
-    }
-    let shared: BTreeSet<&str> = at_count.iter().filter(|(_, n)| **n > 1).map(|(r, _)| *r).collect();
     for (gi, g) in cols.iter().enumerate() {
-        let c = GROUP_COLORS[gi % GROUP_COLORS.len()];
         match place_of(step, g) {
-            Some(p @ GroupPlace::At { region, waiting, .. }) => {
-                if let Some(r) = region_index(plan, region) {
-                    // A region several groups stand in is shaded grey; the dots say who.
-                    let (fill, op) = if shared.contains(region.as_str()) { ("#888888", 0.3) } else { (c, 0.35) };
-                    let _ = write!(s, "<polygon points=\"{}\" fill=\"{fill}\" fill-opacity=\"{op}\" stroke=\"none\"/>", poly(r));
-                    let (x, y) = v.xy(goals[r]);
-                    let x = x + offset(gi);
-                    let _ = write!(
-                        marks,
-                        "<circle cx=\"{x:.1}\" cy=\"{:.1}\" r=\"5\" fill=\"{}\" stroke=\"{c}\" stroke-width=\"2\"><title>{}</title></circle>",
-                        y + 8.0,
-                        if *waiting { "#ffffff" } else { c },
-                        esc(&format!("{g}: {}", place_text(p)))
-                    );
-                }
-            }
-            Some(GroupPlace::Moving { regions, .. }) => {
-                let (ra, rb) = (region_index(plan, &regions[0]), region_index(plan, &regions[1]));
-                for r in [ra, rb].into_iter().flatten() {
-                    let _ = write!(s, "<polygon points=\"{}\" fill=\"url(#{uid}-h{gi})\" stroke=\"none\"/>", poly(r));
-                }
-                if let (Some(a), Some(b)) = (ra, rb) {
-                    let ((x1, y1), (x2, y2)) = (v.xy(goals[a]), v.xy(goals[b]));
-                    let (dx, dy) = (offset(gi), 8.0);
-                    let _ = write!(
-                        marks,
-                        "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{c}\" stroke-width=\"2.5\" marker-end=\"url(#{uid}-a{gi})\"/>",
-                        x1 + dx,
-                        y1 + dy,
-                        x2 + dx,
-                        y2 + dy
-                    );
-                    let _ = write!(
-                        marks,
-                        "<defs><marker id=\"{uid}-a{gi}\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"{c}\"/></marker></defs>"
-                    );
-                }
-            }
+            Some(p @ GroupPlace::At { .. }) => painter.at(&mut s, &mut marks, gi, g, p),
+            Some(GroupPlace::Moving { regions, .. }) => painter.moving(&mut s, &mut marks, gi, regions),
             None => {}
         }
     }
@@ -320,6 +274,84 @@ pub(super) fn svg_step(plan: &Plan, goals: &[Vec2], cols: &[String], step: &Stat
     s.push_str(&marks);
     s.push_str("</svg>");
     s
+}
+
+/// The regions several groups of a lasso state are AT.
+fn shared_regions(step: &StateRecord) -> BTreeSet<&str> {
+    let mut at_count: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for p in step.groups.values() {
+        if let GroupPlace::At { region, .. } = p {
+            *at_count.entry(region.as_str()).or_default() += 1;
+        }
+    }
+    at_count.iter().filter(|(_, n)| **n > 1).map(|(r, _)| *r).collect()
+}
+
+/// Draws the groups of one lasso state: region fills into the drawing,
+/// dots and arrows into the marks drawn on top.
+struct StepPainter<'a> {
+    plan: &'a Plan,
+    goals: &'a [Vec2],
+    v: &'a View,
+    uid: &'a str,
+    /// How many groups (columns) share the marks' row.
+    groups: f64,
+    /// The regions several groups are AT.
+    shared: BTreeSet<&'a str>,
+}
+
+impl StepPainter<'_> {
+    fn poly(&self, r: usize) -> String {
+        self.v.pts(&self.plan.workspace.regions[r].polygon.points)
+    }
+
+    /// The horizontal offset of group `gi`'s mark.
+    fn offset(&self, gi: usize) -> f64 {
+        (gi as f64 - (self.groups - 1.0) / 2.0) * 11.0
+    }
+
+    /// Group `gi` (named `g`) AT a region: the region filled, a dot at its goal (hollow when waiting).
+    fn at(&self, s: &mut String, marks: &mut String, gi: usize, g: &str, p: &GroupPlace) {
+        let GroupPlace::At { region, waiting, .. } = p else { return };
+        let Some(r) = region_index(self.plan, region) else { return };
+        let c = GROUP_COLORS[gi % GROUP_COLORS.len()];
+        // A region several groups stand in is shaded grey; the dots say who.
+        let (fill, op) = if self.shared.contains(region.as_str()) { ("#888888", 0.3) } else { (c, 0.35) };
+        let _ = write!(s, "<polygon points=\"{}\" fill=\"{fill}\" fill-opacity=\"{op}\" stroke=\"none\"/>", self.poly(r));
+        let (x, y) = self.v.xy(self.goals[r]);
+        let x = x + self.offset(gi);
+        let _ = write!(
+            marks,
+            "<circle cx=\"{x:.1}\" cy=\"{:.1}\" r=\"5\" fill=\"{}\" stroke=\"{c}\" stroke-width=\"2\"><title>{}</title></circle>",
+            y + 8.0,
+            if *waiting { "#ffffff" } else { c },
+            esc(&format!("{g}: {}", place_text(p)))
+        );
+    }
+
+    /// Group `gi` moving between `regions`: both hatched, an arrow from goal to goal.
+    fn moving(&self, s: &mut String, marks: &mut String, gi: usize, regions: &[String; 2]) {
+        let (uid, c) = (self.uid, GROUP_COLORS[gi % GROUP_COLORS.len()]);
+        let (ra, rb) = (region_index(self.plan, &regions[0]), region_index(self.plan, &regions[1]));
+        for r in [ra, rb].into_iter().flatten() {
+            let _ = write!(s, "<polygon points=\"{}\" fill=\"url(#{uid}-h{gi})\" stroke=\"none\"/>", self.poly(r));
+        }
+        let (Some(a), Some(b)) = (ra, rb) else { return };
+        let ((x1, y1), (x2, y2)) = (self.v.xy(self.goals[a]), self.v.xy(self.goals[b]));
+        let (dx, dy) = (self.offset(gi), 8.0);
+        let _ = write!(
+            marks,
+            "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"{c}\" stroke-width=\"2.5\" marker-end=\"url(#{uid}-a{gi})\"/>",
+            x1 + dx,
+            y1 + dy,
+            x2 + dx,
+            y2 + dy
+        );
+        let _ = write!(
+            marks,
+            "<defs><marker id=\"{uid}-a{gi}\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"{c}\"/></marker></defs>"
+        );
+    }
 }
 
 /// A barrier counterexample configuration on the plan's workspace: every
@@ -333,19 +365,42 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
     let mut s = open_figure(&v, "cex", &format!("counterexample configuration of {}", plan.name));
     s.push_str("<defs><marker id=\"cex-arrow\" viewBox=\"0 0 10 10\" refX=\"8\" refY=\"5\" markerWidth=\"5\" markerHeight=\"5\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#222\"/></marker></defs>");
     svg_base(&mut s, plan, &v, true, true, goals);
-    let xy = |p: &crate::cert::evidence::Xy| Vec2::new(p[0], p[1]);
+    let (links, certified) = certificate_links(entry);
+    for (p, q, row) in &links {
+        let ((x1, y1), (x2, y2)) = (v.xy(*p), v.xy(*q));
+        let _ = write!(
+            s,
+            "<line class=\"row\" x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#c62828\" stroke-width=\"1.5\" stroke-dasharray=\"4 3\"><title>row {}</title></line><circle cx=\"{x2:.1}\" cy=\"{y2:.1}\" r=\"2.5\" fill=\"#c62828\"/>",
+            esc(row)
+        );
+    }
+    let r_ds = safety * v.scale;
+    for o in &entry.configuration.obstacles {
+        let (x, y) = v.xy(xy(&o.position));
+        let _ = write!(
+            s,
+            "<circle class=\"obstacle\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"#000\" fill-opacity=\"0.12\" stroke=\"#000\"/><rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\" fill=\"#000\"><title>obstacle {}</title></rect>",
+            r_ds.max(4.0),
+            x - 4.0,
+            y - 4.0,
+            esc(&o.name)
+        );
+    }
+    configuration_robots(&mut s, &v, entry, &certified, r_ds);
+    s.push_str("</svg>");
+    s
+}
+
+/// A recorded point as a vector.
+fn xy(p: &crate::cert::evidence::Xy) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+/// The objects each certified robot's rows refer to, as (robot, object, row)
+/// lines: q = p + a for a row -dp^T u <= b with dp = p - q, or the
+/// neighbour a joint row names; and the certified robots.
+fn certificate_links(entry: &ConfigurationEntry) -> (Vec<(Vec2, Vec2, String)>, BTreeSet<&str>) {
     let position = |name: &str| entry.configuration.robots.iter().find(|r| r.name == name).map(|r| xy(&r.position));
-    let groups: Vec<&str> = {
-        let mut g: Vec<&str> = Vec::new();
-        for r in &entry.configuration.robots {
-            if !g.contains(&r.group.as_str()) {
-                g.push(&r.group);
-            }
-        }
-        g
-    };
-    // The objects each certified robot's rows refer to: q = p + a for a row
-    // -dp^T u <= b with dp = p - q.
     let mut links: Vec<(Vec2, Vec2, String)> = Vec::new();
     let mut certified: BTreeSet<&str> = BTreeSet::new();
     for f in &entry.farkas {
@@ -366,25 +421,18 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
             }
         }
     }
-    for (p, q, row) in &links {
-        let ((x1, y1), (x2, y2)) = (v.xy(*p), v.xy(*q));
-        let _ = write!(
-            s,
-            "<line class=\"row\" x1=\"{x1:.1}\" y1=\"{y1:.1}\" x2=\"{x2:.1}\" y2=\"{y2:.1}\" stroke=\"#c62828\" stroke-width=\"1.5\" stroke-dasharray=\"4 3\"><title>row {}</title></line><circle cx=\"{x2:.1}\" cy=\"{y2:.1}\" r=\"2.5\" fill=\"#c62828\"/>",
-            esc(row)
-        );
-    }
-    let r_ds = safety * v.scale;
-    for o in &entry.configuration.obstacles {
-        let (x, y) = v.xy(xy(&o.position));
-        let _ = write!(
-            s,
-            "<circle class=\"obstacle\" cx=\"{x:.1}\" cy=\"{y:.1}\" r=\"{:.1}\" fill=\"#000\" fill-opacity=\"0.12\" stroke=\"#000\"/><rect x=\"{:.1}\" y=\"{:.1}\" width=\"8\" height=\"8\" fill=\"#000\"><title>obstacle {}</title></rect>",
-            r_ds.max(4.0),
-            x - 4.0,
-            y - 4.0,
-            esc(&o.name)
-        );
+    (links, certified)
+}
+
+/// The configuration's robots in their group's colour (groups in the order
+/// they first appear), the `certified` ones ringed at `r_ds` pixels, each
+/// input as the arrow of one second's displacement.
+fn configuration_robots(s: &mut String, v: &View, entry: &ConfigurationEntry, certified: &BTreeSet<&str>, r_ds: f64) {
+    let mut groups: Vec<&str> = Vec::new();
+    for r in &entry.configuration.robots {
+        if !groups.contains(&r.group.as_str()) {
+            groups.push(&r.group);
+        }
     }
     for (k, r) in entry.configuration.robots.iter().enumerate() {
         let gi = groups.iter().position(|g| *g == r.group).unwrap_or(0);
@@ -412,8 +460,6 @@ pub(super) fn svg_configuration(plan: &Plan, goals: &[Vec2], entry: &Configurati
             r.position[1]
         );
     }
-    s.push_str("</svg>");
-    s
 }
 
 /// One run's paths, as `simulation::trace` hands them to the drawing.

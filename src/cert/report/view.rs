@@ -7,8 +7,9 @@ use std::collections::BTreeMap;
 
 use super::num;
 use crate::cert::evidence::{
-    Bound, CapacityFit, ComparedObligation, ConsistencyEvidence, DeployedEvidence, Evidence, GroupPlace, LassoRecord, Measurement, MoveRef,
-    RegionLink, Repair, RoadmapFaultRecord, SmtAnswer, SmtEvidence,
+    Bound, CapacityEvidence, CapacityFit, ComparedObligation, ConsistencyEvidence, CoverageEvidence, DeployedEvidence,
+    DoorwayClearEvidence, Evidence, GoalClearanceEvidence, GroupPlace, LassoRecord, Measurement, MoveRef, RegionLink, Repair,
+    RoadmapEvidence, RoadmapFaultRecord, SampledEvidence, SmtAnswer, SmtEvidence,
 };
 
 /// Counts and bound of a statistical obligation.
@@ -25,6 +26,11 @@ pub(super) struct StatView {
 impl StatView {
     fn new(b: &Bound, unit: &'static str, worst: Vec<f64>) -> StatView {
         StatView { trials: b.trials, failures: b.failures, confidence: b.confidence, upper_bound: b.upper_bound, unit, worst }
+    }
+
+    /// The smallest margins as one list, none when there are none.
+    pub fn margins(&self) -> Option<String> {
+        (!self.worst.is_empty()).then(|| self.worst.iter().map(|x| num(*x)).collect::<Vec<_>>().join(", "))
     }
 }
 
@@ -144,7 +150,6 @@ fn consistency(v: &mut EvidenceView<'_>, c: &ConsistencyEvidence) {
     }
 }
 
-/// The measurements of the geometry kinds.
 /// Closed-form limits and tolerances, each with the plan's value.
 fn measurements(v: &mut EvidenceView<'_>, list: &[Measurement]) {
     for l in list {
@@ -217,6 +222,7 @@ fn deployed(v: &mut EvidenceView<'_>, d: &DeployedEvidence) {
     }
 }
 
+/// The measurements of the geometry kinds.
 fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
     let mut d = |k: &str, val: String| v.details.push((k.to_string(), val));
     match e {
@@ -234,116 +240,128 @@ fn geometry<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             let derived: Vec<String> = a.derived.iter().map(|[x, y]| format!("{x}-{y}")).collect();
             d("adjacent in the geometry", derived.join(", "));
         }
-        Evidence::GoalClearance(g) => {
-            d("goal", format!("({}, {}){}", num(g.goal[0]), num(g.goal[1]), if g.declared { "" } else { " (default)" }));
-            d("distance to walls, boundary and discs", format!("{} m", num(g.wall_distance)));
-            d("distance to the region's edges", format!("{} m", num(g.edge_distance)));
-            d("required", format!("{} m", num(g.required)));
-            for (k, st) in g.stations.iter().enumerate() {
-                d(
-                    &format!("station {k}"),
-                    format!(
-                        "({}, {}): {} m to walls, boundary and discs, {} m to the region's edges",
-                        num(st.point[0]),
-                        num(st.point[1]),
-                        num(st.wall_distance),
-                        num(st.edge_distance)
-                    ),
-                );
-            }
-            if let Some(p) = &g.closest_stations {
-                d("closest stations", format!("{} and {}, {} m apart", p.first, p.second, num(p.distance)));
-            }
-        }
-        Evidence::DoorwayClear(dc) => {
-            d("required", format!("{} m from a crossed doorway (D_s plus the stopping distance)", num(dc.required)));
-            for n in &dc.near {
-                let what = n.station.map_or_else(|| "the goal".to_string(), |k| format!("station {k}"));
-                d(
-                    &format!("{what} ({}, {})", num(n.point[0]), num(n.point[1])),
-                    format!(
-                        "{} m from the doorway to {} ({}, {}) - ({}, {}) that {} cross, where {} stand",
-                        num(n.distance),
-                        n.to,
-                        num(n.doorway[0][0]),
-                        num(n.doorway[0][1]),
-                        num(n.doorway[1][0]),
-                        num(n.doorway[1][1]),
-                        n.crossing.join(", "),
-                        n.standing.join(", ")
-                    ),
-                );
-            }
-            for w in &dc.waiting {
-                d(&format!("{} waits here", w.group), format!("at a barrier, in the way of {}, which pass through", w.passing.join(", ")));
-            }
-        }
-        Evidence::Coverage(c) => {
-            d(
-                "floor in no region",
-                format!(
-                    "{} m^2 of the workspace's {} m^2 (regions: {} m^2)",
-                    num(c.uncovered_area),
-                    num(c.workspace_area),
-                    num(c.region_area)
-                ),
-            );
-            let mut by_region: BTreeMap<&str, f64> = BTreeMap::new();
-            for st in &c.stretches {
-                let len = ((st.to[0] - st.from[0]).powi(2) + (st.to[1] - st.from[1]).powi(2)).sqrt();
-                *by_region.entry(st.region.as_str()).or_default() += len;
-            }
-            for (r, len) in by_region {
-                d(&format!("{r} faces it"), format!("{} m of its edges (virtual walls: robots keep D_s from them)", num(len)));
-            }
-        }
-        Evidence::Capacity(c) => {
-            d(
-                "robots at once",
-                format!("{} ({}{})", c.demand, c.groups.join(", "), if c.reachable { ", in a reachable state" } else { ", static bound" }),
-            );
-            match &c.fit {
-                CapacityFit::Placement { placement } => d("placement found", format!("{} positions", placement.len())),
-                CapacityFit::TooSmall { packing_bound: 0, settled_demand } => d(
-                    "no clear part",
-                    format!("no point of the region is D_s from its edges, walls and discs, where {settled_demand} robots AT it must stand"),
-                ),
-                CapacityFit::TooSmall { packing_bound, settled_demand } => d(
-                    "disk-packing bound",
-                    format!("at most {packing_bound} robots fit with D_s from the region's edges, walls and discs; {settled_demand} are AT it at once"),
-                ),
-                CapacityFit::Unknown { placed, packing_bound } => {
-                    d("undecided", format!("the lattice placed {placed}, the packing bound allows {packing_bound}"))
-                }
-            }
-            if !c.proposed_stations.is_empty() {
-                let list: Vec<String> = c.proposed_stations.iter().map(|p| format!("[{}, {}]", num(p[0]), num(p[1]))).collect();
-                d(
-                    "proposed stations",
-                    format!(
-                        "\"stations\": [{}] (paste into the region, docs/plan-format.md, \"Stations\": each robot then stands at its own)",
-                        list.join(", ")
-                    ),
-                );
-            }
-        }
-        Evidence::Roadmap(r) => {
-            d("roadmap", format!("{} nodes, {} edges", r.nodes, r.edges));
-            for f in &r.faults {
-                let text = match f {
-                    RoadmapFaultRecord::NodeTooClose { node, clearance } => {
-                        format!("node {node} is {} m from an obstacle", num(*clearance))
-                    }
-                    RoadmapFaultRecord::EdgeTooClose { from, to, clearance } => {
-                        format!("edge {from}-{to} passes {} m from an obstacle", num(*clearance))
-                    }
-                    RoadmapFaultRecord::Disconnected { nodes } => format!("nodes {} are not connected to the rest", nodes.join(", ")),
-                    RoadmapFaultRecord::GoalSeesNoNode { region } => format!("the goal of {region} sees no node inside {region}"),
-                };
-                d("fault", text);
-            }
-        }
+        Evidence::GoalClearance(g) => goal_clearance(&mut d, g),
+        Evidence::DoorwayClear(dc) => doorway_clear(&mut d, dc),
+        Evidence::Coverage(c) => coverage(&mut d, c),
+        Evidence::Capacity(c) => capacity(&mut d, c),
+        Evidence::Roadmap(r) => roadmap(&mut d, r),
         _ => {}
+    }
+}
+
+/// A goal's and its stations' distances to walls and edges, and the closest stations.
+fn goal_clearance(d: &mut impl FnMut(&str, String), g: &GoalClearanceEvidence) {
+    d("goal", format!("({}, {}){}", num(g.goal[0]), num(g.goal[1]), if g.declared { "" } else { " (default)" }));
+    d("distance to walls, boundary and discs", format!("{} m", num(g.wall_distance)));
+    d("distance to the region's edges", format!("{} m", num(g.edge_distance)));
+    d("required", format!("{} m", num(g.required)));
+    for (k, st) in g.stations.iter().enumerate() {
+        d(
+            &format!("station {k}"),
+            format!(
+                "({}, {}): {} m to walls, boundary and discs, {} m to the region's edges",
+                num(st.point[0]),
+                num(st.point[1]),
+                num(st.wall_distance),
+                num(st.edge_distance)
+            ),
+        );
+    }
+    if let Some(p) = &g.closest_stations {
+        d("closest stations", format!("{} and {}, {} m apart", p.first, p.second, num(p.distance)));
+    }
+}
+
+/// The standing points near a crossed doorway, and the groups waiting in the way.
+fn doorway_clear(d: &mut impl FnMut(&str, String), dc: &DoorwayClearEvidence) {
+    d("required", format!("{} m from a crossed doorway (D_s plus the stopping distance)", num(dc.required)));
+    for n in &dc.near {
+        let what = n.station.map_or_else(|| "the goal".to_string(), |k| format!("station {k}"));
+        d(
+            &format!("{what} ({}, {})", num(n.point[0]), num(n.point[1])),
+            format!(
+                "{} m from the doorway to {} ({}, {}) - ({}, {}) that {} cross, where {} stand",
+                num(n.distance),
+                n.to,
+                num(n.doorway[0][0]),
+                num(n.doorway[0][1]),
+                num(n.doorway[1][0]),
+                num(n.doorway[1][1]),
+                n.crossing.join(", "),
+                n.standing.join(", ")
+            ),
+        );
+    }
+    for w in &dc.waiting {
+        d(&format!("{} waits here", w.group), format!("at a barrier, in the way of {}, which pass through", w.passing.join(", ")));
+    }
+}
+
+/// The floor in no region, and how much of each region's edges faces it.
+fn coverage(d: &mut impl FnMut(&str, String), c: &CoverageEvidence) {
+    d(
+        "floor in no region",
+        format!("{} m^2 of the workspace's {} m^2 (regions: {} m^2)", num(c.uncovered_area), num(c.workspace_area), num(c.region_area)),
+    );
+    let mut by_region: BTreeMap<&str, f64> = BTreeMap::new();
+    for st in &c.stretches {
+        let len = ((st.to[0] - st.from[0]).powi(2) + (st.to[1] - st.from[1]).powi(2)).sqrt();
+        *by_region.entry(st.region.as_str()).or_default() += len;
+    }
+    for (r, len) in by_region {
+        d(&format!("{r} faces it"), format!("{} m of its edges (virtual walls: robots keep D_s from them)", num(len)));
+    }
+}
+
+/// The robots a region holds at once, whether they fit, and proposed stations.
+fn capacity(d: &mut impl FnMut(&str, String), c: &CapacityEvidence) {
+    d(
+        "robots at once",
+        format!("{} ({}{})", c.demand, c.groups.join(", "), if c.reachable { ", in a reachable state" } else { ", static bound" }),
+    );
+    match &c.fit {
+        CapacityFit::Placement { placement } => d("placement found", format!("{} positions", placement.len())),
+        CapacityFit::TooSmall { packing_bound: 0, settled_demand } => d(
+            "no clear part",
+            format!("no point of the region is D_s from its edges, walls and discs, where {settled_demand} robots AT it must stand"),
+        ),
+        CapacityFit::TooSmall { packing_bound, settled_demand } => d(
+            "disk-packing bound",
+            format!(
+                "at most {packing_bound} robots fit with D_s from the region's edges, walls and discs; {settled_demand} are AT it at once"
+            ),
+        ),
+        CapacityFit::Unknown { placed, packing_bound } => {
+            d("undecided", format!("the lattice placed {placed}, the packing bound allows {packing_bound}"))
+        }
+    }
+    if !c.proposed_stations.is_empty() {
+        let list: Vec<String> = c.proposed_stations.iter().map(|p| format!("[{}, {}]", num(p[0]), num(p[1]))).collect();
+        d(
+            "proposed stations",
+            format!(
+                "\"stations\": [{}] (paste into the region, docs/plan-format.md, \"Stations\": each robot then stands at its own)",
+                list.join(", ")
+            ),
+        );
+    }
+}
+
+/// The roadmap's size and its faults.
+fn roadmap(d: &mut impl FnMut(&str, String), r: &RoadmapEvidence) {
+    d("roadmap", format!("{} nodes, {} edges", r.nodes, r.edges));
+    for f in &r.faults {
+        let text = match f {
+            RoadmapFaultRecord::NodeTooClose { node, clearance } => {
+                format!("node {node} is {} m from an obstacle", num(*clearance))
+            }
+            RoadmapFaultRecord::EdgeTooClose { from, to, clearance } => {
+                format!("edge {from}-{to} passes {} m from an obstacle", num(*clearance))
+            }
+            RoadmapFaultRecord::Disconnected { nodes } => format!("nodes {} are not connected to the rest", nodes.join(", ")),
+            RoadmapFaultRecord::GoalSeesNoNode { region } => format!("the goal of {region} sees no node inside {region}"),
+        };
+        d("fault", text);
     }
 }
 
@@ -375,52 +393,7 @@ fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
     match e {
         Evidence::Sampled(s) => {
             v.stat = Some(StatView::new(&s.bound, "samples", s.worst_margins.iter().map(|w| w.margin).collect()));
-            d(
-                "configurations sampled",
-                format!("{} of {} requested ({} could not be placed)", s.samples, s.samples_requested, s.placement_failures),
-            );
-            d("moves", format!("{} ({} unreachable)", s.moves, s.unreachable_moves));
-            if s.undecided > 0 {
-                d("undecided samples (counted as failures)", s.undecided.to_string());
-            }
-            for st in &s.strata {
-                d(
-                    &format!("stratum {} ({} %)", st.stratum, (st.share * 100.0).round()),
-                    match &st.not_placed {
-                        Some(why) => format!("{} samples, none placed: {why}", st.samples),
-                        None => format!(
-                            "{} samples ({} not placed), {} failures, {} undecided; failure probability <= {} at confidence {}",
-                            st.samples,
-                            st.placement_failures,
-                            st.failures,
-                            st.undecided,
-                            num(st.bound.upper_bound),
-                            st.bound.confidence
-                        ),
-                    },
-                );
-            }
-            if let Some(n) = s.fallback_ran {
-                d("samples on which the fallback ran", format!("{n} (the property holds on the others)"));
-            }
-            let w = &s.worst_case;
-            d(
-                "worst-case search",
-                match w.worst_margin {
-                    Some(m) => format!(
-                        "{} structured cases, {} evaluations, smallest margin {} ({}){}",
-                        w.structured_cases,
-                        w.evaluations,
-                        num(m),
-                        w.worst_origin.as_deref().unwrap_or("-"),
-                        if w.violation_found { ": a violation" } else { "" }
-                    ),
-                    None => format!("{} structured cases, {} evaluations, nothing found", w.structured_cases, w.evaluations),
-                },
-            );
-            if let Some(f) = &s.first_failures {
-                d("first failures", format!("{} listed, {} confirmed by the re-check, in {}", f.listed, f.confirmed, f.file));
-            }
+            sampled(&mut d, s);
         }
         Evidence::WorstCase(w) => {
             d("margin", num(w.margin));
@@ -454,6 +427,56 @@ fn barrier<'a>(v: &mut EvidenceView<'a>, e: &'a Evidence) {
             }
         }
         _ => {}
+    }
+}
+
+/// A sampled campaign's counts, strata, fallback runs, worst-case search and first failures.
+fn sampled(d: &mut impl FnMut(&str, String), s: &SampledEvidence) {
+    d(
+        "configurations sampled",
+        format!("{} of {} requested ({} could not be placed)", s.samples, s.samples_requested, s.placement_failures),
+    );
+    d("moves", format!("{} ({} unreachable)", s.moves, s.unreachable_moves));
+    if s.undecided > 0 {
+        d("undecided samples (counted as failures)", s.undecided.to_string());
+    }
+    for st in &s.strata {
+        d(
+            &format!("stratum {} ({} %)", st.stratum, (st.share * 100.0).round()),
+            match &st.not_placed {
+                Some(why) => format!("{} samples, none placed: {why}", st.samples),
+                None => format!(
+                    "{} samples ({} not placed), {} failures, {} undecided; failure probability <= {} at confidence {}",
+                    st.samples,
+                    st.placement_failures,
+                    st.failures,
+                    st.undecided,
+                    num(st.bound.upper_bound),
+                    st.bound.confidence
+                ),
+            },
+        );
+    }
+    if let Some(n) = s.fallback_ran {
+        d("samples on which the fallback ran", format!("{n} (the property holds on the others)"));
+    }
+    let w = &s.worst_case;
+    d(
+        "worst-case search",
+        match w.worst_margin {
+            Some(m) => format!(
+                "{} structured cases, {} evaluations, smallest margin {} ({}){}",
+                w.structured_cases,
+                w.evaluations,
+                num(m),
+                w.worst_origin.as_deref().unwrap_or("-"),
+                if w.violation_found { ": a violation" } else { "" }
+            ),
+            None => format!("{} structured cases, {} evaluations, nothing found", w.structured_cases, w.evaluations),
+        },
+    );
+    if let Some(f) = &s.first_failures {
+        d("first failures", format!("{} listed, {} confirmed by the re-check, in {}", f.listed, f.confirmed, f.file));
     }
 }
 
