@@ -855,7 +855,7 @@ fn ltl_command(formula: &str, hoa: bool, negate: bool) -> ExitCode {
 
 fn schema_command(which: SchemaKind) -> ExitCode {
     let text = match which {
-        SchemaKind::Plan => swarmcheck::cert::schema::PLAN.to_string(),
+        SchemaKind::Plan => swarmcheck::cert::schema::plan_schema(),
         SchemaKind::Certificate => swarmcheck::cert::schema::certificate_schema(),
     };
     let _ = write!(std::io::stdout().lock(), "{text}");

@@ -1,14 +1,22 @@
 //! The published JSON Schemas (draft-07) of the plan format and of the
-//! certificate. The plan's is written by hand (`schemas/plan.schema.json`,
-//! embedded here); the certificate's is generated from the wire types
-//! (`schemars`), so every evidence kind is described exactly as it is
-//! serialized. `schemas/certificate.schema.json` is the generated text,
-//! committed so that other tools can read it; a test keeps the two equal.
+//! certificate, both generated from the wire types (`schemars`): the plan's
+//! from those that read it (`plan::wire`, with `plan::shapes`), so every
+//! field is described as swarmcheck reads it, and the certificate's from
+//! those that write it, so every evidence kind is described exactly as it is
+//! serialized. `schemas/plan.schema.json` and
+//! `schemas/certificate.schema.json` are the generated texts, committed so
+//! that other tools can read them; a test keeps each equal to its source.
 
 use super::evidence::{BarrierCounterexample, DeadlockCounterexample, LassoCounterexample, SimulationCounterexample};
 use super::model::Certificate;
 
-pub const PLAN: &str = include_str!("../../schemas/plan.schema.json");
+/// The plan's schema, pretty JSON with a final newline.
+pub fn plan_schema() -> String {
+    let mut root = crate::plan::shapes::plan_schema();
+    root.schema.metadata().title = Some("swarmcheck plan, format version 1 (docs/plan-format.md)".into());
+    root.schema.metadata().id = Some("https://swarmcheck.invalid/schemas/plan-1.json".into());
+    pretty(&root)
+}
 
 /// The certificate's schema, pretty JSON with a final newline. The
 /// counterexample files' types are included under `definitions`, so the
@@ -24,7 +32,12 @@ pub fn certificate_schema() -> String {
     let mut root = gen.into_root_schema_for::<Certificate>();
     root.schema.metadata().title = Some("swarmcheck certificate, format version 1".into());
     root.schema.metadata().id = Some("https://swarmcheck.invalid/schemas/certificate-1.json".into());
-    let mut s = serde_json::to_string_pretty(&root).expect("a schema always serializes");
+    pretty(&root)
+}
+
+/// A schema as pretty JSON with a final newline.
+fn pretty(root: &schemars::schema::RootSchema) -> String {
+    let mut s = serde_json::to_string_pretty(root).expect("a schema always serializes");
     s.push('\n');
     s
 }

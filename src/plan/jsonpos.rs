@@ -9,6 +9,11 @@
 //! a key written twice in one object (serde keeps the last), numbers that a
 //! 64-bit float cannot hold (too large, or so small they would read as 0),
 //! and bare words such as `NaN` or `Infinity` where a value belongs.
+//!
+//! This is the one place of the plan reader that handles untyped JSON: the
+//! first look at the text ([`outline`]: is it JSON, an object, of which
+//! format version) reads it as a `serde_json::Value` before the wire types
+//! read its shape.
 
 use std::collections::BTreeMap;
 
@@ -215,97 +220,131 @@ impl Walker {
         }
         Some(v)
     }
+    /// Records where the value at `path` starts and walks over it.
     fn value(&mut self, path: String) {
         self.index.starts.insert(path.clone(), self.pos());
         match self.peek() {
-            Some('{') => {
-                self.bump();
-                let mut seen: BTreeMap<String, Position> = BTreeMap::new();
-                loop {
-                    self.skip_ws();
-                    match self.peek() {
-                        Some('"') => {
-                            let at = self.pos();
-                            let key = self.string();
-                            if let Some(first) = seen.get(&key) {
-                                self.index.duplicates.push(DuplicateKey {
-                                    object: path.clone(),
-                                    key: key.clone(),
-                                    first: *first,
-                                    second: at,
-                                });
-                            } else {
-                                seen.insert(key.clone(), at);
-                            }
-                            self.skip_ws();
-                            if self.peek() == Some(':') {
-                                self.bump();
-                            }
-                            self.skip_ws();
-                            self.value(join_key(&path, &key));
-                            self.skip_ws();
-                            if self.peek() == Some(',') {
-                                self.bump();
-                            }
-                        }
-                        Some('}') => {
-                            self.bump();
-                            return;
-                        }
-                        _ => return,
-                    }
-                }
-            }
-            Some('[') => {
-                self.bump();
-                let mut k = 0;
-                loop {
-                    self.skip_ws();
-                    match self.peek() {
-                        Some(']') => {
-                            self.bump();
-                            return;
-                        }
-                        None => return,
-                        _ => {
-                            let before = self.i;
-                            self.value(join_index(&path, k));
-                            k += 1;
-                            self.skip_ws();
-                            if self.peek() == Some(',') {
-                                self.bump();
-                            }
-                            if self.i == before {
-                                return;
-                            }
-                        }
-                    }
-                }
-            }
+            Some('{') => self.object(&path),
+            Some('[') => self.array(&path),
             Some('"') => {
                 let mut start = self.pos();
                 start.column += 1;
                 self.index.string_starts.insert(path, start);
                 self.string();
             }
-            Some(_) => {
-                let at = self.pos();
-                let mut token = String::new();
-                while let Some(c) = self.peek().filter(|c| !(c.is_whitespace() || matches!(c, ',' | '}' | ']' | ':' | '{' | '[' | '"'))) {
-                    token.push(c);
-                    self.bump();
-                }
-                if token.is_empty() {
-                    // a stray delimiter; the syntax check reports it
-                    return;
-                }
-                if let Some(problem) = scalar_problem(&token) {
-                    self.index.bad_scalars.push(BadScalar { path, position: at, token, problem });
-                }
-            }
+            Some(_) => self.scalar(path),
             None => {}
         }
     }
+
+    /// Walks an object's members (at its `{`), noting a key written twice.
+    fn object(&mut self, path: &str) {
+        self.bump();
+        let mut seen: BTreeMap<String, Position> = BTreeMap::new();
+        loop {
+            self.skip_ws();
+            match self.peek() {
+                Some('"') => {
+                    let at = self.pos();
+                    let key = self.string();
+                    if let Some(first) = seen.get(&key) {
+                        self.index.duplicates.push(DuplicateKey { object: path.to_string(), key: key.clone(), first: *first, second: at });
+                    } else {
+                        seen.insert(key.clone(), at);
+                    }
+                    self.skip_ws();
+                    if self.peek() == Some(':') {
+                        self.bump();
+                    }
+                    self.skip_ws();
+                    self.value(join_key(path, &key));
+                    self.skip_ws();
+                    if self.peek() == Some(',') {
+                        self.bump();
+                    }
+                }
+                Some('}') => {
+                    self.bump();
+                    return;
+                }
+                _ => return,
+            }
+        }
+    }
+
+    /// Walks an array's items (at its `[`).
+    fn array(&mut self, path: &str) {
+        self.bump();
+        let mut k = 0;
+        loop {
+            self.skip_ws();
+            match self.peek() {
+                Some(']') => {
+                    self.bump();
+                    return;
+                }
+                None => return,
+                _ => {
+                    let before = self.i;
+                    self.value(join_index(path, k));
+                    k += 1;
+                    self.skip_ws();
+                    if self.peek() == Some(',') {
+                        self.bump();
+                    }
+                    if self.i == before {
+                        return;
+                    }
+                }
+            }
+        }
+    }
+
+    /// Reads a bare token (a number, `true`, `false`, `null`, or a word that
+    /// is no JSON value) and notes it when it is suspicious.
+    fn scalar(&mut self, path: String) {
+        let at = self.pos();
+        let mut token = String::new();
+        while let Some(c) = self.peek().filter(|c| !(c.is_whitespace() || matches!(c, ',' | '}' | ']' | ':' | '{' | '[' | '"'))) {
+            token.push(c);
+            self.bump();
+        }
+        if token.is_empty() {
+            // a stray delimiter; the syntax check reports it
+            return;
+        }
+        if let Some(problem) = scalar_problem(&token) {
+            self.index.bad_scalars.push(BadScalar { path, position: at, token, problem });
+        }
+    }
+}
+
+/// The top of a plan's text, read before its shape.
+#[derive(Debug, PartialEq, Eq)]
+pub enum Outline {
+    /// The text is JSON but not an object.
+    NotAnObject,
+    /// An object, with its format version field when it has one.
+    Object { version: Option<Version> },
+}
+
+/// The format version field as written.
+#[derive(Debug, PartialEq, Eq)]
+pub struct Version {
+    /// The value when it is a non-negative integer.
+    pub number: Option<u64>,
+    /// The value as compact JSON, for messages.
+    pub text: String,
+}
+
+/// Reads `text` as JSON and says whether it is an object and what its
+/// `swarmcheck` field holds; serde_json's own error when it is not JSON.
+pub fn outline(text: &str) -> Result<Outline, serde_json::Error> {
+    let value: serde_json::Value = serde_json::from_str(text)?;
+    Ok(match value.as_object() {
+        None => Outline::NotAnObject,
+        Some(obj) => Outline::Object { version: obj.get("swarmcheck").map(|v| Version { number: v.as_u64(), text: v.to_string() }) },
+    })
 }
 
 /// What is wrong with a bare token, if anything.

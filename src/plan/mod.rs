@@ -8,6 +8,7 @@ pub mod diag;
 pub mod jsonpos;
 pub mod model;
 pub mod run;
+pub mod shapes;
 pub mod starter;
 pub mod validate;
 pub mod wire;
@@ -15,7 +16,7 @@ pub mod wire;
 pub use diag::{Diagnostic, PlanError};
 pub use model::*;
 
-use jsonpos::{Position, PositionIndex, ScalarProblem};
+use jsonpos::{Outline, Position, PositionIndex, ScalarProblem};
 
 /// The plan format version this build reads.
 pub const FORMAT_VERSION: u64 = 1;
@@ -32,15 +33,15 @@ pub fn load(file: &str, text: &str) -> Result<Plan, PlanError> {
     let one = |path: &str, position: Position, message: String, hint: Option<String>| {
         fail(vec![Diagnostic { path: path.to_string(), position, message, hint, snippet: None }])
     };
-    let value: serde_json::Value = match serde_json::from_str(text) {
-        Ok(v) => v,
+    let outline = match jsonpos::outline(text) {
+        Ok(o) => o,
         Err(e) => return Err(fail(vec![syntax_error(text, &e)])),
     };
     let index = PositionIndex::new(text);
-    let Some(obj) = value.as_object() else {
+    let Outline::Object { version } = outline else {
         return Err(one("", Position { line: 1, column: 1 }, "a plan is a JSON object".into(), None));
     };
-    match obj.get("swarmcheck") {
+    match version {
         None => {
             return Err(one(
                 "",
@@ -49,11 +50,11 @@ pub fn load(file: &str, text: &str) -> Result<Plan, PlanError> {
                 Some("start the plan with \"swarmcheck\": 1".into()),
             ))
         }
-        Some(v) if v.as_u64() != Some(FORMAT_VERSION) => {
+        Some(v) if v.number != Some(FORMAT_VERSION) => {
             return Err(one(
                 "swarmcheck",
                 index.find("swarmcheck"),
-                format!("plan format version {v} is not supported"),
+                format!("plan format version {} is not supported", v.text),
                 Some(format!("this swarmcheck reads format version {FORMAT_VERSION}")),
             ))
         }
@@ -71,8 +72,12 @@ pub fn load(file: &str, text: &str) -> Result<Plan, PlanError> {
         // serde_json reports where it noticed the problem; that is the most precise spot.
         let position = if inner.line() > 0 { Position { line: inner.line(), column: inner.column() } } else { index.find(&path) };
         let msg = inner.to_string();
-        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-        let hint = unknown_name_suggestion(&msg);
+        let msg = msg.split(" at line ").next().unwrap_or(&msg);
+        // A hand-read field's message carries its hint (what would be valid).
+        let (msg, hint) = match msg.split_once(shapes::HINT) {
+            Some((m, h)) => (m.to_string(), Some(h.to_string())),
+            None => (msg.to_string(), unknown_name_suggestion(msg)),
+        };
         one(&path, position, msg, hint)
     })?;
     validate::validate(wire, &index).map_err(fail)

@@ -342,13 +342,16 @@ fn stations(cx: &mut Ctx, path: &str, name: &str, poly: &Polygon, given: Option<
     out
 }
 
-fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
-    let boundary = polygon(cx, "workspace.boundary", &w.boundary);
+/// The workspace's regions: identifiers, simple polygons inside the
+/// boundary whose interiors do not overlap, goals and stations inside them.
+/// A region whose polygon is bad keeps its name (with an empty polygon), so
+/// formulas and runs that use it are not reported as well.
+fn regions(cx: &mut Ctx, wire: &BTreeMap<String, WireRegion>, boundary: Option<&Polygon>) -> Vec<Region> {
     let mut regions: Vec<Region> = Vec::new();
-    if w.regions.is_empty() {
+    if wire.is_empty() {
         cx.err("workspace.regions", "the workspace needs at least one region", None);
     }
-    for (name, r) in &w.regions {
+    for (name, r) in wire {
         let path = join_key("workspace.regions", name);
         if !is_identifier(name) {
             cx.err(&path, format!("region name {name:?} must match [A-Za-z_][A-Za-z0-9_]* (region names are the formulas' atoms)"), None);
@@ -358,7 +361,7 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
             regions.push(Region { name: name.clone(), polygon: Polygon::new(Vec::new()), declared_goal: None, stations: Vec::new() });
             continue;
         };
-        if let Some(b) = &boundary {
+        if let Some(b) = boundary {
             if !poly.inside(b) {
                 cx.err(&join_key(&path, "polygon"), format!("region {name} is not inside the workspace boundary"), None);
             }
@@ -387,6 +390,12 @@ fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
             }
         }
     }
+    regions
+}
+
+fn workspace(cx: &mut Ctx, w: &WireWorkspace) -> Workspace {
+    let boundary = polygon(cx, "workspace.boundary", &w.boundary);
+    let regions = regions(cx, &w.regions, boundary.as_ref());
     let mut walls = Vec::new();
     for (k, wl) in w.walls.iter().enumerate() {
         let path = join_index("workspace.walls", k);
@@ -520,36 +529,22 @@ fn non_negative(cx: &mut Ctx, path: &str, what: &str, v: f64, q: Quantity) -> f6
 
 /// `robots.model` or a team's `model` (docs/plan-format.md, "Robot models").
 fn model(cx: &mut Ctx, path: &str, m: &WireModel) -> RobotModel {
-    const KINDS: &str = "\"single_integrator\", or an object {\"type\": \"single_integrator\" | \"unicycle\", ...}";
     let f = match m {
-        WireModel::Name(n) if n == "single_integrator" => return RobotModel::default(),
-        WireModel::Name(n) if n == "unicycle" => {
-            cx.err(
-                path,
-                "a unicycle needs its numbers: write the model as an object",
-                Some("{\"type\": \"unicycle\", \"projection_distance\": 0.05, \"body_radius\": 0.055, \"max_linear\": 0.2, \"max_angular\": 3.6}".into()),
-            );
-            return RobotModel::default();
-        }
-        WireModel::Name(n) => {
-            cx.err(path, format!("unknown robot model {n:?}"), Some(format!("a model is {KINDS}")));
-            return RobotModel::default();
-        }
+        WireModel::SingleIntegrator => return RobotModel::default(),
         WireModel::Fields(f) => f,
     };
-    let num = |cx: &mut Ctx, key: &str, v: Option<f64>, q: Quantity| v.map(|v| positive(cx, &join_key(path, key), key, v, q));
-    let body_radius = num(cx, "body_radius", f.body_radius, Quantity::Length);
-    let max_acceleration = num(cx, "max_acceleration", f.max_acceleration, Quantity::Gain("m/s^2"));
-    let unicycle_fields = [
-        ("projection_distance", f.projection_distance),
-        ("max_linear", f.max_linear),
-        ("max_angular", f.max_angular),
-        ("wheel_radius", f.wheel_radius),
-        ("axle_length", f.axle_length),
-        ("max_wheel_speed", f.max_wheel_speed),
-    ];
-    let kind = match f.kind.as_str() {
-        "single_integrator" => {
+    let body_radius = model_number(cx, path, "body_radius", f.body_radius, Quantity::Length);
+    let max_acceleration = model_number(cx, path, "max_acceleration", f.max_acceleration, Quantity::Gain("m/s^2"));
+    let kind = match f.kind {
+        WireModelKind::SingleIntegrator => {
+            let unicycle_fields = [
+                ("projection_distance", f.projection_distance),
+                ("max_linear", f.max_linear),
+                ("max_angular", f.max_angular),
+                ("wheel_radius", f.wheel_radius),
+                ("axle_length", f.axle_length),
+                ("max_wheel_speed", f.max_wheel_speed),
+            ];
             for (key, v) in unicycle_fields {
                 if v.is_some() {
                     cx.err(
@@ -561,54 +556,63 @@ fn model(cx: &mut Ctx, path: &str, m: &WireModel) -> RobotModel {
             }
             ModelKind::SingleIntegrator
         }
-        "unicycle" => {
-            let required = |cx: &mut Ctx, key: &str, v: Option<f64>, q: Quantity| {
-                let got = num(cx, key, v, q);
-                if got.is_none() {
-                    cx.err(path, format!("a unicycle needs `{key}`"), None);
-                }
-                got.unwrap_or(1.0)
-            };
-            let l = required(cx, "projection_distance", f.projection_distance, Quantity::Length);
-            if body_radius.is_none() {
-                cx.err(path, "a unicycle needs `body_radius` (m, around its axle centre)", None);
-            }
-            let direct = f.max_linear.is_some() || f.max_angular.is_some();
-            let wheels = f.wheel_radius.is_some() || f.axle_length.is_some() || f.max_wheel_speed.is_some();
-            let limits = if direct && wheels {
-                cx.err(
-                    path,
-                    "a unicycle's limits are either `max_linear` and `max_angular` or `wheel_radius`, `axle_length` and `max_wheel_speed`, not both",
-                    None,
-                );
-                UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
-            } else if wheels {
-                UnicycleLimits::Wheels {
-                    wheel_radius: required(cx, "wheel_radius", f.wheel_radius, Quantity::Length),
-                    axle_length: required(cx, "axle_length", f.axle_length, Quantity::Length),
-                    max_wheel_speed: required(cx, "max_wheel_speed", f.max_wheel_speed, Quantity::Gain("rad/s")),
-                }
-            } else if direct {
-                UnicycleLimits::Direct {
-                    max_linear: required(cx, "max_linear", f.max_linear, Quantity::Speed),
-                    max_angular: required(cx, "max_angular", f.max_angular, Quantity::Gain("rad/s")),
-                }
-            } else {
-                cx.err(
-                    path,
-                    "a unicycle needs its limits",
-                    Some("give `max_linear` (m/s) and `max_angular` (rad/s), or `wheel_radius` (m), `axle_length` (m) and `max_wheel_speed` (rad/s)".into()),
-                );
-                UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
-            };
-            ModelKind::Unicycle(Unicycle { projection_distance: l, limits })
-        }
-        other => {
-            cx.err(&join_key(path, "type"), format!("unknown robot model {other:?}"), Some(format!("a model is {KINDS}")));
-            ModelKind::SingleIntegrator
-        }
+        WireModelKind::Unicycle => ModelKind::Unicycle(unicycle(cx, path, f, body_radius.is_some())),
     };
     RobotModel { kind, body_radius, max_acceleration }
+}
+
+/// A model's optional positive number `key`, checked at its own path.
+fn model_number(cx: &mut Ctx, path: &str, key: &str, v: Option<f64>, q: Quantity) -> Option<f64> {
+    v.map(|v| positive(cx, &join_key(path, key), key, v, q))
+}
+
+/// A unicycle's projection distance and its one kind of limits: `max_linear`
+/// and `max_angular`, or the wheels. `has_body`: whether it states its
+/// `body_radius`, which a unicycle needs.
+fn unicycle(cx: &mut Ctx, path: &str, f: &WireModelFields, has_body: bool) -> Unicycle {
+    let required = |cx: &mut Ctx, key: &str, v: Option<f64>, q: Quantity| {
+        let got = model_number(cx, path, key, v, q);
+        if got.is_none() {
+            cx.err(path, format!("a unicycle needs `{key}`"), None);
+        }
+        got.unwrap_or(1.0)
+    };
+    let l = required(cx, "projection_distance", f.projection_distance, Quantity::Length);
+    if !has_body {
+        cx.err(path, "a unicycle needs `body_radius` (m, around its axle centre)", None);
+    }
+    let direct = f.max_linear.is_some() || f.max_angular.is_some();
+    let wheels = f.wheel_radius.is_some() || f.axle_length.is_some() || f.max_wheel_speed.is_some();
+    let limits = if direct && wheels {
+        cx.err(
+            path,
+            "a unicycle's limits are either `max_linear` and `max_angular` or `wheel_radius`, `axle_length` and `max_wheel_speed`, not both",
+            None,
+        );
+        UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
+    } else if wheels {
+        UnicycleLimits::Wheels {
+            wheel_radius: required(cx, "wheel_radius", f.wheel_radius, Quantity::Length),
+            axle_length: required(cx, "axle_length", f.axle_length, Quantity::Length),
+            max_wheel_speed: required(cx, "max_wheel_speed", f.max_wheel_speed, Quantity::Gain("rad/s")),
+        }
+    } else if direct {
+        UnicycleLimits::Direct {
+            max_linear: required(cx, "max_linear", f.max_linear, Quantity::Speed),
+            max_angular: required(cx, "max_angular", f.max_angular, Quantity::Gain("rad/s")),
+        }
+    } else {
+        cx.err(
+            path,
+            "a unicycle needs its limits",
+            Some(
+                "give `max_linear` (m/s) and `max_angular` (rad/s), or `wheel_radius` (m), `axle_length` (m) and `max_wheel_speed` (rad/s)"
+                    .into(),
+            ),
+        );
+        UnicycleLimits::Direct { max_linear: 1.0, max_angular: 1.0 }
+    };
+    Unicycle { projection_distance: l, limits }
 }
 
 fn controller(cx: &mut Ctx, c: &WireController) -> Controller {
@@ -661,8 +665,9 @@ fn obstacles(cx: &mut Ctx, obs: &[WireObstacle], ws: &Workspace) -> Vec<DynamicO
         };
         let regions = o.regions.as_ref().map(|names| obstacle_regions(cx, &join_key(&path, "regions"), names, ws));
         let motion = match &o.motion {
-            None => ObstacleMotion::Pursue,
-            Some(v) => obstacle_motion(cx, &join_key(&path, "motion"), v, ws, regions.as_deref()),
+            None | Some(WireMotion::Pursue) => ObstacleMotion::Pursue,
+            Some(WireMotion::Random) => ObstacleMotion::Random,
+            Some(WireMotion::Path(points)) => obstacle_path(cx, &join_key(&path, "motion"), points, ws, regions.as_deref()),
         };
         out.push(DynamicObstacle { name: o.name.clone(), max_speed, speed_norm, regions, motion });
     }
@@ -692,63 +697,34 @@ fn obstacle_regions(cx: &mut Ctx, path: &str, names: &[String], ws: &Workspace) 
     out.into_iter().collect()
 }
 
-/// Reads `motion`: `"pursue"`, `"random"` or `{"path": [[x, y], ...]}`. A
-/// path's waypoints and legs (the closing one included: the path loops) lie
+/// An obstacle's `{"path": [[x, y], ...]}` motion (`path` is the motion's):
+/// its waypoints and legs (the closing one included: the path loops) lie
 /// inside the boundary and, when the obstacle states its regions, inside
 /// their union.
-fn obstacle_motion(cx: &mut Ctx, path: &str, v: &serde_json::Value, ws: &Workspace, regions: Option<&[usize]>) -> ObstacleMotion {
-    const VALID: &str = r#"valid: "pursue" (the default), "random", or {"path": [[x, y], ...]}"#;
-    match v {
-        serde_json::Value::String(s) if s == "pursue" => ObstacleMotion::Pursue,
-        serde_json::Value::String(s) if s == "random" => ObstacleMotion::Random,
-        serde_json::Value::String(s) => {
-            cx.err(path, format!("unknown obstacle motion {s:?}"), Some(VALID.into()));
-            ObstacleMotion::Pursue
-        }
-        serde_json::Value::Object(m) if m.len() == 1 && m.contains_key("path") => {
-            let at = join_key(path, "path");
-            let Some(items) = m["path"].as_array().filter(|a| !a.is_empty()) else {
-                cx.err(&at, "a path is a non-empty list of waypoints [x, y]", Some(VALID.into()));
-                return ObstacleMotion::Pursue;
-            };
-            let mut points = Vec::new();
-            for (k, item) in items.iter().enumerate() {
-                let xy: Option<Vec<f64>> = item.as_array().and_then(|a| a.iter().map(|x| x.as_f64()).collect());
-                match xy.as_deref() {
-                    Some(&[x, y]) if x.is_finite() && y.is_finite() => points.push(Vec2::new(x, y)),
-                    _ => cx.err(&join_index(&at, k), "a waypoint is [x, y] (two numbers)", None),
-                }
+fn obstacle_path(cx: &mut Ctx, path: &str, waypoints: &[Point], ws: &Workspace, regions: Option<&[usize]>) -> ObstacleMotion {
+    let at = join_key(path, "path");
+    let points: Vec<Vec2> = waypoints.iter().map(vec2).collect();
+    let allowed: Vec<&Polygon> = match regions {
+        Some(rs) => rs.iter().map(|&r| &ws.regions[r].polygon).collect(),
+        None => vec![&ws.boundary],
+    };
+    let within = if regions.is_some() { "inside the union of the obstacle's regions" } else { "inside the boundary" };
+    let inside = |p: Vec2| allowed.iter().any(|poly| poly.contains(p));
+    for (k, &p) in points.iter().enumerate() {
+        if !inside(p) {
+            cx.err(&join_index(&at, k), format!("waypoint ({}, {}) is not {within}", show_number(p.x), show_number(p.y)), None);
+        } else {
+            let q = points[(k + 1) % points.len()];
+            if inside(q) && !crate::geom::polygon::union_contains_segment(&allowed, &Segment::new(p, q)) {
+                cx.err(
+                    &join_index(&at, k),
+                    format!("the leg from waypoint {k} to waypoint {} leaves the area {within}", (k + 1) % points.len()),
+                    Some("the path loops: its last waypoint leads back to the first".into()),
+                );
             }
-            if points.len() != items.len() {
-                return ObstacleMotion::Pursue;
-            }
-            let allowed: Vec<&Polygon> = match regions {
-                Some(rs) => rs.iter().map(|&r| &ws.regions[r].polygon).collect(),
-                None => vec![&ws.boundary],
-            };
-            let within = if regions.is_some() { "inside the union of the obstacle's regions" } else { "inside the boundary" };
-            let inside = |p: Vec2| allowed.iter().any(|poly| poly.contains(p));
-            for (k, &p) in points.iter().enumerate() {
-                if !inside(p) {
-                    cx.err(&join_index(&at, k), format!("waypoint ({}, {}) is not {within}", show_number(p.x), show_number(p.y)), None);
-                } else {
-                    let q = points[(k + 1) % points.len()];
-                    if inside(q) && !crate::geom::polygon::union_contains_segment(&allowed, &Segment::new(p, q)) {
-                        cx.err(
-                            &join_index(&at, k),
-                            format!("the leg from waypoint {k} to waypoint {} leaves the area {within}", (k + 1) % points.len()),
-                            Some("the path loops: its last waypoint leads back to the first".into()),
-                        );
-                    }
-                }
-            }
-            ObstacleMotion::Path(points)
-        }
-        _ => {
-            cx.err(path, "an obstacle's motion is a string or an object with one key `path`", Some(VALID.into()));
-            ObstacleMotion::Pursue
         }
     }
+    ObstacleMotion::Path(points)
 }
 
 fn roadmap(cx: &mut Ctx, r: &WireRoadmap) -> Roadmap {
@@ -1037,21 +1013,21 @@ fn resources(cx: &mut Ctx, wire: &[WireResource], regions: &[String]) -> Vec<Res
     out
 }
 
+/// A group's robot names: `<group>.1` ... for a count, or the names listed;
+/// 1 to [`MAX_ROBOTS_PER_GROUP`] of them, each in no other group of the plan.
 fn group_robots(cx: &mut Ctx, gp: &str, g: &WireGroup, seen: &mut BTreeMap<String, String>) -> Vec<String> {
     let path = join_key(gp, "robots");
     let names: Vec<String> = match &g.robots {
-        serde_json::Value::Number(n) => match n.as_u64() {
-            Some(k) if (1..=MAX_ROBOTS_PER_GROUP).contains(&k) => (1..=k).map(|i| format!("{}.{}", g.name, i)).collect(),
-            _ => {
-                cx.err(
-                    &path,
-                    format!("`robots` must be a count from 1 to {MAX_ROBOTS_PER_GROUP} or a list of names, found {n}"),
-                    Some(format!("a group has 1 to {MAX_ROBOTS_PER_GROUP} robots; split a larger swarm into several groups")),
-                );
-                return Vec::new();
-            }
-        },
-        serde_json::Value::Array(items) if items.len() as u64 > MAX_ROBOTS_PER_GROUP => {
+        WireGroupRobots::Count(k) if (1..=MAX_ROBOTS_PER_GROUP).contains(k) => (1..=*k).map(|i| format!("{}.{}", g.name, i)).collect(),
+        WireGroupRobots::Count(k) => {
+            cx.err(
+                &path,
+                format!("`robots` must be a count from 1 to {MAX_ROBOTS_PER_GROUP} or a list of names, found {k}"),
+                Some(format!("a group has 1 to {MAX_ROBOTS_PER_GROUP} robots; split a larger swarm into several groups")),
+            );
+            return Vec::new();
+        }
+        WireGroupRobots::Names(items) if items.len() as u64 > MAX_ROBOTS_PER_GROUP => {
             cx.err(
                 &path,
                 format!("a group has at most {MAX_ROBOTS_PER_GROUP} robots, found a list of {} names", items.len()),
@@ -1059,19 +1035,15 @@ fn group_robots(cx: &mut Ctx, gp: &str, g: &WireGroup, seen: &mut BTreeMap<Strin
             );
             return Vec::new();
         }
-        serde_json::Value::Array(items) if !items.is_empty() => {
-            let mut out = Vec::new();
-            for (k, it) in items.iter().enumerate() {
-                match it.as_str() {
-                    Some(s) if !s.is_empty() => out.push(s.to_string()),
-                    _ => cx.err(&join_index(&path, k), format!("a robot name must be a non-empty string, found {it}"), None),
-                }
-            }
-            out
-        }
-        other => {
-            cx.err(&path, format!("`robots` must be a positive count or a non-empty list of robot names, found {other}"), None);
+        WireGroupRobots::Names(items) if items.is_empty() => {
+            cx.err(&path, "`robots` must be a positive count or a non-empty list of robot names, found []", None);
             return Vec::new();
+        }
+        WireGroupRobots::Names(items) => {
+            for (k, _) in items.iter().enumerate().filter(|(_, n)| n.is_empty()) {
+                cx.err(&join_index(&path, k), "a robot name must be a non-empty string, found \"\"", None);
+            }
+            items.iter().filter(|n| !n.is_empty()).cloned().collect()
         }
     };
     for n in &names {
@@ -1414,6 +1386,58 @@ mod tests {
     fn diagnostics_of(edit: impl FnOnce(&mut Value)) -> Vec<(String, String, String)> {
         let e = load_with(edit).expect_err("rejected");
         e.diagnostics.iter().map(|d| (d.path.clone(), d.message.clone(), d.hint.clone().unwrap_or_default())).collect()
+    }
+
+    /// The fields read by hand answer a wrong shape with what was found and
+    /// what would be valid, at the field's own path.
+    #[test]
+    fn a_wrongly_shaped_field_is_told_every_valid_shape() {
+        fn only(edit: impl FnOnce(&mut Value)) -> (String, String, String) {
+            let d = diagnostics_of(edit);
+            assert_eq!(d.len(), 1, "{d:?}");
+            d[0].clone()
+        }
+        fn obstacle(v: &mut Value, motion: Value) {
+            v["dynamic_obstacles"] = json!([{"name": "p", "max_speed": 0.1, "motion": motion}]);
+        }
+        fn group(v: &mut Value, robots: Value) {
+            v["teams"][0]["groups"][0]["robots"] = robots;
+        }
+        let (path, msg, _) = only(|v| obstacle(v, json!(5)));
+        assert_eq!(path, "dynamic_obstacles[0].motion");
+        assert!(msg.contains("invalid type: integer `5`") && msg.contains("\"random\"") && msg.contains("{\"path\""), "{msg}");
+        let (path, msg, hint) = only(|v| obstacle(v, json!({"paht": [[1, 1]]})));
+        assert_eq!(path, "dynamic_obstacles[0].motion");
+        assert!(msg.contains("one key `path`") && hint.contains("\"pursue\" (the default)"), "{msg} / {hint}");
+        let (path, msg, _) = only(|v| obstacle(v, json!({"path": [[1, 1], "a"]})));
+        assert_eq!(path, "dynamic_obstacles[0].motion.path[1]");
+        assert!(msg.contains("expected a point [x, y] (two numbers)"), "{msg}");
+        let (path, msg, _) = only(|v| group(v, json!("five")));
+        assert_eq!(path, "teams[0].groups[0].robots");
+        assert!(msg.contains("expected a count of robots from 1 to 10000 or a non-empty list of robot names"), "{msg}");
+        let (_, msg, hint) = only(|v| group(v, json!(-3)));
+        assert!(msg.contains("found -3") && hint.contains("split a larger swarm"), "{msg} / {hint}");
+        let (_, msg, _) = only(|v| group(v, json!(2.5)));
+        assert!(msg.contains("found 2.5"), "{msg}");
+        let (path, msg, _) = only(|v| group(v, json!(["r1", 7])));
+        assert_eq!(path, "teams[0].groups[0].robots[1]");
+        assert!(msg.contains("expected a robot name (a non-empty string)"), "{msg}");
+        let (path, msg, _) = only(|v| group(v, json!(["r1", ""])));
+        assert_eq!((path.as_str(), msg.as_str()), ("teams[0].groups[0].robots[1]", "a robot name must be a non-empty string, found \"\""));
+        let (_, msg, _) = only(|v| group(v, json!([])));
+        assert!(msg.contains("non-empty list of robot names, found []"), "{msg}");
+        let (path, msg, _) = only(|v| v["robots"]["model"] = json!(3));
+        assert_eq!(path, "robots.model");
+        assert!(msg.contains("expected a robot model: \"single_integrator\", or an object"), "{msg}");
+        let (path, msg, hint) = only(|v| v["robots"]["model"] = json!("ideal"));
+        assert_eq!(path, "robots.model");
+        assert!(msg == "unknown robot model \"ideal\"" && hint.starts_with("a model is \"single_integrator\""), "{msg} / {hint}");
+        let (path, msg, hint) = only(|v| v["robots"]["model"] = json!({"type": "unicyle"}));
+        assert_eq!(path, "robots.model.type");
+        assert!(msg.contains("unknown variant `unicyle`") && hint == "did you mean `unicycle`?", "{msg} / {hint}");
+        let (path, msg, hint) = only(|v| v["teams"][0]["model"] = json!({"type": "single_integrator", "body_radus": 0.1}));
+        assert_eq!(path, "teams[0].model.body_radus");
+        assert!(msg.contains("unknown field `body_radus`") && hint == "did you mean `body_radius`?", "{msg} / {hint}");
     }
 
     #[test]

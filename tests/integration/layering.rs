@@ -225,7 +225,7 @@ fn architecture_list(opening: &str) -> Vec<String> {
 const WIRE_TYPES: &[&str] = &["plan/wire.rs", "cert/model.rs", "cert/evidence.rs", "cert/shard.rs"];
 
 /// The files that may handle untyped JSON (ARCHITECTURE.md's list).
-const UNTYPED_JSON: &[&str] = &["cert/sarif.rs", "plan/mod.rs", "plan/wire.rs", "plan/validate.rs"];
+const UNTYPED_JSON: &[&str] = &["cert/sarif.rs", "plan/jsonpos.rs"];
 
 fn serde_on_wire_types_only(sources: &[Source]) -> Vec<String> {
     let wire = |r: &str| WIRE_TYPES.contains(&r);
@@ -241,8 +241,10 @@ fn serde_on_wire_types_only(sources: &[Source]) -> Vec<String> {
 }
 
 fn typed_json_only(sources: &[Source]) -> Vec<String> {
-    // The SARIF writer builds another tool's format; the plan loader reads raw
-    // JSON to locate errors by line and column. Everything else is typed.
+    // The SARIF writer builds another tool's format; the plan's position
+    // index takes the first look at the raw text (is it JSON, an object, of
+    // which version) and locates errors by line and column. Everything else,
+    // the plan's wire types included, is typed.
     only_in(
         sources,
         &["serde_json::Value", "json!", "Value::Object", "serde_json::Map"],

@@ -1,7 +1,9 @@
 //! The published JSON Schemas accept what the tool reads and writes: every
-//! specs/ plan validates against the plan schema, every certificate the tool
-//! writes (the shipped ones and fresh ones) against the certificate schema,
-//! and the schemas reject a certificate with a wrong verdict word.
+//! valid plan (specs/ and the test plans) validates against the plan schema,
+//! every certificate the tool writes (the shipped ones and fresh ones)
+//! against the certificate schema; the plan schema rejects the malformed
+//! plans whose mistake a schema can state, the certificate schema a wrong
+//! verdict word; and the committed schemas are the generated ones.
 
 use serde_json::Value;
 
@@ -31,22 +33,99 @@ fn json_files(dir: &str, name: Option<&str>) -> Vec<std::path::PathBuf> {
     out
 }
 
+/// Every plan under `dir` and its folders: the JSON files with a format
+/// version field (the certificates beside them have none).
+fn plans_under(dir: &str, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            plans_under(p.to_str().unwrap(), out);
+        } else if p.extension().is_some_and(|x| x == "json") {
+            let doc: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            if doc.get("swarmcheck").is_some() {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+}
+
 #[test]
-fn every_example_plan_validates_against_the_plan_schema() {
-    let v = validator(swarmcheck::cert::schema::PLAN);
-    for p in json_files("specs", None) {
-        let doc: Value = serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+fn every_valid_plan_validates_against_the_plan_schema() {
+    let v = validator(&swarmcheck::cert::schema::plan_schema());
+    let mut plans = json_files("specs", None);
+    plans.push("tests/valid-base.json".into());
+    plans_under("tests/data", &mut plans);
+    assert!(plans.len() >= 25, "{plans:?}");
+    for p in plans {
+        let text = std::fs::read_to_string(&p).unwrap();
+        swarmcheck::plan::load(&p.display().to_string(), &text).unwrap_or_else(|e| panic!("{e}"));
+        let doc: Value = serde_json::from_str(&text).unwrap();
         assert_eq!(errors(&v, &doc), Vec::<String>::new(), "{}", p.display());
     }
 }
 
+/// The malformed plans (tests/malformed) whose mistake a schema can state:
+/// the shape, a name's pattern, a number's range, a list's length, a group
+/// with both or neither of `run` and `lts`.
+const REJECTED_BY_THE_SCHEMA: &[&str] = &[
+    "bad-mode",
+    "bad-plan-name",
+    "bad-speed-norm",
+    "group-run-and-lts",
+    "group-without-controller",
+    "huge-coordinate",
+    "huge-disc-radius",
+    "huge-safety-distance",
+    "missing-teams",
+    "misspelt-controller-field",
+    "misspelt-mode",
+    "negative-safety-distance",
+    "negative-zero-dt",
+    "not-an-object",
+    "number-underflow",
+    "several-errors",
+    "too-many-robots",
+    "two-vertex-polygon",
+    "unknown-group-field",
+    "unknown-robot-field",
+    "unknown-top-field",
+    "version-2",
+    "version-missing",
+    "wrong-type-dt",
+    "wrong-type-point",
+    "zero-robots",
+];
+
+#[test]
+fn the_plan_schema_rejects_the_malformed_plans_a_schema_can_tell() {
+    let v = validator(&swarmcheck::cert::schema::plan_schema());
+    let mut rejected = Vec::new();
+    for p in json_files("tests/malformed", None) {
+        // Files that are not JSON are the syntax check's, not the schema's.
+        let Ok(doc) = serde_json::from_str::<Value>(&std::fs::read_to_string(&p).unwrap()) else { continue };
+        if !errors(&v, &doc).is_empty() {
+            rejected.push(p.file_stem().unwrap().to_string_lossy().into_owned());
+        }
+    }
+    assert_eq!(rejected, REJECTED_BY_THE_SCHEMA);
+}
+
+/// Asserts that `schemas/<which>.schema.json` is the text `swarmcheck schema <which>` prints.
+fn assert_committed(which: &str, generated: &str) {
+    let file = format!("schemas/{which}.schema.json");
+    let committed = std::fs::read_to_string(&file).unwrap();
+    assert!(committed == generated, "{file} is stale: regenerate it with `swarmcheck schema {which} > {file}`");
+}
+
+#[test]
+fn the_committed_plan_schema_is_the_generated_one() {
+    assert_committed("plan", &swarmcheck::cert::schema::plan_schema());
+}
+
 #[test]
 fn the_committed_certificate_schema_is_the_generated_one() {
-    let committed = std::fs::read_to_string("schemas/certificate.schema.json").unwrap();
-    assert!(
-        committed == swarmcheck::cert::schema::certificate_schema(),
-        "schemas/certificate.schema.json is stale: regenerate it with `swarmcheck schema certificate > schemas/certificate.schema.json`"
-    );
+    assert_committed("certificate", &swarmcheck::cert::schema::certificate_schema());
 }
 
 /// Every `kind` the schema allows for evidence, read from the schema itself.
