@@ -148,6 +148,37 @@ pub fn stratum_of(k: u64) -> Stratum {
 }
 
 impl Stratum {
+    /// Why this stratum could place none of `model`'s samples: the
+    /// structural reason when the model has one (no partner for contact, no
+    /// segment near any frame), else the placement rules.
+    pub fn why_not_placed(self, model: &TeamModel) -> String {
+        let frames: Vec<(usize, usize)> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
+        let none_near = |walls: bool| {
+            frames.iter().all(|&f| {
+                let n = model.near_segments(f);
+                if walls {
+                    n.walls.is_empty()
+                } else {
+                    n.virtual_walls.is_empty()
+                }
+            })
+        };
+        match self {
+            Stratum::Contact if model.robots() < 2 && model.compiled.obstacles.is_empty() => {
+                "the configuration has one robot and no dynamic obstacle: there is nothing to put in contact with it".into()
+            }
+            Stratum::WallsAndDoorways if none_near(true) => {
+                "no wall, boundary edge or disc comes within 2 D_s of a frame of the team".into()
+            }
+            Stratum::RegionEdges if none_near(false) => {
+                "no frame of the team has a virtual wall (its areas border only walls), so there is no region edge to sample near".into()
+            }
+            _ => {
+                "every attempt broke a placement rule (robots in their frames, D_s from walls, virtual walls, robots and obstacles)".into()
+            }
+        }
+    }
+
     /// The share of the sample numbers in this stratum.
     pub fn share(self) -> f64 {
         PATTERN.iter().filter(|&&p| p == self).count() as f64 / PATTERN.len() as f64

@@ -412,38 +412,6 @@ impl TeamModel {
         self.reachable_given && self.guests.iter().all(|g| g.occupancies.is_some())
     }
 
-    /// Why a stratum of the campaign could place none of its samples: the
-    /// structural reason when the model has one (no partner for contact, no
-    /// segment near any frame), else the placement rules.
-    pub fn why_not_placed(&self, stratum: super::campaign::Stratum) -> String {
-        use super::campaign::Stratum;
-        let frames: Vec<(usize, usize)> = (0..self.moves.len()).map(|m| self.move_pair(m)).collect();
-        let none_near = |walls: bool| {
-            frames.iter().all(|&f| {
-                let n = self.near_segments(f);
-                if walls {
-                    n.walls.is_empty()
-                } else {
-                    n.virtual_walls.is_empty()
-                }
-            })
-        };
-        match stratum {
-            Stratum::Contact if self.robots() < 2 && self.compiled.obstacles.is_empty() => {
-                "the configuration has one robot and no dynamic obstacle: there is nothing to put in contact with it".into()
-            }
-            Stratum::WallsAndDoorways if none_near(true) => {
-                "no wall, boundary edge or disc comes within 2 D_s of a frame of the team".into()
-            }
-            Stratum::RegionEdges if none_near(false) => {
-                "no frame of the team has a virtual wall (its areas border only walls), so there is no region edge to sample near".into()
-            }
-            _ => {
-                "every attempt broke a placement rule (robots in their frames, D_s from walls, virtual walls, robots and obstacles)".into()
-            }
-        }
-    }
-
     /// The speed bound of robot `i` (its team's `alpha`).
     pub fn alpha_of(&self, i: usize) -> f64 {
         self.group_alpha[self.group_of[i]]
@@ -619,17 +587,17 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let scene = Scene::new(model, &seen, c);
     let mut checks = [PropertyCheck::new(); Property::COUNT];
     for (i, rows) in scene.rows.active.iter().enumerate() {
-        checks[0].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
+        checks[Property::Feasible.index()].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
     }
     let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let certificates = decision.certificates();
     if decision.proved_infeasible() {
-        checks[0].status = PropertyStatus::Fails;
+        checks[Property::Feasible.index()].status = PropertyStatus::Fails;
     } else if !decision.solved() {
         mark_undecided(&mut checks);
     }
     if !decision.solved() {
-        for ch in &mut checks[1..Property::Fallback.index()] {
+        for ch in &mut checks[Property::RowsHold.index()..Property::Fallback.index()] {
             *ch = PropertyCheck::not_checked();
         }
         let applied = model.compiled.applied_inputs(&scene.situation(), &scene.rows, &decision);
@@ -653,7 +621,7 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
         ControllerMode::Centralized => scene.recheck_centralized(&decision, &mut checks),
     };
     if !nominal_checked {
-        checks[4] = PropertyCheck::not_checked();
+        checks[Property::NominalKept.index()] = PropertyCheck::not_checked();
     }
     // The fallback does not run: the property holds, with no margin to show.
     let inputs = decision.inputs;
@@ -674,8 +642,8 @@ fn settle(check: &mut PropertyCheck, cut: bool) {
 
 /// `feasible` is undecided unless something already decided it.
 fn mark_undecided(checks: &mut [PropertyCheck; Property::COUNT]) {
-    if checks[0].status == PropertyStatus::Holds {
-        checks[0].status = PropertyStatus::Undecided;
+    if checks[Property::Feasible.index()].status == PropertyStatus::Holds {
+        checks[Property::Feasible.index()].status = PropertyStatus::Undecided;
     }
 }
 
@@ -732,18 +700,18 @@ impl<'a> Scene<'a> {
             let mut all = self.rows.unpruned[i].clone();
             all.extend_from_slice(&speed_box_rows(alpha));
             let v = max_relative_violation(&all, u);
-            checks[1].observe(-v, i);
+            checks[Property::RowsHold.index()].observe(-v, i);
             let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
             if !(v <= tol) {
-                checks[1].status = PropertyStatus::Fails;
+                checks[Property::RowsHold.index()].status = PropertyStatus::Fails;
             }
             if max_relative_violation(&all, nominal) == 0.0 {
                 nominal_checked = true;
                 let dev = (u - nominal).norm();
-                checks[4].observe(-dev, i);
+                checks[Property::NominalKept.index()].observe(-dev, i);
                 let ok = if solver == Solver::Primary { dev == 0.0 } else { dev <= 1e-6 };
                 if !ok {
-                    checks[4].status = PropertyStatus::Fails;
+                    checks[Property::NominalKept.index()].status = PropertyStatus::Fails;
                 }
             }
         }
@@ -759,23 +727,23 @@ impl<'a> Scene<'a> {
         let full = full_centralized_rows(c, &self.rows.unpruned, p);
         for i in 0..n {
             let mut v: f64 = max_relative_violation(&speed_box_rows(self.alphas[i]), inputs[i]);
-            for r in full.iter().filter(|r| r.0 == i) {
-                let val = r.1.dot(&inputs[i]) + r.2.map_or(0.0, |(j, a)| a.dot(&inputs[j]));
-                let scale = 1.0 + r.3.abs() + r.1.norm() * inputs[i].norm() + r.2.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
-                v = v.max((val - r.3).max(0.0) / scale);
+            for r in full.iter().filter(|r| r.robot == i) {
+                let val = r.value(inputs);
+                let scale = 1.0 + r.b.abs() + r.a.norm() * inputs[i].norm() + r.other.map_or(0.0, |(j, a)| a.norm() * inputs[j].norm());
+                v = v.max((val - r.b).max(0.0) / scale);
             }
-            checks[1].observe(-v, i);
+            checks[Property::RowsHold.index()].observe(-v, i);
             if !(v <= super::clarabel_qp::CLARABEL_ACCEPT_TOL) {
-                checks[1].status = PropertyStatus::Fails;
+                checks[Property::RowsHold.index()].status = PropertyStatus::Fails;
             }
         }
         let Some(problem) = &self.rows.joint else { return false };
         let kept = kept_groups(problem, &full, &self.nominal);
         for i in (0..n).filter(|&i| kept[i]) {
             let dev = (inputs[i] - self.nominal[i]).norm();
-            checks[4].observe(-dev, i);
+            checks[Property::NominalKept.index()].observe(-dev, i);
             if !(dev <= 1e-6) {
-                checks[4].status = PropertyStatus::Fails;
+                checks[Property::NominalKept.index()].status = PropertyStatus::Fails;
             }
         }
         kept.contains(&true)
@@ -846,7 +814,7 @@ impl<'a> Scene<'a> {
     /// static floor, from its virtual walls).
     fn one_step(&self, inputs: &[Vec2], checks: &mut [PropertyCheck; Property::COUNT]) {
         let (next, cut) = self.next_positions(inputs);
-        self.step_clearance(&next, &mut checks[2]);
+        self.step_clearance(&next, &mut checks[Property::StepSafe.index()]);
         let ds = self.model.compiled.params.safety_distance;
         let d = self.model.deployed.as_ref().filter(|_| self.truth.deployed.is_some());
         for (i, &q) in next.iter().enumerate() {
@@ -856,9 +824,9 @@ impl<'a> Scene<'a> {
             if !f.contains(q) {
                 m = signed_margin_min(m, -f.distance_outside(q));
             }
-            checks[3].observe(m, i);
+            checks[Property::RegionInvariant.index()].observe(m, i);
         }
-        for ch in &mut checks[2..4] {
+        for ch in &mut checks[Property::StepSafe.index()..=Property::RegionInvariant.index()] {
             settle(ch, cut);
         }
     }
@@ -903,7 +871,22 @@ impl<'a> Scene<'a> {
 
 /// All rows of the centralized QP before pruning: `(robot, a_i, other, b)`;
 /// pair rows (6) appear under both robots.
-type FullRow = (usize, Vec2, Option<(usize, Vec2)>, f64);
+/// A row of the centralized QP read from one robot's side:
+/// `a . u_robot + a_other . u_other <= b` (no other robot for its own rows).
+#[derive(Clone, Copy, Debug)]
+struct FullRow {
+    robot: usize,
+    a: Vec2,
+    other: Option<(usize, Vec2)>,
+    b: f64,
+}
+
+impl FullRow {
+    /// The row's left side at the inputs `u`.
+    fn value(&self, u: &[Vec2]) -> f64 {
+        self.a.dot(&u[self.robot]) + self.other.map_or(0.0, |(j, a)| a.dot(&u[j]))
+    }
+}
 
 /// The robots of a centralized team whose nominal input the QP must keep.
 /// The objective is separable and, after pruning, a row couples at most the
@@ -917,9 +900,8 @@ fn kept_groups(problem: &super::constraints::CentralizedProblem, full: &[FullRow
     let roots = block_roots(problem);
     let mut safe = vec![true; roots.len()];
     for r in full {
-        let holds = r.1.dot(&nominal[r.0]) + r.2.map_or(0.0, |(j, a)| a.dot(&nominal[j])) <= r.3;
-        if !holds {
-            safe[roots[r.0]] = false;
+        if r.value(nominal) > r.b {
+            safe[roots[r.robot]] = false;
         }
     }
     roots.iter().map(|&c| safe[c]).collect()
@@ -931,15 +913,15 @@ fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &B
     for i in 0..n {
         for j in i + 1..n {
             let r = super::constraints::centralized_pair_row(c.robots[i], c.robots[j], i, j, p);
-            out.push((i, r.a_i, r.other, r.b));
+            out.push(FullRow { robot: i, a: r.a_i, other: r.other, b: r.b });
             if let Some((j2, a_j)) = r.other {
-                out.push((j2, a_j, Some((i, r.a_i)), r.b));
+                out.push(FullRow { robot: j2, a: a_j, other: Some((i, r.a_i)), b: r.b });
             }
         }
     }
     for (i, rows) in own.iter().enumerate() {
         for r in rows {
-            out.push((i, r.a, None, r.b));
+            out.push(FullRow { robot: i, a: r.a, other: None, b: r.b });
         }
     }
     out
@@ -961,7 +943,7 @@ mod kept_group_tests {
         let mut full: Vec<FullRow> = Vec::new();
         for (i, j) in [(0, 1), (0, 2), (1, 2)] {
             let r = centralized_pair_row(positions[i], positions[j], i, j, &p);
-            full.push((i, r.a_i, r.other, r.b));
+            full.push(FullRow { robot: i, a: r.a_i, other: r.other, b: r.b });
         }
         assert_eq!(kept_groups(&problem, &full, &nominal), vec![false, false, true]);
         // Turned away from each other, the pair keeps its nominal too.

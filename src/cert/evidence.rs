@@ -102,6 +102,47 @@ pub struct Bound {
 }
 
 // ---------------------------------------------------------------------------
+// Words the obligation and its evidence share
+
+// An obligation's verdict; `cert::model` re-exports it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    Holds,
+    Proved,
+    Statistical,
+    Refuted,
+    Inconclusive,
+}
+
+impl Verdict {
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Verdict::Holds => "holds",
+            Verdict::Proved => "proved",
+            Verdict::Statistical => "statistical",
+            Verdict::Refuted => "refuted",
+            Verdict::Inconclusive => "inconclusive",
+        }
+    }
+}
+
+/// An obligation id as its wire text.
+pub(crate) mod id_text {
+    use crate::ids::ObligationId;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(id: &ObligationId, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(id)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ObligationId, D::Error> {
+        let text = String::deserialize(d)?;
+        text.parse().map_err(serde::de::Error::custom)
+    }
+}
+
+// ---------------------------------------------------------------------------
 // Geometry
 
 /// Why two regions are or are not joined by a passage.
@@ -1079,10 +1120,10 @@ pub struct CoverageEvidence {
 /// statistical kind, its failures among its trials. *Addition.*
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ComparedObligation {
-    #[serde(with = "super::model::id_text")]
+    #[serde(with = "id_text")]
     #[schemars(with = "String")]
     pub id: crate::ids::ObligationId,
-    pub verdict: super::model::Verdict,
+    pub verdict: Verdict,
     /// Failing trials (samples or runs), when the obligation counts them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failures: Option<u64>,

@@ -12,33 +12,12 @@ use std::fmt;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-pub use super::evidence::Evidence;
+pub(crate) use super::evidence::id_text;
+pub use super::evidence::{Evidence, Verdict};
 pub use crate::ids::ObligationId;
 use crate::ids::{BarrierClaim, Property};
 
 pub const CERTIFICATE_VERSION: u64 = 1;
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, PartialOrd, Ord, JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum Verdict {
-    Holds,
-    Proved,
-    Statistical,
-    Refuted,
-    Inconclusive,
-}
-
-impl Verdict {
-    pub fn as_str(&self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::Proved => "proved",
-            Verdict::Statistical => "statistical",
-            Verdict::Refuted => "refuted",
-            Verdict::Inconclusive => "inconclusive",
-        }
-    }
-}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
@@ -306,21 +285,6 @@ impl Family {
     pub fn of(id: &ObligationId) -> Family {
         // `family_name` gives one of the five wire names, each a variant here.
         Family::from_name(id.family_name()).expect("an obligation id's family is a family")
-    }
-}
-
-/// An obligation id as its wire text.
-pub(crate) mod id_text {
-    use super::ObligationId;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(id: &ObligationId, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_str(id)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ObligationId, D::Error> {
-        let text = String::deserialize(d)?;
-        text.parse().map_err(serde::de::Error::custom)
     }
 }
 

@@ -1,6 +1,6 @@
 //! The published JSON Schemas (draft-07) of the plan format and of the
 //! certificate, both generated from the wire types (`schemars`): the plan's
-//! from those that read it (`plan::wire`, with `plan::shapes`), so every
+//! from those that read it (`plan::wire`, with `plan::wire::shapes`), so every
 //! field is described as swarmcheck reads it, and the certificate's from
 //! those that write it, so every evidence kind is described exactly as it is
 //! serialized. `schemas/plan.schema.json` and
@@ -12,7 +12,7 @@ use super::model::Certificate;
 
 /// The plan's schema, pretty JSON with a final newline.
 pub fn plan_schema() -> String {
-    let mut root = crate::plan::shapes::plan_schema();
+    let mut root = crate::plan::wire::shapes::plan_schema();
     root.schema.metadata().title = Some("swarmcheck plan, format version 1 (docs/plan-format.md)".into());
     root.schema.metadata().id = Some("https://swarmcheck.invalid/schemas/plan-1.json".into());
     pretty(&root)

@@ -8,7 +8,6 @@ pub mod diag;
 pub mod jsonpos;
 pub mod model;
 pub mod run;
-pub mod shapes;
 pub mod starter;
 pub mod validate;
 pub mod wire;
@@ -19,7 +18,7 @@ pub use model::*;
 use jsonpos::{Outline, Position, PositionIndex, ScalarProblem};
 
 /// The plan format version this build reads.
-pub const FORMAT_VERSION: u64 = 1;
+pub use wire::FORMAT_VERSION;
 
 /// Parses and validates a plan. `file` names the plan in diagnostics.
 ///
@@ -74,7 +73,7 @@ pub fn load(file: &str, text: &str) -> Result<Plan, PlanError> {
         let msg = inner.to_string();
         let msg = msg.split(" at line ").next().unwrap_or(&msg);
         // A hand-read field's message carries its hint (what would be valid).
-        let (msg, hint) = match msg.split_once(shapes::HINT) {
+        let (msg, hint) = match msg.split_once(wire::shapes::HINT) {
             Some((m, h)) => (m.to_string(), Some(h.to_string())),
             None => (msg.to_string(), unknown_name_suggestion(msg)),
         };

@@ -19,16 +19,6 @@ use crate::geom::polygon::NotSimple;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::ltl;
 
-/// The largest absolute value of a coordinate or length, in metres.
-pub const MAX_COORDINATE: f64 = 1e6;
-/// The largest speed, in m/s, and the longest control period, in s.
-pub const MAX_SPEED: f64 = 1e6;
-pub const MAX_DT: f64 = 1e6;
-/// The largest gain (`gamma`, `nominal_gain`).
-pub const MAX_GAIN: f64 = 1e9;
-/// The most robots one group may have.
-pub const MAX_ROBOTS_PER_GROUP: u64 = 10_000;
-
 struct Ctx<'a> {
     index: &'a PositionIndex,
     diags: Vec<Diagnostic>,

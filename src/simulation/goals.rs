@@ -12,11 +12,27 @@ use super::run::Run;
 use super::world::{arrival_radius, Phase};
 use crate::geom::Vec2;
 
+/// Where a robot may be and where it drives: the frame of the regions
+/// `from` and `to` (whose virtual walls bound it) and its goal region.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct RobotFrame {
+    pub(super) from: usize,
+    pub(super) to: usize,
+    pub(super) goal: usize,
+}
+
+impl RobotFrame {
+    /// The frame's regions, as `CompiledPlan::frame` takes them.
+    pub(super) fn pair(self) -> (usize, usize) {
+        (self.from, self.to)
+    }
+}
+
 impl Run<'_> {
-    /// Per robot `(virtual walls from, to, goal region)`: a group AT q may only
-    /// be in region(q) (docs/plan-format.md, rule 1), so every other region is
-    /// walled off; a group MOVING q -> q' may be in either region.
-    pub(super) fn frames(&self) -> Vec<(usize, usize, usize)> {
+    /// Per robot its [`RobotFrame`]: a group AT q may only be in region(q)
+    /// (docs/plan-format.md, rule 1), so every other region is walled off; a
+    /// group MOVING q -> q' may be in either region.
+    pub(super) fn frames(&self) -> Vec<RobotFrame> {
         self.world
             .robots
             .iter()
@@ -25,9 +41,11 @@ impl Run<'_> {
                 match self.states[r.group].phase {
                     Phase::At { state } => {
                         let a = lts.states[state].region;
-                        (a, a, a)
+                        RobotFrame { from: a, to: a, goal: a }
                     }
-                    Phase::Moving { from, to } => (lts.states[from].region, lts.states[to].region, lts.states[to].region),
+                    Phase::Moving { from, to } => {
+                        RobotFrame { from: lts.states[from].region, to: lts.states[to].region, goal: lts.states[to].region }
+                    }
                 }
             })
             .collect()

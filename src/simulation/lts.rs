@@ -22,7 +22,7 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::outcome::SimulationCheck;
+use super::outcome::{Release, SimulationCheck};
 use super::run::{GroupState, Run, STALL_FRACTION};
 use super::world::{Phase, World};
 use crate::plan::Lts;
@@ -235,7 +235,7 @@ impl Run<'_> {
 
     /// Barrier bookkeeping after an arrival completed a round of `team`.
     pub(super) fn barrier_released(&mut self, team: usize, c: Completed) {
-        self.releases.push((self.now, team, c.label));
+        self.releases.push(Release { step: self.now, team, label: c.label });
         if let Some(stats) = self.out.teams[team].barriers.get_mut(c.label) {
             stats.rounds += 1;
             stats.longest_wait = stats.longest_wait.max(c.longest_wait);

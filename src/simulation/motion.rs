@@ -26,6 +26,7 @@
 //! draws the estimate errors and the random walk from the run's RNG.
 
 use super::faults::{executed, measured, stale};
+use super::goals::RobotFrame;
 use super::outcome::SimulationCheck;
 use super::route::Scenery;
 use super::run::{Run, STALL_FRACTION};
@@ -42,11 +43,11 @@ impl Run<'_> {
     /// Where robot `i`'s nominal controller heads: its goal, or the next
     /// waypoint of its roadmap route when the straight way is blocked
     /// (`route`; a failed plan is tried again after 1 s).
-    fn target(&mut self, i: usize, step: usize, frame: (usize, usize, usize)) -> Vec2 {
+    fn target(&mut self, i: usize, step: usize, frame: RobotFrame) -> Vec2 {
         let world = self.world;
-        let goal = self.goal_of(i, frame.2);
+        let goal = self.goal_of(i, frame.goal);
         let Some(routes) = &world.routes else { return goal };
-        let pair = (frame.0, frame.1);
+        let pair = frame.pair();
         let scenery = Scenery::of(&world.compiled);
         let frame = world.compiled.frame(pair);
         let vw = frame.virtual_walls.as_slice();
@@ -77,14 +78,14 @@ impl Run<'_> {
     /// The nominal inputs towards the goals, with the consistent perturbation
     /// (section 3.4, after [27]): a robot held still by its barrier rows away
     /// from its goal turns its nominal input to the right.
-    pub(super) fn nominal_inputs(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
+    pub(super) fn nominal_inputs(&mut self, step: usize, frames: &[RobotFrame]) {
         let world = self.world;
         for (i, r) in world.robots.iter().enumerate() {
             let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
             let mut v = nominal_input(self.pos[i] + self.offsets[i], goal, world.compiled.params.nominal_gain, alpha) * f;
-            let far = (self.pos[i] - self.goal_of(i, frames[i].2)).norm() > self.arrival_radius_of(i);
+            let far = (self.pos[i] - self.goal_of(i, frames[i].goal)).norm() > self.arrival_radius_of(i);
             if world.perturb && step > 1 && far && self.u[i].amax() <= STALL_FRACTION * alpha && v.amax() >= 0.1 * alpha * f {
                 let t = v + Vec2::new(v.y, -v.x) * PERTURBATION;
                 let a = alpha * f;
@@ -98,7 +99,7 @@ impl Run<'_> {
     /// without an accepted solution gives the plan's fallback input and a
     /// `qp-feasible` failure: certain when a certificate proves the QP
     /// infeasible, a doubt otherwise.
-    pub(super) fn control(&mut self, step: usize, frames: &[(usize, usize, usize)]) {
+    pub(super) fn control(&mut self, step: usize, frames: &[RobotFrame]) {
         let world = self.world;
         let cp = &world.compiled;
         let read = self.stale_positions();
@@ -130,7 +131,7 @@ impl Run<'_> {
                 *o += uniform_in_disc(&mut self.rng, delta);
             }
         }
-        let pairs: Vec<(usize, usize)> = frames.iter().map(|&(a, b, _)| (a, b)).collect();
+        let pairs: Vec<(usize, usize)> = frames.iter().map(|f| f.pair()).collect();
         let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
         let rows = cp.rows(&s, Detail::Active);
         let decision = cp.decide(&s, &rows, Solver::Primary);

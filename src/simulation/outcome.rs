@@ -64,6 +64,16 @@ pub struct BarrierStats {
     pub longest_wait: usize,
 }
 
+/// A completed barrier round of a run: when, whose, which label.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Release {
+    /// The control step of the arrival that completed the round.
+    pub step: usize,
+    pub team: usize,
+    /// The sync label, an index into the team's labels.
+    pub label: usize,
+}
+
 /// One run's results.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunResult {

@@ -29,10 +29,10 @@ impl Run<'_> {
         let frames = self.frames();
         let n = world.robots.len();
         let goals: Vec<(Vec2, bool, f64)> =
-            (0..n).map(|i| (self.goal_of(i, frames[i].2), self.station[i].is_none(), self.arrival_radius_of(i))).collect();
+            (0..n).map(|i| (self.goal_of(i, frames[i].goal), self.station[i].is_none(), self.arrival_radius_of(i))).collect();
         let group_regions: Vec<(usize, usize)> = (0..world.groups.len()).map(|g| world.phase_regions(g, self.states[g].phase)).collect();
         let settled: Vec<bool> = (0..n).map(|i| world.settled(group_regions[world.robots[i].group].1, self.pos[i])).collect();
-        let frame_walls: Vec<_> = frames.iter().map(|f| cp.frame((f.0, f.1))).collect();
+        let frame_walls: Vec<_> = frames.iter().map(|f| cp.frame(f.pair())).collect();
         let virtual_walls: Vec<&[crate::geom::Segment]> = frame_walls.iter().map(|f| f.virtual_walls.as_slice()).collect();
         let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
         let discs: Vec<(Vec2, f64)> = cp.discs.iter().map(|d| (d.center, d.radius)).collect();

@@ -17,7 +17,7 @@ use rand_chacha::ChaCha8Rng;
 use super::faults::position_offsets;
 use super::judge::TraceJudge;
 use super::obstacles::Obstacle;
-use super::outcome::{Failure, RunResult, SimulationCheck};
+use super::outcome::{Failure, Release, RunResult, SimulationCheck};
 use super::placement::initial_headings;
 use super::world::{Phase, World};
 use crate::geom::Vec2;
@@ -81,8 +81,8 @@ pub(super) struct Run<'w> {
     pub(super) progress_failed: Vec<bool>,
     /// Per team: the judge of its discrete trace.
     pub(super) judges: Vec<TraceJudge>,
-    /// Every completed barrier round: (control step, team, label).
-    pub(super) releases: Vec<(usize, usize, usize)>,
+    /// Every completed barrier round.
+    pub(super) releases: Vec<Release>,
     /// Per robot: the station it drives to (an index into its goal region's
     /// stations), if it holds one.
     pub(super) station: Vec<Option<usize>>,

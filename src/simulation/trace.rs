@@ -21,7 +21,7 @@
 
 use std::fmt::Write;
 
-use super::outcome::Failure;
+use super::outcome::{Failure, Release};
 use super::run::Run;
 use super::stall::Blocker;
 use super::world::World;
@@ -53,7 +53,7 @@ pub struct TraceRow {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Trace {
     pub rows: Vec<TraceRow>,
-    pub releases: Vec<(usize, usize, usize)>,
+    pub releases: Vec<Release>,
 }
 
 impl Run<'_> {
@@ -65,7 +65,7 @@ impl Run<'_> {
         let region = |p: Vec2| world.compiled.regions.iter().position(|r| r.contains(p));
         let frames = self.frames();
         for (i, &p) in self.pos.iter().enumerate() {
-            let frame = world.compiled.frame((frames[i].0, frames[i].1));
+            let frame = world.compiled.frame(frames[i].pair());
             let vw = &frame.virtual_walls;
             let others = self.pos.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| (p - q).norm());
             let obstacles = self.obstacles.iter().map(|o| (p - o.p).norm());
@@ -257,7 +257,7 @@ pub fn stall_picture(world: &World, plan: &Plan, failure: &Failure, title: &str)
 /// (the first [`STRIP_PANELS`]): every robot in its group's colour and every
 /// obstacle where they were at that step. `None` when the run completed none.
 pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, title: &str) -> Option<String> {
-    let moments: Vec<&(usize, usize, usize)> = trace.releases.iter().filter(|m| m.1 == team).collect();
+    let moments: Vec<&Release> = trace.releases.iter().filter(|m| m.team == team).collect();
     if moments.is_empty() {
         return None;
     }
@@ -265,7 +265,7 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
     let snapshots = moments
         .iter()
         .take(STRIP_PANELS)
-        .map(|&&(step, t, label)| {
+        .map(|&&Release { step, team: t, label }| {
             let parts: Vec<&str> = world.participants[t][label].iter().map(|&g| world.groups[g].name.as_str()).collect();
             let mut robots = Vec::new();
             let mut obstacles = Vec::new();

@@ -559,7 +559,7 @@ fn sampled_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRes
                     failures: c.failures,
                     undecided: c.undecided,
                     bound: bound(c.checked, c.failures + c.undecided, ctx.conf),
-                    not_placed: (t.samples > 0 && t.placement_failures == t.samples).then(|| ctx.model.why_not_placed(*st)),
+                    not_placed: (t.samples > 0 && t.placement_failures == t.samples).then(|| st.why_not_placed(ctx.model)),
                 }
             })
             .collect(),

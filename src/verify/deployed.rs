@@ -11,7 +11,7 @@ use crate::ids::BarrierClaim;
 use crate::plan::{Plan, RobotModel, Team, UnicycleLimits};
 use crate::robot::margin::{self, CaseKind, CaseVerdict, Deployment};
 
-use super::symbolic::Decided;
+use super::decided::Decided;
 
 /// The team's deployment (the obstacles its step query keeps).
 pub fn deployment(plan: &Plan, team: &Team) -> Deployment {

@@ -2,12 +2,13 @@
 //! the options, the run's budget, the explorations the families share, and
 //! which statistical draws to make) and returns an [`Output`]
 //! (obligations, findings, files, warnings, and a shard's counts).
-//! [`FAMILIES`] lists the five in the certificate's order; `verify` runs
-//! them in one loop and adds up their outputs, untouched.
+//! `verify::FAMILIES` lists the five entry points in the certificate's
+//! order; `verify` runs them in one loop and adds up their outputs,
+//! untouched.
 
 use super::shard::{Given, Shard};
 use super::{Explorations, Options};
-use crate::cert::model::{Family, Obligation, OutputFile};
+use crate::cert::model::{Obligation, OutputFile};
 use crate::cert::shard::{CampaignRecord, SimulationRecord};
 use crate::limits::Budget;
 use crate::plan::Plan;
@@ -64,18 +65,6 @@ impl Output {
     }
 }
 
-/// A family's entry point.
-pub type Runner = fn(&Context<'_>) -> Output;
-
-/// The families with their entry points, in the order of `Family::ALL` (a unit test checks it).
-pub const FAMILIES: [(Family, Runner); 5] = [
-    (Family::Geometry, super::geometry::run),
-    (Family::Temporal, super::temporal::run_temporal),
-    (Family::Sync, super::temporal::run_sync),
-    (Family::Barrier, super::barrier::run),
-    (Family::Simulation, super::simulation::run),
-];
-
 /// Where a family's counterexample file `name` goes: `counterexamples/<plan>/<name>`.
 pub fn counterexample_path(plan: &str, name: &str) -> String {
     format!("counterexamples/{plan}/{name}")
@@ -89,16 +78,5 @@ impl Options {
             (None, Some(sh)) => Draws::Shard(sh),
             (None, None) => Draws::All,
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_families_run_in_the_certificate_s_order() {
-        let order: Vec<Family> = FAMILIES.iter().map(|(f, _)| *f).collect();
-        assert_eq!(order, Family::ALL.to_vec());
     }
 }

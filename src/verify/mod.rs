@@ -11,6 +11,7 @@ mod barrier_tests;
 mod barrier_view;
 pub mod causes;
 pub mod consistency;
+mod decided;
 pub mod deployed;
 pub mod family;
 pub mod geometry;
@@ -28,7 +29,7 @@ pub use crate::cert::model::OutputFile;
 use crate::cert::model::{Certificate, Family, ObligationId, Overall, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION};
 use crate::limits::Budget;
 use crate::plan::Plan;
-use family::{Context, Output, FAMILIES};
+use family::{Context, Output};
 
 #[derive(Clone, Debug)]
 pub struct Options {
@@ -84,6 +85,18 @@ pub struct Verification {
     /// Wall-clock time per family run (summary and report only; never in the certificate).
     pub timings: Vec<(Family, Duration)>,
 }
+
+/// A family's entry point.
+pub type Runner = fn(&Context<'_>) -> Output;
+
+/// The families with their entry points, in the order of `Family::ALL` (a unit test checks it).
+pub const FAMILIES: [(Family, Runner); 5] = [
+    (Family::Geometry, geometry::run),
+    (Family::Temporal, temporal::run_temporal),
+    (Family::Sync, temporal::run_sync),
+    (Family::Barrier, barrier::run),
+    (Family::Simulation, simulation::run),
+];
 
 /// Explorations of a team's composition that several families read,
 /// computed once per team on first use and shared read-only: today the
@@ -244,4 +257,15 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         shard: opts.shard.map(|sh| shard::record(sh, opts.simulation_runs as u64, out.campaigns, out.simulation)),
     };
     Verification { certificate, files: out.files, timings }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_families_run_in_the_certificate_s_order() {
+        let order: Vec<Family> = FAMILIES.iter().map(|(f, _)| *f).collect();
+        assert_eq!(order, Family::ALL.to_vec());
+    }
 }

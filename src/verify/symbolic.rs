@@ -3,6 +3,7 @@
 //! its SMT-LIB2 script written to `proofs/<plan>/<team>-<claim>.smt2` so that
 //! `z3 FILE` re-checks it alone.
 
+pub use super::decided::Decided;
 use crate::cert::evidence::{Evidence, Measurement, SmtAnswer, SmtEvidence};
 use crate::cert::model::{round, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason};
 use crate::ids::BarrierClaim;
@@ -37,40 +38,6 @@ pub fn obligations(plan: &Plan, team: &Team, budget: &Budget, solver_ms: u64) ->
     decided.extend(super::deployed::body_clearance(team, &deployment));
     decided.extend(super::deployed::actuator_limits(plan, team));
     (decided, files)
-}
-
-/// A decided symbolic claim before it becomes an obligation: what
-/// [`settle`] may still complete from the sampled obligations, so that the
-/// verdict is computed once, when the obligation is built.
-pub struct Decided {
-    id: ObligationId,
-    claim: String,
-    status: Status,
-    method: Method,
-    evidence: Evidence,
-    files: Vec<String>,
-    plan_path: Option<String>,
-}
-
-impl Decided {
-    pub(super) fn new(
-        id: ObligationId,
-        claim: String,
-        status: Status,
-        method: Method,
-        evidence: Evidence,
-        plan_path: Option<String>,
-    ) -> Decided {
-        Decided { id, claim, status, method, evidence, files: Vec::new(), plan_path }
-    }
-
-    fn into_obligation(self) -> Obligation {
-        let ob = Obligation::new(self.id, self.claim, self.status, self.method, self.evidence).with_files(self.files);
-        match self.plan_path {
-            Some(p) => ob.with_plan_path(p),
-            None => ob,
-        }
-    }
 }
 
 /// The findings on the reference for `team` (`smt::reference_findings_for_team`),

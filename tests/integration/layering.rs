@@ -5,7 +5,10 @@
 //! z3 and only `barrier/clarabel_qp.rs` clarabel, that only `main.rs` prints or
 //! exits, that only `main.rs` and `cert/output.rs` write files, that serde
 //! derives sit on wire types only, and that no producer or renderer handles
-//! untyped JSON (`serde_json::Value`, `json!`).
+//! untyped JSON (`serde_json::Value`, `json!`), that no modules import each
+//! other (a circle in the file-level import graph, which
+//! `print_the_import_graph` prints), and that no function of `src/` is longer
+//! than [`MAX_FUNCTION_LINES`].
 //!
 //! Each rule is a function from the source files to violations, and
 //! `the_rules_catch_what_they_forbid` feeds them a forbidden file to show
@@ -222,7 +225,7 @@ fn architecture_list(opening: &str) -> Vec<String> {
 }
 
 /// The files where serde derives may sit (ARCHITECTURE.md's list).
-const WIRE_TYPES: &[&str] = &["plan/wire.rs", "cert/model.rs", "cert/evidence.rs", "cert/shard.rs"];
+const WIRE_TYPES: &[&str] = &["plan/wire/mod.rs", "cert/model.rs", "cert/evidence.rs", "cert/shard.rs"];
 
 /// The files that may handle untyped JSON (ARCHITECTURE.md's list).
 const UNTYPED_JSON: &[&str] = &["cert/sarif.rs", "plan/jsonpos.rs"];
@@ -344,6 +347,249 @@ fn verdict_set_once(sources: &[Source]) -> Vec<String> {
     )
 }
 
+/// The module a file of `src/` is (`verify::barrier` for `verify/barrier.rs`,
+/// `verify` for `verify/mod.rs`).
+fn module_of(rel: &str) -> String {
+    let path = rel.strip_suffix("/mod.rs").or_else(|| rel.strip_suffix(".rs")).unwrap_or(rel);
+    path.replace('/', "::")
+}
+
+/// The paths a file's code names: every `crate::a::b` and `super::a` (also
+/// inside `use super::{a, b::c}` lists), resolved to module paths, not yet
+/// to files.
+fn named_paths(module: &str, code: &str) -> Vec<Vec<String>> {
+    let word = |s: &str| s.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect::<String>();
+    let segments = |s: &str| -> Vec<String> {
+        let mut out = Vec::new();
+        let mut rest = s;
+        loop {
+            let w = word(rest);
+            if w.is_empty() {
+                break;
+            }
+            rest = &rest[w.len()..];
+            out.push(w);
+            match rest.strip_prefix("::") {
+                Some(r) => rest = r,
+                None => break,
+            }
+        }
+        out
+    };
+    // `super` of a file `a::b` is `a`; of `a/b/mod.rs` (module `a::b`) also `a`.
+    let mut parent: Vec<String> = module.split("::").map(String::from).collect();
+    parent.pop();
+    let mut out = Vec::new();
+    for (prefix, base) in [("crate::", Vec::new()), ("super::", parent.clone())] {
+        let mut rest = code;
+        while let Some(i) = rest.find(prefix) {
+            // Not the tail of a longer identifier (`my_crate::`).
+            let before = rest[..i].chars().last();
+            rest = &rest[i + prefix.len()..];
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            if let Some(list) = rest.strip_prefix('{') {
+                let end = list.find('}').unwrap_or(list.len());
+                for item in list[..end].split(',') {
+                    let mut p = base.clone();
+                    p.extend(segments(item.trim()));
+                    out.push(p);
+                }
+            } else {
+                let mut p = base.clone();
+                p.extend(segments(rest));
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+/// The import graph of `src/` by file: `a -> b` when a file names an item
+/// of module `b` (the longest prefix of the named path that is a file's
+/// module). A directory's `mod.rs` is the directory's face: edges between
+/// it and its own children are left out (children read the items it
+/// shares, it declares and re-exports them).
+fn import_graph(sources: &[Source]) -> BTreeMap<String, std::collections::BTreeSet<String>> {
+    let modules: std::collections::BTreeSet<String> = sources.iter().map(|s| module_of(&s.rel)).collect();
+    let mut graph: BTreeMap<String, std::collections::BTreeSet<String>> = BTreeMap::new();
+    for s in sources {
+        let from = module_of(&s.rel);
+        let edges = graph.entry(from.clone()).or_default();
+        for path in named_paths(&from, &s.code) {
+            let to = (1..=path.len()).rev().map(|k| path[..k].join("::")).find(|m| modules.contains(m));
+            let Some(to) = to else { continue };
+            let parent_of = |a: &str, b: &str| b.strip_prefix(a).is_some_and(|r| r.starts_with("::") && !r[2..].contains("::"));
+            if to == from || parent_of(&to, &from) || parent_of(&from, &to) {
+                continue;
+            }
+            edges.insert(to);
+        }
+    }
+    graph
+}
+
+/// Circles in the import graph: each as its modules in order.
+fn circles(graph: &BTreeMap<String, std::collections::BTreeSet<String>>) -> Vec<Vec<String>> {
+    // Tarjan's strongly connected components; a component of two or more modules is a circle.
+    struct Walk<'g> {
+        graph: &'g BTreeMap<String, std::collections::BTreeSet<String>>,
+        index: BTreeMap<&'g str, usize>,
+        low: BTreeMap<&'g str, usize>,
+        stack: Vec<&'g str>,
+        on_stack: std::collections::BTreeSet<&'g str>,
+        found: Vec<Vec<String>>,
+    }
+    impl<'g> Walk<'g> {
+        fn visit(&mut self, v: &'g str) {
+            let k = self.index.len();
+            self.index.insert(v, k);
+            self.low.insert(v, k);
+            self.stack.push(v);
+            self.on_stack.insert(v);
+            for w in self.graph.get(v).into_iter().flatten() {
+                let w = w.as_str();
+                if !self.index.contains_key(w) {
+                    self.visit(w);
+                    let lw = self.low[w];
+                    let lv = self.low.get_mut(v).expect("visited");
+                    *lv = (*lv).min(lw);
+                } else if self.on_stack.contains(w) {
+                    let iw = self.index[w];
+                    let lv = self.low.get_mut(v).expect("visited");
+                    *lv = (*lv).min(iw);
+                }
+            }
+            if self.low[v] == self.index[v] {
+                let mut component = Vec::new();
+                while let Some(w) = self.stack.pop() {
+                    self.on_stack.remove(w);
+                    component.push(w.to_string());
+                    if w == v {
+                        break;
+                    }
+                }
+                if component.len() > 1 {
+                    component.sort();
+                    self.found.push(component);
+                }
+            }
+        }
+    }
+    let mut walk =
+        Walk { graph, index: BTreeMap::new(), low: BTreeMap::new(), stack: Vec::new(), on_stack: Default::default(), found: Vec::new() };
+    for v in graph.keys() {
+        if !walk.index.contains_key(v.as_str()) {
+            walk.visit(v);
+        }
+    }
+    walk.found
+}
+
+fn no_import_circle(sources: &[Source]) -> Vec<String> {
+    circles(&import_graph(sources))
+        .into_iter()
+        .map(|c| format!("{}: these modules import each other (a circle); move what they share into one of them, lower down", c.join(", ")))
+        .collect()
+}
+
+/// Prints the import graph of `src/` by file, one module and what it names
+/// per line: `cargo test --test integration layering::print_the_import_graph -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn print_the_import_graph() {
+    for (from, to) in import_graph(&sources()) {
+        println!("{from} -> {}", to.into_iter().collect::<Vec<_>>().join(", "));
+    }
+}
+
+/// The longest a function of `src/` may be, from its `fn` line to its closing brace.
+const MAX_FUNCTION_LINES: usize = 80;
+
+/// The code of a line with string and character literals blanked, so that
+/// braces inside them do not count.
+fn without_literals(line: &str, in_string: &mut bool) -> String {
+    let mut out = String::new();
+    let mut chars = line.chars().peekable();
+    while let Some(c) = chars.next() {
+        if *in_string {
+            match c {
+                '\\' => {
+                    chars.next();
+                }
+                '"' => *in_string = false,
+                _ => {}
+            }
+            continue;
+        }
+        match c {
+            '"' => *in_string = true,
+            '\'' => {
+                // A character literal ('x', '\n', '{'); a lifetime ('a) has no closing quote right after.
+                let rest: String = chars.clone().take(3).collect();
+                if rest.starts_with('\\') {
+                    let close = rest[1..].find('\'').map_or(0, |k| k + 2);
+                    for _ in 0..close {
+                        chars.next();
+                    }
+                } else if rest.chars().nth(1) == Some('\'') {
+                    chars.next();
+                    chars.next();
+                }
+            }
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// Functions longer than [`MAX_FUNCTION_LINES`].
+fn short_functions(sources: &[Source]) -> Vec<String> {
+    let mut bad = Vec::new();
+    for s in sources {
+        let lines: Vec<&str> = s.code.lines().collect();
+        for (k, line) in lines.iter().enumerate() {
+            let t = line.trim_start();
+            let header =
+                ["fn ", "pub fn ", "pub(crate) fn ", "pub(super) fn ", "const fn ", "pub const fn ", "unsafe fn ", "pub unsafe fn "];
+            if !header.iter().any(|h| t.starts_with(h)) {
+                continue;
+            }
+            let name: String = t[t.find("fn ").expect("a header") + 3..].chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            let (mut depth, mut opened, mut in_string) = (0i64, false, false);
+            for (j, l) in lines[k..].iter().enumerate() {
+                let code = without_literals(l, &mut in_string);
+                if !opened && depth == 0 && code.trim_end().ends_with(';') {
+                    break;
+                }
+                for c in code.chars() {
+                    match c {
+                        '{' => {
+                            depth += 1;
+                            opened = true;
+                        }
+                        '}' => depth -= 1,
+                        _ => {}
+                    }
+                }
+                if opened && depth == 0 {
+                    if j + 1 > MAX_FUNCTION_LINES {
+                        bad.push(format!(
+                            "{}:{}: fn {name} is {} lines long (at most {MAX_FUNCTION_LINES}): split it into steps with names",
+                            s.rel,
+                            k + 1,
+                            j + 1
+                        ));
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    bad
+}
+
 const RULES: &[(&str, fn(&[Source]) -> Vec<String>)] = &[
     ("typed identity", typed_identity),
     ("verdict set once", verdict_set_once),
@@ -353,6 +599,8 @@ const RULES: &[(&str, fn(&[Source]) -> Vec<String>)] = &[
     ("writing files", writing_files),
     ("serde on wire types", serde_on_wire_types_only),
     ("typed JSON", typed_json_only),
+    ("no import circle", no_import_circle),
+    ("short functions", short_functions),
 ];
 
 #[test]
@@ -391,6 +639,15 @@ fn the_rules_catch_what_they_forbid() {
         let rule = RULES.iter().find(|(n, _)| *n == name).unwrap().1;
         assert!(!rule(std::slice::from_ref(&src)).is_empty(), "rule {name} misses {}: {}", src.rel, src.code);
     }
+    let long = format!("fn f() {{\n{}}}\n", "    let x = 1;\n".repeat(MAX_FUNCTION_LINES));
+    assert!(!short_functions(&[file("verify/mod.rs", &long)]).is_empty(), "a long function passes");
+    let braces = "fn g() {\n    let s = \"}}}\";\n    let c = '{';\n}\nfn h<'a>(x: &'a str) -> &'a str {\n    x\n}\n";
+    assert!(short_functions(&[file("verify/mod.rs", braces)]).is_empty(), "literals and lifetimes miscount");
+    let circle =
+        [file("simulation/a.rs", "use super::b::X;\n"), file("simulation/b.rs", "use super::{c, a::Y};\n"), file("simulation/c.rs", "")];
+    assert_eq!(circles(&import_graph(&circle)), vec![vec!["simulation::a".to_string(), "simulation::b".to_string()]]);
+    let face = [file("verify/mod.rs", "use family::Output;\n"), file("verify/family.rs", "use super::Options;\n")];
+    assert!(no_import_circle(&face).is_empty(), "a directory's mod.rs and its children are no circle");
     // Comments and test modules do not count.
     let ok = file("recheck/temporal.rs", "// see crate::verify::temporal\n#[cfg(test)]\nmod tests {\n use crate::verify::verify;\n}\n");
     assert!(layering(std::slice::from_ref(&ok)).is_empty());

@@ -17,9 +17,23 @@ use std::collections::BTreeMap;
 use schemars::JsonSchema;
 use serde::Deserialize;
 
-use super::shapes::{
-    region_map, state_map, DistinctNames, FormatVersion, NonNegative, Positive, PositiveGain, IDENTIFIER, PLAN_NAME, SYNC_LABEL,
-};
+pub mod shapes;
+
+use shapes::{region_map, state_map, DistinctNames, FormatVersion, NonNegative, Positive, PositiveGain, IDENTIFIER, PLAN_NAME, SYNC_LABEL};
+
+/// The plan format's version this swarmcheck reads.
+pub const FORMAT_VERSION: u64 = 1;
+
+// The format's limits: the schema states them (`shapes`), `validate` enforces them.
+/// The largest absolute value of a coordinate or length, in metres.
+pub const MAX_COORDINATE: f64 = 1e6;
+/// The largest speed, in m/s, and the longest control period, in s.
+pub const MAX_SPEED: f64 = 1e6;
+pub const MAX_DT: f64 = 1e6;
+/// The largest gain (`gamma`, `nominal_gain`).
+pub const MAX_GAIN: f64 = 1e9;
+/// The most robots one group may have.
+pub const MAX_ROBOTS_PER_GROUP: u64 = 10_000;
 
 /// A point `[x, y]`, in metres; any other length is rejected with a message
 /// that says so (read and described in `shapes`).

@@ -17,8 +17,8 @@ use schemars::schema::{InstanceType, RootSchema, Schema, SchemaObject};
 use schemars::JsonSchema;
 use serde::de::{self, Deserialize, Deserializer, MapAccess, SeqAccess, Visitor};
 
-use super::validate::{MAX_COORDINATE, MAX_GAIN, MAX_ROBOTS_PER_GROUP, MAX_SPEED};
-use super::wire::{Point, WireGroupRobots, WireLtsState, WireModel, WireModelFields, WireMotion, WirePlan, WireRegion};
+use super::{Point, WireGroupRobots, WireLtsState, WireModel, WireModelFields, WireMotion, WirePlan, WireRegion};
+use super::{MAX_COORDINATE, MAX_GAIN, MAX_ROBOTS_PER_GROUP, MAX_SPEED};
 
 /// Separates a shape error's message from its hint (what would be valid);
 /// the loader shows the two parts as a diagnostic's message and hint.
