@@ -23,7 +23,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::outcome::{Release, SimulationCheck};
-use super::run::{GroupState, Run, STALL_FRACTION};
+use super::run::{GroupRun, Run, STALL_FRACTION};
 use super::world::{Phase, World};
 use crate::plan::Lts;
 
@@ -41,7 +41,7 @@ pub(super) struct Completed {
 }
 
 /// Releases every participant of `label` at step `now` when all of them wait at it.
-fn release(world: &World, states: &mut [GroupState], team: usize, label: usize, now: usize) -> Option<Completed> {
+fn release(world: &World, states: &mut [GroupRun], team: usize, label: usize, now: usize) -> Option<Completed> {
     let parts = world.participants.get(team).and_then(|l| l.get(label))?;
     if !parts.iter().all(|&g| states[g].waiting == Some(label)) {
         return None;
@@ -55,7 +55,7 @@ fn release(world: &World, states: &mut [GroupState], team: usize, label: usize, 
 }
 
 /// Group `g` arrives at `state` at step `now`; the barrier round the arrival completed, if any.
-fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, now: usize, rng: &mut ChaCha8Rng) -> Option<Completed> {
+fn arrive(world: &World, states: &mut [GroupRun], g: usize, state: usize, now: usize, rng: &mut ChaCha8Rng) -> Option<Completed> {
     let dwell_max = (1.0 / world.compiled.dt).ceil().clamp(0.0, 1e6) as usize;
     states[g].phase = Phase::At { state };
     states[g].dwell = rng.gen_range(0..=dwell_max);
@@ -69,11 +69,11 @@ fn arrive(world: &World, states: &mut [GroupState], g: usize, state: usize, now:
 /// drawn, the initial state counting as an arrival (a dotted one waits at
 /// its barrier), group by group; with the barrier rounds those arrivals
 /// completed, by team.
-pub(super) fn initial_states(world: &World, rng: &mut ChaCha8Rng) -> (Vec<GroupState>, Vec<(usize, Completed)>) {
-    let mut states: Vec<GroupState> = world
+pub(super) fn initial_states(world: &World, rng: &mut ChaCha8Rng) -> (Vec<GroupRun>, Vec<(usize, Completed)>) {
+    let mut states: Vec<GroupRun> = world
         .groups
         .iter()
-        .map(|g| GroupState {
+        .map(|g| GroupRun {
             phase: Phase::At { state: g.lts.initial },
             waiting: None,
             since: 0,

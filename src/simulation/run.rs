@@ -1,6 +1,6 @@
 //! One run in progress (`Run`): the robots' positions, inputs, headings,
 //! routes and stations, each group's state in its controller
-//! (`GroupState`), the dynamic obstacles, the teams' trace judges and the
+//! (`GroupRun`), the dynamic obstacles, the teams' trace judges and the
 //! results so far; and how a failure is recorded (a snapshot of the run;
 //! per team and check the first is kept, a certain one replacing a
 //! doubtful one).
@@ -28,7 +28,7 @@ pub(super) const STALL_FRACTION: f64 = 0.02;
 pub(super) const DEADLOCK_SECONDS: f64 = 1.0;
 
 /// One group's state in a run.
-pub(super) struct GroupState {
+pub(super) struct GroupRun {
     pub(super) phase: Phase,
     /// Sync label the group waits on (it arrived at a state carrying it).
     pub(super) waiting: Option<usize>,
@@ -51,7 +51,7 @@ pub(super) struct Run<'w> {
     pub(super) rng: ChaCha8Rng,
     pub(super) pos: Vec<Vec2>,
     pub(super) obstacles: Vec<Obstacle>,
-    pub(super) states: Vec<GroupState>,
+    pub(super) states: Vec<GroupRun>,
     pub(super) alphas: Vec<f64>,
     pub(super) u: Vec<Vec2>,
     pub(super) nominal: Vec<Vec2>,
@@ -100,7 +100,7 @@ impl<'w> Run<'w> {
         mut rng: ChaCha8Rng,
         pos: Vec<Vec2>,
         obstacles: Vec<Obstacle>,
-        states: Vec<GroupState>,
+        states: Vec<GroupRun>,
         out: RunResult,
     ) -> Run<'w> {
         let n = world.robots.len();

@@ -123,7 +123,8 @@ pub(crate) fn spin_violates(model: &str, dir: &std::path::Path) -> Option<bool> 
     };
     let o = run("spin", &["-a", "m.pml"]);
     assert!(o.status.success(), "spin -a failed: {}\n{model}", String::from_utf8_lossy(&o.stdout));
-    let o = run("cc", &["-O1", "-DNOREDUCE", "-DNFAIR=3", "-o", "pan", "pan.c"]);
+    // -O0: these models are small, so compiling pan.c (1.2 s at -O1, 0.4 s at -O0) costs more than running it.
+    let o = run("cc", &["-O0", "-DNOREDUCE", "-DNFAIR=3", "-o", "pan", "pan.c"]);
     assert!(o.status.success(), "cc failed: {}", String::from_utf8_lossy(&o.stderr));
     let out = String::from_utf8_lossy(&run("./pan", &["-a", "-f", "-m2000000"]).stdout).to_string();
     assert!(out.contains("errors:"), "unexpected pan output:\n{out}");
