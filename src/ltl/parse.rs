@@ -879,7 +879,8 @@ mod tests {
     proptest::proptest! {
         #![proptest_config(proptest::prelude::ProptestConfig::with_cases(256))]
         #[test]
-        fn never_panics_on_random_text(s in "\\PC{0,40}") {
+        fn never_panics_on_random_text(chars in proptest::collection::vec(proptest::char::any(), 0..=40)) {
+            let s: String = chars.into_iter().collect();
             let _ = parse_with_atoms(&s);
         }
 

@@ -9,6 +9,7 @@ mod doc_commands;
 mod geometry;
 mod group_atoms;
 mod init;
+mod json_schema;
 mod layering;
 mod limits;
 mod ltl_spot_syntax;

@@ -7,16 +7,14 @@
 
 use serde_json::Value;
 
-fn validator(text: &str) -> jsonschema::JSONSchema {
-    let schema: Value = serde_json::from_str(text).unwrap();
-    jsonschema::JSONSchema::compile(&schema).expect("the schema compiles")
+use crate::json_schema::Schema;
+
+fn validator(text: &str) -> Schema {
+    Schema::new(serde_json::from_str(text).unwrap())
 }
 
-fn errors(v: &jsonschema::JSONSchema, doc: &Value) -> Vec<String> {
-    match v.validate(doc) {
-        Ok(()) => Vec::new(),
-        Err(errs) => errs.map(|e| format!("{} at {}", e, e.instance_path)).collect(),
-    }
+fn errors(v: &Schema, doc: &Value) -> Vec<String> {
+    v.errors(doc)
 }
 
 fn json_files(dir: &str, name: Option<&str>) -> Vec<std::path::PathBuf> {
@@ -199,7 +197,7 @@ fn every_shipped_counterexample_file_validates_against_its_definition() {
         s.as_object_mut().unwrap().remove("required");
         s.as_object_mut().unwrap().remove("type");
         s.as_object_mut().unwrap().remove("additionalProperties");
-        jsonschema::JSONSchema::compile(&s).expect("compiles")
+        Schema::new(s)
     };
     let mut checked = 0;
     for dir in json_files("counterexamples", Some("")) {
