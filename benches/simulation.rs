@@ -11,29 +11,8 @@ use std::time::{Duration, Instant};
 use swarmcheck::limits::Budget;
 use swarmcheck::simulation::{simulate_run, World};
 
-fn plan(robots: usize, mode: &str) -> swarmcheck::plan::Plan {
-    let groups = robots.div_ceil(10).max(1);
-    let per = robots / groups;
-    let side = ((robots as f64) * 0.09).sqrt().max(1.0);
-    let gs: Vec<String> = (0..groups)
-        .map(|g| {
-            let n = if g + 1 == groups { robots - per * (groups - 1) } else { per };
-            format!(r#"{{ "name": "g{g}", "robots": {n}, "run": "A B*" }}"#)
-        })
-        .collect();
-    let text = format!(
-        r#"{{ "swarmcheck": 1, "name": "bench{robots}",
-  "workspace": {{ "boundary": [[0,0],[{w},0],[{w},{side}],[0,{side}]],
-    "regions": {{ "A": {{ "polygon": [[0,0],[{side},0],[{side},{side}],[0,{side}]] }},
-                  "B": {{ "polygon": [[{side},0],[{w},0],[{w},{side}],[{side},{side}]] }} }} }},
-  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
-  "controller": {{ "mode": "{mode}", "dt": 0.05, "nominal_gain": 1.0 }},
-  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}] }}"#,
-        gs.join(","),
-        w = 2.0 * side,
-    );
-    swarmcheck::plan::load("bench.json", &text).expect("a valid bench plan")
-}
+mod common;
+use common::shuttle_plan as plan;
 
 fn main() {
     println!("== closed-loop simulation, one run on one thread");

@@ -16,36 +16,10 @@ use swarmcheck::check::promela::to_promela;
 use swarmcheck::check::Scope;
 use swarmcheck::skeleton::Composition;
 
+use common::generated_with;
+
 fn generated(groups: usize, len: usize) -> swarmcheck::plan::Plan {
     generated_with(groups, len, false, "G F R0")
-}
-
-/// `symmetric`: every group runs the same loop from the same start (interchangeable groups);
-/// one extra region `Rx` that no group visits, for an invariant that holds (`G !Rx`).
-fn generated_with(groups: usize, len: usize, symmetric: bool, formula: &str) -> swarmcheck::plan::Plan {
-    let w = 1.0;
-    let mut regions: Vec<String> = (0..len)
-        .map(|r| format!(r#""R{r}": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = r as f64 * w, b = (r + 1) as f64 * w))
-        .collect();
-    regions.push(format!(r#""Rx": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = len as f64 * w, b = (len + 1) as f64 * w));
-    let gs: Vec<String> = (0..groups)
-        .map(|g| {
-            let offset = if symmetric { 0 } else { g };
-            let run: Vec<String> = (0..len).map(|i| format!("R{}", (offset + i) % len)).collect();
-            format!(r#"{{ "name": "G{g}", "robots": 1, "run": "{}" }}"#, run.join(" "))
-        })
-        .collect();
-    let text = format!(
-        r#"{{ "swarmcheck": 1, "name": "generated",
-  "workspace": {{ "boundary": [[0,0],[{x},0],[{x},1],[0,1]], "regions": {{ {} }} }},
-  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
-  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
-  "teams": [{{ "name": "t", "spec": {{ "swarm": "{formula}" }}, "groups": [{}] }}] }}"#,
-        regions.join(", "),
-        gs.join(", "),
-        x = (len + 1) as f64 * w
-    );
-    swarmcheck::plan::load("generated.json", &text).expect("generated plan is valid")
 }
 
 /// SPIN on the exported model, `pan -a -f` (weak fairness), with its

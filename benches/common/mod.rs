@@ -14,3 +14,60 @@ pub fn time_per_call<F: FnMut()>(budget: Duration, mut f: F) -> (u64, f64) {
     }
     (n, start.elapsed().as_secs_f64() / n as f64)
 }
+
+/// `symmetric`: every group runs the same loop from the same start (interchangeable groups);
+/// one extra region `Rx` that no group visits, for an invariant that holds (`G !Rx`).
+#[allow(dead_code)]
+pub fn generated_with(groups: usize, len: usize, symmetric: bool, formula: &str) -> swarmcheck::plan::Plan {
+    let w = 1.0;
+    let mut regions: Vec<String> = (0..len)
+        .map(|r| format!(r#""R{r}": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = r as f64 * w, b = (r + 1) as f64 * w))
+        .collect();
+    regions.push(format!(r#""Rx": {{ "polygon": [[{a},0],[{b},0],[{b},1],[{a},1]] }}"#, a = len as f64 * w, b = (len + 1) as f64 * w));
+    let gs: Vec<String> = (0..groups)
+        .map(|g| {
+            let offset = if symmetric { 0 } else { g };
+            let run: Vec<String> = (0..len).map(|i| format!("R{}", (offset + i) % len)).collect();
+            format!(r#"{{ "name": "G{g}", "robots": 1, "run": "{}" }}"#, run.join(" "))
+        })
+        .collect();
+    let text = format!(
+        r#"{{ "swarmcheck": 1, "name": "generated",
+  "workspace": {{ "boundary": [[0,0],[{x},0],[{x},1],[0,1]], "regions": {{ {} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 10 }},
+  "controller": {{ "mode": "decentralized", "dt": 0.05, "nominal_gain": 1 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "{formula}" }}, "groups": [{}] }}] }}"#,
+        regions.join(", "),
+        gs.join(", "),
+        x = (len + 1) as f64 * w
+    );
+    swarmcheck::plan::load("generated.json", &text).expect("generated plan is valid")
+}
+
+/// The closed-loop bench plan: two square regions side by side, `robots`
+/// robots in groups of about 10 shuttling between them (synchronizing in
+/// B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s, in `mode`.
+#[allow(dead_code)]
+pub fn shuttle_plan(robots: usize, mode: &str) -> swarmcheck::plan::Plan {
+    let groups = robots.div_ceil(10).max(1);
+    let per = robots / groups;
+    let side = ((robots as f64) * 0.09).sqrt().max(1.0);
+    let gs: Vec<String> = (0..groups)
+        .map(|g| {
+            let n = if g + 1 == groups { robots - per * (groups - 1) } else { per };
+            format!(r#"{{ "name": "g{g}", "robots": {n}, "run": "A B*" }}"#)
+        })
+        .collect();
+    let text = format!(
+        r#"{{ "swarmcheck": 1, "name": "bench{robots}",
+  "workspace": {{ "boundary": [[0,0],[{w},0],[{w},{side}],[0,{side}]],
+    "regions": {{ "A": {{ "polygon": [[0,0],[{side},0],[{side},{side}],[0,{side}]] }},
+                  "B": {{ "polygon": [[{side},0],[{w},0],[{w},{side}],[{side},{side}]] }} }} }},
+  "robots": {{ "safety_distance": 0.1, "max_speed": 0.2, "gamma": 50.0 }},
+  "controller": {{ "mode": "{mode}", "dt": 0.05, "nominal_gain": 1.0 }},
+  "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}] }}"#,
+        gs.join(","),
+        w = 2.0 * side,
+    );
+    swarmcheck::plan::load("bench.json", &text).expect("a valid bench plan")
+}

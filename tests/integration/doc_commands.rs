@@ -91,6 +91,7 @@ fn tool_arguments(line: &str, at: &str) -> Option<Vec<String>> {
 }
 
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn every_documented_command_runs_as_written() {
     let out = tempfile::tempdir().unwrap();
     let mut ran = 0;
@@ -122,10 +123,14 @@ fn every_documented_command_runs_as_written() {
     assert!(Path::new(&out.path().join("reports/paper-example-2-repaired/report.html")).exists());
 }
 
+/// `.ci/run` runs the README's test commands, in the README's order, and no
+/// other `cargo test`: the suite and its slow ignored checks.
 #[test]
-fn the_ci_script_runs_the_readmes_test_command() {
+fn the_ci_script_runs_the_readmes_test_commands() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap();
-    let test = sh_lines(&readme).into_iter().map(|(_, l, _)| l).find(|l| l.starts_with("cargo test")).expect("a test command in README.md");
+    let tests: Vec<String> = sh_lines(&readme).into_iter().map(|(_, l, _)| l).filter(|l| l.starts_with("cargo test")).collect();
+    assert_eq!(tests, ["cargo test --locked", "cargo test --locked -- --ignored"], "the README's test commands");
     let ci = std::fs::read_to_string(root().join(".ci/run")).unwrap();
-    assert!(ci.lines().any(|l| l.trim() == test), ".ci/run must run {test:?}, the README's test command");
+    let ci_tests: Vec<&str> = ci.lines().map(str::trim).filter(|l| l.starts_with("cargo test")).collect();
+    assert_eq!(ci_tests, tests, ".ci/run must run the README's test commands, in order");
 }

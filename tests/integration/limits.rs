@@ -71,17 +71,17 @@ fn verify(plan: &str, dir: &Path, flags: &[&str]) -> (i32, Certificate, f64) {
 }
 
 /// 24 groups of 8-state loops with two liveness conjuncts (12 groups, which
-/// the reductions now decide, were once past the limits) with `--timeout 30` end within
-/// 35 s, inconclusive (exit 3), the certificate written, and every
+/// the reductions now decide, were once past the limits) with `--timeout 8` end within
+/// 13 s, inconclusive (exit 3), the certificate written, and every
 /// inconclusive obligation names its limit.
 #[test]
 fn a_large_plan_ends_at_its_timeout_with_the_limits_named() {
     let dir = tempfile::tempdir().unwrap();
-    let (code, cert, secs) = verify(&grid_plan_with(24, LIVENESS), dir.path(), &["--timeout", "30"]);
-    assert!(secs < 35.0, "the run took {secs:.1} s with --timeout 30");
+    let (code, cert, secs) = verify(&grid_plan_with(24, LIVENESS), dir.path(), &["--timeout", "8"]);
+    assert!(secs < 13.0, "the run took {secs:.1} s with --timeout 8");
     assert_eq!(code, 3);
     assert_eq!(cert.verdict, Overall::Inconclusive);
-    assert_eq!(cert.settings.timeout_seconds, Some(30.0));
+    assert_eq!(cert.settings.timeout_seconds, Some(8.0));
     let inconclusive: Vec<_> = cert.obligations.iter().filter(|o| o.verdict == Verdict::Inconclusive).collect();
     assert!(!inconclusive.is_empty());
     // The liveness searches cannot finish: they say which limit stopped them.

@@ -246,6 +246,7 @@ fn everything(text: &str) -> Vec<(String, Verdict, Option<String>, Vec<u64>)> {
 }
 
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn doubling_lengths_and_speeds_and_quartering_gamma_changes_no_verdict_of_any_family() {
     for path in common::spec_paths() {
         let text = std::fs::read_to_string(&path).unwrap();

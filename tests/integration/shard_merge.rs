@@ -42,6 +42,7 @@ fn tree(root: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 }
 
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn four_shards_merge_into_the_single_run_byte_for_byte_and_strangers_are_rejected() {
     let tmp = tempfile::tempdir().unwrap();
     let plan = common::spec_path("paper-example-1");

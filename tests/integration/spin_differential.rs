@@ -137,6 +137,7 @@ pub(crate) fn spin_violates(model: &str, dir: &std::path::Path) -> Option<bool> 
 }
 
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn swarmcheck_and_spin_agree_on_random_plans() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = Rng(0x5eed_2026);
@@ -169,6 +170,7 @@ fn swarmcheck_and_spin_agree_on_random_plans() {
 /// exported model, on random plans whose groups sometimes share one run (so
 /// that they are interchangeable but for the atoms that name them).
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn group_atoms_agree_with_spin() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = Rng(0x6a70_5eed);
@@ -221,6 +223,7 @@ fn group_atoms_agree_with_spin() {
 /// treated as fair) and by SPIN on the export (the locks as guarded
 /// counters, their fairness assumed in the formula).
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn resources_agree_with_spin() {
     let dir = tempfile::tempdir().unwrap();
     let mut rng = Rng(0x7e50_5eed);
@@ -299,6 +302,7 @@ impl swarmcheck::recheck::RecheckIo for Files {
 }
 
 #[test]
+#[ignore = "slow: the second step of .ci/run runs it, cargo test --locked -- --ignored"]
 fn robot_and_top_level_formulas_of_two_teams_agree_with_spin_through_the_export() {
     use swarmcheck::cert::model::{Family, Verdict};
     let dir = tempfile::tempdir().unwrap();

@@ -1,0 +1,127 @@
+//! Where the tool stands against its performance targets: one line per
+//! figure, with the target and the anchors beside it (the first measured
+//! figure, the figure before the last round of work, Spot's or SPIN's).
+//! Commands are timed as a user runs them: the release binary, end to end,
+//! one process per command. The anchors are constants below, measured on
+//! the project's 2-core machine; the new figure is measured now.
+
+mod common;
+
+use std::process::Command;
+use std::time::{Duration, Instant};
+
+use swarmcheck::limits::Budget;
+use swarmcheck::simulation::{simulate_run, World};
+
+/// Runs the release binary with `args` (a fresh output folder) and returns
+/// the wall time and exit code.
+fn timed(args: &[&str]) -> (f64, i32) {
+    let out = std::env::temp_dir().join(format!("swarmcheck-targets-{}", std::process::id()));
+    let t0 = Instant::now();
+    let status =
+        Command::new(env!("CARGO_BIN_EXE_swarmcheck")).args(args).arg("--out").arg(&out).output().expect("the swarmcheck binary runs");
+    let secs = t0.elapsed().as_secs_f64();
+    let _ = std::fs::remove_dir_all(&out);
+    (secs, status.status.code().unwrap_or(-1))
+}
+
+fn line(what: &str, now: &str, target: &str, anchors: &str) {
+    println!("{what:<58} {now:>22}   target {target:<20} {anchors}");
+}
+
+fn specs() -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir("specs")
+        .expect("specs/")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .map(|p| p.display().to_string())
+        .collect();
+    v.sort();
+    v
+}
+
+fn barrier_samples() {
+    let (secs, _) = timed(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
+    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 25.7 s");
+}
+
+fn full_verify() {
+    for spec in specs() {
+        let (secs, code) = timed(&["verify", &spec]);
+        line(&format!("verify {spec} (exit {code})"), &format!("{secs:.1} s"), "<= 4 s", "first 3.4 to 16.3 s per plan");
+    }
+}
+
+fn closed_loop() {
+    let anchors = [(12, ">= 1M", "first 609k, before 528k to 780k"), (100, "-", "first 179k"), (1000, ">= 500k", "first 50k, before 134k")];
+    for (robots, target, anchor) in anchors {
+        let world = World::new(&common::shuttle_plan(robots, "decentralized"));
+        let limit = if robots >= 1000 { 20.0 } else { 5.0 };
+        let budget = Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
+        let t0 = Instant::now();
+        let r = simulate_run(&world, 1, 0, &budget);
+        let rate = (r.steps * robots) as f64 / t0.elapsed().as_secs_f64();
+        line(
+            &format!("closed loop, decentralized, {robots} robots, one thread"),
+            &format!("{:.0}k robot-steps/s", rate / 1e3),
+            target,
+            anchor,
+        );
+    }
+}
+
+fn automata() {
+    let tsv = std::fs::read_to_string("tests/data/ltl-patterns-spot.tsv").expect("tests/data/ltl-patterns-spot.tsv");
+    let (mut ours, mut spot, mut n) = (0usize, 0usize, 0usize);
+    for row in tsv.lines().skip(1) {
+        let cols: Vec<&str> = row.split('\t').collect();
+        let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
+        let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
+        ours += swarmcheck::automata::ltl_to_tgba(&formula).expect("translates").num_states();
+        spot += s;
+        n += 1;
+    }
+    line(
+        &format!("LTL to automaton, {n} pattern translations, total states"),
+        &ours.to_string(),
+        &format!("<= {spot} (Spot)"),
+        "first 709",
+    );
+    line("same, 166 held-out translations", "not in the repository", "<= 752 (Spot)", "first 780");
+}
+
+fn heterogeneous() {
+    for groups in [12, 16, 20] {
+        let plan = common::generated_with(groups, 6, false, "G F R0");
+        let opts = swarmcheck::verify::Options {
+            families: vec![swarmcheck::cert::model::Family::Temporal],
+            timeout: Some(Duration::from_secs(10)),
+            ..Default::default()
+        };
+        let t0 = Instant::now();
+        let v = swarmcheck::verify::verify(&plan, "0", &opts);
+        let secs = t0.elapsed().as_secs_f64();
+        let o = &v.certificate.obligations[0];
+        let states = o.method.states.unwrap_or(0);
+        let target = match groups {
+            16 => "within 10 s",
+            20 => "reported",
+            _ => "-",
+        };
+        line(
+            &format!("{groups} heterogeneous single-robot groups, G F R0"),
+            &format!("{:?}, {states} states, {secs:.2} s", o.verdict),
+            target,
+            if groups == 12 { "first 249,993 states, 0.10 s" } else { "" },
+        );
+    }
+}
+
+fn main() {
+    println!("== targets: {:<47} {:>22}   {:<27} anchors", "figure", "now", "");
+    barrier_samples();
+    full_verify();
+    closed_loop();
+    automata();
+    heterogeneous();
+}
