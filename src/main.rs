@@ -399,12 +399,12 @@ impl FaultFlags {
     fn faults(&self, world: &swarmcheck::simulation::World) -> Result<Vec<swarmcheck::simulation::closed_loop::Fault>, String> {
         use swarmcheck::simulation::closed_loop::Fault;
         let robot = |flag: &str, name: &str| {
-            world.robot_index(name).ok_or_else(|| {
-                let names: Vec<&str> = world.robots.iter().map(|r| r.name.as_str()).take(12).collect();
+            world.roster.robot_index(name).ok_or_else(|| {
+                let names: Vec<&str> = world.roster.robots().iter().map(|r| r.name.as_str()).take(12).collect();
                 format!(
                     "{flag}: no robot {name:?} in the plan (its robots: {}{})",
                     names.join(", "),
-                    if world.robots.len() > 12 { ", ..." } else { "" }
+                    if world.num_robots() > 12 { ", ..." } else { "" }
                 )
             })
         };
@@ -427,8 +427,8 @@ impl FaultFlags {
         }
         for f in &self.slow {
             let Some((name, factor)) = f.split_once(':') else { return Err(format!("--slow takes GROUP:FACTOR, found {f:?}")) };
-            let group = world.group_index(name).ok_or_else(|| {
-                let names: Vec<&str> = world.groups.iter().map(|g| g.name.as_str()).collect();
+            let group = world.roster.group_index(name).ok_or_else(|| {
+                let names: Vec<&str> = world.roster.groups().iter().map(|g| g.name.as_str()).collect();
                 format!("--slow: no group {name:?} in the plan (its groups: {})", names.join(", "))
             })?;
             let factor = number("--slow", factor, "FACTOR")?;
@@ -572,7 +572,7 @@ fn run_failures(world: &swarmcheck::simulation::World, r: &swarmcheck::simulatio
             if let Some(f) = &team.failures[check.index()] {
                 failed.push(format!(
                     "{}/{} at {:.2} s: {}",
-                    world.team_names[t],
+                    world.roster.team(t).name,
                     check.name(),
                     f.step as f64 * world.compiled.dt,
                     f.detail

@@ -87,13 +87,15 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     };
     let mut occupancy: Vec<(usize, usize)> = match &mv.occupancies {
         Some(occ) => occ[rng.gen_range(0..occ.len())].clone(),
-        None => (0..model.own_groups).map(|g| if g == mv.group { model.move_pair(move_index) } else { at_some_region(g, rng) }).collect(),
+        None => {
+            model.own().groups.clone().map(|g| if g == mv.group { model.move_pair(move_index) } else { at_some_region(g, rng) }).collect()
+        }
     };
     // The other teams, each in one of its own reachable occupancies.
     for guest in &model.guests {
         match &guest.occupancies {
             Some(occ) => occupancy.extend_from_slice(&occ[rng.gen_range(0..occ.len())]),
-            None => occupancy.extend(guest.groups.clone().map(|g| at_some_region(g, rng))),
+            None => occupancy.extend(model.roster.team(guest.team).groups.clone().map(|g| at_some_region(g, rng))),
         }
     }
     let ds = model.compiled.params.safety_distance;
@@ -103,7 +105,7 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     }
     let mut robots: Vec<Vec2> = Vec::with_capacity(model.robots());
     for i in 0..model.robots() {
-        let frame = model.compiled.frame(occupancy[model.group_of[i]]);
+        let frame = model.compiled.frame(occupancy[model.roster.group_of(i)]);
         let mut placed = None;
         for _ in 0..max_attempts {
             let p = sample_in(&frame.area, rng)?;
@@ -225,15 +227,15 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     // apply to (for walls and region edges, those with such a segment near
     // their frame). For contact with a robot: the other robots, of any team,
     // standing in the focus robot's frame.
-    let own = model.own_robots.min(n);
+    let own = model.own().robots.end.min(n);
     let partners = |i: usize| -> Vec<usize> {
-        let frame = cp.frame(base.occupancy[model.group_of[i]]);
+        let frame = cp.frame(base.occupancy[model.roster.group_of(i)]);
         (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
     };
     let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
     let (i, candidates, others) = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
-            let near: Vec<_> = (0..own).map(|i| model.near_segments(base.occupancy[model.group_of[i]])).collect();
+            let near: Vec<_> = (0..own).map(|i| model.near_segments(base.occupancy[model.roster.group_of(i)])).collect();
             let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
             let able: Vec<usize> = (0..own).filter(|&i| !pick(i).is_empty()).collect();
             if able.is_empty() {
@@ -368,13 +370,12 @@ fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> S
         status[k] = ch.status;
         margins[k] = ch.margin;
     }
-    let fault = e
-        .stopped
-        .iter()
-        .any(|i| e.wall_blocked.contains(i) && !roadmap.is_some_and(|r| r.covers(model, c.robots[*i], c.occupancy[model.group_of[*i]])));
+    let fault = e.stopped.iter().any(|i| {
+        e.wall_blocked.contains(i) && !roadmap.is_some_and(|r| r.covers(model, c.robots[*i], c.occupancy[model.roster.group_of(*i)]))
+    });
     let start_covered = roadmap.and_then(|r| {
         let g = model.moves[c.move_index].group;
-        let i = model.group_of.iter().position(|&x| x == g)?;
+        let i = model.roster.first_robot(g)?;
         Some(r.covers(model, c.robots[i], c.occupancy[g]))
     });
     SampleSummary { placed: true, status, margins, stopped: !e.stopped.is_empty(), deadlock_fault: fault, start_covered }
@@ -602,7 +603,7 @@ mod strata_tests {
             wall = wall.min(cp.walls.iter().map(|s| s.distance_to_point(p) - ds).fold(f64::INFINITY, f64::min));
             let others = c.robots.iter().enumerate().filter(|&(j, _)| j != i).map(|(_, q)| q).chain(&c.obstacles);
             contact = contact.min(others.map(|q| (p - q).norm() - ds).fold(f64::INFINITY, f64::min));
-            let f = cp.frame(c.occupancy[model.group_of[i]]);
+            let f = cp.frame(c.occupancy[model.roster.group_of(i)]);
             edge = edge.min(f.virtual_walls.iter().map(|s| s.distance_to_point(p) - ds).fold(f64::INFINITY, f64::min));
         }
         (wall, contact, edge)

@@ -93,7 +93,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::{uniform_in_disc, worst_obstacle_distance};
 use crate::geom::{Segment, Vec2};
-use crate::plan::{ControllerMode, Plan, RobotModel, SpeedNorm};
+use crate::plan::{ControllerMode, Plan, RobotModel, Roster, SpeedNorm, TeamEntry};
 use crate::robot::margin::reach;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -119,19 +119,14 @@ pub struct Move {
 #[derive(Clone, Debug)]
 pub struct TeamModel {
     pub compiled: CompiledPlan,
-    pub team: String,
-    /// The team's own groups and robots come first: `group_names[..own_groups]`,
-    /// `robot_names[..own_robots]`; the other teams' follow (see `guests`).
-    pub own_groups: usize,
-    pub own_robots: usize,
+    /// The teams, groups and robots of every configuration: the team's own
+    /// first (the roster's team 0, [`TeamModel::own`]), then every other
+    /// team's in plan order (see `guests`).
+    pub roster: Roster,
     /// `alpha` of each group's team.
     pub group_alpha: Vec<f64>,
-    /// The other teams, in plan order.
+    /// The other teams (the roster's teams `1..`), in plan order.
     pub guests: Vec<Guest>,
-    pub group_names: Vec<String>,
-    pub robot_names: Vec<String>,
-    /// `group_of[robot]`.
-    pub group_of: Vec<usize>,
     /// Per group: its states' region indices, and the states' names.
     pub state_regions: Vec<Vec<usize>>,
     pub state_names: Vec<Vec<String>>,
@@ -153,9 +148,8 @@ pub struct TeamModel {
 /// Another team whose robots are neighbours in every configuration.
 #[derive(Clone, Debug)]
 pub struct Guest {
-    pub team: String,
-    /// Its groups' indices in the model.
-    pub groups: std::ops::Range<usize>,
+    /// Its index in the model's roster (its groups are that team's there).
+    pub team: usize,
     /// Its reachable occupancies (one region pair per group of that team),
     /// deduplicated and sorted; `None`: not known.
     pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
@@ -331,27 +325,12 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
 impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
     pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
-        let team = plan.teams.get(team_index)?;
         // The team's own groups, then every other team's, in plan order.
-        let order: Vec<&crate::plan::Team> =
-            std::iter::once(team).chain(plan.teams.iter().enumerate().filter(|&(k, _)| k != team_index).map(|(_, t)| t)).collect();
+        let order = crate::plan::roster::teams_led_by(plan, team_index)?;
+        let (team, roster) = (order[0], Roster::of_teams(&order));
         let all_groups: Vec<(&crate::plan::Group, f64)> =
             order.iter().flat_map(|t| t.groups.iter().map(move |g| (g, t.max_speed))).collect();
-        let mut robot_names = Vec::new();
-        let mut group_of = Vec::new();
-        for (g, (grp, _)) in all_groups.iter().enumerate() {
-            for r in &grp.robots {
-                robot_names.push(r.clone());
-                group_of.push(g);
-            }
-        }
-        let own_robots: usize = team.groups.iter().map(|g| g.robots.len()).sum();
-        let mut guests = Vec::new();
-        let mut next = team.groups.len();
-        for t in &order[1..] {
-            guests.push(Guest { team: t.name.clone(), groups: next..next + t.groups.len(), occupancies: None });
-            next += t.groups.len();
-        }
+        let guests = (1..order.len()).map(|t| Guest { team: t, occupancies: None }).collect();
         let state_regions: Vec<Vec<usize>> = all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.region).collect()).collect();
         let group_regions: Vec<Vec<usize>> = state_regions
             .iter()
@@ -367,14 +346,9 @@ impl TeamModel {
         let near = compiled.frames().map(|f| ((f.from, f.to), near_segments(&compiled, f))).collect();
         Some(TeamModel {
             compiled,
-            team: team.name.clone(),
-            own_groups: team.groups.len(),
-            own_robots,
+            roster,
             group_alpha: all_groups.iter().map(|(_, a)| *a).collect(),
             guests,
-            group_names: all_groups.iter().map(|(g, _)| g.name.clone()).collect(),
-            robot_names,
-            group_of,
             state_names: all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.name.clone()).collect()).collect(),
             state_regions,
             group_regions,
@@ -395,11 +369,23 @@ impl TeamModel {
         }
     }
 
+    /// The model's own team (the roster's first).
+    pub fn own(&self) -> &TeamEntry {
+        self.roster.team(0)
+    }
+
+    /// The name of the model's own team.
+    pub fn team_name(&self) -> &str {
+        &self.own().name
+    }
+
     /// Gives the reachable occupancies of the other team `team` (by name),
     /// from which its robots' occupancy is drawn.
     pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<(usize, usize)>]) {
-        if let Some(g) = self.guests.iter_mut().find(|g| g.team == team) {
-            let mut v: Vec<Vec<(usize, usize)>> = reachable.iter().filter(|o| o.len() == g.groups.len()).cloned().collect();
+        let roster = &self.roster;
+        if let Some(g) = self.guests.iter_mut().find(|g| roster.team(g.team).name == team) {
+            let groups = roster.team(g.team).groups.len();
+            let mut v: Vec<Vec<(usize, usize)>> = reachable.iter().filter(|o| o.len() == groups).cloned().collect();
             v.sort();
             v.dedup();
             g.occupancies = (!v.is_empty()).then_some(v);
@@ -414,7 +400,7 @@ impl TeamModel {
 
     /// The speed bound of robot `i` (its team's `alpha`).
     pub fn alpha_of(&self, i: usize) -> f64 {
-        self.group_alpha[self.group_of[i]]
+        self.group_alpha[self.roster.group_of(i)]
     }
 
     /// The region pair of the moving group of `move_index`.
@@ -425,7 +411,7 @@ impl TeamModel {
     }
 
     pub fn robots(&self) -> usize {
-        self.robot_names.len()
+        self.roster.robots().len()
     }
 
     /// Whether the configuration obeys every placement rule (see the module comment).
@@ -433,7 +419,7 @@ impl TeamModel {
         let ds = self.compiled.params.safety_distance;
         if c.robots.len() != self.robots()
             || c.obstacles.len() != self.compiled.obstacles.len()
-            || c.occupancy.len() != self.group_names.len()
+            || c.occupancy.len() != self.roster.groups().len()
             || c.move_index >= self.moves.len()
         {
             return false;
@@ -444,7 +430,7 @@ impl TeamModel {
             return false;
         }
         for (i, &p) in c.robots.iter().enumerate() {
-            let frame = self.compiled.frame(c.occupancy[self.group_of[i]]);
+            let frame = self.compiled.frame(c.occupancy[self.roster.group_of(i)]);
             if !self.compiled.admissible(p, &frame) {
                 return false;
             }
@@ -492,7 +478,7 @@ impl TeamModel {
             obstacle_previous: Vec::new(),
         };
         for i in 0..robots {
-            let m = &d.models[self.group_of[i]];
+            let m = &d.models[self.roster.group_of(i)];
             out.errors.push(if delta > 0.0 { uniform_in_disc(rng, delta) } else { Vec2::zeros() });
             let moved = lat > 0.0 || m.max_acceleration.is_some();
             out.previous.push(if moved { uniform_velocity(rng, self.alpha_of(i), SpeedNorm::Linf) } else { Vec2::zeros() });
@@ -526,7 +512,7 @@ impl TeamModel {
     /// deployed (`robot::margin`: the bodies touch; `D_s` without bodies).
     fn floor_pair(&self, d: &Deployed, i: usize, j: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        match (reach(&d.models[self.group_of[i]]), reach(&d.models[self.group_of[j]])) {
+        match (reach(&d.models[self.roster.group_of(i)]), reach(&d.models[self.roster.group_of(j)])) {
             (Some(a), Some(b)) => (a + b).min(ds),
             _ => ds,
         }
@@ -535,13 +521,13 @@ impl TeamModel {
     /// The same from walls, region edges and discs.
     fn floor_static(&self, d: &Deployed, i: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        reach(&d.models[self.group_of[i]]).map_or(ds, |a| a.min(ds))
+        reach(&d.models[self.roster.group_of(i)]).map_or(ds, |a| a.min(ds))
     }
 
     /// The same from a dynamic obstacle (taken to have the robot's own body).
     fn floor_obstacle(&self, d: &Deployed, i: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        let m = &d.models[self.group_of[i]];
+        let m = &d.models[self.roster.group_of(i)];
         match (reach(m), m.body_radius) {
             (Some(a), Some(r)) => (a + r).min(ds),
             _ => ds,
@@ -555,7 +541,7 @@ impl TeamModel {
     /// acceleration limit cut the input.
     fn moved(&self, d: &Deployed, w: &Draws, p: Vec2, i: usize, u: Vec2) -> (Vec2, bool) {
         let dt = self.compiled.dt;
-        let m = &d.models[self.group_of[i]];
+        let m = &d.models[self.roster.group_of(i)];
         let mut applied = u;
         let mut cut = false;
         if let Some(a) = m.max_acceleration {
@@ -667,7 +653,7 @@ impl<'a> Scene<'a> {
         let cp = &model.compiled;
         let n = c.robots.len();
         let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
-        let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.group_of[i]]).collect();
+        let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.roster.group_of(i)]).collect();
         let nominal: Vec<Vec2> = (0..n)
             .map(|i| {
                 let target = crate::workspace::nearest(&cp.targets[pairs[i].1], c.robots[i]);

@@ -84,7 +84,7 @@ fn unit(v: Vec2) -> Option<Vec2> {
 /// The structured cases built from one base configuration.
 pub fn structured_cases(model: &TeamModel, base: &Config) -> Vec<(String, Config)> {
     let g = model.moves[base.move_index].group;
-    let Some(focus) = model.group_of.iter().position(|&x| x == g) else {
+    let Some(focus) = model.roster.first_robot(g) else {
         return Vec::new();
     };
     let frame = model.compiled.frame(base.occupancy[g]);

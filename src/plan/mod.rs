@@ -7,6 +7,7 @@
 pub mod diag;
 pub mod jsonpos;
 pub mod model;
+pub mod roster;
 pub mod run;
 pub mod starter;
 pub mod validate;
@@ -14,6 +15,7 @@ pub mod wire;
 
 pub use diag::{Diagnostic, PlanError};
 pub use model::*;
+pub use roster::{GroupEntry, RobotEntry, Roster, TeamEntry};
 
 use jsonpos::{Outline, Position, PositionIndex, ScalarProblem};
 

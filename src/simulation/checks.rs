@@ -24,7 +24,7 @@ type Collision = (f64, String, Vec<usize>);
 impl Run<'_> {
     /// Where robot `i`'s body is centred (its axle centre for a unicycle).
     fn centre(&self, i: usize) -> Vec2 {
-        let l = self.world.robots[i].projection();
+        let l = self.world.projection(i);
         self.pos[i] - Vec2::new(self.headings[i].cos(), self.headings[i].sin()) * l
     }
 
@@ -32,7 +32,7 @@ impl Run<'_> {
     /// plan), else `None`.
     fn body(&self, i: usize) -> Option<f64> {
         if self.world.deployed {
-            self.world.robots[i].model.body_radius
+            self.world.model(i).body_radius
         } else {
             None
         }
@@ -44,7 +44,7 @@ impl Run<'_> {
     /// the as-deployed `step-safe`; `D_s` between points without a body).
     pub(super) fn check_state(&mut self, step: usize) {
         let world = self.world;
-        let n = world.robots.len();
+        let n = world.num_robots();
         // Many robots: the pairs closer than `reach` from a grid (see
         // `World::pair_reach`). A robot whose team already came closer than `reach` needs no pair
         // beyond it, for a collision or for the team's closest approach; the
@@ -54,7 +54,7 @@ impl Run<'_> {
             .then(|| crate::barrier::constraints::near_lists(&self.pos, reach));
         let everyone: Vec<usize> = (0..n).collect();
         for i in 0..n {
-            let team = world.robots[i].team;
+            let team = world.roster.team_of(i);
             let others = match &near {
                 Some(lists) if self.out.teams[team].min_distance < reach => &lists[i],
                 _ => &everyone,
@@ -75,7 +75,7 @@ impl Run<'_> {
     fn robot_collision(&mut self, i: usize, others: &[usize]) -> Option<Collision> {
         let world = self.world;
         let ds = world.compiled.params.safety_distance;
-        let team = world.robots[i].team;
+        let team = world.roster.team_of(i);
         let mut worst: Option<Collision> = None;
         for &j in others.iter().filter(|&&j| j != i) {
             let d = (self.pos[i] - self.pos[j]).norm();
@@ -89,9 +89,15 @@ impl Run<'_> {
                 worst = Some((
                     d,
                     match what {
-                        None => format!("robots {} and {} at distance {d:.6} < D_s", world.robots[i].name, world.robots[j].name),
+                        None => {
+                            format!("robots {} and {} at distance {d:.6} < D_s", world.roster.robot(i).name, world.roster.robot(j).name)
+                        }
                         Some(w) => {
-                            format!("robots {} and {} at distance {d:.6} < {need:.6} ({w})", world.robots[i].name, world.robots[j].name)
+                            format!(
+                                "robots {} and {} at distance {d:.6} < {need:.6} ({w})",
+                                world.roster.robot(i).name,
+                                world.roster.robot(j).name
+                            )
                         }
                     },
                     vec![i, j],
@@ -106,7 +112,7 @@ impl Run<'_> {
     fn obstacle_collision(&mut self, i: usize, mut worst: Option<Collision>) -> Option<Collision> {
         let world = self.world;
         let ds = world.compiled.params.safety_distance;
-        let team = world.robots[i].team;
+        let team = world.roster.team_of(i);
         for (k, o) in self.obstacles.iter().enumerate() {
             let d = (self.pos[i] - o.p).norm();
             let tr = &mut self.out.teams[team];
@@ -119,7 +125,8 @@ impl Run<'_> {
             if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
                 let what = format!(
                     "robot {} and dynamic obstacle {} at distance {d:.6} < {bound}",
-                    world.robots[i].name, world.compiled.obstacles[k].name
+                    world.roster.robot(i).name,
+                    world.compiled.obstacles[k].name
                 );
                 worst = Some((d, what, vec![i]));
             }
@@ -132,7 +139,7 @@ impl Run<'_> {
     fn check_walls(&mut self, step: usize, i: usize) {
         let world = self.world;
         let ds = world.compiled.params.safety_distance;
-        let team = world.robots[i].team;
+        let team = world.roster.team_of(i);
         let w = world.compiled.wall_distance(self.pos[i]);
         self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
         let (w, need, bound) = match self.body(i) {
@@ -140,8 +147,11 @@ impl Run<'_> {
             None => (w, ds, "D_s".to_string()),
         };
         if !(w >= need - TOL) {
-            let f =
-                self.snapshot(step, vec![i], format!("robot {} at distance {w:.6} < {bound} from a wall or disc", world.robots[i].name));
+            let f = self.snapshot(
+                step,
+                vec![i],
+                format!("robot {} at distance {w:.6} < {bound} from a wall or disc", world.roster.robot(i).name),
+            );
             self.record(team, SimulationCheck::WallClearance, f);
         }
     }
@@ -149,11 +159,12 @@ impl Run<'_> {
     /// Robot `i` is where its group's phase allows (`region-invariance`).
     fn check_region(&mut self, step: usize, i: usize) {
         let world = self.world;
-        let team = world.robots[i].team;
-        let g = world.robots[i].group;
+        let team = world.roster.team_of(i);
+        let g = world.roster.group_of(i);
         if !world.region_ok(g, self.states[g].phase, self.pos[i]) {
             let (a, b) = world.phase_regions(g, self.states[g].phase);
-            let detail = format!("robot {} of group {} left its regions (indices {a}, {b})", world.robots[i].name, world.groups[g].name);
+            let detail =
+                format!("robot {} of group {} left its regions (indices {a}, {b})", world.roster.robot(i).name, world.roster.group(g).name);
             let f = self.snapshot(step, vec![i], detail);
             self.record(team, SimulationCheck::RegionInvariance, f);
         }

@@ -116,7 +116,7 @@ impl<'w> Run<'w> {
         for (team, completed) in released {
             run.barrier_released(team, completed);
         }
-        for t in 0..world.team_names.len() {
+        for t in 0..world.roster.teams().len() {
             run.event(t, None);
         }
         run
@@ -126,7 +126,7 @@ impl<'w> Run<'w> {
     /// (`progress`), and what the discrete traces showed of the formulas.
     fn finish(mut self) -> RunResult {
         let world = self.world;
-        for t in 0..world.team_names.len() {
+        for t in 0..world.roster.teams().len() {
             self.unfinished_horizon(t);
             self.unfinished_barriers(t);
         }

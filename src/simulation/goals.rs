@@ -34,7 +34,8 @@ impl Run<'_> {
     /// group MOVING q -> q' may be in either region.
     pub(super) fn frames(&self) -> Vec<RobotFrame> {
         self.world
-            .robots
+            .roster
+            .robots()
             .iter()
             .map(|r| {
                 let lts = &self.world.groups[r.group].lts;
@@ -63,7 +64,7 @@ impl Run<'_> {
     /// its group at a shared goal, of a single robot at its own station.
     pub(super) fn arrival_radius_of(&self, i: usize) -> f64 {
         let world = self.world;
-        let n = if self.station[i].is_some() { 1 } else { world.groups[world.robots[i].group].count };
+        let n = if self.station[i].is_some() { 1 } else { world.roster.group(world.roster.group_of(i)).robots.len() };
         arrival_radius(world.compiled.params.safety_distance, n)
     }
 
@@ -73,7 +74,7 @@ impl Run<'_> {
     /// region's goal (docs/plan-format.md, "Stations").
     pub(super) fn take_stations(&mut self, g: usize, region: usize) {
         let world = self.world;
-        let robots: Vec<usize> = world.groups[g].robots().collect();
+        let robots: Vec<usize> = world.roster.group(g).robots.clone().collect();
         for h in self.holder.iter_mut().flatten() {
             if h.is_some_and(|i| robots.contains(&i)) {
                 *h = None;

@@ -42,7 +42,7 @@ pub(super) struct Completed {
 
 /// Releases every participant of `label` at step `now` when all of them wait at it.
 fn release(world: &World, states: &mut [GroupRun], team: usize, label: usize, now: usize) -> Option<Completed> {
-    let parts = world.participants.get(team).and_then(|l| l.get(label))?;
+    let parts = world.roster.participants(team, label)?;
     if !parts.iter().all(|&g| states[g].waiting == Some(label)) {
         return None;
     }
@@ -62,7 +62,7 @@ fn arrive(world: &World, states: &mut [GroupRun], g: usize, state: usize, now: u
     let label = world.groups[g].lts.states[state].sync?;
     states[g].waiting = Some(label);
     states[g].since = now;
-    release(world, states, world.groups[g].team, label, now)
+    release(world, states, world.roster.group(g).team, label, now)
 }
 
 /// Every group at its controller's initial state with its first successor
@@ -88,7 +88,7 @@ pub(super) fn initial_states(world: &World, rng: &mut ChaCha8Rng) -> (Vec<GroupR
     for g in 0..states.len() {
         let init = world.groups[g].lts.initial;
         states[g].next = pick(&world.groups[g].lts, init, rng);
-        released.extend(arrive(world, &mut states, g, init, 0, rng).map(|c| (world.groups[g].team, c)));
+        released.extend(arrive(world, &mut states, g, init, 0, rng).map(|c| (world.roster.group(g).team, c)));
     }
     (states, released)
 }
@@ -99,7 +99,8 @@ impl Run<'_> {
     /// waits where it stands, and resources are granted first come, first
     /// served (rule 8).
     pub(super) fn depart(&mut self) {
-        for (g, info) in self.world.groups.iter().enumerate() {
+        let world = self.world;
+        for (g, info) in world.groups.iter().enumerate() {
             let st = &mut self.states[g];
             if let Phase::At { state } = st.phase {
                 if st.waiting.is_none() {
@@ -117,7 +118,7 @@ impl Run<'_> {
                         st.next = pick(&info.lts, to, &mut self.rng);
                         st.factor = self.rng.gen_range(0.5..=1.0);
                         self.take_stations(g, info.lts.states[to].region);
-                        self.event(info.team, Some(g));
+                        self.event(world.roster.group(g).team, Some(g));
                     }
                 }
             }
@@ -168,7 +169,8 @@ impl Run<'_> {
             if let Phase::Moving { to, .. } = self.states[g].phase {
                 let info = &world.groups[g];
                 let region = info.lts.states[to].region;
-                let all = info.robots().all(|i| {
+                let team = world.roster.group(g).team;
+                let all = world.roster.group(g).robots.clone().all(|i| {
                     world.settled(region, self.pos[i])
                         && ((self.pos[i] - self.goal_of(i, region)).norm() <= self.arrival_radius_of(i)
                             || self.u[i].amax() <= STALL_FRACTION * info.alpha)
@@ -176,9 +178,9 @@ impl Run<'_> {
                 if all {
                     self.states[g].transitions += 1;
                     if let Some(c) = arrive(world, &mut self.states, g, to, self.now, &mut self.rng) {
-                        self.barrier_released(info.team, c);
+                        self.barrier_released(team, c);
                     }
-                    self.event(info.team, Some(g));
+                    self.event(team, Some(g));
                 }
             }
         }
@@ -186,9 +188,7 @@ impl Run<'_> {
 
     /// The team's global state in the composition's terms.
     fn team_state(&self, team: usize) -> Vec<crate::skeleton::GroupState> {
-        let first = self.world.first_group[team];
-        let count = self.world.judged[team].team.groups.len();
-        self.states[first..first + count]
+        self.states[self.world.roster.team(team).groups.clone()]
             .iter()
             .map(|s| match s.phase {
                 Phase::At { state } => crate::skeleton::GroupState::At { state: state as u32, waiting: s.waiting.is_some() },
@@ -209,12 +209,12 @@ impl Run<'_> {
             let f = &world.judged[team].formulas[k];
             let what = match group {
                 Some(g) => {
-                    let info = &world.groups[g];
+                    let (info, group) = (&world.groups[g], &world.roster.group(g).name);
                     let regions = &world.judged[team].region_names;
                     let name = |q: usize| format!("{} ({})", info.lts.states[q].name, regions[info.lts.states[q].region]);
                     match self.states[g].phase {
-                        Phase::At { state } => format!("group {} arrived at {}", info.name, name(state)),
-                        Phase::Moving { from, to } => format!("group {} left {} for {}", info.name, name(from), name(to)),
+                        Phase::At { state } => format!("group {group} arrived at {}", name(state)),
+                        Phase::Moving { from, to } => format!("group {group} left {} for {}", name(from), name(to)),
                     }
                 }
                 None => "the initial state".into(),
@@ -226,7 +226,7 @@ impl Run<'_> {
                 self.judges[team].path().len() - 1,
                 step as f64 * world.compiled.dt
             );
-            let culprits = group.map(|g| world.groups[g].robots().collect()).unwrap_or_default();
+            let culprits = group.map(|g| world.roster.group(g).robots.clone().collect()).unwrap_or_default();
             let mut failure = self.snapshot(step, culprits, detail);
             failure.doubt = doubt;
             self.record(team, SimulationCheck::Formulas, failure);

@@ -80,7 +80,7 @@ impl Run<'_> {
     /// from its goal turns its nominal input to the right.
     pub(super) fn nominal_inputs(&mut self, step: usize, frames: &[RobotFrame]) {
         let world = self.world;
-        for (i, r) in world.robots.iter().enumerate() {
+        for (i, r) in world.roster.robots().iter().enumerate() {
             let goal = self.target(i, step, frames[i]);
             let f = self.states[r.group].factor;
             let alpha = self.alphas[i];
@@ -136,7 +136,7 @@ impl Run<'_> {
         let rows = cp.rows(&s, Detail::Active);
         let decision = cp.decide(&s, &rows, Solver::Primary);
         self.out.qp_solves += match cp.mode {
-            ControllerMode::Decentralized => world.robots.len(),
+            ControllerMode::Decentralized => world.num_robots(),
             ControllerMode::Centralized => 1,
         };
         if decision.solved() {
@@ -163,8 +163,8 @@ impl Run<'_> {
             })
             .collect();
         for (i, why, doubt) in qp_failed {
-            let team = world.robots[i].team;
-            let mut f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.robots[i].name, step - 1));
+            let team = world.roster.team_of(i);
+            let mut f = self.snapshot(step - 1, vec![i], format!("QP of robot {} at step {}: {why}", world.roster.robot(i).name, step - 1));
             f.doubt = doubt.then(|| why.clone());
             self.record(team, SimulationCheck::QpFeasible, f);
         }
@@ -216,8 +216,8 @@ impl Run<'_> {
         let world = self.world;
         let dt = world.compiled.dt;
         let mut applied = self.u[i];
-        let info = &world.robots[i];
-        if let Some(a) = info.model.max_acceleration {
+        let (model, group) = (world.model(i), world.roster.group_of(i));
+        if let Some(a) = model.max_acceleration {
             let change = applied - self.applied[i];
             let most = a * dt;
             if change.norm() > most {
@@ -225,8 +225,8 @@ impl Run<'_> {
             }
         }
         self.applied[i] = applied;
-        let applied = executed(&world.faults, i, info.group, t, applied);
-        match info.model.unicycle() {
+        let applied = executed(&world.faults, i, group, t, applied);
+        match model.unicycle() {
             None => self.pos[i] += applied * dt,
             Some(uni) => {
                 let l = uni.projection_distance;

@@ -97,7 +97,7 @@ pub(super) fn empty_result(world: &World, run: usize) -> RunResult {
         placed: false,
         steps: 0,
         qp_solves: 0,
-        teams: (0..world.team_names.len())
+        teams: (0..world.roster.teams().len())
             .map(|t| TeamRun {
                 failures: Default::default(),
                 min_distance: f64::INFINITY,
@@ -107,7 +107,7 @@ pub(super) fn empty_result(world: &World, run: usize) -> RunResult {
                 formulas: world.judged[t].formulas.iter().map(|_| FormulaOutcome::NotJudged).collect(),
                 events: 0,
                 illegal: None,
-                barriers: vec![BarrierStats::default(); world.participants[t].len()],
+                barriers: vec![BarrierStats::default(); world.roster.team(t).labels.len()],
             })
             .collect(),
     }

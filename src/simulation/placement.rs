@@ -59,7 +59,7 @@ fn sample_in(poly: &Polygon, rng: &mut ChaCha8Rng) -> Vec2 {
 /// when some robot cannot be placed.
 pub(super) fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Vec2>> {
     let ds = world.compiled.params.safety_distance;
-    let mut pos: Vec<Vec2> = Vec::with_capacity(world.robots.len());
+    let mut pos: Vec<Vec2> = Vec::with_capacity(world.num_robots());
     let path_starts: Vec<Vec2> = world
         .compiled
         .obstacles
@@ -69,11 +69,11 @@ pub(super) fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Ve
             _ => None,
         })
         .collect();
-    for g in &world.groups {
+    for (g, entry) in world.groups.iter().zip(world.roster.groups()) {
         let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
         let frame = world.compiled.frame((r, r));
         let walls = &frame.virtual_walls;
-        for _ in 0..g.count {
+        for _ in entry.robots.clone() {
             let placed = (0..PLACEMENT_ATTEMPTS).map(|_| sample_in(&world.compiled.regions[r], rng)).find(|&p| {
                 world.compiled.regions[r].contains(p)
                     && world.compiled.wall_distance(p) >= ds
@@ -91,5 +91,7 @@ pub(super) fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Ve
 /// single integrator (no draw, so that an ideal plan's runs draw the same
 /// random numbers as before).
 pub(super) fn initial_headings(world: &World, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    world.robots.iter().map(|r| if r.model.unicycle().is_some() { rng.gen_range(0.0..std::f64::consts::TAU) } else { 0.0 }).collect()
+    (0..world.num_robots())
+        .map(|i| if world.model(i).unicycle().is_some() { rng.gen_range(0.0..std::f64::consts::TAU) } else { 0.0 })
+        .collect()
 }

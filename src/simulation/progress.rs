@@ -27,11 +27,11 @@ impl Run<'_> {
         let world = self.world;
         let cp = &world.compiled;
         let frames = self.frames();
-        let n = world.robots.len();
+        let n = world.num_robots();
         let goals: Vec<(Vec2, bool, f64)> =
             (0..n).map(|i| (self.goal_of(i, frames[i].goal), self.station[i].is_none(), self.arrival_radius_of(i))).collect();
         let group_regions: Vec<(usize, usize)> = (0..world.groups.len()).map(|g| world.phase_regions(g, self.states[g].phase)).collect();
-        let settled: Vec<bool> = (0..n).map(|i| world.settled(group_regions[world.robots[i].group].1, self.pos[i])).collect();
+        let settled: Vec<bool> = (0..n).map(|i| world.settled(group_regions[world.roster.group_of(i)].1, self.pos[i])).collect();
         let frame_walls: Vec<_> = frames.iter().map(|f| cp.frame(f.pair())).collect();
         let virtual_walls: Vec<&[crate::geom::Segment]> = frame_walls.iter().map(|f| f.virtual_walls.as_slice()).collect();
         let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
@@ -55,8 +55,8 @@ impl Run<'_> {
             nominal: &self.nominal,
             goals: &goals,
             settled: &settled,
-            robot_team: &world.robots.iter().map(|r| r.team).collect::<Vec<_>>(),
-            robot_group: &world.robots.iter().map(|r| r.group).collect::<Vec<_>>(),
+            robot_team: &(0..n).map(|i| world.roster.team_of(i)).collect::<Vec<_>>(),
+            robot_group: &world.roster.robots().iter().map(|r| r.group).collect::<Vec<_>>(),
             alphas: &self.alphas,
             group_regions: &group_regions,
             moving: &self.states.iter().map(|s| matches!(s.phase, Phase::Moving { .. })).collect::<Vec<_>>(),
@@ -76,10 +76,10 @@ impl Run<'_> {
     /// Progress and deadlock, per team; true when every team is done or failed.
     pub(super) fn progress(&mut self, step: usize) -> bool {
         let world = self.world;
-        let n = world.robots.len();
-        let teams = world.team_names.len();
+        let n = world.num_robots();
+        let teams = world.roster.teams().len();
         for t in 0..teams {
-            let team_groups: Vec<usize> = (0..world.groups.len()).filter(|&g| world.groups[g].team == t).collect();
+            let team_groups: Vec<usize> = world.roster.team(t).groups.clone().collect();
             let states = &self.states;
             let tr = &mut self.out.teams[t];
             tr.transitions = team_groups.iter().map(|&g| states[g].transitions).sum();
@@ -100,9 +100,10 @@ impl Run<'_> {
             let all_waiting = team_groups.iter().all(|&g| states[g].waiting.is_some());
             let stuck = team_groups.iter().all(|&g| {
                 let s = &states[g];
-                let info = &world.groups[g];
+                let alpha = world.groups[g].alpha;
                 s.waiting.is_some()
-                    || matches!(s.phase, Phase::Moving { .. }) && info.robots().all(|i| self.u[i].amax() <= STOP_FRACTION * info.alpha)
+                    || matches!(s.phase, Phase::Moving { .. })
+                        && world.roster.group(g).robots.clone().all(|i| self.u[i].amax() <= STOP_FRACTION * alpha)
             });
             self.stopped_for[t] = if stuck { self.stopped_for[t] + 1 } else { 0 };
             if tr.transitions != self.last_transition[t].0 {
@@ -126,7 +127,7 @@ impl Run<'_> {
             };
             if let Some(reason) = reason {
                 self.progress_failed[t] = true;
-                let culprits: Vec<usize> = (0..n).filter(|&i| world.robots[i].team == t).collect();
+                let culprits: Vec<usize> = (0..n).filter(|&i| world.roster.team_of(i) == t).collect();
                 let mut f = self.snapshot(step, culprits, reason);
                 f.stall = Some(self.stall(t));
                 self.record(t, SimulationCheck::Progress, f);
@@ -141,7 +142,7 @@ impl Run<'_> {
         let world = self.world;
         // A run a limit stopped has not had its steps: no horizon is judged.
         if self.out.cut.is_none() && !self.out.teams[t].done && !self.progress_failed[t] {
-            let culprits: Vec<usize> = (0..world.robots.len()).filter(|&i| world.robots[i].team == t).collect();
+            let culprits: Vec<usize> = (0..world.num_robots()).filter(|&i| world.roster.team_of(i) == t).collect();
             let detail = format!(
                 "horizon not completed within {} steps ({} of the team's transitions done)",
                 world.max_steps, self.out.teams[t].transitions
@@ -158,7 +159,7 @@ impl Run<'_> {
     pub(super) fn unfinished_barriers(&mut self, t: usize) {
         let world = self.world;
         let now = self.now;
-        for (label, parts) in world.participants[t].iter().enumerate() {
+        for (label, parts) in world.roster.team_participants(t).iter().enumerate() {
             let waiting: Vec<usize> = parts.iter().copied().filter(|&g| self.states[g].waiting == Some(label)).collect();
             for &g in &waiting {
                 if let Some(stats) = self.out.teams[t].barriers.get_mut(label) {
@@ -170,19 +171,19 @@ impl Run<'_> {
             }
             let name = &world.judged[t].team.sync_labels[label];
             let since = |g: usize| format!(" since t = {:.3} s", self.states[g].since as f64 * world.compiled.dt);
-            let waits: Vec<String> = waiting.iter().map(|&g| format!("{}{}", world.groups[g].name, since(g))).collect();
+            let waits: Vec<String> = waiting.iter().map(|&g| format!("{}{}", world.roster.group(g).name, since(g))).collect();
             let absent: Vec<usize> = parts.iter().copied().filter(|g| !waiting.contains(g)).collect();
             let where_: Vec<String> = absent
                 .iter()
                 .map(|&g| {
-                    let info = &world.groups[g];
+                    let (info, group) = (&world.groups[g], &world.roster.group(g).name);
                     // Regions first, as every other message says it; the LTS states after.
                     let name = |q: usize| &info.lts.states[q].name;
                     let region = |q: usize| &world.compiled.region_names[info.lts.states[q].region];
                     match self.states[g].phase {
-                        Phase::At { state } => format!("{} AT {} (state {})", info.name, region(state), name(state)),
+                        Phase::At { state } => format!("{group} AT {} (state {})", region(state), name(state)),
                         Phase::Moving { from, to } => {
-                            format!("{} MOVING {} -> {} (states {} -> {})", info.name, region(from), region(to), name(from), name(to))
+                            format!("{group} MOVING {} -> {} (states {} -> {})", region(from), region(to), name(from), name(to))
                         }
                     }
                 })
@@ -193,7 +194,7 @@ impl Run<'_> {
                 waits.join(", "),
                 if where_.is_empty() { "none".to_string() } else { where_.join(", ") }
             );
-            let culprits: Vec<usize> = absent.iter().flat_map(|&g| world.groups[g].robots()).collect();
+            let culprits: Vec<usize> = absent.iter().flat_map(|&g| world.roster.group(g).robots.clone()).collect();
             let f = self.snapshot(self.out.steps, culprits, detail);
             self.record(t, SimulationCheck::Barriers, f);
         }

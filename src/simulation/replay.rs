@@ -92,7 +92,8 @@ fn group_view(world: &World, plan: &Plan, g: usize, phase: Phase) -> SimulatedGr
         Phase::At { state } => GroupPlace::At { at: sname(state), region: rname(state), waiting: false },
         Phase::Moving { from, to } => GroupPlace::Moving { moving: [sname(from), sname(to)], regions: [rname(from), rname(to)] },
     };
-    SimulatedGroup { team: world.team_names[info.team].clone(), group: info.name.clone(), place }
+    let entry = world.roster.group(g);
+    SimulatedGroup { team: world.roster.team(entry.team).name.clone(), group: entry.name.clone(), place }
 }
 
 /// The counterexample document of a failure (positions rounded by `cert::round`).
@@ -105,15 +106,16 @@ pub fn counterexample(
     run: usize,
     f: &Failure,
 ) -> SimulationCounterexample {
-    let tname = &world.team_names[team];
+    let tname = &world.roster.team(team).name;
     let robots = world
-        .robots
+        .roster
+        .robots()
         .iter()
         .zip(&f.robots)
         .map(|(r, &p)| SimulatedRobot {
             name: r.name.clone(),
-            team: world.team_names[r.team].clone(),
-            group: world.groups[r.group].name.clone(),
+            team: world.roster.team_name_of_group(r.group).to_string(),
+            group: world.roster.group(r.group).name.clone(),
             position: point(p),
         })
         .collect();
@@ -128,7 +130,7 @@ pub fn counterexample(
         step: f.step as u64,
         time: round(f.step as f64 * world.compiled.dt),
         detail: f.detail.clone(),
-        culprits: f.culprits.iter().map(|&i| world.robots[i].name.clone()).collect(),
+        culprits: f.culprits.iter().map(|&i| world.roster.robot(i).name.clone()).collect(),
         robots,
         obstacles: f.obstacles.iter().map(|&p| point(p)).collect(),
         groups: f.phases.iter().enumerate().map(|(g, &ph)| group_view(world, plan, g, ph)).collect(),
@@ -147,7 +149,7 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
     let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
     let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
     let world = World::new(plan);
-    if robots.len() != world.robots.len() || obstacles.len() != world.compiled.obstacles.len() {
+    if robots.len() != world.num_robots() || obstacles.len() != world.compiled.obstacles.len() {
         return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
     }
     let replay = simulate_run(&world, seed, run, &Budget::unlimited());
@@ -170,16 +172,17 @@ pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, S
     }
     // The recorded configuration itself must exhibit a geometric failure.
     let ds = world.compiled.params.safety_distance;
-    let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.robots[i].team == team).collect();
+    let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.roster.team_of(i) == team).collect();
     let shows = match check {
         SimulationCheck::CollisionFree => team_robots.iter().any(|&i| {
             (0..robots.len()).any(|j| j != i && (robots[i] - robots[j]).norm() < ds - TOL)
                 || obstacles.iter().any(|o| (robots[i] - o).norm() < ds - TOL)
         }),
         SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.compiled.wall_distance(robots[i]) < ds - TOL),
-        SimulationCheck::RegionInvariance => team_robots
-            .iter()
-            .any(|&i| f.phases.get(world.robots[i].group).is_some_and(|&ph| !world.region_ok(world.robots[i].group, ph, robots[i]))),
+        SimulationCheck::RegionInvariance => team_robots.iter().any(|&i| {
+            let g = world.roster.group_of(i);
+            f.phases.get(g).is_some_and(|&ph| !world.region_ok(g, ph, robots[i]))
+        }),
         // The replay found the same failure at the same step; the formula's
         // verdict was cross-checked with the direct semantics in the run.
         SimulationCheck::QpFeasible | SimulationCheck::Progress | SimulationCheck::Formulas | SimulationCheck::Barriers => true,

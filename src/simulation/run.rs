@@ -103,8 +103,8 @@ impl<'w> Run<'w> {
         states: Vec<GroupRun>,
         out: RunResult,
     ) -> Run<'w> {
-        let n = world.robots.len();
-        let teams = world.team_names.len();
+        let n = world.num_robots();
+        let teams = world.roster.teams().len();
         let offsets = position_offsets(&world.faults, n, &mut rng);
         let headings = initial_headings(world, &mut rng);
         Run {
@@ -118,7 +118,7 @@ impl<'w> Run<'w> {
             pos,
             obstacles,
             states,
-            alphas: world.robots.iter().map(|r| world.groups[r.group].alpha).collect(),
+            alphas: world.roster.robots().iter().map(|r| world.groups[r.group].alpha).collect(),
             u: vec![Vec2::zeros(); n],
             nominal: vec![Vec2::zeros(); n],
             route: vec![Vec::new(); n],

@@ -72,7 +72,7 @@ impl Run<'_> {
             let virtual_walls = vw.iter().map(|s| s.distance_to_point(p));
             let d = others.chain(obstacles).chain(virtual_walls).fold(world.compiled.wall_distance(p), f64::min);
             let input = if step == 0 { Vec2::zeros() } else { self.u[i] };
-            let unicycle = world.robots[i].model.unicycle().map(|_| (self.headings[i], self.commands[i].0, self.commands[i].1));
+            let unicycle = world.model(i).unicycle().map(|_| (self.headings[i], self.commands[i].0, self.commands[i].1));
             trace.rows.push(TraceRow { step, subject: Subject::Robot(i), position: p, input, region: region(p), h_min: d - ds, unicycle });
         }
         for (j, o) in self.obstacles.iter().enumerate() {
@@ -120,7 +120,7 @@ pub fn csv(world: &World, plan: &Plan, trace: &Trace, every: usize) -> String {
     let last = trace.rows.last().map_or(0, |r| r.step);
     for r in trace.rows.iter().filter(|r| r.step % every.max(1) == 0 || r.step == last) {
         let (name, group) = match r.subject {
-            Subject::Robot(i) => (world.robots[i].name.as_str(), world.groups[world.robots[i].group].name.as_str()),
+            Subject::Robot(i) => (world.roster.robot(i).name.as_str(), world.roster.group(world.roster.group_of(i)).name.as_str()),
             Subject::Obstacle(j) => (world.compiled.obstacles[j].name.as_str(), "obstacle"),
         };
         let region = r.region.map_or("", |k| plan.workspace.regions[k].name.as_str());
@@ -164,7 +164,7 @@ pub fn closest_approach(trace: &Trace) -> Option<(usize, usize, Vec2, f64)> {
 /// The paths on the workspace: one line per robot in its group's colour,
 /// obstacles dashed, the closest approach marked.
 pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
-    let n = world.robots.len();
+    let n = world.num_robots();
     let m = world.compiled.obstacles.len();
     let mut robots: Vec<Vec<Vec2>> = vec![Vec::new(); n];
     let mut obstacles: Vec<Vec<Vec2>> = vec![Vec::new(); m];
@@ -193,12 +193,12 @@ pub fn svg(world: &World, plan: &Plan, trace: &Trace, title: &str) -> String {
         headings.clear();
     }
     let closest = closest_approach(trace).map(|(step, i, p, h)| {
-        (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.robots[i].name, step as f64 * world.compiled.dt, h))
+        (p, format!("closest approach: {} at t = {:.2} s, h = {:.4} m", world.roster.robot(i).name, step as f64 * world.compiled.dt, h))
     });
     let picture = TracePicture {
         title: title.to_string(),
-        group_names: world.groups.iter().map(|g| g.name.clone()).collect(),
-        robots: world.robots.iter().zip(robots).map(|(r, path)| (r.name.clone(), r.group, path)).collect(),
+        group_names: world.roster.group_names(),
+        robots: world.roster.robots().iter().zip(robots).map(|(r, path)| (r.name.clone(), r.group, path)).collect(),
         obstacles: world.compiled.obstacles.iter().zip(obstacles).map(|(o, path)| (o.name.clone(), path)).collect(),
         closest,
         safety_distance: world.compiled.params.safety_distance,
@@ -238,7 +238,7 @@ pub fn stall_picture(world: &World, plan: &Plan, failure: &Failure, title: &str)
         })
         .filter(|(p, q)| p != q)
         .collect();
-    let names: Vec<String> = world.groups.iter().map(|g| g.name.clone()).collect();
+    let names: Vec<String> = world.roster.group_names();
     let panel = Snapshot {
         caption: format!(
             "t = {:.1} s: {} ({} blocking rows)",
@@ -246,7 +246,7 @@ pub fn stall_picture(world: &World, plan: &Plan, failure: &Failure, title: &str)
             super::stall::class_name(stall.class),
             stall.rows.len()
         ),
-        robots: world.robots.iter().zip(&failure.robots).map(|(r, p)| (r.group, *p)).collect(),
+        robots: world.roster.robots().iter().zip(&failure.robots).map(|(r, p)| (r.group, *p)).collect(),
         obstacles: failure.obstacles.clone(),
         marks,
     };
@@ -266,14 +266,14 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
         .iter()
         .take(STRIP_PANELS)
         .map(|&&Release { step, team: t, label }| {
-            let parts: Vec<&str> = world.participants[t][label].iter().map(|&g| world.groups[g].name.as_str()).collect();
+            let parts: Vec<&str> = world.roster.team_participants(t)[label].iter().map(|&g| world.roster.group(g).name.as_str()).collect();
             let mut robots = Vec::new();
             let mut obstacles = Vec::new();
             // Rows come in step order.
             let start = trace.rows.partition_point(|r| r.step < step);
             for r in trace.rows[start..].iter().take_while(|r| r.step == step) {
                 match r.subject {
-                    Subject::Robot(i) => robots.push((world.robots[i].group, r.position)),
+                    Subject::Robot(i) => robots.push((world.roster.group_of(i), r.position)),
                     Subject::Obstacle(_) => obstacles.push(r.position),
                 }
             }
@@ -292,6 +292,6 @@ pub fn barrier_strip(world: &World, plan: &Plan, trace: &Trace, team: usize, tit
         .collect::<Vec<_>>();
     let more = moments.len().saturating_sub(STRIP_PANELS);
     let title = if more > 0 { format!("{title}: the first {STRIP_PANELS} of {} barrier rounds", moments.len()) } else { title.to_string() };
-    let names: Vec<String> = world.groups.iter().map(|g| g.name.clone()).collect();
+    let names: Vec<String> = world.roster.group_names();
     Some(svg_snapshots(plan, &crate::workspace::goals(plan), &title, &names, &snapshots))
 }

@@ -1,6 +1,7 @@
 //! The world of a plan's runs (`World`), built once from the plan: the
 //! compiled plan the barrier controller reads, the teams' robots and groups
-//! (`RobotInfo`, `GroupInfo`) with their sync participants, the horizons
+//! (the plan's `Roster`, with the sync participants, and per group its
+//! controller, speed, model and horizon in `GroupInfo`), the horizons
 //! (each group's transitions, [`LOOPS`] times its state count; the run's
 //! steps; each team's stall limit), the formulas each team's discrete
 //! trace is judged against, the roadmap, the stations, the resources and
@@ -16,7 +17,7 @@ use super::judge::TeamFormulas;
 use super::route::RouteMap;
 use crate::barrier::controller::CompiledPlan;
 use crate::geom::Vec2;
-use crate::plan::{DeadlockResolution, Lts, Plan, RobotModel};
+use crate::plan::{DeadlockResolution, Lts, Plan, RobotModel, Roster};
 
 /// Each group's horizon is this many times its controller's state count:
 /// every loop of a run-form controller is gone round at least twice.
@@ -34,40 +35,16 @@ pub enum Phase {
     Moving { from: usize, to: usize },
 }
 
-#[derive(Clone, Debug)]
-pub struct RobotInfo {
-    pub name: String,
-    pub team: usize,
-    pub group: usize,
-    /// Its team's model (`robots.model` or the team's own).
-    pub model: RobotModel,
-}
-
-impl RobotInfo {
-    /// The unicycle's look-ahead distance (0 for a single integrator).
-    pub fn projection(&self) -> f64 {
-        self.model.unicycle().map_or(0.0, |u| u.projection_distance)
-    }
-}
-
+/// What a run needs of a group besides its place in the roster.
 #[derive(Clone, Debug)]
 pub struct GroupInfo {
-    pub name: String,
-    pub team: usize,
     pub lts: Lts,
-    /// First robot index and count.
-    pub first: usize,
-    pub count: usize,
+    /// Its team's speed bound.
     pub alpha: f64,
+    /// Its team's model (`robots.model` or the team's own).
+    pub model: RobotModel,
     /// Transitions to complete.
     pub horizon: usize,
-}
-
-impl GroupInfo {
-    /// The group's robots, as indices into the world's robot list.
-    pub fn robots(&self) -> std::ops::Range<usize> {
-        self.first..self.first + self.count
-    }
 }
 
 /// Everything a run needs, built once from the plan: the compiled plan the
@@ -86,11 +63,11 @@ pub struct World {
     /// collide (`D_s`, or two bodies and look-ahead distances), and `4 D_s`,
     /// widened by 1e-6.
     pub pair_reach: f64,
-    pub team_names: Vec<String>,
-    pub robots: Vec<RobotInfo>,
+    /// The plan's teams (in plan order), groups and robots, and the sync
+    /// labels' participants.
+    pub roster: Roster,
+    /// Per group of the roster.
     pub groups: Vec<GroupInfo>,
-    /// Per team, per sync label index: the groups whose controller has the label.
-    pub participants: Vec<Vec<Vec<usize>>>,
     pub max_steps: usize,
     /// Per team: steps without any of its groups completing a transition
     /// after which the team counts as stalled ([`STALL_FACTOR`] times its
@@ -98,8 +75,6 @@ pub struct World {
     pub stall_steps: Vec<usize>,
     /// Per team: the formulas its discrete traces are judged against.
     pub judged: Vec<TeamFormulas>,
-    /// Per team: the index of its first group.
-    pub first_group: Vec<usize>,
     /// The plan's `position_error` (m): every position a controller uses is
     /// off by a fresh error within it in every period.
     pub position_error: f64,
@@ -126,12 +101,25 @@ impl World {
     /// The world of `plan`'s runs.
     pub fn new(plan: &Plan) -> World {
         let compiled = CompiledPlan::new(plan);
-        let Roster { robots, groups, participants, first_group } = Roster::of(plan);
+        let roster = Roster::of_plan(plan);
+        let groups: Vec<GroupInfo> = plan
+            .teams
+            .iter()
+            .flat_map(|t| {
+                t.groups.iter().map(|g| GroupInfo {
+                    lts: g.lts.clone(),
+                    alpha: t.max_speed,
+                    model: t.model.clone(),
+                    horizon: LOOPS * g.lts.states.len().max(1),
+                })
+            })
+            .collect();
         let dt = plan.controller.dt;
-        let (max_steps, stall_steps) = step_limits(&compiled, &groups, plan.teams.len(), dt);
+        let (max_steps, stall_steps) = step_limits(&compiled, &roster, &groups, dt);
         let routes = plan.roadmap.as_ref().map(|rm| RouteMap::new(rm, &compiled));
         let ds = compiled.params.safety_distance;
-        let collide = robots.iter().map(|r| 2.0 * (r.model.body_radius.unwrap_or(0.0) + r.projection())).fold(ds, f64::max);
+        let reach = |g: &GroupInfo| 2.0 * (g.model.body_radius.unwrap_or(0.0) + g.model.unicycle().map_or(0.0, |u| u.projection_distance));
+        let collide = roster.robots().iter().map(|r| reach(&groups[r.group])).fold(ds, f64::max);
         let pair_reach = collide.max(4.0 * ds) * (1.0 + 1e-6);
         World {
             compiled,
@@ -139,14 +127,11 @@ impl World {
             faults: Vec::new(),
             pair_grid: true,
             pair_reach,
-            team_names: plan.teams.iter().map(|t| t.name.clone()).collect(),
-            robots,
+            roster,
             groups,
-            participants,
             max_steps,
             stall_steps,
             judged: (0..plan.teams.len()).map(|t| TeamFormulas::new(plan, t)).collect(),
-            first_group,
             position_error: plan.robots.position_error,
             latency_steps: if dt > 0.0 && dt.is_finite() { plan.controller.latency / dt } else { 0.0 },
             deployed: plan.robots.position_error > 0.0 || plan.controller.latency > 0.0 || plan.teams.iter().any(|t| !t.model.is_ideal()),
@@ -162,14 +147,19 @@ impl World {
         self
     }
 
-    /// The robot named `name`, for fault flags.
-    pub fn robot_index(&self, name: &str) -> Option<usize> {
-        self.robots.iter().position(|r| r.name == name)
+    /// The number of robots of every team.
+    pub fn num_robots(&self) -> usize {
+        self.roster.robots().len()
     }
 
-    /// The group named `name`, for fault flags.
-    pub fn group_index(&self, name: &str) -> Option<usize> {
-        self.groups.iter().position(|g| g.name == name)
+    /// The model of robot `i` (its team's).
+    pub fn model(&self, i: usize) -> &RobotModel {
+        &self.groups[self.roster.group_of(i)].model
+    }
+
+    /// Robot `i`'s unicycle look-ahead distance (0 for a single integrator).
+    pub fn projection(&self, i: usize) -> f64 {
+        self.model(i).unicycle().map_or(0.0, |u| u.projection_distance)
     }
 
     /// The region pair `(from, to)` of a group's phase.
@@ -196,67 +186,17 @@ impl World {
     }
 }
 
-/// The teams' robots and groups in world order (team by team, group by
-/// group), with each team's sync participants and first group.
-struct Roster {
-    robots: Vec<RobotInfo>,
-    groups: Vec<GroupInfo>,
-    participants: Vec<Vec<Vec<usize>>>,
-    first_group: Vec<usize>,
-}
-
-impl Roster {
-    /// The plan's teams, groups and robots; per team and sync label, the
-    /// groups whose controller has the label.
-    fn of(plan: &Plan) -> Roster {
-        let mut robots = Vec::new();
-        let mut groups = Vec::new();
-        let mut participants = Vec::new();
-        let mut first_group = Vec::new();
-        for (t, team) in plan.teams.iter().enumerate() {
-            first_group.push(groups.len());
-            let mut labels = vec![Vec::new(); team.sync_labels.len()];
-            for g in &team.groups {
-                let gi = groups.len();
-                let mut ls: Vec<usize> = g.lts.states.iter().filter_map(|s| s.sync).collect();
-                ls.sort_unstable();
-                ls.dedup();
-                for l in ls {
-                    if let Some(v) = labels.get_mut(l) {
-                        v.push(gi);
-                    }
-                }
-                let first = robots.len();
-                for r in &g.robots {
-                    robots.push(RobotInfo { name: r.clone(), team: t, group: gi, model: team.model.clone() });
-                }
-                groups.push(GroupInfo {
-                    name: g.name.clone(),
-                    team: t,
-                    lts: g.lts.clone(),
-                    first,
-                    count: g.robots.len(),
-                    alpha: team.max_speed,
-                    horizon: LOOPS * g.lts.states.len().max(1),
-                });
-            }
-            participants.push(labels);
-        }
-        Roster { robots, groups, participants, first_group }
-    }
-}
-
 /// The run's horizon in steps and, per team, the steps without a completed
 /// transition after which it counts as stalled. In time: per group, each
 /// transition at half speed over the longest goal-to-goal distance of its
 /// controller plus 5 s to settle; the horizon is 3 times the longest
 /// group's plus 20 s, the stall [`STALL_FACTOR`] times the team's longest
 /// transition.
-fn step_limits(compiled: &CompiledPlan, groups: &[GroupInfo], teams: usize, dt: f64) -> (usize, Vec<usize>) {
+fn step_limits(compiled: &CompiledPlan, roster: &Roster, groups: &[GroupInfo], dt: f64) -> (usize, Vec<usize>) {
     let goals = &compiled.goals;
     let mut longest = 0.0f64;
-    let mut transition_time = vec![0.0f64; teams];
-    for g in groups {
+    let mut transition_time = vec![0.0f64; roster.teams().len()];
+    for (g, entry) in groups.iter().zip(roster.groups()) {
         let mut d = 0.0f64;
         for (q, succ) in g.lts.succ.iter().enumerate() {
             for &q2 in succ {
@@ -270,7 +210,7 @@ fn step_limits(compiled: &CompiledPlan, groups: &[GroupInfo], teams: usize, dt: 
         }
         let speed = (0.5 * g.alpha).max(1e-9);
         longest = longest.max(g.horizon as f64 * (d / speed + 5.0));
-        transition_time[g.team] = transition_time[g.team].max(d / speed + 5.0);
+        transition_time[entry.team] = transition_time[entry.team].max(d / speed + 5.0);
     }
     let t_max = 3.0 * longest + 20.0;
     let max_steps = if dt > 0.0 && dt.is_finite() { ((t_max / dt).ceil() as usize).clamp(1, MAX_STEPS_CAP) } else { 1 };

@@ -18,7 +18,7 @@
 //! [`Composition::successors`]), and a `StateStore` interning packed states
 //! to dense ids.
 
-use crate::plan::{Group, Team};
+use crate::plan::{Group, Roster, Team};
 use std::fmt;
 
 /// What one group is doing in a global state. Indices are controller state
@@ -118,12 +118,10 @@ pub struct Composition<'a> {
     /// or `team/group` when the composition has several teams (group names
     /// are unique only within a team).
     keys: Vec<String>,
-    /// Per group: its team's name (for group atoms, `team.group@region`).
-    teams: Vec<String>,
-    /// Per group: the offset of its team's labels in the global label space.
-    label_base: Vec<usize>,
-    /// Per global label: the groups whose controller contains it (sorted).
-    participants: Vec<Vec<usize>>,
+    /// The teams and groups composed, with each global sync label's
+    /// participants (a team's name is read for group atoms,
+    /// `team.group@region`).
+    roster: Roster,
     num_regions: usize,
     /// Per group: the packed coding of its [`GroupState`]s.
     codecs: Vec<Codec>,
@@ -142,34 +140,29 @@ impl<'a> Composition<'a> {
 
     /// The composition of the groups of several teams (the top-level spec).
     pub fn from_teams(teams: &[&'a Team], num_regions: usize) -> Result<Self, CompositionError> {
-        let mut groups = Vec::new();
-        let mut keys = Vec::new();
-        let mut team_of = Vec::new();
-        let mut label_base = Vec::new();
-        let mut participants: Vec<Vec<usize>> = Vec::new();
         for team in teams {
-            let base = participants.len();
-            participants.extend((0..team.sync_labels.len()).map(|_| Vec::new()));
             for group in &team.groups {
                 validate_group(group, team.sync_labels.len(), num_regions)?;
-                let g = groups.len();
-                groups.push(group);
-                keys.push(if teams.len() > 1 { format!("{}/{}", team.name, group.name) } else { group.name.clone() });
-                team_of.push(team.name.clone());
-                label_base.push(base);
-                let mut labels: Vec<usize> = group.lts.states.iter().filter_map(|s| s.sync).collect();
-                labels.sort_unstable();
-                labels.dedup();
-                for l in labels {
-                    participants[base + l].push(g);
-                }
             }
         }
+        let roster = Roster::of_teams(teams);
+        let groups: Vec<&'a Group> = teams.iter().flat_map(|t| &t.groups).collect();
+        let keys = roster
+            .groups()
+            .iter()
+            .map(|g| if teams.len() > 1 { format!("{}/{}", roster.team(g.team).name, g.name) } else { g.name.clone() })
+            .collect();
         let resources: &[crate::plan::Resource] = teams.first().map_or(&[], |t| &t.resources);
-        let codecs: Vec<Codec> = groups.iter().zip(&label_base).map(|(g, &base)| Codec::new(g, base, resources)).collect();
+        let codecs: Vec<Codec> =
+            groups.iter().zip(roster.groups()).map(|(g, e)| Codec::new(g, roster.team(e.team).labels.start, resources)).collect();
         let capacity = resources.iter().map(|r| r.capacity).collect();
         let locks = codecs.iter().any(|c| c.edge_resource.iter().any(|&r| r != NO_LABEL));
-        Ok(Composition { groups, keys, teams: team_of, label_base, participants, num_regions, codecs, capacity, locks })
+        Ok(Composition { groups, keys, roster, num_regions, codecs, capacity, locks })
+    }
+
+    /// The teams, groups and sync participants composed, numbered as here.
+    pub fn roster(&self) -> &Roster {
+        &self.roster
     }
 
     pub fn num_groups(&self) -> usize {
@@ -189,7 +182,7 @@ impl<'a> Composition<'a> {
     /// groups `first` (a formula's own team's, when several teams are
     /// composed), else among all; `None` when none or several are.
     pub fn named_group(&self, team: Option<&str>, group: &str, first: std::ops::Range<usize>) -> Option<usize> {
-        let named = |g: &usize| self.groups[*g].name == group && team.is_none_or(|t| t == self.teams[*g]);
+        let named = |g: &usize| self.groups[*g].name == group && team.is_none_or(|t| t == self.roster.team_name_of_group(*g));
         let one = |found: Vec<usize>| (found.len() == 1).then(|| found[0]);
         one(first.filter(named).collect()).or_else(|| one((0..self.groups.len()).filter(named).collect()))
     }
@@ -205,7 +198,7 @@ impl<'a> Composition<'a> {
     }
 
     fn label_of(&self, g: usize, q: usize) -> Option<usize> {
-        self.groups[g].lts.states[q].sync.map(|l| self.label_base[g] + l)
+        self.groups[g].lts.states[q].sync.map(|l| self.roster.global_label(self.roster.group(g).team, l))
     }
 
     /// The initial global state: every group AT its initial state (waiting
@@ -217,7 +210,7 @@ impl<'a> Composition<'a> {
             .iter()
             .map(|gr| GroupState::At { state: gr.lts.initial as u32, waiting: gr.lts.states[gr.lts.initial].sync.is_some() })
             .collect();
-        for label in 0..self.participants.len() {
+        for label in 0..self.roster.num_labels() {
             self.release(&mut s, label);
         }
         s
@@ -226,7 +219,7 @@ impl<'a> Composition<'a> {
     /// Releases every participant of `label` if all of them wait at an
     /// `label` state; returns the released groups (sorted), or nothing.
     fn release(&self, s: &mut [GroupState], label: usize) -> Vec<usize> {
-        let parts = &self.participants[label];
+        let parts = self.roster.label_participants(label);
         let complete = !parts.is_empty()
             && parts.iter().all(|&g| match s[g] {
                 GroupState::At { state, waiting: true } => self.label_of(g, state as usize) == Some(label),
@@ -240,7 +233,7 @@ impl<'a> Composition<'a> {
                 *waiting = false;
             }
         }
-        parts.clone()
+        parts.to_vec()
     }
 
     /// Whether group `g` can step in `s`: it is MOVING (it can arrive), or it
@@ -616,7 +609,7 @@ impl Composition<'_> {
                 group: group as usize,
                 from: from as usize,
                 to: to as usize,
-                released: if released == NO_LABEL { Vec::new() } else { self.participants[released as usize].clone() },
+                released: if released == NO_LABEL { Vec::new() } else { self.roster.label_participants(released as usize).to_vec() },
             },
             PackedStep::Stutter => Step::Stutter,
         }
@@ -764,7 +757,7 @@ impl Composition<'_> {
             buf[g] = 2 * to + (label != NO_LABEL) as u32;
             let mut released = NO_LABEL;
             if label != NO_LABEL {
-                let parts = &self.participants[label as usize];
+                let parts = self.roster.label_participants(label as usize);
                 let complete = parts.iter().all(|&p| {
                     let c = buf[p];
                     c < 2 * self.codecs[p].n && c & 1 == 1 && self.codecs[p].label[(c >> 1) as usize] == label

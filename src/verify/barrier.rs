@@ -148,7 +148,8 @@ fn refuted_if_reachable(ctx: &Ctx<'_>) -> Status {
         return Status::Refuted;
     }
     let why = if ctx.model.reachable_given {
-        let missing: Vec<&str> = ctx.model.guests.iter().filter(|g| g.occupancies.is_none()).map(|g| g.team.as_str()).collect();
+        let missing: Vec<&str> =
+            ctx.model.guests.iter().filter(|g| g.occupancies.is_none()).map(|g| ctx.model.roster.team(g.team).name.as_str()).collect();
         format!("the reachable occupancies of team {} were not computed", missing.join(", "))
     } else {
         format!("the reachable occupancies were not computed ({})", ctx.why_unreachable)
@@ -226,12 +227,13 @@ fn base_method(model: &TeamModel, samples: Option<u64>) -> Method {
         m.assumptions.push("only this team's robots share the workspace".into());
     }
     for g in &model.guests {
-        let robots = (model.own_robots..model.robots()).filter(|&i| g.groups.contains(&model.group_of[i])).count();
-        let alpha = g.groups.clone().next().map_or(0.0, |k| model.group_alpha[k]);
+        let guest = model.roster.team(g.team);
+        let robots = guest.robots.len();
+        let alpha = guest.groups.clone().next().map_or(0.0, |k| model.group_alpha[k]);
         m.assumptions.push(format!(
             "the {robots} robots of team {} (alpha = {alpha}) are neighbours in every configuration, {} (teams are independent, \
              so the joint occupancies are the product), with their own rows and the alpha_i/(alpha_i+alpha_j) split",
-            g.team,
+            guest.name,
             if g.occupancies.is_some() {
                 "in one of the occupancies the temporal check found reachable for that team"
             } else {
@@ -275,14 +277,12 @@ struct Ctx<'a> {
     drawn: u64,
     max_bound: f64,
     max_nominal_bound: f64,
-    /// The team's own robots (the model also holds other teams' as guests).
-    own_robots: Vec<String>,
 }
 
 fn failure_file(ctx: &Ctx<'_>, property: &str, entries: Vec<ConfigurationEntry>) -> String {
     let doc = BarrierCounterexample {
         plan: ctx.model.compiled.plan_name.clone(),
-        team: ctx.model.team.clone(),
+        team: ctx.model.team_name().to_string(),
         property: property.into(),
         configurations: entries,
     };
@@ -319,7 +319,7 @@ fn entry(ctx: &Ctx<'_>, sample: Option<u64>, origin: &str, c: &Config, property:
     };
     let mut e = bare_entry(ctx, sample, origin, &r, recheck);
     e.margin = Some(round(ch.margin));
-    e.robot = ch.robot.map(|i| ctx.model.robot_names[i].clone());
+    e.robot = ch.robot.map(|i| ctx.model.roster.robot(i).name.clone());
     // A fallback failure shows the inputs that ran; the others, the QPs' solutions.
     let inputs = if property == Property::Fallback { &primary.applied } else { &primary.inputs };
     e.inputs = inputs.iter().map(|u| point(*u)).collect();
@@ -439,7 +439,6 @@ pub fn team_sampling(
         drawn: 0,
         max_bound: s.max_bound,
         max_nominal_bound: s.max_nominal_bound,
-        own_robots: plan.teams[team_index].groups.iter().flat_map(|g| g.robots.iter().cloned()).collect(),
     };
     let (range, result) = draw(&ctx, roadmap.as_ref(), s, draws);
     ctx.cut = result.cut;
@@ -471,7 +470,7 @@ fn draw(ctx: &Ctx<'_>, roadmap: Option<&RoadmapModel>, s: &BarrierSettings, draw
             let range = shard::shard_range(sh.index, sh.count, samples);
             (range.clone(), campaign::run_range(ctx.model, roadmap, &ctx.cs, range, &s.budget))
         }
-        Draws::Given(g) => (0..samples, campaign::merge(g.campaigns.get(&ctx.model.team).map_or(&[], Vec::as_slice), &ctx.cs)),
+        Draws::Given(g) => (0..samples, campaign::merge(g.campaigns.get(ctx.model.team_name()).map_or(&[], Vec::as_slice), &ctx.cs)),
     }
 }
 
@@ -482,7 +481,7 @@ fn worst_case_obligation(ctx: &Ctx<'_>, search: &SearchResult, k: usize, p: Prop
     if !confirmed {
         return None;
     }
-    let name = file_name(&ctx.model.team, &format!("worst-case-{}", p.name()));
+    let name = file_name(ctx.model.team_name(), &format!("worst-case-{}", p.name()));
     let mut m = base_method(ctx.model, None);
     m.algorithm = "structured worst cases and seeded local search minimizing the margin".into();
     let evidence = Evidence::WorstCase(WorstCaseEvidence {
@@ -493,7 +492,7 @@ fn worst_case_obligation(ctx: &Ctx<'_>, search: &SearchResult, k: usize, p: Prop
         counterexample: name.clone(),
     });
     let o = Obligation::new(
-        ObligationId::barrier(&ctx.model.team, BarrierClaim::WorstCase(p)),
+        ObligationId::barrier(ctx.model.team_name(), BarrierClaim::WorstCase(p)),
         claim(ctx.model, p),
         refuted_if_reachable(ctx),
         m,
@@ -509,7 +508,9 @@ fn written(ctx: &Ctx<'_>, obligation: Obligation, name: String, property: &str, 
     if entries.is_empty() {
         return Written { obligation, file: None, realizes: false };
     }
-    let own = |robot: &str| ctx.own_robots.iter().any(|r| r == robot);
+    // The team's own robots (the model also holds other teams' as guests).
+    let own_robots = &ctx.model.roster.robots()[ctx.model.own().robots.clone()];
+    let own = |robot: &str| own_robots.iter().any(|r| r.name == robot);
     let realizes = entries.iter().any(|c| c.recheck.confirmed && (c.farkas.iter().any(|f| own(&f.robot)) || c.joint_farkas.is_some()));
     let path = counterexample_path(&ctx.model.compiled.plan_name, &name);
     let file = OutputFile { path: path.clone(), contents: failure_file(ctx, property, entries) };
@@ -517,7 +518,7 @@ fn written(ctx: &Ctx<'_>, obligation: Obligation, name: String, property: &str, 
 }
 
 fn sampled_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult, k: usize, p: Property) -> Written {
-    let team = &ctx.model.team;
+    let team = ctx.model.team_name();
     let t = &result.properties[k];
     let mut entries = Vec::new();
     let mut confirmed = 0;
@@ -582,7 +583,7 @@ fn sampled_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRes
 }
 
 fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchResult) -> Written {
-    let team = &ctx.model.team;
+    let team = ctx.model.team_name();
     let d = &result.deadlock_faults;
     let mut entries = Vec::new();
     let mut confirmed = 0u64;
@@ -592,7 +593,7 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
         confirmed += ok as u64;
         let e = evaluate(ctx.model, &r, Solver::Primary);
         let mut entry = bare_entry(ctx, sample, origin, &r, EntryRecheck { confirmed: ok, margin: None, reason: None });
-        entry.stopped = e.stopped.iter().filter(|i| e.wall_blocked.contains(i)).map(|&i| ctx.model.robot_names[i].clone()).collect();
+        entry.stopped = e.stopped.iter().filter(|i| e.wall_blocked.contains(i)).map(|&i| ctx.model.roster.robot(i).name.clone()).collect();
         entries.push(entry);
     };
     for &k in &d.first_failures {
@@ -641,7 +642,7 @@ fn deadlock_obligation(ctx: &Ctx<'_>, result: &CampaignResult, search: &SearchRe
 
 fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult) -> Written {
     let model = ctx.model;
-    let team = &model.team;
+    let team = model.team_name();
     let faults = rm.clearance_faults(model);
     let mut blind_moves = Vec::new();
     for mi in 0..model.moves.len() {
@@ -656,10 +657,10 @@ fn roadmap_obligation(ctx: &Ctx<'_>, rm: &RoadmapModel, result: &CampaignResult)
         if let Some(c) = campaign::generate(model, &ctx.cs, k) {
             let r = rounded(&c);
             let g = model.moves[r.move_index].group;
-            let i = model.group_of.iter().position(|&x| x == g).unwrap_or(0);
+            let i = model.roster.first_robot(g).unwrap_or(0);
             let covered = rm.covers(model, r.robots[i], r.occupancy[g]);
             let mut entry = bare_entry(ctx, Some(k), "sampled", &r, EntryRecheck { confirmed: !covered, margin: None, reason: None });
-            entry.start = Some(model.robot_names[i].clone());
+            entry.start = Some(model.roster.robot(i).name.clone());
             entries.push(entry);
         }
     }

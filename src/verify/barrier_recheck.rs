@@ -70,7 +70,7 @@ pub(super) fn recheck_deadlock(model: &TeamModel, roadmap: Option<&RoadmapModel>
 
 /// A robot of `c` stopped by the barrier with a wall before its goal, and no roadmap route from where it is.
 pub(super) fn deadlocked(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config, e: &Evaluation) -> bool {
-    e.stopped
-        .iter()
-        .any(|i| e.wall_blocked.contains(i) && !roadmap.is_some_and(|r| r.covers(model, c.robots[*i], c.occupancy[model.group_of[*i]])))
+    e.stopped.iter().any(|i| {
+        e.wall_blocked.contains(i) && !roadmap.is_some_and(|r| r.covers(model, c.robots[*i], c.occupancy[model.roster.group_of(*i)]))
+    })
 }

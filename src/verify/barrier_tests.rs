@@ -88,7 +88,7 @@ fn file<'a>(r: &'a Out, name: &str) -> &'a str {
 
 /// Reads a configuration of a counterexample file back (names to indices).
 fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
-    let g = model.group_names.iter().position(|n| *n == v.mv.group)?;
+    let g = model.roster.group_index(&v.mv.group)?;
     let state = |name: &str| model.state_names[g].iter().position(|n| n == name);
     let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
     let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
@@ -342,7 +342,7 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
     assert!(!corners.is_empty());
     let ds = plan.robots.safety_distance;
     let g = model.moves[base.move_index].group;
-    let focus = model.group_of.iter().position(|&x| x == g).unwrap();
+    let focus = model.roster.first_robot(g).unwrap();
     for c in corners {
         let p = c.robots[focus];
         let mut d: Vec<f64> = model.compiled.walls.iter().map(|w| w.distance_to_point(p)).collect();
@@ -567,7 +567,7 @@ fn two_speeds() -> Plan {
 fn two_teams_of_different_speeds_are_sampled_together() {
     let plan = two_speeds();
     let model = TeamModel::new(&plan, 0, None).unwrap();
-    assert_eq!((model.own_robots, model.robots()), (3, 6));
+    assert_eq!((model.own().robots.len(), model.robots()), (3, 6));
     assert_eq!((model.alpha_of(0), model.alpha_of(3)), (0.2, 0.05));
     assert_eq!(model.guests.len(), 1);
     let cs = campaign_settings(0, model.compiled.mode, &settings(400));

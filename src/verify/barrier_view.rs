@@ -34,7 +34,7 @@ fn row_source(kind: RowKind) -> RowSource {
 /// An infeasibility certificate of one robot's QP in the certificate's words.
 pub(super) fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate) -> FarkasEvidence {
     FarkasEvidence {
-        robot: model.robot_names[robot].clone(),
+        robot: model.roster.robot(robot).name.clone(),
         margin: round(c.margin()),
         terms: c
             .terms
@@ -46,7 +46,7 @@ pub(super) fn farkas_view(model: &TeamModel, robot: usize, c: &FarkasCertificate
 
 /// An infeasibility certificate of a joint QP in the certificate's words.
 pub(super) fn joint_farkas_view(model: &TeamModel, c: &JointFarkas) -> JointFarkasEvidence {
-    let name = |i: usize| model.robot_names.get(i).cloned().unwrap_or_else(|| format!("robot {i}"));
+    let name = |i: usize| model.roster.robots().get(i).map(|r| r.name.clone()).unwrap_or_else(|| format!("robot {i}"));
     JointFarkasEvidence {
         margin: round(c.margin()),
         terms: c
@@ -72,7 +72,7 @@ pub(super) fn joint_farkas_view(model: &TeamModel, c: &JointFarkas) -> JointFark
 pub(super) fn move_ref(model: &TeamModel, move_index: usize) -> MoveRef {
     let mv = &model.moves[move_index];
     MoveRef {
-        group: model.group_names[mv.group].clone(),
+        group: model.roster.group(mv.group).name.clone(),
         from: model.state_names[mv.group][mv.from_state].clone(),
         to: model.state_names[mv.group][mv.to_state].clone(),
     }
@@ -88,21 +88,21 @@ pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
             .occupancy
             .iter()
             .enumerate()
-            .map(|(g, &(a, b))| GroupOccupancy { group: model.group_names[g].clone(), from: region(a), to: region(b) })
+            .map(|(g, &(a, b))| GroupOccupancy { group: model.roster.group(g).name.clone(), from: region(a), to: region(b) })
             .collect(),
         robots: c
             .robots
             .iter()
             .enumerate()
             .map(|(i, p)| PlacedRobot {
-                name: model.robot_names[i].clone(),
-                group: model.group_names[model.group_of[i]].clone(),
+                name: model.roster.robot(i).name.clone(),
+                group: model.roster.group(model.roster.group_of(i)).name.clone(),
                 position: point(*p),
                 estimate_error: w.map(|w| point(w.errors[i])),
                 previous_velocity: w.map(|w| point(w.previous[i])),
                 heading: w
                     .zip(model.deployed.as_ref())
-                    .filter(|(_, d)| d.models[model.group_of[i]].unicycle().is_some())
+                    .filter(|(_, d)| d.models[model.roster.group_of(i)].unicycle().is_some())
                     .map(|(w, _)| round(w.headings[i])),
             })
             .collect(),

@@ -123,7 +123,13 @@ impl<'r> Batch<'r> {
             steps_simulated: placed.iter().map(|r| r.steps).sum::<usize>() as u64,
             qp_solves: placed.iter().map(|r| r.qp_solves).sum::<usize>() as u64,
             transitions_completed: placed.iter().map(|r| r.teams[team].transitions).sum::<usize>() as u64,
-            horizon_transitions: world.groups.iter().filter(|g| g.team == team).map(|g| (g.name.clone(), g.horizon as u64)).collect(),
+            horizon_transitions: world
+                .roster
+                .team(team)
+                .groups
+                .clone()
+                .map(|g| (world.roster.group(g).name.clone(), world.groups[g].horizon as u64))
+                .collect(),
             max_steps: world.max_steps as u64,
             dt: world.compiled.dt,
             min_distance: finite(min(|t| t.min_distance)),
@@ -214,7 +220,7 @@ pub fn team_obligations(
 ) -> (Vec<Obligation>, Vec<OutputFile>) {
     let mut obligations = Vec::new();
     let mut files = Vec::new();
-    let Some(tname) = report.world.team_names.get(team_index) else { return (obligations, files) };
+    let Some(tname) = report.world.roster.teams().get(team_index).map(|t| &t.name) else { return (obligations, files) };
     let batch = Batch::of(report, team_index);
     let shared = shared_method(&report.world, batch.trials());
     for &check in SimulationCheck::ALL {
@@ -268,7 +274,7 @@ struct Shown {
 fn show_failure(plan: &Plan, batch: &Batch<'_>, check: SimulationCheck, first: &RunResult, evidence: &SimulationEvidence) -> Shown {
     let (report, team) = (batch.report, batch.team);
     let world = &report.world;
-    let tname = &world.team_names[team];
+    let tname = &world.roster.team(team).name;
     let f = first.teams[team].failures[check.index()].as_ref().expect("filtered on failure");
     let doc = counterexample(plan, report.seed, world, team, check, first.run, f);
     let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
@@ -350,11 +356,11 @@ fn judged_formulas(batch: &Batch<'_>, evidence: &SimulationEvidence, status: Sta
 /// A stall in the certificate's words: names for indices.
 pub fn stall_record(world: &crate::simulation::World, st: &Stall) -> StallRecord {
     let cp = &world.compiled;
-    let robot = |i: usize| world.robots[i].name.clone();
+    let robot = |i: usize| world.roster.robot(i).name.clone();
     StallRecord {
         class: st.class,
         robots: st.robots.iter().map(|&i| robot(i)).collect(),
-        groups: st.groups.iter().map(|&g| world.groups[g].name.clone()).collect(),
+        groups: st.groups.iter().map(|&g| world.roster.group(g).name.clone()).collect(),
         regions: st.regions.iter().map(|&r| cp.region_names[r].clone()).collect(),
         doorway: st.doorway.map(|d| [point(d.a), point(d.b)]),
         rows: st
@@ -485,7 +491,7 @@ fn barrier_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunRe
                 runs.iter().map(|r| r.teams[team].barriers.get(l).copied().unwrap_or_default()).collect();
             BarrierTally {
                 label: label.clone(),
-                participants: world.participants[team][l].iter().map(|&g| world.groups[g].name.clone()).collect(),
+                participants: world.roster.team_participants(team)[l].iter().map(|&g| world.roster.group(g).name.clone()).collect(),
                 rounds: stats.iter().map(|s| s.rounds as u64).sum(),
                 runs_without_round: stats.iter().filter(|s| s.rounds == 0).count() as u64,
                 longest_wait: round(stats.iter().map(|s| s.longest_wait).max().unwrap_or(0) as f64 * world.compiled.dt),

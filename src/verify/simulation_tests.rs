@@ -367,7 +367,7 @@ fn example_2_with_one_robot_stopped_collides_centralized_but_not_decentralized()
     decentralized.controller.mode = crate::plan::ControllerMode::Decentralized;
     let collisions = |plan: &crate::plan::Plan, faulty: bool| {
         let world = World::new(plan);
-        let robot = world.robot_index("T21.1").unwrap();
+        let robot = world.roster.robot_index("T21.1").unwrap();
         let world = if faulty { world.with_faults(vec![Fault::Stop { robot, from: 122.0, until: 169.0 }]) } else { world };
         (0..6)
             .filter_map(|k| {
