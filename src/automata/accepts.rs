@@ -32,6 +32,7 @@ pub fn accepts_lasso(a: &Tgba, prefix: &[Valuation], cycle: &[Valuation]) -> boo
     };
     let next_pos = |p: usize| if p + 1 < len { p + 1 } else { prefix.len() };
     // Explore the reachable product.
+    // A product node is (automaton state, position in the word).
     let mut ids: BTreeMap<(usize, usize), usize> = BTreeMap::new();
     let mut nodes: Vec<(usize, usize)> = Vec::new();
     let mut succ: Vec<Vec<usize>> = Vec::new();

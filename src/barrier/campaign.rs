@@ -51,6 +51,7 @@ use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
 use crate::geom::{Segment, Vec2};
 use crate::limits::{Budget, Limit};
+use crate::plan::RegionPair;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -82,10 +83,9 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     let mv = &model.moves[move_index];
     let at_some_region = |g: usize, rng: &mut ChaCha8Rng| {
         let rs = &model.group_regions[g];
-        let r = rs[rng.gen_range(0..rs.len())];
-        (r, r)
+        RegionPair::at(rs[rng.gen_range(0..rs.len())])
     };
-    let mut occupancy: Vec<(usize, usize)> = match &mv.occupancies {
+    let mut occupancy: Vec<RegionPair> = match &mv.occupancies {
         Some(occ) => occ[rng.gen_range(0..occ.len())].clone(),
         None => {
             model.own().groups.clone().map(|g| if g == mv.group { model.move_pair(move_index) } else { at_some_region(g, rng) }).collect()
@@ -154,7 +154,7 @@ impl Stratum {
     /// structural reason when the model has one (no partner for contact, no
     /// segment near any frame), else the placement rules.
     pub fn why_not_placed(self, model: &TeamModel) -> String {
-        let frames: Vec<(usize, usize)> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
+        let frames: Vec<RegionPair> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
         let none_near = |walls: bool| {
             frames.iter().all(|&f| {
                 let n = model.near_segments(f);

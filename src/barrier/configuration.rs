@@ -6,7 +6,7 @@
 //! docs/reference.md for one control period `dt`, and what the fallback costs.
 //!
 //! Frames (`controller::Frame`). A group is AT a region `r` or MOVING between `r1` and `r2`; its
-//! frame is the pair `(from, to)` (equal when AT). A robot of that group is
+//! frame is its region pair (`plan::RegionPair { from, to }`, equal when AT). A robot of that group is
 //! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
 //! region-invariance virtual walls on the boundary of that area where it is
 //! not a wall and not shared by the two regions (section 3.3.5 and
@@ -93,7 +93,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::{uniform_in_disc, worst_obstacle_distance};
 use crate::geom::{Segment, Vec2};
-use crate::plan::{ControllerMode, Plan, RobotModel, Roster, SpeedNorm, TeamEntry};
+use crate::plan::{ControllerMode, Plan, RegionPair, RobotModel, Roster, SpeedNorm, TeamEntry};
 use crate::robot::margin::reach;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -102,7 +102,7 @@ use rand_chacha::ChaCha8Rng;
 pub use crate::ids::Property;
 
 /// A transition of one group that the campaign samples, with the occupancies
-/// of the whole team (one `(from, to)` region pair per group) it can happen in;
+/// of the whole team (one `RegionPair` per group) it can happen in;
 /// `from_state == to_state` is the group parked AT that state's region.
 #[derive(Clone, Debug)]
 pub struct Move {
@@ -110,7 +110,7 @@ pub struct Move {
     pub from_state: usize,
     pub to_state: usize,
     /// `None`: every other group independently AT any of its states' regions.
-    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
+    pub occupancies: Option<Vec<Vec<RegionPair>>>,
 }
 
 /// Everything about one team that a configuration is checked against: the
@@ -139,7 +139,7 @@ pub struct TeamModel {
     pub reachable_given: bool,
     /// Per cached frame: the wall segments and the virtual walls that come
     /// within `2 D_s` of its area (where the campaign's strata put robots).
-    near: BTreeMap<(usize, usize), NearSegments>,
+    near: BTreeMap<RegionPair, NearSegments>,
     /// `None` for an ideal plan: single integrators without an acceleration
     /// limit, no position error, no latency.
     pub deployed: Option<Deployed>,
@@ -152,7 +152,7 @@ pub struct Guest {
     pub team: usize,
     /// Its reachable occupancies (one region pair per group of that team),
     /// deduplicated and sorted; `None`: not known.
-    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
+    pub occupancies: Option<Vec<Vec<RegionPair>>>,
 }
 
 /// The segments near a frame's area (see [`TeamModel::near_segments`]).
@@ -184,7 +184,7 @@ fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     pub move_index: usize,
-    pub occupancy: Vec<(usize, usize)>,
+    pub occupancy: Vec<RegionPair>,
     pub robots: Vec<Vec2>,
     pub obstacles: Vec<Vec2>,
     /// `None` for an ideal plan (the controller sees the true positions).
@@ -281,13 +281,13 @@ fn signed_margin_min(a: f64, b: f64) -> f64 {
 /// The moves the campaign samples for `team`'s groups, each with its
 /// reachable occupancies (`None`: not known), and the number of
 /// transitions left out because no reachable occupancy has them.
-fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize)>]>) -> (Vec<Move>, usize) {
+fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<RegionPair>]>) -> (Vec<Move>, usize) {
     let mut moves = Vec::new();
     let mut unreachable_moves = 0;
     // The reachable occupancies with group `g` at `pair` (None: not known).
-    let occupancies_with = |g: usize, pair: (usize, usize)| {
+    let occupancies_with = |g: usize, pair: RegionPair| {
         reachable.map(|occ| {
-            let mut v: Vec<Vec<(usize, usize)>> = occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
+            let mut v: Vec<Vec<RegionPair>> = occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
             v.sort();
             v.dedup();
             v
@@ -296,7 +296,7 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
     for (g, grp) in team.groups.iter().enumerate() {
         for (q, succ) in grp.lts.succ.iter().enumerate() {
             for &q2 in succ {
-                let occupancies = occupancies_with(g, (grp.lts.states[q].region, grp.lts.states[q2].region));
+                let occupancies = occupancies_with(g, RegionPair::new(grp.lts.states[q].region, grp.lts.states[q2].region));
                 if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
                     unreachable_moves += 1;
                     continue;
@@ -312,7 +312,7 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
             if grp.lts.states[..q].iter().any(|s| s.region == st.region) {
                 continue;
             }
-            let occupancies = occupancies_with(g, (st.region, st.region));
+            let occupancies = occupancies_with(g, RegionPair::at(st.region));
             if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
                 continue;
             }
@@ -324,7 +324,7 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
 
 impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
-    pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
+    pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<RegionPair>]>) -> Option<Self> {
         // The team's own groups, then every other team's, in plan order.
         let order = crate::plan::roster::teams_led_by(plan, team_index)?;
         let (team, roster) = (order[0], Roster::of_teams(&order));
@@ -343,7 +343,7 @@ impl TeamModel {
             .collect();
         let (moves, unreachable_moves) = sampled_moves(team, reachable);
         let compiled = CompiledPlan::new(plan);
-        let near = compiled.frames().map(|f| ((f.from, f.to), near_segments(&compiled, f))).collect();
+        let near = compiled.frames().map(|f| (f.pair, near_segments(&compiled, f))).collect();
         Some(TeamModel {
             compiled,
             roster,
@@ -362,7 +362,7 @@ impl TeamModel {
 
     /// The wall segments and virtual walls within `2 D_s` of the area of the
     /// frame of `pair` (computed once per cached frame).
-    pub fn near_segments(&self, pair: (usize, usize)) -> std::borrow::Cow<'_, NearSegments> {
+    pub fn near_segments(&self, pair: RegionPair) -> std::borrow::Cow<'_, NearSegments> {
         match self.near.get(&pair) {
             Some(n) => std::borrow::Cow::Borrowed(n),
             None => std::borrow::Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
@@ -381,11 +381,11 @@ impl TeamModel {
 
     /// Gives the reachable occupancies of the other team `team` (by name),
     /// from which its robots' occupancy is drawn.
-    pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<(usize, usize)>]) {
+    pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<RegionPair>]) {
         let roster = &self.roster;
         if let Some(g) = self.guests.iter_mut().find(|g| roster.team(g.team).name == team) {
             let groups = roster.team(g.team).groups.len();
-            let mut v: Vec<Vec<(usize, usize)>> = reachable.iter().filter(|o| o.len() == groups).cloned().collect();
+            let mut v: Vec<Vec<RegionPair>> = reachable.iter().filter(|o| o.len() == groups).cloned().collect();
             v.sort();
             v.dedup();
             g.occupancies = (!v.is_empty()).then_some(v);
@@ -404,10 +404,10 @@ impl TeamModel {
     }
 
     /// The region pair of the moving group of `move_index`.
-    pub fn move_pair(&self, move_index: usize) -> (usize, usize) {
+    pub fn move_pair(&self, move_index: usize) -> RegionPair {
         let m = &self.moves[move_index];
         let s = &self.state_regions[m.group];
-        (s[m.from_state], s[m.to_state])
+        RegionPair::new(s[m.from_state], s[m.to_state])
     }
 
     pub fn robots(&self) -> usize {
@@ -643,7 +643,7 @@ struct Scene<'a> {
     truth: &'a Config,
     n: usize,
     alphas: Vec<f64>,
-    pairs: Vec<(usize, usize)>,
+    pairs: Vec<RegionPair>,
     nominal: Vec<Vec2>,
     rows: Rows<'a>,
 }
@@ -653,10 +653,10 @@ impl<'a> Scene<'a> {
         let cp = &model.compiled;
         let n = c.robots.len();
         let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
-        let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.roster.group_of(i)]).collect();
+        let pairs: Vec<RegionPair> = (0..n).map(|i| c.occupancy[model.roster.group_of(i)]).collect();
         let nominal: Vec<Vec2> = (0..n)
             .map(|i| {
-                let target = crate::workspace::nearest(&cp.targets[pairs[i].1], c.robots[i]);
+                let target = crate::workspace::nearest(&cp.targets[pairs[i].to], c.robots[i]);
                 nominal_input(c.robots[i], target, cp.params.nominal_gain, alphas[i])
             })
             .collect();

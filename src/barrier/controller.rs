@@ -59,7 +59,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::fallback;
 use super::joint_farkas::JointFarkas;
 use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{ControllerMode, Disc, Fallback, ObstacleMotion, Plan, SpeedNorm};
+use crate::plan::{ControllerMode, Disc, Fallback, ObstacleMotion, Plan, RegionPair, SpeedNorm};
 use crate::workspace::{goals, targets, Obstacles};
 
 /// Which solver computes the inputs.
@@ -82,8 +82,7 @@ pub enum Solver {
 /// in no region.
 #[derive(Clone, Debug)]
 pub struct Frame {
-    pub from: usize,
-    pub to: usize,
+    pub pair: RegionPair,
     pub area: Vec<Polygon>,
     pub goal: Vec2,
     /// Where robots of the frame drive: the `to` region's stations, or its goal.
@@ -155,7 +154,7 @@ pub struct CompiledPlan {
     pub discs: Vec<Disc>,
     pub obstacles: Vec<ObstacleInfo>,
     /// Frames of the region pairs some group's controller can be in, built once.
-    frames: BTreeMap<(usize, usize), Frame>,
+    frames: BTreeMap<RegionPair, Frame>,
 }
 
 impl CompiledPlan {
@@ -191,22 +190,22 @@ impl CompiledPlan {
         // Every phase of every group: AT r, and MOVING either way along a transition.
         for p in plan.teams.iter().flat_map(|t| t.frame_pairs()) {
             if !compiled.frames.contains_key(&p) {
-                let f = compiled.make_frame(p.0, p.1);
+                let f = compiled.make_frame(p);
                 compiled.frames.insert(p, f);
             }
         }
         compiled
     }
 
-    fn make_frame(&self, from: usize, to: usize) -> Frame {
+    fn make_frame(&self, pair: RegionPair) -> Frame {
+        let RegionPair { from, to } = pair;
         let mut area = vec![self.regions[from].clone()];
         if to != from {
             area.push(self.regions[to].clone());
         }
         let other = (to != from).then(|| &self.regions[to]);
         Frame {
-            from,
-            to,
+            pair,
             virtual_walls: crate::geom::polygon::union_boundary(&self.regions[from], other, &self.walls),
             area,
             goal: self.goals[to],
@@ -215,10 +214,10 @@ impl CompiledPlan {
     }
 
     /// The frame of a region pair (built on demand when not cached).
-    pub fn frame(&self, pair: (usize, usize)) -> Cow<'_, Frame> {
+    pub fn frame(&self, pair: RegionPair) -> Cow<'_, Frame> {
         match self.frames.get(&pair) {
             Some(f) => Cow::Borrowed(f),
-            None => Cow::Owned(self.make_frame(pair.0, pair.1)),
+            None => Cow::Owned(self.make_frame(pair)),
         }
     }
 
@@ -356,8 +355,8 @@ pub struct Situation<'a> {
     pub alphas: &'a [f64],
     /// Every robot's nominal input.
     pub nominal: &'a [Vec2],
-    /// Every robot's frame, as a region pair `(from, to)`.
-    pub frames: &'a [(usize, usize)],
+    /// Every robot's frame, as its region pair.
+    pub frames: &'a [RegionPair],
     /// The dynamic obstacles' positions.
     pub obstacles: &'a [Vec2],
 }
@@ -561,7 +560,7 @@ mod tests {
 
     fn decide(cp: &CompiledPlan, positions: &[Vec2], nominal: &[Vec2], solver: Solver) -> (Decision, Vec<Vec2>) {
         let alphas = vec![0.2; positions.len()];
-        let frames = vec![(0, 1); positions.len()];
+        let frames = vec![RegionPair::new(0, 1); positions.len()];
         let s = Situation { positions, alphas: &alphas, nominal, frames: &frames, obstacles: &[] };
         let rows = cp.rows(&s, Detail::Active);
         let d = cp.decide(&s, &rows, solver);
@@ -572,11 +571,11 @@ mod tests {
     #[test]
     fn a_frame_walls_off_its_area_boundary_and_drives_to_the_goal_of_to() {
         let cp = CompiledPlan::new(&plan("decentralized", "stop"));
-        let at_a = cp.frame((0, 0));
+        let at_a = cp.frame(RegionPair::new(0, 0));
         // A's three other edges lie on the boundary, whose own rows keep them.
         assert_eq!(at_a.virtual_walls, vec![Segment::new(Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0))], "the edge A shares with B");
         assert_eq!(at_a.area.len(), 1);
-        let moving = cp.frame((0, 1));
+        let moving = cp.frame(RegionPair::new(0, 1));
         assert!(moving.virtual_walls.is_empty(), "A and B together fill the boundary");
         assert_eq!(moving.goal, cp.goals[1]);
         assert!(cp.admissible(Vec2::new(1.5, 0.5), &moving) && !cp.admissible(Vec2::new(1.5, 0.5), &at_a));
@@ -588,7 +587,7 @@ mod tests {
         // belongs to no region, and its two edges are A's virtual walls.
         let text = r#"{"swarmcheck":1,"name":"l-shape","workspace":{"boundary":[[0,0],[2,0],[2,2],[0,2]],"regions":{"A":{"polygon":[[0,0],[2,0],[2,0.6],[0.6,0.6],[0.6,2],[0,2]],"goal":[1.7,0.3]}}},"robots":{"safety_distance":0.12,"max_speed":0.2,"gamma":50},"controller":{"mode":"decentralized","dt":0.02,"nominal_gain":1},"teams":[{"name":"t","spec":{"swarm":"G F A"},"groups":[{"name":"g","robots":1,"run":"A"}]}]}"#;
         let cp = CompiledPlan::new(&crate::plan::load("l.json", text).unwrap_or_else(|e| panic!("{e:?}")));
-        let f = cp.frame((0, 0));
+        let f = cp.frame(RegionPair::new(0, 0));
         let want = [Segment::new(Vec2::new(2.0, 0.6), Vec2::new(0.6, 0.6)), Segment::new(Vec2::new(0.6, 0.6), Vec2::new(0.6, 2.0))];
         assert_eq!(f.virtual_walls.len(), 2, "{:?}", f.virtual_walls);
         for (got, want) in f.virtual_walls.iter().zip(&want) {

@@ -19,7 +19,7 @@ use std::collections::BTreeMap;
 use super::configuration::TeamModel;
 use crate::geom::polygon::union_contains_segment;
 use crate::geom::{Segment, Vec2};
-use crate::plan::Roadmap;
+use crate::plan::{RegionPair, Roadmap};
 
 #[derive(Clone, Debug)]
 pub struct PairGraph {
@@ -34,10 +34,11 @@ pub struct PairGraph {
 #[derive(Clone, Debug)]
 pub struct RoadmapModel {
     pub nodes: Vec<(String, Vec2)>,
+    /// The roadmap's edges, as node index pairs.
     pub edges: Vec<(usize, usize)>,
     /// Per region pair, one graph per target of the pair's `to` region
     /// (its stations, or its goal), in the targets' order.
-    pairs: BTreeMap<(usize, usize), Vec<PairGraph>>,
+    pairs: BTreeMap<RegionPair, Vec<PairGraph>>,
 }
 
 /// A static-clearance fault of a node or edge.
@@ -58,14 +59,14 @@ impl RoadmapModel {
     /// The roadmap's graphs for every region pair the team's moves and occupancies use.
     pub fn new(model: &TeamModel, roadmap: &Roadmap) -> Self {
         let mut r = RoadmapModel { nodes: roadmap.nodes.clone(), edges: roadmap.edges.clone(), pairs: BTreeMap::new() };
-        let mut pairs: Vec<(usize, usize)> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
+        let mut pairs: Vec<RegionPair> = (0..model.moves.len()).map(|m| model.move_pair(m)).collect();
         for m in &model.moves {
             if let Some(occ) = &m.occupancies {
                 pairs.extend(occ.iter().flatten().copied());
             }
         }
         for rs in &model.group_regions {
-            pairs.extend(rs.iter().map(|&x| (x, x)));
+            pairs.extend(rs.iter().map(|&x| RegionPair::at(x)));
         }
         pairs.sort_unstable();
         pairs.dedup();
@@ -76,16 +77,16 @@ impl RoadmapModel {
         r
     }
 
-    fn usable(&self, model: &TeamModel, pair: (usize, usize), s: &Segment) -> bool {
-        let polys = [&model.compiled.regions[pair.0], &model.compiled.regions[pair.1]];
+    fn usable(&self, model: &TeamModel, pair: RegionPair, s: &Segment) -> bool {
+        let polys = [&model.compiled.regions[pair.from], &model.compiled.regions[pair.to]];
         union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.compiled.params.safety_distance
     }
 
-    fn pair_graphs(&self, model: &TeamModel, pair: (usize, usize)) -> Vec<PairGraph> {
+    fn pair_graphs(&self, model: &TeamModel, pair: RegionPair) -> Vec<PairGraph> {
         model.compiled.frame(pair).targets.iter().map(|&t| self.pair_graph(model, pair, t)).collect()
     }
 
-    fn pair_graph(&self, model: &TeamModel, pair: (usize, usize), goal: Vec2) -> PairGraph {
+    fn pair_graph(&self, model: &TeamModel, pair: RegionPair, goal: Vec2) -> PairGraph {
         let n = self.nodes.len();
         let mut parent: Vec<usize> = (0..n).collect();
         fn find(p: &mut [usize], x: usize) -> usize {
@@ -116,13 +117,13 @@ impl RoadmapModel {
     }
 
     /// The pair's graphs, one per target of its `to` region.
-    pub fn pair(&self, pair: (usize, usize)) -> Option<&[PairGraph]> {
+    pub fn pair(&self, pair: RegionPair) -> Option<&[PairGraph]> {
         self.pairs.get(&pair).map(Vec::as_slice)
     }
 
     /// Whether a robot at `p` in the frame `pair` can reach the target it
     /// drives to (the nearest, as in the sampled configurations) over the roadmap.
-    pub fn covers(&self, model: &TeamModel, p: Vec2, pair: (usize, usize)) -> bool {
+    pub fn covers(&self, model: &TeamModel, p: Vec2, pair: RegionPair) -> bool {
         let frame = model.compiled.frame(pair);
         let k = crate::workspace::nearest_index(&frame.targets, p);
         let owned;

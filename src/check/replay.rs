@@ -105,6 +105,7 @@ impl<'a> Groups<'a> {
         held < self.resources[k].1
     }
 
+    /// The sync label of group `g`'s state `q`, qualified by team: `(team, label)`.
     fn label(&self, g: usize, q: u32) -> Option<(usize, usize)> {
         let (t, gr) = self.groups[g];
         gr.lts.states[q as usize].sync.map(|l| (t, l))

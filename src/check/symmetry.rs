@@ -107,6 +107,13 @@ pub fn canonical(s: &mut GlobalState, classes: &[Vec<usize>]) {
     }
 }
 
+/// How much a search that answered "holds" explored: representatives and transitions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Explored {
+    pub states: usize,
+    pub transitions: usize,
+}
+
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum Reach {
     /// No reachable state is bad; `states` representatives were explored.
@@ -148,12 +155,12 @@ pub fn reach(comp: &Composition<'_>, classes: &[Vec<usize>], bad: &dyn Fn(&Globa
 
 /// Whether a team-level formula without X holds, by the fair emptiness
 /// check of its product over orbit representatives, partial-order reduced
-/// (see the module doc): `Some((states, transitions))` when the reduced
+/// (see the module doc): `Some(Explored { states, transitions })` when the reduced
 /// product has no accepting cycle; `None` when the reduction does not
 /// apply (no class of interchangeable groups, a formula with X, a formula
 /// that cannot be translated) or gives no "holds" answer (an accepting
 /// cycle, which may come from an unfair run, or a limit).
-pub fn formula_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, budget: &Budget) -> Option<(usize, usize)> {
+pub fn formula_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], f: &Formula, budget: &Budget) -> Option<Explored> {
     use crate::check::couvreur::{couvreur, Emptiness};
     if crate::ltl::uses_next(f) {
         return None;
@@ -167,7 +174,7 @@ pub fn formula_holds<S: AsRef<str>>(comp: &Composition<'_>, region_names: &[S], 
         crate::check::product::Product::new(comp, &tgba, region_names, Scope::Team).ok()?.with_partial_order().with_symmetry(&cls);
     let search = couvreur(&mut product, budget);
     match search.result {
-        Emptiness::Empty => Some((search.states, search.transitions)),
+        Emptiness::Empty => Some(Explored { states: search.states, transitions: search.transitions }),
         _ => None,
     }
 }
@@ -362,13 +369,13 @@ fn round_robin_lasso(
 }
 
 /// Deadlock freedom by symmetry-reduced reachability; `None` when it does not apply or finds one.
-pub fn deadlock_free(comp: &Composition<'_>, budget: &Budget) -> Option<(usize, usize)> {
+pub fn deadlock_free(comp: &Composition<'_>, budget: &Budget) -> Option<Explored> {
     let cls = classes(comp);
     if cls.is_empty() {
         return None;
     }
     match reach(comp, &cls, &|s: &GlobalState| comp.is_deadlock(s), budget) {
-        Reach::NoneBad { states, transitions } => Some((states, transitions)),
+        Reach::NoneBad { states, transitions } => Some(Explored { states, transitions }),
         _ => None,
     }
 }
@@ -388,7 +395,7 @@ mod tests {
         let comp = Composition::new(&t, 4).unwrap();
         assert_eq!(classes(&comp), vec![vec![0, 1, 2, 3]]);
         let f = crate::ltl::parse("G !D").unwrap();
-        let (states, _) = formula_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds");
+        let states = formula_holds(&comp, &NAMES, &f, &crate::limits::Budget::states(1_000_000)).expect("holds").states;
         // 6 local states (3 AT, 3 MOVING) for 4 groups: 6^4 = 1296 states,
         // C(9, 4) = 126 orbits; the partial-order reduction keeps fewer.
         assert!(states < 126, "{states}");

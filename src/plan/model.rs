@@ -33,7 +33,8 @@ pub struct Workspace {
     pub regions: Vec<Region>,
     pub walls: Vec<Wall>,
     pub discs: Vec<Disc>,
-    /// Declared adjacency as region index pairs (i < j), sorted, if given.
+    /// Declared adjacency as region index pairs (i < j), sorted, if given:
+    /// unordered pairs of neighbours, not a group's [`RegionPair`].
     pub adjacency: Option<Vec<(usize, usize)>>,
 }
 
@@ -271,7 +272,7 @@ impl ObstacleMotion {
 pub struct Roadmap {
     /// Sorted by name.
     pub nodes: Vec<(String, Vec2)>,
-    /// Node index pairs.
+    /// Node index pairs (undirected edges of the roadmap).
     pub edges: Vec<(usize, usize)>,
 }
 
@@ -360,25 +361,61 @@ pub struct LtsState {
     pub sync: Option<usize>,
 }
 
+/// Where a group is, as region indices: MOVING along a transition from
+/// region `from` to region `to`, or parked AT a region (`from == to`). The
+/// frame of its robots (the barrier's region invariance) is this pair, and
+/// a team's occupancy is one pair per group. Ordered by `from`, then `to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RegionPair {
+    pub from: usize,
+    pub to: usize,
+}
+
+impl RegionPair {
+    pub fn new(from: usize, to: usize) -> RegionPair {
+        RegionPair { from, to }
+    }
+
+    /// Parked AT region `r`.
+    pub fn at(r: usize) -> RegionPair {
+        RegionPair { from: r, to: r }
+    }
+
+    /// Whether the group is parked AT a region (`from == to`).
+    pub fn is_parked(self) -> bool {
+        self.from == self.to
+    }
+
+    /// The same two regions the other way round.
+    pub fn reversed(self) -> RegionPair {
+        RegionPair { from: self.to, to: self.from }
+    }
+
+    /// `[from, to]`.
+    pub fn regions(self) -> [usize; 2] {
+        [self.from, self.to]
+    }
+}
+
 impl Team {
     /// The region pairs of the team's frames, in order of first appearance:
-    /// for every group state `(r, r)` (AT), and for every transition both
-    /// `(r, r2)` and `(r2, r)` (MOVING either way).
-    pub fn frame_pairs(&self) -> Vec<(usize, usize)> {
-        let mut pairs: Vec<(usize, usize)> = Vec::new();
+    /// for every group state AT its region, and for every transition both
+    /// ways (MOVING either way).
+    pub fn frame_pairs(&self) -> Vec<RegionPair> {
+        let mut pairs: Vec<RegionPair> = Vec::new();
         for g in &self.groups {
             for (q, succ) in g.lts.succ.iter().enumerate() {
                 let r = g.lts.states[q].region;
-                let mut add = |p: (usize, usize)| {
+                let mut add = |p: RegionPair| {
                     if !pairs.contains(&p) {
                         pairs.push(p);
                     }
                 };
-                add((r, r));
+                add(RegionPair::at(r));
                 for &q2 in succ {
-                    let r2 = g.lts.states[q2].region;
-                    add((r, r2));
-                    add((r2, r));
+                    let there = RegionPair::new(r, g.lts.states[q2].region);
+                    add(there);
+                    add(there.reversed());
                 }
             }
         }

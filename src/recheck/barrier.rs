@@ -16,7 +16,7 @@ use crate::cert::evidence::{
 use crate::cert::model::{Obligation, Verdict};
 use crate::geom::{Segment, Vec2};
 use crate::ids::BarrierClaim;
-use crate::plan::{Plan, SpeedNorm};
+use crate::plan::{Plan, RegionPair, SpeedNorm};
 
 fn vec2(p: &[f64; 2]) -> Vec2 {
     Vec2::new(p[0], p[1])
@@ -400,7 +400,7 @@ impl QpGeometry<'_> {
     }
 
     /// Per robot of `conf` (in its order), the region pair of its group's frame.
-    fn frames(&self, team: &str, conf: &Configuration) -> Result<Vec<(usize, usize)>, String> {
+    fn frames(&self, team: &str, conf: &Configuration) -> Result<Vec<RegionPair>, String> {
         let groups = self.group_order(team);
         if conf.occupancy.len() != groups.len() {
             return Err(format!("{} group occupancies for {} groups", conf.occupancy.len(), groups.len()));
@@ -415,7 +415,7 @@ impl QpGeometry<'_> {
                 if o.group != groups[g].name {
                     return Err(format!("occupancy {g} is of group {}, not {}", o.group, groups[g].name));
                 }
-                Ok((region(&o.from)?, region(&o.to)?))
+                Ok(RegionPair::new(region(&o.from)?, region(&o.to)?))
             })
             .collect()
     }
@@ -428,11 +428,14 @@ impl QpGeometry<'_> {
     /// every wall end lying on it, and a piece is kept unless the points just
     /// beside its midpoint, on both sides, are in the area. Pieces lying on a
     /// wall are kept too (the wall gives the same rows).
-    fn segments_of(&self, frame: (usize, usize)) -> Vec<Segment> {
+    fn segments_of(&self, frame: RegionPair) -> Vec<Segment> {
         let mut v = self.walls.clone();
         let regions = &self.plan.workspace.regions;
-        let polys: Vec<&crate::geom::Polygon> =
-            if frame.0 == frame.1 { vec![&regions[frame.0].polygon] } else { vec![&regions[frame.0].polygon, &regions[frame.1].polygon] };
+        let polys: Vec<&crate::geom::Polygon> = if frame.is_parked() {
+            vec![&regions[frame.from].polygon]
+        } else {
+            vec![&regions[frame.from].polygon, &regions[frame.to].polygon]
+        };
         let breaks: Vec<Vec2> =
             polys.iter().flat_map(|p| p.points.iter().copied()).chain(self.walls.iter().flat_map(|s| [s.a, s.b])).collect();
         let in_area = |x: Vec2| polys.iter().any(|p| p.contains(x));
@@ -472,13 +475,13 @@ impl QpGeometry<'_> {
     fn placement(&self, team: &str, conf: &Configuration) -> Result<(), String> {
         const TOL: f64 = 1e-8;
         let frames = self.frames(team, conf)?;
-        for (r, &(a, b)) in conf.robots.iter().zip(&frames) {
+        for (r, &RegionPair { from: a, to: b }) in conf.robots.iter().zip(&frames) {
             let p = vec2(&r.position);
             let regions = &self.plan.workspace.regions;
             if !(regions[a].polygon.distance_to_point(p) <= TOL || regions[b].polygon.distance_to_point(p) <= TOL) {
                 return Err(format!("robot {} is outside its frame's regions", r.name));
             }
-            let edge = self.segments_of((a, b)).iter().map(|s| (p - closest(p, s)).norm()).fold(f64::INFINITY, f64::min);
+            let edge = self.segments_of(RegionPair::new(a, b)).iter().map(|s| (p - closest(p, s)).norm()).fold(f64::INFINITY, f64::min);
             if !(edge >= self.ds - TOL) {
                 return Err(format!("robot {} is closer than D_s to a wall or region edge", r.name));
             }

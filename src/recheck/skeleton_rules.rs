@@ -28,6 +28,7 @@ impl<'a> Rules<'a> {
         Rules { groups, teams: teams.to_vec() }
     }
 
+    /// The sync label of group `g`'s state `q`, qualified by team: `(team, label)`.
     fn label(&self, g: usize, q: usize) -> Option<(usize, usize)> {
         let (t, gr) = self.groups[g];
         gr.lts.states[q].sync.map(|l| (t, l))

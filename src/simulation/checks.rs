@@ -14,6 +14,7 @@
 use super::outcome::SimulationCheck;
 use super::run::Run;
 use crate::geom::Vec2;
+use crate::plan::RegionPair;
 
 /// Distance tolerance of the geometric checks (m).
 pub(super) const TOL: f64 = 1e-6;
@@ -162,7 +163,7 @@ impl Run<'_> {
         let team = world.roster.team_of(i);
         let g = world.roster.group_of(i);
         if !world.region_ok(g, self.states[g].phase, self.pos[i]) {
-            let (a, b) = world.phase_regions(g, self.states[g].phase);
+            let RegionPair { from: a, to: b } = world.phase_regions(g, self.states[g].phase);
             let detail =
                 format!("robot {} of group {} left its regions (indices {a}, {b})", world.roster.robot(i).name, world.roster.group(g).name);
             let f = self.snapshot(step, vec![i], detail);

@@ -11,6 +11,7 @@ use super::assign::least_total_distance;
 use super::run::Run;
 use super::world::{arrival_radius, Phase};
 use crate::geom::Vec2;
+use crate::plan::RegionPair;
 
 /// Where a robot may be and where it drives: the frame of the regions
 /// `from` and `to` (whose virtual walls bound it) and its goal region.
@@ -23,8 +24,8 @@ pub(super) struct RobotFrame {
 
 impl RobotFrame {
     /// The frame's regions, as `CompiledPlan::frame` takes them.
-    pub(super) fn pair(self) -> (usize, usize) {
-        (self.from, self.to)
+    pub(super) fn pair(self) -> RegionPair {
+        RegionPair::new(self.from, self.to)
     }
 }
 

@@ -23,7 +23,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::outcome::{Release, SimulationCheck};
-use super::run::{GroupRun, Run, STALL_FRACTION};
+use super::run::{GroupRun, LockWait, Run, STALL_FRACTION};
 use super::world::{Phase, World};
 use crate::plan::Lts;
 
@@ -140,7 +140,7 @@ impl Run<'_> {
         let Some(k) = self.resource(g, from, to) else { return true };
         let mine = (self.states[g].lock_wait.unwrap_or(self.now), g);
         let ahead = (0..self.states.len())
-            .filter(|&h| self.holding(h) == Some(k) || self.awaiting(h).is_some_and(|(r, since)| r == k && h != g && (since, h) < mine))
+            .filter(|&h| self.holding(h) == Some(k) || self.awaiting(h).is_some_and(|w| w.resource == k && h != g && (w.since, h) < mine))
             .count();
         ahead < self.world.resources[k].capacity as usize
     }
@@ -154,9 +154,9 @@ impl Run<'_> {
     }
 
     /// The resource group `g` waits for AT its state, and since when.
-    pub(super) fn awaiting(&self, g: usize) -> Option<(usize, usize)> {
+    pub(super) fn awaiting(&self, g: usize) -> Option<LockWait> {
         match (self.states[g].phase, self.states[g].next, self.states[g].lock_wait) {
-            (Phase::At { state }, Some(next), Some(since)) => Some((self.resource(g, state, next)?, since)),
+            (Phase::At { state }, Some(next), Some(since)) => Some(LockWait { resource: self.resource(g, state, next)?, since }),
             _ => None,
         }
     }

@@ -34,7 +34,7 @@ use crate::barrier::constraints::nominal_input;
 use crate::barrier::controller::{Detail, QpOutcome, Situation, Solver};
 use crate::barrier::sampling::uniform_in_disc;
 use crate::geom::Vec2;
-use crate::plan::ControllerMode;
+use crate::plan::{ControllerMode, RegionPair};
 
 /// Weight of the tangential (clockwise) perturbation added to a stalled robot's nominal input.
 const PERTURBATION: f64 = 0.5;
@@ -131,7 +131,7 @@ impl Run<'_> {
                 *o += uniform_in_disc(&mut self.rng, delta);
             }
         }
-        let pairs: Vec<(usize, usize)> = frames.iter().map(|f| f.pair()).collect();
+        let pairs: Vec<RegionPair> = frames.iter().map(|f| f.pair()).collect();
         let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
         let rows = cp.rows(&s, Detail::Active);
         let decision = cp.decide(&s, &rows, Solver::Primary);

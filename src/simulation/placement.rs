@@ -12,7 +12,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::world::World;
 use crate::geom::{Polygon, Vec2};
-use crate::plan::ObstacleMotion;
+use crate::plan::{ObstacleMotion, RegionPair};
 
 /// Initial placement attempts per robot before the run is declared unplaceable.
 pub(super) const PLACEMENT_ATTEMPTS: usize = 20_000;
@@ -71,7 +71,7 @@ pub(super) fn place_robots(world: &World, rng: &mut ChaCha8Rng) -> Option<Vec<Ve
         .collect();
     for (g, entry) in world.groups.iter().zip(world.roster.groups()) {
         let r = g.lts.states.get(g.lts.initial).map_or(0, |s| s.region);
-        let frame = world.compiled.frame((r, r));
+        let frame = world.compiled.frame(RegionPair::at(r));
         let walls = &frame.virtual_walls;
         for _ in entry.robots.clone() {
             let placed = (0..PLACEMENT_ATTEMPTS).map(|_| sample_in(&world.compiled.regions[r], rng)).find(|&p| {

@@ -13,10 +13,11 @@
 //! Edge: reads the run's group states and inputs; records failures.
 
 use super::outcome::SimulationCheck;
-use super::run::{Run, DEADLOCK_SECONDS};
+use super::run::{LastTransition, Run, DEADLOCK_SECONDS};
 use super::stall::{classify, Moment, Stall};
 use super::world::{Phase, STALL_FACTOR};
 use crate::geom::Vec2;
+use crate::plan::RegionPair;
 
 /// A robot is stopped when `|u|_inf <= STOP_FRACTION alpha`.
 const STOP_FRACTION: f64 = 1e-3;
@@ -30,8 +31,8 @@ impl Run<'_> {
         let n = world.num_robots();
         let goals: Vec<(Vec2, bool, f64)> =
             (0..n).map(|i| (self.goal_of(i, frames[i].goal), self.station[i].is_none(), self.arrival_radius_of(i))).collect();
-        let group_regions: Vec<(usize, usize)> = (0..world.groups.len()).map(|g| world.phase_regions(g, self.states[g].phase)).collect();
-        let settled: Vec<bool> = (0..n).map(|i| world.settled(group_regions[world.roster.group_of(i)].1, self.pos[i])).collect();
+        let group_regions: Vec<RegionPair> = (0..world.groups.len()).map(|g| world.phase_regions(g, self.states[g].phase)).collect();
+        let settled: Vec<bool> = (0..n).map(|i| world.settled(group_regions[world.roster.group_of(i)].to, self.pos[i])).collect();
         let frame_walls: Vec<_> = frames.iter().map(|f| cp.frame(f.pair())).collect();
         let virtual_walls: Vec<&[crate::geom::Segment]> = frame_walls.iter().map(|f| f.virtual_walls.as_slice()).collect();
         let obstacles: Vec<Vec2> = self.obstacles.iter().map(|o| o.p).collect();
@@ -42,7 +43,7 @@ impl Run<'_> {
         };
         let speeds: Vec<f64> = cp.obstacles.iter().map(|o| o.max_speed).collect();
         let holds: Vec<Option<usize>> = (0..world.groups.len()).map(|g| self.holding(g)).collect();
-        let waits_for: Vec<Option<usize>> = (0..world.groups.len()).map(|g| self.awaiting(g).map(|(r, _)| r)).collect();
+        let waits_for: Vec<Option<usize>> = (0..world.groups.len()).map(|g| self.awaiting(g).map(|w| w.resource)).collect();
         let resource_regions: Vec<[usize; 2]> = world.resources.iter().map(|r| r.regions).collect();
         let moment = Moment {
             team: t,
@@ -106,10 +107,10 @@ impl Run<'_> {
                         && world.roster.group(g).robots.clone().all(|i| self.u[i].amax() <= STOP_FRACTION * alpha)
             });
             self.stopped_for[t] = if stuck { self.stopped_for[t] + 1 } else { 0 };
-            if tr.transitions != self.last_transition[t].0 {
-                self.last_transition[t] = (tr.transitions, step);
+            if tr.transitions != self.last_transition[t].count {
+                self.last_transition[t] = LastTransition { count: tr.transitions, step };
             }
-            let since = step - self.last_transition[t].1;
+            let since = step - self.last_transition[t].step;
             let reason = if all_waiting && !team_groups.is_empty() {
                 Some(format!("deadlock at step {step}: every group waits at a sync barrier that cannot fill"))
             } else if self.stopped_for[t] >= self.deadlock_steps {

@@ -22,7 +22,7 @@ use petgraph::graph::{NodeIndex, UnGraph};
 use crate::barrier::controller::CompiledPlan;
 use crate::geom::polygon::union_contains_segment;
 use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{Disc, Roadmap};
+use crate::plan::{Disc, RegionPair, Roadmap};
 
 /// The roadmap as the simulation reads it: per frame (a region pair), the
 /// edges usable in that frame and the nodes from which its goal is seen.
@@ -30,7 +30,7 @@ use crate::plan::{Disc, Roadmap};
 pub struct RouteMap {
     nodes: Vec<Vec2>,
     safety_distance: f64,
-    pairs: BTreeMap<(usize, usize), PairRoutes>,
+    pairs: BTreeMap<RegionPair, PairRoutes>,
 }
 
 #[derive(Clone, Debug)]
@@ -62,18 +62,18 @@ impl<'a> Scenery<'a> {
         w.chain(d).fold(f64::INFINITY, f64::min)
     }
 
-    fn inside(&self, pair: (usize, usize), s: &Segment) -> bool {
-        union_contains_segment(&[&self.regions[pair.0], &self.regions[pair.1]], s)
+    fn inside(&self, pair: RegionPair, s: &Segment) -> bool {
+        union_contains_segment(&[&self.regions[pair.from], &self.regions[pair.to]], s)
     }
 
     /// Whether the segment lies in the frame and keeps `clearance` from every
     /// wall, disc and virtual wall of the frame.
-    fn usable(&self, pair: (usize, usize), virtual_walls: &[Segment], s: &Segment, clearance: f64) -> bool {
+    fn usable(&self, pair: RegionPair, virtual_walls: &[Segment], s: &Segment, clearance: f64) -> bool {
         self.inside(pair, s) && self.clearance(s, virtual_walls) >= clearance
     }
 
     /// Whether the straight way from `p` to `q` crosses a wall or a disc, or leaves the frame.
-    pub fn blocked(&self, pair: (usize, usize), p: Vec2, q: Vec2) -> bool {
+    pub fn blocked(&self, pair: RegionPair, p: Vec2, q: Vec2) -> bool {
         let s = Segment::new(p, q);
         !self.inside(pair, &s)
             || self.walls.iter().any(|w| w.intersects(&s))
@@ -90,7 +90,7 @@ impl RouteMap {
         let nodes: Vec<Vec2> = roadmap.nodes.iter().map(|n| n.1).collect();
         let mut out = BTreeMap::new();
         for frame in cp.frames() {
-            let (pair, vw) = ((frame.from, frame.to), &frame.virtual_walls);
+            let (pair, vw) = (frame.pair, &frame.virtual_walls);
             let edges = roadmap
                 .edges
                 .iter()
@@ -106,13 +106,13 @@ impl RouteMap {
     }
 
     /// Whether the robot at `p` sees `q` with the clearance a route's link needs.
-    pub fn sees(&self, scenery: &Scenery<'_>, pair: (usize, usize), virtual_walls: &[Segment], p: Vec2, q: Vec2) -> bool {
+    pub fn sees(&self, scenery: &Scenery<'_>, pair: RegionPair, virtual_walls: &[Segment], p: Vec2, q: Vec2) -> bool {
         scenery.usable(pair, virtual_walls, &Segment::new(p, q), self.safety_distance * 0.999)
     }
 
     /// The waypoints (roadmap nodes, in order) of the shortest path from `p`
     /// to `goal` in the frame `pair`, or `None` when the roadmap has none.
-    pub fn plan(&self, scenery: &Scenery<'_>, pair: (usize, usize), virtual_walls: &[Segment], p: Vec2, goal: Vec2) -> Option<Vec<Vec2>> {
+    pub fn plan(&self, scenery: &Scenery<'_>, pair: RegionPair, virtual_walls: &[Segment], p: Vec2, goal: Vec2) -> Option<Vec<Vec2>> {
         let routes = self.pairs.get(&pair)?;
         let n = self.nodes.len();
         let mut g: UnGraph<Vec2, f64> = UnGraph::with_capacity(n + 2, routes.edges.len() + 2 * n);

@@ -12,6 +12,7 @@
 //!
 //! Edge: plain state; no phase of its own.
 
+use crate::plan::RegionPair;
 use rand_chacha::ChaCha8Rng;
 
 use super::faults::position_offsets;
@@ -45,6 +46,22 @@ pub(super) struct GroupRun {
     pub(super) lock_wait: Option<usize>,
 }
 
+/// A team's last completed transition: its transitions so far, and the
+/// step at which the count last changed.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct LastTransition {
+    pub(super) count: usize,
+    pub(super) step: usize,
+}
+
+/// A group waiting AT its state before a full resource (rule 8): the
+/// resource, and the control step the wait began.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LockWait {
+    pub(super) resource: usize,
+    pub(super) since: usize,
+}
+
 /// One run in progress.
 pub(super) struct Run<'w> {
     pub(super) world: &'w World,
@@ -58,7 +75,7 @@ pub(super) struct Run<'w> {
     /// Per robot: the roadmap waypoints it still has to pass, the frame they
     /// were planned for, and the step before which it does not plan again.
     pub(super) route: Vec<Vec<Vec2>>,
-    pub(super) route_frame: Vec<Option<(usize, usize)>>,
+    pub(super) route_frame: Vec<Option<RegionPair>>,
     pub(super) replan_at: Vec<usize>,
     /// Per robot, the error of the position it reports (zero without a fault).
     pub(super) offsets: Vec<Vec2>,
@@ -77,7 +94,7 @@ pub(super) struct Run<'w> {
     pub(super) deadlock_steps: usize,
     pub(super) stopped_for: Vec<usize>,
     /// Per team: its transitions so far and the step of the last one.
-    pub(super) last_transition: Vec<(usize, usize)>,
+    pub(super) last_transition: Vec<LastTransition>,
     pub(super) progress_failed: Vec<bool>,
     /// Per team: the judge of its discrete trace.
     pub(super) judges: Vec<TraceJudge>,
@@ -128,7 +145,7 @@ impl<'w> Run<'w> {
             now: 0,
             deadlock_steps: ((DEADLOCK_SECONDS / world.compiled.dt).ceil() as usize).max(10),
             stopped_for: vec![0; teams],
-            last_transition: vec![(0, 0); teams],
+            last_transition: vec![LastTransition::default(); teams],
             progress_failed: vec![false; teams],
             judges: world.judged.iter().map(TraceJudge::new).collect(),
             releases: Vec::new(),

@@ -55,6 +55,7 @@
 //!    stop them); the rows found are still listed.
 
 use crate::geom::{Segment, Vec2};
+use crate::plan::RegionPair;
 
 /// The nominal input points into a row when its component towards the other
 /// body is at least this fraction of its length.
@@ -146,8 +147,8 @@ pub struct Moment<'a> {
     pub robot_team: &'a [usize],
     pub robot_group: &'a [usize],
     pub alphas: &'a [f64],
-    /// Per group: `(from, to)` regions, equal when AT; whether it is MOVING; whether it waits at a barrier.
-    pub group_regions: &'a [(usize, usize)],
+    /// Per group: its region pair (one region twice when AT); whether it is MOVING; whether it waits at a barrier.
+    pub group_regions: &'a [RegionPair],
     pub moving: &'a [bool],
     pub waiting: &'a [bool],
     /// Per group: the resource it holds (MOVING through it), and the
@@ -190,7 +191,7 @@ pub fn classify(m: &Moment<'_>) -> Stall {
         .or_else(|| barrier_wait(m, &held))
         .unwrap_or_else(|| {
             let robots: Vec<usize> = held.iter().map(|(i, _)| *i).collect();
-            let regions = robots.iter().map(|&i| m.group_regions[m.robot_group[i]].1).collect();
+            let regions = robots.iter().map(|&i| m.group_regions[m.robot_group[i]].to).collect();
             stall(m, StallClass::Other, robots, regions, None, rows)
         })
 }
@@ -224,8 +225,9 @@ fn head_on_doorway(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stal
         for b in bi {
             let Blocker::Robot(j) = b.by else { continue };
             let gj = m.robot_group[j];
-            let (a, c) = m.group_regions[gi];
-            if m.moving[gi] && m.moving[gj] && a != c && m.group_regions[gj] == (c, a) {
+            let pair = m.group_regions[gi];
+            let RegionPair { from: a, to: c } = pair;
+            if m.moving[gi] && m.moving[gj] && !pair.is_parked() && m.group_regions[gj] == pair.reversed() {
                 let involved: Vec<Block> = rows.iter().filter(|r| [gi, gj].contains(&m.robot_group[r.robot])).copied().collect();
                 let robots: Vec<usize> = involved.iter().map(|r| r.robot).chain([*i, j]).collect();
                 let (lo, hi) = (a.min(c), a.max(c));
@@ -302,7 +304,7 @@ fn crowd(m: &Moment<'_>, held: &[Held], rows: &[Block]) -> Option<Stall> {
             let crowd: Vec<Block> = rows.iter().filter(|r| same(r.robot)).copied().collect();
             let blockers = (0..m.positions.len()).filter(|&j| same(j) && crowd.iter().any(|r| r.by == Blocker::Robot(j)));
             let robots: Vec<usize> = crowd.iter().map(|r| r.robot).chain(blockers).collect();
-            let region = m.group_regions[m.robot_group[*i]].1;
+            let region = m.group_regions[m.robot_group[*i]].to;
             return Some(stall(m, StallClass::CrowdAtGoal, robots, vec![region], None, crowd));
         }
     }
@@ -327,7 +329,7 @@ fn in_the_way(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
 /// Classes 4 and 5, one robot each: blocked by a static row with a wall or
 /// disc across its straight way (behind a wall), then by a dynamic obstacle.
 fn alone(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
-    let region = |i: usize| vec![m.group_regions[m.robot_group[i]].1];
+    let region = |i: usize| vec![m.group_regions[m.robot_group[i]].to];
     for (i, bi) in held {
         let statics = bi.iter().any(|b| matches!(b.by, Blocker::Wall(_) | Blocker::Disc(_) | Blocker::RegionEdge));
         let way = Segment::new(m.positions[*i], m.goals[*i].0);
@@ -347,7 +349,7 @@ fn barrier_wait(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
         return None;
     }
     let robots: Vec<usize> = (0..m.positions.len()).filter(|&i| waiting.contains(&m.robot_group[i])).collect();
-    let regions = waiting.iter().map(|&g| m.group_regions[g].1).collect();
+    let regions = waiting.iter().map(|&g| m.group_regions[g].to).collect();
     let mut s = stall(m, StallClass::BarrierWait, robots, regions, None, Vec::new());
     s.groups = waiting;
     Some(s)
@@ -355,7 +357,7 @@ fn barrier_wait(m: &Moment<'_>, held: &[Held]) -> Option<Stall> {
 
 /// The region robot `i` stands in (the `from` region of a moving group when it is still there).
 fn region_of(m: &Moment<'_>, i: usize) -> usize {
-    let (a, b) = m.group_regions[m.robot_group[i]];
+    let RegionPair { from: a, to: b } = m.group_regions[m.robot_group[i]];
     if (m.region_contains)(a, m.positions[i]) {
         a
     } else {
@@ -433,7 +435,7 @@ mod tests {
         nominal: Vec<Vec2>,
         goals: Vec<(Vec2, bool, f64)>,
         group: Vec<usize>,
-        regions: Vec<(usize, usize)>,
+        regions: Vec<RegionPair>,
         moving: Vec<bool>,
         walls: Vec<Segment>,
     }
@@ -507,7 +509,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.0), Vec2::new(-0.2, 0.0)],
             goals: vec![(Vec2::new(2.0, 0.0), true, 0.3), (Vec2::new(0.0, 0.0), true, 0.3)],
             group: vec![0, 1],
-            regions: vec![(0, 1), (1, 0)],
+            regions: vec![RegionPair::new(0, 1), RegionPair::new(1, 0)],
             moving: vec![true, true],
             walls: Vec::new(),
         };
@@ -529,7 +531,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.0), Vec2::zeros()],
             goals: vec![(goal, true, 0.1), (goal, true, 0.1)],
             group: vec![0, 1],
-            regions: vec![(0, 1), (1, 1)],
+            regions: vec![RegionPair::new(0, 1), RegionPair::new(1, 1)],
             moving: vec![true, false],
             walls: Vec::new(),
         };
@@ -555,7 +557,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.0), Vec2::zeros()],
             goals: vec![(Vec2::new(1.6, 0.0), true, 0.1), (Vec2::new(0.7, 0.0), true, 0.1)],
             group: vec![0, 1],
-            regions: vec![(0, 1), (0, 0)],
+            regions: vec![RegionPair::new(0, 1), RegionPair::new(0, 0)],
             moving: vec![true, false],
             walls: Vec::new(),
         };
@@ -571,7 +573,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.05), Vec2::new(-0.2, 0.05)],
             goals: vec![(Vec2::new(0.9, 1.0), true, 0.1), (Vec2::new(-0.9, 1.0), true, 0.1)],
             group: vec![0, 1],
-            regions: vec![(0, 2), (0, 3)],
+            regions: vec![RegionPair::new(0, 2), RegionPair::new(0, 3)],
             moving: vec![true, true],
             walls: Vec::new(),
         };
@@ -588,7 +590,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.0); 3],
             goals: vec![(goal, true, 0.3); 3],
             group: vec![0, 0, 1],
-            regions: vec![(0, 0), (1, 0)],
+            regions: vec![RegionPair::new(0, 0), RegionPair::new(1, 0)],
             moving: vec![false, true],
             walls: Vec::new(),
         };
@@ -614,7 +616,7 @@ mod tests {
             nominal: vec![Vec2::zeros(), Vec2::new(-0.2, 0.0)],
             goals: vec![(goal, true, 0.6); 2],
             group: vec![0, 0],
-            regions: vec![(1, 0)],
+            regions: vec![RegionPair::new(1, 0)],
             moving: vec![true],
             walls: Vec::new(),
         };
@@ -631,7 +633,7 @@ mod tests {
             nominal: vec![Vec2::new(0.2, 0.0)],
             goals: vec![(Vec2::new(2.0, 0.0), true, 0.3)],
             group: vec![0],
-            regions: vec![(0, 0)],
+            regions: vec![RegionPair::new(0, 0)],
             moving: vec![false],
             walls: vec![Segment::new(Vec2::new(1.0, -1.0), Vec2::new(1.0, 1.0))],
         };
@@ -649,7 +651,7 @@ mod tests {
             nominal: vec![Vec2::new(-0.2, 0.0), Vec2::new(0.2, 0.0)],
             goals: vec![(Vec2::new(-2.0, 0.0), true, 0.3), (Vec2::new(2.0, 0.0), true, 0.3)],
             group: vec![0, 1],
-            regions: vec![(0, 1), (1, 0)],
+            regions: vec![RegionPair::new(0, 1), RegionPair::new(1, 0)],
             moving: vec![true, true],
             walls: Vec::new(),
         };

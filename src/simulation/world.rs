@@ -17,7 +17,7 @@ use super::judge::TeamFormulas;
 use super::route::RouteMap;
 use crate::barrier::controller::CompiledPlan;
 use crate::geom::Vec2;
-use crate::plan::{DeadlockResolution, Lts, Plan, RobotModel, Roster};
+use crate::plan::{DeadlockResolution, Lts, Plan, RegionPair, RobotModel, Roster};
 
 /// Each group's horizon is this many times its controller's state count:
 /// every loop of a run-form controller is gone round at least twice.
@@ -162,19 +162,18 @@ impl World {
         self.model(i).unicycle().map_or(0.0, |u| u.projection_distance)
     }
 
-    /// The region pair `(from, to)` of a group's phase.
-    pub fn phase_regions(&self, group: usize, phase: Phase) -> (usize, usize) {
+    /// The region pair of a group's phase.
+    pub fn phase_regions(&self, group: usize, phase: Phase) -> RegionPair {
         let s = &self.groups[group].lts.states;
         match phase {
-            Phase::At { state } => (s[state].region, s[state].region),
-            Phase::Moving { from, to } => (s[from].region, s[to].region),
+            Phase::At { state } => RegionPair::at(s[state].region),
+            Phase::Moving { from, to } => RegionPair::new(s[from].region, s[to].region),
         }
     }
 
     /// Whether a robot of a group in `phase` at `p` is where region invariance allows.
     pub fn region_ok(&self, group: usize, phase: Phase, p: Vec2) -> bool {
-        let (a, b) = self.phase_regions(group, phase);
-        self.compiled.regions[a].contains(p) || self.compiled.regions[b].contains(p)
+        self.phase_regions(group, phase).regions().iter().any(|&r| self.compiled.regions[r].contains(p))
     }
 
     /// Inside `region` and `>= D_s` from the virtual walls of a group AT it
@@ -182,7 +181,7 @@ impl World {
     pub(super) fn settled(&self, region: usize, p: Vec2) -> bool {
         let cp = &self.compiled;
         let ds = cp.params.safety_distance;
-        cp.regions[region].contains(p) && cp.frame((region, region)).virtual_walls.iter().all(|s| s.distance_to_point(p) >= ds)
+        cp.regions[region].contains(p) && cp.frame(RegionPair::at(region)).virtual_walls.iter().all(|s| s.distance_to_point(p) >= ds)
     }
 }
 

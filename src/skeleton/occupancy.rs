@@ -10,7 +10,7 @@ use std::collections::BTreeSet;
 use super::compose::StateStore;
 use super::Composition;
 use crate::limits::{vec_bytes, Budget};
-use crate::plan::Team;
+use crate::plan::{RegionPair, Team};
 
 /// The most global states the enumeration visits, whatever `--max-states`
 /// allows: both readers have a sound answer without it (the static demand
@@ -24,15 +24,15 @@ pub const MAX_OCCUPANCY_STATES: usize = 1_000_000;
 /// does not compose, more than [`MAX_OCCUPANCY_STATES`] states are reached,
 /// or a limit of `budget` is hit (states, the bytes of the packed state
 /// table and the occupancy set, the deadline).
-pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -> Result<Vec<Vec<(usize, usize)>>, String> {
+pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -> Result<Vec<Vec<RegionPair>>, String> {
     let comp = Composition::new(team, num_regions).map_err(|e| format!("the team does not compose: {e}"))?;
     let k = comp.num_groups();
     // Breadth-first: the store's ids are the queue order.
     let mut store = StateStore::new(k);
     let _ = store.intern(&comp.packed_initial());
-    let mut occ: BTreeSet<Vec<(usize, usize)>> = BTreeSet::new();
+    let mut occ: BTreeSet<Vec<RegionPair>> = BTreeSet::new();
     // Each occupancy: k pairs, the vector's header, the tree's share of a node.
-    let per_occ = k * std::mem::size_of::<(usize, usize)>() + 48;
+    let per_occ = k * std::mem::size_of::<RegionPair>() + 48;
     let (mut cur, mut buf) = (Vec::new(), Vec::new());
     let mut u = 0u32;
     while (u as usize) < store.len() {
@@ -41,8 +41,8 @@ pub fn reachable_occupancies(team: &Team, num_regions: usize, budget: &Budget) -
         occ.insert(
             (0..k)
                 .map(|g| {
-                    let [a, b] = comp.code_regions(g, cur[g]);
-                    (a, b)
+                    let [from, to] = comp.code_regions(g, cur[g]);
+                    RegionPair { from, to }
                 })
                 .collect(),
         );

@@ -61,7 +61,7 @@ use crate::cert::evidence::{
 use crate::cert::model::{point, round, Family, Method, Obligation, ObligationId, OutputFile, Status, StopKind, StopReason, Verdict};
 use crate::ids::BarrierClaim;
 use crate::limits::{Budget, Limit};
-use crate::plan::{ControllerMode, Plan};
+use crate::plan::{ControllerMode, Plan, RegionPair};
 
 /// The sampling's settings, from `verify`'s options.
 pub struct BarrierSettings {
@@ -345,7 +345,7 @@ fn worst_case_view(search: &SearchResult, k: usize) -> WorstCaseSearch {
 pub fn run(cx: &Context<'_>) -> Output {
     let (plan, budget) = (cx.plan, cx.budget);
     let settings = BarrierSettings::of(cx.opts, budget);
-    let every_team: Vec<Option<&[Vec<(usize, usize)>]>> =
+    let every_team: Vec<Option<&[Vec<RegionPair>]>> =
         (0..plan.teams.len()).map(|k| cx.shared.occupancies(plan, k, budget).as_ref().ok().map(|v| v.as_slice())).collect();
     let mut out = Output::default();
     for (ti, team) in plan.teams.iter().enumerate() {
@@ -412,7 +412,7 @@ struct Written {
 pub fn team_sampling(
     plan: &Plan,
     team_index: usize,
-    reachable: &[Option<&[Vec<(usize, usize)>]>],
+    reachable: &[Option<&[Vec<RegionPair>]>],
     why_unreachable: &str,
     s: &BarrierSettings,
     draws: Draws<'_>,

@@ -12,7 +12,7 @@ use crate::cert::evidence::Configuration;
 use crate::cert::evidence::{BarrierCounterexample, DeadlockPreconditionEvidence, Evidence, RoadmapCoverageEvidence, SampledEvidence};
 use crate::cert::model::{Family, Obligation, OutputFile, Verdict};
 use crate::geom::Vec2;
-use crate::plan::Plan;
+use crate::plan::{Plan, RegionPair};
 
 fn load(name: &str) -> Plan {
     let path = format!("{}/specs/{name}.json", env!("CARGO_MANIFEST_DIR"));
@@ -61,7 +61,7 @@ fn barrier_obligations(plan: &Plan, team_index: usize, s: &BarrierSettings) -> O
     let all: Vec<_> =
         plan.teams.iter().map(|t| crate::skeleton::reachable_occupancies(t, plan.workspace.regions.len(), &s.budget)).collect();
     let why = all[team_index].as_ref().err().cloned().unwrap_or_default();
-    let of: Vec<Option<&[Vec<(usize, usize)>]>> = all.iter().map(|r| r.as_ref().ok().map(|v| v.as_slice())).collect();
+    let of: Vec<Option<&[Vec<RegionPair>]>> = all.iter().map(|r| r.as_ref().ok().map(|v| v.as_slice())).collect();
     let t = team_sampling(plan, team_index, &of, &why, s, Draws::All);
     (t.obligations, t.files)
 }
@@ -93,7 +93,7 @@ fn parse_config(model: &TeamModel, v: &Configuration) -> Option<Config> {
     let (from, to) = (state(&v.mv.from)?, state(&v.mv.to)?);
     let move_index = model.moves.iter().position(|m| m.group == g && m.from_state == from && m.to_state == to)?;
     let region = |x: &str| model.compiled.region_names.iter().position(|n| n == x);
-    let occupancy = v.occupancy.iter().map(|o| Some((region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
+    let occupancy = v.occupancy.iter().map(|o| Some(RegionPair::new(region(&o.from)?, region(&o.to)?))).collect::<Option<Vec<_>>>()?;
     let pos = |p: &[f64; 2]| Vec2::new(p[0], p[1]);
     let or_zero = |p: &Option<[f64; 2]>| p.as_ref().map_or(Vec2::zeros(), pos);
     let robots = v.robots.iter().map(|r| pos(&r.position)).collect();
@@ -375,7 +375,7 @@ fn a_robot_in_a_corner_between_two_walls_is_safe_and_slides_or_stops() {
 fn reachable_occupancies_restrict_the_moves() {
     let plan = load("paper-example-2-1");
     // g1 and g2 both AT D (region index 3), and g1 moving D -> A (0) while g2 is at D.
-    let reach = vec![vec![(3, 3), (3, 3)], vec![(3, 0), (3, 3)]];
+    let reach = vec![vec![RegionPair::at(3), RegionPair::at(3)], vec![RegionPair::new(3, 0), RegionPair::at(3)]];
     let r = (team_sampling(&plan, 0, &[Some(&reach)], "", &settings(200), Draws::All).obligations, Vec::new());
     let o = find(&r, "barrier/swarm/sampled/feasible");
     // D -> A twice in g1's controller (from the prefix state and from the
@@ -581,8 +581,7 @@ fn two_teams_of_different_speeds_are_sampled_together() {
     }
     assert!(cross_contact > 10, "robots of the two teams meet at contact: {cross_contact}");
     // A fast robot closing on a slow one at h = 0.01: its row (7) has the share 0.2 / 0.25 of b.
-    let pairs = (model.compiled.region_names.iter().position(|r| r == "A").unwrap(), 0);
-    let a = (pairs.0, pairs.0);
+    let a = RegionPair::at(model.compiled.region_names.iter().position(|r| r == "A").unwrap());
     let c = Config {
         move_index: 0,
         occupancy: vec![model.move_pair(0), a],

@@ -12,6 +12,7 @@ use crate::cert::evidence::{
     JointRowSource, MoveRef, PlacedObstacle, PlacedRobot, RowSource,
 };
 use crate::cert::model::{point, round};
+use crate::plan::RegionPair;
 
 /// The certificate's name for a controller row kind, written out variant by
 /// variant so that renaming one in the controller changes no certificate byte.
@@ -88,7 +89,11 @@ pub fn config_view(model: &TeamModel, c: &Config) -> Configuration {
             .occupancy
             .iter()
             .enumerate()
-            .map(|(g, &(a, b))| GroupOccupancy { group: model.roster.group(g).name.clone(), from: region(a), to: region(b) })
+            .map(|(g, &RegionPair { from: a, to: b })| GroupOccupancy {
+                group: model.roster.group(g).name.clone(),
+                from: region(a),
+                to: region(b),
+            })
             .collect(),
         robots: c
             .robots

@@ -28,7 +28,7 @@ use std::time::{Duration, Instant};
 pub use crate::cert::model::OutputFile;
 use crate::cert::model::{Certificate, Family, ObligationId, Overall, PlanRef, Policy, Settings, Tool, Verdict, CERTIFICATE_VERSION};
 use crate::limits::Budget;
-use crate::plan::Plan;
+use crate::plan::{Plan, RegionPair};
 use family::{Context, Output};
 
 #[derive(Clone, Debug)]
@@ -109,7 +109,7 @@ pub const FAMILIES: [(Family, Runner); 5] = [
 /// composition (8 groups: a few thousand states each, where the full
 /// composition exceeds 5,000,000).
 pub struct Explorations {
-    occupancies: Vec<std::sync::OnceLock<Result<Vec<Vec<(usize, usize)>>, String>>>,
+    occupancies: Vec<std::sync::OnceLock<Result<Vec<Vec<RegionPair>>, String>>>,
 }
 
 impl Explorations {
@@ -119,7 +119,7 @@ impl Explorations {
 
     /// `skeleton::reachable_occupancies` of `plan.teams[team]`, computed with
     /// `budget` the first time it is asked for.
-    pub fn occupancies(&self, plan: &Plan, team: usize, budget: &Budget) -> &Result<Vec<Vec<(usize, usize)>>, String> {
+    pub fn occupancies(&self, plan: &Plan, team: usize, budget: &Budget) -> &Result<Vec<Vec<RegionPair>>, String> {
         self.occupancies[team]
             .get_or_init(|| crate::skeleton::reachable_occupancies(&plan.teams[team], plan.workspace.regions.len(), budget))
     }

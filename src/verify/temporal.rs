@@ -231,8 +231,8 @@ impl Ctx<'_> {
             .as_ref()
             .filter(|_| reduced.is_some() || expanded.is_some())
             .map(|c| class_names(c, &symmetry::classes_for(c, &self.regions, f).unwrap_or_default()));
-        let outcome = if let Some((states, transitions)) = &reduced {
-            Outcome::Holds { states: *states, transitions: *transitions }
+        let outcome = if let Some(symmetry::Explored { states, transitions }) = reduced {
+            Outcome::Holds { states, transitions }
         } else if let Some((lasso, states, transitions)) = &expanded {
             Outcome::Violated { lasso: lasso.clone(), scope: Scope::Team, states: *states, transitions: *transitions }
         } else if robot {
@@ -442,7 +442,7 @@ fn deadlock(cx: &mut Ctx, team: &Team) {
     // Past a limit of the reduced search, interchangeable groups may still
     // fit in the symmetry-reduced one (deadlock freedom only).
     if matches!(outcome, DeadlockOutcome::Inconclusive { .. }) {
-        if let Some((states, transitions)) = symmetry::deadlock_free(&comp, cx.budget) {
+        if let Some(symmetry::Explored { states, transitions }) = symmetry::deadlock_free(&comp, cx.budget) {
             let classes = symmetry::classes(&comp);
             let mut method =
                 Method::new("symmetry-reduced breadth-first reachability of the asynchronous composition (Ip-Dill orbit representatives)");

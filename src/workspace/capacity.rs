@@ -44,7 +44,7 @@
 
 use crate::geom::Vec2;
 use crate::limits::Budget;
-use crate::plan::{Plan, Team};
+use crate::plan::{Plan, RegionPair, Team};
 
 use super::Obstacles;
 
@@ -80,7 +80,7 @@ pub fn capacities(
     plan: &Plan,
     team: &Team,
     obstacles: &Obstacles,
-    occupancies: Option<&[Vec<(usize, usize)>]>,
+    occupancies: Option<&[Vec<RegionPair>]>,
     budget: &Budget,
 ) -> Vec<Capacity> {
     let ds = plan.robots.safety_distance;
@@ -93,15 +93,15 @@ pub fn capacities(
         let settled = match occupancies {
             Some(occ) => occ
                 .iter()
-                .map(|o| team.groups.iter().zip(o).filter(|(_, &(a, b))| a == ri && b == ri).map(|(g, _)| g.robots.len()).sum::<usize>())
+                .map(|o| team.groups.iter().zip(o).filter(|(_, &p)| p == RegionPair::at(ri)).map(|(g, _)| g.robots.len()).sum::<usize>())
                 .max()
                 .unwrap_or(0),
             None => groups.iter().map(|g| g.robots.len()).sum(),
         };
         let (demand, groups): (usize, Vec<&crate::plan::Group>) = match occupancies {
             Some(occ) => {
-                let inside = |o: &Vec<(usize, usize)>| -> Vec<&crate::plan::Group> {
-                    team.groups.iter().zip(o).filter(|(_, &(a, b))| a == ri || b == ri).map(|(g, _)| g).collect()
+                let inside = |o: &Vec<RegionPair>| -> Vec<&crate::plan::Group> {
+                    team.groups.iter().zip(o).filter(|(_, p)| p.regions().contains(&ri)).map(|(g, _)| g).collect()
                 };
                 let count = |gs: &[&crate::plan::Group]| gs.iter().map(|g| g.robots.len()).sum::<usize>();
                 // The first state of maximal demand (the occupancies are sorted, so this is deterministic).

@@ -47,7 +47,7 @@
 //! rounding can only make the claim weaker.
 
 use crate::geom::{Polygon, Segment, Vec2};
-use crate::plan::{DynamicObstacle, Plan, SpeedNorm, Team};
+use crate::plan::{DynamicObstacle, Plan, RegionPair, SpeedNorm, Team};
 
 /// Relative margin on every computed distance.
 pub const MARGIN: f64 = 1e-9;
@@ -115,7 +115,7 @@ fn frames(plan: &Plan, team: &Team) -> Vec<FrameGeometry> {
     let regions = &plan.workspace.regions;
     team.frame_pairs()
         .into_iter()
-        .map(|(a, b)| {
+        .map(|RegionPair { from: a, to: b }| {
             let name = if a == b { regions[a].name.clone() } else { format!("{}->{}", regions[a].name, regions[b].name) };
             let mut area = vec![regions[a].polygon.clone()];
             if b != a {
