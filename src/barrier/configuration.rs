@@ -6,7 +6,7 @@
 //! docs/reference.md for one control period `dt`, and what the fallback costs.
 //!
 //! Frames (`controller::Frame`). A group is AT a region `r` or MOVING between `r1` and `r2`; its
-//! frame is the pair `(from, to)` (equal when AT). A robot of that group is
+//! frame is its region pair (`plan::RegionPair { from, to }`, equal when AT). A robot of that group is
 //! placed in `region(from) ∪ region(to)`, drives to the goal of `to`, and has
 //! region-invariance virtual walls on the boundary of that area where it is
 //! not a wall and not shared by the two regions (section 3.3.5 and
@@ -93,7 +93,7 @@ use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::{uniform_in_disc, worst_obstacle_distance};
 use crate::geom::{Segment, Vec2};
-use crate::plan::{ControllerMode, Plan, RobotModel, SpeedNorm};
+use crate::plan::{ControllerMode, Plan, RegionPair, RobotModel, Roster, SpeedNorm, TeamEntry};
 use crate::robot::margin::reach;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -102,7 +102,7 @@ use rand_chacha::ChaCha8Rng;
 pub use crate::ids::Property;
 
 /// A transition of one group that the campaign samples, with the occupancies
-/// of the whole team (one `(from, to)` region pair per group) it can happen in;
+/// of the whole team (one `RegionPair` per group) it can happen in;
 /// `from_state == to_state` is the group parked AT that state's region.
 #[derive(Clone, Debug)]
 pub struct Move {
@@ -110,7 +110,7 @@ pub struct Move {
     pub from_state: usize,
     pub to_state: usize,
     /// `None`: every other group independently AT any of its states' regions.
-    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
+    pub occupancies: Option<Vec<Vec<RegionPair>>>,
 }
 
 /// Everything about one team that a configuration is checked against: the
@@ -119,19 +119,14 @@ pub struct Move {
 #[derive(Clone, Debug)]
 pub struct TeamModel {
     pub compiled: CompiledPlan,
-    pub team: String,
-    /// The team's own groups and robots come first: `group_names[..own_groups]`,
-    /// `robot_names[..own_robots]`; the other teams' follow (see `guests`).
-    pub own_groups: usize,
-    pub own_robots: usize,
+    /// The teams, groups and robots of every configuration: the team's own
+    /// first (the roster's team 0, [`TeamModel::own`]), then every other
+    /// team's in plan order (see `guests`).
+    pub roster: Roster,
     /// `alpha` of each group's team.
     pub group_alpha: Vec<f64>,
-    /// The other teams, in plan order.
+    /// The other teams (the roster's teams `1..`), in plan order.
     pub guests: Vec<Guest>,
-    pub group_names: Vec<String>,
-    pub robot_names: Vec<String>,
-    /// `group_of[robot]`.
-    pub group_of: Vec<usize>,
     /// Per group: its states' region indices, and the states' names.
     pub state_regions: Vec<Vec<usize>>,
     pub state_names: Vec<Vec<String>>,
@@ -144,7 +139,7 @@ pub struct TeamModel {
     pub reachable_given: bool,
     /// Per cached frame: the wall segments and the virtual walls that come
     /// within `2 D_s` of its area (where the campaign's strata put robots).
-    near: BTreeMap<(usize, usize), NearSegments>,
+    near: BTreeMap<RegionPair, NearSegments>,
     /// `None` for an ideal plan: single integrators without an acceleration
     /// limit, no position error, no latency.
     pub deployed: Option<Deployed>,
@@ -153,12 +148,11 @@ pub struct TeamModel {
 /// Another team whose robots are neighbours in every configuration.
 #[derive(Clone, Debug)]
 pub struct Guest {
-    pub team: String,
-    /// Its groups' indices in the model.
-    pub groups: std::ops::Range<usize>,
+    /// Its index in the model's roster (its groups are that team's there).
+    pub team: usize,
     /// Its reachable occupancies (one region pair per group of that team),
     /// deduplicated and sorted; `None`: not known.
-    pub occupancies: Option<Vec<Vec<(usize, usize)>>>,
+    pub occupancies: Option<Vec<Vec<RegionPair>>>,
 }
 
 /// The segments near a frame's area (see [`TeamModel::near_segments`]).
@@ -190,7 +184,7 @@ fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Config {
     pub move_index: usize,
-    pub occupancy: Vec<(usize, usize)>,
+    pub occupancy: Vec<RegionPair>,
     pub robots: Vec<Vec2>,
     pub obstacles: Vec<Vec2>,
     /// `None` for an ideal plan (the controller sees the true positions).
@@ -287,13 +281,13 @@ fn signed_margin_min(a: f64, b: f64) -> f64 {
 /// The moves the campaign samples for `team`'s groups, each with its
 /// reachable occupancies (`None`: not known), and the number of
 /// transitions left out because no reachable occupancy has them.
-fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize)>]>) -> (Vec<Move>, usize) {
+fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<RegionPair>]>) -> (Vec<Move>, usize) {
     let mut moves = Vec::new();
     let mut unreachable_moves = 0;
     // The reachable occupancies with group `g` at `pair` (None: not known).
-    let occupancies_with = |g: usize, pair: (usize, usize)| {
+    let occupancies_with = |g: usize, pair: RegionPair| {
         reachable.map(|occ| {
-            let mut v: Vec<Vec<(usize, usize)>> = occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
+            let mut v: Vec<Vec<RegionPair>> = occ.iter().filter(|o| o.len() == team.groups.len() && o[g] == pair).cloned().collect();
             v.sort();
             v.dedup();
             v
@@ -302,7 +296,7 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
     for (g, grp) in team.groups.iter().enumerate() {
         for (q, succ) in grp.lts.succ.iter().enumerate() {
             for &q2 in succ {
-                let occupancies = occupancies_with(g, (grp.lts.states[q].region, grp.lts.states[q2].region));
+                let occupancies = occupancies_with(g, RegionPair::new(grp.lts.states[q].region, grp.lts.states[q2].region));
                 if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
                     unreachable_moves += 1;
                     continue;
@@ -318,7 +312,7 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
             if grp.lts.states[..q].iter().any(|s| s.region == st.region) {
                 continue;
             }
-            let occupancies = occupancies_with(g, (st.region, st.region));
+            let occupancies = occupancies_with(g, RegionPair::at(st.region));
             if occupancies.as_ref().is_some_and(|v| v.is_empty()) {
                 continue;
             }
@@ -330,28 +324,13 @@ fn sampled_moves(team: &crate::plan::Team, reachable: Option<&[Vec<(usize, usize
 
 impl TeamModel {
     /// Builds the model of `plan.teams[team_index]`; `None` if out of range.
-    pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<(usize, usize)>]>) -> Option<Self> {
-        let team = plan.teams.get(team_index)?;
+    pub fn new(plan: &Plan, team_index: usize, reachable: Option<&[Vec<RegionPair>]>) -> Option<Self> {
         // The team's own groups, then every other team's, in plan order.
-        let order: Vec<&crate::plan::Team> =
-            std::iter::once(team).chain(plan.teams.iter().enumerate().filter(|&(k, _)| k != team_index).map(|(_, t)| t)).collect();
+        let order = crate::plan::roster::teams_led_by(plan, team_index)?;
+        let (team, roster) = (order[0], Roster::of_teams(&order));
         let all_groups: Vec<(&crate::plan::Group, f64)> =
             order.iter().flat_map(|t| t.groups.iter().map(move |g| (g, t.max_speed))).collect();
-        let mut robot_names = Vec::new();
-        let mut group_of = Vec::new();
-        for (g, (grp, _)) in all_groups.iter().enumerate() {
-            for r in &grp.robots {
-                robot_names.push(r.clone());
-                group_of.push(g);
-            }
-        }
-        let own_robots: usize = team.groups.iter().map(|g| g.robots.len()).sum();
-        let mut guests = Vec::new();
-        let mut next = team.groups.len();
-        for t in &order[1..] {
-            guests.push(Guest { team: t.name.clone(), groups: next..next + t.groups.len(), occupancies: None });
-            next += t.groups.len();
-        }
+        let guests = (1..order.len()).map(|t| Guest { team: t, occupancies: None }).collect();
         let state_regions: Vec<Vec<usize>> = all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.region).collect()).collect();
         let group_regions: Vec<Vec<usize>> = state_regions
             .iter()
@@ -364,17 +343,12 @@ impl TeamModel {
             .collect();
         let (moves, unreachable_moves) = sampled_moves(team, reachable);
         let compiled = CompiledPlan::new(plan);
-        let near = compiled.frames().map(|f| ((f.from, f.to), near_segments(&compiled, f))).collect();
+        let near = compiled.frames().map(|f| (f.pair, near_segments(&compiled, f))).collect();
         Some(TeamModel {
             compiled,
-            team: team.name.clone(),
-            own_groups: team.groups.len(),
-            own_robots,
+            roster,
             group_alpha: all_groups.iter().map(|(_, a)| *a).collect(),
             guests,
-            group_names: all_groups.iter().map(|(g, _)| g.name.clone()).collect(),
-            robot_names,
-            group_of,
             state_names: all_groups.iter().map(|(g, _)| g.lts.states.iter().map(|s| s.name.clone()).collect()).collect(),
             state_regions,
             group_regions,
@@ -388,18 +362,30 @@ impl TeamModel {
 
     /// The wall segments and virtual walls within `2 D_s` of the area of the
     /// frame of `pair` (computed once per cached frame).
-    pub fn near_segments(&self, pair: (usize, usize)) -> std::borrow::Cow<'_, NearSegments> {
+    pub fn near_segments(&self, pair: RegionPair) -> std::borrow::Cow<'_, NearSegments> {
         match self.near.get(&pair) {
             Some(n) => std::borrow::Cow::Borrowed(n),
             None => std::borrow::Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
         }
     }
 
+    /// The model's own team (the roster's first).
+    pub fn own(&self) -> &TeamEntry {
+        self.roster.team(0)
+    }
+
+    /// The name of the model's own team.
+    pub fn team_name(&self) -> &str {
+        &self.own().name
+    }
+
     /// Gives the reachable occupancies of the other team `team` (by name),
     /// from which its robots' occupancy is drawn.
-    pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<(usize, usize)>]) {
-        if let Some(g) = self.guests.iter_mut().find(|g| g.team == team) {
-            let mut v: Vec<Vec<(usize, usize)>> = reachable.iter().filter(|o| o.len() == g.groups.len()).cloned().collect();
+    pub fn set_guest_occupancies(&mut self, team: &str, reachable: &[Vec<RegionPair>]) {
+        let roster = &self.roster;
+        if let Some(g) = self.guests.iter_mut().find(|g| roster.team(g.team).name == team) {
+            let groups = roster.team(g.team).groups.len();
+            let mut v: Vec<Vec<RegionPair>> = reachable.iter().filter(|o| o.len() == groups).cloned().collect();
             v.sort();
             v.dedup();
             g.occupancies = (!v.is_empty()).then_some(v);
@@ -414,18 +400,18 @@ impl TeamModel {
 
     /// The speed bound of robot `i` (its team's `alpha`).
     pub fn alpha_of(&self, i: usize) -> f64 {
-        self.group_alpha[self.group_of[i]]
+        self.group_alpha[self.roster.group_of(i)]
     }
 
     /// The region pair of the moving group of `move_index`.
-    pub fn move_pair(&self, move_index: usize) -> (usize, usize) {
+    pub fn move_pair(&self, move_index: usize) -> RegionPair {
         let m = &self.moves[move_index];
         let s = &self.state_regions[m.group];
-        (s[m.from_state], s[m.to_state])
+        RegionPair::new(s[m.from_state], s[m.to_state])
     }
 
     pub fn robots(&self) -> usize {
-        self.robot_names.len()
+        self.roster.robots().len()
     }
 
     /// Whether the configuration obeys every placement rule (see the module comment).
@@ -433,7 +419,7 @@ impl TeamModel {
         let ds = self.compiled.params.safety_distance;
         if c.robots.len() != self.robots()
             || c.obstacles.len() != self.compiled.obstacles.len()
-            || c.occupancy.len() != self.group_names.len()
+            || c.occupancy.len() != self.roster.groups().len()
             || c.move_index >= self.moves.len()
         {
             return false;
@@ -444,7 +430,7 @@ impl TeamModel {
             return false;
         }
         for (i, &p) in c.robots.iter().enumerate() {
-            let frame = self.compiled.frame(c.occupancy[self.group_of[i]]);
+            let frame = self.compiled.frame(c.occupancy[self.roster.group_of(i)]);
             if !self.compiled.admissible(p, &frame) {
                 return false;
             }
@@ -492,7 +478,7 @@ impl TeamModel {
             obstacle_previous: Vec::new(),
         };
         for i in 0..robots {
-            let m = &d.models[self.group_of[i]];
+            let m = &d.models[self.roster.group_of(i)];
             out.errors.push(if delta > 0.0 { uniform_in_disc(rng, delta) } else { Vec2::zeros() });
             let moved = lat > 0.0 || m.max_acceleration.is_some();
             out.previous.push(if moved { uniform_velocity(rng, self.alpha_of(i), SpeedNorm::Linf) } else { Vec2::zeros() });
@@ -526,7 +512,7 @@ impl TeamModel {
     /// deployed (`robot::margin`: the bodies touch; `D_s` without bodies).
     fn floor_pair(&self, d: &Deployed, i: usize, j: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        match (reach(&d.models[self.group_of[i]]), reach(&d.models[self.group_of[j]])) {
+        match (reach(&d.models[self.roster.group_of(i)]), reach(&d.models[self.roster.group_of(j)])) {
             (Some(a), Some(b)) => (a + b).min(ds),
             _ => ds,
         }
@@ -535,13 +521,13 @@ impl TeamModel {
     /// The same from walls, region edges and discs.
     fn floor_static(&self, d: &Deployed, i: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        reach(&d.models[self.group_of[i]]).map_or(ds, |a| a.min(ds))
+        reach(&d.models[self.roster.group_of(i)]).map_or(ds, |a| a.min(ds))
     }
 
     /// The same from a dynamic obstacle (taken to have the robot's own body).
     fn floor_obstacle(&self, d: &Deployed, i: usize) -> f64 {
         let ds = self.compiled.params.safety_distance;
-        let m = &d.models[self.group_of[i]];
+        let m = &d.models[self.roster.group_of(i)];
         match (reach(m), m.body_radius) {
             (Some(a), Some(r)) => (a + r).min(ds),
             _ => ds,
@@ -555,7 +541,7 @@ impl TeamModel {
     /// acceleration limit cut the input.
     fn moved(&self, d: &Deployed, w: &Draws, p: Vec2, i: usize, u: Vec2) -> (Vec2, bool) {
         let dt = self.compiled.dt;
-        let m = &d.models[self.group_of[i]];
+        let m = &d.models[self.roster.group_of(i)];
         let mut applied = u;
         let mut cut = false;
         if let Some(a) = m.max_acceleration {
@@ -657,7 +643,7 @@ struct Scene<'a> {
     truth: &'a Config,
     n: usize,
     alphas: Vec<f64>,
-    pairs: Vec<(usize, usize)>,
+    pairs: Vec<RegionPair>,
     nominal: Vec<Vec2>,
     rows: Rows<'a>,
 }
@@ -667,10 +653,10 @@ impl<'a> Scene<'a> {
         let cp = &model.compiled;
         let n = c.robots.len();
         let alphas: Vec<f64> = (0..n).map(|i| model.alpha_of(i)).collect();
-        let pairs: Vec<(usize, usize)> = (0..n).map(|i| c.occupancy[model.group_of[i]]).collect();
+        let pairs: Vec<RegionPair> = (0..n).map(|i| c.occupancy[model.roster.group_of(i)]).collect();
         let nominal: Vec<Vec2> = (0..n)
             .map(|i| {
-                let target = crate::workspace::nearest(&cp.targets[pairs[i].1], c.robots[i]);
+                let target = crate::workspace::nearest(&cp.targets[pairs[i].to], c.robots[i]);
                 nominal_input(c.robots[i], target, cp.params.nominal_gain, alphas[i])
             })
             .collect();

@@ -11,6 +11,7 @@ use super::assign::least_total_distance;
 use super::run::Run;
 use super::world::{arrival_radius, Phase};
 use crate::geom::Vec2;
+use crate::plan::RegionPair;
 
 /// Where a robot may be and where it drives: the frame of the regions
 /// `from` and `to` (whose virtual walls bound it) and its goal region.
@@ -23,8 +24,8 @@ pub(super) struct RobotFrame {
 
 impl RobotFrame {
     /// The frame's regions, as `CompiledPlan::frame` takes them.
-    pub(super) fn pair(self) -> (usize, usize) {
-        (self.from, self.to)
+    pub(super) fn pair(self) -> RegionPair {
+        RegionPair::new(self.from, self.to)
     }
 }
 
@@ -34,7 +35,8 @@ impl Run<'_> {
     /// group MOVING q -> q' may be in either region.
     pub(super) fn frames(&self) -> Vec<RobotFrame> {
         self.world
-            .robots
+            .roster
+            .robots()
             .iter()
             .map(|r| {
                 let lts = &self.world.groups[r.group].lts;
@@ -63,7 +65,7 @@ impl Run<'_> {
     /// its group at a shared goal, of a single robot at its own station.
     pub(super) fn arrival_radius_of(&self, i: usize) -> f64 {
         let world = self.world;
-        let n = if self.station[i].is_some() { 1 } else { world.groups[world.robots[i].group].count };
+        let n = if self.station[i].is_some() { 1 } else { world.roster.group(world.roster.group_of(i)).robots.len() };
         arrival_radius(world.compiled.params.safety_distance, n)
     }
 
@@ -73,7 +75,7 @@ impl Run<'_> {
     /// region's goal (docs/plan-format.md, "Stations").
     pub(super) fn take_stations(&mut self, g: usize, region: usize) {
         let world = self.world;
-        let robots: Vec<usize> = world.groups[g].robots().collect();
+        let robots: Vec<usize> = world.roster.group(g).robots.clone().collect();
         for h in self.holder.iter_mut().flatten() {
             if h.is_some_and(|i| robots.contains(&i)) {
                 *h = None;
