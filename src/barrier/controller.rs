@@ -242,17 +242,17 @@ impl CompiledPlan {
         w.min(d)
     }
 
-    /// `min h` of a robot at `p` against walls, discs and the frame's virtual walls.
-    fn static_clearance(&self, p: Vec2, frame: &Frame) -> f64 {
-        let ds = self.params.safety_distance;
-        let w = self.walls.iter().chain(&frame.virtual_walls).map(|s| s.distance_to_point(p) - ds);
-        let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius - ds);
-        w.chain(d).fold(f64::INFINITY, f64::min)
-    }
-
-    /// Whether a robot of a group in `frame` may stand at `p` (pairwise distances aside).
+    /// Whether a robot of a group in `frame` may stand at `p` (pairwise
+    /// distances aside): inside the frame, and `h >= 0` against every wall,
+    /// disc and virtual wall of the frame. A segment whose bounding box is
+    /// farther than `D_s` is passed without measuring; a NaN distance counts
+    /// as clear, as the minimum over them once did (`f64::min` passes NaN over).
     pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
-        frame.contains(p) && self.static_clearance(p, frame) >= 0.0
+        let ds = self.params.safety_distance;
+        let near = |s: &Segment| !s.box_clear_of(p, ds) && s.distance_to_point(p) - ds < 0.0;
+        frame.contains(p)
+            && !self.walls.iter().chain(&frame.virtual_walls).any(near)
+            && !self.discs.iter().any(|d| (p - d.center).norm() - d.radius - ds < 0.0)
     }
 
     /// Every robot's rows for one control period (see the module comment).

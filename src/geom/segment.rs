@@ -38,8 +38,31 @@ impl Segment {
     }
 
     /// Whether the two closed segments share at least one point (within EPS).
+    /// Segments whose bounding boxes are more than `2 EPS` apart are not
+    /// measured: their distance is at least that gap, and the measure would
+    /// say the same (its rounding is far below `EPS` at the coordinates a
+    /// plan may have).
     pub fn intersects(&self, o: &Segment) -> bool {
+        if self.box_gap(o) > 2.0 * EPS {
+            return false;
+        }
         self.distance_to_segment(o) <= EPS
+    }
+
+    /// The gap between the bounding boxes of the two segments along the axis
+    /// that separates them most (negative when they overlap on both axes; NaN
+    /// for a NaN coordinate, which no comparison passes).
+    fn box_gap(&self, o: &Segment) -> f64 {
+        let gap = |a0: f64, a1: f64, b0: f64, b1: f64| (b0.min(b1) - a0.max(a1)).max(a0.min(a1) - b0.max(b1));
+        gap(self.a.x, self.b.x, o.a.x, o.b.x).max(gap(self.a.y, self.b.y, o.a.y, o.b.y))
+    }
+
+    /// Whether `p` is certainly farther than `d` from the segment by its
+    /// bounding box alone: the box is more than `d` away, with room for the
+    /// rounding of an exact measure (relative 1e-9).
+    pub fn box_clear_of(&self, p: Vec2, d: f64) -> bool {
+        let gap = |a0: f64, a1: f64, x: f64| (a0.min(a1) - x).max(x - a0.max(a1));
+        gap(self.a.x, self.b.x, p.x).max(gap(self.a.y, self.b.y, p.y)) > d + 1e-9 * (1.0 + d.abs())
     }
 
     /// Whether the segments cross at a single point interior to both.
@@ -110,5 +133,48 @@ impl Segment {
         }
         let len = len2.sqrt();
         out.into_iter().filter(|(u, v)| (v - u) * len > EPS).map(|(u, v)| Segment::new(self.a + d * u, self.a + d * v)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Coordinates on a coarse grid with small offsets, so that touching,
+    /// collinear and nearly touching segments are common.
+    fn coordinate() -> impl Strategy<Value = f64> {
+        (-8i32..=8, prop::sample::select(vec![0.0, 1e-9, -1e-9, 5e-8, -5e-8, 1.5e-7, 0.3])).prop_map(|(k, e)| k as f64 * 0.25 + e)
+    }
+
+    fn point() -> impl Strategy<Value = Vec2> {
+        (coordinate(), coordinate()).prop_map(|(x, y)| Vec2::new(x, y))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(4000))]
+        /// The bounding-box shortcut never changes the answer of the measure.
+        #[test]
+        fn intersects_is_the_measure_within_eps(a in point(), b in point(), c in point(), d in point()) {
+            let (s, o) = (Segment::new(a, b), Segment::new(c, d));
+            prop_assert_eq!(s.intersects(&o), s.distance_to_segment(&o) <= EPS);
+        }
+
+        /// A point the box clears is farther than the distance, measured.
+        #[test]
+        fn box_clear_points_are_clear(a in point(), b in point(), p in point(), d in prop::sample::select(vec![0.0, 0.1, 0.25, 0.5])) {
+            let s = Segment::new(a, b);
+            if s.box_clear_of(p, d) {
+                prop_assert!(s.distance_to_point(p) - d > 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn the_box_gap_separates_and_overlaps() {
+        let s = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 1.0));
+        assert!(s.box_gap(&Segment::new(Vec2::new(2.0, 0.0), Vec2::new(3.0, 1.0))) == 1.0);
+        assert!(s.box_gap(&Segment::new(Vec2::new(0.5, 0.0), Vec2::new(0.5, 1.0))) < 0.0);
+        assert!(s.box_clear_of(Vec2::new(0.5, 2.0), 0.5) && !s.box_clear_of(Vec2::new(0.5, 1.4), 0.5));
     }
 }
