@@ -351,8 +351,10 @@ pub fn export_plan(plan: &crate::plan::Plan, team: Option<&str>, selector: &str)
             let t = plan.teams.iter().position(|u| u.name == one.name).unwrap_or(0);
             let coupled = plan.coupled_teams(t);
             if coupled.len() > 1 {
-                let first: usize = coupled.iter().take_while(|&&u| u != t).map(|&u| plan.teams[u].groups.len()).sum();
-                (coupled.iter().map(|&u| &plan.teams[u]).collect(), Some((first, first + one.groups.len())))
+                let members: Vec<&crate::plan::Team> = coupled.iter().map(|&u| &plan.teams[u]).collect();
+                // `coupled` holds `t` (it starts from it): its groups in the export's numbering.
+                let own = crate::plan::Roster::of_teams(&members).team(coupled.iter().position(|&u| u == t).unwrap_or(0)).groups.clone();
+                (members, Some((own.start, own.end)))
             } else {
                 (teams, None)
             }

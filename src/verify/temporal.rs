@@ -136,14 +136,15 @@ impl<'t> Composed<'t> {
             return Composed { teams: vec![&plan.teams[t]], reads: Scope::Team, note: None };
         }
         let teams: Vec<&Team> = coupled.iter().map(|&u| &plan.teams[u]).collect();
-        let first: usize = coupled.iter().take_while(|&&u| u != t).map(|&u| plan.teams[u].groups.len()).sum();
+        // `coupled` holds `t` (it starts from it): its groups in the composition's numbering.
+        let own = crate::plan::Roster::of_teams(&teams).team(coupled.iter().position(|&u| u == t).unwrap_or(0)).groups.clone();
         let others: Vec<&str> = coupled.iter().filter(|&&u| u != t).map(|&u| plan.teams[u].name.as_str()).collect();
         let note = format!(
             "composed with team(s) {} (they share resources, docs/plan-format.md rule 8): their groups move and hold the locks, the formula reads team {}'s groups only",
             others.join(", "),
             plan.teams[t].name
         );
-        Composed { teams, reads: Scope::Groups(first, first + plan.teams[t].groups.len()), note: Some(note) }
+        Composed { teams, reads: Scope::Groups(own.start, own.end), note: Some(note) }
     }
 }
 
