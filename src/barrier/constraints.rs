@@ -235,24 +235,25 @@ pub fn environment_rows(
     sensing: bool,
 ) -> Vec<Row> {
     let mut rows = Vec::new();
-    environment_rows_into(p_i, env, region_boundaries, params, sensing, (&|_| true, f64::INFINITY), &mut rows);
+    environment_rows_into(p_i, env, region_boundaries, params, sensing, &|_| true, f64::INFINITY, &mut rows);
     rows
 }
 
-/// [`environment_rows`], appending to `out` only the rows `keep.0` accepts.
+/// [`environment_rows`], appending to `out` only the rows `keep` accepts.
 /// A wall or region-boundary segment whose bounding box is farther than
-/// `keep.1` is passed over without its row being built: the caller gives a
-/// distance beyond which `keep.0` rejects every such row (or infinity).
+/// `reach` is passed over without its row being built: the caller gives a
+/// distance beyond which `keep` rejects every such row (or infinity).
+#[allow(clippy::too_many_arguments)]
 fn environment_rows_into(
     p_i: Vec2,
     env: &Environment<'_>,
     region_boundaries: &[Segment],
     params: &BarrierParams,
     sensing: bool,
-    keep: (&dyn Fn(&Row) -> bool, f64),
+    keep: &dyn Fn(&Row) -> bool,
+    reach: f64,
     out: &mut Vec<Row>,
 ) {
-    let (keep, reach) = keep;
     let mut push = |r: Row| {
         if keep(&r) {
             out.push(r);
@@ -352,7 +353,7 @@ fn robot_rows(
     // A segment's row is implied by the speed box beyond the cutoff of a
     // partner that does not move (widened as `neighbours` widens its radius).
     let reach = if pruned { pair_cutoff_distance(alpha_i, 0.0, params) * (1.0 + 1e-6) } else { f64::INFINITY };
-    environment_rows_into(p_i, env, region_boundaries, params, true, (&keep, reach), &mut rows);
+    environment_rows_into(p_i, env, region_boundaries, params, true, &keep, reach, &mut rows);
     rows
 }
 

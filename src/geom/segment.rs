@@ -61,8 +61,7 @@ impl Segment {
     /// bounding box alone: the box is more than `d` away, with room for the
     /// rounding of an exact measure (relative 1e-9).
     pub fn box_clear_of(&self, p: Vec2, d: f64) -> bool {
-        let gap = |a0: f64, a1: f64, x: f64| (a0.min(a1) - x).max(x - a0.max(a1));
-        gap(self.a.x, self.b.x, p.x).max(gap(self.a.y, self.b.y, p.y)) > d + 1e-9 * (1.0 + d.abs())
+        self.box_gap(&Segment::new(p, p)) > d + 1e-9 * (1.0 + d.abs())
     }
 
     /// Whether the segments cross at a single point interior to both.
