@@ -237,7 +237,10 @@ impl CompiledPlan {
 
     /// Distance from `p` to the nearest wall segment or disc surface.
     pub fn wall_distance(&self, p: Vec2) -> f64 {
-        let w = self.walls.iter().map(|s| s.distance_to_point(p)).fold(f64::INFINITY, f64::min);
+        // One square root, of the least squared distance: the root is
+        // monotone and correctly rounded, so this is the least distance bit
+        // for bit (and a NaN is passed over, as `f64::min` passes it over).
+        let w = self.walls.iter().map(|s| s.squared_distance_to_point(p)).fold(f64::INFINITY, f64::min).sqrt();
         let d = self.discs.iter().map(|d| (p - d.center).norm() - d.radius).fold(f64::INFINITY, f64::min);
         w.min(d)
     }

@@ -142,17 +142,30 @@ const ACCEPT_TOL: f64 = 0.1 * REL_TOL;
 /// same number (`norms` are the rows' `||a||`), so the answer is the same bit
 /// for bit (a NaN ratio is passed over, as `f64::max` passes it over).
 fn feasible(all: &[Row], norms: &[f64], u: Vec2) -> bool {
+    feasible_from(all, norms, u, &mut 0)
+}
+
+/// [`feasible`], trying row `*hint` first and leaving in it the row that
+/// rejected `u`: the candidates of one QP are mostly rejected by the same
+/// few rows. The answer is [`feasible`]'s, since it is whether any row is
+/// over the tolerance, whatever the order the rows are tried in.
+fn feasible_from(all: &[Row], norms: &[f64], u: Vec2, hint: &mut usize) -> bool {
     let mut un: Option<f64> = None;
-    for (r, &n) in all.iter().zip(norms) {
+    let mut over = |k: usize| {
+        let r = &all[k];
         let v = (r.a.dot(&u) - r.b).max(0.0);
-        if v > 0.0 {
-            let un = *un.get_or_insert_with(|| u.norm());
-            if v / row_scale(n, r.b, un) > ACCEPT_TOL {
-                return false;
-            }
-        }
+        v > 0.0 && v / row_scale(norms[k], r.b, *un.get_or_insert_with(|| u.norm())) > ACCEPT_TOL
+    };
+    if *hint < all.len() && over(*hint) {
+        return false;
     }
-    true
+    match (0..all.len()).find(|&k| over(k)) {
+        Some(k) => {
+            *hint = k;
+            false
+        }
+        None => true,
+    }
 }
 
 fn det(a: Vec2, b: Vec2) -> f64 {
@@ -170,30 +183,59 @@ pub fn solve_exact(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ExactOutcome
     if let Some(index) = rows.iter().position(|r| !(r.a.x.is_finite() && r.a.y.is_finite() && r.b.is_finite())) {
         return Err(QpInputError::NonFiniteRow { index });
     }
-    let all = with_speed_box(rows, alpha);
-    let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
+    SCRATCH.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut scratch) => {
+            let (all, norms) = &mut *scratch;
+            fill_system(rows, alpha, all, norms);
+            Ok(solve_system(all, norms, alpha, u_hat))
+        }
+        Err(_) => {
+            let (mut all, mut norms) = (Vec::new(), Vec::new());
+            fill_system(rows, alpha, &mut all, &mut norms);
+            Ok(solve_system(&all, &norms, alpha, u_hat))
+        }
+    })
+}
 
+thread_local! {
+    /// The system and its row norms, kept between solves on a thread so
+    /// that a solve allocates only for what it returns.
+    static SCRATCH: std::cell::RefCell<(Vec<Row>, Vec<f64>)> = const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
+}
+
+/// [`with_speed_box`]`(rows, alpha)` into `all`, and every row's `||a||` into `norms`.
+fn fill_system(rows: &[Row], alpha: f64, all: &mut Vec<Row>, norms: &mut Vec<f64>) {
+    all.clear();
+    all.extend_from_slice(rows);
+    all.extend_from_slice(&speed_box_rows(alpha));
+    norms.clear();
+    norms.extend(all.iter().map(|r| r.a.norm()));
+}
+
+/// The QP on the checked system `all` (the rows and the box) with its norms.
+fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOutcome {
     let (u, nominal_kept) =
-        if feasible(&all, &norms, u_hat) { (Some(u_hat), true) } else { (nearest_feasible_candidate(&all, &norms, u_hat), false) };
+        if feasible(all, norms, u_hat) { (Some(u_hat), true) } else { (nearest_feasible_candidate(all, norms, u_hat), false) };
     match u {
         Some(u) => {
-            let v = max_relative_violation(&all, u);
+            let v = max_relative_violation(all, u);
             if v > REL_TOL {
-                return Ok(ExactOutcome::Inconclusive { reason: InconclusiveReason::RecheckFailed { max_relative_violation: v } });
+                return ExactOutcome::Inconclusive { reason: InconclusiveReason::RecheckFailed { max_relative_violation: v } };
             }
             let un = u.norm();
             let active = all
                 .iter()
+                .zip(norms)
                 .enumerate()
-                .filter(|(_, r)| (r.a.dot(&u) - r.b).abs() <= REL_TOL * row_scale(r.a.norm(), r.b, un))
+                .filter(|(_, (r, &n))| (r.a.dot(&u) - r.b).abs() <= REL_TOL * row_scale(n, r.b, un))
                 .map(|(k, _)| k)
                 .collect();
-            Ok(ExactOutcome::Optimal { u, active, nominal_kept })
+            ExactOutcome::Optimal { u, active, nominal_kept }
         }
-        None => Ok(match farkas_certificate(&all, alpha) {
+        None => match farkas_certificate(all, alpha) {
             (Some(certificate), _) => ExactOutcome::Infeasible { certificate },
             (None, best) => ExactOutcome::Inconclusive { reason: InconclusiveReason::Borderline { best_certificate_margin: best } },
-        }),
+        },
     }
 }
 
@@ -201,9 +243,10 @@ pub fn solve_exact(rows: &[Row], alpha: f64, u_hat: Vec2) -> Result<ExactOutcome
 /// row's line and every vertex of two rows.
 fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     let mut best: Option<(f64, Vec2)> = None;
-    let consider = |u: Vec2, best: &mut Option<(f64, Vec2)>| {
+    let mut hint = 0;
+    let mut consider = |u: Vec2, best: &mut Option<(f64, Vec2)>| {
         let d = (u - u_hat).norm_squared();
-        if best.is_none_or(|(bd, _)| d < bd) && feasible(all, norms, u) {
+        if best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
             *best = Some((d, u));
         }
     };
@@ -215,9 +258,9 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
         }
     }
     for (k, rk) in all.iter().enumerate() {
-        for rl in &all[k + 1..] {
+        for (rl, &nl) in all[k + 1..].iter().zip(&norms[k + 1..]) {
             let d = det(rk.a, rl.a);
-            if d.abs() <= 1e-14 * rk.a.norm() * rl.a.norm() || d == 0.0 {
+            if d.abs() <= 1e-14 * norms[k] * nl || d == 0.0 {
                 continue;
             }
             // Cramer's rule for a_k . u = b_k, a_l . u = b_l.

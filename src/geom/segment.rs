@@ -34,7 +34,12 @@ impl Segment {
     }
 
     pub fn distance_to_point(&self, p: Vec2) -> f64 {
-        (p - self.closest_point(p)).norm()
+        self.squared_distance_to_point(p).sqrt()
+    }
+
+    /// The square of [`Segment::distance_to_point`], whose root it is bit for bit.
+    pub fn squared_distance_to_point(&self, p: Vec2) -> f64 {
+        (p - self.closest_point(p)).norm_squared()
     }
 
     /// Whether the two closed segments share at least one point (within EPS).

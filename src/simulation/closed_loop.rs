@@ -61,11 +61,34 @@ pub fn simulate_run_traced(world: &World, seed: u64, run: usize, budget: &Budget
     (result, trace)
 }
 
+/// As [`simulate_run`], but stopped after the first control period at whose
+/// end `done` holds of the results so far. What was recorded by then is what
+/// the whole run records (the same periods, the same random numbers); only
+/// what the run would have recorded later is missing, so `done` should hold
+/// only of results nothing later changes, such as certain failures (a run
+/// keeps its first certain failure of each check).
+pub fn simulate_run_until(world: &World, seed: u64, run: usize, budget: &Budget, done: &dyn Fn(&RunResult) -> bool) -> RunResult {
+    run_periods(world, seed, run, budget, None, done).unwrap_or_else(|r| r)
+}
+
 /// The run, period by period, recording its rows into `trace` when given.
-fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, mut trace: Option<&mut Trace>) -> RunResult {
+fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, trace: Option<&mut Trace>) -> RunResult {
+    run_periods(world, seed, run, budget, trace, &|_| false).unwrap_or_else(|r| r)
+}
+
+/// The run's periods until its end (`Ok`, the results judged) or until
+/// `stop` holds (`Err`, the results so far, not judged at the end).
+fn run_periods(
+    world: &World,
+    seed: u64,
+    run: usize,
+    budget: &Budget,
+    mut trace: Option<&mut Trace>,
+    stop: &dyn Fn(&RunResult) -> bool,
+) -> Result<RunResult, RunResult> {
     let mut rng = run_rng(seed, run);
     let mut out = empty_result(world, run);
-    let Some(pos) = place_robots(world, &mut rng) else { return out };
+    let Some(pos) = place_robots(world, &mut rng) else { return Ok(out) };
     out.placed = true;
     let mut r = Run::start(world, rng, pos, out);
     if let Some(t) = trace.as_deref_mut() {
@@ -93,11 +116,14 @@ fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, mut trace: Op
         if r.progress(step) {
             break;
         }
+        if stop(&r.out) {
+            return Err(r.out);
+        }
     }
     if let Some(t) = trace {
         t.releases = std::mem::take(&mut r.releases);
     }
-    r.finish()
+    Ok(r.finish())
 }
 
 impl<'w> Run<'w> {
@@ -165,5 +191,28 @@ mod tests {
         let row0: Vec<_> = trace.rows.iter().filter(|r| r.step == 0).collect();
         let d01 = (row0[0].position - row0[1].position).norm() - ds;
         assert!(row0[0].h_min <= d01 + 1e-12);
+    }
+
+    /// A run stopped at its first certain failure of a check has recorded
+    /// that failure as the whole run does, and stopped there; a run whose
+    /// stop never holds is the whole run.
+    #[test]
+    fn a_run_stopped_at_a_certain_failure_recorded_it_as_the_whole_run() {
+        let path = format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"));
+        let plan = crate::plan::load(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let world = World::new(&plan);
+        let budget = Budget::unlimited();
+        let whole = simulate_run(&world, 1, 0, &budget);
+        assert_eq!(simulate_run_until(&world, 1, 0, &budget, &|_| false), whole);
+        let mut stopped_early = 0;
+        for (k, f) in whole.teams[0].failures.iter().enumerate() {
+            let Some(f) = f.as_ref().filter(|f| f.doubt.is_none()) else { continue };
+            let certain = |r: &RunResult| r.teams[0].failures[k].as_ref().is_some_and(|f| f.doubt.is_none());
+            let part = simulate_run_until(&world, 1, 0, &budget, &certain);
+            assert_eq!(part.teams[0].failures[k].as_ref(), Some(f), "check {k}");
+            assert!(part.steps <= whole.steps);
+            stopped_early += usize::from(part.steps < whole.steps);
+        }
+        assert!(stopped_early >= 2, "run 0 of Example 1 collides and has an infeasible QP long before its end");
     }
 }

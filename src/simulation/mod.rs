@@ -49,11 +49,11 @@ pub mod stall;
 pub mod trace;
 pub mod world;
 
-pub use closed_loop::{simulate_run, simulate_run_traced};
+pub use closed_loop::{simulate_run, simulate_run_traced, simulate_run_until};
 pub use judge::FormulaOutcome;
 pub use outcome::{BarrierStats, Failure, RunResult, SimulationCheck, TeamRun};
 pub use replay::{
-    counterexample, replay_counterexample, simulate, simulate_range, simulate_traced, ReplayOutcome, SimulationReport, DEFAULT_RUNS,
-    REPLAY_TOL,
+    counterexample, replay_counterexample, replay_counterexamples, simulate, simulate_range, simulate_traced, simulate_until,
+    ReplayOutcome, SimulationReport, DEFAULT_RUNS, REPLAY_TOL,
 };
 pub use world::{Phase, World};

@@ -13,7 +13,7 @@
 use rayon::prelude::*;
 
 use super::checks::TOL;
-use super::closed_loop::{simulate_run, simulate_run_traced};
+use super::closed_loop::{simulate_run, simulate_run_traced, simulate_run_until};
 use super::outcome::{Failure, RunResult, SimulationCheck};
 use super::world::{Phase, World};
 use crate::cert::evidence::{GroupPlace, SimulatedGroup, SimulatedRobot, SimulationCounterexample};
@@ -40,6 +40,22 @@ pub struct SimulationReport {
 /// A run that the deadline of `budget` stops is marked `cut`.
 pub fn simulate(plan: &Plan, seed: u64, runs: usize, budget: &Budget) -> SimulationReport {
     simulate_range(plan, seed, 0..runs, budget)
+}
+
+/// As [`simulate`], but run `k` is stopped at the end of the first control
+/// period after which `stop` holds of its results so far: what it recorded
+/// by then is what the whole run records, later failures and the judgement
+/// at the end are missing (see `closed_loop::simulate_run_until`).
+pub fn simulate_until(
+    plan: &Plan,
+    seed: u64,
+    runs: usize,
+    budget: &Budget,
+    stop: &(dyn Fn(&RunResult) -> bool + Sync),
+) -> SimulationReport {
+    let world = World::new(plan);
+    let results: Vec<RunResult> = (0..runs).into_par_iter().map(|k| simulate_run_until(&world, seed, k, budget, stop)).collect();
+    SimulationReport { seed, world, runs: results }
 }
 
 /// The runs numbered `range` only (a shard of a batch: run `k` is the same
@@ -141,54 +157,114 @@ pub fn counterexample(
 /// its seed and compares (see [`ReplayOutcome::Confirmed`]). `Err` for a file that
 /// is not a simulation counterexample of this plan.
 pub fn replay_counterexample(plan: &Plan, text: &str) -> Result<ReplayOutcome, String> {
-    let doc: SimulationCounterexample = serde_json::from_str(text).map_err(|e| format!("not a simulation counterexample: {e}"))?;
-    let team_name = &doc.team;
-    let team = plan.teams.iter().position(|t| t.name == *team_name).ok_or_else(|| format!("no team `{team_name}` in the plan"))?;
-    let check = SimulationCheck::from_name(&doc.check).ok_or("unknown `check`")?;
-    let (seed, run, step) = (doc.seed, doc.run as usize, doc.step as usize);
-    let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
-    let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+    replay_counterexamples(plan, &[text]).pop().expect("one answer per file")
+}
+
+/// [`replay_counterexample`] of every file, in their order. Files of the
+/// same run (seed and run number) share one replay, the distinct runs are
+/// replayed in parallel, and a replay stops once every failure its files
+/// name is recorded as certain (a run keeps its first certain failure of a
+/// check, so the rest of the run cannot change what is compared); a check
+/// the replay does not fail runs it to its end, as a whole run would.
+pub fn replay_counterexamples(plan: &Plan, texts: &[&str]) -> Vec<Result<ReplayOutcome, String>> {
+    let claims: Vec<Result<Claim, String>> = texts.iter().map(|t| Claim::parse(plan, t)).collect();
     let world = World::new(plan);
-    if robots.len() != world.num_robots() || obstacles.len() != world.compiled.obstacles.len() {
-        return Ok(ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() });
+    let mut runs: Vec<(u64, usize)> = claims.iter().flatten().map(|c| (c.seed, c.run)).collect();
+    runs.sort();
+    runs.dedup();
+    let replays: Vec<RunResult> = runs
+        .par_iter()
+        .map(|&(seed, run)| {
+            let wanted: Vec<(usize, SimulationCheck)> =
+                claims.iter().flatten().filter(|c| (c.seed, c.run) == (seed, run)).map(|c| (c.team, c.check)).collect();
+            let settled = |r: &RunResult| {
+                wanted.iter().all(|&(t, c)| r.teams.get(t).and_then(|t| t.failures[c.index()].as_ref()).is_some_and(|f| f.doubt.is_none()))
+            };
+            simulate_run_until(&world, seed, run, &Budget::unlimited(), &settled)
+        })
+        .collect();
+    claims
+        .into_iter()
+        .map(|c| {
+            let c = c?;
+            let k = runs.binary_search(&(c.seed, c.run)).expect("every claim's run was replayed");
+            Ok(c.compare(plan, &world, &replays[k]))
+        })
+        .collect()
+}
+
+/// What a counterexample file says, read against the plan.
+struct Claim {
+    doc: SimulationCounterexample,
+    team: usize,
+    check: SimulationCheck,
+    seed: u64,
+    run: usize,
+    step: usize,
+    robots: Vec<Vec2>,
+    obstacles: Vec<Vec2>,
+}
+
+impl Claim {
+    fn parse(plan: &Plan, text: &str) -> Result<Claim, String> {
+        let doc: SimulationCounterexample = serde_json::from_str(text).map_err(|e| format!("not a simulation counterexample: {e}"))?;
+        let team_name = &doc.team;
+        let team = plan.teams.iter().position(|t| t.name == *team_name).ok_or_else(|| format!("no team `{team_name}` in the plan"))?;
+        let check = SimulationCheck::from_name(&doc.check).ok_or("unknown `check`")?;
+        let (seed, run, step) = (doc.seed, doc.run as usize, doc.step as usize);
+        let robots: Vec<Vec2> = doc.robots.iter().map(|r| Vec2::new(r.position[0], r.position[1])).collect();
+        let obstacles: Vec<Vec2> = doc.obstacles.iter().map(|p| Vec2::new(p[0], p[1])).collect();
+        Ok(Claim { doc, team, check, seed, run, step, robots, obstacles })
     }
-    let replay = simulate_run(&world, seed, run, &Budget::unlimited());
-    let Some(f) = replay.teams.get(team).and_then(|t| t.failures[check.index()].as_ref()) else {
-        return Ok(ReplayOutcome::NotReproduced { reason: "the replayed run does not fail this check".into() });
-    };
-    if f.step != step {
-        return Ok(ReplayOutcome::NotReproduced { reason: format!("the replay fails at step {} not {step}", f.step) });
+
+    /// The file against the replay of its run.
+    fn compare(&self, plan: &Plan, world: &World, replay: &RunResult) -> ReplayOutcome {
+        let (team, check, step) = (self.team, self.check, self.step);
+        let (robots, obstacles) = (&self.robots, &self.obstacles);
+        if robots.len() != world.num_robots() || obstacles.len() != world.compiled.obstacles.len() {
+            return ReplayOutcome::NotReproduced { reason: "robot or obstacle count differs from the plan".into() };
+        }
+        let Some(f) = replay.teams.get(team).and_then(|t| t.failures[check.index()].as_ref()) else {
+            return ReplayOutcome::NotReproduced { reason: "the replayed run does not fail this check".into() };
+        };
+        if f.step != step {
+            return ReplayOutcome::NotReproduced { reason: format!("the replay fails at step {} not {step}", f.step) };
+        }
+        for (k, (a, b)) in f.robots.iter().zip(robots).chain(f.obstacles.iter().zip(obstacles)).enumerate() {
+            if !((a - b).norm() <= REPLAY_TOL) {
+                return ReplayOutcome::NotReproduced {
+                    reason: format!("position {k} differs from the replay by {:.3e} m", (a - b).norm()),
+                };
+            }
+        }
+        let expected = counterexample(plan, self.seed, world, team, check, self.run, f);
+        if expected.groups != self.doc.groups {
+            return ReplayOutcome::NotReproduced { reason: "group phases differ from the replay".into() };
+        }
+        if !self.shows_failure(world, f) {
+            return ReplayOutcome::NotReproduced { reason: "the recorded positions do not exhibit the failure".into() };
+        }
+        ReplayOutcome::Confirmed
     }
-    for (k, (a, b)) in f.robots.iter().zip(&robots).chain(f.obstacles.iter().zip(&obstacles)).enumerate() {
-        if !((a - b).norm() <= REPLAY_TOL) {
-            return Ok(ReplayOutcome::NotReproduced {
-                reason: format!("position {k} differs from the replay by {:.3e} m", (a - b).norm()),
-            });
+
+    /// Whether the recorded configuration itself exhibits a geometric failure.
+    fn shows_failure(&self, world: &World, f: &Failure) -> bool {
+        let (robots, obstacles) = (&self.robots, &self.obstacles);
+        let ds = world.compiled.params.safety_distance;
+        let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.roster.team_of(i) == self.team).collect();
+        match self.check {
+            SimulationCheck::CollisionFree => team_robots.iter().any(|&i| {
+                (0..robots.len()).any(|j| j != i && (robots[i] - robots[j]).norm() < ds - TOL)
+                    || obstacles.iter().any(|o| (robots[i] - o).norm() < ds - TOL)
+            }),
+            SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.compiled.wall_distance(robots[i]) < ds - TOL),
+            SimulationCheck::RegionInvariance => team_robots.iter().any(|&i| {
+                let g = world.roster.group_of(i);
+                f.phases.get(g).is_some_and(|&ph| !world.region_ok(g, ph, robots[i]))
+            }),
+            // The replay found the same failure at the same step; the formula's
+            // verdict was cross-checked with the direct semantics in the run.
+            SimulationCheck::QpFeasible | SimulationCheck::Progress | SimulationCheck::Formulas | SimulationCheck::Barriers => true,
         }
     }
-    let expected = counterexample(plan, seed, &world, team, check, run, f);
-    if expected.groups != doc.groups {
-        return Ok(ReplayOutcome::NotReproduced { reason: "group phases differ from the replay".into() });
-    }
-    // The recorded configuration itself must exhibit a geometric failure.
-    let ds = world.compiled.params.safety_distance;
-    let team_robots: Vec<usize> = (0..robots.len()).filter(|&i| world.roster.team_of(i) == team).collect();
-    let shows = match check {
-        SimulationCheck::CollisionFree => team_robots.iter().any(|&i| {
-            (0..robots.len()).any(|j| j != i && (robots[i] - robots[j]).norm() < ds - TOL)
-                || obstacles.iter().any(|o| (robots[i] - o).norm() < ds - TOL)
-        }),
-        SimulationCheck::WallClearance => team_robots.iter().any(|&i| world.compiled.wall_distance(robots[i]) < ds - TOL),
-        SimulationCheck::RegionInvariance => team_robots.iter().any(|&i| {
-            let g = world.roster.group_of(i);
-            f.phases.get(g).is_some_and(|&ph| !world.region_ok(g, ph, robots[i]))
-        }),
-        // The replay found the same failure at the same step; the formula's
-        // verdict was cross-checked with the direct semantics in the run.
-        SimulationCheck::QpFeasible | SimulationCheck::Progress | SimulationCheck::Formulas | SimulationCheck::Barriers => true,
-    };
-    if !shows {
-        return Ok(ReplayOutcome::NotReproduced { reason: "the recorded positions do not exhibit the failure".into() });
-    }
-    Ok(ReplayOutcome::Confirmed)
 }

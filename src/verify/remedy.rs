@@ -55,6 +55,7 @@ use crate::ids::{GeometryClaim, ObligationId, SimulationCheck};
 use crate::limits::Budget;
 use crate::plan::jsonpos::join_key;
 use crate::plan::{DeadlockResolution, Plan, Team};
+use crate::simulation::RunResult;
 
 /// The most station changes tried for one cause.
 pub const MAX_TRIED: usize = 4;
@@ -345,8 +346,12 @@ fn simulate_with(
         let path = join_key(&join_key("workspace.regions", &region.name), "stations");
         edits.push(PlanEdit { path, stations: list.clone(), resource: None, value: None });
     }
-    let report = crate::simulation::simulate(&changed, seed, runs, budget);
-    let failing = report.runs.iter().filter(|r| !r.placed || r.cut.is_some() || r.teams[team].failures.iter().any(Option::is_some)).count();
+    // A run fails the change once one of the team's checks fails (a
+    // failure, doubtful or certain, is never taken back): it is simulated
+    // no further.
+    let fails = |r: &RunResult| r.teams[team].failures.iter().any(Option::is_some);
+    let report = crate::simulation::simulate_until(&changed, seed, runs, budget, &fails);
+    let failing = report.runs.iter().filter(|r| !r.placed || r.cut.is_some() || fails(r)).count();
     let discrete_ok = (change.doors.is_empty() && change.repaired.is_none()) || {
         let (after, _, _) = crate::verify::temporal::obligations(&changed, true, true, budget);
         let refuted_before =

@@ -9,6 +9,8 @@
 
 use std::collections::BTreeMap;
 
+use rayon::prelude::*;
+
 use super::family::{counterexample_path, Context, Draws, Output};
 use super::shard;
 use crate::barrier::clopper_pearson_upper;
@@ -22,7 +24,8 @@ use crate::limits::Limit;
 use crate::plan::{ControllerMode, Plan, SpeedNorm};
 use crate::simulation::stall::{Blocker, Stall};
 use crate::simulation::{
-    counterexample, replay_counterexample, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, TeamRun, World,
+    counterexample, replay_counterexamples, simulate_run_traced, ReplayOutcome, RunResult, SimulationCheck, SimulationReport, TeamRun,
+    World,
 };
 
 fn file_name(team: &str, check: SimulationCheck) -> String {
@@ -98,6 +101,14 @@ impl<'r> Batch<'r> {
 
     fn trials(&self) -> usize {
         self.placed.len()
+    }
+
+    /// The failing run of `check` its obligation shows: the first with a
+    /// certain failure, else the first with a doubtful one.
+    fn shown(&self, check: SimulationCheck) -> Option<&'r RunResult> {
+        let failing = self.failing(check);
+        let certain = |r: &&&RunResult| r.teams[self.team].failures[check.index()].as_ref().is_some_and(|f| f.doubt.is_none());
+        failing.iter().find(certain).or(failing.first()).copied()
     }
 
     /// The runs that failed `check` (cut short or not).
@@ -223,17 +234,24 @@ pub fn team_obligations(
     let Some(tname) = report.world.roster.teams().get(team_index).map(|t| &t.name) else { return (obligations, files) };
     let batch = Batch::of(report, team_index);
     let shared = shared_method(&report.world, batch.trials());
-    for &check in SimulationCheck::ALL {
+    // Each check's failure shown, as its counterexample file, and the files'
+    // replays, all of them together (one replay per run).
+    let shown: Vec<Option<(&RunResult, String)>> = SimulationCheck::ALL
+        .iter()
+        .map(|&check| batch.shown(check).map(|first| (first, failure_text(plan, &batch, check, first))))
+        .collect();
+    let texts: Vec<&str> = shown.iter().flatten().map(|(_, text)| text.as_str()).collect();
+    let mut replays = replay_counterexamples(plan, &texts).into_iter();
+    for (&check, shown) in SimulationCheck::ALL.iter().zip(shown) {
         let mut method = shared.clone();
         method.assumptions.extend(check_assumption(check));
         let failing = batch.failing(check);
         let mut evidence = batch.evidence(check, &failing, confidence);
         let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
-        // A certain failure is shown before a merely doubtful one.
-        let certain = |r: &&&RunResult| r.teams[team_index].failures[check.index()].as_ref().is_some_and(|f| f.doubt.is_none());
-        if let Some(first) = failing.iter().find(certain).or(failing.first()) {
-            let shown = show_failure(plan, &batch, check, first, &evidence);
+        if let Some((first, text)) = shown {
+            let replayed = replays.next().expect("one replay per file");
+            let shown = show_failure(plan, &batch, check, first, text, replayed, &evidence);
             status = shown.status;
             evidence.counterexample = Some(shown.record);
             obligation_files.extend(shown.files.iter().map(|f| f.path.clone()));
@@ -268,19 +286,34 @@ struct Shown {
     files: Vec<OutputFile>,
 }
 
-/// Writes `first`'s failure of `check` as a counterexample, replays it
-/// from its seed, and says what it establishes: a refutation only when the
-/// replay confirms it and the check can be refuted by a finite run.
-fn show_failure(plan: &Plan, batch: &Batch<'_>, check: SimulationCheck, first: &RunResult, evidence: &SimulationEvidence) -> Shown {
+/// `first`'s failure of `check` as the text of its counterexample file.
+fn failure_text(plan: &Plan, batch: &Batch<'_>, check: SimulationCheck, first: &RunResult) -> String {
+    let (report, team) = (batch.report, batch.team);
+    let f = first.teams[team].failures[check.index()].as_ref().expect("filtered on failure");
+    let doc = counterexample(plan, report.seed, &report.world, team, check, first.run, f);
+    let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
+    text.push('\n');
+    text
+}
+
+/// Writes `first`'s failure of `check` as a counterexample (its file's
+/// `text`) and says what it establishes, given the file's replay from its
+/// seed: a refutation only when the replay confirms it and the check can
+/// be refuted by a finite run.
+fn show_failure(
+    plan: &Plan,
+    batch: &Batch<'_>,
+    check: SimulationCheck,
+    first: &RunResult,
+    text: String,
+    replayed: Result<ReplayOutcome, String>,
+    evidence: &SimulationEvidence,
+) -> Shown {
     let (report, team) = (batch.report, batch.team);
     let world = &report.world;
     let tname = &world.roster.team(team).name;
     let f = first.teams[team].failures[check.index()].as_ref().expect("filtered on failure");
-    let doc = counterexample(plan, report.seed, world, team, check, first.run, f);
-    let mut text = serde_json::to_string_pretty(&doc).expect("wire types always serialize");
-    text.push('\n');
     let name = file_name(tname, check);
-    let replayed = replay_counterexample(plan, &text);
     let confirmed = matches!(replayed, Ok(ReplayOutcome::Confirmed));
     let failures = evidence.bound.failures;
     let n = evidence.runs;
@@ -528,23 +561,31 @@ fn draw_runs(
             }
         }
     }
-    for (run, users) in drawn {
-        // A run a limit cut short cannot be re-simulated as it was.
-        if report.runs.iter().find(|r| r.run == run).is_none_or(|r| r.cut.is_some()) {
-            continue;
-        }
-        let (_, trace) = simulate_run_traced(world, report.seed, run, &crate::limits::Budget::unlimited());
-        let title = format!("{}: simulation run {run} (seed {})", plan.name, report.seed);
-        let name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}.svg"));
-        files.push(OutputFile { path: name.clone(), contents: crate::simulation::trace::svg(world, plan, &trace, &title) });
-        let mut names = vec![name];
-        // The barrier moments of the run: for the run with the closest approach, and for a `barriers` finding.
-        let strip = Some(run) == worst_run || users.contains(&SimulationCheck::Barriers.index());
-        if let Some(svg) = strip.then(|| crate::simulation::trace::barrier_strip(world, plan, &trace, team_index, &title)).flatten() {
-            let strip_name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}-barriers.svg"));
-            files.push(OutputFile { path: strip_name.clone(), contents: svg });
-            names.push(strip_name);
-        }
+    // A run a limit cut short cannot be re-simulated as it was. The others
+    // are re-simulated with their trajectories and drawn in parallel; the
+    // pictures are kept in run order.
+    drawn.retain(|run, _| report.runs.iter().find(|r| r.run == *run).is_some_and(|r| r.cut.is_none()));
+    let drawn: Vec<(usize, Vec<usize>)> = drawn.into_iter().collect();
+    let pictures: Vec<Vec<OutputFile>> = drawn
+        .par_iter()
+        .map(|(run, users)| {
+            let run = *run;
+            let (_, trace) = simulate_run_traced(world, report.seed, run, &crate::limits::Budget::unlimited());
+            let title = format!("{}: simulation run {run} (seed {})", plan.name, report.seed);
+            let name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}.svg"));
+            let mut pictures = vec![OutputFile { path: name, contents: crate::simulation::trace::svg(world, plan, &trace, &title) }];
+            // The barrier moments of the run: for the run with the closest approach, and for a `barriers` finding.
+            let strip = Some(run) == worst_run || users.contains(&SimulationCheck::Barriers.index());
+            if let Some(svg) = strip.then(|| crate::simulation::trace::barrier_strip(world, plan, &trace, team_index, &title)).flatten() {
+                let strip_name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}-barriers.svg"));
+                pictures.push(OutputFile { path: strip_name, contents: svg });
+            }
+            pictures
+        })
+        .collect();
+    for ((_, users), pictures) in drawn.into_iter().zip(pictures) {
+        let names: Vec<String> = pictures.iter().map(|f| f.path.clone()).collect();
+        files.extend(pictures);
         for k in users {
             if let Some(o) = obligations.get_mut(k) {
                 for name in &names {

@@ -187,6 +187,14 @@ fn a_tampered_counterexample_fails_the_recheck() {
     doc2["step"] = serde_json::json!(doc2["step"].as_u64().unwrap() + 1);
     assert!(matches!(replay_counterexample(&plan, &serde_json::to_string(&doc2).unwrap()), Ok(ReplayOutcome::NotReproduced { .. })));
     assert!(replay_counterexample(&plan, "{}").is_err());
+    // Together, in one batch that shares the replay of their run, each file gets its own answer.
+    let step_moved = serde_json::to_string(&doc2).unwrap();
+    let together = crate::simulation::replay_counterexamples(&plan, &[text.as_str(), &tampered, "{}", &step_moved, text.as_str()]);
+    assert_eq!(together[0], Ok(ReplayOutcome::Confirmed));
+    assert!(matches!(together[1], Ok(ReplayOutcome::NotReproduced { .. })));
+    assert!(together[2].is_err());
+    assert!(matches!(together[3], Ok(ReplayOutcome::NotReproduced { .. })));
+    assert_eq!(together[4], Ok(ReplayOutcome::Confirmed));
 }
 
 #[test]
