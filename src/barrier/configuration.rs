@@ -69,7 +69,7 @@
 //! undecided: the drawn previous velocity is not shown reachable.
 //!
 //! Margins (smaller is worse, negative is a violation): feasible: the
-//! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`]);
+//! smallest Chebyshev depth of a robot's input polygon (m/s, [`chebyshev_depth`](super::depth::chebyshev_depth));
 //! rows-hold: minus the largest relative violation; step-safe: the smallest
 //! post-step `h` (m); region-invariant: the smallest post-step distance to
 //! the virtual walls minus `D_s`, or minus the distance to the area when the
@@ -88,7 +88,7 @@ use std::collections::BTreeMap;
 use super::constraints::{max_relative_violation, nominal_input, prune, speed_box_rows, BarrierParams, RowKind, REL_TOL};
 use super::controller::{CompiledPlan, Decision, Detail, Frame, Rows, Situation, Solver};
 use super::decomposed_qp::block_roots;
-use super::depth::chebyshev_depth;
+use super::depth::chebyshev_depth_below;
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::{uniform_in_disc, worst_obstacle_distance};
@@ -572,8 +572,12 @@ pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
     let seen = model.seen(c);
     let scene = Scene::new(model, &seen, c);
     let mut checks = [PropertyCheck::new(); Property::COUNT];
+    let feasible = &mut checks[Property::Feasible.index()];
     for (i, rows) in scene.rows.active.iter().enumerate() {
-        checks[Property::Feasible.index()].observe(chebyshev_depth(rows, model.alpha_of(i)), i);
+        // A depth at least the least one so far changes nothing (the check
+        // keeps the first robot with the least), so its search may stop there.
+        let floor = if feasible.robot.is_some() { feasible.margin } else { f64::INFINITY };
+        feasible.observe(chebyshev_depth_below(rows, model.alpha_of(i), floor), i);
     }
     let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let certificates = decision.certificates();

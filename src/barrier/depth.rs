@@ -9,7 +9,9 @@
 //! (Boyd and Vandenberghe, Convex Optimization, section 8.5.1). With the box
 //! rows the constraint matrix has rank 3 and `t` is bounded above, so the
 //! optimum is a vertex: every triple of rows is solved by Cramer's rule and the
-//! largest `t` that satisfies all rows is kept (O(m^4), m is small after pruning).
+//! largest `t` that satisfies all rows is kept (O(m^4), m is small after pruning;
+//! a caller that needs only depths below a floor stops earlier,
+//! [`chebyshev_depth_below`]).
 //! A row with `a = 0` and `b < 0` makes the depth `b` (negative) directly.
 
 // `!(x > y)` is deliberate: NaN candidates are skipped.
@@ -25,6 +27,18 @@ fn det3(m: [[f64; 3]; 3]) -> f64 {
 
 /// The depth of `{u : rows, |u|_inf <= alpha}`; see the module comment.
 pub fn chebyshev_depth(rows: &[Row], alpha: f64) -> f64 {
+    chebyshev_depth_below(rows, alpha, f64::INFINITY)
+}
+
+/// [`chebyshev_depth`] when it is below `floor`; otherwise some number at
+/// least `floor` (the search stops at the first admitted vertex that
+/// reaches it). The depth is the largest `t` over the admitted vertices,
+/// whatever order they are tried in, so the order is free: the triples
+/// with the speed box's rows come first (its rows are the last), because
+/// a robot with room around the origin reaches `alpha` on the box's own
+/// vertex. Each triple is solved with its rows in increasing order, as
+/// the whole search solves it.
+pub fn chebyshev_depth_below(rows: &[Row], alpha: f64, floor: f64) -> f64 {
     let all = with_speed_box(rows, alpha);
     let mut zero_row_bound = f64::INFINITY;
     let mut lines: Vec<[f64; 4]> = Vec::with_capacity(all.len());
@@ -36,36 +50,46 @@ pub fn chebyshev_depth(rows: &[Row], alpha: f64) -> f64 {
             zero_row_bound = zero_row_bound.min(r.b);
         }
     }
+    // With a zero row below the floor the answer is that row's bound or less: no early stop.
+    let stop_at = if zero_row_bound >= floor { floor } else { f64::INFINITY };
     let m = lines.len();
     let mut best = f64::NEG_INFINITY;
-    for i in 0..m {
-        for j in i + 1..m {
-            for k in j + 1..m {
-                let (p, q, r) = (lines[i], lines[j], lines[k]);
-                let a = [[p[0], p[1], p[2]], [q[0], q[1], q[2]], [r[0], r[1], r[2]]];
-                let d = det3(a);
-                if d.abs() < 1e-12 {
-                    continue;
-                }
-                let col = |c: usize| {
-                    let mut m = a;
-                    m[0][c] = p[3];
-                    m[1][c] = q[3];
-                    m[2][c] = r[3];
-                    det3(m) / d
-                };
-                let (ux, uy, t) = (col(0), col(1), col(2));
-                if !(t > best) {
-                    continue;
-                }
-                let ok = lines.iter().all(|l| l[0] * ux + l[1] * uy + t <= l[3] + 1e-12 * (1.0 + l[3].abs()));
-                if ok {
+    for k in (0..m).rev() {
+        for j in (0..k).rev() {
+            for i in (0..j).rev() {
+                if let Some(t) = admitted_depth(&lines, [i, j, k], best) {
                     best = t;
+                    if best >= stop_at {
+                        return best.min(zero_row_bound);
+                    }
                 }
             }
         }
     }
     best.min(zero_row_bound)
+}
+
+/// The depth `t` of the vertex of lines `i < j < k` when it is above `best`
+/// and the vertex satisfies every line (within a relative 1e-12).
+fn admitted_depth(lines: &[[f64; 4]], [i, j, k]: [usize; 3], best: f64) -> Option<f64> {
+    let (p, q, r) = (lines[i], lines[j], lines[k]);
+    let a = [[p[0], p[1], p[2]], [q[0], q[1], q[2]], [r[0], r[1], r[2]]];
+    let d = det3(a);
+    if d.abs() < 1e-12 {
+        return None;
+    }
+    let col = |c: usize| {
+        let mut m = a;
+        m[0][c] = p[3];
+        m[1][c] = q[3];
+        m[2][c] = r[3];
+        det3(m) / d
+    };
+    let (ux, uy, t) = (col(0), col(1), col(2));
+    if !(t > best) {
+        return None;
+    }
+    lines.iter().all(|l| l[0] * ux + l[1] * uy + t <= l[3] + 1e-12 * (1.0 + l[3].abs())).then_some(t)
 }
 
 #[cfg(test)]
@@ -76,6 +100,58 @@ mod tests {
 
     fn row(ax: f64, ay: f64, b: f64) -> Row {
         Row { a: Vec2::new(ax, ay), b, kind: RowKind::Wall { segment: 0 } }
+    }
+
+    /// The search as it was first written: triples in increasing order, all of them.
+    fn forward_depth(rows: &[Row], alpha: f64) -> f64 {
+        let all = with_speed_box(rows, alpha);
+        let mut zero_row_bound = f64::INFINITY;
+        let mut lines = Vec::new();
+        for r in &all {
+            let n = r.a.norm();
+            if n > 0.0 {
+                lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
+            } else {
+                zero_row_bound = zero_row_bound.min(r.b);
+            }
+        }
+        let mut best = f64::NEG_INFINITY;
+        for i in 0..lines.len() {
+            for j in i + 1..lines.len() {
+                for k in j + 1..lines.len() {
+                    if let Some(t) = admitted_depth(&lines, [i, j, k], best) {
+                        best = t;
+                    }
+                }
+            }
+        }
+        best.min(zero_row_bound)
+    }
+
+    proptest::proptest! {
+        /// The reordered search gives the first search's number bit for bit,
+        /// and with a floor, that number when it is below the floor and
+        /// something at least the floor otherwise.
+        #[test]
+        fn the_search_order_and_the_floor_change_no_answer(
+            raw in proptest::collection::vec((-2.0f64..2.0, -2.0f64..2.0, -1.0f64..1.5), 0..9),
+            zero in proptest::option::of(-1.0f64..1.0),
+            alpha in 0.05f64..1.0,
+            floor in -1.0f64..1.2,
+        ) {
+            let mut rows: Vec<Row> = raw.iter().map(|&(x, y, b)| row(x, y, b)).collect();
+            if let Some(b) = zero {
+                rows.push(row(0.0, 0.0, b));
+            }
+            let full = forward_depth(&rows, alpha);
+            proptest::prop_assert_eq!(chebyshev_depth(&rows, alpha).to_bits(), full.to_bits());
+            let below = chebyshev_depth_below(&rows, alpha, floor);
+            if full < floor {
+                proptest::prop_assert_eq!(below.to_bits(), full.to_bits());
+            } else {
+                proptest::prop_assert!(below >= floor, "{} < floor {}", below, floor);
+            }
+        }
     }
 
     #[test]
