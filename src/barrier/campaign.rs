@@ -45,7 +45,7 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, Property, PropertyStatus, TeamModel};
+use super::configuration::{evaluate, Config, Moved, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -254,12 +254,17 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
         }
         _ => (rng.gen_range(0..own.max(1)), Vec::new(), Vec::new()),
     };
+    // Each attempt moves one element of the base configuration, so only the
+    // checks that involve it are made again: the rest is the base's, asked
+    // once per element (`TeamModel::valid_apart`).
+    let mut rest: Vec<(Moved, bool)> = Vec::new();
     for _ in 0..max_attempts {
         let mut c = base.clone();
-        match stratum {
+        let moved = match stratum {
             Stratum::Uniform => return Some(c),
             Stratum::WallsAndDoorways | Stratum::RegionEdges => {
                 c.robots[i] = near_segment(&candidates[rng.gen_range(0..candidates.len())], ds, rng);
+                Moved::Robot(i)
             }
             Stratum::Contact => {
                 let th = rng.gen_range(0.0..std::f64::consts::TAU);
@@ -267,13 +272,23 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
                 if with_obstacle {
                     let o = rng.gen_range(0..c.obstacles.len());
                     c.obstacles[o] = c.robots[i] + at;
+                    Moved::Obstacle(o)
                 } else {
                     let j = others[rng.gen_range(0..others.len())];
                     c.robots[i] = c.robots[j] + at;
+                    Moved::Robot(i)
                 }
             }
-        }
-        if model.valid(&c) {
+        };
+        let apart = match rest.iter().find(|(m, _)| *m == moved) {
+            Some(&(_, ok)) => ok,
+            None => {
+                let ok = model.valid_apart(base, Some(moved));
+                rest.push((moved, ok));
+                ok
+            }
+        };
+        if apart && model.valid_for(&c, moved) {
             return Some(c);
         }
     }
@@ -607,6 +622,39 @@ mod strata_tests {
             edge = edge.min(f.virtual_walls.iter().map(|s| s.distance_to_point(p) - ds).fold(f64::INFINITY, f64::min));
         }
         (wall, contact, edge)
+    }
+
+    /// Split in the part apart from one element and the part that involves
+    /// it, the placement rules are the rules checked in one pass, and the
+    /// part apart from an element does not change when the element moves.
+    #[test]
+    fn the_placement_rules_split_around_a_moved_element_are_the_rules() {
+        let model = doorway();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let (mut valid, mut invalid) = (0, 0);
+        for _ in 0..400 {
+            let Some(base) = place(&model, &mut rng, 200) else { continue };
+            let mut c = base.clone();
+            let moved = if rng.gen_bool(0.7) {
+                let i = rng.gen_range(0..c.robots.len());
+                c.robots[i] = Vec2::new(rng.gen_range(-0.2..4.2), rng.gen_range(-0.2..2.2));
+                Moved::Robot(i)
+            } else {
+                c.obstacles[0] = Vec2::new(rng.gen_range(-0.2..4.2), rng.gen_range(-0.2..2.2));
+                Moved::Obstacle(0)
+            };
+            let whole = model.valid_in_one_pass(&c);
+            assert_eq!(model.valid(&c), whole);
+            assert_eq!(model.valid_apart(&c, Some(moved)) && model.valid_for(&c, moved), whole);
+            assert_eq!(model.valid_apart(&c, Some(moved)), model.valid_apart(&base, Some(moved)));
+            assert_eq!(model.valid(&base), model.valid_in_one_pass(&base));
+            if whole {
+                valid += 1;
+            } else {
+                invalid += 1;
+            }
+        }
+        assert!(valid > 20 && invalid > 20, "{valid} valid, {invalid} invalid moves");
     }
 
     #[test]

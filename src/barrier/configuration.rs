@@ -191,6 +191,13 @@ pub struct Config {
     pub deployed: Option<Draws>,
 }
 
+/// One element of a configuration that a search moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Moved {
+    Robot(usize),
+    Obstacle(usize),
+}
+
 /// What robots as deployed add to a plan (`TeamModel::deployed`): every
 /// position a controller reads is off by at most `position_error` and
 /// `latency` old, and each group's team has its robot model.
@@ -416,6 +423,72 @@ impl TeamModel {
 
     /// Whether the configuration obeys every placement rule (see the module comment).
     pub fn valid(&self, c: &Config) -> bool {
+        self.valid_apart(c, None)
+    }
+
+    /// The part of [`TeamModel::valid`] that does not involve element
+    /// `moved` of `c` (every check when `None`), and, [`TeamModel::valid_for`],
+    /// the part that does: `valid(c)` is `valid_apart(c, Some(m)) &&
+    /// valid_for(c, m)`, and a configuration that differs from another in
+    /// element `m` alone has the other's `valid_apart(_, Some(m))`.
+    pub fn valid_apart(&self, c: &Config, moved: Option<Moved>) -> bool {
+        if !self.structure_ok(c) {
+            return false;
+        }
+        let ds = self.compiled.params.safety_distance;
+        let is = |m: Moved| moved == Some(m);
+        let finite = |p: &Vec2| p.x.is_finite() && p.y.is_finite();
+        let robots_ok = c.robots.iter().enumerate().all(|(i, p)| is(Moved::Robot(i)) || finite(p) && self.admissible_robot(c, i));
+        let obstacles_ok = c
+            .obstacles
+            .iter()
+            .zip(&self.compiled.obstacles)
+            .enumerate()
+            .all(|(o, (p, info))| is(Moved::Obstacle(o)) || finite(p) && info.inside(*p));
+        robots_ok
+            && obstacles_ok
+            && c.robots.iter().enumerate().all(|(i, &p)| {
+                is(Moved::Robot(i))
+                    || !c.robots[i + 1..].iter().enumerate().any(|(k, q)| !is(Moved::Robot(i + 1 + k)) && (p - q).norm() < ds)
+                        && !c.obstacles.iter().enumerate().any(|(o, q)| !is(Moved::Obstacle(o)) && (p - q).norm() < ds)
+            })
+    }
+
+    /// The part of [`TeamModel::valid`] that involves element `moved`: it is
+    /// finite, where it may be, and `D_s` from every robot and obstacle
+    /// (see [`TeamModel::valid_apart`]).
+    pub fn valid_for(&self, c: &Config, moved: Moved) -> bool {
+        let ds = self.compiled.params.safety_distance;
+        let finite = |p: &Vec2| p.x.is_finite() && p.y.is_finite();
+        match moved {
+            Moved::Robot(i) => {
+                let Some(&p) = c.robots.get(i) else { return false };
+                finite(&p)
+                    && self.admissible_robot(c, i)
+                    && !c.robots.iter().enumerate().any(|(j, q)| j != i && (p - q).norm() < ds)
+                    && !c.obstacles.iter().any(|q| (p - q).norm() < ds)
+            }
+            Moved::Obstacle(o) => {
+                let (Some(&p), Some(info)) = (c.obstacles.get(o), self.compiled.obstacles.get(o)) else { return false };
+                finite(&p) && info.inside(p) && !c.robots.iter().any(|q| (*q - p).norm() < ds)
+            }
+        }
+    }
+
+    fn structure_ok(&self, c: &Config) -> bool {
+        c.robots.len() == self.robots()
+            && c.obstacles.len() == self.compiled.obstacles.len()
+            && c.occupancy.len() == self.roster.groups().len()
+            && c.move_index < self.moves.len()
+    }
+
+    fn admissible_robot(&self, c: &Config, i: usize) -> bool {
+        self.compiled.admissible(c.robots[i], &self.compiled.frame(c.occupancy[self.roster.group_of(i)]))
+    }
+
+    /// [`TeamModel::valid`] as first written, every check in one pass.
+    #[cfg(test)]
+    pub fn valid_in_one_pass(&self, c: &Config) -> bool {
         let ds = self.compiled.params.safety_distance;
         if c.robots.len() != self.robots()
             || c.obstacles.len() != self.compiled.obstacles.len()
