@@ -85,7 +85,10 @@
 
 use std::collections::BTreeMap;
 
-use super::constraints::{max_relative_violation, nominal_input, prune, speed_box_rows, BarrierParams, RowKind, REL_TOL};
+use super::constraints::{
+    max_relative_violation, max_relative_violation_of, nominal_input, prune, relative_violation, speed_box_rows, BarrierParams, RowKind,
+    REL_TOL,
+};
 use super::controller::{CompiledPlan, Decision, Detail, Frame, Rows, Situation, Solver};
 use super::decomposed_qp::block_roots;
 use super::depth::chebyshev_depth_below;
@@ -760,15 +763,18 @@ impl<'a> Scene<'a> {
         for i in 0..self.n {
             let alpha = self.alphas[i];
             let (u, nominal) = (decision.inputs[i], self.nominal[i]);
-            let mut all = self.rows.unpruned[i].clone();
-            all.extend_from_slice(&speed_box_rows(alpha));
-            let v = max_relative_violation(&all, u);
+            let speed_box = speed_box_rows(alpha);
+            let all = || self.rows.unpruned[i].iter().chain(&speed_box);
+            let v = max_relative_violation_of(all(), u);
             checks[Property::RowsHold.index()].observe(-v, i);
             let tol = if solver == Solver::Primary { REL_TOL } else { super::clarabel_qp::CLARABEL_ACCEPT_TOL };
             if !(v <= tol) {
                 checks[Property::RowsHold.index()].status = PropertyStatus::Fails;
             }
-            if max_relative_violation(&all, nominal) == 0.0 {
+            // Whether the largest violation is 0: whether no row's is above 0
+            // (a row's is at least 0, or NaN, which the largest passes over).
+            let nominal_norm = nominal.norm();
+            if all().all(|r| !(relative_violation(r, nominal, nominal_norm) > 0.0)) {
                 nominal_checked = true;
                 let dev = (u - nominal).norm();
                 checks[Property::NominalKept.index()].observe(-dev, i);

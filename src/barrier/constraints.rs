@@ -370,8 +370,19 @@ pub fn row_scale(a_norm: f64, b: f64, u_norm: f64) -> f64 {
 /// The largest relative violation `max(0, a . u - b) / row_scale` over the rows
 /// (0 when all hold). A solution is accepted when this is at most [`REL_TOL`].
 pub fn max_relative_violation(rows: &[Row], u: Vec2) -> f64 {
+    max_relative_violation_of(rows.iter(), u)
+}
+
+/// [`max_relative_violation`] of rows given one after another (the same
+/// number as of the rows collected in that order).
+pub fn max_relative_violation_of<'r>(rows: impl Iterator<Item = &'r Row>, u: Vec2) -> f64 {
     let un = u.norm();
-    rows.iter().map(|r| (r.a.dot(&u) - r.b).max(0.0) / row_scale(r.a.norm(), r.b, un)).fold(0.0, f64::max)
+    rows.map(|r| relative_violation(r, u, un)).fold(0.0, f64::max)
+}
+
+/// One row's term of [`max_relative_violation`] (`un` is `||u||`).
+pub fn relative_violation(r: &Row, u: Vec2, un: f64) -> f64 {
+    (r.a.dot(&u) - r.b).max(0.0) / row_scale(r.a.norm(), r.b, un)
 }
 
 /// Relative tolerance on row residuals of a returned input.
