@@ -201,6 +201,14 @@ impl Polygon {
 
     /// Closed containment: inside or on the boundary.
     pub fn contains(&self, p: Vec2) -> bool {
+        // A point more than 2 EPS outside the bounding box is neither inside
+        // (a horizontal ray from it crosses the boundary an even number of
+        // times, or never) nor within EPS of an edge: no need to measure.
+        let (lo, hi) = self.bbox();
+        let gap = (lo.x - p.x).max(p.x - hi.x).max(lo.y - p.y).max(p.y - hi.y);
+        if gap > 2.0 * EPS {
+            return false;
+        }
         // The cheap crossing test first: the same answer, as either holding suffices.
         self.strictly_inside_raw(p) || self.on_boundary(p)
     }
@@ -579,6 +587,32 @@ mod tests {
             prop_assert!((tri_area - p.area()).abs() < 1e-9);
             prop_assert!(p.contains(Vec2::zeros()));
             prop_assert!(p.interiors_overlap(&p));
+        }
+
+        /// The bounding-box shortcut gives the measured answer, near the
+        /// boundary and far from it, for convex and non-convex polygons.
+        #[test]
+        fn containment_with_the_box_shortcut_is_the_measured_one(
+            radii in proptest::collection::vec(0.5f64..2.0, 3..9),
+            x in -2.5f64..2.5,
+            y in -2.5f64..2.5,
+            snap in 0usize..4,
+        ) {
+            let n = radii.len();
+            let p = Polygon::new((0..n).map(|k| {
+                let t = k as f64 / n as f64 * std::f64::consts::TAU;
+                Vec2::new(radii[k] * t.cos(), radii[k] * t.sin())
+            }).collect());
+            let (lo, hi) = p.bbox();
+            // Points exactly at, or EPS-close to, the box's sides as well as anywhere.
+            let q = match snap {
+                0 => Vec2::new(x, y),
+                1 => Vec2::new(hi.x + 1.5 * EPS, y),
+                2 => Vec2::new(x, lo.y - 2.5 * EPS),
+                _ => Vec2::new(lo.x - 1e-12, y),
+            };
+            let measured = p.strictly_inside_raw(q) || p.on_boundary(q);
+            prop_assert_eq!(p.contains(q), measured);
         }
 
         /// Reversing the orientation changes no predicate.
