@@ -1,5 +1,6 @@
-//! Automata for LTL checking: the TGBA data type, the translation from LTL,
-//! its reductions, lasso acceptance, HOA output and the three-valued monitor
+//! Automata for LTL checking: the TGBA data type, the translations from LTL
+//! (Gastin-Oddoux in `translate`, Couvreur's formula tableau in `tableau`),
+//! their reductions, lasso acceptance, HOA output and the three-valued monitor
 //! of a finite prefix (`monitor`). The checker calls
 //! [`ltl_to_tgba`]; nothing here knows plans or skeletons.
 
@@ -8,6 +9,7 @@ pub mod hoa;
 pub mod monitor;
 pub mod reduce;
 pub mod scc;
+pub mod tableau;
 pub mod tgba;
 pub mod translate;
 
@@ -38,21 +40,24 @@ impl AutomatonStats {
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
 /// atoms of `f` and reduces the automaton.
 ///
-/// The formula is translated twice, after `crate::ltl::simplify` and as
-/// written (the translator's own normal form), and the smaller reduced
-/// automaton is returned (fewer states, then edges, then acceptance sets,
-/// then the simplified variant): both recognise the language of `f`, and
-/// neither rewriting is uniformly better.
+/// The formula is translated after `crate::ltl::simplify` and as written,
+/// each by the Gastin-Oddoux construction (`translate`) and by the formula
+/// tableau (`tableau`, with cube labels and with valuation labels), and the
+/// smallest reduced automaton is returned (fewer states, then edges, then
+/// acceptance sets; ties keep the earlier variant in that order): all of
+/// them recognise the language of `f`, and none is uniformly smallest.
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     let aps = atoms(f);
     let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(f));
     let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
-    let best = reduce::reduce(&translate_with_aps(&g, &aps)?);
-    match translate_with_aps(f, &aps) {
-        Ok(a) => {
-            let a = reduce::reduce(&a);
-            Ok(if size(&a) < size(&best) { a } else { best })
+    let mut best = reduce::reduce(&translate_with_aps(&g, &aps)?);
+    let options = [(tableau::Labels::Cubes, false), (tableau::Labels::Valuations, false), (tableau::Labels::Valuations, true)];
+    let tableaux = [&g, f].into_iter().flat_map(|h| options.map(|(l, u)| tableau::translate_tableau(h, &aps, l, u)));
+    for a in std::iter::once(translate_with_aps(f, &aps)).chain(tableaux).flatten() {
+        let a = reduce::reduce(&a);
+        if size(&a) < size(&best) {
+            best = a;
         }
-        Err(_) => Ok(best),
     }
+    Ok(best)
 }
