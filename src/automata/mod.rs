@@ -1,10 +1,11 @@
 //! Automata for LTL checking: the TGBA data type, the translations from LTL
 //! (Gastin-Oddoux in `translate`, Couvreur's formula tableau in `tableau`),
-//! their reductions, lasso acceptance, HOA output and the three-valued monitor
+//! rewriting by language containment (`contain`), their reductions, lasso acceptance, HOA output and the three-valued monitor
 //! of a finite prefix (`monitor`). The checker calls
 //! [`ltl_to_tgba`]; nothing here knows plans or skeletons.
 
 pub mod accepts;
+pub mod contain;
 pub mod hoa;
 pub mod monitor;
 pub mod reduce;
@@ -40,20 +41,27 @@ impl AutomatonStats {
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
 /// atoms of `f` and reduces the automaton.
 ///
-/// The formula is translated after `crate::ltl::simplify` and as written,
-/// each by the Gastin-Oddoux construction (`translate`) and by the formula
-/// tableau (`tableau`, with cube labels and with valuation labels), and the
-/// smallest reduced automaton is returned (fewer states, then edges, then
-/// acceptance sets; ties keep the earlier variant in that order): all of
-/// them recognise the language of `f`, and none is uniformly smallest.
+/// Three inputs are translated: `f` after `crate::ltl::simplify`, that
+/// formula further rewritten by language containment (`contain`), and `f` as
+/// written. Each is translated by the formula tableau (`tableau`: cube
+/// labels; valuation labels; valuation labels with unions of promise sets),
+/// and the last two also by the Gastin-Oddoux construction (`translate`;
+/// the first always is, first of all). The smallest reduced automaton is
+/// returned (fewer states, then edges, then acceptance sets; ties keep the
+/// earlier one): all recognise the language of `f`, and none is uniformly
+/// smallest.
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     let aps = atoms(f);
     let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(f));
+    let h = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&contain::by_containment(&g, &aps)));
     let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
     let mut best = reduce::reduce(&translate_with_aps(&g, &aps)?);
     let options = [(tableau::Labels::Cubes, false), (tableau::Labels::Valuations, false), (tableau::Labels::Valuations, true)];
-    let tableaux = [&g, f].into_iter().flat_map(|h| options.map(|(l, u)| tableau::translate_tableau(h, &aps, l, u)));
-    for a in std::iter::once(translate_with_aps(f, &aps)).chain(tableaux).flatten() {
+    let translations = [&g, &h, f].into_iter().enumerate().flat_map(|(i, x)| {
+        let go = (i > 0).then(|| translate_with_aps(x, &aps));
+        go.into_iter().chain(options.map(|(l, u)| tableau::translate_tableau(x, &aps, l, u)))
+    });
+    for a in translations.flatten() {
         let a = reduce::reduce(&a);
         if size(&a) < size(&best) {
             best = a;

@@ -6,7 +6,9 @@
 //! deduplicated, constants folded, `p & !p = false`, `p | !p = true`, and an
 //! operand dropped when a sibling implies it (`&`) or is implied by it (`|`),
 //! by a syntactic implication check (`G a => a`, `a R b => b`, `b => a U b`,
-//! `a => F a`, componentwise through `& | X F G`). Two states are the same
+//! `a => F a`, componentwise through `& | X F G U R`), and the pairs
+//! `G a | (a U b)` and `F a & (a R b)` replaced by `a W b` and `a M b`
+//! (written `b R (a | b)` and `b U (a & b)`). Two states are the same
 //! when their formulas are equal, so a state can be a disjunction, which the
 //! Gastin-Oddoux states of [`crate::automata::translate`] cannot express.
 //!
@@ -77,6 +79,7 @@ fn implies(x: &T, y: &T) -> bool {
     match (x, y) {
         (T::X(a), T::X(b)) | (T::F(a), T::F(b)) | (T::G(a), T::G(b)) => return implies(a, b),
         (T::U(a1, b1), T::U(a2, b2)) | (T::R(a1, b1), T::R(a2, b2)) if implies(a1, a2) && implies(b1, b2) => return true,
+        (T::G(a), T::R(_, b)) | (T::U(_, a), T::F(b)) if implies(a, b) => return true,
         _ => {}
     }
     let left = match x {
@@ -111,6 +114,10 @@ fn operands(ops: Vec<T>, conj: bool) -> Option<Vec<T>> {
     if lits.iter().any(|&(i, p)| lits.contains(&(i, !p))) {
         return None;
     }
+    if let Some(w) = weak_pair(&mut flat, conj) {
+        flat.push(w);
+        return operands(flat, conj);
+    }
     let mut keep = vec![true; flat.len()];
     for i in 0..flat.len() {
         let redundant =
@@ -120,6 +127,29 @@ fn operands(ops: Vec<T>, conj: bool) -> Option<Vec<T>> {
         }
     }
     Some(flat.into_iter().zip(keep).filter_map(|(o, k)| k.then_some(o)).collect())
+}
+
+/// Removes a pair `G a`, `a U b` from a disjunction and returns `a W b`
+/// (`b R (a | b)`), or a pair `F a`, `a R b` from a conjunction and returns
+/// `a M b` (`b U (a & b)`).
+fn weak_pair(ops: &mut Vec<T>, conj: bool) -> Option<T> {
+    let pair = (0..ops.len()).find_map(|i| {
+        let a = match (&ops[i], conj) {
+            (T::G(a), false) | (T::F(a), true) => a,
+            _ => return None,
+        };
+        (0..ops.len()).find_map(|j| match (&ops[j], conj) {
+            (T::U(x, b), false) | (T::R(x, b), true) if x == a => Some((i, j, (**a).clone(), (**b).clone())),
+            _ => None,
+        })
+    });
+    let (i, j, a, b) = pair?;
+    ops.remove(i.max(j));
+    ops.remove(i.min(j));
+    Some(match conj {
+        false => mk_r(b.clone(), mk_or(vec![a, b])),
+        true => mk_u(b.clone(), mk_and(vec![a, b])),
+    })
 }
 
 fn mk_nary(ops: Vec<T>, conj: bool) -> T {

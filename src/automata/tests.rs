@@ -217,5 +217,21 @@ fn spot_benchmark_state_counts() {
     );
     assert!(rows.len() > 100, "benchmark unexpectedly small");
     // The figure reached with the formula tableau; a regression fails here.
-    assert!(ours_total <= 673, "ours {ours_total} states, more than the 673 reached (spot {spot_total})");
+    assert!(ours_total <= 659, "ours {ours_total} states, more than the 659 reached (spot {spot_total})");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+
+    #[test]
+    fn containment_rewrite_preserves_language(f in formula(), words in lassos()) {
+        let g = crate::automata::contain::by_containment(&crate::ltl::nnf(&f), &atoms(&f));
+        for (p, c) in &words {
+            prop_assert_eq!(
+                crate::ltl::eval::holds_on_lasso(&g, p, c),
+                crate::ltl::eval::holds_on_lasso(&f, p, c),
+                "{} rewritten {} on {:?} ({:?})^w", f, g, p, c
+            );
+        }
+    }
 }

@@ -22,6 +22,8 @@
 //!   `X a & X b = X(a & b)`, `X a | X b = X(a | b)`, `G F a | G F b = G F(a | b)`,
 //!   `F G a & F G b = F G(a & b)`, `X a U X b = X(a U b)`, `X a R X b = X(a R b)`;
 //!   `F X a = X F a`, `G X a = X G a`, `F(a U b) = F b`, `G(a R b) = G b`,
+//!   `G a | (a U b) = a W b = b R (a | b)`, `F a & (a R b) = a M b = b U (a & b)`
+//!   (when the result is not larger),
 //!   `F(a | F b) = F(a | b)`, `G(a & G b) = G(a & b)`;
 //! - the eventuality/universality rules of Etessami and Holzmann,
 //!   "Optimizing Büchi automata" (CONCUR 2000) and Somenzi and Bloem,
@@ -351,7 +353,7 @@ fn mk_list(conn: Conn, ops: Vec<Formula>) -> Formula {
             }
         }
         let mut ops: Vec<Formula> = set.into_iter().collect();
-        if let Some(merged) = merge_once(conn, &mut ops) {
+        if let Some(merged) = merge_once(conn, &mut ops).or_else(|| weak_once(conn, &mut ops)) {
             ops.push(merged);
             pending = ops;
             continue;
@@ -428,6 +430,46 @@ fn merge_once(conn: Conn, ops: &mut Vec<Formula>) -> Option<Formula> {
         return Some(rebuild(bodies));
     }
     None
+}
+
+/// Removes from `ops` a pair `G a`, `a U b` (`|`) and returns `a W b`, that
+/// is `b R (a | b)`; or a pair `F a`, `a R b` (`&`) and returns `a M b`, that
+/// is `b U (a & b)`.
+fn weak_once(conn: Conn, ops: &mut Vec<Formula>) -> Option<Formula> {
+    use Formula::*;
+    let pair = (0..ops.len()).find_map(|i| {
+        let a = match (&ops[i], conn) {
+            (Globally(a), Conn::Or) | (Finally(a), Conn::And) => a,
+            _ => return None,
+        };
+        (0..ops.len()).find_map(|j| match (&ops[j], conn) {
+            (Until(x, b), Conn::Or) | (Release(x, b), Conn::And) if x == a => Some((i, j, (**a).clone(), (**b).clone())),
+            _ => None,
+        })
+    });
+    let (i, j, a, b) = pair?;
+    let merged = match conn {
+        Conn::Or => mk_release(b.clone(), mk_or(vec![a, b])),
+        Conn::And => mk_until(b.clone(), mk_and(vec![a, b])),
+    };
+    if formula_size(&merged) > formula_size(&ops[i]) + formula_size(&ops[j]) {
+        return None;
+    }
+    ops.remove(i.max(j));
+    ops.remove(i.min(j));
+    Some(merged)
+}
+
+/// The number of nodes of `f`.
+fn formula_size(f: &Formula) -> usize {
+    use Formula::*;
+    match f {
+        True | False | Atom(_) => 1,
+        Not(a) | Next(a) | Finally(a) | Globally(a) => 1 + formula_size(a),
+        And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Until(a, b) | Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => {
+            1 + formula_size(a) + formula_size(b)
+        }
+    }
 }
 
 #[cfg(test)]
