@@ -39,33 +39,52 @@ impl AutomatonStats {
 }
 
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
-/// atoms of `f` and reduces the automaton.
-///
-/// Three inputs are translated: `f` after `crate::ltl::simplify`, that
-/// formula further rewritten by language containment (`contain`), and `f` as
-/// written. Each is translated by the formula tableau (`tableau`: cube
-/// labels; valuation labels; valuation labels with unions of promise sets),
-/// and the last two also by the Gastin-Oddoux construction (`translate`;
-/// the first always is, first of all). The smallest reduced automaton is
-/// returned (fewer states, then edges, then acceptance sets; ties keep the
-/// earlier one): all recognise the language of `f`, and none is uniformly
-/// smallest.
+/// atoms of `f` and reduces the automaton: the smallest of the reduced
+/// [`variants`] (fewer states, then edges, then acceptance sets; ties keep
+/// the earlier one). All recognise the language of `f`, and none is
+/// uniformly smallest.
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
+    let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
+    let mut best: Option<Tgba> = None;
+    for (_, a) in variants(f)? {
+        let a = reduce::reduce(&a);
+        if best.as_ref().is_none_or(|b| size(&a) < size(b)) {
+            best = Some(a);
+        }
+    }
+    best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))
+}
+
+/// The unreduced translations [`ltl_to_tgba`] chooses from, each with a
+/// short name. First the Gastin-Oddoux automaton (`translate`) of `f` after
+/// `crate::ltl::simplify` (an error there is returned; later variants that
+/// fail are left out), then Gastin-Oddoux on `f` as written and on the
+/// negation normal form of `f` rewritten by language containment
+/// (`contain`), then the formula tableau (`tableau`) of the simplified
+/// formula rewritten by containment, with cube or valuation labels, with or
+/// without unions of promise sets, and the tableau of `f` as written with
+/// cube labels. (On the Spot pattern benchmark every other combination of
+/// these inputs and translations tried gave nothing smaller; the valuation
+/// labels with unions cost the most.)
+pub fn variants(f: &Formula) -> Result<Vec<(String, Tgba)>, TranslateError> {
     let aps = atoms(f);
     let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(f));
     let h = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&contain::by_containment(&g, &aps)));
-    let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
-    let mut best = reduce::reduce(&translate_with_aps(&g, &aps)?);
-    let options = [(tableau::Labels::Cubes, false), (tableau::Labels::Valuations, false), (tableau::Labels::Valuations, true)];
-    let translations = [&g, &h, f].into_iter().enumerate().flat_map(|(i, x)| {
-        let go = (i > 0).then(|| translate_with_aps(x, &aps));
-        go.into_iter().chain(options.map(|(l, u)| tableau::translate_tableau(x, &aps, l, u)))
-    });
-    for a in translations.flatten() {
-        let a = reduce::reduce(&a);
-        if size(&a) < size(&best) {
-            best = a;
-        }
+    let c = contain::by_containment(&crate::ltl::nnf::nnf(f), &aps);
+    let mut out = vec![("go simplified".to_string(), translate_with_aps(&g, &aps)?)];
+    for (name, x) in [("written", f), ("nnf contained", &c)] {
+        out.extend(translate_with_aps(x, &aps).ok().map(|a| (format!("go {name}"), a)));
     }
-    Ok(best)
+    let options = [
+        (tableau::Labels::Cubes, false),
+        (tableau::Labels::Valuations, false),
+        (tableau::Labels::Cubes, true),
+        (tableau::Labels::Valuations, true),
+    ];
+    let runs = options.map(|o| ("contained", &h, o)).into_iter().chain([("written", f, options[0])]);
+    for (name, x, (l, u)) in runs {
+        let a = tableau::translate_tableau(x, &aps, l, u).ok();
+        out.extend(a.map(|a| (format!("tableau {l:?} unions={u} {name}"), a)));
+    }
+    Ok(out)
 }

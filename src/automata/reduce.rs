@@ -17,7 +17,11 @@
 //!   merged and edges to a "little brother" (a target simulated by the target
 //!   of a sibling edge with a weaker-or-equal cube and superset marks) are
 //!   removed;
-//! - [`reduce`]: all of the above to a fixpoint.
+//! - [`absorb_sinks`]: a state alone in its SCC that loops on the letters
+//!   `R` and moves on them to a sink accepting `R^w` gets accepting loops
+//!   instead of the edges to the sink;
+//! - [`reduce`]: all of the above to a fixpoint, with and without sink
+//!   absorption (the smaller result).
 //!
 //! The module only sees automata; it does not know formulas.
 
@@ -335,18 +339,71 @@ pub fn simulation(a: &Tgba) -> Tgba {
     remove_unreachable(&c)
 }
 
+/// Folds a safety sink into a self-loop. When `r` only loops on itself with
+/// every mark (it accepts `R^w`, `R` the union of its labels), and a state
+/// `q` that is alone in its SCC loops on exactly the letters `R` and moves
+/// to `r` on exactly the letters `R`, then staying in `q` forever can be
+/// made accepting (every mark on `q`'s loops) and the edges to `r` dropped:
+/// a run that settles in `q` reads `R^w`, which `r` accepted, and a run
+/// moving to `r` can stay in `q` instead.
+pub fn absorb_sinks(a: &Tgba) -> Tgba {
+    let n = a.num_states();
+    let comp = tarjan(&successors(a));
+    let mut comp_size = vec![0usize; n];
+    for &c in &comp {
+        comp_size[c] += 1;
+    }
+    let all = a.all_acc();
+    let loops = |s: usize| -> Vec<Cube> { a.edges[s].iter().filter(|e| e.dst == s).map(|e| e.label).collect() };
+    let same = |x: &[Cube], y: &[Cube]| x.iter().all(|&c| covers(c, y)) && y.iter().all(|&c| covers(c, x));
+    let sink: Vec<bool> = (0..n).map(|r| !a.edges[r].is_empty() && a.edges[r].iter().all(|e| e.dst == r && e.acc == all)).collect();
+    let mut b = a.clone();
+    for q in 0..n {
+        let own = loops(q);
+        if sink[q] || comp_size[comp[q]] != 1 || own.is_empty() {
+            continue;
+        }
+        let target = (0..n).find(|&r| {
+            let to_r: Vec<Cube> = a.edges[q].iter().filter(|e| e.dst == r).map(|e| e.label).collect();
+            r != q && sink[r] && !to_r.is_empty() && same(&own, &loops(r)) && same(&to_r, &own)
+        });
+        if let Some(r) = target {
+            b.edges[q].retain(|e| e.dst != r);
+            for e in b.edges[q].iter_mut().filter(|e| e.dst == q) {
+                e.acc = all;
+            }
+        }
+    }
+    remove_unreachable(&b)
+}
+
 /// A canonical fingerprint used to detect the fixpoint.
 fn fingerprint(a: &Tgba) -> (usize, usize, usize) {
     (a.num_states(), a.num_edges(), a.num_acc)
 }
 
-/// All reductions, repeated until nothing changes (at most a few rounds).
+/// All reductions, repeated until nothing changes (at most a few rounds),
+/// once without and once with [`absorb_sinks`] before each simulation; the
+/// smaller result is kept (states, then edges, then acceptance sets; ties
+/// keep the first).
 pub fn reduce(a: &Tgba) -> Tgba {
+    let size = |b: &Tgba| (b.num_states(), b.num_edges(), b.num_acc);
+    let plain = reduce_with(a, false);
+    let absorbed = reduce_with(a, true);
+    if size(&absorbed) < size(&plain) {
+        absorbed
+    } else {
+        plain
+    }
+}
+
+/// The reduction fixpoint, absorbing sinks before each simulation when asked.
+fn reduce_with(a: &Tgba, absorb: bool) -> Tgba {
     let mut cur = prune_sccs(a);
     cur = merge_edges(&cur);
     for _ in 0..8 {
         let before = fingerprint(&cur);
-        let mut next = simulation(&cur);
+        let mut next = if absorb { simulation(&absorb_sinks(&cur)) } else { simulation(&cur) };
         next = prune_sccs(&next);
         next = merge_edges(&next);
         let after = fingerprint(&next);

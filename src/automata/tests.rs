@@ -113,6 +113,8 @@ proptest! {
             reduce::prune_sccs(&raw),
             reduce::merge_edges(&raw),
             reduce::simulation(&raw),
+            reduce::absorb_sinks(&raw),
+            reduce::absorb_sinks(&reduce::prune_sccs(&raw)),
         ];
         for (p, c) in &words {
             let want = accepts(&raw, p, c);
@@ -217,7 +219,7 @@ fn spot_benchmark_state_counts() {
     );
     assert!(rows.len() > 100, "benchmark unexpectedly small");
     // The figure reached with the formula tableau; a regression fails here.
-    assert!(ours_total <= 659, "ours {ours_total} states, more than the 659 reached (spot {spot_total})");
+    assert!(ours_total <= 655, "ours {ours_total} states, more than the 655 reached (spot {spot_total})");
 }
 
 proptest! {
