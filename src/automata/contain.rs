@@ -22,7 +22,7 @@ use crate::ltl::Formula;
 use std::collections::BTreeMap;
 
 /// Most emptiness checks spent on one formula.
-pub const MAX_CHECKS: usize = 400;
+pub const MAX_CHECKS: usize = 48;
 
 struct Checker {
     aps: Vec<String>,

@@ -393,7 +393,7 @@ impl Tableau {
             cs.dedup();
             cs
         };
-        let mut out = Vec::new();
+        let mut grouped: BTreeMap<(u64, T), Vec<Cube>> = BTreeMap::new();
         for c in labels {
             let applicable: Vec<&Term> = terms.iter().filter(|t| c.implies(&t.cube)).collect();
             let mut sets: Vec<u64> = applicable.iter().map(|t| t.promises).collect();
@@ -404,10 +404,10 @@ impl Tableau {
             }
             for p in sets {
                 let targets = applicable.iter().filter(|t| t.promises & !p == 0).map(|t| mk_and(t.next.clone())).collect();
-                out.push((c, p, mk_or(targets)));
+                grouped.entry((p, mk_or(targets))).or_default().push(c);
             }
         }
-        out
+        grouped.into_iter().flat_map(|((p, t), cs)| compact(cs).into_iter().map(move |c| (c, p, t.clone()))).collect()
     }
 }
 
@@ -431,6 +431,31 @@ fn union_closure(mut sets: Vec<u64>) -> Vec<u64> {
     sets.sort();
     sets.dedup();
     sets
+}
+
+/// Cubes with the same union as `cubes`, merging pairs that differ in the
+/// polarity of one proposition until none do (`a&b | a&!b = a`).
+fn compact(cubes: Vec<Cube>) -> Vec<Cube> {
+    let mut cur: std::collections::BTreeSet<Cube> = cubes.into_iter().collect();
+    loop {
+        let mut merged = std::collections::BTreeSet::new();
+        let mut used = std::collections::BTreeSet::new();
+        for c in &cur {
+            let fixed = c.pos | c.neg;
+            for bit in (0..64).map(|i| 1u64 << i).filter(|b| fixed & b != 0) {
+                let flipped = Cube { pos: c.pos ^ bit, neg: c.neg ^ bit };
+                if cur.contains(&flipped) {
+                    merged.insert(Cube { pos: c.pos & !bit, neg: c.neg & !bit });
+                    used.insert(*c);
+                }
+            }
+        }
+        if merged.is_empty() {
+            return cur.into_iter().collect();
+        }
+        cur.retain(|c| !used.contains(c));
+        cur.extend(merged);
+    }
 }
 
 /// Every full assignment of the propositions in the bit set `read`, as cubes.
