@@ -1,13 +1,16 @@
-//! Automata for LTL checking: the TGBA data type, the translation from LTL,
-//! its reductions, lasso acceptance, HOA output and the three-valued monitor
+//! Automata for LTL checking: the TGBA data type, the translations from LTL
+//! (Gastin-Oddoux in `translate`, Couvreur's formula tableau in `tableau`),
+//! rewriting by language containment (`contain`), their reductions, lasso acceptance, HOA output and the three-valued monitor
 //! of a finite prefix (`monitor`). The checker calls
 //! [`ltl_to_tgba`]; nothing here knows plans or skeletons.
 
 pub mod accepts;
+pub mod contain;
 pub mod hoa;
 pub mod monitor;
 pub mod reduce;
 pub mod scc;
+pub mod tableau;
 pub mod tgba;
 pub mod translate;
 
@@ -36,23 +39,52 @@ impl AutomatonStats {
 }
 
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
-/// atoms of `f` and reduces the automaton.
-///
-/// The formula is translated twice, after `crate::ltl::simplify` and as
-/// written (the translator's own normal form), and the smaller reduced
-/// automaton is returned (fewer states, then edges, then acceptance sets,
-/// then the simplified variant): both recognise the language of `f`, and
-/// neither rewriting is uniformly better.
+/// atoms of `f` and reduces the automaton: the smallest of the reduced
+/// [`variants`] (fewer states, then edges, then acceptance sets; ties keep
+/// the earlier one). All recognise the language of `f`, and none is
+/// uniformly smallest.
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
+    let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
+    let mut best: Option<Tgba> = None;
+    for (_, a) in variants(f)? {
+        let a = reduce::reduce(&a);
+        if best.as_ref().is_none_or(|b| size(&a) < size(b)) {
+            best = Some(a);
+        }
+    }
+    best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))
+}
+
+/// The unreduced translations [`ltl_to_tgba`] chooses from, each with a
+/// short name. First the Gastin-Oddoux automaton (`translate`) of `f` after
+/// `crate::ltl::simplify` (an error there is returned; later variants that
+/// fail are left out), then Gastin-Oddoux on `f` as written and on the
+/// negation normal form of `f` rewritten by language containment
+/// (`contain`), then the formula tableau (`tableau`) of the simplified
+/// formula rewritten by containment, with cube or valuation labels, with or
+/// without unions of promise sets, and the tableau of `f` as written with
+/// cube labels. (On the Spot pattern benchmark every other combination of
+/// these inputs and translations tried gave nothing smaller; the valuation
+/// labels with unions cost the most.)
+pub fn variants(f: &Formula) -> Result<Vec<(String, Tgba)>, TranslateError> {
     let aps = atoms(f);
     let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(f));
-    let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
-    let best = reduce::reduce(&translate_with_aps(&g, &aps)?);
-    match translate_with_aps(f, &aps) {
-        Ok(a) => {
-            let a = reduce::reduce(&a);
-            Ok(if size(&a) < size(&best) { a } else { best })
-        }
-        Err(_) => Ok(best),
+    let h = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&contain::by_containment(&g, &aps)));
+    let c = contain::by_containment(&crate::ltl::nnf::nnf(f), &aps);
+    let mut out = vec![("go simplified".to_string(), translate_with_aps(&g, &aps)?)];
+    for (name, x) in [("written", f), ("nnf contained", &c)] {
+        out.extend(translate_with_aps(x, &aps).ok().map(|a| (format!("go {name}"), a)));
     }
+    let options = [
+        (tableau::Labels::Cubes, false),
+        (tableau::Labels::Valuations, false),
+        (tableau::Labels::Cubes, true),
+        (tableau::Labels::Valuations, true),
+    ];
+    let runs = options.map(|o| ("contained", &h, o)).into_iter().chain([("written", f, options[0])]);
+    for (name, x, (l, u)) in runs {
+        let a = tableau::translate_tableau(x, &aps, l, u).ok();
+        out.extend(a.map(|a| (format!("tableau {l:?} unions={u} {name}"), a)));
+    }
+    Ok(out)
 }

@@ -4,6 +4,7 @@
 //! Spot on the shared pattern benchmark.
 
 use crate::automata::reduce;
+use crate::automata::tableau;
 use crate::automata::*;
 use crate::ltl::Formula;
 use proptest::prelude::*;
@@ -92,6 +93,19 @@ proptest! {
     }
 
     #[test]
+    fn tableau_translation_agrees_with_semantics(f in formula(), words in lassos()) {
+        for (labels, unions) in [(tableau::Labels::Cubes, false), (tableau::Labels::Valuations, false), (tableau::Labels::Cubes, true), (tableau::Labels::Valuations, true)] {
+            let raw = tableau::translate_tableau(&f, &atoms(&f), labels, unions).expect("small formula translates");
+            let reduced = reduce::reduce(&raw);
+            for (p, c) in &words {
+                let want = crate::ltl::eval::holds_on_lasso(&f, p, c);
+                prop_assert_eq!(accepts(&raw, p, c), want, "raw {:?} {} word {:?} ({:?})^w\n{}", labels, unions, p, c, to_hoa(&raw, "a"));
+                prop_assert_eq!(accepts(&reduced, p, c), want, "reduced {:?} {} word {:?} ({:?})^w\n{}", labels, unions, p, c, to_hoa(&reduced, "a"));
+            }
+        }
+    }
+
+    #[test]
     fn each_reduction_preserves_language(f in formula(), words in lassos()) {
         let raw = translate(&f).expect("small formula translates");
         let steps = [
@@ -99,6 +113,8 @@ proptest! {
             reduce::prune_sccs(&raw),
             reduce::merge_edges(&raw),
             reduce::simulation(&raw),
+            reduce::absorb_sinks(&raw),
+            reduce::absorb_sinks(&reduce::prune_sccs(&raw)),
         ];
         for (p, c) in &words {
             let want = accepts(&raw, p, c);
@@ -202,5 +218,22 @@ fn spot_benchmark_state_counts() {
         rows.len()
     );
     assert!(rows.len() > 100, "benchmark unexpectedly small");
-    assert!(ours_total * 4 <= spot_total * 5, "ours {ours_total} > 1.25 x spot {spot_total}");
+    // The figure reached with the formula tableau; a regression fails here.
+    assert!(ours_total <= 655, "ours {ours_total} states, more than the 655 reached (spot {spot_total})");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, .. ProptestConfig::default() })]
+
+    #[test]
+    fn containment_rewrite_preserves_language(f in formula(), words in lassos()) {
+        let g = crate::automata::contain::by_containment(&crate::ltl::nnf(&f), &atoms(&f));
+        for (p, c) in &words {
+            prop_assert_eq!(
+                crate::ltl::eval::holds_on_lasso(&g, p, c),
+                crate::ltl::eval::holds_on_lasso(&f, p, c),
+                "{} rewritten {} on {:?} ({:?})^w", f, g, p, c
+            );
+        }
+    }
 }
