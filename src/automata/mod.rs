@@ -55,6 +55,10 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))
 }
 
+/// The most propositions for which [`variants`] tries the tableau with
+/// edges labelled by valuations.
+pub const MAX_VALUATION_ATOMS: usize = 6;
+
 /// The unreduced translations [`ltl_to_tgba`] chooses from, each with a
 /// short name. First the Gastin-Oddoux automaton (`translate`) of `f` after
 /// `crate::ltl::simplify` (an error there is returned; later variants that
@@ -65,7 +69,8 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
 /// without unions of promise sets, and the tableau of `f` as written with
 /// cube labels. (On the Spot pattern benchmark every other combination of
 /// these inputs and translations tried gave nothing smaller; the valuation
-/// labels with unions cost the most.)
+/// labels with unions cost the most; they are tried up to
+/// [`MAX_VALUATION_ATOMS`] propositions.)
 pub fn variants(f: &Formula) -> Result<Vec<(String, Tgba)>, TranslateError> {
     let aps = atoms(f);
     let g = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(f));
@@ -81,7 +86,11 @@ pub fn variants(f: &Formula) -> Result<Vec<(String, Tgba)>, TranslateError> {
         (tableau::Labels::Cubes, true),
         (tableau::Labels::Valuations, true),
     ];
-    let runs = options.map(|o| ("contained", &h, o)).into_iter().chain([("written", f, options[0])]);
+    // Labels per valuation cost 2^|aps| edges a state before reduction: beyond
+    // MAX_VALUATION_ATOMS propositions they are not tried (a formula of 7
+    // propositions took half a second in them for nothing smaller).
+    let options: Vec<_> = options.into_iter().filter(|(l, _)| *l == tableau::Labels::Cubes || aps.len() <= MAX_VALUATION_ATOMS).collect();
+    let runs = options.iter().map(|&o| ("contained", &h, o)).chain([("written", f, options[0])]);
     for (name, x, (l, u)) in runs {
         let a = tableau::translate_tableau(x, &aps, l, u).ok();
         out.extend(a.map(|a| (format!("tableau {l:?} unions={u} {name}"), a)));
