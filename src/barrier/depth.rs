@@ -39,17 +39,7 @@ pub fn chebyshev_depth(rows: &[Row], alpha: f64) -> f64 {
 /// vertex. Each triple is solved with its rows in increasing order, as
 /// the whole search solves it.
 pub fn chebyshev_depth_below(rows: &[Row], alpha: f64, floor: f64) -> f64 {
-    let all = with_speed_box(rows, alpha);
-    let mut zero_row_bound = f64::INFINITY;
-    let mut lines: Vec<[f64; 4]> = Vec::with_capacity(all.len());
-    for r in &all {
-        let n = r.a.norm();
-        if n > 0.0 {
-            lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
-        } else {
-            zero_row_bound = zero_row_bound.min(r.b);
-        }
-    }
+    let (lines, zero_row_bound) = unit_lines(rows, alpha);
     // With a zero row below the floor the answer is that row's bound or less: no early stop.
     let stop_at = if zero_row_bound >= floor { floor } else { f64::INFINITY };
     let m = lines.len();
@@ -67,6 +57,23 @@ pub fn chebyshev_depth_below(rows: &[Row], alpha: f64, floor: f64) -> f64 {
         }
     }
     best.min(zero_row_bound)
+}
+
+/// The rows and the speed box as LP lines `[a_x, a_y, 1, b]` over unit
+/// normals, and the least `b` of the rows with `a = 0` (infinity without one).
+fn unit_lines(rows: &[Row], alpha: f64) -> (Vec<[f64; 4]>, f64) {
+    let all = with_speed_box(rows, alpha);
+    let mut zero_row_bound = f64::INFINITY;
+    let mut lines = Vec::with_capacity(all.len());
+    for r in &all {
+        let n = r.a.norm();
+        if n > 0.0 {
+            lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
+        } else {
+            zero_row_bound = zero_row_bound.min(r.b);
+        }
+    }
+    (lines, zero_row_bound)
 }
 
 /// The depth `t` of the vertex of lines `i < j < k` when it is above `best`
@@ -104,17 +111,7 @@ mod tests {
 
     /// The search as it was first written: triples in increasing order, all of them.
     fn forward_depth(rows: &[Row], alpha: f64) -> f64 {
-        let all = with_speed_box(rows, alpha);
-        let mut zero_row_bound = f64::INFINITY;
-        let mut lines = Vec::new();
-        for r in &all {
-            let n = r.a.norm();
-            if n > 0.0 {
-                lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
-            } else {
-                zero_row_bound = zero_row_bound.min(r.b);
-            }
-        }
+        let (lines, zero_row_bound) = unit_lines(rows, alpha);
         let mut best = f64::NEG_INFINITY;
         for i in 0..lines.len() {
             for j in i + 1..lines.len() {

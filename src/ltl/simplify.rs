@@ -540,14 +540,7 @@ mod tests {
     }
 
     fn size(f: &Formula) -> usize {
-        use Formula::*;
-        match f {
-            True | False | Atom(_) => 1,
-            Not(a) | Next(a) | Finally(a) | Globally(a) => 1 + size(a),
-            And(a, b) | Or(a, b) | Implies(a, b) | Equiv(a, b) | Until(a, b) | Release(a, b) | WeakUntil(a, b) | StrongRelease(a, b) => {
-                1 + size(a) + size(b)
-            }
-        }
+        formula_size(f)
     }
 
     /// On the Spot pattern benchmark: never larger than the NNF, and the

@@ -68,16 +68,16 @@ pub fn simulate_run_traced(world: &World, seed: u64, run: usize, budget: &Budget
 /// only of results nothing later changes, such as certain failures (a run
 /// keeps its first certain failure of each check).
 pub fn simulate_run_until(world: &World, seed: u64, run: usize, budget: &Budget, done: &dyn Fn(&RunResult) -> bool) -> RunResult {
-    run_periods(world, seed, run, budget, None, done).unwrap_or_else(|r| r)
+    run_periods(world, seed, run, budget, None, done)
 }
 
 /// The run, period by period, recording its rows into `trace` when given.
 fn run_with(world: &World, seed: u64, run: usize, budget: &Budget, trace: Option<&mut Trace>) -> RunResult {
-    run_periods(world, seed, run, budget, trace, &|_| false).unwrap_or_else(|r| r)
+    run_periods(world, seed, run, budget, trace, &|_| false)
 }
 
-/// The run's periods until its end (`Ok`, the results judged) or until
-/// `stop` holds (`Err`, the results so far, not judged at the end).
+/// The run's periods until its end (the results judged at the end) or
+/// until `stop` holds (the results so far, not judged).
 fn run_periods(
     world: &World,
     seed: u64,
@@ -85,10 +85,10 @@ fn run_periods(
     budget: &Budget,
     mut trace: Option<&mut Trace>,
     stop: &dyn Fn(&RunResult) -> bool,
-) -> Result<RunResult, RunResult> {
+) -> RunResult {
     let mut rng = run_rng(seed, run);
     let mut out = empty_result(world, run);
-    let Some(pos) = place_robots(world, &mut rng) else { return Ok(out) };
+    let Some(pos) = place_robots(world, &mut rng) else { return out };
     out.placed = true;
     let mut r = Run::start(world, rng, pos, out);
     if let Some(t) = trace.as_deref_mut() {
@@ -117,13 +117,13 @@ fn run_periods(
             break;
         }
         if stop(&r.out) {
-            return Err(r.out);
+            return r.out;
         }
     }
     if let Some(t) = trace {
         t.releases = std::mem::take(&mut r.releases);
     }
-    Ok(r.finish())
+    r.finish()
 }
 
 impl<'w> Run<'w> {
@@ -172,12 +172,16 @@ impl<'w> Run<'w> {
 mod tests {
     use super::*;
 
+    fn example_1() -> crate::plan::Plan {
+        let path = format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"));
+        crate::plan::load(&path, &std::fs::read_to_string(&path).unwrap()).unwrap()
+    }
+
     /// Recording the trajectory changes nothing of the run, and the trace
     /// has a row per robot and obstacle per step.
     #[test]
     fn a_traced_run_is_the_same_run() {
-        let path = format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"));
-        let plan = crate::plan::load(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let plan = example_1();
         let world = World::new(&plan);
         let budget = Budget::unlimited();
         let plain = simulate_run(&world, 3, 1, &budget);
@@ -198,8 +202,7 @@ mod tests {
     /// stop never holds is the whole run.
     #[test]
     fn a_run_stopped_at_a_certain_failure_recorded_it_as_the_whole_run() {
-        let path = format!("{}/specs/paper-example-1.json", env!("CARGO_MANIFEST_DIR"));
-        let plan = crate::plan::load(&path, &std::fs::read_to_string(&path).unwrap()).unwrap();
+        let plan = example_1();
         let world = World::new(&plan);
         let budget = Budget::unlimited();
         let whole = simulate_run(&world, 1, 0, &budget);

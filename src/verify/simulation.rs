@@ -103,10 +103,10 @@ impl<'r> Batch<'r> {
         self.placed.len()
     }
 
-    /// The failing run of `check` its obligation shows: the first with a
-    /// certain failure, else the first with a doubtful one.
-    fn shown(&self, check: SimulationCheck) -> Option<&'r RunResult> {
-        let failing = self.failing(check);
+    /// The failing run of `check` its obligation shows (of `failing`, the
+    /// runs that failed it): the first with a certain failure, else the
+    /// first with a doubtful one.
+    fn shown(&self, check: SimulationCheck, failing: &[&'r RunResult]) -> Option<&'r RunResult> {
         let certain = |r: &&&RunResult| r.teams[self.team].failures[check.index()].as_ref().is_some_and(|f| f.doubt.is_none());
         failing.iter().find(certain).or(failing.first()).copied()
     }
@@ -236,16 +236,17 @@ pub fn team_obligations(
     let shared = shared_method(&report.world, batch.trials());
     // Each check's failure shown, as its counterexample file, and the files'
     // replays, all of them together (one replay per run).
+    let failing: Vec<Vec<&RunResult>> = SimulationCheck::ALL.iter().map(|&check| batch.failing(check)).collect();
     let shown: Vec<Option<(&RunResult, String)>> = SimulationCheck::ALL
         .iter()
-        .map(|&check| batch.shown(check).map(|first| (first, failure_text(plan, &batch, check, first))))
+        .zip(&failing)
+        .map(|(&check, failing)| batch.shown(check, failing).map(|first| (first, failure_text(plan, &batch, check, first))))
         .collect();
     let texts: Vec<&str> = shown.iter().flatten().map(|(_, text)| text.as_str()).collect();
     let mut replays = replay_counterexamples(plan, &texts).into_iter();
-    for (&check, shown) in SimulationCheck::ALL.iter().zip(shown) {
+    for ((&check, shown), failing) in SimulationCheck::ALL.iter().zip(shown).zip(failing) {
         let mut method = shared.clone();
         method.assumptions.extend(check_assumption(check));
-        let failing = batch.failing(check);
         let mut evidence = batch.evidence(check, &failing, confidence);
         let mut status = Status::Statistical { max_bound };
         let mut obligation_files = Vec::new();
