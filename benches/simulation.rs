@@ -1,10 +1,15 @@
 //! Closed-loop simulation figures: simulated robot-steps per second (one
-//! run, one thread: a run is sequential; `verify` runs several in parallel)
-//! for 12, 100 and 1000 robots, decentralized and centralized. The plan: two
+//! run; from 64 robots its rows, QPs and neighbour lists are spread over
+//! the rayon pool, `RAYON_NUM_THREADS=1` keeps it on one thread; `verify`
+//! runs several runs in parallel) for 12, 100 and 1000 robots, decentralized and centralized. The plan: two
 //! square regions side by side, the robots in groups of about 10 shuttling
 //! between them (synchronizing in B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s.
 //! Each run is given a few seconds of wall clock (its deadline is looked at
 //! every 64 steps), so the figure is the rate of the steps it managed.
+//!
+//! Arguments after `--` keep only the rows of the modes and robot counts
+//! they name (`cargo bench --bench simulation -- decentralized 1000`), to
+//! profile one row.
 
 use std::time::{Duration, Instant};
 
@@ -15,9 +20,12 @@ mod common;
 use common::shuttle_plan as plan;
 
 fn main() {
-    println!("== closed-loop simulation, one run on one thread");
-    for mode in ["decentralized", "centralized"] {
-        for robots in [12usize, 100, 1000] {
+    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with('-')).collect();
+    let (counts, modes): (Vec<&String>, Vec<&String>) = args.iter().partition(|a| a.parse::<usize>().is_ok());
+    let kept = |names: &[&String], what: &str| names.is_empty() || names.iter().any(|n| *n == what);
+    println!("== closed-loop simulation, one run (robots over the rayon pool from 64)");
+    for mode in ["decentralized", "centralized"].into_iter().filter(|m| kept(&modes, m)) {
+        for robots in [12usize, 100, 1000].into_iter().filter(|r| kept(&counts, &r.to_string())) {
             let p = plan(robots, mode);
             let world = World::new(&p);
             let limit = if robots >= 1000 { 20.0 } else { 5.0 };

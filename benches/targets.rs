@@ -53,7 +53,8 @@ fn full_verify() {
 }
 
 fn closed_loop() {
-    let anchors = [(12, ">= 1M", "first 609k, before 528k to 780k"), (100, "-", "first 179k"), (1000, ">= 500k", "first 50k, before 134k")];
+    let anchors =
+        [(12, ">= 1M", "first 609k, before 883k"), (100, "-", "first 179k, before 188k"), (1000, ">= 500k", "first 50k, before 133k")];
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
         let limit = if robots >= 1000 { 20.0 } else { 5.0 };
@@ -62,7 +63,7 @@ fn closed_loop() {
         let r = simulate_run(&world, 1, 0, &budget);
         let rate = (r.steps * robots) as f64 / t0.elapsed().as_secs_f64();
         line(
-            &format!("closed loop, decentralized, {robots} robots, one thread"),
+            &format!("closed loop, decentralized, {robots} robots, one run (robots over the threads from 64)"),
             &format!("{:.0}k robot-steps/s", rate / 1e3),
             target,
             anchor,

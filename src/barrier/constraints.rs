@@ -36,6 +36,8 @@
 // `!(x <= y)` is deliberate: a NaN comparison keeps the row (never prunes on NaN).
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use rayon::prelude::*;
+
 use crate::geom::{Segment, Vec2};
 use crate::plan::{Controller, Disc, Robots, SpeedNorm};
 
@@ -443,44 +445,57 @@ pub fn centralized_pair_row(p_i: Vec2, p_j: Vec2, i: usize, j: usize, params: &B
     }
 }
 
-/// Pairs `i < j` closer than `radius`, sorted; a uniform grid of cell `radius`
-/// keeps this near-linear for spread-out robots (all pairs when `radius` is not finite).
+/// Pairs `i < j` closer than `radius`, sorted ([`near_lists`]).
 fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
+    let lists = near_lists(positions, radius);
+    lists.iter().enumerate().flat_map(|(i, list)| list.iter().filter(move |&&j| j > i).map(move |&j| (i, j))).collect()
+}
+
+/// Per robot, in increasing order, the others closer than `radius` (all of
+/// them when `radius` is not finite). From 64 robots a uniform grid of cell
+/// `radius` keeps this near-linear for spread-out robots: the robots sorted
+/// by cell, in which a column's three cells around a robot are one run; the
+/// lists are then formed robot by robot ([`per_robot`]). Being closer is
+/// symmetric and so is being in neighbouring cells, so robot `i` finds in
+/// its own cells every `j` whose cells would find `i`.
+pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     let n = positions.len();
-    let mut pairs = Vec::new();
+    let near = |i: usize, j: usize| j != i && !((positions[i] - positions[j]).norm() >= radius);
     if !(radius.is_finite() && radius > 0.0) || n < 64 {
-        for i in 0..n {
-            for j in i + 1..n {
-                if !((positions[i] - positions[j]).norm() >= radius) {
-                    pairs.push((i, j));
-                }
-            }
-        }
-        return pairs;
+        return (0..n).map(|i| (0..n).filter(|&j| near(i, j)).collect()).collect();
     }
     let cell = |p: Vec2| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
-    let mut grid: std::collections::BTreeMap<(i64, i64), Vec<usize>> = Default::default();
-    for (i, &p) in positions.iter().enumerate() {
-        grid.entry(cell(p)).or_default().push(i);
-    }
-    for (i, &p) in positions.iter().enumerate() {
-        let (cx, cy) = cell(p);
+    let mut grid: Vec<((i64, i64), usize)> = positions.iter().enumerate().map(|(i, &p)| (cell(p), i)).collect();
+    grid.sort_unstable();
+    per_robot(n, |i| {
+        let (cx, cy) = cell(positions[i]);
+        let mut mine = Vec::new();
         for dx in -1..=1i64 {
-            for dy in -1..=1i64 {
-                let key = (cx.saturating_add(dx), cy.saturating_add(dy));
-                if let Some(members) = grid.get(&key) {
-                    for &j in members {
-                        if j > i && !((p - positions[j]).norm() >= radius) {
-                            pairs.push((i, j));
-                        }
-                    }
-                }
-            }
+            let x = cx.saturating_add(dx);
+            let (low, high) = ((x, cy.saturating_sub(1)), (x, cy.saturating_add(1)));
+            let from = grid.partition_point(|&(c, _)| c < low);
+            mine.extend(grid[from..].iter().take_while(|&&(c, _)| c <= high).map(|&(_, j)| j).filter(|&j| near(i, j)));
         }
+        // A saturated coordinate names a column twice.
+        mine.sort_unstable();
+        mine.dedup();
+        mine
+    })
+}
+
+/// Least robots for which [`per_robot`] spreads the robots over threads.
+const PARALLEL_MIN: usize = 64;
+
+/// `work(i)` for every robot `i < n`, in robot order: on the rayon pool from
+/// [`PARALLEL_MIN`] robots, one after another below. Each robot's result
+/// depends only on its own computation, so the results are the same for any
+/// number of threads.
+pub fn per_robot<T: Send>(n: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    if n >= PARALLEL_MIN {
+        (0..n).into_par_iter().map(&work).collect()
+    } else {
+        (0..n).map(work).collect()
     }
-    pairs.sort_unstable();
-    pairs.dedup();
-    pairs
 }
 
 /// Least robots for which [`neighbours`] uses its grid.
@@ -490,7 +505,7 @@ pub const NEIGHBOUR_GRID_MIN: usize = 64;
 /// row can be active or is sensed: those closer than the smaller of the pair
 /// cutoff ([`pair_cutoff_distance`] at the largest speed) and the sensing
 /// radius, each widened by a relative 1e-6 so that rounding never drops a
-/// row pruning would keep (found by [`near_pairs`]' grid). `None` below
+/// row pruning would keep (found by [`near_lists`]' grid). `None` below
 /// [`NEIGHBOUR_GRID_MIN`] robots or without a finite radius: scan them all.
 pub fn neighbours(positions: &[Vec2], alphas: &[f64], params: &BarrierParams) -> Option<Vec<Vec<usize>>> {
     let n = positions.len().min(alphas.len());
@@ -500,17 +515,6 @@ pub fn neighbours(positions: &[Vec2], alphas: &[f64], params: &BarrierParams) ->
         return None;
     }
     Some(near_lists(&positions[..n], radius))
-}
-
-/// Per robot, in increasing order, the others closer than `radius` ([`near_pairs`]).
-pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
-    let mut lists = vec![Vec::new(); positions.len()];
-    // Pairs come sorted, so each list is increasing (its smaller partners first).
-    for (i, j) in near_pairs(positions, radius) {
-        lists[i].push(j);
-        lists[j].push(i);
-    }
-    lists
 }
 
 /// Builds the centralized QP: pair rows (6) for every pair that can be active

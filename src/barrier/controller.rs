@@ -51,8 +51,8 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows, neighbours, prune,
-    BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
+    centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows, neighbours,
+    per_robot, prune, BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
@@ -268,22 +268,25 @@ impl CompiledPlan {
         let keep = detail == Detail::WithUnpruned;
         let (active, unpruned, joint) = match self.mode {
             ControllerMode::Decentralized => {
-                let mut active = Vec::with_capacity(n);
-                let mut unpruned = Vec::new();
-                let near = if keep { None } else { neighbours(s.positions, s.alphas, p) };
-                for i in 0..n {
-                    let walls = &frames[i].virtual_walls;
-                    if keep {
-                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, walls, p);
+                if keep {
+                    let (mut active, mut unpruned) = (Vec::with_capacity(n), Vec::with_capacity(n));
+                    for (i, frame) in frames.iter().enumerate() {
+                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frame.virtual_walls, p);
                         unpruned.push(all.clone());
                         active.push(prune(all, s.alphas[i]));
-                    } else if let Some(near) = &near {
-                        active.push(decentralized_rows_among(i, near[i].iter().copied(), s.positions, s.alphas, &env, walls, p));
-                    } else {
-                        active.push(decentralized_rows(i, s.positions, s.alphas, &env, walls, p));
                     }
+                    (active, unpruned, None)
+                } else {
+                    let near = neighbours(s.positions, s.alphas, p);
+                    let robot = |i: usize| {
+                        let walls = &frames[i].virtual_walls;
+                        match &near {
+                            Some(near) => decentralized_rows_among(i, near[i].iter().copied(), s.positions, s.alphas, &env, walls, p),
+                            None => decentralized_rows(i, s.positions, s.alphas, &env, walls, p),
+                        }
+                    };
+                    (per_robot(n, robot), Vec::new(), None)
                 }
-                (active, unpruned, None)
             }
             ControllerMode::Centralized => {
                 let segs: Vec<&[Segment]> = frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
@@ -449,15 +452,13 @@ fn own_certificate(rows: &[Row], alpha: f64, nominal: Vec2) -> Option<FarkasCert
 }
 
 fn decide_decentralized(s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> Decision {
-    let n = rows.active.len();
-    let mut inputs = vec![Vec2::zeros(); n];
-    let mut outcomes = Vec::with_capacity(n);
-    for i in 0..n {
+    let robot = |i: usize| {
         let (r, alpha, nominal) = (&rows.active[i], s.alphas[i], s.nominal[i]);
+        let mut input = Vec2::zeros();
         let outcome = match solver {
             Solver::Primary => match solve_exact(r, alpha, nominal) {
                 Ok(ExactOutcome::Optimal { u, .. }) => {
-                    inputs[i] = u;
+                    input = u;
                     QpOutcome::Solved
                 }
                 Ok(ExactOutcome::Infeasible { certificate }) if certificate.verifies() => QpOutcome::Infeasible(certificate),
@@ -471,7 +472,7 @@ fn decide_decentralized(s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> D
             },
             Solver::Recheck => match solve_clarabel(r, alpha, nominal) {
                 Ok(o) if o.accepted() => {
-                    inputs[i] = o.u;
+                    input = o.u;
                     QpOutcome::Solved
                 }
                 _ => match own_certificate(r, alpha, nominal) {
@@ -480,8 +481,9 @@ fn decide_decentralized(s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> D
                 },
             },
         };
-        outcomes.push(outcome);
-    }
+        (input, outcome)
+    };
+    let (inputs, outcomes) = per_robot(rows.active.len(), robot).into_iter().unzip();
     Decision { inputs, outcomes, joint_certificate: None }
 }
 

@@ -178,10 +178,8 @@ mod tests {
     use crate::simulation::closed_loop::simulate_run;
     use crate::simulation::world::World;
 
-    /// Seventy robots shuttling between two rooms: the run with the state
-    /// checks' pair grid is the run that scans every pair, result for result.
-    #[test]
-    fn the_pair_grid_gives_the_run_of_the_full_scan() {
+    /// Seventy robots in groups of ten shuttling from room A to room B.
+    fn crowd70() -> crate::plan::Plan {
         let groups: Vec<String> = (0..7).map(|g| format!(r#"{{ "name": "g{g}", "robots": 10, "run": "A B*" }}"#)).collect();
         let text = format!(
             r#"{{ "swarmcheck": 1, "name": "crowd70",
@@ -192,7 +190,14 @@ mod tests {
   "teams": [{{ "name": "t", "spec": {{ "swarm": "G F B" }}, "groups": [{}] }}] }}"#,
             groups.join(",")
         );
-        let plan = crate::plan::load("crowd70.json", &text).unwrap();
+        crate::plan::load("crowd70.json", &text).unwrap()
+    }
+
+    /// Seventy robots shuttling between two rooms: the run with the state
+    /// checks' pair grid is the run that scans every pair, result for result.
+    #[test]
+    fn the_pair_grid_gives_the_run_of_the_full_scan() {
+        let plan = crowd70();
         let grid = World::new(&plan);
         let mut scan = World::new(&plan);
         scan.pair_grid = false;
@@ -201,5 +206,21 @@ mod tests {
         assert!(a.placed && a.steps > 100, "{} steps", a.steps);
         assert!(a.teams[0].min_distance < 0.4, "the grid was used: the team came within 4 D_s");
         assert_eq!(a, b);
+    }
+
+    /// The same crowd (enough robots for the rows, the QPs and the pair
+    /// lists to be spread over threads) on one thread and on two: the same
+    /// run, result for result.
+    #[test]
+    fn a_crowd_runs_the_same_on_one_thread_and_on_two() {
+        let world = World::new(&crowd70());
+        let budget = Budget::unlimited();
+        let on = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            pool.install(|| simulate_run(&world, 3, 0, &budget))
+        };
+        let (one, two) = (on(1), on(2));
+        assert!(one.placed && one.steps > 100, "{} steps", one.steps);
+        assert_eq!(one, two);
     }
 }
