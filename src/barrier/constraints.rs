@@ -354,9 +354,28 @@ fn robot_rows(
     }
     // A segment's row is implied by the speed box beyond the cutoff of a
     // partner that does not move (widened as `neighbours` widens its radius).
-    let reach = if pruned { pair_cutoff_distance(alpha_i, 0.0, params) * (1.0 + 1e-6) } else { f64::INFINITY };
+    let reach = if pruned { still_partner_reach(alpha_i, params) } else { f64::INFINITY };
     environment_rows_into(p_i, env, region_boundaries, params, true, &keep, reach, &mut rows);
     rows
+}
+
+/// [`pair_cutoff_distance`]`(alpha_i, 0)` widened by a relative 1e-6: the
+/// reach of a segment's row. A control period asks it for every robot with
+/// the same few speeds, so the last answer of a thread is kept (the same
+/// number: the function is pure).
+fn still_partner_reach(alpha_i: f64, params: &BarrierParams) -> f64 {
+    thread_local! {
+        static LAST: std::cell::Cell<Option<([u64; 3], f64)>> = const { std::cell::Cell::new(None) };
+    }
+    let key = [alpha_i.to_bits(), params.safety_distance.to_bits(), params.gamma.to_bits()];
+    LAST.with(|last| match last.get() {
+        Some((k, reach)) if k == key => reach,
+        _ => {
+            let reach = pair_cutoff_distance(alpha_i, 0.0, params) * (1.0 + 1e-6);
+            last.set(Some((key, reach)));
+            reach
+        }
+    })
 }
 
 /// `a . u - b` for every row: positive is a violation.
@@ -460,7 +479,16 @@ fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
 /// its own cells every `j` whose cells would find `i`.
 pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     let n = positions.len();
-    let near = |i: usize, j: usize| j != i && !((positions[i] - positions[j]).norm() >= radius);
+    // `!(norm >= radius)`, decided on the squared norm (the number the norm
+    // is the square root of) where it is clear by far more than the
+    // roundings of the root and of `radius^2`; the root only in between.
+    // (Not when `radius^2` is subnormal or beyond the floats: rounded by more.)
+    let rr = radius * radius;
+    let (inside, outside) = if rr.is_normal() { (rr * (1.0 - 1e-12), rr * (1.0 + 1e-12)) } else { (0.0, f64::INFINITY) };
+    let near = |i: usize, j: usize| {
+        let s = (positions[i] - positions[j]).norm_squared();
+        j != i && (s < inside || (!(s > outside) && !(s.sqrt() >= radius)))
+    };
     if !(radius.is_finite() && radius > 0.0) || n < 64 {
         return (0..n).map(|i| (0..n).filter(|&j| near(i, j)).collect()).collect();
     }
@@ -578,6 +606,29 @@ mod tests {
 
     fn params() -> BarrierParams {
         BarrierParams { safety_distance: 0.15, gamma: 100.0, sensing_radius: None, nominal_gain: 1.0 }
+    }
+
+    /// Robots at distances within a few ulps of the radius, and exactly on
+    /// it, in every direction: the grid's lists hold exactly the pairs whose
+    /// norm is below the radius, as the scan of every pair decides it.
+    #[test]
+    fn near_lists_decide_the_radius_as_the_norm_does() {
+        let radius = 0.3240000000000001;
+        let centre = Vec2::new(1.7, 2.3);
+        let mut positions = vec![centre];
+        for k in 0..90 {
+            let t = k as f64 * 0.07;
+            let scale = radius * (1.0 + (k as f64 - 45.0) * f64::EPSILON);
+            positions.push(centre + Vec2::new(t.cos(), t.sin()) * scale);
+        }
+        positions.push(centre + Vec2::new(radius, 0.0));
+        let lists = near_lists(&positions, radius);
+        for (i, list) in lists.iter().enumerate() {
+            let scan: Vec<usize> = (0..positions.len()).filter(|&j| j != i && !((positions[i] - positions[j]).norm() >= radius)).collect();
+            assert_eq!(list, &scan, "robot {i}");
+        }
+        let around = lists[0].len();
+        assert!(around > 10 && around < 90, "both sides of the radius were tried: {around}");
     }
 
     /// A crowd of 300 robots of mixed speeds, packed and spread, with and
