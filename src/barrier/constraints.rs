@@ -492,23 +492,81 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     if !(radius.is_finite() && radius > 0.0) || n < 64 {
         return (0..n).map(|i| (0..n).filter(|&j| near(i, j)).collect()).collect();
     }
-    let cell = |p: Vec2| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64);
-    let mut grid: Vec<((i64, i64), usize)> = positions.iter().enumerate().map(|(i, &p)| (cell(p), i)).collect();
-    grid.sort_unstable();
+    let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
+    let grid = CellRuns::new(&cells);
     per_robot(n, |i| {
-        let (cx, cy) = cell(positions[i]);
         let mut mine = Vec::new();
-        for dx in -1..=1i64 {
-            let x = cx.saturating_add(dx);
-            let (low, high) = ((x, cy.saturating_sub(1)), (x, cy.saturating_add(1)));
-            let from = grid.partition_point(|&(c, _)| c < low);
-            mine.extend(grid[from..].iter().take_while(|&&(c, _)| c <= high).map(|&(_, j)| j).filter(|&j| near(i, j)));
-        }
+        grid.around(cells[i], |run| mine.extend(run.iter().copied().filter(|&j| near(i, j))));
         // A saturated coordinate names a column twice.
         mine.sort_unstable();
         mine.dedup();
         mine
     })
+}
+
+/// The robots by grid cell, so that a column's three cells around a cell
+/// are one run of robots: a table of the cells' starts when the robots'
+/// cells span a rectangle of at most a few cells per robot, the robots
+/// sorted by cell otherwise (robots far apart).
+enum CellRuns {
+    Dense { x0: i64, x1: i64, y0: i64, y1: i64, start: Vec<usize>, order: Vec<usize> },
+    Sorted(Vec<((i64, i64), usize)>),
+}
+
+impl CellRuns {
+    fn new(cells: &[(i64, i64)]) -> CellRuns {
+        let span = |v: &mut dyn Iterator<Item = i64>| v.fold((i64::MAX, i64::MIN), |(lo, hi), c| (lo.min(c), hi.max(c)));
+        let ((x0, x1), (y0, y1)) = (span(&mut cells.iter().map(|c| c.0)), span(&mut cells.iter().map(|c| c.1)));
+        let (width, height) = (x1 as i128 - x0 as i128 + 1, y1 as i128 - y0 as i128 + 1);
+        if width * height > 4 * cells.len() as i128 + 1024 {
+            let mut sorted: Vec<((i64, i64), usize)> = cells.iter().enumerate().map(|(i, &c)| (c, i)).collect();
+            sorted.sort_unstable();
+            return CellRuns::Sorted(sorted);
+        }
+        let (width, height) = (width as i64, height as i64);
+        let id = |c: (i64, i64)| ((c.0 - x0) * height + (c.1 - y0)) as usize;
+        // A counting sort: cell by cell, each cell's robots in increasing order.
+        let mut start = vec![0usize; (width * height) as usize + 1];
+        for &c in cells {
+            start[id(c) + 1] += 1;
+        }
+        for k in 1..start.len() {
+            start[k] += start[k - 1];
+        }
+        let mut next = start.clone();
+        let mut order = vec![0; cells.len()];
+        for (i, &c) in cells.iter().enumerate() {
+            order[next[id(c)]] = i;
+            next[id(c)] += 1;
+        }
+        CellRuns::Dense { x0, x1, y0, y1, start, order }
+    }
+
+    /// Calls `f` with the robots of each column's cells `(x, y - 1..=y + 1)`
+    /// for `x` from `cx - 1` to `cx + 1` (within the integers).
+    fn around(&self, (cx, cy): (i64, i64), mut f: impl FnMut(&[usize])) {
+        let mut ranks = Vec::new();
+        for dx in -1..=1i64 {
+            let x = cx.saturating_add(dx);
+            match self {
+                CellRuns::Dense { x0, x1, y0, y1, start, order } => {
+                    let (ylo, yhi) = (cy.saturating_sub(1).max(*y0), cy.saturating_add(1).min(*y1));
+                    if x < *x0 || x > *x1 || ylo > yhi {
+                        continue;
+                    }
+                    let column = (x - x0) * (y1 - y0 + 1);
+                    f(&order[start[(column + ylo - y0) as usize]..start[(column + yhi - y0) as usize + 1]]);
+                }
+                CellRuns::Sorted(sorted) => {
+                    let (low, high) = ((x, cy.saturating_sub(1)), (x, cy.saturating_add(1)));
+                    let from = sorted.partition_point(|&(c, _)| c < low);
+                    ranks.clear();
+                    ranks.extend(sorted[from..].iter().take_while(|&&(c, _)| c <= high).map(|&(_, j)| j));
+                    f(&ranks);
+                }
+            }
+        }
+    }
 }
 
 /// Least robots for which [`per_robot`] spreads the robots over threads.
@@ -629,6 +687,34 @@ mod tests {
         }
         let around = lists[0].len();
         assert!(around > 10 && around < 90, "both sides of the radius were tried: {around}");
+    }
+
+    /// Clusters of robots kilometres apart (the grid's sparse form, robots
+    /// sorted by cell) and two robots together where the cells saturate:
+    /// the lists are the scan of every pair's, and the first cluster's are
+    /// those of the dense table of cells for it alone.
+    #[test]
+    fn near_lists_of_far_apart_clusters_are_the_full_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let radius = 0.3;
+        let mut positions = Vec::new();
+        for k in 0..4 {
+            let corner = Vec2::new(k as f64 * 3000.0, -(k as f64) * 1700.0);
+            positions.extend((0..70).map(|_| corner + Vec2::new(rng.gen_range(0.0..2.0), rng.gen_range(0.0..2.0))));
+        }
+        positions.extend([Vec2::new(1e300, 1e300), Vec2::new(1e300, 1e300)]);
+        let lists = near_lists(&positions, radius);
+        let scan = |i: usize| -> Vec<usize> {
+            (0..positions.len()).filter(|&j| j != i && !((positions[i] - positions[j]).norm() >= radius)).collect()
+        };
+        for (i, list) in lists.iter().enumerate() {
+            assert_eq!(list, &scan(i), "robot {i}");
+        }
+        assert_eq!(lists[280], vec![281]);
+        let alone = near_lists(&positions[..70], radius);
+        assert_eq!(alone[..], lists[..70]);
+        assert!(lists.iter().map(Vec::len).sum::<usize>() > 100, "the clusters have near pairs");
     }
 
     /// A crowd of 300 robots of mixed speeds, packed and spread, with and
