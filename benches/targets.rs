@@ -58,16 +58,23 @@ fn closed_loop() {
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
         let limit = if robots >= 1000 { 20.0 } else { 5.0 };
-        let budget = Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
-        let t0 = Instant::now();
-        let r = simulate_run(&world, 1, 0, &budget);
-        let rate = (r.steps * robots) as f64 / t0.elapsed().as_secs_f64();
+        let rate = || {
+            let budget = Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
+            let t0 = Instant::now();
+            let r = simulate_run(&world, 1, 0, &budget);
+            (r.steps * robots) as f64 / t0.elapsed().as_secs_f64()
+        };
         line(
             &format!("closed loop, decentralized, {robots} robots, one run (robots over the threads from 64)"),
-            &format!("{:.0}k robot-steps/s", rate / 1e3),
+            &format!("{:.0}k robot-steps/s", rate() / 1e3),
             target,
             anchor,
         );
+        // Below 64 robots a run is on one thread anyway.
+        if robots >= 64 {
+            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+            line(&format!("same, {robots} robots, on one thread"), &format!("{:.0}k robot-steps/s", one.install(rate) / 1e3), "-", "");
+        }
     }
 }
 
