@@ -240,21 +240,76 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
 }
 
 /// The nearest feasible point among the projections of `u_hat` onto every
-/// row's line and every vertex of two rows.
+/// row's line and every vertex of two rows, the first formed among equally
+/// near ones ([`nearest_feasible_in_order`]'s candidate).
+///
+/// When every `b_k >= 0` the input `0` is feasible, and so is `t u_hat` for
+/// the largest `t` in `[0, 1]` that every row allows; the optimum is no
+/// farther from `u_hat` than that point. The candidates farther than it
+/// (with a relative margin) are then passed over without a feasibility
+/// check. Whatever that bound is worth, the answer is the same: if some
+/// feasible candidate lies within it, the nearest feasible candidate does
+/// too, and the search within finds it; if none does (or a distance is NaN,
+/// which the search in order treats in its own way), every candidate is
+/// searched in order.
 fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
+    if let Some(reach) = scaled_nominal_reach(all, u_hat) {
+        let mut best: Option<(f64, Vec2)> = None;
+        let (mut hint, mut nan) = (0, false);
+        candidates_into(all, norms, u_hat, |d, u| {
+            nan |= d.is_nan();
+            if d <= reach && best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
+                best = Some((d, u));
+            }
+        });
+        if let (Some((_, u)), false) = (best, nan) {
+            return Some(u);
+        }
+    }
+    nearest_feasible_in_order(all, norms, u_hat)
+}
+
+/// With every `b_k >= 0`: the squared distance from `u_hat` to `t u_hat`,
+/// `t` the largest in `[0, 1]` with `t a_k . u_hat <= b_k` for every row
+/// (box rows included), widened by a relative 1e-6 for rounding; `None`
+/// otherwise (then `0` need not be feasible).
+fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
+    let mut t: f64 = 1.0;
+    for r in all {
+        if !(r.b >= 0.0) {
+            return None;
+        }
+        let s = r.a.dot(&u_hat);
+        if s > r.b {
+            t = t.min(r.b / s);
+        }
+    }
+    Some((u_hat * (1.0 - t)).norm_squared() * (1.0 + 1e-6))
+}
+
+/// The nearest feasible candidate found by going through the candidates in
+/// the order they are formed, keeping each feasible one nearer than the best
+/// so far (so the first formed among equally near ones).
+fn nearest_feasible_in_order(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     let mut best: Option<(f64, Vec2)> = None;
     let mut hint = 0;
-    let mut consider = |u: Vec2, best: &mut Option<(f64, Vec2)>| {
-        let d = (u - u_hat).norm_squared();
+    candidates_into(all, norms, u_hat, |d, u| {
         if best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
-            *best = Some((d, u));
+            best = Some((d, u));
         }
-    };
+    });
+    best.map(|(_, u)| u)
+}
+
+/// Gives `offer` every candidate with its squared distance to `u_hat`: the
+/// projection onto each row's line (rows with a nonzero normal), then each
+/// vertex of two rows that are not parallel, in row order.
+fn candidates_into(all: &[Row], norms: &[f64], u_hat: Vec2, mut offer: impl FnMut(f64, Vec2)) {
     for r in all {
         let n2 = r.a.norm_squared();
         if n2 > 0.0 {
             let u = u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2);
-            consider(u, &mut best);
+            offer((u - u_hat).norm_squared(), u);
         }
     }
     for (k, rk) in all.iter().enumerate() {
@@ -266,11 +321,10 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
             // Cramer's rule for a_k . u = b_k, a_l . u = b_l.
             let u = Vec2::new((rk.b * rl.a.y - rl.b * rk.a.y) / d, (rk.a.x * rl.b - rl.a.x * rk.b) / d);
             if u.x.is_finite() && u.y.is_finite() {
-                consider(u, &mut best);
+                offer((u - u_hat).norm_squared(), u);
             }
         }
     }
-    best.map(|(_, u)| u)
 }
 
 /// The Farkas combination of at most 3 rows with the largest margin, if one
@@ -477,6 +531,58 @@ mod tests {
             alpha: 1.0,
         };
         assert!(!c.verifies());
+    }
+
+    /// The search within the scaled nominal's distance gives the candidate
+    /// of the search in formation order bit for bit, on random systems with
+    /// repeated, antiparallel and zero rows (ties of distance among them),
+    /// small integer rows (exact ties), nearly empty and empty ones, with
+    /// every `b >= 0` (the bound applies) or not.
+    #[test]
+    fn the_search_within_the_scaled_nominal_gives_the_candidate_of_the_search_in_order() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut found, mut bounded) = (0, 0);
+        for case in 0..6000 {
+            let m = rng.gen_range(0..14);
+            let nonnegative = case % 3 == 0;
+            let b = |x: f64| if nonnegative { x.abs() } else { x };
+            let mut rows: Vec<Row> = Vec::new();
+            for _ in 0..m {
+                let r = match rng.gen_range(0..6) {
+                    0 if !rows.is_empty() => rows[rng.gen_range(0..rows.len())],
+                    1 if !rows.is_empty() => {
+                        let o = rows[rng.gen_range(0..rows.len())];
+                        let off = rng.gen_range(-0.01..0.01);
+                        row(-o.a.x, -o.a.y, b(-o.b + off))
+                    }
+                    2 => {
+                        let c = rng.gen_range(-0.1..0.1);
+                        row(0.0, 0.0, b(c))
+                    }
+                    3 => {
+                        let c = rng.gen_range(-2..=2) as f64 * 0.1;
+                        row(rng.gen_range(-2..=2) as f64, rng.gen_range(-2..=2) as f64, b(c))
+                    }
+                    _ => {
+                        let c = rng.gen_range(-0.3..0.3);
+                        row(rng.gen_range(-1.0..1.0), rng.gen_range(-1.0..1.0), b(c))
+                    }
+                };
+                rows.push(r);
+            }
+            let alpha = [0.2, 1.0][case % 2];
+            let u_hat = Vec2::new(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
+            let all = with_speed_box(&rows, alpha);
+            let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
+            let bits = |u: Option<Vec2>| u.map(|u| (u.x.to_bits(), u.y.to_bits()));
+            let in_order = nearest_feasible_in_order(&all, &norms, u_hat);
+            assert_eq!(bits(nearest_feasible_candidate(&all, &norms, u_hat)), bits(in_order), "case {case}");
+            found += usize::from(in_order.is_some());
+            bounded += usize::from(scaled_nominal_reach(&all, u_hat).is_some());
+        }
+        assert!(found > 1000 && found < 6000, "both feasible and empty systems were tried: {found}");
+        assert!(bounded > 1500, "the bound applied in {bounded} systems");
     }
 
     #[test]
