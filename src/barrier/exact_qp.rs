@@ -253,7 +253,7 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
 /// which the search in order treats in its own way), every candidate is
 /// searched in order.
 fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
-    if let Some(reach) = scaled_nominal_reach(all, u_hat) {
+    if let Some(reach) = (all.len() >= BOUNDED_MIN_ROWS).then(|| scaled_nominal_reach(all, u_hat)).flatten() {
         let mut best: Option<(f64, Vec2)> = None;
         let (mut hint, mut nan) = (0, false);
         candidates_into(all, norms, u_hat, |d, u| {
@@ -268,6 +268,11 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
     }
     nearest_feasible_in_order(all, norms, u_hat)
 }
+
+/// Least rows (box included) for which [`nearest_feasible_candidate`]
+/// bounds its search: with fewer, the bound costs about what it saves
+/// (measured on the shipped plans' runs).
+const BOUNDED_MIN_ROWS: usize = 12;
 
 /// With every `b_k >= 0`: the squared distance from `u_hat` to `t u_hat`,
 /// `t` the largest in `[0, 1]` with `t a_k . u_hat <= b_k` for every row
@@ -544,7 +549,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let (mut found, mut bounded) = (0, 0);
         for case in 0..6000 {
-            let m = rng.gen_range(0..14);
+            let m = rng.gen_range(0..20);
             let nonnegative = case % 3 == 0;
             let b = |x: f64| if nonnegative { x.abs() } else { x };
             let mut rows: Vec<Row> = Vec::new();
@@ -579,10 +584,10 @@ mod tests {
             let in_order = nearest_feasible_in_order(&all, &norms, u_hat);
             assert_eq!(bits(nearest_feasible_candidate(&all, &norms, u_hat)), bits(in_order), "case {case}");
             found += usize::from(in_order.is_some());
-            bounded += usize::from(scaled_nominal_reach(&all, u_hat).is_some());
+            bounded += usize::from(all.len() >= BOUNDED_MIN_ROWS && scaled_nominal_reach(&all, u_hat).is_some());
         }
         assert!(found > 1000 && found < 6000, "both feasible and empty systems were tried: {found}");
-        assert!(bounded > 1500, "the bound applied in {bounded} systems");
+        assert!(bounded > 1000, "the bound applied in {bounded} systems");
     }
 
     #[test]
