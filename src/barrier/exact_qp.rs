@@ -281,7 +281,8 @@ const BOUNDED_MIN_ROWS: usize = 12;
 fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
     let mut t: f64 = 1.0;
     for r in all {
-        if !(r.b >= 0.0) {
+        // (`solve_exact` has refused rows that are not finite.)
+        if r.b < 0.0 {
             return None;
         }
         let s = r.a.dot(&u_hat);
