@@ -17,6 +17,9 @@
 //! candidates; but candidates are accepted within a tolerance, and a nearly
 //! feasible vertex of two satisfied rows can be nearer, so the restriction
 //! would change answers on nearly empty polygons, and it measured no faster.)
+//! With many rows that all hold at `0`, candidates farther from `u_hat` than
+//! the largest feasible `t u_hat` are not checked, a bound that leaves the
+//! answer as it is (see `nearest_feasible_candidate`).
 //!
 //! Infeasibility. If no candidate is feasible the half-planes have an empty
 //! intersection and, by Helly's theorem in the plane (equivalently: a basic
