@@ -1,9 +1,10 @@
 //! Closed-loop simulation figures: simulated robot-steps per second (one
 //! run; from 64 robots its rows, QPs and neighbour lists are spread over
 //! the rayon pool, `RAYON_NUM_THREADS=1` keeps it on one thread; `verify`
-//! runs several runs in parallel) for 12, 100 and 1000 robots, decentralized and centralized. The plan: two
-//! square regions side by side, the robots in groups of about 10 shuttling
-//! between them (synchronizing in B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s.
+//! runs several runs in parallel) for 12, 100 and 1000 robots,
+//! decentralized and centralized. The plan: two square regions side by
+//! side, the robots in groups of about 10 shuttling between them
+//! (synchronizing in B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s.
 //! Each run is given a few seconds of wall clock (its deadline is looked at
 //! every 64 steps), so the figure is the rate of the steps it managed.
 //!

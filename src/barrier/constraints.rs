@@ -471,10 +471,10 @@ fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
 }
 
 /// Per robot, in increasing order, the others closer than `radius` (all of
-/// them when `radius` is not finite). From 64 robots a uniform grid of cell
-/// `radius` keeps this near-linear for spread-out robots: the robots sorted
-/// by cell, in which a column's three cells around a robot are one run; the
-/// lists are then formed robot by robot ([`per_robot`]). Being closer is
+/// them when `radius` is not finite). From [`NEIGHBOUR_GRID_MIN`] robots a
+/// uniform grid of cell `radius` keeps this near-linear for spread-out
+/// robots ([`CellRuns`]: a column's three cells around a robot are one run);
+/// the lists are then formed robot by robot ([`per_robot`]). Being closer is
 /// symmetric and so is being in neighbouring cells, so robot `i` finds in
 /// its own cells every `j` whose cells would find `i`.
 pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
@@ -489,7 +489,7 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
         let s = (positions[i] - positions[j]).norm_squared();
         j != i && (s < inside || (!(s > outside) && !(s.sqrt() >= radius)))
     };
-    if !(radius.is_finite() && radius > 0.0) || n < 64 {
+    if !(radius.is_finite() && radius > 0.0) || n < NEIGHBOUR_GRID_MIN {
         return (0..n).map(|i| (0..n).filter(|&j| near(i, j)).collect()).collect();
     }
     let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
@@ -504,24 +504,31 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     })
 }
 
-/// The robots by grid cell, so that a column's three cells around a cell
-/// are one run of robots: a table of the cells' starts when the robots'
-/// cells span a rectangle of at most a few cells per robot, the robots
-/// sorted by cell otherwise (robots far apart).
-enum CellRuns {
-    Dense { x0: i64, x1: i64, y0: i64, y1: i64, start: Vec<usize>, order: Vec<usize> },
-    Sorted(Vec<((i64, i64), usize)>),
+/// The robots ordered by grid cell (column by column, each cell's robots
+/// in increasing order), so that a column's three cells around a cell are
+/// one run of `order`. The runs are found from a table of the cells' starts
+/// when the robots' cells span a rectangle of at most a few cells per
+/// robot, by binary search in the sorted cells otherwise (robots far apart).
+struct CellRuns {
+    order: Vec<usize>,
+    find: RunFinder,
+}
+
+enum RunFinder {
+    Dense { x0: i64, x1: i64, y0: i64, y1: i64, start: Vec<usize> },
+    Sorted(Vec<(i64, i64)>),
 }
 
 impl CellRuns {
     fn new(cells: &[(i64, i64)]) -> CellRuns {
-        let span = |v: &mut dyn Iterator<Item = i64>| v.fold((i64::MAX, i64::MIN), |(lo, hi), c| (lo.min(c), hi.max(c)));
-        let ((x0, x1), (y0, y1)) = (span(&mut cells.iter().map(|c| c.0)), span(&mut cells.iter().map(|c| c.1)));
+        let (x0, x1, y0, y1) =
+            cells.iter().fold((i64::MAX, i64::MIN, i64::MAX, i64::MIN), |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)));
         let (width, height) = (x1 as i128 - x0 as i128 + 1, y1 as i128 - y0 as i128 + 1);
         if width * height > 4 * cells.len() as i128 + 1024 {
             let mut sorted: Vec<((i64, i64), usize)> = cells.iter().enumerate().map(|(i, &c)| (c, i)).collect();
             sorted.sort_unstable();
-            return CellRuns::Sorted(sorted);
+            let (keys, order) = sorted.into_iter().unzip();
+            return CellRuns { order, find: RunFinder::Sorted(keys) };
         }
         let (width, height) = (width as i64, height as i64);
         let id = |c: (i64, i64)| ((c.0 - x0) * height + (c.1 - y0)) as usize;
@@ -539,32 +546,29 @@ impl CellRuns {
             order[next[id(c)]] = i;
             next[id(c)] += 1;
         }
-        CellRuns::Dense { x0, x1, y0, y1, start, order }
+        CellRuns { order, find: RunFinder::Dense { x0, x1, y0, y1, start } }
     }
 
     /// Calls `f` with the robots of each column's cells `(x, y - 1..=y + 1)`
     /// for `x` from `cx - 1` to `cx + 1` (within the integers).
     fn around(&self, (cx, cy): (i64, i64), mut f: impl FnMut(&[usize])) {
-        let mut ranks = Vec::new();
         for dx in -1..=1i64 {
             let x = cx.saturating_add(dx);
-            match self {
-                CellRuns::Dense { x0, x1, y0, y1, start, order } => {
+            let run = match &self.find {
+                RunFinder::Dense { x0, x1, y0, y1, start } => {
                     let (ylo, yhi) = (cy.saturating_sub(1).max(*y0), cy.saturating_add(1).min(*y1));
                     if x < *x0 || x > *x1 || ylo > yhi {
                         continue;
                     }
                     let column = (x - x0) * (y1 - y0 + 1);
-                    f(&order[start[(column + ylo - y0) as usize]..start[(column + yhi - y0) as usize + 1]]);
+                    start[(column + ylo - y0) as usize]..start[(column + yhi - y0) as usize + 1]
                 }
-                CellRuns::Sorted(sorted) => {
+                RunFinder::Sorted(keys) => {
                     let (low, high) = ((x, cy.saturating_sub(1)), (x, cy.saturating_add(1)));
-                    let from = sorted.partition_point(|&(c, _)| c < low);
-                    ranks.clear();
-                    ranks.extend(sorted[from..].iter().take_while(|&&(c, _)| c <= high).map(|&(_, j)| j));
-                    f(&ranks);
+                    keys.partition_point(|&c| c < low)..keys.partition_point(|&c| c <= high)
                 }
-            }
+            };
+            f(&self.order[run]);
         }
     }
 }
@@ -584,7 +588,7 @@ pub fn per_robot<T: Send>(n: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> 
     }
 }
 
-/// Least robots for which [`neighbours`] uses its grid.
+/// Least robots for which [`near_lists`], and so [`neighbours`], uses its grid.
 pub const NEIGHBOUR_GRID_MIN: usize = 64;
 
 /// Per robot, in increasing order, the other robots whose decentralized pair

@@ -244,7 +244,7 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
 
 /// The nearest feasible point among the projections of `u_hat` onto every
 /// row's line and every vertex of two rows, the first formed among equally
-/// near ones ([`nearest_feasible_in_order`]'s candidate).
+/// near ones (the search in order, [`nearest_within`] with no bound).
 ///
 /// When every `b_k >= 0` the input `0` is feasible, and so is `t u_hat` for
 /// the largest `t` in `[0, 1]` that every row allows; the optimum is no
@@ -257,19 +257,11 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
 /// searched in order.
 fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     if let Some(reach) = (all.len() >= BOUNDED_MIN_ROWS).then(|| scaled_nominal_reach(all, u_hat)).flatten() {
-        let mut best: Option<(f64, Vec2)> = None;
-        let (mut hint, mut nan) = (0, false);
-        candidates_into(all, norms, u_hat, |d, u| {
-            nan |= d.is_nan();
-            if d <= reach && best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
-                best = Some((d, u));
-            }
-        });
-        if let (Some((_, u)), false) = (best, nan) {
+        if let (Some(u), false) = nearest_within(all, norms, u_hat, reach) {
             return Some(u);
         }
     }
-    nearest_feasible_in_order(all, norms, u_hat)
+    nearest_within(all, norms, u_hat, f64::INFINITY).0
 }
 
 /// Least rows (box included) for which [`nearest_feasible_candidate`]
@@ -296,18 +288,23 @@ fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
     Some((u_hat * (1.0 - t)).norm_squared() * (1.0 + 1e-6))
 }
 
-/// The nearest feasible candidate found by going through the candidates in
-/// the order they are formed, keeping each feasible one nearer than the best
-/// so far (so the first formed among equally near ones).
-fn nearest_feasible_in_order(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
+/// The nearest feasible candidate not farther than `reach` (squared), found
+/// by going through the candidates in the order they are formed, keeping
+/// each feasible one nearer than the best so far (so the first formed among
+/// equally near ones), and whether a distance was NaN. With an infinite
+/// `reach` nothing is passed over: a NaN distance is considered while no
+/// candidate is kept, and then kept for good.
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > reach)`: a NaN distance passes.
+fn nearest_within(all: &[Row], norms: &[f64], u_hat: Vec2, reach: f64) -> (Option<Vec2>, bool) {
     let mut best: Option<(f64, Vec2)> = None;
-    let mut hint = 0;
+    let (mut hint, mut nan) = (0, false);
     candidates_into(all, norms, u_hat, |d, u| {
-        if best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
+        nan |= d.is_nan();
+        if !(d > reach) && best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
             best = Some((d, u));
         }
     });
-    best.map(|(_, u)| u)
+    (best.map(|(_, u)| u), nan)
 }
 
 /// Gives `offer` every candidate with its squared distance to `u_hat`: the
@@ -543,7 +540,7 @@ mod tests {
     }
 
     /// The search within the scaled nominal's distance gives the candidate
-    /// of the search in formation order bit for bit, on random systems with
+    /// of the search in formation order (no bound) bit for bit, on random systems with
     /// repeated, antiparallel and zero rows (ties of distance among them),
     /// small integer rows (exact ties), nearly empty and empty ones, with
     /// every `b >= 0` (the bound applies) or not.
@@ -585,7 +582,7 @@ mod tests {
             let all = with_speed_box(&rows, alpha);
             let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
             let bits = |u: Option<Vec2>| u.map(|u| (u.x.to_bits(), u.y.to_bits()));
-            let in_order = nearest_feasible_in_order(&all, &norms, u_hat);
+            let in_order = nearest_within(&all, &norms, u_hat, f64::INFINITY).0;
             assert_eq!(bits(nearest_feasible_candidate(&all, &norms, u_hat)), bits(in_order), "case {case}");
             found += usize::from(in_order.is_some());
             bounded += usize::from(all.len() >= BOUNDED_MIN_ROWS && scaled_nominal_reach(&all, u_hat).is_some());
