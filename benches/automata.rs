@@ -9,25 +9,41 @@ use std::time::Instant;
 fn main() {
     let tsv = std::fs::read_to_string("tests/data/ltl-patterns-spot.tsv").expect("tests/data/ltl-patterns-spot.tsv");
     let (mut ours, mut spot, mut worse, mut better, mut n) = (0usize, 0usize, 0, 0, 0);
+    let mut larger = Vec::new();
+    let mut slowest: Option<(f64, String)> = None;
     let t0 = Instant::now();
     for line in tsv.lines().skip(1) {
         let cols: Vec<&str> = line.split('\t').collect();
         let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
         let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
+        let t = Instant::now();
         let a = swarmcheck::automata::ltl_to_tgba(&formula).expect("translates");
+        let took = t.elapsed().as_secs_f64();
+        if slowest.as_ref().is_none_or(|(s, _)| took > *s) {
+            slowest = Some((took, f.to_string()));
+        }
         ours += a.num_states();
         spot += s;
         n += 1;
         match a.num_states().cmp(&s) {
-            std::cmp::Ordering::Greater => worse += 1,
+            std::cmp::Ordering::Greater => {
+                worse += 1;
+                larger.push(format!("{:>3} vs Spot {s:>3}  {f}", a.num_states()));
+            }
             std::cmp::Ordering::Less => better += 1,
             _ => {}
         }
     }
     let secs = t0.elapsed().as_secs_f64();
     println!("== automata: {n} pattern formulas");
-    println!("total states: ours {ours}, Spot ltl2tgba {spot}, ratio {:.3} (target <= 1.25)", ours as f64 / spot as f64);
+    println!("total states: ours {ours}, Spot ltl2tgba {spot}, ratio {:.3} (target: no more than Spot)", ours as f64 / spot as f64);
     println!("ours larger on {worse}, smaller on {better}; translation of all {n}: {:.1} ms", secs * 1e3);
+    if let Some((secs, f)) = &slowest {
+        println!("slowest translation: {:.1} ms, {f}", secs * 1e3);
+    }
+    for row in &larger {
+        println!("  larger: {row}");
+    }
     println!("== the reference's formulas (and negations)");
     for f in [
         "G F (A & B & !C & !D) & G !(C & (A | B))",

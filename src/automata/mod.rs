@@ -1,18 +1,22 @@
 //! Automata for LTL checking: the TGBA data type, the translations from LTL
 //! (Gastin-Oddoux in `translate`, Couvreur's formula tableau in `tableau`),
-//! rewriting by language containment (`contain`), their reductions, lasso acceptance, HOA output and the three-valued monitor
+//! rewriting by language containment (`contain`), their reductions
+//! (`reduce`, and `wdba` and `merge`, which are proven by the automaton of
+//! the negation), lasso acceptance, HOA output and the three-valued monitor
 //! of a finite prefix (`monitor`). The checker calls
 //! [`ltl_to_tgba`]; nothing here knows plans or skeletons.
 
 pub mod accepts;
 pub mod contain;
 pub mod hoa;
+pub mod merge;
 pub mod monitor;
 pub mod reduce;
 pub mod scc;
 pub mod tableau;
 pub mod tgba;
 pub mod translate;
+pub mod wdba;
 
 #[cfg(test)]
 mod tests;
@@ -41,8 +45,12 @@ impl AutomatonStats {
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
 /// atoms of `f` and reduces the automaton: the smallest of the reduced
 /// [`variants`] (fewer states, then edges, then acceptance sets; ties keep
-/// the earlier one). All recognise the language of `f`, and none is
-/// uniformly smallest.
+/// the earlier one; all recognise the language of `f`, and none is
+/// uniformly smallest). Then, with the reduced Gastin-Oddoux automaton of
+/// `!f` as the judge: the minimal weak deterministic automaton
+/// ([`wdba::minimized`]) when it is smaller and proven equal, and state
+/// merges proven not to add words ([`merge::merge_states`]). When `!f` does
+/// not translate, the first automaton is returned.
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
     let mut best: Option<Tgba> = None;
@@ -52,7 +60,15 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
             best = Some(a);
         }
     }
-    best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))
+    let best = best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))?;
+    let aps = atoms(f);
+    let neg = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&crate::ltl::negate(f)));
+    let Ok(neg) = translate_with_aps(&neg, &aps).map(|n| reduce::reduce(&n)) else { return Ok(best) };
+    let best = match wdba::minimized(&best, &neg).map(|w| reduce::reduce(&w)) {
+        Some(w) if size(&w) < size(&best) => w,
+        _ => best,
+    };
+    Ok(merge::merge_states(&best, &neg))
 }
 
 /// The most propositions for which [`variants`] tries the tableau with

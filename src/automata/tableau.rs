@@ -435,7 +435,7 @@ fn union_closure(mut sets: Vec<u64>) -> Vec<u64> {
 
 /// Cubes with the same union as `cubes`, merging pairs that differ in the
 /// polarity of one proposition until none do (`a&b | a&!b = a`).
-fn compact(cubes: Vec<Cube>) -> Vec<Cube> {
+pub(crate) fn compact(cubes: Vec<Cube>) -> Vec<Cube> {
     let mut cur: std::collections::BTreeSet<Cube> = cubes.into_iter().collect();
     loop {
         let mut merged = std::collections::BTreeSet::new();

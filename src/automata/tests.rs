@@ -115,7 +115,9 @@ proptest! {
             reduce::simulation(&raw),
             reduce::absorb_sinks(&raw),
             reduce::absorb_sinks(&reduce::prune_sccs(&raw)),
+            merge::merge_states(&raw, &negation(&f)),
         ];
+        let steps: Vec<Tgba> = steps.into_iter().chain(wdba::minimized(&raw, &negation(&f))).collect();
         for (p, c) in &words {
             let want = accepts(&raw, p, c);
             for (i, b) in steps.iter().enumerate() {
@@ -123,6 +125,55 @@ proptest! {
             }
         }
     }
+}
+
+/// The reduced Gastin-Oddoux automaton of `!f`, over the atoms of `f`.
+fn negation(f: &Formula) -> Tgba {
+    let n = translate_with_aps(&crate::ltl::negate(f), &atoms(f)).expect("small formula translates");
+    reduce::reduce(&n)
+}
+
+/// Whether `a` has at most one edge for every state and valuation.
+fn deterministic(a: &Tgba) -> bool {
+    (0..a.num_states()).all(|s| (0..1u64 << a.aps.len()).all(|v| a.edges[s].iter().filter(|e| e.label.matches(v)).count() <= 1))
+}
+
+/// The minimal WDBA of an obligation formula is deterministic, of the
+/// minimal size, and agrees with the formula; a formula that is not an
+/// obligation has none, and a wrong complement is caught.
+#[test]
+fn wdba_of_obligations_and_of_others() {
+    let cases = [("a U b", 2), ("F a -> (!b U a)", 3), ("G (a -> X b)", 2), ("F a & F b", 4), ("G a | F b", 3), ("!(F a -> (!b U a))", 3)];
+    for (s, states) in cases {
+        let f = parse(s);
+        let raw = translate(&f).expect("translates");
+        let Some(w) = wdba::minimized(&raw, &negation(&f)) else { panic!("{s}: no WDBA") };
+        assert_eq!(w.num_states(), states, "{s}: {}", to_hoa(&w, s));
+        assert!(w.num_acc <= 1 && deterministic(&w), "{s}: {}", to_hoa(&w, s));
+        agree_on(&f, &w, &some_words());
+    }
+    for s in ["G F a", "F G a", "G (a -> F b)"] {
+        let f = parse(s);
+        assert_eq!(wdba::minimized(&translate(&f).expect("translates"), &negation(&f)), None, "{s}");
+    }
+    // Given the automaton of `true` as the complement, the proof fails.
+    let f = parse("a U b");
+    let all = translate_with_aps(&Formula::True, &atoms(&f)).expect("translates");
+    assert_eq!(wdba::minimized(&translate(&f).expect("translates"), &all), None);
+}
+
+/// Merging proven by the negation shrinks a redundant automaton to the
+/// states the language needs, and refuses every merge when the complement
+/// given is wrong.
+#[test]
+fn state_merging_is_proven_by_the_negation() {
+    let f = parse("F a -> (b -> !a U (!a & c)) U a");
+    let raw = reduce::reduce(&translate(&f).expect("translates"));
+    let merged = merge::merge_states(&raw, &negation(&f));
+    assert!(merged.num_states() < raw.num_states(), "{} -> {}", raw.num_states(), merged.num_states());
+    agree_on(&f, &merged, &some_words());
+    let all = translate_with_aps(&Formula::True, &atoms(&f)).expect("translates");
+    assert_eq!(merge::merge_states(&raw, &all), raw);
 }
 
 fn set(xs: &[&str]) -> BTreeSet<String> {
@@ -219,7 +270,7 @@ fn spot_benchmark_state_counts() {
     );
     assert!(rows.len() > 100, "benchmark unexpectedly small");
     // The figure reached with the formula tableau; a regression fails here.
-    assert!(ours_total <= 655, "ours {ours_total} states, more than the 655 reached (spot {spot_total})");
+    assert!(ours_total <= 614, "ours {ours_total} states, more than the 614 reached (spot {spot_total})");
 }
 
 proptest! {
