@@ -61,6 +61,9 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
         }
     }
     let best = best.ok_or(TranslateError::TooManyStates(translate::MAX_STATES))?;
+    if best.num_states() <= 1 {
+        return Ok(best);
+    }
     let aps = atoms(f);
     let neg = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&crate::ltl::negate(f)));
     let Ok(neg) = translate_with_aps(&neg, &aps).map(|n| reduce::reduce(&n)) else { return Ok(best) };

@@ -186,7 +186,8 @@ fn refine(d: &Dfa, mut class: Vec<usize>) -> Vec<usize> {
 /// The quotient of `d` by `class` as a complete deterministic TGBA with one
 /// acceptance set, marking the internal edges of every SCC with a cycle
 /// whose states are even in `parity` (`true`) or, for the complement, odd.
-fn quotient(a: &Tgba, d: &Dfa, class: &[usize], even: &[bool], complement: bool) -> Tgba {
+/// Labels are one cube per valuation, or with `compact` merged into fewer.
+fn quotient(a: &Tgba, d: &Dfa, class: &[usize], even: &[bool], complement: bool, compact: bool) -> Tgba {
     let m = class.iter().max().map_or(0, |x| x + 1);
     let mut rep = vec![usize::MAX; m];
     for (s, &c) in class.iter().enumerate() {
@@ -208,7 +209,8 @@ fn quotient(a: &Tgba, d: &Dfa, class: &[usize], even: &[bool], complement: bool)
                 .into_iter()
                 .flat_map(|(t, cubes)| {
                     let acc = u64::from(marked(t));
-                    crate::automata::tableau::compact(cubes).into_iter().map(move |label| Edge { dst: t, label, acc })
+                    let cubes = if compact { crate::automata::tableau::compact(cubes) } else { cubes };
+                    cubes.into_iter().map(move |label| Edge { dst: t, label, acc })
                 })
                 .collect()
         })
@@ -232,9 +234,10 @@ pub fn minimized(a: &Tgba, neg: &Tgba) -> Option<Tgba> {
     let colour = colours(&d, &comp, &acc);
     let even: Vec<bool> = comp.iter().map(|&c| colour[c] % 2 == 0).collect();
     let class = refine(&d, even.iter().map(|&e| usize::from(e)).collect());
-    let w = quotient(a, &d, &class, &even, false);
-    let wc = quotient(a, &d, &class, &even, true);
-    (product_empty(&w, neg) && product_empty(a, &wc)).then(|| simplify_acceptance(prune_sccs(&w)))
+    let w = quotient(a, &d, &class, &even, false, false);
+    let wc = quotient(a, &d, &class, &even, true, false);
+    let proven = product_empty(&w, neg) && product_empty(a, &wc);
+    proven.then(|| simplify_acceptance(prune_sccs(&quotient(a, &d, &class, &even, false, true))))
 }
 
 /// `w` without its acceptance set when every cycle meets it (a safety

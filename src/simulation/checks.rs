@@ -13,7 +13,7 @@
 
 use super::outcome::SimulationCheck;
 use super::run::Run;
-use crate::geom::Vec2;
+use crate::geom::{Measured, Vec2};
 use crate::plan::RegionPair;
 
 /// Distance tolerance of the geometric checks (m).
@@ -137,17 +137,37 @@ impl Run<'_> {
 
     /// Robot `i`'s wall clearance: the team's closest approach to a wall,
     /// and a `wall-clearance` failure nearer than `D_s` (or its body radius).
+    /// No distance is measured when the last measurements (`wall_memo`)
+    /// show that neither can change.
     fn check_walls(&mut self, step: usize, i: usize) {
         let world = self.world;
         let ds = world.compiled.params.safety_distance;
         let team = world.roster.team_of(i);
+        let body = self.body(i);
+        let need = body.unwrap_or(ds) - TOL;
+        let [at_pos, at_centre] = self.wall_memo[i];
+        let pos_bound = at_pos.at_least(self.pos[i]);
+        let unchanged = world.check_memos
+            && pos_bound >= self.out.teams[team].min_wall_distance
+            && match body {
+                Some(_) => at_centre.at_least(self.centre(i)) >= need,
+                None => pos_bound >= need,
+            };
+        if unchanged {
+            return;
+        }
         let w = world.compiled.wall_distance(self.pos[i]);
+        self.wall_memo[i][0] = Measured::new(self.pos[i], w);
         self.out.teams[team].min_wall_distance = self.out.teams[team].min_wall_distance.min(w);
-        let (w, need, bound) = match self.body(i) {
-            Some(r) => (world.compiled.wall_distance(self.centre(i)), r, format!("{r:.6} (its body touches)")),
-            None => (w, ds, "D_s".to_string()),
+        let (w, bound) = match body {
+            Some(r) => {
+                let centre = world.compiled.wall_distance(self.centre(i));
+                self.wall_memo[i][1] = Measured::new(self.centre(i), centre);
+                (centre, format!("{r:.6} (its body touches)"))
+            }
+            None => (w, "D_s".to_string()),
         };
-        if !(w >= need - TOL) {
+        if !(w >= need) {
             let f = self.snapshot(
                 step,
                 vec![i],
@@ -158,17 +178,29 @@ impl Run<'_> {
     }
 
     /// Robot `i` is where its group's phase allows (`region-invariance`).
+    /// A robot that was deep enough inside one of the same regions when last
+    /// measured (`region_memo`) is inside without a test.
     fn check_region(&mut self, step: usize, i: usize) {
         let world = self.world;
         let team = world.roster.team_of(i);
         let g = world.roster.group_of(i);
-        if !world.region_ok(g, self.states[g].phase, self.pos[i]) {
-            let RegionPair { from: a, to: b } = world.phase_regions(g, self.states[g].phase);
+        let pair = world.phase_regions(g, self.states[g].phase);
+        let p = self.pos[i];
+        if world.check_memos && self.region_memo[i].is_some_and(|(was, depth)| was == pair && depth.at_least(p) > 0.0) {
+            return;
+        }
+        if !world.region_ok(g, self.states[g].phase, p) {
+            let RegionPair { from: a, to: b } = pair;
             let detail =
                 format!("robot {} of group {} left its regions (indices {a}, {b})", world.roster.robot(i).name, world.roster.group(g).name);
             let f = self.snapshot(step, vec![i], detail);
             self.record(team, SimulationCheck::RegionInvariance, f);
+            return;
         }
+        self.region_memo[i] = pair.regions().iter().find_map(|&r| {
+            let region = &world.compiled.regions[r];
+            region.contains_strictly(p).then(|| (pair, Measured::new(p, region.boundary_distance(p))))
+        });
     }
 }
 
@@ -205,6 +237,20 @@ mod tests {
         let (a, b) = (simulate_run(&grid, 2, 0, &budget), simulate_run(&scan, 2, 0, &budget));
         assert!(a.placed && a.steps > 100, "{} steps", a.steps);
         assert!(a.teams[0].min_distance < 0.4, "the grid was used: the team came within 4 D_s");
+        assert_eq!(a, b);
+    }
+
+    /// The same crowd with the state checks measuring every wall distance
+    /// and region every time: the same run, result for result.
+    #[test]
+    fn the_check_memos_give_the_run_of_measuring_every_time() {
+        let plan = crowd70();
+        let memo = World::new(&plan);
+        let mut every = World::new(&plan);
+        every.check_memos = false;
+        let budget = Budget::unlimited();
+        let (a, b) = (simulate_run(&memo, 1, 0, &budget), simulate_run(&every, 1, 0, &budget));
+        assert!(a.placed && a.steps > 100 && a.teams[0].min_wall_distance < 0.5, "{} steps", a.steps);
         assert_eq!(a, b);
     }
 

@@ -21,7 +21,7 @@ use super::obstacles::Obstacle;
 use super::outcome::{Failure, Release, RunResult, SimulationCheck};
 use super::placement::initial_headings;
 use super::world::{Phase, World};
-use crate::geom::Vec2;
+use crate::geom::{Measured, Vec2};
 
 /// A robot is stalled (and perturbs its nominal input) when `|u|_inf <= STALL_FRACTION alpha`.
 pub(super) const STALL_FRACTION: f64 = 0.02;
@@ -105,6 +105,12 @@ pub(super) struct Run<'w> {
     pub(super) station: Vec<Option<usize>>,
     /// Per region, per station: the robot holding it.
     pub(super) holder: Vec<Vec<Option<usize>>>,
+    /// Per robot: its last measured wall distance, of its position and of
+    /// its body's centre, and how deep inside which region of which phase
+    /// pair it last was; they spare the state checks a measurement that
+    /// cannot change their outcome (`checks`).
+    pub(super) wall_memo: Vec<[Measured; 2]>,
+    pub(super) region_memo: Vec<Option<(RegionPair, Measured)>>,
     pub(super) out: RunResult,
 }
 
@@ -131,6 +137,8 @@ impl<'w> Run<'w> {
             applied: vec![Vec2::zeros(); n],
             commands: vec![(0.0, 0.0); n],
             history: std::collections::VecDeque::new(),
+            wall_memo: vec![[Measured::NONE; 2]; n],
+            region_memo: vec![None; n],
             obstacle_history: std::collections::VecDeque::new(),
             pos,
             obstacles,

@@ -59,6 +59,10 @@ pub struct World {
     /// Whether the state checks of 64 robots or more find close pairs by a
     /// grid (the default; the same results as scanning every pair).
     pub pair_grid: bool,
+    /// Whether the state checks skip a wall or region measurement that the
+    /// last one shows cannot change their outcome (the default; the same
+    /// results as measuring every time).
+    pub check_memos: bool,
     /// The grid's radius: at least every distance at which two robots can
     /// collide (`D_s`, or two bodies and look-ahead distances), and `4 D_s`,
     /// widened by 1e-6.
@@ -126,6 +130,7 @@ impl World {
             routes,
             faults: Vec::new(),
             pair_grid: true,
+            check_memos: true,
             pair_reach,
             roster,
             groups,
