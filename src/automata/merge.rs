@@ -13,6 +13,14 @@ use std::collections::BTreeMap;
 /// Most emptiness checks [`merge_states`] spends on one automaton.
 pub const MAX_CHECKS: usize = 200;
 
+/// Largest automaton [`merge_states`] tries to merge states of, in states
+/// and in edges: each try reduces the merged automaton. (On the Spot
+/// pattern benchmark the largest automaton that merges shrink has 14
+/// states and 121 edges, 78 ms of merging; one of 16 states and 625 edges
+/// took 0.4 s for nothing.)
+pub const MAX_STATES: usize = 16;
+pub const MAX_EDGES: usize = 160;
+
 /// Whether the product of `x` and `y` (same propositions) accepts nothing;
 /// `false` when their acceptance sets do not fit in one mask.
 pub fn product_empty(x: &Tgba, y: &Tgba) -> bool {
@@ -64,11 +72,15 @@ fn merged(a: &Tgba, keep: usize, gone: usize) -> Tgba {
 /// merge reduced and kept when it is smaller and its product with `neg`
 /// is empty. `neg` must recognise the complement of the language of `a`;
 /// the result then recognises the language of `a`. At most [`MAX_CHECKS`]
-/// checks.
+/// checks; `a` itself when it has more than [`MAX_STATES`] states or
+/// [`MAX_EDGES`] edges.
 pub fn merge_states(a: &Tgba, neg: &Tgba) -> Tgba {
     let size = |b: &Tgba| (b.num_states(), b.num_edges(), b.num_acc);
     let mut cur = a.clone();
     let mut checks = 0;
+    if a.num_states() > MAX_STATES || a.num_edges() > MAX_EDGES {
+        return cur;
+    }
     'restart: loop {
         let n = cur.num_states();
         for i in 0..n {
