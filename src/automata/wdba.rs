@@ -21,8 +21,8 @@
 //! The result is **never trusted**: [`minimized`] returns it only when two
 //! emptiness checks prove it recognises the language of the formula, its
 //! product with an automaton of the negation and the product of its
-//! complement (the same deterministic automaton with the other SCCs
-//! accepting) with the automaton of the formula. For a formula that is not an
+//! complement (the same deterministic automaton with every other edge
+//! inside an SCC accepting) with the automaton of the formula. For a formula that is not an
 //! obligation, or when the subset construction grows past [`MAX_STATES`],
 //! there is no result. This module sees automata; the formula's negation is
 //! given to it as an automaton.
@@ -184,9 +184,15 @@ fn refine(d: &Dfa, mut class: Vec<usize>) -> Vec<usize> {
 }
 
 /// The quotient of `d` by `class` as a complete deterministic TGBA with one
-/// acceptance set, marking the internal edges of every SCC with a cycle
-/// whose states are even in `parity` (`true`) or, for the complement, odd.
-/// Labels are one cube per valuation, or with `compact` merged into fewer.
+/// acceptance set, marking each edge inside an SCC whose source is even
+/// (`even` of its class's first state) or, for the `complement`, odd.
+/// Every edge inside an SCC is marked in exactly one of the two, and a run
+/// (there is one per word) ends up taking such edges only, so every word is
+/// accepted by one of the two at least, whatever the colours are: then the
+/// formula's words that the complement rejects are words of the automaton,
+/// which is what the second check of [`minimized`] needs. (With Loding's
+/// colours the SCCs are uniform and the two are complements.) Labels are
+/// one cube per valuation, or with `compact` merged into fewer.
 fn quotient(a: &Tgba, d: &Dfa, class: &[usize], even: &[bool], complement: bool, compact: bool) -> Tgba {
     let m = class.iter().max().map_or(0, |x| x + 1);
     let mut rep = vec![usize::MAX; m];
@@ -232,7 +238,7 @@ pub fn minimized(a: &Tgba, neg: &Tgba) -> Option<Tgba> {
     let comp = tarjan(&d.next);
     let acc = scc_acceptance(a, &d, &sets, &comp);
     let colour = colours(&d, &comp, &acc);
-    let even: Vec<bool> = comp.iter().map(|&c| colour[c] % 2 == 0).collect();
+    let even: Vec<bool> = comp.iter().map(|&c| colour[c].is_multiple_of(2)).collect();
     let class = refine(&d, even.iter().map(|&e| usize::from(e)).collect());
     let w = quotient(a, &d, &class, &even, false, false);
     let wc = quotient(a, &d, &class, &even, true, false);
