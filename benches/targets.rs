@@ -93,7 +93,7 @@ fn automata() {
         &format!("LTL to automaton, {n} pattern translations, total states"),
         &ours.to_string(),
         &format!("<= {spot} (Spot)"),
-        "first 709",
+        "first 709, before 655",
     );
     line("same, 166 held-out translations", "not in the repository", "<= 752 (Spot)", "first 780");
 }
