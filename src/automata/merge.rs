@@ -75,12 +75,12 @@ fn merged(a: &Tgba, keep: usize, gone: usize) -> Tgba {
 /// checks; `a` itself when it has more than [`MAX_STATES`] states or
 /// [`MAX_EDGES`] edges.
 pub fn merge_states(a: &Tgba, neg: &Tgba) -> Tgba {
+    if a.num_states() > MAX_STATES || a.num_edges() > MAX_EDGES {
+        return a.clone();
+    }
     let size = |b: &Tgba| (b.num_states(), b.num_edges(), b.num_acc);
     let mut cur = a.clone();
     let mut checks = 0;
-    if a.num_states() > MAX_STATES || a.num_edges() > MAX_EDGES {
-        return cur;
-    }
     'restart: loop {
         let n = cur.num_states();
         for i in 0..n {

@@ -115,14 +115,16 @@ fn scc_acceptance(a: &Tgba, d: &Dfa, sets: &[Vec<usize>], comp: &[usize]) -> Vec
     let k = comp.iter().max().map_or(0, |m| m + 1);
     let mut out = vec![None; k];
     let mut done = vec![false; k];
+    // `a` from another initial state, reused for every start.
+    let mut from = a.clone();
     for s in 0..d.next.len() {
         if std::mem::replace(&mut done[comp[s]], true) {
             continue;
         }
         out[comp[s]] = cycle_through(d, comp, s).map(|w| {
             sets[s].iter().any(|&q| {
-                let from_q = Tgba { initial: q, ..a.clone() };
-                accepts_lasso(&from_q, &[], &w)
+                from.initial = q;
+                accepts_lasso(&from, &[], &w)
             })
         });
     }
@@ -183,45 +185,61 @@ fn refine(d: &Dfa, mut class: Vec<usize>) -> Vec<usize> {
     }
 }
 
-/// The quotient of `d` by `class` as a complete deterministic TGBA with one
-/// acceptance set, marking each edge inside an SCC whose source is even
-/// (`even` of its class's first state) or, for the `complement`, odd.
-/// Every edge inside an SCC is marked in exactly one of the two, and a run
-/// (there is one per word) ends up taking such edges only, so every word is
-/// accepted by one of the two at least, whatever the colours are: then the
-/// formula's words that the complement rejects are words of the automaton,
-/// which is what the second check of [`minimized`] needs. (With Loding's
-/// colours the SCCs are uniform and the two are complements.) Labels are
-/// one cube per valuation, or with `compact` merged into fewer.
-fn quotient(a: &Tgba, d: &Dfa, class: &[usize], even: &[bool], complement: bool, compact: bool) -> Tgba {
-    let m = class.iter().max().map_or(0, |x| x + 1);
-    let mut rep = vec![usize::MAX; m];
-    for (s, &c) in class.iter().enumerate() {
-        if rep[c] == usize::MAX {
-            rep[c] = s;
-        }
-    }
-    let succ: Vec<Vec<usize>> = rep.iter().map(|&r| d.next[r].iter().map(|&t| class[t]).collect()).collect();
-    let comp = tarjan(&succ);
-    let mask = if a.aps.len() >= 64 { u64::MAX } else { (1u64 << a.aps.len()) - 1 };
-    let edges = (0..m)
-        .map(|c| {
-            let mut by_dst: BTreeMap<usize, Vec<Cube>> = BTreeMap::new();
-            for (v, &t) in succ[c].iter().enumerate() {
-                by_dst.entry(t).or_default().push(Cube { pos: v as u64, neg: mask & !(v as u64) });
+/// The quotient of `d` by `class`: per class its successor classes (from
+/// its first state), their SCCs and its parity (`even` of that state).
+struct Quotient {
+    succ: Vec<Vec<usize>>,
+    comp: Vec<usize>,
+    even: Vec<bool>,
+    initial: usize,
+}
+
+impl Quotient {
+    fn new(d: &Dfa, class: &[usize], even: &[bool]) -> Quotient {
+        let m = class.iter().max().map_or(0, |x| x + 1);
+        let mut rep = vec![usize::MAX; m];
+        for (s, &c) in class.iter().enumerate() {
+            if rep[c] == usize::MAX {
+                rep[c] = s;
             }
-            let marked = |t: usize| comp[t] == comp[c] && even[rep[c]] != complement;
-            by_dst
-                .into_iter()
-                .flat_map(|(t, cubes)| {
-                    let acc = u64::from(marked(t));
-                    let cubes = if compact { crate::automata::tableau::compact(cubes) } else { cubes };
-                    cubes.into_iter().map(move |label| Edge { dst: t, label, acc })
-                })
-                .collect()
-        })
-        .collect();
-    Tgba { aps: a.aps.clone(), initial: class[0], num_acc: 1, edges }
+        }
+        let succ: Vec<Vec<usize>> = rep.iter().map(|&r| d.next[r].iter().map(|&t| class[t]).collect()).collect();
+        let comp = tarjan(&succ);
+        Quotient { succ, comp, even: rep.iter().map(|&r| even[r]).collect(), initial: class[0] }
+    }
+
+    /// The quotient as a complete deterministic TGBA over the propositions
+    /// of `a` with one acceptance set, marking each edge inside an SCC whose
+    /// source is even or, for the `complement`, odd. Every edge inside an
+    /// SCC is marked in exactly one of the two, and a run (there is one per
+    /// word) ends up taking such edges only, so every word is accepted by
+    /// one of the two at least, whatever the colours are: then the
+    /// formula's words that the complement rejects are words of the
+    /// automaton, which is what the second check of [`minimized`] needs.
+    /// (With Loding's colours the SCCs are uniform and the two are
+    /// complements.) Labels are one cube per valuation, or with `compact`
+    /// merged into fewer.
+    fn tgba(&self, a: &Tgba, complement: bool, compact: bool) -> Tgba {
+        let mask = if a.aps.len() >= 64 { u64::MAX } else { (1u64 << a.aps.len()) - 1 };
+        let edges = (0..self.succ.len())
+            .map(|c| {
+                let mut by_dst: BTreeMap<usize, Vec<Cube>> = BTreeMap::new();
+                for (v, &t) in self.succ[c].iter().enumerate() {
+                    by_dst.entry(t).or_default().push(Cube { pos: v as u64, neg: mask & !(v as u64) });
+                }
+                let marked = |t: usize| self.comp[t] == self.comp[c] && self.even[c] != complement;
+                by_dst
+                    .into_iter()
+                    .flat_map(|(t, cubes)| {
+                        let acc = u64::from(marked(t));
+                        let cubes = if compact { crate::automata::tableau::compact(cubes) } else { cubes };
+                        cubes.into_iter().map(move |label| Edge { dst: t, label, acc })
+                    })
+                    .collect()
+            })
+            .collect();
+        Tgba { aps: a.aps.clone(), initial: self.initial, num_acc: 1, edges }
+    }
 }
 
 /// The minimal WDBA of the language of `a`, as a TGBA with at most one
@@ -240,10 +258,9 @@ pub fn minimized(a: &Tgba, neg: &Tgba) -> Option<Tgba> {
     let colour = colours(&d, &comp, &acc);
     let even: Vec<bool> = comp.iter().map(|&c| colour[c].is_multiple_of(2)).collect();
     let class = refine(&d, even.iter().map(|&e| usize::from(e)).collect());
-    let w = quotient(a, &d, &class, &even, false, false);
-    let wc = quotient(a, &d, &class, &even, true, false);
-    let proven = product_empty(&w, neg) && product_empty(a, &wc);
-    proven.then(|| simplify_acceptance(prune_sccs(&quotient(a, &d, &class, &even, false, true))))
+    let q = Quotient::new(&d, &class, &even);
+    let proven = product_empty(&q.tgba(a, false, false), neg) && product_empty(a, &q.tgba(a, true, false));
+    proven.then(|| simplify_acceptance(prune_sccs(&q.tgba(a, false, true))))
 }
 
 /// `w` without its acceptance set when every cycle meets it (a safety

@@ -225,16 +225,21 @@ mod tests {
         crate::plan::load("crowd70.json", &text).unwrap()
     }
 
+    /// Run 0 of the crowd with seed `seed` in its world as built, and in the
+    /// world that `off` changes.
+    fn with_and_without(seed: u64, off: impl Fn(&mut World)) -> (crate::simulation::RunResult, crate::simulation::RunResult) {
+        let plan = crowd70();
+        let mut changed = World::new(&plan);
+        off(&mut changed);
+        let budget = Budget::unlimited();
+        (simulate_run(&World::new(&plan), seed, 0, &budget), simulate_run(&changed, seed, 0, &budget))
+    }
+
     /// Seventy robots shuttling between two rooms: the run with the state
     /// checks' pair grid is the run that scans every pair, result for result.
     #[test]
     fn the_pair_grid_gives_the_run_of_the_full_scan() {
-        let plan = crowd70();
-        let grid = World::new(&plan);
-        let mut scan = World::new(&plan);
-        scan.pair_grid = false;
-        let budget = Budget::unlimited();
-        let (a, b) = (simulate_run(&grid, 2, 0, &budget), simulate_run(&scan, 2, 0, &budget));
+        let (a, b) = with_and_without(2, |w| w.pair_grid = false);
         assert!(a.placed && a.steps > 100, "{} steps", a.steps);
         assert!(a.teams[0].min_distance < 0.4, "the grid was used: the team came within 4 D_s");
         assert_eq!(a, b);
@@ -244,12 +249,7 @@ mod tests {
     /// and region every time: the same run, result for result.
     #[test]
     fn the_check_memos_give_the_run_of_measuring_every_time() {
-        let plan = crowd70();
-        let memo = World::new(&plan);
-        let mut every = World::new(&plan);
-        every.check_memos = false;
-        let budget = Budget::unlimited();
-        let (a, b) = (simulate_run(&memo, 1, 0, &budget), simulate_run(&every, 1, 0, &budget));
+        let (a, b) = with_and_without(1, |w| w.check_memos = false);
         assert!(a.placed && a.steps > 100 && a.teams[0].min_wall_distance < 0.5, "{} steps", a.steps);
         assert_eq!(a, b);
     }
