@@ -54,8 +54,15 @@ impl AutomatonStats {
 pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
     let mut best: Option<Tgba> = None;
-    for (_, a) in variants(f)? {
-        let a = reduce::reduce(&a);
+    let mut seen: Vec<Tgba> = Vec::new();
+    for (_, raw) in variants(f)? {
+        // A variant equal to an earlier one reduces to the same automaton,
+        // which cannot beat the earlier one.
+        if seen.contains(&raw) {
+            continue;
+        }
+        let a = reduce::reduce(&raw);
+        seen.push(raw);
         if best.as_ref().is_none_or(|b| size(&a) < size(b)) {
             best = Some(a);
         }
@@ -67,10 +74,9 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
     let aps = atoms(f);
     let neg = crate::ltl::simplify::simplify(&crate::ltl::nnf::nnf(&crate::ltl::negate(f)));
     let Ok(neg) = translate_with_aps(&neg, &aps).map(|n| reduce::reduce(&n)) else { return Ok(best) };
-    let best = match wdba::minimized(&best, &neg).map(|w| reduce::reduce(&w)) {
-        Some(w) if size(&w) < size(&best) => w,
-        _ => best,
-    };
+    // Only a smaller WDBA is worth its proof.
+    let smaller = |w: Tgba| Some(reduce::reduce(&w)).filter(|w| size(w) < size(&best));
+    let best = wdba::minimized_with(&best, &neg, smaller).unwrap_or(best);
     Ok(merge::merge_states(&best, &neg))
 }
 

@@ -17,6 +17,9 @@
 //!   merged and edges to a "little brother" (a target simulated by the target
 //!   of a sibling edge with a weaker-or-equal cube and superset marks) are
 //!   removed;
+//! - [`bisimulation`]: the quotient by the coarsest partition whose states
+//!   have the same labels and marks to the same classes, used before the
+//!   simulation on automata of more than [`BISIMULATION_EDGES`] edges;
 //! - [`absorb_sinks`]: a state alone in its SCC that loops on the letters
 //!   `R` and moves on them to a sink accepting `R^w` gets accepting loops
 //!   instead of the edges to the sink;
@@ -258,39 +261,92 @@ pub fn merge_edges(a: &Tgba) -> Tgba {
 
 /// Whether the union of `cubes` contains every valuation of `c`.
 fn covers(c: Cube, cubes: &[Cube]) -> bool {
-    let rel: Vec<Cube> = cubes.iter().filter(|d| c.and(d).is_some()).copied().collect();
-    if rel.iter().any(|d| c.implies(d)) {
-        return true;
-    }
-    if rel.is_empty() {
-        return false;
-    }
-    let fixed = c.pos | c.neg;
-    let free = rel.iter().fold(0u64, |m, d| m | ((d.pos | d.neg) & !fixed));
-    if free == 0 {
-        return false;
-    }
-    let bit = 1u64 << free.trailing_zeros();
-    covers(Cube { pos: c.pos | bit, neg: c.neg }, &rel) && covers(Cube { pos: c.pos, neg: c.neg | bit }, &rel)
+    let mut buf = cubes.to_vec();
+    covers_range(c, &mut buf, 0, cubes.len())
 }
 
-/// The direct simulation preorder: `sim[q][r]` when `r` simulates `q`.
+/// Whether the union of `buf[lo..hi]` contains every valuation of `c`, by
+/// splitting `c` on a literal of a cube that meets it; the cubes that meet
+/// `c` are pushed above `buf`'s length for the recursion and removed again,
+/// so that a reused `buf` allocates nothing once it has grown.
+fn covers_range(c: Cube, buf: &mut Vec<Cube>, lo: usize, hi: usize) -> bool {
+    let start = buf.len();
+    let fixed = c.pos | c.neg;
+    let mut free = 0u64;
+    for i in lo..hi {
+        let d = buf[i];
+        if c.and(&d).is_some() {
+            if c.implies(&d) {
+                buf.truncate(start);
+                return true;
+            }
+            free |= (d.pos | d.neg) & !fixed;
+            buf.push(d);
+        }
+    }
+    let end = buf.len();
+    let covered = end > start && free != 0 && {
+        let bit = 1u64 << free.trailing_zeros();
+        covers_range(Cube { pos: c.pos | bit, neg: c.neg }, buf, start, end)
+            && covers_range(Cube { pos: c.pos, neg: c.neg | bit }, buf, start, end)
+    };
+    buf.truncate(start);
+    covered
+}
+
+/// The direct simulation preorder: `sim[q][r]` when `r` simulates `q`: for
+/// every edge of `q` the edges of `r` with superset marks to states that
+/// simulate its target cover its cube. The greatest such relation, by
+/// sweeps over the pairs (the states' targets first) until none changes; a
+/// pair is checked again only when the row `sim[x]` of one of its first
+/// state's targets `x` changed since its last check (its check reads no
+/// other row), so later sweeps cost little. The greatest fixpoint does not
+/// depend on the order of removals.
 pub fn direct_simulation(a: &Tgba) -> Vec<Vec<bool>> {
     let n = a.num_states();
     let mut sim = vec![vec![true; n]; n];
+    let targets: Vec<Vec<usize>> = a
+        .edges
+        .iter()
+        .map(|es| {
+            let mut t: Vec<usize> = es.iter().map(|e| e.dst).collect();
+            t.sort_unstable();
+            t.dedup();
+            t
+        })
+        .collect();
+    // Targets before sources (SCCs in reverse topological order), so that a
+    // removal reaches the pairs it affects within the same sweep.
+    let comp = tarjan(&targets);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by_key(|&q| (comp[q], q));
+    // Stamps of a clock that ticks at every removal: when row x last changed,
+    // and when the pair (q, r) was last checked.
+    let mut clock = 1u64;
+    let mut row_changed = vec![0u64; n];
+    let mut checked = vec![vec![0u64; n]; n];
+    let by_label: Vec<Vec<(Cube, u64, usize)>> = a
+        .edges
+        .iter()
+        .map(|es| {
+            let mut t: Vec<(Cube, u64, usize)> = es.iter().map(|e| (e.label, e.acc, e.dst)).collect();
+            t.sort_unstable();
+            t
+        })
+        .collect();
+    let mut buf: Vec<Cube> = Vec::new();
     loop {
         let mut changed = false;
-        for q in 0..n {
+        for &q in &order {
             for r in 0..n {
-                if q == r || !sim[q][r] {
+                if q == r || !sim[q][r] || targets[q].iter().all(|&x| row_changed[x] < checked[q][r]) {
                     continue;
                 }
-                let ok = a.edges[q].iter().all(|e| {
-                    let good: Vec<Cube> = a.edges[r].iter().filter(|f| e.acc & !f.acc == 0 && sim[e.dst][f.dst]).map(|f| f.label).collect();
-                    covers(e.label, &good)
-                });
-                if !ok {
+                checked[q][r] = clock;
+                if !simulated_by(a, &sim, &by_label, q, r, &mut buf) {
                     sim[q][r] = false;
+                    clock += 1;
+                    row_changed[q] = clock;
                     changed = true;
                 }
             }
@@ -299,6 +355,25 @@ pub fn direct_simulation(a: &Tgba) -> Vec<Vec<bool>> {
             return sim;
         }
     }
+}
+
+/// Whether `r` matches every edge of `q` under the relation `sim` (one step
+/// of [`direct_simulation`]); `by_label[r]` is `r`'s edges as (label, marks,
+/// target) sorted by label, so that an edge of `r` with the same label (the
+/// common way to match) is found without a scan; `buf` is scratch space.
+fn simulated_by(a: &Tgba, sim: &[Vec<bool>], by_label: &[Vec<(Cube, u64, usize)>], q: usize, r: usize, buf: &mut Vec<Cube>) -> bool {
+    let theirs = &by_label[r];
+    a.edges[q].iter().all(|e| {
+        let matches = |&(_, acc, dst): &(Cube, u64, usize)| e.acc & !acc == 0 && sim[e.dst][dst];
+        let from = theirs.partition_point(|t| t.0 < e.label);
+        if theirs[from..].iter().take_while(|t| t.0 == e.label).any(matches) {
+            return true;
+        }
+        buf.clear();
+        buf.extend(theirs.iter().filter(|t| matches(t)).map(|t| t.0));
+        let k = buf.len();
+        covers_range(e.label, buf, 0, k)
+    })
 }
 
 /// Direct-simulation quotient and little-brother edge removal.
@@ -382,14 +457,25 @@ fn fingerprint(a: &Tgba) -> (usize, usize, usize) {
     (a.num_states(), a.num_edges(), a.num_acc)
 }
 
+/// The automata above this many edges are first divided by their
+/// [`bisimulation`] before the direct simulation: its cost grows with the
+/// product of the numbers of edges of the two states of a pair, and the
+/// translation of a conjunction of `G F` gives hundreds of states, each with
+/// an edge to every state, that the bisimulation merges in one linear pass.
+/// Below it the simulation alone decides (the shipped plans and the pattern
+/// benchmark stay below it).
+pub const BISIMULATION_EDGES: usize = 4096;
+
 /// All reductions, repeated until nothing changes (at most a few rounds),
 /// once without and once with [`absorb_sinks`] before each simulation; the
 /// smaller result is kept (states, then edges, then acceptance sets; ties
-/// keep the first).
+/// keep the first). A round of the second whose input the first already
+/// reduced reuses its result.
 pub fn reduce(a: &Tgba) -> Tgba {
     let size = |b: &Tgba| (b.num_states(), b.num_edges(), b.num_acc);
-    let plain = reduce_with(a, false);
-    let absorbed = reduce_with(a, true);
+    let mut memo: Vec<(Tgba, Tgba)> = Vec::new();
+    let plain = reduce_with(a, false, &mut memo);
+    let absorbed = reduce_with(a, true, &mut memo);
     if size(&absorbed) < size(&plain) {
         absorbed
     } else {
@@ -397,15 +483,23 @@ pub fn reduce(a: &Tgba) -> Tgba {
     }
 }
 
-/// The reduction fixpoint, absorbing sinks before each simulation when asked.
-fn reduce_with(a: &Tgba, absorb: bool) -> Tgba {
+/// The reduction fixpoint, absorbing sinks before each simulation when
+/// asked; `memo` holds the rounds already done (input, output).
+fn reduce_with(a: &Tgba, absorb: bool, memo: &mut Vec<(Tgba, Tgba)>) -> Tgba {
     let mut cur = prune_sccs(a);
     cur = merge_edges(&cur);
     for _ in 0..8 {
         let before = fingerprint(&cur);
-        let mut next = if absorb { simulation(&absorb_sinks(&cur)) } else { simulation(&cur) };
-        next = prune_sccs(&next);
-        next = merge_edges(&next);
+        let input = if absorb { absorb_sinks(&cur) } else { cur };
+        let next = match memo.iter().find(|(i, _)| *i == input) {
+            Some((_, out)) => out.clone(),
+            None => {
+                let divided = if input.num_edges() > BISIMULATION_EDGES { bisimulation(&input) } else { input.clone() };
+                let out = merge_edges(&prune_sccs(&simulation(&divided)));
+                memo.push((input, out.clone()));
+                out
+            }
+        };
         let after = fingerprint(&next);
         cur = next;
         if after == before {
@@ -413,4 +507,47 @@ fn reduce_with(a: &Tgba, absorb: bool) -> Tgba {
         }
     }
     cur
+}
+
+/// The quotient by the coarsest partition whose classes' states have the
+/// same edges up to classes (the same labels and marks to the same classes):
+/// a bisimulation, so the language is the same. By refinement of signatures
+/// until the number of classes stops growing; a class keeps the edges of its
+/// smallest state.
+pub fn bisimulation(a: &Tgba) -> Tgba {
+    let n = a.num_states();
+    let mut class = vec![0usize; n];
+    let mut classes = 1;
+    loop {
+        let mut ids: std::collections::HashMap<(usize, Vec<(Cube, u64, usize)>), usize> = std::collections::HashMap::new();
+        let next: Vec<usize> = (0..n)
+            .map(|q| {
+                let mut sig: Vec<(Cube, u64, usize)> = a.edges[q].iter().map(|e| (e.label, e.acc, class[e.dst])).collect();
+                sig.sort_unstable();
+                sig.dedup();
+                let fresh = ids.len();
+                *ids.entry((class[q], sig)).or_insert(fresh)
+            })
+            .collect();
+        let grew = ids.len() > classes;
+        classes = ids.len();
+        class = next;
+        if !grew {
+            break;
+        }
+    }
+    let mut first = vec![usize::MAX; classes];
+    for q in (0..n).rev() {
+        first[class[q]] = q;
+    }
+    let edges: Vec<Vec<Edge>> = first
+        .iter()
+        .map(|&q| {
+            let mut es: Vec<Edge> = a.edges[q].iter().map(|e| Edge { dst: class[e.dst], label: e.label, acc: e.acc }).collect();
+            es.sort();
+            es.dedup();
+            es
+        })
+        .collect();
+    remove_unreachable(&Tgba { aps: a.aps.clone(), initial: class[a.initial], num_acc: a.num_acc, edges })
 }

@@ -113,6 +113,7 @@ proptest! {
             reduce::prune_sccs(&raw),
             reduce::merge_edges(&raw),
             reduce::simulation(&raw),
+            reduce::bisimulation(&raw),
             reduce::absorb_sinks(&raw),
             reduce::absorb_sinks(&reduce::prune_sccs(&raw)),
             merge::merge_states(&raw, &negation(&f)),
@@ -174,6 +175,28 @@ fn state_merging_is_proven_by_the_negation() {
     agree_on(&f, &merged, &some_words());
     let all = translate_with_aps(&Formula::True, &atoms(&f)).expect("translates");
     assert_eq!(merge::merge_states(&raw, &all), raw);
+}
+
+/// The bisimulation quotient merges the states whose edges agree up to
+/// classes (every state of the Gastin-Oddoux automaton of a conjunction of
+/// recurrences) and no others; a conjunction of recurrences large enough to
+/// be divided by it before the simulation still reduces to one state.
+#[test]
+fn bisimulation_merges_states_with_the_same_edges() {
+    let f = parse("G F a & G F b & G F c");
+    let raw = translate(&f).expect("translates");
+    let quotient = reduce::bisimulation(&raw);
+    assert!(raw.num_states() > 1 && quotient.num_states() == 1, "{} -> {}", raw.num_states(), quotient.num_states());
+    assert_eq!(quotient.num_acc, raw.num_acc);
+    agree_on(&f, &quotient, &some_words());
+    let g = parse("F a & F b");
+    let raw = translate(&g).expect("translates");
+    assert_eq!(reduce::bisimulation(&raw).num_states(), raw.num_states());
+    let big = parse("G F a & G F b & G F c & G F d & G F e & G F f & G F g");
+    let raw = translate(&big).expect("translates");
+    assert!(raw.num_edges() > reduce::BISIMULATION_EDGES);
+    let a = ltl_to_tgba(&big).expect("translates");
+    assert_eq!((a.num_states(), a.num_acc), (1, 7));
 }
 
 fn set(xs: &[&str]) -> BTreeSet<String> {

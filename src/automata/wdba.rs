@@ -249,6 +249,14 @@ impl Quotient {
 /// [`MAX_ATOMS`] propositions, the subset construction is too large, or
 /// the proof fails (the language is not an obligation).
 pub fn minimized(a: &Tgba, neg: &Tgba) -> Option<Tgba> {
+    minimized_with(a, neg, Some)
+}
+
+/// [`minimized`], but the candidate automaton goes through `pick` before
+/// the proof, which costs the most (a product with `a`): when `pick` turns
+/// it down (a caller that only wants a smaller automaton), nothing is
+/// proven and the answer is `None`; otherwise `pick`'s value once proven.
+pub fn minimized_with<T>(a: &Tgba, neg: &Tgba, pick: impl FnOnce(Tgba) -> Option<T>) -> Option<T> {
     if a.aps.len() > MAX_ATOMS || a.num_states() == 0 || a.aps != neg.aps {
         return None;
     }
@@ -259,8 +267,9 @@ pub fn minimized(a: &Tgba, neg: &Tgba) -> Option<Tgba> {
     let even: Vec<bool> = comp.iter().map(|&c| colour[c].is_multiple_of(2)).collect();
     let class = refine(&d, even.iter().map(|&e| usize::from(e)).collect());
     let q = Quotient::new(&d, &class, &even);
+    let picked = pick(simplify_acceptance(prune_sccs(&q.tgba(a, false, true))))?;
     let proven = product_empty(&q.tgba(a, false, false), neg) && product_empty(a, &q.tgba(a, true, false));
-    proven.then(|| simplify_acceptance(prune_sccs(&q.tgba(a, false, true))))
+    proven.then_some(picked)
 }
 
 /// `w` without its acceptance set when every cycle meets it (a safety
