@@ -17,7 +17,7 @@ fn main() {
         let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
         let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
         let t = Instant::now();
-        let a = swarmcheck::automata::ltl_to_tgba(&formula).expect("translates");
+        let a = swarmcheck::automata::translate_and_reduce(&formula).expect("translates");
         let took = t.elapsed().as_secs_f64();
         if slowest.as_ref().is_none_or(|(s, _)| took > *s) {
             slowest = Some((took, f.to_string()));

@@ -6,16 +6,16 @@
 //! side, the robots in groups of about 10 shuttling between them
 //! (synchronizing in B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s.
 //! Each run is given a few seconds of wall clock (its deadline is looked at
-//! every 64 steps), so the figure is the rate of the steps it managed.
+//! every 64 steps), so the figure is the rate of the steps it managed; runs
+//! shorter than that are repeated for 3 s and the fastest is the figure
+//! (one 12-robot run lasts a twentieth of a second: its rate alone is
+//! mostly the machine's noise), with the median beside it.
 //!
 //! Arguments after `--` keep only the rows of the modes and robot counts
 //! they name (`cargo bench --bench simulation -- decentralized 1000`), to
 //! profile one row.
 
-use std::time::{Duration, Instant};
-
-use swarmcheck::limits::Budget;
-use swarmcheck::simulation::{simulate_run, World};
+use swarmcheck::simulation::World;
 
 mod common;
 use common::shuttle_plan as plan;
@@ -29,15 +29,11 @@ fn main() {
         for robots in [12usize, 100, 1000].into_iter().filter(|r| kept(&counts, &r.to_string())) {
             let p = plan(robots, mode);
             let world = World::new(&p);
-            let limit = if robots >= 1000 { 20.0 } else { 5.0 };
-            let budget = Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
-            let t0 = Instant::now();
-            let r = simulate_run(&world, 1, 0, &budget);
-            let secs = t0.elapsed().as_secs_f64();
-            let robot_steps = (r.steps * robots) as f64;
+            // A 1000-robot run is cut at its 20 s; the smaller ones are repeated for 3 s.
+            let (limit, total) = if robots >= 1000 { (20.0, 0.0) } else { (5.0, 3.0) };
+            let (best, median, runs, r) = common::closed_loop_rate(&world, robots, limit, total);
             println!(
-                "{mode:>13} {robots:>5} robots: {:>10.0} robot-steps/s ({} steps in {secs:.2} s{}{})",
-                robot_steps / secs,
+                "{mode:>13} {robots:>5} robots: {best:>10.0} robot-steps/s, fastest of {runs} runs (median {median:.0}; {} steps a run{}{})",
                 r.steps,
                 if r.placed { "" } else { ", robots not placed" },
                 if r.cut.is_some() { ", cut at the bench's deadline" } else { "" }

@@ -10,8 +10,7 @@ mod common;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use swarmcheck::limits::Budget;
-use swarmcheck::simulation::{simulate_run, World};
+use swarmcheck::simulation::World;
 
 /// Runs the release binary with `args` (a fresh output folder) and returns
 /// the wall time and exit code.
@@ -57,23 +56,26 @@ fn closed_loop() {
         [(12, ">= 1M", "first 609k, before 883k"), (100, "-", "first 179k, before 188k"), (1000, ">= 500k", "first 50k, before 133k")];
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
-        let limit = if robots >= 1000 { 20.0 } else { 5.0 };
-        let rate = || {
-            let budget = Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
-            let t0 = Instant::now();
-            let r = simulate_run(&world, 1, 0, &budget);
-            (r.steps * robots) as f64 / t0.elapsed().as_secs_f64()
+        // A 1000-robot run is cut at its 20 s; the smaller ones are repeated for 3 s.
+        let (limit, total) = if robots >= 1000 { (20.0, 0.0) } else { (5.0, 3.0) };
+        let rate = || common::closed_loop_rate(&world, robots, limit, total);
+        let shown = |(best, median, runs, _): (f64, f64, usize, swarmcheck::simulation::RunResult)| {
+            if runs > 1 {
+                format!("{:.0}k robot-steps/s (median {:.0}k, {runs} runs)", best / 1e3, median / 1e3)
+            } else {
+                format!("{:.0}k robot-steps/s", best / 1e3)
+            }
         };
         line(
-            &format!("closed loop, decentralized, {robots} robots, one run (robots over the threads from 64)"),
-            &format!("{:.0}k robot-steps/s", rate() / 1e3),
+            &format!("closed loop, decentralized, {robots} robots, fastest run (robots over the threads from 64)"),
+            &shown(rate()),
             target,
             anchor,
         );
         // Below 64 robots a run is on one thread anyway.
         if robots >= 64 {
             let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-            line(&format!("same, {robots} robots, on one thread"), &format!("{:.0}k robot-steps/s", one.install(rate) / 1e3), "-", "");
+            line(&format!("same, {robots} robots, on one thread"), &shown(one.install(rate)), "-", "");
         }
     }
 }
@@ -85,7 +87,7 @@ fn automata() {
         let cols: Vec<&str> = row.split('\t').collect();
         let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
         let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
-        ours += swarmcheck::automata::ltl_to_tgba(&formula).expect("translates").num_states();
+        ours += swarmcheck::automata::translate_and_reduce(&formula).expect("translates").num_states();
         spot += s;
         n += 1;
     }

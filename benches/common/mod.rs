@@ -71,3 +71,32 @@ pub fn shuttle_plan(robots: usize, mode: &str) -> swarmcheck::plan::Plan {
     );
     swarmcheck::plan::load("bench.json", &text).expect("a valid bench plan")
 }
+
+/// Robot-steps per second of the closed-loop run 0 of `world` (seed 1),
+/// each run given `limit` seconds: the run repeated (the same work each
+/// time) until `total` seconds have gone or, at the least, once; the rates
+/// of the fastest run and of the median one, the number of runs and the
+/// last run. A
+/// 12-robot run lasts a twentieth of a second, so that one run's rate is
+/// mostly the machine's noise of the moment (0.48M to 0.93M back to back on
+/// the project's machine); the fastest of many is the code's rate.
+#[allow(dead_code)] // Not every bench that includes this module uses it.
+pub fn closed_loop_rate(
+    world: &swarmcheck::simulation::World,
+    robots: usize,
+    limit: f64,
+    total: f64,
+) -> (f64, f64, usize, swarmcheck::simulation::RunResult) {
+    let start = Instant::now();
+    let mut rates = Vec::new();
+    loop {
+        let budget = swarmcheck::limits::Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
+        let t0 = Instant::now();
+        let r = swarmcheck::simulation::simulate_run(world, 1, 0, &budget);
+        rates.push((r.steps * robots) as f64 / t0.elapsed().as_secs_f64());
+        if start.elapsed().as_secs_f64() >= total {
+            rates.sort_by(f64::total_cmp);
+            return (rates[rates.len() - 1], rates[rates.len() / 2], rates.len(), r);
+        }
+    }
+}

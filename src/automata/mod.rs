@@ -27,6 +27,7 @@ pub use tgba::*;
 pub use translate::{atoms, translate, translate_with_aps, translate_with_options, TranslateError};
 
 use crate::ltl::Formula;
+use std::collections::BTreeMap;
 
 /// Size figures of an automaton.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,6 +43,32 @@ impl AutomatonStats {
     }
 }
 
+/// The most formulas [`ltl_to_tgba`] remembers (then it starts afresh).
+const MAX_REMEMBERED: usize = 256;
+
+/// The translations [`ltl_to_tgba`] made in this process, by formula.
+static TRANSLATED: std::sync::Mutex<BTreeMap<Formula, Result<Tgba, TranslateError>>> = std::sync::Mutex::new(BTreeMap::new());
+
+/// [`translate_and_reduce`], remembered: the answer is a function of `f`
+/// alone, and one `verify` translates a plan's formulas in several families
+/// and again for the monitors of every closed-loop world (each remedy
+/// candidate builds its own), so each formula is translated once a process
+/// (a conjunction of nine `F` takes seconds). A lock that a panic poisoned
+/// is passed over: the formula is then translated again.
+pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
+    if let Some(known) = TRANSLATED.lock().ok().and_then(|m| m.get(f).cloned()) {
+        return known;
+    }
+    let out = translate_and_reduce(f);
+    if let Ok(mut m) = TRANSLATED.lock() {
+        if m.len() >= MAX_REMEMBERED {
+            m.clear();
+        }
+        m.insert(f.clone(), out.clone());
+    }
+    out
+}
+
 /// Normalizes `f` with the LTL stage's rewriting, translates it over the
 /// atoms of `f` and reduces the automaton: the smallest of the reduced
 /// [`variants`] (fewer states, then edges, then acceptance sets; ties keep
@@ -51,7 +78,7 @@ impl AutomatonStats {
 /// ([`wdba::minimized`]) when it is smaller and proven equal, and state
 /// merges proven not to add words ([`merge::merge_states`]). When `!f` does
 /// not translate, the first automaton is returned.
-pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
+pub fn translate_and_reduce(f: &Formula) -> Result<Tgba, TranslateError> {
     let size = |a: &Tgba| (a.num_states(), a.num_edges(), a.num_acc);
     let mut best: Option<Tgba> = None;
     let mut seen: Vec<Tgba> = Vec::new();
@@ -84,7 +111,7 @@ pub fn ltl_to_tgba(f: &Formula) -> Result<Tgba, TranslateError> {
 /// edges labelled by valuations.
 pub const MAX_VALUATION_ATOMS: usize = 6;
 
-/// The unreduced translations [`ltl_to_tgba`] chooses from, each with a
+/// The unreduced translations [`translate_and_reduce`] chooses from, each with a
 /// short name. First the Gastin-Oddoux automaton (`translate`) of `f` after
 /// `crate::ltl::simplify` (an error there is returned; later variants that
 /// fail are left out), then Gastin-Oddoux on `f` as written and on the

@@ -249,11 +249,22 @@ fn too_many_propositions_is_an_error() {
     assert_eq!(translate(&f), Err(TranslateError::TooManyPropositions(65)));
 }
 
+/// A remembered translation is the one a fresh translation gives, for
+/// every formula asked, in any order.
+#[test]
+fn remembered_translations_are_the_fresh_ones() {
+    let fs = ["G (a -> F b)", "F a & G !b", "G (a -> F b)", "a U (b & X c)", "F a & G !b"].map(parse);
+    for f in &fs {
+        assert_eq!(ltl_to_tgba(f), translate_and_reduce(f), "{f:?}");
+    }
+    assert_ne!(ltl_to_tgba(&fs[0]), ltl_to_tgba(&fs[1]));
+}
+
 #[test]
 fn hoa_output_is_deterministic() {
     let f = parse("G (a -> F b) & (c U a)");
-    let h1 = to_hoa(&ltl_to_tgba(&f).expect("translates"), "f");
-    let h2 = to_hoa(&ltl_to_tgba(&f).expect("translates"), "f");
+    let h1 = to_hoa(&translate_and_reduce(&f).expect("translates"), "f");
+    let h2 = to_hoa(&translate_and_reduce(&f).expect("translates"), "f");
     assert_eq!(h1, h2);
     assert!(h1.starts_with("HOA: v1\n"));
     assert!(h1.ends_with("--END--\n"));
