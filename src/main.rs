@@ -668,6 +668,9 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
             for (f, d) in &v.timings {
                 let _ = writeln!(out, "  {:<12} {:>9.3} s", f.name(), d.as_secs_f64());
             }
+            if let Some(d) = v.remedy_time {
+                let _ = writeln!(out, "  {:<12} {:>9.3} s", "remedies", d.as_secs_f64());
+            }
             let _ = writeln!(out, "  {:<12} {:>9.3} s", "total", total.as_secs_f64());
             if !args.no_write {
                 let _ = writeln!(out, "wrote {}/reports/{}/", args.out.display(), plan.name);
@@ -688,7 +691,8 @@ fn verify_showing_progress(plan: &plan::Plan, sha: &str, opts: &Options) -> veri
     });
     let v = verify::verify_with_progress(plan, sha, opts, &mut |event| match (&bar, event) {
         (Some(b), verify::Progress::Started(fam)) => b.set_message(format!("verifying {}: {fam}", plan.name)),
-        (Some(_), verify::Progress::Finished { .. }) => {}
+        (Some(b), verify::Progress::RemediesStarted { .. }) => b.set_message(format!("verifying {}: simulating remedies", plan.name)),
+        (Some(_), verify::Progress::Finished { .. } | verify::Progress::RemediesFinished { .. }) => {}
         (None, event) => eprintln!("{}", progress_line(&plan.name, event)),
     });
     if let Some(b) = bar {
@@ -721,7 +725,8 @@ fn write_outputs(args: &OutputArgs, v: &verify::Verification, plan: &plan::Plan,
 }
 
 /// One line of progress for a log: `swarmcheck: plan: barrier started` and
-/// `swarmcheck: plan: barrier done in 12.3 s, 17 obligations (2 refuted, 1 inconclusive)`.
+/// `swarmcheck: plan: barrier done in 12.3 s, 17 obligations (2 refuted, 1 inconclusive)`,
+/// and the same for the remedy check after the families.
 fn progress_line(plan: &str, event: verify::Progress) -> String {
     match event {
         verify::Progress::Started(fam) => format!("swarmcheck: {plan}: {fam} started"),
@@ -736,6 +741,14 @@ fn progress_line(plan: &str, event: verify::Progress) -> String {
             let detail = if parts.is_empty() { String::new() } else { format!(" ({})", parts.join(", ")) };
             let noun = if obligations == 1 { "obligation" } else { "obligations" };
             format!("swarmcheck: {plan}: {family} done in {:.1} s, {obligations} {noun}{detail}", elapsed.as_secs_f64())
+        }
+        verify::Progress::RemediesStarted { causes } => {
+            let noun = if causes == 1 { "cause" } else { "causes" };
+            format!("swarmcheck: {plan}: remedies started for {causes} stall {noun} (plan changes simulated on the same seeds)")
+        }
+        verify::Progress::RemediesFinished { tried, working, elapsed } => {
+            let noun = if tried == 1 { "change" } else { "changes" };
+            format!("swarmcheck: {plan}: remedies done in {:.1} s, {tried} {noun} simulated, {working} that work", elapsed.as_secs_f64())
         }
     }
 }

@@ -84,6 +84,9 @@ pub struct Verification {
     pub files: Vec<OutputFile>,
     /// Wall-clock time per family run (summary and report only; never in the certificate).
     pub timings: Vec<(Family, Duration)>,
+    /// Wall-clock time of the remedy check after the families, when it
+    /// simulated a change (summary only).
+    pub remedy_time: Option<Duration>,
 }
 
 /// A family's entry point.
@@ -161,6 +164,35 @@ pub enum Progress {
     /// A family ended, with the obligations it added and their count by
     /// verdict (the cross-family consistency obligations come after the last).
     Finished { family: Family, obligations: usize, refuted: usize, inconclusive: usize, elapsed: Duration },
+    /// The remedy check starts, for this many stall causes.
+    RemediesStarted { causes: usize },
+    /// The remedy check ended: plan changes simulated, causes given a
+    /// change that works, wall time.
+    RemediesFinished { tried: usize, working: usize, elapsed: Duration },
+}
+
+/// [`remedy::check`] with its progress events; its wall time when some
+/// cause was one it checks.
+fn check_remedies(
+    plan: &Plan,
+    opts: &Options,
+    obligations: &[crate::cert::model::Obligation],
+    root_causes: &mut [crate::cert::model::RootCause],
+    budget: &Budget,
+    progress: &mut dyn FnMut(Progress),
+) -> Option<Duration> {
+    let causes = root_causes.iter().filter(|c| remedy::checks(c)).count();
+    if causes == 0 {
+        return None;
+    }
+    progress(Progress::RemediesStarted { causes });
+    let t0 = Instant::now();
+    remedy::check(plan, opts.seed, opts.simulation_runs, obligations, root_causes, budget);
+    let elapsed = t0.elapsed();
+    let tried = root_causes.iter().map(|c| c.checked_remedies.len()).sum();
+    let working = root_causes.iter().filter(|c| c.checked_remedies.last().is_some_and(|r| r.works)).count();
+    progress(Progress::RemediesFinished { tried, working, elapsed });
+    Some(elapsed)
 }
 
 /// `--select`: keeps the selected obligations and findings, the files they
@@ -224,9 +256,9 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
     // Diagnosed on everything that ran, so that a selected failure keeps its upstream cause.
     let mut root_causes = causes::diagnose(plan, &out.obligations);
     // Remedies are simulated on the certificate's own seeds; a shard's partial certificate has not all of them.
-    if ran.contains(&Family::Simulation) && opts.shard.is_none() {
-        remedy::check(plan, opts.seed, opts.simulation_runs, &out.obligations, &mut root_causes, &budget);
-    }
+    let remedy_time = (ran.contains(&Family::Simulation) && opts.shard.is_none())
+        .then(|| check_remedies(plan, opts, &out.obligations, &mut root_causes, &budget, progress))
+        .flatten();
     if !opts.select.is_all() {
         keep_selected(&opts.select, &mut out, &mut root_causes);
     }
@@ -256,7 +288,7 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
         root_causes,
         shard: opts.shard.map(|sh| shard::record(sh, opts.simulation_runs as u64, out.campaigns, out.simulation)),
     };
-    Verification { certificate, files: out.files, timings }
+    Verification { certificate, files: out.files, timings, remedy_time }
 }
 
 #[cfg(test)]

@@ -60,10 +60,15 @@ use crate::simulation::RunResult;
 /// The most station changes tried for one cause.
 pub const MAX_TRIED: usize = 4;
 
+/// Whether [`check`] looks for a remedy of `cause`: a stall cause.
+pub fn checks(cause: &RootCause) -> bool {
+    matches!(cause.kind, CauseKind::ClosedLoopStall | CauseKind::OneLaneDoorway)
+}
+
 /// Checks remedies for every stall cause (module comment); `runs` and
 /// `seed` are the simulation family's.
 pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], causes: &mut [RootCause], budget: &Budget) {
-    for cause in causes.iter_mut().filter(|c| matches!(c.kind, CauseKind::ClosedLoopStall | CauseKind::OneLaneDoorway)) {
+    for cause in causes.iter_mut().filter(|c| checks(c)) {
         let Some((team_index, progress)) = progress_of(plan, obligations, cause) else { continue };
         let team = &plan.teams[team_index].name;
         let regions = stall_regions(progress);

@@ -10,7 +10,7 @@ use std::path::Path;
 
 use sha2::{Digest, Sha256};
 use swarmcheck::cert::output::rendered_files;
-use swarmcheck::verify::{verify, Options};
+use swarmcheck::verify::{remedy, verify_with_progress, Options, Progress};
 
 fn committed_files(plan: &str) -> BTreeMap<String, String> {
     let mut out = BTreeMap::new();
@@ -45,7 +45,9 @@ fn shipped_outputs_of(name: &str) {
     let text = String::from_utf8(bytes.clone()).unwrap();
     let plan = swarmcheck::plan::load(&path, &text).unwrap_or_else(|e| panic!("{e}"));
     let sha = format!("{:x}", Sha256::digest(&bytes));
-    let v = verify(&plan, &sha, &Options::default());
+    let mut events = Vec::new();
+    let v = verify_with_progress(&plan, &sha, &Options::default(), &mut |e| events.push(e));
+    remedy_progress_tells_the_certificate(&path, &v, &events);
     let fresh: BTreeMap<String, String> = rendered_files(&v.certificate, &v.files, &plan).into_iter().collect();
     let committed = committed_files(&plan.name);
     let fresh_names: Vec<&String> = fresh.keys().collect();
@@ -58,6 +60,20 @@ fn shipped_outputs_of(name: &str) {
     let cert = fresh.iter().find(|(k, _)| k.ends_with("certificate.json")).map(|(_, v)| v.clone()).unwrap();
     insta::assert_snapshot!(format!("{}-certificate", plan.name), cert);
     insta::assert_snapshot!(format!("{}-report", plan.name), report);
+}
+
+/// The remedy check reports its start and end exactly when the certificate
+/// has a stall cause it checks, with the causes and the number of changes
+/// the certificate records as tried.
+fn remedy_progress_tells_the_certificate(path: &str, v: &swarmcheck::verify::Verification, events: &[Progress]) {
+    let causes = &v.certificate.root_causes;
+    let stalls = causes.iter().filter(|c| remedy::checks(c)).count();
+    let tried: usize = causes.iter().map(|c| c.checked_remedies.len()).sum();
+    let started = events.iter().find_map(|e| if let Progress::RemediesStarted { causes } = e { Some(*causes) } else { None });
+    let finished = events.iter().find_map(|e| if let Progress::RemediesFinished { tried, .. } = e { Some(*tried) } else { None });
+    assert_eq!(started, (stalls > 0).then_some(stalls), "{path}: {events:?}");
+    assert_eq!(finished, (stalls > 0).then_some(tried), "{path}: {events:?}");
+    assert_eq!(v.remedy_time.is_some(), stalls > 0, "{path}");
 }
 
 /// One test per shipped plan (so that they run side by side), and every
