@@ -325,11 +325,11 @@ pub fn direct_simulation(a: &Tgba) -> Vec<Vec<bool>> {
     let mut clock = 1u64;
     let mut row_changed = vec![0u64; n];
     let mut checked = vec![vec![0u64; n]; n];
-    let by_label: Vec<Vec<(Cube, u64, usize)>> = a
+    let by_label: Vec<Vec<Matched>> = a
         .edges
         .iter()
         .map(|es| {
-            let mut t: Vec<(Cube, u64, usize)> = es.iter().map(|e| (e.label, e.acc, e.dst)).collect();
+            let mut t: Vec<Matched> = es.iter().map(|e| (e.label, e.acc, e.dst)).collect();
             t.sort_unstable();
             t
         })
@@ -357,14 +357,17 @@ pub fn direct_simulation(a: &Tgba) -> Vec<Vec<bool>> {
     }
 }
 
+/// An edge as (label, marks, target), ordered by label first.
+type Matched = (Cube, u64, usize);
+
 /// Whether `r` matches every edge of `q` under the relation `sim` (one step
 /// of [`direct_simulation`]); `by_label[r]` is `r`'s edges as (label, marks,
 /// target) sorted by label, so that an edge of `r` with the same label (the
 /// common way to match) is found without a scan; `buf` is scratch space.
-fn simulated_by(a: &Tgba, sim: &[Vec<bool>], by_label: &[Vec<(Cube, u64, usize)>], q: usize, r: usize, buf: &mut Vec<Cube>) -> bool {
+fn simulated_by(a: &Tgba, sim: &[Vec<bool>], by_label: &[Vec<Matched>], q: usize, r: usize, buf: &mut Vec<Cube>) -> bool {
     let theirs = &by_label[r];
     a.edges[q].iter().all(|e| {
-        let matches = |&(_, acc, dst): &(Cube, u64, usize)| e.acc & !acc == 0 && sim[e.dst][dst];
+        let matches = |&(_, acc, dst): &Matched| e.acc & !acc == 0 && sim[e.dst][dst];
         let from = theirs.partition_point(|t| t.0 < e.label);
         if theirs[from..].iter().take_while(|t| t.0 == e.label).any(matches) {
             return true;
@@ -516,13 +519,17 @@ fn reduce_with(a: &Tgba, absorb: bool, memo: &mut Vec<(Tgba, Tgba)>) -> Tgba {
 /// smallest state.
 pub fn bisimulation(a: &Tgba) -> Tgba {
     let n = a.num_states();
+    if n == 0 {
+        return a.clone();
+    }
     let mut class = vec![0usize; n];
     let mut classes = 1;
     loop {
-        let mut ids: std::collections::HashMap<(usize, Vec<(Cube, u64, usize)>), usize> = std::collections::HashMap::new();
+        // A state's class and its edges (label, marks, target's class) to a new class.
+        let mut ids: std::collections::HashMap<(usize, Vec<Matched>), usize> = std::collections::HashMap::new();
         let next: Vec<usize> = (0..n)
             .map(|q| {
-                let mut sig: Vec<(Cube, u64, usize)> = a.edges[q].iter().map(|e| (e.label, e.acc, class[e.dst])).collect();
+                let mut sig: Vec<Matched> = a.edges[q].iter().map(|e| (e.label, e.acc, class[e.dst])).collect();
                 sig.sort_unstable();
                 sig.dedup();
                 let fresh = ids.len();
