@@ -76,10 +76,10 @@ pub fn shuttle_plan(robots: usize, mode: &str) -> swarmcheck::plan::Plan {
 /// each run given `limit` seconds: the run repeated (the same work each
 /// time) until `total` seconds have gone or, at the least, once; the rates
 /// of the fastest run and of the median one, the number of runs and the
-/// last run. A
-/// 12-robot run lasts a twentieth of a second, so that one run's rate is
-/// mostly the machine's noise of the moment (0.48M to 0.93M back to back on
-/// the project's machine); the fastest of many is the code's rate.
+/// last run. A 12-robot run lasts a twentieth of a second, so that one
+/// run's rate is mostly the machine's noise of the moment (0.48M to 0.93M
+/// back to back on the project's machine); the fastest of many is the
+/// code's rate.
 #[allow(dead_code)] // Not every bench that includes this module uses it.
 pub fn closed_loop_rate(
     world: &swarmcheck::simulation::World,

@@ -84,8 +84,8 @@ pub struct Verification {
     pub files: Vec<OutputFile>,
     /// Wall-clock time per family run (summary and report only; never in the certificate).
     pub timings: Vec<(Family, Duration)>,
-    /// Wall-clock time of the remedy check after the families, when it
-    /// simulated a change (summary only).
+    /// Wall-clock time of the remedy check after the families, when the
+    /// diagnosis had a stall cause for it to check (summary only).
     pub remedy_time: Option<Duration>,
 }
 
