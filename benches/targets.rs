@@ -53,7 +53,7 @@ fn full_verify() {
 
 fn closed_loop() {
     let anchors =
-        [(12, ">= 1M", "first 609k, before 883k"), (100, "-", "first 179k, before 188k"), (1000, ">= 500k", "first 50k, before 133k")];
+        [(12, ">= 1M", "first 609k, before 972k"), (100, "-", "first 179k, before 351k"), (1000, ">= 500k", "first 50k, before 271k")];
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
         // A 1000-robot run is cut at its 20 s; the smaller ones are repeated for 3 s.
