@@ -401,20 +401,27 @@ pub fn simulation(a: &Tgba) -> Tgba {
         let kept: Vec<Edge> = es.iter().zip(&keep).filter(|(_, &k)| k).map(|(e, _)| e.clone()).collect();
         *es = kept;
     }
-    // Quotient by simulation equivalence: every class is represented by its
-    // smallest state, which keeps its own edges.
+    // Quotient by simulation equivalence.
     let rep: Vec<usize> = (0..n).map(|q| (0..n).find(|&r| sim[q][r] && sim[r][q]).unwrap_or(q)).collect();
-    let mut edges: Vec<Vec<Edge>> = vec![Vec::new(); n];
-    for q in 0..n {
-        if rep[q] == q {
-            let mut es: Vec<Edge> = b.edges[q].iter().map(|e| Edge { dst: rep[e.dst], label: e.label, acc: e.acc }).collect();
+    quotient(&b, &rep)
+}
+
+/// The quotient of `a` by the classes `rep` gives (`rep[q]` the smallest
+/// state of `q`'s class): every class is its smallest state with that
+/// state's own edges, redirected to the classes; then what is reachable.
+fn quotient(a: &Tgba, rep: &[usize]) -> Tgba {
+    let edges: Vec<Vec<Edge>> = (0..a.num_states())
+        .map(|q| {
+            if rep[q] != q {
+                return Vec::new();
+            }
+            let mut es: Vec<Edge> = a.edges[q].iter().map(|e| Edge { dst: rep[e.dst], label: e.label, acc: e.acc }).collect();
             es.sort();
             es.dedup();
-            edges[q] = es;
-        }
-    }
-    let c = Tgba { aps: a.aps.clone(), initial: rep[a.initial], num_acc: a.num_acc, edges };
-    remove_unreachable(&c)
+            es
+        })
+        .collect();
+    remove_unreachable(&Tgba { aps: a.aps.clone(), initial: rep[a.initial], num_acc: a.num_acc, edges })
 }
 
 /// Folds a safety sink into a self-loop. When `r` only loops on itself with
@@ -497,8 +504,8 @@ fn reduce_with(a: &Tgba, absorb: bool, memo: &mut Vec<(Tgba, Tgba)>) -> Tgba {
         let next = match memo.iter().find(|(i, _)| *i == input) {
             Some((_, out)) => out.clone(),
             None => {
-                let divided = if input.num_edges() > BISIMULATION_EDGES { bisimulation(&input) } else { input.clone() };
-                let out = merge_edges(&prune_sccs(&simulation(&divided)));
+                let simulated = if input.num_edges() > BISIMULATION_EDGES { simulation(&bisimulation(&input)) } else { simulation(&input) };
+                let out = merge_edges(&prune_sccs(&simulated));
                 memo.push((input, out.clone()));
                 out
             }
@@ -516,7 +523,7 @@ fn reduce_with(a: &Tgba, absorb: bool, memo: &mut Vec<(Tgba, Tgba)>) -> Tgba {
 /// same edges up to classes (the same labels and marks to the same classes):
 /// a bisimulation, so the language is the same. By refinement of signatures
 /// until the number of classes stops growing; a class keeps the edges of its
-/// smallest state.
+/// smallest state ([`quotient`]).
 pub fn bisimulation(a: &Tgba) -> Tgba {
     let n = a.num_states();
     if n == 0 {
@@ -543,18 +550,10 @@ pub fn bisimulation(a: &Tgba) -> Tgba {
             break;
         }
     }
+    // Class ids are given in the order of their smallest states.
     let mut first = vec![usize::MAX; classes];
     for q in (0..n).rev() {
         first[class[q]] = q;
     }
-    let edges: Vec<Vec<Edge>> = first
-        .iter()
-        .map(|&q| {
-            let mut es: Vec<Edge> = a.edges[q].iter().map(|e| Edge { dst: class[e.dst], label: e.label, acc: e.acc }).collect();
-            es.sort();
-            es.dedup();
-            es
-        })
-        .collect();
-    remove_unreachable(&Tgba { aps: a.aps.clone(), initial: class[a.initial], num_acc: a.num_acc, edges })
+    quotient(a, &class.iter().map(|&c| first[c]).collect::<Vec<usize>>())
 }
