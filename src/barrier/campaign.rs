@@ -45,7 +45,7 @@
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
 
-use super::configuration::{evaluate, Config, Moved, Property, PropertyStatus, TeamModel};
+use super::configuration::{evaluate_below, Config, Moved, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -377,8 +377,10 @@ pub struct CampaignResult {
     pub cut: Option<Limit>,
 }
 
-fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config) -> SampleSummary {
-    let e = evaluate(model, c, Solver::Primary);
+/// One sample's summary; its `feasible` margin is exact when below
+/// `depth_floor` (see [`feasible_floor`]).
+fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config, depth_floor: f64) -> SampleSummary {
+    let e = evaluate_below(model, c, Solver::Primary, depth_floor);
     let mut status = [PropertyStatus::NotChecked; Property::COUNT];
     let mut margins = [f64::INFINITY; Property::COUNT];
     for (k, ch) in e.checks.iter().enumerate() {
@@ -402,6 +404,20 @@ fn push_worst(worst: &mut Vec<(f64, u64)>, m: f64, k: u64, keep: usize) {
     }
     worst.push((m, k));
     keep_worst(worst, keep);
+}
+
+/// A bound the `feasible` margins of the samples after those of `worst`
+/// (the `keep` smallest so far, [`push_worst`]) need to be exact below:
+/// a later sample (a larger number) whose margin is at least the `keep`-th
+/// smallest so far is ranked after it, so it never enters the kept list,
+/// whatever number at least the bound it is given. Infinity while fewer
+/// are kept, and for a zero bound (`total_cmp` ranks `-0.0` before `0.0`,
+/// which `>=` does not tell apart).
+fn feasible_floor(worst: &[(f64, u64)], keep: usize) -> f64 {
+    match worst.get(keep.wrapping_sub(1)) {
+        Some(&(m, _)) if worst.len() == keep && m != 0.0 => m,
+        _ => f64::INFINITY,
+    }
 }
 
 /// The `keep` smallest margins, ascending, ties by sample number.
@@ -464,14 +480,17 @@ pub fn run_range(
     let mut summaries: Vec<SampleSummary> = Vec::new();
     let mut cut = None;
     let mut start = range.start;
+    let mut feasible_worst = Vec::new();
     while start < range.end {
         if let Err(limit) = budget.check_time() {
             cut = Some(limit);
             break;
         }
         let end = (start + CHUNK).min(range.end);
+        let floor = feasible_floor(&feasible_worst, s.keep_worst);
+        let from = summaries.len();
         summaries.par_extend((start..end).into_par_iter().map(|k| match generate(model, s, k) {
-            Some(c) => summarize(model, roadmap, &c),
+            Some(c) => summarize(model, roadmap, &c, floor),
             None => SampleSummary {
                 placed: false,
                 status: [PropertyStatus::NotChecked; Property::COUNT],
@@ -481,6 +500,9 @@ pub fn run_range(
                 start_covered: None,
             },
         }));
+        for (k, r) in (start..).zip(&summaries[from..]) {
+            push_worst(&mut feasible_worst, r.margins[Property::Feasible.index()], k, s.keep_worst);
+        }
         start = end;
     }
     let mut properties = vec![PropertyTally::default(); Property::ALL.len()];
@@ -713,5 +735,31 @@ mod strata_tests {
             run_range(&model, None, &settings(2000), 700..2000, &Budget::unlimited()),
         ];
         assert_eq!(merge(&parts, &settings(2000)).strata, r.strata);
+    }
+
+    /// The campaign passes the worst `feasible` margins so far to the
+    /// next chunk's samples as a floor; the kept worst margins are still
+    /// those of every sample evaluated exactly, in one run and in shards
+    /// whose chunks start elsewhere.
+    #[test]
+    fn the_feasible_floor_keeps_the_exact_worst_margins() {
+        let model = doorway();
+        let n = 2 * CHUNK + 700;
+        let s = settings(n);
+        let f = Property::Feasible.index();
+        let mut exact = Vec::new();
+        for k in 0..n {
+            if let Some(c) = generate(&model, &s, k) {
+                push_worst(&mut exact, super::super::configuration::evaluate(&model, &c, Solver::Primary).checks[f].margin, k, 3);
+            }
+        }
+        assert!(feasible_floor(&exact, 3).is_finite(), "the floor is used: {exact:?}");
+        let whole = run(&model, None, &s, &Budget::unlimited());
+        assert_eq!(whole.properties[f].worst, exact);
+        let parts = [
+            run_range(&model, None, &s, 0..CHUNK + 100, &Budget::unlimited()),
+            run_range(&model, None, &s, CHUNK + 100..n, &Budget::unlimited()),
+        ];
+        assert_eq!(merge(&parts, &s).properties[f].worst, exact);
     }
 }

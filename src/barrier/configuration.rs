@@ -91,7 +91,7 @@ use super::constraints::{
 };
 use super::controller::{CompiledPlan, Decision, Detail, Frame, Rows, Situation, Solver};
 use super::decomposed_qp::block_roots;
-use super::depth::chebyshev_depth_below;
+use super::depth::{chebyshev_depth_below, depth_at};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::joint_farkas::JointFarkas;
 use super::sampling::{uniform_in_disc, worst_obstacle_distance};
@@ -645,17 +645,39 @@ pub const STOPPED_FRACTION: f64 = 1e-3;
 /// Solves the team's controller on `c` and checks every property.
 /// The configuration should be [`TeamModel::valid`]; an invalid one is evaluated anyway.
 pub fn evaluate(model: &TeamModel, c: &Config, solver: Solver) -> Evaluation {
+    evaluate_below(model, c, solver, f64::INFINITY)
+}
+
+/// [`evaluate`], with the `feasible` margin exact only when it is below
+/// `depth_floor`: otherwise it is some number at least `depth_floor`, and
+/// its robot need not be the one with the least depth (every other
+/// check, status and margin is [`evaluate`]'s). A caller that keeps
+/// only the margins below a known bound passes the bound.
+///
+/// A robot whose solved input (zero when its QP has none) lies deeper
+/// than the floor by a relative 1e-6 is given that point's depth
+/// ([`depth_at`]) without the search: its polygon's depth is at least
+/// that. The search's answer agrees up to its own rounding, far below
+/// that 1e-6 but on triples of nearly dependent rows.
+pub fn evaluate_below(model: &TeamModel, c: &Config, solver: Solver, depth_floor: f64) -> Evaluation {
     let seen = model.seen(c);
     let scene = Scene::new(model, &seen, c);
+    let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let mut checks = [PropertyCheck::new(); Property::COUNT];
     let feasible = &mut checks[Property::Feasible.index()];
+    let clear_of_floor = depth_floor + 1e-6 * (1.0 + depth_floor.abs());
     for (i, rows) in scene.rows.active.iter().enumerate() {
+        let alpha = model.alpha_of(i);
+        let at = if clear_of_floor.is_finite() { depth_at(rows, alpha, decision.inputs[i]) } else { f64::NAN };
+        if at >= clear_of_floor {
+            feasible.observe(at, i);
+            continue;
+        }
         // A depth at least the least one so far changes nothing (the check
         // keeps the first robot with the least), so its search may stop there.
-        let floor = if feasible.robot.is_some() { feasible.margin } else { f64::INFINITY };
-        feasible.observe(chebyshev_depth_below(rows, model.alpha_of(i), floor), i);
+        let floor = if feasible.robot.is_some() { feasible.margin.min(depth_floor) } else { depth_floor };
+        feasible.observe(chebyshev_depth_below(rows, alpha, floor), i);
     }
-    let decision = model.compiled.decide(&scene.situation(), &scene.rows, solver);
     let certificates = decision.certificates();
     if decision.proved_infeasible() {
         checks[Property::Feasible.index()].status = PropertyStatus::Fails;

@@ -269,13 +269,14 @@ fn environment_rows_into(
     for (k, d) in env.discs.iter().enumerate() {
         push(disc_row(p_i, d, k, params));
     }
+    let near = |seg: &Segment| reach == f64::INFINITY || !seg.box_clear_of(p_i, reach);
     for (s, seg) in env.walls.iter().enumerate() {
-        if !seg.box_clear_of(p_i, reach) {
+        if near(seg) {
             push(segment_row(p_i, seg, RowKind::Wall { segment: s }, params));
         }
     }
     for (s, seg) in region_boundaries.iter().enumerate() {
-        if !seg.box_clear_of(p_i, reach) {
+        if near(seg) {
             push(segment_row(p_i, seg, RowKind::RegionBoundary { segment: s }, params));
         }
     }
@@ -342,7 +343,8 @@ fn robot_rows(
         return Vec::new();
     };
     let keep = |r: &Row| !pruned || can_be_active(r, alpha_i);
-    let mut rows = Vec::with_capacity(16);
+    let most = others.size_hint().1.unwrap_or(0) + env.obstacles.len() + env.discs.len() + env.walls.len() + region_boundaries.len();
+    let mut rows = Vec::with_capacity(most);
     for j in others {
         let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
@@ -402,8 +404,18 @@ pub fn max_relative_violation_of<'r>(rows: impl Iterator<Item = &'r Row>, u: Vec
 }
 
 /// One row's term of [`max_relative_violation`] (`un` is `||u||`).
+///
+/// A row that holds (or a NaN residual) gives `0.0` without its scale:
+/// `max(0, a . u - b) / scale` is `0 / scale` there, which is `0.0` for
+/// every scale but a NaN one, and a NaN scale (a NaN `u`) makes the
+/// residual NaN too, which every caller passes over as it passes over 0.
 pub fn relative_violation(r: &Row, u: Vec2, un: f64) -> f64 {
-    (r.a.dot(&u) - r.b).max(0.0) / row_scale(r.a.norm(), r.b, un)
+    let v = r.a.dot(&u) - r.b;
+    if v > 0.0 {
+        v / row_scale(r.a.norm(), r.b, un)
+    } else {
+        0.0
+    }
 }
 
 /// Relative tolerance on row residuals of a returned input.

@@ -17,8 +17,9 @@
 // `!(x > y)` is deliberate: NaN candidates are skipped.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use super::constraints::speed_box_rows;
 use super::constraints::Row;
-use super::exact_qp::with_speed_box;
+use crate::geom::Vec2;
 
 fn det3(m: [[f64; 3]; 3]) -> f64 {
     m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
@@ -59,13 +60,26 @@ pub fn chebyshev_depth_below(rows: &[Row], alpha: f64, floor: f64) -> f64 {
     best.min(zero_row_bound)
 }
 
+/// The depth of the point `u` in `{u : rows, |u|_inf <= alpha}`: the
+/// largest `t` with `(u, t)` in the LP of the module comment, the least
+/// `(b_k - a_k . u) / ||a_k||` over the rows and the box (a row with
+/// `a = 0` gives its `b`). [`chebyshev_depth`] is the largest over all `u`,
+/// so it is at least this for every `u`, up to the search's own rounding.
+pub fn depth_at(rows: &[Row], alpha: f64, u: Vec2) -> f64 {
+    let box_depth = (alpha - u.x.abs()).min(alpha - u.y.abs());
+    rows.iter().fold(box_depth, |d, r| {
+        let n = r.a.norm();
+        d.min(if n > 0.0 { (r.b - r.a.dot(&u)) / n } else { r.b })
+    })
+}
+
 /// The rows and the speed box as LP lines `[a_x, a_y, 1, b]` over unit
 /// normals, and the least `b` of the rows with `a = 0` (infinity without one).
 fn unit_lines(rows: &[Row], alpha: f64) -> (Vec<[f64; 4]>, f64) {
-    let all = with_speed_box(rows, alpha);
+    let speed_box = speed_box_rows(alpha);
     let mut zero_row_bound = f64::INFINITY;
-    let mut lines = Vec::with_capacity(all.len());
-    for r in &all {
+    let mut lines = Vec::with_capacity(rows.len() + speed_box.len());
+    for r in rows.iter().chain(&speed_box) {
         let n = r.a.norm();
         if n > 0.0 {
             lines.push([r.a.x / n, r.a.y / n, 1.0, r.b / n]);
@@ -92,10 +106,12 @@ fn admitted_depth(lines: &[[f64; 4]], [i, j, k]: [usize; 3], best: f64) -> Optio
         m[2][c] = r[3];
         det3(m) / d
     };
-    let (ux, uy, t) = (col(0), col(1), col(2));
+    // Each coordinate is its own quotient: `t` is tried first.
+    let t = col(2);
     if !(t > best) {
         return None;
     }
+    let (ux, uy) = (col(0), col(1));
     lines.iter().all(|l| l[0] * ux + l[1] * uy + t <= l[3] + 1e-12 * (1.0 + l[3].abs())).then_some(t)
 }
 
@@ -149,6 +165,33 @@ mod tests {
                 proptest::prop_assert!(below >= floor, "{} < floor {}", below, floor);
             }
         }
+    }
+
+    proptest::proptest! {
+        /// No point lies deeper than the polygon's depth, and a point of
+        /// the largest inscribed disc's centre is as deep as it.
+        #[test]
+        fn a_point_is_never_deeper_than_its_polygon(
+            raw in proptest::collection::vec((-2.0f64..2.0, -2.0f64..2.0, -1.0f64..1.5), 0..9),
+            alpha in 0.05f64..1.0,
+            (ux, uy) in (-1.2f64..1.2, -1.2f64..1.2),
+        ) {
+            let rows: Vec<Row> = raw.iter().map(|&(x, y, b)| row(x, y, b)).collect();
+            let depth = chebyshev_depth(&rows, alpha);
+            let at = depth_at(&rows, alpha, Vec2::new(ux, uy));
+            proptest::prop_assert!(at <= depth + 1e-9 * (1.0 + depth.abs()), "point {} deeper than {}", at, depth);
+        }
+    }
+
+    #[test]
+    fn the_depth_of_a_point_is_its_distance_to_the_nearest_side() {
+        // In the box [-1, 1]^2 cut by u_x <= 0: (-0.5, 0) is 0.5 from both x sides.
+        let rows = [row(2.0, 0.0, 0.0)];
+        assert!((depth_at(&rows, 1.0, Vec2::new(-0.5, 0.0)) - 0.5).abs() < 1e-15);
+        assert!((depth_at(&rows, 1.0, Vec2::new(-0.25, 0.9)) - 0.1).abs() < 1e-12);
+        // Outside: negative, by how far the row is crossed.
+        assert!((depth_at(&rows, 1.0, Vec2::new(0.3, 0.0)) + 0.3).abs() < 1e-15);
+        assert_eq!(depth_at(&[row(0.0, 0.0, -3.0)], 1.0, Vec2::zeros()), -3.0);
     }
 
     #[test]
