@@ -51,8 +51,8 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows, neighbours,
-    per_robot, prune, BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
+    can_be_active, centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows,
+    neighbours, per_robot, BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
@@ -272,8 +272,8 @@ impl CompiledPlan {
                     let (mut active, mut unpruned) = (Vec::with_capacity(n), Vec::with_capacity(n));
                     for (i, frame) in frames.iter().enumerate() {
                         let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frame.virtual_walls, p);
-                        unpruned.push(all.clone());
-                        active.push(prune(all, s.alphas[i]));
+                        active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied().collect());
+                        unpruned.push(all);
                     }
                     (active, unpruned, None)
                 } else {

@@ -114,10 +114,9 @@ pub enum InconclusiveReason {
 
 #[derive(Clone, Debug, PartialEq)]
 pub enum ExactOutcome {
+    /// (The rows tight at `u`: [`tight_rows`].)
     Optimal {
         u: Vec2,
-        /// Indices into [`with_speed_box`]`(rows, alpha)` of the rows tight at `u`.
-        active: Vec<usize>,
         /// Whether `u` is the nominal input itself (it was feasible).
         nominal_kept: bool,
     },
@@ -134,6 +133,14 @@ pub fn with_speed_box(rows: &[Row], alpha: f64) -> Vec<Row> {
     let mut all = rows.to_vec();
     all.extend_from_slice(&speed_box_rows(alpha));
     all
+}
+
+/// The indices into [`with_speed_box`]`(rows, alpha)` of the rows tight at
+/// `u`: those with `|a . u - b|` within [`REL_TOL`] of the row's scale.
+pub fn tight_rows(rows: &[Row], alpha: f64, u: Vec2) -> Vec<usize> {
+    let un = u.norm();
+    let tight = |r: &Row| (r.a.dot(&u) - r.b).abs() <= REL_TOL * row_scale(r.a.norm(), r.b, un);
+    with_speed_box(rows, alpha).iter().enumerate().filter(|(_, r)| tight(r)).map(|(k, _)| k).collect()
 }
 
 /// Candidates are accepted at a tenth of the re-check tolerance.
@@ -225,15 +232,7 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
             if v > REL_TOL {
                 return ExactOutcome::Inconclusive { reason: InconclusiveReason::RecheckFailed { max_relative_violation: v } };
             }
-            let un = u.norm();
-            let active = all
-                .iter()
-                .zip(norms)
-                .enumerate()
-                .filter(|(_, (r, &n))| (r.a.dot(&u) - r.b).abs() <= REL_TOL * row_scale(n, r.b, un))
-                .map(|(k, _)| k)
-                .collect();
-            ExactOutcome::Optimal { u, active, nominal_kept }
+            ExactOutcome::Optimal { u, nominal_kept }
         }
         None => match farkas_certificate(all, alpha) {
             (Some(certificate), _) => ExactOutcome::Infeasible { certificate },
@@ -457,16 +456,17 @@ mod tests {
         let u_hat = nominal_input(me, Vec2::new(2.0, 2.0), 1.0, 0.2);
         assert_eq!(u_hat, Vec2::new(0.2, 0.2));
         let out = solve_exact(&rows, 0.2, u_hat).unwrap();
-        let ExactOutcome::Optimal { u, active, nominal_kept } = out else {
+        let ExactOutcome::Optimal { u, nominal_kept } = out else {
             panic!("{out:?}");
         };
         assert!(!nominal_kept);
         assert!(u.norm() <= 1e-12, "u = {u}");
-        assert_eq!(active, vec![0, 1]);
+        assert_eq!(tight_rows(&rows, 0.2, u), vec![0, 1]);
         // Goal along the wall: slide along it.
         let u_hat = nominal_input(me, Vec2::new(0.85, -2.0), 1.0, 0.2);
         let out = solve_exact(&rows, 0.2, u_hat).unwrap();
-        assert_eq!(out, ExactOutcome::Optimal { u: Vec2::new(0.0, -0.2), active: vec![0, 5], nominal_kept: true });
+        assert_eq!(out, ExactOutcome::Optimal { u: Vec2::new(0.0, -0.2), nominal_kept: true });
+        assert_eq!(tight_rows(&rows, 0.2, Vec2::new(0.0, -0.2)), vec![0, 5]);
     }
 
     #[test]
@@ -486,14 +486,14 @@ mod tests {
     fn projection_onto_a_line_and_onto_the_box() {
         // x + y <= 0 from (1, 1): projection (0, 0).
         let out = solve_exact(&[row(1.0, 1.0, 0.0)], 5.0, Vec2::new(1.0, 1.0)).unwrap();
-        let ExactOutcome::Optimal { u, active, .. } = out else { panic!() };
+        let ExactOutcome::Optimal { u, .. } = out else { panic!() };
         assert!(u.norm() < 1e-12);
-        assert_eq!(active, vec![0]);
+        assert_eq!(tight_rows(&[row(1.0, 1.0, 0.0)], 5.0, u), vec![0]);
         // Nominal outside the box only: clipped.
         let out = solve_exact(&[], 1.0, Vec2::new(3.0, -0.5)).unwrap();
-        let ExactOutcome::Optimal { u, active, .. } = out else { panic!() };
+        let ExactOutcome::Optimal { u, .. } = out else { panic!() };
         assert_eq!(u, Vec2::new(1.0, -0.5));
-        assert_eq!(active, vec![0]);
+        assert_eq!(tight_rows(&[], 1.0, u), vec![0]);
     }
 
     #[test]

@@ -24,16 +24,16 @@ pub fn uniform_in_disc(rng: &mut ChaCha8Rng, radius: f64) -> Vec2 {
 }
 
 pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2> {
-    let areas: Vec<f64> = polys.iter().map(Polygon::area).collect();
-    let total: f64 = areas.iter().sum();
+    // (Each area is computed twice rather than kept: the same numbers.)
+    let total: f64 = polys.iter().map(Polygon::area).sum();
     if !(total > 0.0) {
         return None;
     }
     let mut t = rng.gen_range(0.0..total);
     let mut idx = 0;
-    for (k, a) in areas.iter().enumerate() {
+    for (k, a) in polys.iter().map(Polygon::area).enumerate() {
         idx = k;
-        if t < *a {
+        if t < a {
             break;
         }
         t -= a;
