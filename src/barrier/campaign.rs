@@ -105,11 +105,12 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
     }
     let mut robots: Vec<Vec2> = Vec::with_capacity(model.robots());
     for i in 0..model.robots() {
-        let frame = model.compiled.frame(occupancy[model.roster.group_of(i)]);
+        let pair = occupancy[model.roster.group_of(i)];
+        let (frame, near) = (model.compiled.frame(pair), model.near_segments(pair));
         let mut placed = None;
         for _ in 0..max_attempts {
             let p = sample_in(&frame.area, rng)?;
-            if model.compiled.admissible(p, &frame) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
+            if model.admissible_in(p, &frame, &near) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
                 placed = Some(p);
                 break;
             }

@@ -293,7 +293,27 @@ pub fn decentralized_rows_unpruned(
     params: &BarrierParams,
 ) -> Vec<Row> {
     let n = positions.len().min(alphas.len());
-    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false)
+    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, f64::INFINITY)
+}
+
+/// [`decentralized_rows_unpruned`] without the rows of the wall and
+/// region-boundary segments farther than the reach of a still partner at
+/// speed `speed` ([`pair_cutoff_distance`]`(speed, 0)`, widened by a
+/// relative 1e-6): every input with `|u_x|, |u_y| <= speed` satisfies
+/// those rows with a relative slack of at least about 3e-6, so they add
+/// nothing to a re-check of such an input (`max_relative_violation`
+/// counts a row that holds as 0).
+pub fn decentralized_rows_within(
+    i: usize,
+    positions: &[Vec2],
+    alphas: &[f64],
+    env: &Environment<'_>,
+    region_boundaries: &[Segment],
+    params: &BarrierParams,
+    speed: f64,
+) -> Vec<Row> {
+    let n = positions.len().min(alphas.len());
+    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, still_partner_reach(speed, params))
 }
 
 /// Robot `i`'s decentralized rows that can be active inside its speed box
@@ -322,12 +342,16 @@ pub fn decentralized_rows_among(
     region_boundaries: &[Segment],
     params: &BarrierParams,
 ) -> Vec<Row> {
-    robot_rows(i, others, positions, alphas, env, region_boundaries, params, true)
+    let reach = alphas.get(i).map_or(f64::INFINITY, |&a| still_partner_reach(a, params));
+    robot_rows(i, others, positions, alphas, env, region_boundaries, params, true, reach)
 }
 
 /// Robot `i`'s rows against the robots `others` and the environment, all of
 /// them or (`pruned`) only those that can be active in its speed box: the
 /// same rows as `prune` of all of them, built without the rows it drops.
+/// Wall and region-boundary segments farther than `reach` are passed over
+/// (when pruning, the reach of a still partner at `alpha_i`: their rows
+/// are implied by the speed box).
 #[allow(clippy::too_many_arguments)]
 fn robot_rows(
     i: usize,
@@ -338,6 +362,7 @@ fn robot_rows(
     region_boundaries: &[Segment],
     params: &BarrierParams,
     pruned: bool,
+    reach: f64,
 ) -> Vec<Row> {
     let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
         return Vec::new();
@@ -354,9 +379,6 @@ fn robot_rows(
             }
         }
     }
-    // A segment's row is implied by the speed box beyond the cutoff of a
-    // partner that does not move (widened as `neighbours` widens its radius).
-    let reach = if pruned { still_partner_reach(alpha_i, params) } else { f64::INFINITY };
     environment_rows_into(p_i, env, region_boundaries, params, true, &keep, reach, &mut rows);
     rows
 }
@@ -834,6 +856,41 @@ mod tests {
         let rows = decentralized_rows_unpruned(0, &positions, &alphas, &env, &[], &p);
         let kinds: Vec<RowKind> = rows.iter().map(|r| r.kind).collect();
         assert_eq!(kinds, vec![RowKind::Robot { j: 1 }, RowKind::Obstacle { j: 0 }, RowKind::Disc { k: 0 }, RowKind::Wall { segment: 0 }]);
+    }
+
+    /// The rows `decentralized_rows_within` leaves out hold at every input
+    /// of the widened box (checked on its corners and a grid), and what it
+    /// keeps is the rows before pruning in their order, so pruning it gives
+    /// the pruned rows.
+    #[test]
+    fn the_rows_left_out_of_the_recheck_hold_in_the_widened_box() {
+        let p = params();
+        let positions = [Vec2::new(1.0, 1.0), Vec2::new(1.3, 1.0), Vec2::new(3.0, 3.0)];
+        let alphas = [0.2; 3];
+        let walls: Vec<Segment> = (0..40)
+            .map(|k| {
+                let d = 0.1 + 0.02 * k as f64;
+                Segment::new(Vec2::new(1.0 + d, 0.0), Vec2::new(1.0 + d, 2.0))
+            })
+            .collect();
+        let boundaries = [Segment::new(Vec2::new(0.0, 1.2), Vec2::new(2.0, 1.2)), Segment::new(Vec2::new(0.0, 2.5), Vec2::new(2.0, 2.5))];
+        let env = Environment { obstacles: &[], walls: &walls, discs: &[] };
+        let all = decentralized_rows_unpruned(0, &positions, &alphas, &env, &boundaries, &p);
+        let speed = 1.5 * alphas[0];
+        let kept = decentralized_rows_within(0, &positions, &alphas, &env, &boundaries, &p, speed);
+        let left_out: Vec<&Row> = all.iter().filter(|r| !kept.contains(r)).collect();
+        assert!(left_out.len() > 20 && kept.len() > 5, "{} left out, {} kept", left_out.len(), kept.len());
+        assert!(kept.iter().all(|r| all.contains(r)));
+        for r in &left_out {
+            for x in -10..=10 {
+                for y in -10..=10 {
+                    let u = Vec2::new(x as f64, y as f64) * (speed / 10.0);
+                    assert!(r.a.dot(&u) < r.b, "{r:?} fails at {u}");
+                }
+            }
+        }
+        assert_eq!(prune(kept, alphas[0]), prune(all.clone(), alphas[0]));
+        assert_eq!(decentralized_rows(0, &positions, &alphas, &env, &boundaries, &p), prune(all, alphas[0]));
     }
 
     #[test]

@@ -51,7 +51,7 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    can_be_active, centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_unpruned, environment_rows,
+    can_be_active, centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_within, environment_rows,
     neighbours, per_robot, BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
@@ -271,7 +271,8 @@ impl CompiledPlan {
                 if keep {
                     let (mut active, mut unpruned) = (Vec::with_capacity(n), Vec::with_capacity(n));
                     for (i, frame) in frames.iter().enumerate() {
-                        let all = decentralized_rows_unpruned(i, s.positions, s.alphas, &env, &frame.virtual_walls, p);
+                        let all =
+                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, RECHECK_SPEED * s.alphas[i]);
                         active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied().collect());
                         unpruned.push(all);
                     }
@@ -367,6 +368,10 @@ pub struct Situation<'a> {
     pub obstacles: &'a [Vec2],
 }
 
+/// How far outside its speed box an input can be for the rows left out of
+/// [`Rows::unpruned`] to still hold at it: 1.5 times the bound.
+pub const RECHECK_SPEED: f64 = 1.5;
+
 /// Whether [`CompiledPlan::rows`] also keeps the rows before pruning (for a
 /// re-check against every row).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -385,6 +390,12 @@ pub struct Rows<'a> {
     /// (the pair rows are in `joint`).
     pub active: Vec<Vec<Row>>,
     /// The same before pruning, when [`Detail::WithUnpruned`] asked for them; else empty.
+    /// Decentralized, without the rows of the segments that every input
+    /// within [`RECHECK_SPEED`] times the robot's speed bound satisfies with
+    /// room (`constraints::decentralized_rows_within`): an accepted input
+    /// is within the box up to the solvers' tolerances (1e-7 at most), so
+    /// those rows add nothing to its re-check, nor to that of the nominal
+    /// input, which is clipped to the box; pruning drops them too.
     pub unpruned: Vec<Vec<Row>>,
     /// The centralized QP (6), in centralized mode.
     pub joint: Option<CentralizedProblem>,
