@@ -282,27 +282,15 @@ fn environment_rows_into(
     }
 }
 
-/// All rows of robot `i`'s decentralized QP, before pruning, without the box:
-/// (7) for each sensed robot, then [`environment_rows`] with sensing.
-pub fn decentralized_rows_unpruned(
-    i: usize,
-    positions: &[Vec2],
-    alphas: &[f64],
-    env: &Environment<'_>,
-    region_boundaries: &[Segment],
-    params: &BarrierParams,
-) -> Vec<Row> {
-    let n = positions.len().min(alphas.len());
-    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, f64::INFINITY)
-}
-
-/// [`decentralized_rows_unpruned`] without the rows of the wall and
-/// region-boundary segments farther than the reach of a still partner at
-/// speed `speed` ([`pair_cutoff_distance`]`(speed, 0)`, widened by a
-/// relative 1e-6): every input with `|u_x|, |u_y| <= speed` satisfies
-/// those rows with a relative slack of at least about 3e-6, so they add
-/// nothing to a re-check of such an input (`max_relative_violation`
-/// counts a row that holds as 0).
+/// The rows of robot `i`'s decentralized QP before pruning, without the
+/// box ((7) for each sensed robot, then [`environment_rows`] with
+/// sensing), but those of the wall and region-boundary segments farther
+/// than the reach of a still partner at speed `speed`
+/// ([`pair_cutoff_distance`]`(speed, 0)`, widened by a relative 1e-6):
+/// every input with `|u_x|, |u_y| <= speed` satisfies those rows with a
+/// relative slack of at least about 3e-6, so they add nothing to a
+/// re-check of such an input (`max_relative_violation` counts a row that
+/// holds as 0). With an infinite `speed`, every row.
 pub fn decentralized_rows_within(
     i: usize,
     positions: &[Vec2],
@@ -853,7 +841,7 @@ mod tests {
         let discs = [Disc { center: Vec2::new(5.0, 5.0), radius: 0.1 }];
         let walls = [Segment::new(Vec2::new(9.0, 0.0), Vec2::new(9.0, 1.0))];
         let env = Environment { obstacles: &obstacles, walls: &walls, discs: &discs };
-        let rows = decentralized_rows_unpruned(0, &positions, &alphas, &env, &[], &p);
+        let rows = decentralized_rows_within(0, &positions, &alphas, &env, &[], &p, f64::INFINITY);
         let kinds: Vec<RowKind> = rows.iter().map(|r| r.kind).collect();
         assert_eq!(kinds, vec![RowKind::Robot { j: 1 }, RowKind::Obstacle { j: 0 }, RowKind::Disc { k: 0 }, RowKind::Wall { segment: 0 }]);
     }
@@ -875,7 +863,7 @@ mod tests {
             .collect();
         let boundaries = [Segment::new(Vec2::new(0.0, 1.2), Vec2::new(2.0, 1.2)), Segment::new(Vec2::new(0.0, 2.5), Vec2::new(2.0, 2.5))];
         let env = Environment { obstacles: &[], walls: &walls, discs: &[] };
-        let all = decentralized_rows_unpruned(0, &positions, &alphas, &env, &boundaries, &p);
+        let all = decentralized_rows_within(0, &positions, &alphas, &env, &boundaries, &p, f64::INFINITY);
         let speed = 1.5 * alphas[0];
         let kept = decentralized_rows_within(0, &positions, &alphas, &env, &boundaries, &p, speed);
         let left_out: Vec<&Row> = all.iter().filter(|r| !kept.contains(r)).collect();
