@@ -161,15 +161,18 @@ fn feasible(all: &[Row], norms: &[f64], u: Vec2) -> bool {
 /// over the tolerance, whatever the order the rows are tried in.
 fn feasible_from(all: &[Row], norms: &[f64], u: Vec2, hint: &mut usize) -> bool {
     let mut un: Option<f64> = None;
+    // (`max(0, x) > 0` is `x > 0`, NaN included.)
     let mut over = |k: usize| {
         let r = &all[k];
-        let v = (r.a.dot(&u) - r.b).max(0.0);
+        let v = r.a.dot(&u) - r.b;
         v > 0.0 && v / row_scale(norms[k], r.b, *un.get_or_insert_with(|| u.norm())) > ACCEPT_TOL
     };
-    if *hint < all.len() && over(*hint) {
+    let tried = *hint;
+    if tried < all.len() && over(tried) {
         return false;
     }
-    match (0..all.len()).find(|&k| over(k)) {
+    // The hint's row is not over: the rest are.
+    match (0..all.len()).filter(|&k| k != tried).find(|&k| over(k)) {
         Some(k) => {
             *hint = k;
             false
@@ -295,15 +298,18 @@ fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
 /// candidate is kept, and then kept for good.
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > reach)`: a NaN distance passes.
 fn nearest_within(all: &[Row], norms: &[f64], u_hat: Vec2, reach: f64) -> (Option<Vec2>, bool) {
-    let mut best: Option<(f64, Vec2)> = None;
     let (mut hint, mut nan) = (0, false);
+    // The best so far as a distance (infinity while there is none, which
+    // only a NaN distance fails to be below, and a NaN passes `!(d > reach)`
+    // only with an infinite `reach`: kept then, as when none was kept).
+    let (mut kept, mut best_d, mut best_u) = (false, f64::INFINITY, Vec2::zeros());
     candidates_into(all, norms, u_hat, |d, u| {
         nan |= d.is_nan();
-        if !(d > reach) && best.is_none_or(|(bd, _)| d < bd) && feasible_from(all, norms, u, &mut hint) {
-            best = Some((d, u));
+        if !(d > reach) && (!kept || d < best_d) && feasible_from(all, norms, u, &mut hint) {
+            (kept, best_d, best_u) = (true, d, u);
         }
     });
-    (best.map(|(_, u)| u), nan)
+    (kept.then_some(best_u), nan)
 }
 
 /// Gives `offer` every candidate with its squared distance to `u_hat`: the
@@ -317,14 +323,19 @@ fn candidates_into(all: &[Row], norms: &[f64], u_hat: Vec2, mut offer: impl FnMu
             offer((u - u_hat).norm_squared(), u);
         }
     }
+    let norms = &norms[..all.len()];
     for (k, rk) in all.iter().enumerate() {
+        let (ak, bk) = (rk.a, rk.b);
+        // (`1e-14 * norms[k] * nl` is `(1e-14 * norms[k]) * nl`.)
+        let tol_k = 1e-14 * norms[k];
         for (rl, &nl) in all[k + 1..].iter().zip(&norms[k + 1..]) {
-            let d = det(rk.a, rl.a);
-            if d.abs() <= 1e-14 * norms[k] * nl || d == 0.0 {
+            let (al, bl) = (rl.a, rl.b);
+            let d = ak.x * al.y - ak.y * al.x;
+            if d.abs() <= tol_k * nl || d == 0.0 {
                 continue;
             }
             // Cramer's rule for a_k . u = b_k, a_l . u = b_l.
-            let u = Vec2::new((rk.b * rl.a.y - rl.b * rk.a.y) / d, (rk.a.x * rl.b - rl.a.x * rk.b) / d);
+            let u = Vec2::new((bk * al.y - bl * ak.y) / d, (ak.x * bl - al.x * bk) / d);
             if u.x.is_finite() && u.y.is_finite() {
                 offer((u - u_hat).norm_squared(), u);
             }
