@@ -517,7 +517,9 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
     let grid = CellRuns::new(&cells);
     per_robot(n, |i| {
-        let mut mine = Vec::new();
+        let mut candidates = 0;
+        grid.around(cells[i], |run| candidates += run.len());
+        let mut mine = Vec::with_capacity(candidates);
         grid.around(cells[i], |run| mine.extend(run.iter().copied().filter(|&j| near(i, j))));
         // A saturated coordinate names a column twice.
         mine.sort_unstable();
