@@ -41,7 +41,7 @@ fn specs() -> Vec<String> {
 
 fn barrier_samples() {
     let (secs, _) = timed(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
-    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 25.7 s");
+    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 20.8 s");
 }
 
 fn full_verify() {
@@ -53,7 +53,7 @@ fn full_verify() {
 
 fn closed_loop() {
     let anchors =
-        [(12, ">= 1M", "first 609k, before 972k"), (100, "-", "first 179k, before 351k"), (1000, ">= 500k", "first 50k, before 271k")];
+        [(12, ">= 1M", "first 609k, before 879k"), (100, "-", "first 179k, before 267k"), (1000, ">= 500k", "first 50k, before 224k")];
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
         // A 1000-robot run is cut at its 20 s; the smaller ones are repeated for 3 s.
