@@ -44,6 +44,14 @@
 //! stream `k`, so any sample can be regenerated alone ([`generate`]), and
 //! tallies are formed in sample order after a rayon `collect`: the result does
 //! not depend on the thread count.
+//!
+//! Only the smallest `feasible` margins are kept, so the samples of a chunk
+//! are told the `keep_worst`-th smallest of the chunks before it
+//! ([`feasible_floor`]), and their depth searches stop once they are
+//! known to be above it (`configuration::evaluate_below`). The floor is a
+//! function of the samples before the chunk, and a margin above it never
+//! enters the list: the kept margins are those of exact evaluations, for
+//! any thread count and any shard.
 
 use super::configuration::{evaluate_below, Config, Moved, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
@@ -751,7 +759,7 @@ mod strata_tests {
         let mut exact = Vec::new();
         for k in 0..n {
             if let Some(c) = generate(&model, &s, k) {
-                push_worst(&mut exact, super::super::configuration::evaluate(&model, &c, Solver::Primary).checks[f].margin, k, 3);
+                push_worst(&mut exact, crate::barrier::configuration::evaluate(&model, &c, Solver::Primary).checks[f].margin, k, 3);
             }
         }
         assert!(feasible_floor(&exact, 3).is_finite(), "the floor is used: {exact:?}");

@@ -35,7 +35,9 @@
 //!   undivided with clarabel), accepted only after our residual re-check; a solver
 //!   infeasibility claim is a failure only when some robot's own rows already
 //!   have a verifying Farkas certificate, else the sample is undecided);
-//! - `rows-hold`: the input satisfies every unpruned row and box, recomputed;
+//! - `rows-hold`: the input satisfies every unpruned row and box, recomputed
+//!   (but the rows of segments far enough that every input within 1.5
+//!   times the box holds them with room, `controller::Rows::unpruned`);
 //! - `step-safe`: after an Euler step of `dt`, each obstacle moving at full
 //!   speed straight at each robot, every `h` (robots, obstacles, discs, walls) is `>= 0`;
 //! - `region-invariant`: after the step every robot is in its frame's area

@@ -299,9 +299,7 @@ fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > reach)`: a NaN distance passes.
 fn nearest_within(all: &[Row], norms: &[f64], u_hat: Vec2, reach: f64) -> (Option<Vec2>, bool) {
     let (mut hint, mut nan) = (0, false);
-    // The best so far as a distance (infinity while there is none, which
-    // only a NaN distance fails to be below, and a NaN passes `!(d > reach)`
-    // only with an infinite `reach`: kept then, as when none was kept).
+    // The best so far, when `kept`: its distance and input.
     let (mut kept, mut best_d, mut best_u) = (false, f64::INFINITY, Vec2::zeros());
     candidates_into(all, norms, u_hat, |d, u| {
         nan |= d.is_nan();
