@@ -497,12 +497,7 @@ impl TeamModel {
     /// virtual wall: the answer is the same, since a point of the area is
     /// more than `2 D_s` from the others and the test is `D_s`.
     pub fn admissible_in(&self, p: Vec2, frame: &Frame, near: &NearSegments) -> bool {
-        let cp = &self.compiled;
-        let ds = cp.params.safety_distance;
-        let close = |s: &Segment| !s.box_clear_of(p, ds) && s.distance_to_point(p) - ds < 0.0;
-        frame.contains(p)
-            && !near.walls.iter().chain(&near.virtual_walls).any(close)
-            && !cp.discs.iter().any(|d| (p - d.center).norm() - d.radius - ds < 0.0)
+        self.compiled.admissible_among(p, frame, &near.walls, &near.virtual_walls)
     }
 
     /// [`TeamModel::valid`] as first written, every check in one pass.

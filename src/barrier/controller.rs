@@ -251,10 +251,17 @@ impl CompiledPlan {
     /// farther than `D_s` is passed without measuring; a NaN distance counts
     /// as clear, as the minimum over them once did (`f64::min` passes NaN over).
     pub fn admissible(&self, p: Vec2, frame: &Frame) -> bool {
+        self.admissible_among(p, frame, &self.walls, &frame.virtual_walls)
+    }
+
+    /// [`CompiledPlan::admissible`] with `walls` and `virtual_walls` in place
+    /// of the plan's walls and the frame's virtual walls (a caller that
+    /// knows which of them can come within `D_s` of the frame).
+    pub fn admissible_among(&self, p: Vec2, frame: &Frame, walls: &[Segment], virtual_walls: &[Segment]) -> bool {
         let ds = self.params.safety_distance;
         let near = |s: &Segment| !s.box_clear_of(p, ds) && s.distance_to_point(p) - ds < 0.0;
         frame.contains(p)
-            && !self.walls.iter().chain(&frame.virtual_walls).any(near)
+            && !walls.iter().chain(virtual_walls).any(near)
             && !self.discs.iter().any(|d| (p - d.center).norm() - d.radius - ds < 0.0)
     }
 

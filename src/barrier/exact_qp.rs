@@ -171,7 +171,7 @@ fn feasible_from(all: &[Row], norms: &[f64], u: Vec2, hint: &mut usize) -> bool 
     if tried < all.len() && over(tried) {
         return false;
     }
-    // The hint's row is not over: the rest are.
+    // The hint's row is not over: the others are tried in order.
     match (0..all.len()).filter(|&k| k != tried).find(|&k| over(k)) {
         Some(k) => {
             *hint = k;
@@ -328,7 +328,7 @@ fn candidates_into(all: &[Row], norms: &[f64], u_hat: Vec2, mut offer: impl FnMu
         let tol_k = 1e-14 * norms[k];
         for (rl, &nl) in all[k + 1..].iter().zip(&norms[k + 1..]) {
             let (al, bl) = (rl.a, rl.b);
-            let d = ak.x * al.y - ak.y * al.x;
+            let d = det(ak, al);
             if d.abs() <= tol_k * nl || d == 0.0 {
                 continue;
             }
