@@ -10,16 +10,16 @@
 //! optimum lies on the boundary and, by the KKT conditions and conic
 //! Caratheodory in the plane, `u_hat - u` is a nonnegative combination of at
 //! most two linearly independent active normals; so `u` is the projection of
-//! `u_hat` onto one row's line or a vertex of two rows. All `m + m(m-1)/2`
-//! such candidates are formed and the nearest feasible one is the optimum
-//! (O(m^3) for `m` rows with the box; the rows are few after pruning). (One
-//! of the optimum's rows is violated at `u_hat`, which would allow fewer
-//! candidates; but candidates are accepted within a tolerance, and a nearly
-//! feasible vertex of two satisfied rows can be nearer, so the restriction
-//! would change answers on nearly empty polygons, and it measured no faster.)
-//! With many rows that all hold at `0`, candidates farther from `u_hat` than
-//! the largest feasible `t u_hat` are not checked, a bound that leaves the
-//! answer as it is (see `nearest_feasible_candidate`).
+//! `u_hat` onto one row's line or a vertex of two rows, and one of its rows
+//! is violated at `u_hat`. On the line of each violated row, the other rows
+//! allow an interval; its point nearest `u_hat` is found in O(m), and the
+//! nearest over the violated rows is the optimum: O(v m) for `v` violated
+//! rows of `m`. That point is accepted only when it checks on its own
+//! numbers: feasible within the tolerance, and its KKT multipliers
+//! nonnegative up to rounding (see `on_violated_lines`). Otherwise, and
+//! for an empty polygon, all `m + m(m-1)/2` candidates are formed and the
+//! nearest feasible one is the optimum (O(m^3); the rows are few after
+//! pruning).
 //!
 //! Infeasibility. If no candidate is feasible the half-planes have an empty
 //! intersection and, by Helly's theorem in the plane (equivalently: a basic
@@ -244,70 +244,135 @@ fn solve_system(all: &[Row], norms: &[f64], alpha: f64, u_hat: Vec2) -> ExactOut
     }
 }
 
-/// The nearest feasible point among the projections of `u_hat` onto every
-/// row's line and every vertex of two rows, the first formed among equally
-/// near ones (the search in order, [`nearest_within`] with no bound).
-///
-/// When every `b_k >= 0` the input `0` is feasible, and so is `t u_hat` for
-/// the largest `t` in `[0, 1]` that every row allows; the optimum is no
-/// farther from `u_hat` than that point. The candidates farther than it
-/// (with a relative margin) are then passed over without a feasibility
-/// check. Whatever that bound is worth, the answer is the same: if some
-/// feasible candidate lies within it, the nearest feasible candidate does
-/// too, and the search within finds it; if none does (or a distance is NaN,
-/// which the search in order treats in its own way), every candidate is
-/// searched in order.
+/// The optimum when `u_hat` is not feasible: the one found on the lines
+/// of the violated rows when it checks ([`on_violated_lines`]), otherwise
+/// the nearest feasible candidate ([`nearest_in_order`]).
 fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
-    if let Some(reach) = (all.len() >= BOUNDED_MIN_ROWS).then(|| scaled_nominal_reach(all, u_hat)).flatten() {
-        if let (Some(u), false) = nearest_within(all, norms, u_hat, reach) {
-            return Some(u);
-        }
-    }
-    nearest_within(all, norms, u_hat, f64::INFINITY).0
+    on_violated_lines(all, norms, u_hat).or_else(|| nearest_in_order(all, norms, u_hat))
 }
 
-/// Least rows (box included) for which [`nearest_feasible_candidate`]
-/// bounds its search: with fewer, the bound costs about what it saves
-/// (measured on the shipped plans' runs).
-const BOUNDED_MIN_ROWS: usize = 12;
-
-/// With every `b_k >= 0`: the squared distance from `u_hat` to `t u_hat`,
-/// `t` the largest in `[0, 1]` with `t a_k . u_hat <= b_k` for every row
-/// (box rows included), widened by a relative 1e-6 for rounding; `None`
-/// otherwise (then `0` need not be feasible).
-fn scaled_nominal_reach(all: &[Row], u_hat: Vec2) -> Option<f64> {
-    let mut t: f64 = 1.0;
-    for r in all {
-        // (`solve_exact` has refused rows that are not finite.)
-        if r.b < 0.0 {
-            return None;
+/// The optimum found on the lines of the rows `u_hat` violates, when it
+/// checks: feasible within the tolerance, with nonnegative multipliers.
+///
+/// The optimum lies on such a line (were every row tight there satisfied at
+/// `u_hat`, `u_hat - u`, a nonnegative combination of their normals, would
+/// have a nonpositive square). On the line `p0 + t perp(a_k)` of row `k`,
+/// `p0` the projection of `u_hat`, the other rows allow an interval of `t`;
+/// its point nearest `u_hat` is the projection (`t = 0` inside) or the
+/// vertex with the row that bounds the interval on that side. The nearest
+/// of these over the violated rows is formed as the enumeration forms it
+/// (so it is one of its candidates) and checked: feasible within the
+/// tolerance, and, for a vertex, `u_hat - u = y_k a_k + y_l a_l` with both
+/// multipliers nonnegative up to rounding (the KKT conditions: with
+/// feasibility they make `u` the optimum of the convex QP). A candidate that
+/// fails either check gives `None`, and the enumeration decides.
+fn on_violated_lines(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
+    // The best so far: its distance squared, its row and the row of its vertex.
+    let mut best: Option<(f64, usize, Option<usize>)> = None;
+    for (k, rk) in all.iter().enumerate() {
+        let n2 = rk.a.norm_squared();
+        let s = rk.a.dot(&u_hat) - rk.b;
+        if !(s > 0.0 && n2 > 0.0) {
+            continue;
         }
-        let s = r.a.dot(&u_hat);
-        if s > r.b {
-            t = t.min(r.b / s);
+        // No point of the line is nearer than the projection.
+        let base = s * s / n2;
+        if best.is_some_and(|(bd, _, _)| base >= bd) {
+            continue;
+        }
+        let Some((t, partner)) = nearest_allowed(all, norms, k, u_hat - rk.a * (s / n2)) else { continue };
+        let d = base + t * t * n2;
+        if best.is_none_or(|(bd, _, _)| d < bd) {
+            best = Some((d, k, partner));
         }
     }
-    Some((u_hat * (1.0 - t)).norm_squared() * (1.0 + 1e-6))
+    let (_, k, partner) = best?;
+    let u = match partner {
+        None => {
+            let r = &all[k];
+            u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / r.a.norm_squared())
+        }
+        Some(l) => {
+            let (k, l) = (k.min(l), k.max(l));
+            let (rk, rl) = (&all[k], &all[l]);
+            let d = det(rk.a, rl.a);
+            if d.abs() <= 1e-14 * norms[k] * norms[l] || d == 0.0 {
+                return None;
+            }
+            let u = Vec2::new((rk.b * rl.a.y - rl.b * rk.a.y) / d, (rk.a.x * rl.b - rl.a.x * rk.b) / d);
+            let w = u_hat - u;
+            // Cramer's rule for w = y_k a_k + y_l a_l; a multiplier below
+            // -1e-9 |w| per unit of its normal is not rounding.
+            let (yk, yl) = (det(w, rl.a) / d, det(rk.a, w) / d);
+            let slack = 1e-9 * w.norm();
+            if !(yk * norms[k] >= -slack && yl * norms[l] >= -slack) {
+                return None;
+            }
+            u
+        }
+    };
+    (u.x.is_finite() && u.y.is_finite() && feasible(all, norms, u)).then_some(u)
 }
 
-/// The nearest feasible candidate not farther than `reach` (squared), found
-/// by going through the candidates in the order they are formed, keeping
-/// each feasible one nearer than the best so far (so the first formed among
-/// equally near ones), and whether a distance was NaN. With an infinite
-/// `reach` nothing is passed over: a NaN distance is considered while no
-/// candidate is kept, and then kept for good.
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(d > reach)`: a NaN distance passes.
-fn nearest_within(all: &[Row], norms: &[f64], u_hat: Vec2, reach: f64) -> (Option<Vec2>, bool) {
-    let (mut hint, mut nan) = (0, false);
+/// On the line of row `k` through `p0` (the projection of `u_hat`), the
+/// allowed `t` of `p0 + t perp(a_k)` nearest 0 and the row bounding it there
+/// (`None` when `t = 0` is allowed); `None` when no `t` is allowed. A row
+/// parallel to the line (up to `1e-14` of the norms' product) excludes it
+/// only when `p0` violates it beyond the tolerance.
+fn nearest_allowed(all: &[Row], norms: &[f64], k: usize, p0: Vec2) -> Option<(f64, Option<usize>)> {
+    let ak = all[k].a;
+    let dir = Vec2::new(-ak.y, ak.x);
+    let (mut lo, mut hi) = ((f64::NEG_INFINITY, None), (f64::INFINITY, None));
+    let tol_k = 1e-14 * norms[k];
+    let pn = p0.norm();
+    for (l, rl) in all.iter().enumerate() {
+        if l == k {
+            continue;
+        }
+        let (den, rhs) = (rl.a.dot(&dir), rl.b - rl.a.dot(&p0));
+        if den.abs() <= tol_k * norms[l] {
+            if -rhs > ACCEPT_TOL * row_scale(norms[l], rl.b, pn) {
+                return None;
+            }
+        } else if den > 0.0 {
+            let t = rhs / den;
+            if t < hi.0 {
+                hi = (t, Some(l));
+            }
+        } else {
+            let t = rhs / den;
+            if t > lo.0 {
+                lo = (t, Some(l));
+            }
+        }
+    }
+    if lo.0 > hi.0 {
+        return None;
+    }
+    Some(if lo.0 > 0.0 {
+        lo
+    } else if hi.0 < 0.0 {
+        hi
+    } else {
+        (0.0, None)
+    })
+}
+
+/// The nearest feasible point among the projections of `u_hat` onto every
+/// row's line and every vertex of two rows, found by going through the
+/// candidates in the order they are formed and keeping each feasible one
+/// nearer than the best so far (so the first formed among equally near
+/// ones; a NaN distance is kept while no candidate is, and then for good).
+fn nearest_in_order(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
+    let mut hint = 0;
     // The best so far, when `kept`: its distance and input.
     let (mut kept, mut best_d, mut best_u) = (false, f64::INFINITY, Vec2::zeros());
     candidates_into(all, norms, u_hat, |d, u| {
-        nan |= d.is_nan();
-        if !(d > reach) && (!kept || d < best_d) && feasible_from(all, norms, u, &mut hint) {
+        if (!kept || d < best_d) && feasible_from(all, norms, u, &mut hint) {
             (kept, best_d, best_u) = (true, d, u);
         }
     });
-    (kept.then_some(best_u), nan)
+    kept.then_some(best_u)
 }
 
 /// Gives `offer` every candidate with its squared distance to `u_hat`: the
@@ -548,17 +613,18 @@ mod tests {
         assert!(!c.verifies());
     }
 
-    /// The search within the scaled nominal's distance gives the candidate
-    /// of the search in formation order (no bound) bit for bit, on random systems with
+    /// The optimum found on the violated rows' lines is, where it is
+    /// given, the enumeration's answer up to rounding: feasible within the
+    /// tolerance, as near `u_hat` and at the same point, on random systems with
     /// repeated, antiparallel and zero rows (ties of distance among them),
     /// small integer rows (exact ties), nearly empty and empty ones, with
-    /// every `b >= 0` (the bound applies) or not.
+    /// every `b >= 0` or not; and never given for an empty polygon.
     #[test]
-    fn the_search_within_the_scaled_nominal_gives_the_candidate_of_the_search_in_order() {
+    fn the_optimum_on_the_violated_lines_is_the_nearest_feasible_candidate() {
         use rand::{Rng, SeedableRng};
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let (mut found, mut bounded) = (0, 0);
-        for case in 0..6000 {
+        let (mut found, mut given, mut same_bits) = (0, 0, 0);
+        for case in 0..8000 {
             let m = rng.gen_range(0..20);
             let nonnegative = case % 3 == 0;
             let b = |x: f64| if nonnegative { x.abs() } else { x };
@@ -590,14 +656,33 @@ mod tests {
             let u_hat = Vec2::new(rng.gen_range(-1.5..1.5), rng.gen_range(-1.5..1.5));
             let all = with_speed_box(&rows, alpha);
             let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
-            let bits = |u: Option<Vec2>| u.map(|u| (u.x.to_bits(), u.y.to_bits()));
-            let in_order = nearest_within(&all, &norms, u_hat, f64::INFINITY).0;
-            assert_eq!(bits(nearest_feasible_candidate(&all, &norms, u_hat)), bits(in_order), "case {case}");
+            if feasible(&all, &norms, u_hat) {
+                continue;
+            }
+            let in_order = nearest_in_order(&all, &norms, u_hat);
             found += usize::from(in_order.is_some());
-            bounded += usize::from(all.len() >= BOUNDED_MIN_ROWS && scaled_nominal_reach(&all, u_hat).is_some());
+            let Some(u) = on_violated_lines(&all, &norms, u_hat) else { continue };
+            given += 1;
+            let e = in_order.expect("a point that checks is a feasible candidate");
+            assert!(max_relative_violation(&all, u) <= ACCEPT_TOL, "case {case}");
+            let (d, de) = ((u - u_hat).norm_squared(), (e - u_hat).norm_squared());
+            assert!((d - de).abs() <= 1e-9 * de + 1e-15, "case {case}: {d} against {de}");
+            assert!((u - e).norm() <= 1e-6, "case {case}: {u:?} against {e:?}");
+            same_bits += usize::from(u == e);
         }
-        assert!(found > 1000 && found < 6000, "both feasible and empty systems were tried: {found}");
-        assert!(bounded > 1000, "the bound applied in {bounded} systems");
+        assert!(found > 1000, "feasible systems: {found}");
+        assert!(given * 10 > found * 9, "the lines gave {given} of {found}");
+        assert!(same_bits * 10 > given * 9, "the same bits in {same_bits} of {given}");
+    }
+
+    /// Beyond a corner of the box the optimum is the corner (a vertex of
+    /// the two violated sides), beside it the projection onto the side.
+    #[test]
+    fn the_optimum_beyond_a_corner_is_the_corner_and_beside_it_the_side() {
+        let all = with_speed_box(&[], 1.0);
+        let norms: Vec<f64> = all.iter().map(|r| r.a.norm()).collect();
+        assert_eq!(on_violated_lines(&all, &norms, Vec2::new(3.0, 2.0)), Some(Vec2::new(1.0, 1.0)));
+        assert_eq!(on_violated_lines(&all, &norms, Vec2::new(3.0, 0.5)), Some(Vec2::new(1.0, 0.5)));
     }
 
     #[test]
