@@ -507,12 +507,12 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     // (Not when `radius^2` is subnormal or beyond the floats: rounded by more.)
     let rr = radius * radius;
     let (inside, outside) = if rr.is_normal() { (rr * (1.0 - 1e-12), rr * (1.0 + 1e-12)) } else { (0.0, f64::INFINITY) };
-    let near = |i: usize, j: usize| {
-        let s = (positions[i] - positions[j]).norm_squared();
-        j != i && (s < inside || (!(s > outside) && !(s.sqrt() >= radius)))
+    let close = |p: Vec2, q: Vec2| {
+        let s = (p - q).norm_squared();
+        s < inside || (!(s > outside) && !(s.sqrt() >= radius))
     };
     if !(radius.is_finite() && radius > 0.0) || n < NEIGHBOUR_GRID_MIN {
-        return (0..n).map(|i| (0..n).filter(|&j| near(i, j)).collect()).collect();
+        return (0..n).map(|i| (0..n).filter(|&j| j != i && close(positions[i], positions[j])).collect()).collect();
     }
     let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
     let grid = CellRuns::new(&cells);
@@ -520,7 +520,14 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
         let mut candidates = 0;
         grid.around(cells[i], |run| candidates += run.len());
         let mut mine = Vec::with_capacity(candidates);
-        grid.around(cells[i], |run| mine.extend(run.iter().copied().filter(|&j| near(i, j))));
+        let p = positions[i];
+        grid.around(cells[i], |run| {
+            for &j in run {
+                if j != i && close(p, positions[j]) {
+                    mine.push(j);
+                }
+            }
+        });
         // A saturated coordinate names a column twice.
         mine.sort_unstable();
         mine.dedup();
