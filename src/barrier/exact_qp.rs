@@ -345,9 +345,10 @@ fn nearest_allowed(all: &[Row], norms: &[f64], k: usize, p0: Vec2) -> Option<(f6
                 lo = (t, Some(l));
             }
         }
-    }
-    if lo.0 > hi.0 {
-        return None;
+        // The interval only shrinks: once empty, it stays so.
+        if lo.0 > hi.0 {
+            return None;
+        }
     }
     Some(if lo.0 > 0.0 {
         lo

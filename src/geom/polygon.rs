@@ -59,12 +59,27 @@ pub fn union_contains_segment(polys: &[&Polygon], s: &Segment) -> bool {
     // far inside the EPS the cut-and-test below allows on a boundary).
     // Anything else is decided by the cut-and-test. (Plan regions are
     // simple polygons, which `is_convex` assumes.)
-    if polys.iter().any(|p| p.contains(s.a) && p.contains(s.b) && p.is_convex()) {
-        return true;
+    // Per polygon, whether it is convex and holds each end, each asked once
+    // (on the stack for a frame's two regions).
+    let (mut small, mut large) = ([(false, false); 4], Vec::new());
+    let held: &mut [(bool, bool)] = if polys.len() <= small.len() {
+        &mut small[..polys.len()]
+    } else {
+        large.resize(polys.len(), (false, false));
+        &mut large
+    };
+    for (h, p) in held.iter_mut().zip(polys) {
+        let (ca, cb) = (p.contains(s.a), p.contains(s.b));
+        let convex = (ca || cb) && p.is_convex();
+        if ca && cb && convex {
+            return true;
+        }
+        *h = (ca && convex, cb && convex);
     }
-    let convex_with = |e: Vec2| polys.iter().filter(move |p| p.contains(e) && p.is_convex());
-    for pa in convex_with(s.a) {
-        for pb in convex_with(s.b) {
+    let held = &*held;
+    let with = |end: fn(&(bool, bool)) -> bool| polys.iter().zip(held).filter(move |(_, h)| end(h)).map(|(p, _)| p);
+    for pa in with(|h| h.0) {
+        for pb in with(|h| h.1) {
             let (out_of_a, into_b) = (pa.convex_exit(s.a, s.b), 1.0 - pb.convex_exit(s.b, s.a));
             if (into_b - out_of_a) * (s.b - s.a).norm() <= 1e-9 {
                 return true;
