@@ -41,19 +41,26 @@ fn specs() -> Vec<String> {
 
 fn barrier_samples() {
     let (secs, _) = timed(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
-    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 20.8 s");
+    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 12.9 s");
 }
 
 fn full_verify() {
     for spec in specs() {
         let (secs, code) = timed(&["verify", &spec]);
-        line(&format!("verify {spec} (exit {code})"), &format!("{secs:.1} s"), "<= 4 s", "first 3.4 to 16.3 s per plan");
+        let before = match spec.trim_start_matches("specs/").trim_end_matches(".json") {
+            "paper-example-1" => ", before 6.6 s",
+            "paper-example-1-repaired" => ", before 5.6 s",
+            "paper-example-2-1" => ", before 7.3 s",
+            "paper-example-3" => ", before 7.9 s",
+            _ => ", before 0.7 to 2.4 s",
+        };
+        line(&format!("verify {spec} (exit {code})"), &format!("{secs:.1} s"), "<= 4 s", &format!("first 3.4 to 16.3 s per plan{before}"));
     }
 }
 
 fn closed_loop() {
     let anchors =
-        [(12, ">= 1M", "first 609k, before 879k"), (100, "-", "first 179k, before 267k"), (1000, ">= 500k", "first 50k, before 224k")];
+        [(12, ">= 1M", "first 609k, before 700k"), (100, "-", "first 179k, before 314k"), (1000, ">= 500k", "first 50k, before 242k")];
     for (robots, target, anchor) in anchors {
         let world = World::new(&common::shuttle_plan(robots, "decentralized"));
         // A 1000-robot run is cut at its 20 s; the smaller ones are repeated for 3 s.
