@@ -261,11 +261,12 @@ fn nearest_feasible_candidate(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option
 /// its point nearest `u_hat` is the projection (`t = 0` inside) or the
 /// vertex with the row that bounds the interval on that side. The nearest
 /// of these over the violated rows is formed as the enumeration forms it
-/// (so it is one of its candidates) and checked: feasible within the
-/// tolerance, and, for a vertex, `u_hat - u = y_k a_k + y_l a_l` with both
-/// multipliers nonnegative up to rounding (the KKT conditions: with
-/// feasibility they make `u` the optimum of the convex QP). A candidate that
-/// fails either check gives `None`, and the enumeration decides.
+/// ([`projection`], [`vertex`]: so it is one of its candidates) and
+/// checked: feasible within the tolerance, and, for a vertex,
+/// `u_hat - u = y_k a_k + y_l a_l` with both multipliers nonnegative up to
+/// rounding (the KKT conditions: with feasibility they make `u` the optimum
+/// of the convex QP). A candidate that fails either check gives `None`, and
+/// the enumeration decides.
 fn on_violated_lines(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     // The best so far: its distance squared, its row and the row of its vertex.
     let mut best: Option<(f64, usize, Option<usize>)> = None;
@@ -288,21 +289,15 @@ fn on_violated_lines(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
     }
     let (_, k, partner) = best?;
     let u = match partner {
-        None => {
-            let r = &all[k];
-            u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / r.a.norm_squared())
-        }
+        None => projection(&all[k], u_hat)?,
         Some(l) => {
             let (k, l) = (k.min(l), k.max(l));
             let (rk, rl) = (&all[k], &all[l]);
-            let d = det(rk.a, rl.a);
-            if d.abs() <= 1e-14 * norms[k] * norms[l] || d == 0.0 {
-                return None;
-            }
-            let u = Vec2::new((rk.b * rl.a.y - rl.b * rk.a.y) / d, (rk.a.x * rl.b - rl.a.x * rk.b) / d);
+            let u = vertex(rk, rl, 1e-14 * norms[k], norms[l])?;
             let w = u_hat - u;
             // Cramer's rule for w = y_k a_k + y_l a_l; a multiplier below
             // -1e-9 |w| per unit of its normal is not rounding.
+            let d = det(rk.a, rl.a);
             let (yk, yl) = (det(w, rl.a) / d, det(rk.a, w) / d);
             let slack = 1e-9 * w.norm();
             if !(yk * norms[k] >= -slack && yl * norms[l] >= -slack) {
@@ -381,30 +376,39 @@ fn nearest_in_order(all: &[Row], norms: &[f64], u_hat: Vec2) -> Option<Vec2> {
 /// vertex of two rows that are not parallel, in row order.
 fn candidates_into(all: &[Row], norms: &[f64], u_hat: Vec2, mut offer: impl FnMut(f64, Vec2)) {
     for r in all {
-        let n2 = r.a.norm_squared();
-        if n2 > 0.0 {
-            let u = u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2);
+        if let Some(u) = projection(r, u_hat) {
             offer((u - u_hat).norm_squared(), u);
         }
     }
     let norms = &norms[..all.len()];
     for (k, rk) in all.iter().enumerate() {
-        let (ak, bk) = (rk.a, rk.b);
         // (`1e-14 * norms[k] * nl` is `(1e-14 * norms[k]) * nl`.)
         let tol_k = 1e-14 * norms[k];
         for (rl, &nl) in all[k + 1..].iter().zip(&norms[k + 1..]) {
-            let (al, bl) = (rl.a, rl.b);
-            let d = det(ak, al);
-            if d.abs() <= tol_k * nl || d == 0.0 {
-                continue;
-            }
-            // Cramer's rule for a_k . u = b_k, a_l . u = b_l.
-            let u = Vec2::new((bk * al.y - bl * ak.y) / d, (ak.x * bl - al.x * bk) / d);
-            if u.x.is_finite() && u.y.is_finite() {
+            if let Some(u) = vertex(rk, rl, tol_k, nl) {
                 offer((u - u_hat).norm_squared(), u);
             }
         }
     }
+}
+
+/// The projection of `u_hat` onto the row's line, unless its normal is zero.
+fn projection(r: &Row, u_hat: Vec2) -> Option<Vec2> {
+    let n2 = r.a.norm_squared();
+    (n2 > 0.0).then(|| u_hat - r.a * ((r.a.dot(&u_hat) - r.b) / n2))
+}
+
+/// The vertex of rows `k` and `l` (`k` first) by Cramer's rule for
+/// `a_k . u = b_k`, `a_l . u = b_l`, unless they are parallel up to
+/// `tol_k * n_l` (`tol_k = 1e-14 |a_k|`, `n_l = |a_l|`) or the vertex is not finite.
+fn vertex(rk: &Row, rl: &Row, tol_k: f64, nl: f64) -> Option<Vec2> {
+    let (ak, bk, al, bl) = (rk.a, rk.b, rl.a, rl.b);
+    let d = det(ak, al);
+    if d.abs() <= tol_k * nl || d == 0.0 {
+        return None;
+    }
+    let u = Vec2::new((bk * al.y - bl * ak.y) / d, (ak.x * bl - al.x * bk) / d);
+    (u.x.is_finite() && u.y.is_finite()).then_some(u)
 }
 
 /// The Farkas combination of at most 3 rows with the largest margin, if one
