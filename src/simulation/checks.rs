@@ -13,6 +13,7 @@
 
 use super::outcome::SimulationCheck;
 use super::run::Run;
+use super::world::World;
 use crate::geom::{Measured, Vec2};
 use crate::plan::RegionPair;
 
@@ -22,21 +23,61 @@ pub(super) const TOL: f64 = 1e-6;
 /// A collision seen: its distance, what it is, and the robots involved.
 type Collision = (f64, String, Vec<usize>);
 
+/// What robot `i`'s scan of the robots `others` found: the nearest of them
+/// (for the team's closest approach) and the first nearest collision (its
+/// distance, the other robot, the distance needed, and whether it is
+/// between bodies).
+#[derive(Clone, Copy)]
+struct PairScan {
+    nearest: f64,
+    collision: Option<(f64, usize, f64, bool)>,
+}
+
+/// Where robot `i`'s body is centred (its axle centre for a unicycle).
+fn centre_of(world: &World, pos: &[Vec2], headings: &[f64], i: usize) -> Vec2 {
+    let l = world.projection(i);
+    pos[i] - Vec2::new(headings[i].cos(), headings[i].sin()) * l
+}
+
+/// Robot `i`'s body radius when the checks are on bodies (a deployed
+/// plan), else `None`.
+fn body_of(world: &World, i: usize) -> Option<f64> {
+    if world.deployed {
+        world.model(i).body_radius
+    } else {
+        None
+    }
+}
+
+/// Robot `i` against the robots `others`: reads only the positions and
+/// headings, so that the robots' scans can run over the threads.
+fn pair_scan(world: &World, pos: &[Vec2], headings: &[f64], i: usize, others: &[usize]) -> PairScan {
+    let ds = world.compiled.params.safety_distance;
+    let mut scan = PairScan { nearest: f64::INFINITY, collision: None };
+    for &j in others.iter().filter(|&&j| j != i) {
+        let d = (pos[i] - pos[j]).norm();
+        scan.nearest = scan.nearest.min(d);
+        let (d, need, bodies) = match (body_of(world, i), body_of(world, j)) {
+            (Some(a), Some(b)) => ((centre_of(world, pos, headings, i) - centre_of(world, pos, headings, j)).norm(), a + b, true),
+            _ => (d, ds, false),
+        };
+        if d < need - TOL && scan.collision.is_none_or(|w| d < w.0) {
+            scan.collision = Some((d, j, need, bodies));
+        }
+    }
+    scan
+}
+
 impl Run<'_> {
     /// Where robot `i`'s body is centred (its axle centre for a unicycle).
     fn centre(&self, i: usize) -> Vec2 {
-        let l = self.world.projection(i);
-        self.pos[i] - Vec2::new(self.headings[i].cos(), self.headings[i].sin()) * l
+        centre_of(self.world, &self.pos, &self.headings, i)
     }
 
     /// Robot `i`'s body radius when the checks are on bodies (a deployed
     /// plan), else `None`.
     fn body(&self, i: usize) -> Option<f64> {
-        if self.world.deployed {
-            self.world.model(i).body_radius
-        } else {
-            None
-        }
+        body_of(self.world, i)
     }
 
     /// After the step: distances between robots and to obstacles, walls and
@@ -53,14 +94,29 @@ impl Run<'_> {
         let reach = world.pair_reach;
         let near = (world.pair_grid && n >= crate::barrier::constraints::NEIGHBOUR_GRID_MIN && reach.is_finite())
             .then(|| crate::barrier::constraints::near_lists(&self.pos, reach));
-        let everyone: Vec<usize> = (0..n).collect();
+        // When every team already came closer than `reach`, every robot
+        // scans only its list: the scans, which read only the positions, run
+        // over the threads and are applied below in robot order (a minimum,
+        // and each robot's own first nearest collision, whichever thread
+        // found them).
+        let scans: Option<Vec<PairScan>> = match &near {
+            Some(lists) if self.out.teams.iter().all(|t| t.min_distance < reach) => {
+                let (pos, headings) = (&self.pos, &self.headings);
+                Some(crate::barrier::constraints::per_robot(n, |i| pair_scan(world, pos, headings, i, &lists[i])))
+            }
+            _ => None,
+        };
+        let everyone: Vec<usize> = if scans.is_some() { Vec::new() } else { (0..n).collect() };
         for i in 0..n {
             let team = world.roster.team_of(i);
-            let others = match &near {
-                Some(lists) if self.out.teams[team].min_distance < reach => &lists[i],
-                _ => &everyone,
+            let scan = match (&scans, &near) {
+                (Some(scans), _) => scans[i],
+                (None, Some(lists)) if self.out.teams[team].min_distance < reach => {
+                    pair_scan(world, &self.pos, &self.headings, i, &lists[i])
+                }
+                (None, _) => pair_scan(world, &self.pos, &self.headings, i, &everyone),
             };
-            let worst = self.robot_collision(i, others);
+            let worst = self.robot_collision(i, scan);
             if let Some((_, detail, culprits)) = self.obstacle_collision(i, worst) {
                 let f = self.snapshot(step, culprits, detail);
                 self.record(team, SimulationCheck::CollisionFree, f);
@@ -70,42 +126,21 @@ impl Run<'_> {
         }
     }
 
-    /// Robot `i` and the robots `others`: the team's closest approach, and
-    /// the closest pair that collides (nearer than `D_s`, or bodies that
+    /// Robot `i`'s scan of the other robots: the team's closest approach,
+    /// and the closest pair that collides (nearer than `D_s`, or bodies that
     /// touch).
-    fn robot_collision(&mut self, i: usize, others: &[usize]) -> Option<Collision> {
+    fn robot_collision(&mut self, i: usize, scan: PairScan) -> Option<Collision> {
         let world = self.world;
-        let ds = world.compiled.params.safety_distance;
-        let team = world.roster.team_of(i);
-        let mut worst: Option<Collision> = None;
-        for &j in others.iter().filter(|&&j| j != i) {
-            let d = (self.pos[i] - self.pos[j]).norm();
-            let tr = &mut self.out.teams[team];
-            tr.min_distance = tr.min_distance.min(d);
-            let (d, need, what) = match (self.body(i), self.body(j)) {
-                (Some(a), Some(b)) => ((self.centre(i) - self.centre(j)).norm(), a + b, Some("the bodies touch")),
-                _ => (d, ds, None),
-            };
-            if d < need - TOL && worst.as_ref().is_none_or(|w| d < w.0) {
-                worst = Some((
-                    d,
-                    match what {
-                        None => {
-                            format!("robots {} and {} at distance {d:.6} < D_s", world.roster.robot(i).name, world.roster.robot(j).name)
-                        }
-                        Some(w) => {
-                            format!(
-                                "robots {} and {} at distance {d:.6} < {need:.6} ({w})",
-                                world.roster.robot(i).name,
-                                world.roster.robot(j).name
-                            )
-                        }
-                    },
-                    vec![i, j],
-                ));
-            }
-        }
-        worst
+        let tr = &mut self.out.teams[world.roster.team_of(i)];
+        tr.min_distance = tr.min_distance.min(scan.nearest);
+        let (d, j, need, bodies) = scan.collision?;
+        let (a, b) = (&world.roster.robot(i).name, &world.roster.robot(j).name);
+        let what = if bodies {
+            format!("robots {a} and {b} at distance {d:.6} < {need:.6} (the bodies touch)")
+        } else {
+            format!("robots {a} and {b} at distance {d:.6} < D_s")
+        };
+        Some((d, what, vec![i, j]))
     }
 
     /// Robot `i` and the dynamic obstacles: the team's closest approach, and
