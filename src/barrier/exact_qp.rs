@@ -319,14 +319,13 @@ fn nearest_allowed(all: &[Row], norms: &[f64], k: usize, p0: Vec2) -> Option<(f6
     let dir = Vec2::new(-ak.y, ak.x);
     let (mut lo, mut hi) = ((f64::NEG_INFINITY, None), (f64::INFINITY, None));
     let tol_k = 1e-14 * norms[k];
-    let pn = p0.norm();
     for (l, rl) in all.iter().enumerate() {
         if l == k {
             continue;
         }
         let (den, rhs) = (rl.a.dot(&dir), rl.b - rl.a.dot(&p0));
         if den.abs() <= tol_k * norms[l] {
-            if -rhs > ACCEPT_TOL * row_scale(norms[l], rl.b, pn) {
+            if -rhs > ACCEPT_TOL * row_scale(norms[l], rl.b, p0.norm()) {
                 return None;
             }
         } else if den > 0.0 {

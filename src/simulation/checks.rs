@@ -53,12 +53,14 @@ fn body_of(world: &World, i: usize) -> Option<f64> {
 /// headings, so that the robots' scans can run over the threads.
 fn pair_scan(world: &World, pos: &[Vec2], headings: &[f64], i: usize, others: &[usize]) -> PairScan {
     let ds = world.compiled.params.safety_distance;
+    // Robot `i`'s body and centre, once for all its pairs.
+    let body_i = body_of(world, i).map(|a| (a, centre_of(world, pos, headings, i)));
     let mut scan = PairScan { nearest: f64::INFINITY, collision: None };
     for &j in others.iter().filter(|&&j| j != i) {
         let d = (pos[i] - pos[j]).norm();
         scan.nearest = scan.nearest.min(d);
-        let (d, need, bodies) = match (body_of(world, i), body_of(world, j)) {
-            (Some(a), Some(b)) => ((centre_of(world, pos, headings, i) - centre_of(world, pos, headings, j)).norm(), a + b, true),
+        let (d, need, bodies) = match (body_i, body_of(world, j)) {
+            (Some((a, centre_i)), Some(b)) => ((centre_i - centre_of(world, pos, headings, j)).norm(), a + b, true),
             _ => (d, ds, false),
         };
         if d < need - TOL && scan.collision.is_none_or(|w| d < w.0) {
