@@ -40,7 +40,7 @@ pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2>
     }
     let poly = &polys[idx];
     let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
-    for p in &poly.points {
+    for p in poly.points() {
         lo = lo.inf(p);
         hi = hi.sup(p);
     }

@@ -12,10 +12,17 @@ use super::segment::{orient, Segment};
 use super::{Vec2, EPS};
 
 /// A polygon given by its vertices in order (either orientation), without
-/// repeating the first vertex at the end.
+/// repeating the first vertex at the end. What containment asks of every
+/// point (the bounding box, the orientation, whether it is convex) is
+/// measured once, when it is made; the vertices cannot change after.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polygon {
-    pub points: Vec<Vec2>,
+    points: Vec<Vec2>,
+    /// Axis-aligned bounding box: (min, max).
+    bbox: (Vec2, Vec2),
+    /// 1 for a counter-clockwise vertex order (signed area >= 0), -1 for clockwise.
+    orientation: f64,
+    convex: bool,
 }
 
 /// Why a vertex list is not a simple polygon.
@@ -117,7 +124,21 @@ fn cut_and_test(polys: &[&Polygon], s: &Segment) -> bool {
 
 impl Polygon {
     pub fn new(points: Vec<Vec2>) -> Self {
-        Polygon { points }
+        let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
+        let mut hi = Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in &points {
+            lo = lo.inf(p);
+            hi = hi.sup(p);
+        }
+        let mut out = Polygon { points, bbox: (lo, hi), orientation: 1.0, convex: false };
+        out.orientation = if out.signed_area() >= 0.0 { 1.0 } else { -1.0 };
+        out.convex = out.turns_one_way();
+        out
+    }
+
+    /// The vertices in order.
+    pub fn points(&self) -> &[Vec2] {
+        &self.points
     }
 
     /// The edges, the last one closing the polygon.
@@ -147,13 +168,7 @@ impl Polygon {
 
     /// Axis-aligned bounding box: (min, max).
     pub fn bbox(&self) -> (Vec2, Vec2) {
-        let mut lo = Vec2::new(f64::INFINITY, f64::INFINITY);
-        let mut hi = Vec2::new(f64::NEG_INFINITY, f64::NEG_INFINITY);
-        for p in &self.points {
-            lo = lo.inf(p);
-            hi = hi.sup(p);
-        }
-        (lo, hi)
+        self.bbox
     }
 
     /// Checks that the vertex list is a simple polygon of positive area.
@@ -232,7 +247,7 @@ impl Polygon {
     /// `q` at which the segment leaves it (1 when it does not).
     fn convex_exit(&self, p: Vec2, q: Vec2) -> f64 {
         let d = q - p;
-        let orientation = if self.signed_area() >= 0.0 { 1.0 } else { -1.0 };
+        let orientation = self.orientation;
         let mut t = 1.0_f64;
         for e in self.edges() {
             let edge = e.b - e.a;
@@ -249,6 +264,11 @@ impl Polygon {
     /// Whether the (simple) polygon is convex: every turn between
     /// consecutive edges goes the same way (collinear points allowed).
     pub fn is_convex(&self) -> bool {
+        self.convex
+    }
+
+    /// Whether every turn between consecutive edges goes the same way.
+    fn turns_one_way(&self) -> bool {
         let n = self.points.len();
         let (mut left, mut right) = (false, false);
         for i in 0..n {
@@ -634,8 +654,7 @@ mod tests {
         #[test]
         fn predicates_ignore_orientation(x in -2.0f64..2.0, y in -2.0f64..2.0) {
             let a = square(0.0, 0.0, 1.0);
-            let mut b = a.clone();
-            b.points.reverse();
+            let b = Polygon::new(a.points.iter().rev().copied().collect());
             let q = Vec2::new(x, y);
             prop_assert_eq!(a.contains(q), b.contains(q));
             prop_assert_eq!(a.interiors_overlap(&square(x, y, 1.0)), b.interiors_overlap(&square(x, y, 1.0)));

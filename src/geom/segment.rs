@@ -56,10 +56,17 @@ impl Segment {
 
     /// The gap between the bounding boxes of the two segments along the axis
     /// that separates them most (negative when they overlap on both axes; NaN
-    /// for a NaN coordinate, which no comparison passes).
+    /// for a NaN or infinite coordinate, which no comparison passes, so the
+    /// measure decides).
     fn box_gap(&self, o: &Segment) -> f64 {
-        let gap = |a0: f64, a1: f64, b0: f64, b1: f64| (b0.min(b1) - a0.max(a1)).max(a0.min(a1) - b0.max(b1));
-        gap(self.a.x, self.b.x, o.a.x, o.b.x).max(gap(self.a.y, self.b.y, o.a.y, o.b.y))
+        // Minimum and maximum by comparison, one instruction each where
+        // `f64::min` spends several on NaN; NaN is put back at the end, as
+        // zero times the coordinates' sum.
+        let lo = |a: f64, b: f64| if a < b { a } else { b };
+        let hi = |a: f64, b: f64| if a > b { a } else { b };
+        let gap = |a0: f64, a1: f64, b0: f64, b1: f64| hi(lo(b0, b1) - hi(a0, a1), lo(a0, a1) - hi(b0, b1));
+        let g = hi(gap(self.a.x, self.b.x, o.a.x, o.b.x), gap(self.a.y, self.b.y, o.a.y, o.b.y));
+        g + 0.0 * (self.a.x + self.b.x + o.a.x + o.b.x + self.a.y + self.b.y + o.a.y + o.b.y)
     }
 
     /// Whether `p` is certainly farther than `d` from the segment by its
@@ -180,5 +187,18 @@ mod tests {
         assert!(s.box_gap(&Segment::new(Vec2::new(2.0, 0.0), Vec2::new(3.0, 1.0))) == 1.0);
         assert!(s.box_gap(&Segment::new(Vec2::new(0.5, 0.0), Vec2::new(0.5, 1.0))) < 0.0);
         assert!(s.box_clear_of(Vec2::new(0.5, 2.0), 0.5) && !s.box_clear_of(Vec2::new(0.5, 1.4), 0.5));
+    }
+
+    /// A coordinate the box cannot judge (NaN, infinite) clears nothing:
+    /// the measure decides, as it would without the shortcut.
+    #[test]
+    fn a_box_with_a_nan_or_infinite_coordinate_clears_nothing() {
+        let s = Segment::new(Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0));
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let far = Segment::new(Vec2::new(5.0, bad), Vec2::new(6.0, 0.0));
+            assert!(s.box_gap(&far).is_nan());
+            assert!(!s.box_clear_of(Vec2::new(bad, 9.0), 0.5));
+            assert_eq!(s.intersects(&far), s.distance_to_segment(&far) <= EPS);
+        }
     }
 }

@@ -189,7 +189,7 @@ fn reachable_states(lts: &Lts) -> Vec<bool> {
 /// the certificate's `warnings`, never errors.
 fn plausibility(workspace: &Workspace, robots: &Robots, controller: &Controller, teams: &[Team]) -> Vec<String> {
     let mut out = Vec::new();
-    let pts = &workspace.boundary.points;
+    let pts = workspace.boundary.points();
     if pts.is_empty() {
         return out;
     }
@@ -367,7 +367,7 @@ fn regions(cx: &mut Ctx, wire: &BTreeMap<String, WireRegion>, boundary: Option<&
     }
     for i in 0..regions.len() {
         for j in i + 1..regions.len() {
-            if regions[i].polygon.points.is_empty() || regions[j].polygon.points.is_empty() {
+            if regions[i].polygon.points().is_empty() || regions[j].polygon.points().is_empty() {
                 continue;
             }
             if regions[i].polygon.interiors_overlap(&regions[j].polygon) {

@@ -437,7 +437,7 @@ impl QpGeometry<'_> {
             vec![&regions[frame.from].polygon, &regions[frame.to].polygon]
         };
         let breaks: Vec<Vec2> =
-            polys.iter().flat_map(|p| p.points.iter().copied()).chain(self.walls.iter().flat_map(|s| [s.a, s.b])).collect();
+            polys.iter().flat_map(|p| p.points().iter().copied()).chain(self.walls.iter().flat_map(|s| [s.a, s.b])).collect();
         let in_area = |x: Vec2| polys.iter().any(|p| p.contains(x));
         for poly in &polys {
             for e in poly.edges() {

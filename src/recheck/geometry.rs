@@ -55,7 +55,7 @@ pub(super) fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Reche
         None => {
             // The default goal is the point farthest from the region's boundary (within 1 mm):
             // no point of a fine grid may be farther from the boundary by more than the grid's reach.
-            let pts = &r.polygon.points;
+            let pts = r.polygon.points();
             let bd = |p: Vec2| (0..pts.len()).map(|i| point_segment(p, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
             let (mut lo, mut hi) = (pts[0], pts[0]);
             for p in pts {
@@ -84,7 +84,7 @@ pub(super) fn goal_clearance(o: &Obligation, plan: &Plan, region: &str) -> Reche
             }
         }
     }
-    let pts = &r.polygon.points;
+    let pts = r.polygon.points();
     let edge_of = |p: Vec2| (0..pts.len()).map(|i| point_segment(p, pts[i], pts[(i + 1) % pts.len()])).fold(f64::INFINITY, f64::min);
     let (edge, wall) = (edge_of(goal), obstacle_distance(plan, goal));
     let ds = plan.robots.safety_distance;
@@ -238,7 +238,7 @@ fn shoelace(points: &[Vec2]) -> f64 {
 /// The boundary's area and the regions' total, from the plan's vertices.
 fn areas(plan: &Plan) -> (f64, f64) {
     let ws = &plan.workspace;
-    (shoelace(&ws.boundary.points), ws.regions.iter().map(|r| shoelace(&r.polygon.points)).sum())
+    (shoelace(ws.boundary.points()), ws.regions.iter().map(|r| shoelace(r.polygon.points())).sum())
 }
 
 /// Whether the regions cover the workspace: no area left over, and no edge
@@ -258,7 +258,7 @@ fn uncovered_pieces(plan: &Plan) -> Vec<(usize, Vec2)> {
         walls.extend(w.points.windows(2).map(|q| Segment::new(q[0], q[1])));
     }
     let vertices: Vec<Vec2> =
-        ws.regions.iter().flat_map(|r| r.polygon.points.iter().copied()).chain(walls.iter().flat_map(|s| [s.a, s.b])).collect();
+        ws.regions.iter().flat_map(|r| r.polygon.points().iter().copied()).chain(walls.iter().flat_map(|s| [s.a, s.b])).collect();
     let mut out = Vec::new();
     for (k, region) in ws.regions.iter().enumerate().filter(|(k, _)| used(*k)) {
         for e in region.polygon.edges() {

@@ -30,9 +30,9 @@ struct View {
 
 impl View {
     fn new(plan: &Plan, width: f64, pad: f64) -> View {
-        let mut pts: Vec<Vec2> = plan.workspace.boundary.points.clone();
+        let mut pts: Vec<Vec2> = plan.workspace.boundary.points().to_vec();
         for r in &plan.workspace.regions {
-            pts.extend(r.polygon.points.iter().copied());
+            pts.extend(r.polygon.points().iter().copied());
         }
         for d in &plan.workspace.discs {
             pts.push(d.center + Vec2::new(d.radius, d.radius));
@@ -89,13 +89,13 @@ fn svg_base(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goa
 /// As [`svg_base`], with the boundary's own fill (what shows where no region is).
 fn svg_base_on(s: &mut String, plan: &Plan, v: &View, fill: bool, labels: bool, goals: &[Vec2], floor: &str) {
     let ws = &plan.workspace;
-    let _ = write!(s, "<polygon points=\"{}\" fill=\"{floor}\" stroke=\"#555\" stroke-width=\"1.5\"/>", v.pts(&ws.boundary.points));
+    let _ = write!(s, "<polygon points=\"{}\" fill=\"{floor}\" stroke=\"#555\" stroke-width=\"1.5\"/>", v.pts(ws.boundary.points()));
     for (i, r) in ws.regions.iter().enumerate() {
         let color = if fill { REGION_COLORS[i % REGION_COLORS.len()] } else { "#f6f6f6" };
         let _ = write!(
             s,
             "<polygon points=\"{}\" fill=\"{color}\" stroke=\"#999\" stroke-width=\"0.8\"><title>region {}</title></polygon>",
-            v.pts(&r.polygon.points),
+            v.pts(r.polygon.points()),
             esc(&r.name)
         );
     }
@@ -208,7 +208,7 @@ pub(super) fn svg_doorway_clear(plan: &Plan, goals: &[Vec2], region: &str, ev: &
         let _ = write!(
             s,
             "<polygon points=\"{}\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"2\"{dash}/>",
-            v.pts(&plan.workspace.regions[r].polygon.points)
+            v.pts(&plan.workspace.regions[r].polygon.points())
         );
     }
     let xy = |p: &[f64; 2]| v.xy(Vec2::new(p[0], p[1]));
@@ -302,7 +302,7 @@ struct StepPainter<'a> {
 
 impl StepPainter<'_> {
     fn poly(&self, r: usize) -> String {
-        self.v.pts(&self.plan.workspace.regions[r].polygon.points)
+        self.v.pts(&self.plan.workspace.regions[r].polygon.points())
     }
 
     /// The horizontal offset of group `gi`'s mark.

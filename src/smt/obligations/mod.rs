@@ -33,7 +33,7 @@ use crate::plan::{DynamicObstacle, Plan, Robots, Team};
 /// share of (7)/(8)). The producer decides them with z3; `recheck`
 /// regenerates the scripts from here and runs the z3 command-line tool.
 pub fn obligations_for_plan_team(plan: &Plan, team: &Team) -> Result<Vec<ProofObligation>, SmtInputError> {
-    let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points.is_empty();
+    let has_walls = !plan.workspace.walls.is_empty() || !plan.workspace.boundary.points().is_empty();
     let context = team_context(plan, team);
     let mut obs = obligations_for_team(&plan.robots, team.max_speed, &plan.dynamic_obstacles, has_walls, &context)?;
     let at = obs.iter().position(|o| o.id == BarrierClaim::DecentralizedSplit).map_or(obs.len(), |k| k + 1);
