@@ -516,14 +516,18 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     }
     let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
     let grid = CellRuns::new(&cells);
-    per_robot(n, |i| {
+    // The robots are visited, and their positions read, in the grid's
+    // order: neighbours in the plane are neighbours in memory.
+    let placed: Vec<Vec2> = grid.order.iter().map(|&j| positions[j]).collect();
+    let in_grid_order = per_robot(n, |k| {
+        let i = grid.order[k];
         let mut candidates = 0;
         grid.around(cells[i], |run| candidates += run.len());
         let mut mine = Vec::with_capacity(candidates);
-        let p = positions[i];
+        let p = placed[k];
         grid.around(cells[i], |run| {
-            for &j in run {
-                if j != i && close(p, positions[j]) {
+            for (&j, &q) in grid.order[run.clone()].iter().zip(&placed[run]) {
+                if j != i && close(p, q) {
                     mine.push(j);
                 }
             }
@@ -532,7 +536,12 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
         mine.sort_unstable();
         mine.dedup();
         mine
-    })
+    });
+    let mut lists = vec![Vec::new(); n];
+    for (&i, mine) in grid.order.iter().zip(in_grid_order) {
+        lists[i] = mine;
+    }
+    lists
 }
 
 /// The robots ordered by grid cell (column by column, each cell's robots
@@ -580,9 +589,10 @@ impl CellRuns {
         CellRuns { order, find: RunFinder::Dense { x0, x1, y0, y1, start } }
     }
 
-    /// Calls `f` with the robots of each column's cells `(x, y - 1..=y + 1)`
-    /// for `x` from `cx - 1` to `cx + 1` (within the integers).
-    fn around(&self, (cx, cy): (i64, i64), mut f: impl FnMut(&[usize])) {
+    /// Calls `f` with the run of `order` (its range) that holds the robots
+    /// of each column's cells `(x, y - 1..=y + 1)`, for `x` from `cx - 1` to
+    /// `cx + 1` (within the integers).
+    fn around(&self, (cx, cy): (i64, i64), mut f: impl FnMut(std::ops::Range<usize>)) {
         for dx in -1..=1i64 {
             let x = cx.saturating_add(dx);
             let run = match &self.find {
@@ -599,7 +609,7 @@ impl CellRuns {
                     keys.partition_point(|&c| c < low)..keys.partition_point(|&c| c <= high)
                 }
             };
-            f(&self.order[run]);
+            f(run);
         }
     }
 }
