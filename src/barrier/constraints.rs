@@ -373,22 +373,28 @@ fn robot_rows(
 
 /// [`pair_cutoff_distance`]`(alpha_i, 0)` widened by a relative 1e-6: the
 /// reach of a segment's row. A control period asks it for every robot with
-/// the same few speeds, so the last answer of a thread is kept (the same
-/// number: the function is pure).
+/// the same few speeds (one per robot model and group), so a thread keeps
+/// its last [`REACHES_KEPT`] answers (the same numbers: the function is pure).
 fn still_partner_reach(alpha_i: f64, params: &BarrierParams) -> f64 {
+    type Kept = [Option<([u64; 3], f64)>; REACHES_KEPT];
     thread_local! {
-        static LAST: std::cell::Cell<Option<([u64; 3], f64)>> = const { std::cell::Cell::new(None) };
+        static KEPT: std::cell::Cell<(Kept, usize)> = const { std::cell::Cell::new(([None; REACHES_KEPT], 0)) };
     }
     let key = [alpha_i.to_bits(), params.safety_distance.to_bits(), params.gamma.to_bits()];
-    LAST.with(|last| match last.get() {
-        Some((k, reach)) if k == key => reach,
-        _ => {
-            let reach = pair_cutoff_distance(alpha_i, 0.0, params) * (1.0 + 1e-6);
-            last.set(Some((key, reach)));
-            reach
+    KEPT.with(|kept| {
+        let (mut entries, next) = kept.get();
+        if let Some((_, reach)) = entries.iter().flatten().find(|(k, _)| *k == key) {
+            return *reach;
         }
+        let reach = pair_cutoff_distance(alpha_i, 0.0, params) * (1.0 + 1e-6);
+        entries[next] = Some((key, reach));
+        kept.set((entries, (next + 1) % REACHES_KEPT));
+        reach
     })
 }
+
+/// How many speeds' reaches [`still_partner_reach`] keeps per thread.
+const REACHES_KEPT: usize = 4;
 
 /// `a . u - b` for every row: positive is a violation.
 pub fn residuals(rows: &[Row], u: Vec2) -> Vec<f64> {
