@@ -301,7 +301,9 @@ pub fn decentralized_rows_within(
     speed: f64,
 ) -> Vec<Row> {
     let n = positions.len().min(alphas.len());
-    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, still_partner_reach(speed, params))
+    let mut rows = Vec::new();
+    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, still_partner_reach(speed, params), &mut rows);
+    rows
 }
 
 /// Robot `i`'s decentralized rows that can be active inside its speed box
@@ -315,12 +317,15 @@ pub fn decentralized_rows(
     params: &BarrierParams,
 ) -> Vec<Row> {
     let n = positions.len().min(alphas.len());
-    decentralized_rows_among(i, 0..n, positions, alphas, env, region_boundaries, params)
+    let mut rows = Vec::new();
+    decentralized_rows_among(i, 0..n, positions, alphas, env, region_boundaries, params, &mut rows);
+    rows
 }
 
 /// [`decentralized_rows`] with the other robots taken from `others` (in
 /// increasing order; [`neighbours`] gives lists that drop only robots whose
-/// rows pruning would drop).
+/// rows pruning would drop), appended to `out`.
+#[allow(clippy::too_many_arguments)]
 pub fn decentralized_rows_among(
     i: usize,
     others: impl Iterator<Item = usize>,
@@ -329,17 +334,18 @@ pub fn decentralized_rows_among(
     env: &Environment<'_>,
     region_boundaries: &[Segment],
     params: &BarrierParams,
-) -> Vec<Row> {
+    out: &mut Vec<Row>,
+) {
     let reach = alphas.get(i).map_or(f64::INFINITY, |&a| still_partner_reach(a, params));
-    robot_rows(i, others, positions, alphas, env, region_boundaries, params, true, reach)
+    robot_rows(i, others, positions, alphas, env, region_boundaries, params, true, reach, out);
 }
 
 /// Robot `i`'s rows against the robots `others` and the environment, all of
-/// them or (`pruned`) only those that can be active in its speed box: the
-/// same rows as `prune` of all of them, built without the rows it drops.
-/// Wall and region-boundary segments farther than `reach` are passed over
-/// (when pruning, the reach of a still partner at `alpha_i`: their rows
-/// are implied by the speed box).
+/// them or (`pruned`) only those that can be active in its speed box (the
+/// same rows as `prune` of all of them, built without the rows it drops),
+/// appended to `rows`. Wall and region-boundary segments farther than
+/// `reach` are passed over (when pruning, the reach of a still partner at
+/// `alpha_i`: their rows are implied by the speed box).
 #[allow(clippy::too_many_arguments)]
 fn robot_rows(
     i: usize,
@@ -351,13 +357,14 @@ fn robot_rows(
     params: &BarrierParams,
     pruned: bool,
     reach: f64,
-) -> Vec<Row> {
+    rows: &mut Vec<Row>,
+) {
     let (Some(&p_i), Some(&alpha_i)) = (positions.get(i), alphas.get(i)) else {
-        return Vec::new();
+        return;
     };
     let keep = |r: &Row| !pruned || can_be_active(r, alpha_i);
     let most = others.size_hint().1.unwrap_or(0) + env.obstacles.len() + env.discs.len() + env.walls.len() + region_boundaries.len();
-    let mut rows = Vec::with_capacity(most);
+    rows.reserve(most);
     for j in others {
         let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
@@ -367,8 +374,7 @@ fn robot_rows(
             }
         }
     }
-    environment_rows_into(p_i, env, region_boundaries, params, true, &keep, reach, &mut rows);
-    rows
+    environment_rows_into(p_i, env, region_boundaries, params, true, &keep, reach, rows);
 }
 
 /// [`pair_cutoff_distance`]`(alpha_i, 0)` widened by a relative 1e-6: the
@@ -621,7 +627,7 @@ impl CellRuns {
 }
 
 /// Least robots for which [`per_robot`] spreads the robots over threads.
-const PARALLEL_MIN: usize = 64;
+pub const PARALLEL_MIN: usize = 64;
 
 /// `work(i)` for every robot `i < n`, in robot order: on the rayon pool from
 /// [`PARALLEL_MIN`] robots, one after another below. Each robot's result
@@ -785,7 +791,8 @@ mod tests {
             let lists = neighbours(&positions, &alphas, &p).expect("the grid is used");
             for i in 0..n {
                 let full = decentralized_rows(i, &positions, &alphas, &env, &[], &p);
-                let grid = decentralized_rows_among(i, lists[i].iter().copied(), &positions, &alphas, &env, &[], &p);
+                let mut grid = Vec::new();
+                decentralized_rows_among(i, lists[i].iter().copied(), &positions, &alphas, &env, &[], &p, &mut grid);
                 assert_eq!(full, grid, "robot {i}");
                 assert!(lists[i].windows(2).all(|w| w[0] < w[1]));
                 near_rows += full.len();

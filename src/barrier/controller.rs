@@ -51,13 +51,14 @@ use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    can_be_active, centralized_problem, decentralized_rows, decentralized_rows_among, decentralized_rows_within, environment_rows,
-    neighbours, per_robot, BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
+    can_be_active, centralized_problem, decentralized_rows_among, decentralized_rows_within, environment_rows, neighbours, per_robot,
+    BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
 use super::exact_qp::{solve_exact, ExactOutcome, FarkasCertificate};
 use super::fallback;
 use super::joint_farkas::JointFarkas;
+use super::row_lists::RowLists;
 use crate::geom::{Polygon, Segment, Vec2};
 use crate::plan::{ControllerMode, Disc, Fallback, ObstacleMotion, Plan, RegionPair, SpeedNorm};
 use crate::workspace::{goals, targets, Obstacles};
@@ -276,35 +277,43 @@ impl CompiledPlan {
         let (active, unpruned, joint) = match self.mode {
             ControllerMode::Decentralized => {
                 if keep {
-                    let (mut active, mut unpruned) = (Vec::with_capacity(n), Vec::with_capacity(n));
-                    for (i, frame) in frames.iter().enumerate() {
-                        let all =
-                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, RECHECK_SPEED * s.alphas[i]);
-                        active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied().collect());
-                        unpruned.push(all);
+                    let unpruned: Vec<Vec<Row>> = (frames.iter().enumerate())
+                        .map(|(i, frame)| {
+                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, RECHECK_SPEED * s.alphas[i])
+                        })
+                        .collect();
+                    let mut active = RowLists::with_capacity(n, unpruned.iter().map(Vec::len).sum());
+                    for (i, all) in unpruned.iter().enumerate() {
+                        active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied());
                     }
                     (active, unpruned, None)
                 } else {
                     let near = neighbours(s.positions, s.alphas, p);
-                    let robot = |i: usize| {
+                    // Every other robot without the lists (`decentralized_rows`).
+                    let all = s.positions.len().min(s.alphas.len());
+                    let robot = |i: usize, out: &mut Vec<Row>| {
                         let walls = &frames[i].virtual_walls;
                         match &near {
-                            Some(near) => decentralized_rows_among(i, near[i].iter().copied(), s.positions, s.alphas, &env, walls, p),
-                            None => decentralized_rows(i, s.positions, s.alphas, &env, walls, p),
+                            Some(near) => decentralized_rows_among(i, near[i].iter().copied(), s.positions, s.alphas, &env, walls, p, out),
+                            None => decentralized_rows_among(i, 0..all, s.positions, s.alphas, &env, walls, p, out),
                         }
                     };
-                    (per_robot(n, robot), Vec::new(), None)
+                    (RowLists::per_robot(n, robot), Vec::new(), None)
                 }
             }
             ControllerMode::Centralized => {
                 let segs: Vec<&[Segment]> = frames.iter().map(|f| f.virtual_walls.as_slice()).collect();
                 let problem = centralized_problem(s.positions, s.alphas, s.nominal, &env, &segs, p);
                 // Each robot's own rows, as the joint problem pruned them.
-                let mut active = vec![Vec::new(); n];
+                let mut own = vec![Vec::new(); n];
                 for r in &problem.rows {
                     if let JointKind::Own { i, kind } = r.kind {
-                        active[i].push(Row { a: r.a_i, b: r.b, kind });
+                        own[i].push(Row { a: r.a_i, b: r.b, kind });
                     }
+                }
+                let mut active = RowLists::default();
+                for rows in own {
+                    active.push(rows);
                 }
                 let unpruned = if keep {
                     (0..n).map(|i| environment_rows(s.positions[i], &env, &frames[i].virtual_walls, p, false)).collect()
@@ -395,7 +404,7 @@ pub struct Rows<'a> {
     /// Per robot, the rows that can be active in its speed box, without the
     /// box rows: decentralized, with its neighbours; centralized, its own
     /// (the pair rows are in `joint`).
-    pub active: Vec<Vec<Row>>,
+    pub active: RowLists,
     /// The same before pruning, when [`Detail::WithUnpruned`] asked for them; else empty.
     /// Decentralized, without the rows of the segments that every input
     /// within [`RECHECK_SPEED`] times the robot's speed bound satisfies with

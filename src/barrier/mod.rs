@@ -25,6 +25,7 @@ pub mod dual_qp;
 pub mod exact_qp;
 pub mod fallback;
 pub mod joint_farkas;
+pub mod row_lists;
 pub mod sampling;
 pub mod worst_case;
 
