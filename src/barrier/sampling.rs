@@ -24,7 +24,6 @@ pub fn uniform_in_disc(rng: &mut ChaCha8Rng, radius: f64) -> Vec2 {
 }
 
 pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2> {
-    // (Each area is computed twice rather than kept: the same numbers.)
     let total: f64 = polys.iter().map(Polygon::area).sum();
     if !(total > 0.0) {
         return None;
@@ -39,11 +38,7 @@ pub(crate) fn sample_in(polys: &[Polygon], rng: &mut ChaCha8Rng) -> Option<Vec2>
         t -= a;
     }
     let poly = &polys[idx];
-    let (mut lo, mut hi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
-    for p in poly.points() {
-        lo = lo.inf(p);
-        hi = hi.sup(p);
-    }
+    let (lo, hi) = poly.bbox();
     for _ in 0..1000 {
         let p = Vec2::new(rng.gen_range(lo.x..=hi.x), rng.gen_range(lo.y..=hi.y));
         if point_in_polygon(poly, p) {

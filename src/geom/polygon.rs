@@ -14,7 +14,8 @@ use super::{Vec2, EPS};
 /// A polygon given by its vertices in order (either orientation), without
 /// repeating the first vertex at the end. What containment asks of every
 /// point (the bounding box, the orientation, whether it is convex) is
-/// measured once, when it is made; the vertices cannot change after.
+/// measured once, when it is made (with the area, which sampling weighs
+/// by); the vertices cannot change after.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polygon {
     points: Vec<Vec2>,
@@ -23,6 +24,8 @@ pub struct Polygon {
     /// 1 for a counter-clockwise vertex order (signed area >= 0), -1 for clockwise.
     orientation: f64,
     convex: bool,
+    /// The signed (shoelace) area, summed over the edges in order.
+    signed_area: f64,
 }
 
 /// Why a vertex list is not a simple polygon.
@@ -130,8 +133,9 @@ impl Polygon {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let mut out = Polygon { points, bbox: (lo, hi), orientation: 1.0, convex: false };
-        out.orientation = if out.signed_area() >= 0.0 { 1.0 } else { -1.0 };
+        let mut out = Polygon { points, bbox: (lo, hi), orientation: 1.0, convex: false, signed_area: 0.0 };
+        out.signed_area = out.vertex_pairs().map(|(a, b)| a.x * b.y - b.x * a.y).sum::<f64>() / 2.0;
+        out.orientation = if out.signed_area >= 0.0 { 1.0 } else { -1.0 };
         out.convex = out.turns_one_way();
         out
     }
@@ -143,19 +147,19 @@ impl Polygon {
 
     /// The edges, the last one closing the polygon.
     pub fn edges(&self) -> impl Iterator<Item = Segment> + '_ {
-        let n = self.points.len();
-        (0..n).map(move |i| Segment::new(self.points[i], self.points[(i + 1) % n]))
+        self.vertex_pairs().map(|(a, b)| Segment::new(a, b))
     }
 
+    /// Every vertex with the next one, in order, the last with the first
+    /// (without a division per vertex, as an index taken modulo would have).
+    fn vertex_pairs(&self) -> impl Iterator<Item = (Vec2, Vec2)> + '_ {
+        let next = self.points.iter().skip(1).chain(self.points.first());
+        self.points.iter().copied().zip(next.copied())
+    }
+
+    /// The shoelace area, positive for a counter-clockwise vertex order.
     pub fn signed_area(&self) -> f64 {
-        let n = self.points.len();
-        (0..n)
-            .map(|i| {
-                let (a, b) = (self.points[i], self.points[(i + 1) % n]);
-                a.x * b.y - b.x * a.y
-            })
-            .sum::<f64>()
-            / 2.0
+        self.signed_area
     }
 
     pub fn area(&self) -> f64 {
@@ -215,10 +219,8 @@ impl Polygon {
     /// The crossing-number test alone (ray casting): true inside, either
     /// answer on the boundary. Cheaper than [`Self::contains`]; for sampling.
     pub fn strictly_inside_raw(&self, p: Vec2) -> bool {
-        let n = self.points.len();
         let mut inside = false;
-        for i in 0..n {
-            let (a, b) = (self.points[i], self.points[(i + 1) % n]);
+        for (a, b) in self.vertex_pairs() {
             if (a.y > p.y) != (b.y > p.y) {
                 let x = a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x);
                 if p.x < x {
@@ -430,10 +432,8 @@ impl Polygon {
 
     /// Area centroid.
     pub fn centroid(&self) -> Vec2 {
-        let n = self.points.len();
         let (mut cx, mut cy, mut a) = (0.0, 0.0, 0.0);
-        for i in 0..n {
-            let (p, q) = (self.points[i], self.points[(i + 1) % n]);
+        for (p, q) in self.vertex_pairs() {
             let w = p.x * q.y - q.x * p.y;
             a += w;
             cx += (p.x + q.x) * w;
