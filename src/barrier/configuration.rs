@@ -1009,7 +1009,7 @@ fn kept_groups(problem: &super::constraints::CentralizedProblem, full: &[FullRow
     roots.iter().map(|&c| safe[c]).collect()
 }
 
-fn full_centralized_rows(c: &Config, own: &[Vec<super::constraints::Row>], p: &BarrierParams) -> Vec<FullRow> {
+fn full_centralized_rows(c: &Config, own: &super::row_lists::RowLists, p: &BarrierParams) -> Vec<FullRow> {
     let mut out = Vec::new();
     let n = c.robots.len();
     for i in 0..n {

@@ -290,7 +290,8 @@ fn environment_rows_into(
 /// every input with `|u_x|, |u_y| <= speed` satisfies those rows with a
 /// relative slack of at least about 3e-6, so they add nothing to a
 /// re-check of such an input (`max_relative_violation` counts a row that
-/// holds as 0). With an infinite `speed`, every row.
+/// holds as 0). With an infinite `speed`, every row. Appended to `out`.
+#[allow(clippy::too_many_arguments)]
 pub fn decentralized_rows_within(
     i: usize,
     positions: &[Vec2],
@@ -299,11 +300,10 @@ pub fn decentralized_rows_within(
     region_boundaries: &[Segment],
     params: &BarrierParams,
     speed: f64,
-) -> Vec<Row> {
+    out: &mut Vec<Row>,
+) {
     let n = positions.len().min(alphas.len());
-    let mut rows = Vec::new();
-    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, still_partner_reach(speed, params), &mut rows);
-    rows
+    robot_rows(i, 0..n, positions, alphas, env, region_boundaries, params, false, still_partner_reach(speed, params), out);
 }
 
 /// Robot `i`'s decentralized rows that can be active inside its speed box
@@ -723,6 +723,21 @@ mod tests {
         BarrierParams { safety_distance: 0.15, gamma: 100.0, sensing_radius: None, nominal_gain: 1.0 }
     }
 
+    /// [`decentralized_rows_within`] as a list of its own.
+    fn within(
+        i: usize,
+        positions: &[Vec2],
+        alphas: &[f64],
+        env: &Environment<'_>,
+        walls: &[Segment],
+        p: &BarrierParams,
+        speed: f64,
+    ) -> Vec<Row> {
+        let mut rows = Vec::new();
+        decentralized_rows_within(i, positions, alphas, env, walls, p, speed, &mut rows);
+        rows
+    }
+
     /// Robots at distances within a few ulps of the radius, and exactly on
     /// it, in every direction: the grid's lists hold exactly the pairs whose
     /// norm is below the radius, as the scan of every pair decides it.
@@ -873,7 +888,7 @@ mod tests {
         let discs = [Disc { center: Vec2::new(5.0, 5.0), radius: 0.1 }];
         let walls = [Segment::new(Vec2::new(9.0, 0.0), Vec2::new(9.0, 1.0))];
         let env = Environment { obstacles: &obstacles, walls: &walls, discs: &discs };
-        let rows = decentralized_rows_within(0, &positions, &alphas, &env, &[], &p, f64::INFINITY);
+        let rows = within(0, &positions, &alphas, &env, &[], &p, f64::INFINITY);
         let kinds: Vec<RowKind> = rows.iter().map(|r| r.kind).collect();
         assert_eq!(kinds, vec![RowKind::Robot { j: 1 }, RowKind::Obstacle { j: 0 }, RowKind::Disc { k: 0 }, RowKind::Wall { segment: 0 }]);
     }
@@ -895,9 +910,9 @@ mod tests {
             .collect();
         let boundaries = [Segment::new(Vec2::new(0.0, 1.2), Vec2::new(2.0, 1.2)), Segment::new(Vec2::new(0.0, 2.5), Vec2::new(2.0, 2.5))];
         let env = Environment { obstacles: &[], walls: &walls, discs: &[] };
-        let all = decentralized_rows_within(0, &positions, &alphas, &env, &boundaries, &p, f64::INFINITY);
+        let all = within(0, &positions, &alphas, &env, &boundaries, &p, f64::INFINITY);
         let speed = 1.5 * alphas[0];
-        let kept = decentralized_rows_within(0, &positions, &alphas, &env, &boundaries, &p, speed);
+        let kept = within(0, &positions, &alphas, &env, &boundaries, &p, speed);
         let left_out: Vec<&Row> = all.iter().filter(|r| !kept.contains(r)).collect();
         assert!(left_out.len() > 20 && kept.len() > 5, "{} left out, {} kept", left_out.len(), kept.len());
         assert!(kept.iter().all(|r| all.contains(r)));

@@ -277,12 +277,14 @@ impl CompiledPlan {
         let (active, unpruned, joint) = match self.mode {
             ControllerMode::Decentralized => {
                 if keep {
-                    let unpruned: Vec<Vec<Row>> = (frames.iter().enumerate())
-                        .map(|(i, frame)| {
-                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, RECHECK_SPEED * s.alphas[i])
-                        })
-                        .collect();
-                    let mut active = RowLists::with_capacity(n, unpruned.iter().map(Vec::len).sum());
+                    let mut unpruned = RowLists::with_capacity(n, 0);
+                    for (i, frame) in frames.iter().enumerate() {
+                        let speed = RECHECK_SPEED * s.alphas[i];
+                        unpruned.push_with(|out| {
+                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, speed, out)
+                        });
+                    }
+                    let mut active = RowLists::with_capacity(n, unpruned.iter().map(<[Row]>::len).sum());
                     for (i, all) in unpruned.iter().enumerate() {
                         active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied());
                     }
@@ -298,7 +300,7 @@ impl CompiledPlan {
                             None => decentralized_rows_among(i, 0..all, s.positions, s.alphas, &env, walls, p, out),
                         }
                     };
-                    (RowLists::per_robot(n, robot), Vec::new(), None)
+                    (RowLists::per_robot(n, robot), RowLists::default(), None)
                 }
             }
             ControllerMode::Centralized => {
@@ -315,11 +317,12 @@ impl CompiledPlan {
                 for rows in own {
                     active.push(rows);
                 }
-                let unpruned = if keep {
-                    (0..n).map(|i| environment_rows(s.positions[i], &env, &frames[i].virtual_walls, p, false)).collect()
-                } else {
-                    Vec::new()
-                };
+                let mut unpruned = RowLists::default();
+                if keep {
+                    for (i, frame) in frames.iter().enumerate() {
+                        unpruned.push(environment_rows(s.positions[i], &env, &frame.virtual_walls, p, false));
+                    }
+                }
                 (active, unpruned, Some(problem))
             }
         };
@@ -412,7 +415,7 @@ pub struct Rows<'a> {
     /// is within the box up to the solvers' tolerances (1e-7 at most), so
     /// those rows add nothing to its re-check, nor to that of the nominal
     /// input, which is clipped to the box; pruning drops them too.
-    pub unpruned: Vec<Vec<Row>>,
+    pub unpruned: RowLists,
     /// The centralized QP (6), in centralized mode.
     pub joint: Option<CentralizedProblem>,
 }
