@@ -112,13 +112,19 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
         obstacles.push(sample_in(&o.area, rng)?);
     }
     let mut robots: Vec<Vec2> = Vec::with_capacity(model.robots());
+    // The frame and near segments of the last robot's pair: a group's robots
+    // are numbered together, so most robots look nothing up.
+    let mut looked_up = None;
     for i in 0..model.robots() {
         let pair = occupancy[model.roster.group_of(i)];
-        let (frame, near) = (model.compiled.frame(pair), model.near_segments(pair));
+        if looked_up.as_ref().is_none_or(|(p, _, _)| *p != pair) {
+            looked_up = Some((pair, model.compiled.frame(pair), model.near_segments(pair)));
+        }
+        let (_, frame, near) = looked_up.as_ref()?;
         let mut placed = None;
         for _ in 0..max_attempts {
             let p = sample_in(&frame.area, rng)?;
-            if model.admissible_in(p, &frame, &near) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
+            if model.admissible_in(p, frame, near) && robots.iter().chain(&obstacles).all(|q| (p - q).norm() >= ds) {
                 placed = Some(p);
                 break;
             }

@@ -211,9 +211,11 @@ impl Polygon {
         Ok(())
     }
 
-    /// Whether `p` is on the boundary (within EPS).
+    /// Whether `p` is on the boundary (within EPS). An edge whose bounding
+    /// box is farther than that, with room for rounding, is passed without
+    /// measuring (`Segment::box_clear_of`): the measure would say the same.
     pub fn on_boundary(&self, p: Vec2) -> bool {
-        self.edges().any(|e| e.distance_to_point(p) <= EPS)
+        self.edges().any(|e| !e.box_clear_of(p, EPS) && e.distance_to_point(p) <= EPS)
     }
 
     /// The crossing-number test alone (ray casting): true inside, either
