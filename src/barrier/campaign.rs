@@ -53,7 +53,7 @@
 //! enters the list: the kept margins are those of exact evaluations, for
 //! any thread count and any shard.
 
-use super::configuration::{evaluate_below, Config, Moved, Property, PropertyStatus, TeamModel};
+use super::configuration::{evaluate_below, Config, FrameLookup, Moved, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -112,15 +112,9 @@ pub fn place(model: &TeamModel, rng: &mut ChaCha8Rng, max_attempts: usize) -> Op
         obstacles.push(sample_in(&o.area, rng)?);
     }
     let mut robots: Vec<Vec2> = Vec::with_capacity(model.robots());
-    // The frame and near segments of the last robot's pair: a group's robots
-    // are numbered together, so most robots look nothing up.
-    let mut looked_up = None;
+    let mut lookup = FrameLookup::new(model);
     for i in 0..model.robots() {
-        let pair = occupancy[model.roster.group_of(i)];
-        if looked_up.as_ref().is_none_or(|(p, _, _)| *p != pair) {
-            looked_up = Some((pair, model.compiled.frame(pair), model.near_segments(pair)));
-        }
-        let (_, frame, near) = looked_up.as_ref()?;
+        let (frame, near) = lookup.get(occupancy[model.roster.group_of(i)]);
         let mut placed = None;
         for _ in 0..max_attempts {
             let p = sample_in(&frame.area, rng)?;

@@ -85,6 +85,7 @@
 // `!(x <= y)` is deliberate: NaN never passes a check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
 
 use super::constraints::{
@@ -165,6 +166,30 @@ pub struct Guest {
 pub struct NearSegments {
     pub walls: Vec<Segment>,
     pub virtual_walls: Vec<Segment>,
+}
+
+/// A frame and its near segments ([`TeamModel::near_segments`]), looked up
+/// again only when the region pair changes: a group's robots are numbered
+/// together, so a pass over the robots looks up once per group.
+pub struct FrameLookup<'m> {
+    model: &'m TeamModel,
+    last: Option<(RegionPair, Cow<'m, Frame>, Cow<'m, NearSegments>)>,
+}
+
+impl<'m> FrameLookup<'m> {
+    pub fn new(model: &'m TeamModel) -> FrameLookup<'m> {
+        FrameLookup { model, last: None }
+    }
+
+    /// The frame of `pair` and the segments near it.
+    pub fn get(&mut self, pair: RegionPair) -> (&Frame, &NearSegments) {
+        if self.last.as_ref().is_some_and(|(p, _, _)| *p != pair) {
+            self.last = None;
+        }
+        let model = self.model;
+        let (_, frame, near) = self.last.get_or_insert_with(|| (pair, model.compiled.frame(pair), model.near_segments(pair)));
+        (frame, near)
+    }
 }
 
 /// The segments of `segments` that come within `reach` of `area`.
@@ -374,10 +399,10 @@ impl TeamModel {
 
     /// The wall segments and virtual walls within `2 D_s` of the area of the
     /// frame of `pair` (computed once per cached frame).
-    pub fn near_segments(&self, pair: RegionPair) -> std::borrow::Cow<'_, NearSegments> {
+    pub fn near_segments(&self, pair: RegionPair) -> Cow<'_, NearSegments> {
         match self.near.get(&pair) {
-            Some(n) => std::borrow::Cow::Borrowed(n),
-            None => std::borrow::Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
+            Some(n) => Cow::Borrowed(n),
+            None => Cow::Owned(near_segments(&self.compiled, &self.compiled.frame(pair))),
         }
     }
 
@@ -443,7 +468,14 @@ impl TeamModel {
         let ds = self.compiled.params.safety_distance;
         let is = |m: Moved| moved == Some(m);
         let finite = |p: &Vec2| p.x.is_finite() && p.y.is_finite();
-        let robots_ok = c.robots.iter().enumerate().all(|(i, p)| is(Moved::Robot(i)) || finite(p) && self.admissible_robot(c, i));
+        let mut lookup = FrameLookup::new(self);
+        let robots_ok = c.robots.iter().enumerate().all(|(i, &p)| {
+            is(Moved::Robot(i))
+                || finite(&p) && {
+                    let (frame, near) = lookup.get(c.occupancy[self.roster.group_of(i)]);
+                    self.admissible_in(p, frame, near)
+                }
+        });
         let obstacles_ok = c
             .obstacles
             .iter()
@@ -581,8 +613,8 @@ impl TeamModel {
     /// The positions the controller reads: the true ones for an ideal plan;
     /// as deployed, where each robot and obstacle was `latency` ago (moving
     /// with its previous velocity), off by its estimate error.
-    pub fn seen<'c>(&self, c: &'c Config) -> std::borrow::Cow<'c, Config> {
-        let (Some(d), Some(w)) = (&self.deployed, &c.deployed) else { return std::borrow::Cow::Borrowed(c) };
+    pub fn seen<'c>(&self, c: &'c Config) -> Cow<'c, Config> {
+        let (Some(d), Some(w)) = (&self.deployed, &c.deployed) else { return Cow::Borrowed(c) };
         let lat = d.latency;
         let mut s = c.clone();
         for (k, p) in s.robots.iter_mut().enumerate() {
@@ -592,7 +624,7 @@ impl TeamModel {
             *p += w.obstacle_errors[k] - w.obstacle_previous[k] * lat;
         }
         s.deployed = None;
-        std::borrow::Cow::Owned(s)
+        Cow::Owned(s)
     }
 
     /// The true distance robot `i`'s row with robot `j` must keep, as
