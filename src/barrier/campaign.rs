@@ -53,7 +53,7 @@
 //! enters the list: the kept margins are those of exact evaluations, for
 //! any thread count and any shard.
 
-use super::configuration::{evaluate_below, Config, FrameLookup, Moved, Property, PropertyStatus, TeamModel};
+use super::configuration::{evaluate_below, Config, FrameLookup, Moved, NearSegments, Property, PropertyStatus, TeamModel};
 use super::controller::Solver;
 use super::deadlock::RoadmapModel;
 use super::sampling::sample_in;
@@ -237,21 +237,30 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     // their frame). For contact with a robot: the other robots, of any team,
     // standing in the focus robot's frame.
     let own = model.own().robots.end.min(n);
-    let partners = |i: usize| -> Vec<usize> {
-        let frame = cp.frame(base.occupancy[model.roster.group_of(i)]);
+    let pair_of = |i: usize| base.occupancy[model.roster.group_of(i)];
+    let mut lookup = FrameLookup::new(model);
+    let mut partners = |i: usize| -> Vec<usize> {
+        let (frame, _) = lookup.get(pair_of(i));
         (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
     };
     let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
     let (i, candidates, others) = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
-            let near: Vec<_> = (0..own).map(|i| model.near_segments(base.occupancy[model.roster.group_of(i)])).collect();
-            let pick = |k: usize| if stratum == Stratum::WallsAndDoorways { &near[k].walls } else { &near[k].virtual_walls };
-            let able: Vec<usize> = (0..own).filter(|&i| !pick(i).is_empty()).collect();
+            fn pick(near: &NearSegments, walls: bool) -> &[Segment] {
+                if walls {
+                    &near.walls
+                } else {
+                    &near.virtual_walls
+                }
+            }
+            let walls = stratum == Stratum::WallsAndDoorways;
+            let mut lookup = FrameLookup::new(model);
+            let able: Vec<usize> = (0..own).filter(|&i| !pick(lookup.get(pair_of(i)).1, walls).is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
             let i = able[rng.gen_range(0..able.len())];
-            (i, pick(i).clone(), Vec::new())
+            (i, pick(lookup.get(pair_of(i)).1, walls).to_vec(), Vec::new())
         }
         Stratum::Contact if !with_obstacle => {
             let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
@@ -265,10 +274,11 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     };
     // Each attempt moves one element of the base configuration, so only the
     // checks that involve it are made again: the rest is the base's, asked
-    // once per element (`TeamModel::valid_apart`).
+    // once per element (`TeamModel::valid_apart`). One copy of the base
+    // serves every attempt: a failed attempt puts its element back.
     let mut rest: Vec<(Moved, bool)> = Vec::new();
+    let mut c = base.clone();
     for _ in 0..max_attempts {
-        let mut c = base.clone();
         let moved = match stratum {
             Stratum::Uniform => return Some(c),
             Stratum::WallsAndDoorways | Stratum::RegionEdges => {
@@ -299,6 +309,10 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
         };
         if apart && model.valid_for(&c, moved) {
             return Some(c);
+        }
+        match moved {
+            Moved::Robot(k) => c.robots[k] = base.robots[k],
+            Moved::Obstacle(k) => c.obstacles[k] = base.obstacles[k],
         }
     }
     None
