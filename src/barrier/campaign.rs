@@ -239,7 +239,7 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
     let own = model.own().robots.end.min(n);
     let pair_of = |i: usize| base.occupancy[model.roster.group_of(i)];
     let mut lookup = FrameLookup::new(model);
-    let mut partners = |i: usize| -> Vec<usize> {
+    let partners = |lookup: &mut FrameLookup, i: usize| -> Vec<usize> {
         let (frame, _) = lookup.get(pair_of(i));
         (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
     };
@@ -254,7 +254,6 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
                 }
             }
             let walls = stratum == Stratum::WallsAndDoorways;
-            let mut lookup = FrameLookup::new(model);
             let able: Vec<usize> = (0..own).filter(|&i| !pick(lookup.get(pair_of(i)).1, walls).is_empty()).collect();
             if able.is_empty() {
                 return None;
@@ -263,7 +262,7 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
             (i, pick(lookup.get(pair_of(i)).1, walls).to_vec(), Vec::new())
         }
         Stratum::Contact if !with_obstacle => {
-            let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
+            let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(&mut lookup, i))).filter(|(_, js)| !js.is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
