@@ -223,36 +223,31 @@ fn near_segment(s: &Segment, ds: f64, rng: &mut ChaCha8Rng) -> Vec2 {
     s.a + along * t + n * (side * d)
 }
 
-/// Moves the focus robot of `base` (or, for contact, possibly an obstacle)
-/// into `stratum`; `None` when no attempt gives a valid configuration.
-fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rng, max_attempts: usize) -> Option<Config> {
-    let n = base.robots.len();
-    if n == 0 {
-        return None;
+/// The focus robot: uniform among the team's own robots the stratum can
+/// apply to (for walls and region edges, those with such a segment near
+/// their frame, returned as the candidates). For contact with a robot: the
+/// other robots, of any team, standing in the focus robot's frame, returned
+/// as the others. `None` when the stratum applies to no robot.
+fn focus_robot(
+    model: &TeamModel,
+    base: &Config,
+    stratum: Stratum,
+    with_obstacle: bool,
+    rng: &mut ChaCha8Rng,
+) -> Option<(usize, Vec<Segment>, Vec<usize>)> {
+    fn pick(near: &NearSegments, walls: bool) -> &[Segment] {
+        if walls {
+            &near.walls
+        } else {
+            &near.virtual_walls
+        }
     }
-    let cp = &model.compiled;
-    let ds = cp.params.safety_distance;
-    // The focus robot: uniform among the team's own robots the stratum can
-    // apply to (for walls and region edges, those with such a segment near
-    // their frame). For contact with a robot: the other robots, of any team,
-    // standing in the focus robot's frame.
+    let n = base.robots.len();
     let own = model.own().robots.end.min(n);
     let pair_of = |i: usize| base.occupancy[model.roster.group_of(i)];
     let mut lookup = FrameLookup::new(model);
-    let partners = |lookup: &mut FrameLookup, i: usize| -> Vec<usize> {
-        let (frame, _) = lookup.get(pair_of(i));
-        (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
-    };
-    let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
-    let (i, candidates, others) = match stratum {
+    let chosen = match stratum {
         Stratum::WallsAndDoorways | Stratum::RegionEdges => {
-            fn pick(near: &NearSegments, walls: bool) -> &[Segment] {
-                if walls {
-                    &near.walls
-                } else {
-                    &near.virtual_walls
-                }
-            }
             let walls = stratum == Stratum::WallsAndDoorways;
             let able: Vec<usize> = (0..own).filter(|&i| !pick(lookup.get(pair_of(i)).1, walls).is_empty()).collect();
             if able.is_empty() {
@@ -262,7 +257,11 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
             (i, pick(lookup.get(pair_of(i)).1, walls).to_vec(), Vec::new())
         }
         Stratum::Contact if !with_obstacle => {
-            let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(&mut lookup, i))).filter(|(_, js)| !js.is_empty()).collect();
+            let mut partners = |i: usize| -> Vec<usize> {
+                let (frame, _) = lookup.get(pair_of(i));
+                (0..n).filter(|&j| j != i && frame.area.iter().any(|a| a.contains(base.robots[j]))).collect()
+            };
+            let able: Vec<(usize, Vec<usize>)> = (0..own).map(|i| (i, partners(i))).filter(|(_, js)| !js.is_empty()).collect();
             if able.is_empty() {
                 return None;
             }
@@ -271,6 +270,18 @@ fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rn
         }
         _ => (rng.gen_range(0..own.max(1)), Vec::new(), Vec::new()),
     };
+    Some(chosen)
+}
+
+/// Moves the focus robot of `base` (or, for contact, possibly an obstacle)
+/// into `stratum`; `None` when no attempt gives a valid configuration.
+fn focus(model: &TeamModel, base: &Config, stratum: Stratum, rng: &mut ChaCha8Rng, max_attempts: usize) -> Option<Config> {
+    if base.robots.is_empty() {
+        return None;
+    }
+    let ds = model.compiled.params.safety_distance;
+    let with_obstacle = stratum == Stratum::Contact && !base.obstacles.is_empty() && rng.gen_bool(0.5);
+    let (i, candidates, others) = focus_robot(model, base, stratum, with_obstacle, rng)?;
     // Each attempt moves one element of the base configuration, so only the
     // checks that involve it are made again: the rest is the base's, asked
     // once per element (`TeamModel::valid_apart`). One copy of the base
