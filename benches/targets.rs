@@ -2,8 +2,9 @@
 //! figure, with the target and the anchors beside it (the first measured
 //! figure, the figure before the last round of work, Spot's or SPIN's).
 //! Commands are timed as a user runs them: the release binary, end to end,
-//! one process per command. The anchors are constants below, measured on
-//! the project's 2-core machine; the new figure is measured now.
+//! one process per command, each run three times (the fastest and the
+//! median are shown). The anchors are constants below, measured on the
+//! project's 2-core machine; the new figure is measured now.
 
 mod common;
 
@@ -24,6 +25,28 @@ fn timed(args: &[&str]) -> (f64, i32) {
     (secs, status.status.code().unwrap_or(-1))
 }
 
+/// Runs the command `RUNS` times: the fastest and the median wall time (a
+/// busy machine only adds time, so the fastest is the least disturbed) and
+/// the exit code.
+fn timed_runs(args: &[&str]) -> (f64, f64, i32) {
+    let mut times = Vec::with_capacity(RUNS);
+    let mut code = 0;
+    for _ in 0..RUNS {
+        let (secs, c) = timed(args);
+        times.push(secs);
+        code = c;
+    }
+    times.sort_by(f64::total_cmp);
+    (times[0], times[RUNS / 2], code)
+}
+
+/// How many times each end-to-end command is run.
+const RUNS: usize = 3;
+
+fn shown_runs(best: f64, median: f64) -> String {
+    format!("{best:.1} s (median {median:.1} s)")
+}
+
 fn line(what: &str, now: &str, target: &str, anchors: &str) {
     println!("{what:<58} {now:>22}   target {target:<20} {anchors}");
 }
@@ -40,21 +63,28 @@ fn specs() -> Vec<String> {
 }
 
 fn barrier_samples() {
-    let (secs, _) = timed(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
-    line("verify paper-example-1 --only barrier --samples 1000000", &format!("{secs:.1} s"), "<= 8 s", "first 28.4 s, before 12.9 s");
+    let (best, median, _) = timed_runs(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
+    line("verify paper-example-1 --only barrier --samples 1000000", &shown_runs(best, median), "<= 8 s", "first 28.4 s, before 7.7 s");
 }
 
 fn full_verify() {
     for spec in specs() {
-        let (secs, code) = timed(&["verify", &spec]);
+        let (best, median, code) = timed_runs(&["verify", &spec]);
         let before = match spec.trim_start_matches("specs/").trim_end_matches(".json") {
-            "paper-example-1" => ", before 6.6 s",
-            "paper-example-1-repaired" => ", before 5.6 s",
-            "paper-example-2-1" => ", before 7.3 s",
-            "paper-example-3" => ", before 7.9 s",
-            _ => ", before 0.7 to 2.4 s",
+            "paper-example-1" => ", before 3.0 s",
+            "paper-example-1-repaired" => ", before 3.2 s",
+            "paper-example-2-1" => ", before 4.0 s",
+            "paper-example-2" => ", before 1.6 s",
+            "paper-example-2-repaired" => ", before 1.4 s",
+            "paper-example-3" => ", before 3.6 s",
+            _ => ", before 0.4 s",
         };
-        line(&format!("verify {spec} (exit {code})"), &format!("{secs:.1} s"), "<= 4 s", &format!("first 3.4 to 16.3 s per plan{before}"));
+        line(
+            &format!("verify {spec} (exit {code})"),
+            &shown_runs(best, median),
+            "<= 4 s",
+            &format!("first 3.4 to 16.3 s per plan{before}"),
+        );
     }
 }
 
