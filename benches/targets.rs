@@ -64,19 +64,19 @@ fn specs() -> Vec<String> {
 
 fn barrier_samples() {
     let (best, median, _) = timed_runs(&["verify", "specs/paper-example-1.json", "--only", "barrier", "--samples", "1000000"]);
-    line("verify paper-example-1 --only barrier --samples 1000000", &shown_runs(best, median), "<= 8 s", "first 28.4 s, before 7.7 s");
+    line("verify paper-example-1 --only barrier --samples 1000000", &shown_runs(best, median), "<= 8 s", "first 28.4 s, before 6.8 s");
 }
 
 fn full_verify() {
     for spec in specs() {
         let (best, median, code) = timed_runs(&["verify", &spec]);
         let before = match spec.trim_start_matches("specs/").trim_end_matches(".json") {
-            "paper-example-1" => ", before 3.0 s",
-            "paper-example-1-repaired" => ", before 3.2 s",
-            "paper-example-2-1" => ", before 4.0 s",
-            "paper-example-2" => ", before 1.6 s",
-            "paper-example-2-repaired" => ", before 1.4 s",
-            "paper-example-3" => ", before 3.6 s",
+            "paper-example-1" => ", before 2.4 s",
+            "paper-example-1-repaired" => ", before 2.3 s",
+            "paper-example-2-1" => ", before 2.6 s",
+            "paper-example-2" => ", before 1.5 s",
+            "paper-example-2-repaired" => ", before 1.2 s",
+            "paper-example-3" => ", before 3.0 s",
             _ => ", before 0.4 s",
         };
         line(
