@@ -12,17 +12,15 @@ use super::segment::{orient, Segment};
 use super::{Vec2, EPS};
 
 /// A polygon given by its vertices in order (either orientation), without
-/// repeating the first vertex at the end. What containment asks of every
-/// point (the bounding box, the orientation, whether it is convex) is
-/// measured once, when it is made (with the area, which sampling weighs
-/// by); the vertices cannot change after.
+/// repeating the first vertex at the end. What containment and sampling ask
+/// of every point (the bounding box, the signed area, whose sign is the
+/// orientation, whether it is convex) is measured once, when it is made; the
+/// vertices cannot change after.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polygon {
     points: Vec<Vec2>,
     /// Axis-aligned bounding box: (min, max).
     bbox: (Vec2, Vec2),
-    /// 1 for a counter-clockwise vertex order (signed area >= 0), -1 for clockwise.
-    orientation: f64,
     convex: bool,
     /// The signed (shoelace) area, summed over the edges in order.
     signed_area: f64,
@@ -133,9 +131,8 @@ impl Polygon {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let mut out = Polygon { points, bbox: (lo, hi), orientation: 1.0, convex: false, signed_area: 0.0 };
+        let mut out = Polygon { points, bbox: (lo, hi), convex: false, signed_area: 0.0 };
         out.signed_area = out.vertex_pairs().map(|(a, b)| a.x * b.y - b.x * a.y).sum::<f64>() / 2.0;
-        out.orientation = if out.signed_area >= 0.0 { 1.0 } else { -1.0 };
         out.convex = out.turns_one_way();
         out
     }
@@ -251,7 +248,8 @@ impl Polygon {
     /// `q` at which the segment leaves it (1 when it does not).
     fn convex_exit(&self, p: Vec2, q: Vec2) -> f64 {
         let d = q - p;
-        let orientation = self.orientation;
+        // 1 for a counter-clockwise vertex order, -1 for clockwise.
+        let orientation = if self.signed_area >= 0.0 { 1.0 } else { -1.0 };
         let mut t = 1.0_f64;
         for e in self.edges() {
             let edge = e.b - e.a;
