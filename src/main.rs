@@ -680,19 +680,25 @@ fn deliver(plan_path: &Path, args: &OutputArgs, options_for: impl FnOnce(&str) -
     exit_for(v.certificate.verdict)
 }
 
-/// Runs the verification, on a terminal with a spinner on standard error;
-/// elsewhere (a CI log, a pipe) one line per family as it starts and as it
-/// ends, with counts.
+/// Runs the verification, on a terminal with a spinner on standard error
+/// naming the families at work; elsewhere (a CI log, a pipe) one line per
+/// family as it starts and as it ends, with counts.
 fn verify_showing_progress(plan: &plan::Plan, sha: &str, opts: &Options) -> verify::Verification {
     let bar = std::io::IsTerminal::is_terminal(&std::io::stderr()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
         b.enable_steady_tick(std::time::Duration::from_millis(120));
         b
     });
+    // The families at work (the barrier and simulation families run side by side).
+    let mut running: Vec<String> = Vec::new();
     let v = verify::verify_with_progress(plan, sha, opts, &mut |event| match (&bar, event) {
-        (Some(b), verify::Progress::Started(fam)) => b.set_message(format!("verifying {}: {fam}", plan.name)),
+        (Some(b), verify::Progress::Started(fam)) => {
+            running.push(fam.to_string());
+            b.set_message(format!("verifying {}: {}", plan.name, running.join(" and ")));
+        }
+        (Some(_), verify::Progress::Finished { family, .. }) => running.retain(|f| *f != family.to_string()),
         (Some(b), verify::Progress::RemediesStarted { .. }) => b.set_message(format!("verifying {}: simulating remedies", plan.name)),
-        (Some(_), verify::Progress::Finished { .. } | verify::Progress::RemediesFinished { .. }) => {}
+        (Some(_), verify::Progress::RemediesFinished { .. }) => {}
         (None, event) => eprintln!("{}", progress_line(&plan.name, event)),
     });
     if let Some(b) = bar {

@@ -1,5 +1,9 @@
 //! `verify(plan, options)`: runs the requested families in the fixed order
 //! and assembles the certificate model and the files that go beside it.
+//! The barrier and simulation families, which read only the plan and draw
+//! from their own seeds, run side by side (the barrier family's z3 calls
+//! are serial: the simulation fills the other core meanwhile); their
+//! outputs are taken in the fixed order, so the bytes are the same.
 //!
 //! This is the library's entry point; it does no I/O. Each family module
 //! turns one stage's plain results into certificate obligations.
@@ -156,7 +160,9 @@ fn add_consistency(plan: &Plan, out: &mut Output) {
     }
 }
 
-/// What [`verify_with_progress`] reports as the run goes.
+/// What [`verify_with_progress`] reports as the run goes. The barrier and
+/// simulation families run side by side: both start, then both end (their
+/// `Finished` events, in that order, once the later of the two has ended).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Progress {
     /// A family starts.
@@ -214,24 +220,21 @@ fn keep_selected(select: &crate::ids::Selection, out: &mut Output, root_causes: 
     ));
 }
 
-/// As [`verify`], calling `progress` as each family starts and ends (the
-/// binary shows a spinner on a terminal and one line per event otherwise).
-pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Progress)) -> Verification {
-    // The plan's plausibility warnings (likely unit mistakes) come first.
-    let mut out = Output { warnings: plan.warnings.clone(), ..Output::default() };
-    let mut timings = Vec::new();
-    let mut ran = Vec::new();
-    let budget = opts.budget();
-    let shared = Explorations::new(plan);
-    let cx = Context { plan, opts, budget: &budget, shared: &shared, draws: opts.draws() };
-    for (fam, run) in FAMILIES {
-        if !opts.families.contains(&fam) || !opts.select.may_select_family(fam.name()) {
-            continue;
-        }
-        progress(Progress::Started(fam));
-        let t0 = Instant::now();
-        let added = run(&cx);
-        let elapsed = t0.elapsed();
+/// A family's output and its wall time.
+fn timed(run: Runner, cx: &Context<'_>) -> (Output, Duration) {
+    let t0 = Instant::now();
+    let added = run(cx);
+    (added, t0.elapsed())
+}
+
+/// Runs the selected families into `out`, in the fixed order but for the
+/// barrier and simulation families, which run side by side (their outputs
+/// are taken in that order); the time of each family and the families run.
+fn run_families(cx: &Context<'_>, out: &mut Output, progress: &mut dyn FnMut(Progress)) -> (Vec<(Family, Duration)>, Vec<Family>) {
+    let opts = cx.opts;
+    let (mut timings, mut ran) = (Vec::new(), Vec::new());
+    let selected = |fam: Family| opts.families.contains(&fam) && opts.select.may_select_family(fam.name());
+    let mut finish = |fam: Family, (added, elapsed): (Output, Duration), progress: &mut dyn FnMut(Progress)| {
         timings.push((fam, elapsed));
         ran.push(fam);
         let count = |v: Verdict| added.obligations.iter().filter(|o| o.verdict == v).count();
@@ -243,7 +246,36 @@ pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, prog
             elapsed,
         });
         out.absorb(added);
+    };
+    for (fam, run) in FAMILIES.into_iter().filter(|&(fam, _)| selected(fam)) {
+        match fam {
+            // Run side by side (below), each on its own draws.
+            Family::Simulation if selected(Family::Barrier) => continue,
+            Family::Barrier if selected(Family::Simulation) => {
+                progress(Progress::Started(Family::Barrier));
+                progress(Progress::Started(Family::Simulation));
+                let (barrier, simulation) = rayon::join(|| timed(run, cx), || timed(simulation::run, cx));
+                finish(Family::Barrier, barrier, progress);
+                finish(Family::Simulation, simulation, progress);
+            }
+            _ => {
+                progress(Progress::Started(fam));
+                finish(fam, timed(run, cx), progress);
+            }
+        }
     }
+    (timings, ran)
+}
+
+/// As [`verify`], calling `progress` as each family starts and ends (the
+/// binary shows a spinner on a terminal and one line per event otherwise).
+pub fn verify_with_progress(plan: &Plan, plan_sha256: &str, opts: &Options, progress: &mut dyn FnMut(Progress)) -> Verification {
+    // The plan's plausibility warnings (likely unit mistakes) come first.
+    let mut out = Output { warnings: plan.warnings.clone(), ..Output::default() };
+    let budget = opts.budget();
+    let shared = Explorations::new(plan);
+    let cx = Context { plan, opts, budget: &budget, shared: &shared, draws: opts.draws() };
+    let (timings, ran) = run_families(&cx, &mut out, progress);
     // The families set beside each other need both whole: a selection leaves them out.
     if ran.contains(&Family::Barrier) && ran.contains(&Family::Simulation) && opts.select.is_all() {
         add_consistency(plan, &mut out);

@@ -71,8 +71,12 @@ pub fn run(cx: &Context<'_>) -> Output {
         }
         Draws::All => crate::simulation::simulate(plan, opts.seed, opts.simulation_runs, cx.budget),
     };
-    for ti in 0..plan.teams.len() {
-        let (obligations, files) = team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound);
+    // The teams side by side (each replays and draws runs of its own), taken in team order.
+    let teams: Vec<(Vec<Obligation>, Vec<OutputFile>)> = (0..plan.teams.len())
+        .into_par_iter()
+        .map(|ti| team_obligations(plan, &report, ti, opts.confidence, opts.policy.max_simulation_bound))
+        .collect();
+    for (obligations, files) in teams {
         out.obligations.extend(obligations);
         out.files.extend(files);
     }
@@ -243,7 +247,11 @@ pub fn team_obligations(
         .map(|(&check, failing)| batch.shown(check, failing).map(|first| (first, failure_text(plan, &batch, check, first))))
         .collect();
     let texts: Vec<&str> = shown.iter().flatten().map(|(_, text)| text.as_str()).collect();
-    let mut replays = replay_counterexamples(plan, &texts).into_iter();
+    // The counterexamples' replays and the drawn runs' re-simulations side by side.
+    let worst = worst_run(&batch.placed, team_index);
+    let drawn = drawn_runs(report, worst, &shown);
+    let (replays, pictures) = rayon::join(|| replay_counterexamples(plan, &texts), || draw_runs(plan, report, team_index, worst, &drawn));
+    let mut replays = replays.into_iter();
     for ((&check, shown), failing) in SimulationCheck::ALL.iter().zip(shown).zip(failing) {
         let mut method = shared.clone();
         method.assumptions.extend(check_assumption(check));
@@ -275,7 +283,19 @@ pub fn team_obligations(
                 .with_plan_path(format!("teams[{team_index}]")),
         );
     }
-    draw_runs(plan, report, team_index, &batch.placed, &mut obligations, &mut files);
+    for ((_, users), pictures) in drawn.into_iter().zip(pictures) {
+        let names: Vec<String> = pictures.iter().map(|f| f.path.clone()).collect();
+        files.extend(pictures);
+        for k in users {
+            if let Some(o) = obligations.get_mut(k) {
+                for name in &names {
+                    if !o.files.contains(name) {
+                        o.files.push(name.clone());
+                    }
+                }
+            }
+        }
+    }
     (obligations, files)
 }
 
@@ -534,40 +554,47 @@ fn barrier_tallies(world: &crate::simulation::World, team: usize, runs: &[&RunRe
         .collect()
 }
 
-/// Draws the runs a reader should see, each re-simulated from its seed with
-/// its trajectory recorded: the run of each obligation's counterexample, and
-/// for `collision-free` also the run with the team's closest approach. The
-/// drawings are files beside the counterexamples, listed by the obligations.
+/// The runs a reader should see, with the obligations (by index, one per
+/// check in `SimulationCheck::ALL` order) that list their drawings: the run
+/// of each check's counterexample (`shown`), and for `collision-free` also
+/// `worst`, the run with the team's closest approach; in run order, without
+/// the runs a limit cut short (they cannot be re-simulated as they were).
+fn drawn_runs(report: &SimulationReport, worst: Option<usize>, shown: &[Option<(&RunResult, String)>]) -> Vec<(usize, Vec<usize>)> {
+    let mut drawn: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    if let Some(w) = worst {
+        drawn.entry(w).or_default().push(SimulationCheck::CollisionFree.index());
+    }
+    for (k, first) in shown.iter().enumerate() {
+        if let Some((first, _)) = first {
+            drawn.entry(first.run).or_default().push(k);
+        }
+    }
+    drawn.retain(|run, _| report.runs.iter().find(|r| r.run == *run).is_some_and(|r| r.cut.is_none()));
+    drawn.into_iter().collect()
+}
+
+/// The placed run with the team's closest approach (the first among equals), when finite.
+fn worst_run(placed: &[&RunResult], team_index: usize) -> Option<usize> {
+    let worst =
+        placed.iter().min_by(|a, b| a.teams[team_index].min_distance.total_cmp(&b.teams[team_index].min_distance).then(a.run.cmp(&b.run)));
+    worst.filter(|w| w.teams[team_index].min_distance.is_finite()).map(|w| w.run)
+}
+
+/// The drawings of the `drawn` runs ([`drawn_runs`]), each re-simulated from
+/// its seed with its trajectory recorded, in parallel and kept in run
+/// order: the paths, and for `worst` (the run with the closest approach)
+/// and for a `barriers` finding also the barrier moments. The drawings are
+/// files beside the counterexamples, listed by the obligations.
 fn draw_runs(
     plan: &Plan,
     report: &SimulationReport,
     team_index: usize,
-    placed: &[&RunResult],
-    obligations: &mut [Obligation],
-    files: &mut Vec<OutputFile>,
-) {
+    worst: Option<usize>,
+    drawn: &[(usize, Vec<usize>)],
+) -> Vec<Vec<OutputFile>> {
     let world = &report.world;
     let tname = &plan.teams[team_index].name;
-    let mut drawn: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
-    let worst =
-        placed.iter().min_by(|a, b| a.teams[team_index].min_distance.total_cmp(&b.teams[team_index].min_distance).then(a.run.cmp(&b.run)));
-    let worst_run = worst.filter(|w| w.teams[team_index].min_distance.is_finite()).map(|w| w.run);
-    if let Some(w) = worst_run {
-        drawn.entry(w).or_default().push(SimulationCheck::CollisionFree.index());
-    }
-    for (k, o) in obligations.iter().enumerate() {
-        if let Evidence::Simulation(e) = &o.evidence {
-            if let Some(c) = &e.counterexample {
-                drawn.entry(c.run as usize).or_default().push(k);
-            }
-        }
-    }
-    // A run a limit cut short cannot be re-simulated as it was. The others
-    // are re-simulated with their trajectories and drawn in parallel; the
-    // pictures are kept in run order.
-    drawn.retain(|run, _| report.runs.iter().find(|r| r.run == *run).is_some_and(|r| r.cut.is_none()));
-    let drawn: Vec<(usize, Vec<usize>)> = drawn.into_iter().collect();
-    let pictures: Vec<Vec<OutputFile>> = drawn
+    drawn
         .par_iter()
         .map(|(run, users)| {
             let run = *run;
@@ -576,25 +603,12 @@ fn draw_runs(
             let name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}.svg"));
             let mut pictures = vec![OutputFile { path: name, contents: crate::simulation::trace::svg(world, plan, &trace, &title) }];
             // The barrier moments of the run: for the run with the closest approach, and for a `barriers` finding.
-            let strip = Some(run) == worst_run || users.contains(&SimulationCheck::Barriers.index());
+            let strip = Some(run) == worst || users.contains(&SimulationCheck::Barriers.index());
             if let Some(svg) = strip.then(|| crate::simulation::trace::barrier_strip(world, plan, &trace, team_index, &title)).flatten() {
                 let strip_name = counterexample_path(&plan.name, &format!("simulation-{tname}-run-{run}-barriers.svg"));
                 pictures.push(OutputFile { path: strip_name, contents: svg });
             }
             pictures
         })
-        .collect();
-    for ((_, users), pictures) in drawn.into_iter().zip(pictures) {
-        let names: Vec<String> = pictures.iter().map(|f| f.path.clone()).collect();
-        files.extend(pictures);
-        for k in users {
-            if let Some(o) = obligations.get_mut(k) {
-                for name in &names {
-                    if !o.files.contains(name) {
-                        o.files.push(name.clone());
-                    }
-                }
-            }
-        }
-    }
+        .collect()
 }

@@ -26,15 +26,30 @@ fn the_starter_plan_verifies_and_is_never_written_over_a_file() {
     assert!(out.contains("verdict: certified"), "{out}");
     assert!(!out.contains("warning:"), "{out}");
     // Without a terminal (here, a pipe), standard error has one line per
-    // family as it starts and as it ends, with its counts, in order.
+    // family as it starts and as it ends, with its counts, in order; the
+    // barrier and simulation families, which run side by side, both start
+    // and then both end.
     let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("swarmcheck: warehouse: ")).collect();
-    let families = ["geometry", "temporal", "sync", "barrier", "simulation"];
-    assert_eq!(lines.len(), 2 * families.len(), "{err}");
-    for (k, fam) in families.iter().enumerate() {
-        assert_eq!(lines[2 * k], format!("swarmcheck: warehouse: {fam} started"), "{err}");
-        let done = lines[2 * k + 1];
-        assert!(done.starts_with(&format!("swarmcheck: warehouse: {fam} done in ")) && done.contains(" obligation"), "{err}");
-        assert!(!done.contains("refuted") && !done.contains("inconclusive"), "a certified plan: {done}");
+    let order = [
+        ("geometry", false),
+        ("geometry", true),
+        ("temporal", false),
+        ("temporal", true),
+        ("sync", false),
+        ("sync", true),
+        ("barrier", false),
+        ("simulation", false),
+        ("barrier", true),
+        ("simulation", true),
+    ];
+    assert_eq!(lines.len(), order.len(), "{err}");
+    for (line, (fam, done)) in lines.iter().zip(order) {
+        if !done {
+            assert_eq!(*line, format!("swarmcheck: warehouse: {fam} started"), "{err}");
+            continue;
+        }
+        assert!(line.starts_with(&format!("swarmcheck: warehouse: {fam} done in ")) && line.contains(" obligation"), "{err}");
+        assert!(!line.contains("refuted") && !line.contains("inconclusive"), "a certified plan: {line}");
     }
     // A second init into the same file refuses and leaves it alone.
     std::fs::write(&file, "mine").unwrap();
