@@ -641,6 +641,16 @@ pub fn per_robot<T: Send>(n: usize, work: impl Fn(usize) -> T + Sync) -> Vec<T> 
     }
 }
 
+/// [`per_robot`] for work that gives two results per robot, collected
+/// into two lists in robot order.
+pub fn per_robot_unzip<A: Send, B: Send>(n: usize, work: impl Fn(usize) -> (A, B) + Sync) -> (Vec<A>, Vec<B>) {
+    if n >= PARALLEL_MIN {
+        (0..n).into_par_iter().map(&work).unzip()
+    } else {
+        (0..n).map(work).unzip()
+    }
+}
+
 /// Least robots for which [`near_lists`], and so [`neighbours`], uses its grid.
 pub const NEIGHBOUR_GRID_MIN: usize = 64;
 

@@ -47,11 +47,10 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 use std::borrow::Cow;
-use std::collections::BTreeMap;
 
 use super::clarabel_qp::{solve_centralized, solve_clarabel};
 use super::constraints::{
-    can_be_active, centralized_problem, decentralized_rows_among, decentralized_rows_within, environment_rows, neighbours, per_robot,
+    can_be_active, centralized_problem, decentralized_rows_among, decentralized_rows_within, environment_rows, neighbours, per_robot_unzip,
     BarrierParams, CentralizedProblem, Environment, JointKind, ObstacleState, Row,
 };
 use super::decomposed_qp::{solve_by_blocks, BlockOutcome};
@@ -154,8 +153,13 @@ pub struct CompiledPlan {
     pub walls: Vec<Segment>,
     pub discs: Vec<Disc>,
     pub obstacles: Vec<ObstacleInfo>,
-    /// Frames of the region pairs some group's controller can be in, built once.
-    frames: BTreeMap<RegionPair, Frame>,
+    /// Frames of the region pairs some group's controller can be in, built
+    /// once, in pair order.
+    frames: Vec<Frame>,
+    /// `frame_of[from]`: for each cached pair leaving region `from`, its
+    /// `to` and its index in `frames` (a region has a few such pairs: a
+    /// short scan finds one, where a map over all pairs would search).
+    frame_of: Vec<Vec<(usize, usize)>>,
 }
 
 impl CompiledPlan {
@@ -185,15 +189,16 @@ impl CompiledPlan {
                     motion: o.motion.clone(),
                 })
                 .collect(),
-            frames: BTreeMap::new(),
+            frames: Vec::new(),
+            frame_of: vec![Vec::new(); plan.workspace.regions.len()],
         };
         compiled.targets = targets(plan, &compiled.goals);
         // Every phase of every group: AT r, and MOVING either way along a transition.
-        for p in plan.teams.iter().flat_map(|t| t.frame_pairs()) {
-            if !compiled.frames.contains_key(&p) {
-                let f = compiled.make_frame(p);
-                compiled.frames.insert(p, f);
-            }
+        let pairs: std::collections::BTreeSet<RegionPair> = plan.teams.iter().flat_map(|t| t.frame_pairs()).collect();
+        for p in pairs {
+            let f = compiled.make_frame(p);
+            compiled.frame_of[p.from].push((p.to, compiled.frames.len()));
+            compiled.frames.push(f);
         }
         compiled
     }
@@ -216,15 +221,16 @@ impl CompiledPlan {
 
     /// The frame of a region pair (built on demand when not cached).
     pub fn frame(&self, pair: RegionPair) -> Cow<'_, Frame> {
-        match self.frames.get(&pair) {
-            Some(f) => Cow::Borrowed(f),
+        let cached = self.frame_of.get(pair.from).and_then(|tos| tos.iter().find(|&&(to, _)| to == pair.to));
+        match cached {
+            Some(&(_, k)) => Cow::Borrowed(&self.frames[k]),
             None => Cow::Owned(self.make_frame(pair)),
         }
     }
 
     /// The cached frames, by region pair.
     pub fn frames(&self) -> impl Iterator<Item = &Frame> {
-        self.frames.values()
+        self.frames.iter()
     }
 
     /// The obstacles at `positions`, as the rows read them.
@@ -513,7 +519,7 @@ fn decide_decentralized(s: &Situation<'_>, rows: &Rows<'_>, solver: Solver) -> D
         };
         (input, outcome)
     };
-    let (inputs, outcomes) = per_robot(rows.active.len(), robot).into_iter().unzip();
+    let (inputs, outcomes) = per_robot_unzip(rows.active.len(), robot);
     Decision { inputs, outcomes, joint_certificate: None }
 }
 

@@ -32,6 +32,11 @@ impl RowLists {
             let mut lists = RowLists { rows: Vec::new(), ends: Vec::with_capacity(n) };
             for i in 0..n {
                 lists.push_with(|out| fill(i, out));
+                if i == 0 {
+                    // Room for the others at twice the first's count: most
+                    // periods then grow the buffer once at most.
+                    lists.rows.reserve(2 * lists.rows.len() * (n - 1));
+                }
             }
             return lists;
         }

@@ -51,12 +51,12 @@ fn body_of(world: &World, i: usize) -> Option<f64> {
 
 /// Robot `i` against the robots `others`: reads only the positions and
 /// headings, so that the robots' scans can run over the threads.
-fn pair_scan(world: &World, pos: &[Vec2], headings: &[f64], i: usize, others: &[usize]) -> PairScan {
+fn pair_scan(world: &World, pos: &[Vec2], headings: &[f64], i: usize, others: impl Iterator<Item = usize>) -> PairScan {
     let ds = world.compiled.params.safety_distance;
     // Robot `i`'s body and centre, once for all its pairs.
     let body_i = body_of(world, i).map(|a| (a, centre_of(world, pos, headings, i)));
     let mut scan = PairScan { nearest: f64::INFINITY, collision: None };
-    for &j in others.iter().filter(|&&j| j != i) {
+    for j in others.filter(|&j| j != i) {
         let d = (pos[i] - pos[j]).norm();
         scan.nearest = scan.nearest.min(d);
         let (d, need, bodies) = match (body_i, body_of(world, j)) {
@@ -104,19 +104,18 @@ impl Run<'_> {
         let scans: Option<Vec<PairScan>> = match &near {
             Some(lists) if self.out.teams.iter().all(|t| t.min_distance < reach) => {
                 let (pos, headings) = (&self.pos, &self.headings);
-                Some(crate::barrier::constraints::per_robot(n, |i| pair_scan(world, pos, headings, i, &lists[i])))
+                Some(crate::barrier::constraints::per_robot(n, |i| pair_scan(world, pos, headings, i, lists[i].iter().copied())))
             }
             _ => None,
         };
-        let everyone: Vec<usize> = if scans.is_some() { Vec::new() } else { (0..n).collect() };
         for i in 0..n {
             let team = world.roster.team_of(i);
             let scan = match (&scans, &near) {
                 (Some(scans), _) => scans[i],
                 (None, Some(lists)) if self.out.teams[team].min_distance < reach => {
-                    pair_scan(world, &self.pos, &self.headings, i, &lists[i])
+                    pair_scan(world, &self.pos, &self.headings, i, lists[i].iter().copied())
                 }
-                (None, _) => pair_scan(world, &self.pos, &self.headings, i, &everyone),
+                (None, _) => pair_scan(world, &self.pos, &self.headings, i, 0..n),
             };
             let worst = self.robot_collision(i, scan);
             if let Some((_, detail, culprits)) = self.obstacle_collision(i, worst) {

@@ -94,6 +94,7 @@ fn run_periods(
     if let Some(t) = trace.as_deref_mut() {
         r.trace_rows(0, &r.obstacles.iter().map(|o| o.p).collect::<Vec<_>>(), t);
     }
+    let mut frames = Vec::with_capacity(world.num_robots());
     for step in 1..=world.max_steps {
         if step % CLOCK_STEPS == 1 {
             if let Err(limit) = budget.check_time() {
@@ -102,7 +103,7 @@ fn run_periods(
             }
         }
         r.depart();
-        let frames = r.frames();
+        r.frames_into(&mut frames);
         r.nominal_inputs(step, &frames);
         r.control(step, &frames);
         let before: Vec<Vec2> = if trace.is_some() { r.obstacles.iter().map(|o| o.p).collect() } else { Vec::new() };

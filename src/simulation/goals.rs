@@ -34,23 +34,26 @@ impl Run<'_> {
     /// (docs/plan-format.md, rule 1), so every other region is walled off; a
     /// group MOVING q -> q' may be in either region.
     pub(super) fn frames(&self) -> Vec<RobotFrame> {
-        self.world
-            .roster
-            .robots()
-            .iter()
-            .map(|r| {
-                let lts = &self.world.groups[r.group].lts;
-                match self.states[r.group].phase {
-                    Phase::At { state } => {
-                        let a = lts.states[state].region;
-                        RobotFrame { from: a, to: a, goal: a }
-                    }
-                    Phase::Moving { from, to } => {
-                        RobotFrame { from: lts.states[from].region, to: lts.states[to].region, goal: lts.states[to].region }
-                    }
+        let mut out = Vec::new();
+        self.frames_into(&mut out);
+        out
+    }
+
+    /// [`Run::frames`] into `out` (emptied first).
+    pub(super) fn frames_into(&self, out: &mut Vec<RobotFrame>) {
+        out.clear();
+        out.extend(self.world.roster.robots().iter().map(|r| {
+            let lts = &self.world.groups[r.group].lts;
+            match self.states[r.group].phase {
+                Phase::At { state } => {
+                    let a = lts.states[state].region;
+                    RobotFrame { from: a, to: a, goal: a }
                 }
-            })
-            .collect()
+                Phase::Moving { from, to } => {
+                    RobotFrame { from: lts.states[from].region, to: lts.states[to].region, goal: lts.states[to].region }
+                }
+            }
+        }));
     }
 
     /// Where robot `i` stands when it has arrived at `region`: its station, or the region's goal.

@@ -34,7 +34,7 @@ use crate::barrier::constraints::nominal_input;
 use crate::barrier::controller::{Detail, QpOutcome, Situation, Solver};
 use crate::barrier::sampling::uniform_in_disc;
 use crate::geom::Vec2;
-use crate::plan::{ControllerMode, RegionPair};
+use crate::plan::ControllerMode;
 
 /// Weight of the tangential (clockwise) perturbation added to a stalled robot's nominal input.
 const PERTURBATION: f64 = 0.5;
@@ -131,7 +131,10 @@ impl Run<'_> {
                 *o += uniform_in_disc(&mut self.rng, delta);
             }
         }
-        let pairs: Vec<RegionPair> = frames.iter().map(|f| f.pair()).collect();
+        // (The frames' region pairs in a buffer the run keeps.)
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        pairs.extend(frames.iter().map(|f| f.pair()));
         let s = Situation { positions: &seen, alphas: &self.alphas, nominal: &self.nominal, frames: &pairs, obstacles: &obstacles };
         let rows = cp.rows(&s, Detail::Active);
         let decision = cp.decide(&s, &rows, Solver::Primary);
@@ -139,11 +142,14 @@ impl Run<'_> {
             ControllerMode::Decentralized => world.num_robots(),
             ControllerMode::Centralized => 1,
         };
-        if decision.solved() {
+        let applied = if decision.solved() { None } else { Some(cp.applied_inputs(&s, &rows, &decision)) };
+        drop(rows);
+        self.pairs = pairs;
+        let Some(applied) = applied else {
             self.u = decision.inputs;
             return;
-        }
-        self.u = cp.applied_inputs(&s, &rows, &decision);
+        };
+        self.u = applied;
         let own = match cp.mode {
             ControllerMode::Decentralized => "infeasible (Farkas certificate)",
             ControllerMode::Centralized => "infeasible (Farkas certificate of the robot's own rows)",

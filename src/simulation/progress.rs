@@ -80,10 +80,10 @@ impl Run<'_> {
         let n = world.num_robots();
         let teams = world.roster.teams().len();
         for t in 0..teams {
-            let team_groups: Vec<usize> = world.roster.team(t).groups.clone().collect();
+            let team_groups = world.roster.team(t).groups.clone();
             let states = &self.states;
             let tr = &mut self.out.teams[t];
-            tr.transitions = team_groups.iter().map(|&g| states[g].transitions).sum();
+            tr.transitions = team_groups.clone().map(|g| states[g].transitions).sum();
             let finished = |g: usize| {
                 let s = &states[g];
                 let terminal = match s.phase {
@@ -92,14 +92,14 @@ impl Run<'_> {
                 };
                 s.transitions >= world.groups[g].horizon || terminal
             };
-            if !tr.done && team_groups.iter().all(|&g| finished(g)) {
+            if !tr.done && team_groups.clone().all(finished) {
                 tr.done = true;
             }
             if tr.done || self.progress_failed[t] {
                 continue;
             }
-            let all_waiting = team_groups.iter().all(|&g| states[g].waiting.is_some());
-            let stuck = team_groups.iter().all(|&g| {
+            let all_waiting = team_groups.clone().all(|g| states[g].waiting.is_some());
+            let stuck = team_groups.clone().all(|g| {
                 let s = &states[g];
                 let alpha = world.groups[g].alpha;
                 s.waiting.is_some()

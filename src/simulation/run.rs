@@ -111,6 +111,9 @@ pub(super) struct Run<'w> {
     /// cannot change their outcome (`checks`).
     pub(super) wall_memo: Vec<[Measured; 2]>,
     pub(super) region_memo: Vec<Option<(RegionPair, Measured)>>,
+    /// Per robot, its frame's region pair, refilled each period (kept to
+    /// spare the period an allocation).
+    pub(super) pairs: Vec<RegionPair>,
     pub(super) out: RunResult,
 }
 
@@ -159,6 +162,7 @@ impl<'w> Run<'w> {
             releases: Vec::new(),
             station: vec![None; n],
             holder: world.stations.iter().map(|s| vec![None; s.len()]).collect(),
+            pairs: Vec::with_capacity(n),
             out,
         }
     }
