@@ -22,6 +22,10 @@ pub struct Polygon {
     /// Axis-aligned bounding box: (min, max).
     bbox: (Vec2, Vec2),
     convex: bool,
+    /// Whether the polygon is an axis-aligned rectangle (4 vertices, every
+    /// edge horizontal or vertical and not empty): then its open bounding
+    /// box is inside it (see [`Polygon::contains`]).
+    rectangle: bool,
     /// The signed (shoelace) area, summed over the edges in order.
     signed_area: f64,
 }
@@ -131,9 +135,14 @@ impl Polygon {
             lo = lo.inf(p);
             hi = hi.sup(p);
         }
-        let mut out = Polygon { points, bbox: (lo, hi), convex: false, signed_area: 0.0 };
+        let mut out = Polygon { points, bbox: (lo, hi), convex: false, rectangle: false, signed_area: 0.0 };
         out.signed_area = out.vertex_pairs().map(|(a, b)| a.x * b.y - b.x * a.y).sum::<f64>() / 2.0;
         out.convex = out.turns_one_way();
+        out.rectangle = out.points.len() == 4
+            && lo.x < hi.x
+            && lo.y < hi.y
+            && out.points.iter().all(|p| (p.x == lo.x || p.x == hi.x) && (p.y == lo.y || p.y == hi.y))
+            && out.vertex_pairs().all(|(a, b)| (a.x == b.x) != (a.y == b.y));
         out
     }
 
@@ -239,6 +248,13 @@ impl Polygon {
         let gap = (lo.x - p.x).max(p.x - hi.x).max(lo.y - p.y).max(p.y - hi.y);
         if gap > 2.0 * EPS {
             return false;
+        }
+        // An axis-aligned rectangle holds every point of its open bounding
+        // box, and the crossing test says so: the ray from such a point
+        // crosses the edge at `hi.x` (computed as exactly `hi.x`: the edge is
+        // vertical) and no other. Comparisons only, where the test divides.
+        if self.rectangle && lo.x < p.x && p.x < hi.x && lo.y < p.y && p.y < hi.y {
+            return true;
         }
         // The cheap crossing test first: the same answer, as either holding suffices.
         self.strictly_inside_raw(p) || self.on_boundary(p)
@@ -606,6 +622,39 @@ mod tests {
 
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(128))]
+
+        /// An axis-aligned rectangle, in either orientation and from any
+        /// vertex, answers `contains` as the crossing test and the boundary
+        /// test do, inside, outside and on its edges and corners; a
+        /// rectangle turned a little is not taken for one.
+        #[test]
+        fn a_rectangle_contains_what_the_crossing_test_says(
+            x0 in -5.0f64..5.0, y0 in -5.0f64..5.0, w in 0.01f64..4.0, h in 0.01f64..4.0,
+            start in 0usize..4, clockwise in proptest::bool::ANY,
+            points in proptest::collection::vec((-0.2f64..1.2, -0.2f64..1.2, 0usize..4), 64)
+        ) {
+            let mut corners = vec![Vec2::new(x0, y0), Vec2::new(x0 + w, y0), Vec2::new(x0 + w, y0 + h), Vec2::new(x0, y0 + h)];
+            if clockwise {
+                corners.reverse();
+            }
+            corners.rotate_left(start);
+            let r = Polygon::new(corners.clone());
+            prop_assert!(r.rectangle);
+            let (lo, hi) = r.bbox();
+            for (u, v, snap) in points {
+                // Some points exactly on an edge's line or at a corner.
+                let mut p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
+                match snap {
+                    1 => p.x = lo.x,
+                    2 => p.y = hi.y,
+                    3 => p = corners[start % 4],
+                    _ => {}
+                }
+                prop_assert_eq!(r.contains(p), r.strictly_inside_raw(p) || r.on_boundary(p), "{:?} in {:?}", p, corners);
+            }
+            let turned = Polygon::new(vec![corners[0], corners[1], corners[2] + Vec2::new(1e-3, 0.0), corners[3]]);
+            prop_assert!(!turned.rectangle);
+        }
 
         /// A star-shaped polygon from sorted angles is simple; its triangles cover its area.
         #[test]

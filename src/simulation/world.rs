@@ -186,7 +186,9 @@ impl World {
     pub(super) fn settled(&self, region: usize, p: Vec2) -> bool {
         let cp = &self.compiled;
         let ds = cp.params.safety_distance;
-        cp.regions[region].contains(p) && cp.frame(RegionPair::at(region)).virtual_walls.iter().all(|s| s.distance_to_point(p) >= ds)
+        // A wall whose bounding box is certainly farther than `D_s` is not measured.
+        cp.regions[region].contains(p)
+            && cp.frame(RegionPair::at(region)).virtual_walls.iter().all(|s| s.box_clear_of(p, ds) || s.distance_to_point(p) >= ds)
     }
 }
 
