@@ -166,6 +166,19 @@ pub struct Guest {
 pub struct NearSegments {
     pub walls: Vec<Segment>,
     pub virtual_walls: Vec<Segment>,
+    /// Boxes (min, max corner) whose points every segment above passes by
+    /// its bounding box as farther than `D_s` (`Segment::box_clear_of_box`):
+    /// each polygon of the frame's area inset by a little over `D_s`, where
+    /// that holds.
+    clear: Vec<(Vec2, Vec2)>,
+}
+
+impl NearSegments {
+    /// Whether `p` lies in one of the [`NearSegments::clear`] boxes, so that
+    /// no segment is within `D_s` of it by its bounding box.
+    fn clear_at(&self, p: Vec2) -> bool {
+        self.clear.iter().any(|(lo, hi)| lo.x <= p.x && p.x <= hi.x && lo.y <= p.y && p.y <= hi.y)
+    }
 }
 
 /// A frame and its near segments ([`TeamModel::near_segments`]), looked up
@@ -204,8 +217,18 @@ fn near_area(segments: &[Segment], area: &[crate::geom::Polygon], reach: f64) ->
 }
 
 fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
-    let reach = 2.0 * cp.params.safety_distance;
-    NearSegments { walls: near_area(&cp.walls, &frame.area, reach), virtual_walls: near_area(&frame.virtual_walls, &frame.area, reach) }
+    let ds = cp.params.safety_distance;
+    let reach = 2.0 * ds;
+    let walls = near_area(&cp.walls, &frame.area, reach);
+    let virtual_walls = near_area(&frame.virtual_walls, &frame.area, reach);
+    let inset = ds * (1.0 + 1e-6) + 1e-6;
+    let clear = frame
+        .area
+        .iter()
+        .map(|poly| (poly.bbox().0 + Vec2::new(inset, inset), poly.bbox().1 - Vec2::new(inset, inset)))
+        .filter(|&(lo, hi)| lo.x <= hi.x && lo.y <= hi.y && walls.iter().chain(&virtual_walls).all(|s| s.box_clear_of_box(lo, hi, ds)))
+        .collect();
+    NearSegments { walls, virtual_walls, clear }
 }
 
 /// A configuration: the move being made, the team's occupancy, positions
@@ -529,6 +552,10 @@ impl TeamModel {
     /// virtual wall: the answer is the same, since a point of the area is
     /// more than `2 D_s` from the others and the test is `D_s`.
     pub fn admissible_in(&self, p: Vec2, frame: &Frame, near: &NearSegments) -> bool {
+        if near.clear_at(p) {
+            // No segment is near by its box: none would be measured.
+            return self.compiled.admissible_among(p, frame, &[], &[]);
+        }
         self.compiled.admissible_among(p, frame, &near.walls, &near.virtual_walls)
     }
 

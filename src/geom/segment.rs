@@ -76,6 +76,14 @@ impl Segment {
         self.box_gap(&Segment::new(p, p)) > d + 1e-9 * (1.0 + d.abs())
     }
 
+    /// Whether every point of the box from `lo` to `hi` passes
+    /// [`Segment::box_clear_of`]`(p, d)`: the box's gap to the segment's box
+    /// is over the same bound, and a point of the box is at least as far
+    /// on each axis (rounded subtraction is monotone).
+    pub fn box_clear_of_box(&self, lo: Vec2, hi: Vec2, d: f64) -> bool {
+        self.box_gap(&Segment::new(lo, hi)) > d + 1e-9 * (1.0 + d.abs())
+    }
+
     /// Whether the segments cross at a single point interior to both.
     pub fn crosses_properly(&self, o: &Segment) -> bool {
         let d1 = orient(self.a, self.b, o.a);
@@ -177,6 +185,23 @@ mod tests {
             let s = Segment::new(a, b);
             if s.box_clear_of(p, d) {
                 prop_assert!(s.distance_to_point(p) - d > 0.0);
+            }
+        }
+
+        /// Every point of a box the segment clears (its corners, its edges'
+        /// points, inner points) is a point it clears.
+        #[test]
+        fn a_cleared_box_clears_its_points(
+            a in point(), b in point(), c in point(), e in point(), t in 0.0f64..=1.0, u in 0.0f64..=1.0,
+            d in prop::sample::select(vec![0.0, 0.1, 0.25, 0.5])
+        ) {
+            let s = Segment::new(a, b);
+            let (lo, hi) = (c.inf(&e), c.sup(&e));
+            if s.box_clear_of_box(lo, hi, d) {
+                for p in [lo, hi, Vec2::new(lo.x, hi.y), Vec2::new(hi.x, lo.y), lo + (hi - lo).component_mul(&Vec2::new(t, u))] {
+                    let p = p.sup(&lo).inf(&hi);
+                    prop_assert!(s.box_clear_of(p, d), "{:?} in {:?}..{:?}", p, lo, hi);
+                }
             }
         }
     }
