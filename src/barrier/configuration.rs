@@ -943,7 +943,11 @@ impl<'a> Scene<'a> {
         let pair_floor = |i: usize, j: usize| d.map_or(ds, |d| self.model.floor_pair(d, i, j));
         let static_floor = |i: usize| d.map_or(ds, |d| self.model.floor_static(d, i));
         for (i, &q) in next.iter().enumerate() {
-            for (j, &r) in next.iter().enumerate() {
+            // An ideal plan's pair (j, i) is the pair (i, j) observed before
+            // it (the same number: the floor is `D_s` both ways), which
+            // cannot change the check again; so only `j > i` is measured.
+            let first = if d.is_none() { i + 1 } else { 0 };
+            for (j, &r) in next.iter().enumerate().skip(first) {
                 if j != i {
                     check.observe((q - r).norm() - pair_floor(i, j), i);
                 }

@@ -147,11 +147,24 @@ pub fn worst_closing(dp: Vec2, beta: f64, norm: SpeedNorm) -> f64 {
 
 /// Row (7) for robot `i` at `p_i` against robot `j` at `p_j`.
 pub fn robot_pair_row(p_i: Vec2, p_j: Vec2, alpha_i: f64, alpha_j: f64, j: usize, params: &BarrierParams) -> Row {
-    let dp = p_i - p_j;
-    let b = barrier_b(dp.norm(), params.safety_distance, params.gamma);
+    shared_pair_row(p_i, p_j, pair_share(alpha_i, alpha_j), j, params)
+}
+
+/// Robot `i`'s share `alpha_i / (alpha_i + alpha_j)` of a pair row (7).
+fn pair_share(alpha_i: f64, alpha_j: f64) -> f64 {
     let denom = alpha_i + alpha_j;
     // Two robots that cannot move share nothing; half each keeps the row finite.
-    let share = if denom > 0.0 { alpha_i / denom } else { 0.5 };
+    if denom > 0.0 {
+        alpha_i / denom
+    } else {
+        0.5
+    }
+}
+
+/// [`robot_pair_row`] with robot `i`'s share ([`pair_share`]) given.
+fn shared_pair_row(p_i: Vec2, p_j: Vec2, share: f64, j: usize, params: &BarrierParams) -> Row {
+    let dp = p_i - p_j;
+    let b = barrier_b(dp.norm(), params.safety_distance, params.gamma);
     Row { a: -dp, b: share * b, kind: RowKind::Robot { j } }
 }
 
@@ -365,10 +378,15 @@ fn robot_rows(
     let keep = |r: &Row| !pruned || can_be_active(r, alpha_i);
     let most = others.size_hint().1.unwrap_or(0) + env.obstacles.len() + env.discs.len() + env.walls.len() + region_boundaries.len();
     rows.reserve(most);
+    // The share of the last partner's speed: a team's robots mostly share one.
+    let mut share_of = (f64::NAN, 0.5);
     for j in others {
         let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
-            let r = robot_pair_row(p_i, p_j, alpha_i, alpha_j, j, params);
+            if alpha_j.to_bits() != share_of.0.to_bits() {
+                share_of = (alpha_j, pair_share(alpha_i, alpha_j));
+            }
+            let r = shared_pair_row(p_i, p_j, share_of.1, j, params);
             if keep(&r) {
                 rows.push(r);
             }
