@@ -352,13 +352,18 @@ pub fn run(cx: &Context<'_>) -> Output {
         if !cx.opts.select.may_select_team(Family::Barrier.name(), &team.name) {
             continue;
         }
-        let (decided, files) = symbolic::obligations(plan, team, budget, cx.opts.solver_timeout_ms);
-        out.files.extend(files);
-        let (findings, files) = symbolic::reference_findings(plan, team, budget, cx.opts.solver_timeout_ms);
-        out.findings.extend(findings);
-        out.files.extend(files);
         let why = cx.shared.occupancies(plan, ti, budget).as_ref().err().cloned().unwrap_or_default();
-        let sampled = team_sampling(plan, ti, &every_team, &why, &settings, cx.draws);
+        // The z3 queries (serial) beside the sampling campaign (over the threads).
+        let (((decided, files), (findings, reference_files)), sampled) = rayon::join(
+            || {
+                let symbolic = symbolic::obligations(plan, team, budget, cx.opts.solver_timeout_ms);
+                (symbolic, symbolic::reference_findings(plan, team, budget, cx.opts.solver_timeout_ms))
+            },
+            || team_sampling(plan, ti, &every_team, &why, &settings, cx.draws),
+        );
+        out.files.extend(files);
+        out.findings.extend(findings);
+        out.files.extend(reference_files);
         out.obligations.extend(symbolic::settle(decided, sampled.realizing.as_deref(), team));
         out.obligations.extend(sampled.obligations);
         out.files.extend(sampled.files);
