@@ -283,13 +283,10 @@ impl CompiledPlan {
         let (active, unpruned, joint) = match self.mode {
             ControllerMode::Decentralized => {
                 if keep {
-                    let mut unpruned = RowLists::with_capacity(n, 0);
-                    for (i, frame) in frames.iter().enumerate() {
+                    let unpruned = RowLists::per_robot(n, |i, out| {
                         let speed = RECHECK_SPEED * s.alphas[i];
-                        unpruned.push_with(|out| {
-                            decentralized_rows_within(i, s.positions, s.alphas, &env, &frame.virtual_walls, p, speed, out)
-                        });
-                    }
+                        decentralized_rows_within(i, s.positions, s.alphas, &env, &frames[i].virtual_walls, p, speed, out)
+                    });
                     let mut active = RowLists::with_capacity(n, unpruned.iter().map(<[Row]>::len).sum());
                     for (i, all) in unpruned.iter().enumerate() {
                         active.push(all.iter().filter(|r| can_be_active(r, s.alphas[i])).copied());
