@@ -48,6 +48,8 @@
 
 use std::collections::BTreeMap;
 
+use rayon::prelude::*;
+
 use crate::cert::evidence::{Evidence, Xy};
 use crate::cert::model::{CauseKind, CheckedRemedy, Obligation, PlanEdit, ResourceEdit, RootCause};
 use crate::check::repair::{suggest_repair, RepairOutcome, SpecKind, MAX_ADDED_BARRIERS};
@@ -68,38 +70,43 @@ pub fn checks(cause: &RootCause) -> bool {
 /// Checks remedies for every stall cause (module comment); `runs` and
 /// `seed` are the simulation family's.
 pub fn check(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], causes: &mut [RootCause], budget: &Budget) {
-    for cause in causes.iter_mut().filter(|c| checks(c)) {
-        let Some((team_index, progress)) = progress_of(plan, obligations, cause) else { continue };
-        let team = &plan.teams[team_index].name;
-        let regions = stall_regions(progress);
-        let proposals: Vec<(usize, Vec<Xy>)> = regions
-            .iter()
-            .filter_map(|name| {
-                let r = plan.workspace.regions.iter().position(|r| &r.name == name)?;
-                (plan.workspace.regions[r].stations.is_empty()).then_some(())?;
-                let list = proposed(obligations, team, name)?;
-                Some((r, list))
-            })
-            .collect();
-        let candidates = candidates(plan, team_index, progress, obligations, &proposals, budget);
-        let mut names: Vec<&str> = Vec::new();
-        for change in candidates {
-            if budget.check_time().is_err() {
-                break;
-            }
-            names = change.stations.iter().map(|(r, _)| plan.workspace.regions[*r].name.as_str()).collect();
-            let tried = simulate_with(plan, team_index, &change, seed, runs, obligations, budget);
-            let works = tried.works;
-            cause.checked_remedies.push(tried);
-            if works {
-                break;
-            }
+    // The causes side by side: each one's search reads only the plan and the
+    // obligations and writes only that cause.
+    causes.par_iter_mut().filter(|c| checks(c)).for_each(|cause| check_cause(plan, seed, runs, obligations, cause, budget));
+}
+
+/// [`check`] for one stall cause.
+fn check_cause(plan: &Plan, seed: u64, runs: usize, obligations: &[Obligation], cause: &mut RootCause, budget: &Budget) {
+    let Some((team_index, progress)) = progress_of(plan, obligations, cause) else { return };
+    let team = &plan.teams[team_index].name;
+    let regions = stall_regions(progress);
+    let proposals: Vec<(usize, Vec<Xy>)> = regions
+        .iter()
+        .filter_map(|name| {
+            let r = plan.workspace.regions.iter().position(|r| &r.name == name)?;
+            (plan.workspace.regions[r].stations.is_empty()).then_some(())?;
+            let list = proposed(obligations, team, name)?;
+            Some((r, list))
+        })
+        .collect();
+    let candidates = candidates(plan, team_index, progress, obligations, &proposals, budget);
+    let mut names: Vec<&str> = Vec::new();
+    for change in candidates {
+        if budget.check_time().is_err() {
+            break;
         }
-        match cause.checked_remedies.last() {
-            Some(c) if c.works => cause.remedy = format!("{} {}", give(c, &names), account(team, &cause.checked_remedies)),
-            Some(_) => cause.remedy = format!("{} {}", cause.remedy, account(team, &cause.checked_remedies)),
-            None => {}
+        names = change.stations.iter().map(|(r, _)| plan.workspace.regions[*r].name.as_str()).collect();
+        let tried = simulate_with(plan, team_index, &change, seed, runs, obligations, budget);
+        let works = tried.works;
+        cause.checked_remedies.push(tried);
+        if works {
+            break;
         }
+    }
+    match cause.checked_remedies.last() {
+        Some(c) if c.works => cause.remedy = format!("{} {}", give(c, &names), account(team, &cause.checked_remedies)),
+        Some(_) => cause.remedy = format!("{} {}", cause.remedy, account(team, &cause.checked_remedies)),
+        None => {}
     }
 }
 
