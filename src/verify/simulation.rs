@@ -283,6 +283,18 @@ pub fn team_obligations(
                 .with_plan_path(format!("teams[{team_index}]")),
         );
     }
+    list_drawings(drawn, pictures, &mut obligations, &mut files);
+    (obligations, files)
+}
+
+/// The drawings of the `drawn` runs ([`draw_runs`]) into `files`, each
+/// named in the files of the obligations that show the run.
+fn list_drawings(
+    drawn: Vec<(usize, Vec<usize>)>,
+    pictures: Vec<Vec<OutputFile>>,
+    obligations: &mut [Obligation],
+    files: &mut Vec<OutputFile>,
+) {
     for ((_, users), pictures) in drawn.into_iter().zip(pictures) {
         let names: Vec<String> = pictures.iter().map(|f| f.path.clone()).collect();
         files.extend(pictures);
@@ -296,7 +308,6 @@ pub fn team_obligations(
             }
         }
     }
-    (obligations, files)
 }
 
 /// A failing run shown: the status it gives, its record in the evidence,
