@@ -225,7 +225,10 @@ fn near_segments(cp: &CompiledPlan, frame: &Frame) -> NearSegments {
     let clear = frame
         .area
         .iter()
-        .map(|poly| (poly.bbox().0 + Vec2::new(inset, inset), poly.bbox().1 - Vec2::new(inset, inset)))
+        .map(|poly| {
+            let (lo, hi) = poly.bbox();
+            (lo + Vec2::new(inset, inset), hi - Vec2::new(inset, inset))
+        })
         .filter(|&(lo, hi)| lo.x <= hi.x && lo.y <= hi.y && walls.iter().chain(&virtual_walls).all(|s| s.box_clear_of_box(lo, hi, ds)))
         .collect();
     NearSegments { walls, virtual_walls, clear }

@@ -378,15 +378,18 @@ fn robot_rows(
     let keep = |r: &Row| !pruned || can_be_active(r, alpha_i);
     let most = others.size_hint().1.unwrap_or(0) + env.obstacles.len() + env.discs.len() + env.walls.len() + region_boundaries.len();
     rows.reserve(most);
-    // The share of the last partner's speed: a team's robots mostly share one.
-    let mut share_of = (f64::NAN, 0.5);
+    // The last partner's speed and robot `i`'s share with it: a team's
+    // robots mostly share one speed.
+    let mut last: Option<(u64, f64)> = None;
     for j in others {
         let (p_j, alpha_j) = (positions[j], alphas[j]);
         if j != i && params.senses((p_i - p_j).norm()) {
-            if alpha_j.to_bits() != share_of.0.to_bits() {
-                share_of = (alpha_j, pair_share(alpha_i, alpha_j));
-            }
-            let r = shared_pair_row(p_i, p_j, share_of.1, j, params);
+            let share = match last {
+                Some((bits, share)) if bits == alpha_j.to_bits() => share,
+                _ => pair_share(alpha_i, alpha_j),
+            };
+            last = Some((alpha_j.to_bits(), share));
+            let r = shared_pair_row(p_i, p_j, share, j, params);
             if keep(&r) {
                 rows.push(r);
             }

@@ -24,7 +24,7 @@ pub struct Polygon {
     convex: bool,
     /// Whether the polygon is an axis-aligned rectangle (4 vertices, every
     /// edge horizontal or vertical and not empty): then its open bounding
-    /// box is inside it (see [`Polygon::contains`]).
+    /// box is inside it (see [`Polygon::strictly_inside_raw`]).
     rectangle: bool,
     /// The signed (shoelace) area, summed over the edges in order.
     signed_area: f64,
@@ -226,7 +226,23 @@ impl Polygon {
 
     /// The crossing-number test alone (ray casting): true inside, either
     /// answer on the boundary. Cheaper than [`Self::contains`]; for sampling.
+    ///
+    /// An axis-aligned rectangle holds every point of its open bounding box,
+    /// and the test says so: the ray from such a point crosses the edge at
+    /// `hi.x` (computed as exactly `hi.x`: the edge is vertical) and no
+    /// other. So such a point is answered by comparisons, where the test
+    /// divides.
     pub fn strictly_inside_raw(&self, p: Vec2) -> bool {
+        let (lo, hi) = self.bbox;
+        if self.rectangle && lo.x < p.x && p.x < hi.x && lo.y < p.y && p.y < hi.y {
+            return true;
+        }
+        self.crossings_odd(p)
+    }
+
+    /// Whether a horizontal ray from `p` crosses the boundary an odd number
+    /// of times (the crossing-number test, edge by edge).
+    fn crossings_odd(&self, p: Vec2) -> bool {
         let mut inside = false;
         for (a, b) in self.vertex_pairs() {
             if (a.y > p.y) != (b.y > p.y) {
@@ -248,13 +264,6 @@ impl Polygon {
         let gap = (lo.x - p.x).max(p.x - hi.x).max(lo.y - p.y).max(p.y - hi.y);
         if gap > 2.0 * EPS {
             return false;
-        }
-        // An axis-aligned rectangle holds every point of its open bounding
-        // box, and the crossing test says so: the ray from such a point
-        // crosses the edge at `hi.x` (computed as exactly `hi.x`: the edge is
-        // vertical) and no other. Comparisons only, where the test divides.
-        if self.rectangle && lo.x < p.x && p.x < hi.x && lo.y < p.y && p.y < hi.y {
-            return true;
         }
         // The cheap crossing test first: the same answer, as either holding suffices.
         self.strictly_inside_raw(p) || self.on_boundary(p)
@@ -624,8 +633,8 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(128))]
 
         /// An axis-aligned rectangle, in either orientation and from any
-        /// vertex, answers `contains` as the crossing test and the boundary
-        /// test do, inside, outside and on its edges and corners; a
+        /// vertex, answers `strictly_inside_raw` and `contains` as the
+        /// crossing test (and the boundary test) do, inside, outside and on its edges and corners; a
         /// rectangle turned a little is not taken for one.
         #[test]
         fn a_rectangle_contains_what_the_crossing_test_says(
@@ -650,7 +659,8 @@ mod tests {
                     3 => p = corners[start % 4],
                     _ => {}
                 }
-                prop_assert_eq!(r.contains(p), r.strictly_inside_raw(p) || r.on_boundary(p), "{:?} in {:?}", p, corners);
+                prop_assert_eq!(r.strictly_inside_raw(p), r.crossings_odd(p), "{:?} in {:?}", p, corners);
+                prop_assert_eq!(r.contains(p), r.crossings_odd(p) || r.on_boundary(p), "{:?} in {:?}", p, corners);
             }
             let turned = Polygon::new(vec![corners[0], corners[1], corners[2] + Vec2::new(1e-3, 0.0), corners[3]]);
             prop_assert!(!turned.rectangle);
