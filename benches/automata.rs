@@ -1,13 +1,15 @@
 //! Automaton sizes against Spot: for every pattern formula (Dwyer et al.,
-//! Etessami-Holzmann, Somenzi-Bloem; the list shipped in
-//! tests/data/ltl-patterns-spot.tsv) and the reference's formulas and their
-//! negations, the states of our TGBA beside Spot's `ltl2tgba`; and the
-//! translation time.
+//! Etessami-Holzmann, Somenzi-Bloem: tests/data/ltl-patterns-spot.tsv;
+//! Holecek et al. and Pelanek: tests/data/ltl-patterns-spot-hkrss-p.tsv)
+//! and the reference's formulas and their negations, the states of our TGBA
+//! beside Spot's `ltl2tgba`; and the translation time.
 
 use std::time::Instant;
 
-fn main() {
-    let tsv = std::fs::read_to_string("tests/data/ltl-patterns-spot.tsv").expect("tests/data/ltl-patterns-spot.tsv");
+/// Our states beside Spot's on one pattern list, the formulas where ours
+/// are more, and the translation time.
+fn pattern_list(path: &str) {
+    let tsv = std::fs::read_to_string(path).expect("a pattern list of tests/data");
     let (mut ours, mut spot, mut worse, mut better, mut n) = (0usize, 0usize, 0, 0, 0);
     let mut larger = Vec::new();
     let mut slowest: Option<(f64, String)> = None;
@@ -35,7 +37,7 @@ fn main() {
         }
     }
     let secs = t0.elapsed().as_secs_f64();
-    println!("== automata: {n} pattern formulas");
+    println!("== automata: {n} pattern formulas of {path}");
     println!("total states: ours {ours}, Spot ltl2tgba {spot}, ratio {:.3} (target: no more than Spot)", ours as f64 / spot as f64);
     println!("ours larger on {worse}, smaller on {better}; translation of all {n}: {:.1} ms", secs * 1e3);
     if let Some((secs, f)) = &slowest {
@@ -44,6 +46,11 @@ fn main() {
     for row in &larger {
         println!("  larger: {row}");
     }
+}
+
+fn main() {
+    pattern_list("tests/data/ltl-patterns-spot.tsv");
+    pattern_list("tests/data/ltl-patterns-spot-hkrss-p.tsv");
     println!("== the reference's formulas (and negations)");
     for f in [
         "G F (A & B & !C & !D) & G !(C & (A | B))",

@@ -117,8 +117,10 @@ fn closed_loop() {
     }
 }
 
-fn automata() {
-    let tsv = std::fs::read_to_string("tests/data/ltl-patterns-spot.tsv").expect("tests/data/ltl-patterns-spot.tsv");
+/// Our automata's total states and Spot's on a pattern list of
+/// tests/data, and the number of formulas.
+fn pattern_states(path: &str) -> (usize, usize, usize) {
+    let tsv = std::fs::read_to_string(path).expect("a pattern list of tests/data");
     let (mut ours, mut spot, mut n) = (0usize, 0usize, 0usize);
     for row in tsv.lines().skip(1) {
         let cols: Vec<&str> = row.split('\t').collect();
@@ -128,6 +130,11 @@ fn automata() {
         spot += s;
         n += 1;
     }
+    (ours, spot, n)
+}
+
+fn automata() {
+    let (ours, spot, n) = pattern_states("tests/data/ltl-patterns-spot.tsv");
     line(
         &format!("LTL to automaton, {n} pattern translations, total states"),
         &ours.to_string(),
@@ -135,6 +142,9 @@ fn automata() {
         "first 709, before 655",
     );
     line("same, 166 held-out translations", "not in the repository", "<= 752 (Spot)", "first 780");
+    // Spot's other two pattern families stand in for the held-out list.
+    let (ours, spot, n) = pattern_states("tests/data/ltl-patterns-spot-hkrss-p.tsv");
+    line(&format!("same, {n} hkrss and p patterns (never tuned on)"), &ours.to_string(), &format!("<= {spot} (Spot)"), "");
 }
 
 fn heterogeneous() {

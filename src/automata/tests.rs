@@ -270,10 +270,9 @@ fn hoa_output_is_deterministic() {
     assert!(h1.ends_with("--END--\n"));
 }
 
-/// States of our automata vs Spot's `ltl2tgba` on the shared benchmark.
-#[test]
-fn spot_benchmark_state_counts() {
-    let text = crate::ltl::test_data::spot_patterns();
+/// Our automata's states beside Spot's `ltl2tgba` on a pattern list:
+/// `(ours, Spot's, formulas)`, each row printed (with `--nocapture`).
+fn state_counts(text: &str) -> (usize, usize, usize) {
     let mut ours_total = 0usize;
     let mut spot_total = 0usize;
     let mut rows = Vec::new();
@@ -302,9 +301,76 @@ fn spot_benchmark_state_counts() {
         ours_total as f64 / spot_total as f64,
         rows.len()
     );
-    assert!(rows.len() > 100, "benchmark unexpectedly small");
+    (ours_total, spot_total, rows.len())
+}
+
+/// States of our automata vs Spot's `ltl2tgba` on the shared benchmark.
+#[test]
+fn spot_benchmark_state_counts() {
+    let (ours, spot, n) = state_counts(crate::ltl::test_data::spot_patterns());
+    assert_eq!(n, 178, "the pattern list changed");
     // The figure reached with the formula tableau; a regression fails here.
-    assert!(ours_total <= 614, "ours {ours_total} states, more than the 614 reached (spot {spot_total})");
+    assert!(ours <= 614, "ours {ours} states, more than the 614 reached (spot {spot})");
+}
+
+/// The same on the patterns no reduction was tuned on: no more states
+/// than Spot's 507 in total.
+#[test]
+fn hkrss_p_state_counts() {
+    let (ours, spot, n) = state_counts(crate::ltl::test_data::spot_hkrss_p_patterns());
+    assert_eq!((n, spot), (142, 507), "the pattern list changed");
+    assert!(ours <= 506, "ours {ours} states, more than the 506 reached (spot {spot})");
+}
+
+/// A random lasso word over `aps`: a prefix of 0 to 3 letters and a cycle
+/// of 1 to 4, each proposition in a letter with probability 1/2, from a
+/// splitmix64 stream (so the words are the same on every run).
+fn random_lasso(aps: &[String], seed: &mut u64) -> (Word, Word) {
+    fn next(seed: &mut u64) -> u64 {
+        *seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = *seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+    let word = |len: u64, seed: &mut u64| -> Word {
+        (0..len)
+            .map(|_| {
+                let bits = next(seed);
+                aps.iter().enumerate().filter(|(i, _)| bits >> i & 1 == 1).map(|(_, p)| p.clone()).collect()
+            })
+            .collect()
+    };
+    let prefix_len = next(seed) % 4;
+    let prefix = word(prefix_len, seed);
+    let cycle_len = 1 + next(seed) % 4;
+    (prefix, word(cycle_len, seed))
+}
+
+/// Every pattern's automaton (both lists, the translation the families
+/// use) accepts exactly the words the direct semantics says satisfy the
+/// formula, on 200 random lassos each.
+#[test]
+fn every_pattern_translation_agrees_with_semantics() {
+    let mut seed = 27u64;
+    let (mut words, mut satisfying) = (0, 0);
+    for text in [crate::ltl::test_data::spot_patterns(), crate::ltl::test_data::spot_hkrss_p_patterns()] {
+        for line in text.lines().skip(1) {
+            let Some(f) = line.split('\t').next().filter(|f| !f.is_empty()) else { continue };
+            let f = parse(f);
+            let a = ltl_to_tgba(&f).expect("pattern translates");
+            for _ in 0..200 {
+                let (p, c) = random_lasso(&a.aps, &mut seed);
+                let want = crate::ltl::eval::holds_on_lasso(&f, &p, &c);
+                assert_eq!(accepts(&a, &p, &c), want, "{f} on {p:?} ({c:?})^w\n{}", to_hoa(&a, "a"));
+                words += 1;
+                satisfying += usize::from(want);
+            }
+        }
+    }
+    // The words tell the formulas apart: both answers come often.
+    assert_eq!(words, 320 * 200);
+    assert!(satisfying > words / 5 && satisfying < words * 4 / 5, "{satisfying} of {words} words satisfy their formula");
 }
 
 proptest! {

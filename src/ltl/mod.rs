@@ -12,13 +12,21 @@ pub mod simplify;
 #[cfg(test)]
 pub(crate) mod testgen;
 
-/// The LTL pattern list shipped with the repository (`tests/data`): Dwyer et
-/// al., Etessami-Holzmann and Somenzi-Bloem formulas with the state counts of
-/// Spot's `ltl2tgba`.
+/// The LTL pattern lists shipped with the repository (`tests/data`), each
+/// formula with the state counts of Spot's `ltl2tgba` and `ltl2tgba -B`.
 #[cfg(test)]
 pub(crate) mod test_data {
+    /// Dwyer et al., Etessami-Holzmann and Somenzi-Bloem, and their negations
+    /// (Spot's `genltl --dac --eh --sb`, duplicates removed): 178 formulas.
     pub fn spot_patterns() -> &'static str {
         include_str!("../../tests/data/ltl-patterns-spot.tsv")
+    }
+
+    /// Spot's two other pattern families, Holecek et al. and Pelanek, and
+    /// their negations (`genltl --hkrss --p`, without the formulas of the
+    /// first list): 142 formulas, which no reduction was tuned on.
+    pub fn spot_hkrss_p_patterns() -> &'static str {
+        include_str!("../../tests/data/ltl-patterns-spot-hkrss-p.tsv")
     }
 }
 

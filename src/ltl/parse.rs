@@ -851,9 +851,9 @@ mod tests {
 
     #[test]
     fn every_spot_pattern_parses() {
-        let text = crate::ltl::test_data::spot_patterns();
         let mut count = 0;
-        for line in text.lines().skip(1) {
+        let lists = [crate::ltl::test_data::spot_patterns(), crate::ltl::test_data::spot_hkrss_p_patterns()];
+        for line in lists.iter().flat_map(|text| text.lines().skip(1)) {
             let formula = line.split('\t').next().unwrap_or("");
             if formula.is_empty() {
                 continue;
@@ -863,7 +863,7 @@ mod tests {
             }
             count += 1;
         }
-        assert!(count > 100, "only {count} formulas read");
+        assert_eq!(count, 178 + 142, "formulas read");
     }
 
     #[test]
