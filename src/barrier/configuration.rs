@@ -327,9 +327,11 @@ pub struct Evaluation {
     pub joint_certificate: Option<JointFarkas>,
     /// Deadlock precondition: input almost zero, nominal not, away from the goal.
     pub stopped: Vec<usize>,
-    /// A static wall or disc cuts the straight segment from the robot to its goal,
-    /// and the robot's QP with its static rows alone (walls, discs, region
-    /// boundaries) also returns an almost zero input: the one-robot-one-wall deadlock.
+    /// Of the `stopped` robots, those with a static wall or disc cutting the
+    /// straight segment to the goal whose QP with its static rows alone
+    /// (walls, discs, region boundaries) also returns an almost zero input:
+    /// the one-robot-one-wall deadlock. (Only a stopped robot is asked: every
+    /// reader wants the stopped robots that are wall-blocked.)
     pub wall_blocked: Vec<usize>,
 }
 
@@ -999,9 +1001,10 @@ impl<'a> Scene<'a> {
         }
     }
 
-    /// The robots the barrier stops away from their goal (`stopped`), and those
-    /// whose static rows alone stop them with a wall or disc on the straight
-    /// way to the goal (`wall_blocked`, the one-robot deadlock of section 3.4).
+    /// The robots the barrier stops away from their goal (`stopped`), and of
+    /// them those whose static rows alone stop them with a wall or disc on
+    /// the straight way to the goal (`wall_blocked`, the one-robot deadlock
+    /// of section 3.4).
     fn deadlock_preconditions(&self, inputs: &[Vec2]) -> (Vec<usize>, Vec<usize>) {
         let (cp, c) = (&self.model.compiled, self.c);
         let ds = cp.params.safety_distance;
@@ -1010,12 +1013,17 @@ impl<'a> Scene<'a> {
         for i in 0..self.n {
             let alpha = self.alphas[i];
             let goal = self.rows.frames[i].target_for(c.robots[i]);
+            let tiny = STOPPED_FRACTION * alpha;
+            let stuck = inputs[i].amax() <= tiny && self.nominal[i].amax() > 10.0 * tiny && (c.robots[i] - goal).norm() > ds;
+            if !stuck {
+                continue;
+            }
+            stopped.push(i);
             let seg = Segment::new(c.robots[i], goal);
             let crosses =
                 cp.walls.iter().any(|w| w.intersects(&seg)) || cp.discs.iter().any(|d| seg.distance_to_point(d.center) < d.radius);
             // One robot, static obstacles only (section 3.4): the QP with the
             // wall, disc and region-boundary rows alone stops the robot too.
-            let tiny = STOPPED_FRACTION * alpha;
             let held = crosses && {
                 let statics: Vec<_> = self.rows.unpruned[i]
                     .iter()
@@ -1027,10 +1035,6 @@ impl<'a> Scene<'a> {
             };
             if held {
                 wall_blocked.push(i);
-            }
-            let stuck = inputs[i].amax() <= tiny && self.nominal[i].amax() > 10.0 * tiny && (c.robots[i] - goal).norm() > ds;
-            if stuck {
-                stopped.push(i);
             }
         }
         (stopped, wall_blocked)
