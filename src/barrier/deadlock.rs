@@ -55,6 +55,17 @@ pub fn static_segment_clearance(model: &TeamModel, s: &Segment) -> f64 {
     w.chain(d).fold(f64::INFINITY, f64::min)
 }
 
+/// `static_segment_clearance(model, s) >= d`, without measuring the walls
+/// whose bounding box is certainly farther than `d` from the segment's
+/// (`Segment::box_clear_of_segment`), and stopping at the first that is
+/// nearer. (A NaN distance, which the minimum passes over, is passed over
+/// here too.)
+pub fn statically_clear(model: &TeamModel, s: &Segment, d: f64) -> bool {
+    let cp = &model.compiled;
+    cp.walls.iter().all(|w| w.box_clear_of_segment(s, d) || !(w.distance_to_segment(s) < d))
+        && cp.discs.iter().all(|c| !(s.distance_to_point(c.center) - c.radius < d))
+}
+
 impl RoadmapModel {
     /// The roadmap's graphs for every region pair the team's moves and occupancies use.
     pub fn new(model: &TeamModel, roadmap: &Roadmap) -> Self {
@@ -79,7 +90,7 @@ impl RoadmapModel {
 
     fn usable(&self, model: &TeamModel, pair: RegionPair, s: &Segment) -> bool {
         let polys = [&model.compiled.regions[pair.from], &model.compiled.regions[pair.to]];
-        union_contains_segment(&polys, s) && static_segment_clearance(model, s) >= model.compiled.params.safety_distance
+        union_contains_segment(&polys, s) && statically_clear(model, s, model.compiled.params.safety_distance)
     }
 
     fn pair_graphs(&self, model: &TeamModel, pair: RegionPair) -> Vec<PairGraph> {

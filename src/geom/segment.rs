@@ -76,6 +76,13 @@ impl Segment {
         self.box_gap(&Segment::new(p, p)) > d + 1e-9 * (1.0 + d.abs())
     }
 
+    /// Whether the segment `o` is certainly farther than `d` from this one
+    /// by their bounding boxes alone, with the room of
+    /// [`Segment::box_clear_of`]: their distance is at least the boxes' gap.
+    pub fn box_clear_of_segment(&self, o: &Segment, d: f64) -> bool {
+        self.box_gap(o) > d + 1e-9 * (1.0 + d.abs())
+    }
+
     /// Whether every point of the box from `lo` to `hi` passes
     /// [`Segment::box_clear_of`]`(p, d)`: the box's gap to the segment's box
     /// is over the same bound, and a point of the box is at least as far
@@ -185,6 +192,15 @@ mod tests {
             let s = Segment::new(a, b);
             if s.box_clear_of(p, d) {
                 prop_assert!(s.distance_to_point(p) - d > 0.0);
+            }
+        }
+
+        /// A segment the boxes clear is farther than the distance, measured.
+        #[test]
+        fn box_clear_segments_are_clear(a in point(), b in point(), c in point(), e in point(), d in prop::sample::select(vec![0.0, 0.1, 0.25, 0.5])) {
+            let (s, o) = (Segment::new(a, b), Segment::new(c, e));
+            if s.box_clear_of_segment(&o, d) {
+                prop_assert!(s.distance_to_segment(&o) - d > 0.0 && o.distance_to_segment(&s) - d > 0.0);
             }
         }
 
