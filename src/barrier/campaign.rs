@@ -431,8 +431,12 @@ fn summarize(model: &TeamModel, roadmap: Option<&RoadmapModel>, c: &Config, dept
     SampleSummary { placed: true, status, margins, stopped: !e.stopped.is_empty(), deadlock_fault: fault, start_covered }
 }
 
+/// Adds sample `k`'s margin `m` to the `keep` smallest so far, `worst`
+/// (ascending, ties by sample number), when it enters them: `k` is larger
+/// than every number in the list, so a margin not below the last kept one
+/// (by `total_cmp`, the sort's order) ranks after a full list.
 fn push_worst(worst: &mut Vec<(f64, u64)>, m: f64, k: u64, keep: usize) {
-    if !m.is_finite() {
+    if !m.is_finite() || worst.len() >= keep && worst.last().is_some_and(|&(last, _)| m.total_cmp(&last).is_ge()) {
         return;
     }
     worst.push((m, k));
@@ -510,18 +514,19 @@ pub fn run_range(
     range: std::ops::Range<u64>,
     budget: &Budget,
 ) -> CampaignResult {
-    let mut summaries: Vec<SampleSummary> = Vec::new();
-    let mut cut = None;
+    let mut out = CampaignResult::empty(roadmap.is_some());
+    // A chunk's summaries, tallied in sample order once the chunk is drawn.
+    let mut summaries: Vec<SampleSummary> = Vec::with_capacity(CHUNK as usize);
     let mut start = range.start;
     let mut feasible_worst = Vec::new();
     while start < range.end {
         if let Err(limit) = budget.check_time() {
-            cut = Some(limit);
+            out.cut = Some(limit);
             break;
         }
         let end = (start + CHUNK).min(range.end);
         let floor = feasible_floor(&feasible_worst, s.keep_worst);
-        let from = summaries.len();
+        summaries.clear();
         summaries.par_extend((start..end).into_par_iter().map(|k| match generate(model, s, k) {
             Some(c) => summarize(model, roadmap, &c, floor),
             None => SampleSummary {
@@ -533,27 +538,41 @@ pub fn run_range(
                 start_covered: None,
             },
         }));
-        for (k, r) in (start..).zip(&summaries[from..]) {
+        for (k, r) in (start..).zip(&summaries) {
             push_worst(&mut feasible_worst, r.margins[Property::Feasible.index()], k, s.keep_worst);
+            out.add_sample(k, r, s);
         }
         start = end;
     }
-    let mut properties = vec![PropertyTally::default(); Property::ALL.len()];
-    let mut strata = vec![StratumTally::default(); Stratum::ALL.len()];
-    let mut stopped = Tally::default();
-    let mut deadlock_faults = Tally::default();
-    let mut coverage = roadmap.map(|_| Tally::default());
-    let mut placement_failures = 0;
-    for (k, r) in summaries.iter().enumerate() {
-        let k = range.start + k as u64;
-        let stratum = &mut strata[stratum_of(k).index()];
+    out
+}
+
+impl CampaignResult {
+    /// No samples yet (with a coverage tally when the plan has a roadmap).
+    fn empty(coverage: bool) -> CampaignResult {
+        CampaignResult {
+            samples: 0,
+            placement_failures: 0,
+            properties: vec![PropertyTally::default(); Property::ALL.len()],
+            strata: vec![StratumTally::default(); Stratum::ALL.len()],
+            stopped: Tally::default(),
+            deadlock_faults: Tally::default(),
+            coverage: coverage.then(Tally::default),
+            cut: None,
+        }
+    }
+
+    /// Counts sample `k`'s summary: samples are added in increasing order.
+    fn add_sample(&mut self, k: u64, r: &SampleSummary, s: &CampaignSettings) {
+        self.samples += 1;
+        let stratum = &mut self.strata[stratum_of(k).index()];
         stratum.samples += 1;
         if !r.placed {
-            placement_failures += 1;
+            self.placement_failures += 1;
             stratum.placement_failures += 1;
-            continue;
+            return;
         }
-        for (p, t) in properties.iter_mut().enumerate() {
+        for (p, t) in self.properties.iter_mut().enumerate() {
             let count = &mut stratum.properties[p];
             match r.status[p] {
                 PropertyStatus::NotChecked => continue,
@@ -574,13 +593,12 @@ pub fn run_range(
             count.checked += 1;
             push_worst(&mut t.worst, r.margins[p], k, s.keep_worst);
         }
-        tally(&mut stopped, r.stopped, k, s.keep_failures);
-        tally(&mut deadlock_faults, r.deadlock_fault, k, s.keep_failures);
-        if let (Some(t), Some(cov)) = (coverage.as_mut(), r.start_covered) {
+        tally(&mut self.stopped, r.stopped, k, s.keep_failures);
+        tally(&mut self.deadlock_faults, r.deadlock_fault, k, s.keep_failures);
+        if let (Some(t), Some(cov)) = (self.coverage.as_mut(), r.start_covered) {
             tally(t, !cov, k, s.keep_failures);
         }
     }
-    CampaignResult { samples: summaries.len() as u64, placement_failures, properties, strata, stopped, deadlock_faults, coverage, cut }
 }
 
 /// The campaign over the union of the parts' sample ranges: counts add up,
@@ -588,16 +606,7 @@ pub fn run_range(
 /// (ties by sample number), so the parts of `0..n` merge into exactly what
 /// one run over `0..n` gives. The parts' ranges must be disjoint and not cut.
 pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
-    let mut out = CampaignResult {
-        samples: 0,
-        placement_failures: 0,
-        properties: vec![PropertyTally::default(); Property::ALL.len()],
-        strata: vec![StratumTally::default(); Stratum::ALL.len()],
-        stopped: Tally::default(),
-        deadlock_faults: Tally::default(),
-        coverage: parts.first().and_then(|p| p.coverage.as_ref()).map(|_| Tally::default()),
-        cut: None,
-    };
+    let mut out = CampaignResult::empty(parts.first().is_some_and(|p| p.coverage.is_some()));
     fn add(into: &mut Tally, t: &Tally, keep: usize) {
         into.checked += t.checked;
         into.failures += t.failures;
@@ -633,6 +642,28 @@ pub fn merge(parts: &[CampaignResult], s: &CampaignSettings) -> CampaignResult {
 #[cfg(test)]
 mod strata_tests {
     use super::*;
+
+    proptest::proptest! {
+        /// Passing over a margin that cannot enter the list keeps the list
+        /// the one every margin pushed, sorted and cut gives: ties (many
+        /// equal margins, both zeros) included.
+        #[test]
+        fn push_worst_keeps_the_smallest(
+            margins in proptest::collection::vec(proptest::sample::select(vec![-1.0, -0.0, 0.0, 0.5, 0.5, 1.0, 2.0, f64::INFINITY, f64::NAN]), 0..40),
+            keep in 0usize..5,
+        ) {
+            let mut fast = Vec::new();
+            let mut all = Vec::new();
+            for (k, &m) in margins.iter().enumerate() {
+                push_worst(&mut fast, m, k as u64, keep);
+                if m.is_finite() {
+                    all.push((m, k as u64));
+                }
+            }
+            keep_worst(&mut all, keep);
+            proptest::prop_assert_eq!(fast.iter().map(|(m, k)| (m.to_bits(), *k)).collect::<Vec<_>>(), all.iter().map(|(m, k)| (m.to_bits(), *k)).collect::<Vec<_>>());
+        }
+    }
 
     /// Two rooms joined by a 0.20 m doorway in the wall x = 2 (impassable
     /// with D_s = 0.15), two groups going A -> B -> A and B -> A -> B.
