@@ -62,8 +62,9 @@ pub fn static_segment_clearance(model: &TeamModel, s: &Segment) -> f64 {
 /// here too.)
 pub fn statically_clear(model: &TeamModel, s: &Segment, d: f64) -> bool {
     let cp = &model.compiled;
-    cp.walls.iter().all(|w| w.box_clear_of_segment(s, d) || !(w.distance_to_segment(s) < d))
-        && cp.discs.iter().all(|c| !(s.distance_to_point(c.center) - c.radius < d))
+    let not_below = |x: f64| x >= d || x.is_nan();
+    cp.walls.iter().all(|w| w.box_clear_of_segment(s, d) || not_below(w.distance_to_segment(s)))
+        && cp.discs.iter().all(|c| not_below(s.distance_to_point(c.center) - c.radius))
 }
 
 impl RoadmapModel {
