@@ -42,8 +42,9 @@
 //!
 //! Determinism: sample `k` uses `ChaCha8Rng` seeded from `(seed, team)` on
 //! stream `k`, so any sample can be regenerated alone ([`generate`]), and
-//! tallies are formed in sample order after a rayon `collect`: the result does
-//! not depend on the thread count.
+//! the samples are drawn in chunks, each collected by rayon in sample
+//! order and tallied before the next is drawn: the result does not depend
+//! on the thread count.
 //!
 //! Only the smallest `feasible` margins are kept, so the samples of a chunk
 //! are told the `keep_worst`-th smallest of the chunks before it
