@@ -527,8 +527,9 @@ fn near_pairs(positions: &[Vec2], radius: f64) -> Vec<(usize, usize)> {
 
 /// Per robot, in increasing order, the others closer than `radius` (all of
 /// them when `radius` is not finite). From [`NEIGHBOUR_GRID_MIN`] robots a
-/// uniform grid of cell `radius` keeps this near-linear for spread-out
-/// robots ([`CellRuns`]: a column's three cells around a robot are one run);
+/// uniform grid of cells `radius / CELL_SPLIT` wide keeps this near-linear
+/// for spread-out robots ([`CellRuns`]: a column's cells around a robot are
+/// one run, `2 CELL_SPLIT + 1` of them);
 /// the lists are then formed robot by robot ([`per_robot`]). Being closer is
 /// symmetric and so is being in neighbouring cells, so robot `i` finds in
 /// its own cells every `j` whose cells would find `i`.
@@ -547,7 +548,10 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
     if !(radius.is_finite() && radius > 0.0) || n < NEIGHBOUR_GRID_MIN {
         return (0..n).map(|i| (0..n).filter(|&j| j != i && close(positions[i], positions[j])).collect()).collect();
     }
-    let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / radius).floor() as i64, (p.y / radius).floor() as i64)).collect();
+    // Cells of half the radius (exactly: a power of two), so that the
+    // cells around a robot cover a 2.5 radius square instead of a 3 radius one.
+    let side = radius / CELL_SPLIT as f64;
+    let cells: Vec<(i64, i64)> = positions.iter().map(|p| ((p.x / side).floor() as i64, (p.y / side).floor() as i64)).collect();
     let grid = CellRuns::new(&cells);
     // The robots are visited, and their positions read, in the grid's
     // order: neighbours in the plane are neighbours in memory.
@@ -578,7 +582,7 @@ pub fn near_lists(positions: &[Vec2], radius: f64) -> Vec<Vec<usize>> {
 }
 
 /// The robots ordered by grid cell (column by column, each cell's robots
-/// in increasing order), so that a column's three cells around a cell are
+/// in increasing order), so that a column's cells around a cell are
 /// one run of `order`. The runs are found from a table of the cells' starts
 /// when the robots' cells span a rectangle of at most a few cells per
 /// robot, by binary search in the sorted cells otherwise (robots far apart).
@@ -623,14 +627,17 @@ impl CellRuns {
     }
 
     /// Calls `f` with the run of `order` (its range) that holds the robots
-    /// of each column's cells `(x, y - 1..=y + 1)`, for `x` from `cx - 1` to
-    /// `cx + 1` (within the integers).
+    /// of each column's cells `(x, y - K..=y + K)`, for `x` from `cx - K` to
+    /// `cx + K` (within the integers), `K` = [`CELL_SPLIT`]: with cells of
+    /// `radius / K`, a robot closer than `radius` is at most `K` cells away
+    /// on each axis.
     fn around(&self, (cx, cy): (i64, i64), mut f: impl FnMut(std::ops::Range<usize>)) {
-        for dx in -1..=1i64 {
+        const K: i64 = CELL_SPLIT;
+        for dx in -K..=K {
             let x = cx.saturating_add(dx);
             let run = match &self.find {
                 RunFinder::Dense { x0, x1, y0, y1, start } => {
-                    let (ylo, yhi) = (cy.saturating_sub(1).max(*y0), cy.saturating_add(1).min(*y1));
+                    let (ylo, yhi) = (cy.saturating_sub(K).max(*y0), cy.saturating_add(K).min(*y1));
                     if x < *x0 || x > *x1 || ylo > yhi {
                         continue;
                     }
@@ -638,7 +645,7 @@ impl CellRuns {
                     start[(column + ylo - y0) as usize]..start[(column + yhi - y0) as usize + 1]
                 }
                 RunFinder::Sorted(keys) => {
-                    let (low, high) = ((x, cy.saturating_sub(1)), (x, cy.saturating_add(1)));
+                    let (low, high) = ((x, cy.saturating_sub(K)), (x, cy.saturating_add(K)));
                     keys.partition_point(|&c| c < low)..keys.partition_point(|&c| c <= high)
                 }
             };
@@ -646,6 +653,9 @@ impl CellRuns {
         }
     }
 }
+
+/// The neighbour grid's cells are `radius / CELL_SPLIT` wide ([`near_lists`]).
+const CELL_SPLIT: i64 = 2;
 
 /// Least robots for which [`per_robot`] spreads the robots over threads.
 pub const PARALLEL_MIN: usize = 64;
@@ -775,7 +785,14 @@ mod tests {
     #[test]
     fn near_lists_decide_the_radius_as_the_norm_does() {
         let radius = 0.3240000000000001;
-        let centre = Vec2::new(1.7, 2.3);
+        for centre in [Vec2::new(1.7, 2.3), Vec2::new(radius * 5.0, radius * 3.5), Vec2::new(-radius * 2.5, radius * 7.0)] {
+            ulps_around(centre, radius);
+        }
+    }
+
+    /// Robots within a few ulps of `radius` of one at `centre` (which may
+    /// lie on a corner of the grid's cells), and one exactly at the radius.
+    fn ulps_around(centre: Vec2, radius: f64) {
         let mut positions = vec![centre];
         for k in 0..90 {
             let t = k as f64 * 0.07;
@@ -790,6 +807,8 @@ mod tests {
         }
         let around = lists[0].len();
         assert!(around > 10 && around < 90, "both sides of the radius were tried: {around}");
+        // Enough robots for the grid.
+        assert!(positions.len() >= NEIGHBOUR_GRID_MIN);
     }
 
     /// Clusters of robots kilometres apart (the grid's sparse form, robots
