@@ -1,7 +1,8 @@
 //! Closed-loop simulation figures: simulated robot-steps per second (one
-//! run; from 64 robots its rows, QPs and neighbour lists are spread over
-//! the rayon pool, `RAYON_NUM_THREADS=1` keeps it on one thread; `verify`
-//! runs several runs in parallel) for 12, 100 and 1000 robots,
+//! run, on a thread of the rayon pool as `verify` runs its runs; from 64
+//! robots its rows, QPs and neighbour lists are spread over the pool,
+//! `RAYON_NUM_THREADS=1` keeps it on one thread; `verify` runs several
+//! runs in parallel) for 12, 100 and 1000 robots,
 //! decentralized and centralized. The plan: two square regions side by
 //! side, the robots in groups of about 10 shuttling between them
 //! (synchronizing in B), D_s 0.1 m, alpha 0.2 m/s, dt 0.05 s.

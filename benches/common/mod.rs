@@ -92,7 +92,12 @@ pub fn closed_loop_rate(
     loop {
         let budget = swarmcheck::limits::Budget::new(usize::MAX, usize::MAX, Some(Duration::from_secs_f64(limit)));
         let t0 = Instant::now();
-        let r = swarmcheck::simulation::simulate_run(world, 1, 0, &budget);
+        // On a thread of the rayon pool, as `verify` and `simulate` run
+        // their runs: the run's robots are spread from there, where a run
+        // on the main thread would hand each period's work to the pool
+        // and wait for it (a wake-up per parallel step, which made 100
+        // robots on two threads slower than on one).
+        let r = rayon::join(|| swarmcheck::simulation::simulate_run(world, 1, 0, &budget), || ()).0;
         rates.push((r.steps * robots) as f64 / t0.elapsed().as_secs_f64());
         if start.elapsed().as_secs_f64() >= total {
             rates.sort_by(f64::total_cmp);
