@@ -6,18 +6,17 @@
 
 use std::time::Instant;
 
+mod common;
+
 /// Our states beside Spot's on one pattern list, the formulas where ours
 /// are more, and the translation time.
 fn pattern_list(path: &str) {
-    let tsv = std::fs::read_to_string(path).expect("a pattern list of tests/data");
     let (mut ours, mut spot, mut worse, mut better, mut n) = (0usize, 0usize, 0, 0, 0);
     let mut larger = Vec::new();
     let mut slowest: Option<(f64, String)> = None;
     let t0 = Instant::now();
-    for line in tsv.lines().skip(1) {
-        let cols: Vec<&str> = line.split('\t').collect();
-        let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
-        let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
+    for (f, s) in common::pattern_rows(path) {
+        let formula = swarmcheck::ltl::parse(&f).expect("pattern parses");
         let t = Instant::now();
         let a = swarmcheck::automata::translate_and_reduce(&formula).expect("translates");
         let took = t.elapsed().as_secs_f64();

@@ -120,17 +120,15 @@ fn closed_loop() {
 /// Our automata's total states and Spot's on a pattern list of
 /// tests/data, and the number of formulas.
 fn pattern_states(path: &str) -> (usize, usize, usize) {
-    let tsv = std::fs::read_to_string(path).expect("a pattern list of tests/data");
-    let (mut ours, mut spot, mut n) = (0usize, 0usize, 0usize);
-    for row in tsv.lines().skip(1) {
-        let cols: Vec<&str> = row.split('\t').collect();
-        let (Some(f), Some(s)) = (cols.first(), cols.get(1).and_then(|s| s.parse::<usize>().ok())) else { continue };
-        let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
-        ours += swarmcheck::automata::translate_and_reduce(&formula).expect("translates").num_states();
-        spot += s;
-        n += 1;
-    }
-    (ours, spot, n)
+    let rows = common::pattern_rows(path);
+    let ours: usize = rows
+        .iter()
+        .map(|(f, _)| {
+            let formula = swarmcheck::ltl::parse(f).expect("pattern parses");
+            swarmcheck::automata::translate_and_reduce(&formula).expect("translates").num_states()
+        })
+        .sum();
+    (ours, rows.iter().map(|(_, s)| s).sum(), rows.len())
 }
 
 fn automata() {

@@ -3,6 +3,20 @@
 
 use std::time::{Duration, Instant};
 
+/// The formulas of a pattern list of tests/data, each with Spot's
+/// `ltl2tgba` state count (its second column).
+#[allow(dead_code)]
+pub fn pattern_rows(path: &str) -> Vec<(String, usize)> {
+    let tsv = std::fs::read_to_string(path).expect("a pattern list of tests/data");
+    tsv.lines()
+        .skip(1)
+        .filter_map(|row| {
+            let cols: Vec<&str> = row.split('\t').collect();
+            Some((cols.first()?.to_string(), cols.get(1)?.parse::<usize>().ok()?))
+        })
+        .collect()
+}
+
 /// Runs `f` repeatedly for at least `budget`, returns (iterations, seconds per iteration).
 #[allow(dead_code)]
 pub fn time_per_call<F: FnMut()>(budget: Duration, mut f: F) -> (u64, f64) {

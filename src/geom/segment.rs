@@ -73,7 +73,7 @@ impl Segment {
     /// bounding box alone: the box is more than `d` away, with room for the
     /// rounding of an exact measure (relative 1e-9).
     pub fn box_clear_of(&self, p: Vec2, d: f64) -> bool {
-        self.box_gap(&Segment::new(p, p)) > d + 1e-9 * (1.0 + d.abs())
+        self.box_clear_of_segment(&Segment::new(p, p), d)
     }
 
     /// Whether the segment `o` is certainly farther than `d` from this one
@@ -88,7 +88,7 @@ impl Segment {
     /// is over the same bound, and a point of the box is at least as far
     /// on each axis (rounded subtraction is monotone).
     pub fn box_clear_of_box(&self, lo: Vec2, hi: Vec2, d: f64) -> bool {
-        self.box_gap(&Segment::new(lo, hi)) > d + 1e-9 * (1.0 + d.abs())
+        self.box_clear_of_segment(&Segment::new(lo, hi), d)
     }
 
     /// Whether the segments cross at a single point interior to both.
